@@ -1,0 +1,36 @@
+cmake_minimum_required(VERSION 3.18)
+project(pyoptc LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+# Built from source on the machine that runs it; turn off to make a portable wheel.
+option(PYOPTC_NATIVE "Optimize for this machine's CPU (-march=native)" ON)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(urdfdom REQUIRED)
+find_package(console_bridge REQUIRED)
+find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(pybind11 CONFIG REQUIRED)
+
+# The C++ core (no Python): models, spatial algebra, algorithms.
+add_library(pyoptc_core STATIC
+  cpp/src/model.cpp cpp/src/builder.cpp cpp/src/urdf.cpp cpp/src/kinematics.cpp
+  cpp/src/rnea.cpp cpp/src/aba.cpp cpp/src/crba.cpp cpp/src/energy.cpp)
+target_include_directories(pyoptc_core PUBLIC cpp/include)
+target_include_directories(pyoptc_core PRIVATE ${urdfdom_INCLUDE_DIRS})
+target_link_libraries(pyoptc_core PUBLIC Eigen3::Eigen PRIVATE ${urdfdom_LIBRARIES})
+target_compile_options(pyoptc_core PUBLIC $<$<CONFIG:Release>:-O3> -Wall -Wextra)
+target_compile_definitions(pyoptc_core PUBLIC $<$<CONFIG:Release>:NDEBUG>)
+if(PYOPTC_NATIVE)
+  target_compile_options(pyoptc_core PUBLIC -march=native)
+endif()
+
+pybind11_add_module(_core
+  cpp/bindings/module.cpp cpp/bindings/arrays.cpp
+  cpp/bindings/expose_model.cpp cpp/bindings/expose_algorithms.cpp)
+target_link_libraries(_core PRIVATE pyoptc_core)
+install(TARGETS _core LIBRARY DESTINATION pyoptc)

@@ -1,0 +1,41 @@
+#pragma once
+// Checked conversion of Python inputs to float64 arrays (the validation boundary).
+#include <string>
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include "pyoptc/errors.hpp"
+#include "pyoptc/model.hpp"
+
+namespace pyoptc::bind {
+
+namespace py = pybind11;
+using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+// A (n,) vector or an (N, n) batch of them; rows(i) gives row i (a 1-D input repeats).
+struct Input {
+  Array array;
+  std::string name;
+  long n = 0, batch = -1;  // batch = -1 for a single vector
+  Eigen::Map<const Eigen::VectorXd> row(long i) const {
+    const double* base = array.data();
+    return {base + (batch < 0 ? 0 : i * n), n};
+  }
+};
+
+Input to_input(const py::handle& x, const std::string& name, long n, bool allow_batch);
+
+// Checks that 2-D inputs agree on N; returns N, or -1 when all are single vectors.
+long batch_size(std::initializer_list<const Input*> inputs);
+
+// Floating-base q: the base quaternion must not be zero.
+void check_configuration(const Model& model, const Input& q);
+
+// Eigen vector from any array-like, exact size, finite.
+Eigen::VectorXd to_vector(const py::handle& x, const std::string& name, long n);
+Vec3 to_vec3(const py::handle& x, const std::string& name);
+Mat3 to_mat3(const py::handle& x, const std::string& name);
+Eigen::Matrix4d to_mat4(const py::handle& x, const std::string& name);
+
+}  // namespace pyoptc::bind

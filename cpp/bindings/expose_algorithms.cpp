@@ -1,0 +1,210 @@
+// Module-level dynamics functions: numpy in, numpy out; 2-D inputs are evaluated row by
+// row in C++ with the GIL released.
+#include <numeric>
+
+#include <pybind11/stl.h>
+
+#include "arrays.hpp"
+#include "pyoptc/aba.hpp"
+#include "pyoptc/crba.hpp"
+#include "pyoptc/energy.hpp"
+#include "pyoptc/kinematics.hpp"
+#include "pyoptc/rnea.hpp"
+
+namespace pyoptc::bind {
+
+// One workspace per thread: calls allocate nothing and threads never share buffers.
+static Data& workspace(const Model& model) {
+  thread_local Data data;
+  data.resize(model);
+  return data;
+}
+
+// Output of shape `shape` (or (N, *shape) for a batch); f(i, out) fills row i.
+template <class F>
+static py::array_t<double> evaluate(long N, std::vector<py::ssize_t> shape, F&& f) {
+  const auto size = std::accumulate(shape.begin(), shape.end(), py::ssize_t{1}, std::multiplies<>());
+  if (N >= 0) shape.insert(shape.begin(), N);
+  py::array_t<double> out(shape);
+  double* p = out.mutable_data();
+  if (N < 0) {
+    f(0, p);
+  } else {
+    py::gil_scoped_release release;
+    for (long i = 0; i < N; ++i) f(i, p + i * size);
+  }
+  return out;
+}
+
+using VecMap = Eigen::Map<Eigen::VectorXd>;
+
+// {frame: wrench [f; n] in that frame} -> per-body forces in data.fext; nullptr if none.
+static const Force* external_forces(const Model& model, Data& data, const py::object& fext) {
+  if (fext.is_none()) return nullptr;
+  if (!py::isinstance<py::dict>(fext))
+    throw InvalidArgument("fext must be a dict {link name: wrench (6,) [fx, fy, fz, tx, ty, tz] in that link's frame}");
+  for (Force& f : data.fext) f = Force::Zero();
+  for (const auto& item : fext.cast<py::dict>()) {
+    const std::string name = py::str(item.first);
+    const int frame = model.frame_id(name);
+    add_frame_force(model, frame, Force::from_vector(to_vector(item.second, "fext['" + name + "']", 6)), data.fext.data());
+  }
+  return data.fext.data();
+}
+
+static Reference parse_reference(const std::string& s) {
+  if (s == "world_aligned") return Reference::world_aligned;
+  if (s == "local") return Reference::local;
+  if (s == "world") return Reference::world;
+  throw InvalidArgument("unknown reference '" + s + "' (expected world_aligned, local or world)");
+}
+
+void expose_algorithms(py::module_& m) {
+  m.def(
+      "rnea",
+      [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& a, const py::object& fext) {
+        const Input Q = to_input(q, "q", model.nq, true), V = to_input(v, "v", model.nv, true),
+                    A = to_input(a, "a", model.nv, true);
+        check_configuration(model, Q);
+        const long N = batch_size({&Q, &V, &A});
+        Data& data = workspace(model);
+        const Force* fx = external_forces(model, data, fext);
+        return evaluate(N, {model.nv}, [&](long i, double* out) {
+          rnea(model, data, Q.row(i), V.row(i), A.row(i), VecMap(out, model.nv), fx);
+        });
+      },
+      py::arg("model"), py::arg("q"), py::arg("v"), py::arg("a"), py::arg("fext") = py::none(),
+      R"doc(Inverse dynamics (recursive Newton-Euler): tau = M(q) a + C(q, v) v + g(q) - sum J^T fext.
+
+q (nq,), v (nv,), a (nv,) — or (N, nq), (N, nv), (N, nv) for N states. Returns tau (nv,) or (N, nv) [N m | N].
+fext: optional {link name: wrench (6,) [fx, fy, fz, tx, ty, tz] acting on that link at its origin, in its frame}.)doc");
+
+  m.def(
+      "aba",
+      [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& tau, const py::object& fext) {
+        const Input Q = to_input(q, "q", model.nq, true), V = to_input(v, "v", model.nv, true),
+                    T = to_input(tau, "tau", model.nv, true);
+        check_configuration(model, Q);
+        const long N = batch_size({&Q, &V, &T});
+        Data& data = workspace(model);
+        const Force* fx = external_forces(model, data, fext);
+        return evaluate(N, {model.nv}, [&](long i, double* out) {
+          aba(model, data, Q.row(i), V.row(i), T.row(i), VecMap(out, model.nv), fx);
+        });
+      },
+      py::arg("model"), py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("fext") = py::none(),
+      R"doc(Forward dynamics (articulated-body algorithm, O(n)): a = M(q)^-1 (tau - C(q, v) v - g(q) + sum J^T fext).
+
+q (nq,), v (nv,), tau (nv,) — or (N, .) batches. Returns a (nv,) or (N, nv).)doc");
+
+  m.def(
+      "crba",
+      [](const Model& model, const py::handle& q) {
+        const Input Q = to_input(q, "q", model.nq, true);
+        check_configuration(model, Q);
+        Data& data = workspace(model);
+        // A C-ordered buffer read column-major is M^T = M.
+        return evaluate(Q.batch, {model.nv, model.nv}, [&](long i, double* out) {
+          crba(model, data, Q.row(i), Eigen::Map<Eigen::MatrixXd>(out, model.nv, model.nv));
+        });
+      },
+      py::arg("model"), py::arg("q"),
+      "Joint-space mass matrix M(q) (composite-rigid-body algorithm), full and symmetric: (nv, nv) or (N, nv, nv).");
+
+  m.def(
+      "gravity",
+      [](const Model& model, const py::handle& q) {
+        const Input Q = to_input(q, "q", model.nq, true);
+        check_configuration(model, Q);
+        Data& data = workspace(model);
+        return evaluate(Q.batch, {model.nv}, [&](long i, double* out) {
+          gravity(model, data, Q.row(i), VecMap(out, model.nv));
+        });
+      },
+      py::arg("model"), py::arg("q"), "Generalized gravity g(q) = rnea(q, 0, 0): (nv,) or (N, nv).");
+
+  m.def(
+      "nonlinear_effects",
+      [](const Model& model, const py::handle& q, const py::handle& v) {
+        const Input Q = to_input(q, "q", model.nq, true), V = to_input(v, "v", model.nv, true);
+        check_configuration(model, Q);
+        const long N = batch_size({&Q, &V});
+        Data& data = workspace(model);
+        return evaluate(N, {model.nv}, [&](long i, double* out) {
+          nonlinear_effects(model, data, Q.row(i), V.row(i), VecMap(out, model.nv));
+        });
+      },
+      py::arg("model"), py::arg("q"), py::arg("v"),
+      "Nonlinear effects h(q, v) = C(q, v) v + g(q) = rnea(q, v, 0): (nv,) or (N, nv).");
+
+  m.def(
+      "frame_pose",
+      [](const Model& model, const py::handle& q, const std::string& frame) {
+        const int f = model.frame_id(frame);
+        const Input Q = to_input(q, "q", model.nq, true);
+        check_configuration(model, Q);
+        Data& data = workspace(model);
+        return evaluate(Q.batch, {4, 4}, [&](long i, double* out) {
+          forward_kinematics(model, data, Q.row(i));
+          Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> T(out);
+          T = frame_pose(model, data, f);
+        });
+      },
+      py::arg("model"), py::arg("q"), py::arg("frame"),
+      "Pose (4, 4) of a link frame in the world (or (N, 4, 4) for q of shape (N, nq)); translation in m.");
+
+  m.def(
+      "frame_jacobian",
+      [](const Model& model, const py::handle& q, const std::string& frame, const std::string& reference) {
+        const int f = model.frame_id(frame);
+        const Reference ref = parse_reference(reference);
+        const Input Q = to_input(q, "q", model.nq, true);
+        check_configuration(model, Q);
+        Data& data = workspace(model);
+        Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, model.nv);
+        return evaluate(Q.batch, {6, model.nv}, [&](long i, double* out) {
+          forward_kinematics(model, data, Q.row(i));
+          frame_jacobian(model, data, f, ref, J);
+          Eigen::Map<Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor>>(out, 6, model.nv) = J;
+        });
+      },
+      py::arg("model"), py::arg("q"), py::arg("frame"), py::arg("reference") = "world_aligned",
+      R"doc(Frame Jacobian (6, nv), rows [linear; angular]: [v_frame; w] = J v.
+
+reference: "world_aligned" (velocity of the frame origin, world axes; default), "local" (frame axes),
+"world" (spatial velocity at the world origin).)doc");
+
+  m.def(
+      "kinetic_energy",
+      [](const Model& model, const py::handle& q, const py::handle& v) {
+        const Input Q = to_input(q, "q", model.nq, false), V = to_input(v, "v", model.nv, false);
+        check_configuration(model, Q);
+        return kinetic_energy(model, workspace(model), Q.row(0), V.row(0));
+      },
+      py::arg("model"), py::arg("q"), py::arg("v"), "Kinetic energy 1/2 v^T M(q) v [J].");
+
+  m.def(
+      "potential_energy",
+      [](const Model& model, const py::handle& q) {
+        const Input Q = to_input(q, "q", model.nq, false);
+        check_configuration(model, Q);
+        return potential_energy(model, workspace(model), Q.row(0));
+      },
+      py::arg("model"), py::arg("q"), "Gravitational potential energy -sum m g . c [J] of all links.");
+
+  m.def(
+      "center_of_mass",
+      [](const Model& model, const py::handle& q) {
+        const Input Q = to_input(q, "q", model.nq, false);
+        check_configuration(model, Q);
+        Data& data = workspace(model);
+        forward_kinematics(model, data, Q.row(0));
+        const Vec3 c = center_of_mass(model, data);
+        py::array_t<double> out(3);
+        std::copy(c.data(), c.data() + 3, out.mutable_data());
+        return out;
+      },
+      py::arg("model"), py::arg("q"), "Center of mass (3,) [m] of all links, world frame.");
+}
+
+}  // namespace pyoptc::bind

@@ -1,0 +1,232 @@
+// Model (read-only view of the immutable C++ model), ModelBuilder, URDF loading.
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include "arrays.hpp"
+#include "pyoptc/builder.hpp"
+#include "pyoptc/urdf.hpp"
+
+namespace pyoptc::bind {
+
+using ModelPtr = std::shared_ptr<Model>;
+
+static ModelPtr mutable_ptr(std::shared_ptr<const Model> m) { return std::const_pointer_cast<Model>(m); }
+
+static LinkJoint parse_joint(const std::string& s) {
+  if (s == "fixed") return LinkJoint::fixed;
+  if (s == "revolute") return LinkJoint::revolute;
+  if (s == "continuous") return LinkJoint::continuous;
+  if (s == "prismatic") return LinkJoint::prismatic;
+  throw InvalidArgument("unknown joint type '" + s + "' (expected revolute, continuous, prismatic or fixed)");
+}
+
+static const char* joint_type_name(JointType t) {
+  switch (t) {
+    case JointType::revolute: return "revolute";
+    case JointType::prismatic: return "prismatic";
+    case JointType::free_flyer: return "free_flyer";
+  }
+  return "";
+}
+
+void expose_model(py::module_& m) {
+  py::class_<Model, ModelPtr> model(m, "Model", R"doc(
+Kinematic-tree robot model, immutable once built (safe to share between threads).
+
+Make one with Model.from_urdf, Model.from_dh or ModelBuilder. Fixed joints are merged into
+the parent body; every URDF link remains a frame (frame_names).)doc");
+  model
+      .def_static(
+          "from_urdf",
+          [](const py::object& source, bool floating_base, const py::object& gravity) {
+            const std::string text = py::str(py::module_::import("os").attr("fspath")(source));
+            const Vec3 g = gravity.is_none() ? Vec3(0, 0, -9.81) : to_vec3(gravity, "gravity");
+            py::gil_scoped_release release;
+            return mutable_ptr(model_from_urdf(text, floating_base, g));
+          },
+          py::arg("path_or_xml"), py::arg("floating_base") = false, py::arg("gravity") = py::none(),
+          R"doc(Load a URDF file (path) or URDF XML text.
+
+floating_base: add a free-flyer root joint (q += 7 [x y z qx qy qz qw], v += 6 [linear, angular] in the base frame).
+gravity: (3,) [m/s^2] in the world frame, default [0, 0, -9.81].
+Raises URDFError (a ValueError) naming the problem for malformed or non-physical files.)doc")
+      .def(
+          "copy_with",
+          [](const Model& self, const py::object& gravity) {
+            auto copy = std::make_shared<Model>(self);
+            if (!gravity.is_none()) copy->gravity = to_vec3(gravity, "gravity");
+            return copy;
+          },
+          py::arg("gravity") = py::none(), "A copy of this model with other gravity (3,) [m/s^2].")
+      .def_property_readonly("nq", [](const Model& s) { return s.nq; }, "Number of position coordinates.")
+      .def_property_readonly("nv", [](const Model& s) { return s.nv; }, "Number of velocity coordinates.")
+      .def_property_readonly("floating_base", [](const Model& s) { return s.floating_base; })
+      .def_property_readonly("gravity", [](const Model& s) { return Eigen::Vector3d(s.gravity); }, "(3,) [m/s^2]")
+      .def_property_readonly("n_bodies", &Model::n_bodies, "Moving bodies (one per movable joint, plus a floating base).")
+      .def_property_readonly("root_link", [](const Model& s) { return s.frames[0].name; })
+      .def_property_readonly(
+          "joint_names",
+          [](const Model& s) {
+            std::vector<std::string> names;
+            for (int i = 0; i < s.n_bodies(); ++i)
+              if (s.joint_type[i] != JointType::free_flyer) names.push_back(s.joint_name[i]);
+            return names;
+          },
+          "Movable joints in q order (the floating root excluded).")
+      .def_property_readonly(
+          "idx_q",
+          [](const Model& s) {
+            std::vector<int> idx;
+            for (int i = 0; i < s.n_bodies(); ++i)
+              if (s.joint_type[i] != JointType::free_flyer) idx.push_back(s.idx_q[i]);
+            return idx;
+          },
+          "Index in q of each joint of joint_names.")
+      .def_property_readonly(
+          "idx_v",
+          [](const Model& s) {
+            std::vector<int> idx;
+            for (int i = 0; i < s.n_bodies(); ++i)
+              if (s.joint_type[i] != JointType::free_flyer) idx.push_back(s.idx_v[i]);
+            return idx;
+          },
+          "Index in v (and tau) of each joint of joint_names.")
+      .def_property_readonly(
+          "frame_names",
+          [](const Model& s) {
+            std::vector<std::string> names;
+            for (const Frame& f : s.frames) names.push_back(f.name);
+            return names;
+          },
+          "Every URDF link, depth-first.")
+      .def_property_readonly("lower_position_limit", [](const Model& s) { return Eigen::VectorXd(s.lower_position_limit); }, "(nq,)")
+      .def_property_readonly("upper_position_limit", [](const Model& s) { return Eigen::VectorXd(s.upper_position_limit); }, "(nq,)")
+      .def_property_readonly("velocity_limit", [](const Model& s) { return Eigen::VectorXd(s.velocity_limit); }, "(nv,)")
+      .def_property_readonly("effort_limit", [](const Model& s) { return Eigen::VectorXd(s.effort_limit); }, "(nv,)")
+      .def_property_readonly("damping", [](const Model& s) { return Eigen::VectorXd(s.damping); }, "(nv,) viscous [N m s/rad]")
+      .def_property_readonly("friction", [](const Model& s) { return Eigen::VectorXd(s.friction); }, "(nv,) Coulomb [N m]")
+      .def_property_readonly("total_mass", &Model::total_mass, "[kg], all links")
+      .def("frame_mass", [](const Model& s, const std::string& name) { return s.frames[s.frame_id(name)].link_mass; },
+           py::arg("frame"), "Mass [kg] of one URDF link.")
+      .def("has_frame", [](const Model& s, const std::string& name) { return s.frame_index.count(name) > 0; })
+      // Parameters of the tree, for the CasADi mirror (pyoptc.symbolic) and for users.
+      .def_property_readonly("body_parents", [](const Model& s) { return s.parent; }, "Parent body of each body (-1: world).")
+      .def_property_readonly(
+          "body_joint_types",
+          [](const Model& s) {
+            std::vector<std::string> t;
+            for (JointType j : s.joint_type) t.push_back(joint_type_name(j));
+            return t;
+          })
+      .def_property_readonly("body_joint_names", [](const Model& s) { return s.joint_name; })
+      .def_property_readonly("body_names", [](const Model& s) { return s.body_name; })
+      .def_property_readonly("body_axes", [](const Model& s) { return s.axis; }, "Unit joint axis of each body, body frame.")
+      .def_property_readonly("body_idx_q", [](const Model& s) { return s.idx_q; })
+      .def_property_readonly("body_idx_v", [](const Model& s) { return s.idx_v; })
+      .def_property_readonly("body_nv", [](const Model& s) { return s.nv_joint; })
+      .def_property_readonly(
+          "body_tree_transforms",
+          [](const Model& s) {
+            std::vector<std::pair<Mat3, Vec3>> X;
+            for (const Transform& x : s.Xtree) X.emplace_back(x.E, x.r);
+            return X;
+          },
+          "Xtree of each body as (E, r): parent body frame -> joint frame (Featherstone).")
+      .def_property_readonly(
+          "body_inertias",
+          [](const Model& s) {
+            std::vector<std::tuple<double, Vec3, Mat3>> out;
+            for (const Inertia& I : s.I) out.emplace_back(I.m, I.h, I.Io);
+            return out;
+          },
+          "Each body's spatial inertia as (m, h = m c, Io about the body origin), body frame.")
+      .def_property_readonly(
+          "root_inertia",
+          [](const Model& s) { return std::make_tuple(s.root_inertia.m, s.root_inertia.h, s.root_inertia.Io); },
+          "(m, h, Io) of the links fixed to the world (fixed base).")
+      .def_property_readonly(
+          "motion_subspace",
+          [](const Model& s) {
+            Eigen::Matrix<double, Eigen::Dynamic, 6> S(s.nv, 6);
+            for (int k = 0; k < s.nv; ++k) S.row(k) = s.S[k].to_vector().transpose();
+            return S;
+          },
+          "(nv, 6): row k is column k of S in its body frame, [linear; angular].")
+      .def("frame_body", [](const Model& s, const std::string& name) { return s.frames[s.frame_id(name)].body; },
+           py::arg("frame"), "Body a frame is attached to (-1: the world).")
+      .def(
+          "frame_transform",
+          [](const Model& s, const std::string& name) {
+            const Transform& X = s.frames[s.frame_id(name)].X;
+            return std::make_pair(Mat3(X.E), Vec3(X.r));
+          },
+          py::arg("frame"), "(E, r): body frame -> this frame (Featherstone).")
+      .def("__repr__", [](const Model& s) {
+        return "Model(nq=" + std::to_string(s.nq) + ", nv=" + std::to_string(s.nv) + ", bodies=" +
+               std::to_string(s.n_bodies()) + ", frames=" + std::to_string(s.frames.size()) +
+               ", floating_base=" + (s.floating_base ? "True" : "False") + ")";
+      });
+
+  py::class_<ModelBuilder>(m, "ModelBuilder", R"doc(
+Builds a Model link by link, without a URDF file.
+
+ModelBuilder(root="base", mass=0, com=[0, 0, 0], inertia=zeros(3, 3)) starts with the root link.)doc")
+      .def(py::init([](const std::string& root, double mass, const py::object& com, const py::object& inertia) {
+             return ModelBuilder(root, mass, com.is_none() ? Vec3::Zero() : to_vec3(com, "com"),
+                                 inertia.is_none() ? Mat3::Zero() : to_mat3(inertia, "inertia"));
+           }),
+           py::arg("root") = "base", py::arg("mass") = 0.0, py::arg("com") = py::none(),
+           py::arg("inertia") = py::none())
+      .def(
+          "add_link",
+          [](ModelBuilder& b, const std::string& name, const std::string& parent, const std::string& joint,
+             const py::object& axis, const py::object& origin, const py::object& xyz, const py::object& rpy,
+             double mass, const py::object& com, const py::object& inertia, const std::string& joint_name,
+             double lower, double upper, double velocity, double effort, double damping, double friction) {
+            LinkSpec spec;
+            spec.name = name;
+            spec.parent = parent;
+            spec.joint = parse_joint(joint);
+            spec.joint_name = joint_name;
+            spec.axis = to_vec3(axis, "axis");
+            if (!origin.is_none() && (!xyz.is_none() || !rpy.is_none()))
+              throw InvalidArgument("give either origin (4x4) or xyz/rpy, not both");
+            if (!origin.is_none()) {
+              const Eigen::Matrix4d T = to_mat4(origin, "origin");
+              spec.origin = Transform::from_pose(T.topLeftCorner<3, 3>(), T.topRightCorner<3, 1>());
+            } else {
+              spec.origin = Transform::from_pose(rpy.is_none() ? Mat3::Identity() : rotation_from_rpy(to_vec3(rpy, "rpy")),
+                                                 xyz.is_none() ? Vec3::Zero() : to_vec3(xyz, "xyz"));
+            }
+            spec.mass = mass;
+            spec.com = com.is_none() ? Vec3::Zero() : to_vec3(com, "com");
+            spec.inertia = inertia.is_none() ? Mat3::Zero() : to_mat3(inertia, "inertia");
+            spec.lower = lower, spec.upper = upper, spec.velocity = velocity, spec.effort = effort;
+            spec.damping = damping, spec.friction = friction;
+            b.add_link(std::move(spec));
+          },
+          py::arg("name"), py::arg("parent"), py::arg("joint") = "fixed",
+          py::arg("axis") = std::vector<double>{0, 0, 1}, py::arg("origin") = py::none(), py::arg("xyz") = py::none(),
+          py::arg("rpy") = py::none(), py::arg("mass") = 0.0, py::arg("com") = py::none(),
+          py::arg("inertia") = py::none(), py::arg("joint_name") = "",
+          py::arg("lower") = -std::numeric_limits<double>::infinity(),
+          py::arg("upper") = std::numeric_limits<double>::infinity(),
+          py::arg("velocity") = std::numeric_limits<double>::infinity(),
+          py::arg("effort") = std::numeric_limits<double>::infinity(), py::arg("damping") = 0.0,
+          py::arg("friction") = 0.0,
+          R"doc(Add link `name` attached to `parent` by a joint.
+
+joint: "revolute", "continuous", "prismatic" or "fixed"; axis (3,) in the link frame (normalized).
+origin: (4, 4) pose of the link frame in the parent link frame at q = 0 — or xyz (3,) [m] and rpy (3,) [rad].
+mass [kg], com (3,) [m] in the link frame, inertia (3, 3) [kg m^2] about the com in link axes.
+joint_name defaults to "<parent>_to_<name>"; limits: lower/upper [rad or m], velocity, effort;
+damping (viscous) and friction (Coulomb).)doc")
+      .def(
+          "build",
+          [](const ModelBuilder& b, bool floating_base, const py::object& gravity) {
+            return mutable_ptr(b.build(floating_base, gravity.is_none() ? Vec3(0, 0, -9.81) : to_vec3(gravity, "gravity")));
+          },
+          py::arg("floating_base") = false, py::arg("gravity") = py::none(), "Make the immutable Model.");
+}
+
+}  // namespace pyoptc::bind

@@ -1,0 +1,17 @@
+#include <pybind11/pybind11.h>
+
+#include "pyoptc/errors.hpp"
+
+namespace py = pybind11;
+
+namespace pyoptc::bind {
+void expose_model(py::module_& m);
+void expose_algorithms(py::module_& m);
+}  // namespace pyoptc::bind
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "pyoptc C++ core: kinematic-tree model and rigid-body dynamics algorithms.";
+  py::register_exception<pyoptc::ModelError>(m, "URDFError", PyExc_ValueError);
+  pyoptc::bind::expose_model(m);
+  pyoptc::bind::expose_algorithms(m);
+}

@@ -1,0 +1,10 @@
+#pragma once
+#include "pyoptc/data.hpp"
+#include "pyoptc/joint.hpp"
+
+namespace pyoptc {
+
+// Composite-rigid-body algorithm: the joint-space mass matrix M(q), full and symmetric.
+void crba(const Model& model, Data& data, const ConstVec& q, Eigen::Ref<Eigen::MatrixXd> M);
+
+}  // namespace pyoptc

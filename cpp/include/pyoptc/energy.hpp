@@ -1,0 +1,13 @@
+#pragma once
+#include "pyoptc/data.hpp"
+#include "pyoptc/joint.hpp"
+
+namespace pyoptc {
+
+// T = 1/2 sum_i v_i . (I_i v_i)  [J]
+double kinetic_energy(const Model& model, Data& data, const ConstVec& q, const ConstVec& v);
+
+// U = - sum_links m g . c  [J] (all links, including those fixed to the world)
+double potential_energy(const Model& model, Data& data, const ConstVec& q);
+
+}  // namespace pyoptc

@@ -1,0 +1,57 @@
+#pragma once
+// The kinematic-tree model: immutable once built (see builder.hpp), shared freely between threads.
+#include <limits>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "pyoptc/spatial.hpp"
+
+namespace pyoptc {
+
+enum class JointType { revolute, prismatic, free_flyer };
+
+// A named frame: one per URDF link, rigidly attached to a body.
+struct Frame {
+  std::string name;
+  int body = -1;          // moving body it is attached to; -1: the fixed root (world)
+  Transform X;            // body frame -> this frame
+  double link_mass = 0.;  // mass of this URDF link alone [kg]
+};
+
+// Bodies are numbered in depth-first order, so parent[i] < i. Fixed joints are merged:
+// a body is a movable joint's child link plus every link fixed to it.
+struct Model {
+  int nq = 0, nv = 0;
+  bool floating_base = false;
+  Vec3 gravity{0.0, 0.0, -9.81};  // [m/s^2], world frame
+
+  // per body i (n_bodies of them)
+  std::vector<int> parent;          // parent body, -1 for the root (world)
+  std::vector<JointType> joint_type;
+  std::vector<std::string> joint_name, body_name;
+  std::vector<Vec3> axis;           // unit joint axis in the body frame (1-dof joints)
+  std::vector<Transform> Xtree;     // parent body frame -> joint frame at q = 0
+  std::vector<Inertia> I;           // body inertia (fixed children merged), body frame
+  std::vector<int> idx_q, idx_v, nq_joint, nv_joint;
+
+  // per velocity coordinate k (nv of them): column of the motion subspace S, body frame
+  std::vector<Motion> S;
+
+  Inertia root_inertia;             // links fixed to the world (fixed base only)
+  std::vector<Frame> frames;
+  std::unordered_map<std::string, int> frame_index;
+
+  // limits (nq / nv); +-inf where there is none
+  Eigen::VectorXd lower_position_limit, upper_position_limit;
+  Eigen::VectorXd velocity_limit, effort_limit, damping, friction;
+
+  int n_bodies() const { return static_cast<int>(parent.size()); }
+  // Index of a frame by name; throws InvalidArgument naming it when unknown.
+  int frame_id(const std::string& name) const;
+  double total_mass() const;
+};
+
+}  // namespace pyoptc

@@ -1,0 +1,189 @@
+#include "pyoptc/builder.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+
+#include "pyoptc/errors.hpp"
+
+namespace pyoptc {
+namespace {
+
+constexpr double inf = std::numeric_limits<double>::infinity();
+
+std::string str(const Vec3& x) {
+  std::ostringstream s;
+  s << "[" << x.x() << ", " << x.y() << ", " << x.z() << "]";
+  return s.str();
+}
+
+void require(bool ok, const std::string& message) {
+  if (!ok) throw ModelError(message);
+}
+
+}  // namespace
+
+Mat3 rotation_from_rpy(const Vec3& rpy) {
+  return (Eigen::AngleAxisd(rpy.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Vec3::UnitY()) *
+          Eigen::AngleAxisd(rpy.x(), Vec3::UnitX()))
+      .toRotationMatrix();
+}
+
+void validate_inertial(const std::string& what, double mass, const Vec3& com, const Mat3& inertia) {
+  require(std::isfinite(mass), what + ": mass is not finite (" + std::to_string(mass) + ")");
+  require(mass >= 0.0, what + ": negative mass " + std::to_string(mass));
+  require(com.allFinite(), what + ": center of mass is not finite " + str(com));
+  require(inertia.allFinite(), what + ": inertia has non-finite entries");
+  const double scale = std::max(inertia.cwiseAbs().maxCoeff(), 1e-300);
+  require((inertia - inertia.transpose()).cwiseAbs().maxCoeff() <= 1e-12 * scale,
+          what + ": inertia matrix is not symmetric");
+  // Principal moments: non-negative and (physical bodies) satisfying I1 + I2 >= I3.
+  const Vec3 l = Eigen::SelfAdjointEigenSolver<Mat3>(inertia, Eigen::EigenvaluesOnly).eigenvalues();
+  const double tol = 1e-9 * scale;
+  require(l.minCoeff() >= -tol, what + ": inertia is not positive semi-definite (principal moments " +
+                                    str(l) + ")");
+  require(l[0] + l[1] >= l[2] - 1e-6 * scale,
+          what + ": inertia violates the triangle inequality I1 + I2 >= I3 (principal moments " + str(l) +
+              "), not a physical rigid body");
+}
+
+ModelBuilder::ModelBuilder(const std::string& root, double mass, const Vec3& com, const Mat3& inertia) {
+  require(!root.empty(), "the root link needs a name");
+  validate_inertial("link '" + root + "'", mass, com, inertia);
+  LinkSpec spec;
+  spec.name = root;
+  spec.mass = mass;
+  spec.com = com;
+  spec.inertia = inertia;
+  links_.push_back(spec);
+  index_[root] = 0;
+}
+
+void ModelBuilder::add_link(LinkSpec link) {
+  const std::string what = "link '" + link.name + "'";
+  require(!link.name.empty(), "a link needs a name");
+  require(!index_.count(link.name), "duplicate link name '" + link.name + "'");
+  require(index_.count(link.parent), what + ": unknown parent link '" + link.parent + "'");
+  if (link.joint_name.empty()) link.joint_name = link.parent + "_to_" + link.name;
+  const std::string joint = "joint '" + link.joint_name + "'";
+  require(!joint_names_.count(link.joint_name), "duplicate joint name '" + link.joint_name + "'");
+  validate_inertial(what, link.mass, link.com, link.inertia);
+  require(link.origin.E.allFinite() && link.origin.r.allFinite(), joint + ": origin is not finite");
+  require((link.origin.E * link.origin.E.transpose() - Mat3::Identity()).cwiseAbs().maxCoeff() < 1e-9,
+          joint + ": origin rotation is not orthonormal");
+  if (link.joint != LinkJoint::fixed) {
+    require(link.axis.allFinite(), joint + ": axis is not finite " + str(link.axis));
+    const double norm = link.axis.norm();
+    require(norm > 1e-12, joint + ": zero joint axis " + str(link.axis));
+    link.axis /= norm;
+    if (link.joint == LinkJoint::continuous) link.lower = -inf, link.upper = inf;
+    require(!std::isnan(link.lower) && !std::isnan(link.upper), joint + ": position limit is NaN");
+    require(link.lower <= link.upper, joint + ": lower limit " + std::to_string(link.lower) +
+                                          " is above upper limit " + std::to_string(link.upper));
+    require(!std::isnan(link.velocity) && link.velocity >= 0,
+            joint + ": velocity limit must be >= 0, got " + std::to_string(link.velocity));
+    require(!std::isnan(link.effort) && link.effort >= 0,
+            joint + ": effort limit must be >= 0, got " + std::to_string(link.effort));
+    require(std::isfinite(link.damping) && link.damping >= 0,
+            joint + ": damping must be finite and >= 0, got " + std::to_string(link.damping));
+    require(std::isfinite(link.friction) && link.friction >= 0,
+            joint + ": friction must be finite and >= 0, got " + std::to_string(link.friction));
+  }
+  joint_names_[link.joint_name] = static_cast<int>(links_.size());
+  index_[link.name] = static_cast<int>(links_.size());
+  links_.push_back(std::move(link));
+}
+
+std::shared_ptr<const Model> ModelBuilder::build(bool floating_base, const Vec3& gravity) const {
+  require(gravity.allFinite(), "gravity is not finite " + str(gravity));
+  auto model = std::make_shared<Model>();
+  Model& m = *model;
+  m.floating_base = floating_base;
+  m.gravity = gravity;
+
+  const int n_links = static_cast<int>(links_.size());
+  std::vector<std::vector<int>> children(n_links);
+  for (int l = 1; l < n_links; ++l) children[index_.at(links_[l].parent)].push_back(l);
+
+  std::vector<double> lower, upper, velocity, effort, damping, friction;
+  auto add_body = [&](const std::string& body, const std::string& joint, JointType type, int parent,
+                      const Transform& Xtree, const Vec3& axis) {
+    m.parent.push_back(parent);
+    m.joint_type.push_back(type);
+    m.body_name.push_back(body);
+    m.joint_name.push_back(joint);
+    m.axis.push_back(axis);
+    m.Xtree.push_back(Xtree);
+    m.I.emplace_back();
+    m.idx_q.push_back(m.nq);
+    m.idx_v.push_back(m.nv);
+    const int nq = type == JointType::free_flyer ? 7 : 1, nv = type == JointType::free_flyer ? 6 : 1;
+    m.nq_joint.push_back(nq);
+    m.nv_joint.push_back(nv);
+    m.nq += nq;
+    m.nv += nv;
+    return m.n_bodies() - 1;
+  };
+
+  // Depth-first over the links; body_of[l] and X_body[l] place link l on its body.
+  std::vector<int> body_of(n_links, -1);
+  std::vector<Transform> X_body(n_links);
+  if (floating_base) {
+    add_body(links_[0].name, "root_joint", JointType::free_flyer, -1, Transform(), Vec3::Zero());
+    for (int k = 0; k < 3; ++k) m.S.emplace_back(Vec3::Zero(), Vec3::Unit(k));  // linear
+    for (int k = 0; k < 3; ++k) m.S.emplace_back(Vec3::Unit(k), Vec3::Zero());  // angular
+    for (int k = 0; k < 7; ++k) {
+      lower.push_back(k < 3 ? -inf : -1.0);
+      upper.push_back(k < 3 ? inf : 1.0);
+    }
+    for (int k = 0; k < 6; ++k) velocity.push_back(inf), effort.push_back(inf), damping.push_back(0), friction.push_back(0);
+    body_of[0] = 0;
+  }
+  std::vector<int> stack{0};
+  std::vector<int> order;
+  while (!stack.empty()) {
+    const int l = stack.back();
+    stack.pop_back();
+    order.push_back(l);
+    for (auto c = children[l].rbegin(); c != children[l].rend(); ++c) stack.push_back(*c);
+  }
+  for (const int l : order) {
+    const LinkSpec& link = links_[l];
+    if (l > 0) {
+      const int p = index_.at(link.parent);
+      const Transform X_body_joint = link.origin * X_body[p];  // parent body -> this link's joint frame
+      if (link.joint == LinkJoint::fixed) {
+        body_of[l] = body_of[p];
+        X_body[l] = X_body_joint;
+      } else {
+        const JointType type = link.joint == LinkJoint::prismatic ? JointType::prismatic : JointType::revolute;
+        body_of[l] = add_body(link.name, link.joint_name, type, body_of[p], X_body_joint, link.axis);
+        X_body[l] = Transform();
+        m.S.push_back(type == JointType::revolute ? Motion(link.axis, Vec3::Zero()) : Motion(Vec3::Zero(), link.axis));
+        lower.push_back(link.lower), upper.push_back(link.upper);
+        velocity.push_back(link.velocity), effort.push_back(link.effort);
+        damping.push_back(link.damping), friction.push_back(link.friction);
+      }
+    }
+    // I_body += X^T I_link X, with X : body frame -> link frame
+    const Inertia I_body = transform_to_parent(X_body[l], Inertia::from_com(link.mass, link.com, link.inertia));
+    (body_of[l] < 0 ? m.root_inertia : m.I[body_of[l]]) += I_body;
+    m.frame_index[link.name] = static_cast<int>(m.frames.size());
+    m.frames.push_back(Frame{link.name, body_of[l], X_body[l], link.mass});
+  }
+
+  auto to_vector = [](const std::vector<double>& x) {
+    return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size())));
+  };
+  m.lower_position_limit = to_vector(lower);
+  m.upper_position_limit = to_vector(upper);
+  m.velocity_limit = to_vector(velocity);
+  m.effort_limit = to_vector(effort);
+  m.damping = to_vector(damping);
+  m.friction = to_vector(friction);
+  return model;
+}
+
+}  // namespace pyoptc

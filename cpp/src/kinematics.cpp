@@ -1,0 +1,50 @@
+#include "pyoptc/kinematics.hpp"
+
+namespace pyoptc {
+
+void forward_kinematics(const Model& model, Data& data, const ConstVec& q) {
+  for (int i = 0; i < model.n_bodies(); ++i) {
+    const int p = model.parent[i];
+    data.Xup[i] = joint_transform(model, i, q) * model.Xtree[i];
+    data.X0[i] = p < 0 ? data.Xup[i] : data.Xup[i] * data.X0[p];
+  }
+}
+
+// world -> frame
+static Transform frame_placement(const Model& model, const Data& data, int frame) {
+  const Frame& F = model.frames[frame];
+  return F.body < 0 ? F.X : F.X * data.X0[F.body];
+}
+
+Eigen::Matrix4d frame_pose(const Model& model, const Data& data, int frame) {
+  return frame_placement(model, data, frame).pose();
+}
+
+void frame_jacobian(const Model& model, const Data& data, int frame, Reference reference,
+                    Eigen::Ref<Eigen::Matrix<double, 6, Eigen::Dynamic>> J) {
+  J.setZero();
+  const Transform X0f = frame_placement(model, data, frame);
+  const Vec3& p = X0f.r;           // frame origin in the world
+  const Mat3 R = X0f.rotation();   // frame orientation in the world
+  for (int j = model.frames[frame].body; j >= 0; j = model.parent[j]) {
+    for (int k = model.idx_v[j]; k < model.idx_v[j] + model.nv_joint[j]; ++k) {
+      const Motion s = data.X0[j].apply_inverse(model.S[k]);  // column of S in world coordinates
+      Vec3 lin = s.v, ang = s.w;
+      if (reference != Reference::world) lin += s.w.cross(p);  // velocity of the point p: v_O + w x p
+      if (reference == Reference::local) lin = R.transpose() * lin, ang = R.transpose() * ang;
+      J.col(k) << lin, ang;
+    }
+  }
+}
+
+Vec3 center_of_mass(const Model& model, const Data& data) {
+  double mass = model.root_inertia.m;
+  Vec3 moment = model.root_inertia.h;  // root frame = world
+  for (int i = 0; i < model.n_bodies(); ++i) {
+    mass += model.I[i].m;
+    moment += transform_to_parent(data.X0[i], model.I[i]).h;
+  }
+  return mass > 0 ? Vec3(moment / mass) : Vec3::Zero();
+}
+
+}  // namespace pyoptc
