@@ -10,7 +10,12 @@ namespace pyoptc::bind {
 
 using ModelPtr = std::shared_ptr<Model>;
 
-static ModelPtr mutable_ptr(std::shared_ptr<const Model> m) { return std::const_pointer_cast<Model>(m); }
+// Hands the model to Python, turning its build warnings into Python UserWarnings.
+static ModelPtr to_python(std::shared_ptr<const Model> m) {
+  for (const std::string& w : m->warnings)
+    if (PyErr_WarnEx(PyExc_UserWarning, w.c_str(), 2) < 0) throw py::error_already_set();
+  return std::const_pointer_cast<Model>(m);
+}
 
 static LinkJoint parse_joint(const std::string& s) {
   if (s == "fixed") return LinkJoint::fixed;
@@ -41,8 +46,12 @@ the parent body; every URDF link remains a frame (frame_names).)doc");
           [](const py::object& source, bool floating_base, const py::object& gravity) {
             const std::string text = py::str(py::module_::import("os").attr("fspath")(source));
             const Vec3 g = gravity.is_none() ? Vec3(0, 0, -9.81) : to_vec3(gravity, "gravity");
-            py::gil_scoped_release release;
-            return mutable_ptr(model_from_urdf(text, floating_base, g));
+            std::shared_ptr<const Model> model;
+            {
+              py::gil_scoped_release release;
+              model = model_from_urdf(text, floating_base, g);
+            }
+            return to_python(model);
           },
           py::arg("path_or_xml"), py::arg("floating_base") = false, py::arg("gravity") = py::none(),
           R"doc(Load a URDF file (path) or URDF XML text.
@@ -106,6 +115,8 @@ Raises URDFError (a ValueError) naming the problem for malformed or non-physical
       .def_property_readonly("damping", [](const Model& s) { return Eigen::VectorXd(s.damping); }, "(nv,) viscous [N m s/rad]")
       .def_property_readonly("friction", [](const Model& s) { return Eigen::VectorXd(s.friction); }, "(nv,) Coulomb [N m]")
       .def_property_readonly("total_mass", &Model::total_mass, "[kg], all links")
+      .def_property_readonly("warnings", [](const Model& s) { return s.warnings; },
+                             "Doubtful input found while building (also issued as UserWarning).")
       .def("frame_mass", [](const Model& s, const std::string& name) { return s.frames[s.frame_id(name)].link_mass; },
            py::arg("frame"), "Mass [kg] of one URDF link.")
       .def("has_frame", [](const Model& s, const std::string& name) { return s.frame_index.count(name) > 0; })
@@ -224,7 +235,7 @@ damping (viscous) and friction (Coulomb).)doc")
       .def(
           "build",
           [](const ModelBuilder& b, bool floating_base, const py::object& gravity) {
-            return mutable_ptr(b.build(floating_base, gravity.is_none() ? Vec3(0, 0, -9.81) : to_vec3(gravity, "gravity")));
+            return to_python(b.build(floating_base, gravity.is_none() ? Vec3(0, 0, -9.81) : to_vec3(gravity, "gravity")));
           },
           py::arg("floating_base") = false, py::arg("gravity") = py::none(), "Make the immutable Model.");
 }

@@ -31,7 +31,8 @@ Mat3 rotation_from_rpy(const Vec3& rpy) {
       .toRotationMatrix();
 }
 
-void validate_inertial(const std::string& what, double mass, const Vec3& com, const Mat3& inertia) {
+void validate_inertial(const std::string& what, double mass, const Vec3& com, const Mat3& inertia,
+                       std::vector<std::string>& warnings) {
   require(std::isfinite(mass), what + ": mass is not finite (" + std::to_string(mass) + ")");
   require(mass >= 0.0, what + ": negative mass " + std::to_string(mass));
   require(com.allFinite(), what + ": center of mass is not finite " + str(com));
@@ -44,14 +45,14 @@ void validate_inertial(const std::string& what, double mass, const Vec3& com, co
   const double tol = 1e-9 * scale;
   require(l.minCoeff() >= -tol, what + ": inertia is not positive semi-definite (principal moments " +
                                     str(l) + ")");
-  require(l[0] + l[1] >= l[2] - 1e-6 * scale,
-          what + ": inertia violates the triangle inequality I1 + I2 >= I3 (principal moments " + str(l) +
-              "), not a physical rigid body");
+  if (l[0] + l[1] < l[2] - 1e-6 * scale)
+    warnings.push_back(what + ": inertia violates the triangle inequality I1 + I2 >= I3 (principal moments " +
+                       str(l) + "): no physical rigid body has it");
 }
 
 ModelBuilder::ModelBuilder(const std::string& root, double mass, const Vec3& com, const Mat3& inertia) {
   require(!root.empty(), "the root link needs a name");
-  validate_inertial("link '" + root + "'", mass, com, inertia);
+  validate_inertial("link '" + root + "'", mass, com, inertia, warnings_);
   LinkSpec spec;
   spec.name = root;
   spec.mass = mass;
@@ -69,7 +70,7 @@ void ModelBuilder::add_link(LinkSpec link) {
   if (link.joint_name.empty()) link.joint_name = link.parent + "_to_" + link.name;
   const std::string joint = "joint '" + link.joint_name + "'";
   require(!joint_names_.count(link.joint_name), "duplicate joint name '" + link.joint_name + "'");
-  validate_inertial(what, link.mass, link.com, link.inertia);
+  validate_inertial(what, link.mass, link.com, link.inertia, warnings_);
   require(link.origin.E.allFinite() && link.origin.r.allFinite(), joint + ": origin is not finite");
   require((link.origin.E * link.origin.E.transpose() - Mat3::Identity()).cwiseAbs().maxCoeff() < 1e-9,
           joint + ": origin rotation is not orthonormal");
@@ -102,6 +103,7 @@ std::shared_ptr<const Model> ModelBuilder::build(bool floating_base, const Vec3&
   Model& m = *model;
   m.floating_base = floating_base;
   m.gravity = gravity;
+  m.warnings = warnings_;
 
   const int n_links = static_cast<int>(links_.size());
   std::vector<std::vector<int>> children(n_links);

@@ -4,6 +4,8 @@
 #include <fstream>
 #include <mutex>
 #include <sstream>
+#include <unordered_map>
+#include <unordered_set>
 
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
@@ -35,6 +37,8 @@ urdf::ModelInterfaceSharedPtr parse(const std::string& xml) {
     handler.errors += std::string(handler.errors.empty() ? "" : "; ") + e.what();
   }
   console_bridge::restorePreviousOutputHandler();
+  // urdfdom drops some malformed elements (e.g. a NaN <mass>) with only an error message.
+  if (!handler.errors.empty()) throw ModelError("invalid URDF: " + handler.errors);
   if (!robot) throw ModelError("invalid URDF: " + (handler.errors.empty() ? "urdfdom could not parse it" : handler.errors));
   return robot;
 }
@@ -55,7 +59,7 @@ Transform to_transform(const urdf::Pose& pose) {  // parent -> child
                               Vec3(pose.position.x, pose.position.y, pose.position.z));
 }
 
-// mass, com, inertia about the com in link axes
+// mass, com, inertia about the com in link axes (validated by the builder)
 void read_inertial(const urdf::Link& link, double& mass, Vec3& com, Mat3& inertia) {
   mass = 0.0, com.setZero(), inertia.setZero();
   if (!link.inertial) return;
@@ -63,9 +67,7 @@ void read_inertial(const urdf::Link& link, double& mass, Vec3& com, Mat3& inerti
   const Transform X = to_transform(in.origin);
   Mat3 Ic;
   Ic << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
-  const std::string what = "link '" + link.name + "'";
-  validate_inertial(what, in.mass, X.r, Ic);
-  if (!X.E.allFinite()) throw ModelError(what + ": inertial origin is not finite");
+  if (!X.E.allFinite() || !X.r.allFinite()) throw ModelError("link '" + link.name + "': inertial origin is not finite");
   mass = in.mass;
   com = X.r;
   inertia = X.rotation() * Ic * X.rotation().transpose();
@@ -101,21 +103,26 @@ std::shared_ptr<const Model> model_from_urdf(const std::string& path_or_xml, boo
   read_inertial(*root, mass, com, inertia);
   ModelBuilder builder(root->name, mass, com, inertia);
 
-  // Depth-first, children in urdfdom's order (the order Pinocchio uses too).
-  std::vector<urdf::LinkConstSharedPtr> stack{root};
-  size_t n_visited = 0;
+  // Every link has at most one parent joint (else the graph has a loop or a shared child).
+  std::unordered_map<std::string, std::string> parent_joint_of;
+  for (const auto& [name, joint] : robot->joints_) {
+    const auto [it, fresh] = parent_joint_of.emplace(joint->child_link_name, name);
+    if (!fresh)
+      throw ModelError("invalid URDF: link '" + joint->child_link_name + "' has two parent joints ('" + it->second +
+                       "' and '" + name + "'): a kinematic loop, not a tree");
+  }
+
+  // Depth-first from the root, children in urdfdom's order (sorted by joint name, as in Pinocchio).
+  std::vector<urdf::JointConstSharedPtr> stack(root->child_joints.rbegin(), root->child_joints.rend());
+  std::unordered_set<std::string> visited{root->name};
   while (!stack.empty()) {
-    const urdf::LinkConstSharedPtr link = stack.back();
+    const urdf::JointConstSharedPtr joint = stack.back();
     stack.pop_back();
-    if (++n_visited > robot->links_.size()) throw ModelError("invalid URDF: the link graph has a cycle");
-    for (auto j = link->child_joints.rbegin(); j != link->child_joints.rend(); ++j) {
-      const urdf::Joint& joint = **j;
-      const urdf::LinkConstSharedPtr child = robot->getLink(joint.child_link_name);
-      if (!child) throw ModelError("joint '" + joint.name + "': child link '" + joint.child_link_name + "' not found");
-      stack.push_back(child);
-    }
-    if (link == root) continue;
-    const urdf::JointConstSharedPtr joint = link->parent_joint;
+    const urdf::LinkConstSharedPtr link = robot->getLink(joint->child_link_name);
+    if (!link) throw ModelError("joint '" + joint->name + "': child link '" + joint->child_link_name + "' not found");
+    if (!visited.insert(link->name).second)
+      throw ModelError("invalid URDF: link '" + link->name + "' is its own ancestor (a cycle through joint '" +
+                       joint->name + "')");
     LinkSpec spec;
     spec.name = link->name;
     spec.parent = joint->parent_link_name;
@@ -131,10 +138,12 @@ std::shared_ptr<const Model> model_from_urdf(const std::string& path_or_xml, boo
     if (joint->dynamics) spec.damping = joint->dynamics->damping, spec.friction = joint->dynamics->friction;
     read_inertial(*link, spec.mass, spec.com, spec.inertia);
     builder.add_link(std::move(spec));
+    stack.insert(stack.end(), link->child_joints.rbegin(), link->child_joints.rend());
   }
-  if (n_visited != robot->links_.size())
-    throw ModelError("invalid URDF: " + std::to_string(robot->links_.size() - n_visited) +
-                     " link(s) are not connected to the root link '" + root->name + "'");
+  for (const auto& [name, link] : robot->links_)
+    if (!visited.count(name))
+      throw ModelError("invalid URDF: link '" + name + "' is not connected to the root link '" + root->name +
+                       "' (a cycle or a second tree)");
   return builder.build(floating_base, gravity);
 }
 

@@ -41,13 +41,17 @@ class ModelBuilder {
   std::vector<LinkSpec> links_;  // links_[0] is the root
   std::unordered_map<std::string, int> index_;
   std::unordered_map<std::string, int> joint_names_;
+  std::vector<std::string> warnings_;
 };
 
 // R = Rz(yaw) Ry(pitch) Rx(roll), the URDF convention.
 Mat3 rotation_from_rpy(const Vec3& rpy);
 
-// Checks mass >= 0, inertia symmetric positive semi-definite and satisfying the
-// triangle inequality, everything finite. `what` names the link in messages.
-void validate_inertial(const std::string& what, double mass, const Vec3& com, const Mat3& inertia);
+// Checks mass >= 0, inertia symmetric positive semi-definite, everything finite (throws
+// ModelError), and the triangle inequality I1 + I2 >= I3 of physical bodies: its violation
+// (common in CAD-exported URDFs, harmless to the algorithms) goes to `warnings`.
+// `what` names the link in messages.
+void validate_inertial(const std::string& what, double mass, const Vec3& com, const Mat3& inertia,
+                       std::vector<std::string>& warnings);
 
 }  // namespace pyoptc

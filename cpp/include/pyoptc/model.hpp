@@ -48,6 +48,8 @@ struct Model {
   Eigen::VectorXd lower_position_limit, upper_position_limit;
   Eigen::VectorXd velocity_limit, effort_limit, damping, friction;
 
+  std::vector<std::string> warnings;  // doubtful but usable input found while building
+
   int n_bodies() const { return static_cast<int>(parent.size()); }
   // Index of a frame by name; throws InvalidArgument naming it when unknown.
   int frame_id(const std::string& name) const;

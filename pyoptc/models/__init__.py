@@ -1,0 +1,19 @@
+"""Robot models shipped with pyoptc (URDF files in this folder)."""
+from __future__ import annotations
+
+from pathlib import Path
+
+_HERE = Path(__file__).resolve().parent
+
+
+def available() -> list[str]:
+    """Names of the shipped models."""
+    return sorted(p.stem for p in _HERE.glob("*.urdf"))
+
+
+def path(name: str) -> str:
+    """Path of the shipped URDF `name` (see available())."""
+    p = _HERE / f"{name}.urdf"
+    if not p.is_file():
+        raise ValueError(f"unknown shipped model {name!r}; available: {', '.join(available())}")
+    return str(p)

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Set up everything on a fresh Debian machine, then run the demo or the tests.
+#   bash run.sh demo    |    bash run.sh test [pytest args...]
+set -euo pipefail
+cd "$(dirname "$0")"
+what="${1:-demo}"; shift || true
+
+# System packages: Eigen and urdfdom (+ a compiler), through sudo when not root.
+missing=()
+for pkg in libeigen3-dev liburdfdom-dev g++; do
+  dpkg -s "$pkg" >/dev/null 2>&1 || missing+=("$pkg")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  sudo=""; [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}"
+fi
+
+# Python environment and the (editable, release) build.
+[ -x .venv/bin/python ] || "${PYTHON:-python3}" -m venv .venv
+pip() { .venv/bin/python -m pip --disable-pip-version-check -q "$@"; }
+stamp=".venv/.deps-$(sha1sum pyproject.toml | cut -c1-12)"
+if [ ! -f "$stamp" ]; then
+  pip install --upgrade pip
+  pip install "scikit-build-core>=0.10" "pybind11>=2.12" cmake ninja
+  pip install numpy casadi matplotlib tqdm pytest pin example-robot-data
+  touch "$stamp"
+fi
+pip install --no-build-isolation --no-deps -e .
+
+case "$what" in
+  demo) exec .venv/bin/python examples/demo.py "$@" ;;
+  test) exec .venv/bin/pytest -q "$@" ;;
+  *) echo "usage: bash run.sh demo|test" >&2; exit 2 ;;
+esac
