@@ -9,10 +9,18 @@ Input to_input(const py::handle& x, const std::string& name, long n, bool allow_
   Input in;
   in.name = name;
   in.n = n;
-  try {
-    in.array = Array::ensure(x);
-  } catch (const py::error_already_set&) {
+  // Fast path: a C-contiguous float64 ndarray is used as is (no conversion call).
+  const auto& api = py::detail::npy_api::get();
+  if (api.PyArray_Check_(x.ptr())) {
+    const auto* arr = py::detail::array_proxy(x.ptr());
+    if (py::detail::array_descriptor_proxy(arr->descr)->type_num == api.NPY_DOUBLE_ &&
+        (arr->flags & api.NPY_ARRAY_C_CONTIGUOUS_))
+      in.array = py::reinterpret_borrow<Array>(x);
   }
+  if (!in.array) try {
+      in.array = Array::ensure(x);
+    } catch (const py::error_already_set&) {
+    }
   if (!in.array) {
     PyErr_Clear();
     throw InvalidArgument(name + " must be an array of numbers (could not convert " +
@@ -23,14 +31,14 @@ Input to_input(const py::handle& x, const std::string& name, long n, bool allow_
     for (py::ssize_t d = 0; d < in.array.ndim(); ++d) s += (d ? ", " : "") + std::to_string(in.array.shape(d));
     return s + (in.array.ndim() == 1 ? ",)" : ")");
   };
-  const std::string expected = allow_batch ? "(" + std::to_string(n) + ",) or (N, " + std::to_string(n) + ")"
-                                           : "(" + std::to_string(n) + ",)";
   if (in.array.ndim() == 1 && in.array.shape(0) == n) {
     in.batch = -1;
   } else if (allow_batch && in.array.ndim() == 2 && in.array.shape(1) == n) {
     in.batch = in.array.shape(0);
   } else {
-    throw InvalidArgument(name + " has shape " + shape() + ", expected " + expected);
+    const std::string n_ = std::to_string(n);
+    throw InvalidArgument(name + " has shape " + shape() + ", expected (" + n_ + ",)" +
+                          (allow_batch ? " or (N, " + n_ + ")" : ""));
   }
   const double* p = in.array.data();
   for (py::ssize_t k = 0; k < in.array.size(); ++k)

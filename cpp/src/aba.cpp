@@ -12,7 +12,7 @@ void aba(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, c
   // Pass 1, outward: velocities, velocity-product accelerations c, bias forces.
   for (int i = 0; i < nb; ++i) {
     const int p = model.parent[i];
-    data.Xup[i] = joint_transform(model, i, q) * model.Xtree[i];
+    data.Xup[i] = joint_placement(model, i, q);
     const Motion vJ = joint_velocity(model, i, v);
     data.v[i] = p < 0 ? vJ : data.Xup[i].apply(data.v[p]) + vJ;
     data.c[i] = cross(data.v[i], vJ);

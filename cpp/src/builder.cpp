@@ -117,6 +117,10 @@ std::shared_ptr<const Model> ModelBuilder::build(bool floating_base, const Vec3&
     m.body_name.push_back(body);
     m.joint_name.push_back(joint);
     m.axis.push_back(axis);
+    int k = -1;
+    for (int c = 0; c < 3; ++c)
+      if (type != JointType::free_flyer && axis == Vec3::Unit(c)) k = c;
+    m.axis_index.push_back(k);
     m.Xtree.push_back(Xtree);
     m.I.emplace_back();
     m.idx_q.push_back(m.nq);

@@ -7,7 +7,7 @@ namespace pyoptc {
 void crba(const Model& model, Data& data, const ConstVec& q, Eigen::Ref<Eigen::MatrixXd> M) {
   const int nb = model.n_bodies();
   M.setZero();  // entries of bodies on different branches stay zero
-  for (int i = 0; i < nb; ++i) data.Xup[i] = joint_transform(model, i, q) * model.Xtree[i];
+  for (int i = 0; i < nb; ++i) data.Xup[i] = joint_placement(model, i, q);
   // Composite inertias, inward: IC_p += Xup^T IC_i Xup
   for (int i = 0; i < nb; ++i) data.IC[i] = model.I[i];
   for (int i = nb - 1; i >= 0; --i) {

@@ -8,7 +8,7 @@ double kinetic_energy(const Model& model, Data& data, const ConstVec& q, const C
   double T = 0.0;
   for (int i = 0; i < model.n_bodies(); ++i) {
     const int p = model.parent[i];
-    data.Xup[i] = joint_transform(model, i, q) * model.Xtree[i];
+    data.Xup[i] = joint_placement(model, i, q);
     const Motion vJ = joint_velocity(model, i, v);
     data.v[i] = p < 0 ? vJ : data.Xup[i].apply(data.v[p]) + vJ;
     T += 0.5 * dot(data.v[i], model.I[i] * data.v[i]);

@@ -5,7 +5,7 @@ namespace pyoptc {
 void forward_kinematics(const Model& model, Data& data, const ConstVec& q) {
   for (int i = 0; i < model.n_bodies(); ++i) {
     const int p = model.parent[i];
-    data.Xup[i] = joint_transform(model, i, q) * model.Xtree[i];
+    data.Xup[i] = joint_placement(model, i, q);
     data.X0[i] = p < 0 ? data.Xup[i] : data.Xup[i] * data.X0[p];
   }
 }

@@ -7,7 +7,7 @@ void rnea(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, 
   const Motion a0(Vec3::Zero(), -model.gravity);  // gravity as a base acceleration
   for (int i = 0; i < model.n_bodies(); ++i) {
     const int p = model.parent[i];
-    data.Xup[i] = joint_transform(model, i, q) * model.Xtree[i];
+    data.Xup[i] = joint_placement(model, i, q);
     const Motion vJ = joint_velocity(model, i, v);
     // v_i = Xup v_p + vJ,  a_i = Xup a_p + S qdd + v_i x vJ
     if (p < 0) {

@@ -11,24 +11,32 @@ namespace pyoptc {
 using ConstVec = Eigen::Ref<const Eigen::VectorXd>;
 using OutVec = Eigen::Ref<Eigen::VectorXd>;
 
-// XJ: joint frame -> body frame at configuration q.
-inline Transform joint_transform(const Model& model, int i, const ConstVec& q) {
+// Xup = XJ(q_i) Xtree_i : parent body frame -> body i at configuration q.
+inline Transform joint_placement(const Model& model, int i, const ConstVec& q) {
+  const Transform& Xtree = model.Xtree[i];
   const int iq = model.idx_q[i];
   switch (model.joint_type[i]) {
     case JointType::revolute: {
-      // E = rot(axis, q)^T = c 1 - s [u]x + (1 - c) u u^T
-      const Vec3& u = model.axis[i];
+      // XJ = (E_J, 0), E_J = rot(axis, q)^T;  Xup = (E_J Xtree.E, Xtree.r)
       const double s = std::sin(q[iq]), c = std::cos(q[iq]);
-      Mat3 E = (1.0 - c) * (u * u.transpose()) - s * skew(u);
-      E.diagonal().array() += c;
-      return {E, Vec3::Zero()};
+      const int k = model.axis_index[i];
+      if (k >= 0) {  // about a coordinate axis: E_J mixes two rows of Xtree.E
+        const int r1 = (k + 1) % 3, r2 = (k + 2) % 3;
+        Mat3 E = Xtree.E;
+        E.row(r1) = c * Xtree.E.row(r1) + s * Xtree.E.row(r2);
+        E.row(r2) = c * Xtree.E.row(r2) - s * Xtree.E.row(r1);
+        return {E, Xtree.r};
+      }
+      const Vec3& u = model.axis[i];  // E_J = c 1 - s [u]x + (1 - c) u u^T
+      Mat3 EJ = (1.0 - c) * (u * u.transpose()) - s * skew(u);
+      EJ.diagonal().array() += c;
+      return {EJ * Xtree.E, Xtree.r};
     }
-    case JointType::prismatic:
-      return {Mat3::Identity(), model.axis[i] * q[iq]};
-    case JointType::free_flyer: {
-      // q = [x y z qx qy qz qw]: base position and orientation in the world.
+    case JointType::prismatic:  // XJ = (1, u q)
+      return {Xtree.E, Xtree.r + Xtree.E.transpose() * (model.axis[i] * q[iq])};
+    case JointType::free_flyer: {  // q = [x y z qx qy qz qw]: base pose in the parent (world)
       const Eigen::Quaterniond quat(q[iq + 6], q[iq + 3], q[iq + 4], q[iq + 5]);
-      return Transform::from_pose(quat.normalized().toRotationMatrix(), q.segment<3>(iq));
+      return Transform::from_pose(quat.normalized().toRotationMatrix(), q.segment<3>(iq)) * Xtree;
     }
   }
   return {};

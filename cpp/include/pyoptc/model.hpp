@@ -33,6 +33,7 @@ struct Model {
   std::vector<JointType> joint_type;
   std::vector<std::string> joint_name, body_name;
   std::vector<Vec3> axis;           // unit joint axis in the body frame (1-dof joints)
+  std::vector<int> axis_index;      // 0, 1, 2 when axis is +x, +y, +z (cheaper XJ); else -1
   std::vector<Transform> Xtree;     // parent body frame -> joint frame at q = 0
   std::vector<Inertia> I;           // body inertia (fixed children merged), body frame
   std::vector<int> idx_q, idx_v, nq_joint, nv_joint;

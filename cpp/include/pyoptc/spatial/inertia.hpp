@@ -33,8 +33,11 @@ inline Inertia transform_to_parent(const Transform& X, const Inertia& I) {
   const Mat3 Et = X.E.transpose();
   const Vec3 h = Et * I.h;
   const Mat3 Io = Et * I.Io * X.E;
-  const Mat3 rx = skew(X.r), hx = skew(h);
-  return {I.m, h + I.m * X.r, Io - (rx * hx + hx * rx + I.m * rx * rx)};
+  // Io' = Io - ([r]x[h]x + [h]x[r]x + m [r]x[r]x), with [a]x[b]x = b a^T - (a.b) 1
+  const Vec3& r = X.r;
+  Mat3 shift = h * r.transpose() + r * h.transpose() + I.m * (r * r.transpose());
+  shift.diagonal().array() -= 2.0 * r.dot(h) + I.m * r.squaredNorm();
+  return {I.m, h + I.m * r, Io - shift};
 }
 
 // Articulated-body inertia, a symmetric 6x6 acting on (w, v):
@@ -71,11 +74,17 @@ inline ArticulatedInertia transform_to_parent(const Transform& X, const Articula
   const Mat3 P = Et * IA.M.topLeftCorner<3, 3>() * X.E;
   const Mat3 Q = Et * IA.M.topRightCorner<3, 3>() * X.E;
   const Mat3 R = Et * IA.M.bottomRightCorner<3, 3>() * X.E;
-  const Mat3 rx = skew(X.r);
-  const Mat3 rxR = rx * R;
+  // rx M computed column-wise as r x M.col(j); M rx = -(rx M^T)^T
+  const auto cross_cols = [&X](const Mat3& M) {
+    Mat3 out;
+    for (int j = 0; j < 3; ++j) out.col(j) = X.r.cross(M.col(j));
+    return out;
+  };
+  const Mat3 rxR = cross_cols(R);
+  const Mat3 rxQt = cross_cols(Q.transpose());  // = -(Q rx)^T
   const Mat3 Qp = Q + rxR;
   ArticulatedInertia out;
-  out.M.topLeftCorner<3, 3>() = P - Q * rx + rx * Q.transpose() - rxR * rx;
+  out.M.topLeftCorner<3, 3>() = P + rxQt + rxQt.transpose() + cross_cols(rxR.transpose()).transpose();
   out.M.topRightCorner<3, 3>() = Qp;
   out.M.bottomLeftCorner<3, 3>() = Qp.transpose();
   out.M.bottomRightCorner<3, 3>() = R;
