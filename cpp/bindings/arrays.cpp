@@ -11,17 +11,20 @@ Input to_input(const py::handle& x, const std::string& name, long n, bool allow_
   in.n = n;
   // Fast path: a C-contiguous float64 ndarray is used as is (no conversion call).
   const auto& api = py::detail::npy_api::get();
+  bool converted = false;
   if (api.PyArray_Check_(x.ptr())) {
     const auto* arr = py::detail::array_proxy(x.ptr());
     if (py::detail::array_descriptor_proxy(arr->descr)->type_num == api.NPY_DOUBLE_ &&
-        (arr->flags & api.NPY_ARRAY_C_CONTIGUOUS_))
+        (arr->flags & api.NPY_ARRAY_C_CONTIGUOUS_)) {
       in.array = py::reinterpret_borrow<Array>(x);
-  }
-  if (!in.array) try {
-      in.array = Array::ensure(x);
-    } catch (const py::error_already_set&) {
+      converted = true;
     }
-  if (!in.array) {
+  }
+  if (!converted) {
+    Array array = Array::ensure(x);  // a null handle when x cannot be converted
+    if (array) in.array = std::move(array), converted = true;
+  }
+  if (!converted) {
     PyErr_Clear();
     throw InvalidArgument(name + " must be an array of numbers (could not convert " +
                           std::string(py::str(py::type::of(x).attr("__name__"))) + " to float64)");
