@@ -19,7 +19,18 @@ from ._core import (  # noqa: F401
     rnea,
 )
 from .dh import DHJoint, model_from_dh  # noqa: F401
+from .simulation import SimulationResult, simulate, simulate_batch  # noqa: F401
+from . import control  # noqa: F401
+from .crosscheck import crosscheck  # noqa: F401  (imports casadi only when it runs)
 
 Model.from_dh = staticmethod(model_from_dh)
 
 __version__ = "0.1.0"
+
+
+def __getattr__(name):  # pyoptc.symbolic (the CasADi mirror) imports casadi: load it on first use
+    if name == "symbolic":
+        import importlib
+
+        return importlib.import_module(".symbolic", __name__)
+    raise AttributeError(f"module 'pyoptc' has no attribute {name!r}")

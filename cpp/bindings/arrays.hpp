@@ -12,6 +12,7 @@ namespace pyoptc::bind {
 
 namespace py = pybind11;
 using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+using ModelPtr = std::shared_ptr<Model>;  // the holder of Model in Python (immutable: read-only API)
 
 // A (n,) vector or an (N, n) batch of them; rows(i) gives row i (a 1-D input repeats).
 struct Input {

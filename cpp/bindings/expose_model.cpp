@@ -8,7 +8,6 @@
 
 namespace pyoptc::bind {
 
-using ModelPtr = std::shared_ptr<Model>;
 
 // Hands the model to Python, turning its build warnings into Python UserWarnings.
 static ModelPtr to_python(std::shared_ptr<const Model> m) {
@@ -43,7 +42,7 @@ the parent body; every URDF link remains a frame (frame_names).)doc");
   model
       .def_static(
           "from_urdf",
-          [](const py::object& source, bool floating_base, const py::object& gravity) {
+          [](const py::object& source, bool floating_base, const py::object& gravity, bool joint_friction) {
             const std::string text = py::str(py::module_::import("os").attr("fspath")(source));
             const Vec3 g = gravity.is_none() ? Vec3(0, 0, -9.81) : to_vec3(gravity, "gravity");
             std::shared_ptr<const Model> model;
@@ -51,22 +50,56 @@ the parent body; every URDF link remains a frame (frame_names).)doc");
               py::gil_scoped_release release;
               model = model_from_urdf(text, floating_base, g);
             }
+            if (joint_friction) {
+              auto with_friction = std::make_shared<Model>(*model);
+              with_friction->joint_friction = true;
+              model = with_friction;
+            }
             return to_python(model);
           },
           py::arg("path_or_xml"), py::arg("floating_base") = false, py::arg("gravity") = py::none(),
+          py::arg("joint_friction") = false,
           R"doc(Load a URDF file (path) or URDF XML text.
 
 floating_base: add a free-flyer root joint (q += 7 [x y z qx qy qz qw], v += 6 [linear, angular] in the base frame).
 gravity: (3,) [m/s^2] in the world frame, default [0, 0, -9.81].
+joint_friction: apply the URDF <dynamics damping= friction=> (viscous, Coulomb) in rnea/aba.
 Raises URDFError (a ValueError) naming the problem for malformed or non-physical files.)doc")
       .def(
           "copy_with",
-          [](const Model& self, const py::object& gravity) {
+          [](const Model& self, const py::object& gravity, const py::object& damping, const py::object& friction,
+             const py::object& armature, const py::object& joint_friction, const py::object& coulomb_smoothing) {
             auto copy = std::make_shared<Model>(self);
             if (!gravity.is_none()) copy->gravity = to_vec3(gravity, "gravity");
+            const auto non_negative = [&](const py::object& x, const char* name, Eigen::VectorXd& out) {
+              if (x.is_none()) return;
+              out = py::isinstance<py::float_>(x) || py::isinstance<py::int_>(x)
+                        ? Eigen::VectorXd::Constant(self.nv, x.cast<double>())
+                        : to_vector(x, name, self.nv);
+              if (!out.allFinite() || out.minCoeff() < 0)
+                throw InvalidArgument(std::string(name) + " must be finite and >= 0");
+              if (self.floating_base) out.head<6>().setZero();  // the free-flyer has no motor
+            };
+            non_negative(damping, "damping", copy->damping);
+            non_negative(friction, "friction", copy->friction);
+            non_negative(armature, "armature", copy->armature);
+            if (!joint_friction.is_none()) copy->joint_friction = joint_friction.cast<bool>();
+            if (!coulomb_smoothing.is_none()) {
+              const double eps = coulomb_smoothing.cast<double>();
+              if (!(eps >= 0 && std::isfinite(eps))) throw InvalidArgument("coulomb_smoothing must be finite and >= 0");
+              copy->coulomb_smoothing = eps;
+            }
             return copy;
           },
-          py::arg("gravity") = py::none(), "A copy of this model with other gravity (3,) [m/s^2].")
+          py::arg("gravity") = py::none(), py::arg("damping") = py::none(), py::arg("friction") = py::none(),
+          py::arg("armature") = py::none(), py::arg("joint_friction") = py::none(),
+          py::arg("coulomb_smoothing") = py::none(),
+          R"doc(A copy of this model with some parameters changed (the model itself is immutable).
+
+gravity (3,) [m/s^2]; damping (nv,) viscous b [N m s/rad]; friction (nv,) Coulomb c [N m];
+armature (nv,) rotor inertia [kg m^2] added to M's diagonal (a scalar sets every joint);
+joint_friction: apply b v + c sign(v) in rnea/aba (off by default);
+coulomb_smoothing eps [rad/s]: use c tanh(v / eps) instead of c sign(v) (0: exact sign).)doc")
       .def_property_readonly("nq", [](const Model& s) { return s.nq; }, "Number of position coordinates.")
       .def_property_readonly("nv", [](const Model& s) { return s.nv; }, "Number of velocity coordinates.")
       .def_property_readonly("floating_base", [](const Model& s) { return s.floating_base; })
@@ -114,6 +147,11 @@ Raises URDFError (a ValueError) naming the problem for malformed or non-physical
       .def_property_readonly("effort_limit", [](const Model& s) { return Eigen::VectorXd(s.effort_limit); }, "(nv,)")
       .def_property_readonly("damping", [](const Model& s) { return Eigen::VectorXd(s.damping); }, "(nv,) viscous [N m s/rad]")
       .def_property_readonly("friction", [](const Model& s) { return Eigen::VectorXd(s.friction); }, "(nv,) Coulomb [N m]")
+      .def_property_readonly("armature", [](const Model& s) { return Eigen::VectorXd(s.armature); }, "(nv,) rotor inertia [kg m^2]")
+      .def_property_readonly("joint_friction", [](const Model& s) { return s.joint_friction; },
+                             "Whether damping and friction act in rnea/aba (see copy_with).")
+      .def_property_readonly("coulomb_smoothing", [](const Model& s) { return s.coulomb_smoothing; },
+                             "eps [rad/s] of c tanh(v / eps); 0: exact c sign(v).")
       .def_property_readonly("total_mass", &Model::total_mass, "[kg], all links")
       .def_property_readonly("warnings", [](const Model& s) { return s.warnings; },
                              "Doubtful input found while building (also issued as UserWarning).")

@@ -7,6 +7,7 @@ namespace py = pybind11;
 namespace pyoptc::bind {
 void expose_model(py::module_& m);
 void expose_algorithms(py::module_& m);
+void expose_simulation(py::module_& m);
 }  // namespace pyoptc::bind
 
 PYBIND11_MODULE(_core, m) {
@@ -14,4 +15,5 @@ PYBIND11_MODULE(_core, m) {
   py::register_exception<pyoptc::ModelError>(m, "URDFError", PyExc_ValueError);
   pyoptc::bind::expose_model(m);
   pyoptc::bind::expose_algorithms(m);
+  pyoptc::bind::expose_simulation(m);
 }

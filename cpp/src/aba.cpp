@@ -1,42 +1,61 @@
+// Articulated-body algorithm (Featherstone), with the classical accelerations of rnea.cpp.
+// The CasADi twin (pyoptc/symbolic/aba.py) is the same code.
 #include "pyoptc/aba.hpp"
 
-#include <Eigen/LU>
+#include <Eigen/Cholesky>
 
 #include "pyoptc/errors.hpp"
+#include "pyoptc/friction.hpp"
 
 namespace pyoptc {
 
 void aba(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, const ConstVec& tau,
          OutVec a, const Force* fext) {
   const int nb = model.n_bodies();
-  // Pass 1, outward: velocities, velocity-product accelerations c, bias forces.
+  // Pass 1, outward: angular velocities, velocity-product accelerations c, bias forces
+  // (classical accelerations, as in rnea.cpp).
   for (int i = 0; i < nb; ++i) {
     const int p = model.parent[i];
-    data.Xup[i] = joint_placement(model, i, q);
+    const Transform& Xup = data.Xup[i] = joint_placement(model, i, q);
     const Motion vJ = joint_velocity(model, i, v);
-    data.v[i] = p < 0 ? vJ : data.Xup[i].apply(data.v[p]) + vJ;
-    data.c[i] = cross(data.v[i], vJ);
+    // w_i = E w_p + wJ,  c_i = Xup (0, w_p x (w_p x r)) + c_J
+    Vec3 wp = Vec3::Zero();
+    data.c[i] = Motion::Zero();
+    if (p >= 0) {
+      wp = Xup.rotate(data.w[p]);
+      data.c[i].v = Xup.rotate(centripetal(data.w[p], Xup.r));
+    }
+    data.c[i] += joint_velocity_product(wp, vJ);
+    data.w[i] = wp + vJ.w;
     const Inertia& I = model.I[i];
     data.IA[i] = ArticulatedInertia(I);
-    data.pA[i] = cross(data.v[i], I * data.v[i]);  // pA = v x* I v - fext
+    data.pA[i] = I.bias(data.w[i]);  // pA = (w x Io w, w x (w x h)) - fext
     if (fext) data.pA[i] -= fext[i];
   }
   // Pass 2, inward: articulated inertias IA and bias forces pA.
   for (int i = nb - 1; i >= 0; --i) {
     const int k0 = model.idx_v[i], nj = model.nv_joint[i];
-    // U = IA S,  D = S^T U,  u = tau - S^T pA
+    // U = IA S,  D = S^T U + armature,  u = tau - friction(v) - S^T pA
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> D(nj, nj);
     for (int k = 0; k < nj; ++k) {
       data.U[k0 + k] = data.IA[i] * model.S[k0 + k];
-      data.u[k0 + k] = tau[k0 + k] - dot(model.S[k0 + k], data.pA[i]);
+      data.u[k0 + k] = tau[k0 + k] - friction_torque(model, k0 + k, v[k0 + k]) - dot(model.S[k0 + k], data.pA[i]);
       for (int l = 0; l < nj; ++l) D(l, k) = dot(model.S[k0 + l], data.U[k0 + k]);
+      D(k, k) += model.armature[k0 + k];
     }
-    if (!(D.diagonal().minCoeff() > 0.0))
-      throw InvalidArgument("singular mass matrix: joint '" + model.joint_name[i] +
-                            "' moves no inertia (its subtree is massless)");
     Mat6& Dinv = data.Dinv[i];
-    if (nj == 1) Dinv(0, 0) = 1.0 / D(0, 0);
-    else Dinv.topLeftCorner(nj, nj) = D.inverse();
+    bool positive = nj == 1 ? D(0, 0) > 0.0 : false;
+    if (nj == 1) {
+      Dinv(0, 0) = 1.0 / D(0, 0);
+    } else {
+      const Eigen::LLT<decltype(D)> llt(D);
+      positive = llt.info() == Eigen::Success;
+      Dinv.topLeftCorner(nj, nj) = llt.solve(decltype(D)::Identity(nj, nj));
+    }
+    if (!positive)
+      throw InvalidArgument("singular mass matrix at joint '" + model.joint_name[i] +
+                            "': the inertia it moves vanishes in some direction (a massless subtree, or a "
+                            "massless body whose child joint spins about the same axis)");
     const int p = model.parent[i];
     if (p < 0) continue;
     // Ia = IA - U D^-1 U^T,  pa = pA + Ia c + U D^-1 u

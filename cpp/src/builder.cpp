@@ -180,6 +180,11 @@ std::shared_ptr<const Model> ModelBuilder::build(bool floating_base, const Vec3&
     m.frames.push_back(Frame{link.name, body_of[l], X_body[l], link.mass});
   }
 
+  // Depth-first numbering makes every subtree a contiguous range of bodies and dofs.
+  m.subtree_nv = m.nv_joint;
+  for (int i = m.n_bodies() - 1; i > 0; --i)
+    if (m.parent[i] >= 0) m.subtree_nv[m.parent[i]] += m.subtree_nv[i];
+
   auto to_vector = [](const std::vector<double>& x) {
     return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size())));
   };
@@ -189,6 +194,7 @@ std::shared_ptr<const Model> ModelBuilder::build(bool floating_base, const Vec3&
   m.effort_limit = to_vector(effort);
   m.damping = to_vector(damping);
   m.friction = to_vector(friction);
+  m.armature = Eigen::VectorXd::Zero(m.nv);
   return model;
 }
 

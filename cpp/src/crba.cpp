@@ -1,33 +1,44 @@
+// Composite-rigid-body algorithm. One inward pass: body i's composite inertia IC_i is complete
+// when i is reached (children have larger indices); the force columns F = IC S of every dof in
+// i's subtree (a contiguous range) are then projected on S_i and carried to the parent frame.
 #include "pyoptc/crba.hpp"
-
-#include "pyoptc/kinematics.hpp"
 
 namespace pyoptc {
 
 void crba(const Model& model, Data& data, const ConstVec& q, Eigen::Ref<Eigen::MatrixXd> M) {
   const int nb = model.n_bodies();
   M.setZero();  // entries of bodies on different branches stay zero
-  for (int i = 0; i < nb; ++i) data.Xup[i] = joint_placement(model, i, q);
-  // Composite inertias, inward: IC_p += Xup^T IC_i Xup
-  for (int i = 0; i < nb; ++i) data.IC[i] = model.I[i];
-  for (int i = nb - 1; i >= 0; --i) {
-    const int p = model.parent[i];
-    if (p >= 0) data.IC[p] += transform_to_parent(data.Xup[i], data.IC[i]);
-  }
-  // M_ij = S_j^T X_j..i^T IC_i S_i for every ancestor j of i
   for (int i = 0; i < nb; ++i) {
-    for (int k = model.idx_v[i]; k < model.idx_v[i] + model.nv_joint[i]; ++k) {
-      Force F = data.IC[i] * model.S[k];
-      for (int j = i;;) {
-        for (int l = model.idx_v[j]; l < model.idx_v[j] + model.nv_joint[j]; ++l)
-          M(l, k) = M(k, l) = dot(model.S[l], F);
-        const int p = model.parent[j];
-        if (p < 0) break;
-        F = data.Xup[j].apply_transpose(F);
-        j = p;
-      }
+    data.Xup[i] = joint_placement(model, i, q);
+    data.IC[i] = model.I[i];
+  }
+  auto& F = data.F;
+  for (int i = nb - 1; i >= 0; --i) {
+    const int k0 = model.idx_v[i], nj = model.nv_joint[i], ns = model.subtree_nv[i];
+    // F_k = IC_i S_k for the dofs of joint i
+    for (int k = k0; k < k0 + nj; ++k) {
+      const Force f = data.IC[i] * model.S[k];
+      F.col(k) << f.n, f.f;
+    }
+    // M_kj = S_k^T F_j for j in the subtree of i
+    for (int k = k0; k < k0 + nj; ++k) {
+      Vec6 s;
+      s << model.S[k].w, model.S[k].v;
+      for (int j = k0; j < k0 + ns; ++j) M(j, k) = M(k, j) = s.dot(F.col(j));
+    }
+    const int p = model.parent[i];
+    if (p < 0) continue;
+    // IC_p += Xup^T IC_i Xup;  F <- Xup^T F  (to the parent frame: f' = E^T f, n' = E^T n + r x f')
+    const Transform& X = data.Xup[i];
+    data.IC[p] += transform_to_parent(X, data.IC[i]);
+    const Mat3 Et = X.E.transpose();
+    for (int j = k0; j < k0 + ns; ++j) {
+      const Vec3 fj = Et * F.col(j).tail<3>();
+      F.col(j).head<3>() = Et * F.col(j).head<3>() + X.r.cross(fj);
+      F.col(j).tail<3>() = fj;
     }
   }
+  M.diagonal() += model.armature;  // rotor inertia
 }
 
 }  // namespace pyoptc

@@ -5,7 +5,7 @@
 namespace pyoptc {
 
 double kinetic_energy(const Model& model, Data& data, const ConstVec& q, const ConstVec& v) {
-  double T = 0.0;
+  double T = 0.5 * v.dot(model.armature.cwiseProduct(v));  // rotors
   for (int i = 0; i < model.n_bodies(); ++i) {
     const int p = model.parent[i];
     data.Xup[i] = joint_placement(model, i, q);

@@ -1,4 +1,14 @@
+// Recursive Newton-Euler (Featherstone's passes; Craig's classical accelerations).
+//
+// The body acceleration carried outward, a_i = (angular acceleration, acceleration of the
+// body-fixed point at the origin), is the classical one: it differs from the spatial
+// acceleration by (0, w_i x v_i). Then only angular velocities are needed:
+//   a_i = Xup (a_p + (0, w_p x (w_p x r))) + S qdd + c_J(E w_p, vJ)
+//   f_i = I a_i + (w x Io w, w x (w x h))        (= I a_spatial + v x* I v)
+// The CasADi twin (pyoptc/symbolic/rnea.py) is the same code.
 #include "pyoptc/rnea.hpp"
+
+#include "pyoptc/friction.hpp"
 
 namespace pyoptc {
 
@@ -7,24 +17,26 @@ void rnea(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, 
   const Motion a0(Vec3::Zero(), -model.gravity);  // gravity as a base acceleration
   for (int i = 0; i < model.n_bodies(); ++i) {
     const int p = model.parent[i];
-    data.Xup[i] = joint_placement(model, i, q);
+    const Transform& Xup = data.Xup[i] = joint_placement(model, i, q);
     const Motion vJ = joint_velocity(model, i, v);
-    // v_i = Xup v_p + vJ,  a_i = Xup a_p + S qdd + v_i x vJ
-    if (p < 0) {
-      data.v[i] = vJ;
-      data.a[i] = data.Xup[i].apply(a0) + joint_velocity(model, i, a);
-    } else {
-      data.v[i] = data.Xup[i].apply(data.v[p]) + vJ;
-      data.a[i] = data.Xup[i].apply(data.a[p]) + joint_velocity(model, i, a) + cross(data.v[i], vJ);
+    // w_i = E w_p + wJ,  a_i = Xup (a_p + (0, w_p x (w_p x r))) + S qdd + c_J
+    Vec3 wp = Vec3::Zero();
+    Motion ap = a0;
+    if (p >= 0) {
+      wp = Xup.rotate(data.w[p]);
+      ap = data.a[p] + Motion(Vec3::Zero(), centripetal(data.w[p], Xup.r));
     }
-    // f_i = I a_i + v_i x* I v_i - fext_i
+    data.a[i] = Xup.apply(ap) + joint_velocity(model, i, a) + joint_velocity_product(wp, vJ);
+    data.w[i] = wp + vJ.w;
+    // f_i = I a_i + (w x Io w, w x (w x h)) - fext_i
     const Inertia& I = model.I[i];
-    data.f[i] = I * data.a[i] + cross(data.v[i], I * data.v[i]);
+    data.f[i] = I * data.a[i] + I.bias(data.w[i]);
     if (fext) data.f[i] -= fext[i];
   }
   for (int i = model.n_bodies() - 1; i >= 0; --i) {
-    // tau_i = S^T f_i;  f_p += Xup^T f_i
-    for (int k = model.idx_v[i]; k < model.idx_v[i] + model.nv_joint[i]; ++k) tau[k] = dot(model.S[k], data.f[i]);
+    // tau_i = S^T f_i + armature a_i + friction(v_i);  f_p += Xup^T f_i
+    for (int k = model.idx_v[i]; k < model.idx_v[i] + model.nv_joint[i]; ++k)
+      tau[k] = dot(model.S[k], data.f[i]) + model.armature[k] * a[k] + friction_torque(model, k, v[k]);
     const int p = model.parent[i];
     if (p >= 0) data.f[p] += data.Xup[i].apply_transpose(data.f[i]);
   }

@@ -3,14 +3,17 @@
 A *scalar* is either a Python ``float`` (a model parameter, known when the graph is built)
 or a ``casadi.SX`` 1x1 expression. Products and sums fold numbers at build time and skip
 exact zeros, ones and minus ones, so a numeric model parameter costs an instruction only
-where it really multiplies a symbol. Nothing is rounded or dropped: an entry of 1e-12 is
-multiplied like any other, the graph evaluates to the same value as the dense formula.
+where it really multiplies a symbol. Nothing is approximated: an entry of 1e-12 is multiplied
+like any other and the graph evaluates to the value of the dense formula (up to round-off; the
+two places that recognize round-off as an exact zero say so: add_term and model._rotation).
 
 A 3-vector is a tuple of 3 scalars; a 3x3 matrix is a tuple of 3 rows. Symmetric results
 are built from their upper triangle and mirrored (the same node on both sides).
 """
 
 from __future__ import annotations
+
+import casadi as cs
 
 ZERO3 = (0.0, 0.0, 0.0)
 IDENTITY3 = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
@@ -66,7 +69,9 @@ def sub(a, b):
 
 
 def neg(a):
-    return -a if not (isinstance(a, float) and a == 0.0) else 0.0
+    if isinstance(a, float):
+        return -a if a != 0.0 else 0.0
+    return -a
 
 
 def div(a, b):
@@ -83,6 +88,23 @@ def total(terms):
     for t in terms:
         acc = add(acc, t)
     return acc
+
+
+def combination(terms):
+    """sum c_k x_k for numeric c_k and symbolic x_k, grouping equal |c_k|: c (x_1 - x_2 + ...)."""
+    groups = {}
+    for c, x in terms:
+        if c != 0.0:
+            groups.setdefault(abs(c), []).append((c > 0.0, x))
+    out = 0.0
+    for c, xs in groups.items():
+        if not all(positive for positive, _ in xs) and not any(positive for positive, _ in xs):
+            c, xs = -c, [(True, x) for _, x in xs]
+        acc = 0.0
+        for positive, x in xs:
+            acc = add(acc, x) if positive else sub(acc, x)
+        out = add(out, mul(c, acc))
+    return out
 
 
 def dot(x, y):
@@ -148,14 +170,6 @@ def madd(A, B):
     return tuple(tuple(add(A[i][j], B[i][j]) for j in range(3)) for i in range(3))
 
 
-def msub(A, B):
-    return tuple(tuple(sub(A[i][j], B[i][j]) for j in range(3)) for i in range(3))
-
-
-def mscale(s, A):
-    return tuple(tuple(mul(s, A[i][j]) for j in range(3)) for i in range(3))
-
-
 def symmetric(upper):
     """3x3 from a function (i, j) -> entry, evaluated for j >= i only and mirrored."""
     M = [[None] * 3 for _ in range(3)]
@@ -182,9 +196,34 @@ def congruence(E, S):
     return symmetric(lambda i, j: total(mul(E[k][i], se(k, j)) for k in range(3)))
 
 
-def rotate(E, A):
+def congruence_full(E, A):
     """E^T A E for any A."""
     return matmul(transpose(E), matmul(A, E))
+
+
+def apply_cost(A):
+    """Operations of A x for a symbolic 3-vector x: multiplications by entries other than 0, +-1,
+    and the additions of each row."""
+    cost = 0
+    for row in A:
+        nz = [e for e in row if not (is_number(e) and e == 0.0)]
+        cost += sum(1 for e in nz if not (is_number(e) and abs(e) == 1.0)) + max(len(nz) - 1, 0)
+    return cost
+
+
+def matmul_cost(A, B):
+    """Operations of forming the symbolic entries of A B."""
+    cost = 0
+    for i in range(3):
+        for j in range(3):
+            terms = [(A[i][k], B[k][j]) for k in range(3)
+                     if not ((is_number(A[i][k]) and A[i][k] == 0.0) or (is_number(B[k][j]) and B[k][j] == 0.0))]
+            symbolic = [t for t in terms if not (is_number(t[0]) and is_number(t[1]))]
+            if not symbolic:
+                continue
+            cost += sum(1 for a, b in symbolic if not any(is_number(x) and abs(x) == 1.0 for x in (a, b)))
+            cost += len(terms) - 1
+    return cost
 
 
 def numeric_vector(x):
@@ -193,3 +232,108 @@ def numeric_vector(x):
 
 def numeric_matrix(A):
     return tuple(tuple(number(c) for c in row) for row in A)
+
+
+def add_term(form, j, k, c):
+    """form[(j, k)] += c for a quadratic form {(j <= k): coefficient}; sums that cancel to
+    round-off (|sum| <= 4 eps (|a| + |b|)) are exact zeros and are removed."""
+    if c == 0.0:
+        return
+    key = (j, k) if j <= k else (k, j)
+    old = form.get(key, 0.0)
+    new = old + c
+    if abs(new) <= 8.9e-16 * (abs(old) + abs(c)):
+        form.pop(key, None)
+    else:
+        form[key] = new
+
+
+def forms_cost(Q):
+    """Operations of evaluating the quadratic forms Q (list of {(j, k): c}) with Monomials."""
+    monomials = set()
+    cost = 0
+    for q in Q:
+        monomials.update(q)
+        groups = {}
+        for c in q.values():
+            groups[abs(c)] = groups.get(abs(c), 0) + 1
+        cost += sum(1 for c in groups if c != 1.0) + max(len(q) - 1, 0)
+    return cost + len(monomials)
+
+
+class Monomials:
+    """Products x_j x_k of the entries of a vector of scalars, made once, on demand."""
+
+    def __init__(self, x):
+        self.x, self._m = x, {}
+
+    def __call__(self, j, k):
+        key = (j, k) if j <= k else (k, j)
+        if key not in self._m:
+            self._m[key] = mul(self.x[key[0]], self.x[key[1]])
+        return self._m[key]
+
+    def form(self, coefficients):
+        """sum c_jk x_j x_k for {(j, k): c_jk}; terms with equal |c| share one multiplication."""
+        return combination([(c, self(j, k)) for (j, k), c in sorted(coefficients.items())])
+
+    def forms(self, Q):
+        return tuple(self.form(q) for q in Q)
+
+
+class SPDInverse:
+    """D^-1 of a symmetric positive-definite n x n matrix of scalars, kept as D = L diag(d) L^T.
+
+    ``inv.solve(b)`` = D^-1 b by substitution (n^2 operations); ``inv[k][l]`` an explicit entry.
+    For n = 1 this is 1 / D."""
+
+    def __init__(self, D):
+        n = len(D)
+        L = [[0.0] * n for _ in range(n)]
+        LD = [[0.0] * n for _ in range(n)]  # L[i][k] d[k]
+        self.invd = [None] * n
+        for j in range(n):
+            dj = sub(D[j][j], dot(L[j][:j], LD[j][:j]))
+            if is_number(dj) and not dj > 0.0:
+                raise ValueError(f"matrix is not positive definite (pivot {j} is {dj})")
+            self.invd[j] = div(1.0, dj)
+            for i in range(j + 1, n):
+                LD[i][j] = sub(D[i][j], dot(L[i][:j], LD[j][:j]))
+                L[i][j] = mul(LD[i][j], self.invd[j])
+        self.L, self.n, self._columns = L, n, {}
+
+    def solve(self, b):
+        n, L = self.n, self.L
+        y = [None] * n
+        for i in range(n):  # L y = b
+            y[i] = sub(b[i], dot(L[i][:i], y[:i]))
+        x = [None] * n
+        for i in reversed(range(n)):  # L^T x = d^-1 y
+            x[i] = sub(mul(y[i], self.invd[i]), dot([L[k][i] for k in range(i + 1, n)], x[i + 1 :]))
+        return x
+
+    def __getitem__(self, k):
+        """Row k of D^-1 (= column k, D^-1 is symmetric)."""
+        if k not in self._columns:
+            self._columns[k] = self.solve([1.0 if l == k else 0.0 for l in range(self.n)])
+        return self._columns[k]
+
+
+# --------------------------------------------------------------------------- casadi.SX <-> scalars
+
+
+def elements(x):
+    """The n entries of an SX column vector as a list of scalars."""
+    return [x[k] for k in range(x.numel())]
+
+
+def column(xs):
+    """SX column vector from a sequence of scalars."""
+    return cs.vertcat(*[cs.SX(x) for x in xs]) if len(xs) else cs.SX(0, 1)
+
+
+def matrix(rows):
+    """SX matrix from nested sequences of scalars (rows); no rows: 0 x 0."""
+    if not len(rows):
+        return cs.SX(0, 0)
+    return cs.vertcat(*[cs.horzcat(*[cs.SX(x) for x in row]) for row in rows])

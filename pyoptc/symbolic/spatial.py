@@ -113,6 +113,10 @@ class Transform:
             return Motion(al.matvec(E, x.w), al.matvec(E, al.vsub(x.v, al.cross(r, x.w))))
         return Force(al.matvec(E, al.vsub(x.n, al.cross(r, x.f))), al.matvec(E, x.f))
 
+    def rotate(self, x):
+        """E x: a 3-vector from A to B coordinates."""
+        return al.matvec(self.E, x)
+
     def apply_inverse(self, m):
         """Motion from B to A coordinates: (E^T w, E^T v + r x E^T w)."""
         w = al.tmatvec(self.E, m.w)
@@ -149,11 +153,11 @@ class Transform:
 
 
 class Product:
-    """X_BC * X_AB kept as its two factors (A -> C): applied one after the other.
+    """X_BC * X_AB kept as its two factors (A -> C), applied one after the other.
 
-    The transform of a body, Xup = XJ(q) Xtree, has a sparse numeric factor Xtree and a
-    joint factor with few symbolic entries; applying them in turn costs fewer operations than
-    the dense symbolic product. ``evaluated()`` gives the product as one Transform."""
+    Made by :func:`compose` when that is cheaper than the product: the transform of a body,
+    Xup = XJ(q) Xtree, has a numeric factor Xtree and a joint factor with few symbolic
+    entries. ``evaluated()`` gives the product as one Transform."""
 
     __slots__ = ("X_BC", "X_AB", "_X")
 
@@ -162,6 +166,9 @@ class Product:
 
     def apply(self, x):
         return self.X_BC.apply(self.X_AB.apply(x))
+
+    def rotate(self, x):
+        return self.X_BC.rotate(self.X_AB.rotate(x))
 
     def apply_inverse(self, m):
         return self.X_AB.apply_inverse(self.X_BC.apply_inverse(m))
@@ -183,7 +190,8 @@ class Product:
 
     @property
     def r(self):
-        return self.evaluated().r
+        """Origin of C in A coordinates, r_AB + E_AB^T r_BC (without forming E)."""
+        return self.X_AB.point_to_parent(self.X_BC.r)
 
     def point_to_parent(self, pB):
         return self.evaluated().point_to_parent(pB)
@@ -193,6 +201,15 @@ class Product:
 
     def pose(self):
         return self.evaluated().pose()
+
+
+def compose(X_BC, X_AB):
+    """X_BC * X_AB as one Transform or, when applying the factors in turn costs fewer operations
+    (counted on the entries: zeros, ones and numbers), as a Product. Same value either way."""
+    X = X_BC * X_AB
+    two_stage = al.apply_cost(X_BC.E) + al.apply_cost(X_AB.E)
+    one_stage = al.apply_cost(X.E) + al.matmul_cost(X_BC.E, X_AB.E) / 4.0  # formed once, applied ~4 times
+    return X if one_stage <= two_stage else Product(X_BC, X_AB)
 
 
 class Inertia:
@@ -213,6 +230,45 @@ class Inertia:
 
     def __add__(self, o):
         return Inertia(al.add(self.m, o.m), al.vadd(self.h, o.h), al.sym_add(self.Io, o.Io))
+
+    def bias(self, w):
+        """Velocity-product force (w x Io w, w x (w x h)) for the angular velocity w.
+
+        With the classical acceleration a_c = a + (0, w x v) of the origin (see rnea.py),
+        I a + v x* I v = I a_c + (w x Io w, w x (w x h)): the linear velocity drops out. Built
+        as numeric quadratic forms in the products w_j w_k when that is cheaper (diagonal or
+        symmetric inertias: equal moments cancel exactly), else as cross products."""
+        Qn, Qf = _bias_forms(self)
+        if al.forms_cost(Qn + Qf) < al.apply_cost(self.Io) + 18 + _cross_cost(self.h):
+            W = al.Monomials(w)
+            return Force(W.forms(Qn), W.forms(Qf))
+        return Force(al.cross(w, al.matvec(self.Io, w)), al.cross(w, al.cross(w, self.h)))
+
+
+def centripetal(w, r):
+    """w x (w x r) [m/s^2] (numeric r: a quadratic form in w, as in Inertia.bias)."""
+    if all(al.is_number(x) for x in r):
+        Q = _centripetal_forms(r)
+        if al.forms_cost(Q) < 9 + _cross_cost(r):
+            return al.Monomials(w).forms(Q)
+    return al.cross(w, al.cross(w, r))
+
+
+def _cross_cost(x):
+    """Operations of w x x for a symbolic w and a numeric x."""
+    if not all(al.is_number(c) for c in x):
+        return 9
+    return al.apply_cost(al.skew(x))
+
+
+def _centripetal_forms(r):
+    """Coefficients of (w x (w x r))_i = sum_j r_j w_j w_i - r_i w_j w_j."""
+    Q = [{} for _ in range(3)]
+    for i in range(3):
+        for j in range(3):
+            al.add_term(Q[i], i, j, r[j])
+            al.add_term(Q[i], j, j, -r[i])
+    return Q
 
 
 class ArticulatedInertia:
@@ -263,6 +319,17 @@ class ArticulatedInertia:
         )
 
 
+def _bias_forms(I):
+    """Coefficients {(j, k): c} (j <= k) of w x (Io w) and w x (w x h), per component, exactly."""
+    Io, h = I.Io, I.h
+    eps = {(0, 1, 2): 1.0, (1, 2, 0): 1.0, (2, 0, 1): 1.0, (0, 2, 1): -1.0, (2, 1, 0): -1.0, (1, 0, 2): -1.0}
+    Qn = [{} for _ in range(3)]
+    for (i, j, l), e in eps.items():  # (w x Io w)_i = sum e_ijl w_j Io_lk w_k
+        for k in range(3):
+            al.add_term(Qn[i], j, k, e * Io[l][k])
+    return Qn, _centripetal_forms(h)
+
+
 def _sym6(upper):
     M = [[None] * 6 for _ in range(6)]
     for i in range(6):
@@ -276,24 +343,28 @@ def transform_to_parent(X, I):
     if isinstance(X, Product):
         return transform_to_parent(X.X_AB, transform_to_parent(X.X_BC, I))
     E, r = X.E, X.r
-    rx = al.skew(r)
     if isinstance(I, Inertia):
-        # h' = E^T h + m r,  Io' = E^T Io E - (rx hx + hx rx + m rx rx)   (hx = [E^T h]x)
         h = al.tmatvec(E, I.h)
         Io = al.congruence(E, I.Io)
-        hx = al.skew(h)
-        shift = al.symmetric(lambda i, j: al.total((
-            al.dot(rx[i], (hx[0][j], hx[1][j], hx[2][j])),
-            al.dot(hx[i], (rx[0][j], rx[1][j], rx[2][j])),
-            al.mul(I.m, al.dot(rx[i], (rx[0][j], rx[1][j], rx[2][j]))))))
+        # Io' = Io - ([r]x[h]x + [h]x[r]x + m [r]x[r]x), with [a]x[b]x = b a^T - (a.b) 1
+        diagonal = al.add(al.mul(2.0, al.dot(r, h)), al.mul(I.m, al.dot(r, r)))
+        shift = al.symmetric(lambda i, j: al.sub(
+            al.total((al.mul(h[i], r[j]), al.mul(r[i], h[j]), al.mul(I.m, al.mul(r[i], r[j])))),
+            diagonal if i == j else 0.0))
         return Inertia(I.m, al.vadd(h, al.vscale(I.m, r)), al.symmetric(lambda i, j: al.sub(Io[i][j], shift[i][j])))
     # Rotate every block by E, then shift by r:  R' = R,  Q' = Q + rx R,
-    # P' = P - Q rx + rx Q^T - rx R rx  =  P - (Q rx) - (Q rx)^T - rx R rx.
+    # P' = P - Q rx + rx Q^T - rx R rx,  with rx M column-wise r x M[:, j] and M rx = -(rx M^T)^T.
     P, Q, R = I.blocks()
-    P, Q, R = al.congruence(E, P), al.rotate(E, Q), al.congruence(E, R)
-    rxR = al.matmul(rx, R)
+    P, Q, R = al.congruence(E, P), al.congruence_full(E, Q), al.congruence(E, R)
+    rxR = _cross_columns(r, R)
+    rxQt = _cross_columns(r, al.transpose(Q))  # = -(Q rx)^T
     Qp = al.madd(Q, rxR)
-    Qrx = al.matmul(Q, rx)
-    rxRrx = al.symmetric(lambda i, j: al.dot(rxR[i], (rx[0][j], rx[1][j], rx[2][j])))
-    Pp = al.symmetric(lambda i, j: al.sub(al.sub(al.sub(P[i][j], Qrx[i][j]), Qrx[j][i]), rxRrx[i][j]))
+    rxRrx = _cross_columns(r, al.transpose(rxR))  # = -(rx R rx)^T
+    Pp = al.symmetric(lambda i, j: al.total((P[i][j], rxQt[i][j], rxQt[j][i], rxRrx[j][i])))
     return ArticulatedInertia.from_blocks(Pp, Qp, R)
+
+
+def _cross_columns(r, M):
+    """[r]x M, column by column: r x M[:, j]."""
+    columns = [al.cross(r, (M[0][j], M[1][j], M[2][j])) for j in range(3)]
+    return tuple(tuple(columns[j][i] for j in range(3)) for i in range(3))

@@ -4,7 +4,7 @@
 
 namespace pyoptc {
 
-// T = 1/2 sum_i v_i . (I_i v_i)  [J]
+// T = 1/2 sum_i v_i . (I_i v_i) + 1/2 v^T diag(armature) v  [J]
 double kinetic_energy(const Model& model, Data& data, const ConstVec& q, const ConstVec& v);
 
 // U = - sum_links m g . c  [J] (all links, including those fixed to the world)

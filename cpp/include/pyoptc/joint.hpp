@@ -42,6 +42,16 @@ inline Transform joint_placement(const Model& model, int i, const ConstVec& q) {
   return {};
 }
 
+// Velocity-product acceleration of the joint motion, classical form (rnea.cpp):
+// ((E w_p) x wJ, (2 E w_p + wJ) x vJ_linear), wp = E w_p the parent's angular velocity in body
+// coordinates. Zero linear part for a revolute joint.
+inline Motion joint_velocity_product(const Vec3& wp, const Motion& vJ) {
+  return {wp.cross(vJ.w), (2.0 * wp + vJ.w).cross(vJ.v)};
+}
+
+// w x (w x r): centripetal acceleration of the point r [m/s^2]
+inline Vec3 centripetal(const Vec3& w, const Vec3& r) { return w.cross(w.cross(r)); }
+
 // vJ = S qd
 inline Motion joint_velocity(const Model& model, int i, const ConstVec& qd) {
   Motion vJ;

@@ -37,6 +37,7 @@ struct Model {
   std::vector<Transform> Xtree;     // parent body frame -> joint frame at q = 0
   std::vector<Inertia> I;           // body inertia (fixed children merged), body frame
   std::vector<int> idx_q, idx_v, nq_joint, nv_joint;
+  std::vector<int> subtree_nv;      // dofs of body i and its descendants: v[idx_v[i] .. + subtree_nv[i])
 
   // per velocity coordinate k (nv of them): column of the motion subspace S, body frame
   std::vector<Motion> S;
@@ -47,7 +48,13 @@ struct Model {
 
   // limits (nq / nv); +-inf where there is none
   Eigen::VectorXd lower_position_limit, upper_position_limit;
-  Eigen::VectorXd velocity_limit, effort_limit, damping, friction;
+  Eigen::VectorXd velocity_limit, effort_limit;
+
+  // Joint friction and rotor inertia (nv): tau = M a + h + b v + c sign(v) + armature a.
+  Eigen::VectorXd damping, friction;  // viscous b [N m s/rad], Coulomb c [N m] (URDF <dynamics>)
+  Eigen::VectorXd armature;           // reflected rotor inertia [kg m^2], added to M's diagonal
+  bool joint_friction = false;        // apply damping and friction in the dynamics
+  double coulomb_smoothing = 0.0;     // eps > 0: c tanh(v / eps) instead of c sign(v) [rad/s]
 
   std::vector<std::string> warnings;  // doubtful but usable input found while building
 

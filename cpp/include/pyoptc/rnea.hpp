@@ -4,7 +4,8 @@
 
 namespace pyoptc {
 
-// Recursive Newton-Euler: tau = M(q) a + C(q, v) v + g(q) - sum J^T fext.
+// Recursive Newton-Euler: tau = M(q) a + C(q, v) v + g(q) + friction(v) - sum J^T fext,
+// M including the rotor inertias (armature).
 // fext: n_bodies external forces in body frames, or nullptr.
 void rnea(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, const ConstVec& a,
           OutVec tau, const Force* fext = nullptr);

@@ -21,6 +21,9 @@ struct Inertia {
   }
 
   Force operator*(const Motion& a) const { return {Io * a.w + h.cross(a.v), m * a.v - h.cross(a.w)}; }
+  // Velocity-product force for angular velocity w, with classical accelerations (see rnea.cpp):
+  // I a + v x* I v = I a_classical + (w x Io w, w x (w x h)).
+  Force bias(const Vec3& w) const { return {w.cross(Io * w), w.cross(w.cross(h))}; }
   Inertia operator+(const Inertia& o) const { return {m + o.m, h + o.h, Io + o.Io}; }
   Inertia& operator+=(const Inertia& o) { m += o.m; h += o.h; Io += o.Io; return *this; }
 

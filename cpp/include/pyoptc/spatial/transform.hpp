@@ -28,6 +28,7 @@ struct Transform {
   static Transform from_pose(const Mat3& R, const Vec3& p) { return {R.transpose(), p}; }
 
   Motion apply(const Motion& m) const { return {E * m.w, E * (m.v - r.cross(m.w))}; }
+  Vec3 rotate(const Vec3& x) const { return E * x; }  // a 3-vector from A to B coordinates
   Force apply(const Force& f) const { return {E * (f.n - r.cross(f.f)), E * f.f}; }
   Motion apply_inverse(const Motion& m) const {
     const Vec3 w = E.transpose() * m.w;

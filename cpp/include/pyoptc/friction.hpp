@@ -1,0 +1,18 @@
+#pragma once
+// Joint friction (seed 001, section 9): viscous b v plus Coulomb c sign(v), or the smooth
+// Coulomb c tanh(v / eps) when model.coulomb_smoothing = eps > 0 (for optimization).
+#include <cmath>
+
+#include "pyoptc/model.hpp"
+
+namespace pyoptc {
+
+// Friction torque of velocity coordinate k at joint velocity vk [N m or N]; 0 when disabled.
+inline double friction_torque(const Model& model, int k, double vk) {
+  if (!model.joint_friction) return 0.0;
+  const double eps = model.coulomb_smoothing;
+  const double coulomb = eps > 0 ? std::tanh(vk / eps) : double((vk > 0) - (vk < 0));
+  return model.damping[k] * vk + model.friction[k] * coulomb;
+}
+
+}  // namespace pyoptc

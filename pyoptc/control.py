@@ -1,0 +1,46 @@
+"""Joint-space controllers evaluated in C++ inside pyoptc.simulate (seeds 003, 004).
+
+Each holds a reference sampled on the simulation's knots: q_ref (nq,) for a set point or
+(steps + 1, nq) for a trajectory; v_ref and a_ref likewise (default zero). The controller
+runs once per step (period dt) and holds its torque over the step. Gains kp, kd are scalars
+or (nv,) arrays.
+"""
+from __future__ import annotations
+
+from typing import Optional
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from ._core import JointController, Model
+
+__all__ = ["PD", "PDGravity", "ComputedTorque"]
+
+
+class PD(JointController):
+    """tau = Kp (q_ref - q) + Kd (v_ref - v)  [N m]; kp [N m/rad], kd [N m s/rad]."""
+
+    def __init__(self, model: Model, q_ref: ArrayLike, v_ref: Optional[ArrayLike] = None,
+                 kp: ArrayLike = 100.0, kd: ArrayLike = 20.0):
+        super().__init__("pd", model, q_ref, v_ref, None, kp, kd)
+
+
+class PDGravity(JointController):
+    """Gravity compensation plus PD: tau = Kp e + Kd de + g(q), with g from `model`."""
+
+    def __init__(self, model: Model, q_ref: ArrayLike, v_ref: Optional[ArrayLike] = None,
+                 kp: ArrayLike = 100.0, kd: ArrayLike = 20.0):
+        super().__init__("pd_gravity", model, q_ref, v_ref, None, kp, kd)
+
+
+class ComputedTorque(JointController):
+    """Computed torque (seed 004): a* = a_ref + Kp (q_ref - q) + Kd (v_ref - v),
+    tau = M(q) a* + h(q, v) from `model` — pass a different model than the simulated one to
+    study model mismatch (seed 003). kp [1/s^2], kd [1/s]; critically damped: kd = 2 sqrt(kp).
+    """
+
+    def __init__(self, model: Model, q_ref: ArrayLike, v_ref: Optional[ArrayLike] = None,
+                 a_ref: Optional[ArrayLike] = None, kp: ArrayLike = 100.0, kd: Optional[ArrayLike] = None):
+        if kd is None:
+            kd = 2.0 * np.sqrt(np.asarray(kp, dtype=float))
+        super().__init__("computed_torque", model, q_ref, v_ref, a_ref, kp, kd)

@@ -1,0 +1,260 @@
+"""Cross-check: every algorithm in C++ and in the CasADi mirror (and Euler-Lagrange by AD).
+
+``pyoptc.crosscheck(model)`` evaluates both implementations at random states and reports the
+worst disagreement per algorithm; ``pyoptc check ROBOT.urdf`` runs it from the shell.
+CasADi is imported only when a check runs, so ``import pyoptc`` stays fast.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _core
+
+
+@dataclass
+class CheckRow:
+    """One algorithm: worst absolute error, worst relative error ||x - y|| / max(1, ||y||)
+    (y the C++ value) over the samples, and whether that is within the tolerance."""
+
+    name: str
+    max_abs: float = 0.0
+    max_rel: float = 0.0
+    worst: str = ""  # where the worst relative error occurred
+    count: int = 0  # comparisons made
+    skipped: str = ""  # reason, when the algorithm could not be compared
+    tol: float = 1e-9
+
+    @property
+    def passed(self) -> bool:
+        return bool(self.skipped) or (self.count > 0 and self.max_rel <= self.tol)
+
+    def add(self, got, expected, where=""):
+        """Record one comparison of `got` (CasADi) with `expected` (C++)."""
+        got, expected = np.asarray(got, dtype=float), np.asarray(expected, dtype=float)
+        if got.shape != expected.shape or not np.all(np.isfinite(got)):
+            err_abs = err_rel = math.inf
+        else:
+            diff = got - expected
+            err_abs = float(np.max(np.abs(diff), initial=0.0))
+            err_rel = float(np.linalg.norm(diff) / max(1.0, np.linalg.norm(expected)))
+        self.count += 1
+        if self.count == 1 or err_rel > self.max_rel:
+            self.worst = where
+        self.max_abs = max(self.max_abs, err_abs)
+        self.max_rel = max(self.max_rel, err_rel)
+
+
+@dataclass
+class CrosscheckReport:
+    """Result of :func:`crosscheck`: ``rows`` (one CheckRow per algorithm), ``passed`` (all within
+    ``tol``), ``failures`` (the rows that are not); ``str(report)`` is a readable table."""
+
+    rows: list = field(default_factory=list)
+    tol: float = 1e-9
+    samples: int = 0
+    seed: int = 0
+    description: str = ""
+
+    @property
+    def passed(self) -> bool:
+        return all(row.passed for row in self.rows)
+
+    @property
+    def failures(self) -> list:
+        return [row for row in self.rows if not row.passed]
+
+    def __getitem__(self, name) -> CheckRow:
+        for row in self.rows:
+            if row.name == name:
+                return row
+        raise KeyError(f"no algorithm {name!r} in the report (have: {', '.join(r.name for r in self.rows)})")
+
+    def __str__(self):
+        w = max([len(r.name) for r in self.rows] + [9])
+        lines = [
+            f"pyoptc crosscheck: C++ vs CasADi{' - ' + self.description if self.description else ''}",
+            f"{self.samples} random states, seed {self.seed}, tolerance {self.tol:.1e} on ||x - y|| / max(1, ||y||)",
+            "",
+            f"{'algorithm':<{w}} {'max abs err':>12} {'max rel err':>12}  result",
+            f"{'-' * w} {'-' * 12} {'-' * 12}  ------",
+        ]
+        for row in self.rows:
+            if row.skipped:
+                lines.append(f"{row.name:<{w}} {'-':>12} {'-':>12}  skipped ({row.skipped})")
+                continue
+            result = "ok" if row.passed else "FAIL" + (f" (worst: {row.worst})" if row.worst else "")
+            lines.append(f"{row.name:<{w}} {row.max_abs:>12.2e} {row.max_rel:>12.2e}  {result}")
+        checked = [r for r in self.rows if not r.skipped]
+        lines.append("")
+        if self.passed:
+            lines.append(f"PASSED: all {len(checked)} algorithms agree")
+        else:
+            names = ", ".join(r.name for r in self.failures)
+            lines.append(f"FAILED: {len(self.failures)} of {len(checked)} disagree: {names}")
+        return "\n".join(lines)
+
+    __repr__ = __str__
+
+
+def random_configuration(model, rng):
+    """q (nq,): joints uniform within finite limits (else in [-pi, pi]); a floating base gets a
+    random position and a random quaternion that is deliberately NOT unit length (both sides
+    must normalize it)."""
+    lo, hi = np.asarray(model.lower_position_limit), np.asarray(model.upper_position_limit)
+    q = rng.uniform(-np.pi, np.pi, model.nq)
+    bounded = np.isfinite(lo) & np.isfinite(hi) & (hi > lo)
+    q[bounded] = rng.uniform(lo[bounded], hi[bounded])
+    if model.floating_base:
+        q[0:3] = rng.normal(size=3)
+        quat = rng.normal(size=4)
+        q[3:7] = quat / np.linalg.norm(quat) * rng.uniform(0.5, 2.0)
+    return q
+
+
+def tip_frames(model, limit=3):
+    """Up to `limit` frames on leaf bodies (the last frame of each), e.g. end effectors."""
+    parents = set(model.body_parents)
+    leaves = [b for b in range(model.n_bodies) if b not in parents]
+    tips = {}
+    for name in model.frame_names:
+        body = model.frame_body(name)
+        if body in leaves:
+            tips[body] = name
+    return [tips[b] for b in sorted(tips)][-limit:] if tips else list(model.frame_names[-1:])
+
+
+def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbolic_model=None,
+               frames=None) -> CrosscheckReport:
+    """Evaluate every algorithm in C++ and in CasADi (pyoptc.symbolic) at random states.
+
+    model: the pyoptc.Model evaluated in C++. symbolic_model: the Model the CasADi functions are
+    built from (default: the same); pass a different one to see the check fail.
+    samples: random states (q, v, a, tau); seed: numpy seed; tol: the largest relative error
+    ||casadi - c++|| / max(1, ||c++||) that passes. frames: link frames whose poses and
+    Jacobians are compared (default: up to 3 frames on leaf bodies); external forces are
+    applied on them in the rnea/aba fext checks.
+
+    Also compares the Euler-Lagrange equations of L = 1/2 v^T M v - U (CasADi AD, fixed base
+    only) with the C++ rnea. Returns a CrosscheckReport (``.passed``, ``print(report)``).
+    """
+    from . import symbolic  # imports casadi
+    from .symbolic.kinematics import REFERENCES
+
+    if samples < 1:
+        raise ValueError(f"samples must be >= 1, got {samples}")
+    sym = symbolic_model if symbolic_model is not None else model
+    if (sym.nq, sym.nv, sym.floating_base) != (model.nq, model.nv, model.floating_base):
+        raise ValueError(
+            f"symbolic_model has nq={sym.nq}, nv={sym.nv}, floating_base={sym.floating_base}; "
+            f"model has nq={model.nq}, nv={model.nv}, floating_base={model.floating_base}"
+        )
+    fns = symbolic.functions(sym)
+    frames = list(frames) if frames is not None else tip_frames(model)
+    for name in frames:
+        if not model.has_frame(name):
+            raise ValueError(f"unknown frame {name!r} (not a link of this model)")
+    rng = np.random.default_rng(seed)
+    rows = {}
+
+    def row(name):
+        if name not in rows:
+            rows[name] = CheckRow(name, tol=tol)
+        return rows[name]
+
+    def compare(name, casadi_value, cpp_call, where):
+        """Compare casadi_value() with cpp_call(); a ValueError on both sides (e.g. a singular
+        mass matrix) skips the algorithm, on one side only it fails."""
+        r = row(name)
+        if r.skipped:
+            return
+        results, errors = [], []
+        for call in (casadi_value, cpp_call):
+            try:
+                results.append(call())
+            except ValueError as e:
+                results.append(None)
+                errors.append(str(e))
+        if len(errors) == 2:
+            r.skipped = f"both refuse: {errors[1]}"
+        elif errors:
+            r.add(np.full(1, np.nan), np.zeros(1), f"{where}: {errors[0]}")
+        else:
+            r.add(results[0], results[1], where)
+
+    def value(function, *args):
+        return np.array(function(*args), dtype=float)
+
+    wrench_frames = frames[:2]
+    for s in range(samples):
+        q = random_configuration(model, rng)
+        v, a, tau = rng.normal(size=model.nv), rng.normal(size=model.nv), rng.normal(size=model.nv)
+        fext = {name: rng.normal(size=6) for name in wrench_frames}
+        at = f"sample {s}"
+        compare("rnea", lambda: value(fns.rnea, q, v, a).ravel(), lambda: _core.rnea(model, q, v, a), at)
+        compare("rnea (external forces)",
+                lambda: value(fns.rnea_with_forces(fext), q, v, a, *fext.values()).ravel(),
+                lambda: _core.rnea(model, q, v, a, fext), at)
+        compare("aba", lambda: value(fns.aba, q, v, tau).ravel(), lambda: _core.aba(model, q, v, tau), at)
+        compare("aba (external forces)",
+                lambda: value(fns.aba_with_forces(fext), q, v, tau, *fext.values()).ravel(),
+                lambda: _core.aba(model, q, v, tau, fext), at)
+        compare("crba", lambda: value(fns.crba, q), lambda: _core.crba(model, q), at)
+        compare("gravity", lambda: value(fns.gravity, q).ravel(), lambda: _core.gravity(model, q), at)
+        compare("nonlinear_effects", lambda: value(fns.nonlinear_effects, q, v).ravel(),
+                lambda: _core.nonlinear_effects(model, q, v), at)
+        for name in frames:
+            where = f"{name}, {at}"
+            compare("frame_pose", lambda: value(fns.frame_pose(name), q),
+                    lambda: _core.frame_pose(model, q, name), where)
+            for ref in REFERENCES:
+                compare(f"frame_jacobian ({ref})", lambda: value(fns.frame_jacobian(name, ref), q),
+                        lambda: _core.frame_jacobian(model, q, name, ref), where)
+        compare("kinetic_energy", lambda: value(fns.kinetic_energy, q, v).reshape(()),
+                lambda: _core.kinetic_energy(model, q, v), at)
+        compare("potential_energy", lambda: value(fns.potential_energy, q).reshape(()),
+                lambda: _core.potential_energy(model, q), at)
+        compare("center_of_mass", lambda: value(fns.center_of_mass, q).ravel(),
+                lambda: _core.center_of_mass(model, q), at)
+        if model.floating_base:
+            row("euler_lagrange vs rnea").skipped = "floating base: qdot != v"
+        else:
+            compare("euler_lagrange vs rnea", lambda: value(fns.euler_lagrange, q, v, a).ravel(),
+                    lambda: _core.rnea(model, q, v, a), at)
+    description = f"nq={model.nq}, nv={model.nv}, {'floating' if model.floating_base else 'fixed'} base"
+    if symbolic_model is not None and symbolic_model is not model:
+        description += ", CasADi side from symbolic_model"
+    return CrosscheckReport(list(rows.values()), tol, samples, seed, description)
+
+
+# --------------------------------------------------------------------------- self-test helper
+
+
+def perturbed_mass_model(urdf, floating_base=False, factor=1.01, link=None):
+    """(Model, link): the URDF (path or XML text) with the mass of one link multiplied by
+    `factor` (default: the heaviest link that moves). For checking that crosscheck notices."""
+    model = _core.Model.from_urdf(urdf, floating_base=floating_base)
+    text = urdf
+    if "<robot" not in str(urdf):
+        with open(urdf, encoding="utf-8") as f:
+            text = f.read()
+    if link is None:
+        moving = [n for n in model.frame_names if model.frame_body(n) >= 0 and model.frame_mass(n) > 0]
+        if not moving:
+            raise ValueError("no moving link has a mass to perturb")
+        link = max(moving, key=model.frame_mass)
+    root = ET.fromstring(text)
+    for element in root.iter("link"):
+        if element.get("name") == link:
+            mass = element.find("inertial/mass")
+            if mass is None:
+                raise ValueError(f"link {link!r} has no <inertial><mass>")
+            mass.set("value", repr(float(mass.get("value")) * factor))
+            break
+    else:
+        raise ValueError(f"unknown link {link!r}")
+    return _core.Model.from_urdf(ET.tostring(root, encoding="unicode"), floating_base=floating_base), link

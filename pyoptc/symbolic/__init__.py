@@ -1,0 +1,169 @@
+"""pyoptc.symbolic: the CasADi mirror of the C++ dynamics core.
+
+The same recursions as cpp/src (forward kinematics, RNEA, ABA, CRBA, energy), written on
+CasADi scalars from the parameters of a C++ ``pyoptc.Model``, so both describe the same robot.
+
+Two ways to use it:
+
+- ``fns = pyoptc.symbolic.functions(model)``: named ``casadi.Function`` objects (SX graphs)
+  ``fns.rnea(q, v, a) -> tau``, ``fns.aba(q, v, tau) -> a``, ``fns.crba(q) -> M``,
+  ``fns.gravity(q)``, ``fns.nonlinear_effects(q, v)``, ``fns.kinetic_energy(q, v)``,
+  ``fns.potential_energy(q)``, ``fns.center_of_mass(q)``, ``fns.euler_lagrange(q, v, a)``,
+  ``fns.frame_pose("tool0")(q) -> (4, 4)``, ``fns.frame_jacobian("tool0")(q) -> (6, nv)``.
+  Embed them in optimization problems: they accept DM/numpy, SX and MX arguments.
+- Plain functions with the signatures of the C++ bindings, on SX, MX or numpy inputs:
+  ``pyoptc.symbolic.rnea(model, q, v, a, fext=None)`` etc. Symbolic inputs give a symbolic
+  result of the same type; numeric inputs give numpy arrays (floats for energies).
+
+Conventions are the C++ ones (README): q (nq,), v / a / tau (nv,); a floating base has
+q = [x y z qx qy qz qw, joints] (quaternion normalized before use) and v = [linear, angular]
+in the base frame; Jacobian rows and wrenches are [linear; angular]; SI units.
+"""
+
+from __future__ import annotations
+
+import casadi as cs
+import numpy as np
+
+from .functions import Functions, functions
+from .kinematics import REFERENCES  # noqa: F401  ("world_aligned", "local", "world")
+from .model import SymbolicModel
+
+__all__ = [
+    "Functions",
+    "SymbolicModel",
+    "aba",
+    "center_of_mass",
+    "crba",
+    "euler_lagrange",
+    "frame_jacobian",
+    "frame_pose",
+    "functions",
+    "gravity",
+    "kinetic_energy",
+    "nonlinear_effects",
+    "potential_energy",
+    "rnea",
+]
+
+_SYMBOLIC = (cs.SX, cs.MX)
+
+
+def _argument(x, name, n):
+    """x as a casadi matrix or a float64 numpy vector of n entries; ValueError naming a bad size."""
+    if isinstance(x, _SYMBOLIC + (cs.DM,)):
+        if x.shape not in ((n, 1), (1, n)):
+            raise ValueError(f"{name} has shape {x.shape}, expected ({n}, 1)")
+        return x
+    try:
+        arr = np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be an array of {n} numbers or a casadi SX/MX/DM vector") from None
+    if arr.shape not in ((n,), (n, 1)):
+        raise ValueError(f"{name} has shape {arr.shape}, expected ({n},)")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} contains a non-finite value")
+    return arr.reshape(n)
+
+
+def _call(function, args, shape):
+    """function(*args): symbolic if any argument is SX / MX, else numpy of `shape` (() -> float)."""
+    out = function(*args)
+    if any(isinstance(x, _SYMBOLIC) for x in args):
+        return out
+    out = np.array(out, dtype=float)
+    return float(out.reshape(())) if shape == () else out.reshape(shape)
+
+
+def _wrenches(fns, fext):
+    if not isinstance(fext, dict):
+        raise ValueError("fext must be a dict {link name: wrench (6,) [fx, fy, fz, tx, ty, tz] in that link's frame}")
+    for name in fext:
+        fns.model.frame(name)  # ValueError naming an unknown frame
+    return tuple(fext), [_argument(w, f"fext[{name!r}]", 6) for name, w in fext.items()]
+
+
+def rnea(model, q, v, a, fext=None):
+    """Inverse dynamics tau (nv,) = M(q) a + C(q, v) v + g(q) - sum J^T fext [N m | N].
+
+    q (nq,), v (nv,), a (nv,): numpy, casadi SX or MX. fext: optional {link name: wrench (6,)
+    [fx, fy, fz, tx, ty, tz] acting on that link at its origin, in its frame}."""
+    fns = functions(model)
+    args = [_argument(q, "q", fns.nq), _argument(v, "v", fns.nv), _argument(a, "a", fns.nv)]
+    if fext:
+        frames, wrenches = _wrenches(fns, fext)
+        return _call(fns.rnea_with_forces(frames), args + wrenches, (fns.nv,))
+    return _call(fns.rnea, args, (fns.nv,))
+
+
+def aba(model, q, v, tau, fext=None):
+    """Forward dynamics a (nv,) = M(q)^-1 (tau - C(q, v) v - g(q) + sum J^T fext), O(n).
+
+    q (nq,), v (nv,), tau (nv,); fext as in rnea."""
+    fns = functions(model)
+    args = [_argument(q, "q", fns.nq), _argument(v, "v", fns.nv), _argument(tau, "tau", fns.nv)]
+    if fext:
+        frames, wrenches = _wrenches(fns, fext)
+        return _call(fns.aba_with_forces(frames), args + wrenches, (fns.nv,))
+    return _call(fns.aba, args, (fns.nv,))
+
+
+def crba(model, q):
+    """Joint-space mass matrix M(q) (nv, nv), symmetric."""
+    fns = functions(model)
+    return _call(fns.crba, [_argument(q, "q", fns.nq)], (fns.nv, fns.nv))
+
+
+def gravity(model, q):
+    """Generalized gravity g(q) = rnea(q, 0, 0), (nv,)."""
+    fns = functions(model)
+    return _call(fns.gravity, [_argument(q, "q", fns.nq)], (fns.nv,))
+
+
+def nonlinear_effects(model, q, v):
+    """h(q, v) = C(q, v) v + g(q) = rnea(q, v, 0), (nv,)."""
+    fns = functions(model)
+    return _call(fns.nonlinear_effects, [_argument(q, "q", fns.nq), _argument(v, "v", fns.nv)], (fns.nv,))
+
+
+def frame_pose(model, q, frame):
+    """Pose (4, 4) of a link frame in the world; translation in m."""
+    fns = functions(model)
+    f = fns.frame_pose(frame)
+    return _call(f, [_argument(q, "q", fns.nq)], (4, 4))
+
+
+def frame_jacobian(model, q, frame, reference="world_aligned"):
+    """Frame Jacobian (6, nv), rows [linear; angular]: [v_frame; w] = J v.
+
+    reference: "world_aligned" (velocity of the frame origin, world axes; default), "local"
+    (frame axes), "world" (spatial velocity at the world origin)."""
+    fns = functions(model)
+    f = fns.frame_jacobian(frame, reference)
+    return _call(f, [_argument(q, "q", fns.nq)], (6, fns.nv))
+
+
+def kinetic_energy(model, q, v):
+    """Kinetic energy 1/2 v^T M(q) v [J]."""
+    fns = functions(model)
+    return _call(fns.kinetic_energy, [_argument(q, "q", fns.nq), _argument(v, "v", fns.nv)], ())
+
+
+def potential_energy(model, q):
+    """Gravitational potential energy -sum m g . c [J] of all links."""
+    fns = functions(model)
+    return _call(fns.potential_energy, [_argument(q, "q", fns.nq)], ())
+
+
+def center_of_mass(model, q):
+    """Center of mass (3,) [m] of all links, world frame."""
+    fns = functions(model)
+    return _call(fns.center_of_mass, [_argument(q, "q", fns.nq)], (3,))
+
+
+def euler_lagrange(model, q, v, a):
+    """tau (nv,) from the Euler-Lagrange equations of L = 1/2 v^T M(q) v - U(q), by CasADi
+    automatic differentiation (an independent check of rnea). Fixed base only."""
+    fns = functions(model)
+    args = [_argument(q, "q", fns.nq), _argument(v, "v", fns.nv), _argument(a, "a", fns.nv)]
+    return _call(fns.euler_lagrange, args, (fns.nv,))

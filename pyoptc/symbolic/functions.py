@@ -1,0 +1,227 @@
+"""casadi.Function wrappers of the symbolic recursions, one set per model.
+
+Every function is built once, on first use, as an SX function from the numeric model
+parameters (so constants fold and the graph stays small); call it with numbers (DM / numpy),
+casadi.SX or casadi.MX arguments.
+"""
+
+from __future__ import annotations
+
+import weakref
+from functools import cached_property
+
+import casadi as cs
+
+from . import algebra as al
+from .aba import aba
+from .crba import crba
+from .data import Data
+from .energy import kinetic_energy, potential_energy
+from .kinematics import REFERENCES, center_of_mass, forward_kinematics, frame_jacobian, frame_pose
+from .lagrangian import euler_lagrange
+from .model import SymbolicModel
+from .rnea import add_frame_force, gravity, no_external_forces, nonlinear_effects, rnea
+from .spatial import Force
+
+
+class Functions:
+    """Named casadi.Functions of one robot model (SX graphs; call with numbers, SX or MX).
+
+    Attributes (built on first access):
+
+    - ``rnea(q, v, a) -> tau``            inverse dynamics, (nv,) [N m | N]
+    - ``aba(q, v, tau) -> a``             forward dynamics, (nv,)
+    - ``crba(q) -> M``                    mass matrix, (nv, nv)
+    - ``gravity(q) -> g``                 = rnea(q, 0, 0), (nv,)
+    - ``nonlinear_effects(q, v) -> h``    = rnea(q, v, 0), (nv,)
+    - ``kinetic_energy(q, v) -> T``, ``potential_energy(q) -> U``   [J]
+    - ``center_of_mass(q) -> com``        (3,) [m], world frame
+    - ``euler_lagrange(q, v, a) -> tau``  AD of the Lagrangian (fixed base only), (nv,)
+
+    Methods: ``frame_pose(frame)`` -> Function ``q -> T`` (4, 4); ``frame_jacobian(frame,
+    reference="world_aligned")`` -> Function ``q -> J`` (6, nv), rows [linear; angular];
+    ``rnea_with_forces(frames)`` -> ``(q, v, a, w_1, ..) -> tau`` and ``aba_with_forces(frames)``
+    -> ``(q, v, tau, w_1, ..) -> a``, one wrench w (6,) = [fx, fy, fz, tx, ty, tz] per named frame,
+    acting at the frame origin, in frame axes.
+
+    q is (nq,) = [x y z qx qy qz qw, joints] with a floating base (the quaternion is normalized
+    before use), v (nv,) = [linear, angular in the base frame, joints].
+    """
+
+    DEFAULT_OPTIONS = {"cse": True}  # casadi merges repeated subexpressions (a few % fewer instructions)
+
+    def __init__(self, model, options=None):
+        """model: a pyoptc.Model (or a SymbolicModel); options: casadi.Function options
+        (default {"cse": True})."""
+        self.model = model if isinstance(model, SymbolicModel) else SymbolicModel(model)
+        self.options = dict(self.DEFAULT_OPTIONS if options is None else options)
+        self.nq, self.nv = self.model.nq, self.model.nv
+        self._frame_functions = {}
+
+    def __repr__(self):
+        return f"Functions(nq={self.nq}, nv={self.nv}, floating_base={self.model.floating_base})"
+
+    # ---------------------------------------------------------------- building blocks
+
+    def _function(self, name, inputs, output_name, build):
+        """casadi.Function `name` of SX symbols {input name: size}; build(*element lists) -> SX."""
+        syms = [cs.SX.sym(n, size) for n, size in inputs]
+        out = build(*[al.elements(s) for s in syms])
+        return cs.Function(name, syms, [out], [n for n, _ in inputs], [output_name], self.options)
+
+    def _qva(self, third="a"):
+        return [("q", self.nq), ("v", self.nv), (third, self.nv)]
+
+    # ---------------------------------------------------------------- dynamics
+
+    @cached_property
+    def rnea(self) -> cs.Function:
+        m = self.model
+        return self._function("rnea", self._qva(), "tau", lambda q, v, a: al.column(rnea(m, Data(m), q, v, a)))
+
+    @cached_property
+    def aba(self) -> cs.Function:
+        m = self.model
+        return self._function("aba", self._qva("tau"), "a", lambda q, v, tau: al.column(aba(m, Data(m), q, v, tau)))
+
+    @cached_property
+    def crba(self) -> cs.Function:
+        m = self.model
+        return self._function("crba", [("q", self.nq)], "M", lambda q: al.matrix(crba(m, Data(m), q)))
+
+    @cached_property
+    def gravity(self) -> cs.Function:
+        m = self.model
+        return self._function("gravity", [("q", self.nq)], "g", lambda q: al.column(gravity(m, Data(m), q)))
+
+    @cached_property
+    def nonlinear_effects(self) -> cs.Function:
+        m = self.model
+        return self._function(
+            "nonlinear_effects", self._qva()[:2], "h", lambda q, v: al.column(nonlinear_effects(m, Data(m), q, v))
+        )
+
+    def _with_forces(self, algorithm, name, third, output, frames):
+        frames = tuple(frames)
+        for f in frames:
+            self.model.frame(f)  # ValueError naming an unknown frame
+        key = (name, frames)
+        if key not in self._frame_functions:
+            m = self.model
+
+            def build(q, v, x, *wrenches):
+                fext = no_external_forces(m)
+                for frame, w in zip(frames, wrenches):
+                    add_frame_force(m, frame, Force.from_vector(w), fext)
+                return al.column(algorithm(m, Data(m), q, v, x, fext))
+
+            inputs = self._qva(third) + [(f"w_{k}", 6) for k in range(len(frames))]
+            self._frame_functions[key] = self._function(name, inputs, output, build)
+        return self._frame_functions[key]
+
+    def rnea_with_forces(self, frames) -> cs.Function:
+        """(q, v, a, w_1, .., w_n) -> tau with wrenches w_k (6,) [fx fy fz tx ty tz] on frames[k], frame axes."""
+        return self._with_forces(rnea, "rnea_fext", "a", "tau", frames)
+
+    def aba_with_forces(self, frames) -> cs.Function:
+        """(q, v, tau, w_1, .., w_n) -> a with wrenches w_k (6,) on frames[k], frame axes."""
+        return self._with_forces(aba, "aba_fext", "tau", "a", frames)
+
+    # ---------------------------------------------------------------- energy, kinematics
+
+    @cached_property
+    def kinetic_energy(self) -> cs.Function:
+        m = self.model
+        return self._function(
+            "kinetic_energy", self._qva()[:2], "T", lambda q, v: cs.SX(kinetic_energy(m, Data(m), q, v))
+        )
+
+    @cached_property
+    def potential_energy(self) -> cs.Function:
+        m = self.model
+        return self._function(
+            "potential_energy", [("q", self.nq)], "U", lambda q: cs.SX(potential_energy(m, Data(m), q))
+        )
+
+    @cached_property
+    def center_of_mass(self) -> cs.Function:
+        m = self.model
+
+        def build(q):
+            data = Data(m)
+            forward_kinematics(m, data, q)
+            return al.column(center_of_mass(m, data))
+
+        return self._function("center_of_mass", [("q", self.nq)], "com", build)
+
+    def frame_pose(self, frame: str) -> cs.Function:
+        """Function q -> T (4, 4): pose of the named frame in the world (translation in m)."""
+        self.model.frame(frame)
+        key = ("pose", frame)
+        if key not in self._frame_functions:
+            m = self.model
+
+            def build(q):
+                data = Data(m)
+                forward_kinematics(m, data, q)
+                return al.matrix(frame_pose(m, data, frame))
+
+            self._frame_functions[key] = self._function(f"frame_pose_{frame}", [("q", self.nq)], "T", build)
+        return self._frame_functions[key]
+
+    def frame_jacobian(self, frame: str, reference: str = "world_aligned") -> cs.Function:
+        """Function q -> J (6, nv), rows [linear; angular]: [v_frame; w] = J v.
+
+        reference: "world_aligned" (velocity of the frame origin, world axes; default),
+        "local" (frame axes), "world" (spatial velocity at the world origin)."""
+        self.model.frame(frame)
+        if reference not in REFERENCES:
+            raise ValueError(f"unknown reference '{reference}' (expected world_aligned, local or world)")
+        key = ("jacobian", frame, reference)
+        if key not in self._frame_functions:
+            m = self.model
+
+            def build(q):
+                data = Data(m)
+                forward_kinematics(m, data, q)
+                return al.matrix(frame_jacobian(m, data, frame, reference))
+
+            self._frame_functions[key] = self._function(f"frame_jacobian_{frame}", [("q", self.nq)], "J", build)
+        return self._frame_functions[key]
+
+    # ---------------------------------------------------------------- independent derivation
+
+    @cached_property
+    def euler_lagrange(self) -> cs.Function:
+        """(q, v, a) -> tau from the Euler-Lagrange equations of L = 1/2 v^T M(q) v - U(q), by AD."""
+        syms = [cs.SX.sym(n, size) for n, size in self._qva()]
+        tau = euler_lagrange(self.model, *syms)
+        return cs.Function("euler_lagrange", syms, [tau], ["q", "v", "a"], ["tau"], self.options)
+
+
+_cache: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def functions(model) -> Functions:
+    """The named casadi.Functions of a pyoptc.Model (cached per model object).
+
+    >>> fns = pyoptc.symbolic.functions(model)
+    >>> tau = fns.rnea(q, v, a)              # numbers -> DM; SX / MX -> SX / MX
+    >>> T = fns.frame_pose("tool0")(q)       # (4, 4)
+    >>> J = fns.frame_jacobian("tool0")(q)   # (6, nv), [linear; angular], world-aligned
+
+    See :class:`Functions` for the list. Functions are SX graphs built on first use.
+    """
+    if isinstance(model, (Functions, SymbolicModel)):
+        return model if isinstance(model, Functions) else Functions(model)
+    try:
+        fns = _cache.get(model)
+    except TypeError:
+        fns = None
+    if fns is None:
+        fns = Functions(model)
+        try:
+            _cache[model] = fns
+        except TypeError:
+            pass
+    return fns
