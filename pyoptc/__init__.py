@@ -19,6 +19,7 @@ from ._core import (  # noqa: F401
     rnea,
 )
 from .dh import DHJoint, model_from_dh  # noqa: F401
+from .sampling import random_configuration  # noqa: F401
 from .simulation import SimulationResult, simulate, simulate_batch  # noqa: F401
 from . import control  # noqa: F401
 from .crosscheck import crosscheck  # noqa: F401  (imports casadi only when it runs)

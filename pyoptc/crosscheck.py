@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _core
+from .sampling import random_configuration
 
 
 @dataclass
@@ -101,21 +102,6 @@ class CrosscheckReport:
     __repr__ = __str__
 
 
-def random_configuration(model, rng):
-    """q (nq,): joints uniform within finite limits (else in [-pi, pi]); a floating base gets a
-    random position and a random quaternion that is deliberately NOT unit length (both sides
-    must normalize it)."""
-    lo, hi = np.asarray(model.lower_position_limit), np.asarray(model.upper_position_limit)
-    q = rng.uniform(-np.pi, np.pi, model.nq)
-    bounded = np.isfinite(lo) & np.isfinite(hi) & (hi > lo)
-    q[bounded] = rng.uniform(lo[bounded], hi[bounded])
-    if model.floating_base:
-        q[0:3] = rng.normal(size=3)
-        quat = rng.normal(size=4)
-        q[3:7] = quat / np.linalg.norm(quat) * rng.uniform(0.5, 2.0)
-    return q
-
-
 def tip_frames(model, limit=3):
     """Up to `limit` frames on leaf bodies (the last frame of each), e.g. end effectors."""
     parents = set(model.body_parents)
@@ -191,7 +177,7 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
 
     wrench_frames = frames[:2]
     for s in range(samples):
-        q = random_configuration(model, rng)
+        q = random_configuration(model, rng, unit_quaternion=False)
         v, a, tau = rng.normal(size=model.nv), rng.normal(size=model.nv), rng.normal(size=model.nv)
         fext = {name: rng.normal(size=6) for name in wrench_frames}
         at = f"sample {s}"

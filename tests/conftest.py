@@ -146,17 +146,7 @@ class Pair:
 
     # ---- random states (seeded rng given by the caller)
     def random_q(self, rng):
-        model = self.model
-        lo = np.asarray(model.lower_position_limit, dtype=float)
-        hi = np.asarray(model.upper_position_limit, dtype=float)
-        q = rng.uniform(-np.pi, np.pi, model.nq)
-        bounded = np.isfinite(lo) & np.isfinite(hi) & (hi > lo)
-        q[bounded] = rng.uniform(lo[bounded], hi[bounded])
-        if self.floating:
-            q[0:3] = rng.normal(size=3)
-            quat = rng.normal(size=4)
-            q[3:7] = quat / np.linalg.norm(quat)
-        return q
+        return pyoptc.random_configuration(self.model, rng)
 
     def random_state(self, rng):
         nv = self.model.nv

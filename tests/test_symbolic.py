@@ -51,14 +51,8 @@ def close(got, expected, what="", rtol=RTOL):
 
 
 def random_state(model, rng):
-    """q (joint limits respected, non-unit base quaternion), v, a."""
-    lo, hi = np.asarray(model.lower_position_limit), np.asarray(model.upper_position_limit)
-    q = rng.uniform(-np.pi, np.pi, model.nq)
-    bounded = np.isfinite(lo) & np.isfinite(hi) & (hi > lo)
-    q[bounded] = rng.uniform(lo[bounded], hi[bounded])
-    if model.floating_base:
-        q[0:3] = rng.normal(size=3)
-        q[3:7] = rng.normal(size=4) * 0.7  # not unit length: both sides normalize
+    """q (joint limits respected, non-unit base quaternion: both sides normalize), v, a."""
+    q = pyoptc.random_configuration(model, rng, unit_quaternion=False)
     return q, rng.normal(size=model.nv), rng.normal(size=model.nv)
 
 

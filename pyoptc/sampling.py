@@ -1,0 +1,25 @@
+"""Random robot states, for tests, cross-checks and sampling-based users."""
+from __future__ import annotations
+
+from typing import Optional
+
+import numpy as np
+
+from ._core import Model
+
+
+def random_configuration(model: Model, rng: Optional[np.random.Generator] = None,
+                         unit_quaternion: bool = True) -> np.ndarray:
+    """q (nq,): each joint uniform within its finite limits (else in [-pi, pi]); a floating
+    base gets a normal random position and a random orientation. unit_quaternion=False scales
+    the base quaternion by a random factor in [0.5, 2] (every algorithm normalizes it)."""
+    rng = np.random.default_rng() if rng is None else rng
+    lo, hi = np.asarray(model.lower_position_limit), np.asarray(model.upper_position_limit)
+    q = rng.uniform(-np.pi, np.pi, model.nq)
+    bounded = np.isfinite(lo) & np.isfinite(hi) & (hi > lo)
+    q[bounded] = rng.uniform(lo[bounded], hi[bounded])
+    if model.floating_base:
+        q[0:3] = rng.normal(size=3)
+        quat = rng.normal(size=4)
+        q[3:7] = quat / np.linalg.norm(quat) * (1.0 if unit_quaternion else rng.uniform(0.5, 2.0))
+    return q
