@@ -29,11 +29,12 @@ static Method parse_method(const std::string& s) {
   throw InvalidArgument("unknown method '" + s + "' (expected euler, semi_implicit_euler, rk4 or dopri5)");
 }
 
-// (1 or steps(+1), n) rows from a vector (constant) or a table.
+// (1 or steps(+1), n) rows from a vector (constant) or a table; steps < 0: any number of rows
+// (checked against the simulation later).
 static Samples to_samples(const py::handle& x, const std::string& name, long n, long steps) {
   const Input in = to_input(x, name, n, true);
   const long rows = in.batch < 0 ? 1 : in.batch;
-  if (in.batch >= 0 && rows != steps && rows != steps + 1)
+  if (steps >= 0 && in.batch >= 0 && rows != steps && rows != steps + 1)
     throw InvalidArgument(name + " has " + std::to_string(rows) + " rows; expected " + std::to_string(steps) +
                           " (one per step) or " + std::to_string(steps + 1) + " (one per knot)");
   Samples out;
@@ -110,10 +111,9 @@ v_ref / a_ref (nv,) or (steps + 1, nv); kp, kd (nv,) or scalars [1/s^2, 1/s] (co
              else throw InvalidArgument("unknown law '" + law + "' (expected pd, pd_gravity or computed_torque)");
              if (model->floating_base) throw InvalidArgument("joint controllers need a fixed-base model");
              c->model = model;
-             const long big = std::numeric_limits<int>::max();
-             c->q_ref = to_samples(q_ref, "q_ref", model->nq, big);
-             c->v_ref = v_ref.is_none() ? Samples{Eigen::MatrixXd::Zero(1, model->nv)} : to_samples(v_ref, "v_ref", model->nv, big);
-             c->a_ref = a_ref.is_none() ? Samples{Eigen::MatrixXd::Zero(1, model->nv)} : to_samples(a_ref, "a_ref", model->nv, big);
+             c->q_ref = to_samples(q_ref, "q_ref", model->nq, -1);
+             c->v_ref = v_ref.is_none() ? Samples{Eigen::MatrixXd::Zero(1, model->nv)} : to_samples(v_ref, "v_ref", model->nv, -1);
+             c->a_ref = a_ref.is_none() ? Samples{Eigen::MatrixXd::Zero(1, model->nv)} : to_samples(a_ref, "a_ref", model->nv, -1);
              const auto gains = [&](const py::handle& g, const char* name) {
                Eigen::VectorXd out = py::isinstance<py::float_>(g) || py::isinstance<py::int_>(g)
                                          ? Eigen::VectorXd::Constant(model->nv, g.cast<double>())
