@@ -18,8 +18,8 @@ def main() -> None:
     args = ap.parse_args()
 
     urdf = open(models.path("two_link_arm")).read()
-    plant = pyoptc.Model.from_urdf(urdf, gravity=[0, -9.81, 0])  # arm in a vertical plane
-    wrong = pyoptc.Model.from_urdf(urdf.replace('<mass value="1.5"/>', '<mass value="1.05"/>'), gravity=[0, -9.81, 0])
+    plant = pyoptc.Model.from_urdf(urdf)  # the arm moves in the vertical x-z plane
+    wrong = pyoptc.Model.from_urdf(urdf.replace('<mass value="1.5"/>', '<mass value="1.05"/>'))
 
     dt, steps = 1e-3, 3000
     t = np.arange(steps + 1) * dt
