@@ -56,6 +56,8 @@ def _steps(dt: float, steps: Optional[int], t_final: Optional[float]) -> int:
         return int(steps)
     if not (dt > 0) or not math.isfinite(dt):
         raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
+    if not math.isfinite(t_final) or t_final <= 0:
+        raise ValueError(f"t_final must be a positive number of seconds, got {t_final!r}")
     n = round(t_final / dt)
     if n < 1 or abs(n * dt - t_final) > 1e-9 * max(1.0, t_final):
         raise ValueError(f"t_final = {t_final} s is not a positive whole number of steps dt = {dt} s")
@@ -69,7 +71,7 @@ def simulate(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, dt: fl
              steps: Optional[int] = None, t_final: Optional[float] = None,
              torque: Optional[ArrayLike] = None, controller: Optional[Controller] = None,
              method: str = "rk4", interpolation: str = "zoh", saturate: bool = False,
-             rtol: float = 1e-8, atol: float = 1e-10) -> SimulationResult:
+             rtol: float = 1e-8, atol: float = 1e-10, energy: bool = True) -> SimulationResult:
     """Simulate forward dynamics (ABA) from (q0, v0) for `steps` steps of dt [s] (or up to t_final).
 
     torque: None (zero), (nv,) constant, or (steps, nv) / (steps + 1, nv) sampled on the step grid,
@@ -78,8 +80,12 @@ def simulate(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, dt: fl
         tau = f(t, q, v) (called once per step; slower).
     method: "euler" (explicit, seed 001), "semi_implicit_euler" (symplectic), "rk4", or
         "dopri5" (adaptive Dormand-Prince 5(4), rtol / atol error control within each step).
-    saturate: clip tau to +-model.effort_limit.
-    The model's friction and armature act as configured (see Model.copy_with).
+    saturate: clip tau to +-model.effort_limit (a floating base's 6 coordinates are not clipped).
+    energy: record kinetic + potential energy at every knot (costs about one ABA per knot).
+    The model's friction and armature act as configured (see Model.copy_with). With exact
+    Coulomb friction (coulomb_smoothing = 0) prefer a fixed-step method: dopri5 shrinks its
+    steps at every velocity reversal. A Python callable on a floating-base model also drives
+    the base's 6 coordinates (its first 6 outputs act as a base wrench).
     Raises ValueError on bad input or when the state diverges.
     """
     if method not in METHODS:
@@ -87,7 +93,7 @@ def simulate(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, dt: fl
     n = _steps(dt, steps, t_final)
     v0 = np.zeros(model.nv) if v0 is None else v0
     out = _core._simulate(model, q0, v0, float(dt), n, torque, controller, method, interpolation,
-                          bool(saturate), float(rtol), float(atol))
+                          bool(saturate), float(rtol), float(atol), bool(energy))
     return SimulationResult(out["t"], out["q"], out["v"], out["a"], out["tau"], out["energy"], method,
                             int(out["substeps"]))
 
@@ -96,7 +102,7 @@ def simulate_batch(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, 
                    steps: Optional[int] = None, t_final: Optional[float] = None,
                    torque: Optional[ArrayLike] = None, controller: Optional[Controller] = None,
                    method: str = "rk4", interpolation: str = "zoh", saturate: bool = False,
-                   rtol: float = 1e-8, atol: float = 1e-10, threads: int = 0) -> SimulationResult:
+                   rtol: float = 1e-8, atol: float = 1e-10, energy: bool = True, threads: int = 0) -> SimulationResult:
     """Many rollouts in one C++ call, spread over `threads` threads (0: all cores), GIL released.
 
     q0 (B, nq) and/or v0 (B, nv) (a 1-D one is shared); torque None, (nv,), (steps, nv) shared,
@@ -107,5 +113,5 @@ def simulate_batch(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, 
     n = _steps(dt, steps, t_final)
     v0 = np.zeros(model.nv) if v0 is None else v0
     out = _core._simulate_batch(model, q0, v0, float(dt), n, torque, controller, method, interpolation,
-                                bool(saturate), float(rtol), float(atol), int(threads))
+                                bool(saturate), float(rtol), float(atol), bool(energy), int(threads))
     return SimulationResult(out["t"], out["q"], out["v"], out["a"], out["tau"], out["energy"], method)

@@ -44,13 +44,18 @@ static Samples to_samples(const py::handle& x, const std::string& name, long n, 
 }
 
 static SimulationOptions options(const Model& model, double dt, long steps, const std::string& method, bool saturate,
-                                 double rtol, double atol) {
+                                 double rtol, double atol, bool record_energy) {
   if (!(dt > 0) || !std::isfinite(dt)) throw InvalidArgument("dt must be a positive number of seconds, got " + std::to_string(dt));
   if (steps < 1) throw InvalidArgument("steps must be >= 1, got " + std::to_string(steps));
+  if (steps >= std::numeric_limits<int>::max())
+    throw InvalidArgument("steps = " + std::to_string(steps) + " is too many for one call (at most 2^31 - 2)");
   if (!(rtol > 0) || !(atol > 0)) throw InvalidArgument("rtol and atol must be > 0");
-  if (saturate && !model.effort_limit.allFinite())
-    throw InvalidArgument("saturate=True needs finite effort limits on every joint (see model.effort_limit)");
+  for (int i = 0; saturate && i < model.n_bodies(); ++i)  // (a floating base has no motor: not clipped)
+    if (model.joint_type[i] != JointType::free_flyer && !std::isfinite(model.effort_limit[model.idx_v[i]]))
+      throw InvalidArgument("saturate=True needs a finite effort limit on joint '" + model.joint_name[i] +
+                            "' (see model.effort_limit)");
   SimulationOptions o;
+  o.record_energy = record_energy;
   o.dt = dt, o.steps = int(steps), o.method = parse_method(method), o.saturate = saturate, o.rtol = rtol, o.atol = atol;
   return o;
 }
@@ -95,6 +100,7 @@ static py::dict to_dict(const SimulationResult& r) {
 }
 
 void expose_simulation(py::module_& m) {
+  // (the module's docstrings live in pyoptc/simulation.py, the public wrapper)
   py::class_<TorqueSource, std::shared_ptr<TorqueSource>>(m, "TorqueSource", "What drives the joints in simulate().");
   py::class_<JointController, TorqueSource, std::shared_ptr<JointController>>(m, "JointController", R"doc(
 Joint-space feedback in C++ around a reference sampled on the simulation's knots.
@@ -115,9 +121,9 @@ v_ref / a_ref (nv,) or (steps + 1, nv); kp, kd (nv,) or scalars [1/s^2, 1/s] (co
              c->v_ref = v_ref.is_none() ? Samples{Eigen::MatrixXd::Zero(1, model->nv)} : to_samples(v_ref, "v_ref", model->nv, -1);
              c->a_ref = a_ref.is_none() ? Samples{Eigen::MatrixXd::Zero(1, model->nv)} : to_samples(a_ref, "a_ref", model->nv, -1);
              const auto gains = [&](const py::handle& g, const char* name) {
-               Eigen::VectorXd out = py::isinstance<py::float_>(g) || py::isinstance<py::int_>(g)
-                                         ? Eigen::VectorXd::Constant(model->nv, g.cast<double>())
-                                         : to_vector(g, name, model->nv);
+               const bool scalar = py::array(py::module_::import("numpy").attr("asarray")(g)).ndim() == 0;
+               Eigen::VectorXd out = scalar ? Eigen::VectorXd::Constant(model->nv, to_vector(py::make_tuple(g), name, 1)[0])
+                                            : to_vector(g, name, model->nv);
                if (out.minCoeff() < 0) throw InvalidArgument(std::string(name) + " must be >= 0");
                return out;
              };
@@ -131,10 +137,10 @@ v_ref / a_ref (nv,) or (steps + 1, nv); kp, kd (nv,) or scalars [1/s^2, 1/s] (co
       "_simulate",
       [](const Model& model, const py::handle& q0, const py::handle& v0, double dt, long steps, const py::object& torque,
          const py::object& controller, const std::string& method, const std::string& interpolation, bool saturate,
-         double rtol, double atol) {
+         double rtol, double atol, bool energy) {
         const Input Q = to_input(q0, "q0", model.nq, false), V = to_input(v0, "v0", model.nv, false);
         check_configuration(model, Q);
-        const SimulationOptions opt = options(model, dt, steps, method, saturate, rtol, atol);
+        const SimulationOptions opt = options(model, dt, steps, method, saturate, rtol, atol, energy);
         const auto source = make_source(model, torque, controller, interpolation, dt, steps);
         SimulationResult result;
         {
@@ -145,13 +151,13 @@ v_ref / a_ref (nv,) or (steps + 1, nv); kp, kd (nv,) or scalars [1/s^2, 1/s] (co
       },
       py::arg("model"), py::arg("q0"), py::arg("v0"), py::arg("dt"), py::arg("steps"), py::arg("torque"),
       py::arg("controller"), py::arg("method"), py::arg("interpolation"), py::arg("saturate"), py::arg("rtol"),
-      py::arg("atol"));
+      py::arg("atol"), py::arg("energy"));
 
   m.def(
       "_simulate_batch",
       [](const Model& model, const py::handle& q0, const py::handle& v0, double dt, long steps, const py::object& torque,
          const py::object& controller, const std::string& method, const std::string& interpolation, bool saturate,
-         double rtol, double atol, int threads) {
+         double rtol, double atol, bool energy, int threads) {
         const Input Q = to_input(q0, "q0", model.nq, true), V = to_input(v0, "v0", model.nv, true);
         check_configuration(model, Q);
         long B = batch_size({&Q, &V});
@@ -168,7 +174,7 @@ v_ref / a_ref (nv,) or (steps + 1, nv); kp, kd (nv,) or scalars [1/s^2, 1/s] (co
           sources.push_back(make_source(model, torque, controller, interpolation, dt, steps));
         }
         if (B < 0) throw InvalidArgument("simulate_batch needs q0 or v0 of shape (B, n) (or torque of shape (B, steps, nv))");
-        const SimulationOptions opt = options(model, dt, steps, method, saturate, rtol, atol);
+        const SimulationOptions opt = options(model, dt, steps, method, saturate, rtol, atol, energy);
         std::vector<SimulationResult> results(B);
         std::vector<std::string> errors(B);
         {
@@ -204,14 +210,14 @@ v_ref / a_ref (nv,) or (steps + 1, nv); kp, kd (nv,) or scalars [1/s^2, 1/s] (co
         d["t"] = results[0].t;
         d["q"] = stack(&SimulationResult::q, model.nq), d["v"] = stack(&SimulationResult::v, model.nv);
         d["a"] = stack(&SimulationResult::a, model.nv), d["tau"] = stack(&SimulationResult::tau, model.nv);
-        Eigen::MatrixXd energy(B, K1);
-        for (long b = 0; b < B; ++b) energy.row(b) = results[b].energy.transpose();
-        d["energy"] = energy;
+        Eigen::MatrixXd energies(B, K1);
+        for (long b = 0; b < B; ++b) energies.row(b) = results[b].energy.transpose();
+        d["energy"] = energies;
         return d;
       },
       py::arg("model"), py::arg("q0"), py::arg("v0"), py::arg("dt"), py::arg("steps"), py::arg("torque"),
       py::arg("controller"), py::arg("method"), py::arg("interpolation"), py::arg("saturate"), py::arg("rtol"),
-      py::arg("atol"), py::arg("threads"));
+      py::arg("atol"), py::arg("energy"), py::arg("threads"));
 }
 
 }  // namespace pyoptc::bind

@@ -4,11 +4,11 @@
 
 namespace pyoptc {
 
-double kinetic_energy(const Model& model, Data& data, const ConstVec& q, const ConstVec& v) {
+// After forward_kinematics: T = 1/2 sum_i v_i . I_i v_i + 1/2 v^T diag(armature) v
+static double kinetic(const Model& model, Data& data, const ConstVec& v) {
   double T = 0.5 * v.dot(model.armature.cwiseProduct(v));  // rotors
   for (int i = 0; i < model.n_bodies(); ++i) {
     const int p = model.parent[i];
-    data.Xup[i] = joint_placement(model, i, q);
     const Motion vJ = joint_velocity(model, i, v);
     data.v[i] = p < 0 ? vJ : data.Xup[i].apply(data.v[p]) + vJ;
     T += 0.5 * dot(data.v[i], model.I[i] * data.v[i]);
@@ -16,9 +16,24 @@ double kinetic_energy(const Model& model, Data& data, const ConstVec& q, const C
   return T;
 }
 
+// After forward_kinematics: U = -m g . c
+static double potential(const Model& model, const Data& data) {
+  return -model.total_mass() * model.gravity.dot(center_of_mass(model, data));
+}
+
+double kinetic_energy(const Model& model, Data& data, const ConstVec& q, const ConstVec& v) {
+  forward_kinematics(model, data, q);
+  return kinetic(model, data, v);
+}
+
 double potential_energy(const Model& model, Data& data, const ConstVec& q) {
   forward_kinematics(model, data, q);
-  return -model.total_mass() * model.gravity.dot(center_of_mass(model, data));  // U = -m g . c
+  return potential(model, data);
+}
+
+double mechanical_energy(const Model& model, Data& data, const ConstVec& q, const ConstVec& v) {
+  forward_kinematics(model, data, q);
+  return kinetic(model, data, v) + potential(model, data);
 }
 
 }  // namespace pyoptc

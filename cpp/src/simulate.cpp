@@ -13,11 +13,20 @@ namespace {
 
 using Vec = Eigen::VectorXd;
 
+void check_finite(const Vec& x, int step, double dt) {
+  if (!x.allFinite())
+    throw InvalidArgument("simulation diverged at step " + std::to_string(step) + " (t = " +
+                          std::to_string(step * dt) + " s): the state is not finite; try a smaller dt");
+}
+
 // dx/dt = (qdot(q, v), aba(q, v, tau)) for the stacked state x = [q; v].
 struct Dynamics {
   const Model& model;
   Data& data;
+  double dt;
+  int step = 0;  // for the divergence message
   void operator()(const Vec& x, const Vec& tau, Vec& dx) const {
+    check_finite(x, step, dt);  // a stage state may blow up before the step's end
     const auto q = x.head(model.nq), v = x.tail(model.nv);
     configuration_rate(model, q, v, dx.head(model.nq));
     aba(model, data, q, v, tau, dx.tail(model.nv));
@@ -49,12 +58,6 @@ struct StepTorque {
   }
 };
 
-void check_finite(const Vec& x, int step, double dt) {
-  if (!x.allFinite())
-    throw InvalidArgument("simulation diverged at step " + std::to_string(step) + " (t = " +
-                          std::to_string(step * dt) + " s): the state is not finite; try a smaller dt");
-}
-
 }  // namespace
 
 void simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const TorqueSource& source,
@@ -69,7 +72,7 @@ void simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const 
   out.energy.resize(K + 1);
   out.substeps = 0;
 
-  const Dynamics f{model, data};
+  Dynamics f{model, data, dt};
   StepTorque torque{model, source, control_data, opt.saturate};
   Vec x(nq + nv), dx(nq + nv), tmp(nq + nv), buffer(nv);
   x << q0, v0;
@@ -77,33 +80,34 @@ void simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const 
   Vec k1(nq + nv), k2(nq + nv), k3(nq + nv), k4(nq + nv), k5(nq + nv), k6(nq + nv), k7(nq + nv);
   double h = dt;  // dopri5 substep, carried over between steps
 
-  auto record = [&](int k) {
+  // Knot k: the state, the torque held over step k and a_k = aba(q_k, v_k, tau_k) (= the
+  // first stage of every method, so it costs nothing extra).
+  auto record = [&](int k, const Vec& dx_k) {
     const auto q = x.head(nq), v = x.tail(nv);
     out.q.row(k) = q.transpose();
     out.v.row(k) = v.transpose();
     out.tau.row(k) = torque.held.transpose();
-    Vec a(nv);
-    aba(model, data, q, v, torque.held, a);
-    out.a.row(k) = a.transpose();
-    out.energy[k] = kinetic_energy(model, data, q, v) + potential_energy(model, data, q);
+    out.a.row(k) = dx_k.tail(nv).transpose();
+    out.energy[k] = opt.record_energy ? mechanical_energy(model, data, q, v)
+                                      : std::numeric_limits<double>::quiet_NaN();
   };
 
   for (int k = 0; k < K; ++k) {
     torque.begin_step(k, x);
-    record(k);
+    f.step = k;
+    f(x, torque.held, k1);  // stage 1 of every method: dx/dt at (x_k, tau_k)
+    record(k, k1);
     switch (opt.method) {
       case Method::euler:
-        f(x, torque.held, dx);
-        x += dt * dx;
+        x += dt * k1;
         break;
       case Method::semi_implicit_euler:
-        f(x, torque.held, dx);
+        dx = k1;
         x.tail(nv) += dt * dx.tail(nv);                                  // v_new = v + dt a(q, v)
         configuration_rate(model, x.head(nq), x.tail(nv), dx.head(nq));  // q_new = q + dt qdot(q, v_new)
         x.head(nq) += dt * dx.head(nq);
         break;
       case Method::rk4:
-        f(x, torque.at(0.0, x, buffer), k1);
         tmp = x + 0.5 * dt * k1;
         f(tmp, torque.at(0.5, tmp, buffer), k2);
         tmp = x + 0.5 * dt * k2;
@@ -131,7 +135,7 @@ void simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const 
                                   " substeps in step " + std::to_string(k) + " (stiff or diverging)");
           h = std::min(h, dt - s);
           auto F = [&](double c, const Vec& xs, Vec& kout) { f(xs, torque.at((s + c * h) / dt, xs, buffer), kout); };
-          F(0, x, k1);
+          if (s > 0) F(0, x, k1);  // (at s = 0, k1 is the knot's)
           tmp = x + h * a21 * k1;
           F(c2, tmp, k2);
           tmp = x + h * (a31 * k1 + a32 * k2);
@@ -166,7 +170,9 @@ void simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const 
   }
   if (opt.method != Method::dopri5) out.substeps = K;
   torque.begin_step(K, x);
-  record(K);
+  f.step = K;
+  f(x, torque.held, k1);
+  record(K, k1);
 }
 
 }  // namespace pyoptc

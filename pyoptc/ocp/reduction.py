@@ -76,8 +76,9 @@ def check_locked_joints(model: Model, locked_joints: Mapping[str, float]) -> dic
 def reduce_model(model: Model, locked_joints: Mapping[str, float]) -> Model:
     """The model with the joints in ``locked_joints`` ({name: position}) turned into fixed joints.
 
-    Joint order, names, limits, damping and friction of the other joints are kept; every frame
-    name of ``model`` is a frame of the result (frame_mass of merged links is not kept)."""
+    Joint order, names, limits, damping, friction, armature and the friction switches of the other
+    joints are kept; every frame name of ``model`` is a frame of the result (frame_mass of merged
+    links is not kept)."""
     locked = check_locked_joints(model, locked_joints)
     if not locked:
         return model
@@ -110,7 +111,10 @@ def reduce_model(model: Model, locked_joints: Mapping[str, float]) -> Model:
         parent = model.root_link if b < 0 else names[b]
         builder.add_link(frame, parent, joint="fixed", origin=_pose(*model.frame_transform(frame)),
                          joint_name=f"{parent}_to_{frame}__frame")
-    return builder.build(floating_base=False, gravity=model.gravity)
+    reduced = builder.build(floating_base=False, gravity=model.gravity)
+    free = free_joint_mask(model, locked)
+    return reduced.copy_with(armature=np.asarray(model.armature)[free], joint_friction=model.joint_friction,
+                             coulomb_smoothing=model.coulomb_smoothing)
 
 
 def free_joint_mask(model: Model, locked_joints: Mapping[str, float]) -> np.ndarray:

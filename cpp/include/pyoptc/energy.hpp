@@ -10,4 +10,7 @@ double kinetic_energy(const Model& model, Data& data, const ConstVec& q, const C
 // U = - sum_links m g . c  [J] (all links, including those fixed to the world)
 double potential_energy(const Model& model, Data& data, const ConstVec& q);
 
+// T + U with one kinematics pass [J]
+double mechanical_energy(const Model& model, Data& data, const ConstVec& q, const ConstVec& v);
+
 }  // namespace pyoptc

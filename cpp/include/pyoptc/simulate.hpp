@@ -18,6 +18,7 @@ struct SimulationOptions {
   bool saturate = false;  // clip tau to +-effort_limit
   double rtol = 1e-8, atol = 1e-10;  // dopri5 error tolerances
   int max_substeps = 100000;         // dopri5, per step
+  bool record_energy = true;         // fill SimulationResult::energy (else NaN)
 };
 
 // Knot k = 0..steps at t = k dt; tau[k] is what acted during step k (the last row: the

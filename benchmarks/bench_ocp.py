@@ -1,0 +1,152 @@
+"""Trajectory-optimization speed: the Panda reach on pyoptc's CasADi dynamics vs adam-robotics'.
+
+Problem (the same for every row): Panda, 7 arm joints (fingers locked at 0), start at rest at
+q0 = [0, -0.785, 0, -2.356, 0, 1.571, 0.785], goal at rest at q0 + [0.8, 0.4, -0.5, 0.6, 0.3,
+-0.4, 0.5], T = 1.5 s, minimum integral of tau^T tau, URDF limits.
+
+Every row builds the SAME transcription (pyoptc.ocp, same NLP structure, same IPOPT options);
+only the CasADi functions of the dynamics differ: pyoptc.symbolic (rnea / aba) or adam-robotics
+(fixed base: the joint block of mass_matrix and bias_force at H = identity; inverse
+tau = M a + h, forward a = solve(M, tau - h)), on the Panda URDF with its finger joints made
+fixed (adam fails on prismatic joints; this is the same model as pyoptc's locked fingers).
+
+Columns: build = NLP graphs + derivatives + solver creation [s]; it = IPOPT iterations;
+solve = the solver call [s]; fun = CasADi function evaluations (sum of t_wall_nlp_*) [s];
+ipopt = solve - fun (IPOPT itself: linear algebra and bookkeeping) [s]; cost.
+
+    .venv/bin/python benchmarks/bench_ocp.py                 # main table + levers
+    .venv/bin/python benchmarks/bench_ocp.py --N 50 --no-levers
+    .venv/bin/python benchmarks/bench_ocp.py --no-adam       # pyoptc rows only
+
+The machine is shared: compare rows of the same run, as ratios.
+"""
+from __future__ import annotations
+
+import argparse
+import re
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import casadi as cs
+import numpy as np
+
+import pyoptc
+from pyoptc.ocp import Problem, RobotDynamics
+
+ROBOTS = Path(sys.prefix) / "lib" / f"python{sys.version_info.major}.{sys.version_info.minor}" / \
+    "site-packages/cmeel.prefix/share/example-robot-data/robots"
+PANDA = ROBOTS / "panda_description/urdf/panda.urdf"
+FINGERS = ("panda_finger_joint1", "panda_finger_joint2")
+ARM = [f"panda_joint{i}" for i in range(1, 8)]
+Q0 = np.array([0, -0.785, 0, -2.356, 0, 1.571, 0.785])
+DQ = np.array([0.8, 0.4, -0.5, 0.6, 0.3, -0.4, 0.5])
+T = 1.5
+
+
+def panda_problem(N: int) -> Problem:
+    model = pyoptc.Model.from_urdf(str(PANDA))
+    prob = Problem(model, N=N, T=T, locked_joints={name: 0.0 for name in FINGERS})
+    return prob.start(Q0).goal(Q0 + DQ).minimize_effort()
+
+
+def adam_dynamics() -> RobotDynamics:
+    """RobotDynamics from adam-robotics on the Panda URDF with fixed fingers (fixed base, see above)."""
+    from adam.casadi import KinDynComputations
+
+    xml = PANDA.read_text()
+    for joint in FINGERS:
+        xml = re.sub(rf'(<joint name="{joint}" type=")prismatic(")', r"\1fixed\2", xml)
+    kd = KinDynComputations(xml, ARM, gravity=np.array([0, 0, -9.81, 0, 0, 0]))
+    n, H = len(ARM), cs.SX.eye(4)
+    q, v, u = cs.SX.sym("q", n), cs.SX.sym("v", n), cs.SX.sym("u", n)
+    M = kd.mass_matrix_fun()(H, q)[6:, 6:]
+    h = kd.bias_force_fun()(H, q, cs.SX.zeros(6), v)[6:]
+    inverse = cs.Function("adam_inverse", [q, v, u], [cs.mtimes(M, u) + h])
+    forward = cs.Function("adam_forward", [q, v, u], [cs.solve(M, u - h)])
+    fk = kd.forward_kinematics_fun
+
+    def frame_pose(frame):
+        return cs.Function("adam_pose", [q], [fk(frame)(H, q)])
+
+    return RobotDynamics(n, n, forward, inverse, frame_pose, source="adam-robotics")
+
+
+def run(N, method, form, dynamics=None, **options) -> dict:
+    """Build and solve once; the timings and results of one row."""
+    ipopt = options.pop("ipopt_options", None)
+    prob = panda_problem(N)
+    started = time.perf_counter()
+    tr = prob.transcribe(method, form, casadi_dynamics=dynamics, **options)
+    tr.solver(ipopt_options=ipopt)
+    build = time.perf_counter() - started
+    sol = tr.solve(prob, ipopt_options=ipopt)
+    timing = sol.timing
+    defect = sol.verify(substeps=2).rnea_defect
+    return {"N": N, "method": method, "form": form, "build": build, "it": sol.iterations, "solve": sol.solve_time,
+            "fun": timing["nlp_functions"], "ipopt": timing["ipopt"], "cost": sol.cost, "status": sol.status,
+            "defect": defect, "compile": tr.compile_time,
+            "split": {k: v for k, v in timing.items() if k.startswith("nlp_") and v > 0}}
+
+
+def row(label, r) -> str:
+    return (f"{label:34s} {r['build']:7.2f} {r['it']:4d} {r['solve']:7.3f} {r['fun']:7.3f} {r['ipopt']:7.3f} "
+            f"{r['cost']:12.6f}  {r['status']}")
+
+
+HEADER = f"{'':34s} {'build':>7s} {'it':>4s} {'solve':>7s} {'fun':>7s} {'ipopt':>7s} {'cost':>12s}"
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--N", type=int, nargs="+", default=[50, 100])
+    parser.add_argument("--no-adam", action="store_true", help="skip the adam-robotics rows")
+    parser.add_argument("--no-levers", action="store_true", help="skip the levers table")
+    parser.add_argument("--cache", default=None, help="directory for compiled NLPs (default: a fresh temp dir)")
+    args = parser.parse_args(argv)
+
+    adam = None if args.no_adam else adam_dynamics()
+    print(f"Panda reach, 7 joints, T = {T} s, minimum effort; casadi {cs.__version__}\n")
+    print(HEADER)
+    for N in args.N:
+        for method in ("trapezoidal", "hermite-simpson"):
+            for form in ("forward", "inverse"):
+                ours = run(N, method, form)
+                print(row(f"N={N} {method} {form} pyoptc", ours), flush=True)
+                if adam is not None:
+                    theirs = run(N, method, form, dynamics=adam)
+                    print(row(f"N={N} {method} {form} adam", theirs), flush=True)
+                    agree = abs(ours["cost"] - theirs["cost"]) / abs(theirs["cost"])
+                    print(f"{'':34s} solve ratio pyoptc/adam {ours['solve'] / theirs['solve']:.2f}, "
+                          f"build ratio {ours['build'] / theirs['build']:.2f}, costs agree to {agree:.1e}; "
+                          f"C++ RNEA defect {ours['defect']:.1e}", flush=True)
+                print(f"{'':34s} evaluations: " + ", ".join(f"{k} {v * 1e3:.0f} ms" for k, v in ours["split"].items()))
+
+    if args.no_levers:
+        return
+    N = args.N[0]
+    print(f"\nLevers, N = {N} Hermite-Simpson (default: inverse form, Function.map, exact Hessian, MX, no compile)\n")
+    print(HEADER)
+    cache = args.cache or tempfile.mkdtemp(prefix="pyoptc_bench_")
+    levers = [
+        ("default (inverse)", dict(form="inverse")),
+        ("forward form", dict(form="forward")),
+        ("no Function.map (one call each)", dict(form="inverse", use_map=False)),
+        ("expand=True (SX)", dict(form="inverse", expand=True)),
+        ("limited-memory Hessian", dict(form="inverse", hessian="limited-memory",
+                                        ipopt_options={"max_iter": 300})),
+        ("compile=True (first: compiles)", dict(form="inverse", compile=True, cache_dir=cache)),
+        ("compile=True (cached)", dict(form="inverse", compile=True, cache_dir=cache)),
+        ("forward + compile (first)", dict(form="forward", compile=True, cache_dir=cache)),
+        ("forward + compile (cached)", dict(form="forward", compile=True, cache_dir=cache)),
+    ]
+    for label, options in levers:
+        form = options.pop("form")
+        r = run(N, "hermite-simpson", form, **options)
+        extra = f"  (compiled in {r['compile']:.1f} s)" if r["compile"] else ""
+        print(row(label, r) + extra, flush=True)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,104 @@
+"""The CasADi dynamics a transcription is built on, taken from :mod:`pyoptc.symbolic`.
+
+:class:`RobotDynamics` is the only thing the transcription knows about the robot: forward
+dynamics (ABA), inverse dynamics (RNEA) and frame poses as ``casadi.Function`` objects. By
+default they come from pyoptc's CasADi mirror of the C++ core (:func:`from_model`); any other
+source with the same signatures can be plugged in (the benchmark does this with adam-robotics).
+"""
+from __future__ import annotations
+
+from typing import Callable
+
+import casadi as cs
+
+from .._core import Model
+
+
+def _as_sx(function: cs.Function) -> cs.Function:
+    """SX version of a CasADi function when it has one (MX graphs are expanded once here)."""
+    if function.is_a("MXFunction"):
+        try:
+            return function.expand()
+        except RuntimeError:  # not expandable (e.g. a callback): keep the MX function
+            return function
+    return function
+
+
+class RobotDynamics:
+    """Forward and inverse dynamics and frame poses of one fixed-base model, as CasADi functions.
+
+    forward(q (nq,), v (nv,), tau (nv,)) -> a (nv,)   [rad/s^2 | m/s^2], a = M^-1 (tau - C v - g)
+    inverse(q (nq,), v (nv,), a (nv,)) -> tau (nv,)   [N m | N],         tau = M a + C v + g
+    frame_pose(frame) -> Function q (nq,) -> (4, 4) pose of the frame in the world [m]
+
+    forward and inverse may be given as Functions or as zero-argument callables returning one
+    (built on first use: an inverse-form NLP never builds ABA). MX functions are expanded to SX.
+    The dynamics are the model's, as in pyoptc.rnea / pyoptc.aba: joint friction (viscous and
+    Coulomb) and rotor inertia are included when the model has them switched on.
+    """
+
+    def __init__(self, nq: int, nv: int, forward, inverse, frame_pose: Callable[[str], cs.Function],
+                 source: str = ""):
+        self.nq, self.nv = int(nq), int(nv)
+        self._factories = {"forward": forward, "inverse": inverse}
+        self._built: dict[str, cs.Function] = {}
+        self._frame_pose_factory = frame_pose
+        self._frame_poses: dict[str, cs.Function] = {}
+        self.source = source
+
+    @property
+    def forward(self) -> cs.Function:
+        """(q, v, tau) -> a, the forward dynamics (ABA)."""
+        return self._function("forward")
+
+    @property
+    def inverse(self) -> cs.Function:
+        """(q, v, a) -> tau, the inverse dynamics (RNEA)."""
+        return self._function("inverse")
+
+    def _function(self, name: str) -> cs.Function:
+        if name not in self._built:
+            f = self._factories[name]
+            f = _as_sx(f if isinstance(f, cs.Function) else f())
+            sizes = (self.nq, self.nv, self.nv)
+            got = tuple(f.numel_in(i) for i in range(f.n_in()))
+            if f.n_in() != 3 or f.n_out() != 1 or got != sizes or f.numel_out(0) != self.nv:
+                raise ValueError(f"{name} dynamics must map inputs of sizes {sizes} to ({self.nv},), got {f}")
+            self._built[name] = f
+        return self._built[name]
+
+    @classmethod
+    def from_model(cls, model: Model) -> "RobotDynamics":
+        """The dynamics of ``model`` from pyoptc.symbolic (the CasADi mirror of the C++ core)."""
+        if model.floating_base:
+            raise ValueError("trajectory optimization supports fixed-base models only")
+        try:
+            import pyoptc.symbolic as symbolic
+
+            functions = symbolic.functions(model)
+        except (ImportError, AttributeError) as error:
+            raise ImportError("pyoptc.symbolic.functions(model) is needed for trajectory optimization") from error
+        return cls(model.nq, model.nv, forward=lambda: functions.aba, inverse=lambda: functions.rnea,
+                   frame_pose=functions.frame_pose, source="pyoptc.symbolic")
+
+    def frame_pose(self, frame: str) -> cs.Function:
+        """Function q (nq,) -> (4, 4) world pose of ``frame`` (built once per frame)."""
+        if frame not in self._frame_poses:
+            self._frame_poses[frame] = _as_sx(self._frame_pose_factory(frame))
+        return self._frame_poses[frame]
+
+    def frame_position(self, frame: str) -> cs.Function:
+        """Function q (nq,) -> (3,) world position of the origin of ``frame`` [m]."""
+        return self._frame_part(frame, "position", lambda T: T[:3, 3])
+
+    def frame_rotation(self, frame: str) -> cs.Function:
+        """Function q (nq,) -> (3, 3) rotation of ``frame`` in the world."""
+        return self._frame_part(frame, "rotation", lambda T: T[:3, :3])
+
+    def _frame_part(self, frame: str, what: str, part) -> cs.Function:
+        key = f"{frame}/{what}"
+        if key not in self._frame_poses:
+            pose = self.frame_pose(frame)
+            q = (cs.SX if pose.is_a("SXFunction") else cs.MX).sym("q", self.nq)
+            self._frame_poses[key] = cs.Function(f"{frame}_{what}", [q], [part(pose(q))], ["q"], [what])
+        return self._frame_poses[key]

@@ -1,0 +1,603 @@
+"""What is wanted: a trajectory-optimization problem for a fixed-base robot (description only).
+
+A :class:`Problem` collects the horizon, the boundary conditions, waypoints, bounds, costs and
+path constraints, checking each at the call that defines it (``ValueError`` naming the
+problem). It does not build an NLP: :meth:`Problem.solve` hands it to
+:mod:`pyoptc.ocp.transcription`, which returns a :class:`pyoptc.ocp.solution.Solution`.
+
+Sizes: ``nq == nv`` is the number of joints that move (the model's joints minus
+``locked_joints``), in ``prob.joint_names`` order. Units are SI: q [rad | m], v [rad/s | m/s],
+a [rad/s^2 | m/s^2], tau [N m | N], t and T [s].
+
+Bounds from the URDF (``model.lower_position_limit`` ... ``effort_limit``):
+
+- ``inf`` means unbounded;
+- an effort or velocity limit of 0 is read as "not specified" (URDF parsers write 0 when the
+  attribute is missing, and a joint that may not move or push would be locked instead): that
+  bound is dropped, with a ``UserWarning`` naming the joints;
+- a position range of zero width (lower == upper, what URDF parsers write for a revolute joint
+  without lower/upper) is read the same way: unbounded, with a warning. Lock such a joint with
+  ``locked_joints`` if it really must not move.
+
+Override any of them with :meth:`Problem.set_bounds`.
+
+Dynamics are the model's (as pyoptc.rnea computes them): with ``model.joint_friction`` on, the
+URDF damping and friction act; give Coulomb friction a smoothing (``coulomb_smoothing > 0``)
+for the NLP, since c sign(v) is not differentiable at rest.
+"""
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, replace
+from typing import Mapping
+
+import casadi as cs
+import numpy as np
+
+from .._core import Model
+from .collocation import check_method
+from .dynamics import RobotDynamics
+from .reduction import check_locked_joints, reduce_model
+
+FORWARD = "forward"
+INVERSE = "inverse"
+DYNAMICS_FORMS = (FORWARD, INVERSE)
+
+# --------------------------------------------------------------------------- pieces of a problem
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """Box bounds on the joint trajectories, (nv,) arrays; inf where unbounded.
+
+    q_min <= q <= q_max [rad | m], |v| <= v_max [rad/s | m/s], |tau| <= tau_max [N m | N]."""
+
+    q_min: np.ndarray
+    q_max: np.ndarray
+    v_max: np.ndarray
+    tau_max: np.ndarray
+
+
+@dataclass(frozen=True)
+class FrameTarget:
+    """A frame's origin at ``position`` (3,) [m] and/or its orientation ``rotation`` (3, 3) in the world."""
+
+    frame: str
+    position: np.ndarray | None = None
+    rotation: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class Waypoint:
+    """A configuration q (nq,) and/or a frame target at time fraction ``fraction`` * T (0 <= fraction <= 1)."""
+
+    fraction: float
+    q: np.ndarray | None = None
+    target: FrameTarget | None = None
+
+
+@dataclass(frozen=True)
+class Goal:
+    """Final configuration q (nq,) and/or frame target; final velocity v (nv,), or None if free."""
+
+    q: np.ndarray | None = None
+    target: FrameTarget | None = None
+    v: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class PathConstraint:
+    """lower <= function(q, v, tau) <= upper at every collocation point; (m,) arrays."""
+
+    name: str
+    function: cs.Function
+    lower: np.ndarray
+    upper: np.ndarray
+
+
+@dataclass(frozen=True)
+class CustomCost:
+    """weight * integral of function(q, v, tau) dt, or weight * function(q_N, v_N, tau_N) if final."""
+
+    name: str
+    function: cs.Function
+    weight: float
+    final: bool = False
+
+
+#: Names and meaning of the built-in cost terms (the weight multiplies each).
+COST_TERMS = {
+    "effort": "integral of tau^T tau dt [N^2 m^2 s]",
+    "time": "final time T [s]",
+    "acceleration": "integral of a^T a dt [rad^2 / s^3]",
+    "torque_rate": "integral of (dtau/dt)^T (dtau/dt) dt [N^2 m^2 / s]",
+}
+
+
+# --------------------------------------------------------------------------- checks
+
+
+def _vector(value, size: int, what: str) -> np.ndarray:
+    """A finite float (size,) array, or ValueError naming ``what``."""
+    try:
+        x = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as error:
+        raise ValueError(f"{what}: not a numeric vector ({error})") from None
+    if x.ndim == 0:
+        raise ValueError(f"{what}: expected a vector of size {size}, got a scalar")
+    x = x.ravel() if x.ndim == 2 and 1 in x.shape else x
+    if x.shape != (size,):
+        raise ValueError(f"{what}: expected size {size}, got shape {np.shape(value)}")
+    if not np.all(np.isfinite(x)):
+        raise ValueError(f"{what}: non-finite entries at {np.flatnonzero(~np.isfinite(x)).tolist()}")
+    return x
+
+
+def _bound_vector(value, size: int, what: str, nonnegative: bool) -> np.ndarray:
+    """A (size,) bound array from a scalar or array; inf allowed, NaN not."""
+    x = np.asarray(value, dtype=float)
+    x = np.full(size, float(x)) if x.ndim == 0 else x.ravel()
+    if x.shape != (size,):
+        raise ValueError(f"{what}: expected a scalar or size {size}, got shape {np.shape(value)}")
+    if np.any(np.isnan(x)):
+        raise ValueError(f"{what}: NaN entries at {np.flatnonzero(np.isnan(x)).tolist()}")
+    if nonnegative and np.any(x < 0):
+        raise ValueError(f"{what}: negative entries at {np.flatnonzero(x < 0).tolist()} (bounds are |x| <= max)")
+    return x
+
+
+def _rotation(orientation) -> np.ndarray:
+    """(3, 3) rotation from a rotation matrix or a unit quaternion [qx, qy, qz, qw]."""
+    R = np.asarray(orientation, dtype=float)
+    if R.shape == (4,):
+        n = np.linalg.norm(R)
+        if not np.isfinite(n) or abs(n - 1.0) > 1e-6:
+            raise ValueError(f"orientation quaternion [qx, qy, qz, qw] must have unit norm, got norm {n}")
+        x, y, z, w = R / n
+        R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                      [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                      [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+    if R.shape != (3, 3) or not np.all(np.isfinite(R)):
+        raise ValueError(f"orientation must be a (3, 3) rotation matrix or a quaternion (4,), got shape {R.shape}")
+    if np.abs(R.T @ R - np.eye(3)).max() > 1e-6 or np.linalg.det(R) < 0:
+        raise ValueError("orientation matrix is not a rotation (R^T R != I or det R < 0)")
+    return R
+
+
+def _cost_weight(weight, what: str) -> float:
+    w = float(weight)
+    if not math.isfinite(w) or w < 0:
+        raise ValueError(f"{what}: weight must be finite and >= 0, got {weight}")
+    return w
+
+
+# --------------------------------------------------------------------------- the problem
+
+
+class Problem:
+    """A point-to-point motion of a fixed-base robot, to be solved by direct collocation.
+
+    model: the robot (pyoptc.Model, fixed base).
+    N: number of collocation intervals (>= 1), uniform in time.
+    T: horizon [s] — a number (fixed) or (t_min, t_max) for a free final time with
+       0 <= t_min <= t_max < inf (t_min = 0 is replaced by 1e-6 * t_max, so the step stays
+       positive; t_min = t_max fixes T).
+    locked_joints: {joint name: position} — these joints are frozen (turned into fixed joints of
+       a reduced model, see ``prob.reduced_model``); q, v, tau of the problem and its solution
+       are those of the remaining joints, ``prob.joint_names``.
+
+    Then: ``start`` (required), ``goal``, ``waypoint``, ``set_bounds``, ``minimize_*``,
+    ``path_constraint``, and ``solve``.
+    """
+
+    def __init__(self, model: Model, N: int, T, *, locked_joints: Mapping[str, float] | None = None):
+        if not isinstance(model, Model):
+            raise ValueError(f"model must be a pyoptc.Model, got {type(model).__name__}")
+        if model.floating_base:
+            raise ValueError("trajectory optimization supports fixed-base models only (floating_base=True given)")
+        if isinstance(N, bool) or not isinstance(N, (int, np.integer)) or N < 1:
+            raise ValueError(f"N (number of intervals) must be an integer >= 1, got {N!r}")
+        self.model = model
+        self.locked_joints = check_locked_joints(model, locked_joints or {})
+        self.reduced_model = reduce_model(model, self.locked_joints)
+        self.N = int(N)
+        self.t_min, self.t_max = self._horizon(T)
+        self.joint_names: list[str] = list(self.reduced_model.joint_names)
+        self.nq = self.nv = self.reduced_model.nv
+        self.bounds, self.bound_notes = self._urdf_bounds(self.reduced_model)
+        if self.bound_notes:
+            warnings.warn("; ".join(self.bound_notes), UserWarning, stacklevel=2)
+        if model.joint_friction and model.coulomb_smoothing == 0 and np.any(np.asarray(model.friction) > 0):
+            warnings.warn("the model's Coulomb friction c sign(v) is not differentiable at v = 0, which IPOPT "
+                          "needs; use model.copy_with(coulomb_smoothing=eps) (c tanh(v / eps))",
+                          UserWarning, stacklevel=2)
+        self.q0: np.ndarray | None = None
+        self.v0: np.ndarray | None = None
+        self.goal_spec: Goal | None = None
+        self.waypoints: list[Waypoint] = []
+        self.cost_weights: dict[str, float] = {}
+        self.custom_costs: list[CustomCost] = []
+        self.path_constraints: list[PathConstraint] = []
+        self._dynamics: RobotDynamics | None = None
+        self._transcriptions: dict = {}
+
+    # ---------------------------------------------------------------- horizon and bounds
+
+    @staticmethod
+    def _horizon(T) -> tuple[float, float]:
+        if isinstance(T, (tuple, list, np.ndarray)):
+            if len(T) != 2:
+                raise ValueError(f"T: a free final time is given as (t_min, t_max), got {T!r}")
+            t_min, t_max = float(T[0]), float(T[1])
+            if not (math.isfinite(t_max) and t_max > 0):
+                raise ValueError(f"T: t_max must be finite and > 0, got {T[1]!r}")
+            if not (math.isfinite(t_min) and 0 <= t_min <= t_max):
+                raise ValueError(f"T: need 0 <= t_min <= t_max, got ({T[0]!r}, {T[1]!r})")
+            return max(t_min, 1e-6 * t_max), t_max
+        try:
+            T = float(T)
+        except (TypeError, ValueError):
+            raise ValueError(f"T must be a number [s] or (t_min, t_max), got {T!r}") from None
+        if not (math.isfinite(T) and T > 0):
+            raise ValueError(f"T (horizon) must be finite and > 0, got {T!r}")
+        return T, T
+
+    @property
+    def free_time(self) -> bool:
+        """True when the final time is a decision variable (T given as (t_min, t_max))."""
+        return self.t_min < self.t_max
+
+    @staticmethod
+    def _urdf_bounds(model: Model) -> tuple[Bounds, list[str]]:
+        """Bounds from the URDF limits with the policy of the module docstring, and notes on what was dropped."""
+        names = list(model.joint_names)
+        lo = np.asarray(model.lower_position_limit, dtype=float).copy()
+        hi = np.asarray(model.upper_position_limit, dtype=float).copy()
+        v_max = np.asarray(model.velocity_limit, dtype=float).copy()
+        tau_max = np.asarray(model.effort_limit, dtype=float).copy()
+        notes = []
+        for what, mask in (("effort limit 0", tau_max == 0), ("velocity limit 0", v_max == 0),
+                           ("position limits lower == upper", lo == hi)):
+            if np.any(mask):
+                joints = ", ".join(names[i] for i in np.flatnonzero(mask))
+                notes.append(f"URDF {what} read as unspecified (unbounded) for: {joints}; "
+                             "override with Problem.set_bounds")
+        tau_max[tau_max == 0] = np.inf
+        v_max[v_max == 0] = np.inf
+        same = lo == hi
+        lo[same], hi[same] = -np.inf, np.inf
+        return Bounds(lo, hi, v_max, tau_max), notes
+
+    def set_bounds(self, *, q_min=None, q_max=None, v_max=None, tau_max=None) -> "Problem":
+        """Override bounds (scalars broadcast; inf = unbounded): q_min <= q <= q_max, |v| <= v_max,
+        |tau| <= tau_max. Sizes (nv,). Returns self."""
+        n = self.nv
+        new = {}
+        if q_min is not None:
+            new["q_min"] = _bound_vector(q_min, n, "q_min", nonnegative=False)
+        if q_max is not None:
+            new["q_max"] = _bound_vector(q_max, n, "q_max", nonnegative=False)
+        if v_max is not None:
+            new["v_max"] = _bound_vector(v_max, n, "v_max", nonnegative=True)
+        if tau_max is not None:
+            new["tau_max"] = _bound_vector(tau_max, n, "tau_max", nonnegative=True)
+        bounds = replace(self.bounds, **new)
+        bad = np.flatnonzero(bounds.q_min > bounds.q_max)
+        if bad.size:
+            raise ValueError(f"q_min > q_max for joints {[self.joint_names[i] for i in bad]}")
+        if self.q0 is not None:
+            self._check_start(self.q0, self.v0, bounds)
+        self.bounds = bounds
+        return self
+
+    # ---------------------------------------------------------------- boundary conditions
+
+    def _check_start(self, q0, v0, bounds: Bounds) -> None:
+        b = bounds
+        tol = 1e-9
+        out = np.flatnonzero((q0 < b.q_min - tol) | (q0 > b.q_max + tol))
+        if out.size:
+            details = "; ".join(f"{self.joint_names[i]} = {q0[i]:.6g} not in [{b.q_min[i]:.6g}, {b.q_max[i]:.6g}]"
+                                for i in out)
+            raise ValueError(f"start configuration outside the position bounds: {details}")
+        out = np.flatnonzero(np.abs(v0) > b.v_max + tol)
+        if out.size:
+            details = "; ".join(f"{self.joint_names[i]}: |{v0[i]:.6g}| > {b.v_max[i]:.6g}" for i in out)
+            raise ValueError(f"start velocity outside the velocity bounds: {details}")
+
+    def start(self, q0, v0=None) -> "Problem":
+        """Initial state: configuration q0 (nq,) and velocity v0 (nv,) (at rest if None). Returns self.
+
+        Raises ValueError if the start lies outside the bounds (the start is the robot's
+        current state, not something the optimizer can change)."""
+        q0 = _vector(q0, self.nq, "start q0")
+        v0 = np.zeros(self.nv) if v0 is None else _vector(v0, self.nv, "start v0")
+        self._check_start(q0, v0, self.bounds)
+        self.q0, self.v0 = q0, v0
+        return self
+
+    def _frame_target(self, frame, position, orientation, what: str) -> FrameTarget | None:
+        if frame is None:
+            if position is not None or orientation is not None:
+                raise ValueError(f"{what}: position/orientation given without frame=")
+            return None
+        if not isinstance(frame, str) or not self.model.has_frame(frame):
+            raise ValueError(f"{what}: unknown frame {frame!r}; frames: {', '.join(self.model.frame_names)}")
+        if position is None and orientation is None:
+            raise ValueError(f"{what}: frame {frame!r} given without position= or orientation=")
+        return FrameTarget(frame,
+                           None if position is None else _vector(position, 3, f"{what} position"),
+                           None if orientation is None else _rotation(orientation))
+
+    def goal(self, q=None, *, frame: str | None = None, position=None, orientation=None,
+             final_velocity="zero") -> "Problem":
+        """Final conditions (replacing any earlier goal). Returns self.
+
+        q: final configuration (nq,), and/or
+        frame, position (3,) [m], orientation ((3, 3) rotation or quaternion [qx, qy, qz, qw]):
+           the pose of a frame of the model in the world at the final time;
+        final_velocity: "zero" (at rest), "free", or a velocity (nv,).
+
+        A goal outside the bounds is not an error here: the solve reports it infeasible."""
+        q = None if q is None else _vector(q, self.nq, "goal q")
+        target = self._frame_target(frame, position, orientation, "goal")
+        if isinstance(final_velocity, str):
+            if final_velocity not in ("zero", "free"):
+                raise ValueError(f"final_velocity must be 'zero', 'free' or a vector, got {final_velocity!r}")
+            v = np.zeros(self.nv) if final_velocity == "zero" else None
+        else:
+            v = _vector(final_velocity, self.nv, "goal final_velocity")
+        if q is None and target is None and v is None:
+            raise ValueError("goal: give q=, or frame= with position=/orientation=, or a final velocity")
+        self.goal_spec = Goal(q, target, v)
+        return self
+
+    def waypoint(self, fraction: float, q=None, *, frame: str | None = None, position=None,
+                 orientation=None) -> "Problem":
+        """Pass through configuration q (nq,) and/or put ``frame`` at position/orientation at time
+        fraction * T (0 <= fraction <= 1), on the collocation polynomial. Returns self."""
+        fraction = float(fraction)
+        if not 0.0 <= fraction <= 1.0:
+            raise ValueError(f"waypoint: time fraction must be in [0, 1], got {fraction}")
+        q = None if q is None else _vector(q, self.nq, "waypoint q")
+        target = self._frame_target(frame, position, orientation, "waypoint")
+        if q is None and target is None:
+            raise ValueError("waypoint: give q= and/or frame= with position=/orientation=")
+        self.waypoints.append(Waypoint(fraction, q, target))
+        return self
+
+    # ---------------------------------------------------------------- costs
+
+    def _set_cost(self, term: str, weight) -> "Problem":
+        self.cost_weights[term] = _cost_weight(weight, f"minimize_{term}")
+        return self
+
+    def minimize_effort(self, weight: float = 1.0) -> "Problem":
+        """Add weight * integral of tau^T tau dt (replaces an earlier effort weight). Returns self."""
+        return self._set_cost("effort", weight)
+
+    def minimize_time(self, weight: float = 1.0) -> "Problem":
+        """Add weight * T (needs a free final time, T=(t_min, t_max)). Returns self."""
+        if not self.free_time:
+            raise ValueError("minimize_time needs a free final time: Problem(model, N, T=(t_min, t_max))")
+        return self._set_cost("time", weight)
+
+    def minimize_acceleration(self, weight: float = 1.0) -> "Problem":
+        """Smoothness: add weight * integral of a^T a dt. Returns self."""
+        return self._set_cost("acceleration", weight)
+
+    def minimize_torque_rate(self, weight: float = 1.0) -> "Problem":
+        """Smoothness: add weight * integral of |dtau/dt|^2 dt (exact for the method's tau interpolant).
+        Returns self."""
+        return self._set_cost("torque_rate", weight)
+
+    def _user_function(self, fn, what: str) -> cs.Function:
+        """A casadi.Function (q, v, tau) -> column vector from a Function or a Python callable on symbols."""
+        n = self.nq
+        if isinstance(fn, cs.Function):
+            if fn.n_in() != 3 or fn.n_out() != 1:
+                raise ValueError(f"{what}: the Function must map (q, v, tau) to one output, got {fn}")
+            sizes = [fn.size1_in(i) * fn.size2_in(i) for i in range(3)]
+            if sizes != [n, n, n]:
+                raise ValueError(f"{what}: input sizes {sizes}, expected [{n}, {n}, {n}] (q, v, tau)")
+            return fn
+        if not callable(fn):
+            raise ValueError(f"{what}: expected a casadi.Function or a callable f(q, v, tau), got {type(fn).__name__}")
+        for sym in (cs.SX, cs.MX):
+            q, v, tau = sym.sym("q", n), sym.sym("v", n), sym.sym("tau", n)
+            try:
+                out = fn(q, v, tau)
+            except Exception as error:  # an SX-incompatible expression: retry with MX
+                last = error
+                continue
+            try:
+                out = sym(out) if not isinstance(out, sym) else out
+                return cs.Function(what.replace(" ", "_"), [q, v, tau], [cs.vec(out)], ["q", "v", "tau"], ["out"])
+            except Exception as error:
+                last = error
+        raise ValueError(f"{what}: calling it on CasADi symbols (q, v, tau) failed: {last}")
+
+    @staticmethod
+    def _new_name(name: str, taken: list[str], what: str) -> str:
+        if not isinstance(name, str) or not name.isidentifier():
+            raise ValueError(f"{what} name must be an identifier (letters, digits, _), got {name!r}")
+        if name in taken:
+            raise ValueError(f"{what} name {name!r} is already used")
+        return name
+
+    def minimize(self, fn, weight: float = 1.0, *, final: bool = False, name: str | None = None) -> "Problem":
+        """Add a user cost: weight * integral of fn(q, v, tau) dt, or weight * fn(q, v, tau) at the
+        final knot if ``final``. fn: a casadi.Function or a callable on CasADi symbols returning a
+        scalar (q, v, tau of size nq; ``prob.frame_position(frame)`` helps). Returns self."""
+        name = self._new_name(name or f"custom_{len(self.custom_costs)}", list(COST_TERMS) +
+                              [c.name for c in self.custom_costs], "cost")
+        function = self._user_function(fn, f"cost {name}")
+        if function.numel_out(0) != 1:
+            raise ValueError(f"cost {name}: must be a scalar, got {function.size_out(0)}")
+        self.custom_costs.append(CustomCost(name, function, _cost_weight(weight, f"cost {name}"), bool(final)))
+        return self
+
+    def path_constraint(self, fn, lower=-np.inf, upper=np.inf, *, name: str | None = None) -> "Problem":
+        """Require lower <= fn(q, v, tau) <= upper at every collocation point (knots, and interval
+        midpoints for Hermite-Simpson). fn as in :meth:`minimize`, returning (m,); lower/upper
+        scalars or (m,). Example: keep the hand above a table at z = 0.1 m:
+        ``prob.path_constraint(lambda q, v, tau: prob.frame_position("panda_hand")(q)[2], lower=0.1)``.
+        Returns self."""
+        name = self._new_name(name or f"path_{len(self.path_constraints)}",
+                              [c.name for c in self.path_constraints], "path constraint")
+        function = self._user_function(fn, f"path constraint {name}")
+        m = function.numel_out(0)
+        lo = _bound_vector(lower, m, f"path constraint {name} lower", nonnegative=False)
+        hi = _bound_vector(upper, m, f"path constraint {name} upper", nonnegative=False)
+        if np.any(lo > hi):
+            raise ValueError(f"path constraint {name}: lower > upper at {np.flatnonzero(lo > hi).tolist()}")
+        self.path_constraints.append(PathConstraint(name, function, lo, hi))
+        return self
+
+    # ---------------------------------------------------------------- dynamics and kinematics
+
+    @property
+    def dynamics(self) -> RobotDynamics:
+        """The CasADi dynamics of the reduced model, from pyoptc.symbolic (built on first use)."""
+        if self._dynamics is None:
+            self._dynamics = RobotDynamics.from_model(self.reduced_model)
+        return self._dynamics
+
+    def frame_position(self, frame: str) -> cs.Function:
+        """casadi.Function q (nq,) -> (3,) world position of ``frame`` [m], for user costs/constraints."""
+        if not self.model.has_frame(frame):
+            raise ValueError(f"unknown frame {frame!r}; frames: {', '.join(self.model.frame_names)}")
+        return self.dynamics.frame_position(frame)
+
+    def frame_rotation(self, frame: str) -> cs.Function:
+        """casadi.Function q (nq,) -> (3, 3) world rotation of ``frame``."""
+        if not self.model.has_frame(frame):
+            raise ValueError(f"unknown frame {frame!r}; frames: {', '.join(self.model.frame_names)}")
+        return self.dynamics.frame_rotation(frame)
+
+    def full_configuration(self, q) -> np.ndarray:
+        """Configurations of the original model from (…, nq) reduced ones (locked joints filled in)."""
+        q = np.asarray(q, dtype=float)
+        model = self.model
+        out = np.zeros(q.shape[:-1] + (model.nq,))
+        k_free = 0
+        for k, name in enumerate(model.joint_names):
+            if name in self.locked_joints:
+                out[..., model.idx_q[k]] = self.locked_joints[name]
+            else:
+                out[..., model.idx_q[k]] = q[..., self.reduced_model.idx_q[k_free]]
+                k_free += 1
+        return out
+
+    # ---------------------------------------------------------------- solving
+
+    def structure(self) -> tuple:
+        """What the NLP's structure depends on (which goals, targets, waypoints, cost terms and path
+        constraints exist) — not the numbers, which are solve-time data. Transcriptions are cached on it."""
+        def kind(target):
+            return None if target is None else (target.frame, target.position is not None, target.rotation is not None)
+
+        g = self.goal_spec
+        return (None if g is None else (g.q is not None, g.v is not None, kind(g.target)),
+                tuple((wp.fraction, wp.q is not None, kind(wp.target)) for wp in self.waypoints),
+                tuple(sorted(term for term, weight in self.cost_weights.items() if weight)),
+                tuple((c.name, id(c.function), c.final) for c in self.custom_costs),
+                tuple((c.name, id(c.function)) for c in self.path_constraints))
+
+    def check_complete(self) -> None:
+        """ValueError if the problem cannot be transcribed yet (no start, no cost and no goal)."""
+        if self.q0 is None:
+            raise ValueError("no start state: call prob.start(q0) before solving")
+        if not any(self.cost_weights.values()) and not self.custom_costs and self.goal_spec is None:
+            raise ValueError("nothing to optimize: give a goal or a cost (prob.minimize_effort(), ...)")
+
+    def transcribe(self, method: str = "hermite-simpson", dynamics: str = INVERSE, *,
+                   casadi_dynamics: RobotDynamics | None = None, **options):
+        """The NLP of this problem (a :class:`pyoptc.ocp.transcription.Transcription`), cached: it
+        is rebuilt only when the structure changes (start, goal values, bounds and weights are data).
+
+        options: see Transcription (hessian, compile, cache_dir, expand, use_map, map_parallelization)."""
+        from .transcription import Transcription
+
+        check_method(method)
+        if dynamics not in DYNAMICS_FORMS:
+            raise ValueError(f"unknown dynamics form {dynamics!r}; use one of {', '.join(DYNAMICS_FORMS)}")
+        self.check_complete()
+        structure = self.structure()
+        key = (method, dynamics, structure, id(casadi_dynamics), repr(sorted(options.items())))
+        if key not in self._transcriptions:
+            self._transcriptions = {k: t for k, t in self._transcriptions.items() if k[2] == structure}
+            self._transcriptions[key] = Transcription(self, method, dynamics,
+                                                      casadi_dynamics or self.dynamics, **options)
+        return self._transcriptions[key]
+
+    def solve(self, method: str = "hermite-simpson", dynamics: str = INVERSE, *, guess=None,
+              verbose: bool = False, ipopt_options: dict | None = None, **options):
+        """Transcribe (or reuse the cached NLP) and solve with IPOPT; returns a Solution.
+
+        method: "hermite-simpson" (default) or "trapezoidal".
+        dynamics: "inverse" (default: a is a decision variable and tau = RNEA(q, v, a) a
+            constraint at every collocation point; the defects are linear, the NLP functions about
+            4x cheaper than forward) or "forward" (x' = (v, ABA(q, v, tau)) inside the defects).
+            Both have the same optimum for the same method and N.
+        guess: None (linear interpolation start -> goal), or a previous Solution (warm start).
+        verbose: show IPOPT's iteration log.
+        ipopt_options: IPOPT options, e.g. {"max_iter": 500, "tol": 1e-6} (over the defaults).
+        options: transcription options, see :class:`pyoptc.ocp.transcription.Transcription`:
+            hessian="exact"|"limited-memory", compile=False, cache_dir=None, expand=False,
+            use_map=True, map_parallelization="serial", casadi_dynamics=None (a RobotDynamics to
+            build on instead of pyoptc.symbolic's).
+
+        Never raises on solver failure: see Solution.success / status / message."""
+        transcription = self.transcribe(method, dynamics, **options)
+        return transcription.solve(self, guess=guess, verbose=verbose, ipopt_options=ipopt_options)
+
+    def diagnose(self) -> list[str]:
+        """Readable reasons why the problem may be infeasible (checked on the data, not solved):
+        goal or waypoint configurations outside the position bounds, a final velocity above the
+        velocity bounds, holding a goal configuration at rest beyond the torque bounds."""
+        from .._core import rnea
+
+        hints, b, names = [], self.bounds, self.joint_names
+
+        def outside(q, what):
+            bad = np.flatnonzero((q < b.q_min) | (q > b.q_max))
+            hints.extend(f"{what} {names[i]} = {q[i]:.6g} is outside its position bounds "
+                         f"[{b.q_min[i]:.6g}, {b.q_max[i]:.6g}]" for i in bad)
+
+        goal = self.goal_spec
+        if goal is not None and goal.q is not None:
+            outside(goal.q, "goal")
+            if goal.v is not None and not np.any(goal.v):
+                g = rnea(self.reduced_model, goal.q, np.zeros(self.nv), np.zeros(self.nv))
+                bad = np.flatnonzero(np.abs(g) > b.tau_max)
+                hints.extend(f"holding the goal at rest needs |tau| = {abs(g[i]):.6g} > {b.tau_max[i]:.6g} "
+                             f"at {names[i]}" for i in bad)
+        if goal is not None and goal.v is not None:
+            bad = np.flatnonzero(np.abs(goal.v) > b.v_max)
+            hints.extend(f"final velocity of {names[i]} |{goal.v[i]:.6g}| exceeds {b.v_max[i]:.6g}" for i in bad)
+        for wp in self.waypoints:
+            if wp.q is not None:
+                outside(wp.q, f"waypoint at {wp.fraction:g}:")
+        return hints
+
+    def describe(self) -> str:
+        """A short text summary of the problem."""
+        horizon = f"T in [{self.t_min:g}, {self.t_max:g}] s (free)" if self.free_time else f"T = {self.t_max:g} s"
+        lines = [f"Problem: {self.nq} joints ({', '.join(self.joint_names)}), N = {self.N}, {horizon}"]
+        if self.locked_joints:
+            lines.append(f"  locked: {self.locked_joints}")
+        costs = [f"{w:g} * {t}" for t, w in self.cost_weights.items() if w] + \
+                [f"{c.weight:g} * {c.name}" for c in self.custom_costs]
+        lines.append(f"  cost: {' + '.join(costs) or '(none)'}")
+        if self.goal_spec is not None:
+            g = self.goal_spec
+            parts = (["q"] if g.q is not None else []) + ([f"frame {g.target.frame}"] if g.target else []) + \
+                    (["v"] if g.v is not None else ["v free"])
+            lines.append(f"  goal: {', '.join(parts)}")
+        if self.waypoints:
+            lines.append(f"  waypoints at fractions {[w.fraction for w in self.waypoints]}")
+        if self.path_constraints:
+            lines.append(f"  path constraints: {[c.name for c in self.path_constraints]}")
+        return "\n".join(lines)

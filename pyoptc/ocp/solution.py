@@ -1,0 +1,421 @@
+"""What came out: the optimized trajectory, its interpolation, checks against the C++ core, plots, files.
+
+A :class:`Solution` holds the values at the knots (and, for Hermite-Simpson, at the interval
+midpoints), samples them with the interpolation the collocation method implies
+(:meth:`Solution.sample`), verifies them with the C++ core (:meth:`Solution.verify`), plots them
+against the bounds and saves them as CSV or JSON. Arrays are (points, n) in SI units
+(see :mod:`pyoptc.ocp.problem`).
+"""
+from __future__ import annotations
+
+import csv
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .._core import aba, frame_pose, rnea
+from . import collocation as col
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .problem import Problem
+    from .transcription import Transcription
+
+#: IPOPT return status -> what it means for the user.
+STATUS_MESSAGES = {
+    "Solve_Succeeded": "optimal solution found",
+    "Solved_To_Acceptable_Level": "solved to IPOPT's acceptable tolerance only (less accurate than requested)",
+    "Infeasible_Problem_Detected": "IPOPT found the constraints locally infeasible: no motion satisfies the "
+                                   "boundary conditions, bounds and dynamics from this start",
+    "Restoration_Failed": "IPOPT's restoration phase failed: the problem is probably infeasible "
+                          "(or badly scaled)",
+    "Maximum_Iterations_Exceeded": "IPOPT stopped at its iteration limit (max_iter) before converging",
+    "Maximum_CpuTime_Exceeded": "IPOPT stopped at its CPU-time limit before converging",
+    "Maximum_WallTime_Exceeded": "IPOPT stopped at its wall-time limit before converging",
+    "Search_Direction_Becomes_Too_Small": "IPOPT's steps became too small to make progress",
+    "Diverging_Iterates": "the iterates diverged (unbounded problem or very bad scaling)",
+    "Not_Enough_Degrees_Of_Freedom": "more equality constraints than free variables",
+    "Invalid_Number_Detected": "a function returned NaN or inf during the solve",
+    "Error_In_Step_Computation": "IPOPT could not compute a step (singular KKT system)",
+    "Feasible_Point_Found": "a feasible point was found (not optimized)",
+    "User_Requested_Stop": "stopped by a callback",
+    "Invalid_Option": "an IPOPT option is invalid",
+}
+
+
+@dataclass(frozen=True)
+class Sample:
+    """Trajectory values at times t (k,) [s]: q, v, a, tau of shape (k, n) — or (n,) for a scalar t."""
+
+    t: np.ndarray
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    tau: np.ndarray
+
+
+@dataclass
+class Verification:
+    """The solution checked with the C++ core (pyoptc.rnea / pyoptc.aba), not with the NLP's functions.
+
+    rnea_defect: max over collocation points of |RNEA(q, v, a) - tau| [N m | N]; per_point: (points,)
+    rollout_q_error / rollout_v_error: max over knots of |x_rollout - x_planned| [rad | m], [rad/s | m/s]
+        for the open-loop RK4 rollout of tau(t) (``substeps`` steps per interval) with C++ ABA
+    rollout_q, rollout_v: (N+1, n) rolled-out states at the knots
+    collocation_error: (N, 2n) integral over each interval of |d/dt x_interp - f(x_interp, tau_interp)|
+        for x = (q, v) (Kelly 2017, sec. 4.3/5.3), with f from C++ ABA
+    bound_violation: {"q", "v", "tau"}: largest excess over the bounds at the collocation points (0 = within)
+    boundary_error: {"start_q", "start_v", "goal_q", "goal_v", "goal_position", "goal_orientation",
+        "waypoint_<i>_q", ...}: max abs error where the problem specifies a value, on the sampled
+        trajectory (orientation: rotation angle [rad])
+    """
+
+    rnea_defect: float
+    rnea_defect_per_point: np.ndarray
+    rollout_q_error: float
+    rollout_v_error: float
+    rollout_q: np.ndarray
+    rollout_v: np.ndarray
+    collocation_error: np.ndarray
+    bound_violation: dict
+    boundary_error: dict
+    substeps: int = 10
+
+    def __str__(self) -> str:
+        bounds = ", ".join(f"{k} {v:.2e}" for k, v in self.bound_violation.items())
+        boundary = ", ".join(f"{k} {v:.2e}" for k, v in self.boundary_error.items())
+        return (f"C++ RNEA defect {self.rnea_defect:.2e}; RK4 rollout drift q {self.rollout_q_error:.2e}, "
+                f"v {self.rollout_v_error:.2e} ({self.substeps} substeps/interval); collocation error "
+                f"{self.collocation_error.sum():.2e}; bound excess: {bounds}; boundary errors: {boundary}")
+
+
+def _rotation_angle(R: np.ndarray) -> float:
+    return float(np.arccos(np.clip(0.5 * (np.trace(R) - 1.0), -1.0, 1.0)))
+
+
+class Solution:
+    """Result of Problem.solve: a (possibly failed) optimized trajectory.
+
+    success (bool), status (IPOPT's return status), message (readable), iterations,
+    solve_time [s] (the solver call), build_time [s] (building the NLP and the solver: spent once,
+    later solves of the same problem structure reuse them),
+    cost (objective value), cost_terms ({term: unweighted value}), T [s],
+    t (N+1,), q, v, a, tau (N+1, n) at the knots; t_mid, q_mid, v_mid, a_mid, tau_mid (N, n)
+    at the interval midpoints (Hermite-Simpson, else None); method, dynamics (form),
+    joint_names, stats (IPOPT/CasADi statistics), timing ({"nlp_functions", "ipopt", ...} [s]).
+
+    A failed solve keeps IPOPT's last iterate (all NaN if CasADi itself failed).
+    """
+
+    def __init__(self, *, method: str, dynamics: str, T: float, t, q, v, a, tau, t_mid=None, q_mid=None,
+                 v_mid=None, a_mid=None, tau_mid=None, success=False, status="", message="", iterations=0,
+                 solve_time=0.0, build_time=0.0, cost=float("nan"), cost_terms=None, joint_names=None,
+                 stats=None, problem: "Problem | None" = None):
+        """Usually made by Problem.solve; ``problem`` (optional) gives the model, bounds and boundary
+        conditions used by verify() and plot() — copied here as they were at solve time."""
+        self.method, self.dynamics = col.check_method(method), dynamics
+        self.T = float(T)
+        self.t, self.q, self.v, self.a, self.tau = (np.asarray(x, dtype=float) for x in (t, q, v, a, tau))
+        mids = (t_mid, q_mid, v_mid, a_mid, tau_mid)
+        self.t_mid, self.q_mid, self.v_mid, self.a_mid, self.tau_mid = (
+            None if x is None else np.asarray(x, dtype=float) for x in mids)
+        self.success, self.status, self.message = bool(success), str(status), str(message)
+        self.iterations, self.solve_time, self.build_time = int(iterations), float(solve_time), float(build_time)
+        self.cost = float(cost)
+        self.cost_terms = dict(cost_terms or {})
+        self.joint_names = list(joint_names or [f"joint{j}" for j in range(self.q.shape[1])])
+        self.stats = dict(stats or {})
+        self.problem = problem
+        self.model = problem.reduced_model if problem is not None else None
+        self.bounds = problem.bounds if problem is not None else None  # frozen: later edits don't leak in
+        self.start = (problem.q0, problem.v0) if problem is not None else None
+        self.goal = problem.goal_spec if problem is not None else None
+        self.waypoints = list(problem.waypoints) if problem is not None else []
+
+    # ---------------------------------------------------------------- construction
+
+    @classmethod
+    def from_transcription(cls, tr: "Transcription", problem: "Problem", x: np.ndarray, p: np.ndarray,
+                           stats: dict, solve_time: float, build_time: float, error: str | None) -> "Solution":
+        values = tr.trajectory(x)
+        status = "CasADi_Error" if error else str(stats.get("return_status", "unknown"))
+        success = error is None and bool(stats.get("success", False))
+        message = f"CasADi raised: {error}" if error else STATUS_MESSAGES.get(status, status.replace("_", " "))
+        if not success:
+            hints = problem.diagnose()
+            if hints:
+                message += ". Hints: " + "; ".join(hints)
+        finite = np.all(np.isfinite(x))
+        cost_terms = tr.cost_terms(x, p) if finite else {name: float("nan") for name in tr.cost_names}
+        weights = dict(zip(tr.cost_names, [tr._weight(problem, name) for name in tr.cost_names]))
+        cost = sum(weights[k] * v for k, v in cost_terms.items()) if cost_terms else 0.0
+        return cls(method=tr.method, dynamics=tr.form, success=success, status=status, message=message,
+                   iterations=int(stats.get("iter_count", 0)), solve_time=solve_time, build_time=build_time,
+                   cost=cost, cost_terms=cost_terms, joint_names=problem.joint_names, stats=stats,
+                   problem=problem, **values)
+
+    # ---------------------------------------------------------------- derived
+
+    @property
+    def N(self) -> int:
+        """Number of intervals."""
+        return len(self.t) - 1
+
+    @property
+    def timing(self) -> dict:
+        """Seconds: "solve" (wall, the solver call), "nlp_functions" (sum of CasADi's t_wall_nlp_*:
+        function and derivative evaluations), "ipopt" (solve - nlp_functions: IPOPT itself,
+        mostly the linear algebra), "build", and each t_wall_nlp_* entry."""
+        nlp = {k[len("t_wall_"):]: float(v) for k, v in self.stats.items()
+               if k.startswith("t_wall_nlp_") and isinstance(v, (int, float))}
+        total_nlp = sum(nlp.values())
+        return {"solve": self.solve_time, "build": self.build_time, "nlp_functions": total_nlp,
+                "ipopt": max(self.solve_time - total_nlp, 0.0), **nlp}
+
+    def points(self) -> dict:
+        """All collocation points in time order: {"t": (P,), "q", "v", "a", "tau": (P, n), "midpoint": (P,) bool}."""
+        if self.t_mid is None:
+            return {"t": self.t, "q": self.q, "v": self.v, "a": self.a, "tau": self.tau,
+                    "midpoint": np.zeros(len(self.t), dtype=bool)}
+        order = np.argsort(np.concatenate([self.t, self.t_mid]), kind="stable")
+        out = {name: np.concatenate([getattr(self, name), getattr(self, name + "_mid")])[order]
+               for name in ("t", "q", "v", "a", "tau")}
+        out["midpoint"] = np.concatenate([np.zeros(len(self.t), bool), np.ones(len(self.t_mid), bool)])[order]
+        return out
+
+    def full_q(self, q=None) -> np.ndarray:
+        """Configurations of the problem's original model (locked joints filled in), (N+1, model.nq)."""
+        if self.problem is None:
+            raise ValueError("full_q needs the Problem (not available on a loaded solution)")
+        return self.problem.full_configuration(self.q if q is None else q)
+
+    # ---------------------------------------------------------------- interpolation
+
+    def sample(self, t) -> Sample:
+        """The trajectory at time(s) t [s], interpolated as the collocation method implies.
+
+        Trapezoidal: q, v quadratic per interval (integrals of the linear v, a), a and tau linear.
+        Hermite-Simpson: q, v cubic Hermite (slopes v, a at the knots), a and tau quadratic through the
+        knot, midpoint and knot values. t outside [0, T] is clamped. Returns a Sample; its arrays
+        are (len(t), n), or (n,) for a scalar t."""
+        scalar = np.ndim(t) == 0
+        t = np.clip(np.atleast_1d(np.asarray(t, dtype=float)), 0.0, self.T)
+        h = self.T / self.N
+        k = np.clip(np.floor(t / h).astype(int), 0, self.N - 1)
+        s = (t / h - k)[:, None]
+        mid = self.t_mid is not None
+        at = lambda x: None if x is None else x[k]  # noqa: E731  (values at the start of each sample's interval)
+        after = lambda x: x[k + 1]  # noqa: E731
+        m = self.method
+        q = col.state_at(m, s, at(self.q), at(self.v), at(self.v_mid) if mid else None, after(self.q), after(self.v), h)
+        v = col.state_at(m, s, at(self.v), at(self.a), at(self.a_mid) if mid else None, after(self.v), after(self.a), h)
+        a = col.input_at(m, s, at(self.a), at(self.a_mid) if mid else None, after(self.a))
+        tau = col.input_at(m, s, at(self.tau), at(self.tau_mid) if mid else None, after(self.tau))
+        if scalar:
+            return Sample(t[0], q[0], v[0], a[0], tau[0])
+        return Sample(t, q, v, a, tau)
+
+    def _state_rates(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """Slopes of the q and v interpolants at times t: (len(t), n) each."""
+        h = self.T / self.N
+        k = np.clip(np.floor(t / h).astype(int), 0, self.N - 1)
+        s = (t / h - k)[:, None]
+        mid = self.t_mid is not None
+        m = self.method
+        dq = col.state_rate_at(m, s, self.q[k], self.v[k], self.v_mid[k] if mid else None,
+                               self.q[k + 1], self.v[k + 1], h)
+        dv = col.state_rate_at(m, s, self.v[k], self.a[k], self.a_mid[k] if mid else None,
+                               self.v[k + 1], self.a[k + 1], h)
+        return dq, dv
+
+    # ---------------------------------------------------------------- verification with the C++ core
+
+    def _model(self, model=None):
+        if model is not None:
+            return model
+        if self.model is None:
+            raise ValueError("verification needs the model: pass model= (a loaded solution has no Problem)")
+        return self.model
+
+    def collocation_error(self, model=None, samples_per_interval: int = 11) -> np.ndarray:
+        """(N, 2n): integral over each interval of |d/dt x_interp(t) - f(x_interp, tau_interp)| for
+        x = (q, v) with f = (v, C++ ABA), by Simpson's rule on ``samples_per_interval`` (odd) points."""
+        model = self._model(model)
+        m = samples_per_interval + (samples_per_interval % 2 == 0)
+        h = self.T / self.N
+        s = np.linspace(0.0, 1.0, m)
+        t = ((np.arange(self.N)[:, None] + s[None, :]) * h).ravel()
+        t = np.minimum(t, self.T * (1 - 1e-15))  # the last sample stays in the last interval
+        t[np.arange(self.N) * m + m - 1] = (np.arange(self.N) + 1) * h * (1 - 1e-15)
+        x = self.sample(t)
+        dq, dv = self._state_rates(t)
+        err = np.hstack([np.abs(dq - x.v), np.abs(dv - aba(model, x.q, x.v, x.tau))]).reshape(self.N, m, -1)
+        weights = np.ones(m)
+        weights[1:-1:2], weights[2:-1:2] = 4.0, 2.0
+        return h / (3.0 * (m - 1)) * np.einsum("j,kjc->kc", weights, err)
+
+    def rollout(self, model=None, substeps: int = 10) -> tuple[np.ndarray, np.ndarray]:
+        """Open-loop simulation of the sampled tau(t) from the planned start with C++ ABA and a
+        fixed-step RK4 (``substeps`` steps per interval). Returns q, v at the knots (N+1, n)."""
+        model = self._model(model)
+        dt = self.T / self.N / substeps
+        q, v = self.q[0].copy(), self.v[0].copy()
+        qs, vs = [q.copy()], [v.copy()]
+
+        def f(t, q, v):
+            return v, aba(model, q, v, self.sample(t).tau)
+
+        t = 0.0
+        for k in range(self.N):
+            for _ in range(substeps):
+                k1q, k1v = f(t, q, v)
+                k2q, k2v = f(t + dt / 2, q + dt / 2 * k1q, v + dt / 2 * k1v)
+                k3q, k3v = f(t + dt / 2, q + dt / 2 * k2q, v + dt / 2 * k2v)
+                k4q, k4v = f(t + dt, q + dt * k3q, v + dt * k3v)
+                q = q + dt / 6 * (k1q + 2 * k2q + 2 * k3q + k4q)
+                v = v + dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v)
+                t += dt
+            t = (k + 1) * self.T / self.N
+            qs.append(q.copy())
+            vs.append(v.copy())
+        return np.array(qs), np.array(vs)
+
+    def verify(self, model=None, substeps: int = 10) -> Verification:
+        """Check the solution with the C++ core: RNEA defect at every collocation point (batched
+        pyoptc.rnea), RK4 rollout drift with pyoptc.aba, collocation error, bounds and boundary
+        conditions. ``model``: the reduced model (default: the problem's)."""
+        model = self._model(model)
+        pts = self.points()
+        defect = np.abs(rnea(model, pts["q"], pts["v"], pts["a"]) - pts["tau"]).max(axis=1)
+        q_roll, v_roll = self.rollout(model, substeps)
+        violation, boundary = {}, {}
+        if self.bounds is not None:
+            b = self.bounds
+            violation = {
+                "q": float(max(np.max(b.q_min - pts["q"]), np.max(pts["q"] - b.q_max), 0.0)),
+                "v": float(max(np.max(np.abs(pts["v"]) - b.v_max), 0.0)),
+                "tau": float(max(np.max(np.abs(pts["tau"]) - b.tau_max), 0.0)),
+            }
+        if self.start is not None:
+            boundary["start_q"] = float(np.abs(self.q[0] - self.start[0]).max())
+            boundary["start_v"] = float(np.abs(self.v[0] - self.start[1]).max())
+            checks = [("goal", 1.0, self.goal)] if self.goal is not None else []
+            checks += [(f"waypoint_{i}", wp.fraction, wp) for i, wp in enumerate(self.waypoints)]
+            for name, fraction, spec in checks:
+                at = self.sample(fraction * self.T)
+                if spec.q is not None:
+                    boundary[f"{name}_q"] = float(np.abs(at.q - spec.q).max())
+                if getattr(spec, "v", None) is not None:
+                    boundary[f"{name}_v"] = float(np.abs(at.v - spec.v).max())
+                if spec.target is not None:
+                    pose = frame_pose(model, at.q, spec.target.frame)
+                    if spec.target.position is not None:
+                        boundary[f"{name}_position"] = float(np.abs(pose[:3, 3] - spec.target.position).max())
+                    if spec.target.rotation is not None:
+                        boundary[f"{name}_orientation"] = _rotation_angle(spec.target.rotation.T @ pose[:3, :3])
+        return Verification(
+            rnea_defect=float(defect.max()), rnea_defect_per_point=defect,
+            rollout_q_error=float(np.abs(q_roll - self.q).max()), rollout_v_error=float(np.abs(v_roll - self.v).max()),
+            rollout_q=q_roll, rollout_v=v_roll, collocation_error=self.collocation_error(model),
+            bound_violation=violation, boundary_error=boundary, substeps=substeps)
+
+    # ---------------------------------------------------------------- reporting
+
+    def summary(self) -> str:
+        """One paragraph: status, cost, time, iterations."""
+        state = "solved" if self.success else "FAILED"
+        terms = ", ".join(f"{k} {v:.6g}" for k, v in self.cost_terms.items())
+        timing = self.timing
+        return (f"{state} [{self.status}] {self.message}\n"
+                f"  {self.method}, {self.dynamics} dynamics, N = {self.N}, T = {self.T:.4g} s; "
+                f"cost {self.cost:.8g} ({terms})\n"
+                f"  {self.iterations} IPOPT iterations, solve {self.solve_time * 1e3:.1f} ms "
+                f"(functions {timing['nlp_functions'] * 1e3:.1f} ms, IPOPT {timing['ipopt'] * 1e3:.1f} ms), "
+                f"build {self.build_time * 1e3:.1f} ms")
+
+    __str__ = summary
+
+    def __repr__(self) -> str:
+        return (f"Solution(success={self.success}, status={self.status!r}, cost={self.cost:.6g}, "
+                f"method={self.method!r}, dynamics={self.dynamics!r}, N={self.N}, T={self.T:.4g})")
+
+    def plot(self, path: str | Path | None = None, samples: int = 400):
+        """Figure with q, v and tau (rows) against time: interpolated curves, collocation points
+        and the finite bounds (dashed). Saved to ``path`` if given. Uses matplotlib's object API
+        (no pyplot, works headless). Returns the matplotlib Figure."""
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(9, 8), constrained_layout=True)
+        axes = fig.subplots(3, 1, sharex=True)
+        dense = self.sample(np.linspace(0.0, self.T, samples))
+        pts = self.points()
+        bounds = self.bounds
+        rows = (("q", "position [rad | m]", None if bounds is None else (bounds.q_min, bounds.q_max)),
+                ("v", "velocity [rad/s | m/s]", None if bounds is None else (-bounds.v_max, bounds.v_max)),
+                ("tau", "effort [N m | N]", None if bounds is None else (-bounds.tau_max, bounds.tau_max)))
+        colors = [f"C{j % 10}" for j in range(len(self.joint_names))]
+        for ax, (name, label, limits) in zip(axes, rows):
+            for j, joint in enumerate(self.joint_names):
+                ax.plot(dense.t, getattr(dense, name)[:, j], color=colors[j], lw=1.2, label=joint)
+                ax.plot(pts["t"], pts[name][:, j], ".", color=colors[j], ms=3)
+                if limits is not None:
+                    for value in (limits[0][j], limits[1][j]):
+                        if np.isfinite(value):
+                            ax.axhline(value, color=colors[j], ls="--", lw=0.7, alpha=0.6)
+            ax.set_ylabel(label)
+            ax.grid(alpha=0.3)
+        axes[0].legend(fontsize=7, ncol=min(4, len(self.joint_names)), loc="best")
+        axes[0].set_title(f"{self.method}, {self.dynamics} dynamics, N = {self.N}: {self.status}, "
+                          f"cost {self.cost:.4g}", fontsize=9)
+        axes[-1].set_xlabel("t [s]")
+        if path is not None:
+            fig.savefig(path, dpi=120)
+        return fig
+
+    def to_csv(self, path: str | Path) -> None:
+        """Write the collocation points in time order: t, midpoint (0/1), q_<joint>, v_<joint>,
+        a_<joint>, tau_<joint> columns."""
+        pts = self.points()
+        header = ["t", "midpoint"] + [f"{x}_{j}" for x in ("q", "v", "a", "tau") for j in self.joint_names]
+        with open(path, "w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow(header)
+            for i in range(len(pts["t"])):
+                writer.writerow([repr(float(pts["t"][i])), int(pts["midpoint"][i])]
+                                + [repr(float(x)) for name in ("q", "v", "a", "tau") for x in pts[name][i]])
+
+    def to_dict(self) -> dict:
+        """JSON-ready dict of everything but the Problem and raw stats."""
+        arrays = {name: getattr(self, name) for name in ("t", "q", "v", "a", "tau", "t_mid", "q_mid", "v_mid",
+                                                        "a_mid", "tau_mid")}
+        return {"method": self.method, "dynamics": self.dynamics, "success": self.success, "status": self.status,
+                "message": self.message, "iterations": self.iterations, "solve_time": self.solve_time,
+                "build_time": self.build_time, "cost": self.cost, "cost_terms": self.cost_terms, "T": self.T,
+                "joint_names": self.joint_names, "timing": self.timing,
+                **{k: None if v is None else v.tolist() for k, v in arrays.items()}}
+
+    def to_json(self, path: str | Path) -> None:
+        """Write :meth:`to_dict` as JSON (NaN written as null)."""
+        def clean(x):
+            if isinstance(x, float) and not np.isfinite(x):
+                return None
+            if isinstance(x, list):
+                return [clean(y) for y in x]
+            if isinstance(x, dict):
+                return {k: clean(v) for k, v in x.items()}
+            return x
+
+        Path(path).write_text(json.dumps(clean(self.to_dict()), indent=1))
+
+    @classmethod
+    def from_json(cls, path: str | Path) -> "Solution":
+        """A Solution read from :meth:`to_json` (usable for sampling, plotting, and as a warm start)."""
+        d = json.loads(Path(path).read_text())
+        nan = lambda x: None if x is None else np.array(x, dtype=float)  # noqa: E731  (null -> NaN)
+        kwargs = {k: nan(d[k]) for k in ("t", "q", "v", "a", "tau", "t_mid", "q_mid", "v_mid", "a_mid", "tau_mid")}
+        return cls(method=d["method"], dynamics=d["dynamics"], T=d["T"], success=d["success"], status=d["status"],
+                   message=d["message"], iterations=d["iterations"], solve_time=d["solve_time"],
+                   build_time=d["build_time"], cost=d["cost"] if d["cost"] is not None else float("nan"),
+                   cost_terms=d["cost_terms"], joint_names=d["joint_names"], **kwargs)

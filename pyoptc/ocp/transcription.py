@@ -1,0 +1,610 @@
+"""From a Problem to an NLP by direct collocation, solved with IPOPT through CasADi.
+
+Decision variables are laid out knot by knot and midpoint by midpoint in time order, and
+every block is found by name through :class:`IndexMap` (``w_index["q"][k]`` are the indices of
+q at knot k in the decision vector), never by stride arithmetic:
+
+per knot k = 0..N:         q, v, [a], tau           (names "q", "v", "a", "tau")
+per midpoint k = 0..N-1:   q, v, [a], tau           ("q_mid", ..., Hermite-Simpson only)
+and the final time T       ("T"; fixed through equal bounds when the horizon is fixed).
+
+[a] only in the inverse form, where tau = RNEA(q, v, a) is a constraint at every collocation
+point; in the forward form a = ABA(q, v, tau) is an expression inside the defects.
+
+The NLP is a :class:`pyoptc.ocp.nlp.BlockNLP`: each kind of constraint (dynamics at the
+points, defects of the intervals, boundary conditions, path constraints) and each cost term is
+one small SX function mapped over its instances with ``casadi.Function.map``; its derivatives
+are built once per kind. Numbers that change between solves (start, goal targets, bounds,
+horizon, cost weights, target rotations) enter through the bounds and the parameter vector,
+so one NLP (and its compiled code) serves them all.
+"""
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+
+import casadi as cs
+import numpy as np
+
+from .._core import rnea
+from . import collocation as col
+from .dynamics import RobotDynamics
+from .nlp import BlockNLP
+from .problem import FORWARD, INVERSE, FrameTarget, Problem
+from .solution import Solution
+
+#: IPOPT options used unless overridden by ``ipopt_options``.
+DEFAULT_IPOPT_OPTIONS = {
+    "tol": 1e-8,
+    "constr_viol_tol": 1e-8,  # dynamics, defects and boundary conditions hold to this (unscaled)
+    "acceptable_constr_viol_tol": 1e-6,  # IPOPT's default 1e-2 would accept visibly infeasible motions
+    "max_iter": 1000,
+}
+
+HESSIANS = ("exact", "limited-memory")
+COMPILE_FLAGS = ("-O1", "-fPIC", "-shared")
+
+
+class IndexMap:
+    """Positions of named blocks in a vector laid out block by block.
+
+    ``self[name]`` is an int array (number of blocks named ``name``, block size): row j holds
+    the positions of the j-th such block (knot j, midpoint j, interval j, ...)."""
+
+    def __init__(self):
+        self.size = 0
+        self._index: dict[str, list[np.ndarray]] = {}
+
+    def add(self, name: str, size: int) -> np.ndarray:
+        """Reserve the next ``size`` entries as a block named ``name``; returns their positions."""
+        index = np.arange(self.size, self.size + size)
+        self._index.setdefault(name, []).append(index)
+        self.size += size
+        return index
+
+    def assign(self, name: str, positions: np.ndarray) -> None:
+        """Name blocks that were placed elsewhere (positions: (blocks, size))."""
+        self._index[name] = list(np.atleast_2d(positions))
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return np.array(self._index[name])
+
+    def __contains__(self, name: str) -> bool:
+        return name in self._index
+
+    def names(self) -> list[str]:
+        return list(self._index)
+
+
+def _function(name: str, z, out, p=None, c=None) -> cs.Function:
+    """Piece function (z, p, c) -> out on SX symbols (p, c empty if not given)."""
+    p = cs.SX.sym("p", 0) if p is None else p
+    c = cs.SX.sym("c", 0) if c is None else c
+    return cs.Function(name, [z, p, c], [cs.vec(out)], ["z", "p", "c"], ["out"])
+
+
+def frame_errors(dynamics: RobotDynamics, target: FrameTarget, q, R_target):
+    """Constraint expressions of a frame target at configuration q: {kind: expression}.
+
+    position (3,) [m]: equal to target.position (the value goes in the bounds);
+    orientation (3,): vee(R_t^T R - R^T R_t) / 2 = 0 (sin(angle) * axis of R_t^T R);
+    orientation_sign: trace(R_t^T R) >= 0, ruling out the half-turn that also zeroes it."""
+    out = {}
+    if target.position is not None:
+        out["position"] = dynamics.frame_position(target.frame)(q)
+    if target.rotation is not None:
+        E = cs.mtimes(R_target.T, dynamics.frame_rotation(target.frame)(q))
+        S = 0.5 * (E - E.T)
+        out["orientation"] = cs.vertcat(S[2, 1], S[0, 2], S[1, 0])
+        out["orientation_sign"] = cs.trace(E)
+    return out
+
+
+class Transcription:
+    """The collocation NLP of one problem structure; solve it as often as needed with :meth:`solve`.
+
+    method: "trapezoidal" | "hermite-simpson"; form: "forward" | "inverse".
+    dynamics: the CasADi functions to build on (RobotDynamics; pyoptc.symbolic's by default).
+    hessian: "exact" (CasADi AD, per piece) or "limited-memory" (IPOPT's quasi-Newton L-BFGS).
+    expand: expand the assembled NLP functions into SX (inlines the mapped calls).
+    use_map: one Function.map call per piece kind (True) or one call per instance (False).
+    compile: generate C for the NLP's derivative functions with CasADi and compile it with the
+        system compiler ($CC, cc or gcc; -O1), cached on disk in ``cache_dir`` (default
+        $PYOPTC_CACHE or ~/.cache/pyoptc/ocp) under a hash of the NLP's pieces, so later runs and
+        later problems of the same structure load it without differentiating or compiling.
+    map_parallelization: "serial" (default), "thread" or "openmp" for the mapped calls.
+
+    Attributes: ``w_index`` and ``g_index`` (IndexMap of the decision vector and of the
+    constraint rows), ``cost_names``, ``build_time`` [s] (NLP graphs and derivatives).
+    """
+
+    def __init__(self, problem: Problem, method: str, form: str, dynamics: RobotDynamics, *,
+                 hessian: str = "exact", expand: bool = False, use_map: bool = True, compile: bool = False,
+                 cache_dir: str | os.PathLike | None = None, map_parallelization: str = "serial"):
+        started = time.perf_counter()
+        self.method = col.check_method(method)
+        if form not in (FORWARD, INVERSE):
+            raise ValueError(f"unknown dynamics form {form!r}; use 'forward' or 'inverse'")
+        if hessian not in HESSIANS:
+            raise ValueError(f"hessian must be one of {HESSIANS}, got {hessian!r}")
+        if dynamics.nq != problem.nq:
+            raise ValueError(f"dynamics have nq = {dynamics.nq}, the problem has {problem.nq} joints")
+        self.form, self.dynamics = form, dynamics
+        self.hessian, self.expand, self.use_map, self.compile = hessian, bool(expand), bool(use_map), bool(compile)
+        self.cache_dir = Path(cache_dir or os.environ.get("PYOPTC_CACHE") or Path.home() / ".cache/pyoptc/ocp")
+        self.map_parallelization = map_parallelization
+        self.N, self.n = problem.N, problem.nq
+        self.midpoints = col.has_midpoints(method)
+        self.structure = problem.structure()
+        self.goal = problem.goal_spec
+        self.waypoints = list(problem.waypoints)
+        self.path_constraints = list(problem.path_constraints)
+        self._solvers: dict = {}
+        self._layout()
+        self._build(problem)
+        self.build_time = time.perf_counter() - started
+        self.compile_time = 0.0
+
+    # ================================================================ decision variables
+
+    @property
+    def point_names(self) -> tuple[str, ...]:
+        """Variables of one collocation point, in order: q, v, [a], tau."""
+        return ("q", "v", "a", "tau") if self.form == INVERSE else ("q", "v", "tau")
+
+    def _layout(self) -> None:
+        w = IndexMap()
+        for k in range(self.N + 1):
+            for name in self.point_names:
+                w.add(name, self.n)
+            if self.midpoints and k < self.N:
+                for name in self.point_names:
+                    w.add(name + "_mid", self.n)
+        w.add("T", 1)
+        self.w_index = w
+
+    def point(self, k: int, mid: bool = False) -> np.ndarray:
+        """Decision-vector positions of the variables of knot k (or midpoint k), point_names order."""
+        suffix = "_mid" if mid else ""
+        return np.concatenate([self.w_index[name + suffix][k] for name in self.point_names])
+
+    def _points(self, mid: bool) -> np.ndarray:
+        """(points, point size) positions of all knots (or all midpoints)."""
+        return np.array([self.point(k, mid) for k in range(self.N if mid else self.N + 1)])
+
+    def _point_symbols(self, name: str):
+        """SX symbol z of one point's variables and its (q, v, a, tau); forward form: a = ABA(q, v, tau)."""
+        n = self.n
+        z = cs.SX.sym(name, n * len(self.point_names))
+        parts = dict(zip(self.point_names, cs.vertsplit(z, list(range(0, z.numel() + 1, n)))))
+        a = parts["a"] if self.form == INVERSE else self.dynamics.forward(parts["q"], parts["v"], parts["tau"])
+        return z, (parts["q"], parts["v"], a, parts["tau"])
+
+    # ================================================================ NLP
+
+    def _build(self, problem: Problem) -> None:
+        """Collect the pieces (constraints and cost terms), then assemble the BlockNLP."""
+        self._pieces: list[tuple] = []  # (kind, name, function, x_index, parameter names, constants, row blocks)
+        self._parameters = IndexMap()
+        self.cost_names: list[str] = []
+        knots = self._points(mid=False)
+        mids = self._points(mid=True) if self.midpoints else None
+        self._dynamics_pieces(knots, mids)
+        self._defect_pieces(knots, mids)
+        self._path_pieces(knots, mids)
+        self._boundary_pieces()
+        self._cost_pieces(problem, knots, mids)
+
+        for name in self.cost_names:  # weights are parameters, so changing them needs no rebuild
+            self._parameters.add("weight_" + name, 1)
+        block, g = BlockNLP(self.w_index.size, self._parameters.size), IndexMap()
+        for kind, name, function, x_index, p_names, constants, row_blocks in self._pieces:
+            p_index = np.concatenate([self._parameters[nm][0] for nm in p_names]) if p_names else None
+            if kind == "objective":
+                block.add_objective(name, function, x_index, p_index, constants)
+                continue
+            rows = block.add_constraint(name, function, x_index, p_index, constants)
+            for block_name, part in row_blocks or [(name, slice(None))]:
+                g.assign(block_name, rows[:, part])
+        self.block, self.g_index, self.p_index = block, g, self._parameters
+        self.nlp = block.functions(self.use_map, self.map_parallelization, derivatives=False)["nlp"]
+        self._derivatives: dict | None = None  # built on first need (not at all for a cached compiled NLP)
+
+    def _constraint(self, name, function, x_index, p_names=(), constants=None, row_blocks=None) -> None:
+        self._pieces.append(("constraint", name, function, x_index, list(p_names), constants, row_blocks))
+
+    def _objective(self, name, function, x_index, p_names=(), constants=None) -> None:
+        self._pieces.append(("objective", name, function, x_index, list(p_names), constants, None))
+        self.cost_names.append(name)
+
+    def _T_column(self, rows: int) -> np.ndarray:
+        """(rows, 1) positions of T, to append to per-instance x_index arrays."""
+        return np.full((rows, 1), self.w_index["T"][0, 0])
+
+    def _dynamics_pieces(self, knots, mids) -> None:
+        """Inverse form: RNEA(q, v, a) - tau = 0 at every point (the forward form has ABA inside the defects)."""
+        if self.form != INVERSE:
+            return
+        z, (q, v, a, tau) = self._point_symbols("z")
+        residual = _function("rnea_residual", z, self.dynamics.inverse(q, v, a) - tau)
+        self._constraint("rnea", residual, knots)
+        if self.midpoints:
+            self._constraint("rnea_mid", residual, mids)
+
+    def _defect_pieces(self, knots, mids) -> None:
+        """Collocation defects, one instance per interval, h = T / N."""
+        N, n = self.N, self.n
+        zk, (qk, vk, ak, _) = self._point_symbols("z_k")
+        zk1, (qk1, vk1, ak1, _) = self._point_symbols("z_k1")
+        T = cs.SX.sym("T")
+        h = T / N
+        if self.midpoints:
+            zm, (qm, vm, am, _) = self._point_symbols("z_m")
+            out = cs.vertcat(col.hermite_midpoint_defect(qk, vk, qm, qk1, vk1, h),
+                             col.hermite_midpoint_defect(vk, ak, vm, vk1, ak1, h),
+                             col.simpson_defect(qk, vk, vm, qk1, vk1, h),
+                             col.simpson_defect(vk, ak, am, vk1, ak1, h))
+            defects = _function("hermite_simpson_defects", cs.vertcat(zk, zm, zk1, T), out)
+            x_index = np.hstack([knots[:-1], mids, knots[1:], self._T_column(N)])
+            names = ["defect_q_mid", "defect_v_mid", "defect_q", "defect_v"]
+        else:
+            out = cs.vertcat(col.trapezoidal_defect(qk, vk, qk1, vk1, h), col.trapezoidal_defect(vk, ak, vk1, ak1, h))
+            defects = _function("trapezoidal_defects", cs.vertcat(zk, zk1, T), out)
+            x_index = np.hstack([knots[:-1], knots[1:], self._T_column(N)])
+            names = ["defect_q", "defect_v"]
+        self._constraint("defects", defects, x_index,
+                         row_blocks=[(name, slice(i * n, (i + 1) * n)) for i, name in enumerate(names)])
+
+    def _path_pieces(self, knots, mids) -> None:
+        """User path constraints at every collocation point (bounds set per solve)."""
+        z, (q, v, _, tau) = self._point_symbols("z")
+        for c in self.path_constraints:
+            function = _function(f"path_{c.name}", z, c.function(q, v, tau))
+            self._constraint(f"path_{c.name}", function, knots)
+            if self.midpoints:
+                self._constraint(f"path_{c.name}_mid", function, mids)
+
+    def _boundary_pieces(self) -> None:
+        """Goal (final q, v, frame target) and waypoints; the start is fixed through the bounds."""
+        w, N = self.w_index, self.N
+        if self.goal is not None:
+            x = cs.SX.sym("x", self.n)
+            identity = _function("identity", x, x)
+            if self.goal.q is not None:
+                self._constraint("goal_q", identity, w["q"][N][None, :])
+            if self.goal.v is not None:
+                self._constraint("goal_v", identity, w["v"][N][None, :])
+            if self.goal.target is not None:
+                self._target_pieces("goal", self.goal.target, (x, x, w["q"][N][None, :]))
+        for i, wp in enumerate(self.waypoints):
+            z, q, x_index = self._interpolated_q(wp.fraction)
+            if wp.q is not None:
+                self._constraint(f"waypoint_{i}_q", _function(f"waypoint_{i}_q", z, q), x_index)
+            if wp.target is not None:
+                self._target_pieces(f"waypoint_{i}", wp.target, (z, q, x_index))
+
+    def _cost_pieces(self, problem: Problem, knots, mids) -> None:
+        """Cost terms (each ``weight * term``, the weight a parameter named weight_<term>)."""
+        N, n, hs, w = self.N, self.n, self.midpoints, self.w_index
+        weights = problem.cost_weights
+        z, (q, v, a, tau) = self._point_symbols("z")
+        T, wt = cs.SX.sym("T"), cs.SX.sym("w")
+        # running costs: the method's quadrature over all points, one piece per term
+        running = [(name, expr) for name, expr in (("effort", cs.dot(tau, tau)), ("acceleration", cs.dot(a, a)))
+                   if weights.get(name)]
+        running += [(c.name, c.function(q, v, tau)) for c in problem.custom_costs if not c.final]
+        knot_w, mid_w = col.quadrature_weights(self.method, N)
+        points = np.vstack([knots, mids]) if hs else knots
+        quadrature = (np.concatenate([knot_w, mid_w]) if hs else knot_w)[:, None]
+        x_index = np.hstack([points, self._T_column(len(points))])
+        quad = cs.SX.sym("quadrature_weight")
+        for name, expr in running:
+            function = _function(f"{name}_integrand", cs.vertcat(z, T), wt * quad * T / N * expr, wt, quad)
+            self._objective(name, function, x_index, ["weight_" + name], quadrature)
+        if weights.get("torque_rate"):
+            u_k, u_m, u_k1 = cs.SX.sym("tau_k", n), cs.SX.sym("tau_m", n) if hs else None, cs.SX.sym("tau_k1", n)
+            value = wt * col.rate_squared_integral(self.method, u_k, u_m, u_k1, T / N, cs.dot)
+            z_rate = cs.vertcat(u_k, u_m, u_k1, T) if hs else cs.vertcat(u_k, u_k1, T)
+            taus = [w["tau"][:-1], w["tau_mid"], w["tau"][1:]] if hs else [w["tau"][:-1], w["tau"][1:]]
+            self._objective("torque_rate", _function("torque_rate", z_rate, value, wt),
+                            np.hstack(taus + [self._T_column(N)]), ["weight_torque_rate"])
+        if weights.get("time"):
+            self._objective("time", _function("time", T, wt * T, wt), self._T_column(1), ["weight_time"])
+        for c in problem.custom_costs:
+            if c.final:
+                self._objective(c.name, _function(c.name, z, wt * c.function(q, v, tau), wt), knots[N][None, :],
+                                ["weight_" + c.name])
+
+    def _target_pieces(self, prefix: str, target: FrameTarget, configuration) -> None:
+        """Constraint pieces of a frame target on ``configuration`` = (z symbol, q(z), x_index (1, nz))."""
+        z, q, x_index = configuration
+        p_names, R = (), None
+        if target.rotation is not None:
+            self._parameters.add(f"{prefix}_rotation", 9)
+            p_names = (f"{prefix}_rotation",)
+            R = cs.SX.sym("R", 9)
+        for kind, expr in frame_errors(self.dynamics, target, q, None if R is None else cs.reshape(R, 3, 3)).items():
+            rotation = kind != "position"
+            self._constraint(f"{prefix}_{kind}", _function(f"{prefix}_{kind}", z, expr, R if rotation else None),
+                             x_index, p_names if rotation else ())
+
+    def _interpolated_q(self, fraction: float):
+        """q at time fraction * T on the collocation polynomial: (z symbol, q(z), x_index (1, nz)).
+
+        A knot (or Hermite-Simpson midpoint) variable when the time falls on one."""
+        w, n = self.w_index, self.n
+        k, s = self.locate(fraction, self.N)
+        node = w["q"][k] if abs(s) < 1e-12 else w["q"][k + 1] if abs(s - 1) < 1e-12 else \
+            w["q_mid"][k] if self.midpoints and abs(s - 0.5) < 1e-12 else None
+        if node is not None:
+            z = cs.SX.sym("q", n)
+            return z, z, node[None, :]
+        q0, v0, q1, v1, T = (cs.SX.sym(name, size) for name, size in
+                             (("q_k", n), ("v_k", n), ("q_k1", n), ("v_k1", n), ("T", 1)))
+        q = col.state_at(self.method, s, q0, v0, None, q1, v1, T / self.N)  # f_m is not used by either method
+        x_index = np.concatenate([w["q"][k], w["v"][k], w["q"][k + 1], w["v"][k + 1], w["T"][0]])
+        return cs.vertcat(q0, v0, q1, v1, T), q, x_index[None, :]
+
+    @staticmethod
+    def locate(fraction: float, N: int) -> tuple[int, float]:
+        """(interval k, normalized time s in [0, 1]) of time fraction ``fraction`` on N uniform intervals."""
+        x = fraction * N
+        k = min(int(np.floor(x)), N - 1)
+        return k, x - k
+
+    # ================================================================ numbers of one solve
+
+    def arguments(self, problem: Problem, guess=None) -> dict:
+        """x0, lbx, ubx, lbg, ubg, p for the solver from the problem's current data."""
+        if problem.structure() != self.structure:
+            raise ValueError("the problem's structure changed since this NLP was built; use problem.solve()")
+        w, g, b = self.w_index, self.g_index, problem.bounds
+        lbx, ubx = np.full(w.size, -np.inf), np.full(w.size, np.inf)
+        for suffix in ("", "_mid") if self.midpoints else ("",):
+            lbx[w["q" + suffix]], ubx[w["q" + suffix]] = b.q_min, b.q_max
+            lbx[w["v" + suffix]], ubx[w["v" + suffix]] = -b.v_max, b.v_max
+            lbx[w["tau" + suffix]], ubx[w["tau" + suffix]] = -b.tau_max, b.tau_max
+        lbx[w["q"][0]] = ubx[w["q"][0]] = problem.q0
+        lbx[w["v"][0]] = ubx[w["v"][0]] = problem.v0
+        lbx[w["T"]], ubx[w["T"]] = problem.t_min, problem.t_max
+
+        lbg, ubg = np.zeros(self.block.n_g), np.zeros(self.block.n_g)
+        for c in self.path_constraints:
+            for suffix in ("", "_mid") if self.midpoints else ("",):
+                lbg[g[f"path_{c.name}{suffix}"]], ubg[g[f"path_{c.name}{suffix}"]] = c.lower, c.upper
+        p = np.zeros(self.p_index.size)
+        targets = []
+        goal = problem.goal_spec
+        if goal is not None:
+            for name, value in (("goal_q", goal.q), ("goal_v", goal.v)):
+                if name in g:
+                    lbg[g[name]] = ubg[g[name]] = value
+            if goal.target is not None:
+                targets.append(("goal", goal.target))
+        for i, wp in enumerate(problem.waypoints):
+            if wp.q is not None:
+                lbg[g[f"waypoint_{i}_q"]] = ubg[g[f"waypoint_{i}_q"]] = wp.q
+            if wp.target is not None:
+                targets.append((f"waypoint_{i}", wp.target))
+        for prefix, target in targets:
+            if target.position is not None:
+                lbg[g[f"{prefix}_position"]] = ubg[g[f"{prefix}_position"]] = target.position
+            if target.rotation is not None:
+                lbg[g[f"{prefix}_orientation_sign"]], ubg[g[f"{prefix}_orientation_sign"]] = 0.0, np.inf
+                p[self.p_index[f"{prefix}_rotation"][0]] = target.rotation.ravel(order="F")
+        for name in self.cost_names:
+            p[self.p_index["weight_" + name][0]] = self._weight(problem, name)
+        x0 = initial_guess(self, problem, guess)
+        return {"x0": np.clip(x0, lbx, ubx), "lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg, "p": p}
+
+    @staticmethod
+    def _weight(problem: Problem, name: str) -> float:
+        if name in problem.cost_weights:
+            return problem.cost_weights[name]
+        return next(c.weight for c in problem.custom_costs if c.name == name)
+
+    # ================================================================ solver
+
+    def _ipopt_options(self, verbose: bool, ipopt_options: dict | None) -> dict:
+        ipopt = dict(DEFAULT_IPOPT_OPTIONS)
+        ipopt.update({"print_level": 5 if verbose else 0, "sb": "yes"})
+        if self.hessian == "limited-memory":
+            ipopt["hessian_approximation"] = "limited-memory"
+        ipopt.update(ipopt_options or {})
+        return ipopt
+
+    def solver(self, verbose: bool = False, ipopt_options: dict | None = None) -> cs.Function:
+        """The IPOPT nlpsol for these options (created once per option set)."""
+        ipopt = self._ipopt_options(verbose, ipopt_options)
+        key = repr(sorted(ipopt.items()))
+        if key not in self._solvers:
+            started = time.perf_counter()
+            functions = self._compiled_functions() if self.compile else self._nlp_functions()
+            nlp = self.nlp  # f and g stay CasADi graphs: CasADi differentiates them for the multipliers
+            options = {"ipopt": ipopt, "print_time": bool(verbose), "error_on_fail": False,
+                       "grad_f": functions["nlp_grad_f"], "jac_g": functions["nlp_jac_g"]}
+            if self.hessian == "exact":
+                options["hess_lag"] = functions["nlp_hess_l"]
+            solver = cs.nlpsol("pyoptc_ocp", "ipopt", nlp, options)
+            self._solvers[key] = (solver, time.perf_counter() - started)
+        return self._solvers[key][0]
+
+    def solver_build_time(self, verbose: bool = False, ipopt_options: dict | None = None) -> float:
+        """Seconds spent creating the solver for these options (including compilation if any)."""
+        self.solver(verbose, ipopt_options)
+        return self._solvers[repr(sorted(self._ipopt_options(verbose, ipopt_options).items()))][1]
+
+    def _nlp_functions(self) -> dict[str, cs.Function]:
+        """nlp_f, nlp_g, nlp_grad_f, nlp_jac_g, [nlp_hess_l] as CasADi Functions (expanded to SX if asked)."""
+        if self._derivatives is None:
+            fn = self.block.functions(self.use_map, self.map_parallelization)
+            x, p = fn["nlp"]["x"], fn["nlp"]["p"]
+            out = {"nlp_f": cs.Function("nlp_f", [x, p], [fn["nlp"]["f"]], ["x", "p"], ["f"]),
+                   "nlp_g": cs.Function("nlp_g", [x, p], [fn["nlp"]["g"]], ["x", "p"], ["g"]),
+                   "nlp_grad_f": fn["grad_f"], "nlp_jac_g": fn["jac_g"]}
+            if self.hessian == "exact":
+                out["nlp_hess_l"] = fn["hess_lag"]
+            self._derivatives = {name: f.expand() for name, f in out.items()} if self.expand else out
+        return self._derivatives
+
+    def _compiled_functions(self) -> dict[str, cs.Function]:
+        """The NLP's derivative functions compiled to C once, cached under a hash of the NLP's pieces
+        (a cache hit neither differentiates nor generates code). f and g stay CasADi graphs."""
+        names = ["nlp_grad_f", "nlp_jac_g"] + (["nlp_hess_l"] if self.hessian == "exact" else [])
+        key = hashlib.sha1((self.block.fingerprint() + repr((names, self.expand, COMPILE_FLAGS))).encode())
+        library = self.cache_dir / f"pyoptc_nlp_{key.hexdigest()[:20]}.so"
+        if not library.is_file():
+            started = time.perf_counter()
+            compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+            if compiler is None:
+                raise RuntimeError("compile=True needs a C compiler: set $CC or install cc/gcc")
+            functions = self._nlp_functions()
+            self.cache_dir.mkdir(parents=True, exist_ok=True)
+            with tempfile.TemporaryDirectory() as tmp:
+                generator = cs.CodeGenerator("pyoptc_nlp.c", {"with_header": False})
+                for name in names:
+                    generator.add(functions[name])
+                source = generator.generate(tmp + os.sep)
+                partial = Path(tmp) / library.name
+                run = subprocess.run([compiler, *COMPILE_FLAGS, "-o", str(partial), source, "-lm"],
+                                     capture_output=True, text=True)
+                if run.returncode != 0:
+                    raise RuntimeError(f"compiling the NLP failed: {run.stderr[-2000:]}")
+                shutil.move(str(partial), str(library))  # a concurrent compile just replaces the same file
+            self.compile_time = time.perf_counter() - started
+        return {name: cs.external(name, str(library)) for name in names}
+
+    def solve(self, problem: Problem, guess=None, verbose: bool = False,
+              ipopt_options: dict | None = None) -> Solution:
+        """Solve with IPOPT from ``guess`` (None: interpolation; a Solution: warm start). Never raises
+        on solver failure: the Solution carries success, status and a readable message."""
+        problem.check_complete()
+        args = self.arguments(problem, guess)
+        solver = self.solver(verbose, ipopt_options)
+        started = time.perf_counter()
+        error = None
+        try:
+            out = solver(**args)
+            x = np.asarray(out["x"]).ravel()
+        except RuntimeError as exc:  # an evaluation error inside CasADi: a failed result, not a crash
+            error, x = str(exc), np.full(self.w_index.size, np.nan)
+        solve_time = time.perf_counter() - started
+        build_time = self.build_time + self.solver_build_time(verbose, ipopt_options)
+        return Solution.from_transcription(self, problem, x, args["p"], dict(solver.stats()), solve_time,
+                                           build_time, error)
+
+    # ================================================================ values from a decision vector
+
+    def trajectory(self, x: np.ndarray) -> dict:
+        """Knot (and midpoint) values of a decision vector: T [s], t (N+1,), q, v, a, tau (N+1, n),
+        and for Hermite-Simpson t_mid (N,), q_mid, v_mid, a_mid, tau_mid (N, n). In the forward
+        form a is ABA(q, v, tau) evaluated with the NLP's own dynamics function."""
+        w = self.w_index
+        T = float(x[w["T"]][0, 0])
+        out = {"T": T, "t": np.linspace(0.0, T, self.N + 1)}
+        for suffix in ("", "_mid") if self.midpoints else ("",):
+            for name in ("q", "v", "tau"):
+                out[name + suffix] = x[w[name + suffix]]
+            if self.form == INVERSE:
+                out["a" + suffix] = x[w["a" + suffix]]
+            else:
+                q, v, tau = (out[name + suffix] for name in ("q", "v", "tau"))
+                forward = self.dynamics.forward.map(len(q))
+                out["a" + suffix] = np.asarray(forward(q.T, v.T, tau.T)).T if np.all(np.isfinite(x)) \
+                    else np.full_like(q, np.nan)
+        if self.midpoints:
+            out["t_mid"] = (np.arange(self.N) + 0.5) * T / self.N
+        return out
+
+    def cost_terms(self, x: np.ndarray, p: np.ndarray) -> dict[str, float]:
+        """Unweighted value of each cost term at decision vector x (objective with one weight 1, others 0)."""
+        if not hasattr(self, "_objective_function"):
+            self._objective_function = cs.Function("objective", [self.nlp["x"], self.nlp["p"]], [self.nlp["f"]])
+        out = {}
+        for name in self.cost_names:
+            p_term = np.array(p, dtype=float)
+            for other in self.cost_names:
+                p_term[self.p_index["weight_" + other][0]] = 1.0 if other == name else 0.0
+            out[name] = float(self._objective_function(x, p_term))
+        return out
+
+
+# ==================================================================== initial guess
+
+
+def inverse_kinematics(problem: Problem, dynamics: RobotDynamics, target: FrameTarget,
+                       q_seed: np.ndarray) -> np.ndarray | None:
+    """A configuration within the position bounds putting ``target.frame`` at the target, close to
+    q_seed (a small IPOPT problem; orientation error 3 - trace(R_t^T R), which has no spurious
+    minimum at the half turn); None if it fails."""
+    q = cs.SX.sym("q", problem.nq)
+    error = cs.SX(0)
+    if target.position is not None:
+        error += cs.sumsqr(dynamics.frame_position(target.frame)(q) - cs.DM(target.position))
+    if target.rotation is not None:
+        error += 3.0 - cs.trace(cs.mtimes(cs.DM(target.rotation).T, dynamics.frame_rotation(target.frame)(q)))
+    nlp = {"x": q, "f": 1e3 * error + 1e-3 * cs.sumsqr(q - q_seed)}
+    solver = cs.nlpsol("inverse_kinematics", "ipopt", nlp, {
+        "print_time": False, "error_on_fail": False, "ipopt": {"print_level": 0, "sb": "yes", "max_iter": 200}})
+    b = problem.bounds
+    q_opt = np.asarray(solver(x0=np.clip(q_seed, b.q_min, b.q_max), lbx=b.q_min, ubx=b.q_max)["x"]).ravel()
+    return q_opt if np.all(np.isfinite(q_opt)) else None
+
+
+def _guess_anchors(transcription: Transcription, problem: Problem) -> list:
+    """(time fraction, q) anchors of the default guess: start, waypoints, goal (IK for frame targets)."""
+    anchors = [(0.0, problem.q0)]
+    previous = problem.q0
+    for wp in sorted(problem.waypoints, key=lambda wp: wp.fraction):
+        q = wp.q if wp.q is not None else inverse_kinematics(problem, transcription.dynamics, wp.target, previous)
+        if q is not None:
+            anchors.append((wp.fraction, q))
+            previous = q
+    goal, q_end = problem.goal_spec, None
+    if goal is not None:
+        q_end = goal.q if goal.q is not None else \
+            (inverse_kinematics(problem, transcription.dynamics, goal.target, previous) if goal.target else None)
+    anchors.append((1.0, previous if q_end is None else q_end))
+    return anchors
+
+
+def initial_guess(transcription: Transcription, problem: Problem, guess=None) -> np.ndarray:
+    """Decision vector to start IPOPT from.
+
+    None: q piecewise linear in time through start, waypoints and goal (frame targets through a
+    small inverse-kinematics solve), v its slope, a = 0, tau = RNEA(q, v, 0) from the C++ core,
+    T the middle of its range. A Solution: its collocation interpolation sampled on this grid
+    (warm start, also across N, method and dynamics form)."""
+    tr, w, N, n = transcription, transcription.w_index, transcription.N, transcription.n
+    if guess is not None and not isinstance(guess, Solution):
+        raise ValueError(f"guess must be None or a Solution, got {type(guess).__name__}")
+    if guess is not None and guess.q.shape[1] != n:
+        raise ValueError(f"guess has {guess.q.shape[1]} joints, the problem {n}")
+    T = float(np.clip(guess.T if guess is not None else 0.5 * (problem.t_min + problem.t_max),
+                      problem.t_min, problem.t_max))
+    x0 = np.zeros(w.size)
+    x0[w["T"]] = T
+    anchors = _guess_anchors(tr, problem) if guess is None else None
+    for suffix, s in (("", np.arange(N + 1) / N), ("_mid", (np.arange(N) + 0.5) / N)):
+        if suffix and not tr.midpoints:
+            continue
+        if guess is not None:
+            sample = guess.sample(s * guess.T)
+            q, v, a, tau = sample.q, sample.v, sample.a, sample.tau
+        else:
+            fr = np.array([f for f, _ in anchors])
+            qs = np.array([q for _, q in anchors])
+            q = np.column_stack([np.interp(s, fr, qs[:, j]) for j in range(n)])
+            slopes = np.diff(qs, axis=0) / np.maximum(np.diff(fr), 1e-12)[:, None] / T
+            v = slopes[np.clip(np.searchsorted(fr, s, side="right") - 1, 0, len(anchors) - 2)]
+            a = np.zeros_like(q)
+            tau = rnea(problem.reduced_model, q, v, a)
+        x0[w["q" + suffix]], x0[w["v" + suffix]], x0[w["tau" + suffix]] = q, v, tau
+        if tr.form == INVERSE:
+            x0[w["a" + suffix]] = a
+    return x0
