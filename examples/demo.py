@@ -1,34 +1,77 @@
-"""pyoptc demo on the shipped two-link arm: model summary, dynamics, and the identities that
-say the numbers are right.  Run: bash run.sh demo"""
-import time
+"""pyoptc's main job on the shipped two-link arm (vertical plane, gravity on):
+
+1. load the URDF, cross-check every algorithm C++ vs CasADi (and Euler-Lagrange),
+2. plan a minimum-effort motion from hanging at rest to the tool at a target point, at rest,
+   by Hermite-Simpson collocation on the CasADi dynamics, solved with IPOPT,
+3. verify the plan with the C++ core (RNEA defect, open-loop rollout),
+4. execute it in the C++ simulator under computed-torque control at 1 kHz.
+
+    bash run.sh demo                 (or .venv/bin/python examples/demo.py [--plot demo.png])
+"""
+import argparse
 
 import numpy as np
 
 import pyoptc
 from pyoptc import models
+from pyoptc.control import ComputedTorque
+from pyoptc.ocp import Problem
 
 
 def main() -> None:
-    model = pyoptc.Model.from_urdf(models.path("two_link_arm"))
-    print(f"{model}  joints={model.joint_names}  mass={model.total_mass:.2f} kg")
-    q = np.array([0.3, -0.7])
-    v = np.array([1.0, 0.5])
-    a = np.array([-0.2, 0.4])
-    tau = pyoptc.rnea(model, q, v, a)
-    print("tau = rnea(q, v, a)       =", tau, "N m")
-    print("M(q)                      =", pyoptc.crba(model, q).round(4).tolist())
-    print("g(q)                      =", pyoptc.gravity(model, q))
-    print("tool pose                 =\n", pyoptc.frame_pose(model, q, "tool").round(4))
-    print("|aba(q, v, tau) - a|      =", np.abs(pyoptc.aba(model, q, v, tau) - a).max())
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--plot", help="save the planned and executed motion to this PNG file")
+    args = ap.parse_args()
 
-    rng = np.random.default_rng(0)
-    N = 100_000
-    Q, V, A = rng.uniform(-np.pi, np.pi, (N, 2)), rng.normal(size=(N, 2)), rng.normal(size=(N, 2))
-    t0 = time.perf_counter()
-    T = pyoptc.rnea(model, Q, V, A)
-    t1 = time.perf_counter()
-    err = np.abs(pyoptc.aba(model, Q, V, T) - A).max()
-    print(f"batched rnea: {N} states in {1e3 * (t1 - t0):.1f} ms; max |aba(rnea(a)) - a| = {err:.1e}")
+    model = pyoptc.Model.from_urdf(models.path("two_link_arm"))
+    print(f"{model}: joints {model.joint_names}, {model.total_mass:.2f} kg, "
+          f"effort limits {model.effort_limit} N m")
+
+    report = pyoptc.crosscheck(model, samples=5, seed=0)
+    compared = [row for row in report.rows if not row.skipped]
+    print(f"\n[1] cross-check C++ vs CasADi: {'PASSED' if report.passed else 'FAILED'} "
+          f"(worst relative error {max(row.max_rel for row in compared):.1e} over {len(compared)} algorithms)")
+
+    q_hang = np.array([-np.pi / 2, 0.0])
+    target = np.array([1.2, 0.0, 0.9])  # tool position [m] in the x-z plane
+    prob = Problem(model, N=50, T=2.0).start(q_hang).goal(frame="tool", position=target)
+    prob.minimize_effort()
+    sol = prob.solve(method="hermite-simpson", dynamics="inverse")
+    print(f"\n[2] {sol.summary()}")
+    if not sol.success:
+        raise SystemExit(f"planning failed: {sol.message}")
+
+    check = sol.verify()
+    print(f"\n[3] verified with the C++ core: {check}")
+
+    dt = 1e-3
+    steps = round(sol.T / dt)
+    ref = sol.sample(np.arange(steps + 1) * dt)
+    ctrl = ComputedTorque(model, ref.q, ref.v, ref.a, kp=400.0)
+    run = pyoptc.simulate(model, sol.q[0], sol.v[0], dt=dt, steps=steps, controller=ctrl, method="rk4")
+    tool = pyoptc.frame_pose(model, run.q[-1], "tool")[:3, 3]
+    print(f"\n[4] executed at 1 kHz with computed torque: max tracking error "
+          f"{np.abs(run.q - ref.q).max():.1e} rad, final tool position {tool.round(4)} m "
+          f"(target {target}), |v_final| = {np.abs(run.v[-1]).max():.1e} rad/s")
+
+    if args.plot:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, axes = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
+        axes[0].plot(run.t, run.q, lw=2, alpha=0.5)
+        axes[0].plot(sol.t, sol.q, "k.", ms=4)
+        axes[0].set_ylabel("q [rad] (dots: plan knots)")
+        axes[1].plot(run.t, run.tau)
+        axes[1].axhline(model.effort_limit[1], ls=":", c="gray")
+        axes[1].axhline(-model.effort_limit[1], ls=":", c="gray")
+        axes[1].set_ylabel("tau [N m]"), axes[1].set_xlabel("t [s]")
+        axes[0].legend(model.joint_names)
+        fig.tight_layout()
+        fig.savefig(args.plot, dpi=120)
+        print(f"plot saved to {args.plot}")
 
 
 if __name__ == "__main__":

@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .._core import aba, frame_pose, rnea
+from ..simulation import simulate
 from . import collocation as col
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -62,7 +63,7 @@ class Verification:
 
     rnea_defect: max over collocation points of |RNEA(q, v, a) - tau| [N m | N]; per_point: (points,)
     rollout_q_error / rollout_v_error: max over knots of |x_rollout - x_planned| [rad | m], [rad/s | m/s]
-        for the open-loop RK4 rollout of tau(t) (``substeps`` steps per interval) with C++ ABA
+        for the open-loop RK4 rollout of tau(t) (``substeps`` steps per interval) with pyoptc.simulate (C++)
     rollout_q, rollout_v: (N+1, n) rolled-out states at the knots
     collocation_error: (N, 2n) integral over each interval of |d/dt x_interp - f(x_interp, tau_interp)|
         for x = (q, v) (Kelly 2017, sec. 4.3/5.3), with f from C++ ABA
@@ -257,34 +258,19 @@ class Solution:
         return h / (3.0 * (m - 1)) * np.einsum("j,kjc->kc", weights, err)
 
     def rollout(self, model=None, substeps: int = 10) -> tuple[np.ndarray, np.ndarray]:
-        """Open-loop simulation of the sampled tau(t) from the planned start with C++ ABA and a
-        fixed-step RK4 (``substeps`` steps per interval). Returns q, v at the knots (N+1, n)."""
+        """Open-loop simulation of the planned tau(t) from the planned start, in C++
+        (pyoptc.simulate, RK4 with ``substeps`` steps per interval, tau sampled on that grid and
+        interpolated linearly). Returns q, v at the knots (N+1, n)."""
         model = self._model(model)
-        dt = self.T / self.N / substeps
-        q, v = self.q[0].copy(), self.v[0].copy()
-        qs, vs = [q.copy()], [v.copy()]
-
-        def f(t, q, v):
-            return v, aba(model, q, v, self.sample(t).tau)
-
-        t = 0.0
-        for k in range(self.N):
-            for _ in range(substeps):
-                k1q, k1v = f(t, q, v)
-                k2q, k2v = f(t + dt / 2, q + dt / 2 * k1q, v + dt / 2 * k1v)
-                k3q, k3v = f(t + dt / 2, q + dt / 2 * k2q, v + dt / 2 * k2v)
-                k4q, k4v = f(t + dt, q + dt * k3q, v + dt * k3v)
-                q = q + dt / 6 * (k1q + 2 * k2q + 2 * k3q + k4q)
-                v = v + dt / 6 * (k1v + 2 * k2v + 2 * k3v + k4v)
-                t += dt
-            t = (k + 1) * self.T / self.N
-            qs.append(q.copy())
-            vs.append(v.copy())
-        return np.array(qs), np.array(vs)
+        steps = self.N * substeps
+        tau = self.sample(np.linspace(0.0, self.T, steps + 1)).tau
+        sim = simulate(model, self.q[0], self.v[0], dt=self.T / steps, steps=steps, torque=tau,
+                       method="rk4", interpolation="linear", energy=False)
+        return sim.q[::substeps], sim.v[::substeps]
 
     def verify(self, model=None, substeps: int = 10) -> Verification:
         """Check the solution with the C++ core: RNEA defect at every collocation point (batched
-        pyoptc.rnea), RK4 rollout drift with pyoptc.aba, collocation error, bounds and boundary
+        pyoptc.rnea), open-loop rollout drift (pyoptc.simulate), collocation error, bounds and boundary
         conditions. ``model``: the reduced model (default: the problem's)."""
         model = self._model(model)
         pts = self.points()
