@@ -7,7 +7,7 @@ import os
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Model', 'ModelBuilder', 'URDFError', 'aba', 'center_of_mass', 'crba', 'frame_jacobian', 'frame_pose', 'gravity', 'kinetic_energy', 'nonlinear_effects', 'potential_energy', 'rnea']
+__all__: list[str] = ['JointController', 'Model', 'ModelBuilder', 'TorqueSource', 'URDFError', 'aba', 'center_of_mass', 'crba', 'frame_jacobian', 'frame_pose', 'gravity', 'kinetic_energy', 'nonlinear_effects', 'potential_energy', 'rnea']
 class URDFError(ValueError):
     pass
 class Model:
@@ -18,19 +18,25 @@ class Model:
     the parent body; every URDF link remains a frame (frame_names).
     """
     @staticmethod
-    def from_urdf(path_or_xml: str | os.PathLike[str], floating_base: bool = False, gravity: numpy.typing.ArrayLike = None) -> Model:
+    def from_urdf(path_or_xml: str | os.PathLike[str], floating_base: bool = False, gravity: numpy.typing.ArrayLike = None, joint_friction: bool = False) -> Model:
         """
         Load a URDF file (path) or URDF XML text.
         
         floating_base: add a free-flyer root joint (q += 7 [x y z qx qy qz qw], v += 6 [linear, angular] in the base frame).
         gravity: (3,) [m/s^2] in the world frame, default [0, 0, -9.81].
+        joint_friction: apply the URDF <dynamics damping= friction=> (viscous, Coulomb) in rnea/aba.
         Raises URDFError (a ValueError) naming the problem for malformed or non-physical files.
         """
     def __repr__(self) -> str:
         ...
-    def copy_with(self, gravity: numpy.typing.ArrayLike = None) -> Model:
+    def copy_with(self, gravity: numpy.typing.ArrayLike = None, damping: numpy.typing.ArrayLike = None, friction: numpy.typing.ArrayLike = None, armature: numpy.typing.ArrayLike = None, joint_friction: typing.Any = None, coulomb_smoothing: typing.Any = None) -> Model:
         """
-        A copy of this model with other gravity (3,) [m/s^2].
+        A copy of this model with some parameters changed (the model itself is immutable).
+        
+        gravity (3,) [m/s^2]; damping (nv,) viscous b [N m s/rad]; friction (nv,) Coulomb c [N m];
+        armature (nv,) rotor inertia [kg m^2] added to M's diagonal (a scalar sets every joint);
+        joint_friction: apply b v + c sign(v) in rnea/aba (off by default);
+        coulomb_smoothing eps [rad/s]: use c tanh(v / eps) instead of c sign(v) (0: exact sign).
         """
     def frame_body(self, frame: str) -> int:
         """
@@ -46,6 +52,11 @@ class Model:
         """
     def has_frame(self, arg0: str) -> bool:
         ...
+    @property
+    def armature(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        (nv,) rotor inertia [kg m^2]
+        """
     @property
     def body_axes(self) -> list[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]]:
         """
@@ -85,6 +96,11 @@ class Model:
         Xtree of each body as (E, r): parent body frame -> joint frame (Featherstone).
         """
     @property
+    def coulomb_smoothing(self) -> float:
+        """
+        eps [rad/s] of c tanh(v / eps); 0: exact c sign(v).
+        """
+    @property
     def damping(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         (nv,) viscous [N m s/rad]
@@ -121,6 +137,11 @@ class Model:
     def idx_v(self) -> list[int]:
         """
         Index in v (and tau) of each joint of joint_names.
+        """
+    @property
+    def joint_friction(self) -> bool:
+        """
+        Whether damping and friction act in rnea/aba (see copy_with).
         """
     @property
     def joint_names(self) -> list[str]:
@@ -202,6 +223,24 @@ class ModelBuilder:
         """
         Make the immutable Model.
         """
+class TorqueSource:
+    """
+    What drives the joints in simulate().
+    """
+class JointController(TorqueSource):
+    """
+    Joint-space feedback in C++ around a reference sampled on the simulation's knots.
+    
+    law: "pd" (tau = Kp e + Kd de), "pd_gravity" (+ g(q)), "computed_torque" (tau = M(q)(a_ref + Kp e + Kd de) + h(q, v));
+    model: the controller's own model (a different one = model mismatch); q_ref (nq,) or (steps + 1, nq),
+    v_ref / a_ref (nv,) or (steps + 1, nv); kp, kd (nv,) or scalars [1/s^2, 1/s] (computed torque) or [N m/rad, N m s/rad].
+    """
+    def __init__(self, law: str, model: Model, q_ref: numpy.typing.ArrayLike, *, v_ref: numpy.typing.ArrayLike = None, a_ref: numpy.typing.ArrayLike = None, kp: numpy.typing.ArrayLike, kd: numpy.typing.ArrayLike) -> None:
+        ...
+def _simulate(model: Model, q0: numpy.typing.ArrayLike, v0: numpy.typing.ArrayLike, dt: typing.SupportsFloat | typing.SupportsIndex, steps: typing.SupportsInt | typing.SupportsIndex, torque: numpy.typing.ArrayLike, controller: typing.Any, method: str, interpolation: str, saturate: bool, rtol: typing.SupportsFloat | typing.SupportsIndex, atol: typing.SupportsFloat | typing.SupportsIndex, energy: bool) -> dict:
+    ...
+def _simulate_batch(model: Model, q0: numpy.typing.ArrayLike, v0: numpy.typing.ArrayLike, dt: typing.SupportsFloat | typing.SupportsIndex, steps: typing.SupportsInt | typing.SupportsIndex, torque: numpy.typing.ArrayLike, controller: typing.Any, method: str, interpolation: str, saturate: bool, rtol: typing.SupportsFloat | typing.SupportsIndex, atol: typing.SupportsFloat | typing.SupportsIndex, energy: bool, threads: typing.SupportsInt | typing.SupportsIndex) -> dict:
+    ...
 def aba(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, tau: numpy.typing.ArrayLike, fext: dict[str, numpy.typing.ArrayLike] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """
     Forward dynamics (articulated-body algorithm, O(n)): a = M(q)^-1 (tau - C(q, v) v - g(q) + sum J^T fext).

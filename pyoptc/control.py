@@ -22,7 +22,7 @@ class PD(JointController):
 
     def __init__(self, model: Model, q_ref: ArrayLike, v_ref: Optional[ArrayLike] = None,
                  kp: ArrayLike = 100.0, kd: ArrayLike = 20.0):
-        super().__init__("pd", model, q_ref, v_ref, None, kp, kd)
+        super().__init__("pd", model, q_ref, v_ref=v_ref, kp=kp, kd=kd)
 
 
 class PDGravity(JointController):
@@ -30,7 +30,7 @@ class PDGravity(JointController):
 
     def __init__(self, model: Model, q_ref: ArrayLike, v_ref: Optional[ArrayLike] = None,
                  kp: ArrayLike = 100.0, kd: ArrayLike = 20.0):
-        super().__init__("pd_gravity", model, q_ref, v_ref, None, kp, kd)
+        super().__init__("pd_gravity", model, q_ref, v_ref=v_ref, kp=kp, kd=kd)
 
 
 class ComputedTorque(JointController):
@@ -43,4 +43,4 @@ class ComputedTorque(JointController):
                  a_ref: Optional[ArrayLike] = None, kp: ArrayLike = 100.0, kd: Optional[ArrayLike] = None):
         if kd is None:
             kd = 2.0 * np.sqrt(np.asarray(kp, dtype=float))
-        super().__init__("computed_torque", model, q_ref, v_ref, a_ref, kp, kd)
+        super().__init__("computed_torque", model, q_ref, v_ref=v_ref, a_ref=a_ref, kp=kp, kd=kd)

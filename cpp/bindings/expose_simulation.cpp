@@ -130,7 +130,7 @@ v_ref / a_ref (nv,) or (steps + 1, nv); kp, kd (nv,) or scalars [1/s^2, 1/s] (co
              c->kp = gains(kp, "kp"), c->kd = gains(kd, "kd");
              return c;
            }),
-           py::arg("law"), py::arg("model"), py::arg("q_ref"), py::arg("v_ref") = py::none(),
+           py::arg("law"), py::arg("model"), py::arg("q_ref"), py::kw_only(), py::arg("v_ref") = py::none(),
            py::arg("a_ref") = py::none(), py::arg("kp"), py::arg("kd"));
 
   m.def(
