@@ -33,6 +33,15 @@ static const char* joint_type_name(JointType t) {
   return "";
 }
 
+// A per-body property for the movable joints only (the floating root excluded).
+template <class T>
+static std::vector<T> per_joint(const Model& s, const std::vector<T>& per_body) {
+  std::vector<T> out;
+  for (int i = 0; i < s.n_bodies(); ++i)
+    if (s.joint_type[i] != JointType::free_flyer) out.push_back(per_body[i]);
+  return out;
+}
+
 void expose_model(py::module_& m) {
   py::class_<Model, ModelPtr> model(m, "Model", R"doc(
 Kinematic-tree robot model, immutable once built (safe to share between threads).
@@ -106,33 +115,12 @@ coulomb_smoothing eps [rad/s]: use c tanh(v / eps) instead of c sign(v) (0: exac
       .def_property_readonly("gravity", [](const Model& s) { return Eigen::Vector3d(s.gravity); }, "(3,) [m/s^2]")
       .def_property_readonly("n_bodies", &Model::n_bodies, "Moving bodies (one per movable joint, plus a floating base).")
       .def_property_readonly("root_link", [](const Model& s) { return s.frames[0].name; })
-      .def_property_readonly(
-          "joint_names",
-          [](const Model& s) {
-            std::vector<std::string> names;
-            for (int i = 0; i < s.n_bodies(); ++i)
-              if (s.joint_type[i] != JointType::free_flyer) names.push_back(s.joint_name[i]);
-            return names;
-          },
-          "Movable joints in q order (the floating root excluded).")
-      .def_property_readonly(
-          "idx_q",
-          [](const Model& s) {
-            std::vector<int> idx;
-            for (int i = 0; i < s.n_bodies(); ++i)
-              if (s.joint_type[i] != JointType::free_flyer) idx.push_back(s.idx_q[i]);
-            return idx;
-          },
-          "Index in q of each joint of joint_names.")
-      .def_property_readonly(
-          "idx_v",
-          [](const Model& s) {
-            std::vector<int> idx;
-            for (int i = 0; i < s.n_bodies(); ++i)
-              if (s.joint_type[i] != JointType::free_flyer) idx.push_back(s.idx_v[i]);
-            return idx;
-          },
-          "Index in v (and tau) of each joint of joint_names.")
+      .def_property_readonly("joint_names", [](const Model& s) { return per_joint(s, s.joint_name); },
+                             "Movable joints in q order (the floating root excluded).")
+      .def_property_readonly("idx_q", [](const Model& s) { return per_joint(s, s.idx_q); },
+                             "Index in q of each joint of joint_names.")
+      .def_property_readonly("idx_v", [](const Model& s) { return per_joint(s, s.idx_v); },
+                             "Index in v (and tau) of each joint of joint_names.")
       .def_property_readonly(
           "frame_names",
           [](const Model& s) {
