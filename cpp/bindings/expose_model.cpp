@@ -161,6 +161,8 @@ coulomb_smoothing eps [rad/s]: use c tanh(v / eps) instead of c sign(v) (0: exac
       .def_property_readonly("body_idx_q", [](const Model& s) { return s.idx_q; })
       .def_property_readonly("body_idx_v", [](const Model& s) { return s.idx_v; })
       .def_property_readonly("body_nv", [](const Model& s) { return s.nv_joint; })
+      .def_property_readonly("body_subtree_nv", [](const Model& s) { return s.subtree_nv; },
+                             "Dofs of each body's subtree: v[idx_v[i] : idx_v[i] + subtree_nv[i]] (depth-first order).")
       .def_property_readonly(
           "body_tree_transforms",
           [](const Model& s) {

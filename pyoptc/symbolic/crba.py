@@ -2,6 +2,10 @@
 
 q (nq scalars) -> M (nv x nv nested lists of scalars, symmetric: mirrored entries are the same node)
 [kg m^2 | kg], rotor inertias (armature) on the diagonal.
+
+One inward pass: body i's composite inertia IC_i is complete when i is reached (children have
+larger indices); the force columns F = IC S of every dof in i's subtree (a contiguous range) are
+projected on S_i and carried to the parent frame.
 """
 
 from __future__ import annotations
@@ -16,26 +20,24 @@ def crba(model, data, q):
     M = [[0.0] * model.nv for _ in range(model.nv)]  # entries of bodies on different branches stay zero
     for i in range(nb):
         data.Xup[i] = joint_placement(model, i, q)
-    # Composite inertias, inward: IC_p += Xup^T IC_i Xup
-    for i in range(nb):
         data.IC[i] = model.I[i]
+    F = [None] * model.nv  # per dof: the force column IC S, in the frame of the body being visited
     for i in reversed(range(nb)):
+        k0, nj, ns = model.idx_v[i], model.nv_joint[i], model.subtree_nv[i]
+        # F_k = IC_i S_k for the dofs of joint i
+        for k in range(k0, k0 + nj):
+            F[k] = data.IC[i] * model.S[k]
+        # M_kj = S_k^T F_j for j in the subtree of i
+        for k in range(k0, k0 + nj):
+            for j in range(k0, k0 + ns):
+                M[k][j] = M[j][k] = dot(model.S[k], F[j])
         p = model.parent[i]
-        if p >= 0:
-            data.IC[p] = data.IC[p] + transform_to_parent(data.Xup[i], data.IC[i])
-    # M_ij = S_j^T X_j..i^T IC_i S_i for every ancestor j of i
-    for i in range(nb):
-        for k in range(model.idx_v[i], model.idx_v[i] + model.nv_joint[i]):
-            F = data.IC[i] * model.S[k]
-            j = i
-            while True:
-                for l in range(model.idx_v[j], model.idx_v[j] + model.nv_joint[j]):
-                    M[l][k] = M[k][l] = dot(model.S[l], F)
-                p = model.parent[j]
-                if p < 0:
-                    break
-                F = data.Xup[j].apply_transpose(F)
-                j = p
+        if p < 0:
+            continue
+        # IC_p += Xup^T IC_i Xup;  F <- Xup^T F  (to the parent frame)
+        data.IC[p] = data.IC[p] + transform_to_parent(data.Xup[i], data.IC[i])
+        for j in range(k0, k0 + ns):
+            F[j] = data.Xup[i].apply_transpose(F[j])
     for k in range(model.nv):  # rotor inertia
         M[k][k] = al.add(M[k][k], model.armature[k])
     return M

@@ -15,7 +15,7 @@ class SymbolicModel:
 
     Per body i: parent[i] (-1: world), joint_type[i] ("revolute" | "prismatic" | "free_flyer"),
     axis[i] (unit 3-vector, body frame), Xtree[i] (Transform parent body -> joint frame),
-    I[i] (Inertia, body frame), idx_q[i], idx_v[i], nv_joint[i].
+    I[i] (Inertia, body frame), idx_q[i], idx_v[i], nv_joint[i], subtree_nv[i].
     Per velocity coordinate k: S[k] (Motion, body frame), armature[k] (rotor inertia [kg m^2]),
     damping[k], friction[k] (viscous, Coulomb; applied when joint_friction, Coulomb smoothed by
     coulomb_smoothing [rad/s] when > 0). Also gravity (3,) [m/s^2], root_inertia, nq, nv,
@@ -36,6 +36,7 @@ class SymbolicModel:
         self.idx_q = [int(k) for k in model.body_idx_q]
         self.idx_v = [int(k) for k in model.body_idx_v]
         self.nv_joint = [int(k) for k in model.body_nv]
+        self.subtree_nv = [int(k) for k in model.body_subtree_nv]
         self.S = [Motion(al.numeric_vector(row[3:6]), al.numeric_vector(row[0:3])) for row in model.motion_subspace]
         zeros = [0.0] * self.nv
         self.armature = al.numeric_vector(getattr(model, "armature", zeros))
