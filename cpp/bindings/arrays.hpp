@@ -16,7 +16,7 @@ using ModelPtr = std::shared_ptr<Model>;  // the holder of Model in Python (immu
 
 // A (n,) vector or an (N, n) batch of them; rows(i) gives row i (a 1-D input repeats).
 struct Input {
-  Array array;
+  Array array = py::reinterpret_steal<Array>(py::handle());  // null (a default array_t allocates one)
   std::string name;
   long n = 0, batch = -1;  // batch = -1 for a single vector
   Eigen::Map<const Eigen::VectorXd> row(long i) const {

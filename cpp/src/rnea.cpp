@@ -47,14 +47,10 @@ void add_frame_force(const Model& model, int frame, const Force& wrench, Force* 
   if (F.body >= 0) fext[F.body] += F.X.apply_transpose(wrench);  // links fixed to the world feel nothing
 }
 
-void gravity(const Model& model, Data& data, const ConstVec& q, OutVec g) {
-  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(model.nv);
-  rnea(model, data, q, zero, zero, g);
-}
+void gravity(const Model& model, Data& data, const ConstVec& q, OutVec g) { rnea(model, data, q, data.zero, data.zero, g); }
 
 void nonlinear_effects(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, OutVec h) {
-  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(model.nv);
-  rnea(model, data, q, v, zero, h);
+  rnea(model, data, q, v, data.zero, h);
 }
 
 }  // namespace pyoptc

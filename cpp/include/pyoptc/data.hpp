@@ -20,6 +20,7 @@ struct Data {
   Eigen::VectorXd u;            // per dof: tau - S^T pA
   Eigen::Matrix<double, 6, Eigen::Dynamic> F;  // crba: columns IC S as forces [n; f], per dof
   std::vector<Force> fext;      // per body external force, body frame
+  Eigen::VectorXd zero;         // nv zeros (v = 0 or a = 0 arguments)
 
   void resize(const Model& model) {
     const auto nb = static_cast<size_t>(model.n_bodies());
@@ -27,7 +28,7 @@ struct Data {
     Xup.resize(nb); X0.resize(nb); v.resize(nb); w.resize(nb); a.resize(nb); c.resize(nb);
     f.resize(nb); pA.resize(nb); IC.resize(nb); IA.resize(nb); Dinv.resize(nb); fext.resize(nb);
     U.resize(nv);
-    if (u.size() != model.nv) u.resize(model.nv), F.resize(6, model.nv);
+    if (u.size() != model.nv) u.resize(model.nv), F.resize(6, model.nv), zero.setZero(model.nv);
   }
 };
 
