@@ -266,7 +266,8 @@ class Solution:
         tau = self.sample(np.linspace(0.0, self.T, steps + 1)).tau
         sim = simulate(model, self.q[0], self.v[0], dt=self.T / steps, steps=steps, torque=tau,
                        method="rk4", interpolation="linear", energy=False)
-        return sim.q[::substeps], sim.v[::substeps]
+        knots = np.arange(self.N + 1) * substeps  # simulation step index of each knot
+        return sim.q[knots], sim.v[knots]
 
     def verify(self, model=None, substeps: int = 10) -> Verification:
         """Check the solution with the C++ core: RNEA defect at every collocation point (batched
