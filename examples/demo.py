@@ -34,7 +34,7 @@ def main() -> None:
 
     q_hang = np.array([-np.pi / 2, 0.0])
     target = np.array([1.2, 0.0, 0.9])  # tool position [m] in the x-z plane
-    prob = Problem(model, N=50, T=2.0).start(q_hang).goal(frame="tool", position=target)
+    prob = Problem(model, N=100, T=2.0).start(q_hang).goal(frame="tool", position=target)
     prob.minimize_effort()
     sol = prob.solve(method="hermite-simpson", dynamics="inverse")
     print(f"\n[2] {sol.summary()}")
@@ -42,7 +42,7 @@ def main() -> None:
         raise SystemExit(f"planning failed: {sol.message}")
 
     check = sol.verify()
-    print(f"\n[3] verified with the C++ core: {check}")
+    print(f"\n[3] verified with the C++ core: {check}\n    (the open-loop rollout drifts as any open-loop swing does; step 4 closes the loop)")
 
     dt = 1e-3
     steps = round(sol.T / dt)
