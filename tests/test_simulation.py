@@ -766,3 +766,9 @@ def test_saturate_needs_finite_effort_limits():
         pyoptc.simulate(model, [0.1], steps=3, saturate=True)
     with pytest.raises(ValueError, match="(?i)saturate.*effort|effort.*saturate"):
         pyoptc.simulate_batch(model, [[0.1], [0.2]], steps=3, saturate=True)
+    # a URDF effort of 0 means "not specified" (as in pyoptc.ocp), not "no torque"
+    b = pyoptc.ModelBuilder()
+    b.add_link("l", parent="base", joint="revolute", axis=[0, 1, 0], mass=1.0, com=[0, 0, -0.5],
+               inertia=np.eye(3) * 0.01, joint_name="unspecified_joint", effort=0.0)
+    with pytest.raises(ValueError, match="(?i)saturate.*effort.*> 0.*unspecified_joint"):
+        pyoptc.simulate(b.build(), [0.1], steps=3, saturate=True)

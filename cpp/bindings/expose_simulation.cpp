@@ -51,9 +51,12 @@ static SimulationOptions options(const Model& model, double dt, long steps, cons
     throw InvalidArgument("steps = " + std::to_string(steps) + " is too many for one call (at most 2^31 - 2)");
   if (!(rtol > 0) || !(atol > 0)) throw InvalidArgument("rtol and atol must be > 0");
   for (int i = 0; saturate && i < model.n_bodies(); ++i)  // (a floating base has no motor: not clipped)
-    if (model.joint_type[i] != JointType::free_flyer && !std::isfinite(model.effort_limit[model.idx_v[i]]))
-      throw InvalidArgument("saturate=True needs a finite effort limit on joint '" + model.joint_name[i] +
-                            "' (see model.effort_limit)");
+    if (model.joint_type[i] != JointType::free_flyer) {
+      const double limit = model.effort_limit[model.idx_v[i]];
+      if (!(limit > 0) || !std::isfinite(limit))  // (a URDF effort of 0 means "not specified", as in pyoptc.ocp)
+        throw InvalidArgument("saturate=True needs a finite effort limit > 0 on joint '" + model.joint_name[i] +
+                              "', got " + std::to_string(limit) + " (see model.effort_limit)");
+    }
   SimulationOptions o;
   o.record_energy = record_energy;
   o.dt = dt, o.steps = int(steps), o.method = parse_method(method), o.saturate = saturate, o.rtol = rtol, o.atol = atol;
