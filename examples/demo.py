@@ -14,7 +14,6 @@ import numpy as np
 
 import pyoptc
 from pyoptc import models
-from pyoptc.control import ComputedTorque
 from pyoptc.ocp import Problem
 
 
@@ -44,11 +43,8 @@ def main() -> None:
     check = sol.verify()
     print(f"\n[3] verified with the C++ core: {check}\n    (the open-loop rollout drifts as any open-loop swing does; step 4 closes the loop)")
 
-    dt = 1e-3
-    steps = round(sol.T / dt)
-    ref = sol.sample(np.arange(steps + 1) * dt)
-    ctrl = ComputedTorque(model, ref.q, ref.v, ref.a, kp=400.0)
-    run = pyoptc.simulate(model, sol.q[0], sol.v[0], dt=dt, steps=steps, controller=ctrl, method="rk4")
+    run = sol.track(dt=1e-3, kp=400.0)  # C++ simulation under computed torque around the plan
+    ref = sol.sample(run.t)
     tool = pyoptc.frame_pose(model, run.q[-1], "tool")[:3, 3]
     print(f"\n[4] executed at 1 kHz with computed torque: max tracking error "
           f"{np.abs(run.q - ref.q).max():.1e} rad, final tool position {tool.round(4)} m "

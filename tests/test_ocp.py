@@ -147,6 +147,19 @@ def test_rollout_drift_shrinks_with_refinement():
     assert drift_fine < drift_coarse / 50 and drift_fine < 1e-5
 
 
+def test_track_executes_the_plan_under_feedback():
+    """sol.track: the C++ simulation under computed torque follows the plan to the goal; its
+    torque is the plan's (the feedback only corrects)."""
+    sol = _pendulum_solution(32, "hermite-simpson")
+    run = sol.track(dt=1e-3, kp=400.0)
+    assert run.t[-1] == pytest.approx(sol.T) and run.q.shape == (1001, 1)
+    plan = sol.sample(run.t)
+    tracking = np.abs(run.q - plan.q).max()
+    assert tracking < 1e-3
+    assert abs(run.q[-1, 0] - 2.0) < 1e-3 and abs(run.v[-1, 0]) < 1e-2  # the goal, at rest
+    assert np.abs(run.tau[:-1] - plan.tau[:-1]).max() < 0.05 * np.abs(plan.tau).max()
+
+
 def test_joint_friction_is_part_of_the_dynamics():
     b = pyoptc.ModelBuilder()
     b.add_link("rod", parent="base", joint="revolute", axis=np.array([0.0, 1, 0]), mass=1.0,

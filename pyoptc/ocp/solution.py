@@ -17,7 +17,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .._core import aba, frame_pose, rnea
-from ..simulation import simulate
+from ..control import ComputedTorque
+from ..simulation import SimulationResult, simulate
 from . import collocation as col
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -268,6 +269,20 @@ class Solution:
                        method="rk4", interpolation="linear", energy=False)
         knots = np.arange(self.N + 1) * substeps  # simulation step index of each knot
         return sim.q[knots], sim.v[knots]
+
+    def track(self, model=None, dt: float = 1e-3, kp=400.0, kd=None, method: str = "rk4",
+              saturate: bool = False) -> SimulationResult:
+        """Execute the plan in the C++ simulator under computed-torque feedback around it:
+        tau = M(q) (a_ref + Kp (q_ref - q) + Kd (v_ref - v)) + h(q, v), the reference sampled from
+        the collocation interpolation every dt [s] (the control period, about 1e-3), from the
+        planned start. kp [1/s^2] scalar or (n,), kd default 2 sqrt(kp). Returns the simulation
+        (t, q, v, a, tau, energy at the dt grid); compare with ``self.sample(result.t)``."""
+        model = self._model(model)
+        steps = max(1, round(self.T / dt))
+        ref = self.sample(np.linspace(0.0, self.T, steps + 1))
+        controller = ComputedTorque(model, ref.q, ref.v, ref.a, kp=kp, kd=kd)
+        return simulate(model, self.q[0], self.v[0], dt=self.T / steps, steps=steps, controller=controller,
+                        method=method, saturate=saturate)
 
     def verify(self, model=None, substeps: int = 10) -> Verification:
         """Check the solution with the C++ core: RNEA defect at every collocation point (batched
