@@ -362,7 +362,7 @@ def test_massless_subtree_raises_like_cpp():
     b = pyoptc.ModelBuilder("base")
     b.add_link("ghost", parent="base", joint="revolute", axis=[0, 0, 1])  # no mass, no inertia
     model = b.build()
-    with pytest.raises(ValueError, match="singular mass matrix"):
+    with pytest.raises(ValueError, match="singular mass matrix at joint 'base_to_ghost'"):
         pyoptc.aba(model, np.zeros(1), np.zeros(1), np.zeros(1))
-    with pytest.raises(ValueError, match="singular mass matrix: joint 'base_to_ghost'"):
+    with pytest.raises(ValueError, match="singular mass matrix at joint 'base_to_ghost'"):
         ps.aba(model, np.zeros(1), np.zeros(1), np.zeros(1))

@@ -56,7 +56,8 @@ def aba(model, data, q, v, tau, fext=None):
             D[k][k] = al.add(D[k][k], model.armature[k0 + k])
         if any(al.is_number(D[k][k]) and not D[k][k] > 0.0 for k in range(nj)):
             raise ValueError(
-                f"singular mass matrix: joint '{model.joint_name[i]}' moves no inertia (its subtree is massless)"
+                f"singular mass matrix at joint '{model.joint_name[i]}': the inertia it moves vanishes in some "
+                "direction (a massless subtree, or a massless body whose child joint spins about the same axis)"
             )
         data.Dinv[i] = al.SPDInverse(D)
         p = model.parent[i]
