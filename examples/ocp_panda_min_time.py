@@ -56,10 +56,7 @@ def main(argv=None) -> None:
         print("peak |v| / limit per joint:  ", np.round(v_use, 3).tolist())
         between = np.abs(sol.sample(np.linspace(0.0, sol.T, 2000)).tau).max(axis=0) / prob.bounds.tau_max
         print("peak |tau| / limit between the knots (interpolated):", np.round(between, 3).tolist())
-    print("verification with the C++ core:", sol.verify())
-    run = sol.track(dt=1e-3)  # executed in the C++ simulator under computed torque around the plan
-    print(f"executed at 1 kHz with computed-torque feedback: max |q - q_plan| = "
-          f"{np.abs(run.q - sol.sample(run.t).q).max():.1e} rad (open loop drifts; feedback holds it)")
+    print(sol.report())  # C++ verification, and the plan executed under feedback in the C++ simulator
     if args.plot:
         sol.plot(args.plot)
         print(f"plot saved to {args.plot}")

@@ -62,10 +62,7 @@ def main(argv=None) -> None:
     hand = pyoptc.frame_pose(model, sol.full_q()[-1], "panda_hand")  # the full 9-joint model, C++
     print(f"hand at the end {np.round(hand[:3, 3], 6)} m (C++ frame_pose on the full model)")
     print("final q:", np.round(sol.q[-1], 4).tolist())
-    print("verification with the C++ core:", sol.verify())
-    run = sol.track(dt=1e-3)  # executed in the C++ simulator under computed torque around the plan
-    print(f"executed at 1 kHz with computed-torque feedback: max |q - q_plan| = "
-          f"{np.abs(run.q - sol.sample(run.t).q).max():.1e} rad (open loop drifts; feedback holds it)")
+    print(sol.report())  # C++ verification, and the plan executed under feedback in the C++ simulator
     if args.plot:
         sol.plot(args.plot)
         print(f"plot saved to {args.plot}")

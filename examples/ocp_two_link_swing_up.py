@@ -56,10 +56,7 @@ def main(argv=None) -> None:
     print(prob.describe())
     sol = prob.solve(method=args.method, dynamics=args.dynamics, verbose=args.verbose)
     print(sol.summary())
-    print("verification with the C++ core:", sol.verify())
-    run = sol.track(dt=1e-3)  # executed in the C++ simulator under computed torque around the plan
-    print(f"executed at 1 kHz with computed-torque feedback: max |q - q_plan| = "
-          f"{np.abs(run.q - sol.sample(run.t).q).max():.1e} rad (open loop drifts; feedback holds it)")
+    print(sol.report())  # C++ verification, and the plan executed under feedback in the C++ simulator
     tip = pyoptc.frame_pose(model, sol.q[-1], "tip")[:3, 3]
     print(f"final tip position {np.round(tip, 6)} m (upright: [0, {L1 + L2}, 0])")
     if args.plot:

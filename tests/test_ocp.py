@@ -158,6 +158,8 @@ def test_track_executes_the_plan_under_feedback():
     assert tracking < 1e-3
     assert abs(run.q[-1, 0] - 2.0) < 1e-3 and abs(run.v[-1, 0]) < 1e-2  # the goal, at rest
     assert np.abs(run.tau[:-1] - plan.tau[:-1]).max() < 0.05 * np.abs(plan.tau).max()
+    text = sol.report()
+    assert "C++ RNEA defect" in text and f"max |q - q_plan| = {tracking:.1e}" in text
 
 
 def test_joint_friction_is_part_of_the_dynamics():

@@ -284,6 +284,15 @@ class Solution:
         return simulate(model, self.q[0], self.v[0], dt=self.T / steps, steps=steps, controller=controller,
                         method=method, saturate=saturate)
 
+    def report(self, model=None, dt: float = 1e-3) -> str:
+        """Two lines a user can trust the plan by: verify() with the C++ core, and the plan executed
+        by track(dt) (computed-torque feedback in the C++ simulator) with its largest |q - q_plan|."""
+        run = self.track(model, dt=dt)
+        error = np.abs(run.q - self.sample(run.t).q).max()
+        return (f"verification with the C++ core: {self.verify(model)}\n"
+                f"executed every {dt * 1e3:g} ms with computed-torque feedback: max |q - q_plan| = {error:.1e} "
+                f"(an open-loop rollout may drift; feedback holds the plan)")
+
     def verify(self, model=None, substeps: int = 10) -> Verification:
         """Check the solution with the C++ core: RNEA defect at every collocation point (batched
         pyoptc.rnea), open-loop rollout drift (pyoptc.simulate), collocation error, bounds and boundary
