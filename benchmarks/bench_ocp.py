@@ -70,7 +70,7 @@ def adam_dynamics() -> RobotDynamics:
     def frame_pose(frame):
         return cs.Function("adam_pose", [q], [fk(frame)(H, q)])
 
-    return RobotDynamics(n, n, forward, inverse, frame_pose, source="adam-robotics")
+    return RobotDynamics(n, n, forward, inverse, frame_pose)
 
 
 def run(N, method, form, dynamics=None, **options) -> dict:

@@ -35,7 +35,7 @@ def main() -> None:
     target = np.array([1.2, 0.0, 0.9])  # tool position [m] in the x-z plane
     prob = Problem(model, N=100, T=2.0).start(q_hang).goal(frame="tool", position=target)
     prob.minimize_effort()
-    sol = prob.solve(method="hermite-simpson", dynamics="inverse")
+    sol = prob.solve(method="hermite-simpson", form="inverse")
     print(f"\n[2] {sol.summary()}")
     if not sol.success:
         raise SystemExit(f"planning failed: {sol.message}")

@@ -33,7 +33,7 @@ def main(argv=None) -> None:
     parser.add_argument("--effort-weight", type=float, default=1e-5, help="weight of the effort term")
     parser.add_argument("--torque-rate-weight", type=float, default=1e-7, help="weight of the torque-rate term")
     parser.add_argument("--method", default="hermite-simpson", choices=["hermite-simpson", "trapezoidal"])
-    parser.add_argument("--dynamics", default="inverse", choices=["forward", "inverse"])
+    parser.add_argument("--form", default="inverse", choices=["forward", "inverse"], help="dynamics form")
     parser.add_argument("--plot", help="save a plot of q, v, tau to this file")
     parser.add_argument("--verbose", action="store_true", help="show IPOPT's iteration log")
     args = parser.parse_args(argv)
@@ -46,7 +46,7 @@ def main(argv=None) -> None:
     print(prob.describe())
     print("torque limits [N m]:", np.round(prob.bounds.tau_max, 2).tolist())
 
-    sol = prob.solve(method=args.method, dynamics=args.dynamics, verbose=args.verbose)
+    sol = prob.solve(method=args.method, form=args.form, verbose=args.verbose)
     print(sol.summary())
     if sol.success:
         tau_use = np.abs(sol.points()["tau"]).max(axis=0) / prob.bounds.tau_max

@@ -41,7 +41,7 @@ def main(argv=None) -> None:
     parser.add_argument("--N", type=int, default=50)
     parser.add_argument("--T", type=float, default=1.5, help="horizon [s]")
     parser.add_argument("--method", default="hermite-simpson", choices=["hermite-simpson", "trapezoidal"])
-    parser.add_argument("--dynamics", default="inverse", choices=["forward", "inverse"])
+    parser.add_argument("--form", default="inverse", choices=["forward", "inverse"], help="dynamics form")
     parser.add_argument("--compile", action="store_true", help="compile the NLP to C (cached on disk)")
     parser.add_argument("--plot", help="save a plot of q, v, tau to this file")
     parser.add_argument("--verbose", action="store_true", help="show IPOPT's iteration log")
@@ -56,7 +56,7 @@ def main(argv=None) -> None:
     print(f"hand at start {np.round(start_pose[:3, 3], 4)} m, target {args.target} m")
 
     started = time.perf_counter()
-    sol = prob.solve(method=args.method, dynamics=args.dynamics, verbose=args.verbose, compile=args.compile)
+    sol = prob.solve(method=args.method, form=args.form, verbose=args.verbose, compile=args.compile)
     print(sol.summary())
     print(f"wall time of prob.solve (build + guess + solve): {time.perf_counter() - started:.2f} s")
     hand = pyoptc.frame_pose(model, sol.full_q()[-1], "panda_hand")  # the full 9-joint model, C++

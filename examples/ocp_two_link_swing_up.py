@@ -5,7 +5,7 @@ upright at rest (q = [pi/2, 0]) after T seconds, with minimum effort and a shoul
 weak to lift the stretched arm in one go: the optimizer pumps energy by swinging.
 
     .venv/bin/python examples/ocp_two_link_swing_up.py
-    .venv/bin/python examples/ocp_two_link_swing_up.py --method trapezoidal --dynamics inverse --plot swing.png
+    .venv/bin/python examples/ocp_two_link_swing_up.py --method trapezoidal --form inverse --plot swing.png
 """
 from __future__ import annotations
 
@@ -39,7 +39,7 @@ def main(argv=None) -> None:
     parser.add_argument("--N", type=int, default=60, help="number of intervals")
     parser.add_argument("--T", type=float, default=3.0, help="horizon [s]")
     parser.add_argument("--method", default="hermite-simpson", choices=["hermite-simpson", "trapezoidal"])
-    parser.add_argument("--dynamics", default="inverse", choices=["forward", "inverse"])
+    parser.add_argument("--form", default="inverse", choices=["forward", "inverse"], help="dynamics form")
     parser.add_argument("--shoulder-torque", type=float, default=15.0, help="|tau_1| limit [N m]")
     parser.add_argument("--elbow-torque", type=float, default=10.0, help="|tau_2| limit [N m]")
     parser.add_argument("--plot", help="save a plot of q, v, tau to this file (png, pdf, ...)")
@@ -54,7 +54,7 @@ def main(argv=None) -> None:
     prob = Problem(model, N=args.N, T=args.T)
     prob.start([-np.pi / 2, 0.0]).goal([np.pi / 2, 0.0]).minimize_effort()
     print(prob.describe())
-    sol = prob.solve(method=args.method, dynamics=args.dynamics, verbose=args.verbose)
+    sol = prob.solve(method=args.method, form=args.form, verbose=args.verbose)
     print(sol.summary())
     print(sol.report())  # C++ verification, and the plan executed under feedback in the C++ simulator
     tip = pyoptc.frame_pose(model, sol.q[-1], "tip")[:3, 3]

@@ -60,7 +60,7 @@ def check_verified(sol: Solution, tolerance: float = NLP_TOLERANCE) -> None:
 @pytest.mark.parametrize("form", FORMS)
 def test_double_integrator_minimum_effort_is_the_analytic_optimum(form):
     prob = Problem(double_integrator(), N=10, T=HORIZON).start([0.0]).goal([DISTANCE]).minimize_effort()
-    sol = prob.solve(method="hermite-simpson", dynamics=form)
+    sol = prob.solve(method="hermite-simpson", form=form)
     assert sol.success and sol.status == "Solve_Succeeded", sol.message
     exact = 12 * MASS**2 * DISTANCE**2 / HORIZON**3
     assert abs(sol.cost - exact) <= 1e-3 * exact
@@ -82,7 +82,7 @@ def test_double_integrator_trapezoidal_converges_at_second_order(form):
     errors = []
     for N in (10, 20, 40):
         prob = Problem(double_integrator(), N=N, T=HORIZON).start([0.0]).goal([DISTANCE]).minimize_effort()
-        sol = prob.solve(method="trapezoidal", dynamics=form)
+        sol = prob.solve(method="trapezoidal", form=form)
         assert sol.success
         check_verified(sol)
         errors.append(abs(sol.cost - exact) / exact)
@@ -95,7 +95,7 @@ def test_minimum_time_with_torque_limit_is_bang_bang_time():
     u_max = 3.0
     prob = Problem(double_integrator(effort=u_max), N=20, T=(0.1, 5.0))
     prob.start([0.0]).goal([DISTANCE]).minimize_time()
-    sol = prob.solve(method="hermite-simpson", dynamics="inverse")
+    sol = prob.solve(method="hermite-simpson", form="inverse")
     assert sol.success, sol.message
     assert sol.T == pytest.approx(2 * np.sqrt(MASS * DISTANCE / u_max), rel=1e-6)
     assert np.abs(sol.tau).max() <= u_max * (1 + 1e-7)
@@ -107,7 +107,7 @@ def test_minimum_time_with_torque_limit_is_bang_bang_time():
 
 def _pendulum_solution(N, method, form="forward"):
     prob = Problem(pendulum(), N=N, T=1.0).start([0.0]).goal([2.0]).minimize_effort()
-    sol = prob.solve(method=method, dynamics=form)
+    sol = prob.solve(method=method, form=form)
     assert sol.success, sol.message
     return sol
 
@@ -172,7 +172,7 @@ def test_joint_friction_is_part_of_the_dynamics():
     for model in (smooth, smooth.copy_with(joint_friction=False)):
         prob = Problem(model, N=16, T=1.0).start([0.0]).goal([2.0]).minimize_effort()
         for form in FORMS:
-            sol = prob.solve(dynamics=form)
+            sol = prob.solve(form=form)
             assert sol.success
             check_verified(sol)  # the C++ RNEA includes the same friction
         costs.append(sol.cost)
@@ -186,7 +186,7 @@ def test_joint_friction_is_part_of_the_dynamics():
 
 def test_torque_bounds_hold_when_active():
     prob = Problem(pendulum(effort=4.0), N=30, T=1.0).start([0.0]).goal([2.5]).minimize_effort()
-    sol = prob.solve(method="hermite-simpson", dynamics="inverse")
+    sol = prob.solve(method="hermite-simpson", form="inverse")
     assert sol.success, sol.message
     assert np.abs(sol.tau).max() == pytest.approx(4.0, rel=1e-6)  # active (5.1 N m without the limit)
     check_verified(sol)
@@ -207,7 +207,7 @@ def test_position_bounds_override_holds():
 @pytest.mark.parametrize("form", FORMS)
 def test_goal_outside_joint_limits_is_a_failed_result(method, form):
     prob = Problem(pendulum(limit=1.0), N=10, T=1.0).start([0.0]).goal([2.0]).minimize_effort()
-    sol = prob.solve(method=method, dynamics=form)
+    sol = prob.solve(method=method, form=form)
     assert not sol.success
     assert sol.status in ("Infeasible_Problem_Detected", "Restoration_Failed", "Local_Infeasibility")
     assert "outside its position bounds" in sol.message and "base_to_rod" in sol.message
@@ -268,7 +268,7 @@ def test_bad_definitions_raise_value_error_naming_the_problem():
     with pytest.raises(ValueError, match="method"):
         prob.solve(method="euler")
     with pytest.raises(ValueError, match="dynamics"):
-        prob.solve(dynamics="implicit")
+        prob.solve(form="implicit")
     with pytest.raises(ValueError, match="lower > upper"):
         prob.path_constraint(lambda q, v, tau: q, lower=1.0, upper=0.0)
     with pytest.raises(ValueError, match="start configuration"):
@@ -325,7 +325,7 @@ def test_warm_start_and_refinement():
     assert warm.success and warm.cost == pytest.approx(cold.cost, rel=1e-9)
     assert warm.iterations <= cold.iterations
     finer = Problem(pendulum(), N=20, T=1.0).start([0.0]).goal([2.0]).minimize_effort()
-    refined = finer.solve(method="trapezoidal", dynamics="inverse", guess=cold)  # across N, method and form
+    refined = finer.solve(method="trapezoidal", form="inverse", guess=cold)  # across N, method and form
     assert refined.success
 
 
@@ -411,7 +411,7 @@ def test_save_and_plot(tmp_path):
 def test_transcription_options_reach_the_same_optimum(options):
     reference = _pendulum_solution(10, "hermite-simpson", "inverse")
     prob = Problem(pendulum(), N=10, T=1.0).start([0.0]).goal([2.0]).minimize_effort()
-    sol = prob.solve(method="hermite-simpson", dynamics="inverse", **options)
+    sol = prob.solve(method="hermite-simpson", form="inverse", **options)
     assert sol.success, sol.message
     assert sol.cost == pytest.approx(reference.cost, rel=1e-6)
     np.testing.assert_allclose(sol.q, reference.q, atol=1e-5)

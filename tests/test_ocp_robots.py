@@ -40,7 +40,7 @@ def test_frame_position_goal_and_waypoint_on_the_two_link_arm():
     prob = Problem(model, N=16, T=1.2).start([-np.pi / 2, 0.0])
     prob.goal(frame="tip", position=target).waypoint(0.4, frame="tip", position=via).minimize_effort()
     for form in ("forward", "inverse"):
-        sol = prob.solve(method="hermite-simpson", dynamics=form)
+        sol = prob.solve(method="hermite-simpson", form=form)
         assert sol.success, sol.message
         np.testing.assert_allclose(pyoptc.frame_pose(model, sol.q[-1], "tip")[:3, 3], target, atol=1e-7)
         np.testing.assert_allclose(tip_position(sol.q[-1]), target, atol=1e-7)  # closed form
@@ -69,14 +69,14 @@ def test_orientation_goal_and_free_final_velocity():
 def test_path_constraint_on_a_frame_keeps_the_tip_below_a_ceiling():
     model = craig_arm()
     prob = Problem(model, N=20, T=1.5).start([0.0, 0.0]).goal([2.9, 0.0]).minimize_effort()  # over the top
-    free = prob.solve(dynamics="forward")  # (the inverse form finds the folded-elbow local optimum)
+    free = prob.solve(form="forward")  # (the inverse form finds the folded-elbow local optimum)
     assert free.success
     ceiling = 0.8
     assert max(tip_position(q)[1] for q in free.points()["q"]) > ceiling + 0.2  # the arm swings stretched
     tip = prob.frame_position("tip")
     prob.path_constraint(lambda q, v, tau: tip(q)[1], upper=ceiling, name="ceiling")
     for form in ("forward", "inverse"):
-        sol = prob.solve(dynamics=form)
+        sol = prob.solve(form=form)
         assert sol.success, sol.message
         heights = np.array([tip_position(q)[1] for q in sol.points()["q"]])
         assert heights.max() <= ceiling + 1e-7
@@ -88,7 +88,7 @@ def test_torque_limits_and_minimum_time_on_the_two_link_arm():
     model = craig_arm(effort=30.0)
     prob = Problem(model, N=20, T=(0.2, 3.0)).start([-np.pi / 2, 0.0]).goal([0.0, 0.0])
     prob.minimize_time().minimize_effort(1e-4)
-    sol = prob.solve(dynamics="inverse")
+    sol = prob.solve(form="inverse")
     assert sol.success, sol.message
     assert np.abs(sol.points()["tau"]).max() <= 30.0 * (1 + 1e-7)
     assert np.abs(sol.points()["tau"]).max() > 29.0  # saturated: minimum time pushes the limits
@@ -138,7 +138,7 @@ def test_panda_reach_to_a_hand_position_with_locked_fingers(panda):
     prob = Problem(panda, N=10, T=1.5, locked_joints=FINGERS).start(q0)
     prob.goal(frame="panda_hand", position=target).minimize_effort()
     assert prob.nq == 7 and prob.joint_names == [f"panda_joint{i}" for i in range(1, 8)]
-    sol = prob.solve(method="hermite-simpson", dynamics="inverse")
+    sol = prob.solve(method="hermite-simpson", form="inverse")
     assert sol.success, sol.message
     full = sol.full_q()
     assert full.shape == (11, 9) and np.all(full[:, 7:] == 0.0)

@@ -5,20 +5,24 @@
     prob.start(q0)                              # at rest unless v0= is given
     prob.goal(q1)                               # or prob.goal(frame="panda_hand", position=[x, y, z])
     prob.minimize_effort()                      # + prob.minimize_time(w), minimize_acceleration, ...
-    sol = prob.solve(method="hermite-simpson", dynamics="forward")   # or "trapezoidal", "inverse"
+    sol = prob.solve()                          # Hermite-Simpson, inverse form; or e.g.
+    sol = prob.solve(method="trapezoidal", form="forward", N=100)
     sol.success, sol.status, sol.cost, sol.iterations, sol.solve_time
     sol.t, sol.q, sol.v, sol.a, sol.tau, sol.sample(t), sol.verify(), sol.plot("out.png")
 
-Modules: problem (the description), collocation (the methods' formulas), transcription (the
-NLP and IPOPT), nlp (block-structured assembly of the NLP and its derivatives), solution
-(sampling, verification with the C++ core, plots, files), dynamics (the CasADi functions from
-pyoptc.symbolic), reduction (locking joints).
+Modules, in the one direction data flows: spec (the value types of a problem: bounds, targets,
+goals, costs, the Collocation choice), collocation (the methods' formulas), dynamics (the CasADi
+functions from pyoptc.symbolic), reduction (locking joints), solution (the result as plain data:
+sampling, verification with the C++ core, plots, files), guess (IPOPT's starting point), nlp
+(block-structured assembly of the NLP and its derivatives), transcription (the NLP and IPOPT; it
+returns the Solution), problem (the description; it hands itself to a transcription).
 """
 from .dynamics import RobotDynamics
-from .problem import Bounds, Problem
+from .problem import Problem
 from .reduction import reduce_model
 from .solution import Sample, Solution, Verification
+from .spec import Bounds, Collocation
 from .transcription import Transcription
 
-__all__ = ["Problem", "Solution", "Sample", "Verification", "Bounds", "RobotDynamics", "Transcription",
-           "reduce_model"]
+__all__ = ["Problem", "Collocation", "Solution", "Sample", "Verification", "Bounds", "RobotDynamics",
+           "Transcription", "reduce_model"]

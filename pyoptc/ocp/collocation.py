@@ -17,21 +17,9 @@ from __future__ import annotations
 
 import numpy as np
 
-TRAPEZOIDAL = "trapezoidal"
-HERMITE_SIMPSON = "hermite-simpson"
-METHODS = (TRAPEZOIDAL, HERMITE_SIMPSON)
+from .spec import HERMITE_SIMPSON, TRAPEZOIDAL
 
-
-def has_midpoints(method: str) -> bool:
-    """True when the method carries values at interval midpoints (Hermite-Simpson)."""
-    return check_method(method) == HERMITE_SIMPSON
-
-
-def check_method(method: str) -> str:
-    """The method name, or ValueError listing the known ones."""
-    if method not in METHODS:
-        raise ValueError(f"unknown collocation method {method!r}; use one of {', '.join(METHODS)}")
-    return method
+# (method names are validated once, where they are given: pyoptc.ocp.spec.Collocation)
 
 
 # --------------------------------------------------------------------------- defects
@@ -59,7 +47,7 @@ def quadrature(method: str, L_k, L_m, L_k1, h):
     """Integral over one interval of a running cost with values L_k, (L_m), L_{k+1} [unit*s].
 
     Trapezoidal rule, or Simpson's rule for Hermite-Simpson (L_m is ignored by trapezoidal)."""
-    if check_method(method) == TRAPEZOIDAL:
+    if method == TRAPEZOIDAL:
         return 0.5 * h * (L_k + L_k1)
     return h / 6.0 * (L_k + 4.0 * L_m + L_k1)
 
@@ -68,7 +56,7 @@ def rate_squared_integral(method: str, u_k, u_m, u_k1, h, dot):
     """Exact integral over one interval of |du/dt|^2 for the method's input interpolant.
 
     dot(a, b) is the inner product for the array type at hand (numpy or CasADi)."""
-    if check_method(method) == TRAPEZOIDAL:
+    if method == TRAPEZOIDAL:
         d = u_k1 - u_k
         return dot(d, d) / h
     d0 = (-3.0 * u_k + 4.0 * u_m - u_k1) / h  # du/dt at the start (linear in time on the interval)
@@ -85,7 +73,7 @@ def state_at(method: str, s, x_k, f_k, f_m, x_k1, f_k1, h):
     Trapezoidal: x_k + h f_k s + h (f_{k+1} - f_k) s^2 / 2 (the integral of the linear f).
     Hermite-Simpson: the cubic Hermite through (x_k, f_k) and (x_{k+1}, f_{k+1}); on a solution
     it passes through x_m with slope f_m (f_m is unused here)."""
-    if check_method(method) == TRAPEZOIDAL:
+    if method == TRAPEZOIDAL:
         return x_k + h * f_k * s + 0.5 * h * (f_k1 - f_k) * s * s
     s2, s3 = s * s, s * s * s
     return ((2 * s3 - 3 * s2 + 1) * x_k + (s3 - 2 * s2 + s) * h * f_k
@@ -94,7 +82,7 @@ def state_at(method: str, s, x_k, f_k, f_m, x_k1, f_k1, h):
 
 def state_rate_at(method: str, s, x_k, f_k, f_m, x_k1, f_k1, h):
     """d/dt of :func:`state_at` (the interpolant's own slope, compared with f for the collocation error)."""
-    if check_method(method) == TRAPEZOIDAL:
+    if method == TRAPEZOIDAL:
         return f_k + (f_k1 - f_k) * s
     s2 = s * s
     return ((6 * s2 - 6 * s) * x_k / h + (3 * s2 - 4 * s + 1) * f_k
@@ -104,7 +92,7 @@ def state_rate_at(method: str, s, x_k, f_k, f_m, x_k1, f_k1, h):
 def input_at(method: str, s, u_k, u_m, u_k1):
     """The input interpolant at normalized time s: linear (trapezoidal) or the quadratic through
     u_k, u_m, u_{k+1} at s = 0, 1/2, 1 (Hermite-Simpson)."""
-    if check_method(method) == TRAPEZOIDAL:
+    if method == TRAPEZOIDAL:
         return u_k + (u_k1 - u_k) * s
     return (2 * s - 1) * (s - 1) * u_k + 4 * s * (1 - s) * u_m + s * (2 * s - 1) * u_k1
 
@@ -117,5 +105,5 @@ def quadrature_weights(method: str, N: int):
     for k in range(N):  # the rule applied to unit values, interval by interval
         knots[k] += quadrature(method, 1.0, 0.0, 0.0, 1.0)
         knots[k + 1] += quadrature(method, 0.0, 0.0, 1.0, 1.0)
-        mids[k] += quadrature(method, 0.0, 1.0, 0.0, 1.0) if has_midpoints(method) else 0.0
+        mids[k] += quadrature(method, 0.0, 1.0, 0.0, 1.0) if method == HERMITE_SIMPSON else 0.0
     return knots, mids

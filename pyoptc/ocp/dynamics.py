@@ -12,6 +12,7 @@ from typing import Callable
 import casadi as cs
 
 from .._core import Model
+from ..symbolic.naming import function_name
 
 
 def _as_sx(function: cs.Function) -> cs.Function:
@@ -37,14 +38,12 @@ class RobotDynamics:
     Coulomb) and rotor inertia are included when the model has them switched on.
     """
 
-    def __init__(self, nq: int, nv: int, forward, inverse, frame_pose: Callable[[str], cs.Function],
-                 source: str = ""):
+    def __init__(self, nq: int, nv: int, forward, inverse, frame_pose: Callable[[str], cs.Function]):
         self.nq, self.nv = int(nq), int(nv)
         self._factories = {"forward": forward, "inverse": inverse}
         self._built: dict[str, cs.Function] = {}
         self._frame_pose_factory = frame_pose
         self._frame_poses: dict[str, cs.Function] = {}
-        self.source = source
 
     @property
     def forward(self) -> cs.Function:
@@ -72,14 +71,11 @@ class RobotDynamics:
         """The dynamics of ``model`` from pyoptc.symbolic (the CasADi mirror of the C++ core)."""
         if model.floating_base:
             raise ValueError("trajectory optimization supports fixed-base models only")
-        try:
-            import pyoptc.symbolic as symbolic
+        from .. import symbolic  # (imports casadi's graphs of the mirror; ocp needs casadi anyway)
 
-            functions = symbolic.functions(model)
-        except (ImportError, AttributeError) as error:
-            raise ImportError("pyoptc.symbolic.functions(model) is needed for trajectory optimization") from error
+        functions = symbolic.functions(model)
         return cls(model.nq, model.nv, forward=lambda: functions.aba, inverse=lambda: functions.rnea,
-                   frame_pose=functions.frame_pose, source="pyoptc.symbolic")
+                   frame_pose=functions.frame_pose)
 
     def frame_pose(self, frame: str) -> cs.Function:
         """Function q (nq,) -> (4, 4) world pose of ``frame`` (built once per frame)."""
@@ -100,5 +96,5 @@ class RobotDynamics:
         if key not in self._frame_poses:
             pose = self.frame_pose(frame)
             q = (cs.SX if pose.is_a("SXFunction") else cs.MX).sym("q", self.nq)
-            self._frame_poses[key] = cs.Function(f"{frame}_{what}", [q], [part(pose(q))], ["q"], [what])
+            self._frame_poses[key] = cs.Function(function_name(frame, what), [q], [part(pose(q))], ["q"], [what])
         return self._frame_poses[key]

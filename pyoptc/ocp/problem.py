@@ -4,6 +4,8 @@ A :class:`Problem` collects the horizon, the boundary conditions, waypoints, bou
 path constraints, checking each at the call that defines it (``ValueError`` naming the
 problem). It does not build an NLP: :meth:`Problem.solve` hands it to
 :mod:`pyoptc.ocp.transcription`, which returns a :class:`pyoptc.ocp.solution.Solution`.
+Data flows one way: problem -> transcription -> solution (the value types of a problem are in
+:mod:`pyoptc.ocp.spec`).
 
 Sizes: ``nq == nv`` is the number of joints that move (the model's joints minus
 ``locked_joints``), in ``prob.joint_names`` order. Units are SI: q [rad | m], v [rad/s | m/s],
@@ -29,91 +31,18 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import Mapping
 
 import casadi as cs
 import numpy as np
 
 from .._core import Model
-from .collocation import check_method
 from .dynamics import RobotDynamics
-from .reduction import check_locked_joints, reduce_model
-
-FORWARD = "forward"
-INVERSE = "inverse"
-DYNAMICS_FORMS = (FORWARD, INVERSE)
-
-# --------------------------------------------------------------------------- pieces of a problem
-
-
-@dataclass(frozen=True)
-class Bounds:
-    """Box bounds on the joint trajectories, (nv,) arrays; inf where unbounded.
-
-    q_min <= q <= q_max [rad | m], |v| <= v_max [rad/s | m/s], |tau| <= tau_max [N m | N]."""
-
-    q_min: np.ndarray
-    q_max: np.ndarray
-    v_max: np.ndarray
-    tau_max: np.ndarray
-
-
-@dataclass(frozen=True)
-class FrameTarget:
-    """A frame's origin at ``position`` (3,) [m] and/or its orientation ``rotation`` (3, 3) in the world."""
-
-    frame: str
-    position: np.ndarray | None = None
-    rotation: np.ndarray | None = None
-
-
-@dataclass(frozen=True)
-class Waypoint:
-    """A configuration q (nq,) and/or a frame target at time fraction ``fraction`` * T (0 <= fraction <= 1)."""
-
-    fraction: float
-    q: np.ndarray | None = None
-    target: FrameTarget | None = None
-
-
-@dataclass(frozen=True)
-class Goal:
-    """Final configuration q (nq,) and/or frame target; final velocity v (nv,), or None if free."""
-
-    q: np.ndarray | None = None
-    target: FrameTarget | None = None
-    v: np.ndarray | None = None
-
-
-@dataclass(frozen=True)
-class PathConstraint:
-    """lower <= function(q, v, tau) <= upper at every collocation point; (m,) arrays."""
-
-    name: str
-    function: cs.Function
-    lower: np.ndarray
-    upper: np.ndarray
-
-
-@dataclass(frozen=True)
-class CustomCost:
-    """weight * integral of function(q, v, tau) dt, or weight * function(q_N, v_N, tau_N) if final."""
-
-    name: str
-    function: cs.Function
-    weight: float
-    final: bool = False
-
-
-#: Names and meaning of the built-in cost terms (the weight multiplies each).
-COST_TERMS = {
-    "effort": "integral of tau^T tau dt [N^2 m^2 s]",
-    "time": "final time T [s]",
-    "acceleration": "integral of a^T a dt [rad^2 / s^3]",
-    "torque_rate": "integral of (dtau/dt)^T (dtau/dt) dt [N^2 m^2 / s]",
-}
-
+from .reduction import check_locked_joints, full_configuration, reduced_model
+from .spec import (COST_TERMS, FORMS, FORWARD, INVERSE, Bounds, Collocation, CustomCost, FrameTarget,  # noqa: F401
+                   Goal, PathConstraint, Waypoint)
+from .transcription import Transcription
 
 # --------------------------------------------------------------------------- checks
 
@@ -136,7 +65,11 @@ def _vector(value, size: int, what: str) -> np.ndarray:
 
 def _bound_vector(value, size: int, what: str, nonnegative: bool) -> np.ndarray:
     """A (size,) bound array from a scalar or array; inf allowed, NaN not."""
-    x = np.asarray(value, dtype=float)
+    try:
+        x = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what}: expected a number or {size} numbers, got {type(value).__name__} "
+                         f"{value!r:.60}") from None
     x = np.full(size, float(x)) if x.ndim == 0 else x.ravel()
     if x.shape != (size,):
         raise ValueError(f"{what}: expected a scalar or size {size}, got shape {np.shape(value)}")
@@ -179,7 +112,10 @@ class Problem:
     """A point-to-point motion of a fixed-base robot, to be solved by direct collocation.
 
     model: the robot (pyoptc.Model, fixed base).
-    N: number of collocation intervals (>= 1), uniform in time.
+    N: number of collocation intervals (>= 1), uniform in time — the default discretization, with
+       ``method`` ("hermite-simpson") and ``form`` ("inverse"): ``prob.collocation``, a
+       :class:`~pyoptc.ocp.spec.Collocation`; ``prob.solve(N=..., method=..., form=...)`` overrides
+       any of them for one solve (no new Problem needed to refine N or switch methods).
     T: horizon [s] — a number (fixed) or (t_min, t_max) for a free final time with
        0 <= t_min <= t_max < inf (t_min = 0 is replaced by 1e-6 * t_max, so the step stays
        positive; t_min = t_max fixes T).
@@ -191,17 +127,16 @@ class Problem:
     ``path_constraint``, and ``solve``.
     """
 
-    def __init__(self, model: Model, N: int, T, *, locked_joints: Mapping[str, float] | None = None):
+    def __init__(self, model: Model, N: int, T, *, locked_joints: Mapping[str, float] | None = None,
+                 method: str = "hermite-simpson", form: str = INVERSE):
         if not isinstance(model, Model):
             raise ValueError(f"model must be a pyoptc.Model, got {type(model).__name__}")
         if model.floating_base:
             raise ValueError("trajectory optimization supports fixed-base models only (floating_base=True given)")
-        if isinstance(N, bool) or not isinstance(N, (int, np.integer)) or N < 1:
-            raise ValueError(f"N (number of intervals) must be an integer >= 1, got {N!r}")
+        self.collocation = Collocation(method, N, form)
         self.model = model
         self.locked_joints = check_locked_joints(model, locked_joints or {})
-        self.reduced_model = reduce_model(model, self.locked_joints)
-        self.N = int(N)
+        self.reduced_model = reduced_model(model, self.locked_joints)
         self.t_min, self.t_max = self._horizon(T)
         self.joint_names: list[str] = list(self.reduced_model.joint_names)
         self.nq = self.nv = self.reduced_model.nv
@@ -450,6 +385,9 @@ class Problem:
         m = function.numel_out(0)
         lo = _bound_vector(lower, m, f"path constraint {name} lower", nonnegative=False)
         hi = _bound_vector(upper, m, f"path constraint {name} upper", nonnegative=False)
+        if np.any(lo == np.inf) or np.any(hi == -np.inf):
+            raise ValueError(f"path constraint {name}: a lower bound of +inf or an upper bound of -inf "
+                             "can never hold (use -inf / +inf for a side without a bound)")
         if np.any(lo > hi):
             raise ValueError(f"path constraint {name}: lower > upper at {np.flatnonzero(lo > hi).tolist()}")
         self.path_constraints.append(PathConstraint(name, function, lo, hi))
@@ -478,17 +416,12 @@ class Problem:
 
     def full_configuration(self, q) -> np.ndarray:
         """Configurations of the original model from (…, nq) reduced ones (locked joints filled in)."""
-        q = np.asarray(q, dtype=float)
-        model = self.model
-        out = np.zeros(q.shape[:-1] + (model.nq,))
-        k_free = 0
-        for k, name in enumerate(model.joint_names):
-            if name in self.locked_joints:
-                out[..., model.idx_q[k]] = self.locked_joints[name]
-            else:
-                out[..., model.idx_q[k]] = q[..., self.reduced_model.idx_q[k_free]]
-                k_free += 1
-        return out
+        return full_configuration(self.model, self.locked_joints, q)
+
+    @property
+    def N(self) -> int:
+        """Number of intervals of the default discretization (``prob.collocation.N``)."""
+        return self.collocation.N
 
     # ---------------------------------------------------------------- solving
 
@@ -512,45 +445,69 @@ class Problem:
         if not any(self.cost_weights.values()) and not self.custom_costs and self.goal_spec is None:
             raise ValueError("nothing to optimize: give a goal or a cost (prob.minimize_effort(), ...)")
 
-    def transcribe(self, method: str = "hermite-simpson", dynamics: str = INVERSE, *,
-                   casadi_dynamics: RobotDynamics | None = None, **options):
+    def discretization(self, method: str | None = None, form: str | None = None, *, N: int | None = None,
+                       collocation: Collocation | None = None, dynamics: str | None = None,
+                       _caller_depth: int = 0) -> Collocation:
+        """The Collocation (method, N, form) a solve uses: ``collocation`` (default ``prob.collocation``)
+        with the given fields replaced. ``dynamics`` is the deprecated spelling of ``form``."""
+        if dynamics is not None:
+            if not isinstance(dynamics, str):
+                raise ValueError("dynamics= is the deprecated spelling of form= ('forward' or 'inverse'); "
+                                 "pass a RobotDynamics object as casadi_dynamics=")
+            warnings.warn("the dynamics= keyword is now form= ('forward' or 'inverse')", DeprecationWarning,
+                          stacklevel=2 + _caller_depth)
+            if form is not None and form != dynamics:
+                raise ValueError(f"form={form!r} and dynamics={dynamics!r} disagree")
+            form = dynamics
+        base = self.collocation if collocation is None else collocation
+        if not isinstance(base, Collocation):
+            raise ValueError(f"collocation must be a pyoptc.ocp.Collocation, got {type(base).__name__}")
+        changes = {k: v for k, v in (("method", method), ("form", form), ("N", N)) if v is not None}
+        return replace(base, **changes) if changes else base  # (replace validates the new values)
+
+    def transcribe(self, method: str | None = None, form: str | None = None, *, N: int | None = None,
+                   collocation: Collocation | None = None, casadi_dynamics: RobotDynamics | None = None,
+                   dynamics: str | None = None, _caller_depth: int = 0, **options) -> Transcription:
         """The NLP of this problem (a :class:`pyoptc.ocp.transcription.Transcription`), cached: it
-        is rebuilt only when the structure changes (start, goal values, bounds and weights are data).
+        is rebuilt only when the discretization or the structure changes (start, goal values, bounds
+        and weights are data). method / form / N / collocation: see :meth:`discretization`.
 
         options: see Transcription (hessian, compile, cache_dir, expand, use_map, map_parallelization)."""
-        from .transcription import Transcription
-
-        check_method(method)
-        if dynamics not in DYNAMICS_FORMS:
-            raise ValueError(f"unknown dynamics form {dynamics!r}; use one of {', '.join(DYNAMICS_FORMS)}")
+        discretization = self.discretization(method, form, N=N, collocation=collocation, dynamics=dynamics,
+                                             _caller_depth=_caller_depth + 1)
         self.check_complete()
         structure = self.structure()
-        key = (method, dynamics, structure, id(casadi_dynamics), repr(sorted(options.items())))
+        key = (discretization, structure, id(casadi_dynamics), repr(sorted(options.items())))
         if key not in self._transcriptions:
-            self._transcriptions = {k: t for k, t in self._transcriptions.items() if k[2] == structure}
-            self._transcriptions[key] = Transcription(self, method, dynamics,
-                                                      casadi_dynamics or self.dynamics, **options)
+            self._transcriptions = {k: t for k, t in self._transcriptions.items() if k[1] == structure}
+            self._transcriptions[key] = Transcription(self, discretization, casadi_dynamics or self.dynamics,
+                                                      **options)
         return self._transcriptions[key]
 
-    def solve(self, method: str = "hermite-simpson", dynamics: str = INVERSE, *, guess=None,
-              verbose: bool = False, ipopt_options: dict | None = None, **options):
+    def solve(self, method: str | None = None, form: str | None = None, *, N: int | None = None,
+              collocation: Collocation | None = None, guess=None, verbose: bool = False,
+              ipopt_options: dict | None = None, dynamics: str | None = None, **options):
         """Transcribe (or reuse the cached NLP) and solve with IPOPT; returns a Solution.
 
-        method: "hermite-simpson" (default) or "trapezoidal".
-        dynamics: "inverse" (default: a is a decision variable and tau = RNEA(q, v, a) a
-            constraint at every collocation point; the defects are linear, the NLP functions about
-            4x cheaper than forward) or "forward" (x' = (v, ABA(q, v, tau)) inside the defects).
-            Both have the same optimum for the same method and N.
-        guess: None (linear interpolation start -> goal), or a previous Solution (warm start).
+        method: "hermite-simpson" or "trapezoidal"; form: "inverse" (a is a decision variable and
+            tau = RNEA(q, v, a) a constraint at every collocation point; the defects are linear, the
+            NLP functions about 4x cheaper than forward) or "forward" (x' = (v, ABA(q, v, tau))
+            inside the defects) — both have the same optimum for the same method and N; N: intervals.
+            Each defaults to ``prob.collocation`` (set by Problem(..., N, method=, form=)); or give a
+            whole ``collocation=Collocation(method, N, form)``.
+        guess: None (linear interpolation start -> goal), or a previous Solution (warm start, also
+            across N, method and form).
         verbose: show IPOPT's iteration log.
         ipopt_options: IPOPT options, e.g. {"max_iter": 500, "tol": 1e-6} (over the defaults).
         options: transcription options, see :class:`pyoptc.ocp.transcription.Transcription`:
             hessian="exact"|"limited-memory", compile=False, cache_dir=None, expand=False,
             use_map=True, map_parallelization="serial", casadi_dynamics=None (a RobotDynamics to
             build on instead of pyoptc.symbolic's).
+        dynamics: deprecated spelling of form.
 
         Never raises on solver failure: see Solution.success / status / message."""
-        transcription = self.transcribe(method, dynamics, **options)
+        transcription = self.transcribe(method, form, N=N, collocation=collocation, dynamics=dynamics,
+                                        _caller_depth=1, **options)
         return transcription.solve(self, guess=guess, verbose=verbose, ipopt_options=ipopt_options)
 
     def diagnose(self) -> list[str]:

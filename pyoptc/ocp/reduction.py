@@ -78,8 +78,12 @@ def reduce_model(model: Model, locked_joints: Mapping[str, float]) -> Model:
 
     Joint order, names, limits, damping, friction, armature and the friction switches of the other
     joints are kept; every frame name of ``model`` is a frame of the result (frame_mass of merged
-    links is not kept)."""
-    locked = check_locked_joints(model, locked_joints)
+    links is not kept). ValueError naming a bad entry of ``locked_joints``."""
+    return reduced_model(model, check_locked_joints(model, locked_joints))
+
+
+def reduced_model(model: Model, locked: dict[str, float]) -> Model:
+    """:func:`reduce_model` for ``locked`` already checked by :func:`check_locked_joints`."""
     if not locked:
         return model
     mass, com, inertia = _com_inertia(*model.root_inertia)
@@ -124,3 +128,19 @@ def free_joint_mask(model: Model, locked_joints: Mapping[str, float]) -> np.ndar
         if name in locked_joints:
             mask[model.idx_v[k]] = False
     return mask
+
+
+def full_configuration(model: Model, locked_joints: Mapping[str, float], q) -> np.ndarray:
+    """Configurations (..., model.nq) of ``model`` from (..., n) ones of its reduced model: the free
+    joints in order, the locked joints at their positions."""
+    q = np.asarray(q, dtype=float)
+    out = np.zeros(q.shape[:-1] + (model.nq,))
+    free = [k for k, name in enumerate(model.joint_names) if name not in locked_joints]
+    if q.shape[-1] != len(free):
+        raise ValueError(f"q has {q.shape[-1]} entries per configuration, the reduced model {len(free)}")
+    for j, k in enumerate(free):
+        out[..., model.idx_q[k]] = q[..., j]
+    for k, name in enumerate(model.joint_names):
+        if name in locked_joints:
+            out[..., model.idx_q[k]] = locked_joints[name]
+    return out

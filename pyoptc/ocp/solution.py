@@ -12,7 +12,7 @@ import csv
 import json
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+import warnings
 
 import numpy as np
 
@@ -20,10 +20,8 @@ from .._core import aba, frame_pose, rnea
 from ..control import ComputedTorque
 from ..simulation import SimulationResult, simulate
 from . import collocation as col
-
-if TYPE_CHECKING:  # pragma: no cover
-    from .problem import Problem
-    from .transcription import Transcription
+from .reduction import full_configuration
+from .spec import Collocation
 
 #: IPOPT return status -> what it means for the user.
 STATUS_MESSAGES = {
@@ -98,26 +96,30 @@ def _rotation_angle(R: np.ndarray) -> float:
 
 
 class Solution:
-    """Result of Problem.solve: a (possibly failed) optimized trajectory.
+    """Result of Problem.solve: a (possibly failed) optimized trajectory, as plain data.
 
     success (bool), status (IPOPT's return status), message (readable), iterations,
-    solve_time [s] (the solver call), build_time [s] (building the NLP and the solver: spent once,
-    later solves of the same problem structure reuse them),
-    cost (objective value), cost_terms ({term: unweighted value}), T [s],
+    solve_time [s] (the solver call), build_time [s] (spent building the NLP and the solver for
+    this solve: 0 when a cached NLP and solver were reused),
+    cost (objective value), cost_terms ({term: unweighted value}), cost_weights ({term: weight}), T [s],
     t (N+1,), q, v, a, tau (N+1, n) at the knots; t_mid, q_mid, v_mid, a_mid, tau_mid (N, n)
-    at the interval midpoints (Hermite-Simpson, else None); method, dynamics (form),
+    at the interval midpoints (Hermite-Simpson, else None); collocation (method, N, form),
     joint_names, stats (IPOPT/CasADi statistics), timing ({"nlp_functions", "ipopt", ...} [s]).
+
+    What verify(), plot() and full_q() need is kept as it was at solve time: ``model`` (the model
+    solved on: the reduced one when joints are locked), ``full_model`` and ``locked_joints``
+    ({name: position}), ``bounds``, ``start`` (q0, v0), ``goal`` and ``waypoints``. A solution
+    read from JSON has none of them unless given (``model=``).
 
     A failed solve keeps IPOPT's last iterate (all NaN if CasADi itself failed).
     """
 
-    def __init__(self, *, method: str, dynamics: str, T: float, t, q, v, a, tau, t_mid=None, q_mid=None,
+    def __init__(self, *, collocation: Collocation, T: float, t, q, v, a, tau, t_mid=None, q_mid=None,
                  v_mid=None, a_mid=None, tau_mid=None, success=False, status="", message="", iterations=0,
-                 solve_time=0.0, build_time=0.0, cost=float("nan"), cost_terms=None, joint_names=None,
-                 stats=None, problem: "Problem | None" = None):
-        """Usually made by Problem.solve; ``problem`` (optional) gives the model, bounds and boundary
-        conditions used by verify() and plot() — copied here as they were at solve time."""
-        self.method, self.dynamics = col.check_method(method), dynamics
+                 solve_time=0.0, build_time=0.0, cost=float("nan"), cost_terms=None, cost_weights=None,
+                 joint_names=None, stats=None, model=None, full_model=None, locked_joints=None, bounds=None,
+                 start=None, goal=None, waypoints=()):
+        self.collocation = collocation
         self.T = float(T)
         self.t, self.q, self.v, self.a, self.tau = (np.asarray(x, dtype=float) for x in (t, q, v, a, tau))
         mids = (t_mid, q_mid, v_mid, a_mid, tau_mid)
@@ -127,36 +129,32 @@ class Solution:
         self.iterations, self.solve_time, self.build_time = int(iterations), float(solve_time), float(build_time)
         self.cost = float(cost)
         self.cost_terms = dict(cost_terms or {})
+        self.cost_weights = dict(cost_weights or {})
         self.joint_names = list(joint_names or [f"joint{j}" for j in range(self.q.shape[1])])
         self.stats = dict(stats or {})
-        self.problem = problem
-        self.model = problem.reduced_model if problem is not None else None
-        self.bounds = problem.bounds if problem is not None else None  # frozen: later edits don't leak in
-        self.start = (problem.q0, problem.v0) if problem is not None else None
-        self.goal = problem.goal_spec if problem is not None else None
-        self.waypoints = list(problem.waypoints) if problem is not None else []
+        self.model = model
+        self.full_model = full_model if full_model is not None else model
+        self.locked_joints = dict(locked_joints or {})
+        self.bounds = bounds
+        self.start = start
+        self.goal = goal
+        self.waypoints = list(waypoints)
 
-    # ---------------------------------------------------------------- construction
+    @property
+    def method(self) -> str:
+        """The collocation method, "hermite-simpson" or "trapezoidal"."""
+        return self.collocation.method
 
-    @classmethod
-    def from_transcription(cls, tr: "Transcription", problem: "Problem", x: np.ndarray, p: np.ndarray,
-                           stats: dict, solve_time: float, build_time: float, error: str | None) -> "Solution":
-        values = tr.trajectory(x)
-        status = "CasADi_Error" if error else str(stats.get("return_status", "unknown"))
-        success = error is None and bool(stats.get("success", False))
-        message = f"CasADi raised: {error}" if error else STATUS_MESSAGES.get(status, status.replace("_", " "))
-        if not success:
-            hints = problem.diagnose()
-            if hints:
-                message += ". Hints: " + "; ".join(hints)
-        finite = np.all(np.isfinite(x))
-        cost_terms = tr.cost_terms(x, p) if finite else {name: float("nan") for name in tr.cost_names}
-        weights = dict(zip(tr.cost_names, [tr._weight(problem, name) for name in tr.cost_names]))
-        cost = sum(weights[k] * v for k, v in cost_terms.items()) if cost_terms else 0.0
-        return cls(method=tr.method, dynamics=tr.form, success=success, status=status, message=message,
-                   iterations=int(stats.get("iter_count", 0)), solve_time=solve_time, build_time=build_time,
-                   cost=cost, cost_terms=cost_terms, joint_names=problem.joint_names, stats=stats,
-                   problem=problem, **values)
+    @property
+    def form(self) -> str:
+        """The dynamics form, "inverse" or "forward"."""
+        return self.collocation.form
+
+    @property
+    def dynamics(self) -> str:
+        """Deprecated spelling of :attr:`form`."""
+        warnings.warn("Solution.dynamics is now Solution.form", DeprecationWarning, stacklevel=2)
+        return self.form
 
     # ---------------------------------------------------------------- derived
 
@@ -188,10 +186,10 @@ class Solution:
         return out
 
     def full_q(self, q=None) -> np.ndarray:
-        """Configurations of the problem's original model (locked joints filled in), (N+1, model.nq)."""
-        if self.problem is None:
-            raise ValueError("full_q needs the Problem (not available on a loaded solution)")
-        return self.problem.full_configuration(self.q if q is None else q)
+        """Configurations of the original model (locked joints filled in), (N+1, full_model.nq)."""
+        if self.full_model is None:
+            raise ValueError("full_q needs the model (a loaded solution has none: Solution.from_json(path, model=...))")
+        return full_configuration(self.full_model, self.locked_joints, self.q if q is None else q)
 
     # ---------------------------------------------------------------- interpolation
 
@@ -340,7 +338,7 @@ class Solution:
         terms = ", ".join(f"{k} {v:.6g}" for k, v in self.cost_terms.items())
         timing = self.timing
         return (f"{state} [{self.status}] {self.message}\n"
-                f"  {self.method}, {self.dynamics} dynamics, N = {self.N}, T = {self.T:.4g} s; "
+                f"  {self.method}, {self.form} dynamics, N = {self.N}, T = {self.T:.4g} s; "
                 f"cost {self.cost:.8g} ({terms})\n"
                 f"  {self.iterations} IPOPT iterations, solve {self.solve_time * 1e3:.1f} ms "
                 f"(functions {timing['nlp_functions'] * 1e3:.1f} ms, IPOPT {timing['ipopt'] * 1e3:.1f} ms), "
@@ -350,7 +348,7 @@ class Solution:
 
     def __repr__(self) -> str:
         return (f"Solution(success={self.success}, status={self.status!r}, cost={self.cost:.6g}, "
-                f"method={self.method!r}, dynamics={self.dynamics!r}, N={self.N}, T={self.T:.4g})")
+                f"method={self.method!r}, form={self.form!r}, N={self.N}, T={self.T:.4g})")
 
     def plot(self, path: str | Path | None = None, samples: int = 400):
         """Figure with q, v and tau (rows) against time: interpolated curves, collocation points
@@ -378,7 +376,7 @@ class Solution:
             ax.set_ylabel(label)
             ax.grid(alpha=0.3)
         axes[0].legend(fontsize=7, ncol=min(4, len(self.joint_names)), loc="best")
-        axes[0].set_title(f"{self.method}, {self.dynamics} dynamics, N = {self.N}: {self.status}, "
+        axes[0].set_title(f"{self.method}, {self.form} dynamics, N = {self.N}: {self.status}, "
                           f"cost {self.cost:.4g}", fontsize=9)
         axes[-1].set_xlabel("t [s]")
         if path is not None:
@@ -398,17 +396,18 @@ class Solution:
                                 + [repr(float(x)) for name in ("q", "v", "a", "tau") for x in pts[name][i]])
 
     def to_dict(self) -> dict:
-        """JSON-ready dict of everything but the Problem and raw stats."""
+        """JSON-ready dict of the trajectory and the solve's results (not the model nor raw stats)."""
         arrays = {name: getattr(self, name) for name in ("t", "q", "v", "a", "tau", "t_mid", "q_mid", "v_mid",
                                                         "a_mid", "tau_mid")}
-        return {"method": self.method, "dynamics": self.dynamics, "success": self.success, "status": self.status,
-                "message": self.message, "iterations": self.iterations, "solve_time": self.solve_time,
-                "build_time": self.build_time, "cost": self.cost, "cost_terms": self.cost_terms, "T": self.T,
-                "joint_names": self.joint_names, "timing": self.timing,
+        return {"method": self.method, "N": self.N, "form": self.form, "success": self.success,
+                "status": self.status, "message": self.message, "iterations": self.iterations,
+                "solve_time": self.solve_time, "build_time": self.build_time, "cost": self.cost,
+                "cost_terms": self.cost_terms, "cost_weights": self.cost_weights, "T": self.T,
+                "joint_names": self.joint_names, "locked_joints": self.locked_joints, "timing": self.timing,
                 **{k: None if v is None else v.tolist() for k, v in arrays.items()}}
 
     def to_json(self, path: str | Path) -> None:
-        """Write :meth:`to_dict` as JSON (NaN written as null)."""
+        """Write :meth:`to_dict` as JSON (NaN and inf written as null)."""
         def clean(x):
             if isinstance(x, float) and not np.isfinite(x):
                 return None
@@ -421,12 +420,21 @@ class Solution:
         Path(path).write_text(json.dumps(clean(self.to_dict()), indent=1))
 
     @classmethod
-    def from_json(cls, path: str | Path) -> "Solution":
-        """A Solution read from :meth:`to_json` (usable for sampling, plotting, and as a warm start)."""
+    def from_json(cls, path: str | Path, model=None) -> "Solution":
+        """A Solution read from :meth:`to_json` (for sampling, plotting, and as a warm start; with
+        ``model``, the model it was solved on, also for verify() and track()). null reads as NaN."""
         d = json.loads(Path(path).read_text())
-        nan = lambda x: None if x is None else np.array(x, dtype=float)  # noqa: E731  (null -> NaN)
-        kwargs = {k: nan(d[k]) for k in ("t", "q", "v", "a", "tau", "t_mid", "q_mid", "v_mid", "a_mid", "tau_mid")}
-        return cls(method=d["method"], dynamics=d["dynamics"], T=d["T"], success=d["success"], status=d["status"],
-                   message=d["message"], iterations=d["iterations"], solve_time=d["solve_time"],
-                   build_time=d["build_time"], cost=d["cost"] if d["cost"] is not None else float("nan"),
-                   cost_terms=d["cost_terms"], joint_names=d["joint_names"], **kwargs)
+        nan = float("nan")
+        scalar = lambda x: nan if x is None else float(x)  # noqa: E731
+        array = lambda x: None if x is None else np.array(  # noqa: E731  (null entries -> NaN)
+            [[nan if e is None else e for e in row] if isinstance(row, list) else (nan if row is None else row)
+             for row in x], dtype=float)
+        arrays = {k: array(d[k]) for k in ("t", "q", "v", "a", "tau", "t_mid", "q_mid", "v_mid", "a_mid", "tau_mid")}
+        form = d.get("form", d.get("dynamics"))  # (files written before the rename say "dynamics")
+        N = d.get("N", len(d["t"]) - 1)
+        return cls(collocation=Collocation(d["method"], N, form), T=scalar(d["T"]), success=d["success"],
+                   status=d["status"], message=d["message"], iterations=d["iterations"],
+                   solve_time=scalar(d["solve_time"]), build_time=scalar(d["build_time"]), cost=scalar(d["cost"]),
+                   cost_terms={k: scalar(v) for k, v in d["cost_terms"].items()},
+                   cost_weights={k: scalar(v) for k, v in d.get("cost_weights", {}).items()},
+                   joint_names=d["joint_names"], model=model, locked_joints=d.get("locked_joints"), **arrays)

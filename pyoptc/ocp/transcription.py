@@ -31,12 +31,12 @@ from pathlib import Path
 import casadi as cs
 import numpy as np
 
-from .._core import rnea
 from . import collocation as col
 from .dynamics import RobotDynamics
+from .guess import initial_guess
 from .nlp import BlockNLP
-from .problem import FORWARD, INVERSE, FrameTarget, Problem
-from .solution import Solution
+from .solution import STATUS_MESSAGES, Solution
+from .spec import INVERSE, Collocation, FrameTarget
 
 #: IPOPT options used unless overridden by ``ipopt_options``.
 DEFAULT_IPOPT_OPTIONS = {
@@ -108,7 +108,9 @@ def frame_errors(dynamics: RobotDynamics, target: FrameTarget, q, R_target):
 class Transcription:
     """The collocation NLP of one problem structure; solve it as often as needed with :meth:`solve`.
 
-    method: "trapezoidal" | "hermite-simpson"; form: "forward" | "inverse".
+    problem: the :class:`pyoptc.ocp.Problem` (read, never kept: only its structure and sizes are
+    used here; its numbers are read again by every :meth:`solve`).
+    collocation: a :class:`pyoptc.ocp.spec.Collocation` (method, N, form; validated there).
     dynamics: the CasADi functions to build on (RobotDynamics; pyoptc.symbolic's by default).
     hessian: "exact" (CasADi AD, per piece) or "limited-memory" (IPOPT's quasi-Newton L-BFGS).
     expand: expand the assembled NLP functions into SX (inlines the mapped calls).
@@ -123,23 +125,21 @@ class Transcription:
     constraint rows), ``cost_names``, ``build_time`` [s] (NLP graphs and derivatives).
     """
 
-    def __init__(self, problem: Problem, method: str, form: str, dynamics: RobotDynamics, *,
+    def __init__(self, problem, collocation: Collocation, dynamics: RobotDynamics, *,
                  hessian: str = "exact", expand: bool = False, use_map: bool = True, compile: bool = False,
                  cache_dir: str | os.PathLike | None = None, map_parallelization: str = "serial"):
         started = time.perf_counter()
-        self.method = col.check_method(method)
-        if form not in (FORWARD, INVERSE):
-            raise ValueError(f"unknown dynamics form {form!r}; use 'forward' or 'inverse'")
         if hessian not in HESSIANS:
             raise ValueError(f"hessian must be one of {HESSIANS}, got {hessian!r}")
         if dynamics.nq != problem.nq:
             raise ValueError(f"dynamics have nq = {dynamics.nq}, the problem has {problem.nq} joints")
-        self.form, self.dynamics = form, dynamics
+        self.collocation, self.dynamics = collocation, dynamics
+        self.method, self.form, self.N = collocation.method, collocation.form, collocation.N
+        self.midpoints = collocation.midpoints
         self.hessian, self.expand, self.use_map, self.compile = hessian, bool(expand), bool(use_map), bool(compile)
         self.cache_dir = Path(cache_dir or os.environ.get("PYOPTC_CACHE") or Path.home() / ".cache/pyoptc/ocp")
         self.map_parallelization = map_parallelization
-        self.N, self.n = problem.N, problem.nq
-        self.midpoints = col.has_midpoints(method)
+        self.n = problem.nq
         self.structure = problem.structure()
         self.goal = problem.goal_spec
         self.waypoints = list(problem.waypoints)
@@ -149,6 +149,7 @@ class Transcription:
         self._build(problem)
         self.build_time = time.perf_counter() - started
         self.compile_time = 0.0
+        self._unreported_build = self.build_time  # goes into the next Solution's build_time
 
     # ================================================================ decision variables
 
@@ -187,7 +188,7 @@ class Transcription:
 
     # ================================================================ NLP
 
-    def _build(self, problem: Problem) -> None:
+    def _build(self, problem) -> None:
         """Collect the pieces (constraints and cost terms), then assemble the BlockNLP."""
         self._pieces: list[tuple] = []  # (kind, name, function, x_index, parameter names, constants, row blocks)
         self._parameters = IndexMap()
@@ -288,7 +289,7 @@ class Transcription:
             if wp.target is not None:
                 self._target_pieces(f"waypoint_{i}", wp.target, (z, q, x_index))
 
-    def _cost_pieces(self, problem: Problem, knots, mids) -> None:
+    def _cost_pieces(self, problem, knots, mids) -> None:
         """Cost terms (each ``weight * term``, the weight a parameter named weight_<term>)."""
         N, n, hs, w = self.N, self.n, self.midpoints, self.w_index
         weights = problem.cost_weights
@@ -359,7 +360,7 @@ class Transcription:
 
     # ================================================================ numbers of one solve
 
-    def arguments(self, problem: Problem, guess=None) -> dict:
+    def arguments(self, problem, guess=None) -> dict:
         """x0, lbx, ubx, lbg, ubg, p for the solver from the problem's current data."""
         if problem.structure() != self.structure:
             raise ValueError("the problem's structure changed since this NLP was built; use problem.solve()")
@@ -397,16 +398,17 @@ class Transcription:
             if target.rotation is not None:
                 lbg[g[f"{prefix}_orientation_sign"]], ubg[g[f"{prefix}_orientation_sign"]] = 0.0, np.inf
                 p[self.p_index[f"{prefix}_rotation"][0]] = target.rotation.ravel(order="F")
+        weights = self.cost_weights(problem)
         for name in self.cost_names:
-            p[self.p_index["weight_" + name][0]] = self._weight(problem, name)
+            p[self.p_index["weight_" + name][0]] = weights[name]
         x0 = initial_guess(self, problem, guess)
         return {"x0": np.clip(x0, lbx, ubx), "lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg, "p": p}
 
-    @staticmethod
-    def _weight(problem: Problem, name: str) -> float:
-        if name in problem.cost_weights:
-            return problem.cost_weights[name]
-        return next(c.weight for c in problem.custom_costs if c.name == name)
+    def cost_weights(self, problem) -> dict[str, float]:
+        """{cost term: weight} of the problem's current data, for this NLP's terms."""
+        weights = dict(problem.cost_weights)
+        weights.update((c.name, c.weight) for c in problem.custom_costs)
+        return {name: weights[name] for name in self.cost_names}
 
     # ================================================================ solver
 
@@ -432,6 +434,7 @@ class Transcription:
                 options["hess_lag"] = functions["nlp_hess_l"]
             solver = cs.nlpsol("pyoptc_ocp", "ipopt", nlp, options)
             self._solvers[key] = (solver, time.perf_counter() - started)
+            self._unreported_build += self._solvers[key][1]
         return self._solvers[key][0]
 
     def solver_build_time(self, verbose: bool = False, ipopt_options: dict | None = None) -> float:
@@ -465,7 +468,10 @@ class Transcription:
                 raise RuntimeError("compile=True needs a C compiler: set $CC or install cc/gcc")
             functions = self._nlp_functions()
             self.cache_dir.mkdir(parents=True, exist_ok=True)
-            with tempfile.TemporaryDirectory() as tmp:
+            # Generated and compiled inside cache_dir, then renamed: os.replace is atomic on one file
+            # system, so another process never loads a half-written library (and a concurrent
+            # compile of the same NLP just replaces the file with an identical one).
+            with tempfile.TemporaryDirectory(dir=self.cache_dir, prefix=".build-") as tmp:
                 generator = cs.CodeGenerator("pyoptc_nlp.c", {"with_header": False})
                 for name in names:
                     generator.add(functions[name])
@@ -475,14 +481,14 @@ class Transcription:
                                      capture_output=True, text=True)
                 if run.returncode != 0:
                     raise RuntimeError(f"compiling the NLP failed: {run.stderr[-2000:]}")
-                shutil.move(str(partial), str(library))  # a concurrent compile just replaces the same file
+                os.replace(partial, library)
             self.compile_time = time.perf_counter() - started
         return {name: cs.external(name, str(library)) for name in names}
 
-    def solve(self, problem: Problem, guess=None, verbose: bool = False,
-              ipopt_options: dict | None = None) -> Solution:
-        """Solve with IPOPT from ``guess`` (None: interpolation; a Solution: warm start). Never raises
-        on solver failure: the Solution carries success, status and a readable message."""
+    def solve(self, problem, guess=None, verbose: bool = False, ipopt_options: dict | None = None) -> Solution:
+        """Solve with IPOPT from ``guess`` (None: interpolation; a Solution: warm start) and decode the
+        result into a :class:`Solution` (plain data). Never raises on solver failure: the Solution
+        carries success, status and a readable message (with the problem's hints on failure)."""
         problem.check_complete()
         args = self.arguments(problem, guess)
         solver = self.solver(verbose, ipopt_options)
@@ -494,9 +500,26 @@ class Transcription:
         except RuntimeError as exc:  # an evaluation error inside CasADi: a failed result, not a crash
             error, x = str(exc), np.full(self.w_index.size, np.nan)
         solve_time = time.perf_counter() - started
-        build_time = self.build_time + self.solver_build_time(verbose, ipopt_options)
-        return Solution.from_transcription(self, problem, x, args["p"], dict(solver.stats()), solve_time,
-                                           build_time, error)
+        build_time, self._unreported_build = self._unreported_build, 0.0
+        stats = dict(solver.stats())
+        status = "CasADi_Error" if error else str(stats.get("return_status", "unknown"))
+        success = error is None and bool(stats.get("success", False))
+        message = f"CasADi raised: {error}" if error else STATUS_MESSAGES.get(status, status.replace("_", " "))
+        if not success:
+            hints = problem.diagnose()
+            if hints:
+                message += ". Hints: " + "; ".join(hints)
+        weights = self.cost_weights(problem)
+        finite = np.all(np.isfinite(x))
+        terms = self.cost_terms(x, args["p"]) if finite else {name: float("nan") for name in self.cost_names}
+        return Solution(
+            collocation=self.collocation, **self.trajectory(x), success=success, status=status, message=message,
+            # (after a CasADi error the statistics may hold an uninitialized iteration count)
+            iterations=0 if error else int(stats.get("iter_count", 0)), solve_time=solve_time,
+            build_time=build_time, cost=sum(weights[k] * v for k, v in terms.items()), cost_terms=terms,
+            cost_weights=weights, joint_names=problem.joint_names, stats=stats, model=problem.reduced_model,
+            full_model=problem.model, locked_joints=problem.locked_joints, bounds=problem.bounds,
+            start=(problem.q0.copy(), problem.v0.copy()), goal=problem.goal_spec, waypoints=problem.waypoints)
 
     # ================================================================ values from a decision vector
 
@@ -532,79 +555,3 @@ class Transcription:
                 p_term[self.p_index["weight_" + other][0]] = 1.0 if other == name else 0.0
             out[name] = float(self._objective_function(x, p_term))
         return out
-
-
-# ==================================================================== initial guess
-
-
-def inverse_kinematics(problem: Problem, dynamics: RobotDynamics, target: FrameTarget,
-                       q_seed: np.ndarray) -> np.ndarray | None:
-    """A configuration within the position bounds putting ``target.frame`` at the target, close to
-    q_seed (a small IPOPT problem; orientation error 3 - trace(R_t^T R), which has no spurious
-    minimum at the half turn); None if it fails."""
-    q = cs.SX.sym("q", problem.nq)
-    error = cs.SX(0)
-    if target.position is not None:
-        error += cs.sumsqr(dynamics.frame_position(target.frame)(q) - cs.DM(target.position))
-    if target.rotation is not None:
-        error += 3.0 - cs.trace(cs.mtimes(cs.DM(target.rotation).T, dynamics.frame_rotation(target.frame)(q)))
-    nlp = {"x": q, "f": 1e3 * error + 1e-3 * cs.sumsqr(q - q_seed)}
-    solver = cs.nlpsol("inverse_kinematics", "ipopt", nlp, {
-        "print_time": False, "error_on_fail": False, "ipopt": {"print_level": 0, "sb": "yes", "max_iter": 200}})
-    b = problem.bounds
-    q_opt = np.asarray(solver(x0=np.clip(q_seed, b.q_min, b.q_max), lbx=b.q_min, ubx=b.q_max)["x"]).ravel()
-    return q_opt if np.all(np.isfinite(q_opt)) else None
-
-
-def _guess_anchors(transcription: Transcription, problem: Problem) -> list:
-    """(time fraction, q) anchors of the default guess: start, waypoints, goal (IK for frame targets)."""
-    anchors = [(0.0, problem.q0)]
-    previous = problem.q0
-    for wp in sorted(problem.waypoints, key=lambda wp: wp.fraction):
-        q = wp.q if wp.q is not None else inverse_kinematics(problem, transcription.dynamics, wp.target, previous)
-        if q is not None:
-            anchors.append((wp.fraction, q))
-            previous = q
-    goal, q_end = problem.goal_spec, None
-    if goal is not None:
-        q_end = goal.q if goal.q is not None else \
-            (inverse_kinematics(problem, transcription.dynamics, goal.target, previous) if goal.target else None)
-    anchors.append((1.0, previous if q_end is None else q_end))
-    return anchors
-
-
-def initial_guess(transcription: Transcription, problem: Problem, guess=None) -> np.ndarray:
-    """Decision vector to start IPOPT from.
-
-    None: q piecewise linear in time through start, waypoints and goal (frame targets through a
-    small inverse-kinematics solve), v its slope, a = 0, tau = RNEA(q, v, 0) from the C++ core,
-    T the middle of its range. A Solution: its collocation interpolation sampled on this grid
-    (warm start, also across N, method and dynamics form)."""
-    tr, w, N, n = transcription, transcription.w_index, transcription.N, transcription.n
-    if guess is not None and not isinstance(guess, Solution):
-        raise ValueError(f"guess must be None or a Solution, got {type(guess).__name__}")
-    if guess is not None and guess.q.shape[1] != n:
-        raise ValueError(f"guess has {guess.q.shape[1]} joints, the problem {n}")
-    T = float(np.clip(guess.T if guess is not None else 0.5 * (problem.t_min + problem.t_max),
-                      problem.t_min, problem.t_max))
-    x0 = np.zeros(w.size)
-    x0[w["T"]] = T
-    anchors = _guess_anchors(tr, problem) if guess is None else None
-    for suffix, s in (("", np.arange(N + 1) / N), ("_mid", (np.arange(N) + 0.5) / N)):
-        if suffix and not tr.midpoints:
-            continue
-        if guess is not None:
-            sample = guess.sample(s * guess.T)
-            q, v, a, tau = sample.q, sample.v, sample.a, sample.tau
-        else:
-            fr = np.array([f for f, _ in anchors])
-            qs = np.array([q for _, q in anchors])
-            q = np.column_stack([np.interp(s, fr, qs[:, j]) for j in range(n)])
-            slopes = np.diff(qs, axis=0) / np.maximum(np.diff(fr), 1e-12)[:, None] / T
-            v = slopes[np.clip(np.searchsorted(fr, s, side="right") - 1, 0, len(anchors) - 2)]
-            a = np.zeros_like(q)
-            tau = rnea(problem.reduced_model, q, v, a)
-        x0[w["q" + suffix]], x0[w["v" + suffix]], x0[w["tau" + suffix]] = q, v, tau
-        if tr.form == INVERSE:
-            x0[w["a" + suffix]] = a
-    return x0

@@ -1,0 +1,130 @@
+"""The value types of a trajectory-optimization problem: what a Problem is made of, as plain data.
+
+This module imports nothing else of :mod:`pyoptc.ocp` (it is the leaf every other module may
+use): bounds, frame targets, goals, waypoints, path constraints, cost terms, and the
+discretization choices (:class:`Collocation`: method, N and dynamics form, validated where
+they are given). Sizes are (n,) for the n joints that move; SI units.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as cs
+import numpy as np
+
+TRAPEZOIDAL = "trapezoidal"
+HERMITE_SIMPSON = "hermite-simpson"
+METHODS = (TRAPEZOIDAL, HERMITE_SIMPSON)
+
+FORWARD = "forward"  # a = ABA(q, v, tau) inside the defects
+INVERSE = "inverse"  # a is a decision variable, tau = RNEA(q, v, a) a constraint at every point
+FORMS = (FORWARD, INVERSE)
+
+
+def check_method(method: str) -> str:
+    """The method name, or ValueError listing the known ones."""
+    if method not in METHODS:
+        raise ValueError(f"unknown collocation method {method!r}; use one of {', '.join(METHODS)}")
+    return method
+
+
+def check_form(form: str) -> str:
+    """The dynamics form, or ValueError listing the known ones."""
+    if form not in FORMS:
+        raise ValueError(f"unknown dynamics form {form!r}; use one of {', '.join(FORMS)}")
+    return form
+
+
+@dataclass(frozen=True)
+class Collocation:
+    """How a problem is discretized (as Drake's DirectCollocation or rockit's method objects).
+
+    method: "hermite-simpson" (separated form, default) or "trapezoidal";
+    N: number of uniform intervals (>= 1);
+    form: "inverse" (default: tau = RNEA(q, v, a) as constraints, linear defects) or "forward"
+        (a = ABA(q, v, tau) inside the defects). Both reach the same optimum for the same method and N.
+    """
+
+    method: str = HERMITE_SIMPSON
+    N: int = 50
+    form: str = INVERSE
+
+    def __post_init__(self):
+        check_method(self.method)
+        check_form(self.form)
+        if isinstance(self.N, bool) or not isinstance(self.N, (int, np.integer)) or self.N < 1:
+            raise ValueError(f"N (number of intervals) must be an integer >= 1, got {self.N!r}")
+        object.__setattr__(self, "N", int(self.N))
+
+    @property
+    def midpoints(self) -> bool:
+        """True when the method carries values at interval midpoints (Hermite-Simpson)."""
+        return self.method == HERMITE_SIMPSON
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """Box bounds on the joint trajectories, (nv,) arrays; inf where unbounded.
+
+    q_min <= q <= q_max [rad | m], |v| <= v_max [rad/s | m/s], |tau| <= tau_max [N m | N]."""
+
+    q_min: np.ndarray
+    q_max: np.ndarray
+    v_max: np.ndarray
+    tau_max: np.ndarray
+
+
+@dataclass(frozen=True)
+class FrameTarget:
+    """A frame's origin at ``position`` (3,) [m] and/or its orientation ``rotation`` (3, 3) in the world."""
+
+    frame: str
+    position: np.ndarray | None = None
+    rotation: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class Waypoint:
+    """A configuration q (nq,) and/or a frame target at time fraction ``fraction`` * T (0 <= fraction <= 1)."""
+
+    fraction: float
+    q: np.ndarray | None = None
+    target: FrameTarget | None = None
+
+
+@dataclass(frozen=True)
+class Goal:
+    """Final configuration q (nq,) and/or frame target; final velocity v (nv,), or None if free."""
+
+    q: np.ndarray | None = None
+    target: FrameTarget | None = None
+    v: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class PathConstraint:
+    """lower <= function(q, v, tau) <= upper at every collocation point; (m,) arrays."""
+
+    name: str
+    function: cs.Function
+    lower: np.ndarray
+    upper: np.ndarray
+
+
+@dataclass(frozen=True)
+class CustomCost:
+    """weight * integral of function(q, v, tau) dt, or weight * function(q_N, v_N, tau_N) if final."""
+
+    name: str
+    function: cs.Function
+    weight: float
+    final: bool = False
+
+
+#: Names and meaning of the built-in cost terms (the weight multiplies each).
+COST_TERMS = {
+    "effort": "integral of tau^T tau dt [N^2 m^2 s]",
+    "time": "final time T [s]",
+    "acceleration": "integral of a^T a dt [rad^2 / s^3]",
+    "torque_rate": "integral of (dtau/dt)^T (dtau/dt) dt [N^2 m^2 / s]",
+}
