@@ -9,12 +9,12 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 # Built from source on the machine that runs it; turn off to make a portable wheel.
 option(PYOPTC_NATIVE "Optimize for this machine's CPU (-march=native)" ON)
+option(PYOPTC_PYTHON "Build the Python extension pyoptc._core" ON)
+option(PYOPTC_BUILD_TESTS "Build the C++ test executable (doctest) and register it with CTest" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED)
 find_package(console_bridge REQUIRED)
-find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
-find_package(pybind11 CONFIG REQUIRED)
 
 # The C++ core (no Python): models, spatial algebra, algorithms.
 add_library(pyoptc_core STATIC
@@ -30,8 +30,22 @@ if(PYOPTC_NATIVE)
   target_compile_options(pyoptc_core PUBLIC -march=native)
 endif()
 
-pybind11_add_module(_core
-  cpp/bindings/module.cpp cpp/bindings/arrays.cpp
-  cpp/bindings/expose_model.cpp cpp/bindings/expose_algorithms.cpp cpp/bindings/expose_simulation.cpp)
-target_link_libraries(_core PRIVATE pyoptc_core)
-install(TARGETS _core LIBRARY DESTINATION pyoptc)
+if(PYOPTC_PYTHON)
+  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+  pybind11_add_module(_core
+    cpp/bindings/module.cpp cpp/bindings/arrays.cpp
+    cpp/bindings/expose_model.cpp cpp/bindings/expose_algorithms.cpp cpp/bindings/expose_simulation.cpp)
+  target_link_libraries(_core PRIVATE pyoptc_core)
+  install(TARGETS _core LIBRARY DESTINATION pyoptc)
+endif()
+
+# The C++ library tested as C++ (no Python): tests/cpp, run by `ctest` (see run.sh).
+if(PYOPTC_BUILD_TESTS)
+  find_package(doctest REQUIRED)
+  enable_testing()
+  add_executable(pyoptc_core_tests tests/cpp/main.cpp tests/cpp/test_dynamics.cpp tests/cpp/test_model.cpp)
+  target_link_libraries(pyoptc_core_tests PRIVATE pyoptc_core doctest::doctest)
+  target_compile_definitions(pyoptc_core_tests PRIVATE PYOPTC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/tests/data")
+  add_test(NAME pyoptc_core_tests COMMAND pyoptc_core_tests)
+endif()

@@ -7,7 +7,7 @@ what="${1:-demo}"; shift || true
 
 # System packages: Eigen and urdfdom (+ a compiler), through sudo when not root.
 missing=()
-for pkg in libeigen3-dev liburdfdom-dev g++; do
+for pkg in libeigen3-dev liburdfdom-dev g++ doctest-dev; do
   dpkg -s "$pkg" >/dev/null 2>&1 || missing+=("$pkg")
 done
 if [ ${#missing[@]} -gt 0 ]; then
@@ -30,6 +30,13 @@ pip install --no-build-isolation --no-deps -e .
 
 case "$what" in
   demo) exec .venv/bin/python examples/demo.py "$@" ;;
-  test) exec .venv/bin/pytest -q "$@" ;;
+  test)
+    # The C++ library tested as C++ (tests/cpp, doctest + CTest), in a debug build so its
+    # assertions are checked; then the Python suite.
+    .venv/bin/cmake -S . -B build/cpp-tests -G Ninja -DCMAKE_BUILD_TYPE=Debug -DPYOPTC_PYTHON=OFF \
+      -DPYOPTC_BUILD_TESTS=ON -DCMAKE_MAKE_PROGRAM="$PWD/.venv/bin/ninja" >/dev/null
+    .venv/bin/cmake --build build/cpp-tests --target pyoptc_core_tests
+    (cd build/cpp-tests && ../../.venv/bin/ctest --output-on-failure)
+    exec .venv/bin/pytest -q "$@" ;;
   *) echo "usage: bash run.sh demo|test" >&2; exit 2 ;;
 esac

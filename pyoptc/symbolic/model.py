@@ -38,12 +38,11 @@ class SymbolicModel:
         self.nv_joint = [int(k) for k in model.body_nv]
         self.subtree_nv = [int(k) for k in model.body_subtree_nv]
         self.S = [Motion(al.numeric_vector(row[3:6]), al.numeric_vector(row[0:3])) for row in model.motion_subspace]
-        zeros = [0.0] * self.nv
-        self.armature = al.numeric_vector(getattr(model, "armature", zeros))
+        self.armature = al.numeric_vector(model.armature)
         self.damping = al.numeric_vector(model.damping)
         self.friction = al.numeric_vector(model.friction)
-        self.joint_friction = bool(getattr(model, "joint_friction", False))
-        self.coulomb_smoothing = float(getattr(model, "coulomb_smoothing", 0.0))
+        self.joint_friction = bool(model.joint_friction)
+        self.coulomb_smoothing = float(model.coulomb_smoothing)
         self.frame_names = list(model.frame_names)
         self.frames = {}  # name -> (body (-1: world), Transform body frame -> frame)
         for name in self.frame_names:

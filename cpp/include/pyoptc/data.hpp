@@ -8,6 +8,9 @@
 namespace pyoptc {
 
 struct Data {
+  Data() = default;
+  explicit Data(const Model& model) { resize(model); }
+
   std::vector<Transform> Xup;   // parent body -> body i
   std::vector<Transform> X0;    // world -> body i
   std::vector<Motion> v, a, c;  // body velocity, acceleration, velocity-product acceleration
