@@ -138,7 +138,7 @@ def test_old_dynamics_keyword_still_works_with_a_deprecation_warning():
     with pytest.warns(DeprecationWarning):
         assert old.dynamics == "forward"
     with warnings.catch_warnings():
-        warnings.simplefilter("error")
+        warnings.simplefilter("error", DeprecationWarning)
         new = prob.solve(form="forward")
     assert new.cost == pytest.approx(old.cost, rel=1e-12)
 

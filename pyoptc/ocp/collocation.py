@@ -97,6 +97,31 @@ def input_at(method: str, s, u_k, u_m, u_k1):
     return (2 * s - 1) * (s - 1) * u_k + 4 * s * (1 - s) * u_m + s * (2 * s - 1) * u_k1
 
 
+def input_rate_at(method: str, s, u_k, u_m, u_k1):
+    """d/ds of :func:`input_at` (per unit normalized time; divide by h for d/dt)."""
+    if method == TRAPEZOIDAL:
+        return u_k1 - u_k + 0 * s
+    return (4 * s - 3) * u_k + (4 - 8 * s) * u_m + (4 * s - 1) * u_k1
+
+
+def degree(method: str) -> tuple[int, int]:
+    """Polynomial degree per interval of the (state, input) interpolants: (2, 1) or (3, 2)."""
+    return (2, 1) if method == TRAPEZOIDAL else (3, 2)
+
+
+def bernstein_interior(d: int, x_a, dx_a, x_b, dx_b, ds):
+    """Interior Bernstein control points of a polynomial of degree d <= 3 on a piece of length ds in
+    s, from its values x and slopes dx = dx/ds at the piece's ends: [] (d = 1), [x_a + ds/2 dx_a]
+    (d = 2), [x_a + ds/3 dx_a, x_b - ds/3 dx_b] (d = 3). The polynomial lies in the convex hull of
+    its control points (Farouki, "The Bernstein polynomial basis: a centennial retrospective",
+    CAGD 2012), so bounding them bounds the whole piece."""
+    if d == 1:
+        return []
+    if d == 2:
+        return [x_a + ds / 2 * dx_a]
+    return [x_a + ds / 3 * dx_a, x_b - ds / 3 * dx_b]
+
+
 def quadrature_weights(method: str, N: int):
     """Weights (per unit step h) of :func:`quadrature` over N intervals: (knot (N+1,), midpoint (N,)).
 

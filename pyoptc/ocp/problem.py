@@ -508,35 +508,83 @@ class Problem:
         Never raises on solver failure: see Solution.success / status / message."""
         transcription = self.transcribe(method, form, N=N, collocation=collocation, dynamics=dynamics,
                                         _caller_depth=1, **options)
+        hints = self.diagnose()  # cheap checks first: say it now, not after IPOPT's iteration limit
+        if hints:
+            warnings.warn("this problem is probably infeasible: " + "; ".join(hints), UserWarning, stacklevel=2)
         return transcription.solve(self, guess=guess, verbose=verbose, ipopt_options=ipopt_options)
 
     def diagnose(self) -> list[str]:
-        """Readable reasons why the problem may be infeasible (checked on the data, not solved):
-        goal or waypoint configurations outside the position bounds, a final velocity above the
-        velocity bounds, holding a goal configuration at rest beyond the torque bounds."""
+        """Readable reasons why the problem may be infeasible, found on the data without solving
+        (cheap: a few C++ RNEA and kinematics calls). Problem.solve reports them as a UserWarning
+        before IPOPT starts, and a failed Solution's message repeats them:
+
+        - the goal or a waypoint configuration outside the position bounds;
+        - a final velocity above the velocity bounds;
+        - holding the start or the goal at rest needing more torque than a bound allows (compared
+          with a tolerance scaled to the gravity torques: an equilibrium is not an alarm);
+        - a joint's travel from the start to the goal longer than v_max * T (T's upper bound);
+        - a frame target farther from the chain's first joint than the chain reaches (the sum of
+          the distances between the joint origins from the kinematic tree, plus prismatic travel);
+        - the start or the goal outside a path constraint that does not depend on tau (nor, at a
+          goal with a free final velocity, on v)."""
         from .._core import rnea
 
-        hints, b, names = [], self.bounds, self.joint_names
+        hints, b, names, model = [], self.bounds, self.joint_names, self.reduced_model
+        zero = np.zeros(self.nv)
 
         def outside(q, what):
             bad = np.flatnonzero((q < b.q_min) | (q > b.q_max))
             hints.extend(f"{what} {names[i]} = {q[i]:.6g} is outside its position bounds "
                          f"[{b.q_min[i]:.6g}, {b.q_max[i]:.6g}]" for i in bad)
 
+        def holding(q, what):
+            g = rnea(model, q, zero, zero)
+            tol = 1e-9 * max(1.0, float(np.max(np.abs(g))))  # round-off of an equilibrium is not a torque
+            bad = np.flatnonzero(np.abs(g) > b.tau_max + tol)
+            hints.extend(f"holding the {what} at rest needs |tau| = {abs(g[i]):.6g} > {b.tau_max[i]:.6g} "
+                         f"at {names[i]}" for i in bad)
+
+        def path_outside(q, v, what):
+            for c in self.path_constraints:
+                f = c.function
+                if f.sparsity_jac(2, 0).nnz() or (v is None and f.sparsity_jac(1, 0).nnz()):
+                    continue  # depends on tau (or on a free v): the optimizer may still satisfy it
+                value = np.asarray(f(q, zero if v is None else v, zero), dtype=float).ravel()
+                miss = np.maximum(c.lower - value, value - c.upper)
+                if np.any(miss > 1e-9 * np.maximum(1.0, np.abs(value))):
+                    r = int(np.argmax(miss))
+                    hints.append(f"path constraint {c.name} is violated by {miss[r]:.6g} at {what} "
+                                 f"({c.lower[r]:.6g} <= {value[r]:.6g} <= {c.upper[r]:.6g} does not hold)")
+
         goal = self.goal_spec
+        if self.q0 is not None:
+            if not np.any(self.v0):
+                holding(self.q0, "start")
+            path_outside(self.q0, self.v0, "t = 0 (the start)")
         if goal is not None and goal.q is not None:
             outside(goal.q, "goal")
             if goal.v is not None and not np.any(goal.v):
-                g = rnea(self.reduced_model, goal.q, np.zeros(self.nv), np.zeros(self.nv))
-                bad = np.flatnonzero(np.abs(g) > b.tau_max)
-                hints.extend(f"holding the goal at rest needs |tau| = {abs(g[i]):.6g} > {b.tau_max[i]:.6g} "
-                             f"at {names[i]}" for i in bad)
+                holding(goal.q, "goal")
+            path_outside(goal.q, goal.v, "t = T (the goal)")
+            if self.q0 is not None:
+                travel = np.abs(goal.q - self.q0)
+                bad = np.flatnonzero(travel > b.v_max * self.t_max * (1 + 1e-12))
+                hints.extend(f"{names[i]} must travel {travel[i]:.6g} but |v| <= {b.v_max[i]:.6g} allows at most "
+                             f"{b.v_max[i] * self.t_max:.6g} in T = {self.t_max:g} s" for i in bad)
         if goal is not None and goal.v is not None:
             bad = np.flatnonzero(np.abs(goal.v) > b.v_max)
             hints.extend(f"final velocity of {names[i]} |{goal.v[i]:.6g}| exceeds {b.v_max[i]:.6g}" for i in bad)
+        targets = [("goal", goal.target)] if goal is not None and goal.target is not None else []
         for wp in self.waypoints:
             if wp.q is not None:
                 outside(wp.q, f"waypoint at {wp.fraction:g}:")
+            if wp.target is not None:
+                targets.append((f"waypoint at {wp.fraction:g}", wp.target))
+        for what, target in targets:
+            if target.position is not None:
+                hint = _beyond_reach(model, target.frame, target.position, b)
+                if hint:
+                    hints.append(f"{what}: {hint}")
         return hints
 
     def describe(self) -> str:
@@ -558,3 +606,39 @@ class Problem:
         if self.path_constraints:
             lines.append(f"  path constraints: {[c.name for c in self.path_constraints]}")
         return "\n".join(lines)
+
+
+def _beyond_reach(model: Model, frame: str, position: np.ndarray, bounds: Bounds) -> str | None:
+    """Why ``frame`` cannot reach ``position`` [m] (world), or None: the chain above the frame moves
+    it at most R = sum of the distances between consecutive joint origins (the kinematic tree's
+    offsets), the frame's offset and the prismatic joints' travel, around the origin of the chain's
+    first joint, which does not move."""
+    body = model.frame_body(frame)
+    if body < 0:
+        return None
+    parents, transforms = model.body_parents, model.body_tree_transforms
+    types, idx_v = model.body_joint_types, model.body_idx_v
+    reach = float(np.linalg.norm(model.frame_transform(frame)[1]))
+    chain = []
+    while body >= 0:
+        chain.append(body)
+        body = parents[body]
+    first = chain[-1]
+    for b in chain:
+        if b != first:
+            reach += float(np.linalg.norm(transforms[b][1]))
+        if types[b] == "prismatic":
+            k = idx_v[b]
+            reach += float(max(abs(bounds.q_min[k]), abs(bounds.q_max[k])))
+    if not np.isfinite(reach):
+        return None
+    # the first joint's origin in the world: its parent is fixed (the root), so at any q it is where
+    # the tree places it (parent frame = world for the root's children)
+    E, r = transforms[first]
+    origin = np.asarray(r, dtype=float)
+    distance = float(np.linalg.norm(np.asarray(position) - origin))
+    if distance <= reach * (1 + 1e-9) + 1e-12:
+        return None
+    return (f"the target {np.round(position, 4).tolist()} m is {distance:.4g} m from the first joint "
+            f"({model.body_joint_names[first]}) but {frame} reaches at most {reach:.4g} m from it "
+            f"(missed by at least {distance - reach:.3g} m)")

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import csv
 import json
-from dataclasses import dataclass
-from pathlib import Path
 import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
@@ -82,13 +82,43 @@ class Verification:
     bound_violation: dict
     boundary_error: dict
     substeps: int = 10
+    between: dict = field(default_factory=dict)
+    points: int = 10
+
+    @property
+    def worst_between(self) -> "Excess | None":
+        """The largest relative excess on the dense interpolation, or None when every bound holds."""
+        over = [e for e in self.between.values() if e.amount > 0]
+        return max(over, key=lambda e: e.relative) if over else None
 
     def __str__(self) -> str:
         bounds = ", ".join(f"{k} {v:.2e}" for k, v in self.bound_violation.items())
         boundary = ", ".join(f"{k} {v:.2e}" for k, v in self.boundary_error.items())
+        worst = self.worst_between
+        dense = f"worst {worst}" if worst else "none"
         return (f"C++ RNEA defect {self.rnea_defect:.2e}; RK4 rollout drift q {self.rollout_q_error:.2e}, "
                 f"v {self.rollout_v_error:.2e} ({self.substeps} substeps/interval); collocation error "
-                f"{self.collocation_error.sum():.2e}; bound excess: {bounds}; boundary errors: {boundary}")
+                f"{self.collocation_error.sum():.2e}; bound excess at the collocation points: {bounds}; "
+                f"between them ({self.points} points/interval): {dense}; boundary errors: {boundary}")
+
+
+@dataclass(frozen=True)
+class Excess:
+    """How far a trajectory goes past one bound: ``amount`` (in the bound's unit, 0 = within), ``relative``
+    = amount / |limit| (inf for a limit of 0), at time ``t`` [s], ``where`` (a joint, or a path
+    constraint's row), past ``limit``."""
+
+    what: str
+    amount: float
+    relative: float
+    t: float
+    where: str
+    limit: float
+
+    def __str__(self) -> str:
+        rel = f" ({100 * self.relative:.3g}% of the limit)" if np.isfinite(self.relative) else ""
+        return (f"{self.what} of {self.where} past its limit {self.limit:.6g} by {self.amount:.3g}{rel} "
+                f"at t = {self.t:.4g} s")
 
 
 def _rotation_angle(R: np.ndarray) -> float:
@@ -108,8 +138,12 @@ class Solution:
 
     What verify(), plot() and full_q() need is kept as it was at solve time: ``model`` (the model
     solved on: the reduced one when joints are locked), ``full_model`` and ``locked_joints``
-    ({name: position}), ``bounds``, ``start`` (q0, v0), ``goal`` and ``waypoints``. A solution
-    read from JSON has none of them unless given (``model=``).
+    ({name: position}), ``bounds``, ``start`` (q0, v0), ``goal``, ``waypoints`` and ``path_constraints``.
+    A solution read from JSON has none of them unless given (``model=``).
+
+    ``warnings``: what makes the plan doubtful although IPOPT converged (found by
+    :meth:`quality_warnings` at solve time, also issued as UserWarning): the interpolation breaking a
+    bound between collocation points, a large collocation error (N too small), torque chatter.
 
     A failed solve keeps IPOPT's last iterate (all NaN if CasADi itself failed).
     """
@@ -118,7 +152,7 @@ class Solution:
                  v_mid=None, a_mid=None, tau_mid=None, success=False, status="", message="", iterations=0,
                  solve_time=0.0, build_time=0.0, cost=float("nan"), cost_terms=None, cost_weights=None,
                  joint_names=None, stats=None, model=None, full_model=None, locked_joints=None, bounds=None,
-                 start=None, goal=None, waypoints=()):
+                 start=None, goal=None, waypoints=(), path_constraints=(), warnings=()):
         self.collocation = collocation
         self.T = float(T)
         self.t, self.q, self.v, self.a, self.tau = (np.asarray(x, dtype=float) for x in (t, q, v, a, tau))
@@ -139,6 +173,8 @@ class Solution:
         self.start = start
         self.goal = goal
         self.waypoints = list(waypoints)
+        self.path_constraints = list(path_constraints)
+        self.warnings = list(warnings)
 
     @property
     def method(self) -> str:
@@ -193,15 +229,27 @@ class Solution:
 
     # ---------------------------------------------------------------- interpolation
 
-    def sample(self, t) -> Sample:
+    def sample(self, t, extrapolate: str = "raise") -> Sample:
         """The trajectory at time(s) t [s], interpolated as the collocation method implies.
 
         Trapezoidal: q, v quadratic per interval (integrals of the linear v, a), a and tau linear.
         Hermite-Simpson: q, v cubic Hermite (slopes v, a at the knots), a and tau quadratic through the
-        knot, midpoint and knot values. t outside [0, T] is clamped. Returns a Sample; its arrays
-        are (len(t), n), or (n,) for a scalar t."""
+        knot, midpoint and knot values. Returns a Sample; its arrays are (len(t), n), or (n,) for a
+        scalar t. Times outside [0, T] (beyond round-off, 1e-9 T): ``extrapolate="raise"`` (default)
+        raises ValueError; ``"clamp"`` returns the values at 0 or T (the polynomials are not
+        continued past the ends: a held end state, not a prediction)."""
+        if extrapolate not in ("raise", "clamp"):
+            raise ValueError(f"extrapolate must be 'raise' or 'clamp', got {extrapolate!r}")
         scalar = np.ndim(t) == 0
-        t = np.clip(np.atleast_1d(np.asarray(t, dtype=float)), 0.0, self.T)
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        if not np.all(np.isfinite(t)):
+            raise ValueError("sample: t contains a non-finite time")
+        slack = 1e-9 * max(self.T, 1e-300)
+        if extrapolate == "raise" and (np.any(t < -slack) or np.any(t > self.T + slack)):
+            bad = t[(t < -slack) | (t > self.T + slack)][0]
+            raise ValueError(f"sample: t = {bad:.6g} s is outside the trajectory [0, {self.T:.6g}] s "
+                             "(pass extrapolate='clamp' to hold the end values)")
+        t = np.clip(t, 0.0, self.T)
         h = self.T / self.N
         k = np.clip(np.floor(t / h).astype(int), 0, self.N - 1)
         s = (t / h - k)[:, None]
@@ -291,14 +339,104 @@ class Solution:
                 f"executed every {dt * 1e3:g} ms with computed-torque feedback: max |q - q_plan| = {error:.1e} "
                 f"(an open-loop rollout may drift; feedback holds the plan)")
 
-    def verify(self, model=None, substeps: int = 10) -> Verification:
+    def between_excess(self, points: int = 10) -> dict:
+        """{"q" | "v" | "tau" | "path_<name>": Excess}: the worst excess over each kind of bound and each
+        path constraint on the dense interpolation (``points`` samples per interval, the knots and
+        interval ends included), which is what a controller tracking the plan executes. Empty without
+        bounds (a loaded solution)."""
+        if self.bounds is None or not np.isfinite(self.T):
+            return {}
+        points = int(points)
+        if points < 1:
+            raise ValueError(f"points must be >= 1, got {points}")
+        x = self.sample(np.linspace(0.0, self.T, self.N * points + 1))
+        b, names = self.bounds, self.joint_names
+        out = {}
+
+        def worst(what, amount, limit, scale, where):
+            """Record the largest relative excess: amount, limit, scale of shape (samples, rows)."""
+            amount, limit, scale = np.broadcast_arrays(amount, limit, np.abs(scale))
+            if amount.size == 0:
+                return
+            with np.errstate(divide="ignore", invalid="ignore"):
+                rel = np.where(amount > 0, np.where(scale > 0, amount / scale, np.inf), 0.0)
+            rank = np.where(amount > 0, np.minimum(rel, 1e300) + 1.0, amount / (1.0 + np.abs(amount)))
+            i, j = np.unravel_index(np.argmax(rank), rank.shape)
+            out[what] = Excess(what, float(max(amount[i, j], 0.0)), float(rel[i, j]), float(x.t[i]), where[j],
+                               float(limit[i, j]))
+
+        width = b.q_max - b.q_min  # position excess relative to the joint's range (or the limit itself)
+        below, above = b.q_min - x.q, x.q - b.q_max
+        limit = np.where(below >= above, b.q_min, b.q_max)
+        worst("q", np.maximum(below, above), limit, np.where(np.isfinite(width) & (width > 0), width, limit), names)
+        worst("v", np.abs(x.v) - b.v_max, b.v_max, b.v_max, names)
+        worst("tau", np.abs(x.tau) - b.tau_max, b.tau_max, b.tau_max, names)
+        for c in self.path_constraints:
+            values = np.asarray(c.function.map(len(x.t))(x.q.T, x.v.T, x.tau.T), dtype=float).T.reshape(len(x.t), -1)
+            below, above = c.lower - values, values - c.upper
+            limit = np.where(below >= above, c.lower, c.upper)
+            worst(f"path_{c.name}", np.maximum(below, above), limit, limit,
+                  [f"path constraint {c.name}[{r}]" for r in range(values.shape[1])])
+        return out
+
+    def quality_warnings(self, model=None, points: int = 10) -> list[str]:
+        """Why a converged plan may still not be what it seems, in words (empty when none applies):
+
+        - a bound or path constraint broken by more than 1% of its limit between the collocation
+          points (the constraints hold only at the points): raise N or solve with enforce_between=k;
+        - a collocation error large relative to the motion (the integral of |d/dt x_interp -
+          f(x_interp)| summed over the intervals above 5% of a position's range, 25% of a
+          velocity's): N is too small to resolve the dynamics;
+        - torque chattering (the sign of a joint's torque alternating between nearly every pair of
+          consecutive collocation points) in a minimum-time problem: add minimize_torque_rate."""
+        if not np.all(np.isfinite(self.q)) or self.model is None and model is None:
+            return []
+        model = self._model(model)
+        out = []
+        for e in self.between_excess(points).values():
+            if e.amount > 0 and e.relative > 0.01:
+                out.append(f"between the collocation points the planned {e}: raise N or solve with "
+                           "enforce_between=k to add the bounds at k points inside every interval")
+        n = self.q.shape[1]
+        error = self.collocation_error(model).sum(axis=0)
+        # each joint's range of motion, floored at a tenth of the largest one (a joint that barely
+        # moves has no meaningful relative error of its own); velocities also at range(q) / T
+        q_range, v_range = np.ptp(self.q, axis=0), np.ptp(self.v, axis=0)
+        q_scale = np.maximum(q_range, 0.1 * q_range.max(initial=0.0))
+        v_scale = np.maximum(np.maximum(v_range, 0.1 * v_range.max(initial=0.0)), q_scale / self.T)
+        motion = np.concatenate([q_scale, v_scale])
+        limits = np.array([0.05] * n + [0.25] * n)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.where(motion > 0, error / motion, np.where(error > 1e-9, np.inf, 0.0))
+        if np.any(ratio > limits):
+            c = int(np.argmax(ratio / limits))
+            what = ("position" if c < n else "velocity") + f" of {self.joint_names[c % n]}"
+            out.append(f"the collocation error of the {what} is {ratio[c]:.0%} of its range of motion: "
+                       f"N = {self.N} intervals do not resolve the dynamics (raise N)")
+        if self.cost_weights.get("time"):
+            tau = self.points()["tau"]
+            big = np.abs(tau) > 0.01 * np.max(np.abs(tau), axis=0, initial=0.0)
+            flips = (np.sign(tau[1:]) * np.sign(tau[:-1]) < 0) & big[1:] & big[:-1]
+            chatter = np.flatnonzero(flips.mean(axis=0) > 0.8) if len(tau) > 4 else []
+            if len(chatter):
+                out.append(f"the torque of {', '.join(self.joint_names[j] for j in chatter)} changes sign between "
+                           "nearly every pair of collocation points (chatter, typical of minimum-time plans): "
+                           "add prob.minimize_torque_rate(w) with a small weight")
+        return out
+
+    def verify(self, model=None, substeps: int = 10, points: int = 10) -> Verification:
         """Check the solution with the C++ core: RNEA defect at every collocation point (batched
-        pyoptc.rnea), open-loop rollout drift (pyoptc.simulate), collocation error, bounds and boundary
-        conditions. ``model``: the reduced model (default: the problem's)."""
+        pyoptc.rnea), open-loop rollout drift (pyoptc.simulate), collocation error, bounds at the
+        collocation points and between them (``points`` samples per interval of the interpolation,
+        see :meth:`between_excess`), boundary conditions. ``model``: the model solved on (default:
+        the problem's)."""
         model = self._model(model)
         pts = self.points()
         defect = np.abs(rnea(model, pts["q"], pts["v"], pts["a"]) - pts["tau"]).max(axis=1)
-        q_roll, v_roll = self.rollout(model, substeps)
+        try:
+            q_roll, v_roll = self.rollout(model, substeps)
+        except ValueError:  # the open-loop rollout diverged (an unstable or badly resolved motion)
+            q_roll, v_roll = np.full_like(self.q, np.inf), np.full_like(self.v, np.inf)
         violation, boundary = {}, {}
         if self.bounds is not None:
             b = self.bounds
@@ -328,7 +466,8 @@ class Solution:
             rnea_defect=float(defect.max()), rnea_defect_per_point=defect,
             rollout_q_error=float(np.abs(q_roll - self.q).max()), rollout_v_error=float(np.abs(v_roll - self.v).max()),
             rollout_q=q_roll, rollout_v=v_roll, collocation_error=self.collocation_error(model),
-            bound_violation=violation, boundary_error=boundary, substeps=substeps)
+            bound_violation=violation, boundary_error=boundary, substeps=substeps,
+            between=self.between_excess(points), points=points)
 
     # ---------------------------------------------------------------- reporting
 

@@ -26,6 +26,7 @@ import shutil
 import subprocess
 import tempfile
 import time
+import warnings
 from pathlib import Path
 
 import casadi as cs
@@ -34,6 +35,7 @@ import numpy as np
 from . import collocation as col
 from .dynamics import RobotDynamics
 from .guess import initial_guess
+from .ipopt import check_options, create_solver, normalized
 from .nlp import BlockNLP
 from .solution import STATUS_MESSAGES, Solution
 from .spec import INVERSE, Collocation, FrameTarget
@@ -47,6 +49,13 @@ DEFAULT_IPOPT_OPTIONS = {
 }
 
 HESSIANS = ("exact", "limited-memory")
+
+#: With hessian="limited-memory": IPOPT's L-BFGS approximation converges slowly to tight tolerances
+#: (its iterates approach the optimum linearly), so the optimality tolerance is the one a
+#: quasi-Newton method reaches in a few hundred iterations; feasibility stays as tight as with the
+#: exact Hessian (constr_viol_tol), so the motion is as dynamically consistent.
+LIMITED_MEMORY_OPTIONS = {"hessian_approximation": "limited-memory", "tol": 1e-6, "acceptable_tol": 1e-4,
+                          "acceptable_iter": 10, "limited_memory_max_history": 20}
 COMPILE_FLAGS = ("-O1", "-fPIC", "-shared")
 
 
@@ -120,6 +129,11 @@ class Transcription:
         $PYOPTC_CACHE or ~/.cache/pyoptc/ocp) under a hash of the NLP's pieces, so later runs and
         later problems of the same structure load it without differentiating or compiling.
     map_parallelization: "serial" (default), "thread" or "openmp" for the mapped calls.
+    enforce_between: k >= 0 — also bound the method's interpolation (the polynomials
+        :meth:`Solution.sample` evaluates) between the collocation points: the q, v and tau bounds hold
+        everywhere on every interval (bounded Bernstein control points of k + 1 pieces per interval,
+        see _between_pieces) and the path constraints at k points s = j / (k + 1) inside each
+        (default 0: bounds and path constraints at the collocation points only).
 
     Attributes: ``w_index`` and ``g_index`` (IndexMap of the decision vector and of the
     constraint rows), ``cost_names``, ``build_time`` [s] (NLP graphs and derivatives).
@@ -127,7 +141,8 @@ class Transcription:
 
     def __init__(self, problem, collocation: Collocation, dynamics: RobotDynamics, *,
                  hessian: str = "exact", expand: bool = False, use_map: bool = True, compile: bool = False,
-                 cache_dir: str | os.PathLike | None = None, map_parallelization: str = "serial"):
+                 cache_dir: str | os.PathLike | None = None, map_parallelization: str = "serial",
+                 enforce_between: int = 0):
         started = time.perf_counter()
         if hessian not in HESSIANS:
             raise ValueError(f"hessian must be one of {HESSIANS}, got {hessian!r}")
@@ -139,6 +154,10 @@ class Transcription:
         self.hessian, self.expand, self.use_map, self.compile = hessian, bool(expand), bool(use_map), bool(compile)
         self.cache_dir = Path(cache_dir or os.environ.get("PYOPTC_CACHE") or Path.home() / ".cache/pyoptc/ocp")
         self.map_parallelization = map_parallelization
+        if isinstance(enforce_between, bool) or not isinstance(enforce_between, (int, np.integer)) \
+                or enforce_between < 0:
+            raise ValueError(f"enforce_between must be an integer >= 0 (points per interval), got {enforce_between!r}")
+        self.enforce_between = int(enforce_between)
         self.n = problem.nq
         self.structure = problem.structure()
         self.goal = problem.goal_spec
@@ -198,6 +217,7 @@ class Transcription:
         self._dynamics_pieces(knots, mids)
         self._defect_pieces(knots, mids)
         self._path_pieces(knots, mids)
+        self._between_pieces(knots, mids)
         self._boundary_pieces()
         self._cost_pieces(problem, knots, mids)
 
@@ -269,6 +289,61 @@ class Transcription:
             self._constraint(f"path_{c.name}", function, knots)
             if self.midpoints:
                 self._constraint(f"path_{c.name}_mid", function, mids)
+
+    def _between_pieces(self, knots, mids) -> None:
+        """Bounds between the collocation points (k = enforce_between > 0): each interval is cut at
+        s_j = j / (k + 1) into k + 1 pieces; the interpolants of q, v and tau on every piece are
+        polynomials (degree 2, 2, 1 trapezoidal; 3, 3, 2 Hermite-Simpson) whose Bernstein control
+        points — the values at the cuts and the interior points from the slopes there — are bounded
+        like the variables, so by the convex-hull property q, v and tau stay within their bounds
+        everywhere (a sufficient condition, conservative by O(1/(k+1)^2)). Path constraints, nonlinear
+        in (q, v, tau), are imposed at the k cuts. Rows per interval: see between_bounds."""
+        k = self.enforce_between
+        if k == 0:
+            return
+        zk, (qk, vk, ak, tk) = self._point_symbols("z_k")
+        zk1, (qk1, vk1, ak1, tk1) = self._point_symbols("z_k1")
+        T = cs.SX.sym("T")
+        h, m = T / self.N, self.method
+        if self.midpoints:
+            zm, (_, vm, am, tm) = self._point_symbols("z_m")
+            z, x_index = cs.vertcat(zk, zm, zk1, T), np.hstack([knots[:-1], mids, knots[1:], self._T_column(self.N)])
+        else:
+            vm = am = tm = None
+            z, x_index = cs.vertcat(zk, zk1, T), np.hstack([knots[:-1], knots[1:], self._T_column(self.N)])
+        d_state, d_input = col.degree(m)
+
+        def at(s):  # (q, dq/ds, v, dv/ds, tau, dtau/ds) of the interpolation at s
+            return (col.state_at(m, s, qk, vk, vm, qk1, vk1, h), h * col.state_rate_at(m, s, qk, vk, vm, qk1, vk1, h),
+                    col.state_at(m, s, vk, ak, am, vk1, ak1, h), h * col.state_rate_at(m, s, vk, ak, am, vk1, ak1, h),
+                    col.input_at(m, s, tk, tm, tk1), col.input_rate_at(m, s, tk, tm, tk1))
+
+        cuts = [j / (k + 1) for j in range(k + 2)]
+        ends = [at(s) for s in cuts]
+        rows = []
+        for j in range(k + 1):  # interior control points of piece j
+            (qa, dqa, va, dva, ta, dta), (qb, dqb, vb, dvb, tb, dtb) = ends[j], ends[j + 1]
+            ds = cuts[j + 1] - cuts[j]
+            rows += [("q", x) for x in col.bernstein_interior(d_state, qa, dqa, qb, dqb, ds)]
+            rows += [("v", x) for x in col.bernstein_interior(d_state, va, dva, vb, dvb, ds)]
+            rows += [("tau", x) for x in col.bernstein_interior(d_input, ta, dta, tb, dtb, ds)]
+        for s, (q, _, v, _, tau, _) in zip(cuts[1:-1], ends[1:-1]):  # the cuts themselves
+            if self.midpoints and s == 0.5:  # the midpoint: its variables are bounded already
+                continue
+            rows += [("q", q), ("v", v), ("tau", tau)]
+            rows += [(("path", c.name), c.function(q, v, tau)) for c in self.path_constraints]
+        self._between_rows = [kind for kind, _ in rows]
+        self._constraint("between", _function("between", z, cs.vertcat(*[x for _, x in rows])), x_index)
+
+    def between_bounds(self, problem) -> tuple[np.ndarray, np.ndarray]:
+        """Lower and upper bounds of one interval's "between" rows (see _between_pieces)."""
+        b = problem.bounds
+        lower = {"q": b.q_min, "v": -b.v_max, "tau": -b.tau_max}
+        upper = {"q": b.q_max, "v": b.v_max, "tau": b.tau_max}
+        for c in self.path_constraints:
+            lower["path", c.name], upper["path", c.name] = c.lower, c.upper
+        return (np.concatenate([lower[kind] for kind in self._between_rows]),
+                np.concatenate([upper[kind] for kind in self._between_rows]))
 
     def _boundary_pieces(self) -> None:
         """Goal (final q, v, frame target) and waypoints; the start is fixed through the bounds."""
@@ -378,6 +453,8 @@ class Transcription:
         for c in self.path_constraints:
             for suffix in ("", "_mid") if self.midpoints else ("",):
                 lbg[g[f"path_{c.name}{suffix}"]], ubg[g[f"path_{c.name}{suffix}"]] = c.lower, c.upper
+        if self.enforce_between:
+            lbg[g["between"]], ubg[g["between"]] = self.between_bounds(problem)
         p = np.zeros(self.p_index.size)
         targets = []
         goal = problem.goal_spec
@@ -413,12 +490,14 @@ class Transcription:
     # ================================================================ solver
 
     def _ipopt_options(self, verbose: bool, ipopt_options: dict | None) -> dict:
-        ipopt = dict(DEFAULT_IPOPT_OPTIONS)
-        ipopt.update({"print_level": 5 if verbose else 0, "sb": "yes"})
+        options = dict(DEFAULT_IPOPT_OPTIONS)
+        options.update({"print_level": 5 if verbose else 0, "sb": "yes"})
         if self.hessian == "limited-memory":
-            ipopt["hessian_approximation"] = "limited-memory"
-        ipopt.update(ipopt_options or {})
-        return ipopt
+            options.update(LIMITED_MEMORY_OPTIONS)
+        if ipopt_options:
+            check_options(ipopt_options)  # ValueError naming an unknown or ill-typed option
+            options.update(normalized(ipopt_options))
+        return options
 
     def solver(self, verbose: bool = False, ipopt_options: dict | None = None) -> cs.Function:
         """The IPOPT nlpsol for these options (created once per option set)."""
@@ -432,7 +511,7 @@ class Transcription:
                        "grad_f": functions["nlp_grad_f"], "jac_g": functions["nlp_jac_g"]}
             if self.hessian == "exact":
                 options["hess_lag"] = functions["nlp_hess_l"]
-            solver = cs.nlpsol("pyoptc_ocp", "ipopt", nlp, options)
+            solver = create_solver("pyoptc_ocp", nlp, options)
             self._solvers[key] = (solver, time.perf_counter() - started)
             self._unreported_build += self._solvers[key][1]
         return self._solvers[key][0]
@@ -506,20 +585,85 @@ class Transcription:
         success = error is None and bool(stats.get("success", False))
         message = f"CasADi raised: {error}" if error else STATUS_MESSAGES.get(status, status.replace("_", " "))
         if not success:
+            worst = self.violations(x, args, problem) if np.all(np.isfinite(x)) else []
+            if worst:
+                message += ". Largest violations at IPOPT's last iterate: " + "; ".join(worst)
             hints = problem.diagnose()
             if hints:
                 message += ". Hints: " + "; ".join(hints)
         weights = self.cost_weights(problem)
         finite = np.all(np.isfinite(x))
         terms = self.cost_terms(x, args["p"]) if finite else {name: float("nan") for name in self.cost_names}
-        return Solution(
+        solution = Solution(
             collocation=self.collocation, **self.trajectory(x), success=success, status=status, message=message,
             # (after a CasADi error the statistics may hold an uninitialized iteration count)
             iterations=0 if error else int(stats.get("iter_count", 0)), solve_time=solve_time,
             build_time=build_time, cost=sum(weights[k] * v for k, v in terms.items()), cost_terms=terms,
             cost_weights=weights, joint_names=problem.joint_names, stats=stats, model=problem.reduced_model,
             full_model=problem.model, locked_joints=problem.locked_joints, bounds=problem.bounds,
-            start=(problem.q0.copy(), problem.v0.copy()), goal=problem.goal_spec, waypoints=problem.waypoints)
+            start=(problem.q0.copy(), problem.v0.copy()), goal=problem.goal_spec, waypoints=problem.waypoints,
+            path_constraints=problem.path_constraints)
+        if solution.success:
+            solution.warnings = solution.quality_warnings()
+            for text in solution.warnings:
+                warnings.warn(text, UserWarning, stacklevel=3)
+        return solution
+
+    def violations(self, x: np.ndarray, args: dict, problem, limit: int = 3, tol: float = 1e-6) -> list[str]:
+        """The largest constraint violations of decision vector x (IPOPT's last iterate, restoration
+        phase included), grouped by kind (dynamics, defects, each boundary condition, each path
+        constraint, bounds) and located in time, in words; at most ``limit`` kinds, those above ``tol``."""
+        if not hasattr(self, "_g_function"):
+            self._g_function = cs.Function("g", [self.nlp["x"], self.nlp["p"]], [self.nlp["g"]])
+        g = np.asarray(self._g_function(x, args["p"]), dtype=float).ravel()
+        excess = np.maximum(np.maximum(args["lbg"] - g, g - args["ubg"]), 0.0)
+        h, T, names = None, float(x[self.w_index["T"]][0, 0]), problem.joint_names
+        h = T / self.N
+        found = []  # (amount, text)
+
+        def when(t):
+            return "t = 0 (the start)" if t == 0 else "t = T" if abs(t - T) < 1e-12 * max(T, 1) else f"t = {t:.4g} s"
+
+        for block in self.g_index.names():
+            rows = self.g_index[block]
+            amounts = excess[rows]
+            if amounts.max(initial=0.0) <= tol:
+                continue
+            i, j = np.unravel_index(np.argmax(amounts), amounts.shape)
+            amount = float(amounts[i, j])
+            base = block.removesuffix("_mid")
+            t = (i + 0.5) * h if block.endswith("_mid") else i * h
+            if base == "rnea":
+                text = f"the dynamics tau = RNEA(q, v, a) by {amount:.3g} at {names[j]}, {when(t)}"
+            elif base.startswith("defect_"):
+                text = (f"the collocation defect of {base[len('defect_'):]} at {names[j % len(names)]} by {amount:.3g} "
+                        f"in interval {i} (t = {i * h:.4g} to {(i + 1) * h:.4g} s)")
+            elif base.startswith("path_"):
+                text = f"path constraint {base[len('path_'):]} violated by {amount:.3g} at {when(t)}"
+            elif block == "between":
+                text = f"a bound between the collocation points by {amount:.3g} in interval {i}"
+            else:  # goal_* / waypoint_<k>_*
+                fraction = 1.0 if block.startswith("goal") else self.waypoints[int(block.split("_")[1])].fraction
+                kind = block.rsplit("_", 1)[1] if not block.endswith("orientation_sign") else "orientation"
+                what = block.split("_")[0] if block.startswith("goal") else "_".join(block.split("_")[:2])
+                spec = self.goal if block.startswith("goal") else self.waypoints[int(block.split("_")[1])]
+                if kind == "position":
+                    miss = float(np.linalg.norm(g[rows[i]] - args["lbg"][rows[i]]))
+                    text = f"{what} position of {spec.target.frame} missed by {miss:.3g} m at {when(fraction * T)}"
+                    amount = max(amount, miss)
+                elif kind == "orientation":
+                    text = f"{what} orientation of {spec.target.frame} missed (residual {amount:.3g}) at {when(fraction * T)}"
+                else:
+                    unit = "" if kind == "v" else ""
+                    text = f"{what} {'velocity' if kind == 'v' else 'configuration'} missed by {amount:.3g}{unit} at " \
+                           f"{names[j]}, {when(fraction * T)}"
+            found.append((amount, text))
+        lbx, ubx = args["lbx"], args["ubx"]
+        out_of_bounds = np.maximum(np.maximum(lbx - x, x - ubx), 0.0)
+        if out_of_bounds.max(initial=0.0) > tol:
+            found.append((float(out_of_bounds.max()), f"a variable bound by {out_of_bounds.max():.3g}"))
+        found.sort(key=lambda item: -item[0])
+        return [text for _, text in found[:limit]]
 
     # ================================================================ values from a decision vector
 
