@@ -53,6 +53,11 @@ class Model:
     def has_frame(self, arg0: str) -> bool:
         ...
     @property
+    def actuated(self) -> typing.Annotated[numpy.typing.NDArray[numpy.bool], "[m, 1]"]:
+        """
+        (nv,) bool: False for a passive joint (no motor, its force is always 0) and for a floating base's 6 coordinates.
+        """
+    @property
     def armature(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         (nv,) rotor inertia [kg m^2]
@@ -214,15 +219,16 @@ class ModelBuilder:
     """
     def __init__(self, root: str = 'base', mass: typing.SupportsFloat | typing.SupportsIndex = 0.0, com: numpy.typing.ArrayLike = None, inertia: numpy.typing.ArrayLike = None) -> None:
         ...
-    def add_link(self, name: str, parent: str, joint: str = 'fixed', axis: numpy.typing.ArrayLike = [0.0, 0.0, 1.0], origin: numpy.typing.ArrayLike = None, xyz: numpy.typing.ArrayLike = None, rpy: numpy.typing.ArrayLike = None, mass: typing.SupportsFloat | typing.SupportsIndex = 0.0, com: numpy.typing.ArrayLike = None, inertia: numpy.typing.ArrayLike = None, joint_name: str = '', lower: typing.SupportsFloat | typing.SupportsIndex = ..., upper: typing.SupportsFloat | typing.SupportsIndex = ..., velocity: typing.SupportsFloat | typing.SupportsIndex = ..., effort: typing.SupportsFloat | typing.SupportsIndex = ..., damping: typing.SupportsFloat | typing.SupportsIndex = 0.0, friction: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+    def add_link(self, name: str, parent: str, joint: str = 'fixed', axis: numpy.typing.ArrayLike = [0.0, 0.0, 1.0], origin: numpy.typing.ArrayLike = None, xyz: numpy.typing.ArrayLike = None, rpy: numpy.typing.ArrayLike = None, mass: typing.SupportsFloat | typing.SupportsIndex = 0.0, com: numpy.typing.ArrayLike = None, inertia: numpy.typing.ArrayLike = None, joint_name: str = '', lower: typing.SupportsFloat | typing.SupportsIndex = ..., upper: typing.SupportsFloat | typing.SupportsIndex = ..., velocity: typing.SupportsFloat | typing.SupportsIndex = ..., effort: typing.SupportsFloat | typing.SupportsIndex = ..., damping: typing.SupportsFloat | typing.SupportsIndex = 0.0, friction: typing.SupportsFloat | typing.SupportsIndex = 0.0, actuated: bool = True) -> None:
         """
         Add link `name` attached to `parent` by a joint.
         
         joint: "revolute", "continuous", "prismatic" or "fixed"; axis (3,) in the link frame (normalized).
         origin: (4, 4) pose of the link frame in the parent link frame at q = 0 — or xyz (3,) [m] and rpy (3,) [rad].
         mass [kg], com (3,) [m] in the link frame, inertia (3, 3) [kg m^2] about the com in link axes.
-        joint_name defaults to "<parent>_to_<name>"; limits: lower/upper [rad or m], velocity, effort;
-        damping (viscous) and friction (Coulomb).
+        joint_name defaults to "<parent>_to_<name>"; limits: lower/upper [rad or m], velocity, effort (inf: no limit);
+        damping (viscous) and friction (Coulomb); actuated=False: a passive joint (no motor, e.g. an acrobot's
+        shoulder or a cart-pole's pole: its generalized force is always 0).
         """
     def build(self, floating_base: bool = False, gravity: numpy.typing.ArrayLike = None) -> Model:
         """
@@ -236,11 +242,12 @@ class JointController(TorqueSource):
     """
     Joint-space feedback in C++ around a reference sampled on the simulation's knots.
     
-    law: "pd" (tau = Kp e + Kd de), "pd_gravity" (+ g(q)), "computed_torque" (tau = M(q)(a_ref + Kp e + Kd de) + h(q, v));
+    law: "pd" (tau = Kp e + Kd de), "pd_gravity" (+ g(q)), "computed_torque" (tau = M(q)(a_ref + Kp e + Kd de) + h(q, v)),
+    "pd_feedforward" (tau = tau_ref + Kp e + Kd de); passive joints (model.actuated False) get no torque;
     model: the controller's own model (a different one = model mismatch); q_ref (nq,) or (steps + 1, nq),
-    v_ref / a_ref (nv,) or (steps + 1, nv); kp, kd (nv,) or scalars [1/s^2, 1/s] (computed torque) or [N m/rad, N m s/rad].
+    v_ref / a_ref / tau_ref (nv,) or (steps + 1, nv); kp, kd (nv,) or scalars [1/s^2, 1/s] (computed torque) or [N m/rad, N m s/rad].
     """
-    def __init__(self, law: str, model: Model, q_ref: numpy.typing.ArrayLike, *, v_ref: numpy.typing.ArrayLike = None, a_ref: numpy.typing.ArrayLike = None, kp: numpy.typing.ArrayLike, kd: numpy.typing.ArrayLike) -> None:
+    def __init__(self, law: str, model: Model, q_ref: numpy.typing.ArrayLike, *, v_ref: numpy.typing.ArrayLike = None, a_ref: numpy.typing.ArrayLike = None, tau_ref: numpy.typing.ArrayLike = None, kp: numpy.typing.ArrayLike, kd: numpy.typing.ArrayLike) -> None:
         ...
 def _simulate(model: Model, q0: numpy.typing.ArrayLike, v0: numpy.typing.ArrayLike, dt: typing.SupportsFloat | typing.SupportsIndex, steps: typing.SupportsInt | typing.SupportsIndex, torque: numpy.typing.ArrayLike, controller: typing.Any, method: str, interpolation: str, saturate: bool, rtol: typing.SupportsFloat | typing.SupportsIndex, atol: typing.SupportsFloat | typing.SupportsIndex, energy: bool) -> dict:
     ...

@@ -1,6 +1,7 @@
-"""Joint-space controllers evaluated in C++ inside pyoptc.simulate (seeds 003, 004).
+"""Joint-space controllers evaluated in C++ inside pyoptc.simulate (Lynch & Park, *Modern Robotics*, ch. 11).
 
-Each holds a reference sampled on the simulation's knots: q_ref (nq,) for a set point or
+Passive joints (``model.actuated`` False) get no torque from any of them. Each holds a reference
+sampled on the simulation's knots: q_ref (nq,) for a set point or
 (steps + 1, nq) for a trajectory; v_ref and a_ref likewise (default zero). The controller
 runs once per step (period dt) and holds its torque over the step. Gains kp, kd are scalars
 or (nv,) arrays.
@@ -14,7 +15,7 @@ from numpy.typing import ArrayLike
 
 from ._core import JointController, Model
 
-__all__ = ["PD", "PDGravity", "ComputedTorque"]
+__all__ = ["PD", "PDGravity", "ComputedTorque", "PDFeedforward"]
 
 
 class PD(JointController):
@@ -36,7 +37,9 @@ class PDGravity(JointController):
 class ComputedTorque(JointController):
     """Computed torque (seed 004): a* = a_ref + Kp (q_ref - q) + Kd (v_ref - v),
     tau = M(q) a* + h(q, v) from `model` — pass a different model than the simulated one to
-    study model mismatch (seed 003). kp [1/s^2], kd [1/s]; critically damped: kd = 2 sqrt(kp).
+    study model mismatch. kp [1/s^2], kd [1/s]; critically damped: kd = 2 sqrt(kp).
+    Needs a motor on every joint: an underactuated model (model.actuated not all True) raises
+    ValueError — use PDFeedforward with the planned torques instead.
     """
 
     def __init__(self, model: Model, q_ref: ArrayLike, v_ref: Optional[ArrayLike] = None,
@@ -44,3 +47,13 @@ class ComputedTorque(JointController):
         if kd is None:
             kd = 2.0 * np.sqrt(np.asarray(kp, dtype=float))
         super().__init__("computed_torque", model, q_ref, v_ref=v_ref, a_ref=a_ref, kp=kp, kd=kd)
+
+
+class PDFeedforward(JointController):
+    """A planned torque plus PD around the planned motion: tau = tau_ref + Kp (q_ref - q) + Kd (v_ref - v)
+    on the actuated joints (0 on passive ones): what executes a plan of an underactuated robot, whose
+    passive joints computed torque cannot drive. kp [N m/rad], kd [N m s/rad]."""
+
+    def __init__(self, model: Model, q_ref: ArrayLike, tau_ref: ArrayLike, v_ref: Optional[ArrayLike] = None,
+                 kp: ArrayLike = 100.0, kd: ArrayLike = 20.0):
+        super().__init__("pd_feedforward", model, q_ref, v_ref=v_ref, tau_ref=tau_ref, kp=kp, kd=kd)

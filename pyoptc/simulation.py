@@ -80,8 +80,9 @@ def simulate(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, dt: fl
         tau = f(t, q, v) (called once per step; slower).
     method: "euler" (explicit, seed 001), "semi_implicit_euler" (symplectic), "rk4", or
         "dopri5" (adaptive Dormand-Prince 5(4), rtol / atol error control within each step).
-    saturate: clip tau to +-model.effort_limit (a floating base's 6 coordinates are not clipped);
-        every joint needs a finite limit > 0 (a URDF effort of 0 means "not specified").
+    saturate: clip tau to +-model.effort_limit on the actuated joints (an infinite limit, or a URDF
+        effort of 0 which means "not specified", clips nothing), to 0 on passive joints
+        (model.actuated False: no motor); a floating base's 6 coordinates are not clipped.
     energy: record kinetic + potential energy at every knot (costs about one ABA per knot).
     The model's friction and armature act as configured (see Model.copy_with). With exact
     Coulomb friction (coulomb_smoothing = 0) prefer a fixed-step method: dopri5 shrinks its

@@ -7,7 +7,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-ARRAYS = "q|v|a|tau|gravity|com|inertia|axis|origin|xyz|rpy|q0|v0|q_ref|v_ref|a_ref|kp|kd|torque|damping|friction|armature"
+ARRAYS = "q|v|a|tau|gravity|com|inertia|axis|origin|xyz|rpy|q0|v0|q_ref|v_ref|a_ref|tau_ref|kp|kd|torque|damping|friction|armature"
 STUB = Path(__file__).resolve().parents[1] / "pyoptc" / "_core.pyi"
 
 with tempfile.TemporaryDirectory() as out:

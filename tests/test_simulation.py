@@ -756,19 +756,19 @@ def test_steps_overflowing_int_do_not_crash():
     assert "Error" in out.stdout, out.stdout
 
 
-def test_saturate_needs_finite_effort_limits():
+def test_saturate_takes_unbounded_and_unspecified_effort_limits():
+    """inf (no limit) and a URDF-style effort of 0 ("not specified", as in pyoptc.ocp) clip nothing."""
     m = pyoptc.ModelBuilder()
     m.add_link("l", parent="base", joint="revolute", axis=[0, 1, 0], mass=1.0, com=[0, 0, -0.5],
                inertia=np.eye(3) * 0.01)  # no effort limit: inf
     model = m.build()
     assert np.isinf(model.effort_limit[0])
-    with pytest.raises(ValueError, match="(?i)saturate.*effort|effort.*saturate"):
-        pyoptc.simulate(model, [0.1], steps=3, saturate=True)
-    with pytest.raises(ValueError, match="(?i)saturate.*effort|effort.*saturate"):
-        pyoptc.simulate_batch(model, [[0.1], [0.2]], steps=3, saturate=True)
-    # a URDF effort of 0 means "not specified" (as in pyoptc.ocp), not "no torque"
+    run = pyoptc.simulate(model, [0.1], steps=3, torque=[1e3], saturate=True)
+    assert np.all(run.tau == 1e3)
+    batch = pyoptc.simulate_batch(model, [[0.1], [0.2]], steps=3, torque=[1e3], saturate=True)
+    assert np.all(batch.tau == 1e3)
     b = pyoptc.ModelBuilder()
     b.add_link("l", parent="base", joint="revolute", axis=[0, 1, 0], mass=1.0, com=[0, 0, -0.5],
                inertia=np.eye(3) * 0.01, joint_name="unspecified_joint", effort=0.0)
-    with pytest.raises(ValueError, match="(?i)saturate.*effort.*> 0.*unspecified_joint"):
-        pyoptc.simulate(b.build(), [0.1], steps=3, saturate=True)
+    run = pyoptc.simulate(b.build(), [0.1], steps=3, torque=[5.0], saturate=True)
+    assert np.all(run.tau == 5.0)

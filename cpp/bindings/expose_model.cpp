@@ -133,6 +133,9 @@ coulomb_smoothing eps [rad/s]: use c tanh(v / eps) instead of c sign(v) (0: exac
       .def_property_readonly("upper_position_limit", [](const Model& s) { return Eigen::VectorXd(s.upper_position_limit); }, "(nq,)")
       .def_property_readonly("velocity_limit", [](const Model& s) { return Eigen::VectorXd(s.velocity_limit); }, "(nv,)")
       .def_property_readonly("effort_limit", [](const Model& s) { return Eigen::VectorXd(s.effort_limit); }, "(nv,)")
+      .def_property_readonly("actuated", [](const Model& s) { return Eigen::Matrix<bool, Eigen::Dynamic, 1>(s.actuated); },
+                             "(nv,) bool: False for a passive joint (no motor, its force is always 0) and for a "
+                             "floating base's 6 coordinates.")
       .def_property_readonly("damping", [](const Model& s) { return Eigen::VectorXd(s.damping); }, "(nv,) viscous [N m s/rad]")
       .def_property_readonly("friction", [](const Model& s) { return Eigen::VectorXd(s.friction); }, "(nv,) Coulomb [N m]")
       .def_property_readonly("armature", [](const Model& s) { return Eigen::VectorXd(s.armature); }, "(nv,) rotor inertia [kg m^2]")
@@ -221,7 +224,8 @@ ModelBuilder(root="base", mass=0, com=[0, 0, 0], inertia=zeros(3, 3)) starts wit
           [](ModelBuilder& b, const std::string& name, const std::string& parent, const std::string& joint,
              const py::object& axis, const py::object& origin, const py::object& xyz, const py::object& rpy,
              double mass, const py::object& com, const py::object& inertia, const std::string& joint_name,
-             double lower, double upper, double velocity, double effort, double damping, double friction) {
+             double lower, double upper, double velocity, double effort, double damping, double friction,
+             bool actuated) {
             LinkSpec spec;
             spec.name = name;
             spec.parent = parent;
@@ -242,6 +246,7 @@ ModelBuilder(root="base", mass=0, com=[0, 0, 0], inertia=zeros(3, 3)) starts wit
             spec.inertia = inertia.is_none() ? Mat3::Zero() : to_mat3(inertia, "inertia");
             spec.lower = lower, spec.upper = upper, spec.velocity = velocity, spec.effort = effort;
             spec.damping = damping, spec.friction = friction;
+            spec.actuated = actuated;
             b.add_link(std::move(spec));
           },
           py::arg("name"), py::arg("parent"), py::arg("joint") = "fixed",
@@ -252,14 +257,15 @@ ModelBuilder(root="base", mass=0, com=[0, 0, 0], inertia=zeros(3, 3)) starts wit
           py::arg("upper") = std::numeric_limits<double>::infinity(),
           py::arg("velocity") = std::numeric_limits<double>::infinity(),
           py::arg("effort") = std::numeric_limits<double>::infinity(), py::arg("damping") = 0.0,
-          py::arg("friction") = 0.0,
+          py::arg("friction") = 0.0, py::arg("actuated") = true,
           R"doc(Add link `name` attached to `parent` by a joint.
 
 joint: "revolute", "continuous", "prismatic" or "fixed"; axis (3,) in the link frame (normalized).
 origin: (4, 4) pose of the link frame in the parent link frame at q = 0 — or xyz (3,) [m] and rpy (3,) [rad].
 mass [kg], com (3,) [m] in the link frame, inertia (3, 3) [kg m^2] about the com in link axes.
-joint_name defaults to "<parent>_to_<name>"; limits: lower/upper [rad or m], velocity, effort;
-damping (viscous) and friction (Coulomb).)doc")
+joint_name defaults to "<parent>_to_<name>"; limits: lower/upper [rad or m], velocity, effort (inf: no limit);
+damping (viscous) and friction (Coulomb); actuated=False: a passive joint (no motor, e.g. an acrobot's
+shoulder or a cart-pole's pole: its generalized force is always 0).)doc")
       .def(
           "build",
           [](const ModelBuilder& b, bool floating_base, const py::object& gravity) {

@@ -50,13 +50,6 @@ static SimulationOptions options(const Model& model, double dt, long steps, cons
   if (steps >= std::numeric_limits<int>::max())
     throw InvalidArgument("steps = " + std::to_string(steps) + " is too many for one call (at most 2^31 - 2)");
   if (!(rtol > 0) || !(atol > 0)) throw InvalidArgument("rtol and atol must be > 0");
-  for (int i = 0; saturate && i < model.n_bodies(); ++i)  // (a floating base has no motor: not clipped)
-    if (model.joint_type[i] != JointType::free_flyer) {
-      const double limit = model.effort_limit[model.idx_v[i]];
-      if (!(limit > 0) || !std::isfinite(limit))  // (a URDF effort of 0 means "not specified", as in pyoptc.ocp)
-        throw InvalidArgument("saturate=True needs a finite effort limit > 0 on joint '" + model.joint_name[i] +
-                              "', got " + std::to_string(limit) + " (see model.effort_limit)");
-    }
   SimulationOptions o;
   o.record_energy = record_energy;
   o.dt = dt, o.steps = int(steps), o.method = parse_method(method), o.saturate = saturate, o.rtol = rtol, o.atol = atol;
@@ -75,7 +68,7 @@ static std::shared_ptr<const TorqueSource> make_source(const Model& model, const
         throw InvalidArgument("the controller's model has nq=" + std::to_string(c->model->nq) + ", nv=" +
                               std::to_string(c->model->nv) + "; the simulated model has nq=" + std::to_string(model.nq) +
                               ", nv=" + std::to_string(model.nv));
-      for (const Samples* s : {&c->q_ref, &c->v_ref, &c->a_ref})
+      for (const Samples* s : {&c->q_ref, &c->v_ref, &c->a_ref, &c->tau_ref})
         if (s->rows.rows() != 1 && s->rows.rows() != steps + 1 && s->rows.rows() != steps)
           throw InvalidArgument("the controller's reference has " + std::to_string(s->rows.rows()) +
                                 " rows; this simulation has " + std::to_string(steps + 1) + " knots");
@@ -108,21 +101,24 @@ void expose_simulation(py::module_& m) {
   py::class_<JointController, TorqueSource, std::shared_ptr<JointController>>(m, "JointController", R"doc(
 Joint-space feedback in C++ around a reference sampled on the simulation's knots.
 
-law: "pd" (tau = Kp e + Kd de), "pd_gravity" (+ g(q)), "computed_torque" (tau = M(q)(a_ref + Kp e + Kd de) + h(q, v));
+law: "pd" (tau = Kp e + Kd de), "pd_gravity" (+ g(q)), "computed_torque" (tau = M(q)(a_ref + Kp e + Kd de) + h(q, v)),
+"pd_feedforward" (tau = tau_ref + Kp e + Kd de); passive joints (model.actuated False) get no torque;
 model: the controller's own model (a different one = model mismatch); q_ref (nq,) or (steps + 1, nq),
-v_ref / a_ref (nv,) or (steps + 1, nv); kp, kd (nv,) or scalars [1/s^2, 1/s] (computed torque) or [N m/rad, N m s/rad].)doc")
+v_ref / a_ref / tau_ref (nv,) or (steps + 1, nv); kp, kd (nv,) or scalars [1/s^2, 1/s] (computed torque) or [N m/rad, N m s/rad].)doc")
       .def(py::init([](const std::string& law, const ModelPtr& model, const py::handle& q_ref, const py::handle& v_ref,
-                       const py::handle& a_ref, const py::handle& kp, const py::handle& kd) {
+                       const py::handle& a_ref, const py::handle& tau_ref, const py::handle& kp, const py::handle& kd) {
              auto c = std::make_shared<JointController>();
              if (law == "pd") c->law = FeedbackLaw::pd;
              else if (law == "pd_gravity") c->law = FeedbackLaw::pd_gravity;
              else if (law == "computed_torque") c->law = FeedbackLaw::computed_torque;
-             else throw InvalidArgument("unknown law '" + law + "' (expected pd, pd_gravity or computed_torque)");
+             else if (law == "pd_feedforward") c->law = FeedbackLaw::pd_feedforward;
+             else throw InvalidArgument("unknown law '" + law + "' (expected pd, pd_gravity, computed_torque or pd_feedforward)");
              if (model->floating_base) throw InvalidArgument("joint controllers need a fixed-base model");
              c->model = model;
              c->q_ref = to_samples(q_ref, "q_ref", model->nq, -1);
              c->v_ref = v_ref.is_none() ? Samples{Eigen::MatrixXd::Zero(1, model->nv)} : to_samples(v_ref, "v_ref", model->nv, -1);
              c->a_ref = a_ref.is_none() ? Samples{Eigen::MatrixXd::Zero(1, model->nv)} : to_samples(a_ref, "a_ref", model->nv, -1);
+             c->tau_ref = tau_ref.is_none() ? Samples{Eigen::MatrixXd::Zero(1, model->nv)} : to_samples(tau_ref, "tau_ref", model->nv, -1);
              const auto gains = [&](const py::handle& g, const char* name) {
                const bool scalar = py::array(py::module_::import("numpy").attr("asarray")(g)).ndim() == 0;
                Eigen::VectorXd out = scalar ? Eigen::VectorXd::Constant(model->nv, to_vector(py::make_tuple(g), name, 1)[0])
@@ -131,10 +127,11 @@ v_ref / a_ref (nv,) or (steps + 1, nv); kp, kd (nv,) or scalars [1/s^2, 1/s] (co
                return out;
              };
              c->kp = gains(kp, "kp"), c->kd = gains(kd, "kd");
+             c->check();
              return c;
            }),
            py::arg("law"), py::arg("model"), py::arg("q_ref"), py::kw_only(), py::arg("v_ref") = py::none(),
-           py::arg("a_ref") = py::none(), py::arg("kp"), py::arg("kd"));
+           py::arg("a_ref") = py::none(), py::arg("tau_ref") = py::none(), py::arg("kp"), py::arg("kd"));
 
   m.def(
       "_simulate",

@@ -110,6 +110,7 @@ std::shared_ptr<const Model> ModelBuilder::build(bool floating_base, const Vec3&
   for (int l = 1; l < n_links; ++l) children[index_.at(links_[l].parent)].push_back(l);
 
   std::vector<double> lower, upper, velocity, effort, damping, friction;
+  std::vector<bool> actuated;
   auto add_body = [&](const std::string& body, const std::string& joint, JointType type, int parent,
                       const Transform& Xtree, const Vec3& axis) {
     m.parent.push_back(parent);
@@ -144,7 +145,10 @@ std::shared_ptr<const Model> ModelBuilder::build(bool floating_base, const Vec3&
       lower.push_back(k < 3 ? -inf : -1.0);
       upper.push_back(k < 3 ? inf : 1.0);
     }
-    for (int k = 0; k < 6; ++k) velocity.push_back(inf), effort.push_back(inf), damping.push_back(0), friction.push_back(0);
+    for (int k = 0; k < 6; ++k) {
+      velocity.push_back(inf), effort.push_back(inf), damping.push_back(0), friction.push_back(0);
+      actuated.push_back(false);  // the floating base has no motor
+    }
     body_of[0] = 0;
   }
   std::vector<int> stack{0};
@@ -171,6 +175,7 @@ std::shared_ptr<const Model> ModelBuilder::build(bool floating_base, const Vec3&
         lower.push_back(link.lower), upper.push_back(link.upper);
         velocity.push_back(link.velocity), effort.push_back(link.effort);
         damping.push_back(link.damping), friction.push_back(link.friction);
+        actuated.push_back(link.actuated);
       }
     }
     // I_body += X^T I_link X, with X : body frame -> link frame
@@ -195,6 +200,8 @@ std::shared_ptr<const Model> ModelBuilder::build(bool floating_base, const Vec3&
   m.damping = to_vector(damping);
   m.friction = to_vector(friction);
   m.armature = Eigen::VectorXd::Zero(m.nv);
+  m.actuated.resize(m.nv);
+  for (int k = 0; k < m.nv; ++k) m.actuated[k] = actuated[k];
   return model;
 }
 

@@ -39,6 +39,7 @@ struct StepTorque {
   const TorqueSource& source;
   Data& control_data;
   bool saturate;
+  Vec limit;  // saturation_limits(model) when saturating
   int k = 0;
   Vec held;
   void begin_step(int step, const Vec& x) {
@@ -49,7 +50,7 @@ struct StepTorque {
   void evaluate(double s, const Vec& x, Vec& tau) {
     tau.resize(model.nv);
     source.torque(k, s, x.head(model.nq), x.tail(model.nv), control_data, tau);
-    if (saturate) tau = tau.cwiseMax(-model.effort_limit).cwiseMin(model.effort_limit);
+    if (saturate) tau = tau.cwiseMax(-limit).cwiseMin(limit);
   }
   const Vec& at(double s, const Vec& x, Vec& buffer) {
     if (!source.varies_within_step()) return held;
@@ -59,6 +60,20 @@ struct StepTorque {
 };
 
 }  // namespace
+
+Eigen::VectorXd saturation_limits(const Model& model) {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd limit(model.nv);
+  for (int i = 0; i < model.n_bodies(); ++i)
+    for (int k = model.idx_v[i]; k < model.idx_v[i] + model.nv_joint[i]; ++k) {
+      const double effort = model.effort_limit[k];
+      limit[k] = model.joint_type[i] == JointType::free_flyer ? inf
+                 : !model.actuated[k]                         ? 0.0
+                 : effort > 0                                 ? effort
+                                                              : inf;
+    }
+  return limit;
+}
 
 void simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const TorqueSource& source,
               const SimulationOptions& opt, SimulationResult& out) {
@@ -73,7 +88,7 @@ void simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const 
   out.substeps = 0;
 
   Dynamics f{model, data, dt};
-  StepTorque torque{model, source, control_data, opt.saturate};
+  StepTorque torque{model, source, control_data, opt.saturate, opt.saturate ? saturation_limits(model) : Vec()};
   Vec x(nq + nv), dx(nq + nv), tmp(nq + nv), buffer(nv);
   x << q0, v0;
   normalize_configuration(model, x.head(nq));

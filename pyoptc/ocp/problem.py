@@ -140,6 +140,8 @@ class Problem:
         self.t_min, self.t_max = self._horizon(T)
         self.joint_names: list[str] = list(self.reduced_model.joint_names)
         self.nq = self.nv = self.reduced_model.nv
+        self.actuated = np.asarray(self.reduced_model.actuated, dtype=bool)
+        self.passive_joints = [name for name, a in zip(self.joint_names, self.actuated) if not a]
         self.bounds, self.bound_notes = self._urdf_bounds(self.reduced_model)
         if self.bound_notes:
             warnings.warn("; ".join(self.bound_notes), UserWarning, stacklevel=2)
@@ -191,14 +193,16 @@ class Problem:
         hi = np.asarray(model.upper_position_limit, dtype=float).copy()
         v_max = np.asarray(model.velocity_limit, dtype=float).copy()
         tau_max = np.asarray(model.effort_limit, dtype=float).copy()
+        actuated = np.asarray(model.actuated, dtype=bool)
         notes = []
-        for what, mask in (("effort limit 0", tau_max == 0), ("velocity limit 0", v_max == 0),
+        for what, mask in (("effort limit 0", (tau_max == 0) & actuated), ("velocity limit 0", v_max == 0),
                            ("position limits lower == upper", lo == hi)):
             if np.any(mask):
                 joints = ", ".join(names[i] for i in np.flatnonzero(mask))
                 notes.append(f"URDF {what} read as unspecified (unbounded) for: {joints}; "
                              "override with Problem.set_bounds")
-        tau_max[tau_max == 0] = np.inf
+        tau_max[(tau_max == 0) & actuated] = np.inf
+        tau_max[~actuated] = 0.0  # a passive joint: tau is fixed to 0 in the NLP (not a bound)
         v_max[v_max == 0] = np.inf
         same = lo == hi
         lo[same], hi[same] = -np.inf, np.inf
@@ -206,7 +210,9 @@ class Problem:
 
     def set_bounds(self, *, q_min=None, q_max=None, v_max=None, tau_max=None) -> "Problem":
         """Override bounds (scalars broadcast; inf = unbounded): q_min <= q <= q_max, |v| <= v_max,
-        |tau| <= tau_max. Sizes (nv,). Returns self."""
+        |tau| <= tau_max. Sizes (nv,). A passive joint's tau stays 0 whatever tau_max says (declare
+        passive joints in the model: ModelBuilder.add_link(actuated=False), copy_with(passive_joints=)).
+        Returns self."""
         n = self.nv
         new = {}
         if q_min is not None:
@@ -216,7 +222,7 @@ class Problem:
         if v_max is not None:
             new["v_max"] = _bound_vector(v_max, n, "v_max", nonnegative=True)
         if tau_max is not None:
-            new["tau_max"] = _bound_vector(tau_max, n, "tau_max", nonnegative=True)
+            new["tau_max"] = np.where(self.actuated, _bound_vector(tau_max, n, "tau_max", nonnegative=True), 0.0)
         bounds = replace(self.bounds, **new)
         bad = np.flatnonzero(bounds.q_min > bounds.q_max)
         if bad.size:
@@ -541,7 +547,9 @@ class Problem:
             g = rnea(model, q, zero, zero)
             tol = 1e-9 * max(1.0, float(np.max(np.abs(g))))  # round-off of an equilibrium is not a torque
             bad = np.flatnonzero(np.abs(g) > b.tau_max + tol)
-            hints.extend(f"holding the {what} at rest needs |tau| = {abs(g[i]):.6g} > {b.tau_max[i]:.6g} "
+            hints.extend(f"the passive joint {names[i]} cannot hold the {what} at rest (gravity needs "
+                         f"|tau| = {abs(g[i]):.6g} there)" if not self.actuated[i] else
+                         f"holding the {what} at rest needs |tau| = {abs(g[i]):.6g} > {b.tau_max[i]:.6g} "
                          f"at {names[i]}" for i in bad)
 
         def path_outside(q, v, what):

@@ -106,7 +106,8 @@ def reduced_model(model: Model, locked: dict[str, float]) -> Model:
             builder.add_link(body, parent, joint=kind, axis=model.body_axes[i], origin=origin,
                              lower=model.lower_position_limit[iq], upper=model.upper_position_limit[iq],
                              velocity=model.velocity_limit[iv], effort=model.effort_limit[iv],
-                             damping=model.damping[iv], friction=model.friction[iv], **common)
+                             damping=model.damping[iv], friction=model.friction[iv],
+                             actuated=bool(model.actuated[iv]), **common)
     known = set(names) | {model.root_link}
     for frame in model.frame_names:  # links attached by fixed joints: massless frames now
         if frame in known:

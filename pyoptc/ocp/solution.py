@@ -17,7 +17,8 @@ from pathlib import Path
 import numpy as np
 
 from .._core import aba, frame_pose, rnea
-from ..control import ComputedTorque
+from .._core import crba
+from ..control import ComputedTorque, PDFeedforward
 from ..simulation import SimulationResult, simulate
 from . import collocation as col
 from .reduction import full_configuration
@@ -139,7 +140,8 @@ class Solution:
     What verify(), plot() and full_q() need is kept as it was at solve time: ``model`` (the model
     solved on: the reduced one when joints are locked), ``full_model`` and ``locked_joints``
     ({name: position}), ``bounds``, ``start`` (q0, v0), ``goal``, ``waypoints`` and ``path_constraints``.
-    A solution read from JSON has none of them unless given (``model=``).
+    A solution read from JSON has none of them unless given (``model=``). ``passive_joints``: the
+    joints without a motor, whose tau is 0 in the plan (their rows of tau are not decisions).
 
     ``warnings``: what makes the plan doubtful although IPOPT converged (found by
     :meth:`quality_warnings` at solve time, also issued as UserWarning): the interpolation breaking a
@@ -152,7 +154,7 @@ class Solution:
                  v_mid=None, a_mid=None, tau_mid=None, success=False, status="", message="", iterations=0,
                  solve_time=0.0, build_time=0.0, cost=float("nan"), cost_terms=None, cost_weights=None,
                  joint_names=None, stats=None, model=None, full_model=None, locked_joints=None, bounds=None,
-                 start=None, goal=None, waypoints=(), path_constraints=(), warnings=()):
+                 start=None, goal=None, waypoints=(), path_constraints=(), warnings=(), passive_joints=()):
         self.collocation = collocation
         self.T = float(T)
         self.t, self.q, self.v, self.a, self.tau = (np.asarray(x, dtype=float) for x in (t, q, v, a, tau))
@@ -174,6 +176,7 @@ class Solution:
         self.goal = goal
         self.waypoints = list(waypoints)
         self.path_constraints = list(path_constraints)
+        self.passive_joints = list(passive_joints)
         self.warnings = list(warnings)
 
     @property
@@ -317,27 +320,57 @@ class Solution:
         return sim.q[knots], sim.v[knots]
 
     def track(self, model=None, dt: float = 1e-3, kp=400.0, kd=None, method: str = "rk4",
-              saturate: bool = False) -> SimulationResult:
-        """Execute the plan in the C++ simulator under computed-torque feedback around it:
-        tau = M(q) (a_ref + Kp (q_ref - q) + Kd (v_ref - v)) + h(q, v), the reference sampled from
+              saturate: bool = False, controller: str = "auto") -> SimulationResult:
+        """Execute the plan in the C++ simulator under feedback around it, the reference sampled from
         the collocation interpolation every dt [s] (the control period, about 1e-3), from the
-        planned start. kp [1/s^2] scalar or (n,), kd default 2 sqrt(kp). Returns the simulation
-        (t, q, v, a, tau, energy at the dt grid); compare with ``self.sample(result.t)``."""
+        planned start. Returns the simulation (t, q, v, a, tau, energy on the dt grid); compare with
+        ``self.sample(result.t)``.
+
+        controller: "computed-torque": tau = M(q) (a_ref + Kp e + Kd de) + h(q, v), e = q_ref - q
+            (needs a motor on every joint: ValueError on an underactuated model);
+            "pd-feedforward": tau = tau_ref + M0 (Kp e + Kd de) on the actuated joints, 0 on passive
+            ones, with M0 the diagonal of M(q_start) (so the gains keep their 1/s^2 meaning);
+            "auto" (default): computed torque when every joint is actuated, else pd-feedforward.
+        kp [1/s^2] scalar or (n,), kd default 2 sqrt(kp). saturate: clip to the model's effort limits
+        (see pyoptc.simulate)."""
         model = self._model(model)
+        if controller not in ("auto", "computed-torque", "pd-feedforward"):
+            raise ValueError(f"controller must be 'auto', 'computed-torque' or 'pd-feedforward', got {controller!r}")
+        if controller == "auto":
+            controller = "pd-feedforward" if not np.all(model.actuated) else "computed-torque"
         steps = max(1, round(self.T / dt))
         ref = self.sample(np.linspace(0.0, self.T, steps + 1))
-        controller = ComputedTorque(model, ref.q, ref.v, ref.a, kp=kp, kd=kd)
-        return simulate(model, self.q[0], self.v[0], dt=self.T / steps, steps=steps, controller=controller,
+        kd = 2.0 * np.sqrt(np.asarray(kp, dtype=float)) if kd is None else kd
+        if controller == "computed-torque":
+            law = ComputedTorque(model, ref.q, ref.v, ref.a, kp=kp, kd=kd)
+        else:
+            scale = np.diag(crba(model, self.q[0]))
+            law = PDFeedforward(model, ref.q, ref.tau, v_ref=ref.v, kp=scale * kp, kd=scale * kd)
+        return simulate(model, self.q[0], self.v[0], dt=self.T / steps, steps=steps, controller=law,
                         method=method, saturate=saturate)
 
     def report(self, model=None, dt: float = 1e-3) -> str:
-        """Two lines a user can trust the plan by: verify() with the C++ core, and the plan executed
-        by track(dt) (computed-torque feedback in the C++ simulator) with its largest |q - q_plan|."""
+        """What a user can trust the plan by: verify() with the C++ core; the plan executed by
+        track(dt) (feedback in the C++ simulator: computed torque, or PD around the planned torques
+        when joints are passive) with its largest |q - q_plan| and the largest torque it put on a
+        passive joint (0 by construction); and the plan's warnings, if any."""
+        model = self._model(model)
         run = self.track(model, dt=dt)
         error = np.abs(run.q - self.sample(run.t).q).max()
-        return (f"verification with the C++ core: {self.verify(model)}\n"
-                f"executed every {dt * 1e3:g} ms with computed-torque feedback: max |q - q_plan| = {error:.1e} "
-                f"(an open-loop rollout may drift; feedback holds the plan)")
+        actuated = np.asarray(model.actuated, dtype=bool)
+        law = "computed-torque" if actuated.all() else "PD + planned-torque"
+        motion = max(float(np.ptp(self.q, axis=0).max()), 1e-3)
+        held = error <= 0.05 * motion
+        lines = [f"verification with the C++ core: {self.verify(model)}",
+                 f"executed every {dt * 1e3:g} ms with {law} feedback: max |q - q_plan| = {error:.1e} "
+                 + ("(an open-loop rollout may drift; feedback holds the plan)" if held else
+                    f"= {error / motion:.0%} of the motion: joint feedback does NOT hold this plan (an unstable "
+                    "motion of an underactuated robot needs a model-based stabilizer, e.g. time-varying LQR)")]
+        if not actuated.all():
+            lines.append(f"passive joints {', '.join(self.passive_joints)}: tau = 0 in the plan, max |tau| applied "
+                         f"when executing = {np.abs(run.tau[:, ~actuated]).max():.1e}")
+        lines += [f"warning: {w}" for w in self.warnings]
+        return "\n".join(lines)
 
     def between_excess(self, points: int = 10) -> dict:
         """{"q" | "v" | "tau" | "path_<name>": Excess}: the worst excess over each kind of bound and each
@@ -360,7 +393,8 @@ class Solution:
                 return
             with np.errstate(divide="ignore", invalid="ignore"):
                 rel = np.where(amount > 0, np.where(scale > 0, amount / scale, np.inf), 0.0)
-            rank = np.where(amount > 0, np.minimum(rel, 1e300) + 1.0, amount / (1.0 + np.abs(amount)))
+            gap = np.minimum(np.where(amount > 0, 0.0, -amount), 1e300)  # distance to the bound when within
+            rank = np.where(amount > 0, np.minimum(rel, 1e300) + 1.0, -gap / (1.0 + gap))
             i, j = np.unravel_index(np.argmax(rank), rank.shape)
             out[what] = Excess(what, float(max(amount[i, j], 0.0)), float(rel[i, j]), float(x.t[i]), where[j],
                                float(limit[i, j]))

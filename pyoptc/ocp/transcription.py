@@ -338,8 +338,9 @@ class Transcription:
     def between_bounds(self, problem) -> tuple[np.ndarray, np.ndarray]:
         """Lower and upper bounds of one interval's "between" rows (see _between_pieces)."""
         b = problem.bounds
-        lower = {"q": b.q_min, "v": -b.v_max, "tau": -b.tau_max}
-        upper = {"q": b.q_max, "v": b.v_max, "tau": b.tau_max}
+        tau_max = np.where(b.tau_max > 0, b.tau_max, np.inf)  # tau fixed to 0 there: its rows are 0 = 0
+        lower = {"q": b.q_min, "v": -b.v_max, "tau": -tau_max}
+        upper = {"q": b.q_max, "v": b.v_max, "tau": tau_max}
         for c in self.path_constraints:
             lower["path", c.name], upper["path", c.name] = c.lower, c.upper
         return (np.concatenate([lower[kind] for kind in self._between_rows]),
@@ -600,6 +601,7 @@ class Transcription:
             iterations=0 if error else int(stats.get("iter_count", 0)), solve_time=solve_time,
             build_time=build_time, cost=sum(weights[k] * v for k, v in terms.items()), cost_terms=terms,
             cost_weights=weights, joint_names=problem.joint_names, stats=stats, model=problem.reduced_model,
+            passive_joints=problem.passive_joints,
             full_model=problem.model, locked_joints=problem.locked_joints, bounds=problem.bounds,
             start=(problem.q0.copy(), problem.v0.copy()), goal=problem.goal_spec, waypoints=problem.waypoints,
             path_constraints=problem.path_constraints)

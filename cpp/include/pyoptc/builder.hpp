@@ -26,6 +26,7 @@ struct LinkSpec {
   double velocity = std::numeric_limits<double>::infinity();
   double effort = std::numeric_limits<double>::infinity();
   double damping = 0.0, friction = 0.0;
+  bool actuated = true;      // false: a passive joint (no motor)
 };
 
 class ModelBuilder {

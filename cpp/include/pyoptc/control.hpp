@@ -38,16 +38,21 @@ struct OpenLoop : TorqueSource {
 enum class FeedbackLaw {
   pd,               // tau = Kp e + Kd de
   pd_gravity,       // tau = Kp e + Kd de + g(q)
-  computed_torque,  // tau = M(q) (a_ref + Kp e + Kd de) + h(q, v)   (seed 004)
+  computed_torque,  // tau = M(q) (a_ref + Kp e + Kd de) + h(q, v)   (Lynch & Park, Modern Robotics, sec. 11.4)
+  pd_feedforward,   // tau = tau_ref + Kp e + Kd de                  (a planned torque plus PD)
 };
 
-// Joint-space feedback around a reference trajectory, e = q_ref - q, de = v_ref - v.
-// `model` is the controller's own model: a different one reproduces model mismatch (seed 003).
+// Joint-space feedback around a reference trajectory, e = q_ref - q, de = v_ref - v. Passive joints
+// (model.actuated false) get no torque from any law.
+// `model` is the controller's own model: a different one reproduces model mismatch.
 struct JointController : TorqueSource {
   FeedbackLaw law = FeedbackLaw::pd;
   std::shared_ptr<const Model> model;
-  Samples q_ref, v_ref, a_ref;
+  Samples q_ref, v_ref, a_ref, tau_ref;
   Eigen::VectorXd kp, kd;
+  // Throws InvalidArgument when the law cannot be applied to the model: computed torque on an
+  // underactuated model (it would need torque on the passive joints).
+  void check() const;
   void torque(int k, double s, const ConstVec& q, const ConstVec& v, Data& data, OutVec tau) const override;
 };
 

@@ -50,6 +50,11 @@ struct Model {
   Eigen::VectorXd lower_position_limit, upper_position_limit;
   Eigen::VectorXd velocity_limit, effort_limit;
 
+  // Actuation (nv): false for a passive joint (no motor: its generalized force is always 0) and
+  // for the 6 coordinates of a floating base.
+  Eigen::Matrix<bool, Eigen::Dynamic, 1> actuated;
+  bool underactuated() const { return !actuated.all(); }
+
   // Joint friction and rotor inertia (nv): tau = M a + h + b v + c sign(v) + armature a.
   Eigen::VectorXd damping, friction;  // viscous b [N m s/rad], Coulomb c [N m] (URDF <dynamics>)
   Eigen::VectorXd armature;           // reflected rotor inertia [kg m^2], added to M's diagonal

@@ -15,7 +15,7 @@ struct SimulationOptions {
   Method method = Method::rk4;
   double dt = 1e-3;      // step (and control period) [s]
   int steps = 1000;
-  bool saturate = false;  // clip tau to +-effort_limit
+  bool saturate = false;  // clip tau to +-saturation_limits(model)
   double rtol = 1e-8, atol = 1e-10;  // dopri5 error tolerances
   int max_substeps = 100000;         // dopri5, per step
   bool record_energy = true;         // fill SimulationResult::energy (else NaN)
@@ -28,6 +28,11 @@ struct SimulationResult {
   Eigen::MatrixXd q, v, a, tau;
   long substeps = 0;           // dopri5: accepted substeps (others: steps)
 };
+
+// What saturate=true clips tau to, per velocity coordinate: +-effort_limit on an actuated joint
+// (inf, and 0 — a URDF effort attribute left out, as pyoptc.ocp reads it — mean no limit), 0 on a
+// passive joint (no motor), no limit on a floating base's 6 coordinates (a wrench, not a motor).
+Eigen::VectorXd saturation_limits(const Model& model);
 
 // Throws InvalidArgument if the state stops being finite (diverged; step too large?).
 void simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const TorqueSource& source,

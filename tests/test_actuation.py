@@ -1,0 +1,103 @@
+"""Actuation: passive joints (no motor) in the model, in trajectory optimization, in the controllers
+and in saturation. The acrobot and the cart-pole are the classic underactuated swing-ups
+(Spong, "The swing up control problem for the Acrobot", IEEE Control Systems 1995)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import pyoptc
+import pyoptc.models
+from pyoptc.control import PD, ComputedTorque, PDFeedforward, PDGravity
+from pyoptc.ocp import Problem, reduce_model
+
+
+def acrobot():
+    b = pyoptc.ModelBuilder()
+    rod = np.diag([1 / 12, 1 / 12, 0.0])  # unit mass, unit length, about the com
+    b.add_link("l1", parent="base", joint="continuous", axis=[0, 1, 0], mass=1.0, com=[0, 0, -0.5], inertia=rod,
+               joint_name="shoulder", actuated=False)
+    b.add_link("l2", parent="l1", joint="continuous", axis=[0, 1, 0], xyz=[0, 0, -1], mass=1.0, com=[0, 0, -0.5],
+               inertia=rod, joint_name="elbow", effort=15.0, velocity=15.0)
+    return b.build()
+
+
+def cart_pole():
+    b = pyoptc.ModelBuilder()
+    b.add_link("cart", parent="base", joint="prismatic", axis=[1, 0, 0], mass=1.0, joint_name="slide",
+               lower=-2, upper=2, effort=20.0, velocity=5.0)
+    b.add_link("pole", parent="cart", joint="continuous", axis=[0, 1, 0], mass=0.3, com=[0, 0, -0.5],
+               inertia=np.diag([0.3 / 12, 0.3 / 12, 0.0]), joint_name="hinge", actuated=False)
+    return b.build()
+
+
+def test_actuation_is_part_of_the_model():
+    m = acrobot()
+    assert m.actuated.dtype == bool and m.actuated.tolist() == [False, True]
+    floating = pyoptc.Model.from_urdf(pyoptc.models.path("two_link_arm"), floating_base=True)
+    assert floating.actuated.tolist() == [False] * 6 + [True] * (floating.nv - 6)
+    reduced = reduce_model(cart_pole(), {"slide": 0.5})
+    assert reduced.joint_names == ["hinge"] and reduced.actuated.tolist() == [False]
+
+
+@pytest.mark.parametrize("model, goal, N, T", [(acrobot, [np.pi, 0.0], 60, 4.0),
+                                               (cart_pole, [0.0, np.pi], 50, 2.5)], ids=["acrobot", "cart-pole"])
+def test_swing_up_with_a_passive_joint(model, goal, N, T):
+    m = model()
+    passive = int(np.flatnonzero(~m.actuated)[0])
+    prob = Problem(m, N=N, T=T).start([0.0, 0.0]).goal(goal).minimize_effort()
+    assert prob.passive_joints == [m.joint_names[passive]]
+    sol = prob.solve(form="forward")
+    assert sol.success, sol.message
+    assert sol.passive_joints == [m.joint_names[passive]]
+    assert np.all(sol.tau[:, passive] == 0.0) and np.all(sol.tau_mid[:, passive] == 0.0)  # exactly, not 1e-9
+    # the C++ RNEA agrees that no torque is needed there: the motion is the passive dynamics
+    assert sol.verify().rnea_defect < 1e-7
+    actuated = int(np.flatnonzero(m.actuated)[0])
+    assert np.abs(sol.tau[:, actuated]).max() <= m.effort_limit[actuated] + 1e-6
+    run = sol.track()  # "auto": PD around the planned torques
+    assert np.all(run.tau[:, passive] == 0.0)
+    with pytest.raises(ValueError, match=r"computed torque needs a motor on every joint.*pd-feedforward"):
+        sol.track(controller="computed-torque")
+    assert "tau = 0 in the plan" in sol.report()
+
+
+@pytest.mark.parametrize("law", [PD, PDGravity])
+def test_feedback_laws_put_no_torque_on_passive_joints(law):
+    m = acrobot()
+    run = pyoptc.simulate(m, [0.3, -0.2], dt=1e-3, steps=200, controller=law(m, [0.0, 0.0], kp=50.0, kd=5.0))
+    assert np.all(run.tau[:, 0] == 0.0) and np.abs(run.tau[:, 1]).max() > 0.1
+    # the same law without the passive joint declared does push it
+    b = pyoptc.ModelBuilder()
+    rod = np.diag([1 / 12, 1 / 12, 0.0])
+    b.add_link("l1", parent="base", joint="continuous", axis=[0, 1, 0], mass=1.0, com=[0, 0, -0.5], inertia=rod)
+    b.add_link("l2", parent="l1", joint="continuous", axis=[0, 1, 0], xyz=[0, 0, -1], mass=1.0, com=[0, 0, -0.5],
+               inertia=rod)
+    full = b.build()
+    run = pyoptc.simulate(full, [0.3, -0.2], dt=1e-3, steps=200, controller=law(full, [0.0, 0.0], kp=50.0, kd=5.0))
+    assert np.abs(run.tau[:, 0]).max() > 0.1
+
+
+def test_pd_feedforward_applies_the_planned_torque():
+    m = acrobot()
+    tau_ref = np.array([3.0, -2.0])
+    ctrl = PDFeedforward(m, [0.0, 0.0], tau_ref, kp=0.0, kd=0.0)
+    run = pyoptc.simulate(m, [0.0, 0.0], dt=1e-3, steps=5, controller=ctrl)
+    assert np.allclose(run.tau[:, 1], -2.0, rtol=0, atol=0) and np.all(run.tau[:, 0] == 0.0)
+
+
+def test_computed_torque_refuses_an_underactuated_model():
+    with pytest.raises(ValueError, match="'shoulder' are passive"):
+        ComputedTorque(acrobot(), [0.0, 0.0])
+
+
+def test_saturation_clips_actuated_joints_to_their_limits_and_passive_ones_to_zero():
+    m = cart_pole()  # slide: effort 20, hinge: passive
+    run = pyoptc.simulate(m, [0.0, 0.3], dt=1e-3, steps=10, torque=[50.0, 7.0], saturate=True)
+    assert np.all(run.tau[:, 0] == 20.0) and np.all(run.tau[:, 1] == 0.0)
+    # an unbounded joint is a valid input to saturation: nothing to clip
+    b = pyoptc.ModelBuilder()
+    b.add_link("slider", parent="base", joint="prismatic", axis=[1, 0, 0], mass=1.0)  # effort inf
+    free = b.build()
+    run = pyoptc.simulate(free, [0.0], dt=1e-3, steps=3, torque=[1e6], saturate=True)
+    assert np.all(run.tau == 1e6)
