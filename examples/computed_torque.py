@@ -1,5 +1,5 @@
 """Computed-torque tracking on the shipped two-link arm, with and without model error
-(seeds 003, 004): the controller's model has the forearm mass off by 30 %.
+(Lynch & Park, *Modern Robotics*, sec. 11.4): the controller's model has the forearm mass off by 30 %.
 
     .venv/bin/python examples/computed_torque.py [--plot out.png]
 """

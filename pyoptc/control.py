@@ -35,7 +35,7 @@ class PDGravity(JointController):
 
 
 class ComputedTorque(JointController):
-    """Computed torque (seed 004): a* = a_ref + Kp (q_ref - q) + Kd (v_ref - v),
+    """Computed torque (Lynch & Park, *Modern Robotics*, sec. 11.4): a* = a_ref + Kp (q_ref - q) + Kd (v_ref - v),
     tau = M(q) a* + h(q, v) from `model` — pass a different model than the simulated one to
     study model mismatch. kp [1/s^2], kd [1/s]; critically damped: kd = 2 sqrt(kp).
     Needs a motor on every joint: an underactuated model (model.actuated not all True) raises

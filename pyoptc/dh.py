@@ -1,4 +1,4 @@
-"""Models from a table of Craig's modified Denavit-Hartenberg parameters (seeds 001, 002)."""
+"""Models from a table of Craig's modified Denavit-Hartenberg parameters (Craig, *Introduction to Robotics*, 3rd ed., sec. 3.4)."""
 from __future__ import annotations
 
 import math

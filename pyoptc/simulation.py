@@ -78,7 +78,7 @@ def simulate(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, dt: fl
         held over each step (interpolation="zoh") or interpolated linearly ("linear").
     controller: a pyoptc.control controller (C++, once per step) or a Python callable
         tau = f(t, q, v) (called once per step; slower).
-    method: "euler" (explicit, seed 001), "semi_implicit_euler" (symplectic), "rk4", or
+    method: "euler" (explicit), "semi_implicit_euler" (symplectic), "rk4", or
         "dopri5" (adaptive Dormand-Prince 5(4), rtol / atol error control within each step).
     saturate: clip tau to +-model.effort_limit on the actuated joints (an infinite limit, or a URDF
         effort of 0 which means "not specified", clips nothing), to 0 on passive joints

@@ -1,4 +1,4 @@
-"""Joint friction and rotor inertia (seed 001, section 9) in the C++ core and the CasADi mirror.
+"""Joint friction and rotor inertia (Craig, Introduction to Robotics, 3rd ed., sec. 6.12) in the C++ core and the CasADi mirror.
 
 Model: tau = M(q) a + C(q, v) v + g(q) + F(v), with
 

@@ -561,7 +561,7 @@ def sine_reference(t, amplitude=0.3, freq=0.5):
 
 def test_computed_torque_tracks_a_reference_trajectory(panda7):
     """Nominal model: error stays small (zero-order hold at 1 kHz); a controller model with
-    30 % heavier links (seed 003) tracks clearly worse."""
+    30 % heavier links (Lynch & Park, sec. 11.4: computed torque needs the model) tracks clearly worse."""
     dt, T = 1e-3, 2.0
     t = np.arange(round(T / dt) + 1) * dt
     qr, vr, ar = sine_reference(t)

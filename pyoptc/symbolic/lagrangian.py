@@ -1,7 +1,7 @@
 """Euler-Lagrange equations by CasADi automatic differentiation: an independent derivation of
 inverse dynamics, for checking RNEA.
 
-L(q, v) = 1/2 v^T M(q) v - U(q)  (M from crba, U from potential_energy; lecture notes, seed 003)
+L(q, v) = 1/2 v^T M(q) v - U(q)  (M from crba, U from potential_energy; Lynch & Park, *Modern Robotics*, sec. 8.1)
 tau = d/dt (dL/dv) - dL/dq + friction(v)
     = (d(dL/dv)/dq) v + (d(dL/dv)/dv) a - dL/dq + friction(v)      (fixed base: qdot = v)
 

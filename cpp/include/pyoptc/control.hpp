@@ -1,6 +1,6 @@
 #pragma once
 // What drives the joints in a simulation: an open-loop torque table or a joint-space
-// feedback law (seeds 003, 004), all evaluated in C++.
+// feedback law (Lynch & Park, Modern Robotics, ch. 11), all evaluated in C++.
 #include <memory>
 
 #include "pyoptc/data.hpp"

@@ -1,5 +1,5 @@
 #pragma once
-// Joint friction (seed 001, section 9): viscous b v plus Coulomb c sign(v), or the smooth
+// Joint friction (Craig, Introduction to Robotics, 3rd ed., sec. 6.12): viscous b v plus Coulomb c sign(v), or the smooth
 // Coulomb c tanh(v / eps) when model.coulomb_smoothing = eps > 0 (for optimization).
 #include <cmath>
 

@@ -5,7 +5,7 @@
 namespace pyoptc {
 
 enum class Method {
-  euler,                // explicit Euler (seed 001): q += dt qdot(q, v), v += dt a(q, v)
+  euler,                // explicit Euler: q += dt qdot(q, v), v += dt a(q, v)
   semi_implicit_euler,  // symplectic: v += dt a(q, v), then q += dt qdot(q, v_new)
   rk4,                  // classical 4th-order Runge-Kutta
   dopri5,               // adaptive Dormand-Prince 5(4) with error control inside each step
