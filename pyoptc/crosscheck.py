@@ -129,6 +129,7 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
     only) with the C++ rnea. Returns a CrosscheckReport (``.passed``, ``print(report)``).
     """
     from . import symbolic  # imports casadi
+    from .symbolic.aba import check_mass_matrix
     from .symbolic.kinematics import REFERENCES
 
     if samples < 1:
@@ -175,6 +176,12 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
     def value(function, *args):
         return np.array(function(*args), dtype=float)
 
+    def forward(function, q, *args):
+        """A CasADi forward-dynamics value; the graph's pivots are symbolic, so the singularity
+        test that raises in C++ is made on the numeric q first (the same ValueError)."""
+        check_mass_matrix(fns.model, q)
+        return value(function, q, *args).ravel()
+
     wrench_frames = frames[:2]
     for s in range(samples):
         q = random_configuration(model, rng, unit_quaternion=False)
@@ -185,9 +192,9 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
         compare("rnea (external forces)",
                 lambda: value(fns.rnea_with_forces(fext), q, v, a, *fext.values()).ravel(),
                 lambda: _core.rnea(model, q, v, a, fext), at)
-        compare("aba", lambda: value(fns.aba, q, v, tau).ravel(), lambda: _core.aba(model, q, v, tau), at)
+        compare("aba", lambda: forward(fns.aba, q, v, tau), lambda: _core.aba(model, q, v, tau), at)
         compare("aba (external forces)",
-                lambda: value(fns.aba_with_forces(fext), q, v, tau, *fext.values()).ravel(),
+                lambda: forward(fns.aba_with_forces(fext), q, v, tau, *fext.values()),
                 lambda: _core.aba(model, q, v, tau, fext), at)
         compare("crba", lambda: value(fns.crba, q), lambda: _core.crba(model, q), at)
         compare("gravity", lambda: value(fns.gravity, q).ravel(), lambda: _core.gravity(model, q), at)

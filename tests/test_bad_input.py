@@ -20,6 +20,7 @@ import re
 import signal
 import subprocess
 import sys
+import tempfile
 import textwrap
 from pathlib import Path
 
@@ -37,7 +38,6 @@ needs_pin = pytest.mark.skipif(pin is None, reason="pinocchio not installed")
 
 HERE = Path(__file__).resolve().parent
 DATA = HERE / "data"
-ROOT = HERE.parent
 
 
 # --------------------------------------------------------------------------------------
@@ -139,7 +139,9 @@ def _run_isolated(xml, pattern, timeout=30):
     try:
         proc = subprocess.run(
             [sys.executable, "-c", _ISOLATED_SCRIPT, pattern],
-            input=xml, capture_output=True, text=True, timeout=timeout, cwd=str(ROOT),
+            # from a temporary folder: with the repository root as cwd, `import pyoptc` would find
+            # the (unbuilt) source tree instead of the installed package
+            input=xml, capture_output=True, text=True, timeout=timeout, cwd=tempfile.gettempdir(),
         )
     except subprocess.TimeoutExpired:
         pytest.fail(f"from_urdf hung (> {timeout} s) instead of raising URDFError")

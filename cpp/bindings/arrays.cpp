@@ -2,6 +2,34 @@
 
 namespace pyoptc::bind {
 
+namespace {
+
+// What a dtype kind holds when it is not a real number (nullptr: convertible to float64).
+const char* not_real(char kind) {
+  switch (kind) {
+    case 'c': return "complex numbers (the imaginary part would be dropped; pass x.real if that is meant)";
+    case 'M': return "datetimes";
+    case 'm': return "time deltas";
+    case 'U': case 'S': return "strings";
+    case 'V': return "structured records";
+    default: return nullptr;
+  }
+}
+
+// Native byte order, aligned, C-contiguous float64: the only layout read in place.
+bool native_float64(const py::handle& array) {
+  const auto& api = py::detail::npy_api::get();
+  const auto* arr = py::detail::array_proxy(array.ptr());
+  const auto* descr = py::detail::array_descriptor_proxy(arr->descr);
+  const int need = api.NPY_ARRAY_C_CONTIGUOUS_ | api.NPY_ARRAY_ALIGNED_;
+  const uint16_t probe = 1;
+  const char native = *reinterpret_cast<const char*>(&probe) == 1 ? '<' : '>';
+  return descr->type_num == api.NPY_DOUBLE_ && (arr->flags & need) == need &&
+         (descr->byteorder == '=' || descr->byteorder == '|' || descr->byteorder == native);
+}
+
+}  // namespace
+
 Input to_input(const py::handle& x, const std::string& name, long n, bool allow_batch) {
   if (x.is_none()) throw InvalidArgument(name + " is None; expected an array of " + std::to_string(n) + " numbers");
   if (py::isinstance<py::str>(x) || py::isinstance<py::bytes>(x))
@@ -9,31 +37,38 @@ Input to_input(const py::handle& x, const std::string& name, long n, bool allow_
   Input in;
   in.name = name;
   in.n = n;
-  // Fast path: a C-contiguous float64 ndarray is used as is (no conversion call).
   const auto& api = py::detail::npy_api::get();
-  bool converted = false;
-  if (api.PyArray_Check_(x.ptr())) {
-    const auto* arr = py::detail::array_proxy(x.ptr());
-    if (py::detail::array_descriptor_proxy(arr->descr)->type_num == api.NPY_DOUBLE_ &&
-        (arr->flags & api.NPY_ARRAY_C_CONTIGUOUS_)) {
-      in.array = py::reinterpret_borrow<Array>(x);
-      converted = true;
-    }
-  }
-  if (!converted) {
-    Array array = Array::ensure(x);  // a null handle when x cannot be converted
-    if (array) in.array = std::move(array), converted = true;
-  }
-  if (!converted) {
+  const auto cannot_convert = [&] {
     PyErr_Clear();
-    throw InvalidArgument(name + " must be an array of numbers (could not convert " +
-                          std::string(py::str(py::type::of(x).attr("__name__"))) + " to float64)");
+    return InvalidArgument(name + " must be an array of numbers (could not convert " +
+                           std::string(py::str(py::type::of(x).attr("__name__"))) + " to float64)");
+  };
+  // Any input as an ndarray of its own dtype first, so that its kind can be checked.
+  py::object array = api.PyArray_Check_(x.ptr())
+                         ? py::reinterpret_borrow<py::object>(x)
+                         : py::reinterpret_steal<py::object>(api.PyArray_FromAny_(x.ptr(), nullptr, 0, 0, 0, nullptr));
+  if (!array) throw cannot_convert();
+  const char kind = py::detail::array_descriptor_proxy(py::detail::array_proxy(array.ptr())->descr)->kind;
+  if (const char* what = not_real(kind))
+    throw InvalidArgument(name + " must be real numbers, got " + what);
+  if (native_float64(array)) {
+    in.array = py::reinterpret_borrow<Array>(array);  // used in place, no copy
+  } else {
+    // Byte-swapped, unaligned, strided or another dtype: a native, aligned, C-contiguous copy.
+    const int flags = api.NPY_ARRAY_C_CONTIGUOUS_ | api.NPY_ARRAY_ALIGNED_ | api.NPY_ARRAY_FORCECAST_ |
+                      api.NPY_ARRAY_ENSUREARRAY_;
+    auto converted = py::reinterpret_steal<py::object>(
+        api.PyArray_FromAny_(array.ptr(), py::dtype::of<double>().release().ptr(), 0, 0, flags, nullptr));
+    if (!converted || !native_float64(converted)) throw cannot_convert();
+    in.array = py::reinterpret_steal<Array>(converted.release());
   }
   const auto shape = [&] {
     std::string s = "(";
     for (py::ssize_t d = 0; d < in.array.ndim(); ++d) s += (d ? ", " : "") + std::to_string(in.array.shape(d));
     return s + (in.array.ndim() == 1 ? ",)" : ")");
   };
+  if (in.array.ndim() == 0)
+    throw InvalidArgument(name + " must be an array of " + std::to_string(n) + " numbers, got a single number");
   if (in.array.ndim() == 1 && in.array.shape(0) == n) {
     in.batch = -1;
   } else if (allow_batch && in.array.ndim() == 2 && in.array.shape(1) == n) {
@@ -70,7 +105,7 @@ void check_configuration(const Model& model, const Input& q) {
   if (!model.floating_base) return;
   const long N = q.batch < 0 ? 1 : q.batch;
   for (long i = 0; i < N; ++i)
-    if (q.row(i).segment<4>(3).norm() < 1e-12)
+    if (q.row(i).segment<4>(3).stableNorm() < 1e-12)  // stableNorm: no overflow for entries > 1e154
       throw InvalidArgument("q: the base quaternion q[3:7] = [qx, qy, qz, qw] is zero" +
                             (q.batch < 0 ? std::string() : " in row " + std::to_string(i)));
 }

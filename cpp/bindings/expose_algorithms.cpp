@@ -190,7 +190,11 @@ reference: "world_aligned" (velocity of the frame origin, world axes; default), 
         check_configuration(model, Q);
         return potential_energy(model, workspace(model), Q.row(0));
       },
-      py::arg("model"), py::arg("q"), "Gravitational potential energy -sum m g . c [J] of all links.");
+      py::arg("model"), py::arg("q"), R"doc(Gravitational potential energy U = -sum m g . c [J] of all links.
+
+All links count, the fixed root link and the links fixed to it included (as in center_of_mass and
+total_mass): with a fixed base they add the constant -m_root g . c_root, the difference from
+Pinocchio's computePotentialEnergy, which leaves out the links fixed to the world.)doc");
 
   m.def(
       "center_of_mass",

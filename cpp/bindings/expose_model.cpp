@@ -3,11 +3,35 @@
 #include <pybind11/stl.h>
 
 #include "arrays.hpp"
+#include "pyoptc/aba.hpp"
 #include "pyoptc/builder.hpp"
 #include "pyoptc/urdf.hpp"
 
 namespace pyoptc::bind {
 
+
+// A path (str, bytes, os.PathLike) or XML text (str or UTF-8 bytes) as a std::string.
+static std::string path_or_text(const py::object& source) {
+  if (py::isinstance<py::bytes>(source) || py::isinstance<py::bytearray>(source))
+    return std::string(py::bytes(source));  // XML text or a path, as the bytes are
+  if (py::isinstance<py::str>(source)) return source.cast<std::string>();
+  const py::object fspath = py::module_::import("os").attr("fspath");
+  py::object path;
+  try {
+    path = fspath(source);
+  } catch (py::error_already_set&) {
+    throw InvalidArgument("path_or_xml must be a file path or the URDF XML text (str or bytes), got " +
+                          std::string(py::str(py::type::of(source).attr("__name__"))));
+  }
+  return py::isinstance<py::bytes>(path) ? std::string(py::bytes(path)) : path.cast<std::string>();
+}
+
+// A scalar (any real number type, numpy scalars included) for every joint, or an (nv,) array.
+static Eigen::VectorXd to_vector_or_scalar(const py::object& x, const std::string& name, long nv) {
+  const py::object array = py::module_::import("numpy").attr("asarray")(x);
+  if (array.attr("ndim").cast<int>() == 0) return Eigen::VectorXd::Constant(nv, to_vector(array.attr("reshape")(1), name, 1)[0]);
+  return to_vector(x, name, nv);
+}
 
 // Hands the model to Python, turning its build warnings into Python UserWarnings.
 static ModelPtr to_python(std::shared_ptr<const Model> m) {
@@ -43,6 +67,9 @@ static std::vector<T> per_joint(const Model& s, const std::vector<T>& per_body) 
 }
 
 void expose_model(py::module_& m) {
+  // aba's singularity threshold, also read by the CasADi twin (pyoptc/symbolic/aba.py).
+  m.attr("SINGULAR_PIVOT_RATIO") = singular_pivot_ratio;
+
   py::class_<Model, ModelPtr> model(m, "Model", R"doc(
 Kinematic-tree robot model, immutable once built (safe to share between threads).
 
@@ -51,54 +78,50 @@ the parent body; every URDF link remains a frame (frame_names).)doc");
   model
       .def_static(
           "from_urdf",
-          [](const py::object& source, bool floating_base, const py::object& gravity, bool joint_friction) {
-            const std::string text = py::str(py::module_::import("os").attr("fspath")(source));
-            const Vec3 g = gravity.is_none() ? Vec3(0, 0, -9.81) : to_vec3(gravity, "gravity");
+          [](const py::object& source, bool floating_base, const py::object& gravity, bool joint_friction,
+             bool repair_inertia) {
+            UrdfOptions options;
+            options.floating_base = floating_base;
+            if (!gravity.is_none()) options.gravity = to_vec3(gravity, "gravity");
+            options.joint_friction = joint_friction;
+            options.repair_inertia = repair_inertia;
+            const std::string text = path_or_text(source);
             std::shared_ptr<const Model> model;
             {
               py::gil_scoped_release release;
-              model = model_from_urdf(text, floating_base, g);
-            }
-            if (joint_friction) {
-              auto with_friction = std::make_shared<Model>(*model);
-              with_friction->joint_friction = true;
-              model = with_friction;
+              model = model_from_urdf(text, options);
             }
             return to_python(model);
           },
           py::arg("path_or_xml"), py::arg("floating_base") = false, py::arg("gravity") = py::none(),
-          py::arg("joint_friction") = false,
-          R"doc(Load a URDF file (path) or URDF XML text.
+          py::arg("joint_friction") = false, py::arg("repair_inertia") = false,
+          R"doc(Load a URDF file (path, str or bytes) or URDF XML text (str or bytes, UTF-8).
 
 floating_base: add a free-flyer root joint (q += 7 [x y z qx qy qz qw], v += 6 [linear, angular] in the base frame).
 gravity: (3,) [m/s^2] in the world frame, default [0, 0, -9.81].
 joint_friction: apply the URDF <dynamics damping= friction=> (viscous, Coulomb) in rnea/aba.
+repair_inertia: a link inertia that no rigid body can have (a negative principal moment, or
+  principal moments I1 + I2 < I3) is replaced by the nearest physical one: same principal axes,
+  principal moments projected (Euclidean) onto the physical cone {I_i + I_j >= I_k} (so >= 0),
+  the nearest valid inertia in the Frobenius norm; one warning per repaired link in
+  model.warnings. Without it a negative principal moment is an error, a triangle violation a
+  warning. Round-off (|negative moment| <= 1e-9 max|I| + 1e-12 kg m^2) is accepted as is.
+Geometry is not read: a file whose only defects are in <visual>, <collision> or <material>
+(e.g. an unknown geometry type) loads, with a warning naming what urdfdom refused.
 Raises URDFError (a ValueError) naming the problem for malformed or non-physical files.)doc")
       .def(
           "copy_with",
           [](const Model& self, const py::object& gravity, const py::object& damping, const py::object& friction,
              const py::object& armature, const py::object& joint_friction, const py::object& coulomb_smoothing) {
-            auto copy = std::make_shared<Model>(self);
-            if (!gravity.is_none()) copy->gravity = to_vec3(gravity, "gravity");
-            const auto non_negative = [&](const py::object& x, const char* name, Eigen::VectorXd& out) {
-              if (x.is_none()) return;
-              out = py::isinstance<py::float_>(x) || py::isinstance<py::int_>(x)
-                        ? Eigen::VectorXd::Constant(self.nv, x.cast<double>())
-                        : to_vector(x, name, self.nv);
-              if (!out.allFinite() || out.minCoeff() < 0)
-                throw InvalidArgument(std::string(name) + " must be finite and >= 0");
-              if (self.floating_base) out.head<6>().setZero();  // the free-flyer has no motor
-            };
-            non_negative(damping, "damping", copy->damping);
-            non_negative(friction, "friction", copy->friction);
-            non_negative(armature, "armature", copy->armature);
-            if (!joint_friction.is_none()) copy->joint_friction = joint_friction.cast<bool>();
-            if (!coulomb_smoothing.is_none()) {
-              const double eps = coulomb_smoothing.cast<double>();
-              if (!(eps >= 0 && std::isfinite(eps))) throw InvalidArgument("coulomb_smoothing must be finite and >= 0");
-              copy->coulomb_smoothing = eps;
-            }
-            return copy;
+            ModelChanges changes;
+            if (!gravity.is_none()) changes.gravity = to_vec3(gravity, "gravity");
+            if (!damping.is_none()) changes.damping = to_vector_or_scalar(damping, "damping", self.nv);
+            if (!friction.is_none()) changes.friction = to_vector_or_scalar(friction, "friction", self.nv);
+            if (!armature.is_none()) changes.armature = to_vector_or_scalar(armature, "armature", self.nv);
+            if (!joint_friction.is_none()) changes.joint_friction = joint_friction.cast<bool>();
+            if (!coulomb_smoothing.is_none())
+              changes.coulomb_smoothing = to_vector(py::make_tuple(coulomb_smoothing), "coulomb_smoothing", 1)[0];
+            return std::const_pointer_cast<Model>(with_parameters(self, changes));
           },
           py::arg("gravity") = py::none(), py::arg("damping") = py::none(), py::arg("friction") = py::none(),
           py::arg("armature") = py::none(), py::arg("joint_friction") = py::none(),
@@ -108,7 +131,8 @@ Raises URDFError (a ValueError) naming the problem for malformed or non-physical
 gravity (3,) [m/s^2]; damping (nv,) viscous b [N m s/rad]; friction (nv,) Coulomb c [N m];
 armature (nv,) rotor inertia [kg m^2] added to M's diagonal (a scalar sets every joint);
 joint_friction: apply b v + c sign(v) in rnea/aba (off by default);
-coulomb_smoothing eps [rad/s]: use c tanh(v / eps) instead of c sign(v) (0: exact sign).)doc")
+coulomb_smoothing eps [rad/s]: use c tanh(v / eps) instead of c sign(v) (0: exact sign).
+Values must be finite and >= 0 (ValueError naming the argument).)doc")
       .def_property_readonly("nq", [](const Model& s) { return s.nq; }, "Number of position coordinates.")
       .def_property_readonly("nv", [](const Model& s) { return s.nv; }, "Number of velocity coordinates.")
       .def_property_readonly("floating_base", [](const Model& s) { return s.floating_base; })
@@ -209,13 +233,15 @@ coulomb_smoothing eps [rad/s]: use c tanh(v / eps) instead of c sign(v) (0: exac
   py::class_<ModelBuilder>(m, "ModelBuilder", R"doc(
 Builds a Model link by link, without a URDF file.
 
-ModelBuilder(root="base", mass=0, com=[0, 0, 0], inertia=zeros(3, 3)) starts with the root link.)doc")
-      .def(py::init([](const std::string& root, double mass, const py::object& com, const py::object& inertia) {
+ModelBuilder(root="base", mass=0, com=[0, 0, 0], inertia=zeros(3, 3), repair_inertia=False) starts
+with the root link; repair_inertia as in Model.from_urdf (for every link added).)doc")
+      .def(py::init([](const std::string& root, double mass, const py::object& com, const py::object& inertia,
+                       bool repair_inertia) {
              return ModelBuilder(root, mass, com.is_none() ? Vec3::Zero() : to_vec3(com, "com"),
-                                 inertia.is_none() ? Mat3::Zero() : to_mat3(inertia, "inertia"));
+                                 inertia.is_none() ? Mat3::Zero() : to_mat3(inertia, "inertia"), repair_inertia);
            }),
            py::arg("root") = "base", py::arg("mass") = 0.0, py::arg("com") = py::none(),
-           py::arg("inertia") = py::none())
+           py::arg("inertia") = py::none(), py::arg("repair_inertia") = false)
       .def(
           "add_link",
           [](ModelBuilder& b, const std::string& name, const std::string& parent, const std::string& joint,

@@ -2,7 +2,7 @@
 // The CasADi twin (pyoptc/symbolic/aba.py) is the same code.
 #include "pyoptc/aba.hpp"
 
-#include <Eigen/Cholesky>
+#include <Eigen/Core>
 
 #include "pyoptc/errors.hpp"
 #include "pyoptc/friction.hpp"
@@ -28,6 +28,7 @@ void aba(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, c
     data.c[i] += joint_velocity_product(wp, vJ);
     data.w[i] = wp + vJ.w;
     const Inertia& I = model.I[i];
+    data.IC[i] = I;
     data.IA[i] = ArticulatedInertia(I);
     data.pA[i] = I.bias(data.w[i]);  // pA = (w x Io w, w x (w x h)) - fext
     if (fext) data.pA[i] -= fext[i];
@@ -37,25 +38,40 @@ void aba(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, c
     const int k0 = model.idx_v[i], nj = model.nv_joint[i];
     // U = IA S,  D = S^T U + armature,  u = tau - friction(v) - S^T pA
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> D(nj, nj);
+    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> rigid(nj);  // S_k^T IC S_k + armature_k
     for (int k = 0; k < nj; ++k) {
-      data.U[k0 + k] = data.IA[i] * model.S[k0 + k];
-      data.u[k0 + k] = tau[k0 + k] - friction_torque(model, k0 + k, v[k0 + k]) - dot(model.S[k0 + k], data.pA[i]);
+      const Motion& Sk = model.S[k0 + k];
+      data.U[k0 + k] = data.IA[i] * Sk;
+      data.u[k0 + k] = tau[k0 + k] - friction_torque(model, k0 + k, v[k0 + k]) - dot(Sk, data.pA[i]);
       for (int l = 0; l < nj; ++l) D(l, k) = dot(model.S[k0 + l], data.U[k0 + k]);
       D(k, k) += model.armature[k0 + k];
+      rigid[k] = dot(Sk, data.IC[i] * Sk) + model.armature[k0 + k];
+    }
+    // D = L diag(d) L^T, unpivoted (as symbolic/algebra.py:SPDInverse); Dinv = L^-T diag(1/d) L^-1
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> L(nj, nj);
+    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> d(nj);
+    L.setIdentity();
+    for (int j = 0; j < nj; ++j) {
+      d[j] = D(j, j);
+      for (int k = 0; k < j; ++k) d[j] -= L(j, k) * L(j, k) * d[k];
+      if (!(d[j] > singular_pivot_ratio * rigid[j]))
+        throw InvalidArgument("singular mass matrix at joint '" + model.joint_name[i] +
+                              "': the inertia it moves vanishes in some direction (a massless subtree, or a "
+                              "massless body whose child joint spins about the same axis)");
+      for (int r = j + 1; r < nj; ++r) {
+        double x = D(r, j);
+        for (int k = 0; k < j; ++k) x -= L(r, k) * L(j, k) * d[k];
+        L(r, j) = x / d[j];
+      }
     }
     Mat6& Dinv = data.Dinv[i];
-    bool positive = nj == 1 ? D(0, 0) > 0.0 : false;
     if (nj == 1) {
-      Dinv(0, 0) = 1.0 / D(0, 0);
+      Dinv(0, 0) = 1.0 / d[0];
     } else {
-      const Eigen::LLT<decltype(D)> llt(D);
-      positive = llt.info() == Eigen::Success;
-      Dinv.topLeftCorner(nj, nj) = llt.solve(decltype(D)::Identity(nj, nj));
+      decltype(L) Linv = decltype(L)::Identity(nj, nj);
+      L.triangularView<Eigen::UnitLower>().solveInPlace(Linv);
+      Dinv.topLeftCorner(nj, nj) = Linv.transpose() * d.cwiseInverse().asDiagonal() * Linv;
     }
-    if (!positive)
-      throw InvalidArgument("singular mass matrix at joint '" + model.joint_name[i] +
-                            "': the inertia it moves vanishes in some direction (a massless subtree, or a "
-                            "massless body whose child joint spins about the same axis)");
     const int p = model.parent[i];
     if (p < 0) continue;
     // Ia = IA - U D^-1 U^T,  pa = pA + Ia c + U D^-1 u
@@ -68,6 +84,7 @@ void aba(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, c
       }
     pa += Ia * data.c[i];
     data.IA[p] += transform_to_parent(data.Xup[i], Ia);
+    data.IC[p] += transform_to_parent(data.Xup[i], data.IC[i]);
     data.pA[p] += data.Xup[i].apply_transpose(pa);
   }
   // Pass 3, outward: accelerations.

@@ -12,10 +12,20 @@ namespace pyoptc {
 namespace {
 
 constexpr double inf = std::numeric_limits<double>::infinity();
+// Masses [kg], lengths [m] and inertias [kg m^2] beyond 1e50 describe no robot; refusing them
+// keeps every product of the recursions (m |r|^2 |v|^2 summed over the tree) far below the
+// double range (1.8e308), so a loaded model never gives inf or NaN dynamics.
+constexpr double max_magnitude = 1e50;
 
 std::string str(const Vec3& x) {
   std::ostringstream s;
   s << "[" << x.x() << ", " << x.y() << ", " << x.z() << "]";
+  return s.str();
+}
+
+std::string num(double x) {
+  std::ostringstream s;
+  s << x;
   return s.str();
 }
 
@@ -31,33 +41,78 @@ Mat3 rotation_from_rpy(const Vec3& rpy) {
       .toRotationMatrix();
 }
 
-void validate_inertial(const std::string& what, double mass, const Vec3& com, const Mat3& inertia,
-                       std::vector<std::string>& warnings) {
-  require(std::isfinite(mass), what + ": mass is not finite (" + std::to_string(mass) + ")");
-  require(mass >= 0.0, what + ": negative mass " + std::to_string(mass));
-  require(com.allFinite(), what + ": center of mass is not finite " + str(com));
-  require(inertia.allFinite(), what + ": inertia has non-finite entries");
-  const double scale = std::max(inertia.cwiseAbs().maxCoeff(), 1e-300);
-  require((inertia - inertia.transpose()).cwiseAbs().maxCoeff() <= 1e-12 * scale,
-          what + ": inertia matrix is not symmetric");
-  // Principal moments: non-negative and (physical bodies) satisfying I1 + I2 >= I3.
-  const Vec3 l = Eigen::SelfAdjointEigenSolver<Mat3>(inertia, Eigen::EigenvaluesOnly).eigenvalues();
-  const double tol = 1e-9 * scale;
-  require(l.minCoeff() >= -tol, what + ": inertia is not positive semi-definite (principal moments " +
-                                    str(l) + ")");
-  if (l[0] + l[1] < l[2] - 1e-6 * scale)
-    warnings.push_back(what + ": inertia violates the triangle inequality I1 + I2 >= I3 (principal moments " +
-                       str(l) + "): no physical rigid body has it");
+namespace {
+
+// The cone of physical principal moments: lambda = A d with d >= 0 the second moments of the
+// mass about the principal planes, A = [0 1 1; 1 0 1; 1 1 0] (so d_k = (l_i + l_j - l_k) / 2:
+// the triangle inequality, which implies lambda >= 0).
+Vec3 project_on_physical_moments(const Vec3& l) {
+  Mat3 A;
+  A << 0, 1, 1, 1, 0, 1, 1, 1, 0;
+  // Euclidean projection = non-negative least squares min |A d - l|, d >= 0: the best of the
+  // least-squares solutions on each subset of free d_k that is feasible (convex problem, 8 subsets).
+  Vec3 best = Vec3::Zero();
+  double best_residual = l.squaredNorm();  // d = 0
+  for (int subset = 1; subset < 8; ++subset) {
+    std::vector<int> free;
+    for (int k = 0; k < 3; ++k)
+      if (subset & (1 << k)) free.push_back(k);
+    Eigen::MatrixXd As(3, free.size());
+    for (size_t c = 0; c < free.size(); ++c) As.col(c) = A.col(free[c]);
+    const Eigen::VectorXd ds = As.colPivHouseholderQr().solve(l);
+    if (ds.minCoeff() < 0.0) continue;
+    const Vec3 lambda = As * ds;
+    const double residual = (lambda - l).squaredNorm();
+    if (residual < best_residual) best_residual = residual, best = lambda;
+  }
+  return best;
 }
 
-ModelBuilder::ModelBuilder(const std::string& root, double mass, const Vec3& com, const Mat3& inertia) {
+}  // namespace
+
+double inertia_tolerance(const Mat3& inertia) {
+  return 1e-9 * inertia.cwiseAbs().maxCoeff() + 1e-12;
+}
+
+Mat3 checked_inertia(const std::string& what, double mass, const Vec3& com, const Mat3& inertia, bool repair,
+                     std::vector<std::string>& warnings) {
+  require(std::isfinite(mass), what + ": mass is not finite (" + num(mass) + ")");
+  require(mass >= 0.0, what + ": negative mass " + num(mass));
+  require(com.allFinite(), what + ": center of mass is not finite " + str(com));
+  require(inertia.allFinite(), what + ": inertia has non-finite entries");
+  require(mass <= max_magnitude, what + ": mass " + num(mass) + " kg is beyond 1e50 (no physical robot)");
+  require(com.cwiseAbs().maxCoeff() <= max_magnitude, what + ": center of mass " + str(com) + " is beyond 1e50 m");
+  require(inertia.cwiseAbs().maxCoeff() <= max_magnitude, what + ": inertia entries beyond 1e50 kg m^2");
+  const double tol = inertia_tolerance(inertia);
+  require((inertia - inertia.transpose()).cwiseAbs().maxCoeff() <= tol, what + ": inertia matrix is not symmetric");
+  // Principal moments l (ascending): physical iff l1 + l2 >= l3 (which implies l >= 0).
+  const Eigen::SelfAdjointEigenSolver<Mat3> eig(0.5 * (inertia + inertia.transpose()));
+  const Vec3 l = eig.eigenvalues();
+  const bool psd = l[0] >= -tol, triangle = l[0] + l[1] >= l[2] - tol;
+  if (psd && triangle) return inertia;
+  if (repair) {
+    const Vec3 fixed = project_on_physical_moments(l);
+    warnings.push_back(what + ": inertia repaired (repair_inertia=True): principal moments " + str(l) + " -> " +
+                       str(fixed) + ", the nearest physical inertia");
+    return eig.eigenvectors() * fixed.asDiagonal() * eig.eigenvectors().transpose();
+  }
+  require(psd, what + ": inertia is not positive semi-definite (principal moments " + str(l) +
+                   "); no rigid body has it. Fix the URDF, or load with Model.from_urdf(..., repair_inertia=True) "
+                   "to project each such inertia onto the nearest physical one (with a warning per link)");
+  warnings.push_back(what + ": inertia violates the triangle inequality I1 + I2 >= I3 (principal moments " + str(l) +
+                     "): no physical rigid body has it (repair_inertia=True projects it onto the nearest one)");
+  return inertia;
+}
+
+ModelBuilder::ModelBuilder(const std::string& root, double mass, const Vec3& com, const Mat3& inertia,
+                           bool repair_inertia)
+    : repair_inertia_(repair_inertia) {
   require(!root.empty(), "the root link needs a name");
-  validate_inertial("link '" + root + "'", mass, com, inertia, warnings_);
   LinkSpec spec;
   spec.name = root;
   spec.mass = mass;
   spec.com = com;
-  spec.inertia = inertia;
+  spec.inertia = checked_inertia("link '" + root + "'", mass, com, inertia, repair_inertia_, warnings_);
   links_.push_back(spec);
   index_[root] = 0;
 }
@@ -70,8 +125,10 @@ void ModelBuilder::add_link(LinkSpec link) {
   if (link.joint_name.empty()) link.joint_name = link.parent + "_to_" + link.name;
   const std::string joint = "joint '" + link.joint_name + "'";
   require(!joint_names_.count(link.joint_name), "duplicate joint name '" + link.joint_name + "'");
-  validate_inertial(what, link.mass, link.com, link.inertia, warnings_);
+  link.inertia = checked_inertia(what, link.mass, link.com, link.inertia, repair_inertia_, warnings_);
   require(link.origin.E.allFinite() && link.origin.r.allFinite(), joint + ": origin is not finite");
+  require(link.origin.r.cwiseAbs().maxCoeff() <= max_magnitude, joint + ": origin " + str(link.origin.r) +
+                                                                     " is beyond 1e50 m");
   require((link.origin.E * link.origin.E.transpose() - Mat3::Identity()).cwiseAbs().maxCoeff() < 1e-9,
           joint + ": origin rotation is not orthonormal");
   if (link.joint != LinkJoint::fixed) {
@@ -99,6 +156,7 @@ void ModelBuilder::add_link(LinkSpec link) {
 
 std::shared_ptr<const Model> ModelBuilder::build(bool floating_base, const Vec3& gravity) const {
   require(gravity.allFinite(), "gravity is not finite " + str(gravity));
+  require(gravity.cwiseAbs().maxCoeff() <= max_magnitude, "gravity " + str(gravity) + " is beyond 1e50 m/s^2");
   auto model = std::make_shared<Model>();
   Model& m = *model;
   m.floating_base = floating_base;
@@ -175,7 +233,14 @@ std::shared_ptr<const Model> ModelBuilder::build(bool floating_base, const Vec3&
     }
     // I_body += X^T I_link X, with X : body frame -> link frame
     const Inertia I_body = transform_to_parent(X_body[l], Inertia::from_com(link.mass, link.com, link.inertia));
-    (body_of[l] < 0 ? m.root_inertia : m.I[body_of[l]]) += I_body;
+    Inertia& merged = body_of[l] < 0 ? m.root_inertia : m.I[body_of[l]];
+    merged += I_body;
+    // Each input is bounded, but merging through fixed joints multiplies them (m |r|^2).
+    require(X_body[l].E.allFinite() && X_body[l].r.allFinite() && std::isfinite(merged.m) && merged.h.allFinite() &&
+                merged.Io.allFinite(),
+            "link '" + link.name + "': merged through fixed joints into body '" +
+                (body_of[l] < 0 ? links_[0].name : m.body_name[body_of[l]]) +
+                "', its inertia or placement is not finite (numbers too large to combine)");
     m.frame_index[link.name] = static_cast<int>(m.frames.size());
     m.frames.push_back(Frame{link.name, body_of[l], X_body[l], link.mass});
   }

@@ -11,7 +11,7 @@ void configuration_rate(const Model& model, const ConstVec& q, const ConstVec& v
     }
     const Eigen::Quaterniond Q(q[iq + 6], q[iq + 3], q[iq + 4], q[iq + 5]);
     const Vec3 u = Q.vec(), w = v.segment<3>(iv + 3);
-    qdot.segment<3>(iq) = Q.normalized().toRotationMatrix() * v.segment<3>(iv);  // dp/dt = R v
+    qdot.segment<3>(iq) = unit_quaternion(q, iq + 3).toRotationMatrix() * v.segment<3>(iv);  // dp/dt = R v
     qdot.segment<3>(iq + 3) = 0.5 * (Q.w() * w + u.cross(w));                    // dQ/dt = Q (x) w / 2
     qdot[iq + 6] = -0.5 * u.dot(w);
   }
@@ -19,7 +19,7 @@ void configuration_rate(const Model& model, const ConstVec& q, const ConstVec& v
 
 void normalize_configuration(const Model& model, OutVec q) {
   for (int i = 0; i < model.n_bodies(); ++i)
-    if (model.joint_type[i] == JointType::free_flyer) q.segment<4>(model.idx_q[i] + 3).normalize();
+    if (model.joint_type[i] == JointType::free_flyer) q.segment<4>(model.idx_q[i] + 3) = unit_quaternion(q, model.idx_q[i] + 3).coeffs();
 }
 
 }  // namespace pyoptc

@@ -1,8 +1,12 @@
 // The only file that includes urdfdom: URDF -> LinkSpecs -> ModelBuilder.
 #include "pyoptc/urdf.hpp"
 
+#include <algorithm>
+#include <cctype>
+#include <cstring>
 #include <fstream>
 #include <mutex>
+#include <thread>
 #include <sstream>
 #include <unordered_map>
 #include <unordered_set>
@@ -17,16 +21,26 @@ namespace pyoptc {
 namespace {
 
 // Collects urdfdom's error messages so they reach the exception instead of stderr.
+// console_bridge has one handler for the whole process: messages logged by other threads
+// meanwhile (e.g. Pinocchio's own urdfdom) are not this parse's, and go to the handler that
+// was active before.
 struct CapturingHandler : console_bridge::OutputHandler {
+  std::thread::id parser = std::this_thread::get_id();
+  console_bridge::OutputHandler* previous = console_bridge::getOutputHandler();
   std::string errors;
-  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
-    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) errors += (errors.empty() ? "" : "; ") + text;
+  void log(const std::string& text, console_bridge::LogLevel level, const char* file, int line) override {
+    if (std::this_thread::get_id() != parser) {
+      if (previous) previous->log(text, level, file, line);
+    } else if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) {
+      errors += (errors.empty() ? "" : "; ") + text;
+    }
   }
 };
 
-std::mutex parser_mutex;  // console_bridge's handler is global
+std::mutex parser_mutex;  // one handler installed at a time
 
-urdf::ModelInterfaceSharedPtr parse(const std::string& xml) {
+// urdfdom's result, or the empty pointer and its messages in `errors`.
+urdf::ModelInterfaceSharedPtr try_parse(const std::string& xml, std::string& errors) {
   std::lock_guard<std::mutex> lock(parser_mutex);
   CapturingHandler handler;
   console_bridge::useOutputHandler(&handler);
@@ -37,9 +51,102 @@ urdf::ModelInterfaceSharedPtr parse(const std::string& xml) {
     handler.errors += std::string(handler.errors.empty() ? "" : "; ") + e.what();
   }
   console_bridge::restorePreviousOutputHandler();
+  errors = handler.errors.empty() && !robot ? "urdfdom could not parse it" : handler.errors;
   // urdfdom drops some malformed elements (e.g. a NaN <mass>) with only an error message.
-  if (!handler.errors.empty()) throw ModelError("invalid URDF: " + handler.errors);
-  if (!robot) throw ModelError("invalid URDF: " + (handler.errors.empty() ? "urdfdom could not parse it" : handler.errors));
+  if (!errors.empty()) robot.reset();
+  return robot;
+}
+
+// urdfdom's Link holds shared pointers to its children: releasing the root of a long chain
+// recurses once per link (a stack overflow at 5000 links on a 256 KiB thread stack). Cut the
+// tree first, so that each link is released on its own.
+struct ReleaseIteratively {
+  urdf::ModelInterfaceSharedPtr& robot;
+  ~ReleaseIteratively() {
+    if (!robot) return;
+    for (auto& entry : robot->links_) {
+      entry.second->child_links.clear();
+      entry.second->child_joints.clear();
+      entry.second->parent_joint.reset();
+    }
+    robot->root_link_.reset();
+    robot.reset();
+  }
+};
+
+constexpr int max_xml_depth = 100;  // a URDF nests about 6 levels (robot/link/visual/geometry/mesh)
+
+// A linear scan of the XML text before TinyXML sees it: bounds the nesting depth (TinyXML's
+// cost grows with the square of it) and finds the geometry, which dynamics never reads: the
+// <visual> and <collision> elements of links and the <material>s of the robot, as spans
+// [begin, end) of the text. Malformed XML is left to urdfdom to report.
+std::vector<std::pair<size_t, size_t>> scan_xml(const std::string& xml) {
+  std::vector<std::pair<size_t, size_t>> geometry;
+  std::vector<std::string> open;  // names of the enclosing elements
+  size_t geometry_begin = 0, geometry_depth = 0;
+  const auto skip_past = [&](size_t from, const char* end) {
+    const size_t at = xml.find(end, from);
+    return at == std::string::npos ? xml.size() : at + std::strlen(end);
+  };
+  const auto line_of = [&](size_t at) { return std::to_string(1 + std::count(xml.begin(), xml.begin() + at, '\n')); };
+  size_t i = 0;
+  while ((i = xml.find('<', i)) != std::string::npos) {
+    const size_t tag = i;
+    if (xml.compare(i, 4, "<!--") == 0) { i = skip_past(i + 4, "-->"); continue; }
+    if (xml.compare(i, 9, "<![CDATA[") == 0) { i = skip_past(i + 9, "]]>"); continue; }
+    if (xml.compare(i, 2, "<?") == 0) { i = skip_past(i + 2, "?>"); continue; }
+    if (xml.compare(i, 2, "<!") == 0) { i = skip_past(i + 2, ">"); continue; }
+    const bool closing = xml.compare(i, 2, "</") == 0;
+    size_t j = i + (closing ? 2 : 1);
+    const size_t name_begin = j;
+    while (j < xml.size() && !std::isspace(static_cast<unsigned char>(xml[j])) && xml[j] != '>' && xml[j] != '/') ++j;
+    const std::string name = xml.substr(name_begin, j - name_begin);
+    char quote = 0;  // the end of the tag, outside quoted attribute values
+    for (; j < xml.size(); ++j) {
+      if (quote) { if (xml[j] == quote) quote = 0; }
+      else if (xml[j] == '"' || xml[j] == '\'') quote = xml[j];
+      else if (xml[j] == '>') break;
+    }
+    if (j >= xml.size()) break;
+    i = j + 1;
+    const bool geometry_tag = (open.size() == 2 && open[0] == "robot" && open[1] == "link" &&
+                               (name == "visual" || name == "collision")) ||
+                              (open.size() == 1 && open[0] == "robot" && name == "material");
+    if (closing) {
+      if (open.empty()) continue;
+      open.pop_back();
+      if (geometry_depth && open.size() + 1 == geometry_depth) geometry.emplace_back(geometry_begin, i), geometry_depth = 0;
+    } else if (xml[j - 1] == '/') {  // <empty/>
+      if (geometry_tag && !geometry_depth) geometry.emplace_back(tag, i);
+    } else {
+      if (geometry_tag && !geometry_depth) geometry_begin = tag, geometry_depth = open.size() + 1;
+      open.push_back(name);
+      if (static_cast<int>(open.size()) > max_xml_depth)
+        throw ModelError("invalid URDF: XML elements nested deeper than " + std::to_string(max_xml_depth) +
+                         " levels (at line " + line_of(tag) + ", <" + name + ">); a URDF needs about 6");
+    }
+  }
+  return geometry;
+}
+
+// Parses the URDF. Defects only in the geometry (an unknown geometry type, a mesh scale of 4
+// numbers, an undefined material) do not stop loading: the file is parsed again without its
+// geometry, and urdfdom's complaint becomes a warning.
+urdf::ModelInterfaceSharedPtr parse(const std::string& xml, std::vector<std::string>& warnings) {
+  const auto geometry = scan_xml(xml);
+  std::string errors;
+  urdf::ModelInterfaceSharedPtr robot = try_parse(xml, errors);
+  if (robot) return robot;
+  if (geometry.empty()) throw ModelError("invalid URDF: " + errors);
+  std::string dynamics_only;
+  size_t from = 0;
+  for (const auto& [begin, end] : geometry) dynamics_only.append(xml, from, begin - from), from = end;
+  dynamics_only.append(xml, from, std::string::npos);
+  std::string errors_without_geometry;
+  robot = try_parse(dynamics_only, errors_without_geometry);
+  if (!robot) throw ModelError("invalid URDF: " + errors_without_geometry);
+  warnings.push_back("URDF geometry ignored (<visual>, <collision>, <material>: dynamics does not use them): "
+                     "urdfdom refused " + errors);
   return robot;
 }
 
@@ -91,9 +198,10 @@ LinkJoint joint_kind(const urdf::Joint& joint) {
 
 }  // namespace
 
-std::shared_ptr<const Model> model_from_urdf(const std::string& path_or_xml, bool floating_base,
-                                             const Vec3& gravity) {
-  const urdf::ModelInterfaceSharedPtr robot = parse(read_source(path_or_xml));
+std::shared_ptr<const Model> model_from_urdf(const std::string& path_or_xml, const UrdfOptions& options) {
+  std::vector<std::string> warnings;
+  urdf::ModelInterfaceSharedPtr robot = parse(read_source(path_or_xml), warnings);
+  const ReleaseIteratively release{robot};
   const urdf::LinkConstSharedPtr root = robot->getRoot();
   if (!root) throw ModelError("invalid URDF: no root link");
 
@@ -101,7 +209,8 @@ std::shared_ptr<const Model> model_from_urdf(const std::string& path_or_xml, boo
   Vec3 com;
   Mat3 inertia;
   read_inertial(*root, mass, com, inertia);
-  ModelBuilder builder(root->name, mass, com, inertia);
+  ModelBuilder builder(root->name, mass, com, inertia, options.repair_inertia);
+  for (std::string& w : warnings) builder.warn(std::move(w));
 
   // Every link has at most one parent joint (else the graph has a loop or a shared child).
   std::unordered_map<std::string, std::string> parent_joint_of;
@@ -144,7 +253,19 @@ std::shared_ptr<const Model> model_from_urdf(const std::string& path_or_xml, boo
     if (!visited.count(name))
       throw ModelError("invalid URDF: link '" + name + "' is not connected to the root link '" + root->name +
                        "' (a cycle or a second tree)");
-  return builder.build(floating_base, gravity);
+  std::shared_ptr<const Model> model = builder.build(options.floating_base, options.gravity);
+  if (!options.joint_friction) return model;
+  ModelChanges changes;
+  changes.joint_friction = true;
+  return with_parameters(*model, changes);
+}
+
+std::shared_ptr<const Model> model_from_urdf(const std::string& path_or_xml, bool floating_base,
+                                             const Vec3& gravity) {
+  UrdfOptions options;
+  options.floating_base = floating_base;
+  options.gravity = gravity;
+  return model_from_urdf(path_or_xml, options);
 }
 
 }  // namespace pyoptc

@@ -13,14 +13,35 @@ need only angular velocities:
 
 a_i = Xup a_p + S qdd + c_i and f_i = IA_i a_i + pA_i hold as before, so the articulated-body
 recursion is unchanged and the joint accelerations are identical.
+
+Singular mass matrices are decided as in C++ (cpp/include/pyoptc/aba.hpp): with the joint's
+D = S^T IA S + armature = L diag(d) L^T, M(q) is singular when a pivot d_k <= SINGULAR_PIVOT_RATIO
+(S_k^T IC S_k + armature_k), IC the composite inertia of the joint's subtree locked rigid. When the
+pivots are numbers (numeric q, or a leaf body) aba raises the C++ ValueError naming the joint. In a
+graph built on symbols the pivots are symbolic: ``data.pivot_ratio[i]`` then holds the smallest
+d_k / (S_k^T IC S_k + armature_k) of each joint as an expression, and a numeric evaluation is
+checked with :func:`check_mass_matrix` (numeric q), which raises that same ValueError.
 """
 
 from __future__ import annotations
 
+import casadi as cs
+
+from .. import _core
 from . import algebra as al
 from .friction import friction_torque
 from .joint import joint_placement, joint_velocity, joint_velocity_product
 from .spatial import ArticulatedInertia, Motion, centripetal, dot, transform_to_parent
+
+SINGULAR_PIVOT_RATIO = _core.SINGULAR_PIVOT_RATIO  # the C++ threshold (aba.hpp: singular_pivot_ratio)
+
+
+def singular_mass_matrix(model, i):
+    """The ValueError aba raises (in C++ too) when the mass matrix is singular at body i's joint."""
+    return ValueError(
+        f"singular mass matrix at joint '{model.joint_name[i]}': the inertia it moves vanishes in some "
+        "direction (a massless subtree, or a massless body whose child joint spins about the same axis)"
+    )
 
 
 def aba(model, data, q, v, tau, fext=None):
@@ -39,6 +60,7 @@ def aba(model, data, q, v, tau, fext=None):
             data.c[i] = Motion(al.ZERO3, data.Xup[i].rotate(wwr)) + joint_velocity_product(wp, vJ)
         data.v[i] = Motion(al.vadd(wp, vJ.w))  # angular part only (the linear one drops out)
         I = model.I[i]
+        data.IC[i] = I
         data.IA[i] = ArticulatedInertia.from_inertia(I)
         data.pA[i] = I.bias(data.v[i].w)  # pA = (w x Io w, w x (w x h)) - fext
         if fext is not None:
@@ -52,14 +74,14 @@ def aba(model, data, q, v, tau, fext=None):
             data.U[k] = data.IA[i] * model.S[k]
             data.u[k] = al.sub(al.sub(tau[k], friction_torque(model, k, v[k])), dot(model.S[k], data.pA[i]))
         D = [[dot(model.S[l], data.U[k]) for k in dofs] for l in dofs]
+        rigid = [al.add(dot(model.S[k], data.IC[i] * model.S[k]), model.armature[k]) for k in dofs]
         for k in range(nj):
             D[k][k] = al.add(D[k][k], model.armature[k0 + k])
-        if any(al.is_number(D[k][k]) and not D[k][k] > 0.0 for k in range(nj)):
-            raise ValueError(
-                f"singular mass matrix at joint '{model.joint_name[i]}': the inertia it moves vanishes in some "
-                "direction (a massless subtree, or a massless body whose child joint spins about the same axis)"
-            )
-        data.Dinv[i] = al.SPDInverse(D)
+        # D = L diag(d) L^T; singular when a pivot d_k <= SINGULAR_PIVOT_RATIO (S_k^T IC S_k + armature_k)
+        floor = [al.mul(SINGULAR_PIVOT_RATIO, r) for r in rigid]
+        data.Dinv[i] = al.SPDInverse(D, floor, lambda: singular_mass_matrix(model, i))
+        ratios = [d_k if al.is_number(r) and r == 0.0 else al.div(d_k, r) for d_k, r in zip(data.Dinv[i].d, rigid)]
+        data.pivot_ratio[i] = min(ratios) if all(map(al.is_number, ratios)) else cs.mmin(al.column(ratios))
         p = model.parent[i]
         if p < 0:
             continue
@@ -71,6 +93,7 @@ def aba(model, data, q, v, tau, fext=None):
             pa = pa + Uk * Du_k
         pa = pa + Ia * data.c[i]
         data.IA[p] = data.IA[p] + transform_to_parent(data.Xup[i], Ia)
+        data.IC[p] = data.IC[p] + transform_to_parent(data.Xup[i], data.IC[i])
         data.pA[p] = data.pA[p] + data.Xup[i].apply_transpose(pa)
     # Pass 3, outward: accelerations.
     a = [None] * model.nv
@@ -86,3 +109,20 @@ def aba(model, data, q, v, tau, fext=None):
         for k in dofs:
             data.a[i] = data.a[i] + model.S[k] * a[k]
     return a
+
+
+def check_mass_matrix(model, q):
+    """Raise aba's ValueError (the C++ one, naming the joint) if M(q) is singular, for numeric q (nq,).
+
+    model: a pyoptc.Model or a SymbolicModel. The check numeric evaluations of a graph built on
+    symbolic q need (the pivots in the graph are expressions): the same recursion on numbers, whose
+    pivots are then numbers tested against SINGULAR_PIVOT_RATIO exactly as in C++."""
+    from .data import Data
+    from .model import SymbolicModel
+
+    m = model if isinstance(model, SymbolicModel) else SymbolicModel(model)
+    q = [float(x) for x in q]
+    if len(q) != m.nq:
+        raise ValueError(f"q has {len(q)} entries, expected nq = {m.nq}")
+    zeros = [0.0] * m.nv
+    aba(m, Data(m), q, zeros, zeros)

@@ -287,15 +287,20 @@ class SPDInverse:
     ``inv.solve(b)`` = D^-1 b by substitution (n^2 operations); ``inv[k][l]`` an explicit entry.
     For n = 1 this is 1 / D."""
 
-    def __init__(self, D):
+    def __init__(self, D, floor=None, singular=None):
+        """floor: per pivot, the largest value that counts as singular (default 0); singular():
+        the exception raised when a numeric pivot is at most its numeric floor (default a
+        ValueError "not positive definite"). The pivots are kept in ``d``."""
         n = len(D)
+        floor = [0.0] * n if floor is None else floor
         L = [[0.0] * n for _ in range(n)]
         LD = [[0.0] * n for _ in range(n)]  # L[i][k] d[k]
         self.invd = [None] * n
+        self.d = [None] * n  # the pivots, D = L diag(d) L^T
         for j in range(n):
-            dj = sub(D[j][j], dot(L[j][:j], LD[j][:j]))
-            if is_number(dj) and not dj > 0.0:
-                raise ValueError(f"matrix is not positive definite (pivot {j} is {dj})")
+            dj = self.d[j] = sub(D[j][j], dot(L[j][:j], LD[j][:j]))
+            if is_number(dj) and is_number(floor[j]) and not dj > floor[j]:
+                raise singular() if singular else ValueError(f"matrix is not positive definite (pivot {j} is {dj})")
             self.invd[j] = div(1.0, dj)
             for i in range(j + 1, n):
                 LD[i][j] = sub(D[i][j], dot(L[i][:j], LD[j][:j]))

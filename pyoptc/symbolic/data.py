@@ -23,5 +23,6 @@ class Data:
         self.IC = [None] * nb
         self.IA = [None] * nb
         self.Dinv = [None] * nb
+        self.pivot_ratio = [None] * nb  # aba: smallest pivot of D / rigid-body inertia, per joint
         self.U = [None] * nv
         self.u = [None] * nv

@@ -51,9 +51,16 @@ def joint_placement(model, i, q):
 
 
 def quaternion_rotation(quat):
-    """Rotation matrix of the quaternion [x, y, z, w], normalized (as Eigen's normalized()):
-    the unit-quaternion formula with 2 replaced by 2 / |q|^2 (no square root)."""
-    x, y, z, w = quat
+    """Rotation matrix of the quaternion [x, y, z, w], normalized (as joint.hpp:unit_quaternion):
+    the unit-quaternion formula with 2 replaced by 2 / |q|^2 (no square root), after dividing q
+    by its largest entry so that |q|^2 neither overflows (entries > 1e154) nor underflows. R is
+    homogeneous of degree 0 in q, so the division changes neither R nor its derivatives."""
+    if all(al.is_number(c) for c in quat):
+        big = max(abs(c) for c in quat)
+        x, y, z, w = (c / big for c in quat) if big > 0.0 else quat
+    else:
+        big = cs.fmax(cs.fmax(cs.fabs(quat[0]), cs.fabs(quat[1])), cs.fmax(cs.fabs(quat[2]), cs.fabs(quat[3])))
+        x, y, z, w = (c / big for c in quat)
     s = 2.0 / (x * x + y * y + z * z + w * w)
     xs, ys, zs = x * s, y * s, z * s
     wx, wy, wz = w * xs, w * ys, w * zs

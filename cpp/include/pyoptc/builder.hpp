@@ -30,28 +30,43 @@ struct LinkSpec {
 
 class ModelBuilder {
  public:
+  // repair_inertia: replace each non-physical link inertia by the nearest physical one (see
+  // checked_inertia) instead of throwing, with a warning per link.
   explicit ModelBuilder(const std::string& root = "base", double mass = 0.0,
-                        const Vec3& com = Vec3::Zero(), const Mat3& inertia = Mat3::Zero());
+                        const Vec3& com = Vec3::Zero(), const Mat3& inertia = Mat3::Zero(),
+                        bool repair_inertia = false);
   // Adds a link and the joint to its (already added) parent; throws on bad input.
   void add_link(LinkSpec link);
   std::shared_ptr<const Model> build(bool floating_base, const Vec3& gravity) const;
   const std::vector<LinkSpec>& links() const { return links_; }
+  // A note for Model::warnings (e.g. an ignored URDF element).
+  void warn(std::string message) { warnings_.push_back(std::move(message)); }
 
  private:
   std::vector<LinkSpec> links_;  // links_[0] is the root
   std::unordered_map<std::string, int> index_;
   std::unordered_map<std::string, int> joint_names_;
   std::vector<std::string> warnings_;
+  bool repair_inertia_ = false;
 };
 
 // R = Rz(yaw) Ry(pitch) Rx(roll), the URDF convention.
 Mat3 rotation_from_rpy(const Vec3& rpy);
 
-// Checks mass >= 0, inertia symmetric positive semi-definite, everything finite (throws
-// ModelError), and the triangle inequality I1 + I2 >= I3 of physical bodies: its violation
-// (common in CAD-exported URDFs, harmless to the algorithms) goes to `warnings`.
-// `what` names the link in messages.
-void validate_inertial(const std::string& what, double mass, const Vec3& com, const Mat3& inertia,
-                       std::vector<std::string>& warnings);
+// Tolerance of the inertia checks [kg m^2]: 1e-9 of the largest entry plus an absolute floor of
+// 1e-12 (the inertia of a 1 mg, 1 mm part), so that round-off (an inertia of zero with a 1e-20
+// product, Io - m c c^T of a point mass) is never an error.
+double inertia_tolerance(const Mat3& inertia);
+
+// Checks mass >= 0, everything finite and below 1e50 (SI), the inertia symmetric and positive
+// semi-definite (throws ModelError naming `what`). Principal moments violating the triangle
+// inequality I1 + I2 >= I3 of physical bodies (common in CAD-exported URDFs, harmless to the
+// algorithms) only add to `warnings`. Returns the inertia; with `repair`, a non-physical one
+// (either defect) is replaced, with a warning, by its projection R diag(l') R^T: the same
+// principal axes R, and l' the Euclidean projection of the principal moments onto the cone of
+// physical moments {l_i + l_j >= l_k} (which implies l' >= 0), i.e. the nearest physical inertia
+// in the Frobenius norm.
+Mat3 checked_inertia(const std::string& what, double mass, const Vec3& com, const Mat3& inertia, bool repair,
+                     std::vector<std::string>& warnings);
 
 }  // namespace pyoptc

@@ -11,6 +11,16 @@ namespace pyoptc {
 using ConstVec = Eigen::Ref<const Eigen::VectorXd>;
 using OutVec = Eigen::Ref<Eigen::VectorXd>;
 
+// The unit quaternion of q[iq .. iq + 4) = [qx qy qz qw] (any non-zero length): divided by its
+// largest entry before normalizing, so the squared norm neither overflows (entries > 1e154) nor
+// underflows (< 1e-154). The CasADi twin is symbolic/joint.py:quaternion_rotation.
+inline Eigen::Quaterniond unit_quaternion(const ConstVec& q, int iq) {
+  Eigen::Vector4d c = q.segment<4>(iq);  // Eigen's coefficient order is also x y z w
+  const double s = c.cwiseAbs().maxCoeff();
+  if (s > 0.0) c /= s;
+  return Eigen::Quaterniond(c.normalized());
+}
+
 // Xup = XJ(q_i) Xtree_i : parent body frame -> body i at configuration q.
 inline Transform joint_placement(const Model& model, int i, const ConstVec& q) {
   const Transform& Xtree = model.Xtree[i];
@@ -35,8 +45,7 @@ inline Transform joint_placement(const Model& model, int i, const ConstVec& q) {
     case JointType::prismatic:  // XJ = (1, u q)
       return {Xtree.E, Xtree.r + Xtree.E.transpose() * (model.axis[i] * q[iq])};
     case JointType::free_flyer: {  // q = [x y z qx qy qz qw]: base pose in the parent (world)
-      const Eigen::Quaterniond quat(q[iq + 6], q[iq + 3], q[iq + 4], q[iq + 5]);
-      return Transform::from_pose(quat.normalized().toRotationMatrix(), q.segment<3>(iq)) * Xtree;
+      return Transform::from_pose(unit_quaternion(q, iq + 3).toRotationMatrix(), q.segment<3>(iq)) * Xtree;
     }
   }
   return {};

@@ -1,6 +1,8 @@
 #pragma once
 // The kinematic-tree model: immutable once built (see builder.hpp), shared freely between threads.
 #include <limits>
+#include <memory>
+#include <optional>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -63,5 +65,18 @@ struct Model {
   int frame_id(const std::string& name) const;
   double total_mass() const;
 };
+
+// Parameters that may differ in a copy of an immutable model (with_parameters); unset ones
+// keep the model's value.
+struct ModelChanges {
+  std::optional<Vec3> gravity;                             // [m/s^2], finite
+  std::optional<Eigen::VectorXd> damping, friction, armature;  // (nv,), finite and >= 0
+  std::optional<bool> joint_friction;                      // apply damping and friction in rnea/aba
+  std::optional<double> coulomb_smoothing;                 // eps >= 0 [rad/s], finite
+};
+
+// A copy of `model` with `changes` applied; throws InvalidArgument naming a bad value. The
+// free-flyer's 6 coordinates of damping, friction and armature stay 0 (no motor drives them).
+std::shared_ptr<const Model> with_parameters(const Model& model, const ModelChanges& changes);
 
 }  // namespace pyoptc

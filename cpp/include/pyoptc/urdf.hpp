@@ -6,8 +6,17 @@
 
 namespace pyoptc {
 
+struct UrdfOptions {
+  bool floating_base = false;     // add a free-flyer root joint
+  Vec3 gravity{0.0, 0.0, -9.81};  // [m/s^2], world frame
+  bool joint_friction = false;    // apply the URDF <dynamics damping= friction=> in rnea/aba
+  bool repair_inertia = false;    // project non-physical inertias (ModelBuilder, checked_inertia)
+};
+
 // Loads a URDF (a file path or the XML text itself) with urdfdom.
-// Throws ModelError naming the problem (urdfdom's own message included).
+// Throws ModelError naming the problem (urdfdom's own message included). Defects only in the
+// geometry (<visual>, <collision>, <material>), which dynamics does not read, become a warning.
+std::shared_ptr<const Model> model_from_urdf(const std::string& path_or_xml, const UrdfOptions& options);
 std::shared_ptr<const Model> model_from_urdf(const std::string& path_or_xml, bool floating_base,
                                              const Vec3& gravity);
 
