@@ -7,7 +7,7 @@ import os
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['JointController', 'Model', 'ModelBuilder', 'TorqueSource', 'URDFError', 'aba', 'center_of_mass', 'crba', 'frame_jacobian', 'frame_pose', 'gravity', 'kinetic_energy', 'nonlinear_effects', 'potential_energy', 'rnea']
+__all__: list[str] = ['JointController', 'Model', 'ModelBuilder', 'SINGULAR_PIVOT_RATIO', 'TorqueSource', 'URDFError', 'aba', 'center_of_mass', 'crba', 'frame_jacobian', 'frame_pose', 'gravity', 'kinetic_energy', 'nonlinear_effects', 'potential_energy', 'rnea']
 class URDFError(ValueError):
     pass
 class Model:
@@ -18,13 +18,21 @@ class Model:
     the parent body; every URDF link remains a frame (frame_names).
     """
     @staticmethod
-    def from_urdf(path_or_xml: str | os.PathLike[str], floating_base: bool = False, gravity: numpy.typing.ArrayLike = None, joint_friction: bool = False) -> Model:
+    def from_urdf(path_or_xml: str | os.PathLike[str], floating_base: bool = False, gravity: numpy.typing.ArrayLike = None, joint_friction: bool = False, repair_inertia: bool = False) -> Model:
         """
-        Load a URDF file (path) or URDF XML text.
+        Load a URDF file (path, str or bytes) or URDF XML text (str or bytes, UTF-8).
         
         floating_base: add a free-flyer root joint (q += 7 [x y z qx qy qz qw], v += 6 [linear, angular] in the base frame).
         gravity: (3,) [m/s^2] in the world frame, default [0, 0, -9.81].
         joint_friction: apply the URDF <dynamics damping= friction=> (viscous, Coulomb) in rnea/aba.
+        repair_inertia: a link inertia that no rigid body can have (a negative principal moment, or
+          principal moments I1 + I2 < I3) is replaced by the nearest physical one: same principal axes,
+          principal moments projected (Euclidean) onto the physical cone {I_i + I_j >= I_k} (so >= 0),
+          the nearest valid inertia in the Frobenius norm; one warning per repaired link in
+          model.warnings. Without it a negative principal moment is an error, a triangle violation a
+          warning. Round-off (|negative moment| <= 1e-9 max|I| + 1e-12 kg m^2) is accepted as is.
+        Geometry is not read: a file whose only defects are in <visual>, <collision> or <material>
+        (e.g. an unknown geometry type) loads, with a warning naming what urdfdom refused.
         Raises URDFError (a ValueError) naming the problem for malformed or non-physical files.
         """
     def __repr__(self) -> str:
@@ -37,6 +45,7 @@ class Model:
         armature (nv,) rotor inertia [kg m^2] added to M's diagonal (a scalar sets every joint);
         joint_friction: apply b v + c sign(v) in rnea/aba (off by default);
         coulomb_smoothing eps [rad/s]: use c tanh(v / eps) instead of c sign(v) (0: exact sign).
+        Values must be finite and >= 0 (ValueError naming the argument).
         """
     def frame_body(self, frame: str) -> int:
         """
@@ -210,9 +219,10 @@ class ModelBuilder:
     """
     Builds a Model link by link, without a URDF file.
     
-    ModelBuilder(root="base", mass=0, com=[0, 0, 0], inertia=zeros(3, 3)) starts with the root link.
+    ModelBuilder(root="base", mass=0, com=[0, 0, 0], inertia=zeros(3, 3), repair_inertia=False) starts
+    with the root link; repair_inertia as in Model.from_urdf (for every link added).
     """
-    def __init__(self, root: str = 'base', mass: typing.SupportsFloat | typing.SupportsIndex = 0.0, com: numpy.typing.ArrayLike = None, inertia: numpy.typing.ArrayLike = None) -> None:
+    def __init__(self, root: str = 'base', mass: typing.SupportsFloat | typing.SupportsIndex = 0.0, com: numpy.typing.ArrayLike = None, inertia: numpy.typing.ArrayLike = None, repair_inertia: bool = False) -> None:
         ...
     def add_link(self, name: str, parent: str, joint: str = 'fixed', axis: numpy.typing.ArrayLike = [0.0, 0.0, 1.0], origin: numpy.typing.ArrayLike = None, xyz: numpy.typing.ArrayLike = None, rpy: numpy.typing.ArrayLike = None, mass: typing.SupportsFloat | typing.SupportsIndex = 0.0, com: numpy.typing.ArrayLike = None, inertia: numpy.typing.ArrayLike = None, joint_name: str = '', lower: typing.SupportsFloat | typing.SupportsIndex = ..., upper: typing.SupportsFloat | typing.SupportsIndex = ..., velocity: typing.SupportsFloat | typing.SupportsIndex = ..., effort: typing.SupportsFloat | typing.SupportsIndex = ..., damping: typing.SupportsFloat | typing.SupportsIndex = 0.0, friction: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
         """
@@ -285,7 +295,11 @@ def nonlinear_effects(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.A
     """
 def potential_energy(model: Model, q: numpy.typing.ArrayLike) -> float:
     """
-    Gravitational potential energy -sum m g . c [J] of all links.
+    Gravitational potential energy U = -sum m g . c [J] of all links.
+    
+    All links count, the fixed root link and the links fixed to it included (as in center_of_mass and
+    total_mass): with a fixed base they add the constant -m_root g . c_root, the difference from
+    Pinocchio's computePotentialEnergy, which leaves out the links fixed to the world.
     """
 def rnea(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, a: numpy.typing.ArrayLike, fext: dict[str, numpy.typing.ArrayLike] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """
@@ -294,3 +308,4 @@ def rnea(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, a: 
     q (nq,), v (nv,), a (nv,) — or (N, nq), (N, nv), (N, nv) for N states. Returns tau (nv,) or (N, nv) [N m | N].
     fext: optional {link name: wrench (6,) [fx, fy, fz, tx, ty, tz] acting on that link at its origin, in its frame}.
     """
+SINGULAR_PIVOT_RATIO: float = 1e-12
