@@ -106,7 +106,7 @@ void check_configuration(const Model& model, const Input& q) {
   const long N = q.batch < 0 ? 1 : q.batch;
   for (long i = 0; i < N; ++i)
     if (q.row(i).segment<4>(3).stableNorm() < 1e-12)  // stableNorm: no overflow for entries > 1e154
-      throw InvalidArgument("q: the base quaternion q[3:7] = [qx, qy, qz, qw] is zero" +
+      throw InvalidArgument("q: the base quaternion q[3:7] = [qx, qy, qz, qw] is zero (norm below 1e-12)" +
                             (q.batch < 0 ? std::string() : " in row " + std::to_string(i)));
 }
 
