@@ -278,11 +278,18 @@ def test_long_chain_in_a_small_stack_thread():
             m = pyoptc.Model.from_urdf(xml)
             q = np.full(m.nq, 0.01)
             result.append((m.nv, float(np.sum(pyoptc.aba(m, q, q, q)))))
+            # refused after urdfdom built the tree: released without recursion too
+            for bad in [xml.replace('<mass value="1.0"/>', '<mass value="nan"/>'),
+                        xml.replace('<inertia ixx="0.01"', '<inertia ixx="-1"')]:
+                try:
+                    pyoptc.Model.from_urdf(bad)
+                except pyoptc.URDFError as e:
+                    result.append(type(e).__name__)
         threading.stack_size(256 * 1024)
         t = threading.Thread(target=load); t.start(); t.join()
-        print(result[0][0], np.isfinite(result[0][1]))
+        print(result[0][0], np.isfinite(result[0][1]), *result[1:])
     """)
-    assert out.split() == ["5000", "True"]
+    assert out.split() == ["5000", "True", "URDFError", "URDFError"]
 
 
 @pytest.mark.parametrize("kind", ["chain", "tree"])

@@ -37,6 +37,25 @@ struct CapturingHandler : console_bridge::OutputHandler {
   }
 };
 
+// urdfdom's Link holds shared pointers to its children: releasing the root of a long chain
+// recurses once per link (a stack overflow at 5000 links on a 256 KiB thread stack). Cut the
+// tree first, so that each link is released on its own.
+void release_iteratively(urdf::ModelInterfaceSharedPtr& robot) {
+  if (!robot) return;
+  for (auto& entry : robot->links_) {
+    entry.second->child_links.clear();
+    entry.second->child_joints.clear();
+    entry.second->parent_joint.reset();
+  }
+  robot->root_link_.reset();
+  robot.reset();
+}
+
+struct ReleaseIteratively {
+  urdf::ModelInterfaceSharedPtr& robot;
+  ~ReleaseIteratively() { release_iteratively(robot); }
+};
+
 std::mutex parser_mutex;  // one handler installed at a time
 
 // urdfdom's result, or the empty pointer and its messages in `errors`.
@@ -53,26 +72,9 @@ urdf::ModelInterfaceSharedPtr try_parse(const std::string& xml, std::string& err
   console_bridge::restorePreviousOutputHandler();
   errors = handler.errors.empty() && !robot ? "urdfdom could not parse it" : handler.errors;
   // urdfdom drops some malformed elements (e.g. a NaN <mass>) with only an error message.
-  if (!errors.empty()) robot.reset();
+  if (!errors.empty()) release_iteratively(robot);
   return robot;
 }
-
-// urdfdom's Link holds shared pointers to its children: releasing the root of a long chain
-// recurses once per link (a stack overflow at 5000 links on a 256 KiB thread stack). Cut the
-// tree first, so that each link is released on its own.
-struct ReleaseIteratively {
-  urdf::ModelInterfaceSharedPtr& robot;
-  ~ReleaseIteratively() {
-    if (!robot) return;
-    for (auto& entry : robot->links_) {
-      entry.second->child_links.clear();
-      entry.second->child_joints.clear();
-      entry.second->parent_joint.reset();
-    }
-    robot->root_link_.reset();
-    robot.reset();
-  }
-};
 
 constexpr int max_xml_depth = 100;  // a URDF nests about 6 levels (robot/link/visual/geometry/mesh)
 
