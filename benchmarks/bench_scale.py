@@ -3,7 +3,9 @@
     .venv/bin/python benchmarks/bench_scale.py [--sizes 100 200 500 1000 2000 5000] [--repeat 20]
 
 Both algorithms are O(n): the fitted exponent p of time ~ n^p (least squares on log-log)
-should be close to 1. Times are per call (batched calls of `--batch` states, GIL released,
+should be close to 1. It is also fitted below and above n = 1000, where the per-thread workspace
+and the model (about 1 kB per body) outgrow the core's L2 cache: the step between the two
+ranges is the memory hierarchy, not the algorithm. Times are per call (batched calls of `--batch` states, GIL released,
 divided by the batch size, so the Python call overhead does not flatten small n). Also loads
 the chain URDF of the largest n and reports the load time.
 """
@@ -65,10 +67,16 @@ def main():
             times["rnea"].append(per_call(lambda: pyoptc.rnea(m, q, v, a), args.repeat) / B)
             times["aba"].append(per_call(lambda: pyoptc.aba(m, q, v, tau), args.repeat) / B)
             print(f"{kind:<6} {n:>6} {times['rnea'][-1] * 1e6:>11.1f} {times['aba'][-1] * 1e6:>11.1f}")
-        logn = np.log(args.sizes)
+        sizes = np.array(args.sizes)
         for name, t in times.items():
-            p = np.polyfit(logn, np.log(t), 1)[0]
-            print(f"{kind}: {name} time ~ n^{p:.3f} for n = {args.sizes[0]}..{args.sizes[-1]}")
+            t = np.array(t)
+            fits = [(sizes[0], sizes[-1])] + [(lo, hi) for lo, hi in [(sizes[0], 1000), (1000, sizes[-1])]
+                                              if np.sum((sizes >= lo) & (sizes <= hi)) >= 2 and (lo, hi) != (sizes[0], sizes[-1])]
+            parts = []
+            for lo, hi in fits:
+                sel = (sizes >= lo) & (sizes <= hi)
+                parts.append(f"n^{np.polyfit(np.log(sizes[sel]), np.log(t[sel]), 1)[0]:.3f} for n = {lo}..{hi}")
+            print(f"{kind}: {name} time ~ " + ", ".join(parts))
     n = args.sizes[-1]
     xml = chain(n)
     t = time.perf_counter()

@@ -240,6 +240,13 @@ def test_other_threads_logging_during_parse_is_not_an_error():
 # --------------------------------------------------------------------------- deep nesting, big files
 
 
+def test_error_message_of_a_file_with_thousands_of_errors_is_bounded():
+    xml = chain_xml(3000).replace('<mass value="1.0"/>', '<mass value="nan"/>')
+    with pytest.raises(pyoptc.URDFError, match=r"mass \[nan\].*\.\.\. \(\d+ more\)$") as e:
+        pyoptc.Model.from_urdf(xml)
+    assert len(str(e.value)) < 2000
+
+
 def test_deep_nesting_refused_quickly():
     """hardening/urdf_deep_nesting_slow.py: 16000 levels took 44 s before the refusal."""
     n = 16000

@@ -28,10 +28,11 @@ struct CapturingHandler : console_bridge::OutputHandler {
   std::thread::id parser = std::this_thread::get_id();
   console_bridge::OutputHandler* previous = console_bridge::getOutputHandler();
   std::string errors;
+  int count = 0;  // errors seen; the first 10 are kept (a broken file may have thousands)
   void log(const std::string& text, console_bridge::LogLevel level, const char* file, int line) override {
     if (std::this_thread::get_id() != parser) {
       if (previous) previous->log(text, level, file, line);
-    } else if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) {
+    } else if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR && ++count <= 10) {
       errors += (errors.empty() ? "" : "; ") + text;
     }
   }
@@ -70,6 +71,7 @@ urdf::ModelInterfaceSharedPtr try_parse(const std::string& xml, std::string& err
     handler.errors += std::string(handler.errors.empty() ? "" : "; ") + e.what();
   }
   console_bridge::restorePreviousOutputHandler();
+  if (handler.count > 10) handler.errors += "; ... (" + std::to_string(handler.count - 10) + " more)";
   errors = handler.errors.empty() && !robot ? "urdfdom could not parse it" : handler.errors;
   // urdfdom drops some malformed elements (e.g. a NaN <mass>) with only an error message.
   if (!errors.empty()) release_iteratively(robot);
