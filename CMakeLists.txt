@@ -35,7 +35,8 @@ if(PYOPTC_PYTHON)
   find_package(pybind11 CONFIG REQUIRED)
   pybind11_add_module(_core
     cpp/bindings/module.cpp cpp/bindings/arrays.cpp
-    cpp/bindings/expose_model.cpp cpp/bindings/expose_algorithms.cpp cpp/bindings/expose_simulation.cpp)
+    cpp/bindings/expose_model.cpp cpp/bindings/expose_algorithms.cpp cpp/bindings/expose_simulation.cpp
+    cpp/bindings/expose_pickle.cpp)
   target_link_libraries(_core PRIVATE pyoptc_core)
   install(TARGETS _core LIBRARY DESTINATION pyoptc)
 endif()

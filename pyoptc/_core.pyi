@@ -18,6 +18,12 @@ class Model:
     the parent body; every URDF link remains a frame (frame_names).
     """
     @staticmethod
+    def from_state(state: dict) -> Model:
+        """
+        The model described by
+        Model.to_state(); ValueError naming the field when the state is inconsistent or from another version.
+        """
+    @staticmethod
     def from_urdf(path_or_xml: str | os.PathLike[str], floating_base: bool = False, gravity: numpy.typing.ArrayLike = None, joint_friction: bool = False) -> Model:
         """
         Load a URDF file (path) or URDF XML text.
@@ -27,7 +33,11 @@ class Model:
         joint_friction: apply the URDF <dynamics damping= friction=> (viscous, Coulomb) in rnea/aba.
         Raises URDFError (a ValueError) naming the problem for malformed or non-physical files.
         """
+    def __getstate__(self) -> dict:
+        ...
     def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
         ...
     def copy_with(self, gravity: numpy.typing.ArrayLike = None, damping: numpy.typing.ArrayLike = None, friction: numpy.typing.ArrayLike = None, armature: numpy.typing.ArrayLike = None, joint_friction: typing.Any = None, coulomb_smoothing: typing.Any = None) -> Model:
         """
@@ -52,6 +62,11 @@ class Model:
         """
     def has_frame(self, arg0: str) -> bool:
         ...
+    def to_state(self) -> dict:
+        """
+        Every parameter of the model as plain data (a dict of numbers,
+        strings and lists; what pickle stores). Model.from_state(d) rebuilds an identical model.
+        """
     @property
     def armature(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """

@@ -15,8 +15,9 @@ with tempfile.TemporaryDirectory() as out:
                    capture_output=True)
     text = (Path(out) / "pyoptc" / "_core.pyi").read_text()
 start = text.find("    @staticmethod\n    def from_dh")  # attached in Python by pyoptc/__init__.py
-if start >= 0:
-    text = text[:start] + text[text.index("    @staticmethod\n    def from_urdf"):]
+if start >= 0:  # (up to the next member of the class)
+    end = re.compile(r"^    (@|def )", re.M).search(text, text.index("def from_dh", start) + 1).start()
+    text = text[:start] + text[end:]
 text = re.sub(rf"\b({ARRAYS}): typing\.Any", r"\1: numpy.typing.ArrayLike", text)
 text = text.replace("path_or_xml: typing.Any", "path_or_xml: str | os.PathLike[str]")
 text = text.replace("fext: typing.Any = None", "fext: dict[str, numpy.typing.ArrayLike] | None = None")
