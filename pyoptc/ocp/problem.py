@@ -32,6 +32,7 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import replace
+from pathlib import Path
 from typing import Mapping
 
 import casadi as cs
@@ -39,6 +40,7 @@ import numpy as np
 
 from .._core import Model
 from .dynamics import RobotDynamics
+from . import serialization
 from .reduction import check_locked_joints, full_configuration, reduced_model
 from .spec import (COST_TERMS, FORMS, FORWARD, INVERSE, Bounds, Collocation, CustomCost, FrameTarget,  # noqa: F401
                    Goal, PathConstraint, Waypoint)
@@ -154,6 +156,8 @@ class Problem:
         self.cost_weights: dict[str, float] = {}
         self.custom_costs: list[CustomCost] = []
         self.path_constraints: list[PathConstraint] = []
+        #: defaults for solve(): {"ipopt": {IPOPT options}, "hessian": ..., ...} (serialization.SOLVER_OPTIONS)
+        self.solver_options: dict = {}
         self._dynamics: RobotDynamics | None = None
         self._transcriptions: dict = {}
 
@@ -505,10 +509,49 @@ class Problem:
             build on instead of pyoptc.symbolic's).
         dynamics: deprecated spelling of form.
 
+        ``prob.solver_options`` gives defaults for ipopt_options ("ipopt") and the options.
+
         Never raises on solver failure: see Solution.success / status / message."""
+        defaults = serialization.check_solver_options(self.solver_options)
+        ipopt_options = {**defaults.pop("ipopt", {}), **(ipopt_options or {})}
+        options = {**defaults, **options}
         transcription = self.transcribe(method, form, N=N, collocation=collocation, dynamics=dynamics,
                                         _caller_depth=1, **options)
         return transcription.solve(self, guess=guess, verbose=verbose, ipopt_options=ipopt_options)
+
+    # ---------------------------------------------------------------- as data (see pyoptc.ocp.serialization)
+
+    def __getstate__(self) -> dict:
+        return serialization.pickle_state(self)  # (without the caches: rebuilt on first use)
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state, _dynamics=None, _transcriptions={})
+
+    def to_dict(self) -> dict:
+        """The whole description as plain data (robot parameters included); ValueError naming a custom
+        cost or path constraint, which is not data."""
+        return serialization.to_dict(self)
+
+    @classmethod
+    def from_dict(cls, d: dict, base_dir=None) -> "Problem":
+        """The Problem of :meth:`to_dict` (or a hand-written description: see pyoptc.ocp.serialization)."""
+        return serialization.from_dict(cls, d, base_dir)
+
+    def to_json(self, path) -> None:
+        """Write :meth:`to_dict` as JSON (atomically)."""
+        serialization.write(self.to_dict(), path, "json")
+
+    @classmethod
+    def from_json(cls, path) -> "Problem":
+        return cls.from_dict(serialization.loads(Path(path).read_text(), "json"), base_dir=Path(path).parent)
+
+    def to_yaml(self, path) -> None:
+        """Write :meth:`to_dict` as YAML (atomically; needs PyYAML)."""
+        serialization.write(self.to_dict(), path, "yaml")
+
+    @classmethod
+    def from_yaml(cls, path) -> "Problem":
+        return cls.from_dict(serialization.loads(Path(path).read_text(), "yaml"), base_dir=Path(path).parent)
 
     def diagnose(self) -> list[str]:
         """Readable reasons why the problem may be infeasible (checked on the data, not solved):

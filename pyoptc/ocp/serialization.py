@@ -1,0 +1,241 @@
+"""A Problem as data: plain dicts (numbers, strings, lists) that JSON and YAML files hold.
+
+    d = prob.to_dict();  prob2 = Problem.from_dict(d)      # prob2.to_dict() == d
+    prob.to_json("p.json");  Problem.from_json("p.json")    # also to_yaml / from_yaml (PyYAML)
+
+The description holds everything a solve depends on: the robot (every parameter of the C++
+model, ``Model.to_state()``: tree, inertias, limits, friction and armature with their switches,
+gravity, floating base), locked joints, the discretization (N, method, form), the horizon T
+(a number, or [t_min, t_max] for a free final time), start, goal, waypoints, bounds, the weights
+of the built-in cost terms and ``solver_options``. Arrays are lists in ``prob.joint_names`` order,
+SI units; a frame orientation is a 3x3 rotation matrix (rows). inf and NaN, which JSON lacks,
+are written as the strings "inf", "-inf", "nan" (read back by float()).
+
+Custom costs and path constraints are CasADi functions, not data: ``to_dict`` raises a
+ValueError naming the term (pickle the Problem instead; casadi.Function pickles).
+
+A hand-written description may give the robot by its source instead of its parameters:
+``robot: {urdf: PATH_OR_XML, floating_base: false, gravity: [0, 0, -9.81], joint_friction: false,
+coulomb_smoothing: 0, damping: ..., friction: ..., armature: ...}`` (a relative PATH is relative
+to the file's folder, or to ``base_dir``).
+
+This module imports no other part of :mod:`pyoptc.ocp` than spec (the Problem class is passed in).
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+
+from .._core import Model
+from .spec import COST_TERMS
+
+FORMAT = "pyoptc.ocp.Problem"
+VERSION = 1
+#: Keys of ``Problem.solver_options``: IPOPT options and the transcription options of Problem.solve.
+SOLVER_OPTIONS = ("ipopt", "hessian", "expand", "use_map", "compile", "cache_dir", "map_parallelization")
+_KEYS = ("format", "version", "robot", "locked_joints", "N", "method", "form", "T", "start", "goal", "waypoints",
+         "bounds", "costs", "solver_options")
+_ROBOT_SOURCE_KEYS = ("urdf", "floating_base", "gravity", "joint_friction", "coulomb_smoothing", "damping",
+                      "friction", "armature")
+
+
+# --------------------------------------------------------------------------- to data
+
+def _list(x) -> list | None:
+    return None if x is None else np.asarray(x, dtype=float).tolist()
+
+
+def _target(target) -> dict:
+    if target is None:
+        return {}
+    out = {"frame": target.frame}
+    if target.position is not None:
+        out["position"] = _list(target.position)
+    if target.rotation is not None:
+        out["orientation"] = _list(target.rotation)
+    return out
+
+
+def check_solver_options(options) -> dict:
+    """A copy of ``options`` ({"ipopt": {...}, "hessian": ..., ...}), or ValueError naming an unknown key."""
+    if not isinstance(options, dict):
+        raise ValueError(f"solver_options must be a dict, got {type(options).__name__}")
+    unknown = sorted(set(options) - set(SOLVER_OPTIONS))
+    if unknown:
+        raise ValueError(f"unknown solver option(s) {unknown}; known: {', '.join(SOLVER_OPTIONS)}")
+    if "ipopt" in options and not isinstance(options["ipopt"], dict):
+        raise ValueError("solver_options['ipopt'] must be a dict of IPOPT options")
+    out = dict(options)
+    if "ipopt" in out:
+        out["ipopt"] = dict(out["ipopt"])
+    return out
+
+
+def to_dict(prob) -> dict:
+    """The description of ``prob`` as plain data (see the module docstring)."""
+    custom = [f"cost {c.name!r}" for c in prob.custom_costs] + \
+             [f"path constraint {c.name!r}" for c in prob.path_constraints]
+    if custom:
+        raise ValueError(f"the problem has a custom {custom[0]} (a CasADi function, not data), so it cannot be "
+                         f"written as a description{' (also: ' + ', '.join(custom[1:]) + ')' if custom[1:] else ''}; "
+                         "pickle the Problem instead (casadi.Function pickles), or build that term after from_dict")
+    goal = prob.goal_spec
+    b = prob.bounds
+    return {
+        "format": FORMAT, "version": VERSION,
+        "robot": {"model": prob.model.to_state()},
+        "locked_joints": dict(prob.locked_joints),
+        "N": prob.collocation.N, "method": prob.collocation.method, "form": prob.collocation.form,
+        "T": [prob.t_min, prob.t_max] if prob.free_time else prob.t_max,
+        "start": None if prob.q0 is None else {"q": _list(prob.q0), "v": _list(prob.v0)},
+        "goal": None if goal is None else {
+            "q": _list(goal.q), **_target(goal.target),
+            "final_velocity": "free" if goal.v is None else _list(goal.v)},
+        "waypoints": [{"fraction": wp.fraction, "q": _list(wp.q), **_target(wp.target)} for wp in prob.waypoints],
+        "bounds": {"q_min": _list(b.q_min), "q_max": _list(b.q_max), "v_max": _list(b.v_max),
+                   "tau_max": _list(b.tau_max)},
+        "costs": dict(prob.cost_weights),
+        "solver_options": check_solver_options(prob.solver_options),
+    }
+
+
+# --------------------------------------------------------------------------- from data
+
+def _robot(d, base_dir) -> Model:
+    if not isinstance(d, dict):
+        raise ValueError(f"robot: expected a dict ({{model: ...}} or {{urdf: ...}}), got {type(d).__name__}")
+    if "model" in d:
+        if len(d) != 1:
+            raise ValueError(f"robot: 'model' (the parameters) comes alone, got also {sorted(set(d) - {'model'})}")
+        return Model.from_state(d["model"])
+    unknown = sorted(set(d) - set(_ROBOT_SOURCE_KEYS))
+    if "urdf" not in d or unknown:
+        raise ValueError(f"robot: give model: (parameters) or urdf: (a path or URDF text) with options "
+                         f"{', '.join(_ROBOT_SOURCE_KEYS[1:])}; unknown keys: {unknown}")
+    source = str(d["urdf"])
+    if "<robot" not in source and base_dir is not None and not os.path.isabs(source):
+        source = str(Path(base_dir) / source)
+    model = Model.from_urdf(source, floating_base=bool(d.get("floating_base", False)), gravity=d.get("gravity"))
+    options = {k: d[k] for k in ("joint_friction", "coulomb_smoothing", "damping", "friction", "armature") if k in d}
+    return model.copy_with(**options) if options else model
+
+
+def _array(x, what):
+    try:
+        return None if x is None else np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"{what}: not a list of numbers: {x!r:.80}") from None
+
+
+def _target_args(d: dict, what: str) -> dict:
+    return {"frame": d.get("frame"), "position": _array(d.get("position"), f"{what} position"),
+            "orientation": _array(d.get("orientation"), f"{what} orientation")}
+
+
+def _keys(d, allowed, what):
+    if not isinstance(d, dict):
+        raise ValueError(f"{what}: expected a dict, got {type(d).__name__}")
+    unknown = sorted(set(d) - set(allowed))
+    if unknown:
+        raise ValueError(f"{what}: unknown key(s) {unknown}; known: {', '.join(allowed)}")
+
+
+def from_dict(cls, d: dict, base_dir=None):
+    """A ``cls`` (Problem) from :func:`to_dict`'s data; ValueError naming a bad or unknown entry."""
+    import warnings
+
+    _keys(d, _KEYS, "problem description")
+    if d.get("format", FORMAT) != FORMAT or d.get("version", VERSION) != VERSION:
+        raise ValueError(f"not a {FORMAT} description of version {VERSION}: format {d.get('format')!r}, "
+                         f"version {d.get('version')!r}")
+    for key in ("robot", "N", "T"):
+        if key not in d:
+            raise ValueError(f"problem description: missing {key!r}")
+    model = _robot(d["robot"], base_dir)
+    T = d["T"]
+    T = [float(t) for t in T] if isinstance(T, (list, tuple)) else float(T)
+    with warnings.catch_warnings():  # bounds of the description replace the URDF's: no notes about those
+        if d.get("bounds"):
+            warnings.filterwarnings("ignore", message="URDF .* read as unspecified")
+        prob = cls(model, d["N"], T, locked_joints=d.get("locked_joints") or {},
+                   method=d.get("method", "hermite-simpson"), form=d.get("form", "inverse"))
+    if d.get("bounds"):
+        _keys(d["bounds"], ("q_min", "q_max", "v_max", "tau_max"), "bounds")
+        prob.set_bounds(**{k: _array(v, f"bounds {k}") for k, v in d["bounds"].items()})
+    if d.get("start") is not None:
+        _keys(d["start"], ("q", "v"), "start")
+        prob.start(_array(d["start"].get("q"), "start q"), _array(d["start"].get("v"), "start v"))
+    goal = d.get("goal")
+    if goal is not None:
+        _keys(goal, ("q", "frame", "position", "orientation", "final_velocity"), "goal")
+        v = goal.get("final_velocity", "zero")
+        prob.goal(_array(goal.get("q"), "goal q"), **_target_args(goal, "goal"),
+                  final_velocity=v if isinstance(v, str) else _array(v, "goal final_velocity"))
+    for i, wp in enumerate(d.get("waypoints") or []):
+        _keys(wp, ("fraction", "q", "frame", "position", "orientation"), f"waypoint {i}")
+        prob.waypoint(wp.get("fraction"), _array(wp.get("q"), f"waypoint {i} q"), **_target_args(wp, f"waypoint {i}"))
+    costs = d.get("costs") or {}
+    _keys(costs, tuple(COST_TERMS), "costs")
+    for term, weight in costs.items():
+        getattr(prob, f"minimize_{term}")(float(weight))
+    prob.solver_options = check_solver_options(d.get("solver_options") or {})
+    return prob
+
+
+# --------------------------------------------------------------------------- files
+
+def _portable(x):
+    """Non-finite floats as strings (JSON has no inf / NaN); numpy scalars as Python numbers."""
+    if isinstance(x, dict):
+        return {k: _portable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_portable(v) for v in x]
+    if isinstance(x, (float, np.floating)):
+        x = float(x)
+        return x if math.isfinite(x) else ("nan" if math.isnan(x) else ("inf" if x > 0 else "-inf"))
+    if isinstance(x, np.integer):
+        return int(x)
+    return x
+
+
+def dumps(d: dict, fmt: str) -> str:
+    """``d`` as JSON or YAML text."""
+    if fmt == "json":
+        return json.dumps(_portable(d), indent=1, allow_nan=False)
+    if fmt == "yaml":
+        import yaml
+
+        return yaml.safe_dump(_portable(d), sort_keys=False, default_flow_style=None, width=120)
+    raise ValueError(f"unknown format {fmt!r}: json or yaml")
+
+
+def loads(text: str, fmt: str) -> dict:
+    """The dict of JSON or YAML text."""
+    if fmt == "json":
+        return json.loads(text)
+    if fmt == "yaml":
+        import yaml
+
+        d = yaml.safe_load(text)
+        if not isinstance(d, dict):
+            raise ValueError(f"the YAML text is not a mapping (got {type(d).__name__})")
+        return d
+    raise ValueError(f"unknown format {fmt!r}: json or yaml")
+
+
+def write(d: dict, path, fmt: str) -> None:
+    """Write ``d`` to ``path`` atomically (a temporary file in the same folder, then os.replace)."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(dumps(d, fmt))
+    os.replace(tmp, path)
+
+
+def pickle_state(prob) -> dict:
+    """What pickling a Problem keeps: everything but the caches (transcriptions, CasADi dynamics),
+    which are rebuilt on first use."""
+    return {k: v for k, v in prob.__dict__.items() if k not in ("_dynamics", "_transcriptions")}
