@@ -6,6 +6,7 @@
 // (parent[i] < i), and the fields derived from the tree (dof indices, subtree sizes, motion subspace,
 // axis indices, frame index) must equal what they are for that tree -- a hand-edited or corrupt state
 // gives a ValueError naming the field, never an out-of-range access.
+#include <algorithm>
 #include <cmath>
 #include <set>
 
@@ -95,8 +96,11 @@ py::dict model_state(const Model& s) {
   d["S"] = S;
   d["root_inertia"] = inertia_list(s.root_inertia);
   d["frames"] = frames;
+  std::vector<std::pair<int, std::string>> entries;  // (in frame order: the text of a state is reproducible)
+  for (const auto& [name, k] : s.frame_index) entries.emplace_back(k, name);
+  std::sort(entries.begin(), entries.end());
   py::dict index;
-  for (const auto& [name, k] : s.frame_index) index[py::str(name)] = k;
+  for (const auto& [k, name] : entries) index[py::str(name)] = k;
   d["frame_index"] = index;
   d["lower_position_limit"] = vector_list(s.lower_position_limit);
   d["upper_position_limit"] = vector_list(s.upper_position_limit);
