@@ -1,0 +1,180 @@
+"""pyoptc.batch.solve_many: same costs on every executor, failures recorded, nothing lost on a kill."""
+from __future__ import annotations
+
+import csv
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pyoptc.batch import SerialExecutor, clear_cache, load_rows, solve_many
+from pyoptc.ocp import Solution
+
+from small_problems import reach
+
+HERE = Path(__file__).resolve().parent
+
+
+def sweep(n=6):
+    """n small problems: goal angle x link mass."""
+    return [reach(goal=0.3 + 0.15 * (i % 3), mass=1.0 + 0.5 * (i // 3)) for i in range(n)]
+
+
+@pytest.fixture(scope="module")
+def serial_costs():
+    return [p.solve().cost for p in sweep()]
+
+
+def check_costs(results, expected):
+    assert sorted(r.id for r in results) == [str(i) for i in range(len(expected))]
+    for r in results:
+        assert r.success and r.status == "Solve_Succeeded", (r.id, r.error)
+        assert r.cost == pytest.approx(expected[int(r.id)], rel=1e-10)
+        assert r.solution.cost == r.cost and r.verification["rnea_defect"] < 1e-8
+
+
+def test_process_pool_gives_the_serial_costs(serial_costs, tmp_path):
+    results = list(solve_many(sweep(), workers=2, out=tmp_path, progress=False))
+    check_costs(results, serial_costs)
+    assert len({r.worker for r in results}) == 2  # (both workers took part)
+    with open(tmp_path / "results.csv", newline="") as f:
+        table = list(csv.DictReader(f))
+    assert [row["id"] for row in table] == [str(i) for i in range(6)]
+    for row, cost in zip(table, serial_costs):
+        assert float(row["cost"]) == pytest.approx(cost, rel=1e-10) and row["success"] == "True"
+    loaded = Solution.from_json(tmp_path / "solutions" / "4.json")
+    np.testing.assert_array_equal(loaded.q, next(r for r in results if r.id == "4").solution.q)
+
+
+def test_dask_local_cluster_gives_the_serial_costs(serial_costs, tmp_path):
+    from dask.distributed import Client, LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=None) as cluster, Client(cluster) as client:
+        results = list(solve_many(sweep(), executor=client.get_executor(), out=tmp_path, progress=False))
+    check_costs(results, serial_costs)
+    assert len(load_rows(tmp_path)) == 6
+
+
+def test_serial_executor_and_the_worker_cache(serial_costs):
+    clear_cache()
+    cached = list(solve_many(sweep(), executor=SerialExecutor(), progress=False))
+    check_costs(cached, serial_costs)
+    # same robot (link mass) and structure as an earlier problem: nothing rebuilt (1, 2 reuse 0's NLP; 4, 5 3's)
+    assert [r.build_time > 0 for r in cached] == [True, False, False, True, False, False]
+    uncached = list(solve_many(sweep(), executor=SerialExecutor(), progress=False, cache=False))
+    check_costs(uncached, serial_costs)
+    assert all(r.build_time > 0 for r in uncached)
+
+
+class DiesWhenUnpickled:
+    """Unpickling this (in a worker) ends the worker process at once."""
+
+    def __reduce__(self):
+        return os._exit, (3,)
+
+
+def test_failures_are_recorded_and_do_not_stop_the_batch(tmp_path):
+    good = sweep(4)
+    infeasible = reach(goal=0.5).set_bounds(tau_max=0.5)  # cannot even hold the arm against gravity
+    raises = reach(goal=0.5)
+    raises.q0 = None  # no start: the worker's solve raises ValueError
+    dies = reach(goal=0.5)
+    dies.poison = DiesWhenUnpickled()
+    problems = good[:2] + [infeasible, raises, dies] + good[2:]
+    ids = ["a", "b", "infeasible", "raises", "dies", "c", "d"]
+    results = {r.id: r for r in solve_many(problems, ids, workers=2, out=tmp_path, progress=False)}
+    assert sorted(results) == sorted(ids)
+    for i in "abcd":
+        assert results[i].success, results[i].error
+    assert results["infeasible"].status in ("Infeasible_Problem_Detected", "Restoration_Failed")
+    assert not results["infeasible"].success and results["infeasible"].error
+    assert results["raises"].status == "error" and "no start state" in results["raises"].error
+    assert results["raises"].solution is None
+    assert results["dies"].status == "worker_died" and "worker process died" in results["dies"].error
+    rows = {row["id"]: row for row in load_rows(tmp_path)}
+    assert {i: rows[i]["status"] for i in ("raises", "dies")} == {"raises": "error", "dies": "worker_died"}
+    assert not (tmp_path / "solutions" / "raises.json").exists() and (tmp_path / "solutions" / "a.json").exists()
+    # a re-run skips everything recorded, failures included; retry_failed solves those again
+    assert list(solve_many(problems, ids, workers=2, out=tmp_path, progress=False)) == []
+    again = list(solve_many(problems[:4], ids[:4], executor=SerialExecutor(), out=tmp_path, progress=False,
+                            retry_failed=True))
+    assert sorted(r.id for r in again) == ["infeasible", "raises"]
+
+
+def test_bad_arguments_are_clear_errors(tmp_path):
+    problems = sweep(2)
+    with pytest.raises(ValueError, match="unique"):
+        solve_many(problems, ids=["x", "x"])
+    with pytest.raises(ValueError, match="file names"):
+        solve_many(problems, ids=["ok", "../escape"])
+    with pytest.raises(ValueError, match="2 problems"):
+        solve_many(problems, ids=["one"])
+    with pytest.raises(ValueError, match="not a pyoptc.ocp.Problem"):
+        solve_many([problems[0], "problem"])
+    list(solve_many(problems, executor=SerialExecutor(), out=tmp_path, progress=False))
+    changed = sweep(2)
+    changed[1].minimize_acceleration(0.1)
+    with pytest.raises(ValueError, match=r"ids \['1'\] of other problems"):
+        solve_many(changed, out=tmp_path)
+
+
+SCRIPT = """
+import sys, time
+sys.path.insert(0, {tests!r})
+from small_problems import reach
+from pyoptc.batch import solve_many
+
+if __name__ == "__main__":
+    problems = [reach(goal=0.2 + 0.05 * i) for i in range({n})]
+    for r in solve_many(problems, out={out!r}, workers=2, progress=False):
+        print(r.id, r.status, r.worker, flush=True)
+        time.sleep({pause})  # (the results arrive slowly enough to kill the batch in the middle)
+"""
+
+
+def test_kill_and_resume_solves_every_problem_exactly_once(tmp_path):
+    n, k, out = 12, 3, tmp_path / "out"
+    script = tmp_path / "study.py"
+    script.write_text(SCRIPT.format(tests=str(HERE), n=n, out=str(out), pause=0.4))
+    rows = out / "rows"
+    proc = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 120
+        while not (rows.is_dir() and len(list(rows.glob("*.json"))) >= k):
+            assert proc.poll() is None and time.monotonic() < deadline, "the batch ended before it could be killed"
+            time.sleep(0.05)
+        proc.send_signal(signal.SIGKILL)  # the batch's process only: its workers must end by themselves
+        proc.wait(10)
+        first = {p.stem: p.read_text() for p in rows.glob("*.json")}
+        assert k <= len(first) < n
+        workers = {int(json.loads(text)["worker"].rsplit(":", 1)[1]) for text in first.values()}
+        deadline = time.monotonic() + 10
+        while any(Path(f"/proc/{pid}").exists() for pid in workers):
+            assert time.monotonic() < deadline, "workers outlived the killed batch"
+            time.sleep(0.1)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    script.write_text(SCRIPT.format(tests=str(HERE), n=n, out=str(out), pause=0.0))
+    rerun = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=300)
+    assert rerun.returncode == 0, rerun.stderr
+    second = [line.split()[0] for line in rerun.stdout.splitlines()]
+    assert len(second) == len(set(second))
+    assert set(second) == {str(i) for i in range(n)} - set(first)  # each problem solved exactly once
+    assert {p.stem: p.read_text() for p in rows.glob("*.json") if p.stem in first} == first  # untouched
+    with open(out / "results.csv", newline="") as f:
+        table = list(csv.DictReader(f))
+    assert sorted(int(row["id"]) for row in table) == list(range(n))
+    assert all(row["success"] == "True" for row in table)
+    for i in range(n):
+        sol = Solution.from_json(out / "solutions" / f"{i}.json")
+        assert sol.success and sol.N == 10
+    assert not [p for p in out.rglob("*.tmp")]
