@@ -11,6 +11,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from . import batch_cli
+
 
 def _check(subparsers):
     p = subparsers.add_parser(
@@ -53,6 +55,7 @@ def main(argv=None) -> int:
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
     subparsers.required = True
     _check(subparsers)
+    batch_cli.register(subparsers)
     args = parser.parse_args(argv)
     try:
         return args.func(args)

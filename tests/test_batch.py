@@ -178,3 +178,96 @@ def test_kill_and_resume_solves_every_problem_exactly_once(tmp_path):
         sol = Solution.from_json(out / "solutions" / f"{i}.json")
         assert sol.success and sol.N == 10
     assert not [p for p in out.rglob("*.tmp")]
+
+
+# --------------------------------------------------------------------------- studies and the CLI
+
+STUDY = """
+problem:
+  robot: {urdf: arm.urdf, payload: {link: tool, mass: 0.5}}
+  N: 8
+  T: 1.0
+  start: {q: [0.0, 0.0]}
+  goal: {q: [0.5, 0.2]}
+  costs: {effort: 1.0}
+sweep:
+  product:
+    goal.q.0: [0.3, 0.6]
+    robot.payload.mass: [0.0, 1.0]
+  list:
+    - {}
+    - {N: 10, T: 1.5}
+"""
+
+
+def write_study(folder: Path) -> Path:
+    from pyoptc.models import path as shipped_model
+
+    (folder / "arm.urdf").write_text(Path(shipped_model("two_link_arm")).read_text())
+    (folder / "study.yaml").write_text(STUDY)
+    return folder / "study.yaml"
+
+
+def test_study_is_the_product_crossed_with_the_list(tmp_path):
+    from pyoptc.study import Study
+
+    ids, problems, params = Study.load(write_study(tmp_path)).problems()
+    assert ids == [f"{i:04d}" for i in range(8)]
+    expected = [(N, T, g, m) for N, T in ((8, 1.0), (10, 1.5)) for g in (0.3, 0.6) for m in (0.0, 1.0)]
+    got = [(p.N, p.t_max, p.goal_spec.q[0], params[i]["robot.payload.mass"]) for i, p in enumerate(problems)]
+    assert got == expected
+    assert all(p.goal_spec.q[1] == 0.2 for p in problems)  # (the rest of the base problem stays)
+    assert params[5] == {"N": 10, "T": 1.5, "goal.q.0": 0.3, "robot.payload.mass": 1.0}
+
+
+def test_payload_is_a_mass_fixed_to_the_link():
+    import pyoptc
+    from pyoptc.models import path as shipped_model
+    from pyoptc.study import urdf_with_payload
+
+    text = Path(shipped_model("two_link_arm")).read_text()
+    base = pyoptc.Model.from_urdf(text)
+    com = np.array([0.1, 0.0, -0.05])
+    loaded = pyoptc.Model.from_urdf(urdf_with_payload(text, "tool", 2.0, com))
+    q = np.array([0.4, -0.7])
+    assert loaded.total_mass == pytest.approx(base.total_mass + 2.0, rel=1e-14)
+    assert loaded.frame_mass("payload") == 2.0
+    tool = pyoptc.frame_pose(base, q, "tool")
+    moment = base.total_mass * pyoptc.center_of_mass(base, q) + 2.0 * (tool[:3, :3] @ com + tool[:3, 3])
+    np.testing.assert_allclose(loaded.total_mass * pyoptc.center_of_mass(loaded, q), moment, rtol=1e-12)
+    with pytest.raises(ValueError, match="no link 'hand'"):
+        urdf_with_payload(text, "hand", 1.0)
+
+
+@pytest.mark.parametrize("sweep, fragment", [
+    ("sweep: {grid: {}}", "sweep: expected"),
+    ("sweep: {product: {N: []}}", "non-empty list"),
+    ("sweep: {product: {N.x: [1]}}", "N holds a int value, not a dict or list"),
+    ("sweep: {product: {start.q.5: [1.0]}}", "start.q is a list of 2"),
+])
+def test_bad_study_is_a_clear_error(tmp_path, sweep, fragment):
+    from pyoptc.study import Study
+
+    path = write_study(tmp_path)
+    path.write_text(STUDY.split("sweep:")[0] + sweep + "\n")
+    with pytest.raises(ValueError) as info:
+        Study.load(path).problems()
+    assert fragment in str(info.value)
+
+
+def test_cli_batch_runs_and_resumes_a_study(tmp_path, capsys):
+    from pyoptc.cli import main
+
+    study, out = write_study(tmp_path), tmp_path / "out"
+    assert main(["batch", str(study), "--out", str(out), "--workers", "1", "--no-progress"]) == 0
+    assert "8 solved in this run, 0 before; 0 failed" in capsys.readouterr().out
+    with open(out / "results.csv", newline="") as f:
+        table = list(csv.DictReader(f))
+    assert [row["id"] for row in table] == [f"{i:04d}" for i in range(8)]
+    assert [float(row["robot.payload.mass"]) for row in table] == [0.0, 1.0] * 4
+    assert [float(row["goal.q.0"]) for row in table] == [0.3, 0.3, 0.6, 0.6] * 2
+    costs = [float(row["cost"]) for row in table]
+    assert costs[1] > costs[0] and costs[3] > costs[2]  # a payload costs effort
+    assert main(["batch", str(study), "--out", str(out), "--no-progress"]) == 0
+    assert "0 solved in this run, 8 before" in capsys.readouterr().out
+    assert main(["batch", str(tmp_path / "missing.yaml"), "--out", str(out)]) == 2

@@ -1,0 +1,53 @@
+"""``pyoptc batch STUDY.yaml --out DIR [--workers N] [--scheduler tcp://HOST:PORT]``: run a study.
+
+The study file (pyoptc.study) is a base problem and a sweep; every problem is solved with
+pyoptc.batch.solve_many, on a local process pool or on a Dask cluster, into DIR (solutions,
+results.csv). Re-running the same command resumes: what is done is skipped. Exit status 0 when
+every problem is solved, 1 when some failed (see DIR/results.csv), 2 on bad input.
+"""
+from __future__ import annotations
+
+
+def register(subparsers) -> None:
+    """Add the ``batch`` subcommand to the ``pyoptc`` command's sub-parsers."""
+    p = subparsers.add_parser(
+        "batch", help="solve every problem of a study (a base problem and a sweep) into a folder",
+        description=__doc__.split("\n\n")[1].replace("\n", " "))
+    p.add_argument("study", help="study file (.yaml or .json)")
+    p.add_argument("--out", required=True, help="output folder (solutions/, results.csv); resumed if it exists")
+    p.add_argument("--workers", type=int, help="worker processes of the local pool (default: one per core)")
+    p.add_argument("--scheduler", help="address of a Dask scheduler, e.g. tcp://10.0.0.5:8786 (needs dask.distributed)")
+    p.add_argument("--retry-failed", action="store_true", help="solve again the problems recorded as failed")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from .batch import load_rows, solve_many
+    from .study import Study
+
+    if args.workers is not None and (args.workers < 1 or args.scheduler):
+        raise ValueError("--workers must be >= 1 and sizes the local pool (not with --scheduler)")
+    study = Study.load(args.study)
+    ids, problems, params = study.problems()
+    client = executor = None
+    if args.scheduler:
+        try:
+            from dask.distributed import Client
+        except ImportError:
+            raise ValueError('--scheduler needs dask.distributed: pip install "dask[distributed]"') from None
+        client = Client(args.scheduler)
+        executor = client.get_executor()
+    try:
+        results = list(solve_many(problems, ids, executor=executor, out=args.out, progress=not args.no_progress,
+                                  params=params, retry_failed=args.retry_failed, workers=args.workers))
+    finally:
+        if client is not None:
+            client.close()
+    rows = {row["id"]: row for row in load_rows(args.out)}
+    failed = [rows[i] for i in ids if not rows[i]["success"]]
+    print(f"{len(problems)} problems: {len(results)} solved in this run, {len(problems) - len(results)} before; "
+          f"{len(failed)} failed; table: {args.out}/results.csv")
+    for row in failed[:10]:
+        print(f"  {row['id']}: {row['status']}: {(row['error'] or '').strip().splitlines()[-1:]}")
+    return 1 if failed else 0

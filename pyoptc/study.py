@@ -1,0 +1,197 @@
+"""A study: a base problem and a sweep over named parameters, in a YAML (or JSON) file.
+
+    problem:                      # a Problem description (see pyoptc.ocp.serialization)
+      robot:
+        example_robot_data: panda_description/urdf/panda.urdf   # or urdf: PATH (relative to this file)
+        payload: {link: panda_hand, mass: 0.0, com: [0, 0, 0.1]} # optional: a mass fixed to a link
+      locked_joints: {panda_finger_joint1: 0.0, panda_finger_joint2: 0.0}
+      N: 20
+      T: 1.0
+      start: {q: [0, -0.785, 0, -2.356, 0, 1.571, 0.785]}
+      goal: {frame: panda_hand, position: [0.5, 0.0, 0.4]}
+      costs: {effort: 1.0}
+    sweep:
+      product:                    # every combination of these values (cartesian product) ...
+        robot.payload.mass: [0.0, 1.0, 2.0]
+        goal.position: [[0.5, 0.0, 0.4], [0.4, 0.3, 0.5]]
+      list:                       # ... crossed with each of these combinations (optional)
+        - {T: 1.0}
+        - {T: 1.5, N: 30}
+
+A parameter is a dotted path into the problem description (an integer indexes a list:
+``start.q.0``); its value replaces what the base problem has there (or adds it). Problem i has
+id ``"0000"``-style (its position, zero-padded), and its parameter values go into the results
+table (pyoptc.batch). ``pyoptc batch STUDY.yaml --out DIR`` runs a study.
+
+Robot sources a study adds to a problem description's ``robot:`` (resolved to ``urdf:`` here):
+``example_robot_data: PATH`` (a file of the installed example-robot-data package's robots/
+folder) and ``payload: {link, mass [kg], com (3,) [m] in the link frame, inertia (3, 3) [kg m^2]
+about the com, default 0}``, a link fixed to ``link`` (for URDF robots).
+"""
+from __future__ import annotations
+
+import copy
+import importlib.metadata
+import itertools
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .ocp.problem import Problem
+from .ocp.serialization import loads
+
+
+def example_robot_data_path(subpath: str) -> Path:
+    """A file of the installed example-robot-data package's robots/ folder (a cmeel wheel)."""
+    try:
+        dist = importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError:
+        raise ValueError("robot: example_robot_data needs the package: pip install example-robot-data") from None
+    path = Path(dist.locate_file(f"cmeel.prefix/share/example-robot-data/robots/{subpath}"))
+    if not path.is_file():
+        raise ValueError(f"robot: example_robot_data: no file {subpath!r} in {path.parent.parent}")
+    return path
+
+
+def urdf_with_payload(urdf: str, link: str, mass: float, com=(0.0, 0.0, 0.0), inertia=None,
+                      name: str = "payload") -> str:
+    """URDF text with a link ``name`` of ``mass`` [kg] (com (3,) [m] in the frame of ``link``, inertia
+    (3, 3) [kg m^2] about the com, default 0) fixed to ``link``. ValueError if ``link`` is not a link."""
+    root = ET.fromstring(urdf)
+    links = {e.get("name") for e in root.findall("link")}
+    if link not in links:
+        raise ValueError(f"payload: no link {link!r} in the URDF")
+    if name in links:
+        raise ValueError(f"payload: the URDF already has a link named {name!r}")
+    mass = float(mass)
+    if not (np.isfinite(mass) and mass >= 0):
+        raise ValueError(f"payload: mass must be finite and >= 0, got {mass}")
+    c = np.asarray(com, dtype=float).reshape(3)
+    I = np.zeros((3, 3)) if inertia is None else np.asarray(inertia, dtype=float).reshape(3, 3)
+    body = ET.SubElement(root, "link", name=name)
+    inertial = ET.SubElement(body, "inertial")
+    ET.SubElement(inertial, "origin", xyz=" ".join(repr(float(x)) for x in c), rpy="0 0 0")
+    ET.SubElement(inertial, "mass", value=repr(mass))
+    ET.SubElement(inertial, "inertia", **{f"i{a}{b}": repr(float(I[i, j])) for i, a in enumerate("xyz")
+                                          for j, b in enumerate("xyz") if j >= i})
+    joint = ET.SubElement(root, "joint", name=f"{link}_to_{name}", type="fixed")
+    ET.SubElement(joint, "parent", link=link)
+    ET.SubElement(joint, "child", link=name)
+    return ET.tostring(root, encoding="unicode")
+
+
+def _resolve_robot(robot: dict, base_dir: Path) -> dict:
+    """The robot entry with example_robot_data / payload turned into urdf: text."""
+    robot = dict(robot)
+    if "example_robot_data" in robot:
+        if "urdf" in robot:
+            raise ValueError("robot: give urdf: or example_robot_data:, not both")
+        robot["urdf"] = str(example_robot_data_path(robot.pop("example_robot_data")))
+    payload = robot.pop("payload", None)
+    if payload is not None:
+        if "urdf" not in robot:
+            raise ValueError("robot: payload: needs a URDF robot (urdf: or example_robot_data:)")
+        if not isinstance(payload, dict) or "link" not in payload or "mass" not in payload:
+            raise ValueError(f"robot: payload: expected {{link, mass, [com], [inertia]}}, got {payload!r}")
+        unknown = sorted(set(payload) - {"link", "mass", "com", "inertia"})
+        if unknown:
+            raise ValueError(f"robot: payload: unknown key(s) {unknown}")
+        source = str(robot["urdf"])
+        if "<robot" not in source:
+            path = Path(source) if Path(source).is_absolute() else base_dir / source
+            source = path.read_text()
+        robot["urdf"] = urdf_with_payload(source, payload["link"], payload["mass"], payload.get("com", (0, 0, 0)),
+                                          payload.get("inertia"))
+    return robot
+
+
+def set_parameter(d: dict, name: str, value) -> None:
+    """d[a][b][...] = value for the dotted name "a.b...." (integers index lists; missing dicts are made)."""
+    keys = name.split(".")
+    node = d
+    for i, key in enumerate(keys):
+        last = i == len(keys) - 1
+        if isinstance(node, list):
+            try:
+                index = int(key)
+                node[index]
+            except (ValueError, IndexError):
+                raise ValueError(f"sweep parameter {name!r}: {'.'.join(keys[:i])} is a list of {len(node)}, "
+                                 f"{key!r} is not an index of it") from None
+            if last:
+                node[index] = value
+            else:
+                node = node[index]
+        elif isinstance(node, dict):
+            if last:
+                node[key] = value
+            else:
+                if node.get(key) is None:
+                    node[key] = {}
+                node = node[key]
+        else:
+            raise ValueError(f"sweep parameter {name!r}: {'.'.join(keys[:i])} holds a {type(node).__name__} value, "
+                             "not a dict or list")
+
+
+@dataclass
+class Study:
+    """A base problem description and the parameter combinations of its sweep."""
+
+    problem: dict
+    combinations: list[dict]
+    base_dir: Path = Path(".")
+
+    @classmethod
+    def from_dict(cls, d: dict, base_dir=".") -> "Study":
+        if not isinstance(d, dict) or "problem" not in d:
+            raise ValueError("a study has a 'problem:' (a problem description) and a 'sweep:'")
+        unknown = sorted(set(d) - {"problem", "sweep"})
+        if unknown:
+            raise ValueError(f"study: unknown key(s) {unknown}; known: problem, sweep")
+        sweep = d.get("sweep") or {}
+        if not isinstance(sweep, dict) or sorted(set(sweep) - {"product", "list"}):
+            raise ValueError("sweep: expected {product: {name: [values]}, list: [{name: value}, ...]}")
+        product = sweep.get("product") or {}
+        if not isinstance(product, dict) or not all(isinstance(v, list) and v for v in product.values()):
+            raise ValueError("sweep product: each parameter needs a non-empty list of values")
+        listed = sweep.get("list") or [{}]
+        if not isinstance(listed, list) or not all(isinstance(c, dict) for c in listed):
+            raise ValueError("sweep list: expected a list of {name: value} mappings")
+        names = list(product)
+        combos = [{**extra, **dict(zip(names, values))} for extra in listed
+                  for values in itertools.product(*product.values())]
+        return cls(d["problem"], combos, Path(base_dir))
+
+    @classmethod
+    def load(cls, path) -> "Study":
+        """Read a study from a .yaml/.yml or .json file."""
+        path = Path(path)
+        fmt = "json" if path.suffix.lower() == ".json" else "yaml"
+        return cls.from_dict(loads(path.read_text(), fmt), base_dir=path.parent)
+
+    def __len__(self) -> int:
+        return len(self.combinations)
+
+    def description(self, index: int) -> dict:
+        """The problem description of combination ``index`` (robot sources resolved)."""
+        d = copy.deepcopy(self.problem)
+        for name, value in self.combinations[index].items():
+            set_parameter(d, name, copy.deepcopy(value))
+        if isinstance(d.get("robot"), dict):
+            d["robot"] = _resolve_robot(d["robot"], self.base_dir)
+        return d
+
+    def problems(self) -> tuple[list[str], list[Problem], list[dict]]:
+        """(ids, problems, swept parameters) of every combination."""
+        width = max(4, len(str(len(self) - 1)))
+        ids, problems = [], []
+        for i in range(len(self)):
+            try:
+                problems.append(Problem.from_dict(self.description(i), base_dir=self.base_dir))
+            except ValueError as error:
+                raise ValueError(f"study problem {i} ({self.combinations[i]}): {error}") from None
+            ids.append(f"{i:0{width}d}")
+        return ids, problems, [dict(c) for c in self.combinations]
