@@ -7,7 +7,7 @@ import os
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['JointController', 'Model', 'ModelBuilder', 'TorqueSource', 'URDFError', 'aba', 'center_of_mass', 'crba', 'frame_jacobian', 'frame_pose', 'gravity', 'kinetic_energy', 'nonlinear_effects', 'potential_energy', 'rnea']
+__all__: list[str] = ['JointController', 'Model', 'ModelBuilder', 'OperationalSpace', 'TorqueSource', 'URDFError', 'aba', 'center_of_mass', 'centrifugal_coefficients', 'coriolis_coefficients', 'coriolis_matrix', 'crba', 'frame_jacobian', 'frame_pose', 'gravity', 'joint_friction_torque', 'kinetic_energy', 'nonlinear_effects', 'operational_space', 'potential_energy', 'rnea']
 class URDFError(ValueError):
     pass
 class Model:
@@ -242,6 +242,46 @@ class JointController(TorqueSource):
     """
     def __init__(self, law: str, model: Model, q_ref: numpy.typing.ArrayLike, *, v_ref: numpy.typing.ArrayLike = None, a_ref: numpy.typing.ArrayLike = None, kp: numpy.typing.ArrayLike, kd: numpy.typing.ArrayLike) -> None:
         ...
+class OperationalSpace:
+    """
+    Operational-space dynamics of one frame: F = Mx xdd + Vx + Gx, tau = J^T F (m task rows).
+    
+    Mx (m, m), Vx (m,), Gx (m,), J (m, nv), Jdot_v (m,) with xdd = J a + Jdot_v the classical
+    acceleration of the frame ([linear acceleration of the origin; angular acceleration]),
+    condition: condition number of J M^-1 J^T.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def Gx(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        (m,) gravity force
+        """
+    @property
+    def J(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        (m, nv) task Jacobian
+        """
+    @property
+    def Jdot_v(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        (m,) task acceleration at a = 0
+        """
+    @property
+    def Mx(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        (m, m) task-space inertia Lambda
+        """
+    @property
+    def Vx(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        """
+        (m,) velocity-product force
+        """
+    @property
+    def condition(self) -> float:
+        """
+        condition number of J M^-1 J^T
+        """
 def _simulate(model: Model, q0: numpy.typing.ArrayLike, v0: numpy.typing.ArrayLike, dt: typing.SupportsFloat | typing.SupportsIndex, steps: typing.SupportsInt | typing.SupportsIndex, torque: numpy.typing.ArrayLike, controller: typing.Any, method: str, interpolation: str, saturate: bool, rtol: typing.SupportsFloat | typing.SupportsIndex, atol: typing.SupportsFloat | typing.SupportsIndex, energy: bool) -> dict:
     ...
 def _simulate_batch(model: Model, q0: numpy.typing.ArrayLike, v0: numpy.typing.ArrayLike, dt: typing.SupportsFloat | typing.SupportsIndex, steps: typing.SupportsInt | typing.SupportsIndex, torque: numpy.typing.ArrayLike, controller: typing.Any, method: str, interpolation: str, saturate: bool, rtol: typing.SupportsFloat | typing.SupportsIndex, atol: typing.SupportsFloat | typing.SupportsIndex, energy: bool, threads: typing.SupportsInt | typing.SupportsIndex) -> dict:
@@ -255,6 +295,29 @@ def aba(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, tau:
 def center_of_mass(model: Model, q: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
     """
     Center of mass (3,) [m] of all links, world frame.
+    """
+def centrifugal_coefficients(model: Model, q: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    Centrifugal coefficients Cc(q) (nv, nv) of M a + B[v v] + Cc[v^2] + g = tau, on
+    [v0^2, v1^2, ..., v(n-1)^2]: Cc[:, j] = C(q, e_j) e_j (Christoffel symbols Gamma_ijj).
+    (N, nq) -> (N, nv, nv).
+    """
+def coriolis_coefficients(model: Model, q: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    Coriolis coefficients B(q) (nv, nv(nv-1)/2) of the configuration-space equation
+    M(q) a + B(q)[v v] + Cc(q)[v^2] + g(q) = tau (Craig 3rd ed. eq. 6.60), on the velocity products
+    [v0 v1, v0 v2, ..., v0 v(n-1), v1 v2, ..., v(n-2) v(n-1)] (row-major upper triangle, j < k).
+    B[v v] + centrifugal_coefficients(q)[v^2] = coriolis_matrix(q, v) v for every v. (N, nq) -> (N, nv, nv(nv-1)/2).
+    """
+def coriolis_matrix(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    Coriolis matrix C(q, v) (nv, nv) from the Christoffel symbols of M:
+    C_ij = sum_k Gamma_ijk v_k, Gamma_ijk = 1/2 (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i).
+    
+    C v + g = nonlinear_effects and dM/dt - 2C is skew-symmetric. Joint friction (joint_friction=True)
+    is not part of C (it is its own term: nonlinear_effects = C v + g + friction then); the armature
+    adds nothing. O(n d) recursion (d: tree depth). q (nq,), v (nv,) [rad/s | m/s], or (N, nq), (N, nv):
+    returns (nv, nv) or (N, nv, nv) [N m s].
     """
 def crba(model: Model, q: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
     """
@@ -275,6 +338,10 @@ def gravity(model: Model, q: numpy.typing.ArrayLike) -> numpy.typing.NDArray[num
     """
     Generalized gravity g(q) = rnea(q, 0, 0): (nv,) or (N, nv).
     """
+def joint_friction_torque(model: Model, v: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    Joint friction b v + c sign(v) (c tanh(v / eps) when coulomb_smoothing = eps > 0) [N m | N], (nv,) or (N, nv); zeros unless the model has joint_friction on.
+    """
 def kinetic_energy(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike) -> float:
     """
     Kinetic energy 1/2 v^T M(q) v [J].
@@ -282,6 +349,18 @@ def kinetic_energy(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.Arra
 def nonlinear_effects(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
     """
     Nonlinear effects h(q, v) = C(q, v) v + g(q) = rnea(q, v, 0): (nv,) or (N, nv).
+    """
+def operational_space(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, frame: str, reference: str = 'world_aligned', part: typing.Any = 'full', damping: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> OperationalSpace:
+    """
+    Operational-space (Cartesian) dynamics of `frame`: F = Mx xdd + Vx + Gx with tau = J^T F.
+    
+    xdd = J a + Jdot_v is the frame's classical acceleration: [acceleration of the frame origin; angular
+    acceleration], in world axes (reference="world_aligned") or the frame's axes ("local").
+    part: "full" (m = 6), "position" (m = 3) or a list of rows of [vx, vy, vz, wx, wy, wz] (e.g. [0, 1]).
+    Mx = Lambda = (J M^-1 J^T)^-1 (Khatib; = J^-T M J^-1 for a square J, Craig), Vx = Jbar^T C v -
+    Lambda Jdot_v, Gx = Jbar^T g, Jbar^T = Lambda J M^-1; M^-1 through a Cholesky factorization.
+    Friction is not included. At a singular configuration (condition number of J M^-1 J^T > 1e10)
+    raises ValueError naming the frame, unless damping = lambda > 0: Lambda = (J M^-1 J^T + lambda^2 I)^-1.
     """
 def potential_energy(model: Model, q: numpy.typing.ArrayLike) -> float:
     """

@@ -8,6 +8,7 @@ namespace pyoptc::bind {
 void expose_model(py::module_& m);
 void expose_algorithms(py::module_& m);
 void expose_simulation(py::module_& m);
+void expose_analysis(py::module_& m);
 }  // namespace pyoptc::bind
 
 PYBIND11_MODULE(_core, m) {
@@ -16,4 +17,5 @@ PYBIND11_MODULE(_core, m) {
   pyoptc::bind::expose_model(m);
   pyoptc::bind::expose_algorithms(m);
   pyoptc::bind::expose_simulation(m);
+  pyoptc::bind::expose_analysis(m);
 }
