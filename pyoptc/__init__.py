@@ -28,6 +28,7 @@ from .dh import DHJoint, model_from_dh  # noqa: F401
 from .sampling import random_configuration  # noqa: F401
 from .simulation import SimulationResult, simulate, simulate_batch  # noqa: F401
 from . import control  # noqa: F401
+from .analysis import TorqueDecomposition, torque_decomposition  # noqa: F401
 from .crosscheck import crosscheck  # noqa: F401  (imports casadi only when it runs)
 
 Model.from_dh = staticmethod(model_from_dh)
