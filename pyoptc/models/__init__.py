@@ -17,3 +17,6 @@ def path(name: str) -> str:
     if not p.is_file():
         raise ValueError(f"unknown shipped model {name!r}; available: {', '.join(available())}")
     return str(p)
+
+
+from .human_arm import human_arm  # noqa: E402,F401  (a model built in code, not a file)
