@@ -16,6 +16,8 @@ import numpy as np
 from . import _core
 from .sampling import random_configuration
 
+COEFFICIENTS_MAX_NV = 12  # coriolis / centrifugal coefficient tables are compared up to this size
+
 
 @dataclass
 class CheckRow:
@@ -211,6 +213,31 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
         else:
             compare("euler_lagrange vs rnea", lambda: value(fns.euler_lagrange, q, v, a).ravel(),
                     lambda: _core.rnea(model, q, v, a), at)
+        # structure of the equations of motion (pyoptc.coriolis_matrix, ..., operational_space)
+        compare("coriolis_matrix", lambda: value(fns.coriolis_matrix, q, v),
+                lambda: _core.coriolis_matrix(model, q, v), at)
+        if model.nv > COEFFICIENTS_MAX_NV:
+            row("coriolis_coefficients").skipped = row("centrifugal_coefficients").skipped = (
+                f"nv = {model.nv} > {COEFFICIENTS_MAX_NV}: tables of nv^2 (nv - 1) / 2 entries")
+        else:
+            compare("coriolis_coefficients", lambda: value(fns.coriolis_coefficients, q).reshape(model.nv, -1),
+                    lambda: _core.coriolis_coefficients(model, q), at)
+            compare("centrifugal_coefficients", lambda: value(fns.centrifugal_coefficients, q),
+                    lambda: _core.centrifugal_coefficients(model, q), at)
+        for name in frames[:1]:
+            part = "full" if model.nv >= 6 else "position"
+            try:  # at a singular configuration (or with fewer joints than task rows) compare the damped form
+                _core.operational_space(model, q, v, name, part=part)
+                damping = 0.0
+            except ValueError:
+                damping = 0.1
+            cpp = _core.operational_space(model, q, v, name, part=part, damping=damping)
+            sym_outs = fns.operational_space(name, part=part, damping=damping)(q, v)
+            for k, out in enumerate(("Mx", "Vx", "Gx", "J", "Jdot_v")):
+                expected = getattr(cpp, out)
+                compare(f"operational_space ({out})",
+                        lambda: np.array(sym_outs[k], dtype=float).reshape(np.shape(expected)),
+                        lambda: expected, f"{name}, {at}" + (f", damping {damping}" if damping else ""))
     description = f"nq={model.nq}, nv={model.nv}, {'floating' if model.floating_base else 'fixed'} base"
     if symbolic_model is not None and symbolic_model is not model:
         description += ", CasADi side from symbolic_model"

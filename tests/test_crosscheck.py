@@ -17,6 +17,8 @@ from pyoptc.crosscheck import CrosscheckReport, perturbed_mass_model
 DYNAMICS = ["rnea", "rnea (external forces)", "aba", "aba (external forces)", "crba", "gravity",
             "nonlinear_effects", "kinetic_energy", "potential_energy", "center_of_mass", "euler_lagrange vs rnea"]
 KINEMATICS = ["frame_pose", "frame_jacobian (world_aligned)", "frame_jacobian (local)", "frame_jacobian (world)"]
+STRUCTURE = ["coriolis_matrix", "coriolis_coefficients", "centrifugal_coefficients"] + [
+    f"operational_space ({x})" for x in ("Mx", "Vx", "Gx", "J", "Jdot_v")]
 
 
 def robots_dir() -> Path:
@@ -42,7 +44,7 @@ def test_passes_on_a_good_model_and_prints_a_table():
     report = pyoptc.crosscheck(arm(), samples=3, seed=1)
     assert isinstance(report, CrosscheckReport)
     assert report.passed and not report.failures
-    assert {r.name for r in report.rows} == set(DYNAMICS + KINEMATICS)
+    assert {r.name for r in report.rows} == set(DYNAMICS + KINEMATICS + STRUCTURE)
     for row in report.rows:
         assert row.max_rel <= 1e-9 and row.max_abs < 1e-9 and row.count >= 3, row
     text = str(report)

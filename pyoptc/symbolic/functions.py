@@ -198,6 +198,54 @@ class Functions:
         tau = euler_lagrange(self.model, *syms)
         return cs.Function("euler_lagrange", syms, [tau], ["q", "v", "a"], ["tau"], self.options)
 
+    # ---------------------------------------------------------------- structure of the equations of motion
+
+    @cached_property
+    def coriolis_matrix(self) -> cs.Function:
+        """(q, v) -> C (nv, nv): Christoffel-consistent Coriolis matrix, C v + g = nonlinear_effects."""
+        from .coriolis import CoriolisData, coriolis_matrix
+
+        m = self.model
+        return self._function("coriolis_matrix", self._qva()[:2], "C",
+                              lambda q, v: al.matrix(coriolis_matrix(m, Data(m), CoriolisData(m), q, v)))
+
+    @cached_property
+    def coriolis_coefficients(self) -> cs.Function:
+        """q -> B (nv, nv(nv-1)/2) on [v0 v1, v0 v2, ..., v1 v2, ...] (row-major upper triangle)."""
+        from .coriolis import coriolis_coefficients
+
+        m = self.model
+        return self._function("coriolis_coefficients", [("q", self.nq)], "B",
+                              lambda q: al.matrix(coriolis_coefficients(m, Data(m), q)[0]) if m.nv > 1
+                              else cs.SX(m.nv, 0))
+
+    @cached_property
+    def centrifugal_coefficients(self) -> cs.Function:
+        """q -> Cc (nv, nv) on [v0^2, ..., v(n-1)^2]."""
+        from .coriolis import coriolis_coefficients
+
+        m = self.model
+        return self._function("centrifugal_coefficients", [("q", self.nq)], "Cc",
+                              lambda q: al.matrix(coriolis_coefficients(m, Data(m), q)[1]))
+
+    def operational_space(self, frame: str, reference: str = "world_aligned", part="full",
+                          damping: float = 0.0) -> cs.Function:
+        """Function (q, v) -> (Mx, Vx, Gx, J, Jdot_v): F = Mx xdd + Vx + Gx, xdd = J a + Jdot_v the
+        frame's classical acceleration (see pyoptc.operational_space; no singularity check here)."""
+        from .operational_space import operational_space, task_rows
+
+        self.model.frame(frame)
+        rows = task_rows(part)
+        key = ("operational_space", frame, reference, rows, float(damping))
+        if key not in self._frame_functions:
+            m = self.model
+            q, v = cs.SX.sym("q", self.nq), cs.SX.sym("v", self.nv)
+            outs = operational_space(m, Data(m), al.elements(q), al.elements(v), frame, reference, rows, damping)
+            self._frame_functions[key] = cs.Function(
+                f"operational_space_{frame}", [q, v], list(outs), ["q", "v"], ["Mx", "Vx", "Gx", "J", "Jdot_v"],
+                self.options)
+        return self._frame_functions[key]
+
 
 _cache: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
 
