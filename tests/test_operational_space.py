@@ -124,7 +124,7 @@ def test_singular_configuration():
     M, _V, _G, J, _Jd = craig_planar(q, v)
     expected = np.linalg.inv(J @ np.linalg.solve(M, J.T) + lam**2 * np.eye(2))
     assert_close(os_.Mx, expected, RTOL, "damped Mx")
-    assert np.isinf(os_.condition) or os_.condition > 1e10
+    assert np.isinf(os_.condition) or os_.condition > 1e12
 
 
 def test_bad_arguments():

@@ -117,7 +117,7 @@ returns (nv, nv) or (N, nv, nv) [N m s].)doc");
       },
       py::arg("model"), py::arg("q"),
       R"doc(Coriolis coefficients B(q) (nv, nv(nv-1)/2) of the configuration-space equation
-M(q) a + B(q)[v v] + Cc(q)[v^2] + g(q) = tau (Craig 3rd ed. eq. 6.60), on the velocity products
+M(q) a + B(q)[v v] + Cc(q)[v^2] + g(q) = tau (Craig 3rd ed. sec. 6.8), on the velocity products
 [v0 v1, v0 v2, ..., v0 v(n-1), v1 v2, ..., v(n-2) v(n-1)] (row-major upper triangle, j < k).
 B[v v] + centrifugal_coefficients(q)[v^2] = coriolis_matrix(q, v) v for every v. (N, nq) -> (N, nv, nv(nv-1)/2).)doc");
 
@@ -191,7 +191,7 @@ acceleration], in world axes (reference="world_aligned") or the frame's axes ("l
 part: "full" (m = 6), "position" (m = 3) or a list of rows of [vx, vy, vz, wx, wy, wz] (e.g. [0, 1]).
 Mx = Lambda = (J M^-1 J^T)^-1 (Khatib; = J^-T M J^-1 for a square J, Craig), Vx = Jbar^T C v -
 Lambda Jdot_v, Gx = Jbar^T g, Jbar^T = Lambda J M^-1; M^-1 through a Cholesky factorization.
-Friction is not included. At a singular configuration (condition number of J M^-1 J^T > 1e10)
+Friction is not included. At a singular configuration (condition number of J M^-1 J^T > 1e12)
 raises ValueError naming the frame, unless damping = lambda > 0: Lambda = (J M^-1 J^T + lambda^2 I)^-1.)doc");
 }
 

@@ -71,7 +71,7 @@ void operational_space(const Model& model, Data& data, CoriolisData& cd, const C
     char buf[64];
     std::snprintf(buf, sizeof buf, "%.3g", out.condition);
     throw InvalidArgument("operational_space: frame '" + F.name + "' is at a singular configuration (condition number of "
-                          "J M^-1 J^T = " + buf + " > 1e10" + (m > n ? ", more task rows than joints" : "") +
+                          "J M^-1 J^T = " + buf + " > 1e12" + (m > n ? ", more task rows than joints" : "") +
                           "); pass damping=lambda > 0 for (J M^-1 J^T + lambda^2 I)^-1, or choose fewer task rows");
   }
   Linv.diagonal().array() += damping * damping;

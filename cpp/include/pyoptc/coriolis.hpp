@@ -1,7 +1,7 @@
 #pragma once
 // The Coriolis matrix C(q, v) of M(q) a + C(q, v) v + g(q) = tau, Christoffel-consistent
 // (C_ij = sum_k Gamma_ijk v_k, Gamma_ijk = 1/2 (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i)), and the
-// configuration-space coefficient matrices built from it (Craig 3rd ed. eq. 6.60).
+// configuration-space coefficient matrices built from it (Craig 3rd ed. sec. 6.8).
 #include <vector>
 
 #include "pyoptc/data.hpp"

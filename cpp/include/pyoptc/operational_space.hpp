@@ -26,6 +26,6 @@ void operational_space(const Model& model, Data& data, CoriolisData& cd, const C
                        int frame, Reference reference, const std::vector<int>& rows, double damping,
                        OperationalSpace& out);
 
-constexpr double max_condition = 1e10;
+constexpr double max_condition = 1e12;  // = cond(L^-1 J^T)^2 <= 1e6: Lambda still has ~4 correct digits
 
 }  // namespace pyoptc
