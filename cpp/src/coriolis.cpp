@@ -49,13 +49,12 @@ void coriolis_matrix(const Model& model, Data& data, CoriolisData& cd, const Con
     cd.adot[i] = adot;
     // body i in world coordinates: IC_i = I_i, BC_i = (P_i, p_i), completed by the inward pass
     const Inertia& I = cd.IC[i] = cd.I0[i] = transform_to_parent(data.X0[i], model.I[i]);
-    const Vec3& w = vi.w;
-    const Mat3 W = skew(w);
     cd.pC[i] = (I * vi).f;
-    // [h]x [vo]x = vo h^T - (h . vo) 1
+    // [w]x Io - Io [w]x = W + W^T with W = [w]x Io (Io symmetric);  [h]x [vo]x = vo h^T - (h . vo) 1
+    const Mat3 W = skew(vi.w) * I.Io;
     Mat3 hv = vi.v * I.h.transpose();
     hv.diagonal().array() -= I.h.dot(vi.v);
-    cd.PC[i] = 0.5 * (W * I.Io - I.Io * W - skew(I.Io * w)) - hv;
+    cd.PC[i] = 0.5 * (W + W.transpose() - skew(I.Io * vi.w)) - hv;
   }
   for (int i = nb - 1; i >= 0; --i) {
     const Inertia& IC = cd.IC[i];

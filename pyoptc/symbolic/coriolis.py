@@ -57,12 +57,12 @@ def coriolis_matrix(model, data, cd, q, v):
         cd.adot[i] = adot
         # body i in world coordinates: IC_i = I_i, BC_i = (P_i, p_i), completed by the inward pass
         I = cd.IC[i] = transform_to_parent(data.X0[i], model.I[i])
-        W = al.skew(vi.w)
         cd.pC[i] = (I * vi).f
-        # [h]x [vo]x = vo h^T - (h . vo) 1
+        # [w]x Io - Io [w]x = W + W^T with W = [w]x Io (Io symmetric);  [h]x [vo]x = vo h^T - (h . vo) 1
+        W = al.matmul(al.skew(vi.w), I.Io)
         hv_d = al.dot(I.h, vi.v)
         hv = tuple(tuple(al.sub(al.mul(vi.v[a], I.h[b]), hv_d if a == b else 0.0) for b in range(3)) for a in range(3))
-        inner = _msub(_msub(al.matmul(W, I.Io), al.matmul(I.Io, W)), al.skew(al.matvec(I.Io, vi.w)))
+        inner = _msub(al.madd(W, al.transpose(W)), al.skew(al.matvec(I.Io, vi.w)))
         cd.PC[i] = _msub(_mscale(0.5, inner), hv)
     for i in reversed(range(nb)):
         IC, PC, pC = cd.IC[i], cd.PC[i], cd.pC[i]
