@@ -81,13 +81,13 @@ def craig_planar(q, v):
     return M, V, Gv, J, Jdot
 
 
-def craig_model_with_tip():
+def craig_model_with_tip(m2=M2):
     b = pyoptc.ModelBuilder()
     zero = np.zeros((3, 3))
     T = np.eye(4)
     b.add_link("link1", parent="base", joint="revolute", axis=[0, 0, 1], origin=T, mass=M1, com=[L1, 0, 0], inertia=zero)
     T2 = np.eye(4); T2[0, 3] = L1
-    b.add_link("link2", parent="link1", joint="revolute", axis=[0, 0, 1], origin=T2, mass=M2, com=[L2, 0, 0], inertia=zero)
+    b.add_link("link2", parent="link1", joint="revolute", axis=[0, 0, 1], origin=T2, mass=m2, com=[L2, 0, 0], inertia=zero)
     T3 = np.eye(4); T3[0, 3] = L2
     b.add_link("tip", parent="link2", joint="fixed", origin=T3)
     return b.build(floating_base=False, gravity=[0, -G, 0])

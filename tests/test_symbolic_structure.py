@@ -9,6 +9,7 @@ import pyoptc
 import pyoptc.symbolic as ps
 from conftest import assert_close, robot_pair
 from pyoptc.models import human_arm
+from test_operational_space import craig_model_with_tip
 
 RTOL = 1e-9
 
@@ -46,11 +47,11 @@ def test_operational_space_twin(part, rng):
 
 
 def test_crosscheck_rows_and_a_wrong_model_is_flagged():
-    model = human_arm()
+    model = craig_model_with_tip()
     report = pyoptc.crosscheck(model, samples=2, seed=3)
     assert report.passed, str(report)
     for name in ("coriolis_matrix", "coriolis_coefficients", "centrifugal_coefficients", "operational_space (Mx)"):
         assert report[name].count == 2
-    heavier = pyoptc.crosscheck(model, samples=2, symbolic_model=human_arm(mass=76.0))
+    heavier = pyoptc.crosscheck(model, samples=2, symbolic_model=craig_model_with_tip(m2=1.2))
     assert not heavier.passed
     assert not heavier["coriolis_matrix"].passed and not heavier["operational_space (Vx)"].passed
