@@ -70,14 +70,15 @@ def test_joint_ranges_aaos():
         assert (lo[k], hi[k]) == pytest.approx(deg[name], abs=1e-9), name
 
 
+@pytest.mark.parametrize("shoulder", ["flexion_abduction_rotation", "abduction_flexion_rotation"])
 @pytest.mark.parametrize("side", ["right", "left"])
-def test_anatomical_directions(side):
-    model = human_arm(side=side)
+def test_anatomical_directions(side, shoulder):
+    model = human_arm(side=side, shoulder=shoulder)
     lateral = -1.0 if side == "right" else 1.0  # world y of the arm's lateral side
     L = -pyoptc.frame_pose(model, np.zeros(7), "hand")[2, 3]
 
     def hand(**angles):
-        q = np.array([np.radians(angles.get(j, 0.0)) for j in JOINTS])
+        q = np.array([np.radians(angles.get(j, 0.0)) for j in model.joint_names])
         return pyoptc.frame_pose(model, q, "hand")[:3, 3]
 
     assert_close(hand(shoulder_flexion=90), [L, 0, 0], 1e-12, "flexion: forward")
@@ -91,7 +92,7 @@ def test_anatomical_directions(side):
     assert flexed[1] * lateral < -0.05, "wrist flexion: towards the palm (medial at mid-position)"
     radial = hand(wrist_deviation=20) - wrist
     assert radial[0] > 0.01, "radial deviation: towards the thumb (forward)"
-    pron = pyoptc.frame_pose(model, np.radians([0, 0, 0, 0, 90, 0, 0]), "hand")[:3, :3]
+    pron = pyoptc.frame_pose(model, np.radians([0, 0, 0, 0, 90, 0, 0]), "hand")[:3, :3]  # (joint 4 in both orders)
     # the palm normal (medial at mid-position) turns backwards in pronation
     assert_close(pron @ np.array([0, -lateral, 0]), [-1, 0, 0], 1e-12, "pronation")
 
