@@ -9,6 +9,8 @@ Lambda is inf / NaN unless damping > 0; pyoptc.operational_space (C++) raises.
 
 from __future__ import annotations
 
+import math
+
 import casadi as cs
 
 from . import algebra as al
@@ -61,7 +63,7 @@ def operational_space(model, data, q, v, frame, reference="world_aligned", part=
     """(Mx, Vx, Gx, J, Jdot_v) as SX (m x m, m, m, m x nv, m) for the element lists q, v."""
     if reference not in ("world_aligned", "local"):
         raise ValueError(f"unknown reference '{reference}' (expected world_aligned or local)")
-    if not (damping >= 0.0) or damping != damping or damping == float("inf"):
+    if not (math.isfinite(damping) and damping >= 0.0):
         raise ValueError("operational_space: damping must be finite and >= 0")
     rows = task_rows(part)
     model.frame(frame)  # ValueError naming an unknown frame
@@ -91,7 +93,8 @@ def operational_space(model, data, q, v, frame, reference="world_aligned", part=
     Lt = cs.chol(M)                                     # upper R with M = R^T R, L = R^T
     X = _forward_substitution(Lt.T, J.T)                # L^-1 J^T
     Linv = cs.mtimes(X.T, X) + damping**2 * cs.SX.eye(m)
-    Mx = _back_substitution(cs.chol(Linv), _forward_substitution(cs.chol(Linv).T, cs.SX.eye(m)))
+    R = cs.chol(Linv)                                   # Lambda^-1 = R^T R
+    Mx = _back_substitution(R, _forward_substitution(R.T, cs.SX.eye(m)))
     MinvJt = _back_substitution(Lt, X)                  # M^-1 J^T = L^-T X
     JbarT = cs.mtimes(Mx, MinvJt.T)
     Vx = cs.mtimes(JbarT, Cv) - cs.mtimes(Mx, Jdot_v)
