@@ -6,15 +6,21 @@ Conventions (sizes, units, floating base, spatial vector order) are in the READM
 from ._core import (  # noqa: F401
     Model,
     ModelBuilder,
+    OperationalSpace,
     URDFError,
     aba,
     center_of_mass,
+    centrifugal_coefficients,
+    coriolis_coefficients,
+    coriolis_matrix,
     crba,
     frame_jacobian,
     frame_pose,
     gravity,
+    joint_friction_torque,
     kinetic_energy,
     nonlinear_effects,
+    operational_space,
     potential_energy,
     rnea,
 )
@@ -22,6 +28,7 @@ from .dh import DHJoint, model_from_dh  # noqa: F401
 from .sampling import random_configuration  # noqa: F401
 from .simulation import SimulationResult, simulate, simulate_batch  # noqa: F401
 from . import control  # noqa: F401
+from .analysis import TorqueDecomposition, torque_decomposition  # noqa: F401
 from .crosscheck import crosscheck  # noqa: F401  (imports casadi only when it runs)
 
 Model.from_dh = staticmethod(model_from_dh)

@@ -9,6 +9,7 @@ void expose_model(py::module_& m);
 void expose_algorithms(py::module_& m);
 void expose_simulation(py::module_& m);
 void expose_pickle(py::module_& m);
+void expose_analysis(py::module_& m);
 }  // namespace pyoptc::bind
 
 PYBIND11_MODULE(_core, m) {
@@ -18,4 +19,5 @@ PYBIND11_MODULE(_core, m) {
   pyoptc::bind::expose_algorithms(m);
   pyoptc::bind::expose_simulation(m);
   pyoptc::bind::expose_pickle(m);
+  pyoptc::bind::expose_analysis(m);
 }
