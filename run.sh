@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Set up everything on a fresh Debian machine, then run the demo or the tests.
-#   bash run.sh demo    |    bash run.sh test [pytest args...]
+#   bash run.sh demo [--out DIR]    |    bash run.sh test [pytest args...]
 set -euo pipefail
 cd "$(dirname "$0")"
 what="${1:-demo}"; shift || true
@@ -28,8 +28,16 @@ if [ ! -f "$stamp" ]; then
 fi
 pip install --no-build-isolation --no-deps -e .
 
+# The tests of the HTML page run it in headless Chromium: install Debian's package when missing.
+# Not fatal: without it those tests are skipped with the reason.
+if [ "$what" = test ] && ! command -v chromium >/dev/null 2>&1; then
+  sudo=""; [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  { $sudo apt-get update -qq && DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq chromium; } >/dev/null 2>&1 \
+    || echo "run.sh: could not install chromium; the browser tests will be skipped" >&2
+fi
+
 case "$what" in
-  demo) exec .venv/bin/python examples/demo.py "$@" ;;
+  demo) exec .venv/bin/python -m pyoptc demo "$@" ;;
   test) exec .venv/bin/pytest -q "$@" ;;
   *) echo "usage: bash run.sh demo|test" >&2; exit 2 ;;
 esac

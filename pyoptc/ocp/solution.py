@@ -430,3 +430,18 @@ class Solution:
                    message=d["message"], iterations=d["iterations"], solve_time=d["solve_time"],
                    build_time=d["build_time"], cost=d["cost"] if d["cost"] is not None else float("nan"),
                    cost_terms=d["cost_terms"], joint_names=d["joint_names"], **kwargs)
+
+    # ---------------------------------------------------------------- pictures (pyoptc.animation, pyoptc.html_viewer)
+
+    def to_html(self, path: str | Path, **options) -> Path:
+        """A self-contained interactive HTML page of the motion (3-D stick figure, play/pause, time
+        slider, mouse rotation, torque plots): pyoptc.html_viewer.solution_page. Returns the path."""
+        from ..html_viewer import solution_page
+
+        return solution_page(self, path, **options)
+
+    def animate(self, path: str | Path, **options) -> Path:
+        """The motion as an animated GIF (3-D stick figure): pyoptc.animation.solution_gif. Returns the path."""
+        from ..animation import solution_gif
+
+        return solution_gif(self, path, **options)

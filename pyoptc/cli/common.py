@@ -1,0 +1,234 @@
+"""What the subcommands share: loading a robot, reading configurations and numbers from the
+command line, printing (text or ``--json``), and the errors that become exit statuses.
+
+Exit statuses: 0 success, 1 failure (the solve or a check did not succeed), 2 bad input (usage,
+files, URDFs, names, sizes, numbers). ``UsageError`` and ``ValueError``/``OSError`` raised while a
+subcommand reads its input become one line on stderr and status 2; ``Failure`` becomes status 1.
+"""
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import math
+import re
+import sys
+from pathlib import Path
+
+import numpy as np
+
+
+class UsageError(ValueError):
+    """Bad input on the command line (exit status 2)."""
+
+
+class Failure(RuntimeError):
+    """The command ran but did not succeed (exit status 1)."""
+
+
+# --------------------------------------------------------------------------- options every subcommand has
+
+
+def common_options() -> argparse.ArgumentParser:
+    """Parent parser of every subcommand: --quiet, --verbose, --debug (options after the subcommand)."""
+    parent = argparse.ArgumentParser(add_help=False)
+    group = parent.add_argument_group("output")
+    group.add_argument("-q", "--quiet", action="store_true", help="print only errors (and --json output)")
+    group.add_argument("-v", "--verbose", action="store_true", help="print more (IPOPT's full log for plan)")
+    group.add_argument("--debug", action="store_true", help="show the Python traceback of an error")
+    return parent
+
+
+def json_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--json", action="store_true", help="print the summary as one JSON object on stdout")
+
+
+class Output:
+    """Prints the story (unless --quiet or --json) and collects the --json summary."""
+
+    def __init__(self, args):
+        self.quiet = bool(getattr(args, "quiet", False))
+        self.verbose = bool(getattr(args, "verbose", False)) and not self.quiet
+        self.json = bool(getattr(args, "json", False))
+        self.summary: dict = {}
+
+    @property
+    def chatty(self) -> bool:
+        """Whether text (and progress) goes to the terminal."""
+        return not (self.quiet or self.json)
+
+    def say(self, *lines: str) -> None:
+        if self.chatty:
+            print(*lines, sep="\n", flush=True)
+
+    def detail(self, *lines: str) -> None:
+        if self.verbose and not self.json:
+            print(*lines, sep="\n", flush=True)
+
+    def finish(self) -> None:
+        if self.json:
+            print(json.dumps(_jsonable(self.summary), indent=1))
+
+
+def _jsonable(x):
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _jsonable(x.tolist())
+    if isinstance(x, (np.floating, float)):
+        return float(x) if math.isfinite(x) else None
+    if isinstance(x, np.integer):
+        return int(x)
+    if isinstance(x, np.bool_):
+        return bool(x)
+    return x
+
+
+def write_json(path: Path, data: dict) -> None:
+    """JSON file with NaN/inf written as null."""
+    Path(path).write_text(json.dumps(_jsonable(data), indent=1))
+
+
+# --------------------------------------------------------------------------- robots
+
+
+def read_urdf(path: str) -> str:
+    """The URDF file's text, or UsageError saying what is wrong with the path."""
+    p = Path(path)
+    if not p.exists():
+        raise UsageError(f"{path}: no such file (give the path of a URDF file)")
+    if p.is_dir():
+        raise UsageError(f"{path}: is a directory (give the path of a URDF file)")
+    try:
+        return p.read_text()
+    except UnicodeDecodeError:
+        raise UsageError(f"{path}: not a text file (a URDF is XML)") from None
+
+
+def load_model(path: str, floating_base: bool = False):
+    """(Model, URDF text) of a URDF file; bad files raise UsageError naming the file."""
+    from .. import Model
+
+    xml = read_urdf(path)
+    try:
+        return Model.from_urdf(xml, floating_base=floating_base), xml
+    except ValueError as e:
+        raise UsageError(f"{path}: {one_line(e)}") from None
+
+
+def model_source(path: str, xml: str, floating_base: bool = False, locked: dict | None = None) -> dict:
+    """What a saved solution needs to rebuild its model: the URDF (path and text), the options."""
+    return {"urdf_path": str(Path(path).resolve()), "urdf_sha1": hashlib.sha1(xml.encode()).hexdigest(),
+            "urdf_xml": xml, "floating_base": bool(floating_base), "locked_joints": dict(locked or {})}
+
+
+def model_from_source(source: dict, mass_scale: float = 1.0):
+    """(full model, reduced model) from :func:`model_source`'s dict; ``mass_scale`` multiplies
+    every link's mass and inertia (the same shapes, denser material: a model error)."""
+    from .. import Model
+    from ..ocp import reduce_model
+
+    xml = source["urdf_xml"]
+    if mass_scale != 1.0:
+        xml = scale_masses(xml, mass_scale)
+    model = Model.from_urdf(xml, floating_base=source.get("floating_base", False))
+    return model, reduce_model(model, source.get("locked_joints") or {})
+
+
+_MASS = re.compile(r'(<mass\b[^>]*\bvalue\s*=\s*["\'])([^"\']+)(["\'])')
+_INERTIA = re.compile(r'(\bi(?:xx|xy|xz|yy|yz|zz)\s*=\s*["\'])([^"\']+)(["\'])')
+
+
+def scale_masses(xml: str, factor: float) -> str:
+    """The URDF text with every <mass value> and <inertia i..> attribute multiplied by ``factor``
+    (a body of the same shape and a density ``factor`` times larger)."""
+    def scale(match):
+        return f"{match.group(1)}{float(match.group(2)) * factor!r}{match.group(3)}"
+
+    return _INERTIA.sub(scale, _MASS.sub(scale, xml))
+
+
+# --------------------------------------------------------------------------- numbers and configurations
+
+
+def one_line(error) -> str:
+    """An exception's message on one line."""
+    return " ".join(str(error).split()) or type(error).__name__
+
+
+def number(text: str, what: str) -> float:
+    """A finite float from the command line, or UsageError naming ``what``."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise UsageError(f"{what}: {text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise UsageError(f"{what}: {text!r} is not a finite number")
+    return value
+
+
+def neutral_configuration(model) -> np.ndarray:
+    """q = 0 moved into the joint limits (the nearest limit, or the middle of a range excluding 0)."""
+    lo, hi = np.asarray(model.lower_position_limit), np.asarray(model.upper_position_limit)
+    q = np.clip(np.zeros(model.nq), lo, hi)
+    return np.where(np.isfinite(q), q, 0.0)
+
+
+def configuration(words: list[str], model, what: str, rng) -> np.ndarray:
+    """A configuration (model.nq,) from the command line:
+
+    ``neutral`` (see :func:`neutral_configuration`), ``random`` (uniform within the limits),
+    ``NAME=VALUE,...`` (neutral with these joints set; commas or spaces between pairs), or
+    nq numbers [rad | m] in ``model.joint_names`` order."""
+    from .. import random_configuration
+
+    names = list(model.joint_names)
+    if len(words) == 1 and words[0] == "neutral":
+        return neutral_configuration(model)
+    if len(words) == 1 and words[0] == "random":
+        return random_configuration(model, rng)
+    if any("=" in w for w in words):
+        q = neutral_configuration(model)
+        for pair in (p for w in words for p in w.split(",") if p):
+            name, sep, value = pair.partition("=")
+            if not sep:
+                raise UsageError(f"{what}: {pair!r} is not NAME=VALUE (mixing numbers and NAME=VALUE is not allowed)")
+            if name not in names:
+                raise UsageError(f"{what}: unknown joint {name!r}; joints: {', '.join(names)}")
+            q[model.idx_q[names.index(name)]] = number(value, f"{what} {name}")
+        return q
+    values = [number(w, what) for w in (p for w in words for p in w.split(",") if p)]
+    if len(values) != model.nq:
+        raise UsageError(f"{what}: expected {model.nq} values (joints {', '.join(names)}), got {len(values)}; "
+                         "or give neutral, random or NAME=VALUE,...")
+    return np.array(values)
+
+
+def locked_joints(items: list[str] | None, model) -> dict[str, float]:
+    """{joint: value} from --lock JOINT=VALUE options (unknown joints raise UsageError)."""
+    names = list(model.joint_names)
+    out = {}
+    for item in items or []:
+        name, sep, value = item.partition("=")
+        if not sep:
+            raise UsageError(f"--lock: {item!r} is not JOINT=VALUE")
+        if name not in names:
+            raise UsageError(f"--lock: unknown joint {name!r}; joints: {', '.join(names)}")
+        out[name] = number(value, f"--lock {name}")
+    return out
+
+
+def out_dir(path: str) -> Path:
+    """The output directory (created); UsageError if it cannot be."""
+    p = Path(path)
+    try:
+        p.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise UsageError(f"--out {path}: cannot create the directory ({e.strerror})") from None
+    return p
+
+
+def is_terminal() -> bool:
+    return sys.stdout.isatty()

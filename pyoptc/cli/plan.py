@@ -1,0 +1,245 @@
+"""``pyoptc plan ROBOT.urdf``: a minimum-effort point-to-point motion by direct collocation
+(pyoptc.ocp), verified with the C++ core, saved (JSON + CSV), plotted and animated.
+
+The solution JSON is :meth:`pyoptc.ocp.Solution.to_dict` plus ``"model"`` (the URDF text and path,
+the floating-base flag, the locked joints: what ``pyoptc simulate`` rebuilds the model from),
+``"problem"`` (start, goal) and ``"verification"`` (the C++ checks).
+"""
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .common import (Failure, Output, UsageError, configuration, is_terminal, json_option, load_model,
+                     locked_joints, model_from_source, model_source, number, one_line, out_dir, write_json)
+from . import pictures
+
+METHODS = ("hermite-simpson", "trapezoidal")
+
+
+def register(subparsers, parents) -> None:
+    p = subparsers.add_parser(
+        "plan", parents=parents, help="plan a minimum-effort motion of a URDF robot (IPOPT)",
+        description="Plan a motion from --start to --goal (a configuration, and/or a frame at a position) "
+        "minimizing the integral of tau^T tau (+ --smoothness * a^T a), within the URDF's position, velocity and effort limits; "
+        "verify it with the C++ core; write the solution (JSON, CSV), plots and an animation (GIF, HTML). "
+        "Exit status 0 when solved, 1 when the solver fails, 2 on bad input.",
+        epilog="Configurations (--start, --goal): 'neutral' (0 within the limits), 'random' (see --seed), "
+        "'NAME=VALUE,...' (neutral with these joints set) or one number per moving joint [rad | m]. "
+        "Example: pyoptc plan arm.urdf --start neutral --goal-frame tool --goal-xyz 0.4 0.3 0.5 --time 2")
+    p.add_argument("urdf", help="URDF file")
+    p.add_argument("--start", nargs="+", default=["neutral"], metavar="Q",
+                   help="start configuration, at rest (default: neutral)")
+    p.add_argument("--goal", nargs="+", metavar="Q", help="goal configuration, at rest")
+    p.add_argument("--goal-frame", metavar="NAME", help="frame to bring to --goal-xyz (a URDF link)")
+    p.add_argument("--goal-xyz", nargs=3, metavar=("X", "Y", "Z"), help="goal position of --goal-frame [m]")
+    horizon = p.add_mutually_exclusive_group()
+    horizon.add_argument("--time", metavar="T", default="2.0", help="duration [s] (default 2)")
+    horizon.add_argument("--free-time", nargs=2, metavar=("TMIN", "TMAX"),
+                         help="free duration in [TMIN, TMAX] s, with --time-weight * T added to the cost")
+    p.add_argument("--time-weight", default="1.0", metavar="W", help="weight of T with --free-time (default 1)")
+    p.add_argument("--smoothness", default="0.1", metavar="W",
+                   help="weight of the integral of a^T a next to the effort (keeps light joints such as a wrist "
+                   "roll from swinging freely; 0: minimum effort only; default 0.1)")
+    p.add_argument("--method", choices=METHODS, default="hermite-simpson", help="collocation (default hermite-simpson)")
+    p.add_argument("-N", dest="N", default="50", metavar="N", help="number of intervals (default 50)")
+    p.add_argument("--lock", action="append", metavar="JOINT=VALUE",
+                   help="hold a joint at a position [rad | m] (repeatable)")
+    p.add_argument("--seed", type=int, default=0, help="seed of 'random' configurations (default 0)")
+    p.add_argument("--out", default="pyoptc-plan", metavar="DIR", help="output directory (default ./pyoptc-plan)")
+    p.add_argument("--frames", type=int, default=30, help="GIF frames (default 30)")
+    p.add_argument("--no-animation", action="store_true", help="skip the GIF and the HTML page")
+    json_option(p)
+    p.set_defaults(func=run)
+
+
+def _integer(text: str, what: str, minimum: int) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise UsageError(f"{what}: {text!r} is not an integer") from None
+    if value < minimum:
+        raise UsageError(f"{what} must be >= {minimum}, got {value}")
+    return value
+
+
+def build_problem(args, model):
+    """The pyoptc.ocp.Problem the options describe (UsageError/ValueError naming a bad option)."""
+    from ..ocp import Problem
+
+    N = _integer(args.N, "-N", 1)
+    if args.free_time:
+        t_min, t_max = (number(x, "--free-time") for x in args.free_time)
+        if not 0 <= t_min <= t_max:
+            raise UsageError(f"--free-time: need 0 <= TMIN <= TMAX, got {t_min:g} {t_max:g}")
+        T = (t_min, t_max)
+    else:
+        T = number(args.time, "--time")
+        if T <= 0:
+            raise UsageError(f"--time must be > 0 s, got {T:g}")
+    locks = locked_joints(args.lock, model)
+    prob = Problem(model, N=N, T=T, locked_joints=locks)
+    reduced = prob.reduced_model
+    rng = np.random.default_rng(args.seed)
+    q0 = configuration(args.start, reduced, "--start", rng)
+    try:
+        prob.start(q0)
+    except ValueError as e:
+        raise UsageError(f"--start: {e}; choose a start within the joint limits (pyoptc info shows them)") from None
+    if args.goal_frame is None and args.goal_xyz is not None:
+        raise UsageError("--goal-xyz needs --goal-frame NAME (the frame to bring there)")
+    if args.goal_frame is not None and args.goal_xyz is None:
+        raise UsageError("--goal-frame needs --goal-xyz X Y Z")
+    if args.goal is None and args.goal_frame is None:
+        raise UsageError("no goal: give --goal Q... and/or --goal-frame NAME --goal-xyz X Y Z")
+    if args.goal_frame is not None and not model.has_frame(args.goal_frame):
+        raise UsageError(f"--goal-frame: unknown frame {args.goal_frame!r}; frames: {', '.join(model.frame_names)}")
+    qg = None if args.goal is None else configuration(args.goal, reduced, "--goal", rng)
+    xyz = None if args.goal_xyz is None else np.array([number(x, "--goal-xyz") for x in args.goal_xyz])
+    prob.goal(qg, frame=args.goal_frame, position=xyz)
+    hints = prob.diagnose()
+    if hints:
+        raise UsageError(f"the goal cannot be reached: {'; '.join(hints)}")
+    prob.minimize_effort()
+    smoothness = number(args.smoothness, "--smoothness")
+    if smoothness < 0:
+        raise UsageError(f"--smoothness must be >= 0, got {smoothness:g}")
+    if smoothness > 0:
+        prob.minimize_acceleration(smoothness)
+    if prob.free_time:
+        weight = number(args.time_weight, "--time-weight")
+        if weight < 0:
+            raise UsageError(f"--time-weight must be >= 0, got {weight:g}")
+        prob.minimize_time(weight)
+    return prob
+
+
+def verify(sol) -> tuple[dict, str]:
+    """The plan checked with the C++ core (Solution.verify) as (JSON-ready summary, one readable line).
+
+    An open-loop rollout that diverges (an unstable motion without feedback) makes Solution.verify
+    raise; then the RNEA defect at the collocation points is still checked and the drift is inf."""
+    from .. import rnea
+
+    try:
+        check = sol.verify()
+    except ValueError as e:
+        pts = sol.points()
+        defect = float(np.abs(rnea(sol.model, pts["q"], pts["v"], pts["a"]) - pts["tau"]).max())
+        return ({"rnea_defect": defect, "rollout_q_error": float("inf"), "rollout_v_error": float("inf"),
+                 "rollout_diverged": one_line(e)},
+                f"C++ RNEA defect {defect:.2e}; the open-loop rollout diverges ({one_line(e)})")
+    return ({"rnea_defect": check.rnea_defect, "rollout_q_error": check.rollout_q_error,
+             "rollout_v_error": check.rollout_v_error, "collocation_error": float(check.collocation_error.sum()),
+             "bound_violation": check.bound_violation, "boundary_error": check.boundary_error}, str(check))
+
+
+def solution_document(sol, source: dict, check: dict | None = None) -> dict:
+    """What ``solution.json`` holds (see the module docstring)."""
+    prob = sol.problem
+    goal = prob.goal_spec if prob is not None else None
+    problem = None
+    if prob is not None:
+        problem = {"joint_names": prob.joint_names, "start_q": prob.q0, "start_v": prob.v0,
+                   "goal_q": None if goal is None else goal.q,
+                   "goal_frame": None if goal is None or goal.target is None else goal.target.frame,
+                   "goal_position": None if goal is None or goal.target is None else goal.target.position}
+    return {**sol.to_dict(), "model": source, "problem": problem,
+            "verification": check}
+
+
+def load_solution(path: str):
+    """(Solution, document, full model, reduced model) of a solution JSON written by ``pyoptc plan``."""
+    from ..ocp import Solution
+
+    p = Path(path)
+    if not p.is_file():
+        raise UsageError(f"{path}: no such file (give a solution.json written by 'pyoptc plan')")
+    try:
+        doc = json.loads(p.read_text())
+    except (json.JSONDecodeError, UnicodeDecodeError) as e:
+        raise UsageError(f"{path}: not a JSON file ({e})") from None
+    if not isinstance(doc, dict) or "model" not in doc or "q" not in doc:
+        raise UsageError(f"{path}: not a solution written by 'pyoptc plan' (no model / trajectory in it)")
+    try:
+        sol = Solution.from_json(p)
+        model, reduced = model_from_source(doc["model"])
+    except (KeyError, TypeError) as e:
+        raise UsageError(f"{path}: incomplete solution file (missing {e})") from None
+    if reduced.nq != sol.q.shape[1]:
+        raise UsageError(f"{path}: the trajectory has {sol.q.shape[1]} joints but the stored model {reduced.nq}")
+    return sol, doc, model, reduced
+
+
+def goal_point(doc_problem: dict | None, model, q_final, effector: str) -> np.ndarray:
+    """The goal to draw: the goal position if one was given, else the effector at the final configuration."""
+    from .. import frame_pose
+
+    if doc_problem and doc_problem.get("goal_position") is not None:
+        return np.asarray(doc_problem["goal_position"], dtype=float)
+    return frame_pose(model, q_final, effector)[:3, 3]
+
+
+def write_plan_files(sol, source: dict, check: dict | None, out: Path, *, effector: str | None, frames: int = 30,
+                     animation: bool = True, progress: bool = False, title: str = "") -> dict[str, Path]:
+    """solution.json, solution.csv, trajectory.png (q, v, tau vs limits), torques.png (decomposition),
+    and motion.gif / motion.html in ``out``. Returns {what: path}."""
+    from ..animation import effector_frame
+
+    model = sol.model
+    files = {"json": out / "solution.json", "csv": out / "solution.csv", "plot": out / "trajectory.png"}
+    doc = solution_document(sol, source, check)
+    write_json(files["json"], doc)
+    sol.to_csv(files["csv"])
+    sol.plot(files["plot"])
+    if not sol.success:
+        return files
+    pts = sol.points()  # where the dynamics hold exactly (between them tau is interpolated)
+    parts = pictures.decompose(model, pts["q"], pts["v"], pts["a"])
+    files["torques"] = pictures.plot_decomposition(pts["t"], parts, pts["tau"], sol.joint_names, out / "torques.png",
+                                                   np.asarray(model.effort_limit), title)
+    if animation:
+        effector = effector or effector_frame(model)
+        anim = sol.sample(np.linspace(0.0, sol.T, 121))
+        goal = goal_point(doc["problem"], model, sol.q[-1], effector)
+        files["gif"], files["html"] = pictures.write_animation(
+            model, anim.t, anim.q, pts["t"], pts["tau"], sol.joint_names, out, "motion", effector=effector, goal=goal,
+            title=title, frames=frames, progress=progress)
+    return files
+
+
+def run(args) -> int:
+    from ..progress import solve_with_progress
+
+    out = Output(args)
+    if args.frames < 2:
+        raise UsageError(f"--frames must be >= 2, got {args.frames}")
+    model, xml = load_model(args.urdf)
+    prob = build_problem(args, model)
+    folder = out_dir(args.out)
+    out.say(prob.describe())
+    started = time.perf_counter()
+    sol = solve_with_progress(prob, progress=out.chatty and is_terminal(), verbose=out.verbose, method=args.method)
+    out.say(sol.summary())
+    check = None
+    if np.all(np.isfinite(sol.q)):
+        check, text = verify(sol)
+        out.say(f"verified with the C++ core: {text}")
+    source = model_source(args.urdf, xml, locked=prob.locked_joints)
+    files = write_plan_files(sol, source, check, folder, effector=args.goal_frame, frames=args.frames,
+                             animation=not args.no_animation, progress=out.chatty and is_terminal(),
+                             title=f"{Path(args.urdf).stem}")
+    out.say("wrote " + ", ".join(str(p) for p in files.values()))
+    out.summary = {"success": sol.success, "status": sol.status, "message": sol.message, "cost": sol.cost,
+                   "iterations": sol.iterations, "solve_time": sol.solve_time, "T": sol.T, "N": sol.N,
+                   "method": sol.method, "joint_names": sol.joint_names,
+                   "verification": check,
+                   "files": {k: str(v) for k, v in files.items()}, "time": time.perf_counter() - started}
+    out.finish()
+    if not sol.success:
+        raise Failure(f"the solver did not succeed: {sol.status}: {sol.message} (the last iterate is in "
+                      f"{files['json']})")
+    return 0

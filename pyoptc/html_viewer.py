@@ -1,0 +1,74 @@
+"""A self-contained interactive HTML page of a motion: the 3-D stick figure of
+:mod:`pyoptc.animation` (play/pause, a time slider, drag to rotate, scroll to zoom) beside the
+joint-torque plots with their limits. One file, inline JavaScript and data, no network access:
+the template is ``viewer_template.html`` next to this module.
+
+Open ``page.html?t=0.5`` (a fraction of the duration) or ``page.html?frame=K`` to start paused there.
+"""
+from __future__ import annotations
+
+import html
+import json
+from pathlib import Path
+
+import numpy as np
+
+from .animation import Skeleton
+
+_TEMPLATE = Path(__file__).with_name("viewer_template.html")
+
+
+def _rounded(x, digits: int = 5):
+    """Nested lists of floats rounded to ``digits`` decimals (mm/µs resolution keeps the page small);
+    non-finite values become null."""
+    a = np.asarray(x, dtype=float)
+    out = np.round(a, digits).tolist()
+    if np.all(np.isfinite(a)):
+        return out
+
+    def clean(v):
+        if isinstance(v, list):
+            return [clean(w) for w in v]
+        return v if np.isfinite(v) else None
+
+    return clean(out)
+
+
+def page_data(sk: Skeleton, torque_t, torque, joint_names, effort_limit=None, title: str = "") -> dict:
+    """The page's data: the skeleton (t (K,), points (K, P, 3), segments, effector, goal, ground,
+    view centre and half-width) and the torques (t (M,), tau (M, n) [N m | N], limits (n,) or null)."""
+    centre, half = sk.bounds()
+    torque = np.atleast_2d(np.asarray(torque, dtype=float))
+    limits = None if effort_limit is None else np.asarray(effort_limit, dtype=float)
+    return {
+        "title": title, "t": _rounded(sk.t), "points": _rounded(sk.points), "names": list(sk.names),
+        "segments": np.asarray(sk.segments).tolist(), "effector": int(sk.effector),
+        "goal": None if sk.goal is None else _rounded(sk.goal), "ground": float(sk.ground),
+        "centre": _rounded(centre), "half": float(half),
+        "torque": {"t": _rounded(torque_t), "tau": _rounded(torque, 7), "joint_names": list(joint_names),
+                   "limits": [None if limits is None or not np.isfinite(x) or x <= 0 else float(x)
+                              for x in (limits if limits is not None else [None] * torque.shape[1])]},
+    }
+
+
+def write_html(sk: Skeleton, path: str | Path, torque_t, torque, joint_names, effort_limit=None,
+               title: str = "pyoptc motion") -> Path:
+    """Write the page (see the module docstring). torque_t (M,) [s], torque (M, n), joint_names (n,),
+    effort_limit (n,) (inf or 0: none drawn). Returns the path."""
+    data = page_data(sk, torque_t, torque, joint_names, effort_limit, title)
+    text = json.dumps(data, separators=(",", ":")).replace("</", "<\\/")  # no "</script>" inside the data
+    page = _TEMPLATE.read_text().replace("__TITLE__", html.escape(title)).replace("__DATA__", text)
+    path = Path(path)
+    path.write_text(page)
+    return path
+
+
+def solution_page(sol, path: str | Path, *, effector: str | None = None, title: str | None = None) -> Path:
+    """The page of a pyoptc.ocp Solution: its motion (:func:`pyoptc.animation.solution_skeleton`)
+    and its torques at the collocation points against the effort limits of its bounds. Returns the path."""
+    from .animation import solution_skeleton
+
+    pts = sol.points()
+    limits = sol.bounds.tau_max if sol.bounds is not None else None
+    return write_html(solution_skeleton(sol, effector=effector), path, pts["t"], pts["tau"], sol.joint_names,
+                      limits, title=title or f"{sol.method}, N = {sol.N}, cost {sol.cost:.4g}")

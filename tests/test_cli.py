@@ -1,0 +1,355 @@
+"""The ``pyoptc`` command as a user runs it: each subcommand as a subprocess on the shipped 7-DOF
+arm and on example-robot-data's UR5, the files it writes checked against independent oracles
+(the URDF's own numbers, pyoptc.rnea / frame_pose on the stored model, Pillow), bad input as one
+line on stderr with the documented exit status, and the demo once."""
+from __future__ import annotations
+
+import io
+import json
+import re
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+import pyoptc
+from pyoptc import models
+from conftest import ROBOTS_DIR
+
+ARM7 = models.path("arm7")
+UR5 = str(ROBOTS_DIR / "ur_description/urdf/ur5_robot.urdf")
+CLI = [sys.executable, "-m", "pyoptc"]
+
+
+def run(*args, timeout=120):
+    return subprocess.run(CLI + [str(a) for a in args], capture_output=True, text=True, timeout=timeout)
+
+
+def urdf_masses(path) -> dict[str, float]:
+    """{link: mass} read from the URDF XML directly (the oracle for `info`)."""
+    root = ET.parse(path).getroot()
+    return {link.get("name"): float(link.find("inertial/mass").get("value"))
+            for link in root.iter("link") if link.find("inertial/mass") is not None}
+
+
+def movable_joints(path) -> list[str]:
+    root = ET.parse(path).getroot()
+    return [j.get("name") for j in root.iter("joint") if j.get("type") in ("revolute", "continuous", "prismatic")]
+
+
+# --------------------------------------------------------------------------- help, info
+
+
+@pytest.mark.parametrize("command", ["info", "check", "plan", "simulate", "demo"])
+def test_help_of_every_subcommand(command):
+    done = run(command, "--help")
+    assert done.returncode == 0, done.stderr
+    assert f"usage: pyoptc {command}" in done.stdout and "--quiet" in done.stdout
+
+
+@pytest.mark.parametrize("urdf", [ARM7, UR5], ids=["arm7", "ur5"])
+def test_info_json_matches_the_urdf(urdf):
+    done = run("info", urdf, "--json")
+    assert done.returncode == 0, done.stderr
+    d = json.loads(done.stdout)
+    masses = urdf_masses(urdf)
+    assert d["total_mass"] == pytest.approx(sum(masses.values()), rel=1e-12)
+    assert sorted(d["joint_names"]) == sorted(movable_joints(urdf)) and d["nq"] == d["nv"] == len(d["joint_names"])
+    for joint in d["joints"]:
+        assert joint["child_mass"] == pytest.approx(masses.get(joint["child"], 0.0), rel=1e-12)
+    text = run("info", urdf)
+    assert text.returncode == 0 and all(name in text.stdout for name in d["joint_names"])
+    assert "└─" in text.stdout and "frames" in text.stdout
+
+
+def test_python_m_pyoptc_is_the_pyoptc_script():
+    script = Path(sys.executable).with_name("pyoptc")
+    a = subprocess.run([str(script), "info", ARM7, "--json"], capture_output=True, text=True, timeout=60)
+    b = run("info", ARM7, "--json")
+    assert a.returncode == b.returncode == 0 and json.loads(a.stdout) == json.loads(b.stdout)
+
+
+def test_check_json_and_exit_status():
+    done = run("check", ARM7, "--samples", "1", "--json")
+    assert done.returncode == 0, done.stderr
+    d = json.loads(done.stdout)
+    assert d["passed"] and d["algorithms"]["rnea"]["max_rel"] < 1e-12
+    assert run("check", ARM7, "--samples", "1", "--perturb-mass", "--quiet").returncode == 1
+
+
+# --------------------------------------------------------------------------- plan
+
+
+GOAL7 = np.array([0.1, 0.55, 0.7])
+
+
+@pytest.fixture(scope="module")
+def arm7_plan(tmp_path_factory):
+    out = tmp_path_factory.mktemp("arm7")
+    done = run("plan", ARM7, "--start", "joint2=0.5,joint4=1.3,joint6=0.9", "--goal-frame", "tool",
+               "--goal-xyz", *GOAL7, "--time", "2", "-N", "20", "--frames", "6", "--out", out, "--json")
+    assert done.returncode == 0, done.stdout + done.stderr
+    return out, json.loads(done.stdout)
+
+
+def stored_model(doc):
+    """The model the solution file says it was planned on, rebuilt from the stored URDF text."""
+    from pyoptc.ocp import reduce_model
+
+    model = pyoptc.Model.from_urdf(doc["model"]["urdf_xml"])
+    return reduce_model(model, doc["model"]["locked_joints"])
+
+
+def check_solution_file(path, start=None, goal_q=None, goal_frame=None, goal_xyz=None):
+    doc = json.loads(Path(path).read_text())
+    model = stored_model(doc)
+    q, v, a, tau = (np.array(doc[k]) for k in ("q", "v", "a", "tau"))
+    assert q.shape == (len(doc["t"]), model.nq)
+    assert doc["success"] and doc["status"] == "Solve_Succeeded"
+    # the dynamics hold at the knots (collocation points), checked with the C++ RNEA of the stored model
+    scale = max(1.0, np.abs(tau).max())
+    assert np.abs(pyoptc.rnea(model, q, v, a) - tau).max() < 1e-6 * scale
+    assert np.abs(v[0]).max() < 1e-12 and np.abs(v[-1]).max() < 1e-6  # from and to rest
+    if start is not None:
+        assert np.allclose(q[0], start, atol=1e-9)
+    if goal_q is not None:
+        assert np.allclose(q[-1], goal_q, atol=1e-6)
+    if goal_frame is not None:
+        assert np.allclose(pyoptc.frame_pose(model, q[-1], goal_frame)[:3, 3], goal_xyz, atol=1e-6)
+    lo, hi = np.asarray(model.lower_position_limit), np.asarray(model.upper_position_limit)
+    assert np.all(q >= lo - 1e-6) and np.all(q <= hi + 1e-6)
+    assert np.all(np.abs(tau) <= np.asarray(model.effort_limit) + 1e-6)
+    assert doc["verification"]["rnea_defect"] < 1e-6 * scale
+    return doc, model
+
+
+def test_plan_arm7_files_and_content(arm7_plan):
+    out, summary = arm7_plan
+    assert summary["success"] and summary["iterations"] > 0 and summary["solve_time"] > 0
+    assert set(summary["files"]) == {"json", "csv", "plot", "torques", "gif", "html"}
+    start = np.zeros(7)
+    start[[1, 3, 5]] = [0.5, 1.3, 0.9]
+    doc, model = check_solution_file(out / "solution.json", start=start, goal_frame="tool", goal_xyz=GOAL7)
+    assert doc["model"]["urdf_path"] == str(Path(ARM7).resolve())
+    # CSV: one row per collocation point (knots + midpoints), header q_<joint> ...
+    rows = (out / "solution.csv").read_text().splitlines()
+    assert len(rows) == 1 + 2 * 20 + 1 and "q_joint1" in rows[0] and "tau_joint7" in rows[0]
+    # pictures: sizes and frame count
+    assert Image.open(out / "trajectory.png").size == (1080, 960)  # Solution.plot: 9 x 8 in at 120 dpi
+    assert Image.open(out / "torques.png").size[0] == 1000
+    gif = Image.open(out / "motion.gif")
+    assert gif.size == (400, 400) and gif.n_frames == 6
+    frames = []
+    for k in (0, 5):
+        gif.seek(k)
+        frames.append(np.asarray(gif.convert("RGB"), dtype=float))
+    assert np.abs(frames[0] - frames[1]).mean() > 0.5  # the arm moved
+    # HTML: self-contained, carries the trajectory; its last tool point is the goal
+    page = (out / "motion.html").read_text()
+    assert "<script src" not in page and "http://" not in page and "https://" not in page
+    data = json.loads(re.search(r'<script id="data" type="application/json">(.*?)</script>', page, re.S).group(1))
+    assert np.allclose(data["points"][-1][data["effector"]], GOAL7, atol=1e-4)
+    pts_tau = np.array(json.loads((out / "solution.json").read_text())["tau"])
+    assert np.allclose(np.array(data["torque"]["tau"])[[0, -1]], pts_tau[[0, -1]], atol=1e-6)
+    assert data["torque"]["joint_names"] == model.joint_names
+
+
+def test_plan_ur5_configuration_goal_locked_joint_trapezoidal(tmp_path):
+    goal = "0.5 -1.0 1.2 -0.5 0.3"
+    done = run("plan", UR5, "--start", "shoulder_lift_joint=-1.2,elbow_joint=1.0", "--goal", *goal.split(),
+               "--lock", "wrist_3_joint=0.2", "--method", "trapezoidal", "-N", "15", "--time", "1.5",
+               "--no-animation", "--out", tmp_path, "--quiet")
+    assert done.returncode == 0, done.stderr
+    assert done.stdout == ""  # --quiet
+    doc, model = check_solution_file(tmp_path / "solution.json", goal_q=np.array(goal.split(), float))
+    assert doc["method"] == "trapezoidal" and doc["model"]["locked_joints"] == {"wrist_3_joint": 0.2}
+    assert "wrist_3_joint" not in doc["joint_names"] and model.nq == 5
+    assert not (tmp_path / "motion.gif").exists()
+
+
+def test_plan_free_time_random_start(tmp_path):
+    done = run("plan", ARM7, "--start", "random", "--seed", "3", "--goal", "neutral", "--free-time", "0.5", "3",
+               "-N", "12", "--no-animation", "--out", tmp_path, "--json")
+    assert done.returncode == 0, done.stderr
+    d = json.loads(done.stdout)
+    assert 0.5 - 1e-6 <= d["T"] <= 3 + 1e-6
+    rng = np.random.default_rng(3)
+    start = pyoptc.random_configuration(pyoptc.Model.from_urdf(ARM7), rng)
+    check_solution_file(tmp_path / "solution.json", start=start, goal_q=np.zeros(7))
+
+
+# --------------------------------------------------------------------------- simulate
+
+
+def test_simulate_controllers_and_model_error(arm7_plan):
+    out, _ = arm7_plan
+    sol = out / "solution.json"
+
+    def simulate(*extra):
+        done = run("simulate", sol, "--json", *extra)
+        assert done.returncode == 0, done.stderr
+        return json.loads(done.stdout)
+
+    exact = simulate("--controller", "computed-torque", "--no-animation")
+    wrong = simulate("--controller", "computed-torque", "--mismatch", "0.1", "--frames", "4")
+    open_loop = simulate("--controller", "open-loop", "--no-animation")
+    pd = simulate("--controller", "pd", "--no-animation")
+    # exact model: only the discretization of the reference; a 10 % mass error: visibly worse, still tracked
+    assert exact["max_tracking_error"] < 1e-2
+    assert exact["max_tracking_error"] < wrong["max_tracking_error"] < 0.2
+    assert open_loop["max_tracking_error"] > 10 * wrong["max_tracking_error"]  # an unstable swing without feedback
+    assert pd["max_tracking_error"] < open_loop["max_tracking_error"]
+    assert wrong["steps"] == 2000 and wrong["dt"] == pytest.approx(1e-3)
+    gif = Image.open(wrong["files"]["gif"])
+    assert gif.n_frames == 4 and gif.size == (400, 400)
+    assert Image.open(wrong["files"]["plot"]).size == (1000, 720)
+    assert "computed-torque" in Path(wrong["files"]["html"]).read_text()
+    failed = run("simulate", sol, "--max-error", "1e-12", "--no-animation")
+    assert failed.returncode == 1 and "exceeds --max-error" in failed.stderr
+
+
+def test_chunked_execution_is_the_same_simulation(arm7_plan):
+    """With a progress bar the simulation runs in chunks; the references are per step, so the
+    trajectory is the same as in one C++ call."""
+    from pyoptc.cli import simulate as sim
+    from pyoptc.cli.plan import load_solution
+
+    sol, doc, _, model = load_solution(str(arm7_plan[0] / "solution.json"))
+    steps = 2 * sim.CHUNK + 17
+    ref = sol.sample(np.linspace(0.0, sol.T, steps + 1))
+    dt = sol.T / steps
+    for controller in ("computed-torque", "open-loop"):
+        one = sim.execute(model, model, ref, sol.q[0], sol.v[0], dt, controller, 400.0, progress=False)
+        chunks = sim.execute(model, model, ref, sol.q[0], sol.v[0], dt, controller, 400.0, progress=True)
+        assert chunks.q.shape == one.q.shape == (steps + 1, 7)
+        assert np.abs(chunks.q - one.q).max() < 1e-10
+
+
+def test_scaled_masses_scale_the_mass_matrix():
+    """A model error built by editing the URDF: every mass and inertia x f => M(q) x f (M is linear in them)."""
+    from pyoptc.cli.common import scale_masses
+
+    xml = Path(UR5).read_text()
+    model, scaled = pyoptc.Model.from_urdf(xml), pyoptc.Model.from_urdf(scale_masses(xml, 1.1))
+    q = pyoptc.random_configuration(model, np.random.default_rng(0))
+    assert scaled.total_mass == pytest.approx(1.1 * model.total_mass, rel=1e-12)
+    assert np.allclose(pyoptc.crba(scaled, q), 1.1 * pyoptc.crba(model, q), rtol=1e-12, atol=1e-14)
+
+
+# --------------------------------------------------------------------------- progress
+
+
+def test_ipopt_progress_is_one_updating_line():
+    from pyoptc.ocp import Problem
+    from pyoptc.progress import IpoptProgress, solve_with_progress
+
+    model = pyoptc.Model.from_urdf(models.path("two_link_arm"))
+    prob = Problem(model, N=10, T=1.0).start([-np.pi / 2, 0]).goal([0.0, 0.0]).minimize_effort()
+    screen = io.StringIO()
+    saved, sys.stdout = sys.stdout, screen
+    try:
+        sol = solve_with_progress(prob, progress=True)
+    finally:
+        sys.stdout = saved
+    text = screen.getvalue()
+    assert sol.success and "\n" not in text  # one line, rewritten with \r
+    shown = re.findall(r"iter\s+(\d+)", text)
+    assert [int(k) for k in shown] == list(range(sol.iterations + 1))
+    assert text.endswith("\r")  # cleared at the end
+    # parsing only: lines that are not iterations are ignored
+    p = IpoptProgress(stream=io.StringIO())
+    p.write("iter    objective    inf_pr   inf_du lg(mu)  ||d||  lg(rg) alpha_du alpha_pr  ls\n"
+            "   0  1.2345678e+01 3.00e-01 1.00e+00  -1.0 0.00e+00    -  0.00e+00 0.00e+00   0\n   1r 1.0e+00")
+    p.write(" 2.00e-02 1.00e+00  -1.0 1.00e+00    -  1.00e+00 1.00e+00f  1\nEXIT: Optimal\n")
+    assert p.iterations == [(0, 12.345678, 0.3, 1.0), (1, 1.0, 0.02, 1.0)]
+
+
+# --------------------------------------------------------------------------- bad input
+
+
+@pytest.fixture(scope="module")
+def bad_urdf(tmp_path_factory):
+    p = tmp_path_factory.mktemp("bad") / "broken.urdf"
+    p.write_text("<robot name='x'><link name='a'></robot>")
+    return p
+
+
+BAD = [  # (arguments, exit status, words the one-line message must contain)
+    (["info", "/no/such/robot.urdf"], 2, ["no such file"]),
+    (["plan", "/no/such/robot.urdf", "--goal", "neutral"], 2, ["no such file"]),
+    (["info", "BROKEN"], 2, ["broken.urdf"]),
+    (["check", "BROKEN"], 2, ["broken.urdf"]),
+    (["plan", ARM7, "--goal-frame", "hand", "--goal-xyz", "0", "0", "1"], 2, ["unknown frame", "hand", "tool"]),
+    (["plan", ARM7, "--goal", "joint9=1"], 2, ["unknown joint", "joint9", "joint1"]),
+    (["plan", ARM7, "--goal", "0.1", "0.2", "0.3"], 2, ["--goal", "expected 7 values", "got 3"]),
+    (["plan", ARM7, "--goal", "joint2=3.0"], 2, ["cannot be reached", "joint2", "outside"]),
+    (["plan", ARM7, "--goal", "neutral", "--free-time", "3", "1"], 2, ["--free-time", "TMIN <= TMAX"]),
+    (["plan", ARM7, "--goal", "neutral", "--time", "-1"], 2, ["--time", "> 0"]),
+    (["plan", ARM7, "--goal", "neutral", "--lock", "joint1=5"], 2, ["joint1", "outside its limits"]),
+    (["plan", ARM7, "--goal-frame", "tool", "--goal-xyz", "0.1", "up", "0.3"], 2, ["--goal-xyz", "'up'", "not a number"]),
+    (["plan", ARM7, "--goal", "neutral", "-N", "ten"], 2, ["-N", "'ten'", "not an integer"]),
+    (["plan", ARM7, "--goal-frame", "tool"], 2, ["--goal-frame needs --goal-xyz"]),
+    (["plan", ARM7], 2, ["no goal"]),
+    (["plan", ARM7, "--goal", "neutral", "--method", "euler"], 2, ["--method", "invalid choice"]),
+    (["simulate", "/no/such/solution.json"], 2, ["no such file"]),
+    (["simulate", "BROKEN"], 2, ["not a JSON file"]),
+    (["bogus"], 2, ["invalid choice", "bogus"]),
+]
+
+
+@pytest.mark.parametrize("args, status, words", BAD, ids=[" ".join(a[:1] + a[2:4]) for a, _, _ in BAD])
+def test_bad_input_is_one_line_and_an_exit_status(args, status, words, bad_urdf):
+    done = run(*[str(bad_urdf) if a == "BROKEN" else a for a in args])
+    assert done.returncode == status, done.stderr
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1, done.stderr
+    assert "Traceback" not in done.stderr and lines[0].startswith("pyoptc")
+    for word in words:
+        assert word in lines[0], lines[0]
+
+
+def test_debug_shows_the_traceback():
+    done = run("info", "/no/such/robot.urdf", "--debug")
+    assert done.returncode != 0 and "Traceback" in done.stderr
+
+
+def test_check_error_that_is_not_a_disagreement_is_status_2(tmp_path, monkeypatch):
+    """An exception inside the cross-check (e.g. a model one side cannot build) is not a
+    disagreement: exit status 2 and one line (not a traceback, not 1)."""
+    import importlib
+
+    from pyoptc import cli
+
+    crosscheck = importlib.import_module("pyoptc.crosscheck")  # the module (pyoptc.crosscheck is the function)
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("Function name is not valid\nGot 'frame_pose_link_1.0'")
+
+    monkeypatch.setattr(crosscheck, "crosscheck", broken)
+    err = io.StringIO()
+    monkeypatch.setattr(sys, "stderr", err)
+    assert cli.main(["check", ARM7, "--samples", "1", "--quiet"]) == 2
+    lines = err.getvalue().strip().splitlines()
+    assert len(lines) == 1 and "could not run" in lines[0] and "RuntimeError" in lines[0]
+
+
+# --------------------------------------------------------------------------- the main job
+
+
+def test_demo_runs_under_a_minute_and_writes_everything(tmp_path):
+    done = run("demo", "--out", tmp_path, "--frames", "8", "--json", timeout=180)
+    assert done.returncode == 0, done.stderr
+    d = json.loads(done.stdout)
+    assert d["crosscheck_passed"] and d["crosscheck_worst_rel"] < 1e-12 and d["success"]
+    assert d["verification"]["rnea_defect"] < 1e-6 and d["decomposition_residual"] < 1e-6
+    # the 10 % model error shows in the tracking but feedback holds it; the open loop does not
+    assert 1e-4 < d["tracking_error_computed_torque"] < 0.1 < d["tracking_error_open_loop"]
+    assert d["time"] < 60
+    for what in ("json", "csv", "plot", "torques", "gif", "html", "tracking"):
+        assert Path(d["files"][what]).stat().st_size > 1000, what
+    assert Image.open(d["files"]["gif"]).n_frames == 8
+    check_solution_file(d["files"]["json"], goal_frame="tool", goal_xyz=np.array([0.1, 0.55, 0.7]))

@@ -1,0 +1,133 @@
+"""The stick-figure geometry (pyoptc.animation) against frame_pose, and the self-contained HTML page
+(pyoptc.html_viewer) in real headless Chromium: it loads without errors, the slider position in
+the URL is applied, and screenshots at two slider positions differ."""
+from __future__ import annotations
+
+import json
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+import pyoptc
+from pyoptc import models
+from pyoptc.animation import effector_frame, skeleton
+from pyoptc.html_viewer import write_html
+
+CHROMIUM = next((p for p in map(shutil.which, ("chromium", "chromium-browser", "google-chrome")) if p), None)
+needs_chromium = pytest.mark.skipif(
+    CHROMIUM is None, reason="headless Chromium is not installed (bash run.sh test installs Debian's "
+    "'chromium' with apt-get; it could not here)")
+
+
+def swing(K: int = 41):
+    """The shipped arm7 swinging its shoulder and elbow: t (K,), q (K, 7)."""
+    model = pyoptc.Model.from_urdf(models.path("arm7"))
+    t = np.linspace(0.0, 2.0, K)
+    q = np.zeros((K, 7))
+    q[:, 0] = 1.2 * t
+    q[:, 1] = 0.8 * np.sin(1.5 * t)
+    q[:, 3] = 1.4 * t / 2.0
+    return model, t, q
+
+
+def test_skeleton_points_are_the_frame_origins():
+    model, t, q = swing(5)
+    sk = skeleton(model, t, q, goal=[0.3, 0.2, 0.5])
+    assert sk.names[0] == model.root_link and sk.names[sk.effector] == "tool" == effector_frame(model)
+    for i, name in enumerate(sk.names):
+        for k in range(len(t)):
+            assert np.allclose(sk.points[k, i], pyoptc.frame_pose(model, q[k], name)[:3, 3], atol=1e-12)
+    # a chain: every point but the root is the child of one segment, and the segments link
+    # consecutive joints at the link lengths of the URDF (0.15 base, then 0.19 / 0.21 ...)
+    assert sorted(sk.segments[:, 1].tolist()) == list(range(1, len(sk.names)))
+    lengths = np.linalg.norm(sk.points[0, sk.segments[:, 1]] - sk.points[0, sk.segments[:, 0]], axis=1)
+    assert np.allclose(lengths, [0.15, 0.19, 0.21, 0.19, 0.21, 0.19, 0.08, 0.05], atol=1e-12)
+    centre, half = sk.bounds()
+    assert np.all(np.abs(sk.points - centre).max(axis=(0, 1)) <= half)
+
+
+def test_page_is_self_contained_and_holds_the_trajectory(tmp_path):
+    model, t, q = swing()
+    sk = skeleton(model, t, q)
+    tau = pyoptc.gravity(model, q)
+    page = write_html(sk, tmp_path / "p.html", t, tau, model.joint_names, model.effort_limit, title="a <b> test")
+    text = page.read_text()
+    assert not re.search(r"<script[^>]*\bsrc=|<link[^>]*href=|https?://", text)  # nothing to fetch
+    assert "a &lt;b&gt; test" in text
+    data = json.loads(re.search(r'<script id="data" type="application/json">(.*?)</script>', text, re.S).group(1))
+    assert np.allclose(data["points"], sk.points, atol=1e-5) and np.allclose(data["torque"]["tau"], tau, atol=1e-6)
+    assert data["torque"]["limits"] == [float(x) for x in model.effort_limit]
+
+
+def chromium(tmp_path: Path, url: str, *args: str) -> subprocess.CompletedProcess:
+    cmd = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars", "--mute-audio",
+           "--no-first-run", f"--user-data-dir={tmp_path / 'profile'}", "--window-size=1000,620",
+           "--virtual-time-budget=2000", "--enable-logging=stderr", "--v=0", *args, url]
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=120)
+
+
+@pytest.fixture(scope="module")
+def page(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("viewer")
+    model, t, q = swing()
+    sk = skeleton(model, t, q, goal=[0.3, 0.2, 0.5])
+    return write_html(sk, folder / "motion.html", t, pyoptc.gravity(model, q), model.joint_names,
+                      model.effort_limit, title="swing"), len(t)
+
+
+@needs_chromium
+def test_page_runs_in_chromium_without_errors(page, tmp_path):
+    path, K = page
+    done = chromium(tmp_path, path.as_uri() + "?t=0.5", "--dump-dom")
+    assert done.returncode == 0, done.stderr[-2000:]
+    dom = done.stdout
+    assert 'data-ready="yes"' in dom and 'data-errors="yes"' not in dom and '<div id="errors"></div>' in dom, dom[-2000:]
+    assert f'data-frame="{round(0.5 * (K - 1))}"' in dom  # the URL's slider position was applied
+    assert "Uncaught" not in done.stderr
+
+
+@needs_chromium
+def test_errors_in_the_page_are_seen(page, tmp_path):
+    """The check above can fail: a page whose script throws is reported."""
+    path, _ = page
+    broken = tmp_path / "broken.html"
+    broken.write_text(path.read_text().replace('"segments":', '"segments_renamed":'))
+    dom = chromium(tmp_path, broken.as_uri(), "--dump-dom").stdout
+    assert 'data-errors="yes"' in dom and 'data-ready="yes"' not in dom
+
+
+@needs_chromium
+def test_screenshots_at_two_slider_positions_differ(page, tmp_path):
+    path, _ = page
+    shots = []
+    for fraction in ("0", "1", "1"):
+        png = tmp_path / f"shot_{fraction}_{len(shots)}.png"
+        done = chromium(tmp_path, path.as_uri() + f"?t={fraction}", f"--screenshot={png}")
+        assert done.returncode == 0 and png.is_file(), done.stderr[-2000:]
+        shots.append(np.asarray(Image.open(png).convert("RGB"), dtype=float))
+    assert shots[0].shape == (620, 1000, 3)
+    scene = (slice(40, 560), slice(10, 540))  # the 3-D canvas
+    assert np.abs(shots[0][scene] - shots[1][scene]).mean() > 0.5  # the arm moved
+    assert np.abs(shots[1] - shots[2]).max() == 0  # same position, same picture: the difference is the slider's
+
+
+def test_solution_to_html_and_animate(tmp_path):
+    from pyoptc.ocp import Problem
+
+    model = pyoptc.Model.from_urdf(models.path("two_link_arm"))
+    target = np.array([1.2, 0.0, 0.9])
+    sol = Problem(model, N=12, T=2.0).start([-np.pi / 2, 0.0]).goal(frame="tool", position=target) \
+        .minimize_effort().solve()
+    assert sol.success
+    text = sol.to_html(tmp_path / "s.html").read_text()
+    data = json.loads(re.search(r'<script id="data" type="application/json">(.*?)</script>', text, re.S).group(1))
+    assert data["names"][data["effector"]] == "tool"
+    assert np.allclose(data["points"][-1][data["effector"]], target, atol=1e-5)
+    assert np.allclose(data["goal"], target) and np.allclose(data["torque"]["tau"], sol.points()["tau"], atol=1e-6)
+    gif = Image.open(sol.animate(tmp_path / "s.gif", frames=3, size=200))
+    assert gif.n_frames == 3 and gif.size == (200, 200)
