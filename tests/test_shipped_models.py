@@ -51,3 +51,36 @@ def test_two_link_arm_friction_from_urdf():
     rigid = closed_form_tau(q, v, a)
     np.testing.assert_allclose(pyoptc.rnea(model, q, v, a),
                                rigid + model.damping * v + model.friction * np.sign(v), rtol=1e-12)
+
+
+def test_arm7_inertias_are_the_documented_cylinders_and_dynamics_match_pinocchio():
+    """arm7.urdf: each link a solid cylinder (L, r, m) as its header says, I = m (3 r^2 + L^2) / 12
+    (x, y), m r^2 / 2 (z), centre of mass at L / 2; RNEA and CRBA equal Pinocchio's on the same file."""
+    import xml.etree.ElementTree as ET
+
+    import pinocchio as pin
+
+    path = models.path("arm7")
+    table = {"base_link": (0.15, 0.10, 5.0), "link1": (0.19, 0.07, 4.0), "link2": (0.21, 0.07, 4.0),
+             "link3": (0.19, 0.06, 3.0), "link4": (0.21, 0.06, 2.7), "link5": (0.19, 0.05, 1.7),
+             "link6": (0.08, 0.05, 1.8), "link7": (0.05, 0.04, 0.3)}
+    for link in ET.parse(path).getroot().iter("link"):
+        if link.get("name") not in table:
+            continue
+        L, r, m = table[link.get("name")]
+        inertia = link.find("inertial/inertia").attrib
+        assert float(link.find("inertial/mass").get("value")) == m
+        assert float(inertia["ixx"]) == pytest.approx(m * (3 * r * r + L * L) / 12, rel=1e-5)
+        assert float(inertia["iyy"]) == float(inertia["ixx"])
+        assert float(inertia["izz"]) == pytest.approx(m * r * r / 2, rel=1e-5)
+        assert link.find("inertial/origin").get("xyz") == f"0 0 {L / 2:g}"
+    model = pyoptc.Model.from_urdf(path)
+    assert model.nv == 7 and model.total_mass == pytest.approx(sum(m for _, _, m in table.values()))
+    pm = pin.buildModelFromUrdf(path)
+    data = pm.createData()
+    assert list(pm.names)[1:] == list(model.joint_names)
+    rng = np.random.default_rng(1)
+    for _ in range(3):
+        q, v, a = pyoptc.random_configuration(model, rng), rng.normal(size=7), rng.normal(size=7)
+        assert np.allclose(pyoptc.rnea(model, q, v, a), pin.rnea(pm, data, q, v, a), rtol=1e-10, atol=1e-10)
+        assert np.allclose(pyoptc.crba(model, q), pin.crba(pm, data, q), rtol=1e-10, atol=1e-12)
