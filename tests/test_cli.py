@@ -66,6 +66,16 @@ def test_info_json_matches_the_urdf(urdf):
     assert "└─" in text.stdout and "frames" in text.stdout
 
 
+def test_info_floating_base_tree():
+    solo = ROBOTS_DIR / "solo_description/robots/solo12.urdf"
+    done = run("info", solo, "--floating-base", "--json")
+    assert done.returncode == 0, done.stderr
+    d = json.loads(done.stdout)
+    assert (d["nq"], d["nv"]) == (19, 18) and d["floating_base"]
+    text = run("info", solo, "--floating-base").stdout
+    assert all(name in text for name in movable_joints(solo)) and text.count("└─") + text.count("├─") == 13
+
+
 def test_python_m_pyoptc_is_the_pyoptc_script():
     script = Path(sys.executable).with_name("pyoptc")
     a = subprocess.run([str(script), "info", ARM7, "--json"], capture_output=True, text=True, timeout=60)
@@ -229,15 +239,26 @@ def test_chunked_execution_is_the_same_simulation(arm7_plan):
         assert np.abs(chunks.q - one.q).max() < 1e-10
 
 
-def test_scaled_masses_scale_the_mass_matrix():
-    """A model error built by editing the URDF: every mass and inertia x f => M(q) x f (M is linear in them)."""
-    from pyoptc.cli.common import scale_masses
+@pytest.mark.parametrize("urdf", [ARM7, UR5], ids=["arm7", "ur5"])
+def test_scaled_masses_is_the_same_robot_heavier(urdf):
+    """The model error of simulate --mismatch / the demo: every link mass and inertia x f. RNEA and
+    CRBA are linear in the inertial parameters (gravity included), so both scale by f exactly;
+    kinematics, frames and limits are unchanged."""
+    from pyoptc.cli.common import scaled_masses
 
-    xml = Path(UR5).read_text()
-    model, scaled = pyoptc.Model.from_urdf(xml), pyoptc.Model.from_urdf(scale_masses(xml, 1.1))
-    q = pyoptc.random_configuration(model, np.random.default_rng(0))
-    assert scaled.total_mass == pytest.approx(1.1 * model.total_mass, rel=1e-12)
-    assert np.allclose(pyoptc.crba(scaled, q), 1.1 * pyoptc.crba(model, q), rtol=1e-12, atol=1e-14)
+    model = pyoptc.Model.from_urdf(urdf)
+    heavier = scaled_masses(model, 1.1)
+    assert heavier.total_mass == pytest.approx(1.1 * model.total_mass, rel=1e-12)
+    assert heavier.joint_names == model.joint_names and set(heavier.frame_names) == set(model.frame_names)
+    for limit in ("lower_position_limit", "upper_position_limit", "velocity_limit", "effort_limit"):
+        assert np.array_equal(getattr(heavier, limit), getattr(model, limit))
+    rng = np.random.default_rng(0)
+    for _ in range(3):
+        q, v, a = pyoptc.random_configuration(model, rng), rng.normal(size=model.nv), rng.normal(size=model.nv)
+        assert np.allclose(pyoptc.rnea(heavier, q, v, a), 1.1 * pyoptc.rnea(model, q, v, a), rtol=1e-12, atol=1e-12)
+        assert np.allclose(pyoptc.crba(heavier, q), 1.1 * pyoptc.crba(model, q), rtol=1e-12, atol=1e-14)
+        for frame in model.frame_names:
+            assert np.allclose(pyoptc.frame_pose(heavier, q, frame), pyoptc.frame_pose(model, q, frame), atol=1e-14)
 
 
 # --------------------------------------------------------------------------- progress
@@ -353,3 +374,19 @@ def test_demo_runs_under_a_minute_and_writes_everything(tmp_path):
         assert Path(d["files"][what]).stat().st_size > 1000, what
     assert Image.open(d["files"]["gif"]).n_frames == 8
     check_solution_file(d["files"]["json"], goal_frame="tool", goal_xyz=np.array([0.1, 0.55, 0.7]))
+
+
+def two_link_factory(gravity_z: float = -9.81):
+    """A model built by code (no file), for factory_source."""
+    return pyoptc.Model.from_urdf(models.path("two_link_arm"), gravity=[0.0, 0.0, gravity_z])
+
+
+def test_a_model_built_by_code_is_stored_by_its_factory():
+    from pyoptc.cli.common import factory_source, model_from_source
+
+    source = factory_source("test_cli.two_link_factory", {"gravity_z": -1.62}, locked={"elbow": 0.3})
+    model, reduced = model_from_source(json.loads(json.dumps(source)))  # as read back from solution.json
+    assert np.allclose(model.gravity, [0, 0, -1.62]) and reduced.joint_names == ["shoulder"]
+    _, heavier = model_from_source(source, mass_scale=2.0)
+    q = np.array([0.4])
+    assert np.allclose(pyoptc.gravity(heavier, q), 2.0 * pyoptc.gravity(reduced, q), rtol=1e-12)

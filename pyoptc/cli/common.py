@@ -11,7 +11,6 @@ import argparse
 import hashlib
 import json
 import math
-import re
 import sys
 from pathlib import Path
 
@@ -124,30 +123,62 @@ def model_source(path: str, xml: str, floating_base: bool = False, locked: dict 
             "urdf_xml": xml, "floating_base": bool(floating_base), "locked_joints": dict(locked or {})}
 
 
+def factory_source(factory: str, kwargs: dict | None = None, locked: dict | None = None) -> dict:
+    """The same for a model built by Python code: ``factory`` is the dotted name of a function
+    returning a Model (e.g. "pyoptc.models.human_arm"), called with ``kwargs``."""
+    return {"factory": factory, "kwargs": dict(kwargs or {}), "locked_joints": dict(locked or {})}
+
+
 def model_from_source(source: dict, mass_scale: float = 1.0):
-    """(full model, reduced model) from :func:`model_source`'s dict; ``mass_scale`` multiplies
-    every link's mass and inertia (the same shapes, denser material: a model error)."""
+    """(full model, reduced model) from :func:`model_source`'s or :func:`factory_source`'s dict;
+    ``mass_scale`` multiplies every link's mass and inertia (:func:`scaled_masses`: a model error)."""
+    import importlib
+
     from .. import Model
     from ..ocp import reduce_model
 
-    xml = source["urdf_xml"]
+    if "urdf_xml" in source:
+        model = Model.from_urdf(source["urdf_xml"], floating_base=source.get("floating_base", False))
+    else:
+        module, _, name = source["factory"].rpartition(".")
+        model = getattr(importlib.import_module(module), name)(**source.get("kwargs", {}))
     if mass_scale != 1.0:
-        xml = scale_masses(xml, mass_scale)
-    model = Model.from_urdf(xml, floating_base=source.get("floating_base", False))
+        model = scaled_masses(model, mass_scale)
     return model, reduce_model(model, source.get("locked_joints") or {})
 
 
-_MASS = re.compile(r'(<mass\b[^>]*\bvalue\s*=\s*["\'])([^"\']+)(["\'])')
-_INERTIA = re.compile(r'(\bi(?:xx|xy|xz|yy|yz|zz)\s*=\s*["\'])([^"\']+)(["\'])')
+def scaled_masses(model, factor: float):
+    """A copy of a fixed-base ``model`` whose links are ``factor`` times heavier: every mass and
+    inertia x factor, centres of mass, kinematics, limits, friction and rotor inertia unchanged
+    (the same shapes, a denser material). Rebuilt with ModelBuilder from the model's parameters."""
+    from .. import ModelBuilder
+    from ..ocp.reduction import _com_inertia, _pose
 
-
-def scale_masses(xml: str, factor: float) -> str:
-    """The URDF text with every <mass value> and <inertia i..> attribute multiplied by ``factor``
-    (a body of the same shape and a density ``factor`` times larger)."""
-    def scale(match):
-        return f"{match.group(1)}{float(match.group(2)) * factor!r}{match.group(3)}"
-
-    return _INERTIA.sub(scale, _MASS.sub(scale, xml))
+    if model.floating_base:
+        raise ValueError("scaled_masses: fixed-base models only")
+    if not factor > 0:
+        raise ValueError(f"mass scale must be > 0, got {factor}")
+    m, c, inertia = _com_inertia(*model.root_inertia)
+    builder = ModelBuilder(model.root_link, mass=factor * m, com=c, inertia=factor * inertia)
+    names = list(model.body_names)
+    for i, body in enumerate(names):
+        m, c, inertia = _com_inertia(*model.body_inertias[i])
+        iq, iv = model.body_idx_q[i], model.body_idx_v[i]
+        builder.add_link(body, model.root_link if model.body_parents[i] < 0 else names[model.body_parents[i]],
+                         joint=model.body_joint_types[i], axis=model.body_axes[i],
+                         origin=_pose(*model.body_tree_transforms[i]), mass=factor * m, com=c,
+                         inertia=factor * inertia, joint_name=model.body_joint_names[i],
+                         lower=model.lower_position_limit[iq], upper=model.upper_position_limit[iq],
+                         velocity=model.velocity_limit[iv], effort=model.effort_limit[iv],
+                         damping=model.damping[iv], friction=model.friction[iv])
+    known = set(names) | {model.root_link}
+    for frame in model.frame_names:  # links attached by fixed joints: frames (their mass is in their body)
+        if frame not in known:
+            b = model.frame_body(frame)
+            builder.add_link(frame, model.root_link if b < 0 else names[b], joint="fixed",
+                             origin=_pose(*model.frame_transform(frame)), joint_name=f"{frame}__frame")
+    return builder.build(floating_base=False, gravity=model.gravity).copy_with(
+        armature=model.armature, joint_friction=model.joint_friction, coulomb_smoothing=model.coulomb_smoothing)
 
 
 # --------------------------------------------------------------------------- numbers and configurations

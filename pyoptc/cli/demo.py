@@ -19,15 +19,19 @@ from pathlib import Path
 
 import numpy as np
 
-from .common import Failure, Output, is_terminal, json_option, load_model, model_from_source, model_source, out_dir
+from .common import (Failure, Output, factory_source, is_terminal, json_option, model_from_source,  # noqa: F401
+                     model_source, out_dir)
 from . import pictures
 
 
 @dataclass(frozen=True)
 class DemoRobot:
-    """What the demo plans: a URDF, a start configuration (nq,) [rad], a frame and its goal position (3,) [m]."""
+    """What the demo plans: a model (``source``: how solution.json rebuilds it, see
+    pyoptc.cli.common.model_source / factory_source), a start configuration (nq,) [rad], a frame
+    and its goal position (3,) [m], horizon T [s], N intervals."""
 
-    urdf: str
+    name: str
+    source: dict
     start: tuple
     frame: str
     goal: tuple
@@ -41,8 +45,11 @@ def demo_robot() -> DemoRobot:
     of it (0.64 m ahead, 0.48 m up) to its left side (0.1 m ahead, 0.55 m left, 0.7 m up)."""
     from .. import models
 
-    return DemoRobot(models.path("arm7"), start=(0.0, 0.5, 0.0, 1.3, 0.0, 0.9, 0.0), frame="tool",
-                     goal=(0.1, 0.55, 0.7))
+    # Issue 8's human arm instead: DemoRobot("human_arm", factory_source("pyoptc.models.human_arm"), start=...,
+    # frame="hand", goal=...) with a start and a goal of that arm.
+    path = models.path("arm7")
+    return DemoRobot("arm7", model_source(path, Path(path).read_text()), start=(0.0, 0.5, 0.0, 1.3, 0.0, 0.9, 0.0),
+                     frame="tool", goal=(0.1, 0.55, 0.7))
 
 
 def register(subparsers, parents) -> None:
@@ -70,10 +77,10 @@ def run(args) -> int:
     terminal = out.chatty and is_terminal()
     folder = out_dir(args.out)
     robot = demo_robot()
-    model, xml = load_model(robot.urdf)
-    name = Path(robot.urdf).stem
+    model, _ = model_from_source(robot.source)
+    name = robot.name
     out.say(f"pyoptc demo on the shipped {model.nv}-DOF arm '{name}' ({model.total_mass:.1f} kg, "
-            f"{robot.urdf})")
+            f"{robot.source.get('urdf_path') or robot.source.get('factory')})")
 
     report = crosscheck(model, samples=3, seed=0)
     compared = [row for row in report.rows if not row.skipped]
@@ -98,7 +105,7 @@ def run(args) -> int:
             f"mm from the goal, bounds exceeded by at most "
             f"{max(check['bound_violation'].values()):.1e}; an open-loop rollout drifts {check['rollout_q_error']:.2g} rad")
 
-    _, wrong = model_from_source(model_source(robot.urdf, xml), mass_scale=1.0 + args.mismatch)
+    _, wrong = model_from_source(robot.source, mass_scale=1.0 + args.mismatch)
     steps = round(sol.T / 1e-3)
     ref = sol.sample(np.linspace(0.0, sol.T, steps + 1))
     dt = sol.T / steps
@@ -124,7 +131,7 @@ def run(args) -> int:
             + f" N m; on {sol.joint_names[shoulder]} (the most loaded joint) "
             + ", ".join(f"{k} {v:.3g}" for k, v in share.items()) + " N m")
 
-    files = write_plan_files(sol, model_source(robot.urdf, xml), check, folder, effector=robot.frame,
+    files = write_plan_files(sol, robot.source, check, folder, effector=robot.frame,
                              frames=args.frames, progress=terminal, title=f"{name}: planned reach")
     files["tracking"] = pictures.plot_tracking(
         run_ct.t, run_ct.q, ref.q, run_ct.tau, sol.joint_names, folder / "tracking.png", np.asarray(model.effort_limit),
@@ -132,7 +139,7 @@ def run(args) -> int:
     elapsed = time.perf_counter() - started
     out.say("\n[6] wrote:", *(f"    {what:9s} {path}" for what, path in files.items()),
             f"\nopen {files.get('html')} in a browser (play, scrub, drag to rotate). Total {elapsed:.1f} s.")
-    out.summary = {"model": name, "urdf": robot.urdf, "crosscheck_passed": report.passed,
+    out.summary = {"model": name, "source": robot.source.get("urdf_path") or robot.source.get("factory"), "crosscheck_passed": report.passed,
                    "crosscheck_worst_rel": worst, "success": sol.success, "cost": sol.cost,
                    "iterations": sol.iterations, "solve_time": sol.solve_time,
                    "verification": check, "mismatch": args.mismatch,

@@ -28,8 +28,10 @@ def describe(model) -> dict:
     joints = []
     for i, body in enumerate(model.body_names):
         joint, kind = model.body_joint_names[i], model.body_joint_types[i]
+        parent = model.body_parents[i]
         entry = {"name": joint, "type": kind, "child": body, "child_mass": model.frame_mass(body),
-                 "parent": model.root_link if model.body_parents[i] < 0 else model.body_names[model.body_parents[i]],
+                 "parent": ("world" if model.floating_base else model.root_link) if parent < 0
+                 else model.body_names[parent], "parent_index": parent,
                  "axis": np.asarray(model.body_axes[i]).tolist()}
         if joint in names:
             k = names.index(joint)
@@ -48,28 +50,28 @@ def describe(model) -> dict:
 
 def tree_lines(d: dict) -> list[str]:
     """The tree, one joint per line, children indented under their parent."""
-    children: dict[str, list[dict]] = {}
-    for j in d["joints"]:
-        children.setdefault(j["parent"], []).append(j)
-    lines = [f"{d['root']}  (root link{', floating base' if d['floating_base'] else ''})"
-             + (f"  frames: {', '.join(d['root_frames'])}" if d["root_frames"] else "")]
+    children: dict[int, list[tuple[int, dict]]] = {}
+    for i, j in enumerate(d["joints"]):
+        children.setdefault(j["parent_index"], []).append((i, j))
+    root = "world (the free-flyer joint moves the root link)" if d["floating_base"] else f"{d['root']}  (root link)"
+    lines = [root + (f"  frames: {', '.join(d['root_frames'])}" if d["root_frames"] else "")]
 
-    def walk(link: str, indent: str) -> None:
-        kids = children.get(link, [])
-        for n, j in enumerate(kids):
+    def walk(body: int, indent: str) -> None:
+        kids = children.get(body, [])
+        for n, (i, j) in enumerate(kids):
             last = n == len(kids) - 1
             unit = "m" if j["type"] == "prismatic" else "rad"
             limits = ""
             if "lower" in j:
                 limits = (f"  [{_fmt(j['lower'])}, {_fmt(j['upper'])}] {unit}, |v| <= {_fmt(j['velocity'])}, "
                           f"|tau| <= {_fmt(j['effort'])}")
-            axis = " ".join(f"{a:.3g}" for a in j["axis"])
+            axis = ", axis [" + " ".join(f"{a:.3g}" for a in j["axis"]) + "]" if any(j["axis"]) else ""
             frames = f"  frames: {', '.join(j['frames'])}" if j["frames"] else ""
-            lines.append(f"{indent}{'└─' if last else '├─'} {j['name']} ({j['type']}, axis [{axis}]){limits}"
+            lines.append(f"{indent}{'└─' if last else '├─'} {j['name']} ({j['type']}{axis}){limits}"
                          f" -> {j['child']} ({j['child_mass']:.4g} kg){frames}")
-            walk(j["child"], indent + ("   " if last else "│  "))
+            walk(i, indent + ("   " if last else "│  "))
 
-    walk(d["root"], "")
+    walk(-1, "")
     return lines
 
 

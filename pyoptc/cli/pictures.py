@@ -10,17 +10,18 @@ from .. import crba, gravity, nonlinear_effects
 
 
 def torque_parts(model, q, v, a) -> dict[str, np.ndarray]:
-    """tau = M(q) a + (C(q, v) v) + g(q) split into its terms, each (K, nv) [N m | N] for
-    states (K, n): "inertial" M a, "velocity" (Coriolis and centrifugal) h - g, "gravity" g
+    """tau = M(q) a + C(q, v) v + g(q) split into its terms, each (K, nv) [N m | N] for
+    states (K, n): "inertial" M a, "coriolis" (Coriolis and centrifugal) h - g, "gravity" g
     (Craig eq. 6.59). Friction, when the model has it on, is in h."""
     q, v, a = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, v, a))
     g = gravity(model, q)
     return {"inertial": np.einsum("kij,kj->ki", crba(model, q), a),
-            "velocity": nonlinear_effects(model, q, v) - g, "gravity": g}
+            "coriolis": nonlinear_effects(model, q, v) - g, "gravity": g}
 
 
-#: How the commands decompose torques: swap for pyoptc.torque_decomposition where it exists
-#: (a function (model, q, v, a) -> {term: (K, nv)}).
+#: How the commands and the demo decompose torques, (model, q (K, n), v, a) -> {term: (K, nv)} whose
+#: values sum to tau: where pyoptc.torque_decomposition exists (issue 8), this line becomes a call of it
+#: returning its parts without "total".
 decompose = torque_parts
 
 
