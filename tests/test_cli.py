@@ -195,19 +195,22 @@ def test_plan_free_time_random_start(tmp_path):
 # --------------------------------------------------------------------------- simulate
 
 
-def test_simulate_controllers_and_model_error(arm7_plan):
+def test_simulate_controllers_and_model_error(arm7_plan, capsys):
+    from pyoptc.cli import main
+
     out, _ = arm7_plan
     sol = out / "solution.json"
+    done = run("simulate", sol, "--json", "--controller", "computed-torque", "--mismatch", "0.1", "--frames", "4")
+    assert done.returncode == 0, done.stderr
+    wrong = json.loads(done.stdout)
 
-    def simulate(*extra):
-        done = run("simulate", sol, "--json", *extra)
-        assert done.returncode == 0, done.stderr
-        return json.loads(done.stdout)
+    def simulate(*extra):  # the other variants in this process (the subprocess above is the user's view)
+        assert main(["simulate", str(sol), "--json", "--no-animation", *extra]) == 0
+        return json.loads(capsys.readouterr().out)
 
-    exact = simulate("--controller", "computed-torque", "--no-animation")
-    wrong = simulate("--controller", "computed-torque", "--mismatch", "0.1", "--frames", "4")
-    open_loop = simulate("--controller", "open-loop", "--no-animation")
-    pd = simulate("--controller", "pd", "--no-animation")
+    exact = simulate("--controller", "computed-torque")
+    open_loop = simulate("--controller", "open-loop")
+    pd = simulate("--controller", "pd")
     # exact model: only the discretization of the reference; a 10 % mass error: visibly worse, still tracked
     assert exact["max_tracking_error"] < 1e-2
     assert exact["max_tracking_error"] < wrong["max_tracking_error"] < 0.2
@@ -218,8 +221,8 @@ def test_simulate_controllers_and_model_error(arm7_plan):
     assert gif.n_frames == 4 and gif.size == (400, 400)
     assert Image.open(wrong["files"]["plot"]).size == (1000, 720)
     assert "computed-torque" in Path(wrong["files"]["html"]).read_text()
-    failed = run("simulate", sol, "--max-error", "1e-12", "--no-animation")
-    assert failed.returncode == 1 and "exceeds --max-error" in failed.stderr
+    assert main(["simulate", str(sol), "--max-error", "1e-12", "--no-animation", "--quiet"]) == 1
+    assert "exceeds --max-error" in capsys.readouterr().err
 
 
 def test_chunked_execution_is_the_same_simulation(arm7_plan):
@@ -309,6 +312,7 @@ BAD = [  # (arguments, exit status, words the one-line message must contain)
     (["plan", ARM7, "--goal", "0.1", "0.2", "0.3"], 2, ["--goal", "expected 7 values", "got 3"]),
     (["plan", ARM7, "--goal", "joint2=3.0"], 2, ["cannot be reached", "joint2", "outside"]),
     (["plan", ARM7, "--goal", "neutral", "--free-time", "3", "1"], 2, ["--free-time", "TMIN <= TMAX"]),
+    (["plan", ARM7, "--goal", "joint1=2.5", "--time", "1"], 2, ["joint1 must move 2.5 rad", "at least 1.46 s"]),
     (["plan", ARM7, "--goal", "neutral", "--time", "-1"], 2, ["--time", "> 0"]),
     (["plan", ARM7, "--goal", "neutral", "--lock", "joint1=5"], 2, ["joint1", "outside its limits"]),
     (["plan", ARM7, "--goal-frame", "tool", "--goal-xyz", "0.1", "up", "0.3"], 2, ["--goal-xyz", "'up'", "not a number"]),
@@ -322,13 +326,28 @@ BAD = [  # (arguments, exit status, words the one-line message must contain)
 ]
 
 
-@pytest.mark.parametrize("args, status, words", BAD, ids=[" ".join(a[:1] + a[2:4]) for a, _, _ in BAD])
-def test_bad_input_is_one_line_and_an_exit_status(args, status, words, bad_urdf):
-    done = run(*[str(bad_urdf) if a == "BROKEN" else a for a in args])
-    assert done.returncode == status, done.stderr
-    lines = done.stderr.strip().splitlines()
-    assert len(lines) == 1, done.stderr
-    assert "Traceback" not in done.stderr and lines[0].startswith("pyoptc")
+SUBPROCESS = {0, 2, 4, 6, 16}  # these as the user runs them; the others in this process (faster, same code)
+
+
+@pytest.mark.parametrize("k", range(len(BAD)), ids=[" ".join(a[:1] + a[2:4]) for a, _, _ in BAD])
+def test_bad_input_is_one_line_and_an_exit_status(k, bad_urdf, capsys):
+    from pyoptc.cli import main
+
+    args, status, words = BAD[k]
+    args = [str(bad_urdf) if a == "BROKEN" else str(a) for a in args]
+    if k in SUBPROCESS:
+        done = run(*args)
+        code, err = done.returncode, done.stderr
+    else:
+        try:
+            code = main(args)
+        except SystemExit as e:  # argparse's usage errors
+            code = e.code
+        err = capsys.readouterr().err
+    assert code == status, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert "Traceback" not in err and lines[0].startswith("pyoptc")
     for word in words:
         assert word in lines[0], lines[0]
 

@@ -60,10 +60,6 @@ class Output:
         if self.chatty:
             print(*lines, sep="\n", flush=True)
 
-    def detail(self, *lines: str) -> None:
-        if self.verbose and not self.json:
-            print(*lines, sep="\n", flush=True)
-
     def finish(self) -> None:
         if self.json:
             print(json.dumps(_jsonable(self.summary), indent=1))

@@ -19,7 +19,7 @@ def register(subparsers, parents) -> None:
 
 
 def _fmt(x: float) -> str:
-    return "inf" if not np.isfinite(x) else f"{x:.4g}"
+    return f"{x:.4g}"  # inf / -inf where unbounded
 
 
 def describe(model) -> dict:

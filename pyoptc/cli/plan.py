@@ -101,6 +101,12 @@ def build_problem(args, model):
     xyz = None if args.goal_xyz is None else np.array([number(x, "--goal-xyz") for x in args.goal_xyz])
     prob.goal(qg, frame=args.goal_frame, position=xyz)
     hints = prob.diagnose()
+    if qg is not None:  # |q_goal - q_start| <= v_max T is necessary
+        distance = np.abs(qg - q0)
+        need = np.divide(distance, prob.bounds.v_max, out=np.zeros_like(distance), where=distance > 0)
+        slow = np.flatnonzero(need > prob.t_max * (1 + 1e-9))
+        hints += [f"{prob.joint_names[i]} must move {distance[i]:.4g} rad in {prob.t_max:g} s at most "
+                  f"{prob.bounds.v_max[i]:.4g} rad/s: give a time of at least {need[i]:.3g} s" for i in slow]
     if hints:
         raise UsageError(f"the goal cannot be reached: {'; '.join(hints)}")
     prob.minimize_effort()
