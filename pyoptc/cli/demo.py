@@ -123,13 +123,13 @@ def run(args) -> int:
     parts = pictures.decompose(model, pts["q"], pts["v"], pts["a"])
     peaks = {term: float(np.abs(value).max()) for term, value in parts.items()}
     rebuilt = float(np.abs(sum(parts.values()) - pts["tau"]).max())
-    shoulder = int(np.argmax(np.abs(pts["tau"]).max(axis=0)))
-    share = {term: float(np.abs(value[:, shoulder]).max()) for term, value in parts.items()}
+    dynamic = sum(value for term, value in parts.items() if term != "gravity")
+    gravity_wins = [name for j, name in enumerate(sol.joint_names)
+                    if np.abs(parts["gravity"][:, j]).max() > np.abs(dynamic[:, j]).max()]
     out.say(f"\n[5] torque decomposition tau = M a + C v + g at the collocation points (the sum rebuilds tau to "
-            f"{rebuilt:.1e} N m): peaks "
-            + ", ".join(f"{k} {v:.3g}" for k, v in peaks.items())
-            + f" N m; on {sol.joint_names[shoulder]} (the most loaded joint) "
-            + ", ".join(f"{k} {v:.3g}" for k, v in share.items()) + " N m")
+            f"{rebuilt:.1e} N m): peaks " + ", ".join(f"{k} {v:.3g}" for k, v in peaks.items()) + " N m; "
+            f"gravity's peak exceeds that of the rest at {len(gravity_wins)} of {len(sol.joint_names)} joints "
+            f"({', '.join(gravity_wins) or 'none'})")
 
     files = write_plan_files(sol, robot.source, check, folder, effector=robot.frame,
                              frames=args.frames, progress=terminal, title=f"{name}: planned reach")
@@ -144,7 +144,7 @@ def run(args) -> int:
                    "iterations": sol.iterations, "solve_time": sol.solve_time,
                    "verification": check, "mismatch": args.mismatch,
                    "tracking_error_computed_torque": err_ct, "tracking_error_open_loop": err_ol,
-                   "tool_miss": miss, "torque_peaks": peaks, "decomposition_residual": rebuilt,
+                   "tool_miss": miss, "torque_peaks": peaks, "decomposition_residual": rebuilt, "gravity_dominated_joints": gravity_wins,
                    "files": {k: str(v) for k, v in files.items()}, "time": elapsed}
     out.finish()
     return 0
