@@ -3,7 +3,8 @@
 joint-torque plots with their limits. One file, inline JavaScript and data, no network access:
 the template is ``viewer_template.html`` next to this module.
 
-Open ``page.html?t=0.5`` (a fraction of the duration) or ``page.html?frame=K`` to start paused there.
+Open ``page.html?t=0.5`` (a fraction of the duration) or ``page.html?frame=K`` to start paused there;
+``&drag=DX,DY`` then rotates the view as a mouse drag of (DX, DY) pixels would (the same handlers).
 """
 from __future__ import annotations
 

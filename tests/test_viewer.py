@@ -66,7 +66,7 @@ def test_page_is_self_contained_and_holds_the_trajectory(tmp_path):
 
 def chromium(tmp_path: Path, url: str, *args: str) -> subprocess.CompletedProcess:
     cmd = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars", "--mute-audio",
-           "--no-first-run", f"--user-data-dir={tmp_path / 'profile'}", "--window-size=1000,620",
+           "--no-first-run", f"--user-data-dir={tmp_path / 'profile'}", "--window-size=1040,640",
            "--virtual-time-budget=2000", "--enable-logging=stderr", "--v=0", *args, url]
     return subprocess.run(cmd, capture_output=True, text=True, timeout=120)
 
@@ -89,6 +89,10 @@ def test_page_runs_in_chromium_without_errors(page, tmp_path):
     assert 'data-ready="yes"' in dom and 'data-errors="yes"' not in dom and '<div id="errors"></div>' in dom, dom[-2000:]
     assert f'data-frame="{round(0.5 * (K - 1))}"' in dom  # the URL's slider position was applied
     assert "Uncaught" not in done.stderr
+    turned = chromium(tmp_path, path.as_uri() + "?t=0.5&drag=100,-20", "--dump-dom").stdout
+    az, el = (float(x) for x in re.search(r'data-view="([^"]+)"', dom).group(1).split(","))
+    az2, el2 = (float(x) for x in re.search(r'data-view="([^"]+)"', turned).group(1).split(","))
+    assert (az2 - az, el2 - el) == pytest.approx((1.0, -0.2), abs=1e-3)  # 0.01 rad per pixel
 
 
 @needs_chromium
@@ -105,14 +109,21 @@ def test_errors_in_the_page_are_seen(page, tmp_path):
 def test_screenshots_at_two_slider_positions_differ(page, tmp_path):
     path, _ = page
     shots = []
-    for fraction in ("0", "1"):
-        png = tmp_path / f"shot_{fraction}_{len(shots)}.png"
-        done = chromium(tmp_path, path.as_uri() + f"?t={fraction}", f"--screenshot={png}")
+    for query in ("t=0", "t=1", "t=0&drag=120,40"):
+        png = tmp_path / f"shot_{len(shots)}.png"
+        done = chromium(tmp_path, path.as_uri() + f"?{query}", f"--screenshot={png}")
         assert done.returncode == 0 and png.is_file(), done.stderr[-2000:]
         shots.append(np.asarray(Image.open(png).convert("RGB"), dtype=float))
-    assert shots[0].shape == (620, 1000, 3)
+    assert shots[0].shape == (640, 1040, 3)
     scene = (slice(40, 560), slice(10, 540))  # the 3-D canvas
     assert np.abs(shots[0][scene] - shots[1][scene]).mean() > 0.5  # the arm moved
+    # the same instant seen after a mouse drag (the page's own mouse handlers): the view turned,
+    # the torque plots beside it did not change
+    assert np.abs(shots[0][scene] - shots[2][scene]).mean() > 0.5
+    plots = (slice(60, 600), slice(560, 990))  # beside the scene
+    assert shots[0][plots].min() < 100  # drawn (dark curves and labels), not blank
+    assert np.abs(shots[0][plots] - shots[2][plots]).max() == 0
+    assert np.abs(shots[0][plots] - shots[1][plots]).max() > 0  # the time cursor moved
 
 
 def test_solution_to_html_and_animate(tmp_path):
