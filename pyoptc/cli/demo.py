@@ -100,19 +100,23 @@ def run(args) -> int:
         raise Failure(f"planning failed: {sol.message}")
 
     check, _ = verify(sol)
+    goal_error = check.get("boundary_error", {}).get("goal_position", float("nan"))
+    excess = max(check.get("bound_violation", {"none": float("nan")}).values())
     out.say(f"\n[3] verified with the C++ core: RNEA defect {check['rnea_defect']:.1e} N m at "
-            f"{len(sol.points()['t'])} collocation points, tool {check['boundary_error']['goal_position'] * 1e3:.1e} "
-            f"mm from the goal, bounds exceeded by at most "
-            f"{max(check['bound_violation'].values()):.1e}; an open-loop rollout drifts {check['rollout_q_error']:.2g} rad")
+            f"{len(sol.points()['t'])} collocation points, {robot.frame} {goal_error * 1e3:.1e} mm from the goal, "
+            f"bounds exceeded by at most {excess:.1e}; an open-loop rollout drifts {check['rollout_q_error']:.2g} rad")
 
     _, wrong = model_from_source(robot.source, mass_scale=1.0 + args.mismatch)
     steps = round(sol.T / 1e-3)
     ref = sol.sample(np.linspace(0.0, sol.T, steps + 1))
     dt = sol.T / steps
     run_ct = execute(model, wrong, ref, sol.q[0], sol.v[0], dt, "computed-torque", 400.0, progress=terminal)
-    open_loop = simulate(model, sol.q[0], sol.v[0], dt=dt, steps=steps, torque=ref.tau, interpolation="linear")
+    try:
+        open_loop = simulate(model, sol.q[0], sol.v[0], dt=dt, steps=steps, torque=ref.tau, interpolation="linear")
+        err_ol = float(np.abs(open_loop.q - ref.q).max())
+    except ValueError:  # the open-loop motion diverged
+        err_ol = float("inf")
     err_ct = float(np.abs(run_ct.q - ref.q).max())
-    err_ol = float(np.abs(open_loop.q - ref.q).max())
     tool_ct = frame_pose(model, run_ct.q[-1], robot.frame)[:3, 3]
     miss = float(np.linalg.norm(tool_ct - np.array(robot.goal)))
     out.say(f"\n[4] executed at 1 kHz in the C++ simulator, the controller's model {args.mismatch:+.0%} in every mass: "
