@@ -225,6 +225,16 @@ def test_simulate_controllers_and_model_error(arm7_plan, capsys):
     assert "exceeds --max-error" in capsys.readouterr().err
 
 
+def test_simulate_refuses_a_failed_plan(arm7_plan, tmp_path, capsys):
+    from pyoptc.cli import main
+
+    doc = json.loads((arm7_plan[0] / "solution.json").read_text())
+    doc.update(success=False, status="Maximum_Iterations_Exceeded")
+    (tmp_path / "failed.json").write_text(json.dumps(doc))
+    assert main(["simulate", str(tmp_path / "failed.json"), "--no-animation"]) == 2
+    assert "was not solved (Maximum_Iterations_Exceeded)" in capsys.readouterr().err
+
+
 def test_chunked_execution_is_the_same_simulation(arm7_plan):
     """With a progress bar the simulation runs in chunks; the references are per step, so the
     trajectory is the same as in one C++ call."""

@@ -113,6 +113,8 @@ def run(args) -> int:
         raise UsageError(f"--kp must be > 0, got {kp:g}")
     max_error = None if args.max_error is None else number(args.max_error, "--max-error")
     sol, doc, _, plant = load_solution(args.solution)
+    if not doc.get("success"):
+        raise UsageError(f"{args.solution}: the plan was not solved ({doc.get('status')}); simulate a solved plan")
     if dt > sol.T:
         raise UsageError(f"--dt {dt:g} s is longer than the plan ({sol.T:g} s)")
     folder = out_dir(args.out or str(Path(args.solution).parent))
