@@ -611,3 +611,18 @@ class Solution:
                    cost_terms={k: scalar(v) for k, v in d["cost_terms"].items()},
                    cost_weights={k: scalar(v) for k, v in d.get("cost_weights", {}).items()},
                    joint_names=d["joint_names"], model=model, locked_joints=d.get("locked_joints"), **arrays)
+
+    # ---------------------------------------------------------------- pictures (pyoptc.animation, pyoptc.html_viewer)
+
+    def to_html(self, path: str | Path, **options) -> Path:
+        """A self-contained interactive HTML page of the motion (3-D stick figure, play/pause, time
+        slider, mouse rotation, torque plots): pyoptc.html_viewer.solution_page. Returns the path."""
+        from ..html_viewer import solution_page
+
+        return solution_page(self, path, **options)
+
+    def animate(self, path: str | Path, **options) -> Path:
+        """The motion as an animated GIF (3-D stick figure): pyoptc.animation.solution_gif. Returns the path."""
+        from ..animation import solution_gif
+
+        return solution_gif(self, path, **options)

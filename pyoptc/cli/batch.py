@@ -8,10 +8,10 @@ every problem is solved, 1 when some failed (see DIR/results.csv), 2 on bad inpu
 from __future__ import annotations
 
 
-def register(subparsers) -> None:
+def register(subparsers, parents) -> None:
     """Add the ``batch`` subcommand to the ``pyoptc`` command's sub-parsers."""
     p = subparsers.add_parser(
-        "batch", help="solve every problem of a study (a base problem and a sweep) into a folder",
+        "batch", parents=parents, help="solve every problem of a study (a base problem and a sweep) into a folder",
         description=__doc__.split("\n\n")[1].replace("\n", " "))
     p.add_argument("study", help="study file (.yaml or .json)")
     p.add_argument("--out", required=True, help="output folder (solutions/, results.csv); resumed if it exists")
@@ -23,8 +23,8 @@ def register(subparsers) -> None:
 
 
 def run(args) -> int:
-    from .batch import load_rows, solve_many
-    from .study import Study
+    from ..batch import load_rows, solve_many
+    from ..study import Study
 
     if args.workers is not None and (args.workers < 1 or args.scheduler):
         raise ValueError("--workers must be >= 1 and sizes the local pool (not with --scheduler)")
