@@ -7,7 +7,7 @@ import os
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['JointController', 'Model', 'ModelBuilder', 'OperationalSpace', 'TorqueSource', 'URDFError', 'aba', 'center_of_mass', 'centrifugal_coefficients', 'coriolis_coefficients', 'coriolis_matrix', 'crba', 'frame_jacobian', 'frame_pose', 'gravity', 'joint_friction_torque', 'kinetic_energy', 'nonlinear_effects', 'operational_space', 'potential_energy', 'rnea']
+__all__: list[str] = ['JointController', 'Model', 'ModelBuilder', 'OperationalSpace', 'SINGULAR_PIVOT_RATIO', 'TorqueSource', 'URDFError', 'aba', 'center_of_mass', 'centrifugal_coefficients', 'coriolis_coefficients', 'coriolis_matrix', 'crba', 'frame_jacobian', 'frame_pose', 'gravity', 'joint_friction_torque', 'kinetic_energy', 'nonlinear_effects', 'operational_space', 'potential_energy', 'rnea']
 class URDFError(ValueError):
     pass
 class Model:
@@ -18,16 +18,34 @@ class Model:
     the parent body; every URDF link remains a frame (frame_names).
     """
     @staticmethod
-    def from_urdf(path_or_xml: str | os.PathLike[str], floating_base: bool = False, gravity: numpy.typing.ArrayLike = None, joint_friction: bool = False) -> Model:
+    def from_state(state: dict) -> Model:
         """
-        Load a URDF file (path) or URDF XML text.
+        The model described by
+        Model.to_state(); ValueError naming the field when the state is inconsistent or from another version.
+        """
+    @staticmethod
+    def from_urdf(path_or_xml: str | os.PathLike[str], floating_base: bool = False, gravity: numpy.typing.ArrayLike = None, joint_friction: bool = False, repair_inertia: bool = False) -> Model:
+        """
+        Load a URDF file (path, str or bytes) or URDF XML text (str or bytes, UTF-8).
         
         floating_base: add a free-flyer root joint (q += 7 [x y z qx qy qz qw], v += 6 [linear, angular] in the base frame).
         gravity: (3,) [m/s^2] in the world frame, default [0, 0, -9.81].
         joint_friction: apply the URDF <dynamics damping= friction=> (viscous, Coulomb) in rnea/aba.
+        repair_inertia: a link inertia that no rigid body can have (a negative principal moment, or
+          principal moments I1 + I2 < I3) is replaced by the nearest physical one: same principal axes,
+          principal moments projected (Euclidean) onto the physical cone {I_i + I_j >= I_k} (so >= 0),
+          the nearest valid inertia in the Frobenius norm; one warning per repaired link in
+          model.warnings. Without it a negative principal moment is an error, a triangle violation a
+          warning. Round-off (|negative moment| <= 1e-9 max|I| + 1e-12 kg m^2) is accepted as is.
+        Geometry is not read: a file whose only defects are in <visual>, <collision> or <material>
+        (e.g. an unknown geometry type) loads, with a warning naming what urdfdom refused.
         Raises URDFError (a ValueError) naming the problem for malformed or non-physical files.
         """
+    def __getstate__(self) -> dict:
+        ...
     def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: dict) -> None:
         ...
     def copy_with(self, gravity: numpy.typing.ArrayLike = None, damping: numpy.typing.ArrayLike = None, friction: numpy.typing.ArrayLike = None, armature: numpy.typing.ArrayLike = None, joint_friction: typing.Any = None, coulomb_smoothing: typing.Any = None) -> Model:
         """
@@ -37,6 +55,7 @@ class Model:
         armature (nv,) rotor inertia [kg m^2] added to M's diagonal (a scalar sets every joint);
         joint_friction: apply b v + c sign(v) in rnea/aba (off by default);
         coulomb_smoothing eps [rad/s]: use c tanh(v / eps) instead of c sign(v) (0: exact sign).
+        Values must be finite and >= 0 (ValueError naming the argument).
         """
     def frame_body(self, frame: str) -> int:
         """
@@ -52,6 +71,16 @@ class Model:
         """
     def has_frame(self, arg0: str) -> bool:
         ...
+    def to_state(self) -> dict:
+        """
+        Every parameter of the model as plain data (a dict of numbers,
+        strings and lists; what pickle stores). Model.from_state(d) rebuilds an identical model.
+        """
+    @property
+    def actuated(self) -> typing.Annotated[numpy.typing.NDArray[numpy.bool], "[m, 1]"]:
+        """
+        (nv,) bool: False for a passive joint (no motor, its force is always 0) and for a floating base's 6 coordinates.
+        """
     @property
     def armature(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
@@ -210,19 +239,21 @@ class ModelBuilder:
     """
     Builds a Model link by link, without a URDF file.
     
-    ModelBuilder(root="base", mass=0, com=[0, 0, 0], inertia=zeros(3, 3)) starts with the root link.
+    ModelBuilder(root="base", mass=0, com=[0, 0, 0], inertia=zeros(3, 3), repair_inertia=False) starts
+    with the root link; repair_inertia as in Model.from_urdf (for every link added).
     """
-    def __init__(self, root: str = 'base', mass: typing.SupportsFloat | typing.SupportsIndex = 0.0, com: numpy.typing.ArrayLike = None, inertia: numpy.typing.ArrayLike = None) -> None:
+    def __init__(self, root: str = 'base', mass: typing.SupportsFloat | typing.SupportsIndex = 0.0, com: numpy.typing.ArrayLike = None, inertia: numpy.typing.ArrayLike = None, repair_inertia: bool = False) -> None:
         ...
-    def add_link(self, name: str, parent: str, joint: str = 'fixed', axis: numpy.typing.ArrayLike = [0.0, 0.0, 1.0], origin: numpy.typing.ArrayLike = None, xyz: numpy.typing.ArrayLike = None, rpy: numpy.typing.ArrayLike = None, mass: typing.SupportsFloat | typing.SupportsIndex = 0.0, com: numpy.typing.ArrayLike = None, inertia: numpy.typing.ArrayLike = None, joint_name: str = '', lower: typing.SupportsFloat | typing.SupportsIndex = ..., upper: typing.SupportsFloat | typing.SupportsIndex = ..., velocity: typing.SupportsFloat | typing.SupportsIndex = ..., effort: typing.SupportsFloat | typing.SupportsIndex = ..., damping: typing.SupportsFloat | typing.SupportsIndex = 0.0, friction: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+    def add_link(self, name: str, parent: str, joint: str = 'fixed', axis: numpy.typing.ArrayLike = [0.0, 0.0, 1.0], origin: numpy.typing.ArrayLike = None, xyz: numpy.typing.ArrayLike = None, rpy: numpy.typing.ArrayLike = None, mass: typing.SupportsFloat | typing.SupportsIndex = 0.0, com: numpy.typing.ArrayLike = None, inertia: numpy.typing.ArrayLike = None, joint_name: str = '', lower: typing.SupportsFloat | typing.SupportsIndex = ..., upper: typing.SupportsFloat | typing.SupportsIndex = ..., velocity: typing.SupportsFloat | typing.SupportsIndex = ..., effort: typing.SupportsFloat | typing.SupportsIndex = ..., damping: typing.SupportsFloat | typing.SupportsIndex = 0.0, friction: typing.SupportsFloat | typing.SupportsIndex = 0.0, actuated: bool = True) -> None:
         """
         Add link `name` attached to `parent` by a joint.
         
         joint: "revolute", "continuous", "prismatic" or "fixed"; axis (3,) in the link frame (normalized).
         origin: (4, 4) pose of the link frame in the parent link frame at q = 0 — or xyz (3,) [m] and rpy (3,) [rad].
         mass [kg], com (3,) [m] in the link frame, inertia (3, 3) [kg m^2] about the com in link axes.
-        joint_name defaults to "<parent>_to_<name>"; limits: lower/upper [rad or m], velocity, effort;
-        damping (viscous) and friction (Coulomb).
+        joint_name defaults to "<parent>_to_<name>"; limits: lower/upper [rad or m], velocity, effort (inf: no limit);
+        damping (viscous) and friction (Coulomb); actuated=False: a passive joint (no motor, e.g. an acrobot's
+        shoulder or a cart-pole's pole: its generalized force is always 0).
         """
     def build(self, floating_base: bool = False, gravity: numpy.typing.ArrayLike = None) -> Model:
         """
@@ -236,11 +267,12 @@ class JointController(TorqueSource):
     """
     Joint-space feedback in C++ around a reference sampled on the simulation's knots.
     
-    law: "pd" (tau = Kp e + Kd de), "pd_gravity" (+ g(q)), "computed_torque" (tau = M(q)(a_ref + Kp e + Kd de) + h(q, v));
+    law: "pd" (tau = Kp e + Kd de), "pd_gravity" (+ g(q)), "computed_torque" (tau = M(q)(a_ref + Kp e + Kd de) + h(q, v)),
+    "pd_feedforward" (tau = tau_ref + Kp e + Kd de); passive joints (model.actuated False) get no torque;
     model: the controller's own model (a different one = model mismatch); q_ref (nq,) or (steps + 1, nq),
-    v_ref / a_ref (nv,) or (steps + 1, nv); kp, kd (nv,) or scalars [1/s^2, 1/s] (computed torque) or [N m/rad, N m s/rad].
+    v_ref / a_ref / tau_ref (nv,) or (steps + 1, nv); kp, kd (nv,) or scalars [1/s^2, 1/s] (computed torque) or [N m/rad, N m s/rad].
     """
-    def __init__(self, law: str, model: Model, q_ref: numpy.typing.ArrayLike, *, v_ref: numpy.typing.ArrayLike = None, a_ref: numpy.typing.ArrayLike = None, kp: numpy.typing.ArrayLike, kd: numpy.typing.ArrayLike) -> None:
+    def __init__(self, law: str, model: Model, q_ref: numpy.typing.ArrayLike, *, v_ref: numpy.typing.ArrayLike = None, a_ref: numpy.typing.ArrayLike = None, tau_ref: numpy.typing.ArrayLike = None, kp: numpy.typing.ArrayLike, kd: numpy.typing.ArrayLike) -> None:
         ...
 class OperationalSpace:
     """
@@ -364,7 +396,11 @@ def operational_space(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.A
     """
 def potential_energy(model: Model, q: numpy.typing.ArrayLike) -> float:
     """
-    Gravitational potential energy -sum m g . c [J] of all links.
+    Gravitational potential energy U = -sum m g . c [J] of all links.
+    
+    All links count, the fixed root link and the links fixed to it included (as in center_of_mass and
+    total_mass): with a fixed base they add the constant -m_root g . c_root, the difference from
+    Pinocchio's computePotentialEnergy, which leaves out the links fixed to the world.
     """
 def rnea(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, a: numpy.typing.ArrayLike, fext: dict[str, numpy.typing.ArrayLike] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """
@@ -373,3 +409,4 @@ def rnea(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, a: 
     q (nq,), v (nv,), a (nv,) — or (N, nq), (N, nv), (N, nv) for N states. Returns tau (nv,) or (N, nv) [N m | N].
     fext: optional {link name: wrench (6,) [fx, fy, fz, tx, ty, tz] acting on that link at its origin, in its frame}.
     """
+SINGULAR_PIVOT_RATIO: float = 1e-12

@@ -125,31 +125,21 @@ def build_problem(args, model):
 
 def verify(sol) -> tuple[dict, str]:
     """The plan checked with the C++ core (Solution.verify) as (JSON-ready summary, one readable line).
-
-    An open-loop rollout that diverges (an unstable motion without feedback) makes Solution.verify
-    raise; then the RNEA defect at the collocation points is still checked and the drift is inf."""
-    from .. import rnea
-
-    try:
-        check = sol.verify()
-    except ValueError as e:
-        pts = sol.points()
-        defect = float(np.abs(rnea(sol.model, pts["q"], pts["v"], pts["a"]) - pts["tau"]).max())
-        return ({"rnea_defect": defect, "rollout_q_error": float("inf"), "rollout_v_error": float("inf"),
-                 "rollout_diverged": one_line(e)},
-                f"C++ RNEA defect {defect:.2e}; the open-loop rollout diverges ({one_line(e)})")
+    An open-loop rollout that diverges (an unstable motion without feedback) reports an infinite drift."""
+    check = sol.verify()
     return ({"rnea_defect": check.rnea_defect, "rollout_q_error": check.rollout_q_error,
              "rollout_v_error": check.rollout_v_error, "collocation_error": float(check.collocation_error.sum()),
-             "bound_violation": check.bound_violation, "boundary_error": check.boundary_error}, str(check))
+             "bound_violation": check.bound_violation, "boundary_error": check.boundary_error,
+             "between": {k: {"amount": e.amount, "relative": e.relative, "t": e.t, "where": e.where}
+                         for k, e in check.between.items()}}, str(check))
 
 
 def solution_document(sol, source: dict, check: dict | None = None) -> dict:
     """What ``solution.json`` holds (see the module docstring)."""
-    prob = sol.problem
-    goal = prob.goal_spec if prob is not None else None
+    goal = sol.goal
     problem = None
-    if prob is not None:
-        problem = {"joint_names": prob.joint_names, "start_q": prob.q0, "start_v": prob.v0,
+    if sol.start is not None:  # (a solve's own data; a loaded solution has none)
+        problem = {"joint_names": sol.joint_names, "start_q": sol.start[0], "start_v": sol.start[1],
                    "goal_q": None if goal is None else goal.q,
                    "goal_frame": None if goal is None or goal.target is None else goal.target.frame,
                    "goal_position": None if goal is None or goal.target is None else goal.target.position}
