@@ -369,6 +369,10 @@ def test_copy_with_rules():
         m.copy_with(armature=np.ones(3))
     with pytest.raises(ValueError, match="coulomb_smoothing must be finite and >= 0"):
         m.copy_with(coulomb_smoothing=-0.1)
+    with pytest.raises(ValueError, match="gravity must be finite, at most 1e50"):  # would overflow in rnea
+        m.copy_with(gravity=[0, 0, -1e300])
+    with pytest.raises(ValueError, match="friction must be finite and >= 0 \\(at most 1e50\\)"):
+        m.copy_with(friction=1e300)
     c = m.copy_with(damping=np.float32(0.5), armature=np.int64(2), joint_friction=True)
     assert np.all(c.damping == 0.5) and np.all(c.armature == 2.0) and c.joint_friction and not m.joint_friction
     f = pyoptc.Model.from_urdf(str(ROBOTS_DIR / "ur_description/urdf/ur5_robot.urdf"), floating_base=True)

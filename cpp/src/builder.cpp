@@ -12,10 +12,7 @@ namespace pyoptc {
 namespace {
 
 constexpr double inf = std::numeric_limits<double>::infinity();
-// Masses [kg], lengths [m] and inertias [kg m^2] beyond 1e50 describe no robot; refusing them
-// keeps every product of the recursions (m |r|^2 |v|^2 summed over the tree) far below the
-// double range (1.8e308), so a loaded model never gives inf or NaN dynamics.
-constexpr double max_magnitude = 1e50;
+
 
 std::string str(const Vec3& x) {
   std::ostringstream s;
@@ -144,10 +141,10 @@ void ModelBuilder::add_link(LinkSpec link) {
             joint + ": velocity limit must be >= 0, got " + std::to_string(link.velocity));
     require(!std::isnan(link.effort) && link.effort >= 0,
             joint + ": effort limit must be >= 0, got " + std::to_string(link.effort));
-    require(std::isfinite(link.damping) && link.damping >= 0,
-            joint + ": damping must be finite and >= 0, got " + std::to_string(link.damping));
-    require(std::isfinite(link.friction) && link.friction >= 0,
-            joint + ": friction must be finite and >= 0, got " + std::to_string(link.friction));
+    require(link.damping >= 0 && link.damping <= max_magnitude,
+            joint + ": damping must be finite and >= 0 (at most 1e50), got " + num(link.damping));
+    require(link.friction >= 0 && link.friction <= max_magnitude,
+            joint + ": friction must be finite and >= 0 (at most 1e50), got " + num(link.friction));
   }
   joint_names_[link.joint_name] = static_cast<int>(links_.size());
   index_[link.name] = static_cast<int>(links_.size());

@@ -66,11 +66,16 @@ struct Model {
   double total_mass() const;
 };
 
+// Masses [kg], lengths [m], inertias [kg m^2], gravity and joint parameters beyond 1e50 describe
+// no robot; refusing them keeps every product of the recursions (m |r|^2 |v|^2 summed over the
+// tree) far below the double range (1.8e308), so that a model never gives inf or NaN dynamics.
+constexpr double max_magnitude = 1e50;
+
 // Parameters that may differ in a copy of an immutable model (with_parameters); unset ones
 // keep the model's value.
 struct ModelChanges {
-  std::optional<Vec3> gravity;                             // [m/s^2], finite
-  std::optional<Eigen::VectorXd> damping, friction, armature;  // (nv,), finite and >= 0
+  std::optional<Vec3> gravity;                             // [m/s^2], finite, |g_k| <= 1e50
+  std::optional<Eigen::VectorXd> damping, friction, armature;  // (nv,), in [0, 1e50]
   std::optional<bool> joint_friction;                      // apply damping and friction in rnea/aba
   std::optional<double> coulomb_smoothing;                 // eps >= 0 [rad/s], finite
 };
