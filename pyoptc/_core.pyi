@@ -32,7 +32,7 @@ class Model:
           model.warnings. Without it a negative principal moment is an error, a triangle violation a
           warning. Round-off (|negative moment| <= 1e-9 max|I| + 1e-12 kg m^2) is accepted as is.
         Geometry is not read: a file whose only defects are in <visual>, <collision> or <material>
-        (e.g. an unknown geometry type) loads, with a warning naming what urdfdom refused.
+        (e.g. an unknown geometry type) loads, with one warning per refused element naming its link.
         Raises URDFError (a ValueError) naming the problem for malformed or non-physical files.
         """
     def __repr__(self) -> str:

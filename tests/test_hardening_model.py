@@ -177,21 +177,39 @@ def test_repaired_inertia_is_the_nearest_physical_one(inertia):
 # --------------------------------------------------------------------------- geometry
 
 
-@pytest.mark.parametrize("name, element", [("plane_implicit", "Unknown geometry type 'plane'"),
-                                           ("concave_box", "Mesh scale")])
-def test_geometry_defects_are_ignored_with_one_warning(name, element):
+GEOMETRY_DEFECTS = {
+    "plane_implicit": [("planeLink", "collision", "Unknown geometry type 'plane'")],
+    "concave_box": [("box", "visual", "Parser found 4 elements but 3 expected"),
+                    ("box", "collision", "Unknown geometry type 'cdf'")],  # (lid's name-only material is fine)
+}
+
+
+@pytest.mark.parametrize("name", list(GEOMETRY_DEFECTS))
+def test_geometry_defects_are_ignored_with_one_warning_each(name):
+    """pybullet_data-style files: geometry urdfdom refuses is ignored, one warning per element."""
     path = str(DATA / "geometry" / f"{name}.urdf")
     with pytest.warns(UserWarning) as record:
         m = pyoptc.Model.from_urdf(path)
-    ours = [str(w.message) for w in record if "geometry ignored" in str(w.message)]
-    assert len(ours) == 1 and element in ours[0] and "Link [" in ours[0]
+    ours = [str(w.message) for w in record if "ignored (dynamics does not use geometry)" in str(w.message)]
     assert m.warnings == ours
+    assert len(ours) == len(GEOMETRY_DEFECTS[name])
+    for message, (link, element, reason) in zip(ours, GEOMETRY_DEFECTS[name]):
+        assert message.startswith(f'link "{link}": <{element}> ignored') and reason in message, message
     if m.nv:  # the dynamics are Pinocchio's (which never reads geometry)
         pair = make_pair(path, False, name)
         rng = np.random.default_rng(1)
         q, v, a = pair.random_state(rng)
         assert_close(pyoptc.rnea(m, q, v, a),
                      pair.v_from_pin(pin.rnea(pair.pin, pair.data, pair.q_to_pin(q), pair.v_to_pin(v), pair.v_to_pin(a))))
+
+
+def test_defective_robot_material_is_ignored_with_a_warning():
+    xml = ('<robot name="r"><material name="bad"><color rgba="1 x 1 1"/></material>'
+           '<material name="ok"><color rgba="1 1 1 1"/></material>'
+           '<link name="base"><visual><geometry><box size="1 1 1"/></geometry><material name="ok"/></visual></link></robot>')
+    with pytest.warns(UserWarning, match='robot <material name="bad"> ignored'):
+        m = pyoptc.Model.from_urdf(xml)
+    assert len(m.warnings) == 1  # the visual naming "ok" is fine
 
 
 def test_dynamics_defects_are_still_errors_when_geometry_is_bad():

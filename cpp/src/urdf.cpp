@@ -80,14 +80,38 @@ urdf::ModelInterfaceSharedPtr try_parse(const std::string& xml, std::string& err
 
 constexpr int max_xml_depth = 100;  // a URDF nests about 6 levels (robot/link/visual/geometry/mesh)
 
+// A geometry element of the URDF text: xml[begin, end) is a <visual> or <collision> of the link
+// whose name attribute is `link` (raw, with its quotes), or a <material> of the robot (link empty).
+struct GeometryElement {
+  size_t begin, end;
+  std::string kind, link;
+};
+
+// The name attribute of the start tag xml[begin, end), with its quotes ("" when there is none).
+std::string raw_name_attribute(const std::string& xml, size_t begin, size_t end) {
+  for (size_t at = xml.find("name", begin); at != std::string::npos && at < end; at = xml.find("name", at + 4)) {
+    size_t k = at + 4;
+    while (k < end && std::isspace(static_cast<unsigned char>(xml[k]))) ++k;
+    if (k >= end || xml[k] != '=' || !std::isspace(static_cast<unsigned char>(xml[at - 1]))) continue;
+    ++k;
+    while (k < end && std::isspace(static_cast<unsigned char>(xml[k]))) ++k;
+    if (k >= end || (xml[k] != '"' && xml[k] != '\'')) continue;
+    const size_t close = xml.find(xml[k], k + 1);
+    if (close == std::string::npos || close >= end) return "";
+    return xml.substr(k, close + 1 - k);
+  }
+  return "";
+}
+
 // A linear scan of the XML text before TinyXML sees it: bounds the nesting depth (TinyXML's
 // cost grows with the square of it) and finds the geometry, which dynamics never reads: the
-// <visual> and <collision> elements of links and the <material>s of the robot, as spans
-// [begin, end) of the text. Malformed XML is left to urdfdom to report.
-std::vector<std::pair<size_t, size_t>> scan_xml(const std::string& xml) {
-  std::vector<std::pair<size_t, size_t>> geometry;
+// <visual> and <collision> elements of links and the <material>s of the robot. Malformed XML is
+// left to urdfdom to report.
+std::vector<GeometryElement> scan_xml(const std::string& xml) {
+  std::vector<GeometryElement> geometry;
   std::vector<std::string> open;  // names of the enclosing elements
-  size_t geometry_begin = 0, geometry_depth = 0;
+  std::string link;               // name attribute of the enclosing <link>
+  size_t geometry_depth = 0;      // depth of the open geometry element (0: none)
   const auto skip_past = [&](size_t from, const char* end) {
     const size_t at = xml.find(end, from);
     return at == std::string::npos ? xml.size() : at + std::strlen(end);
@@ -113,29 +137,60 @@ std::vector<std::pair<size_t, size_t>> scan_xml(const std::string& xml) {
     }
     if (j >= xml.size()) break;
     i = j + 1;
-    const bool geometry_tag = (open.size() == 2 && open[0] == "robot" && open[1] == "link" &&
-                               (name == "visual" || name == "collision")) ||
+    const bool in_link = open.size() == 2 && open[0] == "robot" && open[1] == "link";
+    const bool geometry_tag = (in_link && (name == "visual" || name == "collision")) ||
                               (open.size() == 1 && open[0] == "robot" && name == "material");
+    if (!closing && open.size() == 1 && name == "link") link = raw_name_attribute(xml, tag, i);
     if (closing) {
       if (open.empty()) continue;
       open.pop_back();
-      if (geometry_depth && open.size() + 1 == geometry_depth) geometry.emplace_back(geometry_begin, i), geometry_depth = 0;
+      if (geometry_depth && open.size() + 1 == geometry_depth) geometry.back().end = i, geometry_depth = 0;
     } else if (xml[j - 1] == '/') {  // <empty/>
-      if (geometry_tag && !geometry_depth) geometry.emplace_back(tag, i);
+      if (geometry_tag && !geometry_depth) geometry.push_back({tag, i, name, in_link ? link : ""});
     } else {
-      if (geometry_tag && !geometry_depth) geometry_begin = tag, geometry_depth = open.size() + 1;
+      if (geometry_tag && !geometry_depth) {
+        geometry.push_back({tag, xml.size(), name, in_link ? link : ""});
+        geometry_depth = open.size() + 1;
+      }
       open.push_back(name);
       if (static_cast<int>(open.size()) > max_xml_depth)
         throw ModelError("invalid URDF: XML elements nested deeper than " + std::to_string(max_xml_depth) +
                          " levels (at line " + line_of(tag) + ", <" + name + ">); a URDF needs about 6");
     }
   }
+  if (geometry_depth) geometry.pop_back();  // unclosed: left to urdfdom
   return geometry;
+}
+
+// One warning per geometry element urdfdom refuses, each parsed alone in a minimal robot (after
+// the robot's materials that parse, which its visuals may name).
+void warn_ignored_geometry(const std::string& xml, const std::vector<GeometryElement>& geometry,
+                           std::vector<std::string>& warnings) {
+  const std::string head = "<robot name=\"geometry_check\">";
+  std::string materials, errors;
+  for (const GeometryElement& g : geometry) {
+    if (!g.link.empty() || g.kind != "material") continue;
+    const std::string element = xml.substr(g.begin, g.end - g.begin);
+    if (!try_parse(head + materials + element + "<link name=\"l\"/></robot>", errors)) {
+      const std::string name = raw_name_attribute(xml, g.begin, g.end);
+      warnings.push_back("robot <material" + (name.empty() ? "" : " name=" + name) +
+                         "> ignored (dynamics does not use geometry): urdfdom refused it: " + errors);
+    } else {
+      materials += element;
+    }
+  }
+  for (const GeometryElement& g : geometry) {
+    if (g.link.empty()) continue;
+    const std::string element = xml.substr(g.begin, g.end - g.begin);
+    if (!try_parse(head + materials + "<link name=" + g.link + ">" + element + "</link></robot>", errors))
+      warnings.push_back("link " + g.link + ": <" + g.kind + "> ignored (dynamics does not use geometry): "
+                         "urdfdom refused it: " + errors);
+  }
 }
 
 // Parses the URDF. Defects only in the geometry (an unknown geometry type, a mesh scale of 4
 // numbers, an undefined material) do not stop loading: the file is parsed again without its
-// geometry, and urdfdom's complaint becomes a warning.
+// geometry, with a warning for each element urdfdom refuses.
 urdf::ModelInterfaceSharedPtr parse(const std::string& xml, std::vector<std::string>& warnings) {
   const auto geometry = scan_xml(xml);
   std::string errors;
@@ -144,13 +199,16 @@ urdf::ModelInterfaceSharedPtr parse(const std::string& xml, std::vector<std::str
   if (geometry.empty()) throw ModelError("invalid URDF: " + errors);
   std::string dynamics_only;
   size_t from = 0;
-  for (const auto& [begin, end] : geometry) dynamics_only.append(xml, from, begin - from), from = end;
+  for (const GeometryElement& g : geometry) dynamics_only.append(xml, from, g.begin - from), from = g.end;
   dynamics_only.append(xml, from, std::string::npos);
   std::string errors_without_geometry;
   robot = try_parse(dynamics_only, errors_without_geometry);
   if (!robot) throw ModelError("invalid URDF: " + errors_without_geometry);
-  warnings.push_back("URDF geometry ignored (<visual>, <collision>, <material>: dynamics does not use them): "
-                     "urdfdom refused " + errors);
+  const size_t before = warnings.size();
+  warn_ignored_geometry(xml, geometry, warnings);
+  if (warnings.size() == before)  // refused only in combination (e.g. a material defined twice)
+    warnings.push_back("URDF geometry ignored (<visual>, <collision>, <material>: dynamics does not use them): "
+                       "urdfdom refused " + errors);
   return robot;
 }
 

@@ -15,7 +15,8 @@ struct UrdfOptions {
 
 // Loads a URDF (a file path or the XML text itself) with urdfdom.
 // Throws ModelError naming the problem (urdfdom's own message included). Defects only in the
-// geometry (<visual>, <collision>, <material>), which dynamics does not read, become a warning.
+// geometry (<visual>, <collision>, <material>), which dynamics does not read, become warnings
+// (one per refused element) in Model::warnings.
 std::shared_ptr<const Model> model_from_urdf(const std::string& path_or_xml, const UrdfOptions& options);
 std::shared_ptr<const Model> model_from_urdf(const std::string& path_or_xml, bool floating_base,
                                              const Vec3& gravity);
