@@ -454,6 +454,22 @@ def test_nonfinite_inputs_rejected_with_the_argument_name(name, bad):
         pyoptc.rnea(m, args["q"], args["v"], args["a"])
 
 
+def test_nonfinite_inputs_of_other_entry_points_name_the_argument():
+    m = pyoptc.Model.from_urdf(pyoptc.models.path("two_link_arm"))
+    z = np.zeros(2)
+    with pytest.raises(ValueError, match=r"tau contains a non-finite value \(inf at tau\[0\]\)"):
+        pyoptc.aba(m, z, z, [np.inf, 0])
+    frame = m.frame_names[-1]
+    with pytest.raises(ValueError, match=rf"fext\['{frame}'\] contains a non-finite value"):
+        pyoptc.rnea(m, z, z, z, {frame: [0, 0, np.nan, 0, 0, 0]})
+    with pytest.raises(ValueError, match=r"q contains a non-finite value \(nan at q\[1, 0\]\)"):
+        pyoptc.crba(m, np.array([[0, 0], [np.nan, 0]], ">f8"))
+    with pytest.raises(ValueError, match="com contains a non-finite value"):
+        pyoptc.ModelBuilder().add_link("l", parent="base", com=[0, np.nan, 0])
+    with pytest.raises(ValueError, match="gravity contains a non-finite value"):
+        m.copy_with(gravity=[0, 0, np.nan])
+
+
 # =========================================================================== 4. quaternions
 
 
