@@ -1,13 +1,16 @@
 """RNEA and ABA time against the number of bodies n (chains and random trees), not a test.
 
     .venv/bin/python benchmarks/bench_scale.py [--sizes 100 200 500 1000 2000 5000] [--repeat 20]
+                                               [--long-chain 200000]
 
 Both algorithms are O(n): the fitted exponent p of time ~ n^p (least squares on log-log)
 should be close to 1. It is also fitted below and above n = 1000, where the per-thread workspace
 and the model (about 1 kB per body) outgrow the core's L2 cache: the step between the two
 ranges is the memory hierarchy, not the algorithm. Times are per call (batched calls of `--batch` states, GIL released,
 divided by the batch size, so the Python call overhead does not flatten small n). Also loads
-the chain URDF of the largest n and reports the load time.
+the chain URDF of the largest n (and, with --long-chain N, of an N-link chain: 200k links
+overflowed the main thread's stack before urdfdom's tree was released iteratively) and reports
+the load time.
 """
 from __future__ import annotations
 
@@ -54,6 +57,7 @@ def main():
     parser.add_argument("--sizes", type=int, nargs="+", default=[100, 200, 500, 1000, 2000, 5000])
     parser.add_argument("--repeat", type=int, default=10)
     parser.add_argument("--batch", type=int, default=20)
+    parser.add_argument("--long-chain", type=int, default=0, help="also load a chain URDF of this many links")
     args = parser.parse_args()
     rng = np.random.default_rng(0)
     print(f"{'kind':<6} {'n':>6} {'rnea [us]':>11} {'aba [us]':>11}")
@@ -77,11 +81,14 @@ def main():
                 sel = (sizes >= lo) & (sizes <= hi)
                 parts.append(f"n^{np.polyfit(np.log(sizes[sel]), np.log(t[sel]), 1)[0]:.3f} for n = {lo}..{hi}")
             print(f"{kind}: {name} time ~ " + ", ".join(parts))
-    n = args.sizes[-1]
-    xml = chain(n)
-    t = time.perf_counter()
-    pyoptc.Model.from_urdf(xml)
-    print(f"load: chain URDF of {n} links ({len(xml) / 1e6:.2f} MB) in {time.perf_counter() - t:.2f} s")
+    for n in [args.sizes[-1]] + ([args.long_chain] if args.long_chain else []):
+        xml = chain(n)
+        t = time.perf_counter()
+        m = pyoptc.Model.from_urdf(xml)
+        load = time.perf_counter() - t
+        q = np.full(m.nq, 0.01)
+        finite = bool(np.all(np.isfinite(pyoptc.aba(m, q, q, pyoptc.rnea(m, q, q, q)))))
+        print(f"load: chain URDF of {n} links ({len(xml) / 1e6:.2f} MB) in {load:.2f} s; rnea/aba finite: {finite}")
 
 
 if __name__ == "__main__":
