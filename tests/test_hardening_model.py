@@ -127,8 +127,9 @@ def test_nonphysical_inertia_refused_then_repaired(robot, link):
     with pytest.raises(pyoptc.URDFError, match=rf"link '{link}': inertia is not positive semi-definite.*"
                                                r"Model.from_urdf\(\.\.\., repair_inertia=True\)"):
         pyoptc.Model.from_urdf(path)
-    with pytest.warns(UserWarning, match=f"link '{link}': inertia repaired"):
+    with pytest.warns(UserWarning) as record:
         m = pyoptc.Model.from_urdf(path, repair_inertia=True)
+    assert any(str(w.message).startswith(f"link '{link}': inertia repaired") for w in record)
     repaired = [w for w in m.warnings if "inertia repaired" in w]
     names = [w.split("'")[1] for w in repaired]
     assert link in names and len(names) == len(set(names))  # one warning per link
