@@ -197,7 +197,9 @@ def test_geometry_defects_are_ignored_with_one_warning_each(name):
     for message, (link, element, reason) in zip(ours, GEOMETRY_DEFECTS[name]):
         assert message.startswith(f'link "{link}": <{element}> ignored') and reason in message, message
     if m.nv:  # the dynamics are Pinocchio's (which never reads geometry)
-        pair = make_pair(path, False, name)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # (the same warnings again)
+            pair = make_pair(path, False, name)
         rng = np.random.default_rng(1)
         q, v, a = pair.random_state(rng)
         assert_close(pyoptc.rnea(m, q, v, a),
