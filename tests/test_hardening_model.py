@@ -127,8 +127,9 @@ def test_nonphysical_inertia_refused_then_repaired(robot, link):
     with pytest.raises(pyoptc.URDFError, match=rf"link '{link}': inertia is not positive semi-definite.*"
                                                r"Model.from_urdf\(\.\.\., repair_inertia=True\)"):
         pyoptc.Model.from_urdf(path)
-    with pytest.warns(UserWarning, match=f"link '{link}': inertia repaired"):
+    with pytest.warns(UserWarning) as record:
         m = pyoptc.Model.from_urdf(path, repair_inertia=True)
+    assert any(str(w.message).startswith(f"link '{link}': inertia repaired") for w in record)
     repaired = [w for w in m.warnings if "inertia repaired" in w]
     names = [w.split("'")[1] for w in repaired]
     assert link in names and len(names) == len(set(names))  # one warning per link
@@ -177,21 +178,41 @@ def test_repaired_inertia_is_the_nearest_physical_one(inertia):
 # --------------------------------------------------------------------------- geometry
 
 
-@pytest.mark.parametrize("name, element", [("plane_implicit", "Unknown geometry type 'plane'"),
-                                           ("concave_box", "Mesh scale")])
-def test_geometry_defects_are_ignored_with_one_warning(name, element):
+GEOMETRY_DEFECTS = {
+    "plane_implicit": [("planeLink", "collision", "Unknown geometry type 'plane'")],
+    "concave_box": [("box", "visual", "Parser found 4 elements but 3 expected"),
+                    ("box", "collision", "Unknown geometry type 'cdf'")],  # (lid's name-only material is fine)
+}
+
+
+@pytest.mark.parametrize("name", list(GEOMETRY_DEFECTS))
+def test_geometry_defects_are_ignored_with_one_warning_each(name):
+    """pybullet_data-style files: geometry urdfdom refuses is ignored, one warning per element."""
     path = str(DATA / "geometry" / f"{name}.urdf")
     with pytest.warns(UserWarning) as record:
         m = pyoptc.Model.from_urdf(path)
-    ours = [str(w.message) for w in record if "geometry ignored" in str(w.message)]
-    assert len(ours) == 1 and element in ours[0] and "Link [" in ours[0]
+    ours = [str(w.message) for w in record if "ignored (dynamics does not use geometry)" in str(w.message)]
     assert m.warnings == ours
+    assert len(ours) == len(GEOMETRY_DEFECTS[name])
+    for message, (link, element, reason) in zip(ours, GEOMETRY_DEFECTS[name]):
+        assert message.startswith(f'link "{link}": <{element}> ignored') and reason in message, message
     if m.nv:  # the dynamics are Pinocchio's (which never reads geometry)
-        pair = make_pair(path, False, name)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # (the same warnings again)
+            pair = make_pair(path, False, name)
         rng = np.random.default_rng(1)
         q, v, a = pair.random_state(rng)
         assert_close(pyoptc.rnea(m, q, v, a),
                      pair.v_from_pin(pin.rnea(pair.pin, pair.data, pair.q_to_pin(q), pair.v_to_pin(v), pair.v_to_pin(a))))
+
+
+def test_defective_robot_material_is_ignored_with_a_warning():
+    xml = ('<robot name="r"><material name="bad"><color rgba="1 x 1 1"/></material>'
+           '<material name="ok"><color rgba="1 1 1 1"/></material>'
+           '<link name="base"><visual><geometry><box size="1 1 1"/></geometry><material name="ok"/></visual></link></robot>')
+    with pytest.warns(UserWarning, match='robot <material name="bad"> ignored'):
+        m = pyoptc.Model.from_urdf(xml)
+    assert len(m.warnings) == 1  # the visual naming "ok" is fine
 
 
 def test_dynamics_defects_are_still_errors_when_geometry_is_bad():
@@ -369,6 +390,10 @@ def test_copy_with_rules():
         m.copy_with(armature=np.ones(3))
     with pytest.raises(ValueError, match="coulomb_smoothing must be finite and >= 0"):
         m.copy_with(coulomb_smoothing=-0.1)
+    with pytest.raises(ValueError, match="gravity must be finite, at most 1e50"):  # would overflow in rnea
+        m.copy_with(gravity=[0, 0, -1e300])
+    with pytest.raises(ValueError, match="friction must be finite and >= 0 \\(at most 1e50\\)"):
+        m.copy_with(friction=1e300)
     c = m.copy_with(damping=np.float32(0.5), armature=np.int64(2), joint_friction=True)
     assert np.all(c.damping == 0.5) and np.all(c.armature == 2.0) and c.joint_friction and not m.joint_friction
     f = pyoptc.Model.from_urdf(str(ROBOTS_DIR / "ur_description/urdf/ur5_robot.urdf"), floating_base=True)
@@ -430,6 +455,22 @@ def test_nonfinite_inputs_rejected_with_the_argument_name(name, bad):
     args[name][1] = bad
     with pytest.raises(ValueError, match=rf"{name} contains a non-finite value .* at {name}\[1\]"):
         pyoptc.rnea(m, args["q"], args["v"], args["a"])
+
+
+def test_nonfinite_inputs_of_other_entry_points_name_the_argument():
+    m = pyoptc.Model.from_urdf(pyoptc.models.path("two_link_arm"))
+    z = np.zeros(2)
+    with pytest.raises(ValueError, match=r"tau contains a non-finite value \(inf at tau\[0\]\)"):
+        pyoptc.aba(m, z, z, [np.inf, 0])
+    frame = m.frame_names[-1]
+    with pytest.raises(ValueError, match=rf"fext\['{frame}'\] contains a non-finite value"):
+        pyoptc.rnea(m, z, z, z, {frame: [0, 0, np.nan, 0, 0, 0]})
+    with pytest.raises(ValueError, match=r"q contains a non-finite value \(nan at q\[1, 0\]\)"):
+        pyoptc.crba(m, np.array([[0, 0], [np.nan, 0]], ">f8"))
+    with pytest.raises(ValueError, match="com contains a non-finite value"):
+        pyoptc.ModelBuilder().add_link("l", parent="base", com=[0, np.nan, 0])
+    with pytest.raises(ValueError, match="gravity contains a non-finite value"):
+        m.copy_with(gravity=[0, 0, np.nan])
 
 
 # =========================================================================== 4. quaternions
