@@ -3,6 +3,7 @@
 pyoptc C++ core: kinematic-tree model and rigid-body dynamics algorithms.
 """
 from __future__ import annotations
+import collections.abc
 import os
 import numpy
 import numpy.typing
@@ -24,7 +25,7 @@ class Model:
         Model.to_state(); ValueError naming the field when the state is inconsistent or from another version.
         """
     @staticmethod
-    def from_urdf(path_or_xml: str | os.PathLike[str], floating_base: bool = False, gravity: numpy.typing.ArrayLike = None, joint_friction: bool = False, repair_inertia: bool = False) -> Model:
+    def from_urdf(path_or_xml: str | os.PathLike[str], floating_base: bool = False, gravity: numpy.typing.ArrayLike = None, joint_friction: bool = False, repair_inertia: bool = False, passive_joints: collections.abc.Sequence[str] = []) -> Model:
         """
         Load a URDF file (path, str or bytes) or URDF XML text (str or bytes, UTF-8).
         
@@ -37,6 +38,7 @@ class Model:
           the nearest valid inertia in the Frobenius norm; one warning per repaired link in
           model.warnings. Without it a negative principal moment is an error, a triangle violation a
           warning. Round-off (|negative moment| <= 1e-9 max|I| + 1e-12 kg m^2) is accepted as is.
+        passive_joints: names of joints without a motor (model.actuated False; URDF has no such notion).
         Geometry is not read: a file whose only defects are in <visual>, <collision> or <material>
         (e.g. an unknown geometry type) loads, with one warning per refused element naming its link.
         Raises URDFError (a ValueError) naming the problem for malformed or non-physical files.
@@ -47,15 +49,19 @@ class Model:
         ...
     def __setstate__(self, arg0: dict) -> None:
         ...
-    def copy_with(self, gravity: numpy.typing.ArrayLike = None, damping: numpy.typing.ArrayLike = None, friction: numpy.typing.ArrayLike = None, armature: numpy.typing.ArrayLike = None, joint_friction: typing.Any = None, coulomb_smoothing: typing.Any = None) -> Model:
+    def copy_with(self, gravity: numpy.typing.ArrayLike = None, damping: numpy.typing.ArrayLike = None, friction: numpy.typing.ArrayLike = None, armature: numpy.typing.ArrayLike = None, joint_friction: typing.Any = None, coulomb_smoothing: typing.Any = None, passive_joints: typing.Any = None, effort_limit: typing.Any = None, velocity_limit: typing.Any = None, lower_position_limit: typing.Any = None, upper_position_limit: typing.Any = None) -> Model:
         """
         A copy of this model with some parameters changed (the model itself is immutable).
         
         gravity (3,) [m/s^2]; damping (nv,) viscous b [N m s/rad]; friction (nv,) Coulomb c [N m];
         armature (nv,) rotor inertia [kg m^2] added to M's diagonal (a scalar sets every joint);
         joint_friction: apply b v + c sign(v) in rnea/aba (off by default);
-        coulomb_smoothing eps [rad/s]: use c tanh(v / eps) instead of c sign(v) (0: exact sign).
-        Values must be finite and >= 0 (ValueError naming the argument).
+        coulomb_smoothing eps [rad/s]: use c tanh(v / eps) instead of c sign(v) (0: exact sign);
+        passive_joints: the joints without a motor (a list of names; every other joint is actuated);
+        effort_limit, velocity_limit (nv,) [N m | N, rad/s | m/s] >= 0 and lower_position_limit,
+        upper_position_limit (nq,) [rad | m]: limits, inf for none (a scalar sets every joint; a
+        floating base keeps its own). Values must be finite and >= 0 except limits (inf allowed, NaN
+        not) — ValueError naming the argument.
         """
     def frame_body(self, frame: str) -> int:
         """
@@ -181,6 +187,11 @@ class Model:
     def joint_names(self) -> list[str]:
         """
         Movable joints in q order (the floating root excluded).
+        """
+    @property
+    def limits_source(self) -> str:
+        """
+        Where the limits were given: "URDF", "ModelBuilder" or "copy_with" (for messages).
         """
     @property
     def lower_position_limit(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:

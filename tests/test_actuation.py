@@ -101,3 +101,43 @@ def test_saturation_clips_actuated_joints_to_their_limits_and_passive_ones_to_ze
     free = b.build()
     run = pyoptc.simulate(free, [0.0], dt=1e-3, steps=3, torque=[1e6], saturate=True)
     assert np.all(run.tau == 1e6)
+
+
+def test_passive_joints_and_limits_through_copy_with_and_from_urdf():
+    path = pyoptc.models.path("two_link_arm")
+    base = pyoptc.Model.from_urdf(path)
+    first, second = base.joint_names
+    loaded = pyoptc.Model.from_urdf(path, passive_joints=[first])
+    assert loaded.actuated.tolist() == [False, True] and loaded.limits_source == "URDF"
+    with pytest.raises(ValueError, match="passive joint 'nope'"):
+        pyoptc.Model.from_urdf(path, passive_joints=["nope"])
+    copy = base.copy_with(passive_joints=[second], effort_limit=[7.0, np.inf], velocity_limit=3.0,
+                          lower_position_limit=[-1.0, -2.0], upper_position_limit=[1.0, 2.0])
+    assert copy.actuated.tolist() == [True, False] and base.actuated.tolist() == [True, True]  # immutable
+    assert copy.effort_limit.tolist() == [7.0, np.inf] and copy.velocity_limit.tolist() == [3.0, 3.0]
+    assert copy.lower_position_limit.tolist() == [-1.0, -2.0] and copy.upper_position_limit.tolist() == [1.0, 2.0]
+    assert copy.limits_source == "copy_with"
+    assert copy.copy_with(passive_joints=[]).actuated.all()
+    with pytest.raises(ValueError, match="passive joint 'nope' is not a movable joint"):
+        base.copy_with(passive_joints=["nope"])
+    with pytest.raises(ValueError, match="lower position limit .* above the upper"):
+        base.copy_with(lower_position_limit=[2.0, 0.0], upper_position_limit=[1.0, 1.0])
+    with pytest.raises(ValueError, match="effort_limit must be >= 0"):
+        base.copy_with(effort_limit=[-1.0, 1.0])
+    with pytest.raises(ValueError, match="NaN"):
+        base.copy_with(velocity_limit=[np.nan, 1.0])
+    floating = pyoptc.Model.from_urdf(path, floating_base=True).copy_with(effort_limit=5.0)
+    assert np.all(np.isinf(floating.effort_limit[:6])) and np.all(floating.effort_limit[6:] == 5.0)
+
+
+def test_unspecified_limit_notes_name_where_the_limit_was_given():
+    b = pyoptc.ModelBuilder()
+    b.add_link("l1", parent="base", joint="revolute", axis=[0, 0, 1], mass=1.0, com=[0.5, 0, 0], effort=0.0)
+    with pytest.warns(UserWarning, match=r"ModelBuilder\.add_link\(effort=0\).*actuated=False"):
+        Problem(b.build(), N=5, T=1.0)
+    xml = """<robot name="r"><link name="base"/><link name="l"><inertial><mass value="1"/>
+      <inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+      <joint name="j" type="revolute"><parent link="base"/><child link="l"/><axis xyz="0 0 1"/>
+      <limit lower="-1" upper="1" effort="0" velocity="1"/></joint></robot>"""
+    with pytest.warns(UserWarning, match=r"the URDF's <limit effort=0>"):
+        Problem(pyoptc.Model.from_urdf(xml), N=5, T=1.0)

@@ -33,6 +33,22 @@ static Eigen::VectorXd to_vector_or_scalar(const py::object& x, const std::strin
   return to_vector(x, name, nv);
 }
 
+// Limits: a scalar (every coordinate) or (n,) numbers; inf allowed (no limit), NaN left to the library.
+static Eigen::VectorXd to_limits(const py::object& x, const std::string& name, long n) {
+  const py::object numpy = py::module_::import("numpy");
+  py::object array;
+  try {
+    array = numpy.attr("asarray")(x, "float64");
+  } catch (const py::error_already_set&) {
+    throw InvalidArgument(name + " must be a number or " + std::to_string(n) + " numbers (inf: no limit)");
+  }
+  if (array.attr("ndim").cast<int>() == 0) array = numpy.attr("full")(n, array);
+  if (array.attr("ndim").cast<int>() != 1 || array.attr("shape").cast<py::tuple>()[0].cast<long>() != n)
+    throw InvalidArgument(name + " must be a number or " + std::to_string(n) + " numbers, got shape " +
+                          std::string(py::str(array.attr("shape"))));
+  return array.cast<Eigen::VectorXd>();
+}
+
 // Hands the model to Python, turning its build warnings into Python UserWarnings.
 static ModelPtr to_python(std::shared_ptr<const Model> m) {
   for (const std::string& w : m->warnings)
@@ -79,8 +95,9 @@ the parent body; every URDF link remains a frame (frame_names).)doc");
       .def_static(
           "from_urdf",
           [](const py::object& source, bool floating_base, const py::object& gravity, bool joint_friction,
-             bool repair_inertia) {
+             bool repair_inertia, const std::vector<std::string>& passive_joints) {
             UrdfOptions options;
+            options.passive_joints = passive_joints;
             options.floating_base = floating_base;
             if (!gravity.is_none()) options.gravity = to_vec3(gravity, "gravity");
             options.joint_friction = joint_friction;
@@ -95,6 +112,7 @@ the parent body; every URDF link remains a frame (frame_names).)doc");
           },
           py::arg("path_or_xml"), py::arg("floating_base") = false, py::arg("gravity") = py::none(),
           py::arg("joint_friction") = false, py::arg("repair_inertia") = false,
+          py::arg("passive_joints") = std::vector<std::string>{},
           R"doc(Load a URDF file (path, str or bytes) or URDF XML text (str or bytes, UTF-8).
 
 floating_base: add a free-flyer root joint (q += 7 [x y z qx qy qz qw], v += 6 [linear, angular] in the base frame).
@@ -106,14 +124,28 @@ repair_inertia: a link inertia that no rigid body can have (a negative principal
   the nearest valid inertia in the Frobenius norm; one warning per repaired link in
   model.warnings. Without it a negative principal moment is an error, a triangle violation a
   warning. Round-off (|negative moment| <= 1e-9 max|I| + 1e-12 kg m^2) is accepted as is.
+passive_joints: names of joints without a motor (model.actuated False; URDF has no such notion).
 Geometry is not read: a file whose only defects are in <visual>, <collision> or <material>
 (e.g. an unknown geometry type) loads, with one warning per refused element naming its link.
 Raises URDFError (a ValueError) naming the problem for malformed or non-physical files.)doc")
       .def(
           "copy_with",
           [](const Model& self, const py::object& gravity, const py::object& damping, const py::object& friction,
-             const py::object& armature, const py::object& joint_friction, const py::object& coulomb_smoothing) {
+             const py::object& armature, const py::object& joint_friction, const py::object& coulomb_smoothing,
+             const py::object& passive_joints, const py::object& effort_limit, const py::object& velocity_limit,
+             const py::object& lower_position_limit, const py::object& upper_position_limit) {
             ModelChanges changes;
+            if (!passive_joints.is_none()) {
+              if (py::isinstance<py::str>(passive_joints))
+                throw InvalidArgument("passive_joints must be a list of joint names, got a string");
+              changes.passive_joints = passive_joints.cast<std::vector<std::string>>();
+            }
+            if (!effort_limit.is_none()) changes.effort_limit = to_limits(effort_limit, "effort_limit", self.nv);
+            if (!velocity_limit.is_none()) changes.velocity_limit = to_limits(velocity_limit, "velocity_limit", self.nv);
+            if (!lower_position_limit.is_none())
+              changes.lower_position_limit = to_limits(lower_position_limit, "lower_position_limit", self.nq);
+            if (!upper_position_limit.is_none())
+              changes.upper_position_limit = to_limits(upper_position_limit, "upper_position_limit", self.nq);
             if (!gravity.is_none()) changes.gravity = to_vec3(gravity, "gravity");
             if (!damping.is_none()) changes.damping = to_vector_or_scalar(damping, "damping", self.nv);
             if (!friction.is_none()) changes.friction = to_vector_or_scalar(friction, "friction", self.nv);
@@ -125,14 +157,20 @@ Raises URDFError (a ValueError) naming the problem for malformed or non-physical
           },
           py::arg("gravity") = py::none(), py::arg("damping") = py::none(), py::arg("friction") = py::none(),
           py::arg("armature") = py::none(), py::arg("joint_friction") = py::none(),
-          py::arg("coulomb_smoothing") = py::none(),
+          py::arg("coulomb_smoothing") = py::none(), py::arg("passive_joints") = py::none(),
+          py::arg("effort_limit") = py::none(), py::arg("velocity_limit") = py::none(),
+          py::arg("lower_position_limit") = py::none(), py::arg("upper_position_limit") = py::none(),
           R"doc(A copy of this model with some parameters changed (the model itself is immutable).
 
 gravity (3,) [m/s^2]; damping (nv,) viscous b [N m s/rad]; friction (nv,) Coulomb c [N m];
 armature (nv,) rotor inertia [kg m^2] added to M's diagonal (a scalar sets every joint);
 joint_friction: apply b v + c sign(v) in rnea/aba (off by default);
-coulomb_smoothing eps [rad/s]: use c tanh(v / eps) instead of c sign(v) (0: exact sign).
-Values must be finite and >= 0 (ValueError naming the argument).)doc")
+coulomb_smoothing eps [rad/s]: use c tanh(v / eps) instead of c sign(v) (0: exact sign);
+passive_joints: the joints without a motor (a list of names; every other joint is actuated);
+effort_limit, velocity_limit (nv,) [N m | N, rad/s | m/s] >= 0 and lower_position_limit,
+upper_position_limit (nq,) [rad | m]: limits, inf for none (a scalar sets every joint; a
+floating base keeps its own). Values must be finite and >= 0 except limits (inf allowed, NaN
+not) — ValueError naming the argument.)doc")
       .def_property_readonly("nq", [](const Model& s) { return s.nq; }, "Number of position coordinates.")
       .def_property_readonly("nv", [](const Model& s) { return s.nv; }, "Number of velocity coordinates.")
       .def_property_readonly("floating_base", [](const Model& s) { return s.floating_base; })
@@ -157,6 +195,8 @@ Values must be finite and >= 0 (ValueError naming the argument).)doc")
       .def_property_readonly("upper_position_limit", [](const Model& s) { return Eigen::VectorXd(s.upper_position_limit); }, "(nq,)")
       .def_property_readonly("velocity_limit", [](const Model& s) { return Eigen::VectorXd(s.velocity_limit); }, "(nv,)")
       .def_property_readonly("effort_limit", [](const Model& s) { return Eigen::VectorXd(s.effort_limit); }, "(nv,)")
+      .def_property_readonly("limits_source", [](const Model& s) { return s.limits_source; },
+                             "Where the limits were given: \"URDF\", \"ModelBuilder\" or \"copy_with\" (for messages).")
       .def_property_readonly("actuated", [](const Model& s) { return Eigen::Matrix<bool, Eigen::Dynamic, 1>(s.actuated); },
                              "(nv,) bool: False for a passive joint (no motor, its force is always 0) and for a "
                              "floating base's 6 coordinates.")

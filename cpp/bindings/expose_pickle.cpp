@@ -25,7 +25,7 @@ const char* const kKeys[] = {
     "version", "nq", "nv", "floating_base", "gravity", "parent", "joint_type", "joint_name", "body_name",
     "axis", "axis_index", "Xtree", "I", "idx_q", "idx_v", "nq_joint", "nv_joint", "subtree_nv", "S",
     "root_inertia", "frames", "frame_index", "lower_position_limit", "upper_position_limit", "velocity_limit",
-    "effort_limit", "actuated", "damping", "friction", "armature", "joint_friction", "coulomb_smoothing", "warnings"};
+    "effort_limit", "actuated", "limits_source", "damping", "friction", "armature", "joint_friction", "coulomb_smoothing", "warnings"};
 
 const char* joint_type_name(JointType t) {
   switch (t) {
@@ -106,6 +106,7 @@ py::dict model_state(const Model& s) {
   d["upper_position_limit"] = vector_list(s.upper_position_limit);
   d["velocity_limit"] = vector_list(s.velocity_limit);
   d["effort_limit"] = vector_list(s.effort_limit);
+  d["limits_source"] = s.limits_source;
   d["actuated"] = py::cast(std::vector<bool>(s.actuated.data(), s.actuated.data() + s.actuated.size()));
   d["damping"] = vector_list(s.damping);
   d["friction"] = vector_list(s.friction);
@@ -255,6 +256,7 @@ std::shared_ptr<Model> model_from_state(const py::dict& d) {
   m->effort_limit = vector(d["effort_limit"], "effort_limit", m->nv, false);
   const std::vector<bool> actuated =
       each<bool>(d["actuated"], "actuated", m->nv, [](const py::handle& x, const std::string& w) { return boolean(x, w); });
+  m->limits_source = py::str(d["limits_source"]).cast<std::string>();
   m->actuated.resize(m->nv);
   for (int k = 0; k < m->nv; ++k) m->actuated[k] = actuated[k];
   m->damping = vector(d["damping"], "damping", m->nv, true);

@@ -159,6 +159,7 @@ std::shared_ptr<const Model> ModelBuilder::build(bool floating_base, const Vec3&
   m.floating_base = floating_base;
   m.gravity = gravity;
   m.warnings = warnings_;
+  m.limits_source = limits_source_;
 
   const int n_links = static_cast<int>(links_.size());
   std::vector<std::vector<int>> children(n_links);

@@ -44,6 +44,46 @@ std::shared_ptr<const Model> with_parameters(const Model& model, const ModelChan
     if (!(eps >= 0 && eps <= max_magnitude)) throw InvalidArgument("coulomb_smoothing must be finite and >= 0");
     copy->coulomb_smoothing = eps;
   }
+  // Limits: a floating base's coordinates keep their own (the first 6 of v, 7 of q).
+  const int base_v = model.floating_base ? 6 : 0, base_q = model.floating_base ? 7 : 0;
+  const auto limit = [&](const std::optional<Eigen::VectorXd>& x, const char* name, long n, int base, bool positive,
+                         Eigen::VectorXd& out) {
+    if (!x) return;
+    if (x->size() != n)
+      throw InvalidArgument(std::string(name) + " has " + std::to_string(x->size()) + " entries, expected " +
+                            std::to_string(n));
+    if (x->hasNaN()) throw InvalidArgument(std::string(name) + " contains NaN (use inf for no limit)");
+    if (positive && (x->array() < 0.0).any()) throw InvalidArgument(std::string(name) + " must be >= 0 (inf: no limit)");
+    out.tail(n - base) = x->tail(n - base);
+    copy->limits_source = "copy_with";
+  };
+  limit(changes.effort_limit, "effort_limit", model.nv, base_v, true, copy->effort_limit);
+  limit(changes.velocity_limit, "velocity_limit", model.nv, base_v, true, copy->velocity_limit);
+  limit(changes.lower_position_limit, "lower_position_limit", model.nq, base_q, false, copy->lower_position_limit);
+  limit(changes.upper_position_limit, "upper_position_limit", model.nq, base_q, false, copy->upper_position_limit);
+  for (int i = 0; i < model.n_bodies(); ++i) {
+    const int k = model.idx_q[i];
+    if (model.joint_type[i] != JointType::free_flyer && copy->lower_position_limit[k] > copy->upper_position_limit[k])
+      throw InvalidArgument("joint '" + model.joint_name[i] + "': lower position limit " +
+                            std::to_string(copy->lower_position_limit[k]) + " is above the upper limit " +
+                            std::to_string(copy->upper_position_limit[k]));
+  }
+  if (changes.passive_joints) {
+    for (int i = 0; i < model.n_bodies(); ++i)
+      if (model.joint_type[i] != JointType::free_flyer) copy->actuated[model.idx_v[i]] = true;
+    for (const std::string& name : *changes.passive_joints) {
+      int found = -1;
+      for (int i = 0; i < model.n_bodies() && found < 0; ++i)
+        if (model.joint_name[i] == name && model.joint_type[i] != JointType::free_flyer) found = i;
+      if (found < 0) {
+        std::string known;
+        for (int i = 0; i < model.n_bodies(); ++i)
+          if (model.joint_type[i] != JointType::free_flyer) known += (known.empty() ? "" : ", ") + model.joint_name[i];
+        throw InvalidArgument("passive joint '" + name + "' is not a movable joint of the model (joints: " + known + ")");
+      }
+      copy->actuated[model.idx_v[found]] = false;
+    }
+  }
   return copy;
 }
 

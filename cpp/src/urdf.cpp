@@ -272,7 +272,9 @@ std::shared_ptr<const Model> model_from_urdf(const std::string& path_or_xml, con
   Mat3 inertia;
   read_inertial(*root, mass, com, inertia);
   ModelBuilder builder(root->name, mass, com, inertia, options.repair_inertia);
+  builder.set_limits_source("URDF");
   for (std::string& w : warnings) builder.warn(std::move(w));
+  std::unordered_set<std::string> passive(options.passive_joints.begin(), options.passive_joints.end());
 
   // Every link has at most one parent joint (else the graph has a loop or a shared child).
   std::unordered_map<std::string, std::string> parent_joint_of;
@@ -307,6 +309,7 @@ std::shared_ptr<const Model> model_from_urdf(const std::string& path_or_xml, con
       spec.effort = joint->limits->effort;
     }
     if (joint->dynamics) spec.damping = joint->dynamics->damping, spec.friction = joint->dynamics->friction;
+    if (spec.joint != LinkJoint::fixed && passive.erase(joint->name)) spec.actuated = false;
     read_inertial(*link, spec.mass, spec.com, spec.inertia);
     builder.add_link(std::move(spec));
     stack.insert(stack.end(), link->child_joints.rbegin(), link->child_joints.rend());
@@ -315,6 +318,8 @@ std::shared_ptr<const Model> model_from_urdf(const std::string& path_or_xml, con
     if (!visited.count(name))
       throw ModelError("invalid URDF: link '" + name + "' is not connected to the root link '" + root->name +
                        "' (a cycle or a second tree)");
+  if (!passive.empty())
+    throw ModelError("passive joint '" + *passive.begin() + "' is not a movable joint of this URDF");
   std::shared_ptr<const Model> model = builder.build(options.floating_base, options.gravity);
   if (!options.joint_friction) return model;
   ModelChanges changes;

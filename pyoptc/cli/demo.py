@@ -1,7 +1,7 @@
 """``pyoptc demo`` (and ``bash run.sh demo``): the main job on a model the package ships.
 
-1. cross-check every algorithm C++ vs CasADi on the 7-DOF arm,
-2. plan a minimum-effort reach of its tool to a point (Hermite-Simpson collocation, IPOPT),
+1. cross-check every algorithm C++ vs CasADi on the 7-DOF human arm,
+2. plan a minimum-effort reach of its hand to head level (Hermite-Simpson collocation, IPOPT),
 3. verify the plan with the C++ core (RNEA defect, open-loop rollout, bounds),
 4. execute it in the C++ simulator under computed torque whose model has every mass 10 % too
    high (a model error), and open loop for comparison,
@@ -41,15 +41,15 @@ class DemoRobot:
 
 
 def demo_robot() -> DemoRobot:
-    """The demo's robot: the shipped 7-DOF arm (pyoptc/models/arm7.urdf), its tool from in front
-    of it (0.64 m ahead, 0.48 m up) to its left side (0.1 m ahead, 0.55 m left, 0.7 m up)."""
-    from .. import models
-
-    # Issue 8's human arm instead: DemoRobot("human_arm", factory_source("pyoptc.models.human_arm"), start=...,
-    # frame="hand", goal=...) with a start and a goal of that arm.
-    path = models.path("arm7")
-    return DemoRobot("arm7", model_source(path, Path(path).read_text()), start=(0.0, 0.5, 0.0, 1.3, 0.0, 0.9, 0.0),
-                     frame="tool", goal=(0.1, 0.55, 0.7))
+    """The demo's robot: the shipped 7-DOF human arm (pyoptc.models.human_arm, a 1.75 m, 75 kg
+    subject), reaching from the arm in the lap (shoulder flexion 15 deg, abduction 10, rotation
+    30, elbow 75, pronation 60) to head level in front (the hand 0.45 m ahead of the shoulder,
+    0.05 m to the right, 0.2 m up): the first activity of daily living of an exoskeleton study
+    (examples/exoskeleton_adl.py)."""
+    deg = np.pi / 180
+    return DemoRobot("human_arm", factory_source("pyoptc.models.human_arm"),
+                     start=tuple(float(x) * deg for x in (15, 10, 30, 75, 60, 0, 0)), frame="hand",
+                     goal=(0.45, -0.05, 0.20), T=1.5, N=40)
 
 
 def register(subparsers, parents) -> None:

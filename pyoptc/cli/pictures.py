@@ -6,23 +6,18 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import crba, gravity, nonlinear_effects
+from ..analysis import torque_decomposition
 
 
-def torque_parts(model, q, v, a) -> dict[str, np.ndarray]:
-    """tau = M(q) a + C(q, v) v + g(q) split into its terms, each (K, nv) [N m | N] for
-    states (K, n): "inertial" M a, "coriolis" (Coriolis and centrifugal) h - g, "gravity" g
-    (Craig eq. 6.59). Friction, when the model has it on, is in h."""
-    q, v, a = (np.atleast_2d(np.asarray(x, dtype=float)) for x in (q, v, a))
-    g = gravity(model, q)
-    return {"inertial": np.einsum("kij,kj->ki", crba(model, q), a),
-            "coriolis": nonlinear_effects(model, q, v) - g, "gravity": g}
-
-
-#: How the commands and the demo decompose torques, (model, q (K, n), v, a) -> {term: (K, nv)} whose
-#: values sum to tau: where pyoptc.torque_decomposition exists (issue 8), this line becomes a call of it
-#: returning its parts without "total".
-decompose = torque_parts
+def decompose(model, q, v, a) -> dict[str, np.ndarray]:
+    """tau = M(q) a + C(q, v) v + g(q) (+ friction, + armature a) split into its terms by
+    pyoptc.torque_decomposition, each (K, nv) [N m | N] for states (K, n): "inertial", "coriolis"
+    (centrifugal included), "gravity", and "friction" / "armature" when the model has them."""
+    parts = torque_decomposition(model, np.atleast_2d(q), np.atleast_2d(v), np.atleast_2d(a))
+    out = {name: np.atleast_2d(getattr(parts, name)) for name in ("inertial", "coriolis", "gravity")}
+    out.update((name, np.atleast_2d(getattr(parts, name))) for name in ("friction", "armature")
+               if np.any(getattr(parts, name)))
+    return out
 
 
 def _figure(rows: int, cols: int, width: float = 10.0, height_per_row: float = 1.6):

@@ -199,12 +199,20 @@ class Problem:
         tau_max = np.asarray(model.effort_limit, dtype=float).copy()
         actuated = np.asarray(model.actuated, dtype=bool)
         notes = []
-        for what, mask in (("effort limit 0", (tau_max == 0) & actuated), ("velocity limit 0", v_max == 0),
-                           ("position limits lower == upper", lo == hi)):
+        source = model.limits_source  # where the limits were given, so that the note names it
+        given = {"URDF": ("the URDF's <limit effort=0>", "the URDF's <limit velocity=0>",
+                          "the URDF's <limit lower == upper>"),
+                 "ModelBuilder": ("ModelBuilder.add_link(effort=0)", "ModelBuilder.add_link(velocity=0)",
+                                  "ModelBuilder.add_link(lower == upper)"),
+                 }.get(source, ("copy_with(effort_limit=0)", "copy_with(velocity_limit=0)",
+                                "copy_with(lower_position_limit == upper_position_limit)"))
+        for what, mask in zip(given, ((tau_max == 0) & actuated, v_max == 0, lo == hi)):
             if np.any(mask):
                 joints = ", ".join(names[i] for i in np.flatnonzero(mask))
-                notes.append(f"URDF {what} read as unspecified (unbounded) for: {joints}; "
-                             "override with Problem.set_bounds")
+                notes.append(f"{what} read as unspecified (unbounded), as URDF parsers write 0 for a missing "
+                             f"attribute, for: {joints}; override with Problem.set_bounds (a joint without a motor "
+                             "is declared passive: ModelBuilder.add_link(actuated=False) or "
+                             "Model.copy_with(passive_joints=[...]))")
         tau_max[(tau_max == 0) & actuated] = np.inf
         tau_max[~actuated] = 0.0  # a passive joint: tau is fixed to 0 in the NLP (not a bound)
         v_max[v_max == 0] = np.inf

@@ -42,6 +42,8 @@ class ModelBuilder {
   const std::vector<LinkSpec>& links() const { return links_; }
   // A note for Model::warnings (e.g. an ignored URDF element).
   void warn(std::string message) { warnings_.push_back(std::move(message)); }
+  // Where the limits come from, for messages (Model::limits_source).
+  void set_limits_source(std::string source) { limits_source_ = std::move(source); }
 
  private:
   std::vector<LinkSpec> links_;  // links_[0] is the root
@@ -49,6 +51,7 @@ class ModelBuilder {
   std::unordered_map<std::string, int> joint_names_;
   std::vector<std::string> warnings_;
   bool repair_inertia_ = false;
+  std::string limits_source_ = "ModelBuilder";
 };
 
 // R = Rz(yaw) Ry(pitch) Rx(roll), the URDF convention.

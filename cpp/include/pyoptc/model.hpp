@@ -55,6 +55,9 @@ struct Model {
   // Actuation (nv): false for a passive joint (no motor: its generalized force is always 0) and
   // for the 6 coordinates of a floating base.
   Eigen::Matrix<bool, Eigen::Dynamic, 1> actuated;
+  // Where the limits were given, for messages: "URDF" (<limit> attributes), "ModelBuilder"
+  // (add_link arguments) or "copy_with".
+  std::string limits_source = "ModelBuilder";
   bool underactuated() const { return !actuated.all(); }
 
   // Joint friction and rotor inertia (nv): tau = M a + h + b v + c sign(v) + armature a.
@@ -83,6 +86,11 @@ struct ModelChanges {
   std::optional<Eigen::VectorXd> damping, friction, armature;  // (nv,), in [0, 1e50]
   std::optional<bool> joint_friction;                      // apply damping and friction in rnea/aba
   std::optional<double> coulomb_smoothing;                 // eps >= 0 [rad/s], finite
+  // Limits (inf: none; NaN refused): effort and velocity (nv,) >= 0, positions (nq,) with
+  // lower <= upper. A floating base's coordinates keep theirs.
+  std::optional<Eigen::VectorXd> effort_limit, velocity_limit, lower_position_limit, upper_position_limit;
+  // The joints without a motor (all others actuated); each must be a movable joint of the model.
+  std::optional<std::vector<std::string>> passive_joints;
 };
 
 // A copy of `model` with `changes` applied; throws InvalidArgument naming a bad value. The

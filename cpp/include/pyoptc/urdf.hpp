@@ -11,6 +11,7 @@ struct UrdfOptions {
   Vec3 gravity{0.0, 0.0, -9.81};  // [m/s^2], world frame
   bool joint_friction = false;    // apply the URDF <dynamics damping= friction=> in rnea/aba
   bool repair_inertia = false;    // project non-physical inertias (ModelBuilder, checked_inertia)
+  std::vector<std::string> passive_joints;  // joints without a motor (Model::actuated false)
 };
 
 // Loads a URDF (a file path or the XML text itself) with urdfdom.
