@@ -107,9 +107,13 @@ def arm7_plan(tmp_path_factory):
 
 
 def stored_model(doc):
-    """The model the solution file says it was planned on, rebuilt from the stored URDF text."""
+    """The model the solution file says it was planned on: rebuilt from the stored URDF text, or by
+    the stored factory (a model built by code, like pyoptc.models.human_arm)."""
+    from pyoptc.cli.common import model_from_source
     from pyoptc.ocp import reduce_model
 
+    if "urdf_xml" not in doc["model"]:
+        return model_from_source(doc["model"])[1]
     model = pyoptc.Model.from_urdf(doc["model"]["urdf_xml"])
     return reduce_model(model, doc["model"]["locked_joints"])
 
@@ -402,7 +406,7 @@ def test_demo_runs_under_a_minute_and_writes_everything(tmp_path):
     for what in ("json", "csv", "plot", "torques", "gif", "html", "tracking"):
         assert Path(d["files"][what]).stat().st_size > 1000, what
     assert Image.open(d["files"]["gif"]).n_frames == 8
-    check_solution_file(d["files"]["json"], goal_frame="tool", goal_xyz=np.array([0.1, 0.55, 0.7]))
+    check_solution_file(d["files"]["json"], goal_frame="hand", goal_xyz=np.array([0.45, -0.05, 0.20]))
 
 
 def two_link_factory(gravity_z: float = -9.81):

@@ -95,7 +95,7 @@ def run(args) -> int:
     prob.minimize_acceleration(robot.smoothness)
     sol = solve_with_progress(prob, progress=terminal, verbose=out.verbose, method="hermite-simpson")
     out.say(f"\n[2] planned '{robot.frame}' to {list(robot.goal)} m in {robot.T:g} s, minimum effort (+ smoothness), "
-            f"within the URDF limits:", sol.summary())
+            f"within the model's limits:", sol.summary())
     if not sol.success:
         raise Failure(f"planning failed: {sol.message}")
 
@@ -120,7 +120,7 @@ def run(args) -> int:
     tool_ct = frame_pose(model, run_ct.q[-1], robot.frame)[:3, 3]
     miss = float(np.linalg.norm(tool_ct - np.array(robot.goal)))
     out.say(f"\n[4] executed at 1 kHz in the C++ simulator, the controller's model {args.mismatch:+.0%} in every mass: "
-            f"computed torque tracks within {err_ct:.1e} rad (tool ends {miss * 1e3:.2g} mm from the goal); "
+            f"computed torque tracks within {err_ct:.1e} rad ({robot.frame} ends {miss * 1e3:.2g} mm from the goal); "
             f"the planned torques without feedback drift {err_ol:.2g} rad")
 
     pts = sol.points()
