@@ -238,17 +238,27 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
                 damping = 0.0
             except ValueError:
                 damping = 0.1
-            cpp = _core.operational_space(model, q, v, name, part=part, damping=damping)
-            sym_outs = fns.operational_space(name, part=part, damping=damping)(q, v)
-            for k, out in enumerate(("Mx", "Vx", "Gx", "J", "Jdot_v")):
-                expected = getattr(cpp, out)
+
+            def operational_space(side, out, name=name, part=part, damping=damping):
+                """One output of the operational-space form, C++ or CasADi; both need M^-1: a singular
+                mass matrix is refused on both sides (the CasADi graph's test made on the numeric q)."""
+                if side == "cpp":
+                    return getattr(_core.operational_space(model, q, v, name, part=part, damping=damping), out)
+                check_mass_matrix(fns.model, q)
+                outs = fns.operational_space(name, part=part, damping=damping)(q, v)
+                return np.array(outs[OPERATIONAL_SPACE_OUTPUTS.index(out)], dtype=float)
+
+            for out in OPERATIONAL_SPACE_OUTPUTS:
                 compare(f"operational_space ({out})",
-                        lambda: np.array(sym_outs[k], dtype=float).reshape(np.shape(expected)),
-                        lambda: expected, f"{name}, {at}" + (f", damping {damping}" if damping else ""))
+                        lambda out=out: operational_space("casadi", out).reshape(np.shape(operational_space("cpp", out))),
+                        lambda out=out: operational_space("cpp", out), f"{name}, {at}" + (f", damping {damping}" if damping else ""))
     description = f"nq={model.nq}, nv={model.nv}, {'floating' if model.floating_base else 'fixed'} base"
     if symbolic_model is not None and symbolic_model is not model:
         description += ", CasADi side from symbolic_model"
     return CrosscheckReport(list(rows.values()), tol, samples, seed, description)
+
+
+OPERATIONAL_SPACE_OUTPUTS = ("Mx", "Vx", "Gx", "J", "Jdot_v")
 
 
 # --------------------------------------------------------------------------- self-test helper

@@ -284,7 +284,7 @@ def test_urdf_zero_effort_and_velocity_limits_mean_unspecified():
       <link name="l"><inertial><mass value="1"/><origin xyz="0.3 0 0"/>
         <inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial></link></robot>"""
     model = pyoptc.Model.from_urdf(urdf)
-    with pytest.warns(UserWarning, match="effort limit 0.*unbounded.*: j"):
+    with pytest.warns(UserWarning, match="effort=0.*unbounded.*: j"):
         prob = Problem(model, N=5, T=1.0)
     assert np.isinf(prob.bounds.tau_max[0]) and np.isinf(prob.bounds.v_max[0])
     assert prob.bounds.q_min[0] == -1 and prob.bounds.q_max[0] == 1

@@ -23,7 +23,7 @@ constexpr int kStateVersion = 1;
 // Every key of the state, in the order of the fields of struct Model (model.hpp).
 const char* const kKeys[] = {
     "version", "nq", "nv", "floating_base", "gravity", "parent", "joint_type", "joint_name", "body_name",
-    "axis", "axis_index", "Xtree", "I", "idx_q", "idx_v", "nq_joint", "nv_joint", "subtree_nv", "S",
+    "axis", "axis_index", "Xtree", "I", "idx_q", "idx_v", "nv_joint", "subtree_nv", "S",
     "root_inertia", "frames", "frame_index", "lower_position_limit", "upper_position_limit", "velocity_limit",
     "effort_limit", "actuated", "limits_source", "damping", "friction", "armature", "joint_friction", "coulomb_smoothing", "warnings"};
 
@@ -90,7 +90,6 @@ py::dict model_state(const Model& s) {
   d["I"] = I;
   d["idx_q"] = py::cast(s.idx_q);
   d["idx_v"] = py::cast(s.idx_v);
-  d["nq_joint"] = py::cast(s.nq_joint);
   d["nv_joint"] = py::cast(s.nv_joint);
   d["subtree_nv"] = py::cast(s.subtree_nv);
   d["S"] = S;
@@ -230,7 +229,6 @@ std::shared_ptr<Model> model_from_state(const py::dict& d) {
   m->I = each<Inertia>(d["I"], "I", n, inertia);
   m->idx_q = each<int>(d["idx_q"], "idx_q", n, as_int);
   m->idx_v = each<int>(d["idx_v"], "idx_v", n, as_int);
-  m->nq_joint = each<int>(d["nq_joint"], "nq_joint", n, as_int);
   m->nv_joint = each<int>(d["nv_joint"], "nv_joint", n, as_int);
   m->subtree_nv = each<int>(d["subtree_nv"], "subtree_nv", n, as_int);
   m->S = each<Motion>(d["S"], "S", m->nv, [](const py::handle& e, const std::string& w) {
@@ -276,8 +274,8 @@ std::shared_ptr<Model> model_from_state(const py::dict& d) {
     const bool free = m->joint_type[i] == JointType::free_flyer;
     if (free && (i != 0 || m->parent[i] != -1 || !m->floating_base)) bad("free_flyer joint" + at + " is not the floating root");
     const int nqj = free ? 7 : 1, nvj = free ? 6 : 1;
-    if (m->idx_q[i] != nq || m->idx_v[i] != nv || m->nq_joint[i] != nqj || m->nv_joint[i] != nvj)
-      bad("idx_q / idx_v / nq_joint / nv_joint" + at + " do not follow the joint types");
+    if (m->idx_q[i] != nq || m->idx_v[i] != nv || m->nv_joint[i] != nvj)
+      bad("idx_q / idx_v / nv_joint" + at + " do not follow the joint types");
     for (int k = 0; k < nvj && !free; ++k) {
       const Vec3& a = m->axis[i];
       const bool revolute = m->joint_type[i] == JointType::revolute;

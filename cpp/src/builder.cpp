@@ -183,7 +183,6 @@ std::shared_ptr<const Model> ModelBuilder::build(bool floating_base, const Vec3&
     m.idx_q.push_back(m.nq);
     m.idx_v.push_back(m.nv);
     const int nq = type == JointType::free_flyer ? 7 : 1, nv = type == JointType::free_flyer ? 6 : 1;
-    m.nq_joint.push_back(nq);
     m.nv_joint.push_back(nv);
     m.nq += nq;
     m.nv += nv;

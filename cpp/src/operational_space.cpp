@@ -15,6 +15,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
+#include "pyoptc/aba.hpp"
 #include "pyoptc/crba.hpp"
 #include "pyoptc/errors.hpp"
 #include "pyoptc/rnea.hpp"
@@ -30,6 +31,12 @@ void operational_space(const Model& model, Data& data, CoriolisData& cd, const C
   if (!(damping >= 0.0) || !std::isfinite(damping))
     throw InvalidArgument("operational_space: damping must be finite and >= 0");
   const int n = model.nv, m = static_cast<int>(rows.size());
+  // M^-1 is needed: a singular M is refused by the one rule of the package (aba's pivots against
+  // singular_pivot_ratio, naming the joint), by an O(n) ABA at rest; then a Cholesky factor.
+  {
+    Eigen::VectorXd a(n);
+    aba(model, data, q, Eigen::VectorXd::Zero(n), Eigen::VectorXd::Zero(n), a);
+  }
   Eigen::MatrixXd M(n, n), Cm(n, n);
   Eigen::VectorXd g(n);
   crba(model, data, q, M);

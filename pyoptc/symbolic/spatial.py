@@ -136,9 +136,6 @@ class Transform:
         X_AB = X_AB.evaluated()
         return Transform(al.matmul(self.E, X_AB.E), al.vadd(X_AB.r, al.tmatvec(X_AB.E, self.r)))
 
-    def inverse(self):
-        return Transform(al.transpose(self.E), al.vneg(al.matvec(self.E, self.r)))
-
     def evaluated(self):
         return self
 

@@ -39,7 +39,6 @@ class ModelBuilder {
   // Adds a link and the joint to its (already added) parent; throws on bad input.
   void add_link(LinkSpec link);
   std::shared_ptr<const Model> build(bool floating_base, const Vec3& gravity) const;
-  const std::vector<LinkSpec>& links() const { return links_; }
   // A note for Model::warnings (e.g. an ignored URDF element).
   void warn(std::string message) { warnings_.push_back(std::move(message)); }
   // Where the limits come from, for messages (Model::limits_source).

@@ -38,7 +38,7 @@ struct Model {
   std::vector<int> axis_index;      // 0, 1, 2 when axis is +x, +y, +z (cheaper XJ); else -1
   std::vector<Transform> Xtree;     // parent body frame -> joint frame at q = 0
   std::vector<Inertia> I;           // body inertia (fixed children merged), body frame
-  std::vector<int> idx_q, idx_v, nq_joint, nv_joint;
+  std::vector<int> idx_q, idx_v, nv_joint;
   std::vector<int> subtree_nv;      // dofs of body i and its descendants: v[idx_v[i] .. + subtree_nv[i])
 
   // per velocity coordinate k (nv of them): column of the motion subspace S, body frame

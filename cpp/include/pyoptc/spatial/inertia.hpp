@@ -27,8 +27,6 @@ struct Inertia {
   Inertia operator+(const Inertia& o) const { return {m + o.m, h + o.h, Io + o.Io}; }
   Inertia& operator+=(const Inertia& o) { m += o.m; h += o.h; Io += o.Io; return *this; }
 
-  Vec3 com() const { return m > 0 ? Vec3(h / m) : Vec3::Zero(); }
-  Mat3 inertia_about_com() const { const Mat3 cx = skew(com()); return Io + m * cx * cx; }
 };
 
 // X^T I X: an inertia given in B coordinates, expressed in A coordinates (X : A -> B).

@@ -38,14 +38,11 @@ struct Transform {
     const Vec3 fA = E.transpose() * f.f;
     return {E.transpose() * f.n + r.cross(fA), fA};
   }
-  // Point with B coordinates pB, in A coordinates.
-  Vec3 point_to_parent(const Vec3& pB) const { return r + E.transpose() * pB; }
 
   // (X_BC * X_AB) : A -> C
   Transform operator*(const Transform& X_AB) const {
     return {E * X_AB.E, X_AB.r + X_AB.E.transpose() * r};
   }
-  Transform inverse() const { return {E.transpose(), -(E * r)}; }
 
   Mat3 rotation() const { return E.transpose(); }  // orientation of B in A
   Eigen::Matrix4d pose() const {                     // homogeneous pose of B in A
