@@ -57,6 +57,7 @@ import multiprocessing
 import os
 import pickle
 import re
+import signal
 import socket
 import threading
 import time
@@ -189,6 +190,8 @@ def solve_one(id: str, problem: Problem, verify: bool = True, cache: bool = True
     worker = f"{socket.gethostname()}:{os.getpid()}"
     try:
         solution = _CACHE.solve(problem) if cache else problem.solve()
+        if solution.status == "User_Requested_Stop":  # Ctrl-C inside IPOPT: interrupted, not a result to record
+            raise KeyboardInterrupt(f"problem {id} interrupted")
         residuals = _residuals(solution) if verify else {}
     except Exception as error:
         return Result(id, ERROR, False, error=f"{type(error).__name__}: {error}\n{traceback.format_exc()}",
@@ -213,6 +216,7 @@ def _watch_parent(parent: int) -> None:
 
     os.environ.setdefault("OMP_NUM_THREADS", "1")  # one solve per core: no threads inside the solver
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the caller's: it stops the batch and ends the pool
     threading.Thread(target=watch, daemon=True).start()
 
 
@@ -369,8 +373,8 @@ def solve_many(problems: Iterable[Problem], ids: Sequence | None = None, executo
     parameters, kept in the rows; verify: check each solution with the C++ core (residual columns);
     cache: reuse dynamics and transcriptions on the workers; retry_failed: with ``out``, solve again
     the problems recorded as failed; workers: processes of the default pool (default: one per core);
-    max_in_flight: problems submitted at once (default 2 per
-    worker of a process pool, else 256).
+    max_in_flight: problems submitted at once (default 2 per worker of a process pool, 1 for a
+    SerialExecutor, else 256).
 
     Raises ValueError at once for bad ids, params or a folder that holds other problems' results."""
     problems = list(problems)
@@ -399,6 +403,15 @@ def solve_many(problems: Iterable[Problem], ids: Sequence | None = None, executo
                 max_in_flight)
 
 
+def _terminate(pool: cf.ProcessPoolExecutor) -> None:
+    """End the workers of our own pool now (their running solves would only be thrown away)."""
+    if hasattr(pool, "terminate_workers"):  # Python >= 3.14
+        pool.terminate_workers()
+        return
+    for process in list(getattr(pool, "_processes", {}).values()):
+        process.terminate()
+
+
 def _died(id: str, message: str) -> Result:
     return Result(id, WORKER_DIED, False, error=message)
 
@@ -408,7 +421,7 @@ def _run(problems, ids, params, hashes, todo, executor, workers, store, rows, pr
 
     own = executor is None
     pool = default_executor(workers) if own and todo else executor
-    limit = max_in_flight or (2 * getattr(pool, "_max_workers", 128))
+    limit = max_in_flight or (1 if isinstance(pool, SerialExecutor) else 2 * getattr(pool, "_max_workers", 128))
     queue, suspects = deque(todo), deque()
     alone: set[int] = set()  # problems re-run alone after a pool broke
     inflight: dict[cf.Future, int] = {}
@@ -466,6 +479,12 @@ def _run(problems, ids, params, hashes, todo, executor, workers, store, rows, pr
             if store is not None and time.monotonic() - last_table > 1.0:
                 store.write_tables(rows, ids)
                 last_table = time.monotonic()
+    except BaseException:  # Ctrl-C, or the caller stopped iterating: nothing more is recorded
+        for future in inflight:
+            future.cancel()
+        if own and pool is not None:
+            _terminate(pool)
+        raise
     finally:
         bar.close()
         if own and pool is not None:

@@ -62,12 +62,15 @@ def test_dask_local_cluster_gives_the_serial_costs(serial_costs, tmp_path):
     assert len(load_rows(tmp_path)) == 6
 
 
-def test_serial_executor_and_the_worker_cache(serial_costs):
+def test_serial_executor_and_the_worker_cache(serial_costs, tmp_path):
     clear_cache()
     cached = list(solve_many(sweep(), executor=SerialExecutor(), progress=False))
     check_costs(cached, serial_costs)
     # same robot (link mass) and structure as an earlier problem: nothing rebuilt (1, 2 reuse 0's NLP; 4, 5 3's)
     assert [r.build_time > 0 for r in cached] == [True, False, False, True, False, False]
+    stream = solve_many(sweep(), executor=SerialExecutor(), progress=False, out=tmp_path)
+    assert next(stream).id == "0" and len(load_rows(tmp_path)) == 1  # written as it completes, one at a time
+    stream.close()
     uncached = list(solve_many(sweep(), executor=SerialExecutor(), progress=False, cache=False))
     check_costs(uncached, serial_costs)
     assert all(r.build_time > 0 for r in uncached)
@@ -139,7 +142,8 @@ if __name__ == "__main__":
 """
 
 
-def test_kill_and_resume_solves_every_problem_exactly_once(tmp_path):
+@pytest.mark.parametrize("ctrl_c", [False, True], ids=["SIGKILL", "Ctrl-C"])
+def test_kill_and_resume_solves_every_problem_exactly_once(tmp_path, ctrl_c):
     n, k, out = 12, 3, tmp_path / "out"
     script = tmp_path / "study.py"
     script.write_text(SCRIPT.format(tests=str(HERE), n=n, out=str(out), pause=0.4))
@@ -150,8 +154,12 @@ def test_kill_and_resume_solves_every_problem_exactly_once(tmp_path):
         while not (rows.is_dir() and len(list(rows.glob("*.json"))) >= k):
             assert proc.poll() is None and time.monotonic() < deadline, "the batch ended before it could be killed"
             time.sleep(0.05)
-        proc.send_signal(signal.SIGKILL)  # the batch's process only: its workers must end by themselves
-        proc.wait(10)
+        if ctrl_c:  # what a terminal does: SIGINT to the whole foreground process group
+            os.killpg(proc.pid, signal.SIGINT)
+        else:  # the batch's process only: its workers must end by themselves
+            proc.send_signal(signal.SIGKILL)
+        proc.wait(30)
+        assert proc.returncode != 0
         first = {p.stem: p.read_text() for p in rows.glob("*.json")}
         assert k <= len(first) < n
         workers = {int(json.loads(text)["worker"].rsplit(":", 1)[1]) for text in first.values()}

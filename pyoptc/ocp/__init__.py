@@ -15,7 +15,8 @@ goals, costs, the Collocation choice), collocation (the methods' formulas), dyna
 functions from pyoptc.symbolic), reduction (locking joints), solution (the result as plain data:
 sampling, verification with the C++ core, plots, files), guess (IPOPT's starting point), nlp
 (block-structured assembly of the NLP and its derivatives), transcription (the NLP and IPOPT; it
-returns the Solution), problem (the description; it hands itself to a transcription).
+returns the Solution), problem (the description; it hands itself to a transcription);
+serialization (a problem as data: prob.to_dict(), Problem.from_dict, JSON and YAML files).
 """
 from .dynamics import RobotDynamics
 from .problem import Problem
