@@ -52,14 +52,24 @@ def test_process_pool_gives_the_serial_costs(serial_costs, tmp_path):
     np.testing.assert_array_equal(loaded.q, next(r for r in results if r.id == "4").solution.q)
 
 
-def test_dask_local_cluster_gives_the_serial_costs(serial_costs, tmp_path):
-    from dask.distributed import Client, LocalCluster
+@pytest.fixture(scope="module")
+def dask_cluster():
+    """A Dask cluster of 2 worker processes on loopback."""
+    from dask.distributed import LocalCluster
 
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                      dashboard_address=None) as cluster, Client(cluster) as client:
+                      dashboard_address=None) as cluster:
+        yield cluster
+
+
+def test_dask_local_cluster_gives_the_serial_costs(serial_costs, tmp_path, dask_cluster):
+    from dask.distributed import Client
+
+    with Client(dask_cluster) as client:
         results = list(solve_many(sweep(), executor=client.get_executor(), out=tmp_path, progress=False))
     check_costs(results, serial_costs)
     assert len(load_rows(tmp_path)) == 6
+    assert len({r.worker for r in results}) == 2
 
 
 def test_serial_executor_and_the_worker_cache(serial_costs, tmp_path):
@@ -279,3 +289,15 @@ def test_cli_batch_runs_and_resumes_a_study(tmp_path, capsys):
     assert main(["batch", str(study), "--out", str(out), "--no-progress"]) == 0
     assert "0 solved in this run, 8 before" in capsys.readouterr().out
     assert main(["batch", str(tmp_path / "missing.yaml"), "--out", str(out)]) == 2
+
+
+def test_cli_batch_on_a_dask_scheduler(tmp_path, capsys, dask_cluster):
+    from pyoptc.cli import main
+
+    out = tmp_path / "out"
+    assert main(["batch", str(write_study(tmp_path)), "--out", str(out), "--scheduler",
+                 dask_cluster.scheduler_address, "--no-progress"]) == 0
+    assert "8 solved in this run" in capsys.readouterr().out
+    rows = load_rows(out)
+    assert len(rows) == 8 and all(row["success"] for row in rows)
+    assert not [row for row in rows if row["worker"].endswith(f":{os.getpid()}")]  # solved on the cluster
