@@ -134,7 +134,7 @@ class SerialExecutor(cf.Executor):
 class _Cache:
     """Per-process cache: robot key -> RobotDynamics; (robot, discretization, structure, options) -> Transcription."""
 
-    def __init__(self, size: int = 64):
+    def __init__(self, size: int = 32):  # (a Panda transcription with N = 20 holds ~7 MB)
         self.size = size
         self.dynamics: OrderedDict = OrderedDict()
         self.transcriptions: OrderedDict = OrderedDict()
@@ -403,6 +403,19 @@ def solve_many(problems: Iterable[Problem], ids: Sequence | None = None, executo
                 max_in_flight)
 
 
+def _submit(pool: cf.Executor, id: str, problem: Problem, verify: bool, cache: bool) -> cf.Future:
+    """pool.submit(solve_one, ...); an executor that fails to take the task (e.g. Dask pickling the
+    problem at once) gives a failed future, recorded as an "error" like any exception of a task."""
+    try:
+        return pool.submit(solve_one, id, problem, verify, cache)
+    except BrokenProcessPool:
+        raise
+    except Exception as error:
+        future = cf.Future()
+        future.set_exception(error)
+        return future
+
+
 def _terminate(pool: cf.ProcessPoolExecutor) -> None:
     """End the workers of our own pool now (their running solves would only be thrown away)."""
     if hasattr(pool, "terminate_workers"):  # Python >= 3.14
@@ -440,11 +453,11 @@ def _run(problems, ids, params, hashes, todo, executor, workers, store, rows, pr
             if not broken and suspects and not inflight:  # after a break: one at a time, alone
                 k = suspects.popleft()
                 alone.add(k)
-                inflight[pool.submit(solve_one, ids[k], problems[k], verify, cache)] = k
+                inflight[_submit(pool, ids[k], problems[k], verify, cache)] = k
             while not broken and not suspects and queue and len(inflight) < limit:
                 k = queue[0]
                 try:
-                    inflight[pool.submit(solve_one, ids[k], problems[k], verify, cache)] = k
+                    inflight[_submit(pool, ids[k], problems[k], verify, cache)] = k
                 except BrokenProcessPool:
                     broken = True
                     continue

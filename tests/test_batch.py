@@ -100,8 +100,10 @@ def test_failures_are_recorded_and_do_not_stop_the_batch(tmp_path):
     raises.q0 = None  # no start: the worker's solve raises ValueError
     dies = reach(goal=0.5)
     dies.poison = DiesWhenUnpickled()
-    problems = good[:2] + [infeasible, raises, dies] + good[2:]
-    ids = ["a", "b", "infeasible", "raises", "dies", "c", "d"]
+    unpicklable = reach(goal=0.5)
+    unpicklable.note = lambda: "a local function does not pickle"
+    problems = good[:2] + [infeasible, raises, dies, unpicklable] + good[2:]
+    ids = ["a", "b", "infeasible", "raises", "dies", "unpicklable", "c", "d"]
     results = {r.id: r for r in solve_many(problems, ids, workers=2, out=tmp_path, progress=False)}
     assert sorted(results) == sorted(ids)
     for i in "abcd":
@@ -111,13 +113,14 @@ def test_failures_are_recorded_and_do_not_stop_the_batch(tmp_path):
     assert results["raises"].status == "error" and "no start state" in results["raises"].error
     assert results["raises"].solution is None
     assert results["dies"].status == "worker_died" and "worker process died" in results["dies"].error
+    assert results["unpicklable"].status == "error" and "pickle" in results["unpicklable"].error
     rows = {row["id"]: row for row in load_rows(tmp_path)}
     assert {i: rows[i]["status"] for i in ("raises", "dies")} == {"raises": "error", "dies": "worker_died"}
     assert not (tmp_path / "solutions" / "raises.json").exists() and (tmp_path / "solutions" / "a.json").exists()
     # a re-run skips everything recorded, failures included; retry_failed solves those again
     assert list(solve_many(problems, ids, workers=2, out=tmp_path, progress=False)) == []
     again = list(solve_many(problems[:4], ids[:4], executor=SerialExecutor(), out=tmp_path, progress=False,
-                            retry_failed=True))
+                            retry_failed=True))  # (in this process: the ones that fail again are recorded again)
     assert sorted(r.id for r in again) == ["infeasible", "raises"]
 
 
