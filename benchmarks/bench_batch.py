@@ -33,7 +33,6 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
 
 from pyoptc.batch import SerialExecutor, clear_cache, default_executor, solve_many
 

@@ -25,7 +25,9 @@ A re-run with the same ``out`` skips every problem with a row (``retry_failed=Tr
 failed ones again), so a study interrupted by Ctrl-C or a killed process resumes with each problem
 solved exactly once. A row remembers a hash of its problem: a re-run whose problem under the same id
 differs is refused (ValueError) rather than silently mixed. One ``solve_many`` at a time may write
-to a folder (a lock file).
+to a folder (a lock file). Ctrl-C stops the batch at once: the workers of the default pool ignore
+SIGINT and are ended, nothing half-done is recorded; when the calling process is killed, they end
+by themselves within a second.
 
 Failures do not stop the batch; they are rows with a status:
 
@@ -39,7 +41,8 @@ Failures do not stop the batch; they are rows with a status:
   raises at the end (re-run to solve them). On Dask, a task whose workers keep dying fails with
   KilledWorker: recorded as ``"worker_died"``.
 
-Workers keep a cache (per process, keyed by the robot's parameters and locked joints): the CasADi
+Workers keep a cache (per process, keyed by the parameters of the robot model solved on, locked
+joints included; at most 32 transcriptions, least recently used dropped first): the CasADi
 dynamics of a robot, and the transcription (NLP, derivatives, IPOPT instance) of a problem
 structure on it, are built once per worker and reused by every later problem of that robot and
 structure — only the numbers (start, goals, bounds, weights, horizon) change between them.
