@@ -65,6 +65,7 @@ import socket
 import threading
 import time
 import traceback
+import warnings
 from collections import OrderedDict, deque
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
@@ -264,6 +265,7 @@ class _Store:
         self.root = Path(out)
         self.solutions, self.rows_dir = self.root / "solutions", self.root / "rows"
         self._lock = None
+        self._parquet_warned = False
 
     def open(self) -> dict:
         """Create the folder, take the lock, remove temporary files of an interrupted run; return the rows."""
@@ -323,8 +325,15 @@ class _Store:
             import pyarrow.parquet
         except ImportError:
             return
-        table = pyarrow.Table.from_pylist([{c: r.get(c) for c in columns} for r in records]) if records else \
-            pyarrow.table({c: [] for c in columns})
+        try:
+            table = pyarrow.Table.from_pylist([{c: r.get(c) for c in columns} for r in records]) if records else \
+                pyarrow.table({c: [] for c in columns})
+        except (pyarrow.ArrowException, TypeError, ValueError) as error:  # e.g. a parameter both text and number
+            if not self._parquet_warned:
+                warnings.warn(f"results.parquet not written ({error}); results.csv has every row", UserWarning)
+                self._parquet_warned = True
+            (self.root / "results.parquet").unlink(missing_ok=True)  # (no stale table beside the CSV)
+            return
         _atomic_write(self.root / "results.parquet", lambda p: pyarrow.parquet.write_table(table, p))
 
 
