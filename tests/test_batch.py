@@ -31,8 +31,10 @@ def serial_costs():
     return [p.solve().cost for p in sweep()]
 
 
-def check_costs(results, expected):
+def check_costs(results, expected, workers=None):
     assert sorted(r.id for r in results) == [str(i) for i in range(len(expected))]
+    if workers is not None:  # each worker builds the NLP of each robot (2 link masses) at most once
+        assert sum(r.build_time > 0 for r in results) <= 2 * workers
     for r in results:
         assert r.success and r.status == "Solve_Succeeded", (r.id, r.error)
         assert r.cost == pytest.approx(expected[int(r.id)], rel=1e-10)
@@ -41,7 +43,7 @@ def check_costs(results, expected):
 
 def test_process_pool_gives_the_serial_costs(serial_costs, tmp_path):
     results = list(solve_many(sweep(), workers=2, out=tmp_path, progress=False))
-    check_costs(results, serial_costs)
+    check_costs(results, serial_costs, workers=2)
     assert len({r.worker for r in results}) == 2  # (both workers took part)
     with open(tmp_path / "results.csv", newline="") as f:
         table = list(csv.DictReader(f))
@@ -67,7 +69,7 @@ def test_dask_local_cluster_gives_the_serial_costs(serial_costs, tmp_path, dask_
 
     with Client(dask_cluster) as client:
         results = list(solve_many(sweep(), executor=client.get_executor(), out=tmp_path, progress=False))
-    check_costs(results, serial_costs)
+    check_costs(results, serial_costs, workers=2)
     assert len(load_rows(tmp_path)) == 6
     assert len({r.worker for r in results}) == 2
 
