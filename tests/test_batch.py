@@ -294,6 +294,9 @@ def test_cli_batch_runs_and_resumes_a_study(tmp_path, capsys):
     assert main(["batch", str(study), "--out", str(out), "--no-progress"]) == 0
     assert "0 solved in this run, 8 before" in capsys.readouterr().out
     assert main(["batch", str(tmp_path / "missing.yaml"), "--out", str(out)]) == 2
+    (tmp_path / "broken.yaml").write_text("problem: [unclosed\n")
+    assert main(["batch", str(tmp_path / "broken.yaml"), "--out", str(out)]) == 2
+    assert "not valid YAML" in capsys.readouterr().err
 
 
 def test_cli_batch_on_a_dask_scheduler(tmp_path, capsys, dask_cluster):

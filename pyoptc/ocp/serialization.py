@@ -220,7 +220,10 @@ def loads(text: str, fmt: str) -> dict:
     if fmt == "yaml":
         import yaml
 
-        d = yaml.safe_load(text)
+        try:
+            d = yaml.safe_load(text)
+        except yaml.YAMLError as error:
+            raise ValueError(f"not valid YAML: {error}") from None
         if not isinstance(d, dict):
             raise ValueError(f"the YAML text is not a mapping (got {type(d).__name__})")
         return d
