@@ -452,7 +452,7 @@ def _run(problems, ids, params, hashes, todo, executor, workers, store, rows, pr
     inflight: dict[cf.Future, int] = {}
     lost: list[str] = []  # not solved because a pool passed in broke
     failures, last_table = 0, time.monotonic()
-    bar = tqdm(total=len(todo), disable=not progress, unit="problem", desc="solve_many")
+    bar = tqdm(total=len(todo), disable=not progress or not todo, unit="problem", desc="solve_many")
     broken = False  # the pool broke: submit nothing until its futures are collected and it is replaced
     try:
         while queue or suspects or inflight:
