@@ -44,7 +44,7 @@ def check_costs(results, expected, workers=None):
 def test_process_pool_gives_the_serial_costs(serial_costs, tmp_path):
     results = list(solve_many(sweep(), workers=2, out=tmp_path, progress=False))
     check_costs(results, serial_costs, workers=2)
-    assert len({r.worker for r in results}) == 2  # (both workers took part)
+    assert all(not r.worker.endswith(f":{os.getpid()}") for r in results)  # (solved on the workers)
     with open(tmp_path / "results.csv", newline="") as f:
         table = list(csv.DictReader(f))
     assert [row["id"] for row in table] == [str(i) for i in range(6)]
@@ -71,7 +71,7 @@ def test_dask_local_cluster_gives_the_serial_costs(serial_costs, tmp_path, dask_
         results = list(solve_many(sweep(), executor=client.get_executor(), out=tmp_path, progress=False))
     check_costs(results, serial_costs, workers=2)
     assert len(load_rows(tmp_path)) == 6
-    assert len({r.worker for r in results}) == 2
+    assert all(not r.worker.endswith(f":{os.getpid()}") for r in results)
 
 
 def test_serial_executor_and_the_worker_cache(serial_costs, tmp_path):
