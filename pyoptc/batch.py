@@ -75,7 +75,7 @@ from typing import Iterable, Iterator, Sequence
 
 from .ocp.dynamics import RobotDynamics
 from .ocp.problem import Problem
-from .ocp.serialization import check_solver_options
+from .ocp.serialization import split_solver_options
 from .ocp.solution import Solution
 
 ERROR = "error"
@@ -156,8 +156,7 @@ class _Cache:
         """problem.solve(), reusing what an earlier problem of the same robot (and structure) built."""
         robot = hashlib.sha1(pickle.dumps(problem.reduced_model.to_state())).hexdigest()
         dynamics = self._get(self.dynamics, robot, lambda: RobotDynamics.from_model(problem.reduced_model))
-        options = check_solver_options(problem.solver_options)
-        ipopt = options.pop("ipopt", {})
+        ipopt, options = split_solver_options(problem.solver_options)  # (as Problem.solve uses them)
         if problem.custom_costs or problem.path_constraints:  # (their functions are per problem object)
             return problem.transcribe(casadi_dynamics=dynamics, **options).solve(problem, ipopt_options=ipopt)
         problem.check_complete()

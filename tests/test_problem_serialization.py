@@ -89,12 +89,14 @@ def test_custom_terms_pickle_but_are_not_data():
     assert clone.solve().cost == pytest.approx(prob.solve().cost, rel=1e-12)
 
 
-def test_solver_options_reach_the_solver():
+def test_solver_options_reach_the_solver(tmp_path):
     prob = reach(goal=0.8)
-    prob.solver_options = {"ipopt": {"max_iter": 2}}
+    prob.solver_options = {"ipopt": {"max_iter": 2}, "cache_dir": tmp_path}
     sol = prob.solve()
     assert sol.status == "Maximum_Iterations_Exceeded" and sol.iterations == 2
     assert prob.solve(ipopt_options={"max_iter": 500}).success  # (an argument overrides the default)
+    loaded = Problem.from_dict(json.loads(json.dumps(prob.to_dict())))  # (a Path is written as text)
+    assert loaded.solver_options == {"ipopt": {"max_iter": 2}, "cache_dir": str(tmp_path)}
 
 
 def test_hand_written_description_with_a_urdf_source(tmp_path):

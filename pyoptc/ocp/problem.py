@@ -512,9 +512,8 @@ class Problem:
         ``prob.solver_options`` gives defaults for ipopt_options ("ipopt") and the options.
 
         Never raises on solver failure: see Solution.success / status / message."""
-        defaults = serialization.check_solver_options(self.solver_options)
-        ipopt_options = {**defaults.pop("ipopt", {}), **(ipopt_options or {})}
-        options = {**defaults, **options}
+        ipopt_defaults, defaults = serialization.split_solver_options(self.solver_options)
+        ipopt_options, options = {**ipopt_defaults, **(ipopt_options or {})}, {**defaults, **options}
         transcription = self.transcribe(method, form, N=N, collocation=collocation, dynamics=dynamics,
                                         _caller_depth=1, **options)
         return transcription.solve(self, guess=guess, verbose=verbose, ipopt_options=ipopt_options)

@@ -72,7 +72,15 @@ def check_solver_options(options) -> dict:
     out = dict(options)
     if "ipopt" in out:
         out["ipopt"] = dict(out["ipopt"])
+    if out.get("cache_dir") is not None:
+        out["cache_dir"] = os.fspath(out["cache_dir"])
     return out
+
+
+def split_solver_options(options: dict) -> tuple[dict, dict]:
+    """(IPOPT options, transcription options) of ``Problem.solver_options``."""
+    options = check_solver_options(options)
+    return options.pop("ipopt", {}), options
 
 
 def to_dict(prob) -> dict:
