@@ -25,7 +25,9 @@ A re-run with the same ``out`` skips every problem with a row (``retry_failed=Tr
 failed ones again), so a study interrupted by Ctrl-C or a killed process resumes with each problem
 solved exactly once. A row remembers a hash of its problem: a re-run whose problem under the same id
 differs is refused (ValueError) rather than silently mixed. One ``solve_many`` at a time may write
-to a folder (a lock file).
+to a folder (a lock file). Ctrl-C stops the batch at once: the workers of the default pool ignore
+SIGINT and are ended, nothing half-done is recorded; when the calling process is killed, they end
+by themselves within a second.
 
 Failures do not stop the batch; they are rows with a status:
 
@@ -39,7 +41,8 @@ Failures do not stop the batch; they are rows with a status:
   raises at the end (re-run to solve them). On Dask, a task whose workers keep dying fails with
   KilledWorker: recorded as ``"worker_died"``.
 
-Workers keep a cache (per process, keyed by the robot's parameters and locked joints): the CasADi
+Workers keep a cache (per process, keyed by the parameters of the robot model solved on, locked
+joints included; at most 32 transcriptions, least recently used dropped first): the CasADi
 dynamics of a robot, and the transcription (NLP, derivatives, IPOPT instance) of a problem
 structure on it, are built once per worker and reused by every later problem of that robot and
 structure — only the numbers (start, goals, bounds, weights, horizon) change between them.
@@ -57,10 +60,12 @@ import multiprocessing
 import os
 import pickle
 import re
+import signal
 import socket
 import threading
 import time
 import traceback
+import warnings
 from collections import OrderedDict, deque
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
@@ -70,7 +75,7 @@ from typing import Iterable, Iterator, Sequence
 
 from .ocp.dynamics import RobotDynamics
 from .ocp.problem import Problem
-from .ocp.serialization import check_solver_options
+from .ocp.serialization import split_solver_options
 from .ocp.solution import Solution
 
 ERROR = "error"
@@ -133,7 +138,7 @@ class SerialExecutor(cf.Executor):
 class _Cache:
     """Per-process cache: robot key -> RobotDynamics; (robot, discretization, structure, options) -> Transcription."""
 
-    def __init__(self, size: int = 64):
+    def __init__(self, size: int = 32):  # (a Panda transcription with N = 20 holds ~7 MB)
         self.size = size
         self.dynamics: OrderedDict = OrderedDict()
         self.transcriptions: OrderedDict = OrderedDict()
@@ -151,8 +156,7 @@ class _Cache:
         """problem.solve(), reusing what an earlier problem of the same robot (and structure) built."""
         robot = hashlib.sha1(pickle.dumps(problem.reduced_model.to_state())).hexdigest()
         dynamics = self._get(self.dynamics, robot, lambda: RobotDynamics.from_model(problem.reduced_model))
-        options = check_solver_options(problem.solver_options)
-        ipopt = options.pop("ipopt", {})
+        ipopt, options = split_solver_options(problem.solver_options)  # (as Problem.solve uses them)
         if problem.custom_costs or problem.path_constraints:  # (their functions are per problem object)
             return problem.transcribe(casadi_dynamics=dynamics, **options).solve(problem, ipopt_options=ipopt)
         problem.check_complete()
@@ -189,6 +193,8 @@ def solve_one(id: str, problem: Problem, verify: bool = True, cache: bool = True
     worker = f"{socket.gethostname()}:{os.getpid()}"
     try:
         solution = _CACHE.solve(problem) if cache else problem.solve()
+        if solution.status == "User_Requested_Stop":  # Ctrl-C inside IPOPT: interrupted, not a result to record
+            raise KeyboardInterrupt(f"problem {id} interrupted")
         residuals = _residuals(solution) if verify else {}
     except Exception as error:
         return Result(id, ERROR, False, error=f"{type(error).__name__}: {error}\n{traceback.format_exc()}",
@@ -213,6 +219,7 @@ def _watch_parent(parent: int) -> None:
 
     os.environ.setdefault("OMP_NUM_THREADS", "1")  # one solve per core: no threads inside the solver
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the caller's: it stops the batch and ends the pool
     threading.Thread(target=watch, daemon=True).start()
 
 
@@ -257,6 +264,7 @@ class _Store:
         self.root = Path(out)
         self.solutions, self.rows_dir = self.root / "solutions", self.root / "rows"
         self._lock = None
+        self._parquet_warned = False
 
     def open(self) -> dict:
         """Create the folder, take the lock, remove temporary files of an interrupted run; return the rows."""
@@ -316,8 +324,15 @@ class _Store:
             import pyarrow.parquet
         except ImportError:
             return
-        table = pyarrow.Table.from_pylist([{c: r.get(c) for c in columns} for r in records]) if records else \
-            pyarrow.table({c: [] for c in columns})
+        try:
+            table = pyarrow.Table.from_pylist([{c: r.get(c) for c in columns} for r in records]) if records else \
+                pyarrow.table({c: [] for c in columns})
+        except (pyarrow.ArrowException, TypeError, ValueError) as error:  # e.g. a parameter both text and number
+            if not self._parquet_warned:
+                warnings.warn(f"results.parquet not written ({error}); results.csv has every row", UserWarning)
+                self._parquet_warned = True
+            (self.root / "results.parquet").unlink(missing_ok=True)  # (no stale table beside the CSV)
+            return
         _atomic_write(self.root / "results.parquet", lambda p: pyarrow.parquet.write_table(table, p))
 
 
@@ -369,8 +384,8 @@ def solve_many(problems: Iterable[Problem], ids: Sequence | None = None, executo
     parameters, kept in the rows; verify: check each solution with the C++ core (residual columns);
     cache: reuse dynamics and transcriptions on the workers; retry_failed: with ``out``, solve again
     the problems recorded as failed; workers: processes of the default pool (default: one per core);
-    max_in_flight: problems submitted at once (default 2 per
-    worker of a process pool, else 256).
+    max_in_flight: problems submitted at once (default 2 per worker of a process pool, 1 for a
+    SerialExecutor, else 256).
 
     Raises ValueError at once for bad ids, params or a folder that holds other problems' results."""
     problems = list(problems)
@@ -399,6 +414,28 @@ def solve_many(problems: Iterable[Problem], ids: Sequence | None = None, executo
                 max_in_flight)
 
 
+def _submit(pool: cf.Executor, id: str, problem: Problem, verify: bool, cache: bool) -> cf.Future:
+    """pool.submit(solve_one, ...); an executor that fails to take the task (e.g. Dask pickling the
+    problem at once) gives a failed future, recorded as an "error" like any exception of a task."""
+    try:
+        return pool.submit(solve_one, id, problem, verify, cache)
+    except BrokenProcessPool:
+        raise
+    except Exception as error:
+        future = cf.Future()
+        future.set_exception(error)
+        return future
+
+
+def _terminate(pool: cf.ProcessPoolExecutor) -> None:
+    """End the workers of our own pool now (their running solves would only be thrown away)."""
+    if hasattr(pool, "terminate_workers"):  # Python >= 3.14
+        pool.terminate_workers()
+        return
+    for process in list(getattr(pool, "_processes", {}).values()):
+        process.terminate()
+
+
 def _died(id: str, message: str) -> Result:
     return Result(id, WORKER_DIED, False, error=message)
 
@@ -408,13 +445,13 @@ def _run(problems, ids, params, hashes, todo, executor, workers, store, rows, pr
 
     own = executor is None
     pool = default_executor(workers) if own and todo else executor
-    limit = max_in_flight or (2 * getattr(pool, "_max_workers", 128))
+    limit = max_in_flight or (1 if isinstance(pool, SerialExecutor) else 2 * getattr(pool, "_max_workers", 128))
     queue, suspects = deque(todo), deque()
     alone: set[int] = set()  # problems re-run alone after a pool broke
     inflight: dict[cf.Future, int] = {}
     lost: list[str] = []  # not solved because a pool passed in broke
     failures, last_table = 0, time.monotonic()
-    bar = tqdm(total=len(todo), disable=not progress, unit="problem", desc="solve_many")
+    bar = tqdm(total=len(todo), disable=not progress or not todo, unit="problem", desc="solve_many")
     broken = False  # the pool broke: submit nothing until its futures are collected and it is replaced
     try:
         while queue or suspects or inflight:
@@ -427,11 +464,11 @@ def _run(problems, ids, params, hashes, todo, executor, workers, store, rows, pr
             if not broken and suspects and not inflight:  # after a break: one at a time, alone
                 k = suspects.popleft()
                 alone.add(k)
-                inflight[pool.submit(solve_one, ids[k], problems[k], verify, cache)] = k
+                inflight[_submit(pool, ids[k], problems[k], verify, cache)] = k
             while not broken and not suspects and queue and len(inflight) < limit:
                 k = queue[0]
                 try:
-                    inflight[pool.submit(solve_one, ids[k], problems[k], verify, cache)] = k
+                    inflight[_submit(pool, ids[k], problems[k], verify, cache)] = k
                 except BrokenProcessPool:
                     broken = True
                     continue
@@ -466,6 +503,12 @@ def _run(problems, ids, params, hashes, todo, executor, workers, store, rows, pr
             if store is not None and time.monotonic() - last_table > 1.0:
                 store.write_tables(rows, ids)
                 last_table = time.monotonic()
+    except BaseException:  # Ctrl-C, or the caller stopped iterating: nothing more is recorded
+        for future in inflight:
+            future.cancel()
+        if own and pool is not None:
+            _terminate(pool)
+        raise
     finally:
         bar.close()
         if own and pool is not None:

@@ -31,8 +31,10 @@ def serial_costs():
     return [p.solve().cost for p in sweep()]
 
 
-def check_costs(results, expected):
+def check_costs(results, expected, workers=None):
     assert sorted(r.id for r in results) == [str(i) for i in range(len(expected))]
+    if workers is not None:  # each worker builds the NLP of each robot (2 link masses) at most once
+        assert sum(r.build_time > 0 for r in results) <= 2 * workers
     for r in results:
         assert r.success and r.status == "Solve_Succeeded", (r.id, r.error)
         assert r.cost == pytest.approx(expected[int(r.id)], rel=1e-10)
@@ -41,8 +43,8 @@ def check_costs(results, expected):
 
 def test_process_pool_gives_the_serial_costs(serial_costs, tmp_path):
     results = list(solve_many(sweep(), workers=2, out=tmp_path, progress=False))
-    check_costs(results, serial_costs)
-    assert len({r.worker for r in results}) == 2  # (both workers took part)
+    check_costs(results, serial_costs, workers=2)
+    assert all(not r.worker.endswith(f":{os.getpid()}") for r in results)  # (solved on the workers)
     with open(tmp_path / "results.csv", newline="") as f:
         table = list(csv.DictReader(f))
     assert [row["id"] for row in table] == [str(i) for i in range(6)]
@@ -52,22 +54,35 @@ def test_process_pool_gives_the_serial_costs(serial_costs, tmp_path):
     np.testing.assert_array_equal(loaded.q, next(r for r in results if r.id == "4").solution.q)
 
 
-def test_dask_local_cluster_gives_the_serial_costs(serial_costs, tmp_path):
-    from dask.distributed import Client, LocalCluster
+@pytest.fixture(scope="module")
+def dask_cluster():
+    """A Dask cluster of 2 worker processes on loopback."""
+    from dask.distributed import LocalCluster
 
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
-                      dashboard_address=None) as cluster, Client(cluster) as client:
+                      dashboard_address=None) as cluster:
+        yield cluster
+
+
+def test_dask_local_cluster_gives_the_serial_costs(serial_costs, tmp_path, dask_cluster):
+    from dask.distributed import Client
+
+    with Client(dask_cluster) as client:
         results = list(solve_many(sweep(), executor=client.get_executor(), out=tmp_path, progress=False))
-    check_costs(results, serial_costs)
+    check_costs(results, serial_costs, workers=2)
     assert len(load_rows(tmp_path)) == 6
+    assert all(not r.worker.endswith(f":{os.getpid()}") for r in results)
 
 
-def test_serial_executor_and_the_worker_cache(serial_costs):
+def test_serial_executor_and_the_worker_cache(serial_costs, tmp_path):
     clear_cache()
     cached = list(solve_many(sweep(), executor=SerialExecutor(), progress=False))
     check_costs(cached, serial_costs)
     # same robot (link mass) and structure as an earlier problem: nothing rebuilt (1, 2 reuse 0's NLP; 4, 5 3's)
     assert [r.build_time > 0 for r in cached] == [True, False, False, True, False, False]
+    stream = solve_many(sweep(), executor=SerialExecutor(), progress=False, out=tmp_path)
+    assert next(stream).id == "0" and len(load_rows(tmp_path)) == 1  # written as it completes, one at a time
+    stream.close()
     uncached = list(solve_many(sweep(), executor=SerialExecutor(), progress=False, cache=False))
     check_costs(uncached, serial_costs)
     assert all(r.build_time > 0 for r in uncached)
@@ -87,8 +102,10 @@ def test_failures_are_recorded_and_do_not_stop_the_batch(tmp_path):
     raises.q0 = None  # no start: the worker's solve raises ValueError
     dies = reach(goal=0.5)
     dies.poison = DiesWhenUnpickled()
-    problems = good[:2] + [infeasible, raises, dies] + good[2:]
-    ids = ["a", "b", "infeasible", "raises", "dies", "c", "d"]
+    unpicklable = reach(goal=0.5)
+    unpicklable.note = lambda: "a local function does not pickle"
+    problems = good[:2] + [infeasible, raises, dies, unpicklable] + good[2:]
+    ids = ["a", "b", "infeasible", "raises", "dies", "unpicklable", "c", "d"]
     results = {r.id: r for r in solve_many(problems, ids, workers=2, out=tmp_path, progress=False)}
     assert sorted(results) == sorted(ids)
     for i in "abcd":
@@ -98,13 +115,14 @@ def test_failures_are_recorded_and_do_not_stop_the_batch(tmp_path):
     assert results["raises"].status == "error" and "no start state" in results["raises"].error
     assert results["raises"].solution is None
     assert results["dies"].status == "worker_died" and "worker process died" in results["dies"].error
+    assert results["unpicklable"].status == "error" and "pickle" in results["unpicklable"].error
     rows = {row["id"]: row for row in load_rows(tmp_path)}
     assert {i: rows[i]["status"] for i in ("raises", "dies")} == {"raises": "error", "dies": "worker_died"}
     assert not (tmp_path / "solutions" / "raises.json").exists() and (tmp_path / "solutions" / "a.json").exists()
     # a re-run skips everything recorded, failures included; retry_failed solves those again
     assert list(solve_many(problems, ids, workers=2, out=tmp_path, progress=False)) == []
     again = list(solve_many(problems[:4], ids[:4], executor=SerialExecutor(), out=tmp_path, progress=False,
-                            retry_failed=True))
+                            retry_failed=True))  # (in this process: the ones that fail again are recorded again)
     assert sorted(r.id for r in again) == ["infeasible", "raises"]
 
 
@@ -139,7 +157,8 @@ if __name__ == "__main__":
 """
 
 
-def test_kill_and_resume_solves_every_problem_exactly_once(tmp_path):
+@pytest.mark.parametrize("ctrl_c", [False, True], ids=["SIGKILL", "Ctrl-C"])
+def test_kill_and_resume_solves_every_problem_exactly_once(tmp_path, ctrl_c):
     n, k, out = 12, 3, tmp_path / "out"
     script = tmp_path / "study.py"
     script.write_text(SCRIPT.format(tests=str(HERE), n=n, out=str(out), pause=0.4))
@@ -150,8 +169,12 @@ def test_kill_and_resume_solves_every_problem_exactly_once(tmp_path):
         while not (rows.is_dir() and len(list(rows.glob("*.json"))) >= k):
             assert proc.poll() is None and time.monotonic() < deadline, "the batch ended before it could be killed"
             time.sleep(0.05)
-        proc.send_signal(signal.SIGKILL)  # the batch's process only: its workers must end by themselves
-        proc.wait(10)
+        if ctrl_c:  # what a terminal does: SIGINT to the whole foreground process group
+            os.killpg(proc.pid, signal.SIGINT)
+        else:  # the batch's process only: its workers must end by themselves
+            proc.send_signal(signal.SIGKILL)
+        proc.wait(30)
+        assert proc.returncode != 0
         first = {p.stem: p.read_text() for p in rows.glob("*.json")}
         assert k <= len(first) < n
         workers = {int(json.loads(text)["worker"].rsplit(":", 1)[1]) for text in first.values()}
@@ -271,3 +294,18 @@ def test_cli_batch_runs_and_resumes_a_study(tmp_path, capsys):
     assert main(["batch", str(study), "--out", str(out), "--no-progress"]) == 0
     assert "0 solved in this run, 8 before" in capsys.readouterr().out
     assert main(["batch", str(tmp_path / "missing.yaml"), "--out", str(out)]) == 2
+    (tmp_path / "broken.yaml").write_text("problem: [unclosed\n")
+    assert main(["batch", str(tmp_path / "broken.yaml"), "--out", str(out)]) == 2
+    assert "not valid YAML" in capsys.readouterr().err
+
+
+def test_cli_batch_on_a_dask_scheduler(tmp_path, capsys, dask_cluster):
+    from pyoptc.cli import main
+
+    out = tmp_path / "out"
+    assert main(["batch", str(write_study(tmp_path)), "--out", str(out), "--scheduler",
+                 dask_cluster.scheduler_address, "--no-progress"]) == 0
+    assert "8 solved in this run" in capsys.readouterr().out
+    rows = load_rows(out)
+    assert len(rows) == 8 and all(row["success"] for row in rows)
+    assert not [row for row in rows if row["worker"].endswith(f":{os.getpid()}")]  # solved on the cluster

@@ -72,7 +72,15 @@ def check_solver_options(options) -> dict:
     out = dict(options)
     if "ipopt" in out:
         out["ipopt"] = dict(out["ipopt"])
+    if out.get("cache_dir") is not None:
+        out["cache_dir"] = os.fspath(out["cache_dir"])
     return out
+
+
+def split_solver_options(options: dict) -> tuple[dict, dict]:
+    """(IPOPT options, transcription options) of ``Problem.solver_options``."""
+    options = check_solver_options(options)
+    return options.pop("ipopt", {}), options
 
 
 def to_dict(prob) -> dict:
@@ -220,7 +228,10 @@ def loads(text: str, fmt: str) -> dict:
     if fmt == "yaml":
         import yaml
 
-        d = yaml.safe_load(text)
+        try:
+            d = yaml.safe_load(text)
+        except yaml.YAMLError as error:
+            raise ValueError(f"not valid YAML: {error}") from None
         if not isinstance(d, dict):
             raise ValueError(f"the YAML text is not a mapping (got {type(d).__name__})")
         return d
