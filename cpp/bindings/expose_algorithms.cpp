@@ -13,12 +13,8 @@
 
 namespace pyoptc::bind {
 
-// One workspace per thread: calls allocate nothing and threads never share buffers.
-static Data& workspace(const Model& model) {
-  thread_local Data data;
-  data.resize(model);
-  return data;
-}
+// Every function converts all of its arguments first, then takes a Workspace (data.hpp) for the
+// computation: a nested call (an argument whose conversion calls back in) gets its own.
 
 // Output of shape `shape` (or (N, *shape) for a batch); f(i, out) fills row i.
 template <class F>
@@ -44,10 +40,12 @@ static const Force* external_forces(const Model& model, Data& data, const py::ob
   if (!py::isinstance<py::dict>(fext))
     throw InvalidArgument("fext must be a dict {link name: wrench (6,) [fx, fy, fz, tx, ty, tz] in that link's frame}");
   for (Force& f : data.fext) f = Force::Zero();
-  for (const auto& item : fext.cast<py::dict>()) {
-    const std::string name = py::str(item.first);
+  // (a list of owned (key, value) pairs: a value's conversion may call back in and change the dict)
+  for (const py::handle& pair : py::list(fext.attr("items")())) {
+    const py::tuple item = py::reinterpret_borrow<py::tuple>(pair);
+    const std::string name = py::str(item[0]);
     const int frame = model.frame_id(name);
-    add_frame_force(model, frame, Force::from_vector(to_vector(item.second, "fext['" + name + "']", 6)), data.fext.data());
+    add_frame_force(model, frame, Force::from_vector(to_vector(item[1], "fext['" + name + "']", 6)), data.fext.data());
   }
   return data.fext.data();
 }
@@ -67,10 +65,10 @@ void expose_algorithms(py::module_& m) {
                     A = to_input(a, "a", model.nv, true);
         check_configuration(model, Q);
         const long N = batch_size({&Q, &V, &A});
-        Data& data = workspace(model);
-        const Force* fx = external_forces(model, data, fext);
+        Workspace data(model);
+        const Force* fx = external_forces(model, *data, fext);
         return evaluate(N, {model.nv}, [&](long i, double* out) {
-          rnea(model, data, Q.row(i), V.row(i), A.row(i), VecMap(out, model.nv), fx);
+          rnea(model, *data, Q.row(i), V.row(i), A.row(i), VecMap(out, model.nv), fx);
         });
       },
       py::arg("model"), py::arg("q"), py::arg("v"), py::arg("a"), py::arg("fext") = py::none(),
@@ -86,10 +84,10 @@ fext: optional {link name: wrench (6,) [fx, fy, fz, tx, ty, tz] acting on that l
                     T = to_input(tau, "tau", model.nv, true);
         check_configuration(model, Q);
         const long N = batch_size({&Q, &V, &T});
-        Data& data = workspace(model);
-        const Force* fx = external_forces(model, data, fext);
+        Workspace data(model);
+        const Force* fx = external_forces(model, *data, fext);
         return evaluate(N, {model.nv}, [&](long i, double* out) {
-          aba(model, data, Q.row(i), V.row(i), T.row(i), VecMap(out, model.nv), fx);
+          aba(model, *data, Q.row(i), V.row(i), T.row(i), VecMap(out, model.nv), fx);
         });
       },
       py::arg("model"), py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("fext") = py::none(),
@@ -102,10 +100,10 @@ q (nq,), v (nv,), tau (nv,) — or (N, .) batches. Returns a (nv,) or (N, nv).)d
       [](const Model& model, const py::handle& q) {
         const Input Q = to_input(q, "q", model.nq, true);
         check_configuration(model, Q);
-        Data& data = workspace(model);
+        Workspace data(model);
         // A C-ordered buffer read column-major is M^T = M.
         return evaluate(Q.batch, {model.nv, model.nv}, [&](long i, double* out) {
-          crba(model, data, Q.row(i), Eigen::Map<Eigen::MatrixXd>(out, model.nv, model.nv));
+          crba(model, *data, Q.row(i), Eigen::Map<Eigen::MatrixXd>(out, model.nv, model.nv));
         });
       },
       py::arg("model"), py::arg("q"),
@@ -116,9 +114,9 @@ q (nq,), v (nv,), tau (nv,) — or (N, .) batches. Returns a (nv,) or (N, nv).)d
       [](const Model& model, const py::handle& q) {
         const Input Q = to_input(q, "q", model.nq, true);
         check_configuration(model, Q);
-        Data& data = workspace(model);
+        Workspace data(model);
         return evaluate(Q.batch, {model.nv}, [&](long i, double* out) {
-          gravity(model, data, Q.row(i), VecMap(out, model.nv));
+          gravity(model, *data, Q.row(i), VecMap(out, model.nv));
         });
       },
       py::arg("model"), py::arg("q"), "Generalized gravity g(q) = rnea(q, 0, 0): (nv,) or (N, nv).");
@@ -129,9 +127,9 @@ q (nq,), v (nv,), tau (nv,) — or (N, .) batches. Returns a (nv,) or (N, nv).)d
         const Input Q = to_input(q, "q", model.nq, true), V = to_input(v, "v", model.nv, true);
         check_configuration(model, Q);
         const long N = batch_size({&Q, &V});
-        Data& data = workspace(model);
+        Workspace data(model);
         return evaluate(N, {model.nv}, [&](long i, double* out) {
-          nonlinear_effects(model, data, Q.row(i), V.row(i), VecMap(out, model.nv));
+          nonlinear_effects(model, *data, Q.row(i), V.row(i), VecMap(out, model.nv));
         });
       },
       py::arg("model"), py::arg("q"), py::arg("v"),
@@ -143,11 +141,11 @@ q (nq,), v (nv,), tau (nv,) — or (N, .) batches. Returns a (nv,) or (N, nv).)d
         const int f = model.frame_id(frame);
         const Input Q = to_input(q, "q", model.nq, true);
         check_configuration(model, Q);
-        Data& data = workspace(model);
+        Workspace data(model);
         return evaluate(Q.batch, {4, 4}, [&](long i, double* out) {
-          forward_kinematics(model, data, Q.row(i));
+          forward_kinematics(model, *data, Q.row(i));
           Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> T(out);
-          T = frame_pose(model, data, f);
+          T = frame_pose(model, *data, f);
         });
       },
       py::arg("model"), py::arg("q"), py::arg("frame"),
@@ -160,11 +158,11 @@ q (nq,), v (nv,), tau (nv,) — or (N, .) batches. Returns a (nv,) or (N, nv).)d
         const Reference ref = parse_reference(reference);
         const Input Q = to_input(q, "q", model.nq, true);
         check_configuration(model, Q);
-        Data& data = workspace(model);
+        Workspace data(model);
         Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, model.nv);
         return evaluate(Q.batch, {6, model.nv}, [&](long i, double* out) {
-          forward_kinematics(model, data, Q.row(i));
-          frame_jacobian(model, data, f, ref, J);
+          forward_kinematics(model, *data, Q.row(i));
+          frame_jacobian(model, *data, f, ref, J);
           Eigen::Map<Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor>>(out, 6, model.nv) = J;
         });
       },
@@ -179,7 +177,7 @@ reference: "world_aligned" (velocity of the frame origin, world axes; default), 
       [](const Model& model, const py::handle& q, const py::handle& v) {
         const Input Q = to_input(q, "q", model.nq, false), V = to_input(v, "v", model.nv, false);
         check_configuration(model, Q);
-        return kinetic_energy(model, workspace(model), Q.row(0), V.row(0));
+        return kinetic_energy(model, *Workspace(model), Q.row(0), V.row(0));
       },
       py::arg("model"), py::arg("q"), py::arg("v"), "Kinetic energy 1/2 v^T M(q) v [J].");
 
@@ -188,7 +186,7 @@ reference: "world_aligned" (velocity of the frame origin, world axes; default), 
       [](const Model& model, const py::handle& q) {
         const Input Q = to_input(q, "q", model.nq, false);
         check_configuration(model, Q);
-        return potential_energy(model, workspace(model), Q.row(0));
+        return potential_energy(model, *Workspace(model), Q.row(0));
       },
       py::arg("model"), py::arg("q"), "Gravitational potential energy -sum m g . c [J] of all links.");
 
@@ -197,9 +195,9 @@ reference: "world_aligned" (velocity of the frame origin, world axes; default), 
       [](const Model& model, const py::handle& q) {
         const Input Q = to_input(q, "q", model.nq, false);
         check_configuration(model, Q);
-        Data& data = workspace(model);
-        forward_kinematics(model, data, Q.row(0));
-        const Vec3 c = center_of_mass(model, data);
+        Workspace data(model);
+        forward_kinematics(model, *data, Q.row(0));
+        const Vec3 c = center_of_mass(model, *data);
         py::array_t<double> out(3);
         std::copy(c.data(), c.data() + 3, out.mutable_data());
         return out;

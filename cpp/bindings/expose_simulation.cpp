@@ -1,6 +1,4 @@
 // simulate / simulate_batch and the C++ controllers.
-#include <thread>
-
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
@@ -14,7 +12,11 @@ struct PythonController : TorqueSource {
   py::function f;
   double dt = 0;
   long nv = 0;
-  void torque(int k, double s, const ConstVec& q, const ConstVec& v, Data&, OutVec tau) const override {
+  bool thread_safe() const override { return false; }  // (one GIL: nothing to gain)
+  void check(const Model& model, int) const override {
+    if (model.nv != nv) throw InvalidArgument("the controller was set up for nv = " + std::to_string(nv));
+  }
+  void torque(int k, double s, const ConstVec& q, const ConstVec& v, OutVec tau) const override {
     py::gil_scoped_acquire gil;
     const py::object out = f((k + s) * dt, Eigen::VectorXd(q), Eigen::VectorXd(v));
     tau = to_vector(out, "controller(t, q, v) result", nv);
@@ -29,77 +31,91 @@ static Method parse_method(const std::string& s) {
   throw InvalidArgument("unknown method '" + s + "' (expected euler, semi_implicit_euler, rk4 or dopri5)");
 }
 
-// (1 or steps(+1), n) rows from a vector (constant) or a table; steps < 0: any number of rows
-// (checked against the simulation later).
-static Samples to_samples(const py::handle& x, const std::string& name, long n, long steps) {
+static FeedbackLaw parse_law(const std::string& s) {
+  if (s == "pd") return FeedbackLaw::pd;
+  if (s == "pd_gravity") return FeedbackLaw::pd_gravity;
+  if (s == "computed_torque") return FeedbackLaw::computed_torque;
+  throw InvalidArgument("unknown law '" + s + "' (expected pd, pd_gravity or computed_torque)");
+}
+
+// (rows, n) from a vector (one row) or a table (checked by the library).
+static Samples to_samples(const py::handle& x, const std::string& name, long n) {
   const Input in = to_input(x, name, n, true);
-  const long rows = in.batch < 0 ? 1 : in.batch;
-  if (steps >= 0 && in.batch >= 0 && rows != steps && rows != steps + 1)
-    throw InvalidArgument(name + " has " + std::to_string(rows) + " rows; expected " + std::to_string(steps) +
-                          " (one per step) or " + std::to_string(steps + 1) + " (one per knot)");
   Samples out;
-  out.rows.resize(rows, n);
-  for (long r = 0; r < rows; ++r) out.rows.row(r) = in.row(r).transpose();
+  out.rows = Eigen::Map<const RowMatrix>(in.array.data(), in.batch < 0 ? 1 : in.batch, n);
   return out;
 }
 
-static SimulationOptions options(const Model& model, double dt, long steps, const std::string& method, bool saturate,
-                                 double rtol, double atol, bool record_energy) {
-  if (!(dt > 0) || !std::isfinite(dt)) throw InvalidArgument("dt must be a positive number of seconds, got " + std::to_string(dt));
-  if (steps < 1) throw InvalidArgument("steps must be >= 1, got " + std::to_string(steps));
+static SimulationOptions options(double dt, long steps, const std::string& method, bool saturate, double rtol,
+                                 double atol, bool record_energy) {
   if (steps >= std::numeric_limits<int>::max())
     throw InvalidArgument("steps = " + std::to_string(steps) + " is too many for one call (at most 2^31 - 2)");
-  if (!(rtol > 0) || !(atol > 0)) throw InvalidArgument("rtol and atol must be > 0");
-  for (int i = 0; saturate && i < model.n_bodies(); ++i)  // (a floating base has no motor: not clipped)
-    if (model.joint_type[i] != JointType::free_flyer) {
-      const double limit = model.effort_limit[model.idx_v[i]];
-      if (!(limit > 0) || !std::isfinite(limit))  // (a URDF effort of 0 means "not specified", as in pyoptc.ocp)
-        throw InvalidArgument("saturate=True needs a finite effort limit > 0 on joint '" + model.joint_name[i] +
-                              "', got " + std::to_string(limit) + " (see model.effort_limit)");
-    }
   SimulationOptions o;
   o.record_energy = record_energy;
-  o.dt = dt, o.steps = int(steps), o.method = parse_method(method), o.saturate = saturate, o.rtol = rtol, o.atol = atol;
+  o.dt = dt, o.steps = int(std::max<long>(steps, std::numeric_limits<int>::min())), o.method = parse_method(method);
+  o.saturate = saturate, o.rtol = rtol, o.atol = atol;
   return o;
+}
+
+static std::shared_ptr<const TorqueSource> open_loop(Samples tau, const std::string& interpolation) {
+  if (interpolation != "zoh" && interpolation != "linear")
+    throw InvalidArgument("interpolation must be 'zoh' or 'linear', got '" + interpolation + "'");
+  auto open = std::make_shared<OpenLoop>();
+  open->tau = std::move(tau);
+  open->linear = interpolation == "linear";
+  return open;
 }
 
 // The torque source of one rollout: a controller, a Python callable, or an open-loop table.
 static std::shared_ptr<const TorqueSource> make_source(const Model& model, const py::object& torque,
                                                        const py::object& controller, const std::string& interpolation,
-                                                       double dt, long steps) {
+                                                       double dt) {
   if (!controller.is_none() && !torque.is_none()) throw InvalidArgument("give torque or controller, not both");
   if (!controller.is_none()) {
-    if (py::isinstance<JointController>(controller)) {
-      auto c = controller.cast<std::shared_ptr<JointController>>();
-      if (c->model->nq != model.nq || c->model->nv != model.nv)
-        throw InvalidArgument("the controller's model has nq=" + std::to_string(c->model->nq) + ", nv=" +
-                              std::to_string(c->model->nv) + "; the simulated model has nq=" + std::to_string(model.nq) +
-                              ", nv=" + std::to_string(model.nv));
-      for (const Samples* s : {&c->q_ref, &c->v_ref, &c->a_ref})
-        if (s->rows.rows() != 1 && s->rows.rows() != steps + 1 && s->rows.rows() != steps)
-          throw InvalidArgument("the controller's reference has " + std::to_string(s->rows.rows()) +
-                                " rows; this simulation has " + std::to_string(steps + 1) + " knots");
-      return c;
-    }
+    if (py::isinstance<JointController>(controller)) return controller.cast<std::shared_ptr<JointController>>();
     if (!PyCallable_Check(controller.ptr()))
       throw InvalidArgument("controller must be a pyoptc.control controller or a callable tau = f(t, q, v)");
     auto c = std::make_shared<PythonController>();
     c->f = controller.cast<py::function>(), c->dt = dt, c->nv = model.nv;
     return c;
   }
-  if (interpolation != "zoh" && interpolation != "linear")
-    throw InvalidArgument("interpolation must be 'zoh' or 'linear', got '" + interpolation + "'");
-  auto open = std::make_shared<OpenLoop>();
-  open->tau = torque.is_none() ? Samples{Eigen::MatrixXd::Zero(1, model.nv)} : to_samples(torque, "torque", model.nv, steps);
-  open->linear = interpolation == "linear";
-  return open;
+  return open_loop(torque.is_none() ? Samples{RowMatrix::Zero(1, model.nv)} : to_samples(torque, "torque", model.nv),
+                   interpolation);
 }
 
-static py::dict to_dict(const SimulationResult& r) {
+// A (B, rows, nv) torque table, one open-loop source per rollout.
+static std::vector<std::shared_ptr<const TorqueSource>> per_rollout(const py::handle& torque, long nv,
+                                                                   const std::string& interpolation) {
+  const auto table = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(torque);
+  if (!table) {
+    PyErr_Clear();
+    throw InvalidArgument("torque must be an array of numbers");
+  }
+  const long B = table.shape(0), rows = table.shape(1);
+  if (table.shape(2) != nv)
+    throw InvalidArgument("torque has shape (" + std::to_string(B) + ", " + std::to_string(rows) + ", " +
+                          std::to_string(table.shape(2)) + "), expected (B, steps, nv = " + std::to_string(nv) + ")");
+  const double* p = table.data();
+  for (py::ssize_t k = 0; k < table.size(); ++k)
+    if (!std::isfinite(p[k])) throw InvalidArgument("torque contains a non-finite value (at rollout " + std::to_string(k / (rows * nv)) + ")");
+  std::vector<std::shared_ptr<const TorqueSource>> sources;
+  sources.reserve(size_t(B));
+  for (long b = 0; b < B; ++b)
+    sources.push_back(open_loop(Samples{Eigen::Map<const RowMatrix>(p + b * rows * nv, rows, nv)}, interpolation));
+  return sources;
+}
+
+static py::dict to_dict(py::array_t<double> t, py::array q, py::array v, py::array a, py::array tau, py::array energy) {
   py::dict d;
-  d["t"] = r.t, d["q"] = r.q, d["v"] = r.v, d["a"] = r.a, d["tau"] = r.tau, d["energy"] = r.energy;
-  d["substeps"] = r.substeps;
+  d["t"] = t, d["q"] = q, d["v"] = v, d["a"] = a, d["tau"] = tau, d["energy"] = energy;
   return d;
+}
+
+static py::array_t<double> knot_times(long steps, double dt) {
+  py::array_t<double> t(steps + 1);
+  const Eigen::VectorXd ts = Eigen::VectorXd::LinSpaced(steps + 1, 0.0, steps * dt);
+  std::copy(ts.data(), ts.data() + ts.size(), t.mutable_data());
+  return t;
 }
 
 void expose_simulation(py::module_& m) {
@@ -113,25 +129,17 @@ model: the controller's own model (a different one = model mismatch); q_ref (nq,
 v_ref / a_ref (nv,) or (steps + 1, nv); kp, kd (nv,) or scalars [1/s^2, 1/s] (computed torque) or [N m/rad, N m s/rad].)doc")
       .def(py::init([](const std::string& law, const ModelPtr& model, const py::handle& q_ref, const py::handle& v_ref,
                        const py::handle& a_ref, const py::handle& kp, const py::handle& kd) {
-             auto c = std::make_shared<JointController>();
-             if (law == "pd") c->law = FeedbackLaw::pd;
-             else if (law == "pd_gravity") c->law = FeedbackLaw::pd_gravity;
-             else if (law == "computed_torque") c->law = FeedbackLaw::computed_torque;
-             else throw InvalidArgument("unknown law '" + law + "' (expected pd, pd_gravity or computed_torque)");
-             if (model->floating_base) throw InvalidArgument("joint controllers need a fixed-base model");
-             c->model = model;
-             c->q_ref = to_samples(q_ref, "q_ref", model->nq, -1);
-             c->v_ref = v_ref.is_none() ? Samples{Eigen::MatrixXd::Zero(1, model->nv)} : to_samples(v_ref, "v_ref", model->nv, -1);
-             c->a_ref = a_ref.is_none() ? Samples{Eigen::MatrixXd::Zero(1, model->nv)} : to_samples(a_ref, "a_ref", model->nv, -1);
-             const auto gains = [&](const py::handle& g, const char* name) {
-               const bool scalar = py::array(py::module_::import("numpy").attr("asarray")(g)).ndim() == 0;
-               Eigen::VectorXd out = scalar ? Eigen::VectorXd::Constant(model->nv, to_vector(py::make_tuple(g), name, 1)[0])
-                                            : to_vector(g, name, model->nv);
-               if (out.minCoeff() < 0) throw InvalidArgument(std::string(name) + " must be >= 0");
-               return out;
+             const auto samples = [&](const py::handle& x, const char* name, long n) {
+               return x.is_none() ? Samples{RowMatrix::Zero(1, n)} : to_samples(x, name, n);
              };
-             c->kp = gains(kp, "kp"), c->kd = gains(kd, "kd");
-             return c;
+             const auto gains = [&](const py::handle& g, const char* name) {  // a scalar: the same gain on every joint
+               const bool scalar = py::array(py::module_::import("numpy").attr("asarray")(g)).ndim() == 0;
+               return scalar ? Eigen::VectorXd::Constant(model->nv, to_vector(py::make_tuple(g), name, 1)[0])
+                             : to_vector(g, name, model->nv);
+             };
+             return std::make_shared<JointController>(parse_law(law), model, samples(q_ref, "q_ref", model->nq),
+                                                      samples(v_ref, "v_ref", model->nv),
+                                                      samples(a_ref, "a_ref", model->nv), gains(kp, "kp"), gains(kd, "kd"));
            }),
            py::arg("law"), py::arg("model"), py::arg("q_ref"), py::kw_only(), py::arg("v_ref") = py::none(),
            py::arg("a_ref") = py::none(), py::arg("kp"), py::arg("kd"));
@@ -143,14 +151,23 @@ v_ref / a_ref (nv,) or (steps + 1, nv); kp, kd (nv,) or scalars [1/s^2, 1/s] (co
          double rtol, double atol, bool energy) {
         const Input Q = to_input(q0, "q0", model.nq, false), V = to_input(v0, "v0", model.nv, false);
         check_configuration(model, Q);
-        const SimulationOptions opt = options(model, dt, steps, method, saturate, rtol, atol, energy);
-        const auto source = make_source(model, torque, controller, interpolation, dt, steps);
-        SimulationResult result;
+        const SimulationOptions opt = options(dt, steps, method, saturate, rtol, atol, energy);
+        check_options(model, opt);
+        const auto source = make_source(model, torque, controller, interpolation, dt);
+        const long K1 = long(opt.steps) + 1;
+        py::array_t<double> q({K1, long(model.nq)}), v({K1, long(model.nv)}), a({K1, long(model.nv)}),
+            tau({K1, long(model.nv)}), e(K1);
+        const Trajectory out{{q.mutable_data(), K1, model.nq}, {v.mutable_data(), K1, model.nv},
+                             {a.mutable_data(), K1, model.nv}, {tau.mutable_data(), K1, model.nv},
+                             {e.mutable_data(), K1}};
+        long substeps = 0;
         {
           py::gil_scoped_release release;
-          simulate(model, Q.row(0), V.row(0), *source, opt, result);
+          substeps = simulate(model, Q.row(0), V.row(0), *source, opt, out);
         }
-        return to_dict(result);
+        py::dict d = to_dict(knot_times(opt.steps, dt), q, v, a, tau, e);
+        d["substeps"] = substeps;
+        return d;
       },
       py::arg("model"), py::arg("q0"), py::arg("v0"), py::arg("dt"), py::arg("steps"), py::arg("torque"),
       py::arg("controller"), py::arg("method"), py::arg("interpolation"), py::arg("saturate"), py::arg("rtol"),
@@ -164,59 +181,32 @@ v_ref / a_ref (nv,) or (steps + 1, nv); kp, kd (nv,) or scalars [1/s^2, 1/s] (co
         const Input Q = to_input(q0, "q0", model.nq, true), V = to_input(v0, "v0", model.nv, true);
         check_configuration(model, Q);
         long B = batch_size({&Q, &V});
+        const SimulationOptions opt = options(dt, steps, method, saturate, rtol, atol, energy);
+        check_options(model, opt);
         // torque: None, (nv,), (steps, nv) shared by all rollouts, or (B, steps, nv) one per rollout.
         std::vector<std::shared_ptr<const TorqueSource>> sources;
-        const py::array tau_array = torque.is_none() ? py::array() : py::array(torque);
-        if (!torque.is_none() && tau_array.ndim() == 3) {
-          if (B >= 0 && tau_array.shape(0) != B)
-            throw InvalidArgument("torque has " + std::to_string(tau_array.shape(0)) + " rollouts, q0/v0 have " + std::to_string(B));
-          B = tau_array.shape(0);
-          for (long b = 0; b < B; ++b)
-            sources.push_back(make_source(model, tau_array[py::int_(b)], controller, interpolation, dt, steps));
+        if (!torque.is_none() && py::array(torque).ndim() == 3) {
+          if (!controller.is_none()) throw InvalidArgument("give torque or controller, not both");
+          sources = per_rollout(torque, model.nv, interpolation);
+          if (B >= 0 && long(sources.size()) != B)
+            throw InvalidArgument("torque has " + std::to_string(sources.size()) + " rollouts, q0/v0 have " + std::to_string(B));
+          B = long(sources.size());
         } else {
-          sources.push_back(make_source(model, torque, controller, interpolation, dt, steps));
+          sources.push_back(make_source(model, torque, controller, interpolation, dt));
         }
         if (B < 0) throw InvalidArgument("simulate_batch needs q0 or v0 of shape (B, n) (or torque of shape (B, steps, nv))");
-        const SimulationOptions opt = options(model, dt, steps, method, saturate, rtol, atol, energy);
-        std::vector<SimulationResult> results(B);
-        std::vector<std::string> errors(B);
+        // Rollouts are written straight into the returned arrays (B, steps + 1, n); B = 0 gives empty ones.
+        const long K1 = long(opt.steps) + 1;
+        py::array_t<double> q({B, K1, long(model.nq)}), v({B, K1, long(model.nv)}), a({B, K1, long(model.nv)}),
+            tau({B, K1, long(model.nv)}), e({B, K1});
+        const Trajectories out{q.mutable_data(), v.mutable_data(), a.mutable_data(), tau.mutable_data(), e.mutable_data()};
+        const Eigen::Map<const RowMatrix> q_rows(Q.array.data(), Q.batch < 0 ? 1 : Q.batch, model.nq),
+            v_rows(V.array.data(), V.batch < 0 ? 1 : V.batch, model.nv);
         {
           py::gil_scoped_release release;
-          const bool python_source = dynamic_cast<const PythonController*>(sources[0].get()) != nullptr;
-          const int n_threads = python_source ? 1 : std::max(1, std::min<int>(threads > 0 ? threads : int(std::thread::hardware_concurrency()), int(B)));
-          auto work = [&](int w) {
-            for (long b = w; b < B; b += n_threads) try {
-                simulate(model, Q.row(b), V.row(b), *sources[sources.size() == 1 ? 0 : b], opt, results[b]);
-              } catch (const std::exception& e) {
-                errors[b] = e.what();
-              }
-          };
-          std::vector<std::thread> pool;
-          for (int w = 1; w < n_threads; ++w) pool.emplace_back(work, w);
-          work(0);
-          for (auto& t : pool) t.join();
+          simulate_batch(model, B, q_rows, v_rows, sources, opt, out, threads);
         }
-        for (long b = 0; b < B; ++b)
-          if (!errors[b].empty()) throw InvalidArgument("rollout " + std::to_string(b) + ": " + errors[b]);
-        // Stack (B, steps + 1, n).
-        const long K1 = steps + 1;
-        auto stack = [&](auto member, long n) {
-          py::array_t<double> out({B, K1, n});
-          double* p = out.mutable_data();
-          for (long b = 0; b < B; ++b) {
-            const Eigen::MatrixXd& X = results[b].*member;
-            Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(p + b * K1 * n, K1, n) = X;
-          }
-          return out;
-        };
-        py::dict d;
-        d["t"] = results[0].t;
-        d["q"] = stack(&SimulationResult::q, model.nq), d["v"] = stack(&SimulationResult::v, model.nv);
-        d["a"] = stack(&SimulationResult::a, model.nv), d["tau"] = stack(&SimulationResult::tau, model.nv);
-        Eigen::MatrixXd energies(B, K1);
-        for (long b = 0; b < B; ++b) energies.row(b) = results[b].energy.transpose();
-        d["energy"] = energies;
-        return d;
+        return to_dict(knot_times(opt.steps, dt), q, v, a, tau, e);
       },
       py::arg("model"), py::arg("q0"), py::arg("v0"), py::arg("dt"), py::arg("steps"), py::arg("torque"),
       py::arg("controller"), py::arg("method"), py::arg("interpolation"), py::arg("saturate"), py::arg("rtol"),

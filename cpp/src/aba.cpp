@@ -11,6 +11,7 @@ namespace pyoptc {
 
 void aba(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, const ConstVec& tau,
          OutVec a, const Force* fext) {
+  assert(fits(model, data, {{q.size(), model.nq}, {v.size(), model.nv}, {tau.size(), model.nv}, {a.size(), model.nv}}));
   const int nb = model.n_bodies();
   // Pass 1, outward: angular velocities, velocity-product accelerations c, bias forces
   // (classical accelerations, as in rnea.cpp).

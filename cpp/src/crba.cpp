@@ -6,6 +6,7 @@
 namespace pyoptc {
 
 void crba(const Model& model, Data& data, const ConstVec& q, Eigen::Ref<Eigen::MatrixXd> M) {
+  assert(fits(model, data, {{q.size(), model.nq}, {M.rows(), model.nv}, {M.cols(), model.nv}}));
   const int nb = model.n_bodies();
   M.setZero();  // entries of bodies on different branches stay zero
   for (int i = 0; i < nb; ++i) {

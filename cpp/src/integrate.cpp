@@ -1,8 +1,11 @@
 #include "pyoptc/integrate.hpp"
 
+#include <cassert>
+
 namespace pyoptc {
 
 void configuration_rate(const Model& model, const ConstVec& q, const ConstVec& v, OutVec qdot) {
+  assert(q.size() == model.nq && v.size() == model.nv && qdot.size() == model.nq);
   for (int i = 0; i < model.n_bodies(); ++i) {
     const int iq = model.idx_q[i], iv = model.idx_v[i];
     if (model.joint_type[i] != JointType::free_flyer) {
@@ -18,6 +21,7 @@ void configuration_rate(const Model& model, const ConstVec& q, const ConstVec& v
 }
 
 void normalize_configuration(const Model& model, OutVec q) {
+  assert(q.size() == model.nq);
   for (int i = 0; i < model.n_bodies(); ++i)
     if (model.joint_type[i] == JointType::free_flyer) q.segment<4>(model.idx_q[i] + 3).normalize();
 }

@@ -3,6 +3,7 @@
 namespace pyoptc {
 
 void forward_kinematics(const Model& model, Data& data, const ConstVec& q) {
+  assert(fits(model, data, {{q.size(), model.nq}}));
   for (int i = 0; i < model.n_bodies(); ++i) {
     const int p = model.parent[i];
     data.Xup[i] = joint_placement(model, i, q);
@@ -12,16 +13,19 @@ void forward_kinematics(const Model& model, Data& data, const ConstVec& q) {
 
 // world -> frame
 static Transform frame_placement(const Model& model, const Data& data, int frame) {
+  assert(data.fits(model) && frame >= 0 && frame < int(model.frames.size()));
   const Frame& F = model.frames[frame];
   return F.body < 0 ? F.X : F.X * data.X0[F.body];
 }
 
 Eigen::Matrix4d frame_pose(const Model& model, const Data& data, int frame) {
+  assert(data.fits(model) && frame >= 0 && frame < int(model.frames.size()));
   return frame_placement(model, data, frame).pose();
 }
 
 void frame_jacobian(const Model& model, const Data& data, int frame, Reference reference,
                     Eigen::Ref<Eigen::Matrix<double, 6, Eigen::Dynamic>> J) {
+  assert(fits(model, data, {{J.cols(), model.nv}}) && frame >= 0 && frame < int(model.frames.size()));
   J.setZero();
   const Transform X0f = frame_placement(model, data, frame);
   const Vec3& p = X0f.r;           // frame origin in the world
@@ -38,6 +42,7 @@ void frame_jacobian(const Model& model, const Data& data, int frame, Reference r
 }
 
 Vec3 center_of_mass(const Model& model, const Data& data) {
+  assert(data.fits(model));
   double mass = model.root_inertia.m;
   Vec3 moment = model.root_inertia.h;  // root frame = world
   for (int i = 0; i < model.n_bodies(); ++i) {

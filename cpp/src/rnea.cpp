@@ -14,6 +14,7 @@ namespace pyoptc {
 
 void rnea(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, const ConstVec& a,
           OutVec tau, const Force* fext) {
+  assert(fits(model, data, {{q.size(), model.nq}, {v.size(), model.nv}, {a.size(), model.nv}, {tau.size(), model.nv}}));
   const Motion a0(Vec3::Zero(), -model.gravity);  // gravity as a base acceleration
   for (int i = 0; i < model.n_bodies(); ++i) {
     const int p = model.parent[i];
@@ -43,13 +44,18 @@ void rnea(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, 
 }
 
 void add_frame_force(const Model& model, int frame, const Force& wrench, Force* fext) {
+  assert(frame >= 0 && frame < int(model.frames.size()) && fext);
   const Frame& F = model.frames[frame];
   if (F.body >= 0) fext[F.body] += F.X.apply_transpose(wrench);  // links fixed to the world feel nothing
 }
 
-void gravity(const Model& model, Data& data, const ConstVec& q, OutVec g) { rnea(model, data, q, data.zero, data.zero, g); }
+void gravity(const Model& model, Data& data, const ConstVec& q, OutVec g) {
+  assert(fits(model, data, {{q.size(), model.nq}, {g.size(), model.nv}}));
+  rnea(model, data, q, data.zero, data.zero, g);
+}
 
 void nonlinear_effects(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, OutVec h) {
+  assert(fits(model, data, {{q.size(), model.nq}, {v.size(), model.nv}, {h.size(), model.nv}}));
   rnea(model, data, q, v, data.zero, h);
 }
 

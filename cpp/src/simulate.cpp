@@ -1,7 +1,11 @@
 #include "pyoptc/simulate.hpp"
 
+#include <atomic>
 #include <cmath>
+#include <exception>
+#include <mutex>
 #include <string>
+#include <thread>
 
 #include "pyoptc/aba.hpp"
 #include "pyoptc/energy.hpp"
@@ -37,7 +41,6 @@ struct Dynamics {
 struct StepTorque {
   const Model& model;
   const TorqueSource& source;
-  Data& control_data;
   bool saturate;
   int k = 0;
   Vec held;
@@ -48,8 +51,8 @@ struct StepTorque {
   }
   void evaluate(double s, const Vec& x, Vec& tau) {
     tau.resize(model.nv);
-    source.torque(k, s, x.head(model.nq), x.tail(model.nv), control_data, tau);
-    if (saturate) tau = tau.cwiseMax(-model.effort_limit).cwiseMin(model.effort_limit);
+    source.torque(k, s, x.head(model.nq), x.tail(model.nv), tau);
+    if (saturate) pyoptc::saturate(model, tau);
   }
   const Vec& at(double s, const Vec& x, Vec& buffer) {
     if (!source.varies_within_step()) return held;
@@ -60,20 +63,60 @@ struct StepTorque {
 
 }  // namespace
 
+void check_options(const Model& model, const SimulationOptions& o) {
+  if (!(o.dt > 0) || !std::isfinite(o.dt))
+    throw InvalidArgument("dt must be a positive number of seconds, got " + std::to_string(o.dt));
+  if (o.steps < 1) throw InvalidArgument("steps must be >= 1, got " + std::to_string(o.steps));
+  if (!(o.rtol > 0) || !(o.atol > 0)) throw InvalidArgument("rtol and atol must be > 0");
+  if (o.max_substeps < 1) throw InvalidArgument("max_substeps must be >= 1");
+  for (int i = 0; o.saturate && i < model.n_bodies(); ++i)  // (a floating base has no motor: not clipped)
+    if (model.joint_type[i] != JointType::free_flyer) {
+      const double limit = model.effort_limit[model.idx_v[i]];
+      if (!(limit > 0) || !std::isfinite(limit))  // (a URDF effort of 0 means "not specified", as in pyoptc.ocp)
+        throw InvalidArgument("saturate=True needs a finite effort limit > 0 on joint '" + model.joint_name[i] +
+                              "', got " + std::to_string(limit) + " (see model.effort_limit)");
+    }
+}
+
+void saturate(const Model& model, OutVec tau) {
+  assert(tau.size() == model.nv);
+  for (int i = 0; i < model.n_bodies(); ++i)
+    if (model.joint_type[i] != JointType::free_flyer) {
+      const int k = model.idx_v[i];
+      tau[k] = std::clamp(tau[k], -model.effort_limit[k], model.effort_limit[k]);
+    }
+}
+
+Trajectory SimulationResult::view() {
+  return {{q.data(), q.rows(), q.cols()}, {v.data(), v.rows(), v.cols()}, {a.data(), a.rows(), a.cols()},
+          {tau.data(), tau.rows(), tau.cols()}, {energy.data(), energy.size()}};
+}
+
 void simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const TorqueSource& source,
               const SimulationOptions& opt, SimulationResult& out) {
-  thread_local Data data, control_data;
-  data.resize(model);
-  control_data.resize(model);
+  const long K1 = long(opt.steps) + 1;
+  check_options(model, opt);
+  out.t = Vec::LinSpaced(K1, 0.0, opt.steps * opt.dt);
+  out.q.resize(K1, model.nq), out.v.resize(K1, model.nv), out.a.resize(K1, model.nv), out.tau.resize(K1, model.nv);
+  out.energy.resize(K1);
+  out.substeps = simulate(model, q0, v0, source, opt, out.view());
+}
+
+long simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const TorqueSource& source,
+              const SimulationOptions& opt, Trajectory out) {
+  assert(q0.size() == model.nq && v0.size() == model.nv && out.q.rows() == opt.steps + 1 &&
+         out.q.cols() == model.nq && out.v.cols() == model.nv && out.a.cols() == model.nv &&
+         out.tau.cols() == model.nv && out.energy.size() == opt.steps + 1);
+  check_options(model, opt);
+  source.check(model, opt.steps);
+  Workspace workspace(model);  // (calls made by the source, e.g. a Python controller, get their own)
+  Data& data = *workspace;
   const int nq = model.nq, nv = model.nv, K = opt.steps;
   const double dt = opt.dt;
-  out.t = Vec::LinSpaced(K + 1, 0.0, K * dt);
-  out.q.resize(K + 1, nq), out.v.resize(K + 1, nv), out.a.resize(K + 1, nv), out.tau.resize(K + 1, nv);
-  out.energy.resize(K + 1);
-  out.substeps = 0;
+  long accepted = 0;  // dopri5 substeps
 
   Dynamics f{model, data, dt};
-  StepTorque torque{model, source, control_data, opt.saturate};
+  StepTorque torque{model, source, opt.saturate};
   Vec x(nq + nv), dx(nq + nv), tmp(nq + nv), buffer(nv);
   x << q0, v0;
   normalize_configuration(model, x.head(nq));
@@ -158,7 +201,7 @@ void simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const 
           if (norm <= 1.0) {  // accept
             s += h;
             x = x5;
-            ++out.substeps;
+            ++accepted;
           }
           h *= std::clamp(0.9 * std::pow(std::max(norm, 1e-10), -0.2), 0.2, 5.0);
         }
@@ -168,11 +211,76 @@ void simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const 
     normalize_configuration(model, x.head(nq));
     check_finite(x, k + 1, dt);
   }
-  if (opt.method != Method::dopri5) out.substeps = K;
   torque.begin_step(K, x);
   f.step = K;
   f(x, torque.held, k1);
   record(K, k1);
+  return opt.method == Method::dopri5 ? accepted : K;
+}
+
+Trajectory Trajectories::rollout(const Model& model, int steps, long b) const {
+  const long K1 = long(steps) + 1, nq = model.nq, nv = model.nv;
+  return {{q + b * K1 * nq, K1, nq}, {v + b * K1 * nv, K1, nv}, {a + b * K1 * nv, K1, nv},
+          {tau + b * K1 * nv, K1, nv}, {energy + b * K1, K1}};
+}
+
+void simulate_batch(const Model& model, long B, const Eigen::Ref<const RowMatrix>& q0,
+                    const Eigen::Ref<const RowMatrix>& v0,
+                    const std::vector<std::shared_ptr<const TorqueSource>>& sources,
+                    const SimulationOptions& opt, const Trajectories& out, int threads) {
+  const auto rows_ok = [B](const Eigen::Ref<const RowMatrix>& x) { return x.rows() == 1 || x.rows() == B; };
+  if (B < 0 || !rows_ok(q0) || !rows_ok(v0) || q0.cols() != model.nq || v0.cols() != model.nv)
+    throw InvalidArgument("simulate_batch: q0 must be (1 or B, nq) and v0 (1 or B, nv)");
+  if (B == 0) return;
+  if (sources.size() != 1 && long(sources.size()) != B)
+    throw InvalidArgument("simulate_batch: one torque source, or one per rollout (" + std::to_string(B) + ")");
+  check_options(model, opt);
+  bool thread_safe = true;
+  for (const auto& s : sources) {
+    if (!s) throw InvalidArgument("simulate_batch: a torque source is missing");
+    s->check(model, opt.steps);
+    thread_safe = thread_safe && s->thread_safe();
+  }
+  // Rollouts are handed out in order, so the first failure by index is the first reported.
+  std::atomic<long> next{0};
+  std::atomic<bool> failed{false};
+  std::mutex mutex;
+  long first_failure = B;
+  std::exception_ptr error;
+  auto work = [&] {
+    for (long b; !failed.load(std::memory_order_relaxed) && (b = next.fetch_add(1)) < B;) try {
+        const auto& source = *sources[sources.size() == 1 ? 0 : b];
+        simulate(model, q0.row(q0.rows() == 1 ? 0 : b).transpose(), v0.row(v0.rows() == 1 ? 0 : b).transpose(),
+                 source, opt, out.rollout(model, opt.steps, b));
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (b < first_failure) first_failure = b, error = std::current_exception();
+        failed = true;
+      }
+  };
+  const long wanted = thread_safe ? std::min<long>(B, threads > 0 ? threads : std::max(1u, std::thread::hardware_concurrency())) : 1;
+  {
+    std::vector<std::thread> pool;
+    struct JoinAll {  // no thread is left joinable, whatever happens below
+      std::vector<std::thread>& pool;
+      ~JoinAll() {
+        for (auto& t : pool)
+          if (t.joinable()) t.join();
+      }
+    } join_all{pool};
+    try {
+      pool.reserve(size_t(wanted - 1));
+      for (long w = 1; w < wanted; ++w) pool.emplace_back(work);
+    } catch (const std::exception&) {  // (out of threads or memory: the ones running share the work)
+    }
+    work();
+  }
+  if (!error) return;
+  try {
+    std::rethrow_exception(error);
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument("rollout " + std::to_string(first_failure) + ": " + e.what());
+  }
 }
 
 }  // namespace pyoptc

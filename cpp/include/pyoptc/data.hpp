@@ -1,6 +1,12 @@
 #pragma once
-// Per-call workspace of the algorithms; one per thread. Sized for a model on first use,
-// so repeated calls on a model allocate nothing.
+// Per-call workspace of the algorithms. A Data is sized for one model; `Workspace` lends one
+// from the calling thread's pool for the duration of a call, so repeated calls allocate
+// nothing, threads never share buffers, and a call made from inside another on the same
+// thread (a Python controller, an argument whose conversion calls back in) gets its own.
+#include <cassert>  // (the algorithms' debug checks: assert(fits(model, data, ...)))
+#include <initializer_list>
+#include <memory>
+#include <utility>
 #include <vector>
 
 #include "pyoptc/model.hpp"
@@ -22,6 +28,9 @@ struct Data {
   std::vector<Force> fext;      // per body external force, body frame
   Eigen::VectorXd zero;         // nv zeros (v = 0 or a = 0 arguments)
 
+  explicit Data(const Model& model) { resize(model); }
+
+  // Re-sizes for another model (allocates only when it is larger than any before).
   void resize(const Model& model) {
     const auto nb = static_cast<size_t>(model.n_bodies());
     const auto nv = static_cast<size_t>(model.nv);
@@ -30,6 +39,56 @@ struct Data {
     U.resize(nv);
     if (u.size() != model.nv) u.resize(model.nv), F.resize(6, model.nv), zero.setZero(model.nv);
   }
+
+  // True when this Data is sized for `model` (the algorithms assert it in debug builds).
+  bool fits(const Model& model) const {
+    const auto nb = static_cast<size_t>(model.n_bodies());
+    for (size_t n : {Xup.size(), X0.size(), v.size(), w.size(), a.size(), c.size(), f.size(), pA.size(),
+                     IC.size(), IA.size(), Dinv.size(), fext.size()})
+      if (n != nb) return false;
+    return U.size() == static_cast<size_t>(model.nv) && u.size() == model.nv && F.cols() == model.nv &&
+           zero.size() == model.nv;
+  }
+};
+
+// Debug-build argument check of the algorithms: data fits model, and each vector has its size.
+inline bool fits(const Model& model, const Data& data, std::initializer_list<std::pair<Eigen::Index, int>> sizes = {}) {
+  for (const auto& [size, expected] : sizes)
+    if (size != expected) return false;
+  return data.fits(model);
+}
+
+// A Data for one call, lent by the calling thread's pool and given back when it goes out of
+// scope. Nested calls hold different ones; the pool grows to the deepest nesting seen.
+class Workspace {
+ public:
+  explicit Workspace(const Model& model) {
+    auto& idle = pool();
+    if (idle.empty()) {
+      data_ = std::make_unique<Data>(model);
+    } else {
+      data_ = std::move(idle.back());
+      idle.pop_back();
+      data_->resize(model);
+    }
+  }
+  ~Workspace() {
+    try {
+      pool().push_back(std::move(data_));
+    } catch (...) {  // (no memory to keep it: it is freed instead)
+    }
+  }
+  Workspace(const Workspace&) = delete;
+  Workspace& operator=(const Workspace&) = delete;
+  Data& operator*() const { return *data_; }
+  Data* operator->() const { return data_.get(); }
+
+ private:
+  static std::vector<std::unique_ptr<Data>>& pool() {
+    thread_local std::vector<std::unique_ptr<Data>> idle;
+    return idle;
+  }
+  std::unique_ptr<Data> data_;
 };
 
 }  // namespace pyoptc
