@@ -9,6 +9,12 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 # Built from source on the machine that runs it; turn off to make a portable wheel.
 option(PYOPTC_NATIVE "Optimize for this machine's CPU (-march=native)" ON)
+# Checked build for the test suite, e.g. -DPYOPTC_SANITIZE=address,undefined (or thread); README, "Sanitizers".
+set(PYOPTC_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list; empty: none")
+if(PYOPTC_SANITIZE)
+  add_compile_options(-fsanitize=${PYOPTC_SANITIZE} -fno-omit-frame-pointer -D_GLIBCXX_ASSERTIONS)
+  add_link_options(-fsanitize=${PYOPTC_SANITIZE})
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED)

@@ -3,6 +3,10 @@
 Every function is built once, on first use, as an SX function from the numeric model
 parameters (so constants fold and the graph stays small); call it with numbers (DM / numpy),
 casadi.SX or casadi.MX arguments.
+
+Function names are identifiers made from the robot's names by :func:`naming.function_name`
+(CasADi refuses names such as "frame_pose_link_1.0"); the real link name is kept in the
+function's ``label`` and ``frame`` attributes and used in every message.
 """
 
 from __future__ import annotations
@@ -11,6 +15,7 @@ import weakref
 from functools import cached_property
 
 import casadi as cs
+import numpy as np
 
 from . import algebra as al
 from .aba import aba
@@ -20,8 +25,38 @@ from .energy import kinetic_energy, potential_energy
 from .kinematics import REFERENCES, center_of_mass, forward_kinematics, frame_jacobian, frame_pose
 from .lagrangian import euler_lagrange
 from .model import SymbolicModel
+from .naming import function_name
 from .rnea import add_frame_force, gravity, no_external_forces, nonlinear_effects, rnea
 from .spatial import Force
+
+
+class Function(cs.Function):
+    """A casadi.Function that refuses an empty argument (CasADi would read it as zeros) and
+    knows what it computes: ``label`` (e.g. "frame_pose('link_1.0')"), ``frame`` (the link
+    name for frame functions, else None). Everything else is casadi.Function's."""
+
+    label = ""
+    frame = None
+
+    def __call__(self, *args, **kwargs):
+        names = self.name_in()
+        for name, x in list(zip(names, args)) + list(kwargs.items()):
+            index = names.index(name) if name in names else None
+            if index is not None and self.numel_in(index) > 0 and _numel(x) == 0:
+                shape = (self.size1_in(index), self.size2_in(index))
+                raise ValueError(f"{self.label or self.name()}: input {name} is empty, expected shape {shape} "
+                                 "(CasADi would read an empty argument as zeros)")
+        return super().__call__(*args, **kwargs)
+
+
+def _numel(x):
+    """Number of entries of a casadi matrix or array-like (None when unknown)."""
+    if isinstance(x, (cs.SX, cs.MX, cs.DM)):
+        return x.numel()
+    try:
+        return np.size(x)
+    except Exception:  # (ragged or odd input: casadi decides)
+        return None
 
 
 class Functions:
@@ -63,11 +98,16 @@ class Functions:
 
     # ---------------------------------------------------------------- building blocks
 
-    def _function(self, name, inputs, output_name, build):
-        """casadi.Function `name` of SX symbols {input name: size}; build(*element lists) -> SX."""
+    def _function(self, label, inputs, output_name, build, frame=None, name_parts=None):
+        """Function computing `label` of SX symbols {input name: size}; build(*element lists) -> SX.
+
+        Its casadi name is function_name(*name_parts) (default: the label), valid for any robot name."""
         syms = [cs.SX.sym(n, size) for n, size in inputs]
         out = build(*[al.elements(s) for s in syms])
-        return cs.Function(name, syms, [out], [n for n, _ in inputs], [output_name], self.options)
+        f = Function(function_name(*(name_parts or (label,))), syms, [out], [n for n, _ in inputs], [output_name],
+                     self.options)
+        f.label, f.frame = label, frame
+        return f
 
     def _qva(self, third="a"):
         return [("q", self.nq), ("v", self.nv), (third, self.nv)]
@@ -116,7 +156,8 @@ class Functions:
                 return al.column(algorithm(m, Data(m), q, v, x, fext))
 
             inputs = self._qva(third) + [(f"w_{k}", 6) for k in range(len(frames))]
-            self._frame_functions[key] = self._function(name, inputs, output, build)
+            label = f"{name}({list(frames)!r})"
+            self._frame_functions[key] = self._function(label, inputs, output, build, name_parts=(name, *frames))
         return self._frame_functions[key]
 
     def rnea_with_forces(self, frames) -> cs.Function:
@@ -166,7 +207,8 @@ class Functions:
                 forward_kinematics(m, data, q)
                 return al.matrix(frame_pose(m, data, frame))
 
-            self._frame_functions[key] = self._function(f"frame_pose_{frame}", [("q", self.nq)], "T", build)
+            self._frame_functions[key] = self._function(
+                f"frame_pose({frame!r})", [("q", self.nq)], "T", build, frame, ("frame_pose", frame))
         return self._frame_functions[key]
 
     def frame_jacobian(self, frame: str, reference: str = "world_aligned") -> cs.Function:
@@ -186,7 +228,10 @@ class Functions:
                 forward_kinematics(m, data, q)
                 return al.matrix(frame_jacobian(m, data, frame, reference))
 
-            self._frame_functions[key] = self._function(f"frame_jacobian_{frame}", [("q", self.nq)], "J", build)
+            label = f"frame_jacobian({frame!r}, {reference!r})"
+            self._frame_functions[key] = self._function(
+                label, [("q", self.nq)], "J", build, frame,
+                ("frame_jacobian", frame) + (() if reference == "world_aligned" else (reference,)))
         return self._frame_functions[key]
 
     # ---------------------------------------------------------------- independent derivation
@@ -196,7 +241,9 @@ class Functions:
         """(q, v, a) -> tau from the Euler-Lagrange equations of L = 1/2 v^T M(q) v - U(q), by AD."""
         syms = [cs.SX.sym(n, size) for n, size in self._qva()]
         tau = euler_lagrange(self.model, *syms)
-        return cs.Function("euler_lagrange", syms, [tau], ["q", "v", "a"], ["tau"], self.options)
+        f = Function("euler_lagrange", syms, [tau], ["q", "v", "a"], ["tau"], self.options)
+        f.label = "euler_lagrange"
+        return f
 
 
 _cache: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
