@@ -73,6 +73,10 @@ def test_simulate_batch_names_the_first_failing_rollout(arm):
         pyoptc.simulate_batch(arm, q0, dt=1e-3, steps=5, torque=tau, threads=4)
 
 
+SANITIZED = "san" in os.environ.get("LD_PRELOAD", "")  # (ASan / TSan reserve terabytes of address space)
+
+
+@pytest.mark.skipif(SANITIZED, reason="an address-space limit cannot be set under a sanitizer")
 def test_simulate_batch_survives_when_threads_cannot_be_created():
     # 2000 threads in 3 GiB of address space: some cannot start; the others do all the work.
     proc = run_isolated("""
@@ -89,6 +93,7 @@ def test_simulate_batch_survives_when_threads_cannot_be_created():
     assert "survived" in proc.stdout
 
 
+@pytest.mark.skipif(SANITIZED, reason="a sanitizer's allocator changes the memory counted")
 def test_simulate_batch_peak_memory_is_about_the_output():
     # Results are written into the returned arrays: the peak is the output plus small change
     # (it was ~3.3x the output with per-rollout buffers copied at the end).

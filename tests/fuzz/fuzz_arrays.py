@@ -117,7 +117,23 @@ def _calls(model, frame):
         "PD": (lambda q, kp: driven(pyoptc.control.PD(model, q, kp=kp)), (nq, nv)),
         "ComputedTorque": (lambda q, a: driven(pyoptc.control.ComputedTorque(model, q, a_ref=a)), (nq, nv)),
         "copy_with": (lambda d, g: model.copy_with(damping=d, gravity=g).damping, (nv, 3)),
+        "add_link": (lambda axis, com, inertia: _built(axis, com, inertia), (3, 3, 3)),
+        "symbolic_rnea": (lambda q, v, a: _symbolic().rnea(model, q, v, a), (nq, nv, nv)),
+        "symbolic_frame_pose": (lambda q: _symbolic().frame_pose(model, q, frame), (nq,)),
     }
+
+
+def _symbolic():
+    import pyoptc.symbolic
+
+    return pyoptc.symbolic
+
+
+def _built(axis, com, inertia):
+    b = pyoptc.ModelBuilder()
+    b.add_link("l", parent="base", joint="revolute", axis=axis, com=com, mass=1.0, inertia=inertia)
+    m = b.build()
+    return np.concatenate([pyoptc.crba(m, [0.3]).ravel(), pyoptc.rnea(m, [0.3], [0.1], [0.2])])
 
 
 def _finding(kind, name, args, detail):
