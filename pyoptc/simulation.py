@@ -107,7 +107,11 @@ def simulate_batch(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, 
     """Many rollouts in one C++ call, spread over `threads` threads (0: all cores), GIL released.
 
     q0 (B, nq) and/or v0 (B, nv) (a 1-D one is shared); torque None, (nv,), (steps, nv) shared,
-    or (B, steps, nv) one sequence per rollout. Returns arrays with a leading axis B.
+    or (B, steps, nv) one sequence per rollout. Returns arrays with a leading axis B (B = 0:
+    empty arrays of shape (0, steps + 1, n)), written in place by C++ (no per-rollout copies).
+    threads: at most min(threads, B) are used, fewer if the system cannot start more; a Python
+    controller runs on one (it may call pyoptc itself). A failing rollout raises ValueError
+    "rollout b: ..." naming the first one by index.
     """
     if method not in METHODS:
         raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
