@@ -80,15 +80,16 @@ def _canonical(x):
     """The same values as plain float64 (None when they have no float64 meaning)."""
     if x is None:  # (an optional argument's default)
         return x
+    if isinstance(x, np.ndarray) and x.dtype.kind == "c":
+        return None if np.any(x.imag != 0) else np.array(x.real, dtype=np.float64, order="C")
+    if isinstance(x, np.ndarray) and x.dtype.kind in "MmOUS" and x.size:
+        return None
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("error")
-            a = np.array(x, dtype=np.float64)
+            return np.array(x, dtype=np.float64, order="C")
     except Exception:
         return None
-    if isinstance(x, np.ndarray) and x.dtype.kind in "cMmOUS" and x.size:
-        return None
-    return np.ascontiguousarray(a)
 
 
 def _calls(model, frame):
@@ -160,7 +161,12 @@ def TestOneInput(data):
     calls = _calls(model, model.frame_names[-1])
     name = fdp.PickValueInList(sorted(calls))
     function, sizes = calls[name]
+    if name == "copy_with" and model.nv == 0:  # (known segfault, fixed in expose_model.cpp by the other
+        return                                 #  half of issue 10: repro hardening/copy_with_zero_dof.py)
     args = [_array(fdp, n) for n in sizes]
+    if os.environ.get("FUZZ_VERBOSE"):  # (replaying a crash: what is about to be called)
+        print(name, model, [(type(a).__name__, getattr(a, "dtype", ""), np.shape(a) if not isinstance(a, object.__class__) else "")
+                            for a in args], file=sys.stderr, flush=True)
     try:
         got = function(*args)
     except (ValueError, TypeError):
