@@ -11,6 +11,12 @@ endif()
 option(PYOPTC_NATIVE "Optimize for this machine's CPU (-march=native)" ON)
 option(PYOPTC_PYTHON "Build the Python extension pyoptc._core" ON)
 option(PYOPTC_BUILD_TESTS "Build the C++ test executable (doctest) and register it with CTest" OFF)
+# Checked build for the test suite, e.g. -DPYOPTC_SANITIZE=address,undefined (or thread); README, "Sanitizers".
+set(PYOPTC_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list; empty: none")
+if(PYOPTC_SANITIZE)
+  add_compile_options(-fsanitize=${PYOPTC_SANITIZE} -fno-omit-frame-pointer -D_GLIBCXX_ASSERTIONS)
+  add_link_options(-fsanitize=${PYOPTC_SANITIZE})
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(urdfdom REQUIRED)
