@@ -208,8 +208,8 @@ def test_controller_and_saturation_rules_are_the_librarys(arm):
     free = pyoptc.Model.from_urdf('<robot name="r"><link name="a"/><link name="b"><inertial><mass value="1"/>'
                                   '<inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>'
                                   '<joint name="j" type="continuous"><parent link="a"/><child link="b"/></joint></robot>')
-    with pytest.raises(ValueError, match="saturate=True needs a finite effort limit > 0 on joint 'j'"):
-        pyoptc.simulate(free, [0.0], dt=1e-3, steps=3, saturate=True)
+    unclipped = pyoptc.simulate(free, [0.0], dt=1e-3, steps=3, torque=[1e6], saturate=True)  # no limit: none applied
+    np.testing.assert_array_equal(unclipped.tau[:, 0], 1e6)
 
 
 # ------------------------------------------------------------------ threads

@@ -1,5 +1,6 @@
 #pragma once
 // Checked conversion of Python inputs to float64 arrays (the validation boundary).
+#include <numeric>
 #include <string>
 
 #include <pybind11/numpy.h>
@@ -38,5 +39,22 @@ Eigen::VectorXd to_vector(const py::handle& x, const std::string& name, long n);
 Vec3 to_vec3(const py::handle& x, const std::string& name);
 Mat3 to_mat3(const py::handle& x, const std::string& name);
 Eigen::Matrix4d to_mat4(const py::handle& x, const std::string& name);
+
+// Output of shape `shape` (or (N, *shape) for a batch, evaluated with the GIL released); f(i, out)
+// fills item i (C order).
+template <class F>
+inline py::array_t<double> evaluate(long N, std::vector<py::ssize_t> shape, F&& f) {
+  const auto size = std::accumulate(shape.begin(), shape.end(), py::ssize_t{1}, std::multiplies<>());
+  if (N >= 0) shape.insert(shape.begin(), N);
+  py::array_t<double> out(shape);
+  double* p = out.mutable_data();
+  if (N < 0) {
+    f(0, p);
+  } else {
+    py::gil_scoped_release release;
+    for (long i = 0; i < N; ++i) f(i, p + i * size);
+  }
+  return out;
+}
 
 }  // namespace pyoptc::bind

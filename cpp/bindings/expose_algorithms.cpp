@@ -16,22 +16,6 @@ namespace pyoptc::bind {
 // Every function converts all of its arguments first, then takes a Workspace (data.hpp) for the
 // computation: a nested call (an argument whose conversion calls back in) gets its own.
 
-// Output of shape `shape` (or (N, *shape) for a batch); f(i, out) fills row i.
-template <class F>
-static py::array_t<double> evaluate(long N, std::vector<py::ssize_t> shape, F&& f) {
-  const auto size = std::accumulate(shape.begin(), shape.end(), py::ssize_t{1}, std::multiplies<>());
-  if (N >= 0) shape.insert(shape.begin(), N);
-  py::array_t<double> out(shape);
-  double* p = out.mutable_data();
-  if (N < 0) {
-    f(0, p);
-  } else {
-    py::gil_scoped_release release;
-    for (long i = 0; i < N; ++i) f(i, p + i * size);
-  }
-  return out;
-}
-
 using VecMap = Eigen::Map<Eigen::VectorXd>;
 
 // {frame: wrench [f; n] in that frame} -> per-body forces in data.fext; nullptr if none.

@@ -15,34 +15,12 @@ namespace pyoptc::bind {
 
 namespace {
 
-struct Workspace {
-  Data data;
-  CoriolisData cd;
+// The buffers of one call, lent by the thread's pools (data.hpp): a nested call gets its own.
+struct Buffers {
+  Workspace data;
+  Lent<CoriolisData> cd;
+  explicit Buffers(const Model& model) : data(model), cd(model) {}
 };
-
-// One workspace per thread: calls allocate nothing and threads never share buffers.
-Workspace& workspace(const Model& model) {
-  thread_local Workspace w;
-  w.data.resize(model);
-  w.cd.resize(model);
-  return w;
-}
-
-// Output of shape `shape` (or (N, *shape) for a batch); f(i, out) fills item i (C order).
-template <class F>
-py::array_t<double> evaluate(long N, std::vector<py::ssize_t> shape, F&& f) {
-  const auto size = std::accumulate(shape.begin(), shape.end(), py::ssize_t{1}, std::multiplies<>());
-  if (N >= 0) shape.insert(shape.begin(), N);
-  py::array_t<double> out(shape);
-  double* p = out.mutable_data();
-  if (N < 0) {
-    f(0, p);
-  } else {
-    py::gil_scoped_release release;
-    for (long i = 0; i < N; ++i) f(i, p + i * size);
-  }
-  return out;
-}
 
 using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using RowMap = Eigen::Map<RowMajor>;
@@ -86,11 +64,11 @@ void expose_analysis(py::module_& m) {
         const Input Q = to_input(q, "q", model.nq, true), V = to_input(v, "v", model.nv, true);
         check_configuration(model, Q);
         const long N = batch_size({&Q, &V});
-        Workspace& w = workspace(model);
+        Buffers w(model);
         const long n = model.nv;
         return evaluate(N, {n, n}, [&](long i, double* out) {
-          coriolis_matrix(model, w.data, w.cd, Q.row(i), V.row(i), w.cd.C);
-          RowMap(out, n, n) = w.cd.C;
+          coriolis_matrix(model, *w.data, *w.cd, Q.row(i), V.row(i), w.cd->C);
+          RowMap(out, n, n) = w.cd->C;
         });
       },
       py::arg("model"), py::arg("q"), py::arg("v"),
@@ -107,11 +85,11 @@ returns (nv, nv) or (N, nv, nv) [N m s].)doc");
       [](const Model& model, const py::handle& q) {
         const Input Q = to_input(q, "q", model.nq, true);
         check_configuration(model, Q);
-        Workspace& w = workspace(model);
+        Buffers w(model);
         const long n = model.nv, np = n * (n - 1) / 2;
         Eigen::MatrixXd B(n, np), Cc(n, n);
         return evaluate(Q.batch, {n, np}, [&](long i, double* out) {
-          coriolis_coefficients(model, w.data, w.cd, Q.row(i), B, Cc);
+          coriolis_coefficients(model, *w.data, *w.cd, Q.row(i), B, Cc);
           RowMap(out, n, np) = B;
         });
       },
@@ -126,11 +104,11 @@ B[v v] + centrifugal_coefficients(q)[v^2] = coriolis_matrix(q, v) v for every v.
       [](const Model& model, const py::handle& q) {
         const Input Q = to_input(q, "q", model.nq, true);
         check_configuration(model, Q);
-        Workspace& w = workspace(model);
+        Buffers w(model);
         const long n = model.nv, np = n * (n - 1) / 2;
         Eigen::MatrixXd B(n, np), Cc(n, n);
         return evaluate(Q.batch, {n, n}, [&](long i, double* out) {
-          coriolis_coefficients(model, w.data, w.cd, Q.row(i), B, Cc);
+          coriolis_coefficients(model, *w.data, *w.cd, Q.row(i), B, Cc);
           RowMap(out, n, n) = Cc;
         });
       },
@@ -177,9 +155,9 @@ condition: condition number of J M^-1 J^T.)doc")
         const std::vector<int> rows = parse_part(part);
         const Input Q = to_input(q, "q", model.nq, false), V = to_input(v, "v", model.nv, false);
         check_configuration(model, Q);
-        Workspace& w = workspace(model);
+        Buffers w(model);
         OperationalSpace out;
-        operational_space(model, w.data, w.cd, Q.row(0), V.row(0), f, ref, rows, damping, out);
+        operational_space(model, *w.data, *w.cd, Q.row(0), V.row(0), f, ref, rows, damping, out);
         return out;
       },
       py::arg("model"), py::arg("q"), py::arg("v"), py::arg("frame"), py::arg("reference") = "world_aligned",

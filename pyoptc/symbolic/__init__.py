@@ -25,6 +25,7 @@ from __future__ import annotations
 import casadi as cs
 import numpy as np
 
+from .aba import check_mass_matrix
 from .functions import Functions, functions
 from .kinematics import REFERENCES  # noqa: F401  ("world_aligned", "local", "world")
 from .model import SymbolicModel
@@ -55,6 +56,8 @@ def _argument(x, name, n):
         if x.shape not in ((n, 1), (1, n)):
             raise ValueError(f"{name} has shape {x.shape}, expected ({n}, 1)")
         return x
+    if np.iscomplexobj(x):
+        raise ValueError(f"{name} is complex: give real numbers (the imaginary part would be dropped)")
     try:
         arr = np.asarray(x, dtype=float)
     except (TypeError, ValueError):
@@ -99,9 +102,12 @@ def rnea(model, q, v, a, fext=None):
 def aba(model, q, v, tau, fext=None):
     """Forward dynamics a (nv,) = M(q)^-1 (tau - C(q, v) v - g(q) + sum J^T fext), O(n).
 
-    q (nq,), v (nv,), tau (nv,); fext as in rnea."""
+    q (nq,), v (nv,), tau (nv,); fext as in rnea. Numeric inputs at a singular mass matrix raise
+    the ValueError of the C++ aba (naming the joint, the same pivot test); a symbolic graph cannot."""
     fns = functions(model)
     args = [_argument(q, "q", fns.nq), _argument(v, "v", fns.nv), _argument(tau, "tau", fns.nv)]
+    if not any(isinstance(x, _SYMBOLIC) for x in args):
+        check_mass_matrix(fns.model, args[0])
     if fext:
         frames, wrenches = _wrenches(fns, fext)
         return _call(fns.aba_with_forces(frames), args + wrenches, (fns.nv,))

@@ -288,9 +288,10 @@ class Functions:
             m = self.model
             q, v = cs.SX.sym("q", self.nq), cs.SX.sym("v", self.nv)
             outs = operational_space(m, Data(m), al.elements(q), al.elements(v), frame, reference, rows, damping)
-            self._frame_functions[key] = cs.Function(
-                f"operational_space_{frame}", [q, v], list(outs), ["q", "v"], ["Mx", "Vx", "Gx", "J", "Jdot_v"],
-                self.options)
+            f = Function(function_name("operational_space", frame), [q, v], list(outs), ["q", "v"],
+                         ["Mx", "Vx", "Gx", "J", "Jdot_v"], self.options)
+            f.label, f.frame = f"operational_space({frame!r})", frame
+            self._frame_functions[key] = f
         return self._frame_functions[key]
 
 

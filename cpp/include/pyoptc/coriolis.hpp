@@ -11,6 +11,8 @@ namespace pyoptc {
 
 // Workspace of the Coriolis recursions (one per thread, like Data), all in world coordinates.
 struct CoriolisData {
+  explicit CoriolisData(const Model& model) { resize(model); }
+
   std::vector<Motion> s, sdot;  // per dof: column of the world Jacobian J_k and of dJ_k/dt = v_i x J_k
   std::vector<Motion> v;        // per body: spatial velocity (at the world origin)
   std::vector<Motion> adot;     // per body: spatial acceleration at a = 0, dJ/dt v (operational_space)

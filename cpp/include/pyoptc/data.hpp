@@ -14,9 +14,6 @@
 namespace pyoptc {
 
 struct Data {
-  Data() = default;
-  explicit Data(const Model& model) { resize(model); }
-
   std::vector<Transform> Xup;   // parent body -> body i
   std::vector<Transform> X0;    // world -> body i
   std::vector<Motion> v, a, c;  // body velocity, acceleration, velocity-product acceleration
@@ -61,37 +58,42 @@ inline bool fits(const Model& model, const Data& data, std::initializer_list<std
   return data.fits(model);
 }
 
-// A Data for one call, lent by the calling thread's pool and given back when it goes out of
-// scope. Nested calls hold different ones; the pool grows to the deepest nesting seen.
-class Workspace {
+// A buffer T (a Data, or any per-model workspace with T(model) and resize(model)) for one call,
+// lent by the calling thread's pool and given back when it goes out of scope. Nested calls hold
+// different ones; the pool grows to the deepest nesting seen.
+template <class T>
+class Lent {
  public:
-  explicit Workspace(const Model& model) {
+  explicit Lent(const Model& model) {
     auto& idle = pool();
     if (idle.empty()) {
-      data_ = std::make_unique<Data>(model);
+      data_ = std::make_unique<T>(model);
     } else {
       data_ = std::move(idle.back());
       idle.pop_back();
       data_->resize(model);
     }
   }
-  ~Workspace() {
+  ~Lent() {
     try {
       pool().push_back(std::move(data_));
     } catch (...) {  // (no memory to keep it: it is freed instead)
     }
   }
-  Workspace(const Workspace&) = delete;
-  Workspace& operator=(const Workspace&) = delete;
-  Data& operator*() const { return *data_; }
-  Data* operator->() const { return data_.get(); }
+  Lent(const Lent&) = delete;
+  Lent& operator=(const Lent&) = delete;
+  T& operator*() const { return *data_; }
+  T* operator->() const { return data_.get(); }
 
  private:
-  static std::vector<std::unique_ptr<Data>>& pool() {
-    thread_local std::vector<std::unique_ptr<Data>> idle;
+  static std::vector<std::unique_ptr<T>>& pool() {
+    thread_local std::vector<std::unique_ptr<T>> idle;
     return idle;
   }
-  std::unique_ptr<Data> data_;
+  std::unique_ptr<T> data_;
 };
+
+// The algorithms' workspace for one call.
+using Workspace = Lent<Data>;
 
 }  // namespace pyoptc
