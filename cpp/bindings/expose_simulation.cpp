@@ -156,7 +156,7 @@ v_ref / a_ref / tau_ref (nv,) or (steps + 1, nv); kp, kd (nv,) or scalars [1/s^2
         const Input Q = to_input(q0, "q0", model.nq, false), V = to_input(v0, "v0", model.nv, false);
         check_configuration(model, Q);
         const SimulationOptions opt = options(dt, steps, method, saturate, rtol, atol, energy);
-        check_options(model, opt);
+        check_options(opt);
         const auto source = make_source(model, torque, controller, interpolation, dt);
         const long K1 = long(opt.steps) + 1;
         py::array_t<double> q({K1, long(model.nq)}), v({K1, long(model.nv)}), a({K1, long(model.nv)}),
@@ -186,7 +186,7 @@ v_ref / a_ref / tau_ref (nv,) or (steps + 1, nv); kp, kd (nv,) or scalars [1/s^2
         check_configuration(model, Q);
         long B = batch_size({&Q, &V});
         const SimulationOptions opt = options(dt, steps, method, saturate, rtol, atol, energy);
-        check_options(model, opt);
+        check_options(opt);
         // torque: None, (nv,), (steps, nv) shared by all rollouts, or (B, steps, nv) one per rollout.
         std::vector<std::shared_ptr<const TorqueSource>> sources;
         if (!torque.is_none() && py::array(torque).ndim() == 3) {

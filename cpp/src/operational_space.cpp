@@ -25,6 +25,8 @@ namespace pyoptc {
 void operational_space(const Model& model, Data& data, CoriolisData& cd, const ConstVec& q, const ConstVec& v,
                        int frame, Reference reference, const std::vector<int>& rows, double damping,
                        OperationalSpace& out) {
+  assert(fits(model, data, {{q.size(), model.nq}, {v.size(), model.nv}}) && frame >= 0 &&
+         frame < int(model.frames.size()));
   if (reference == Reference::world)
     throw InvalidArgument("operational_space: reference must be world_aligned or local (the task acceleration "
                           "is the classical acceleration of the frame origin)");

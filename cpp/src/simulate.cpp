@@ -63,7 +63,7 @@ struct StepTorque {
 
 }  // namespace
 
-void check_options(const Model& model, const SimulationOptions& o) {
+void check_options(const SimulationOptions& o) {
   if (!(o.dt > 0) || !std::isfinite(o.dt))
     throw InvalidArgument("dt must be a positive number of seconds, got " + std::to_string(o.dt));
   if (o.steps < 1) throw InvalidArgument("steps must be >= 1, got " + std::to_string(o.steps));
@@ -90,7 +90,7 @@ Trajectory SimulationResult::view() {
 void simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const TorqueSource& source,
               const SimulationOptions& opt, SimulationResult& out) {
   const long K1 = long(opt.steps) + 1;
-  check_options(model, opt);
+  check_options(opt);
   out.t = Vec::LinSpaced(K1, 0.0, opt.steps * opt.dt);
   out.q.resize(K1, model.nq), out.v.resize(K1, model.nv), out.a.resize(K1, model.nv), out.tau.resize(K1, model.nv);
   out.energy.resize(K1);
@@ -102,7 +102,7 @@ long simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const 
   assert(q0.size() == model.nq && v0.size() == model.nv && out.q.rows() == opt.steps + 1 &&
          out.q.cols() == model.nq && out.v.cols() == model.nv && out.a.cols() == model.nv &&
          out.tau.cols() == model.nv && out.energy.size() == opt.steps + 1);
-  check_options(model, opt);
+  check_options(opt);
   source.check(model, opt.steps);
   Workspace workspace(model);  // (calls made by the source, e.g. a Python controller, get their own)
   Data& data = *workspace;
@@ -229,7 +229,7 @@ void simulate_batch(const Model& model, long B, const Eigen::Ref<const RowMatrix
   if (B == 0) return;
   if (sources.size() != 1 && long(sources.size()) != B)
     throw InvalidArgument("simulate_batch: one torque source, or one per rollout (" + std::to_string(B) + ")");
-  check_options(model, opt);
+  check_options(opt);
   bool thread_safe = true;
   for (const auto& s : sources) {
     if (!s) throw InvalidArgument("simulate_batch: a torque source is missing");

@@ -22,7 +22,7 @@ struct SimulationOptions {
 };
 
 // Throws InvalidArgument unless dt > 0 is finite, steps >= 1, rtol, atol > 0.
-void check_options(const Model& model, const SimulationOptions& options);
+void check_options(const SimulationOptions& options);
 
 // tau clipped to +-effort_limit on an actuated joint (an infinite limit, or 0 — a URDF effort
 // attribute left out, as pyoptc.ocp reads it — clips nothing), to 0 on a passive joint (no
