@@ -199,3 +199,20 @@ def test_compiled_library_is_built_inside_the_cache_folder(tmp_path, monkeypatch
     sol = rest_to_rest(N=3).solve(method="trapezoidal", compile=True, cache_dir=tmp_path)
     assert sol.success and len(seen) == 1 and seen[0][0] == seen[0][1] == tmp_path.resolve()
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".build-")] == []
+
+
+@pytest.mark.parametrize("name", ["link_1.0", "arm__ee", "arm::ee", "2nd link"])
+def test_odd_frame_names_and_constant_constraints(name):
+    """bug1: a frame goal on a link whose name CasADi would refuse, and whose origin sits on the joint
+    axis (its position does not depend on q: a constraint with an empty Jacobian), plus a tip goal."""
+    b = pyoptc.ModelBuilder()
+    b.add_link(name, parent="base", joint="revolute", axis=[0, 0, 1], mass=1.0, com=[0.5, 0, 0],
+               inertia=np.diag([0.01, 0.1, 0.1]), lower=-3, upper=3, effort=50, velocity=5)
+    b.add_link("tip", parent=name, joint="fixed", xyz=[1, 0, 0])
+    m = b.build()
+    sol = Problem(m, N=10, T=1.0).start([0.0]).goal(frame=name, position=[0, 0, 0]).minimize_effort().solve()
+    assert sol.success
+    target = [np.cos(0.5), np.sin(0.5), 0.0]
+    sol = Problem(m, N=10, T=1.0).start([0.0]).goal(frame="tip", position=target).minimize_effort().solve()
+    assert sol.success and abs(sol.q[-1, 0] - 0.5) < 1e-8
+    assert np.allclose(pyoptc.frame_pose(m, sol.q[-1], "tip")[:3, 3], target, atol=1e-8)

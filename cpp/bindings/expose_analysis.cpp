@@ -80,42 +80,30 @@ is not part of C (it is its own term: nonlinear_effects = C v + g + friction the
 adds nothing. O(n d) recursion (d: tree depth). q (nq,), v (nv,) [rad/s | m/s], or (N, nq), (N, nv):
 returns (nv, nv) or (N, nv, nv) [N m s].)doc");
 
-  m.def(
-      "coriolis_coefficients",
-      [](const Model& model, const py::handle& q) {
-        const Input Q = to_input(q, "q", model.nq, true);
-        check_configuration(model, Q);
-        Buffers w(model);
-        const long n = model.nv, np = n * (n - 1) / 2;
-        Eigen::MatrixXd B(n, np), Cc(n, n);
-        return evaluate(Q.batch, {n, np}, [&](long i, double* out) {
-          coriolis_coefficients(model, *w.data, *w.cd, Q.row(i), B, Cc);
-          RowMap(out, n, np) = B;
-        });
-      },
-      py::arg("model"), py::arg("q"),
-      R"doc(Coriolis coefficients B(q) (nv, nv(nv-1)/2) of the configuration-space equation
+  // Both tables come from one pass (coriolis_coefficients); each binding returns one of them.
+  const auto coefficients = [](bool centrifugal) {
+    return [centrifugal](const Model& model, const py::handle& q) {
+      const Input Q = to_input(q, "q", model.nq, true);
+      check_configuration(model, Q);
+      Buffers w(model);
+      const long n = model.nv, np = n * (n - 1) / 2;
+      Eigen::MatrixXd B(n, np), Cc(n, n);
+      return evaluate(Q.batch, {n, centrifugal ? n : np}, [&](long i, double* out) {
+        coriolis_coefficients(model, *w.data, *w.cd, Q.row(i), B, Cc);
+        if (centrifugal) RowMap(out, n, n) = Cc;
+        else RowMap(out, n, np) = B;
+      });
+    };
+  };
+  m.def("coriolis_coefficients", coefficients(false), py::arg("model"), py::arg("q"),
+        R"doc(Coriolis coefficients B(q) (nv, nv(nv-1)/2) of the configuration-space equation
 M(q) a + B(q)[v v] + Cc(q)[v^2] + g(q) = tau (Craig 3rd ed. sec. 6.8), on the velocity products
 [v0 v1, v0 v2, ..., v0 v(n-1), v1 v2, ..., v(n-2) v(n-1)] (row-major upper triangle, j < k).
-B[v v] + centrifugal_coefficients(q)[v^2] = coriolis_matrix(q, v) v for every v. (N, nq) -> (N, nv, nv(nv-1)/2).)doc");
-
-  m.def(
-      "centrifugal_coefficients",
-      [](const Model& model, const py::handle& q) {
-        const Input Q = to_input(q, "q", model.nq, true);
-        check_configuration(model, Q);
-        Buffers w(model);
-        const long n = model.nv, np = n * (n - 1) / 2;
-        Eigen::MatrixXd B(n, np), Cc(n, n);
-        return evaluate(Q.batch, {n, n}, [&](long i, double* out) {
-          coriolis_coefficients(model, *w.data, *w.cd, Q.row(i), B, Cc);
-          RowMap(out, n, n) = Cc;
-        });
-      },
-      py::arg("model"), py::arg("q"),
-      R"doc(Centrifugal coefficients Cc(q) (nv, nv) of M a + B[v v] + Cc[v^2] + g = tau, on
+B[v v] + centrifugal_coefficients(q)[v^2] = coriolis_matrix(q, v) v for every v. (N, nq) -> (N, nv, nv(nv-1)/2).)doc"));
+  m.def("centrifugal_coefficients", coefficients(true), py::arg("model"), py::arg("q"),
+        R"doc(Centrifugal coefficients Cc(q) (nv, nv) of M a + B[v v] + Cc[v^2] + g = tau, on
 [v0^2, v1^2, ..., v(n-1)^2]: Cc[:, j] = C(q, e_j) e_j (Christoffel symbols Gamma_ijj).
-(N, nq) -> (N, nv, nv).)doc");
+(N, nq) -> (N, nv, nv).)doc"));
 
   m.def(
       "joint_friction_torque",

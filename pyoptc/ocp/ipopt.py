@@ -92,7 +92,8 @@ def create_solver(name: str, nlp: dict, options_: dict) -> cs.Function:
     try:
         with _LOCK, contextlib.redirect_stdout(text):
             return cs.nlpsol(name, "ipopt", nlp, options_)
-    except RuntimeError as error:
+    except RuntimeError:
         said = [line.strip() for line in text.getvalue().splitlines() if line.strip()]
-        detail = "; ".join(said[:4]) or str(error).splitlines()[-1]
-        raise ValueError(f"IPOPT refused its options: {detail}") from None
+        if not said:  # not IPOPT's complaint about an option: CasADi's own error, as it is
+            raise
+        raise ValueError(f"IPOPT refused its options: {'; '.join(said[:4])}") from None

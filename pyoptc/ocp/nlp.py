@@ -46,6 +46,13 @@ class Piece:
         return self.x_index.shape[0]
 
 
+def _triplet(sparsity: cs.Sparsity) -> tuple[np.ndarray, np.ndarray]:
+    """(rows, columns) int arrays of a sparsity's nonzeros (empty ones too: a constraint that does
+    not depend on the decision variables, e.g. the position of a frame on a joint axis)."""
+    rows, cols = sparsity.get_triplet()
+    return np.asarray(rows, dtype=np.int64), np.asarray(cols, dtype=np.int64)
+
+
 def _sx_function(function: cs.Function) -> cs.Function:
     """The SX form of a piece function (its derivatives are taken on SX)."""
     return function if function.is_a("SXFunction") else function.expand()
@@ -125,6 +132,7 @@ class BlockNLP:
             return cs.horzcat(*[function(*[a[:, k] if a.shape[1] == n else a for a in args]) for k in range(n)])
 
         g = cs.vertcat(*[cs.vec(apply(c.function, c)) for c in self.constraints]) if self.constraints else cs.MX(0, 1)
+        g = cs.densify(g)  # (a constraint may be structurally zero, e.g. a frame on a joint axis; IPOPT wants g dense)
         f = sum((cs.sum2(apply(o.function, o)) for o in self.objectives), cs.MX(0))
         out = {"nlp": {"x": x, "p": p, "f": f, "g": g}}
         if not derivatives:
@@ -135,7 +143,7 @@ class BlockNLP:
         for c in self.constraints:
             jac, sp = self._jacobian(c.function)
             J = apply(jac, c)  # (nnz, instances)
-            r, k = np.array(sp.get_triplet())
+            r, k = _triplet(sp)
             rows.append(c.rows[:, r].ravel())  # instance-major, like vec(J)
             cols.append(c.x_index[:, k].ravel())
             values.append(cs.vec(J))
@@ -150,7 +158,7 @@ class BlockNLP:
             lam = cs.reshape(lam_g[piece.rows.ravel().tolist()], piece.rows.shape[1], piece.instances) \
                 if weight is None else weight
             H = apply(hess, piece, lam)
-            r, k = np.array(sp.get_triplet())
+            r, k = _triplet(sp)
             gr, gc = piece.x_index[:, r].ravel(), piece.x_index[:, k].ravel()
             rows.append(np.minimum(gr, gc))
             cols.append(np.maximum(gr, gc))
@@ -164,7 +172,7 @@ class BlockNLP:
             if sp.nnz() == 0:
                 continue
             G = apply(grad, o)
-            _, k = np.array(sp.get_triplet())
+            _, k = _triplet(sp)
             rows.append(o.x_index[:, k].ravel())
             values.append(cs.vec(G))
         grad_f = cs.densify(self._scatter(rows, [np.zeros_like(r) for r in rows], values, self.n_x, 1,
