@@ -17,11 +17,11 @@ import os
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
+from timing import best_time
 
 import pyoptc
 
@@ -30,17 +30,6 @@ from conftest import robot_pair  # noqa: E402
 
 ROBOTS = {"ur5": "tool0", "panda": "panda_hand", "talos": "gripper_left_base_link"}
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-
-
-def best_time(f, repeat: int = 5, number: int = 1000) -> float:
-    """Best of `repeat` rounds, seconds per call."""
-    best = np.inf
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        for _ in range(number):
-            f()
-        best = min(best, (time.perf_counter() - t0) / number)
-    return best
 
 
 def pin_operational_space(pm, pd, fid, q, v):

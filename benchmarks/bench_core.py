@@ -14,11 +14,11 @@ import os
 import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
+from timing import best_time
 
 import pyoptc
 
@@ -30,17 +30,6 @@ ROBOTS = {
     "panda": ("panda_description/urdf/panda.urdf", False),
     "talos": ("talos_data/robots/talos_reduced.urdf", True),
 }
-
-
-def best_time(f, repeat: int = 5, number: int = 2000) -> float:
-    """Best of `repeat` rounds, seconds per call."""
-    best = np.inf
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        for _ in range(number):
-            f()
-        best = min(best, (time.perf_counter() - t0) / number)
-    return best
 
 
 def states(model: pyoptc.Model, pm, n: int, rng):
