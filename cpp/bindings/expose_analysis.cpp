@@ -99,11 +99,11 @@ returns (nv, nv) or (N, nv, nv) [N m s].)doc");
         R"doc(Coriolis coefficients B(q) (nv, nv(nv-1)/2) of the configuration-space equation
 M(q) a + B(q)[v v] + Cc(q)[v^2] + g(q) = tau (Craig 3rd ed. sec. 6.8), on the velocity products
 [v0 v1, v0 v2, ..., v0 v(n-1), v1 v2, ..., v(n-2) v(n-1)] (row-major upper triangle, j < k).
-B[v v] + centrifugal_coefficients(q)[v^2] = coriolis_matrix(q, v) v for every v. (N, nq) -> (N, nv, nv(nv-1)/2).)doc"));
+B[v v] + centrifugal_coefficients(q)[v^2] = coriolis_matrix(q, v) v for every v. (N, nq) -> (N, nv, nv(nv-1)/2).)doc");
   m.def("centrifugal_coefficients", coefficients(true), py::arg("model"), py::arg("q"),
         R"doc(Centrifugal coefficients Cc(q) (nv, nv) of M a + B[v v] + Cc[v^2] + g = tau, on
 [v0^2, v1^2, ..., v(n-1)^2]: Cc[:, j] = C(q, e_j) e_j (Christoffel symbols Gamma_ijj).
-(N, nq) -> (N, nv, nv).)doc"));
+(N, nq) -> (N, nv, nv).)doc");
 
   m.def(
       "joint_friction_torque",
