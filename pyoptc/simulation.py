@@ -58,6 +58,9 @@ def _steps(dt: float, steps: Optional[int], t_final: Optional[float]) -> int:
         raise ValueError(f"dt must be a positive number of seconds, got {dt!r}")
     if not math.isfinite(t_final) or t_final <= 0:
         raise ValueError(f"t_final must be a positive number of seconds, got {t_final!r}")
+    if t_final / dt > 2**31 - 2:
+        raise ValueError(f"t_final / dt = {t_final / dt:.3g} steps is too many for one call (at most 2^31 - 2): "
+                         "raise dt or split the simulation")
     n = round(t_final / dt)
     if n < 1 or abs(n * dt - t_final) > 1e-9 * max(1.0, t_final):
         raise ValueError(f"t_final = {t_final} s is not a positive whole number of steps dt = {dt} s")

@@ -216,3 +216,12 @@ def test_odd_frame_names_and_constant_constraints(name):
     sol = Problem(m, N=10, T=1.0).start([0.0]).goal(frame="tip", position=target).minimize_effort().solve()
     assert sol.success and abs(sol.q[-1, 0] - 0.5) < 1e-8
     assert np.allclose(pyoptc.frame_pose(m, sol.q[-1], "tip")[:3, 3], target, atol=1e-8)
+
+
+def test_bounds_of_the_wrong_shape_and_too_many_steps_are_refused():
+    prob = rest_to_rest()
+    with pytest.raises(ValueError, match=r"q_min: expected a scalar or size 1, got shape \(1, 1, 2\)"):
+        prob.set_bounds(q_min=-np.ones((1, 1, 2)))
+    assert prob.set_bounds(q_min=[[-4.0]]).bounds.q_min.tolist() == [-4.0]
+    with pytest.raises(ValueError, match="too many for one call"):
+        pyoptc.simulate(slider(), [0.0], dt=1e-300, t_final=1.0)

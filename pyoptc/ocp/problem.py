@@ -72,7 +72,10 @@ def _bound_vector(value, size: int, what: str, nonnegative: bool) -> np.ndarray:
     except (TypeError, ValueError):
         raise ValueError(f"{what}: expected a number or {size} numbers, got {type(value).__name__} "
                          f"{value!r:.60}") from None
-    x = np.full(size, float(x)) if x.ndim == 0 else x.ravel()
+    if x.ndim == 0:
+        x = np.full(size, float(x))
+    elif x.shape in ((size, 1), (1, size)):
+        x = x.ravel()
     if x.shape != (size,):
         raise ValueError(f"{what}: expected a scalar or size {size}, got shape {np.shape(value)}")
     if np.any(np.isnan(x)):
