@@ -619,7 +619,7 @@ class Transcription:
             self._g_function = cs.Function("g", [self.nlp["x"], self.nlp["p"]], [self.nlp["g"]])
         g = np.asarray(self._g_function(x, args["p"]), dtype=float).ravel()
         excess = np.maximum(np.maximum(args["lbg"] - g, g - args["ubg"]), 0.0)
-        h, T, names = None, float(x[self.w_index["T"]][0, 0]), problem.joint_names
+        T, names = float(x[self.w_index["T"]][0, 0]), problem.joint_names
         h = T / self.N
         found = []  # (amount, text)
 
@@ -656,8 +656,7 @@ class Transcription:
                 elif kind == "orientation":
                     text = f"{what} orientation of {spec.target.frame} missed (residual {amount:.3g}) at {when(fraction * T)}"
                 else:
-                    unit = "" if kind == "v" else ""
-                    text = f"{what} {'velocity' if kind == 'v' else 'configuration'} missed by {amount:.3g}{unit} at " \
+                    text = f"{what} {'velocity' if kind == 'v' else 'configuration'} missed by {amount:.3g} at " \
                            f"{names[j]}, {when(fraction * T)}"
             found.append((amount, text))
         lbx, ubx = args["lbx"], args["ubx"]
