@@ -17,6 +17,13 @@ ipopt = solve - fun (IPOPT itself: linear algebra and bookkeeping) [s]; cost.
     .venv/bin/python benchmarks/bench_ocp.py                 # main table + levers
     .venv/bin/python benchmarks/bench_ocp.py --N 50 --no-levers
     .venv/bin/python benchmarks/bench_ocp.py --no-adam       # pyoptc rows only
+    .venv/bin/python benchmarks/bench_ocp.py --compile-only  # the compile-once-per-robot table only
+
+The compile table (compile=True, pyoptc.ocp.compiled: each kind of block compiled once per robot)
+starts from an empty cache: a first solve on the Panda (a new robot: everything compiles), a second
+with another N, a third with another N, horizon and goal (nothing compiles), then the compiled and the
+uncompiled solve times of the reach at the first N. Columns: compile = generating and compiling C [s]
+(0: all from the cache); build, it, solve, fun, ipopt as above.
 
 The machine is shared: compare rows of the same run, as ratios.
 """
@@ -45,10 +52,10 @@ DQ = np.array([0.8, 0.4, -0.5, 0.6, 0.3, -0.4, 0.5])
 T = 1.5
 
 
-def panda_problem(N: int) -> Problem:
+def panda_problem(N: int, horizon: float = T, goal=DQ) -> Problem:
     model = pyoptc.Model.from_urdf(str(PANDA))
-    prob = Problem(model, N=N, T=T, locked_joints={name: 0.0 for name in FINGERS})
-    return prob.start(Q0).goal(Q0 + DQ).minimize_effort()
+    prob = Problem(model, N=N, T=horizon, locked_joints={name: 0.0 for name in FINGERS})
+    return prob.start(Q0).goal(Q0 + goal).minimize_effort()
 
 
 def adam_dynamics() -> RobotDynamics:
@@ -73,10 +80,10 @@ def adam_dynamics() -> RobotDynamics:
     return RobotDynamics(n, n, forward, inverse, frame_pose)
 
 
-def run(N, method, form, dynamics=None, **options) -> dict:
+def run(N, method, form, dynamics=None, problem=None, **options) -> dict:
     """Build and solve once; the timings and results of one row."""
     ipopt = options.pop("ipopt_options", None)
-    prob = panda_problem(N)
+    prob = problem or panda_problem(N)
     started = time.perf_counter()
     tr = prob.transcribe(method, form, casadi_dynamics=dynamics, **options)
     tr.solver(ipopt_options=ipopt)
@@ -98,13 +105,38 @@ def row(label, r) -> str:
 HEADER = f"{'':34s} {'build':>7s} {'it':>4s} {'solve':>7s} {'fun':>7s} {'ipopt':>7s} {'cost':>12s}"
 
 
+def compile_table(N: int, forms, cache: str) -> None:
+    """Compile once per robot (see the module docstring), Hermite-Simpson, for each form."""
+    print(f"\nCompile once per robot: Panda reach, Hermite-Simpson, cache {cache} (empty at the start)\n")
+    print(f"{'':34s} {'compile':>7s}" + HEADER[34:])
+    for form in forms:
+        compiled = None
+        cases = [(f"{form} N={N} (new robot)", panda_problem(N)),
+                 (f"{form} N={2 * N} (another N)", panda_problem(2 * N)),
+                 (f"{form} N={N + 10}, T=2, other goal", panda_problem(N + 10, 2.0, -0.5 * DQ))]
+        for label, prob in cases:
+            r = run(prob.collocation.N, "hermite-simpson", form, problem=prob, compile=True, cache_dir=cache)
+            compiled = compiled or r
+            print(f"{label:34s} {r['compile']:7.2f}" + row("", r)[34:], flush=True)
+        plain = run(N, "hermite-simpson", form)
+        print(f"{f'{form} N={N} uncompiled':34s} {0.0:7.2f}" + row("", plain)[34:], flush=True)
+        print(f"{'':34s} compiled / uncompiled: solve {compiled['solve'] / plain['solve']:.2f}, "
+              f"function evaluations {compiled['fun'] / plain['fun']:.2f}; costs agree to "
+              f"{abs(compiled['cost'] - plain['cost']) / abs(plain['cost']):.1e}", flush=True)
+
+
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--N", type=int, nargs="+", default=[50, 100])
     parser.add_argument("--no-adam", action="store_true", help="skip the adam-robotics rows")
     parser.add_argument("--no-levers", action="store_true", help="skip the levers table")
     parser.add_argument("--cache", default=None, help="directory for compiled NLPs (default: a fresh temp dir)")
+    parser.add_argument("--compile-only", action="store_true", help="only the compile-once-per-robot table")
+    parser.add_argument("--forms", nargs="+", default=["inverse", "forward"], help="forms of the compile table")
     args = parser.parse_args(argv)
+    if args.compile_only:
+        compile_table(args.N[0], args.forms, args.cache or tempfile.mkdtemp(prefix="pyoptc_bench_"))
+        return
 
     adam = None if args.no_adam else adam_dynamics()
     print(f"Panda reach, 7 joints, T = {T} s, minimum effort; casadi {cs.__version__}\n")
@@ -146,6 +178,7 @@ def main(argv=None) -> None:
         r = run(N, "hermite-simpson", form, **options)
         extra = f"  (compiled in {r['compile']:.1f} s)" if r["compile"] else ""
         print(row(label, r) + extra, flush=True)
+    compile_table(N, args.forms, tempfile.mkdtemp(prefix="pyoptc_bench_"))
 
 
 if __name__ == "__main__":

@@ -424,7 +424,7 @@ def test_compiled_nlp_matches_and_is_cached_on_disk(tmp_path):
     first = prob.transcribe("trapezoidal", "inverse", compile=True, cache_dir=tmp_path)
     sol = first.solve(prob)
     assert sol.success and sol.cost == pytest.approx(reference.cost, rel=1e-10)
-    assert first.compile_time > 0 and len(list(tmp_path.glob("pyoptc_nlp_*.so"))) == 1
+    assert first.compile_time > 0 and len(list(tmp_path.glob("pyoptc_block_*.so"))) > 0
     again = Problem(pendulum(), N=6, T=1.0).start([0.0]).goal([1.0]).minimize_effort()  # same structure
     second = again.transcribe("trapezoidal", "inverse", compile=True, cache_dir=tmp_path)
     assert second.solve(again).success and second.compile_time == 0.0  # loaded from the cache

@@ -185,8 +185,8 @@ def test_impossible_path_constraint_bounds_are_refused():
 
 @pytest.mark.skipif(shutil.which("cc") is None and shutil.which("gcc") is None, reason="no C compiler")
 def test_compiled_library_is_built_inside_the_cache_folder(tmp_path, monkeypatch):
-    """The library is written next to its final name and renamed (atomic on one file system)."""
-    import pyoptc.ocp.transcription as tr
+    """The libraries are written next to their final names and renamed (atomic on one file system)."""
+    import pyoptc.ocp.compiled as tr
 
     seen = []
     real_replace = tr.os.replace
@@ -197,7 +197,8 @@ def test_compiled_library_is_built_inside_the_cache_folder(tmp_path, monkeypatch
 
     monkeypatch.setattr(tr.os, "replace", replace)
     sol = rest_to_rest(N=3).solve(method="trapezoidal", compile=True, cache_dir=tmp_path)
-    assert sol.success and len(seen) == 1 and seen[0][0] == seen[0][1] == tmp_path.resolve()
+    assert sol.success and len(seen) == len(list(tmp_path.glob("*.so"))) > 0
+    assert all(built == final == tmp_path.resolve() for built, final in seen)
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".build-")] == []
 
 

@@ -7,7 +7,9 @@ intervals. :class:`BlockNLP` keeps it that way to the end: for each kind it buil
 function, its Jacobian and the Hessian of its multiplier-weighted sum ONCE, on SX, applies
 them to all instances with ``casadi.Function.map``, and scatters the results into the sparse
 Jacobian of the constraints and the (upper-triangular) Hessian of the Lagrangian that IPOPT
-asks for, with index arrays computed once in numpy.
+asks for, with index arrays computed once in numpy. The three functions of a kind are a
+:class:`Derivatives`; :func:`piece_derivatives` builds them on SX, :mod:`pyoptc.ocp.compiled` loads
+them compiled to C (the same functions, cached on disk per kind).
 
 Compared with asking CasADi to differentiate the assembled NLP, the derivative graphs are
 built for one instance instead of all of them (building takes a fraction of a second instead
@@ -19,7 +21,6 @@ instances, c (nc,) numeric constants of the instance, out (m,) a column.
 """
 from __future__ import annotations
 
-import hashlib
 from dataclasses import dataclass
 
 import casadi as cs
@@ -56,6 +57,41 @@ def _triplet(sparsity: cs.Sparsity) -> tuple[np.ndarray, np.ndarray]:
 def _sx_function(function: cs.Function) -> cs.Function:
     """The SX form of a piece function (its derivatives are taken on SX)."""
     return function if function.is_a("SXFunction") else function.expand()
+
+
+@dataclass(frozen=True)
+class Derivatives:
+    """What the assembly maps for one kind of piece F(z, p, c) -> out (m,), z (nz,):
+
+    function: F itself; jacobian: (z, p, c) -> the nonzeros of dF/dz (m, nz) as a column, in the
+    order of ``jacobian_sparsity``; hessian: (z, p, c, lam (m,)) -> the nonzeros of the upper
+    triangle of d2(lam^T F)/dz2 (nz, nz), in the order of ``hessian_sparsity`` (None: not built)."""
+
+    function: cs.Function
+    jacobian: cs.Function
+    jacobian_sparsity: cs.Sparsity
+    hessian: cs.Function | None = None
+    hessian_sparsity: cs.Sparsity | None = None
+
+
+def piece_derivatives(function: cs.Function, hessian: bool = True) -> Derivatives:
+    """The :class:`Derivatives` of a piece function (z, p, c) -> out, on SX (CasADi AD of one instance)."""
+    function = _sx_function(function)
+    z, ps, c = function.sx_in()
+    out = function(z, ps, c)
+    J = cs.jacobian(out, z)
+    jac = cs.Function(function.name() + "_jac", [z, ps, c], [_nonzeros(J)])
+    if not hessian:
+        return Derivatives(function, jac, J.sparsity())
+    lam = cs.SX.sym("lam", function.numel_out(0))
+    H = cs.triu(cs.hessian(cs.dot(lam, out), z)[0])
+    hess = cs.Function(function.name() + "_hess", [z, ps, c, lam], [_nonzeros(H)])
+    return Derivatives(function, jac, J.sparsity(), hess, H.sparsity())
+
+
+def _nonzeros(matrix: cs.SX) -> cs.SX:
+    """The structural nonzeros of an SX matrix as a column (column-major, like its sparsity)."""
+    return cs.vertcat(*matrix.nonzeros()) if matrix.nnz() else cs.SX(0, 1)
 
 
 class BlockNLP:
@@ -100,20 +136,19 @@ class BlockNLP:
 
     # ---------------------------------------------------------------- assembly
 
-    def fingerprint(self) -> str:
-        """A hash of everything the NLP functions depend on (piece functions, index arrays, sizes):
-        equal fingerprints mean equal generated code, so it keys the cache of compiled NLPs."""
-        digest = hashlib.sha1(repr((self.n_x, self.n_p, self.n_g, cs.__version__)).encode())
-        for piece in self.constraints + self.objectives:
-            digest.update(piece.name.encode() + piece.function.serialize().encode())
-            for array in (piece.x_index, piece.p_index, piece.constants, piece.rows):
-                digest.update(b"|" if array is None else np.ascontiguousarray(array).tobytes())
-        return digest.hexdigest()
+    @property
+    def pieces(self) -> list[Piece]:
+        """All pieces: constraints, then objective terms."""
+        return self.constraints + self.objectives
 
-    def functions(self, use_map: bool = True, parallelization: str = "serial", derivatives: bool = True) -> dict:
+    def functions(self, use_map: bool = True, parallelization: str = "serial", derivatives: bool = True,
+                  hessian: bool = True, blocks: dict[str, Derivatives] | None = None) -> dict:
         """CasADi functions for nlpsol: {"nlp": {x, p, f, g}} and, with ``derivatives``, "grad_f",
-        "jac_g" and "hess_lag" (MX graphs of mapped SX pieces).
+        "jac_g" and (with ``hessian``) "hess_lag": MX graphs of mapped pieces.
 
+        blocks: {piece name: Derivatives} to map in the derivative functions instead of the SX ones
+        built here (compiled code from :mod:`pyoptc.ocp.compiled`); missing names get
+        :func:`piece_derivatives`. "nlp" always maps the SX pieces (nlpsol differentiates it itself).
         use_map=False calls each instance separately (to measure what Function.map buys)."""
         x, p = cs.MX.sym("x", self.n_x), cs.MX.sym("p", self.n_p)
         lam_f, lam_g = cs.MX.sym("lam_f"), cs.MX.sym("lam_g", self.n_g)
@@ -131,77 +166,72 @@ class BlockNLP:
                 return function.map(n, parallelization)(*args)
             return cs.horzcat(*[function(*[a[:, k] if a.shape[1] == n else a for a in args]) for k in range(n)])
 
-        g = cs.vertcat(*[cs.vec(apply(c.function, c)) for c in self.constraints]) if self.constraints else cs.MX(0, 1)
-        g = cs.densify(g)  # (a constraint may be structurally zero, e.g. a frame on a joint axis; IPOPT wants g dense)
-        f = sum((cs.sum2(apply(o.function, o)) for o in self.objectives), cs.MX(0))
+        def objective_and_constraints(function_of):
+            g = cs.vertcat(*[cs.vec(apply(function_of(c), c)) for c in self.constraints]) \
+                if self.constraints else cs.MX(0, 1)
+            g = cs.densify(g)  # (a row may be structurally zero, e.g. a frame on a joint axis; IPOPT wants g dense)
+            return sum((cs.sum2(apply(function_of(o), o)) for o in self.objectives), cs.MX(0)), g
+
+        f, g = objective_and_constraints(lambda piece: piece.function)
         out = {"nlp": {"x": x, "p": p, "f": f, "g": g}}
         if not derivatives:
             return out
+        given, built = blocks or {}, {}  # (built once per function, e.g. the dynamics at knots and midpoints)
+        for piece in self.pieces:
+            if piece.name not in given and id(piece.function) not in built:
+                built[id(piece.function)] = piece_derivatives(piece.function, hessian)
+        blocks = {piece.name: given.get(piece.name) or built[id(piece.function)] for piece in self.pieces}
+        if given:  # the values of f and g that come with grad_f and jac_g, from the given functions too
+            f, g = objective_and_constraints(lambda piece: blocks[piece.name].function)
 
         # constraint Jacobian: no two pieces write the same (row, column)
         rows, cols, values = [], [], []
         for c in self.constraints:
-            jac, sp = self._jacobian(c.function)
-            J = apply(jac, c)  # (nnz, instances)
-            r, k = _triplet(sp)
+            block = blocks[c.name]
+            J = apply(block.jacobian, c)  # (nnz, instances)
+            r, k = _triplet(block.jacobian_sparsity)
             rows.append(c.rows[:, r].ravel())  # instance-major, like vec(J)
             cols.append(c.x_index[:, k].ravel())
             values.append(cs.vec(J))
         jac_g = self._scatter(rows, cols, values, self.n_g, self.n_x, sum_duplicates=False)
 
+        # objective gradient
+        rows, values = [], []
+        for o in self.objectives:
+            block = blocks[o.name]
+            if block.jacobian_sparsity.nnz() == 0:
+                continue
+            G = apply(block.jacobian, o)
+            _, k = _triplet(block.jacobian_sparsity)
+            rows.append(o.x_index[:, k].ravel())
+            values.append(cs.vec(G))
+        grad_f = cs.densify(self._scatter(rows, [np.zeros_like(r) for r in rows], values, self.n_x, 1,
+                                          sum_duplicates=True))
+        out["grad_f"] = cs.Function("nlp_grad_f", [x, p], [f, grad_f], ["x", "p"], ["f", "grad_f_x"])
+        out["jac_g"] = cs.Function("nlp_jac_g", [x, p], [g, jac_g], ["x", "p"], ["g", "jac_g_x"])
+        if not hessian:
+            return out
+
         # Hessian of the Lagrangian, upper triangle; duplicates summed
         rows, cols, values = [], [], []
         for piece, weight in [(c, None) for c in self.constraints] + [(o, lam_f) for o in self.objectives]:
-            hess, sp = self._hessian(piece.function)
-            if sp.nnz() == 0:
+            block = blocks[piece.name]
+            if block.hessian is None:
+                raise ValueError(f"piece {piece.name}: its Derivatives have no Hessian (built with hessian=False)")
+            if block.hessian_sparsity.nnz() == 0:
                 continue
             lam = cs.reshape(lam_g[piece.rows.ravel().tolist()], piece.rows.shape[1], piece.instances) \
                 if weight is None else weight
-            H = apply(hess, piece, lam)
-            r, k = _triplet(sp)
+            H = apply(block.hessian, piece, lam)
+            r, k = _triplet(block.hessian_sparsity)
             gr, gc = piece.x_index[:, r].ravel(), piece.x_index[:, k].ravel()
             rows.append(np.minimum(gr, gc))
             cols.append(np.maximum(gr, gc))
             values.append(cs.vec(H))
         hess_lag = self._scatter(rows, cols, values, self.n_x, self.n_x, sum_duplicates=True)
-
-        # objective gradient
-        rows, values = [], []
-        for o in self.objectives:
-            grad, sp = self._jacobian(o.function)
-            if sp.nnz() == 0:
-                continue
-            G = apply(grad, o)
-            _, k = _triplet(sp)
-            rows.append(o.x_index[:, k].ravel())
-            values.append(cs.vec(G))
-        grad_f = cs.densify(self._scatter(rows, [np.zeros_like(r) for r in rows], values, self.n_x, 1,
-                                          sum_duplicates=True))
-
-        return {
-            **out,
-            "grad_f": cs.Function("nlp_grad_f", [x, p], [f, grad_f], ["x", "p"], ["f", "grad_f_x"]),
-            "jac_g": cs.Function("nlp_jac_g", [x, p], [g, jac_g], ["x", "p"], ["g", "jac_g_x"]),
-            "hess_lag": cs.Function("nlp_hess_l", [x, p, lam_f, lam_g], [hess_lag],
-                                    ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"]),
-        }
-
-    @staticmethod
-    def _jacobian(function: cs.Function):
-        """(Function (z, p, c) -> nonzeros of d out / d z as a column, its sparsity)."""
-        z, ps, c = function.sx_in()
-        J = cs.jacobian(function(z, ps, c), z)
-        nz = cs.vertcat(*J.nonzeros()) if J.nnz() else cs.SX(0, 1)
-        return cs.Function(function.name() + "_jac", [z, ps, c], [nz]), J.sparsity()
-
-    @staticmethod
-    def _hessian(function: cs.Function):
-        """(Function (z, p, c, lam) -> nonzeros of the upper triangle of d2 (lam^T out) / dz2, its sparsity)."""
-        z, ps, c = function.sx_in()
-        lam = cs.SX.sym("lam", function.numel_out(0))
-        H = cs.triu(cs.hessian(cs.dot(lam, function(z, ps, c)), z)[0])
-        nz = cs.vertcat(*H.nonzeros()) if H.nnz() else cs.SX(0, 1)
-        return cs.Function(function.name() + "_hess", [z, ps, c, lam], [nz]), H.sparsity()
+        out["hess_lag"] = cs.Function("nlp_hess_l", [x, p, lam_f, lam_g], [hess_lag],
+                                      ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])
+        return out
 
     @staticmethod
     def _scatter(rows, cols, values, n_rows, n_cols, sum_duplicates: bool):
