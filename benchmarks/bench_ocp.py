@@ -23,7 +23,9 @@ The compile table (compile=True, pyoptc.ocp.compiled: each kind of block compile
 starts from an empty cache: a first solve on the Panda (a new robot: everything compiles), a second
 with another N, a third with another N, horizon and goal (nothing compiles), then the compiled and the
 uncompiled solve times of the reach at the first N. Columns: compile = generating and compiling C [s]
-(0: all from the cache); build, it, solve, fun, ipopt as above.
+(wall time, 0: all from the cache); cc cpu = CPU time of the compiler processes [s] (what the
+compile costs on an idle machine with one core, whatever the load); build, it, solve, fun, ipopt
+as above.
 
 The machine is shared: compare rows of the same run, as ratios.
 """
@@ -31,6 +33,7 @@ from __future__ import annotations
 
 import argparse
 import re
+import resource
 import sys
 import tempfile
 import time
@@ -105,21 +108,28 @@ def row(label, r) -> str:
 HEADER = f"{'':34s} {'build':>7s} {'it':>4s} {'solve':>7s} {'fun':>7s} {'ipopt':>7s} {'cost':>12s}"
 
 
+def compiler_cpu() -> float:
+    """CPU seconds of the finished child processes so far (the compiler runs)."""
+    used = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return used.ru_utime + used.ru_stime
+
+
 def compile_table(N: int, forms, cache: str) -> None:
     """Compile once per robot (see the module docstring), Hermite-Simpson, for each form."""
     print(f"\nCompile once per robot: Panda reach, Hermite-Simpson, cache {cache} (empty at the start)\n")
-    print(f"{'':34s} {'compile':>7s}" + HEADER[34:])
+    print(f"{'':34s} {'compile':>7s} {'cc cpu':>7s}" + HEADER[34:])
     for form in forms:
         compiled = None
         cases = [(f"{form} N={N} (new robot)", panda_problem(N)),
                  (f"{form} N={2 * N} (another N)", panda_problem(2 * N)),
                  (f"{form} N={N + 10}, T=2, other goal", panda_problem(N + 10, 2.0, -0.5 * DQ))]
         for label, prob in cases:
+            cpu = compiler_cpu()
             r = run(prob.collocation.N, "hermite-simpson", form, problem=prob, compile=True, cache_dir=cache)
             compiled = compiled or r
-            print(f"{label:34s} {r['compile']:7.2f}" + row("", r)[34:], flush=True)
+            print(f"{label:34s} {r['compile']:7.2f} {compiler_cpu() - cpu:7.2f}" + row("", r)[34:], flush=True)
         plain = run(N, "hermite-simpson", form)
-        print(f"{f'{form} N={N} uncompiled':34s} {0.0:7.2f}" + row("", plain)[34:], flush=True)
+        print(f"{f'{form} N={N} uncompiled':34s} {0.0:7.2f} {0.0:7.2f}" + row("", plain)[34:], flush=True)
         print(f"{'':34s} compiled / uncompiled: solve {compiled['solve'] / plain['solve']:.2f}, "
               f"function evaluations {compiled['fun'] / plain['fun']:.2f}; costs agree to "
               f"{abs(compiled['cost'] - plain['cost']) / abs(plain['cost']):.1e}", flush=True)

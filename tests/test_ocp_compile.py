@@ -113,3 +113,50 @@ def test_a_broken_compiler_is_named(tmp_path, monkeypatch):
     with pytest.raises(RuntimeError, match="compiling the NLP block .* failed"):
         reach(4).solve(compile=True, cache_dir=tmp_path / "b")
     assert [p.name for p in (tmp_path / "b").iterdir()] == []  # (no partial library, no build folder)
+
+
+PIECE = """
+import casadi as cs
+z, p, c = cs.SX.sym("z", 3), cs.SX.sym("p", 2), cs.SX.sym("c", 1)
+F = cs.Function("F", [z, p, c], [cs.vertcat(cs.sin(z[0]) * z[1] * p[0], z[2] ** 3 / c[0] + p[1] * z[0] * z[2])])
+"""
+RACE = PIECE + """
+import sys
+from pyoptc.ocp.compiled import compiled_blocks
+blocks, seconds = compiled_blocks({"piece": F}, sys.argv[1])
+print(float(blocks["piece"].function([0.3, -1.2, 0.7], [2.0, 0.5], [4.0])[1]))
+"""
+
+
+@needs_compiler
+def test_two_processes_compiling_the_same_blocks_at_once(tmp_path):
+    """Both succeed and load whole libraries (each is renamed into place when complete); the compiled
+    Derivatives equal the SX ones."""
+    import subprocess
+    import sys
+
+    from pyoptc.ocp.compiled import compiled_blocks
+    from pyoptc.ocp.nlp import piece_derivatives
+
+    cache = tmp_path / "cache"
+    runs = [subprocess.Popen([sys.executable, "-c", RACE, str(cache)], stdout=subprocess.PIPE, text=True)
+            for _ in range(2)]
+    outputs = [run.communicate(timeout=120)[0] for run in runs]
+    assert [run.returncode for run in runs] == [0, 0]
+    expected = 0.7 ** 3 / 4.0 + 0.5 * 0.3 * 0.7
+    assert [float(out) for out in outputs] == pytest.approx([expected, expected], rel=1e-15)
+    assert sorted(p.suffix for p in cache.iterdir()) == [".so", ".so"]  # no build folder left
+
+    exec(PIECE, namespace := {})
+    F = namespace["F"]
+    blocks, seconds = compiled_blocks({"piece": F}, cache)
+    assert seconds == 0.0
+    compiled, reference = blocks["piece"], piece_derivatives(F)
+    assert compiled.jacobian_sparsity == reference.jacobian_sparsity
+    assert compiled.hessian_sparsity == reference.hessian_sparsity
+    args = ([0.3, -1.2, 0.7], [2.0, 0.5], [4.0])
+    for mine, theirs, extra in ((compiled.function, reference.function, ()),
+                                (compiled.jacobian, reference.jacobian, ()),
+                                (compiled.hessian, reference.hessian, ([0.9, -1.7],))):
+        np.testing.assert_allclose(np.asarray(mine(*args, *extra)), np.asarray(theirs(*args, *extra)),
+                                   rtol=1e-14, atol=0)
