@@ -12,12 +12,13 @@ new robot or a new kind of block compiles.
 
 Two libraries per kind, the first-order one (F, its Jacobian) and the Hessian one, compiled in
 parallel processes (one per core), the largest first. Why not one library per NLP or per robot:
-a C file is compiled by one process, and the Hessian of the dynamics dominates (Panda, inverse
-form, -O1: the RNEA Hessian 12.6 s, its first-order library 4.2 s, all other blocks 2.3 s; in
-one library they would take the sum, 19 s, on 2 cores about the largest, 13 s); a shared library
-would also be compiled again whenever a block is added (a waypoint, a path constraint), and
-``hessian="limited-memory"`` could not reuse the first-order code of "exact". Loading costs
-about 1 ms per function (dlopen and symbol lookup; 35 ms for the whole Panda NLP, hashing included).
+a C file is compiled by one process, and the Hessian of the dynamics dominates (compiler CPU
+time, Panda, inverse form, -O1: the RNEA Hessian 4.8 s, its first-order library 1.4 s, the six
+other libraries 0.9 s together; in one library they take the sum, 7.1 s, on 2 cores about the
+largest, 4.8 s); a shared library would also be compiled again whenever a block is added (a
+waypoint, a path constraint), and ``hessian="limited-memory"`` could not reuse the first-order
+code of "exact". Loading costs about 1 ms per function (dlopen and symbol lookup; 35 ms for the
+whole Panda NLP, hashing included).
 
 Libraries are generated and compiled in a private folder inside the cache and renamed into
 place with ``os.replace`` (atomic on one file system): another process never loads a
