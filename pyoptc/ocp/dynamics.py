@@ -26,11 +26,16 @@ def _as_sx(function: cs.Function) -> cs.Function:
 
 
 class RobotDynamics:
-    """Forward and inverse dynamics and frame poses of one fixed-base model, as CasADi functions.
+    """Forward and inverse dynamics and frame poses of one model, as CasADi functions.
 
     forward(q (nq,), v (nv,), tau (nv,)) -> a (nv,)   [rad/s^2 | m/s^2], a = M^-1 (tau - C v - g)
     inverse(q (nq,), v (nv,), a (nv,)) -> tau (nv,)   [N m | N],         tau = M a + C v + g
     frame_pose(frame) -> Function q (nq,) -> (4, 4) pose of the frame in the world [m]
+
+    with_forces(frames) (optional) -> (inverse, forward) with wrenches: (q, v, a, w_1, .., w_c) -> tau and
+        (q, v, tau, w_1, .., w_c) -> a, w_k (6,) [f; torque] acting at the origin of frames[k], in that
+        frame's axes (pyoptc.symbolic's rnea_with_forces / aba_with_forces);
+    frame_jacobian(frame) (optional) -> Function q -> (6, nv), rows [v_origin; w] in world axes.
 
     forward and inverse may be given as Functions or as zero-argument callables returning one
     (built on first use: an inverse-form NLP never builds ABA). MX functions are expanded to SX.
@@ -38,8 +43,10 @@ class RobotDynamics:
     Coulomb) and rotor inertia are included when the model has them switched on.
     """
 
-    def __init__(self, nq: int, nv: int, forward, inverse, frame_pose: Callable[[str], cs.Function]):
+    def __init__(self, nq: int, nv: int, forward, inverse, frame_pose: Callable[[str], cs.Function],
+                 with_forces: Callable | None = None, frame_jacobian: Callable[[str], cs.Function] | None = None):
         self.nq, self.nv = int(nq), int(nv)
+        self._with_forces_factory, self._jacobian_factory = with_forces, frame_jacobian
         self._factories = {"forward": forward, "inverse": inverse}
         self._built: dict[str, cs.Function] = {}
         self._frame_pose_factory = frame_pose
@@ -69,13 +76,34 @@ class RobotDynamics:
     @classmethod
     def from_model(cls, model: Model) -> "RobotDynamics":
         """The dynamics of ``model`` from pyoptc.symbolic (the CasADi mirror of the C++ core)."""
-        if model.floating_base:
-            raise ValueError("trajectory optimization supports fixed-base models only")
         from .. import symbolic  # (imports casadi's graphs of the mirror; ocp needs casadi anyway)
 
         functions = symbolic.functions(model)
         return cls(model.nq, model.nv, forward=lambda: functions.aba, inverse=lambda: functions.rnea,
-                   frame_pose=functions.frame_pose)
+                   frame_pose=functions.frame_pose,
+                   with_forces=lambda frames: (functions.rnea_with_forces(frames), functions.aba_with_forces(frames)),
+                   frame_jacobian=functions.frame_jacobian)
+
+    def with_forces(self, frames) -> tuple[cs.Function, cs.Function]:
+        """(inverse, forward) dynamics with one wrench (6,) per frame (frame axes, at its origin), SX."""
+        frames = tuple(frames)
+        if not frames:
+            return self.inverse, self.forward
+        if self._with_forces_factory is None:
+            raise ValueError("these RobotDynamics have no dynamics with external forces (with_forces=)")
+        key = ("with_forces",) + frames
+        if key not in self._built:
+            self._built[key] = tuple(_as_sx(f) for f in self._with_forces_factory(frames))
+        return self._built[key]
+
+    def frame_jacobian(self, frame: str) -> cs.Function:
+        """Function q (nq,) -> (6, nv): [velocity of the frame origin; angular velocity] = J v, world axes."""
+        if self._jacobian_factory is None:
+            raise ValueError("these RobotDynamics have no frame Jacobians (frame_jacobian=)")
+        key = f"{frame}/jacobian"
+        if key not in self._frame_poses:
+            self._frame_poses[key] = _as_sx(self._jacobian_factory(frame))
+        return self._frame_poses[key]
 
     def frame_pose(self, frame: str) -> cs.Function:
         """Function q (nq,) -> (4, 4) world pose of ``frame`` (built once per frame)."""

@@ -11,8 +11,9 @@ import casadi as cs
 import numpy as np
 
 from .._core import rnea
+from . import base as fb
 from .dynamics import RobotDynamics
-from .solution import Solution
+from .solution import Solution, contact_fext
 from .spec import INVERSE, FrameTarget
 
 
@@ -32,7 +33,14 @@ def inverse_kinematics(problem, dynamics: RobotDynamics, target: FrameTarget,
         "print_time": False, "error_on_fail": False, "ipopt": {"print_level": 0, "sb": "yes", "max_iter": 200}})
     b = problem.bounds
     q_opt = np.asarray(solver(x0=np.clip(q_seed, b.q_min, b.q_max), lbx=b.q_min, ubx=b.q_max)["x"]).ravel()
-    return q_opt if np.all(np.isfinite(q_opt)) else None
+    if not np.all(np.isfinite(q_opt)):
+        return None
+    if problem.floating_base:  # (the kinematics normalize the quaternion; the configuration must be unit)
+        norm = np.linalg.norm(q_opt[3:7])
+        if norm < 1e-9:
+            return None
+        q_opt[3:7] /= norm
+    return q_opt
 
 
 def _guess_anchors(transcription, problem) -> list:
@@ -52,18 +60,37 @@ def _guess_anchors(transcription, problem) -> list:
     return anchors
 
 
+def _contact_force_guess(transcription, problem, t) -> dict:
+    """{frame: (len(t), 3 | 6)}: m g / (contacts active at t) along each active contact's normal."""
+    contacts = transcription.contacts
+    if not contacts:
+        return {}
+    tol = 1e-9 * problem.t_max
+    weight = problem.reduced_model.total_mass * float(np.linalg.norm(problem.reduced_model.gravity))
+    active = np.array([[c.active(ti, tol) for c in contacts] for ti in t], dtype=float)  # (k, contacts)
+    share = weight / np.maximum(active.sum(axis=1), 1.0)
+    out = {}
+    for c, contact in enumerate(contacts):
+        f = np.zeros((len(t), contact.size))
+        f[:, :3] = (active[:, c] * share)[:, None] * contact.normal
+        out[contact.frame] = f
+    return out
+
+
 def initial_guess(transcription, problem, guess=None) -> np.ndarray:
     """Decision vector to start IPOPT from.
 
     None: q piecewise linear in time through start, waypoints and goal (frame targets through a
-    small inverse-kinematics solve), v its slope, a = 0, tau = RNEA(q, v, 0) from the C++ core,
-    T the middle of its range. A Solution: its collocation interpolation sampled on this grid
-    (warm start, also across N, method and dynamics form)."""
-    tr, w, N, n = transcription, transcription.w_index, transcription.N, transcription.n
+    small inverse-kinematics solve; a floating base's orientation by slerp), v its slope, a = 0,
+    contact forces m g / (number of contacts active at that time) along each one's normal (m the
+    robot's mass), tau = RNEA(q, v, 0, fext) from the C++ core, T the middle of its range. A
+    Solution: its collocation interpolation sampled on this grid (warm start, also across N, method
+    and dynamics form)."""
+    tr, w, N, n = transcription, transcription.w_index, transcription.N, transcription.nq
     if guess is not None and not isinstance(guess, Solution):
         raise ValueError(f"guess must be None or a Solution, got {type(guess).__name__}")
-    if guess is not None and guess.q.shape[1] != n:
-        raise ValueError(f"guess has {guess.q.shape[1]} joints, the problem {n}")
+    if guess is not None and (guess.q.shape[1] != n or guess.v.shape[1] != tr.nv):
+        raise ValueError(f"guess has {guess.q.shape[1]} configuration entries, the problem {n}")
     T = float(np.clip(guess.T if guess is not None else 0.5 * (problem.t_min + problem.t_max),
                       problem.t_min, problem.t_max))
     x0 = np.zeros(w.size)
@@ -75,15 +102,18 @@ def initial_guess(transcription, problem, guess=None) -> np.ndarray:
         if guess is not None:
             sample = guess.sample(s * guess.T)
             q, v, a, tau = sample.q, sample.v, sample.a, sample.tau
+            forces = sample.contact_forces
         else:
-            fr = np.array([f for f, _ in anchors])
-            qs = np.array([q for _, q in anchors])
-            q = np.column_stack([np.interp(s, fr, qs[:, j]) for j in range(n)])
-            slopes = np.diff(qs, axis=0) / np.maximum(np.diff(fr), 1e-12)[:, None] / T
-            v = slopes[np.clip(np.searchsorted(fr, s, side="right") - 1, 0, len(anchors) - 2)]
-            a = np.zeros_like(q)
-            tau = rnea(problem.reduced_model, q, v, a)
+            q, v = fb.interpolate_configurations(tr.layout, [f for f, _ in anchors], [q for _, q in anchors], s, T)
+            a = np.zeros_like(v)
+            forces = _contact_force_guess(tr, problem, s * T)
+            tau = rnea(problem.reduced_model, q, v, a) if not forces else np.array(
+                [rnea(problem.reduced_model, q[i], v[i], a[i], fext=contact_fext(problem.reduced_model, q[i], {k: f[i] for k, f in forces.items()}))
+                 for i in range(len(s))])
         x0[w["q" + suffix]], x0[w["v" + suffix]], x0[w["tau" + suffix]] = q, v, tau
+        for c, contact in enumerate(tr.contacts):
+            if contact.frame in forces:
+                x0[w[f"force_{c}" + suffix]] = forces[contact.frame]
         if tr.form == INVERSE:
             x0[w["a" + suffix]] = a
     return x0

@@ -1,4 +1,4 @@
-"""What is wanted: a trajectory-optimization problem for a fixed-base robot (description only).
+"""What is wanted: a trajectory-optimization problem for a robot (description only).
 
 A :class:`Problem` collects the horizon, the boundary conditions, waypoints, bounds, costs and
 path constraints, checking each at the call that defines it (``ValueError`` naming the
@@ -10,6 +10,15 @@ Data flows one way: problem -> transcription -> solution (the value types of a p
 Sizes: ``nq == nv`` is the number of joints that move (the model's joints minus
 ``locked_joints``), in ``prob.joint_names`` order. Units are SI: q [rad | m], v [rad/s | m/s],
 a [rad/s^2 | m/s^2], tau [N m | N], t and T [s].
+
+A floating base (``Model.from_urdf(path, floating_base=True)``): q (nq = 7 + joints,) = [base
+position, unit quaternion [qx qy qz qw], joints], v and tau (nv = 6 + joints,) with the base rows
+first (linear and angular velocity in the base frame); the names of the entries are
+``prob.q_names`` / ``prob.v_names``. The base has no motor: tau's first six rows are 0, so the
+robot moves through its contacts (:meth:`Problem.contact`). The orientation is integrated by a
+Lie-group step (see :mod:`pyoptc.ocp.base`); goals on the base are frame goals on the base link
+(``goal(frame="base_link", position=..., orientation=...)``), or a whole q (its quaternion's sign
+matters: give the one of the start's hemisphere).
 
 Bounds from the URDF (``model.lower_position_limit`` ... ``effort_limit``):
 
@@ -42,8 +51,9 @@ from .._core import Model
 from .dynamics import RobotDynamics
 from . import serialization
 from .reduction import check_locked_joints, full_configuration, reduced_model
-from .spec import (COST_TERMS, FORMS, FORWARD, INVERSE, Bounds, Collocation, CustomCost, FrameTarget,  # noqa: F401
-                   Goal, PathConstraint, Waypoint)
+from .base import coordinate_names
+from .spec import (CONTACT_KINDS, COST_TERMS, FORMS, FORWARD, INVERSE, Bounds, Collocation, Contact,  # noqa: F401
+                   CustomCost, FrameTarget, Goal, PathConstraint, Waypoint)
 from .transcription import Transcription
 
 # --------------------------------------------------------------------------- checks
@@ -136,18 +146,22 @@ class Problem:
                  method: str = "hermite-simpson", form: str = INVERSE):
         if not isinstance(model, Model):
             raise ValueError(f"model must be a pyoptc.Model, got {type(model).__name__}")
-        if model.floating_base:
-            raise ValueError("trajectory optimization supports fixed-base models only (floating_base=True given)")
+        self.floating_base = bool(model.floating_base)
         self.collocation = Collocation(method, N, form)
         self.model = model
         self.locked_joints = check_locked_joints(model, locked_joints or {})
         self.reduced_model = reduced_model(model, self.locked_joints)
         self.t_min, self.t_max = self._horizon(T)
         self.joint_names: list[str] = list(self.reduced_model.joint_names)
-        self.nq = self.nv = self.reduced_model.nv
+        if self.floating_base:
+            self.joint_names = self.joint_names[len(self.joint_names) - (self.reduced_model.nv - 6):]
+        self.nq, self.nv = self.reduced_model.nq, self.reduced_model.nv
+        #: names of q's and of v's (and tau's) entries: the joints, after the base coordinates if floating
+        self.q_names, self.v_names = coordinate_names(self.joint_names, self.floating_base)
         self.actuated = np.asarray(self.reduced_model.actuated, dtype=bool)
-        self.passive_joints = [name for name, a in zip(self.joint_names, self.actuated) if not a]
-        self.bounds, self.bound_notes = self._urdf_bounds(self.reduced_model)
+        passive = [name for name, a in zip(self.v_names, self.actuated) if not a]
+        self.passive_joints = passive[6:] if self.floating_base else passive  # (the base is no joint)
+        self.bounds, self.bound_notes = self._urdf_bounds(self.reduced_model, self.q_names, self.v_names)
         if self.bound_notes:
             warnings.warn("; ".join(self.bound_notes), UserWarning, stacklevel=2)
         if model.joint_friction and model.coulomb_smoothing == 0 and np.any(np.asarray(model.friction) > 0):
@@ -161,6 +175,9 @@ class Problem:
         self.cost_weights: dict[str, float] = {}
         self.custom_costs: list[CustomCost] = []
         self.path_constraints: list[PathConstraint] = []
+        self.contacts: list[Contact] = []
+        #: the reference orientation (3, 3) of minimize_base_orientation
+        self.base_reference = np.eye(3)
         #: defaults for solve(): {"ipopt": {IPOPT options}, "hessian": ..., ...} (serialization.SOLVER_OPTIONS)
         self.solver_options: dict = {}
         self._dynamics: RobotDynamics | None = None
@@ -193,14 +210,19 @@ class Problem:
         return self.t_min < self.t_max
 
     @staticmethod
-    def _urdf_bounds(model: Model) -> tuple[Bounds, list[str]]:
-        """Bounds from the URDF limits with the policy of the module docstring, and notes on what was dropped."""
-        names = list(model.joint_names)
+    def _urdf_bounds(model: Model, q_names, v_names) -> tuple[Bounds, list[str]]:
+        """Bounds from the URDF limits with the policy of the module docstring, and notes on what was dropped.
+        A floating base is unbounded, without a motor (tau = 0)."""
         lo = np.asarray(model.lower_position_limit, dtype=float).copy()
         hi = np.asarray(model.upper_position_limit, dtype=float).copy()
         v_max = np.asarray(model.velocity_limit, dtype=float).copy()
         tau_max = np.asarray(model.effort_limit, dtype=float).copy()
         actuated = np.asarray(model.actuated, dtype=bool)
+        base_q, base_v = (7, 6) if model.floating_base else (0, 0)
+        # (not even the quaternion's |q_i| <= 1: the Lie-group step keeps it unit, and IPOPT would relax
+        # an active bound qw <= 1 by 1e-8, bound_relax_factor, making it non-unit by that much)
+        lo[:base_q], hi[:base_q] = -np.inf, np.inf
+        v_max[:base_v], tau_max[:base_v] = np.inf, np.inf
         notes = []
         source = model.limits_source  # where the limits were given, so that the note names it
         given = {"URDF": ("the URDF's <limit effort=0>", "the URDF's <limit velocity=0>",
@@ -209,7 +231,8 @@ class Problem:
                                   "ModelBuilder.add_link(lower == upper)"),
                  }.get(source, ("copy_with(effort_limit=0)", "copy_with(velocity_limit=0)",
                                 "copy_with(lower_position_limit == upper_position_limit)"))
-        for what, mask in zip(given, ((tau_max == 0) & actuated, v_max == 0, lo == hi)):
+        for what, mask, names in zip(given, ((tau_max == 0) & actuated, v_max == 0, lo == hi),
+                                     (v_names, v_names, q_names)):
             if np.any(mask):
                 joints = ", ".join(names[i] for i in np.flatnonzero(mask))
                 notes.append(f"{what} read as unspecified (unbounded), as URDF parsers write 0 for a missing "
@@ -225,15 +248,15 @@ class Problem:
 
     def set_bounds(self, *, q_min=None, q_max=None, v_max=None, tau_max=None) -> "Problem":
         """Override bounds (scalars broadcast; inf = unbounded): q_min <= q <= q_max, |v| <= v_max,
-        |tau| <= tau_max. Sizes (nv,). A passive joint's tau stays 0 whatever tau_max says (declare
+        |tau| <= tau_max. Sizes (nq,) for q, (nv,) for v and tau. A passive joint's tau stays 0 whatever tau_max says (declare
         passive joints in the model: ModelBuilder.add_link(actuated=False), copy_with(passive_joints=)).
         Returns self."""
         n = self.nv
         new = {}
         if q_min is not None:
-            new["q_min"] = _bound_vector(q_min, n, "q_min", nonnegative=False)
+            new["q_min"] = _bound_vector(q_min, self.nq, "q_min", nonnegative=False)
         if q_max is not None:
-            new["q_max"] = _bound_vector(q_max, n, "q_max", nonnegative=False)
+            new["q_max"] = _bound_vector(q_max, self.nq, "q_max", nonnegative=False)
         if v_max is not None:
             new["v_max"] = _bound_vector(v_max, n, "v_max", nonnegative=True)
         if tau_max is not None:
@@ -241,7 +264,7 @@ class Problem:
         bounds = replace(self.bounds, **new)
         bad = np.flatnonzero(bounds.q_min > bounds.q_max)
         if bad.size:
-            raise ValueError(f"q_min > q_max for joints {[self.joint_names[i] for i in bad]}")
+            raise ValueError(f"q_min > q_max for joints {[self.q_names[i] for i in bad]}")
         if self.q0 is not None:
             self._check_start(self.q0, self.v0, bounds)
         self.bounds = bounds
@@ -254,20 +277,31 @@ class Problem:
         tol = 1e-9
         out = np.flatnonzero((q0 < b.q_min - tol) | (q0 > b.q_max + tol))
         if out.size:
-            details = "; ".join(f"{self.joint_names[i]} = {q0[i]:.6g} not in [{b.q_min[i]:.6g}, {b.q_max[i]:.6g}]"
+            details = "; ".join(f"{self.q_names[i]} = {q0[i]:.6g} not in [{b.q_min[i]:.6g}, {b.q_max[i]:.6g}]"
                                 for i in out)
             raise ValueError(f"start configuration outside the position bounds: {details}")
         out = np.flatnonzero(np.abs(v0) > b.v_max + tol)
         if out.size:
-            details = "; ".join(f"{self.joint_names[i]}: |{v0[i]:.6g}| > {b.v_max[i]:.6g}" for i in out)
+            details = "; ".join(f"{self.v_names[i]}: |{v0[i]:.6g}| > {b.v_max[i]:.6g}" for i in out)
             raise ValueError(f"start velocity outside the velocity bounds: {details}")
+
+    def _configuration(self, q, what: str) -> np.ndarray:
+        """A (nq,) configuration; with a floating base its quaternion must be unit (to 1e-6; normalized)."""
+        q = _vector(q, self.nq, what)
+        if self.floating_base:
+            norm = np.linalg.norm(q[3:7])
+            if abs(norm - 1.0) > 1e-6:
+                raise ValueError(f"{what}: the base quaternion q[3:7] = [qx, qy, qz, qw] must have unit norm, "
+                                 f"got norm {norm:.6g}")
+            q[3:7] /= norm
+        return q
 
     def start(self, q0, v0=None) -> "Problem":
         """Initial state: configuration q0 (nq,) and velocity v0 (nv,) (at rest if None). Returns self.
 
         Raises ValueError if the start lies outside the bounds (the start is the robot's
         current state, not something the optimizer can change)."""
-        q0 = _vector(q0, self.nq, "start q0")
+        q0 = self._configuration(q0, "start q0")
         v0 = np.zeros(self.nv) if v0 is None else _vector(v0, self.nv, "start v0")
         self._check_start(q0, v0, self.bounds)
         self.q0, self.v0 = q0, v0
@@ -296,7 +330,7 @@ class Problem:
         final_velocity: "zero" (at rest), "free", or a velocity (nv,).
 
         A goal outside the bounds is not an error here: the solve reports it infeasible."""
-        q = None if q is None else _vector(q, self.nq, "goal q")
+        q = None if q is None else self._configuration(q, "goal q")
         target = self._frame_target(frame, position, orientation, "goal")
         if isinstance(final_velocity, str):
             if final_velocity not in ("zero", "free"):
@@ -316,7 +350,7 @@ class Problem:
         fraction = float(fraction)
         if not 0.0 <= fraction <= 1.0:
             raise ValueError(f"waypoint: time fraction must be in [0, 1], got {fraction}")
-        q = None if q is None else _vector(q, self.nq, "waypoint q")
+        q = None if q is None else self._configuration(q, "waypoint q")
         target = self._frame_target(frame, position, orientation, "waypoint")
         if q is None and target is None:
             raise ValueError("waypoint: give q= and/or frame= with position=/orientation=")
@@ -350,18 +384,18 @@ class Problem:
 
     def _user_function(self, fn, what: str) -> cs.Function:
         """A casadi.Function (q, v, tau) -> column vector from a Function or a Python callable on symbols."""
-        n = self.nq
+        n, nv = self.nq, self.nv
         if isinstance(fn, cs.Function):
             if fn.n_in() != 3 or fn.n_out() != 1:
                 raise ValueError(f"{what}: the Function must map (q, v, tau) to one output, got {fn}")
             sizes = [fn.size1_in(i) * fn.size2_in(i) for i in range(3)]
-            if sizes != [n, n, n]:
-                raise ValueError(f"{what}: input sizes {sizes}, expected [{n}, {n}, {n}] (q, v, tau)")
+            if sizes != [n, nv, nv]:
+                raise ValueError(f"{what}: input sizes {sizes}, expected [{n}, {nv}, {nv}] (q, v, tau)")
             return fn
         if not callable(fn):
             raise ValueError(f"{what}: expected a casadi.Function or a callable f(q, v, tau), got {type(fn).__name__}")
         for sym in (cs.SX, cs.MX):
-            q, v, tau = sym.sym("q", n), sym.sym("v", n), sym.sym("tau", n)
+            q, v, tau = sym.sym("q", n), sym.sym("v", nv), sym.sym("tau", nv)
             try:
                 out = fn(q, v, tau)
             except Exception as error:  # an SX-incompatible expression: retry with MX
@@ -414,6 +448,78 @@ class Problem:
         self.path_constraints.append(PathConstraint(name, function, lo, hi))
         return self
 
+    # ---------------------------------------------------------------- contacts (a floating base)
+
+    def contact(self, frame: str, phases, *, kind: str = "point", friction: float = 1.0, normal=(0.0, 0.0, 1.0),
+                height: float = 0.0) -> "Problem":
+        """``frame`` touches the ground plane {x : normal . x = height} during ``phases`` [(t0, t1), ...] [s]
+        (0 <= t0 <= t1 <= T, not overlapping; a phase holds the collocation points t0 <= t <= t1). Returns self.
+
+        kind "point": a force f (3,) at the frame's origin (a foot ball, a hand); "surface": a wrench
+        [f; torque] (6,) about the frame's origin (a flat foot; its torques are not bounded by a foot size).
+        During a phase the frame stays where it touched down (position, and for a surface its orientation,
+        held; at the first point of the phase it is on the plane, at rest), the force is a decision
+        variable in the exact friction cone |f_t| <= friction * f_n, f_n = normal . f >= 0, entering the
+        dynamics through the frame's Jacobian (RNEA or ABA with the wrench as fext). Outside its phases
+        the force is 0 and the frame stays above the plane (normal . p >= height). Forces are in the world
+        frame [N, N m]: ``Solution.contact_forces[frame]``. Needs a fixed horizon T."""
+        if not isinstance(frame, str) or not self.model.has_frame(frame):
+            raise ValueError(f"contact: unknown frame {frame!r}; frames: {', '.join(self.model.frame_names)}")
+        if kind not in CONTACT_KINDS:
+            raise ValueError(f"contact {frame!r}: kind must be one of {', '.join(CONTACT_KINDS)}, got {kind!r}")
+        if any(c.frame == frame for c in self.contacts):
+            raise ValueError(f"contact {frame!r} is already defined: give all its phases in one call")
+        if self.free_time:
+            raise ValueError("contacts need a fixed horizon: Problem(model, N, T=<seconds>), not (t_min, t_max)")
+        try:
+            mu = float(friction)
+        except (TypeError, ValueError):
+            raise ValueError(f"contact {frame!r}: friction must be a number, got {friction!r}") from None
+        if not (math.isfinite(mu) and mu > 0):
+            raise ValueError(f"contact {frame!r}: friction coefficient must be finite and > 0, got {friction!r}")
+        n = _vector(normal, 3, f"contact {frame!r} normal")
+        if abs(np.linalg.norm(n) - 1.0) > 1e-9:
+            raise ValueError(f"contact {frame!r}: normal must be a unit vector, got norm {np.linalg.norm(n):.6g}")
+        h = float(height)
+        if not math.isfinite(h):
+            raise ValueError(f"contact {frame!r}: height must be finite, got {height!r}")
+        try:
+            spans = [(float(t0), float(t1)) for t0, t1 in phases]
+        except (TypeError, ValueError):
+            raise ValueError(f"contact {frame!r}: phases must be a list of (t0, t1) pairs [s], got {phases!r}") from None
+        if not spans:
+            raise ValueError(f"contact {frame!r}: give at least one phase (t0, t1)")
+        T, tol = self.t_max, 1e-9 * self.t_max
+        for t0, t1 in spans:
+            if not (math.isfinite(t0) and math.isfinite(t1)) or t0 > t1:
+                raise ValueError(f"contact {frame!r}: phase ({t0:g}, {t1:g}) must have t0 <= t1")
+            if t0 < -tol or t1 > T + tol:
+                raise ValueError(f"contact {frame!r}: phase ({t0:g}, {t1:g}) lies outside the horizon [0, {T:g}] s")
+        spans.sort()
+        for (a0, a1), (b0, b1) in zip(spans, spans[1:]):
+            if b0 <= a1 + tol:
+                raise ValueError(f"contact {frame!r}: phases ({a0:g}, {a1:g}) and ({b0:g}, {b1:g}) overlap (or touch: "
+                                 "merge them into one)")
+        self.contacts.append(Contact(frame, tuple(spans), kind, mu, n / np.linalg.norm(n), h))
+        return self
+
+    def minimize_contact_forces(self, weight: float = 1.0) -> "Problem":
+        """Add weight * integral of sum over contacts of |f_c|^2 dt [N^2 s] (wrenches: |f|^2 + |torque|^2):
+        spreads the load over the contacts. Returns self."""
+        if not self.contacts:
+            raise ValueError("minimize_contact_forces: define contacts first (prob.contact(...))")
+        return self._set_cost("contact_forces", weight)
+
+    def minimize_base_orientation(self, weight: float = 1.0, orientation=None) -> "Problem":
+        """Base-orientation regularizer: add weight * integral of (3 - trace(R_ref^T R_base)) dt, which is
+        2 (1 - cos angle) ~ angle^2 [rad^2 s] for the base's rotation angle away from ``orientation``
+        (a (3, 3) rotation or a quaternion [qx qy qz qw]; default upright, the identity). Needs a floating
+        base. Returns self."""
+        if not self.floating_base:
+            raise ValueError("minimize_base_orientation needs a floating base (Model.from_urdf(..., floating_base=True))")
+        self.base_reference = np.eye(3) if orientation is None else _rotation(orientation)
+        return self._set_cost("base_orientation", weight)
+
     # ---------------------------------------------------------------- dynamics and kinematics
 
     @property
@@ -457,7 +563,8 @@ class Problem:
                 tuple((wp.fraction, wp.q is not None, kind(wp.target)) for wp in self.waypoints),
                 tuple(sorted(term for term, weight in self.cost_weights.items() if weight)),
                 tuple((c.name, id(c.function), c.final) for c in self.custom_costs),
-                tuple((c.name, id(c.function)) for c in self.path_constraints))
+                tuple((c.name, id(c.function)) for c in self.path_constraints),
+                tuple((c.frame, c.phases, c.kind, c.friction, tuple(c.normal), c.height) for c in self.contacts))
 
     def check_complete(self) -> None:
         """ValueError if the problem cannot be transcribed yet (no start, no cost and no goal)."""
@@ -618,6 +725,8 @@ class Problem:
                                  f"({c.lower[r]:.6g} <= {value[r]:.6g} <= {c.upper[r]:.6g} does not hold)")
 
         goal = self.goal_spec
+        if self.floating_base:  # the base is held by its contacts, not by torques: only contact checks here
+            return self._contact_hints()
         if self.q0 is not None:
             if not np.any(self.v0):
                 holding(self.q0, "start")
@@ -648,10 +757,26 @@ class Problem:
                     hints.append(f"{what}: {hint}")
         return hints
 
+    def _contact_hints(self) -> list[str]:
+        """A contact whose phase starts at t = 0 with the start's frame off its plane (it cannot move there)."""
+        from .._core import frame_pose
+
+        hints = []
+        if self.q0 is None:
+            return hints
+        for c in self.contacts:
+            if c.phases[0][0] <= 1e-9 * self.t_max:
+                gap = float(c.normal @ frame_pose(self.reduced_model, self.q0, c.frame)[:3, 3] - c.height)
+                if abs(gap) > 1e-6:
+                    hints.append(f"contact {c.frame} is in contact at t = 0 but the start puts it {gap:.4g} m "
+                                 f"{'above' if gap > 0 else 'below'} its plane (height {c.height:g} m)")
+        return hints
+
     def describe(self) -> str:
         """A short text summary of the problem."""
         horizon = f"T in [{self.t_min:g}, {self.t_max:g}] s (free)" if self.free_time else f"T = {self.t_max:g} s"
-        lines = [f"Problem: {self.nq} joints ({', '.join(self.joint_names)}), N = {self.N}, {horizon}"]
+        base = "floating base + " if self.floating_base else ""
+        lines = [f"Problem: {base}{len(self.joint_names)} joints ({', '.join(self.joint_names)}), N = {self.N}, {horizon}"]
         if self.locked_joints:
             lines.append(f"  locked: {self.locked_joints}")
         costs = [f"{w:g} * {t}" for t, w in self.cost_weights.items() if w] + \
@@ -666,6 +791,10 @@ class Problem:
             lines.append(f"  waypoints at fractions {[w.fraction for w in self.waypoints]}")
         if self.path_constraints:
             lines.append(f"  path constraints: {[c.name for c in self.path_constraints]}")
+        for c in self.contacts:
+            phases = ", ".join(f"[{t0:g}, {t1:g}]" for t0, t1 in c.phases)
+            lines.append(f"  contact {c.frame} ({c.kind}, mu = {c.friction:g}, normal {np.round(c.normal, 6).tolist()}, "
+                         f"height {c.height:g} m): phases {phases} s")
         return "\n".join(lines)
 
 

@@ -53,8 +53,6 @@ def _joint_motion(kind: str, axis: np.ndarray, q: float) -> np.ndarray:
 
 def check_locked_joints(model: Model, locked_joints: Mapping[str, float]) -> dict[str, float]:
     """Validate {joint name: position [rad | m]}; raise ValueError naming the bad entry."""
-    if model.floating_base:
-        raise ValueError("locking joints is supported on fixed-base models only")
     names = list(model.joint_names)
     checked = {}
     for name, value in dict(locked_joints).items():
@@ -68,7 +66,7 @@ def check_locked_joints(model: Model, locked_joints: Mapping[str, float]) -> dic
         if lo < hi and not lo - 1e-12 <= value <= hi + 1e-12:
             raise ValueError(f"locked joint {name!r}: position {value} is outside its limits [{lo}, {hi}]")
         checked[name] = value
-    if len(checked) == len(names):
+    if len(checked) == len(names) and not model.floating_base:
         raise ValueError("all joints are locked: nothing is left to move")
     return checked
 
@@ -86,10 +84,14 @@ def reduced_model(model: Model, locked: dict[str, float]) -> Model:
     """:func:`reduce_model` for ``locked`` already checked by :func:`check_locked_joints`."""
     if not locked:
         return model
-    mass, com, inertia = _com_inertia(*model.root_inertia)
-    builder = ModelBuilder(model.root_link, mass=mass, com=com, inertia=inertia)
     names = list(model.body_names)
+    floating = model.floating_base  # body 0 is then the base link, on the free flyer: the builder's root
+    root = names[0] if floating else model.root_link
+    mass, com, inertia = _com_inertia(*(model.body_inertias[0] if floating else model.root_inertia))
+    builder = ModelBuilder(root, mass=mass, com=com, inertia=inertia)
     for i, body in enumerate(names):
+        if floating and i == 0:
+            continue
         kind = model.body_joint_types[i]
         if kind not in _MOVABLE:
             raise ValueError(f"cannot reduce a model with a {kind!r} joint ({model.body_joint_names[i]!r})")
@@ -113,10 +115,10 @@ def reduced_model(model: Model, locked: dict[str, float]) -> Model:
         if frame in known:
             continue
         b = model.frame_body(frame)
-        parent = model.root_link if b < 0 else names[b]
+        parent = root if b < 0 else names[b]
         builder.add_link(frame, parent, joint="fixed", origin=_pose(*model.frame_transform(frame)),
                          joint_name=f"{parent}_to_{frame}__frame")
-    reduced = builder.build(floating_base=False, gravity=model.gravity)
+    reduced = builder.build(floating_base=floating, gravity=model.gravity)
     free = free_joint_mask(model, locked)
     return reduced.copy_with(armature=np.asarray(model.armature)[free], joint_friction=model.joint_friction,
                              coulomb_smoothing=model.coulomb_smoothing)
@@ -136,11 +138,13 @@ def full_configuration(model: Model, locked_joints: Mapping[str, float], q) -> n
     joints in order, the locked joints at their positions."""
     q = np.asarray(q, dtype=float)
     out = np.zeros(q.shape[:-1] + (model.nq,))
+    base = 7 if model.floating_base else 0  # a floating base's q[0:7] come first in both (it is no joint)
     free = [k for k, name in enumerate(model.joint_names) if name not in locked_joints]
-    if q.shape[-1] != len(free):
-        raise ValueError(f"q has {q.shape[-1]} entries per configuration, the reduced model {len(free)}")
+    if q.shape[-1] != base + len(free):
+        raise ValueError(f"q has {q.shape[-1]} entries per configuration, the reduced model {base + len(free)}")
+    out[..., :base] = q[..., :base]
     for j, k in enumerate(free):
-        out[..., model.idx_q[k]] = q[..., j]
+        out[..., model.idx_q[k]] = q[..., base + j]
     for k, name in enumerate(model.joint_names):
         if name in locked_joints:
             out[..., model.idx_q[k]] = locked_joints[name]

@@ -7,7 +7,9 @@ The description holds everything a solve depends on: the robot (every parameter 
 model, ``Model.to_state()``: tree, inertias, limits, friction and armature with their switches,
 gravity, floating base), locked joints, the discretization (N, method, form), the horizon T
 (a number, or [t_min, t_max] for a free final time), start, goal, waypoints, bounds, the weights
-of the built-in cost terms and ``solver_options``. Arrays are lists in ``prob.joint_names`` order,
+of the built-in cost terms and ``solver_options``; contacts as ``contacts: [{frame, phases: [[t0, t1],
+...], kind, friction, normal, height}]`` and the reference rotation of the base-orientation cost as
+``base_reference`` (3x3 rows). Arrays are lists in ``prob.joint_names`` order,
 SI units; a frame orientation is a 3x3 rotation matrix (rows). inf and NaN, which JSON lacks,
 are written as the strings "inf", "-inf", "nan" (read back by float()).
 
@@ -38,7 +40,8 @@ VERSION = 1
 #: Keys of ``Problem.solver_options``: IPOPT options and the transcription options of Problem.solve.
 SOLVER_OPTIONS = ("ipopt", "hessian", "expand", "use_map", "compile", "cache_dir", "map_parallelization")
 _KEYS = ("format", "version", "robot", "locked_joints", "N", "method", "form", "T", "start", "goal", "waypoints",
-         "bounds", "costs", "solver_options")
+         "bounds", "costs", "solver_options", "contacts", "base_reference")
+_CONTACT_KEYS = ("frame", "phases", "kind", "friction", "normal", "height")
 _ROBOT_SOURCE_KEYS = ("urdf", "floating_base", "gravity", "joint_friction", "coulomb_smoothing", "damping",
                       "friction", "armature")
 
@@ -108,6 +111,9 @@ def to_dict(prob) -> dict:
                    "tau_max": _list(b.tau_max)},
         "costs": dict(prob.cost_weights),
         "solver_options": check_solver_options(prob.solver_options),
+        "contacts": [{"frame": c.frame, "phases": [list(p) for p in c.phases], "kind": c.kind, "friction": c.friction,
+                      "normal": _list(c.normal), "height": c.height} for c in prob.contacts],
+        "base_reference": _list(prob.base_reference),
     }
 
 
@@ -186,10 +192,18 @@ def from_dict(cls, d: dict, base_dir=None):
     for i, wp in enumerate(d.get("waypoints") or []):
         _keys(wp, ("fraction", "q", "frame", "position", "orientation"), f"waypoint {i}")
         prob.waypoint(wp.get("fraction"), _array(wp.get("q"), f"waypoint {i} q"), **_target_args(wp, f"waypoint {i}"))
+    for i, c in enumerate(d.get("contacts") or []):
+        _keys(c, _CONTACT_KEYS, f"contact {i}")
+        if "frame" not in c or "phases" not in c:
+            raise ValueError(f"contact {i}: needs frame and phases")
+        prob.contact(c["frame"], c["phases"], **{k: c[k] for k in _CONTACT_KEYS[2:] if k in c})
     costs = d.get("costs") or {}
     _keys(costs, tuple(COST_TERMS), "costs")
     for term, weight in costs.items():
-        getattr(prob, f"minimize_{term}")(float(weight))
+        if term == "base_orientation":
+            prob.minimize_base_orientation(float(weight), _array(d.get("base_reference"), "base_reference"))
+        else:
+            getattr(prob, f"minimize_{term}")(float(weight))
     prob.solver_options = check_solver_options(d.get("solver_options") or {})
     return prob
 

@@ -16,10 +16,11 @@ from pathlib import Path
 
 import numpy as np
 
-from .._core import aba, frame_pose, rnea
+from .._core import aba, frame_jacobian, frame_pose, rnea
 from .._core import crba
 from ..control import ComputedTorque, PDFeedforward
 from ..simulation import SimulationResult, simulate
+from . import base as fb
 from . import collocation as col
 from .reduction import full_configuration
 from .spec import Collocation
@@ -48,13 +49,15 @@ STATUS_MESSAGES = {
 
 @dataclass(frozen=True)
 class Sample:
-    """Trajectory values at times t (k,) [s]: q, v, a, tau of shape (k, n) — or (n,) for a scalar t."""
+    """Trajectory values at times t (k,) [s]: q (k, nq), v, a, tau (k, nv) — or (nq,), (nv,) for a scalar t;
+    contact_forces {frame: (k, 3 | 6)} in the world frame [N, N m] (empty without contacts)."""
 
     t: np.ndarray
     q: np.ndarray
     v: np.ndarray
     a: np.ndarray
     tau: np.ndarray
+    contact_forces: dict = field(default_factory=dict)
 
 
 @dataclass
@@ -71,6 +74,18 @@ class Verification:
     boundary_error: {"start_q", "start_v", "goal_q", "goal_v", "goal_position", "goal_orientation",
         "waypoint_<i>_q", ...}: max abs error where the problem specifies a value, on the sampled
         trajectory (orientation: rotation angle [rad])
+
+    With a floating base or contacts, the RNEA residual includes the contact wrenches (C++
+    pyoptc.rnea with fext), and:
+    base_residual: max over points of |RNEA(q, v, a, fext)[0:6]| [N, N m] (the unactuated base: ~0);
+    quaternion_norm_error: max over points of | |quaternion| - 1 |;
+    contact: {frame: {"cone_margin": min over its active points of mu f_n - |f_t| [N] (>= 0: inside the
+        cone), "normal_force_min": min f_n [N] (>= 0: unilateral), "slip": max distance of the frame
+        from its position at the phase's first point [m] (and "rotation_slip" [rad] for a surface
+        contact), "penetration": max depth below the plane over all points [m] (0: none),
+        "touchdown_speed": max |frame velocity| at the phases' first points [m/s]}}.
+    The open-loop rollout needs a fixed base without contacts (pyoptc.simulate has no contact model): it
+    is NaN otherwise.
     """
 
     rnea_defect: float
@@ -85,6 +100,9 @@ class Verification:
     substeps: int = 10
     between: dict = field(default_factory=dict)
     points: int = 10
+    base_residual: float = 0.0
+    quaternion_norm_error: float = 0.0
+    contact: dict = field(default_factory=dict)
 
     @property
     def worst_between(self) -> "Excess | None":
@@ -97,7 +115,13 @@ class Verification:
         boundary = ", ".join(f"{k} {v:.2e}" for k, v in self.boundary_error.items())
         worst = self.worst_between
         dense = f"worst {worst}" if worst else "none"
-        return (f"C++ RNEA defect {self.rnea_defect:.2e}; RK4 rollout drift q {self.rollout_q_error:.2e}, "
+        legged = ""
+        if self.contact or self.quaternion_norm_error:
+            contacts = "; ".join(f"{frame}: " + ", ".join(f"{k} {v:.2e}" for k, v in c.items())
+                                 for frame, c in self.contact.items())
+            legged = (f"base residual {self.base_residual:.2e}; |quaternion| - 1 {self.quaternion_norm_error:.2e}"
+                      + (f"; contacts {contacts}" if contacts else "") + "; ")
+        return (f"{legged}C++ RNEA defect {self.rnea_defect:.2e}; RK4 rollout drift q {self.rollout_q_error:.2e}, "
                 f"v {self.rollout_v_error:.2e} ({self.substeps} substeps/interval); collocation error "
                 f"{self.collocation_error.sum():.2e}; bound excess at the collocation points: {bounds}; "
                 f"between them ({self.points} points/interval): {dense}; boundary errors: {boundary}")
@@ -120,6 +144,25 @@ class Excess:
         rel = f" ({100 * self.relative:.3g}% of the limit)" if np.isfinite(self.relative) else ""
         return (f"{self.what} of {self.where} past its limit {self.limit:.6g} by {self.amount:.3g}{rel} "
                 f"at t = {self.t:.4g} s")
+
+
+def contact_fext(model, q, forces: dict) -> dict:
+    """World contact forces as the C++ core's fext at configuration q (nq,): {frame: f (3,) or [f; torque]
+    (6,) at the frame's origin, world axes} -> {link: wrench (6,) in the link's frame about its origin},
+    [R_L^T f; R_L^T (torque + (p - p_L) x f)] (Featherstone 2008, sec. 2.8: moving a force's reference
+    point). Frames fixed to the world (no link) feel nothing."""
+    out = {}
+    for frame, f in forces.items():
+        body = model.frame_body(frame)
+        if body < 0:
+            continue
+        link = model.body_names[body]
+        w = np.zeros(6)
+        w[:len(f)] = f
+        T_link = frame_pose(model, q, link)
+        R, r = T_link[:3, :3], frame_pose(model, q, frame)[:3, 3] - T_link[:3, 3]
+        out[link] = out.get(link, 0.0) + np.concatenate([R.T @ w[:3], R.T @ (w[3:] + np.cross(r, w[:3]))])
+    return out
 
 
 def _rotation_angle(R: np.ndarray) -> float:
@@ -147,6 +190,12 @@ class Solution:
     :meth:`quality_warnings` at solve time, also issued as UserWarning): the interpolation breaking a
     bound between collocation points, a large collocation error (N too small), torque chatter.
 
+    A floating base (``floating_base``): q (., nq) = [base position, quaternion [qx qy qz qw], joints],
+    v, a, tau (., nv) with the base rows first (v_lin, w in the base frame; tau's base rows are 0, the base
+    has no motor). ``contacts`` (pyoptc.ocp.spec.Contact) and ``contact_forces`` {frame: (N+1, 3 | 6)}:
+    each contact's force (or wrench [f; torque]) in the world frame [N, N m] at the frame's origin, zero
+    outside its phases (``contact_forces_mid`` at the midpoints).
+
     A failed solve keeps IPOPT's last iterate (all NaN if CasADi itself failed).
     """
 
@@ -154,7 +203,8 @@ class Solution:
                  v_mid=None, a_mid=None, tau_mid=None, success=False, status="", message="", iterations=0,
                  solve_time=0.0, build_time=0.0, cost=float("nan"), cost_terms=None, cost_weights=None,
                  joint_names=None, stats=None, model=None, full_model=None, locked_joints=None, bounds=None,
-                 start=None, goal=None, waypoints=(), path_constraints=(), warnings=(), passive_joints=()):
+                 start=None, goal=None, waypoints=(), path_constraints=(), warnings=(), passive_joints=(),
+                 floating_base=False, contacts=(), contact_forces=None, contact_forces_mid=None):
         self.collocation = collocation
         self.T = float(T)
         self.t, self.q, self.v, self.a, self.tau = (np.asarray(x, dtype=float) for x in (t, q, v, a, tau))
@@ -166,7 +216,7 @@ class Solution:
         self.cost = float(cost)
         self.cost_terms = dict(cost_terms or {})
         self.cost_weights = dict(cost_weights or {})
-        self.joint_names = list(joint_names or [f"joint{j}" for j in range(self.q.shape[1])])
+        self.joint_names = list(joint_names or [f"joint{j}" for j in range(self.q.shape[1] - (7 if floating_base else 0))])
         self.stats = dict(stats or {})
         self.model = model
         self.full_model = full_model if full_model is not None else model
@@ -178,6 +228,14 @@ class Solution:
         self.path_constraints = list(path_constraints)
         self.passive_joints = list(passive_joints)
         self.warnings = list(warnings)
+        self.floating_base = bool(floating_base)
+        self.contacts = list(contacts)
+        #: {frame: (N+1, 3) force or (N+1, 6) wrench [f; torque]} in the world frame [N, N m], acting at the
+        #: frame's origin (the torque is about that origin); zero outside the contact's phases
+        self.contact_forces = {k: np.asarray(v, dtype=float) for k, v in (contact_forces or {}).items()}
+        self.contact_forces_mid = None if contact_forces_mid is None else \
+            {k: np.asarray(v, dtype=float) for k, v in contact_forces_mid.items()}
+        self.layout = fb.Layout(self.q.shape[1], self.v.shape[1], self.floating_base)
 
     @property
     def method(self) -> str:
@@ -217,11 +275,13 @@ class Solution:
         """All collocation points in time order: {"t": (P,), "q", "v", "a", "tau": (P, n), "midpoint": (P,) bool}."""
         if self.t_mid is None:
             return {"t": self.t, "q": self.q, "v": self.v, "a": self.a, "tau": self.tau,
-                    "midpoint": np.zeros(len(self.t), dtype=bool)}
+                    "midpoint": np.zeros(len(self.t), dtype=bool), "contact_forces": dict(self.contact_forces)}
         order = np.argsort(np.concatenate([self.t, self.t_mid]), kind="stable")
         out = {name: np.concatenate([getattr(self, name), getattr(self, name + "_mid")])[order]
                for name in ("t", "q", "v", "a", "tau")}
         out["midpoint"] = np.concatenate([np.zeros(len(self.t), bool), np.ones(len(self.t_mid), bool)])[order]
+        out["contact_forces"] = {k: np.concatenate([f, self.contact_forces_mid[k]])[order]
+                                 for k, f in self.contact_forces.items()}
         return out
 
     def full_q(self, q=None) -> np.ndarray:
@@ -260,13 +320,20 @@ class Solution:
         at = lambda x: None if x is None else x[k]  # noqa: E731  (values at the start of each sample's interval)
         after = lambda x: x[k + 1]  # noqa: E731
         m = self.method
-        q = col.state_at(m, s, at(self.q), at(self.v), at(self.v_mid) if mid else None, after(self.q), after(self.v), h)
         v = col.state_at(m, s, at(self.v), at(self.a), at(self.a_mid) if mid else None, after(self.v), after(self.a), h)
+        if self.floating_base:
+            q = fb.sample_configuration(self.layout, m, s, at(self.q), at(self.v), at(self.a), at(self.v_mid),
+                                        at(self.a_mid), after(self.q), after(self.v), after(self.a), v[:, 3:6], h)
+        else:
+            q = col.state_at(m, s, at(self.q), at(self.v), at(self.v_mid) if mid else None, after(self.q),
+                             after(self.v), h)
         a = col.input_at(m, s, at(self.a), at(self.a_mid) if mid else None, after(self.a))
         tau = col.input_at(m, s, at(self.tau), at(self.tau_mid) if mid else None, after(self.tau))
+        forces = {name: col.input_at(m, s, f[k], self.contact_forces_mid[name][k] if mid else None, f[k + 1])
+                  for name, f in self.contact_forces.items()}
         if scalar:
-            return Sample(t[0], q[0], v[0], a[0], tau[0])
-        return Sample(t, q, v, a, tau)
+            return Sample(t[0], q[0], v[0], a[0], tau[0], {name: f[0] for name, f in forces.items()})
+        return Sample(t, q, v, a, tau, forces)
 
     def _state_rates(self, t) -> tuple[np.ndarray, np.ndarray]:
         """Slopes of the q and v interpolants at times t: (len(t), n) each."""
@@ -301,11 +368,64 @@ class Solution:
         t = np.minimum(t, self.T * (1 - 1e-15))  # the last sample stays in the last interval
         t[np.arange(self.N) * m + m - 1] = (np.arange(self.N) + 1) * h * (1 - 1e-15)
         x = self.sample(t)
-        dq, dv = self._state_rates(t)
-        err = np.hstack([np.abs(dq - x.v), np.abs(dv - aba(model, x.q, x.v, x.tau))]).reshape(self.N, m, -1)
+        if self.floating_base or self.contacts:
+            err = self._legged_rate_errors(model, t, x).reshape(self.N, m, -1)
+        else:
+            dq, dv = self._state_rates(t)
+            err = np.hstack([np.abs(dq - x.v), np.abs(dv - aba(model, x.q, x.v, x.tau))]).reshape(self.N, m, -1)
         weights = np.ones(m)
         weights[1:-1:2], weights[2:-1:2] = 4.0, 2.0
         return h / (3.0 * (m - 1)) * np.einsum("j,kjc->kc", weights, err)
+
+    def _legged_rate_errors(self, model, t, x) -> np.ndarray:
+        """(len(t), nq - 4 + nv) with a floating base ((len(t), 2 n) without): |d/dt of the interpolated
+        Euclidean q (base position, joints) - its rate| and |d/dt v_interp - ABA(q, v, tau, fext)| (C++)."""
+        L, h = self.layout, self.T / self.N
+        k = np.clip(np.floor(t / h).astype(int), 0, self.N - 1)
+        s = (t / h - k)[:, None]
+        E, m = L.euclidean, self.method
+        dq = col.state_rate_at(m, s, self.q[k][:, E], L.euclidean_rate(self.q[k], self.v[k]), None,
+                               self.q[k + 1][:, E], L.euclidean_rate(self.q[k + 1], self.v[k + 1]), h)
+        mid = self.t_mid is not None
+        dv = col.state_rate_at(m, s, self.v[k], self.a[k], self.a_mid[k] if mid else None, self.v[k + 1],
+                               self.a[k + 1], h)
+        a = np.array([aba(model, x.q[i], x.v[i], x.tau[i], fext=self._fext(model, x.q[i], x.contact_forces, i))
+                      for i in range(len(t))])
+        return np.hstack([np.abs(dq - L.euclidean_rate(x.q, x.v)), np.abs(dv - a)])
+
+    def _fext(self, model, q, forces: dict, i: int) -> dict | None:
+        """The contact forces at point i as the C++ core's fext (see contact_fext)."""
+        return contact_fext(model, q, {k: f[i] for k, f in forces.items()}) if forces else None
+
+    def _contact_checks(self, model, pts) -> dict:
+        """Verification.contact (see there), with the C++ kinematics."""
+        out = {}
+        tol = 1e-9 * self.T
+        for contact in self.contacts:
+            n = np.asarray(contact.normal, dtype=float)
+            f = pts["contact_forces"][contact.frame]
+            active = np.array([contact.active(t, tol) for t in pts["t"]])
+            fn = f[:, :3] @ n
+            ft = np.linalg.norm(f[:, :3] - fn[:, None] * n, axis=1)
+            poses = np.array([frame_pose(model, q, contact.frame) for q in pts["q"]])
+            height = poses[:, :3, 3] @ n - contact.height
+            slip, turn, speed = 0.0, 0.0, 0.0
+            for t0, t1 in contact.phases:
+                inside = np.flatnonzero([t0 - tol <= t <= t1 + tol for t in pts["t"]])
+                if not len(inside):
+                    continue
+                first = inside[0]
+                slip = max(slip, float(np.linalg.norm(poses[inside, :3, 3] - poses[first, :3, 3], axis=1).max()))
+                turn = max(turn, max(_rotation_angle(poses[first, :3, :3].T @ poses[i, :3, :3]) for i in inside))
+                J = frame_jacobian(model, pts["q"][first], contact.frame)[:contact.size]
+                speed = max(speed, float(np.linalg.norm(J @ pts["v"][first])))
+            checks = {"cone_margin": float(np.min(contact.friction * fn[active] - ft[active], initial=np.inf)),
+                      "normal_force_min": float(np.min(fn[active], initial=np.inf)),
+                      "slip": slip, "penetration": float(max(-height.min(), 0.0)), "touchdown_speed": speed}
+            if contact.kind == "surface":
+                checks["rotation_slip"] = turn
+            out[contact.frame] = checks
+        return out
 
     def rollout(self, model=None, substeps: int = 10) -> tuple[np.ndarray, np.ndarray]:
         """Open-loop simulation of the planned tau(t) from the planned start, in C++
@@ -332,8 +452,14 @@ class Solution:
             ones, with M0 the diagonal of M(q_start) (so the gains keep their 1/s^2 meaning);
             "auto" (default): computed torque when every joint is actuated, else pd-feedforward.
         kp [1/s^2] scalar or (n,), kd default 2 sqrt(kp). saturate: clip to the model's effort limits
-        (see pyoptc.simulate)."""
+        (see pyoptc.simulate).
+
+        Not for a floating base: executing a legged plan needs a simulation of its contacts, which
+        pyoptc.simulate does not have (ValueError)."""
         model = self._model(model)
+        if self.floating_base or self.contacts:
+            raise ValueError("track() needs a fixed-base plan without contacts: pyoptc.simulate has no contact "
+                             "model, so a floating-base motion cannot be executed here (check it with verify())")
         if controller not in ("auto", "computed-torque", "pd-feedforward"):
             raise ValueError(f"controller must be 'auto', 'computed-torque' or 'pd-feedforward', got {controller!r}")
         if controller == "auto":
@@ -383,7 +509,8 @@ class Solution:
         if points < 1:
             raise ValueError(f"points must be >= 1, got {points}")
         x = self.sample(np.linspace(0.0, self.T, self.N * points + 1))
-        b, names = self.bounds, self.joint_names
+        b = self.bounds
+        q_names, names = fb.coordinate_names(self.joint_names, self.floating_base)
         out = {}
 
         def worst(what, amount, limit, scale, where):
@@ -402,7 +529,7 @@ class Solution:
         width = b.q_max - b.q_min  # position excess relative to the joint's range (or the limit itself)
         below, above = b.q_min - x.q, x.q - b.q_max
         limit = np.where(below >= above, b.q_min, b.q_max)
-        worst("q", np.maximum(below, above), limit, np.where(np.isfinite(width) & (width > 0), width, limit), names)
+        worst("q", np.maximum(below, above), limit, np.where(np.isfinite(width) & (width > 0), width, limit), q_names)
         worst("v", np.abs(x.v) - b.v_max, b.v_max, b.v_max, names)
         worst("tau", np.abs(x.tau) - b.tau_max, b.tau_max, b.tau_max, names)
         for c in self.path_constraints:
@@ -432,6 +559,8 @@ class Solution:
                 out.append(f"between the collocation points the planned {e}: raise N or solve with "
                            "enforce_between=k to add the bounds at k points inside every interval")
         n = self.q.shape[1]
+        if self.floating_base or self.contacts:
+            return out  # (the collocation-error test below reads columns as joints: fixed base only)
         error = self.collocation_error(model).sum(axis=0)
         # each joint's range of motion, floored at a tenth of the largest one (a joint that barely
         # moves has no meaningful relative error of its own); velocities also at range(q) / T
@@ -466,11 +595,26 @@ class Solution:
         the problem's)."""
         model = self._model(model)
         pts = self.points()
-        defect = np.abs(rnea(model, pts["q"], pts["v"], pts["a"]) - pts["tau"]).max(axis=1)
-        try:
-            q_roll, v_roll = self.rollout(model, substeps)
-        except ValueError:  # the open-loop rollout diverged (an unstable or badly resolved motion)
-            q_roll, v_roll = np.full_like(self.q, np.inf), np.full_like(self.v, np.inf)
+        legged = {}
+        if self.floating_base or self.contacts:
+            forces = pts["contact_forces"]
+            residual = np.array([rnea(model, pts["q"][i], pts["v"][i], pts["a"][i],
+                                      fext=self._fext(model, pts["q"][i], forces, i)) - pts["tau"][i]
+                                 for i in range(len(pts["t"]))])
+            defect = np.abs(residual).max(axis=1)
+            legged["contact"] = self._contact_checks(model, pts)
+            if self.floating_base:
+                legged["base_residual"] = float(np.abs(residual[:, :6]).max())
+                legged["quaternion_norm_error"] = float(np.abs(np.linalg.norm(pts["q"][:, 3:7], axis=1) - 1).max())
+        else:
+            defect = np.abs(rnea(model, pts["q"], pts["v"], pts["a"]) - pts["tau"]).max(axis=1)
+        if self.floating_base or self.contacts:  # pyoptc.simulate has no contact model
+            q_roll, v_roll = np.full_like(self.q, np.nan), np.full_like(self.v, np.nan)
+        else:
+            try:
+                q_roll, v_roll = self.rollout(model, substeps)
+            except ValueError:  # the open-loop rollout diverged (an unstable or badly resolved motion)
+                q_roll, v_roll = np.full_like(self.q, np.inf), np.full_like(self.v, np.inf)
         violation, boundary = {}, {}
         if self.bounds is not None:
             b = self.bounds
@@ -501,7 +645,7 @@ class Solution:
             rollout_q_error=float(np.abs(q_roll - self.q).max()), rollout_v_error=float(np.abs(v_roll - self.v).max()),
             rollout_q=q_roll, rollout_v=v_roll, collocation_error=self.collocation_error(model),
             bound_violation=violation, boundary_error=boundary, substeps=substeps,
-            between=self.between_excess(points), points=points)
+            between=self.between_excess(points), points=points, **legged)
 
     # ---------------------------------------------------------------- reporting
 
@@ -525,12 +669,15 @@ class Solution:
 
     def plot(self, path: str | Path | None = None, samples: int = 400):
         """Figure with q, v and tau (rows) against time: interpolated curves, collocation points
-        and the finite bounds (dashed). Saved to ``path`` if given. Uses matplotlib's object API
-        (no pyplot, works headless). Returns the matplotlib Figure."""
+        and the finite bounds (dashed); with a floating base also the base position (x, y, z) and with
+        contacts each contact's normal force f_n with the tangential |f_t| against mu f_n (the cone's
+        edge, dashed). Saved to ``path`` if given. Uses matplotlib's object API (no pyplot, works
+        headless). Returns the matplotlib Figure."""
         from matplotlib.figure import Figure
 
-        fig = Figure(figsize=(9, 8), constrained_layout=True)
-        axes = fig.subplots(3, 1, sharex=True)
+        extra = int(self.floating_base) + int(bool(self.contacts))
+        fig = Figure(figsize=(9, 8 + 2.5 * extra), constrained_layout=True)
+        axes = fig.subplots(3 + extra, 1, sharex=True)
         dense = self.sample(np.linspace(0.0, self.T, samples))
         pts = self.points()
         bounds = self.bounds
@@ -538,15 +685,40 @@ class Solution:
                 ("v", "velocity [rad/s | m/s]", None if bounds is None else (-bounds.v_max, bounds.v_max)),
                 ("tau", "effort [N m | N]", None if bounds is None else (-bounds.tau_max, bounds.tau_max)))
         colors = [f"C{j % 10}" for j in range(len(self.joint_names))]
+        offset = {"q": 7, "v": 6, "tau": 6} if self.floating_base else {"q": 0, "v": 0, "tau": 0}
         for ax, (name, label, limits) in zip(axes, rows):
             for j, joint in enumerate(self.joint_names):
-                ax.plot(dense.t, getattr(dense, name)[:, j], color=colors[j], lw=1.2, label=joint)
-                ax.plot(pts["t"], pts[name][:, j], ".", color=colors[j], ms=3)
+                c = j + offset[name]  # (the joints' columns, after a floating base's)
+                ax.plot(dense.t, getattr(dense, name)[:, c], color=colors[j], lw=1.2, label=joint)
+                ax.plot(pts["t"], pts[name][:, c], ".", color=colors[j], ms=3)
                 if limits is not None:
-                    for value in (limits[0][j], limits[1][j]):
+                    for value in (limits[0][c], limits[1][c]):
                         if np.isfinite(value):
                             ax.axhline(value, color=colors[j], ls="--", lw=0.7, alpha=0.6)
             ax.set_ylabel(label)
+            ax.grid(alpha=0.3)
+        row = 3
+        if self.floating_base:
+            ax = axes[row]
+            for c, axis in enumerate("xyz"):
+                ax.plot(dense.t, dense.q[:, c], color=f"C{c}", lw=1.2, label=f"base {axis}")
+                ax.plot(pts["t"], pts["q"][:, c], ".", color=f"C{c}", ms=3)
+            ax.set_ylabel("base position [m]")
+            ax.legend(fontsize=7, loc="best")
+            ax.grid(alpha=0.3)
+            row += 1
+        if self.contacts:
+            ax = axes[row]
+            for i, contact in enumerate(self.contacts):
+                f = pts["contact_forces"][contact.frame][:, :3]
+                fn = f @ contact.normal
+                ft = np.linalg.norm(f - fn[:, None] * contact.normal, axis=1)
+                color = f"C{i % 10}"
+                ax.plot(pts["t"], fn, "-", color=color, lw=1.2, label=f"{contact.frame} f_n")
+                ax.plot(pts["t"], ft, ":", color=color, lw=1.2, label=f"{contact.frame} |f_t|")
+                ax.plot(pts["t"], contact.friction * fn, "--", color=color, lw=0.7, alpha=0.6)
+            ax.set_ylabel("contact force [N]\n(dashed: mu f_n)")
+            ax.legend(fontsize=7, ncol=min(4, 2 * len(self.contacts)), loc="best")
             ax.grid(alpha=0.3)
         axes[0].legend(fontsize=7, ncol=min(4, len(self.joint_names)), loc="best")
         axes[0].set_title(f"{self.method}, {self.form} dynamics, N = {self.N}: {self.status}, "
@@ -577,6 +749,10 @@ class Solution:
                 "solve_time": self.solve_time, "build_time": self.build_time, "cost": self.cost,
                 "cost_terms": self.cost_terms, "cost_weights": self.cost_weights, "T": self.T,
                 "joint_names": self.joint_names, "locked_joints": self.locked_joints, "timing": self.timing,
+                "floating_base": self.floating_base,
+                "contact_forces": {k: v.tolist() for k, v in self.contact_forces.items()},
+                "contact_forces_mid": None if self.contact_forces_mid is None else
+                {k: v.tolist() for k, v in self.contact_forces_mid.items()},
                 **{k: None if v is None else v.tolist() for k, v in arrays.items()}}
 
     def to_json(self, path: str | Path) -> None:
@@ -610,7 +786,11 @@ class Solution:
                    solve_time=scalar(d["solve_time"]), build_time=scalar(d["build_time"]), cost=scalar(d["cost"]),
                    cost_terms={k: scalar(v) for k, v in d["cost_terms"].items()},
                    cost_weights={k: scalar(v) for k, v in d.get("cost_weights", {}).items()},
-                   joint_names=d["joint_names"], model=model, locked_joints=d.get("locked_joints"), **arrays)
+                   joint_names=d["joint_names"], model=model, locked_joints=d.get("locked_joints"),
+                   floating_base=d.get("floating_base", False),
+                   contact_forces={k: array(v) for k, v in (d.get("contact_forces") or {}).items()},
+                   contact_forces_mid=None if d.get("contact_forces_mid") is None else
+                   {k: array(v) for k, v in d["contact_forces_mid"].items()}, **arrays)
 
     # ---------------------------------------------------------------- pictures (pyoptc.animation, pyoptc.html_viewer)
 

@@ -127,4 +127,41 @@ COST_TERMS = {
     "time": "final time T [s]",
     "acceleration": "integral of a^T a dt [rad^2 / s^3]",
     "torque_rate": "integral of (dtau/dt)^T (dtau/dt) dt [N^2 m^2 / s]",
+    "contact_forces": "integral of sum_c |f_c|^2 dt over the contacts' forces (world frame) [N^2 s]",
+    "base_orientation": "integral of 3 - trace(R_ref^T R_base) dt (~ angle^2 from R_ref) [s]",
 }
+
+
+POINT = "point"  # a force (3,) at the frame origin; the frame's position is held
+SURFACE = "surface"  # a wrench (6,) about the frame origin; the frame's position and orientation are held
+CONTACT_KINDS = (POINT, SURFACE)
+
+#: The friction cone is exact (no pyramid): the smooth constraints mu^2 f_n^2 - |f_t|^2 >= 0 and
+#: f_n >= 0, with f_n = n . f and f_t = f - f_n n (|f_t|^2 = |f|^2 - f_n^2).
+
+
+@dataclass(frozen=True)
+class Contact:
+    """A frame touching the ground plane {x : n . x = height} during ``phases`` [(t0, t1), ...] [s].
+
+    kind: "point" (force (3,) at the frame origin, position held) or "surface" (wrench (6,) about the
+    frame origin, position and orientation held: a flat foot); friction: Coulomb coefficient mu > 0
+    (exact cone |f_t| <= mu f_n, f_n >= 0; a surface contact's torques are left free: its wrench is a
+    decision variable bounded only through its force); normal (3,) unit; height [m]. Forces are in the
+    world frame [N, N m]. Outside its phases the force is zero and the frame stays above the plane."""
+
+    frame: str
+    phases: tuple
+    kind: str = POINT
+    friction: float = 1.0
+    normal: np.ndarray = None
+    height: float = 0.0
+
+    @property
+    def size(self) -> int:
+        """Entries of its force: 3 (point) or 6 (surface: [f; torque])."""
+        return 3 if self.kind == POINT else 6
+
+    def active(self, t: float, tol: float) -> bool:
+        """True when t [s] lies in one of its phases (ends included, within tol)."""
+        return any(t0 - tol <= t <= t1 + tol for t0, t1 in self.phases)

@@ -4,12 +4,16 @@ Decision variables are laid out knot by knot and midpoint by midpoint in time or
 every block is found by name through :class:`IndexMap` (``w_index["q"][k]`` are the indices of
 q at knot k in the decision vector), never by stride arithmetic:
 
-per knot k = 0..N:         q, v, [a], tau           (names "q", "v", "a", "tau")
-per midpoint k = 0..N-1:   q, v, [a], tau           ("q_mid", ..., Hermite-Simpson only)
+per knot k = 0..N:         q, v, [a], tau, [f_c]    (names "q", "v", "a", "tau", "force_<c>")
+per midpoint k = 0..N-1:   q, v, [a], tau, [f_c]    ("q_mid", ..., Hermite-Simpson only)
 and the final time T       ("T"; fixed through equal bounds when the horizon is fixed).
 
 [a] only in the inverse form, where tau = RNEA(q, v, a) is a constraint at every collocation
-point; in the forward form a = ABA(q, v, tau) is an expression inside the defects.
+point; in the forward form a = ABA(q, v, tau) is an expression inside the defects. [f_c]: the
+force (3,) or wrench (6,) of contact c in the world frame, at every point; outside the contact's
+phases it is fixed to zero through equal bounds (IPOPT removes fixed variables from the problem:
+fixed_variable_treatment = make_parameter), so it is a decision only during its phases. A floating
+base integrates its orientation by a Lie-group step (:mod:`pyoptc.ocp.base`).
 
 The NLP is a :class:`pyoptc.ocp.nlp.BlockNLP`: each kind of constraint (dynamics at the
 points, defects of the intervals, boundary conditions, path constraints) and each cost term is
@@ -32,6 +36,7 @@ from pathlib import Path
 import casadi as cs
 import numpy as np
 
+from . import base as fb
 from . import collocation as col
 from .dynamics import RobotDynamics
 from .guess import initial_guess
@@ -158,7 +163,15 @@ class Transcription:
                 or enforce_between < 0:
             raise ValueError(f"enforce_between must be an integer >= 0 (points per interval), got {enforce_between!r}")
         self.enforce_between = int(enforce_between)
-        self.n = problem.nq
+        self.nq, self.nv = problem.nq, problem.nv
+        self.layout = fb.Layout(self.nq, self.nv, problem.floating_base)
+        self.contacts = list(problem.contacts)
+        if self.contacts and problem.free_time:
+            raise ValueError("contacts need a fixed horizon T (their phases are given in seconds)")
+        if self.layout.floating and self.enforce_between:
+            raise ValueError("enforce_between is not available with a floating base (its interpolation is on SO(3))")
+        self.sizes = {"q": self.nq, "v": self.nv, "a": self.nv, "tau": self.nv,
+                      **{f"force_{c}": contact.size for c, contact in enumerate(self.contacts)}}
         self.structure = problem.structure()
         self.goal = problem.goal_spec
         self.waypoints = list(problem.waypoints)
@@ -174,17 +187,18 @@ class Transcription:
 
     @property
     def point_names(self) -> tuple[str, ...]:
-        """Variables of one collocation point, in order: q, v, [a], tau."""
-        return ("q", "v", "a", "tau") if self.form == INVERSE else ("q", "v", "tau")
+        """Variables of one collocation point, in order: q, v, [a], tau, force_0, .., force_<c-1>."""
+        forces = tuple(f"force_{c}" for c in range(len(self.contacts)))
+        return (("q", "v", "a", "tau") if self.form == INVERSE else ("q", "v", "tau")) + forces
 
     def _layout(self) -> None:
         w = IndexMap()
         for k in range(self.N + 1):
             for name in self.point_names:
-                w.add(name, self.n)
+                w.add(name, self.sizes[name])
             if self.midpoints and k < self.N:
                 for name in self.point_names:
-                    w.add(name + "_mid", self.n)
+                    w.add(name + "_mid", self.sizes[name])
         w.add("T", 1)
         self.w_index = w
 
@@ -197,13 +211,31 @@ class Transcription:
         """(points, point size) positions of all knots (or all midpoints)."""
         return np.array([self.point(k, mid) for k in range(self.N if mid else self.N + 1)])
 
+    def _point_parts(self, name: str):
+        """SX symbol z of one point's variables and {variable name: its part of z}."""
+        offsets = np.cumsum([0] + [self.sizes[n] for n in self.point_names]).tolist()
+        z = cs.SX.sym(name, offsets[-1])
+        return z, dict(zip(self.point_names, cs.vertsplit(z, offsets)))
+
     def _point_symbols(self, name: str):
-        """SX symbol z of one point's variables and its (q, v, a, tau); forward form: a = ABA(q, v, tau)."""
-        n = self.n
-        z = cs.SX.sym(name, n * len(self.point_names))
-        parts = dict(zip(self.point_names, cs.vertsplit(z, list(range(0, z.numel() + 1, n)))))
-        a = parts["a"] if self.form == INVERSE else self.dynamics.forward(parts["q"], parts["v"], parts["tau"])
+        """SX symbol z of one point's variables and its (q, v, a, tau); forward form: a = ABA(q, v, tau, fext)."""
+        z, parts = self._point_parts(name)
+        if self.form == INVERSE:
+            a = parts["a"]
+        else:
+            forward = self.dynamics.with_forces([c.frame for c in self.contacts])[1]
+            a = forward(parts["q"], parts["v"], parts["tau"], *self._frame_wrenches(parts))
         return z, (parts["q"], parts["v"], a, parts["tau"])
+
+    def _frame_wrenches(self, parts) -> list:
+        """Each contact's wrench in its frame's axes (6,) from its world force: [R^T f; R^T torque]."""
+        out = []
+        for c, contact in enumerate(self.contacts):
+            f = parts[f"force_{c}"]
+            Rt = self.dynamics.frame_rotation(contact.frame)(parts["q"]).T
+            torque = f[3:6] if contact.size == 6 else cs.SX.zeros(3)
+            out.append(cs.vertcat(cs.mtimes(Rt, f[0:3]), cs.mtimes(Rt, torque)))
+        return out
 
     # ================================================================ NLP
 
@@ -218,6 +250,7 @@ class Transcription:
         self._defect_pieces(knots, mids)
         self._path_pieces(knots, mids)
         self._between_pieces(knots, mids)
+        self._contact_pieces(problem, knots, mids)
         self._boundary_pieces()
         self._cost_pieces(problem, knots, mids)
 
@@ -251,35 +284,47 @@ class Transcription:
         """Inverse form: RNEA(q, v, a) - tau = 0 at every point (the forward form has ABA inside the defects)."""
         if self.form != INVERSE:
             return
-        z, (q, v, a, tau) = self._point_symbols("z")
-        residual = _function("rnea_residual", z, self.dynamics.inverse(q, v, a) - tau)
+        z, parts = self._point_parts("z")
+        inverse = self.dynamics.with_forces([c.frame for c in self.contacts])[0]
+        residual = _function("rnea_residual", z, inverse(parts["q"], parts["v"], parts["a"],
+                                                         *self._frame_wrenches(parts)) - parts["tau"])
         self._constraint("rnea", residual, knots)
         if self.midpoints:
             self._constraint("rnea_mid", residual, mids)
 
     def _defect_pieces(self, knots, mids) -> None:
         """Collocation defects, one instance per interval, h = T / N."""
-        N, n = self.N, self.n
+        N, nq, nv, L = self.N, self.nq, self.nv, self.layout
         zk, (qk, vk, ak, _) = self._point_symbols("z_k")
         zk1, (qk1, vk1, ak1, _) = self._point_symbols("z_k1")
         T = cs.SX.sym("T")
         h = T / N
+        E = L.euclidean.tolist()  # q integrated as ordinary states, with rates f (= v for a fixed base)
+        fk, fk1 = L.euclidean_rate(qk, vk), L.euclidean_rate(qk1, vk1)
         if self.midpoints:
             zm, (qm, vm, am, _) = self._point_symbols("z_m")
-            out = cs.vertcat(col.hermite_midpoint_defect(qk, vk, qm, qk1, vk1, h),
+            fm = L.euclidean_rate(qm, vm)
+            rot_mid, rot = fb.rotation_defects(L, self.method, qk, vk, ak, qm, vm, qk1, vk1, ak1, h) \
+                if L.floating else (None, None)
+            out = cs.vertcat(L.assemble(col.hermite_midpoint_defect(qk[E], fk, qm[E], qk1[E], fk1, h), rot_mid),
                              col.hermite_midpoint_defect(vk, ak, vm, vk1, ak1, h),
-                             col.simpson_defect(qk, vk, vm, qk1, vk1, h),
+                             L.assemble(col.simpson_defect(qk[E], fk, fm, qk1[E], fk1, h), rot),
                              col.simpson_defect(vk, ak, am, vk1, ak1, h))
             defects = _function("hermite_simpson_defects", cs.vertcat(zk, zm, zk1, T), out)
             x_index = np.hstack([knots[:-1], mids, knots[1:], self._T_column(N)])
             names = ["defect_q_mid", "defect_v_mid", "defect_q", "defect_v"]
+            sizes = [nq, nv, nq, nv]
         else:
-            out = cs.vertcat(col.trapezoidal_defect(qk, vk, qk1, vk1, h), col.trapezoidal_defect(vk, ak, vk1, ak1, h))
+            rot = fb.rotation_defects(L, self.method, qk, vk, ak, None, None, qk1, vk1, ak1, h)[1] \
+                if L.floating else None
+            out = cs.vertcat(L.assemble(col.trapezoidal_defect(qk[E], fk, qk1[E], fk1, h), rot),
+                             col.trapezoidal_defect(vk, ak, vk1, ak1, h))
             defects = _function("trapezoidal_defects", cs.vertcat(zk, zk1, T), out)
             x_index = np.hstack([knots[:-1], knots[1:], self._T_column(N)])
-            names = ["defect_q", "defect_v"]
+            names, sizes = ["defect_q", "defect_v"], [nq, nv]
+        starts = np.cumsum([0] + sizes)
         self._constraint("defects", defects, x_index,
-                         row_blocks=[(name, slice(i * n, (i + 1) * n)) for i, name in enumerate(names)])
+                         row_blocks=[(name, slice(starts[i], starts[i + 1])) for i, name in enumerate(names)])
 
     def _path_pieces(self, knots, mids) -> None:
         """User path constraints at every collocation point (bounds set per solve)."""
@@ -289,6 +334,92 @@ class Transcription:
             self._constraint(f"path_{c.name}", function, knots)
             if self.midpoints:
                 self._constraint(f"path_{c.name}_mid", function, mids)
+
+    def point_times(self, T: float) -> list[tuple[float, bool, int]]:
+        """All collocation points in time order: (t [s], is a midpoint, index among knots or midpoints)."""
+        h = T / self.N
+        out = [(k * h, False, k) for k in range(self.N + 1)]
+        if self.midpoints:
+            out += [((k + 0.5) * h, True, k) for k in range(self.N)]
+        return sorted(out)
+
+    def contact_points(self, T: float) -> list[list[list[tuple[bool, int]]]]:
+        """For each contact, its phases, each the list of its collocation points (is a midpoint, index)
+        in time order (the phase's ends included, within 1e-9 T)."""
+        out = []
+        for contact in self.contacts:
+            phases = []
+            for t0, t1 in contact.phases:
+                tol = 1e-9 * T
+                points = [(mid, k) for t, mid, k in self.point_times(T) if t0 - tol <= t <= t1 + tol]
+                if points:
+                    phases.append(points)
+            out.append(phases)
+        return out
+
+    def _contact_pieces(self, problem, knots, mids) -> None:
+        """Contacts (bounds set per solve in ``arguments``), for contact c with normal n and height d:
+
+        cone_<c> at every point of its phases: (f_n, mu^2 f_n^2 - |f_t|^2) >= 0 with f_n = n . f (the
+            exact Coulomb cone, unilateral);
+        contact_<c> at every point of its phases: the frame's classical acceleration J a + dJ/dt v = 0
+            (linear; and angular for a surface contact), the contact as an acceleration constraint;
+        touchdown_<c> at the first point of a phase (unless it is the start, which is data): n . p = d
+            and the frame's velocity J v = 0 (linear, or linear and angular for a surface contact);
+        clearance_<c> at every point outside its phases: n . p >= d.
+
+        Why the acceleration and not the position at every point: with the position held at the knots
+        and midpoints, Hermite-Simpson leaves the frame's accelerations a mode a_k = alpha,
+        a_m = -alpha/2 that no constraint sees (the position and velocity stay put), which the optimizer
+        uses (a foot accelerating at 1e2 m/s^2 while standing); with the acceleration at every point and
+        position and velocity at touchdown, the frame's motion is determined and stays put up to the
+        method's integration error (Solution.verify reports it as the slip)."""
+        if not self.contacts:
+            return
+        T = problem.t_max
+        z, (q, v, a, _) = self._point_symbols("z")
+        _, parts = self._point_parts("z")
+        parts = dict(zip(self.point_names, cs.vertsplit(z, np.cumsum([0] + [self.sizes[nm] for nm in
+                                                                           self.point_names]).tolist())))
+        points = {False: knots, True: mids}
+        q_rate = self.layout.configuration_rate(q, v)
+        for c, (contact, phases) in enumerate(zip(self.contacts, self.contact_points(T))):
+            n = cs.DM(contact.normal)
+            f = parts[f"force_{c}"][0:3]
+            fn = cs.dot(n, f)
+            cone = cs.vertcat(fn, contact.friction ** 2 * fn * fn - (cs.dot(f, f) - fn * fn))
+            active = [pt for phase in phases for pt in phase]
+            at = lambda pts: np.array([points[mid][k] for mid, k in pts])  # noqa: E731
+            self._constraint(f"cone_{c}", _function(f"cone_{c}", z, cone), at(active))
+            J = self.dynamics.frame_jacobian(contact.frame)(q)[0:contact.size, :]
+            velocity = cs.mtimes(J, v)
+            acceleration = cs.mtimes(J, a) + cs.mtimes(cs.jacobian(velocity, q), q_rate)  # J a + dJ/dt v
+            self._constraint(f"contact_{c}", _function(f"contact_{c}", z, acceleration), at(active))
+            position = self.dynamics.frame_position(contact.frame)(q)
+            firsts = [phase[0] for phase in phases if phase[0] != (False, 0)]
+            if firsts:
+                self._constraint(f"touchdown_{c}", _function(f"touchdown_{c}", z,
+                                                             cs.vertcat(cs.dot(n, position), velocity)), at(firsts))
+            inside = set(active)
+            outside = [(mid, k) for _, mid, k in self.point_times(T) if (mid, k) not in inside]
+            if outside:
+                self._constraint(f"clearance_{c}", _function(f"clearance_{c}", z, cs.dot(n, position)), at(outside))
+
+    def contact_bounds(self, problem, lbx, ubx, lbg, ubg) -> None:
+        """Fix the forces to zero outside the contacts' phases; bound the contact rows (see _contact_pieces)."""
+        w, g = self.w_index, self.g_index
+        for c, (contact, phases) in enumerate(zip(self.contacts, self.contact_points(problem.t_max))):
+            active = {pt for phase in phases for pt in phase}
+            for suffix, mid, count in (("", False, self.N + 1), ("_mid", True, self.N if self.midpoints else 0)):
+                for k in range(count):
+                    if (mid, k) not in active:
+                        lbx[w[f"force_{c}{suffix}"][k]] = ubx[w[f"force_{c}{suffix}"][k]] = 0.0
+            lbg[g[f"cone_{c}"]], ubg[g[f"cone_{c}"]] = 0.0, np.inf
+            if f"touchdown_{c}" in g:
+                rows = g[f"touchdown_{c}"]
+                lbg[rows[:, 0]] = ubg[rows[:, 0]] = contact.height
+            if f"clearance_{c}" in g:
+                lbg[g[f"clearance_{c}"]], ubg[g[f"clearance_{c}"]] = contact.height, np.inf
 
     def _between_pieces(self, knots, mids) -> None:
         """Bounds between the collocation points (k = enforce_between > 0): each interval is cut at
@@ -350,12 +481,13 @@ class Transcription:
         """Goal (final q, v, frame target) and waypoints; the start is fixed through the bounds."""
         w, N = self.w_index, self.N
         if self.goal is not None:
-            x = cs.SX.sym("x", self.n)
+            x = cs.SX.sym("x", self.nq)
             identity = _function("identity", x, x)
+            xv = cs.SX.sym("x", self.nv)
             if self.goal.q is not None:
                 self._constraint("goal_q", identity, w["q"][N][None, :])
             if self.goal.v is not None:
-                self._constraint("goal_v", identity, w["v"][N][None, :])
+                self._constraint("goal_v", _function("identity_v", xv, xv), w["v"][N][None, :])
             if self.goal.target is not None:
                 self._target_pieces("goal", self.goal.target, (x, x, w["q"][N][None, :]))
         for i, wp in enumerate(self.waypoints):
@@ -367,7 +499,7 @@ class Transcription:
 
     def _cost_pieces(self, problem, knots, mids) -> None:
         """Cost terms (each ``weight * term``, the weight a parameter named weight_<term>)."""
-        N, n, hs, w = self.N, self.n, self.midpoints, self.w_index
+        N, n, hs, w = self.N, self.nv, self.midpoints, self.w_index
         weights = problem.cost_weights
         z, (q, v, a, tau) = self._point_symbols("z")
         T, wt = cs.SX.sym("T"), cs.SX.sym("w")
@@ -375,14 +507,28 @@ class Transcription:
         running = [(name, expr) for name, expr in (("effort", cs.dot(tau, tau)), ("acceleration", cs.dot(a, a)))
                    if weights.get(name)]
         running += [(c.name, c.function(q, v, tau)) for c in problem.custom_costs if not c.final]
+        parts = dict(zip(self.point_names, cs.vertsplit(z, np.cumsum([0] + [self.sizes[nm] for nm in
+                                                                           self.point_names]).tolist())))
+        if weights.get("contact_forces"):
+            running.append(("contact_forces", sum(cs.dot(parts[f"force_{c}"], parts[f"force_{c}"])
+                                                  for c in range(len(self.contacts)))))
+        reference = {}
+        if weights.get("base_orientation"):
+            self._parameters.add("base_reference", 9)
+            R_ref = cs.SX.sym("R_ref", 9)
+            R = fb.quaternion_rotation(q[3:7])
+            running.append(("base_orientation", 3.0 - cs.trace(cs.mtimes(cs.reshape(R_ref, 3, 3).T, R))))
+            reference["base_orientation"] = R_ref
         knot_w, mid_w = col.quadrature_weights(self.method, N)
         points = np.vstack([knots, mids]) if hs else knots
         quadrature = (np.concatenate([knot_w, mid_w]) if hs else knot_w)[:, None]
         x_index = np.hstack([points, self._T_column(len(points))])
         quad = cs.SX.sym("quadrature_weight")
         for name, expr in running:
-            function = _function(f"{name}_integrand", cs.vertcat(z, T), wt * quad * T / N * expr, wt, quad)
-            self._objective(name, function, x_index, ["weight_" + name], quadrature)
+            p, p_names = (cs.vertcat(wt, reference[name]), ["weight_" + name, "base_reference"]) \
+                if name in reference else (wt, ["weight_" + name])
+            function = _function(f"{name}_integrand", cs.vertcat(z, T), wt * quad * T / N * expr, p, quad)
+            self._objective(name, function, x_index, p_names, quadrature)
         if weights.get("torque_rate"):
             u_k, u_m, u_k1 = cs.SX.sym("tau_k", n), cs.SX.sym("tau_m", n) if hs else None, cs.SX.sym("tau_k1", n)
             value = wt * col.rate_squared_integral(self.method, u_k, u_m, u_k1, T / N, cs.dot)
@@ -414,13 +560,16 @@ class Transcription:
         """q at time fraction * T on the collocation polynomial: (z symbol, q(z), x_index (1, nz)).
 
         A knot (or Hermite-Simpson midpoint) variable when the time falls on one."""
-        w, n = self.w_index, self.n
+        w, n = self.w_index, self.nq
         k, s = self.locate(fraction, self.N)
         node = w["q"][k] if abs(s) < 1e-12 else w["q"][k + 1] if abs(s - 1) < 1e-12 else \
             w["q_mid"][k] if self.midpoints and abs(s - 0.5) < 1e-12 else None
         if node is not None:
             z = cs.SX.sym("q", n)
             return z, z, node[None, :]
+        if self.layout.floating:
+            raise ValueError(f"with a floating base a waypoint must fall on a knot{' or a midpoint' if self.midpoints else ''} "
+                             f"(time fraction {fraction:g} does not with N = {self.N})")
         q0, v0, q1, v1, T = (cs.SX.sym(name, size) for name, size in
                              (("q_k", n), ("v_k", n), ("q_k1", n), ("v_k1", n), ("T", 1)))
         q = col.state_at(self.method, s, q0, v0, None, q1, v1, T / self.N)  # f_m is not used by either method
@@ -456,6 +605,7 @@ class Transcription:
                 lbg[g[f"path_{c.name}{suffix}"]], ubg[g[f"path_{c.name}{suffix}"]] = c.lower, c.upper
         if self.enforce_between:
             lbg[g["between"]], ubg[g["between"]] = self.between_bounds(problem)
+        self.contact_bounds(problem, lbx, ubx, lbg, ubg)
         p = np.zeros(self.p_index.size)
         targets = []
         goal = problem.goal_spec
@@ -479,6 +629,8 @@ class Transcription:
         weights = self.cost_weights(problem)
         for name in self.cost_names:
             p[self.p_index["weight_" + name][0]] = weights[name]
+        if "base_reference" in self.p_index:
+            p[self.p_index["base_reference"][0]] = problem.base_reference.ravel(order="F")
         x0 = initial_guess(self, problem, guess)
         return {"x0": np.clip(x0, lbx, ubx), "lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg, "p": p}
 
@@ -604,7 +756,7 @@ class Transcription:
             passive_joints=problem.passive_joints,
             full_model=problem.model, locked_joints=problem.locked_joints, bounds=problem.bounds,
             start=(problem.q0.copy(), problem.v0.copy()), goal=problem.goal_spec, waypoints=problem.waypoints,
-            path_constraints=problem.path_constraints)
+            path_constraints=problem.path_constraints, contacts=self.contacts, floating_base=self.layout.floating)
         if solution.success:
             solution.warnings = solution.quality_warnings()
             for text in solution.warnings:
@@ -619,7 +771,7 @@ class Transcription:
             self._g_function = cs.Function("g", [self.nlp["x"], self.nlp["p"]], [self.nlp["g"]])
         g = np.asarray(self._g_function(x, args["p"]), dtype=float).ravel()
         excess = np.maximum(np.maximum(args["lbg"] - g, g - args["ubg"]), 0.0)
-        T, names = float(x[self.w_index["T"]][0, 0]), problem.joint_names
+        T, names = float(x[self.w_index["T"]][0, 0]), problem.v_names
         h = T / self.N
         found = []  # (amount, text)
 
@@ -638,8 +790,12 @@ class Transcription:
             if base == "rnea":
                 text = f"the dynamics tau = RNEA(q, v, a) by {amount:.3g} at {names[j]}, {when(t)}"
             elif base.startswith("defect_"):
-                text = (f"the collocation defect of {base[len('defect_'):]} at {names[j % len(names)]} by {amount:.3g} "
-                        f"in interval {i} (t = {i * h:.4g} to {(i + 1) * h:.4g} s)")
+                coordinates = problem.q_names if base == "defect_q" else names
+                text = (f"the collocation defect of {base[len('defect_'):]} at {coordinates[j % len(coordinates)]} by "
+                        f"{amount:.3g} in interval {i} (t = {i * h:.4g} to {(i + 1) * h:.4g} s)")
+            elif base.split("_")[0] in ("cone", "contact", "touchdown", "clearance"):
+                kind, c = base.split("_")
+                text = f"the {kind} constraint of contact {self.contacts[int(c)].frame} by {amount:.3g}"
             elif base.startswith("path_"):
                 text = f"path constraint {base[len('path_'):]} violated by {amount:.3g} at {when(t)}"
             elif block == "between":
@@ -657,7 +813,7 @@ class Transcription:
                     text = f"{what} orientation of {spec.target.frame} missed (residual {amount:.3g}) at {when(fraction * T)}"
                 else:
                     text = f"{what} {'velocity' if kind == 'v' else 'configuration'} missed by {amount:.3g} at " \
-                           f"{names[j]}, {when(fraction * T)}"
+                           f"{(names if kind == 'v' else problem.q_names)[j]}, {when(fraction * T)}"
             found.append((amount, text))
         lbx, ubx = args["lbx"], args["ubx"]
         out_of_bounds = np.maximum(np.maximum(lbx - x, x - ubx), 0.0)
@@ -669,22 +825,26 @@ class Transcription:
     # ================================================================ values from a decision vector
 
     def trajectory(self, x: np.ndarray) -> dict:
-        """Knot (and midpoint) values of a decision vector: T [s], t (N+1,), q, v, a, tau (N+1, n),
-        and for Hermite-Simpson t_mid (N,), q_mid, v_mid, a_mid, tau_mid (N, n). In the forward
-        form a is ABA(q, v, tau) evaluated with the NLP's own dynamics function."""
+        """Knot (and midpoint) values of a decision vector: T [s], t (N+1,), q (N+1, nq), v, a, tau (N+1, nv),
+        contact_forces {frame: (N+1, 3 | 6)}, and for Hermite-Simpson t_mid (N,), q_mid, v_mid, a_mid,
+        tau_mid, contact_forces_mid at the midpoints. In the forward form a is ABA(q, v, tau, fext)
+        evaluated with the NLP's own dynamics function."""
         w = self.w_index
         T = float(x[w["T"]][0, 0])
         out = {"T": T, "t": np.linspace(0.0, T, self.N + 1)}
         for suffix in ("", "_mid") if self.midpoints else ("",):
             for name in ("q", "v", "tau"):
                 out[name + suffix] = x[w[name + suffix]]
+            forces = {contact.frame: x[w[f"force_{c}{suffix}"]] for c, contact in enumerate(self.contacts)}
+            out["contact_forces" + suffix] = forces
             if self.form == INVERSE:
                 out["a" + suffix] = x[w["a" + suffix]]
             else:
-                q, v, tau = (out[name + suffix] for name in ("q", "v", "tau"))
-                forward = self.dynamics.forward.map(len(q))
-                out["a" + suffix] = np.asarray(forward(q.T, v.T, tau.T)).T if np.all(np.isfinite(x)) \
-                    else np.full_like(q, np.nan)
+                point = np.array([self.point(k, bool(suffix)) for k in range(len(out["q" + suffix]))])
+                z, (_, _, a, _) = self._point_symbols("z")
+                forward = cs.Function("a", [z], [a]).map(len(point))
+                out["a" + suffix] = np.asarray(forward(x[point].T)).T if np.all(np.isfinite(x)) \
+                    else np.full_like(out["v" + suffix], np.nan)
         if self.midpoints:
             out["t_mid"] = (np.arange(self.N) + 0.5) * T / self.N
         return out

@@ -1,0 +1,284 @@
+"""Floating-base trajectory optimization with contacts (pyoptc.ocp with Model(floating_base=True)).
+
+Oracles: the closed-form ballistic flight of the center of mass and the conservation of angular
+momentum of a torque-free rigid body (Euler's equations, here integrated by scipy to 1e-12 as an
+independent reference), m g carried by the contact of a body at rest, the order of accuracy of the
+base integration against a fine RK4 integration of dq/dt = q (x) (w, 0) / 2, and the C++ core's
+RNEA with the contact wrenches (Solution.verify)."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import pyoptc
+from pyoptc.ocp import Problem
+from pyoptc.ocp import base as fb
+
+G = 9.81
+COM = np.array([0.05, -0.02, 0.03])
+INERTIA = np.array([[0.20, 0.01, -0.02], [0.01, 0.25, 0.015], [-0.02, 0.015, 0.30]])
+
+
+def body(mass=2.0, com=COM, inertia=INERTIA):
+    """One rigid body on a free flyer, with a massless 'foot' frame 0.1 m below its origin."""
+    b = pyoptc.ModelBuilder("body", mass=mass, com=com, inertia=inertia)
+    b.add_link("foot", "body", joint="fixed", xyz=[0.0, 0.0, -0.1])
+    return b.build(floating_base=True, gravity=[0.0, 0.0, -G])
+
+
+def hopper(leg_effort=200.0):
+    """A body (1 kg) on a prismatic leg (0.2 kg) ending in a 'foot' frame: the smallest robot that can push."""
+    b = pyoptc.ModelBuilder("body", mass=1.0, com=[0, 0, 0], inertia=np.diag([0.01, 0.01, 0.01]))
+    b.add_link("leg", "body", joint="prismatic", axis=[0, 0, -1], mass=0.2, com=[0, 0, 0],
+               inertia=np.diag([1e-3, 1e-3, 1e-3]), lower=-0.1, upper=0.2, effort=leg_effort, velocity=10.0)
+    b.add_link("foot", "leg", joint="fixed", xyz=[0.0, 0.0, -0.3])
+    return b.build(floating_base=True, gravity=[0.0, 0.0, -G])
+
+
+def quat(axis, angle):
+    axis = np.asarray(axis, float) / np.linalg.norm(axis)
+    return np.concatenate([np.sin(angle / 2) * axis, [np.cos(angle / 2)]])
+
+
+# ------------------------------------------------------------------ free flight
+
+
+def free_flight(N, method="hermite-simpson", form="inverse", omega=(0.3, -0.5, 2.0), T=0.6):
+    model = body()
+    q0 = np.concatenate([[0.1, 0.2, 1.0], quat([1, 2, 3], 0.4)])
+    v0 = np.concatenate([[0.5, -0.3, 2.0], omega])
+    prob = Problem(model, N=N, T=T).start(q0, v0).minimize_effort()
+    return model, prob, prob.solve(method=method, form=form)
+
+
+def angular_momentum(model, q, v):
+    """World angular momentum about the center of mass: R I_c w (the body's own inertia about its com)."""
+    R = fb.quaternion_rotation(q[:, 3:7])
+    return np.einsum("kij,jl,kl->ki", R, INERTIA, v[:, 3:6])
+
+
+def ballistic_error(model, sol):
+    """Max distance [m] of the com at the knots from its closed-form flight c0 + c'0 t + g t^2 / 2."""
+    c = np.array([pyoptc.center_of_mass(model, q) for q in sol.q])
+    R0 = fb.quaternion_rotation(sol.q[0, 3:7])
+    c_dot0 = R0 @ (sol.v[0, :3] + np.cross(sol.v[0, 3:6], COM))  # velocity of the com at t = 0
+    t = sol.t[:, None]
+    return np.abs(c - (c[0] + c_dot0 * t + 0.5 * np.array([0, 0, -G]) * t ** 2)).max()
+
+
+def test_free_body_flies_ballistically_and_keeps_its_angular_momentum():
+    model, prob, sol = free_flight(16)
+    assert sol.success, sol.message
+    # the com's flight is exact up to the discretization error of the spinning body, O(h^4)
+    coarse = ballistic_error(model, sol)
+    fine = ballistic_error(model, free_flight(32)[2])
+    assert coarse < 1e-6 and fine < coarse / 10, (coarse, fine)
+    L = angular_momentum(model, sol.q, sol.v)
+    assert np.abs(L - L[0]).max() < 1e-5 * np.linalg.norm(L[0])
+    assert np.abs(np.linalg.norm(sol.q[:, 3:7], axis=1) - 1).max() < 1e-9
+    assert np.abs(sol.tau).max() == 0.0  # nothing acts on it
+    check = sol.verify()
+    assert check.rnea_defect < 1e-8 and check.base_residual < 1e-8
+    assert check.quaternion_norm_error < 1e-9
+
+
+def rk4(f, x0, t_end, steps=4000):
+    """Classical Runge-Kutta with ``steps`` steps: the independent reference (error ~ (t_end / steps)^4)."""
+    x, h = np.array(x0, dtype=float), t_end / steps
+    for k in range(steps):
+        t = k * h
+        k1 = f(t, x)
+        k2 = f(t + h / 2, x + h / 2 * k1)
+        k3 = f(t + h / 2, x + h / 2 * k2)
+        k4 = f(t + h, x + h * k3)
+        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return x
+
+
+def rigid_body_reference(q0, w0, t_end):
+    """Torque-free rigid body: Euler's equations I w' = -w x I w in the body frame and the quaternion
+    kinematics q' = q (x) (w, 0) / 2, by RK4."""
+    I_inv = np.linalg.inv(INERTIA)
+
+    def f(_, x):
+        q, w = x[:4], x[4:]
+        dq = 0.5 * fb.quaternion_multiply(q, np.concatenate([w, [0.0]]))
+        return np.concatenate([dq, I_inv @ (-np.cross(w, INERTIA @ w))])
+
+    x = rk4(f, np.concatenate([q0, w0]), t_end, steps=500)
+    return x[:4] / np.linalg.norm(x[:4]), x[4:]
+
+
+@pytest.mark.parametrize("method, order", [("trapezoidal", 2), ("hermite-simpson", 4)])
+def test_spinning_body_converges_at_the_order_of_the_method(method, order):
+    """The torque-free spin solved by the NLP against an independent integration: halving h divides
+    the error of the final orientation by about 2^order."""
+    errors = []
+    for N in (8, 16):
+        model, prob, sol = free_flight(N, method=method, omega=(1.0, -2.0, 4.0), T=0.5)
+        assert sol.success
+        q_ref, w_ref = rigid_body_reference(sol.q[0, 3:7], sol.v[0, 3:6], sol.T)
+        errors.append(fb.quaternion_angle(sol.q[-1, 3:7], q_ref))
+        assert np.abs(np.linalg.norm(sol.q[:, 3:7], axis=1) - 1).max() < 1e-9
+    ratio = errors[0] / errors[1]
+    assert 2 ** order * 0.7 < ratio < 2 ** order * 1.5, (errors, ratio)
+
+
+@pytest.mark.parametrize("method, order", [("trapezoidal", 2), ("hermite-simpson", 4)])
+def test_lie_group_step_has_the_order_of_the_method(method, order):
+    """The base rotation step alone, for a prescribed body rate w(t): error against a fine RK4 integration."""
+    w = lambda t: np.array([np.sin(3 * t) + 1.0, 2.0 * np.cos(2 * t), 1.5 * t])  # noqa: E731
+    q0, T = quat([0.3, -1, 0.5], 0.7), 1.0
+
+    def reference():
+        rate = lambda t, q: 0.5 * fb.quaternion_multiply(q, np.concatenate([w(t), [0.0]]))  # noqa: E731
+        q = rk4(rate, q0, T, steps=500)
+        return q / np.linalg.norm(q)
+
+    def step(N):
+        q, h = q0.copy(), T / N
+        for k in range(N):
+            t = k * h
+            theta = fb.rotation_increment(method, 1.0, w(t), None, w(t + h / 2), w(t + h), None, w(t + h), h)
+            q = fb.quaternion_multiply(q, fb.quaternion_exp(theta))
+        assert abs(np.linalg.norm(q) - 1) < 1e-12
+        return q
+
+    exact = reference()
+    errors = [fb.quaternion_angle(step(N), exact) for N in (10, 20, 40)]
+    ratios = np.array(errors[:-1]) / np.array(errors[1:])
+    assert np.all(ratios > 2 ** order * 0.8) and np.all(ratios < 2 ** order * 1.3), (errors, ratios)
+
+
+def test_quaternion_exp_is_smooth_at_zero():
+    for theta in ([0.0, 0.0, 0.0], [1e-5, 0, 0], [0.3, -0.2, 0.1], [2.0, 1.0, -1.0]):
+        theta = np.array(theta)
+        q = fb.quaternion_exp(theta)
+        angle = np.linalg.norm(theta)
+        expected = np.concatenate([np.sin(angle / 2) * theta / angle if angle else np.zeros(3), [np.cos(angle / 2)]])
+        assert np.allclose(q, expected, atol=1e-15, rtol=1e-13)
+    import casadi as cs
+    x = cs.SX.sym("x", 3)
+    J = cs.Function("J", [x], [cs.jacobian(fb.quaternion_exp(x), x)])
+    assert np.allclose(np.asarray(J([0, 0, 0])), np.vstack([0.5 * np.eye(3), np.zeros((1, 3))]))
+
+
+def test_forward_and_inverse_forms_reach_the_same_cost_in_free_flight():
+    costs = [free_flight(8, form=form)[2] for form in ("inverse", "forward")]
+    assert all(s.success for s in costs)
+    assert np.abs(costs[0].q - costs[1].q).max() < 1e-8
+
+
+# ------------------------------------------------------------------ contacts
+
+
+def standing(kind="point", N=6, T=0.5, form="inverse"):
+    model = body(com=[0.0, 0.0, 0.0])
+    q0 = np.concatenate([[0.0, 0.0, 0.1], [0, 0, 0, 1]])
+    prob = Problem(model, N=N, T=T).start(q0)
+    prob.contact("foot", phases=[(0.0, T)], kind=kind, friction=0.5)
+    prob.goal(frame="body", position=[0.0, 0.0, 0.1])
+    prob.minimize_contact_forces(1e-3)
+    return model, prob, prob.solve(form=form)
+
+
+@pytest.mark.parametrize("kind", ["point", "surface"])
+def test_a_body_standing_on_one_contact_is_carried_by_m_g(kind):
+    model, prob, sol = standing(kind)
+    assert sol.success, sol.message
+    f = sol.contact_forces["foot"]
+    assert f.shape == (prob.N + 1, 3 if kind == "point" else 6)
+    weight = model.total_mass * G
+    expected = np.zeros(f.shape[1])
+    expected[2] = weight
+    assert np.abs(f - expected).max() < 1e-6 * weight
+    check = sol.verify()
+    c = check.contact["foot"]
+    assert c["cone_margin"] > 0.5 * weight - 1e-6 and c["normal_force_min"] > weight * (1 - 1e-6)
+    assert c["slip"] < 1e-9 and c["penetration"] < 1e-9
+    assert check.base_residual < 1e-8 and check.rnea_defect < 1e-8
+    assert np.abs(sol.q - sol.q[0]).max() < 1e-9
+
+
+def hop(form="inverse", method="hermite-simpson", N=20):
+    """The hopper pushes off, flies and lands: contact in [0, 0.3] and [0.6, 1.0] s."""
+    model = hopper()
+    q0 = np.concatenate([[0.0, 0.0, 0.3], [0, 0, 0, 1], [0.0]])
+    prob = Problem(model, N=N, T=1.0).start(q0)
+    prob.contact("foot", phases=[(0.0, 0.3), (0.6, 1.0)], friction=0.8)
+    prob.goal(q0 + np.r_[0.0, 0.0, 0.0, 0, 0, 0, 0, 0.0])
+    prob.minimize_effort(1.0)
+    prob.minimize_contact_forces(1e-3)
+    return model, prob, prob.solve(form=form, method=method)
+
+
+def test_hopper_jumps_with_the_cone_and_no_slip():
+    model, prob, sol = hop()
+    assert sol.success, sol.message
+    check = sol.verify()
+    c = check.contact["foot"]
+    assert check.rnea_defect < 1e-6 and check.base_residual < 1e-6
+    assert c["cone_margin"] > -1e-6 and c["normal_force_min"] > -1e-6 and c["slip"] < 1e-7
+    assert check.quaternion_norm_error < 1e-9
+    assert c["penetration"] < 1e-7
+    f = sol.contact_forces["foot"]
+    flight = (sol.t > 0.3 + 1e-9) & (sol.t < 0.6 - 1e-9)
+    assert np.all(f[flight] == 0.0)  # no force in flight (fixed, not decided)
+    assert sol.q[flight, 2].max() > 0.3 + 1e-3  # it leaves the ground
+    # rest to rest, the impulse of the contact force balances gravity's: the vertical momentum is linear
+    # in v here, so Simpson's rule over the points (the method's quadrature of a) makes it exact
+    h = sol.T / sol.N
+    fm = sol.contact_forces_mid["foot"][:, 2]
+    impulse = h / 6 * np.sum(f[:-1, 2] + 4 * fm + f[1:, 2])
+    assert impulse == pytest.approx(model.total_mass * G * sol.T, rel=1e-7)
+
+
+def test_forward_and_inverse_forms_reach_the_same_cost_with_contacts():
+    inverse = hop(form="inverse", N=12)[2]
+    forward = hop(form="forward", N=12)[2]
+    assert inverse.success and forward.success
+    assert forward.cost == pytest.approx(inverse.cost, rel=1e-6)
+
+
+def test_track_is_refused_for_a_floating_base():
+    _, _, sol = standing()
+    with pytest.raises(ValueError, match="contact"):
+        sol.track()
+
+
+# ------------------------------------------------------------------ bad definitions
+
+
+@pytest.fixture
+def prob():
+    return Problem(body(), N=10, T=1.0).start(np.concatenate([[0, 0, 0.1], [0, 0, 0, 1]]))
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(frame="toe", phases=[(0, 1)]), "unknown frame"),
+    (dict(frame="foot", phases=[(0, 0.6), (0.5, 1.0)]), "overlap"),
+    (dict(frame="foot", phases=[(0, 0.5)], friction=0.0), "friction"),
+    (dict(frame="foot", phases=[(0, 0.5)], friction=-1.0), "friction"),
+    (dict(frame="foot", phases=[(0.5, 1.5)]), "outside the horizon"),
+    (dict(frame="foot", phases=[(-0.1, 0.5)]), "outside the horizon"),
+    (dict(frame="foot", phases=[(0.6, 0.5)]), "t0 <= t1"),
+    (dict(frame="foot", phases=[]), "at least one phase"),
+    (dict(frame="foot", phases=[(0, 1)], normal=[0, 0, 2]), "unit"),
+    (dict(frame="foot", phases=[(0, 1)], normal=[0, 0, 0]), "unit"),
+    (dict(frame="foot", phases=[(0, 1)], kind="line"), "kind"),
+])
+def test_bad_contacts_are_refused_naming_the_problem(prob, kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        prob.contact(**kwargs)
+
+
+def test_bad_floating_base_starts_are_refused(prob):
+    with pytest.raises(ValueError, match="unit norm"):
+        prob.start(np.concatenate([[0, 0, 0.1], [0, 0, 0, 2]]))
+    with pytest.raises(ValueError, match="size 7"):
+        prob.start(np.zeros(6))
+    with pytest.raises(ValueError, match="fixed horizon"):
+        Problem(body(), N=10, T=(0.5, 1.0)).contact("foot", phases=[(0, 0.5)])
+    prob.contact("foot", phases=[(0, 0.5)])
+    with pytest.raises(ValueError, match="already defined"):
+        prob.contact("foot", phases=[(0.7, 0.9)])
