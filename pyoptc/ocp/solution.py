@@ -421,7 +421,7 @@ class Solution:
                 speed = max(speed, float(np.linalg.norm(J @ pts["v"][first])))
             checks = {"cone_margin": float(np.min(contact.friction * fn[active] - ft[active], initial=np.inf)),
                       "normal_force_min": float(np.min(fn[active], initial=np.inf)),
-                      "slip": slip, "penetration": float(max(-height.min(), 0.0)), "touchdown_speed": speed}
+                      "slip": slip, "penetration": float(max(0.0, -height.min())), "touchdown_speed": speed}
             if contact.kind == "surface":
                 checks["rotation_slip"] = turn
             out[contact.frame] = checks

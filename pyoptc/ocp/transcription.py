@@ -358,30 +358,35 @@ class Transcription:
         return out
 
     def _contact_pieces(self, problem, knots, mids) -> None:
-        """Contacts (bounds set per solve in ``arguments``), for contact c with normal n and height d:
+        """Contacts (bounds set per solve in ``arguments``), for contact c with normal n and height d and
+        p, J the frame's position and Jacobian (linear rows; and angular ones for a surface contact):
 
         cone_<c> at every point of its phases: (f_n, mu^2 f_n^2 - |f_t|^2) >= 0 with f_n = n . f (the
             exact Coulomb cone, unilateral);
-        contact_<c> at every point of its phases: the frame's classical acceleration J a + dJ/dt v = 0
-            (linear; and angular for a surface contact), the contact as an acceleration constraint;
         touchdown_<c> at the first point of a phase (unless it is the start, which is data): n . p = d
-            and the frame's velocity J v = 0 (linear, or linear and angular for a surface contact);
+            and the frame at rest, J v = 0;
+        contact_<c> at the first point of each phase: the frame's classical acceleration J a + dJ/dt v = 0;
+        hold_<c> at the later points of a phase: the frame's position (and a surface's orientation,
+            vee(R_0^T R - R^T R_0) / 2) equal to those at the phase's first point;
         clearance_<c> at every point outside its phases: n . p >= d.
 
-        Why the acceleration and not the position at every point: with the position held at the knots
-        and midpoints, Hermite-Simpson leaves the frame's accelerations a mode a_k = alpha,
-        a_m = -alpha/2 that no constraint sees (the position and velocity stay put), which the optimizer
-        uses (a foot accelerating at 1e2 m/s^2 while standing); with the acceleration at every point and
-        position and velocity at touchdown, the frame's motion is determined and stays put up to the
-        method's integration error (Solution.verify reports it as the slip)."""
+        Why this combination: the position at every point adds per interval exactly the conditions the
+        frame's motion lacks (one for trapezoidal, two for Hermite-Simpson, per constrained direction)
+        but leaves the accelerations a mode that no position sees (trapezoidal a_{k+1} = -a_k,
+        Hermite-Simpson a_k = alpha, a_m = -alpha/2, carried through the phase), which the optimizer
+        exploits (a standing foot accelerating at 1e2 m/s^2); the acceleration at the first point fixes
+        it, so for a frame linear in q they give p, v, a = const, 0, 0 and nothing else. The acceleration
+        at every point instead lets the position drift by the integration error, which the optimizer
+        exploits too (feet sliding to where the torques are smaller)."""
         if not self.contacts:
             return
         T = problem.t_max
         z, (q, v, a, _) = self._point_symbols("z")
-        _, parts = self._point_parts("z")
+        z0, (q0, _, _, _) = self._point_symbols("z0")
         parts = dict(zip(self.point_names, cs.vertsplit(z, np.cumsum([0] + [self.sizes[nm] for nm in
                                                                            self.point_names]).tolist())))
         points = {False: knots, True: mids}
+        at = lambda pts: np.array([points[mid][k] for mid, k in pts])  # noqa: E731
         q_rate = self.layout.configuration_rate(q, v)
         for c, (contact, phases) in enumerate(zip(self.contacts, self.contact_points(T))):
             n = cs.DM(contact.normal)
@@ -389,21 +394,32 @@ class Transcription:
             fn = cs.dot(n, f)
             cone = cs.vertcat(fn, contact.friction ** 2 * fn * fn - (cs.dot(f, f) - fn * fn))
             active = [pt for phase in phases for pt in phase]
-            at = lambda pts: np.array([points[mid][k] for mid, k in pts])  # noqa: E731
             self._constraint(f"cone_{c}", _function(f"cone_{c}", z, cone), at(active))
             J = self.dynamics.frame_jacobian(contact.frame)(q)[0:contact.size, :]
             velocity = cs.mtimes(J, v)
             acceleration = cs.mtimes(J, a) + cs.mtimes(cs.jacobian(velocity, q), q_rate)  # J a + dJ/dt v
-            self._constraint(f"contact_{c}", _function(f"contact_{c}", z, acceleration), at(active))
-            position = self.dynamics.frame_position(contact.frame)(q)
+            position = self.dynamics.frame_position(contact.frame)
+            later = [phase[1:] for phase in phases]
+            accelerated = [phase[0] for phase in phases]
+            self._constraint(f"contact_{c}", _function(f"contact_{c}", z, acceleration), at(accelerated))
             firsts = [phase[0] for phase in phases if phase[0] != (False, 0)]
             if firsts:
-                self._constraint(f"touchdown_{c}", _function(f"touchdown_{c}", z,
-                                                             cs.vertcat(cs.dot(n, position), velocity)), at(firsts))
+                touchdown = cs.vertcat(cs.dot(n, position(q)), velocity)
+                self._constraint(f"touchdown_{c}", _function(f"touchdown_{c}", z, touchdown), at(firsts))
+            hold = [position(q) - position(q0)]
+            if contact.kind == "surface":
+                rotation = self.dynamics.frame_rotation(contact.frame)
+                E = cs.mtimes(rotation(q0).T, rotation(q))
+                hold.append(0.5 * cs.vertcat(E[2, 1] - E[1, 2], E[0, 2] - E[2, 0], E[1, 0] - E[0, 1]))
+            pairs = [np.concatenate([points[mid][k], points[phase[0][0]][phase[0][1]]])
+                     for phase, pts in zip(phases, later) for mid, k in pts]
+            if pairs:
+                self._constraint(f"hold_{c}", _function(f"hold_{c}", cs.vertcat(z, z0), cs.vertcat(*hold)),
+                                 np.array(pairs))
             inside = set(active)
             outside = [(mid, k) for _, mid, k in self.point_times(T) if (mid, k) not in inside]
             if outside:
-                self._constraint(f"clearance_{c}", _function(f"clearance_{c}", z, cs.dot(n, position)), at(outside))
+                self._constraint(f"clearance_{c}", _function(f"clearance_{c}", z, cs.dot(n, position(q))), at(outside))
 
     def contact_bounds(self, problem, lbx, ubx, lbg, ubg) -> None:
         """Fix the forces to zero outside the contacts' phases; bound the contact rows (see _contact_pieces)."""
@@ -793,7 +809,7 @@ class Transcription:
                 coordinates = problem.q_names if base == "defect_q" else names
                 text = (f"the collocation defect of {base[len('defect_'):]} at {coordinates[j % len(coordinates)]} by "
                         f"{amount:.3g} in interval {i} (t = {i * h:.4g} to {(i + 1) * h:.4g} s)")
-            elif base.split("_")[0] in ("cone", "contact", "touchdown", "clearance"):
+            elif base.split("_")[0] in ("cone", "contact", "touchdown", "hold", "clearance"):
                 kind, c = base.split("_")
                 text = f"the {kind} constraint of contact {self.contacts[int(c)].frame} by {amount:.3g}"
             elif base.startswith("path_"):
