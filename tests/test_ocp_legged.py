@@ -282,3 +282,72 @@ def test_bad_floating_base_starts_are_refused(prob):
     prob.contact("foot", phases=[(0, 0.5)])
     with pytest.raises(ValueError, match="already defined"):
         prob.contact("foot", phases=[(0.7, 0.9)])
+
+
+def test_costs_of_the_legged_problem_need_their_ingredients():
+    fixed = pyoptc.ModelBuilder()
+    fixed.add_link("rod", "base", joint="revolute", axis=[0, 1, 0], mass=1.0, com=[0, 0, 0.5],
+                   inertia=np.eye(3) * 1e-2)
+    with pytest.raises(ValueError, match="floating base"):
+        Problem(fixed.build(), N=4, T=1.0).minimize_base_orientation(1.0)
+    with pytest.raises(ValueError, match="contacts first"):
+        Problem(body(), N=4, T=1.0).minimize_contact_forces(1.0)
+
+
+def test_base_orientation_cost_is_the_integral_of_2_minus_2_cos_angle():
+    """A tilted body standing on a flat foot cannot move: the cost term is T * (3 - trace R) = 2 T (1 - cos a)."""
+    model, angle, T = body(com=[0.0, 0.0, 0.0]), 0.2, 0.5
+    q0 = np.concatenate([[0.0, 0.0, 0.0], quat([1, 0, 0], angle)])
+    q0[2] = -pyoptc.frame_pose(model, q0, "foot")[2, 3]
+    prob = Problem(model, N=4, T=T).start(q0)
+    prob.contact("foot", phases=[(0.0, T)], kind="surface", friction=1.0)
+    prob.minimize_contact_forces(1e-3).minimize_base_orientation(1.0)
+    sol = prob.solve()
+    assert sol.success
+    assert sol.cost_terms["base_orientation"] == pytest.approx(2 * T * (1 - np.cos(angle)), rel=1e-9)
+    prob.minimize_base_orientation(1.0, orientation=quat([1, 0, 0], angle))  # the reference: the start
+    assert prob.solve().cost_terms["base_orientation"] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_contacts_are_data_of_the_description(tmp_path):
+    model = hopper()
+    q0 = np.concatenate([[0.0, 0.0, 0.3], [0, 0, 0, 1], [0.0]])
+    prob = Problem(model, N=10, T=1.0).start(q0)
+    prob.contact("foot", phases=[(0.0, 0.3), (0.6, 1.0)], kind="surface", friction=0.6, normal=[0, 0, 1],
+                 height=0.0)
+    prob.minimize_contact_forces(0.1).minimize_base_orientation(2.0, quat([0, 0, 1], 0.3))
+    d = prob.to_dict()
+    again = Problem.from_dict(d)
+    assert again.to_dict() == d
+    assert again.contacts == prob.contacts
+    assert np.allclose(again.base_reference, prob.base_reference)
+    text = prob.describe()
+    assert "contact foot (surface, mu = 0.6" in text and "[0, 0.3], [0.6, 1]" in text and "floating base" in text
+
+
+def test_a_floating_base_model_locks_joints():
+    b = pyoptc.ModelBuilder("body", mass=1.0, inertia=np.eye(3) * 1e-2)
+    b.add_link("arm", "body", joint="revolute", axis=[1, 0, 0], mass=0.5, com=[0, 0.1, 0], inertia=np.eye(3) * 1e-3,
+               lower=-1, upper=1)
+    b.add_link("hand", "arm", joint="revolute", axis=[0, 0, 1], xyz=[0, 0.2, 0], mass=0.2, com=[0, 0.05, 0],
+               inertia=np.eye(3) * 1e-3, lower=-2, upper=2)
+    model = b.build(floating_base=True)
+    prob = Problem(model, N=4, T=1.0, locked_joints={"arm_to_hand": 0.4})
+    reduced = prob.reduced_model
+    assert reduced.floating_base and reduced.nq == 8 and prob.joint_names == ["body_to_arm"]
+    q = np.concatenate([[0.1, -0.2, 0.3], quat([1, 1, 0], 0.5), [0.3]])
+    full = prob.full_configuration(q)
+    assert np.array_equal(full[:8], q) and full[8] == 0.4
+    v, a = np.linspace(-1, 1, 7), np.linspace(0.5, -0.5, 7)
+    # the reduced model moves like the full one with the hand held at 0.4 (RNEA of the free coordinates)
+    tau_full = pyoptc.rnea(model, full, np.r_[v, 0.0], np.r_[a, 0.0])
+    assert np.allclose(pyoptc.rnea(reduced, q, v, a), tau_full[:7], rtol=1e-12, atol=1e-12)
+    assert np.allclose(pyoptc.frame_pose(reduced, q, "hand"), pyoptc.frame_pose(model, full, "hand"), atol=1e-14)
+
+
+def test_plot_shows_the_base_and_the_contact_forces(tmp_path):
+    _, _, sol = standing(N=4)
+    fig = sol.plot(tmp_path / "legged.png")
+    assert (tmp_path / "legged.png").stat().st_size > 0
+    labels = [ax.get_ylabel() for ax in fig.axes]
+    assert "base position [m]" in labels and any(label.startswith("contact force") for label in labels)

@@ -72,7 +72,7 @@ def _contact_force_guess(transcription, problem, t) -> dict:
     out = {}
     for c, contact in enumerate(contacts):
         f = np.zeros((len(t), contact.size))
-        f[:, :3] = (active[:, c] * share)[:, None] * contact.normal
+        f[:, :3] = (active[:, c] * share)[:, None] * np.asarray(contact.normal)
         out[contact.frame] = f
     return out
 

@@ -500,7 +500,7 @@ class Problem:
             if b0 <= a1 + tol:
                 raise ValueError(f"contact {frame!r}: phases ({a0:g}, {a1:g}) and ({b0:g}, {b1:g}) overlap (or touch: "
                                  "merge them into one)")
-        self.contacts.append(Contact(frame, tuple(spans), kind, mu, n / np.linalg.norm(n), h))
+        self.contacts.append(Contact(frame, tuple(spans), kind, mu, tuple(float(x) for x in n / np.linalg.norm(n)), h))
         return self
 
     def minimize_contact_forces(self, weight: float = 1.0) -> "Problem":
@@ -766,7 +766,7 @@ class Problem:
             return hints
         for c in self.contacts:
             if c.phases[0][0] <= 1e-9 * self.t_max:
-                gap = float(c.normal @ frame_pose(self.reduced_model, self.q0, c.frame)[:3, 3] - c.height)
+                gap = float(np.dot(c.normal, frame_pose(self.reduced_model, self.q0, c.frame)[:3, 3]) - c.height)
                 if abs(gap) > 1e-6:
                     hints.append(f"contact {c.frame} is in contact at t = 0 but the start puts it {gap:.4g} m "
                                  f"{'above' if gap > 0 else 'below'} its plane (height {c.height:g} m)")

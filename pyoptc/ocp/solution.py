@@ -711,8 +711,9 @@ class Solution:
             ax = axes[row]
             for i, contact in enumerate(self.contacts):
                 f = pts["contact_forces"][contact.frame][:, :3]
-                fn = f @ contact.normal
-                ft = np.linalg.norm(f - fn[:, None] * contact.normal, axis=1)
+                n = np.asarray(contact.normal)
+                fn = f @ n
+                ft = np.linalg.norm(f - fn[:, None] * n, axis=1)
                 color = f"C{i % 10}"
                 ax.plot(pts["t"], fn, "-", color=color, lw=1.2, label=f"{contact.frame} f_n")
                 ax.plot(pts["t"], ft, ":", color=color, lw=1.2, label=f"{contact.frame} |f_t|")
@@ -720,7 +721,8 @@ class Solution:
             ax.set_ylabel("contact force [N]\n(dashed: mu f_n)")
             ax.legend(fontsize=7, ncol=min(4, 2 * len(self.contacts)), loc="best")
             ax.grid(alpha=0.3)
-        axes[0].legend(fontsize=7, ncol=min(4, len(self.joint_names)), loc="best")
+        if self.joint_names:
+            axes[0].legend(fontsize=7, ncol=min(4, len(self.joint_names)), loc="best")
         axes[0].set_title(f"{self.method}, {self.form} dynamics, N = {self.N}: {self.status}, "
                           f"cost {self.cost:.4g}", fontsize=9)
         axes[-1].set_xlabel("t [s]")

@@ -147,14 +147,14 @@ class Contact:
     kind: "point" (force (3,) at the frame origin, position held) or "surface" (wrench (6,) about the
     frame origin, position and orientation held: a flat foot); friction: Coulomb coefficient mu > 0
     (exact cone |f_t| <= mu f_n, f_n >= 0; a surface contact's torques are left free: its wrench is a
-    decision variable bounded only through its force); normal (3,) unit; height [m]. Forces are in the
+    decision variable bounded only through its force); normal: unit (3,) tuple; height [m]. Forces are in the
     world frame [N, N m]. Outside its phases the force is zero and the frame stays above the plane."""
 
     frame: str
     phases: tuple
     kind: str = POINT
     friction: float = 1.0
-    normal: np.ndarray = None
+    normal: tuple = (0.0, 0.0, 1.0)
     height: float = 0.0
 
     @property

@@ -389,7 +389,7 @@ class Transcription:
         at = lambda pts: np.array([points[mid][k] for mid, k in pts])  # noqa: E731
         q_rate = self.layout.configuration_rate(q, v)
         for c, (contact, phases) in enumerate(zip(self.contacts, self.contact_points(T))):
-            n = cs.DM(contact.normal)
+            n = cs.DM(list(contact.normal))
             f = parts[f"force_{c}"][0:3]
             fn = cs.dot(n, f)
             cone = cs.vertcat(fn, contact.friction ** 2 * fn * fn - (cs.dot(f, f) - fn * fn))
