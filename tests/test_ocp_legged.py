@@ -7,6 +7,8 @@ base integration against a fine RK4 integration of dq/dt = q (x) (w, 0) / 2, and
 RNEA with the contact wrenches (Solution.verify)."""
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
 
@@ -172,6 +174,7 @@ def test_forward_and_inverse_forms_reach_the_same_cost_in_free_flight():
 # ------------------------------------------------------------------ contacts
 
 
+@functools.lru_cache(maxsize=None)  # (solved once for the tests that read it)
 def standing(kind="point", N=6, T=0.5, form="inverse"):
     model = body(com=[0.0, 0.0, 0.0])
     q0 = np.concatenate([[0.0, 0.0, 0.1], [0, 0, 0, 1]])
@@ -238,6 +241,21 @@ def test_forward_and_inverse_forms_reach_the_same_cost_with_contacts():
     forward = hop(form="forward", N=12)[2]
     assert inverse.success and forward.success
     assert forward.cost == pytest.approx(inverse.cost, rel=1e-6)
+
+
+@pytest.mark.parametrize("normal", [(0, 0, 1), (0.6, 0, 0.8), (1, 0, 0)])
+def test_friction_pyramid_lies_between_the_cone_and_its_inscribed_cone(normal):
+    from pyoptc.ocp.transcription import friction_pyramid
+
+    mu, n = 0.7, np.array(normal, float)
+    P = friction_pyramid(n, mu)
+    f = np.random.default_rng(1).normal(size=(20000, 3))
+    fn = f @ n
+    ft = np.linalg.norm(f - fn[:, None] * n, axis=1)
+    inside = np.all(f @ P.T >= 0, axis=1)
+    assert inside.any() and not inside.all()
+    assert np.all(ft[inside] <= mu * fn[inside] * (1 + 1e-12))  # inscribed: in the pyramid => in the cone
+    assert np.all(inside[ft <= mu * np.cos(np.pi / 8) * fn])  # ... and it holds the cone of mu cos(pi/8)
 
 
 def test_track_is_refused_for_a_floating_base():
@@ -346,7 +364,7 @@ def test_a_floating_base_model_locks_joints():
 
 
 def test_plot_shows_the_base_and_the_contact_forces(tmp_path):
-    _, _, sol = standing(N=4)
+    _, _, sol = standing()
     fig = sol.plot(tmp_path / "legged.png")
     assert (tmp_path / "legged.png").stat().st_size > 0
     labels = [ax.get_ylabel() for ax in fig.axes]

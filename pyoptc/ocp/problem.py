@@ -459,8 +459,9 @@ class Problem:
         [f; torque] (6,) about the frame's origin (a flat foot; its torques are not bounded by a foot size).
         During a phase the frame stays where it touched down (position, and for a surface its orientation,
         held; at the first point of the phase it is on the plane, at rest), the force is a decision
-        variable in the exact friction cone |f_t| <= friction * f_n, f_n = normal . f >= 0, entering the
-        dynamics through the frame's Jacobian (RNEA or ABA with the wrench as fext). Outside its phases
+        variable in the friction pyramid inscribed in the cone |f_t| <= friction * f_n, f_n = normal . f
+        (8 sides: pyoptc.ocp.spec.FRICTION_PYRAMID_SIDES; f_n >= 0 with it), entering the dynamics
+        through the frame's Jacobian (RNEA or ABA with the wrench as fext). Outside its phases
         the force is 0 and the frame stays above the plane (normal . p >= height). Forces are in the world
         frame [N, N m]: ``Solution.contact_forces[frame]``. Needs a fixed horizon T."""
         if not isinstance(frame, str) or not self.model.has_frame(frame):

@@ -136,8 +136,13 @@ POINT = "point"  # a force (3,) at the frame origin; the frame's position is hel
 SURFACE = "surface"  # a wrench (6,) about the frame origin; the frame's position and orientation are held
 CONTACT_KINDS = (POINT, SURFACE)
 
-#: The friction cone is exact (no pyramid): the smooth constraints mu^2 f_n^2 - |f_t|^2 >= 0 and
-#: f_n >= 0, with f_n = n . f and f_t = f - f_n n (|f_t|^2 = |f|^2 - f_n^2).
+#: Sides of the linearized friction cone: the pyramid inscribed in |f_t| <= mu f_n (its edges on the
+#: cone), d_k . f <= mu cos(pi / sides) f_n for the unit tangent directions d_k at angles 2 pi k / sides,
+#: so a force in it is in the exact cone (at most 1 - cos(pi / 8) = 7.6% conservative) and f_n >= 0
+#: follows. Not the exact cone as mu^2 f_n^2 >= |f_t|^2, f_n >= 0: at f = 0 (lift-off) its gradient
+#: vanishes, no direction satisfies both strictly (Mangasarian-Fromovitz fails), and IPOPT's multipliers
+#: diverge; the pyramid's faces have constant gradients.
+FRICTION_PYRAMID_SIDES = 8
 
 
 @dataclass(frozen=True)
@@ -146,8 +151,9 @@ class Contact:
 
     kind: "point" (force (3,) at the frame origin, position held) or "surface" (wrench (6,) about the
     frame origin, position and orientation held: a flat foot); friction: Coulomb coefficient mu > 0
-    (exact cone |f_t| <= mu f_n, f_n >= 0; a surface contact's torques are left free: its wrench is a
-    decision variable bounded only through its force); normal: unit (3,) tuple; height [m]. Forces are in the
+    (the force in the pyramid of FRICTION_PYRAMID_SIDES sides inscribed in |f_t| <= mu f_n; a surface
+    contact's torques are left free: its wrench is bounded only through its force); normal: unit (3,)
+    tuple; height [m]. Forces are in the
     world frame [N, N m]. Outside its phases the force is zero and the frame stays above the plane."""
 
     frame: str

@@ -43,7 +43,7 @@ from .guess import initial_guess
 from .ipopt import check_options, create_solver, normalized
 from .nlp import BlockNLP
 from .solution import STATUS_MESSAGES, Solution
-from .spec import INVERSE, Collocation, FrameTarget
+from .spec import FRICTION_PYRAMID_SIDES, INVERSE, Collocation, FrameTarget
 
 #: IPOPT options used unless overridden by ``ipopt_options``.
 DEFAULT_IPOPT_OPTIONS = {
@@ -117,6 +117,20 @@ def frame_errors(dynamics: RobotDynamics, target: FrameTarget, q, R_target):
         out["orientation"] = cs.vertcat(S[2, 1], S[0, 2], S[1, 0])
         out["orientation_sign"] = cs.trace(E)
     return out
+
+
+def friction_pyramid(normal, mu: float, sides: int = FRICTION_PYRAMID_SIDES) -> np.ndarray:
+    """(sides, 3) P with P f >= 0 the pyramid inscribed in the cone |f_t| <= mu n . f: row k is
+    mu cos(pi / sides) n - d_k, d_k = cos(2 pi k / sides) t_1 + sin(2 pi k / sides) t_2 for an orthonormal
+    tangent pair (t_1, t_2) of the unit normal n (see pyoptc.ocp.spec.FRICTION_PYRAMID_SIDES)."""
+    n = np.asarray(normal, dtype=float)
+    e = np.eye(3)[int(np.argmin(np.abs(n)))]  # the axis least aligned with n
+    t1 = np.cross(n, e)
+    t1 /= np.linalg.norm(t1)
+    t2 = np.cross(n, t1)
+    angles = 2 * np.pi * np.arange(sides) / sides
+    d = np.cos(angles)[:, None] * t1 + np.sin(angles)[:, None] * t2
+    return mu * np.cos(np.pi / sides) * n[None, :] - d
 
 
 class Transcription:
@@ -361,8 +375,8 @@ class Transcription:
         """Contacts (bounds set per solve in ``arguments``), for contact c with normal n and height d and
         p, J the frame's position and Jacobian (linear rows; and angular ones for a surface contact):
 
-        cone_<c> at every point of its phases: (f_n, mu^2 f_n^2 - |f_t|^2) >= 0 with f_n = n . f (the
-            exact Coulomb cone, unilateral);
+        cone_<c> at every point of its phases: the inscribed friction pyramid, P f >= 0
+            (:func:`friction_pyramid`; unilateral with it);
         touchdown_<c> at the first point of a phase (unless it is the start, which is data): n . p = d
             and the frame at rest, J v = 0;
         contact_<c> at the first point of each phase: the frame's classical acceleration J a + dJ/dt v = 0;
@@ -391,8 +405,7 @@ class Transcription:
         for c, (contact, phases) in enumerate(zip(self.contacts, self.contact_points(T))):
             n = cs.DM(list(contact.normal))
             f = parts[f"force_{c}"][0:3]
-            fn = cs.dot(n, f)
-            cone = cs.vertcat(fn, contact.friction ** 2 * fn * fn - (cs.dot(f, f) - fn * fn))
+            cone = cs.mtimes(cs.DM(friction_pyramid(contact.normal, contact.friction)), f)
             active = [pt for phase in phases for pt in phase]
             self._constraint(f"cone_{c}", _function(f"cone_{c}", z, cone), at(active))
             J = self.dynamics.frame_jacobian(contact.frame)(q)[0:contact.size, :]
