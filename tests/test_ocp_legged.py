@@ -369,3 +369,43 @@ def test_plot_shows_the_base_and_the_contact_forces(tmp_path):
     assert (tmp_path / "legged.png").stat().st_size > 0
     labels = [ax.get_ylabel() for ax in fig.axes]
     assert "base position [m]" in labels and any(label.startswith("contact force") for label in labels)
+
+
+def test_solo12_squats_on_four_feet_checked_by_pinocchio():
+    """Solo12 (example-robot-data) lowers its base by 3 cm on its four feet (N = 4): Pinocchio's RNEA with
+    the planned foot forces (an independent library) gives the planned torques and 0 on the base."""
+    import pinocchio as pin
+    from conftest import robot_pair
+
+    pair = robot_pair("solo12")
+    model = pair.model
+    feet = ["FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT"]
+    q0 = np.concatenate([[0, 0, 0.0], [0, 0, 0, 1], [0, 0.8, -1.6] * 2 + [0, -0.8, 1.6] * 2])
+    q0[2] = -min(pyoptc.frame_pose(model, q0, f)[2, 3] for f in feet)
+    prob = Problem(model, N=4, T=1.0).start(q0)
+    for foot in feet:
+        prob.contact(foot, phases=[(0.0, 1.0)], friction=0.7)
+    prob.goal(frame="base_link", position=q0[:3] - [0, 0, 0.03], orientation=np.eye(3))
+    prob.minimize_effort(1e-2).minimize_contact_forces(1e-4).minimize_acceleration(1e-3)
+    sol = prob.solve()
+    assert sol.success, sol.message
+    check = sol.verify()
+    assert check.rnea_defect < 1e-8 and check.base_residual < 1e-8 and check.quaternion_norm_error < 1e-12
+    for foot in feet:
+        c = check.contact[foot]
+        assert c["cone_margin"] > 0 and c["slip"] < 1e-9 and c["penetration"] < 1e-9
+    pts = sol.points()
+    pm, data = pair.pin, pair.data
+    for i in range(len(pts["t"])):
+        qp = pair.q_to_pin(pts["q"][i])
+        pin.forwardKinematics(pm, data, qp)
+        pin.updateFramePlacements(pm, data)
+        fext = [pin.Force.Zero() for _ in range(pm.njoints)]
+        for foot in feet:
+            frame = pm.frames[pm.getFrameId(foot)]
+            f = pts["contact_forces"][foot][i]
+            p = data.oMf[pm.getFrameId(foot)].translation
+            world = pin.Force(f, np.cross(p, f))  # the force at p, as a spatial force about the world origin
+            fext[frame.parentJoint] += data.oMi[frame.parentJoint].actInv(world)
+        tau = pin.rnea(pm, data, qp, pair.v_to_pin(pts["v"][i]), pair.v_to_pin(pts["a"][i]), fext)
+        assert np.abs(pair.v_from_pin(tau) - pts["tau"][i]).max() < 1e-8

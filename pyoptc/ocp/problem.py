@@ -124,9 +124,9 @@ def _cost_weight(weight, what: str) -> float:
 
 
 class Problem:
-    """A point-to-point motion of a fixed-base robot, to be solved by direct collocation.
+    """A point-to-point motion of a robot, to be solved by direct collocation.
 
-    model: the robot (pyoptc.Model, fixed base).
+    model: the robot (pyoptc.Model; a floating base moves through its contacts, see :meth:`contact`).
     N: number of collocation intervals (>= 1), uniform in time — the default discretization, with
        ``method`` ("hermite-simpson") and ``form`` ("inverse"): ``prob.collocation``, a
        :class:`~pyoptc.ocp.spec.Collocation`; ``prob.solve(N=..., method=..., form=...)`` overrides
