@@ -409,3 +409,28 @@ def test_solo12_squats_on_four_feet_checked_by_pinocchio():
             fext[frame.parentJoint] += data.oMi[frame.parentJoint].actInv(world)
         tau = pin.rnea(pm, data, qp, pair.v_to_pin(pts["v"][i]), pair.v_to_pin(pts["a"][i]), fext)
         assert np.abs(pair.v_from_pin(tau) - pts["tau"][i]).max() < 1e-8
+
+
+def test_talos_with_its_upper_body_locked_moves_like_the_full_model():
+    """locked_joints on a floating base (Talos, example-robot-data): the reduced model's RNEA and sole
+    poses are the full model's with the locked joints held (v = a = 0 there)."""
+    from conftest import robot_pair
+    from pyoptc.ocp.reduction import free_joint_mask
+
+    model = robot_pair("talos").model
+    lo, hi = model.lower_position_limit, model.upper_position_limit
+    locked = {j: 0.5 * (lo[model.idx_q[k]] + hi[model.idx_q[k]])  # mid-range: not at 0 where R = I hides errors
+              for k, j in enumerate(model.joint_names) if "leg" not in j}
+    prob = Problem(model, N=4, T=1.0, locked_joints=locked)
+    reduced = prob.reduced_model
+    assert reduced.floating_base and reduced.nv == 18 and len(prob.joint_names) == 12
+    rng = np.random.default_rng(0)
+    q = np.concatenate([[0.1, 0.2, 1.0], quat([1, 2, 3], 0.4), 0.3 * rng.normal(size=12)])
+    v, a = rng.normal(size=18), rng.normal(size=18)
+    full, free = prob.full_configuration(q), free_joint_mask(model, locked)
+    v_full, a_full = np.zeros(model.nv), np.zeros(model.nv)
+    v_full[free], a_full[free] = v, a
+    expected = pyoptc.rnea(model, full, v_full, a_full)[free]
+    assert np.abs(pyoptc.rnea(reduced, q, v, a) - expected).max() < 1e-12 * np.abs(expected).max()
+    for sole in ("left_sole_link", "right_sole_link"):
+        assert np.abs(pyoptc.frame_pose(reduced, q, sole) - pyoptc.frame_pose(model, full, sole)).max() < 1e-14
