@@ -300,6 +300,9 @@ def test_bad_floating_base_starts_are_refused(prob):
     prob.contact("foot", phases=[(0, 0.5)])
     with pytest.raises(ValueError, match="already defined"):
         prob.contact("foot", phases=[(0.7, 0.9)])
+    prob.minimize_contact_forces().waypoint(0.33, frame="body", position=[0, 0, 0.2])
+    with pytest.raises(ValueError, match="waypoint must fall on a knot"):
+        prob.transcribe()
 
 
 def test_costs_of_the_legged_problem_need_their_ingredients():

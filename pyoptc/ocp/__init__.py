@@ -10,8 +10,13 @@
     sol.success, sol.status, sol.cost, sol.iterations, sol.solve_time
     sol.t, sol.q, sol.v, sol.a, sol.tau, sol.sample(t), sol.verify(), sol.plot("out.png")
 
+    # a floating base (legged robots): contacts carry it
+    prob.contact("FL_FOOT", phases=[(0.0, 0.4), (0.6, 1.0)], kind="point", friction=0.7)
+    sol.contact_forces["FL_FOOT"]               # (N+1, 3) world frame [N]
+
 Modules, in the one direction data flows: spec (the value types of a problem: bounds, targets,
-goals, costs, the Collocation choice), collocation (the methods' formulas), dynamics (the CasADi
+goals, costs, contacts, the Collocation choice), collocation (the methods' formulas), base (the
+floating base's Lie-group step and quaternion formulas), dynamics (the CasADi
 functions from pyoptc.symbolic), reduction (locking joints), solution (the result as plain data:
 sampling, verification with the C++ core, plots, files), guess (IPOPT's starting point), nlp
 (block-structured assembly of the NLP and its derivatives), transcription (the NLP and IPOPT; it
@@ -22,8 +27,8 @@ from .dynamics import RobotDynamics
 from .problem import Problem
 from .reduction import reduce_model
 from .solution import Sample, Solution, Verification
-from .spec import Bounds, Collocation
+from .spec import Bounds, Collocation, Contact
 from .transcription import Transcription
 
-__all__ = ["Problem", "Collocation", "Solution", "Sample", "Verification", "Bounds", "RobotDynamics",
+__all__ = ["Problem", "Collocation", "Contact", "Solution", "Sample", "Verification", "Bounds", "RobotDynamics",
            "Transcription", "reduce_model"]

@@ -107,8 +107,9 @@ def initial_guess(transcription, problem, guess=None) -> np.ndarray:
             q, v = fb.interpolate_configurations(tr.layout, [f for f, _ in anchors], [q for _, q in anchors], s, T)
             a = np.zeros_like(v)
             forces = _contact_force_guess(tr, problem, s * T)
-            tau = rnea(problem.reduced_model, q, v, a) if not forces else np.array(
-                [rnea(problem.reduced_model, q[i], v[i], a[i], fext=contact_fext(problem.reduced_model, q[i], {k: f[i] for k, f in forces.items()}))
+            model = problem.reduced_model
+            tau = rnea(model, q, v, a) if not forces else np.array(
+                [rnea(model, q[i], v[i], a[i], fext=contact_fext(model, q[i], {k: f[i] for k, f in forces.items()}))
                  for i in range(len(s))])
         x0[w["q" + suffix]], x0[w["v" + suffix]], x0[w["tau" + suffix]] = q, v, tau
         for c, contact in enumerate(tr.contacts):

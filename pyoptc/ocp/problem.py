@@ -248,7 +248,8 @@ class Problem:
 
     def set_bounds(self, *, q_min=None, q_max=None, v_max=None, tau_max=None) -> "Problem":
         """Override bounds (scalars broadcast; inf = unbounded): q_min <= q <= q_max, |v| <= v_max,
-        |tau| <= tau_max. Sizes (nq,) for q, (nv,) for v and tau. A passive joint's tau stays 0 whatever tau_max says (declare
+        |tau| <= tau_max. Sizes (nq,) for q, (nv,) for v and tau. A passive joint's tau stays 0 whatever
+        tau_max says (declare
         passive joints in the model: ModelBuilder.add_link(actuated=False), copy_with(passive_joints=)).
         Returns self."""
         n = self.nv
@@ -487,7 +488,8 @@ class Problem:
         try:
             spans = [(float(t0), float(t1)) for t0, t1 in phases]
         except (TypeError, ValueError):
-            raise ValueError(f"contact {frame!r}: phases must be a list of (t0, t1) pairs [s], got {phases!r}") from None
+            raise ValueError(f"contact {frame!r}: phases must be a list of (t0, t1) pairs [s], "
+                             f"got {phases!r}") from None
         if not spans:
             raise ValueError(f"contact {frame!r}: give at least one phase (t0, t1)")
         T, tol = self.t_max, 1e-9 * self.t_max
@@ -517,7 +519,8 @@ class Problem:
         (a (3, 3) rotation or a quaternion [qx qy qz qw]; default upright, the identity). Needs a floating
         base. Returns self."""
         if not self.floating_base:
-            raise ValueError("minimize_base_orientation needs a floating base (Model.from_urdf(..., floating_base=True))")
+            raise ValueError("minimize_base_orientation needs a floating base "
+                             "(Model.from_urdf(..., floating_base=True))")
         self.base_reference = np.eye(3) if orientation is None else _rotation(orientation)
         return self._set_cost("base_orientation", weight)
 
@@ -777,7 +780,8 @@ class Problem:
         """A short text summary of the problem."""
         horizon = f"T in [{self.t_min:g}, {self.t_max:g}] s (free)" if self.free_time else f"T = {self.t_max:g} s"
         base = "floating base + " if self.floating_base else ""
-        lines = [f"Problem: {base}{len(self.joint_names)} joints ({', '.join(self.joint_names)}), N = {self.N}, {horizon}"]
+        lines = [f"Problem: {base}{len(self.joint_names)} joints ({', '.join(self.joint_names)}), N = {self.N}, "
+                 f"{horizon}"]
         if self.locked_joints:
             lines.append(f"  locked: {self.locked_joints}")
         costs = [f"{w:g} * {t}" for t, w in self.cost_weights.items() if w] + \
@@ -794,7 +798,8 @@ class Problem:
             lines.append(f"  path constraints: {[c.name for c in self.path_constraints]}")
         for c in self.contacts:
             phases = ", ".join(f"[{t0:g}, {t1:g}]" for t0, t1 in c.phases)
-            lines.append(f"  contact {c.frame} ({c.kind}, mu = {c.friction:g}, normal {np.round(c.normal, 6).tolist()}, "
+            lines.append(f"  contact {c.frame} ({c.kind}, mu = {c.friction:g}, "
+                         f"normal {np.round(c.normal, 6).tolist()}, "
                          f"height {c.height:g} m): phases {phases} s")
         return "\n".join(lines)
 

@@ -216,7 +216,8 @@ class Solution:
         self.cost = float(cost)
         self.cost_terms = dict(cost_terms or {})
         self.cost_weights = dict(cost_weights or {})
-        self.joint_names = list(joint_names or [f"joint{j}" for j in range(self.q.shape[1] - (7 if floating_base else 0))])
+        joints = self.q.shape[1] - (7 if floating_base else 0)
+        self.joint_names = list(joint_names or [f"joint{j}" for j in range(joints)])
         self.stats = dict(stats or {})
         self.model = model
         self.full_model = full_model if full_model is not None else model
@@ -556,8 +557,9 @@ class Solution:
         out = []
         for e in self.between_excess(points).values():
             if e.amount > 0 and e.relative > 0.01:
-                out.append(f"between the collocation points the planned {e}: raise N or solve with "
-                           "enforce_between=k to add the bounds at k points inside every interval")
+                out.append(f"between the collocation points the planned {e}: raise N" + (
+                    "" if self.floating_base else " or solve with enforce_between=k to add the bounds at k "
+                    "points inside every interval"))
         n = self.q.shape[1]
         if self.floating_base or self.contacts:
             return out  # (the collocation-error test below reads columns as joints: fixed base only)

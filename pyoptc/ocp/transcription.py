@@ -597,7 +597,8 @@ class Transcription:
             z = cs.SX.sym("q", n)
             return z, z, node[None, :]
         if self.layout.floating:
-            raise ValueError(f"with a floating base a waypoint must fall on a knot{' or a midpoint' if self.midpoints else ''} "
+            where = "a knot or a midpoint" if self.midpoints else "a knot"
+            raise ValueError(f"with a floating base a waypoint must fall on {where} "
                              f"(time fraction {fraction:g} does not with N = {self.N})")
         q0, v0, q1, v1, T = (cs.SX.sym(name, size) for name, size in
                              (("q_k", n), ("v_k", n), ("q_k1", n), ("v_k1", n), ("T", 1)))
