@@ -381,7 +381,7 @@ class Transcription:
             and the frame at rest, J v = 0;
         contact_<c> at the first point of each phase: the frame's classical acceleration J a + dJ/dt v = 0;
         hold_<c> at the later points of a phase: the frame's position (and a surface's orientation,
-            vee(R_0^T R - R^T R_0) / 2) equal to those at the phase's first point;
+            vee(R_0^T R - R^T R_0) / 2) equal to those at the point before (so at the phase's first);
         clearance_<c> at every point outside its phases: n . p >= d.
 
         Why this combination: the position at every point adds per interval exactly the conditions the
@@ -412,7 +412,6 @@ class Transcription:
             velocity = cs.mtimes(J, v)
             acceleration = cs.mtimes(J, a) + cs.mtimes(cs.jacobian(velocity, q), q_rate)  # J a + dJ/dt v
             position = self.dynamics.frame_position(contact.frame)
-            later = [phase[1:] for phase in phases]
             accelerated = [phase[0] for phase in phases]
             self._constraint(f"contact_{c}", _function(f"contact_{c}", z, acceleration), at(accelerated))
             firsts = [phase[0] for phase in phases if phase[0] != (False, 0)]
@@ -424,8 +423,10 @@ class Transcription:
                 rotation = self.dynamics.frame_rotation(contact.frame)
                 E = cs.mtimes(rotation(q0).T, rotation(q))
                 hold.append(0.5 * cs.vertcat(E[2, 1] - E[1, 2], E[0, 2] - E[2, 0], E[1, 0] - E[0, 1]))
-            pairs = [np.concatenate([points[mid][k], points[phase[0][0]][phase[0][1]]])
-                     for phase, pts in zip(phases, later) for mid, k in pts]
+            # (each point against the one before it: the same equalities as against the first point, with
+            # a banded KKT matrix instead of every point coupled to the first)
+            pairs = [np.concatenate([points[mid][k], points[before[0]][before[1]]])
+                     for phase in phases for (mid, k), before in zip(phase[1:], phase[:-1])]
             if pairs:
                 self._constraint(f"hold_{c}", _function(f"hold_{c}", cs.vertcat(z, z0), cs.vertcat(*hold)),
                                  np.array(pairs))
