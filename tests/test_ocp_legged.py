@@ -437,3 +437,11 @@ def test_talos_with_its_upper_body_locked_moves_like_the_full_model():
     assert np.abs(pyoptc.rnea(reduced, q, v, a) - expected).max() < 1e-12 * np.abs(expected).max()
     for sole in ("left_sole_link", "right_sole_link"):
         assert np.abs(pyoptc.frame_pose(reduced, q, sole) - pyoptc.frame_pose(model, full, sole)).max() < 1e-14
+
+
+def test_a_contact_at_the_start_off_its_plane_is_diagnosed():
+    prob = Problem(body(), N=4, T=1.0).start(np.concatenate([[0, 0, 0.3], [0, 0, 0, 1]]))
+    prob.contact("foot", phases=[(0.0, 0.5)])
+    assert any("0.2 m above its plane" in hint for hint in prob.diagnose())
+    prob.start(np.concatenate([[0, 0, 0.1], [0, 0, 0, 1]]))
+    assert prob.diagnose() == []
