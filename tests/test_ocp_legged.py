@@ -300,7 +300,12 @@ def test_bad_floating_base_starts_are_refused(prob):
     prob.contact("foot", phases=[(0, 0.5)])
     with pytest.raises(ValueError, match="already defined"):
         prob.contact("foot", phases=[(0.7, 0.9)])
-    prob.minimize_contact_forces().waypoint(0.33, frame="body", position=[0, 0, 0.2])
+    prob.minimize_contact_forces()
+    short = Problem(body(), N=4, T=1.0).start(prob.q0).minimize_effort()
+    short.contact("foot", phases=[(0.3, 0.35)])
+    with pytest.raises(ValueError, match="holds no collocation point"):
+        short.transcribe()
+    prob.waypoint(0.33, frame="body", position=[0, 0, 0.2])
     with pytest.raises(ValueError, match="waypoint must fall on a knot"):
         prob.transcribe()
 

@@ -103,6 +103,7 @@ class Verification:
     base_residual: float = 0.0
     quaternion_norm_error: float = 0.0
     contact: dict = field(default_factory=dict)
+    floating_base: bool = False
 
     @property
     def worst_between(self) -> "Excess | None":
@@ -116,7 +117,7 @@ class Verification:
         worst = self.worst_between
         dense = f"worst {worst}" if worst else "none"
         legged = ""
-        if self.contact or self.quaternion_norm_error:
+        if self.contact or self.floating_base:
             contacts = "; ".join(f"{frame}: " + ", ".join(f"{k} {v:.2e}" for k, v in c.items())
                                  for frame, c in self.contact.items())
             legged = (f"base residual {self.base_residual:.2e}; |quaternion| - 1 {self.quaternion_norm_error:.2e}"
@@ -606,6 +607,7 @@ class Solution:
             defect = np.abs(residual).max(axis=1)
             legged["contact"] = self._contact_checks(model, pts)
             if self.floating_base:
+                legged["floating_base"] = True
                 legged["base_residual"] = float(np.abs(residual[:, :6]).max())
                 legged["quaternion_norm_error"] = float(np.abs(np.linalg.norm(pts["q"][:, 3:7], axis=1) - 1).max())
         else:

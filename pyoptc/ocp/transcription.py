@@ -366,8 +366,11 @@ class Transcription:
             for t0, t1 in contact.phases:
                 tol = 1e-9 * T
                 points = [(mid, k) for t, mid, k in self.point_times(T) if t0 - tol <= t <= t1 + tol]
-                if points:
-                    phases.append(points)
+                if not points:
+                    raise ValueError(f"contact {contact.frame}: phase ({t0:g}, {t1:g}) s holds no collocation point "
+                                     f"with N = {self.N} (points every {T / self.N / (2 if self.midpoints else 1):g} s): "
+                                     "lengthen it or raise N")
+                phases.append(points)
             out.append(phases)
         return out
 
