@@ -450,3 +450,17 @@ def test_a_contact_at_the_start_off_its_plane_is_diagnosed():
     assert any("0.2 m above its plane" in hint for hint in prob.diagnose())
     prob.start(np.concatenate([[0, 0, 0.1], [0, 0, 0, 1]]))
     assert prob.diagnose() == []
+
+
+@pytest.mark.parametrize("method", ["trapezoidal", "hermite-simpson"])
+def test_sampled_configuration_passes_through_the_collocation_points(method):
+    """Solution.sample's Lie-group interpolation is the one the defects impose: it reaches q_{k+1} at the
+    end of each interval (and q_mid at its middle), unit quaternions in between."""
+    _, _, sol = free_flight(6, method=method)
+    h = sol.T / sol.N
+    ends = sol.sample(np.arange(1, sol.N + 1) * h * (1 - 1e-15)).q  # s -> 1 in each interval
+    assert np.abs(ends - sol.q[1:]).max() < 1e-8
+    if sol.q_mid is not None:
+        assert np.abs(sol.sample(sol.t_mid).q - sol.q_mid).max() < 1e-8
+    dense = sol.sample(np.linspace(0, sol.T, 97)).q
+    assert np.abs(np.linalg.norm(dense[:, 3:7], axis=1) - 1).max() < 1e-12
