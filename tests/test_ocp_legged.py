@@ -82,6 +82,7 @@ def test_free_body_flies_ballistically_and_keeps_its_angular_momentum():
     check = sol.verify()
     assert check.rnea_defect < 1e-8 and check.base_residual < 1e-8
     assert check.quaternion_norm_error < 1e-9
+    assert check.boundary_error["start_q"] == 0.0 and check.boundary_error["start_v"] == 0.0  # (fixed, not relaxed)
 
 
 def rk4(f, x0, t_end, steps=4000):
@@ -209,7 +210,7 @@ def hop(form="inverse", method="hermite-simpson", N=20):
     q0 = np.concatenate([[0.0, 0.0, 0.3], [0, 0, 0, 1], [0.0]])
     prob = Problem(model, N=N, T=1.0).start(q0)
     prob.contact("foot", phases=[(0.0, 0.3), (0.6, 1.0)], friction=0.8)
-    prob.goal(q0 + np.r_[0.0, 0.0, 0.0, 0, 0, 0, 0, 0.0])
+    prob.goal(frame="body", position=q0[:3])  # (a whole q would fix the foot's height twice: see diagnose)
     prob.minimize_effort(1.0)
     prob.minimize_contact_forces(1e-3)
     return model, prob, prob.solve(form=form, method=method)
@@ -223,6 +224,7 @@ def test_hopper_jumps_with_the_cone_and_no_slip():
     assert check.rnea_defect < 1e-6 and check.base_residual < 1e-6
     assert c["cone_margin"] > -1e-6 and c["normal_force_min"] > -1e-6 and c["slip"] < 1e-7
     assert check.quaternion_norm_error < 1e-9
+    assert check.boundary_error["start_q"] == 0.0 and check.boundary_error["start_v"] == 0.0  # (fixed, not relaxed)
     assert c["penetration"] < 1e-7
     f = sol.contact_forces["foot"]
     flight = (sol.t > 0.3 + 1e-9) & (sol.t < 0.6 - 1e-9)
@@ -450,6 +452,8 @@ def test_a_contact_at_the_start_off_its_plane_is_diagnosed():
     assert any("0.2 m above its plane" in hint for hint in prob.diagnose())
     prob.start(np.concatenate([[0, 0, 0.1], [0, 0, 0, 1]]))
     assert prob.diagnose() == []
+    prob.contact("body", phases=[(0.6, 1.0)]).goal(prob.q0)
+    assert any("over-determines" in hint for hint in prob.diagnose())
 
 
 @pytest.mark.parametrize("method", ["trapezoidal", "hermite-simpson"])

@@ -774,6 +774,12 @@ class Problem:
                 if abs(gap) > 1e-6:
                     hints.append(f"contact {c.frame} is in contact at t = 0 but the start puts it {gap:.4g} m "
                                  f"{'above' if gap > 0 else 'below'} its plane (height {c.height:g} m)")
+        goal = self.goal_spec
+        held = [c.frame for c in self.contacts if c.phases[-1][1] >= self.t_max * (1 - 1e-9) and c.phases[-1][0] > 0]
+        if goal is not None and goal.q is not None and held:
+            hints.append(f"a whole goal configuration with {', '.join(held)} put down during the last phase "
+                         "over-determines the end (the touchdown already fixes the foot's height), so IPOPT "
+                         "relaxes the fixed start by ~1e-8; give the goal as a frame pose (goal(frame=...)) instead")
         return hints
 
     def describe(self) -> str:

@@ -515,10 +515,9 @@ class Transcription:
         w, N = self.w_index, self.N
         if self.goal is not None:
             x = cs.SX.sym("x", self.nq)
-            identity = _function("identity", x, x)
             xv = cs.SX.sym("x", self.nv)
             if self.goal.q is not None:
-                self._constraint("goal_q", identity, w["q"][N][None, :])
+                self._configuration_piece("goal_q", x, x, w["q"][N][None, :])
             if self.goal.v is not None:
                 self._constraint("goal_v", _function("identity_v", xv, xv), w["v"][N][None, :])
             if self.goal.target is not None:
@@ -526,9 +525,33 @@ class Transcription:
         for i, wp in enumerate(self.waypoints):
             z, q, x_index = self._interpolated_q(wp.fraction)
             if wp.q is not None:
-                self._constraint(f"waypoint_{i}_q", _function(f"waypoint_{i}_q", z, q), x_index)
+                self._configuration_piece(f"waypoint_{i}_q", z, q, x_index)
             if wp.target is not None:
                 self._target_pieces(f"waypoint_{i}", wp.target, (z, q, x_index))
+
+    def _configuration_piece(self, name: str, z, q, x_index) -> None:
+        """q = a given configuration (the value in the bounds). With a floating base the quaternion, whose
+        4 entries hold 3 degrees of freedom (4 equalities would be dependent: no constraint
+        qualification), is compared by the vector part of quat_target^-1 (x) quat (3,) = 0 instead, the
+        target quaternion a parameter ``<name>_quaternion``: zero exactly for the same rotation (either sign)."""
+        if not self.layout.floating:
+            self._constraint(name, _function(name, z, q), x_index)
+            return
+        self._parameters.add(f"{name}_quaternion", 4)
+        target = cs.SX.sym("target", 4)
+        conjugate = cs.vertcat(-target[0:3], target[3])
+        error = fb.quaternion_multiply(conjugate, q[3:7])[0:3]
+        self._constraint(name, _function(name, z, cs.vertcat(q[self.layout.euclidean.tolist()], error), target),
+                         x_index, [f"{name}_quaternion"])
+
+    def _configuration_bounds(self, name: str, value, lbg, ubg, p) -> None:
+        """Bounds (and the target quaternion) of a _configuration_piece."""
+        rows = self.g_index[name]
+        if not self.layout.floating:
+            lbg[rows] = ubg[rows] = value
+            return
+        lbg[rows] = ubg[rows] = np.concatenate([value[self.layout.euclidean], np.zeros(3)])
+        p[self.p_index[f"{name}_quaternion"][0]] = value[3:7]
 
     def _cost_pieces(self, problem, knots, mids) -> None:
         """Cost terms (each ``weight * term``, the weight a parameter named weight_<term>)."""
@@ -644,14 +667,15 @@ class Transcription:
         targets = []
         goal = problem.goal_spec
         if goal is not None:
-            for name, value in (("goal_q", goal.q), ("goal_v", goal.v)):
-                if name in g:
-                    lbg[g[name]] = ubg[g[name]] = value
+            if "goal_q" in g:
+                self._configuration_bounds("goal_q", goal.q, lbg, ubg, p)
+            if "goal_v" in g:
+                lbg[g["goal_v"]] = ubg[g["goal_v"]] = goal.v
             if goal.target is not None:
                 targets.append(("goal", goal.target))
         for i, wp in enumerate(problem.waypoints):
             if wp.q is not None:
-                lbg[g[f"waypoint_{i}_q"]] = ubg[g[f"waypoint_{i}_q"]] = wp.q
+                self._configuration_bounds(f"waypoint_{i}_q", wp.q, lbg, ubg, p)
             if wp.target is not None:
                 targets.append((f"waypoint_{i}", wp.target))
         for prefix, target in targets:
