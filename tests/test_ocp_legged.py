@@ -468,3 +468,19 @@ def test_sampled_configuration_passes_through_the_collocation_points(method):
         assert np.abs(sol.sample(sol.t_mid).q - sol.q_mid).max() < 1e-8
     dense = sol.sample(np.linspace(0, sol.T, 97)).q
     assert np.abs(np.linalg.norm(dense[:, 3:7], axis=1) - 1).max() < 1e-12
+
+
+def test_a_goal_quaternion_of_either_sign_is_the_same_rotation():
+    """A whole goal q compares the quaternion by the vector part of quat_goal^-1 (x) quat: -quat is reached."""
+    model = hopper()
+    q0 = np.concatenate([[0.0, 0.0, 0.3], [0, 0, 0, 1], [0.0]])
+    goal = q0.copy()
+    goal[3:7] *= -1.0
+    prob = Problem(model, N=8, T=1.0).start(q0)
+    prob.contact("foot", phases=[(0.0, 0.3), (0.6, 1.0)], friction=0.8)
+    prob.goal(goal).minimize_effort(1.0).minimize_contact_forces(1e-3)
+    with pytest.warns(UserWarning, match="over-determines"):
+        sol = prob.solve()
+    assert sol.success
+    assert np.abs(sol.q[-1, [0, 1, 2, 7]] - goal[[0, 1, 2, 7]]).max() < 1e-8
+    assert fb.quaternion_angle(sol.q[-1, 3:7], goal[3:7]) < 1e-7
