@@ -4,12 +4,16 @@ Decision variables are laid out knot by knot and midpoint by midpoint in time or
 every block is found by name through :class:`IndexMap` (``w_index["q"][k]`` are the indices of
 q at knot k in the decision vector), never by stride arithmetic:
 
-per knot k = 0..N:         q, v, [a], tau           (names "q", "v", "a", "tau")
-per midpoint k = 0..N-1:   q, v, [a], tau           ("q_mid", ..., Hermite-Simpson only)
+per knot k = 0..N:         q, v, [a], tau, [f_c]    (names "q", "v", "a", "tau", "force_<c>")
+per midpoint k = 0..N-1:   q, v, [a], tau, [f_c]    ("q_mid", ..., Hermite-Simpson only)
 and the final time T       ("T"; fixed through equal bounds when the horizon is fixed).
 
 [a] only in the inverse form, where tau = RNEA(q, v, a) is a constraint at every collocation
-point; in the forward form a = ABA(q, v, tau) is an expression inside the defects.
+point; in the forward form a = ABA(q, v, tau) is an expression inside the defects. [f_c]: the
+force (3,) or wrench (6,) of contact c in the world frame, at every point; outside the contact's
+phases it is fixed to zero through equal bounds (IPOPT removes fixed variables from the problem:
+fixed_variable_treatment = make_parameter), so it is a decision only during its phases. A floating
+base integrates its orientation by a Lie-group step (:mod:`pyoptc.ocp.base`).
 
 The NLP is a :class:`pyoptc.ocp.nlp.BlockNLP`: each kind of constraint (dynamics at the
 points, defects of the intervals, boundary conditions, path constraints) and each cost term is
@@ -28,6 +32,7 @@ from pathlib import Path
 import casadi as cs
 import numpy as np
 
+from . import base as fb
 from . import collocation as col
 from .compiled import compiled_blocks, default_cache_dir
 from .dynamics import RobotDynamics
@@ -35,7 +40,7 @@ from .guess import initial_guess
 from .ipopt import check_options, create_solver, normalized
 from .nlp import BlockNLP
 from .solution import STATUS_MESSAGES, Solution
-from .spec import INVERSE, Collocation, FrameTarget
+from .spec import FRICTION_PYRAMID_SIDES, INVERSE, Collocation, FrameTarget
 
 #: IPOPT options used unless overridden by ``ipopt_options``.
 DEFAULT_IPOPT_OPTIONS = {
@@ -110,6 +115,20 @@ def frame_errors(dynamics: RobotDynamics, target: FrameTarget, q, R_target):
     return out
 
 
+def friction_pyramid(normal, mu: float, sides: int = FRICTION_PYRAMID_SIDES) -> np.ndarray:
+    """(sides, 3) P with P f >= 0 the pyramid inscribed in the cone |f_t| <= mu n . f: row k is
+    mu cos(pi / sides) n - d_k, d_k = cos(2 pi k / sides) t_1 + sin(2 pi k / sides) t_2 for an orthonormal
+    tangent pair (t_1, t_2) of the unit normal n (see pyoptc.ocp.spec.FRICTION_PYRAMID_SIDES)."""
+    n = np.asarray(normal, dtype=float)
+    e = np.eye(3)[int(np.argmin(np.abs(n)))]  # the axis least aligned with n
+    t1 = np.cross(n, e)
+    t1 /= np.linalg.norm(t1)
+    t2 = np.cross(n, t1)
+    angles = 2 * np.pi * np.arange(sides) / sides
+    d = np.cos(angles)[:, None] * t1 + np.sin(angles)[:, None] * t2
+    return mu * np.cos(np.pi / sides) * n[None, :] - d
+
+
 class Transcription:
     """The collocation NLP of one problem structure; solve it as often as needed with :meth:`solve`.
 
@@ -158,7 +177,15 @@ class Transcription:
                 or enforce_between < 0:
             raise ValueError(f"enforce_between must be an integer >= 0 (points per interval), got {enforce_between!r}")
         self.enforce_between = int(enforce_between)
-        self.n = problem.nq
+        self.nq, self.nv = problem.nq, problem.nv
+        self.layout = fb.Layout(self.nq, self.nv, problem.floating_base)
+        self.contacts = list(problem.contacts)
+        if self.contacts and problem.free_time:
+            raise ValueError("contacts need a fixed horizon T (their phases are given in seconds)")
+        if self.layout.floating and self.enforce_between:
+            raise ValueError("enforce_between is not available with a floating base (its interpolation is on SO(3))")
+        self.sizes = {"q": self.nq, "v": self.nv, "a": self.nv, "tau": self.nv,
+                      **{f"force_{c}": contact.size for c, contact in enumerate(self.contacts)}}
         self.structure = problem.structure()
         self.goal = problem.goal_spec
         self.waypoints = list(problem.waypoints)
@@ -174,17 +201,18 @@ class Transcription:
 
     @property
     def point_names(self) -> tuple[str, ...]:
-        """Variables of one collocation point, in order: q, v, [a], tau."""
-        return ("q", "v", "a", "tau") if self.form == INVERSE else ("q", "v", "tau")
+        """Variables of one collocation point, in order: q, v, [a], tau, force_0, .., force_<c-1>."""
+        forces = tuple(f"force_{c}" for c in range(len(self.contacts)))
+        return (("q", "v", "a", "tau") if self.form == INVERSE else ("q", "v", "tau")) + forces
 
     def _layout(self) -> None:
         w = IndexMap()
         for k in range(self.N + 1):
             for name in self.point_names:
-                w.add(name, self.n)
+                w.add(name, self.sizes[name])
             if self.midpoints and k < self.N:
                 for name in self.point_names:
-                    w.add(name + "_mid", self.n)
+                    w.add(name + "_mid", self.sizes[name])
         w.add("T", 1)
         self.w_index = w
 
@@ -197,13 +225,31 @@ class Transcription:
         """(points, point size) positions of all knots (or all midpoints)."""
         return np.array([self.point(k, mid) for k in range(self.N if mid else self.N + 1)])
 
+    def _point_parts(self, name: str):
+        """SX symbol z of one point's variables and {variable name: its part of z}."""
+        offsets = np.cumsum([0] + [self.sizes[n] for n in self.point_names]).tolist()
+        z = cs.SX.sym(name, offsets[-1])
+        return z, dict(zip(self.point_names, cs.vertsplit(z, offsets)))
+
     def _point_symbols(self, name: str):
-        """SX symbol z of one point's variables and its (q, v, a, tau); forward form: a = ABA(q, v, tau)."""
-        n = self.n
-        z = cs.SX.sym(name, n * len(self.point_names))
-        parts = dict(zip(self.point_names, cs.vertsplit(z, list(range(0, z.numel() + 1, n)))))
-        a = parts["a"] if self.form == INVERSE else self.dynamics.forward(parts["q"], parts["v"], parts["tau"])
+        """SX symbol z of one point's variables and its (q, v, a, tau); forward form: a = ABA(q, v, tau, fext)."""
+        z, parts = self._point_parts(name)
+        if self.form == INVERSE:
+            a = parts["a"]
+        else:
+            forward = self.dynamics.with_forces([c.frame for c in self.contacts])[1]
+            a = forward(parts["q"], parts["v"], parts["tau"], *self._frame_wrenches(parts))
         return z, (parts["q"], parts["v"], a, parts["tau"])
+
+    def _frame_wrenches(self, parts) -> list:
+        """Each contact's wrench in its frame's axes (6,) from its world force: [R^T f; R^T torque]."""
+        out = []
+        for c, contact in enumerate(self.contacts):
+            f = parts[f"force_{c}"]
+            Rt = self.dynamics.frame_rotation(contact.frame)(parts["q"]).T
+            torque = f[3:6] if contact.size == 6 else cs.SX.zeros(3)
+            out.append(cs.vertcat(cs.mtimes(Rt, f[0:3]), cs.mtimes(Rt, torque)))
+        return out
 
     # ================================================================ NLP
 
@@ -218,6 +264,7 @@ class Transcription:
         self._defect_pieces(knots, mids)
         self._path_pieces(knots, mids)
         self._between_pieces(knots, mids)
+        self._contact_pieces(problem, knots, mids)
         self._boundary_pieces()
         self._cost_pieces(problem, knots, mids)
 
@@ -251,8 +298,10 @@ class Transcription:
         """Inverse form: RNEA(q, v, a) - tau = 0 at every point (the forward form has ABA inside the defects)."""
         if self.form != INVERSE:
             return
-        z, (q, v, a, tau) = self._point_symbols("z")
-        residual = _function("rnea_residual", z, self.dynamics.inverse(q, v, a) - tau)
+        z, parts = self._point_parts("z")
+        inverse = self.dynamics.with_forces([c.frame for c in self.contacts])[0]
+        residual = _function("rnea_residual", z, inverse(parts["q"], parts["v"], parts["a"],
+                                                         *self._frame_wrenches(parts)) - parts["tau"])
         self._constraint("rnea", residual, knots)
         if self.midpoints:
             self._constraint("rnea_mid", residual, mids)
@@ -260,27 +309,37 @@ class Transcription:
     def _defect_pieces(self, knots, mids) -> None:
         """Collocation defects, one instance per interval, h = T / N (N a constant of the instances, so
         the function, and its compiled code, is the same for every N)."""
-        N, n = self.N, self.n
+        N, nq, nv, L = self.N, self.nq, self.nv, self.layout
         zk, (qk, vk, ak, _) = self._point_symbols("z_k")
         zk1, (qk1, vk1, ak1, _) = self._point_symbols("z_k1")
         T, intervals = cs.SX.sym("T"), cs.SX.sym("N")
         h = T / intervals
+        E = L.euclidean.tolist()  # q integrated as ordinary states, with rates f (= v for a fixed base)
+        fk, fk1 = L.euclidean_rate(qk, vk), L.euclidean_rate(qk1, vk1)
         if self.midpoints:
             zm, (qm, vm, am, _) = self._point_symbols("z_m")
-            out = cs.vertcat(col.hermite_midpoint_defect(qk, vk, qm, qk1, vk1, h),
+            fm = L.euclidean_rate(qm, vm)
+            rot_mid, rot = fb.rotation_defects(L, self.method, qk, vk, ak, qm, vm, qk1, vk1, ak1, h) \
+                if L.floating else (None, None)
+            out = cs.vertcat(L.assemble(col.hermite_midpoint_defect(qk[E], fk, qm[E], qk1[E], fk1, h), rot_mid),
                              col.hermite_midpoint_defect(vk, ak, vm, vk1, ak1, h),
-                             col.simpson_defect(qk, vk, vm, qk1, vk1, h),
+                             L.assemble(col.simpson_defect(qk[E], fk, fm, qk1[E], fk1, h), rot),
                              col.simpson_defect(vk, ak, am, vk1, ak1, h))
             defects = _function("hermite_simpson_defects", cs.vertcat(zk, zm, zk1, T), out, c=intervals)
             x_index = np.hstack([knots[:-1], mids, knots[1:], self._T_column(N)])
             names = ["defect_q_mid", "defect_v_mid", "defect_q", "defect_v"]
+            sizes = [nq, nv, nq, nv]
         else:
-            out = cs.vertcat(col.trapezoidal_defect(qk, vk, qk1, vk1, h), col.trapezoidal_defect(vk, ak, vk1, ak1, h))
+            rot = fb.rotation_defects(L, self.method, qk, vk, ak, None, None, qk1, vk1, ak1, h)[1] \
+                if L.floating else None
+            out = cs.vertcat(L.assemble(col.trapezoidal_defect(qk[E], fk, qk1[E], fk1, h), rot),
+                             col.trapezoidal_defect(vk, ak, vk1, ak1, h))
             defects = _function("trapezoidal_defects", cs.vertcat(zk, zk1, T), out, c=intervals)
             x_index = np.hstack([knots[:-1], knots[1:], self._T_column(N)])
-            names = ["defect_q", "defect_v"]
+            names, sizes = ["defect_q", "defect_v"], [nq, nv]
+        starts = np.cumsum([0] + sizes)
         self._constraint("defects", defects, x_index, constants=np.full((N, 1), float(N)),
-                         row_blocks=[(name, slice(i * n, (i + 1) * n)) for i, name in enumerate(names)])
+                         row_blocks=[(name, slice(starts[i], starts[i + 1])) for i, name in enumerate(names)])
 
     def _path_pieces(self, knots, mids) -> None:
         """User path constraints at every collocation point (bounds set per solve)."""
@@ -290,6 +349,111 @@ class Transcription:
             self._constraint(f"path_{c.name}", function, knots)
             if self.midpoints:
                 self._constraint(f"path_{c.name}_mid", function, mids)
+
+    def point_times(self, T: float) -> list[tuple[float, bool, int]]:
+        """All collocation points in time order: (t [s], is a midpoint, index among knots or midpoints)."""
+        h = T / self.N
+        out = [(k * h, False, k) for k in range(self.N + 1)]
+        if self.midpoints:
+            out += [((k + 0.5) * h, True, k) for k in range(self.N)]
+        return sorted(out)
+
+    def contact_points(self, T: float) -> list[list[list[tuple[bool, int]]]]:
+        """For each contact, its phases, each the list of its collocation points (is a midpoint, index)
+        in time order (the phase's ends included, within 1e-9 T)."""
+        out = []
+        for contact in self.contacts:
+            phases = []
+            for t0, t1 in contact.phases:
+                tol = 1e-9 * T
+                points = [(mid, k) for t, mid, k in self.point_times(T) if t0 - tol <= t <= t1 + tol]
+                if not points:
+                    raise ValueError(f"contact {contact.frame}: phase ({t0:g}, {t1:g}) s holds no collocation point "
+                                     f"with N = {self.N} (points every {T / self.N / (2 if self.midpoints else 1):g} s): "
+                                     "lengthen it or raise N")
+                phases.append(points)
+            out.append(phases)
+        return out
+
+    def _contact_pieces(self, problem, knots, mids) -> None:
+        """Contacts (bounds set per solve in ``arguments``), for contact c with normal n and height d and
+        p, J the frame's position and Jacobian (linear rows; and angular ones for a surface contact):
+
+        cone_<c> at every point of its phases: the inscribed friction pyramid, P f >= 0
+            (:func:`friction_pyramid`; unilateral with it);
+        touchdown_<c> at the first point of a phase (unless it is the start, which is data): n . p = d
+            and the frame at rest, J v = 0;
+        contact_<c> at the first point of each phase: the frame's classical acceleration J a + dJ/dt v = 0;
+        hold_<c> at the later points of a phase: the frame's position (and a surface's orientation,
+            vee(R_0^T R - R^T R_0) / 2) equal to those at the point before (so at the phase's first);
+        clearance_<c> at every point outside its phases: n . p >= d.
+
+        Why this combination: the position at every point adds per interval exactly the conditions the
+        frame's motion lacks (one for trapezoidal, two for Hermite-Simpson, per constrained direction)
+        but leaves the accelerations a mode that no position sees (trapezoidal a_{k+1} = -a_k,
+        Hermite-Simpson a_k = alpha, a_m = -alpha/2, carried through the phase), which the optimizer
+        exploits (a standing foot accelerating at 1e2 m/s^2); the acceleration at the first point fixes
+        it, so for a frame linear in q they give p, v, a = const, 0, 0 and nothing else. The acceleration
+        at every point instead lets the position drift by the integration error, which the optimizer
+        exploits too (feet sliding to where the torques are smaller)."""
+        if not self.contacts:
+            return
+        T = problem.t_max
+        z, (q, v, a, _) = self._point_symbols("z")
+        z0, (q0, _, _, _) = self._point_symbols("z0")
+        parts = dict(zip(self.point_names, cs.vertsplit(z, np.cumsum([0] + [self.sizes[nm] for nm in
+                                                                           self.point_names]).tolist())))
+        points = {False: knots, True: mids}
+        at = lambda pts: np.array([points[mid][k] for mid, k in pts])  # noqa: E731
+        q_rate = self.layout.configuration_rate(q, v)
+        for c, (contact, phases) in enumerate(zip(self.contacts, self.contact_points(T))):
+            n = cs.DM(list(contact.normal))
+            f = parts[f"force_{c}"][0:3]
+            cone = cs.mtimes(cs.DM(friction_pyramid(contact.normal, contact.friction)), f)
+            active = [pt for phase in phases for pt in phase]
+            self._constraint(f"cone_{c}", _function(f"cone_{c}", z, cone), at(active))
+            J = self.dynamics.frame_jacobian(contact.frame)(q)[0:contact.size, :]
+            velocity = cs.mtimes(J, v)
+            acceleration = cs.mtimes(J, a) + cs.mtimes(cs.jacobian(velocity, q), q_rate)  # J a + dJ/dt v
+            position = self.dynamics.frame_position(contact.frame)
+            accelerated = [phase[0] for phase in phases]
+            self._constraint(f"contact_{c}", _function(f"contact_{c}", z, acceleration), at(accelerated))
+            firsts = [phase[0] for phase in phases if phase[0] != (False, 0)]
+            if firsts:
+                touchdown = cs.vertcat(cs.dot(n, position(q)), velocity)
+                self._constraint(f"touchdown_{c}", _function(f"touchdown_{c}", z, touchdown), at(firsts))
+            hold = [position(q) - position(q0)]
+            if contact.kind == "surface":
+                rotation = self.dynamics.frame_rotation(contact.frame)
+                E = cs.mtimes(rotation(q0).T, rotation(q))
+                hold.append(0.5 * cs.vertcat(E[2, 1] - E[1, 2], E[0, 2] - E[2, 0], E[1, 0] - E[0, 1]))
+            # (each point against the one before it: the same equalities as against the first point, with
+            # a banded KKT matrix instead of every point coupled to the first)
+            pairs = [np.concatenate([points[mid][k], points[before[0]][before[1]]])
+                     for phase in phases for (mid, k), before in zip(phase[1:], phase[:-1])]
+            if pairs:
+                self._constraint(f"hold_{c}", _function(f"hold_{c}", cs.vertcat(z, z0), cs.vertcat(*hold)),
+                                 np.array(pairs))
+            inside = set(active)
+            outside = [(mid, k) for _, mid, k in self.point_times(T) if (mid, k) not in inside]
+            if outside:
+                self._constraint(f"clearance_{c}", _function(f"clearance_{c}", z, cs.dot(n, position(q))), at(outside))
+
+    def contact_bounds(self, problem, lbx, ubx, lbg, ubg) -> None:
+        """Fix the forces to zero outside the contacts' phases; bound the contact rows (see _contact_pieces)."""
+        w, g = self.w_index, self.g_index
+        for c, (contact, phases) in enumerate(zip(self.contacts, self.contact_points(problem.t_max))):
+            active = {pt for phase in phases for pt in phase}
+            for suffix, mid, count in (("", False, self.N + 1), ("_mid", True, self.N if self.midpoints else 0)):
+                for k in range(count):
+                    if (mid, k) not in active:
+                        lbx[w[f"force_{c}{suffix}"][k]] = ubx[w[f"force_{c}{suffix}"][k]] = 0.0
+            lbg[g[f"cone_{c}"]], ubg[g[f"cone_{c}"]] = 0.0, np.inf
+            if f"touchdown_{c}" in g:
+                rows = g[f"touchdown_{c}"]
+                lbg[rows[:, 0]] = ubg[rows[:, 0]] = contact.height
+            if f"clearance_{c}" in g:
+                lbg[g[f"clearance_{c}"]], ubg[g[f"clearance_{c}"]] = contact.height, np.inf
 
     def _between_pieces(self, knots, mids) -> None:
         """Bounds between the collocation points (k = enforce_between > 0): each interval is cut at
@@ -352,25 +516,49 @@ class Transcription:
         """Goal (final q, v, frame target) and waypoints; the start is fixed through the bounds."""
         w, N = self.w_index, self.N
         if self.goal is not None:
-            x = cs.SX.sym("x", self.n)
-            identity = _function("identity", x, x)
+            x = cs.SX.sym("x", self.nq)
+            xv = cs.SX.sym("x", self.nv)
             if self.goal.q is not None:
-                self._constraint("goal_q", identity, w["q"][N][None, :])
+                self._configuration_piece("goal_q", x, x, w["q"][N][None, :])
             if self.goal.v is not None:
-                self._constraint("goal_v", identity, w["v"][N][None, :])
+                self._constraint("goal_v", _function("identity_v", xv, xv), w["v"][N][None, :])
             if self.goal.target is not None:
                 self._target_pieces("goal", self.goal.target, (x, x, w["q"][N][None, :], None))
         for i, wp in enumerate(self.waypoints):
             z, q, x_index, constants = configuration = self._interpolated_q(wp.fraction)
             c, values = constants or (None, None)
             if wp.q is not None:
-                self._constraint(f"waypoint_{i}_q", _function(f"waypoint_{i}_q", z, q, c=c), x_index, constants=values)
+                self._configuration_piece(f"waypoint_{i}_q", z, q, x_index, c, values)
             if wp.target is not None:
                 self._target_pieces(f"waypoint_{i}", wp.target, configuration)
 
+    def _configuration_piece(self, name: str, z, q, x_index, c=None, constants=None) -> None:
+        """q = a given configuration (the value in the bounds). With a floating base the quaternion, whose
+        4 entries hold 3 degrees of freedom (4 equalities would be dependent: no constraint
+        qualification), is compared by the vector part of quat_target^-1 (x) quat (3,) = 0 instead, the
+        target quaternion a parameter ``<name>_quaternion``: zero exactly for the same rotation (either sign)."""
+        if not self.layout.floating:
+            self._constraint(name, _function(name, z, q, c=c), x_index, constants=constants)
+            return
+        self._parameters.add(f"{name}_quaternion", 4)
+        target = cs.SX.sym("target", 4)
+        conjugate = cs.vertcat(-target[0:3], target[3])
+        error = fb.quaternion_multiply(conjugate, q[3:7])[0:3]
+        self._constraint(name, _function(name, z, cs.vertcat(q[self.layout.euclidean.tolist()], error), target),
+                         x_index, [f"{name}_quaternion"])
+
+    def _configuration_bounds(self, name: str, value, lbg, ubg, p) -> None:
+        """Bounds (and the target quaternion) of a _configuration_piece."""
+        rows = self.g_index[name]
+        if not self.layout.floating:
+            lbg[rows] = ubg[rows] = value
+            return
+        lbg[rows] = ubg[rows] = np.concatenate([value[self.layout.euclidean], np.zeros(3)])
+        p[self.p_index[f"{name}_quaternion"][0]] = value[3:7]
+
     def _cost_pieces(self, problem, knots, mids) -> None:
         """Cost terms (each ``weight * term``, the weight a parameter named weight_<term>)."""
-        N, n, hs, w = self.N, self.n, self.midpoints, self.w_index
+        N, n, hs, w = self.N, self.nv, self.midpoints, self.w_index
         weights = problem.cost_weights
         z, (q, v, a, tau) = self._point_symbols("z")
         T, wt, intervals = cs.SX.sym("T"), cs.SX.sym("w"), cs.SX.sym("N")  # (N a constant: one function for every N)
@@ -378,6 +566,18 @@ class Transcription:
         running = [(name, expr) for name, expr in (("effort", cs.dot(tau, tau)), ("acceleration", cs.dot(a, a)))
                    if weights.get(name)]
         running += [(c.name, c.function(q, v, tau)) for c in problem.custom_costs if not c.final]
+        parts = dict(zip(self.point_names, cs.vertsplit(z, np.cumsum([0] + [self.sizes[nm] for nm in
+                                                                           self.point_names]).tolist())))
+        if weights.get("contact_forces"):
+            running.append(("contact_forces", sum(cs.dot(parts[f"force_{c}"], parts[f"force_{c}"])
+                                                  for c in range(len(self.contacts)))))
+        reference = {}
+        if weights.get("base_orientation"):
+            self._parameters.add("base_reference", 9)
+            R_ref = cs.SX.sym("R_ref", 9)
+            R = fb.quaternion_rotation(q[3:7])
+            running.append(("base_orientation", 3.0 - cs.trace(cs.mtimes(cs.reshape(R_ref, 3, 3).T, R))))
+            reference["base_orientation"] = R_ref
         knot_w, mid_w = col.quadrature_weights(self.method, N)
         points = np.vstack([knots, mids]) if hs else knots
         quadrature = (np.concatenate([knot_w, mid_w]) if hs else knot_w)[:, None]
@@ -385,9 +585,11 @@ class Transcription:
         x_index = np.hstack([points, self._T_column(len(points))])
         quad = cs.SX.sym("quadrature_weight")
         for name, expr in running:
-            function = _function(f"{name}_integrand", cs.vertcat(z, T), wt * quad * T / intervals * expr, wt,
+            p, p_names = (cs.vertcat(wt, reference[name]), ["weight_" + name, "base_reference"]) \
+                if name in reference else (wt, ["weight_" + name])
+            function = _function(f"{name}_integrand", cs.vertcat(z, T), wt * quad * T / intervals * expr, p,
                                  cs.vertcat(quad, intervals))
-            self._objective(name, function, x_index, ["weight_" + name], constants)
+            self._objective(name, function, x_index, p_names, constants)
         if weights.get("torque_rate"):
             u_k, u_m, u_k1 = cs.SX.sym("tau_k", n), cs.SX.sym("tau_m", n) if hs else None, cs.SX.sym("tau_k1", n)
             value = wt * col.rate_squared_integral(self.method, u_k, u_m, u_k1, T / intervals, cs.dot)
@@ -422,13 +624,17 @@ class Transcription:
         constants (1, 2): s and N, numbers of the instance, so the function is the same for every N).
 
         A knot (or Hermite-Simpson midpoint) variable when the time falls on one (no constants)."""
-        w, n = self.w_index, self.n
+        w, n = self.w_index, self.nq
         k, s = self.locate(fraction, self.N)
         node = w["q"][k] if abs(s) < 1e-12 else w["q"][k + 1] if abs(s - 1) < 1e-12 else \
             w["q_mid"][k] if self.midpoints and abs(s - 0.5) < 1e-12 else None
         if node is not None:
             z = cs.SX.sym("q", n)
             return z, z, node[None, :], None
+        if self.layout.floating:
+            where = "a knot or a midpoint" if self.midpoints else "a knot"
+            raise ValueError(f"with a floating base a waypoint must fall on {where} "
+                             f"(time fraction {fraction:g} does not with N = {self.N})")
         q0, v0, q1, v1, T = (cs.SX.sym(name, size) for name, size in
                              (("q_k", n), ("v_k", n), ("q_k1", n), ("v_k1", n), ("T", 1)))
         where = cs.SX.sym("s_N", 2)  # (s, N)
@@ -465,18 +671,20 @@ class Transcription:
                 lbg[g[f"path_{c.name}{suffix}"]], ubg[g[f"path_{c.name}{suffix}"]] = c.lower, c.upper
         if self.enforce_between:
             lbg[g["between"]], ubg[g["between"]] = self.between_bounds(problem)
+        self.contact_bounds(problem, lbx, ubx, lbg, ubg)
         p = np.zeros(self.p_index.size)
         targets = []
         goal = problem.goal_spec
         if goal is not None:
-            for name, value in (("goal_q", goal.q), ("goal_v", goal.v)):
-                if name in g:
-                    lbg[g[name]] = ubg[g[name]] = value
+            if "goal_q" in g:
+                self._configuration_bounds("goal_q", goal.q, lbg, ubg, p)
+            if "goal_v" in g:
+                lbg[g["goal_v"]] = ubg[g["goal_v"]] = goal.v
             if goal.target is not None:
                 targets.append(("goal", goal.target))
         for i, wp in enumerate(problem.waypoints):
             if wp.q is not None:
-                lbg[g[f"waypoint_{i}_q"]] = ubg[g[f"waypoint_{i}_q"]] = wp.q
+                self._configuration_bounds(f"waypoint_{i}_q", wp.q, lbg, ubg, p)
             if wp.target is not None:
                 targets.append((f"waypoint_{i}", wp.target))
         for prefix, target in targets:
@@ -488,6 +696,8 @@ class Transcription:
         weights = self.cost_weights(problem)
         for name in self.cost_names:
             p[self.p_index["weight_" + name][0]] = weights[name]
+        if "base_reference" in self.p_index:
+            p[self.p_index["base_reference"][0]] = problem.base_reference.ravel(order="F")
         x0 = initial_guess(self, problem, guess)
         return {"x0": np.clip(x0, lbx, ubx), "lbx": lbx, "ubx": ubx, "lbg": lbg, "ubg": ubg, "p": p}
 
@@ -597,7 +807,7 @@ class Transcription:
             passive_joints=problem.passive_joints,
             full_model=problem.model, locked_joints=problem.locked_joints, bounds=problem.bounds,
             start=(problem.q0.copy(), problem.v0.copy()), goal=problem.goal_spec, waypoints=problem.waypoints,
-            path_constraints=problem.path_constraints)
+            path_constraints=problem.path_constraints, contacts=self.contacts, floating_base=self.layout.floating)
         if solution.success:
             solution.warnings = solution.quality_warnings()
             for text in solution.warnings:
@@ -612,7 +822,7 @@ class Transcription:
             self._g_function = cs.Function("g", [self.nlp["x"], self.nlp["p"]], [self.nlp["g"]])
         g = np.asarray(self._g_function(x, args["p"]), dtype=float).ravel()
         excess = np.maximum(np.maximum(args["lbg"] - g, g - args["ubg"]), 0.0)
-        T, names = float(x[self.w_index["T"]][0, 0]), problem.joint_names
+        T, names = float(x[self.w_index["T"]][0, 0]), problem.v_names
         h = T / self.N
         found = []  # (amount, text)
 
@@ -631,8 +841,12 @@ class Transcription:
             if base == "rnea":
                 text = f"the dynamics tau = RNEA(q, v, a) by {amount:.3g} at {names[j]}, {when(t)}"
             elif base.startswith("defect_"):
-                text = (f"the collocation defect of {base[len('defect_'):]} at {names[j % len(names)]} by {amount:.3g} "
-                        f"in interval {i} (t = {i * h:.4g} to {(i + 1) * h:.4g} s)")
+                coordinates = problem.q_names if base == "defect_q" else names
+                text = (f"the collocation defect of {base[len('defect_'):]} at {coordinates[j % len(coordinates)]} by "
+                        f"{amount:.3g} in interval {i} (t = {i * h:.4g} to {(i + 1) * h:.4g} s)")
+            elif base.split("_")[0] in ("cone", "contact", "touchdown", "hold", "clearance"):
+                kind, c = base.split("_")
+                text = f"the {kind} constraint of contact {self.contacts[int(c)].frame} by {amount:.3g}"
             elif base.startswith("path_"):
                 text = f"path constraint {base[len('path_'):]} violated by {amount:.3g} at {when(t)}"
             elif block == "between":
@@ -650,7 +864,7 @@ class Transcription:
                     text = f"{what} orientation of {spec.target.frame} missed (residual {amount:.3g}) at {when(fraction * T)}"
                 else:
                     text = f"{what} {'velocity' if kind == 'v' else 'configuration'} missed by {amount:.3g} at " \
-                           f"{names[j]}, {when(fraction * T)}"
+                           f"{(names if kind == 'v' else problem.q_names)[j]}, {when(fraction * T)}"
             found.append((amount, text))
         lbx, ubx = args["lbx"], args["ubx"]
         out_of_bounds = np.maximum(np.maximum(lbx - x, x - ubx), 0.0)
@@ -662,22 +876,26 @@ class Transcription:
     # ================================================================ values from a decision vector
 
     def trajectory(self, x: np.ndarray) -> dict:
-        """Knot (and midpoint) values of a decision vector: T [s], t (N+1,), q, v, a, tau (N+1, n),
-        and for Hermite-Simpson t_mid (N,), q_mid, v_mid, a_mid, tau_mid (N, n). In the forward
-        form a is ABA(q, v, tau) evaluated with the NLP's own dynamics function."""
+        """Knot (and midpoint) values of a decision vector: T [s], t (N+1,), q (N+1, nq), v, a, tau (N+1, nv),
+        contact_forces {frame: (N+1, 3 | 6)}, and for Hermite-Simpson t_mid (N,), q_mid, v_mid, a_mid,
+        tau_mid, contact_forces_mid at the midpoints. In the forward form a is ABA(q, v, tau, fext)
+        evaluated with the NLP's own dynamics function."""
         w = self.w_index
         T = float(x[w["T"]][0, 0])
         out = {"T": T, "t": np.linspace(0.0, T, self.N + 1)}
         for suffix in ("", "_mid") if self.midpoints else ("",):
             for name in ("q", "v", "tau"):
                 out[name + suffix] = x[w[name + suffix]]
+            forces = {contact.frame: x[w[f"force_{c}{suffix}"]] for c, contact in enumerate(self.contacts)}
+            out["contact_forces" + suffix] = forces
             if self.form == INVERSE:
                 out["a" + suffix] = x[w["a" + suffix]]
             else:
-                q, v, tau = (out[name + suffix] for name in ("q", "v", "tau"))
-                forward = self.dynamics.forward.map(len(q))
-                out["a" + suffix] = np.asarray(forward(q.T, v.T, tau.T)).T if np.all(np.isfinite(x)) \
-                    else np.full_like(q, np.nan)
+                point = np.array([self.point(k, bool(suffix)) for k in range(len(out["q" + suffix]))])
+                z, (_, _, a, _) = self._point_symbols("z")
+                forward = cs.Function("a", [z], [a]).map(len(point))
+                out["a" + suffix] = np.asarray(forward(x[point].T)).T if np.all(np.isfinite(x)) \
+                    else np.full_like(out["v" + suffix], np.nan)
         if self.midpoints:
             out["t_mid"] = (np.arange(self.N) + 0.5) * T / self.N
         return out
