@@ -1,4 +1,4 @@
-"""Small trajectory-optimization problems for the batch and serialization tests (fast to solve)."""
+"""Small trajectory-optimization problems shared by the tests (fast to solve)."""
 from __future__ import annotations
 
 import numpy as np
@@ -27,3 +27,12 @@ def reach(goal: float = 1.0, mass: float = 1.0, N: int = 10, T: float = 1.0) -> 
     """Two-joint arm from rest at 0 to rest at (goal, -goal / 2) [rad] with minimum effort."""
     prob = Problem(arm(mass), N=N, T=T)
     return prob.start([0.0, 0.0]).goal([goal, -0.5 * goal]).minimize_effort()
+
+
+def hopper(leg_effort=200.0):
+    """A floating body (1 kg) on a prismatic leg (0.2 kg) ending in a 'foot' frame: the smallest robot that can push."""
+    b = pyoptc.ModelBuilder("body", mass=1.0, com=[0, 0, 0], inertia=np.diag([0.01, 0.01, 0.01]))
+    b.add_link("leg", "body", joint="prismatic", axis=[0, 0, -1], mass=0.2, com=[0, 0, 0],
+               inertia=np.diag([1e-3, 1e-3, 1e-3]), lower=-0.1, upper=0.2, effort=leg_effort, velocity=10.0)
+    b.add_link("foot", "leg", joint="fixed", xyz=[0.0, 0.0, -0.3])
+    return b.build(floating_base=True, gravity=[0.0, 0.0, -9.81])

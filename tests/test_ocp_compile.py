@@ -9,7 +9,7 @@ import pytest
 
 from pyoptc.ocp import Problem
 from pyoptc.ocp.compiled import block_keys
-from small_problems import arm
+from small_problems import arm, hopper
 
 COMPILER = shutil.which("cc") or shutil.which("gcc")
 needs_compiler = pytest.mark.skipif(COMPILER is None, reason="no C compiler")
@@ -94,6 +94,23 @@ def test_no_block_depends_on_N_T_goal_or_weights(method):
     assert keys(all_kinds(12, method, T=2.0, goal=0.5, weight=3.0), enforce_between=2) == reference
     assert keys(all_kinds(5, method), enforce_between=3)["between"] != reference["between"]  # (and it can differ)
 
+
+
+@pytest.mark.parametrize("method", ["trapezoidal", "hermite-simpson"])
+def test_no_floating_base_block_depends_on_N_T_or_weights(method):
+    """The same for a floating base with contacts: the rotation defects, contact, cone and base costs."""
+    def keys(N, T=1.0, weight=1.0):
+        q0 = np.concatenate([[0.0, 0.0, 0.3], [0, 0, 0, 1], [0.0]])
+        prob = Problem(hopper(), N=N, T=T).start(q0).goal(frame="body", position=q0[:3])
+        prob.contact("foot", phases=[(0.0, 0.3 * T), (0.6 * T, T)], friction=0.8)
+        prob.minimize_effort(weight).minimize_contact_forces(1e-3 * weight).minimize_base_orientation(weight)
+        transcription = prob.transcribe(method=method)
+        return {piece.name: block_keys(piece.function) for piece in transcription.block.pieces}
+
+    reference = keys(10)
+    assert {"defects", "cone_0", "contact_forces", "base_orientation"} <= set(reference), set(reference)
+    assert keys(14) == reference
+    assert keys(12, T=1.5, weight=2.0) == reference
 
 @needs_compiler
 def test_compiled_blocks_of_every_kind_match_the_interpreted_nlp(tmp_path):

@@ -15,6 +15,7 @@ import pytest
 import pyoptc
 from pyoptc.ocp import Problem
 from pyoptc.ocp import base as fb
+from small_problems import hopper
 
 G = 9.81
 COM = np.array([0.05, -0.02, 0.03])
@@ -25,15 +26,6 @@ def body(mass=2.0, com=COM, inertia=INERTIA):
     """One rigid body on a free flyer, with a massless 'foot' frame 0.1 m below its origin."""
     b = pyoptc.ModelBuilder("body", mass=mass, com=com, inertia=inertia)
     b.add_link("foot", "body", joint="fixed", xyz=[0.0, 0.0, -0.1])
-    return b.build(floating_base=True, gravity=[0.0, 0.0, -G])
-
-
-def hopper(leg_effort=200.0):
-    """A body (1 kg) on a prismatic leg (0.2 kg) ending in a 'foot' frame: the smallest robot that can push."""
-    b = pyoptc.ModelBuilder("body", mass=1.0, com=[0, 0, 0], inertia=np.diag([0.01, 0.01, 0.01]))
-    b.add_link("leg", "body", joint="prismatic", axis=[0, 0, -1], mass=0.2, com=[0, 0, 0],
-               inertia=np.diag([1e-3, 1e-3, 1e-3]), lower=-0.1, upper=0.2, effort=leg_effort, velocity=10.0)
-    b.add_link("foot", "leg", joint="fixed", xyz=[0.0, 0.0, -0.3])
     return b.build(floating_base=True, gravity=[0.0, 0.0, -G])
 
 
