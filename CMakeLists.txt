@@ -27,7 +27,7 @@ add_library(pyoptc_core STATIC
   cpp/src/model.cpp cpp/src/builder.cpp cpp/src/urdf.cpp cpp/src/kinematics.cpp
   cpp/src/rnea.cpp cpp/src/aba.cpp cpp/src/crba.cpp cpp/src/energy.cpp
   cpp/src/integrate.cpp cpp/src/control.cpp cpp/src/simulate.cpp
-  cpp/src/coriolis.cpp cpp/src/operational_space.cpp)
+  cpp/src/coriolis.cpp cpp/src/operational_space.cpp cpp/src/derivatives.cpp)
 target_include_directories(pyoptc_core PUBLIC cpp/include)
 target_include_directories(pyoptc_core PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(pyoptc_core PUBLIC Eigen3::Eigen PRIVATE ${urdfdom_LIBRARIES})
@@ -43,7 +43,7 @@ if(PYOPTC_PYTHON)
   pybind11_add_module(_core
     cpp/bindings/module.cpp cpp/bindings/arrays.cpp
     cpp/bindings/expose_model.cpp cpp/bindings/expose_algorithms.cpp cpp/bindings/expose_simulation.cpp
-    cpp/bindings/expose_pickle.cpp cpp/bindings/expose_analysis.cpp)
+    cpp/bindings/expose_pickle.cpp cpp/bindings/expose_analysis.cpp cpp/bindings/expose_derivatives.cpp)
   target_link_libraries(_core PRIVATE pyoptc_core)
   install(TARGETS _core LIBRARY DESTINATION pyoptc)
 endif()
@@ -52,7 +52,8 @@ endif()
 if(PYOPTC_BUILD_TESTS)
   find_package(doctest REQUIRED)
   enable_testing()
-  add_executable(pyoptc_core_tests tests/cpp/main.cpp tests/cpp/test_dynamics.cpp tests/cpp/test_model.cpp)
+  add_executable(pyoptc_core_tests tests/cpp/main.cpp tests/cpp/test_dynamics.cpp tests/cpp/test_model.cpp
+    tests/cpp/test_derivatives.cpp)
   target_link_libraries(pyoptc_core_tests PRIVATE pyoptc_core doctest::doctest)
   target_compile_definitions(pyoptc_core_tests PRIVATE PYOPTC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/tests/data")
   add_test(NAME pyoptc_core_tests COMMAND pyoptc_core_tests)

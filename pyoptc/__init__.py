@@ -9,6 +9,7 @@ from ._core import (  # noqa: F401
     OperationalSpace,
     URDFError,
     aba,
+    aba_derivatives,
     center_of_mass,
     centrifugal_coefficients,
     coriolis_coefficients,
@@ -23,6 +24,7 @@ from ._core import (  # noqa: F401
     operational_space,
     potential_energy,
     rnea,
+    rnea_derivatives,
 )
 from .dh import DHJoint, model_from_dh  # noqa: F401
 from .sampling import random_configuration  # noqa: F401

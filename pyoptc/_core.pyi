@@ -8,7 +8,7 @@ import os
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['JointController', 'Model', 'ModelBuilder', 'OperationalSpace', 'SINGULAR_PIVOT_RATIO', 'TorqueSource', 'URDFError', 'aba', 'center_of_mass', 'centrifugal_coefficients', 'coriolis_coefficients', 'coriolis_matrix', 'crba', 'frame_jacobian', 'frame_pose', 'gravity', 'joint_friction_torque', 'kinetic_energy', 'nonlinear_effects', 'operational_space', 'potential_energy', 'rnea']
+__all__: list[str] = ['JointController', 'Model', 'ModelBuilder', 'OperationalSpace', 'SINGULAR_PIVOT_RATIO', 'TorqueSource', 'URDFError', 'aba', 'aba_derivatives', 'center_of_mass', 'centrifugal_coefficients', 'coriolis_coefficients', 'coriolis_matrix', 'crba', 'frame_jacobian', 'frame_pose', 'gravity', 'joint_friction_torque', 'kinetic_energy', 'nonlinear_effects', 'operational_space', 'potential_energy', 'rnea', 'rnea_derivatives']
 class URDFError(ValueError):
     pass
 class Model:
@@ -335,6 +335,15 @@ def aba(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, tau:
     
     q (nq,), v (nv,), tau (nv,) — or (N, .) batches. Returns a (nv,) or (N, nv).
     """
+def aba_derivatives(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, tau: numpy.typing.ArrayLike, fext: dict[str, numpy.typing.ArrayLike] | None = None) -> tuple:
+    """
+    Analytical derivatives of forward dynamics a = aba(q, v, tau, fext): (da_dq, da_dv, da_dtau).
+    
+    q (nq,), v (nv,), tau (nv,) give three (nv, nv) matrices; (N, .) batches give (N, nv, nv) ones.
+    da_dtau = M(q)^-1 and da_dx = -M^-1 dtau_dx at (q, v, aba(q, v, tau)), dtau_dx from
+    rnea_derivatives (same tangent-space convention for q, friction and fext). M is factored with the
+    tree's sparsity (L^T D L, Featherstone 2008, sec. 6.5). Raises ValueError when M(q) is singular.
+    """
 def center_of_mass(model: Model, q: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
     """
     Center of mass (3,) [m] of all links, world frame.
@@ -419,5 +428,18 @@ def rnea(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, a: 
     
     q (nq,), v (nv,), a (nv,) — or (N, nq), (N, nv), (N, nv) for N states. Returns tau (nv,) or (N, nv) [N m | N].
     fext: optional {link name: wrench (6,) [fx, fy, fz, tx, ty, tz] acting on that link at its origin, in its frame}.
+    """
+def rnea_derivatives(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, a: numpy.typing.ArrayLike, fext: dict[str, numpy.typing.ArrayLike] | None = None) -> tuple:
+    """
+    Analytical derivatives of inverse dynamics tau = rnea(q, v, a, fext): (dtau_dq, dtau_dv).
+    
+    q (nq,), v (nv,), a (nv,) give two (nv, nv) matrices; (N, nq), (N, nv), (N, nv) give (N, nv, nv)
+    ones. dtau_dq [N m/rad | N/m] is taken in the tangent space: q is perturbed as q (+) dq, dq (nv,),
+    for a floating base the pose M exp(dq) with dq = [linear; angular] in the base frame (as v;
+    Pinocchio's convention). dtau_dv [N m s/rad | N s/m] includes friction: viscous b, plus
+    c (1 - tanh^2(v/eps)) / eps for a smoothed Coulomb law (the step c sign(v) counts 0). The third
+    derivative, dtau/da, is the mass matrix crba(model, q) (armature included).
+    fext: optional {link name: wrench (6,) [fx, fy, fz, tx, ty, tz]} as for rnea, held fixed in the
+    links' frames. O(n d) recursive algorithm (Carpentier & Mansard, RSS 2018), d the tree's depth.
     """
 SINGULAR_PIVOT_RATIO: float = 1e-12

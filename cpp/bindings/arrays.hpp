@@ -9,6 +9,10 @@
 #include "pyoptc/errors.hpp"
 #include "pyoptc/model.hpp"
 
+namespace pyoptc {
+struct Data;
+}
+
 namespace pyoptc::bind {
 
 namespace py = pybind11;
@@ -39,6 +43,10 @@ Eigen::VectorXd to_vector(const py::handle& x, const std::string& name, long n);
 Vec3 to_vec3(const py::handle& x, const std::string& name);
 Mat3 to_mat3(const py::handle& x, const std::string& name);
 Eigen::Matrix4d to_mat4(const py::handle& x, const std::string& name);
+
+// fext {link name: wrench [f; n] in that link's frame} (or None) -> per-body forces in data.fext;
+// nullptr for None (expose_algorithms.cpp).
+const Force* external_forces(const Model& model, Data& data, const py::object& fext);
 
 // Output of shape `shape` (or (N, *shape) for a batch, evaluated with the GIL released); f(i, out)
 // fills item i (C order).

@@ -18,8 +18,7 @@ namespace pyoptc::bind {
 
 using VecMap = Eigen::Map<Eigen::VectorXd>;
 
-// {frame: wrench [f; n] in that frame} -> per-body forces in data.fext; nullptr if none.
-static const Force* external_forces(const Model& model, Data& data, const py::object& fext) {
+const Force* external_forces(const Model& model, Data& data, const py::object& fext) {
   if (fext.is_none()) return nullptr;
   if (!py::isinstance<py::dict>(fext))
     throw InvalidArgument("fext must be a dict {link name: wrench (6,) [fx, fy, fz, tx, ty, tz] in that link's frame}");

@@ -1,0 +1,84 @@
+// rnea_derivatives / aba_derivatives: converted and batched as rnea / aba (expose_algorithms.cpp).
+#include <array>
+
+#include "arrays.hpp"
+#include "pyoptc/derivatives.hpp"
+
+namespace pyoptc::bind {
+
+// K outputs of shape (nv, nv), or (N, nv, nv) for a batch evaluated with the GIL released;
+// f(i, outputs) fills item i of each (column-major Eigen matrices, copied out in C order).
+template <size_t K, class F>
+static py::tuple evaluate_matrices(long N, long nv, F&& f) {
+  std::vector<py::ssize_t> shape{nv, nv};
+  if (N >= 0) shape.insert(shape.begin(), N);
+  std::array<py::array_t<double>, K> out;
+  std::array<double*, K> p;
+  for (size_t j = 0; j < K; ++j) out[j] = py::array_t<double>(shape), p[j] = out[j].mutable_data();
+  std::array<Eigen::MatrixXd, K> m;
+  for (auto& x : m) x.resize(nv, nv);
+  using RowMap = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
+  const auto item = [&](long i) {
+    f(i, m);
+    for (size_t j = 0; j < K; ++j) RowMap(p[j] + i * nv * nv, nv, nv) = m[j];
+  };
+  if (N < 0) {
+    item(0);
+  } else {
+    py::gil_scoped_release release;
+    for (long i = 0; i < N; ++i) item(i);
+  }
+  py::tuple result(K);
+  for (size_t j = 0; j < K; ++j) result[j] = out[j];
+  return result;
+}
+
+void expose_derivatives(py::module_& m) {
+  m.def(
+      "rnea_derivatives",
+      [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& a, const py::object& fext) {
+        const Input Q = to_input(q, "q", model.nq, true), V = to_input(v, "v", model.nv, true),
+                    A = to_input(a, "a", model.nv, true);
+        check_configuration(model, Q);
+        const long N = batch_size({&Q, &V, &A});
+        Workspace data(model);
+        const Force* fx = external_forces(model, *data, fext);
+        return evaluate_matrices<2>(N, model.nv, [&](long i, auto& out) {
+          rnea_derivatives(model, *data, Q.row(i), V.row(i), A.row(i), out[0], out[1], fx);
+        });
+      },
+      py::arg("model"), py::arg("q"), py::arg("v"), py::arg("a"), py::arg("fext") = py::none(),
+      R"doc(Analytical derivatives of inverse dynamics tau = rnea(q, v, a, fext): (dtau_dq, dtau_dv).
+
+q (nq,), v (nv,), a (nv,) give two (nv, nv) matrices; (N, nq), (N, nv), (N, nv) give (N, nv, nv)
+ones. dtau_dq [N m/rad | N/m] is taken in the tangent space: q is perturbed as q (+) dq, dq (nv,),
+for a floating base the pose M exp(dq) with dq = [linear; angular] in the base frame (as v;
+Pinocchio's convention). dtau_dv [N m s/rad | N s/m] includes friction: viscous b, plus
+c (1 - tanh^2(v/eps)) / eps for a smoothed Coulomb law (the step c sign(v) counts 0). The third
+derivative, dtau/da, is the mass matrix crba(model, q) (armature included).
+fext: optional {link name: wrench (6,) [fx, fy, fz, tx, ty, tz]} as for rnea, held fixed in the
+links' frames. O(n d) recursive algorithm (Carpentier & Mansard, RSS 2018), d the tree's depth.)doc");
+
+  m.def(
+      "aba_derivatives",
+      [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& tau, const py::object& fext) {
+        const Input Q = to_input(q, "q", model.nq, true), V = to_input(v, "v", model.nv, true),
+                    T = to_input(tau, "tau", model.nv, true);
+        check_configuration(model, Q);
+        const long N = batch_size({&Q, &V, &T});
+        Workspace data(model);
+        const Force* fx = external_forces(model, *data, fext);
+        return evaluate_matrices<3>(N, model.nv, [&](long i, auto& out) {
+          aba_derivatives(model, *data, Q.row(i), V.row(i), T.row(i), out[0], out[1], out[2], fx);
+        });
+      },
+      py::arg("model"), py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("fext") = py::none(),
+      R"doc(Analytical derivatives of forward dynamics a = aba(q, v, tau, fext): (da_dq, da_dv, da_dtau).
+
+q (nq,), v (nv,), tau (nv,) give three (nv, nv) matrices; (N, .) batches give (N, nv, nv) ones.
+da_dtau = M(q)^-1 and da_dx = -M^-1 dtau_dx at (q, v, aba(q, v, tau)), dtau_dx from
+rnea_derivatives (same tangent-space convention for q, friction and fext). M is factored with the
+tree's sparsity (L^T D L, Featherstone 2008, sec. 6.5). Raises ValueError when M(q) is singular.)doc");
+}
+
+}  // namespace pyoptc::bind

@@ -1,0 +1,245 @@
+// Analytical derivatives of RNEA and ABA (Carpentier & Mansard, RSS 2018), derived in the world
+// frame, where a perturbation of joint k moves its whole subtree rigidly.
+//
+// World-frame quantities (Featherstone's spatial vectors, spatial accelerations): J_k = 0X_i^-1 S_k
+// the motion axis of dof k of body i, v_i, a_i (a_0 = (0, -g)), I_i, h_i = I_i v_i,
+//   f_i = I_i a_i + v_i x* h_i - fext_i,   F_i = sum of f over the subtree of i,   tau_k = J_k . F_i.
+// Perturbing q_k (tangent space) turns the subtree of k by J_k, so every world quantity X of the
+// subtree changes by J_k x X ("geometric" part), except what the ancestors set: with p the parent of
+// k's body b and
+//   psi_k = J_k x v_p,   alpha_k = J_k x a_p - psi_k x v_p,   chi_k = J_k x (v_p + v_b),
+// the subtree's velocities change by -psi_k and accelerations by -alpha_k - psi_k x v_i besides
+// (paper, sec. III); d/dv_k adds J_k to v_i and J_k x v_i - chi_k to a_i. With the linear map
+//   B_i u = u x* h_i + dI_i u,   dI_i = v_i x* I_i - I_i v_i x  (= dI_i/dt, an inertia with m = 0),
+// f_i changes by -I_i alpha_k - B_i psi_k (q) and by B_i J_k - I_i chi_k (v). Summed over subtrees
+// (IC, dIC, H, F: composites), and as (J_j x J_k) . F + J_j . (J_k x* F) = 0, for dof j in the
+// subtree of k (j's body below or at k's):
+//   dtau_j/dq_k = -(P_j . alpha_k + Q_j . psi_k),  dtau_j/dv_k = Q_j . J_k - P_j . chi_k,
+//     P_j = IC_j J_j,  Q_j = BC_j^T J_j = dIC_j J_j - J_j x* H_j,
+// and for j an ancestor of k (j's body strictly above k's):
+//   dtau_j/dq_k = -J_j . uq_k,  uq_k = IC_k alpha_k + BC_k psi_k - J_k x* F_k,
+//   dtau_j/dv_k =  J_j . uv_k,  uv_k = BC_k J_k - IC_k chi_k.
+// The mass matrix comes for free: M_jk = P_j . J_k (CRBA). Each pair (j, k) costs a few 6-vector
+// dot products, O(n d) in all.
+//
+// ABA derivatives: a = M^-1 (tau - ...) gives da/dx = -M^-1 dtau/dx at (q, v, aba(q, v, tau)),
+// da/dtau = M^-1. M is factored as L^T D L with the sparsity of the tree (Featherstone, RBDA sec.
+// 6.5), so each of the 3 nv right-hand sides [dtau_dq | dtau_dv | 1] is solved in O(n d) instead
+// of the O(n^2) of a dense factor (the branches of a humanoid halve d).
+#include "pyoptc/derivatives.hpp"
+
+#include <cmath>
+
+#include "pyoptc/aba.hpp"
+#include "pyoptc/errors.hpp"
+
+namespace pyoptc {
+
+namespace {
+
+// m x* f = (w x n + v x f, w x f): a force moved with the motion m
+Force cross(const Motion& m, const Force& f) { return {m.w.cross(f.n) + m.v.cross(f.f), m.w.cross(f.f)}; }
+
+// dI/dt = v x* I - I v x of a rigid body with inertia I moving with velocity v (same frame):
+// m' = 0, h' = w x h + m v, Io' = [w]x Io - Io [w]x - [v]x [h]x - [h]x [v]x.
+Inertia inertia_rate(const Inertia& I, const Motion& v) {
+  Mat3 A;  // [w]x Io, and Io [w]x = -A^T (Io symmetric)
+  for (int c = 0; c < 3; ++c) A.col(c) = v.w.cross(I.Io.col(c));
+  // [v]x [h]x + [h]x [v]x = h v^T + v h^T - 2 (v . h) 1
+  Mat3 Io = A + A.transpose() - I.h * v.v.transpose() - v.v * I.h.transpose();
+  Io.diagonal().array() += 2.0 * v.v.dot(I.h);
+  return {0.0, v.w.cross(I.h) + I.m * v.v, Io};
+}
+
+// d/dv of friction_torque (friction.hpp)
+double friction_slope(const Model& model, int k, double vk) {
+  if (!model.joint_friction) return 0.0;
+  const double eps = model.coulomb_smoothing;
+  double slope = model.damping[k];
+  if (eps > 0) {
+    const double t = std::tanh(vk / eps);
+    slope += model.friction[k] * (1.0 - t * t) / eps;
+  }
+  return slope;
+}
+
+// The derivatives' workspace (world-frame quantities per body and per dof).
+struct DerivativeData {
+  std::vector<Transform> X0;          // world -> body
+  std::vector<Motion> v, a;           // body velocity, acceleration (world)
+  std::vector<Inertia> IC, dIC;       // composite inertia and its rate (world)
+  std::vector<Force> H, F;            // composite momentum and force (world)
+  std::vector<Motion> J, psi, alpha, chi;  // per dof
+  std::vector<Force> P, Q, uq, uv;         // per dof
+  std::vector<int> dof_parent;        // per dof: the previous dof on the path to the root, -1 at it
+  Eigen::MatrixXd M;                  // mass matrix, then its L^T D L factor
+  Eigen::MatrixXd W;                  // (3 nv, nv): [dtau_dq | dtau_dv | 1]^T, solved in place
+  Eigen::VectorXd qdd;
+
+  explicit DerivativeData(const Model& model) { resize(model); }
+  void resize(const Model& model) {
+    const auto nb = static_cast<size_t>(model.n_bodies()), nv = static_cast<size_t>(model.nv);
+    X0.resize(nb), v.resize(nb), a.resize(nb), IC.resize(nb), dIC.resize(nb), H.resize(nb), F.resize(nb);
+    J.resize(nv), psi.resize(nv), alpha.resize(nv), chi.resize(nv);
+    P.resize(nv), Q.resize(nv), uq.resize(nv), uv.resize(nv);
+    dof_parent.resize(nv);
+    for (int i = 0; i < model.n_bodies(); ++i) {
+      const int p = model.parent[i], k0 = model.idx_v[i];
+      dof_parent[k0] = p < 0 ? -1 : model.idx_v[p] + model.nv_joint[p] - 1;
+      for (int k = k0 + 1; k < k0 + model.nv_joint[i]; ++k) dof_parent[k] = k - 1;
+    }
+    if (M.rows() != model.nv) M.resize(model.nv, model.nv), W.resize(3 * model.nv, model.nv), qdd.resize(model.nv);
+  }
+};
+
+// The per-body and per-dof quantities of the file comment at (q, v, a), and M (lower triangle).
+void derivative_terms(const Model& model, DerivativeData& d, const ConstVec& q, const ConstVec& v,
+                      const ConstVec& a, const Force* fext) {
+  const int nb = model.n_bodies();
+  const Motion a0(Vec3::Zero(), -model.gravity);  // gravity as a base acceleration
+  // Outward: J_k = 0X_i^-1 S_k,  v_i = v_p + sum J_k v_k,  a_i = a_p + sum J_k a_k + v_i x vJ,
+  // f_i = I_i a_i + v_i x* I_i v_i - fext_i (all in the world frame).
+  for (int i = 0; i < nb; ++i) {
+    const int p = model.parent[i], k0 = model.idx_v[i], nj = model.nv_joint[i];
+    const Transform Xup = joint_placement(model, i, q);
+    d.X0[i] = p < 0 ? Xup : Xup * d.X0[p];
+    Motion vJ, aJ;
+    for (int k = k0; k < k0 + nj; ++k) {
+      d.J[k] = d.X0[i].apply_inverse(model.S[k]);
+      vJ += d.J[k] * v[k];
+      aJ += d.J[k] * a[k];
+    }
+    const Motion vp = p < 0 ? Motion::Zero() : d.v[p];
+    d.v[i] = vp + vJ;
+    d.a[i] = (p < 0 ? a0 : d.a[p]) + aJ + cross(d.v[i], vJ);
+    const Inertia I = transform_to_parent(d.X0[i], model.I[i]);
+    d.IC[i] = I;
+    d.dIC[i] = inertia_rate(I, d.v[i]);
+    d.H[i] = I * d.v[i];
+    d.F[i] = I * d.a[i] + cross(d.v[i], d.H[i]);
+    if (fext) d.F[i] -= d.X0[i].apply_transpose(fext[i]);
+  }
+  // Inward: composites, then the per-dof vectors of body i (its composites are complete).
+  for (int i = nb - 1; i >= 0; --i) {
+    const int p = model.parent[i], k0 = model.idx_v[i], nj = model.nv_joint[i];
+    const Motion vp = p < 0 ? Motion::Zero() : d.v[p];
+    const Motion ap = p < 0 ? a0 : d.a[p];
+    const Inertia& IC = d.IC[i];
+    const Inertia& dIC = d.dIC[i];
+    const Force& H = d.H[i];
+    const auto B = [&](const Motion& u) { return cross(u, H) + dIC * u; };  // BC u = u x* H + dIC u
+    for (int k = k0; k < k0 + nj; ++k) {
+      const Motion& Jk = d.J[k];
+      d.psi[k] = cross(Jk, vp);
+      d.alpha[k] = cross(Jk, ap) - cross(d.psi[k], vp);
+      d.chi[k] = cross(Jk, vp + d.v[i]);
+      d.P[k] = IC * Jk;
+      d.Q[k] = dIC * Jk - cross(Jk, H);
+      d.uq[k] = IC * d.alpha[k] + B(d.psi[k]) - cross(Jk, d.F[i]);
+      d.uv[k] = B(Jk) - IC * d.chi[k];
+    }
+    if (p >= 0) {
+      d.IC[p] += IC;
+      d.dIC[p] += dIC;
+      d.H[p] += H;
+      d.F[p] += d.F[i];
+    }
+  }
+}
+
+}  // namespace
+
+namespace {
+
+// The pairs (j, k) of the file comment: dq(j, k) = dtau_j/dq_k, dv(j, k) = dtau_j/dv_k (zero
+// across branches), and the lower triangle of M when M is given. DQ, DV: any writable Eigen matrix
+// expressions (the transposed blocks of DerivativeData::W for aba_derivatives).
+template <class DQ, class DV>
+void derivative_pairs(const Model& model, const DerivativeData& d, DQ&& dq, DV&& dv, Eigen::MatrixXd* M) {
+  dq.setZero();
+  dv.setZero();
+  for (int i = 0; i < model.n_bodies(); ++i) {
+    const int j0 = model.idx_v[i], nj = model.nv_joint[i];
+    for (int j = j0; j < j0 + nj; ++j) {
+      const Force &Pj = d.P[j], &Qj = d.Q[j];
+      // k in the same body, or in an ancestor: j is in the subtree of k
+      const auto below = [&](int k) {
+        dq(j, k) = -(dot(d.alpha[k], Pj) + dot(d.psi[k], Qj));
+        dv(j, k) = dot(d.J[k], Qj) - dot(d.chi[k], Pj);
+        if (M) (*M)(j, k) = dot(d.J[k], Pj);
+      };
+      for (int k = j0; k < j0 + nj; ++k) below(k);
+      for (int b = model.parent[i]; b >= 0; b = model.parent[b])
+        for (int k = model.idx_v[b]; k < model.idx_v[b] + model.nv_joint[b]; ++k) {
+          below(k);
+          // k above j: dtau_k/dq_j = -J_k . uq_j,  dtau_k/dv_j = J_k . uv_j
+          dq(k, j) = -dot(d.J[k], d.uq[j]);
+          dv(k, j) = dot(d.J[k], d.uv[j]);
+        }
+    }
+  }
+}
+
+// M = L^T D L in place (lower triangle; D on the diagonal, L unit lower triangular below it), L
+// with the sparsity of the tree: L_kj != 0 only for j on k's path to the root (Featherstone, RBDA
+// sec. 6.5, the LTDL factorization). Throws when a pivot is not positive.
+void factor_ltdl(const Model& model, const std::vector<int>& parent, Eigen::MatrixXd& M) {
+  for (int k = model.nv - 1; k >= 0; --k) {
+    if (!(M(k, k) > 0.0))
+      throw InvalidArgument("singular mass matrix: the inertia moved by velocity coordinate " + std::to_string(k) +
+                            " vanishes (a massless subtree?)");
+    for (int i = parent[k]; i >= 0; i = parent[i]) {
+      const double x = M(k, i) / M(k, k);
+      for (int j = i; j >= 0; j = parent[j]) M(i, j) -= x * M(k, j);
+      M(k, i) = x;
+    }
+  }
+}
+
+// The rows of X (the columns of W = X^T) replaced by those of M^-1 X, M = L^T D L from factor_ltdl:
+// L^T y = x (leaves first), z = D^-1 y, L x = z (root first).
+void solve_ltdl(const Model& model, const std::vector<int>& parent, const Eigen::MatrixXd& LD, Eigen::MatrixXd& W) {
+  for (int k = model.nv - 1; k >= 0; --k)
+    for (int i = parent[k]; i >= 0; i = parent[i]) W.col(i) -= LD(k, i) * W.col(k);
+  for (int k = 0; k < model.nv; ++k) W.col(k) /= LD(k, k);
+  for (int k = 0; k < model.nv; ++k)
+    for (int i = parent[k]; i >= 0; i = parent[i]) W.col(k) -= LD(k, i) * W.col(i);
+}
+
+}  // namespace
+
+void rnea_derivatives(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, const ConstVec& a,
+                      OutMat dtau_dq, OutMat dtau_dv, const Force* fext) {
+  assert(fits(model, data, {{q.size(), model.nq}, {v.size(), model.nv}, {a.size(), model.nv},
+                            {dtau_dq.rows(), model.nv}, {dtau_dq.cols(), model.nv},
+                            {dtau_dv.rows(), model.nv}, {dtau_dv.cols(), model.nv}}));
+  (void)data;  // (the derivatives' own workspace is lent below)
+  Lent<DerivativeData> d(model);
+  derivative_terms(model, *d, q, v, a, fext);
+  derivative_pairs(model, *d, dtau_dq, dtau_dv, nullptr);
+  for (int k = 0; k < model.nv; ++k) dtau_dv(k, k) += friction_slope(model, k, v[k]);
+}
+
+void aba_derivatives(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, const ConstVec& tau,
+                     OutMat da_dq, OutMat da_dv, OutMat da_dtau, const Force* fext) {
+  assert(fits(model, data, {{q.size(), model.nq}, {v.size(), model.nv}, {tau.size(), model.nv},
+                            {da_dq.rows(), model.nv}, {da_dq.cols(), model.nv}, {da_dv.rows(), model.nv},
+                            {da_dv.cols(), model.nv}, {da_dtau.rows(), model.nv}, {da_dtau.cols(), model.nv}}));
+  const int n = model.nv;
+  Lent<DerivativeData> d(model);
+  aba(model, data, q, v, tau, d->qdd, fext);
+  derivative_terms(model, *d, q, v, d->qdd, fext);
+  // W = [dtau_dq | dtau_dv | 1]^T, so that rows of the right-hand sides are contiguous columns
+  auto& W = d->W;
+  derivative_pairs(model, *d, W.topRows(n).transpose(), W.middleRows(n, n).transpose(), &d->M);
+  for (int k = 0; k < n; ++k) W(n + k, k) += friction_slope(model, k, v[k]);
+  W.bottomRows(n).setIdentity();
+  d->M.diagonal() += model.armature;
+  factor_ltdl(model, d->dof_parent, d->M);
+  solve_ltdl(model, d->dof_parent, d->M, W);
+  da_dq = -W.topRows(n).transpose();
+  da_dv = -W.middleRows(n, n).transpose();
+  da_dtau = W.bottomRows(n).transpose();
+}
+
+}  // namespace pyoptc
