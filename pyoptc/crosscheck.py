@@ -178,6 +178,13 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
     def value(function, *args):
         return np.array(function(*args), dtype=float)
 
+    def matrices(function, q, *args, forward=False):
+        """The (nv, nv) outputs of a CasADi derivative function, stacked; forward: M(q)'s
+        singularity refused first, as in forward()."""
+        if forward:
+            check_mass_matrix(fns.model, q)
+        return np.stack([np.array(x, dtype=float) for x in function(q, *args)])
+
     def forward(function, q, *args):
         """A CasADi forward-dynamics value; the graph's pivots are symbolic, so the singularity
         test that raises in C++ is made on the numeric q first (the same ValueError)."""
@@ -199,6 +206,11 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
                 lambda: forward(fns.aba_with_forces(fext), q, v, tau, *fext.values()),
                 lambda: _core.aba(model, q, v, tau, fext), at)
         compare("crba", lambda: value(fns.crba, q), lambda: _core.crba(model, q), at)
+        # analytical derivatives (C++) against AD of the CasADi recursions, d/dq in the tangent space
+        compare("rnea_derivatives", lambda: matrices(fns.rnea_derivatives, q, v, a),
+                lambda: np.stack(_core.rnea_derivatives(model, q, v, a)), at)
+        compare("aba_derivatives", lambda: matrices(fns.aba_derivatives, q, v, tau, forward=True),
+                lambda: np.stack(_core.aba_derivatives(model, q, v, tau)), at)
         compare("gravity", lambda: value(fns.gravity, q).ravel(), lambda: _core.gravity(model, q), at)
         compare("nonlinear_effects", lambda: value(fns.nonlinear_effects, q, v).ravel(),
                 lambda: _core.nonlinear_effects(model, q, v), at)

@@ -15,7 +15,8 @@ from pyoptc.cli import main
 from pyoptc.crosscheck import CrosscheckReport, perturbed_mass_model
 
 DYNAMICS = ["rnea", "rnea (external forces)", "aba", "aba (external forces)", "crba", "gravity",
-            "nonlinear_effects", "kinetic_energy", "potential_energy", "center_of_mass", "euler_lagrange vs rnea"]
+            "nonlinear_effects", "kinetic_energy", "potential_energy", "center_of_mass", "euler_lagrange vs rnea",
+            "rnea_derivatives", "aba_derivatives"]
 KINEMATICS = ["frame_pose", "frame_jacobian (world_aligned)", "frame_jacobian (local)", "frame_jacobian (world)"]
 STRUCTURE = ["coriolis_matrix", "coriolis_coefficients", "centrifugal_coefficients"] + [
     f"operational_space ({x})" for x in ("Mx", "Vx", "Gx", "J", "Jdot_v")]
@@ -64,7 +65,8 @@ def test_flags_a_different_link_mass_on_the_casadi_side():
     report = pyoptc.crosscheck(arm(), samples=3, symbolic_model=arm(mass2=1.05))
     assert not report.passed
     failed = {r.name for r in report.failures}
-    assert {"rnea", "aba", "crba", "gravity", "kinetic_energy", "euler_lagrange vs rnea"} <= failed
+    assert {"rnea", "aba", "crba", "gravity", "kinetic_energy", "euler_lagrange vs rnea", "rnea_derivatives",
+            "aba_derivatives"} <= failed
     assert not failed & set(KINEMATICS)  # the geometry is the same
     assert report["rnea"].max_rel > 1e-3
     assert "FAILED" in str(report) and "FAIL" in str(report).split("\n")[5]

@@ -252,3 +252,27 @@ def test_singular_mass_matrix_refused():
     q = np.r_[0.1, 0.2, 0.3, 0.0, 0.0, 0.0, 1.0, 0.4]
     with pytest.raises(ValueError, match="singular mass matrix"):
         pyoptc.aba_derivatives(model, q, np.zeros(model.nv), np.ones(model.nv))
+
+
+# --------------------------------------------------------------------------- CasADi mirror (AD)
+
+
+@pytest.mark.parametrize("name", ["panda", "solo12"])
+def test_casadi_ad_matches(name, rng):
+    """fns.rnea_derivatives / aba_derivatives: casadi.jacobian of the symbolic rnea / aba, d/dq
+    through the tangent map; a non-unit base quaternion (normalized by both sides) included."""
+    import pyoptc.symbolic as ps
+
+    model = robot_pair(name).model
+    fns = ps.functions(model)
+    assert fns.rnea_derivatives.name() == "rnea_derivatives"
+    assert fns.aba_derivatives.name_out() == ["da_dq", "da_dv", "da_dtau"]
+    for q, v, a in states(model, rng, 2):
+        if model.floating_base:
+            q[3:7] *= 1.7
+        for got, expected, what in zip(fns.rnea_derivatives(q, v, a), pyoptc.rnea_derivatives(model, q, v, a),
+                                       ("dtau_dq", "dtau_dv")):
+            assert_close(np.array(got), expected, RTOL, f"{name} casadi {what}")
+        for got, expected, what in zip(fns.aba_derivatives(q, v, a), pyoptc.aba_derivatives(model, q, v, a),
+                                       ("da_dq", "da_dv", "da_dtau")):
+            assert_close(np.array(got), expected, RTOL, f"{name} casadi {what}")

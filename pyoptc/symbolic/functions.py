@@ -22,6 +22,7 @@ from .aba import aba
 from .crba import crba
 from .data import Data
 from .energy import kinetic_energy, potential_energy
+from .integrate import configuration_rate
 from .kinematics import REFERENCES, center_of_mass, forward_kinematics, frame_jacobian, frame_pose
 from .lagrangian import euler_lagrange
 from .model import SymbolicModel
@@ -72,6 +73,9 @@ class Functions:
     - ``kinetic_energy(q, v) -> T``, ``potential_energy(q) -> U``   [J]
     - ``center_of_mass(q) -> com``        (3,) [m], world frame
     - ``euler_lagrange(q, v, a) -> tau``  AD of the Lagrangian (fixed base only), (nv,)
+    - ``rnea_derivatives(q, v, a) -> (dtau_dq, dtau_dv)``, ``aba_derivatives(q, v, tau) ->
+      (da_dq, da_dv, da_dtau)``: (nv, nv) each, by AD of rnea / aba; d/dq in the tangent space
+      (q (+) dq, as pyoptc.rnea_derivatives)
 
     Methods: ``frame_pose(frame)`` -> Function ``q -> T`` (4, 4); ``frame_jacobian(frame,
     reference="world_aligned")`` -> Function ``q -> J`` (6, nv), rows [linear; angular];
@@ -233,6 +237,30 @@ class Functions:
                 label, [("q", self.nq)], "J", build, frame,
                 ("frame_jacobian", frame) + (() if reference == "world_aligned" else (reference,)))
         return self._frame_functions[key]
+
+    # ---------------------------------------------------------------- derivatives (AD)
+
+    def _derivatives(self, name, third, outputs, algorithm):
+        """(q, v, x) -> d algorithm / d(q, v, x) by casadi.jacobian; d/dq is taken along q (+) dq,
+        i.e. times the tangent map T(q) of qdot = T(q) v (integrate.py), at dq = 0."""
+        m = self.model
+        q, v, x = (cs.SX.sym(n, size) for n, size in self._qva(third))
+        y = al.column(algorithm(m, Data(m), al.elements(q), al.elements(v), al.elements(x)))
+        T = cs.jacobian(al.column(configuration_rate(m, al.elements(q), al.elements(v))), v)
+        jacobians = [cs.mtimes(cs.jacobian(y, q), T), cs.jacobian(y, v), cs.jacobian(y, x)][: len(outputs)]
+        f = Function(function_name(name), [q, v, x], jacobians, ["q", "v", third], list(outputs), self.options)
+        f.label = name
+        return f
+
+    @cached_property
+    def rnea_derivatives(self) -> cs.Function:
+        """(q, v, a) -> (dtau_dq, dtau_dv), (nv, nv) each, AD of rnea (dtau/da is crba)."""
+        return self._derivatives("rnea_derivatives", "a", ("dtau_dq", "dtau_dv"), rnea)
+
+    @cached_property
+    def aba_derivatives(self) -> cs.Function:
+        """(q, v, tau) -> (da_dq, da_dv, da_dtau), (nv, nv) each, AD of aba (da_dtau = M^-1)."""
+        return self._derivatives("aba_derivatives", "tau", ("da_dq", "da_dv", "da_dtau"), aba)
 
     # ---------------------------------------------------------------- independent derivation
 
