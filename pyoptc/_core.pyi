@@ -325,9 +325,9 @@ class OperationalSpace:
         """
         condition number of J M^-1 J^T
         """
-def _simulate(model: Model, q0: numpy.typing.ArrayLike, v0: numpy.typing.ArrayLike, dt: typing.SupportsFloat | typing.SupportsIndex, steps: typing.SupportsInt | typing.SupportsIndex, torque: numpy.typing.ArrayLike, controller: typing.Any, method: str, interpolation: str, saturate: bool, rtol: typing.SupportsFloat | typing.SupportsIndex, atol: typing.SupportsFloat | typing.SupportsIndex, energy: bool) -> dict:
+def _simulate(model: Model, q0: numpy.typing.ArrayLike, v0: numpy.typing.ArrayLike, dt: typing.SupportsFloat | typing.SupportsIndex, steps: typing.SupportsInt | typing.SupportsIndex, torque: numpy.typing.ArrayLike, controller: typing.Any, method: str, interpolation: str, saturate: bool, rtol: typing.SupportsFloat | typing.SupportsIndex, atol: typing.SupportsFloat | typing.SupportsIndex, energy: bool, record_every: typing.SupportsInt | typing.SupportsIndex, sensitivities: bool) -> dict:
     ...
-def _simulate_batch(model: Model, q0: numpy.typing.ArrayLike, v0: numpy.typing.ArrayLike, dt: typing.SupportsFloat | typing.SupportsIndex, steps: typing.SupportsInt | typing.SupportsIndex, torque: numpy.typing.ArrayLike, controller: typing.Any, method: str, interpolation: str, saturate: bool, rtol: typing.SupportsFloat | typing.SupportsIndex, atol: typing.SupportsFloat | typing.SupportsIndex, energy: bool, threads: typing.SupportsInt | typing.SupportsIndex) -> dict:
+def _simulate_batch(model: Model, q0: numpy.typing.ArrayLike, v0: numpy.typing.ArrayLike, dt: typing.SupportsFloat | typing.SupportsIndex, steps: typing.SupportsInt | typing.SupportsIndex, torque: numpy.typing.ArrayLike, controller: typing.Any, method: str, interpolation: str, saturate: bool, rtol: typing.SupportsFloat | typing.SupportsIndex, atol: typing.SupportsFloat | typing.SupportsIndex, energy: bool, record_every: typing.SupportsInt | typing.SupportsIndex, threads: typing.SupportsInt | typing.SupportsIndex) -> dict:
     ...
 def aba(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, tau: numpy.typing.ArrayLike, fext: dict[str, numpy.typing.ArrayLike] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """

@@ -16,11 +16,21 @@ METHODS = ("euler", "semi_implicit_euler", "rk4", "dopri5")
 
 @dataclass(frozen=True)
 class SimulationResult:
-    """Knots k = 0..steps at t[k] = k dt (leading batch axis B for simulate_batch).
+    """Recorded knots (leading batch axis B for simulate_batch).
 
-    t (steps+1,) [s]; q (.., steps+1, nq); v, a, tau (.., steps+1, nv); energy (.., steps+1) [J]
-    = kinetic + potential. tau[k] is the torque that acted during step k (the last row: the
-    torque source at the final state); a[k] = aba(q[k], v[k], tau[k]).
+    With record_every = 1 (the default), row k is knot k = 0..steps at t[k] = k dt. With
+    record_every = m, the rows are the knots 0, m, 2m, ... and always the final knot `steps`
+    (R = ceil(steps / m) + 1 rows; t says which: t[j] = min(j m, steps) dt).
+    t (R,) [s]; q (.., R, nq); v, a, tau (.., R, nv); energy (.., R) [J] = kinetic + potential
+    (NaN with energy=False). tau[j] is the torque that acted during the step starting at knot
+    t[j] / dt (the last row: the torque source at the final state); a[j] = aba(q[j], v[j], tau[j]).
+
+    With simulate(..., sensitivities=True), the Jacobians of the final state x_N = (q_N, v_N),
+    q in the tangent space (a change of q is q (+) d, d in R^nv: q_k + d_k on a joint, and on a
+    free-flyer base p + R d_lin, R exp(d_ang), d in the base frame as Pinocchio's integrate):
+    dxN_dx0 (2 nv, 2 nv): rows (d q_N, d v_N), columns (d q_0, d v_0);
+    dxN_dtau (2 nv, R, nv): dxN_dtau[:, r, :] = d x_N / d (row r of the torque table), R its rows
+    as given (1 for None or a constant (nv,) torque). Otherwise both are None.
     """
 
     t: np.ndarray
@@ -31,6 +41,8 @@ class SimulationResult:
     energy: np.ndarray
     method: str
     substeps: int = 0
+    dxN_dx0: Optional[np.ndarray] = None
+    dxN_dtau: Optional[np.ndarray] = None
 
     def plot(self, model: Optional[Model] = None):
         """q, v, tau against t (matplotlib); returns the figure. With `model`, joint names."""
@@ -45,6 +57,12 @@ class SimulationResult:
             axes[0].legend(names, fontsize="small")
         axes[-1].set_xlabel("t [s]")
         return fig
+
+
+def _record_every(k) -> int:
+    if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
+        raise ValueError(f"record_every must be a whole number of steps >= 1, got {k!r}")
+    return int(k)
 
 
 def _steps(dt: float, steps: Optional[int], t_final: Optional[float]) -> int:
@@ -74,7 +92,8 @@ def simulate(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, dt: fl
              steps: Optional[int] = None, t_final: Optional[float] = None,
              torque: Optional[ArrayLike] = None, controller: Optional[Controller] = None,
              method: str = "rk4", interpolation: str = "zoh", saturate: bool = False,
-             rtol: float = 1e-8, atol: float = 1e-10, energy: bool = True) -> SimulationResult:
+             rtol: float = 1e-8, atol: float = 1e-10, energy: bool = True,
+             record_every: int = 1, sensitivities: bool = False) -> SimulationResult:
     """Simulate forward dynamics (ABA) from (q0, v0) for `steps` steps of dt [s] (or up to t_final).
 
     torque: None (zero), (nv,) constant, or (steps, nv) / (steps + 1, nv) sampled on the step grid,
@@ -86,7 +105,18 @@ def simulate(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, dt: fl
     saturate: clip tau to +-model.effort_limit on the actuated joints (an infinite limit, or a URDF
         effort of 0 which means "not specified", clips nothing), to 0 on passive joints
         (model.actuated False: no motor); a floating base's 6 coordinates are not clipped.
-    energy: record kinetic + potential energy at every knot (costs about one ABA per knot).
+    energy: record kinetic + potential energy at every recorded knot (from the joint placements
+        the step's first ABA computed: a fraction of one ABA per knot); False: NaN.
+    record_every: record every m-th knot only (and the last; see SimulationResult): the
+        trajectory computed is the same, only less of it is stored.
+    sensitivities: also return dxN_dx0 and dxN_dtau (see SimulationResult), the chain rule through
+        every step of euler, semi_implicit_euler or rk4 (dopri5: ValueError), with the analytical
+        derivatives of ABA (pyoptc.aba_derivatives: friction and armature included, the exact
+        Coulomb step's slope taken as 0) and of the quaternion update. Open-loop torque only: with
+        a controller it raises ValueError (simulate the controller's recorded tau as a table to
+        get the open-loop Jacobians). With saturate, a clipped torque has slope 0 (also exactly at
+        the limit). Costs about 3-4 ABA evaluations per ABA of the rollout and keeps
+        steps x (nq + nv) x (nq + 3 nv) doubles until the end.
     The model's friction and armature act as configured (see Model.copy_with). With exact
     Coulomb friction (coulomb_smoothing = 0) prefer a fixed-step method: dopri5 shrinks its
     steps at every velocity reversal. A Python callable on a floating-base model also drives
@@ -98,21 +128,24 @@ def simulate(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, dt: fl
     n = _steps(dt, steps, t_final)
     v0 = np.zeros(model.nv) if v0 is None else v0
     out = _core._simulate(model, q0, v0, float(dt), n, torque, controller, method, interpolation,
-                          bool(saturate), float(rtol), float(atol), bool(energy))
+                          bool(saturate), float(rtol), float(atol), bool(energy), _record_every(record_every),
+                          bool(sensitivities))
     return SimulationResult(out["t"], out["q"], out["v"], out["a"], out["tau"], out["energy"], method,
-                            int(out["substeps"]))
+                            int(out["substeps"]), out.get("dxN_dx0"), out.get("dxN_dtau"))
 
 
 def simulate_batch(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, dt: float = 1e-3,
                    steps: Optional[int] = None, t_final: Optional[float] = None,
                    torque: Optional[ArrayLike] = None, controller: Optional[Controller] = None,
                    method: str = "rk4", interpolation: str = "zoh", saturate: bool = False,
-                   rtol: float = 1e-8, atol: float = 1e-10, energy: bool = True, threads: int = 0) -> SimulationResult:
+                   rtol: float = 1e-8, atol: float = 1e-10, energy: bool = True, threads: int = 0,
+                   record_every: int = 1) -> SimulationResult:
     """Many rollouts in one C++ call, spread over `threads` threads (0: all cores), GIL released.
 
     q0 (B, nq) and/or v0 (B, nv) (a 1-D one is shared); torque None, (nv,), (steps, nv) shared,
     or (B, steps, nv) one sequence per rollout. Returns arrays with a leading axis B (B = 0:
-    empty arrays of shape (0, steps + 1, n)), written in place by C++ (no per-rollout copies).
+    empty arrays of shape (0, R, n)), written in place by C++ (no per-rollout copies);
+    record_every as in simulate (R rows per rollout).
     threads: at most min(threads, B) are used, fewer if the system cannot start more; a Python
     controller runs on one (it may call pyoptc itself). A failing rollout raises ValueError
     "rollout b: ..." naming the first one by index.
@@ -122,5 +155,6 @@ def simulate_batch(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, 
     n = _steps(dt, steps, t_final)
     v0 = np.zeros(model.nv) if v0 is None else v0
     out = _core._simulate_batch(model, q0, v0, float(dt), n, torque, controller, method, interpolation,
-                                bool(saturate), float(rtol), float(atol), bool(energy), int(threads))
+                                bool(saturate), float(rtol), float(atol), bool(energy),
+                                _record_every(record_every), int(threads))
     return SimulationResult(out["t"], out["q"], out["v"], out["a"], out["tau"], out["energy"], method)

@@ -48,11 +48,14 @@ static Samples to_samples(const py::handle& x, const std::string& name, long n) 
 }
 
 static SimulationOptions options(double dt, long steps, const std::string& method, bool saturate, double rtol,
-                                 double atol, bool record_energy) {
+                                 double atol, bool record_energy, long record_every) {
   if (steps >= std::numeric_limits<int>::max())
     throw InvalidArgument("steps = " + std::to_string(steps) + " is too many for one call (at most 2^31 - 2)");
+  if (record_every < 1)
+    throw InvalidArgument("record_every must be a whole number of steps >= 1, got " + std::to_string(record_every));
   SimulationOptions o;
   o.record_energy = record_energy;
+  o.record_every = int(std::min<long>(record_every, std::numeric_limits<int>::max()));  // (>= steps: first and last)
   o.dt = dt, o.steps = int(std::max<long>(steps, std::numeric_limits<int>::min())), o.method = parse_method(method);
   o.saturate = saturate, o.rtol = rtol, o.atol = atol;
   return o;
@@ -112,10 +115,11 @@ static py::dict to_dict(py::array_t<double> t, py::array q, py::array v, py::arr
   return d;
 }
 
-static py::array_t<double> knot_times(long steps, double dt) {
-  py::array_t<double> t(steps + 1);
-  const Eigen::VectorXd ts = Eigen::VectorXd::LinSpaced(steps + 1, 0.0, steps * dt);
-  std::copy(ts.data(), ts.data() + ts.size(), t.mutable_data());
+// The recorded knots' times [s].
+static py::array_t<double> knot_times(const SimulationOptions& opt) {
+  const long rows = recorded_knots(opt);
+  py::array_t<double> t(rows);
+  for (long j = 0; j < rows; ++j) t.mutable_data()[j] = double(recorded_step(opt, j)) * opt.dt;
   return t;
 }
 
@@ -152,40 +156,48 @@ v_ref / a_ref / tau_ref (nv,) or (steps + 1, nv); kp, kd (nv,) or scalars [1/s^2
       "_simulate",
       [](const Model& model, const py::handle& q0, const py::handle& v0, double dt, long steps, const py::object& torque,
          const py::object& controller, const std::string& method, const std::string& interpolation, bool saturate,
-         double rtol, double atol, bool energy) {
+         double rtol, double atol, bool energy, long record_every, bool sensitivities) {
         const Input Q = to_input(q0, "q0", model.nq, false), V = to_input(v0, "v0", model.nv, false);
         check_configuration(model, Q);
-        const SimulationOptions opt = options(dt, steps, method, saturate, rtol, atol, energy);
+        const SimulationOptions opt = options(dt, steps, method, saturate, rtol, atol, energy, record_every);
         check_options(opt);
         const auto source = make_source(model, torque, controller, interpolation, dt);
-        const long K1 = long(opt.steps) + 1;
+        const long K1 = recorded_knots(opt);
         py::array_t<double> q({K1, long(model.nq)}), v({K1, long(model.nv)}), a({K1, long(model.nv)}),
             tau({K1, long(model.nv)}), e(K1);
         const Trajectory out{{q.mutable_data(), K1, model.nq}, {v.mutable_data(), K1, model.nv},
                              {a.mutable_data(), K1, model.nv}, {tau.mutable_data(), K1, model.nv},
                              {e.mutable_data(), K1}};
         long substeps = 0;
+        Sensitivities sens;
         {
           py::gil_scoped_release release;
-          substeps = simulate(model, Q.row(0), V.row(0), *source, opt, out);
+          substeps = simulate(model, Q.row(0), V.row(0), *source, opt, out, sensitivities ? &sens : nullptr);
         }
-        py::dict d = to_dict(knot_times(opt.steps, dt), q, v, a, tau, e);
+        py::dict d = to_dict(knot_times(opt), q, v, a, tau, e);
         d["substeps"] = substeps;
+        if (sensitivities) {  // dxN_dtau (2 nv, R nv) -> (2 nv, R, nv)
+          const long n2 = 2 * long(model.nv), R = model.nv ? long(sens.dx_dtau.cols()) / model.nv : 0;
+          py::array_t<double> dx0({n2, n2}), dtau({n2, R, long(model.nv)});
+          Eigen::Map<RowMatrix>(dx0.mutable_data(), n2, n2) = sens.dx_dx0;
+          Eigen::Map<RowMatrix>(dtau.mutable_data(), n2, R * model.nv) = sens.dx_dtau;
+          d["dxN_dx0"] = dx0, d["dxN_dtau"] = dtau;
+        }
         return d;
       },
       py::arg("model"), py::arg("q0"), py::arg("v0"), py::arg("dt"), py::arg("steps"), py::arg("torque"),
       py::arg("controller"), py::arg("method"), py::arg("interpolation"), py::arg("saturate"), py::arg("rtol"),
-      py::arg("atol"), py::arg("energy"));
+      py::arg("atol"), py::arg("energy"), py::arg("record_every"), py::arg("sensitivities"));
 
   m.def(
       "_simulate_batch",
       [](const Model& model, const py::handle& q0, const py::handle& v0, double dt, long steps, const py::object& torque,
          const py::object& controller, const std::string& method, const std::string& interpolation, bool saturate,
-         double rtol, double atol, bool energy, int threads) {
+         double rtol, double atol, bool energy, long record_every, int threads) {
         const Input Q = to_input(q0, "q0", model.nq, true), V = to_input(v0, "v0", model.nv, true);
         check_configuration(model, Q);
         long B = batch_size({&Q, &V});
-        const SimulationOptions opt = options(dt, steps, method, saturate, rtol, atol, energy);
+        const SimulationOptions opt = options(dt, steps, method, saturate, rtol, atol, energy, record_every);
         check_options(opt);
         // torque: None, (nv,), (steps, nv) shared by all rollouts, or (B, steps, nv) one per rollout.
         std::vector<std::shared_ptr<const TorqueSource>> sources;
@@ -199,8 +211,8 @@ v_ref / a_ref / tau_ref (nv,) or (steps + 1, nv); kp, kd (nv,) or scalars [1/s^2
           sources.push_back(make_source(model, torque, controller, interpolation, dt));
         }
         if (B < 0) throw InvalidArgument("simulate_batch needs q0 or v0 of shape (B, n) (or torque of shape (B, steps, nv))");
-        // Rollouts are written straight into the returned arrays (B, steps + 1, n); B = 0 gives empty ones.
-        const long K1 = long(opt.steps) + 1;
+        // Rollouts are written straight into the returned arrays (B, rows, n); B = 0 gives empty ones.
+        const long K1 = recorded_knots(opt);
         py::array_t<double> q({B, K1, long(model.nq)}), v({B, K1, long(model.nv)}), a({B, K1, long(model.nv)}),
             tau({B, K1, long(model.nv)}), e({B, K1});
         const Trajectories out{q.mutable_data(), v.mutable_data(), a.mutable_data(), tau.mutable_data(), e.mutable_data()};
@@ -210,11 +222,11 @@ v_ref / a_ref / tau_ref (nv,) or (steps + 1, nv); kp, kd (nv,) or scalars [1/s^2
           py::gil_scoped_release release;
           simulate_batch(model, B, q_rows, v_rows, sources, opt, out, threads);
         }
-        return to_dict(knot_times(opt.steps, dt), q, v, a, tau, e);
+        return to_dict(knot_times(opt), q, v, a, tau, e);
       },
       py::arg("model"), py::arg("q0"), py::arg("v0"), py::arg("dt"), py::arg("steps"), py::arg("torque"),
       py::arg("controller"), py::arg("method"), py::arg("interpolation"), py::arg("saturate"), py::arg("rtol"),
-      py::arg("atol"), py::arg("energy"), py::arg("threads"));
+      py::arg("atol"), py::arg("energy"), py::arg("record_every"), py::arg("threads"));
 }
 
 }  // namespace pyoptc::bind

@@ -41,4 +41,10 @@ double mechanical_energy(const Model& model, Data& data, const ConstVec& q, cons
   return kinetic(model, data, v) + potential(model, data);
 }
 
+double mechanical_energy_at_placements(const Model& model, Data& data, const ConstVec& v) {
+  assert(fits(model, data, {{v.size(), model.nv}}));
+  world_placements(model, data);
+  return kinetic(model, data, v) + potential(model, data);
+}
+
 }  // namespace pyoptc

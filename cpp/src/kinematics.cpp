@@ -4,9 +4,14 @@ namespace pyoptc {
 
 void forward_kinematics(const Model& model, Data& data, const ConstVec& q) {
   assert(fits(model, data, {{q.size(), model.nq}}));
+  for (int i = 0; i < model.n_bodies(); ++i) data.Xup[i] = joint_placement(model, i, q);
+  world_placements(model, data);
+}
+
+void world_placements(const Model& model, Data& data) {
+  assert(data.fits(model));
   for (int i = 0; i < model.n_bodies(); ++i) {
     const int p = model.parent[i];
-    data.Xup[i] = joint_placement(model, i, q);
     data.X0[i] = p < 0 ? data.Xup[i] : data.Xup[i] * data.X0[p];
   }
 }

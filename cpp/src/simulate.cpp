@@ -3,11 +3,13 @@
 #include <atomic>
 #include <cmath>
 #include <exception>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
 
 #include "pyoptc/aba.hpp"
+#include "pyoptc/derivatives.hpp"
 #include "pyoptc/energy.hpp"
 #include "pyoptc/errors.hpp"
 #include "pyoptc/integrate.hpp"
@@ -61,6 +63,80 @@ struct StepTorque {
   }
 };
 
+// The tangent-linear model of the integrator (for Sensitivities), in plain coordinates
+// y = (q, v) (ny = nq + nv): each stage value of a step gets its Jacobian with respect to
+// z = (y_k, tau_a, tau_b), tau_a / tau_b the torque-table rows the step reads (nz = ny + 2 nv).
+// The line computing a stage's Jacobian mirrors the line computing its value.
+struct Linearization {
+  const Model& model;
+  Data& data;
+  const OpenLoop& table;
+  bool saturate;
+  int nq, nv, ny, nz;
+  Eigen::MatrixXd dy0, dk1, dk2, dk3, dk4, dtmp, dy;  // (ny, nz); dy0 = [I 0 0]
+  Eigen::MatrixXd da_dq, da_dv, da_dtau, T, dqdot_dq, dqdot_dv, N;
+  Vec qs;
+  std::vector<Eigen::MatrixXd> steps;  // d y_{k+1} / d z_k
+
+  Linearization(const Model& m, Data& d, const OpenLoop& source, bool sat, int K)
+      : model(m), data(d), table(source), saturate(sat), nq(m.nq), nv(m.nv), ny(m.nq + m.nv), nz(ny + 2 * nv),
+        dy0(Eigen::MatrixXd::Identity(ny, nz)), dk1(ny, nz), dk2(ny, nz), dk3(ny, nz), dk4(ny, nz), dtmp(ny, nz),
+        dy(ny, nz), da_dq(nv, nv), da_dv(nv, nv), da_dtau(nv, nv), T(nv, nq), dqdot_dq(nq, nq), dqdot_dv(nq, nv),
+        N(nq, nq), qs(nq), steps(size_t(K)) {}
+
+  // Which table row a knot reads (as Samples::row).
+  long row(long k) const { return table.tau.rows.rows() == 1 ? 0 : std::min<long>(k, table.tau.rows.rows() - 1); }
+
+  // dk = d f(y, tau) / dz for a stage y with Jacobian dy, tau read at fraction s of the step:
+  //   dqdot = Qq dq + Qv dv,  da = A_q T dq + A_v dv + M^-1 dtau,
+  //   tau = sat((1 - s) tau_a + s tau_b) (linear interpolation) or sat(tau_a) (held).
+  void stage(const Vec& y, const Vec& tau, double s, const Eigen::MatrixXd& dy_s, Eigen::MatrixXd& dk) {
+    qs = y.head(nq);
+    normalize_configuration(model, qs);
+    const auto v = y.tail(nv);
+    configuration_rate_derivatives(model, qs, v, dqdot_dq, dqdot_dv);
+    configuration_to_tangent(model, y.head(nq), T);
+    aba_derivatives(model, data, qs, v, tau, da_dq, da_dv, da_dtau);
+    dk.topRows(nq).noalias() = dqdot_dq * dy_s.topRows(nq) + dqdot_dv * dy_s.bottomRows(nv);
+    dk.bottomRows(nv).noalias() = da_dq * (T * dy_s.topRows(nq)) + da_dv * dy_s.bottomRows(nv);
+    const double wb = table.varies_within_step() ? s : 0.0, wa = 1.0 - wb;
+    if (saturate) da_dtau = da_dtau * saturation_slope(model, tau).asDiagonal();
+    dk.bottomRows(nv).middleCols(ny, nv) += wa * da_dtau;
+    if (wb != 0.0) dk.bottomRows(nv).rightCols(nv) += wb * da_dtau;
+  }
+
+  // Semi-implicit Euler's q update q' = q + dt qdot(q, v') at (q, v'), with dy's v rows = dv'.
+  void position_update(const Vec& y_mid, double dt) {
+    configuration_rate_derivatives(model, y_mid.head(nq), y_mid.tail(nv), dqdot_dq, dqdot_dv);
+    dy.topRows(nq) = dy0.topRows(nq) + dt * (dqdot_dq * dy0.topRows(nq) + dqdot_dv * dy.bottomRows(nv));
+  }
+
+  // The step ends with normalize_configuration: dy_{k+1} = N(y_raw) dy.
+  void end_step(int k, const Vec& y_raw) {
+    normalize_configuration_jacobian(model, y_raw.head(nq), N);
+    steps[size_t(k)] = dy;
+    steps[size_t(k)].topRows(nq) = N * dy.topRows(nq);
+  }
+
+  // Backward pass: lambda = d x_N / d y_k, from lambda_N = diag(T(q_N), I).
+  void finish(const Vec& y0, const Vec& yN, Sensitivities& out) {
+    const long R = table.tau.rows.rows(), K = long(steps.size());
+    Eigen::MatrixXd lambda = Eigen::MatrixXd::Zero(2 * nv, ny), E = Eigen::MatrixXd::Zero(ny, 2 * nv);
+    configuration_to_tangent(model, yN.head(nq), lambda.topLeftCorner(nv, nq));
+    lambda.bottomRightCorner(nv, nv).setIdentity();
+    out.dx_dtau.setZero(2 * nv, R * nv);
+    for (long k = K - 1; k >= 0; --k) {
+      const Eigen::MatrixXd& J = steps[size_t(k)];
+      out.dx_dtau.middleCols(row(k) * nv, nv).noalias() += lambda * J.middleCols(ny, nv);
+      out.dx_dtau.middleCols(row(k + 1) * nv, nv).noalias() += lambda * J.rightCols(nv);
+      lambda = lambda * J.leftCols(ny);
+    }
+    tangent_to_configuration(model, y0.head(nq), E.topLeftCorner(nq, nv));
+    E.bottomRightCorner(nv, nv).setIdentity();
+    out.dx_dx0 = lambda * E;
+  }
+};
+
 }  // namespace
 
 void check_options(const SimulationOptions& o) {
@@ -69,6 +145,17 @@ void check_options(const SimulationOptions& o) {
   if (o.steps < 1) throw InvalidArgument("steps must be >= 1, got " + std::to_string(o.steps));
   if (!(o.rtol > 0) || !(o.atol > 0)) throw InvalidArgument("rtol and atol must be > 0");
   if (o.max_substeps < 1) throw InvalidArgument("max_substeps must be >= 1");
+  if (o.record_every < 1)
+    throw InvalidArgument("record_every must be a whole number of steps >= 1, got " + std::to_string(o.record_every));
+}
+
+long recorded_knots(const SimulationOptions& o) {
+  return (long(o.steps) + o.record_every - 1) / o.record_every + 1;
+}
+
+// The bound saturate() clips joint dof k to: 0 without a motor, none for an infinite or 0 (unspecified) limit.
+static double effort_bound(const Model& model, int k) {
+  return !model.actuated[k] ? 0.0 : model.effort_limit[k] > 0 ? model.effort_limit[k] : std::numeric_limits<double>::infinity();
 }
 
 void saturate(const Model& model, OutVec tau) {
@@ -76,10 +163,19 @@ void saturate(const Model& model, OutVec tau) {
   for (int i = 0; i < model.n_bodies(); ++i)
     if (model.joint_type[i] != JointType::free_flyer) {
       const int k = model.idx_v[i];
-      const double limit = !model.actuated[k] ? 0.0 : model.effort_limit[k] > 0 ? model.effort_limit[k]
-                                                                                : std::numeric_limits<double>::infinity();
-      tau[k] = std::clamp(tau[k], -limit, limit);
+      tau[k] = std::clamp(tau[k], -effort_bound(model, k), effort_bound(model, k));
     }
+}
+
+Eigen::VectorXd saturation_slope(const Model& model, const ConstVec& tau) {
+  assert(tau.size() == model.nv);
+  Eigen::VectorXd slope = Eigen::VectorXd::Ones(model.nv);
+  for (int i = 0; i < model.n_bodies(); ++i)
+    if (model.joint_type[i] != JointType::free_flyer) {
+      const int k = model.idx_v[i];
+      slope[k] = std::abs(tau[k]) < effort_bound(model, k) ? 1.0 : 0.0;
+    }
+  return slope;
 }
 
 Trajectory SimulationResult::view() {
@@ -89,20 +185,21 @@ Trajectory SimulationResult::view() {
 
 void simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const TorqueSource& source,
               const SimulationOptions& opt, SimulationResult& out) {
-  const long K1 = long(opt.steps) + 1;
   check_options(opt);
-  out.t = Vec::LinSpaced(K1, 0.0, opt.steps * opt.dt);
-  out.q.resize(K1, model.nq), out.v.resize(K1, model.nv), out.a.resize(K1, model.nv), out.tau.resize(K1, model.nv);
-  out.energy.resize(K1);
+  const long rows = recorded_knots(opt);
+  out.t.resize(rows);
+  for (long j = 0; j < rows; ++j) out.t[j] = double(recorded_step(opt, j)) * opt.dt;
+  out.q.resize(rows, model.nq), out.v.resize(rows, model.nv), out.a.resize(rows, model.nv), out.tau.resize(rows, model.nv);
+  out.energy.resize(rows);
   out.substeps = simulate(model, q0, v0, source, opt, out.view());
 }
 
 long simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const TorqueSource& source,
-              const SimulationOptions& opt, Trajectory out) {
-  assert(q0.size() == model.nq && v0.size() == model.nv && out.q.rows() == opt.steps + 1 &&
-         out.q.cols() == model.nq && out.v.cols() == model.nv && out.a.cols() == model.nv &&
-         out.tau.cols() == model.nv && out.energy.size() == opt.steps + 1);
+              const SimulationOptions& opt, Trajectory out, Sensitivities* sensitivities) {
   check_options(opt);
+  assert(q0.size() == model.nq && v0.size() == model.nv && out.q.rows() == recorded_knots(opt) &&
+         out.q.cols() == model.nq && out.v.cols() == model.nv && out.a.cols() == model.nv &&
+         out.tau.cols() == model.nv && out.energy.size() == recorded_knots(opt));
   source.check(model, opt.steps);
   Workspace workspace(model);  // (calls made by the source, e.g. a Python controller, get their own)
   Data& data = *workspace;
@@ -117,16 +214,30 @@ long simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const 
   normalize_configuration(model, x.head(nq));
   Vec k1(nq + nv), k2(nq + nv), k3(nq + nv), k4(nq + nv), k5(nq + nv), k6(nq + nv), k7(nq + nv);
   double h = dt;  // dopri5 substep, carried over between steps
+  std::unique_ptr<Linearization> lin;
+  if (sensitivities) {
+    const auto* table = dynamic_cast<const OpenLoop*>(&source);
+    if (!table)
+      throw InvalidArgument("sensitivities need an open-loop torque table (torque=...), not a controller: "
+                            "differentiate the closed loop by giving the controller's torques as a table");
+    if (opt.method == Method::dopri5)
+      throw InvalidArgument("sensitivities are computed for euler, semi_implicit_euler and rk4, not dopri5 "
+                            "(its step sizes depend on the state)");
+    lin = std::make_unique<Linearization>(model, data, *table, opt.saturate, K);
+  }
+  const Vec x0 = x;
 
-  // Knot k: the state, the torque held over step k and a_k = aba(q_k, v_k, tau_k) (= the
-  // first stage of every method, so it costs nothing extra).
-  auto record = [&](int k, const Vec& dx_k) {
+  // Row j, knot k: the state, the torque held over step k and a_k = aba(q_k, v_k, tau_k) (= the
+  // first stage of every method, so it costs nothing extra), and the energy from the joint
+  // placements that ABA just computed at q_k.
+  const int every = opt.record_every;
+  auto record = [&](long j, const Vec& dx_k) {
     const auto q = x.head(nq), v = x.tail(nv);
-    out.q.row(k) = q.transpose();
-    out.v.row(k) = v.transpose();
-    out.tau.row(k) = torque.held.transpose();
-    out.a.row(k) = dx_k.tail(nv).transpose();
-    out.energy[k] = opt.record_energy ? mechanical_energy(model, data, q, v)
+    out.q.row(j) = q.transpose();
+    out.v.row(j) = v.transpose();
+    out.tau.row(j) = torque.held.transpose();
+    out.a.row(j) = dx_k.tail(nv).transpose();
+    out.energy[j] = opt.record_energy ? mechanical_energy_at_placements(model, data, v)
                                       : std::numeric_limits<double>::quiet_NaN();
   };
 
@@ -134,26 +245,38 @@ long simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const 
     torque.begin_step(k, x);
     f.step = k;
     f(x, torque.held, k1);  // stage 1 of every method: dx/dt at (x_k, tau_k)
-    record(k, k1);
+    if (k % every == 0) record(k / every, k1);
+    if (lin) lin->stage(x, torque.held, 0.0, lin->dy0, lin->dk1);
     switch (opt.method) {
       case Method::euler:
         x += dt * k1;
+        if (lin) lin->dy = lin->dy0 + dt * lin->dk1;
         break;
       case Method::semi_implicit_euler:
         dx = k1;
         x.tail(nv) += dt * dx.tail(nv);                                  // v_new = v + dt a(q, v)
+        if (lin) lin->dy.bottomRows(nv) = lin->dy0.bottomRows(nv) + dt * lin->dk1.bottomRows(nv);
+        if (lin) lin->position_update(x, dt);
         configuration_rate(model, x.head(nq), x.tail(nv), dx.head(nq));  // q_new = q + dt qdot(q, v_new)
         x.head(nq) += dt * dx.head(nq);
         break;
-      case Method::rk4:
+      case Method::rk4: {
         tmp = x + 0.5 * dt * k1;
-        f(tmp, torque.at(0.5, tmp, buffer), k2);
+        const Vec& tau2 = torque.at(0.5, tmp, buffer);
+        f(tmp, tau2, k2);
+        if (lin) lin->dtmp = lin->dy0 + 0.5 * dt * lin->dk1, lin->stage(tmp, tau2, 0.5, lin->dtmp, lin->dk2);
         tmp = x + 0.5 * dt * k2;
-        f(tmp, torque.at(0.5, tmp, buffer), k3);
+        const Vec& tau3 = torque.at(0.5, tmp, buffer);
+        f(tmp, tau3, k3);
+        if (lin) lin->dtmp = lin->dy0 + 0.5 * dt * lin->dk2, lin->stage(tmp, tau3, 0.5, lin->dtmp, lin->dk3);
         tmp = x + dt * k3;
-        f(tmp, torque.at(1.0, tmp, buffer), k4);
+        const Vec& tau4 = torque.at(1.0, tmp, buffer);
+        f(tmp, tau4, k4);
+        if (lin) lin->dtmp = lin->dy0 + dt * lin->dk3, lin->stage(tmp, tau4, 1.0, lin->dtmp, lin->dk4);
         x += dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+        if (lin) lin->dy = lin->dy0 + dt / 6.0 * (lin->dk1 + 2.0 * lin->dk2 + 2.0 * lin->dk3 + lin->dk4);
         break;
+      }
       case Method::dopri5: {
         // Dormand-Prince 5(4): advance over [0, dt] with error-controlled substeps h.
         constexpr double c2 = 1. / 5, c3 = 3. / 10, c4 = 4. / 5, c5 = 8. / 9;
@@ -203,18 +326,20 @@ long simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const 
         break;
       }
     }
+    if (lin) lin->end_step(k, x);
     normalize_configuration(model, x.head(nq));
     check_finite(x, k + 1, dt);
   }
   torque.begin_step(K, x);
   f.step = K;
   f(x, torque.held, k1);
-  record(K, k1);
+  record(recorded_knots(opt) - 1, k1);
+  if (lin) lin->finish(x0, x, *sensitivities);
   return opt.method == Method::dopri5 ? accepted : K;
 }
 
-Trajectory Trajectories::rollout(const Model& model, int steps, long b) const {
-  const long K1 = long(steps) + 1, nq = model.nq, nv = model.nv;
+Trajectory Trajectories::rollout(const Model& model, long K1, long b) const {
+  const long nq = model.nq, nv = model.nv;
   return {{q + b * K1 * nq, K1, nq}, {v + b * K1 * nv, K1, nv}, {a + b * K1 * nv, K1, nv},
           {tau + b * K1 * nv, K1, nv}, {energy + b * K1, K1}};
 }
@@ -246,7 +371,7 @@ void simulate_batch(const Model& model, long B, const Eigen::Ref<const RowMatrix
     for (long b; !failed.load(std::memory_order_relaxed) && (b = next.fetch_add(1)) < B;) try {
         const auto& source = *sources[sources.size() == 1 ? 0 : b];
         simulate(model, q0.row(q0.rows() == 1 ? 0 : b).transpose(), v0.row(v0.rows() == 1 ? 0 : b).transpose(),
-                 source, opt, out.rollout(model, opt.steps, b));
+                 source, opt, out.rollout(model, recorded_knots(opt), b));
       } catch (...) {
         std::lock_guard<std::mutex> lock(mutex);
         if (b < first_failure) first_failure = b, error = std::current_exception();

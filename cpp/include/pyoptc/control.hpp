@@ -42,7 +42,10 @@ struct OpenLoop : TorqueSource {
   bool varies_within_step() const override { return linear && tau.rows.rows() > 1; }
   void check(const Model& model, int steps) const override { tau.check("torque", model.nv, steps); }
   void torque(int k, double s, const ConstVec&, const ConstVec&, OutVec out) const override {
-    out = linear ? ((1.0 - s) * tau.row(k) + s * tau.row(k + 1)).eval() : Eigen::VectorXd(tau.row(k));
+    if (linear)
+      out = (1.0 - s) * tau.row(k) + s * tau.row(k + 1);
+    else
+      out = tau.row(k);
   }
 };
 

@@ -13,3 +13,30 @@ void configuration_rate(const Model& model, const ConstVec& q, const ConstVec& v
 void normalize_configuration(const Model& model, OutVec q);
 
 }  // namespace pyoptc
+
+// Derivatives of the above (the simulator's sensitivities chain them through each step). A
+// configuration change is written in the tangent space as q (+) d, d in R^nv: a 1-dof joint
+// moves q_k + d_k; a free flyer (position p, unit quaternion Q, rotation R) moves to
+// p + R d_lin, R exp([d_ang]x) (d in the base frame, as the base velocity; Pinocchio's convention
+// to first order). Matrices are column-major Eigen matrices of the stated sizes.
+namespace pyoptc {
+
+using OutMat = Eigen::Ref<Eigen::MatrixXd>;  // (as in derivatives.hpp)
+
+// E = d(q (+) d)/dd at d = 0 (nq, nv), at a unit-quaternion q ("dIntegrate" with respect to d).
+void tangent_to_configuration(const Model& model, const ConstVec& q, OutMat E);
+
+// T (nv, nq): the tangent d of a change dq of the coordinates, d = T dq, at any q with non-zero
+// quaternions (the quaternion's length does not matter: joint placements use Q / |Q|). T E = I.
+// Free flyer: d_lin = R^T dp, d_ang = 2 vec(conj(Q) (x) dQ) / |Q|^2.
+void configuration_to_tangent(const Model& model, const ConstVec& q, OutMat T);
+
+// d qdot / d q (nq, nq) and d qdot / d v (nq, nv) of configuration_rate, in plain coordinates.
+void configuration_rate_derivatives(const Model& model, const ConstVec& q, const ConstVec& v, OutMat dqdot_dq,
+                                    OutMat dqdot_dv);
+
+// The Jacobian (nq, nq) of normalize_configuration at q: (I - Qh Qh^T) / |Q| on each quaternion
+// (Qh = Q / |Q|), the identity elsewhere.
+void normalize_configuration_jacobian(const Model& model, const ConstVec& q, OutMat N);
+
+}  // namespace pyoptc

@@ -9,6 +9,9 @@ namespace pyoptc {
 // Xup[i] = XJ(q_i) Xtree[i];  X0[i] = Xup[i] X0[parent]  (world -> body).
 void forward_kinematics(const Model& model, Data& data, const ConstVec& q);
 
+// X0[i] = Xup[i] X0[parent] from the Xup an algorithm left in data (forward_kinematics, rnea, aba).
+void world_placements(const Model& model, Data& data);
+
 // Pose of frame `frame` in the world (4x4), after forward_kinematics.
 Eigen::Matrix4d frame_pose(const Model& model, const Data& data, int frame);
 

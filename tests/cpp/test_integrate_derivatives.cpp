@@ -1,0 +1,86 @@
+// The derivatives of the configuration ODE and of q (+) d (integrate.hpp) against central finite
+// differences, on the test tree with a floating base (a non-unit quaternion where allowed).
+#include <doctest/doctest.h>
+
+#include "common.hpp"
+#include "pyoptc/integrate.hpp"
+#include "pyoptc/urdf.hpp"
+
+using namespace pyoptc;
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+namespace {
+
+// q (+) d to second order in d (enough for central differences: the error is even in d):
+// joints q + d, the base p + R d_lin and Q (x) (1, d_ang / 2) (renormalized).
+VectorXd oplus(const Model& model, const VectorXd& q, const VectorXd& d) {
+  VectorXd out = q;
+  for (int i = 0; i < model.n_bodies(); ++i) {
+    const int iq = model.idx_q[i], iv = model.idx_v[i];
+    if (model.joint_type[i] != JointType::free_flyer) {
+      out[iq] += d[iv];
+      continue;
+    }
+    const Eigen::Quaterniond Q = unit_quaternion(q, iq + 3);
+    const Vec3 w = d.segment<3>(iv + 3);
+    const double angle = w.norm();
+    const Eigen::Quaterniond step(Eigen::AngleAxisd(angle, angle > 0 ? Vec3(w / angle) : Vec3::UnitX()));
+    out.segment<3>(iq) += Q.toRotationMatrix() * d.segment<3>(iv);
+    out.segment<4>(iq + 3) = (Q * step).coeffs();
+  }
+  return out;
+}
+
+template <class F>
+MatrixXd central(int rows, int n, F f, double h = 1e-6) {
+  MatrixXd J(rows, n);
+  for (int j = 0; j < n; ++j) J.col(j) = (f(j, h) - f(j, -h)) / (2 * h);
+  return J;
+}
+
+}  // namespace
+
+TEST_CASE("integrate derivatives: E, T, d qdot / d(q, v) and the normalization against finite differences") {
+  const auto model = model_from_urdf(test::tree_urdf, true, Vec3(0, 0, -9.81));
+  const int nq = model->nq, nv = model->nv;
+  test::Rng rng;
+  for (int s = 0; s < 4; ++s) {
+    const VectorXd q = rng.configuration(*model), v = rng.normal(nv);
+    // E = d(q (+) d)/dd
+    MatrixXd E(nq, nv), T(nv, nq);
+    tangent_to_configuration(*model, q, E);
+    const MatrixXd fd_E = central(nq, nv, [&](int j, double h) { return oplus(*model, q, h * VectorXd::Unit(nv, j)); });
+    CHECK((E - fd_E).norm() < 1e-8);
+    // T inverts E (also at a non-unit quaternion: T does not depend on the length)
+    configuration_to_tangent(*model, q, T);
+    CHECK((T * E - MatrixXd::Identity(nv, nv)).norm() < 1e-12);
+    VectorXd q_long = q;
+    q_long.segment<4>(3) *= 2.5;
+    MatrixXd T_long(nv, nq), E_long(nq, nv);
+    configuration_to_tangent(*model, q_long, T_long);
+    tangent_to_configuration(*model, q_long, E_long);  // (normalizes q: the same E)
+    CHECK((T_long * 2.5 * E_long - MatrixXd::Identity(nv, nv)).norm() < 1e-12);
+    // d qdot / d q, d qdot / d v, at a non-unit quaternion
+    MatrixXd Qq(nq, nq), Qv(nq, nv);
+    configuration_rate_derivatives(*model, q_long, v, Qq, Qv);
+    auto rate = [&](const VectorXd& qq, const VectorXd& vv) {
+      VectorXd out(nq);
+      configuration_rate(*model, qq, vv, out);
+      return out;
+    };
+    const MatrixXd fd_q = central(nq, nq, [&](int j, double h) { return rate(q_long + h * VectorXd::Unit(nq, j), v); });
+    const MatrixXd fd_v = central(nq, nv, [&](int j, double h) { return rate(q_long, v + h * VectorXd::Unit(nv, j)); });
+    CHECK((Qq - fd_q).norm() < 1e-8 * std::max(1.0, fd_q.norm()));
+    CHECK((Qv - fd_v).norm() < 1e-8 * std::max(1.0, fd_v.norm()));
+    // the normalization
+    MatrixXd N(nq, nq);
+    normalize_configuration_jacobian(*model, q_long, N);
+    const MatrixXd fd_N = central(nq, nq, [&](int j, double h) {
+      VectorXd x = q_long + h * VectorXd::Unit(nq, j);
+      normalize_configuration(*model, x);
+      return x;
+    });
+    CHECK((N - fd_N).norm() < 1e-8);
+  }
+}
