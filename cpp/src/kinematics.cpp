@@ -52,7 +52,8 @@ Vec3 center_of_mass(const Model& model, const Data& data) {
   Vec3 moment = model.root_inertia.h;  // root frame = world
   for (int i = 0; i < model.n_bodies(); ++i) {
     mass += model.I[i].m;
-    moment += transform_to_parent(data.X0[i], model.I[i]).h;
+    const Mat3 Et = data.X0[i].E.transpose();  // the first moment in the world, m c = E^T h + m r
+    moment += Et * model.I[i].h + model.I[i].m * data.X0[i].r;  // (as transform_to_parent(X0, I).h)
   }
   return mass > 0 ? Vec3(moment / mass) : Vec3::Zero();
 }
