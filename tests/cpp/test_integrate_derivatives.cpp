@@ -60,7 +60,8 @@ TEST_CASE("integrate derivatives: E, T, d qdot / d(q, v) and the normalization a
     MatrixXd T_long(nv, nq), E_long(nq, nv);
     configuration_to_tangent(*model, q_long, T_long);
     tangent_to_configuration(*model, q_long, E_long);  // (normalizes q: the same E)
-    CHECK((T_long * 2.5 * E_long - MatrixXd::Identity(nv, nv)).norm() < 1e-12);
+    E_long.middleRows(3, 4) *= 2.5;                     // the same motion of the longer quaternion
+    CHECK((T_long * E_long - MatrixXd::Identity(nv, nv)).norm() < 1e-12);
     // d qdot / d q, d qdot / d v, at a non-unit quaternion
     MatrixXd Qq(nq, nq), Qv(nq, nv);
     configuration_rate_derivatives(*model, q_long, v, Qq, Qv);
