@@ -5,7 +5,8 @@
 One second at 1 kHz with RK4 = 1000 steps = 4000 ABA evaluations, compared with
 
 - 4000 ABA evaluations in one batched pyoptc.aba call (N states, C++, GIL released): the per-call C++
-  cost of the dynamics alone. Target: simulate / batched <= 1.2.
+  cost of the dynamics alone. Target: simulate / batched <= 1.1 (energy on). Also: record_every=10,
+  and sensitivities=True (the Jacobians of the final state; open loop) against the plain rollout.
 - Pinocchio's C++ aba time x 4000, from ../shared/bench's pin_bench (if built) on the model saved
   with saveToText.
 - a Python loop doing the same RK4 with pin.aba (and with pyoptc.aba);
@@ -115,6 +116,8 @@ def run(name: str, fix_fingers: bool, args, rng) -> list[tuple[str, float, str]]
     candidates = {
         "simulate": lambda: pyoptc.simulate(model, q0, v0, dt=DT, steps=STEPS, method="rk4"),
         "simulate_noenergy": lambda: pyoptc.simulate(model, q0, v0, dt=DT, steps=STEPS, method="rk4", energy=False),
+        "simulate_every10": lambda: pyoptc.simulate(model, q0, v0, dt=DT, steps=STEPS, method="rk4", record_every=10),
+        "sensitivities": lambda: pyoptc.simulate(model, q0, v0, dt=DT, steps=STEPS, method="rk4", sensitivities=True),
         "batch": lambda: pyoptc.aba(model, Q, V, T),
         "batch1000": lambda: pyoptc.aba(model, Q[:STEPS], V[:STEPS], T[:STEPS]),
         "euler": lambda: pyoptc.simulate(model, q0, v0, dt=DT, steps=STEPS, method="euler"),
@@ -143,9 +146,13 @@ def run(name: str, fix_fingers: bool, args, rng) -> list[tuple[str, float, str]]
     recording = (times["euler"] - times["batch1000"]) / (STEPS + 1)  # euler = 1000 ABA + 1001 recorded knots
 
     rows = [("pyoptc.simulate rk4 (1 call)", t_sim, "1.00"),
-            (f"pyoptc.aba batched, {n_aba} states", t_batch, f"{t_sim / t_batch:.2f}  <- target <= 1.2"),
+            (f"pyoptc.aba batched, {n_aba} states", t_batch, f"{t_sim / t_batch:.2f}  <- target <= 1.1"),
             ("  pyoptc.simulate rk4, energy=False", times["simulate_noenergy"],
              f"{times['simulate_noenergy'] / t_batch:.2f}  (vs batched aba)"),
+            ("  pyoptc.simulate rk4, record_every=10", times["simulate_every10"],
+             f"{times['simulate_every10'] / t_batch:.2f}  (vs batched aba)"),
+            ("  pyoptc.simulate rk4, sensitivities=True", times["sensitivities"],
+             f"{times['sensitivities'] / t_sim:.2f}  (this / simulate)"),
             ("  pyoptc.simulate euler (1000 ABA + recording)", times["euler"], f"{t_sim / times['euler']:.2f}")]
     us = pin_bench_aba_us(pm, args.pin_bench)
     if us is not None:

@@ -115,8 +115,9 @@ def simulate(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, dt: fl
         Coulomb step's slope taken as 0) and of the quaternion update. Open-loop torque only: with
         a controller it raises ValueError (simulate the controller's recorded tau as a table to
         get the open-loop Jacobians). With saturate, a clipped torque has slope 0 (also exactly at
-        the limit). Costs about 3-4 ABA evaluations per ABA of the rollout and keeps
-        steps x (nq + nv) x (nq + 3 nv) doubles until the end.
+        the limit). Costs about 7-8 plain rollouts (Panda, RK4: an aba_derivatives and a few
+        (nq + nv)-row matrix products per stage) and keeps steps x (nq + nv) x (nq + 3 nv)
+        doubles until the end.
     The model's friction and armature act as configured (see Model.copy_with). With exact
     Coulomb friction (coulomb_smoothing = 0) prefer a fixed-step method: dopri5 shrinks its
     steps at every velocity reversal. A Python callable on a floating-base model also drives

@@ -105,6 +105,13 @@ struct Linearization {
     if (wb != 0.0) dk.bottomRows(nv).rightCols(nv) += wb * da_dtau;
   }
 
+  // An RK stage y = y_k + c K_prev: dk = d f(y, tau) / dz with dy = dy0 + c dk_prev.
+  void stage_after(double c, const Eigen::MatrixXd& dk_prev, const Vec& y, const Vec& tau, double s,
+                   Eigen::MatrixXd& dk) {
+    dtmp = dy0 + c * dk_prev;
+    stage(y, tau, s, dtmp, dk);
+  }
+
   // Semi-implicit Euler's q update q' = q + dt qdot(q, v') at (q, v'), with dy's v rows = dv'.
   void position_update(const Vec& y_mid, double dt) {
     configuration_rate_derivatives(model, y_mid.head(nq), y_mid.tail(nv), dqdot_dq, dqdot_dv);
@@ -208,7 +215,7 @@ long simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const 
   long accepted = 0;  // dopri5 substeps
 
   Dynamics f{model, data, dt};
-  StepTorque torque{model, source, opt.saturate};
+  StepTorque torque{model, source, opt.saturate, 0, Vec()};
   Vec x(nq + nv), dx(nq + nv), tmp(nq + nv), buffer(nv);
   x << q0, v0;
   normalize_configuration(model, x.head(nq));
@@ -255,8 +262,10 @@ long simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const 
       case Method::semi_implicit_euler:
         dx = k1;
         x.tail(nv) += dt * dx.tail(nv);                                  // v_new = v + dt a(q, v)
-        if (lin) lin->dy.bottomRows(nv) = lin->dy0.bottomRows(nv) + dt * lin->dk1.bottomRows(nv);
-        if (lin) lin->position_update(x, dt);
+        if (lin) {
+          lin->dy.bottomRows(nv) = lin->dy0.bottomRows(nv) + dt * lin->dk1.bottomRows(nv);
+          lin->position_update(x, dt);
+        }
         configuration_rate(model, x.head(nq), x.tail(nv), dx.head(nq));  // q_new = q + dt qdot(q, v_new)
         x.head(nq) += dt * dx.head(nq);
         break;
@@ -264,15 +273,15 @@ long simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const 
         tmp = x + 0.5 * dt * k1;
         const Vec& tau2 = torque.at(0.5, tmp, buffer);
         f(tmp, tau2, k2);
-        if (lin) lin->dtmp = lin->dy0 + 0.5 * dt * lin->dk1, lin->stage(tmp, tau2, 0.5, lin->dtmp, lin->dk2);
+        if (lin) lin->stage_after(0.5 * dt, lin->dk1, tmp, tau2, 0.5, lin->dk2);
         tmp = x + 0.5 * dt * k2;
         const Vec& tau3 = torque.at(0.5, tmp, buffer);
         f(tmp, tau3, k3);
-        if (lin) lin->dtmp = lin->dy0 + 0.5 * dt * lin->dk2, lin->stage(tmp, tau3, 0.5, lin->dtmp, lin->dk3);
+        if (lin) lin->stage_after(0.5 * dt, lin->dk2, tmp, tau3, 0.5, lin->dk3);
         tmp = x + dt * k3;
         const Vec& tau4 = torque.at(1.0, tmp, buffer);
         f(tmp, tau4, k4);
-        if (lin) lin->dtmp = lin->dy0 + dt * lin->dk3, lin->stage(tmp, tau4, 1.0, lin->dtmp, lin->dk4);
+        if (lin) lin->stage_after(dt, lin->dk3, tmp, tau4, 1.0, lin->dk4);
         x += dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
         if (lin) lin->dy = lin->dy0 + dt / 6.0 * (lin->dk1 + 2.0 * lin->dk2 + 2.0 * lin->dk3 + lin->dk4);
         break;
