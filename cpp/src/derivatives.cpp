@@ -24,14 +24,16 @@
 //
 // ABA derivatives: a = M^-1 (tau - ...) gives da/dx = -M^-1 dtau/dx at (q, v, aba(q, v, tau)),
 // da/dtau = M^-1. M is factored as L^T D L with the sparsity of the tree (Featherstone, RBDA sec.
-// 6.5), so each of the 3 nv right-hand sides [dtau_dq | dtau_dv | 1] is solved in O(n d) instead
-// of the O(n^2) of a dense factor (the branches of a humanoid halve d).
+// 6.5): M^-1 = L^-1 D^-1 L^-T from the identity in O(n^2 d); the two products with M^-1 are dense
+// (matrix-matrix products run several times faster per operation than the sparse solves they
+// would replace, which measured slower on Talos).
 #include "pyoptc/derivatives.hpp"
 
 #include <cmath>
 
-#include "pyoptc/aba.hpp"
+#include "pyoptc/aba.hpp"  // (singular_pivot_ratio)
 #include "pyoptc/errors.hpp"
+#include "pyoptc/friction.hpp"
 
 namespace pyoptc {
 
@@ -67,39 +69,48 @@ double friction_slope(const Model& model, int k, double vk) {
 struct DerivativeData {
   std::vector<Transform> X0;          // world -> body
   std::vector<Motion> v, a;           // body velocity, acceleration (world)
-  std::vector<Inertia> IC, dIC;       // composite inertia and its rate (world)
+  std::vector<Inertia> I, IC, dIC;    // body inertia, composite inertia and its rate (world)
   std::vector<Force> H, F;            // composite momentum and force (world)
+  std::vector<Motion> A;              // per body: sum J_k qdd_k over its path (aba_derivatives)
+  std::vector<Force> G;               // per body: composite of I A (aba_derivatives)
   std::vector<Motion> J, psi, alpha, chi;  // per dof
   std::vector<Force> P, Q, uq, uv;         // per dof
   std::vector<int> dof_parent;        // per dof: the previous dof on the path to the root, -1 at it
-  Eigen::MatrixXd M;                  // mass matrix, then its L^T D L factor
-  Eigen::MatrixXd W;                  // (3 nv, nv): [dtau_dq | dtau_dv | 1]^T, solved in place
+  std::vector<int> dof_body;          // per dof: its body
+  Eigen::MatrixXd M;                  // mass matrix (lower triangle), then its L^T D L factor
+  Eigen::VectorXd rigid;              // M's diagonal before factoring
+  Eigen::MatrixXd dtau_dq, dtau_dv;   // (aba_derivatives)
   Eigen::VectorXd qdd;
 
   explicit DerivativeData(const Model& model) { resize(model); }
   void resize(const Model& model) {
     const auto nb = static_cast<size_t>(model.n_bodies()), nv = static_cast<size_t>(model.nv);
-    X0.resize(nb), v.resize(nb), a.resize(nb), IC.resize(nb), dIC.resize(nb), H.resize(nb), F.resize(nb);
+    X0.resize(nb), v.resize(nb), a.resize(nb), I.resize(nb), IC.resize(nb), dIC.resize(nb), H.resize(nb);
+    F.resize(nb), A.resize(nb), G.resize(nb);
     J.resize(nv), psi.resize(nv), alpha.resize(nv), chi.resize(nv);
     P.resize(nv), Q.resize(nv), uq.resize(nv), uv.resize(nv);
-    dof_parent.resize(nv);
+    dof_parent.resize(nv), dof_body.resize(nv);
     for (int i = 0; i < model.n_bodies(); ++i) {
       const int p = model.parent[i], k0 = model.idx_v[i];
       dof_parent[k0] = p < 0 ? -1 : model.idx_v[p] + model.nv_joint[p] - 1;
-      for (int k = k0 + 1; k < k0 + model.nv_joint[i]; ++k) dof_parent[k] = k - 1;
+      for (int k = k0; k < k0 + model.nv_joint[i]; ++k) {
+        if (k > k0) dof_parent[k] = k - 1;
+        dof_body[k] = i;
+      }
     }
-    if (M.rows() != model.nv) M.resize(model.nv, model.nv), W.resize(3 * model.nv, model.nv), qdd.resize(model.nv);
+    if (M.rows() != model.nv)
+      M.resize(model.nv, model.nv), dtau_dq.resize(model.nv, model.nv), dtau_dv.resize(model.nv, model.nv),
+          qdd.resize(model.nv), rigid.resize(model.nv);
   }
 };
 
-// The per-body and per-dof quantities of the file comment at (q, v, a), and M (lower triangle).
-void derivative_terms(const Model& model, DerivativeData& d, const ConstVec& q, const ConstVec& v,
-                      const ConstVec& a, const Force* fext) {
-  const int nb = model.n_bodies();
+// Outward pass at (q, v, a): J_k = 0X_i^-1 S_k,  v_i = v_p + sum J_k v_k,
+// a_i = a_p + sum J_k a_k + v_i x vJ (a_0 = (0, -g)),  h_i = I_i v_i,  dI_i,
+// f_i = I_i a_i + v_i x* h_i - fext_i, all in the world frame (IC, dIC, H, F: the body's own).
+void outward_pass(const Model& model, DerivativeData& d, const ConstVec& q, const ConstVec& v, const ConstVec& a,
+                  const Force* fext) {
   const Motion a0(Vec3::Zero(), -model.gravity);  // gravity as a base acceleration
-  // Outward: J_k = 0X_i^-1 S_k,  v_i = v_p + sum J_k v_k,  a_i = a_p + sum J_k a_k + v_i x vJ,
-  // f_i = I_i a_i + v_i x* I_i v_i - fext_i (all in the world frame).
-  for (int i = 0; i < nb; ++i) {
+  for (int i = 0; i < model.n_bodies(); ++i) {
     const int p = model.parent[i], k0 = model.idx_v[i], nj = model.nv_joint[i];
     const Transform Xup = joint_placement(model, i, q);
     d.X0[i] = p < 0 ? Xup : Xup * d.X0[p];
@@ -109,23 +120,36 @@ void derivative_terms(const Model& model, DerivativeData& d, const ConstVec& q, 
       vJ += d.J[k] * v[k];
       aJ += d.J[k] * a[k];
     }
-    const Motion vp = p < 0 ? Motion::Zero() : d.v[p];
-    d.v[i] = vp + vJ;
+    d.v[i] = (p < 0 ? Motion::Zero() : d.v[p]) + vJ;
     d.a[i] = (p < 0 ? a0 : d.a[p]) + aJ + cross(d.v[i], vJ);
-    const Inertia I = transform_to_parent(d.X0[i], model.I[i]);
-    d.IC[i] = I;
+    const Inertia& I = d.I[i] = d.IC[i] = transform_to_parent(d.X0[i], model.I[i]);
     d.dIC[i] = inertia_rate(I, d.v[i]);
     d.H[i] = I * d.v[i];
     d.F[i] = I * d.a[i] + cross(d.v[i], d.H[i]);
     if (fext) d.F[i] -= d.X0[i].apply_transpose(fext[i]);
   }
-  // Inward: composites, then the per-dof vectors of body i (its composites are complete).
-  for (int i = nb - 1; i >= 0; --i) {
+}
+
+// Inward pass: IC, dIC, H, F become sums over each subtree (children have larger indices).
+void composites(const Model& model, DerivativeData& d) {
+  for (int i = model.n_bodies() - 1; i > 0; --i) {
+    const int p = model.parent[i];
+    if (p < 0) continue;
+    d.IC[p] += d.IC[i];
+    d.dIC[p] += d.dIC[i];
+    d.H[p] += d.H[i];
+    d.F[p] += d.F[i];
+  }
+}
+
+// The per-dof vectors of the file comment (psi, alpha, chi, P, Q, uq, uv), from the composites.
+void dof_terms(const Model& model, DerivativeData& d) {
+  const Motion a0(Vec3::Zero(), -model.gravity);
+  for (int i = 0; i < model.n_bodies(); ++i) {
     const int p = model.parent[i], k0 = model.idx_v[i], nj = model.nv_joint[i];
     const Motion vp = p < 0 ? Motion::Zero() : d.v[p];
     const Motion ap = p < 0 ? a0 : d.a[p];
-    const Inertia& IC = d.IC[i];
-    const Inertia& dIC = d.dIC[i];
+    const Inertia &IC = d.IC[i], &dIC = d.dIC[i];
     const Force& H = d.H[i];
     const auto B = [&](const Motion& u) { return cross(u, H) + dIC * u; };  // BC u = u x* H + dIC u
     for (int k = k0; k < k0 + nj; ++k) {
@@ -138,24 +162,42 @@ void derivative_terms(const Model& model, DerivativeData& d, const ConstVec& q, 
       d.uq[k] = IC * d.alpha[k] + B(d.psi[k]) - cross(Jk, d.F[i]);
       d.uv[k] = B(Jk) - IC * d.chi[k];
     }
-    if (p >= 0) {
-      d.IC[p] += IC;
-      d.dIC[p] += dIC;
-      d.H[p] += H;
-      d.F[p] += d.F[i];
-    }
   }
 }
 
+// The lower triangle of M (CRBA): M_jk = J_k . IC_j J_j for k on the path of j to the root,
+// plus the armature (d.rigid: the diagonal); d.P = IC J on the way.
+void mass_matrix(const Model& model, DerivativeData& d) {
+  for (int i = 0; i < model.n_bodies(); ++i)
+    for (int j = model.idx_v[i]; j < model.idx_v[i] + model.nv_joint[i]; ++j) {
+      const Force& Pj = d.P[j] = d.IC[i] * d.J[j];
+      for (int k = j; k >= 0; k = d.dof_parent[k]) d.M(j, k) = dot(d.J[k], Pj);
+      d.rigid[j] = d.M(j, j) += model.armature[j];
+    }
+}
+
+// With accelerations qdd: a_i += A_i = A_p + sum J_k qdd_k and f_i += I_i A_i (composites too).
+void add_accelerations(const Model& model, DerivativeData& d, const ConstVec& qdd) {
+  for (int i = 0; i < model.n_bodies(); ++i) {
+    const int p = model.parent[i];
+    Motion& A = d.A[i] = p < 0 ? Motion::Zero() : d.A[p];
+    for (int k = model.idx_v[i]; k < model.idx_v[i] + model.nv_joint[i]; ++k) A += d.J[k] * qdd[k];
+    d.a[i] += A;
+    d.G[i] = d.I[i] * A;
+  }
+  for (int i = model.n_bodies() - 1; i >= 0; --i) {
+    const int p = model.parent[i];
+    if (p >= 0) d.G[p] += d.G[i];
+    d.F[i] += d.G[i];
+  }
+}
 }  // namespace
 
 namespace {
 
 // The pairs (j, k) of the file comment: dq(j, k) = dtau_j/dq_k, dv(j, k) = dtau_j/dv_k (zero
-// across branches), and the lower triangle of M when M is given. DQ, DV: any writable Eigen matrix
-// expressions (the transposed blocks of DerivativeData::W for aba_derivatives).
-template <class DQ, class DV>
-void derivative_pairs(const Model& model, const DerivativeData& d, DQ&& dq, DV&& dv, Eigen::MatrixXd* M) {
+// across branches).
+void derivative_pairs(const Model& model, const DerivativeData& d, OutMat dq, OutMat dv) {
   dq.setZero();
   dv.setZero();
   for (int i = 0; i < model.n_bodies(); ++i) {
@@ -166,7 +208,6 @@ void derivative_pairs(const Model& model, const DerivativeData& d, DQ&& dq, DV&&
       const auto below = [&](int k) {
         dq(j, k) = -(dot(d.alpha[k], Pj) + dot(d.psi[k], Qj));
         dv(j, k) = dot(d.J[k], Qj) - dot(d.chi[k], Pj);
-        if (M) (*M)(j, k) = dot(d.J[k], Pj);
       };
       for (int k = j0; k < j0 + nj; ++k) below(k);
       for (int b = model.parent[i]; b >= 0; b = model.parent[b])
@@ -182,15 +223,18 @@ void derivative_pairs(const Model& model, const DerivativeData& d, DQ&& dq, DV&&
 
 // M = L^T D L in place (lower triangle; D on the diagonal, L unit lower triangular below it), L
 // with the sparsity of the tree: L_kj != 0 only for j on k's path to the root (Featherstone, RBDA
-// sec. 6.5, the LTDL factorization). Throws when a pivot is not positive.
-void factor_ltdl(const Model& model, const std::vector<int>& parent, Eigen::MatrixXd& M) {
+// sec. 6.5, the LTDL factorization). From the leaves, D_k is the articulated inertia of dof k
+// (S^T IA S + armature) and M_kk the rigid one (S^T IC S + armature): M is singular, as in aba.hpp,
+// when D_k <= singular_pivot_ratio M_kk.
+void factor_ltdl(const Model& model, const DerivativeData& d, Eigen::MatrixXd& M) {
   for (int k = model.nv - 1; k >= 0; --k) {
-    if (!(M(k, k) > 0.0))
-      throw InvalidArgument("singular mass matrix: the inertia moved by velocity coordinate " + std::to_string(k) +
-                            " vanishes (a massless subtree?)");
-    for (int i = parent[k]; i >= 0; i = parent[i]) {
+    if (!(M(k, k) > singular_pivot_ratio * d.rigid[k]))
+      throw InvalidArgument("singular mass matrix at joint '" + model.joint_name[d.dof_body[k]] +
+                            "': the inertia it moves vanishes in some direction (a massless subtree, or a "
+                            "massless body whose child joint spins about the same axis)");
+    for (int i = d.dof_parent[k]; i >= 0; i = d.dof_parent[i]) {
       const double x = M(k, i) / M(k, k);
-      for (int j = i; j >= 0; j = parent[j]) M(i, j) -= x * M(k, j);
+      for (int j = i; j >= 0; j = d.dof_parent[j]) M(i, j) -= x * M(k, j);
       M(k, i) = x;
     }
   }
@@ -198,7 +242,7 @@ void factor_ltdl(const Model& model, const std::vector<int>& parent, Eigen::Matr
 
 // The rows of X (the columns of W = X^T) replaced by those of M^-1 X, M = L^T D L from factor_ltdl:
 // L^T y = x (leaves first), z = D^-1 y, L x = z (root first).
-void solve_ltdl(const Model& model, const std::vector<int>& parent, const Eigen::MatrixXd& LD, Eigen::MatrixXd& W) {
+void solve_ltdl(const Model& model, const std::vector<int>& parent, const Eigen::MatrixXd& LD, OutMat W) {
   for (int k = model.nv - 1; k >= 0; --k)
     for (int i = parent[k]; i >= 0; i = parent[i]) W.col(i) -= LD(k, i) * W.col(k);
   for (int k = 0; k < model.nv; ++k) W.col(k) /= LD(k, k);
@@ -215,8 +259,10 @@ void rnea_derivatives(const Model& model, Data& data, const ConstVec& q, const C
                             {dtau_dv.rows(), model.nv}, {dtau_dv.cols(), model.nv}}));
   (void)data;  // (the derivatives' own workspace is lent below)
   Lent<DerivativeData> d(model);
-  derivative_terms(model, *d, q, v, a, fext);
-  derivative_pairs(model, *d, dtau_dq, dtau_dv, nullptr);
+  outward_pass(model, *d, q, v, a, fext);
+  composites(model, *d);
+  dof_terms(model, *d);
+  derivative_pairs(model, *d, dtau_dq, dtau_dv);
   for (int k = 0; k < model.nv; ++k) dtau_dv(k, k) += friction_slope(model, k, v[k]);
 }
 
@@ -227,19 +273,24 @@ void aba_derivatives(const Model& model, Data& data, const ConstVec& q, const Co
                             {da_dv.cols(), model.nv}, {da_dtau.rows(), model.nv}, {da_dtau.cols(), model.nv}}));
   const int n = model.nv;
   Lent<DerivativeData> d(model);
-  aba(model, data, q, v, tau, d->qdd, fext);
-  derivative_terms(model, *d, q, v, d->qdd, fext);
-  // W = [dtau_dq | dtau_dv | 1]^T, so that rows of the right-hand sides are contiguous columns
-  auto& W = d->W;
-  derivative_pairs(model, *d, W.topRows(n).transpose(), W.middleRows(n, n).transpose(), &d->M);
-  for (int k = 0; k < n; ++k) W(n + k, k) += friction_slope(model, k, v[k]);
-  W.bottomRows(n).setIdentity();
-  d->M.diagonal() += model.armature;
-  factor_ltdl(model, d->dof_parent, d->M);
-  solve_ltdl(model, d->dof_parent, d->M, W);
-  da_dq = -W.topRows(n).transpose();
-  da_dv = -W.middleRows(n, n).transpose();
-  da_dtau = W.bottomRows(n).transpose();
+  // At a = 0: h = tau(q, v, 0) = J_k . F_k, and M; then a = M^-1 (tau - h - friction(v)).
+  outward_pass(model, *d, q, v, data.zero, fext);
+  composites(model, *d);
+  mass_matrix(model, *d);
+  factor_ltdl(model, *d, d->M);
+  auto& a = d->qdd;
+  for (int k = 0; k < n; ++k)
+    a[k] = tau[k] - dot(d->J[k], d->F[d->dof_body[k]]) - friction_torque(model, k, v[k]);
+  solve_ltdl(model, d->dof_parent, d->M, Eigen::Map<Eigen::MatrixXd>(a.data(), 1, n));
+  // The derivatives at (q, v, a), then da/dx = -M^-1 dtau/dx.
+  add_accelerations(model, *d, a);
+  dof_terms(model, *d);
+  derivative_pairs(model, *d, d->dtau_dq, d->dtau_dv);
+  for (int k = 0; k < n; ++k) d->dtau_dv(k, k) += friction_slope(model, k, v[k]);
+  da_dtau.setIdentity();
+  solve_ltdl(model, d->dof_parent, d->M, da_dtau);  // (M^-1 symmetric: rows or columns alike)
+  da_dq.noalias() = -da_dtau * d->dtau_dq;
+  da_dv.noalias() = -da_dtau * d->dtau_dv;
 }
 
 }  // namespace pyoptc
