@@ -1,13 +1,21 @@
 // rnea_derivatives / aba_derivatives: converted and batched as rnea / aba (expose_algorithms.cpp).
 #include <array>
+#include <utility>
 
 #include "arrays.hpp"
 #include "pyoptc/derivatives.hpp"
 
 namespace pyoptc::bind {
 
+template <size_t K, size_t... J>
+static std::array<Eigen::Map<Eigen::MatrixXd>, K> maps(const std::array<double*, K>& p, long offset, long nv,
+                                                        std::index_sequence<J...>) {
+  return {Eigen::Map<Eigen::MatrixXd>(p[J] + offset, nv, nv)...};
+}
+
 // K outputs of shape (nv, nv), or (N, nv, nv) for a batch evaluated with the GIL released;
-// f(i, outputs) fills item i of each (column-major Eigen matrices, copied out in C order).
+// f(i, outputs) fills item i of each, as column-major Eigen maps of the C-ordered buffers (then
+// transposed in place: no temporary, no second pass over memory).
 template <size_t K, class F>
 static py::tuple evaluate_matrices(long N, long nv, F&& f) {
   std::vector<py::ssize_t> shape{nv, nv};
@@ -15,12 +23,11 @@ static py::tuple evaluate_matrices(long N, long nv, F&& f) {
   std::array<py::array_t<double>, K> out;
   std::array<double*, K> p;
   for (size_t j = 0; j < K; ++j) out[j] = py::array_t<double>(shape), p[j] = out[j].mutable_data();
-  std::array<Eigen::MatrixXd, K> m;
-  for (auto& x : m) x.resize(nv, nv);
-  using RowMap = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
+  using Map = Eigen::Map<Eigen::MatrixXd>;
   const auto item = [&](long i) {
+    std::array<Map, K> m = maps(p, i * nv * nv, nv, std::make_index_sequence<K>());
     f(i, m);
-    for (size_t j = 0; j < K; ++j) RowMap(p[j] + i * nv * nv, nv, nv) = m[j];
+    for (auto& x : m) x.transposeInPlace();
   };
   if (N < 0) {
     item(0);

@@ -22,11 +22,14 @@
 // The mass matrix comes for free: M_jk = P_j . J_k (CRBA). Each pair (j, k) costs a few 6-vector
 // dot products, O(n d) in all.
 //
-// ABA derivatives: a = M^-1 (tau - ...) gives da/dx = -M^-1 dtau/dx at (q, v, aba(q, v, tau)),
-// da/dtau = M^-1. M is factored as L^T D L with the sparsity of the tree (Featherstone, RBDA sec.
-// 6.5): M^-1 = L^-1 D^-1 L^-T from the identity in O(n^2 d); the two products with M^-1 are dense
-// (matrix-matrix products run several times faster per operation than the sparse solves they
-// would replace, which measured slower on Talos).
+// ABA derivatives: a = M^-1 (tau - ...) gives da/dx = -M^-1 dtau/dx at (q, v, a), da/dtau = M^-1.
+// The passes run first at a = 0, giving h = tau(q, v, 0) and M (CRBA from the same composites);
+// M is factored as L^T D L with the sparsity of the tree (Featherstone, RBDA sec. 6.5), whose
+// pivots are ABA's articulated inertias (the same singularity test as aba.hpp), a = M^-1 (tau - h
+// - friction), and the a-dependent terms are updated (a linear correction, O(n)). M^-1 = L^-1 D^-1
+// L^-T from the identity in O(n^2 d); the two products with M^-1 are dense (matrix-matrix products
+// run several times faster per operation than the 2 nv sparse solves they replace, which measured
+// slower on Talos). No O(n^2) ABA-like M^-1 recursion is needed: the factor is already there.
 #include "pyoptc/derivatives.hpp"
 
 #include <cmath>
@@ -250,6 +253,21 @@ void solve_ltdl(const Model& model, const std::vector<int>& parent, const Eigen:
     for (int i = parent[k]; i >= 0; i = parent[i]) W.col(k) -= LD(k, i) * W.col(i);
 }
 
+// M^-1 = L^-1 D^-1 L^-T (solve_ltdl on the identity). The first two steps leave row k of L^-T
+// nonzero only on the dofs of k's subtree, a contiguous range [k, end_k) in depth-first order.
+void inverse_ltdl(const Model& model, const DerivativeData& d, const Eigen::MatrixXd& LD, OutMat Minv) {
+  const int n = model.nv;
+  Minv.setIdentity();
+  const auto end = [&](int k) { const int b = d.dof_body[k]; return model.idx_v[b] + model.subtree_nv[b]; };
+  for (int k = n - 1; k >= 0; --k) {
+    const int m = end(k) - k;
+    for (int i = d.dof_parent[k]; i >= 0; i = d.dof_parent[i]) Minv.col(i).segment(k, m) -= LD(k, i) * Minv.col(k).segment(k, m);
+    Minv.col(k).segment(k, m) /= LD(k, k);
+  }
+  for (int k = 0; k < n; ++k)
+    for (int i = d.dof_parent[k]; i >= 0; i = d.dof_parent[i]) Minv.col(k) -= LD(k, i) * Minv.col(i);
+}
+
 }  // namespace
 
 void rnea_derivatives(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, const ConstVec& a,
@@ -287,8 +305,7 @@ void aba_derivatives(const Model& model, Data& data, const ConstVec& q, const Co
   dof_terms(model, *d);
   derivative_pairs(model, *d, d->dtau_dq, d->dtau_dv);
   for (int k = 0; k < n; ++k) d->dtau_dv(k, k) += friction_slope(model, k, v[k]);
-  da_dtau.setIdentity();
-  solve_ltdl(model, d->dof_parent, d->M, da_dtau);  // (M^-1 symmetric: rows or columns alike)
+  inverse_ltdl(model, *d, d->M, da_dtau);
   da_dq.noalias() = -da_dtau * d->dtau_dq;
   da_dv.noalias() = -da_dtau * d->dtau_dv;
 }
