@@ -9,7 +9,7 @@
 // k's body b and
 //   psi_k = J_k x v_p,   alpha_k = J_k x a_p - psi_k x v_p,   chi_k = J_k x (v_p + v_b),
 // the subtree's velocities change by -psi_k and accelerations by -alpha_k - psi_k x v_i besides
-// (paper, sec. III); d/dv_k adds J_k to v_i and J_k x v_i - chi_k to a_i. With the linear map
+// (the paper's derivation, in this file's notation); d/dv_k adds J_k to v_i and J_k x v_i - chi_k to a_i. With the linear map
 //   B_i u = u x* h_i + dI_i u,   dI_i = v_i x* I_i - I_i v_i x  (= dI_i/dt, an inertia with m = 0),
 // f_i changes by -I_i alpha_k - B_i psi_k (q) and by B_i J_k - I_i chi_k (v). Summed over subtrees
 // (IC, dIC, H, F: composites), and as (J_j x J_k) . F + J_j . (J_k x* F) = 0, for dof j in the
@@ -25,7 +25,8 @@
 // ABA derivatives: a = M^-1 (tau - ...) gives da/dx = -M^-1 dtau/dx at (q, v, a), da/dtau = M^-1.
 // The passes run first at a = 0, giving h = tau(q, v, 0) and M (CRBA from the same composites);
 // M is factored as L^T D L with the sparsity of the tree (Featherstone, RBDA sec. 6.5), whose
-// pivots are ABA's articulated inertias (the same singularity test as aba.hpp), a = M^-1 (tau - h
+// pivots are ABA's articulated inertias (the singularity test of aba.hpp; a free flyer's 6 pivots
+// are taken from its last coordinate, not its first, which matters only at the threshold), a = M^-1 (tau - h
 // - friction), and the a-dependent terms are updated (a linear correction, O(n)). M^-1 = L^-1 D^-1
 // L^-T from the identity in O(n^2 d); the two products with M^-1 are dense (matrix-matrix products
 // run several times faster per operation than the 2 nv sparse solves they replace, which measured
