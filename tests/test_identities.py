@@ -245,3 +245,54 @@ def test_non_physical_inertia_warned():
     path = str(ROBOTS_DIR / "allegro_hand_description/urdf/allegro_right_hand.urdf")
     with pytest.warns(UserWarning, match="link_.*triangle"):
         pyoptc.Model.from_urdf(path)
+
+
+# Every joint kind, each axis both as a coordinate unit vector and as its negative: crba projects
+# a force column on a unit-vector S by reading one entry (crba.cpp) and on any other S by a dot
+# product. Negating a joint's axis and its coordinate is the same robot, so M must come out with
+# that joint's row and column negated.
+JOINT_KINDS = [  # (joint, axis): unit-vector S, a negative one, an unaligned one
+    ("revolute", [1, 0, 0]), ("continuous", [0, 1, 0]), ("revolute", [0, 0, 1]),
+    ("prismatic", [1, 0, 0]), ("prismatic", [0, 0, 1]), ("revolute", [0.6, 0.0, 0.8]),
+    ("prismatic", [0.0, 0.8, 0.6]), ("revolute", [0, 1, 0]),
+]
+
+
+def joint_kinds_model(floating, flip=None):
+    """A branching tree with a joint of every kind; the axes of joints in `flip` negated."""
+    rng = np.random.default_rng(7)
+    b = pyoptc.ModelBuilder("base", mass=2.0, com=[0.01, 0.02, 0.03], inertia=np.diag([0.1, 0.2, 0.3]))
+    for k, (joint, axis) in enumerate(JOINT_KINDS):
+        parent = "base" if k in (0, 4) else f"l{k - 1}"  # two branches
+        axis = -np.array(axis, float) if flip and k in flip else np.array(axis, float)
+        R = np.linalg.qr(rng.normal(size=(3, 3)))[0]  # principal axes; moments 0.05-0.08 (physical)
+        b.add_link(f"l{k}", parent, joint, axis=axis, xyz=rng.uniform(-0.3, 0.3, 3), rpy=rng.uniform(-1, 1, 3),
+                   mass=rng.uniform(0.5, 2), com=rng.uniform(-0.1, 0.1, 3), inertia=R @ np.diag(rng.uniform(0.05, 0.08, 3)) @ R.T)
+    return b.build(floating_base=floating)
+
+
+def joint_index(model, k, attr):
+    """idx_q or idx_v of the joint of link l<k> (ModelBuilder names it <parent>_to_l<k>)."""
+    name = next(n for n in model.joint_names if n.endswith(f"_to_l{k}"))
+    return getattr(model, attr)[model.joint_names.index(name)]
+
+
+@pytest.mark.parametrize("floating", [False, True])
+def test_crba_unit_axis_path_equals_general_path(floating, rng):
+    plain = joint_kinds_model(floating)
+    for flip in ([0, 2, 3, 4, 7], [1, 5, 6]):  # unit-vector axes, then the continuous and unaligned ones
+        flipped = joint_kinds_model(floating, flip)
+        sign = np.ones(plain.nv)
+        sign[[joint_index(plain, k, "idx_v") for k in flip]] = -1
+        for _ in range(3):
+            q = rng.uniform(-1, 1, plain.nq)
+            if floating:
+                q[3:7] /= np.linalg.norm(q[3:7])
+            qf = q.copy()
+            qf[[joint_index(plain, k, "idx_q") for k in flip]] *= -1
+            M = pyoptc.crba(plain, q)
+            assert_close(pyoptc.crba(flipped, qf), sign[:, None] * M * sign[None, :], 1e-9, f"flip {flip}")
+            # and against the columns of M from rnea (no crba code): M e_k = rnea(q, 0, e_k) - g(q)
+            g = pyoptc.gravity(plain, q)
+            cols = np.array([pyoptc.rnea(plain, q, np.zeros(plain.nv), e) - g for e in np.eye(plain.nv)]).T
+            assert_close(M, cols, 1e-9, "crba vs rnea columns")

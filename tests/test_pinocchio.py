@@ -10,7 +10,7 @@ import pinocchio as pin
 import pytest
 
 import pyoptc
-from conftest import assert_close, robot_pair, urdf_link_masses
+from conftest import ROBOTS_DIR, assert_close, make_pair, robot_pair, urdf_link_masses
 
 N_STATES = 4
 RTOL = 1e-9
@@ -140,6 +140,22 @@ def test_crba(pair, rng):
         upper = np.triu(pin.crba(pair.pin, pair.data, pair.q_to_pin(q)))  # Pinocchio fills the upper part
         expected = pair.v_from_pin(upper + np.triu(upper, 1).T, axes=(0, 1))
         assert_close(pyoptc.crba(pair.model, q), expected, RTOL, f"{pair.name} crba")
+
+
+def test_unaligned_revolute_axes(rng):
+    """iCub (floating base) has revolute joints about axes that are not coordinate axes (Pinocchio's
+    RevoluteUnaligned): the general S . F projection of crba, beside its unit-vector reads."""
+    pair = make_pair(str(ROBOTS_DIR / "icub_description/robots/icub.urdf"), True, "icub")
+    assert any(j.shortname() == "JointModelRevoluteUnaligned" for j in pair.pin.joints)
+    for q, v, a in states(pair, rng):
+        qp, vp, ap = pair.q_to_pin(q), pair.v_to_pin(v), pair.v_to_pin(a)
+        upper = np.triu(pin.crba(pair.pin, pair.data, qp))
+        expected = pair.v_from_pin(upper + np.triu(upper, 1).T, axes=(0, 1))
+        assert_close(pyoptc.crba(pair.model, q), expected, RTOL, "icub crba")
+        assert_close(pyoptc.rnea(pair.model, q, v, a), pair.v_from_pin(pin.rnea(pair.pin, pair.data, qp, vp, ap)),
+                     RTOL, "icub rnea")
+        assert_close(pyoptc.aba(pair.model, q, v, a), pair.v_from_pin(pin.aba(pair.pin, pair.data, qp, vp, ap)),
+                     RTOL, "icub aba")
 
 
 def test_gravity(pair, rng):

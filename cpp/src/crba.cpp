@@ -1,6 +1,12 @@
-// Composite-rigid-body algorithm. One inward pass: body i's composite inertia IC_i is complete
-// when i is reached (children have larger indices); the force columns F = IC S of every dof in
-// i's subtree (a contiguous range) are then projected on S_i and carried to the parent frame.
+// Composite-rigid-body algorithm (Featherstone 2008, sec. 6.2). One inward pass: body i's
+// composite inertia IC_i is complete when i is reached (children have larger indices); the force
+// columns F = IC S of every dof in i's subtree (a contiguous range) are then projected on S_i and
+// carried to the parent frame.
+//
+// Everything is in body coordinates, so a root body's own placement is never used (M does not
+// depend on a root joint's position, a floating base's pose included), and a joint whose S is a
+// unit vector (a revolute or prismatic joint along a coordinate axis, a free-flyer's six columns)
+// projects a column by reading one of its entries.
 #include "pyoptc/crba.hpp"
 
 namespace pyoptc {
@@ -10,7 +16,7 @@ void crba(const Model& model, Data& data, const ConstVec& q, Eigen::Ref<Eigen::M
   const int nb = model.n_bodies();
   M.setZero();  // entries of bodies on different branches stay zero
   for (int i = 0; i < nb; ++i) {
-    data.Xup[i] = joint_placement(model, i, q);
+    if (model.parent[i] >= 0) data.Xup[i] = joint_placement(model, i, q);
     data.IC[i] = model.I[i];
   }
   auto& F = data.F;
@@ -23,9 +29,14 @@ void crba(const Model& model, Data& data, const ConstVec& q, Eigen::Ref<Eigen::M
     }
     // M_kj = S_k^T F_j for j in the subtree of i
     for (int k = k0; k < k0 + nj; ++k) {
-      Vec6 s;
-      s << model.S[k].w, model.S[k].v;
-      for (int j = k0; j < k0 + ns; ++j) M(j, k) = M(k, j) = s.dot(F.col(j));
+      const int e = unit_entry(model.S[k]);
+      if (e >= 0) {
+        for (int j = k0; j < k0 + ns; ++j) M(j, k) = M(k, j) = F(e, j);
+      } else {
+        Vec6 s;
+        s << model.S[k].w, model.S[k].v;
+        for (int j = k0; j < k0 + ns; ++j) M(j, k) = M(k, j) = s.dot(F.col(j));
+      }
     }
     const int p = model.parent[i];
     if (p < 0) continue;

@@ -61,6 +61,19 @@ inline Motion joint_velocity_product(const Vec3& wp, const Motion& vJ) {
 // w x (w x r): centripetal acceleration of the point r [m/s^2]
 inline Vec3 centripetal(const Vec3& w, const Vec3& r) { return w.cross(w.cross(r)); }
 
+// Index e of S in a force column [n; f] when S is a unit vector (a revolute or prismatic joint
+// along a coordinate axis, a free-flyer's columns): then S . f = f[e] and I S = column e of I.
+inline int unit_entry(const Motion& S) {
+  Vec6 s;
+  s << S.w, S.v;
+  int e = -1;
+  for (int r = 0; r < 6; ++r) {
+    if (s[r] == 1.0 && e < 0) e = r;
+    else if (s[r] != 0.0) return -1;
+  }
+  return e;
+}
+
 // vJ = S qd
 inline Motion joint_velocity(const Model& model, int i, const ConstVec& qd) {
   Motion vJ;
