@@ -42,7 +42,9 @@ void aba(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, c
     Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> rigid(nj);  // S_k^T IC S_k + armature_k
     for (int k = 0; k < nj; ++k) {
       const Motion& Sk = model.S[k0 + k];
-      data.U[k0 + k] = data.IA[i] * Sk;
+      const int e = unit_entry(Sk);  // U = IA S: column e of IA when S is that unit vector
+      const Mat6& IA = data.IA[i].M;
+      data.U[k0 + k] = e >= 0 ? Force(IA.col(e).head<3>(), IA.col(e).tail<3>()) : data.IA[i] * Sk;
       data.u[k0 + k] = tau[k0 + k] - friction_torque(model, k0 + k, v[k0 + k]) - dot(Sk, data.pA[i]);
       for (int l = 0; l < nj; ++l) D(l, k) = dot(model.S[k0 + l], data.U[k0 + k]);
       D(k, k) += model.armature[k0 + k];
@@ -96,7 +98,7 @@ void aba(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, c
     const Motion ap = data.Xup[i].apply(p < 0 ? a0 : data.a[p]) + data.c[i];
     Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> rhs(nj);
     for (int k = 0; k < nj; ++k) rhs[k] = data.u[k0 + k] - dot(ap, data.U[k0 + k]);
-    a.segment(k0, nj) = data.Dinv[i].topLeftCorner(nj, nj) * rhs;
+    a.segment(k0, nj) = data.Dinv[i].topLeftCorner(nj, nj).lazyProduct(rhs);  // (coefficient-wise: nj <= 6)
     data.a[i] = ap;
     for (int k = 0; k < nj; ++k) data.a[i] += model.S[k0 + k] * a[k0 + k];
   }
