@@ -280,7 +280,7 @@ def joint_index(model, k, attr):
 @pytest.mark.parametrize("floating", [False, True])
 def test_crba_unit_axis_path_equals_general_path(floating, rng):
     plain = joint_kinds_model(floating)
-    for flip in ([0, 2, 3, 4, 7], [1, 5, 6]):  # unit-vector axes, then the continuous and unaligned ones
+    for flip in ([0, 2, 3, 4, 7], [1, 5, 6]):  # unit axes (read as -F[e]), then the continuous and unaligned
         flipped = joint_kinds_model(floating, flip)
         sign = np.ones(plain.nv)
         sign[[joint_index(plain, k, "idx_v") for k in flip]] = -1

@@ -42,9 +42,9 @@ void aba(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, c
     Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> rigid(nj);  // S_k^T IC S_k + armature_k
     for (int k = 0; k < nj; ++k) {
       const Motion& Sk = model.S[k0 + k];
-      const int e = unit_entry(Sk);  // U = IA S: column e of IA when S is that unit vector
+      const auto [e, sign] = unit_column(Sk);  // U = IA S: +-column e of IA when S is +-that unit vector
       const Mat6& IA = data.IA[i].M;
-      data.U[k0 + k] = e >= 0 ? Force(IA.col(e).head<3>(), IA.col(e).tail<3>()) : data.IA[i] * Sk;
+      data.U[k0 + k] = e >= 0 ? Force(IA.col(e).head<3>(), IA.col(e).tail<3>()) * sign : data.IA[i] * Sk;
       data.u[k0 + k] = tau[k0 + k] - friction_torque(model, k0 + k, v[k0 + k]) - dot(Sk, data.pA[i]);
       for (int l = 0; l < nj; ++l) D(l, k) = dot(model.S[k0 + l], data.U[k0 + k]);
       D(k, k) += model.armature[k0 + k];

@@ -5,8 +5,8 @@
 //
 // Everything is in body coordinates, so a root body's own placement is never used (M does not
 // depend on a root joint's position, a floating base's pose included), and a joint whose S is a
-// unit vector (a revolute or prismatic joint along a coordinate axis, a free-flyer's six columns)
-// projects a column by reading one of its entries.
+// unit vector, or its negative (a revolute or prismatic joint along a coordinate axis, a
+// free-flyer's six columns), projects a column by reading one of its entries.
 #include "pyoptc/crba.hpp"
 
 namespace pyoptc {
@@ -29,9 +29,9 @@ void crba(const Model& model, Data& data, const ConstVec& q, Eigen::Ref<Eigen::M
     }
     // M_kj = S_k^T F_j for j in the subtree of i
     for (int k = k0; k < k0 + nj; ++k) {
-      const int e = unit_entry(model.S[k]);
+      const auto [e, sign] = unit_column(model.S[k]);
       if (e >= 0) {
-        for (int j = k0; j < k0 + ns; ++j) M(j, k) = M(k, j) = F(e, j);
+        for (int j = k0; j < k0 + ns; ++j) M(j, k) = M(k, j) = sign * F(e, j);
       } else {
         Vec6 s;
         s << model.S[k].w, model.S[k].v;

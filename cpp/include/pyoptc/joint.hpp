@@ -61,17 +61,23 @@ inline Motion joint_velocity_product(const Vec3& wp, const Motion& vJ) {
 // w x (w x r): centripetal acceleration of the point r [m/s^2]
 inline Vec3 centripetal(const Vec3& w, const Vec3& r) { return w.cross(w.cross(r)); }
 
-// Index e of S in a force column [n; f] when S is a unit vector (a revolute or prismatic joint
-// along a coordinate axis, a free-flyer's columns): then S . f = f[e] and I S = column e of I.
-inline int unit_entry(const Motion& S) {
+// S = sign * (unit vector e in the [n; f] order of a force column) — a revolute or prismatic joint
+// along a coordinate axis (either direction), a free-flyer's columns — or e = -1 for any other S.
+// Then S . f = sign f[e], and I S = sign (column e of I).
+struct UnitColumn {
+  int e = -1;
+  double sign = 1.0;
+};
+inline UnitColumn unit_column(const Motion& S) {
   Vec6 s;
   s << S.w, S.v;
-  int e = -1;
+  UnitColumn u;
   for (int r = 0; r < 6; ++r) {
-    if (s[r] == 1.0 && e < 0) e = r;
-    else if (s[r] != 0.0) return -1;
+    if (s[r] == 0.0) continue;
+    if (u.e >= 0 || std::abs(s[r]) != 1.0) return {};
+    u = {r, s[r]};
   }
-  return e;
+  return u;
 }
 
 // vJ = S qd
