@@ -1,11 +1,14 @@
 """C++ core speed against Pinocchio, as ratios measured in one run (not a test).
 
-    .venv/bin/python benchmarks/bench_core.py [--pin-bench /tmp/pin_bench]
+    .venv/bin/python benchmarks/bench_core.py [--pin-bench /tmp/pin_bench] [--rounds 6]
 
 1. Single Python calls: pyoptc.rnea / aba / crba vs pin.rnea / aba / crba (same states).
 2. Batched pyoptc calls (N states, GIL released) per state vs Pinocchio's C++ per-call time,
-   from the pin_bench program of ../shared/bench (built with build_pin_bench.sh).
-Target: every ratio <= 1.0.
+   from the pin_bench program of ../shared/bench (built with build_pin_bench.sh), on the model
+   saved with saveToText (floating base: pin.JointModelFreeFlyer()).
+On a shared machine each figure is the best of `rounds` alternating measurements (pyoptc, then
+pin_bench, then again), so both sides see the same moments of the machine's load.
+Targets: single calls <= 1.0; batched per state <= 0.8 x Pinocchio C++.
 """
 from __future__ import annotations
 
@@ -25,11 +28,15 @@ import pyoptc
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from conftest import ROBOTS_DIR  # noqa: E402
 
-ROBOTS = {
+ROBOTS = {  # name: (URDF in example-robot-data, floating base)
     "ur5": ("ur_description/urdf/ur5_robot.urdf", False),
     "panda": ("panda_description/urdf/panda.urdf", False),
-    "talos": ("talos_data/robots/talos_reduced.urdf", True),
+    "solo12": ("solo_description/robots/solo12.urdf", True),  # nv 18
+    "talos": ("talos_data/robots/talos_full_v2.urdf", True),  # nv 50 (talos_reduced: 38)
+    "romeo": ("romeo_description/urdf/romeo_small.urdf", True),  # humanoid, nv 37
+    "icub": ("icub_description/robots/icub.urdf", True),  # humanoid, nv 38, unaligned revolute axes
 }
+ALGOS = ("rnea", "aba", "crba")
 
 
 def states(model: pyoptc.Model, pm, n: int, rng):
@@ -44,43 +51,60 @@ def states(model: pyoptc.Model, pm, n: int, rng):
     return q, qp, rng.normal(size=(n, model.nv)), rng.normal(size=(n, model.nv))
 
 
+def pin_cpp_us(binary: str, model_txt: str, calls: int) -> dict:
+    """Pinocchio C++ microseconds per call {algo: us} from one pin_bench run (best of its 5 rounds)."""
+    out = subprocess.run([binary, model_txt, str(calls)], capture_output=True, text=True, check=True).stdout
+    return {k.split("_")[0]: float(x) for k, x in (w.split("=") for w in out.split() if "_us=" in w)}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--pin-bench", default="/tmp/pin_bench", help="binary from ../shared/bench/build_pin_bench.sh")
+    ap.add_argument("--rounds", type=int, default=6, help="alternating measurements; the best of each is kept")
+    ap.add_argument("--robots", default=",".join(ROBOTS), help="comma-separated subset of " + ",".join(ROBOTS))
     args = ap.parse_args()
+    have_cpp = os.path.exists(args.pin_bench)
+    if not have_cpp:
+        print(f"pin_bench not found at {args.pin_bench}: no C++ reference (build it with ../shared/bench/build_pin_bench.sh)")
     rng = np.random.default_rng(0)
-    print(f"{'robot':8s} {'algo':5s} {'pyoptc us':>10s} {'pin us':>8s} {'ratio':>6s} | "
-          f"{'batch us/state':>14s} {'pin C++ us':>10s} {'ratio':>6s}")
-    for name, (rel, floating) in ROBOTS.items():
+    rows = []
+    for name in args.robots.split(","):
+        rel, floating = ROBOTS[name]
         path = str(ROBOTS_DIR / rel)
         model = pyoptc.Model.from_urdf(path, floating_base=floating)
         pm = pin.buildModelFromUrdf(path, pin.JointModelFreeFlyer()) if floating else pin.buildModelFromUrdf(path)
         pd = pm.createData()
         q, qp, v, a = states(model, pm, 1000, rng)
-        cpp = {}
-        if os.path.exists(args.pin_bench):
-            with tempfile.NamedTemporaryFile(suffix=".txt") as f:
-                pm.saveToText(f.name)
-                out = subprocess.run([args.pin_bench, f.name, "200000"], capture_output=True, text=True).stdout
-            cpp = {k.split("_")[0]: float(x) for k, x in (w.split("=") for w in out.split() if "_us=" in w)}
-        # Single states in the same order for both (index i cycles through the 1000).
-        i = 0
+        i = 0  # single states in the same order for both (the first of the 1000)
         single = {
             "rnea": (lambda: pyoptc.rnea(model, q[i], v[i], a[i]), lambda: pin.rnea(pm, pd, qp[i], v[i], a[i])),
             "aba": (lambda: pyoptc.aba(model, q[i], v[i], a[i]), lambda: pin.aba(pm, pd, qp[i], v[i], a[i])),
             "crba": (lambda: pyoptc.crba(model, q[i]), lambda: pin.crba(pm, pd, qp[i])),
         }
         batched = {
-            "rnea": lambda: pyoptc.rnea(model, q, v, a),
-            "aba": lambda: pyoptc.aba(model, q, v, a),
-            "crba": lambda: pyoptc.crba(model, q),
+            "rnea": lambda: pyoptc.rnea(model, q[:200], v[:200], a[:200]),
+            "aba": lambda: pyoptc.aba(model, q[:200], v[:200], a[:200]),
+            "crba": lambda: pyoptc.crba(model, q[:200]),
         }
-        for algo, (ours, theirs) in single.items():
-            t_ours, t_pin = best_time(ours), best_time(theirs)
-            t_batch = best_time(batched[algo], number=20) / len(q)
-            ref = cpp.get(algo, np.nan) * 1e-6
-            print(f"{name:8s} {algo:5s} {t_ours * 1e6:10.2f} {t_pin * 1e6:8.2f} {t_ours / t_pin:6.2f} | "
-                  f"{t_batch * 1e6:14.3f} {ref * 1e6:10.3f} {t_batch / ref:6.2f}")
+        best = {key: np.inf for key in [(s, algo) for s in ("ours", "pin", "batch", "cpp") for algo in ALGOS]}
+        with tempfile.TemporaryDirectory() as tmp:
+            txt = os.path.join(tmp, f"{name}.txt")
+            pm.saveToText(txt)
+            for _ in range(args.rounds):
+                for algo in ALGOS:
+                    ours, theirs = single[algo]
+                    best["ours", algo] = min(best["ours", algo], best_time(ours, number=300))
+                    best["pin", algo] = min(best["pin", algo], best_time(theirs, number=300))
+                    best["batch", algo] = min(best["batch", algo], best_time(batched[algo], number=2) / 200)
+                if have_cpp:  # 2000 calls a round: short rounds, the likelier to run undisturbed
+                    for algo, us in pin_cpp_us(args.pin_bench, txt, 2000).items():
+                        best["cpp", algo] = min(best["cpp", algo], us * 1e-6)
+        rows += [(name, model.nv, algo, *(best[s, algo] for s in ("ours", "pin", "batch", "cpp"))) for algo in ALGOS]
+    print(f"{'robot':7s} {'nv':>3s} {'algo':5s} {'pyoptc us':>10s} {'pin us':>8s} {'ratio':>6s} | "
+          f"{'batch us/state':>14s} {'pin C++ us':>10s} {'ratio':>6s}")
+    for name, nv, algo, t_ours, t_pin, t_batch, t_cpp in rows:
+        print(f"{name:7s} {nv:3d} {algo:5s} {t_ours * 1e6:10.2f} {t_pin * 1e6:8.2f} {t_ours / t_pin:6.2f} | "
+              f"{t_batch * 1e6:14.3f} {t_cpp * 1e6:10.3f} {t_batch / t_cpp:6.2f}")
 
 
 if __name__ == "__main__":
