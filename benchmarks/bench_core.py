@@ -1,6 +1,6 @@
 """C++ core speed against Pinocchio, as ratios measured in one run (not a test).
 
-    .venv/bin/python benchmarks/bench_core.py [--pin-bench /tmp/pin_bench] [--rounds 6]
+    .venv/bin/python benchmarks/bench_core.py [--pin-bench /tmp/pin_bench] [--rounds 12]
 
 1. Single Python calls: pyoptc.rnea / aba / crba vs pin.rnea / aba / crba (same states).
 2. Batched pyoptc calls (N states, GIL released) per state vs Pinocchio's C++ per-call time,
@@ -60,7 +60,7 @@ def pin_cpp_us(binary: str, model_txt: str, calls: int) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--pin-bench", default="/tmp/pin_bench", help="binary from ../shared/bench/build_pin_bench.sh")
-    ap.add_argument("--rounds", type=int, default=6, help="alternating measurements; the best of each is kept")
+    ap.add_argument("--rounds", type=int, default=12, help="alternating measurements; the best of each is kept")
     ap.add_argument("--robots", default=",".join(ROBOTS), help="comma-separated subset of " + ",".join(ROBOTS))
     args = ap.parse_args()
     have_cpp = os.path.exists(args.pin_bench)
@@ -95,9 +95,9 @@ def main() -> None:
                     ours, theirs = single[algo]
                     best["ours", algo] = min(best["ours", algo], best_time(ours, number=300))
                     best["pin", algo] = min(best["pin", algo], best_time(theirs, number=300))
-                    best["batch", algo] = min(best["batch", algo], best_time(batched[algo], number=2) / 200)
-                if have_cpp:  # 2000 calls a round: short rounds, the likelier to run undisturbed
-                    for algo, us in pin_cpp_us(args.pin_bench, txt, 2000).items():
+                    best["batch", algo] = min(best["batch", algo], best_time(batched[algo], number=1) / 200)
+                if have_cpp:  # 300 calls a round: short rounds (as ours), the likelier to run undisturbed
+                    for algo, us in pin_cpp_us(args.pin_bench, txt, 300).items():
                         best["cpp", algo] = min(best["cpp", algo], us * 1e-6)
         rows += [(name, model.nv, algo, *(best[s, algo] for s in ("ours", "pin", "batch", "cpp"))) for algo in ALGOS]
     print(f"{'robot':7s} {'nv':>3s} {'algo':5s} {'pyoptc us':>10s} {'pin us':>8s} {'ratio':>6s} | "
