@@ -6,6 +6,9 @@
 2. Batched pyoptc calls (N states, GIL released) per state vs Pinocchio's C++ per-call time,
    from the pin_bench program of ../shared/bench (built with build_pin_bench.sh), on the model
    saved with saveToText (floating base: pin.JointModelFreeFlyer()).
+Batches are 200 states a call: crba's output (N, nv, nv) is 20 kB a state on Talos, and a larger N
+makes numpy hand out fresh pages (N = 1000: ~4x the per-state time of N = 20), which measures the
+page faults, not the algorithm.
 On a shared machine each figure is the best of `rounds` alternating measurements (pyoptc, then
 pin_bench, then again), so both sides see the same moments of the machine's load.
 Targets: single calls <= 1.0; batched per state <= 0.8 x Pinocchio C++.
