@@ -1,0 +1,139 @@
+"""The legged examples (examples/legged_common.py): Solo12 jump and Talos squat solve, verify, and
+the forward and inverse forms agree; the shared checks are checked against Pinocchio."""
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import pyoptc
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples"))
+import legged_common as lc  # noqa: E402
+
+from pyoptc.ocp import Problem
+
+pin = pytest.importorskip("pinocchio")
+needs_contacts = pytest.mark.skipif(not hasattr(Problem, "contact"),
+                                    reason="needs floating-base contacts in pyoptc.ocp (branch legged)")
+
+JUMP_N = 20    # 0.05 s knots: the phase boundaries 0.4 and 0.6 s are knots
+SQUAT_N = 10
+TOL = 1e-6
+
+
+def pinocchio_model(legged):
+    return pin.buildModelFromUrdf(str(legged.urdf), pin.JointModelFreeFlyer())
+
+
+@pytest.mark.parametrize("legged", [lc.solo12_jump(), lc.talos_squat()], ids=["solo12", "talos"])
+def test_standing_configuration_puts_the_feet_on_the_ground(legged):
+    """q0 from the SRDF state: joints as the SRDF says, feet at z = 0 by Pinocchio's kinematics,
+    Pinocchio reading its joints in its own order."""
+    model, q0 = lc.load(legged)
+    rmodel = pinocchio_model(legged)
+    data = rmodel.createData()
+    state = lc.srdf_state(legged.srdf, legged.state)
+    names = list(model.joint_names)
+    qp = np.zeros(rmodel.nq)
+    qp[:7] = q0[:7]
+    for j in range(2, rmodel.njoints):
+        name = rmodel.names[j]
+        qp[rmodel.joints[j].idx_q] = q0[7 + names.index(name)]
+        if name in state:
+            assert q0[7 + names.index(name)] == state[name][0]
+    pin.framesForwardKinematics(rmodel, data, qp)
+    heights = [data.oMf[rmodel.getFrameId(foot)].translation[2] for foot in legged.feet]
+    assert min(heights) == pytest.approx(0.0, abs=1e-12)
+    assert max(heights) < 1e-6  # symmetric robots: every foot touches
+    assert q0[2] > 0.1
+
+
+def test_motion_quality_sees_a_wrong_force():
+    """The independent check can fail: a standing robot held by forces that do (not) balance it."""
+    legged = lc.solo12_jump()
+    model, q0 = lc.load(legged)
+    K = 3
+    t = np.array([0.0, 0.1, 0.2])
+    q, v, a = np.tile(q0, (K, 1)), np.zeros((K, model.nv)), np.zeros((K, model.nv))
+    # static balance by least squares: g(q) = S^T tau + sum J_c^T f, unknowns tau (12) and f (4 x 3)
+    J = np.vstack([pyoptc.frame_jacobian(model, q0, foot)[:3] for foot in legged.feet])  # world_aligned
+    A = np.hstack([np.vstack([np.zeros((6, 12)), np.eye(12)]), J.T])
+    x, *_ = np.linalg.lstsq(A, pyoptc.gravity(model, q0), rcond=None)
+    tau = np.tile(x[:12], (K, 1))
+    forces = {foot: np.tile(x[12 + 3 * i:15 + 3 * i], (K, 1)) for i, foot in enumerate(legged.feet)}
+    good = lc.motion_quality(model, legged, t, q, v, a, tau, forces)
+    assert good["dynamics"] < 1e-9 and good["slip"] == 0 and good["penetration"] < 1e-12
+    bad = lc.motion_quality(model, legged, t, q, v, a, tau, {k: 1.1 * f for k, f in forces.items()})
+    assert bad["dynamics_base"] > 0.1 * 9.81 * 0.1  # 10 % of the weight of a 2.5 kg robot is missing
+    sideways = {k: f + [100.0, 0.0, 0.0] for k, f in forces.items()}
+    assert lc.motion_quality(model, legged, t, q, v, a, tau, sideways)["cone"] > 50.0
+
+
+def check_solution(prob, model, q0, legged, sol, goal_shift):
+    assert sol.success, sol.status
+    ver = sol.verify()
+    assert ver.rnea_defect <= TOL and ver.base_residual <= TOL and ver.quaternion_norm_error <= 1e-9, ver
+    for frame, c in ver.contact.items():
+        assert c["cone_margin"] >= -TOL and c["normal_force_min"] >= -TOL, (frame, c)
+        assert c["slip"] <= TOL and c["penetration"] <= TOL, (frame, c)
+    quality = lc.motion_quality(model, legged, **lc.full_trajectory(model, prob, sol))
+    assert quality["dynamics"] <= TOL, quality
+    for key in ("slip", "penetration", "lift", "cone", "unilateral", "force_in_flight"):
+        assert quality[key] <= TOL, (key, quality)
+    assert np.allclose(quality["final_base"], q0[:3] + goal_shift, atol=TOL)
+    return quality
+
+
+@pytest.fixture(scope="module")
+def jump():
+    prob, model, q0, legged = lc.jump_problem(JUMP_N)
+    return prob, model, q0, legged, prob.solve(form="inverse")
+
+
+@needs_contacts
+def test_solo12_jump(jump):
+    prob, model, q0, legged, sol = jump
+    check_solution(prob, model, q0, legged, sol, [lc.JUMP_LENGTH, 0.0, 0.0])
+    flight = ~lc.in_contact(legged, sol.t)
+    assert flight.any()
+    for foot in legged.feet:  # it really jumps: every foot off the ground in the flight
+        z = np.array([pyoptc.frame_pose(model, prob.full_configuration(q), foot)[2, 3] for q in sol.q[flight]])
+        assert z.max() > 1e-3
+
+
+@needs_contacts
+def test_solo12_jump_forward_form_same_cost(jump):
+    prob, model, q0, legged, inverse = jump
+    forward = prob.solve(form="forward", guess=inverse)
+    check_solution(prob, model, q0, legged, forward, [lc.JUMP_LENGTH, 0.0, 0.0])
+    assert forward.cost == pytest.approx(inverse.cost, rel=1e-6)
+
+
+@needs_contacts
+def test_talos_squat_both_forms():
+    prob, model, q0, legged = lc.squat_problem(SQUAT_N)
+    inverse = prob.solve(form="inverse")
+    quality = check_solution(prob, model, q0, legged, inverse, [0.0, 0.0, -lc.SQUAT_DEPTH])
+    assert np.isfinite(quality["dynamics"])  # the locked rows are skipped, the others checked
+    for foot in legged.feet:
+        assert inverse.contact_forces[foot].shape == (SQUAT_N + 1, 6)
+    # at rest at both ends: the vertical impulse of the soles is the weight's, m g T (Pinocchio's mass)
+    total = sum(f[:, 2] for f in inverse.contact_forces.values())
+    weight = pin.computeTotalMass(pinocchio_model(legged)) * 9.81
+    assert np.trapezoid(total, inverse.t) == pytest.approx(weight * legged.T, rel=2e-2)
+    forward = prob.solve(form="forward", guess=inverse)
+    check_solution(prob, model, q0, legged, forward, [0.0, 0.0, -lc.SQUAT_DEPTH])
+    assert forward.cost == pytest.approx(inverse.cost, rel=1e-6)
+
+
+@needs_contacts
+def test_examples_run_from_another_folder(tmp_path):
+    """The example scripts' command line: small N, --out, run from a folder that is not the repo."""
+    import subprocess
+
+    script = Path(__file__).resolve().parents[1] / "examples" / "legged_solo12_jump.py"
+    done = subprocess.run([sys.executable, str(script), "--N", str(JUMP_N), "--out", str(tmp_path / "out"),
+                           "--no-animation"], cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "cost" in done.stdout and (tmp_path / "out" / "solo12_jump.png").stat().st_size > 10_000
