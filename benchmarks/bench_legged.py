@@ -68,8 +68,6 @@ def run_crocoddyl(N: int) -> dict | None:
     if not CROC_PYTHON.exists():
         print(f"(no crocoddyl row: {CROC_PYTHON} missing; see the docstring)")
         return None
-    import pyoptc
-
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "croc.npz"
         done = subprocess.run([str(CROC_PYTHON), str(HERE / "croc_solo12_jump.py"), str(out), "--N", str(N),
@@ -89,27 +87,18 @@ def run_crocoddyl(N: int) -> dict | None:
     a = np.concatenate([d["a"][:, :6], d["a"][:, 6:][:, perm]], axis=1)
     tau = d["tau"][:, perm]
     forces = {foot: d["forces"][:, i] for i, foot in enumerate(d["feet"])}
-    # The impulse node (touch-down) is instantaneous: its pre-impact state is a knot of the flight,
-    # the post-impact one (next node, same t) the first of the stance. Effort: piecewise-constant
-    # controls, sum |u_k|^2 dt over the running nodes.
+    # The impulse node (touch-down) is instantaneous: the pre-impact node (t_land, flight velocity)
+    # and the post-impact one (same t and q, v after the impulse) are both knots; the dynamics check
+    # skips the impulse node (no acceleration). Effort with crocoddyl's piecewise-constant controls:
+    # sum |u_k|^2 (t_k+1 - t_k) over the running nodes (the impulse node lasts 0 s).
     t = d["t"]
-    keep = np.ones(len(t), bool)
     quality = lc.motion_quality(model, legged, t, q, v, a, tau, forces)
-    # stance knots include the pre-impact node at t_land (the foot arrives with speed): slip / lift
-    # from the post-impact node on, as crocoddyl means them
-    keep[int(d["impulse_node"])] = False
-    post = lc.motion_quality(model, legged, t[keep], q[keep], v[keep], a[keep], tau[keep],
-                             {k: f[keep] for k, f in forces.items()})
-    dt = np.diff(t)
-    sq = np.nansum(tau[:-1] ** 2, axis=1)
-    effort = float(np.sum(sq * dt))
-    pin_q0 = q[0]
-    quality.update(slip=post["slip"], lift=post["lift"], effort=effort)
+    quality["effort"] = float(np.sum(np.nansum(tau[:-1] ** 2, axis=1) * np.diff(t)))
     return dict(label=f"crocoddyl {d['version']} box-FDDP", build=float(d["build_time"]),
                 solve=float(d["solve_time"]), it=int(d["iterations"]), cost=float(d["cost"]),
                 ok=bool(d["converged"]), status=f"gaps {float(d['ffeas']):.1e}",
-                dx=float(quality["final_base"][0] - pin_q0[0]), dz=float(quality["final_base"][2] - pin_q0[2]),
-                start_gap=float(np.abs(pin_q0 - q0).max()), **quality)
+                dx=float(quality["final_base"][0] - q[0, 0]), dz=float(quality["final_base"][2] - q[0, 2]),
+                start_gap=float(np.abs(q[0] - q0).max()), **quality)
 
 
 HEADER = (f"{'':30s} {'build':>7s} {'solve':>7s} {'it':>4s} {'cost':>10s} {'ok':>3s} | {'dyn':>8s} {'slip':>8s} "
@@ -122,16 +111,14 @@ def row(r: dict) -> str:
             f"{r['lift']:8.1e} {r['cone']:8.1e} {r['effort']:9.4g} {r['dx']:7.3f} {r['dz']:7.3f}")
 
 
-def table(title: str, rows: list[dict]) -> None:
-    print(f"\n{title}\n{HEADER}")
-    for r in rows:
-        print(row(r), flush=True)
-        if "verify" in r:
-            v = r["verify"]
-            print(f"{'':30s}   sol.verify(): rnea {v.rnea_defect:.1e}, base {getattr(v, 'base_residual', float('nan')):.1e}, "
-                  f"|quat|-1 {getattr(v, 'quaternion_norm_error', float('nan')):.1e}; {r['status']}")
-        else:
-            print(f"{'':30s}   {r['status']}; start differs from pyoptc's q0 by {r['start_gap']:.1e}")
+def print_row(r: dict) -> None:
+    print(row(r), flush=True)
+    if "verify" in r:
+        v = r["verify"]
+        print(f"{'':30s}   sol.verify(): rnea {v.rnea_defect:.1e}, base {getattr(v, 'base_residual', float('nan')):.1e}, "
+              f"|quat|-1 {getattr(v, 'quaternion_norm_error', float('nan')):.1e}; {r['status']}", flush=True)
+    else:
+        print(f"{'':30s}   {r['status']}; start differs from pyoptc's q0 by {r['start_gap']:.1e}", flush=True)
 
 
 def main(argv=None) -> None:
@@ -141,26 +128,27 @@ def main(argv=None) -> None:
     parser.add_argument("--no-compiled", action="store_true", help="skip the compile=True rows")
     parser.add_argument("--no-croc", action="store_true", help="skip the crocoddyl row")
     parser.add_argument("--no-talos", action="store_true", help="skip the Talos squat")
+    parser.add_argument("--no-jump", action="store_true", help="skip the Solo12 jump")
     args = parser.parse_args(argv)
 
     import casadi
-    import pyoptc
 
-    print(f"pyoptc {pyoptc.__version__ if hasattr(pyoptc, '__version__') else ''}, casadi {casadi.__version__}; "
-          "pyoptc: Hermite-Simpson + IPOPT (MUMPS); knots checked with the C++ core")
+    print(f"casadi {casadi.__version__}; pyoptc: Hermite-Simpson + IPOPT; every row's knots checked with pyoptc's C++ core")
     cache = tempfile.mkdtemp(prefix="pyoptc_legged_")
     variants = [("inverse", False), ("forward", False)] + ([] if args.no_compiled else
                                                           [("inverse", True), ("forward", True)])
-    rows = [run_pyoptc("jump", args.N, form, compiled, cache) for form, compiled in variants]
-    if not args.no_croc:
-        croc = run_crocoddyl(args.N)
-        if croc is not None:
-            rows.append(croc)
-    table(f"Solo12 jump 0.3 m, N = {args.N}, mu = {lc.MU}", rows)
+    if not args.no_jump:
+        print(f"\nSolo12 jump {lc.JUMP_LENGTH} m, N = {args.N}, mu = {lc.MU}\n{HEADER}", flush=True)
+        if not args.no_croc:
+            croc = run_crocoddyl(args.N)
+            if croc is not None:
+                print_row(croc)
+        for form, compiled in variants:
+            print_row(run_pyoptc("jump", args.N, form, compiled, cache))
     if not args.no_talos:
-        rows = [run_pyoptc("squat", args.N_talos, form, compiled, cache) for form, compiled in variants]
-        table(f"Talos squat {lc.SQUAT_DEPTH} m, N = {args.N_talos}, upper body locked", rows)
-
+        print(f"\nTalos squat {lc.SQUAT_DEPTH} m, N = {args.N_talos}, upper body locked\n{HEADER}", flush=True)
+        for form, compiled in variants:
+            print_row(run_pyoptc("squat", args.N_talos, form, compiled, cache))
 
 if __name__ == "__main__":
     main()

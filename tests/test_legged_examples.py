@@ -110,18 +110,28 @@ def test_solo12_jump_forward_form_same_cost(jump):
     assert forward.cost == pytest.approx(inverse.cost, rel=1e-6)
 
 
-@needs_contacts
-def test_talos_squat_both_forms():
+@pytest.fixture(scope="module")
+def squat():
     prob, model, q0, legged = lc.squat_problem(SQUAT_N)
-    inverse = prob.solve(form="inverse")
-    quality = check_solution(prob, model, q0, legged, inverse, [0.0, 0.0, -lc.SQUAT_DEPTH])
+    return prob, model, q0, legged, prob.solve(form="inverse")
+
+
+@needs_contacts
+def test_talos_squat(squat):
+    prob, model, q0, legged, sol = squat
+    quality = check_solution(prob, model, q0, legged, sol, [0.0, 0.0, -lc.SQUAT_DEPTH])
     assert np.isfinite(quality["dynamics"])  # the locked rows are skipped, the others checked
     for foot in legged.feet:
-        assert inverse.contact_forces[foot].shape == (SQUAT_N + 1, 6)
+        assert sol.contact_forces[foot].shape == (SQUAT_N + 1, 6)
     # at rest at both ends: the vertical impulse of the soles is the weight's, m g T (Pinocchio's mass)
-    total = sum(f[:, 2] for f in inverse.contact_forces.values())
+    total = sum(f[:, 2] for f in sol.contact_forces.values())
     weight = pin.computeTotalMass(pinocchio_model(legged)) * 9.81
-    assert np.trapezoid(total, inverse.t) == pytest.approx(weight * legged.T, rel=2e-2)
+    assert np.trapezoid(total, sol.t) == pytest.approx(weight * legged.T, rel=2e-2)
+
+
+@needs_contacts
+def test_talos_squat_forward_form_same_cost(squat):
+    prob, model, q0, legged, inverse = squat
     forward = prob.solve(form="forward", guess=inverse)
     check_solution(prob, model, q0, legged, forward, [0.0, 0.0, -lc.SQUAT_DEPTH])
     assert forward.cost == pytest.approx(inverse.cost, rel=1e-6)
@@ -133,7 +143,7 @@ def test_examples_run_from_another_folder(tmp_path):
     import subprocess
 
     script = Path(__file__).resolve().parents[1] / "examples" / "legged_solo12_jump.py"
-    done = subprocess.run([sys.executable, str(script), "--N", str(JUMP_N), "--out", str(tmp_path / "out"),
+    done = subprocess.run([sys.executable, str(script), "--N", "10", "--out", str(tmp_path / "out"),
                            "--no-animation"], cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]
     assert "cost" in done.stdout and (tmp_path / "out" / "solo12_jump.png").stat().st_size > 10_000
