@@ -7,6 +7,8 @@ base integration against a fine RK4 integration of dq/dt = q (x) (w, 0) / 2, and
 RNEA with the contact wrenches (Solution.verify)."""
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
 
@@ -172,6 +174,7 @@ def test_forward_and_inverse_forms_reach_the_same_cost_in_free_flight():
 # ------------------------------------------------------------------ contacts
 
 
+@functools.lru_cache(maxsize=None)  # (solved once for the tests that read it)
 def standing(kind="point", N=6, T=0.5, form="inverse"):
     model = body(com=[0.0, 0.0, 0.0])
     q0 = np.concatenate([[0.0, 0.0, 0.1], [0, 0, 0, 1]])
@@ -240,6 +243,21 @@ def test_forward_and_inverse_forms_reach_the_same_cost_with_contacts():
     assert forward.cost == pytest.approx(inverse.cost, rel=1e-6)
 
 
+@pytest.mark.parametrize("normal", [(0, 0, 1), (0.6, 0, 0.8), (1, 0, 0)])
+def test_friction_pyramid_lies_between_the_cone_and_its_inscribed_cone(normal):
+    from pyoptc.ocp.transcription import friction_pyramid
+
+    mu, n = 0.7, np.array(normal, float)
+    P = friction_pyramid(n, mu)
+    f = np.random.default_rng(1).normal(size=(20000, 3))
+    fn = f @ n
+    ft = np.linalg.norm(f - fn[:, None] * n, axis=1)
+    inside = np.all(f @ P.T >= 0, axis=1)
+    assert inside.any() and not inside.all()
+    assert np.all(ft[inside] <= mu * fn[inside] * (1 + 1e-12))  # inscribed: in the pyramid => in the cone
+    assert np.all(inside[ft <= mu * np.cos(np.pi / 8) * fn])  # ... and it holds the cone of mu cos(pi/8)
+
+
 def test_track_is_refused_for_a_floating_base():
     _, _, sol = standing()
     with pytest.raises(ValueError, match="contact"):
@@ -282,3 +300,167 @@ def test_bad_floating_base_starts_are_refused(prob):
     prob.contact("foot", phases=[(0, 0.5)])
     with pytest.raises(ValueError, match="already defined"):
         prob.contact("foot", phases=[(0.7, 0.9)])
+    prob.minimize_contact_forces()
+    short = Problem(body(), N=4, T=1.0).start(prob.q0).minimize_effort()
+    short.contact("foot", phases=[(0.3, 0.35)])
+    with pytest.raises(ValueError, match="holds no collocation point"):
+        short.transcribe()
+    prob.waypoint(0.33, frame="body", position=[0, 0, 0.2])
+    with pytest.raises(ValueError, match="waypoint must fall on a knot"):
+        prob.transcribe()
+
+
+def test_costs_of_the_legged_problem_need_their_ingredients():
+    fixed = pyoptc.ModelBuilder()
+    fixed.add_link("rod", "base", joint="revolute", axis=[0, 1, 0], mass=1.0, com=[0, 0, 0.5],
+                   inertia=np.eye(3) * 1e-2)
+    with pytest.raises(ValueError, match="floating base"):
+        Problem(fixed.build(), N=4, T=1.0).minimize_base_orientation(1.0)
+    with pytest.raises(ValueError, match="contacts first"):
+        Problem(body(), N=4, T=1.0).minimize_contact_forces(1.0)
+
+
+def test_base_orientation_cost_is_the_integral_of_2_minus_2_cos_angle():
+    """A tilted body standing on a flat foot cannot move: the cost term is T * (3 - trace R) = 2 T (1 - cos a)."""
+    model, angle, T = body(com=[0.0, 0.0, 0.0]), 0.2, 0.5
+    q0 = np.concatenate([[0.0, 0.0, 0.0], quat([1, 0, 0], angle)])
+    q0[2] = -pyoptc.frame_pose(model, q0, "foot")[2, 3]
+    prob = Problem(model, N=4, T=T).start(q0)
+    prob.contact("foot", phases=[(0.0, T)], kind="surface", friction=1.0)
+    prob.minimize_contact_forces(1e-3).minimize_base_orientation(1.0)
+    sol = prob.solve()
+    assert sol.success
+    assert sol.cost_terms["base_orientation"] == pytest.approx(2 * T * (1 - np.cos(angle)), rel=1e-9)
+    prob.minimize_base_orientation(1.0, orientation=quat([1, 0, 0], angle))  # the reference: the start
+    assert prob.solve().cost_terms["base_orientation"] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_contacts_are_data_of_the_description(tmp_path):
+    model = hopper()
+    q0 = np.concatenate([[0.0, 0.0, 0.3], [0, 0, 0, 1], [0.0]])
+    prob = Problem(model, N=10, T=1.0).start(q0)
+    prob.contact("foot", phases=[(0.0, 0.3), (0.6, 1.0)], kind="surface", friction=0.6, normal=[0, 0, 1],
+                 height=0.0)
+    prob.minimize_contact_forces(0.1).minimize_base_orientation(2.0, quat([0, 0, 1], 0.3))
+    d = prob.to_dict()
+    again = Problem.from_dict(d)
+    assert again.to_dict() == d
+    assert again.contacts == prob.contacts
+    assert np.allclose(again.base_reference, prob.base_reference)
+    text = prob.describe()
+    assert "contact foot (surface, mu = 0.6" in text and "[0, 0.3], [0.6, 1]" in text and "floating base" in text
+
+
+def test_a_floating_base_model_locks_joints():
+    b = pyoptc.ModelBuilder("body", mass=1.0, inertia=np.eye(3) * 1e-2)
+    b.add_link("arm", "body", joint="revolute", axis=[1, 0, 0], mass=0.5, com=[0, 0.1, 0], inertia=np.eye(3) * 1e-3,
+               lower=-1, upper=1)
+    b.add_link("hand", "arm", joint="revolute", axis=[0, 0, 1], xyz=[0, 0.2, 0], mass=0.2, com=[0, 0.05, 0],
+               inertia=np.eye(3) * 1e-3, lower=-2, upper=2)
+    model = b.build(floating_base=True)
+    prob = Problem(model, N=4, T=1.0, locked_joints={"arm_to_hand": 0.4})
+    reduced = prob.reduced_model
+    assert reduced.floating_base and reduced.nq == 8 and prob.joint_names == ["body_to_arm"]
+    q = np.concatenate([[0.1, -0.2, 0.3], quat([1, 1, 0], 0.5), [0.3]])
+    full = prob.full_configuration(q)
+    assert np.array_equal(full[:8], q) and full[8] == 0.4
+    v, a = np.linspace(-1, 1, 7), np.linspace(0.5, -0.5, 7)
+    # the reduced model moves like the full one with the hand held at 0.4 (RNEA of the free coordinates)
+    tau_full = pyoptc.rnea(model, full, np.r_[v, 0.0], np.r_[a, 0.0])
+    assert np.allclose(pyoptc.rnea(reduced, q, v, a), tau_full[:7], rtol=1e-12, atol=1e-12)
+    assert np.allclose(pyoptc.frame_pose(reduced, q, "hand"), pyoptc.frame_pose(model, full, "hand"), atol=1e-14)
+
+
+def test_plot_shows_the_base_and_the_contact_forces(tmp_path):
+    _, _, sol = standing()
+    fig = sol.plot(tmp_path / "legged.png")
+    assert (tmp_path / "legged.png").stat().st_size > 0
+    labels = [ax.get_ylabel() for ax in fig.axes]
+    assert "base position [m]" in labels and any(label.startswith("contact force") for label in labels)
+
+
+def test_solo12_squats_on_four_feet_checked_by_pinocchio():
+    """Solo12 (example-robot-data) lowers its base by 3 cm on its four feet (N = 4): Pinocchio's RNEA with
+    the planned foot forces (an independent library) gives the planned torques and 0 on the base."""
+    import pinocchio as pin
+    from conftest import robot_pair
+
+    pair = robot_pair("solo12")
+    model = pair.model
+    feet = ["FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT"]
+    q0 = np.concatenate([[0, 0, 0.0], [0, 0, 0, 1], [0, 0.8, -1.6] * 2 + [0, -0.8, 1.6] * 2])
+    q0[2] = -min(pyoptc.frame_pose(model, q0, f)[2, 3] for f in feet)
+    prob = Problem(model, N=4, T=1.0).start(q0)
+    for foot in feet:
+        prob.contact(foot, phases=[(0.0, 1.0)], friction=0.7)
+    prob.goal(frame="base_link", position=q0[:3] - [0, 0, 0.03], orientation=np.eye(3))
+    prob.minimize_effort(1e-2).minimize_contact_forces(1e-4).minimize_acceleration(1e-3)
+    sol = prob.solve()
+    assert sol.success, sol.message
+    check = sol.verify()
+    assert check.rnea_defect < 1e-8 and check.base_residual < 1e-8 and check.quaternion_norm_error < 1e-12
+    for foot in feet:
+        c = check.contact[foot]
+        assert c["cone_margin"] > 0 and c["slip"] < 1e-9 and c["penetration"] < 1e-9
+    pts = sol.points()
+    pm, data = pair.pin, pair.data
+    for i in range(len(pts["t"])):
+        qp = pair.q_to_pin(pts["q"][i])
+        pin.forwardKinematics(pm, data, qp)
+        pin.updateFramePlacements(pm, data)
+        fext = [pin.Force.Zero() for _ in range(pm.njoints)]
+        for foot in feet:
+            frame = pm.frames[pm.getFrameId(foot)]
+            f = pts["contact_forces"][foot][i]
+            p = data.oMf[pm.getFrameId(foot)].translation
+            world = pin.Force(f, np.cross(p, f))  # the force at p, as a spatial force about the world origin
+            fext[frame.parentJoint] += data.oMi[frame.parentJoint].actInv(world)
+        tau = pin.rnea(pm, data, qp, pair.v_to_pin(pts["v"][i]), pair.v_to_pin(pts["a"][i]), fext)
+        assert np.abs(pair.v_from_pin(tau) - pts["tau"][i]).max() < 1e-8
+
+
+def test_talos_with_its_upper_body_locked_moves_like_the_full_model():
+    """locked_joints on a floating base (Talos, example-robot-data): the reduced model's RNEA and sole
+    poses are the full model's with the locked joints held (v = a = 0 there)."""
+    from conftest import robot_pair
+    from pyoptc.ocp.reduction import free_joint_mask
+
+    model = robot_pair("talos").model
+    lo, hi = model.lower_position_limit, model.upper_position_limit
+    locked = {j: 0.5 * (lo[model.idx_q[k]] + hi[model.idx_q[k]])  # mid-range: not at 0 where R = I hides errors
+              for k, j in enumerate(model.joint_names) if "leg" not in j}
+    prob = Problem(model, N=4, T=1.0, locked_joints=locked)
+    reduced = prob.reduced_model
+    assert reduced.floating_base and reduced.nv == 18 and len(prob.joint_names) == 12
+    rng = np.random.default_rng(0)
+    q = np.concatenate([[0.1, 0.2, 1.0], quat([1, 2, 3], 0.4), 0.3 * rng.normal(size=12)])
+    v, a = rng.normal(size=18), rng.normal(size=18)
+    full, free = prob.full_configuration(q), free_joint_mask(model, locked)
+    v_full, a_full = np.zeros(model.nv), np.zeros(model.nv)
+    v_full[free], a_full[free] = v, a
+    expected = pyoptc.rnea(model, full, v_full, a_full)[free]
+    assert np.abs(pyoptc.rnea(reduced, q, v, a) - expected).max() < 1e-12 * np.abs(expected).max()
+    for sole in ("left_sole_link", "right_sole_link"):
+        assert np.abs(pyoptc.frame_pose(reduced, q, sole) - pyoptc.frame_pose(model, full, sole)).max() < 1e-14
+
+
+def test_a_contact_at_the_start_off_its_plane_is_diagnosed():
+    prob = Problem(body(), N=4, T=1.0).start(np.concatenate([[0, 0, 0.3], [0, 0, 0, 1]]))
+    prob.contact("foot", phases=[(0.0, 0.5)])
+    assert any("0.2 m above its plane" in hint for hint in prob.diagnose())
+    prob.start(np.concatenate([[0, 0, 0.1], [0, 0, 0, 1]]))
+    assert prob.diagnose() == []
+
+
+@pytest.mark.parametrize("method", ["trapezoidal", "hermite-simpson"])
+def test_sampled_configuration_passes_through_the_collocation_points(method):
+    """Solution.sample's Lie-group interpolation is the one the defects impose: it reaches q_{k+1} at the
+    end of each interval (and q_mid at its middle), unit quaternions in between."""
+    _, _, sol = free_flight(6, method=method)
+    h = sol.T / sol.N
+    ends = sol.sample(np.arange(1, sol.N + 1) * h * (1 - 1e-15)).q  # s -> 1 in each interval
+    assert np.abs(ends - sol.q[1:]).max() < 1e-8
+    if sol.q_mid is not None:
+        assert np.abs(sol.sample(sol.t_mid).q - sol.q_mid).max() < 1e-8
+    dense = sol.sample(np.linspace(0, sol.T, 97)).q
+    assert np.abs(np.linalg.norm(dense[:, 3:7], axis=1) - 1).max() < 1e-12

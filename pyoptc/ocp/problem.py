@@ -124,9 +124,9 @@ def _cost_weight(weight, what: str) -> float:
 
 
 class Problem:
-    """A point-to-point motion of a fixed-base robot, to be solved by direct collocation.
+    """A point-to-point motion of a robot, to be solved by direct collocation.
 
-    model: the robot (pyoptc.Model, fixed base).
+    model: the robot (pyoptc.Model; a floating base moves through its contacts, see :meth:`contact`).
     N: number of collocation intervals (>= 1), uniform in time — the default discretization, with
        ``method`` ("hermite-simpson") and ``form`` ("inverse"): ``prob.collocation``, a
        :class:`~pyoptc.ocp.spec.Collocation`; ``prob.solve(N=..., method=..., form=...)`` overrides
@@ -248,7 +248,8 @@ class Problem:
 
     def set_bounds(self, *, q_min=None, q_max=None, v_max=None, tau_max=None) -> "Problem":
         """Override bounds (scalars broadcast; inf = unbounded): q_min <= q <= q_max, |v| <= v_max,
-        |tau| <= tau_max. Sizes (nq,) for q, (nv,) for v and tau. A passive joint's tau stays 0 whatever tau_max says (declare
+        |tau| <= tau_max. Sizes (nq,) for q, (nv,) for v and tau. A passive joint's tau stays 0 whatever
+        tau_max says (declare
         passive joints in the model: ModelBuilder.add_link(actuated=False), copy_with(passive_joints=)).
         Returns self."""
         n = self.nv
@@ -459,8 +460,9 @@ class Problem:
         [f; torque] (6,) about the frame's origin (a flat foot; its torques are not bounded by a foot size).
         During a phase the frame stays where it touched down (position, and for a surface its orientation,
         held; at the first point of the phase it is on the plane, at rest), the force is a decision
-        variable in the exact friction cone |f_t| <= friction * f_n, f_n = normal . f >= 0, entering the
-        dynamics through the frame's Jacobian (RNEA or ABA with the wrench as fext). Outside its phases
+        variable in the friction pyramid inscribed in the cone |f_t| <= friction * f_n, f_n = normal . f
+        (8 sides: pyoptc.ocp.spec.FRICTION_PYRAMID_SIDES; f_n >= 0 with it), entering the dynamics
+        through the frame's Jacobian (RNEA or ABA with the wrench as fext). Outside its phases
         the force is 0 and the frame stays above the plane (normal . p >= height). Forces are in the world
         frame [N, N m]: ``Solution.contact_forces[frame]``. Needs a fixed horizon T."""
         if not isinstance(frame, str) or not self.model.has_frame(frame):
@@ -486,7 +488,8 @@ class Problem:
         try:
             spans = [(float(t0), float(t1)) for t0, t1 in phases]
         except (TypeError, ValueError):
-            raise ValueError(f"contact {frame!r}: phases must be a list of (t0, t1) pairs [s], got {phases!r}") from None
+            raise ValueError(f"contact {frame!r}: phases must be a list of (t0, t1) pairs [s], "
+                             f"got {phases!r}") from None
         if not spans:
             raise ValueError(f"contact {frame!r}: give at least one phase (t0, t1)")
         T, tol = self.t_max, 1e-9 * self.t_max
@@ -500,7 +503,7 @@ class Problem:
             if b0 <= a1 + tol:
                 raise ValueError(f"contact {frame!r}: phases ({a0:g}, {a1:g}) and ({b0:g}, {b1:g}) overlap (or touch: "
                                  "merge them into one)")
-        self.contacts.append(Contact(frame, tuple(spans), kind, mu, n / np.linalg.norm(n), h))
+        self.contacts.append(Contact(frame, tuple(spans), kind, mu, tuple(float(x) for x in n / np.linalg.norm(n)), h))
         return self
 
     def minimize_contact_forces(self, weight: float = 1.0) -> "Problem":
@@ -516,7 +519,8 @@ class Problem:
         (a (3, 3) rotation or a quaternion [qx qy qz qw]; default upright, the identity). Needs a floating
         base. Returns self."""
         if not self.floating_base:
-            raise ValueError("minimize_base_orientation needs a floating base (Model.from_urdf(..., floating_base=True))")
+            raise ValueError("minimize_base_orientation needs a floating base "
+                             "(Model.from_urdf(..., floating_base=True))")
         self.base_reference = np.eye(3) if orientation is None else _rotation(orientation)
         return self._set_cost("base_orientation", weight)
 
@@ -766,7 +770,7 @@ class Problem:
             return hints
         for c in self.contacts:
             if c.phases[0][0] <= 1e-9 * self.t_max:
-                gap = float(c.normal @ frame_pose(self.reduced_model, self.q0, c.frame)[:3, 3] - c.height)
+                gap = float(np.dot(c.normal, frame_pose(self.reduced_model, self.q0, c.frame)[:3, 3]) - c.height)
                 if abs(gap) > 1e-6:
                     hints.append(f"contact {c.frame} is in contact at t = 0 but the start puts it {gap:.4g} m "
                                  f"{'above' if gap > 0 else 'below'} its plane (height {c.height:g} m)")
@@ -776,7 +780,8 @@ class Problem:
         """A short text summary of the problem."""
         horizon = f"T in [{self.t_min:g}, {self.t_max:g}] s (free)" if self.free_time else f"T = {self.t_max:g} s"
         base = "floating base + " if self.floating_base else ""
-        lines = [f"Problem: {base}{len(self.joint_names)} joints ({', '.join(self.joint_names)}), N = {self.N}, {horizon}"]
+        lines = [f"Problem: {base}{len(self.joint_names)} joints ({', '.join(self.joint_names)}), N = {self.N}, "
+                 f"{horizon}"]
         if self.locked_joints:
             lines.append(f"  locked: {self.locked_joints}")
         costs = [f"{w:g} * {t}" for t, w in self.cost_weights.items() if w] + \
@@ -793,7 +798,8 @@ class Problem:
             lines.append(f"  path constraints: {[c.name for c in self.path_constraints]}")
         for c in self.contacts:
             phases = ", ".join(f"[{t0:g}, {t1:g}]" for t0, t1 in c.phases)
-            lines.append(f"  contact {c.frame} ({c.kind}, mu = {c.friction:g}, normal {np.round(c.normal, 6).tolist()}, "
+            lines.append(f"  contact {c.frame} ({c.kind}, mu = {c.friction:g}, "
+                         f"normal {np.round(c.normal, 6).tolist()}, "
                          f"height {c.height:g} m): phases {phases} s")
         return "\n".join(lines)
 

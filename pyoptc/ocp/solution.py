@@ -103,6 +103,7 @@ class Verification:
     base_residual: float = 0.0
     quaternion_norm_error: float = 0.0
     contact: dict = field(default_factory=dict)
+    floating_base: bool = False
 
     @property
     def worst_between(self) -> "Excess | None":
@@ -116,7 +117,7 @@ class Verification:
         worst = self.worst_between
         dense = f"worst {worst}" if worst else "none"
         legged = ""
-        if self.contact or self.quaternion_norm_error:
+        if self.contact or self.floating_base:
             contacts = "; ".join(f"{frame}: " + ", ".join(f"{k} {v:.2e}" for k, v in c.items())
                                  for frame, c in self.contact.items())
             legged = (f"base residual {self.base_residual:.2e}; |quaternion| - 1 {self.quaternion_norm_error:.2e}"
@@ -216,7 +217,8 @@ class Solution:
         self.cost = float(cost)
         self.cost_terms = dict(cost_terms or {})
         self.cost_weights = dict(cost_weights or {})
-        self.joint_names = list(joint_names or [f"joint{j}" for j in range(self.q.shape[1] - (7 if floating_base else 0))])
+        joints = self.q.shape[1] - (7 if floating_base else 0)
+        self.joint_names = list(joint_names or [f"joint{j}" for j in range(joints)])
         self.stats = dict(stats or {})
         self.model = model
         self.full_model = full_model if full_model is not None else model
@@ -421,7 +423,7 @@ class Solution:
                 speed = max(speed, float(np.linalg.norm(J @ pts["v"][first])))
             checks = {"cone_margin": float(np.min(contact.friction * fn[active] - ft[active], initial=np.inf)),
                       "normal_force_min": float(np.min(fn[active], initial=np.inf)),
-                      "slip": slip, "penetration": float(max(-height.min(), 0.0)), "touchdown_speed": speed}
+                      "slip": slip, "penetration": float(max(0.0, -height.min())), "touchdown_speed": speed}
             if contact.kind == "surface":
                 checks["rotation_slip"] = turn
             out[contact.frame] = checks
@@ -556,8 +558,9 @@ class Solution:
         out = []
         for e in self.between_excess(points).values():
             if e.amount > 0 and e.relative > 0.01:
-                out.append(f"between the collocation points the planned {e}: raise N or solve with "
-                           "enforce_between=k to add the bounds at k points inside every interval")
+                out.append(f"between the collocation points the planned {e}: raise N" + (
+                    "" if self.floating_base else " or solve with enforce_between=k to add the bounds at k "
+                    "points inside every interval"))
         n = self.q.shape[1]
         if self.floating_base or self.contacts:
             return out  # (the collocation-error test below reads columns as joints: fixed base only)
@@ -604,6 +607,7 @@ class Solution:
             defect = np.abs(residual).max(axis=1)
             legged["contact"] = self._contact_checks(model, pts)
             if self.floating_base:
+                legged["floating_base"] = True
                 legged["base_residual"] = float(np.abs(residual[:, :6]).max())
                 legged["quaternion_norm_error"] = float(np.abs(np.linalg.norm(pts["q"][:, 3:7], axis=1) - 1).max())
         else:
@@ -711,8 +715,9 @@ class Solution:
             ax = axes[row]
             for i, contact in enumerate(self.contacts):
                 f = pts["contact_forces"][contact.frame][:, :3]
-                fn = f @ contact.normal
-                ft = np.linalg.norm(f - fn[:, None] * contact.normal, axis=1)
+                n = np.asarray(contact.normal)
+                fn = f @ n
+                ft = np.linalg.norm(f - fn[:, None] * n, axis=1)
                 color = f"C{i % 10}"
                 ax.plot(pts["t"], fn, "-", color=color, lw=1.2, label=f"{contact.frame} f_n")
                 ax.plot(pts["t"], ft, ":", color=color, lw=1.2, label=f"{contact.frame} |f_t|")
@@ -720,7 +725,8 @@ class Solution:
             ax.set_ylabel("contact force [N]\n(dashed: mu f_n)")
             ax.legend(fontsize=7, ncol=min(4, 2 * len(self.contacts)), loc="best")
             ax.grid(alpha=0.3)
-        axes[0].legend(fontsize=7, ncol=min(4, len(self.joint_names)), loc="best")
+        if self.joint_names:
+            axes[0].legend(fontsize=7, ncol=min(4, len(self.joint_names)), loc="best")
         axes[0].set_title(f"{self.method}, {self.form} dynamics, N = {self.N}: {self.status}, "
                           f"cost {self.cost:.4g}", fontsize=9)
         axes[-1].set_xlabel("t [s]")
