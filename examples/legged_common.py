@@ -126,11 +126,12 @@ def load(legged: Legged):
     return model, q0
 
 
-def jump_problem(N: int = 50, *, effort: float = 1.0, forces: float = 1e-3):
+def jump_problem(N: int = 50, *, effort: float = 1e-2, forces: float = 1e-4, acceleration: float = 1e-3):
     """The Solo12 jump as a pyoptc Problem: (problem, model, q0, legged).
 
-    Cost: effort * integral |tau|^2 dt + forces * integral |f|^2 dt (the joint torques and the
-    contact forces); goal: base at rest JUMP_LENGTH ahead, same height and orientation."""
+    Cost: effort * integral |tau|^2 dt + forces * integral sum |f|^2 dt + acceleration * integral |a|^2
+    dt (without the last, fast internal motions are nearly free and IPOPT creeps for hundreds of
+    iterations); goal: base at rest JUMP_LENGTH ahead, same height and orientation."""
     from pyoptc.ocp import Problem
 
     legged = solo12_jump()
@@ -142,12 +143,14 @@ def jump_problem(N: int = 50, *, effort: float = 1.0, forces: float = 1e-3):
     prob.goal(frame=legged.base, position=q0[:3] + [JUMP_LENGTH, 0.0, 0.0], orientation=np.eye(3))
     prob.minimize_effort(effort)
     prob.minimize_contact_forces(forces)
+    prob.minimize_acceleration(acceleration)
     return prob, model, q0, legged
 
 
-def squat_problem(N: int = 40, *, effort: float = 1.0, forces: float = 1e-4):
+def squat_problem(N: int = 40, *, effort: float = 1e-2, forces: float = 1e-6, acceleration: float = 1e-3):
     """The Talos squat as a pyoptc Problem: (problem, model, q0, legged); upper body locked at
-    half_sitting, goal: base SQUAT_DEPTH lower, same x, y and orientation, at rest."""
+    half_sitting, goal: base SQUAT_DEPTH lower, same x, y and orientation, at rest. Cost as
+    :func:`jump_problem` (the force weight smaller: Talos weighs ~93 kg)."""
     from pyoptc.ocp import Problem
 
     legged = talos_squat()
@@ -161,6 +164,7 @@ def squat_problem(N: int = 40, *, effort: float = 1.0, forces: float = 1e-4):
     prob.goal(frame=legged.base, position=q0[:3] - [0.0, 0.0, SQUAT_DEPTH], orientation=np.eye(3))
     prob.minimize_effort(effort)
     prob.minimize_contact_forces(forces)
+    prob.minimize_acceleration(acceleration)
     return prob, model, q0, legged
 
 
