@@ -97,9 +97,10 @@ def test_solo12_jump(jump):
     check_solution(prob, model, q0, legged, sol, [lc.JUMP_LENGTH, 0.0, 0.0])
     flight = ~lc.in_contact(legged, sol.t)
     assert flight.any()
-    for foot in legged.feet:  # it really jumps: every foot off the ground in the flight
-        z = np.array([pyoptc.frame_pose(model, prob.full_configuration(q), foot)[2, 3] for q in sol.q[flight]])
-        assert z.max() > 1e-3
+    for foot in legged.feet:  # it really jumps: no force in the flight, every foot lands further ahead
+        assert np.all(sol.contact_forces[foot][flight] == 0.0)
+        x = [pyoptc.frame_pose(model, prob.full_configuration(sol.q[k]), foot)[0, 3] for k in (0, -1)]
+        assert x[1] - x[0] > 0.5 * lc.JUMP_LENGTH
 
 
 @needs_contacts
@@ -123,10 +124,13 @@ def test_talos_squat(squat):
     assert np.isfinite(quality["dynamics"])  # the locked rows are skipped, the others checked
     for foot in legged.feet:
         assert sol.contact_forces[foot].shape == (SQUAT_N + 1, 6)
-    # at rest at both ends: the vertical impulse of the soles is the weight's, m g T (Pinocchio's mass)
-    total = sum(f[:, 2] for f in sol.contact_forces.values())
+    # at rest at both ends: the vertical impulse of the soles is the weight's, m g T (Pinocchio's
+    # mass), by Simpson's rule on the knots and midpoints (the quadrature of Hermite-Simpson)
+    fz = sum(f[:, 2] for f in sol.contact_forces.values())
+    fz_mid = sum(f[:, 2] for f in sol.contact_forces_mid.values())
+    impulse = np.sum(np.diff(sol.t) / 6 * (fz[:-1] + 4 * fz_mid + fz[1:]))
     weight = pin.computeTotalMass(pinocchio_model(legged)) * 9.81
-    assert np.trapezoid(total, sol.t) == pytest.approx(weight * legged.T, rel=2e-2)
+    assert impulse == pytest.approx(weight * legged.T, rel=1e-3)
 
 
 @needs_contacts
