@@ -190,25 +190,29 @@ def full_trajectory(model, prob, sol) -> dict:
 
 def plot(sol, legged: Legged, path=None, mu: float = MU):
     """Figure: base height, each foot's tangential force |f_t| against mu f_z (the cone holds where
-    |f_t| <= mu f_z), and the joint torques, against time. Saved to ``path`` if given; returns it."""
+    |f_t| <= mu f_z), and the joint torques, against time, at every collocation point (knots and
+    Hermite-Simpson midpoints: the forces may alternate between them). Saved to ``path`` if given;
+    returns it."""
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(9, 9), constrained_layout=True)
     height, cone, torque = fig.subplots(3, 1, sharex=True)
-    height.plot(sol.t, sol.q[:, 2], ".-", ms=3)
+    pts = sol.points()
+    t = pts["t"]
+    height.plot(t, pts["q"][:, 2], ".-", ms=3)
     height.set_ylabel("base height z [m]")
     for t0, t1 in legged.phases:
         for ax in (height, cone, torque):
             ax.axvspan(t0, t1, color="0.9", zorder=0)
     for i, foot in enumerate(legged.feet):
-        f = sol.contact_forces[foot]
-        cone.plot(sol.t, np.linalg.norm(f[:, :2], axis=1), "-", color=f"C{i}", label=f"{foot} |f_t|")
-        cone.plot(sol.t, mu * f[:, 2], "--", color=f"C{i}", label=f"{foot} mu f_z")
+        f = pts["contact_forces"][foot]
+        cone.plot(t, np.linalg.norm(f[:, :2], axis=1), "-", color=f"C{i}", label=f"{foot} |f_t|")
+        cone.plot(t, mu * f[:, 2], "--", color=f"C{i}", label=f"{foot} mu f_z")
     cone.set_ylabel("contact force [N]")
     cone.legend(fontsize=7, ncol=2)
-    tau = sol.tau[:, 6:] if sol.tau.shape[1] == len(sol.joint_names) + 6 else sol.tau
+    tau = pts["tau"][:, 6:] if pts["tau"].shape[1] == len(sol.joint_names) + 6 else pts["tau"]
     for j, joint in enumerate(sol.joint_names):
-        torque.plot(sol.t, tau[:, j], lw=1, label=joint)
+        torque.plot(t, tau[:, j], lw=1, label=joint)
     torque.set_ylabel("joint torque [N m]")
     torque.set_xlabel("t [s] (grey: contact phases)")
     torque.legend(fontsize=6, ncol=4)
