@@ -2,7 +2,8 @@
 
 Problems (examples/legged_common.py, shared with the examples and the tests):
 - Solo12 jump: four point feet, mu = 0.7, stance [0, 0.4] s, flight, stance [0.6, 1.0] s; the base
-  lands 0.3 m ahead at rest; cost integral |tau|^2 dt + 1e-3 integral sum |f|^2 dt; N = 50.
+  lands 0.3 m ahead at rest; cost 1e-2 integral |tau|^2 dt + 1e-4 integral sum |f|^2 dt + 1e-3
+  integral |a|^2 dt; N = 50.
 - Talos squat: both soles (surface contacts), upper body locked at half_sitting, base 0.15 m lower
   at rest after 1.5 s; N = 40 (pyoptc only).
 

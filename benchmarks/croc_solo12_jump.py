@@ -12,9 +12,10 @@ acceleration constraint with Baumgarte gains), a friction-cone residual under a 
 activation (a penalty: crocoddyl has no hard path constraints), an impulse model at touch-down
 (an instantaneous velocity change) with foot-placement costs, and a terminal cost on the base.
 The control is the joint torque, bounded by the URDF effort limits (box-FDDP). Costs (weights
-chosen here, not crocoddyl's): effort (1/2) integral |tau|^2 dt, the contact-force regularization
-of pyoptc's problem, a posture and velocity regularization, the cone penalty (1e3), the foot
-placement at landing (1e5) and the base goal at rest (1e5).
+chosen here, not crocoddyl's): effort integral |tau|^2 dt, 1e-3 integral sum |f|^2 dt, a posture
+and velocity regularization (DDP needs one: no acceleration cost as in pyoptc's problem), the cone
+penalty (1e3), the foot placement at landing (1e5) and the base goal at rest (1e5). The two
+objectives differ: bench_legged.py compares the effort integral |tau|^2 dt of both motions.
 """
 from __future__ import annotations
 
@@ -66,11 +67,11 @@ def build(N: int, robots=None):
             costs.addCost(foot + "_cone", crocoddyl.CostModelResidual(
                 state, crocoddyl.ActivationModelQuadraticBarrier(crocoddyl.ActivationBounds(cone.lb, cone.ub)),
                 crocoddyl.ResidualModelContactFrictionCone(state, feet[foot], cone, nu, True)), 1e3)
-            # the contact-force term of pyoptc's problem: 1e-3 integral |f|^2 dt (cost = 1/2 w r^2)
+            # 1e-3 integral |f|^2 dt (crocoddyl's cost is 1/2 w |r|^2)
             costs.addCost(foot + "_force", crocoddyl.CostModelResidual(
                 state, crocoddyl.ResidualModelContactForce(state, feet[foot], pin.Force.Zero(), 3, nu, True)), 2e-3)
         costs.addCost("posture", posture, 1.0)
-        if not terminal:  # effort: 1 * integral |tau|^2 dt, as pyoptc's minimize_effort(1)
+        if not terminal:  # effort: integral |tau|^2 dt
             costs.addCost("effort", crocoddyl.CostModelResidual(state, crocoddyl.ResidualModelControl(state, nu)), 2.0)
         if base_goal is not None:
             costs.addCost("base", crocoddyl.CostModelResidual(state, crocoddyl.ResidualModelFramePlacement(
