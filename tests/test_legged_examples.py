@@ -96,7 +96,6 @@ def test_solo12_jump(jump):
         assert np.all(sol.contact_forces[foot][flight] == 0.0)
 
 
-@pytest.mark.xfail(strict=True, reason="forward form ends 8 % above the inverse one (FINDINGS.md, 4)")
 def test_solo12_jump_forward_form_same_cost(jump):
     prob, model, q0, legged, inverse = jump
     forward = prob.solve(form="forward", guess=inverse)

@@ -42,6 +42,12 @@ from .nlp import BlockNLP
 from .solution import STATUS_MESSAGES, Solution
 from .spec import FRICTION_PYRAMID_SIDES, INVERSE, Collocation, FrameTarget
 
+# IPOPT from a converged solution of the same grid: start the barrier small and leave the point
+# (and the slacks) where they are, rather than pushing them 1e-2 into the interior (the initialization
+# of Waechter & Biegler 2006, the IPOPT paper, is for a cold start).
+WARM_START_OPTIONS = {"mu_init": 1e-7, "bound_push": 1e-10, "bound_frac": 1e-10,
+                      "slack_bound_push": 1e-10, "slack_bound_frac": 1e-10}
+
 #: IPOPT options used unless overridden by ``ipopt_options``.
 DEFAULT_IPOPT_OPTIONS = {
     "tol": 1e-8,
@@ -768,12 +774,26 @@ class Transcription:
             self._derivatives = self._derivative_functions(blocks)
         return self._derivatives
 
+    def is_warm_start(self, guess) -> bool:
+        """Whether ``guess`` is a converged Solution on this grid (same method and N; either form): its
+        decision vector is then (near) a KKT point of this NLP too, and IPOPT starts with
+        WARM_START_OPTIONS instead of its cold-start barrier, which would push the point back into the
+        interior (mu_init = 0.1, bound_push = 1e-2) and can end in another local optimum."""
+        return (isinstance(guess, Solution) and guess.success
+                and guess.collocation.method == self.method and guess.collocation.N == self.N)
+
     def solve(self, problem, guess=None, verbose: bool = False, ipopt_options: dict | None = None) -> Solution:
         """Solve with IPOPT from ``guess`` (None: interpolation; a Solution: warm start) and decode the
         result into a :class:`Solution` (plain data). Never raises on solver failure: the Solution
-        carries success, status and a readable message (with the problem's hints on failure)."""
+        carries success, status and a readable message (with the problem's hints on failure).
+
+        A converged Solution on the same grid (:meth:`is_warm_start`) starts IPOPT with
+        WARM_START_OPTIONS (a small barrier parameter, the point kept where it is); ``ipopt_options``
+        override them."""
         problem.check_complete()
         args = self.arguments(problem, guess)
+        if self.is_warm_start(guess):
+            ipopt_options = {**WARM_START_OPTIONS, **(ipopt_options or {})}
         solver = self.solver(verbose, ipopt_options)
         started = time.perf_counter()
         error = None
