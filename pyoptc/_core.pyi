@@ -329,13 +329,15 @@ def _simulate(model: Model, q0: numpy.typing.ArrayLike, v0: numpy.typing.ArrayLi
     ...
 def _simulate_batch(model: Model, q0: numpy.typing.ArrayLike, v0: numpy.typing.ArrayLike, dt: typing.SupportsFloat | typing.SupportsIndex, steps: typing.SupportsInt | typing.SupportsIndex, torque: numpy.typing.ArrayLike, controller: typing.Any, method: str, interpolation: str, saturate: bool, rtol: typing.SupportsFloat | typing.SupportsIndex, atol: typing.SupportsFloat | typing.SupportsIndex, energy: bool, record_every: typing.SupportsInt | typing.SupportsIndex, threads: typing.SupportsInt | typing.SupportsIndex) -> dict:
     ...
-def aba(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, tau: numpy.typing.ArrayLike, fext: dict[str, numpy.typing.ArrayLike] | None = None) -> numpy.typing.NDArray[numpy.float64]:
+def aba(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, tau: numpy.typing.ArrayLike, fext: dict[str, numpy.typing.ArrayLike] | None = None, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """
     Forward dynamics (articulated-body algorithm, O(n)): a = M(q)^-1 (tau - C(q, v) v - g(q) + sum J^T fext).
     
-    q (nq,), v (nv,), tau (nv,) — or (N, .) batches. Returns a (nv,) or (N, nv).
+    q (nq,), v (nv,), tau (nv,) — or (N, .) batches. Returns a (nv,) or (N, nv) [rad/s^2 | m/s^2].
+    fext as for rnea. out: optional preallocated float64 C-contiguous writeable array of the result's
+    shape, (nv,) or (N, nv), written in place and returned (reuse one across calls to skip the allocation).
     """
-def aba_derivatives(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, tau: numpy.typing.ArrayLike, fext: dict[str, numpy.typing.ArrayLike] | None = None) -> tuple:
+def aba_derivatives(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, tau: numpy.typing.ArrayLike, fext: dict[str, numpy.typing.ArrayLike] | None = None, *, out: tuple[numpy.typing.NDArray[numpy.float64], ...] | None = None) -> tuple:
     """
     Analytical derivatives of forward dynamics a = aba(q, v, tau, fext): (da_dq, da_dv, da_dtau).
     
@@ -343,25 +345,31 @@ def aba_derivatives(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.Arr
     da_dtau = M(q)^-1 and da_dx = -M^-1 dtau_dx at (q, v, aba(q, v, tau)), dtau_dx from
     rnea_derivatives (same tangent-space convention for q, friction and fext). M is factored with the
     tree's sparsity (L^T D L, Featherstone 2008, sec. 6.5). Raises ValueError when M(q) is singular.
+    out: optional tuple of three preallocated float64 C-contiguous writeable arrays of the results'
+    shape, (nv, nv) or (N, nv, nv), distinct, written in place; the tuple is returned.
     """
 def center_of_mass(model: Model, q: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
     """
     Center of mass (3,) [m] of all links, world frame.
     """
-def centrifugal_coefficients(model: Model, q: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
+def centrifugal_coefficients(model: Model, q: numpy.typing.ArrayLike, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """
     Centrifugal coefficients Cc(q) (nv, nv) of M a + B[v v] + Cc[v^2] + g = tau, on
     [v0^2, v1^2, ..., v(n-1)^2]: Cc[:, j] = C(q, e_j) e_j (Christoffel symbols Gamma_ijj).
     (N, nq) -> (N, nv, nv).
+    out: optional preallocated float64 C-contiguous writeable array of the result's shape, written in
+    place and returned.
     """
-def coriolis_coefficients(model: Model, q: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
+def coriolis_coefficients(model: Model, q: numpy.typing.ArrayLike, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """
     Coriolis coefficients B(q) (nv, nv(nv-1)/2) of the configuration-space equation
     M(q) a + B(q)[v v] + Cc(q)[v^2] + g(q) = tau (Craig 3rd ed. sec. 6.8), on the velocity products
     [v0 v1, v0 v2, ..., v0 v(n-1), v1 v2, ..., v(n-2) v(n-1)] (row-major upper triangle, j < k).
     B[v v] + centrifugal_coefficients(q)[v^2] = coriolis_matrix(q, v) v for every v. (N, nq) -> (N, nv, nv(nv-1)/2).
+    out: optional preallocated float64 C-contiguous writeable array of the result's shape, written in
+    place and returned.
     """
-def coriolis_matrix(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
+def coriolis_matrix(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """
     Coriolis matrix C(q, v) (nv, nv) from the Christoffel symbols of M:
     C_ij = sum_k Gamma_ijk v_k, Gamma_ijk = 1/2 (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i).
@@ -370,37 +378,48 @@ def coriolis_matrix(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.Arr
     is not part of C (it is its own term: nonlinear_effects = C v + g + friction then); the armature
     adds nothing. O(n d) recursion (d: tree depth). q (nq,), v (nv,) [rad/s | m/s], or (N, nq), (N, nv):
     returns (nv, nv) or (N, nv, nv) [N m s].
+    out: optional preallocated float64 C-contiguous writeable array of the result's shape, written in
+    place and returned.
     """
-def crba(model: Model, q: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
+def crba(model: Model, q: numpy.typing.ArrayLike, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """
-    Joint-space mass matrix M(q) (composite-rigid-body algorithm), full and symmetric: (nv, nv) or (N, nv, nv).
+    Joint-space mass matrix M(q) (composite-rigid-body algorithm), full and symmetric: (nv, nv) or (N, nv, nv)
+    [kg m^2 | kg m | kg], armature included.
+    
+    out: optional preallocated float64 C-contiguous writeable array of the result's shape, written in
+    place and returned (reuse one across calls to skip the allocation).
     """
-def frame_jacobian(model: Model, q: numpy.typing.ArrayLike, frame: str, reference: str = 'world_aligned') -> numpy.typing.NDArray[numpy.float64]:
+def frame_jacobian(model: Model, q: numpy.typing.ArrayLike, frame: str, reference: str = 'world_aligned', *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """
     Frame Jacobian (6, nv), rows [linear; angular]: [v_frame; w] = J v.
     
     reference: "world_aligned" (velocity of the frame origin, world axes; default), "local" (frame axes),
-    "world" (spatial velocity at the world origin).
+    "world" (spatial velocity at the world origin). (N, 6, nv) for q of shape (N, nq).
+    out: optional preallocated float64 C-contiguous writeable array of the result's shape, written in
+    place and returned.
     """
-def frame_pose(model: Model, q: numpy.typing.ArrayLike, frame: str) -> numpy.typing.NDArray[numpy.float64]:
+def frame_pose(model: Model, q: numpy.typing.ArrayLike, frame: str, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """
-    Pose (4, 4) of a link frame in the world (or (N, 4, 4) for q of shape (N, nq)); translation in m.
+    Pose (4, 4) of a link frame in the world (or (N, 4, 4) for q of shape (N, nq)); translation in m. out: optional
+    preallocated array of that shape (float64, C-contiguous, writeable), written in place and returned.
     """
-def gravity(model: Model, q: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
+def gravity(model: Model, q: numpy.typing.ArrayLike, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """
-    Generalized gravity g(q) = rnea(q, 0, 0): (nv,) or (N, nv).
+    Generalized gravity g(q) = rnea(q, 0, 0): (nv,) or (N, nv) [N m | N]; out: optional preallocated array of that
+    shape (float64, C-contiguous, writeable), written in place and returned.
     """
-def joint_friction_torque(model: Model, v: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
+def joint_friction_torque(model: Model, v: numpy.typing.ArrayLike, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """
-    Joint friction b v + c sign(v) (c tanh(v / eps) when coulomb_smoothing = eps > 0) [N m | N], (nv,) or (N, nv); zeros unless the model has joint_friction on.
+    Joint friction b v + c sign(v) (c tanh(v / eps) when coulomb_smoothing = eps > 0) [N m | N], (nv,) or (N, nv); zeros unless the model has joint_friction on. out: optional preallocated array of that shape (float64, C-contiguous, writeable), written in place and returned.
     """
 def kinetic_energy(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike) -> float:
     """
     Kinetic energy 1/2 v^T M(q) v [J].
     """
-def nonlinear_effects(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike) -> numpy.typing.NDArray[numpy.float64]:
+def nonlinear_effects(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """
-    Nonlinear effects h(q, v) = C(q, v) v + g(q) = rnea(q, v, 0): (nv,) or (N, nv).
+    Nonlinear effects h(q, v) = C(q, v) v + g(q) = rnea(q, v, 0): (nv,) or (N, nv) [N m | N]; out: optional
+    preallocated array of that shape (float64, C-contiguous, writeable), written in place and returned.
     """
 def operational_space(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, frame: str, reference: str = 'world_aligned', part: typing.Any = 'full', damping: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> OperationalSpace:
     """
@@ -422,14 +441,16 @@ def potential_energy(model: Model, q: numpy.typing.ArrayLike) -> float:
     total_mass): with a fixed base they add the constant -m_root g . c_root, the difference from
     Pinocchio's computePotentialEnergy, which leaves out the links fixed to the world.
     """
-def rnea(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, a: numpy.typing.ArrayLike, fext: dict[str, numpy.typing.ArrayLike] | None = None) -> numpy.typing.NDArray[numpy.float64]:
+def rnea(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, a: numpy.typing.ArrayLike, fext: dict[str, numpy.typing.ArrayLike] | None = None, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """
     Inverse dynamics (recursive Newton-Euler): tau = M(q) a + C(q, v) v + g(q) - sum J^T fext.
     
     q (nq,), v (nv,), a (nv,) — or (N, nq), (N, nv), (N, nv) for N states. Returns tau (nv,) or (N, nv) [N m | N].
     fext: optional {link name: wrench (6,) [fx, fy, fz, tx, ty, tz] acting on that link at its origin, in its frame}.
+    out: optional preallocated float64 C-contiguous writeable array of the result's shape, (nv,) or
+    (N, nv), written in place and returned (reuse one across calls to skip the allocation).
     """
-def rnea_derivatives(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, a: numpy.typing.ArrayLike, fext: dict[str, numpy.typing.ArrayLike] | None = None) -> tuple:
+def rnea_derivatives(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, a: numpy.typing.ArrayLike, fext: dict[str, numpy.typing.ArrayLike] | None = None, *, out: tuple[numpy.typing.NDArray[numpy.float64], ...] | None = None) -> tuple:
     """
     Analytical derivatives of inverse dynamics tau = rnea(q, v, a, fext): (dtau_dq, dtau_dv).
     
@@ -441,5 +462,7 @@ def rnea_derivatives(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.Ar
     derivative, dtau/da, is the mass matrix crba(model, q) (armature included).
     fext: optional {link name: wrench (6,) [fx, fy, fz, tx, ty, tz]} as for rnea, held fixed in the
     links' frames. O(n d) recursive algorithm (Carpentier & Mansard, RSS 2018), d the tree's depth.
+    out: optional tuple of two preallocated float64 C-contiguous writeable arrays of the results' shape,
+    (nv, nv) or (N, nv, nv), distinct, written in place; the tuple is returned.
     """
 SINGULAR_PIVOT_RATIO: float = 1e-12

@@ -134,4 +134,54 @@ Eigen::Matrix4d to_mat4(const py::handle& x, const std::string& name) {
   return m;
 }
 
+namespace {
+
+std::string shape_string(const py::ssize_t* shape, py::ssize_t ndim) {
+  std::string s = "(";
+  for (py::ssize_t d = 0; d < ndim; ++d) s += (d ? ", " : "") + std::to_string(shape[d]);
+  return s + (ndim == 1 ? ",)" : ")");
+}
+
+// Whether the byte ranges of two C-contiguous arrays overlap.
+bool overlap(const py::array& a, const py::array& b) {
+  const auto* pa = static_cast<const char*>(a.data());
+  const auto* pb = static_cast<const char*>(b.data());
+  return a.nbytes() > 0 && b.nbytes() > 0 && pa < pb + b.nbytes() && pb < pa + a.nbytes();
+}
+
+}  // namespace
+
+py::array_t<double> output(const py::handle& out, const std::vector<py::ssize_t>& shape, const std::string& name,
+                           std::initializer_list<const Input*> inputs, const std::vector<py::array_t<double>>& taken) {
+  if (out.is_none()) return py::array_t<double>(shape);
+  const std::string expected = shape_string(shape.data(), static_cast<py::ssize_t>(shape.size()));
+  const auto& api = py::detail::npy_api::get();
+  if (!api.PyArray_Check_(out.ptr()))
+    throw InvalidArgument(name + " must be a numpy array of shape " + expected + " (np.empty" + expected + "), got " +
+                          std::string(py::str(py::type::of(out).attr("__name__"))));
+  const auto array = py::reinterpret_borrow<py::array>(out);
+  const auto* descr = py::detail::array_descriptor_proxy(py::detail::array_proxy(array.ptr())->descr);
+  if (descr->type_num != api.NPY_DOUBLE_)
+    throw InvalidArgument(name + " has dtype " + std::string(py::str(array.dtype())) + ", expected float64");
+  const std::vector<py::ssize_t> got(array.shape(), array.shape() + array.ndim());
+  if (got != shape)
+    throw InvalidArgument(name + " has shape " + shape_string(array.shape(), array.ndim()) + ", expected " + expected +
+                          " (the result's shape)");
+  if (!native_float64(array)) {
+    const int c = api.NPY_ARRAY_C_CONTIGUOUS_;
+    throw InvalidArgument(name + ((py::detail::array_proxy(array.ptr())->flags & c) != c
+                                      ? " is not C-contiguous (a view with strides); pass np.empty" + expected
+                                      : " is byte-swapped or unaligned; pass np.empty" + expected));
+  }
+  if (!array.writeable()) throw InvalidArgument(name + " is read-only (its WRITEABLE flag is off)");
+  for (const Input* in : inputs)
+    if (overlap(array, in->array))
+      throw InvalidArgument(name + " shares memory with " + in->name +
+                            ": it would be overwritten while it is read; pass a separate array");
+  for (size_t j = 0; j < taken.size(); ++j)
+    if (overlap(array, taken[j]))
+      throw InvalidArgument(name + " shares memory with out[" + std::to_string(j) + "]; pass separate arrays");
+  return py::reinterpret_borrow<py::array_t<double>>(out);
+}
+
 }  // namespace pyoptc::bind

@@ -48,21 +48,34 @@ Eigen::Matrix4d to_mat4(const py::handle& x, const std::string& name);
 // nullptr for None (expose_algorithms.cpp).
 const Force* external_forces(const Model& model, Data& data, const py::object& fext);
 
-// Output of shape `shape` (or (N, *shape) for a batch, evaluated with the GIL released); f(i, out)
-// fills item i (C order).
-template <class F>
-inline py::array_t<double> evaluate(long N, std::vector<py::ssize_t> shape, F&& f) {
-  const auto size = std::accumulate(shape.begin(), shape.end(), py::ssize_t{1}, std::multiplies<>());
+// The destination of a result of shape `shape`: a new array when `out` is None, else `out` itself,
+// which must be a writeable, native float64, aligned, C-contiguous ndarray of exactly that shape
+// that shares no memory with `inputs` nor `taken` (it is written with the GIL released while they
+// are read). `name` names it in the errors ("out", "out[1]").
+py::array_t<double> output(const py::handle& out, const std::vector<py::ssize_t>& shape, const std::string& name,
+                           std::initializer_list<const Input*> inputs, const std::vector<py::array_t<double>>& taken = {});
+
+// (N, *shape) for a batch, `shape` for a single item (N = -1).
+inline std::vector<py::ssize_t> batch_shape(long N, std::vector<py::ssize_t> shape) {
   if (N >= 0) shape.insert(shape.begin(), N);
-  py::array_t<double> out(shape);
-  double* p = out.mutable_data();
+  return shape;
+}
+
+// Output of shape `shape` (or (N, *shape) for a batch, evaluated with the GIL released), written
+// into `out` when it is not None (see output()); f(i, p) fills item i (C order) at p.
+template <class F>
+inline py::array_t<double> evaluate(long N, const std::vector<py::ssize_t>& shape, const py::handle& out,
+                                    std::initializer_list<const Input*> inputs, F&& f) {
+  const auto size = std::accumulate(shape.begin(), shape.end(), py::ssize_t{1}, std::multiplies<>());
+  py::array_t<double> result = output(out, batch_shape(N, shape), "out", inputs);
+  double* p = result.mutable_data();
   if (N < 0) {
     f(0, p);
   } else {
     py::gil_scoped_release release;
     for (long i = 0; i < N; ++i) f(i, p + i * size);
   }
-  return out;
+  return result;
 }
 
 }  // namespace pyoptc::bind

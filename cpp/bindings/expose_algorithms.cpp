@@ -43,117 +43,137 @@ static Reference parse_reference(const std::string& s) {
 void expose_algorithms(py::module_& m) {
   m.def(
       "rnea",
-      [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& a, const py::object& fext) {
+      [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& a, const py::object& fext,
+         const py::handle& out) {
         const Input Q = to_input(q, "q", model.nq, true), V = to_input(v, "v", model.nv, true),
                     A = to_input(a, "a", model.nv, true);
         check_configuration(model, Q);
         const long N = batch_size({&Q, &V, &A});
         Workspace data(model);
         const Force* fx = external_forces(model, *data, fext);
-        return evaluate(N, {model.nv}, [&](long i, double* out) {
-          rnea(model, *data, Q.row(i), V.row(i), A.row(i), VecMap(out, model.nv), fx);
+        return evaluate(N, {model.nv}, out, {&Q, &V, &A}, [&](long i, double* p) {
+          rnea(model, *data, Q.row(i), V.row(i), A.row(i), VecMap(p, model.nv), fx);
         });
       },
-      py::arg("model"), py::arg("q"), py::arg("v"), py::arg("a"), py::arg("fext") = py::none(),
+      py::arg("model"), py::arg("q"), py::arg("v"), py::arg("a"), py::arg("fext") = py::none(), py::kw_only(),
+      py::arg("out") = py::none(),
       R"doc(Inverse dynamics (recursive Newton-Euler): tau = M(q) a + C(q, v) v + g(q) - sum J^T fext.
 
 q (nq,), v (nv,), a (nv,) — or (N, nq), (N, nv), (N, nv) for N states. Returns tau (nv,) or (N, nv) [N m | N].
-fext: optional {link name: wrench (6,) [fx, fy, fz, tx, ty, tz] acting on that link at its origin, in its frame}.)doc");
+fext: optional {link name: wrench (6,) [fx, fy, fz, tx, ty, tz] acting on that link at its origin, in its frame}.
+out: optional preallocated float64 C-contiguous writeable array of the result's shape, (nv,) or
+(N, nv), written in place and returned (reuse one across calls to skip the allocation).)doc");
 
   m.def(
       "aba",
-      [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& tau, const py::object& fext) {
+      [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& tau, const py::object& fext,
+         const py::handle& out) {
         const Input Q = to_input(q, "q", model.nq, true), V = to_input(v, "v", model.nv, true),
                     T = to_input(tau, "tau", model.nv, true);
         check_configuration(model, Q);
         const long N = batch_size({&Q, &V, &T});
         Workspace data(model);
         const Force* fx = external_forces(model, *data, fext);
-        return evaluate(N, {model.nv}, [&](long i, double* out) {
-          aba(model, *data, Q.row(i), V.row(i), T.row(i), VecMap(out, model.nv), fx);
+        return evaluate(N, {model.nv}, out, {&Q, &V, &T}, [&](long i, double* p) {
+          aba(model, *data, Q.row(i), V.row(i), T.row(i), VecMap(p, model.nv), fx);
         });
       },
-      py::arg("model"), py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("fext") = py::none(),
+      py::arg("model"), py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("fext") = py::none(), py::kw_only(),
+      py::arg("out") = py::none(),
       R"doc(Forward dynamics (articulated-body algorithm, O(n)): a = M(q)^-1 (tau - C(q, v) v - g(q) + sum J^T fext).
 
-q (nq,), v (nv,), tau (nv,) — or (N, .) batches. Returns a (nv,) or (N, nv).)doc");
+q (nq,), v (nv,), tau (nv,) — or (N, .) batches. Returns a (nv,) or (N, nv) [rad/s^2 | m/s^2].
+fext as for rnea. out: optional preallocated float64 C-contiguous writeable array of the result's
+shape, (nv,) or (N, nv), written in place and returned (reuse one across calls to skip the allocation).)doc");
 
   m.def(
       "crba",
-      [](const Model& model, const py::handle& q) {
+      [](const Model& model, const py::handle& q, const py::handle& out) {
         const Input Q = to_input(q, "q", model.nq, true);
         check_configuration(model, Q);
         Workspace data(model);
         // A C-ordered buffer read column-major is M^T = M.
-        return evaluate(Q.batch, {model.nv, model.nv}, [&](long i, double* out) {
-          crba(model, *data, Q.row(i), Eigen::Map<Eigen::MatrixXd>(out, model.nv, model.nv));
+        return evaluate(Q.batch, {model.nv, model.nv}, out, {&Q}, [&](long i, double* p) {
+          crba(model, *data, Q.row(i), Eigen::Map<Eigen::MatrixXd>(p, model.nv, model.nv));
         });
       },
-      py::arg("model"), py::arg("q"),
-      "Joint-space mass matrix M(q) (composite-rigid-body algorithm), full and symmetric: (nv, nv) or (N, nv, nv).");
+      py::arg("model"), py::arg("q"), py::kw_only(), py::arg("out") = py::none(),
+      R"doc(Joint-space mass matrix M(q) (composite-rigid-body algorithm), full and symmetric: (nv, nv) or (N, nv, nv)
+[kg m^2 | kg m | kg], armature included.
+
+out: optional preallocated float64 C-contiguous writeable array of the result's shape, written in
+place and returned (reuse one across calls to skip the allocation).)doc");
 
   m.def(
       "gravity",
-      [](const Model& model, const py::handle& q) {
+      [](const Model& model, const py::handle& q, const py::handle& out) {
         const Input Q = to_input(q, "q", model.nq, true);
         check_configuration(model, Q);
         Workspace data(model);
-        return evaluate(Q.batch, {model.nv}, [&](long i, double* out) {
-          gravity(model, *data, Q.row(i), VecMap(out, model.nv));
+        return evaluate(Q.batch, {model.nv}, out, {&Q}, [&](long i, double* p) {
+          gravity(model, *data, Q.row(i), VecMap(p, model.nv));
         });
       },
-      py::arg("model"), py::arg("q"), "Generalized gravity g(q) = rnea(q, 0, 0): (nv,) or (N, nv).");
+      py::arg("model"), py::arg("q"), py::kw_only(), py::arg("out") = py::none(),
+      "Generalized gravity g(q) = rnea(q, 0, 0): (nv,) or (N, nv) [N m | N]; out: optional preallocated array of that\n"
+      "shape (float64, C-contiguous, writeable), written in place and returned.");
 
   m.def(
       "nonlinear_effects",
-      [](const Model& model, const py::handle& q, const py::handle& v) {
+      [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& out) {
         const Input Q = to_input(q, "q", model.nq, true), V = to_input(v, "v", model.nv, true);
         check_configuration(model, Q);
         const long N = batch_size({&Q, &V});
         Workspace data(model);
-        return evaluate(N, {model.nv}, [&](long i, double* out) {
-          nonlinear_effects(model, *data, Q.row(i), V.row(i), VecMap(out, model.nv));
+        return evaluate(N, {model.nv}, out, {&Q, &V}, [&](long i, double* p) {
+          nonlinear_effects(model, *data, Q.row(i), V.row(i), VecMap(p, model.nv));
         });
       },
-      py::arg("model"), py::arg("q"), py::arg("v"),
-      "Nonlinear effects h(q, v) = C(q, v) v + g(q) = rnea(q, v, 0): (nv,) or (N, nv).");
+      py::arg("model"), py::arg("q"), py::arg("v"), py::kw_only(), py::arg("out") = py::none(),
+      "Nonlinear effects h(q, v) = C(q, v) v + g(q) = rnea(q, v, 0): (nv,) or (N, nv) [N m | N]; out: optional\n"
+      "preallocated array of that shape (float64, C-contiguous, writeable), written in place and returned.");
 
   m.def(
       "frame_pose",
-      [](const Model& model, const py::handle& q, const std::string& frame) {
+      [](const Model& model, const py::handle& q, const std::string& frame, const py::handle& out) {
         const int f = model.frame_id(frame);
         const Input Q = to_input(q, "q", model.nq, true);
         check_configuration(model, Q);
         Workspace data(model);
-        return evaluate(Q.batch, {4, 4}, [&](long i, double* out) {
+        return evaluate(Q.batch, {4, 4}, out, {&Q}, [&](long i, double* p) {
           forward_kinematics(model, *data, Q.row(i));
-          Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> T(out);
+          Eigen::Map<Eigen::Matrix<double, 4, 4, Eigen::RowMajor>> T(p);
           T = frame_pose(model, *data, f);
         });
       },
-      py::arg("model"), py::arg("q"), py::arg("frame"),
-      "Pose (4, 4) of a link frame in the world (or (N, 4, 4) for q of shape (N, nq)); translation in m.");
+      py::arg("model"), py::arg("q"), py::arg("frame"), py::kw_only(), py::arg("out") = py::none(),
+      "Pose (4, 4) of a link frame in the world (or (N, 4, 4) for q of shape (N, nq)); translation in m. out: optional\n"
+      "preallocated array of that shape (float64, C-contiguous, writeable), written in place and returned.");
 
   m.def(
       "frame_jacobian",
-      [](const Model& model, const py::handle& q, const std::string& frame, const std::string& reference) {
+      [](const Model& model, const py::handle& q, const std::string& frame, const std::string& reference,
+         const py::handle& out) {
         const int f = model.frame_id(frame);
         const Reference ref = parse_reference(reference);
         const Input Q = to_input(q, "q", model.nq, true);
         check_configuration(model, Q);
         Workspace data(model);
         Eigen::Matrix<double, 6, Eigen::Dynamic> J(6, model.nv);
-        return evaluate(Q.batch, {6, model.nv}, [&](long i, double* out) {
+        return evaluate(Q.batch, {6, model.nv}, out, {&Q}, [&](long i, double* p) {
           forward_kinematics(model, *data, Q.row(i));
           frame_jacobian(model, *data, f, ref, J);
-          Eigen::Map<Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor>>(out, 6, model.nv) = J;
+          Eigen::Map<Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor>>(p, 6, model.nv) = J;
         });
       },
-      py::arg("model"), py::arg("q"), py::arg("frame"), py::arg("reference") = "world_aligned",
+      py::arg("model"), py::arg("q"), py::arg("frame"), py::arg("reference") = "world_aligned", py::kw_only(),
+      py::arg("out") = py::none(),
       R"doc(Frame Jacobian (6, nv), rows [linear; angular]: [v_frame; w] = J v.
 
 reference: "world_aligned" (velocity of the frame origin, world axes; default), "local" (frame axes),
-"world" (spatial velocity at the world origin).)doc");
+"world" (spatial velocity at the world origin). (N, 6, nv) for q of shape (N, nq).
+out: optional preallocated float64 C-contiguous writeable array of the result's shape, written in
+place and returned.)doc");
 
   m.def(
       "kinetic_energy",

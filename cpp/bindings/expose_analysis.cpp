@@ -60,63 +60,72 @@ std::vector<int> parse_part(const py::object& part) {
 void expose_analysis(py::module_& m) {
   m.def(
       "coriolis_matrix",
-      [](const Model& model, const py::handle& q, const py::handle& v) {
+      [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& out) {
         const Input Q = to_input(q, "q", model.nq, true), V = to_input(v, "v", model.nv, true);
         check_configuration(model, Q);
         const long N = batch_size({&Q, &V});
         Buffers w(model);
         const long n = model.nv;
-        return evaluate(N, {n, n}, [&](long i, double* out) {
+        return evaluate(N, {n, n}, out, {&Q, &V}, [&](long i, double* p) {
           coriolis_matrix(model, *w.data, *w.cd, Q.row(i), V.row(i), w.cd->C);
-          RowMap(out, n, n) = w.cd->C;
+          RowMap(p, n, n) = w.cd->C;
         });
       },
-      py::arg("model"), py::arg("q"), py::arg("v"),
+      py::arg("model"), py::arg("q"), py::arg("v"), py::kw_only(), py::arg("out") = py::none(),
       R"doc(Coriolis matrix C(q, v) (nv, nv) from the Christoffel symbols of M:
 C_ij = sum_k Gamma_ijk v_k, Gamma_ijk = 1/2 (dM_ij/dq_k + dM_ik/dq_j - dM_jk/dq_i).
 
 C v + g = nonlinear_effects and dM/dt - 2C is skew-symmetric. Joint friction (joint_friction=True)
 is not part of C (it is its own term: nonlinear_effects = C v + g + friction then); the armature
 adds nothing. O(n d) recursion (d: tree depth). q (nq,), v (nv,) [rad/s | m/s], or (N, nq), (N, nv):
-returns (nv, nv) or (N, nv, nv) [N m s].)doc");
+returns (nv, nv) or (N, nv, nv) [N m s].
+out: optional preallocated float64 C-contiguous writeable array of the result's shape, written in
+place and returned.)doc");
 
   // Both tables come from one pass (coriolis_coefficients); each binding returns one of them.
   const auto coefficients = [](bool centrifugal) {
-    return [centrifugal](const Model& model, const py::handle& q) {
+    return [centrifugal](const Model& model, const py::handle& q, const py::handle& out) {
       const Input Q = to_input(q, "q", model.nq, true);
       check_configuration(model, Q);
       Buffers w(model);
       const long n = model.nv, np = n * (n - 1) / 2;
       Eigen::MatrixXd B(n, np), Cc(n, n);
-      return evaluate(Q.batch, {n, centrifugal ? n : np}, [&](long i, double* out) {
+      return evaluate(Q.batch, {n, centrifugal ? n : np}, out, {&Q}, [&](long i, double* p) {
         coriolis_coefficients(model, *w.data, *w.cd, Q.row(i), B, Cc);
-        if (centrifugal) RowMap(out, n, n) = Cc;
-        else RowMap(out, n, np) = B;
+        if (centrifugal) RowMap(p, n, n) = Cc;
+        else RowMap(p, n, np) = B;
       });
     };
   };
-  m.def("coriolis_coefficients", coefficients(false), py::arg("model"), py::arg("q"),
+  m.def("coriolis_coefficients", coefficients(false), py::arg("model"), py::arg("q"), py::kw_only(),
+        py::arg("out") = py::none(),
         R"doc(Coriolis coefficients B(q) (nv, nv(nv-1)/2) of the configuration-space equation
 M(q) a + B(q)[v v] + Cc(q)[v^2] + g(q) = tau (Craig 3rd ed. sec. 6.8), on the velocity products
 [v0 v1, v0 v2, ..., v0 v(n-1), v1 v2, ..., v(n-2) v(n-1)] (row-major upper triangle, j < k).
-B[v v] + centrifugal_coefficients(q)[v^2] = coriolis_matrix(q, v) v for every v. (N, nq) -> (N, nv, nv(nv-1)/2).)doc");
-  m.def("centrifugal_coefficients", coefficients(true), py::arg("model"), py::arg("q"),
+B[v v] + centrifugal_coefficients(q)[v^2] = coriolis_matrix(q, v) v for every v. (N, nq) -> (N, nv, nv(nv-1)/2).
+out: optional preallocated float64 C-contiguous writeable array of the result's shape, written in
+place and returned.)doc");
+  m.def("centrifugal_coefficients", coefficients(true), py::arg("model"), py::arg("q"), py::kw_only(),
+        py::arg("out") = py::none(),
         R"doc(Centrifugal coefficients Cc(q) (nv, nv) of M a + B[v v] + Cc[v^2] + g = tau, on
 [v0^2, v1^2, ..., v(n-1)^2]: Cc[:, j] = C(q, e_j) e_j (Christoffel symbols Gamma_ijj).
-(N, nq) -> (N, nv, nv).)doc");
+(N, nq) -> (N, nv, nv).
+out: optional preallocated float64 C-contiguous writeable array of the result's shape, written in
+place and returned.)doc");
 
   m.def(
       "joint_friction_torque",
-      [](const Model& model, const py::handle& v) {
+      [](const Model& model, const py::handle& v, const py::handle& out) {
         const Input V = to_input(v, "v", model.nv, true);
-        return evaluate(V.batch, {model.nv}, [&](long i, double* out) {
+        return evaluate(V.batch, {model.nv}, out, {&V}, [&](long i, double* p) {
           const auto vi = V.row(i);
-          for (int k = 0; k < model.nv; ++k) out[k] = friction_torque(model, k, vi[k]);
+          for (int k = 0; k < model.nv; ++k) p[k] = friction_torque(model, k, vi[k]);
         });
       },
-      py::arg("model"), py::arg("v"),
+      py::arg("model"), py::arg("v"), py::kw_only(), py::arg("out") = py::none(),
       "Joint friction b v + c sign(v) (c tanh(v / eps) when coulomb_smoothing = eps > 0) [N m | N], (nv,) or (N, nv); "
-      "zeros unless the model has joint_friction on.");
+      "zeros unless the model has joint_friction on. out: optional preallocated array of that shape (float64, "
+      "C-contiguous, writeable), written in place and returned.");
 
   py::class_<OperationalSpace>(m, "OperationalSpace", R"doc(
 Operational-space dynamics of one frame: F = Mx xdd + Vx + Gx, tau = J^T F (m task rows).

@@ -13,16 +13,23 @@ static std::array<Eigen::Map<Eigen::MatrixXd>, K> maps(const std::array<double*,
   return {Eigen::Map<Eigen::MatrixXd>(p[J] + offset, nv, nv)...};
 }
 
-// K outputs of shape (nv, nv), or (N, nv, nv) for a batch evaluated with the GIL released;
+// K outputs of shape (nv, nv), or (N, nv, nv) for a batch evaluated with the GIL released, written
+// into the K arrays of the tuple `out` when it is not None (each checked by output());
 // f(i, outputs) fills item i of each, as column-major Eigen maps of the C-ordered buffers (then
 // transposed in place: no temporary, no second pass over memory).
 template <size_t K, class F>
-static py::tuple evaluate_matrices(long N, long nv, F&& f) {
-  std::vector<py::ssize_t> shape{nv, nv};
-  if (N >= 0) shape.insert(shape.begin(), N);
-  std::array<py::array_t<double>, K> out;
+static py::tuple evaluate_matrices(long N, long nv, const py::handle& out, std::initializer_list<const Input*> inputs,
+                                   F&& f) {
+  const auto shape = batch_shape(N, {nv, nv});
+  if (!out.is_none() && !(py::isinstance<py::tuple>(out) && py::len(out) == K))
+    throw InvalidArgument("out must be a tuple of " + std::to_string(K) + " arrays, one per result, or None");
+  std::vector<py::array_t<double>> arrays;
   std::array<double*, K> p;
-  for (size_t j = 0; j < K; ++j) out[j] = py::array_t<double>(shape), p[j] = out[j].mutable_data();
+  for (size_t j = 0; j < K; ++j) {
+    const py::handle given = out.is_none() ? out : py::handle(PyTuple_GET_ITEM(out.ptr(), j));
+    arrays.push_back(output(given, shape, "out[" + std::to_string(j) + "]", inputs, arrays));
+    p[j] = arrays[j].mutable_data();
+  }
   using Map = Eigen::Map<Eigen::MatrixXd>;
   const auto item = [&](long i) {
     std::array<Map, K> m = maps(p, i * nv * nv, nv, std::make_index_sequence<K>());
@@ -35,26 +42,29 @@ static py::tuple evaluate_matrices(long N, long nv, F&& f) {
     py::gil_scoped_release release;
     for (long i = 0; i < N; ++i) item(i);
   }
+  if (!out.is_none()) return py::reinterpret_borrow<py::tuple>(out);
   py::tuple result(K);
-  for (size_t j = 0; j < K; ++j) result[j] = out[j];
+  for (size_t j = 0; j < K; ++j) result[j] = arrays[j];
   return result;
 }
 
 void expose_derivatives(py::module_& m) {
   m.def(
       "rnea_derivatives",
-      [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& a, const py::object& fext) {
+      [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& a, const py::object& fext,
+         const py::handle& out) {
         const Input Q = to_input(q, "q", model.nq, true), V = to_input(v, "v", model.nv, true),
                     A = to_input(a, "a", model.nv, true);
         check_configuration(model, Q);
         const long N = batch_size({&Q, &V, &A});
         Workspace data(model);
         const Force* fx = external_forces(model, *data, fext);
-        return evaluate_matrices<2>(N, model.nv, [&](long i, auto& out) {
-          rnea_derivatives(model, *data, Q.row(i), V.row(i), A.row(i), out[0], out[1], fx);
+        return evaluate_matrices<2>(N, model.nv, out, {&Q, &V, &A}, [&](long i, auto& d) {
+          rnea_derivatives(model, *data, Q.row(i), V.row(i), A.row(i), d[0], d[1], fx);
         });
       },
-      py::arg("model"), py::arg("q"), py::arg("v"), py::arg("a"), py::arg("fext") = py::none(),
+      py::arg("model"), py::arg("q"), py::arg("v"), py::arg("a"), py::arg("fext") = py::none(), py::kw_only(),
+      py::arg("out") = py::none(),
       R"doc(Analytical derivatives of inverse dynamics tau = rnea(q, v, a, fext): (dtau_dq, dtau_dv).
 
 q (nq,), v (nv,), a (nv,) give two (nv, nv) matrices; (N, nq), (N, nv), (N, nv) give (N, nv, nv)
@@ -64,28 +74,34 @@ Pinocchio's convention). dtau_dv [N m s/rad | N s/m] includes friction: viscous 
 c (1 - tanh^2(v/eps)) / eps for a smoothed Coulomb law (the step c sign(v) counts 0). The third
 derivative, dtau/da, is the mass matrix crba(model, q) (armature included).
 fext: optional {link name: wrench (6,) [fx, fy, fz, tx, ty, tz]} as for rnea, held fixed in the
-links' frames. O(n d) recursive algorithm (Carpentier & Mansard, RSS 2018), d the tree's depth.)doc");
+links' frames. O(n d) recursive algorithm (Carpentier & Mansard, RSS 2018), d the tree's depth.
+out: optional tuple of two preallocated float64 C-contiguous writeable arrays of the results' shape,
+(nv, nv) or (N, nv, nv), distinct, written in place; the tuple is returned.)doc");
 
   m.def(
       "aba_derivatives",
-      [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& tau, const py::object& fext) {
+      [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& tau, const py::object& fext,
+         const py::handle& out) {
         const Input Q = to_input(q, "q", model.nq, true), V = to_input(v, "v", model.nv, true),
                     T = to_input(tau, "tau", model.nv, true);
         check_configuration(model, Q);
         const long N = batch_size({&Q, &V, &T});
         Workspace data(model);
         const Force* fx = external_forces(model, *data, fext);
-        return evaluate_matrices<3>(N, model.nv, [&](long i, auto& out) {
-          aba_derivatives(model, *data, Q.row(i), V.row(i), T.row(i), out[0], out[1], out[2], fx);
+        return evaluate_matrices<3>(N, model.nv, out, {&Q, &V, &T}, [&](long i, auto& d) {
+          aba_derivatives(model, *data, Q.row(i), V.row(i), T.row(i), d[0], d[1], d[2], fx);
         });
       },
-      py::arg("model"), py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("fext") = py::none(),
+      py::arg("model"), py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("fext") = py::none(), py::kw_only(),
+      py::arg("out") = py::none(),
       R"doc(Analytical derivatives of forward dynamics a = aba(q, v, tau, fext): (da_dq, da_dv, da_dtau).
 
 q (nq,), v (nv,), tau (nv,) give three (nv, nv) matrices; (N, .) batches give (N, nv, nv) ones.
 da_dtau = M(q)^-1 and da_dx = -M^-1 dtau_dx at (q, v, aba(q, v, tau)), dtau_dx from
 rnea_derivatives (same tangent-space convention for q, friction and fext). M is factored with the
-tree's sparsity (L^T D L, Featherstone 2008, sec. 6.5). Raises ValueError when M(q) is singular.)doc");
+tree's sparsity (L^T D L, Featherstone 2008, sec. 6.5). Raises ValueError when M(q) is singular.
+out: optional tuple of three preallocated float64 C-contiguous writeable arrays of the results'
+shape, (nv, nv) or (N, nv, nv), distinct, written in place; the tuple is returned.)doc");
 }
 
 }  // namespace pyoptc::bind
