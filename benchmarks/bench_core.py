@@ -6,12 +6,15 @@
 2. Batched pyoptc calls (N states, GIL released) per state vs Pinocchio's C++ per-call time,
    from the pin_bench program of ../shared/bench (built with build_pin_bench.sh), on the model
    saved with saveToText (floating base: pin.JointModelFreeFlyer()).
+3. The same batched calls writing into one preallocated output reused across calls (out=), as
+   pin_bench reuses its Data: no fresh pages per call.
 Batches are 200 states a call: crba's output (N, nv, nv) is 20 kB a state on Talos, and a larger N
 makes numpy hand out fresh pages (N = 1000: ~4x the per-state time of N = 20), which measures the
 page faults, not the algorithm.
 On a shared machine each figure is the best of `rounds` alternating measurements (pyoptc, then
 pin_bench, then again), so both sides see the same moments of the machine's load.
 Targets: single calls <= 1.0; batched per state <= 0.8 x Pinocchio C++.
+Columns: batch = batched, new output array; out= reused = batched, out= reused.
 """
 from __future__ import annotations
 
@@ -89,7 +92,14 @@ def main() -> None:
             "aba": lambda: pyoptc.aba(model, q[:200], v[:200], a[:200]),
             "crba": lambda: pyoptc.crba(model, q[:200]),
         }
-        best = {key: np.inf for key in [(s, algo) for s in ("ours", "pin", "batch", "cpp") for algo in ALGOS]}
+        buf = {"rnea": np.empty((200, model.nv)), "aba": np.empty((200, model.nv)),
+               "crba": np.empty((200, model.nv, model.nv))}
+        reused = {
+            "rnea": lambda: pyoptc.rnea(model, q[:200], v[:200], a[:200], out=buf["rnea"]),
+            "aba": lambda: pyoptc.aba(model, q[:200], v[:200], a[:200], out=buf["aba"]),
+            "crba": lambda: pyoptc.crba(model, q[:200], out=buf["crba"]),
+        }
+        best = {key: np.inf for key in [(s, algo) for s in ("ours", "pin", "batch", "reused", "cpp") for algo in ALGOS]}
         with tempfile.TemporaryDirectory() as tmp:
             txt = os.path.join(tmp, f"{name}.txt")
             pm.saveToText(txt)
@@ -99,15 +109,17 @@ def main() -> None:
                     best["ours", algo] = min(best["ours", algo], best_time(ours, number=300))
                     best["pin", algo] = min(best["pin", algo], best_time(theirs, number=300))
                     best["batch", algo] = min(best["batch", algo], best_time(batched[algo], number=1) / 200)
+                    best["reused", algo] = min(best["reused", algo], best_time(reused[algo], number=1) / 200)
                 if have_cpp:  # 300 calls a round: short rounds (as ours), the likelier to run undisturbed
                     for algo, us in pin_cpp_us(args.pin_bench, txt, 300).items():
                         best["cpp", algo] = min(best["cpp", algo], us * 1e-6)
-        rows += [(name, model.nv, algo, *(best[s, algo] for s in ("ours", "pin", "batch", "cpp"))) for algo in ALGOS]
+        rows += [(name, model.nv, algo, *(best[s, algo] for s in ("ours", "pin", "batch", "reused", "cpp"))) for algo in ALGOS]
     print(f"{'robot':7s} {'nv':>3s} {'algo':5s} {'pyoptc us':>10s} {'pin us':>8s} {'ratio':>6s} | "
-          f"{'batch us/state':>14s} {'pin C++ us':>10s} {'ratio':>6s}")
-    for name, nv, algo, t_ours, t_pin, t_batch, t_cpp in rows:
+          f"{'batch us/state':>14s} {'pin C++ us':>10s} {'ratio':>6s} | {'out= reused us':>14s} {'ratio':>6s}")
+    for name, nv, algo, t_ours, t_pin, t_batch, t_reused, t_cpp in rows:
         print(f"{name:7s} {nv:3d} {algo:5s} {t_ours * 1e6:10.2f} {t_pin * 1e6:8.2f} {t_ours / t_pin:6.2f} | "
-              f"{t_batch * 1e6:14.3f} {t_cpp * 1e6:10.3f} {t_batch / t_cpp:6.2f}")
+              f"{t_batch * 1e6:14.3f} {t_cpp * 1e6:10.3f} {t_batch / t_cpp:6.2f} | "
+              f"{t_reused * 1e6:14.3f} {t_reused / t_cpp:6.2f}")
 
 
 if __name__ == "__main__":

@@ -7,7 +7,8 @@ Per robot and algorithm: a single Python call vs pin.computeRNEADerivatives /
 pin.computeABADerivatives (Python call, same states); the batched pyoptc call (100 states, GIL
 released) per state vs Pinocchio's C++ per call (benchmarks/pin_derivatives_bench.cpp). (100, not
 1000: 1000 states of Talos fill 35 MB of fresh output pages per call, which times the memory
-system, 1.5x slower per state, not the algorithm.)
+system, 1.5x slower per state, not the algorithm.) The last column: the same batch written into one
+preallocated tuple of outputs reused across calls (out=), as Pinocchio's C++ reuses its Data.
 Target: ratios <= 1.0.
 """
 from __future__ import annotations
@@ -49,7 +50,7 @@ def main() -> None:
     args = ap.parse_args()
     rng = np.random.default_rng(0)
     print(f"{'robot':6s} {'nv':>3s} {'algorithm':16s} | {'pyoptc us':>9s} {'pin py us':>9s} {'ratio':>5s} | "
-          f"{'batch us/st':>11s} {'pin C++ us':>10s} {'ratio':>5s}")
+          f"{'batch us/st':>11s} {'pin C++ us':>10s} {'ratio':>5s} | {'out= reused':>11s} {'ratio':>5s}")
     for name in ROBOTS:
         pair = robot_pair(name)
         model, pm, pd = pair.model, pair.pin, pair.data
@@ -69,13 +70,17 @@ def main() -> None:
             state["i"] = (state["i"] + 1) % n
             return state["i"]
 
+        bufs = [tuple(np.empty((BATCH, model.nv, model.nv)) for _ in range(m)) for m in (2, 3)]
         for k, (ours_f, pin_f) in enumerate([(pyoptc.rnea_derivatives, pin.computeRNEADerivatives),
                                              (pyoptc.aba_derivatives, pin.computeABADerivatives)]):
             t_ours = best_time(lambda: ours_f(model, Q[nxt()], V[state["i"]], A[state["i"]]))
             t_pin = best_time(lambda: pin_f(pm, pd, Qp[nxt()], Vp[state["i"]], Ap[state["i"]]))
             t_batch = best_time(lambda: ours_f(model, Q[:BATCH], V[:BATCH], A[:BATCH]), number=50) / BATCH
+            t_reused = best_time(lambda: ours_f(model, Q[:BATCH], V[:BATCH], A[:BATCH], out=bufs[k]),
+                                 number=50) / BATCH
             print(f"{name:6s} {model.nv:3d} {ours_f.__name__:16s} | {t_ours * 1e6:9.2f} {t_pin * 1e6:9.2f} "
-                  f"{t_ours / t_pin:5.2f} | {t_batch * 1e6:11.3f} {cpp[k] * 1e6:10.3f} {t_batch / cpp[k]:5.2f}")
+                  f"{t_ours / t_pin:5.2f} | {t_batch * 1e6:11.3f} {cpp[k] * 1e6:10.3f} {t_batch / cpp[k]:5.2f} | "
+                  f"{t_reused * 1e6:11.3f} {t_reused / cpp[k]:5.2f}")
 
 
 if __name__ == "__main__":
