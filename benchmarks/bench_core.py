@@ -8,9 +8,10 @@
    saved with saveToText (floating base: pin.JointModelFreeFlyer()).
 3. The same batched calls writing into one preallocated output reused across calls (out=), as
    pin_bench reuses its Data: no fresh pages per call.
-Batches are 200 states a call: crba's output (N, nv, nv) is 20 kB a state on Talos, and a larger N
-makes numpy hand out fresh pages (N = 1000: ~4x the per-state time of N = 20), which measures the
-page faults, not the algorithm.
+Batches are 200 states a call: crba's output (N, nv, nv) is 20 kB a state on Talos, so the batch's
+output outgrows the caches as N grows (per state: 3.6 us at N = 20, 4.3 at 200, 6.0 at 1000), and
+equally so with out= reused (3.6, 4.3, 6.4): the cost is writing the output to memory, not
+allocating it, while pin_bench rewrites one cache-resident M.
 On a shared machine each figure is the best of `rounds` alternating measurements (pyoptc, then
 pin_bench, then again), so both sides see the same moments of the machine's load.
 Targets: single calls <= 1.0; batched per state <= 0.8 x Pinocchio C++.
