@@ -7,19 +7,12 @@
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/serialization.hpp>
 
-#include <chrono>
+#include "pin_timing.hpp"
+
 #include <iostream>
 #include <vector>
 
 using namespace pinocchio;
-
-template <class F>
-double timeit(F f, int n) {
-  const auto t0 = std::chrono::steady_clock::now();
-  for (int i = 0; i < n; i++) f(i);
-  const auto t1 = std::chrono::steady_clock::now();
-  return std::chrono::duration<double, std::micro>(t1 - t0).count() / n;
-}
 
 int main(int argc, char** argv) {
   Model model;

@@ -144,6 +144,14 @@ class Pair:
     def link_names(self) -> list[str]:
         return [f.name for f in self.pin.frames if f.type == pin.BODY]
 
+    def fext_to_pin(self, wrenches: dict) -> list:
+        """pyoptc fext {link: [f; tau] in the link frame at its origin} -> Pinocchio per-joint forces."""
+        fext = [pin.Force.Zero() for _ in range(self.pin.njoints)]
+        for link, w in wrenches.items():
+            frame = self.pin.frames[self.frame_id(link)]
+            fext[frame.parentJoint] += frame.placement.act(pin.Force(np.asarray(w)))
+        return fext
+
     # ---- random states (seeded rng given by the caller)
     def random_q(self, rng):
         return pyoptc.random_configuration(self.model, rng)

@@ -24,15 +24,6 @@ def states(model, rng, n=3):
             for _ in range(n)]
 
 
-def pin_fext(pair, wrenches):
-    """pyoptc fext {link: [f; tau] in the link frame} -> Pinocchio per-joint forces (joint frames)."""
-    fext = [pin.Force.Zero() for _ in range(pair.pin.njoints)]
-    for link, w in wrenches.items():
-        frame = pair.pin.frames[pair.frame_id(link)]
-        fext[frame.parentJoint] += frame.placement.act(pin.Force(np.asarray(w)))
-    return fext
-
-
 def pin_matrix(pair, X):
     return pair.v_from_pin(np.asarray(X), axes=(0, 1))
 
@@ -68,7 +59,7 @@ def test_derivatives_external_forces_vs_pinocchio(name, rng):
     links = pair.link_names()
     for q, v, a in states(pair.model, rng, 2):
         wrenches = {str(k): rng.normal(size=6) for k in rng.choice(links, size=3, replace=False)}
-        fext = pin_fext(pair, wrenches)
+        fext = pair.fext_to_pin(wrenches)
         qp, vp, ap = pair.q_to_pin(q), pair.v_to_pin(v), pair.v_to_pin(a)
         dq, dv, _ = pin.computeRNEADerivatives(pair.pin, pair.data, qp, vp, ap, fext)
         got_q, got_v = pyoptc.rnea_derivatives(pair.model, q, v, a, fext=wrenches)

@@ -20,15 +20,6 @@ def states(pair, rng, n=N_STATES):
     return [pair.random_state(rng) for _ in range(n)]
 
 
-def pin_fext(pair, wrenches):
-    """pyoptc fext {link: [f; tau] in the link frame at its origin} -> Pinocchio per-joint forces."""
-    fext = [pin.Force.Zero() for _ in range(pair.pin.njoints)]
-    for link, w in wrenches.items():
-        frame = pair.pin.frames[pair.frame_id(link)]
-        fext[frame.parentJoint] += frame.placement.act(pin.Force(np.asarray(w)))
-    return fext
-
-
 def random_wrenches(pair, rng, n=3):
     links = rng.choice(pair.link_names(), size=n, replace=False)
     return {str(link): rng.normal(size=6) for link in links}
@@ -175,7 +166,7 @@ def test_nonlinear_effects(pair, rng):
 def test_rnea_external_forces(pair, rng):
     for q, v, a in states(pair, rng):
         wrenches = random_wrenches(pair, rng)
-        fext = pin_fext(pair, wrenches)
+        fext = pair.fext_to_pin(wrenches)
         expected = pin.rnea(pair.pin, pair.data, pair.q_to_pin(q), pair.v_to_pin(v), pair.v_to_pin(a), fext)
         got = pyoptc.rnea(pair.model, q, v, a, fext=wrenches)
         assert_close(got, pair.v_from_pin(expected), RTOL, f"{pair.name} rnea fext on {list(wrenches)}")
@@ -184,7 +175,7 @@ def test_rnea_external_forces(pair, rng):
 def test_aba_external_forces(pair, rng):
     for q, v, tau in states(pair, rng):
         wrenches = random_wrenches(pair, rng)
-        fext = pin_fext(pair, wrenches)
+        fext = pair.fext_to_pin(wrenches)
         expected = pin.aba(pair.pin, pair.data, pair.q_to_pin(q), pair.v_to_pin(v), pair.v_to_pin(tau), fext)
         got = pyoptc.aba(pair.model, q, v, tau, fext=wrenches)
         assert_close(got, pair.v_from_pin(expected), RTOL, f"{pair.name} aba fext on {list(wrenches)}")
