@@ -5,6 +5,7 @@
 #include <pybind11/stl.h>
 
 #include "arrays.hpp"
+#include "state_arguments.hpp"
 #include "pyoptc/aba.hpp"
 #include "pyoptc/crba.hpp"
 #include "pyoptc/energy.hpp"
@@ -45,14 +46,9 @@ void expose_algorithms(py::module_& m) {
       "rnea",
       [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& a, const py::object& fext,
          const py::handle& out) {
-        const Input Q = to_input(q, "q", model.nq, true), V = to_input(v, "v", model.nv, true),
-                    A = to_input(a, "a", model.nv, true);
-        check_configuration(model, Q);
-        const long N = batch_size({&Q, &V, &A});
-        Workspace data(model);
-        const Force* fx = external_forces(model, *data, fext);
-        return evaluate(N, {model.nv}, out, {&Q, &V, &A}, [&](long i, double* p) {
-          rnea(model, *data, Q.row(i), V.row(i), A.row(i), VecMap(p, model.nv), fx);
+        StateArguments in(model, q, v, a, "a", fext);
+        return evaluate(in.batch, {model.nv}, out, {&in.q, &in.v, &in.x}, [&](long i, double* p) {
+          rnea(model, *in.data, in.q.row(i), in.v.row(i), in.x.row(i), VecMap(p, model.nv), in.fext);
         });
       },
       py::arg("model"), py::arg("q"), py::arg("v"), py::arg("a"), py::arg("fext") = py::none(), py::kw_only(),
@@ -68,14 +64,9 @@ out: optional preallocated float64 C-contiguous writeable array of the result's 
       "aba",
       [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& tau, const py::object& fext,
          const py::handle& out) {
-        const Input Q = to_input(q, "q", model.nq, true), V = to_input(v, "v", model.nv, true),
-                    T = to_input(tau, "tau", model.nv, true);
-        check_configuration(model, Q);
-        const long N = batch_size({&Q, &V, &T});
-        Workspace data(model);
-        const Force* fx = external_forces(model, *data, fext);
-        return evaluate(N, {model.nv}, out, {&Q, &V, &T}, [&](long i, double* p) {
-          aba(model, *data, Q.row(i), V.row(i), T.row(i), VecMap(p, model.nv), fx);
+        StateArguments in(model, q, v, tau, "tau", fext);
+        return evaluate(in.batch, {model.nv}, out, {&in.q, &in.v, &in.x}, [&](long i, double* p) {
+          aba(model, *in.data, in.q.row(i), in.v.row(i), in.x.row(i), VecMap(p, model.nv), in.fext);
         });
       },
       py::arg("model"), py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("fext") = py::none(), py::kw_only(),

@@ -3,6 +3,7 @@
 #include <utility>
 
 #include "arrays.hpp"
+#include "state_arguments.hpp"
 #include "pyoptc/derivatives.hpp"
 
 namespace pyoptc::bind {
@@ -53,14 +54,9 @@ void expose_derivatives(py::module_& m) {
       "rnea_derivatives",
       [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& a, const py::object& fext,
          const py::handle& out) {
-        const Input Q = to_input(q, "q", model.nq, true), V = to_input(v, "v", model.nv, true),
-                    A = to_input(a, "a", model.nv, true);
-        check_configuration(model, Q);
-        const long N = batch_size({&Q, &V, &A});
-        Workspace data(model);
-        const Force* fx = external_forces(model, *data, fext);
-        return evaluate_matrices<2>(N, model.nv, out, {&Q, &V, &A}, [&](long i, auto& d) {
-          rnea_derivatives(model, *data, Q.row(i), V.row(i), A.row(i), d[0], d[1], fx);
+        StateArguments in(model, q, v, a, "a", fext);
+        return evaluate_matrices<2>(in.batch, model.nv, out, {&in.q, &in.v, &in.x}, [&](long i, auto& d) {
+          rnea_derivatives(model, *in.data, in.q.row(i), in.v.row(i), in.x.row(i), d[0], d[1], in.fext);
         });
       },
       py::arg("model"), py::arg("q"), py::arg("v"), py::arg("a"), py::arg("fext") = py::none(), py::kw_only(),
@@ -82,14 +78,9 @@ out: optional tuple of two preallocated float64 C-contiguous writeable arrays of
       "aba_derivatives",
       [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& tau, const py::object& fext,
          const py::handle& out) {
-        const Input Q = to_input(q, "q", model.nq, true), V = to_input(v, "v", model.nv, true),
-                    T = to_input(tau, "tau", model.nv, true);
-        check_configuration(model, Q);
-        const long N = batch_size({&Q, &V, &T});
-        Workspace data(model);
-        const Force* fx = external_forces(model, *data, fext);
-        return evaluate_matrices<3>(N, model.nv, out, {&Q, &V, &T}, [&](long i, auto& d) {
-          aba_derivatives(model, *data, Q.row(i), V.row(i), T.row(i), d[0], d[1], d[2], fx);
+        StateArguments in(model, q, v, tau, "tau", fext);
+        return evaluate_matrices<3>(in.batch, model.nv, out, {&in.q, &in.v, &in.x}, [&](long i, auto& d) {
+          aba_derivatives(model, *in.data, in.q.row(i), in.v.row(i), in.x.row(i), d[0], d[1], d[2], in.fext);
         });
       },
       py::arg("model"), py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("fext") = py::none(), py::kw_only(),
