@@ -9,6 +9,17 @@
 
 namespace pyoptc {
 
+// IC_i, the composite inertia of body i's subtree (bodies i .. last, depth-first) in i's frame, from
+// the placements Xup of pass 1; data.IC of the subtree is its scratch.
+static Inertia subtree_inertia(const Model& model, Data& data, int i) {
+  const int end_v = model.idx_v[i] + model.subtree_nv[i];
+  int last = i;
+  while (last + 1 < model.n_bodies() && model.idx_v[last + 1] < end_v) ++last;
+  for (int b = i; b <= last; ++b) data.IC[b] = model.I[b];
+  for (int b = last; b > i; --b) data.IC[model.parent[b]] += transform_to_parent(data.Xup[b], data.IC[b]);
+  return data.IC[i];
+}
+
 void aba(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, const ConstVec& tau,
          OutVec a, const Force* fext) {
   assert(fits(model, data, {{q.size(), model.nq}, {v.size(), model.nv}, {tau.size(), model.nv}, {a.size(), model.nv}}));
@@ -29,8 +40,8 @@ void aba(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, c
     data.c[i] += joint_velocity_product(wp, vJ);
     data.w[i] = wp + vJ.w;
     const Inertia& I = model.I[i];
-    data.IC[i] = I;
     data.IA[i] = ArticulatedInertia(I);
+    data.slide[i] = 0.0;
     data.pA[i] = I.bias(data.w[i]);  // pA = (w x Io w, w x (w x h)) - fext
     if (fext) data.pA[i] -= fext[i];
   }
@@ -39,7 +50,6 @@ void aba(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, c
     const int k0 = model.idx_v[i], nj = model.nv_joint[i];
     // U = IA S,  D = S^T U + armature,  u = tau - friction(v) - S^T pA
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> D(nj, nj);
-    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> rigid(nj);  // S_k^T IC S_k + armature_k
     for (int k = 0; k < nj; ++k) {
       const Motion& Sk = model.S[k0 + k];
       const auto [e, sign] = unit_column(Sk);  // U = IA S: +-column e of IA when S is +-that unit vector
@@ -48,7 +58,6 @@ void aba(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, c
       data.u[k0 + k] = tau[k0 + k] - friction_torque(model, k0 + k, v[k0 + k]) - dot(Sk, data.pA[i]);
       for (int l = 0; l < nj; ++l) D(l, k) = dot(model.S[k0 + l], data.U[k0 + k]);
       D(k, k) += model.armature[k0 + k];
-      rigid[k] = dot(Sk, data.IC[i] * Sk) + model.armature[k0 + k];
     }
     // D = L diag(d) L^T, unpivoted (as symbolic/algebra.py:SPDInverse); Dinv = L^-T diag(1/d) L^-1
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> L(nj, nj);
@@ -57,7 +66,11 @@ void aba(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, c
     for (int j = 0; j < nj; ++j) {
       d[j] = D(j, j);
       for (int k = 0; k < j; ++k) d[j] -= L(j, k) * L(j, k) * d[k];
-      if (!(d[j] > singular_pivot_ratio * rigid[j]))
+      // (the exact test against S^T IC S needs IC only below the model's bound of it)
+      const Motion& Sj = model.S[k0 + j];
+      const double armature = model.armature[k0 + j];
+      if (!(d[j] > singular_pivot_ratio * (model.subtree_extent[i].bound(Sj, data.slide[i]) + armature)) &&
+          !(d[j] > singular_pivot_ratio * (dot(Sj, subtree_inertia(model, data, i) * Sj) + armature)))
         throw InvalidArgument("singular mass matrix at joint '" + model.joint_name[i] +
                               "': the inertia it moves vanishes in some direction (a massless subtree, or a "
                               "massless body whose child joint spins about the same axis)");
@@ -77,6 +90,7 @@ void aba(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, c
     }
     const int p = model.parent[i];
     if (p < 0) continue;
+    data.slide[p] += data.slide[i] + (model.joint_type[i] == JointType::prismatic ? std::abs(q[model.idx_q[i]]) : 0.0);
     // Ia = IA - U D^-1 U^T,  pa = pA + Ia c + U D^-1 u
     ArticulatedInertia Ia = data.IA[i];
     Force pa = data.pA[i];
@@ -87,7 +101,6 @@ void aba(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, c
       }
     pa += Ia * data.c[i];
     data.IA[p] += transform_to_parent(data.Xup[i], Ia);
-    data.IC[p] += transform_to_parent(data.Xup[i], data.IC[i]);
     data.pA[p] += data.Xup[i].apply_transpose(pa);
   }
   // Pass 3, outward: accelerations.

@@ -1,5 +1,6 @@
 #include "pyoptc/model.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "pyoptc/errors.hpp"
@@ -10,6 +11,24 @@ int Model::frame_id(const std::string& name) const {
   const auto it = frame_index.find(name);
   if (it == frame_index.end()) throw InvalidArgument("unknown frame '" + name + "' (not a link of this model)");
   return it->second;
+}
+
+void set_subtree_extents(Model& model) {
+  const int nb = model.n_bodies();
+  model.subtree_extent.assign(nb, SubtreeExtent());
+  for (int i = nb - 1; i >= 0; --i) {  // children before parents (parent[i] < i)
+    SubtreeExtent& e = model.subtree_extent[i];
+    const Inertia& I = model.I[i];
+    e.mass += I.m;
+    e.trace += I.Io.trace();
+    if (I.m > 0.0) e.radius = std::max(e.radius, I.h.norm() / I.m);
+    const int p = model.parent[i];
+    if (p < 0) continue;
+    SubtreeExtent& ep = model.subtree_extent[p];
+    ep.mass += e.mass;
+    ep.trace += e.trace;
+    ep.radius = std::max(ep.radius, model.Xtree[i].r.norm() + e.radius);
+  }
 }
 
 double Model::total_mass() const {

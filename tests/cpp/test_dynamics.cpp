@@ -90,3 +90,31 @@ TEST_CASE("Craig's two-link planar arm, eq. 6.58 (Introduction to Robotics, 3rd 
     CHECK(relative_error(tau, expected) < 1e-12);
   }
 }
+
+TEST_CASE("SubtreeExtent::bound is above S_k^T IC S_k = M_kk - armature_k (crba) at every q, prismatic slides included") {
+  for (const bool floating : {false, true}) {
+    CAPTURE(floating);
+    const auto model = model_from_urdf(test::tree_urdf, floating, Vec3(0, 0, -9.81));
+    Data data(*model);
+    test::Rng rng;
+    const int nb = model->n_bodies();
+    for (int s = 0; s < 200; ++s) {
+      Eigen::VectorXd q = rng.configuration(*model);
+      q += (s % 2 ? 10.0 : 0.0) * Eigen::VectorXd::Ones(model->nq);  // far outside the limits, too
+      if (floating) q.segment<4>(3).normalize();
+      Eigen::MatrixXd M(model->nv, model->nv);
+      crba(*model, data, q, M);
+      for (int i = 0; i < nb; ++i) {
+        double slide = 0.0;  // sum of |q| of the prismatic joints strictly below i
+        for (int b = i + 1; b < nb; ++b)
+          if (model->idx_v[b] < model->idx_v[i] + model->subtree_nv[i] && model->joint_type[b] == JointType::prismatic)
+            slide += std::abs(q[model->idx_q[b]]);
+        for (int k = model->idx_v[i]; k < model->idx_v[i] + model->nv_joint[i]; ++k) {
+          CAPTURE(k);
+          CHECK(M(k, k) - model->armature[k] <= model->subtree_extent[i].bound(model->S[k], slide));
+          CHECK(M(k, k) - model->armature[k] > 0.0);
+        }
+      }
+    }
+  }
+}

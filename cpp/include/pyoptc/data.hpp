@@ -26,6 +26,7 @@ struct Data {
   Eigen::VectorXd u;            // per dof: tau - S^T pA
   Eigen::Matrix<double, 6, Eigen::Dynamic> F;  // crba: columns IC S as forces [n; f], per dof
   std::vector<Force> fext;      // per body external force, body frame
+  std::vector<double> slide;    // aba: per body, sum of |q| of the prismatic joints below it [m]
   Eigen::VectorXd zero;         // nv zeros (v = 0 or a = 0 arguments)
 
   explicit Data(const Model& model) { resize(model); }
@@ -36,6 +37,7 @@ struct Data {
     const auto nv = static_cast<size_t>(model.nv);
     Xup.resize(nb); X0.resize(nb); v.resize(nb); w.resize(nb); a.resize(nb); c.resize(nb);
     f.resize(nb); pA.resize(nb); IC.resize(nb); IA.resize(nb); Dinv.resize(nb); fext.resize(nb);
+    slide.resize(nb);
     U.resize(nv);
     if (u.size() != model.nv) u.resize(model.nv), F.resize(6, model.nv), zero.setZero(model.nv);
   }
@@ -44,7 +46,7 @@ struct Data {
   bool fits(const Model& model) const {
     const auto nb = static_cast<size_t>(model.n_bodies());
     for (size_t n : {Xup.size(), X0.size(), v.size(), w.size(), a.size(), c.size(), f.size(), pA.size(),
-                     IC.size(), IA.size(), Dinv.size(), fext.size()})
+                     IC.size(), IA.size(), Dinv.size(), fext.size(), slide.size()})
       if (n != nb) return false;
     return U.size() == static_cast<size_t>(model.nv) && u.size() == model.nv && F.cols() == model.nv &&
            zero.size() == model.nv;

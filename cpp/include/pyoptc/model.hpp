@@ -23,6 +23,22 @@ struct Frame {
   double link_mass = 0.;  // mass of this URDF link alone [kg]
 };
 
+// Bounds, over every q, of body i's subtree about i's origin (set_subtree_extents): mass [kg],
+// sum of tr(Io_b) [kg m^2], and a radius [m] that every centre of mass of the subtree stays within
+// once `slide`, the sum of |q_j| of the subtree's prismatic joints, is added to it.
+struct SubtreeExtent {
+  double mass = 0.0, trace = 0.0, radius = 0.0;
+  // An upper bound of S^T IC S, IC the subtree's composite inertia about i's origin, for a
+  // unit-length S (pure rotation or translation, as every column of Model::S). A body b of the
+  // subtree at distance rho_b <= radius + slide from i's origin has a moment of inertia about any
+  // axis through it of at most tr(Io_b) + m_b rho_b^2 (parallel axes; Ic_b <= tr(Ic_b) <= tr(Io_b)),
+  // and S^T IC S <= 2 (|S.w|^2 W + |S.v|^2 m) for IC positive semi-definite (Cauchy-Schwarz).
+  double bound(const Motion& S, double slide) const {
+    const double r = radius + slide;
+    return 2.0 * (S.w.squaredNorm() * (trace + mass * r * r) + S.v.squaredNorm() * mass);
+  }
+};
+
 // Bodies are numbered in depth-first order, so parent[i] < i. Fixed joints are merged:
 // a body is a movable joint's child link plus every link fixed to it.
 struct Model {
@@ -40,6 +56,7 @@ struct Model {
   std::vector<Inertia> I;           // body inertia (fixed children merged), body frame
   std::vector<int> idx_q, idx_v, nv_joint;
   std::vector<int> subtree_nv;      // dofs of body i and its descendants: v[idx_v[i] .. + subtree_nv[i])
+  std::vector<SubtreeExtent> subtree_extent;  // derived from I, Xtree and the tree (set_subtree_extents)
 
   // per velocity coordinate k (nv of them): column of the motion subspace S, body frame
   std::vector<Motion> S;
@@ -73,6 +90,11 @@ struct Model {
   int frame_id(const std::string& name) const;
   double total_mass() const;
 };
+
+// Fills model.subtree_extent from the inertias, tree placements and joint types: the radius grows
+// by |Xtree.r| per joint (a revolute or free joint's translation is fixed; a prismatic one's adds
+// |q|, counted in the slide).
+void set_subtree_extents(Model& model);
 
 // Masses [kg], lengths [m], inertias [kg m^2], gravity and joint parameters beyond 1e50 describe
 // no robot; refusing them keeps every product of the recursions (m |r|^2 |v|^2 summed over the
