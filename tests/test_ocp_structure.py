@@ -144,7 +144,7 @@ def test_old_dynamics_keyword_still_works_with_a_deprecation_warning():
 
 
 def test_failed_solve_saves_and_loads(tmp_path):
-    """A failed solve (NaN everywhere after a CasADi error, written as null) reads back as NaN."""
+    """A failed solve (NaN everywhere after a CasADi error, written as "nan") reads back as NaN."""
     prob = Problem(slider(effort=0.01), N=5, T=1.0).start([0.0]).goal([4.0]).minimize_effort()
     sol = prob.solve(ipopt_options={"max_iter": 3})
     assert not sol.success
@@ -162,6 +162,35 @@ def test_saved_solution_verifies_with_its_model(tmp_path):
     loaded = Solution.from_json(tmp_path / "sol.json", model=sol.model)
     assert loaded.verify().rnea_defect < 1e-8
     assert np.array_equal(loaded.full_q(), sol.full_q())
+
+
+def test_a_saved_solution_verifies_as_the_solve_did(tmp_path):
+    """Bounds (with inf entries), start, a frame goal, waypoints, contacts, passive joints and warnings
+    survive to_json / from_json: verify() on the loaded plan checks what it checked at solve time (before,
+    a loaded plan had no bounds, goal or contacts, so it reported no contact or limit checks at all)."""
+    from small_problems import hopper
+
+    model = hopper()
+    q0 = np.concatenate([[0.0, 0.0, 0.3], [0, 0, 0, 1], [0.0]])
+    prob = Problem(model, N=8, T=1.0).start(q0).goal(frame="body", position=q0[:3])
+    prob.contact("foot", phases=[(0.0, 0.3), (0.6, 1.0)], friction=0.8)
+    prob.waypoint(0.125, frame="body", position=q0[:3])
+    prob.minimize_effort(1.0).minimize_contact_forces(1e-3)
+    sol = prob.solve()
+    assert sol.success, sol.message
+    sol.warnings.append("a note")
+    sol.to_json(tmp_path / "sol.json")
+    loaded = Solution.from_json(tmp_path / "sol.json", model=sol.model)
+    assert loaded.contacts == sol.contacts and loaded.passive_joints == sol.passive_joints
+    assert loaded.warnings == sol.warnings and loaded.goal.target.frame == "body"
+    assert np.isinf(loaded.bounds.q_max).any()
+    for name in ("q_min", "q_max", "v_max", "tau_max"):
+        assert np.array_equal(getattr(loaded.bounds, name), getattr(sol.bounds, name))
+    before, after = sol.verify(), loaded.verify()
+    assert after.contact == before.contact and set(after.contact) == {"foot"}
+    assert after.bound_violation == before.bound_violation and after.boundary_error == before.boundary_error
+    assert {"goal_position", "waypoint_0_position"} <= set(after.boundary_error)
+    assert after.between == before.between and after.rnea_defect == before.rnea_defect
 
 
 def test_build_time_is_spent_once():

@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from .._core import Model
-from .spec import COST_TERMS
+from .spec import COST_TERMS, Bounds, Contact, FrameTarget, Goal, Waypoint
 
 FORMAT = "pyoptc.ocp.Problem"
 VERSION = 1
@@ -42,6 +42,7 @@ SOLVER_OPTIONS = ("ipopt", "hessian", "expand", "use_map", "compile", "cache_dir
 _KEYS = ("format", "version", "robot", "locked_joints", "N", "method", "form", "T", "start", "goal", "waypoints",
          "bounds", "costs", "solver_options", "contacts", "base_reference")
 _CONTACT_KEYS = ("frame", "phases", "kind", "friction", "normal", "height")
+_BOUNDS = ("q_min", "q_max", "v_max", "tau_max")
 _ROBOT_SOURCE_KEYS = ("urdf", "floating_base", "gravity", "joint_friction", "coulomb_smoothing", "damping",
                       "friction", "armature")
 
@@ -94,26 +95,34 @@ def to_dict(prob) -> dict:
         raise ValueError(f"the problem has a custom {custom[0]} (a CasADi function, not data), so it cannot be "
                          f"written as a description{' (also: ' + ', '.join(custom[1:]) + ')' if custom[1:] else ''}; "
                          "pickle the Problem instead (casadi.Function pickles), or build that term after from_dict")
-    goal = prob.goal_spec
-    b = prob.bounds
     return {
         "format": FORMAT, "version": VERSION,
         "robot": {"model": prob.model.to_state()},
         "locked_joints": dict(prob.locked_joints),
         "N": prob.collocation.N, "method": prob.collocation.method, "form": prob.collocation.form,
         "T": [prob.t_min, prob.t_max] if prob.free_time else prob.t_max,
-        "start": None if prob.q0 is None else {"q": _list(prob.q0), "v": _list(prob.v0)},
+        **targets_to_data(prob.bounds, None if prob.q0 is None else (prob.q0, prob.v0), prob.goal_spec,
+                          prob.waypoints, prob.contacts),
+        "costs": dict(prob.cost_weights),
+        "solver_options": check_solver_options(prob.solver_options),
+        "base_reference": _list(prob.base_reference),
+    }
+
+
+def targets_to_data(bounds, start, goal, waypoints, contacts) -> dict:
+    """The entries "start", "goal", "waypoints", "bounds" and "contacts" of a description, from the
+    pyoptc.ocp.spec values (Bounds, (q0, v0), Goal, [Waypoint], [Contact]; None where there is none).
+    A Solution writes them too (pyoptc.ocp.solution), and reads them back with :func:`targets_from_data`."""
+    return {
+        "start": None if start is None else {"q": _list(start[0]), "v": _list(start[1])},
         "goal": None if goal is None else {
             "q": _list(goal.q), **_target(goal.target),
             "final_velocity": "free" if goal.v is None else _list(goal.v)},
-        "waypoints": [{"fraction": wp.fraction, "q": _list(wp.q), **_target(wp.target)} for wp in prob.waypoints],
-        "bounds": {"q_min": _list(b.q_min), "q_max": _list(b.q_max), "v_max": _list(b.v_max),
-                   "tau_max": _list(b.tau_max)},
-        "costs": dict(prob.cost_weights),
-        "solver_options": check_solver_options(prob.solver_options),
+        "waypoints": [{"fraction": wp.fraction, "q": _list(wp.q), **_target(wp.target)} for wp in waypoints],
+        "bounds": None if bounds is None else {"q_min": _list(bounds.q_min), "q_max": _list(bounds.q_max),
+                                                "v_max": _list(bounds.v_max), "tau_max": _list(bounds.tau_max)},
         "contacts": [{"frame": c.frame, "phases": [list(p) for p in c.phases], "kind": c.kind, "friction": c.friction,
-                      "normal": _list(c.normal), "height": c.height} for c in prob.contacts],
-        "base_reference": _list(prob.base_reference),
+                      "normal": _list(c.normal), "height": c.height} for c in contacts],
     }
 
 
@@ -148,6 +157,33 @@ def _array(x, what):
 def _target_args(d: dict, what: str) -> dict:
     return {"frame": d.get("frame"), "position": _array(d.get("position"), f"{what} position"),
             "orientation": _array(d.get("orientation"), f"{what} orientation")}
+
+
+def _frame_target(d: dict, what: str) -> FrameTarget | None:
+    args = _target_args(d, what)
+    if args["frame"] is None:
+        return None
+    return FrameTarget(args["frame"], args["position"], args["orientation"])
+
+
+def targets_from_data(d: dict) -> dict:
+    """The spec values written by :func:`targets_to_data`, as keyword arguments of a Solution: bounds,
+    start, goal, waypoints, contacts (entries that are absent read as none). The data is trusted (a
+    file this package wrote): a Problem's description goes through the Problem's checks instead
+    (:func:`from_dict`)."""
+    b, start, goal = d.get("bounds"), d.get("start"), d.get("goal")
+    out = {"bounds": None if b is None else Bounds(*(_array(b[k], f"bounds {k}") for k in _BOUNDS)),
+           "start": None if start is None else (_array(start["q"], "start q"), _array(start["v"], "start v"))}
+    if goal is not None:
+        v = goal.get("final_velocity")
+        out["goal"] = Goal(_array(goal.get("q"), "goal q"), _frame_target(goal, "goal"),
+                           None if v == "free" else _array(v, "goal final_velocity"))
+    out["waypoints"] = [Waypoint(float(wp["fraction"]), _array(wp.get("q"), f"waypoint {i} q"),
+                                 _frame_target(wp, f"waypoint {i}")) for i, wp in enumerate(d.get("waypoints") or [])]
+    out["contacts"] = [Contact(c["frame"], tuple(tuple(float(t) for t in p) for p in c["phases"]), c["kind"],
+                               float(c["friction"]), tuple(float(x) for x in c["normal"]), float(c["height"]))
+                       for c in d.get("contacts") or []]
+    return out
 
 
 def _keys(d, allowed, what):

@@ -23,6 +23,7 @@ from ..simulation import SimulationResult, simulate
 from . import base as fb
 from . import collocation as col
 from .reduction import full_configuration
+from .serialization import dumps, targets_from_data, targets_to_data
 from .spec import Collocation
 
 #: IPOPT return status -> what it means for the user.
@@ -184,7 +185,8 @@ class Solution:
     What verify(), plot() and full_q() need is kept as it was at solve time: ``model`` (the model
     solved on: the reduced one when joints are locked), ``full_model`` and ``locked_joints``
     ({name: position}), ``bounds``, ``start`` (q0, v0), ``goal``, ``waypoints`` and ``path_constraints``.
-    A solution read from JSON has none of them unless given (``model=``). ``passive_joints``: the
+    A solution read from JSON (:meth:`from_json`) has them all but the models (give ``model=``) and the
+    path constraints. ``passive_joints``: the
     joints without a motor, whose tau is 0 in the plan (their rows of tau are not decisions).
 
     ``warnings``: what makes the plan doubtful although IPOPT converged (found by
@@ -755,29 +757,25 @@ class Solution:
                 "solve_time": self.solve_time, "build_time": self.build_time, "cost": self.cost,
                 "cost_terms": self.cost_terms, "cost_weights": self.cost_weights, "T": self.T,
                 "joint_names": self.joint_names, "locked_joints": self.locked_joints, "timing": self.timing,
-                "floating_base": self.floating_base,
+                "floating_base": self.floating_base, "passive_joints": self.passive_joints, "warnings": self.warnings,
+                **targets_to_data(self.bounds, self.start, self.goal, self.waypoints, self.contacts),
                 "contact_forces": {k: v.tolist() for k, v in self.contact_forces.items()},
                 "contact_forces_mid": None if self.contact_forces_mid is None else
                 {k: v.tolist() for k, v in self.contact_forces_mid.items()},
                 **{k: None if v is None else v.tolist() for k, v in arrays.items()}}
 
     def to_json(self, path: str | Path) -> None:
-        """Write :meth:`to_dict` as JSON (NaN and inf written as null)."""
-        def clean(x):
-            if isinstance(x, float) and not np.isfinite(x):
-                return None
-            if isinstance(x, list):
-                return [clean(y) for y in x]
-            if isinstance(x, dict):
-                return {k: clean(v) for k, v in x.items()}
-            return x
-
-        Path(path).write_text(json.dumps(clean(self.to_dict()), indent=1))
+        """Write :meth:`to_dict` as JSON (NaN and inf, which JSON lacks, as the strings "nan", "inf", "-inf",
+        as pyoptc.ocp.serialization writes a Problem)."""
+        Path(path).write_text(dumps(self.to_dict(), "json"))
 
     @classmethod
     def from_json(cls, path: str | Path, model=None) -> "Solution":
-        """A Solution read from :meth:`to_json` (for sampling, plotting, and as a warm start; with
-        ``model``, the model it was solved on, also for verify() and track()). null reads as NaN."""
+        """A Solution read from :meth:`to_json`: the trajectory, the results, and the bounds, start, goal,
+        waypoints and contacts it was solved with, so that with ``model`` (the model it was solved on)
+        verify() and track() check what they check on the solve's own Solution — all but the path
+        constraints, which are CasADi functions, not data. Without ``model``: sampling, plotting, and as a
+        warm start. null (files of earlier versions) reads as NaN."""
         d = json.loads(Path(path).read_text())
         nan = float("nan")
         scalar = lambda x: nan if x is None else float(x)  # noqa: E731
@@ -793,7 +791,8 @@ class Solution:
                    cost_terms={k: scalar(v) for k, v in d["cost_terms"].items()},
                    cost_weights={k: scalar(v) for k, v in d.get("cost_weights", {}).items()},
                    joint_names=d["joint_names"], model=model, locked_joints=d.get("locked_joints"),
-                   floating_base=d.get("floating_base", False),
+                   floating_base=d.get("floating_base", False), passive_joints=d.get("passive_joints", ()),
+                   warnings=d.get("warnings", ()), **targets_from_data(d),
                    contact_forces={k: array(v) for k, v in (d.get("contact_forces") or {}).items()},
                    contact_forces_mid=None if d.get("contact_forces_mid") is None else
                    {k: array(v) for k, v in d["contact_forces_mid"].items()}, **arrays)
