@@ -26,11 +26,11 @@
 namespace pyoptc {
 
 void coriolis_matrix(const Model& model, Data& data, CoriolisData& cd, const ConstVec& q, const ConstVec& v,
-                     Eigen::Ref<Eigen::MatrixXd> C) {
+                     OutMat C) {
   assert(fits(model, data, {{q.size(), model.nq}, {v.size(), model.nv}, {C.rows(), model.nv}, {C.cols(), model.nv},
                             {Eigen::Index(cd.v.size()), model.n_bodies()}}));
   const int nb = model.n_bodies();
-  C.setZero();  // dofs on different branches do not couple
+  set_zero(C);  // dofs on different branches do not couple
   for (int i = 0; i < nb; ++i) {
     const int p = model.parent[i];
     data.Xup[i] = joint_placement(model, i, q);
@@ -83,13 +83,13 @@ void coriolis_matrix(const Model& model, Data& data, CoriolisData& cd, const Con
 }
 
 void coriolis_coefficients(const Model& model, Data& data, CoriolisData& cd, const ConstVec& q,
-                           Eigen::Ref<Eigen::MatrixXd> B, Eigen::Ref<Eigen::MatrixXd> Cc) {
+                           OutMat B, OutMat Cc) {
   assert(fits(model, data, {{q.size(), model.nq}, {B.rows(), model.nv}, {B.cols(), model.nv * (model.nv - 1) / 2},
                             {Cc.rows(), model.nv}, {Cc.cols(), model.nv}}));
   // C(q, v) v = sum_jk Gamma_ijk v_j v_k with Gamma_ijk = C(q, e_k)_ij symmetric in j, k:
   //   Cc[:, j] = C(q, e_j) e_j,   B[:, (j, k)] = C(q, e_j) e_k + C(q, e_k) e_j   (j < k).
   const int n = model.nv;
-  B.setZero();
+  set_zero(B);
   cd.e.setZero(n);
   for (int m = 0; m < n; ++m) {
     cd.e[m] = 1.0;

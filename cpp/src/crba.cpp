@@ -11,10 +11,10 @@
 
 namespace pyoptc {
 
-void crba(const Model& model, Data& data, const ConstVec& q, Eigen::Ref<Eigen::MatrixXd> M) {
+void crba(const Model& model, Data& data, const ConstVec& q, OutMat M) {
   assert(fits(model, data, {{q.size(), model.nq}, {M.rows(), model.nv}, {M.cols(), model.nv}}));
   const int nb = model.n_bodies();
-  M.setZero();  // entries of bodies on different branches stay zero
+  set_zero(M);  // entries of bodies on different branches stay zero
   for (int i = 0; i < nb; ++i) {
     if (model.parent[i] >= 0) data.Xup[i] = joint_placement(model, i, q);
     data.IC[i] = model.I[i];

@@ -202,8 +202,8 @@ namespace {
 // The pairs (j, k) of the file comment: dq(j, k) = dtau_j/dq_k, dv(j, k) = dtau_j/dv_k (zero
 // across branches).
 void derivative_pairs(const Model& model, const DerivativeData& d, OutMat dq, OutMat dv) {
-  dq.setZero();
-  dv.setZero();
+  set_zero(dq);
+  set_zero(dv);
   for (int i = 0; i < model.n_bodies(); ++i) {
     const int j0 = model.idx_v[i], nj = model.nv_joint[i];
     for (int j = j0; j < j0 + nj; ++j) {
@@ -258,7 +258,8 @@ void solve_ltdl(const Model& model, const std::vector<int>& parent, const Eigen:
 // nonzero only on the dofs of k's subtree, a contiguous range [k, end_k) in depth-first order.
 void inverse_ltdl(const Model& model, const DerivativeData& d, const Eigen::MatrixXd& LD, OutMat Minv) {
   const int n = model.nv;
-  Minv.setIdentity();
+  set_zero(Minv);
+  Minv.diagonal().setOnes();
   const auto end = [&](int k) { const int b = d.dof_body[k]; return model.idx_v[b] + model.subtree_nv[b]; };
   for (int k = n - 1; k >= 0; --k) {
     const int m = end(k) - k;

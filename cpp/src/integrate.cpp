@@ -1,6 +1,7 @@
 #include "pyoptc/integrate.hpp"
 
 #include <cassert>
+#include <cmath>
 
 namespace pyoptc {
 
@@ -31,6 +32,25 @@ void normalize_configuration(const Model& model, OutVec q) {
 namespace pyoptc {
 namespace {
 
+// exp(w): the unit quaternion of the rotation vector w [rad] (the angle |w| about w / |w|).
+Eigen::Quaterniond rotation_exp(const Vec3& w) {
+  const double angle = w.norm();
+  // sin(angle / 2) / angle, by its Taylor series near 0 (truncation below 1e-20 relative there)
+  const double s = angle < 1e-4 ? 0.5 - angle * angle / 48.0 : std::sin(0.5 * angle) / angle;
+  Eigen::Quaterniond Q;
+  Q.w() = std::cos(0.5 * angle);
+  Q.vec() = s * w;
+  return Q;
+}
+
+// log(Q): the rotation vector of a unit quaternion Q, the shorter way (angle in [0, pi]).
+Vec3 rotation_log(Eigen::Quaterniond Q) {
+  if (Q.w() < 0.0) Q.coeffs() = -Q.coeffs();  // (Q and -Q are one rotation)
+  const double s = Q.vec().norm();
+  // angle = 2 atan2(s, w), and angle / s = 2 / w (1 - s^2 / (3 w^2) + ...) as s -> 0
+  return (s < 1e-8 ? 2.0 / Q.w() : 2.0 * std::atan2(s, Q.w()) / s) * Q.vec();
+}
+
 // Columns of d(Q (x) (w, 0)) / dw = [s I + [u]x; -u^T] (rows x y z w) for Q = (u, s).
 Eigen::Matrix<double, 4, 3> left_product_of_vector(const Eigen::Quaterniond& Q) {
   Eigen::Matrix<double, 4, 3> L;
@@ -54,9 +74,37 @@ Eigen::Matrix<double, 3, 4> angular_tangent(const Eigen::Quaterniond& Q) {
 
 }  // namespace
 
+void integrate_configuration(const Model& model, const ConstVec& q, const ConstVec& d, OutVec out) {
+  assert(q.size() == model.nq && d.size() == model.nv && out.size() == model.nq);
+  for (int i = 0; i < model.n_bodies(); ++i) {
+    const int iq = model.idx_q[i], iv = model.idx_v[i];
+    if (model.joint_type[i] != JointType::free_flyer) {
+      out[iq] = q[iq] + d[iv];
+      continue;
+    }
+    const Eigen::Quaterniond Q = unit_quaternion(q, iq + 3);
+    out.segment<3>(iq) = q.segment<3>(iq) + Q.toRotationMatrix() * d.segment<3>(iv);
+    out.segment<4>(iq + 3) = (Q * rotation_exp(d.segment<3>(iv + 3))).coeffs();  // (x y z w, as q)
+  }
+}
+
+void difference_configuration(const Model& model, const ConstVec& q0, const ConstVec& q1, OutVec d) {
+  assert(q0.size() == model.nq && q1.size() == model.nq && d.size() == model.nv);
+  for (int i = 0; i < model.n_bodies(); ++i) {
+    const int iq = model.idx_q[i], iv = model.idx_v[i];
+    if (model.joint_type[i] != JointType::free_flyer) {
+      d[iv] = q1[iq] - q0[iq];
+      continue;
+    }
+    const Eigen::Quaterniond Q0 = unit_quaternion(q0, iq + 3);
+    d.segment<3>(iv) = Q0.toRotationMatrix().transpose() * (q1.segment<3>(iq) - q0.segment<3>(iq));
+    d.segment<3>(iv + 3) = rotation_log(Q0.conjugate() * unit_quaternion(q1, iq + 3));
+  }
+}
+
 void tangent_to_configuration(const Model& model, const ConstVec& q, OutMat E) {
   assert(q.size() == model.nq && E.rows() == model.nq && E.cols() == model.nv);
-  E.setZero();
+  set_zero(E);
   for (int i = 0; i < model.n_bodies(); ++i) {
     const int iq = model.idx_q[i], iv = model.idx_v[i];
     if (model.joint_type[i] != JointType::free_flyer) {
@@ -71,7 +119,7 @@ void tangent_to_configuration(const Model& model, const ConstVec& q, OutMat E) {
 
 void configuration_to_tangent(const Model& model, const ConstVec& q, OutMat T) {
   assert(q.size() == model.nq && T.rows() == model.nv && T.cols() == model.nq);
-  T.setZero();
+  set_zero(T);
   for (int i = 0; i < model.n_bodies(); ++i) {
     const int iq = model.idx_q[i], iv = model.idx_v[i];
     if (model.joint_type[i] != JointType::free_flyer) {
@@ -87,8 +135,8 @@ void configuration_rate_derivatives(const Model& model, const ConstVec& q, const
                                     OutMat dqdot_dv) {
   assert(q.size() == model.nq && v.size() == model.nv && dqdot_dq.rows() == model.nq &&
          dqdot_dq.cols() == model.nq && dqdot_dv.rows() == model.nq && dqdot_dv.cols() == model.nv);
-  dqdot_dq.setZero();
-  dqdot_dv.setZero();
+  set_zero(dqdot_dq);
+  set_zero(dqdot_dv);
   for (int i = 0; i < model.n_bodies(); ++i) {
     const int iq = model.idx_q[i], iv = model.idx_v[i];
     if (model.joint_type[i] != JointType::free_flyer) {

@@ -6,6 +6,7 @@
 
 #include "pyoptc/data.hpp"
 #include "pyoptc/joint.hpp"
+#include "pyoptc/outputs.hpp"
 
 namespace pyoptc {
 
@@ -34,13 +35,13 @@ struct CoriolisData {
 // C(q, v) (nv x nv): C v + g = nonlinear_effects (friction excluded: it is its own term), and
 // dM/dt - 2 C skew-symmetric. Leaves data.X0 (world -> body) and cd.adot = dJ/dt v filled.
 void coriolis_matrix(const Model& model, Data& data, CoriolisData& cd, const ConstVec& q, const ConstVec& v,
-                     Eigen::Ref<Eigen::MatrixXd> C);
+                     OutMat C);
 
 // Coriolis coefficients B(q) (nv x nv(nv-1)/2) on the velocity products
 // [v0 v1, v0 v2, ..., v0 v(n-1), v1 v2, ...] (row-major upper triangle) and centrifugal
 // coefficients Cc(q) (nv x nv) on [v0^2, ..., v(n-1)^2]:  B [vv] + Cc [v^2] = C(q, v) v.
 void coriolis_coefficients(const Model& model, Data& data, CoriolisData& cd, const ConstVec& q,
-                           Eigen::Ref<Eigen::MatrixXd> B, Eigen::Ref<Eigen::MatrixXd> Cc);
+                           OutMat B, OutMat Cc);
 
 // Column of B multiplying v_j v_k (j < k).
 inline int velocity_pair_index(int n, int j, int k) { return j * (2 * n - j - 1) / 2 + (k - j - 1); }

@@ -1,10 +1,11 @@
 #pragma once
 #include "pyoptc/data.hpp"
 #include "pyoptc/joint.hpp"
+#include "pyoptc/outputs.hpp"
 
 namespace pyoptc {
 
 // Composite-rigid-body algorithm: the joint-space mass matrix M(q), full and symmetric.
-void crba(const Model& model, Data& data, const ConstVec& q, Eigen::Ref<Eigen::MatrixXd> M);
+void crba(const Model& model, Data& data, const ConstVec& q, OutMat M);
 
 }  // namespace pyoptc

@@ -10,10 +10,10 @@
 // smooth law b v + c tanh(v / eps) it is b + c (1 - tanh^2(v / eps)) / eps. Armature enters M.
 #include "pyoptc/data.hpp"
 #include "pyoptc/joint.hpp"
+#include "pyoptc/outputs.hpp"
 
 namespace pyoptc {
 
-using OutMat = Eigen::Ref<Eigen::MatrixXd>;
 
 // Partial derivatives of tau = rnea(q, v, a, fext) (rnea.hpp): dtau_dq, dtau_dv (nv, nv). The
 // third one, dtau/da, is the mass matrix M(q) (crba.hpp), armature included. fext: per-body

@@ -4,6 +4,7 @@
 // with any Runge-Kutta method keeps that method's order; quaternions are renormalized after
 // each step.
 #include "pyoptc/joint.hpp"
+#include "pyoptc/outputs.hpp"
 
 namespace pyoptc {
 
@@ -21,7 +22,15 @@ void normalize_configuration(const Model& model, OutVec q);
 // to first order). Matrices are column-major Eigen matrices of the stated sizes.
 namespace pyoptc {
 
-using OutMat = Eigen::Ref<Eigen::MatrixXd>;  // (as in derivatives.hpp)
+// q (+) d (nq): the configuration reached from q along the tangent vector d (nv): a 1-dof joint
+// q_k + d_k; a free flyer p + R d_lin, Q (x) exp(d_ang), exp(w) = (sin(|w|/2) w/|w|, cos(|w|/2)) the
+// unit quaternion of the rotation vector w (d in the base frame).
+void integrate_configuration(const Model& model, const ConstVec& q, const ConstVec& d, OutVec out);
+
+// The tangent vector d (nv) with q0 (+) d = q1, the inverse of integrate_configuration: a 1-dof joint
+// q1_k - q0_k; a free flyer d_lin = R0^T (p1 - p0), d_ang = log(conj(Q0) (x) Q1), the rotation vector
+// of the shorter way (|d_ang| <= pi).
+void difference_configuration(const Model& model, const ConstVec& q0, const ConstVec& q1, OutVec d);
 
 // E = d(q (+) d)/dd at d = 0 (nq, nv), at a unit-quaternion q ("dIntegrate" with respect to d).
 void tangent_to_configuration(const Model& model, const ConstVec& q, OutMat E);
