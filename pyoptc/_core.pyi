@@ -8,7 +8,7 @@ import os
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['JointController', 'Model', 'ModelBuilder', 'OperationalSpace', 'SINGULAR_PIVOT_RATIO', 'TorqueSource', 'URDFError', 'aba', 'aba_derivatives', 'center_of_mass', 'centrifugal_coefficients', 'coriolis_coefficients', 'coriolis_matrix', 'crba', 'frame_jacobian', 'frame_pose', 'gravity', 'joint_friction_torque', 'kinetic_energy', 'nonlinear_effects', 'operational_space', 'potential_energy', 'rnea', 'rnea_derivatives']
+__all__: list[str] = ['JointController', 'Model', 'ModelBuilder', 'OperationalSpace', 'SINGULAR_PIVOT_RATIO', 'TorqueSource', 'URDFError', 'aba', 'aba_derivatives', 'center_of_mass', 'centrifugal_coefficients', 'coriolis_coefficients', 'coriolis_matrix', 'crba', 'difference', 'frame_jacobian', 'frame_pose', 'gravity', 'integrate', 'joint_friction_torque', 'kinetic_energy', 'nonlinear_effects', 'operational_space', 'potential_energy', 'rnea', 'rnea_derivatives']
 class URDFError(ValueError):
     pass
 class Model:
@@ -389,6 +389,14 @@ def crba(model: Model, q: numpy.typing.ArrayLike, *, out: numpy.typing.NDArray[n
     out: optional preallocated float64 C-contiguous writeable array of the result's shape, written in
     place and returned (reuse one across calls to skip the allocation).
     """
+def difference(model: Model, q0: numpy.typing.ArrayLike, q1: typing.Any, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    The tangent vector d (nv,) with integrate(model, q0, d) = q1 (q0, q1 (nq,) or (N, nq) batches; returns
+    (nv,) or (N, nv)). A 1-dof joint gives q1_k - q0_k [rad | m]; a floating base d_lin = R0^T (p1 - p0)
+    and d_ang = log(conj(Q0) (x) Q1) in the base frame, the rotation of the shorter way (|d_ang| <= pi;
+    Q and -Q are the same orientation). out: optional preallocated array of the result's shape (float64,
+    C-contiguous, writeable), written in place and returned.
+    """
 def frame_jacobian(model: Model, q: numpy.typing.ArrayLike, frame: str, reference: str = 'world_aligned', *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """
     Frame Jacobian (6, nv), rows [linear; angular]: [v_frame; w] = J v.
@@ -407,6 +415,18 @@ def gravity(model: Model, q: numpy.typing.ArrayLike, *, out: numpy.typing.NDArra
     """
     Generalized gravity g(q) = rnea(q, 0, 0): (nv,) or (N, nv) [N m | N]; out: optional preallocated array of that
     shape (float64, C-contiguous, writeable), written in place and returned.
+    """
+def integrate(model: Model, q: numpy.typing.ArrayLike, d: typing.Any, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    q (+) d: the configuration reached from q (nq,) along the tangent vector d (nv,) — the perturbation
+    in which rnea_derivatives and aba_derivatives are taken. Returns (nq,), or (N, nq) for (N, .) batches.
+    
+    A 1-dof joint moves q_k + d_k [rad | m]. A floating base (position p, unit quaternion Q, rotation R)
+    moves to p + R d_lin and Q (x) exp(d_ang), d = [linear; angular] in the base frame (as v). This is
+    Pinocchio's integrate to first order in d; Pinocchio couples translation and rotation (exp on SE(3)),
+    and the two agree exactly when d_lin or d_ang is zero. The quaternion q[3:7] = [qx, qy, qz, qw]
+    may have any non-zero length; the result's has length 1. out: optional preallocated array of the
+    result's shape (float64, C-contiguous, writeable), written in place and returned.
     """
 def joint_friction_torque(model: Model, v: numpy.typing.ArrayLike, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """

@@ -1,10 +1,12 @@
-// rnea_derivatives / aba_derivatives: converted and batched as rnea / aba (expose_algorithms.cpp).
+// rnea_derivatives / aba_derivatives: converted and batched as rnea / aba (expose_algorithms.cpp);
+// integrate / difference: the tangent-space convention (q (+) d) those derivatives are taken in.
 #include <array>
 #include <utility>
 
 #include "arrays.hpp"
 #include "state_arguments.hpp"
 #include "pyoptc/derivatives.hpp"
+#include "pyoptc/integrate.hpp"
 
 namespace pyoptc::bind {
 
@@ -93,6 +95,44 @@ rnea_derivatives (same tangent-space convention for q, friction and fext). M is 
 tree's sparsity (L^T D L, Featherstone 2008, sec. 6.5). Raises ValueError when M(q) is singular.
 out: optional tuple of three preallocated float64 C-contiguous writeable arrays of the results'
 shape, (nv, nv) or (N, nv, nv), distinct, written in place; the tuple is returned.)doc");
+
+  using VecMap = Eigen::Map<Eigen::VectorXd>;
+  m.def(
+      "integrate",
+      [](const Model& model, const py::handle& q, const py::handle& d, const py::handle& out) {
+        const Input Q = to_input(q, "q", model.nq, true), D = to_input(d, "d", model.nv, true);
+        check_configuration(model, Q);
+        return evaluate(batch_size({&Q, &D}), {model.nq}, out, {&Q, &D}, [&](long i, double* p) {
+          integrate_configuration(model, Q.row(i), D.row(i), VecMap(p, model.nq));
+        });
+      },
+      py::arg("model"), py::arg("q"), py::arg("d"), py::kw_only(), py::arg("out") = py::none(),
+      R"doc(q (+) d: the configuration reached from q (nq,) along the tangent vector d (nv,) — the perturbation
+in which rnea_derivatives and aba_derivatives are taken. Returns (nq,), or (N, nq) for (N, .) batches.
+
+A 1-dof joint moves q_k + d_k [rad | m]. A floating base (position p, unit quaternion Q, rotation R)
+moves to p + R d_lin and Q (x) exp(d_ang), d = [linear; angular] in the base frame (as v). This is
+Pinocchio's integrate to first order in d; Pinocchio couples translation and rotation (exp on SE(3)),
+and the two agree exactly when d_lin or d_ang is zero. The quaternion q[3:7] = [qx, qy, qz, qw]
+may have any non-zero length; the result's has length 1. out: optional preallocated array of the
+result's shape (float64, C-contiguous, writeable), written in place and returned.)doc");
+
+  m.def(
+      "difference",
+      [](const Model& model, const py::handle& q0, const py::handle& q1, const py::handle& out) {
+        const Input Q0 = to_input(q0, "q0", model.nq, true), Q1 = to_input(q1, "q1", model.nq, true);
+        check_configuration(model, Q0);
+        check_configuration(model, Q1);
+        return evaluate(batch_size({&Q0, &Q1}), {model.nv}, out, {&Q0, &Q1}, [&](long i, double* p) {
+          difference_configuration(model, Q0.row(i), Q1.row(i), VecMap(p, model.nv));
+        });
+      },
+      py::arg("model"), py::arg("q0"), py::arg("q1"), py::kw_only(), py::arg("out") = py::none(),
+      R"doc(The tangent vector d (nv,) with integrate(model, q0, d) = q1 (q0, q1 (nq,) or (N, nq) batches; returns
+(nv,) or (N, nv)). A 1-dof joint gives q1_k - q0_k [rad | m]; a floating base d_lin = R0^T (p1 - p0)
+and d_ang = log(conj(Q0) (x) Q1) in the base frame, the rotation of the shorter way (|d_ang| <= pi;
+Q and -Q are the same orientation). out: optional preallocated array of the result's shape (float64,
+C-contiguous, writeable), written in place and returned.)doc");
 }
 
 }  // namespace pyoptc::bind
