@@ -30,7 +30,8 @@ class SimulationResult:
     free-flyer base p + R d_lin, R exp(d_ang), d in the base frame as Pinocchio's integrate):
     dxN_dx0 (2 nv, 2 nv): rows (d q_N, d v_N), columns (d q_0, d v_0);
     dxN_dtau (2 nv, R, nv): dxN_dtau[:, r, :] = d x_N / d (row r of the torque table), R its rows
-    as given (1 for None or a constant (nv,) torque). Otherwise both are None.
+    as given (1 for None or a constant (nv,) torque); from simulate_batch, with a leading axis B.
+    Otherwise both are None.
     """
 
     t: np.ndarray
@@ -140,7 +141,7 @@ def simulate_batch(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, 
                    torque: Optional[ArrayLike] = None, controller: Optional[Controller] = None,
                    method: str = "rk4", interpolation: str = "zoh", saturate: bool = False,
                    rtol: float = 1e-8, atol: float = 1e-10, energy: bool = True, threads: int = 0,
-                   record_every: int = 1) -> SimulationResult:
+                   record_every: int = 1, sensitivities: bool = False) -> SimulationResult:
     """Many rollouts in one C++ call, spread over `threads` threads (0: all cores), GIL released.
 
     q0 (B, nq) and/or v0 (B, nv) (a 1-D one is shared); torque None, (nv,), (steps, nv) shared,
@@ -150,6 +151,8 @@ def simulate_batch(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, 
     threads: at most min(threads, B) are used, fewer if the system cannot start more; a Python
     controller runs on one (it may call pyoptc itself). A failing rollout raises ValueError
     "rollout b: ..." naming the first one by index.
+    sensitivities: also dxN_dx0 (B, 2 nv, 2 nv) and dxN_dtau (B, 2 nv, R, nv), rollout b's as
+    simulate(..., sensitivities=True) gives them (open-loop torque only: no controller, not dopri5).
     """
     if method not in METHODS:
         raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
@@ -157,5 +160,6 @@ def simulate_batch(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, 
     v0 = np.zeros(model.nv) if v0 is None else v0
     out = _core._simulate_batch(model, q0, v0, float(dt), n, torque, controller, method, interpolation,
                                 bool(saturate), float(rtol), float(atol), bool(energy),
-                                _record_every(record_every), int(threads))
-    return SimulationResult(out["t"], out["q"], out["v"], out["a"], out["tau"], out["energy"], method)
+                                _record_every(record_every), int(threads), bool(sensitivities))
+    return SimulationResult(out["t"], out["q"], out["v"], out["a"], out["tau"], out["energy"], method,
+                            dxN_dx0=out.get("dxN_dx0"), dxN_dtau=out.get("dxN_dtau"))

@@ -260,3 +260,33 @@ def test_sensitivities_refused(panda):
         pyoptc.simulate(panda, q0, steps=3, method="dopri5", sensitivities=True)
     r = pyoptc.simulate(panda, q0, steps=3)
     assert r.dxN_dx0 is None and r.dxN_dtau is None
+
+
+@pytest.mark.parametrize("shared", [True, False], ids=["shared-table", "table-per-rollout"])
+def test_batched_sensitivities_are_each_rollouts_own(solo, shared, rng):
+    """simulate_batch(..., sensitivities=True) on 2 threads: rollout b's Jacobians are those of
+    simulate(..., sensitivities=True) from its own start and table (which the tests above check
+    against finite differences), bit for bit."""
+    B, steps = 5, 30
+    q0 = np.array([start(solo, rng)[0] for _ in range(B)])
+    v0 = 0.3 * rng.normal(size=(B, solo.nv))
+    tau = rng.normal(size=(steps, solo.nv)) if shared else rng.normal(size=(B, steps, solo.nv))
+    tau[..., :6] = 0.0
+    batch = pyoptc.simulate_batch(solo, q0, v0, dt=2e-3, steps=steps, torque=tau, threads=2, sensitivities=True)
+    assert batch.dxN_dx0.shape == (B, 2 * solo.nv, 2 * solo.nv)
+    assert batch.dxN_dtau.shape == (B, 2 * solo.nv, steps, solo.nv)
+    for b in range(B):
+        one = pyoptc.simulate(solo, q0[b], v0[b], dt=2e-3, steps=steps, torque=tau if shared else tau[b],
+                              sensitivities=True)
+        assert np.array_equal(batch.dxN_dx0[b], one.dxN_dx0) and np.array_equal(batch.dxN_dtau[b], one.dxN_dtau)
+        assert np.array_equal(batch.q[b], one.q)
+    assert not np.array_equal(batch.dxN_dx0[0], batch.dxN_dx0[1])  # (rollouts differ)
+    plain = pyoptc.simulate_batch(solo, q0, v0, dt=2e-3, steps=steps, torque=tau)
+    assert plain.dxN_dx0 is None and plain.dxN_dtau is None
+
+
+def test_batched_sensitivities_refuse_a_controller_naming_the_rollout(panda):
+    q0 = np.zeros((3, panda.nq))
+    with pytest.raises(ValueError, match="rollout 0: .*[Ss]ensitivities.*controller"):
+        pyoptc.simulate_batch(panda, q0, steps=3, controller=PD(panda.copy_with(joint_friction=False), q0[0]),
+                              sensitivities=True)

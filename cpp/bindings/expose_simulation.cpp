@@ -115,6 +115,20 @@ static py::dict to_dict(py::array_t<double> t, py::array q, py::array v, py::arr
   return d;
 }
 
+// Adds dxN_dx0 (B, 2 nv, 2 nv) and dxN_dtau (B, 2 nv, R, nv) to d, without the leading B axis for
+// one rollout (B < 0); each dx_dtau (2 nv, R nv) is read as (2 nv, R, nv).
+static void add_sensitivities(const Model& model, const std::vector<Sensitivities>& sens, long B, py::dict& d) {
+  const long n2 = 2 * long(model.nv), R = model.nv && !sens.empty() ? long(sens[0].dx_dtau.cols()) / model.nv : 0;
+  std::vector<py::ssize_t> dx0_shape{n2, n2}, dtau_shape{n2, R, long(model.nv)};
+  if (B >= 0) dx0_shape.insert(dx0_shape.begin(), B), dtau_shape.insert(dtau_shape.begin(), B);
+  py::array_t<double> dx0(dx0_shape), dtau(dtau_shape);
+  for (size_t b = 0; b < sens.size(); ++b) {
+    Eigen::Map<RowMatrix>(dx0.mutable_data() + b * n2 * n2, n2, n2) = sens[b].dx_dx0;
+    Eigen::Map<RowMatrix>(dtau.mutable_data() + b * n2 * R * model.nv, n2, R * model.nv) = sens[b].dx_dtau;
+  }
+  d["dxN_dx0"] = dx0, d["dxN_dtau"] = dtau;
+}
+
 // The recorded knots' times [s].
 static py::array_t<double> knot_times(const SimulationOptions& opt) {
   const long rows = recorded_knots(opt);
@@ -169,20 +183,14 @@ v_ref / a_ref / tau_ref (nv,) or (steps + 1, nv); kp, kd (nv,) or scalars [1/s^2
                              {a.mutable_data(), K1, model.nv}, {tau.mutable_data(), K1, model.nv},
                              {e.mutable_data(), K1}};
         long substeps = 0;
-        Sensitivities sens;
+        std::vector<Sensitivities> sens(sensitivities ? 1 : 0);
         {
           py::gil_scoped_release release;
-          substeps = simulate(model, Q.row(0), V.row(0), *source, opt, out, sensitivities ? &sens : nullptr);
+          substeps = simulate(model, Q.row(0), V.row(0), *source, opt, out, sensitivities ? sens.data() : nullptr);
         }
         py::dict d = to_dict(knot_times(opt), q, v, a, tau, e);
         d["substeps"] = substeps;
-        if (sensitivities) {  // dxN_dtau (2 nv, R nv) -> (2 nv, R, nv)
-          const long n2 = 2 * long(model.nv), R = model.nv ? long(sens.dx_dtau.cols()) / model.nv : 0;
-          py::array_t<double> dx0({n2, n2}), dtau({n2, R, long(model.nv)});
-          Eigen::Map<RowMatrix>(dx0.mutable_data(), n2, n2) = sens.dx_dx0;
-          Eigen::Map<RowMatrix>(dtau.mutable_data(), n2, R * model.nv) = sens.dx_dtau;
-          d["dxN_dx0"] = dx0, d["dxN_dtau"] = dtau;
-        }
+        if (sensitivities) add_sensitivities(model, sens, -1, d);
         return d;
       },
       py::arg("model"), py::arg("q0"), py::arg("v0"), py::arg("dt"), py::arg("steps"), py::arg("torque"),
@@ -193,7 +201,7 @@ v_ref / a_ref / tau_ref (nv,) or (steps + 1, nv); kp, kd (nv,) or scalars [1/s^2
       "_simulate_batch",
       [](const Model& model, const py::handle& q0, const py::handle& v0, double dt, long steps, const py::object& torque,
          const py::object& controller, const std::string& method, const std::string& interpolation, bool saturate,
-         double rtol, double atol, bool energy, long record_every, int threads) {
+         double rtol, double atol, bool energy, long record_every, int threads, bool sensitivities) {
         const Input Q = to_input(q0, "q0", model.nq, true), V = to_input(v0, "v0", model.nv, true);
         check_configuration(model, Q);
         long B = batch_size({&Q, &V});
@@ -218,15 +226,18 @@ v_ref / a_ref / tau_ref (nv,) or (steps + 1, nv); kp, kd (nv,) or scalars [1/s^2
         const Trajectories out{q.mutable_data(), v.mutable_data(), a.mutable_data(), tau.mutable_data(), e.mutable_data()};
         const Eigen::Map<const RowMatrix> q_rows(Q.array.data(), Q.batch < 0 ? 1 : Q.batch, model.nq),
             v_rows(V.array.data(), V.batch < 0 ? 1 : V.batch, model.nv);
+        std::vector<Sensitivities> sens(sensitivities ? size_t(B) : 0);
         {
           py::gil_scoped_release release;
-          simulate_batch(model, B, q_rows, v_rows, sources, opt, out, threads);
+          simulate_batch(model, B, q_rows, v_rows, sources, opt, out, threads, sensitivities ? sens.data() : nullptr);
         }
-        return to_dict(knot_times(opt), q, v, a, tau, e);
+        py::dict d = to_dict(knot_times(opt), q, v, a, tau, e);
+        if (sensitivities) add_sensitivities(model, sens, B, d);
+        return d;
       },
       py::arg("model"), py::arg("q0"), py::arg("v0"), py::arg("dt"), py::arg("steps"), py::arg("torque"),
       py::arg("controller"), py::arg("method"), py::arg("interpolation"), py::arg("saturate"), py::arg("rtol"),
-      py::arg("atol"), py::arg("energy"), py::arg("record_every"), py::arg("threads"));
+      py::arg("atol"), py::arg("energy"), py::arg("record_every"), py::arg("threads"), py::arg("sensitivities"));
 }
 
 }  // namespace pyoptc::bind

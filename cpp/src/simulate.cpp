@@ -356,7 +356,8 @@ Trajectory Trajectories::rollout(const Model& model, long K1, long b) const {
 void simulate_batch(const Model& model, long B, const Eigen::Ref<const RowMatrix>& q0,
                     const Eigen::Ref<const RowMatrix>& v0,
                     const std::vector<std::shared_ptr<const TorqueSource>>& sources,
-                    const SimulationOptions& opt, const Trajectories& out, int threads) {
+                    const SimulationOptions& opt, const Trajectories& out, int threads,
+                    Sensitivities* sensitivities) {
   const auto rows_ok = [B](const Eigen::Ref<const RowMatrix>& x) { return x.rows() == 1 || x.rows() == B; };
   if (B < 0 || !rows_ok(q0) || !rows_ok(v0) || q0.cols() != model.nq || v0.cols() != model.nv)
     throw InvalidArgument("simulate_batch: q0 must be (1 or B, nq) and v0 (1 or B, nv)");
@@ -380,7 +381,7 @@ void simulate_batch(const Model& model, long B, const Eigen::Ref<const RowMatrix
     for (long b; !failed.load(std::memory_order_relaxed) && (b = next.fetch_add(1)) < B;) try {
         const auto& source = *sources[sources.size() == 1 ? 0 : b];
         simulate(model, q0.row(q0.rows() == 1 ? 0 : b).transpose(), v0.row(v0.rows() == 1 ? 0 : b).transpose(),
-                 source, opt, out.rollout(model, recorded_knots(opt), b));
+                 source, opt, out.rollout(model, recorded_knots(opt), b), sensitivities ? sensitivities + b : nullptr);
       } catch (...) {
         std::lock_guard<std::mutex> lock(mutex);
         if (b < first_failure) first_failure = b, error = std::current_exception();

@@ -96,10 +96,12 @@ struct Trajectories {
 // Rollout b starts at row b of q0 / v0 (a table of one row is shared) and is driven by
 // sources[b] (or sources[0] for all). Runs on up to `threads` threads (0: all cores; fewer
 // when the system cannot start more; one when a source is not thread-safe). B = 0 does nothing.
+// With `sensitivities` (B of them), rollout b fills sensitivities[b], as simulate does.
 // Throws the error of the first failing rollout, prefixed with "rollout b: ".
 void simulate_batch(const Model& model, long B, const Eigen::Ref<const RowMatrix>& q0,
                     const Eigen::Ref<const RowMatrix>& v0,
                     const std::vector<std::shared_ptr<const TorqueSource>>& sources,
-                    const SimulationOptions& options, const Trajectories& out, int threads);
+                    const SimulationOptions& options, const Trajectories& out, int threads,
+                    Sensitivities* sensitivities = nullptr);
 
 }  // namespace pyoptc
