@@ -211,6 +211,10 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
                 lambda: np.stack(_core.rnea_derivatives(model, q, v, a)), at)
         compare("aba_derivatives", lambda: matrices(fns.aba_derivatives, q, v, tau, forward=True),
                 lambda: np.stack(_core.aba_derivatives(model, q, v, tau)), at)
+        d = rng.normal(size=model.nv)
+        compare("integrate", lambda: value(fns.integrate, q, d).ravel(), lambda: _core.integrate(model, q, d), at)
+        q1 = _core.integrate(model, q, d)
+        compare("difference", lambda: value(fns.difference, q, q1).ravel(), lambda: _core.difference(model, q, q1), at)
         compare("gravity", lambda: value(fns.gravity, q).ravel(), lambda: _core.gravity(model, q), at)
         compare("nonlinear_effects", lambda: value(fns.nonlinear_effects, q, v).ravel(),
                 lambda: _core.nonlinear_effects(model, q, v), at)

@@ -113,3 +113,27 @@ def test_aba_derivatives_are_central_differences_along_integrate(rel, floating):
     fd_v = np.array([pyoptc.aba(model, q, v + eps * e, tau) - pyoptc.aba(model, q, v - eps * e, tau) for e in E]).T / (2 * eps)
     assert np.abs(da_dq - fd_q).max() < 1e-5 * np.abs(da_dq).max()
     assert np.abs(da_dv - fd_v).max() < 1e-5 * np.abs(da_dv).max()
+
+
+def test_the_casadi_twin_and_its_derivatives_through_the_series_branches():
+    """fns.integrate / fns.difference equal the C++ ones, and CasADi's AD through them is finite at
+    d = 0 (where sqrt(|d|^2) has no derivative: the series branches must carry it): the Jacobian of
+    q (+) d at d = 0 is that of central differences of pyoptc.integrate, and that of
+    difference(q, q (+) d) is the identity."""
+    import casadi as cs
+
+    model = robot_pair("solo12").model
+    fns = pyoptc.symbolic.functions(model)
+    rng = np.random.default_rng(6)
+    q, d = pyoptc.random_configuration(model, rng, unit_quaternion=False), rng.normal(size=model.nv)
+    np.testing.assert_allclose(np.ravel(fns.integrate(q, d)), pyoptc.integrate(model, q, d), rtol=0, atol=1e-15)
+    q1 = pyoptc.integrate(model, q, d)
+    np.testing.assert_allclose(np.ravel(fns.difference(q, q1)), pyoptc.difference(model, q, q1), rtol=0, atol=1e-14)
+    x = cs.SX.sym("d", model.nv)
+    E = np.array(cs.Function("E", [x], [cs.jacobian(fns.integrate(q, x), x)])(np.zeros(model.nv)))
+    eps = 1e-6
+    fd = np.array([pyoptc.integrate(model, q, eps * e) - pyoptc.integrate(model, q, -eps * e)
+                   for e in np.eye(model.nv)]).T / (2 * eps)
+    assert np.all(np.isfinite(E)) and np.abs(E - fd).max() < 1e-9
+    I = np.array(cs.Function("I", [x], [cs.jacobian(fns.difference(q, fns.integrate(q, x)), x)])(np.zeros(model.nv)))
+    np.testing.assert_allclose(I, np.eye(model.nv), rtol=0, atol=1e-12)

@@ -17,7 +17,7 @@ from pyoptc.crosscheck import CrosscheckReport, perturbed_mass_model
 DYNAMICS = ["rnea", "rnea (external forces)", "aba", "aba (external forces)", "crba", "gravity",
             "nonlinear_effects", "kinetic_energy", "potential_energy", "center_of_mass", "euler_lagrange vs rnea",
             "rnea_derivatives", "aba_derivatives"]
-KINEMATICS = ["frame_pose", "frame_jacobian (world_aligned)", "frame_jacobian (local)", "frame_jacobian (world)"]
+KINEMATICS = ["integrate", "difference", "frame_pose", "frame_jacobian (world_aligned)", "frame_jacobian (local)", "frame_jacobian (world)"]
 STRUCTURE = ["coriolis_matrix", "coriolis_coefficients", "centrifugal_coefficients"] + [
     f"operational_space ({x})" for x in ("Mx", "Vx", "Gx", "J", "Jdot_v")]
 

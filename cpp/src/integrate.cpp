@@ -35,10 +35,12 @@ namespace {
 // exp(w): the unit quaternion of the rotation vector w [rad] (the angle |w| about w / |w|).
 Eigen::Quaterniond rotation_exp(const Vec3& w) {
   const double angle = w.norm();
-  // sin(angle / 2) / angle, by its Taylor series near 0 (truncation below 1e-20 relative there)
-  const double s = angle < 1e-4 ? 0.5 - angle * angle / 48.0 : std::sin(0.5 * angle) / angle;
+  // sin(angle / 2) / angle and cos(angle / 2) by their Taylor series near 0 (truncation below 1e-18
+  // relative there; the CasADi twin needs them for finite derivatives at 0)
+  const bool small = angle < 1e-4;
+  const double s = small ? 0.5 - angle * angle / 48.0 : std::sin(0.5 * angle) / angle;
   Eigen::Quaterniond Q;
-  Q.w() = std::cos(0.5 * angle);
+  Q.w() = small ? 1.0 - angle * angle / 8.0 : std::cos(0.5 * angle);
   Q.vec() = s * w;
   return Q;
 }

@@ -22,7 +22,7 @@ from .aba import aba
 from .crba import crba
 from .data import Data
 from .energy import kinetic_energy, potential_energy
-from .integrate import configuration_rate
+from .integrate import configuration_rate, difference_configuration, integrate_configuration
 from .kinematics import REFERENCES, center_of_mass, forward_kinematics, frame_jacobian, frame_pose
 from .lagrangian import euler_lagrange
 from .model import SymbolicModel
@@ -261,6 +261,22 @@ class Functions:
     def aba_derivatives(self) -> cs.Function:
         """(q, v, tau) -> (da_dq, da_dv, da_dtau), (nv, nv) each, AD of aba (da_dtau = M^-1)."""
         return self._derivatives("aba_derivatives", "tau", ("da_dq", "da_dv", "da_dtau"), aba)
+
+    # ---------------------------------------------------------------- the configuration manifold
+
+    @cached_property
+    def integrate(self) -> cs.Function:
+        """(q (nq,), d (nv,)) -> q1 = q (+) d (nq,), as pyoptc.integrate (the derivatives' tangent convention)."""
+        m = self.model
+        return self._function("integrate", [("q", self.nq), ("d", self.nv)], "q1",
+                              lambda q, d: al.column(integrate_configuration(m, q, d)))
+
+    @cached_property
+    def difference(self) -> cs.Function:
+        """(q0 (nq,), q1 (nq,)) -> d (nv,) with q0 (+) d = q1, as pyoptc.difference."""
+        m = self.model
+        return self._function("difference", [("q0", self.nq), ("q1", self.nq)], "d",
+                              lambda q0, q1: al.column(difference_configuration(m, q0, q1)))
 
     # ---------------------------------------------------------------- independent derivation
 

@@ -1,4 +1,4 @@
-"""The configuration ODE dq/dt = qdot(q, v) (twin of cpp/src/integrate.cpp).
+"""The configuration ODE dq/dt = qdot(q, v), and q (+) d with its inverse (twin of cpp/src/integrate.cpp).
 
 Joints move with v; a free-flyer base moves as dp/dt = R v_linear and dQ/dt = 1/2 Q (x) (w, 0)
 (w the body-frame angular velocity). Linear in v: qdot = T(q) v, and T(q) dq is the first-order
@@ -7,8 +7,12 @@ change of q (+) dq, the tangent-space perturbation of the derivatives (derivativ
 
 from __future__ import annotations
 
+import math
+
+import casadi as cs
+
 from . import algebra as al
-from .joint import quaternion_rotation
+from .joint import quaternion_rotation, unit_quaternion
 
 
 def configuration_rate(model, q, v):
@@ -25,3 +29,85 @@ def configuration_rate(model, q, v):
         qdot[iq + 3 : iq + 6] = [al.mul(0.5, c) for c in al.vadd(al.vscale(w, om), al.cross(u, om))]  # Q (x) w / 2
         qdot[iq + 6] = al.mul(-0.5, al.dot(u, om))
     return qdot
+
+
+def _below(x, limit, small, large):
+    """small if x < limit else large, for a number or a symbol (CasADi's if_else masks the branch
+    not taken, its NaN derivative at 0 included)."""
+    if al.is_number(x):
+        return small() if x < limit else large()
+    return cs.if_else(x < limit, small(), large())
+
+
+def _sqrt(x):
+    return math.sqrt(x) if al.is_number(x) else cs.sqrt(x)
+
+
+def _product(a, b):
+    """a (x) b of quaternions [x, y, z, w]."""
+    av, aw, bv, bw = tuple(a[:3]), a[3], tuple(b[:3]), b[3]
+    vec = al.vadd(al.vadd(al.vscale(aw, bv), al.vscale(bw, av)), al.cross(av, bv))
+    return (*vec, al.sub(al.mul(aw, bw), al.dot(av, bv)))
+
+
+def rotation_exp(w):
+    """exp(w): the unit quaternion [x, y, z, w] of the rotation vector w (3 scalars) [rad]."""
+    angle2 = al.dot(w, w)
+    # sin(angle / 2) / angle, by its Taylor series near 0 (as integrate.cpp)
+    s = _below(angle2, 1e-8, lambda: 0.5 - angle2 / 48.0, lambda: _sin(0.5 * _sqrt(angle2)) / _sqrt(angle2))
+    c = _below(angle2, 1e-8, lambda: 1.0 - angle2 / 8.0, lambda: _cos(0.5 * _sqrt(angle2)))
+    return (*al.vscale(s, tuple(w)), c)
+
+
+def rotation_log(quat):
+    """log(Q): the rotation vector of the unit quaternion Q = [x, y, z, w], the shorter way (angle <= pi)."""
+    sign = _below(quat[3], 0.0, lambda: -1.0, lambda: 1.0)  # (Q and -Q are one rotation)
+    u, w = al.vscale(sign, tuple(quat[:3])), al.mul(sign, quat[3])
+    s2 = al.dot(u, u)
+    # angle = 2 atan2(s, w), and angle / s = 2 / w (1 - s^2 / (3 w^2) + ...) as s -> 0
+    scale = _below(s2, 1e-16, lambda: 2.0 / w, lambda: 2.0 * _atan2(_sqrt(s2), w) / _sqrt(s2))
+    return al.vscale(scale, u)
+
+
+def _sin(x):
+    return math.sin(x) if al.is_number(x) else cs.sin(x)
+
+
+def _cos(x):
+    return math.cos(x) if al.is_number(x) else cs.cos(x)
+
+
+def _atan2(y, x):
+    return math.atan2(y, x) if al.is_number(y) and al.is_number(x) else cs.atan2(y, x)
+
+
+def integrate_configuration(model, q, d):
+    """q (+) d (nq scalars) of q (nq scalars) and the tangent d (nv scalars): q_k + d_k on a joint; a free
+    flyer p + R d_lin, Q (x) exp(d_ang) (d in the base frame)."""
+    out = list(q)
+    for i in range(model.n_bodies()):
+        iq, iv = model.idx_q[i], model.idx_v[i]
+        if model.joint_type[i] != "free_flyer":
+            out[iq] = al.add(q[iq], d[iv])
+            continue
+        out[iq : iq + 3] = al.vadd(tuple(q[iq : iq + 3]), al.matvec(quaternion_rotation(q[iq + 3 : iq + 7]),
+                                                                     tuple(d[iv : iv + 3])))
+        out[iq + 3 : iq + 7] = _product(unit_quaternion(q[iq + 3 : iq + 7]), rotation_exp(d[iv + 3 : iv + 6]))
+    return out
+
+
+def difference_configuration(model, q0, q1):
+    """The tangent d (nv scalars) with q0 (+) d = q1: q1_k - q0_k on a joint; a free flyer
+    d_lin = R0^T (p1 - p0), d_ang = log(conj(Q0) (x) Q1)."""
+    d = [0.0] * model.nv
+    for i in range(model.n_bodies()):
+        iq, iv = model.idx_q[i], model.idx_v[i]
+        if model.joint_type[i] != "free_flyer":
+            d[iv] = al.sub(q1[iq], q0[iq])
+            continue
+        d[iv : iv + 3] = al.tmatvec(quaternion_rotation(q0[iq + 3 : iq + 7]),
+                                    al.vsub(tuple(q1[iq : iq + 3]), tuple(q0[iq : iq + 3])))
+        Q0 = unit_quaternion(q0[iq + 3 : iq + 7])
+        conj = (al.neg(Q0[0]), al.neg(Q0[1]), al.neg(Q0[2]), Q0[3])
+        d[iv + 3 : iv + 6] = rotation_log(_product(conj, unit_quaternion(q1[iq + 3 : iq + 7])))
+    return d

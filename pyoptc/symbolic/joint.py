@@ -5,6 +5,8 @@ q, qd are sequences of scalars (casadi.SX 1x1 or floats), indexed like the C++ v
 
 from __future__ import annotations
 
+import math
+
 import casadi as cs
 
 from . import algebra as al
@@ -50,17 +52,29 @@ def joint_placement(model, i, q):
     return compose(joint_transform(model, i, q), model.Xtree[i])
 
 
+def scaled_quaternion(quat):
+    """The quaternion [x, y, z, w] divided by its largest entry (|q|^2 of the result is in [1, 4])."""
+    if all(al.is_number(c) for c in quat):
+        big = max(abs(c) for c in quat)
+        return tuple(c / big for c in quat) if big > 0.0 else tuple(quat)
+    big = cs.fmax(cs.fmax(cs.fabs(quat[0]), cs.fabs(quat[1])), cs.fmax(cs.fabs(quat[2]), cs.fabs(quat[3])))
+    return tuple(c / big for c in quat)
+
+
+def unit_quaternion(quat):
+    """The quaternion [x, y, z, w] of length 1 (as joint.hpp:unit_quaternion: scaled first)."""
+    x = scaled_quaternion(quat)
+    n = al.dot(x, x)
+    n = math.sqrt(n) if al.is_number(n) else cs.sqrt(n)
+    return tuple(al.div(c, n) for c in x)
+
+
 def quaternion_rotation(quat):
     """Rotation matrix of the quaternion [x, y, z, w], normalized (as joint.hpp:unit_quaternion):
     the unit-quaternion formula with 2 replaced by 2 / |q|^2 (no square root), after dividing q
     by its largest entry so that |q|^2 neither overflows (entries > 1e154) nor underflows. R is
     homogeneous of degree 0 in q, so the division changes neither R nor its derivatives."""
-    if all(al.is_number(c) for c in quat):
-        big = max(abs(c) for c in quat)
-        x, y, z, w = (c / big for c in quat) if big > 0.0 else quat
-    else:
-        big = cs.fmax(cs.fmax(cs.fabs(quat[0]), cs.fabs(quat[1])), cs.fmax(cs.fabs(quat[2]), cs.fabs(quat[3])))
-        x, y, z, w = (c / big for c in quat)
+    x, y, z, w = scaled_quaternion(quat)
     s = 2.0 / (x * x + y * y + z * z + w * w)
     xs, ys, zs = x * s, y * s, z * s
     wx, wy, wz = w * xs, w * ys, w * zs
