@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import shutil
 
+import casadi as cs
 import numpy as np
 import pytest
 
 from pyoptc.ocp import Problem
-from pyoptc.ocp.compiled import block_keys
+from pyoptc.ocp.compiled import block_keys, compiled_blocks
+from pyoptc.ocp.nlp import BlockNLP, Composite, piece_derivatives
 from small_problems import arm, hopper
 
 COMPILER = shutil.which("cc") or shutil.which("gcc")
@@ -53,9 +55,11 @@ def test_a_second_solve_with_another_N_T_or_goal_runs_no_compiler(tmp_path, comp
     assert_same_optimum(sol, solve(reach(8), method, form)[0])
     compiled = compiler_log()
     libraries = sorted(p.name for p in cache.iterdir())
-    # one first-order and one Hessian library per distinct block: dynamics (inverse form), defects,
-    # the effort integrand and the goal's identity (goal_q and goal_v share it)
-    assert compiled == len(libraries) == 2 * (4 if form == "inverse" else 3)
+    # one first-order and one Hessian library per distinct block: RNEA at a point (inverse form) or
+    # ABA at a point (forward form: the defects take it at their points as inputs, see
+    # test_the_forward_dynamics_are_one_block_shared_by_the_points), the defects, the effort integrand
+    # and the goal's identity (goal_q and goal_v share it)
+    assert compiled == len(libraries) == 2 * 4
     assert first.compile_time > 0 and first.compile_time <= sol.build_time
 
     for prob in (reach(13), reach(8, T=1.4), reach(11, goal=0.6)):
@@ -79,36 +83,48 @@ def all_kinds(N: int, method: str, T: float = 1.0, goal: float = 1.0, weight: fl
     return prob
 
 
+def unit_keys(transcription) -> dict:
+    """{unit: the keys of its libraries} of what a compiled NLP compiles (BlockNLP.units)."""
+    return {name: block_keys(function) for name, function in transcription.block.units().items()}
+
+
+@pytest.mark.parametrize("form", ["inverse", "forward"])
 @pytest.mark.parametrize("method", ["hermite-simpson", "trapezoidal"])
-def test_no_block_depends_on_N_T_goal_or_weights(method):
+def test_no_block_depends_on_N_T_goal_or_weights(method, form):
     """The keys of the compiled libraries: one set for every N, horizon, goal and weight (a piece that
     held h = T / N or a weight as a literal would change its key, and compile again)."""
     def keys(prob, **options):
-        transcription = prob.transcribe(**options)
-        return {piece.name: block_keys(piece.function) for piece in transcription.block.pieces}
+        return unit_keys(prob.transcribe(form=form, **options))
 
     reference = keys(all_kinds(5, method), enforce_between=2)
-    assert {"defects", "between", "waypoint_0_q", "waypoint_1_orientation", "torque_rate", "time",
-            "goal_position", "path_sum"} <= set(reference)
+    defects = {"defects:outer", "defects:inner", "between:outer", "between:inner"} if form == "forward" \
+        else {"defects", "between"}
+    assert defects | {"waypoint_0_q", "waypoint_1_orientation", "torque_rate", "time", "goal_position",
+                      "path_sum"} <= set(reference)
     assert keys(all_kinds(7, method), enforce_between=2) == reference
     assert keys(all_kinds(12, method, T=2.0, goal=0.5, weight=3.0), enforce_between=2) == reference
-    assert keys(all_kinds(5, method), enforce_between=3)["between"] != reference["between"]  # (and it can differ)
+    between = "between:outer" if form == "forward" else "between"
+    assert keys(all_kinds(5, method), enforce_between=3)[between] != reference[between]  # (and it can differ)
 
 
+def hopping(N: int, T: float = 1.0, weight: float = 1.0) -> Problem:
+    """The hopper (floating base, one point contact in two phases) back to its start, with base costs."""
+    q0 = np.concatenate([[0.0, 0.0, 0.3], [0, 0, 0, 1], [0.0]])
+    prob = Problem(hopper(), N=N, T=T).start(q0).goal(frame="body", position=q0[:3])
+    prob.contact("foot", phases=[(0.0, 0.3 * T), (0.6 * T, T)], friction=0.8)
+    return prob.minimize_effort(weight).minimize_contact_forces(1e-3 * weight).minimize_base_orientation(weight)
 
+
+@pytest.mark.parametrize("form", ["inverse", "forward"])
 @pytest.mark.parametrize("method", ["trapezoidal", "hermite-simpson"])
-def test_no_floating_base_block_depends_on_N_T_or_weights(method):
+def test_no_floating_base_block_depends_on_N_T_or_weights(method, form):
     """The same for a floating base with contacts: the rotation defects, contact, cone and base costs."""
     def keys(N, T=1.0, weight=1.0):
-        q0 = np.concatenate([[0.0, 0.0, 0.3], [0, 0, 0, 1], [0.0]])
-        prob = Problem(hopper(), N=N, T=T).start(q0).goal(frame="body", position=q0[:3])
-        prob.contact("foot", phases=[(0.0, 0.3 * T), (0.6 * T, T)], friction=0.8)
-        prob.minimize_effort(weight).minimize_contact_forces(1e-3 * weight).minimize_base_orientation(weight)
-        transcription = prob.transcribe(method=method)
-        return {piece.name: block_keys(piece.function) for piece in transcription.block.pieces}
+        return unit_keys(hopping(N, T, weight).transcribe(method=method, form=form))
 
     reference = keys(10)
-    assert {"defects", "cone_0", "contact_forces", "base_orientation"} <= set(reference), set(reference)
+    defects = {"defects:outer", "defects:inner"} if form == "forward" else {"defects"}
+    assert defects | {"cone_0", "contact_forces", "base_orientation"} <= set(reference), set(reference)
     assert keys(14) == reference
     assert keys(12, T=1.5, weight=2.0) == reference
 
@@ -119,6 +135,120 @@ def test_compiled_blocks_of_every_kind_match_the_interpreted_nlp(tmp_path):
                                     enforce_between=1)
     assert transcription.compile_time > 0
     assert_same_optimum(compiled, solve(prob, "hermite-simpson", "inverse", enforce_between=1)[0])
+
+
+def forward_problem(robot: str, method: str) -> tuple[Problem, dict]:
+    """(Problem, transcription options) of the forward-form checks: the arm with every kind of piece
+    (the defects and the bounds between the points take ABA at the interval's points; the
+    acceleration cost has its own) or the hopper with a contact (ABA with the contact's wrench)."""
+    if robot == "arm":
+        return all_kinds(4, method), {"enforce_between": 1}
+    return hopping(6), {}
+
+
+def derivative_values(functions: dict, block, seed: int = 0) -> dict:
+    """{name: DM} of grad_f, jac_g and hess_lag (of BlockNLP.functions) at a random point, with the
+    time T in (0.5, 2) and random multipliers."""
+    rng = np.random.default_rng(seed)
+    x, p, lam_g = rng.uniform(-0.4, 0.4, block.n_x), rng.uniform(0.5, 1.5, block.n_p), rng.normal(size=block.n_g)
+    x[-1] = 1.2  # (T: the last decision variable)
+    return {"grad_f": functions["grad_f"](x, p)[1], "jac_g": functions["jac_g"](x, p)[1],
+            "g": functions["jac_g"](x, p)[0], "hess_lag": functions["hess_lag"](x, p, 0.7, lam_g)}
+
+
+def assert_same_derivatives(mine: dict, reference: dict, rtol: float = 1e-12):
+    for name, value in reference.items():
+        assert mine[name].sparsity() == value.sparsity(), name
+        scale = np.abs(value.full()).max()
+        np.testing.assert_allclose(mine[name].full(), value.full(), rtol=rtol, atol=rtol * scale, err_msg=name)
+
+
+@pytest.mark.parametrize("robot", ["arm", "hopper"])
+@pytest.mark.parametrize("method", ["trapezoidal", "hermite-simpson"])
+def test_the_chain_rule_of_the_forward_form_equals_ad_of_the_inlined_pieces(method, robot):
+    """The oracle of the composite pieces: the forward NLP's derivatives assembled by the chain rule from
+    those of its units (an interval's defects of its point accelerations, ABA at one point) equal
+    CasADi's AD of the pieces with ABA inlined, values and sparsity patterns."""
+    prob, options = forward_problem(robot, method)
+    block = prob.transcribe(method, "forward", **options).block
+    composites = {piece.name for piece in block.pieces if piece.composite is not None}
+    assert composites == ({"defects", "between"} if robot == "arm" else {"defects"})
+    units = {name: piece_derivatives(function) for name, function in block.units().items()}
+    assert_same_derivatives(derivative_values(block.functions(blocks=units), block),
+                            derivative_values(block.functions(), block))
+
+
+def test_the_chain_rule_with_every_second_derivative_block():
+    """A composite whose outer function is nonlinear in the inner outputs and in z (D_yy, D_zy, D_zz all
+    nonzero), its points shared by consecutive instances (as knots are), as a constraint and as an
+    objective term: the chain rule against AD of the inlined function."""
+    w = cs.SX.sym("w", 2)
+    inner = cs.Function("A", [w, cs.SX.sym("p", 0), cs.SX.sym("c", 0)],
+                        [cs.vertcat(cs.sin(w[0]) * w[1], w[0] ** 2, cs.exp(w[1]))])
+    zy, p, c = cs.SX.sym("zy", 5 + 6), cs.SX.sym("p"), cs.SX.sym("c")
+    z, yk, yk1 = zy[:5], zy[5:8], zy[8:]
+    outer = cs.Function("D", [zy, p, c], [cs.vertcat(yk[0] * yk1[1] + z[4] * z[0] ** 2, cs.sin(yk[2]) * z[4] * c,
+                                                     p * yk1[0] ** 2 + z[3] * yk[1])])
+    cost = cs.Function("L", [zy, p, c], [cs.dot(yk, yk1) * z[4] + p * c * yk1[2] ** 2])
+    intervals = 4
+    x_index = [[2 * k, 2 * k + 1, 2 * k + 2, 2 * k + 3, 2 * intervals + 2] for k in range(intervals)]
+    block = BlockNLP(2 * intervals + 3, 1)
+    block.add_constraint("d", Composite(outer, inner, [[0, 1], [2, 3]]), x_index, [0], np.arange(intervals) + 1.0)
+    block.add_objective("cost", Composite(cost, inner, [[0, 1], [2, 3]]), x_index, [0], np.full(intervals, 0.5))
+    units = {name: piece_derivatives(function) for name, function in block.units().items()}
+    assert set(units) == {"d:outer", "d:inner", "cost:outer", "cost:inner"}
+    rows, cols = piece_derivatives(outer).hessian_sparsity.get_triplet()  # (upper triangle: row <= column)
+    assert {(r >= 5, c >= 5) for r, c in zip(rows, cols)} == {(False, False), (False, True), (True, True)}
+    assert_same_derivatives(derivative_values(block.functions(blocks=units), block),
+                            derivative_values(block.functions(), block))
+    assert_same_derivatives(derivative_values(block.functions(blocks=units, use_map=False), block),
+                            derivative_values(block.functions(), block))
+
+
+@pytest.fixture(scope="module")
+def shared_cache(tmp_path_factory):
+    """One cache for the module's forward-form solves (the arm's blocks compile once for both methods)."""
+    return tmp_path_factory.mktemp("cache")
+
+
+@needs_compiler
+@pytest.mark.parametrize("robot", ["arm", "hopper"])
+@pytest.mark.parametrize("method", ["trapezoidal", "hermite-simpson"])
+def test_the_compiled_forward_form_reaches_the_uncompiled_optimum(shared_cache, method, robot):
+    prob, options = forward_problem(robot, method)
+    compiled, transcription = solve(prob, method, "forward", compile=True, cache_dir=shared_cache, **options)
+    assert_same_optimum(compiled, solve(prob, method, "forward", **options)[0])
+    block = transcription.block
+    blocks, seconds = compiled_blocks(block.units(), shared_cache)
+    assert seconds == 0.0
+    assert_same_derivatives(derivative_values(block.functions(blocks=blocks), block),
+                            derivative_values(block.functions(), block))
+
+
+@needs_compiler
+def test_the_forward_dynamics_are_one_block_shared_by_the_points(tmp_path, compiler_log):
+    """Forward form, Hermite-Simpson, bounds between the points: the defects and the "between" rows of an
+    interval take ABA at its three points, and ABA is compiled once, as a block of its own: the
+    libraries are exactly those of the units, none of a piece with ABA inlined, and the Hessian code
+    of ABA and of the two outer functions is less than half of the two inlined pieces'."""
+    prob, cache = reach(6), tmp_path / "cache"
+    transcription = prob.transcribe("hermite-simpson", "forward", compile=True, cache_dir=cache, enforce_between=1)
+    assert transcription.solve(prob).success
+    units = transcription.block.units()
+    keys = unit_keys(transcription)
+    assert keys["defects:inner"] == keys["between:inner"]
+    expected = {f"pyoptc_block_{key}.so" for parts in keys.values() for key in parts.values()}
+    # (defects and between: outer and ABA shared; effort; goal_q and goal_v share the identity)
+    assert {p.name for p in cache.iterdir()} == expected and compiler_log() == len(expected) == 2 * 5
+    pieces = {piece.name: piece for piece in transcription.block.pieces}
+    for name in ("defects", "between"):
+        assert not {f"pyoptc_block_{key}.so" for key in block_keys(pieces[name].function).values()} & expected
+
+    def size(function):
+        return piece_derivatives(function).hessian.n_instructions()
+
+    compiled = size(units["defects:inner"]) + size(units["defects:outer"]) + size(units["between:outer"])
+    assert compiled < 0.5 * (size(pieces["defects"].function) + size(pieces["between"].function))
 
 
 @needs_compiler
@@ -151,9 +281,6 @@ def test_two_processes_compiling_the_same_blocks_at_once(tmp_path):
     Derivatives equal the SX ones."""
     import subprocess
     import sys
-
-    from pyoptc.ocp.compiled import compiled_blocks
-    from pyoptc.ocp.nlp import piece_derivatives
 
     cache = tmp_path / "cache"
     runs = [subprocess.Popen([sys.executable, "-c", RACE, str(cache)], stdout=subprocess.PIPE, text=True)

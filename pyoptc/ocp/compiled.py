@@ -10,6 +10,15 @@ the compiler flags — never of the instance count, the indices or the constants
 assembly supplies — so a new N, horizon, start, goal or weight loads the same code, and only a
 new robot or a new kind of block compiles.
 
+A composite piece (:class:`pyoptc.ocp.nlp.Composite`: the defects of an interval in the forward
+form, D(z, a_k, a_m, a_k1) of the accelerations a_j = ABA(z_j) at its points) is compiled as its
+two functions, the outer D and the inner ABA at one point, whose derivatives the assembly combines
+by the chain rule (:func:`pyoptc.ocp.nlp.chain_rule`): ABA's derivatives are then libraries of
+their own, one per robot, instead of three copies inside the defects' (Panda, Hermite-Simpson,
+-O1, compiler CPU time: the defects' first-order and Hessian libraries with ABA inlined, 2.5 and
+3.2 MB of C, 11.8 s and 16.5 s; ABA's at one point, 0.5 and 1.0 MB, 4.4 s and 11.9 s; the
+defects' own 0.3 s).
+
 Two libraries per kind, the first-order one (F, its Jacobian) and the Hessian one, compiled in
 parallel processes (one per core), the largest first. Why not one library per NLP or per robot:
 a C file is compiled by one process, and the Hessian of the dynamics dominates (compiler CPU
@@ -126,9 +135,10 @@ def compiled_blocks(functions: dict[str, cs.Function], cache_dir: str | os.PathL
                     hessian: bool = True) -> tuple[dict[str, Derivatives], float]:
     """Compiled :class:`pyoptc.ocp.nlp.Derivatives` of piece functions, from the cache or compiled now.
 
-    functions: {piece name: its function (z, p, c) -> out}; pieces with equal functions share
-    libraries. hessian: also the Hessian libraries. cache_dir: default :func:`default_cache_dir`.
-    Returns ({piece name: Derivatives of external functions}, seconds spent differentiating,
+    functions: {name: a piece function (z, p, c) -> out}, e.g. :meth:`pyoptc.ocp.nlp.BlockNLP.units`;
+    equal functions share libraries. hessian: also the Hessian libraries. cache_dir: default
+    :func:`default_cache_dir`.
+    Returns ({name: Derivatives of external functions}, seconds spent differentiating,
     generating and compiling — 0.0 when every library was in the cache)."""
     cache = Path(cache_dir) if cache_dir is not None else default_cache_dir()
     parts, by_function = PARTS if hessian else PARTS[:1], {}  # (a function shared by pieces is hashed once)

@@ -18,6 +18,14 @@ of seconds) and their evaluation is one mapped call per kind; compiled to C they
 Piece functions have the signature ``F(z, p_sub, c) -> out`` with z (nz,) the gathered
 decision variables of one instance, p_sub (np,) a slice of the parameter vector shared by all
 instances, c (nc,) numeric constants of the instance, out (m,) a column.
+
+A piece may be a :class:`Composite`: F(z) = D(z, A(z_1), ..., A(z_n)), an outer function D of its
+variables and of the outputs of one inner function A at sub-slices z_j of z (the defects of an
+interval, D, of the forward dynamics at its points, A). Its derivatives can then be assembled
+from those of D and of A by the chain rule (:func:`chain_rule`), so that the derivative code of A
+is one block shared by the points instead of n copies inside F's (what makes the compiled
+libraries small), evaluated once per distinct point (a knot is in two intervals); without given
+blocks F is differentiated inlined, as any piece.
 """
 from __future__ import annotations
 
@@ -27,13 +35,49 @@ import casadi as cs
 import numpy as np
 
 
+@dataclass(frozen=True)
+class Composite:
+    """A piece function F(z, p, c) = outer([z; y_1; ..; y_n], p, c) with y_j = inner(z[slices[j]]).
+
+    outer: (zy (nz + n * na,), p, c) -> out (m,), a piece function of z and the y_j as inputs;
+    inner: (w (nw,), (0,), (0,)) -> y (na,), the same function at every point (no p, no c);
+    slices: (n, nw) int, the positions of each point's w in z."""
+
+    outer: cs.Function
+    inner: cs.Function
+    slices: np.ndarray
+
+    def __post_init__(self):
+        object.__setattr__(self, "slices", np.atleast_2d(np.asarray(self.slices, dtype=np.int64)))
+        n, nw = self.slices.shape
+        if self.inner.n_in() != 3 or (self.inner.numel_in(0), self.inner.numel_in(1), self.inner.numel_in(2)) \
+                != (nw, 0, 0):
+            raise ValueError(f"composite: the inner function must map ({nw},), (0,), (0,), got {self.inner}")
+        if self.nz < 0 or self.slices.min(initial=0) < 0 or self.slices.max(initial=0) >= self.nz:
+            raise ValueError("composite: the slices must lie in z")
+
+    @property
+    def nz(self) -> int:
+        """Size of z (the outer function's first input less the n inner outputs)."""
+        return self.outer.numel_in(0) - self.slices.shape[0] * self.inner.numel_out(0)
+
+    def inlined(self, name: str) -> cs.Function:
+        """F (z, p, c) -> out on SX, the inner function inlined at every point."""
+        outer, inner = _sx_function(self.outer), _sx_function(self.inner)
+        z, p, c = cs.SX.sym("z", self.nz), cs.SX.sym("p", outer.numel_in(1)), cs.SX.sym("c", outer.numel_in(2))
+        empty = cs.SX(0, 1)
+        y = [inner(z[s.tolist()], empty, empty) for s in self.slices]
+        return cs.Function(name, [z, p, c], [outer(cs.vertcat(z, *y), p, c)], ["z", "p", "c"], ["out"])
+
+
 @dataclass
 class Piece:
     """One kind of constraint block or objective term, instantiated ``len(x_index)`` times.
 
     x_index (instances, nz) int: decision-vector entries feeding each instance (no repeats in a row);
     p_index (np,) int: parameter entries (shared); constants (instances, nc) float;
-    rows (instances, m) int: constraint rows of each instance (constraints only)."""
+    rows (instances, m) int: constraint rows of each instance (constraints only);
+    function: F on SX (a composite's inlined); composite: its Composite, if it is one."""
 
     name: str
     function: cs.Function
@@ -41,6 +85,7 @@ class Piece:
     p_index: np.ndarray
     constants: np.ndarray
     rows: np.ndarray | None = None
+    composite: Composite | None = None
 
     @property
     def instances(self) -> int:
@@ -89,9 +134,85 @@ def piece_derivatives(function: cs.Function, hessian: bool = True) -> Derivative
     return Derivatives(function, jac, J.sparsity(), hess, H.sparsity())
 
 
+@dataclass(frozen=True)
+class Chain:
+    """The derivatives of a :class:`Composite` F(z) = D(z, y_1, .., y_n), y_j = A(w_j), w_j = P_j z, from
+    D's and A's (outer, inner: their Derivatives) by the chain rule, SX functions of the nonzeros
+    (one instance; the sparsity patterns are all they hold, no robot):
+
+    jacobian: (jd, ja_1, .., ja_n) -> the nonzeros of F' = D' K (m, nz), K = d(z, y)/dz = [I; A'_1 P_1; ..];
+    multipliers: (jd, lam (m,)) -> [mu_1; ..; mu_n] (n * na,), mu_j = D_{y_j}^T lam;
+    hessian: (hd, ja_1, .., ja_n) -> the upper-triangle nonzeros of K^T H_D K (nz, nz), H_D = d2(lam^T D)/d(z, y)2
+        with its D_zz, D_zy and D_yy blocks, whatever is structurally there (None: not built);
+    with jd, hd the nonzeros of D's Derivatives at (z, y) and ja_j those of A's at w_j. The Hessian of
+    lam^T F is K^T H_D K + sum_j P_j^T Hess(mu_j^T A)(w_j) P_j: the inner Hessians are added point by
+    point, each once with the sum of its mu_j (it is linear in mu), see :meth:`BlockNLP.functions`."""
+
+    outer: Derivatives
+    inner: Derivatives
+    jacobian: cs.Function
+    jacobian_sparsity: cs.Sparsity
+    multipliers: cs.Function | None = None
+    hessian: cs.Function | None = None
+    hessian_sparsity: cs.Sparsity | None = None
+
+
+def chain_rule(composite: Composite, outer: Derivatives, inner: Derivatives) -> Chain:
+    """The :class:`Chain` of a composite from the sparsity patterns of its outer and inner Derivatives
+    (with a Hessian when both have one)."""
+    (n, nw), nz, m = composite.slices.shape, composite.nz, outer.function.numel_out(0)
+    name = composite.outer.name()
+    jd, JD = _matrix("jd", outer.jacobian_sparsity)  # D' (m, nz + n na)
+    ja, JA = zip(*[_matrix(f"ja_{j}", inner.jacobian_sparsity) for j in range(n)])  # A'(w_j) (na, nw)
+    P = [cs.DM(cs.Sparsity.triplet(nw, nz, list(range(nw)), s.tolist()), 1.0) for s in composite.slices]
+    K = cs.vertcat(cs.SX.eye(nz), *[cs.mtimes(A, Pj) for A, Pj in zip(JA, P)])  # d(z, y)/dz
+    J = cs.mtimes(JD, K)
+    jacobian = cs.Function(name + "_chain_jac", [jd, *ja], [_nonzeros(J)])
+    if outer.hessian is None or inner.hessian is None:
+        return Chain(outer, inner, jacobian, J.sparsity())
+    lam = cs.SX.sym("lam", m)
+    multipliers = cs.Function(name + "_chain_mu", [jd, lam], [cs.densify(cs.mtimes(JD[:, nz:].T, lam))])
+    hd, HD = _matrix("hd", outer.hessian_sparsity)  # (its upper triangle)
+    H = cs.triu(cs.mtimes([K.T, HD + cs.triu(HD, False).T, K]))
+    hessian = cs.Function(name + "_chain_hess", [hd, *ja], [_nonzeros(H)])
+    return Chain(outer, inner, jacobian, J.sparsity(), multipliers, hessian, H.sparsity())
+
+
+def _matrix(name: str, sparsity: cs.Sparsity) -> tuple[cs.SX, cs.SX]:
+    """A symbol (nnz,) and the SX matrix of ``sparsity`` holding it as its nonzeros."""
+    nonzeros = cs.SX.sym(name, sparsity.nnz())
+    return nonzeros, cs.SX(sparsity, nonzeros)
+
+
 def _nonzeros(matrix: cs.SX) -> cs.SX:
     """The structural nonzeros of an SX matrix as a column (column-major, like its sparsity)."""
     return cs.vertcat(*matrix.nonzeros()) if matrix.nnz() else cs.SX(0, 1)
+
+
+class _Points:
+    """The distinct points of a composite piece's instances (a knot is in two intervals):
+    index (points, nw) their x positions; which (instances, n) the point that is each instance's j-th."""
+
+    def __init__(self, piece: Piece):
+        index = piece.x_index[:, piece.composite.slices]  # (instances, n, nw)
+        self.index, which = np.unique(index.reshape(-1, index.shape[2]), axis=0, return_inverse=True)
+        self.which = which.reshape(index.shape[:2])
+
+    def __len__(self) -> int:
+        return len(self.index)
+
+    def per_instance(self, values) -> list:
+        """Values at the points (rows, points) MX -> for each j, those at every instance's j-th (rows, instances)."""
+        return [values[:, column.tolist()] for column in self.which.T]
+
+    def summed(self, stacked):
+        """[V_1; ..; V_n] (n * rows, instances) MX, V_j of every instance's j-th point -> their sums at the
+        points (rows, points): sum_j V_j S_j, S_j (instances, points) = 1 at (i, which[i, j])."""
+        instances, n = self.which.shape
+        rows = stacked.shape[0] // n
+        return sum(cs.mtimes(stacked[j * rows:(j + 1) * rows, :],
+                             cs.DM(cs.Sparsity.triplet(instances, len(self), list(range(instances)), column.tolist()),
+                                   1.0)) for j, column in enumerate(self.which.T))
 
 
 class BlockNLP:
@@ -110,15 +231,19 @@ class BlockNLP:
         p_index = np.asarray(p_index if p_index is not None else [], dtype=np.int64).ravel()
         n = x_index.shape[0]
         constants = np.zeros((n, 0)) if constants is None else np.asarray(constants, dtype=float).reshape(n, -1)
+        composite = function if isinstance(function, Composite) else None
+        if composite is not None:
+            function = composite.inlined(composite.outer.name())
         sizes = (function.numel_in(0), function.numel_in(1), function.numel_in(2))
         if function.n_in() != 3 or sizes != (x_index.shape[1], p_index.size, constants.shape[1]):
             raise ValueError(f"piece {name}: function inputs {sizes} do not match (z, p, c) sizes "
                              f"({x_index.shape[1]}, {p_index.size}, {constants.shape[1]})")
         if x_index.shape[1] > 1 and np.any(np.diff(np.sort(x_index, axis=1), axis=1) == 0):
             raise ValueError(f"piece {name}: an instance uses a decision variable twice")
-        return Piece(name, _sx_function(function), x_index, p_index, constants)
+        return Piece(name, _sx_function(function), x_index, p_index, constants, composite=composite)
 
-    def add_constraint(self, name: str, function: cs.Function, x_index, p_index=None, constants=None) -> np.ndarray:
+    def add_constraint(self, name: str, function: cs.Function | Composite, x_index, p_index=None,
+                       constants=None) -> np.ndarray:
         """Add constraint rows function(z_k, p, c_k) for every instance k; returns their rows (instances, m)."""
         piece = self._piece(name, function, x_index, p_index, constants)
         m = piece.function.numel_out(0)
@@ -127,7 +252,8 @@ class BlockNLP:
         self.constraints.append(piece)
         return piece.rows
 
-    def add_objective(self, name: str, function: cs.Function, x_index, p_index=None, constants=None) -> None:
+    def add_objective(self, name: str, function: cs.Function | Composite, x_index, p_index=None,
+                      constants=None) -> None:
         """Add the sum over instances of the scalar function(z_k, p, c_k) to the objective."""
         piece = self._piece(name, function, x_index, p_index, constants)
         if piece.function.numel_out(0) != 1:
@@ -141,54 +267,114 @@ class BlockNLP:
         """All pieces: constraints, then objective terms."""
         return self.constraints + self.objectives
 
+    def units(self) -> dict[str, cs.Function]:
+        """The functions whose Derivatives make the NLP's: {name: function}, a piece's own under its name,
+        a composite's outer and inner under "<name>:outer" and "<name>:inner" (the keys of ``blocks``)."""
+        out = {}
+        for piece in self.pieces:
+            if piece.composite is None:
+                out[piece.name] = piece.function
+            else:
+                out[piece.name + ":outer"], out[piece.name + ":inner"] = piece.composite.outer, piece.composite.inner
+        return out
+
     def functions(self, use_map: bool = True, parallelization: str = "serial", derivatives: bool = True,
                   hessian: bool = True, blocks: dict[str, Derivatives] | None = None) -> dict:
         """CasADi functions for nlpsol: {"nlp": {x, p, f, g}} and, with ``derivatives``, "grad_f",
         "jac_g" and (with ``hessian``) "hess_lag": MX graphs of mapped pieces.
 
-        blocks: {piece name: Derivatives} to map in the derivative functions instead of the SX ones
-        built here (compiled code from :mod:`pyoptc.ocp.compiled`); missing names get
-        :func:`piece_derivatives`. "nlp" always maps the SX pieces (nlpsol differentiates it itself).
+        blocks: {unit name (see :meth:`units`): Derivatives} to map in the derivative functions instead
+        of the SX ones built here (compiled code from :mod:`pyoptc.ocp.compiled`); a composite whose
+        outer and inner are given is assembled by the chain rule (:func:`chain_rule`) from them; missing
+        names get :func:`piece_derivatives` (of a composite: of its inlined function). "nlp" always maps
+        the SX pieces (nlpsol differentiates it itself).
         use_map=False calls each instance separately (to measure what Function.map buys)."""
         x, p = cs.MX.sym("x", self.n_x), cs.MX.sym("p", self.n_p)
         lam_f, lam_g = cs.MX.sym("lam_f"), cs.MX.sym("lam_g", self.n_g)
+        empty = cs.MX(0, 1)
 
-        def apply(function, piece: Piece, *extra):
-            """function on all instances: (outputs, instances) MX (one mapped call)."""
-            nz, n = piece.x_index.shape[1], piece.instances
-            Z = cs.reshape(x[piece.x_index.ravel().tolist()], nz, n)
-            P = p[piece.p_index.tolist()] if piece.p_index.size else cs.MX(0, 1)
-            C = cs.DM(piece.constants.T) if piece.constants.shape[1] else cs.DM(0, n)
-            args = [Z, P, C, *extra]
+        def mapped(function, n: int, *args):
+            """function on n instances: (outputs, n) MX (one mapped call); args (size, n) or shared (size, 1)."""
             if n == 1:
                 return function(*args)
             if use_map:
                 return function.map(n, parallelization)(*args)
             return cs.horzcat(*[function(*[a[:, k] if a.shape[1] == n else a for a in args]) for k in range(n)])
 
-        def objective_and_constraints(function_of):
-            g = cs.vertcat(*[cs.vec(apply(function_of(c), c)) for c in self.constraints]) \
-                if self.constraints else cs.MX(0, 1)
-            g = cs.densify(g)  # (a row may be structurally zero, e.g. a frame on a joint axis; IPOPT wants g dense)
-            return sum((cs.sum2(apply(function_of(o), o)) for o in self.objectives), cs.MX(0)), g
+        def gathered(index: np.ndarray):
+            """x at index (instances, k): (k, instances) MX."""
+            return cs.reshape(x[index.ravel().tolist()], index.shape[1], index.shape[0])
 
-        f, g = objective_and_constraints(lambda piece: piece.function)
+        def inputs(piece: Piece) -> list:
+            """(Z (nz, instances), P (np, 1), C (nc, instances)) of a piece."""
+            P = p[piece.p_index.tolist()] if piece.p_index.size else empty
+            C = cs.DM(piece.constants.T) if piece.constants.shape[1] else cs.DM(0, piece.instances)
+            return [gathered(piece.x_index), P, C]
+
+        def composite(block: Chain, piece: Piece, derivatives: bool = True):
+            """A composite's arguments [(z, y), p, c] per instance, its distinct points, w at them (nw, points)
+            MX and (with ``derivatives``) the nonzeros of A' at each instance's points [(nnz, instances)]."""
+            points, args = _Points(piece), inputs(piece)
+            W = gathered(points.index)
+
+            def per_instance(function):  # (evaluated once per distinct point)
+                return points.per_instance(mapped(function, len(points), W, empty, empty))
+
+            args[0] = cs.vertcat(args[0], *per_instance(block.inner.function))
+            return args, points, W, per_instance(block.inner.jacobian) if derivatives else None
+
+        def apply(what: str, block: Derivatives | Chain, piece: Piece):
+            """block's function or jacobian (what) on all instances: (outputs, instances) MX."""
+            n = piece.instances
+            if not isinstance(block, Chain):
+                return mapped(getattr(block, what), n, *inputs(piece))
+            if what == "function":
+                return mapped(block.outer.function, n, *composite(block, piece, derivatives=False)[0])
+            args, _, _, ja = composite(block, piece)
+            return mapped(block.jacobian, n, mapped(block.outer.jacobian, n, *args), *ja)
+
+        def hessian_terms(block: Derivatives | Chain, piece: Piece, lam) -> list:
+            """[(nonzeros (nnz, k) MX, their upper-triangle sparsity, x positions (k, nz))] of d2(lam^T F)/dz2
+            on all instances: one term, or for a composite its chain part per instance and the inner
+            Hessians per distinct point, each with mu = the sum of the mu_j of that point (it is linear in mu)."""
+            n = piece.instances
+            if not isinstance(block, Chain):
+                return [(mapped(block.hessian, n, *inputs(piece), lam), block.hessian_sparsity, piece.x_index)]
+            args, points, W, ja = composite(block, piece)
+            mu = mapped(block.multipliers, n, mapped(block.outer.jacobian, n, *args), lam)  # [mu_1; ..] (n na, n)
+            chain = mapped(block.hessian, n, mapped(block.outer.hessian, n, *args, lam), *ja)
+            inner = mapped(block.inner.hessian, len(points), W, empty, empty, points.summed(mu))
+            return [(chain, block.hessian_sparsity, piece.x_index), (inner, block.inner.hessian_sparsity, points.index)]
+
+        def objective_and_constraints(value):
+            g = cs.vertcat(*[cs.vec(value(c)) for c in self.constraints]) if self.constraints else cs.MX(0, 1)
+            g = cs.densify(g)  # (a row may be structurally zero, e.g. a frame on a joint axis; IPOPT wants g dense)
+            return sum((cs.sum2(value(o)) for o in self.objectives), cs.MX(0)), g
+
+        f, g = objective_and_constraints(lambda piece: mapped(piece.function, piece.instances, *inputs(piece)))
         out = {"nlp": {"x": x, "p": p, "f": f, "g": g}}
         if not derivatives:
             return out
         given, built = blocks or {}, {}  # (built once per function, e.g. the dynamics at knots and midpoints)
+        blocks = {}
         for piece in self.pieces:
-            if piece.name not in given and id(piece.function) not in built:
-                built[id(piece.function)] = piece_derivatives(piece.function, hessian)
-        blocks = {piece.name: given.get(piece.name) or built[id(piece.function)] for piece in self.pieces}
+            units = (piece.name + ":outer", piece.name + ":inner")
+            if piece.composite is not None and all(unit in given for unit in units):
+                blocks[piece.name] = chain_rule(piece.composite, *(given[unit] for unit in units))
+            elif piece.name in given:
+                blocks[piece.name] = given[piece.name]
+            else:
+                if id(piece.function) not in built:
+                    built[id(piece.function)] = piece_derivatives(piece.function, hessian)
+                blocks[piece.name] = built[id(piece.function)]
         if given:  # the values of f and g that come with grad_f and jac_g, from the given functions too
-            f, g = objective_and_constraints(lambda piece: blocks[piece.name].function)
+            f, g = objective_and_constraints(lambda piece: apply("function", blocks[piece.name], piece))
 
         # constraint Jacobian: no two pieces write the same (row, column)
         rows, cols, values = [], [], []
         for c in self.constraints:
             block = blocks[c.name]
-            J = apply(block.jacobian, c)  # (nnz, instances)
+            J = apply("jacobian", block, c)  # (nnz, instances)
             r, k = _triplet(block.jacobian_sparsity)
             rows.append(c.rows[:, r].ravel())  # instance-major, like vec(J)
             cols.append(c.x_index[:, k].ravel())
@@ -201,7 +387,7 @@ class BlockNLP:
             block = blocks[o.name]
             if block.jacobian_sparsity.nnz() == 0:
                 continue
-            G = apply(block.jacobian, o)
+            G = apply("jacobian", block, o)
             _, k = _triplet(block.jacobian_sparsity)
             rows.append(o.x_index[:, k].ravel())
             values.append(cs.vec(G))
@@ -218,16 +404,16 @@ class BlockNLP:
             block = blocks[piece.name]
             if block.hessian is None:
                 raise ValueError(f"piece {piece.name}: its Derivatives have no Hessian (built with hessian=False)")
-            if block.hessian_sparsity.nnz() == 0:
-                continue
             lam = cs.reshape(lam_g[piece.rows.ravel().tolist()], piece.rows.shape[1], piece.instances) \
                 if weight is None else weight
-            H = apply(block.hessian, piece, lam)
-            r, k = _triplet(block.hessian_sparsity)
-            gr, gc = piece.x_index[:, r].ravel(), piece.x_index[:, k].ravel()
-            rows.append(np.minimum(gr, gc))
-            cols.append(np.maximum(gr, gc))
-            values.append(cs.vec(H))
+            for H, sparsity, index in hessian_terms(block, piece, lam):
+                if sparsity.nnz() == 0:
+                    continue
+                r, k = _triplet(sparsity)
+                gr, gc = index[:, r].ravel(), index[:, k].ravel()
+                rows.append(np.minimum(gr, gc))
+                cols.append(np.maximum(gr, gc))
+                values.append(cs.vec(H))
         hess_lag = self._scatter(rows, cols, values, self.n_x, self.n_x, sum_duplicates=True)
         out["hess_lag"] = cs.Function("nlp_hess_l", [x, p, lam_f, lam_g], [hess_lag],
                                       ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])

@@ -9,11 +9,13 @@ per midpoint k = 0..N-1:   q, v, [a], tau, [f_c]    ("q_mid", ..., Hermite-Simps
 and the final time T       ("T"; fixed through equal bounds when the horizon is fixed).
 
 [a] only in the inverse form, where tau = RNEA(q, v, a) is a constraint at every collocation
-point; in the forward form a = ABA(q, v, tau) is an expression inside the defects. [f_c]: the
-force (3,) or wrench (6,) of contact c in the world frame, at every point; outside the contact's
-phases it is fixed to zero through equal bounds (IPOPT removes fixed variables from the problem:
-fixed_variable_treatment = make_parameter), so it is a decision only during its phases. A floating
-base integrates its orientation by a Lie-group step (:mod:`pyoptc.ocp.base`).
+point; in the forward form a = ABA(q, v, tau) is a function of the point's variables, which the
+defects of an interval take at its points (a :class:`pyoptc.ocp.nlp.Composite`, see
+_interval_function). [f_c]: the force (3,) or wrench (6,) of contact c in the world frame, at every
+point; outside the contact's phases it is fixed to zero through equal bounds (IPOPT removes fixed
+variables from the problem: fixed_variable_treatment = make_parameter), so it is a decision only
+during its phases. A floating base integrates its orientation by a Lie-group step
+(:mod:`pyoptc.ocp.base`).
 
 The NLP is a :class:`pyoptc.ocp.nlp.BlockNLP`: each kind of constraint (dynamics at the
 points, defects of the intervals, boundary conditions, path constraints) and each cost term is
@@ -38,7 +40,7 @@ from .compiled import compiled_blocks, default_cache_dir
 from .dynamics import RobotDynamics
 from .guess import initial_guess
 from .ipopt import check_options, create_solver, normalized
-from .nlp import BlockNLP
+from .nlp import BlockNLP, Composite
 from .solution import STATUS_MESSAGES, Solution
 from .spec import FRICTION_PYRAMID_SIDES, INVERSE, Collocation, FrameTarget
 
@@ -151,7 +153,11 @@ class Transcription:
         once, cached on disk in ``cache_dir`` (default $PYOPTC_CACHE or ~/.cache/pyoptc/ocp) under a
         hash of the piece function (see pyoptc.ocp.compiled), so later runs and later problems on
         the same robot — any N, horizon, start, goal or weights — load it without differentiating
-        or compiling. ``expand`` does not apply (the blocks are compiled SX code already).
+        or compiling. In the forward form the defects (and the "between" rows) of an interval are
+        compiled without the forward dynamics they take at the interval's points, and ABA at one
+        point is a block of its own, evaluated once per point, the derivatives combined by the chain
+        rule; uncompiled, they are differentiated with ABA inlined (the same NLP, the same optimum).
+        ``expand`` does not apply (the blocks are compiled SX code already).
     map_parallelization: "serial" (default), "thread" or "openmp" for the mapped calls.
     enforce_between: k >= 0 — also bound the method's interpolation (the polynomials
         :meth:`Solution.sample` evaluates) between the collocation points: the q, v and tau bounds hold
@@ -237,15 +243,37 @@ class Transcription:
         z = cs.SX.sym(name, offsets[-1])
         return z, dict(zip(self.point_names, cs.vertsplit(z, offsets)))
 
-    def _point_symbols(self, name: str):
-        """SX symbol z of one point's variables and its (q, v, a, tau); forward form: a = ABA(q, v, tau, fext)."""
+    def _point_symbols(self, name: str, acceleration_input: bool = False):
+        """SX symbol z of one point's variables and its (q, v, a, tau); forward form: a = ABA(q, v, tau, fext),
+        or with ``acceleration_input`` a symbol a (nv,) standing for it (see _interval_function)."""
         z, parts = self._point_parts(name)
         if self.form == INVERSE:
             a = parts["a"]
+        elif acceleration_input:
+            a = cs.SX.sym("a_" + name, self.nv)
         else:
             forward = self.dynamics.with_forces([c.frame for c in self.contacts])[1]
             a = forward(parts["q"], parts["v"], parts["tau"], *self._frame_wrenches(parts))
         return z, (parts["q"], parts["v"], a, parts["tau"])
+
+    def _forward_dynamics(self) -> cs.Function:
+        """Forward form: the piece function z (point,) -> a = ABA(q, v, tau, fext) (nv,) of one point (built once)."""
+        if not hasattr(self, "_forward_function"):
+            z, (_, _, a, _) = self._point_symbols("z")
+            self._forward_function = _function("forward_dynamics", z, a)
+        return self._forward_function
+
+    def _interval_function(self, name: str, points, T, out, intervals):
+        """The piece function of one interval, (z = [z_k; (z_m;) z_k1; T], N) -> out, from the points'
+        (z_j, a_j) of _point_symbols(..., acceleration_input=True). Inverse form: plain SX (a is in z).
+        Forward form: a Composite out(z, a_k, (a_m,) a_k1) of a_j = ABA(z_j) (pyoptc.ocp.nlp), whose
+        derivatives, compiled, are those of out and of ABA at one point (shared by the points)."""
+        z = cs.vertcat(*[zj for zj, _ in points], T)
+        if self.form == INVERSE:
+            return _function(name, z, out, c=intervals)
+        outer = _function(name, cs.vertcat(z, *[a for _, a in points]), out, c=intervals)
+        size = points[0][0].numel()
+        return Composite(outer, self._forward_dynamics(), np.arange(len(points) * size).reshape(len(points), size))
 
     def _frame_wrenches(self, parts) -> list:
         """Each contact's wrench in its frame's axes (6,) from its world force: [R^T f; R^T torque]."""
@@ -316,14 +344,14 @@ class Transcription:
         """Collocation defects, one instance per interval, h = T / N (N a constant of the instances, so
         the function, and its compiled code, is the same for every N)."""
         N, nq, nv, L = self.N, self.nq, self.nv, self.layout
-        zk, (qk, vk, ak, _) = self._point_symbols("z_k")
-        zk1, (qk1, vk1, ak1, _) = self._point_symbols("z_k1")
+        zk, (qk, vk, ak, _) = self._point_symbols("z_k", acceleration_input=True)
+        zk1, (qk1, vk1, ak1, _) = self._point_symbols("z_k1", acceleration_input=True)
         T, intervals = cs.SX.sym("T"), cs.SX.sym("N")
         h = T / intervals
         E = L.euclidean.tolist()  # q integrated as ordinary states, with rates f (= v for a fixed base)
         fk, fk1 = L.euclidean_rate(qk, vk), L.euclidean_rate(qk1, vk1)
         if self.midpoints:
-            zm, (qm, vm, am, _) = self._point_symbols("z_m")
+            zm, (qm, vm, am, _) = self._point_symbols("z_m", acceleration_input=True)
             fm = L.euclidean_rate(qm, vm)
             rot_mid, rot = fb.rotation_defects(L, self.method, qk, vk, ak, qm, vm, qk1, vk1, ak1, h) \
                 if L.floating else (None, None)
@@ -331,7 +359,8 @@ class Transcription:
                              col.hermite_midpoint_defect(vk, ak, vm, vk1, ak1, h),
                              L.assemble(col.simpson_defect(qk[E], fk, fm, qk1[E], fk1, h), rot),
                              col.simpson_defect(vk, ak, am, vk1, ak1, h))
-            defects = _function("hermite_simpson_defects", cs.vertcat(zk, zm, zk1, T), out, c=intervals)
+            defects = self._interval_function("hermite_simpson_defects", [(zk, ak), (zm, am), (zk1, ak1)], T, out,
+                                              intervals)
             x_index = np.hstack([knots[:-1], mids, knots[1:], self._T_column(N)])
             names = ["defect_q_mid", "defect_v_mid", "defect_q", "defect_v"]
             sizes = [nq, nv, nq, nv]
@@ -340,7 +369,7 @@ class Transcription:
                 if L.floating else None
             out = cs.vertcat(L.assemble(col.trapezoidal_defect(qk[E], fk, qk1[E], fk1, h), rot),
                              col.trapezoidal_defect(vk, ak, vk1, ak1, h))
-            defects = _function("trapezoidal_defects", cs.vertcat(zk, zk1, T), out, c=intervals)
+            defects = self._interval_function("trapezoidal_defects", [(zk, ak), (zk1, ak1)], T, out, intervals)
             x_index = np.hstack([knots[:-1], knots[1:], self._T_column(N)])
             names, sizes = ["defect_q", "defect_v"], [nq, nv]
         starts = np.cumsum([0] + sizes)
@@ -472,16 +501,17 @@ class Transcription:
         k = self.enforce_between
         if k == 0:
             return
-        zk, (qk, vk, ak, tk) = self._point_symbols("z_k")
-        zk1, (qk1, vk1, ak1, tk1) = self._point_symbols("z_k1")
+        zk, (qk, vk, ak, tk) = self._point_symbols("z_k", acceleration_input=True)
+        zk1, (qk1, vk1, ak1, tk1) = self._point_symbols("z_k1", acceleration_input=True)
         T, intervals = cs.SX.sym("T"), cs.SX.sym("N")  # (N a constant: one function for every N)
         h, m = T / intervals, self.method
         if self.midpoints:
-            zm, (_, vm, am, tm) = self._point_symbols("z_m")
-            z, x_index = cs.vertcat(zk, zm, zk1, T), np.hstack([knots[:-1], mids, knots[1:], self._T_column(self.N)])
+            zm, (_, vm, am, tm) = self._point_symbols("z_m", acceleration_input=True)
+            points, x_index = [(zk, ak), (zm, am), (zk1, ak1)], np.hstack([knots[:-1], mids, knots[1:],
+                                                                          self._T_column(self.N)])
         else:
             vm = am = tm = None
-            z, x_index = cs.vertcat(zk, zk1, T), np.hstack([knots[:-1], knots[1:], self._T_column(self.N)])
+            points, x_index = [(zk, ak), (zk1, ak1)], np.hstack([knots[:-1], knots[1:], self._T_column(self.N)])
         d_state, d_input = col.degree(m)
 
         def at(s):  # (q, dq/ds, v, dv/ds, tau, dtau/ds) of the interpolation at s
@@ -504,8 +534,8 @@ class Transcription:
             rows += [("q", q), ("v", v), ("tau", tau)]
             rows += [(("path", c.name), c.function(q, v, tau)) for c in self.path_constraints]
         self._between_rows = [kind for kind, _ in rows]
-        self._constraint("between", _function("between", z, cs.vertcat(*[x for _, x in rows]), c=intervals), x_index,
-                         constants=np.full((self.N, 1), float(self.N)))
+        between = self._interval_function("between", points, T, cs.vertcat(*[x for _, x in rows]), intervals)
+        self._constraint("between", between, x_index, constants=np.full((self.N, 1), float(self.N)))
 
     def between_bounds(self, problem) -> tuple[np.ndarray, np.ndarray]:
         """Lower and upper bounds of one interval's "between" rows (see _between_pieces)."""
@@ -768,8 +798,7 @@ class Transcription:
         of piece compiled once per robot and kind, whatever N, T, start, goal or weights; a cache hit
         neither differentiates nor compiles. f and g for nlpsol stay CasADi graphs."""
         if self._derivatives is None:
-            blocks, seconds = compiled_blocks({piece.name: piece.function for piece in self.block.pieces},
-                                              self.cache_dir, hessian=self.hessian == "exact")
+            blocks, seconds = compiled_blocks(self.block.units(), self.cache_dir, hessian=self.hessian == "exact")
             self.compile_time += seconds
             self._derivatives = self._derivative_functions(blocks)
         return self._derivatives
