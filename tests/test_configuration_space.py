@@ -68,6 +68,8 @@ def test_tiny_and_half_turn_rotations():
     d = np.zeros(model.nv)
     d[5] = 1.5 * np.pi
     assert pyoptc.difference(model, q, pyoptc.integrate(model, q, d))[5] == pytest.approx(-0.5 * np.pi, abs=1e-12)
+    d[3:6] = [1e200, -1e200, 3e199]  # (finite: the angle is formed without overflow)
+    assert np.all(np.isfinite(pyoptc.integrate(model, q, d)))
     q2 = q.copy()
     q2[3:7] *= -1.0  # the same orientation
     assert np.abs(pyoptc.difference(model, q, q2)).max() < 1e-15

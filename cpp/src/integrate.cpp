@@ -34,7 +34,7 @@ namespace {
 
 // exp(w): the unit quaternion of the rotation vector w [rad] (the angle |w| about w / |w|).
 Eigen::Quaterniond rotation_exp(const Vec3& w) {
-  const double angle = w.norm();
+  const double angle = w.stableNorm();  // (no overflow for entries beyond 1e154)
   // sin(angle / 2) / angle and cos(angle / 2) by their Taylor series near 0 (truncation below 1e-18
   // relative there; the CasADi twin needs them for finite derivatives at 0)
   const bool small = angle < 1e-4;

@@ -51,7 +51,8 @@ def _product(a, b):
 
 
 def rotation_exp(w):
-    """exp(w): the unit quaternion [x, y, z, w] of the rotation vector w (3 scalars) [rad]."""
+    """exp(w): the unit quaternion [x, y, z, w] of the rotation vector w (3 scalars) [rad], |w| < 1e154
+    (|w|^2 is formed; the C++ twin takes a norm that cannot overflow)."""
     angle2 = al.dot(w, w)
     # sin(angle / 2) / angle, by its Taylor series near 0 (as integrate.cpp)
     s = _below(angle2, 1e-8, lambda: 0.5 - angle2 / 48.0, lambda: _sin(0.5 * _sqrt(angle2)) / _sqrt(angle2))
