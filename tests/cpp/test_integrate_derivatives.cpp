@@ -85,3 +85,24 @@ TEST_CASE("integrate derivatives: E, T, d qdot / d(q, v) and the normalization a
     CHECK((N - fd_N).norm() < 1e-8);
   }
 }
+
+TEST_CASE("integrate_configuration is q (+) d with Eigen's angle-axis exp; difference_configuration inverts it") {
+  const auto model = model_from_urdf(test::tree_urdf, true, Vec3(0, 0, -9.81));
+  const int nq = model->nq, nv = model->nv;
+  test::Rng rng;
+  for (int s = 0; s < 20; ++s) {
+    VectorXd q = rng.configuration(*model), d = rng.normal(nv);
+    d.segment<3>(3) *= (s % 4 == 0 ? 1e-9 : 1.0);  // (the series branch of exp too)
+    VectorXd q1(nq), back(nv);
+    integrate_configuration(*model, q, d, q1);
+    CHECK((q1 - oplus(*model, q, d)).norm() < 1e-14);
+    difference_configuration(*model, q, q1, back);
+    if (d.segment<3>(3).norm() < 3.0)  // (beyond pi the shorter rotation comes back)
+      CHECK((back - d).norm() < 1e-13);
+    q.segment<4>(3) *= -0.3;  // the same orientation, another length and sign
+    VectorXd q2(nq);
+    integrate_configuration(*model, q, d, q2);
+    difference_configuration(*model, q1, q2, back);
+    CHECK(back.norm() < 1e-14);
+  }
+}
