@@ -184,3 +184,22 @@ def test_threads_into_distinct_outs_give_serial_results(solo):
         assert np.array_equal(M, M_out)
         for x, y in zip(ders, ders_out):
             assert np.array_equal(x, y)
+
+
+def test_new_derivative_results_are_separate_contiguous_arrays(solo):
+    """Fresh results of a batch are views of one allocation (one block instead of K, so that a large
+    batch does not page-fault on every call): each must still be its own C-contiguous, writeable
+    float64 array, sharing no memory with the others, and outlive the rest of the tuple."""
+    q, v, a = states(solo, 7, seed=5)
+    results = pyoptc.aba_derivatives(solo, q, v, a)
+    for x in results:
+        assert x.shape == (7, solo.nv, solo.nv) and x.dtype == np.float64
+        assert x.flags["C_CONTIGUOUS"] and x.flags["WRITEABLE"] and x.flags["ALIGNED"]
+    assert not any(np.shares_memory(x, y) for i, x in enumerate(results) for y in results[i + 1:])
+    da_dtau = results[2].copy()
+    kept = results[2]
+    del results
+    assert np.array_equal(kept, da_dtau)
+    dq, dv = pyoptc.rnea_derivatives(solo, q, v, a)
+    dq[:] = 0.0  # (writing one leaves the other intact)
+    assert np.array_equal(dv, pyoptc.rnea_derivatives(solo, q, v, a)[1])

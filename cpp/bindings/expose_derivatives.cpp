@@ -28,9 +28,17 @@ static py::tuple evaluate_matrices(long N, long nv, const py::handle& out, std::
     throw InvalidArgument("out must be a tuple of " + std::to_string(K) + " arrays, one per result, or None");
   std::vector<py::array_t<double>> arrays;
   std::array<double*, K> p;
+  // New results are views of one (K, *shape) array: one allocation, which the C library keeps for
+  // the next call, where K separate ones of a large batch were returned to the system on each call
+  // and paid a page fault per 4 kB when written again (Talos, 100 states: ~12 us a state).
+  std::vector<py::ssize_t> block_shape = shape;
+  block_shape.insert(block_shape.begin(), py::ssize_t(K));
+  const py::array_t<double> block = out.is_none() ? py::array_t<double>(block_shape) : py::array_t<double>();
   for (size_t j = 0; j < K; ++j) {
-    const py::handle given = out.is_none() ? out : py::handle(PyTuple_GET_ITEM(out.ptr(), j));
-    arrays.push_back(output(given, shape, "out[" + std::to_string(j) + "]", inputs, arrays));
+    if (out.is_none())
+      arrays.push_back(py::reinterpret_borrow<py::array_t<double>>(block[py::int_(j)]));
+    else
+      arrays.push_back(output(PyTuple_GET_ITEM(out.ptr(), j), shape, "out[" + std::to_string(j) + "]", inputs, arrays));
     p[j] = arrays[j].mutable_data();
   }
   using Map = Eigen::Map<Eigen::MatrixXd>;
