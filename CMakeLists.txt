@@ -46,6 +46,23 @@ if(PYOPTC_PYTHON)
     cpp/bindings/expose_pickle.cpp cpp/bindings/expose_analysis.cpp cpp/bindings/expose_derivatives.cpp)
   target_link_libraries(_core PRIVATE pyoptc_core)
   install(TARGETS _core LIBRARY DESTINATION pyoptc)
+  # The instruction-set extensions the build may use (the compiler's predefined __AVX2__, ...), next
+  # to _core: pyoptc/cpu.py checks them against the running CPU before loading _core, so that a build
+  # moved to an older CPU fails with an ImportError naming them instead of an illegal instruction.
+  set(_isa_flags ${CMAKE_CXX_FLAGS})
+  if(PYOPTC_NATIVE)
+    list(APPEND _isa_flags -march=native)
+  endif()
+  separate_arguments(_isa_flags)
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} ${_isa_flags} -dM -E -x c++ /dev/null
+                  OUTPUT_VARIABLE _defines ERROR_QUIET)
+  string(REGEX MATCHALL "__(AVX[A-Z0-9]*|FMA|BMI2?|F16C|SSE4_[12]|SSSE3|POPCNT|LZCNT|MOVBE|ADX)__ " _isa "${_defines}")
+  string(REPLACE "__" "" _isa "${_isa}")
+  string(REPLACE " " "" _isa "${_isa}")
+  list(SORT _isa)
+  string(REPLACE ";" "\n" _isa "${_isa}")
+  file(WRITE ${CMAKE_BINARY_DIR}/_core.isa "${_isa}\n")
+  install(FILES ${CMAKE_BINARY_DIR}/_core.isa DESTINATION pyoptc)
 endif()
 
 # The C++ library tested as C++ (no Python): tests/cpp, run by `ctest` (see run.sh).

@@ -3,7 +3,10 @@ mirror, and trajectory optimization by direct collocation with IPOPT.
 
 Conventions (sizes, units, floating base, spatial vector order) are in the README.
 """
-from ._core import (  # noqa: F401
+from .cpu import check as _check_cpu
+
+_check_cpu()  # (before _core is loaded: a build for another CPU raises ImportError, not SIGILL)
+from ._core import (  # noqa: E402, F401
     Model,
     ModelBuilder,
     OperationalSpace,
