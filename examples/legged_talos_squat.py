@@ -8,7 +8,11 @@ examples/legged_common.py. Prints status, cost, time and the verification; saves
 talos_squat.png (base height, |f_t| against mu f_z per sole, joint torques),
 talos_squat_joints.png, talos_squat.gif and .html.
 
-    python examples/legged_talos_squat.py --out /tmp/talos [--N 40] [--form forward] [--compile]
+    python examples/legged_talos_squat.py --out /tmp/talos [--N 20] [--form forward] [--compile]
+
+N = 20 is solved in about 7 s (to IPOPT's acceptable level: the last iterations crawl along the
+almost free split of the vertical load between the two soles). At N = 40 IPOPT needs Hessian
+regularization from its third iteration and had not finished after 15 min on a 2-core machine.
 """
 import sys
 from pathlib import Path
@@ -18,7 +22,7 @@ import legged_common  # noqa: E402
 
 
 def main(argv=None) -> None:
-    legged_common.run_example("Talos squat", legged_common.squat_problem, 40, argv)
+    legged_common.run_example("Talos squat", legged_common.squat_problem, 20, argv)
 
 
 if __name__ == "__main__":
