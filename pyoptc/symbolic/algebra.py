@@ -13,6 +13,8 @@ are built from their upper triangle and mirrored (the same node on both sides).
 
 from __future__ import annotations
 
+import math
+
 import casadi as cs
 
 ZERO3 = (0.0, 0.0, 0.0)
@@ -110,6 +112,33 @@ def combination(terms):
 def dot(x, y):
     """Sum_k x_k y_k of two equally long sequences of scalars."""
     return total(mul(a, b) for a, b in zip(x, y))
+
+
+# elementary functions of a number (math) or a symbol (casadi)
+
+
+def sqrt(x):
+    return math.sqrt(x) if is_number(x) else cs.sqrt(x)
+
+
+def sin(x):
+    return math.sin(x) if is_number(x) else cs.sin(x)
+
+
+def cos(x):
+    return math.cos(x) if is_number(x) else cs.cos(x)
+
+
+def atan2(y, x):
+    return math.atan2(y, x) if is_number(y) and is_number(x) else cs.atan2(y, x)
+
+
+def below(x, limit, small, large):
+    """small() if x < limit else large(), for a number or a symbol (CasADi's if_else masks the branch
+    not taken, a NaN derivative there included)."""
+    if is_number(x):
+        return small() if x < limit else large()
+    return cs.if_else(x < limit, small(), large())
 
 
 # --------------------------------------------------------------------------- 3-vectors

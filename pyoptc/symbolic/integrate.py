@@ -7,10 +7,6 @@ change of q (+) dq, the tangent-space perturbation of the derivatives (derivativ
 
 from __future__ import annotations
 
-import math
-
-import casadi as cs
-
 from . import algebra as al
 from .joint import quaternion_rotation, unit_quaternion
 
@@ -31,18 +27,6 @@ def configuration_rate(model, q, v):
     return qdot
 
 
-def _below(x, limit, small, large):
-    """small if x < limit else large, for a number or a symbol (CasADi's if_else masks the branch
-    not taken, its NaN derivative at 0 included)."""
-    if al.is_number(x):
-        return small() if x < limit else large()
-    return cs.if_else(x < limit, small(), large())
-
-
-def _sqrt(x):
-    return math.sqrt(x) if al.is_number(x) else cs.sqrt(x)
-
-
 def _product(a, b):
     """a (x) b of quaternions [x, y, z, w]."""
     av, aw, bv, bw = tuple(a[:3]), a[3], tuple(b[:3]), b[3]
@@ -55,31 +39,19 @@ def rotation_exp(w):
     (|w|^2 is formed; the C++ twin takes a norm that cannot overflow)."""
     angle2 = al.dot(w, w)
     # sin(angle / 2) / angle, by its Taylor series near 0 (as integrate.cpp)
-    s = _below(angle2, 1e-8, lambda: 0.5 - angle2 / 48.0, lambda: _sin(0.5 * _sqrt(angle2)) / _sqrt(angle2))
-    c = _below(angle2, 1e-8, lambda: 1.0 - angle2 / 8.0, lambda: _cos(0.5 * _sqrt(angle2)))
+    s = al.below(angle2, 1e-8, lambda: 0.5 - angle2 / 48.0, lambda: al.sin(0.5 * al.sqrt(angle2)) / al.sqrt(angle2))
+    c = al.below(angle2, 1e-8, lambda: 1.0 - angle2 / 8.0, lambda: al.cos(0.5 * al.sqrt(angle2)))
     return (*al.vscale(s, tuple(w)), c)
 
 
 def rotation_log(quat):
     """log(Q): the rotation vector of the unit quaternion Q = [x, y, z, w], the shorter way (angle <= pi)."""
-    sign = _below(quat[3], 0.0, lambda: -1.0, lambda: 1.0)  # (Q and -Q are one rotation)
+    sign = al.below(quat[3], 0.0, lambda: -1.0, lambda: 1.0)  # (Q and -Q are one rotation)
     u, w = al.vscale(sign, tuple(quat[:3])), al.mul(sign, quat[3])
     s2 = al.dot(u, u)
     # angle = 2 atan2(s, w), and angle / s = 2 / w (1 - s^2 / (3 w^2) + ...) as s -> 0
-    scale = _below(s2, 1e-16, lambda: 2.0 / w, lambda: 2.0 * _atan2(_sqrt(s2), w) / _sqrt(s2))
+    scale = al.below(s2, 1e-16, lambda: 2.0 / w, lambda: 2.0 * al.atan2(al.sqrt(s2), w) / al.sqrt(s2))
     return al.vscale(scale, u)
-
-
-def _sin(x):
-    return math.sin(x) if al.is_number(x) else cs.sin(x)
-
-
-def _cos(x):
-    return math.cos(x) if al.is_number(x) else cs.cos(x)
-
-
-def _atan2(y, x):
-    return math.atan2(y, x) if al.is_number(y) and al.is_number(x) else cs.atan2(y, x)
 
 
 def integrate_configuration(model, q, d):

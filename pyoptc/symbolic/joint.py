@@ -5,8 +5,6 @@ q, qd are sequences of scalars (casadi.SX 1x1 or floats), indexed like the C++ v
 
 from __future__ import annotations
 
-import math
-
 import casadi as cs
 
 from . import algebra as al
@@ -64,8 +62,7 @@ def scaled_quaternion(quat):
 def unit_quaternion(quat):
     """The quaternion [x, y, z, w] of length 1 (as joint.hpp:unit_quaternion: scaled first)."""
     x = scaled_quaternion(quat)
-    n = al.dot(x, x)
-    n = math.sqrt(n) if al.is_number(n) else cs.sqrt(n)
+    n = al.sqrt(al.dot(x, x))
     return tuple(al.div(c, n) for c in x)
 
 
