@@ -84,7 +84,7 @@ def test_bad_arguments_are_named():
         pyoptc.integrate(model, zero, np.zeros(model.nv))
     with pytest.raises(ValueError, match="q1"):
         pyoptc.difference(model, q, q[:-1])
-    with pytest.raises(ValueError, match="d"):
+    with pytest.raises(ValueError, match=r"d has shape \(19,\), expected \(18,\)"):
         pyoptc.integrate(model, q, np.zeros(model.nq))
     out = np.empty(model.nq)
     assert pyoptc.integrate(model, q, np.zeros(model.nv), out=out) is out

@@ -28,7 +28,7 @@ def test_this_build_records_what_it_uses_and_this_cpu_has_it():
     isa = Path(importlib.util.find_spec("pyoptc._core").origin).with_name("_core.isa")
     assert isa.is_file()
     required = isa.read_text().split()
-    assert "SSSE3" in required or not required  # (x86-64 builds: the baseline extensions are listed)
+    assert all(name.replace("_", "").isalnum() and name.isupper() for name in required), required
     assert cpu.missing(required, cpu.cpu_flags()) == []  # every spelling the compiler writes is understood
 
 
