@@ -16,6 +16,10 @@ pin = pytest.importorskip("pinocchio")
 JUMP_N = 20    # 0.05 s knots: the phase boundaries 0.4 and 0.6 s are knots
 SQUAT_N = 10
 TOL = 1e-6
+# [m] slip and penetration of a foot at the midpoints (the integration error of these N; 0.08 and 1.2 mm
+# measured): at the knots, TOL
+JUMP_MIDPOINT_SLIP = 2e-4
+SQUAT_MIDPOINT_SLIP = 2e-3
 
 
 def pinocchio_model(legged):
@@ -66,13 +70,15 @@ def test_motion_quality_sees_a_wrong_force():
     assert lc.motion_quality(model, legged, t, q, v, a, tau, sideways)["cone"] > 50.0
 
 
-def check_solution(prob, model, q0, legged, sol, goal_shift):
+def check_solution(prob, model, q0, legged, sol, goal_shift, midpoint_slip):
+    """midpoint_slip [m]: the bound on a foot's slip and penetration at the Hermite-Simpson midpoints, where
+    the contacts are not held (DIRCON: the integration error); at the knots they are (motion_quality)."""
     assert sol.success, sol.status
     ver = sol.verify()
     assert ver.rnea_defect <= TOL and ver.base_residual <= TOL and ver.quaternion_norm_error <= 1e-9, ver
     for frame, c in ver.contact.items():
         assert c["cone_margin"] >= -TOL and c["normal_force_min"] >= -TOL, (frame, c)
-        assert c["slip"] <= TOL and c["penetration"] <= TOL, (frame, c)
+        assert c["slip"] <= midpoint_slip and c["penetration"] <= midpoint_slip, (frame, c)
     quality = lc.motion_quality(model, legged, **lc.full_trajectory(model, prob, sol))
     assert quality["dynamics"] <= TOL, quality
     for key in ("slip", "penetration", "lift", "cone", "unilateral", "force_in_flight"):
@@ -89,7 +95,7 @@ def jump():
 
 def test_solo12_jump(jump):
     prob, model, q0, legged, sol = jump
-    check_solution(prob, model, q0, legged, sol, [lc.JUMP_LENGTH, 0.0, 0.0])
+    check_solution(prob, model, q0, legged, sol, [lc.JUMP_LENGTH, 0.0, 0.0], JUMP_MIDPOINT_SLIP)
     flight = ~lc.in_contact(legged, sol.t)
     assert flight.any()
     for foot in legged.feet:  # it really jumps: no force on any foot during the flight
@@ -99,7 +105,7 @@ def test_solo12_jump(jump):
 def test_solo12_jump_forward_form_same_cost(jump):
     prob, model, q0, legged, inverse = jump
     forward = prob.solve(form="forward", guess=inverse)
-    check_solution(prob, model, q0, legged, forward, [lc.JUMP_LENGTH, 0.0, 0.0])
+    check_solution(prob, model, q0, legged, forward, [lc.JUMP_LENGTH, 0.0, 0.0], JUMP_MIDPOINT_SLIP)
     assert forward.cost == pytest.approx(inverse.cost, rel=1e-6)
 
 
@@ -111,7 +117,7 @@ def squat():
 
 def test_talos_squat(squat):
     prob, model, q0, legged, sol = squat
-    quality = check_solution(prob, model, q0, legged, sol, [0.0, 0.0, -lc.SQUAT_DEPTH])
+    quality = check_solution(prob, model, q0, legged, sol, [0.0, 0.0, -lc.SQUAT_DEPTH], SQUAT_MIDPOINT_SLIP)
     assert np.isfinite(quality["dynamics"])  # the locked rows are skipped, the others checked
     for foot in legged.feet:
         assert sol.contact_forces[foot].shape == (SQUAT_N + 1, 6)
@@ -124,10 +130,27 @@ def test_talos_squat(squat):
     assert impulse == pytest.approx(weight * legged.T, rel=1e-3)
 
 
+def test_talos_squat_sampled_through_its_knots_also_from_json(squat, tmp_path):
+    """The soles are held at the knots with a velocity slack in the Simpson quadrature of q (DIRCON): its
+    angular rows turn the base, so Solution.sample's Lie-group step takes it (velocity_slack_mid) to reach
+    each knot's and midpoint's quaternion, also for a plan read back from JSON."""
+    prob, model, q0, legged, sol = squat
+    assert sol.velocity_slack_mid.shape == (SQUAT_N, sol.v.shape[1])
+    assert np.abs(sol.velocity_slack_mid[:, 3:6]).max() > 1e-6  # (a base turning slack: the check can fail)
+    path = tmp_path / "squat.json"
+    sol.to_json(path)
+    loaded = type(sol).from_json(path, model=sol.model)
+    h = sol.T / sol.N
+    for plan in (sol, loaded):
+        ends = plan.sample(np.arange(1, plan.N + 1) * h * (1 - 1e-15)).q  # s -> 1 in each interval
+        assert np.abs(ends - sol.q[1:]).max() < 1e-9
+        assert np.abs(plan.sample(sol.t_mid).q - sol.q_mid).max() < 1e-9
+
+
 def test_talos_squat_forward_form_same_cost(squat):
     prob, model, q0, legged, inverse = squat
     forward = prob.solve(form="forward", guess=inverse)
-    check_solution(prob, model, q0, legged, forward, [0.0, 0.0, -lc.SQUAT_DEPTH])
+    check_solution(prob, model, q0, legged, forward, [0.0, 0.0, -lc.SQUAT_DEPTH], SQUAT_MIDPOINT_SLIP)
     assert forward.cost == pytest.approx(inverse.cost, rel=1e-6)
 
 

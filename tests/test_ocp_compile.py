@@ -125,8 +125,12 @@ def test_no_floating_base_block_depends_on_N_T_or_weights(method, form):
     reference = keys(10)
     defects = {"defects:outer", "defects:inner"} if form == "forward" else {"defects"}
     assert defects | {"cone_0", "contact_forces", "base_orientation"} <= set(reference), set(reference)
-    assert keys(14) == reference
-    assert keys(12, T=1.5, weight=2.0) == reference
+    assert keys(20) == reference
+    assert keys(30, T=1.5, weight=2.0) == reference
+    # N = 14: the phases' ends 0.3 and 0.6 s are not knots, so Hermite-Simpson holds them at every point
+    # (no rest rows): the blocks it shares are the same still
+    other = keys(14)
+    assert set(other) <= set(reference) and all(other[name] == reference[name] for name in other)
 
 @needs_compiler
 def test_compiled_blocks_of_every_kind_match_the_interpreted_nlp(tmp_path):

@@ -373,29 +373,42 @@ def test_plot_shows_the_base_and_the_contact_forces(tmp_path):
     assert "base position [m]" in labels and any(label.startswith("contact force") for label in labels)
 
 
-def test_solo12_squats_on_four_feet_checked_by_pinocchio():
-    """Solo12 (example-robot-data) lowers its base by 3 cm on its four feet (N = 4): Pinocchio's RNEA with
-    the planned foot forces (an independent library) gives the planned torques and 0 on the base."""
-    import pinocchio as pin
+SOLO12_FEET = ("FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT")
+
+
+def solo12_squat(N: int):
+    """Solo12 (example-robot-data) lowers its base by 3 cm in 1 s on its four feet: (pair, problem)."""
     from conftest import robot_pair
 
     pair = robot_pair("solo12")
     model = pair.model
-    feet = ["FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT"]
     q0 = np.concatenate([[0, 0, 0.0], [0, 0, 0, 1], [0, 0.8, -1.6] * 2 + [0, -0.8, 1.6] * 2])
-    q0[2] = -min(pyoptc.frame_pose(model, q0, f)[2, 3] for f in feet)
-    prob = Problem(model, N=4, T=1.0).start(q0)
-    for foot in feet:
+    q0[2] = -min(pyoptc.frame_pose(model, q0, f)[2, 3] for f in SOLO12_FEET)
+    prob = Problem(model, N=N, T=1.0).start(q0)
+    for foot in SOLO12_FEET:
         prob.contact(foot, phases=[(0.0, 1.0)], friction=0.7)
     prob.goal(frame="base_link", position=q0[:3] - [0, 0, 0.03], orientation=np.eye(3))
     prob.minimize_effort(1e-2).minimize_contact_forces(1e-4).minimize_acceleration(1e-3)
+    return pair, prob
+
+
+def test_solo12_squats_on_four_feet_checked_by_pinocchio():
+    """Solo12 lowers its base by 3 cm on its four feet (N = 4): Pinocchio's RNEA with the planned foot
+    forces (an independent library) gives the planned torques and 0 on the base."""
+    import pinocchio as pin
+
+    pair, prob = solo12_squat(4)
+    model, feet = pair.model, SOLO12_FEET
     sol = prob.solve()
     assert sol.success, sol.message
     check = sol.verify()
     assert check.rnea_defect < 1e-8 and check.base_residual < 1e-8 and check.quaternion_norm_error < 1e-12
     for foot in feet:
         c = check.contact[foot]
-        assert c["cone_margin"] > 0 and c["slip"] < 1e-9 and c["penetration"] < 1e-9
+        # held at the knots (Hermite-Simpson, DIRCON); at the midpoints to the integration error
+        assert c["cone_margin"] > 0 and c["slip"] < 1e-5 and c["penetration"] < 1e-5
+        p = pyoptc.frame_pose(model, sol.q, foot)[:, :3, 3]
+        assert np.abs(p - p[0]).max() < 1e-9
     pts = sol.points()
     pm, data = pair.pin, pair.data
     for i in range(len(pts["t"])):
@@ -411,6 +424,54 @@ def test_solo12_squats_on_four_feet_checked_by_pinocchio():
             fext[frame.parentJoint] += data.oMi[frame.parentJoint].actInv(world)
         tau = pin.rnea(pm, data, qp, pair.v_to_pin(pts["v"][i]), pair.v_to_pin(pts["a"][i]), fext)
         assert np.abs(pair.v_from_pin(tau) - pts["tau"][i]).max() < 1e-8
+
+
+def test_contact_forces_do_not_zigzag_between_knots_and_midpoints():
+    """Hermite-Simpson with contacts is a consistent discretization: on a smooth motion (the Solo12 squat)
+    the gap between a midpoint's value and the mean of its two knots', f_m - (f_k + f_k1) / 2 = -h^2 f'' / 8
+    + O(h^3), shrinks about 4x when N doubles, for the total vertical contact force and the base's
+    vertical acceleration. Holding the feet by their position at every collocation point instead
+    (contact_constraints="points") leaves the odd/even mode a_k = alpha, a_m = -alpha / 2, which no position
+    or velocity at the points sees: the gap stays ~0.14 N whatever N (0.6 % of the weight)."""
+    gaps = []
+    for N in (4, 8):
+        sol = solo12_squat(N)[1].solve()
+        assert sol.status == "Solve_Succeeded", sol.message
+        fz = sum(f[:, 2] for f in sol.contact_forces.values())
+        fz_mid = sum(f[:, 2] for f in sol.contact_forces_mid.values())
+        az, az_mid = sol.a[:, 2], sol.a_mid[:, 2]
+        gaps.append((np.abs(fz_mid - 0.5 * (fz[:-1] + fz[1:])).max(), np.abs(az_mid - 0.5 * (az[:-1] + az[1:])).max()))
+    (f4, a4), (f8, a8) = gaps
+    weight = pyoptc.rnea(sol.model, sol.q[0], np.zeros(sol.model.nv), np.zeros(sol.model.nv))[2]  # m g, base z row
+    assert f4 < 1e-3 * weight
+    assert f8 < f4 / 2.5 and a8 < a4 / 2.5
+
+
+def test_constraint_jacobian_of_a_standing_robot_has_full_rank():
+    """At the optimum of the Solo12 squat (N = 4), the Jacobian of the equality and active constraints
+    with respect to the free variables has full row rank (LICQ, which IPOPT's Newton steps need): its
+    row-normalized smallest singular value is far from round-off (position rows at every point instead
+    give five below 1e-9 of the largest, 3e-12 the smallest, and IPOPT regularizes: 48 iterations
+    instead of 10)."""
+    import casadi as cs
+
+    prob = solo12_squat(4)[1]
+    transcription = prob.transcribe()
+    args = transcription.arguments(prob)
+    solver = transcription.solver()
+    x = np.asarray(solver(**args)["x"]).ravel()
+    assert solver.stats()["return_status"] == "Solve_Succeeded"
+    nlp = transcription.nlp
+    jacobian = cs.Function("J", [nlp["x"], nlp["p"]], [nlp["g"], cs.jacobian(nlp["g"], nlp["x"])])
+    g, J = (np.asarray(cs.DM(m).full()) for m in jacobian(x, args["p"]))
+    g = g.ravel()
+    lbg, ubg, lbx, ubx = args["lbg"], args["ubg"], args["lbx"], args["ubx"]
+    rows = (lbg == ubg) | (np.abs(g - lbg) < 1e-7) | (np.abs(g - ubg) < 1e-7)
+    free = (lbx < ubx) & (x - lbx > 1e-8) & (ubx - x > 1e-8)
+    A = J[np.ix_(rows, free)]
+    A /= np.linalg.norm(A, axis=1, keepdims=True)
+    sigma = np.linalg.svd(A, compute_uv=False)
+    assert A.shape[0] < A.shape[1] and sigma[-1] > 1e-6 * sigma[0]
 
 
 def test_talos_with_its_upper_body_locked_moves_like_the_full_model():

@@ -169,12 +169,16 @@ class Layout:
         return cs.vertcat(euclidean[0:3], quaternion, euclidean[3:])
 
 
-def rotation_increment(method: str, s, w_k, a_k, w_m, w_k1, a_k1, w_s, h):
+def rotation_increment(method: str, s, w_k, a_k, w_m, w_k1, a_k1, w_s, h, slack=None):
     """Theta(s) (3,): the base rotation vector from the start of the interval to normalized time s
     (module docstring), from the body rates w and their rates a (the angular rows of v and a) at the
-    knots, w_m at the midpoint (Hermite-Simpson) and w_s = w(s). numpy (..., 3) or CasADi."""
+    knots, w_m at the midpoint (Hermite-Simpson) and w_s = w(s). numpy (..., 3) or CasADi.
+
+    slack (3,) or None: Hermite-Simpson only, added to w_m in the Simpson quadrature Theta_lin(1) (not in
+    the commutator): the angular rows of the contacts' velocity slack (pyoptc.ocp.transcription, DIRCON)."""
     if method == HERMITE_SIMPSON:
-        total = h / 6.0 * (w_k + 4.0 * w_m + w_k1)  # Simpson: Theta_lin(1)
+        w_quadrature = w_m if slack is None else w_m + slack
+        total = h / 6.0 * (w_k + 4.0 * w_quadrature + w_k1)  # Simpson: Theta_lin(1)
     else:
         total = 0.5 * h * (w_k + w_k1)
     linear = col.state_at(method, s, 0.0 * w_k, w_k, w_m, total, w_k1, h)
@@ -183,23 +187,27 @@ def rotation_increment(method: str, s, w_k, a_k, w_m, w_k1, a_k1, w_s, h):
     return linear + (s * h) ** 2 / 12.0 * cross(w_k, w_s)
 
 
-def rotation_defects(layout: Layout, method: str, q_k, v_k, a_k, q_m, v_m, q_k1, v_k1, a_k1, h):
-    """(midpoint defect or None, knot defect) of the quaternion: quat - quat_k (x) Exp(Theta) (4,) each."""
+def rotation_defects(layout: Layout, method: str, q_k, v_k, a_k, q_m, v_m, q_k1, v_k1, a_k1, h, slack=None):
+    """(midpoint defect or None, knot defect) of the quaternion: quat - quat_k (x) Exp(Theta) (4,) each;
+    slack (nv,) or None: the velocity slack at the midpoint (see rotation_increment)."""
     W = layout.angular
     quat = lambda q: q[3:7]  # noqa: E731
+    w_slack = None if slack is None else W(slack)
     end = rotation_increment(method, 1.0, W(v_k), W(a_k), None if v_m is None else W(v_m), W(v_k1), W(a_k1),
-                             W(v_k1), h)
+                             W(v_k1), h, w_slack)
     knot = quat(q_k1) - quaternion_multiply(quat(q_k), quaternion_exp(end))
     if q_m is None:
         return None, knot
-    mid = rotation_increment(method, 0.5, W(v_k), W(a_k), W(v_m), W(v_k1), W(a_k1), W(v_m), h)
+    mid = rotation_increment(method, 0.5, W(v_k), W(a_k), W(v_m), W(v_k1), W(a_k1), W(v_m), h, w_slack)
     return quat(q_m) - quaternion_multiply(quat(q_k), quaternion_exp(mid)), knot
 
 
-def sample_configuration(layout: Layout, method: str, s, q_k, v_k, a_k, v_m, a_m, q_k1, v_k1, a_k1, w_s, h):
+def sample_configuration(layout: Layout, method: str, s, q_k, v_k, a_k, v_m, a_m, q_k1, v_k1, a_k1, w_s, h,
+                         slack=None):
     """q at normalized times s (k, 1) of the intervals' collocation interpolation (numpy (k, nq) arrays
     of the values at each sample's interval start/end): the Euclidean part on its polynomial with
-    rates euclidean_rate, the quaternion by the Lie-group step to w_s = w(s) (k, 3)."""
+    rates euclidean_rate, the quaternion by the Lie-group step to w_s = w(s) (k, 3); slack (k, nv) or
+    None: the midpoint velocity slack of each sample's interval (see rotation_increment)."""
     E = layout.euclidean
     f_k, f_k1 = layout.euclidean_rate(q_k, v_k), layout.euclidean_rate(q_k1, v_k1)
     out = np.empty_like(q_k)
@@ -207,7 +215,7 @@ def sample_configuration(layout: Layout, method: str, s, q_k, v_k, a_k, v_m, a_m
     if layout.floating:
         W = layout.angular
         theta = rotation_increment(method, s, W(v_k), W(a_k), None if v_m is None else W(v_m), W(v_k1), W(a_k1),
-                                   w_s, h)
+                                   w_s, h, None if slack is None else W(slack))
         out[:, 3:7] = quaternion_multiply(q_k[:, 3:7], quaternion_exp(theta))
     return out
 

@@ -633,7 +633,8 @@ class Problem:
         ipopt_options: IPOPT options, e.g. {"max_iter": 500, "tol": 1e-6} (over the defaults).
         options: transcription options, see :class:`pyoptc.ocp.transcription.Transcription`:
             hessian="exact"|"limited-memory", compile=False, cache_dir=None, expand=False,
-            use_map=True, map_parallelization="serial", casadi_dynamics=None (a RobotDynamics to
+            use_map=True, map_parallelization="serial", enforce_between=0, contact_constraints="knots"
+            (or "points": how a contact phase is held), casadi_dynamics=None (a RobotDynamics to
             build on instead of pyoptc.symbolic's).
         dynamics: deprecated spelling of form.
 

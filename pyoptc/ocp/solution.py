@@ -197,7 +197,10 @@ class Solution:
     v, a, tau (., nv) with the base rows first (v_lin, w in the base frame; tau's base rows are 0, the base
     has no motor). ``contacts`` (pyoptc.ocp.spec.Contact) and ``contact_forces`` {frame: (N+1, 3 | 6)}:
     each contact's force (or wrench [f; torque]) in the world frame [N, N m] at the frame's origin, zero
-    outside its phases (``contact_forces_mid`` at the midpoints).
+    outside its phases (``contact_forces_mid`` at the midpoints). ``velocity_slack_mid`` (N, nv) or None:
+    with Hermite-Simpson and contacts held at the knots (DIRCON, see pyoptc.ocp.transcription), the
+    correction sum_c J_c(q_m)^T gamma_c of the configuration's rate at each midpoint in the Simpson
+    quadrature of q (the rate there is v_mid + velocity_slack_mid; it vanishes as N grows); None: zero.
 
     A failed solve keeps IPOPT's last iterate (all NaN if CasADi itself failed).
     """
@@ -207,13 +210,15 @@ class Solution:
                  solve_time=0.0, build_time=0.0, cost=float("nan"), cost_terms=None, cost_weights=None,
                  joint_names=None, stats=None, model=None, full_model=None, locked_joints=None, bounds=None,
                  start=None, goal=None, waypoints=(), path_constraints=(), warnings=(), passive_joints=(),
-                 floating_base=False, contacts=(), contact_forces=None, contact_forces_mid=None):
+                 floating_base=False, contacts=(), contact_forces=None, contact_forces_mid=None,
+                 velocity_slack_mid=None):
         self.collocation = collocation
         self.T = float(T)
         self.t, self.q, self.v, self.a, self.tau = (np.asarray(x, dtype=float) for x in (t, q, v, a, tau))
         mids = (t_mid, q_mid, v_mid, a_mid, tau_mid)
         self.t_mid, self.q_mid, self.v_mid, self.a_mid, self.tau_mid = (
             None if x is None else np.asarray(x, dtype=float) for x in mids)
+        self.velocity_slack_mid = None if velocity_slack_mid is None else np.asarray(velocity_slack_mid, dtype=float)
         self.success, self.status, self.message = bool(success), str(status), str(message)
         self.iterations, self.solve_time, self.build_time = int(iterations), float(solve_time), float(build_time)
         self.cost = float(cost)
@@ -327,7 +332,8 @@ class Solution:
         v = col.state_at(m, s, at(self.v), at(self.a), at(self.a_mid) if mid else None, after(self.v), after(self.a), h)
         if self.floating_base:
             q = fb.sample_configuration(self.layout, m, s, at(self.q), at(self.v), at(self.a), at(self.v_mid),
-                                        at(self.a_mid), after(self.q), after(self.v), after(self.a), v[:, 3:6], h)
+                                        at(self.a_mid), after(self.q), after(self.v), after(self.a), v[:, 3:6], h,
+                                        at(self.velocity_slack_mid) if mid else None)
         else:
             q = col.state_at(m, s, at(self.q), at(self.v), at(self.v_mid) if mid else None, after(self.q),
                              after(self.v), h)
@@ -751,7 +757,7 @@ class Solution:
     def to_dict(self) -> dict:
         """JSON-ready dict of the trajectory and the solve's results (not the model nor raw stats)."""
         arrays = {name: getattr(self, name) for name in ("t", "q", "v", "a", "tau", "t_mid", "q_mid", "v_mid",
-                                                        "a_mid", "tau_mid")}
+                                                        "a_mid", "tau_mid", "velocity_slack_mid")}
         return {"method": self.method, "N": self.N, "form": self.form, "success": self.success,
                 "status": self.status, "message": self.message, "iterations": self.iterations,
                 "solve_time": self.solve_time, "build_time": self.build_time, "cost": self.cost,
@@ -783,6 +789,7 @@ class Solution:
             [[nan if e is None else e for e in row] if isinstance(row, list) else (nan if row is None else row)
              for row in x], dtype=float)
         arrays = {k: array(d[k]) for k in ("t", "q", "v", "a", "tau", "t_mid", "q_mid", "v_mid", "a_mid", "tau_mid")}
+        arrays["velocity_slack_mid"] = array(d.get("velocity_slack_mid"))  # (absent from earlier files: none)
         form = d.get("form", d.get("dynamics"))  # (files written before the rename say "dynamics")
         N = d.get("N", len(d["t"]) - 1)
         return cls(collocation=Collocation(d["method"], N, form), T=scalar(d["T"]), success=d["success"],

@@ -6,6 +6,8 @@ q at knot k in the decision vector), never by stride arithmetic:
 
 per knot k = 0..N:         q, v, [a], tau, [f_c]    (names "q", "v", "a", "tau", "force_<c>")
 per midpoint k = 0..N-1:   q, v, [a], tau, [f_c]    ("q_mid", ..., Hermite-Simpson only)
+                           then [gamma_c]           ("slack_<c>": the contacts' velocity slacks, see
+                                                     _contact_pieces; zero outside knot-held phases)
 and the final time T       ("T"; fixed through equal bounds when the horizon is fixed).
 
 [a] only in the inverse form, where tau = RNEA(q, v, a) is a constraint at every collocation
@@ -59,6 +61,11 @@ DEFAULT_IPOPT_OPTIONS = {
 }
 
 HESSIANS = ("exact", "limited-memory")
+
+#: How a contact phase is held (see Transcription._contact_pieces): "knots" (Hermite-Simpson: position,
+#: velocity and acceleration at the knots, a velocity slack per interval, as DIRCON) or "points" (the
+#: position at every collocation point, the acceleration at the phase's first one).
+CONTACT_CONSTRAINTS = ("knots", "points")
 
 #: With hessian="limited-memory": IPOPT's L-BFGS approximation converges slowly to tight tolerances
 #: (its iterates approach the optimum linearly), so the optimality tolerance is the one a
@@ -164,6 +171,11 @@ class Transcription:
         everywhere on every interval (bounded Bernstein control points of k + 1 pieces per interval,
         see _between_pieces) and the path constraints at k points s = j / (k + 1) inside each
         (default 0: bounds and path constraints at the collocation points only).
+    contact_constraints: "knots" (default) — with Hermite-Simpson a contact phase from a knot to a
+        later knot is held at its knots (position, velocity, acceleration) with a velocity slack per
+        interval (DIRCON), or "points" — held by its position at every collocation point and its
+        acceleration at its first (what trapezoidal and phases that begin or end at a midpoint always
+        use); see _contact_pieces for why.
 
     Attributes: ``w_index`` and ``g_index`` (IndexMap of the decision vector and of the
     constraint rows), ``cost_names``, ``build_time`` [s] (NLP graphs and derivatives),
@@ -173,7 +185,7 @@ class Transcription:
     def __init__(self, problem, collocation: Collocation, dynamics: RobotDynamics, *,
                  hessian: str = "exact", expand: bool = False, use_map: bool = True, compile: bool = False,
                  cache_dir: str | os.PathLike | None = None, map_parallelization: str = "serial",
-                 enforce_between: int = 0):
+                 enforce_between: int = 0, contact_constraints: str = "knots"):
         started = time.perf_counter()
         if hessian not in HESSIANS:
             raise ValueError(f"hessian must be one of {HESSIANS}, got {hessian!r}")
@@ -189,6 +201,9 @@ class Transcription:
                 or enforce_between < 0:
             raise ValueError(f"enforce_between must be an integer >= 0 (points per interval), got {enforce_between!r}")
         self.enforce_between = int(enforce_between)
+        if contact_constraints not in CONTACT_CONSTRAINTS:
+            raise ValueError(f"contact_constraints must be one of {CONTACT_CONSTRAINTS}, got {contact_constraints!r}")
+        self.contact_constraints = contact_constraints
         self.nq, self.nv = problem.nq, problem.nv
         self.layout = fb.Layout(self.nq, self.nv, problem.floating_base)
         self.contacts = list(problem.contacts)
@@ -225,8 +240,30 @@ class Transcription:
             if self.midpoints and k < self.N:
                 for name in self.point_names:
                     w.add(name + "_mid", self.sizes[name])
+                for c in self.slack_contacts:
+                    w.add(f"slack_{c}", self.contacts[c].size)
         w.add("T", 1)
         self.w_index = w
+
+    def knot_held(self, phase_points) -> bool:
+        """Whether a contact phase (its collocation points, see :meth:`contact_points`) is held at the knots
+        with a velocity slack per interval (contact_constraints="knots", Hermite-Simpson, the phase from a
+        knot to a later knot) rather than at every point (see _contact_pieces)."""
+        return (self.midpoints and self.contact_constraints == "knots" and len(phase_points) >= 3
+                and not phase_points[0][0] and not phase_points[-1][0])
+
+    def held_intervals(self, phase_points) -> list[int]:
+        """The intervals k (knots k and k + 1 both in it) of a knot-held phase; [] for another phase."""
+        if not self.knot_held(phase_points):
+            return []
+        return list(range(phase_points[0][1], phase_points[-1][1]))
+
+    @property
+    def slack_contacts(self) -> list[int]:
+        """The contacts with a velocity slack "slack_<c>" (size 3 or 6) per interval: all of them with
+        Hermite-Simpson and contact_constraints="knots" (none otherwise), so that the defects are the same
+        function for every N and T; fixed to zero outside the intervals of knot-held phases."""
+        return list(range(len(self.contacts))) if self.midpoints and self.contact_constraints == "knots" else []
 
     def point(self, k: int, mid: bool = False) -> np.ndarray:
         """Decision-vector positions of the variables of knot k (or midpoint k), point_names order."""
@@ -263,12 +300,12 @@ class Transcription:
             self._forward_function = _function("forward_dynamics", z, a)
         return self._forward_function
 
-    def _interval_function(self, name: str, points, T, out, intervals):
+    def _interval_function(self, name: str, points, T, out, intervals, extra=()):
         """The piece function of one interval, (z = [z_k; (z_m;) z_k1; T], N) -> out, from the points'
         (z_j, a_j) of _point_symbols(..., acceleration_input=True). Inverse form: plain SX (a is in z).
         Forward form: a Composite out(z, a_k, (a_m,) a_k1) of a_j = ABA(z_j) (pyoptc.ocp.nlp), whose
         derivatives, compiled, are those of out and of ABA at one point (shared by the points)."""
-        z = cs.vertcat(*[zj for zj, _ in points], T)
+        z = cs.vertcat(*[zj for zj, _ in points], *extra, T)
         if self.form == INVERSE:
             return _function(name, z, out, c=intervals)
         outer = _function(name, cs.vertcat(z, *[a for _, a in points]), out, c=intervals)
@@ -352,16 +389,22 @@ class Transcription:
         fk, fk1 = L.euclidean_rate(qk, vk), L.euclidean_rate(qk1, vk1)
         if self.midpoints:
             zm, (qm, vm, am, _) = self._point_symbols("z_m", acceleration_input=True)
-            fm = L.euclidean_rate(qm, vm)
-            rot_mid, rot = fb.rotation_defects(L, self.method, qk, vk, ak, qm, vm, qk1, vk1, ak1, h) \
-                if L.floating else (None, None)
+            # the configuration's rate at the midpoint, with the knot-held contacts' velocity slacks: v_m + sum_c
+            # J_c(q_m)^T gamma_c (J_c the contact's Jacobian, 3 or 6 rows), in the Simpson quadrature of q only
+            # (DIRCON's "q_dot_c = ... + J^T gamma", Posa, Kuindersma & Tedrake, ICRA 2016; see _contact_pieces)
+            slacks = [cs.SX.sym(f"gamma_{c}", self.contacts[c].size) for c in self.slack_contacts]
+            vm_rate = vm + self._velocity_slack(qm, slacks)
+            fm = L.euclidean_rate(qm, vm_rate)
+            rot_mid, rot = fb.rotation_defects(L, self.method, qk, vk, ak, qm, vm, qk1, vk1, ak1, h,
+                                               vm_rate - vm if slacks else None) if L.floating else (None, None)
             out = cs.vertcat(L.assemble(col.hermite_midpoint_defect(qk[E], fk, qm[E], qk1[E], fk1, h), rot_mid),
                              col.hermite_midpoint_defect(vk, ak, vm, vk1, ak1, h),
                              L.assemble(col.simpson_defect(qk[E], fk, fm, qk1[E], fk1, h), rot),
                              col.simpson_defect(vk, ak, am, vk1, ak1, h))
             defects = self._interval_function("hermite_simpson_defects", [(zk, ak), (zm, am), (zk1, ak1)], T, out,
-                                              intervals)
-            x_index = np.hstack([knots[:-1], mids, knots[1:], self._T_column(N)])
+                                              intervals, slacks)
+            x_index = np.hstack([knots[:-1], mids, knots[1:]] + [self.w_index[f"slack_{c}"] for c in self.slack_contacts]
+                                + [self._T_column(N)])
             names = ["defect_q_mid", "defect_v_mid", "defect_q", "defect_v"]
             sizes = [nq, nv, nq, nv]
         else:
@@ -375,6 +418,15 @@ class Transcription:
         starts = np.cumsum([0] + sizes)
         self._constraint("defects", defects, x_index, constants=np.full((N, 1), float(N)),
                          row_blocks=[(name, slice(starts[i], starts[i + 1])) for i, name in enumerate(names)])
+
+    def _velocity_slack(self, q, slacks):
+        """sum_c J_c(q)^T gamma_c (nv,) over the contacts with slacks (:attr:`slack_contacts`), J_c the contact
+        frame's Jacobian rows of the contact (3 or 6, world axes), gamma_c its slack (3 or 6,)."""
+        out = cs.SX.zeros(self.nv)
+        for c, gamma in zip(self.slack_contacts, slacks):
+            J = self.dynamics.frame_jacobian(self.contacts[c].frame)(q)[0:self.contacts[c].size, :]
+            out = out + cs.mtimes(J.T, gamma)
+        return out
 
     def _path_pieces(self, knots, mids) -> None:
         """User path constraints at every collocation point (bounds set per solve)."""
@@ -412,25 +464,46 @@ class Transcription:
 
     def _contact_pieces(self, problem, knots, mids) -> None:
         """Contacts (bounds set per solve in ``arguments``), for contact c with normal n and height d and
-        p, J the frame's position and Jacobian (linear rows; and angular ones for a surface contact):
+        p, J the frame's position and Jacobian (linear rows; and angular ones for a surface contact).
+
+        A phase is held in one of two ways. With Hermite-Simpson and contact_constraints="knots" (the
+        default), a phase from a knot to a later knot is held at its KNOTS (:meth:`knot_held`), as DIRCON
+        does (Posa, Kuindersma & Tedrake, "Optimization and stabilization of trajectories for constrained
+        dynamical systems", ICRA 2016): position, velocity and acceleration at every knot, the midpoint
+        force free, and a velocity slack gamma_c per interval (3 or 6,) in the Simpson quadrature of q,
+        whose rate at the midpoint is v_m + J(q_m)^T gamma_c (see _defect_pieces; gamma -> 0 as N grows).
+        Any other phase (trapezoidal, contact_constraints="points", or a phase starting or ending at a
+        midpoint) is held at all its collocation POINTS, position only, and at its first point the
+        acceleration. The rows:
 
         cone_<c> at every point of its phases: the inscribed friction pyramid, P f >= 0
             (:func:`friction_pyramid`; unilateral with it);
         touchdown_<c> at the first point of a phase (unless it is the start, which is data): n . p = d
             and the frame at rest, J v = 0;
-        contact_<c> at the first point of each phase: the frame's classical acceleration J a + dJ/dt v = 0;
-        hold_<c> at the later points of a phase: the frame's position (and a surface's orientation,
-            vee(R_0^T R - R^T R_0) / 2) equal to those at the point before (so at the phase's first);
+        contact_<c> the frame's classical acceleration J a + dJ/dt v = 0: at every knot of a knot-held
+            phase, at the first point of another;
+        rest_<c> at the later knots of a knot-held phase: J v = 0 (not at the last knot when the goal
+            fixes v there);
+        hold_<c> at the later knots of a knot-held phase, the later points of another: the frame's
+            position (and a surface's orientation, vee(R_0^T R - R^T R_0) / 2) equal to those at the
+            knot (point) before, so at the phase's first;
         clearance_<c> at every point outside its phases: n . p >= d.
 
-        Why this combination: the position at every point adds per interval exactly the conditions the
-        frame's motion lacks (one for trapezoidal, two for Hermite-Simpson, per constrained direction)
-        but leaves the accelerations a mode that no position sees (trapezoidal a_{k+1} = -a_k,
-        Hermite-Simpson a_k = alpha, a_m = -alpha/2, carried through the phase), which the optimizer
-        exploits (a standing foot accelerating at 1e2 m/s^2); the acceleration at the first point fixes
-        it, so for a frame linear in q they give p, v, a = const, 0, 0 and nothing else. The acceleration
-        at every point instead lets the position drift by the integration error, which the optimizer
-        exploits too (feet sliding to where the torques are smaller)."""
+        Why: the contact is a holonomic constraint of index 3. Held by position at every point, the
+        Hermite-Simpson interval (k, m, k+1) leaves a mode of the accelerations a_k = alpha,
+        a_m = -alpha / 2 that moves no position and no velocity at any point (v(s) = v_k + h alpha
+        (2 s^3 - 3 s^2 + s) returns to v_k at s = 1/2 and 1), pinned only by the acceleration at the
+        phase's first point: exact for a frame linear in q, but through the kinematics' nonlinearity the
+        optimizer lets alpha grow along the phase (Talos squat, N = 10: the whole robot, soles included,
+        accelerating at -2.9 m/s^2 at the knots and +1.45 at the midpoints, the sole loads alternating
+        310 / 510 N), and the position rows at consecutive points become nearly dependent (row-scaled
+        constraint Jacobian: smallest singular values 1e-13 to 1e-14, rank deficient by 4 at N = 10,
+        5 at N = 20), so IPOPT regularizes heavily (N = 40 did not converge). Held at the knots with the
+        slack, each interval adds as many unknowns (a_m, a_{k+1}, gamma in the contact's directions) as
+        conditions (p, v, a at k+1): for a frame linear in q, gamma = 0 and a = 0 at every point is the
+        only solution, and the Jacobian keeps full rank. (Position and acceleration at every point
+        without the slack would be dependent; the acceleration alone lets the position drift.)
+        Trapezoidal keeps the points: its mode a_{k+1} = -a_k is pinned the same way."""
         if not self.contacts:
             return
         T = problem.t_max
@@ -451,8 +524,17 @@ class Transcription:
             velocity = cs.mtimes(J, v)
             acceleration = cs.mtimes(J, a) + cs.mtimes(cs.jacobian(velocity, q), q_rate)  # J a + dJ/dt v
             position = self.dynamics.frame_position(contact.frame)
-            accelerated = [phase[0] for phase in phases]
+            # the points a phase holds: its knots (knot-held phases) or all its points
+            chains = [[pt for pt in phase if not pt[0]] if self.knot_held(phase) else phase for phase in phases]
+            accelerated = [pt for phase, chain in zip(phases, chains) for pt in (chain if self.knot_held(phase)
+                                                                                  else chain[:1])]
             self._constraint(f"contact_{c}", _function(f"contact_{c}", z, acceleration), at(accelerated))
+            # (not at the last knot when the goal gives v there: J v_N = 0 would repeat it, a dependent row)
+            fixed_end = self.goal is not None and self.goal.v is not None
+            resting = [pt for phase, chain in zip(phases, chains) if self.knot_held(phase) for pt in chain[1:]
+                       if not (fixed_end and pt == (False, self.N))]
+            if resting:
+                self._constraint(f"rest_{c}", _function(f"rest_{c}", z, velocity), at(resting))
             firsts = [phase[0] for phase in phases if phase[0] != (False, 0)]
             if firsts:
                 touchdown = cs.vertcat(cs.dot(n, position(q)), velocity)
@@ -465,7 +547,7 @@ class Transcription:
             # (each point against the one before it: the same equalities as against the first point, with
             # a banded KKT matrix instead of every point coupled to the first)
             pairs = [np.concatenate([points[mid][k], points[before[0]][before[1]]])
-                     for phase in phases for (mid, k), before in zip(phase[1:], phase[:-1])]
+                     for chain in chains for (mid, k), before in zip(chain[1:], chain[:-1])]
             if pairs:
                 self._constraint(f"hold_{c}", _function(f"hold_{c}", cs.vertcat(z, z0), cs.vertcat(*hold)),
                                  np.array(pairs))
@@ -483,6 +565,11 @@ class Transcription:
                 for k in range(count):
                     if (mid, k) not in active:
                         lbx[w[f"force_{c}{suffix}"][k]] = ubx[w[f"force_{c}{suffix}"][k]] = 0.0
+            if c in self.slack_contacts:  # the velocity slacks: free in the intervals of knot-held phases only
+                held = {k for phase in phases for k in self.held_intervals(phase)}
+                for k in range(self.N):
+                    if k not in held:
+                        lbx[w[f"slack_{c}"][k]] = ubx[w[f"slack_{c}"][k]] = 0.0
             lbg[g[f"cone_{c}"]], ubg[g[f"cone_{c}"]] = 0.0, np.inf
             if f"touchdown_{c}" in g:
                 rows = g[f"touchdown_{c}"]
@@ -893,7 +980,7 @@ class Transcription:
                 coordinates = problem.q_names if base == "defect_q" else names
                 text = (f"the collocation defect of {base[len('defect_'):]} at {coordinates[j % len(coordinates)]} by "
                         f"{amount:.3g} in interval {i} (t = {i * h:.4g} to {(i + 1) * h:.4g} s)")
-            elif base.split("_")[0] in ("cone", "contact", "touchdown", "hold", "clearance"):
+            elif base.split("_")[0] in ("cone", "contact", "touchdown", "hold", "rest", "clearance"):
                 kind, c = base.split("_")
                 text = f"the {kind} constraint of contact {self.contacts[int(c)].frame} by {amount:.3g}"
             elif base.startswith("path_"):
@@ -927,7 +1014,8 @@ class Transcription:
     def trajectory(self, x: np.ndarray) -> dict:
         """Knot (and midpoint) values of a decision vector: T [s], t (N+1,), q (N+1, nq), v, a, tau (N+1, nv),
         contact_forces {frame: (N+1, 3 | 6)}, and for Hermite-Simpson t_mid (N,), q_mid, v_mid, a_mid,
-        tau_mid, contact_forces_mid at the midpoints. In the forward form a is ABA(q, v, tau, fext)
+        tau_mid, contact_forces_mid at the midpoints (and velocity_slack_mid (N, nv) with knot-held contacts:
+        see Solution). In the forward form a is ABA(q, v, tau, fext)
         evaluated with the NLP's own dynamics function."""
         w = self.w_index
         T = float(x[w["T"]][0, 0])
@@ -947,6 +1035,12 @@ class Transcription:
                     else np.full_like(out["v" + suffix], np.nan)
         if self.midpoints:
             out["t_mid"] = (np.arange(self.N) + 0.5) * T / self.N
+            if self.slack_contacts:  # the midpoint velocity slack of the q quadrature (see _defect_pieces)
+                q = cs.SX.sym("q", self.nq)
+                slacks = [cs.SX.sym(f"gamma_{c}", self.contacts[c].size) for c in self.slack_contacts]
+                slack = cs.Function("slack", [q, *slacks], [self._velocity_slack(q, slacks)]).map(self.N)
+                out["velocity_slack_mid"] = np.asarray(slack(out["q_mid"].T, *[x[w[f"slack_{c}"]].T for c in
+                                                                               self.slack_contacts])).T
         return out
 
     def cost_terms(self, x: np.ndarray, p: np.ndarray) -> dict[str, float]:
