@@ -237,6 +237,9 @@ def run_example(legged_name: str, build_problem, default_N: int, argv=None) -> N
     parser.add_argument("--compile", action="store_true", help="compile the NLP to C (cached)")
     parser.add_argument("--no-animation", action="store_true", help="skip the GIF and the HTML page")
     parser.add_argument("--verbose", action="store_true", help="show IPOPT's iteration log")
+    parser.add_argument("--contact-constraints", default="knots", choices=["knots", "points"],
+                        help="how a contact phase is held (Hermite-Simpson): at the knots with a velocity slack "
+                             "(DIRCON, default) or by the position at every collocation point (for comparison)")
     args = parser.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -245,12 +248,15 @@ def run_example(legged_name: str, build_problem, default_N: int, argv=None) -> N
     prob, model, q0, legged = build_problem(args.N)
     print(prob.describe())
     started = time.perf_counter()
-    sol = prob.solve(form=args.form, compile=args.compile, verbose=args.verbose)
+    sol = prob.solve(form=args.form, compile=args.compile, verbose=args.verbose,
+                     contact_constraints=args.contact_constraints)
     wall = time.perf_counter() - started
     print(sol.summary())
     print(f"status {sol.status}, cost {sol.cost:.6g}, {sol.iterations} iterations; "
           f"wall time of prob.solve (build + solve): {wall:.2f} s (solve {sol.solve_time:.2f} s)")
-    print(sol.verify())
+    check = sol.verify()
+    print(check)
+    print(f"collocation error: largest entry {check.collocation_error.max():.3g}, sum {check.collocation_error.sum():.3g}")
     quality = motion_quality(model, legged, **full_trajectory(model, prob, sol))
     print("independent checks at the knots (C++ core, full model): " + ", ".join(
         f"{k} {v:.2e}" for k, v in quality.items() if k != "final_base"))

@@ -7,6 +7,10 @@ Prints status, cost, time and the verification; saves to --out: solo12_jump.png 
 |f_t| against mu f_z per foot, joint torques), solo12_jump_joints.png, solo12_jump.gif and .html.
 
     python examples/legged_solo12_jump.py --out /tmp/solo12 [--N 50] [--form forward] [--compile]
+
+N = 50 on a 2-core machine: optimal in 85 IPOPT iterations, 26 s (cost 12.29; collocation error:
+largest entry 0.94, sum 5.0); with --contact-constraints points (the feet held by their position at
+every collocation point, the former default) 326 iterations, 76 s (cost 12.25; 1.63, 26.5).
 """
 import sys
 from pathlib import Path

@@ -8,11 +8,26 @@ examples/legged_common.py. Prints status, cost, time and the verification; saves
 talos_squat.png (base height, |f_t| against mu f_z per sole, joint torques),
 talos_squat_joints.png, talos_squat.gif and .html.
 
-    python examples/legged_talos_squat.py --out /tmp/talos [--N 20] [--form forward] [--compile]
+    python examples/legged_talos_squat.py --out /tmp/talos [--N 40] [--form forward] [--compile]
+        [--contact-constraints knots|points] [--no-animation]
 
-N = 20 is solved in about 7 s (to IPOPT's acceptable level: the last iterations crawl along the
-almost free split of the vertical load between the two soles). At N = 40 IPOPT needs Hessian
-regularization from its third iteration and had not finished after 15 min on a 2-core machine.
+Measured on a 2-core machine (inverse form, wall time of prob.solve, build included; collocation
+error: Solution.verify().collocation_error, its largest entry and its sum over the intervals):
+
+    N    IPOPT                    iterations  time    cost     collocation error (max, sum)  sole off at midpoints
+    10   optimal solution found   23          1.8 s   74.892   3.21, 46.3                    1.2 mm
+    20   optimal solution found   25          3.9 s   75.877   0.179, 5.0                    36 um
+    40   optimal solution found   25-27       7.3 s   75.937   0.016, 0.61                   2.8 um
+
+The soles are held at the knots (position, velocity, acceleration) with a velocity slack per interval
+in the quadrature of q (DIRCON; pyoptc.ocp.transcription, _contact_pieces); the midpoints are off
+the ground by the integration error, which falls with N, and so does the collocation error (about
+h^3.5 for its largest entry). With --contact-constraints points (the position held at every
+collocation point, the former default) the accelerations and the sole loads alternate between knots
+and midpoints (N = 10: 310 / 510 N per sole, the whole robot accelerating at -2.9 / +1.45 m/s^2), the
+constraint Jacobian is rank deficient at the optimum, and IPOPT stops at its acceptable level:
+N = 10 in 40 iterations (2.4 s, cost 76.200, collocation error 2.68, 60.3), N = 20 in 103 (6.7 s,
+76.105, 0.213, 8.51), N = 40 not in 7 min.
 """
 import sys
 from pathlib import Path
@@ -22,7 +37,7 @@ import legged_common  # noqa: E402
 
 
 def main(argv=None) -> None:
-    legged_common.run_example("Talos squat", legged_common.squat_problem, 20, argv)
+    legged_common.run_example("Talos squat", legged_common.squat_problem, 40, argv)
 
 
 if __name__ == "__main__":
