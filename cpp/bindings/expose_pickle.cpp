@@ -303,7 +303,7 @@ std::shared_ptr<Model> model_from_state(const py::dict& d) {
     if (it == m->frame_index.end() || it->second != static_cast<int>(k)) bad("frame_index does not match frames");
   }
   if (!(m->coulomb_smoothing >= 0 && std::isfinite(m->coulomb_smoothing))) bad("coulomb_smoothing must be finite and >= 0");
-  set_subtree_extents(*m);  // (derived from checked fields, so not in the state)
+  set_derived_fields(*m);  // (derived from checked fields, so not in the state)
   return m;
 }
 

@@ -28,19 +28,20 @@ void aba(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, c
   // (classical accelerations, as in rnea.cpp).
   for (int i = 0; i < nb; ++i) {
     const int p = model.parent[i];
-    const Transform& Xup = data.Xup[i] = joint_placement(model, i, q);
+    set_joint_placement(model, i, q, data.Xup[i]);
+    const Transform& Xup = data.Xup[i];
     const Motion vJ = joint_velocity(model, i, v);
     // w_i = E w_p + wJ,  c_i = Xup (0, w_p x (w_p x r)) + c_J
     Vec3 wp = Vec3::Zero();
-    data.c[i] = Motion::Zero();
+    Motion c;
     if (p >= 0) {
       wp = Xup.rotate(data.w[p]);
-      data.c[i].v = Xup.rotate(centripetal(data.w[p], Xup.r));
+      c.v = Xup.rotate(centripetal(data.w[p], Xup.r));
     }
-    data.c[i] += joint_velocity_product(wp, vJ);
+    data.c[i] = c + joint_velocity_product(wp, vJ);
     data.w[i] = wp + vJ.w;
     const Inertia& I = model.I[i];
-    data.IA[i] = ArticulatedInertia(I);
+    data.IA[i] = I;
     data.slide[i] = 0.0;
     data.pA[i] = I.bias(data.w[i]);  // pA = (w x Io w, w x (w x h)) - fext
     if (fext) data.pA[i] -= fext[i];
@@ -52,7 +53,7 @@ void aba(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, c
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6> D(nj, nj);
     for (int k = 0; k < nj; ++k) {
       const Motion& Sk = model.S[k0 + k];
-      const auto [e, sign] = unit_column(Sk);  // U = IA S: +-column e of IA when S is +-that unit vector
+      const auto [e, sign] = model.S_unit[k0 + k];  // U = IA S: +-column e of IA when S is +-that unit vector
       const Mat6& IA = data.IA[i].M;
       data.U[k0 + k] = e >= 0 ? Force(IA.col(e).head<3>(), IA.col(e).tail<3>()) * sign : data.IA[i] * Sk;
       data.u[k0 + k] = tau[k0 + k] - friction_torque(model, k0 + k, v[k0 + k]) - dot(Sk, data.pA[i]);
@@ -100,7 +101,7 @@ void aba(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, c
         pa += data.U[k0 + k] * (Dinv(k, l) * data.u[k0 + l]);
       }
     pa += Ia * data.c[i];
-    data.IA[p] += transform_to_parent(data.Xup[i], Ia);
+    add_to_parent(data.Xup[i], Ia, data.IA[p]);
     data.pA[p] += data.Xup[i].apply_transpose(pa);
   }
   // Pass 3, outward: accelerations.

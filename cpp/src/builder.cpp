@@ -251,7 +251,7 @@ std::shared_ptr<const Model> ModelBuilder::build(bool floating_base, const Vec3&
   m.subtree_nv = m.nv_joint;
   for (int i = m.n_bodies() - 1; i > 0; --i)
     if (m.parent[i] >= 0) m.subtree_nv[m.parent[i]] += m.subtree_nv[i];
-  set_subtree_extents(m);
+  set_derived_fields(m);
 
   auto to_vector = [](const std::vector<double>& x) {
     return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size())));

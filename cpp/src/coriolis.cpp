@@ -33,7 +33,7 @@ void coriolis_matrix(const Model& model, Data& data, CoriolisData& cd, const Con
   set_zero(C);  // dofs on different branches do not couple
   for (int i = 0; i < nb; ++i) {
     const int p = model.parent[i];
-    data.Xup[i] = joint_placement(model, i, q);
+    set_joint_placement(model, i, q, data.Xup[i]);
     data.X0[i] = p < 0 ? data.Xup[i] : data.Xup[i] * data.X0[p];
     // v_i = v_p + sum_k s_k v_k  (world);  then sdot_k = v_i x s_k (S is constant in the body frame)
     Motion vi = p < 0 ? Motion::Zero() : cd.v[p];

@@ -6,17 +6,59 @@
 // Everything is in body coordinates, so a root body's own placement is never used (M does not
 // depend on a root joint's position, a floating base's pose included), and a joint whose S is a
 // unit vector, or its negative (a revolute or prismatic joint along a coordinate axis, a
-// free-flyer's six columns), projects a column by reading one of its entries.
+// free-flyer's six columns), projects a column by reading one of its entries. A revolute joint
+// about a coordinate axis with no tree rotation (most joints of many humanoids) carries its
+// columns with a plane rotation.
 #include "pyoptc/crba.hpp"
 
 namespace pyoptc {
+namespace {
+
+// The carry of a body whose Xup.E is a rotation about coordinate axis k (Model::rotation_axis):
+// E^T then mixes only the two other coordinates, E^T x = (.., c x1 - s x2, s x1 + c x2, ..), with
+// c = E(k1, k1), s = E(k1, k2). Same results as the general carry below in 4 products instead of 9
+// per vector, and E^T Io E on the 2x2 block by double angles. (Written on scalars: a vector built by
+// single-entry stores and read back whole stalls the load.)
+template <int k>
+void carry_about_axis(const Transform& X, const Inertia& I, Inertia& I_parent,
+                      Eigen::Ref<Eigen::Matrix<double, 6, Eigen::Dynamic>> F) {
+  constexpr int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
+  const double c = X.E(k1, k1), s = X.E(k1, k2);
+  Vec3 h;
+  h[k] = I.h[k], h[k1] = c * I.h[k1] - s * I.h[k2], h[k2] = s * I.h[k1] + c * I.h[k2];
+  // [[a b] [b d]] -> rotated by the angle 2 theta about its mean (a + d) / 2
+  const double a = I.Io(k1, k1), d = I.Io(k2, k2), b = I.Io(k1, k2), mean = 0.5 * (a + d), half = 0.5 * (a - d);
+  const double c2 = c * c - s * s, s2 = 2.0 * c * s, u = I.Io(k1, k), w = I.Io(k2, k);
+  Mat3 Io;
+  Io(k, k) = I.Io(k, k);
+  Io(k1, k1) = mean + half * c2 - b * s2;
+  Io(k2, k2) = mean - half * c2 + b * s2;
+  Io(k1, k2) = Io(k2, k1) = half * s2 + b * c2;
+  Io(k1, k) = Io(k, k1) = c * u - s * w;
+  Io(k2, k) = Io(k, k2) = s * u + c * w;
+  I_parent += shifted(I.m, h, Io, X.r);
+  // f' = E^T f, n' = E^T n + r x f'
+  const double rx = X.r.x(), ry = X.r.y(), rz = X.r.z();
+  for (int j = 0; j < F.cols(); ++j) {
+    double* col = &F(0, j);
+    double g[6];  // (E^T n, E^T f)
+    g[k] = col[k], g[k1] = c * col[k1] - s * col[k2], g[k2] = s * col[k1] + c * col[k2];
+    g[3 + k] = col[3 + k], g[3 + k1] = c * col[3 + k1] - s * col[3 + k2], g[3 + k2] = s * col[3 + k1] + c * col[3 + k2];
+    col[0] = g[0] + ry * g[5] - rz * g[4];
+    col[1] = g[1] + rz * g[3] - rx * g[5];
+    col[2] = g[2] + rx * g[4] - ry * g[3];
+    col[3] = g[3], col[4] = g[4], col[5] = g[5];
+  }
+}
+
+}  // namespace
 
 void crba(const Model& model, Data& data, const ConstVec& q, OutMat M) {
   assert(fits(model, data, {{q.size(), model.nq}, {M.rows(), model.nv}, {M.cols(), model.nv}}));
   const int nb = model.n_bodies();
   set_zero(M);  // entries of bodies on different branches stay zero
   for (int i = 0; i < nb; ++i) {
-    if (model.parent[i] >= 0) data.Xup[i] = joint_placement(model, i, q);
+    if (model.parent[i] >= 0) set_joint_placement(model, i, q, data.Xup[i]);
     data.IC[i] = model.I[i];
   }
   auto& F = data.F;
@@ -29,7 +71,7 @@ void crba(const Model& model, Data& data, const ConstVec& q, OutMat M) {
     }
     // M_kj = S_k^T F_j for j in the subtree of i
     for (int k = k0; k < k0 + nj; ++k) {
-      const auto [e, sign] = unit_column(model.S[k]);
+      const auto [e, sign] = model.S_unit[k];
       if (e >= 0) {
         for (int j = k0; j < k0 + ns; ++j) M(j, k) = M(k, j) = sign * F(e, j);
       } else {
@@ -42,6 +84,11 @@ void crba(const Model& model, Data& data, const ConstVec& q, OutMat M) {
     if (p < 0) continue;
     // IC_p += Xup^T IC_i Xup;  F <- Xup^T F  (to the parent frame: f' = E^T f, n' = E^T n + r x f')
     const Transform& X = data.Xup[i];
+    switch (model.rotation_axis[i]) {
+      case 0: carry_about_axis<0>(X, data.IC[i], data.IC[p], F.middleCols(k0, ns)); continue;
+      case 1: carry_about_axis<1>(X, data.IC[i], data.IC[p], F.middleCols(k0, ns)); continue;
+      case 2: carry_about_axis<2>(X, data.IC[i], data.IC[p], F.middleCols(k0, ns)); continue;
+    }
     data.IC[p] += transform_to_parent(X, data.IC[i]);
     const Mat3 Et = X.E.transpose();
     for (int j = k0; j < k0 + ns; ++j) {

@@ -13,8 +13,14 @@ int Model::frame_id(const std::string& name) const {
   return it->second;
 }
 
-void set_subtree_extents(Model& model) {
+void set_derived_fields(Model& model) {
   const int nb = model.n_bodies();
+  model.rotation_axis.assign(nb, -1);
+  for (int i = 0; i < nb; ++i)
+    if (model.joint_type[i] == JointType::revolute && model.Xtree[i].E == Mat3::Identity())
+      model.rotation_axis[i] = model.axis_index[i];
+  model.S_unit.clear();
+  for (const Motion& S : model.S) model.S_unit.push_back(unit_column(S));
   model.subtree_extent.assign(nb, SubtreeExtent());
   for (int i = nb - 1; i >= 0; --i) {  // children before parents (parent[i] < i)
     SubtreeExtent& e = model.subtree_extent[i];

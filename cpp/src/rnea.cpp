@@ -18,7 +18,8 @@ void rnea(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, 
   const Motion a0(Vec3::Zero(), -model.gravity);  // gravity as a base acceleration
   for (int i = 0; i < model.n_bodies(); ++i) {
     const int p = model.parent[i];
-    const Transform& Xup = data.Xup[i] = joint_placement(model, i, q);
+    set_joint_placement(model, i, q, data.Xup[i]);
+    const Transform& Xup = data.Xup[i];
     const Motion vJ = joint_velocity(model, i, v);
     // w_i = E w_p + wJ,  a_i = Xup (a_p + (0, w_p x (w_p x r))) + S qdd + c_J
     Vec3 wp = Vec3::Zero();

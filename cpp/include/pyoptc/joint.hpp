@@ -21,8 +21,10 @@ inline Eigen::Quaterniond unit_quaternion(const ConstVec& q, int iq) {
   return Eigen::Quaterniond(c.normalized());
 }
 
-// Xup = XJ(q_i) Xtree_i : parent body frame -> body i at configuration q.
-inline Transform joint_placement(const Model& model, int i, const ConstVec& q) {
+// Xup = XJ(q_i) Xtree_i : parent body frame -> body i at configuration q, written into X in place.
+// In place, because a result built row by row in a temporary and then copied stalls the copy:
+// its wide loads cannot take their data from the narrow stores still in flight.
+inline void set_joint_placement(const Model& model, int i, const ConstVec& q, Transform& X) {
   const Transform& Xtree = model.Xtree[i];
   const int iq = model.idx_q[i];
   switch (model.joint_type[i]) {
@@ -30,25 +32,34 @@ inline Transform joint_placement(const Model& model, int i, const ConstVec& q) {
       // XJ = (E_J, 0), E_J = rot(axis, q)^T;  Xup = (E_J Xtree.E, Xtree.r)
       const double s = std::sin(q[iq]), c = std::cos(q[iq]);
       const int k = model.axis_index[i];
+      X.r = Xtree.r;
       if (k >= 0) {  // about a coordinate axis: E_J mixes two rows of Xtree.E
         const int r1 = (k + 1) % 3, r2 = (k + 2) % 3;
-        Mat3 E = Xtree.E;
-        E.row(r1) = c * Xtree.E.row(r1) + s * Xtree.E.row(r2);
-        E.row(r2) = c * Xtree.E.row(r2) - s * Xtree.E.row(r1);
-        return {E, Xtree.r};
+        X.E.row(k) = Xtree.E.row(k);
+        X.E.row(r1) = c * Xtree.E.row(r1) + s * Xtree.E.row(r2);
+        X.E.row(r2) = c * Xtree.E.row(r2) - s * Xtree.E.row(r1);
+        return;
       }
       const Vec3& u = model.axis[i];  // E_J = c 1 - s [u]x + (1 - c) u u^T
       Mat3 EJ = (1.0 - c) * (u * u.transpose()) - s * skew(u);
       EJ.diagonal().array() += c;
-      return {EJ * Xtree.E, Xtree.r};
+      X.E.noalias() = EJ * Xtree.E;
+      return;
     }
     case JointType::prismatic:  // XJ = (1, u q)
-      return {Xtree.E, Xtree.r + Xtree.E.transpose() * (model.axis[i] * q[iq])};
-    case JointType::free_flyer: {  // q = [x y z qx qy qz qw]: base pose in the parent (world)
-      return Transform::from_pose(unit_quaternion(q, iq + 3).toRotationMatrix(), q.segment<3>(iq)) * Xtree;
-    }
+      X.E = Xtree.E;
+      X.r = Xtree.r + Xtree.E.transpose() * (model.axis[i] * q[iq]);
+      return;
+    case JointType::free_flyer:  // q = [x y z qx qy qz qw]: base pose in the parent (world)
+      X = Transform::from_pose(unit_quaternion(q, iq + 3).toRotationMatrix(), q.segment<3>(iq)) * Xtree;
+      return;
   }
-  return {};
+}
+
+inline Transform joint_placement(const Model& model, int i, const ConstVec& q) {
+  Transform X;
+  set_joint_placement(model, i, q, X);
+  return X;
 }
 
 // Velocity-product acceleration of the joint motion, classical form (rnea.cpp):
@@ -60,25 +71,6 @@ inline Motion joint_velocity_product(const Vec3& wp, const Motion& vJ) {
 
 // w x (w x r): centripetal acceleration of the point r [m/s^2]
 inline Vec3 centripetal(const Vec3& w, const Vec3& r) { return w.cross(w.cross(r)); }
-
-// S = sign * (unit vector e in the [n; f] order of a force column) — a revolute or prismatic joint
-// along a coordinate axis (either direction), a free-flyer's columns — or e = -1 for any other S.
-// Then S . f = sign f[e], and I S = sign (column e of I).
-struct UnitColumn {
-  int e = -1;
-  double sign = 1.0;
-};
-inline UnitColumn unit_column(const Motion& S) {
-  Vec6 s;
-  s << S.w, S.v;
-  UnitColumn u;
-  for (int r = 0; r < 6; ++r) {
-    if (s[r] == 0.0) continue;
-    if (u.e >= 0 || std::abs(s[r]) != 1.0) return {};
-    u = {r, s[r]};
-  }
-  return u;
-}
 
 // vJ = S qd
 inline Motion joint_velocity(const Model& model, int i, const ConstVec& qd) {

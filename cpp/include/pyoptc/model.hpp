@@ -23,7 +23,7 @@ struct Frame {
   double link_mass = 0.;  // mass of this URDF link alone [kg]
 };
 
-// Bounds, over every q, of body i's subtree about i's origin (set_subtree_extents): mass [kg],
+// Bounds, over every q, of body i's subtree about i's origin (set_derived_fields): mass [kg],
 // sum of tr(Io_b) [kg m^2], and a radius [m] that every centre of mass of the subtree stays within
 // once `slide`, the sum of |q_j| of the subtree's prismatic joints, is added to it.
 struct SubtreeExtent {
@@ -56,10 +56,15 @@ struct Model {
   std::vector<Inertia> I;           // body inertia (fixed children merged), body frame
   std::vector<int> idx_q, idx_v, nv_joint;
   std::vector<int> subtree_nv;      // dofs of body i and its descendants: v[idx_v[i] .. + subtree_nv[i])
-  std::vector<SubtreeExtent> subtree_extent;  // derived from I, Xtree and the tree (set_subtree_extents)
+  // Derived from the fields above (set_derived_fields), for the recursions' shortcuts:
+  std::vector<SubtreeExtent> subtree_extent;
+  // k when Xup(q).E is a rotation about coordinate axis k for every q (a revolute joint along +e_k
+  // whose tree rotation Xtree.E is exactly the identity); else -1.
+  std::vector<int> rotation_axis;
 
   // per velocity coordinate k (nv of them): column of the motion subspace S, body frame
   std::vector<Motion> S;
+  std::vector<UnitColumn> S_unit;   // S_k = sign e_k as unit_column finds it (derived)
 
   Inertia root_inertia;             // links fixed to the world (fixed base only)
   std::vector<Frame> frames;
@@ -91,10 +96,10 @@ struct Model {
   double total_mass() const;
 };
 
-// Fills model.subtree_extent from the inertias, tree placements and joint types: the radius grows
-// by |Xtree.r| per joint (a revolute or free joint's translation is fixed; a prismatic one's adds
-// |q|, counted in the slide).
-void set_subtree_extents(Model& model);
+// Fills the derived fields (subtree_extent, rotation_axis, S_unit) from the others. The extents'
+// radius grows by |Xtree.r| per joint (a revolute or free joint's translation is fixed; a prismatic
+// one's adds |q|, counted in the slide).
+void set_derived_fields(Model& model);
 
 // Masses [kg], lengths [m], inertias [kg m^2], gravity and joint parameters beyond 1e50 describe
 // no robot; refusing them keeps every product of the recursions (m |r|^2 |v|^2 summed over the

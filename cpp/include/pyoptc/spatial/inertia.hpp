@@ -29,16 +29,19 @@ struct Inertia {
 
 };
 
+// An inertia whose rotation is already in A's axes (first moment h, rotational inertia Io about
+// B's origin), referred to A's origin, B's origin being at r in A:
+//   h' = h + m r,  Io' = Io - ([r]x[h]x + [h]x[r]x + m [r]x[r]x),  with [a]x[b]x = b a^T - (a.b) 1
+inline Inertia shifted(double m, const Vec3& h, const Mat3& Io, const Vec3& r) {
+  Mat3 shift = h * r.transpose() + r * h.transpose() + m * (r * r.transpose());
+  shift.diagonal().array() -= 2.0 * r.dot(h) + m * r.squaredNorm();
+  return {m, h + m * r, Io - shift};
+}
+
 // X^T I X: an inertia given in B coordinates, expressed in A coordinates (X : A -> B).
 inline Inertia transform_to_parent(const Transform& X, const Inertia& I) {
   const Mat3 Et = X.E.transpose();
-  const Vec3 h = Et * I.h;
-  const Mat3 Io = Et * I.Io * X.E;
-  // Io' = Io - ([r]x[h]x + [h]x[r]x + m [r]x[r]x), with [a]x[b]x = b a^T - (a.b) 1
-  const Vec3& r = X.r;
-  Mat3 shift = h * r.transpose() + r * h.transpose() + I.m * (r * r.transpose());
-  shift.diagonal().array() -= 2.0 * r.dot(h) + I.m * r.squaredNorm();
-  return {I.m, h + I.m * r, Io - shift};
+  return shifted(I.m, Et * I.h, Et * I.Io * X.E, X.r);
 }
 
 // Articulated-body inertia, a symmetric 6x6 acting on (w, v):
@@ -47,11 +50,17 @@ struct ArticulatedInertia {
   Mat6 M = Mat6::Zero();
 
   ArticulatedInertia() = default;
-  explicit ArticulatedInertia(const Inertia& I) {
+  // IA = [Io  [h]x ; -[h]x  m 1], written entry by entry in place (a temporary built in blocks
+  // and then copied would stall the copy: its wide loads cannot take the narrow stores' data).
+  ArticulatedInertia& operator=(const Inertia& I) {
+    const double hx = I.h.x(), hy = I.h.y(), hz = I.h.z();
     M.topLeftCorner<3, 3>() = I.Io;
-    M.topRightCorner<3, 3>() = skew(I.h);
-    M.bottomLeftCorner<3, 3>() = -skew(I.h);
+    M(0, 3) = 0.0, M(0, 4) = -hz, M(0, 5) = hy;
+    M(1, 3) = hz, M(1, 4) = 0.0, M(1, 5) = -hx;
+    M(2, 3) = -hy, M(2, 4) = hx, M(2, 5) = 0.0;
+    M.bottomLeftCorner<3, 3>() = M.topRightCorner<3, 3>().transpose();
     M.bottomRightCorner<3, 3>() = I.m * Mat3::Identity();
+    return *this;
   }
   Force operator*(const Motion& a) const {
     return {M.topLeftCorner<3, 3>() * a.w + M.topRightCorner<3, 3>() * a.v,
@@ -60,36 +69,32 @@ struct ArticulatedInertia {
   ArticulatedInertia& operator+=(const ArticulatedInertia& o) { M += o.M; return *this; }
   // IA -= s * U1 U2^T  (U as force vectors)
   void subtract_outer(const Force& U1, const Force& U2, double s) {
-    Vec6 a, b;
-    a << U1.n, U1.f;
-    b << U2.n, U2.f;
-    M.noalias() -= (s * a) * b.transpose();
+    const Vec3 sn = s * U1.n, sf = s * U1.f;  // by blocks: no packed 6-vector copies
+    M.topLeftCorner<3, 3>().noalias() -= sn * U2.n.transpose();
+    M.topRightCorner<3, 3>().noalias() -= sn * U2.f.transpose();
+    M.bottomLeftCorner<3, 3>().noalias() -= sf * U2.n.transpose();
+    M.bottomRightCorner<3, 3>().noalias() -= sf * U2.f.transpose();
   }
 };
 
-// X^T IA X for an articulated inertia (X : A -> B), by blocks:
+// IA_parent += X^T IA X for an articulated inertia (X : A -> B), by blocks:
 //   rotate every block by E, then shift by r:  R' = R,  Q' = Q + rx R,
 //   P' = P - Q rx + rx Q^T - rx R rx.
-inline ArticulatedInertia transform_to_parent(const Transform& X, const ArticulatedInertia& IA) {
+// Added into the parent in place, block by block (see operator= on the copy of a temporary).
+inline void add_to_parent(const Transform& X, const ArticulatedInertia& IA, ArticulatedInertia& IA_parent) {
   const Mat3 Et = X.E.transpose();
   const Mat3 P = Et * IA.M.topLeftCorner<3, 3>() * X.E;
   const Mat3 Q = Et * IA.M.topRightCorner<3, 3>() * X.E;
   const Mat3 R = Et * IA.M.bottomRightCorner<3, 3>() * X.E;
-  // rx M computed column-wise as r x M.col(j); M rx = -(rx M^T)^T
-  const auto cross_cols = [&X](const Mat3& M) {
-    Mat3 out;
-    for (int j = 0; j < 3; ++j) out.col(j) = X.r.cross(M.col(j));
-    return out;
-  };
-  const Mat3 rxR = cross_cols(R);
-  const Mat3 rxQt = cross_cols(Q.transpose());  // = -(Q rx)^T
+  const Mat3 rx = skew(X.r);
+  const Mat3 rxR = rx * R;
+  const Mat3 rxQt = rx * Q.transpose();  // = -(Q rx)^T
   const Mat3 Qp = Q + rxR;
-  ArticulatedInertia out;
-  out.M.topLeftCorner<3, 3>() = P + rxQt + rxQt.transpose() + cross_cols(rxR.transpose()).transpose();
-  out.M.topRightCorner<3, 3>() = Qp;
-  out.M.bottomLeftCorner<3, 3>() = Qp.transpose();
-  out.M.bottomRightCorner<3, 3>() = R;
-  return out;
+  Mat6& out = IA_parent.M;
+  out.topLeftCorner<3, 3>() += P + rxQt + rxQt.transpose() - rxR * rx;
+  out.topRightCorner<3, 3>() += Qp;
+  out.bottomLeftCorner<3, 3>() += Qp.transpose();
+  out.bottomRightCorner<3, 3>() += R;
 }
 
 }  // namespace pyoptc

@@ -1,6 +1,8 @@
 #pragma once
 // Spatial motion vector (Featherstone): angular part w, linear part v of the
 // velocity of the body-fixed point at the coordinate origin.
+#include <cmath>
+
 #include <Eigen/Core>
 
 namespace pyoptc {
@@ -28,6 +30,25 @@ struct Motion {
   // [linear; angular], the order used at the Python boundary (as Pinocchio).
   Vec6 to_vector() const { Vec6 x; x << v, w; return x; }
 };
+
+// S = sign * (unit vector e in the [n; f] order of a force column) — a revolute or prismatic joint
+// along a coordinate axis (either direction), a free-flyer's columns — or e = -1 for any other S.
+// Then S . f = sign f[e], and I S = sign (column e of I).
+struct UnitColumn {
+  int e = -1;
+  double sign = 1.0;
+};
+inline UnitColumn unit_column(const Motion& S) {
+  Vec6 s;
+  s << S.w, S.v;
+  UnitColumn u;
+  for (int r = 0; r < 6; ++r) {
+    if (s[r] == 0.0) continue;
+    if (u.e >= 0 || std::abs(s[r]) != 1.0) return {};
+    u = {r, s[r]};
+  }
+  return u;
+}
 
 // crm(m1) m2 = m1 x m2 (motion cross product)
 inline Motion cross(const Motion& m1, const Motion& m2) {
