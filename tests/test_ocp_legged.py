@@ -474,6 +474,65 @@ def test_constraint_jacobian_of_a_standing_robot_has_full_rank():
     assert A.shape[0] < A.shape[1] and sigma[-1] > 1e-6 * sigma[0]
 
 
+def dependent_rows(prob, x=None, **options) -> int:
+    """How many rows of the Jacobian of the equality constraints (and of the active inequalities when x is
+    a solution) with respect to the free variables are linearly dependent (row-normalized, singular
+    values below 1e-9 of the largest), at x (default: the initial guess)."""
+    import casadi as cs
+
+    transcription = prob.transcribe(**options)
+    args = transcription.arguments(prob)
+    at_guess = x is None
+    x = args["x0"] if at_guess else x
+    nlp = transcription.nlp
+    g, J = (np.asarray(cs.DM(m).full()) for m in
+            cs.Function("J", [nlp["x"], nlp["p"]], [nlp["g"], cs.jacobian(nlp["g"], nlp["x"])])(x, args["p"]))
+    g = g.ravel()
+    lbg, ubg, lbx, ubx = args["lbg"], args["ubg"], args["lbx"], args["ubx"]
+    rows, free = lbg == ubg, lbx < ubx
+    if not at_guess:
+        rows |= (np.abs(g - lbg) < 1e-7) | (np.abs(g - ubg) < 1e-7)
+        free &= (x - lbx > 1e-8) & (ubx - x > 1e-8)
+    A = J[np.ix_(rows, free)]
+    A /= np.linalg.norm(A, axis=1, keepdims=True)
+    sigma = np.linalg.svd(A, compute_uv=False)
+    return int(np.sum(sigma < 1e-9 * sigma[0])) + max(0, A.shape[0] - A.shape[1])
+
+
+@pytest.mark.parametrize("options", [{}, {"contact_constraints": "points"}, {"method": "trapezoidal"}],
+                         ids=["knots", "points", "trapezoidal"])
+@pytest.mark.parametrize("goal", ["frame", "q"])
+def test_a_goal_at_rest_repeats_no_contact_row(goal, options):
+    """The Solo12 squat (N = 4) ends at rest with its feet held to the end: the goal's velocity rows (and a
+    whole goal configuration's rows) at the last knot must not repeat what the contacts' rows and the start
+    already give there, or the constraint Jacobian loses rank (12 = 4 feet x 3 directions per repeated
+    quantity, measured with every hold row kept: "points" and trapezoidal with a frame goal, and every
+    scheme with a goal q). Checked at the initial guess, where the repetition is exact."""
+    pair, prob = solo12_squat(4)
+    if goal == "q":
+        q_end = prob.q0.copy()
+        q_end[2] -= 0.03
+        prob.goal(q_end)  # (at rest: final_velocity="zero")
+    assert dependent_rows(prob, **options) == 0
+
+
+def test_points_contacts_ending_at_rest_keep_full_rank_at_the_solution():
+    """The same at IPOPT's solution, with the feet held at every collocation point (contact_constraints=
+    "points"): its equality and active rows are independent (with the hold rows of the last interval kept,
+    five singular values below 1e-9 and 48 iterations instead of 12)."""
+    prob = solo12_squat(4)[1]
+    transcription = prob.transcribe(contact_constraints="points")
+    solver = transcription.solver()
+    x = np.asarray(solver(**transcription.arguments(prob))["x"]).ravel()
+    assert solver.stats()["return_status"] == "Solve_Succeeded"
+    assert dependent_rows(prob, x, contact_constraints="points") == 0
+    sol = prob.solve(contact_constraints="points")
+    assert sol.iterations < 30, sol.iterations
+    # the feet: held at every point but in the last interval, where the goal's rest and the rows before
+    # hold them to the integration error
+    assert max(c["slip"] for c in sol.verify().contact.values()) < 1e-4
+
+
 def test_talos_with_its_upper_body_locked_moves_like_the_full_model():
     """locked_joints on a floating base (Talos, example-robot-data): the reduced model's RNEA and sole
     poses are the full model's with the locked joints held (v = a = 0 there)."""

@@ -127,3 +127,54 @@ def test_bad_description_is_a_clear_error(edit, fragment):
     with pytest.raises(ValueError) as info:
         Problem.from_dict(d)
     assert fragment in str(info.value)
+
+
+def standing_body(N=4, T=0.5) -> Problem:
+    """A rigid body (floating base) standing still on one point contact for the whole horizon."""
+    b = pyoptc.ModelBuilder("body", mass=2.0, com=[0.0, 0.0, 0.0], inertia=np.diag([0.02, 0.03, 0.04]))
+    b.add_link("foot", "body", joint="fixed", xyz=[0.0, 0.0, -0.1])
+    model = b.build(floating_base=True, gravity=[0.0, 0.0, -9.81])
+    prob = Problem(model, N=N, T=T).start([0.0, 0.0, 0.1, 0, 0, 0, 1])
+    prob.contact("foot", phases=[(0.0, T)], friction=0.5)
+    prob.goal(frame="body", position=[0.0, 0.0, 0.1])
+    return prob.minimize_contact_forces(1e-3).minimize_effort(1e-2)
+
+
+@pytest.mark.parametrize("scheme", ["knots", "points"])
+def test_contact_constraints_is_a_solver_option_kept_by_problem_and_solution(tmp_path, scheme):
+    """solver_options["contact_constraints"] reaches the transcription (DIRCON's velocity slack exists with
+    "knots" only), is written with the problem and with its solution, and a solution read back says which
+    scheme held its contacts and verifies as the original."""
+    prob = standing_body()
+    prob.solver_options = {"contact_constraints": scheme}
+    prob.to_json(tmp_path / "p.json")
+    loaded = Problem.from_json(tmp_path / "p.json")
+    assert loaded.solver_options == {"contact_constraints": scheme}
+    assert f"contact_constraints={scheme!r}" in loaded.describe()
+    sol = loaded.solve()
+    assert sol.success, sol.message
+    assert sol.contact_constraints == scheme
+    assert (sol.velocity_slack_mid is not None) == (scheme == "knots")
+    assert sol.cost == pytest.approx(prob.solve().cost, rel=1e-9)
+    sol.to_json(tmp_path / "s.json")
+    again = type(sol).from_json(tmp_path / "s.json", model=sol.model)
+    assert again.contact_constraints == scheme
+    said = "at the knots" if scheme == "knots" else "at every collocation point"
+    assert said in sol.summary() and said in again.summary()
+    mine, theirs = sol.verify(), again.verify()
+    assert theirs.contact == mine.contact
+    assert theirs.rnea_defect == mine.rnea_defect and theirs.boundary_error == mine.boundary_error
+    assert np.array_equal(theirs.collocation_error, mine.collocation_error)
+
+
+@pytest.mark.parametrize("value", ["point", "KNOTS", None, 1])
+def test_a_bad_contact_constraints_option_is_refused_naming_the_choices(value):
+    prob = standing_body()
+    for attempt in (lambda: Problem.from_dict({**prob.to_dict(), "solver_options": {"contact_constraints": value}}),
+                    lambda: prob.solve(contact_constraints=value)):
+        with pytest.raises(ValueError) as info:
+            attempt()
+        assert "contact_constraints must be one of 'knots', 'points'" in str(info.value)
+    prob.solver_options = {"contact_constraints": value}
+    with pytest.raises(ValueError, match="contact_constraints must be one of 'knots', 'points'"):
+        prob.to_dict()

@@ -53,7 +53,7 @@ from . import serialization
 from .reduction import check_locked_joints, full_configuration, reduced_model
 from .base import coordinate_names
 from .spec import (CONTACT_KINDS, COST_TERMS, FORMS, FORWARD, INVERSE, Bounds, Collocation, Contact,  # noqa: F401
-                   CustomCost, FrameTarget, Goal, PathConstraint, Waypoint)
+                   CustomCost, FrameTarget, Goal, PathConstraint, Waypoint, contact_scheme)
 from .transcription import Transcription
 
 # --------------------------------------------------------------------------- checks
@@ -178,7 +178,8 @@ class Problem:
         self.contacts: list[Contact] = []
         #: the reference orientation (3, 3) of minimize_base_orientation
         self.base_reference = np.eye(3)
-        #: defaults for solve(): {"ipopt": {IPOPT options}, "hessian": ..., ...} (serialization.SOLVER_OPTIONS)
+        #: defaults for solve(): {"ipopt": {IPOPT options}, "hessian": ..., "contact_constraints": "knots" | "points",
+        #: ...} (serialization.SOLVER_OPTIONS; checked by solve(), to_dict() and from_dict())
         self.solver_options: dict = {}
         self._dynamics: RobotDynamics | None = None
         self._transcriptions: dict = {}
@@ -604,7 +605,8 @@ class Problem:
         is rebuilt only when the discretization or the structure changes (start, goal values, bounds
         and weights are data). method / form / N / collocation: see :meth:`discretization`.
 
-        options: see Transcription (hessian, compile, cache_dir, expand, use_map, map_parallelization)."""
+        options: see Transcription (hessian, compile, cache_dir, expand, use_map, map_parallelization,
+        enforce_between, contact_constraints)."""
         discretization = self.discretization(method, form, N=N, collocation=collocation, dynamics=dynamics,
                                              _caller_depth=_caller_depth + 1)
         self.check_complete()
@@ -808,6 +810,12 @@ class Problem:
             lines.append(f"  contact {c.frame} ({c.kind}, mu = {c.friction:g}, "
                          f"normal {np.round(c.normal, 6).tolist()}, "
                          f"height {c.height:g} m): phases {phases} s")
+        if self.contacts:  # (the default of solve(); a contact_constraints= given to solve() overrides it)
+            scheme = self.solver_options.get("contact_constraints", "knots")
+            lines.append(f"  {contact_scheme(self.collocation.method, scheme)} "
+                         f"(contact_constraints={scheme!r})")
+        if self.solver_options:
+            lines.append(f"  solver options: {self.solver_options}")
         return "\n".join(lines)
 
 

@@ -33,12 +33,15 @@ from pathlib import Path
 import numpy as np
 
 from .._core import Model
-from .spec import COST_TERMS, Bounds, Contact, FrameTarget, Goal, Waypoint
+from .spec import COST_TERMS, Bounds, Contact, FrameTarget, Goal, Waypoint, check_contact_constraints
 
 FORMAT = "pyoptc.ocp.Problem"
 VERSION = 1
-#: Keys of ``Problem.solver_options``: IPOPT options and the transcription options of Problem.solve.
-SOLVER_OPTIONS = ("ipopt", "hessian", "expand", "use_map", "compile", "cache_dir", "map_parallelization")
+#: Keys of ``Problem.solver_options``: IPOPT options and the transcription options of Problem.solve
+#: (pyoptc.ocp.transcription.Transcription; contact_constraints: "knots" or "points", how a contact
+#: phase is held, spec.CONTACT_CONSTRAINTS).
+SOLVER_OPTIONS = ("ipopt", "hessian", "expand", "use_map", "compile", "cache_dir", "map_parallelization",
+                  "enforce_between", "contact_constraints")
 _KEYS = ("format", "version", "robot", "locked_joints", "N", "method", "form", "T", "start", "goal", "waypoints",
          "bounds", "costs", "solver_options", "contacts", "base_reference")
 _CONTACT_KEYS = ("frame", "phases", "kind", "friction", "normal", "height")
@@ -65,7 +68,8 @@ def _target(target) -> dict:
 
 
 def check_solver_options(options) -> dict:
-    """A copy of ``options`` ({"ipopt": {...}, "hessian": ..., ...}), or ValueError naming an unknown key."""
+    """A copy of ``options`` ({"ipopt": {...}, "hessian": ..., ...}), or ValueError naming an unknown key
+    or a bad value of contact_constraints (the allowed ones) or enforce_between."""
     if not isinstance(options, dict):
         raise ValueError(f"solver_options must be a dict, got {type(options).__name__}")
     unknown = sorted(set(options) - set(SOLVER_OPTIONS))
@@ -73,6 +77,15 @@ def check_solver_options(options) -> dict:
         raise ValueError(f"unknown solver option(s) {unknown}; known: {', '.join(SOLVER_OPTIONS)}")
     if "ipopt" in options and not isinstance(options["ipopt"], dict):
         raise ValueError("solver_options['ipopt'] must be a dict of IPOPT options")
+    if "contact_constraints" in options:
+        try:
+            check_contact_constraints(options["contact_constraints"])
+        except ValueError as error:
+            raise ValueError(f"solver_options: {error}") from None
+    enforce = options.get("enforce_between", 0)
+    if isinstance(enforce, bool) or not isinstance(enforce, (int, np.integer)) or enforce < 0:
+        raise ValueError(f"solver_options: enforce_between must be an integer >= 0 (points per interval), "
+                         f"got {enforce!r}")
     out = dict(options)
     if "ipopt" in out:
         out["ipopt"] = dict(out["ipopt"])

@@ -24,7 +24,7 @@ from . import base as fb
 from . import collocation as col
 from .reduction import full_configuration
 from .serialization import dumps, targets_from_data, targets_to_data
-from .spec import Collocation
+from .spec import Collocation, contact_scheme
 
 #: IPOPT return status -> what it means for the user.
 STATUS_MESSAGES = {
@@ -201,6 +201,9 @@ class Solution:
     with Hermite-Simpson and contacts held at the knots (DIRCON, see pyoptc.ocp.transcription), the
     correction sum_c J_c(q_m)^T gamma_c of the configuration's rate at each midpoint in the Simpson
     quadrature of q (the rate there is v_mid + velocity_slack_mid; it vanishes as N grows); None: zero.
+    ``contact_constraints``: the transcription option the contacts were held with ("knots" or "points",
+    pyoptc.ocp.spec.CONTACT_CONSTRAINTS; None without contacts), saved with the plan; :meth:`summary`
+    says what it meant for this method.
 
     A failed solve keeps IPOPT's last iterate (all NaN if CasADi itself failed).
     """
@@ -211,8 +214,9 @@ class Solution:
                  joint_names=None, stats=None, model=None, full_model=None, locked_joints=None, bounds=None,
                  start=None, goal=None, waypoints=(), path_constraints=(), warnings=(), passive_joints=(),
                  floating_base=False, contacts=(), contact_forces=None, contact_forces_mid=None,
-                 velocity_slack_mid=None):
+                 velocity_slack_mid=None, contact_constraints=None):
         self.collocation = collocation
+        self.contact_constraints = None if contact_constraints is None else str(contact_constraints)
         self.T = float(T)
         self.t, self.q, self.v, self.a, self.tau = (np.asarray(x, dtype=float) for x in (t, q, v, a, tau))
         mids = (t_mid, q_mid, v_mid, a_mid, tau_mid)
@@ -671,7 +675,9 @@ class Solution:
                 f"cost {self.cost:.8g} ({terms})\n"
                 f"  {self.iterations} IPOPT iterations, solve {self.solve_time * 1e3:.1f} ms "
                 f"(functions {timing['nlp_functions'] * 1e3:.1f} ms, IPOPT {timing['ipopt'] * 1e3:.1f} ms), "
-                f"build {self.build_time * 1e3:.1f} ms")
+                f"build {self.build_time * 1e3:.1f} ms"
+                + (f"\n  {contact_scheme(self.method, self.contact_constraints)}"
+                   if self.contacts and self.contact_constraints else ""))
 
     __str__ = summary
 
@@ -764,6 +770,7 @@ class Solution:
                 "cost_terms": self.cost_terms, "cost_weights": self.cost_weights, "T": self.T,
                 "joint_names": self.joint_names, "locked_joints": self.locked_joints, "timing": self.timing,
                 "floating_base": self.floating_base, "passive_joints": self.passive_joints, "warnings": self.warnings,
+                "contact_constraints": self.contact_constraints,
                 **targets_to_data(self.bounds, self.start, self.goal, self.waypoints, self.contacts),
                 "contact_forces": {k: v.tolist() for k, v in self.contact_forces.items()},
                 "contact_forces_mid": None if self.contact_forces_mid is None else
@@ -800,6 +807,7 @@ class Solution:
                    joint_names=d["joint_names"], model=model, locked_joints=d.get("locked_joints"),
                    floating_base=d.get("floating_base", False), passive_joints=d.get("passive_joints", ()),
                    warnings=d.get("warnings", ()), **targets_from_data(d),
+                   contact_constraints=d.get("contact_constraints"),  # (absent from earlier files: unknown)
                    contact_forces={k: array(v) for k, v in (d.get("contact_forces") or {}).items()},
                    contact_forces_mid=None if d.get("contact_forces_mid") is None else
                    {k: array(v) for k, v in d["contact_forces_mid"].items()}, **arrays)

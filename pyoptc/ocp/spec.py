@@ -20,6 +20,29 @@ FORWARD = "forward"  # a = ABA(q, v, tau) inside the defects
 INVERSE = "inverse"  # a is a decision variable, tau = RNEA(q, v, a) a constraint at every point
 FORMS = (FORWARD, INVERSE)
 
+#: How a contact phase is held (the transcription option contact_constraints, see
+#: pyoptc.ocp.transcription.Transcription._contact_pieces): "knots" (Hermite-Simpson: position, velocity
+#: and acceleration at the knots, a velocity slack per interval, as DIRCON) or "points" (the position at
+#: every collocation point, the acceleration at the phase's first one). The first is the default.
+CONTACT_CONSTRAINTS = ("knots", "points")
+
+
+def check_contact_constraints(value) -> str:
+    """The contact_constraints option, or ValueError naming the allowed values."""
+    if not isinstance(value, str) or value not in CONTACT_CONSTRAINTS:
+        raise ValueError(f"contact_constraints must be one of {', '.join(map(repr, CONTACT_CONSTRAINTS))} "
+                         f"(how a contact phase is held), got {value!r}")
+    return value
+
+
+def contact_scheme(method: str, contact_constraints: str) -> str:
+    """One line saying how contact phases are held with this method and option (for summaries)."""
+    if method == HERMITE_SIMPSON and contact_constraints == "knots":
+        return ("contacts held at the knots (position, velocity, acceleration) with a velocity slack per interval "
+                "(DIRCON; phases that begin or end at a midpoint: at every point)")
+    why = " (trapezoidal)" if contact_constraints == "knots" else ""
+    return f"contacts held by their position at every collocation point{why}"
+
 
 def check_method(method: str) -> str:
     """The method name, or ValueError listing the known ones."""

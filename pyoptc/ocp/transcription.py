@@ -44,7 +44,8 @@ from .guess import initial_guess
 from .ipopt import check_options, create_solver, normalized
 from .nlp import BlockNLP, Composite
 from .solution import STATUS_MESSAGES, Solution
-from .spec import FRICTION_PYRAMID_SIDES, INVERSE, Collocation, FrameTarget
+from .spec import CONTACT_CONSTRAINTS  # noqa: F401  (the option's values, defined with the value types)
+from .spec import FRICTION_PYRAMID_SIDES, INVERSE, Collocation, FrameTarget, check_contact_constraints
 
 # IPOPT from a converged solution of the same grid: start the barrier small and leave the point
 # (and the slacks) where they are, rather than pushing them 1e-2 into the interior (the initialization
@@ -61,11 +62,6 @@ DEFAULT_IPOPT_OPTIONS = {
 }
 
 HESSIANS = ("exact", "limited-memory")
-
-#: How a contact phase is held (see Transcription._contact_pieces): "knots" (Hermite-Simpson: position,
-#: velocity and acceleration at the knots, a velocity slack per interval, as DIRCON) or "points" (the
-#: position at every collocation point, the acceleration at the phase's first one).
-CONTACT_CONSTRAINTS = ("knots", "points")
 
 #: With hessian="limited-memory": IPOPT's L-BFGS approximation converges slowly to tight tolerances
 #: (its iterates approach the optimum linearly), so the optimality tolerance is the one a
@@ -201,9 +197,7 @@ class Transcription:
                 or enforce_between < 0:
             raise ValueError(f"enforce_between must be an integer >= 0 (points per interval), got {enforce_between!r}")
         self.enforce_between = int(enforce_between)
-        if contact_constraints not in CONTACT_CONSTRAINTS:
-            raise ValueError(f"contact_constraints must be one of {CONTACT_CONSTRAINTS}, got {contact_constraints!r}")
-        self.contact_constraints = contact_constraints
+        self.contact_constraints = check_contact_constraints(contact_constraints)
         self.nq, self.nv = problem.nq, problem.nv
         self.layout = fb.Layout(self.nq, self.nv, problem.floating_base)
         self.contacts = list(problem.contacts)
@@ -486,7 +480,8 @@ class Transcription:
             fixes v there);
         hold_<c> at the later knots of a knot-held phase, the later points of another: the frame's
             position (and a surface's orientation, vee(R_0^T R - R^T R_0) / 2) equal to those at the
-            knot (point) before, so at the phase's first;
+            knot (point) before, so at the phase's first (not at the last ones of a phase ending at the
+            last knot whose position the goal's rows already give: :meth:`_position_held`);
         clearance_<c> at every point outside its phases: n . p >= d.
 
         Why: the contact is a holonomic constraint of index 3. Held by position at every point, the
@@ -546,8 +541,9 @@ class Transcription:
                 hold.append(0.5 * cs.vertcat(E[2, 1] - E[1, 2], E[0, 2] - E[2, 0], E[1, 0] - E[0, 1]))
             # (each point against the one before it: the same equalities as against the first point, with
             # a banded KKT matrix instead of every point coupled to the first)
+            held = [self._position_held(phase, chain) for phase, chain in zip(phases, chains)]
             pairs = [np.concatenate([points[mid][k], points[before[0]][before[1]]])
-                     for chain in chains for (mid, k), before in zip(chain[1:], chain[:-1])]
+                     for chain in held for (mid, k), before in zip(chain[1:], chain[:-1])]
             if pairs:
                 self._constraint(f"hold_{c}", _function(f"hold_{c}", cs.vertcat(z, z0), cs.vertcat(*hold)),
                                  np.array(pairs))
@@ -555,6 +551,30 @@ class Transcription:
             outside = [(mid, k) for _, mid, k in self.point_times(T) if (mid, k) not in inside]
             if outside:
                 self._constraint(f"clearance_{c}", _function(f"clearance_{c}", z, cs.dot(n, position(q))), at(outside))
+
+    def _position_held(self, phase, chain) -> list:
+        """The points of a phase whose position the hold rows tie to the point before: its chain (knots of a
+        knot-held phase, all points of another), less the last ones whose position the goal's boundary rows
+        already determine through the others, which would make dependent rows (IPOPT then regularizes).
+
+        For a phase that ends at the last knot N, each goal quantity at N the phase's rows imply is one
+        condition per contact direction too many:
+        - a goal configuration q_N, when the phase begins at t = 0: the start fixes the frame's position
+          there, the hold rows carry it to N, and the goal gives it again;
+        - a goal velocity v_N, when the phase is held at every point (trapezoidal, "points") and begins
+          at a knot: the hold rows of an interval and the q defects carry the frame's velocity from knot to
+          knot (trapezoidal J v_k+1 = -J v_k, Hermite-Simpson p(0) = p(1/2) = p(1) gives p'(1) = p'(0)), so J
+          v_N is the first point's, 0 (the touchdown or the start), and the goal gives it again. (A knot-held
+          phase has its rest row at N dropped instead, see _contact_pieces.)
+        Each drops the position row of the chain's last point still held (at least the first point stays):
+        the frame there is held by the other rows to the integration error, as a DIRCON midpoint. (The
+        start is data in the bounds, so no contact row at t = 0 repeats it: touchdown and rest rows begin
+        after it.)"""
+        if self.goal is None or len(chain) < 2 or chain[-1] != (False, self.N):
+            return chain
+        implied = int(self.goal.q is not None and phase[0] == (False, 0))
+        implied += int(self.goal.v is not None and not self.knot_held(phase) and not phase[0][0])
+        return chain[:max(1, len(chain) - implied)]
 
     def contact_bounds(self, problem, lbx, ubx, lbg, ubg) -> None:
         """Fix the forces to zero outside the contacts' phases; bound the contact rows (see _contact_pieces)."""
@@ -943,7 +963,8 @@ class Transcription:
             passive_joints=problem.passive_joints,
             full_model=problem.model, locked_joints=problem.locked_joints, bounds=problem.bounds,
             start=(problem.q0.copy(), problem.v0.copy()), goal=problem.goal_spec, waypoints=problem.waypoints,
-            path_constraints=problem.path_constraints, contacts=self.contacts, floating_base=self.layout.floating)
+            path_constraints=problem.path_constraints, contacts=self.contacts, floating_base=self.layout.floating,
+            contact_constraints=self.contact_constraints if self.contacts else None)
         if solution.success:
             solution.warnings = solution.quality_warnings()
             for text in solution.warnings:
