@@ -34,7 +34,10 @@ void coriolis_matrix(const Model& model, Data& data, CoriolisData& cd, const Con
   for (int i = 0; i < nb; ++i) {
     const int p = model.parent[i];
     set_joint_placement(model, i, q, data.Xup[i]);
-    data.X0[i] = p < 0 ? data.Xup[i] : data.Xup[i] * data.X0[p];
+    if (p < 0)
+      data.X0[i] = data.Xup[i];
+    else
+      compose(data.Xup[i], data.X0[p], data.X0[i]);
     // v_i = v_p + sum_k s_k v_k  (world);  then sdot_k = v_i x s_k (S is constant in the body frame)
     Motion vi = p < 0 ? Motion::Zero() : cd.v[p];
     const int k0 = model.idx_v[i], k1 = k0 + model.nv_joint[i];

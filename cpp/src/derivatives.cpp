@@ -44,7 +44,7 @@ namespace pyoptc {
 namespace {
 
 // m x* f = (w x n + v x f, w x f): a force moved with the motion m
-Force cross(const Motion& m, const Force& f) { return {m.w.cross(f.n) + m.v.cross(f.f), m.w.cross(f.f)}; }
+inline Force cross(const Motion& m, const Force& f) { return {m.w.cross(f.n) + m.v.cross(f.f), m.w.cross(f.f)}; }
 
 // dI/dt = v x* I - I v x of a rigid body with inertia I moving with velocity v (same frame):
 // m' = 0, h' = w x h + m v, Io' = [w]x Io - Io [w]x - [v]x [h]x - [h]x [v]x.
@@ -116,8 +116,11 @@ void outward_pass(const Model& model, DerivativeData& d, const ConstVec& q, cons
   const Motion a0(Vec3::Zero(), -model.gravity);  // gravity as a base acceleration
   for (int i = 0; i < model.n_bodies(); ++i) {
     const int p = model.parent[i], k0 = model.idx_v[i], nj = model.nv_joint[i];
-    const Transform Xup = joint_placement(model, i, q);
-    d.X0[i] = p < 0 ? Xup : Xup * d.X0[p];
+    if (p < 0) {
+      set_joint_placement(model, i, q, d.X0[i]);
+    } else {
+      compose(joint_placement(model, i, q), d.X0[p], d.X0[i]);
+    }
     Motion vJ, aJ;
     for (int k = k0; k < k0 + nj; ++k) {
       d.J[k] = d.X0[i].apply_inverse(model.S[k]);

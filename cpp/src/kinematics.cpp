@@ -12,7 +12,10 @@ void world_placements(const Model& model, Data& data) {
   assert(data.fits(model));
   for (int i = 0; i < model.n_bodies(); ++i) {
     const int p = model.parent[i];
-    data.X0[i] = p < 0 ? data.Xup[i] : data.Xup[i] * data.X0[p];
+    if (p < 0)
+      data.X0[i] = data.Xup[i];
+    else
+      compose(data.Xup[i], data.X0[p], data.X0[i]);
   }
 }
 

@@ -40,9 +40,7 @@ struct Transform {
   }
 
   // (X_BC * X_AB) : A -> C
-  Transform operator*(const Transform& X_AB) const {
-    return {E * X_AB.E, X_AB.r + X_AB.E.transpose() * r};
-  }
+  Transform operator*(const Transform& X_AB) const;
 
   Mat3 rotation() const { return E.transpose(); }  // orientation of B in A
   Eigen::Matrix4d pose() const {                     // homogeneous pose of B in A
@@ -52,5 +50,19 @@ struct Transform {
     return T;
   }
 };
+
+// X_AC = X_BC * X_AB written into X_AC in place: E_AC = E_BC E_AB, r_AC = r_AB + E_AB^T r_BC.
+// (Assigning the product's temporary to a stored transform copies it with wide loads of data just
+// stored narrowly, a stall; X_AC must not be one of the factors.)
+inline void compose(const Transform& X_BC, const Transform& X_AB, Transform& X_AC) {
+  X_AC.E.noalias() = X_BC.E * X_AB.E;
+  X_AC.r = X_AB.r + X_AB.E.transpose() * X_BC.r;
+}
+
+inline Transform Transform::operator*(const Transform& X_AB) const {
+  Transform X_AC;
+  compose(*this, X_AB, X_AC);
+  return X_AC;
+}
 
 }  // namespace pyoptc
