@@ -8,7 +8,8 @@
 // unit vector, or its negative (a revolute or prismatic joint along a coordinate axis, a
 // free-flyer's six columns), projects a column by reading one of its entries. A revolute joint
 // about a coordinate axis with no tree rotation (most joints of many humanoids) carries its
-// columns with a plane rotation.
+// columns with a plane rotation. (The CasADi twin needs neither shortcut: its products with the
+// numbers 0 and 1 are skipped as the graph is built, symbolic/algebra.py.)
 #include "pyoptc/crba.hpp"
 
 namespace pyoptc {
@@ -66,8 +67,10 @@ void crba(const Model& model, Data& data, const ConstVec& q, OutMat M) {
     const int k0 = model.idx_v[i], nj = model.nv_joint[i], ns = model.subtree_nv[i];
     // F_k = IC_i S_k for the dofs of joint i
     for (int k = k0; k < k0 + nj; ++k) {
-      const Force f = data.IC[i] * model.S[k];
-      F.col(k) << f.n, f.f;
+      const auto [e, sign] = model.S_unit[k];
+      const Force f = e >= 0 ? data.IC[i].column(e) * sign : data.IC[i] * model.S[k];
+      F.col(k).head<3>() = f.n;
+      F.col(k).tail<3>() = f.f;
     }
     // M_kj = S_k^T F_j for j in the subtree of i
     for (int k = k0; k < k0 + nj; ++k) {

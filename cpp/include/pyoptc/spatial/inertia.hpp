@@ -21,6 +21,15 @@ struct Inertia {
   }
 
   Force operator*(const Motion& a) const { return {Io * a.w + h.cross(a.v), m * a.v - h.cross(a.w)}; }
+  // I times the unit motion e (0..2 angular, 3..5 linear, the [w; v] order): column e of the 6x6.
+  Force column(int e) const {
+    const int k = e % 3, k1 = (k + 1) % 3, k2 = (k + 2) % 3;
+    Vec3 a = Vec3::Zero(), b = Vec3::Zero();  // e_k x h = (.., -h_k2 at k1, h_k1 at k2)
+    a[k1] = -h[k2], a[k2] = h[k1];
+    if (e < 3) return {Io.col(k), a};  // (Io e_k, -h x e_k)
+    b[k] = m;
+    return {-a, b};  // (h x e_k, m e_k)
+  }
   // Velocity-product force for angular velocity w, with classical accelerations (see rnea.cpp):
   // I a + v x* I v = I a_classical + (w x Io w, w x (w x h)).
   Force bias(const Vec3& w) const { return {w.cross(Io * w), w.cross(w.cross(h))}; }
