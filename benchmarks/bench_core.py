@@ -8,14 +8,15 @@
    saved with saveToText (floating base: pin.JointModelFreeFlyer()).
 3. The same batched calls writing into one preallocated output reused across calls (out=), as
    pin_bench reuses its Data: no fresh pages per call.
+4. Batches of 10 states into one reused out=: the output stays in the cache, as pin_bench's M.
 Batches are 200 states a call: crba's output (N, nv, nv) is 20 kB a state on Talos, so the batch's
-output outgrows the caches as N grows (per state: 3.6 us at N = 20, 4.3 at 200, 6.0 at 1000), and
-equally so with out= reused (3.6, 4.3, 6.4): the cost is writing the output to memory, not
-allocating it, while pin_bench rewrites one cache-resident M.
+output outgrows the caches as N grows (per state, out= reused: 3.0 us at N = 10, 4.0 at 200, 5.1 at
+1000): the cost is writing the output to memory, not allocating it, while pin_bench rewrites one
+cache-resident M.
 On a shared machine each figure is the best of `rounds` alternating measurements (pyoptc, then
 pin_bench, then again), so both sides see the same moments of the machine's load.
 Targets: single calls <= 1.0; batched per state <= 0.8 x Pinocchio C++.
-Columns: batch = batched, new output array; out= reused = batched, out= reused.
+Columns: batch = batched, new output array; out= reused = batched, out= reused; 10 states = 4.
 """
 from __future__ import annotations
 
@@ -100,7 +101,14 @@ def main() -> None:
             "aba": lambda: pyoptc.aba(model, q[:200], v[:200], a[:200], out=buf["aba"]),
             "crba": lambda: pyoptc.crba(model, q[:200], out=buf["crba"]),
         }
-        best = {key: np.inf for key in [(s, algo) for s in ("ours", "pin", "batch", "reused", "cpp") for algo in ALGOS]}
+        small_buf = {algo: np.empty((10,) + b.shape[1:]) for algo, b in buf.items()}
+        small = {  # 10 states, out= reused: the output stays in the cache, as pin_bench's Data
+            "rnea": lambda: pyoptc.rnea(model, q[:10], v[:10], a[:10], out=small_buf["rnea"]),
+            "aba": lambda: pyoptc.aba(model, q[:10], v[:10], a[:10], out=small_buf["aba"]),
+            "crba": lambda: pyoptc.crba(model, q[:10], out=small_buf["crba"]),
+        }
+        SERIES = ("ours", "pin", "batch", "reused", "small", "cpp")
+        best = {key: np.inf for key in [(s, algo) for s in SERIES for algo in ALGOS]}
         with tempfile.TemporaryDirectory() as tmp:
             txt = os.path.join(tmp, f"{name}.txt")
             pm.saveToText(txt)
@@ -111,16 +119,18 @@ def main() -> None:
                     best["pin", algo] = min(best["pin", algo], best_time(theirs, number=300))
                     best["batch", algo] = min(best["batch", algo], best_time(batched[algo], number=1) / 200)
                     best["reused", algo] = min(best["reused", algo], best_time(reused[algo], number=1) / 200)
+                    best["small", algo] = min(best["small", algo], best_time(small[algo], number=20) / 10)
                 if have_cpp:  # 300 calls a round: short rounds (as ours), the likelier to run undisturbed
                     for algo, us in pin_cpp_us(args.pin_bench, txt, 300).items():
                         best["cpp", algo] = min(best["cpp", algo], us * 1e-6)
-        rows += [(name, model.nv, algo, *(best[s, algo] for s in ("ours", "pin", "batch", "reused", "cpp"))) for algo in ALGOS]
+        rows += [(name, model.nv, algo, *(best[s, algo] for s in SERIES)) for algo in ALGOS]
     print(f"{'robot':7s} {'nv':>3s} {'algo':5s} {'pyoptc us':>10s} {'pin us':>8s} {'ratio':>6s} | "
-          f"{'batch us/state':>14s} {'pin C++ us':>10s} {'ratio':>6s} | {'out= reused us':>14s} {'ratio':>6s}")
-    for name, nv, algo, t_ours, t_pin, t_batch, t_reused, t_cpp in rows:
+          f"{'batch us/state':>14s} {'pin C++ us':>10s} {'ratio':>6s} | {'out= reused us':>14s} {'ratio':>6s} | "
+          f"{'10 states us':>12s} {'ratio':>6s}")
+    for name, nv, algo, t_ours, t_pin, t_batch, t_reused, t_small, t_cpp in rows:
         print(f"{name:7s} {nv:3d} {algo:5s} {t_ours * 1e6:10.2f} {t_pin * 1e6:8.2f} {t_ours / t_pin:6.2f} | "
               f"{t_batch * 1e6:14.3f} {t_cpp * 1e6:10.3f} {t_batch / t_cpp:6.2f} | "
-              f"{t_reused * 1e6:14.3f} {t_reused / t_cpp:6.2f}")
+              f"{t_reused * 1e6:14.3f} {t_reused / t_cpp:6.2f} | {t_small * 1e6:12.3f} {t_small / t_cpp:6.2f}")
 
 
 if __name__ == "__main__":
