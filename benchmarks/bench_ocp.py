@@ -18,6 +18,7 @@ ipopt = solve - fun (IPOPT itself: linear algebra and bookkeeping) [s]; cost.
     .venv/bin/python benchmarks/bench_ocp.py --N 50 --no-levers
     .venv/bin/python benchmarks/bench_ocp.py --no-adam       # pyoptc rows only
     .venv/bin/python benchmarks/bench_ocp.py --compile-only  # the compile-once-per-robot table only
+    .venv/bin/python benchmarks/bench_ocp.py --compile-only --forms forward --enforce-between 1
 
 The compile table (compile=True, pyoptc.ocp.compiled: each kind of block compiled once per robot)
 starts from an empty cache: a first solve on the Panda (a new robot: everything compiles), a second
@@ -114,9 +115,11 @@ def compiler_cpu() -> float:
     return used.ru_utime + used.ru_stime
 
 
-def compile_table(N: int, forms, cache: str) -> None:
-    """Compile once per robot (see the module docstring), Hermite-Simpson, for each form."""
-    print(f"\nCompile once per robot: Panda reach, Hermite-Simpson, cache {cache} (empty at the start)\n")
+def compile_table(N: int, forms, cache: str, enforce_between: int = 0) -> None:
+    """Compile once per robot (see the module docstring), Hermite-Simpson, for each form; with
+    ``enforce_between`` bounds between the collocation points too (Transcription's option)."""
+    between = f", enforce_between={enforce_between}" if enforce_between else ""
+    print(f"\nCompile once per robot: Panda reach, Hermite-Simpson{between}, cache {cache} (empty at the start)\n")
     print(f"{'':34s} {'compile':>7s} {'cc cpu':>7s}" + HEADER[34:])
     for form in forms:
         compiled = None
@@ -125,10 +128,11 @@ def compile_table(N: int, forms, cache: str) -> None:
                  (f"{form} N={N + 10}, T=2, other goal", panda_problem(N + 10, 2.0, -0.5 * DQ))]
         for label, prob in cases:
             cpu = compiler_cpu()
-            r = run(prob.collocation.N, "hermite-simpson", form, problem=prob, compile=True, cache_dir=cache)
+            r = run(prob.collocation.N, "hermite-simpson", form, problem=prob, compile=True, cache_dir=cache,
+                    enforce_between=enforce_between)
             compiled = compiled or r
             print(f"{label:34s} {r['compile']:7.2f} {compiler_cpu() - cpu:7.2f}" + row("", r)[34:], flush=True)
-        plain = run(N, "hermite-simpson", form)
+        plain = run(N, "hermite-simpson", form, enforce_between=enforce_between)
         print(f"{f'{form} N={N} uncompiled':34s} {0.0:7.2f} {0.0:7.2f}" + row("", plain)[34:], flush=True)
         print(f"{'':34s} compiled / uncompiled: solve {compiled['solve'] / plain['solve']:.2f}, "
               f"function evaluations {compiled['fun'] / plain['fun']:.2f}; costs agree to "
@@ -143,9 +147,12 @@ def main(argv=None) -> None:
     parser.add_argument("--cache", default=None, help="directory for compiled NLPs (default: a fresh temp dir)")
     parser.add_argument("--compile-only", action="store_true", help="only the compile-once-per-robot table")
     parser.add_argument("--forms", nargs="+", default=["inverse", "forward"], help="forms of the compile table")
+    parser.add_argument("--enforce-between", type=int, default=0, metavar="K",
+                        help="compile table: also bound the interpolation at K points per interval")
     args = parser.parse_args(argv)
     if args.compile_only:
-        compile_table(args.N[0], args.forms, args.cache or tempfile.mkdtemp(prefix="pyoptc_bench_"))
+        compile_table(args.N[0], args.forms, args.cache or tempfile.mkdtemp(prefix="pyoptc_bench_"),
+                      args.enforce_between)
         return
 
     adam = None if args.no_adam else adam_dynamics()

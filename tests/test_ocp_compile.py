@@ -2,6 +2,7 @@
 by any N, horizon, start, goal or weight; compiled and interpreted NLPs reach the same optimum."""
 from __future__ import annotations
 
+import re
 import shutil
 
 import casadi as cs
@@ -97,7 +98,7 @@ def test_no_block_depends_on_N_T_goal_or_weights(method, form):
         return unit_keys(prob.transcribe(form=form, **options))
 
     reference = keys(all_kinds(5, method), enforce_between=2)
-    defects = {"defects:outer", "defects:inner", "between:outer", "between:inner"} if form == "forward" \
+    defects = {"defects:outer", "forward_dynamics:inner", "between:outer"} if form == "forward" \
         else {"defects", "between"}
     assert defects | {"waypoint_0_q", "waypoint_1_orientation", "torque_rate", "time", "goal_position",
                       "path_sum"} <= set(reference)
@@ -123,7 +124,7 @@ def test_no_floating_base_block_depends_on_N_T_or_weights(method, form):
         return unit_keys(hopping(N, T, weight).transcribe(method=method, form=form))
 
     reference = keys(10)
-    defects = {"defects:outer", "defects:inner"} if form == "forward" else {"defects"}
+    defects = {"defects:outer", "forward_dynamics:inner"} if form == "forward" else {"defects"}
     assert defects | {"cone_0", "contact_forces", "base_orientation"} <= set(reference), set(reference)
     assert keys(20) == reference
     assert keys(30, T=1.5, weight=2.0) == reference
@@ -179,7 +180,7 @@ def test_the_chain_rule_of_the_forward_form_equals_ad_of_the_inlined_pieces(meth
     assert composites == ({"defects", "between"} if robot == "arm" else {"defects"})
     units = {name: piece_derivatives(function) for name, function in block.units().items()}
     assert_same_derivatives(derivative_values(block.functions(blocks=units), block),
-                            derivative_values(block.functions(), block))
+                            derivative_values(block.functions(inline=True), block))
 
 
 def test_the_chain_rule_with_every_second_derivative_block():
@@ -200,13 +201,48 @@ def test_the_chain_rule_with_every_second_derivative_block():
     block.add_constraint("d", Composite(outer, inner, [[0, 1], [2, 3]]), x_index, [0], np.arange(intervals) + 1.0)
     block.add_objective("cost", Composite(cost, inner, [[0, 1], [2, 3]]), x_index, [0], np.full(intervals, 0.5))
     units = {name: piece_derivatives(function) for name, function in block.units().items()}
-    assert set(units) == {"d:outer", "d:inner", "cost:outer", "cost:inner"}
+    assert set(units) == {"d:outer", "A:inner", "cost:outer"}  # (one inner unit: d and cost share A)
     rows, cols = piece_derivatives(outer).hessian_sparsity.get_triplet()  # (upper triangle: row <= column)
     assert {(r >= 5, c >= 5) for r, c in zip(rows, cols)} == {(False, False), (False, True), (True, True)}
     assert_same_derivatives(derivative_values(block.functions(blocks=units), block),
-                            derivative_values(block.functions(), block))
+                            derivative_values(block.functions(inline=True), block))
     assert_same_derivatives(derivative_values(block.functions(blocks=units, use_map=False), block),
-                            derivative_values(block.functions(), block))
+                            derivative_values(block.functions(inline=True), block))
+
+
+def points_evaluated(function: cs.Function, called: cs.Function) -> int:
+    """At how many points the MX Function ``function`` evaluates ``called``: its calls of it, mapped or not
+    (a mapped call's input holds one of called's inputs per point)."""
+    pattern = re.compile(rf"(map\d+_)?{re.escape(called.name())}")
+    return sum(function.instruction_MX(k).which_function().numel_in(0) // called.numel_in(0)
+               for k in range(function.n_instructions()) if function.instruction_id(k) == cs.OP_CALL
+               and pattern.fullmatch(function.instruction_MX(k).which_function().name()))
+
+
+def assert_aba_once_per_point(functions: dict, aba, points: int):
+    """ABA (the Derivatives of the inner unit) evaluated once at each collocation point in the NLP's
+    derivative functions: its value and Jacobian in jac_g, and with its Hessian in hess_lag."""
+    jac_g, hess_lag = functions["jac_g"], functions["hess_lag"]
+    assert [points_evaluated(jac_g, f) for f in (aba.function, aba.jacobian)] == [points, points]
+    assert [points_evaluated(hess_lag, f) for f in (aba.function, aba.jacobian, aba.hessian)] == [points] * 3
+
+
+@pytest.mark.parametrize("blocks", ["built", "given"])
+def test_the_defects_and_the_bounds_between_the_points_share_aba(blocks):
+    """Forward form, Hermite-Simpson, bounds between the points: the defects and the "between" rows of an
+    interval both take ABA at its three points; ABA is one unit, evaluated once at each of the 2 N + 1
+    collocation points for both (not once per piece, nor once per interval and point), uncompiled
+    (derivatives built here) or from given Derivatives (as compiled ones are), and the derivatives
+    are those of the pieces with ABA inlined in each (CasADi's AD, unshared)."""
+    N = 4
+    block = all_kinds(N, "hermite-simpson").transcribe("hermite-simpson", "forward", enforce_between=1).block
+    units = block.units()
+    assert [name for name in units if name.endswith(":inner")] == ["forward_dynamics:inner"]
+    given = {name: piece_derivatives(function) for name, function in units.items()} if blocks == "given" else None
+    functions = block.functions(blocks=given)
+    aba = given["forward_dynamics:inner"] if given else piece_derivatives(units["forward_dynamics:inner"])
+    assert_aba_once_per_point(functions, aba, 2 * N + 1)
+    assert_same_derivatives(derivative_values(functions, block), derivative_values(block.functions(inline=True), block))
 
 
 @pytest.fixture(scope="module")
@@ -226,24 +262,27 @@ def test_the_compiled_forward_form_reaches_the_uncompiled_optimum(shared_cache, 
     blocks, seconds = compiled_blocks(block.units(), shared_cache)
     assert seconds == 0.0
     assert_same_derivatives(derivative_values(block.functions(blocks=blocks), block),
-                            derivative_values(block.functions(), block))
+                            derivative_values(block.functions(inline=True), block))
 
 
 @needs_compiler
 def test_the_forward_dynamics_are_one_block_shared_by_the_points(tmp_path, compiler_log):
     """Forward form, Hermite-Simpson, bounds between the points: the defects and the "between" rows of an
     interval take ABA at its three points, and ABA is compiled once, as a block of its own: the
-    libraries are exactly those of the units, none of a piece with ABA inlined, and the Hessian code
-    of ABA and of the two outer functions is less than half of the two inlined pieces'."""
+    libraries are exactly those of the units, none of a piece with ABA inlined, the compiled ABA is
+    evaluated once per collocation point, and the Hessian code of ABA and of the two outer functions
+    is less than half of the two inlined pieces'."""
     prob, cache = reach(6), tmp_path / "cache"
     transcription = prob.transcribe("hermite-simpson", "forward", compile=True, cache_dir=cache, enforce_between=1)
     assert transcription.solve(prob).success
     units = transcription.block.units()
     keys = unit_keys(transcription)
-    assert keys["defects:inner"] == keys["between:inner"]
     expected = {f"pyoptc_block_{key}.so" for parts in keys.values() for key in parts.values()}
     # (defects and between: outer and ABA shared; effort; goal_q and goal_v share the identity)
     assert {p.name for p in cache.iterdir()} == expected and compiler_log() == len(expected) == 2 * 5
+    compiled = transcription._compiled_functions()  # (the solver's, from the cache)
+    assert_aba_once_per_point({"jac_g": compiled["nlp_jac_g"], "hess_lag": compiled["nlp_hess_l"]},
+                              compiled_blocks(units, cache)[0]["forward_dynamics:inner"], 2 * 6 + 1)
     pieces = {piece.name: piece for piece in transcription.block.pieces}
     for name in ("defects", "between"):
         assert not {f"pyoptc_block_{key}.so" for key in block_keys(pieces[name].function).values()} & expected
@@ -251,7 +290,7 @@ def test_the_forward_dynamics_are_one_block_shared_by_the_points(tmp_path, compi
     def size(function):
         return piece_derivatives(function).hessian.n_instructions()
 
-    compiled = size(units["defects:inner"]) + size(units["defects:outer"]) + size(units["between:outer"])
+    compiled = size(units["forward_dynamics:inner"]) + size(units["defects:outer"]) + size(units["between:outer"])
     assert compiled < 0.5 * (size(pieces["defects"].function) + size(pieces["between"].function))
 
 

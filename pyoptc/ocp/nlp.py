@@ -24,8 +24,12 @@ variables and of the outputs of one inner function A at sub-slices z_j of z (the
 interval, D, of the forward dynamics at its points, A). Its derivatives can then be assembled
 from those of D and of A by the chain rule (:func:`chain_rule`), so that the derivative code of A
 is one block shared by the points instead of n copies inside F's (what makes the compiled
-libraries small), evaluated once per distinct point (a knot is in two intervals); without given
-blocks F is differentiated inlined, as any piece.
+libraries small), evaluated once per distinct point (a knot is in two intervals). Composites with
+the same inner function share it: one inner unit (see :meth:`BlockNLP.units`), evaluated once at the
+union of their points (the defects and the bounds between the points of an interval take the
+forward dynamics at the same points), its Hessian once per point with the summed multipliers of
+every composite there. ``BlockNLP.functions(inline=True)`` instead differentiates each composite's
+inlined function, as any piece (CasADi's AD of the whole: the oracle of the chain rule).
 """
 from __future__ import annotations
 
@@ -60,6 +64,11 @@ class Composite:
     def nz(self) -> int:
         """Size of z (the outer function's first input less the n inner outputs)."""
         return self.outer.numel_in(0) - self.slices.shape[0] * self.inner.numel_out(0)
+
+    @property
+    def unit(self) -> str:
+        """The name of the inner unit (see :meth:`BlockNLP.units`): composites with the same inner share it."""
+        return self.inner.name() + ":inner"
 
     def inlined(self, name: str) -> cs.Function:
         """F (z, p, c) -> out on SX, the inner function inlined at every point."""
@@ -190,29 +199,34 @@ def _nonzeros(matrix: cs.SX) -> cs.SX:
 
 
 class _Points:
-    """The distinct points of a composite piece's instances (a knot is in two intervals):
-    index (points, nw) their x positions; which (instances, n) the point that is each instance's j-th."""
+    """The distinct points of the instances of the composite pieces that share an inner unit (a knot is in
+    two intervals, and in the defects and the bounds between the points): index (points, nw) their x
+    positions; which {piece name: (instances, n)} the point that is each instance's j-th."""
 
-    def __init__(self, piece: Piece):
-        index = piece.x_index[:, piece.composite.slices]  # (instances, n, nw)
-        self.index, which = np.unique(index.reshape(-1, index.shape[2]), axis=0, return_inverse=True)
-        self.which = which.reshape(index.shape[:2])
+    def __init__(self, pieces: list[Piece]):
+        indices = [piece.x_index[:, piece.composite.slices] for piece in pieces]  # each (instances, n, nw)
+        stacked = np.concatenate([index.reshape(-1, index.shape[2]) for index in indices])
+        self.index, which = np.unique(stacked, axis=0, return_inverse=True)
+        ends = np.cumsum([0] + [index.shape[0] * index.shape[1] for index in indices])
+        self.which = {piece.name: which.ravel()[a:b].reshape(index.shape[:2])
+                      for piece, index, a, b in zip(pieces, indices, ends[:-1], ends[1:])}
 
     def __len__(self) -> int:
         return len(self.index)
 
-    def per_instance(self, values) -> list:
+    def per_instance(self, piece: Piece, values) -> list:
         """Values at the points (rows, points) MX -> for each j, those at every instance's j-th (rows, instances)."""
-        return [values[:, column.tolist()] for column in self.which.T]
+        return [values[:, column.tolist()] for column in self.which[piece.name].T]
 
-    def summed(self, stacked):
+    def summed(self, piece: Piece, stacked):
         """[V_1; ..; V_n] (n * rows, instances) MX, V_j of every instance's j-th point -> their sums at the
         points (rows, points): sum_j V_j S_j, S_j (instances, points) = 1 at (i, which[i, j])."""
-        instances, n = self.which.shape
+        which = self.which[piece.name]
+        instances, n = which.shape
         rows = stacked.shape[0] // n
         return sum(cs.mtimes(stacked[j * rows:(j + 1) * rows, :],
                              cs.DM(cs.Sparsity.triplet(instances, len(self), list(range(instances)), column.tolist()),
-                                   1.0)) for j, column in enumerate(self.which.T))
+                                   1.0)) for j, column in enumerate(which.T))
 
 
 class BlockNLP:
@@ -269,25 +283,33 @@ class BlockNLP:
 
     def units(self) -> dict[str, cs.Function]:
         """The functions whose Derivatives make the NLP's: {name: function}, a piece's own under its name,
-        a composite's outer and inner under "<name>:outer" and "<name>:inner" (the keys of ``blocks``)."""
+        a composite's outer under "<name>:outer" and its inner under "<inner's name>:inner", one for every
+        composite with that inner function (the keys of ``blocks``; two different inner functions may not
+        share a name)."""
         out = {}
         for piece in self.pieces:
             if piece.composite is None:
                 out[piece.name] = piece.function
-            else:
-                out[piece.name + ":outer"], out[piece.name + ":inner"] = piece.composite.outer, piece.composite.inner
+                continue
+            inner, unit = piece.composite.inner, piece.composite.unit
+            if out.get(unit, inner) is not inner:
+                raise ValueError(f"piece {piece.name}: another composite's inner function is also named "
+                                 f"{inner.name()!r}")
+            out[piece.name + ":outer"], out[unit] = piece.composite.outer, inner
         return out
 
     def functions(self, use_map: bool = True, parallelization: str = "serial", derivatives: bool = True,
-                  hessian: bool = True, blocks: dict[str, Derivatives] | None = None) -> dict:
+                  hessian: bool = True, blocks: dict[str, Derivatives] | None = None, inline: bool = False) -> dict:
         """CasADi functions for nlpsol: {"nlp": {x, p, f, g}} and, with ``derivatives``, "grad_f",
         "jac_g" and (with ``hessian``) "hess_lag": MX graphs of mapped pieces.
 
         blocks: {unit name (see :meth:`units`): Derivatives} to map in the derivative functions instead
-        of the SX ones built here (compiled code from :mod:`pyoptc.ocp.compiled`); a composite whose
-        outer and inner are given is assembled by the chain rule (:func:`chain_rule`) from them; missing
-        names get :func:`piece_derivatives` (of a composite: of its inlined function). "nlp" always maps
-        the SX pieces (nlpsol differentiates it itself).
+        of the SX ones built here (compiled code from :mod:`pyoptc.ocp.compiled`); missing names get
+        :func:`piece_derivatives`. A composite is assembled by the chain rule (:func:`chain_rule`) from
+        the Derivatives of its outer and inner units, each inner unit evaluated once at the distinct
+        points of all the composites that share it; inline=True differentiates each composite's inlined
+        function instead (its Derivatives under the piece's name, or built). "nlp" always maps the SX
+        pieces, inlined (nlpsol differentiates it itself).
         use_map=False calls each instance separately (to measure what Function.map buys)."""
         x, p = cs.MX.sym("x", self.n_x), cs.MX.sym("p", self.n_p)
         lam_f, lam_g = cs.MX.sym("lam_f"), cs.MX.sym("lam_g", self.n_g)
@@ -312,16 +334,19 @@ class BlockNLP:
             return [gathered(piece.x_index), P, C]
 
         def composite(block: Chain, piece: Piece, derivatives: bool = True):
-            """A composite's arguments [(z, y), p, c] per instance, its distinct points, w at them (nw, points)
-            MX and (with ``derivatives``) the nonzeros of A' at each instance's points [(nnz, instances)]."""
-            points, args = _Points(piece), inputs(piece)
-            W = gathered(points.index)
+            """A composite's arguments [(z, y), p, c] per instance and (with ``derivatives``) the nonzeros of
+            A' at each instance's points [(nnz, instances)], from the inner unit's values at its points."""
+            unit, args = piece.composite.unit, inputs(piece)
+            args[0] = cs.vertcat(args[0], *points[unit].per_instance(piece, at_points(unit, block.inner.function)))
+            return args, points[unit].per_instance(piece, at_points(unit, block.inner.jacobian)) if derivatives else None
 
-            def per_instance(function):  # (evaluated once per distinct point)
-                return points.per_instance(mapped(function, len(points), W, empty, empty))
-
-            args[0] = cs.vertcat(args[0], *per_instance(block.inner.function))
-            return args, points, W, per_instance(block.inner.jacobian) if derivatives else None
+        def at_points(unit: str, function: cs.Function, *args):
+            """One of an inner unit's functions at all its points, (outputs, points) MX: one mapped call, the
+            same node for every composite that shares the unit (the Hessian's multipliers: args)."""
+            key = (unit, id(function))
+            if key not in evaluated:
+                evaluated[key] = mapped(function, len(points[unit]), gathered(points[unit].index), empty, empty, *args)
+            return evaluated[key]
 
         def apply(what: str, block: Derivatives | Chain, piece: Piece):
             """block's function or jacobian (what) on all instances: (outputs, instances) MX."""
@@ -330,21 +355,21 @@ class BlockNLP:
                 return mapped(getattr(block, what), n, *inputs(piece))
             if what == "function":
                 return mapped(block.outer.function, n, *composite(block, piece, derivatives=False)[0])
-            args, _, _, ja = composite(block, piece)
+            args, ja = composite(block, piece)
             return mapped(block.jacobian, n, mapped(block.outer.jacobian, n, *args), *ja)
 
-        def hessian_terms(block: Derivatives | Chain, piece: Piece, lam) -> list:
-            """[(nonzeros (nnz, k) MX, their upper-triangle sparsity, x positions (k, nz))] of d2(lam^T F)/dz2
-            on all instances: one term, or for a composite its chain part per instance and the inner
-            Hessians per distinct point, each with mu = the sum of the mu_j of that point (it is linear in mu)."""
+        def hessian_term(block: Derivatives | Chain, piece: Piece, lam, multipliers: dict):
+            """(nonzeros (nnz, instances) MX, their upper-triangle sparsity) of d2(lam^T F)/dz2 on all instances;
+            for a composite its chain part, its inner multipliers summed at the points into ``multipliers``
+            {unit: (na, points) MX} (the inner Hessians are added per distinct point: linear in mu)."""
             n = piece.instances
             if not isinstance(block, Chain):
-                return [(mapped(block.hessian, n, *inputs(piece), lam), block.hessian_sparsity, piece.x_index)]
-            args, points, W, ja = composite(block, piece)
+                return mapped(block.hessian, n, *inputs(piece), lam), block.hessian_sparsity
+            unit = piece.composite.unit
+            args, ja = composite(block, piece)
             mu = mapped(block.multipliers, n, mapped(block.outer.jacobian, n, *args), lam)  # [mu_1; ..] (n na, n)
-            chain = mapped(block.hessian, n, mapped(block.outer.hessian, n, *args, lam), *ja)
-            inner = mapped(block.inner.hessian, len(points), W, empty, empty, points.summed(mu))
-            return [(chain, block.hessian_sparsity, piece.x_index), (inner, block.inner.hessian_sparsity, points.index)]
+            multipliers[unit] = multipliers.get(unit, 0) + points[unit].summed(piece, mu)
+            return mapped(block.hessian, n, mapped(block.outer.hessian, n, *args, lam), *ja), block.hessian_sparsity
 
         def objective_and_constraints(value):
             g = cs.vertcat(*[cs.vec(value(c)) for c in self.constraints]) if self.constraints else cs.MX(0, 1)
@@ -356,19 +381,25 @@ class BlockNLP:
         if not derivatives:
             return out
         given, built = blocks or {}, {}  # (built once per function, e.g. the dynamics at knots and midpoints)
-        blocks = {}
+
+        def derivatives_of(name: str, function: cs.Function) -> Derivatives:
+            if name not in given and id(function) not in built:
+                built[id(function)] = piece_derivatives(function, hessian)
+            return given[name] if name in given else built[id(function)]
+
+        blocks, inner, chained = {}, {}, {}  # {piece: its block}, {inner unit: Derivatives}, {inner unit: [pieces]}
         for piece in self.pieces:
-            units = (piece.name + ":outer", piece.name + ":inner")
-            if piece.composite is not None and all(unit in given for unit in units):
-                blocks[piece.name] = chain_rule(piece.composite, *(given[unit] for unit in units))
-            elif piece.name in given:
-                blocks[piece.name] = given[piece.name]
-            else:
-                if id(piece.function) not in built:
-                    built[id(piece.function)] = piece_derivatives(piece.function, hessian)
-                blocks[piece.name] = built[id(piece.function)]
-        if given:  # the values of f and g that come with grad_f and jac_g, from the given functions too
-            f, g = objective_and_constraints(lambda piece: apply("function", blocks[piece.name], piece))
+            c = piece.composite
+            if c is None or inline:
+                blocks[piece.name] = derivatives_of(piece.name, piece.function)
+                continue
+            inner[c.unit] = derivatives_of(c.unit, c.inner)
+            blocks[piece.name] = chain_rule(c, derivatives_of(piece.name + ":outer", c.outer), inner[c.unit])
+            chained.setdefault(c.unit, []).append(piece)
+        points = {unit: _Points(pieces) for unit, pieces in chained.items()}
+        evaluated = {}  # {(inner unit, id(function)): MX at its points}, see at_points
+        # the values of f and g that come with grad_f and jac_g, from the same functions (and inner values)
+        f, g = objective_and_constraints(lambda piece: apply("function", blocks[piece.name], piece))
 
         # constraint Jacobian: no two pieces write the same (row, column)
         rows, cols, values = [], [], []
@@ -400,20 +431,27 @@ class BlockNLP:
 
         # Hessian of the Lagrangian, upper triangle; duplicates summed
         rows, cols, values = [], [], []
+
+        def add(H, sparsity: cs.Sparsity, index: np.ndarray) -> None:
+            """H (nnz, k) nonzeros of upper triangles at the x positions index (k, nz)."""
+            if sparsity.nnz() == 0:
+                return
+            r, k = _triplet(sparsity)
+            gr, gc = index[:, r].ravel(), index[:, k].ravel()
+            rows.append(np.minimum(gr, gc))
+            cols.append(np.maximum(gr, gc))
+            values.append(cs.vec(H))
+
+        multipliers = {}  # {inner unit: the summed mu at its points}
         for piece, weight in [(c, None) for c in self.constraints] + [(o, lam_f) for o in self.objectives]:
             block = blocks[piece.name]
             if block.hessian is None:
                 raise ValueError(f"piece {piece.name}: its Derivatives have no Hessian (built with hessian=False)")
             lam = cs.reshape(lam_g[piece.rows.ravel().tolist()], piece.rows.shape[1], piece.instances) \
                 if weight is None else weight
-            for H, sparsity, index in hessian_terms(block, piece, lam):
-                if sparsity.nnz() == 0:
-                    continue
-                r, k = _triplet(sparsity)
-                gr, gc = index[:, r].ravel(), index[:, k].ravel()
-                rows.append(np.minimum(gr, gc))
-                cols.append(np.maximum(gr, gc))
-                values.append(cs.vec(H))
+            add(*hessian_term(block, piece, lam, multipliers), piece.x_index)
+        for unit, mu in multipliers.items():  # each inner Hessian once per distinct point
+            add(at_points(unit, inner[unit].hessian, mu), inner[unit].hessian_sparsity, points[unit].index)
         hess_lag = self._scatter(rows, cols, values, self.n_x, self.n_x, sum_duplicates=True)
         out["hess_lag"] = cs.Function("nlp_hess_l", [x, p, lam_f, lam_g], [hess_lag],
                                       ["x", "p", "lam_f", "lam_g"], ["triu_hess_gamma_x_x"])

@@ -158,8 +158,8 @@ class Transcription:
         the same robot — any N, horizon, start, goal or weights — load it without differentiating
         or compiling. In the forward form the defects (and the "between" rows) of an interval are
         compiled without the forward dynamics they take at the interval's points, and ABA at one
-        point is a block of its own, evaluated once per point, the derivatives combined by the chain
-        rule; uncompiled, they are differentiated with ABA inlined (the same NLP, the same optimum).
+        point is a block of its own, evaluated once per collocation point for both, the derivatives
+        combined by the chain rule; uncompiled the same, with the blocks' SX derivatives.
         ``expand`` does not apply (the blocks are compiled SX code already).
     map_parallelization: "serial" (default), "thread" or "openmp" for the mapped calls.
     enforce_between: k >= 0 — also bound the method's interpolation (the polynomials
