@@ -145,7 +145,8 @@ def test_compiled_blocks_of_every_kind_match_the_interpreted_nlp(tmp_path):
 def forward_problem(robot: str, method: str) -> tuple[Problem, dict]:
     """(Problem, transcription options) of the forward-form checks: the arm with every kind of piece
     (the defects and the bounds between the points take ABA at the interval's points; the
-    acceleration cost has its own) or the hopper with a contact (ABA with the contact's wrench)."""
+    acceleration cost too) or the hopper with a contact (ABA with the contact's wrench; its acceleration rows
+    take it too)."""
     if robot == "arm":
         return all_kinds(4, method), {"enforce_between": 1}
     return hopping(6), {}
@@ -177,7 +178,7 @@ def test_the_chain_rule_of_the_forward_form_equals_ad_of_the_inlined_pieces(meth
     prob, options = forward_problem(robot, method)
     block = prob.transcribe(method, "forward", **options).block
     composites = {piece.name for piece in block.pieces if piece.composite is not None}
-    assert composites == ({"defects", "between"} if robot == "arm" else {"defects"})
+    assert composites == ({"defects", "between", "acceleration"} if robot == "arm" else {"defects", "contact_0"})
     units = {name: piece_derivatives(function) for name, function in block.units().items()}
     assert_same_derivatives(derivative_values(block.functions(blocks=units), block),
                             derivative_values(block.functions(inline=True), block))
@@ -219,29 +220,33 @@ def points_evaluated(function: cs.Function, called: cs.Function) -> int:
                and pattern.fullmatch(function.instruction_MX(k).which_function().name()))
 
 
-def assert_aba_once_per_point(functions: dict, aba, points: int):
+def assert_aba_once_per_point(functions: dict, aba, points: int, in_objective: bool = False):
     """ABA (the Derivatives of the inner unit) evaluated once at each collocation point in the NLP's
-    derivative functions: its value and Jacobian in jac_g, and with its Hessian in hess_lag."""
-    jac_g, hess_lag = functions["jac_g"], functions["hess_lag"]
+    derivative functions: its value and Jacobian in jac_g (and grad_f when an objective term takes it),
+    and with its Hessian in hess_lag."""
+    jac_g, grad_f, hess_lag = functions["jac_g"], functions.get("grad_f"), functions["hess_lag"]
     assert [points_evaluated(jac_g, f) for f in (aba.function, aba.jacobian)] == [points, points]
+    if grad_f is not None:
+        assert [points_evaluated(grad_f, f) for f in (aba.function, aba.jacobian)] == [points * in_objective] * 2
     assert [points_evaluated(hess_lag, f) for f in (aba.function, aba.jacobian, aba.hessian)] == [points] * 3
 
 
-@pytest.mark.parametrize("blocks", ["built", "given"])
-def test_the_defects_and_the_bounds_between_the_points_share_aba(blocks):
-    """Forward form, Hermite-Simpson, bounds between the points: the defects and the "between" rows of an
-    interval both take ABA at its three points; ABA is one unit, evaluated once at each of the 2 N + 1
-    collocation points for both (not once per piece, nor once per interval and point), uncompiled
-    (derivatives built here) or from given Derivatives (as compiled ones are), and the derivatives
-    are those of the pieces with ABA inlined in each (CasADi's AD, unshared)."""
-    N = 4
-    block = all_kinds(N, "hermite-simpson").transcribe("hermite-simpson", "forward", enforce_between=1).block
+@pytest.mark.parametrize("robot, blocks", [("arm", "built"), ("arm", "given"), ("hopper", "built")])
+def test_the_pieces_that_take_the_accelerations_share_aba(robot, blocks):
+    """Forward form, Hermite-Simpson: the defects of an interval, its bounds between the points (the arm),
+    the acceleration cost (the arm) and the contact's acceleration rows (the hopper) all take ABA at the
+    collocation points; ABA is one unit, evaluated once at each of the 2 N + 1 points for all of them (not
+    once per piece, nor once per interval and point), uncompiled (derivatives built here) or from given
+    Derivatives (as compiled ones are), and the derivatives are those of the pieces with ABA inlined in
+    each (CasADi's AD, unshared)."""
+    prob, options = forward_problem(robot, "hermite-simpson")
+    block = prob.transcribe("hermite-simpson", "forward", **options).block
     units = block.units()
     assert [name for name in units if name.endswith(":inner")] == ["forward_dynamics:inner"]
     given = {name: piece_derivatives(function) for name, function in units.items()} if blocks == "given" else None
     functions = block.functions(blocks=given)
     aba = given["forward_dynamics:inner"] if given else piece_derivatives(units["forward_dynamics:inner"])
-    assert_aba_once_per_point(functions, aba, 2 * N + 1)
+    assert_aba_once_per_point(functions, aba, 2 * prob.collocation.N + 1, in_objective=robot == "arm")
     assert_same_derivatives(derivative_values(functions, block), derivative_values(block.functions(inline=True), block))
 
 

@@ -13,7 +13,8 @@ and the final time T       ("T"; fixed through equal bounds when the horizon is 
 [a] only in the inverse form, where tau = RNEA(q, v, a) is a constraint at every collocation
 point; in the forward form a = ABA(q, v, tau) is a function of the point's variables, which the
 defects of an interval take at its points (a :class:`pyoptc.ocp.nlp.Composite`, see
-_interval_function). [f_c]: the force (3,) or wrench (6,) of contact c in the world frame, at every
+_dynamics_function), as do the bounds between the points, the contacts' accelerations and the
+acceleration cost. [f_c]: the force (3,) or wrench (6,) of contact c in the world frame, at every
 point; outside the contact's phases it is fixed to zero through equal bounds (IPOPT removes fixed
 variables from the problem: fixed_variable_treatment = make_parameter), so it is a decision only
 during its phases. A floating base integrates its orientation by a Lie-group step
@@ -276,7 +277,7 @@ class Transcription:
 
     def _point_symbols(self, name: str, acceleration_input: bool = False):
         """SX symbol z of one point's variables and its (q, v, a, tau); forward form: a = ABA(q, v, tau, fext),
-        or with ``acceleration_input`` a symbol a (nv,) standing for it (see _interval_function)."""
+        or with ``acceleration_input`` a symbol a (nv,) standing for it (see _dynamics_function)."""
         z, parts = self._point_parts(name)
         if self.form == INVERSE:
             a = parts["a"]
@@ -294,15 +295,16 @@ class Transcription:
             self._forward_function = _function("forward_dynamics", z, a)
         return self._forward_function
 
-    def _interval_function(self, name: str, points, T, out, intervals, extra=()):
-        """The piece function of one interval, (z = [z_k; (z_m;) z_k1; T], N) -> out, from the points'
-        (z_j, a_j) of _point_symbols(..., acceleration_input=True). Inverse form: plain SX (a is in z).
-        Forward form: a Composite out(z, a_k, (a_m,) a_k1) of a_j = ABA(z_j) (pyoptc.ocp.nlp), whose
-        derivatives, compiled, are those of out and of ABA at one point (shared by the points)."""
-        z = cs.vertcat(*[zj for zj, _ in points], *extra, T)
-        if self.form == INVERSE:
-            return _function(name, z, out, c=intervals)
-        outer = _function(name, cs.vertcat(z, *[a for _, a in points]), out, c=intervals)
+    def _dynamics_function(self, name: str, points, out, tail=(), p=None, c=None):
+        """The piece function (z = [z_1; ..; z_n; tail], p, c) -> out of the accelerations at some points
+        (an interval's, or one), from the points' (z_j, a_j) of _point_symbols(..., acceleration_input=True).
+        Inverse form, or out free of the a_j: plain SX (a is in z). Forward form: a Composite
+        out(z, a_1, .., a_n) of a_j = ABA(z_j) (pyoptc.ocp.nlp), whose derivatives are those of out and of
+        ABA at one point, the unit every such piece shares (evaluated once per collocation point)."""
+        z, accelerations = cs.vertcat(*[zj for zj, _ in points], *tail), [a for _, a in points]
+        if self.form == INVERSE or not cs.depends_on(out, cs.vertcat(*accelerations)):
+            return _function(name, z, out, p, c)
+        outer = _function(name, cs.vertcat(z, *accelerations), out, p, c)
         size = points[0][0].numel()
         return Composite(outer, self._forward_dynamics(), np.arange(len(points) * size).reshape(len(points), size))
 
@@ -395,8 +397,8 @@ class Transcription:
                              col.hermite_midpoint_defect(vk, ak, vm, vk1, ak1, h),
                              L.assemble(col.simpson_defect(qk[E], fk, fm, qk1[E], fk1, h), rot),
                              col.simpson_defect(vk, ak, am, vk1, ak1, h))
-            defects = self._interval_function("hermite_simpson_defects", [(zk, ak), (zm, am), (zk1, ak1)], T, out,
-                                              intervals, slacks)
+            defects = self._dynamics_function("hermite_simpson_defects", [(zk, ak), (zm, am), (zk1, ak1)], out,
+                                              (*slacks, T), c=intervals)
             x_index = np.hstack([knots[:-1], mids, knots[1:]] + [self.w_index[f"slack_{c}"] for c in self.slack_contacts]
                                 + [self._T_column(N)])
             names = ["defect_q_mid", "defect_v_mid", "defect_q", "defect_v"]
@@ -406,7 +408,7 @@ class Transcription:
                 if L.floating else None
             out = cs.vertcat(L.assemble(col.trapezoidal_defect(qk[E], fk, qk1[E], fk1, h), rot),
                              col.trapezoidal_defect(vk, ak, vk1, ak1, h))
-            defects = self._interval_function("trapezoidal_defects", [(zk, ak), (zk1, ak1)], T, out, intervals)
+            defects = self._dynamics_function("trapezoidal_defects", [(zk, ak), (zk1, ak1)], out, (T,), c=intervals)
             x_index = np.hstack([knots[:-1], knots[1:], self._T_column(N)])
             names, sizes = ["defect_q", "defect_v"], [nq, nv]
         starts = np.cumsum([0] + sizes)
@@ -502,7 +504,7 @@ class Transcription:
         if not self.contacts:
             return
         T = problem.t_max
-        z, (q, v, a, _) = self._point_symbols("z")
+        z, (q, v, a, _) = self._point_symbols("z", acceleration_input=True)
         z0, (q0, _, _, _) = self._point_symbols("z0")
         parts = dict(zip(self.point_names, cs.vertsplit(z, np.cumsum([0] + [self.sizes[nm] for nm in
                                                                            self.point_names]).tolist())))
@@ -523,7 +525,8 @@ class Transcription:
             chains = [[pt for pt in phase if not pt[0]] if self.knot_held(phase) else phase for phase in phases]
             accelerated = [pt for phase, chain in zip(phases, chains) for pt in (chain if self.knot_held(phase)
                                                                                   else chain[:1])]
-            self._constraint(f"contact_{c}", _function(f"contact_{c}", z, acceleration), at(accelerated))
+            self._constraint(f"contact_{c}", self._dynamics_function(f"contact_{c}", [(z, a)], acceleration),
+                             at(accelerated))
             # (not at the last knot when the goal gives v there: J v_N = 0 would repeat it, a dependent row)
             fixed_end = self.goal is not None and self.goal.v is not None
             resting = [pt for phase, chain in zip(phases, chains) if self.knot_held(phase) for pt in chain[1:]
@@ -641,7 +644,7 @@ class Transcription:
             rows += [("q", q), ("v", v), ("tau", tau)]
             rows += [(("path", c.name), c.function(q, v, tau)) for c in self.path_constraints]
         self._between_rows = [kind for kind, _ in rows]
-        between = self._interval_function("between", points, T, cs.vertcat(*[x for _, x in rows]), intervals)
+        between = self._dynamics_function("between", points, cs.vertcat(*[x for _, x in rows]), (T,), c=intervals)
         self._constraint("between", between, x_index, constants=np.full((self.N, 1), float(self.N)))
 
     def between_bounds(self, problem) -> tuple[np.ndarray, np.ndarray]:
@@ -703,7 +706,7 @@ class Transcription:
         """Cost terms (each ``weight * term``, the weight a parameter named weight_<term>)."""
         N, n, hs, w = self.N, self.nv, self.midpoints, self.w_index
         weights = problem.cost_weights
-        z, (q, v, a, tau) = self._point_symbols("z")
+        z, (q, v, a, tau) = self._point_symbols("z", acceleration_input=True)
         T, wt, intervals = cs.SX.sym("T"), cs.SX.sym("w"), cs.SX.sym("N")  # (N a constant: one function for every N)
         # running costs: the method's quadrature over all points, one piece per term
         running = [(name, expr) for name, expr in (("effort", cs.dot(tau, tau)), ("acceleration", cs.dot(a, a)))
@@ -730,8 +733,8 @@ class Transcription:
         for name, expr in running:
             p, p_names = (cs.vertcat(wt, reference[name]), ["weight_" + name, "base_reference"]) \
                 if name in reference else (wt, ["weight_" + name])
-            function = _function(f"{name}_integrand", cs.vertcat(z, T), wt * quad * T / intervals * expr, p,
-                                 cs.vertcat(quad, intervals))
+            function = self._dynamics_function(f"{name}_integrand", [(z, a)], wt * quad * T / intervals * expr, (T,),
+                                               p, cs.vertcat(quad, intervals))
             self._objective(name, function, x_index, p_names, constants)
         if weights.get("torque_rate"):
             u_k, u_m, u_k1 = cs.SX.sym("tau_k", n), cs.SX.sym("tau_m", n) if hs else None, cs.SX.sym("tau_k1", n)
