@@ -1,50 +1,67 @@
 #include "pyoptc/energy.hpp"
 
-#include "pyoptc/kinematics.hpp"
-
 namespace pyoptc {
 
-// After forward_kinematics: T = 1/2 sum_i v_i . I_i v_i + 1/2 v^T diag(armature) v
-static double kinetic(const Model& model, Data& data, const ConstVec& v) {
-  assert(fits(model, data, {{v.size(), model.nv}}));
-  double T = 0.5 * v.dot(model.armature.cwiseProduct(v));  // rotors
+namespace {
+
+struct Energy {
+  double kinetic = 0.0, potential = 0.0;
+};
+
+// From the joint placements Xup alone, one outward pass (no world placements):
+//   T = 1/2 sum_i v_i . I_i v_i + 1/2 v^T diag(armature) v,  v_i = Xup v_p + S qd
+//   U = -g . (sum of the first moments in the world)
+//     = -g . h_root - sum_i (g_i . h_i + m_i s_i),  g_i = E g_p (gravity in body i's axes),
+//   s_i = g . o_i = s_p + g_p . r (o_i: body i's origin in the world, r: it in the parent's frame).
+// Without v, T is not computed.
+Energy energy_from_placements(const Model& model, Data& data, const ConstVec* v) {
+  Energy e;
+  if (v) e.kinetic = 0.5 * v->dot(model.armature.cwiseProduct(*v));  // rotors
+  e.potential = -model.gravity.dot(model.root_inertia.h);  // links fixed to the world (root frame = world)
   for (int i = 0; i < model.n_bodies(); ++i) {
     const int p = model.parent[i];
-    const Motion vJ = joint_velocity(model, i, v);
-    data.v[i] = p < 0 ? vJ : data.Xup[i].apply(data.v[p]) + vJ;
-    T += 0.5 * dot(data.v[i], model.I[i] * data.v[i]);
+    const Transform& X = data.Xup[i];
+    const Inertia& I = model.I[i];
+    const Vec3& g_parent = p < 0 ? model.gravity : data.g_body[p];
+    data.g_body[i] = X.rotate(g_parent);
+    data.g_dot_origin[i] = (p < 0 ? 0.0 : data.g_dot_origin[p]) + g_parent.dot(X.r);
+    e.potential -= data.g_body[i].dot(I.h) + I.m * data.g_dot_origin[i];
+    if (!v) continue;
+    const Motion vJ = joint_velocity(model, i, *v);
+    data.v[i] = p < 0 ? vJ : X.apply(data.v[p]) + vJ;
+    e.kinetic += 0.5 * dot(data.v[i], I * data.v[i]);
   }
-  return T;
+  return e;
 }
 
-// After forward_kinematics: U = -m g . c
-static double potential(const Model& model, const Data& data) {
-  assert(data.fits(model));
-  return -model.total_mass() * model.gravity.dot(center_of_mass(model, data));
+void set_placements(const Model& model, Data& data, const ConstVec& q) {
+  for (int i = 0; i < model.n_bodies(); ++i) set_joint_placement(model, i, q, data.Xup[i]);
 }
+
+}  // namespace
 
 double kinetic_energy(const Model& model, Data& data, const ConstVec& q, const ConstVec& v) {
   assert(fits(model, data, {{q.size(), model.nq}, {v.size(), model.nv}}));
-  forward_kinematics(model, data, q);
-  return kinetic(model, data, v);
+  set_placements(model, data, q);
+  return energy_from_placements(model, data, &v).kinetic;
 }
 
 double potential_energy(const Model& model, Data& data, const ConstVec& q) {
   assert(fits(model, data, {{q.size(), model.nq}}));
-  forward_kinematics(model, data, q);
-  return potential(model, data);
+  set_placements(model, data, q);
+  return energy_from_placements(model, data, nullptr).potential;
 }
 
 double mechanical_energy(const Model& model, Data& data, const ConstVec& q, const ConstVec& v) {
   assert(fits(model, data, {{q.size(), model.nq}, {v.size(), model.nv}}));
-  forward_kinematics(model, data, q);
-  return kinetic(model, data, v) + potential(model, data);
+  set_placements(model, data, q);
+  return mechanical_energy_at_placements(model, data, v);
 }
 
 double mechanical_energy_at_placements(const Model& model, Data& data, const ConstVec& v) {
   assert(fits(model, data, {{v.size(), model.nv}}));
-  world_placements(model, data);
-  return kinetic(model, data, v) + potential(model, data);
+  const Energy e = energy_from_placements(model, data, &v);
+  return e.kinetic + e.potential;
 }
 
 }  // namespace pyoptc

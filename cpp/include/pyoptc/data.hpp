@@ -27,6 +27,8 @@ struct Data {
   Eigen::Matrix<double, 6, Eigen::Dynamic> F;  // crba: columns IC S as forces [n; f], per dof
   std::vector<Force> fext;      // per body external force, body frame
   std::vector<double> slide;    // aba: per body, sum of |q| of the prismatic joints below it [m]
+  std::vector<Vec3> g_body;     // energy: gravity in body i's axes [m/s^2]
+  std::vector<double> g_dot_origin;  // energy: g . (body i's origin in the world) [m^2/s^2]
   Eigen::VectorXd zero;         // nv zeros (v = 0 or a = 0 arguments)
 
   explicit Data(const Model& model) { resize(model); }
@@ -37,7 +39,7 @@ struct Data {
     const auto nv = static_cast<size_t>(model.nv);
     Xup.resize(nb); X0.resize(nb); v.resize(nb); w.resize(nb); a.resize(nb); c.resize(nb);
     f.resize(nb); pA.resize(nb); IC.resize(nb); IA.resize(nb); Dinv.resize(nb); fext.resize(nb);
-    slide.resize(nb);
+    slide.resize(nb); g_body.resize(nb); g_dot_origin.resize(nb);
     U.resize(nv);
     if (u.size() != model.nv) u.resize(model.nv), F.resize(6, model.nv), zero.setZero(model.nv);
   }
@@ -46,7 +48,7 @@ struct Data {
   bool fits(const Model& model) const {
     const auto nb = static_cast<size_t>(model.n_bodies());
     for (size_t n : {Xup.size(), X0.size(), v.size(), w.size(), a.size(), c.size(), f.size(), pA.size(),
-                     IC.size(), IA.size(), Dinv.size(), fext.size(), slide.size()})
+                     IC.size(), IA.size(), Dinv.size(), fext.size(), slide.size(), g_body.size(), g_dot_origin.size()})
       if (n != nb) return false;
     return U.size() == static_cast<size_t>(model.nv) && u.size() == model.nv && F.cols() == model.nv &&
            zero.size() == model.nv;
