@@ -17,7 +17,7 @@ error: Solution.verify().collocation_error, its largest entry and its sum over t
     N    IPOPT                    iterations  time    cost     collocation error (max, sum)  sole off at midpoints
     10   optimal solution found   23          1.8 s   74.892   3.21, 46.3                    1.2 mm
     20   optimal solution found   25          3.9 s   75.877   0.179, 5.0                    36 um
-    40   optimal solution found   25-27       7.3 s   75.937   0.016, 0.61                   2.8 um
+    40   optimal solution found   37          12 s    75.937   0.016, 0.61                   2.8 um
 
 The soles are held at the knots (position, velocity, acceleration) with a velocity slack per interval
 in the quadrature of q (DIRCON; pyoptc.ocp.transcription, _contact_pieces); the midpoints are off

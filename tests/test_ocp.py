@@ -145,6 +145,7 @@ def test_rollout_drift_shrinks_with_refinement():
     coarse, fine = _pendulum_solution(8, "hermite-simpson"), _pendulum_solution(32, "hermite-simpson")
     drift_coarse, drift_fine = coarse.verify().rollout_q_error, fine.verify().rollout_q_error
     assert drift_fine < drift_coarse / 50 and drift_fine < 1e-5
+    assert f"RK4 rollout drift q {drift_fine:.2e}" in str(fine.verify())
 
 
 def test_track_executes_the_plan_under_feedback():

@@ -74,6 +74,7 @@ def test_free_body_flies_ballistically_and_keeps_its_angular_momentum():
     check = sol.verify()
     assert check.rnea_defect < 1e-8 and check.base_residual < 1e-8
     assert check.quaternion_norm_error < 1e-9
+    assert np.isnan(check.rollout_q_error) and "no RK4 rollout" in str(check)  # (not "drift nan")
     assert check.boundary_error["start_q"] == 0.0 and check.boundary_error["start_v"] == 0.0  # (fixed, not relaxed)
 
 

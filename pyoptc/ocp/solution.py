@@ -123,8 +123,10 @@ class Verification:
                                  for frame, c in self.contact.items())
             legged = (f"base residual {self.base_residual:.2e}; |quaternion| - 1 {self.quaternion_norm_error:.2e}"
                       + (f"; contacts {contacts}" if contacts else "") + "; ")
-        return (f"{legged}C++ RNEA defect {self.rnea_defect:.2e}; RK4 rollout drift q {self.rollout_q_error:.2e}, "
-                f"v {self.rollout_v_error:.2e} ({self.substeps} substeps/interval); collocation error "
+        rollout = (f"RK4 rollout drift q {self.rollout_q_error:.2e}, v {self.rollout_v_error:.2e} "
+                   f"({self.substeps} substeps/interval)" if not np.isnan(self.rollout_q_error) else
+                   "no RK4 rollout (it needs a fixed base without contacts)")
+        return (f"{legged}C++ RNEA defect {self.rnea_defect:.2e}; {rollout}; collocation error "
                 f"{self.collocation_error.sum():.2e}; bound excess at the collocation points: {bounds}; "
                 f"between them ({self.points} points/interval): {dense}; boundary errors: {boundary}")
 
