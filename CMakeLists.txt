@@ -70,7 +70,7 @@ if(PYOPTC_BUILD_TESTS)
   find_package(doctest REQUIRED)
   enable_testing()
   add_executable(pyoptc_core_tests tests/cpp/main.cpp tests/cpp/test_dynamics.cpp tests/cpp/test_model.cpp
-    tests/cpp/test_derivatives.cpp tests/cpp/test_integrate_derivatives.cpp)
+    tests/cpp/test_derivatives.cpp tests/cpp/test_integrate_derivatives.cpp tests/cpp/test_cos_sin.cpp)
   target_link_libraries(pyoptc_core_tests PRIVATE pyoptc_core doctest::doctest)
   target_compile_definitions(pyoptc_core_tests PRIVATE PYOPTC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/tests/data")
   add_test(NAME pyoptc_core_tests COMMAND pyoptc_core_tests)

@@ -16,7 +16,7 @@ static Inertia subtree_inertia(const Model& model, Data& data, int i) {
   int last = i;
   while (last + 1 < model.n_bodies() && model.idx_v[last + 1] < end_v) ++last;
   for (int b = i; b <= last; ++b) data.IC[b] = model.I[b];
-  for (int b = last; b > i; --b) data.IC[model.parent[b]] += transform_to_parent(data.Xup[b], data.IC[b]);
+  for (int b = last; b > i; --b) add_to_parent(data.Xup[b], data.IC[b], data.IC[model.parent[b]]);
   return data.IC[i];
 }
 

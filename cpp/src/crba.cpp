@@ -12,19 +12,21 @@
 // numbers 0 and 1 are skipped as the graph is built, symbolic/algebra.py.)
 #include "pyoptc/crba.hpp"
 
+#include "pyoptc/cos_sin.hpp"
+
 namespace pyoptc {
 namespace {
 
-// The carry of a body whose Xup.E is a rotation about coordinate axis k (Model::rotation_axis):
-// E^T then mixes only the two other coordinates, E^T x = (.., c x1 - s x2, s x1 + c x2, ..), with
-// c = E(k1, k1), s = E(k1, k2). Same results as the general carry below in 4 products instead of 9
-// per vector, and E^T Io E on the 2x2 block by double angles. (Written on scalars: a vector built by
-// single-entry stores and read back whole stalls the load.)
+// The carry of a body whose Xup = (E, r) is a rotation by the angle theta about coordinate axis k
+// (Model::rotation_axis), r = Xtree.r: E^T then mixes only the two other coordinates,
+// E^T x = (.., c x1 - s x2, s x1 + c x2, ..), c = cos theta, s = sin theta (E(k1, k1) = c and
+// E(k1, k2) = s, joint.hpp). Same results as the general carry below in 4 products instead of 9 per
+// vector, and E^T Io E on the 2x2 block by double angles; Xup itself is never formed. (Written on
+// scalars: a vector built by single-entry stores and read back whole stalls the load.)
 template <int k>
-void carry_about_axis(const Transform& X, const Inertia& I, Inertia& I_parent,
+void carry_about_axis(double c, double s, const Vec3& r, const Inertia& I, Inertia& I_parent,
                       Eigen::Ref<Eigen::Matrix<double, 6, Eigen::Dynamic>> F) {
   constexpr int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
-  const double c = X.E(k1, k1), s = X.E(k1, k2);
   Vec3 h;
   h[k] = I.h[k], h[k1] = c * I.h[k1] - s * I.h[k2], h[k2] = s * I.h[k1] + c * I.h[k2];
   // [[a b] [b d]] -> rotated by the angle 2 theta about its mean (a + d) / 2
@@ -37,9 +39,9 @@ void carry_about_axis(const Transform& X, const Inertia& I, Inertia& I_parent,
   Io(k1, k2) = Io(k2, k1) = half * s2 + b * c2;
   Io(k1, k) = Io(k, k1) = c * u - s * w;
   Io(k2, k) = Io(k, k2) = s * u + c * w;
-  I_parent += shifted(I.m, h, Io, X.r);
+  add_shifted(I.m, h, Io, r, I_parent);
   // f' = E^T f, n' = E^T n + r x f'
-  const double rx = X.r.x(), ry = X.r.y(), rz = X.r.z();
+  const double rx = r.x(), ry = r.y(), rz = r.z();
   for (int j = 0; j < F.cols(); ++j) {
     double* col = &F(0, j);
     double g[6];  // (E^T n, E^T f)
@@ -58,19 +60,27 @@ void crba(const Model& model, Data& data, const ConstVec& q, OutMat M) {
   assert(fits(model, data, {{q.size(), model.nq}, {M.rows(), model.nv}, {M.cols(), model.nv}}));
   const int nb = model.n_bodies();
   set_zero(M);  // entries of bodies on different branches stay zero
+  auto& angle = data.axis_angle;  // the angles of the rotations about an axis, then their cos and sin
   for (int i = 0; i < nb; ++i) {
-    if (model.parent[i] >= 0) set_joint_placement(model, i, q, data.Xup[i]);
+    const bool about_axis = model.parent[i] >= 0 && model.rotation_axis[i] >= 0;
+    if (model.parent[i] >= 0 && !about_axis) set_joint_placement(model, i, q, data.Xup[i]);
+    angle(i, 0) = about_axis ? q[model.idx_q[i]] : 0.0;
     data.IC[i] = model.I[i];
   }
+  cos_sin(nb, angle.col(0).data(), angle.col(1).data(), angle.col(2).data());
   auto& F = data.F;
   for (int i = nb - 1; i >= 0; --i) {
     const int k0 = model.idx_v[i], nj = model.nv_joint[i], ns = model.subtree_nv[i];
     // F_k = IC_i S_k for the dofs of joint i
     for (int k = k0; k < k0 + nj; ++k) {
       const auto [e, sign] = model.S_unit[k];
-      const Force f = e >= 0 ? data.IC[i].column(e) * sign : data.IC[i] * model.S[k];
-      F.col(k).head<3>() = f.n;
-      F.col(k).tail<3>() = f.f;
+      if (e >= 0) {
+        data.IC[i].column(e, sign, &F(0, k));
+      } else {
+        const Force f = data.IC[i] * model.S[k];
+        F.col(k).head<3>() = f.n;
+        F.col(k).tail<3>() = f.f;
+      }
     }
     // M_kj = S_k^T F_j for j in the subtree of i
     for (int k = k0; k < k0 + nj; ++k) {
@@ -86,13 +96,15 @@ void crba(const Model& model, Data& data, const ConstVec& q, OutMat M) {
     const int p = model.parent[i];
     if (p < 0) continue;
     // IC_p += Xup^T IC_i Xup;  F <- Xup^T F  (to the parent frame: f' = E^T f, n' = E^T n + r x f')
-    const Transform& X = data.Xup[i];
+    const double c = angle(i, 1), s = angle(i, 2);
+    const Vec3& r = model.Xtree[i].r;
     switch (model.rotation_axis[i]) {
-      case 0: carry_about_axis<0>(X, data.IC[i], data.IC[p], F.middleCols(k0, ns)); continue;
-      case 1: carry_about_axis<1>(X, data.IC[i], data.IC[p], F.middleCols(k0, ns)); continue;
-      case 2: carry_about_axis<2>(X, data.IC[i], data.IC[p], F.middleCols(k0, ns)); continue;
+      case 0: carry_about_axis<0>(c, s, r, data.IC[i], data.IC[p], F.middleCols(k0, ns)); continue;
+      case 1: carry_about_axis<1>(c, s, r, data.IC[i], data.IC[p], F.middleCols(k0, ns)); continue;
+      case 2: carry_about_axis<2>(c, s, r, data.IC[i], data.IC[p], F.middleCols(k0, ns)); continue;
     }
-    data.IC[p] += transform_to_parent(X, data.IC[i]);
+    const Transform& X = data.Xup[i];
+    add_to_parent(X, data.IC[i], data.IC[p]);
     const Mat3 Et = X.E.transpose();
     for (int j = k0; j < k0 + ns; ++j) {
       const Vec3 fj = Et * F.col(j).tail<3>();

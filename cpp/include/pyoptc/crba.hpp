@@ -5,7 +5,8 @@
 
 namespace pyoptc {
 
-// Composite-rigid-body algorithm: the joint-space mass matrix M(q), full and symmetric.
+// Composite-rigid-body algorithm: the joint-space mass matrix M(q), full and symmetric. data is its
+// workspace only (data.Xup is not kept: bodies turning about a coordinate axis never form it).
 void crba(const Model& model, Data& data, const ConstVec& q, OutMat M);
 
 }  // namespace pyoptc

@@ -25,6 +25,7 @@ struct Data {
   std::vector<Mat6> Dinv;       // per body: (S^T IA S)^-1 (top-left nv_joint block)
   Eigen::VectorXd u;            // per dof: tau - S^T pA
   Eigen::Matrix<double, 6, Eigen::Dynamic> F;  // crba: columns IC S as forces [n; f], per dof
+  Eigen::Matrix<double, Eigen::Dynamic, 3> axis_angle;  // crba: per body, an axis rotation's angle, cos, sin
   std::vector<Force> fext;      // per body external force, body frame
   std::vector<double> slide;    // aba: per body, sum of |q| of the prismatic joints below it [m]
   std::vector<Vec3> g_body;     // energy: gravity in body i's axes [m/s^2]
@@ -42,6 +43,7 @@ struct Data {
     slide.resize(nb); g_body.resize(nb); g_dot_origin.resize(nb);
     U.resize(nv);
     if (u.size() != model.nv) u.resize(model.nv), F.resize(6, model.nv), zero.setZero(model.nv);
+    axis_angle.resize(model.n_bodies(), 3);
   }
 
   // True when this Data is sized for `model` (the algorithms assert it in debug builds).
@@ -51,6 +53,7 @@ struct Data {
                      IC.size(), IA.size(), Dinv.size(), fext.size(), slide.size(), g_body.size(), g_dot_origin.size()})
       if (n != nb) return false;
     return U.size() == static_cast<size_t>(model.nv) && u.size() == model.nv && F.cols() == model.nv &&
+           axis_angle.rows() == model.n_bodies() &&
            zero.size() == model.nv;
   }
 };

@@ -21,14 +21,21 @@ struct Inertia {
   }
 
   Force operator*(const Motion& a) const { return {Io * a.w + h.cross(a.v), m * a.v - h.cross(a.w)}; }
-  // I times the unit motion e (0..2 angular, 3..5 linear, the [w; v] order): column e of the 6x6.
-  Force column(int e) const {
+  // s I e for the unit motion e (0..2 angular, 3..5 linear, the [w; v] order): s times column e of the
+  // 6x6, into out[0..5] = (n, f), I e = (Io e_k, e_k x h) for e = k < 3, (h x e_k, m e_k) for e = 3 + k.
+  // Written on scalars: a small vector filled by stores at run-time indices and read back whole stalls
+  // the load.
+  void column(int e, double s, double* out) const {
     const int k = e % 3, k1 = (k + 1) % 3, k2 = (k + 2) % 3;
-    Vec3 a = Vec3::Zero(), b = Vec3::Zero();  // e_k x h = (.., -h_k2 at k1, h_k1 at k2)
-    a[k1] = -h[k2], a[k2] = h[k1];
-    if (e < 3) return {Io.col(k), a};  // (Io e_k, -h x e_k)
-    b[k] = m;
-    return {-a, b};  // (h x e_k, m e_k)
+    double* n = out;
+    double* f = out + 3;
+    if (e < 3) {
+      n[0] = s * Io(0, k), n[1] = s * Io(1, k), n[2] = s * Io(2, k);
+      f[k] = 0.0, f[k1] = -s * h[k2], f[k2] = s * h[k1];
+    } else {
+      n[k] = 0.0, n[k1] = s * h[k2], n[k2] = -s * h[k1];
+      f[k] = s * m, f[k1] = 0.0, f[k2] = 0.0;
+    }
   }
   // Velocity-product force for angular velocity w, with classical accelerations (see rnea.cpp):
   // I a + v x* I v = I a_classical + (w x Io w, w x (w x h)).
@@ -38,19 +45,36 @@ struct Inertia {
 
 };
 
-// An inertia whose rotation is already in A's axes (first moment h, rotational inertia Io about
+// out += an inertia whose rotation is already in A's axes (first moment h, rotational inertia Io about
 // B's origin), referred to A's origin, B's origin being at r in A:
-//   h' = h + m r,  Io' = Io - ([r]x[h]x + [h]x[r]x + m [r]x[r]x),  with [a]x[b]x = b a^T - (a.b) 1
-inline Inertia shifted(double m, const Vec3& h, const Mat3& Io, const Vec3& r) {
-  Mat3 shift = h * r.transpose() + r * h.transpose() + m * (r * r.transpose());
-  shift.diagonal().array() -= 2.0 * r.dot(h) + m * r.squaredNorm();
-  return {m, h + m * r, Io - shift};
+//   h' = h + m r,  Io' = Io - ([r]x[h]x + [h]x[r]x + m [r]x[r]x) = Io - (u r^T + r u^T) + 2 (r.u) 1,
+// u = h + m r / 2  (with [a]x[b]x = b a^T - (a.b) 1). On scalars, inlined: the callers build h and Io
+// entry by entry, and a whole-vector load of them would stall.
+EIGEN_ALWAYS_INLINE void add_shifted(double m, const Vec3& h, const Mat3& Io, const Vec3& r, Inertia& out) {
+  const double r0 = r[0], r1 = r[1], r2 = r[2];
+  const double u0 = h[0] + 0.5 * m * r0, u1 = h[1] + 0.5 * m * r1, u2 = h[2] + 0.5 * m * r2;
+  const double d = 2.0 * (r0 * u0 + r1 * u1 + r2 * u2);
+  const double x01 = Io(0, 1) - u0 * r1 - r0 * u1, x02 = Io(0, 2) - u0 * r2 - r0 * u2, x12 = Io(1, 2) - u1 * r2 - r1 * u2;
+  out.Io(0, 0) += Io(0, 0) - 2.0 * u0 * r0 + d;
+  out.Io(1, 1) += Io(1, 1) - 2.0 * u1 * r1 + d;
+  out.Io(2, 2) += Io(2, 2) - 2.0 * u2 * r2 + d;
+  out.Io(0, 1) += x01, out.Io(1, 0) += x01;
+  out.Io(0, 2) += x02, out.Io(2, 0) += x02;
+  out.Io(1, 2) += x12, out.Io(2, 1) += x12;
+  out.h[0] += h[0] + m * r0, out.h[1] += h[1] + m * r1, out.h[2] += h[2] + m * r2;
+  out.m += m;
 }
 
-// X^T I X: an inertia given in B coordinates, expressed in A coordinates (X : A -> B).
-inline Inertia transform_to_parent(const Transform& X, const Inertia& I) {
+// X^T I X: an inertia given in B coordinates, expressed in A coordinates (X : A -> B), added to I_parent
+// or returned.
+EIGEN_ALWAYS_INLINE void add_to_parent(const Transform& X, const Inertia& I, Inertia& I_parent) {
   const Mat3 Et = X.E.transpose();
-  return shifted(I.m, Et * I.h, Et * I.Io * X.E, X.r);
+  add_shifted(I.m, Et * I.h, Et * I.Io * X.E, X.r, I_parent);
+}
+inline Inertia transform_to_parent(const Transform& X, const Inertia& I) {
+  Inertia out;
+  add_to_parent(X, I, out);
+  return out;
 }
 
 // Articulated-body inertia, a symmetric 6x6 acting on (w, v):
