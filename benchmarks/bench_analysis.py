@@ -4,7 +4,7 @@
 
 1. coriolis_matrix: single Python call vs pin.computeCoriolisMatrix (Python call, same states);
    batched pyoptc call (N states, GIL released) per state vs Pinocchio's C++ computeCoriolisMatrix
-   per call (benchmarks/pin_coriolis_bench.cpp, built with benchmarks/build_pin_coriolis_bench.sh).
+   per call (benchmarks/pin_coriolis_bench.cpp, built with benchmarks/build_pin_reference.sh coriolis).
 2. operational_space (full 6-row task at the end effector) vs the equivalent Pinocchio sequence
    in Python: crba + computeGeneralizedGravity + computeCoriolisMatrix + frame Jacobian + frame
    classical acceleration at a = 0, then Cholesky and the products with numpy.
@@ -53,7 +53,7 @@ def pin_operational_space(pm, pd, fid, q, v):
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--pin-bench", default="/tmp/pin_coriolis_bench",
-                    help="binary from benchmarks/build_pin_coriolis_bench.sh")
+                    help="binary from benchmarks/build_pin_reference.sh coriolis")
     args = ap.parse_args()
     rng = np.random.default_rng(0)
     print(f"{'robot':6s} {'nv':>3s} | coriolis_matrix: {'pyoptc us':>9s} {'pin us':>7s} {'ratio':>5s} | "

@@ -9,6 +9,10 @@
 3. The same batched calls writing into one preallocated output reused across calls (out=), as
    pin_bench reuses its Data: no fresh pages per call.
 4. Batches of 10 states into one reused out=: the output stays in the cache, as pin_bench's M.
+5. Pinocchio doing the batch's job in C++ (benchmarks/pin_batch_bench.cpp, built with
+   `benchmarks/build_pin_reference.sh batch "$PWD/.venv" /tmp/pin_batch_bench`): each of 200 states'
+   results copied into one reused batch output (M made full from Pinocchio's upper triangle), against
+   3. Both then write the output to memory.
 Batches are 200 states a call: crba's output (N, nv, nv) is 20 kB a state on Talos, so the batch's
 output outgrows the caches as N grows (per state, out= reused: 3.0 us at N = 10, 4.0 at 200, 5.1 at
 1000): the cost is writing the output to memory, not allocating it, while pin_bench rewrites one
@@ -16,7 +20,8 @@ cache-resident M.
 On a shared machine each figure is the best of `rounds` alternating measurements (pyoptc, then
 pin_bench, then again), so both sides see the same moments of the machine's load.
 Targets: single calls <= 1.0; batched per state <= 0.8 x Pinocchio C++.
-Columns: batch = batched, new output array; out= reused = batched, out= reused; 10 states = 4.
+Columns: batch = batched, new output array; out= reused = batched, out= reused; 10 states = 4;
+pin batch = 5 (its ratio: out= reused against it).
 """
 from __future__ import annotations
 
@@ -59,9 +64,10 @@ def states(model: pyoptc.Model, pm, n: int, rng):
     return q, qp, rng.normal(size=(n, model.nv)), rng.normal(size=(n, model.nv))
 
 
-def pin_cpp_us(binary: str, model_txt: str, calls: int) -> dict:
-    """Pinocchio C++ microseconds per call {algo: us} from one pin_bench run (best of its 5 rounds)."""
-    out = subprocess.run([binary, model_txt, str(calls)], capture_output=True, text=True, check=True).stdout
+def pin_cpp_us(binary: str, model_txt: str, *args: int) -> dict:
+    """Pinocchio C++ microseconds per call {algo: us} from one run of a reference (pin_bench: best of
+    its 5 rounds of `calls`; pin_batch_bench: per state, best of `rounds` batches of `states`)."""
+    out = subprocess.run([binary, model_txt, *map(str, args)], capture_output=True, text=True, check=True).stdout
     return {k.split("_")[0]: float(x) for k, x in (w.split("=") for w in out.split() if "_us=" in w)}
 
 
@@ -70,8 +76,11 @@ def main() -> None:
     ap.add_argument("--pin-bench", default="/tmp/pin_bench", help="binary from ../shared/bench/build_pin_bench.sh")
     ap.add_argument("--rounds", type=int, default=12, help="alternating measurements; the best of each is kept")
     ap.add_argument("--robots", default=",".join(ROBOTS), help="comma-separated subset of " + ",".join(ROBOTS))
+    ap.add_argument("--pin-batch-bench", default="/tmp/pin_batch_bench",
+                    help="binary from benchmarks/build_pin_reference.sh batch (optional)")
     args = ap.parse_args()
     have_cpp = os.path.exists(args.pin_bench)
+    have_batch = os.path.exists(args.pin_batch_bench)
     if not have_cpp:
         print(f"pin_bench not found at {args.pin_bench}: no C++ reference (build it with ../shared/bench/build_pin_bench.sh)")
     rng = np.random.default_rng(0)
@@ -107,7 +116,7 @@ def main() -> None:
             "aba": lambda: pyoptc.aba(model, q[:10], v[:10], a[:10], out=small_buf["aba"]),
             "crba": lambda: pyoptc.crba(model, q[:10], out=small_buf["crba"]),
         }
-        SERIES = ("ours", "pin", "batch", "reused", "small", "cpp")
+        SERIES = ("ours", "pin", "batch", "reused", "small", "cpp", "cpp_batch")
         best = {key: np.inf for key in [(s, algo) for s in SERIES for algo in ALGOS]}
         with tempfile.TemporaryDirectory() as tmp:
             txt = os.path.join(tmp, f"{name}.txt")
@@ -123,14 +132,18 @@ def main() -> None:
                 if have_cpp:  # 300 calls a round: short rounds (as ours), the likelier to run undisturbed
                     for algo, us in pin_cpp_us(args.pin_bench, txt, 300).items():
                         best["cpp", algo] = min(best["cpp", algo], us * 1e-6)
+                if have_batch:  # 200 states, one round
+                    for algo, us in pin_cpp_us(args.pin_batch_bench, txt, 200, 1).items():
+                        best["cpp_batch", algo] = min(best["cpp_batch", algo], us * 1e-6)
         rows += [(name, model.nv, algo, *(best[s, algo] for s in SERIES)) for algo in ALGOS]
     print(f"{'robot':7s} {'nv':>3s} {'algo':5s} {'pyoptc us':>10s} {'pin us':>8s} {'ratio':>6s} | "
           f"{'batch us/state':>14s} {'pin C++ us':>10s} {'ratio':>6s} | {'out= reused us':>14s} {'ratio':>6s} | "
-          f"{'10 states us':>12s} {'ratio':>6s}")
-    for name, nv, algo, t_ours, t_pin, t_batch, t_reused, t_small, t_cpp in rows:
+          f"{'10 states us':>12s} {'ratio':>6s} | {'pin batch us':>12s} {'ratio':>6s}")
+    for name, nv, algo, t_ours, t_pin, t_batch, t_reused, t_small, t_cpp, t_cpp_batch in rows:
         print(f"{name:7s} {nv:3d} {algo:5s} {t_ours * 1e6:10.2f} {t_pin * 1e6:8.2f} {t_ours / t_pin:6.2f} | "
               f"{t_batch * 1e6:14.3f} {t_cpp * 1e6:10.3f} {t_batch / t_cpp:6.2f} | "
-              f"{t_reused * 1e6:14.3f} {t_reused / t_cpp:6.2f} | {t_small * 1e6:12.3f} {t_small / t_cpp:6.2f}")
+              f"{t_reused * 1e6:14.3f} {t_reused / t_cpp:6.2f} | {t_small * 1e6:12.3f} {t_small / t_cpp:6.2f} | "
+              + (f"{t_cpp_batch * 1e6:12.3f} {t_reused / t_cpp_batch:6.2f}" if np.isfinite(t_cpp_batch) else f"{'-':>12s}"))
 
 
 if __name__ == "__main__":

@@ -1,6 +1,6 @@
 """Speed of rnea_derivatives / aba_derivatives against Pinocchio, as ratios in one run (not a test).
 
-    benchmarks/build_pin_derivatives_bench.sh "$PWD/.venv" /tmp/pin_derivatives_bench   # once, minutes (absolute venv path: it is the rpath)
+    benchmarks/build_pin_reference.sh derivatives "$PWD/.venv" /tmp/pin_derivatives_bench   # once, minutes (absolute venv path: it is the rpath)
     .venv/bin/python benchmarks/bench_derivatives.py [--pin-bench /tmp/pin_derivatives_bench]
 
 Per robot and algorithm: a single Python call vs pin.computeRNEADerivatives /
@@ -46,7 +46,7 @@ def pin_cpp_times(pm, binary):
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--pin-bench", default="/tmp/pin_derivatives_bench",
-                    help="binary from benchmarks/build_pin_derivatives_bench.sh")
+                    help="binary from benchmarks/build_pin_reference.sh derivatives")
     args = ap.parse_args()
     rng = np.random.default_rng(0)
     print(f"{'robot':6s} {'nv':>3s} {'algorithm':16s} | {'pyoptc us':>9s} {'pin py us':>9s} {'ratio':>5s} | "
