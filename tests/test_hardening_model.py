@@ -89,6 +89,29 @@ def test_icub_roundoff_inertia_loads():
     assert m.nv == 1 and m.warnings == []
 
 
+def test_axis_within_round_off_of_a_coordinate_axis_is_that_axis(rng):
+    """Exporters write cos(pi/2) = 6.1e-17 for 0 (iCub's URDF): such an axis is taken as +-e_k exactly,
+    so its joint takes the coordinate-axis paths. A real tilt (1e-9) stays. Dynamics as Pinocchio's."""
+    axes = ["0 1 6.12323e-17", "-1 1.22465e-16 0", "1e-9 0 1"]
+    links = "".join(f'<link name="l{i}"><inertial><origin xyz="0.05 0.01 0.02"/><mass value="1"/>'
+                    f'<inertia ixx="0.01" iyy="0.02" izz="0.03" ixy="0.001" ixz="0" iyz="0"/></inertial></link>'
+                    for i in range(4))
+    joints = "".join(f'<joint name="j{i}" type="revolute"><parent link="l{i}"/><child link="l{i + 1}"/>'
+                     f'<origin xyz="0.1 0.02 0.3" rpy="0.2 0.1 -0.3"/><axis xyz="{axis}"/>'
+                     f'<limit lower="-3" upper="3" effort="10" velocity="3"/></joint>' for i, axis in enumerate(axes))
+    urdf = f'<robot name="r">{links}{joints}</robot>'
+    m = pyoptc.Model.from_urdf(urdf)
+    assert [list(a.ravel()) for a in m.body_axes[:2]] == [[0, 1, 0], [-1, 0, 0]]
+    assert m.body_axes[2].ravel()[0] == pytest.approx(1e-9, rel=1e-6)
+    pm = pin.buildModelFromXML(urdf)
+    pd = pm.createData()
+    for _ in range(5):
+        q, v, a = rng.uniform(-3, 3, 3), rng.normal(size=3), rng.normal(size=3)
+        Mp = pin.crba(pm, pd, q)
+        assert_close(pyoptc.crba(m, q), np.triu(Mp) + np.triu(Mp, 1).T, what="crba")
+        assert_close(pyoptc.rnea(m, q, v, a), pin.rnea(pm, pd, q, v, a), what="rnea")
+
+
 @pytest.mark.parametrize("floating", [False, True])
 def test_icub_matches_pinocchio(floating, rng):
     pair = make_pair(str(ROBOTS_DIR / "icub_description/robots/icub.urdf"), floating, "icub")

@@ -111,6 +111,17 @@ def test_state_is_plain_data():
     assert pyoptc.Model.from_state(json.loads(text)).to_state() == state
 
 
+def test_version_1_state_is_read():
+    """Version 1 wrote axis_index -1 for a -e_k axis; such a state loads as the model it came from."""
+    b = pyoptc.ModelBuilder("base", mass=0.3, inertia=np.diag([1e-3, 1e-3, 2e-3]))
+    b.add_link("l1", "base", joint="revolute", axis=[0, -1, 0], xyz=[0, 0, 0.1], mass=1.2, com=[0.1, 0, 0],
+               inertia=np.diag([0.01, 0.02, 0.02]))
+    state = b.build().to_state()
+    assert state["version"] == 2 and state["axis_index"] == [1]
+    old = dict(state, version=1, axis_index=[-1])
+    assert pyoptc.Model.from_state(old).to_state() == state
+
+
 @pytest.mark.parametrize("edit, fragment", [
     (lambda s: s.pop("I"), "missing field 'I'"),
     (lambda s: s.update(extra=1), "unknown field 'extra'"),

@@ -18,7 +18,9 @@ namespace pyoptc::bind {
 
 namespace {
 
-constexpr int kStateVersion = 1;
+// Version 2: axis_index is k for -e_k axes too (version 1 had -1 there; version 1 states are read and
+// their axis_index completed).
+constexpr int kStateVersion = 2;
 
 // Every key of the state, in the order of the fields of struct Model (model.hpp).
 const char* const kKeys[] = {
@@ -199,8 +201,9 @@ std::shared_ptr<Model> model_from_state(const py::dict& d) {
   for (const auto& item : d)
     if (!known.count(py::str(item.first).cast<std::string>()))
       bad("unknown field '" + py::str(item.first).cast<std::string>() + "'");
-  if (integer(d["version"], "version") != kStateVersion)
-    bad("version " + py::str(d["version"]).cast<std::string>() + ", this pyoptc reads version " +
+  const int version = integer(d["version"], "version");
+  if (version != kStateVersion && version != 1)
+    bad("version " + py::str(d["version"]).cast<std::string>() + ", this pyoptc reads versions 1 to " +
         std::to_string(kStateVersion));
 
   auto m = std::make_shared<Model>();
@@ -225,6 +228,9 @@ std::shared_ptr<Model> model_from_state(const py::dict& d) {
   m->body_name = each<std::string>(d["body_name"], "body_name", n, as_str);
   m->axis = each<Vec3>(d["axis"], "axis", n, vec3);
   m->axis_index = each<int>(d["axis_index"], "axis_index", n, as_int);
+  if (version == 1)
+    for (long i = 0; i < n; ++i)
+      if (m->axis_index[i] == -1 && m->joint_type[i] != JointType::free_flyer) m->axis_index[i] = coordinate_axis(m->axis[i]);
   m->Xtree = each<Transform>(d["Xtree"], "Xtree", n, transform);
   m->I = each<Inertia>(d["I"], "I", n, inertia);
   m->idx_q = each<int>(d["idx_q"], "idx_q", n, as_int);
@@ -282,10 +288,7 @@ std::shared_ptr<Model> model_from_state(const py::dict& d) {
       const Motion& s = m->S[nv];
       if (!(std::abs(a.norm() - 1.0) < 1e-9) || (revolute ? (s.w != a || !s.v.isZero()) : (s.v != a || !s.w.isZero())))
         bad("axis / S" + at + " is not a unit axis matching the joint type");
-      int index = -1;
-      for (int c = 0; c < 3; ++c)
-        if (a == Vec3::Unit(c)) index = c;
-      if (m->axis_index[i] != index) bad("axis_index" + at + " does not match its axis");
+      if (m->axis_index[i] != coordinate_axis(a)) bad("axis_index" + at + " does not match its axis");
     }
     nq += nqj, nv += nvj;
     subtree[i] = nvj;

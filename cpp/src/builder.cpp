@@ -133,6 +133,12 @@ void ModelBuilder::add_link(LinkSpec link) {
     const double norm = link.axis.norm();
     require(norm > 1e-12, joint + ": zero joint axis " + str(link.axis));
     link.axis /= norm;
+    // An axis within round-off of +-e_k is +-e_k: exporters write cos(pi/2) = 6.1e-17 for 0. The angle
+    // between the two, below 1e-15 rad, changes no result beyond round-off, and the joint takes the
+    // coordinate-axis paths (joint.hpp, crba.cpp) and gives the CasADi twin smaller graphs.
+    for (int k = 0; k < 3; ++k)
+      if (std::abs(link.axis[(k + 1) % 3]) <= 1e-15 && std::abs(link.axis[(k + 2) % 3]) <= 1e-15)
+        link.axis = std::copysign(1.0, link.axis[k]) * Vec3::Unit(k);
     if (link.joint == LinkJoint::continuous) link.lower = -inf, link.upper = inf;
     require(!std::isnan(link.lower) && !std::isnan(link.upper), joint + ": position limit is NaN");
     require(link.lower <= link.upper, joint + ": lower limit " + std::to_string(link.lower) +
@@ -174,10 +180,7 @@ std::shared_ptr<const Model> ModelBuilder::build(bool floating_base, const Vec3&
     m.body_name.push_back(body);
     m.joint_name.push_back(joint);
     m.axis.push_back(axis);
-    int k = -1;
-    for (int c = 0; c < 3; ++c)
-      if (type != JointType::free_flyer && axis == Vec3::Unit(c)) k = c;
-    m.axis_index.push_back(k);
+    m.axis_index.push_back(type == JointType::free_flyer ? -1 : coordinate_axis(axis));
     m.Xtree.push_back(Xtree);
     m.I.emplace_back();
     m.idx_q.push_back(m.nq);

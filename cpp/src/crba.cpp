@@ -17,7 +17,7 @@
 namespace pyoptc {
 namespace {
 
-// The carry of a body whose Xup = (E, r) is a rotation by the angle theta about coordinate axis k
+// The carry of a body whose Xup = (E, r) is a rotation by the angle theta about coordinate axis +e_k
 // (Model::rotation_axis), r = Xtree.r: E^T then mixes only the two other coordinates,
 // E^T x = (.., c x1 - s x2, s x1 + c x2, ..), c = cos theta, s = sin theta (E(k1, k1) = c and
 // E(k1, k2) = s, joint.hpp). Same results as the general carry below in 4 products instead of 9 per
@@ -64,7 +64,7 @@ void crba(const Model& model, Data& data, const ConstVec& q, OutMat M) {
   for (int i = 0; i < nb; ++i) {
     const bool about_axis = model.parent[i] >= 0 && model.rotation_axis[i] >= 0;
     if (model.parent[i] >= 0 && !about_axis) set_joint_placement(model, i, q, data.Xup[i]);
-    angle(i, 0) = about_axis ? q[model.idx_q[i]] : 0.0;
+    angle(i, 0) = about_axis ? model.axis[i][model.rotation_axis[i]] * q[model.idx_q[i]] : 0.0;
     data.IC[i] = model.I[i];
   }
   cos_sin(nb, angle.col(0).data(), angle.col(1).data(), angle.col(2).data());

@@ -70,7 +70,7 @@ const std::string axes_urdf = R"(<?xml version="1.0"?>
     <limit lower="-3" upper="3" effort="50" velocity="5"/></joint>
   <link name="a"><inertial><origin xyz="0.1 0.02 0.05" rpy="0.3 0.1 0"/><mass value="2"/>
     <inertia ixx="0.02" iyy="0.03" izz="0.04" ixy="0.001" ixz="0.002" iyz="0.003"/></inertial></link>
-  <joint name="jy" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0.4 0.1 0"/><axis xyz="0 1 0"/>
+  <joint name="jy" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0.4 0.1 0"/><axis xyz="0 -1 0"/>
     <limit lower="-3" upper="3" effort="50" velocity="5"/></joint>
   <link name="b"><inertial><origin xyz="0.2 -0.03 0.01" rpy="0 0.4 0.2"/><mass value="1.5"/>
     <inertia ixx="0.01" iyy="0.02" izz="0.025" ixy="0.002" ixz="0.001" iyz="0.001"/></inertial></link>
@@ -82,12 +82,13 @@ const std::string axes_urdf = R"(<?xml version="1.0"?>
     <limit lower="-3" upper="3" effort="50" velocity="5"/></joint>
   <link name="d"><inertial><origin xyz="0 0.1 0.02"/><mass value="0.5"/>
     <inertia ixx="0.004" iyy="0.003" izz="0.002" ixy="0" ixz="0.0005" iyz="0"/></inertial></link>
-  <joint name="jb" type="revolute"><parent link="a"/><child link="e"/><origin xyz="-0.2 0 0.1"/><axis xyz="1 0 0"/>
+  <joint name="jb" type="revolute"><parent link="a"/><child link="e"/><origin xyz="-0.2 0 0.1"/><axis xyz="-1 0 6.123e-17"/>
     <limit lower="-3" upper="3" effort="50" velocity="5"/></joint>
   <link name="e"><inertial><origin xyz="-0.1 0 0.03"/><mass value="0.8"/>
     <inertia ixx="0.003" iyy="0.004" izz="0.005" ixy="0" ixz="0" iyz="0.0002"/></inertial></link>
 </robot>)";
 
+// jy and jb turn about -e_k (jb's axis as exporters write it: -1 0 6.123e-17, round-off snapped)
 TEST_CASE("crba's plane-rotation carry (rotation_axis) equals the general carry and rnea's columns") {
   for (const bool floating : {false, true}) {
     CAPTURE(floating);
@@ -95,8 +96,10 @@ TEST_CASE("crba's plane-rotation carry (rotation_axis) equals the general carry 
     int about_axis = 0;
     for (const int k : model->rotation_axis) about_axis += k >= 0;
     CHECK(about_axis == 4);  // jz, jy, jx, jb; jr has a tree rotation, the free-flyer is not revolute
-    Model general = *model;
+    CHECK(model->axis[model->frames[model->frame_index.at("e")].body] == Vec3(-1, 0, 0));
+    Model general = *model;  // Rodrigues' formula for every XJ, the general carry for every body
     general.rotation_axis.assign(general.rotation_axis.size(), -1);
+    general.axis_index.assign(general.axis_index.size(), -1);
     Data data(*model);
     test::Rng rng;
     const int nv = model->nv;

@@ -30,16 +30,17 @@ inline void set_joint_placement(const Model& model, int i, const ConstVec& q, Tr
   switch (model.joint_type[i]) {
     case JointType::revolute: {
       // XJ = (E_J, 0), E_J = rot(axis, q)^T;  Xup = (E_J Xtree.E, Xtree.r)
-      const double s = std::sin(q[iq]), c = std::cos(q[iq]);
       const int k = model.axis_index[i];
       X.r = Xtree.r;
-      if (k >= 0) {  // about a coordinate axis: E_J mixes two rows of Xtree.E
+      if (k >= 0) {  // about +-e_k, by the angle axis[k] q about +e_k: E_J mixes two rows of Xtree.E
+        const double theta = model.axis[i][k] * q[iq], s = std::sin(theta), c = std::cos(theta);
         const int r1 = (k + 1) % 3, r2 = (k + 2) % 3;
         X.E.row(k) = Xtree.E.row(k);
         X.E.row(r1) = c * Xtree.E.row(r1) + s * Xtree.E.row(r2);
         X.E.row(r2) = c * Xtree.E.row(r2) - s * Xtree.E.row(r1);
         return;
       }
+      const double s = std::sin(q[iq]), c = std::cos(q[iq]);
       const Vec3& u = model.axis[i];  // E_J = c 1 - s [u]x + (1 - c) u u^T
       Mat3 EJ = (1.0 - c) * (u * u.transpose()) - s * skew(u);
       EJ.diagonal().array() += c;

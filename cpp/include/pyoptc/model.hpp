@@ -39,6 +39,13 @@ struct SubtreeExtent {
   }
 };
 
+// k when the unit axis u is +e_k or -e_k exactly, else -1.
+inline int coordinate_axis(const Vec3& u) {
+  for (int k = 0; k < 3; ++k)
+    if (u.cwiseAbs() == Vec3::Unit(k)) return k;
+  return -1;
+}
+
 // Bodies are numbered in depth-first order, so parent[i] < i. Fixed joints are merged:
 // a body is a movable joint's child link plus every link fixed to it.
 struct Model {
@@ -51,15 +58,15 @@ struct Model {
   std::vector<JointType> joint_type;
   std::vector<std::string> joint_name, body_name;
   std::vector<Vec3> axis;           // unit joint axis in the body frame (1-dof joints)
-  std::vector<int> axis_index;      // 0, 1, 2 when axis is +x, +y, +z (cheaper XJ); else -1
+  std::vector<int> axis_index;      // k when axis is +-e_k (cheaper XJ, coordinate_axis); else -1
   std::vector<Transform> Xtree;     // parent body frame -> joint frame at q = 0
   std::vector<Inertia> I;           // body inertia (fixed children merged), body frame
   std::vector<int> idx_q, idx_v, nv_joint;
   std::vector<int> subtree_nv;      // dofs of body i and its descendants: v[idx_v[i] .. + subtree_nv[i])
   // Derived from the fields above (set_derived_fields), for the recursions' shortcuts:
   std::vector<SubtreeExtent> subtree_extent;
-  // k when Xup(q).E is a rotation about coordinate axis k for every q (a revolute joint along +e_k
-  // whose tree rotation Xtree.E is exactly the identity); else -1.
+  // k when Xup(q).E is a rotation about coordinate axis k for every q (a revolute joint along +-e_k
+  // whose tree rotation Xtree.E is exactly the identity); else -1. The angle about +e_k is axis[k] q.
   std::vector<int> rotation_axis;
 
   // per velocity coordinate k (nv of them): column of the motion subspace S, body frame
