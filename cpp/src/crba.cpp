@@ -64,7 +64,7 @@ void crba(const Model& model, Data& data, const ConstVec& q, OutMat M) {
   for (int i = 0; i < nb; ++i) {
     const bool about_axis = model.parent[i] >= 0 && model.rotation_axis[i] >= 0;
     if (model.parent[i] >= 0 && !about_axis) set_joint_placement(model, i, q, data.Xup[i]);
-    angle(i, 0) = about_axis ? model.axis[i][model.rotation_axis[i]] * q[model.idx_q[i]] : 0.0;
+    angle(i, 0) = about_axis ? coordinate_axis_angle(model, i, q) : 0.0;
     data.IC[i] = model.I[i];
   }
   cos_sin(nb, angle.col(0).data(), angle.col(1).data(), angle.col(2).data());

@@ -21,6 +21,11 @@ inline Eigen::Quaterniond unit_quaternion(const ConstVec& q, int iq) {
   return Eigen::Quaterniond(c.normalized());
 }
 
+// The angle about +e_k of a revolute joint about +-e_k (k = axis_index[i] >= 0): axis[k] q.
+inline double coordinate_axis_angle(const Model& model, int i, const ConstVec& q) {
+  return model.axis[i][model.axis_index[i]] * q[model.idx_q[i]];
+}
+
 // Xup = XJ(q_i) Xtree_i : parent body frame -> body i at configuration q, written into X in place.
 // In place, because a result built row by row in a temporary and then copied stalls the copy:
 // its wide loads cannot take their data from the narrow stores still in flight.
@@ -32,8 +37,8 @@ inline void set_joint_placement(const Model& model, int i, const ConstVec& q, Tr
       // XJ = (E_J, 0), E_J = rot(axis, q)^T;  Xup = (E_J Xtree.E, Xtree.r)
       const int k = model.axis_index[i];
       X.r = Xtree.r;
-      if (k >= 0) {  // about +-e_k, by the angle axis[k] q about +e_k: E_J mixes two rows of Xtree.E
-        const double theta = model.axis[i][k] * q[iq], s = std::sin(theta), c = std::cos(theta);
+      if (k >= 0) {  // about +-e_k: E_J mixes two rows of Xtree.E
+        const double theta = coordinate_axis_angle(model, i, q), s = std::sin(theta), c = std::cos(theta);
         const int r1 = (k + 1) % 3, r2 = (k + 2) % 3;
         X.E.row(k) = Xtree.E.row(k);
         X.E.row(r1) = c * Xtree.E.row(r1) + s * Xtree.E.row(r2);
