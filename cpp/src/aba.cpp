@@ -92,16 +92,17 @@ void aba(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, c
     const int p = model.parent[i];
     if (p < 0) continue;
     data.slide[p] += data.slide[i] + (model.joint_type[i] == JointType::prismatic ? std::abs(q[model.idx_q[i]]) : 0.0);
-    // Ia = IA - U D^-1 U^T,  pa = pA + Ia c + U D^-1 u
-    ArticulatedInertia Ia = data.IA[i];
-    Force pa = data.pA[i];
-    for (int k = 0; k < nj; ++k)
-      for (int l = 0; l < nj; ++l) {
-        Ia.subtract_outer(data.U[k0 + k], data.U[k0 + l], Dinv(k, l));
-        pa += data.U[k0 + k] * (Dinv(k, l) * data.u[k0 + l]);
-      }
-    pa += Ia * data.c[i];
-    add_to_parent(data.Xup[i], Ia, data.IA[p]);
+    // IA_p += X^T Ia X,  pA_p += X^T pa:  Ia = IA - U D^-1 U^T,
+    // pa = pA + Ia c + U D^-1 u = pA + IA c + U D^-1 (u - U^T c)
+    const Force* U = &data.U[k0];
+    if (nj == 1) add_to_parent<1>(data.Xup[i], data.IA[i], U, Dinv, 1, data.IA[p]);
+    else add_to_parent(data.Xup[i], data.IA[i], U, Dinv, nj, data.IA[p]);
+    Force pa = data.pA[i] + data.IA[i] * data.c[i];
+    for (int k = 0; k < nj; ++k) {
+      double x = 0.0;
+      for (int l = 0; l < nj; ++l) x += Dinv(k, l) * (data.u[k0 + l] - dot(data.c[i], U[l]));
+      pa += U[k] * x;
+    }
     data.pA[p] += data.Xup[i].apply_transpose(pa);
   }
   // Pass 3, outward: accelerations.

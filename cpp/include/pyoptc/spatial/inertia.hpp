@@ -100,34 +100,79 @@ struct ArticulatedInertia {
             M.bottomLeftCorner<3, 3>() * a.w + M.bottomRightCorner<3, 3>() * a.v};
   }
   ArticulatedInertia& operator+=(const ArticulatedInertia& o) { M += o.M; return *this; }
-  // IA -= s * U1 U2^T  (U as force vectors)
-  void subtract_outer(const Force& U1, const Force& U2, double s) {
-    const Vec3 sn = s * U1.n, sf = s * U1.f;  // by blocks: no packed 6-vector copies
-    M.topLeftCorner<3, 3>().noalias() -= sn * U2.n.transpose();
-    M.topRightCorner<3, 3>().noalias() -= sn * U2.f.transpose();
-    M.bottomLeftCorner<3, 3>().noalias() -= sf * U2.n.transpose();
-    M.bottomRightCorner<3, 3>().noalias() -= sf * U2.f.transpose();
-  }
 };
 
-// IA_parent += X^T IA X for an articulated inertia (X : A -> B), by blocks:
-//   rotate every block by E, then shift by r:  R' = R,  Q' = Q + rx R,
-//   P' = P - Q rx + rx Q^T - rx R rx.
-// Added into the parent in place, block by block (see operator= on the copy of a temporary).
-inline void add_to_parent(const Transform& X, const ArticulatedInertia& IA, ArticulatedInertia& IA_parent) {
-  const Mat3 Et = X.E.transpose();
-  const Mat3 P = Et * IA.M.topLeftCorner<3, 3>() * X.E;
-  const Mat3 Q = Et * IA.M.topRightCorner<3, 3>() * X.E;
-  const Mat3 R = Et * IA.M.bottomRightCorner<3, 3>() * X.E;
-  const Mat3 rx = skew(X.r);
-  const Mat3 rxR = rx * R;
-  const Mat3 rxQt = rx * Q.transpose();  // = -(Q rx)^T
-  const Mat3 Qp = Q + rxR;
+// IA_parent += X^T (IA - U D^-1 U^T) X for an articulated inertia IA (X : A -> B) and the nj columns U
+// of IA S. By blocks, every block rotated, B' = E^T B E, then shifted by r,
+// rx = [r]x:
+//   R' = R,  Q' = Q + rx R,  P' = P - Q rx + rx Q^T - rx R rx = P + rx Q^T + (rx Q'^T)^T,
+// so that P'_ij = P_ij + (r x Q_j.)_i + (r x Q'_i.)_j, with Q_j. row j of Q; and the rank-nj term as
+// (X^T U) D^-1 (X^T U)^T, so that IA - U D^-1 U^T is never stored. On scalars (a matrix built entry by
+// entry and read back whole, as skew(r) was, or the reverse, stalls the loads), the symmetric blocks
+// only on and above the diagonal, added into the parent in place and mirrored. NJ: nj when fixed at
+// compile time (the loops unrolled), else -1.
+template <int NJ = -1>
+EIGEN_ALWAYS_INLINE void add_to_parent(const Transform& X, const ArticulatedInertia& IA, const Force* U,
+                                       const Mat6& Dinv, int nj, ArticulatedInertia& IA_parent) {
+  if (NJ >= 0) nj = NJ;
+  const Mat6& A = IA.M;
+  const Mat3& E = X.E;
+  const double r[3] = {X.r[0], X.r[1], X.r[2]};
+  // (r x w)_i for the 3-vector w = (w0, w1, w2)
+  auto cross = [&r](int i, double w0, double w1, double w2) {
+    return i == 0 ? r[1] * w2 - r[2] * w1 : i == 1 ? r[2] * w0 - r[0] * w2 : r[0] * w1 - r[1] * w0;
+  };
+  double P[3][3], Q[3][3], R[3][3];
+  {
+    double tP[3][3], tQ[3][3], tR[3][3];  // B E
+    for (int a = 0; a < 3; ++a)
+      for (int j = 0; j < 3; ++j) {
+        tP[a][j] = A(a, 0) * E(0, j) + A(a, 1) * E(1, j) + A(a, 2) * E(2, j);
+        tQ[a][j] = A(a, 3) * E(0, j) + A(a, 4) * E(1, j) + A(a, 5) * E(2, j);
+        tR[a][j] = A(3 + a, 3) * E(0, j) + A(3 + a, 4) * E(1, j) + A(3 + a, 5) * E(2, j);
+      }
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) {
+        Q[i][j] = E(0, i) * tQ[0][j] + E(1, i) * tQ[1][j] + E(2, i) * tQ[2][j];
+        if (j < i) continue;
+        P[i][j] = E(0, i) * tP[0][j] + E(1, i) * tP[1][j] + E(2, i) * tP[2][j];
+        R[i][j] = E(0, i) * tR[0][j] + E(1, i) * tR[1][j] + E(2, i) * tR[2][j];
+      }
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < i; ++j) P[i][j] = P[j][i], R[i][j] = R[j][i];
+  }
+  double Qp[3][3];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) Qp[i][j] = Q[i][j] + cross(i, R[0][j], R[1][j], R[2][j]);
+  double y[6][6], w[6][6];  // [k][entry]: X^T U_k = (E^T n + r x E^T f, E^T f), and (X^T U D^-1)_k
+  for (int k = 0; k < nj; ++k) {
+    const Vec3& n = U[k].n;
+    const Vec3& f = U[k].f;
+    for (int e = 0; e < 3; ++e) y[k][3 + e] = E(0, e) * f[0] + E(1, e) * f[1] + E(2, e) * f[2];
+    for (int e = 0; e < 3; ++e)
+      y[k][e] = E(0, e) * n[0] + E(1, e) * n[1] + E(2, e) * n[2] + cross(e, y[k][3], y[k][4], y[k][5]);
+  }
+  for (int k = 0; k < nj; ++k)
+    for (int e = 0; e < 6; ++e) {
+      w[k][e] = 0.0;
+      for (int l = 0; l < nj; ++l) w[k][e] += y[l][e] * Dinv(l, k);
+    }
+  double B[6][6];  // X^T IA X on and above the diagonal
+  for (int i = 0; i < 3; ++i)
+    for (int j = i; j < 3; ++j) B[i][j] = P[i][j] + cross(i, Q[j][0], Q[j][1], Q[j][2]) + cross(j, Qp[i][0], Qp[i][1], Qp[i][2]);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      B[i][3 + j] = Qp[i][j];
+      if (j >= i) B[3 + i][3 + j] = R[i][j];
+    }
   Mat6& out = IA_parent.M;
-  out.topLeftCorner<3, 3>() += P + rxQt + rxQt.transpose() - rxR * rx;
-  out.topRightCorner<3, 3>() += Qp;
-  out.bottomLeftCorner<3, 3>() += Qp.transpose();
-  out.bottomRightCorner<3, 3>() += R;
+  for (int b = 0; b < 6; ++b)
+    for (int a = 0; a <= b; ++a) {
+      double x = B[a][b];
+      for (int k = 0; k < nj; ++k) x -= w[k][a] * y[k][b];
+      out(a, b) += x;
+      if (a != b) out(b, a) += x;
+    }
 }
 
 }  // namespace pyoptc
