@@ -94,6 +94,8 @@ void aba(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, c
     data.slide[p] += data.slide[i] + (model.joint_type[i] == JointType::prismatic ? std::abs(q[model.idx_q[i]]) : 0.0);
     // IA_p += X^T Ia X,  pA_p += X^T pa:  Ia = IA - U D^-1 U^T,
     // pa = pA + Ia c + U D^-1 u = pA + IA c + U D^-1 (u - U^T c)
+    // (Ia is never stored here, its rank-nj term carried on its own, see add_to_parent; the CasADi
+    // twin forms Ia, whose zeros and ones it folds as it builds the graph.)
     const Force* U = &data.U[k0];
     if (nj == 1) add_to_parent<1>(data.Xup[i], data.IA[i], U, Dinv, 1, data.IA[p]);
     else add_to_parent(data.Xup[i], data.IA[i], U, Dinv, nj, data.IA[p]);
