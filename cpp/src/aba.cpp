@@ -24,11 +24,11 @@ void aba(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, c
          OutVec a, const Force* fext) {
   assert(fits(model, data, {{q.size(), model.nq}, {v.size(), model.nv}, {tau.size(), model.nv}, {a.size(), model.nv}}));
   const int nb = model.n_bodies();
+  set_joint_placements(model, q, data.axis_angle, data.Xup);
   // Pass 1, outward: angular velocities, velocity-product accelerations c, bias forces
   // (classical accelerations, as in rnea.cpp).
   for (int i = 0; i < nb; ++i) {
     const int p = model.parent[i];
-    set_joint_placement(model, i, q, data.Xup[i]);
     const Transform& Xup = data.Xup[i];
     const Motion vJ = joint_velocity(model, i, v);
     // w_i = E w_p + wJ,  c_i = Xup (0, w_p x (w_p x r)) + c_J

@@ -34,27 +34,23 @@ Energy energy_from_placements(const Model& model, Data& data, const ConstVec* v)
   return e;
 }
 
-void set_placements(const Model& model, Data& data, const ConstVec& q) {
-  for (int i = 0; i < model.n_bodies(); ++i) set_joint_placement(model, i, q, data.Xup[i]);
-}
-
 }  // namespace
 
 double kinetic_energy(const Model& model, Data& data, const ConstVec& q, const ConstVec& v) {
   assert(fits(model, data, {{q.size(), model.nq}, {v.size(), model.nv}}));
-  set_placements(model, data, q);
+  set_joint_placements(model, q, data.axis_angle, data.Xup);
   return energy_from_placements(model, data, &v).kinetic;
 }
 
 double potential_energy(const Model& model, Data& data, const ConstVec& q) {
   assert(fits(model, data, {{q.size(), model.nq}}));
-  set_placements(model, data, q);
+  set_joint_placements(model, q, data.axis_angle, data.Xup);
   return energy_from_placements(model, data, nullptr).potential;
 }
 
 double mechanical_energy(const Model& model, Data& data, const ConstVec& q, const ConstVec& v) {
   assert(fits(model, data, {{q.size(), model.nq}, {v.size(), model.nv}}));
-  set_placements(model, data, q);
+  set_joint_placements(model, q, data.axis_angle, data.Xup);
   return mechanical_energy_at_placements(model, data, v);
 }
 

@@ -4,7 +4,7 @@ namespace pyoptc {
 
 void forward_kinematics(const Model& model, Data& data, const ConstVec& q) {
   assert(fits(model, data, {{q.size(), model.nq}}));
-  for (int i = 0; i < model.n_bodies(); ++i) set_joint_placement(model, i, q, data.Xup[i]);
+  set_joint_placements(model, q, data.axis_angle, data.Xup);
   world_placements(model, data);
 }
 

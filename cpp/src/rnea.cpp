@@ -16,9 +16,9 @@ void rnea(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, 
           OutVec tau, const Force* fext) {
   assert(fits(model, data, {{q.size(), model.nq}, {v.size(), model.nv}, {a.size(), model.nv}, {tau.size(), model.nv}}));
   const Motion a0(Vec3::Zero(), -model.gravity);  // gravity as a base acceleration
+  set_joint_placements(model, q, data.axis_angle, data.Xup);
   for (int i = 0; i < model.n_bodies(); ++i) {
     const int p = model.parent[i];
-    set_joint_placement(model, i, q, data.Xup[i]);
     const Transform& Xup = data.Xup[i];
     const Motion vJ = joint_velocity(model, i, v);
     // w_i = E w_p + wJ,  a_i = Xup (a_p + (0, w_p x (w_p x r))) + S qdd + c_J

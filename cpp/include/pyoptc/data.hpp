@@ -25,7 +25,7 @@ struct Data {
   std::vector<Mat6> Dinv;       // per body: (S^T IA S)^-1 (top-left nv_joint block)
   Eigen::VectorXd u;            // per dof: tau - S^T pA
   Eigen::Matrix<double, 6, Eigen::Dynamic> F;  // crba: columns IC S as forces [n; f], per dof
-  Eigen::Matrix<double, Eigen::Dynamic, 3> axis_angle;  // crba: per body, an axis rotation's angle, cos, sin
+  Eigen::Matrix<double, Eigen::Dynamic, 3> axis_angle;  // per body: an axis joint's angle, cos, sin (scratch of set_joint_placements, crba)
   std::vector<Force> fext;      // per body external force, body frame
   std::vector<double> slide;    // aba: per body, sum of |q| of the prismatic joints below it [m]
   std::vector<Vec3> g_body;     // energy: gravity in body i's axes [m/s^2]

@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 
+#include "pyoptc/cos_sin.hpp"
 #include "pyoptc/model.hpp"
 
 namespace pyoptc {
@@ -21,9 +22,24 @@ inline Eigen::Quaterniond unit_quaternion(const ConstVec& q, int iq) {
   return Eigen::Quaterniond(c.normalized());
 }
 
+// A revolute joint about +-e_k (k = axis_index[i] >= 0).
+inline bool about_coordinate_axis(const Model& model, int i) {
+  return model.joint_type[i] == JointType::revolute && model.axis_index[i] >= 0;
+}
+
 // The angle about +e_k of a revolute joint about +-e_k (k = axis_index[i] >= 0): axis[k] q.
 inline double coordinate_axis_angle(const Model& model, int i, const ConstVec& q) {
   return model.axis[i][model.axis_index[i]] * q[model.idx_q[i]];
+}
+
+// Xup = XJ Xtree for a revolute joint about +-e_k (k = axis_index[i]) at the angle theta = axis[k] q
+// about +e_k, c = cos theta, s = sin theta: E_J mixes two rows of Xtree.E. Written into X in place.
+inline void set_axis_joint_placement(const Transform& Xtree, int k, double c, double s, Transform& X) {
+  const int r1 = (k + 1) % 3, r2 = (k + 2) % 3;
+  X.r = Xtree.r;
+  X.E.row(k) = Xtree.E.row(k);
+  X.E.row(r1) = c * Xtree.E.row(r1) + s * Xtree.E.row(r2);
+  X.E.row(r2) = c * Xtree.E.row(r2) - s * Xtree.E.row(r1);
 }
 
 // Xup = XJ(q_i) Xtree_i : parent body frame -> body i at configuration q, written into X in place.
@@ -36,15 +52,12 @@ inline void set_joint_placement(const Model& model, int i, const ConstVec& q, Tr
     case JointType::revolute: {
       // XJ = (E_J, 0), E_J = rot(axis, q)^T;  Xup = (E_J Xtree.E, Xtree.r)
       const int k = model.axis_index[i];
-      X.r = Xtree.r;
-      if (k >= 0) {  // about +-e_k: E_J mixes two rows of Xtree.E
-        const double theta = coordinate_axis_angle(model, i, q), s = std::sin(theta), c = std::cos(theta);
-        const int r1 = (k + 1) % 3, r2 = (k + 2) % 3;
-        X.E.row(k) = Xtree.E.row(k);
-        X.E.row(r1) = c * Xtree.E.row(r1) + s * Xtree.E.row(r2);
-        X.E.row(r2) = c * Xtree.E.row(r2) - s * Xtree.E.row(r1);
+      if (k >= 0) {  // about +-e_k
+        const double theta = coordinate_axis_angle(model, i, q);
+        set_axis_joint_placement(Xtree, k, std::cos(theta), std::sin(theta), X);
         return;
       }
+      X.r = Xtree.r;
       const double s = std::sin(q[iq]), c = std::cos(q[iq]);
       const Vec3& u = model.axis[i];  // E_J = c 1 - s [u]x + (1 - c) u u^T
       Mat3 EJ = (1.0 - c) * (u * u.transpose()) - s * skew(u);
@@ -59,6 +72,22 @@ inline void set_joint_placement(const Model& model, int i, const ConstVec& q, Tr
     case JointType::free_flyer:  // q = [x y z qx qy qz qw]: base pose in the parent (world)
       X = Transform::from_pose(unit_quaternion(q, iq + 3).toRotationMatrix(), q.segment<3>(iq)) * Xtree;
       return;
+  }
+}
+
+// Xup of every body, into X (n_bodies of them): set_joint_placement, with the cos and sin of the
+// revolute joints about +-e_k computed in one vectorized loop (cos_sin.hpp; libm's one call per angle
+// was 4 % of aba on a 9-dof arm). angle (n_bodies x 3) is scratch: the angles, their cos and sin.
+inline void set_joint_placements(const Model& model, const ConstVec& q, Eigen::Matrix<double, Eigen::Dynamic, 3>& angle,
+                                 std::vector<Transform>& X) {
+  const int nb = model.n_bodies();
+  for (int i = 0; i < nb; ++i) angle(i, 0) = about_coordinate_axis(model, i) ? coordinate_axis_angle(model, i, q) : 0.0;
+  cos_sin(nb, angle.col(0).data(), angle.col(1).data(), angle.col(2).data());
+  for (int i = 0; i < nb; ++i) {
+    if (about_coordinate_axis(model, i))
+      set_axis_joint_placement(model.Xtree[i], model.axis_index[i], angle(i, 1), angle(i, 2), X[i]);
+    else
+      set_joint_placement(model, i, q, X[i]);
   }
 }
 
