@@ -60,14 +60,9 @@ void crba(const Model& model, Data& data, const ConstVec& q, OutMat M) {
   assert(fits(model, data, {{q.size(), model.nq}, {M.rows(), model.nv}, {M.cols(), model.nv}}));
   const int nb = model.n_bodies();
   set_zero(M);  // entries of bodies on different branches stay zero
-  auto& angle = data.axis_angle;  // the angles of the rotations about an axis, then their cos and sin
-  for (int i = 0; i < nb; ++i) {
-    const bool about_axis = model.parent[i] >= 0 && model.rotation_axis[i] >= 0;
-    if (model.parent[i] >= 0 && !about_axis) set_joint_placement(model, i, q, data.Xup[i]);
-    angle(i, 0) = about_axis ? coordinate_axis_angle(model, i, q) : 0.0;
-    data.IC[i] = model.I[i];
-  }
-  cos_sin(nb, angle.col(0).data(), angle.col(1).data(), angle.col(2).data());
+  auto& angle = data.axis_angle;  // the angles of the joints about +-e_k, then their cos and sin
+  set_joint_placements(model, q, angle, data.Xup, /*skip_axis_rotations=*/true);
+  for (int i = 0; i < nb; ++i) data.IC[i] = model.I[i];
   auto& F = data.F;
   for (int i = nb - 1; i >= 0; --i) {
     const int k0 = model.idx_v[i], nj = model.nv_joint[i], ns = model.subtree_nv[i];

@@ -78,12 +78,14 @@ inline void set_joint_placement(const Model& model, int i, const ConstVec& q, Tr
 // Xup of every body, into X (n_bodies of them): set_joint_placement, with the cos and sin of the
 // revolute joints about +-e_k computed in one vectorized loop (cos_sin.hpp; libm's one call per angle
 // was 4 % of aba on a 9-dof arm). angle (n_bodies x 3) is scratch: the angles, their cos and sin.
+// skip_axis_rotations: roots and bodies with a rotation_axis are left unset (crba never uses their Xup).
 inline void set_joint_placements(const Model& model, const ConstVec& q, Eigen::Matrix<double, Eigen::Dynamic, 3>& angle,
-                                 std::vector<Transform>& X) {
+                                 std::vector<Transform>& X, bool skip_axis_rotations = false) {
   const int nb = model.n_bodies();
   for (int i = 0; i < nb; ++i) angle(i, 0) = about_coordinate_axis(model, i) ? coordinate_axis_angle(model, i, q) : 0.0;
   cos_sin(nb, angle.col(0).data(), angle.col(1).data(), angle.col(2).data());
   for (int i = 0; i < nb; ++i) {
+    if (skip_axis_rotations && (model.parent[i] < 0 || model.rotation_axis[i] >= 0)) continue;
     if (about_coordinate_axis(model, i))
       set_axis_joint_placement(model.Xtree[i], model.axis_index[i], angle(i, 1), angle(i, 2), X[i]);
     else
