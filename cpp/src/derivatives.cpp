@@ -71,6 +71,8 @@ double friction_slope(const Model& model, int k, double vk) {
 
 // The derivatives' workspace (world-frame quantities per body and per dof).
 struct DerivativeData {
+  std::vector<Transform> Xup;         // parent -> body
+  Eigen::Matrix<double, Eigen::Dynamic, 3> axis_angle;  // set_joint_placements' scratch
   std::vector<Transform> X0;          // world -> body
   std::vector<Motion> v, a;           // body velocity, acceleration (world)
   std::vector<Inertia> I, IC, dIC;    // body inertia, composite inertia and its rate (world)
@@ -89,7 +91,7 @@ struct DerivativeData {
   explicit DerivativeData(const Model& model) { resize(model); }
   void resize(const Model& model) {
     const auto nb = static_cast<size_t>(model.n_bodies()), nv = static_cast<size_t>(model.nv);
-    X0.resize(nb), v.resize(nb), a.resize(nb), I.resize(nb), IC.resize(nb), dIC.resize(nb), H.resize(nb);
+    Xup.resize(nb), axis_angle.resize(nb, 3), X0.resize(nb), v.resize(nb), a.resize(nb), I.resize(nb), IC.resize(nb), dIC.resize(nb), H.resize(nb);
     F.resize(nb), A.resize(nb), G.resize(nb);
     J.resize(nv), psi.resize(nv), alpha.resize(nv), chi.resize(nv);
     P.resize(nv), Q.resize(nv), uq.resize(nv), uv.resize(nv);
@@ -114,13 +116,11 @@ struct DerivativeData {
 void outward_pass(const Model& model, DerivativeData& d, const ConstVec& q, const ConstVec& v, const ConstVec& a,
                   const Force* fext) {
   const Motion a0(Vec3::Zero(), -model.gravity);  // gravity as a base acceleration
+  set_joint_placements(model, q, d.axis_angle, d.Xup);
   for (int i = 0; i < model.n_bodies(); ++i) {
     const int p = model.parent[i], k0 = model.idx_v[i], nj = model.nv_joint[i];
-    if (p < 0) {
-      set_joint_placement(model, i, q, d.X0[i]);
-    } else {
-      compose(joint_placement(model, i, q), d.X0[p], d.X0[i]);
-    }
+    if (p < 0) d.X0[i] = d.Xup[i];
+    else compose(d.Xup[i], d.X0[p], d.X0[i]);
     Motion vJ, aJ;
     for (int k = k0; k < k0 + nj; ++k) {
       d.J[k] = d.X0[i].apply_inverse(model.S[k]);
