@@ -31,9 +31,9 @@ void coriolis_matrix(const Model& model, Data& data, CoriolisData& cd, const Con
                             {Eigen::Index(cd.v.size()), model.n_bodies()}}));
   const int nb = model.n_bodies();
   set_zero(C);  // dofs on different branches do not couple
+  set_joint_placements(model, q, data.axis_angle, data.Xup);
   for (int i = 0; i < nb; ++i) {
     const int p = model.parent[i];
-    set_joint_placement(model, i, q, data.Xup[i]);
     if (p < 0)
       data.X0[i] = data.Xup[i];
     else
