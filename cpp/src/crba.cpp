@@ -12,8 +12,6 @@
 // numbers 0 and 1 are skipped as the graph is built, symbolic/algebra.py.)
 #include "pyoptc/crba.hpp"
 
-#include "pyoptc/cos_sin.hpp"
-
 namespace pyoptc {
 namespace {
 
