@@ -133,6 +133,27 @@ def test_crba(pair, rng):
         assert_close(pyoptc.crba(pair.model, q), expected, RTOL, f"{pair.name} crba")
 
 
+def test_joint_angles_far_out_and_at_quadrant_boundaries(pair, rng):
+    """Revolute angles beyond 1000 rad (cos_sin hands them to libm), near multiples of pi/2 (its
+    quadrant switch) and ordinary ones, mixed in one q: rnea, aba and crba against Pinocchio."""
+    revolute = [iq for iq, t in zip(pair.model.body_idx_q, pair.model.body_joint_types) if t == "revolute"]
+    kinds = [lambda: rng.uniform(1e3, 1e5) * rng.choice([-1, 1]),
+             lambda: rng.integers(-40, 41) * np.pi / 2 + rng.choice([0.0, 1e-12, -3e-9]),
+             lambda: rng.uniform(-999.0, 999.0)]
+    for _ in range(3):
+        q, v, a = pair.random_state(rng)
+        for n, iq in enumerate(revolute):
+            q[iq] = kinds[(n + _) % 3]()
+        qp, vp, ap = pair.q_to_pin(q), pair.v_to_pin(v), pair.v_to_pin(a)
+        tau = pin.rnea(pair.pin, pair.data, qp, vp, ap)
+        assert_close(pyoptc.rnea(pair.model, q, v, a), pair.v_from_pin(tau), RTOL, f"{pair.name} rnea")
+        expected = pin.aba(pair.pin, pair.data, qp, vp, tau)
+        assert_close(pyoptc.aba(pair.model, q, v, pair.v_from_pin(tau)), pair.v_from_pin(expected), RTOL, f"{pair.name} aba")
+        upper = np.triu(pin.crba(pair.pin, pair.data, qp))
+        expected = pair.v_from_pin(upper + np.triu(upper, 1).T, axes=(0, 1))
+        assert_close(pyoptc.crba(pair.model, q), expected, RTOL, f"{pair.name} crba")
+
+
 def test_unaligned_revolute_axes(rng):
     """iCub (floating base) has revolute joints about axes that are not coordinate axes (Pinocchio's
     RevoluteUnaligned): the general S . F projection of crba, beside its unit-vector reads."""
