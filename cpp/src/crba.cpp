@@ -8,8 +8,10 @@
 // unit vector, or its negative (a revolute or prismatic joint along a coordinate axis, a
 // free-flyer's six columns), projects a column by reading one of its entries. A revolute joint
 // about a coordinate axis with no tree rotation (most joints of many humanoids) carries its
-// columns with a plane rotation. (The CasADi twin needs neither shortcut: its products with the
-// numbers 0 and 1 are skipped as the graph is built, symbolic/algebra.py.)
+// columns with a plane rotation. F is stored by rows, each one array across the dofs, so that a
+// subtree's carry and projection are vector loops over its columns. (The CasADi twin needs neither
+// shortcut: its products with the numbers 0 and 1 are skipped as the graph is built,
+// symbolic/algebra.py.)
 #include "pyoptc/crba.hpp"
 
 namespace pyoptc {
@@ -22,8 +24,8 @@ namespace {
 // vector, and E^T Io E on the 2x2 block by double angles; Xup itself is never formed. (Written on
 // scalars: a vector built by single-entry stores and read back whole stalls the load.)
 template <int k>
-void carry_about_axis(double c, double s, const Vec3& r, const Inertia& I, Inertia& I_parent,
-                      Eigen::Ref<Eigen::Matrix<double, 6, Eigen::Dynamic>> F) {
+void carry_about_axis(double c, double s, const Vec3& r, const Inertia& I, Inertia& I_parent, double* const F[6],
+                      int ns) {
   constexpr int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
   Vec3 h;
   h[k] = I.h[k], h[k1] = c * I.h[k1] - s * I.h[k2], h[k2] = s * I.h[k1] + c * I.h[k2];
@@ -40,15 +42,16 @@ void carry_about_axis(double c, double s, const Vec3& r, const Inertia& I, Inert
   add_shifted(I.m, h, Io, r, I_parent);
   // f' = E^T f, n' = E^T n + r x f'
   const double rx = r.x(), ry = r.y(), rz = r.z();
-  for (int j = 0; j < F.cols(); ++j) {
-    double* col = &F(0, j);
+#pragma GCC ivdep
+  for (int j = 0; j < ns; ++j) {
     double g[6];  // (E^T n, E^T f)
-    g[k] = col[k], g[k1] = c * col[k1] - s * col[k2], g[k2] = s * col[k1] + c * col[k2];
-    g[3 + k] = col[3 + k], g[3 + k1] = c * col[3 + k1] - s * col[3 + k2], g[3 + k2] = s * col[3 + k1] + c * col[3 + k2];
-    col[0] = g[0] + ry * g[5] - rz * g[4];
-    col[1] = g[1] + rz * g[3] - rx * g[5];
-    col[2] = g[2] + rx * g[4] - ry * g[3];
-    col[3] = g[3], col[4] = g[4], col[5] = g[5];
+    g[k] = F[k][j], g[k1] = c * F[k1][j] - s * F[k2][j], g[k2] = s * F[k1][j] + c * F[k2][j];
+    g[3 + k] = F[3 + k][j];
+    g[3 + k1] = c * F[3 + k1][j] - s * F[3 + k2][j], g[3 + k2] = s * F[3 + k1][j] + c * F[3 + k2][j];
+    F[0][j] = g[0] + ry * g[5] - rz * g[4];
+    F[1][j] = g[1] + rz * g[3] - rx * g[5];
+    F[2][j] = g[2] + rx * g[4] - ry * g[3];
+    F[3][j] = g[3], F[4][j] = g[4], F[5][j] = g[5];
   }
 }
 
@@ -62,29 +65,38 @@ void crba(const Model& model, Data& data, const ConstVec& q, OutMat M) {
   set_joint_placements(model, q, angle, data.Xup, /*skip_axis_rotations=*/true);
   for (int i = 0; i < nb; ++i) data.IC[i] = model.I[i];
   auto& F = data.F;
+  const long nv = model.nv;
   for (int i = nb - 1; i >= 0; --i) {
     const int k0 = model.idx_v[i], nj = model.nv_joint[i], ns = model.subtree_nv[i];
     // F_k = IC_i S_k for the dofs of joint i
     for (int k = k0; k < k0 + nj; ++k) {
       const auto [e, sign] = model.S_unit[k];
       if (e >= 0) {
-        data.IC[i].column(e, sign, &F(0, k));
+        data.IC[i].column(e, sign, &F(0, k), nv);
       } else {
         const Force f = data.IC[i] * model.S[k];
         F.col(k).head<3>() = f.n;
         F.col(k).tail<3>() = f.f;
       }
     }
+    double* const rows[6] = {&F(0, k0), &F(1, k0), &F(2, k0), &F(3, k0), &F(4, k0), &F(5, k0)};
     // M_kj = S_k^T F_j for j in the subtree of i
     for (int k = k0; k < k0 + nj; ++k) {
       const auto [e, sign] = model.S_unit[k];
+      double* Mk = &M(k0, k);  // column k from row k0 (contiguous)
       if (e >= 0) {
-        for (int j = k0; j < k0 + ns; ++j) M(j, k) = M(k, j) = sign * F(e, j);
+        const double* Fe = rows[e];
+#pragma GCC ivdep
+        for (int j = 0; j < ns; ++j) Mk[j] = sign * Fe[j];
       } else {
-        Vec6 s;
-        s << model.S[k].w, model.S[k].v;
-        for (int j = k0; j < k0 + ns; ++j) M(j, k) = M(k, j) = s.dot(F.col(j));
+        const double s[6] = {model.S[k].w[0], model.S[k].w[1], model.S[k].w[2],
+                             model.S[k].v[0], model.S[k].v[1], model.S[k].v[2]};
+#pragma GCC ivdep
+        for (int j = 0; j < ns; ++j)
+          Mk[j] = s[0] * rows[0][j] + s[1] * rows[1][j] + s[2] * rows[2][j] + s[3] * rows[3][j] +
+                  s[4] * rows[4][j] + s[5] * rows[5][j];
       }
+      for (int j = 1; j < ns; ++j) M(k, k0 + j) = Mk[j];  // and row k, by symmetry
     }
     const int p = model.parent[i];
     if (p < 0) continue;
@@ -92,17 +104,26 @@ void crba(const Model& model, Data& data, const ConstVec& q, OutMat M) {
     const double c = angle(i, 1), s = angle(i, 2);
     const Vec3& r = model.Xtree[i].r;
     switch (model.rotation_axis[i]) {
-      case 0: carry_about_axis<0>(c, s, r, data.IC[i], data.IC[p], F.middleCols(k0, ns)); continue;
-      case 1: carry_about_axis<1>(c, s, r, data.IC[i], data.IC[p], F.middleCols(k0, ns)); continue;
-      case 2: carry_about_axis<2>(c, s, r, data.IC[i], data.IC[p], F.middleCols(k0, ns)); continue;
+      case 0: carry_about_axis<0>(c, s, r, data.IC[i], data.IC[p], rows, ns); continue;
+      case 1: carry_about_axis<1>(c, s, r, data.IC[i], data.IC[p], rows, ns); continue;
+      case 2: carry_about_axis<2>(c, s, r, data.IC[i], data.IC[p], rows, ns); continue;
     }
     const Transform& X = data.Xup[i];
     add_to_parent(X, data.IC[i], data.IC[p]);
-    const Mat3 Et = X.E.transpose();
-    for (int j = k0; j < k0 + ns; ++j) {
-      const Vec3 fj = Et * F.col(j).tail<3>();
-      F.col(j).head<3>() = Et * F.col(j).head<3>() + X.r.cross(fj);
-      F.col(j).tail<3>() = fj;
+    const Mat3& E = X.E;
+    const double rx = X.r.x(), ry = X.r.y(), rz = X.r.z();
+#pragma GCC ivdep
+    for (int j = 0; j < ns; ++j) {
+      const double n0 = rows[0][j], n1 = rows[1][j], n2 = rows[2][j];
+      const double f0 = rows[3][j], f1 = rows[4][j], f2 = rows[5][j];
+      // f' = E^T f, n' = E^T n + r x f'
+      const double g0 = E(0, 0) * f0 + E(1, 0) * f1 + E(2, 0) * f2;
+      const double g1 = E(0, 1) * f0 + E(1, 1) * f1 + E(2, 1) * f2;
+      const double g2 = E(0, 2) * f0 + E(1, 2) * f1 + E(2, 2) * f2;
+      rows[0][j] = E(0, 0) * n0 + E(1, 0) * n1 + E(2, 0) * n2 + ry * g2 - rz * g1;
+      rows[1][j] = E(0, 1) * n0 + E(1, 1) * n1 + E(2, 1) * n2 + rz * g0 - rx * g2;
+      rows[2][j] = E(0, 2) * n0 + E(1, 2) * n1 + E(2, 2) * n2 + rx * g1 - ry * g0;
+      rows[3][j] = g0, rows[4][j] = g1, rows[5][j] = g2;
     }
   }
   M.diagonal() += model.armature;  // rotor inertia

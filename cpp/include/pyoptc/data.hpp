@@ -24,7 +24,8 @@ struct Data {
   std::vector<Force> U;         // per dof: IA S
   std::vector<Mat6> Dinv;       // per body: (S^T IA S)^-1 (top-left nv_joint block)
   Eigen::VectorXd u;            // per dof: tau - S^T pA
-  Eigen::Matrix<double, 6, Eigen::Dynamic> F;  // crba: columns IC S as forces [n; f], per dof
+  // crba: columns IC S as forces [n; f], per dof, stored by rows
+  Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor> F;
   Eigen::Matrix<double, Eigen::Dynamic, 3> axis_angle;  // per body: an axis joint's angle, cos, sin (scratch of set_joint_placements, crba)
   std::vector<Force> fext;      // per body external force, body frame
   std::vector<double> slide;    // aba: per body, sum of |q| of the prismatic joints below it [m]

@@ -22,19 +22,20 @@ struct Inertia {
 
   Force operator*(const Motion& a) const { return {Io * a.w + h.cross(a.v), m * a.v - h.cross(a.w)}; }
   // s I e for the unit motion e (0..2 angular, 3..5 linear, the [w; v] order): s times column e of the
-  // 6x6, into out[0..5] = (n, f), I e = (Io e_k, e_k x h) for e = k < 3, (h x e_k, m e_k) for e = 3 + k.
+  // 6x6, into out[0], out[stride], .., out[5 stride] = (n, f), I e = (Io e_k, e_k x h) for e = k < 3,
+  // (h x e_k, m e_k) for e = 3 + k.
   // Written on scalars: a small vector filled by stores at run-time indices and read back whole stalls
   // the load.
-  void column(int e, double s, double* out) const {
+  void column(int e, double s, double* out, long stride = 1) const {
     const int k = e % 3, k1 = (k + 1) % 3, k2 = (k + 2) % 3;
-    double* n = out;
-    double* f = out + 3;
+    double* n[3] = {out, out + stride, out + 2 * stride};
+    double* f[3] = {out + 3 * stride, out + 4 * stride, out + 5 * stride};
     if (e < 3) {
-      n[0] = s * Io(0, k), n[1] = s * Io(1, k), n[2] = s * Io(2, k);
-      f[k] = 0.0, f[k1] = -s * h[k2], f[k2] = s * h[k1];
+      *n[0] = s * Io(0, k), *n[1] = s * Io(1, k), *n[2] = s * Io(2, k);
+      *f[k] = 0.0, *f[k1] = -s * h[k2], *f[k2] = s * h[k1];
     } else {
-      n[k] = 0.0, n[k1] = s * h[k2], n[k2] = -s * h[k1];
-      f[k] = s * m, f[k1] = 0.0, f[k2] = 0.0;
+      *n[k] = 0.0, *n[k1] = s * h[k2], *n[k2] = -s * h[k1];
+      *f[k] = s * m, *f[k1] = 0.0, *f[k2] = 0.0;
     }
   }
   // Velocity-product force for angular velocity w, with classical accelerations (see rnea.cpp):
