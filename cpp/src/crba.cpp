@@ -116,7 +116,7 @@ void crba(const Model& model, Data& data, const ConstVec& q, OutMat M) {
     for (int j = 0; j < ns; ++j) {
       const double n0 = rows[0][j], n1 = rows[1][j], n2 = rows[2][j];
       const double f0 = rows[3][j], f1 = rows[4][j], f2 = rows[5][j];
-      // f' = E^T f, n' = E^T n + r x f'
+      // f' = E^T f, n' = E^T n + r x f' (X.apply_transpose on scalars: through Force it does not vectorize)
       const double g0 = E(0, 0) * f0 + E(1, 0) * f1 + E(2, 0) * f2;
       const double g1 = E(0, 1) * f0 + E(1, 1) * f1 + E(2, 1) * f2;
       const double g2 = E(0, 2) * f0 + E(1, 2) * f1 + E(2, 2) * f2;
