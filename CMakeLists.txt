@@ -47,7 +47,7 @@ if(PYOPTC_PYTHON)
   target_link_libraries(_core PRIVATE pyoptc_core)
   install(TARGETS _core LIBRARY DESTINATION pyoptc)
   # The instruction-set extensions the build may use (the compiler's predefined __AVX2__, ...), next
-  # to _core: pyoptc/cpu.py checks them against the running CPU before loading _core, so that a build
+  # to _core: pyoptc/_cpu.py checks them against the running CPU before loading _core, so that a build
   # moved to an older CPU fails with an ImportError naming them instead of an illegal instruction.
   set(_isa_flags ${CMAKE_CXX_FLAGS})
   if(PYOPTC_NATIVE)

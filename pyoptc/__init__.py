@@ -1,9 +1,12 @@
 """pyoptc: robot dynamics in C++ (RNEA, ABA, CRBA, kinematics on URDF trees), their CasADi
 mirror, and trajectory optimization by direct collocation with IPOPT.
 
-Conventions (sizes, units, floating base, spatial vector order) are in the README.
+Conventions (sizes, units, floating base, spatial vector order) are in the README. The package is
+laid out by concept (model, sim, analysis, symbolic, ocp, studies, viz, cli); this file only
+re-exports their public names from the modules that define them, and no module of the package
+imports it (each imports from the defining module, e.g. ``from .._core import Model``).
 """
-from .cpu import check as _check_cpu
+from ._cpu import check as _check_cpu
 
 _check_cpu()  # (before _core is loaded: a build for another CPU raises ImportError, not SIGILL)
 from ._core import (  # noqa: E402, F401
@@ -31,21 +34,30 @@ from ._core import (  # noqa: E402, F401
     rnea,
     rnea_derivatives,
 )
-from .dh import DHJoint, model_from_dh  # noqa: F401
-from .sampling import random_configuration  # noqa: F401
-from .simulation import SimulationResult, simulate, simulate_batch  # noqa: F401
-from . import control  # noqa: F401
-from .analysis import TorqueDecomposition, torque_decomposition  # noqa: F401
-from .crosscheck import crosscheck  # noqa: F401  (imports casadi only when it runs)
+from ._version import __version__  # noqa: E402, F401
+from .model.dh import DHJoint, model_from_dh  # noqa: E402, F401
+from .model.configurations import random_configuration  # noqa: E402, F401
+from .sim.simulation import SimulationResult, simulate, simulate_batch  # noqa: E402, F401
+from .sim import control  # noqa: E402, F401  (pyoptc.control: the controllers' public name)
+from .analysis.torques import TorqueDecomposition, torque_decomposition  # noqa: E402, F401
+from .analysis.consistency import crosscheck  # noqa: E402, F401  (imports casadi only when it runs)
+from . import _moved  # noqa: E402
 
 Model.from_dh = staticmethod(model_from_dh)
 
-__version__ = "0.1.0"
+import sys as _sys  # noqa: E402
+
+_sys.modules.setdefault(__name__ + ".control", control)  # (import pyoptc.control, as before the move)
+_moved.install()
 
 
-def __getattr__(name):  # pyoptc.symbolic (the CasADi mirror) imports casadi: load it on first use
-    if name == "symbolic":
+def __getattr__(name):
+    # pyoptc.symbolic (the CasADi mirror) and pyoptc.ocp import casadi: loaded on first use
+    if name in ("symbolic", "ocp"):
         import importlib
 
         return importlib.import_module(".symbolic", __name__)
+    stand_in = _moved.moved(name)  # an old module path (pyoptc.batch, pyoptc.models, ...): warns on use
+    if stand_in is not None:
+        return stand_in
     raise AttributeError(f"module 'pyoptc' has no attribute {name!r}")

@@ -374,11 +374,8 @@ def test_debug_shows_the_traceback():
 def test_check_error_that_is_not_a_disagreement_is_status_2(tmp_path, monkeypatch):
     """An exception inside the cross-check (e.g. a model one side cannot build) is not a
     disagreement: exit status 2 and one line (not a traceback, not 1)."""
-    import importlib
-
     from pyoptc import cli
-
-    crosscheck = importlib.import_module("pyoptc.crosscheck")  # the module (pyoptc.crosscheck is the function)
+    from pyoptc.analysis import consistency as crosscheck
 
     def broken(*args, **kwargs):
         raise RuntimeError("Function name is not valid\nGot 'frame_pose_link_1.0'")

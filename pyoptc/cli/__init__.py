@@ -33,7 +33,7 @@ def parser() -> argparse.ArgumentParser:
 
     top = _Parser(prog="pyoptc", description="pyoptc: robot dynamics, trajectory optimization and simulation "
                   "on URDF robots. Run 'pyoptc COMMAND --help' for each command.")
-    from .. import __version__
+    from .._version import __version__
 
     top.add_argument("--version", action="version", version=f"pyoptc {__version__}")
     subparsers = top.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)

@@ -23,8 +23,8 @@ def register(subparsers, parents) -> None:
 
 
 def run(args) -> int:
-    from ..batch import load_rows, solve_many
-    from ..study import Study
+    from ..studies.runner import load_rows, solve_many
+    from ..studies.study import Study
 
     if args.workers is not None and (args.workers < 1 or args.scheduler):
         raise ValueError("--workers must be >= 1 and sizes the local pool (not with --scheduler)")

@@ -33,7 +33,7 @@ def register(subparsers, parents) -> None:
 
 
 def run(args) -> int:
-    from ..crosscheck import crosscheck, perturbed_mass_model
+    from ..analysis.consistency import crosscheck, perturbed_mass_model
 
     out = Output(args)
     if args.samples < 1:

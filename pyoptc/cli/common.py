@@ -104,7 +104,7 @@ def read_urdf(path: str) -> str:
 
 def load_model(path: str, floating_base: bool = False):
     """(Model, URDF text) of a URDF file; bad files raise UsageError naming the file."""
-    from .. import Model
+    from .._core import Model
 
     xml = read_urdf(path)
     try:
@@ -130,7 +130,7 @@ def model_from_source(source: dict, mass_scale: float = 1.0):
     ``mass_scale`` multiplies every link's mass and inertia (:func:`scaled_masses`: a model error)."""
     import importlib
 
-    from .. import Model
+    from .._core import Model
     from ..ocp import reduce_model
 
     if "urdf_xml" in source:
@@ -147,8 +147,8 @@ def scaled_masses(model, factor: float):
     """A copy of a fixed-base ``model`` whose links are ``factor`` times heavier: every mass and
     inertia x factor, centres of mass, kinematics, limits, friction and rotor inertia unchanged
     (the same shapes, a denser material). Rebuilt with ModelBuilder from the model's parameters."""
-    from .. import ModelBuilder
-    from ..ocp.reduction import _com_inertia, _pose
+    from .._core import ModelBuilder
+    from ..model.locking import _com_inertia, _pose
 
     if model.floating_base:
         raise ValueError("scaled_masses: fixed-base models only")
@@ -209,7 +209,7 @@ def configuration(words: list[str], model, what: str, rng) -> np.ndarray:
     ``neutral`` (see :func:`neutral_configuration`), ``random`` (uniform within the limits),
     ``NAME=VALUE,...`` (neutral with these joints set; commas or spaces between pairs), or
     nq numbers [rad | m] in ``model.joint_names`` order."""
-    from .. import random_configuration
+    from ..model.configurations import random_configuration
 
     names = list(model.joint_names)
     if len(words) == 1 and words[0] == "neutral":

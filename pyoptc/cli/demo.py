@@ -9,7 +9,7 @@
 6. write the pictures (trajectory, torques, tracking), the GIF and the interactive HTML page.
 
 The robot and the decomposition are named once, in :func:`demo_robot` and
-:data:`pyoptc.cli.pictures.decompose`.
+:data:`pyoptc.viz.plots.decompose`.
 """
 from __future__ import annotations
 
@@ -21,7 +21,7 @@ import numpy as np
 
 from .common import (Failure, Output, factory_source, is_terminal, json_option, model_from_source,  # noqa: F401
                      model_source, out_dir)
-from . import pictures
+from ..viz import plots
 
 
 @dataclass(frozen=True)
@@ -66,9 +66,11 @@ def register(subparsers, parents) -> None:
 
 
 def run(args) -> int:
-    from .. import crosscheck, frame_pose, simulate
+    from .._core import frame_pose
+    from ..analysis.consistency import crosscheck
+    from ..sim.simulation import simulate
     from ..ocp import Problem
-    from ..progress import solve_with_progress
+    from ..viz.progress import solve_with_progress
     from .plan import verify, write_plan_files
     from .simulate import execute
 
@@ -124,7 +126,7 @@ def run(args) -> int:
             f"the planned torques without feedback drift {err_ol:.2g} rad")
 
     pts = sol.points()
-    parts = pictures.decompose(model, pts["q"], pts["v"], pts["a"])
+    parts = plots.decompose(model, pts["q"], pts["v"], pts["a"])
     peaks = {term: float(np.abs(value).max()) for term, value in parts.items()}
     rebuilt = float(np.abs(sum(parts.values()) - pts["tau"]).max())
     dynamic = sum(value for term, value in parts.items() if term != "gravity")
@@ -137,7 +139,7 @@ def run(args) -> int:
 
     files = write_plan_files(sol, robot.source, check, folder, effector=robot.frame,
                              frames=args.frames, progress=terminal, title=f"{name}: planned reach")
-    files["tracking"] = pictures.plot_tracking(
+    files["tracking"] = plots.plot_tracking(
         run_ct.t, run_ct.q, ref.q, run_ct.tau, sol.joint_names, folder / "tracking.png", np.asarray(model.effort_limit),
         title=f"computed torque, controller model {args.mismatch:+.0%} mass")
     elapsed = time.perf_counter() - started

@@ -15,7 +15,7 @@ import numpy as np
 
 from .common import (Failure, Output, UsageError, configuration, is_terminal, json_option, load_model,
                      locked_joints, model_from_source, model_source, number, one_line, out_dir, write_json)
-from . import pictures
+from ..viz import plots
 
 METHODS = ("hermite-simpson", "trapezoidal")
 
@@ -172,7 +172,7 @@ def load_solution(path: str):
 
 def goal_point(doc_problem: dict | None, model, q_final, effector: str) -> np.ndarray:
     """The goal to draw: the goal position if one was given, else the effector at the final configuration."""
-    from .. import frame_pose
+    from .._core import frame_pose
 
     if doc_problem and doc_problem.get("goal_position") is not None:
         return np.asarray(doc_problem["goal_position"], dtype=float)
@@ -183,7 +183,7 @@ def write_plan_files(sol, source: dict, check: dict | None, out: Path, *, effect
                      animation: bool = True, progress: bool = False, title: str = "") -> dict[str, Path]:
     """solution.json, solution.csv, trajectory.png (q, v, tau vs limits), torques.png (decomposition),
     and motion.gif / motion.html in ``out``. Returns {what: path}."""
-    from ..animation import effector_frame
+    from ..viz.animation import effector_frame
 
     model = sol.model
     files = {"json": out / "solution.json", "csv": out / "solution.csv", "plot": out / "trajectory.png"}
@@ -194,21 +194,21 @@ def write_plan_files(sol, source: dict, check: dict | None, out: Path, *, effect
     if not sol.success:
         return files
     pts = sol.points()  # where the dynamics hold exactly (between them tau is interpolated)
-    parts = pictures.decompose(model, pts["q"], pts["v"], pts["a"])
-    files["torques"] = pictures.plot_decomposition(pts["t"], parts, pts["tau"], sol.joint_names, out / "torques.png",
+    parts = plots.decompose(model, pts["q"], pts["v"], pts["a"])
+    files["torques"] = plots.plot_decomposition(pts["t"], parts, pts["tau"], sol.joint_names, out / "torques.png",
                                                    np.asarray(model.effort_limit), title)
     if animation:
         effector = effector or effector_frame(model)
         anim = sol.sample(np.linspace(0.0, sol.T, 121))
         goal = goal_point(doc["problem"], model, sol.q[-1], effector)
-        files["gif"], files["html"] = pictures.write_animation(
+        files["gif"], files["html"] = plots.write_animation(
             model, anim.t, anim.q, pts["t"], pts["tau"], sol.joint_names, out, "motion", effector=effector, goal=goal,
             title=title, frames=frames, progress=progress)
     return files
 
 
 def run(args) -> int:
-    from ..progress import solve_with_progress
+    from ..viz.progress import solve_with_progress
 
     out = Output(args)
     if args.frames < 2:

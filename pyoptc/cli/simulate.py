@@ -18,7 +18,7 @@ import numpy as np
 
 from .common import (Failure, Output, UsageError, is_terminal, json_option, model_from_source, number, one_line,
                      out_dir)
-from . import pictures
+from ..viz import plots
 
 CONTROLLERS = ("computed-torque", "pd", "open-loop")
 CHUNK = 2000  # steps per C++ call when a progress bar is shown
@@ -49,8 +49,8 @@ def register(subparsers, parents) -> None:
 
 def torque_source(controller: str, model, ref, kp: float, k0: int = 0, k1: int | None = None):
     """(controller, torque table) for steps k0..k1 of the reference ``ref`` (a Sample on the step grid)."""
-    from .. import crba
-    from ..control import ComputedTorque, PDGravity
+    from .._core import crba
+    from ..sim.control import ComputedTorque, PDGravity
 
     s = slice(k0, None if k1 is None else k1 + 1)
     if controller == "computed-torque":
@@ -68,7 +68,7 @@ def execute(plant, controller_model, ref, q0, v0, dt: float, controller: str, kp
     """Simulate ``plant`` from (q0, v0) for len(ref.t) - 1 steps of dt under ``controller``. With
     ``progress``, in chunks of CHUNK steps under a tqdm bar (the same steps: the references are
     indexed by step). Returns the SimulationResult (concatenated)."""
-    from ..simulation import SimulationResult, simulate
+    from ..sim.simulation import SimulationResult, simulate
 
     steps = len(ref.t) - 1
     if not progress or steps <= CHUNK:
@@ -140,8 +140,8 @@ def run(args) -> int:
                "max_effort_excess": float(max(over.max(), 0.0)) if finite else math.inf,
                "wall_time": elapsed}
     effector = (doc.get("problem") or {}).get("goal_frame")
-    from ..animation import effector_frame
-    from .. import frame_pose
+    from ..viz.animation import effector_frame
+    from .._core import frame_pose
 
     effector = effector or effector_frame(plant)
     goal = goal_point(doc.get("problem"), plant, sol.q[-1], effector)
@@ -153,11 +153,11 @@ def run(args) -> int:
             f"effort above the limits by {summary['max_effort_excess']:.3g} N m; {elapsed * 1e3:.0f} ms in C++")
     files = {}
     if finite:
-        files["plot"] = pictures.plot_tracking(run_.t, run_.q, ref.q, run_.tau, sol.joint_names, folder / f"{stem}.png",
+        files["plot"] = plots.plot_tracking(run_.t, run_.q, ref.q, run_.tau, sol.joint_names, folder / f"{stem}.png",
                                                tau_max, title=f"{args.controller}, model error {mismatch:+.0%}")
         if not args.no_animation:
             idx = np.unique(np.linspace(0, steps, min(steps + 1, 121)).round().astype(int))
-            files["gif"], files["html"] = pictures.write_animation(
+            files["gif"], files["html"] = plots.write_animation(
                 plant, run_.t[idx], run_.q[idx], run_.t, run_.tau, sol.joint_names, folder, stem, effector=effector,
                 goal=goal, title=f"executed: {args.controller}", frames=args.frames,
                 progress=out.chatty and is_terminal())

@@ -25,7 +25,7 @@ serialization (a problem as data: prob.to_dict(), Problem.from_dict, JSON and YA
 """
 from .dynamics import RobotDynamics
 from .problem import Problem
-from .reduction import reduce_model
+from ..model.locking import reduce_model
 from .solution import Sample, Solution, Verification
 from .spec import Bounds, Collocation, Contact
 from .transcription import Transcription

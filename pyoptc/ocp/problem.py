@@ -50,7 +50,7 @@ import numpy as np
 from .._core import Model
 from .dynamics import RobotDynamics
 from . import serialization
-from .reduction import check_locked_joints, full_configuration, reduced_model
+from ..model.locking import check_locked_joints, full_configuration, reduced_model
 from .base import coordinate_names
 from .spec import (CONTACT_KINDS, COST_TERMS, FORMS, FORWARD, INVERSE, Bounds, Collocation, Contact,  # noqa: F401
                    CustomCost, FrameTarget, Goal, PathConstraint, Waypoint, contact_scheme)

@@ -18,11 +18,11 @@ import numpy as np
 
 from .._core import aba, frame_jacobian, frame_pose, rnea
 from .._core import crba
-from ..control import ComputedTorque, PDFeedforward
-from ..simulation import SimulationResult, simulate
+from ..sim.control import ComputedTorque, PDFeedforward
+from ..sim.simulation import SimulationResult, simulate
 from . import base as fb
 from . import collocation as col
-from .reduction import full_configuration
+from ..model.locking import full_configuration
 from .serialization import dumps, targets_from_data, targets_to_data
 from .spec import Collocation, contact_scheme
 
@@ -819,12 +819,12 @@ class Solution:
     def to_html(self, path: str | Path, **options) -> Path:
         """A self-contained interactive HTML page of the motion (3-D stick figure, play/pause, time
         slider, mouse rotation, torque plots): pyoptc.html_viewer.solution_page. Returns the path."""
-        from ..html_viewer import solution_page
+        from ..viz.html_viewer import solution_page
 
         return solution_page(self, path, **options)
 
     def animate(self, path: str | Path, **options) -> Path:
         """The motion as an animated GIF (3-D stick figure): pyoptc.animation.solution_gif. Returns the path."""
-        from ..animation import solution_gif
+        from ..viz.animation import solution_gif
 
         return solution_gif(self, path, **options)

@@ -7,7 +7,7 @@ from typing import Sequence
 
 import numpy as np
 
-from ._core import Model, ModelBuilder
+from .._core import Model, ModelBuilder
 
 
 @dataclass(frozen=True)

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._core import Model, frame_pose
+from .._core import Model, frame_pose
 
 
 @dataclass

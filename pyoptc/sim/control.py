@@ -13,7 +13,7 @@ from typing import Optional
 import numpy as np
 from numpy.typing import ArrayLike
 
-from ._core import JointController, Model
+from .._core import JointController, Model
 
 __all__ = ["PD", "PDGravity", "ComputedTorque", "PDFeedforward"]
 

@@ -5,7 +5,7 @@ from typing import Optional
 
 import numpy as np
 
-from ._core import Model
+from .._core import Model
 
 
 def random_configuration(model: Model, rng: Optional[np.random.Generator] = None,

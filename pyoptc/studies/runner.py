@@ -73,10 +73,10 @@ from datetime import datetime, timezone
 from pathlib import Path
 from typing import Iterable, Iterator, Sequence
 
-from .ocp.dynamics import RobotDynamics
-from .ocp.problem import Problem
-from .ocp.serialization import split_solver_options
-from .ocp.solution import Solution
+from ..ocp.dynamics import RobotDynamics
+from ..ocp.problem import Problem
+from ..ocp.serialization import split_solver_options
+from ..ocp.solution import Solution
 
 ERROR = "error"
 WORKER_DIED = "worker_died"

@@ -13,8 +13,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import _core
-from .sampling import random_configuration
+import pyoptc._core as _core  # (the C++ side of every comparison, named so at each call)
+
+from ..model.configurations import random_configuration
 
 COEFFICIENTS_MAX_NV = 12  # coriolis / centrifugal coefficient tables are compared up to this size
 
@@ -130,9 +131,9 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
     Also compares the Euler-Lagrange equations of L = 1/2 v^T M v - U (CasADi AD, fixed base
     only) with the C++ rnea. Returns a CrosscheckReport (``.passed``, ``print(report)``).
     """
-    from . import symbolic  # imports casadi
-    from .symbolic.aba import check_mass_matrix
-    from .symbolic.kinematics import REFERENCES
+    from ..symbolic import functions as symbolic_functions  # imports casadi
+    from ..symbolic.aba import check_mass_matrix
+    from ..symbolic.kinematics import REFERENCES
 
     if samples < 1:
         raise ValueError(f"samples must be >= 1, got {samples}")
@@ -142,7 +143,7 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
             f"symbolic_model has nq={sym.nq}, nv={sym.nv}, floating_base={sym.floating_base}; "
             f"model has nq={model.nq}, nv={model.nv}, floating_base={model.floating_base}"
         )
-    fns = symbolic.functions(sym)
+    fns = symbolic_functions(sym)
     frames = list(frames) if frames is not None else tip_frames(model)
     for name in frames:
         if not model.has_frame(name):

@@ -16,7 +16,7 @@ from typing import Optional
 
 import numpy as np
 
-from . import _core
+from .._core import coriolis_matrix, crba, gravity, joint_friction_torque, rnea
 
 PARTS = ("gravity", "inertial", "coriolis", "friction", "armature")
 
@@ -142,13 +142,13 @@ def torque_decomposition(model, q, v=None, a=None) -> TorqueDecomposition:
     if not single and (q.ndim != 2 or v.ndim != 2 or a.ndim != 2):
         raise ValueError(f"torque_decomposition: q, v, a must all be 1-D or all 2-D, got shapes {q.shape}, {v.shape}, {a.shape}")
     Q, V, A = (np.atleast_2d(x) for x in (q, v, a))
-    total = _core.rnea(model, Q, V, A)  # also validates sizes and finiteness
+    total = rnea(model, Q, V, A)  # also validates sizes and finiteness
     arm = np.asarray(model.armature)
     parts = {
-        "gravity": _core.gravity(model, Q),
-        "inertial": np.einsum("nij,nj->ni", _core.crba(model, Q), A) - arm * A,
-        "coriolis": np.einsum("nij,nj->ni", _core.coriolis_matrix(model, Q, V), V),
-        "friction": _core.joint_friction_torque(model, V),
+        "gravity": gravity(model, Q),
+        "inertial": np.einsum("nij,nj->ni", crba(model, Q), A) - arm * A,
+        "coriolis": np.einsum("nij,nj->ni", coriolis_matrix(model, Q, V), V),
+        "friction": joint_friction_torque(model, V),
         "armature": arm * A,
     }
     if single:

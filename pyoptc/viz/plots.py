@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..analysis import torque_decomposition
+from ..analysis.torques import torque_decomposition
 
 
 def decompose(model, q, v, a) -> dict[str, np.ndarray]:
@@ -86,8 +86,8 @@ def write_animation(model, t, q, torque_t, torque, joint_names, out: Path, stem:
                     progress: bool = False) -> tuple[Path, Path]:
     """The motion q (K, nq) at t (K,) as ``<stem>.gif`` and ``<stem>.html`` in ``out``, the page
     with the torques (M, n) at torque_t (M,). Returns (gif, html)."""
-    from ..animation import skeleton, write_gif
-    from ..html_viewer import write_html
+    from .animation import skeleton, write_gif
+    from .html_viewer import write_html
 
     sk = skeleton(model, t, q, effector=effector, goal=goal)
     gif = write_gif(sk, out / f"{stem}.gif", frames=frames, size=size, title=title, progress=progress)

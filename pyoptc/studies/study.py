@@ -39,8 +39,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .ocp.problem import Problem
-from .ocp.serialization import loads
+from ..ocp.problem import Problem
+from ..ocp.serialization import loads
 
 
 def example_robot_data_path(subpath: str) -> Path:

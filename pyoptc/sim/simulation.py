@@ -8,8 +8,7 @@ from typing import Callable, Optional, Union
 import numpy as np
 from numpy.typing import ArrayLike
 
-from . import _core
-from ._core import JointController, Model
+from .._core import JointController, Model, _simulate, _simulate_batch
 
 METHODS = ("euler", "semi_implicit_euler", "rk4", "dopri5")
 
@@ -129,7 +128,7 @@ def simulate(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, dt: fl
         raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
     n = _steps(dt, steps, t_final)
     v0 = np.zeros(model.nv) if v0 is None else v0
-    out = _core._simulate(model, q0, v0, float(dt), n, torque, controller, method, interpolation,
+    out = _simulate(model, q0, v0, float(dt), n, torque, controller, method, interpolation,
                           bool(saturate), float(rtol), float(atol), bool(energy), _record_every(record_every),
                           bool(sensitivities))
     return SimulationResult(out["t"], out["q"], out["v"], out["a"], out["tau"], out["energy"], method,
@@ -158,7 +157,7 @@ def simulate_batch(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, 
         raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
     n = _steps(dt, steps, t_final)
     v0 = np.zeros(model.nv) if v0 is None else v0
-    out = _core._simulate_batch(model, q0, v0, float(dt), n, torque, controller, method, interpolation,
+    out = _simulate_batch(model, q0, v0, float(dt), n, torque, controller, method, interpolation,
                                 bool(saturate), float(rtol), float(atol), bool(energy),
                                 _record_every(record_every), int(threads), bool(sensitivities))
     return SimulationResult(out["t"], out["q"], out["v"], out["a"], out["tau"], out["energy"], method,

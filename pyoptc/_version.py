@@ -1,0 +1,2 @@
+"""pyoptc's version, in a module of its own so that the CLI and the package read it without importing each other."""
+__version__ = "0.1.0"
