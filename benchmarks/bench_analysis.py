@@ -26,7 +26,7 @@ from timing import best_time
 import pyoptc
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-from conftest import robot_pair  # noqa: E402
+from oracles import robot_pair  # noqa: E402
 
 ROBOTS = {"ur5": "tool0", "panda": "panda_hand", "talos": "gripper_left_base_link"}
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED

@@ -39,16 +39,11 @@ from timing import best_time
 import pyoptc
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-from conftest import ROBOTS_DIR  # noqa: E402
+from robots import ROBOTS_DIR, URDFS  # noqa: E402
 
-ROBOTS = {  # name: (URDF in example-robot-data, floating base)
-    "ur5": ("ur_description/urdf/ur5_robot.urdf", False),
-    "panda": ("panda_description/urdf/panda.urdf", False),
-    "solo12": ("solo_description/robots/solo12.urdf", True),  # nv 18
-    "talos": ("talos_data/robots/talos_full_v2.urdf", True),  # nv 50 (talos_reduced: 38)
-    "romeo": ("romeo_description/urdf/romeo_small.urdf", True),  # humanoid, nv 37
-    "icub": ("icub_description/robots/icub.urdf", True),  # humanoid, nv 38, unaligned revolute axes
-}
+ROBOTS = {name: URDFS[key] for name, key in  # name: (URDF in example-robot-data, floating base)
+          [("ur5", "ur5"), ("panda", "panda"), ("solo12", "solo12"), ("talos", "talos_full"), ("romeo", "romeo"),
+           ("icub", "icub")]}
 ALGOS = ("rnea", "aba", "crba")
 
 

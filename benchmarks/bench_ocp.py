@@ -46,9 +46,10 @@ import numpy as np
 import pyoptc
 from pyoptc.ocp import Problem, RobotDynamics
 
-ROBOTS = Path(sys.prefix) / "lib" / f"python{sys.version_info.major}.{sys.version_info.minor}" / \
-    "site-packages/cmeel.prefix/share/example-robot-data/robots"
-PANDA = ROBOTS / "panda_description/urdf/panda.urdf"
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from robots import urdf_path  # noqa: E402
+
+PANDA = Path(urdf_path("panda"))
 FINGERS = ("panda_finger_joint1", "panda_finger_joint2")
 ARM = [f"panda_joint{i}" for i in range(1, 8)]
 Q0 = np.array([0, -0.785, 0, -2.356, 0, 1.571, 0.785])

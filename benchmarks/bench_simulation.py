@@ -33,7 +33,7 @@ import pinocchio as pin
 import pyoptc
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-from conftest import ROBOTS_DIR  # noqa: E402
+from robots import ROBOTS_DIR  # noqa: E402
 
 PANDA = ROBOTS_DIR / "panda_description/urdf/panda.urdf"
 DT, STEPS = 1e-3, 1000

@@ -23,9 +23,9 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import importlib.metadata
 import io
 import os
+import sys
 import tempfile
 import time
 import xml.etree.ElementTree as ET
@@ -37,12 +37,10 @@ import numpy as np
 import pyoptc
 import pyoptc.symbolic as ps
 
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from robots import urdf_path  # noqa: E402
+
 GRAVITY = [0.0, 0.0, -9.81]
-
-
-def robots_dir() -> Path:
-    dist = importlib.metadata.distribution("example-robot-data")
-    return Path(dist.locate_file("cmeel.prefix/share/example-robot-data/robots"))
 
 
 def panda_without_fingers(path: Path) -> str:
@@ -120,10 +118,9 @@ def main():
     parser.add_argument("--states", type=int, default=2000, help="states per timing map (default 2000)")
     parser.add_argument("--repeat", type=int, default=7, help="timing rounds, best kept (default 7)")
     args = parser.parse_args()
-    robots = robots_dir()
     cases = [
-        ("UR5", str(robots / "ur_description/urdf/ur5_robot.urdf")),
-        ("Panda (no fingers)", panda_without_fingers(robots / "panda_description/urdf/panda.urdf")),
+        ("UR5", urdf_path("ur5")),
+        ("Panda (no fingers)", panda_without_fingers(Path(urdf_path("panda")))),
     ]
     rng = np.random.default_rng(0)
     rows = []

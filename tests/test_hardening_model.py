@@ -26,7 +26,8 @@ import pyoptc.models
 import pyoptc.symbolic as ps
 from pyoptc.symbolic.aba import SINGULAR_PIVOT_RATIO, check_mass_matrix
 
-from conftest import ROBOTS_DIR, assert_close, make_pair
+from oracles import assert_close, make_pair
+from robots import ROBOTS_DIR
 
 DATA = Path(__file__).resolve().parent / "data"
 

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 import pyoptc
-from conftest import ROBOTS_DIR, assert_close, robot_pair
+from oracles import assert_close, robot_pair
+from robots import ROBOTS_DIR
 
 N_STATES = 4
 

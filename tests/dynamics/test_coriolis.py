@@ -12,8 +12,8 @@ import pytest
 
 import pyoptc
 import pyoptc.symbolic as ps
-from conftest import assert_close, robot_pair
-from test_craig import L1, L2, M2, craig_builder_model
+from oracles import assert_close, robot_pair
+from craig import L1, L2, M2, craig_builder_model
 
 RTOL = 1e-9
 ALL = ["ur5", "panda", "kinova", "baxter", "tiago_pro", "solo12", "talos"]

@@ -11,8 +11,8 @@ import pinocchio as pin
 import pytest
 
 import pyoptc
-from conftest import assert_close, robot_pair
-from test_craig import craig_builder_model
+from oracles import assert_close, robot_pair
+from craig import craig_builder_model
 
 RTOL = 1e-9
 

@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 import pyoptc
-from conftest import ROBOTS_DIR, assert_close
+from oracles import assert_close, ominus, oplus
+from robots import ROBOTS_DIR
 from pyoptc.control import PD
 
 PANDA = str(ROBOTS_DIR / "panda_description/urdf/panda.urdf")
@@ -38,55 +39,6 @@ def solo():
 def start(model, rng):
     q = pyoptc.random_configuration(model, rng)
     return q, rng.normal(size=model.nv)
-
-
-# --------------------------------------------------------------------------- the manifold, in numpy
-
-
-def quaternion_product(a, b):
-    """[x y z w] quaternions."""
-    av, aw, bv, bw = a[:3], a[3], b[:3], b[3]
-    return np.append(aw * bv + bw * av + np.cross(av, bv), aw * bw - av @ bv)
-
-
-def rotation(Q):
-    x, y, z, w = Q / np.linalg.norm(Q)
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-
-
-def oplus(model, q, d):
-    """q (+) d: joints q_k + d_k; a free flyer p + R d_lin, Q (x) exp(d_ang / 2)."""
-    out = np.array(q, dtype=float)
-    for kind, iq, iv in zip(model.body_joint_types, model.body_idx_q, model.body_idx_v):
-        if kind == "free_flyer":
-            Q, w = q[iq + 3: iq + 7], d[iv + 3: iv + 6]
-            angle = np.linalg.norm(w)
-            half = np.append(np.sinc(angle / (2 * np.pi)) * w / 2, np.cos(angle / 2))  # sin(a/2) w/a, cos(a/2)
-            out[iq: iq + 3] += rotation(Q) @ d[iv: iv + 3]
-            out[iq + 3: iq + 7] = quaternion_product(Q, half)
-        else:
-            out[iq] += d[iv]
-    return out
-
-
-def ominus(model, q1, q0):
-    """Tangent coordinates of q1 about q0 (a chart whose derivative at q0 inverts that of oplus):
-    joints q1 - q0; a free flyer R0^T (p1 - p0) and the rotation vector of R0^T R1."""
-    d = np.zeros(model.nv)
-    for kind, iq, iv in zip(model.body_joint_types, model.body_idx_q, model.body_idx_v):
-        if kind == "free_flyer":
-            Q0, Q1 = q0[iq + 3: iq + 7], q1[iq + 3: iq + 7]
-            rel = quaternion_product(np.append(-Q0[:3], Q0[3]), Q1) / (np.linalg.norm(Q0) * np.linalg.norm(Q1))
-            if rel[3] < 0:
-                rel = -rel
-            s = np.linalg.norm(rel[:3])
-            d[iv: iv + 3] = rotation(Q0).T @ (q1[iq: iq + 3] - q0[iq: iq + 3])
-            d[iv + 3: iv + 6] = 2 * np.arctan2(s, rel[3]) * rel[:3] / s if s > 0 else 2 * rel[:3]
-        else:
-            d[iv] = q1[iq] - q0[iq]
-    return d
 
 
 # --------------------------------------------------------------------------- record_every

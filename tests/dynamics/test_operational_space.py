@@ -10,8 +10,8 @@ import pinocchio as pin
 import pytest
 
 import pyoptc
-from conftest import assert_close, robot_pair
-from test_craig import G, L1, L2, M1, M2, craig_builder_model
+from oracles import assert_close, robot_pair
+from craig import G, L1, L2, M1, M2, craig_builder_model, craig_model_with_tip
 
 RTOL = 1e-9
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -79,18 +79,6 @@ def craig_planar(q, v):
     Jdot = np.array([[-L1 * c1 * d1 - L2 * c12 * (d1 + d2), -L2 * c12 * (d1 + d2)],
                      [-L1 * s1 * d1 - L2 * s12 * (d1 + d2), -L2 * s12 * (d1 + d2)]])
     return M, V, Gv, J, Jdot
-
-
-def craig_model_with_tip(m2=M2):
-    b = pyoptc.ModelBuilder()
-    zero = np.zeros((3, 3))
-    T = np.eye(4)
-    b.add_link("link1", parent="base", joint="revolute", axis=[0, 0, 1], origin=T, mass=M1, com=[L1, 0, 0], inertia=zero)
-    T2 = np.eye(4); T2[0, 3] = L1
-    b.add_link("link2", parent="link1", joint="revolute", axis=[0, 0, 1], origin=T2, mass=m2, com=[L2, 0, 0], inertia=zero)
-    T3 = np.eye(4); T3[0, 3] = L2
-    b.add_link("tip", parent="link2", joint="fixed", origin=T3)
-    return b.build(floating_base=False, gravity=[0, -G, 0])
 
 
 def test_craig_two_link_closed_form():

@@ -11,7 +11,8 @@ import pinocchio as pin
 import pytest
 
 import pyoptc
-from conftest import ROBOTS_DIR, assert_close, robot_pair
+from oracles import assert_close, robot_pair
+from robots import ROBOTS_DIR
 
 RTOL = 1e-9
 PIN_ROBOTS = ["ur5", "panda", "solo12", "talos", "kinova", "baxter"]

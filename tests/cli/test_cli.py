@@ -18,7 +18,7 @@ from PIL import Image
 
 import pyoptc
 from pyoptc import models
-from conftest import ROBOTS_DIR
+from robots import ROBOTS_DIR
 
 ARM7 = models.path("arm7")
 UR5 = str(ROBOTS_DIR / "ur_description/urdf/ur5_robot.urdf")
@@ -414,7 +414,7 @@ def two_link_factory(gravity_z: float = -9.81):
 def test_a_model_built_by_code_is_stored_by_its_factory():
     from pyoptc.cli.common import factory_source, model_from_source
 
-    source = factory_source("test_cli.two_link_factory", {"gravity_z": -1.62}, locked={"elbow": 0.3})
+    source = factory_source(f"{__name__}.two_link_factory", {"gravity_z": -1.62}, locked={"elbow": 0.3})
     model, reduced = model_from_source(json.loads(json.dumps(source)))  # as read back from solution.json
     assert np.allclose(model.gravity, [0, 0, -1.62]) and reduced.joint_names == ["shoulder"]
     _, heavier = model_from_source(source, mass_scale=2.0)

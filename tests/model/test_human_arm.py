@@ -8,7 +8,7 @@ import pytest
 
 import pyoptc
 from pyoptc.models import human_arm
-from conftest import assert_close
+from oracles import assert_close
 
 # de Leva 1996 Table 4 (males): mass %, length mm (reference stature 1741 mm)
 UPPER_ARM, FOREARM, HAND = (2.71, 281.7, 57.72), (1.62, 268.9, 45.74), (0.61, 86.2, 79.00)

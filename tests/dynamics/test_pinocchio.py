@@ -10,7 +10,8 @@ import pinocchio as pin
 import pytest
 
 import pyoptc
-from conftest import ROBOTS_DIR, assert_close, make_pair, robot_pair, urdf_link_masses
+from oracles import assert_close, make_pair, robot_pair, urdf_link_masses
+from robots import ROBOTS_DIR
 
 N_STATES = 4
 RTOL = 1e-9

@@ -22,7 +22,7 @@ import pyoptc
 import pyoptc.symbolic as ps
 
 RTOL = 1e-9
-DATA = Path(__file__).parent / "data"
+DATA = Path(__file__).resolve().parents[1] / "data"
 
 
 # --------------------------------------------------------------------------- helpers

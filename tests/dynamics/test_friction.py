@@ -23,7 +23,8 @@ import pytest
 
 import pyoptc
 import pyoptc.symbolic as ps
-from conftest import ROBOTS_DIR, assert_close
+from oracles import assert_close
+from robots import ROBOTS_DIR
 
 PANDA = str(ROBOTS_DIR / "panda_description/urdf/panda.urdf")
 SOLO = str(ROBOTS_DIR / "solo_description/robots/solo12.urdf")

@@ -15,7 +15,7 @@ import pytest
 import pyoptc
 from pyoptc.ocp import reduce_model
 
-from conftest import urdf_path
+from robots import urdf_path
 
 PROPERTIES = sorted(name for name, value in vars(pyoptc.Model).items() if isinstance(value, property))
 

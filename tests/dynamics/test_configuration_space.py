@@ -10,8 +10,8 @@ import pinocchio as pin
 import pytest
 
 import pyoptc
-from conftest import robot_pair
-from test_simulation_sensitivities import oplus
+from oracles import robot_pair
+from oracles import oplus
 
 
 def tangent(pair, rng, part=None):
@@ -98,7 +98,7 @@ def test_aba_derivatives_are_central_differences_along_integrate(rel, floating):
     Allegro hand, with viscous and smoothed Coulomb friction and armature; q moved along integrate."""
     import warnings
 
-    from conftest import ROBOTS_DIR
+    from robots import ROBOTS_DIR
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # (their inertias are repaired, with a warning per link)

@@ -31,7 +31,8 @@ import numpy as np
 import pytest
 
 import pyoptc
-from conftest import ROBOTS_DIR, assert_close
+from oracles import assert_close
+from robots import ROBOTS_DIR
 from pyoptc.control import PD, ComputedTorque, PDGravity
 from pyoptc.simulation import SimulationResult
 

@@ -18,7 +18,7 @@ from pyoptc.ocp import Solution
 
 from small_problems import reach
 
-HERE = Path(__file__).resolve().parent
+HERE = Path(__file__).resolve().parents[1]  # tests/ (small_problems)
 
 
 def sweep(n=6):

@@ -12,9 +12,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import assert_close
+from oracles import assert_close
 
-EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "exoskeleton_adl.py"
+EXAMPLE = Path(__file__).resolve().parents[2] / "examples" / "exoskeleton_adl.py"
 
 
 @pytest.fixture(scope="module")

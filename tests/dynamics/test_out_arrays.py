@@ -6,7 +6,7 @@ import threading
 
 import numpy as np
 import pytest
-from conftest import robot_pair
+from oracles import robot_pair
 
 import pyoptc
 

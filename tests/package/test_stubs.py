@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pyoptc._core as core
 
-STUB = Path(__file__).resolve().parents[1] / "pyoptc" / "_core.pyi"
+STUB = Path(__file__).resolve().parents[2] / "pyoptc" / "_core.pyi"
 
 
 def stub_names():

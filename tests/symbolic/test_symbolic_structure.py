@@ -7,9 +7,9 @@ import pytest
 
 import pyoptc
 import pyoptc.symbolic as ps
-from conftest import assert_close, robot_pair
+from oracles import assert_close, robot_pair
 from pyoptc.models import human_arm
-from test_operational_space import craig_model_with_tip
+from craig import craig_model_with_tip
 
 RTOL = 1e-9
 
