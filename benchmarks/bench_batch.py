@@ -34,7 +34,7 @@ import time
 from pathlib import Path
 
 
-from pyoptc.batch import SerialExecutor, clear_cache, default_executor, solve_many
+from pyoptc.studies import SerialExecutor, clear_cache, default_executor, solve_many
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from small_problems import reach  # noqa: E402

@@ -8,7 +8,7 @@ import argparse
 import numpy as np
 
 import pyoptc
-from pyoptc import models
+from pyoptc.model import shipped
 from pyoptc.control import ComputedTorque
 
 
@@ -17,7 +17,7 @@ def main() -> None:
     ap.add_argument("--plot", help="save a plot of the tracking error to this PNG file")
     args = ap.parse_args()
 
-    urdf = open(models.path("two_link_arm")).read()
+    urdf = open(shipped.path("two_link_arm")).read()
     plant = pyoptc.Model.from_urdf(urdf)  # the arm moves in the vertical x-z plane
     wrong = pyoptc.Model.from_urdf(urdf.replace('<mass value="1.5"/>', '<mass value="1.05"/>'))
 

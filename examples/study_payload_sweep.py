@@ -2,7 +2,7 @@
 
 The study is examples/study_payload_sweep.yaml (a base problem and a sweep: 10 payload masses,
 0 to 4.5 kg held 10 cm past the hand, x 10 hand positions; N = 20, fingers locked). Every problem
-is solved by pyoptc.batch.solve_many on a process pool (or a Dask cluster) into --out; a re-run
+is solved by pyoptc.studies.solve_many on a process pool (or a Dask cluster) into --out; a re-run
 resumes where it stopped. Then the sweep is plotted: the peak shoulder torque |tau| of
 panda_joint2 and the cost against the payload mass, one line per goal, failed solves marked.
 
@@ -19,9 +19,9 @@ from pathlib import Path
 
 import numpy as np
 
-from pyoptc.batch import solve_many
+from pyoptc.studies import solve_many
 from pyoptc.ocp import Solution
-from pyoptc.study import Study
+from pyoptc.studies import Study
 
 STUDY = Path(__file__).resolve().with_suffix(".yaml")
 SHOULDER = "panda_joint2"

@@ -37,6 +37,8 @@ from ._core import (  # noqa: E402, F401
 from ._version import __version__  # noqa: E402, F401
 from .model.dh import DHJoint, model_from_dh  # noqa: E402, F401
 from .model.configurations import random_configuration  # noqa: E402, F401
+from .model.locking import lock_joints  # noqa: E402, F401
+from .model.rebuild import scale_masses  # noqa: E402, F401
 from .sim.simulation import SimulationResult, simulate, simulate_batch  # noqa: E402, F401
 from .sim import control  # noqa: E402, F401  (pyoptc.control: the controllers' public name)
 from .analysis.torques import TorqueDecomposition, torque_decomposition  # noqa: E402, F401
@@ -56,7 +58,7 @@ def __getattr__(name):
     if name in ("symbolic", "ocp"):
         import importlib
 
-        return importlib.import_module(".symbolic", __name__)
+        return importlib.import_module(f".{name}", __name__)
     stand_in = _moved.moved(name)  # an old module path (pyoptc.batch, pyoptc.models, ...): warns on use
     if stand_in is not None:
         return stand_in

@@ -31,6 +31,15 @@ MOVED = {
     "pyoptc.ocp.reduction": "pyoptc.model.locking",
 }
 
+#: (old module path, old name) -> "new.module:new_name", for names that changed as well as moved
+RENAMED = {
+    ("pyoptc.study", "urdf_with_payload"): "pyoptc.model.urdf_text:with_payload",
+    ("pyoptc.ocp.reduction", "reduce_model"): "pyoptc.model.locking:lock_joints",
+    ("pyoptc.ocp.reduction", "reduced_model"): "pyoptc.model.locking:lock_joints",
+    ("pyoptc.ocp.reduction", "_com_inertia"): "pyoptc.model.rebuild:_com_inertia",
+    ("pyoptc.ocp.reduction", "_pose"): "pyoptc.model.rebuild:_pose",
+}
+
 
 class MovedModule(types.ModuleType):
     """Stands in for the old path ``name``; every attribute comes from the module ``target``."""
@@ -42,9 +51,12 @@ class MovedModule(types.ModuleType):
     def __getattr__(self, attribute: str):
         if attribute.startswith("__") and attribute.endswith("__"):
             raise AttributeError(attribute)  # (no dunders: copy, pickle and inspect see a plain module)
-        warnings.warn(f"{self.__name__} moved to {self.__target}: import {attribute} from there",
-                      DeprecationWarning, stacklevel=2)
-        return getattr(importlib.import_module(self.__target), attribute)
+        module, name = self.__target, attribute
+        if (self.__name__, attribute) in RENAMED:
+            module, name = RENAMED[self.__name__, attribute].split(":")
+        value = getattr(importlib.import_module(module), name)  # (AttributeError: no such name, no warning)
+        warnings.warn(f"{self.__name__}.{attribute} is now {module}.{name}", DeprecationWarning, stacklevel=2)
+        return value
 
     def __dir__(self):
         return dir(importlib.import_module(self.__target))

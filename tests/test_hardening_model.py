@@ -22,7 +22,7 @@ import pinocchio as pin
 import pytest
 
 import pyoptc
-import pyoptc.models
+import pyoptc.model.shipped
 import pyoptc.symbolic as ps
 from pyoptc.symbolic.aba import SINGULAR_PIVOT_RATIO, check_mass_matrix
 
@@ -427,7 +427,7 @@ def test_copy_with_rules():
 
 def test_byte_order_alignment_and_strides_give_the_same_numbers():
     """hardening/bigendian_wrong_numbers.py"""
-    m = pyoptc.Model.from_urdf(pyoptc.models.path("two_link_arm"))
+    m = pyoptc.Model.from_urdf(pyoptc.model.shipped.path("two_link_arm"))
     q, v, a = np.array([0.3, -0.7]), np.array([0.1, 0.2]), np.array([1.0, -1.0])
     expected = pyoptc.rnea(m, q, v, a)
     raw = np.zeros(17, dtype=np.uint8)
@@ -445,7 +445,7 @@ def test_byte_order_alignment_and_strides_give_the_same_numbers():
 
 def test_unclear_errors_are_clear():
     """hardening/unclear_errors.py (the C++ entry points)."""
-    path = pyoptc.models.path("two_link_arm")
+    path = pyoptc.model.shipped.path("two_link_arm")
     xml = Path(path).read_text()
     m = pyoptc.Model.from_urdf(path)
     assert pyoptc.Model.from_urdf(xml.encode()).nv == 2  # bytes XML
@@ -470,7 +470,7 @@ def test_unclear_errors_are_clear():
 @pytest.mark.parametrize("name", ["q", "v", "a"])
 @pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
 def test_nonfinite_inputs_rejected_with_the_argument_name(name, bad):
-    m = pyoptc.Model.from_urdf(pyoptc.models.path("two_link_arm"))
+    m = pyoptc.Model.from_urdf(pyoptc.model.shipped.path("two_link_arm"))
     args = {"q": np.zeros(2), "v": np.zeros(2), "a": np.zeros(2)}
     args[name][1] = bad
     with pytest.raises(ValueError, match=rf"{name} contains a non-finite value .* at {name}\[1\]"):
@@ -478,7 +478,7 @@ def test_nonfinite_inputs_rejected_with_the_argument_name(name, bad):
 
 
 def test_nonfinite_inputs_of_other_entry_points_name_the_argument():
-    m = pyoptc.Model.from_urdf(pyoptc.models.path("two_link_arm"))
+    m = pyoptc.Model.from_urdf(pyoptc.model.shipped.path("two_link_arm"))
     z = np.zeros(2)
     with pytest.raises(ValueError, match=r"tau contains a non-finite value \(inf at tau\[0\]\)"):
         pyoptc.aba(m, z, z, [np.inf, 0])

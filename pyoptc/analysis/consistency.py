@@ -8,7 +8,6 @@ CasADi is imported only when a check runs, so ``import pyoptc`` stays fast.
 from __future__ import annotations
 
 import math
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -16,6 +15,7 @@ import numpy as np
 import pyoptc._core as _core  # (the C++ side of every comparison, named so at each call)
 
 from ..model.configurations import random_configuration
+from ..model.urdf_text import with_link_mass_scaled
 
 COEFFICIENTS_MAX_NV = 12  # coriolis / centrifugal coefficient tables are compared up to this size
 
@@ -285,23 +285,9 @@ def perturbed_mass_model(urdf, floating_base=False, factor=1.01, link=None):
     """(Model, link): the URDF (path or XML text) with the mass of one link multiplied by
     `factor` (default: the heaviest link that moves). For checking that crosscheck notices."""
     model = _core.Model.from_urdf(urdf, floating_base=floating_base)
-    text = urdf
-    if "<robot" not in str(urdf):
-        with open(urdf, encoding="utf-8") as f:
-            text = f.read()
     if link is None:
         moving = [n for n in model.frame_names if model.frame_body(n) >= 0 and model.frame_mass(n) > 0]
         if not moving:
             raise ValueError("no moving link has a mass to perturb")
         link = max(moving, key=model.frame_mass)
-    root = ET.fromstring(text)
-    for element in root.iter("link"):
-        if element.get("name") == link:
-            mass = element.find("inertial/mass")
-            if mass is None:
-                raise ValueError(f"link {link!r} has no <inertial><mass>")
-            mass.set("value", repr(float(mass.get("value")) * factor))
-            break
-    else:
-        raise ValueError(f"unknown link {link!r}")
-    return _core.Model.from_urdf(ET.tostring(root, encoding="unicode"), floating_base=floating_base), link
+    return _core.Model.from_urdf(with_link_mass_scaled(urdf, link, factor), floating_base=floating_base), link

@@ -4,6 +4,7 @@
     pyoptc check ROBOT.urdf           C++ vs CasADi on every algorithm
     pyoptc plan ROBOT.urdf ...        a trajectory optimization, verified, plotted and animated
     pyoptc simulate SOLUTION.json     a saved plan executed in the C++ simulator
+    pyoptc study STUDY.yaml --out D   every problem of a study (a sweep) solved into a folder
     pyoptc demo                       the main job on the shipped models
 
 Each subcommand is a module of this package with ``register(subparsers, parents)``, which adds
@@ -18,7 +19,7 @@ import warnings
 
 from .common import Failure, UsageError, common_options, one_line
 
-SUBCOMMANDS = ("info", "check", "plan", "simulate", "batch", "demo")
+SUBCOMMANDS = ("info", "check", "plan", "simulate", "study", "demo")
 
 
 class _Parser(argparse.ArgumentParser):

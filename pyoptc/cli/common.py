@@ -121,17 +121,18 @@ def model_source(path: str, xml: str, floating_base: bool = False, locked: dict 
 
 def factory_source(factory: str, kwargs: dict | None = None, locked: dict | None = None) -> dict:
     """The same for a model built by Python code: ``factory`` is the dotted name of a function
-    returning a Model (e.g. "pyoptc.models.human_arm"), called with ``kwargs``."""
+    returning a Model (e.g. "pyoptc.model.shipped.human_arm"), called with ``kwargs``."""
     return {"factory": factory, "kwargs": dict(kwargs or {}), "locked_joints": dict(locked or {})}
 
 
 def model_from_source(source: dict, mass_scale: float = 1.0):
     """(full model, reduced model) from :func:`model_source`'s or :func:`factory_source`'s dict;
-    ``mass_scale`` multiplies every link's mass and inertia (:func:`scaled_masses`: a model error)."""
+    ``mass_scale`` multiplies every link's mass and inertia (:func:`pyoptc.model.scale_masses`: a model error)."""
     import importlib
 
     from .._core import Model
-    from ..ocp import reduce_model
+    from ..model.locking import lock_joints
+    from ..model.rebuild import scale_masses
 
     if "urdf_xml" in source:
         model = Model.from_urdf(source["urdf_xml"], floating_base=source.get("floating_base", False))
@@ -139,42 +140,8 @@ def model_from_source(source: dict, mass_scale: float = 1.0):
         module, _, name = source["factory"].rpartition(".")
         model = getattr(importlib.import_module(module), name)(**source.get("kwargs", {}))
     if mass_scale != 1.0:
-        model = scaled_masses(model, mass_scale)
-    return model, reduce_model(model, source.get("locked_joints") or {})
-
-
-def scaled_masses(model, factor: float):
-    """A copy of a fixed-base ``model`` whose links are ``factor`` times heavier: every mass and
-    inertia x factor, centres of mass, kinematics, limits, friction and rotor inertia unchanged
-    (the same shapes, a denser material). Rebuilt with ModelBuilder from the model's parameters."""
-    from .._core import ModelBuilder
-    from ..model.locking import _com_inertia, _pose
-
-    if model.floating_base:
-        raise ValueError("scaled_masses: fixed-base models only")
-    if not factor > 0:
-        raise ValueError(f"mass scale must be > 0, got {factor}")
-    m, c, inertia = _com_inertia(*model.root_inertia)
-    builder = ModelBuilder(model.root_link, mass=factor * m, com=c, inertia=factor * inertia)
-    names = list(model.body_names)
-    for i, body in enumerate(names):
-        m, c, inertia = _com_inertia(*model.body_inertias[i])
-        iq, iv = model.body_idx_q[i], model.body_idx_v[i]
-        builder.add_link(body, model.root_link if model.body_parents[i] < 0 else names[model.body_parents[i]],
-                         joint=model.body_joint_types[i], axis=model.body_axes[i],
-                         origin=_pose(*model.body_tree_transforms[i]), mass=factor * m, com=c,
-                         inertia=factor * inertia, joint_name=model.body_joint_names[i],
-                         lower=model.lower_position_limit[iq], upper=model.upper_position_limit[iq],
-                         velocity=model.velocity_limit[iv], effort=model.effort_limit[iv],
-                         damping=model.damping[iv], friction=model.friction[iv])
-    known = set(names) | {model.root_link}
-    for frame in model.frame_names:  # links attached by fixed joints: frames (their mass is in their body)
-        if frame not in known:
-            b = model.frame_body(frame)
-            builder.add_link(frame, model.root_link if b < 0 else names[b], joint="fixed",
-                             origin=_pose(*model.frame_transform(frame)), joint_name=f"{frame}__frame")
-    return builder.build(floating_base=False, gravity=model.gravity).copy_with(
-        armature=model.armature, joint_friction=model.joint_friction, coulomb_smoothing=model.coulomb_smoothing)
+        model = scale_masses(model, mass_scale)
+    return model, lock_joints(model, source.get("locked_joints") or {})
 
 
 # --------------------------------------------------------------------------- numbers and configurations

@@ -50,7 +50,7 @@ import numpy as np
 from .._core import Model
 from .dynamics import RobotDynamics
 from . import serialization
-from ..model.locking import check_locked_joints, full_configuration, reduced_model
+from ..model.locking import check_locked_joints, full_configuration, lock_joints
 from .base import coordinate_names
 from .spec import (CONTACT_KINDS, COST_TERMS, FORMS, FORWARD, INVERSE, Bounds, Collocation, Contact,  # noqa: F401
                    CustomCost, FrameTarget, Goal, PathConstraint, Waypoint, contact_scheme)
@@ -150,7 +150,7 @@ class Problem:
         self.collocation = Collocation(method, N, form)
         self.model = model
         self.locked_joints = check_locked_joints(model, locked_joints or {})
-        self.reduced_model = reduced_model(model, self.locked_joints)
+        self.reduced_model = lock_joints(model, self.locked_joints)
         self.t_min, self.t_max = self._horizon(T)
         self.joint_names: list[str] = list(self.reduced_model.joint_names)
         if self.floating_base:

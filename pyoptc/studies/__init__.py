@@ -4,9 +4,12 @@ study files (a base problem and a sweep of named parameters, ``Study``). The OCP
 pyoptc.ocp's: this package must not build or change a transcription other than through
 ``Problem`` and must not import the CLI.
 """
-from .runner import (COLUMNS, ERROR, WORKER_DIED, Result, SerialExecutor, clear_cache, default_executor, load_rows,
-                     problem_hash, solve_many, solve_one)
-from .study import Study, set_parameter
+from .executors import SerialExecutor, default_executor
+from .runner import solve_many
+from .store import ResultFolder, load_rows, problem_hash
+from .study import Study, example_robot_data_path, set_parameter
+from .worker import COLUMNS, ERROR, WORKER_DIED, Result, clear_cache, solve_one
 
-__all__ = ["COLUMNS", "ERROR", "WORKER_DIED", "Result", "SerialExecutor", "Study", "clear_cache", "default_executor",
-           "load_rows", "problem_hash", "set_parameter", "solve_many", "solve_one"]
+__all__ = ["COLUMNS", "ERROR", "WORKER_DIED", "Result", "ResultFolder", "SerialExecutor", "Study", "clear_cache",
+           "default_executor", "example_robot_data_path", "load_rows", "problem_hash", "set_parameter", "solve_many",
+           "solve_one"]

@@ -21,7 +21,7 @@
 A parameter is a dotted path into the problem description (an integer indexes a list:
 ``start.q.0``); its value replaces what the base problem has there (or adds it). Problem i has
 id ``"0000"``-style (its position, zero-padded), and its parameter values go into the results
-table (pyoptc.batch). ``pyoptc batch STUDY.yaml --out DIR`` runs a study.
+table (pyoptc.studies.solve_many). ``pyoptc study STUDY.yaml --out DIR`` runs a study.
 
 Robot sources a study adds to a problem description's ``robot:`` (resolved to ``urdf:`` here):
 ``example_robot_data: PATH`` (a file of the installed example-robot-data package's robots/
@@ -33,12 +33,10 @@ from __future__ import annotations
 import copy
 import importlib.metadata
 import itertools
-import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
-import numpy as np
-
+from ..model.urdf_text import with_payload
 from ..ocp.problem import Problem
 from ..ocp.serialization import loads
 
@@ -53,33 +51,6 @@ def example_robot_data_path(subpath: str) -> Path:
     if not path.is_file():
         raise ValueError(f"robot: example_robot_data: no file {subpath!r} in {path.parent.parent}")
     return path
-
-
-def urdf_with_payload(urdf: str, link: str, mass: float, com=(0.0, 0.0, 0.0), inertia=None,
-                      name: str = "payload") -> str:
-    """URDF text with a link ``name`` of ``mass`` [kg] (com (3,) [m] in the frame of ``link``, inertia
-    (3, 3) [kg m^2] about the com, default 0) fixed to ``link``. ValueError if ``link`` is not a link."""
-    root = ET.fromstring(urdf)
-    links = {e.get("name") for e in root.findall("link")}
-    if link not in links:
-        raise ValueError(f"payload: no link {link!r} in the URDF")
-    if name in links:
-        raise ValueError(f"payload: the URDF already has a link named {name!r}")
-    mass = float(mass)
-    if not (np.isfinite(mass) and mass >= 0):
-        raise ValueError(f"payload: mass must be finite and >= 0, got {mass}")
-    c = np.asarray(com, dtype=float).reshape(3)
-    I = np.zeros((3, 3)) if inertia is None else np.asarray(inertia, dtype=float).reshape(3, 3)
-    body = ET.SubElement(root, "link", name=name)
-    inertial = ET.SubElement(body, "inertial")
-    ET.SubElement(inertial, "origin", xyz=" ".join(repr(float(x)) for x in c), rpy="0 0 0")
-    ET.SubElement(inertial, "mass", value=repr(mass))
-    ET.SubElement(inertial, "inertia", **{f"i{a}{b}": repr(float(I[i, j])) for i, a in enumerate("xyz")
-                                          for j, b in enumerate("xyz") if j >= i})
-    joint = ET.SubElement(root, "joint", name=f"{link}_to_{name}", type="fixed")
-    ET.SubElement(joint, "parent", link=link)
-    ET.SubElement(joint, "child", link=name)
-    return ET.tostring(root, encoding="unicode")
 
 
 def _resolve_robot(robot: dict, base_dir: Path) -> dict:
@@ -102,7 +73,7 @@ def _resolve_robot(robot: dict, base_dir: Path) -> dict:
         if "<robot" not in source:
             path = Path(source) if Path(source).is_absolute() else base_dir / source
             source = path.read_text()
-        robot["urdf"] = urdf_with_payload(source, payload["link"], payload["mass"], payload.get("com", (0, 0, 0)),
+        robot["urdf"] = with_payload(source, payload["link"], payload["mass"], payload.get("com", (0, 0, 0)),
                                           payload.get("inertia"))
     return robot
 

@@ -12,7 +12,7 @@ import pytest
 
 import pyoptc
 from pyoptc.cli import main
-from pyoptc.crosscheck import CrosscheckReport, perturbed_mass_model
+from pyoptc.analysis import CrosscheckReport, perturbed_mass_model
 
 DYNAMICS = ["rnea", "rnea (external forces)", "aba", "aba (external forces)", "crba", "gravity",
             "nonlinear_effects", "kinetic_energy", "potential_energy", "center_of_mass", "euler_lagrange vs rnea",

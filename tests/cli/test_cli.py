@@ -17,10 +17,10 @@ import pytest
 from PIL import Image
 
 import pyoptc
-from pyoptc import models
+from pyoptc.model import shipped
 from robots import ROBOTS_DIR
 
-ARM7 = models.path("arm7")
+ARM7 = shipped.path("arm7")
 UR5 = str(ROBOTS_DIR / "ur_description/urdf/ur5_robot.urdf")
 CLI = [sys.executable, "-m", "pyoptc"]
 
@@ -108,14 +108,13 @@ def arm7_plan(tmp_path_factory):
 
 def stored_model(doc):
     """The model the solution file says it was planned on: rebuilt from the stored URDF text, or by
-    the stored factory (a model built by code, like pyoptc.models.human_arm)."""
+    the stored factory (a model built by code, like pyoptc.model.shipped.human_arm)."""
     from pyoptc.cli.common import model_from_source
-    from pyoptc.ocp import reduce_model
 
     if "urdf_xml" not in doc["model"]:
         return model_from_source(doc["model"])[1]
     model = pyoptc.Model.from_urdf(doc["model"]["urdf_xml"])
-    return reduce_model(model, doc["model"]["locked_joints"])
+    return pyoptc.lock_joints(model, doc["model"]["locked_joints"])
 
 
 def check_solution_file(path, start=None, goal_q=None, goal_frame=None, goal_xyz=None):
@@ -261,10 +260,9 @@ def test_scaled_masses_is_the_same_robot_heavier(urdf):
     """The model error of simulate --mismatch / the demo: every link mass and inertia x f. RNEA and
     CRBA are linear in the inertial parameters (gravity included), so both scale by f exactly;
     kinematics, frames and limits are unchanged."""
-    from pyoptc.cli.common import scaled_masses
 
     model = pyoptc.Model.from_urdf(urdf)
-    heavier = scaled_masses(model, 1.1)
+    heavier = pyoptc.scale_masses(model, 1.1)
     assert heavier.total_mass == pytest.approx(1.1 * model.total_mass, rel=1e-12)
     assert heavier.joint_names == model.joint_names and set(heavier.frame_names) == set(model.frame_names)
     for limit in ("lower_position_limit", "upper_position_limit", "velocity_limit", "effort_limit"):
@@ -283,9 +281,9 @@ def test_scaled_masses_is_the_same_robot_heavier(urdf):
 
 def test_ipopt_progress_is_one_updating_line():
     from pyoptc.ocp import Problem
-    from pyoptc.progress import IpoptProgress, solve_with_progress
+    from pyoptc.viz.progress import IpoptProgress, solve_with_progress
 
-    model = pyoptc.Model.from_urdf(models.path("two_link_arm"))
+    model = pyoptc.Model.from_urdf(shipped.path("two_link_arm"))
     prob = Problem(model, N=10, T=1.0).start([-np.pi / 2, 0]).goal([0.0, 0.0]).minimize_effort()
     screen = io.StringIO()
     saved, sys.stdout = sys.stdout, screen
@@ -408,7 +406,7 @@ def test_demo_runs_under_a_minute_and_writes_everything(tmp_path):
 
 def two_link_factory(gravity_z: float = -9.81):
     """A model built by code (no file), for factory_source."""
-    return pyoptc.Model.from_urdf(models.path("two_link_arm"), gravity=[0.0, 0.0, gravity_z])
+    return pyoptc.Model.from_urdf(shipped.path("two_link_arm"), gravity=[0.0, 0.0, gravity_z])
 
 
 def test_a_model_built_by_code_is_stored_by_its_factory():

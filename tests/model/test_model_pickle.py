@@ -13,7 +13,6 @@ import numpy as np
 import pytest
 
 import pyoptc
-from pyoptc.ocp import reduce_model
 
 from robots import urdf_path
 
@@ -39,7 +38,7 @@ MODELS = {
     "solo12_floating": lambda: pyoptc.Model.from_urdf(urdf_path("solo12"), floating_base=True).copy_with(
         armature=0.01, damping=0.02, joint_friction=True),
     "builder_friction_armature": builder_model,
-    "panda_reduced": lambda: reduce_model(pyoptc.Model.from_urdf(urdf_path("panda")),
+    "panda_reduced": lambda: pyoptc.lock_joints(pyoptc.Model.from_urdf(urdf_path("panda")),
                                           {"panda_finger_joint1": 0.01, "panda_finger_joint2": 0.02}),
     "dh": lambda: pyoptc.model_from_dh([pyoptc.DHJoint(0, 0, 0.3, 0, mass=1.0, com=[0, 0, 0.1]),
                                         pyoptc.DHJoint(math.pi / 2, 0.1, 0, 0, mass=0.5, com=[0.2, 0, 0])]),

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import pyoptc
-from pyoptc import models
+from pyoptc.model import shipped
 
 L1, M1, C1, I1 = 1.0, 2.0, 0.5, 0.1669  # length, mass, com distance, inertia about com (axis)
 M2, C2, I2 = 1.5, 0.4, 0.0801
@@ -26,13 +26,13 @@ def closed_form_tau(q, v, a):
 
 
 def test_available_and_unknown():
-    assert "two_link_arm" in models.available()
+    assert "two_link_arm" in shipped.available()
     with pytest.raises(ValueError, match="unknown shipped model 'nope'"):
-        models.path("nope")
+        shipped.path("nope")
 
 
 def test_two_link_arm_closed_form():
-    model = pyoptc.Model.from_urdf(models.path("two_link_arm"))
+    model = pyoptc.Model.from_urdf(shipped.path("two_link_arm"))
     assert model.joint_names == ["shoulder", "elbow"]
     rng = np.random.default_rng(3)
     for _ in range(10):
@@ -44,7 +44,7 @@ def test_two_link_arm_closed_form():
 
 
 def test_two_link_arm_friction_from_urdf():
-    model = pyoptc.Model.from_urdf(models.path("two_link_arm"), joint_friction=True)
+    model = pyoptc.Model.from_urdf(shipped.path("two_link_arm"), joint_friction=True)
     np.testing.assert_array_equal(model.damping, [0.1, 0.05])
     np.testing.assert_array_equal(model.friction, [0.05, 0.02])
     q, v, a = np.array([0.1, 0.2]), np.array([0.7, -0.4]), np.zeros(2)
@@ -60,7 +60,7 @@ def test_arm7_inertias_are_the_documented_cylinders_and_dynamics_match_pinocchio
 
     import pinocchio as pin
 
-    path = models.path("arm7")
+    path = shipped.path("arm7")
     table = {"base_link": (0.15, 0.10, 5.0), "link1": (0.19, 0.07, 4.0), "link2": (0.21, 0.07, 4.0),
              "link3": (0.19, 0.06, 3.0), "link4": (0.21, 0.06, 2.7), "link5": (0.19, 0.05, 1.7),
              "link6": (0.08, 0.05, 1.8), "link7": (0.05, 0.04, 0.3)}

@@ -1,4 +1,4 @@
-"""pyoptc.cpu: a core built for instructions the CPU lacks is refused with an ImportError that names
+"""pyoptc._cpu: a core built for instructions the CPU lacks is refused with an ImportError that names
 them (before _core is loaded), instead of stopping the process with an illegal instruction."""
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from pyoptc import cpu
+from pyoptc import _cpu as cpu
 
 
 def test_missing_extensions_are_named_with_the_cpuinfo_spellings():

@@ -34,7 +34,7 @@ import pyoptc
 from oracles import assert_close
 from robots import ROBOTS_DIR
 from pyoptc.control import PD, ComputedTorque, PDGravity
-from pyoptc.simulation import SimulationResult
+from pyoptc.sim import SimulationResult
 
 PANDA = str(ROBOTS_DIR / "panda_description/urdf/panda.urdf")
 SOLO = str(ROBOTS_DIR / "solo_description/robots/solo12.urdf")

@@ -1,4 +1,4 @@
-"""pyoptc.batch.solve_many: same costs on every executor, failures recorded, nothing lost on a kill."""
+"""pyoptc.studies.solve_many: same costs on every executor, failures recorded, nothing lost on a kill."""
 from __future__ import annotations
 
 import csv
@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from pyoptc.batch import SerialExecutor, clear_cache, load_rows, solve_many
+from pyoptc.studies import SerialExecutor, clear_cache, load_rows, solve_many
 from pyoptc.ocp import Solution
 
 from small_problems import reach
@@ -147,7 +147,7 @@ SCRIPT = """
 import sys, time
 sys.path.insert(0, {tests!r})
 from small_problems import reach
-from pyoptc.batch import solve_many
+from pyoptc.studies import solve_many
 
 if __name__ == "__main__":
     problems = [reach(goal=0.2 + 0.05 * i) for i in range({n})]
@@ -224,7 +224,7 @@ sweep:
 
 
 def write_study(folder: Path) -> Path:
-    from pyoptc.models import path as shipped_model
+    from pyoptc.model.shipped import path as shipped_model
 
     (folder / "arm.urdf").write_text(Path(shipped_model("two_link_arm")).read_text())
     (folder / "study.yaml").write_text(STUDY)
@@ -232,7 +232,7 @@ def write_study(folder: Path) -> Path:
 
 
 def test_study_is_the_product_crossed_with_the_list(tmp_path):
-    from pyoptc.study import Study
+    from pyoptc.studies import Study
 
     ids, problems, params = Study.load(write_study(tmp_path)).problems()
     assert ids == [f"{i:04d}" for i in range(8)]
@@ -245,13 +245,13 @@ def test_study_is_the_product_crossed_with_the_list(tmp_path):
 
 def test_payload_is_a_mass_fixed_to_the_link():
     import pyoptc
-    from pyoptc.models import path as shipped_model
-    from pyoptc.study import urdf_with_payload
+    from pyoptc.model.shipped import path as shipped_model
+    from pyoptc.model import with_payload
 
     text = Path(shipped_model("two_link_arm")).read_text()
     base = pyoptc.Model.from_urdf(text)
     com = np.array([0.1, 0.0, -0.05])
-    loaded = pyoptc.Model.from_urdf(urdf_with_payload(text, "tool", 2.0, com))
+    loaded = pyoptc.Model.from_urdf(with_payload(text, "tool", 2.0, com))
     q = np.array([0.4, -0.7])
     assert loaded.total_mass == pytest.approx(base.total_mass + 2.0, rel=1e-14)
     assert loaded.frame_mass("payload") == 2.0
@@ -259,7 +259,7 @@ def test_payload_is_a_mass_fixed_to_the_link():
     moment = base.total_mass * pyoptc.center_of_mass(base, q) + 2.0 * (tool[:3, :3] @ com + tool[:3, 3])
     np.testing.assert_allclose(loaded.total_mass * pyoptc.center_of_mass(loaded, q), moment, rtol=1e-12)
     with pytest.raises(ValueError, match="no link 'hand'"):
-        urdf_with_payload(text, "hand", 1.0)
+        with_payload(text, "hand", 1.0)
 
 
 @pytest.mark.parametrize("sweep, fragment", [
@@ -269,7 +269,7 @@ def test_payload_is_a_mass_fixed_to_the_link():
     ("sweep: {product: {start.q.5: [1.0]}}", "start.q is a list of 2"),
 ])
 def test_bad_study_is_a_clear_error(tmp_path, sweep, fragment):
-    from pyoptc.study import Study
+    from pyoptc.studies import Study
 
     path = write_study(tmp_path)
     path.write_text(STUDY.split("sweep:")[0] + sweep + "\n")

@@ -1,5 +1,5 @@
-"""The stick-figure geometry (pyoptc.animation) against frame_pose, and the self-contained HTML page
-(pyoptc.html_viewer) in real headless Chromium: it loads without errors, the slider position in
+"""The stick-figure geometry (pyoptc.viz.animation) against frame_pose, and the self-contained HTML page
+(pyoptc.viz.html_viewer) in real headless Chromium: it loads without errors, the slider position in
 the URL is applied, and screenshots at two slider positions differ."""
 from __future__ import annotations
 
@@ -14,9 +14,9 @@ import pytest
 from PIL import Image
 
 import pyoptc
-from pyoptc import models
-from pyoptc.animation import effector_frame, skeleton
-from pyoptc.html_viewer import write_html
+from pyoptc.model import shipped
+from pyoptc.viz.animation import effector_frame, skeleton
+from pyoptc.viz.html_viewer import write_html
 
 CHROMIUM = next((p for p in map(shutil.which, ("chromium", "chromium-browser", "google-chrome")) if p), None)
 needs_chromium = pytest.mark.skipif(
@@ -26,7 +26,7 @@ needs_chromium = pytest.mark.skipif(
 
 def swing(K: int = 41):
     """The shipped arm7 swinging its shoulder and elbow: t (K,), q (K, 7)."""
-    model = pyoptc.Model.from_urdf(models.path("arm7"))
+    model = pyoptc.Model.from_urdf(shipped.path("arm7"))
     t = np.linspace(0.0, 2.0, K)
     q = np.zeros((K, 7))
     q[:, 0] = 1.2 * t
@@ -129,7 +129,7 @@ def test_screenshots_at_two_slider_positions_differ(page, tmp_path):
 def test_solution_to_html_and_animate(tmp_path):
     from pyoptc.ocp import Problem
 
-    model = pyoptc.Model.from_urdf(models.path("two_link_arm"))
+    model = pyoptc.Model.from_urdf(shipped.path("two_link_arm"))
     target = np.array([1.2, 0.0, 0.9])
     sol = Problem(model, N=12, T=2.0).start([-np.pi / 2, 0.0]).goal(frame="tool", position=target) \
         .minimize_effort().solve()

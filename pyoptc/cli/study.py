@@ -1,17 +1,21 @@
-"""``pyoptc batch STUDY.yaml --out DIR [--workers N] [--scheduler tcp://HOST:PORT]``: run a study.
+"""``pyoptc study STUDY.yaml --out DIR [--workers N] [--scheduler tcp://HOST:PORT]``: run a study.
 
-The study file (pyoptc.study) is a base problem and a sweep; every problem is solved with
-pyoptc.batch.solve_many, on a local process pool or on a Dask cluster, into DIR (solutions,
+The study file (pyoptc.studies.Study) is a base problem and a sweep; every problem is solved with
+pyoptc.studies.solve_many, on a local process pool or on a Dask cluster, into DIR (solutions,
 results.csv). Re-running the same command resumes: what is done is skipped. Exit status 0 when
-every problem is solved, 1 when some failed (see DIR/results.csv), 2 on bad input.
+every problem is solved, 1 when some failed (see DIR/results.csv), 2 on bad input. (``pyoptc
+batch`` is its old name, kept with a warning.) This module parses the command line and prints;
+the solving is pyoptc.studies'.
 """
 from __future__ import annotations
 
+import warnings
+
 
 def register(subparsers, parents) -> None:
-    """Add the ``batch`` subcommand to the ``pyoptc`` command's sub-parsers."""
+    """Add the ``study`` subcommand (and its old name ``batch``) to the ``pyoptc`` command's sub-parsers."""
     p = subparsers.add_parser(
-        "batch", parents=parents, help="solve every problem of a study (a base problem and a sweep) into a folder",
+        "study", aliases=["batch"], parents=parents, help="solve every problem of a study (a base problem and a sweep) into a folder",
         description=__doc__.split("\n\n")[1].replace("\n", " "))
     p.add_argument("study", help="study file (.yaml or .json)")
     p.add_argument("--out", required=True, help="output folder (solutions/, results.csv); resumed if it exists")
@@ -23,9 +27,12 @@ def register(subparsers, parents) -> None:
 
 
 def run(args) -> int:
-    from ..studies.runner import load_rows, solve_many
+    from ..studies.runner import solve_many
+    from ..studies.store import load_rows
     from ..studies.study import Study
 
+    if args.command == "batch":
+        warnings.warn("'pyoptc batch' is now 'pyoptc study' (same arguments)", FutureWarning, stacklevel=1)
     if args.workers is not None and (args.workers < 1 or args.scheduler):
         raise ValueError("--workers must be >= 1 and sizes the local pool (not with --scheduler)")
     study = Study.load(args.study)
