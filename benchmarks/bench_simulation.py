@@ -24,7 +24,6 @@ import subprocess
 import sys
 import tempfile
 import time
-import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
@@ -33,27 +32,9 @@ import pinocchio as pin
 import pyoptc
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-from robots import ROBOTS_DIR  # noqa: E402
+from robots import panda_urdf  # noqa: E402
 
-PANDA = ROBOTS_DIR / "panda_description/urdf/panda.urdf"
 DT, STEPS = 1e-3, 1000
-
-
-def urdf_text(fix_fingers: bool, strip_geometry: bool) -> str:
-    root = ET.parse(PANDA).getroot()
-    if strip_geometry:  # MuJoCo would try to load the meshes
-        for link in root.findall("link"):
-            for tag in ("visual", "collision"):
-                for e in link.findall(tag):
-                    link.remove(e)
-    if fix_fingers:
-        for joint in root.findall("joint"):
-            if joint.get("type") == "prismatic":
-                joint.set("type", "fixed")
-                for tag in ("limit", "mimic", "dynamics", "axis"):
-                    for e in joint.findall(tag):
-                        joint.remove(e)
-    return ET.tostring(root, encoding="unicode")
 
 
 def rk4_python(aba, q0, v0, tau):
@@ -98,7 +79,7 @@ def mujoco_model(xml: str):
 
 
 def run(name: str, fix_fingers: bool, args, rng) -> list[tuple[str, float, str]]:
-    xml = urdf_text(fix_fingers, strip_geometry=True)
+    xml = panda_urdf(fix_fingers, strip_geometry=True)
     model = pyoptc.Model.from_urdf(xml)
     pm = pin.buildModelFromXML(xml)
     pd = pm.createData()

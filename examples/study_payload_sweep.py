@@ -8,7 +8,7 @@ panda_joint2 and the cost against the payload mass, one line per goal, failed so
 
     .venv/bin/python examples/study_payload_sweep.py [--out payload_sweep] [--workers 2]
     .venv/bin/python examples/study_payload_sweep.py --scheduler tcp://HOST:8786
-    (the same solves from the command line: pyoptc batch examples/study_payload_sweep.yaml --out payload_sweep)
+    (the same solves from the command line: pyoptc study examples/study_payload_sweep.yaml --out payload_sweep)
 """
 from __future__ import annotations
 

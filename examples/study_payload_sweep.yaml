@@ -1,5 +1,5 @@
 # Payload sweep on the Panda (fingers locked): 10 payload masses x 10 hand goals = 100 problems.
-#   pyoptc batch examples/study_payload_sweep.yaml --out payload_sweep      (or --scheduler tcp://HOST:8786)
+#   pyoptc study examples/study_payload_sweep.yaml --out payload_sweep      (or --scheduler tcp://HOST:8786)
 #   .venv/bin/python examples/study_payload_sweep.py                        (runs it and plots the sweep)
 problem:
   robot:

@@ -1,4 +1,5 @@
-"""Is this CPU able to run the compiled core? Checked before pyoptc._core is loaded.
+"""Is this CPU able to run the compiled core? Checked before pyoptc._core is loaded, so this module
+must not import _core (or anything that does); it reads two small text files and compares names.
 
 A build made with -march=native (PYOPTC_NATIVE, the default for builds from source) uses every
 instruction-set extension of the machine that compiled it (AVX-512, AVX2, FMA, ...); copied to a CPU

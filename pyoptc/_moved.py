@@ -1,11 +1,13 @@
-"""The module paths pyoptc had before it was laid out by concept, kept importable with a warning.
+"""The module paths pyoptc had before it was laid out by concept, kept importable with a warning;
+it maps names and must not import any pyoptc module before an old path is used.
 
 ``from pyoptc.batch import solve_many`` (and every old path in :data:`MOVED`) still works: the old
 name is a stand-in module in ``sys.modules`` that imports the new home on first use and hands out
-its attributes, each access with a DeprecationWarning naming the new path. Code that pickled an
-object under an old path loads it the same way. This module only maps names: it imports no pyoptc
-module until an old path is used, holds no behaviour of its own, and nothing but the package
-``__init__`` imports it. New code imports from the new paths.
+its attributes, each access with a DeprecationWarning naming the new path (:data:`RENAMED` holds the
+names that changed as well, e.g. ``pyoptc.study.urdf_with_payload`` is
+``pyoptc.model.urdf_text.with_payload``). Code that pickled an object under an old path loads it
+the same way. It holds no behaviour of its own, and nothing but the package ``__init__`` imports
+it. New code imports from the new paths.
 """
 from __future__ import annotations
 

@@ -54,6 +54,11 @@ def assert_close(a, b, rtol=1e-9, what=""):
         )
 
 
+def relative_error(x, y) -> float:
+    """||x - y|| / ||y|| (y the reference; tiny ||y|| guarded)."""
+    return np.linalg.norm(np.asarray(x) - np.asarray(y)) / max(np.linalg.norm(y), 1e-300)
+
+
 # --------------------------------------------------------------------------- model pair
 
 
@@ -90,6 +95,11 @@ class Pair:
         out = np.empty(self.pin.nv)
         out[self.perm] = x
         return out
+
+    @property
+    def pin_order(self) -> np.ndarray:
+        """(nv,) the pyoptc v-index of each Pinocchio v-index: x[pin_order] is x in Pinocchio's order."""
+        return np.argsort(self.perm)
 
     def v_from_pin(self, x, axes=(0,)):
         """Reorder the v-indexed axes of a Pinocchio array (vector, M, J columns) into pyoptc order."""
@@ -132,8 +142,13 @@ def build_pin_model(path: str, floating: bool):
 
 
 def make_pair(path: str, floating: bool, name: str = "") -> Pair:
-    model = pyoptc.Model.from_urdf(path, floating_base=floating)
-    pm = build_pin_model(path, floating)
+    """The pair of the URDF file at ``path``."""
+    return pair_of(pyoptc.Model.from_urdf(path, floating_base=floating), build_pin_model(path, floating), name, path)
+
+
+def pair_of(model, pm, name: str = "", path: str = "") -> Pair:
+    """The pair of a pyoptc model and a Pinocchio model of the same robot (e.g. both from one URDF text)."""
+    floating = model.floating_base
     assert model.nv == pm.nv, f"{name}: nv {model.nv} != Pinocchio {pm.nv}"
 
     qmap, perm = [], np.full(model.nv, -1)

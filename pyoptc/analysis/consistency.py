@@ -1,4 +1,6 @@
-"""Cross-check: every algorithm in C++ and in the CasADi mirror (and Euler-Lagrange by AD).
+"""Cross-check: every algorithm in C++ and in the CasADi mirror (and Euler-Lagrange by AD). It compares
+the two implementations and reports; it must not change a model it is given (the perturbed model of
+its self-test is a new one) or import the OCP.
 
 ``pyoptc.crosscheck(model)`` evaluates both implementations at random states and reports the
 worst disagreement per algorithm; ``pyoptc check ROBOT.urdf`` runs it from the shell.

@@ -1,4 +1,5 @@
-"""Joint-torque decomposition: which part of tau = rnea(q, v, a) does what.
+"""Joint-torque decomposition: which part of tau = rnea(q, v, a) does what, from the C++ core's gravity,
+CRBA, Coriolis matrix and friction; it reads states and must not integrate, solve or import the OCP.
 
     tau = G(q) + M(q) a + C(q, v) v + friction(v) + armature a
           gravity  inertial  coriolis       friction       armature

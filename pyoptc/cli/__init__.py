@@ -1,4 +1,6 @@
-"""The ``pyoptc`` command (also ``python -m pyoptc``).
+"""The ``pyoptc`` command (also ``python -m pyoptc``): the parser, the subcommands' registry and the
+mapping of errors to exit statuses. The command uses the package's public functions only; it must
+not hold an algorithm of its own.
 
     pyoptc info ROBOT.urdf            the tree, sizes, masses, frames, warnings
     pyoptc check ROBOT.urdf           C++ vs CasADi on every algorithm

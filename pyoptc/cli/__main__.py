@@ -1,4 +1,4 @@
-"""``python -m pyoptc.cli``: the same as ``pyoptc`` (see pyoptc.cli)."""
+"""``python -m pyoptc.cli``: the same as ``pyoptc`` (see pyoptc.cli); it only hands over, and must not hold any logic."""
 import sys
 
 from . import main

@@ -1,4 +1,5 @@
-"""``pyoptc check ROBOT.urdf``: every algorithm in C++ and in CasADi at random states.
+"""``pyoptc check ROBOT.urdf``: every algorithm in C++ and in CasADi at random states (pyoptc.crosscheck);
+this module parses and prints, and must not compare anything itself.
 
 Exit status 0 when all agree within the tolerance, 1 when one disagrees, 2 on any other error
 (bad input, or a model one side cannot evaluate): a disagreement is the only failure.

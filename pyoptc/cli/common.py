@@ -1,5 +1,7 @@
 """What the subcommands share: loading a robot, reading configurations and numbers from the
-command line, printing (text or ``--json``), and the errors that become exit statuses.
+command line, printing (text or ``--json``), and the errors that become exit statuses. It turns
+text into arguments and results into text; it must not build or change models itself (it calls
+pyoptc.model).
 
 Exit statuses: 0 success, 1 failure (the solve or a check did not succeed), 2 bad input (usage,
 files, URDFs, names, sizes, numbers). ``UsageError`` and ``ValueError``/``OSError`` raised while a

@@ -1,4 +1,5 @@
-"""``pyoptc demo`` (and ``bash run.sh demo``): the main job on a model the package ships.
+"""``pyoptc demo`` (and ``bash run.sh demo``): the main job on a model the package ships, told step by
+step; it strings public functions together and must not compute anything they do not.
 
 1. cross-check every algorithm C++ vs CasADi on the 7-DOF human arm,
 2. plan a minimum-effort reach of its hand to head level (Hermite-Simpson collocation, IPOPT),

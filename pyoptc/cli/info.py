@@ -1,5 +1,6 @@
 """``pyoptc info ROBOT.urdf``: the kinematic tree as the model sees it (after fixed joints are
-merged), its sizes, masses, frames and the warnings of loading."""
+merged), its sizes, masses, frames and the warnings of loading. It reads the model's properties
+and prints; it must not parse the URDF itself."""
 from __future__ import annotations
 
 import numpy as np

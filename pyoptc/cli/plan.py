@@ -1,5 +1,6 @@
 """``pyoptc plan ROBOT.urdf``: a minimum-effort point-to-point motion by direct collocation
-(pyoptc.ocp), verified with the C++ core, saved (JSON + CSV), plotted and animated.
+(pyoptc.ocp), verified with the C++ core, saved (JSON + CSV), plotted and animated. It sets up the
+problem from the command line and writes the files; it must not reach into the OCP's internals.
 
 The solution JSON is :meth:`pyoptc.ocp.Solution.to_dict` plus ``"model"`` (the URDF text and path,
 the floating-base flag, the locked joints: what ``pyoptc simulate`` rebuilds the model from),

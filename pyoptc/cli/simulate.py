@@ -1,5 +1,6 @@
 """``pyoptc simulate SOLUTION.json``: execute a saved plan in the C++ simulator (RK4, one
-controller step every dt) and report how well it is tracked.
+controller step every dt) and report how well it is tracked. It reads the file, runs pyoptc.simulate
+and writes the report; it must not step the dynamics itself.
 
 The simulated robot is the plan's model; with ``--mismatch E`` the controller's model has every
 link's mass and inertia scaled by (1 + E) (a model error the feedback has to absorb).

@@ -5,7 +5,7 @@ pyoptc.studies.solve_many, on a local process pool or on a Dask cluster, into DI
 results.csv). Re-running the same command resumes: what is done is skipped. Exit status 0 when
 every problem is solved, 1 when some failed (see DIR/results.csv), 2 on bad input. (``pyoptc
 batch`` is its old name, kept with a warning.) This module parses the command line and prints;
-the solving is pyoptc.studies'.
+the solving is pyoptc.studies', and it must not schedule or write results itself.
 """
 from __future__ import annotations
 

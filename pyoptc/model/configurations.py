@@ -1,4 +1,6 @@
-"""Random robot states, for tests, cross-checks and sampling-based users."""
+"""Random robot configurations within the joint limits, for tests, cross-checks and sampling-based
+users (not to be confused with ``Solution.sample``, the interpolation of a plan). It draws numbers
+only: it must not evaluate dynamics or change the model."""
 from __future__ import annotations
 
 from typing import Optional

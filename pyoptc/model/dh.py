@@ -1,4 +1,6 @@
-"""Models from a table of Craig's modified Denavit-Hartenberg parameters (Craig, *Introduction to Robotics*, 3rd ed., sec. 3.4)."""
+"""Models from a table of Craig's modified Denavit-Hartenberg parameters (Craig, *Introduction to
+Robotics*, 3rd ed., sec. 3.4), built with the C++ ``ModelBuilder``; a table in, a Model out, and it
+must not evaluate dynamics."""
 from __future__ import annotations
 
 import math

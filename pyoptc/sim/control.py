@@ -1,4 +1,6 @@
-"""Joint-space controllers evaluated in C++ inside pyoptc.simulate (Lynch & Park, *Modern Robotics*, ch. 11).
+"""Joint-space controllers evaluated in C++ inside pyoptc.simulate (Lynch & Park, *Modern Robotics*,
+ch. 11). Each class names a law and hands its gains and references to the C++ JointController; the
+laws are the C++ core's, and this module must not compute a torque itself.
 
 Passive joints (``model.actuated`` False) get no torque from any of them. Each holds a reference
 sampled on the simulation's knots: q_ref (nq,) for a set point or

@@ -1,4 +1,6 @@
-"""Forward-dynamics simulation running entirely in C++ (pyoptc.simulate, simulate_batch)."""
+"""Forward-dynamics simulation running entirely in C++ (pyoptc.simulate, simulate_batch): this module
+checks the arguments, calls the C++ stepping loop once and packs its arrays into a SimulationResult;
+it must not step, integrate or evaluate dynamics in Python."""
 from __future__ import annotations
 
 import math

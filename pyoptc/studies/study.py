@@ -1,4 +1,7 @@
-"""A study: a base problem and a sweep over named parameters, in a YAML (or JSON) file.
+"""A study: a base problem and a sweep over named parameters, in a YAML (or JSON) file. It turns the
+file into problem descriptions (pyoptc.ocp.Problem.from_dict checks each); reading a study is
+parsing only, and it must not solve (pyoptc.studies.solve_many does) or read files other than the
+study's own robots.
 
     problem:                      # a Problem description (see pyoptc.ocp.serialization)
       robot:

@@ -18,6 +18,9 @@ Two ways to use it:
 Conventions are the C++ ones (README): q (nq,), v / a / tau (nv,); a floating base has
 q = [x y z qx qy qz qw, joints] (quaternion normalized before use) and v = [linear, angular]
 in the base frame; Jacobian rows and wrenches are [linear; angular]; SI units.
+
+The mirror builds CasADi expressions from a model's parameters: it must not call the C++
+algorithms it mirrors (the tests and pyoptc.crosscheck compare the two) or import the OCP.
 """
 
 from __future__ import annotations

@@ -1,4 +1,5 @@
-"""Articulated-body forward dynamics, O(n) (twin of cpp/src/aba.cpp).
+"""Articulated-body forward dynamics, O(n) (twin of cpp/src/aba.cpp); the C++ passes written again on
+CasADi scalars, which must not call the C++ core or import the OCP.
 
 q (nq scalars), v, tau (nv scalars) -> a (list of nv scalars) [rad/s^2 | m/s^2]
 = M(q)^-1 (tau - C(q, v) v - g(q) - friction(v) + sum J^T fext).
@@ -27,13 +28,11 @@ from __future__ import annotations
 
 import casadi as cs
 
-from .. import _core
+from .._core import SINGULAR_PIVOT_RATIO  # the C++ threshold (aba.hpp: singular_pivot_ratio)
 from . import algebra as al
 from .friction import friction_torque
 from .joint import joint_placement, joint_velocity, joint_velocity_product
 from .spatial import ArticulatedInertia, Motion, centripetal, dot, transform_to_parent
-
-SINGULAR_PIVOT_RATIO = _core.SINGULAR_PIVOT_RATIO  # the C++ threshold (aba.hpp: singular_pivot_ratio)
 
 
 def singular_mass_matrix(model, i):

@@ -1,4 +1,5 @@
-"""Exact entrywise arithmetic on mixed numeric / symbolic scalars.
+"""Exact entrywise arithmetic on mixed numeric / symbolic scalars: the building blocks of the
+mirror's expressions, which must not know about models, joints or CasADi Functions.
 
 A *scalar* is either a Python ``float`` (a model parameter, known when the graph is built)
 or a ``casadi.SX`` 1x1 expression. Products and sums fold numbers at build time and skip

@@ -1,4 +1,5 @@
-"""Coriolis matrix and configuration-space coefficients (twin of cpp/src/coriolis.cpp).
+"""Coriolis matrix and configuration-space coefficients (twin of cpp/src/coriolis.cpp). It builds
+expressions only and must not call the C++ core or import the OCP.
 
 The body-level factorization (Echeandia & Wensing, J. Comput. Nonlinear Dyn. 16(9), 2021), in
 world coordinates:  C = sum_i J_i^T (I_i dJ_i/dt + B_i J_i),  B(I, v) = 1/2 (v x* I - I v x + (I v) xbar*).

@@ -1,4 +1,5 @@
-"""Composite-rigid-body mass matrix (twin of cpp/src/crba.cpp).
+"""Composite-rigid-body mass matrix (twin of cpp/src/crba.cpp): the C++ passes on CasADi scalars; it
+builds expressions only and must not call the C++ core or import the OCP.
 
 q (nq scalars) -> M (nv x nv nested lists of scalars, symmetric: mirrored entries are the same node)
 [kg m^2 | kg], rotor inertias (armature) on the diagonal.

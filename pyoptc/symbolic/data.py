@@ -1,4 +1,5 @@
-"""Per-call workspace of the symbolic recursions (twin of cpp/include/pyoptc/data.hpp).
+"""Per-call workspace of the symbolic recursions (twin of cpp/include/pyoptc/data.hpp): buffers only,
+filled by the passes; it must not compute anything itself.
 
 The lists hold spatial objects of :mod:`pyoptc.symbolic.spatial`; one Data per graph build.
 """

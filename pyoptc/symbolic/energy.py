@@ -1,4 +1,5 @@
-"""Kinetic and potential energy (twin of cpp/src/energy.cpp). Scalars in J."""
+"""Kinetic and potential energy (twin of cpp/src/energy.cpp). Scalars in J. It builds expressions only
+and must not call the C++ core or import the OCP."""
 
 from __future__ import annotations
 

@@ -1,5 +1,6 @@
 """Joint friction (twin of cpp/include/pyoptc/friction.hpp): viscous b v plus Coulomb c sign(v),
-or the smooth Coulomb c tanh(v / eps) when model.coulomb_smoothing = eps > 0."""
+or the smooth Coulomb c tanh(v / eps) when model.coulomb_smoothing = eps > 0. It builds
+expressions only and must not call the C++ core."""
 
 from __future__ import annotations
 

@@ -1,4 +1,5 @@
-"""casadi.Function wrappers of the symbolic recursions, one set per model.
+"""casadi.Function wrappers of the symbolic recursions, one set per model: naming, argument checks and
+caching of the graphs; the recursions are the other modules', and this one must not write any.
 
 Every function is built once, on first use, as an SX function from the numeric model
 parameters (so constants fold and the graph stays small); call it with numbers (DM / numpy),

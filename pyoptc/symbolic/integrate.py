@@ -1,4 +1,5 @@
-"""The configuration ODE dq/dt = qdot(q, v), and q (+) d with its inverse (twin of cpp/src/integrate.cpp).
+"""The configuration ODE dq/dt = qdot(q, v), and q (+) d with its inverse (twin of
+cpp/src/integrate.cpp). It builds expressions only and must not call the C++ core or import the OCP.
 
 Joints move with v; a free-flyer base moves as dp/dt = R v_linear and dQ/dt = 1/2 Q (x) (w, 0)
 (w the body-frame angular velocity). Linear in v: qdot = T(q) v, and T(q) dq is the first-order

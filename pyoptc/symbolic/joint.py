@@ -1,4 +1,5 @@
-"""Joint models: XJ(q) and vJ = S qd for each joint type (twin of cpp/include/pyoptc/joint.hpp).
+"""Joint models: XJ(q) and vJ = S qd for each joint type (twin of cpp/include/pyoptc/joint.hpp). It
+builds expressions only and must not call the C++ core.
 
 q, qd are sequences of scalars (casadi.SX 1x1 or floats), indexed like the C++ vectors.
 """

@@ -1,4 +1,5 @@
-"""Forward kinematics, frame poses and Jacobians, center of mass (twin of cpp/src/kinematics.cpp).
+"""Forward kinematics, frame poses and Jacobians, center of mass (twin of cpp/src/kinematics.cpp). It
+builds expressions only and must not call the C++ core or import the OCP.
 
 q is a sequence of nq scalars; results are nested tuples of scalars (see functions.py for
 casadi.Function wrappers).

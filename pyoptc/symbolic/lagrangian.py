@@ -1,5 +1,5 @@
 """Euler-Lagrange equations by CasADi automatic differentiation: an independent derivation of
-inverse dynamics, for checking RNEA.
+inverse dynamics, for checking RNEA. It must not use the recursions it checks (only the energies).
 
 L(q, v) = 1/2 v^T M(q) v - U(q)  (M from crba, U from potential_energy; Lynch & Park, *Modern Robotics*, sec. 8.1)
 tau = d/dt (dL/dv) - dL/dq + friction(v)

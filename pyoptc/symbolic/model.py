@@ -1,4 +1,5 @@
-"""The parameters of a C++ ``pyoptc.Model`` as numeric spatial objects (floats), read once.
+"""The parameters of a C++ ``pyoptc.Model`` as numeric spatial objects (floats), read once; the only
+place the mirror reads the C++ model, and it must not evaluate any algorithm.
 
 The CasADi recursions take this object where the C++ ones take ``const Model&``; it is
 built only from the Model's exposed properties, so both sides describe the same robot.

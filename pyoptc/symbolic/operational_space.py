@@ -1,4 +1,5 @@
-"""Operational-space dynamics F = Mx xdd + Vx + Gx (twin of cpp/src/operational_space.cpp).
+"""Operational-space dynamics F = Mx xdd + Vx + Gx (twin of cpp/src/operational_space.cpp). It
+builds expressions only and must not call the C++ core or import the OCP.
 
 Lambda^-1 = J M^-1 J^T (+ damping^2 1),  Jbar^T = Lambda J M^-1,  Mx = Lambda,
 Vx = Jbar^T C v - Lambda Jdot_v,  Gx = Jbar^T g  (Khatib 1987; Craig's J^-T M J^-1 for a square J).

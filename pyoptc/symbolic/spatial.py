@@ -1,4 +1,5 @@
-"""Spatial algebra on CasADi scalars: the twin of cpp/include/pyoptc/spatial/*.hpp.
+"""Spatial algebra on CasADi scalars: the twin of cpp/include/pyoptc/spatial/*.hpp. Value types and
+their products only: it must not know about models or joints.
 
 Featherstone's form, the same names and formulas as the C++ core:
 

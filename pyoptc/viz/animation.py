@@ -1,6 +1,7 @@
 """A robot's motion as a 3-D stick figure: the geometry (:func:`skeleton`, from pyoptc.frame_pose)
 and a GIF of it (:func:`write_gif`, matplotlib + Pillow). The interactive page is
-:mod:`pyoptc.html_viewer`, drawn from the same :class:`Skeleton`.
+:mod:`pyoptc.viz.html_viewer`, drawn from the same :class:`Skeleton`. It draws the motion it is
+given: it must not simulate or solve.
 
 The figure has a point at the origin of every body frame (the frame of the joint that moves the
 body, Featherstone's / the URDF's child-link frame) and of every other frame that is offset from

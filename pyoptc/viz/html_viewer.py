@@ -1,7 +1,8 @@
 """A self-contained interactive HTML page of a motion: the 3-D stick figure of
-:mod:`pyoptc.animation` (play/pause, a time slider, drag to rotate, scroll to zoom) beside the
+:mod:`pyoptc.viz.animation` (play/pause, a time slider, drag to rotate, scroll to zoom) beside the
 joint-torque plots with their limits. One file, inline JavaScript and data, no network access:
-the template is ``viewer_template.html`` next to this module.
+the template is ``viewer_template.html`` next to this module. It writes one file from the data it
+is given and must not compute dynamics or read other files.
 
 Open ``page.html?t=0.5`` (a fraction of the duration) or ``page.html?frame=K`` to start paused there;
 ``&drag=DX,DY`` then rotates the view as a mouse drag of (DX, DY) pixels would (the same handlers).
@@ -65,7 +66,7 @@ def write_html(sk: Skeleton, path: str | Path, torque_t, torque, joint_names, ef
 
 
 def solution_page(sol, path: str | Path, *, effector: str | None = None, title: str | None = None) -> Path:
-    """The page of a pyoptc.ocp Solution: its motion (:func:`pyoptc.animation.solution_skeleton`)
+    """The page of a pyoptc.ocp Solution: its motion (:func:`pyoptc.viz.animation.solution_skeleton`)
     and its torques at the collocation points against the effort limits of its bounds. Returns the path."""
     from .animation import solution_skeleton
 

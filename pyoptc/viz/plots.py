@@ -1,5 +1,6 @@
 """The pictures the commands write: torque decomposition and tracking plots (PNG, matplotlib's
-object API, headless), and the animation of a motion as GIF + HTML page."""
+object API, headless), and the animation of a motion as GIF + HTML page. It draws what it is given
+(the decomposition is pyoptc.analysis'); it must not solve or simulate."""
 from __future__ import annotations
 
 from pathlib import Path

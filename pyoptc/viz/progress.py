@@ -1,4 +1,5 @@
-"""Progress on a terminal: IPOPT's iterations as one updating line.
+"""Progress on a terminal: IPOPT's iterations as one updating line. It only rewrites what IPOPT prints
+and must not change the solve (options, iterations, result).
 
 IPOPT writes its iteration log through CasADi to Python's ``sys.stdout``.
 :class:`IpoptProgress` stands in for ``sys.stdout`` while a solve runs with IPOPT's

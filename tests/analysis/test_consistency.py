@@ -13,6 +13,7 @@ import pytest
 import pyoptc
 from pyoptc.cli import main
 from pyoptc.analysis import CrosscheckReport, perturbed_mass_model
+from robots import find_urdf
 
 DYNAMICS = ["rnea", "rnea (external forces)", "aba", "aba (external forces)", "crba", "gravity",
             "nonlinear_effects", "kinetic_energy", "potential_energy", "center_of_mass", "euler_lagrange vs rnea",
@@ -116,3 +117,20 @@ def test_console_command_exit_status():
     assert done.returncode == 0, done.stdout + done.stderr
     done = subprocess.run(cmd + ["--perturb-mass"], capture_output=True, text=True, timeout=120)
     assert done.returncode == 1 and "FAILED" in done.stdout
+
+
+# --------------------------------------------------------------------------- dotted link names
+
+
+@pytest.mark.parametrize("urdf", ["allegro_right_hand.urdf", "borinot_flying_arm_2.urdf"])
+def test_crosscheck_passes_on_robots_with_dotted_names(urdf):
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # (allegro: triangle-inequality warnings)
+        model = pyoptc.Model.from_urdf(find_urdf(urdf))
+    from pyoptc.symbolic.naming import function_name
+
+    assert any(function_name("frame_pose", name) != "frame_pose_" + name for name in model.frame_names)
+    report = pyoptc.crosscheck(model, samples=1)
+    assert report.passed, report

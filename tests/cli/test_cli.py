@@ -255,25 +255,6 @@ def test_chunked_execution_is_the_same_simulation(arm7_plan):
         assert np.abs(chunks.q - one.q).max() < 1e-10
 
 
-@pytest.mark.parametrize("urdf", [ARM7, UR5], ids=["arm7", "ur5"])
-def test_scaled_masses_is_the_same_robot_heavier(urdf):
-    """The model error of simulate --mismatch / the demo: every link mass and inertia x f. RNEA and
-    CRBA are linear in the inertial parameters (gravity included), so both scale by f exactly;
-    kinematics, frames and limits are unchanged."""
-
-    model = pyoptc.Model.from_urdf(urdf)
-    heavier = pyoptc.scale_masses(model, 1.1)
-    assert heavier.total_mass == pytest.approx(1.1 * model.total_mass, rel=1e-12)
-    assert heavier.joint_names == model.joint_names and set(heavier.frame_names) == set(model.frame_names)
-    for limit in ("lower_position_limit", "upper_position_limit", "velocity_limit", "effort_limit"):
-        assert np.array_equal(getattr(heavier, limit), getattr(model, limit))
-    rng = np.random.default_rng(0)
-    for _ in range(3):
-        q, v, a = pyoptc.random_configuration(model, rng), rng.normal(size=model.nv), rng.normal(size=model.nv)
-        assert np.allclose(pyoptc.rnea(heavier, q, v, a), 1.1 * pyoptc.rnea(model, q, v, a), rtol=1e-12, atol=1e-12)
-        assert np.allclose(pyoptc.crba(heavier, q), 1.1 * pyoptc.crba(model, q), rtol=1e-12, atol=1e-14)
-        for frame in model.frame_names:
-            assert np.allclose(pyoptc.frame_pose(heavier, q, frame), pyoptc.frame_pose(model, q, frame), atol=1e-14)
 
 
 # --------------------------------------------------------------------------- progress

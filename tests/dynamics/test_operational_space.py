@@ -11,7 +11,7 @@ import pytest
 
 import pyoptc
 from oracles import assert_close, robot_pair
-from craig import G, L1, L2, M1, M2, craig_builder_model, craig_model_with_tip
+from craig import G, L1, L2, M1, M2, craig_model_with_tip
 
 RTOL = 1e-9
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED

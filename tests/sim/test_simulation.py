@@ -22,56 +22,27 @@ from __future__ import annotations
 import math
 import subprocess
 import sys
-import threading
-import time
-import xml.etree.ElementTree as ET
-from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 import pytest
 
 import pyoptc
 from oracles import assert_close
-from robots import ROBOTS_DIR
+from robots import Q_PANDA, urdf_path
 from pyoptc.control import PD, ComputedTorque, PDGravity
 from pyoptc.sim import SimulationResult
 
-PANDA = str(ROBOTS_DIR / "panda_description/urdf/panda.urdf")
-SOLO = str(ROBOTS_DIR / "solo_description/robots/solo12.urdf")
+PANDA = urdf_path("panda")
+SOLO = urdf_path("solo12")
 G = 9.81
 
 # ----------------------------------------------------------------------------- models
 
 
-def panda7_xml(mass_scale: float = 1.0) -> str:
-    """The Panda URDF with its two prismatic finger joints made fixed (a 7-DOF arm), every link's
-    mass and inertia tensor multiplied by mass_scale (a wrong model for mismatch tests)."""
-    root = ET.parse(PANDA).getroot()
-    for joint in root.findall("joint"):
-        if joint.get("type") == "prismatic":
-            joint.set("type", "fixed")
-            for tag in ("limit", "mimic", "dynamics", "axis"):
-                for e in joint.findall(tag):
-                    joint.remove(e)
-    for inertial in root.iter("inertial"):
-        mass = inertial.find("mass")
-        mass.set("value", repr(float(mass.get("value")) * mass_scale))
-        inertia = inertial.find("inertia")
-        for key in inertia.attrib:
-            inertia.set(key, repr(float(inertia.get(key)) * mass_scale))
-    return ET.tostring(root, encoding="unicode")
 
 
-@pytest.fixture(scope="module")
-def panda7():
-    m = pyoptc.Model.from_urdf(panda7_xml())
-    assert m.nv == 7 and m.joint_names == [f"panda_joint{i}" for i in range(1, 8)]
-    return m
 
 
-@pytest.fixture(scope="module")
-def solo():
-    return pyoptc.Model.from_urdf(SOLO, floating_base=True)
 
 
 def pendulum(mass=1.0, l=0.5, Ic=0.02, damping=0.0, friction=0.0):
@@ -92,7 +63,6 @@ def double_pendulum():
     return b.build()
 
 
-Q_PANDA = np.array([0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8])  # a comfortable Panda posture
 
 
 # ----------------------------------------------------------------------------- result layout
@@ -422,223 +392,32 @@ def test_floating_base_rk4_order(solo, solo_spinning):
 # ----------------------------------------------------------------------------- batched rollouts
 
 
-def test_batch_of_initial_states_equals_single_rollouts(panda7, rng):
-    B, steps = 4, 80
-    Q0 = Q_PANDA + 0.3 * rng.normal(size=(B, 7))
-    V0 = rng.normal(size=(B, 7))
-    tau = rng.normal(size=(steps, 7))
-    for method in ("rk4", "dopri5"):
-        batch = pyoptc.simulate_batch(panda7, Q0, V0, dt=1e-3, steps=steps, torque=tau, method=method)
-        assert batch.q.shape == (B, steps + 1, 7) and batch.energy.shape == (B, steps + 1)
-        assert batch.t.shape == (steps + 1,)
-        for b in range(B):
-            single = pyoptc.simulate(panda7, Q0[b], V0[b], dt=1e-3, steps=steps, torque=tau, method=method)
-            for name in ("q", "v", "a", "tau", "energy"):
-                np.testing.assert_array_equal(getattr(batch, name)[b], getattr(single, name), err_msg=name)
-    # a shared v0 (1-D) with batched q0; one thread vs two give the same numbers
-    one = pyoptc.simulate_batch(panda7, Q0, V0[0], dt=1e-3, steps=steps, threads=1)
-    two = pyoptc.simulate_batch(panda7, Q0, V0[0], dt=1e-3, steps=steps, threads=2)
-    np.testing.assert_array_equal(one.q, two.q)
-    np.testing.assert_array_equal(one.q[2], pyoptc.simulate(panda7, Q0[2], V0[0], dt=1e-3, steps=steps).q)
 
 
-def test_batch_of_torque_sequences_equals_single_rollouts(panda7, rng):
-    B, steps = 5, 50
-    tau = rng.normal(size=(B, steps, 7)) * 3
-    for interpolation in ("zoh", "linear"):
-        batch = pyoptc.simulate_batch(panda7, Q_PANDA, np.zeros(7), dt=1e-3, steps=steps, torque=tau,
-                                      interpolation=interpolation)
-        assert batch.q.shape == (B, steps + 1, 7)
-        for b in range(B):
-            single = pyoptc.simulate(panda7, Q_PANDA, np.zeros(7), dt=1e-3, steps=steps, torque=tau[b],
-                                     interpolation=interpolation)
-            np.testing.assert_array_equal(batch.q[b], single.q)
-            np.testing.assert_array_equal(batch.tau[b], single.tau)
-    # (B, steps, nv) together with B initial states
-    Q0 = Q_PANDA + 0.1 * rng.normal(size=(B, 7))
-    batch = pyoptc.simulate_batch(panda7, Q0, None, dt=1e-3, steps=steps, torque=tau)
-    for b in (0, B - 1):
-        np.testing.assert_array_equal(batch.v[b], pyoptc.simulate(panda7, Q0[b], dt=1e-3, steps=steps, torque=tau[b]).v)
 
 
-def test_batch_with_controller_equals_single(panda7, rng):
-    B = 3
-    Q0 = Q_PANDA + 0.2 * rng.normal(size=(B, 7))
-    ctrl = PDGravity(panda7, Q_PANDA, kp=50.0, kd=5.0)
-    batch = pyoptc.simulate_batch(panda7, Q0, dt=1e-3, steps=100, controller=ctrl, threads=2)
-    for b in range(B):
-        np.testing.assert_array_equal(batch.q[b], pyoptc.simulate(panda7, Q0[b], dt=1e-3, steps=100, controller=ctrl).q)
 
 
-def test_simulate_batch_releases_the_gil(panda7):
-    """While a batch runs on one C++ thread, a pure-Python loop on the main thread keeps running."""
-    Q0 = Q_PANDA + 0.1 * np.random.default_rng(3).normal(size=(8, 7))
-
-    done = threading.Event()
-
-    def spin(seconds=None):  # the same loop body for the baseline and during the batch
-        n, t0 = 0, time.perf_counter()
-        while not done.is_set() and (seconds is None or time.perf_counter() - t0 < seconds):
-            n += 1
-            time.perf_counter()
-        return n, time.perf_counter() - t0
-
-    n, elapsed = spin(0.05)
-    baseline = n / elapsed
-    def run():
-        try:
-            pyoptc.simulate_batch(panda7, Q0, dt=1e-3, steps=2000, threads=1)
-        finally:
-            done.set()
-
-    worker = threading.Thread(target=run)
-    worker.start()
-    n, elapsed = spin()
-    worker.join()
-    assert elapsed > 0.05
-    # held GIL: ~0.3 % of the baseline rate (only switch-interval slices); released: ~50-100 %
-    assert n / elapsed > 0.2 * baseline, (n / elapsed, baseline, elapsed)
 
 
-def test_simulate_from_several_python_threads(panda7, rng):
-    """One model shared by threads calling simulate at once (GIL released inside)."""
-    Q0 = Q_PANDA + 0.2 * rng.normal(size=(6, 7))
-    expected = [pyoptc.simulate(panda7, q, dt=1e-3, steps=300).q for q in Q0]
-    with ThreadPoolExecutor(2) as pool:
-        got = list(pool.map(lambda q: pyoptc.simulate(panda7, q, dt=1e-3, steps=300).q, Q0))
-    for e, g in zip(expected, got):
-        np.testing.assert_array_equal(g, e)
 
 
 # ----------------------------------------------------------------------------- controllers
 
-KP = np.r_[[200.0] * 4, [30.0] * 3]  # N m / rad
-KD = np.r_[[20.0] * 4, [1.0] * 3]  # N m s / rad
 
 
-def test_pd_gravity_reaches_set_point(panda7):
-    q0 = Q_PANDA + 0.2
-    r = pyoptc.simulate(panda7, q0, np.zeros(7), dt=1e-3, t_final=3.0, controller=PDGravity(panda7, Q_PANDA, kp=KP, kd=KD))
-    assert np.abs(r.q[-1] - Q_PANDA).max() < 1e-5
-    assert np.abs(r.v[-1]).max() < 1e-4
-    assert_close(r.tau[-1], pyoptc.gravity(panda7, r.q[-1]), 1e-3, "holding torque = gravity")
-    # plain PD (no gravity compensation) settles with a steady-state error of about g / Kp
-    r_pd = pyoptc.simulate(panda7, q0, np.zeros(7), dt=1e-3, t_final=3.0, controller=PD(panda7, Q_PANDA, kp=KP, kd=KD))
-    assert np.abs(r_pd.q[-1] - Q_PANDA).max() > 1e-2
-    e_pd = Q_PANDA - r_pd.q[-1]
-    assert_close(KP * e_pd, pyoptc.gravity(panda7, r_pd.q[-1]), 1e-4, "PD at rest: Kp e = g(q)")
 
 
-def test_controller_laws_are_the_documented_ones(panda7, rng):
-    """tau[k] recorded by the C++ controllers equals the law evaluated on the recorded state."""
-    q0, v0 = Q_PANDA + 0.1 * rng.normal(size=7), 0.1 * rng.normal(size=7)
-    qr, vr, ar = Q_PANDA, 0.05 * rng.normal(size=7), 0.2 * rng.normal(size=7)
-    kp, kd = 30.0 + rng.uniform(size=7), 3.0 + rng.uniform(size=7)
-    heavy = pyoptc.Model.from_urdf(panda7_xml(1.3))
-    cases = {
-        "pd": (PD(panda7, qr, vr, kp=kp, kd=kd), lambda q, v: kp * (qr - q) + kd * (vr - v)),
-        "pd_gravity": (PDGravity(panda7, qr, vr, kp=kp, kd=kd),
-                       lambda q, v: kp * (qr - q) + kd * (vr - v) + pyoptc.gravity(panda7, q)),
-        "computed_torque": (ComputedTorque(panda7, qr, vr, ar, kp=kp, kd=kd),
-                            lambda q, v: pyoptc.rnea(panda7, q, v, ar + kp * (qr - q) + kd * (vr - v))),
-        "computed_torque, mismatched model": (
-            ComputedTorque(heavy, qr, vr, ar, kp=kp, kd=kd),
-            lambda q, v: pyoptc.rnea(heavy, q, v, ar + kp * (qr - q) + kd * (vr - v))),
-    }
-    for name, (ctrl, law) in cases.items():
-        r = pyoptc.simulate(panda7, q0, v0, dt=1e-3, steps=30, controller=ctrl)
-        for k in range(31):
-            assert_close(r.tau[k], law(r.q[k], r.v[k]), 1e-12, f"{name}, tau[{k}]")
-    # default kd of ComputedTorque: critically damped 2 sqrt(kp)
-    r = pyoptc.simulate(panda7, q0, v0, dt=1e-3, steps=5, controller=ComputedTorque(panda7, qr, kp=100.0))
-    assert_close(r.tau[0], pyoptc.rnea(panda7, q0, v0, 100.0 * (qr - q0) + 20.0 * (0 - v0)), 1e-12, "default kd")
 
 
-def sine_reference(t, amplitude=0.3, freq=0.5):
-    w = 2 * np.pi * freq
-    s, c = np.sin(w * t)[:, None], np.cos(w * t)[:, None]
-    return Q_PANDA + amplitude * s, amplitude * w * c * np.ones(7), -amplitude * w * w * s * np.ones(7)
 
 
-def test_computed_torque_tracks_a_reference_trajectory(panda7):
-    """Nominal model: error stays small (zero-order hold at 1 kHz); a controller model with
-    30 % heavier links (Lynch & Park, sec. 11.4: computed torque needs the model) tracks clearly worse."""
-    dt, T = 1e-3, 2.0
-    t = np.arange(round(T / dt) + 1) * dt
-    qr, vr, ar = sine_reference(t)
-    kp = 400.0
-    nominal = ComputedTorque(panda7, qr, vr, ar, kp=kp, kd=40.0)
-    r = pyoptc.simulate(panda7, qr[0], vr[0], dt=dt, t_final=T, controller=nominal)
-    err_nominal = np.abs(r.q - qr).max()
-    assert err_nominal < 1e-3, err_nominal
-    assert np.ptp(r.q, axis=0).min() > 0.5  # it really moved along the reference
-    heavy = pyoptc.Model.from_urdf(panda7_xml(1.3))
-    r_mis = pyoptc.simulate(panda7, qr[0], vr[0], dt=dt, t_final=T,
-                            controller=ComputedTorque(heavy, qr, vr, ar, kp=kp, kd=40.0))
-    err_mismatch = np.abs(r_mis.q - qr).max()
-    assert err_mismatch > 10 * err_nominal, (err_nominal, err_mismatch)
-    assert err_mismatch < 0.1  # still stable: feedback corrects the model error
 
 
-def test_computed_torque_from_an_initial_error_converges(panda7):
-    """Set point with an initial error: e'' + kd e' + kp e = 0 (nominal model)."""
-    kp, kd = 100.0, 20.0  # critically damped, e(t) = e0 (1 + w t) e^{-w t}, w = 10
-    e0 = 0.05
-    r = pyoptc.simulate(panda7, Q_PANDA - e0, np.zeros(7), dt=1e-3, t_final=1.0,
-                        controller=ComputedTorque(panda7, Q_PANDA, kp=kp, kd=kd))
-    exact = e0 * (1 + 10 * r.t) * np.exp(-10 * r.t)
-    # zero-order hold over dt: agreement to O(dt)
-    assert np.abs((Q_PANDA - r.q) - exact[:, None]).max() < 5e-3 * e0 * 10
 
 
-@pytest.mark.parametrize("reference", ["set_point", "trajectory"])
-def test_python_callback_equals_cpp_pd(panda7, reference, rng):
-    dt, steps = 1e-3, 200
-    t = np.arange(steps + 1) * dt
-    if reference == "set_point":
-        qr, vr = np.tile(Q_PANDA, (steps + 1, 1)), np.zeros((steps + 1, 7))
-        ctrl = PD(panda7, Q_PANDA, kp=KP, kd=KD)
-    else:
-        qr, vr, _ = sine_reference(t)
-        ctrl = PD(panda7, qr, vr, kp=KP, kd=KD)
-    times = []
-
-    def callback(tk, q, v):
-        times.append(tk)
-        k = int(round(tk / dt))
-        return KP * (qr[k] - q) + KD * (vr[k] - v)
-
-    q0 = Q_PANDA + 0.1 * rng.normal(size=7)
-    for method in ("rk4", "semi_implicit_euler"):
-        times.clear()
-        r_cpp = pyoptc.simulate(panda7, q0, dt=dt, steps=steps, controller=ctrl, method=method)
-        r_py = pyoptc.simulate(panda7, q0, dt=dt, steps=steps, controller=callback, method=method)
-        assert_close(r_py.q, r_cpp.q, 1e-12, f"{method}: callback vs C++ PD")
-        assert_close(r_py.tau, r_cpp.tau, 1e-12, f"{method}: tau")
-        # called once per step, at t = k dt (and at the final state for the last row)
-        np.testing.assert_allclose(times, t, rtol=0, atol=1e-12)
 
 
-def test_saturation_keeps_torque_within_effort_limits(panda7):
-    effort = panda7.effort_limit
-    np.testing.assert_array_equal(effort, [87, 87, 87, 87, 12, 12, 12])
-    kp, kd = 3 * KP, 2 * KD
-    q0 = Q_PANDA + 0.5
-    ctrl = PDGravity(panda7, Q_PANDA, kp=kp, kd=kd)
-    free = pyoptc.simulate(panda7, q0, dt=1e-3, t_final=1.0, controller=ctrl)
-    assert np.any(np.abs(free.tau) > effort)  # the law alone exceeds the limits
-    r = pyoptc.simulate(panda7, q0, dt=1e-3, t_final=1.0, controller=ctrl, saturate=True)
-    assert np.all(np.abs(r.tau) <= effort)
-    assert np.any(np.abs(r.tau) == effort)  # saturation was active
-    # the same as a callback returning the clipped law, without saturate
-    def clipped(t, q, v):
-        return np.clip(kp * (Q_PANDA - q) - kd * v + pyoptc.gravity(panda7, q), -effort, effort)
-
-    r_py = pyoptc.simulate(panda7, q0, dt=1e-3, t_final=1.0, controller=clipped)
-    assert_close(r.q, r_py.q, 1e-12, "saturate=True vs clipped callback")
-    # open-loop torque is clipped too
-    r_open = pyoptc.simulate(panda7, Q_PANDA, dt=1e-3, steps=5, torque=np.full(7, 1e3), saturate=True)
-    np.testing.assert_array_equal(r_open.tau, np.tile(effort, (6, 1)))
 
 
 # ----------------------------------------------------------------------------- bad input

@@ -1,4 +1,4 @@
-"""pyoptc.studies.solve_many: same costs on every executor, failures recorded, nothing lost on a kill."""
+"""pyoptc.studies.solve_many and `pyoptc study`: same costs on every executor, failures recorded, nothing lost on a kill."""
 from __future__ import annotations
 
 import csv
@@ -243,23 +243,6 @@ def test_study_is_the_product_crossed_with_the_list(tmp_path):
     assert params[5] == {"N": 10, "T": 1.5, "goal.q.0": 0.3, "robot.payload.mass": 1.0}
 
 
-def test_payload_is_a_mass_fixed_to_the_link():
-    import pyoptc
-    from pyoptc.model.shipped import path as shipped_model
-    from pyoptc.model import with_payload
-
-    text = Path(shipped_model("two_link_arm")).read_text()
-    base = pyoptc.Model.from_urdf(text)
-    com = np.array([0.1, 0.0, -0.05])
-    loaded = pyoptc.Model.from_urdf(with_payload(text, "tool", 2.0, com))
-    q = np.array([0.4, -0.7])
-    assert loaded.total_mass == pytest.approx(base.total_mass + 2.0, rel=1e-14)
-    assert loaded.frame_mass("payload") == 2.0
-    tool = pyoptc.frame_pose(base, q, "tool")
-    moment = base.total_mass * pyoptc.center_of_mass(base, q) + 2.0 * (tool[:3, :3] @ com + tool[:3, 3])
-    np.testing.assert_allclose(loaded.total_mass * pyoptc.center_of_mass(loaded, q), moment, rtol=1e-12)
-    with pytest.raises(ValueError, match="no link 'hand'"):
-        with_payload(text, "hand", 1.0)
 
 
 @pytest.mark.parametrize("sweep, fragment", [
@@ -282,7 +265,7 @@ def test_cli_batch_runs_and_resumes_a_study(tmp_path, capsys):
     from pyoptc.cli import main
 
     study, out = write_study(tmp_path), tmp_path / "out"
-    assert main(["batch", str(study), "--out", str(out), "--workers", "1", "--no-progress"]) == 0
+    assert main(["study", str(study), "--out", str(out), "--workers", "1", "--no-progress"]) == 0
     assert "8 solved in this run, 0 before; 0 failed" in capsys.readouterr().out
     with open(out / "results.csv", newline="") as f:
         table = list(csv.DictReader(f))
@@ -291,11 +274,12 @@ def test_cli_batch_runs_and_resumes_a_study(tmp_path, capsys):
     assert [float(row["goal.q.0"]) for row in table] == [0.3, 0.3, 0.6, 0.6] * 2
     costs = [float(row["cost"]) for row in table]
     assert costs[1] > costs[0] and costs[3] > costs[2]  # a payload costs effort
-    assert main(["batch", str(study), "--out", str(out), "--no-progress"]) == 0
-    assert "0 solved in this run, 8 before" in capsys.readouterr().out
-    assert main(["batch", str(tmp_path / "missing.yaml"), "--out", str(out)]) == 2
+    assert main(["batch", str(study), "--out", str(out), "--no-progress"]) == 0  # the old name: the same, warned
+    resumed = capsys.readouterr()
+    assert "0 solved in this run, 8 before" in resumed.out and "'pyoptc batch' is now 'pyoptc study'" in resumed.err
+    assert main(["study", str(tmp_path / "missing.yaml"), "--out", str(out)]) == 2
     (tmp_path / "broken.yaml").write_text("problem: [unclosed\n")
-    assert main(["batch", str(tmp_path / "broken.yaml"), "--out", str(out)]) == 2
+    assert main(["study", str(tmp_path / "broken.yaml"), "--out", str(out)]) == 2
     assert "not valid YAML" in capsys.readouterr().err
 
 
@@ -303,7 +287,7 @@ def test_cli_batch_on_a_dask_scheduler(tmp_path, capsys, dask_cluster):
     from pyoptc.cli import main
 
     out = tmp_path / "out"
-    assert main(["batch", str(write_study(tmp_path)), "--out", str(out), "--scheduler",
+    assert main(["study", str(write_study(tmp_path)), "--out", str(out), "--scheduler",
                  dask_cluster.scheduler_address, "--no-progress"]) == 0
     assert "8 solved in this run" in capsys.readouterr().out
     rows = load_rows(out)

@@ -366,3 +366,25 @@ def test_massless_subtree_raises_like_cpp():
         pyoptc.aba(model, np.zeros(1), np.zeros(1), np.zeros(1))
     with pytest.raises(ValueError, match="singular mass matrix at joint 'base_to_ghost'"):
         ps.aba(model, np.zeros(1), np.zeros(1), np.zeros(1))
+
+
+# --------------------------------------------------------------------------- numbers into the symbolic aba
+
+
+def test_symbolic_aba_on_numbers_refuses_a_singular_mass_matrix_and_complex_input():
+    """The plain CasADi function on numbers raises what the C++ aba raises (the same pivot rule)."""
+    import pyoptc.symbolic as ps
+
+    b = pyoptc.ModelBuilder()  # a massless floating root whose only child spins about one axis
+    b.add_link("arm", parent="base", joint="revolute", axis=[0, 0, 1], mass=1.0, com=[0.3, 0, 0],
+               inertia=np.diag([0.01, 0.01, 0.01]))
+    m = b.build(floating_base=True)
+    q = np.r_[0.0, 0, 0, 0, 0, 0, 1, 0.2]
+    zero = np.zeros(m.nv)
+    with pytest.raises(ValueError, match="singular mass matrix at joint") as cpp:
+        pyoptc.aba(m, q, zero, zero)
+    with pytest.raises(ValueError, match="singular mass matrix at joint") as sym:
+        ps.aba(m, q, zero, zero)
+    assert str(sym.value) == str(cpp.value)
+    with pytest.raises(ValueError, match="complex"):
+        ps.rnea(m, q.astype(complex) + 1j, zero, zero)

@@ -1,4 +1,6 @@
-"""Robot models shipped with pyoptc (URDF files in this folder)."""
+"""Robot models shipped with pyoptc: the URDF files in this folder (``path(name)``, ``available()``)
+and the human arm built by code (``human_arm``). Package data and their locator: it must not
+read files outside this folder."""
 from __future__ import annotations
 
 from pathlib import Path

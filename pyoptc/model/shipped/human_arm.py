@@ -1,4 +1,6 @@
-"""A 7-DOF human upper limb (shoulder 3, elbow 1, forearm 1, wrist 2) built without a file.
+"""A 7-DOF human upper limb (shoulder 3, elbow 1, forearm 1, wrist 2) built without a file, with
+ModelBuilder from the published segment tables below; it builds the model and must not evaluate
+dynamics.
 
 Segment parameters: de Leva, "Adjustments to Zatsiorsky-Seluyanov's segment inertia parameters",
 J. Biomechanics 29(9):1223-1230, 1996, Table 4 (adjusted parameters; lengths between joint centres:

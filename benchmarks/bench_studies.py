@@ -1,4 +1,4 @@
-"""Batch throughput: 100 small problems solved directly, through solve_many serially, on 2 worker
+"""Study throughput (pyoptc.studies.solve_many): 100 small problems solved directly, through solve_many serially, on 2 worker
 processes and on a Dask LocalCluster of 2 workers; the executor's per-problem overhead; the
 per-worker cache.
 
@@ -19,7 +19,7 @@ its own. Each row is the best of 2 runs (a fresh pool / cluster / empty cache fo
 column, overhead per problem = (wall time x workers - time inside solve_one on the workers) / problems:
 submission, pickling, transport, the caller writing the files, idle workers.
 
-    .venv/bin/python benchmarks/bench_batch.py [--n 100] [--no-dask]
+    .venv/bin/python benchmarks/bench_studies.py [--n 100] [--no-dask]
 
 The machine is shared with other jobs: compare rows of one run, as ratios; numbers are noisy.
 """
@@ -81,7 +81,7 @@ def main(argv=None) -> None:
     parser.add_argument("--no-dask", action="store_true")
     args = parser.parse_args(argv)
     n, rows = args.n, []
-    tmp = Path(tempfile.mkdtemp(prefix="bench_batch_"))
+    tmp = Path(tempfile.mkdtemp(prefix="bench_studies_"))
 
     fresh = lambda name: lambda: shutil.rmtree(tmp / name, ignore_errors=True)  # noqa: E731
     problems(2)[0].solve()  # (imports and first-use costs out of the clock)
