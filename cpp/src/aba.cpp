@@ -113,11 +113,17 @@ void aba(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, c
     const int p = model.parent[i], k0 = model.idx_v[i], nj = model.nv_joint[i];
     // a' = Xup a_p + c,  qdd = D^-1 (u - U^T a'),  a_i = a' + S qdd
     const Motion ap = data.Xup[i].apply(p < 0 ? a0 : data.a[p]) + data.c[i];
-    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 6, 1> rhs(nj);
+    double rhs[6], qdd[6];
     for (int k = 0; k < nj; ++k) rhs[k] = data.u[k0 + k] - dot(ap, data.U[k0 + k]);
-    a.segment(k0, nj) = data.Dinv[i].topLeftCorner(nj, nj).lazyProduct(rhs);  // (coefficient-wise: nj <= 6)
+    // (on scalars, in a fixed order: an Eigen product into the caller's `a` would start its vector
+    // loop at the first aligned entry, so that its rounding would follow the address; data.hpp)
+    for (int k = 0; k < nj; ++k) {
+      qdd[k] = 0.0;
+      for (int l = 0; l < nj; ++l) qdd[k] += data.Dinv[i](k, l) * rhs[l];
+      a[k0 + k] = qdd[k];
+    }
     data.a[i] = ap;
-    for (int k = 0; k < nj; ++k) data.a[i] += model.S[k0 + k] * a[k0 + k];
+    for (int k = 0; k < nj; ++k) data.a[i] += model.S[k0 + k] * qdd[k];
   }
 }
 

@@ -86,6 +86,7 @@ struct DerivativeData {
   Eigen::MatrixXd M;                  // mass matrix (lower triangle), then its L^T D L factor
   Eigen::VectorXd rigid;              // M's diagonal before factoring
   Eigen::MatrixXd dtau_dq, dtau_dv;   // (aba_derivatives)
+  Eigen::MatrixXd product;            // (aba_derivatives: M^-1 dtau/dx, before it is copied out)
   Eigen::VectorXd qdd;
 
   explicit DerivativeData(const Model& model) { resize(model); }
@@ -106,7 +107,7 @@ struct DerivativeData {
     }
     if (M.rows() != model.nv)
       M.resize(model.nv, model.nv), dtau_dq.resize(model.nv, model.nv), dtau_dv.resize(model.nv, model.nv),
-          qdd.resize(model.nv), rigid.resize(model.nv);
+          product.resize(model.nv, model.nv), qdd.resize(model.nv), rigid.resize(model.nv);
   }
 };
 
@@ -311,8 +312,13 @@ void aba_derivatives(const Model& model, Data& data, const ConstVec& q, const Co
   derivative_pairs(model, *d, d->dtau_dq, d->dtau_dv);
   for (int k = 0; k < n; ++k) d->dtau_dv(k, k) += friction_slope(model, k, v[k]);
   inverse_ltdl(model, *d, d->M, da_dtau);
-  da_dq.noalias() = -da_dtau * d->dtau_dq;
-  da_dv.noalias() = -da_dtau * d->dtau_dv;
+  // The products formed in the workspace, then copied: Eigen's product loops start their vector part
+  // at the first aligned entry of their destination (those of nv <= 6 are such loops), so written
+  // into the caller's arrays their rounding would depend on the arrays' addresses (data.hpp).
+  d->product.noalias() = -da_dtau * d->dtau_dq;
+  da_dq = d->product;
+  d->product.noalias() = -da_dtau * d->dtau_dv;
+  da_dv = d->product;
 }
 
 }  // namespace pyoptc

@@ -3,6 +3,11 @@
 // from the calling thread's pool for the duration of a call, so repeated calls allocate
 // nothing, threads never share buffers, and a call made from inside another on the same
 // thread (a Python controller, an argument whose conversion calls back in) gets its own.
+// Its vectors and matrices are allocated by Eigen, at one alignment. Eigen's products and sums
+// over entries start their vector part at the first aligned entry of an array, so they
+// run on these buffers; each entry an algorithm writes into the caller's arrays (whose addresses
+// vary) is computed on its own: a copy, a sum of two, one expression per entry (the same bits
+// whatever the addresses, tests/test_alignment.py).
 #include <cassert>  // (the algorithms' debug checks: assert(fits(model, data, ...)))
 #include <initializer_list>
 #include <memory>
