@@ -15,10 +15,10 @@ import pickle
 
 import numpy as np
 import pytest
-from conftest import ROBOTS, urdf_path
 
 import pyoptc
 from pyoptc import control
+from robots import floating_base, urdf_path
 
 ALIGN = 64  # bytes
 SHIFTS = range(ALIGN // 8)  # offsets from an ALIGN-byte boundary, in doubles
@@ -69,7 +69,7 @@ def assert_identical(got, expected, what):
 
 
 def load(name):
-    model = pyoptc.Model.from_urdf(urdf_path(name), floating_base=ROBOTS[name][1])
+    model = pyoptc.Model.from_urdf(urdf_path(name), floating_base=floating_base(name))
     # friction (smoothed, so that every velocity has a slope) and armature on: their terms too
     return model.copy_with(damping=0.3, friction=0.2, armature=0.05, joint_friction=True, coulomb_smoothing=0.1)
 
