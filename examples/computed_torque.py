@@ -8,7 +8,7 @@ import argparse
 import numpy as np
 
 import pyoptc
-from pyoptc.model import shipped
+from pyoptc import models as shipped
 from pyoptc.control import ComputedTorque
 
 

@@ -2,7 +2,7 @@
 
 After Rosen, Perry, Manning, Burns & Hannaford, "The Human Arm Kinematics and Dynamics During
 Daily Activities - Toward a 7 DOF Upper Limb Powered Exoskeleton", ICAR 2005: each activity is
-planned as a minimum-effort, smooth motion (pyoptc.ocp) of the shipped human arm (pyoptc.model.shipped.human_arm,
+planned as a minimum-effort, smooth motion (pyoptc.ocp) of the shipped human arm (pyoptc.models.human_arm,
 de Leva 1996 segments, 1.75 m / 75 kg, right arm), and its joint torques are split into the
 gravitational part and the inertial + centrifugal + Coriolis part (pyoptc.torque_decomposition).
 Their finding, that gravity dominates the shoulder and elbow torques, is checked at the end.
@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 import pyoptc
-from pyoptc.model.shipped import human_arm
+from pyoptc.models import human_arm
 from pyoptc.ocp import Problem
 
 DEG = np.pi / 180

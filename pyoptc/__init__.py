@@ -60,7 +60,7 @@ def __getattr__(name):
         import importlib
 
         return importlib.import_module(f".{name}", __name__)
-    stand_in = _moved.moved(name)  # an old module path (pyoptc.batch, pyoptc.models, ...): warns on use
+    stand_in = _moved.moved(name)  # an old module path (pyoptc.batch, pyoptc.simulation, ...): warns on use
     if stand_in is not None:
         return stand_in
     raise AttributeError(f"module 'pyoptc' has no attribute {name!r}")

@@ -28,8 +28,6 @@ MOVED = {
     "pyoptc.cpu": "pyoptc._cpu",
     "pyoptc.dh": "pyoptc.model.dh",
     "pyoptc.sampling": "pyoptc.model.configurations",
-    "pyoptc.models": "pyoptc.model.shipped",
-    "pyoptc.models.human_arm": "pyoptc.model.shipped.human_arm",
     "pyoptc.ocp.reduction": "pyoptc.model.locking",
 }
 

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import pyoptc
-import pyoptc.model.shipped
+import pyoptc.models
 from oracles import Pair, assert_close, build_pin_model, make_pair, robot_pair, urdf_link_masses  # noqa: F401
 from robots import DATA, ROBOTS_DIR, TEST_ROBOTS, URDFS, urdf_path  # noqa: F401
 
@@ -34,7 +34,7 @@ def rng():
 
 @pytest.fixture(scope="module")
 def arm():
-    return pyoptc.Model.from_urdf(pyoptc.model.shipped.path("two_link_arm"))
+    return pyoptc.Model.from_urdf(pyoptc.models.path("two_link_arm"))
 
 
 @pytest.fixture(scope="module")

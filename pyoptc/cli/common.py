@@ -123,7 +123,7 @@ def model_source(path: str, xml: str, floating_base: bool = False, locked: dict 
 
 def factory_source(factory: str, kwargs: dict | None = None, locked: dict | None = None) -> dict:
     """The same for a model built by Python code: ``factory`` is the dotted name of a function
-    returning a Model (e.g. "pyoptc.model.shipped.human_arm"), called with ``kwargs``."""
+    returning a Model (e.g. "pyoptc.models.human_arm"), called with ``kwargs``."""
     return {"factory": factory, "kwargs": dict(kwargs or {}), "locked_joints": dict(locked or {})}
 
 

@@ -42,13 +42,13 @@ class DemoRobot:
 
 
 def demo_robot() -> DemoRobot:
-    """The demo's robot: the shipped 7-DOF human arm (pyoptc.model.shipped.human_arm, a 1.75 m, 75 kg
+    """The demo's robot: the shipped 7-DOF human arm (pyoptc.models.human_arm, a 1.75 m, 75 kg
     subject), reaching from the arm in the lap (shoulder flexion 15 deg, abduction 10, rotation
     30, elbow 75, pronation 60) to head level in front (the hand 0.45 m ahead of the shoulder,
     0.05 m to the right, 0.2 m up): the first activity of daily living of an exoskeleton study
     (examples/exoskeleton_adl.py)."""
     deg = np.pi / 180
-    return DemoRobot("human_arm", factory_source("pyoptc.model.shipped.human_arm"),
+    return DemoRobot("human_arm", factory_source("pyoptc.models.human_arm"),
                      start=tuple(float(x) * deg for x in (15, 10, 30, 75, 60, 0, 0)), frame="hand",
                      goal=(0.45, -0.05, 0.20), T=1.5, N=40)
 

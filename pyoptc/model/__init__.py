@@ -2,12 +2,11 @@
 ``ModelBuilder``): Craig's Denavit-Hartenberg tables (dh), random configurations within the limits
 (configurations), joints locked at given positions and the way back to full configurations
 (locking), a model built again from another's parameters with scaled masses (rebuild), edits of
-URDF text such as a payload (urdf_text), and the robots shipped with pyoptc (shipped: URDF files
-and the human arm built by code). These modules build and copy models from their parameters; they
+URDF text such as a payload (urdf_text). The robots shipped with pyoptc are their own package,
+:mod:`pyoptc.models`. These modules build and copy models from their parameters; they
 must not run a dynamics algorithm, and must not import the simulator, the OCP or anything else
 above ``pyoptc._core``.
 """
-from . import shipped
 from .configurations import random_configuration
 from .dh import DHJoint, dh_transform, model_from_dh
 from .locking import check_locked_joints, free_joint_mask, full_configuration, lock_joints
@@ -15,5 +14,5 @@ from .rebuild import scale_masses
 from .urdf_text import urdf_text, with_link_mass_scaled, with_payload
 
 __all__ = ["DHJoint", "check_locked_joints", "dh_transform", "free_joint_mask", "full_configuration", "lock_joints",
-           "model_from_dh", "random_configuration", "scale_masses", "shipped", "urdf_text", "with_link_mass_scaled",
+           "model_from_dh", "random_configuration", "scale_masses", "urdf_text", "with_link_mass_scaled",
            "with_payload"]

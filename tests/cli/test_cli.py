@@ -17,7 +17,7 @@ import pytest
 from PIL import Image
 
 import pyoptc
-from pyoptc.model import shipped
+from pyoptc import models as shipped
 from robots import ROBOTS_DIR
 
 ARM7 = shipped.path("arm7")
@@ -108,7 +108,7 @@ def arm7_plan(tmp_path_factory):
 
 def stored_model(doc):
     """The model the solution file says it was planned on: rebuilt from the stored URDF text, or by
-    the stored factory (a model built by code, like pyoptc.model.shipped.human_arm)."""
+    the stored factory (a model built by code, like pyoptc.models.human_arm)."""
     from pyoptc.cli.common import model_from_source
 
     if "urdf_xml" not in doc["model"]:

@@ -253,7 +253,7 @@ def test_fext_2d_wrench(fixed_model):
 
 def test_unclear_errors_are_clear():
     """hardening/unclear_errors.py (the C++ entry points)."""
-    path = pyoptc.model.shipped.path("two_link_arm")
+    path = pyoptc.models.path("two_link_arm")
     xml = Path(path).read_text()
     m = pyoptc.Model.from_urdf(path)
     assert pyoptc.Model.from_urdf(xml.encode()).nv == 2  # bytes XML
@@ -278,7 +278,7 @@ def test_unclear_errors_are_clear():
 @pytest.mark.parametrize("name", ["q", "v", "a"])
 @pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
 def test_nonfinite_inputs_rejected_with_the_argument_name(name, bad):
-    m = pyoptc.Model.from_urdf(pyoptc.model.shipped.path("two_link_arm"))
+    m = pyoptc.Model.from_urdf(pyoptc.models.path("two_link_arm"))
     args = {"q": np.zeros(2), "v": np.zeros(2), "a": np.zeros(2)}
     args[name][1] = bad
     with pytest.raises(ValueError, match=rf"{name} contains a non-finite value .* at {name}\[1\]"):
@@ -286,7 +286,7 @@ def test_nonfinite_inputs_rejected_with_the_argument_name(name, bad):
 
 
 def test_nonfinite_inputs_of_other_entry_points_name_the_argument():
-    m = pyoptc.Model.from_urdf(pyoptc.model.shipped.path("two_link_arm"))
+    m = pyoptc.Model.from_urdf(pyoptc.models.path("two_link_arm"))
     z = np.zeros(2)
     with pytest.raises(ValueError, match=r"tau contains a non-finite value \(inf at tau\[0\]\)"):
         pyoptc.aba(m, z, z, [np.inf, 0])

@@ -123,7 +123,7 @@ def test_large_but_finite_inputs_stay_finite(tree_model):
 
 def test_byte_order_alignment_and_strides_give_the_same_numbers():
     """hardening/bigendian_wrong_numbers.py"""
-    m = pyoptc.Model.from_urdf(pyoptc.model.shipped.path("two_link_arm"))
+    m = pyoptc.Model.from_urdf(pyoptc.models.path("two_link_arm"))
     q, v, a = np.array([0.3, -0.7]), np.array([0.1, 0.2]), np.array([1.0, -1.0])
     expected = pyoptc.rnea(m, q, v, a)
     raw = np.zeros(17, dtype=np.uint8)

@@ -19,11 +19,11 @@ import atheris
 with atheris.instrument_imports(include=["pyoptc"]):
     import numpy as np
     import pyoptc
-    import pyoptc.model.shipped
+    import pyoptc.models
 
 FINDINGS = os.environ.get("FUZZ_FINDINGS_DIR", os.path.join(os.path.dirname(__file__), "findings-arrays"))
-ARM = pyoptc.Model.from_urdf(pyoptc.model.shipped.path("two_link_arm"))
-MODELS = [ARM, pyoptc.Model.from_urdf(pyoptc.model.shipped.path("two_link_arm"), floating_base=True),
+ARM = pyoptc.Model.from_urdf(pyoptc.models.path("two_link_arm"))
+MODELS = [ARM, pyoptc.Model.from_urdf(pyoptc.models.path("two_link_arm"), floating_base=True),
           pyoptc.Model.from_urdf('<robot name="r"><link name="base"/></robot>')]
 DTYPES = ["<f8", ">f8", "<f4", ">f4", "f2", "i1", "<i4", ">i8", "u1", "?", "c16", "O", "U3", "M8[D]", "g"]
 SPECIAL = [np.nan, np.inf, -np.inf, 1e300, -1e300, 1e-320, 0.0, -0.0, 1e154, 1e155]

@@ -1,4 +1,4 @@
-"""The shipped 7-DOF human arm (pyoptc.model.shipped.human_arm).
+"""The shipped 7-DOF human arm (pyoptc.models.human_arm).
 
 Expected values are de Leva 1996 Table 4 and the AAOS ranges of motion, written out here.
 """
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import pyoptc
-from pyoptc.model.shipped import human_arm
+from pyoptc.models import human_arm
 from oracles import assert_close
 
 # de Leva 1996 Table 4 (males): mass %, length mm (reference stature 1741 mm)

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import pyoptc
-import pyoptc.model.shipped
+import pyoptc.models
 from isolation import run_isolated
 from robots import DATA, ROBOTS_DIR
 

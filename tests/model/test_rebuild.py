@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 import pyoptc
-from pyoptc.model import shipped, with_link_mass_scaled, with_payload
+from pyoptc import models as shipped
+from pyoptc.model import with_link_mass_scaled, with_payload
 from robots import urdf_path
 
 ARM7 = shipped.path("arm7")

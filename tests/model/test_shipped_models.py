@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import pyoptc
-from pyoptc.model import shipped
+from pyoptc import models as shipped
 
 L1, M1, C1, I1 = 1.0, 2.0, 0.5, 0.1669  # length, mass, com distance, inertia about com (axis)
 M2, C2, I2 = 1.5, 0.4, 0.0801

@@ -1,5 +1,5 @@
 """Old spellings keep working: every module path pyoptc had before its layout by concept
-(``pyoptc.batch``, ``pyoptc.models``, ``pyoptc.crosscheck``'s module, ...) gives the same objects
+(``pyoptc.batch``, ``pyoptc.crosscheck``'s module, ...) gives the same objects
 as the new home, with a DeprecationWarning that names the new path; renamed functions too; every
 name ``pyoptc`` offered is still there; ``pyoptc.control`` stays the controllers' public name
 without a warning. Oracle: object identity with the new paths, read from the new modules.

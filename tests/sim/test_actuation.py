@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import pyoptc
-import pyoptc.model.shipped
+import pyoptc.models
 from pyoptc.control import PD, ComputedTorque, PDFeedforward, PDGravity
 from pyoptc.ocp import Problem
 
@@ -34,7 +34,7 @@ def cart_pole():
 def test_actuation_is_part_of_the_model():
     m = acrobot()
     assert m.actuated.dtype == bool and m.actuated.tolist() == [False, True]
-    floating = pyoptc.Model.from_urdf(pyoptc.model.shipped.path("two_link_arm"), floating_base=True)
+    floating = pyoptc.Model.from_urdf(pyoptc.models.path("two_link_arm"), floating_base=True)
     assert floating.actuated.tolist() == [False] * 6 + [True] * (floating.nv - 6)
     reduced = pyoptc.lock_joints(cart_pole(), {"slide": 0.5})
     assert reduced.joint_names == ["hinge"] and reduced.actuated.tolist() == [False]
@@ -104,7 +104,7 @@ def test_saturation_clips_actuated_joints_to_their_limits_and_passive_ones_to_ze
 
 
 def test_passive_joints_and_limits_through_copy_with_and_from_urdf():
-    path = pyoptc.model.shipped.path("two_link_arm")
+    path = pyoptc.models.path("two_link_arm")
     base = pyoptc.Model.from_urdf(path)
     first, second = base.joint_names
     loaded = pyoptc.Model.from_urdf(path, passive_joints=[first])

@@ -144,8 +144,8 @@ SANITIZED = "san" in os.environ.get("LD_PRELOAD", "")  # (ASan / TSan reserve te
 def test_simulate_batch_survives_when_threads_cannot_be_created():
     # 2000 threads in 3 GiB of address space: some cannot start; the others do all the work.
     proc = run_python("""
-        import resource, numpy as np, pyoptc, pyoptc.model.shipped
-        m = pyoptc.Model.from_urdf(pyoptc.model.shipped.path("two_link_arm"))
+        import resource, numpy as np, pyoptc, pyoptc.models
+        m = pyoptc.Model.from_urdf(pyoptc.models.path("two_link_arm"))
         q0 = np.linspace(-1, 1, 2000 * 2).reshape(2000, 2)
         serial = pyoptc.simulate_batch(m, q0, dt=1e-3, steps=10, threads=1)
         resource.setrlimit(resource.RLIMIT_AS, (3 << 30, 3 << 30))

@@ -224,7 +224,7 @@ sweep:
 
 
 def write_study(folder: Path) -> Path:
-    from pyoptc.model.shipped import path as shipped_model
+    from pyoptc.models import path as shipped_model
 
     (folder / "arm.urdf").write_text(Path(shipped_model("two_link_arm")).read_text())
     (folder / "study.yaml").write_text(STUDY)

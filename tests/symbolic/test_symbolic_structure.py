@@ -8,7 +8,7 @@ import pytest
 import pyoptc
 import pyoptc.symbolic as ps
 from oracles import assert_close, robot_pair
-from pyoptc.model.shipped import human_arm
+from pyoptc.models import human_arm
 from craig import craig_model_with_tip
 
 RTOL = 1e-9

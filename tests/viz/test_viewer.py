@@ -14,7 +14,7 @@ import pytest
 from PIL import Image
 
 import pyoptc
-from pyoptc.model import shipped
+from pyoptc import models as shipped
 from pyoptc.viz.animation import effector_frame, skeleton
 from pyoptc.viz.html_viewer import write_html
 

@@ -42,7 +42,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..._core import Model, ModelBuilder
+from .._core import Model, ModelBuilder
 
 # de Leva 1996, Table 4: mass [% body mass], length [mm], CoM [% of length from the proximal
 # joint], radii of gyration [% of length] about the sagittal, transverse and longitudinal axes.
