@@ -8,7 +8,7 @@ import os
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['JointController', 'Model', 'ModelBuilder', 'OperationalSpace', 'SINGULAR_PIVOT_RATIO', 'TorqueSource', 'URDFError', 'aba', 'aba_derivatives', 'center_of_mass', 'centrifugal_coefficients', 'coriolis_coefficients', 'coriolis_matrix', 'crba', 'difference', 'frame_jacobian', 'frame_pose', 'gravity', 'integrate', 'joint_friction_torque', 'kinetic_energy', 'nonlinear_effects', 'operational_space', 'potential_energy', 'rnea', 'rnea_derivatives']
+__all__: list[str] = ['JointController', 'Model', 'ModelBuilder', 'OperationalSpace', 'SINGULAR_PIVOT_RATIO', 'TorqueSource', 'URDFError', 'aba', 'aba_derivatives', 'center_of_mass', 'centrifugal_coefficients', 'centroidal_momentum', 'centroidal_momentum_matrix', 'centroidal_momentum_rate', 'com_jacobian', 'coriolis_coefficients', 'coriolis_matrix', 'crba', 'difference', 'frame_acceleration', 'frame_jacobian', 'frame_pose', 'frame_velocity', 'gravity', 'integrate', 'joint_friction_torque', 'kinetic_energy', 'nonlinear_effects', 'operational_space', 'potential_energy', 'rnea', 'rnea_derivatives']
 class URDFError(ValueError):
     pass
 class Model:
@@ -49,6 +49,18 @@ class Model:
         ...
     def __setstate__(self, arg0: dict) -> None:
         ...
+    def add_frame(self, name: str, parent_frame: str, placement: typing.Any = None, *, xyz: numpy.typing.ArrayLike = None, rpy: numpy.typing.ArrayLike = None) -> Model:
+        """
+        A NEW model with one more frame (this model is immutable): `name`, rigidly attached to the frame
+        `parent_frame` (a link, or a frame added before) at `placement`, the (4, 4) pose of the new frame in the
+        parent frame (or xyz (3,) [m] and rpy (3,) [rad], URDF's convention; default: the parent frame itself).
+        
+        The frame is massless (frame_mass 0) and usable wherever a frame name is: frame_pose, frame_jacobian,
+        frame_velocity, frame_acceleration, fext, operational_space, pyoptc.symbolic, the OCP's goals,
+        waypoints and contacts; it is part of the model's state (pickling, to_state) and survives lock_joints.
+        Example, a sole 2 cm under the ankle: ``model.add_frame("sole", "l_ankle", xyz=[0, 0, -0.02])``.
+        ValueError for a taken name, an unknown parent, or a placement that is not a finite rigid motion.
+        """
     def copy_with(self, gravity: numpy.typing.ArrayLike = None, damping: numpy.typing.ArrayLike = None, friction: numpy.typing.ArrayLike = None, armature: numpy.typing.ArrayLike = None, joint_friction: typing.Any = None, coulomb_smoothing: typing.Any = None, passive_joints: typing.Any = None, effort_limit: typing.Any = None, velocity_limit: typing.Any = None, lower_position_limit: typing.Any = None, upper_position_limit: typing.Any = None) -> Model:
         """
         A copy of this model with some parameters changed (the model itself is immutable).
@@ -156,7 +168,7 @@ class Model:
     @property
     def frame_names(self) -> list[str]:
         """
-        Every URDF link, depth-first.
+        Every URDF link, depth-first, then the frames added by add_frame.
         """
     @property
     def friction(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
@@ -360,6 +372,32 @@ def centrifugal_coefficients(model: Model, q: numpy.typing.ArrayLike, *, out: nu
     out: optional preallocated float64 C-contiguous writeable array of the result's shape, written in
     place and returned.
     """
+def centroidal_momentum(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    Centroidal momentum h_G = A_G v (6,) [linear; angular about the center of mass], world axes; (N, 6) for
+    (N, .) batches. out: optional preallocated float64 C-contiguous writeable array of the result's shape.
+    """
+def centroidal_momentum_matrix(model: Model, q: numpy.typing.ArrayLike, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    Centroidal momentum matrix A_G (6, nv) (Orin, Goswami and Lee 2013; Pinocchio's ccrba): h_G = A_G v,
+    h_G = [linear momentum [kg m/s]; angular momentum about the center of mass [kg m^2/s]], world axes.
+    (N, 6, nv) for q (N, nq). The center of mass is center_of_mass's (links fixed to the world included).
+    out: optional preallocated float64 C-contiguous writeable array of the result's shape.
+    """
+def centroidal_momentum_rate(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, a: numpy.typing.ArrayLike = None, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    Rate of the centroidal momentum dh_G/dt = A_G a + dA_G/dt v (6,) [N; N m], world axes (Pinocchio's
+    computeCentroidalMomentumTimeVariation): the net force on the robot without gravity, and its moment
+    about the moving center of mass. a=None (a = 0) gives the bias dA_G/dt v. (N, 6) for (N, .) batches.
+    out: optional preallocated float64 C-contiguous writeable array of the result's shape.
+    """
+def com_jacobian(model: Model, q: numpy.typing.ArrayLike, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    Center-of-mass Jacobian (3, nv): d center_of_mass / dt = J v [m/s], world axes; (N, 3, nv) for q (N, nq).
+    
+    The center of mass is center_of_mass's (every link, those fixed to the world included; zero J for a
+    massless model). out: optional preallocated float64 C-contiguous writeable array of the result's shape.
+    """
 def coriolis_coefficients(model: Model, q: numpy.typing.ArrayLike, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """
     Coriolis coefficients B(q) (nv, nv(nv-1)/2) of the configuration-space equation
@@ -397,12 +435,23 @@ def difference(model: Model, q0: numpy.typing.ArrayLike, q1: typing.Any, *, out:
     Q and -Q are the same orientation). out: optional preallocated array of the result's shape (float64,
     C-contiguous, writeable), written in place and returned.
     """
+def frame_acceleration(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, a: numpy.typing.ArrayLike, frame: str, reference: str = 'local', classical: bool = False, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    Spatial acceleration (6,) [linear; angular] of a frame [m/s^2, rad/s^2], gravity not included:
+    d/dt (J v) = J a + dJ/dt v in the same reference. q (nq,), v (nv,), a (nv,), or (N, .) batches -> (N, 6).
+    classical=True: the linear part plus w x v in that reference, i.e. for "local" and "world_aligned" the
+    acceleration of the frame origin (Pinocchio's getFrameClassicalAcceleration).
+    reference: "local" (the frame's axes, at its origin; default), "world_aligned" or
+    "local_world_aligned" (the same in world axes), "world" (the spatial quantity at the world origin, world
+    axes), as Pinocchio's LOCAL, LOCAL_WORLD_ALIGNED, WORLD.
+    out: optional preallocated float64 C-contiguous writeable array of the result's shape.
+    """
 def frame_jacobian(model: Model, q: numpy.typing.ArrayLike, frame: str, reference: str = 'world_aligned', *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """
     Frame Jacobian (6, nv), rows [linear; angular]: [v_frame; w] = J v.
     
-    reference: "world_aligned" (velocity of the frame origin, world axes; default), "local" (frame axes),
-    "world" (spatial velocity at the world origin). (N, 6, nv) for q of shape (N, nq).
+    reference: "world_aligned" (= "local_world_aligned", Pinocchio's name: velocity of the frame origin, world
+    axes; default), "local" (frame axes), "world" (spatial velocity at the world origin). (N, 6, nv) for q of shape (N, nq).
     out: optional preallocated float64 C-contiguous writeable array of the result's shape, written in
     place and returned.
     """
@@ -410,6 +459,15 @@ def frame_pose(model: Model, q: numpy.typing.ArrayLike, frame: str, *, out: nump
     """
     Pose (4, 4) of a link frame in the world (or (N, 4, 4) for q of shape (N, nq)); translation in m. out: optional
     preallocated array of that shape (float64, C-contiguous, writeable), written in place and returned.
+    """
+def frame_velocity(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, frame: str, reference: str = 'local', *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    Spatial velocity (6,) [linear; angular] of a frame [m/s, rad/s]: J v with J = frame_jacobian
+    in the same reference. q (nq,), v (nv,), or (N, nq), (N, nv) -> (N, 6).
+    reference: "local" (the frame's axes, at its origin; default), "world_aligned" or
+    "local_world_aligned" (the same in world axes), "world" (the spatial quantity at the world origin, world
+    axes), as Pinocchio's LOCAL, LOCAL_WORLD_ALIGNED, WORLD.
+    out: optional preallocated float64 C-contiguous writeable array of the result's shape.
     """
 def gravity(model: Model, q: numpy.typing.ArrayLike, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """

@@ -7,6 +7,7 @@
 #include <pybind11/pybind11.h>
 
 #include "pyoptc/errors.hpp"
+#include "pyoptc/kinematics.hpp"
 #include "pyoptc/model.hpp"
 
 namespace pyoptc {
@@ -47,6 +48,9 @@ Eigen::Matrix4d to_mat4(const py::handle& x, const std::string& name);
 // fext {link name: wrench [f; n] in that link's frame} (or None) -> per-body forces in data.fext;
 // nullptr for None (expose_algorithms.cpp).
 const Force* external_forces(const Model& model, Data& data, const py::object& fext);
+
+// "local", "world_aligned" (or Pinocchio's "local_world_aligned"), "world"; InvalidArgument otherwise.
+Reference parse_reference(const std::string& s);
 
 // The destination of a result of shape `shape`: a new array when `out` is None, else `out` itself,
 // which must be a writeable, native float64, aligned, C-contiguous ndarray of exactly that shape

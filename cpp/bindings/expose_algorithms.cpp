@@ -34,11 +34,11 @@ const Force* external_forces(const Model& model, Data& data, const py::object& f
   return data.fext.data();
 }
 
-static Reference parse_reference(const std::string& s) {
-  if (s == "world_aligned") return Reference::world_aligned;
+Reference parse_reference(const std::string& s) {
+  if (s == "world_aligned" || s == "local_world_aligned") return Reference::world_aligned;
   if (s == "local") return Reference::local;
   if (s == "world") return Reference::world;
-  throw InvalidArgument("unknown reference '" + s + "' (expected world_aligned, local or world)");
+  throw InvalidArgument("unknown reference '" + s + "' (expected local, world_aligned (= local_world_aligned) or world)");
 }
 
 void expose_algorithms(py::module_& m) {
@@ -161,8 +161,8 @@ place and returned (reuse one across calls to skip the allocation).)doc");
       py::arg("out") = py::none(),
       R"doc(Frame Jacobian (6, nv), rows [linear; angular]: [v_frame; w] = J v.
 
-reference: "world_aligned" (velocity of the frame origin, world axes; default), "local" (frame axes),
-"world" (spatial velocity at the world origin). (N, 6, nv) for q of shape (N, nq).
+reference: "world_aligned" (= "local_world_aligned", Pinocchio's name: velocity of the frame origin, world
+axes; default), "local" (frame axes), "world" (spatial velocity at the world origin). (N, 6, nv) for q of shape (N, nq).
 out: optional preallocated float64 C-contiguous writeable array of the result's shape, written in
 place and returned.)doc");
 

@@ -56,6 +56,21 @@ static ModelPtr to_python(std::shared_ptr<const Model> m) {
   return std::const_pointer_cast<Model>(m);
 }
 
+// The transform parent -> child of a pose given as a (4, 4) matrix `name`, or as xyz (3,) [m] and
+// rpy (3,) [rad] (URDF's convention), each defaulting to zero; not both.
+static Transform placement_of(const py::object& pose, const py::object& xyz, const py::object& rpy, const char* name) {
+  if (!pose.is_none() && (!xyz.is_none() || !rpy.is_none()))
+    throw InvalidArgument(std::string("give either ") + name + " (4x4) or xyz/rpy, not both");
+  if (!pose.is_none()) {
+    const Eigen::Matrix4d T = to_mat4(pose, name);
+    if (T.row(3) != Eigen::RowVector4d(0, 0, 0, 1))
+      throw InvalidArgument(std::string(name) + " must be a homogeneous pose: its last row [0, 0, 0, 1]");
+    return Transform::from_pose(T.topLeftCorner<3, 3>(), T.topRightCorner<3, 1>());
+  }
+  return Transform::from_pose(rpy.is_none() ? Mat3::Identity() : rotation_from_rpy(to_vec3(rpy, "rpy")),
+                              xyz.is_none() ? Vec3::Zero() : to_vec3(xyz, "xyz"));
+}
+
 static LinkJoint parse_joint(const std::string& s) {
   if (s == "fixed") return LinkJoint::fixed;
   if (s == "revolute") return LinkJoint::revolute;
@@ -190,7 +205,7 @@ not) — ValueError naming the argument.)doc")
             for (const Frame& f : s.frames) names.push_back(f.name);
             return names;
           },
-          "Every URDF link, depth-first.")
+          "Every URDF link, depth-first, then the frames added by add_frame.")
       .def_property_readonly("lower_position_limit", [](const Model& s) { return Eigen::VectorXd(s.lower_position_limit); }, "(nq,)")
       .def_property_readonly("upper_position_limit", [](const Model& s) { return Eigen::VectorXd(s.upper_position_limit); }, "(nq,)")
       .def_property_readonly("velocity_limit", [](const Model& s) { return Eigen::VectorXd(s.velocity_limit); }, "(nv,)")
@@ -212,6 +227,23 @@ not) — ValueError naming the argument.)doc")
                              "Doubtful input found while building (also issued as UserWarning).")
       .def("frame_mass", [](const Model& s, const std::string& name) { return s.frames[s.frame_id(name)].link_mass; },
            py::arg("frame"), "Mass [kg] of one URDF link.")
+      .def(
+          "add_frame",
+          [](const Model& self, const std::string& name, const std::string& parent_frame, const py::object& placement,
+             const py::object& xyz, const py::object& rpy) {
+            return std::const_pointer_cast<Model>(with_frame(self, name, parent_frame, placement_of(placement, xyz, rpy, "placement")));
+          },
+          py::arg("name"), py::arg("parent_frame"), py::arg("placement") = py::none(), py::kw_only(),
+          py::arg("xyz") = py::none(), py::arg("rpy") = py::none(),
+          R"doc(A NEW model with one more frame (this model is immutable): `name`, rigidly attached to the frame
+`parent_frame` (a link, or a frame added before) at `placement`, the (4, 4) pose of the new frame in the
+parent frame (or xyz (3,) [m] and rpy (3,) [rad], URDF's convention; default: the parent frame itself).
+
+The frame is massless (frame_mass 0) and usable wherever a frame name is: frame_pose, frame_jacobian,
+frame_velocity, frame_acceleration, fext, operational_space, pyoptc.symbolic, the OCP's goals,
+waypoints and contacts; it is part of the model's state (pickling, to_state) and survives lock_joints.
+Example, a sole 2 cm under the ankle: ``model.add_frame("sole", "l_ankle", xyz=[0, 0, -0.02])``.
+ValueError for a taken name, an unknown parent, or a placement that is not a finite rigid motion.)doc")
       .def("has_frame", [](const Model& s, const std::string& name) { return s.frame_index.count(name) > 0; })
       // Parameters of the tree, for the CasADi mirror (pyoptc.symbolic) and for users.
       .def_property_readonly("body_parents", [](const Model& s) { return s.parent; }, "Parent body of each body (-1: world).")
@@ -298,15 +330,7 @@ with the root link; repair_inertia as in Model.from_urdf (for every link added).
             spec.joint = parse_joint(joint);
             spec.joint_name = joint_name;
             spec.axis = to_vec3(axis, "axis");
-            if (!origin.is_none() && (!xyz.is_none() || !rpy.is_none()))
-              throw InvalidArgument("give either origin (4x4) or xyz/rpy, not both");
-            if (!origin.is_none()) {
-              const Eigen::Matrix4d T = to_mat4(origin, "origin");
-              spec.origin = Transform::from_pose(T.topLeftCorner<3, 3>(), T.topRightCorner<3, 1>());
-            } else {
-              spec.origin = Transform::from_pose(rpy.is_none() ? Mat3::Identity() : rotation_from_rpy(to_vec3(rpy, "rpy")),
-                                                 xyz.is_none() ? Vec3::Zero() : to_vec3(xyz, "xyz"));
-            }
+            spec.origin = placement_of(origin, xyz, rpy, "origin");
             spec.mass = mass;
             spec.com = com.is_none() ? Vec3::Zero() : to_vec3(com, "com");
             spec.inertia = inertia.is_none() ? Mat3::Zero() : to_mat3(inertia, "inertia");

@@ -43,9 +43,6 @@ namespace pyoptc {
 
 namespace {
 
-// m x* f = (w x n + v x f, w x f): a force moved with the motion m
-inline Force cross(const Motion& m, const Force& f) { return {m.w.cross(f.n) + m.v.cross(f.f), m.w.cross(f.f)}; }
-
 // dI/dt = v x* I - I v x of a rigid body with inertia I moving with velocity v (same frame):
 // m' = 0, h' = w x h + m v, Io' = [w]x Io - Io [w]x - [v]x [h]x - [h]x [v]x.
 Inertia inertia_rate(const Inertia& I, const Motion& v) {

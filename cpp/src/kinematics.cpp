@@ -1,3 +1,6 @@
+// Forward kinematics (placements; velocities and accelerations), frame poses, Jacobians, velocities and
+// accelerations, the center of mass. Kinematics only: no inertia enters except the center of mass's
+// masses, and nothing here solves the dynamics. The CasADi twin is pyoptc/symbolic/kinematics.py.
 #include "pyoptc/kinematics.hpp"
 
 namespace pyoptc {
@@ -6,6 +9,23 @@ void forward_kinematics(const Model& model, Data& data, const ConstVec& q) {
   assert(fits(model, data, {{q.size(), model.nq}}));
   set_joint_placements(model, q, data.axis_angle, data.Xup);
   world_placements(model, data);
+}
+
+void forward_kinematics(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, const ConstVec& a) {
+  assert(fits(model, data, {{q.size(), model.nq}, {v.size(), model.nv}, {a.size(), model.nv}}));
+  set_joint_placements(model, q, data.axis_angle, data.Xup);
+  for (int i = 0; i < model.n_bodies(); ++i) {
+    const int p = model.parent[i];
+    const Transform& Xup = data.Xup[i];
+    const Motion vJ = joint_velocity(model, i, v);
+    // v_i = Xup v_p + vJ,  a_i = Xup a_p + S qdd + v_i x vJ
+    data.v[i] = p < 0 ? vJ : Xup.apply(data.v[p]) + vJ;
+    data.a[i] = (p < 0 ? Motion() : Xup.apply(data.a[p])) + joint_velocity(model, i, a) + cross(data.v[i], vJ);
+    if (p < 0)
+      data.X0[i] = Xup;
+    else
+      compose(Xup, data.X0[p], data.X0[i]);
+  }
 }
 
 void world_placements(const Model& model, Data& data) {
@@ -47,6 +67,46 @@ void frame_jacobian(const Model& model, const Data& data, int frame, Reference r
       J.col(k) << lin, ang;
     }
   }
+}
+
+namespace {
+
+// A frame's motion m (its body's, moved to the frame: frame axes, at its origin) in `reference`, as
+// [linear; angular]; X0f: world -> frame.
+Vec6 in_reference(const Motion& m, const Transform& X0f, Reference reference) {
+  switch (reference) {
+    case Reference::local: return m.to_vector();
+    case Reference::world_aligned: {
+      const Mat3 R = X0f.rotation();
+      Vec6 out;
+      out << R * m.v, R * m.w;
+      return out;
+    }
+    case Reference::world: return X0f.apply_inverse(m).to_vector();
+  }
+  return Vec6::Zero();
+}
+
+}  // namespace
+
+Vec6 frame_velocity(const Model& model, const Data& data, int frame, Reference reference) {
+  assert(data.fits(model) && frame >= 0 && frame < int(model.frames.size()));
+  const Frame& F = model.frames[frame];
+  if (F.body < 0) return Vec6::Zero();  // fixed to the world
+  return in_reference(F.X.apply(data.v[F.body]), frame_placement(model, data, frame), reference);
+}
+
+Vec6 frame_acceleration(const Model& model, const Data& data, int frame, Reference reference, bool classical) {
+  assert(data.fits(model) && frame >= 0 && frame < int(model.frames.size()));
+  const Frame& F = model.frames[frame];
+  if (F.body < 0) return Vec6::Zero();
+  const Transform X0f = frame_placement(model, data, frame);
+  Vec6 a = in_reference(F.X.apply(data.a[F.body]), X0f, reference);
+  if (classical) {  // + w x v, both in this reference
+    const Vec6 v = in_reference(F.X.apply(data.v[F.body]), X0f, reference);
+    a.head<3>() += v.tail<3>().cross(v.head<3>());
+  }
+  return a;
 }
 
 Vec3 center_of_mass(const Model& model, const Data& data) {

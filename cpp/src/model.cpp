@@ -112,4 +112,21 @@ std::shared_ptr<const Model> with_parameters(const Model& model, const ModelChan
   return copy;
 }
 
+std::shared_ptr<const Model> with_frame(const Model& model, const std::string& name, const std::string& parent,
+                                        const Transform& placement) {
+  if (name.empty()) throw InvalidArgument("add_frame: the frame needs a name");
+  if (model.frame_index.count(name)) throw InvalidArgument("add_frame: the model already has a frame '" + name + "'");
+  const Frame& P = model.frames[model.frame_id(parent)];
+  const Transform& X = placement;
+  if (!X.E.allFinite() || !X.r.allFinite() || X.r.cwiseAbs().maxCoeff() > max_magnitude)
+    throw InvalidArgument("add_frame '" + name + "': the placement must be finite (translation at most 1e50 m)");
+  if ((X.E * X.E.transpose() - Mat3::Identity()).cwiseAbs().maxCoeff() > 1e-9 || X.E.determinant() < 0.0)
+    throw InvalidArgument("add_frame '" + name + "': the placement's rotation is not a rotation matrix "
+                          "(orthonormal, determinant +1)");
+  auto copy = std::make_shared<Model>(model);
+  copy->frame_index[name] = static_cast<int>(copy->frames.size());
+  copy->frames.push_back(Frame{name, P.body, X * P.X, 0.0});  // body -> parent frame -> new frame
+  return copy;
+}
+
 }  // namespace pyoptc

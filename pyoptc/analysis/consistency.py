@@ -228,12 +228,28 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
             for ref in REFERENCES:
                 compare(f"frame_jacobian ({ref})", lambda: value(fns.frame_jacobian(name, ref), q),
                         lambda: _core.frame_jacobian(model, q, name, ref), where)
+        for name in frames[:1]:  # (velocities and accelerations: one frame, every reference)
+            where = f"{name}, {at}"
+            for ref in REFERENCES:
+                compare(f"frame_velocity ({ref})", lambda: value(fns.frame_velocity(name, ref), q, v).ravel(),
+                        lambda: _core.frame_velocity(model, q, v, name, ref), where)
+                for classical in (False, True):
+                    compare(f"frame_acceleration ({ref}{', classical' if classical else ''})",
+                            lambda: value(fns.frame_acceleration(name, ref, classical), q, v, a).ravel(),
+                            lambda: _core.frame_acceleration(model, q, v, a, name, ref, classical), where)
         compare("kinetic_energy", lambda: value(fns.kinetic_energy, q, v).reshape(()),
                 lambda: _core.kinetic_energy(model, q, v), at)
         compare("potential_energy", lambda: value(fns.potential_energy, q).reshape(()),
                 lambda: _core.potential_energy(model, q), at)
         compare("center_of_mass", lambda: value(fns.center_of_mass, q).ravel(),
                 lambda: _core.center_of_mass(model, q), at)
+        compare("com_jacobian", lambda: value(fns.com_jacobian, q), lambda: _core.com_jacobian(model, q), at)
+        compare("centroidal_momentum_matrix", lambda: value(fns.centroidal_momentum_matrix, q),
+                lambda: _core.centroidal_momentum_matrix(model, q), at)
+        compare("centroidal_momentum", lambda: value(fns.centroidal_momentum, q, v).ravel(),
+                lambda: _core.centroidal_momentum(model, q, v), at)
+        compare("centroidal_momentum_rate", lambda: value(fns.centroidal_momentum_rate, q, v, a).ravel(),
+                lambda: _core.centroidal_momentum_rate(model, q, v, a), at)
         if model.floating_base:
             row("euler_lagrange vs rnea").skipped = "floating base: qdot != v"
         else:

@@ -9,7 +9,10 @@ Two ways to use it:
   ``fns.rnea(q, v, a) -> tau``, ``fns.aba(q, v, tau) -> a``, ``fns.crba(q) -> M``,
   ``fns.gravity(q)``, ``fns.nonlinear_effects(q, v)``, ``fns.kinetic_energy(q, v)``,
   ``fns.potential_energy(q)``, ``fns.center_of_mass(q)``, ``fns.euler_lagrange(q, v, a)``,
-  ``fns.frame_pose("tool0")(q) -> (4, 4)``, ``fns.frame_jacobian("tool0")(q) -> (6, nv)``.
+  ``fns.frame_pose("tool0")(q) -> (4, 4)``, ``fns.frame_jacobian("tool0")(q) -> (6, nv)``,
+  ``fns.frame_velocity("tool0")(q, v)``, ``fns.frame_acceleration("tool0")(q, v, a)``,
+  ``fns.com_jacobian(q)``, ``fns.centroidal_momentum_matrix(q)``, ``fns.centroidal_momentum(q, v)``,
+  ``fns.centroidal_momentum_rate(q, v, a)``.
   Embed them in optimization problems: they accept DM/numpy, SX and MX arguments.
 - Plain functions with the signatures of the C++ bindings, on SX, MX or numpy inputs:
   ``pyoptc.symbolic.rnea(model, q, v, a, fext=None)`` etc. Symbolic inputs give a symbolic
@@ -30,7 +33,7 @@ import numpy as np
 
 from .aba import check_mass_matrix
 from .functions import Functions, functions
-from .kinematics import REFERENCES  # noqa: F401  ("world_aligned", "local", "world")
+from .kinematics import REFERENCES  # noqa: F401  ("world_aligned", "local", "world"; also "local_world_aligned")
 from .model import SymbolicModel
 
 __all__ = [
@@ -38,10 +41,16 @@ __all__ = [
     "SymbolicModel",
     "aba",
     "center_of_mass",
+    "centroidal_momentum",
+    "centroidal_momentum_matrix",
+    "centroidal_momentum_rate",
+    "com_jacobian",
     "crba",
     "euler_lagrange",
+    "frame_acceleration",
     "frame_jacobian",
     "frame_pose",
+    "frame_velocity",
     "functions",
     "gravity",
     "kinetic_energy",
@@ -150,6 +159,47 @@ def frame_jacobian(model, q, frame, reference="world_aligned"):
     fns = functions(model)
     f = fns.frame_jacobian(frame, reference)
     return _call(f, [_argument(q, "q", fns.nq)], (6, fns.nv))
+
+
+def frame_velocity(model, q, v, frame, reference="local"):
+    """Spatial velocity (6,) [linear; angular] of a frame, as pyoptc.frame_velocity. reference: "local"
+    (default), "world_aligned" (= "local_world_aligned") or "world"."""
+    fns = functions(model)
+    f = fns.frame_velocity(frame, reference)
+    return _call(f, [_argument(q, "q", fns.nq), _argument(v, "v", fns.nv)], (6,))
+
+
+def frame_acceleration(model, q, v, a, frame, reference="local", classical=False):
+    """Spatial acceleration (6,) [linear; angular] of a frame (gravity not included), as
+    pyoptc.frame_acceleration; classical=True adds w x v to the linear part."""
+    fns = functions(model)
+    f = fns.frame_acceleration(frame, reference, classical)
+    return _call(f, [_argument(q, "q", fns.nq), _argument(v, "v", fns.nv), _argument(a, "a", fns.nv)], (6,))
+
+
+def com_jacobian(model, q):
+    """Center-of-mass Jacobian (3, nv): d center_of_mass / dt = J v."""
+    fns = functions(model)
+    return _call(fns.com_jacobian, [_argument(q, "q", fns.nq)], (3, fns.nv))
+
+
+def centroidal_momentum_matrix(model, q):
+    """Centroidal momentum matrix A_G (6, nv): [linear; angular about the center of mass] = A_G v."""
+    fns = functions(model)
+    return _call(fns.centroidal_momentum_matrix, [_argument(q, "q", fns.nq)], (6, fns.nv))
+
+
+def centroidal_momentum(model, q, v):
+    """Centroidal momentum h_G = A_G v (6,)."""
+    fns = functions(model)
+    return _call(fns.centroidal_momentum, [_argument(q, "q", fns.nq), _argument(v, "v", fns.nv)], (6,))
+
+
+def centroidal_momentum_rate(model, q, v, a):
+    """dh_G/dt = A_G a + dA_G/dt v (6,); a = 0 gives the bias dA_G/dt v."""
+    fns = functions(model)
+    args = [_argument(q, "q", fns.nq), _argument(v, "v", fns.nv), _argument(a, "a", fns.nv)]
+    return _call(fns.centroidal_momentum_rate, args, (6,))
 
 
 def kinetic_energy(model, q, v):

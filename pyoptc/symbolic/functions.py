@@ -24,7 +24,9 @@ from .crba import crba
 from .data import Data
 from .energy import kinetic_energy, potential_energy
 from .integrate import configuration_rate, difference_configuration, integrate_configuration
-from .kinematics import REFERENCES, center_of_mass, forward_kinematics, frame_jacobian, frame_pose
+from .centroidal import centroidal_momentum, centroidal_momentum_matrix, centroidal_momentum_rate, com_jacobian
+from .kinematics import (center_of_mass, forward_kinematics, forward_kinematics_motion, frame_acceleration,
+                         frame_jacobian, frame_pose, frame_velocity, reference_name)
 from .lagrangian import euler_lagrange
 from .model import SymbolicModel
 from .naming import function_name
@@ -78,8 +80,14 @@ class Functions:
       (da_dq, da_dv, da_dtau)``: (nv, nv) each, by AD of rnea / aba; d/dq in the tangent space
       (q (+) dq, as pyoptc.rnea_derivatives)
 
+    - ``com_jacobian(q) -> J`` (3, nv): d com / dt = J v
+    - ``centroidal_momentum_matrix(q) -> A`` (6, nv), ``centroidal_momentum(q, v) -> h`` (6,),
+      ``centroidal_momentum_rate(q, v, a) -> hdot`` (6,): [linear; angular about the CoM], world axes
+
     Methods: ``frame_pose(frame)`` -> Function ``q -> T`` (4, 4); ``frame_jacobian(frame,
     reference="world_aligned")`` -> Function ``q -> J`` (6, nv), rows [linear; angular];
+    ``frame_velocity(frame, reference="local")`` -> ``(q, v) -> (6,)``;
+    ``frame_acceleration(frame, reference="local", classical=False)`` -> ``(q, v, a) -> (6,)``;
     ``rnea_with_forces(frames)`` -> ``(q, v, a, w_1, ..) -> tau`` and ``aba_with_forces(frames)``
     -> ``(q, v, tau, w_1, ..) -> a``, one wrench w (6,) = [fx, fy, fz, tx, ty, tz] per named frame,
     acting at the frame origin, in frame axes.
@@ -222,8 +230,7 @@ class Functions:
         reference: "world_aligned" (velocity of the frame origin, world axes; default),
         "local" (frame axes), "world" (spatial velocity at the world origin)."""
         self.model.frame(frame)
-        if reference not in REFERENCES:
-            raise ValueError(f"unknown reference '{reference}' (expected world_aligned, local or world)")
+        reference = reference_name(reference)
         key = ("jacobian", frame, reference)
         if key not in self._frame_functions:
             m = self.model
@@ -238,6 +245,97 @@ class Functions:
                 label, [("q", self.nq)], "J", build, frame,
                 ("frame_jacobian", frame) + (() if reference == "world_aligned" else (reference,)))
         return self._frame_functions[key]
+
+    def frame_velocity(self, frame: str, reference: str = "local") -> cs.Function:
+        """Function (q, v) -> (6,) spatial velocity [linear; angular] of the frame, as pyoptc.frame_velocity.
+
+        reference: "local" (frame axes, at its origin; default), "world_aligned" (= "local_world_aligned":
+        world axes, at its origin), "world" (at the world origin)."""
+        self.model.frame(frame)
+        reference = reference_name(reference)
+        key = ("velocity", frame, reference)
+        if key not in self._frame_functions:
+            m = self.model
+
+            def build(q, v):
+                data = Data(m)
+                forward_kinematics_motion(m, data, q, v, [0.0] * m.nv)
+                return al.column(frame_velocity(m, data, frame, reference))
+
+            self._frame_functions[key] = self._function(
+                f"frame_velocity({frame!r}, {reference!r})", self._qva()[:2], "velocity", build, frame,
+                ("frame_velocity", frame, reference))
+        return self._frame_functions[key]
+
+    def frame_acceleration(self, frame: str, reference: str = "local", classical: bool = False) -> cs.Function:
+        """Function (q, v, a) -> (6,) spatial acceleration [linear; angular] of the frame (gravity not
+        included), as pyoptc.frame_acceleration; classical=True adds w x v to the linear part."""
+        self.model.frame(frame)
+        reference = reference_name(reference)
+        key = ("acceleration", frame, reference, bool(classical))
+        if key not in self._frame_functions:
+            m = self.model
+
+            def build(q, v, a):
+                data = Data(m)
+                forward_kinematics_motion(m, data, q, v, a)
+                return al.column(frame_acceleration(m, data, frame, reference, classical))
+
+            kind = "classical_acceleration" if classical else "frame_acceleration"
+            self._frame_functions[key] = self._function(
+                f"frame_acceleration({frame!r}, {reference!r}, classical={bool(classical)})", self._qva(),
+                "acceleration", build, frame, (kind, frame, reference))
+        return self._frame_functions[key]
+
+    # ---------------------------------------------------------------- center of mass, centroidal momentum
+
+    @cached_property
+    def com_jacobian(self) -> cs.Function:
+        """q -> J (3, nv): d center_of_mass / dt = J v, world axes."""
+        m = self.model
+
+        def build(q):
+            data = Data(m)
+            forward_kinematics(m, data, q)
+            return al.matrix(com_jacobian(m, data))
+
+        return self._function("com_jacobian", [("q", self.nq)], "J", build)
+
+    @cached_property
+    def centroidal_momentum_matrix(self) -> cs.Function:
+        """q -> A (6, nv): h_G = A v, [linear; angular about the center of mass], world axes."""
+        m = self.model
+
+        def build(q):
+            data = Data(m)
+            forward_kinematics(m, data, q)
+            return al.matrix(centroidal_momentum_matrix(m, data))
+
+        return self._function("centroidal_momentum_matrix", [("q", self.nq)], "A", build)
+
+    @cached_property
+    def centroidal_momentum(self) -> cs.Function:
+        """(q, v) -> h_G (6,) = A_G v."""
+        m = self.model
+
+        def build(q, v):
+            data = Data(m)
+            forward_kinematics_motion(m, data, q, v, [0.0] * m.nv)
+            return al.column(centroidal_momentum(m, data))
+
+        return self._function("centroidal_momentum", self._qva()[:2], "h", build)
+
+    @cached_property
+    def centroidal_momentum_rate(self) -> cs.Function:
+        """(q, v, a) -> dh_G/dt (6,) = A_G a + dA_G/dt v (a = 0: the bias dA_G/dt v)."""
+        m = self.model
+
+        def build(q, v, a):
+            data = Data(m)
+            forward_kinematics_motion(m, data, q, v, a)
+            return al.column(centroidal_momentum_rate(m, data))
+
+        return self._function("centroidal_momentum_rate", self._qva(), "hdot", build)
 
     # ---------------------------------------------------------------- derivatives (AD)
 

@@ -19,6 +19,9 @@ DYNAMICS = ["rnea", "rnea (external forces)", "aba", "aba (external forces)", "c
             "nonlinear_effects", "kinetic_energy", "potential_energy", "center_of_mass", "euler_lagrange vs rnea",
             "rnea_derivatives", "aba_derivatives"]
 KINEMATICS = ["integrate", "difference", "frame_pose", "frame_jacobian (world_aligned)", "frame_jacobian (local)", "frame_jacobian (world)"]
+MOTION = [f"frame_velocity ({r})" for r in ("world_aligned", "local", "world")] + [
+    f"frame_acceleration ({r}{c})" for r in ("world_aligned", "local", "world") for c in ("", ", classical")] + [
+    "com_jacobian", "centroidal_momentum_matrix", "centroidal_momentum", "centroidal_momentum_rate"]
 STRUCTURE = ["coriolis_matrix", "coriolis_coefficients", "centrifugal_coefficients"] + [
     f"operational_space ({x})" for x in ("Mx", "Vx", "Gx", "J", "Jdot_v")]
 
@@ -46,7 +49,7 @@ def test_passes_on_a_good_model_and_prints_a_table():
     report = pyoptc.crosscheck(arm(), samples=3, seed=1)
     assert isinstance(report, CrosscheckReport)
     assert report.passed and not report.failures
-    assert {r.name for r in report.rows} == set(DYNAMICS + KINEMATICS + STRUCTURE)
+    assert {r.name for r in report.rows} == set(DYNAMICS + KINEMATICS + MOTION + STRUCTURE)
     for row in report.rows:
         assert row.max_rel <= 1e-9 and row.max_abs < 1e-9 and row.count >= 3, row
     text = str(report)

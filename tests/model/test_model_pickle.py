@@ -40,6 +40,8 @@ MODELS = {
     "builder_friction_armature": builder_model,
     "panda_reduced": lambda: pyoptc.lock_joints(pyoptc.Model.from_urdf(urdf_path("panda")),
                                           {"panda_finger_joint1": 0.01, "panda_finger_joint2": 0.02}),
+    "added_frame": lambda: pyoptc.Model.from_urdf(urdf_path("ur5")).add_frame(
+        "probe", "tool0", xyz=[0.01, 0.02, 0.15], rpy=[0.1, 0.2, 0.3]),
     "dh": lambda: pyoptc.model_from_dh([pyoptc.DHJoint(0, 0, 0.3, 0, mass=1.0, com=[0, 0, 0.1]),
                                         pyoptc.DHJoint(math.pi / 2, 0.1, 0, 0, mass=0.5, com=[0.2, 0, 0])]),
 }

@@ -131,4 +131,12 @@ struct ModelChanges {
 // free-flyer's 6 coordinates of damping, friction and armature stay 0 (no motor drives them).
 std::shared_ptr<const Model> with_parameters(const Model& model, const ModelChanges& changes);
 
+// A copy of `model` with one more frame, `name`, rigidly attached to the existing frame `parent` at
+// `placement` (parent frame -> new frame: E rotates parent coordinates into the new frame's, r its
+// origin in the parent frame), so on the parent's body; massless (frame_mass 0). Throws
+// InvalidArgument for an empty or taken name, an unknown parent, or a placement that is not finite,
+// beyond 1e50 m or not a rotation.
+std::shared_ptr<const Model> with_frame(const Model& model, const std::string& name, const std::string& parent,
+                                        const Transform& placement);
+
 }  // namespace pyoptc

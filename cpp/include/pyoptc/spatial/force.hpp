@@ -23,6 +23,9 @@ struct Force {
   static Force from_vector(const Vec6& x) { return {x.tail<3>(), x.head<3>()}; }
 };
 
+// crf(m) f = m x* f = (w x n + v x f, w x f) (force cross product)
+inline Force cross(const Motion& m, const Force& f) { return {m.w.cross(f.n) + m.v.cross(f.f), m.w.cross(f.f)}; }
+
 // power m . f
 inline double dot(const Motion& m, const Force& f) { return m.w.dot(f.n) + m.v.dot(f.f); }
 
