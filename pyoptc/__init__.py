@@ -43,6 +43,7 @@ from ._core import (  # noqa: E402, F401
 )
 from ._version import __version__  # noqa: E402, F401
 from .model.dh import DHJoint, model_from_dh  # noqa: E402, F401
+from .model import mjcf  # noqa: E402, F401  (pyoptc.mjcf: Model.from_mjcf and the qpos / qvel maps)
 from .model.configurations import random_configuration  # noqa: E402, F401
 from .model.locking import lock_joints  # noqa: E402, F401
 from .model.rebuild import scale_masses  # noqa: E402, F401
@@ -53,6 +54,7 @@ from .analysis.consistency import crosscheck  # noqa: E402, F401  (imports casad
 from . import _moved  # noqa: E402
 
 Model.from_dh = staticmethod(model_from_dh)
+Model.from_mjcf = staticmethod(mjcf.model_from_mjcf)
 
 import sys as _sys  # noqa: E402
 

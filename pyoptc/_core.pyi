@@ -282,6 +282,14 @@ class ModelBuilder:
         """
         Make the immutable Model.
         """
+    def set_limits_source(self, source: str) -> None:
+        """
+        Where the limits come from, for messages (the model's limits_source, e.g. "MJCF").
+        """
+    def warn(self, message: str) -> None:
+        """
+        A note for the built model's warnings (issued as a UserWarning by build), e.g. an input element left out.
+        """
 class TorqueSource:
     """
     What drives the joints in simulate().

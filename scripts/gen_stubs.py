@@ -14,10 +14,11 @@ with tempfile.TemporaryDirectory() as out:
     subprocess.run([sys.executable, "-m", "pybind11_stubgen", "pyoptc._core", "-o", out], check=True,
                    capture_output=True)
     text = (Path(out) / "pyoptc" / "_core.pyi").read_text()
-start = text.find("    @staticmethod\n    def from_dh")  # attached in Python by pyoptc/__init__.py
-if start >= 0:  # (up to the next member of the class)
-    end = re.compile(r"^    (@|def )", re.M).search(text, text.index("def from_dh", start) + 1).start()
-    text = text[:start] + text[end:]
+for attached in ("from_dh", "from_mjcf"):  # attached in Python by pyoptc/__init__.py
+    start = text.find(f"    @staticmethod\n    def {attached}")
+    if start >= 0:  # (up to the next member of the class)
+        end = re.compile(r"^    (@|def )", re.M).search(text, text.index(f"def {attached}", start) + 1).start()
+        text = text[:start] + text[end:]
 text = re.sub(rf"\b({ARRAYS}): typing\.Any", r"\1: numpy.typing.ArrayLike", text)
 text = text.replace("path_or_xml: typing.Any", "path_or_xml: str | os.PathLike[str]")
 text = text.replace("fext: typing.Any = None", "fext: dict[str, numpy.typing.ArrayLike] | None = None")

@@ -356,6 +356,10 @@ mass [kg], com (3,) [m] in the link frame, inertia (3, 3) [kg m^2] about the com
 joint_name defaults to "<parent>_to_<name>"; limits: lower/upper [rad or m], velocity, effort (inf: no limit);
 damping (viscous) and friction (Coulomb); actuated=False: a passive joint (no motor, e.g. an acrobot's
 shoulder or a cart-pole's pole: its generalized force is always 0).)doc")
+      .def("warn", &ModelBuilder::warn, py::arg("message"),
+           "A note for the built model's warnings (issued as a UserWarning by build), e.g. an input element left out.")
+      .def("set_limits_source", &ModelBuilder::set_limits_source, py::arg("source"),
+           "Where the limits come from, for messages (the model's limits_source, e.g. \"MJCF\").")
       .def(
           "build",
           [](const ModelBuilder& b, bool floating_base, const py::object& gravity) {

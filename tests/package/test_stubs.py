@@ -26,5 +26,5 @@ def test_stub_lists_every_public_name():
     public = {n for n in dir(core) if not n.startswith("__")}
     assert public == top
     for cls in ("Model", "ModelBuilder", "JointController"):
-        names = {n for n in vars(getattr(core, cls)) if not n.startswith("_")} - {"from_dh"}  # (from_dh: pyoptc.model.dh)
+        names = {n for n in vars(getattr(core, cls)) if not n.startswith("_")} - {"from_dh", "from_mjcf"}  # (pyoptc.model.dh, .mjcf)
         assert names == {n for n in members[cls] if not n.startswith("_")}, cls
