@@ -27,7 +27,7 @@ add_library(pyoptc_core STATIC
   cpp/src/model.cpp cpp/src/builder.cpp cpp/src/urdf.cpp cpp/src/kinematics.cpp
   cpp/src/rnea.cpp cpp/src/aba.cpp cpp/src/crba.cpp cpp/src/energy.cpp
   cpp/src/integrate.cpp cpp/src/control.cpp cpp/src/simulate.cpp
-  cpp/src/coriolis.cpp cpp/src/operational_space.cpp cpp/src/derivatives.cpp cpp/src/centroidal.cpp)
+  cpp/src/coriolis.cpp cpp/src/operational_space.cpp cpp/src/derivatives.cpp cpp/src/centroidal.cpp cpp/src/mimic.cpp)
 target_include_directories(pyoptc_core PUBLIC cpp/include)
 target_include_directories(pyoptc_core PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(pyoptc_core PUBLIC Eigen3::Eigen PRIVATE ${urdfdom_LIBRARIES})

@@ -25,7 +25,7 @@ class Model:
         Model.to_state(); ValueError naming the field when the state is inconsistent or from another version.
         """
     @staticmethod
-    def from_urdf(path_or_xml: str | os.PathLike[str], floating_base: bool = False, gravity: numpy.typing.ArrayLike = None, joint_friction: bool = False, repair_inertia: bool = False, passive_joints: collections.abc.Sequence[str] = []) -> Model:
+    def from_urdf(path_or_xml: str | os.PathLike[str], floating_base: bool = False, gravity: numpy.typing.ArrayLike = None, joint_friction: bool = False, repair_inertia: bool = False, passive_joints: collections.abc.Sequence[str] = [], mimic: bool = False) -> Model:
         """
         Load a URDF file (path, str or bytes) or URDF XML text (str or bytes, UTF-8).
         
@@ -39,6 +39,8 @@ class Model:
           model.warnings. Without it a negative principal moment is an error, a triangle violation a
           warning. Round-off (|negative moment| <= 1e-9 max|I| + 1e-12 kg m^2) is accepted as is.
         passive_joints: names of joints without a motor (model.actuated False; URDF has no such notion).
+        mimic: honour <mimic joint= multiplier= offset=>: the pair has one coordinate (see Model.with_mimic);
+          False (default, as Pinocchio's): a mimic joint is an independent joint, with a warning naming it.
         Geometry is not read: a file whose only defects are in <visual>, <collision> or <material>
         (e.g. an unknown geometry type) loads, with one warning per refused element naming its link.
         Raises URDFError (a ValueError) naming the problem for malformed or non-physical files.
@@ -94,6 +96,16 @@ class Model:
         Every parameter of the model as plain data (a dict of numbers,
         strings and lists; what pickle stores). Model.from_state(d) rebuilds an identical model.
         """
+    def with_mimic(self, joints: dict) -> Model:
+        """
+        A NEW model in which joints follow others: {joint: mimicked} or {joint: (mimicked, multiplier,
+        offset)}, q_joint = multiplier q_mimicked + offset (URDF <mimic>; Model.from_urdf(..., mimic=True) reads
+        them). The pair has one coordinate (the mimicked joint's) in every algorithm: q, v, tau, M and the
+        Jacobians are of the independent joints (tau = G^T tau_tree, M = G^T M_tree G, J = J_tree G with
+        v_tree = G v); forward dynamics solves with M. The independent joint's position and velocity limits
+        are narrowed to what its mimic joints' limits allow. ValueError for an unknown joint, a cycle, or a
+        joint that is not revolute or prismatic.
+        """
     @property
     def actuated(self) -> typing.Annotated[numpy.typing.NDArray[numpy.bool], "[m, 1]"]:
         """
@@ -146,6 +158,12 @@ class Model:
     def body_tree_transforms(self) -> list[tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]]]:
         """
         Xtree of each body as (E, r): parent body frame -> joint frame (Featherstone).
+        """
+    @property
+    def coordinate_map(self) -> typing.Any:
+        """
+        With mimic joints, the map to the tree's coordinates: q_tree[k] = offset_q[k] + multiplier_q[k] *
+        q[source_q[k]], v_tree[k] = multiplier_v[k] * v[source_v[k]]; q = q_tree[independent_q]. None without.
         """
     @property
     def coulomb_smoothing(self) -> float:
@@ -211,6 +229,11 @@ class Model:
         (nq,)
         """
     @property
+    def mimic_joints(self) -> list[tuple[str, str, float, float]]:
+        """
+        (joint, mimicked, multiplier, offset) of each mimic joint, q_joint = multiplier q_mimicked + offset (empty without).
+        """
+    @property
     def motion_subspace(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 6]"]:
         """
         (nv, 6): row k is column k of S in its body frame, [linear; angular].
@@ -242,6 +265,12 @@ class Model:
     def total_mass(self) -> float:
         """
         [kg], all links
+        """
+    @property
+    def tree(self) -> typing.Any:
+        """
+        With mimic joints: the same tree with every joint its own coordinate (whose dynamics this model's are,
+        mapped: tau = G^T tau_tree, M = G^T M_tree G); None without. The body_* properties are its.
         """
     @property
     def upper_position_limit(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:

@@ -118,8 +118,7 @@ place and returned.)doc");
       [](const Model& model, const py::handle& v, const py::handle& out) {
         const Input V = to_input(v, "v", model.nv, true);
         return evaluate(V.batch, {model.nv}, out, {&V}, [&](long i, double* p) {
-          const auto vi = V.row(i);
-          for (int k = 0; k < model.nv; ++k) p[k] = friction_torque(model, k, vi[k]);
+          joint_friction_torques(model, V.row(i), Eigen::Map<Eigen::VectorXd>(p, model.nv));
         });
       },
       py::arg("model"), py::arg("v"), py::kw_only(), py::arg("out") = py::none(),

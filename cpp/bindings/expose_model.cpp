@@ -5,6 +5,7 @@
 #include "arrays.hpp"
 #include "pyoptc/aba.hpp"
 #include "pyoptc/builder.hpp"
+#include "pyoptc/mimic.hpp"
 #include "pyoptc/urdf.hpp"
 
 namespace pyoptc::bind {
@@ -88,12 +89,35 @@ static const char* joint_type_name(JointType t) {
   return "";
 }
 
-// A per-body property for the movable joints only (the floating root excluded).
+// The bodies of the model's coordinates: the movable joints (the floating root excluded), and with mimic
+// joints only the independent ones.
+static std::vector<int> joint_bodies(const Model& s) {
+  std::vector<int> out;
+  if (s.tree) {
+    for (int i : s.independent_body)
+      if (s.joint_type[i] != JointType::free_flyer) out.push_back(i);
+    return out;
+  }
+  for (int i = 0; i < s.n_bodies(); ++i)
+    if (s.joint_type[i] != JointType::free_flyer) out.push_back(i);
+  return out;
+}
+
+// A per-body property for those joints.
 template <class T>
 static std::vector<T> per_joint(const Model& s, const std::vector<T>& per_body) {
   std::vector<T> out;
-  for (int i = 0; i < s.n_bodies(); ++i)
-    if (s.joint_type[i] != JointType::free_flyer) out.push_back(per_body[i]);
+  for (int i : joint_bodies(s)) out.push_back(per_body[i]);
+  return out;
+}
+
+// Index in q (or v) of each of those joints (with mimic joints: in the independent coordinates).
+static std::vector<int> joint_index(const Model& s, bool q) {
+  std::vector<int> out;
+  for (int i : joint_bodies(s)) {
+    const int k = q ? s.idx_q[i] : s.idx_v[i];
+    out.push_back(!s.tree ? k : q ? s.mimic_source_q[k] : s.mimic_source_v[k]);
+  }
   return out;
 }
 
@@ -110,8 +134,9 @@ the parent body; every URDF link remains a frame (frame_names).)doc");
       .def_static(
           "from_urdf",
           [](const py::object& source, bool floating_base, const py::object& gravity, bool joint_friction,
-             bool repair_inertia, const std::vector<std::string>& passive_joints) {
+             bool repair_inertia, const std::vector<std::string>& passive_joints, bool mimic) {
             UrdfOptions options;
+            options.mimic = mimic;
             options.passive_joints = passive_joints;
             options.floating_base = floating_base;
             if (!gravity.is_none()) options.gravity = to_vec3(gravity, "gravity");
@@ -127,7 +152,7 @@ the parent body; every URDF link remains a frame (frame_names).)doc");
           },
           py::arg("path_or_xml"), py::arg("floating_base") = false, py::arg("gravity") = py::none(),
           py::arg("joint_friction") = false, py::arg("repair_inertia") = false,
-          py::arg("passive_joints") = std::vector<std::string>{},
+          py::arg("passive_joints") = std::vector<std::string>{}, py::arg("mimic") = false,
           R"doc(Load a URDF file (path, str or bytes) or URDF XML text (str or bytes, UTF-8).
 
 floating_base: add a free-flyer root joint (q += 7 [x y z qx qy qz qw], v += 6 [linear, angular] in the base frame).
@@ -140,6 +165,8 @@ repair_inertia: a link inertia that no rigid body can have (a negative principal
   model.warnings. Without it a negative principal moment is an error, a triangle violation a
   warning. Round-off (|negative moment| <= 1e-9 max|I| + 1e-12 kg m^2) is accepted as is.
 passive_joints: names of joints without a motor (model.actuated False; URDF has no such notion).
+mimic: honour <mimic joint= multiplier= offset=>: the pair has one coordinate (see Model.with_mimic);
+  False (default, as Pinocchio's): a mimic joint is an independent joint, with a warning naming it.
 Geometry is not read: a file whose only defects are in <visual>, <collision> or <material>
 (e.g. an unknown geometry type) loads, with one warning per refused element naming its link.
 Raises URDFError (a ValueError) naming the problem for malformed or non-physical files.)doc")
@@ -194,10 +221,65 @@ not) — ValueError naming the argument.)doc")
       .def_property_readonly("root_link", [](const Model& s) { return s.frames[0].name; })
       .def_property_readonly("joint_names", [](const Model& s) { return per_joint(s, s.joint_name); },
                              "Movable joints in q order (the floating root excluded).")
-      .def_property_readonly("idx_q", [](const Model& s) { return per_joint(s, s.idx_q); },
+      .def_property_readonly("idx_q", [](const Model& s) { return joint_index(s, true); },
                              "Index in q of each joint of joint_names.")
-      .def_property_readonly("idx_v", [](const Model& s) { return per_joint(s, s.idx_v); },
+      .def_property_readonly("idx_v", [](const Model& s) { return joint_index(s, false); },
                              "Index in v (and tau) of each joint of joint_names.")
+      .def_property_readonly(
+          "mimic_joints",
+          [](const Model& s) {
+            std::vector<std::tuple<std::string, std::string, double, double>> out;
+            for (const MimicJoint& mj : s.mimic) out.emplace_back(mj.joint, mj.mimicked, mj.multiplier, mj.offset);
+            return out;
+          },
+          "(joint, mimicked, multiplier, offset) of each mimic joint, q_joint = multiplier q_mimicked + offset "
+          "(empty without).")
+      .def_property_readonly(
+          "tree", [](const Model& s) -> py::object { return s.tree ? py::cast(std::const_pointer_cast<Model>(s.tree)) : py::none(); },
+          "With mimic joints: the same tree with every joint its own coordinate (whose dynamics this model's are,\n"
+          "mapped: tau = G^T tau_tree, M = G^T M_tree G); None without. The body_* properties are its.")
+      .def_property_readonly(
+          "coordinate_map",
+          [](const Model& s) -> py::object {
+            if (!s.tree) return py::none();
+            py::dict d;
+            d["source_q"] = s.mimic_source_q, d["multiplier_q"] = s.mimic_multiplier_q;
+            d["offset_q"] = Eigen::VectorXd(s.mimic_offset);
+            d["source_v"] = s.mimic_source_v, d["multiplier_v"] = s.mimic_multiplier_v;
+            d["independent_q"] = s.independent_q, d["independent_v"] = s.independent_v;
+            return std::move(d);
+          },
+          "With mimic joints, the map to the tree's coordinates: q_tree[k] = offset_q[k] + multiplier_q[k] *\n"
+          "q[source_q[k]], v_tree[k] = multiplier_v[k] * v[source_v[k]]; q = q_tree[independent_q]. None without.")
+      .def(
+          "with_mimic",
+          [](const Model& self, const py::dict& joints) {
+            std::vector<MimicJoint> mimic;
+            for (const auto& item : joints) {
+              MimicJoint mj;
+              mj.joint = py::str(item.first).cast<std::string>();
+              if (py::isinstance<py::str>(item.second)) {
+                mj.mimicked = item.second.cast<std::string>();
+              } else {
+                const auto t = item.second.cast<py::tuple>();
+                if (t.size() < 1 || t.size() > 3)
+                  throw InvalidArgument("with_mimic: give {joint: mimicked} or {joint: (mimicked, multiplier, offset)}");
+                mj.mimicked = t[0].cast<std::string>();
+                if (t.size() > 1) mj.multiplier = t[1].cast<double>();
+                if (t.size() > 2) mj.offset = t[2].cast<double>();
+              }
+              mimic.push_back(mj);
+            }
+            return std::const_pointer_cast<Model>(with_mimic(self, mimic));
+          },
+          py::arg("joints"),
+          R"doc(A NEW model in which joints follow others: {joint: mimicked} or {joint: (mimicked, multiplier,
+offset)}, q_joint = multiplier q_mimicked + offset (URDF <mimic>; Model.from_urdf(..., mimic=True) reads
+them). The pair has one coordinate (the mimicked joint's) in every algorithm: q, v, tau, M and the
+Jacobians are of the independent joints (tau = G^T tau_tree, M = G^T M_tree G, J = J_tree G with
+v_tree = G v); forward dynamics solves with M. The independent joint's position and velocity limits
+are narrowed to what its mimic joints' limits allow. ValueError for an unknown joint, a cycle, or a
+joint that is not revolute or prismatic.)doc")
       .def_property_readonly(
           "frame_names",
           [](const Model& s) {
@@ -302,7 +384,8 @@ ValueError for a taken name, an unknown parent, or a placement that is not a fin
       .def("__repr__", [](const Model& s) {
         return "Model(nq=" + std::to_string(s.nq) + ", nv=" + std::to_string(s.nv) + ", bodies=" +
                std::to_string(s.n_bodies()) + ", frames=" + std::to_string(s.frames.size()) +
-               ", floating_base=" + (s.floating_base ? "True" : "False") + ")";
+               ", floating_base=" + (s.floating_base ? "True" : "False") +
+               (s.mimic.empty() ? "" : ", mimic_joints=" + std::to_string(s.mimic.size())) + ")";
       });
 
   py::class_<ModelBuilder>(m, "ModelBuilder", R"doc(

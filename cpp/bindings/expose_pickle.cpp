@@ -13,14 +13,16 @@
 #include <pybind11/stl.h>
 
 #include "arrays.hpp"
+#include "pyoptc/mimic.hpp"
 
 namespace pyoptc::bind {
 
 namespace {
 
 // Version 2: axis_index is k for -e_k axes too (version 1 had -1 there; version 1 states are read and
-// their axis_index completed).
-constexpr int kStateVersion = 2;
+// their axis_index completed). Version 3: an optional "mimic" list (a model with mimic joints is the
+// state of its tree and that list; mimic.hpp).
+constexpr int kStateVersion = 3;
 
 // Every key of the state, in the order of the fields of struct Model (model.hpp).
 const char* const kKeys[] = {
@@ -62,6 +64,18 @@ py::list transform_list(const Transform& X) { return list_of(rows3(X.E), list3(X
 py::list inertia_list(const Inertia& I) { return list_of(I.m, list3(I.h), rows3(I.Io)); }
 
 py::dict model_state(const Model& s) {
+  if (s.tree) {  // the tree, and which joints follow which
+    py::dict d = model_state(*s.tree);
+    py::list mimic;
+    for (const MimicJoint& mj : s.mimic) {
+      py::dict entry;
+      entry["joint"] = mj.joint, entry["mimicked"] = mj.mimicked;
+      entry["multiplier"] = mj.multiplier, entry["offset"] = mj.offset;
+      mimic.append(entry);
+    }
+    d["mimic"] = mimic;
+    return d;
+  }
   py::dict d;
   d["version"] = kStateVersion;
   d["nq"] = s.nq;
@@ -198,11 +212,12 @@ std::shared_ptr<Model> model_from_state(const py::dict& d) {
   std::set<std::string> known(std::begin(kKeys), std::end(kKeys));
   for (const char* key : kKeys)
     if (!d.contains(key)) bad(std::string("missing field '") + key + "'");
+  known.insert("mimic");  // (optional)
   for (const auto& item : d)
     if (!known.count(py::str(item.first).cast<std::string>()))
       bad("unknown field '" + py::str(item.first).cast<std::string>() + "'");
   const int version = integer(d["version"], "version");
-  if (version != kStateVersion && version != 1)
+  if (version < 1 || version > kStateVersion)
     bad("version " + py::str(d["version"]).cast<std::string>() + ", this pyoptc reads versions 1 to " +
         std::to_string(kStateVersion));
 
@@ -307,7 +322,22 @@ std::shared_ptr<Model> model_from_state(const py::dict& d) {
   }
   if (!(m->coulomb_smoothing >= 0 && std::isfinite(m->coulomb_smoothing))) bad("coulomb_smoothing must be finite and >= 0");
   set_derived_fields(*m);  // (derived from checked fields, so not in the state)
-  return m;
+  if (!d.contains("mimic")) return m;
+  const std::vector<MimicJoint> mimic =
+      each<MimicJoint>(d["mimic"], "mimic", -1, [&](const py::handle& e, const std::string& w) {
+        if (!py::isinstance<py::dict>(e)) bad(w + " is not a dict");
+        const py::dict f = py::reinterpret_borrow<py::dict>(e);
+        for (const char* key : {"joint", "mimicked", "multiplier", "offset"})
+          if (!f.contains(key)) bad(w + " has no '" + key + "'");
+        return MimicJoint{as_str(f["joint"], w + " joint"), as_str(f["mimicked"], w + " mimicked"),
+                          number(f["multiplier"], w + " multiplier"), number(f["offset"], w + " offset")};
+      });
+  if (mimic.empty()) return m;
+  try {
+    return std::const_pointer_cast<Model>(with_mimic(*m, mimic));
+  } catch (const std::exception& e) {
+    bad(std::string("mimic: ") + e.what());
+  }
 }
 
 }  // namespace

@@ -5,7 +5,10 @@
 #include <Eigen/Core>
 
 #include "pyoptc/errors.hpp"
+#include "pyoptc/crba.hpp"
 #include "pyoptc/friction.hpp"
+#include "pyoptc/mimic.hpp"
+#include "pyoptc/rnea.hpp"
 
 namespace pyoptc {
 
@@ -23,6 +26,17 @@ static Inertia subtree_inertia(const Model& model, Data& data, int i) {
 void aba(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, const ConstVec& tau,
          OutVec a, const Force* fext) {
   assert(fits(model, data, {{q.size(), model.nq}, {v.size(), model.nv}, {tau.size(), model.nv}, {a.size(), model.nv}}));
+  if (model.tree) {  // mimic joints: a = M^-1 (tau - rnea(q, v, 0)), M = G^T M_tree G (dense; mimic.hpp)
+    crba(model, data, q, data.M_mimic);
+    factor_mass_matrix(model, data.M_mimic);
+    rnea(model, data, q, v, data.zero.head(model.nv), a, fext);  // (leaves the tree's Xup, as aba does)
+    for (int k = 0; k < model.nv; ++k) a[k] = tau[k] - a[k];
+    Eigen::VectorXd& x = data.v_tree;  // (the right-hand side solved on the workspace's buffer, then copied)
+    x.head(model.nv) = a;
+    solve_mass_matrix(data.M_mimic, x.head(model.nv));
+    for (int k = 0; k < model.nv; ++k) a[k] = x[k];
+    return;
+  }
   const int nb = model.n_bodies();
   set_joint_placements(model, q, data.axis_angle, data.Xup);
   // Pass 1, outward: angular velocities, velocity-product accelerations c, bias forces

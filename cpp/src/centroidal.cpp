@@ -8,6 +8,8 @@
 // pyoptc/symbolic/centroidal.py.
 #include "pyoptc/centroidal.hpp"
 
+#include "pyoptc/mimic.hpp"
+
 namespace pyoptc {
 namespace {
 
@@ -20,8 +22,13 @@ Vec6 about(const Force& f0, const Vec3& c) {
 
 }  // namespace
 
-void com_jacobian(const Model& model, const Data& data, Eigen::Ref<Eigen::Matrix<double, 3, Eigen::Dynamic>> J) {
+void com_jacobian(const Model& model, Data& data, Eigen::Ref<Eigen::Matrix<double, 3, Eigen::Dynamic>> J) {
   assert(fits(model, data, {{J.cols(), model.nv}}));
+  if (model.tree) {  // J = J_tree G
+    com_jacobian(*model.tree, data, data.J_tree.topRows<3>());
+    reduce_columns(model, data.J_tree.topRows<3>(), J);
+    return;
+  }
   J.setZero();
   const double mass = model.total_mass();
   if (!(mass > 0.0)) return;
@@ -43,6 +50,11 @@ void com_jacobian(const Model& model, const Data& data, Eigen::Ref<Eigen::Matrix
 
 void centroidal_momentum_matrix(const Model& model, Data& data, Eigen::Ref<Eigen::Matrix<double, 6, Eigen::Dynamic>> A) {
   assert(fits(model, data, {{A.cols(), model.nv}}));
+  if (model.tree) {  // A = A_tree G
+    centroidal_momentum_matrix(*model.tree, data, data.J_tree);
+    reduce_columns(model, data.J_tree, A);
+    return;
+  }
   const Vec3 c = center_of_mass(model, data);
   for (int i = 0; i < model.n_bodies(); ++i) data.IC[i] = model.I[i];
   for (int i = model.n_bodies() - 1; i >= 0; --i) {

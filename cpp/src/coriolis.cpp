@@ -23,12 +23,20 @@
 // The rotor inertia (armature) is constant, so it adds nothing to C.
 #include "pyoptc/coriolis.hpp"
 
+#include "pyoptc/mimic.hpp"
+
 namespace pyoptc {
 
 void coriolis_matrix(const Model& model, Data& data, CoriolisData& cd, const ConstVec& q, const ConstVec& v,
                      OutMat C) {
   assert(fits(model, data, {{q.size(), model.nq}, {v.size(), model.nv}, {C.rows(), model.nv}, {C.cols(), model.nv},
                             {Eigen::Index(cd.v.size()), model.n_bodies()}}));
+  if (model.tree) {  // mimic joints: C = G^T C_tree(q_tree, G v) G (M = G^T M_tree G, G constant)
+    expand_configuration(model, q, data.q_tree), expand_velocity(model, v, data.v_tree);
+    coriolis_matrix(*model.tree, data, cd, data.q_tree, data.v_tree, cd.C_tree);
+    reduce_matrix(model, cd.C_tree, C);
+    return;
+  }
   const int nb = model.n_bodies();
   set_zero(C);  // dofs on different branches do not couple
   set_joint_placements(model, q, data.axis_angle, data.Xup);

@@ -14,6 +14,8 @@
 // symbolic/algebra.py.)
 #include "pyoptc/crba.hpp"
 
+#include "pyoptc/mimic.hpp"
+
 namespace pyoptc {
 namespace {
 
@@ -59,6 +61,12 @@ void carry_about_axis(double c, double s, const Vec3& r, const Inertia& I, Inert
 
 void crba(const Model& model, Data& data, const ConstVec& q, OutMat M) {
   assert(fits(model, data, {{q.size(), model.nq}, {M.rows(), model.nv}, {M.cols(), model.nv}}));
+  if (model.tree) {  // mimic joints: M = G^T M_tree G
+    expand_configuration(model, q, data.q_tree);
+    crba(*model.tree, data, data.q_tree, data.M_tree);
+    reduce_matrix(model, data.M_tree, M);
+    return;
+  }
   const int nb = model.n_bodies();
   set_zero(M);  // entries of bodies on different branches stay zero
   auto& angle = data.axis_angle;  // the angles of the joints about +-e_k, then their cos and sin

@@ -37,7 +37,9 @@
 
 #include "pyoptc/aba.hpp"  // (singular_pivot_ratio)
 #include "pyoptc/errors.hpp"
+#include "pyoptc/crba.hpp"
 #include "pyoptc/friction.hpp"
+#include "pyoptc/mimic.hpp"
 
 namespace pyoptc {
 
@@ -278,8 +280,15 @@ void rnea_derivatives(const Model& model, Data& data, const ConstVec& q, const C
   assert(fits(model, data, {{q.size(), model.nq}, {v.size(), model.nv}, {a.size(), model.nv},
                             {dtau_dq.rows(), model.nv}, {dtau_dq.cols(), model.nv},
                             {dtau_dv.rows(), model.nv}, {dtau_dv.cols(), model.nv}}));
-  (void)data;  // (the derivatives' own workspace is lent below)
-  Lent<DerivativeData> d(model);
+  if (model.tree) {  // mimic joints: G^T (dtau_tree / dx_tree) G (mimic.hpp)
+    expand_configuration(model, q, data.q_tree), expand_velocity(model, v, data.v_tree), expand_velocity(model, a, data.a_tree);
+    Lent<DerivativeData> d(*model.tree);
+    rnea_derivatives(*model.tree, data, data.q_tree, data.v_tree, data.a_tree, d->dtau_dq, d->dtau_dv, fext);
+    reduce_matrix(model, d->dtau_dq, dtau_dq);
+    reduce_matrix(model, d->dtau_dv, dtau_dv);
+    return;
+  }
+  Lent<DerivativeData> d(model);  // (the derivatives' own workspace)
   outward_pass(model, *d, q, v, a, fext);
   composites(model, *d);
   dof_terms(model, *d);
@@ -293,6 +302,21 @@ void aba_derivatives(const Model& model, Data& data, const ConstVec& q, const Co
                             {da_dq.rows(), model.nv}, {da_dq.cols(), model.nv}, {da_dv.rows(), model.nv},
                             {da_dv.cols(), model.nv}, {da_dtau.rows(), model.nv}, {da_dtau.cols(), model.nv}}));
   const int n = model.nv;
+  if (model.tree) {  // mimic joints: da/dx = -M^-1 dtau/dx at a = aba(q, v, tau), M dense (mimic.hpp)
+    Eigen::VectorXd a(n);
+    aba(model, data, q, v, tau, a, fext);  // (leaves M's factor in data.M_mimic)
+    rnea_derivatives(model, data, q, v, a, da_dq, da_dv, fext);
+    Eigen::MatrixXd x = -da_dq;
+    solve_mass_matrix(data.M_mimic, x);
+    da_dq = x;
+    x = -da_dv;
+    solve_mass_matrix(data.M_mimic, x);
+    da_dv = x;
+    x.setIdentity(n, n);
+    solve_mass_matrix(data.M_mimic, x);
+    da_dtau = x;
+    return;
+  }
   Lent<DerivativeData> d(model);
   // At a = 0: h = tau(q, v, 0) = J_k . F_k, and M; then a = M^-1 (tau - h - friction(v)).
   outward_pass(model, *d, q, v, data.zero, fext);

@@ -1,4 +1,8 @@
+// Kinetic, potential and mechanical energy, from the joint placements (one outward pass). The CasADi
+// twin is pyoptc/symbolic/energy.py.
 #include "pyoptc/energy.hpp"
+
+#include "pyoptc/mimic.hpp"
 
 namespace pyoptc {
 
@@ -38,24 +42,40 @@ Energy energy_from_placements(const Model& model, Data& data, const ConstVec* v)
 
 double kinetic_energy(const Model& model, Data& data, const ConstVec& q, const ConstVec& v) {
   assert(fits(model, data, {{q.size(), model.nq}, {v.size(), model.nv}}));
+  if (model.tree) {  // mimic joints: the tree's (mimic.hpp)
+    expand_configuration(model, q, data.q_tree), expand_velocity(model, v, data.v_tree);
+    return kinetic_energy(*model.tree, data, data.q_tree, data.v_tree);
+  }
   set_joint_placements(model, q, data.axis_angle, data.Xup);
   return energy_from_placements(model, data, &v).kinetic;
 }
 
 double potential_energy(const Model& model, Data& data, const ConstVec& q) {
   assert(fits(model, data, {{q.size(), model.nq}}));
+  if (model.tree) {
+    expand_configuration(model, q, data.q_tree);
+    return potential_energy(*model.tree, data, data.q_tree);
+  }
   set_joint_placements(model, q, data.axis_angle, data.Xup);
   return energy_from_placements(model, data, nullptr).potential;
 }
 
 double mechanical_energy(const Model& model, Data& data, const ConstVec& q, const ConstVec& v) {
   assert(fits(model, data, {{q.size(), model.nq}, {v.size(), model.nv}}));
+  if (model.tree) {
+    expand_configuration(model, q, data.q_tree), expand_velocity(model, v, data.v_tree);
+    return mechanical_energy(*model.tree, data, data.q_tree, data.v_tree);
+  }
   set_joint_placements(model, q, data.axis_angle, data.Xup);
   return mechanical_energy_at_placements(model, data, v);
 }
 
 double mechanical_energy_at_placements(const Model& model, Data& data, const ConstVec& v) {
   assert(fits(model, data, {{v.size(), model.nv}}));
+  if (model.tree) {  // (the placements are the tree's)
+    expand_velocity(model, v, data.v_tree);
+    return mechanical_energy_at_placements(*model.tree, data, data.v_tree);
+  }
   const Energy e = energy_from_placements(model, data, &v);
   return e.kinetic + e.potential;
 }

@@ -1,12 +1,25 @@
+// The configuration manifold: rates, q (+) d, its inverse and their derivatives, joint by joint (a
+// 1-dof joint is a line, a free flyer's orientation a unit quaternion). A model with mimic joints moves
+// only its independent coordinates: each map is the tree's, restricted to them (mimic.hpp).
 #include "pyoptc/integrate.hpp"
 
 #include <cassert>
 #include <cmath>
 
+#include "pyoptc/data.hpp"
+#include "pyoptc/mimic.hpp"
+
 namespace pyoptc {
 
 void configuration_rate(const Model& model, const ConstVec& q, const ConstVec& v, OutVec qdot) {
   assert(q.size() == model.nq && v.size() == model.nv && qdot.size() == model.nq);
+  if (model.tree) {
+    Workspace w(model);
+    expand_configuration(model, q, w->q_tree), expand_velocity(model, v, w->v_tree);
+    configuration_rate(*model.tree, w->q_tree, w->v_tree, w->q1_tree);
+    restrict_configuration(model, w->q1_tree, qdot);
+    return;
+  }
   for (int i = 0; i < model.n_bodies(); ++i) {
     const int iq = model.idx_q[i], iv = model.idx_v[i];
     if (model.joint_type[i] != JointType::free_flyer) {
@@ -23,6 +36,13 @@ void configuration_rate(const Model& model, const ConstVec& q, const ConstVec& v
 
 void normalize_configuration(const Model& model, OutVec q) {
   assert(q.size() == model.nq);
+  if (model.tree) {  // (the quaternions are independent coordinates)
+    Workspace w(model);
+    expand_configuration(model, q, w->q_tree);
+    normalize_configuration(*model.tree, w->q_tree);
+    restrict_configuration(model, w->q_tree, q);
+    return;
+  }
   for (int i = 0; i < model.n_bodies(); ++i)
     if (model.joint_type[i] == JointType::free_flyer) q.segment<4>(model.idx_q[i] + 3) = unit_quaternion(q, model.idx_q[i] + 3).coeffs();
 }
@@ -78,6 +98,13 @@ Eigen::Matrix<double, 3, 4> angular_tangent(const Eigen::Quaterniond& Q) {
 
 void integrate_configuration(const Model& model, const ConstVec& q, const ConstVec& d, OutVec out) {
   assert(q.size() == model.nq && d.size() == model.nv && out.size() == model.nq);
+  if (model.tree) {
+    Workspace w(model);
+    expand_configuration(model, q, w->q_tree), expand_velocity(model, d, w->v_tree);
+    integrate_configuration(*model.tree, w->q_tree, w->v_tree, w->q1_tree);
+    restrict_configuration(model, w->q1_tree, out);
+    return;
+  }
   for (int i = 0; i < model.n_bodies(); ++i) {
     const int iq = model.idx_q[i], iv = model.idx_v[i];
     if (model.joint_type[i] != JointType::free_flyer) {
@@ -92,6 +119,13 @@ void integrate_configuration(const Model& model, const ConstVec& q, const ConstV
 
 void difference_configuration(const Model& model, const ConstVec& q0, const ConstVec& q1, OutVec d) {
   assert(q0.size() == model.nq && q1.size() == model.nq && d.size() == model.nv);
+  if (model.tree) {
+    Workspace w(model);
+    expand_configuration(model, q0, w->q_tree), expand_configuration(model, q1, w->q1_tree);
+    difference_configuration(*model.tree, w->q_tree, w->q1_tree, w->v_tree);
+    restrict_velocity(model, w->v_tree, d);
+    return;
+  }
   for (int i = 0; i < model.n_bodies(); ++i) {
     const int iq = model.idx_q[i], iv = model.idx_v[i];
     if (model.joint_type[i] != JointType::free_flyer) {
@@ -106,6 +140,14 @@ void difference_configuration(const Model& model, const ConstVec& q0, const Cons
 
 void tangent_to_configuration(const Model& model, const ConstVec& q, OutMat E) {
   assert(q.size() == model.nq && E.rows() == model.nq && E.cols() == model.nv);
+  if (model.tree) {  // R E_tree G
+    Workspace w(model);
+    expand_configuration(model, q, w->q_tree);
+    w->A_tree.resize(model.tree->nq, model.tree->nv);
+    tangent_to_configuration(*model.tree, w->q_tree, w->A_tree);
+    reduce_configuration_map(model, w->A_tree, true, false, E);
+    return;
+  }
   set_zero(E);
   for (int i = 0; i < model.n_bodies(); ++i) {
     const int iq = model.idx_q[i], iv = model.idx_v[i];
@@ -121,6 +163,14 @@ void tangent_to_configuration(const Model& model, const ConstVec& q, OutMat E) {
 
 void configuration_to_tangent(const Model& model, const ConstVec& q, OutMat T) {
   assert(q.size() == model.nq && T.rows() == model.nv && T.cols() == model.nq);
+  if (model.tree) {  // R T_tree Gq
+    Workspace w(model);
+    expand_configuration(model, q, w->q_tree);
+    w->A_tree.resize(model.tree->nv, model.tree->nq);
+    configuration_to_tangent(*model.tree, w->q_tree, w->A_tree);
+    reduce_configuration_map(model, w->A_tree, false, true, T);
+    return;
+  }
   set_zero(T);
   for (int i = 0; i < model.n_bodies(); ++i) {
     const int iq = model.idx_q[i], iv = model.idx_v[i];
@@ -137,6 +187,16 @@ void configuration_rate_derivatives(const Model& model, const ConstVec& q, const
                                     OutMat dqdot_dv) {
   assert(q.size() == model.nq && v.size() == model.nv && dqdot_dq.rows() == model.nq &&
          dqdot_dq.cols() == model.nq && dqdot_dv.rows() == model.nq && dqdot_dv.cols() == model.nv);
+  if (model.tree) {  // R D_tree Gq, R Dv_tree G
+    Workspace w(model);
+    const Model& tree = *model.tree;
+    expand_configuration(model, q, w->q_tree), expand_velocity(model, v, w->v_tree);
+    w->A_tree.resize(tree.nq, tree.nq + tree.nv);
+    configuration_rate_derivatives(tree, w->q_tree, w->v_tree, w->A_tree.leftCols(tree.nq), w->A_tree.rightCols(tree.nv));
+    reduce_configuration_map(model, w->A_tree.leftCols(tree.nq), true, true, dqdot_dq);
+    reduce_configuration_map(model, w->A_tree.rightCols(tree.nv), true, false, dqdot_dv);
+    return;
+  }
   set_zero(dqdot_dq);
   set_zero(dqdot_dv);
   for (int i = 0; i < model.n_bodies(); ++i) {
@@ -160,6 +220,14 @@ void configuration_rate_derivatives(const Model& model, const ConstVec& q, const
 
 void normalize_configuration_jacobian(const Model& model, const ConstVec& q, OutMat N) {
   assert(q.size() == model.nq && N.rows() == model.nq && N.cols() == model.nq);
+  if (model.tree) {  // R N_tree Gq
+    Workspace w(model);
+    expand_configuration(model, q, w->q_tree);
+    w->A_tree.resize(model.tree->nq, model.tree->nq);
+    normalize_configuration_jacobian(*model.tree, w->q_tree, w->A_tree);
+    reduce_configuration_map(model, w->A_tree, true, true, N);
+    return;
+  }
   N.setIdentity();
   for (int i = 0; i < model.n_bodies(); ++i)
     if (model.joint_type[i] == JointType::free_flyer) {

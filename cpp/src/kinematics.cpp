@@ -3,16 +3,28 @@
 // masses, and nothing here solves the dynamics. The CasADi twin is pyoptc/symbolic/kinematics.py.
 #include "pyoptc/kinematics.hpp"
 
+#include "pyoptc/mimic.hpp"
+
 namespace pyoptc {
 
 void forward_kinematics(const Model& model, Data& data, const ConstVec& q) {
   assert(fits(model, data, {{q.size(), model.nq}}));
+  if (model.tree) {  // mimic joints: the tree at q_tree (mimic.hpp)
+    expand_configuration(model, q, data.q_tree);
+    forward_kinematics(*model.tree, data, data.q_tree);
+    return;
+  }
   set_joint_placements(model, q, data.axis_angle, data.Xup);
   world_placements(model, data);
 }
 
 void forward_kinematics(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, const ConstVec& a) {
   assert(fits(model, data, {{q.size(), model.nq}, {v.size(), model.nv}, {a.size(), model.nv}}));
+  if (model.tree) {
+    expand_configuration(model, q, data.q_tree), expand_velocity(model, v, data.v_tree), expand_velocity(model, a, data.a_tree);
+    forward_kinematics(*model.tree, data, data.q_tree, data.v_tree, data.a_tree);
+    return;
+  }
   set_joint_placements(model, q, data.axis_angle, data.Xup);
   for (int i = 0; i < model.n_bodies(); ++i) {
     const int p = model.parent[i];
@@ -51,9 +63,14 @@ Eigen::Matrix4d frame_pose(const Model& model, const Data& data, int frame) {
   return frame_placement(model, data, frame).pose();
 }
 
-void frame_jacobian(const Model& model, const Data& data, int frame, Reference reference,
+void frame_jacobian(const Model& model, Data& data, int frame, Reference reference,
                     Eigen::Ref<Eigen::Matrix<double, 6, Eigen::Dynamic>> J) {
   assert(fits(model, data, {{J.cols(), model.nv}}) && frame >= 0 && frame < int(model.frames.size()));
+  if (model.tree) {  // J = J_tree G
+    frame_jacobian(*model.tree, data, frame, reference, data.J_tree);
+    reduce_columns(model, data.J_tree, J);
+    return;
+  }
   J.setZero();
   const Transform X0f = frame_placement(model, data, frame);
   const Vec3& p = X0f.r;           // frame origin in the world

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "pyoptc/errors.hpp"
+#include "pyoptc/mimic.hpp"
 
 namespace pyoptc {
 
@@ -43,7 +44,39 @@ double Model::total_mass() const {
   return m;
 }
 
+namespace {
+
+// The changes of a model with mimic joints, made to its tree: each (nv,) or (nq,) vector of the
+// independent coordinates written into the tree's at theirs (the mimic joints keep their own).
+ModelChanges tree_changes(const Model& model, const ModelChanges& changes) {
+  const Model& tree = *model.tree;
+  ModelChanges out = changes;
+  const auto map = [&](const std::optional<Eigen::VectorXd>& x, const Eigen::VectorXd& tree_value,
+                       const std::vector<int>& at, long n, const char* name, std::optional<Eigen::VectorXd>& dst) {
+    if (!x) return;
+    if (x->size() != n)
+      throw InvalidArgument(std::string(name) + " has " + std::to_string(x->size()) + " entries, expected " +
+                            std::to_string(n));
+    Eigen::VectorXd y = tree_value;
+    for (size_t r = 0; r < at.size(); ++r) y[at[r]] = (*x)[r];
+    dst = y;
+  };
+  map(changes.damping, tree.damping, model.independent_v, model.nv, "damping", out.damping);
+  map(changes.friction, tree.friction, model.independent_v, model.nv, "friction", out.friction);
+  map(changes.armature, tree.armature, model.independent_v, model.nv, "armature", out.armature);
+  map(changes.effort_limit, tree.effort_limit, model.independent_v, model.nv, "effort_limit", out.effort_limit);
+  map(changes.velocity_limit, tree.velocity_limit, model.independent_v, model.nv, "velocity_limit", out.velocity_limit);
+  map(changes.lower_position_limit, tree.lower_position_limit, model.independent_q, model.nq, "lower_position_limit",
+      out.lower_position_limit);
+  map(changes.upper_position_limit, tree.upper_position_limit, model.independent_q, model.nq, "upper_position_limit",
+      out.upper_position_limit);
+  return out;
+}
+
+}  // namespace
+
 std::shared_ptr<const Model> with_parameters(const Model& model, const ModelChanges& changes) {
+  if (model.tree) return with_mimic(*with_parameters(*model.tree, tree_changes(model, changes)), model.mimic);
   auto copy = std::make_shared<Model>(model);
   if (changes.gravity) {
     if (!changes.gravity->allFinite() || changes.gravity->cwiseAbs().maxCoeff() > max_magnitude)
@@ -116,6 +149,7 @@ std::shared_ptr<const Model> with_frame(const Model& model, const std::string& n
                                         const Transform& placement) {
   if (name.empty()) throw InvalidArgument("add_frame: the frame needs a name");
   if (model.frame_index.count(name)) throw InvalidArgument("add_frame: the model already has a frame '" + name + "'");
+  if (model.tree) return with_mimic(*with_frame(*model.tree, name, parent, placement), model.mimic);
   const Frame& P = model.frames[model.frame_id(parent)];
   const Transform& X = placement;
   if (!X.E.allFinite() || !X.r.allFinite() || X.r.cwiseAbs().maxCoeff() > max_magnitude)

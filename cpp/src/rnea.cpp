@@ -9,12 +9,19 @@
 #include "pyoptc/rnea.hpp"
 
 #include "pyoptc/friction.hpp"
+#include "pyoptc/mimic.hpp"
 
 namespace pyoptc {
 
 void rnea(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, const ConstVec& a,
           OutVec tau, const Force* fext) {
   assert(fits(model, data, {{q.size(), model.nq}, {v.size(), model.nv}, {a.size(), model.nv}, {tau.size(), model.nv}}));
+  if (model.tree) {  // mimic joints: tau = G^T rnea_tree(q_tree, G v, G a)
+    expand_configuration(model, q, data.q_tree), expand_velocity(model, v, data.v_tree), expand_velocity(model, a, data.a_tree);
+    rnea(*model.tree, data, data.q_tree, data.v_tree, data.a_tree, data.x_tree, fext);
+    reduce_force(model, data.x_tree, tau);
+    return;
+  }
   const Motion a0(Vec3::Zero(), -model.gravity);  // gravity as a base acceleration
   set_joint_placements(model, q, data.axis_angle, data.Xup);
   for (int i = 0; i < model.n_bodies(); ++i) {
@@ -52,12 +59,12 @@ void add_frame_force(const Model& model, int frame, const Force& wrench, Force* 
 
 void gravity(const Model& model, Data& data, const ConstVec& q, OutVec g) {
   assert(fits(model, data, {{q.size(), model.nq}, {g.size(), model.nv}}));
-  rnea(model, data, q, data.zero, data.zero, g);
+  rnea(model, data, q, data.zero.head(model.nv), data.zero.head(model.nv), g);
 }
 
 void nonlinear_effects(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, OutVec h) {
   assert(fits(model, data, {{q.size(), model.nq}, {v.size(), model.nv}, {h.size(), model.nv}}));
-  rnea(model, data, q, v, data.zero, h);
+  rnea(model, data, q, v, data.zero.head(model.nv), h);
 }
 
 }  // namespace pyoptc

@@ -1,6 +1,8 @@
 // The only file that includes urdfdom: URDF -> LinkSpecs -> ModelBuilder.
 #include "pyoptc/urdf.hpp"
 
+#include "pyoptc/mimic.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <cstring>
@@ -275,6 +277,7 @@ std::shared_ptr<const Model> model_from_urdf(const std::string& path_or_xml, con
   builder.set_limits_source("URDF");
   for (std::string& w : warnings) builder.warn(std::move(w));
   std::unordered_set<std::string> passive(options.passive_joints.begin(), options.passive_joints.end());
+  std::vector<MimicJoint> mimic;
 
   // Every link has at most one parent joint (else the graph has a loop or a shared child).
   std::unordered_map<std::string, std::string> parent_joint_of;
@@ -310,6 +313,13 @@ std::shared_ptr<const Model> model_from_urdf(const std::string& path_or_xml, con
     }
     if (joint->dynamics) spec.damping = joint->dynamics->damping, spec.friction = joint->dynamics->friction;
     if (spec.joint != LinkJoint::fixed && passive.erase(joint->name)) spec.actuated = false;
+    if (joint->mimic && spec.joint != LinkJoint::fixed) {
+      mimic.push_back({joint->name, joint->mimic->joint_name, joint->mimic->multiplier, joint->mimic->offset});
+      if (!options.mimic)
+        builder.warn("joint '" + joint->name + "' mimics '" + joint->mimic->joint_name +
+                     "' (URDF <mimic>): loaded as an independent joint; Model.from_urdf(..., mimic=True) gives "
+                     "the pair one coordinate");
+    }
     read_inertial(*link, spec.mass, spec.com, spec.inertia);
     builder.add_link(std::move(spec));
     stack.insert(stack.end(), link->child_joints.rbegin(), link->child_joints.rend());
@@ -321,10 +331,12 @@ std::shared_ptr<const Model> model_from_urdf(const std::string& path_or_xml, con
   if (!passive.empty())
     throw ModelError("passive joint '" + *passive.begin() + "' is not a movable joint of this URDF");
   std::shared_ptr<const Model> model = builder.build(options.floating_base, options.gravity);
-  if (!options.joint_friction) return model;
-  ModelChanges changes;
-  changes.joint_friction = true;
-  return with_parameters(*model, changes);
+  if (options.joint_friction) {
+    ModelChanges changes;
+    changes.joint_friction = true;
+    model = with_parameters(*model, changes);
+  }
+  return options.mimic && !mimic.empty() ? with_mimic(*model, mimic) : model;
 }
 
 std::shared_ptr<const Model> model_from_urdf(const std::string& path_or_xml, bool floating_base,

@@ -5,7 +5,9 @@ A locked joint becomes a fixed joint (its child body is merged into the parent b
 URDF fixed joint is), as Pinocchio's ``buildReducedModel`` does; scaling multiplies every mass and
 inertia (the same shapes, a denser material). Joint order, names, limits, damping, friction,
 armature, actuation and the friction switches of the kept joints are copied, and every frame of the
-original stays available under its name. This is bookkeeping only: poses and inertias are copied,
+original stays available under its name. A model with mimic joints is rebuilt from its tree: a mimic
+joint whose joint is locked is locked with it (at multiplier x position + offset), the other pairs are
+coupled again. This is bookkeeping only: poses and inertias are copied,
 never recomputed by a dynamics algorithm, and nothing here checks the user's locked joints
 (locking.py does, at the boundary).
 """
@@ -64,6 +66,8 @@ def rebuild(model: Model, locked: Mapping[str, float] | None = None, mass_scale:
     """``model`` built again with the joints of ``locked`` ({name: position [rad | m]}, already
     checked) fixed at their positions and every mass and inertia times ``mass_scale``."""
     locked = dict(locked or {})
+    if model.tree is not None:
+        return _rebuild_with_mimic(model, locked, mass_scale)
     names = list(model.body_names)
     floating = model.floating_base  # body 0 is then the base link, on the free flyer: the builder's root
     root = names[0] if floating else model.root_link
@@ -102,6 +106,25 @@ def rebuild(model: Model, locked: Mapping[str, float] | None = None, mass_scale:
     free = free_joint_mask(model, locked)
     return rebuilt.copy_with(armature=np.asarray(model.armature)[free], joint_friction=model.joint_friction,
                              coulomb_smoothing=model.coulomb_smoothing)
+
+
+def _rebuild_with_mimic(model: Model, locked: dict, mass_scale: float) -> Model:
+    """rebuild() of a model with mimic joints: its tree rebuilt, each mimic joint following a locked
+    joint locked too, the others coupled again (Model.with_mimic)."""
+    tree, c = model.tree, model.coordinate_map
+    independent = {model.idx_q[k]: name for k, name in enumerate(model.joint_names)}  # q index -> joint
+    tree_locked = dict(locked)
+    for i, kind in enumerate(tree.body_joint_types):
+        k = tree.body_idx_q[i]
+        if kind == "free_flyer" or k in c["independent_q"]:
+            continue
+        source = independent[c["source_q"][k]]  # the independent joint it follows (chains resolved)
+        if source in locked:
+            tree_locked[tree.body_joint_names[i]] = c["offset_q"][k] + c["multiplier_q"][k] * locked[source]
+    rebuilt = rebuild(tree, tree_locked, mass_scale)
+    kept = {joint: (mimicked, multiplier, offset) for joint, mimicked, multiplier, offset in model.mimic_joints
+            if joint not in tree_locked}
+    return rebuilt.with_mimic(kept) if kept else rebuilt
 
 
 def scale_masses(model: Model, factor: float) -> Model:

@@ -838,9 +838,11 @@ def _beyond_reach(model: Model, frame: str, position: np.ndarray, bounds: Bounds
     for b in chain:
         if b != first:
             reach += float(np.linalg.norm(transforms[b][1]))
-        if types[b] == "prismatic":
-            k = idx_v[b]
-            reach += float(max(abs(bounds.q_min[k]), abs(bounds.q_max[k])))
+        if types[b] == "prismatic":  # (a mimic joint travels multiplier x its joint's travel + offset)
+            c, k = model.coordinate_map, idx_v[b]
+            scale, offset = (1.0, 0.0) if c is None else (c["multiplier_v"][k], c["offset_q"][model.body_idx_q[b]])
+            k = k if c is None else c["source_v"][k]
+            reach += abs(scale) * float(max(abs(bounds.q_min[k]), abs(bounds.q_max[k]))) + abs(offset)
     if not np.isfinite(reach):
         return None
     # the first joint's origin in the world: its parent is fixed (the root), so at any q it is where

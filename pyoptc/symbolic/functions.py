@@ -451,14 +451,16 @@ def functions(model) -> Functions:
 
     See :class:`Functions` for the list. Functions are SX graphs built on first use.
     """
-    if isinstance(model, (Functions, SymbolicModel)):
-        return model if isinstance(model, Functions) else Functions(model)
+    from .mimic import MimicFunctions
+
+    if isinstance(model, (Functions, MimicFunctions, SymbolicModel)):
+        return model if isinstance(model, (Functions, MimicFunctions)) else Functions(model)
     try:
         fns = _cache.get(model)
     except TypeError:
         fns = None
     if fns is None:
-        fns = Functions(model)
+        fns = MimicFunctions(model) if getattr(model, "tree", None) is not None else Functions(model)
         try:
             _cache[model] = fns
         except TypeError:

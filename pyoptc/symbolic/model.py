@@ -24,6 +24,9 @@ class SymbolicModel:
     """
 
     def __init__(self, model):
+        if getattr(model, "tree", None) is not None:
+            raise ValueError("a model with mimic joints has no SymbolicModel of its own: use "
+                             "pyoptc.symbolic.functions(model) (its tree's graphs, composed with the coordinate map)")
         self.nq, self.nv = int(model.nq), int(model.nv)
         self.floating_base = bool(model.floating_base)
         self.gravity = al.numeric_vector(model.gravity)

@@ -90,7 +90,12 @@ def operational_space(model, data, q, v, frame, reference="world_aligned", part=
         a6 = list(al.tmatvec(R, a6[0:3])) + list(al.tmatvec(R, a6[3:6]))
     J = cs.vertcat(*[J6[r, :] for r in rows])
     Jdot_v = al.column([a6[r] for r in rows])
-    m = len(rows)
+    return task_space(M, Cv, g, J, Jdot_v, damping)
+
+
+def task_space(M, Cv, g, J, Jdot_v, damping):
+    """(Mx, Vx, Gx, J, Jdot_v) from the joint-space M, C v, g and the task rows J, Jdot_v (SX)."""
+    m = J.shape[0]
     Lt = cs.chol(M)                                     # upper R with M = R^T R, L = R^T
     X = _forward_substitution(Lt.T, J.T)                # L^-1 J^T
     Linv = cs.mtimes(X.T, X) + damping**2 * cs.SX.eye(m)

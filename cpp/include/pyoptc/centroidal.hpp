@@ -9,7 +9,7 @@
 namespace pyoptc {
 
 // J_com (3 x nv): d com / dt = J_com v [m/s], world axes, after forward_kinematics (zero for a massless model).
-void com_jacobian(const Model& model, const Data& data, Eigen::Ref<Eigen::Matrix<double, 3, Eigen::Dynamic>> J);
+void com_jacobian(const Model& model, Data& data, Eigen::Ref<Eigen::Matrix<double, 3, Eigen::Dynamic>> J);
 
 // A_G (6 x nv), after forward_kinematics: column k the momentum [p; k_G] of the unit velocity v = e_k.
 // Uses data.IC (the composite inertias).

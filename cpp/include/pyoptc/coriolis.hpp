@@ -23,12 +23,17 @@ struct CoriolisData {
   std::vector<Inertia> I0;      // per body: inertia (world)
   Eigen::MatrixXd C;            // nv x nv scratch (coriolis_coefficients)
   Eigen::VectorXd e;            // nv scratch: a unit velocity
+  Eigen::MatrixXd C_tree;       // nv_tree x nv_tree: the tree's C of a model with mimic joints (mimic.hpp)
 
+  // Per body and dof of the tree the recursion runs on (a model with mimic joints: its tree's), C and e
+  // of the model's own size.
   void resize(const Model& model) {
-    const auto nb = static_cast<size_t>(model.n_bodies()), nv = static_cast<size_t>(model.nv);
+    const Model& tree = model.kinematic_tree();
+    const auto nb = static_cast<size_t>(tree.n_bodies()), nv = static_cast<size_t>(tree.nv);
     s.resize(nv); sdot.resize(nv);
     v.resize(nb); adot.resize(nb); IC.resize(nb); PC.resize(nb); pC.resize(nb); I0.resize(nb);
     if (C.rows() != model.nv) C.resize(model.nv, model.nv), e.setZero(model.nv);
+    if (model.tree) C_tree.resize(tree.nv, tree.nv);
   }
 };
 

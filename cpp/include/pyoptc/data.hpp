@@ -37,11 +37,23 @@ struct Data {
   std::vector<Vec3> g_body;     // energy: gravity in body i's axes [m/s^2]
   std::vector<double> g_dot_origin;  // energy: g . (body i's origin in the world) [m^2/s^2]
   Eigen::VectorXd zero;         // nv zeros (v = 0 or a = 0 arguments)
+  // A model with mimic joints (mimic.hpp): its arguments expanded to its tree, the tree's results
+  Eigen::VectorXd q_tree, q1_tree, v_tree, a_tree, x_tree;  // (nq_tree x 2, nv_tree x 3)
+  Eigen::MatrixXd M_tree, M_mimic, A_tree;          // (nv_tree x nv_tree), (nv x nv) (aba: M's factor), scratch
+  Eigen::Matrix<double, 6, Eigen::Dynamic> J_tree;  // (6 x nv_tree)
 
   explicit Data(const Model& model) { resize(model); }
 
-  // Re-sizes for another model (allocates only when it is larger than any before).
-  void resize(const Model& model) {
+  // Re-sizes for another model (allocates only when it is larger than any before). A model with mimic
+  // joints gets the buffers of its tree (the algorithms run on it) and those of the maps.
+  void resize(const Model& model_or_mimic) {
+    const Model& model = model_or_mimic.kinematic_tree();
+    if (model_or_mimic.tree) {
+      q_tree.resize(model.nq), q1_tree.resize(model.nq), v_tree.resize(model.nv), a_tree.resize(model.nv),
+          x_tree.resize(model.nv);
+      M_tree.resize(model.nv, model.nv), J_tree.resize(6, model.nv);
+      M_mimic.resize(model_or_mimic.nv, model_or_mimic.nv);
+    }
     const auto nb = static_cast<size_t>(model.n_bodies());
     const auto nv = static_cast<size_t>(model.nv);
     Xup.resize(nb); X0.resize(nb); v.resize(nb); w.resize(nb); a.resize(nb); c.resize(nb);
@@ -53,7 +65,11 @@ struct Data {
   }
 
   // True when this Data is sized for `model` (the algorithms assert it in debug builds).
-  bool fits(const Model& model) const {
+  bool fits(const Model& model_or_mimic) const {
+    const Model& model = model_or_mimic.kinematic_tree();
+    if (model_or_mimic.tree && (q_tree.size() != model.nq || x_tree.size() != model.nv ||
+                                M_mimic.rows() != model_or_mimic.nv))
+      return false;
     const auto nb = static_cast<size_t>(model.n_bodies());
     for (size_t n : {Xup.size(), X0.size(), v.size(), w.size(), a.size(), c.size(), f.size(), pA.size(),
                      IC.size(), IA.size(), Dinv.size(), fext.size(), slide.size(), g_body.size(), g_dot_origin.size()})

@@ -27,7 +27,7 @@ enum class Reference { world_aligned, local, world };
 // Frame Jacobian (6 x nv, rows [linear; angular]) after forward_kinematics.
 //   world_aligned: velocity of the frame origin and angular velocity, world axes;
 //   local: the same in the frame's axes; world: spatial velocity at the world origin.
-void frame_jacobian(const Model& model, const Data& data, int frame, Reference reference,
+void frame_jacobian(const Model& model, Data& data, int frame, Reference reference,
                     Eigen::Ref<Eigen::Matrix<double, 6, Eigen::Dynamic>> J);
 
 // Spatial velocity [linear; angular] of a frame (the body's, seen at the frame), after the second-order

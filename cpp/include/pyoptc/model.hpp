@@ -23,6 +23,12 @@ struct Frame {
   double link_mass = 0.;  // mass of this URDF link alone [kg]
 };
 
+// A mimic joint (URDF <mimic>): joint `joint` follows `mimicked`, q = multiplier q_mimicked + offset.
+struct MimicJoint {
+  std::string joint, mimicked;
+  double multiplier = 1.0, offset = 0.0;
+};
+
 // Bounds, over every q, of body i's subtree about i's origin (set_derived_fields): mass [kg],
 // sum of tr(Io_b) [kg m^2], and a radius [m] that every centre of mass of the subtree stays within
 // once `slide`, the sum of |q_j| of the subtree's prismatic joints, is added to it.
@@ -97,7 +103,22 @@ struct Model {
 
   std::vector<std::string> warnings;  // doubtful but usable input found while building
 
+  // Mimic joints (mimic.hpp): a joint that copies another, q_m = multiplier q_j + offset. Set (tree
+  // non-null) only on a model that has some: its coordinates q, v (nq, nv) are the independent ones and
+  // its per-body fields are those of `tree`, the same tree with every joint its own coordinate:
+  //   q_tree = mimic_offset + diag(mimic_multiplier_q) q[mimic_source_q],  v_tree = G v, G_kr = multiplier
+  // for r = mimic_source_v[k]. The algorithms expand their arguments, run on the tree, and map back.
+  std::shared_ptr<const Model> tree;
+  std::vector<MimicJoint> mimic;                 // as given (joint names), for with_mimic and the state
+  std::vector<int> mimic_source_q, mimic_source_v;   // per tree coordinate: the independent one it follows
+  std::vector<double> mimic_multiplier_q, mimic_multiplier_v;
+  Eigen::VectorXd mimic_offset;                  // per tree q coordinate (0 but on mimic joints)
+  std::vector<int> independent_q, independent_v; // per independent coordinate: its tree coordinate
+  std::vector<int> independent_body;             // the bodies whose joints are independent
+
   int n_bodies() const { return static_cast<int>(parent.size()); }
+  // The model the algorithms run on: the tree of a model with mimic joints, else the model itself.
+  const Model& kinematic_tree() const { return tree ? *tree : *this; }
   // Index of a frame by name; throws InvalidArgument naming it when unknown.
   int frame_id(const std::string& name) const;
   double total_mass() const;

@@ -12,6 +12,7 @@ struct UrdfOptions {
   bool joint_friction = false;    // apply the URDF <dynamics damping= friction=> in rnea/aba
   bool repair_inertia = false;    // project non-physical inertias (ModelBuilder, checked_inertia)
   std::vector<std::string> passive_joints;  // joints without a motor (Model::actuated false)
+  bool mimic = false;  // <mimic>: one coordinate per mimic pair (mimic.hpp); else independent, with a warning
 };
 
 // Loads a URDF (a file path or the XML text itself) with urdfdom.
