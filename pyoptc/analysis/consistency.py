@@ -134,7 +134,6 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
     only) with the C++ rnea. Returns a CrosscheckReport (``.passed``, ``print(report)``).
     """
     from ..symbolic import functions as symbolic_functions  # imports casadi
-    from ..symbolic.aba import check_mass_matrix
     from ..symbolic.kinematics import REFERENCES
 
     if samples < 1:
@@ -185,13 +184,13 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
         """The (nv, nv) outputs of a CasADi derivative function, stacked; forward: M(q)'s
         singularity refused first, as in forward()."""
         if forward:
-            check_mass_matrix(fns.model, q)
+            fns.check_mass_matrix(q)
         return np.stack([np.array(x, dtype=float) for x in function(q, *args)])
 
     def forward(function, q, *args):
         """A CasADi forward-dynamics value; the graph's pivots are symbolic, so the singularity
         test that raises in C++ is made on the numeric q first (the same ValueError)."""
-        check_mass_matrix(fns.model, q)
+        fns.check_mass_matrix(q)
         return value(function, q, *args).ravel()
 
     wrench_frames = frames[:2]
@@ -279,7 +278,7 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
                 mass matrix is refused on both sides (the CasADi graph's test made on the numeric q)."""
                 if side == "cpp":
                     return getattr(_core.operational_space(model, q, v, name, part=part, damping=damping), out)
-                check_mass_matrix(fns.model, q)
+                fns.check_mass_matrix(q)
                 outs = fns.operational_space(name, part=part, damping=damping)(q, v)
                 return np.array(outs[OPERATIONAL_SPACE_OUTPUTS.index(out)], dtype=float)
 

@@ -32,7 +32,8 @@ import casadi as cs
 import numpy as np
 
 from .aba import check_mass_matrix
-from .functions import Functions, functions
+from .catalog import functions
+from .functions import Functions
 from .kinematics import REFERENCES  # noqa: F401  ("world_aligned", "local", "world"; also "local_world_aligned")
 from .model import SymbolicModel
 
@@ -119,7 +120,7 @@ def aba(model, q, v, tau, fext=None):
     fns = functions(model)
     args = [_argument(q, "q", fns.nq), _argument(v, "v", fns.nv), _argument(tau, "tau", fns.nv)]
     if not any(isinstance(x, _SYMBOLIC) for x in args):
-        check_mass_matrix(fns.model, args[0])
+        fns.check_mass_matrix(args[0])
     if fext:
         frames, wrenches = _wrenches(fns, fext)
         return _call(fns.aba_with_forces(frames), args + wrenches, (fns.nv,))

@@ -119,15 +119,6 @@ def check_mass_matrix(model, q):
     from .data import Data
     from .model import SymbolicModel
 
-    from .mimic import MimicModel
-
-    if isinstance(model, MimicModel):
-        model = model.pyoptc_model
-    if getattr(model, "tree", None) is not None:  # mimic joints
-        from .functions import functions
-        from .mimic import check_mass_matrix as check_mimic
-
-        return check_mimic(model, q, functions(model))
     m = model if isinstance(model, SymbolicModel) else SymbolicModel(model)
     q = [float(x) for x in q]
     if len(q) != m.nq:

@@ -12,14 +12,13 @@ function's ``label`` and ``frame`` attributes and used in every message.
 
 from __future__ import annotations
 
-import weakref
 from functools import cached_property
 
 import casadi as cs
 import numpy as np
 
 from . import algebra as al
-from .aba import aba
+from .aba import aba, check_mass_matrix
 from .crba import crba
 from .data import Data
 from .energy import kinetic_energy, potential_energy
@@ -124,6 +123,10 @@ class Functions:
 
     def _qva(self, third="a"):
         return [("q", self.nq), ("v", self.nv), (third, self.nv)]
+
+    def check_mass_matrix(self, q):
+        """Raise the C++ aba's ValueError (naming the joint) if M(q) is singular at the numeric q."""
+        check_mass_matrix(self.model, q)
 
     # ---------------------------------------------------------------- dynamics
 
@@ -436,33 +439,3 @@ class Functions:
             f.label, f.frame = f"operational_space({frame!r})", frame
             self._frame_functions[key] = f
         return self._frame_functions[key]
-
-
-_cache: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
-
-
-def functions(model) -> Functions:
-    """The named casadi.Functions of a pyoptc.Model (cached per model object).
-
-    >>> fns = pyoptc.symbolic.functions(model)
-    >>> tau = fns.rnea(q, v, a)              # numbers -> DM; SX / MX -> SX / MX
-    >>> T = fns.frame_pose("tool0")(q)       # (4, 4)
-    >>> J = fns.frame_jacobian("tool0")(q)   # (6, nv), [linear; angular], world-aligned
-
-    See :class:`Functions` for the list. Functions are SX graphs built on first use.
-    """
-    from .mimic import MimicFunctions
-
-    if isinstance(model, (Functions, MimicFunctions, SymbolicModel)):
-        return model if isinstance(model, (Functions, MimicFunctions)) else Functions(model)
-    try:
-        fns = _cache.get(model)
-    except TypeError:
-        fns = None
-    if fns is None:
-        fns = MimicFunctions(model) if getattr(model, "tree", None) is not None else Functions(model)
-        try:
-            _cache[model] = fns
-        except TypeError:
-            pass
-    return fns

@@ -69,6 +69,10 @@ class MimicFunctions:
     def __repr__(self):
         return f"Functions(nq={self.nq}, nv={self.nv}, floating_base={self.model.floating_base}, mimic)"
 
+    def check_mass_matrix(self, q):
+        """Raise the C++ aba's ValueError (naming the joint) if M(q) is singular at the numeric q."""
+        check_mass_matrix(self.model.pyoptc_model, q, self)
+
     # ---------------------------------------------------------------- composition
 
     def _compose(self, label, tree_function, inputs, fold, name_parts=None, frame=None):
@@ -318,6 +322,8 @@ def check_mass_matrix(model, q, fns):
     SINGULAR_PIVOT_RATIO times M's diagonal entry (mimic.cpp's factor_mass_matrix)."""
     from .._core import SINGULAR_PIVOT_RATIO
 
+    if len(q) != model.nq:
+        raise ValueError(f"q has {len(q)} entries, expected nq = {model.nq}")
     M = np.array(fns.crba(np.asarray(q, dtype=float)), dtype=float)
     for j in range(len(M)):  # the first leading block whose last pivot fails
         floor = [0.0] * j + [SINGULAR_PIVOT_RATIO * M[j, j]]
