@@ -39,6 +39,8 @@ from pathlib import Path
 
 import numpy as np
 
+from pyoptc.ocp import IpoptSolver
+
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "examples"))
 import legged_common as lc  # noqa: E402
@@ -52,9 +54,10 @@ def run_pyoptc(which: str, N: int, form: str, compile: bool, cache: str) -> dict
     options = dict(compile=True, cache_dir=cache) if compile else {}
     started = time.perf_counter()
     tr = prob.transcribe(form=form, **options)
-    tr.solver()
+    solver = IpoptSolver()
+    solver.nlpsol(tr)  # (created now, so that the solve below times IPOPT only)
     build = time.perf_counter() - started
-    sol = tr.solve(prob)
+    sol = tr.solve(prob.spec(), solver=solver)
     traj = lc.full_trajectory(model, prob, sol)
     quality = lc.motion_quality(model, legged, **traj)
     ver = sol.verify()

@@ -44,7 +44,7 @@ import casadi as cs
 import numpy as np
 
 import pyoptc
-from pyoptc.ocp import Problem, RobotDynamics
+from pyoptc.ocp import IpoptSolver, Problem, RobotDynamics
 
 ROBOTS = Path(sys.prefix) / "lib" / f"python{sys.version_info.major}.{sys.version_info.minor}" / \
     "site-packages/cmeel.prefix/share/example-robot-data/robots"
@@ -90,9 +90,10 @@ def run(N, method, form, dynamics=None, problem=None, **options) -> dict:
     prob = problem or panda_problem(N)
     started = time.perf_counter()
     tr = prob.transcribe(method, form, casadi_dynamics=dynamics, **options)
-    tr.solver(ipopt_options=ipopt)
+    solver = IpoptSolver(ipopt)
+    solver.nlpsol(tr)  # (created now, so that the solve below times IPOPT only)
     build = time.perf_counter() - started
-    sol = tr.solve(prob, ipopt_options=ipopt)
+    sol = tr.solve(prob.spec(), solver=solver)
     timing = sol.timing
     defect = sol.verify(substeps=2).rnea_defect
     return {"N": N, "method": method, "form": form, "build": build, "it": sol.iterations, "solve": sol.solve_time,

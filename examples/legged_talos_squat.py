@@ -20,7 +20,7 @@ error: Solution.verify().collocation_error, its largest entry and its sum over t
     40   optimal solution found   37          12 s    75.937   0.016, 0.61                   2.8 um
 
 The soles are held at the knots (position, velocity, acceleration) with a velocity slack per interval
-in the quadrature of q (DIRCON; pyoptc.ocp.transcription, _contact_pieces); the midpoints are off
+in the quadrature of q (DIRCON; pyoptc.ocp.contacts, add_contact_pieces); the midpoints are off
 the ground by the integration error, which falls with N, and so does the collocation error (about
 h^3.5 for its largest entry). With --contact-constraints points (the position held at every
 collocation point, the former default) the accelerations and the sole loads alternate between knots

@@ -75,7 +75,6 @@ from typing import Iterable, Iterator, Sequence
 
 from .ocp.dynamics import RobotDynamics
 from .ocp.problem import Problem
-from .ocp.serialization import split_solver_options
 from .ocp.solution import Solution
 
 ERROR = "error"
@@ -156,14 +155,14 @@ class _Cache:
         """problem.solve(), reusing what an earlier problem of the same robot (and structure) built."""
         robot = hashlib.sha1(pickle.dumps(problem.reduced_model.to_state())).hexdigest()
         dynamics = self._get(self.dynamics, robot, lambda: RobotDynamics.from_model(problem.reduced_model))
-        ipopt, options = split_solver_options(problem.solver_options)  # (as Problem.solve uses them)
-        if problem.custom_costs or problem.path_constraints:  # (their functions are per problem object)
-            return problem.transcribe(casadi_dynamics=dynamics, **options).solve(problem, ipopt_options=ipopt)
-        problem.check_complete()
-        key = (robot, problem.discretization(), problem.structure(), repr(sorted(options.items())))
+        spec = problem.spec()  # (checks and diagnosis; the rest reads only this value)
+        ipopt, options = spec.options()  # (as Problem.solve uses them)
+        if spec.custom_costs or spec.path_constraints:  # (their functions are per problem object)
+            return problem.transcribe(casadi_dynamics=dynamics, **options).solve(spec, ipopt_options=ipopt)
+        key = (robot, problem.discretization(), spec.structure, repr(sorted(options.items())))
         transcription = self._get(self.transcriptions, key,
                                   lambda: problem.transcribe(casadi_dynamics=dynamics, **options))
-        return transcription.solve(problem, ipopt_options=ipopt)
+        return transcription.solve(spec, ipopt_options=ipopt)
 
 
 _CACHE = _Cache()

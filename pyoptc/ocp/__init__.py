@@ -14,21 +14,39 @@
     prob.contact("FL_FOOT", phases=[(0.0, 0.4), (0.6, 1.0)], kind="point", friction=0.7)
     sol.contact_forces["FL_FOOT"]               # (N+1, 3) world frame [N]
 
-Modules, in the one direction data flows: spec (the value types of a problem: bounds, targets,
-goals, costs, contacts, the Collocation choice), collocation (the methods' formulas), base (the
-floating base's Lie-group step and quaternion formulas), dynamics (the CasADi
-functions from pyoptc.symbolic), reduction (locking joints), solution (the result as plain data:
-sampling, verification with the C++ core, plots, files), guess (IPOPT's starting point), nlp
-(block-structured assembly of the NLP and its derivatives), transcription (the NLP and IPOPT; it
-returns the Solution), problem (the description; it hands itself to a transcription);
-serialization (a problem as data: prob.to_dict(), Problem.from_dict, JSON and YAML files).
+    # the pipeline the call above runs, one way (nothing downstream calls upstream):
+    spec = prob.spec()                          # checks + diagnosis; a frozen, picklable ProblemSpec
+    tr = Transcription(spec, HermiteSimpson(50))        # the NLP, stage by stage (tr.stages)
+    sol = tr.solve(spec, solver=IpoptSolver({"tol": 1e-8}))   # a Solver backend -> Solution(spec, trajectory, stats)
+
+Modules, in the one direction data flows:
+  spec (the value types and ProblemSpec; the leaf), rotations (quaternion arithmetic, numpy or CasADi),
+  methods/ (Discretization: Trapezoidal, HermiteSimpson: points, defects, quadrature, interpolation,
+  control points, Lie-group step, contact-holding scheme; Collocation, the user's choice), floating_base
+  (the configuration layout and the orientation's Lie-group step), dynamics (RobotDynamics: the CasADi
+  model from pyoptc.symbolic), checks (input validation), contacts (the contact model in every place:
+  definition, NLP rows, bounds, guess, C++ checks, hints), diagnosis (hints before a solve), trajectory
+  (Trajectory and Sample: values), solver (the Solver seam, Arguments, Stats), ipopt (IpoptSolver),
+  verification and plot (a Solution checked with the C++ core, drawn), solution (Solution(spec,
+  trajectory, stats): plain data, files), guess (the starting point), nlp (block-structured assembly and
+  its derivatives), compiled (C blocks cached per robot), stages (IndexMap, the stage structure), pieces
+  (dynamics, defects, path, between, boundary and cost pieces), violations (why a solve failed, in
+  words), transcription (spec + method -> NLP; decodes a solver's result), serialization (a problem as
+  data), problem (the user's builder; Problem.spec() and Problem.solve()). reduction: locking joints.
+The modules of the package must not import this one (they import each other's defining modules).
 """
 from .dynamics import RobotDynamics
+from .ipopt import IpoptSolver
+from .methods import Collocation, Discretization, HermiteSimpson, Trapezoidal
 from .problem import Problem
 from .reduction import reduce_model
 from .solution import Sample, Solution, Verification
-from .spec import Bounds, Collocation, Contact
+from .solver import Arguments, Solver, Stats
+from .spec import Bounds, Contact, ProblemSpec
+from .stages import Stage
+from .trajectory import Trajectory
 from .transcription import Transcription
 
-__all__ = ["Problem", "Collocation", "Contact", "Solution", "Sample", "Verification", "Bounds", "RobotDynamics",
-           "Transcription", "reduce_model"]
+__all__ = ["Arguments", "Bounds", "Collocation", "Contact", "Discretization", "HermiteSimpson", "IpoptSolver",
+           "Problem", "ProblemSpec", "RobotDynamics", "Sample", "Solution", "Solver", "Stage", "Stats", "Trajectory",
+           "Transcription", "Trapezoidal", "Verification", "reduce_model"]

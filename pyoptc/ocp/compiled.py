@@ -31,7 +31,8 @@ whole Panda NLP, hashing included).
 
 Libraries are generated and compiled in a private folder inside the cache and renamed into
 place with ``os.replace`` (atomic on one file system): another process never loads a
-half-written file, and two processes compiling the same block write identical files.
+half-written file, and two processes compiling the same block write identical files. This module
+imports only :mod:`pyoptc.ocp.nlp`; it must not import the problem, the transcription or the solution.
 """
 from __future__ import annotations
 

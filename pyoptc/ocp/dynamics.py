@@ -4,6 +4,7 @@
 dynamics (ABA), inverse dynamics (RNEA) and frame poses as ``casadi.Function`` objects. By
 default they come from pyoptc's CasADi mirror of the C++ core (:func:`from_model`); any other
 source with the same signatures can be plugged in (the benchmark does this with adam-robotics).
+It must not import anything else of :mod:`pyoptc.ocp` (a model's equations know no problem or method).
 """
 from __future__ import annotations
 
@@ -76,9 +77,9 @@ class RobotDynamics:
     @classmethod
     def from_model(cls, model: Model) -> "RobotDynamics":
         """The dynamics of ``model`` from pyoptc.symbolic (the CasADi mirror of the C++ core)."""
-        from .. import symbolic  # (imports casadi's graphs of the mirror; ocp needs casadi anyway)
+        from ..symbolic.functions import functions as symbolic_functions  # (the CasADi mirror's graphs)
 
-        functions = symbolic.functions(model)
+        functions = symbolic_functions(model)
         return cls(model.nq, model.nv, forward=lambda: functions.aba, inverse=lambda: functions.rnea,
                    frame_pose=functions.frame_pose,
                    with_forces=lambda frames: (functions.rnea_with_forces(frames), functions.aba_with_forces(frames)),

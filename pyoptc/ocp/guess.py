@@ -1,9 +1,11 @@
-"""The starting point of IPOPT: a first trajectory through start, waypoints and goal, or a warm start.
+"""The starting point of a solve: a first trajectory through start, waypoints and goal, or a warm start.
 
 Without a guess, q is piecewise linear in time through the start, the waypoints and the goal
 (frame targets reached by a small inverse-kinematics solve), v its slope, a = 0 and tau the C++
-RNEA of that motion. With a previous :class:`~pyoptc.ocp.solution.Solution`, its collocation
-interpolation is sampled on the new grid (warm start across N, method and dynamics form).
+RNEA of that motion. With a previous :class:`~pyoptc.ocp.solution.Solution`, its interpolation
+is sampled at the new grid's points (warm start across N, method and dynamics form). It reads a
+ProblemSpec and the transcription's layout (its method's point groups); it must not import the
+problem or the transcription.
 """
 from __future__ import annotations
 
@@ -11,18 +13,19 @@ import casadi as cs
 import numpy as np
 
 from .._core import rnea
-from . import base as fb
+from .contacts import contact_fext, force_guess
 from .dynamics import RobotDynamics
-from .solution import Solution, contact_fext
+from .floating_base import interpolate_configurations
+from .solution import Solution
 from .spec import INVERSE, FrameTarget
 
 
-def inverse_kinematics(problem, dynamics: RobotDynamics, target: FrameTarget,
+def inverse_kinematics(spec, dynamics: RobotDynamics, target: FrameTarget,
                        q_seed: np.ndarray) -> np.ndarray | None:
     """A configuration within the position bounds putting ``target.frame`` at the target, close to
     q_seed (a small IPOPT problem; orientation error 3 - trace(R_t^T R), which has no spurious
     minimum at the half turn); None if it fails."""
-    q = cs.SX.sym("q", problem.nq)
+    q = cs.SX.sym("q", spec.nq)
     error = cs.SX(0)
     if target.position is not None:
         error += cs.sumsqr(dynamics.frame_position(target.frame)(q) - cs.DM(target.position))
@@ -31,11 +34,11 @@ def inverse_kinematics(problem, dynamics: RobotDynamics, target: FrameTarget,
     nlp = {"x": q, "f": 1e3 * error + 1e-3 * cs.sumsqr(q - q_seed)}
     solver = cs.nlpsol("inverse_kinematics", "ipopt", nlp, {
         "print_time": False, "error_on_fail": False, "ipopt": {"print_level": 0, "sb": "yes", "max_iter": 200}})
-    b = problem.bounds
+    b = spec.bounds
     q_opt = np.asarray(solver(x0=np.clip(q_seed, b.q_min, b.q_max), lbx=b.q_min, ubx=b.q_max)["x"]).ravel()
     if not np.all(np.isfinite(q_opt)):
         return None
-    if problem.floating_base:  # (the kinematics normalize the quaternion; the configuration must be unit)
+    if spec.floating_base:  # (the kinematics normalize the quaternion; the configuration must be unit)
         norm = np.linalg.norm(q_opt[3:7])
         if norm < 1e-9:
             return None
@@ -43,71 +46,52 @@ def inverse_kinematics(problem, dynamics: RobotDynamics, target: FrameTarget,
     return q_opt
 
 
-def _guess_anchors(transcription, problem) -> list:
+def _guess_anchors(transcription, spec) -> list:
     """(time fraction, q) anchors of the default guess: start, waypoints, goal (IK for frame targets)."""
-    anchors = [(0.0, problem.q0)]
-    previous = problem.q0
-    for wp in sorted(problem.waypoints, key=lambda wp: wp.fraction):
-        q = wp.q if wp.q is not None else inverse_kinematics(problem, transcription.dynamics, wp.target, previous)
+    anchors = [(0.0, spec.q0)]
+    previous = spec.q0
+    for wp in sorted(spec.waypoints, key=lambda wp: wp.fraction):
+        q = wp.q if wp.q is not None else inverse_kinematics(spec, transcription.dynamics, wp.target, previous)
         if q is not None:
             anchors.append((wp.fraction, q))
             previous = q
-    goal, q_end = problem.goal_spec, None
+    goal, q_end = spec.goal, None
     if goal is not None:
         q_end = goal.q if goal.q is not None else \
-            (inverse_kinematics(problem, transcription.dynamics, goal.target, previous) if goal.target else None)
+            (inverse_kinematics(spec, transcription.dynamics, goal.target, previous) if goal.target else None)
     anchors.append((1.0, previous if q_end is None else q_end))
     return anchors
 
 
-def _contact_force_guess(transcription, problem, t) -> dict:
-    """{frame: (len(t), 3 | 6)}: m g / (contacts active at t) along each active contact's normal."""
-    contacts = transcription.contacts
-    if not contacts:
-        return {}
-    tol = 1e-9 * problem.t_max
-    weight = problem.reduced_model.total_mass * float(np.linalg.norm(problem.reduced_model.gravity))
-    active = np.array([[c.active(ti, tol) for c in contacts] for ti in t], dtype=float)  # (k, contacts)
-    share = weight / np.maximum(active.sum(axis=1), 1.0)
-    out = {}
-    for c, contact in enumerate(contacts):
-        f = np.zeros((len(t), contact.size))
-        f[:, :3] = (active[:, c] * share)[:, None] * np.asarray(contact.normal)
-        out[contact.frame] = f
-    return out
-
-
-def initial_guess(transcription, problem, guess=None) -> np.ndarray:
-    """Decision vector to start IPOPT from.
+def initial_guess(transcription, spec, guess=None) -> np.ndarray:
+    """Decision vector to start from.
 
     None: q piecewise linear in time through start, waypoints and goal (frame targets through a
     small inverse-kinematics solve; a floating base's orientation by slerp), v its slope, a = 0,
     contact forces m g / (number of contacts active at that time) along each one's normal (m the
     robot's mass), tau = RNEA(q, v, 0, fext) from the C++ core, T the middle of its range. A
-    Solution: its collocation interpolation sampled on this grid (warm start, also across N, method
+    Solution: its interpolation sampled at this grid's points (warm start, also across N, method
     and dynamics form)."""
-    tr, w, N, n = transcription, transcription.w_index, transcription.N, transcription.nq
+    tr, w, n = transcription, transcription.w_index, transcription.nq
     if guess is not None and not isinstance(guess, Solution):
         raise ValueError(f"guess must be None or a Solution, got {type(guess).__name__}")
     if guess is not None and (guess.q.shape[1] != n or guess.v.shape[1] != tr.nv):
         raise ValueError(f"guess has {guess.q.shape[1]} configuration entries, the problem {n}")
-    T = float(np.clip(guess.T if guess is not None else 0.5 * (problem.t_min + problem.t_max),
-                      problem.t_min, problem.t_max))
+    T = float(np.clip(guess.T if guess is not None else 0.5 * (spec.t_min + spec.t_max), spec.t_min, spec.t_max))
     x0 = np.zeros(w.size)
     x0[w["T"]] = T
-    anchors = _guess_anchors(tr, problem) if guess is None else None
-    for suffix, s in (("", np.arange(N + 1) / N), ("_mid", (np.arange(N) + 0.5) / N)):
-        if suffix and not tr.midpoints:
-            continue
+    anchors = _guess_anchors(tr, spec) if guess is None else None
+    model = spec.reduced_model
+    for j, (suffix, _) in enumerate(tr.method.groups):
+        s = tr.method.group_fractions(j)
         if guess is not None:
             sample = guess.sample(s * guess.T)
             q, v, a, tau = sample.q, sample.v, sample.a, sample.tau
             forces = sample.contact_forces
         else:
-            q, v = fb.interpolate_configurations(tr.layout, [f for f, _ in anchors], [q for _, q in anchors], s, T)
+            q, v = interpolate_configurations(tr.layout, [f for f, _ in anchors], [q for _, q in anchors], s, T)
             a = np.zeros_like(v)
-            forces = _contact_force_guess(tr, problem, s * T)
-            model = problem.reduced_model
+            forces = force_guess(tr.contacts, model, s * T, spec.t_max)
             tau = rnea(model, q, v, a) if not forces else np.array(
                 [rnea(model, q[i], v[i], a[i], fext=contact_fext(model, q[i], {k: f[i] for k, f in forces.items()}))
                  for i in range(len(s))])

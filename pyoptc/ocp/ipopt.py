@@ -1,10 +1,15 @@
-"""IPOPT's own option list, to check ``ipopt_options`` before a solve (ValueError naming the option).
+"""IPOPT as the OCP's solver backend: :class:`IpoptSolver`, its options, their checks, its statuses in words.
 
-IPOPT documents every option it registers (name, type, allowed strings) when asked with
-``print_options_documentation``; the list is read once per process from a one-variable solve
-(about 10 ms) and kept. A name IPOPT does not know, a value of the wrong type or a string outside
-the allowed set is refused here, with the closest names or the allowed values; anything else IPOPT
-rejects (a number out of range) is reported with IPOPT's own words by :func:`solver_error`.
+:class:`IpoptSolver` implements :class:`pyoptc.ocp.solver.Solver` with CasADi's nlpsol: the options
+(DEFAULT_IPOPT_OPTIONS under the user's, LIMITED_MEMORY_OPTIONS with a limited-memory Hessian,
+WARM_START_OPTIONS from a converged solution of the same grid), one nlpsol per NLP and option set
+(kept in the transcription's solver_cache), the call, the statistics. IPOPT documents every option
+it registers (name, type, allowed strings) when asked with ``print_options_documentation``; the list
+is read once per process from a one-variable solve (about 10 ms) and kept. A name IPOPT does not
+know, a value of the wrong type or a string outside the allowed set is refused before a solve, with
+the closest names or the allowed values; anything else IPOPT rejects (a number out of range) is
+reported with IPOPT's own words by :func:`create_solver`. This module must not import the problem,
+the transcription or the solution.
 """
 from __future__ import annotations
 
@@ -13,10 +18,14 @@ import difflib
 import io
 import re
 import threading
+import time
 from dataclasses import dataclass
 from functools import lru_cache
 
 import casadi as cs
+import numpy as np
+
+from .solver import Solver, Stats
 
 _LOCK = threading.Lock()
 
@@ -97,3 +106,124 @@ def create_solver(name: str, nlp: dict, options_: dict) -> cs.Function:
         if not said:  # not IPOPT's complaint about an option: CasADi's own error, as it is
             raise
         raise ValueError(f"IPOPT refused its options: {'; '.join(said[:4])}") from None
+
+
+# --------------------------------------------------------------------------- the backend
+
+#: IPOPT options used unless overridden by ``ipopt_options``.
+DEFAULT_IPOPT_OPTIONS = {
+    "tol": 1e-8,
+    "constr_viol_tol": 1e-8,  # dynamics, defects and boundary conditions hold to this (unscaled)
+    "acceptable_constr_viol_tol": 1e-6,  # IPOPT's default 1e-2 would accept visibly infeasible motions
+    "max_iter": 1000,
+}
+
+# IPOPT from a converged solution of the same grid: start the barrier small and leave the point
+# (and the slacks) where they are, rather than pushing them 1e-2 into the interior (the initialization
+# of Waechter & Biegler 2006, the IPOPT paper, is for a cold start).
+WARM_START_OPTIONS = {"mu_init": 1e-7, "bound_push": 1e-10, "bound_frac": 1e-10,
+                      "slack_bound_push": 1e-10, "slack_bound_frac": 1e-10}
+
+#: With hessian="limited-memory": IPOPT's L-BFGS approximation converges slowly to tight tolerances
+#: (its iterates approach the optimum linearly), so the optimality tolerance is the one a
+#: quasi-Newton method reaches in a few hundred iterations; feasibility stays as tight as with the
+#: exact Hessian (constr_viol_tol), so the motion is as dynamically consistent.
+LIMITED_MEMORY_OPTIONS = {"hessian_approximation": "limited-memory", "tol": 1e-6, "acceptable_tol": 1e-4,
+                          "acceptable_iter": 10, "limited_memory_max_history": 20}
+
+#: IPOPT return status -> what it means for the user.
+STATUS_MESSAGES = {
+    "Solve_Succeeded": "optimal solution found",
+    "Solved_To_Acceptable_Level": "solved to IPOPT's acceptable tolerance only (less accurate than requested)",
+    "Infeasible_Problem_Detected": "IPOPT found the constraints locally infeasible: no motion satisfies the "
+                                   "boundary conditions, bounds and dynamics from this start",
+    "Restoration_Failed": "IPOPT's restoration phase failed: the problem is probably infeasible "
+                          "(or badly scaled)",
+    "Maximum_Iterations_Exceeded": "IPOPT stopped at its iteration limit (max_iter) before converging",
+    "Maximum_CpuTime_Exceeded": "IPOPT stopped at its CPU-time limit before converging",
+    "Maximum_WallTime_Exceeded": "IPOPT stopped at its wall-time limit before converging",
+    "Search_Direction_Becomes_Too_Small": "IPOPT's steps became too small to make progress",
+    "Diverging_Iterates": "the iterates diverged (unbounded problem or very bad scaling)",
+    "Not_Enough_Degrees_Of_Freedom": "more equality constraints than free variables",
+    "Invalid_Number_Detected": "a function returned NaN or inf during the solve",
+    "Error_In_Step_Computation": "IPOPT could not compute a step (singular KKT system)",
+    "Feasible_Point_Found": "a feasible point was found (not optimized)",
+    "User_Requested_Stop": "stopped by a callback",
+    "Invalid_Option": "an IPOPT option is invalid",
+}
+
+
+class IpoptSolver(Solver):
+    """IPOPT through CasADi's nlpsol, with the transcription's own derivative functions (grad_f, jac_g and,
+    with an exact Hessian, hess_lag; compiled when the transcription is).
+
+    options: IPOPT options over DEFAULT_IPOPT_OPTIONS (checked here: ValueError naming an unknown or
+    ill-typed one); verbose: IPOPT's iteration log and CasADi's timings printed."""
+
+    name = "ipopt"
+
+    def __init__(self, options: dict | None = None, verbose: bool = False):
+        if options:
+            check_options(options)  # ValueError naming an unknown or ill-typed option
+        self.given, self.verbose = dict(options or {}), bool(verbose)
+
+    def options(self, transcription, warm_start: bool = False) -> dict:
+        """The IPOPT options of a solve of ``transcription``: the defaults, the limited-memory ones if its
+        Hessian is, the warm-start ones for a warm start, then the given ones."""
+        given = {**WARM_START_OPTIONS, **self.given} if warm_start else self.given
+        options = dict(DEFAULT_IPOPT_OPTIONS)
+        options.update({"print_level": 5 if self.verbose else 0, "sb": "yes"})
+        if transcription.hessian == "limited-memory":
+            options.update(LIMITED_MEMORY_OPTIONS)
+        if given:
+            check_options(given)
+            options.update(normalized(given))
+        return options
+
+    def nlpsol(self, transcription, warm_start: bool = False) -> cs.Function:
+        """The nlpsol for these options on ``transcription`` (created once per NLP and option set; the
+        seconds creating it, compilation included, are counted in the transcription's next build_time)."""
+        ipopt = self.options(transcription, warm_start)
+        key = ("ipopt", repr(sorted(ipopt.items())))
+        if key not in transcription.solver_cache:
+            started = time.perf_counter()
+            functions = transcription.functions()
+            options = {"ipopt": ipopt, "print_time": self.verbose, "error_on_fail": False,
+                       "grad_f": functions["nlp_grad_f"], "jac_g": functions["nlp_jac_g"]}
+            if "nlp_hess_l" in functions:
+                options["hess_lag"] = functions["nlp_hess_l"]
+            # (f and g stay CasADi graphs: CasADi differentiates them for the multipliers)
+            transcription.solver_cache[key] = create_solver("pyoptc_ocp", transcription.nlp, options)
+            transcription.add_build_time(time.perf_counter() - started)
+        return transcription.solver_cache[key]
+
+    def solve(self, transcription, arguments):
+        solver = self.nlpsol(transcription, arguments.warm_start)
+        started = time.perf_counter()
+        error = None
+        try:
+            x = np.asarray(solver(**arguments)["x"]).ravel()
+        except RuntimeError as exc:  # an evaluation error inside CasADi: a failed result, not a crash
+            error, x = str(exc), np.full(len(arguments.x0), np.nan)
+        solve_time = time.perf_counter() - started
+        stats = dict(solver.stats())
+        status = "CasADi_Error" if error else str(stats.get("return_status", "unknown"))
+        message = f"CasADi raised: {error}" if error else STATUS_MESSAGES.get(status, status.replace("_", " "))
+        # (after a CasADi error the statistics may hold an uninitialized iteration count)
+        return x, Stats(success=error is None and bool(stats.get("success", False)), status=status, message=message,
+                        iterations=0 if error else int(stats.get("iter_count", 0)), solve_time=solve_time,
+                        solver=stats)
+
+
+def backend_for(solver, ipopt_options: dict | None, defaults: dict, verbose: bool) -> Solver:
+    """The backend of Problem.solve(solver=..., ipopt_options=..., verbose=...): None or "ipopt" an
+    IpoptSolver with ``defaults`` (Problem.solver_options["ipopt"]) under ``ipopt_options``; a Solver as it
+    is (its own options: ValueError if ipopt_options are given too)."""
+    if solver is None or (isinstance(solver, str) and solver == IpoptSolver.name):
+        return IpoptSolver({**defaults, **(ipopt_options or {})}, verbose=verbose)
+    if isinstance(solver, Solver):
+        if ipopt_options:
+            raise ValueError("solver= is a Solver with its own options: give them to it (e.g. IpoptSolver(options)),"
+                             " not as ipopt_options=")
+        return solver
+    raise ValueError(f"solver must be 'ipopt' or a pyoptc.ocp.solver.Solver, got {solver!r}")

@@ -30,6 +30,10 @@ union of their points (the defects and the bounds between the points of an inter
 forward dynamics at the same points), its Hessian once per point with the summed multipliers of
 every composite there. ``BlockNLP.functions(inline=True)`` instead differentiates each composite's
 inlined function, as any piece (CasADi's AD of the whole: the oracle of the chain rule).
+
+The constraint rows are numbered in the order the transcription asks (:meth:`BlockNLP.order_rows`:
+stage by stage). This module must not import anything else of :mod:`pyoptc.ocp`: it knows pieces and
+indices, no robot, problem or method.
 """
 from __future__ import annotations
 
@@ -79,6 +83,13 @@ class Composite:
         return cs.Function(name, [z, p, c], [outer(cs.vertcat(z, *y), p, c)], ["z", "p", "c"], ["out"])
 
 
+def sx_piece(name: str, z, out, p=None, c=None) -> cs.Function:
+    """A piece function (z, p, c) -> out on SX symbols (p, c empty if not given)."""
+    p = cs.SX.sym("p", 0) if p is None else p
+    c = cs.SX.sym("c", 0) if c is None else c
+    return cs.Function(name, [z, p, c], [cs.vec(out)], ["z", "p", "c"], ["out"])
+
+
 @dataclass
 class Piece:
     """One kind of constraint block or objective term, instantiated ``len(x_index)`` times.
@@ -86,6 +97,7 @@ class Piece:
     x_index (instances, nz) int: decision-vector entries feeding each instance (no repeats in a row);
     p_index (np,) int: parameter entries (shared); constants (instances, nc) float;
     rows (instances, m) int: constraint rows of each instance (constraints only);
+    stage (instances,) int: each instance's sort key for the row order (see BlockNLP.order_rows);
     function: F on SX (a composite's inlined); composite: its Composite, if it is one."""
 
     name: str
@@ -95,6 +107,7 @@ class Piece:
     constants: np.ndarray
     rows: np.ndarray | None = None
     composite: Composite | None = None
+    stage: np.ndarray | None = None
 
     @property
     def instances(self) -> int:
@@ -257,14 +270,41 @@ class BlockNLP:
         return Piece(name, _sx_function(function), x_index, p_index, constants, composite=composite)
 
     def add_constraint(self, name: str, function: cs.Function | Composite, x_index, p_index=None,
-                       constants=None) -> np.ndarray:
-        """Add constraint rows function(z_k, p, c_k) for every instance k; returns their rows (instances, m)."""
+                       constants=None, stage=None) -> np.ndarray:
+        """Add constraint rows function(z_k, p, c_k) for every instance k; returns their rows (instances, m),
+        the next ones, until :meth:`order_rows` orders the rows by ``stage`` (instances,) (default 0)."""
         piece = self._piece(name, function, x_index, p_index, constants)
         m = piece.function.numel_out(0)
         piece.rows = self.n_g + np.arange(piece.instances * m).reshape(piece.instances, m)
+        piece.stage = np.zeros(piece.instances, dtype=np.int64) if stage is None else \
+            np.asarray(stage, dtype=np.int64).reshape(piece.instances)
         self.n_g += piece.instances * m
         self.constraints.append(piece)
         return piece.rows
+
+    def order_rows(self) -> None:
+        """Number the constraint rows by the instances' stage keys: every instance's rows together, the
+        instances in increasing key, ties in the order the pieces were added and, within a piece, of
+        the instances (stable). The rows of every piece are updated (``piece.rows``, ``row_keys``)."""
+        if not self.constraints:
+            self.row_keys = np.zeros(0, dtype=np.int64)
+            return
+        keys = np.concatenate([c.stage for c in self.constraints])
+        piece = np.concatenate([np.full(c.instances, i) for i, c in enumerate(self.constraints)])
+        instance = np.concatenate([np.arange(c.instances) for c in self.constraints])
+        size = np.concatenate([np.full(c.instances, c.rows.shape[1]) for c in self.constraints])
+        order = np.lexsort((instance, piece, keys))
+        start = np.empty(len(order), dtype=np.int64)
+        start[order] = np.concatenate([[0], np.cumsum(size[order])[:-1]])
+        first = np.cumsum([0] + [c.instances for c in self.constraints])
+        for i, c in enumerate(self.constraints):
+            c.rows = start[first[i]:first[i + 1], None] + np.arange(c.rows.shape[1])[None, :]
+        self.row_keys = np.repeat(keys[order], size[order])
+
+    def _stacked_order(self):
+        """The row of each entry of the constraints stacked piece by piece (None when that is the identity)."""
+        stacked = np.concatenate([c.rows.ravel() for c in self.constraints]) if self.constraints else np.zeros(0)
+        return None if np.array_equal(stacked, np.arange(len(stacked))) else np.argsort(stacked)
 
     def add_objective(self, name: str, function: cs.Function | Composite, x_index, p_index=None,
                       constants=None) -> None:
@@ -371,9 +411,13 @@ class BlockNLP:
             multipliers[unit] = multipliers.get(unit, 0) + points[unit].summed(piece, mu)
             return mapped(block.hessian, n, mapped(block.outer.hessian, n, *args, lam), *ja), block.hessian_sparsity
 
+        order = self._stacked_order()
+
         def objective_and_constraints(value):
             g = cs.vertcat(*[cs.vec(value(c)) for c in self.constraints]) if self.constraints else cs.MX(0, 1)
             g = cs.densify(g)  # (a row may be structurally zero, e.g. a frame on a joint axis; IPOPT wants g dense)
+            if order is not None:  # (the rows in their order, see order_rows)
+                g = g[order.tolist()]
             return sum((cs.sum2(value(o)) for o in self.objectives), cs.MX(0)), g
 
         f, g = objective_and_constraints(lambda piece: mapped(piece.function, piece.instances, *inputs(piece)))

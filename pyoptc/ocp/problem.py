@@ -1,11 +1,13 @@
-"""What is wanted: a trajectory-optimization problem for a robot (description only).
+"""What is wanted: a trajectory-optimization problem for a robot, as the user builds it.
 
-A :class:`Problem` collects the horizon, the boundary conditions, waypoints, bounds, costs and
-path constraints, checking each at the call that defines it (``ValueError`` naming the
-problem). It does not build an NLP: :meth:`Problem.solve` hands it to
-:mod:`pyoptc.ocp.transcription`, which returns a :class:`pyoptc.ocp.solution.Solution`.
-Data flows one way: problem -> transcription -> solution (the value types of a problem are in
-:mod:`pyoptc.ocp.spec`).
+A :class:`Problem` collects the horizon, the boundary conditions, waypoints, bounds, costs, path
+constraints and contacts, checking each at the call that defines it (``ValueError`` naming the
+problem; the checks are in :mod:`pyoptc.ocp.checks` and :mod:`pyoptc.ocp.contacts`). It does not build
+an NLP: :meth:`Problem.spec` checks that it is complete, diagnoses it and freezes it into a
+:class:`pyoptc.ocp.spec.ProblemSpec`, the one thing the rest of the pipeline reads —
+spec -> :mod:`pyoptc.ocp.transcription` (on a method of :mod:`pyoptc.ocp.methods`) -> a solver
+backend (:mod:`pyoptc.ocp.solver`) -> :class:`pyoptc.ocp.solution.Solution`. :meth:`Problem.solve` runs
+that chain. Nothing downstream imports or calls this module.
 
 Sizes: ``nq == nv`` is the number of joints that move (the model's joints minus
 ``locked_joints``), in ``prob.joint_names`` order. Units are SI: q [rad | m], v [rad/s | m/s],
@@ -16,7 +18,7 @@ position, unit quaternion [qx qy qz qw], joints], v and tau (nv = 6 + joints,) w
 first (linear and angular velocity in the base frame); the names of the entries are
 ``prob.q_names`` / ``prob.v_names``. The base has no motor: tau's first six rows are 0, so the
 robot moves through its contacts (:meth:`Problem.contact`). The orientation is integrated by a
-Lie-group step (see :mod:`pyoptc.ocp.base`); goals on the base are frame goals on the base link
+Lie-group step (see :mod:`pyoptc.ocp.floating_base`); goals on the base are frame goals on the base link
 (``goal(frame="base_link", position=..., orientation=...)``), or a whole q (its quaternion's sign
 matters: give the one of the start's hemisphere).
 
@@ -48,77 +50,17 @@ import casadi as cs
 import numpy as np
 
 from .._core import Model
+from . import diagnosis, serialization
+from .checks import bound_vector, cost_weight, rotation, urdf_bounds, user_function, vector
+from .contacts import make_contact
 from .dynamics import RobotDynamics
-from . import serialization
+from .floating_base import coordinate_names
+from .methods import DEFAULT_METHOD, Collocation, check_contact_constraints
 from .reduction import check_locked_joints, full_configuration, reduced_model
-from .base import coordinate_names
-from .spec import (CONTACT_KINDS, COST_TERMS, FORMS, FORWARD, INVERSE, Bounds, Collocation, Contact,  # noqa: F401
-                   CustomCost, FrameTarget, Goal, PathConstraint, Waypoint, contact_scheme)
+from .ipopt import backend_for
+from .spec import (COST_TERMS, INVERSE, Bounds, Contact, CustomCost, FrameTarget, Goal, PathConstraint,
+                   ProblemSpec, Waypoint, structure)
 from .transcription import Transcription
-
-# --------------------------------------------------------------------------- checks
-
-
-def _vector(value, size: int, what: str) -> np.ndarray:
-    """A finite float (size,) array, or ValueError naming ``what``."""
-    try:
-        x = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as error:
-        raise ValueError(f"{what}: not a numeric vector ({error})") from None
-    if x.ndim == 0:
-        raise ValueError(f"{what}: expected a vector of size {size}, got a scalar")
-    x = x.ravel() if x.ndim == 2 and 1 in x.shape else x
-    if x.shape != (size,):
-        raise ValueError(f"{what}: expected size {size}, got shape {np.shape(value)}")
-    if not np.all(np.isfinite(x)):
-        raise ValueError(f"{what}: non-finite entries at {np.flatnonzero(~np.isfinite(x)).tolist()}")
-    return x
-
-
-def _bound_vector(value, size: int, what: str, nonnegative: bool) -> np.ndarray:
-    """A (size,) bound array from a scalar or array; inf allowed, NaN not."""
-    try:
-        x = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{what}: expected a number or {size} numbers, got {type(value).__name__} "
-                         f"{value!r:.60}") from None
-    if x.ndim == 0:
-        x = np.full(size, float(x))
-    elif x.shape in ((size, 1), (1, size)):
-        x = x.ravel()
-    if x.shape != (size,):
-        raise ValueError(f"{what}: expected a scalar or size {size}, got shape {np.shape(value)}")
-    if np.any(np.isnan(x)):
-        raise ValueError(f"{what}: NaN entries at {np.flatnonzero(np.isnan(x)).tolist()}")
-    if nonnegative and np.any(x < 0):
-        raise ValueError(f"{what}: negative entries at {np.flatnonzero(x < 0).tolist()} (bounds are |x| <= max)")
-    return x
-
-
-def _rotation(orientation) -> np.ndarray:
-    """(3, 3) rotation from a rotation matrix or a unit quaternion [qx, qy, qz, qw]."""
-    R = np.asarray(orientation, dtype=float)
-    if R.shape == (4,):
-        n = np.linalg.norm(R)
-        if not np.isfinite(n) or abs(n - 1.0) > 1e-6:
-            raise ValueError(f"orientation quaternion [qx, qy, qz, qw] must have unit norm, got norm {n}")
-        x, y, z, w = R / n
-        R = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                      [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                      [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-    if R.shape != (3, 3) or not np.all(np.isfinite(R)):
-        raise ValueError(f"orientation must be a (3, 3) rotation matrix or a quaternion (4,), got shape {R.shape}")
-    if np.abs(R.T @ R - np.eye(3)).max() > 1e-6 or np.linalg.det(R) < 0:
-        raise ValueError("orientation matrix is not a rotation (R^T R != I or det R < 0)")
-    return R
-
-
-def _cost_weight(weight, what: str) -> float:
-    w = float(weight)
-    if not math.isfinite(w) or w < 0:
-        raise ValueError(f"{what}: weight must be finite and >= 0, got {weight}")
-    return w
-
 
 # --------------------------------------------------------------------------- the problem
 
@@ -143,7 +85,7 @@ class Problem:
     """
 
     def __init__(self, model: Model, N: int, T, *, locked_joints: Mapping[str, float] | None = None,
-                 method: str = "hermite-simpson", form: str = INVERSE):
+                 method: str = DEFAULT_METHOD, form: str = INVERSE):
         if not isinstance(model, Model):
             raise ValueError(f"model must be a pyoptc.Model, got {type(model).__name__}")
         self.floating_base = bool(model.floating_base)
@@ -161,7 +103,7 @@ class Problem:
         self.actuated = np.asarray(self.reduced_model.actuated, dtype=bool)
         passive = [name for name, a in zip(self.v_names, self.actuated) if not a]
         self.passive_joints = passive[6:] if self.floating_base else passive  # (the base is no joint)
-        self.bounds, self.bound_notes = self._urdf_bounds(self.reduced_model, self.q_names, self.v_names)
+        self.bounds, self.bound_notes = urdf_bounds(self.reduced_model, self.q_names, self.v_names)
         if self.bound_notes:
             warnings.warn("; ".join(self.bound_notes), UserWarning, stacklevel=2)
         if model.joint_friction and model.coulomb_smoothing == 0 and np.any(np.asarray(model.friction) > 0):
@@ -210,43 +152,6 @@ class Problem:
         """True when the final time is a decision variable (T given as (t_min, t_max))."""
         return self.t_min < self.t_max
 
-    @staticmethod
-    def _urdf_bounds(model: Model, q_names, v_names) -> tuple[Bounds, list[str]]:
-        """Bounds from the URDF limits with the policy of the module docstring, and notes on what was dropped.
-        A floating base is unbounded, without a motor (tau = 0)."""
-        lo = np.asarray(model.lower_position_limit, dtype=float).copy()
-        hi = np.asarray(model.upper_position_limit, dtype=float).copy()
-        v_max = np.asarray(model.velocity_limit, dtype=float).copy()
-        tau_max = np.asarray(model.effort_limit, dtype=float).copy()
-        actuated = np.asarray(model.actuated, dtype=bool)
-        base_q, base_v = (7, 6) if model.floating_base else (0, 0)
-        # (not even the quaternion's |q_i| <= 1: the Lie-group step keeps it unit, and IPOPT would relax
-        # an active bound qw <= 1 by 1e-8, bound_relax_factor, making it non-unit by that much)
-        lo[:base_q], hi[:base_q] = -np.inf, np.inf
-        v_max[:base_v], tau_max[:base_v] = np.inf, np.inf
-        notes = []
-        source = model.limits_source  # where the limits were given, so that the note names it
-        given = {"URDF": ("the URDF's <limit effort=0>", "the URDF's <limit velocity=0>",
-                          "the URDF's <limit lower == upper>"),
-                 "ModelBuilder": ("ModelBuilder.add_link(effort=0)", "ModelBuilder.add_link(velocity=0)",
-                                  "ModelBuilder.add_link(lower == upper)"),
-                 }.get(source, ("copy_with(effort_limit=0)", "copy_with(velocity_limit=0)",
-                                "copy_with(lower_position_limit == upper_position_limit)"))
-        for what, mask, names in zip(given, ((tau_max == 0) & actuated, v_max == 0, lo == hi),
-                                     (v_names, v_names, q_names)):
-            if np.any(mask):
-                joints = ", ".join(names[i] for i in np.flatnonzero(mask))
-                notes.append(f"{what} read as unspecified (unbounded), as URDF parsers write 0 for a missing "
-                             f"attribute, for: {joints}; override with Problem.set_bounds (a joint without a motor "
-                             "is declared passive: ModelBuilder.add_link(actuated=False) or "
-                             "Model.copy_with(passive_joints=[...]))")
-        tau_max[(tau_max == 0) & actuated] = np.inf
-        tau_max[~actuated] = 0.0  # a passive joint: tau is fixed to 0 in the NLP (not a bound)
-        v_max[v_max == 0] = np.inf
-        same = lo == hi
-        lo[same], hi[same] = -np.inf, np.inf
-        return Bounds(lo, hi, v_max, tau_max), notes
-
     def set_bounds(self, *, q_min=None, q_max=None, v_max=None, tau_max=None) -> "Problem":
         """Override bounds (scalars broadcast; inf = unbounded): q_min <= q <= q_max, |v| <= v_max,
         |tau| <= tau_max. Sizes (nq,) for q, (nv,) for v and tau. A passive joint's tau stays 0 whatever
@@ -256,13 +161,13 @@ class Problem:
         n = self.nv
         new = {}
         if q_min is not None:
-            new["q_min"] = _bound_vector(q_min, self.nq, "q_min", nonnegative=False)
+            new["q_min"] = bound_vector(q_min, self.nq, "q_min", nonnegative=False)
         if q_max is not None:
-            new["q_max"] = _bound_vector(q_max, self.nq, "q_max", nonnegative=False)
+            new["q_max"] = bound_vector(q_max, self.nq, "q_max", nonnegative=False)
         if v_max is not None:
-            new["v_max"] = _bound_vector(v_max, n, "v_max", nonnegative=True)
+            new["v_max"] = bound_vector(v_max, n, "v_max", nonnegative=True)
         if tau_max is not None:
-            new["tau_max"] = np.where(self.actuated, _bound_vector(tau_max, n, "tau_max", nonnegative=True), 0.0)
+            new["tau_max"] = np.where(self.actuated, bound_vector(tau_max, n, "tau_max", nonnegative=True), 0.0)
         bounds = replace(self.bounds, **new)
         bad = np.flatnonzero(bounds.q_min > bounds.q_max)
         if bad.size:
@@ -289,7 +194,7 @@ class Problem:
 
     def _configuration(self, q, what: str) -> np.ndarray:
         """A (nq,) configuration; with a floating base its quaternion must be unit (to 1e-6; normalized)."""
-        q = _vector(q, self.nq, what)
+        q = vector(q, self.nq, what)
         if self.floating_base:
             norm = np.linalg.norm(q[3:7])
             if abs(norm - 1.0) > 1e-6:
@@ -304,7 +209,7 @@ class Problem:
         Raises ValueError if the start lies outside the bounds (the start is the robot's
         current state, not something the optimizer can change)."""
         q0 = self._configuration(q0, "start q0")
-        v0 = np.zeros(self.nv) if v0 is None else _vector(v0, self.nv, "start v0")
+        v0 = np.zeros(self.nv) if v0 is None else vector(v0, self.nv, "start v0")
         self._check_start(q0, v0, self.bounds)
         self.q0, self.v0 = q0, v0
         return self
@@ -319,8 +224,8 @@ class Problem:
         if position is None and orientation is None:
             raise ValueError(f"{what}: frame {frame!r} given without position= or orientation=")
         return FrameTarget(frame,
-                           None if position is None else _vector(position, 3, f"{what} position"),
-                           None if orientation is None else _rotation(orientation))
+                           None if position is None else vector(position, 3, f"{what} position"),
+                           None if orientation is None else rotation(orientation))
 
     def goal(self, q=None, *, frame: str | None = None, position=None, orientation=None,
              final_velocity="zero") -> "Problem":
@@ -339,7 +244,7 @@ class Problem:
                 raise ValueError(f"final_velocity must be 'zero', 'free' or a vector, got {final_velocity!r}")
             v = np.zeros(self.nv) if final_velocity == "zero" else None
         else:
-            v = _vector(final_velocity, self.nv, "goal final_velocity")
+            v = vector(final_velocity, self.nv, "goal final_velocity")
         if q is None and target is None and v is None:
             raise ValueError("goal: give q=, or frame= with position=/orientation=, or a final velocity")
         self.goal_spec = Goal(q, target, v)
@@ -362,7 +267,7 @@ class Problem:
     # ---------------------------------------------------------------- costs
 
     def _set_cost(self, term: str, weight) -> "Problem":
-        self.cost_weights[term] = _cost_weight(weight, f"minimize_{term}")
+        self.cost_weights[term] = cost_weight(weight, f"minimize_{term}")
         return self
 
     def minimize_effort(self, weight: float = 1.0) -> "Problem":
@@ -384,32 +289,6 @@ class Problem:
         Returns self."""
         return self._set_cost("torque_rate", weight)
 
-    def _user_function(self, fn, what: str) -> cs.Function:
-        """A casadi.Function (q, v, tau) -> column vector from a Function or a Python callable on symbols."""
-        n, nv = self.nq, self.nv
-        if isinstance(fn, cs.Function):
-            if fn.n_in() != 3 or fn.n_out() != 1:
-                raise ValueError(f"{what}: the Function must map (q, v, tau) to one output, got {fn}")
-            sizes = [fn.size1_in(i) * fn.size2_in(i) for i in range(3)]
-            if sizes != [n, nv, nv]:
-                raise ValueError(f"{what}: input sizes {sizes}, expected [{n}, {nv}, {nv}] (q, v, tau)")
-            return fn
-        if not callable(fn):
-            raise ValueError(f"{what}: expected a casadi.Function or a callable f(q, v, tau), got {type(fn).__name__}")
-        for sym in (cs.SX, cs.MX):
-            q, v, tau = sym.sym("q", n), sym.sym("v", nv), sym.sym("tau", nv)
-            try:
-                out = fn(q, v, tau)
-            except Exception as error:  # an SX-incompatible expression: retry with MX
-                last = error
-                continue
-            try:
-                out = sym(out) if not isinstance(out, sym) else out
-                return cs.Function(what.replace(" ", "_"), [q, v, tau], [cs.vec(out)], ["q", "v", "tau"], ["out"])
-            except Exception as error:
-                last = error
-        raise ValueError(f"{what}: calling it on CasADi symbols (q, v, tau) failed: {last}")
-
     @staticmethod
     def _new_name(name: str, taken: list[str], what: str) -> str:
         if not isinstance(name, str) or not name.isidentifier():
@@ -424,10 +303,10 @@ class Problem:
         scalar (q, v, tau of size nq; ``prob.frame_position(frame)`` helps). Returns self."""
         name = self._new_name(name or f"custom_{len(self.custom_costs)}", list(COST_TERMS) +
                               [c.name for c in self.custom_costs], "cost")
-        function = self._user_function(fn, f"cost {name}")
+        function = user_function(fn, self.nq, self.nv, f"cost {name}")
         if function.numel_out(0) != 1:
             raise ValueError(f"cost {name}: must be a scalar, got {function.size_out(0)}")
-        self.custom_costs.append(CustomCost(name, function, _cost_weight(weight, f"cost {name}"), bool(final)))
+        self.custom_costs.append(CustomCost(name, function, cost_weight(weight, f"cost {name}"), bool(final)))
         return self
 
     def path_constraint(self, fn, lower=-np.inf, upper=np.inf, *, name: str | None = None) -> "Problem":
@@ -438,10 +317,10 @@ class Problem:
         Returns self."""
         name = self._new_name(name or f"path_{len(self.path_constraints)}",
                               [c.name for c in self.path_constraints], "path constraint")
-        function = self._user_function(fn, f"path constraint {name}")
+        function = user_function(fn, self.nq, self.nv, f"path constraint {name}")
         m = function.numel_out(0)
-        lo = _bound_vector(lower, m, f"path constraint {name} lower", nonnegative=False)
-        hi = _bound_vector(upper, m, f"path constraint {name} upper", nonnegative=False)
+        lo = bound_vector(lower, m, f"path constraint {name} lower", nonnegative=False)
+        hi = bound_vector(upper, m, f"path constraint {name} upper", nonnegative=False)
         if np.any(lo == np.inf) or np.any(hi == -np.inf):
             raise ValueError(f"path constraint {name}: a lower bound of +inf or an upper bound of -inf "
                              "can never hold (use -inf / +inf for a side without a bound)")
@@ -466,45 +345,9 @@ class Problem:
         through the frame's Jacobian (RNEA or ABA with the wrench as fext). Outside its phases
         the force is 0 and the frame stays above the plane (normal . p >= height). Forces are in the world
         frame [N, N m]: ``Solution.contact_forces[frame]``. Needs a fixed horizon T."""
-        if not isinstance(frame, str) or not self.model.has_frame(frame):
-            raise ValueError(f"contact: unknown frame {frame!r}; frames: {', '.join(self.model.frame_names)}")
-        if kind not in CONTACT_KINDS:
-            raise ValueError(f"contact {frame!r}: kind must be one of {', '.join(CONTACT_KINDS)}, got {kind!r}")
-        if any(c.frame == frame for c in self.contacts):
-            raise ValueError(f"contact {frame!r} is already defined: give all its phases in one call")
-        if self.free_time:
-            raise ValueError("contacts need a fixed horizon: Problem(model, N, T=<seconds>), not (t_min, t_max)")
-        try:
-            mu = float(friction)
-        except (TypeError, ValueError):
-            raise ValueError(f"contact {frame!r}: friction must be a number, got {friction!r}") from None
-        if not (math.isfinite(mu) and mu > 0):
-            raise ValueError(f"contact {frame!r}: friction coefficient must be finite and > 0, got {friction!r}")
-        n = _vector(normal, 3, f"contact {frame!r} normal")
-        if abs(np.linalg.norm(n) - 1.0) > 1e-9:
-            raise ValueError(f"contact {frame!r}: normal must be a unit vector, got norm {np.linalg.norm(n):.6g}")
-        h = float(height)
-        if not math.isfinite(h):
-            raise ValueError(f"contact {frame!r}: height must be finite, got {height!r}")
-        try:
-            spans = [(float(t0), float(t1)) for t0, t1 in phases]
-        except (TypeError, ValueError):
-            raise ValueError(f"contact {frame!r}: phases must be a list of (t0, t1) pairs [s], "
-                             f"got {phases!r}") from None
-        if not spans:
-            raise ValueError(f"contact {frame!r}: give at least one phase (t0, t1)")
-        T, tol = self.t_max, 1e-9 * self.t_max
-        for t0, t1 in spans:
-            if not (math.isfinite(t0) and math.isfinite(t1)) or t0 > t1:
-                raise ValueError(f"contact {frame!r}: phase ({t0:g}, {t1:g}) must have t0 <= t1")
-            if t0 < -tol or t1 > T + tol:
-                raise ValueError(f"contact {frame!r}: phase ({t0:g}, {t1:g}) lies outside the horizon [0, {T:g}] s")
-        spans.sort()
-        for (a0, a1), (b0, b1) in zip(spans, spans[1:]):
-            if b0 <= a1 + tol:
-                raise ValueError(f"contact {frame!r}: phases ({a0:g}, {a1:g}) and ({b0:g}, {b1:g}) overlap (or touch: "
-                                 "merge them into one)")
-        self.contacts.append(Contact(frame, tuple(spans), kind, mu, tuple(float(x) for x in n / np.linalg.norm(n)), h))
+        self.contacts.append(make_contact(self.model, frame, phases, kind=kind, friction=friction, normal=normal,
+                                          height=height, T=self.t_max, free_time=self.free_time,
+                                          defined=self.contacts))
         return self
 
     def minimize_contact_forces(self, weight: float = 1.0) -> "Problem":
@@ -522,7 +365,7 @@ class Problem:
         if not self.floating_base:
             raise ValueError("minimize_base_orientation needs a floating base "
                              "(Model.from_urdf(..., floating_base=True))")
-        self.base_reference = np.eye(3) if orientation is None else _rotation(orientation)
+        self.base_reference = np.eye(3) if orientation is None else rotation(orientation)
         return self._set_cost("base_orientation", weight)
 
     # ---------------------------------------------------------------- dynamics and kinematics
@@ -560,16 +403,8 @@ class Problem:
     def structure(self) -> tuple:
         """What the NLP's structure depends on (which goals, targets, waypoints, cost terms and path
         constraints exist) — not the numbers, which are solve-time data. Transcriptions are cached on it."""
-        def kind(target):
-            return None if target is None else (target.frame, target.position is not None, target.rotation is not None)
-
-        g = self.goal_spec
-        return (None if g is None else (g.q is not None, g.v is not None, kind(g.target)),
-                tuple((wp.fraction, wp.q is not None, kind(wp.target)) for wp in self.waypoints),
-                tuple(sorted(term for term, weight in self.cost_weights.items() if weight)),
-                tuple((c.name, id(c.function), c.final) for c in self.custom_costs),
-                tuple((c.name, id(c.function)) for c in self.path_constraints),
-                tuple((c.frame, c.phases, c.kind, c.friction, tuple(c.normal), c.height) for c in self.contacts))
+        return structure(self.goal_spec, self.waypoints, self.cost_weights, self.custom_costs, self.path_constraints,
+                         self.contacts)
 
     def check_complete(self) -> None:
         """ValueError if the problem cannot be transcribed yet (no start, no cost and no goal)."""
@@ -578,50 +413,80 @@ class Problem:
         if not any(self.cost_weights.values()) and not self.custom_costs and self.goal_spec is None:
             raise ValueError("nothing to optimize: give a goal or a cost (prob.minimize_effort(), ...)")
 
+    def _snapshot(self, hints=()) -> ProblemSpec:
+        return ProblemSpec(
+            model=self.model, reduced_model=self.reduced_model, joint_names=self.joint_names, q_names=self.q_names,
+            v_names=self.v_names, floating_base=self.floating_base, t_min=self.t_min, t_max=self.t_max,
+            bounds=self.bounds, q0=self.q0, v0=self.v0, goal=self.goal_spec, waypoints=self.waypoints,
+            cost_weights=self.cost_weights, custom_costs=self.custom_costs, path_constraints=self.path_constraints,
+            contacts=self.contacts, base_reference=self.base_reference, locked_joints=self.locked_joints,
+            actuated=self.actuated, passive_joints=self.passive_joints,
+            solver_options=serialization.check_solver_options(self.solver_options), hints=hints)
+
+    def spec(self) -> ProblemSpec:
+        """The problem checked and frozen (a :class:`pyoptc.ocp.spec.ProblemSpec`): every check and the
+        diagnosis run here (ValueError if it is incomplete, see :meth:`check_complete`; ``spec.hints``:
+        :meth:`diagnose`), and what comes after — the transcription, the solver, the solution — reads only
+        this value, never the Problem. Later edits of the Problem do not change it; it pickles."""
+        self.check_complete()
+        snapshot = self._snapshot()
+        return replace(snapshot, hints=tuple(diagnosis.hints(snapshot)))
+
+    def diagnose(self) -> list[str]:
+        """Readable reasons why the problem may be infeasible, found on the data without solving (see
+        pyoptc.ocp.diagnosis.hints): Problem.solve reports them as a UserWarning before IPOPT starts, and a
+        failed Solution's message repeats them."""
+        return diagnosis.hints(self._snapshot())
+
     def discretization(self, method: str | None = None, form: str | None = None, *, N: int | None = None,
-                       collocation: Collocation | None = None, dynamics: str | None = None,
+                       collocation: Collocation | None = None, dynamics=None,
                        _caller_depth: int = 0) -> Collocation:
         """The Collocation (method, N, form) a solve uses: ``collocation`` (default ``prob.collocation``)
-        with the given fields replaced. ``dynamics`` is the deprecated spelling of ``form``."""
-        if dynamics is not None:
-            if not isinstance(dynamics, str):
-                raise ValueError("dynamics= is the deprecated spelling of form= ('forward' or 'inverse'); "
-                                 "pass a RobotDynamics object as casadi_dynamics=")
-            warnings.warn("the dynamics= keyword is now form= ('forward' or 'inverse')", DeprecationWarning,
-                          stacklevel=2 + _caller_depth)
+        with the given fields replaced. A string ``dynamics`` is the deprecated spelling of ``form``."""
+        if isinstance(dynamics, str):
+            warnings.warn("the dynamics= keyword with 'forward' or 'inverse' is now form= (dynamics= means the "
+                          "CasADi dynamics, a RobotDynamics)", DeprecationWarning, stacklevel=2 + _caller_depth)
             if form is not None and form != dynamics:
                 raise ValueError(f"form={form!r} and dynamics={dynamics!r} disagree")
             form = dynamics
+        elif dynamics is not None and not isinstance(dynamics, RobotDynamics):
+            raise ValueError(f"dynamics= takes the CasADi dynamics (a pyoptc.ocp.RobotDynamics), got "
+                             f"{type(dynamics).__name__}; the dynamics form is form= ('forward' or 'inverse')")
         base = self.collocation if collocation is None else collocation
         if not isinstance(base, Collocation):
             raise ValueError(f"collocation must be a pyoptc.ocp.Collocation, got {type(base).__name__}")
         changes = {k: v for k, v in (("method", method), ("form", form), ("N", N)) if v is not None}
         return replace(base, **changes) if changes else base  # (replace validates the new values)
 
+    def _transcription(self, spec: ProblemSpec, collocation: Collocation, dynamics, options: dict) -> Transcription:
+        if "contact_constraints" in options:
+            check_contact_constraints(options["contact_constraints"])
+        key = (collocation, spec.structure, id(dynamics), repr(sorted(options.items())))
+        if key not in self._transcriptions:
+            self._transcriptions = {k: t for k, t in self._transcriptions.items() if k[1] == spec.structure}
+            self._transcriptions[key] = Transcription(spec, collocation, dynamics or self.dynamics, **options)
+        return self._transcriptions[key]
+
     def transcribe(self, method: str | None = None, form: str | None = None, *, N: int | None = None,
                    collocation: Collocation | None = None, casadi_dynamics: RobotDynamics | None = None,
-                   dynamics: str | None = None, _caller_depth: int = 0, **options) -> Transcription:
-        """The NLP of this problem (a :class:`pyoptc.ocp.transcription.Transcription`), cached: it
-        is rebuilt only when the discretization or the structure changes (start, goal values, bounds
-        and weights are data). method / form / N / collocation: see :meth:`discretization`.
+                   dynamics=None, _caller_depth: int = 0, **options) -> Transcription:
+        """The NLP of this problem (a :class:`pyoptc.ocp.transcription.Transcription` of :meth:`spec`),
+        cached: it is rebuilt only when the discretization or the structure changes (start, goal values,
+        bounds and weights are data). method / form / N / collocation: see :meth:`discretization`;
+        dynamics (or casadi_dynamics): a RobotDynamics to build on instead of pyoptc.symbolic's.
 
         options: see Transcription (hessian, compile, cache_dir, expand, use_map, map_parallelization,
         enforce_between, contact_constraints)."""
-        discretization = self.discretization(method, form, N=N, collocation=collocation, dynamics=dynamics,
-                                             _caller_depth=_caller_depth + 1)
-        self.check_complete()
-        structure = self.structure()
-        key = (discretization, structure, id(casadi_dynamics), repr(sorted(options.items())))
-        if key not in self._transcriptions:
-            self._transcriptions = {k: t for k, t in self._transcriptions.items() if k[1] == structure}
-            self._transcriptions[key] = Transcription(self, discretization, casadi_dynamics or self.dynamics,
-                                                      **options)
-        return self._transcriptions[key]
+        collocation = self.discretization(method, form, N=N, collocation=collocation, dynamics=dynamics,
+                                          _caller_depth=_caller_depth + 1)
+        casadi_dynamics = dynamics if isinstance(dynamics, RobotDynamics) else casadi_dynamics
+        return self._transcription(self.spec(), collocation, casadi_dynamics, options)
 
     def solve(self, method: str | None = None, form: str | None = None, *, N: int | None = None,
               collocation: Collocation | None = None, guess=None, verbose: bool = False,
-              ipopt_options: dict | None = None, dynamics: str | None = None, **options):
-        """Transcribe (or reuse the cached NLP) and solve with IPOPT; returns a Solution.
+              ipopt_options: dict | None = None, solver=None, dynamics=None, **options):
+        """Check and freeze the problem (:meth:`spec`), transcribe it (or reuse the cached NLP), solve it;
+        returns a Solution.
 
         method: "hermite-simpson" or "trapezoidal"; form: "inverse" (a is a decision variable and
             tau = RNEA(q, v, a) a constraint at every collocation point; the defects are linear, the
@@ -631,26 +496,31 @@ class Problem:
             whole ``collocation=Collocation(method, N, form)``.
         guess: None (linear interpolation start -> goal), or a previous Solution (warm start, also
             across N, method and form).
-        verbose: show IPOPT's iteration log.
+        solver: the backend, "ipopt" (default) or a :class:`pyoptc.ocp.solver.Solver` (e.g.
+            ``IpoptSolver(options)``, used as given); verbose: show IPOPT's iteration log.
         ipopt_options: IPOPT options, e.g. {"max_iter": 500, "tol": 1e-6} (over the defaults).
         options: transcription options, see :class:`pyoptc.ocp.transcription.Transcription`:
             hessian="exact"|"limited-memory", compile=False, cache_dir=None, expand=False,
             use_map=True, map_parallelization="serial", enforce_between=0, contact_constraints="knots"
             (or "points": how a contact phase is held), casadi_dynamics=None (a RobotDynamics to
             build on instead of pyoptc.symbolic's).
-        dynamics: deprecated spelling of form.
+        dynamics: a RobotDynamics (as casadi_dynamics); a string is the deprecated spelling of form.
 
         ``prob.solver_options`` gives defaults for ipopt_options ("ipopt") and the options.
 
         Never raises on solver failure: see Solution.success / status / message."""
-        ipopt_defaults, defaults = serialization.split_solver_options(self.solver_options)
-        ipopt_options, options = {**ipopt_defaults, **(ipopt_options or {})}, {**defaults, **options}
-        transcription = self.transcribe(method, form, N=N, collocation=collocation, dynamics=dynamics,
-                                        _caller_depth=1, **options)
-        hints = self.diagnose()  # cheap checks first: say it now, not after IPOPT's iteration limit
-        if hints:
-            warnings.warn("this problem is probably infeasible: " + "; ".join(hints), UserWarning, stacklevel=2)
-        return transcription.solve(self, guess=guess, verbose=verbose, ipopt_options=ipopt_options)
+        spec = self.spec()
+        ipopt_defaults, defaults = spec.options()
+        options = {**defaults, **options}
+        casadi_dynamics = options.pop("casadi_dynamics", None)
+        casadi_dynamics = dynamics if isinstance(dynamics, RobotDynamics) else casadi_dynamics
+        collocation = self.discretization(method, form, N=N, collocation=collocation, dynamics=dynamics,
+                                          _caller_depth=1)
+        backend = backend_for(solver, ipopt_options, ipopt_defaults, verbose)
+        transcription = self._transcription(spec, collocation, casadi_dynamics, options)
+        if spec.hints:  # cheap checks first: say it now, not after IPOPT's iteration limit
+            warnings.warn("this problem is probably infeasible: " + "; ".join(spec.hints), UserWarning, stacklevel=2)
+        return transcription.solve(spec, guess=guess, solver=backend)
 
     # ---------------------------------------------------------------- as data (see pyoptc.ocp.serialization)
 
@@ -686,105 +556,6 @@ class Problem:
     def from_yaml(cls, path) -> "Problem":
         return cls.from_dict(serialization.loads(Path(path).read_text(), "yaml"), base_dir=Path(path).parent)
 
-    def diagnose(self) -> list[str]:
-        """Readable reasons why the problem may be infeasible, found on the data without solving
-        (cheap: a few C++ RNEA and kinematics calls). Problem.solve reports them as a UserWarning
-        before IPOPT starts, and a failed Solution's message repeats them:
-
-        - the goal or a waypoint configuration outside the position bounds;
-        - a final velocity above the velocity bounds;
-        - holding the start or the goal at rest needing more torque than a bound allows (compared
-          with a tolerance scaled to the gravity torques: an equilibrium is not an alarm);
-        - a joint's travel from the start to the goal longer than v_max * T (T's upper bound);
-        - a frame target farther from the chain's first joint than the chain reaches (the sum of
-          the distances between the joint origins from the kinematic tree, plus prismatic travel);
-        - the start or the goal outside a path constraint that does not depend on tau (nor, at a
-          goal with a free final velocity, on v)."""
-        from .._core import rnea
-
-        hints, b, names, model = [], self.bounds, self.joint_names, self.reduced_model
-        zero = np.zeros(self.nv)
-
-        def outside(q, what):
-            bad = np.flatnonzero((q < b.q_min) | (q > b.q_max))
-            hints.extend(f"{what} {names[i]} = {q[i]:.6g} is outside its position bounds "
-                         f"[{b.q_min[i]:.6g}, {b.q_max[i]:.6g}]" for i in bad)
-
-        def holding(q, what):
-            g = rnea(model, q, zero, zero)
-            tol = 1e-9 * max(1.0, float(np.max(np.abs(g))))  # round-off of an equilibrium is not a torque
-            bad = np.flatnonzero(np.abs(g) > b.tau_max + tol)
-            hints.extend(f"the passive joint {names[i]} cannot hold the {what} at rest (gravity needs "
-                         f"|tau| = {abs(g[i]):.6g} there)" if not self.actuated[i] else
-                         f"holding the {what} at rest needs |tau| = {abs(g[i]):.6g} > {b.tau_max[i]:.6g} "
-                         f"at {names[i]}" for i in bad)
-
-        def path_outside(q, v, what):
-            for c in self.path_constraints:
-                f = c.function
-                if f.sparsity_jac(2, 0).nnz() or (v is None and f.sparsity_jac(1, 0).nnz()):
-                    continue  # depends on tau (or on a free v): the optimizer may still satisfy it
-                value = np.asarray(f(q, zero if v is None else v, zero), dtype=float).ravel()
-                miss = np.maximum(c.lower - value, value - c.upper)
-                if np.any(miss > 1e-9 * np.maximum(1.0, np.abs(value))):
-                    r = int(np.argmax(miss))
-                    hints.append(f"path constraint {c.name} is violated by {miss[r]:.6g} at {what} "
-                                 f"({c.lower[r]:.6g} <= {value[r]:.6g} <= {c.upper[r]:.6g} does not hold)")
-
-        goal = self.goal_spec
-        if self.floating_base:  # the base is held by its contacts, not by torques: only contact checks here
-            return self._contact_hints()
-        if self.q0 is not None:
-            if not np.any(self.v0):
-                holding(self.q0, "start")
-            path_outside(self.q0, self.v0, "t = 0 (the start)")
-        if goal is not None and goal.q is not None:
-            outside(goal.q, "goal")
-            if goal.v is not None and not np.any(goal.v):
-                holding(goal.q, "goal")
-            path_outside(goal.q, goal.v, "t = T (the goal)")
-            if self.q0 is not None:
-                travel = np.abs(goal.q - self.q0)
-                bad = np.flatnonzero(travel > b.v_max * self.t_max * (1 + 1e-12))
-                hints.extend(f"{names[i]} must travel {travel[i]:.6g} but |v| <= {b.v_max[i]:.6g} allows at most "
-                             f"{b.v_max[i] * self.t_max:.6g} in T = {self.t_max:g} s" for i in bad)
-        if goal is not None and goal.v is not None:
-            bad = np.flatnonzero(np.abs(goal.v) > b.v_max)
-            hints.extend(f"final velocity of {names[i]} |{goal.v[i]:.6g}| exceeds {b.v_max[i]:.6g}" for i in bad)
-        targets = [("goal", goal.target)] if goal is not None and goal.target is not None else []
-        for wp in self.waypoints:
-            if wp.q is not None:
-                outside(wp.q, f"waypoint at {wp.fraction:g}:")
-            if wp.target is not None:
-                targets.append((f"waypoint at {wp.fraction:g}", wp.target))
-        for what, target in targets:
-            if target.position is not None:
-                hint = _beyond_reach(model, target.frame, target.position, b)
-                if hint:
-                    hints.append(f"{what}: {hint}")
-        return hints
-
-    def _contact_hints(self) -> list[str]:
-        """A contact whose phase starts at t = 0 with the start's frame off its plane (it cannot move there)."""
-        from .._core import frame_pose
-
-        hints = []
-        if self.q0 is None:
-            return hints
-        for c in self.contacts:
-            if c.phases[0][0] <= 1e-9 * self.t_max:
-                gap = float(np.dot(c.normal, frame_pose(self.reduced_model, self.q0, c.frame)[:3, 3]) - c.height)
-                if abs(gap) > 1e-6:
-                    hints.append(f"contact {c.frame} is in contact at t = 0 but the start puts it {gap:.4g} m "
-                                 f"{'above' if gap > 0 else 'below'} its plane (height {c.height:g} m)")
-        goal = self.goal_spec
-        held = [c.frame for c in self.contacts if c.phases[-1][1] >= self.t_max * (1 - 1e-9) and c.phases[-1][0] > 0]
-        if goal is not None and goal.q is not None and held:
-            hints.append(f"a whole goal configuration with {', '.join(held)} put down during the last phase "
-                         "over-determines the end (the touchdown already fixes the foot's height), so IPOPT "
-                         "relaxes the fixed start by ~1e-8; give the goal as a frame pose (goal(frame=...)) instead")
-        return hints
-
     def describe(self) -> str:
         """A short text summary of the problem."""
         horizon = f"T in [{self.t_min:g}, {self.t_max:g}] s (free)" if self.free_time else f"T = {self.t_max:g} s"
@@ -812,44 +583,9 @@ class Problem:
                          f"height {c.height:g} m): phases {phases} s")
         if self.contacts:  # (the default of solve(); a contact_constraints= given to solve() overrides it)
             scheme = self.solver_options.get("contact_constraints", "knots")
-            lines.append(f"  {contact_scheme(self.collocation.method, scheme)} "
+            lines.append(f"  {self.collocation.discretization(scheme).contact_scheme()} "
                          f"(contact_constraints={scheme!r})")
         if self.solver_options:
             lines.append(f"  solver options: {self.solver_options}")
         return "\n".join(lines)
 
-
-def _beyond_reach(model: Model, frame: str, position: np.ndarray, bounds: Bounds) -> str | None:
-    """Why ``frame`` cannot reach ``position`` [m] (world), or None: the chain above the frame moves
-    it at most R = sum of the distances between consecutive joint origins (the kinematic tree's
-    offsets), the frame's offset and the prismatic joints' travel, around the origin of the chain's
-    first joint, which does not move."""
-    body = model.frame_body(frame)
-    if body < 0:
-        return None
-    parents, transforms = model.body_parents, model.body_tree_transforms
-    types, idx_v = model.body_joint_types, model.body_idx_v
-    reach = float(np.linalg.norm(model.frame_transform(frame)[1]))
-    chain = []
-    while body >= 0:
-        chain.append(body)
-        body = parents[body]
-    first = chain[-1]
-    for b in chain:
-        if b != first:
-            reach += float(np.linalg.norm(transforms[b][1]))
-        if types[b] == "prismatic":
-            k = idx_v[b]
-            reach += float(max(abs(bounds.q_min[k]), abs(bounds.q_max[k])))
-    if not np.isfinite(reach):
-        return None
-    # the first joint's origin in the world: its parent is fixed (the root), so at any q it is where
-    # the tree places it (parent frame = world for the root's children)
-    E, r = transforms[first]
-    origin = np.asarray(r, dtype=float)
-    distance = float(np.linalg.norm(np.asarray(position) - origin))
-    if distance <= reach * (1 + 1e-9) + 1e-12:
-        return None
-    return (f"the target {np.round(position, 4).tolist()} m is {distance:.4g} m from the first joint "
-            f"({model.body_joint_names[first]}) but {frame} reaches at most {reach:.4g} m from it "
-            f"(missed by at least {distance - reach:.3g} m)")

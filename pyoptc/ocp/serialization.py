@@ -21,7 +21,8 @@ A hand-written description may give the robot by its source instead of its param
 coulomb_smoothing: 0, damping: ..., friction: ..., armature: ...}`` (a relative PATH is relative
 to the file's folder, or to ``base_dir``).
 
-This module imports no other part of :mod:`pyoptc.ocp` than spec (the Problem class is passed in).
+This module imports no other part of :mod:`pyoptc.ocp` than spec and methods (the Problem class is
+passed in); it must not import the problem, the transcription or the solution.
 """
 from __future__ import annotations
 
@@ -33,13 +34,14 @@ from pathlib import Path
 import numpy as np
 
 from .._core import Model
-from .spec import COST_TERMS, Bounds, Contact, FrameTarget, Goal, Waypoint, check_contact_constraints
+from .methods import DEFAULT_METHOD, check_contact_constraints
+from .spec import COST_TERMS, Bounds, Contact, FrameTarget, Goal, Waypoint
 
 FORMAT = "pyoptc.ocp.Problem"
 VERSION = 1
 #: Keys of ``Problem.solver_options``: IPOPT options and the transcription options of Problem.solve
 #: (pyoptc.ocp.transcription.Transcription; contact_constraints: "knots" or "points", how a contact
-#: phase is held, spec.CONTACT_CONSTRAINTS).
+#: phase is held, pyoptc.ocp.methods.CONTACT_CONSTRAINTS).
 SOLVER_OPTIONS = ("ipopt", "hessian", "expand", "use_map", "compile", "cache_dir", "map_parallelization",
                   "enforce_between", "contact_constraints")
 _KEYS = ("format", "version", "robot", "locked_joints", "N", "method", "form", "T", "start", "goal", "waypoints",
@@ -93,11 +95,6 @@ def check_solver_options(options) -> dict:
         out["cache_dir"] = os.fspath(out["cache_dir"])
     return out
 
-
-def split_solver_options(options: dict) -> tuple[dict, dict]:
-    """(IPOPT options, transcription options) of ``Problem.solver_options``."""
-    options = check_solver_options(options)
-    return options.pop("ipopt", {}), options
 
 
 def to_dict(prob) -> dict:
@@ -225,7 +222,7 @@ def from_dict(cls, d: dict, base_dir=None):
         if d.get("bounds"):
             warnings.filterwarnings("ignore", message="URDF .* read as unspecified")
         prob = cls(model, d["N"], T, locked_joints=d.get("locked_joints") or {},
-                   method=d.get("method", "hermite-simpson"), form=d.get("form", "inverse"))
+                   method=d.get("method", DEFAULT_METHOD), form=d.get("form", "inverse"))
     if d.get("bounds"):
         _keys(d["bounds"], ("q_min", "q_max", "v_max", "tau_max"), "bounds")
         prob.set_bounds(**{k: _array(v, f"bounds {k}") for k, v in d["bounds"].items()})

@@ -1,88 +1,25 @@
-"""The value types of a trajectory-optimization problem: what a Problem is made of, as plain data.
+"""The value types of a trajectory-optimization problem, and the problem itself as one frozen value.
 
-This module imports nothing else of :mod:`pyoptc.ocp` (it is the leaf every other module may
-use): bounds, frame targets, goals, waypoints, path constraints, cost terms, and the
-discretization choices (:class:`Collocation`: method, N and dynamics form, validated where
-they are given). Sizes are (n,) for the n joints that move; SI units.
+The parts (bounds, frame targets, goals, waypoints, path constraints, cost terms, contacts) and
+:class:`ProblemSpec`, what :meth:`pyoptc.ocp.Problem.spec` returns once every check and the diagnosis
+have run: the whole description a transcription, a solver and a solution need, frozen (its arrays
+read-only copies, its sequences tuples) and picklable, so a spec taken from a Problem is not changed
+by later edits of that Problem. This module imports nothing else of :mod:`pyoptc.ocp` (it is the leaf
+every other module may use) and checks nothing (the Problem checks; a spec is checked data). Sizes
+are (n,) for the n joints that move; SI units.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, is_dataclass, replace
 
 import casadi as cs
 import numpy as np
-
-TRAPEZOIDAL = "trapezoidal"
-HERMITE_SIMPSON = "hermite-simpson"
-METHODS = (TRAPEZOIDAL, HERMITE_SIMPSON)
 
 FORWARD = "forward"  # a = ABA(q, v, tau) inside the defects
 INVERSE = "inverse"  # a is a decision variable, tau = RNEA(q, v, a) a constraint at every point
 FORMS = (FORWARD, INVERSE)
 
-#: How a contact phase is held (the transcription option contact_constraints, see
-#: pyoptc.ocp.transcription.Transcription._contact_pieces): "knots" (Hermite-Simpson: position, velocity
-#: and acceleration at the knots, a velocity slack per interval, as DIRCON) or "points" (the position at
-#: every collocation point, the acceleration at the phase's first one). The first is the default.
-CONTACT_CONSTRAINTS = ("knots", "points")
 
-
-def check_contact_constraints(value) -> str:
-    """The contact_constraints option, or ValueError naming the allowed values."""
-    if not isinstance(value, str) or value not in CONTACT_CONSTRAINTS:
-        raise ValueError(f"contact_constraints must be one of {', '.join(map(repr, CONTACT_CONSTRAINTS))} "
-                         f"(how a contact phase is held), got {value!r}")
-    return value
-
-
-def contact_scheme(method: str, contact_constraints: str) -> str:
-    """One line saying how contact phases are held with this method and option (for summaries)."""
-    if method == HERMITE_SIMPSON and contact_constraints == "knots":
-        return ("contacts held at the knots (position, velocity, acceleration) with a velocity slack per interval "
-                "(DIRCON; phases that begin or end at a midpoint: at every point)")
-    why = " (trapezoidal)" if contact_constraints == "knots" else ""
-    return f"contacts held by their position at every collocation point{why}"
-
-
-def check_method(method: str) -> str:
-    """The method name, or ValueError listing the known ones."""
-    if method not in METHODS:
-        raise ValueError(f"unknown collocation method {method!r}; use one of {', '.join(METHODS)}")
-    return method
-
-
-def check_form(form: str) -> str:
-    """The dynamics form, or ValueError listing the known ones."""
-    if form not in FORMS:
-        raise ValueError(f"unknown dynamics form {form!r}; use one of {', '.join(FORMS)}")
-    return form
-
-
-@dataclass(frozen=True)
-class Collocation:
-    """How a problem is discretized (as Drake's DirectCollocation or rockit's method objects).
-
-    method: "hermite-simpson" (separated form, default) or "trapezoidal";
-    N: number of uniform intervals (>= 1);
-    form: "inverse" (default: tau = RNEA(q, v, a) as constraints, linear defects) or "forward"
-        (a = ABA(q, v, tau) inside the defects). Both reach the same optimum for the same method and N.
-    """
-
-    method: str = HERMITE_SIMPSON
-    N: int = 50
-    form: str = INVERSE
-
-    def __post_init__(self):
-        check_method(self.method)
-        check_form(self.form)
-        if isinstance(self.N, bool) or not isinstance(self.N, (int, np.integer)) or self.N < 1:
-            raise ValueError(f"N (number of intervals) must be an integer >= 1, got {self.N!r}")
-        object.__setattr__(self, "N", int(self.N))
-
-    @property
-    def midpoints(self) -> bool:
-        """True when the method carries values at interval midpoints (Hermite-Simpson)."""
-        return self.method == HERMITE_SIMPSON
 
 
 @dataclass(frozen=True)
@@ -159,13 +96,6 @@ POINT = "point"  # a force (3,) at the frame origin; the frame's position is hel
 SURFACE = "surface"  # a wrench (6,) about the frame origin; the frame's position and orientation are held
 CONTACT_KINDS = (POINT, SURFACE)
 
-#: Sides of the linearized friction cone: the pyramid inscribed in |f_t| <= mu f_n (its edges on the
-#: cone), d_k . f <= mu cos(pi / sides) f_n for the unit tangent directions d_k at angles 2 pi k / sides,
-#: so a force in it is in the exact cone (at most 1 - cos(pi / 8) = 7.6% conservative) and f_n >= 0
-#: follows. Not the exact cone as mu^2 f_n^2 >= |f_t|^2, f_n >= 0: at f = 0 (lift-off) its gradient
-#: vanishes, no direction satisfies both strictly (Mangasarian-Fromovitz fails), and IPOPT's multipliers
-#: diverge; the pyramid's faces have constant gradients.
-FRICTION_PYRAMID_SIDES = 8
 
 
 @dataclass(frozen=True)
@@ -174,7 +104,8 @@ class Contact:
 
     kind: "point" (force (3,) at the frame origin, position held) or "surface" (wrench (6,) about the
     frame origin, position and orientation held: a flat foot); friction: Coulomb coefficient mu > 0
-    (the force in the pyramid of FRICTION_PYRAMID_SIDES sides inscribed in |f_t| <= mu f_n; a surface
+    (the force in the pyramid of pyoptc.ocp.contacts.FRICTION_PYRAMID_SIDES sides inscribed in
+    |f_t| <= mu f_n; a surface
     contact's torques are left free: its wrench is bounded only through its force); normal: unit (3,)
     tuple; height [m]. Forces are in the
     world frame [N, N m]. Outside its phases the force is zero and the frame stays above the plane."""
@@ -194,3 +125,120 @@ class Contact:
     def active(self, t: float, tol: float) -> bool:
         """True when t [s] lies in one of its phases (ends included, within tol)."""
         return any(t0 - tol <= t <= t1 + tol for t0, t1 in self.phases)
+
+
+# --------------------------------------------------------------------------- the problem as a value
+
+
+def frozen(value):
+    """A read-only copy of a value: arrays copied and made read-only, lists and tuples as tuples, the value
+    types above rebuilt from frozen fields; anything else (models, CasADi functions, numbers) as it is."""
+    if isinstance(value, np.ndarray):
+        out = value.copy()
+        out.setflags(write=False)
+        return out
+    if isinstance(value, (list, tuple)):
+        return tuple(frozen(v) for v in value)
+    if is_dataclass(value) and not isinstance(value, type) and not isinstance(value, ProblemSpec):
+        return replace(value, **{f.name: frozen(getattr(value, f.name)) for f in fields(value)})
+    return value
+
+
+def structure(goal, waypoints, cost_weights: dict, custom_costs, path_constraints, contacts) -> tuple:
+    """What an NLP's structure depends on (which goals, targets, waypoints, cost terms, path constraints and
+    contacts exist), not the numbers, which are solve-time data: transcriptions are cached on it."""
+    def kind(target):
+        return None if target is None else (target.frame, target.position is not None, target.rotation is not None)
+
+    return (None if goal is None else (goal.q is not None, goal.v is not None, kind(goal.target)),
+            tuple((wp.fraction, wp.q is not None, kind(wp.target)) for wp in waypoints),
+            tuple(sorted(term for term, weight in cost_weights.items() if weight)),
+            tuple((c.name, id(c.function), c.final) for c in custom_costs),
+            tuple((c.name, id(c.function)) for c in path_constraints),
+            tuple((c.frame, c.phases, c.kind, c.friction, tuple(c.normal), c.height) for c in contacts))
+
+
+@dataclass(frozen=True)
+class ProblemSpec:
+    """A trajectory-optimization problem as a checked, frozen value (see the module docstring).
+
+    model: the robot as given (a pyoptc.Model); reduced_model: the one solved on (``locked_joints``
+    fixed); either None only in a spec read from a solution file without a model. locked_joints:
+    ((name, position), ...). joint_names: the joints that move; q_names, v_names: the names of q's and
+    v's entries (a floating base's coordinates first); actuated (nv,) bool (None when unknown);
+    passive_joints: the joints without a motor. t_min, t_max [s]: the horizon (equal: fixed).
+    bounds, q0 (nq,), v0 (nv,) (None: no start), goal, waypoints, cost_weights ((term, weight), ...)
+    of the built-in terms, custom_costs, path_constraints, contacts, base_reference (3, 3) (the
+    base-orientation cost's). solver_options: Problem.solver_options frozen (see :meth:`options`).
+    hints: the diagnosis (why the problem may be infeasible, found without solving)."""
+
+    model: object
+    reduced_model: object
+    joint_names: tuple
+    q_names: tuple
+    v_names: tuple
+    floating_base: bool
+    t_min: float
+    t_max: float
+    bounds: Bounds | None = None
+    q0: np.ndarray | None = None
+    v0: np.ndarray | None = None
+    goal: Goal | None = None
+    waypoints: tuple = ()
+    cost_weights: tuple = ()
+    custom_costs: tuple = ()
+    path_constraints: tuple = ()
+    contacts: tuple = ()
+    base_reference: np.ndarray | None = None
+    locked_joints: tuple = ()
+    actuated: np.ndarray | None = None
+    passive_joints: tuple = ()
+    solver_options: tuple = ()
+    hints: tuple = ()
+
+    def __post_init__(self):
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, dict):
+                value = tuple((k, tuple(v.items()) if isinstance(v, dict) else v) for k, v in value.items())
+            object.__setattr__(self, f.name, frozen(value))
+        if self.base_reference is None:
+            object.__setattr__(self, "base_reference", frozen(np.eye(3)))
+
+    def __setstate__(self, state: dict) -> None:  # (unpickled arrays are writable: freeze them again)
+        for name, value in state.items():
+            object.__setattr__(self, name, frozen(value))
+
+    @property
+    def nq(self) -> int:
+        return len(self.q_names)
+
+    @property
+    def nv(self) -> int:
+        return len(self.v_names)
+
+    @property
+    def free_time(self) -> bool:
+        """True when the final time is a decision variable (t_min < t_max)."""
+        return self.t_min < self.t_max
+
+    @property
+    def weights(self) -> dict[str, float]:
+        """{term: weight} of every cost term, the built-in ones and the custom ones."""
+        return {**dict(self.cost_weights), **{c.name: c.weight for c in self.custom_costs}}
+
+    @property
+    def locked(self) -> dict[str, float]:
+        """{joint: position} of the locked joints."""
+        return dict(self.locked_joints)
+
+    def options(self) -> tuple[dict, dict]:
+        """(IPOPT options, transcription options) of the solver options, as fresh dicts."""
+        options = {k: dict(v) if k == "ipopt" else v for k, v in self.solver_options}
+        return options.pop("ipopt", {}), options
+
+    @property
+    def structure(self) -> tuple:
+        """See :func:`structure`."""
+        return structure(self.goal, self.waypoints, dict(self.cost_weights), self.custom_costs,
+                         self.path_constraints, self.contacts)

@@ -8,7 +8,7 @@ import pytest
 
 import pyoptc
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "examples"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "examples"))
 import legged_common as lc  # noqa: E402
 
 pin = pytest.importorskip("pinocchio")
@@ -158,7 +158,7 @@ def test_examples_run_from_another_folder(tmp_path):
     """The example scripts' command line: small N, --out, run from a folder that is not the repo."""
     import subprocess
 
-    script = Path(__file__).resolve().parents[1] / "examples" / "legged_solo12_jump.py"
+    script = Path(__file__).resolve().parents[2] / "examples" / "legged_solo12_jump.py"
     done = subprocess.run([sys.executable, str(script), "--N", "10", "--out", str(tmp_path / "out"),
                            "--no-animation"], cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr[-2000:]

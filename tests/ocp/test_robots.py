@@ -1,16 +1,14 @@
-"""Trajectory optimization on multi-joint robots: frame goals, waypoints, path constraints,
-locked joints (Craig's two-link arm built with ModelBuilder; the Panda from example-robot-data).
-
-Frame positions and orientations are checked with the C++ core (pyoptc.frame_pose), dynamics
-with pyoptc.rnea (Solution.verify)."""
+"""Frame goals, waypoints, path constraints and locked joints on real robots (Craig's two-link arm, the Panda)."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
 import pyoptc
-from conftest import urdf_path
 from pyoptc.ocp import Problem, reduce_model
+
+from conftest import urdf_path
+
 
 L1, L2, M1, M2, G = 0.7, 0.45, 2.3, 1.1, 9.81
 FINGERS = {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
@@ -93,9 +91,6 @@ def test_torque_limits_and_minimum_time_on_the_two_link_arm():
     assert np.abs(sol.points()["tau"]).max() <= 30.0 * (1 + 1e-7)
     assert np.abs(sol.points()["tau"]).max() > 29.0  # saturated: minimum time pushes the limits
     assert sol.verify().rnea_defect < 1e-8
-
-
-# --------------------------------------------------------------------------- Panda, locked fingers
 
 
 @pytest.fixture(scope="module")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import re
 import shutil
+from pathlib import Path
 
 import casadi as cs
 import numpy as np
@@ -12,6 +13,7 @@ import pytest
 from pyoptc.ocp import Problem
 from pyoptc.ocp.compiled import block_keys, compiled_blocks
 from pyoptc.ocp.nlp import BlockNLP, Composite, piece_derivatives
+from ocp_problems import rest_to_rest
 from small_problems import arm, hopper
 
 COMPILER = shutil.which("cc") or shutil.which("gcc")
@@ -38,7 +40,7 @@ def reach(N: int, T: float = 1.0, goal: float = 1.0) -> Problem:
 def solve(prob: Problem, method: str, form: str, **options):
     """(Solution, Transcription) of one solve."""
     transcription = prob.transcribe(method, form, **options)
-    return transcription.solve(prob), transcription
+    return transcription.solve(prob.spec()), transcription
 
 
 def assert_same_optimum(compiled, interpreted):
@@ -279,13 +281,13 @@ def test_the_forward_dynamics_are_one_block_shared_by_the_points(tmp_path, compi
     is less than half of the two inlined pieces'."""
     prob, cache = reach(6), tmp_path / "cache"
     transcription = prob.transcribe("hermite-simpson", "forward", compile=True, cache_dir=cache, enforce_between=1)
-    assert transcription.solve(prob).success
+    assert transcription.solve(prob.spec()).success
     units = transcription.block.units()
     keys = unit_keys(transcription)
     expected = {f"pyoptc_block_{key}.so" for parts in keys.values() for key in parts.values()}
     # (defects and between: outer and ABA shared; effort; goal_q and goal_v share the identity)
     assert {p.name for p in cache.iterdir()} == expected and compiler_log() == len(expected) == 2 * 5
-    compiled = transcription._compiled_functions()  # (the solver's, from the cache)
+    compiled = transcription.functions()  # (the solver's, from the cache)
     assert_aba_once_per_point({"jac_g": compiled["nlp_jac_g"], "hess_lag": compiled["nlp_hess_l"]},
                               compiled_blocks(units, cache)[0]["forward_dynamics:inner"], 2 * 6 + 1)
     pieces = {piece.name: piece for piece in transcription.block.pieces}
@@ -352,3 +354,22 @@ def test_two_processes_compiling_the_same_blocks_at_once(tmp_path):
                                 (compiled.hessian, reference.hessian, ([0.9, -1.7],))):
         np.testing.assert_allclose(np.asarray(mine(*args, *extra)), np.asarray(theirs(*args, *extra)),
                                    rtol=1e-14, atol=0)
+
+
+@needs_compiler
+def test_compiled_library_is_built_inside_the_cache_folder(tmp_path, monkeypatch):
+    """The libraries are written next to their final names and renamed (atomic on one file system)."""
+    import pyoptc.ocp.compiled as tr
+
+    seen = []
+    real_replace = tr.os.replace
+
+    def replace(src, dst):
+        seen.append((Path(src).resolve().parent.parent, Path(dst).resolve().parent))
+        return real_replace(src, dst)
+
+    monkeypatch.setattr(tr.os, "replace", replace)
+    sol = rest_to_rest(N=3).solve(method="trapezoidal", compile=True, cache_dir=tmp_path)
+    assert sol.success and len(seen) == len(list(tmp_path.glob("*.so"))) > 0
+    assert all(built == final == tmp_path.resolve() for built, final in seen)
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".build-")] == []

@@ -1,0 +1,89 @@
+"""Small problems and models shared by the OCP tests (fast to solve), and the check every solution passes."""
+from __future__ import annotations
+
+import numpy as np
+
+import pyoptc
+from pyoptc.ocp import Problem, Solution
+
+
+METHODS = ("trapezoidal", "hermite-simpson")
+FORMS = ("forward", "inverse")
+MASS, DISTANCE, HORIZON = 2.0, 1.5, 2.0
+NLP_TOLERANCE = 1e-8  # IPOPT tol and constr_viol_tol used by default
+
+
+def double_integrator(effort=np.inf, lower=-5.0, upper=5.0) -> pyoptc.Model:
+    """Prismatic joint along x carrying a point mass; gravity along -z (orthogonal, no effect)."""
+    b = pyoptc.ModelBuilder()
+    b.add_link("slider", parent="base", joint="prismatic", axis=np.array([1.0, 0, 0]), mass=MASS,
+               com=np.zeros(3), inertia=np.zeros((3, 3)), lower=lower, upper=upper, effort=effort, velocity=10.0)
+    return b.build(gravity=np.array([0, 0, -9.81]))
+
+
+def pendulum(effort=np.inf, limit=10.0, mass=1.0, length=0.5) -> pyoptc.Model:
+    """Point mass at distance `length` below a revolute joint about y; gravity -z."""
+    b = pyoptc.ModelBuilder()
+    b.add_link("rod", parent="base", joint="revolute", axis=np.array([0.0, 1, 0]), mass=mass,
+               com=np.array([0, 0, -length]), inertia=np.zeros((3, 3)), lower=-limit, upper=limit,
+               effort=effort, velocity=100.0)
+    return b.build(gravity=np.array([0, 0, -9.81]))
+
+
+def check_verified(sol: Solution, tolerance: float = NLP_TOLERANCE) -> None:
+    """The C++ core agrees with the solution: dynamics, bounds and boundary conditions."""
+    ver = sol.verify(substeps=4)
+    assert ver.rnea_defect < tolerance, f"C++ RNEA defect {ver.rnea_defect:.2e}"
+    for what, excess in ver.bound_violation.items():
+        assert excess < 1e-6, f"{what} bound exceeded by {excess:.2e}"
+    for what, error in ver.boundary_error.items():
+        assert error < 1e-7, f"{what} error {error:.2e}"
+
+
+def pendulum_solution(N, method, form="forward"):
+    prob = Problem(pendulum(), N=N, T=1.0).start([0.0]).goal([2.0]).minimize_effort()
+    sol = prob.solve(method=method, form=form)
+    assert sol.success, sol.message
+    return sol
+
+
+G = 9.81
+COM = np.array([0.05, -0.02, 0.03])
+INERTIA = np.array([[0.20, 0.01, -0.02], [0.01, 0.25, 0.015], [-0.02, 0.015, 0.30]])
+
+
+def body(mass=2.0, com=COM, inertia=INERTIA):
+    """One rigid body on a free flyer, with a massless 'foot' frame 0.1 m below its origin."""
+    b = pyoptc.ModelBuilder("body", mass=mass, com=com, inertia=inertia)
+    b.add_link("foot", "body", joint="fixed", xyz=[0.0, 0.0, -0.1])
+    return b.build(floating_base=True, gravity=[0.0, 0.0, -G])
+
+
+def quat(axis, angle):
+    axis = np.asarray(axis, float) / np.linalg.norm(axis)
+    return np.concatenate([np.sin(angle / 2) * axis, [np.cos(angle / 2)]])
+
+
+L1, L2 = 0.7, 0.45
+
+
+def planar_arm(shoulder=np.inf):
+    b = pyoptc.ModelBuilder()
+    z = [0.0, 0.0, 1.0]
+    b.add_link("link1", parent="base", joint="revolute", axis=z, mass=2.3, com=[L1, 0, 0], joint_name="shoulder",
+               lower=-4, upper=4, effort=shoulder, velocity=10.0)
+    b.add_link("link2", parent="link1", joint="revolute", axis=z, xyz=[L1, 0, 0], mass=1.1, com=[L2, 0, 0],
+               joint_name="elbow", lower=-4, upper=4, velocity=10.0)
+    b.add_link("tip", parent="link2", xyz=[L2, 0, 0])
+    return b.build(gravity=[0, -9.81, 0])
+
+
+def slider(effort=np.inf):
+    b = pyoptc.ModelBuilder()
+    b.add_link("slider", parent="base", joint="prismatic", axis=[1.0, 0, 0], mass=2.0, lower=-5, upper=5,
+               effort=effort, velocity=10.0)
+    return b.build()
+
+
+def rest_to_rest(N=10, **kw):
+    return Problem(slider(**kw), N=N, T=2.0).start([0.0]).goal([1.5]).minimize_effort()

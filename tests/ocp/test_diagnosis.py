@@ -1,0 +1,94 @@
+"""Why a solve fails, said before and after IPOPT: failed results with readable messages, the cheap checks before the solve, IPOPT options checked."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import pyoptc
+from pyoptc.ocp import Problem
+
+from ocp_problems import FORMS, L1, L2, METHODS, pendulum, planar_arm
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("form", FORMS)
+def test_goal_outside_joint_limits_is_a_failed_result(method, form):
+    prob = Problem(pendulum(limit=1.0), N=10, T=1.0).start([0.0]).goal([2.0]).minimize_effort()
+    sol = prob.solve(method=method, form=form)
+    assert not sol.success
+    assert sol.status in ("Infeasible_Problem_Detected", "Restoration_Failed", "Local_Infeasibility")
+    assert "outside its position bounds" in sol.message and "base_to_rod" in sol.message
+
+
+def test_goal_unreachable_with_torque_limits_is_a_failed_result():
+    prob = Problem(pendulum(effort=1.0), N=10, T=1.0).start([0.0]).goal([1.5]).minimize_effort()
+    sol = prob.solve()
+    assert not sol.success and sol.status == "Infeasible_Problem_Detected"
+    assert "holding the goal at rest" in sol.message
+    assert "FAILED" in sol.summary()
+
+
+def test_iteration_limit_is_a_failed_result():
+    prob = Problem(pendulum(), N=10, T=1.0).start([0.0]).goal([2.0]).minimize_effort()
+    sol = prob.solve(ipopt_options={"max_iter": 1})
+    assert not sol.success and sol.status == "Maximum_Iterations_Exceeded" and sol.iterations == 1
+
+
+def test_unreachable_target_is_named_with_the_reach_of_the_chain():
+    prob = Problem(planar_arm(), N=10, T=1.0).start([0.0, 0.0]).goal(frame="tip", position=[3.0, 0, 0])
+    prob.minimize_effort()
+    hints = prob.diagnose()
+    assert len(hints) == 1 and f"at most {L1 + L2:.4g} m" in hints[0] and "tip" in hints[0]
+    with pytest.warns(UserWarning, match="probably infeasible"):  # said before IPOPT runs
+        sol = prob.solve(ipopt_options={"max_iter": 200})
+    assert not sol.success
+    # the violation at the last iterate: the tip stops at the arm's full extension, 3 - 1.15 m short
+    assert "goal position of tip missed by" in sol.message
+    missed = float(sol.message.split("goal position of tip missed by ")[1].split(" m")[0])
+    assert missed == pytest.approx(3.0 - (L1 + L2), rel=1e-2)
+    assert "t = T" in sol.message
+
+
+def test_start_outside_a_path_constraint_is_named_with_its_time():
+    prob = Problem(planar_arm(), N=10, T=1.0).start([0.0, 0.0]).goal([0.5, 0.0]).minimize_effort()
+    tip = prob.frame_position("tip")
+    prob.path_constraint(lambda q, v, tau: tip(q)[1], lower=0.1, name="above")  # the start has y = 0
+    assert prob.diagnose() == ["path constraint above is violated by 0.1 at t = 0 (the start) "
+                               "(0.1 <= 0 <= inf does not hold)"]
+    with pytest.warns(UserWarning, match="path constraint above"):
+        sol = prob.solve(ipopt_options={"max_iter": 100})
+    assert not sol.success and "path constraint above violated by 0.1 at t = 0 (the start)" in sol.message
+
+
+def test_travel_longer_than_v_max_times_T_is_named():
+    prob = Problem(planar_arm(), N=10, T=0.1).start([0.0, 0.0]).goal([2.0, 0.0]).minimize_effort()
+    assert prob.diagnose() == ["shoulder must travel 2 but |v| <= 10 allows at most 1 in T = 0.1 s"]
+
+
+def test_holding_an_equilibrium_with_a_zero_torque_bound_is_no_alarm():
+    """The acrobot's upright is an equilibrium: g(q) is round-off, not a torque to hold."""
+    b = pyoptc.ModelBuilder()
+    b.add_link("l1", parent="base", joint="continuous", axis=[0, 1, 0], mass=1.0, com=[0, 0, -0.5],
+               inertia=np.diag([0.08, 0.08, 0]), joint_name="passive")
+    b.add_link("l2", parent="l1", joint="continuous", axis=[0, 1, 0], xyz=[0, 0, -1], mass=1.0, com=[0, 0, -0.5],
+               inertia=np.diag([0.08, 0.08, 0]), joint_name="motor")
+    prob = Problem(b.build(), N=10, T=1.0).set_bounds(tau_max=[0.0, 10.0]).start([0, 0]).goal([np.pi, 0])
+    assert prob.diagnose() == []
+    prob.goal([np.pi / 2, 0])  # horizontal: the passive joint would need m g l torque
+    hint, = prob.diagnose()
+    assert "holding the goal at rest" in hint and "passive" in hint
+
+
+def test_ipopt_options_are_checked_before_the_solve():
+    prob = Problem(planar_arm(), N=5, T=1.0).start([0.0, 0.0]).goal([0.5, 0.0]).minimize_effort()
+    with pytest.raises(ValueError, match=r"unknown IPOPT option 'max_itr'.*'max_iter'"):
+        prob.solve(ipopt_options={"max_itr": 10})
+    with pytest.raises(ValueError, match="'max_iter' takes an integer"):
+        prob.solve(ipopt_options={"max_iter": 2.5})
+    with pytest.raises(ValueError, match="'tol' takes a number"):
+        prob.solve(ipopt_options={"tol": "small"})
+    with pytest.raises(ValueError, match="'hessian_approximation' = 'bfgs' is not one of exact, limited-memory"):
+        prob.solve(ipopt_options={"hessian_approximation": "bfgs"})
+    with pytest.raises(ValueError, match="max_iter"):  # out of range: IPOPT's own words
+        prob.solve(ipopt_options={"max_iter": -1})
+    assert prob.solve(ipopt_options={"max_iter": 100.0, "tol": 1e-9}).success
