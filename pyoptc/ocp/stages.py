@@ -5,11 +5,11 @@ what a banded (Riccati-like) solver such as FATROP treats as one step: knot k's 
 variables of interval k (its interior collocation points and the contacts' slacks), and the
 constraint rows that involve only them — or, for the rows that tie interval k to knot k + 1 (the
 defects, the bounds between the points, a waypoint inside the interval, a hold between consecutive
-knots), stage k as well, after its point rows. :func:`stage_keys` gives every constraint instance
-its place in that order and :func:`stages_of` lists each stage's states, controls, rows and dynamics
-rows (:class:`Stage`). The final time T belongs to no stage. This module must not import anything
-else of :mod:`pyoptc.ocp`: it knows no problem, no robot and no particular method (it asks the method
-object for its point groups).
+knots), stage k as well, after its point rows. :meth:`StagePlaces.keys` gives every constraint instance
+its place in that order and :meth:`StagePlaces.stages` lists each stage's states, controls, rows and
+dynamics rows (:class:`Stage`). The final time T belongs to no stage. This module must not import
+anything else of :mod:`pyoptc.ocp`: it knows no problem, no robot and no particular method (it asks the
+method object for its point groups).
 """
 from __future__ import annotations
 
@@ -49,42 +49,6 @@ class IndexMap:
         return list(self._index)
 
 
-def _variable_places(w: IndexMap, method) -> tuple[np.ndarray, np.ndarray]:
-    """(stage (n_x,), slot (n_x,)) of every decision variable: knot k's variables stage k slot 0, those of
-    interval k's j-th interior point stage k slot j, its slacks stage k slot G (G = number of point groups);
-    T stage -1."""
-    groups = len(method.groups)
-    stage, slot = np.full(w.size, -1), np.zeros(w.size, dtype=np.int64)
-    for name in w.names():
-        if name == "T":
-            continue
-        blocks = w[name]
-        group = groups if name.startswith("slack_") else next(
-            (j for j, (suffix, _) in enumerate(method.groups) if j and name.endswith(suffix)), 0)
-        stage[blocks] = np.arange(len(blocks))[:, None]
-        slot[blocks] = group
-    return stage, slot
-
-
-def stage_keys(w: IndexMap, method):
-    """A function x_index (instances, nz) -> (instances,) sort keys of constraint instances: k (G + 1) + slot
-    for an instance within stage k (slot: the latest point group it involves), k (G + 1) + G for one that
-    ties stage k to k + 1 (after the stage's points), N + 1 stages for one of T alone."""
-    stage, slot = _variable_places(w, method)
-    width = len(method.groups) + 1
-
-    def keys(x_index) -> np.ndarray:
-        x_index = np.atleast_2d(np.asarray(x_index, dtype=np.int64))
-        s = stage[x_index]
-        high = s.max(axis=1)
-        low = np.where(s >= 0, s, np.iinfo(np.int64).max).min(axis=1)
-        within = np.where(s == high[:, None], slot[x_index], -1).max(axis=1)
-        out = np.where(high == low, high * width + within, low * width + width - 1)
-        return np.where(high < 0, (method.N + 1) * width, out)
-
-    return keys
-
-
 @dataclass(frozen=True)
 class Stage:
     """Stage k of a transcription: states (q_k, v_k) and controls (knot k's other variables, then interval
@@ -98,18 +62,46 @@ class Stage:
     dynamics: np.ndarray
 
 
-def stages_of(w: IndexMap, g: IndexMap, block, method) -> list[Stage]:
-    """The N + 1 stages of a transcription (decision vector ``w``, rows ``g`` of ``block``, ordered by
-    BlockNLP.order_rows with :func:`stage_keys`)."""
-    stage, _ = _variable_places(w, method)
-    width = len(method.groups) + 1
-    row_stage = block.row_keys // width
-    defects = [name for name in g.names() if name.startswith("defect_")]
-    out = []
-    for k in range(method.N + 1):
-        states = np.concatenate([w["q"][k], w["v"][k]])
-        variables = np.flatnonzero(stage == k)
-        dynamics = np.sort(np.concatenate([g[name][k] for name in defects])) if k < method.N and defects \
-            else np.zeros(0, dtype=np.int64)
-        out.append(Stage(k, states, np.setdiff1d(variables, states), np.flatnonzero(row_stage == k), dynamics))
-    return out
+class StagePlaces:
+    """Where every decision variable of a transcription is in the stage order: ``stage`` (n_x,) — knot k's
+    variables and interval k's stage k, T -1 — and ``slot`` (n_x,) — 0 for the knot's, j for interval k's
+    j-th interior point's, G (the number of point groups) for its slacks; ``width`` = G + 1 slots per stage."""
+
+    def __init__(self, w: IndexMap, method):
+        groups = len(method.groups)
+        self.N, self.width = method.N, groups + 1
+        self.stage, self.slot = np.full(w.size, -1), np.zeros(w.size, dtype=np.int64)
+        for name in w.names():
+            if name == "T":
+                continue
+            blocks = w[name]
+            group = groups if name.startswith("slack_") else next(
+                (j for j, (suffix, _) in enumerate(method.groups) if j and name.endswith(suffix)), 0)
+            self.stage[blocks] = np.arange(len(blocks))[:, None]
+            self.slot[blocks] = group
+
+    def keys(self, x_index) -> np.ndarray:
+        """Sort keys (instances,) of constraint instances x_index (instances, nz): k width + slot for an
+        instance within stage k (slot: the latest point group it involves), k width + G for one that ties
+        stage k to k + 1 (after the stage's points), (N + 1) width for one of T alone."""
+        x_index = np.atleast_2d(np.asarray(x_index, dtype=np.int64))
+        s = self.stage[x_index]
+        high = s.max(axis=1)
+        low = np.where(s >= 0, s, np.iinfo(np.int64).max).min(axis=1)
+        within = np.where(s == high[:, None], self.slot[x_index], -1).max(axis=1)
+        out = np.where(high == low, high * self.width + within, low * self.width + self.width - 1)
+        return np.where(high < 0, (self.N + 1) * self.width, out)
+
+    def stages(self, w: IndexMap, g: IndexMap, row_keys: np.ndarray) -> list[Stage]:
+        """The N + 1 stages, the rows ``g`` numbered by BlockNLP.order_rows with :meth:`keys` (row_keys)."""
+        count = self.N + 1
+        by_stage = np.argsort(self.stage, kind="stable")  # (T first: stage -1)
+        variables = np.split(by_stage, np.cumsum(np.bincount(self.stage + 1, minlength=count + 1)))[1:count + 1]
+        rows = np.split(np.arange(len(row_keys)), np.cumsum(np.bincount(row_keys // self.width, minlength=count)))[:count]
+        states = np.hstack([w["q"], w["v"]])
+        defects = [name for name in g.names() if name.startswith("defect_")]
+        dynamics = np.sort(np.hstack([g[name] for name in defects]), axis=1) if defects else np.zeros((self.N, 0), int)
+        is_state = np.zeros(len(self.stage), dtype=bool)
+        is_state[states.ravel()] = True
+        return [Stage(k, states[k], variables[k][~is_state[variables[k]]], rows[k],
+                      dynamics[k] if k < self.N else np.zeros(0, dtype=np.int64)) for k in range(count)]

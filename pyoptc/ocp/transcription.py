@@ -52,7 +52,7 @@ from .nlp import BlockNLP, Composite, sx_piece
 from .solution import Solution
 from .solver import Arguments, Solver
 from .spec import INVERSE, ProblemSpec
-from .stages import IndexMap, Stage, stage_keys, stages_of
+from .stages import IndexMap, Stage, StagePlaces
 from .trajectory import Trajectory
 from .violations import largest_violations
 
@@ -282,14 +282,14 @@ class Transcription:
         for name in self.cost_names:  # weights are parameters, so changing them needs no rebuild
             self.parameters.add("weight_" + name, 1)
         block = BlockNLP(self.w_index.size, self.parameters.size)
-        keys = stage_keys(self.w_index, self.method)
+        places = StagePlaces(self.w_index, self.method)
         declared = []
         for kind, name, function, x_index, p_names, constants, row_blocks in self._pieces:
             p_index = np.concatenate([self.parameters[nm][0] for nm in p_names]) if p_names else None
             if kind == "objective":
                 block.add_objective(name, function, x_index, p_index, constants)
                 continue
-            block.add_constraint(name, function, x_index, p_index, constants)
+            block.add_constraint(name, function, x_index, p_index, constants, stage=places.keys(x_index))
             declared.append((block.constraints[-1], name, row_blocks))
         block.order_rows()
         g = IndexMap()
@@ -297,7 +297,7 @@ class Transcription:
             for block_name, part in row_blocks or [(name, slice(None))]:
                 g.assign(block_name, piece.rows[:, part])
         self.block, self.g_index, self.p_index = block, g, self.parameters
-        self.stages: list[Stage] = stages_of(self.w_index, g, block, self.method)
+        self.stages: list[Stage] = places.stages(self.w_index, g, block.row_keys)
         self.nlp = block.functions(self.use_map, self.map_parallelization, derivatives=False)["nlp"]
         self._derivatives: dict | None = None  # built on first need (not at all for a cached compiled NLP)
 

@@ -95,3 +95,83 @@ def test_odd_frame_names_and_constant_constraints(name):
     assert sol.success and abs(sol.q[-1, 0] - 0.5) < 1e-8
     assert np.allclose(pyoptc.frame_pose(m, sol.q[-1], "tip")[:3, 3], target, atol=1e-8)
 
+
+# --------------------------------------------------------------------------- stage by stage (what a banded solver needs)
+
+
+def stage_problems():
+    """A fixed-base reach with a path constraint, an interpolated waypoint and bounds between the points;
+    a hopper with a contact held at the knots (velocity slacks) and one held at every point."""
+    from small_problems import hopper, reach
+
+    prob = reach(N=6)
+    prob.path_constraint(lambda q, v, tau: v[0], upper=5.0, name="speed").waypoint(0.4, q=[0.3, -0.1])
+    yield "reach", prob, {"enforce_between": 1}
+    q0 = np.array([0, 0, 0.3, 0, 0, 0, 1, 0.0])
+    legged = Problem(hopper(), N=6, T=1.0).start(q0).goal(frame="body", position=[0, 0, 0.3])
+    legged.contact("foot", phases=[(0.0, 1 / 3), (2 / 3, 1.0)]).minimize_effort(1e-2)
+    for method in ("hermite-simpson", "trapezoidal"):
+        for scheme in ("knots", "points"):
+            yield f"hopper-{method}-{scheme}", legged, {"method": method, "contact_constraints": scheme}
+
+
+@pytest.mark.parametrize("case", list(stage_problems()), ids=lambda case: case[0])
+def test_variables_and_rows_come_stage_by_stage(case):
+    """Stage k holds knot k's variables, then interval k's (interior points, slacks), then its rows; the
+    stages partition the decision vector (but T) and the constraint rows, in increasing order, and every
+    row depends on the variables of its stage, the next knot's and T only (the band a Riccati-like solver
+    such as FATROP exploits); a stage's dynamics rows are its interval's defects."""
+    import casadi as cs
+
+    _, prob, options = case
+    tr = prob.transcribe(**options)
+    stages, T = tr.stages, tr.w_index["T"].ravel()
+    assert [s.k for s in stages] == list(range(tr.N + 1))
+    variables = [np.sort(np.concatenate([s.states, s.controls])) for s in stages]
+    assert np.array_equal(np.sort(np.concatenate(variables + [T])), np.arange(tr.w_index.size))
+    assert all(a.max() < b.min() for a, b in zip(variables, variables[1:]))  # in the decision vector's order
+    rows = [s.constraints for s in stages]
+    assert np.array_equal(np.concatenate(rows), np.arange(tr.block.n_g))  # every row once, stage after stage
+    for s in stages:
+        q, v = tr.w_index["q"][s.k], tr.w_index["v"][s.k]
+        assert np.array_equal(s.states, np.concatenate([q, v]))
+        assert set(s.dynamics) <= set(s.constraints)
+        names = [n for n in tr.g_index.names() if n.startswith("defect_")]
+        expected = np.sort(np.concatenate([tr.g_index[n][s.k] for n in names])) if s.k < tr.N else np.zeros(0)
+        assert np.array_equal(s.dynamics, expected)
+    sparsity = cs.jacobian_sparsity(tr.nlp["g"], tr.nlp["x"])
+    rows_of, cols_of = (np.asarray(x) for x in sparsity.get_triplet())
+    stage_of_row = np.concatenate([np.full(len(r), k) for k, r in enumerate(rows)])
+    stage_of_variable = np.full(tr.w_index.size, -1)
+    for k, x in enumerate(variables):
+        stage_of_variable[x] = k
+    gap = stage_of_variable[cols_of] - stage_of_row[rows_of]
+    touches_T = stage_of_variable[cols_of] < 0
+    assert np.all((gap == 0) | (gap == 1) | touches_T), "a row reaches beyond its stage and the next knot"
+    ahead = (gap == 1) & ~touches_T  # rows reaching into stage k + 1 take only its knot's variables
+    knots = {k: set(tr.point(k)) for k in range(tr.N + 1)}
+    assert all(c in knots[stage_of_row[r] + 1] for r, c in zip(rows_of[ahead], cols_of[ahead]))
+    assert ahead.any()  # (the defects do)
+
+
+def test_the_stage_order_would_be_seen_broken():
+    """The stage check is able to fail: rows numbered piece by piece (the order without order_rows) are
+    not stage by stage."""
+    import casadi as cs
+
+    from pyoptc.ocp.nlp import BlockNLP, sx_piece
+
+    z = cs.SX.sym("z", 1)
+    block = BlockNLP(3, 0)
+    f = sx_piece("f", z, z)
+    block.add_constraint("a", f, [[0], [1], [2]], stage=[0, 1, 2])
+    block.add_constraint("b", f, [[0], [1], [2]], stage=[0, 1, 2])
+    assert block.constraints[1].rows.ravel().tolist() == [3, 4, 5]  # piece by piece
+    block.order_rows()
+    assert block.constraints[0].rows.ravel().tolist() == [0, 2, 4]  # stage by stage: a0 b0 a1 b1 a2 b2
+    assert block.constraints[1].rows.ravel().tolist() == [1, 3, 5] and block.row_keys.tolist() == [0, 0, 1, 1, 2, 2]
+    nlp = block.functions(derivatives=False)["nlp"]  # g and its Jacobian follow the rows
+    g = cs.Function("g", [nlp["x"], nlp["p"]], [nlp["g"]])
+    assert np.asarray(g([10.0, 20.0, 30.0], [])).ravel().tolist() == [10, 10, 20, 20, 30, 30]
+    J = np.asarray(cs.DM(block.functions(hessian=False)["jac_g"]([10.0, 20.0, 30.0], [])[1]))
+    np.testing.assert_array_equal(J, np.repeat(np.eye(3), 2, axis=0))
