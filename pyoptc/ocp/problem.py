@@ -413,7 +413,8 @@ class Problem:
         if not any(self.cost_weights.values()) and not self.custom_costs and self.goal_spec is None:
             raise ValueError("nothing to optimize: give a goal or a cost (prob.minimize_effort(), ...)")
 
-    def _snapshot(self, hints=()) -> ProblemSpec:
+    def _snapshot(self) -> ProblemSpec:
+        """The problem as a ProblemSpec, without the checks and the diagnosis (see spec())."""
         return ProblemSpec(
             model=self.model, reduced_model=self.reduced_model, joint_names=self.joint_names, q_names=self.q_names,
             v_names=self.v_names, floating_base=self.floating_base, t_min=self.t_min, t_max=self.t_max,
@@ -421,7 +422,7 @@ class Problem:
             cost_weights=self.cost_weights, custom_costs=self.custom_costs, path_constraints=self.path_constraints,
             contacts=self.contacts, base_reference=self.base_reference, locked_joints=self.locked_joints,
             actuated=self.actuated, passive_joints=self.passive_joints,
-            solver_options=serialization.check_solver_options(self.solver_options), hints=hints)
+            solver_options=serialization.check_solver_options(self.solver_options))
 
     def spec(self) -> ProblemSpec:
         """The problem checked and frozen (a :class:`pyoptc.ocp.spec.ProblemSpec`): every check and the

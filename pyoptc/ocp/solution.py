@@ -168,7 +168,7 @@ class Solution:
                           {name: f[0] for name, f in x["contact_forces"].items()})
         return Sample(t, x["q"], x["v"], x["a"], x["tau"], x["contact_forces"])
 
-    # ---------------------------------------------------------------- checks with the C++ core (pyoptc.ocp.verification)
+    # ---------------------------------------------------------------- checks with the C++ core (verification.py)
 
     def verify(self, model=None, substeps: int = 10, points: int = 10) -> Verification:
         """Check the solution with the C++ core: see :func:`pyoptc.ocp.verification.verify`."""

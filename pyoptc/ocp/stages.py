@@ -97,7 +97,8 @@ class StagePlaces:
         count = self.N + 1
         by_stage = np.argsort(self.stage, kind="stable")  # (T first: stage -1)
         variables = np.split(by_stage, np.cumsum(np.bincount(self.stage + 1, minlength=count + 1)))[1:count + 1]
-        rows = np.split(np.arange(len(row_keys)), np.cumsum(np.bincount(row_keys // self.width, minlength=count)))[:count]
+        per_stage = np.bincount(row_keys // self.width, minlength=count)
+        rows = np.split(np.arange(len(row_keys)), np.cumsum(per_stage))[:count]
         states = np.hstack([w["q"], w["v"]])
         defects = [name for name in g.names() if name.startswith("defect_")]
         dynamics = np.sort(np.hstack([g[name] for name in defects]), axis=1) if defects else np.zeros((self.N, 0), int)

@@ -216,11 +216,8 @@ class Transcription:
             a = cs.SX.sym("a_" + name, self.nv)
         else:
             forward = self.dynamics.with_forces([c.frame for c in self.contacts])[1]
-            a = forward(parts["q"], parts["v"], parts["tau"], *self.frame_wrenches(parts))
+            a = forward(parts["q"], parts["v"], parts["tau"], *contacts.frame_wrenches(self, parts))
         return z, (parts["q"], parts["v"], a, parts["tau"])
-
-    def frame_wrenches(self, parts) -> list:
-        return contacts.frame_wrenches(self, parts)
 
     def interval_symbols(self, acceleration_input: bool = False) -> list:
         """[(z, (q, v, a, tau))] of the points of one interval in time order (see :meth:`point_symbols`)."""

@@ -1,4 +1,5 @@
-"""Contacts: bodies carried by their contacts, the friction pyramid, the two holding schemes and the rank of their constraint Jacobians, Solo12 checked by Pinocchio, bad contacts refused."""
+"""Contacts: bodies carried by their contacts, the friction pyramid, the two holding schemes and the rank
+of their constraint Jacobians, Solo12 checked by Pinocchio, bad contacts refused."""
 from __future__ import annotations
 
 import functools

@@ -1,4 +1,5 @@
-"""Why a solve fails, said before and after IPOPT: failed results with readable messages, the cheap checks before the solve, IPOPT options checked."""
+"""Why a solve fails, said before and after IPOPT: failed results with readable messages, the cheap checks
+before the solve, IPOPT options checked."""
 from __future__ import annotations
 
 import numpy as np

@@ -1,4 +1,5 @@
-"""A floating base: the Lie-group step's order, free flight against a rigid-body reference, quaternion goals of either sign, locked joints on a floating base."""
+"""A floating base: the Lie-group step's order, free flight against a rigid-body reference, quaternion
+goals of either sign, locked joints on a floating base."""
 from __future__ import annotations
 
 import numpy as np
@@ -6,8 +7,8 @@ import pytest
 
 import pyoptc
 from pyoptc.ocp import Problem
-from pyoptc.ocp.methods import discretization
 from pyoptc.ocp import rotations as rot
+from pyoptc.ocp.methods import discretization
 
 from ocp_problems import body, COM, G, INERTIA, quat
 from small_problems import hopper

@@ -14,7 +14,8 @@ from pyoptc.ocp.floating_base import Layout
 from pyoptc.ocp.methods import METHODS as REGISTERED, discretization
 from pyoptc.ocp.trajectory import Trajectory
 
-from ocp_problems import pendulum_solution, check_verified, DISTANCE, double_integrator, FORMS, HORIZON, MASS, METHODS, pendulum, rest_to_rest, slider
+from ocp_problems import (check_verified, DISTANCE, double_integrator, FORMS, HORIZON, MASS, METHODS,
+                          pendulum, pendulum_solution, rest_to_rest, slider)
 
 
 @pytest.mark.parametrize("form", FORMS)
@@ -222,7 +223,8 @@ def test_sampling_a_trajectory_of_the_method_degree_is_exact(method, degree):
     for name, d in (("q", 0), ("v", 1), ("a", 2)):
         np.testing.assert_allclose(x[name][:, 0], poly(c, t, d), rtol=0, atol=1e-12, err_msg=name)
     points = method.points(traj)
-    assert np.all(np.diff(points["t"]) > 0) and len(points["t"]) == sum(method.count(j) for j in range(len(method.groups)))
+    assert np.all(np.diff(points["t"]) > 0)
+    assert len(points["t"]) == sum(method.count(j) for j in range(len(method.groups)))
     assert points["midpoint"].sum() == (method.N if method.interior else 0)
 
 

@@ -1,4 +1,5 @@
-"""The problem as the user builds it: analytic optima, bounds, friction, costs and path constraints, and bad definitions refused where they are given."""
+"""The problem as the user builds it: analytic optima, bounds, friction, costs and path constraints, and
+bad definitions refused where they are given."""
 from __future__ import annotations
 
 import warnings
@@ -9,7 +10,8 @@ import pytest
 import pyoptc
 from pyoptc.ocp import Problem
 
-from ocp_problems import check_verified, DISTANCE, double_integrator, FORMS, HORIZON, MASS, METHODS, pendulum, rest_to_rest, slider
+from ocp_problems import (check_verified, DISTANCE, double_integrator, FORMS, HORIZON, MASS, METHODS,
+                          pendulum, rest_to_rest, slider)
 
 
 @pytest.mark.parametrize("form", FORMS)

@@ -1,4 +1,5 @@
-"""Frame goals, waypoints, path constraints and locked joints on real robots (Craig's two-link arm, the Panda)."""
+"""Frame goals, waypoints, path constraints and locked joints on real robots (Craig's two-link arm, the
+Panda)."""
 from __future__ import annotations
 
 import numpy as np

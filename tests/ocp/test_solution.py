@@ -1,4 +1,5 @@
-"""The solution as data: saved and loaded (also after a failure), verified after loading as at solve time, sampled inside and outside its horizon, plotted."""
+"""The solution as data: saved and loaded (also after a failure), verified after loading as at solve time,
+sampled inside and outside its horizon, plotted."""
 from __future__ import annotations
 
 import json

@@ -1,4 +1,5 @@
-"""The transcription: named index maps, reuse when only data change, its options (map, expand, limited-memory, compile), build timing, odd names."""
+"""The transcription: named index maps, variables and rows stage by stage, reuse when only data change,
+its options (map, expand, limited-memory Hessian, compile), build timing, odd names."""
 from __future__ import annotations
 
 import shutil
@@ -96,7 +97,7 @@ def test_odd_frame_names_and_constant_constraints(name):
     assert np.allclose(pyoptc.frame_pose(m, sol.q[-1], "tip")[:3, 3], target, atol=1e-8)
 
 
-# --------------------------------------------------------------------------- stage by stage (what a banded solver needs)
+# --------------------------------------------------------------------------- stage by stage (for a banded solver)
 
 
 def stage_problems():

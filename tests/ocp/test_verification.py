@@ -1,4 +1,5 @@
-"""A converged plan checked with the C++ core: the interpolation between the points, too few intervals, torque chatter, the open-loop rollout, tracking under feedback."""
+"""A converged plan checked with the C++ core: the interpolation between the points, too few intervals,
+torque chatter, the open-loop rollout, tracking under feedback."""
 from __future__ import annotations
 
 import importlib.metadata as md
