@@ -1,9 +1,12 @@
-"""The ``pyoptc`` command (also ``python -m pyoptc``).
+"""The ``pyoptc`` command (also ``python -m pyoptc``): the parser, the subcommands' registry and the
+mapping of errors to exit statuses. The command uses the package's public functions only; it must
+not hold an algorithm of its own.
 
     pyoptc info ROBOT.urdf            the tree, sizes, masses, frames, warnings
     pyoptc check ROBOT.urdf           C++ vs CasADi on every algorithm
     pyoptc plan ROBOT.urdf ...        a trajectory optimization, verified, plotted and animated
     pyoptc simulate SOLUTION.json     a saved plan executed in the C++ simulator
+    pyoptc study STUDY.yaml --out D   every problem of a study (a sweep) solved into a folder
     pyoptc demo                       the main job on the shipped models
 
 Each subcommand is a module of this package with ``register(subparsers, parents)``, which adds
@@ -18,7 +21,7 @@ import warnings
 
 from .common import Failure, UsageError, common_options, one_line
 
-SUBCOMMANDS = ("info", "check", "plan", "simulate", "batch", "demo")
+SUBCOMMANDS = ("info", "check", "plan", "simulate", "study", "demo")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -33,7 +36,7 @@ def parser() -> argparse.ArgumentParser:
 
     top = _Parser(prog="pyoptc", description="pyoptc: robot dynamics, trajectory optimization and simulation "
                   "on URDF robots. Run 'pyoptc COMMAND --help' for each command.")
-    from .. import __version__
+    from .._version import __version__
 
     top.add_argument("--version", action="version", version=f"pyoptc {__version__}")
     subparsers = top.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)

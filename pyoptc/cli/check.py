@@ -1,4 +1,5 @@
-"""``pyoptc check ROBOT.urdf``: every algorithm in C++ and in CasADi at random states.
+"""``pyoptc check ROBOT.urdf``: every algorithm in C++ and in CasADi at random states (pyoptc.crosscheck);
+this module parses and prints, and must not compare anything itself.
 
 Exit status 0 when all agree within the tolerance, 1 when one disagrees, 2 on any other error
 (bad input, or a model one side cannot evaluate): a disagreement is the only failure.
@@ -33,7 +34,7 @@ def register(subparsers, parents) -> None:
 
 
 def run(args) -> int:
-    from ..crosscheck import crosscheck, perturbed_mass_model
+    from ..analysis.consistency import crosscheck, perturbed_mass_model
 
     out = Output(args)
     if args.samples < 1:

@@ -1,5 +1,7 @@
 """What the subcommands share: loading a robot, reading configurations and numbers from the
-command line, printing (text or ``--json``), and the errors that become exit statuses.
+command line, printing (text or ``--json``), and the errors that become exit statuses. It turns
+text into arguments and results into text; it must not build or change models itself (it calls
+pyoptc.model).
 
 Exit statuses: 0 success, 1 failure (the solve or a check did not succeed), 2 bad input (usage,
 files, URDFs, names, sizes, numbers). ``UsageError`` and ``ValueError``/``OSError`` raised while a
@@ -104,7 +106,7 @@ def read_urdf(path: str) -> str:
 
 def load_model(path: str, floating_base: bool = False):
     """(Model, URDF text) of a URDF file; bad files raise UsageError naming the file."""
-    from .. import Model
+    from .._core import Model
 
     xml = read_urdf(path)
     try:
@@ -127,11 +129,12 @@ def factory_source(factory: str, kwargs: dict | None = None, locked: dict | None
 
 def model_from_source(source: dict, mass_scale: float = 1.0):
     """(full model, reduced model) from :func:`model_source`'s or :func:`factory_source`'s dict;
-    ``mass_scale`` multiplies every link's mass and inertia (:func:`scaled_masses`: a model error)."""
+    ``mass_scale`` multiplies every link's mass and inertia (:func:`pyoptc.model.scale_masses`: a model error)."""
     import importlib
 
-    from .. import Model
-    from ..ocp import reduce_model
+    from .._core import Model
+    from ..model.locking import lock_joints
+    from ..model.rebuild import scale_masses
 
     if "urdf_xml" in source:
         model = Model.from_urdf(source["urdf_xml"], floating_base=source.get("floating_base", False))
@@ -139,42 +142,8 @@ def model_from_source(source: dict, mass_scale: float = 1.0):
         module, _, name = source["factory"].rpartition(".")
         model = getattr(importlib.import_module(module), name)(**source.get("kwargs", {}))
     if mass_scale != 1.0:
-        model = scaled_masses(model, mass_scale)
-    return model, reduce_model(model, source.get("locked_joints") or {})
-
-
-def scaled_masses(model, factor: float):
-    """A copy of a fixed-base ``model`` whose links are ``factor`` times heavier: every mass and
-    inertia x factor, centres of mass, kinematics, limits, friction and rotor inertia unchanged
-    (the same shapes, a denser material). Rebuilt with ModelBuilder from the model's parameters."""
-    from .. import ModelBuilder
-    from ..ocp.reduction import _com_inertia, _pose
-
-    if model.floating_base:
-        raise ValueError("scaled_masses: fixed-base models only")
-    if not factor > 0:
-        raise ValueError(f"mass scale must be > 0, got {factor}")
-    m, c, inertia = _com_inertia(*model.root_inertia)
-    builder = ModelBuilder(model.root_link, mass=factor * m, com=c, inertia=factor * inertia)
-    names = list(model.body_names)
-    for i, body in enumerate(names):
-        m, c, inertia = _com_inertia(*model.body_inertias[i])
-        iq, iv = model.body_idx_q[i], model.body_idx_v[i]
-        builder.add_link(body, model.root_link if model.body_parents[i] < 0 else names[model.body_parents[i]],
-                         joint=model.body_joint_types[i], axis=model.body_axes[i],
-                         origin=_pose(*model.body_tree_transforms[i]), mass=factor * m, com=c,
-                         inertia=factor * inertia, joint_name=model.body_joint_names[i],
-                         lower=model.lower_position_limit[iq], upper=model.upper_position_limit[iq],
-                         velocity=model.velocity_limit[iv], effort=model.effort_limit[iv],
-                         damping=model.damping[iv], friction=model.friction[iv])
-    known = set(names) | {model.root_link}
-    for frame in model.frame_names:  # links attached by fixed joints: frames (their mass is in their body)
-        if frame not in known:
-            b = model.frame_body(frame)
-            builder.add_link(frame, model.root_link if b < 0 else names[b], joint="fixed",
-                             origin=_pose(*model.frame_transform(frame)), joint_name=f"{frame}__frame")
-    return builder.build(floating_base=False, gravity=model.gravity).copy_with(
-        armature=model.armature, joint_friction=model.joint_friction, coulomb_smoothing=model.coulomb_smoothing)
+        model = scale_masses(model, mass_scale)
+    return model, lock_joints(model, source.get("locked_joints") or {})
 
 
 # --------------------------------------------------------------------------- numbers and configurations
@@ -209,7 +178,7 @@ def configuration(words: list[str], model, what: str, rng) -> np.ndarray:
     ``neutral`` (see :func:`neutral_configuration`), ``random`` (uniform within the limits),
     ``NAME=VALUE,...`` (neutral with these joints set; commas or spaces between pairs), or
     nq numbers [rad | m] in ``model.joint_names`` order."""
-    from .. import random_configuration
+    from ..model.configurations import random_configuration
 
     names = list(model.joint_names)
     if len(words) == 1 and words[0] == "neutral":

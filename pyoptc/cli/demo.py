@@ -1,4 +1,5 @@
-"""``pyoptc demo`` (and ``bash run.sh demo``): the main job on a model the package ships.
+"""``pyoptc demo`` (and ``bash run.sh demo``): the main job on a model the package ships, told step by
+step; it strings public functions together and must not compute anything they do not.
 
 1. cross-check every algorithm C++ vs CasADi on the 7-DOF human arm,
 2. plan a minimum-effort reach of its hand to head level (Hermite-Simpson collocation, IPOPT),
@@ -9,7 +10,7 @@
 6. write the pictures (trajectory, torques, tracking), the GIF and the interactive HTML page.
 
 The robot and the decomposition are named once, in :func:`demo_robot` and
-:data:`pyoptc.cli.pictures.decompose`.
+:data:`pyoptc.viz.plots.decompose`.
 """
 from __future__ import annotations
 
@@ -21,7 +22,7 @@ import numpy as np
 
 from .common import (Failure, Output, factory_source, is_terminal, json_option, model_from_source,  # noqa: F401
                      model_source, out_dir)
-from . import pictures
+from ..viz import plots
 
 
 @dataclass(frozen=True)
@@ -66,9 +67,11 @@ def register(subparsers, parents) -> None:
 
 
 def run(args) -> int:
-    from .. import crosscheck, frame_pose, simulate
+    from .._core import frame_pose
+    from ..analysis.consistency import crosscheck
+    from ..sim.simulation import simulate
     from ..ocp import Problem
-    from ..progress import solve_with_progress
+    from ..viz.progress import solve_with_progress
     from .plan import verify, write_plan_files
     from .simulate import execute
 
@@ -124,7 +127,7 @@ def run(args) -> int:
             f"the planned torques without feedback drift {err_ol:.2g} rad")
 
     pts = sol.points()
-    parts = pictures.decompose(model, pts["q"], pts["v"], pts["a"])
+    parts = plots.decompose(model, pts["q"], pts["v"], pts["a"])
     peaks = {term: float(np.abs(value).max()) for term, value in parts.items()}
     rebuilt = float(np.abs(sum(parts.values()) - pts["tau"]).max())
     dynamic = sum(value for term, value in parts.items() if term != "gravity")
@@ -137,7 +140,7 @@ def run(args) -> int:
 
     files = write_plan_files(sol, robot.source, check, folder, effector=robot.frame,
                              frames=args.frames, progress=terminal, title=f"{name}: planned reach")
-    files["tracking"] = pictures.plot_tracking(
+    files["tracking"] = plots.plot_tracking(
         run_ct.t, run_ct.q, ref.q, run_ct.tau, sol.joint_names, folder / "tracking.png", np.asarray(model.effort_limit),
         title=f"computed torque, controller model {args.mismatch:+.0%} mass")
     elapsed = time.perf_counter() - started

@@ -32,14 +32,14 @@ Modules, in the one direction data flows:
   its derivatives), compiled (C blocks cached per robot), stages (IndexMap, the stage structure), pieces
   (dynamics, defects, path, between, boundary and cost pieces), violations (why a solve failed, in
   words), transcription (spec + method -> NLP; decodes a solver's result), serialization (a problem as
-  data), problem (the user's builder; Problem.spec() and Problem.solve()). reduction: locking joints.
+  data), problem (the user's builder; Problem.spec() and Problem.solve()). Locking joints: pyoptc.model.locking.
 The modules of the package must not import this one (they import each other's defining modules).
 """
+from ..model.locking import reduce_model
 from .dynamics import RobotDynamics
 from .ipopt import IpoptSolver
 from .methods import Collocation, Discretization, HermiteSimpson, Trapezoidal
 from .problem import Problem
-from .reduction import reduce_model
 from .solution import Sample, Solution, Verification
 from .solver import Arguments, Solver, Stats
 from .spec import Bounds, Contact, ProblemSpec

@@ -50,14 +50,14 @@ import casadi as cs
 import numpy as np
 
 from .._core import Model
+from ..model.locking import check_locked_joints, full_configuration, lock_joints
 from . import diagnosis, serialization
 from .checks import bound_vector, cost_weight, rotation, urdf_bounds, user_function, vector
 from .contacts import make_contact
 from .dynamics import RobotDynamics
 from .floating_base import coordinate_names
-from .methods import DEFAULT_METHOD, Collocation, check_contact_constraints
-from .reduction import check_locked_joints, full_configuration, reduced_model
 from .ipopt import backend_for
+from .methods import DEFAULT_METHOD, Collocation, check_contact_constraints
 from .spec import (COST_TERMS, INVERSE, Bounds, Contact, CustomCost, FrameTarget, Goal, PathConstraint,
                    ProblemSpec, Waypoint, structure)
 from .transcription import Transcription
@@ -92,7 +92,7 @@ class Problem:
         self.collocation = Collocation(method, N, form)
         self.model = model
         self.locked_joints = check_locked_joints(model, locked_joints or {})
-        self.reduced_model = reduced_model(model, self.locked_joints)
+        self.reduced_model = lock_joints(model, self.locked_joints)
         self.t_min, self.t_max = self._horizon(T)
         self.joint_names: list[str] = list(self.reduced_model.joint_names)
         if self.floating_base:

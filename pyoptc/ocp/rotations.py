@@ -1,8 +1,8 @@
 """Rotations as arithmetic that runs on numpy arrays and on CasADi symbols alike: the cross product,
 unit quaternions [x, y, z, w] (Hamilton product, exponential and logarithm, rotation matrix), slerp.
 
-A leaf of :mod:`pyoptc.ocp`: it imports nothing else of the package and knows no robot, problem or
-discretization (the floating base, :mod:`pyoptc.ocp.floating_base`, and the methods' Lie-group step,
+A leaf of :mod:`pyoptc.ocp`: it must not import anything else of the package, and knows no robot,
+problem or discretization (the floating base, :mod:`pyoptc.ocp.floating_base`, and the methods' Lie-group step,
 :mod:`pyoptc.ocp.methods`, are built on it). Quaternions follow the C++ core's order [qx qy qz qw].
 """
 from __future__ import annotations

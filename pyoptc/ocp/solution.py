@@ -17,11 +17,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..model.locking import full_configuration
 from . import plot as plotting
 from . import verification
 from .floating_base import Layout, coordinate_names
 from .methods import Collocation, discretization
-from .reduction import full_configuration
 from .serialization import dumps, targets_from_data, targets_to_data
 from .solver import Stats
 from .spec import ProblemSpec
@@ -305,18 +305,18 @@ class Solution:
                       cost_weights={k: scalar(v) for k, v in d.get("cost_weights", {}).items()})
         return cls(spec, trajectory, stats, warnings=d.get("warnings", ()))
 
-    # ---------------------------------------------------------------- pictures (pyoptc.animation, pyoptc.html_viewer)
+    # ---------------------------------------------------------------- pictures (pyoptc.viz)
 
     def to_html(self, path: str | Path, **options) -> Path:
         """A self-contained interactive HTML page of the motion (3-D stick figure, play/pause, time
         slider, mouse rotation, torque plots): pyoptc.html_viewer.solution_page. Returns the path."""
-        from ..html_viewer import solution_page
+        from ..viz.html_viewer import solution_page
 
         return solution_page(self, path, **options)
 
     def animate(self, path: str | Path, **options) -> Path:
         """The motion as an animated GIF (3-D stick figure): pyoptc.animation.solution_gif. Returns the path."""
-        from ..animation import solution_gif
+        from ..viz.animation import solution_gif
 
         return solution_gif(self, path, **options)
 

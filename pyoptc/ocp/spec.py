@@ -4,8 +4,8 @@ The parts (bounds, frame targets, goals, waypoints, path constraints, cost terms
 :class:`ProblemSpec`, what :meth:`pyoptc.ocp.Problem.spec` returns once every check and the diagnosis
 have run: the whole description a transcription, a solver and a solution need, frozen (its arrays
 read-only copies, its sequences tuples) and picklable, so a spec taken from a Problem is not changed
-by later edits of that Problem. This module imports nothing else of :mod:`pyoptc.ocp` (it is the leaf
-every other module may use) and checks nothing (the Problem checks; a spec is checked data). Sizes
+by later edits of that Problem. This module must not import anything else of :mod:`pyoptc.ocp` (it is
+the leaf every other module may use) and checks nothing (the Problem checks; a spec is checked data). Sizes
 are (n,) for the n joints that move; SI units.
 """
 from __future__ import annotations

@@ -4,8 +4,8 @@
 A Trajectory is what a transcription decodes from a decision vector: the horizon T, the values at the
 N + 1 knots and at the interior points of the intervals (the ``_mid`` fields: Hermite-Simpson's
 midpoints; None for a method without interior points), and the method object that says how to read
-them (its interpolation, its points). It holds no problem, NLP or solver. This module imports nothing
-else of :mod:`pyoptc.ocp`.
+them (its interpolation, its points). It holds no problem, NLP or solver; this module must not import
+anything else of :mod:`pyoptc.ocp`.
 """
 from __future__ import annotations
 

@@ -14,8 +14,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._core import aba, crba, frame_pose, rnea
-from ..control import ComputedTorque, PDFeedforward
-from ..simulation import SimulationResult, simulate
+from ..sim.control import ComputedTorque, PDFeedforward
+from ..sim.simulation import SimulationResult, simulate
 from .contacts import contact_checks, contact_fext, rotation_angle
 
 

@@ -13,8 +13,7 @@ import pytest
 from pyoptc.ocp import Problem
 from pyoptc.ocp.compiled import block_keys, compiled_blocks
 from pyoptc.ocp.nlp import BlockNLP, Composite, piece_derivatives
-from ocp_problems import rest_to_rest
-from small_problems import arm, hopper
+from small_problems import arm, hopper, rest_to_rest
 
 COMPILER = shutil.which("cc") or shutil.which("gcc")
 needs_compiler = pytest.mark.skipif(COMPILER is None, reason="no C compiler")

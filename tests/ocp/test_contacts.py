@@ -10,8 +10,7 @@ import pytest
 import pyoptc
 from pyoptc.ocp import IpoptSolver, Problem
 
-from ocp_problems import body, G, quat
-from small_problems import hopper
+from small_problems import body, G, hopper, quat
 
 
 @functools.lru_cache(maxsize=None)  # (solved once for the tests that read it)
@@ -187,7 +186,7 @@ SOLO12_FEET = ("FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT")
 
 def solo12_squat(N: int):
     """Solo12 (example-robot-data) lowers its base by 3 cm in 1 s on its four feet: (pair, problem)."""
-    from conftest import robot_pair
+    from oracles import robot_pair
 
     pair = robot_pair("solo12")
     model = pair.model

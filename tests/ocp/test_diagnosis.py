@@ -8,7 +8,7 @@ import pytest
 import pyoptc
 from pyoptc.ocp import Problem
 
-from ocp_problems import FORMS, L1, L2, METHODS, pendulum, planar_arm
+from small_problems import FORMS, L1, L2, METHODS, pendulum, planar_arm
 
 
 @pytest.mark.parametrize("method", METHODS)

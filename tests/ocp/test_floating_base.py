@@ -10,8 +10,7 @@ from pyoptc.ocp import Problem
 from pyoptc.ocp import rotations as rot
 from pyoptc.ocp.methods import discretization
 
-from ocp_problems import body, COM, G, INERTIA, quat
-from small_problems import hopper
+from small_problems import body, COM, G, hopper, INERTIA, quat
 
 
 def free_flight(N, method="hermite-simpson", form="inverse", omega=(0.3, -0.5, 2.0), T=0.6):
@@ -183,8 +182,8 @@ def test_a_floating_base_model_locks_joints():
 def test_talos_with_its_upper_body_locked_moves_like_the_full_model():
     """locked_joints on a floating base (Talos, example-robot-data): the reduced model's RNEA and sole
     poses are the full model's with the locked joints held (v = a = 0 there)."""
-    from conftest import robot_pair
-    from pyoptc.ocp.reduction import free_joint_mask
+    from oracles import robot_pair
+    from pyoptc.model.locking import free_joint_mask
 
     model = robot_pair("talos").model
     lo, hi = model.lower_position_limit, model.upper_position_limit

@@ -14,7 +14,7 @@ from pyoptc.ocp.floating_base import Layout
 from pyoptc.ocp.methods import METHODS as REGISTERED, discretization
 from pyoptc.ocp.trajectory import Trajectory
 
-from ocp_problems import (check_verified, DISTANCE, double_integrator, FORMS, HORIZON, MASS, METHODS,
+from small_problems import (check_verified, DISTANCE, double_integrator, FORMS, HORIZON, MASS, METHODS,
                           pendulum, pendulum_solution, rest_to_rest, slider)
 
 

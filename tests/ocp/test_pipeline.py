@@ -20,7 +20,7 @@ from pyoptc.ocp import (Collocation, HermiteSimpson, IpoptSolver, Problem, Probl
                         Transcription, Trapezoidal)
 from pyoptc.ocp.methods import METHODS
 
-from ocp_problems import rest_to_rest
+from small_problems import rest_to_rest
 
 
 PACKAGE = Path(pyoptc.__file__).resolve().parent

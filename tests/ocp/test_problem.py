@@ -10,7 +10,7 @@ import pytest
 import pyoptc
 from pyoptc.ocp import Problem
 
-from ocp_problems import (check_verified, DISTANCE, double_integrator, FORMS, HORIZON, MASS, METHODS,
+from small_problems import (check_verified, DISTANCE, double_integrator, FORMS, HORIZON, MASS, METHODS,
                           pendulum, rest_to_rest, slider)
 
 

@@ -10,7 +10,7 @@ import pytest
 
 from pyoptc.ocp import Problem, Solution
 
-from ocp_problems import pendulum_solution, planar_arm, rest_to_rest, slider
+from small_problems import pendulum_solution, planar_arm, rest_to_rest, slider
 
 
 def test_save_and_plot(tmp_path):

@@ -10,7 +10,7 @@ import pytest
 import pyoptc
 from pyoptc.ocp import Problem
 
-from ocp_problems import pendulum_solution, pendulum, planar_arm, rest_to_rest
+from small_problems import pendulum_solution, pendulum, planar_arm, rest_to_rest
 
 
 def test_transcription_is_reused_when_only_data_change():

@@ -2,8 +2,6 @@
 torque chatter, the open-loop rollout, tracking under feedback."""
 from __future__ import annotations
 
-import importlib.metadata as md
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,7 +9,8 @@ import pytest
 import pyoptc
 from pyoptc.ocp import Problem
 
-from ocp_problems import pendulum_solution, planar_arm
+from robots import urdf_path
+from small_problems import pendulum_solution, planar_arm
 
 
 def test_rollout_drift_shrinks_with_refinement():
@@ -36,8 +35,7 @@ def test_track_executes_the_plan_under_feedback():
     assert "C++ RNEA defect" in text and f"max |q - q_plan| = {tracking:.1e}" in text
 
 
-ROBOTS = Path(md.distribution("example-robot-data").locate_file("cmeel.prefix/share/example-robot-data/robots"))
-UR5 = ROBOTS / "ur_description/urdf/ur5_robot.urdf"
+UR5 = urdf_path("ur5")
 Q0 = np.array([0.0, -1.2, 1.5, -1.87, -1.57, 0.0])
 Q1 = np.array([1.5, -1.8, 1.0, -1.0, -1.57, 0.5])
 TAU_MAX = np.array([60, 60, 30, 10, 10, 10.0])
