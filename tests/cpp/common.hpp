@@ -1,10 +1,14 @@
 #pragma once
-// Shared helpers of the C++ tests: random states and a small URDF written here.
+// Shared helpers of the C++ tests: random states, a small URDF written here, and Craig's two-link
+// planar arm with its equations of motion in closed form (the oracle of several algorithms).
+#include <cmath>
+#include <memory>
 #include <random>
 #include <string>
 
 #include <Eigen/Core>
 
+#include "pyoptc/builder.hpp"
 #include "pyoptc/model.hpp"
 
 namespace pyoptc::test {
@@ -46,6 +50,79 @@ struct Rng {
     Eigen::VectorXd q = normal(model.nq);
     if (model.floating_base) q.segment<4>(3).normalize();
     return q;
+  }
+};
+
+// ||x - y|| / max(1, ||y||), y the reference
+inline double relative_error(const Eigen::MatrixXd& x, const Eigen::MatrixXd& y) {
+  return (x - y).norm() / std::max(1.0, y.norm());
+}
+
+// Craig's two-link planar arm (Introduction to Robotics, 3rd ed., sec. 6.8, eq. 6.58): point masses
+// m1, m2 at the distal ends of links l1, l2, joints about z, gravity g along -y, a massless frame
+// "tool" at the tip of link 2 (where m2 is). Angles q1, q2 (q2 relative to link 1).
+struct CraigArm {
+  double l1 = 0.7, l2 = 0.45, m1 = 2.3, m2 = 1.1, g = 9.81;
+
+  std::shared_ptr<const Model> model() const {
+    ModelBuilder builder("base");
+    LinkSpec link1;
+    link1.name = "link1", link1.parent = "base", link1.joint = LinkJoint::revolute, link1.axis = Vec3::UnitZ();
+    link1.mass = m1, link1.com = Vec3(l1, 0, 0), link1.effort = 40.0;
+    builder.add_link(link1);
+    LinkSpec link2 = link1;
+    link2.name = "link2", link2.parent = "link1", link2.mass = m2, link2.com = Vec3(l2, 0, 0), link2.effort = 20.0;
+    link2.origin = Transform::from_pose(Mat3::Identity(), Vec3(l1, 0, 0));
+    builder.add_link(link2);
+    LinkSpec tool;
+    tool.name = "tool", tool.parent = "link2", tool.joint = LinkJoint::fixed;
+    tool.origin = Transform::from_pose(Mat3::Identity(), Vec3(l2, 0, 0));
+    builder.add_link(tool);
+    return builder.build(false, Vec3(0, -g, 0));
+  }
+  // M(q) a + V(q, v) + G(q) = tau
+  Eigen::Matrix2d M(const Eigen::VectorXd& q) const {
+    const double c2 = std::cos(q[1]);
+    Eigen::Matrix2d M;
+    M(0, 0) = m2 * l2 * l2 + 2 * m2 * l1 * l2 * c2 + (m1 + m2) * l1 * l1;
+    M(0, 1) = M(1, 0) = m2 * l2 * l2 + m2 * l1 * l2 * c2;
+    M(1, 1) = m2 * l2 * l2;
+    return M;
+  }
+  Eigen::Vector2d V(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const {
+    const double s2 = std::sin(q[1]);
+    return {-m2 * l1 * l2 * s2 * v[1] * v[1] - 2 * m2 * l1 * l2 * s2 * v[0] * v[1], m2 * l1 * l2 * s2 * v[0] * v[0]};
+  }
+  Eigen::Vector2d G(const Eigen::VectorXd& q) const {
+    const double c1 = std::cos(q[0]), c12 = std::cos(q[0] + q[1]);
+    return {m2 * l2 * g * c12 + (m1 + m2) * l1 * g * c1, m2 * l2 * g * c12};
+  }
+  // The Coriolis matrix of the Christoffel symbols of M: C v = V.
+  Eigen::Matrix2d C(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const {
+    const double b = m2 * l1 * l2 * std::sin(q[1]);
+    Eigen::Matrix2d C;
+    C << -b * v[1], -b * (v[0] + v[1]), b * v[0], 0.0;
+    return C;
+  }
+  // The tip (tool origin) in the base plane, its Jacobian d(x, y)/dq and Jdot v.
+  Eigen::Vector2d tip(const Eigen::VectorXd& q) const {
+    return {l1 * std::cos(q[0]) + l2 * std::cos(q[0] + q[1]), l1 * std::sin(q[0]) + l2 * std::sin(q[0] + q[1])};
+  }
+  Eigen::Matrix2d J(const Eigen::VectorXd& q) const {
+    const double s1 = std::sin(q[0]), c1 = std::cos(q[0]), s12 = std::sin(q[0] + q[1]), c12 = std::cos(q[0] + q[1]);
+    Eigen::Matrix2d J;
+    J << -l1 * s1 - l2 * s12, -l2 * s12, l1 * c1 + l2 * c12, l2 * c12;
+    return J;
+  }
+  Eigen::Vector2d Jdot_v(const Eigen::VectorXd& q, const Eigen::VectorXd& v) const {
+    const double w1 = v[0], w12 = v[0] + v[1];
+    return {-l1 * std::cos(q[0]) * w1 * w1 - l2 * std::cos(q[0] + q[1]) * w12 * w12,
+            -l1 * std::sin(q[0]) * w1 * w1 - l2 * std::sin(q[0] + q[1]) * w12 * w12};
+  }
+  // U = sum m g y (gravity along -y), T = 1/2 v^T M v
+  double potential(const Eigen::VectorXd& q) const {
+    const double y1 = l1 * std::sin(q[0]);
+    return g * (m1 * y1 + m2 * tip(q)[1]);
   }
 };
 

@@ -1,4 +1,4 @@
-// The derivatives of the configuration ODE and of q (+) d (integrate.hpp) against central finite
+// The configuration ODE, q (+) d and their derivatives (integrate.hpp) against central finite
 // differences, on the test tree with a floating base (a non-unit quaternion where allowed).
 #include <doctest/doctest.h>
 
@@ -104,5 +104,27 @@ TEST_CASE("integrate_configuration is q (+) d with Eigen's angle-axis exp; diffe
     integrate_configuration(*model, q, d, q2);
     difference_configuration(*model, q1, q2, back);
     CHECK(back.norm() < 1e-14);
+  }
+}
+
+TEST_CASE("configuration_rate is the rate of q (+) t v at t = 0; normalize_configuration makes unit quaternions") {
+  const auto model = model_from_urdf(test::tree_urdf, true, Vec3(0, 0, -9.81));
+  const int nq = model->nq, nv = model->nv;
+  test::Rng rng;
+  for (int s = 0; s < 5; ++s) {
+    const VectorXd q = rng.configuration(*model), v = rng.normal(nv);
+    VectorXd qdot(nq), plus(nq), minus(nq);
+    configuration_rate(*model, q, v, qdot);
+    const double h = 1e-6;
+    integrate_configuration(*model, q, h * v, plus);
+    integrate_configuration(*model, q, -h * v, minus);
+    CHECK((qdot - (plus - minus) / (2 * h)).norm() < 1e-8 * std::max(1.0, qdot.norm()));
+    CHECK(qdot.tail(nq - 7) == v.tail(nv - 6));  // joints: qdot = v
+    VectorXd x = q;
+    x.segment<4>(3) *= -3.7;
+    normalize_configuration(*model, x);
+    CHECK(std::abs(x.segment<4>(3).norm() - 1.0) < 1e-15);
+    CHECK((x.segment<4>(3) + q.segment<4>(3)).norm() < 1e-15);  // -Q, the same rotation
+    CHECK(x.tail(nq - 7) == q.tail(nq - 7));
   }
 }

@@ -1,38 +1,33 @@
-// Identities and a textbook closed form for the C++ algorithms.
+// The mass matrix (crba.hpp): rnea's columns, Craig's closed form, the armature on the diagonal, the
+// plane-rotation carry against the general one, and the subtree bounds aba's singularity test uses.
 #include <cmath>
 
+#include <Eigen/Cholesky>
 #include <doctest/doctest.h>
 
 #include "common.hpp"
-#include "pyoptc/aba.hpp"
-#include "pyoptc/builder.hpp"
 #include "pyoptc/crba.hpp"
 #include "pyoptc/rnea.hpp"
 #include "pyoptc/urdf.hpp"
 
 using namespace pyoptc;
+using test::relative_error;
 
-namespace {
-
-double relative_error(const Eigen::MatrixXd& x, const Eigen::MatrixXd& y) {
-  return (x - y).norm() / std::max(1.0, y.norm());
-}
-
-}  // namespace
-
-TEST_CASE("aba(q, v, rnea(q, v, a)) == a, fixed and floating base") {
-  for (const bool floating : {false, true}) {
-    CAPTURE(floating);
-    const auto model = model_from_urdf(test::tree_urdf, floating, Vec3(0, 0, -9.81));
-    Data data(*model);
-    test::Rng rng;
-    for (int s = 0; s < 20; ++s) {
-      const Eigen::VectorXd q = rng.configuration(*model), v = rng.normal(model->nv), a = rng.normal(model->nv);
-      Eigen::VectorXd tau(model->nv), a2(model->nv);
-      rnea(*model, data, q, v, a, tau);
-      aba(*model, data, q, v, tau, a2);
-      CHECK(relative_error(a2, a) < 1e-11);
-    }
+TEST_CASE("crba: Craig's two-link arm, M(q) in closed form; the armature adds to the diagonal only") {
+  const test::CraigArm arm;
+  const auto model = arm.model();
+  ModelChanges changes;
+  changes.armature = Eigen::Vector2d(0.3, 0.07);
+  const auto geared = with_parameters(*model, changes);
+  Data data(*model);
+  test::Rng rng;
+  for (int s = 0; s < 20; ++s) {
+    const Eigen::VectorXd q = rng.normal(2);
+    Eigen::MatrixXd M(2, 2), M_geared(2, 2);
+    crba(*model, data, q, M);
+    CHECK(relative_error(M, arm.M(q)) < 1e-13);
+    crba(*geared, data, q, M_geared);
+    CHECK(relative_error(M_geared, arm.M(q) + Eigen::Matrix2d(Eigen::Vector2d(0.3, 0.07).asDiagonal())) < 1e-13);
   }
 }
 
@@ -117,36 +112,6 @@ TEST_CASE("crba's plane-rotation carry (rotation_axis) equals the general carry 
       CHECK(relative_error(M, M_general) < 1e-15);
       CHECK(relative_error(M, M_rnea) < 1e-12);
     }
-  }
-}
-
-TEST_CASE("Craig's two-link planar arm, eq. 6.58 (Introduction to Robotics, 3rd ed.)") {
-  // Point masses m1, m2 at the distal ends of links l1, l2; joints about z; gravity -y.
-  const double l1 = 0.7, l2 = 0.45, m1 = 2.3, m2 = 1.1, g = 9.81;
-  ModelBuilder builder("base");
-  LinkSpec link1;
-  link1.name = "link1", link1.parent = "base", link1.joint = LinkJoint::revolute, link1.axis = Vec3::UnitZ();
-  link1.mass = m1, link1.com = Vec3(l1, 0, 0);
-  builder.add_link(link1);
-  LinkSpec link2 = link1;
-  link2.name = "link2", link2.parent = "link1", link2.joint_name = "", link2.mass = m2, link2.com = Vec3(l2, 0, 0);
-  link2.origin = Transform::from_pose(Mat3::Identity(), Vec3(l1, 0, 0));
-  builder.add_link(link2);
-  const auto model = builder.build(false, Vec3(0, -g, 0));
-  Data data(*model);
-  test::Rng rng;
-  for (int s = 0; s < 20; ++s) {
-    const Eigen::VectorXd q = rng.normal(2), v = rng.normal(2), a = rng.normal(2);
-    const double c1 = std::cos(q[0]), c2 = std::cos(q[1]), s2 = std::sin(q[1]), c12 = std::cos(q[0] + q[1]);
-    Eigen::Vector2d expected;
-    expected[0] = m2 * l2 * l2 * (a[0] + a[1]) + m2 * l1 * l2 * c2 * (2 * a[0] + a[1]) + (m1 + m2) * l1 * l1 * a[0] -
-                  m2 * l1 * l2 * s2 * v[1] * v[1] - 2 * m2 * l1 * l2 * s2 * v[0] * v[1] + m2 * l2 * g * c12 +
-                  (m1 + m2) * l1 * g * c1;
-    expected[1] = m2 * l1 * l2 * c2 * a[0] + m2 * l1 * l2 * s2 * v[0] * v[0] + m2 * l2 * g * c12 +
-                  m2 * l2 * l2 * (a[0] + a[1]);
-    Eigen::VectorXd tau(2);
-    rnea(*model, data, q, v, a, tau);
-    CHECK(relative_error(tau, expected) < 1e-12);
   }
 }
 
