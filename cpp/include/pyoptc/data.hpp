@@ -7,7 +7,7 @@
 // over entries start their vector part at the first aligned entry of an array, so they
 // run on these buffers; each entry an algorithm writes into the caller's arrays (whose addresses
 // vary) is computed on its own: a copy, a sum of two, one expression per entry (the same bits
-// whatever the addresses, tests/test_alignment.py).
+// whatever the addresses, tests/dynamics/test_alignment.py).
 #include <cassert>  // (the algorithms' debug checks: assert(fits(model, data, ...)))
 #include <initializer_list>
 #include <memory>
