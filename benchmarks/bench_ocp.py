@@ -44,7 +44,7 @@ import casadi as cs
 import numpy as np
 
 import pyoptc
-from pyoptc.ocp import Problem, RobotDynamics
+from pyoptc.ocp import IpoptSolver, Problem, RobotDynamics
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from robots import urdf_path  # noqa: E402
@@ -91,9 +91,10 @@ def run(N, method, form, dynamics=None, problem=None, **options) -> dict:
     prob = problem or panda_problem(N)
     started = time.perf_counter()
     tr = prob.transcribe(method, form, casadi_dynamics=dynamics, **options)
-    tr.solver(ipopt_options=ipopt)
+    solver = IpoptSolver(ipopt)
+    solver.nlpsol(tr)  # (created now, so that the solve below times IPOPT only)
     build = time.perf_counter() - started
-    sol = tr.solve(prob, ipopt_options=ipopt)
+    sol = tr.solve(prob.spec(), solver=solver)
     timing = sol.timing
     defect = sol.verify(substeps=2).rnea_defect
     return {"N": N, "method": method, "form": form, "build": build, "it": sol.iterations, "solve": sol.solve_time,
