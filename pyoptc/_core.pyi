@@ -254,6 +254,11 @@ class Model:
         Number of velocity coordinates.
         """
     @property
+    def quaternion_indices(self) -> list[int]:
+        """
+        Where each unit quaternion [qx, qy, qz, qw] starts in q: the floating base's (3) and each spherical joint's.
+        """
+    @property
     def root_inertia(self) -> tuple[float, typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]]:
         """
         (m, h, Io) of the links fixed to the world (fixed base).
@@ -300,7 +305,10 @@ class ModelBuilder:
         """
         Add link `name` attached to `parent` by a joint.
         
-        joint: "revolute", "continuous", "prismatic" or "fixed"; axis (3,) in the link frame (normalized).
+        joint: "revolute", "continuous", "prismatic", "spherical" (or "ball": 3 rotations, q the unit quaternion
+        [qx, qy, qz, qw] of the link in its joint frame, v its angular velocity in the link frame; no axis, no
+        position limits; velocity, effort, damping, friction apply to each of its 3 coordinates) or "fixed";
+        axis (3,) in the link frame (normalized).
         origin: (4, 4) pose of the link frame in the parent link frame at q = 0 — or xyz (3,) [m] and rpy (3,) [rad].
         mass [kg], com (3,) [m] in the link frame, inertia (3, 3) [kg m^2] about the com in link axes.
         joint_name defaults to "<parent>_to_<name>"; limits: lower/upper [rad or m], velocity, effort (inf: no limit);

@@ -189,34 +189,44 @@ def rotation(Q):
                      [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
 
 
-def oplus(model, q, d):
-    """q (+) d: joints q_k + d_k; a free flyer p + R d_lin, Q (x) exp(d_ang / 2)."""
-    out = np.array(q, dtype=float)
+def _orientations(model):
+    """(kind, idx_q, idx_v, q index of the quaternion, v index of the rotation rows) of each body."""
     for kind, iq, iv in zip(model.body_joint_types, model.body_idx_q, model.body_idx_v):
-        if kind == "free_flyer":
-            Q, w = q[iq + 3: iq + 7], d[iv + 3: iv + 6]
-            angle = np.linalg.norm(w)
-            half = np.append(np.sinc(angle / (2 * np.pi)) * w / 2, np.cos(angle / 2))  # sin(a/2) w/a, cos(a/2)
-            out[iq: iq + 3] += rotation(Q) @ d[iv: iv + 3]
-            out[iq + 3: iq + 7] = quaternion_product(Q, half)
-        else:
+        k, kv = {"free_flyer": (iq + 3, iv + 3), "spherical": (iq, iv)}.get(kind, (None, None))
+        yield kind, iq, iv, k, kv
+
+
+def oplus(model, q, d):
+    """q (+) d: joints q_k + d_k; a free flyer p + R d_lin, Q (x) exp(d_ang / 2); a ball joint Q (x) exp(d / 2)
+    (the coordinates of the model's tree for a model with mimic joints are not handled here)."""
+    out = np.array(q, dtype=float)
+    for kind, iq, iv, k, kv in _orientations(model):
+        if k is None:
             out[iq] += d[iv]
+            continue
+        Q, w = q[k: k + 4], d[kv: kv + 3]
+        angle = np.linalg.norm(w)
+        half = np.append(np.sinc(angle / (2 * np.pi)) * w / 2, np.cos(angle / 2))  # sin(a/2) w/a, cos(a/2)
+        if kind == "free_flyer":
+            out[iq: iq + 3] += rotation(Q) @ d[iv: iv + 3]
+        out[k: k + 4] = quaternion_product(Q, half)
     return out
 
 
 def ominus(model, q1, q0):
     """Tangent coordinates of q1 about q0 (a chart whose derivative at q0 inverts that of oplus):
-    joints q1 - q0; a free flyer R0^T (p1 - p0) and the rotation vector of R0^T R1."""
+    joints q1 - q0; a free flyer R0^T (p1 - p0) and the rotation vector of R0^T R1; a ball joint the latter."""
     d = np.zeros(model.nv)
-    for kind, iq, iv in zip(model.body_joint_types, model.body_idx_q, model.body_idx_v):
-        if kind == "free_flyer":
-            Q0, Q1 = q0[iq + 3: iq + 7], q1[iq + 3: iq + 7]
-            rel = quaternion_product(np.append(-Q0[:3], Q0[3]), Q1) / (np.linalg.norm(Q0) * np.linalg.norm(Q1))
-            if rel[3] < 0:
-                rel = -rel
-            s = np.linalg.norm(rel[:3])
-            d[iv: iv + 3] = rotation(Q0).T @ (q1[iq: iq + 3] - q0[iq: iq + 3])
-            d[iv + 3: iv + 6] = 2 * np.arctan2(s, rel[3]) * rel[:3] / s if s > 0 else 2 * rel[:3]
-        else:
+    for kind, iq, iv, k, kv in _orientations(model):
+        if k is None:
             d[iv] = q1[iq] - q0[iq]
+            continue
+        Q0, Q1 = q0[k: k + 4], q1[k: k + 4]
+        rel = quaternion_product(np.append(-Q0[:3], Q0[3]), Q1) / (np.linalg.norm(Q0) * np.linalg.norm(Q1))
+        if rel[3] < 0:
+            rel = -rel
+        s = np.linalg.norm(rel[:3])
+        if kind == "free_flyer":
+            d[iv: iv + 3] = rotation(Q0).T @ (q1[iq: iq + 3] - q0[iq: iq + 3])
+        d[kv: kv + 3] = 2 * np.arctan2(s, rel[3]) * rel[:3] / s if s > 0 else 2 * rel[:3]
     return d

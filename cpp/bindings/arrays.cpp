@@ -102,12 +102,15 @@ long batch_size(std::initializer_list<const Input*> inputs) {
 }
 
 void check_configuration(const Model& model, const Input& q) {
-  if (!model.floating_base) return;
   const long N = q.batch < 0 ? 1 : q.batch;
-  for (long i = 0; i < N; ++i)
-    if (q.row(i).segment<4>(3).stableNorm() < 1e-12)  // stableNorm: no overflow for entries > 1e154
-      throw InvalidArgument("q: the base quaternion q[3:7] = [qx, qy, qz, qw] is zero (norm below 1e-12)" +
-                            (q.batch < 0 ? std::string() : " in row " + std::to_string(i)));
+  for (const int k : model.quaternion_q)
+    for (long i = 0; i < N; ++i)
+      if (q.row(i).segment<4>(k).stableNorm() < 1e-12) {  // stableNorm: no overflow for entries > 1e154
+        const std::string which = model.floating_base && k == 3 ? "the base quaternion" : "a ball joint's quaternion";
+        throw InvalidArgument("q: " + which + " q[" + std::to_string(k) + ":" + std::to_string(k + 4) +
+                              "] = [qx, qy, qz, qw] is zero (norm below 1e-12)" +
+                              (q.batch < 0 ? std::string() : " in row " + std::to_string(i)));
+      }
 }
 
 Eigen::VectorXd to_vector(const py::handle& x, const std::string& name, long n) {

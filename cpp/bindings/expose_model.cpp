@@ -77,7 +77,8 @@ static LinkJoint parse_joint(const std::string& s) {
   if (s == "revolute") return LinkJoint::revolute;
   if (s == "continuous") return LinkJoint::continuous;
   if (s == "prismatic") return LinkJoint::prismatic;
-  throw InvalidArgument("unknown joint type '" + s + "' (expected revolute, continuous, prismatic or fixed)");
+  if (s == "spherical" || s == "ball") return LinkJoint::spherical;
+  throw InvalidArgument("unknown joint type '" + s + "' (expected revolute, continuous, prismatic, spherical or fixed)");
 }
 
 static const char* joint_type_name(JointType t) {
@@ -85,6 +86,7 @@ static const char* joint_type_name(JointType t) {
     case JointType::revolute: return "revolute";
     case JointType::prismatic: return "prismatic";
     case JointType::free_flyer: return "free_flyer";
+    case JointType::spherical: return "spherical";
   }
   return "";
 }
@@ -225,6 +227,9 @@ not) — ValueError naming the argument.)doc")
                              "Index in q of each joint of joint_names.")
       .def_property_readonly("idx_v", [](const Model& s) { return joint_index(s, false); },
                              "Index in v (and tau) of each joint of joint_names.")
+      .def_property_readonly("quaternion_indices", [](const Model& s) { return s.quaternion_q; },
+                             "Where each unit quaternion [qx, qy, qz, qw] starts in q: the floating base's (3) and each "
+                             "spherical joint's.")
       .def_property_readonly(
           "mimic_joints",
           [](const Model& s) {
@@ -433,7 +438,10 @@ with the root link; repair_inertia as in Model.from_urdf (for every link added).
           py::arg("friction") = 0.0, py::arg("actuated") = true,
           R"doc(Add link `name` attached to `parent` by a joint.
 
-joint: "revolute", "continuous", "prismatic" or "fixed"; axis (3,) in the link frame (normalized).
+joint: "revolute", "continuous", "prismatic", "spherical" (or "ball": 3 rotations, q the unit quaternion
+[qx, qy, qz, qw] of the link in its joint frame, v its angular velocity in the link frame; no axis, no
+position limits; velocity, effort, damping, friction apply to each of its 3 coordinates) or "fixed";
+axis (3,) in the link frame (normalized).
 origin: (4, 4) pose of the link frame in the parent link frame at q = 0 — or xyz (3,) [m] and rpy (3,) [rad].
 mass [kg], com (3,) [m] in the link frame, inertia (3, 3) [kg m^2] about the com in link axes.
 joint_name defaults to "<parent>_to_<name>"; limits: lower/upper [rad or m], velocity, effort (inf: no limit);

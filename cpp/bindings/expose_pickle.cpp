@@ -20,9 +20,9 @@ namespace pyoptc::bind {
 namespace {
 
 // Version 2: axis_index is k for -e_k axes too (version 1 had -1 there; version 1 states are read and
-// their axis_index completed). Version 3: an optional "mimic" list (a model with mimic joints is the
-// state of its tree and that list; mimic.hpp).
-constexpr int kStateVersion = 3;
+// their axis_index completed). Optional in version 2: a "mimic" list (a model with mimic joints is the
+// state of its tree and that list; mimic.hpp), which an earlier reader refuses as an unknown field.
+constexpr int kStateVersion = 2;
 
 // Every key of the state, in the order of the fields of struct Model (model.hpp).
 const char* const kKeys[] = {
@@ -36,6 +36,7 @@ const char* joint_type_name(JointType t) {
     case JointType::revolute: return "revolute";
     case JointType::prismatic: return "prismatic";
     case JointType::free_flyer: return "free_flyer";
+    case JointType::spherical: return "spherical";
   }
   return "";
 }
@@ -237,6 +238,7 @@ std::shared_ptr<Model> model_from_state(const py::dict& d) {
     if (t == "revolute") m->joint_type.push_back(JointType::revolute);
     else if (t == "prismatic") m->joint_type.push_back(JointType::prismatic);
     else if (t == "free_flyer") m->joint_type.push_back(JointType::free_flyer);
+    else if (t == "spherical") m->joint_type.push_back(JointType::spherical);
     else bad("unknown joint type '" + t + "'");
   }
   m->joint_name = each<std::string>(d["joint_name"], "joint_name", n, as_str);
@@ -245,7 +247,7 @@ std::shared_ptr<Model> model_from_state(const py::dict& d) {
   m->axis_index = each<int>(d["axis_index"], "axis_index", n, as_int);
   if (version == 1)
     for (long i = 0; i < n; ++i)
-      if (m->axis_index[i] == -1 && m->joint_type[i] != JointType::free_flyer) m->axis_index[i] = coordinate_axis(m->axis[i]);
+      if (m->axis_index[i] == -1 && joint_nq(m->joint_type[i]) == 1) m->axis_index[i] = coordinate_axis(m->axis[i]);
   m->Xtree = each<Transform>(d["Xtree"], "Xtree", n, transform);
   m->I = each<Inertia>(d["I"], "I", n, inertia);
   m->idx_q = each<int>(d["idx_q"], "idx_q", n, as_int);
@@ -294,10 +296,14 @@ std::shared_ptr<Model> model_from_state(const py::dict& d) {
     if (m->parent[i] < -1 || m->parent[i] >= i) bad("parent" + at + " is not an earlier body (depth-first order)");
     const bool free = m->joint_type[i] == JointType::free_flyer;
     if (free && (i != 0 || m->parent[i] != -1 || !m->floating_base)) bad("free_flyer joint" + at + " is not the floating root");
-    const int nqj = free ? 7 : 1, nvj = free ? 6 : 1;
+    const int nqj = joint_nq(m->joint_type[i]), nvj = joint_nv(m->joint_type[i]);
     if (m->idx_q[i] != nq || m->idx_v[i] != nv || m->nv_joint[i] != nvj)
       bad("idx_q / idx_v / nv_joint" + at + " do not follow the joint types");
-    for (int k = 0; k < nvj && !free; ++k) {
+    if (m->joint_type[i] == JointType::spherical)
+      for (int k = 0; k < 3; ++k)
+        if (m->S[nv + k].w != Vec3::Unit(k) || !m->S[nv + k].v.isZero() || m->axis_index[i] != -1)
+          bad("S / axis_index" + at + " is not a spherical joint's (e_k, 0) columns");
+    for (int k = 0; k < nvj && nqj == 1; ++k) {
       const Vec3& a = m->axis[i];
       const bool revolute = m->joint_type[i] == JointType::revolute;
       const Motion& s = m->S[nv];

@@ -128,7 +128,10 @@ void ModelBuilder::add_link(LinkSpec link) {
                                                                      " is beyond 1e50 m");
   require((link.origin.E * link.origin.E.transpose() - Mat3::Identity()).cwiseAbs().maxCoeff() < 1e-9,
           joint + ": origin rotation is not orthonormal");
-  if (link.joint != LinkJoint::fixed) {
+  if (link.joint == LinkJoint::spherical) {
+    link.axis = Vec3::Zero();  // (three axes: the body frame's)
+    require(std::isinf(link.lower) && std::isinf(link.upper), joint + ": a spherical joint has no position limits");
+  } else if (link.joint != LinkJoint::fixed) {
     require(link.axis.allFinite(), joint + ": axis is not finite " + str(link.axis));
     const double norm = link.axis.norm();
     require(norm > 1e-12, joint + ": zero joint axis " + str(link.axis));
@@ -143,6 +146,8 @@ void ModelBuilder::add_link(LinkSpec link) {
     require(!std::isnan(link.lower) && !std::isnan(link.upper), joint + ": position limit is NaN");
     require(link.lower <= link.upper, joint + ": lower limit " + std::to_string(link.lower) +
                                           " is above upper limit " + std::to_string(link.upper));
+  }
+  if (link.joint != LinkJoint::fixed) {
     require(!std::isnan(link.velocity) && link.velocity >= 0,
             joint + ": velocity limit must be >= 0, got " + std::to_string(link.velocity));
     require(!std::isnan(link.effort) && link.effort >= 0,
@@ -180,12 +185,12 @@ std::shared_ptr<const Model> ModelBuilder::build(bool floating_base, const Vec3&
     m.body_name.push_back(body);
     m.joint_name.push_back(joint);
     m.axis.push_back(axis);
-    m.axis_index.push_back(type == JointType::free_flyer ? -1 : coordinate_axis(axis));
+    m.axis_index.push_back(joint_nq(type) == 1 ? coordinate_axis(axis) : -1);
     m.Xtree.push_back(Xtree);
     m.I.emplace_back();
     m.idx_q.push_back(m.nq);
     m.idx_v.push_back(m.nv);
-    const int nq = type == JointType::free_flyer ? 7 : 1, nv = type == JointType::free_flyer ? 6 : 1;
+    const int nq = joint_nq(type), nv = joint_nv(type);
     m.nv_joint.push_back(nv);
     m.nq += nq;
     m.nv += nv;
@@ -226,14 +231,23 @@ std::shared_ptr<const Model> ModelBuilder::build(bool floating_base, const Vec3&
         body_of[l] = body_of[p];
         X_body[l] = X_body_joint;
       } else {
-        const JointType type = link.joint == LinkJoint::prismatic ? JointType::prismatic : JointType::revolute;
+        const JointType type = link.joint == LinkJoint::prismatic   ? JointType::prismatic
+                               : link.joint == LinkJoint::spherical ? JointType::spherical
+                                                                     : JointType::revolute;
         body_of[l] = add_body(link.name, link.joint_name, type, body_of[p], X_body_joint, link.axis);
         X_body[l] = Transform();
-        m.S.push_back(type == JointType::revolute ? Motion(link.axis, Vec3::Zero()) : Motion(Vec3::Zero(), link.axis));
-        lower.push_back(link.lower), upper.push_back(link.upper);
-        velocity.push_back(link.velocity), effort.push_back(link.effort);
-        damping.push_back(link.damping), friction.push_back(link.friction);
-        actuated.push_back(link.actuated);
+        if (type == JointType::spherical) {  // S = (e_k, 0): the angular velocity in the body frame
+          for (int k = 0; k < 3; ++k) m.S.emplace_back(Vec3::Unit(k), Vec3::Zero());
+          for (int k = 0; k < 4; ++k) lower.push_back(-1.0), upper.push_back(1.0);  // (as a floating base's)
+        } else {
+          m.S.push_back(type == JointType::revolute ? Motion(link.axis, Vec3::Zero()) : Motion(Vec3::Zero(), link.axis));
+          lower.push_back(link.lower), upper.push_back(link.upper);
+        }
+        for (int k = 0; k < joint_nv(type); ++k) {
+          velocity.push_back(link.velocity), effort.push_back(link.effort);
+          damping.push_back(link.damping), friction.push_back(link.friction);
+          actuated.push_back(link.actuated);
+        }
       }
     }
     // I_body += X^T I_link X, with X : body frame -> link frame

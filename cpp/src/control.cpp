@@ -1,6 +1,7 @@
 #include "pyoptc/control.hpp"
 
 #include "pyoptc/errors.hpp"
+#include "pyoptc/integrate.hpp"
 #include "pyoptc/rnea.hpp"
 
 namespace pyoptc {
@@ -39,8 +40,8 @@ JointController::JointController(FeedbackLaw law, std::shared_ptr<const Model> m
   check_gains(kd_, "kd", model_->nv);
   if (law_ == FeedbackLaw::computed_torque && model_->underactuated()) {
     std::string passive;
-    for (int i = 0; i < model_->n_bodies(); ++i)
-      if (!model_->actuated[model_->idx_v[i]]) passive += (passive.empty() ? "'" : ", '") + model_->joint_name[i] + "'";
+    for (int k = 0; k < model_->nv; ++k)
+      if (!model_->actuated[k]) passive += (passive.empty() ? "'" : ", '") + model_->dof_joint_name(k) + "'";
     throw InvalidArgument("computed torque needs a motor on every joint; " + passive +
                           " are passive: track a plan's torques with PD feedback on the actuated joints "
                           "instead (law pd_feedforward, Solution.track(controller=\"pd-feedforward\"))");
@@ -60,7 +61,10 @@ void JointController::check(const Model& model, int steps) const {
 
 void JointController::torque(int k, double, const ConstVec& q, const ConstVec& v, OutVec tau) const {
   assert(q.size() == model_->nq && v.size() == model_->nv && tau.size() == model_->nv);
-  const Eigen::VectorXd feedback = kp_.cwiseProduct(q_ref_.row(k) - q) + kd_.cwiseProduct(v_ref_.row(k) - v);
+  // the position error in the tangent space: q_ref - q for 1-dof joints, log(Q^-1 Q_ref) for a ball joint
+  Eigen::VectorXd error(model_->nv);
+  difference_configuration(*model_, q, q_ref_.row(k), error);
+  const Eigen::VectorXd feedback = kp_.cwiseProduct(error) + kd_.cwiseProduct(v_ref_.row(k) - v);
   switch (law_) {
     case FeedbackLaw::pd:
       tau = feedback;

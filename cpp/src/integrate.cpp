@@ -1,5 +1,7 @@
-// The configuration manifold: rates, q (+) d, its inverse and their derivatives, joint by joint (a
-// 1-dof joint is a line, a free flyer's orientation a unit quaternion). A model with mimic joints moves
+// The configuration manifold: rates, q (+) d, its inverse and their derivatives, joint by joint. A
+// 1-dof joint is a line; an orientation (a free flyer's, whose position moves along its body axes too,
+// or a spherical joint's) a unit quaternion Q = [qx qy qz qw] turned by the body-frame angular velocity
+// or tangent vector w: dQ/dt = Q (x) (w, 0) / 2, Q (+) w = Q (x) exp(w). A model with mimic joints moves
 // only its independent coordinates: each map is the tree's, restricted to them (mimic.hpp).
 #include "pyoptc/integrate.hpp"
 
@@ -8,46 +10,6 @@
 
 #include "pyoptc/data.hpp"
 #include "pyoptc/mimic.hpp"
-
-namespace pyoptc {
-
-void configuration_rate(const Model& model, const ConstVec& q, const ConstVec& v, OutVec qdot) {
-  assert(q.size() == model.nq && v.size() == model.nv && qdot.size() == model.nq);
-  if (model.tree) {
-    Workspace w(model);
-    expand_configuration(model, q, w->q_tree), expand_velocity(model, v, w->v_tree);
-    configuration_rate(*model.tree, w->q_tree, w->v_tree, w->q1_tree);
-    restrict_configuration(model, w->q1_tree, qdot);
-    return;
-  }
-  for (int i = 0; i < model.n_bodies(); ++i) {
-    const int iq = model.idx_q[i], iv = model.idx_v[i];
-    if (model.joint_type[i] != JointType::free_flyer) {
-      qdot[iq] = v[iv];
-      continue;
-    }
-    const Eigen::Quaterniond Q(q[iq + 6], q[iq + 3], q[iq + 4], q[iq + 5]);
-    const Vec3 u = Q.vec(), w = v.segment<3>(iv + 3);
-    qdot.segment<3>(iq) = unit_quaternion(q, iq + 3).toRotationMatrix() * v.segment<3>(iv);  // dp/dt = R v
-    qdot.segment<3>(iq + 3) = 0.5 * (Q.w() * w + u.cross(w));                    // dQ/dt = Q (x) w / 2
-    qdot[iq + 6] = -0.5 * u.dot(w);
-  }
-}
-
-void normalize_configuration(const Model& model, OutVec q) {
-  assert(q.size() == model.nq);
-  if (model.tree) {  // (the quaternions are independent coordinates)
-    Workspace w(model);
-    expand_configuration(model, q, w->q_tree);
-    normalize_configuration(*model.tree, w->q_tree);
-    restrict_configuration(model, w->q_tree, q);
-    return;
-  }
-  for (int i = 0; i < model.n_bodies(); ++i)
-    if (model.joint_type[i] == JointType::free_flyer) q.segment<4>(model.idx_q[i] + 3) = unit_quaternion(q, model.idx_q[i] + 3).coeffs();
-}
-
-}  // namespace pyoptc
 
 namespace pyoptc {
 namespace {
@@ -82,7 +44,8 @@ Eigen::Matrix<double, 4, 3> left_product_of_vector(const Eigen::Quaterniond& Q) 
   return L;
 }
 
-Eigen::Quaterniond raw_quaternion(const ConstVec& q, int iq) { return {q[iq + 6], q[iq + 3], q[iq + 4], q[iq + 5]}; }
+// The quaternion at q[k .. k + 4) as it is (not normalized).
+Eigen::Quaterniond raw_quaternion(const ConstVec& q, int k) { return {q[k + 3], q[k], q[k + 1], q[k + 2]}; }
 
 // d_ang = 2 vec(conj(Q) (x) dQ) / |Q|^2 = 2 [s I - [u]x, -u] dQ / |Q|^2 (3, 4), for Q = (u, s).
 Eigen::Matrix<double, 3, 4> angular_tangent(const Eigen::Quaterniond& Q) {
@@ -94,92 +57,137 @@ Eigen::Matrix<double, 3, 4> angular_tangent(const Eigen::Quaterniond& Q) {
   return T;
 }
 
+// Where body i's orientation is in q and v (a free flyer's after its position, a spherical joint's
+// at its start), or -1 for a 1-dof joint.
+int orientation_q(const Model& model, int i) {
+  switch (model.joint_type[i]) {
+    case JointType::free_flyer: return model.idx_q[i] + 3;
+    case JointType::spherical: return model.idx_q[i];
+    default: return -1;
+  }
+}
+int orientation_v(const Model& model, int i) { return model.idx_v[i] + (model.joint_type[i] == JointType::free_flyer ? 3 : 0); }
+
+// Runs f on the tree of a model with mimic joints, with a workspace for the expanded arguments.
+template <class F>
+void on_tree(const Model& model, F f) {
+  Workspace w(model);
+  f(*model.tree, *w);
+}
+
 }  // namespace
+
+void configuration_rate(const Model& model, const ConstVec& q, const ConstVec& v, OutVec qdot) {
+  assert(q.size() == model.nq && v.size() == model.nv && qdot.size() == model.nq);
+  if (model.tree)
+    return on_tree(model, [&](const Model& tree, Data& w) {
+      expand_configuration(model, q, w.q_tree), expand_velocity(model, v, w.v_tree);
+      configuration_rate(tree, w.q_tree, w.v_tree, w.q1_tree);
+      restrict_configuration(model, w.q1_tree, qdot);
+    });
+  for (int i = 0; i < model.n_bodies(); ++i) {
+    const int iq = model.idx_q[i], iv = model.idx_v[i], k = orientation_q(model, i), kv = orientation_v(model, i);
+    if (k < 0) {
+      qdot[iq] = v[iv];
+      continue;
+    }
+    if (model.joint_type[i] == JointType::free_flyer)  // dp/dt = R v
+      qdot.segment<3>(iq) = unit_quaternion(q, k).toRotationMatrix() * v.segment<3>(iv);
+    const Eigen::Quaterniond Q = raw_quaternion(q, k);
+    const Vec3 u = Q.vec(), w = v.segment<3>(kv);
+    qdot.segment<3>(k) = 0.5 * (Q.w() * w + u.cross(w));  // dQ/dt = Q (x) w / 2
+    qdot[k + 3] = -0.5 * u.dot(w);
+  }
+}
+
+void normalize_configuration(const Model& model, OutVec q) {
+  assert(q.size() == model.nq);
+  for (const int k : model.quaternion_q) q.segment<4>(k) = unit_quaternion(q, k).coeffs();
+}
 
 void integrate_configuration(const Model& model, const ConstVec& q, const ConstVec& d, OutVec out) {
   assert(q.size() == model.nq && d.size() == model.nv && out.size() == model.nq);
-  if (model.tree) {
-    Workspace w(model);
-    expand_configuration(model, q, w->q_tree), expand_velocity(model, d, w->v_tree);
-    integrate_configuration(*model.tree, w->q_tree, w->v_tree, w->q1_tree);
-    restrict_configuration(model, w->q1_tree, out);
-    return;
-  }
+  if (model.tree)
+    return on_tree(model, [&](const Model& tree, Data& w) {
+      expand_configuration(model, q, w.q_tree), expand_velocity(model, d, w.v_tree);
+      integrate_configuration(tree, w.q_tree, w.v_tree, w.q1_tree);
+      restrict_configuration(model, w.q1_tree, out);
+    });
   for (int i = 0; i < model.n_bodies(); ++i) {
-    const int iq = model.idx_q[i], iv = model.idx_v[i];
-    if (model.joint_type[i] != JointType::free_flyer) {
+    const int iq = model.idx_q[i], iv = model.idx_v[i], k = orientation_q(model, i);
+    if (k < 0) {
       out[iq] = q[iq] + d[iv];
       continue;
     }
-    const Eigen::Quaterniond Q = unit_quaternion(q, iq + 3);
-    out.segment<3>(iq) = q.segment<3>(iq) + Q.toRotationMatrix() * d.segment<3>(iv);
-    out.segment<4>(iq + 3) = (Q * rotation_exp(d.segment<3>(iv + 3))).coeffs();  // (x y z w, as q)
+    const Eigen::Quaterniond Q = unit_quaternion(q, k);
+    if (model.joint_type[i] == JointType::free_flyer)
+      out.segment<3>(iq) = q.segment<3>(iq) + Q.toRotationMatrix() * d.segment<3>(iv);
+    out.segment<4>(k) = (Q * rotation_exp(d.segment<3>(orientation_v(model, i)))).coeffs();  // (x y z w, as q)
   }
 }
 
 void difference_configuration(const Model& model, const ConstVec& q0, const ConstVec& q1, OutVec d) {
   assert(q0.size() == model.nq && q1.size() == model.nq && d.size() == model.nv);
-  if (model.tree) {
-    Workspace w(model);
-    expand_configuration(model, q0, w->q_tree), expand_configuration(model, q1, w->q1_tree);
-    difference_configuration(*model.tree, w->q_tree, w->q1_tree, w->v_tree);
-    restrict_velocity(model, w->v_tree, d);
-    return;
-  }
+  if (model.tree)
+    return on_tree(model, [&](const Model& tree, Data& w) {
+      expand_configuration(model, q0, w.q_tree), expand_configuration(model, q1, w.q1_tree);
+      difference_configuration(tree, w.q_tree, w.q1_tree, w.v_tree);
+      restrict_velocity(model, w.v_tree, d);
+    });
   for (int i = 0; i < model.n_bodies(); ++i) {
-    const int iq = model.idx_q[i], iv = model.idx_v[i];
-    if (model.joint_type[i] != JointType::free_flyer) {
+    const int iq = model.idx_q[i], iv = model.idx_v[i], k = orientation_q(model, i);
+    if (k < 0) {
       d[iv] = q1[iq] - q0[iq];
       continue;
     }
-    const Eigen::Quaterniond Q0 = unit_quaternion(q0, iq + 3);
-    d.segment<3>(iv) = Q0.toRotationMatrix().transpose() * (q1.segment<3>(iq) - q0.segment<3>(iq));
-    d.segment<3>(iv + 3) = rotation_log(Q0.conjugate() * unit_quaternion(q1, iq + 3));
+    const Eigen::Quaterniond Q0 = unit_quaternion(q0, k);
+    if (model.joint_type[i] == JointType::free_flyer)
+      d.segment<3>(iv) = Q0.toRotationMatrix().transpose() * (q1.segment<3>(iq) - q0.segment<3>(iq));
+    d.segment<3>(orientation_v(model, i)) = rotation_log(Q0.conjugate() * unit_quaternion(q1, k));
   }
 }
 
 void tangent_to_configuration(const Model& model, const ConstVec& q, OutMat E) {
   assert(q.size() == model.nq && E.rows() == model.nq && E.cols() == model.nv);
-  if (model.tree) {  // R E_tree G
-    Workspace w(model);
-    expand_configuration(model, q, w->q_tree);
-    w->A_tree.resize(model.tree->nq, model.tree->nv);
-    tangent_to_configuration(*model.tree, w->q_tree, w->A_tree);
-    reduce_configuration_map(model, w->A_tree, true, false, E);
-    return;
-  }
+  if (model.tree)  // R E_tree G
+    return on_tree(model, [&](const Model& tree, Data& w) {
+      expand_configuration(model, q, w.q_tree);
+      w.A_tree.resize(tree.nq, tree.nv);
+      tangent_to_configuration(tree, w.q_tree, w.A_tree);
+      reduce_configuration_map(model, w.A_tree, true, false, E);
+    });
   set_zero(E);
   for (int i = 0; i < model.n_bodies(); ++i) {
-    const int iq = model.idx_q[i], iv = model.idx_v[i];
-    if (model.joint_type[i] != JointType::free_flyer) {
+    const int iq = model.idx_q[i], iv = model.idx_v[i], k = orientation_q(model, i);
+    if (k < 0) {
       E(iq, iv) = 1.0;
       continue;
     }
-    const Eigen::Quaterniond Q = unit_quaternion(q, iq + 3);
-    E.block<3, 3>(iq, iv) = Q.toRotationMatrix();                      // dp = R d_lin
-    E.block<4, 3>(iq + 3, iv + 3) = 0.5 * left_product_of_vector(Q);  // dQ = Q (x) (d_ang, 0) / 2
+    const Eigen::Quaterniond Q = unit_quaternion(q, k);
+    if (model.joint_type[i] == JointType::free_flyer) E.block<3, 3>(iq, iv) = Q.toRotationMatrix();  // dp = R d_lin
+    E.block<4, 3>(k, orientation_v(model, i)) = 0.5 * left_product_of_vector(Q);  // dQ = Q (x) (d_ang, 0) / 2
   }
 }
 
 void configuration_to_tangent(const Model& model, const ConstVec& q, OutMat T) {
   assert(q.size() == model.nq && T.rows() == model.nv && T.cols() == model.nq);
-  if (model.tree) {  // R T_tree Gq
-    Workspace w(model);
-    expand_configuration(model, q, w->q_tree);
-    w->A_tree.resize(model.tree->nv, model.tree->nq);
-    configuration_to_tangent(*model.tree, w->q_tree, w->A_tree);
-    reduce_configuration_map(model, w->A_tree, false, true, T);
-    return;
-  }
+  if (model.tree)  // R T_tree Gq
+    return on_tree(model, [&](const Model& tree, Data& w) {
+      expand_configuration(model, q, w.q_tree);
+      w.A_tree.resize(tree.nv, tree.nq);
+      configuration_to_tangent(tree, w.q_tree, w.A_tree);
+      reduce_configuration_map(model, w.A_tree, false, true, T);
+    });
   set_zero(T);
   for (int i = 0; i < model.n_bodies(); ++i) {
-    const int iq = model.idx_q[i], iv = model.idx_v[i];
-    if (model.joint_type[i] != JointType::free_flyer) {
+    const int iq = model.idx_q[i], iv = model.idx_v[i], k = orientation_q(model, i);
+    if (k < 0) {
       T(iv, iq) = 1.0;
       continue;
     }
-    T.block<3, 3>(iv, iq) = unit_quaternion(q, iq + 3).toRotationMatrix().transpose();  // d_lin = R^T dp
-    T.block<3, 4>(iv + 3, iq + 3) = angular_tangent(raw_quaternion(q, iq));
+    if (model.joint_type[i] == JointType::free_flyer)  // d_lin = R^T dp
+      T.block<3, 3>(iv, iq) = unit_quaternion(q, k).toRotationMatrix().transpose();
+    T.block<3, 4>(orientation_v(model, i), k) = angular_tangent(raw_quaternion(q, k));
   }
 }
 
@@ -187,55 +195,46 @@ void configuration_rate_derivatives(const Model& model, const ConstVec& q, const
                                     OutMat dqdot_dv) {
   assert(q.size() == model.nq && v.size() == model.nv && dqdot_dq.rows() == model.nq &&
          dqdot_dq.cols() == model.nq && dqdot_dv.rows() == model.nq && dqdot_dv.cols() == model.nv);
-  if (model.tree) {  // R D_tree Gq, R Dv_tree G
-    Workspace w(model);
-    const Model& tree = *model.tree;
-    expand_configuration(model, q, w->q_tree), expand_velocity(model, v, w->v_tree);
-    w->A_tree.resize(tree.nq, tree.nq + tree.nv);
-    configuration_rate_derivatives(tree, w->q_tree, w->v_tree, w->A_tree.leftCols(tree.nq), w->A_tree.rightCols(tree.nv));
-    reduce_configuration_map(model, w->A_tree.leftCols(tree.nq), true, true, dqdot_dq);
-    reduce_configuration_map(model, w->A_tree.rightCols(tree.nv), true, false, dqdot_dv);
-    return;
-  }
+  if (model.tree)  // R D_tree Gq, R Dv_tree G
+    return on_tree(model, [&](const Model& tree, Data& w) {
+      expand_configuration(model, q, w.q_tree), expand_velocity(model, v, w.v_tree);
+      w.A_tree.resize(tree.nq, tree.nq + tree.nv);
+      configuration_rate_derivatives(tree, w.q_tree, w.v_tree, w.A_tree.leftCols(tree.nq), w.A_tree.rightCols(tree.nv));
+      reduce_configuration_map(model, w.A_tree.leftCols(tree.nq), true, true, dqdot_dq);
+      reduce_configuration_map(model, w.A_tree.rightCols(tree.nv), true, false, dqdot_dv);
+    });
   set_zero(dqdot_dq);
   set_zero(dqdot_dv);
   for (int i = 0; i < model.n_bodies(); ++i) {
-    const int iq = model.idx_q[i], iv = model.idx_v[i];
-    if (model.joint_type[i] != JointType::free_flyer) {
+    const int iq = model.idx_q[i], iv = model.idx_v[i], k = orientation_q(model, i), kv = orientation_v(model, i);
+    if (k < 0) {
       dqdot_dv(iq, iv) = 1.0;
       continue;
     }
-    const Mat3 R = unit_quaternion(q, iq + 3).toRotationMatrix();
-    const Vec3 vl = v.segment<3>(iv), w = v.segment<3>(iv + 3);
-    // dp/dt = R(Q) v_lin: d(R v_lin) = R [d_ang]x v_lin = -R [v_lin]x T_ang dQ
-    dqdot_dq.block<3, 4>(iq, iq + 3) = -R * skew(vl) * angular_tangent(raw_quaternion(q, iq));
-    dqdot_dv.block<3, 3>(iq, iv) = R;
+    const Vec3 w = v.segment<3>(kv);
+    if (model.joint_type[i] == JointType::free_flyer) {
+      const Mat3 R = unit_quaternion(q, k).toRotationMatrix();
+      // dp/dt = R(Q) v_lin: d(R v_lin) = R [d_ang]x v_lin = -R [v_lin]x T_ang dQ
+      dqdot_dq.block<3, 4>(iq, k) = -R * skew(v.segment<3>(iv)) * angular_tangent(raw_quaternion(q, k));
+      dqdot_dv.block<3, 3>(iq, iv) = R;
+    }
     // dQ/dt = Q (x) (w, 0) / 2 = ((s w + u x w), -u . w) / 2: linear in Q and in w
-    dqdot_dq.block<3, 3>(iq + 3, iq + 3) = -0.5 * skew(w);
-    dqdot_dq.block<3, 1>(iq + 3, iq + 6) = 0.5 * w;
-    dqdot_dq.block<1, 3>(iq + 6, iq + 3) = -0.5 * w.transpose();
-    dqdot_dv.block<4, 3>(iq + 3, iv + 3) = 0.5 * left_product_of_vector(raw_quaternion(q, iq));
+    dqdot_dq.block<3, 3>(k, k) = -0.5 * skew(w);
+    dqdot_dq.block<3, 1>(k, k + 3) = 0.5 * w;
+    dqdot_dq.block<1, 3>(k + 3, k) = -0.5 * w.transpose();
+    dqdot_dv.block<4, 3>(k, kv) = 0.5 * left_product_of_vector(raw_quaternion(q, k));
   }
 }
 
 void normalize_configuration_jacobian(const Model& model, const ConstVec& q, OutMat N) {
   assert(q.size() == model.nq && N.rows() == model.nq && N.cols() == model.nq);
-  if (model.tree) {  // R N_tree Gq
-    Workspace w(model);
-    expand_configuration(model, q, w->q_tree);
-    w->A_tree.resize(model.tree->nq, model.tree->nq);
-    normalize_configuration_jacobian(*model.tree, w->q_tree, w->A_tree);
-    reduce_configuration_map(model, w->A_tree, true, true, N);
-    return;
-  }
   N.setIdentity();
-  for (int i = 0; i < model.n_bodies(); ++i)
-    if (model.joint_type[i] == JointType::free_flyer) {
-      const Eigen::Vector4d Q = q.segment<4>(model.idx_q[i] + 3);
-      const double norm = Q.norm();
-      const Eigen::Vector4d Qh = Q / norm;
-      N.block<4, 4>(model.idx_q[i] + 3, model.idx_q[i] + 3) = (Eigen::Matrix4d::Identity() - Qh * Qh.transpose()) / norm;
-    }
+  for (const int k : model.quaternion_q) {
+    const Eigen::Vector4d Q = q.segment<4>(k);
+    const double norm = Q.norm();
+    const Eigen::Vector4d Qh = Q / norm;
+    N.block<4, 4>(k, k) = (Eigen::Matrix4d::Identity() - Qh * Qh.transpose()) / norm;
+  }
 }
 
 }  // namespace pyoptc

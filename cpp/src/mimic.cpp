@@ -107,6 +107,8 @@ std::shared_ptr<const Model> with_mimic(const Model& model, const std::vector<Mi
     m.mimic_offset[tree.idx_q[i]] = f->second.offset;
     m.mimic_source_v[tree.idx_v[i]] = first_v[r], m.mimic_multiplier_v[tree.idx_v[i]] = f->second.multiplier;
   }
+  m.quaternion_q.clear();  // (quaternions are never mimicked)
+  for (const int k : tree.quaternion_q) m.quaternion_q.push_back(m.mimic_source_q[k]);
   // Per-coordinate parameters: the independent joint's own; its position and velocity limits narrowed
   // to those its mimic joints' limits imply (q_m = k q + o within [lo, hi], |k v| <= v_max).
   const auto pick = [](const Eigen::VectorXd& x, const std::vector<int>& at) {
@@ -203,11 +205,7 @@ void factor_mass_matrix(const Model& model, Eigen::MatrixXd& M) {
     double d = rigid;
     for (int k = 0; k < j; ++k) d -= M(j, k) * M(j, k) * M(k, k);
     if (!(d > singular_pivot_ratio * rigid)) {
-      const Model& tree = model.kinematic_tree();
-      const int k = model.tree ? model.independent_v[j] : j;  // the tree dof, and its body
-      int body = 0;
-      while (body + 1 < tree.n_bodies() && tree.idx_v[body + 1] <= k) ++body;
-      throw InvalidArgument("singular mass matrix at joint '" + tree.joint_name[body] +
+      throw InvalidArgument("singular mass matrix at joint '" + model.dof_joint_name(j) +
                             "': the inertia it moves vanishes in some direction (a massless subtree, or a "
                             "massless body whose child joint spins about the same axis)");
     }

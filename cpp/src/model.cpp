@@ -20,6 +20,10 @@ void set_derived_fields(Model& model) {
   for (int i = 0; i < nb; ++i)
     if (model.joint_type[i] == JointType::revolute && model.Xtree[i].E == Mat3::Identity())
       model.rotation_axis[i] = model.axis_index[i];
+  model.quaternion_q.clear();
+  for (int i = 0; i < nb; ++i)
+    if (model.joint_type[i] == JointType::free_flyer || model.joint_type[i] == JointType::spherical)
+      model.quaternion_q.push_back(model.idx_q[i] + (model.joint_type[i] == JointType::free_flyer ? 3 : 0));
   model.S_unit.clear();
   for (const Motion& S : model.S) model.S_unit.push_back(unit_column(S));
   model.subtree_extent.assign(nb, SubtreeExtent());
@@ -36,6 +40,14 @@ void set_derived_fields(Model& model) {
     ep.trace += e.trace;
     ep.radius = std::max(ep.radius, model.Xtree[i].r.norm() + e.radius);
   }
+}
+
+const std::string& Model::dof_joint_name(int k) const {
+  const Model& t = kinematic_tree();
+  const int tree_dof = tree ? independent_v[k] : k;
+  int body = 0;
+  while (body + 1 < t.n_bodies() && t.idx_v[body + 1] <= tree_dof) ++body;
+  return t.joint_name[body];
 }
 
 double Model::total_mass() const {
@@ -121,14 +133,15 @@ std::shared_ptr<const Model> with_parameters(const Model& model, const ModelChan
   limit(changes.upper_position_limit, "upper_position_limit", model.nq, base_q, false, copy->upper_position_limit);
   for (int i = 0; i < model.n_bodies(); ++i) {
     const int k = model.idx_q[i];
-    if (model.joint_type[i] != JointType::free_flyer && copy->lower_position_limit[k] > copy->upper_position_limit[k])
+    if (joint_nq(model.joint_type[i]) == 1 && copy->lower_position_limit[k] > copy->upper_position_limit[k])
       throw InvalidArgument("joint '" + model.joint_name[i] + "': lower position limit " +
                             std::to_string(copy->lower_position_limit[k]) + " is above the upper limit " +
                             std::to_string(copy->upper_position_limit[k]));
   }
   if (changes.passive_joints) {
     for (int i = 0; i < model.n_bodies(); ++i)
-      if (model.joint_type[i] != JointType::free_flyer) copy->actuated[model.idx_v[i]] = true;
+      if (model.joint_type[i] != JointType::free_flyer)
+        for (int k = model.idx_v[i]; k < model.idx_v[i] + model.nv_joint[i]; ++k) copy->actuated[k] = true;
     for (const std::string& name : *changes.passive_joints) {
       int found = -1;
       for (int i = 0; i < model.n_bodies() && found < 0; ++i)
@@ -139,7 +152,7 @@ std::shared_ptr<const Model> with_parameters(const Model& model, const ModelChan
           if (model.joint_type[i] != JointType::free_flyer) known += (known.empty() ? "" : ", ") + model.joint_name[i];
         throw InvalidArgument("passive joint '" + name + "' is not a movable joint of the model (joints: " + known + ")");
       }
-      copy->actuated[model.idx_v[found]] = false;
+      for (int k = model.idx_v[found]; k < model.idx_v[found] + model.nv_joint[found]; ++k) copy->actuated[k] = false;
     }
   }
   return copy;

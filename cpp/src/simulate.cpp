@@ -165,23 +165,19 @@ static double effort_bound(const Model& model, int k) {
   return !model.actuated[k] ? 0.0 : model.effort_limit[k] > 0 ? model.effort_limit[k] : std::numeric_limits<double>::infinity();
 }
 
+// The joints' dofs (a floating base's 6 come first and are left as they are: they have no motor).
+static int first_joint_dof(const Model& model) { return model.floating_base ? 6 : 0; }
+
 void saturate(const Model& model, OutVec tau) {
   assert(tau.size() == model.nv);
-  for (int i = 0; i < model.n_bodies(); ++i)
-    if (model.joint_type[i] != JointType::free_flyer) {
-      const int k = model.idx_v[i];
-      tau[k] = std::clamp(tau[k], -effort_bound(model, k), effort_bound(model, k));
-    }
+  for (int k = first_joint_dof(model); k < model.nv; ++k)
+    tau[k] = std::clamp(tau[k], -effort_bound(model, k), effort_bound(model, k));
 }
 
 Eigen::VectorXd saturation_slope(const Model& model, const ConstVec& tau) {
   assert(tau.size() == model.nv);
   Eigen::VectorXd slope = Eigen::VectorXd::Ones(model.nv);
-  for (int i = 0; i < model.n_bodies(); ++i)
-    if (model.joint_type[i] != JointType::free_flyer) {
-      const int k = model.idx_v[i];
-      slope[k] = std::abs(tau[k]) < effort_bound(model, k) ? 1.0 : 0.0;
-    }
+  for (int k = first_joint_dof(model); k < model.nv; ++k) slope[k] = std::abs(tau[k]) < effort_bound(model, k) ? 1.0 : 0.0;
   return slope;
 }
 

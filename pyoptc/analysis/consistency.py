@@ -251,6 +251,8 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
                 lambda: _core.centroidal_momentum_rate(model, q, v, a), at)
         if model.floating_base:
             row("euler_lagrange vs rnea").skipped = "floating base: qdot != v"
+        elif model.nq != model.nv:
+            row("euler_lagrange vs rnea").skipped = "spherical joints: qdot != v"
         else:
             compare("euler_lagrange vs rnea", lambda: value(fns.euler_lagrange, q, v, a).ravel(),
                     lambda: _core.rnea(model, q, v, a), at)

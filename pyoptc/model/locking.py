@@ -14,20 +14,29 @@ from typing import Mapping
 import numpy as np
 
 from .._core import Model
-from .rebuild import free_joint_mask, rebuild
+from .rebuild import free_joint_mask, joint_sizes, rebuild
 
 __all__ = ["check_locked_joints", "free_joint_mask", "full_configuration", "lock_joints"]
 
 
 def check_locked_joints(model: Model, locked_joints: Mapping[str, float]) -> dict[str, float]:
-    """Validate {joint name: position [rad | m]}; raise ValueError naming the bad entry."""
+    """Validate {joint name: position [rad | m]} (a spherical joint's: its quaternion [qx, qy, qz, qw],
+    normalized here); raise ValueError naming the bad entry."""
     names = list(model.joint_names)
+    sizes = joint_sizes(model)
     checked = {}
     for name, value in dict(locked_joints).items():
         if name not in names:
             raise ValueError(f"locked joint {name!r} is not a joint of the model; joints: {', '.join(names)}")
-        value = float(value)
         k = names.index(name)
+        if sizes[k][0] == 4:  # a spherical joint: at a unit quaternion
+            quat = np.asarray(value, dtype=float).ravel()
+            if quat.shape != (4,) or not np.all(np.isfinite(quat)) or np.linalg.norm(quat) < 1e-12:
+                raise ValueError(f"locked joint {name!r} is spherical: lock it at a quaternion [qx, qy, qz, qw] "
+                                 f"(4 finite numbers, not all 0), got {value!r}")
+            checked[name] = tuple(quat / np.linalg.norm(quat))
+            continue
+        value = float(value)
         lo, hi = model.lower_position_limit[model.idx_q[k]], model.upper_position_limit[model.idx_q[k]]
         if not np.isfinite(value):
             raise ValueError(f"locked joint {name!r}: position {value} is not finite")
@@ -63,13 +72,17 @@ def full_configuration(model: Model, locked_joints: Mapping[str, float], q) -> n
     q = np.asarray(q, dtype=float)
     out = np.zeros(q.shape[:-1] + (model.nq,))
     base = 7 if model.floating_base else 0  # a floating base's q[0:7] come first in both (it is no joint)
+    sizes = [nq for nq, _ in joint_sizes(model)]
     free = [k for k, name in enumerate(model.joint_names) if name not in locked_joints]
-    if q.shape[-1] != base + len(free):
-        raise ValueError(f"q has {q.shape[-1]} entries per configuration, the reduced model {base + len(free)}")
+    n = base + sum(sizes[k] for k in free)
+    if q.shape[-1] != n:
+        raise ValueError(f"q has {q.shape[-1]} entries per configuration, the reduced model {n}")
     out[..., :base] = q[..., :base]
-    for j, k in enumerate(free):
-        out[..., model.idx_q[k]] = q[..., base + j]
+    at = base
+    for k in free:
+        out[..., model.idx_q[k]: model.idx_q[k] + sizes[k]] = q[..., at: at + sizes[k]]
+        at += sizes[k]
     for k, name in enumerate(model.joint_names):
         if name in locked_joints:
-            out[..., model.idx_q[k]] = locked_joints[name]
+            out[..., model.idx_q[k]: model.idx_q[k] + sizes[k]] = locked_joints[name]
     return out

@@ -43,8 +43,8 @@ def model_from_mjcf(path_or_xml, *, root: str | None = None, joint_friction: boo
     of a motor), times their gear, as effort limits. With actuators in the model, a joint that none
     drives is passive (``model.actuated`` False); with none, every joint is actuated, unlimited.
     Every body and named site is a frame. Left out, each with a warning naming it: tendons, equality
-    constraints, flex (and composite) bodies, joint springs, gravity compensation, fluid forces, and
-    actuators through tendons, sites or bodies. Geometry and contacts are not read.
+    constraints, flex (and composite) bodies, joint springs, gravity compensation, fluid forces, ball
+    joints' ranges (cone limits), and actuators through tendons, sites or bodies. Geometry and contacts are not read.
 
     root: the name of one top-level body (a child of the worldbody) whose tree alone is the model, the
     others left out with a warning (a scene's robot beside free objects); default: every body. A free
@@ -374,6 +374,9 @@ class _Reader:
         if springs:
             self.warnings.append(f"MJCF: joint springs (stiffness) left out on {', '.join(springs[:8])}"
                                  + (", ..." if len(springs) > 8 else ""))
+        cones = [self.joint_name(j) for j in range(mj.njnt) if mj.jnt_type[j] == _BALL and mj.jnt_limited[j]]
+        if cones:
+            self.warnings.append(f"MJCF: the range (cone limit) of ball joints left out on {', '.join(cones[:8])}")
         gravcomp = [self.body_name(b) for b in range(mj.nbody) if mj.body_gravcomp[b] != 0]
         if gravcomp:
             self.warnings.append(f"MJCF: gravity compensation (gravcomp) left out on {', '.join(gravcomp[:8])}")

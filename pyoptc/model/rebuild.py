@@ -19,7 +19,7 @@ import numpy as np
 
 from .._core import Model, ModelBuilder
 
-_MOVABLE = ("revolute", "continuous", "prismatic")
+_MOVABLE = ("revolute", "continuous", "prismatic", "spherical")
 
 
 def _pose(E: np.ndarray, r: np.ndarray) -> np.ndarray:
@@ -41,9 +41,16 @@ def _com_inertia(m: float, h: np.ndarray, Io: np.ndarray):
     return m, c, 0.5 * (Ic + Ic.T)
 
 
-def _joint_motion(kind: str, axis: np.ndarray, q: float) -> np.ndarray:
-    """4x4 pose of the child link in the joint frame for joint position q [rad | m]."""
+def _joint_motion(kind: str, axis: np.ndarray, q) -> np.ndarray:
+    """4x4 pose of the child link in the joint frame for joint position q [rad | m] (a spherical joint's:
+    its unit quaternion [qx, qy, qz, qw])."""
     T = np.eye(4)
+    if kind == "spherical":
+        x, y, z, w = np.asarray(q, dtype=float) / np.linalg.norm(q)
+        T[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]]
+        return T
     axis = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
     if kind == "prismatic":
         T[:3, 3] = q * axis
@@ -53,12 +60,21 @@ def _joint_motion(kind: str, axis: np.ndarray, q: float) -> np.ndarray:
     return T
 
 
+JOINT_NQ, JOINT_NV = {"spherical": 4, "free_flyer": 7}, {"spherical": 3, "free_flyer": 6}
+
+
+def joint_sizes(model: Model) -> list[tuple[int, int]]:
+    """(nq, nv) of each joint of ``model.joint_names``: 1, 1 but a spherical joint's 4, 3."""
+    kinds = dict(zip(model.body_joint_names, model.body_joint_types))
+    return [(JOINT_NQ.get(kinds[name], 1), JOINT_NV.get(kinds[name], 1)) for name in model.joint_names]
+
+
 def free_joint_mask(model: Model, locked_joints: Mapping[str, float]) -> np.ndarray:
     """(nv,) bool: True for the velocity coordinates of ``model`` that are not locked."""
     mask = np.ones(model.nv, dtype=bool)
-    for k, name in enumerate(model.joint_names):
+    for k, (name, (_, nv)) in enumerate(zip(model.joint_names, joint_sizes(model))):
         if name in locked_joints:
-            mask[model.idx_v[k]] = False
+            mask[model.idx_v[k]: model.idx_v[k] + nv] = False
     return mask
 
 
@@ -88,6 +104,10 @@ def rebuild(model: Model, locked: Mapping[str, float] | None = None, mass_scale:
         if joint in locked:
             builder.add_link(body, parent, joint="fixed",
                              origin=origin @ _joint_motion(kind, model.body_axes[i], locked[joint]), **common)
+        elif kind == "spherical":
+            builder.add_link(body, parent, joint="spherical", origin=origin, velocity=model.velocity_limit[iv],
+                             effort=model.effort_limit[iv], damping=model.damping[iv], friction=model.friction[iv],
+                             actuated=bool(model.actuated[iv]), **common)
         else:
             builder.add_link(body, parent, joint=kind, axis=model.body_axes[i], origin=origin,
                              lower=model.lower_position_limit[iq], upper=model.upper_position_limit[iq],

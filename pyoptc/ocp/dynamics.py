@@ -37,6 +37,7 @@ class RobotDynamics:
         (q, v, tau, w_1, .., w_c) -> a, w_k (6,) [f; torque] acting at the origin of frames[k], in that
         frame's axes (pyoptc.symbolic's rnea_with_forces / aba_with_forces);
     frame_jacobian(frame) (optional) -> Function q -> (6, nv), rows [v_origin; w] in world axes.
+    centroidal_momentum (optional) -> Function (q, v) -> (6,), [linear; angular about the CoM], world axes.
 
     forward and inverse may be given as Functions or as zero-argument callables returning one
     (built on first use: an inverse-form NLP never builds ABA). MX functions are expanded to SX.
@@ -45,10 +46,12 @@ class RobotDynamics:
     """
 
     def __init__(self, nq: int, nv: int, forward, inverse, frame_pose: Callable[[str], cs.Function],
-                 with_forces: Callable | None = None, frame_jacobian: Callable[[str], cs.Function] | None = None):
+                 with_forces: Callable | None = None, frame_jacobian: Callable[[str], cs.Function] | None = None,
+                 centroidal_momentum: Callable[[], cs.Function] | None = None):
         self.nq, self.nv = int(nq), int(nv)
         self._with_forces_factory, self._jacobian_factory = with_forces, frame_jacobian
         self._factories = {"forward": forward, "inverse": inverse}
+        self._centroidal_factory = centroidal_momentum
         self._built: dict[str, cs.Function] = {}
         self._frame_pose_factory = frame_pose
         self._frame_poses: dict[str, cs.Function] = {}
@@ -77,13 +80,23 @@ class RobotDynamics:
     @classmethod
     def from_model(cls, model: Model) -> "RobotDynamics":
         """The dynamics of ``model`` from pyoptc.symbolic (the CasADi mirror of the C++ core)."""
-        from ..symbolic.functions import functions as symbolic_functions  # (the CasADi mirror's graphs)
+        from ..symbolic.catalog import functions as symbolic_functions  # (the CasADi mirror's graphs)
 
         functions = symbolic_functions(model)
         return cls(model.nq, model.nv, forward=lambda: functions.aba, inverse=lambda: functions.rnea,
                    frame_pose=functions.frame_pose,
                    with_forces=lambda frames: (functions.rnea_with_forces(frames), functions.aba_with_forces(frames)),
-                   frame_jacobian=functions.frame_jacobian)
+                   frame_jacobian=functions.frame_jacobian,
+                   centroidal_momentum=lambda: functions.centroidal_momentum)
+
+    @property
+    def centroidal_momentum(self) -> cs.Function:
+        """(q, v) -> h_G (6,): [linear momentum; angular momentum about the center of mass], world axes."""
+        if self._centroidal_factory is None:
+            raise ValueError("these RobotDynamics have no centroidal momentum (centroidal_momentum=)")
+        if "centroidal_momentum" not in self._built:
+            self._built["centroidal_momentum"] = _as_sx(self._centroidal_factory())
+        return self._built["centroidal_momentum"]
 
     def with_forces(self, frames) -> tuple[cs.Function, cs.Function]:
         """(inverse, forward) dynamics with one wrench (6,) per frame (frame axes, at its origin), SX."""

@@ -269,6 +269,8 @@ def add_costs(tr, spec, points) -> None:
     if weights.get("contact_forces"):
         running.append(("contact_forces", sum(cs.dot(parts[f"force_{c}"], parts[f"force_{c}"])
                                               for c in range(len(tr.contacts)))))
+    if weights.get("centroidal_momentum"):
+        running.append(("centroidal_momentum", cs.sumsqr(tr.dynamics.centroidal_momentum(q, v))))
     reference = {}
     if weights.get("base_orientation"):
         tr.parameters.add("base_reference", 9)

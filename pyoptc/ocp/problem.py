@@ -93,6 +93,11 @@ class Problem:
         self.model = model
         self.locked_joints = check_locked_joints(model, locked_joints or {})
         self.reduced_model = lock_joints(model, self.locked_joints)
+        balls = [n for n, t in zip(self.reduced_model.body_joint_names, self.reduced_model.body_joint_types)
+                 if t == "spherical"]
+        if balls:  # (the transcription integrates one quaternion, the floating base's, on its Lie group)
+            raise ValueError(f"the OCP does not plan ball joints yet ({', '.join(balls)}): lock them "
+                             "(locked_joints={name: quaternion}) or plan with the C++ simulator's tools")
         self.t_min, self.t_max = self._horizon(T)
         self.joint_names: list[str] = list(self.reduced_model.joint_names)
         if self.floating_base:
@@ -367,6 +372,13 @@ class Problem:
                              "(Model.from_urdf(..., floating_base=True))")
         self.base_reference = np.eye(3) if orientation is None else rotation(orientation)
         return self._set_cost("base_orientation", weight)
+
+    def minimize_centroidal_momentum(self, weight: float = 1.0) -> "Problem":
+        """Centroidal-momentum regularizer: add weight * integral of h_G^T h_G dt, h_G = [linear momentum
+        [kg m/s]; angular momentum about the center of mass [kg m^2/s]] in world axes (Orin, Goswami and
+        Lee 2013; pyoptc.centroidal_momentum), which damps the whole robot's motion, e.g. the swing of a
+        legged plan. Returns self."""
+        return self._set_cost("centroidal_momentum", weight)
 
     # ---------------------------------------------------------------- dynamics and kinematics
 

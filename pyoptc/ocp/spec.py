@@ -89,6 +89,7 @@ COST_TERMS = {
     "torque_rate": "integral of (dtau/dt)^T (dtau/dt) dt [N^2 m^2 / s]",
     "contact_forces": "integral of sum_c |f_c|^2 dt over the contacts' forces (world frame) [N^2 s]",
     "base_orientation": "integral of 3 - trace(R_ref^T R_base) dt (~ angle^2 from R_ref) [s]",
+    "centroidal_momentum": "integral of h_G^T h_G dt, h_G = [linear; angular about the CoM] momentum [kg^2 m^2 / s]",
 }
 
 

@@ -2,7 +2,7 @@
 cpp/src/integrate.cpp). It builds expressions only and must not call the C++ core or import the OCP.
 
 Joints move with v; a free-flyer base moves as dp/dt = R v_linear and dQ/dt = 1/2 Q (x) (w, 0)
-(w the body-frame angular velocity). Linear in v: qdot = T(q) v, and T(q) dq is the first-order
+(w the body-frame angular velocity), a spherical joint's quaternion as the base's. Linear in v: qdot = T(q) v, and T(q) dq is the first-order
 change of q (+) dq, the tangent-space perturbation of the derivatives (derivatives.py).
 """
 
@@ -12,19 +12,32 @@ from . import algebra as al
 from .joint import quaternion_rotation, unit_quaternion
 
 
+def _orientation(model, i):
+    """(q index, v index) of body i's orientation quaternion and angular rows (a free flyer's after its
+    position, a spherical joint's at its start), or None for a 1-dof joint."""
+    kind, iq, iv = model.joint_type[i], model.idx_q[i], model.idx_v[i]
+    if kind == "free_flyer":
+        return iq + 3, iv + 3
+    if kind == "spherical":
+        return iq, iv
+    return None
+
+
 def configuration_rate(model, q, v):
     """qdot (nq scalars) of q (nq scalars), v (nv scalars)."""
     qdot = [0.0] * model.nq
     for i in range(model.n_bodies()):
-        iq, iv = model.idx_q[i], model.idx_v[i]
-        if model.joint_type[i] != "free_flyer":
+        iq, iv, at = model.idx_q[i], model.idx_v[i], _orientation(model, i)
+        if at is None:
             qdot[iq] = v[iv]
             continue
-        x, y, z, w = q[iq + 3 : iq + 7]
-        u, om = (x, y, z), tuple(v[iv + 3 : iv + 6])
-        qdot[iq : iq + 3] = al.matvec(quaternion_rotation(q[iq + 3 : iq + 7]), tuple(v[iv : iv + 3]))  # R v
-        qdot[iq + 3 : iq + 6] = [al.mul(0.5, c) for c in al.vadd(al.vscale(w, om), al.cross(u, om))]  # Q (x) w / 2
-        qdot[iq + 6] = al.mul(-0.5, al.dot(u, om))
+        k, kv = at
+        if model.joint_type[i] == "free_flyer":
+            qdot[iq : iq + 3] = al.matvec(quaternion_rotation(q[k : k + 4]), tuple(v[iv : iv + 3]))  # R v
+        x, y, z, w = q[k : k + 4]
+        u, om = (x, y, z), tuple(v[kv : kv + 3])
+        qdot[k : k + 3] = [al.mul(0.5, c) for c in al.vadd(al.vscale(w, om), al.cross(u, om))]  # Q (x) w / 2
+        qdot[k + 3] = al.mul(-0.5, al.dot(u, om))
     return qdot
 
 
@@ -57,31 +70,35 @@ def rotation_log(quat):
 
 def integrate_configuration(model, q, d):
     """q (+) d (nq scalars) of q (nq scalars) and the tangent d (nv scalars): q_k + d_k on a joint; a free
-    flyer p + R d_lin, Q (x) exp(d_ang) (d in the base frame)."""
+    flyer p + R d_lin, Q (x) exp(d_ang) (d in the base frame); a spherical joint Q (x) exp(d)."""
     out = list(q)
     for i in range(model.n_bodies()):
-        iq, iv = model.idx_q[i], model.idx_v[i]
-        if model.joint_type[i] != "free_flyer":
+        iq, iv, at = model.idx_q[i], model.idx_v[i], _orientation(model, i)
+        if at is None:
             out[iq] = al.add(q[iq], d[iv])
             continue
-        out[iq : iq + 3] = al.vadd(tuple(q[iq : iq + 3]), al.matvec(quaternion_rotation(q[iq + 3 : iq + 7]),
-                                                                     tuple(d[iv : iv + 3])))
-        out[iq + 3 : iq + 7] = _product(unit_quaternion(q[iq + 3 : iq + 7]), rotation_exp(d[iv + 3 : iv + 6]))
+        k, kv = at
+        if model.joint_type[i] == "free_flyer":
+            out[iq : iq + 3] = al.vadd(tuple(q[iq : iq + 3]), al.matvec(quaternion_rotation(q[k : k + 4]),
+                                                                         tuple(d[iv : iv + 3])))
+        out[k : k + 4] = _product(unit_quaternion(q[k : k + 4]), rotation_exp(d[kv : kv + 3]))
     return out
 
 
 def difference_configuration(model, q0, q1):
     """The tangent d (nv scalars) with q0 (+) d = q1: q1_k - q0_k on a joint; a free flyer
-    d_lin = R0^T (p1 - p0), d_ang = log(conj(Q0) (x) Q1)."""
+    d_lin = R0^T (p1 - p0), d_ang = log(conj(Q0) (x) Q1); a spherical joint log(conj(Q0) (x) Q1)."""
     d = [0.0] * model.nv
     for i in range(model.n_bodies()):
-        iq, iv = model.idx_q[i], model.idx_v[i]
-        if model.joint_type[i] != "free_flyer":
+        iq, iv, at = model.idx_q[i], model.idx_v[i], _orientation(model, i)
+        if at is None:
             d[iv] = al.sub(q1[iq], q0[iq])
             continue
-        d[iv : iv + 3] = al.tmatvec(quaternion_rotation(q0[iq + 3 : iq + 7]),
-                                    al.vsub(tuple(q1[iq : iq + 3]), tuple(q0[iq : iq + 3])))
-        Q0 = unit_quaternion(q0[iq + 3 : iq + 7])
+        k, kv = at
+        if model.joint_type[i] == "free_flyer":
+            d[iv : iv + 3] = al.tmatvec(quaternion_rotation(q0[k : k + 4]),
+                                        al.vsub(tuple(q1[iq : iq + 3]), tuple(q0[iq : iq + 3])))
+        Q0 = unit_quaternion(q0[k : k + 4])
         conj = (al.neg(Q0[0]), al.neg(Q0[1]), al.neg(Q0[2]), Q0[3])
-        d[iv + 3 : iv + 6] = rotation_log(_product(conj, unit_quaternion(q1[iq + 3 : iq + 7])))
+        d[kv : kv + 3] = rotation_log(_product(conj, unit_quaternion(q1[k : k + 4])))
     return d

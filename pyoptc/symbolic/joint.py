@@ -40,6 +40,9 @@ def joint_transform(model, i, q):
     if kind == "free_flyer":
         # q = [x y z qx qy qz qw]: base position and orientation in the world.
         return Transform.from_pose(quaternion_rotation(q[iq + 3 : iq + 7]), tuple(q[iq : iq + 3]))
+    if kind == "spherical":
+        # q = [qx qy qz qw]: the body's orientation in the joint frame, E = R^T
+        return Transform.from_pose(quaternion_rotation(q[iq : iq + 4]), al.ZERO3)
     raise ValueError(f"unknown joint type '{kind}' of body {i}")
 
 

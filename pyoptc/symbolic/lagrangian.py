@@ -29,10 +29,10 @@ def lagrangian(model, q, v):
 
 def euler_lagrange(model, q, v, a):
     """tau (nv, 1) casadi.SX from q (nq, 1), v (nv, 1), a (nv, 1) casadi.SX symbols; fixed base only."""
-    if model.floating_base:
+    if model.nq != model.nv:
         raise ValueError(
-            "euler_lagrange needs a fixed-base model: with a floating base qdot != v (quaternion), "
-            "so d/dt(dL/dv) - dL/dq is not the generalized force"
+            "euler_lagrange needs coordinates with qdot = v: with a floating base or a spherical joint "
+            "qdot != v (quaternion), so d/dt(dL/dv) - dL/dq is not the generalized force"
         )
     L = lagrangian(model, q, v)
     dL_dv = cs.gradient(L, v)

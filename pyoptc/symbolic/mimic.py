@@ -306,7 +306,9 @@ class MimicFunctions:
 
     @cached_property
     def euler_lagrange(self):
-        """(q, v, a) -> tau by AD of L = 1/2 v^T M v - U of the model's own M and U (fixed base)."""
+        """(q, v, a) -> tau by AD of L = 1/2 v^T M v - U of the model's own M and U (qdot = v only)."""
+        if self.nq != self.nv:
+            raise ValueError("euler_lagrange needs coordinates with qdot = v (no floating base, no spherical joint)")
         q, v, a = (cs.SX.sym(n, self.nv if n != "q" else self.nq) for n in ("q", "v", "a"))
         L = 0.5 * cs.mtimes(v.T, cs.mtimes(self.crba(q), v)) - self.potential_energy(q)
         dL_dv = cs.gradient(L, v)

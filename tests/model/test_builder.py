@@ -58,7 +58,7 @@ def test_builder_duplicate_of_root_name():
     _expect_builder_error(all_of(word("base"), DUP_RE), dict(name="base"))
 
 
-@pytest.mark.parametrize("jtype", ["revolve", "spherical", "REVOLUTE?", ""])
+@pytest.mark.parametrize("jtype", ["revolve", "helical", "REVOLUTE?", ""])
 def test_builder_bad_joint_type(jtype):
     frag = re.escape(jtype) if jtype else r"''|\"\"|empty"
     _expect_builder_error(all_of(r"type|joint", frag), dict(name="kappa_link", joint=jtype))

@@ -34,7 +34,8 @@ def shipped_models():
     return sorted(glob.glob(os.path.join(folder, "*.xml")))
 
 
-MODELS = [str(MJCF / "arm_features.xml"), str(MJCF / "floating_features.xml")] + shipped_models()
+MODELS = [str(MJCF / "arm_features.xml"), str(MJCF / "floating_features.xml"), str(MJCF / "ball_features.xml")] + \
+    shipped_models()
 
 
 def oracle(path):

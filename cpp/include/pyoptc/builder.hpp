@@ -9,18 +9,19 @@
 
 namespace pyoptc {
 
-enum class LinkJoint { fixed, revolute, continuous, prismatic };
+enum class LinkJoint { fixed, revolute, continuous, prismatic, spherical };
 
 struct LinkSpec {
   std::string name;
   std::string parent;        // empty for the root link
   std::string joint_name;
   LinkJoint joint = LinkJoint::fixed;
-  Vec3 axis{1.0, 0.0, 0.0};  // joint axis in the link frame (normalized by the builder)
+  Vec3 axis{1.0, 0.0, 0.0};  // joint axis in the link frame (normalized by the builder; not for spherical)
   Transform origin;          // parent link frame -> this link frame at q = 0
   double mass = 0.0;         // [kg]
   Vec3 com = Vec3::Zero();   // center of mass in the link frame [m]
   Mat3 inertia = Mat3::Zero();  // rotational inertia about the com, link axes [kg m^2]
+  // Limits and friction: of the coordinate, or of each of the 3 of a spherical joint (no position limit).
   double lower = -std::numeric_limits<double>::infinity();
   double upper = std::numeric_limits<double>::infinity();
   double velocity = std::numeric_limits<double>::infinity();

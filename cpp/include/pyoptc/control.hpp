@@ -56,7 +56,8 @@ enum class FeedbackLaw {
   pd_feedforward,   // tau = tau_ref + Kp e + Kd de   (a planned torque plus PD)
 };
 
-// Joint-space feedback around a reference trajectory, e = q_ref - q, de = v_ref - v. Passive joints
+// Joint-space feedback around a reference trajectory, e = q_ref (-) q (difference_configuration: q_ref - q
+// on a 1-dof joint, the rotation vector of Q^-1 Q_ref on a ball joint), de = v_ref - v. Passive joints
 // (model.actuated false) get no torque from any law.
 // `model` is the controller's own model: a different one reproduces model mismatch.
 class JointController : public TorqueSource {

@@ -1,8 +1,8 @@
 #pragma once
-// The configuration ODE dq/dt = qdot(q, v): joints move with v; a free-flyer base moves as
-// dp/dt = R v_linear and dQ/dt = 1/2 Q (x) (w, 0) (body-frame w). Integrating this plain ODE
-// with any Runge-Kutta method keeps that method's order; quaternions are renormalized after
-// each step.
+// The configuration ODE dq/dt = qdot(q, v): 1-dof joints move with v; a free-flyer base moves as
+// dp/dt = R v_linear and dQ/dt = 1/2 Q (x) (w, 0) (body-frame w), a spherical joint's quaternion as
+// the base's. Integrating this plain ODE with any Runge-Kutta method keeps that method's order;
+// quaternions are renormalized after each step.
 #include "pyoptc/joint.hpp"
 #include "pyoptc/outputs.hpp"
 
@@ -10,7 +10,7 @@ namespace pyoptc {
 
 void configuration_rate(const Model& model, const ConstVec& q, const ConstVec& v, OutVec qdot);
 
-// Rescales each free-flyer quaternion to unit norm.
+// Rescales each quaternion (free flyer, spherical joints) to unit norm.
 void normalize_configuration(const Model& model, OutVec q);
 
 }  // namespace pyoptc
@@ -19,7 +19,7 @@ void normalize_configuration(const Model& model, OutVec q);
 // configuration change is written in the tangent space as q (+) d, d in R^nv: a 1-dof joint
 // moves q_k + d_k; a free flyer (position p, unit quaternion Q, rotation R) moves to
 // p + R d_lin, R exp([d_ang]x) (d in the base frame, as the base velocity; Pinocchio's convention
-// to first order). Matrices are column-major Eigen matrices of the stated sizes.
+// to first order); a spherical joint to R exp([d]x) (d in the body frame, as its angular velocity). Matrices are column-major Eigen matrices of the stated sizes.
 namespace pyoptc {
 
 // q (+) d (nq): the configuration reached from q along the tangent vector d (nv): a 1-dof joint

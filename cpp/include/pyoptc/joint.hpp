@@ -72,6 +72,10 @@ inline void set_joint_placement(const Model& model, int i, const ConstVec& q, Tr
     case JointType::free_flyer:  // q = [x y z qx qy qz qw]: base pose in the parent (world)
       X = Transform::from_pose(unit_quaternion(q, iq + 3).toRotationMatrix(), q.segment<3>(iq)) * Xtree;
       return;
+    case JointType::spherical:  // q = [qx qy qz qw]: XJ = (R^T, 0), Xup = (R^T Xtree.E, Xtree.r)
+      X.r = Xtree.r;
+      X.E.noalias() = unit_quaternion(q, iq).toRotationMatrix().transpose() * Xtree.E;
+      return;
   }
 }
 

@@ -13,7 +13,14 @@
 
 namespace pyoptc {
 
-enum class JointType { revolute, prismatic, free_flyer };
+// revolute, prismatic: 1 coordinate; free_flyer (the floating base): q [x y z qx qy qz qw], v [linear;
+// angular] in the body frame; spherical (ball): q the unit quaternion [qx qy qz qw] of the body in the
+// joint frame, v its angular velocity in the body frame.
+enum class JointType { revolute, prismatic, free_flyer, spherical };
+
+// q and v coordinates of a joint type.
+inline int joint_nq(JointType t) { return t == JointType::free_flyer ? 7 : t == JointType::spherical ? 4 : 1; }
+inline int joint_nv(JointType t) { return t == JointType::free_flyer ? 6 : t == JointType::spherical ? 3 : 1; }
 
 // A named frame: one per URDF link, rigidly attached to a body.
 struct Frame {
@@ -74,6 +81,7 @@ struct Model {
   // k when Xup(q).E is a rotation about coordinate axis k for every q (a revolute joint along +-e_k
   // whose tree rotation Xtree.E is exactly the identity); else -1. The angle about +e_k is axis[k] q.
   std::vector<int> rotation_axis;
+  std::vector<int> quaternion_q;    // where each unit quaternion starts in q (free flyer, spherical joints)
 
   // per velocity coordinate k (nv of them): column of the motion subspace S, body frame
   std::vector<Motion> S;
@@ -117,6 +125,8 @@ struct Model {
   std::vector<int> independent_body;             // the bodies whose joints are independent
 
   int n_bodies() const { return static_cast<int>(parent.size()); }
+  // The name of the joint that velocity coordinate k (of this model's v) belongs to.
+  const std::string& dof_joint_name(int k) const;
   // The model the algorithms run on: the tree of a model with mimic joints, else the model itself.
   const Model& kinematic_tree() const { return tree ? *tree : *this; }
   // Index of a frame by name; throws InvalidArgument naming it when unknown.
@@ -124,7 +134,7 @@ struct Model {
   double total_mass() const;
 };
 
-// Fills the derived fields (subtree_extent, rotation_axis, S_unit) from the others. The extents'
+// Fills the derived fields (subtree_extent, rotation_axis, S_unit, quaternion_q) from the others. The extents'
 // radius grows by |Xtree.r| per joint (a revolute or free joint's translation is fixed; a prismatic
 // one's adds |q|, counted in the slide).
 void set_derived_fields(Model& model);
