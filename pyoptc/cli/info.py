@@ -37,8 +37,12 @@ def describe(model) -> dict:
         if joint in names:
             k = names.index(joint)
             iq, iv = model.idx_q[k], model.idx_v[k]
-            entry.update(lower=float(model.lower_position_limit[iq]), upper=float(model.upper_position_limit[iq]),
-                         velocity=float(model.velocity_limit[iv]), effort=float(model.effort_limit[iv]))
+            entry.update(velocity=float(model.velocity_limit[iv]), effort=float(model.effort_limit[iv]))
+            if kind != "spherical":  # (a ball joint's q is a quaternion: no position limits)
+                entry.update(lower=float(model.lower_position_limit[iq]), upper=float(model.upper_position_limit[iq]))
+        mimic = {m[0]: m[1:] for m in model.mimic_joints}
+        if joint in mimic:
+            entry["mimics"] = {"joint": mimic[joint][0], "multiplier": mimic[joint][1], "offset": mimic[joint][2]}
         entry["frames"] = [f for f in model.frame_names if f != body and model.frame_body(f) == i]
         joints.append(entry)
     return {"root": model.root_link, "root_frames": [f for f in model.frame_names if f != model.root_link
@@ -66,6 +70,9 @@ def tree_lines(d: dict) -> list[str]:
             if "lower" in j:
                 limits = (f"  [{_fmt(j['lower'])}, {_fmt(j['upper'])}] {unit}, |v| <= {_fmt(j['velocity'])}, "
                           f"|tau| <= {_fmt(j['effort'])}")
+            if "mimics" in j:
+                m = j["mimics"]
+                limits = f"  = {m['multiplier']:g} x {m['joint']} + {m['offset']:g}"
             axis = ", axis [" + " ".join(f"{a:.3g}" for a in j["axis"]) + "]" if any(j["axis"]) else ""
             frames = f"  frames: {', '.join(j['frames'])}" if j["frames"] else ""
             lines.append(f"{indent}{'└─' if last else '├─'} {j['name']} ({j['type']}{axis}){limits}"
