@@ -85,9 +85,10 @@ def urdf_bounds(model: Model, q_names, v_names) -> tuple[Bounds, list[str]]:
     tau_max = np.asarray(model.effort_limit, dtype=float).copy()
     actuated = np.asarray(model.actuated, dtype=bool)
     base_q, base_v = (7, 6) if model.floating_base else (0, 0)
-    # (not even the quaternion's |q_i| <= 1: the Lie-group step keeps it unit, and IPOPT would relax
-    # an active bound qw <= 1 by 1e-8, bound_relax_factor, making it non-unit by that much)
     lo[:base_q], hi[:base_q] = -np.inf, np.inf
+    for k in model.quaternion_indices:  # (not even a quaternion's |q_i| <= 1: the Lie-group step keeps it
+        lo[k:k + 4], hi[k:k + 4] = -np.inf, np.inf  # unit, and IPOPT would relax an active bound qw <= 1 by
+        # 1e-8, bound_relax_factor, making it non-unit by that much)
     v_max[:base_v], tau_max[:base_v] = np.inf, np.inf
     notes = []
     source = model.limits_source  # where the limits were given, so that the note names it

@@ -10,6 +10,7 @@ import numpy as np
 
 from .._core import Model, rnea
 from .contacts import contact_hints
+from .floating_base import Layout
 from .spec import Bounds
 
 
@@ -28,12 +29,13 @@ def hints(spec) -> list[str]:
       the distances between the joint origins from the kinematic tree, plus prismatic travel);
     - the start or the goal outside a path constraint that does not depend on tau (nor, at a
       goal with a free final velocity, on v)."""
-    hints, b, names, model = [], spec.bounds, spec.joint_names, spec.reduced_model
+    hints, b, model = [], spec.bounds, spec.reduced_model
+    q_names, names = spec.q_names, spec.v_names  # (q's entries; v's and tau's)
     zero = np.zeros(spec.nv)
 
     def outside(q, what):
         bad = np.flatnonzero((q < b.q_min) | (q > b.q_max))
-        hints.extend(f"{what} {names[i]} = {q[i]:.6g} is outside its position bounds "
+        hints.extend(f"{what} {q_names[i]} = {q[i]:.6g} is outside its position bounds "
                      f"[{b.q_min[i]:.6g}, {b.q_max[i]:.6g}]" for i in bad)
 
     def holding(q, what):
@@ -69,11 +71,12 @@ def hints(spec) -> list[str]:
         if goal.v is not None and not np.any(goal.v):
             holding(goal.q, "goal")
         path_outside(goal.q, goal.v, "t = T (the goal)")
-        if spec.q0 is not None:
-            travel = np.abs(goal.q - spec.q0)
-            bad = np.flatnonzero(travel > b.v_max * spec.t_max * (1 + 1e-12))
-            hints.extend(f"{names[i]} must travel {travel[i]:.6g} but |v| <= {b.v_max[i]:.6g} allows at most "
-                         f"{b.v_max[i] * spec.t_max:.6g} in T = {spec.t_max:g} s" for i in bad)
+        if spec.q0 is not None:  # (the 1-dof joints: a ball joint's quaternion is no distance)
+            L = Layout(spec.nq, spec.nv, False, spec.ball_quaternions)
+            travel, v_max = np.abs(goal.q - spec.q0)[L.euclidean], b.v_max[L.euclidean_v]
+            bad = np.flatnonzero(travel > v_max * spec.t_max * (1 + 1e-12))
+            hints.extend(f"{names[L.euclidean_v[i]]} must travel {travel[i]:.6g} but |v| <= {v_max[i]:.6g} allows "
+                         f"at most {v_max[i] * spec.t_max:.6g} in T = {spec.t_max:g} s" for i in bad)
     if goal is not None and goal.v is not None:
         bad = np.flatnonzero(np.abs(goal.v) > b.v_max)
         hints.extend(f"final velocity of {names[i]} |{goal.v[i]:.6g}| exceeds {b.v_max[i]:.6g}" for i in bad)

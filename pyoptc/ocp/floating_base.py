@@ -45,71 +45,94 @@ from .rotations import (is_symbolic, quaternion_conjugate, quaternion_exp, quate
 
 
 class Layout:
-    """Where the parts of q (nq,) and v (nv,) are: a fixed base (q and v alike, nq == nv) or a floating
-    one (q = [p, quaternion, joints], v = [v_lin, w, joints])."""
+    """Where the parts of q (nq,) and v (nv,) are: the unit quaternions (a floating base's orientation at
+    q[3:7], each ball joint's; 4 entries of q, 3 of v: the angular velocity in the child's frame) and the
+    Euclidean rest (the base position, 1-dof joints), integrated as ordinary states. quaternions: the q
+    index of each ball joint's quaternion (the floating base's is added)."""
 
-    def __init__(self, nq: int, nv: int, floating: bool):
+    def __init__(self, nq: int, nv: int, floating: bool, quaternions=()):
         self.nq, self.nv, self.floating = int(nq), int(nv), bool(floating)
-        if floating and nq != nv + 1:
-            raise ValueError(f"a floating base has nq = nv + 1, got nq = {nq}, nv = {nv}")
-        #: indices of q integrated as ordinary states (all but the quaternion)
-        self.euclidean = np.r_[0:3, 7:nq] if floating else np.arange(nq)
-        self.quaternion = np.arange(3, 7) if floating else np.arange(0)
+        starts = sorted({int(k) for k in quaternions} | ({3} if floating else set()))
+        if nq != nv + len(starts):
+            raise ValueError(f"{len(starts)} unit quaternion(s) need nq = nv + {len(starts)}, got nq = {nq}, nv = {nv}")
+        #: (q index, v index) of each quaternion and its angular velocity: each earlier quaternion has one
+        #: entry more in q than its rates in v
+        self.rotations = [(k, k - b) for b, k in enumerate(starts)]
+        blocks = lambda n, m: np.concatenate([np.arange(k[m], k[m] + n) for k in self.rotations]) \
+            if self.rotations else np.arange(0)
+        self.quaternion, self.angular_v = blocks(4, 0), blocks(3, 1)
+        #: indices of q integrated as ordinary states, and of the v entries that are their rates (a floating
+        #: base's first three: its linear velocity in the base frame, rotated)
+        self.euclidean = np.setdiff1d(np.arange(nq), self.quaternion)
+        self.euclidean_v = np.setdiff1d(np.arange(nv), self.angular_v)
+        self._order = np.argsort(np.r_[self.euclidean, self.quaternion]).tolist()
 
     def euclidean_rate(self, q, v):
-        """d/dt of q[euclidean]: [R(quaternion) v_lin, v_joints] (floating) or v (fixed); numpy (..., n) or CasADi."""
-        if not self.floating:
+        """d/dt of q[euclidean]: [R(quaternion) v_lin, the other rates] (floating) or v[euclidean_v]; numpy
+        (..., n) or CasADi."""
+        if not self.rotations:
             return v
         symbolic = is_symbolic(q) or is_symbolic(v)
+        Ev = self.euclidean_v.tolist()
+        if not self.floating:
+            return v[Ev] if symbolic else v[..., Ev]
         quat = q[3:7] if symbolic else q[..., 3:7]
         R = quaternion_rotation(quat)
         if symbolic:
-            return cs.vertcat(cs.mtimes(R, v[0:3]), v[6:])
-        return np.concatenate([np.einsum("...ij,...j->...i", R, v[..., 0:3]), v[..., 6:]], axis=-1)
+            return cs.vertcat(cs.mtimes(R, v[0:3]), v[Ev[3:]])
+        return np.concatenate([np.einsum("...ij,...j->...i", R, v[..., 0:3]), v[..., Ev[3:]]], axis=-1)
 
     def configuration_rate(self, q, v):
-        """dq/dt (nq,) (CasADi): [R v_lin, quat (x) (w, 0) / 2, v_joints] (floating) or v (fixed)."""
-        if not self.floating:
+        """dq/dt (nq,) (CasADi): the Euclidean rates and each quaternion's quat (x) (w, 0) / 2."""
+        if not self.rotations:
             return v
-        quat_rate = 0.5 * quaternion_multiply(q[3:7], cs.vertcat(v[3:6], 0.0))
-        return self.assemble(self.euclidean_rate(q, v), quat_rate)
+        rates = [0.5 * quaternion_multiply(q[i:i + 4], cs.vertcat(v[j:j + 3], 0.0)) for i, j in self.rotations]
+        return self.assemble(self.euclidean_rate(q, v), cs.vertcat(*rates))
 
-    def angular(self, v):
-        return v[3:6] if is_symbolic(v) else v[..., 3:6]
+    def angular(self, v, j: int):
+        """The angular velocity (3,) of the quaternion that starts at v index j (numpy (..., nv) or CasADi)."""
+        return v[j:j + 3] if is_symbolic(v) else v[..., j:j + 3]
 
     def assemble(self, euclidean, quaternion):
-        """q-ordered vector from its Euclidean part and its quaternion part (CasADi)."""
-        if not self.floating:
+        """q-ordered vector from its Euclidean part and its quaternions (in self.quaternion's order; CasADi)."""
+        if not self.rotations:
             return euclidean
-        return cs.vertcat(euclidean[0:3], quaternion, euclidean[3:])
+        return cs.vertcat(euclidean, quaternion)[self._order]
 
     def sample_configuration(self, method, s, q: list, v: list, v_s, h, slack=None):
         """q at normalized times s (k, 1) of the intervals' interpolation (numpy), from the values q, v at
         each sample's interval points (lists of (k, nq), (k, nv) arrays, see Discretization.interval_values)
         and the sampled v_s = v(s) (k, nv): the Euclidean part on the method's polynomial with rates
-        euclidean_rate, the quaternion by the Lie-group step to w(s); slack (k, nv) or None: the contacts'
+        euclidean_rate, each quaternion by the Lie-group step to w(s); slack (k, nv) or None: the contacts'
         velocity slack of each sample's interval (see Discretization.rotation_increment)."""
-        if not self.floating:
+        if not self.rotations:
             return method.state_at(s, q, v, h)
         E, W = self.euclidean, self.angular
         out = np.empty_like(q[0])
         out[:, E] = method.state_at(s, [qj[:, E] for qj in q], [self.euclidean_rate(qj, vj) for qj, vj in zip(q, v)], h)
-        theta = method.rotation_increment(s, [W(vj) for vj in v], W(v_s), h, None if slack is None else W(slack))
-        out[:, 3:7] = quaternion_multiply(q[0][:, 3:7], quaternion_exp(theta))
+        for i, j in self.rotations:
+            theta = method.rotation_increment(s, [W(vk, j) for vk in v], W(v_s, j), h,
+                                              None if slack is None else W(slack, j))
+            out[:, i:i + 4] = quaternion_multiply(q[0][:, i:i + 4], quaternion_exp(theta))
         return out
 
 
 def rotation_defects(method, layout: Layout, q: list, v: list, h, slack=None) -> list:
-    """The quaternion's defects of one interval (CasADi), one per point after the first (as the method's
-    defects): quat_j - quat_k (x) Exp(Theta(s_j)), Theta from the body rates at the interval's points (q, v:
-    lists over them) and w(s_j) = w_j; slack (nv,) or None: the velocity slack of the interval (see
-    Discretization.rotation_increment)."""
+    """The quaternions' defects of one interval (CasADi), one vector per point after the first (as the
+    method's defects), each quaternion's quat_j - quat_k (x) Exp(Theta(s_j)) in layout.quaternion's order,
+    Theta from the angular velocities at the interval's points (q, v: lists over them) and w(s_j) = w_j;
+    slack (nv,) or None: the velocity slack of the interval (see Discretization.rotation_increment)."""
     W = layout.angular
-    w = [W(vj) for vj in v]
-    w_slack = None if slack is None else W(slack)
     ends = [s for _, s in method.interior] + [1.0]
-    return [qj[3:7] - quaternion_multiply(q[0][3:7], quaternion_exp(method.rotation_increment(s, w, W(vj), h, w_slack)))
-            for s, qj, vj in zip(ends, q[1:], v[1:])]
+    out = []
+    for s, qj, vj in zip(ends, q[1:], v[1:]):
+        parts = []
+        for i, j in layout.rotations:
+            theta = method.rotation_increment(s, [W(vk, j) for vk in v], W(vj, j), h,
+                                              None if slack is None else W(slack, j))
+            parts.append(qj[i:i + 4] - quaternion_multiply(q[0][i:i + 4], quaternion_exp(theta)))
+        out.append(cs.vertcat(*parts))
+    return out
 
 
 #: Names of the base coordinates of q and of v (the joints follow).
@@ -117,18 +140,21 @@ BASE_Q_NAMES = ("base_x", "base_y", "base_z", "base_qx", "base_qy", "base_qz", "
 BASE_V_NAMES = ("base_vx", "base_vy", "base_vz", "base_wx", "base_wy", "base_wz")
 
 
-def coordinate_names(joint_names, floating: bool) -> tuple[list[str], list[str]]:
-    """(names of q's entries, names of v's entries): the joints, after the base coordinates if floating."""
-    joints = list(joint_names)
-    if not floating:
-        return joints, joints
-    return list(BASE_Q_NAMES) + joints, list(BASE_V_NAMES) + joints
+def coordinate_names(joint_names, floating: bool, ball_joints=()) -> tuple[list[str], list[str]]:
+    """(names of q's entries, names of v's entries): the joints, after the base coordinates if floating; a
+    ball joint j has the four q entries j_qx, j_qy, j_qz, j_qw and the three v entries j_wx, j_wy, j_wz."""
+    balls = set(ball_joints)
+    q, v = ([*BASE_Q_NAMES], [*BASE_V_NAMES]) if floating else ([], [])
+    for j in joint_names:
+        q += [f"{j}_q{c}" for c in "xyzw"] if j in balls else [j]
+        v += [f"{j}_w{c}" for c in "xyz"] if j in balls else [j]
+    return q, v
 
 
 def interpolate_configurations(layout: Layout, fractions, configurations, s, T: float):
     """The default guess through anchors (fractions (m,), configurations (m, nq)) at times s * T (s (k,)):
-    q (k, nq), piecewise linear (the quaternion by slerp) and v (k, nv), its rate on each piece (the base's
-    linear velocity in the base frame, its angular velocity constant: Log(quat_a^-1 quat_b) / duration)."""
+    q (k, nq), piecewise linear (each quaternion by slerp) and v (k, nv), its rate on each piece (the base's
+    linear velocity in the base frame, an angular velocity constant: Log(quat_a^-1 quat_b) / duration)."""
     fr, qs = np.asarray(fractions, float), np.asarray(configurations, float)
     piece = np.clip(np.searchsorted(fr, s, side="right") - 1, 0, len(fr) - 2)
     duration = np.maximum(np.diff(fr), 1e-12) * T
@@ -137,14 +163,17 @@ def interpolate_configurations(layout: Layout, fractions, configurations, s, T: 
     q = np.empty((len(s), layout.nq))
     q[:, E] = qs[piece][:, E] + local[:, None] * (qs[piece + 1][:, E] - qs[piece][:, E])
     rate = (qs[piece + 1][:, E] - qs[piece][:, E]) / duration[piece][:, None]
-    if not layout.floating:
+    if not layout.rotations:
         return q, rate
     v = np.empty((len(s), layout.nv))
-    for i, (j, u) in enumerate(zip(piece, local)):
-        q[i, 3:7] = slerp(qs[j, 3:7], qs[j + 1, 3:7], [u])[0]
-        b = qs[j + 1, 3:7] if qs[j, 3:7] @ qs[j + 1, 3:7] >= 0 else -qs[j + 1, 3:7]
-        v[i, 3:6] = quaternion_log(quaternion_multiply(quaternion_conjugate(qs[j, 3:7]), b)) / duration[j]
-    R = quaternion_rotation(q[:, 3:7])
-    v[:, 0:3] = np.einsum("kji,kj->ki", R, rate[:, 0:3])  # R^T dp/dt: the base frame
-    v[:, 6:] = rate[:, 3:]
+    for i, j in layout.rotations:
+        for n, (k, u) in enumerate(zip(piece, local)):
+            a, b = qs[k, i:i + 4], qs[k + 1, i:i + 4]
+            q[n, i:i + 4] = slerp(a, b, [u])[0]
+            b = b if a @ b >= 0 else -b
+            v[n, j:j + 3] = quaternion_log(quaternion_multiply(quaternion_conjugate(a), b)) / duration[k]
+    v[:, layout.euclidean_v] = rate
+    if layout.floating:
+        R = quaternion_rotation(q[:, 3:7])
+        v[:, 0:3] = np.einsum("kji,kj->ki", R, rate[:, 0:3])  # R^T dp/dt: the base frame
     return q, v

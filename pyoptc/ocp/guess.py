@@ -38,11 +38,11 @@ def inverse_kinematics(spec, dynamics: RobotDynamics, target: FrameTarget,
     q_opt = np.asarray(solver(x0=np.clip(q_seed, b.q_min, b.q_max), lbx=b.q_min, ubx=b.q_max)["x"]).ravel()
     if not np.all(np.isfinite(q_opt)):
         return None
-    if spec.floating_base:  # (the kinematics normalize the quaternion; the configuration must be unit)
-        norm = np.linalg.norm(q_opt[3:7])
+    for i in ([3] if spec.floating_base else []) + spec.ball_quaternions:  # (the kinematics normalize the
+        norm = np.linalg.norm(q_opt[i:i + 4])                              # quaternions; q must be unit)
         if norm < 1e-9:
             return None
-        q_opt[3:7] /= norm
+        q_opt[i:i + 4] /= norm
     return q_opt
 
 

@@ -72,7 +72,7 @@ def add_defects(tr, points) -> None:
     f = [L.euclidean_rate(qj, vj) for qj, vj in zip(q, v_rate)]
     dq = method.defects([qj[E] for qj in q], f, h)
     dv = method.defects(v, a, h)
-    rotation = fb.rotation_defects(method, L, q, v, h, v_rate[1] - v[1] if slacks else None) if L.floating \
+    rotation = fb.rotation_defects(method, L, q, v, h, v_rate[1] - v[1] if slacks else None) if L.rotations \
         else [None] * len(dq)
     out = cs.vertcat(*[part for dqj, dvj, rj in zip(dq, dv, rotation) for part in (L.assemble(dqj, rj), dvj)])
     defects = tr.piece(f"{method.name.replace('-', '_')}_defects", [(z, parts[2]) for z, parts in values], out,
@@ -164,18 +164,21 @@ def add_boundary(tr) -> None:
 
 
 def _configuration_piece(tr, name: str, z, q, x_index, c=None, constants=None) -> None:
-    """q = a given configuration (the value in the bounds). With a floating base the quaternion, whose
-    4 entries hold 3 degrees of freedom (4 equalities would be dependent: no constraint
+    """q = a given configuration (the value in the bounds). A unit quaternion (a floating base's, a ball
+    joint's), whose 4 entries hold 3 degrees of freedom (4 equalities would be dependent: no constraint
     qualification), is compared by the vector part of quat_target^-1 (x) quat (3,) = 0 instead, the
-    target quaternion a parameter ``<name>_quaternion``: zero exactly for the same rotation (either sign)."""
-    if not tr.layout.floating:
+    target quaternions a parameter ``<name>_quaternion``: zero exactly for the same rotation (either sign)."""
+    L = tr.layout
+    if not L.rotations:
         tr.add_constraint(name, sx_piece(name, z, q, c=c), x_index, constants=constants)
         return
-    tr.parameters.add(f"{name}_quaternion", 4)
-    target = cs.SX.sym("target", 4)
-    conjugate = cs.vertcat(-target[0:3], target[3])
-    error = quaternion_multiply(conjugate, q[3:7])[0:3]
-    tr.add_constraint(name, sx_piece(name, z, cs.vertcat(q[tr.layout.euclidean.tolist()], error), target),
+    tr.parameters.add(f"{name}_quaternion", 4 * len(L.rotations))
+    target = cs.SX.sym("target", 4 * len(L.rotations))
+    errors = []
+    for b, (i, _) in enumerate(L.rotations):
+        t = target[4 * b:4 * b + 4]
+        errors.append(quaternion_multiply(cs.vertcat(-t[0:3], t[3]), q[i:i + 4])[0:3])
+    tr.add_constraint(name, sx_piece(name, z, cs.vertcat(q[L.euclidean.tolist()], *errors), target),
                       x_index, [f"{name}_quaternion"])
 
 
@@ -204,8 +207,8 @@ def _interpolated_q(tr, fraction: float):
     if at is not None:
         z = cs.SX.sym("q", n)
         return z, z, w["q" + method.groups[at[0]][0]][at[1]][None, :], None
-    if tr.layout.floating:
-        raise ValueError(f"with a floating base a waypoint must fall on {method.point_kinds} "
+    if tr.layout.rotations:
+        raise ValueError(f"with a floating base or ball joints a waypoint must fall on {method.point_kinds} "
                          f"(time fraction {fraction:g} does not with N = {tr.N})")
     k, s = method.locate(fraction)
     points = method.interval_points(k)
@@ -221,11 +224,12 @@ def _interpolated_q(tr, fraction: float):
 def configuration_bounds(tr, name: str, value, lbg, ubg, p) -> None:
     """Bounds (and the target quaternion) of a configuration piece (goal_q, waypoint_<i>_q)."""
     rows = tr.g_index[name]
-    if not tr.layout.floating:
+    L = tr.layout
+    if not L.rotations:
         lbg[rows] = ubg[rows] = value
         return
-    lbg[rows] = ubg[rows] = np.concatenate([value[tr.layout.euclidean], np.zeros(3)])
-    p[tr.p_index[f"{name}_quaternion"][0]] = value[3:7]
+    lbg[rows] = ubg[rows] = np.concatenate([value[L.euclidean], np.zeros(3 * len(L.rotations))])
+    p[tr.p_index[f"{name}_quaternion"][0]] = value[L.quaternion]
 
 
 def boundary_bounds(tr, spec, lbg, ubg, p) -> None:

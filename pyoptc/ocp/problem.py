@@ -93,21 +93,18 @@ class Problem:
         self.model = model
         self.locked_joints = check_locked_joints(model, locked_joints or {})
         self.reduced_model = lock_joints(model, self.locked_joints)
-        balls = [n for n, t in zip(self.reduced_model.body_joint_names, self.reduced_model.body_joint_types)
-                 if t == "spherical"]
-        if balls:  # (the transcription integrates one quaternion, the floating base's, on its Lie group)
-            raise ValueError(f"the OCP does not plan ball joints yet ({', '.join(balls)}): lock them "
-                             "(locked_joints={name: quaternion}) or plan with the C++ simulator's tools")
         self.t_min, self.t_max = self._horizon(T)
-        self.joint_names: list[str] = list(self.reduced_model.joint_names)
-        if self.floating_base:
-            self.joint_names = self.joint_names[len(self.joint_names) - (self.reduced_model.nv - 6):]
+        kinds = dict(zip(self.reduced_model.body_joint_names, self.reduced_model.body_joint_types))
+        self.joint_names: list[str] = [j for j in self.reduced_model.joint_names if kinds.get(j) != "free_flyer"]
+        #: the ball joints (q: a unit quaternion [qx qy qz qw], v: the angular velocity in the child frame)
+        self.ball_joints: list[str] = [j for j in self.joint_names if kinds.get(j) == "spherical"]
         self.nq, self.nv = self.reduced_model.nq, self.reduced_model.nv
         #: names of q's and of v's (and tau's) entries: the joints, after the base coordinates if floating
-        self.q_names, self.v_names = coordinate_names(self.joint_names, self.floating_base)
+        self.q_names, self.v_names = coordinate_names(self.joint_names, self.floating_base, self.ball_joints)
         self.actuated = np.asarray(self.reduced_model.actuated, dtype=bool)
-        passive = [name for name, a in zip(self.v_names, self.actuated) if not a]
-        self.passive_joints = passive[6:] if self.floating_base else passive  # (the base is no joint)
+        joint_of_v = [None] * (6 if self.floating_base else 0) + [  # (the base is no joint)
+            j for j in self.joint_names for _ in range(3 if j in self.ball_joints else 1)]
+        self.passive_joints = list(dict.fromkeys(j for j, a in zip(joint_of_v, self.actuated) if not a and j))
         self.bounds, self.bound_notes = urdf_bounds(self.reduced_model, self.q_names, self.v_names)
         if self.bound_notes:
             warnings.warn("; ".join(self.bound_notes), UserWarning, stacklevel=2)
@@ -198,14 +195,14 @@ class Problem:
             raise ValueError(f"start velocity outside the velocity bounds: {details}")
 
     def _configuration(self, q, what: str) -> np.ndarray:
-        """A (nq,) configuration; with a floating base its quaternion must be unit (to 1e-6; normalized)."""
+        """A (nq,) configuration whose quaternions (base, ball joints) have unit norm (to 1e-6; normalized)."""
         q = vector(q, self.nq, what)
-        if self.floating_base:
-            norm = np.linalg.norm(q[3:7])
+        for k in self.reduced_model.quaternion_indices:
+            norm = np.linalg.norm(q[k:k + 4])
             if abs(norm - 1.0) > 1e-6:
-                raise ValueError(f"{what}: the base quaternion q[3:7] = [qx, qy, qz, qw] must have unit norm, "
-                                 f"got norm {norm:.6g}")
-            q[3:7] /= norm
+                raise ValueError(f"{what}: the quaternion q[{k}:{k + 4}] = [{', '.join(self.q_names[k:k + 4])}] "
+                                 f"must have unit norm, got norm {norm:.6g}")
+            q[k:k + 4] /= norm
         return q
 
     def start(self, q0, v0=None) -> "Problem":
@@ -433,7 +430,7 @@ class Problem:
             bounds=self.bounds, q0=self.q0, v0=self.v0, goal=self.goal_spec, waypoints=self.waypoints,
             cost_weights=self.cost_weights, custom_costs=self.custom_costs, path_constraints=self.path_constraints,
             contacts=self.contacts, base_reference=self.base_reference, locked_joints=self.locked_joints,
-            actuated=self.actuated, passive_joints=self.passive_joints,
+            actuated=self.actuated, passive_joints=self.passive_joints, ball_joints=self.ball_joints,
             solver_options=serialization.check_solver_options(self.solver_options))
 
     def spec(self) -> ProblemSpec:

@@ -77,7 +77,7 @@ class Solution:
             raise ValueError("Solution(spec, trajectory, stats) takes a ProblemSpec, a Trajectory and a Stats")
         self.spec, self.trajectory, self.stats = spec, trajectory, stats
         self.warnings = list(warnings)
-        self.layout = Layout(self.q.shape[1], self.v.shape[1], spec.floating_base)
+        self.layout = Layout(self.q.shape[1], self.v.shape[1], spec.floating_base, spec.ball_quaternions)
 
     cost_terms = property(lambda self: dict(self.stats.cost_terms), doc="{term: unweighted value}.")
     cost_weights = property(lambda self: dict(self.stats.cost_weights), doc="{term: weight}.")
@@ -228,10 +228,11 @@ class Solution:
     # ---------------------------------------------------------------- files
 
     def to_csv(self, path: str | Path) -> None:
-        """Write the collocation points in time order: t, midpoint (0/1), q_<joint>, v_<joint>,
-        a_<joint>, tau_<joint> columns."""
+        """Write the collocation points in time order: t, midpoint (0/1), q_<name> (spec.q_names), v_<name>,
+        a_<name>, tau_<name> (spec.v_names) columns."""
         pts = self.points()
-        header = ["t", "midpoint"] + [f"{x}_{j}" for x in ("q", "v", "a", "tau") for j in self.joint_names]
+        names = {"q": self.spec.q_names, "v": self.spec.v_names, "a": self.spec.v_names, "tau": self.spec.v_names}
+        header = ["t", "midpoint"] + [f"{x}_{j}" for x in ("q", "v", "a", "tau") for j in names[x]]
         with open(path, "w", newline="") as f:
             writer = csv.writer(f)
             writer.writerow(header)
@@ -248,7 +249,8 @@ class Solution:
                 "solve_time": self.solve_time, "build_time": self.build_time, "cost": self.cost,
                 "cost_terms": self.cost_terms, "cost_weights": self.cost_weights, "T": self.T,
                 "joint_names": self.joint_names, "locked_joints": self.locked_joints, "timing": self.timing,
-                "floating_base": self.floating_base, "passive_joints": self.passive_joints, "warnings": self.warnings,
+                "floating_base": self.floating_base, "ball_joints": list(self.spec.ball_joints),
+                "passive_joints": self.passive_joints, "warnings": self.warnings,
                 "contact_constraints": self.contact_constraints,
                 **targets_to_data(self.bounds, self.start, self.goal, self.waypoints, self.contacts),
                 "contact_forces": {k: v.tolist() for k, v in self.contact_forces.items()},
@@ -283,7 +285,10 @@ class Solution:
         method = discretization(collocation.method, N, d.get("contact_constraints") or "knots")
         targets = targets_from_data(d)
         floating = bool(d.get("floating_base", False))
-        q_names, v_names = coordinate_names(d["joint_names"], floating)
+        balls = d.get("ball_joints") or []  # (absent from earlier files: none)
+        if not isinstance(balls, list) or not set(balls) <= set(d["joint_names"]):
+            raise ValueError(f"ball_joints must be a list of names in joint_names, got {balls!r}")
+        q_names, v_names = coordinate_names(d["joint_names"], floating, balls)
         T = scalar(d["T"])
         spec = ProblemSpec(
             model=model, reduced_model=model, joint_names=d["joint_names"], q_names=q_names, v_names=v_names,
@@ -293,7 +298,7 @@ class Solution:
             waypoints=targets["waypoints"], contacts=targets["contacts"],
             cost_weights={k: scalar(v) for k, v in d.get("cost_weights", {}).items()},
             locked_joints=d.get("locked_joints") or {}, passive_joints=d.get("passive_joints", ()),
-            actuated=None if model is None else np.asarray(model.actuated, dtype=bool))
+            ball_joints=tuple(balls), actuated=None if model is None else np.asarray(model.actuated, dtype=bool))
         trajectory = Trajectory(
             method=method, form=collocation.form, T=T, **arrays,
             contact_forces={k: array(v) for k, v in (d.get("contact_forces") or {}).items()},

@@ -167,7 +167,8 @@ class ProblemSpec:
     fixed); either None only in a spec read from a solution file without a model. locked_joints:
     ((name, position), ...). joint_names: the joints that move; q_names, v_names: the names of q's and
     v's entries (a floating base's coordinates first); actuated (nv,) bool (None when unknown);
-    passive_joints: the joints without a motor. t_min, t_max [s]: the horizon (equal: fixed).
+    passive_joints: the joints without a motor; ball_joints: those whose q is a unit quaternion [qx qy qz qw]
+    (see coordinate_names). t_min, t_max [s]: the horizon (equal: fixed).
     bounds, q0 (nq,), v0 (nv,) (None: no start), goal, waypoints, cost_weights ((term, weight), ...)
     of the built-in terms, custom_costs, path_constraints, contacts, base_reference (3, 3) (the
     base-orientation cost's). solver_options: Problem.solver_options frozen (see :meth:`options`).
@@ -194,6 +195,7 @@ class ProblemSpec:
     locked_joints: tuple = ()
     actuated: np.ndarray | None = None
     passive_joints: tuple = ()
+    ball_joints: tuple = ()
     solver_options: tuple = ()
     hints: tuple = ()
 
@@ -217,6 +219,12 @@ class ProblemSpec:
     @property
     def nv(self) -> int:
         return len(self.v_names)
+
+    @property
+    def ball_quaternions(self) -> list[int]:
+        """The q index of each ball joint's quaternion (its entries named <joint>_qx ... <joint>_qw)."""
+        first = {f"{j}_qx" for j in self.ball_joints}
+        return [i for i, name in enumerate(self.q_names) if name in first]
 
     @property
     def free_time(self) -> bool:

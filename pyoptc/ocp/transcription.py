@@ -136,12 +136,13 @@ class Transcription:
             raise ValueError(f"enforce_between must be an integer >= 0 (points per interval), got {enforce_between!r}")
         self.enforce_between = int(enforce_between)
         self.nq, self.nv = spec.nq, spec.nv
-        self.layout = Layout(self.nq, self.nv, spec.floating_base)
+        self.layout = Layout(self.nq, self.nv, spec.floating_base, spec.ball_quaternions)
         self.contacts = list(spec.contacts)
         if self.contacts and spec.free_time:
             raise ValueError("contacts need a fixed horizon T (their phases are given in seconds)")
-        if self.layout.floating and self.enforce_between:
-            raise ValueError("enforce_between is not available with a floating base (its interpolation is on SO(3))")
+        if self.layout.rotations and self.enforce_between:
+            raise ValueError("enforce_between is not available with a floating base or ball joints (their "
+                             "interpolation is on SO(3))")
         self.sizes = {"q": self.nq, "v": self.nv, "a": self.nv, "tau": self.nv,
                       **{f"force_{c}": contact.size for c, contact in enumerate(self.contacts)}}
         self.slack_contacts = method.slack_contacts(len(self.contacts))

@@ -284,8 +284,8 @@ def quality_warnings(sol, model=None, points: int = 10) -> list[str]:
                 "" if sol.floating_base else " or solve with enforce_between=k to add the bounds at k "
                 "points inside every interval"))
     n = sol.q.shape[1]
-    if sol.floating_base or sol.contacts:
-        return out  # (the collocation-error test below reads columns as joints: fixed base only)
+    if sol.layout.rotations or sol.contacts:
+        return out  # (the collocation-error test below reads columns as joints: no quaternion, no contact)
     error = sol.collocation_error(model).sum(axis=0)
     # each joint's range of motion, floored at a tenth of the largest one (a joint that barely
     # moves has no meaningful relative error of its own); velocities also at range(q) / T
