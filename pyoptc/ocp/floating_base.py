@@ -1,8 +1,11 @@
-"""The floating base in collocation: a Lie-group step for the orientation, plain collocation for the rest.
+"""The floating base (and ball joints) in collocation: a Lie-group step for each orientation, plain
+collocation for the rest.
 
 A floating-base configuration is q = [p (3) [m], quaternion [qx qy qz qw] (4), joints] with the
 velocity v = [v_lin (3) [m/s], w (3) [rad/s], joint rates], v_lin and w in the base frame (as
-in the C++ core). The configuration is integrated on SO(3) x R^3 x R^nj:
+in the C++ core); a ball joint has a quaternion in q and the child's angular velocity (its frame)
+in v, integrated exactly as the base's orientation below. The configuration is integrated on
+SO(3)^k x R^3 x R^nj:
 
 - the base position p (world) and the joints are ordinary states with rates
   dp/dt = R(quaternion) v_lin and dq_j/dt = v_j, so the collocation defects of
