@@ -27,7 +27,8 @@ add_library(pyoptc_core STATIC
   cpp/src/model.cpp cpp/src/builder.cpp cpp/src/urdf.cpp cpp/src/kinematics.cpp
   cpp/src/rnea.cpp cpp/src/aba.cpp cpp/src/crba.cpp cpp/src/energy.cpp
   cpp/src/integrate.cpp cpp/src/control.cpp cpp/src/simulate.cpp
-  cpp/src/coriolis.cpp cpp/src/operational_space.cpp cpp/src/derivatives.cpp)
+  cpp/src/coriolis.cpp cpp/src/operational_space.cpp cpp/src/derivatives.cpp
+  cpp/src/tree_factorization.cpp cpp/src/proximal.cpp cpp/src/contact_dynamics.cpp cpp/src/contact.cpp cpp/src/cone_solver.cpp cpp/src/time_stepping.cpp)
 target_include_directories(pyoptc_core PUBLIC cpp/include)
 target_include_directories(pyoptc_core PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(pyoptc_core PUBLIC Eigen3::Eigen PRIVATE ${urdfdom_LIBRARIES})
@@ -43,7 +44,8 @@ if(PYOPTC_PYTHON)
   pybind11_add_module(_core
     cpp/bindings/module.cpp cpp/bindings/arrays.cpp
     cpp/bindings/expose_model.cpp cpp/bindings/expose_algorithms.cpp cpp/bindings/expose_simulation.cpp
-    cpp/bindings/expose_pickle.cpp cpp/bindings/expose_analysis.cpp cpp/bindings/expose_derivatives.cpp)
+    cpp/bindings/expose_pickle.cpp cpp/bindings/expose_analysis.cpp cpp/bindings/expose_derivatives.cpp
+    cpp/bindings/expose_contact.cpp)
   target_link_libraries(_core PRIVATE pyoptc_core)
   install(TARGETS _core LIBRARY DESTINATION pyoptc)
   # The instruction-set extensions the build may use (the compiler's predefined __AVX2__, ...), next
@@ -70,7 +72,8 @@ if(PYOPTC_BUILD_TESTS)
   find_package(doctest REQUIRED)
   enable_testing()
   add_executable(pyoptc_core_tests tests/cpp/main.cpp tests/cpp/test_dynamics.cpp tests/cpp/test_model.cpp
-    tests/cpp/test_derivatives.cpp tests/cpp/test_integrate_derivatives.cpp tests/cpp/test_cos_sin.cpp)
+    tests/cpp/test_derivatives.cpp tests/cpp/test_integrate_derivatives.cpp tests/cpp/test_cos_sin.cpp
+    tests/cpp/test_contact_dynamics.cpp tests/cpp/test_contact_simulation.cpp)
   target_link_libraries(pyoptc_core_tests PRIVATE pyoptc_core doctest::doctest)
   target_compile_definitions(pyoptc_core_tests PRIVATE PYOPTC_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/tests/data")
   add_test(NAME pyoptc_core_tests COMMAND pyoptc_core_tests)

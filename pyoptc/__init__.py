@@ -7,6 +7,8 @@ from .cpu import check as _check_cpu
 
 _check_cpu()  # (before _core is loaded: a build for another CPU raises ImportError, not SIGILL)
 from ._core import (  # noqa: E402, F401
+    ContactGeometry,
+    GroundContact,
     Model,
     ModelBuilder,
     OperationalSpace,
@@ -16,12 +18,14 @@ from ._core import (  # noqa: E402, F401
     center_of_mass,
     centrifugal_coefficients,
     coriolis_coefficients,
+    constrained_dynamics,
     coriolis_matrix,
     crba,
     difference,
     frame_jacobian,
     frame_pose,
     gravity,
+    impulse_dynamics,
     integrate,
     joint_friction_torque,
     kinetic_energy,

@@ -8,7 +8,7 @@ import os
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['JointController', 'Model', 'ModelBuilder', 'OperationalSpace', 'SINGULAR_PIVOT_RATIO', 'TorqueSource', 'URDFError', 'aba', 'aba_derivatives', 'center_of_mass', 'centrifugal_coefficients', 'coriolis_coefficients', 'coriolis_matrix', 'crba', 'difference', 'frame_jacobian', 'frame_pose', 'gravity', 'integrate', 'joint_friction_torque', 'kinetic_energy', 'nonlinear_effects', 'operational_space', 'potential_energy', 'rnea', 'rnea_derivatives']
+__all__: list[str] = ['ContactGeometry', 'GroundContact', 'JointController', 'Model', 'ModelBuilder', 'OperationalSpace', 'SINGULAR_PIVOT_RATIO', 'TorqueSource', 'URDFError', 'aba', 'aba_derivatives', 'center_of_mass', 'centrifugal_coefficients', 'constrained_dynamics', 'coriolis_coefficients', 'coriolis_matrix', 'crba', 'difference', 'frame_jacobian', 'frame_pose', 'gravity', 'impulse_dynamics', 'integrate', 'joint_friction_torque', 'kinetic_energy', 'nonlinear_effects', 'operational_space', 'potential_energy', 'rnea', 'rnea_derivatives']
 class URDFError(ValueError):
     pass
 class Model:
@@ -325,9 +325,58 @@ class OperationalSpace:
         """
         condition number of J M^-1 J^T
         """
-def _simulate(model: Model, q0: numpy.typing.ArrayLike, v0: numpy.typing.ArrayLike, dt: typing.SupportsFloat | typing.SupportsIndex, steps: typing.SupportsInt | typing.SupportsIndex, torque: numpy.typing.ArrayLike, controller: typing.Any, method: str, interpolation: str, saturate: bool, rtol: typing.SupportsFloat | typing.SupportsIndex, atol: typing.SupportsFloat | typing.SupportsIndex, energy: bool, record_every: typing.SupportsInt | typing.SupportsIndex, sensitivities: bool) -> dict:
+class ContactGeometry:
+    """
+    What the robot can touch in simulate(contacts=...): one contact slot per frame.
+    """
+    @property
+    def frames(self) -> list[str]:
+        """
+        The frame of each contact slot (result columns).
+        """
+class GroundContact(ContactGeometry):
+    """
+    Unilateral contact with Coulomb friction between spheres at robot frames and a flat ground, for
+    simulate(..., contacts=GroundContact(...)).
+    
+    frames: the frame names (links) that may touch; radius [m]: a sphere of that radius centred at each frame's
+    origin (0: the frame origin itself); the ground is the half-space z >= height [m] (world), normal +z;
+    friction: Coulomb coefficient mu >= 0 (the true cone |f_t| <= mu f_n); restitution in [0, 1]: Newton's
+    coefficient of an impact (0: the contact stops; e: it leaves at e times its landing speed).
+    Immutable; ValueError for no or repeated frames, negative or non-finite radius or friction, a restitution
+    outside [0, 1]. Unknown frames are refused when a simulation starts (they belong to a model).
+    """
+    def __getstate__(self) -> tuple[list[str], float, float, float, float]:
+        ...
+    def __init__(self, frames: str | list[str], radius: typing.SupportsFloat | typing.SupportsIndex = 0.0, friction: typing.SupportsFloat | typing.SupportsIndex = 0.8, restitution: typing.SupportsFloat | typing.SupportsIndex = 0.0, height: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    @property
+    def friction(self) -> float:
+        """
+        Coulomb friction coefficient.
+        """
+    @property
+    def height(self) -> float:
+        """
+        Height of the ground [m] (the half-space z >= height).
+        """
+    @property
+    def radius(self) -> float:
+        """
+        Sphere radius [m].
+        """
+    @property
+    def restitution(self) -> float:
+        """
+        Newton's restitution coefficient.
+        """
+def _simulate(model: Model, q0: numpy.typing.ArrayLike, v0: numpy.typing.ArrayLike, dt: typing.SupportsFloat | typing.SupportsIndex, steps: typing.SupportsInt | typing.SupportsIndex, torque: numpy.typing.ArrayLike, controller: typing.Any, method: str, interpolation: str, saturate: bool, rtol: typing.SupportsFloat | typing.SupportsIndex, atol: typing.SupportsFloat | typing.SupportsIndex, energy: bool, record_every: typing.SupportsInt | typing.SupportsIndex, sensitivities: bool, contacts: ContactGeometry | None = None) -> dict:
     ...
-def _simulate_batch(model: Model, q0: numpy.typing.ArrayLike, v0: numpy.typing.ArrayLike, dt: typing.SupportsFloat | typing.SupportsIndex, steps: typing.SupportsInt | typing.SupportsIndex, torque: numpy.typing.ArrayLike, controller: typing.Any, method: str, interpolation: str, saturate: bool, rtol: typing.SupportsFloat | typing.SupportsIndex, atol: typing.SupportsFloat | typing.SupportsIndex, energy: bool, record_every: typing.SupportsInt | typing.SupportsIndex, threads: typing.SupportsInt | typing.SupportsIndex, sensitivities: bool) -> dict:
+def _simulate_batch(model: Model, q0: numpy.typing.ArrayLike, v0: numpy.typing.ArrayLike, dt: typing.SupportsFloat | typing.SupportsIndex, steps: typing.SupportsInt | typing.SupportsIndex, torque: numpy.typing.ArrayLike, controller: typing.Any, method: str, interpolation: str, saturate: bool, rtol: typing.SupportsFloat | typing.SupportsIndex, atol: typing.SupportsFloat | typing.SupportsIndex, energy: bool, record_every: typing.SupportsInt | typing.SupportsIndex, threads: typing.SupportsInt | typing.SupportsIndex, sensitivities: bool, contacts: ContactGeometry | None = None) -> dict:
     ...
 def aba(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, tau: numpy.typing.ArrayLike, fext: dict[str, numpy.typing.ArrayLike] | None = None, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """
@@ -359,6 +408,21 @@ def centrifugal_coefficients(model: Model, q: numpy.typing.ArrayLike, *, out: nu
     (N, nq) -> (N, nv, nv).
     out: optional preallocated float64 C-contiguous writeable array of the result's shape, written in
     place and returned.
+    """
+def constrained_dynamics(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, tau: numpy.typing.ArrayLike, frames: str | list[str], kind: str = 'point') -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
+    """
+    Forward dynamics with frames held fixed (rigid bilateral contacts): returns (a, forces).
+    
+    M a + h = tau + sum_i J_i^T f_i with J a = -Jdot v for every frame in `frames` (names). kind="point":
+    the frame origin is held, forces (len(frames), 3) [N]; kind="surface": the whole frame is held, forces
+    (len(frames), 6) wrenches [fx, fy, fz, tx, ty, tz] [N, N m] about the frame origin. Forces are those the
+    environment exerts on the robot, in world axes. Jdot v is the frames' acceleration at a = 0: the classical
+    acceleration of the origin (point), the frame's spatial acceleration (surface, Pinocchio's CONTACT_6D; the
+    same for a frame at rest). Joint friction and armature act as in aba.
+    q (nq,), v (nv,), tau (nv,), or (N, .) batches: a (N, nv), forces (N, len(frames), 3 | 6).
+    Redundant or singular sets (several points on one body, more rows than joints) are solved by Pinocchio's
+    proximal algorithm (the minimum-norm forces); ValueError when the constraints cannot all hold (e.g. such
+    a set with velocities that do not keep it at rest), for a singular mass matrix, unknown or repeated frames.
     """
 def coriolis_coefficients(model: Model, q: numpy.typing.ArrayLike, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """
@@ -415,6 +479,15 @@ def gravity(model: Model, q: numpy.typing.ArrayLike, *, out: numpy.typing.NDArra
     """
     Generalized gravity g(q) = rnea(q, 0, 0): (nv,) or (N, nv) [N m | N]; out: optional preallocated array of that
     shape (float64, C-contiguous, writeable), written in place and returned.
+    """
+def impulse_dynamics(model: Model, q: numpy.typing.ArrayLike, v_minus: numpy.typing.ArrayLike, frames: str | list[str], restitution: typing.SupportsFloat | typing.SupportsIndex = 0.0, kind: str = 'point') -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
+    """
+    Impact of frames that become held (impulse dynamics): returns (v_plus, impulses).
+    
+    v_plus = v_minus + M^-1 sum_i J_i^T p_i with J v_plus = -restitution J v_minus (restitution in [0, 1]; 0: the
+    frames stop), J as in constrained_dynamics (kind "point": impulses (len(frames), 3) [N s]; "surface": (len(frames), 6)
+    [N s, N m s] about the frame origin), world axes. q (nq,), v_minus (nv,), or (N, .) batches. Redundant sets as in
+    constrained_dynamics.
     """
 def integrate(model: Model, q: numpy.typing.ArrayLike, d: typing.Any, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """

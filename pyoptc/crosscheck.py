@@ -128,7 +128,9 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
     applied on them in the rnea/aba fext checks.
 
     Also compares the Euler-Lagrange equations of L = 1/2 v^T M v - U (CasADi AD, fixed base
-    only) with the C++ rnea. Returns a CrosscheckReport (``.passed``, ``print(report)``).
+    only) with the C++ rnea, and constrained / impulse dynamics with up to nv / 3 of the frames
+    held as point contacts and the first as a surface contact (nv >= 6). Returns a
+    CrosscheckReport (``.passed``, ``print(report)``).
     """
     from . import symbolic  # imports casadi
     from .symbolic.aba import check_mass_matrix
@@ -268,6 +270,21 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
                 compare(f"operational_space ({out})",
                         lambda out=out: operational_space("casadi", out).reshape(np.shape(operational_space("cpp", out))),
                         lambda out=out: operational_space("cpp", out), f"{name}, {at}" + (f", damping {damping}" if damping else ""))
+        # constrained and impulse dynamics, frames held as point contacts (at most nv / 3 of them, so that G is
+        # regular: the CasADi graph has no proximal fallback) and one as a surface contact (with nv >= 6)
+        held = {"point": frames[: model.nv // 3], "surface": frames[:1] if model.nv >= 6 else []}
+        for kind, names in held.items():
+            if not names:  # (too few joints to hold a frame: no row)
+                continue
+            where = f"{', '.join(names)}, {at}"
+            compare(f"constrained_dynamics ({kind})",
+                    lambda: np.concatenate([np.array(x, dtype=float).ravel() for x in fns.constrained_dynamics(names, kind)(q, v, tau)]),
+                    lambda: np.concatenate([x.ravel() for x in _core.constrained_dynamics(model, q, v, tau, names, kind)]),
+                    where)
+            compare(f"impulse_dynamics ({kind})",
+                    lambda: np.concatenate([np.array(x, dtype=float).ravel() for x in fns.impulse_dynamics(names, kind)(q, v, 0.5)]),
+                    lambda: np.concatenate([x.ravel() for x in _core.impulse_dynamics(model, q, v, names, 0.5, kind)]),
+                    where)
     description = f"nq={model.nq}, nv={model.nv}, {'floating' if model.floating_base else 'fixed'} base"
     if symbolic_model is not None and symbolic_model is not model:
         description += ", CasADi side from symbolic_model"

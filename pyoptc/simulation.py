@@ -1,4 +1,5 @@
-"""Forward-dynamics simulation running entirely in C++ (pyoptc.simulate, simulate_batch)."""
+"""Forward-dynamics simulation running entirely in C++ (pyoptc.simulate, simulate_batch), in free space or
+with contacts (pyoptc.GroundContact)."""
 from __future__ import annotations
 
 import math
@@ -9,9 +10,10 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from . import _core
-from ._core import JointController, Model
+from ._core import ContactGeometry, JointController, Model
 
 METHODS = ("euler", "semi_implicit_euler", "rk4", "dopri5")
+CONTACT_METHODS = ("semi_implicit_euler",)  # the methods that step contacts (velocity-level impulses)
 
 
 @dataclass(frozen=True)
@@ -32,6 +34,12 @@ class SimulationResult:
     dxN_dtau (2 nv, R, nv): dxN_dtau[:, r, :] = d x_N / d (row r of the torque table), R its rows
     as given (1 for None or a constant (nv,) torque); from simulate_batch, with a leading axis B.
     Otherwise both are None.
+
+    With contacts (simulate(..., contacts=GroundContact(frames, ...))): contact_forces (.., R, S, 3)
+    [N], per contact slot (one per frame of the GroundContact, in its order) the mean force over the
+    step the environment exerts on the robot, world axes; contact_active (.., R, S) bool, whether that
+    contact pushed (normal force > 0) during the step; a[j] then includes the contact impulses. The
+    last row: the step that would follow the final state. Otherwise both are None.
     """
 
     t: np.ndarray
@@ -44,6 +52,8 @@ class SimulationResult:
     substeps: int = 0
     dxN_dx0: Optional[np.ndarray] = None
     dxN_dtau: Optional[np.ndarray] = None
+    contact_forces: Optional[np.ndarray] = None
+    contact_active: Optional[np.ndarray] = None
 
     def plot(self, model: Optional[Model] = None):
         """q, v, tau against t (matplotlib); returns the figure. With `model`, joint names."""
@@ -89,20 +99,42 @@ def _steps(dt: float, steps: Optional[int], t_final: Optional[float]) -> int:
 Controller = Union[JointController, Callable[[float, np.ndarray, np.ndarray], ArrayLike]]
 
 
+def _method(method: Optional[str], contacts: Optional[ContactGeometry]) -> str:
+    """The integration method: rk4 by default, semi_implicit_euler with contacts (the only one that steps them)."""
+    if method is None:
+        return "rk4" if contacts is None else "semi_implicit_euler"
+    if method not in METHODS:
+        raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
+    if contacts is not None and method not in CONTACT_METHODS:
+        raise ValueError(f"method {method!r} cannot step contacts: use method={CONTACT_METHODS[0]!r} (velocity-level "
+                         "time stepping: contact impulses change v within a step, which Runge-Kutta stages cannot "
+                         "follow), or leave method unset")
+    return method
+
+
 def simulate(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, dt: float = 1e-3,
              steps: Optional[int] = None, t_final: Optional[float] = None,
              torque: Optional[ArrayLike] = None, controller: Optional[Controller] = None,
-             method: str = "rk4", interpolation: str = "zoh", saturate: bool = False,
+             method: Optional[str] = None, interpolation: str = "zoh", saturate: bool = False,
              rtol: float = 1e-8, atol: float = 1e-10, energy: bool = True,
-             record_every: int = 1, sensitivities: bool = False) -> SimulationResult:
+             record_every: int = 1, sensitivities: bool = False,
+             contacts: Optional[ContactGeometry] = None) -> SimulationResult:
     """Simulate forward dynamics (ABA) from (q0, v0) for `steps` steps of dt [s] (or up to t_final).
 
     torque: None (zero), (nv,) constant, or (steps, nv) / (steps + 1, nv) sampled on the step grid,
         held over each step (interpolation="zoh") or interpolated linearly ("linear").
     controller: a pyoptc.control controller (C++, once per step) or a Python callable
         tau = f(t, q, v) (called once per step; slower).
-    method: "euler" (explicit), "semi_implicit_euler" (symplectic), "rk4", or
-        "dopri5" (adaptive Dormand-Prince 5(4), rtol / atol error control within each step).
+    method: "euler" (explicit), "semi_implicit_euler" (symplectic), "rk4" (the default without
+        contacts), or "dopri5" (adaptive Dormand-Prince 5(4), rtol / atol error control within each step).
+        With contacts only "semi_implicit_euler" (the default then; others raise ValueError).
+    contacts: a pyoptc.GroundContact: unilateral contact with Coulomb friction (the true cone) between
+        spheres at its frames and the ground, hard (no stiffness to tune): each step solves the
+        velocity-level contact problem of the contacts that can touch within it (projected
+        Gauss-Seidel, warm started), v+ = v + dt a_free + M^-1 J^T lambda, q+ = q (+) dt v+, the gap at
+        the end of the step kept >= 0 (time_stepping.hpp). Results in contact_forces / contact_active
+        (see SimulationResult). A start with a contact point more than 1 um inside the ground raises
+        ValueError naming the frame and the depth; sensitivities are not available with contacts.
     saturate: clip tau to +-model.effort_limit on the actuated joints (an infinite limit, or a URDF
         effort of 0 which means "not specified", clips nothing), to 0 on passive joints
         (model.actuated False: no motor); a floating base's 6 coordinates are not clipped.
@@ -125,23 +157,24 @@ def simulate(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, dt: fl
     the base's 6 coordinates (its first 6 outputs act as a base wrench).
     Raises ValueError on bad input or when the state diverges.
     """
-    if method not in METHODS:
-        raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
+    method = _method(method, contacts)
     n = _steps(dt, steps, t_final)
     v0 = np.zeros(model.nv) if v0 is None else v0
     out = _core._simulate(model, q0, v0, float(dt), n, torque, controller, method, interpolation,
                           bool(saturate), float(rtol), float(atol), bool(energy), _record_every(record_every),
-                          bool(sensitivities))
+                          bool(sensitivities), contacts)
     return SimulationResult(out["t"], out["q"], out["v"], out["a"], out["tau"], out["energy"], method,
-                            int(out["substeps"]), out.get("dxN_dx0"), out.get("dxN_dtau"))
+                            int(out["substeps"]), out.get("dxN_dx0"), out.get("dxN_dtau"),
+                            out.get("contact_forces"), out.get("contact_active"))
 
 
 def simulate_batch(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, dt: float = 1e-3,
                    steps: Optional[int] = None, t_final: Optional[float] = None,
                    torque: Optional[ArrayLike] = None, controller: Optional[Controller] = None,
-                   method: str = "rk4", interpolation: str = "zoh", saturate: bool = False,
+                   method: Optional[str] = None, interpolation: str = "zoh", saturate: bool = False,
                    rtol: float = 1e-8, atol: float = 1e-10, energy: bool = True, threads: int = 0,
-                   record_every: int = 1, sensitivities: bool = False) -> SimulationResult:
+                   record_every: int = 1, sensitivities: bool = False,
+                   contacts: Optional[ContactGeometry] = None) -> SimulationResult:
     """Many rollouts in one C++ call, spread over `threads` threads (0: all cores), GIL released.
 
     q0 (B, nq) and/or v0 (B, nv) (a 1-D one is shared); torque None, (nv,), (steps, nv) shared,
@@ -153,13 +186,15 @@ def simulate_batch(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, 
     "rollout b: ..." naming the first one by index.
     sensitivities: also dxN_dx0 (B, 2 nv, 2 nv) and dxN_dtau (B, 2 nv, R, nv), rollout b's as
     simulate(..., sensitivities=True) gives them (open-loop torque only: no controller, not dopri5).
+    contacts: as in simulate (the same geometry for every rollout, each with its own contact state):
+    contact_forces (B, R, S, 3), contact_active (B, R, S).
     """
-    if method not in METHODS:
-        raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
+    method = _method(method, contacts)
     n = _steps(dt, steps, t_final)
     v0 = np.zeros(model.nv) if v0 is None else v0
     out = _core._simulate_batch(model, q0, v0, float(dt), n, torque, controller, method, interpolation,
                                 bool(saturate), float(rtol), float(atol), bool(energy),
-                                _record_every(record_every), int(threads), bool(sensitivities))
+                                _record_every(record_every), int(threads), bool(sensitivities), contacts)
     return SimulationResult(out["t"], out["q"], out["v"], out["a"], out["tau"], out["energy"], method,
-                            dxN_dx0=out.get("dxN_dx0"), dxN_dtau=out.get("dxN_dtau"))
+                            dxN_dx0=out.get("dxN_dx0"), dxN_dtau=out.get("dxN_dtau"),
+                            contact_forces=out.get("contact_forces"), contact_active=out.get("contact_active"))

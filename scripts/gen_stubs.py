@@ -7,7 +7,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-ARRAYS = "q|v|a|tau|gravity|com|inertia|axis|origin|xyz|rpy|q0|v0|q_ref|v_ref|a_ref|tau_ref|kp|kd|torque|damping|friction|armature"
+ARRAYS = "q|v|v_minus|a|tau|gravity|com|inertia|axis|origin|xyz|rpy|q0|v0|q_ref|v_ref|a_ref|tau_ref|kp|kd|torque|damping|friction|armature"
 STUB = Path(__file__).resolve().parents[1] / "pyoptc" / "_core.pyi"
 
 with tempfile.TemporaryDirectory() as out:
@@ -20,6 +20,8 @@ if start >= 0:  # (up to the next member of the class)
     text = text[:start] + text[end:]
 text = re.sub(rf"\b({ARRAYS}): typing\.Any", r"\1: numpy.typing.ArrayLike", text)
 text = text.replace("path_or_xml: typing.Any", "path_or_xml: str | os.PathLike[str]")
+text = text.replace("frames: typing.Any", "frames: str | list[str]")
+text = text.replace("contacts: typing.Any = None", "contacts: ContactGeometry | None = None")
 text = text.replace("fext: typing.Any = None", "fext: dict[str, numpy.typing.ArrayLike] | None = None")
 # out= (written in place): one float64 array, or a tuple of them for the tuple-returning functions
 text = re.sub(r"out: typing\.Any = None(\) -> tuple:)", r"out: tuple[numpy.typing.NDArray[numpy.float64], ...] | None = None\1", text)

@@ -718,9 +718,9 @@ def test_bad_input(case, panda7):
 
 def test_bad_input_floating_base(solo):
     q = pyoptc.random_configuration(solo, np.random.default_rng(0))
-    for make in (PD, PDGravity, ComputedTorque):
-        with pytest.raises(ValueError, match="(?i)fixed-base|floating"):
-            make(solo, q)
+    # (PD and PDGravity act on the joints of a floating-base model: tests/sim/test_contact_simulation.py)
+    with pytest.raises(ValueError, match="(?i)fixed-base|floating"):
+        ComputedTorque(solo, q)
     with pytest.raises(ValueError, match="(?i)quaternion"):
         pyoptc.simulate(solo, np.zeros(solo.nq), steps=3)
     with pytest.raises(ValueError, match="(?i)quaternion"):

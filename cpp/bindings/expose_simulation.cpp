@@ -115,6 +115,34 @@ static py::dict to_dict(py::array_t<double> t, py::array q, py::array v, py::arr
   return d;
 }
 
+// contacts: None or a ContactGeometry (GroundContact), into the options.
+static void set_contacts(SimulationOptions& opt, const py::object& contacts) {
+  if (contacts.is_none()) return;
+  if (!py::isinstance<ContactGeometry>(contacts))
+    throw InvalidArgument("contacts must be a pyoptc.GroundContact (or None), got " +
+                          std::string(py::str(py::type::of(contacts).attr("__name__"))));
+  opt.contacts = contacts.cast<std::shared_ptr<ContactGeometry>>();
+}
+
+// The contact results (B, rows, slots, 3) and (B, rows, slots) (no B axis for B < 0), sized for opt.
+struct ContactArrays {
+  py::array_t<double> forces;
+  py::array_t<bool> active;
+  long slots = 0;
+  ContactArrays(const SimulationOptions& opt, long B) {
+    if (!opt.contacts) return;
+    slots = long(opt.contacts->frames().size());
+    const long rows = recorded_knots(opt);
+    forces = py::array_t<double>(batch_shape(B, {rows, slots, 3}));
+    active = py::array_t<bool>(batch_shape(B, {rows, slots}));
+  }
+  double* forces_data() { return slots ? forces.mutable_data() : nullptr; }
+  bool* active_data() { return slots ? active.mutable_data() : nullptr; }
+  void add_to(py::dict& d) const {
+    if (slots) d["contact_forces"] = forces, d["contact_active"] = active;
+  }
+};
+
 // Adds dxN_dx0 (B, 2 nv, 2 nv) and dxN_dtau (B, 2 nv, R, nv) to d, without the leading B axis for
 // one rollout (B < 0); each dx_dtau (2 nv, R nv) is read as (2 nv, R, nv).
 static void add_sensitivities(const Model& model, const std::vector<Sensitivities>& sens, long B, py::dict& d) {
@@ -170,18 +198,20 @@ v_ref / a_ref / tau_ref (nv,) or (steps + 1, nv); kp, kd (nv,) or scalars [1/s^2
       "_simulate",
       [](const Model& model, const py::handle& q0, const py::handle& v0, double dt, long steps, const py::object& torque,
          const py::object& controller, const std::string& method, const std::string& interpolation, bool saturate,
-         double rtol, double atol, bool energy, long record_every, bool sensitivities) {
+         double rtol, double atol, bool energy, long record_every, bool sensitivities, const py::object& contacts) {
         const Input Q = to_input(q0, "q0", model.nq, false), V = to_input(v0, "v0", model.nv, false);
         check_configuration(model, Q);
-        const SimulationOptions opt = options(dt, steps, method, saturate, rtol, atol, energy, record_every);
+        SimulationOptions opt = options(dt, steps, method, saturate, rtol, atol, energy, record_every);
+        set_contacts(opt, contacts);
         check_options(opt);
         const auto source = make_source(model, torque, controller, interpolation, dt);
         const long K1 = recorded_knots(opt);
         py::array_t<double> q({K1, long(model.nq)}), v({K1, long(model.nv)}), a({K1, long(model.nv)}),
             tau({K1, long(model.nv)}), e(K1);
+        ContactArrays contact(opt, -1);
         const Trajectory out{{q.mutable_data(), K1, model.nq}, {v.mutable_data(), K1, model.nv},
                              {a.mutable_data(), K1, model.nv}, {tau.mutable_data(), K1, model.nv},
-                             {e.mutable_data(), K1}};
+                             {e.mutable_data(), K1}, contact.forces_data(), contact.active_data()};
         long substeps = 0;
         std::vector<Sensitivities> sens(sensitivities ? 1 : 0);
         {
@@ -191,21 +221,25 @@ v_ref / a_ref / tau_ref (nv,) or (steps + 1, nv); kp, kd (nv,) or scalars [1/s^2
         py::dict d = to_dict(knot_times(opt), q, v, a, tau, e);
         d["substeps"] = substeps;
         if (sensitivities) add_sensitivities(model, sens, -1, d);
+        contact.add_to(d);
         return d;
       },
       py::arg("model"), py::arg("q0"), py::arg("v0"), py::arg("dt"), py::arg("steps"), py::arg("torque"),
       py::arg("controller"), py::arg("method"), py::arg("interpolation"), py::arg("saturate"), py::arg("rtol"),
-      py::arg("atol"), py::arg("energy"), py::arg("record_every"), py::arg("sensitivities"));
+      py::arg("atol"), py::arg("energy"), py::arg("record_every"), py::arg("sensitivities"),
+      py::arg("contacts") = py::none());
 
   m.def(
       "_simulate_batch",
       [](const Model& model, const py::handle& q0, const py::handle& v0, double dt, long steps, const py::object& torque,
          const py::object& controller, const std::string& method, const std::string& interpolation, bool saturate,
-         double rtol, double atol, bool energy, long record_every, int threads, bool sensitivities) {
+         double rtol, double atol, bool energy, long record_every, int threads, bool sensitivities,
+         const py::object& contacts) {
         const Input Q = to_input(q0, "q0", model.nq, true), V = to_input(v0, "v0", model.nv, true);
         check_configuration(model, Q);
         long B = batch_size({&Q, &V});
-        const SimulationOptions opt = options(dt, steps, method, saturate, rtol, atol, energy, record_every);
+        SimulationOptions opt = options(dt, steps, method, saturate, rtol, atol, energy, record_every);
+        set_contacts(opt, contacts);
         check_options(opt);
         // torque: None, (nv,), (steps, nv) shared by all rollouts, or (B, steps, nv) one per rollout.
         std::vector<std::shared_ptr<const TorqueSource>> sources;
@@ -223,7 +257,9 @@ v_ref / a_ref / tau_ref (nv,) or (steps + 1, nv); kp, kd (nv,) or scalars [1/s^2
         const long K1 = recorded_knots(opt);
         py::array_t<double> q({B, K1, long(model.nq)}), v({B, K1, long(model.nv)}), a({B, K1, long(model.nv)}),
             tau({B, K1, long(model.nv)}), e({B, K1});
-        const Trajectories out{q.mutable_data(), v.mutable_data(), a.mutable_data(), tau.mutable_data(), e.mutable_data()};
+        ContactArrays contact(opt, B);
+        const Trajectories out{q.mutable_data(), v.mutable_data(), a.mutable_data(), tau.mutable_data(), e.mutable_data(),
+                               contact.forces_data(), contact.active_data(), contact.slots};
         const Eigen::Map<const RowMatrix> q_rows(Q.array.data(), Q.batch < 0 ? 1 : Q.batch, model.nq),
             v_rows(V.array.data(), V.batch < 0 ? 1 : V.batch, model.nv);
         std::vector<Sensitivities> sens(sensitivities ? size_t(B) : 0);
@@ -233,11 +269,13 @@ v_ref / a_ref / tau_ref (nv,) or (steps + 1, nv); kp, kd (nv,) or scalars [1/s^2
         }
         py::dict d = to_dict(knot_times(opt), q, v, a, tau, e);
         if (sensitivities) add_sensitivities(model, sens, B, d);
+        contact.add_to(d);
         return d;
       },
       py::arg("model"), py::arg("q0"), py::arg("v0"), py::arg("dt"), py::arg("steps"), py::arg("torque"),
       py::arg("controller"), py::arg("method"), py::arg("interpolation"), py::arg("saturate"), py::arg("rtol"),
-      py::arg("atol"), py::arg("energy"), py::arg("record_every"), py::arg("threads"), py::arg("sensitivities"));
+      py::arg("atol"), py::arg("energy"), py::arg("record_every"), py::arg("threads"), py::arg("sensitivities"),
+      py::arg("contacts") = py::none());
 }
 
 }  // namespace pyoptc::bind

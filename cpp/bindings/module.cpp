@@ -11,6 +11,7 @@ void expose_simulation(py::module_& m);
 void expose_pickle(py::module_& m);
 void expose_analysis(py::module_& m);
 void expose_derivatives(py::module_& m);
+void expose_contact(py::module_& m);
 }  // namespace pyoptc::bind
 
 PYBIND11_MODULE(_core, m) {
@@ -22,4 +23,5 @@ PYBIND11_MODULE(_core, m) {
   pyoptc::bind::expose_pickle(m);
   pyoptc::bind::expose_analysis(m);
   pyoptc::bind::expose_derivatives(m);
+  pyoptc::bind::expose_contact(m);
 }

@@ -1,6 +1,7 @@
 #include "pyoptc/control.hpp"
 
 #include "pyoptc/errors.hpp"
+#include "pyoptc/integrate.hpp"
 #include "pyoptc/rnea.hpp"
 
 namespace pyoptc {
@@ -29,7 +30,9 @@ JointController::JointController(FeedbackLaw law, std::shared_ptr<const Model> m
     : law_(law), model_(std::move(model)), q_ref_(std::move(q_ref)), v_ref_(std::move(v_ref)),
       a_ref_(std::move(a_ref)), tau_ref_(std::move(tau_ref)), kp_(std::move(kp)), kd_(std::move(kd)) {
   if (!model_) throw InvalidArgument("a joint controller needs a model");
-  if (model_->floating_base) throw InvalidArgument("joint controllers need a fixed-base model");
+  if (model_->floating_base && law_ == FeedbackLaw::computed_torque)
+    throw InvalidArgument("computed torque needs a motor on every coordinate; a floating base has none: track "
+                          "with PD feedback on the joints instead (law pd, pd_gravity or pd_feedforward)");
   if (tau_ref_.rows.size() == 0) tau_ref_.rows = Eigen::MatrixXd::Zero(1, model_->nv);
   q_ref_.check("q_ref", model_->nq, -1);
   v_ref_.check("v_ref", model_->nv, -1);
@@ -60,7 +63,10 @@ void JointController::check(const Model& model, int steps) const {
 
 void JointController::torque(int k, double, const ConstVec& q, const ConstVec& v, OutVec tau) const {
   assert(q.size() == model_->nq && v.size() == model_->nv && tau.size() == model_->nv);
-  const Eigen::VectorXd feedback = kp_.cwiseProduct(q_ref_.row(k) - q) + kd_.cwiseProduct(v_ref_.row(k) - v);
+  // e = q_ref (-) q: q_ref - q on the joints (a floating base's part is not actuated: its torque is 0 below)
+  Eigen::VectorXd e(model_->nv);
+  difference_configuration(*model_, q, q_ref_.row(k), e);
+  const Eigen::VectorXd feedback = kp_.cwiseProduct(e) + kd_.cwiseProduct(v_ref_.row(k) - v);
   switch (law_) {
     case FeedbackLaw::pd:
       tau = feedback;

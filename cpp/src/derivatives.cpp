@@ -38,6 +38,7 @@
 #include "pyoptc/aba.hpp"  // (singular_pivot_ratio)
 #include "pyoptc/errors.hpp"
 #include "pyoptc/friction.hpp"
+#include "pyoptc/tree_factorization.hpp"
 
 namespace pyoptc {
 
@@ -95,15 +96,7 @@ struct DerivativeData {
     F.resize(nb), A.resize(nb), G.resize(nb);
     J.resize(nv), psi.resize(nv), alpha.resize(nv), chi.resize(nv);
     P.resize(nv), Q.resize(nv), uq.resize(nv), uv.resize(nv);
-    dof_parent.resize(nv), dof_body.resize(nv);
-    for (int i = 0; i < model.n_bodies(); ++i) {
-      const int p = model.parent[i], k0 = model.idx_v[i];
-      dof_parent[k0] = p < 0 ? -1 : model.idx_v[p] + model.nv_joint[p] - 1;
-      for (int k = k0; k < k0 + model.nv_joint[i]; ++k) {
-        if (k > k0) dof_parent[k] = k - 1;
-        dof_body[k] = i;
-      }
-    }
+    dof_tree(model, dof_parent, dof_body);
     if (M.rows() != model.nv)
       M.resize(model.nv, model.nv), dtau_dq.resize(model.nv, model.nv), dtau_dv.resize(model.nv, model.nv),
           qdd.resize(model.nv), rigid.resize(model.nv);
@@ -228,37 +221,8 @@ void derivative_pairs(const Model& model, const DerivativeData& d, OutMat dq, Ou
   }
 }
 
-// M = L^T D L in place (lower triangle; D on the diagonal, L unit lower triangular below it), L
-// with the sparsity of the tree: L_kj != 0 only for j on k's path to the root (Featherstone, RBDA
-// sec. 6.5, the LTDL factorization). From the leaves, D_k is the articulated inertia of dof k
-// (S^T IA S + armature) and M_kk the rigid one (S^T IC S + armature): M is singular, as in aba.hpp,
-// when D_k <= singular_pivot_ratio M_kk.
-void factor_ltdl(const Model& model, const DerivativeData& d, Eigen::MatrixXd& M) {
-  for (int k = model.nv - 1; k >= 0; --k) {
-    if (!(M(k, k) > singular_pivot_ratio * d.rigid[k]))
-      throw InvalidArgument("singular mass matrix at joint '" + model.joint_name[d.dof_body[k]] +
-                            "': the inertia it moves vanishes in some direction (a massless subtree, or a "
-                            "massless body whose child joint spins about the same axis)");
-    for (int i = d.dof_parent[k]; i >= 0; i = d.dof_parent[i]) {
-      const double x = M(k, i) / M(k, k);
-      for (int j = i; j >= 0; j = d.dof_parent[j]) M(i, j) -= x * M(k, j);
-      M(k, i) = x;
-    }
-  }
-}
-
-// The rows of X (the columns of W = X^T) replaced by those of M^-1 X, M = L^T D L from factor_ltdl:
-// L^T y = x (leaves first), z = D^-1 y, L x = z (root first).
-void solve_ltdl(const Model& model, const std::vector<int>& parent, const Eigen::MatrixXd& LD, OutMat W) {
-  for (int k = model.nv - 1; k >= 0; --k)
-    for (int i = parent[k]; i >= 0; i = parent[i]) W.col(i) -= LD(k, i) * W.col(k);
-  for (int k = 0; k < model.nv; ++k) W.col(k) /= LD(k, k);
-  for (int k = 0; k < model.nv; ++k)
-    for (int i = parent[k]; i >= 0; i = parent[i]) W.col(k) -= LD(k, i) * W.col(i);
-}
-
-// M^-1 = L^-1 D^-1 L^-T (solve_ltdl on the identity). The first two steps leave row k of L^-T
-// nonzero only on the dofs of k's subtree, a contiguous range [k, end_k) in depth-first order.
+// M^-1 = L^-1 D^-1 L^-T (solve_ltdl, tree_factorization.hpp, on the identity). The first two steps leave
+// row k of L^-T nonzero only on the dofs of k's subtree, a contiguous range [k, end_k) in depth-first order.
 void inverse_ltdl(const Model& model, const DerivativeData& d, const Eigen::MatrixXd& LD, OutMat Minv) {
   const int n = model.nv;
   set_zero(Minv);
@@ -300,11 +264,11 @@ void aba_derivatives(const Model& model, Data& data, const ConstVec& q, const Co
   outward_pass(model, *d, q, v, data.zero, fext);
   composites(model, *d);
   mass_matrix(model, *d);
-  factor_ltdl(model, *d, d->M);
+  factor_ltdl(model, d->dof_parent, d->dof_body, d->rigid, d->M);
   auto& a = d->qdd;
   for (int k = 0; k < n; ++k)
     a[k] = tau[k] - dot(d->J[k], d->F[d->dof_body[k]]) - friction_torque(model, k, v[k]);
-  solve_ltdl(model, d->dof_parent, d->M, Eigen::Map<Eigen::MatrixXd>(a.data(), 1, n));
+  solve_ltdl(d->dof_parent, d->M, Eigen::Map<Eigen::MatrixXd>(a.data(), 1, n));
   // The derivatives at (q, v, a), then da/dx = -M^-1 dtau/dx.
   add_accelerations(model, *d, a);
   dof_terms(model, *d);

@@ -13,6 +13,7 @@
 #include "pyoptc/energy.hpp"
 #include "pyoptc/errors.hpp"
 #include "pyoptc/integrate.hpp"
+#include "pyoptc/time_stepping.hpp"
 
 namespace pyoptc {
 namespace {
@@ -25,17 +26,22 @@ void check_finite(const Vec& x, int step, double dt) {
                           std::to_string(step * dt) + " s): the state is not finite; try a smaller dt");
 }
 
-// dx/dt = (qdot(q, v), aba(q, v, tau)) for the stacked state x = [q; v].
+// dx/dt = (qdot(q, v), aba(q, v, tau)) for the stacked state x = [q; v]; with contacts, the acceleration
+// of the step with its contact impulses (ContactStepper, called once per step).
 struct Dynamics {
   const Model& model;
   Data& data;
   double dt;
   int step = 0;  // for the divergence message
+  ContactStepper* contact = nullptr;
   void operator()(const Vec& x, const Vec& tau, Vec& dx) const {
     check_finite(x, step, dt);  // a stage state may blow up before the step's end
     const auto q = x.head(model.nq), v = x.tail(model.nv);
     configuration_rate(model, q, v, dx.head(model.nq));
-    aba(model, data, q, v, tau, dx.tail(model.nv));
+    if (contact)
+      contact->step(data, q, v, tau, dt, dx.tail(model.nv));
+    else
+      aba(model, data, q, v, tau, dx.tail(model.nv));
   }
 };
 
@@ -187,7 +193,8 @@ Eigen::VectorXd saturation_slope(const Model& model, const ConstVec& tau) {
 
 Trajectory SimulationResult::view() {
   return {{q.data(), q.rows(), q.cols()}, {v.data(), v.rows(), v.cols()}, {a.data(), a.rows(), a.cols()},
-          {tau.data(), tau.rows(), tau.cols()}, {energy.data(), energy.size()}};
+          {tau.data(), tau.rows(), tau.cols()}, {energy.data(), energy.size()},
+          contact_forces.size() ? contact_forces.data() : nullptr, contact_active.size() ? contact_active.data() : nullptr};
 }
 
 void simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const TorqueSource& source,
@@ -198,6 +205,8 @@ void simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const 
   for (long j = 0; j < rows; ++j) out.t[j] = double(recorded_step(opt, j)) * opt.dt;
   out.q.resize(rows, model.nq), out.v.resize(rows, model.nv), out.a.resize(rows, model.nv), out.tau.resize(rows, model.nv);
   out.energy.resize(rows);
+  const long slots = opt.contacts ? long(opt.contacts->frames().size()) : 0;
+  out.contact_forces.resize(slots ? rows : 0, 3 * slots), out.contact_active.resize(slots ? rows : 0, slots);
   out.substeps = simulate(model, q0, v0, source, opt, out.view());
 }
 
@@ -232,6 +241,16 @@ long simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const 
                             "(its step sizes depend on the state)");
     lin = std::make_unique<Linearization>(model, data, *table, opt.saturate, K);
   }
+  std::unique_ptr<ContactStepper> contact;
+  if (opt.contacts) {
+    if (opt.method != Method::semi_implicit_euler)
+      throw InvalidArgument("contacts are simulated with the semi_implicit_euler method only (velocity-level time "
+                            "stepping: impulses change v within a step, which Runge-Kutta stages cannot follow)");
+    if (sensitivities) throw InvalidArgument("sensitivities are not computed through contacts");
+    contact = std::make_unique<ContactStepper>(model, opt.contacts);
+    assert(out.contact_forces && out.contact_active);
+    f.contact = contact.get();
+  }
   const Vec x0 = x;
 
   // Row j, knot k: the state, the torque held over step k and a_k = aba(q_k, v_k, tau_k) (= the
@@ -246,6 +265,10 @@ long simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const 
     out.a.row(j) = dx_k.tail(nv).transpose();
     out.energy[j] = opt.record_energy ? mechanical_energy_at_placements(model, data, v)
                                       : std::numeric_limits<double>::quiet_NaN();
+    if (!contact || !out.contact_forces || !out.contact_active) return;
+    const int S = contact->slots();
+    Eigen::Map<RowMatrix>(out.contact_forces + j * 3 * S, S, 3) = contact->forces();
+    for (int s = 0; s < S; ++s) out.contact_active[j * S + s] = contact->active(s);
   };
 
   for (int k = 0; k < K; ++k) {
@@ -349,8 +372,10 @@ long simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const 
 
 Trajectory Trajectories::rollout(const Model& model, long K1, long b) const {
   const long nq = model.nq, nv = model.nv;
+  const long S = contact_slots;
   return {{q + b * K1 * nq, K1, nq}, {v + b * K1 * nv, K1, nv}, {a + b * K1 * nv, K1, nv},
-          {tau + b * K1 * nv, K1, nv}, {energy + b * K1, K1}};
+          {tau + b * K1 * nv, K1, nv}, {energy + b * K1, K1},
+          contact_forces ? contact_forces + b * K1 * 3 * S : nullptr, contact_active ? contact_active + b * K1 * S : nullptr};
 }
 
 void simulate_batch(const Model& model, long B, const Eigen::Ref<const RowMatrix>& q0,

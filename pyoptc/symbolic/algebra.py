@@ -371,3 +371,30 @@ def matrix(rows):
     if not len(rows):
         return cs.SX(0, 0)
     return cs.vertcat(*[cs.horzcat(*[cs.SX(x) for x in row]) for row in rows])
+
+
+# --------------------------------------------------------------------------- triangular solves (SX)
+
+
+def forward_substitution(L, B):
+    """L^-1 B for a lower-triangular SX L."""
+    n = L.shape[0]
+    X = [None] * n
+    for i in range(n):
+        acc = B[i, :]
+        for j in range(i):
+            acc = acc - L[i, j] * X[j]
+        X[i] = acc / L[i, i]
+    return cs.vertcat(*X)
+
+
+def back_substitution(U, B):
+    """U^-1 B for an upper-triangular SX U."""
+    n = U.shape[0]
+    X = [None] * n
+    for i in reversed(range(n)):
+        acc = B[i, :]
+        for j in range(i + 1, n):
+            acc = acc - U[i, j] * X[j]
+        X[i] = acc / U[i, i]
+    return cs.vertcat(*X)

@@ -77,7 +77,9 @@ class Functions:
       (da_dq, da_dv, da_dtau)``: (nv, nv) each, by AD of rnea / aba; d/dq in the tangent space
       (q (+) dq, as pyoptc.rnea_derivatives)
 
-    Methods: ``frame_pose(frame)`` -> Function ``q -> T`` (4, 4); ``frame_jacobian(frame,
+    Methods: ``constrained_dynamics(frames, kind="point")`` -> ``(q, v, tau) -> (a, forces)``;
+    ``impulse_dynamics(frames, kind="point")`` -> ``(q, v_minus, restitution) -> (v_plus, impulses)``;
+    ``frame_pose(frame)`` -> Function ``q -> T`` (4, 4); ``frame_jacobian(frame,
     reference="world_aligned")`` -> Function ``q -> J`` (6, nv), rows [linear; angular];
     ``rnea_with_forces(frames)`` -> ``(q, v, a, w_1, ..) -> tau`` and ``aba_with_forces(frames)``
     -> ``(q, v, tau, w_1, ..) -> a``, one wrench w (6,) = [fx, fy, fz, tx, ty, tz] per named frame,
@@ -171,6 +173,48 @@ class Functions:
     def aba_with_forces(self, frames) -> cs.Function:
         """(q, v, tau, w_1, .., w_n) -> a with wrenches w_k (6,) on frames[k], frame axes."""
         return self._with_forces(aba, "aba_fext", "tau", "a", frames)
+
+    # ---------------------------------------------------------------- contact dynamics
+
+    def _contact_function(self, name, frames, kind, inputs, outputs, build):
+        from .contact_dynamics import KINDS, check_held_frames
+
+        frames = [frames] if isinstance(frames, str) else list(frames)
+        check_held_frames(self.model, frames, kind)
+        key = (name, tuple(frames), kind)
+        if key not in self._frame_functions:
+            syms = [cs.SX.sym(n, size) for n, size in inputs]
+            x, lam = build(*[al.elements(s) for s in syms])
+            lam = cs.reshape(lam, KINDS[kind], len(frames)).T  # (frames, rows): one force / wrench per row
+            f = Function(function_name(name, *frames, kind), syms, [x, lam], [n for n, _ in inputs], list(outputs),
+                         self.options)
+            f.label, f.frame = f"{name}({frames!r}, kind={kind!r})", None
+            self._frame_functions[key] = f
+        return self._frame_functions[key]
+
+    def constrained_dynamics(self, frames, kind: str = "point") -> cs.Function:
+        """Function (q, v, tau) -> (a (nv,), forces (len(frames), 3 | 6)): forward dynamics with the frames held
+        fixed (J a = -Jdot v), forces world-aligned [N] (kind "surface": wrenches [f; moment about the frame
+        origin]), as pyoptc.constrained_dynamics; regular contact sets only (no proximal fallback in a graph)."""
+        from .contact_dynamics import constrained_dynamics
+
+        m = self.model
+        return self._contact_function(
+            "constrained_dynamics", frames, kind, self._qva("tau"), ("a", "forces"),
+            lambda q, v, tau: constrained_dynamics(m, Data(m), q, v, tau, list(frames) if not isinstance(frames, str)
+                                                   else [frames], kind))
+
+    def impulse_dynamics(self, frames, kind: str = "point") -> cs.Function:
+        """Function (q, v_minus, restitution) -> (v_plus (nv,), impulses (len(frames), 3 | 6)) with
+        J v_plus = -restitution J v_minus, as pyoptc.impulse_dynamics."""
+        from .contact_dynamics import impulse_dynamics
+
+        m = self.model
+        return self._contact_function(
+            "impulse_dynamics", frames, kind, [("q", self.nq), ("v_minus", self.nv), ("restitution", 1)],
+            ("v_plus", "impulses"),
+            lambda q, v, e: impulse_dynamics(m, Data(m), q, v, list(frames) if not isinstance(frames, str)
+                                             else [frames], e[0], kind))
 
     # ---------------------------------------------------------------- energy, kinematics
 

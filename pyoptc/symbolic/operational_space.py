@@ -35,30 +35,6 @@ def task_rows(part):
     return rows
 
 
-def _forward_substitution(L, B):
-    """L^-1 B for a lower-triangular SX L."""
-    n = L.shape[0]
-    X = [None] * n
-    for i in range(n):
-        acc = B[i, :]
-        for j in range(i):
-            acc = acc - L[i, j] * X[j]
-        X[i] = acc / L[i, i]
-    return cs.vertcat(*X)
-
-
-def _back_substitution(U, B):
-    """U^-1 B for an upper-triangular SX U."""
-    n = U.shape[0]
-    X = [None] * n
-    for i in reversed(range(n)):
-        acc = B[i, :]
-        for j in range(i + 1, n):
-            acc = acc - U[i, j] * X[j]
-        X[i] = acc / U[i, i]
-    return cs.vertcat(*X)
-
-
 def operational_space(model, data, q, v, frame, reference="world_aligned", part="full", damping=0.0):
     """(Mx, Vx, Gx, J, Jdot_v) as SX (m x m, m, m, m x nv, m) for the element lists q, v."""
     if reference not in ("world_aligned", "local"):
@@ -91,11 +67,11 @@ def operational_space(model, data, q, v, frame, reference="world_aligned", part=
     Jdot_v = al.column([a6[r] for r in rows])
     m = len(rows)
     Lt = cs.chol(M)                                     # upper R with M = R^T R, L = R^T
-    X = _forward_substitution(Lt.T, J.T)                # L^-1 J^T
+    X = al.forward_substitution(Lt.T, J.T)              # L^-1 J^T
     Linv = cs.mtimes(X.T, X) + damping**2 * cs.SX.eye(m)
     R = cs.chol(Linv)                                   # Lambda^-1 = R^T R
-    Mx = _back_substitution(R, _forward_substitution(R.T, cs.SX.eye(m)))
-    MinvJt = _back_substitution(Lt, X)                  # M^-1 J^T = L^-T X
+    Mx = al.back_substitution(R, al.forward_substitution(R.T, cs.SX.eye(m)))
+    MinvJt = al.back_substitution(Lt, X)                # M^-1 J^T = L^-T X
     JbarT = cs.mtimes(Mx, MinvJt.T)
     Vx = cs.mtimes(JbarT, Cv) - cs.mtimes(Mx, Jdot_v)
     Gx = cs.mtimes(JbarT, g)

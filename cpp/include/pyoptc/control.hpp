@@ -56,14 +56,15 @@ enum class FeedbackLaw {
   pd_feedforward,   // tau = tau_ref + Kp e + Kd de   (a planned torque plus PD)
 };
 
-// Joint-space feedback around a reference trajectory, e = q_ref - q, de = v_ref - v. Passive joints
-// (model.actuated false) get no torque from any law.
+// Joint-space feedback around a reference trajectory, e = q_ref (-) q (difference_configuration: q_ref - q
+// on the joints), de = v_ref - v. Passive joints (model.actuated false) get no torque from any law, and
+// neither does a floating base (its 6 coordinates have no motor).
 // `model` is the controller's own model: a different one reproduces model mismatch.
 class JointController : public TorqueSource {
  public:
-  // Throws InvalidArgument on a floating-base model, references or gains of the wrong size,
-  // negative or non-finite gains, and for computed torque on an underactuated model (it would
-  // need torque on the passive joints: use pd_feedforward with the planned torques).
+  // Throws InvalidArgument on references or gains of the wrong size, negative or non-finite gains,
+  // and for computed torque on an underactuated model, a floating base included (it would need torque
+  // on the passive coordinates: use pd_feedforward with the planned torques).
   JointController(FeedbackLaw law, std::shared_ptr<const Model> model, Samples q_ref, Samples v_ref,
                   Samples a_ref, Eigen::VectorXd kp, Eigen::VectorXd kd, Samples tau_ref = {});
   // The simulated model has the controller's sizes; references have 1, steps or steps + 1 rows.

@@ -2,6 +2,7 @@
 // Forward-dynamics simulation in C++: x = (q, v), dx/dt = (qdot(q, v), aba(q, v, tau)).
 #include <algorithm>
 
+#include "pyoptc/contact.hpp"
 #include "pyoptc/control.hpp"
 
 namespace pyoptc {
@@ -22,6 +23,9 @@ struct SimulationOptions {
   int max_substeps = 100000;         // dopri5, per step
   bool record_energy = true;         // fill the energy column (else NaN)
   int record_every = 1;              // record knots 0, k, 2k, ... and the last (see Trajectory)
+  // What the robot can touch (nullptr: free space). Contacts are stepped by semi_implicit_euler only, with
+  // impulses (time_stepping.hpp); other methods and sensitivities are refused.
+  std::shared_ptr<const ContactGeometry> contacts;
 };
 
 // Throws InvalidArgument unless dt > 0 is finite, steps >= 1, rtol, atol > 0, record_every >= 1.
@@ -63,15 +67,22 @@ using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::R
 // memory, e.g. the arrays returned to Python). Row j holds knot k = recorded_step(j) at t = k dt;
 // tau[j] is what acted during step k (the last row: the source at the final state);
 // a[j] = aba(q_k, v_k, tau_k); energy = kinetic + potential [J]. (record_every = 1: row k = knot k.)
+// With contacts, also per row and contact slot: its mean force over the step [N] (world axes, on the robot;
+// contact_forces: rows x 3 slots) and whether it pushed (contact_active: rows x slots); a[j] then includes
+// the contact impulses, (v_{k+1} - v_k) / dt. The last row: the step that would follow the final state.
 struct Trajectory {
   Eigen::Map<RowMatrix> q, v, a, tau;
   Eigen::Map<Eigen::VectorXd> energy;
+  double* contact_forces = nullptr;
+  bool* contact_active = nullptr;
 };
 
 // Owning storage for one rollout (for C++ callers).
 struct SimulationResult {
   Eigen::VectorXd t, energy;  // t: the recorded knots' times [s]
   RowMatrix q, v, a, tau;
+  RowMatrix contact_forces;                                    // (rows, 3 slots), with contacts
+  Eigen::Matrix<bool, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> contact_active;  // (rows, slots)
   long substeps = 0;  // dopri5: accepted substeps (others: steps)
   Trajectory view();  // sized for the last simulate()
 };
@@ -90,6 +101,9 @@ void simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const 
 // (B, rows), all row-major, rows = recorded_knots(options).
 struct Trajectories {
   double *q, *v, *a, *tau, *energy;
+  double* contact_forces = nullptr;  // (B, rows, 3 slots), with contacts
+  bool* contact_active = nullptr;    // (B, rows, slots)
+  long contact_slots = 0;
   Trajectory rollout(const Model& model, long rows, long b) const;
 };
 
