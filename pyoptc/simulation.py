@@ -13,7 +13,7 @@ from . import _core
 from ._core import ContactGeometry, JointController, Model
 
 METHODS = ("euler", "semi_implicit_euler", "rk4", "dopri5")
-CONTACT_METHODS = ("semi_implicit_euler",)  # the methods that step contacts (velocity-level impulses)
+CONTACT_METHODS = ("euler", "semi_implicit_euler", "rk4")  # the methods of the steps without contact
 
 
 @dataclass(frozen=True)
@@ -99,23 +99,20 @@ def _steps(dt: float, steps: Optional[int], t_final: Optional[float]) -> int:
 Controller = Union[JointController, Callable[[float, np.ndarray, np.ndarray], ArrayLike]]
 
 
-def _method(method: Optional[str], contacts: Optional[ContactGeometry]) -> str:
-    """The integration method: rk4 by default, semi_implicit_euler with contacts (the only one that steps them)."""
-    if method is None:
-        return "rk4" if contacts is None else "semi_implicit_euler"
+def _method(method: str, contacts: Optional[ContactGeometry]) -> str:
     if method not in METHODS:
         raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
     if contacts is not None and method not in CONTACT_METHODS:
-        raise ValueError(f"method {method!r} cannot step contacts: use method={CONTACT_METHODS[0]!r} (velocity-level "
-                         "time stepping: contact impulses change v within a step, which Runge-Kutta stages cannot "
-                         "follow), or leave method unset")
+        raise ValueError(f"method {method!r} cannot be used with contacts: use one of {', '.join(CONTACT_METHODS)} "
+                         "(a step in which a contact can touch is semi-implicit Euler with impulses; the method "
+                         "integrates the steps without contact, which an adaptive method cannot split)")
     return method
 
 
 def simulate(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, dt: float = 1e-3,
              steps: Optional[int] = None, t_final: Optional[float] = None,
              torque: Optional[ArrayLike] = None, controller: Optional[Controller] = None,
-             method: Optional[str] = None, interpolation: str = "zoh", saturate: bool = False,
+             method: str = "rk4", interpolation: str = "zoh", saturate: bool = False,
              rtol: float = 1e-8, atol: float = 1e-10, energy: bool = True,
              record_every: int = 1, sensitivities: bool = False,
              contacts: Optional[ContactGeometry] = None) -> SimulationResult:
@@ -125,15 +122,17 @@ def simulate(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, dt: fl
         held over each step (interpolation="zoh") or interpolated linearly ("linear").
     controller: a pyoptc.control controller (C++, once per step) or a Python callable
         tau = f(t, q, v) (called once per step; slower).
-    method: "euler" (explicit), "semi_implicit_euler" (symplectic), "rk4" (the default without
-        contacts), or "dopri5" (adaptive Dormand-Prince 5(4), rtol / atol error control within each step).
-        With contacts only "semi_implicit_euler" (the default then; others raise ValueError).
+    method: "euler" (explicit), "semi_implicit_euler" (symplectic), "rk4", or
+        "dopri5" (adaptive Dormand-Prince 5(4), rtol / atol error control within each step).
     contacts: a pyoptc.GroundContact: unilateral contact with Coulomb friction (the true cone) between
-        spheres at its frames and the ground, hard (no stiffness to tune): each step solves the
-        velocity-level contact problem of the contacts that can touch within it (projected
-        Gauss-Seidel, warm started), v+ = v + dt a_free + M^-1 J^T lambda, q+ = q (+) dt v+, the gap at
-        the end of the step kept >= 0 (time_stepping.hpp). Results in contact_forces / contact_active
-        (see SimulationResult). A start with a contact point more than 1 um inside the ground raises
+        spheres at its frames and the ground, hard (no stiffness to tune). A step in which a contact can
+        touch (its gap closes at the step's free velocity) is velocity-level time stepping,
+        semi-implicit Euler with impulses: v+ = v + dt a_free + M^-1 J^T lambda, q+ = q (+) dt v+, the
+        impulses from the contact problem with the Coulomb cone (projected Gauss-Seidel, warm
+        started), the gap at the end of the step kept >= 0 (time_stepping.hpp). The other steps are
+        integrated by `method` (euler, semi_implicit_euler or rk4: flight phases keep rk4's
+        accuracy; dopri5 raises ValueError). Results in contact_forces / contact_active (see
+        SimulationResult). A start with a contact point more than 1 um inside the ground raises
         ValueError naming the frame and the depth; sensitivities are not available with contacts.
     saturate: clip tau to +-model.effort_limit on the actuated joints (an infinite limit, or a URDF
         effort of 0 which means "not specified", clips nothing), to 0 on passive joints
@@ -171,7 +170,7 @@ def simulate(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, dt: fl
 def simulate_batch(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, dt: float = 1e-3,
                    steps: Optional[int] = None, t_final: Optional[float] = None,
                    torque: Optional[ArrayLike] = None, controller: Optional[Controller] = None,
-                   method: Optional[str] = None, interpolation: str = "zoh", saturate: bool = False,
+                   method: str = "rk4", interpolation: str = "zoh", saturate: bool = False,
                    rtol: float = 1e-8, atol: float = 1e-10, energy: bool = True, threads: int = 0,
                    record_every: int = 1, sensitivities: bool = False,
                    contacts: Optional[ContactGeometry] = None) -> SimulationResult:

@@ -96,7 +96,8 @@ ConeSolverResult ConeSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& G,
   result.guessed = solve_guessed_modes(G, u_free, contacts, lambda);
   u = u_free;
   u.noalias() += G * lambda;
-  while (result.iterations < settings_.max_iterations) {
+  result.converged = result.guessed;  // (both laws hold: no sweep needed)
+  while (!result.converged && result.iterations < settings_.max_iterations) {
     ++result.iterations;
     double change = 0.0;
     for (int i = 0; i < m; ++i) {
@@ -122,9 +123,8 @@ ConeSolverResult ConeSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& G,
       change = std::max(change, (G.block<3, 3>(3 * i, 3 * i) * delta).lpNorm<Eigen::Infinity>());
     }
     result.residual = change;
-    if (change <= settings_.tolerance) break;
+    result.converged = change <= settings_.tolerance;
   }
-  result.converged = result.residual <= settings_.tolerance;
   return result;
 }
 

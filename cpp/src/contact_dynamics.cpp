@@ -110,8 +110,12 @@ void factor_mass_matrix(const Model& model, Data& data, ContactData& cd, const C
 
 void free_acceleration(const Model& model, Data& data, ContactData& cd, const ConstVec& q, const ConstVec& tau) {
   factor_mass_matrix(model, data, cd, q);
+  free_acceleration_from_factor(cd, tau);
+}
+
+void free_acceleration_from_factor(ContactData& cd, const ConstVec& tau) {
   cd.a_free = tau - cd.h;
-  solve_ltdl(cd.dof_parent, cd.M, Eigen::Map<Eigen::MatrixXd>(cd.a_free.data(), 1, model.nv));
+  solve_ltdl(cd.dof_parent, cd.M, Eigen::Map<Eigen::MatrixXd>(cd.a_free.data(), 1, cd.a_free.size()));
 }
 
 void delassus(ContactData& cd) {

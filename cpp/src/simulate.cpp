@@ -26,19 +26,20 @@ void check_finite(const Vec& x, int step, double dt) {
                           std::to_string(step * dt) + " s): the state is not finite; try a smaller dt");
 }
 
-// dx/dt = (qdot(q, v), aba(q, v, tau)) for the stacked state x = [q; v]; with contacts, the acceleration
-// of the step with its contact impulses (ContactStepper, called once per step).
+// dx/dt = (qdot(q, v), aba(q, v, tau)) for the stacked state x = [q; v]. With contacts, a step's first
+// stage is the contact stepper's (ContactStepper::step: a_free, plus the contact impulses / dt when a contact
+// can touch within the step, which makes the step semi-implicit Euler).
 struct Dynamics {
   const Model& model;
   Data& data;
   double dt;
   int step = 0;  // for the divergence message
   ContactStepper* contact = nullptr;
-  void operator()(const Vec& x, const Vec& tau, Vec& dx) const {
+  void operator()(const Vec& x, const Vec& tau, Vec& dx, bool first_stage = false) const {
     check_finite(x, step, dt);  // a stage state may blow up before the step's end
     const auto q = x.head(model.nq), v = x.tail(model.nv);
     configuration_rate(model, q, v, dx.head(model.nq));
-    if (contact)
+    if (first_stage && contact)
       contact->step(data, q, v, tau, dt, dx.tail(model.nv));
     else
       aba(model, data, q, v, tau, dx.tail(model.nv));
@@ -243,9 +244,10 @@ long simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const 
   }
   std::unique_ptr<ContactStepper> contact;
   if (opt.contacts) {
-    if (opt.method != Method::semi_implicit_euler)
-      throw InvalidArgument("contacts are simulated with the semi_implicit_euler method only (velocity-level time "
-                            "stepping: impulses change v within a step, which Runge-Kutta stages cannot follow)");
+    if (opt.method == Method::dopri5)
+      throw InvalidArgument("contacts are stepped with euler, semi_implicit_euler or rk4, not dopri5 (a step in "
+                            "which a contact can touch is semi-implicit Euler with impulses; the method integrates "
+                            "the steps without contact, and an adaptive substep has no contact step)");
     if (sensitivities) throw InvalidArgument("sensitivities are not computed through contacts");
     contact = std::make_unique<ContactStepper>(model, opt.contacts);
     assert(out.contact_forces && out.contact_active);
@@ -274,10 +276,11 @@ long simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const 
   for (int k = 0; k < K; ++k) {
     torque.begin_step(k, x);
     f.step = k;
-    f(x, torque.held, k1);  // stage 1 of every method: dx/dt at (x_k, tau_k)
+    f(x, torque.held, k1, true);  // stage 1 of every method: dx/dt at (x_k, tau_k)
     if (k % every == 0) record(k / every, k1);
     if (lin) lin->stage(x, torque.held, 0.0, lin->dy0, lin->dk1);
-    switch (opt.method) {
+    // (a step whose contacts impulses changed v is semi-implicit Euler: velocity-level time stepping)
+    switch (contact && contact->touches() ? Method::semi_implicit_euler : opt.method) {
       case Method::euler:
         x += dt * k1;
         if (lin) lin->dy = lin->dy0 + dt * lin->dk1;
@@ -364,7 +367,7 @@ long simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const 
   }
   torque.begin_step(K, x);
   f.step = K;
-  f(x, torque.held, k1);
+  f(x, torque.held, k1, true);
   record(recorded_knots(opt) - 1, k1);
   if (lin) lin->finish(x0, x, *sensitivities);
   return opt.method == Method::dopri5 ? accepted : K;

@@ -16,7 +16,8 @@ ContactStepper::ContactStepper(const Model& model, std::shared_ptr<const Contact
   if (!geometry_) throw InvalidArgument("no contact geometry given");
   frame_ids_ = contact_frame_ids(model, *geometry_);
   const size_t S = frame_ids_.size();
-  impulse_.setZero(long(S), 3), force_.setZero(long(S), 3);
+  impulse_.setZero(long(S), 3), impulse_last_.setZero(long(S), 3), force_.setZero(long(S), 3);
+  axis_.resize(size_t(model.nv));
   touching_.assign(S, false), pushed_.assign(S, false), landed_.assign(S, false), landing_speed_.assign(S, 0.0);
   v_free_.resize(model.nv);
 }
@@ -24,8 +25,9 @@ ContactStepper::ContactStepper(const Model& model, std::shared_ptr<const Contact
 void ContactStepper::step(Data& data, const ConstVec& q, const ConstVec& v, const ConstVec& tau, double dt, OutVec a) {
   const Model& model = model_;
   // a_free = M^-1 (tau - h): by RNEA and the factor of M when the last step had contacts to solve (the factor
-  // serves them too), else by ABA (cheaper alone); both leave data.Xup at q.
-  const bool factored = !started_ || had_candidates_;
+  // serves them too), else by ABA (cheaper alone, and a step without contact is then the free simulator's to
+  // the bit); both leave data.Xup at q.
+  const bool factored = had_candidates_;
   if (factored) {
     rnea(model, data, q, v, data.zero, cd_.h);
     free_acceleration(model, scratch_, cd_, q, tau);
@@ -36,9 +38,50 @@ void ContactStepper::step(Data& data, const ConstVec& q, const ConstVec& v, cons
   world_placements(model, data);
   if (!started_) check_start(model, data, *geometry_, frame_ids_, points_), started_ = true;
   geometry_->points(model, data, frame_ids_, points_);
-  // Candidates: the slots whose gap closes within the step at the free velocity, phi + dt u_n <= 0
-  // (body velocities at v_free, v_i = Xup v_p + S v_free, into data.v).
   v_free_ = v + dt * a;
+  find_candidates(data, dt);
+  solver_ = ConeSolverResult();
+  std::fill(pushed_.begin(), pushed_.end(), false);
+  force_.setZero(), impulse_last_.swap(impulse_), impulse_.setZero();
+  const int m = int(candidates_.size());
+  had_candidates_ = m > 0;
+  if (m > 0) {
+    if (!factored) factor_mass_matrix(model, scratch_, cd_, q);
+    // The velocity products at the step's mean free velocity, h(q, v + dt a_free / 2): semi-implicit Euler's
+    // explicit ones make a spinning body gain O(dt^2 |w x v|^2) energy a step; these do not (to O(dt^3)).
+    cd_.response = v + 0.5 * dt * a;
+    rnea(model, scratch_, q, cd_.response, scratch_.zero, cd_.h);
+    free_acceleration_from_factor(cd_, tau);
+    a = cd_.a_free;
+    v_free_ = v + dt * a;
+    contact_jacobian(data);
+    delassus(cd_);
+    u_free_.noalias() = cd_.J * v_free_;
+    u_minus_.noalias() = cd_.J * v;
+    cone_.resize(size_t(m)), lambda_.resize(3 * m), u_.resize(3 * m);
+    for (int k = 0; k < m; ++k) {
+      const int s = candidates_[size_t(k)];
+      const ContactPoint& c = points_[size_t(s)];
+      // The end-of-step gap phi + dt u_n >= 0. The step after landing, Newton's impact at its start followed by
+      // the step's free motion: u_n >= e (landing speed) + (u_free - u_minus)_n.
+      double target = -c.gap / dt;
+      if (landed_[size_t(s)] && c.restitution > 0.0)
+        target = std::max(target, c.restitution * landing_speed_[size_t(s)] +
+                                      c.normal.dot(u_free_.segment<3>(3 * k) - u_minus_.segment<3>(3 * k)));
+      cone_[size_t(k)] = {c.normal, c.friction, target};
+      lambda_.segment<3>(3 * k) = impulse_last_.row(s).transpose();  // warm start
+    }
+    solver_ = solver_cone_.solve(cd_.G, u_free_, cone_, lambda_, u_);
+    add_contact_response(cd_, lambda_, 1.0 / dt, a);
+    for (int k = 0; k < m; ++k) record_impulse(candidates_[size_t(k)], k, dt);
+  }
+  for (size_t s = 0; s < pushed_.size(); ++s) landed_[s] = pushed_[s] && !touching_[s], touching_[s] = pushed_[s];
+}
+
+// Candidates: the slots whose gap closes within the step at the free velocity, phi + dt u_n <= 0 (body
+// velocities at v_free, v_i = Xup v_p + S v_free, into data.v).
+void ContactStepper::find_candidates(Data& data, double dt) {
+  const Model& model = model_;
   for (int i = 0; i < model.n_bodies(); ++i) {
     const int p = model.parent[i];
     const Motion vJ = joint_velocity(model, i, v_free_);
@@ -53,51 +96,35 @@ void ContactStepper::step(Data& data, const ConstVec& q, const ConstVec& v, cons
     const Vec3 r = X0.E * (c.point - X0.r);  // the contact point in body coordinates
     if (c.gap + dt * c.normal.dot(X0.E.transpose() * (vb.v + vb.w.cross(r))) <= 0.0) candidates_.push_back(s);
   }
-  solver_ = ConeSolverResult();
-  std::fill(pushed_.begin(), pushed_.end(), false);
-  force_.setZero();
-  const int m = int(candidates_.size());
-  had_candidates_ = m > 0;
-  if (m > 0) {
-    if (!factored) factor_mass_matrix(model, scratch_, cd_, q);
-    // J: the velocity of each contact point, v_p = v_o + w x (p - o) from the frame Jacobian at its origin o
-    cd_.J.resize(3 * m, model.nv);
-    for (int k = 0; k < m; ++k) {
-      const int s = candidates_[size_t(k)], frame = frame_ids_[size_t(s)];
-      frame_jacobian(model, data, frame, Reference::world_aligned, cd_.J6);
-      const Frame& F = model.frames[size_t(frame)];
-      const Transform& X0 = data.X0[size_t(F.body)];
-      const Vec3 d = points_[size_t(s)].point - (X0.r + X0.E.transpose() * F.X.r);
-      cd_.J.middleRows(3 * k, 3) = cd_.J6.topRows(3) - skew(d) * cd_.J6.bottomRows(3);
-    }
-    delassus(cd_);
-    u_free_.noalias() = cd_.J * v_free_;
-    u_minus_.noalias() = cd_.J * v;
-    cone_.resize(size_t(m)), lambda_.resize(3 * m), u_.resize(3 * m);
-    for (int k = 0; k < m; ++k) {
-      const int s = candidates_[size_t(k)];
-      const ContactPoint& c = points_[size_t(s)];
-      // the end-of-step gap phi + dt u_n >= 0; the step after landing, u_n >= e (speed before landing)
-      double target = -c.gap / dt;
-      if (landed_[size_t(s)] && c.restitution > 0.0) target = std::max(target, c.restitution * landing_speed_[size_t(s)]);
-      cone_[size_t(k)] = {c.normal, c.friction, target};
-      lambda_.segment<3>(3 * k) = impulse_.row(s).transpose();  // warm start
-    }
-    solver_ = solver_cone_.solve(cd_.G, u_free_, cone_, lambda_, u_);
-    add_contact_response(cd_, lambda_, 1.0 / dt, a);
-    impulse_.setZero();
-    for (int k = 0; k < m; ++k) {
-      const int s = candidates_[size_t(k)];
-      const Vec3 lambda = lambda_.segment<3>(3 * k);
-      impulse_.row(s) = lambda.transpose(), force_.row(s) = lambda.transpose() / dt;
-      pushed_[size_t(s)] = points_[size_t(s)].normal.dot(lambda) > 0.0;
-      if (pushed_[size_t(s)] && !touching_[size_t(s)])
-        landing_speed_[size_t(s)] = std::max(0.0, -points_[size_t(s)].normal.dot(u_minus_.segment<3>(3 * k)));
-    }
-  } else {
-    impulse_.setZero();
+}
+
+// cd_.J, 3 rows per candidate: the velocity of its contact point p, sum over the dofs j on its body's path to
+// the root of s_j.v + s_j.w x p, s_j = X0^-1 S_j the dof's motion axis in the world (each computed once).
+void ContactStepper::contact_jacobian(const Data& data) {
+  const Model& model = model_;
+  cd_.J.setZero(3 * long(candidates_.size()), model.nv);
+  for (int i = 0; i < model.n_bodies(); ++i)
+    for (int k = model.idx_v[i]; k < model.idx_v[i] + model.nv_joint[i]; ++k) axis_[size_t(k)] = data.X0[i].apply_inverse(model.S[k]);
+  for (size_t c = 0; c < candidates_.size(); ++c) {
+    const int s = candidates_[c];
+    const Vec3& p = points_[size_t(s)].point;
+    for (int j = model.frames[size_t(frame_ids_[size_t(s)])].body; j >= 0; j = model.parent[j])
+      for (int k = model.idx_v[j]; k < model.idx_v[j] + model.nv_joint[j]; ++k)
+        cd_.J.block<3, 1>(3 * long(c), k) = axis_[size_t(k)].v + axis_[size_t(k)].w.cross(p);
   }
-  for (size_t s = 0; s < pushed_.size(); ++s) landed_[s] = pushed_[s] && !touching_[s], touching_[s] = pushed_[s];
+}
+
+// The impulse of candidate k (slot s): its force, whether it pushed, and the speed it landed with.
+void ContactStepper::record_impulse(int s, int k, double dt) {
+  const Vec3 lambda = lambda_.segment<3>(3 * k);
+  impulse_.row(s) = lambda.transpose(), force_.row(s) = lambda.transpose() / dt;
+  const Vec3& n = points_[size_t(s)].normal;
+  pushed_[size_t(s)] = n.dot(lambda) > 0.0;
+  if (pushed_[size_t(s)] && !touching_[size_t(s)]) {  // landing: the speed at the touch, a fraction f into the
+    const double un = n.dot(u_minus_.segment<3>(3 * k)), un_free = n.dot(u_free_.segment<3>(3 * k));  // step
+    const double f = un < 0.0 ? std::clamp(points_[size_t(s)].gap / (-un * dt), 0.0, 1.0) : 0.0;  // (gap = f dt |u_n|)
+    landing_speed_[size_t(s)] = std::max(0.0, -(un + f * (un_free - un)));  // (the free velocity interpolated)
+  }
 }
 
 }  // namespace pyoptc

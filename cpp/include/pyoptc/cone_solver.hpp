@@ -30,9 +30,9 @@ struct ConeSolverSettings {
 };
 
 struct ConeSolverResult {
-  int iterations = 0;      // sweeps made
+  int iterations = 0;      // sweeps made (0 when guessed)
   double residual = 0.0;   // the last sweep's largest change of a contact's velocity |G_ii d lambda_i| [m/s]
-  bool converged = false;  // residual <= tolerance
+  bool converged = false;  // guessed, or residual <= tolerance
   bool guessed = false;    // the warm start's stick / apart modes solved the problem exactly
 };
 

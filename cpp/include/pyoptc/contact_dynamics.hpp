@@ -59,6 +59,8 @@ void factor_mass_matrix(const Model& model, Data& data, ContactData& cd, const C
 
 // factor_mass_matrix, then cd.a_free = M^-1 (tau - cd.h), cd.h from the caller (rnea(q, v, 0)).
 void free_acceleration(const Model& model, Data& data, ContactData& cd, const ConstVec& q, const ConstVec& tau);
+// cd.a_free = M^-1 (tau - cd.h) with the factor already in cd.M.
+void free_acceleration_from_factor(ContactData& cd, const ConstVec& tau);
 
 // For the rows cd.J, after factor_mass_matrix: cd.W = J L^-1 D^-1/2 and the Delassus operator
 // cd.G = J M^-1 J^T = W W^T (symmetric).

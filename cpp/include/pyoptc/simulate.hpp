@@ -23,8 +23,10 @@ struct SimulationOptions {
   int max_substeps = 100000;         // dopri5, per step
   bool record_energy = true;         // fill the energy column (else NaN)
   int record_every = 1;              // record knots 0, k, 2k, ... and the last (see Trajectory)
-  // What the robot can touch (nullptr: free space). Contacts are stepped by semi_implicit_euler only, with
-  // impulses (time_stepping.hpp); other methods and sensitivities are refused.
+  // What the robot can touch (nullptr: free space). A step in which a contact can touch is semi-implicit
+  // Euler with impulses (velocity-level time stepping, time_stepping.hpp), whatever the method; the method
+  // (euler, semi_implicit_euler, rk4) integrates the steps without contact. dopri5 and sensitivities are
+  // refused with contacts.
   std::shared_ptr<const ContactGeometry> contacts;
 };
 
