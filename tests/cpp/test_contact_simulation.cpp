@@ -75,12 +75,12 @@ TEST_CASE("a block sliding at v0 stops after v0^2 / (2 mu g), at t = v0 / (mu g)
   CHECK(std::abs(r.result.q(600, 1)) < 1e-12);
 }
 
-TEST_CASE("contacts: only semi_implicit_euler, no start inside the ground, frames must move") {
+TEST_CASE("contacts: not with dopri5, no start inside the ground, frames must move") {
   const auto model = model_from_urdf(cube_urdf(1.0, 0.1), true, Vec3(0, 0, -9.81));
   Eigen::VectorXd q0 = Eigen::VectorXd::Zero(7), v0 = Eigen::VectorXd::Zero(6);
   q0 << 0, 0, 0.05, 0, 0, 0, 1;
   const auto ground = std::make_shared<GroundContact>(std::vector<std::string>{"c0", "c1", "c2", "c3"}, 0.0, 0.5, 0.0, 0.0);
-  CHECK_THROWS_AS(run(*model, q0, v0, ground, 10, Method::rk4), InvalidArgument);
+  CHECK_THROWS_WITH_AS(run(*model, q0, v0, ground, 10, Method::dopri5), doctest::Contains("not dopri5"), InvalidArgument);
   q0[2] = 0.04;  // every corner 1 cm inside
   CHECK_THROWS_WITH_AS(run(*model, q0, v0, ground, 10), doctest::Contains("'c0' starts 0.01 m"), InvalidArgument);
   const auto unknown = std::make_shared<GroundContact>(std::vector<std::string>{"nope"}, 0.0, 0.5, 0.0, 0.0);
