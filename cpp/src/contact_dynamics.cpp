@@ -34,25 +34,20 @@ std::string number(double x) {
 }
 
 // The rows of b for one frame: its acceleration at a = 0 (see constrained_dynamics), world axes, after
-// rnea(q, v, 0) (classical body accelerations data.a with gravity as the base acceleration -g, angular
-// velocities data.w) and world_placements. Jf: the frame's rows of J, for the velocity of its origin.
+// rnea(q, v, 0) and world_placements. Jf: the frame's rows of J, for the velocity of its origin.
 void frame_drift(const Model& model, const Data& data, int frame, ContactKind kind, const Eigen::Ref<const Eigen::MatrixXd>& Jf,
                  const ConstVec& v, Eigen::Ref<Eigen::VectorXd> b) {
-  const Frame& F = model.frames[size_t(frame)];
-  const Transform& X0 = data.X0[size_t(F.body)];
-  const Vec3& r = F.X.r;  // the frame origin in body coordinates
-  const Vec3& w = data.w[size_t(F.body)];
-  const Motion& ab = data.a[size_t(F.body)];
-  // pdd = E^T (a_o + alpha x r + w x (w x r)) + g: the classical acceleration of the origin, world axes
-  const Vec3 pdd = X0.E.transpose() * (ab.v + ab.w.cross(r) + centripetal(w, r)) + model.gravity;
+  const Vec3 pdd = origin_drift(model, data, data, frame);
   if (kind == ContactKind::point) {
     b = pdd;
     return;
   }
   // the frame's spatial acceleration at its origin: (pdd - omega x pd, alpha), world axes
-  const Vec3 omega = X0.E.transpose() * w, pd = Jf.topRows(3) * v;
+  const int body = model.frames[size_t(frame)].body;
+  const Mat3 Et = data.X0[size_t(body)].E.transpose();
+  const Vec3 omega = Et * data.w[size_t(body)], pd = Jf.topRows(3) * v;
   b.head(3) = pdd - omega.cross(pd);
-  b.tail(3) = X0.E.transpose() * ab.w;
+  b.tail(3) = Et * data.a[size_t(body)].w;
 }
 
 // cd.J: the held frames' rows, after world_placements.
@@ -75,6 +70,15 @@ void solve_or_throw(const Model& model, ContactData& cd, const HeldFrames& held,
 }
 
 }  // namespace
+
+Vec3 origin_drift(const Model& model, const Data& placements, const Data& motion, int frame) {
+  const Frame& F = model.frames[size_t(frame)];
+  const Vec3& r = F.X.r;  // the frame origin in body coordinates
+  const Vec3& w = motion.w[size_t(F.body)];
+  const Motion& ab = motion.a[size_t(F.body)];
+  // pdd = E^T (a_o + alpha x r + w x (w x r)) + g: the classical acceleration of the origin, world axes
+  return placements.X0[size_t(F.body)].E.transpose() * (ab.v + ab.w.cross(r) + centripetal(w, r)) + model.gravity;
+}
 
 void check_held_frames(const Model& model, const HeldFrames& held) {
   if (held.frames.empty()) throw InvalidArgument("no frames to hold: give at least one contact frame");

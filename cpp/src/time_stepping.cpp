@@ -46,36 +46,73 @@ void ContactStepper::step(Data& data, const ConstVec& q, const ConstVec& v, cons
   const int m = int(candidates_.size());
   had_candidates_ = m > 0;
   if (m > 0) {
-    if (!factored) factor_mass_matrix(model, scratch_, cd_, q);
-    // The velocity products at the step's mean free velocity, h(q, v + dt a_free / 2): semi-implicit Euler's
-    // explicit ones make a spinning body gain O(dt^2 |w x v|^2) energy a step; these do not (to O(dt^3)).
-    cd_.response = v + 0.5 * dt * a;
-    rnea(model, scratch_, q, cd_.response, scratch_.zero, cd_.h);
-    free_acceleration_from_factor(cd_, tau);
-    a = cd_.a_free;
-    v_free_ = v + dt * a;
+    const Data* motion = &data;  // where rnea(q, v, 0) left the body accelerations at a = 0
+    if (!factored) {             // (a contact came closer than the last step foresaw)
+      factor_mass_matrix(model, scratch_, cd_, q);
+      rnea(model, scratch_, q, v, scratch_.zero, cd_.h);
+      motion = &scratch_;
+    }
     contact_jacobian(data);
     delassus(cd_);
-    u_free_.noalias() = cd_.J * v_free_;
     u_minus_.noalias() = cd_.J * v;
-    cone_.resize(size_t(m)), lambda_.resize(3 * m), u_.resize(3 * m);
-    for (int k = 0; k < m; ++k) {
-      const int s = candidates_[size_t(k)];
-      const ContactPoint& c = points_[size_t(s)];
-      // The end-of-step gap phi + dt u_n >= 0. The step after landing, Newton's impact at its start followed by
-      // the step's free motion: u_n >= e (landing speed) + (u_free - u_minus)_n.
-      double target = -c.gap / dt;
-      if (landed_[size_t(s)] && c.restitution > 0.0)
-        target = std::max(target, c.restitution * landing_speed_[size_t(s)] +
-                                      c.normal.dot(u_free_.segment<3>(3 * k) - u_minus_.segment<3>(3 * k)));
-      cone_[size_t(k)] = {c.normal, c.friction, target};
-      lambda_.segment<3>(3 * k) = impulse_last_.row(s).transpose();  // warm start
+    set_targets(data, *motion, v, dt);
+    solve_contacts();
+    // The velocity products at the step's mean velocity v + (v+ - v) / 2, once v+ is known, in a step that turns
+    // a body (by more than a microradian): semi-implicit Euler's explicit ones make a spinning body gain
+    // O(dt^2 |w x v|^2) energy a step.
+    double turn = 0.0;
+    for (int i = 0; i < model.n_bodies(); ++i) turn = std::max(turn, dt * data.w[i].norm());
+    if (turn > 1e-6) {
+      cd_.response = v + 0.5 * dt * a;  // (v + v+) / 2 = v + dt (a_free + M^-1 J^T lambda / dt) / 2
+      add_contact_response(cd_, lambda_, 0.5, cd_.response);
+      rnea(model, scratch_, q, cd_.response, scratch_.zero, cd_.h);
+      free_acceleration_from_factor(cd_, tau);
+      a = cd_.a_free;
+      v_free_ = v + dt * a;
+      solve_contacts();
     }
-    solver_ = solver_cone_.solve(cd_.G, u_free_, cone_, lambda_, u_);
     add_contact_response(cd_, lambda_, 1.0 / dt, a);
     for (int k = 0; k < m; ++k) record_impulse(candidates_[size_t(k)], k, dt);
   }
   for (size_t s = 0; s < pushed_.size(); ++s) landed_[s] = pushed_[s] && !touching_[s], touching_[s] = pushed_[s];
+}
+
+// The candidates' cone problem: normals, friction and normal velocity targets, the last step's impulses as
+// the warm start. `motion`: rnea(q, v, 0)'s body accelerations (for kappa).
+void ContactStepper::set_targets(const Data& data, const Data& motion, const ConstVec& v, double dt) {
+  const Model& model = model_;
+  const int m = int(candidates_.size());
+  cone_.resize(size_t(m)), lambda_.resize(3 * m), u_.resize(3 * m);
+  Vec3 base_drift = Vec3::Zero();  // the base's w x v_lin in world axes (a free flyer's velocity is in its frame)
+  if (model.floating_base) base_drift = data.X0[0].E.transpose() * motion.w[0].cross(v.head<3>());
+  for (int k = 0; k < m; ++k) {
+    const int s = candidates_[size_t(k)];
+    const ContactPoint& c = points_[size_t(s)];
+    // The end-of-step gap phi + dt u_n + dt^2 / 2 kappa_n >= 0: kappa, the second-order motion of the sphere's
+    // centre along q (+) t v, is the frame origin's acceleration at a = 0 without the base's w x v_lin, which
+    // q (+) t v does not follow (without it a point of a spinning body lifts off by dt^2 |w|^2 r / 2 a step,
+    // and chatters).
+    const Vec3 kappa = origin_drift(model, data, motion, frame_ids_[size_t(s)]) - base_drift;
+    cone_[size_t(k)] = {c.normal, c.friction, -c.gap / dt - 0.5 * dt * c.normal.dot(kappa)};
+    lambda_.segment<3>(3 * k) = impulse_last_.row(s).transpose();  // warm start
+  }
+}
+
+// lambda_ from the cone problem at the free velocity v_free_; the step after landing, Newton's impact at its
+// start followed by the step's free motion: u_n >= e (landing speed) + (u_free - u_minus)_n.
+void ContactStepper::solve_contacts() {
+  u_free_.noalias() = cd_.J * v_free_;
+  restitution_targets_.resize(cone_.size());
+  for (size_t k = 0; k < cone_.size(); ++k) {
+    const int s = candidates_[k];
+    const ContactPoint& c = points_[size_t(s)];
+    restitution_targets_[k] = cone_[k];
+    if (landed_[size_t(s)] && c.restitution > 0.0)
+      restitution_targets_[k].target =
+          std::max(cone_[k].target, c.restitution * landing_speed_[size_t(s)] +
+                                        c.normal.dot(u_free_.segment<3>(3 * long(k)) - u_minus_.segment<3>(3 * long(k))));
+  }
+  solver_ = solver_cone_.solve(cd_.G, u_free_, restitution_targets_, lambda_, u_);
 }
 
 // Candidates: the slots whose gap closes within the step at the free velocity, phi + dt u_n <= 0 (body

@@ -48,6 +48,11 @@ struct ContactData {
   void resize(const Model& model);
 };
 
+// The classical acceleration of a frame's origin at a = 0 [m/s^2], world axes: after rnea(q, v, 0) into `motion`
+// (its body accelerations carry gravity as the base acceleration -g, taken out here) and world_placements into
+// `placements` (at the same q; they may be the same Data).
+Vec3 origin_drift(const Model& model, const Data& placements, const Data& motion, int frame);
+
 // Rows (contact_rows(kind), nv) of the contact Jacobian of `frame` (world-aligned, see HeldFrames) into J,
 // after world_placements (data.X0); cd.J6 is scratch.
 void held_frame_jacobian(const Model& model, const Data& data, ContactData& cd, int frame, ContactKind kind,

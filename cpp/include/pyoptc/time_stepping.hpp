@@ -4,8 +4,8 @@
 // a_free = M^-1 (tau - h) (RNEA's h, CRBA's M factored with the tree's sparsity: contact_dynamics.hpp; or ABA
 // while no contact is near),
 //   v+ = v + dt a_free + M^-1 J^T lambda,    q+ = q (+) dt v+,
-// with, in a step where a contact can touch, the velocity products of h taken at v + dt a_free / 2 (energy:
-// explicit ones make a spinning body gain energy),
+// with, in a step where a contact can touch and a body turns, the velocity products of h taken at the step's
+// mean velocity (v + v+) / 2 (one more solve; explicit ones make a spinning body gain energy),
 // lambda the impulses of the contact points that can touch within the step, from the cone problem
 // (cone_solver.hpp) on their velocities u = J v+ (Delassus operator G = J M^-1 J^T from the same factor),
 // warm started from the previous step. Position stabilization by the
@@ -29,8 +29,8 @@ class ContactStepper {
   ContactStepper(const Model& model, std::shared_ptr<const ContactGeometry> geometry, ConeSolverSettings settings = {});
 
   int slots() const { return int(frame_ids_.size()); }
-  // Whether the last step had contacts that could touch (then its v+ came from the impulses: the step must
-  // be taken as semi-implicit Euler, v+ = v + dt a, q+ = q (+) dt v+).
+  // Whether the last step had contacts that could touch (then its v+ came from their impulses: the step must
+  // be taken as semi-implicit Euler, v+ = v + dt a, q+ = q (+) dt v+); otherwise a is dx/dt at (q, v).
   bool touches() const { return had_candidates_; }
 
   // The step's acceleration a = a_free + M^-1 J^T lambda / dt at (q, v, tau); leaves data.Xup at q (as aba
@@ -47,6 +47,8 @@ class ContactStepper {
 
  private:
   void find_candidates(Data& data, double dt);
+  void set_targets(const Data& data, const Data& motion, const ConstVec& v, double dt);
+  void solve_contacts();
   void contact_jacobian(const Data& data);
   void record_impulse(int slot, int candidate, double dt);
   const Model& model_;
@@ -58,7 +60,7 @@ class ContactStepper {
   bool started_ = false, had_candidates_ = false;
   std::vector<ContactPoint> points_;
   std::vector<int> candidates_;         // slots that can touch within this step
-  std::vector<ConeContact> cone_;
+  std::vector<ConeContact> cone_, restitution_targets_;  // (the latter: with a landing's restitution)
   Eigen::VectorXd v_free_, u_free_, u_minus_, u_, lambda_;
   Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> impulse_, impulse_last_, force_;  // per slot
   std::vector<Motion> axis_;            // per dof: its motion axis in the world (contact_jacobian)
