@@ -1,6 +1,8 @@
 """Joint-space controllers evaluated in C++ inside pyoptc.simulate (Lynch & Park, *Modern Robotics*, ch. 11).
 
-Passive joints (``model.actuated`` False) get no torque from any of them. Each holds a reference
+Passive joints (``model.actuated`` False) get no torque from any of them, nor does a floating base (its 6
+coordinates have no motor: PD, PDGravity and PDFeedforward act on its joints, the position error taken as
+q_ref (-) q, pyoptc.difference). Each holds a reference
 sampled on the simulation's knots: q_ref (nq,) for a set point or
 (steps + 1, nq) for a trajectory; v_ref and a_ref likewise (default zero). The controller
 runs once per step (period dt) and holds its torque over the step. Gains kp, kd are scalars
@@ -38,8 +40,8 @@ class ComputedTorque(JointController):
     """Computed torque (Lynch & Park, *Modern Robotics*, sec. 11.4): a* = a_ref + Kp (q_ref - q) + Kd (v_ref - v),
     tau = M(q) a* + h(q, v) from `model` — pass a different model than the simulated one to
     study model mismatch. kp [1/s^2], kd [1/s]; critically damped: kd = 2 sqrt(kp).
-    Needs a motor on every joint: an underactuated model (model.actuated not all True) raises
-    ValueError — use PDFeedforward with the planned torques instead.
+    Needs a motor on every joint: an underactuated model (model.actuated not all True), a floating
+    base included, raises ValueError — use PDFeedforward with the planned torques instead.
     """
 
     def __init__(self, model: Model, q_ref: ArrayLike, v_ref: Optional[ArrayLike] = None,

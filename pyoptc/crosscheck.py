@@ -193,7 +193,15 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
         check_mass_matrix(fns.model, q)
         return value(function, q, *args).ravel()
 
+    def contact(side, function, *args):
+        """Both outputs of a contact algorithm, flattened; a singular mass matrix is refused on both sides
+        (the CasADi graph's test made on the numeric q)."""
+        if side == "casadi":
+            check_mass_matrix(fns.model, args[0])
+        return np.concatenate([np.array(x, dtype=float).ravel() for x in function(*args)])
+
     wrench_frames = frames[:2]
+    held = _held_frames(model, frames, np.random.default_rng(seed + 1))
     for s in range(samples):
         q = random_configuration(model, rng, unit_quaternion=False)
         v, a, tau = rng.normal(size=model.nv), rng.normal(size=model.nv), rng.normal(size=model.nv)
@@ -270,21 +278,14 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
                 compare(f"operational_space ({out})",
                         lambda out=out: operational_space("casadi", out).reshape(np.shape(operational_space("cpp", out))),
                         lambda out=out: operational_space("cpp", out), f"{name}, {at}" + (f", damping {damping}" if damping else ""))
-        # constrained and impulse dynamics, frames held as point contacts (at most nv / 3 of them, so that G is
-        # regular: the CasADi graph has no proximal fallback) and one as a surface contact (with nv >= 6)
-        held = {"point": frames[: model.nv // 3], "surface": frames[:1] if model.nv >= 6 else []}
         for kind, names in held.items():
-            if not names:  # (too few joints to hold a frame: no row)
-                continue
             where = f"{', '.join(names)}, {at}"
             compare(f"constrained_dynamics ({kind})",
-                    lambda: np.concatenate([np.array(x, dtype=float).ravel() for x in fns.constrained_dynamics(names, kind)(q, v, tau)]),
-                    lambda: np.concatenate([x.ravel() for x in _core.constrained_dynamics(model, q, v, tau, names, kind)]),
-                    where)
+                    lambda: contact("casadi", fns.constrained_dynamics(names, kind), q, v, tau),
+                    lambda: contact("cpp", _core.constrained_dynamics, model, q, v, tau, names, kind), where)
             compare(f"impulse_dynamics ({kind})",
-                    lambda: np.concatenate([np.array(x, dtype=float).ravel() for x in fns.impulse_dynamics(names, kind)(q, v, 0.5)]),
-                    lambda: np.concatenate([x.ravel() for x in _core.impulse_dynamics(model, q, v, names, 0.5, kind)]),
-                    where)
+                    lambda: contact("casadi", fns.impulse_dynamics(names, kind), q, v, 0.5),
+                    lambda: contact("cpp", _core.impulse_dynamics, model, q, v, names, 0.5, kind), where)
     description = f"nq={model.nq}, nv={model.nv}, {'floating' if model.floating_base else 'fixed'} base"
     if symbolic_model is not None and symbolic_model is not model:
         description += ", CasADi side from symbolic_model"
@@ -292,6 +293,25 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
 
 
 OPERATIONAL_SPACE_OUTPUTS = ("Mx", "Vx", "Gx", "J", "Jdot_v")
+
+
+def _held_frames(model, frames, rng):
+    """The frames constrained and impulse dynamics are compared on: {"point": as many as keep the stacked
+    Jacobian of full row rank at a random configuration, "surface": the first whose 6 rows have full rank}, so
+    that G = J M^-1 J^T is regular (the CasADi graph has no proximal fallback); a kind without frames has no row."""
+    q = random_configuration(model, rng)
+    held = {}
+    for kind, rows, most in (("point", 3, len(frames)), ("surface", 6, 1)):
+        names = []
+        for name in frames:
+            trial = names + [name]
+            if len(names) < most and model.frame_body(name) >= 0:
+                J = np.vstack([_core.frame_jacobian(model, q, f)[:rows] for f in trial])
+                if np.linalg.matrix_rank(J, tol=1e-8 * max(1.0, np.abs(J).max())) == J.shape[0]:
+                    names = trial
+        if names:
+            held[kind] = names
+    return held
 
 
 # --------------------------------------------------------------------------- self-test helper

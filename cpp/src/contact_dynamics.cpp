@@ -126,7 +126,12 @@ void delassus(ContactData& cd) {
   // G = J L^-1 D^-1 L^-T J^T = W W^T,  W = J L^-1 D^-1/2
   cd.W = cd.J;
   solve_lt(cd.dof_parent, cd.M, cd.W);
-  for (long k = 0; k < cd.W.cols(); ++k) cd.W.col(k) /= std::sqrt(cd.M(k, k));
+  const long m = cd.W.rows();
+  for (long k = 0; k < cd.W.cols(); ++k) {
+    const double s = 1.0 / std::sqrt(cd.M(k, k));
+    double* w = cd.W.data() + k * m;
+    for (long r = 0; r < m; ++r) w[r] *= s;
+  }
   cd.G.noalias() = cd.W.lazyProduct(cd.W.transpose());  // (coefficient-wise: a GEMM's packing costs more here)
 }
 

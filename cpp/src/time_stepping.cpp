@@ -63,9 +63,9 @@ void ContactStepper::step(Data& data, const ConstVec& q, const ConstVec& v, cons
     double turn = 0.0;
     for (int i = 0; i < model.n_bodies(); ++i) turn = std::max(turn, dt * data.w[i].norm());
     if (turn > 1e-6) {
-      cd_.response = v + 0.5 * dt * a;  // (v + v+) / 2 = v + dt (a_free + M^-1 J^T lambda / dt) / 2
-      add_contact_response(cd_, lambda_, 0.5, cd_.response);
-      rnea(model, scratch_, q, cd_.response, scratch_.zero, cd_.h);
+      v_mean_ = v + 0.5 * dt * a;  // (v + v+) / 2 = v + dt (a_free + M^-1 J^T lambda / dt) / 2
+      add_contact_response(cd_, lambda_, 0.5, v_mean_);
+      rnea(model, scratch_, q, v_mean_, scratch_.zero, cd_.h);
       free_acceleration_from_factor(cd_, tau);
       a = cd_.a_free;
       v_free_ = v + dt * a;

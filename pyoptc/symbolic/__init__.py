@@ -9,7 +9,9 @@ Two ways to use it:
   ``fns.rnea(q, v, a) -> tau``, ``fns.aba(q, v, tau) -> a``, ``fns.crba(q) -> M``,
   ``fns.gravity(q)``, ``fns.nonlinear_effects(q, v)``, ``fns.kinetic_energy(q, v)``,
   ``fns.potential_energy(q)``, ``fns.center_of_mass(q)``, ``fns.euler_lagrange(q, v, a)``,
-  ``fns.frame_pose("tool0")(q) -> (4, 4)``, ``fns.frame_jacobian("tool0")(q) -> (6, nv)``.
+  ``fns.frame_pose("tool0")(q) -> (4, 4)``, ``fns.frame_jacobian("tool0")(q) -> (6, nv)``,
+  ``fns.constrained_dynamics(frames, kind)(q, v, tau) -> (a, forces)``,
+  ``fns.impulse_dynamics(frames, kind)(q, v_minus, restitution) -> (v_plus, impulses)``.
   Embed them in optimization problems: they accept DM/numpy, SX and MX arguments.
 - Plain functions with the signatures of the C++ bindings, on SX, MX or numpy inputs:
   ``pyoptc.symbolic.rnea(model, q, v, a, fext=None)`` etc. Symbolic inputs give a symbolic
@@ -35,12 +37,14 @@ __all__ = [
     "SymbolicModel",
     "aba",
     "center_of_mass",
+    "constrained_dynamics",
     "crba",
     "euler_lagrange",
     "frame_jacobian",
     "frame_pose",
     "functions",
     "gravity",
+    "impulse_dynamics",
     "kinetic_energy",
     "nonlinear_effects",
     "potential_energy",
@@ -173,3 +177,33 @@ def euler_lagrange(model, q, v, a):
     fns = functions(model)
     args = [_argument(q, "q", fns.nq), _argument(v, "v", fns.nv), _argument(a, "a", fns.nv)]
     return _call(fns.euler_lagrange, args, (fns.nv,))
+
+
+def _contact_call(function, args, nv, rows):
+    """(x (nv,), forces (rows)) of a contact Function: symbolic for SX / MX arguments, else numpy arrays."""
+    x, lam = function(*args)
+    if any(isinstance(a, _SYMBOLIC) for a in args):
+        return x, lam
+    return np.array(x, dtype=float).reshape(nv), np.array(lam, dtype=float).reshape(rows)
+
+
+def constrained_dynamics(model, q, v, tau, frames, kind="point"):
+    """(a (nv,), forces (len(frames), 3 | 6)) with the frames held fixed, as pyoptc.constrained_dynamics
+    (world-aligned forces; regular contact sets only: the C++ side has the proximal fallback)."""
+    fns = functions(model)
+    f = fns.constrained_dynamics(frames, kind)
+    args = [_argument(q, "q", fns.nq), _argument(v, "v", fns.nv), _argument(tau, "tau", fns.nv)]
+    if not any(isinstance(x, _SYMBOLIC) for x in args):
+        check_mass_matrix(fns.model, args[0])
+    return _contact_call(f, args, fns.nv, f.size_out(1))
+
+
+def impulse_dynamics(model, q, v_minus, frames, restitution=0.0, kind="point"):
+    """(v_plus (nv,), impulses (len(frames), 3 | 6)) with J v_plus = -restitution J v_minus, as
+    pyoptc.impulse_dynamics."""
+    fns = functions(model)
+    f = fns.impulse_dynamics(frames, kind)
+    args = [_argument(q, "q", fns.nq), _argument(v_minus, "v_minus", fns.nv), restitution]
+    if not any(isinstance(x, _SYMBOLIC) for x in args):
+        check_mass_matrix(fns.model, args[0])
+    return _contact_call(f, args, fns.nv, f.size_out(1))

@@ -241,3 +241,19 @@ def test_bad_input_gives_clear_errors():
         pyoptc.constrained_dynamics(ur5, np.zeros(6), np.zeros(6), np.zeros(6), ["world"])
     with pytest.raises(ValueError, match="'world' is fixed to the world"):
         ps.functions(ur5).constrained_dynamics(["world"])
+
+
+def test_plain_symbolic_functions_take_numbers_and_symbols(rng):
+    import casadi as cs
+
+    pair = robot_pair("ur5")
+    q, v, tau = pair.random_state(rng)
+    a, f = ps.constrained_dynamics(pair.model, q, v, tau, ["tool0"])
+    a_cpp, f_cpp = pyoptc.constrained_dynamics(pair.model, q, v, tau, ["tool0"])
+    assert a.shape == (6,) and f.shape == (1, 3)
+    assert_close(a, a_cpp, 1e-9, "a")
+    assert_close(f, f_cpp, 1e-9, "forces")
+    v_plus, p = ps.impulse_dynamics(pair.model, q, v, ["tool0"], 0.2)
+    assert_close(v_plus, pyoptc.impulse_dynamics(pair.model, q, v, ["tool0"], 0.2)[0], 1e-9, "v_plus")
+    a_sym, _ = ps.constrained_dynamics(pair.model, cs.SX.sym("q", 6), v, tau, ["tool0"])
+    assert isinstance(a_sym, cs.SX) and a_sym.shape == (6, 1)

@@ -61,7 +61,7 @@ class ContactStepper {
   std::vector<ContactPoint> points_;
   std::vector<int> candidates_;         // slots that can touch within this step
   std::vector<ConeContact> cone_, restitution_targets_;  // (the latter: with a landing's restitution)
-  Eigen::VectorXd v_free_, u_free_, u_minus_, u_, lambda_;
+  Eigen::VectorXd v_free_, v_mean_, u_free_, u_minus_, u_, lambda_;
   Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor> impulse_, impulse_last_, force_;  // per slot
   std::vector<Motion> axis_;            // per dof: its motion axis in the world (contact_jacobian)
   std::vector<bool> touching_, pushed_; // per slot: pushed in the last step (pushed_: in this one)
