@@ -28,7 +28,7 @@ import pyoptc
 from pyoptc.control import PD
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-from conftest import ROBOTS_DIR  # noqa: E402
+from robots import ROBOTS_DIR  # noqa: E402
 
 SOLO = ROBOTS_DIR / "solo_description/robots/solo12.urdf"
 FEET = ["FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT"]

@@ -2,13 +2,13 @@
 
 The study is examples/study_payload_sweep.yaml (a base problem and a sweep: 10 payload masses,
 0 to 4.5 kg held 10 cm past the hand, x 10 hand positions; N = 20, fingers locked). Every problem
-is solved by pyoptc.batch.solve_many on a process pool (or a Dask cluster) into --out; a re-run
+is solved by pyoptc.studies.solve_many on a process pool (or a Dask cluster) into --out; a re-run
 resumes where it stopped. Then the sweep is plotted: the peak shoulder torque |tau| of
 panda_joint2 and the cost against the payload mass, one line per goal, failed solves marked.
 
     .venv/bin/python examples/study_payload_sweep.py [--out payload_sweep] [--workers 2]
     .venv/bin/python examples/study_payload_sweep.py --scheduler tcp://HOST:8786
-    (the same solves from the command line: pyoptc batch examples/study_payload_sweep.yaml --out payload_sweep)
+    (the same solves from the command line: pyoptc study examples/study_payload_sweep.yaml --out payload_sweep)
 """
 from __future__ import annotations
 
@@ -19,9 +19,9 @@ from pathlib import Path
 
 import numpy as np
 
-from pyoptc.batch import solve_many
+from pyoptc.studies import solve_many
 from pyoptc.ocp import Solution
-from pyoptc.study import Study
+from pyoptc.studies import Study
 
 STUDY = Path(__file__).resolve().with_suffix(".yaml")
 SHOULDER = "panda_joint2"

@@ -1,4 +1,5 @@
-"""Constrained and impulse dynamics of held frames (twin of cpp/src/contact_dynamics.cpp).
+"""Constrained and impulse dynamics of held frames (twin of cpp/src/contact_dynamics.cpp): the C++ passes on
+CasADi scalars; it builds expressions only and must not call the C++ core or import the OCP.
 
 With a_free = M^-1 (tau - h) and G = J M^-1 J^T (M = L^T D L, tree_factorization.py), the KKT system
 of M a + h = tau + J^T lambda, J a + Jdot v = 0 reduces to G lambda = -(J a_free + Jdot v),

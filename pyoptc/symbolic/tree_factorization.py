@@ -1,4 +1,5 @@
-"""M = L^T D L with the sparsity of the kinematic tree (twin of cpp/src/tree_factorization.cpp).
+"""M = L^T D L with the sparsity of the kinematic tree (twin of cpp/src/tree_factorization.cpp): it builds
+expressions only and must not call the C++ core.
 
 L is unit lower triangular with L_kj != 0 only for j on dof k's path to the root (Featherstone, RBDA
 sec. 6.5, the LTDL factorization), so the graph of a factor or a solve grows as nv d, not nv^3. M is a

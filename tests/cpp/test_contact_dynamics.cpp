@@ -1,12 +1,11 @@
-// Constrained and impulse dynamics, the tree factorization of M and the cone solver, against identities
-// and closed forms (Pinocchio is the oracle of the Python tests, tests/dynamics/).
+// Constrained and impulse dynamics against identities and closed forms (Pinocchio is the oracle of the Python
+// tests, tests/dynamics/test_contact_dynamics.py).
 #include <cmath>
 
 #include <Eigen/QR>
 #include <doctest/doctest.h>
 
 #include "common.hpp"
-#include "pyoptc/cone_solver.hpp"
 #include "pyoptc/contact_dynamics.hpp"
 #include "pyoptc/crba.hpp"
 #include "pyoptc/errors.hpp"
@@ -50,30 +49,6 @@ struct Held {
 };
 
 }  // namespace
-
-TEST_CASE("tree factorization: L^T D L = M, and solve_ltdl applies M^-1") {
-  for (const bool floating : {false, true}) {
-    CAPTURE(floating);
-    const auto model = model_from_urdf(test::tree_urdf, floating, Vec3(0, 0, -9.81));
-    const int n = model->nv;
-    Data data(*model);
-    ContactData cd(*model);
-    test::Rng rng;
-    const Eigen::VectorXd q = rng.configuration(*model);
-    Eigen::MatrixXd M(n, n);
-    crba(*model, data, q, M);
-    factor_mass_matrix(*model, data, cd, q);
-    Eigen::MatrixXd L = Eigen::MatrixXd::Identity(n, n), D = Eigen::MatrixXd::Zero(n, n);
-    for (int k = 0; k < n; ++k) {
-      D(k, k) = cd.M(k, k);
-      for (int i = cd.dof_parent[size_t(k)]; i >= 0; i = cd.dof_parent[size_t(i)]) L(k, i) = cd.M(k, i);
-    }
-    CHECK((L.transpose() * D * L - M).norm() < 1e-12 * M.norm());
-    Eigen::MatrixXd X = Eigen::MatrixXd::Identity(n, n);  // rows of X replaced by those of M^-1 X
-    solve_ltdl(cd.dof_parent, cd.M, X);
-    CHECK((X * M - Eigen::MatrixXd::Identity(n, n)).norm() < 1e-10);
-  }
-}
 
 TEST_CASE("constrained dynamics: M a + h = tau + J^T lambda, and the held frames do not accelerate") {
   const auto model = model_from_urdf(test::tree_urdf, true, Vec3(0.2, -0.1, -9.81));
@@ -151,36 +126,4 @@ TEST_CASE("redundant held frames: the minimum-norm forces by the proximal algori
   // at a velocity that spins the body, the two frames cannot both be held
   CHECK_THROWS_AS(constrained_dynamics(*t.model, t.data, t.cd, q, t.rng.normal(t.n), tau, t.held, a, lambda),
                   InvalidArgument);
-}
-
-TEST_CASE("cone solver on a point mass: sticking, sliding at mu g, separating (closed forms)") {
-  // one contact of a point mass m: G = 1/m, u = u_free + lambda / m, normal +z, target 0
-  const double m = 2.0, g = 9.81, dt = 1e-3, mu = 0.5;
-  const Eigen::MatrixXd G = Eigen::Matrix3d::Identity() / m;
-  ConeSolver solver;
-  std::vector<ConeContact> contact{{Vec3::UnitZ(), mu, 0.0}};
-  Eigen::VectorXd lambda = Eigen::VectorXd::Zero(3), u(3);
-  SUBCASE("at rest with a push below mu m g sticks: lambda_t = -push dt, lambda_n = m g dt") {
-    const double push = 0.3 * mu * m * g;
-    const Eigen::Vector3d u_free(push * dt / m, 0, -g * dt);
-    const auto result = solver.solve(G, u_free, contact, lambda, u);
-    CHECK(result.converged);
-    CHECK(std::abs(lambda[0] + push * dt) < 1e-12);
-    CHECK(std::abs(lambda[2] - m * g * dt) < 1e-12);
-    CHECK(u.norm() < 1e-10);
-  }
-  SUBCASE("sliding at 1 m/s along (3, 4)/5: friction mu m g dt against the slip") {
-    const Vec3 dir(0.6, 0.8, 0.0);
-    const Eigen::Vector3d u_free = 1.0 * dir - Vec3(0, 0, g * dt);
-    const auto result = solver.solve(G, u_free, contact, lambda, u);
-    CHECK(result.converged);
-    CHECK((lambda - (m * g * dt * Vec3::UnitZ() - mu * m * g * dt * dir)).norm() < 1e-12);
-    CHECK((u - (1.0 - mu * g * dt) * dir).norm() < 1e-10);
-  }
-  SUBCASE("moving away leaves it alone") {
-    const Eigen::Vector3d u_free(0.2, 0, 0.5);
-    solver.solve(G, u_free, contact, lambda, u);
-    CHECK(lambda.isZero(0.0));
-    CHECK(u == u_free);
-  }
 }

@@ -9,7 +9,7 @@ import pytest
 
 import pyoptc
 import pyoptc.symbolic as ps
-from conftest import assert_close, make_pair, robot_pair
+from oracles import assert_close, make_pair, robot_pair
 
 SOLO_FEET = ["FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT"]
 TALOS_SOLES = ["left_sole_link", "right_sole_link"]

@@ -10,7 +10,7 @@ import pinocchio as pin
 import pytest
 
 import pyoptc
-from conftest import robot_pair
+from oracles import robot_pair
 from pyoptc.control import PD, PDFeedforward, PDGravity
 
 G = 9.81
