@@ -31,7 +31,9 @@ class PD(JointController):
 
 
 class PDGravity(JointController):
-    """Gravity compensation plus PD: tau = Kp e + Kd de + g(q), with g from `model`."""
+    """Gravity compensation plus PD: tau = Kp e + Kd de + g(q), with g from `model`. On a floating base, the joint
+    rows of g(q): what holds the joints if the base were held (the fixed robot's gravity under R^T g, R the base
+    orientation); standing on contacts, the share of the weight the feet carry is not compensated."""
 
     def __init__(self, model: Model, q_ref: ArrayLike, v_ref: Optional[ArrayLike] = None,
                  kp: ArrayLike = 100.0, kd: ArrayLike = 20.0):
@@ -43,7 +45,8 @@ class ComputedTorque(JointController):
     tau = M(q) a* + h(q, v) from `model` — pass a different model than the simulated one to
     study model mismatch. kp [1/s^2], kd [1/s]; critically damped: kd = 2 sqrt(kp).
     Needs a motor on every joint: an underactuated model (model.actuated not all True), a floating
-    base included, raises ValueError — use PDFeedforward with the planned torques instead.
+    base included, raises ValueError — use PDFeedforward with the planned torques instead (a contact-consistent
+    computed torque would need the active contacts, which a joint controller does not know).
     """
 
     def __init__(self, model: Model, q_ref: ArrayLike, v_ref: Optional[ArrayLike] = None,

@@ -152,3 +152,29 @@ TEST_CASE("passive joints get no torque from any law; the controllers refuse wha
   const auto tree = model_from_urdf(test::tree_urdf, false, Vec3(0, 0, -9.81));
   CHECK_THROWS_WITH_AS(pd7->check(*tree, 6), doctest::Contains("the simulated model has nq=4"), InvalidArgument);
 }
+
+TEST_CASE("on a floating base PD + g(q) and feedforward act on the joints: g's joint rows are the fixed robot's under "
+          "the gravity the base feels") {
+  // g(q) of a floating base at orientation R, joint rows = g of the robot bolted down with gravity R^T g_world
+  const Vec3 g_world(0, 0, -9.81);
+  const auto floating = model_from_urdf(test::tree_urdf, true, g_world);
+  const double half = 0.35;  // a base turned by 0.7 rad about x
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(2 * half, Vec3::UnitX()).toRotationMatrix();
+  const auto fixed = model_from_urdf(test::tree_urdf, false, R.transpose() * g_world);
+  VectorXd q(11);
+  q << 0.4, -0.2, 1.5, std::sin(half), 0, 0, std::cos(half), 0.3, -0.7, 1.1, 0.5;
+  const VectorXd v = VectorXd::LinSpaced(10, -1.0, 1.0);
+  const Samples q_ref = rows(Eigen::MatrixXd(q.transpose())), zeros = rows(Eigen::MatrixXd::Zero(1, 10));
+  VectorXd tau(10), g_fixed(4);
+  controller(FeedbackLaw::pd_gravity, floating, q_ref, zeros, zeros, 0.0, 0.0)->torque(0, 0.0, q, v, tau);
+  Workspace data(*fixed);
+  gravity(*fixed, *data, q.tail(4), g_fixed);
+  CHECK(tau.head(6).isZero(0.0));
+  CHECK(test::relative_error(tau.tail(4), g_fixed) < 1e-12);
+  CHECK(g_fixed.norm() > 0.1);
+  // feedforward: tau_ref + Kd (v_ref - v) on the joints, nothing on the base whatever tau_ref holds there
+  const Samples tau_ref = rows(Eigen::MatrixXd::Constant(1, 10, 2.0));
+  controller(FeedbackLaw::pd_feedforward, floating, q_ref, zeros, zeros, 0.0, 0.5, tau_ref)->torque(0, 0.0, q, v, tau);
+  CHECK(tau.head(6).isZero(0.0));
+  CHECK(test::relative_error(tau.tail(4), VectorXd::Constant(4, 2.0) - 0.5 * v.tail(4)) < 1e-15);
+}
