@@ -19,7 +19,7 @@ import numpy as np
 
 from ..model.locking import full_configuration
 from . import plot as plotting
-from . import verification
+from . import contact_tracking, verification
 from .floating_base import Layout, coordinate_names
 from .methods import Collocation, discretization
 from .serialization import dumps, targets_from_data, targets_to_data
@@ -182,10 +182,15 @@ class Solution:
         """See :func:`pyoptc.ocp.verification.rollout`."""
         return verification.rollout(self, model, substeps)
 
-    def track(self, model=None, dt: float = 1e-3, kp=400.0, kd=None, method: str = "rk4", saturate: bool = False,
-              controller: str = "auto"):
-        """Execute the plan in the C++ simulator under feedback: see :func:`pyoptc.ocp.verification.track`."""
-        return verification.track(self, model, dt, kp, kd, method, saturate, controller)
+    def track(self, model=None, dt: float = 1e-3, kp=None, kd=None, method: str = "rk4", saturate: bool = False,
+              controller: str = "auto", contacts=None):
+        """Execute the plan in the C++ simulator under feedback: see :func:`pyoptc.ocp.verification.track`; a plan
+        with contacts in the contact simulator, see :func:`pyoptc.ocp.contact_tracking.track`."""
+        if self.contacts:
+            return contact_tracking.track(self, model, dt, kp, kd, method, saturate, controller, contacts)
+        if contacts is not None:
+            raise ValueError("contacts= is for a plan with contacts (Problem.contact); this plan has none")
+        return verification.track(self, model, dt, 400.0 if kp is None else kp, kd, method, saturate, controller)
 
     def report(self, model=None, dt: float = 1e-3) -> str:
         """See :func:`pyoptc.ocp.verification.report`."""

@@ -98,10 +98,11 @@ def test_friction_pyramid_lies_between_the_cone_and_its_inscribed_cone(normal):
     assert np.all(inside[ft <= mu * np.cos(np.pi / 8) * fn])  # ... and it holds the cone of mu cos(pi/8)
 
 
-def test_track_is_refused_for_a_floating_base():
+def test_track_executes_a_contact_plan_in_the_contact_simulator():
+    """(what it measures: tests/ocp/test_contact_tracking.py)"""
     _, _, sol = standing()
-    with pytest.raises(ValueError, match="contact"):
-        sol.track()
+    run = sol.track()
+    assert run.contact_active.all() and np.abs(run.deviations.base_position).max() < 1e-9
 
 
 @pytest.fixture

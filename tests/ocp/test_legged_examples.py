@@ -102,6 +102,28 @@ def test_solo12_jump(jump):
         assert np.all(sol.contact_forces[foot][flight] == 0.0)
 
 
+def test_solo12_jump_executed_in_the_contact_simulator_lands_where_planned(jump):
+    """sol.track(): the planned torques plus joint PD (kp = CONTACT_KP), the feet point contacts with mu = 0.7 in
+    pyoptc.simulate. Measured with this plan (N = 20, dt = 1 ms): the base ends 24 mm from the planned end (the
+    example's N = 50 plan: 3.2 mm), the front feet touch down within 8 ms of the plan, 2 and 11 mm from where it puts
+    them. The hind feet carry almost nothing in the plan's landing (it holds them on the ground with ~0 force until
+    t = 0.9 s), so in the run they land late or stay up: not checked. The bound is the issue's 5 cm: this plan's
+    error between its 0.05 s knots (0.8 N on the base) is what the joint PD cannot remove; the front feet's
+    landing within 2 cm and 20 ms."""
+    prob, model, q0, legged, sol = jump
+    run = sol.track()
+    d = run.deviations
+    assert np.linalg.norm(d.landing) < 0.05, str(d)
+    assert np.linalg.norm(run.q[-1, :3] - (q0[:3] + [lc.JUMP_LENGTH, 0.0, 0.0])) < 0.05
+    for foot in ("FL_FOOT", "FR_FOOT"):
+        (planned, executed), = d.touchdown[foot]
+        assert abs(executed - planned) < 0.02 and d.foot_landing[foot][0] < 0.02, str(d)
+    flight = (run.t > 0.45) & (run.t < 0.55)  # it jumps: no foot on the ground mid-flight
+    assert not run.contact_active[flight].any()
+    before = run.t < 0.35  # the feet carry the robot before the push (the plan unloads FR_FOOT to ~0 at 0.35 s)
+    assert np.all(run.contact_forces[before, :, 2].sum(axis=1) > 0.5 * model.total_mass * 9.81)
+
+
 def test_solo12_jump_forward_form_same_cost(jump):
     prob, model, q0, legged, inverse = jump
     forward = prob.solve(form="forward", guess=inverse)
