@@ -24,7 +24,8 @@ class Skeleton:
 
     t: (K,) [s]; points: (K, P, 3) world positions [m] of the frames ``names`` (P,);
     segments: (S, 2) indices into ``names`` (parent, child); effector: index of the end-effector
-    point; goal: (3,) [m] or None."""
+    point; goal: (3,) [m] or None; ground: the ground plane's height [m]; forces: contact forces drawn as
+    arrows (pyoptc.viz.contact_forces.ContactArrows) or None."""
 
     t: np.ndarray
     points: np.ndarray
@@ -34,6 +35,7 @@ class Skeleton:
     goal: np.ndarray | None = None
     ground: float = 0.0
     extra: dict = field(default_factory=dict)
+    forces: object = None
 
     def bounds(self) -> tuple[np.ndarray, float]:
         """Centre (3,) and half-width [m] of a cube holding every point, the goal and the ground below."""
@@ -118,6 +120,10 @@ def write_gif(sk: Skeleton, path: str | Path, *, frames: int = 30, size: int = 4
         ax.scatter(*sk.goal, color="C3", marker="*", s=90, label="goal")
     links = [ax.plot([], [], [], color="C0", lw=3, solid_capstyle="round")[0] for _ in sk.segments]
     joints, = ax.plot([], [], [], "o", color="k", ms=3)
+    tips = None if sk.forces is None else sk.forces.tips(half)
+    arrows = [] if tips is None else [ax.plot([], [], [], color="C2", lw=2)[0] for _ in sk.forces.frames]
+    if arrows:
+        arrows[0].set_label(f"contact force (longest {sk.forces.largest:.3g} N)")
     label = ax.text2D(0.03, 0.95, "", transform=ax.transAxes, fontsize=8)
     ax.legend(loc="lower right", fontsize=7)
     images = []
@@ -127,6 +133,9 @@ def write_gif(sk: Skeleton, path: str | Path, *, frames: int = 30, size: int = 4
         for line, (i, j) in zip(links, sk.segments):
             line.set_data_3d(P[[i, j], 0], P[[i, j], 1], P[[i, j], 2])
         joints.set_data_3d(P[:, 0], P[:, 1], P[:, 2])
+        for c, arrow in enumerate(arrows):
+            A, B = sk.forces.at[k, c], tips[k, c]
+            arrow.set_data_3d([A[0], B[0]], [A[1], B[1]], [A[2], B[2]])
         trail = sk.points[: k + 1, sk.effector]
         path_line.set_data_3d(trail[:, 0], trail[:, 1], trail[:, 2])
         label.set_text(f"{title}  t = {sk.t[k]:.2f} s".strip())
@@ -177,6 +186,17 @@ def solution_skeleton(sol, samples: int = 121, effector: str | None = None) -> S
 
 def solution_gif(sol, path: str | Path, *, frames: int = 30, size: int = 400, effector: str | None = None,
                  progress: bool = False) -> Path:
-    """:func:`write_gif` of a Solution (see :func:`solution_skeleton`). Returns the path."""
-    return write_gif(solution_skeleton(sol, effector=effector), path, frames=frames, size=size,
+    """:func:`write_gif` of a Solution (see :func:`solution_skeleton`; a contact plan with its ground and
+    forces, :func:`plan_skeleton`). Returns the path."""
+    return write_gif(plan_skeleton(sol, solution_skeleton(sol, effector=effector)), path, frames=frames, size=size,
                      title=f"{sol.method}, N = {sol.N}", progress=progress)
+
+
+def plan_skeleton(sol, sk: Skeleton) -> Skeleton:
+    """``sk`` (a Solution's stick figure) with the plan's contact forces and its ground at the contacts' height
+    (the lowest, if they differ); ``sk`` itself for a plan without contacts."""
+    if not sol.contacts:
+        return sk
+    from .contact_forces import plan_arrows, with_contact_forces
+
+    return with_contact_forces(sk, plan_arrows(sol, sol.model, sk.t), min(c.height for c in sol.contacts))

@@ -37,7 +37,8 @@ def _rounded(x, digits: int = 5):
 
 
 def page_data(sk: Skeleton, torque_t, torque, joint_names, effort_limit=None, title: str = "") -> dict:
-    """The page's data: the skeleton (t (K,), points (K, P, 3), segments, effector, goal, ground,
+    """The page's data: the skeleton (t (K,), points (K, P, 3), segments, effector, goal, ground, forces (null
+    or {at, tip: (K, C, 3) the arrows' ends [m], largest [N]}),
     view centre and half-width) and the torques (t (M,), tau (M, n) [N m | N], limits (n,) or null)."""
     centre, half = sk.bounds()
     torque = np.atleast_2d(np.asarray(torque, dtype=float))
@@ -47,6 +48,8 @@ def page_data(sk: Skeleton, torque_t, torque, joint_names, effort_limit=None, ti
         "segments": np.asarray(sk.segments).tolist(), "effector": int(sk.effector),
         "goal": None if sk.goal is None else _rounded(sk.goal), "ground": float(sk.ground),
         "centre": _rounded(centre), "half": float(half),
+        "forces": None if sk.forces is None else {"at": _rounded(sk.forces.at), "tip": _rounded(sk.forces.tips(half)),
+                                                  "largest": sk.forces.largest},
         "torque": {"t": _rounded(torque_t), "tau": _rounded(torque, 7), "joint_names": list(joint_names),
                    "limits": [None if limits is None or not np.isfinite(x) or x <= 0 else float(x)
                               for x in (limits if limits is not None else [None] * torque.shape[1])]},
@@ -68,9 +71,9 @@ def write_html(sk: Skeleton, path: str | Path, torque_t, torque, joint_names, ef
 def solution_page(sol, path: str | Path, *, effector: str | None = None, title: str | None = None) -> Path:
     """The page of a pyoptc.ocp Solution: its motion (:func:`pyoptc.viz.animation.solution_skeleton`)
     and its torques at the collocation points against the effort limits of its bounds. Returns the path."""
-    from .animation import solution_skeleton
+    from .animation import plan_skeleton, solution_skeleton
 
     pts = sol.points()
     limits = sol.bounds.tau_max if sol.bounds is not None else None
-    return write_html(solution_skeleton(sol, effector=effector), path, pts["t"], pts["tau"], sol.joint_names,
+    return write_html(plan_skeleton(sol, solution_skeleton(sol, effector=effector)), path, pts["t"], pts["tau"], sol.joint_names,
                       limits, title=title or f"{sol.method}, N = {sol.N}, cost {sol.cost:.4g}")
