@@ -8,6 +8,7 @@ Controllers: ``computed-torque`` (tau = M(q)(a_ref + Kp e + Kd de) + h(q, v), fr
 controller's model), ``pd`` (gravity compensation from the controller's model plus PD on the
 plan: PDGravity, with Kp = kp m_j and Kd = 2 sqrt(kp) m_j, m_j the joint's smallest effective
 inertia 1 / (M^-1)_jj along the plan, so that kp [1/s^2] means about the same for both), ``open-loop`` (the planned tau(t), no feedback).
+A contact plan runs in the contact simulator instead (pyoptc.cli.simulate_contacts: ``pd-feedforward``).
 """
 from __future__ import annotations
 
@@ -32,15 +33,17 @@ def register(subparsers, parents) -> None:
         "(RK4) under a controller, report the tracking error, write plots and the animation. "
         "Exit status 0 on success, 1 if the simulation diverges or --max-error is exceeded, 2 on bad input.")
     p.add_argument("solution", help="solution.json written by 'pyoptc plan'")
-    p.add_argument("--controller", choices=CONTROLLERS, default="computed-torque",
-                   help="feedback law (default computed-torque)")
+    p.add_argument("--controller", choices=CONTROLLERS + ("pd-feedforward",), default=None,
+                   help="feedback law (default computed-torque; a contact plan: pd-feedforward, the planned torques "
+                   "plus joint PD in the contact simulator, its only one)")
     p.add_argument("--dt", default="1e-3", help="control period and integration step [s] (default 1e-3)")
     p.add_argument("--mismatch", default="0", metavar="E",
                    help="relative mass/inertia error of the controller's model, e.g. 0.1 (default 0)")
-    p.add_argument("--kp", default="400", help="stiffness [1/s^2] (default 400; damping critical: "
-                   "2 sqrt(kp); pd scales both by each joint's effective inertia)")
+    p.add_argument("--kp", default=None, help="stiffness [1/s^2] (default 400, a contact plan 2500; damping "
+                   "critical: 2 sqrt(kp); pd scales both by each joint's effective inertia)")
     p.add_argument("--max-error", default=None, metavar="RAD",
-                   help="fail (exit status 1) when max |q - q_plan| exceeds this")
+                   help="fail (exit status 1) when max |q - q_plan| exceeds this (a contact plan: when the base "
+                   "ends farther than this [m] from the plan's end)")
     p.add_argument("--out", default=None, metavar="DIR", help="output directory (default: the solution's)")
     p.add_argument("--frames", type=int, default=30, help="GIF frames (default 30)")
     p.add_argument("--no-animation", action="store_true", help="skip the GIF and the HTML page")
@@ -109,13 +112,25 @@ def run(args) -> int:
         raise UsageError(f"--dt must be > 0 s, got {dt:g}")
     if mismatch <= -1:
         raise UsageError(f"--mismatch must be > -1 (masses scaled by 1 + E), got {mismatch:g}")
-    kp = number(args.kp, "--kp")
-    if kp <= 0:
+    kp = None if args.kp is None else number(args.kp, "--kp")
+    if kp is not None and kp <= 0:
         raise UsageError(f"--kp must be > 0, got {kp:g}")
     max_error = None if args.max_error is None else number(args.max_error, "--max-error")
     sol, doc, _, plant = load_solution(args.solution)
     if not doc.get("success"):
         raise UsageError(f"{args.solution}: the plan was not solved ({doc.get('status')}); simulate a solved plan")
+    if sol.contacts:
+        from .simulate_contacts import run_contact_plan
+
+        if dt > sol.T:
+            raise UsageError(f"--dt {dt:g} s is longer than the plan ({sol.T:g} s)")
+        return run_contact_plan(args, out, sol, plant, out_dir(args.out or str(Path(args.solution).parent)), dt, kp,
+                                max_error)
+    if args.controller == "pd-feedforward":
+        raise UsageError("--controller pd-feedforward is for contact plans; this plan has none (use computed-torque, "
+                         "pd or open-loop)")
+    args.controller = args.controller or "computed-torque"
+    kp = 400.0 if kp is None else kp
     if dt > sol.T:
         raise UsageError(f"--dt {dt:g} s is longer than the plan ({sol.T:g} s)")
     folder = out_dir(args.out or str(Path(args.solution).parent))
