@@ -121,3 +121,15 @@ def slider(effort=np.inf):
 
 def rest_to_rest(N=10, **kw):
     return Problem(slider(**kw), N=N, T=2.0).start([0.0]).goal([1.5]).minimize_effort()
+
+
+def hop(model, N: int = 20) -> Problem:
+    """A one-legged hop (the hopper's, or a model like it with a 'foot' frame 0.3 m below a 'body' on a prismatic
+    leg): stance [0, 0.3] s, flight, stance [0.6, 1.0] s, back where it started; effort and forces minimized."""
+    q0 = np.concatenate([[0.0, 0.0, 0.3], [0, 0, 0, 1], [0.0]])
+    prob = Problem(model, N=N, T=1.0).start(q0)
+    prob.contact("foot", phases=[(0.0, 0.3), (0.6, 1.0)], friction=0.8)
+    prob.goal(frame="body", position=q0[:3])  # (a whole q would fix the foot's height twice: see diagnose)
+    prob.minimize_effort(1.0)
+    prob.minimize_contact_forces(1e-3)
+    return prob

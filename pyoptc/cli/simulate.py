@@ -102,6 +102,17 @@ def execute(plant, controller_model, ref, q0, v0, dt: float, controller: str, kp
                             energy=cat("energy"), method="rk4")
 
 
+def finish(out, summary: dict, files: dict, finite: bool) -> None:
+    """Say which files were written, emit the summary (with their paths); Failure if the run diverged."""
+    if files:
+        out.say("wrote " + ", ".join(str(p) for p in files.values()))
+    summary["files"] = {k: str(v) for k, v in files.items()}
+    out.summary = summary
+    out.finish()
+    if not finite:
+        raise Failure("the simulation diverged (non-finite state): try a smaller --dt or lower gains")
+
+
 def run(args) -> int:
     from .plan import goal_point, load_solution
 
@@ -177,13 +188,7 @@ def run(args) -> int:
                 plant, run_.t[idx], run_.q[idx], run_.t, run_.tau, sol.joint_names, folder, stem, effector=effector,
                 goal=goal, title=f"executed: {args.controller}", frames=args.frames,
                 progress=out.chatty and is_terminal())
-    if files:
-        out.say("wrote " + ", ".join(str(p) for p in files.values()))
-    summary["files"] = {k: str(v) for k, v in files.items()}
-    out.summary = summary
-    out.finish()
-    if not finite:
-        raise Failure("the simulation diverged (non-finite state): try a smaller --dt or lower gains")
+    finish(out, summary, files, finite)
     if max_error is not None and max_err > max_error:
         raise Failure(f"max |q - q_plan| = {max_err:.3g} rad exceeds --max-error {max_error:g}")
     return 0

@@ -19,6 +19,7 @@ def run_contact_plan(args, out, sol, plant, folder, dt: float, kp: float | None,
     """Execute the contact plan ``sol`` on ``plant`` every dt [s]; kp [1/s^2] (None: CONTACT_KP); max_error [m]:
     fail (Failure, exit status 1) when the base ends farther than this from the plan's end."""
     from ..ocp.contact_tracking import CONTACT_KP, track_contacts
+    from .simulate import finish
 
     if args.controller not in (None, CONTROLLER):
         raise UsageError(f"a contact plan is executed by --controller {CONTROLLER} (the planned torques plus joint PD: "
@@ -54,13 +55,7 @@ def run_contact_plan(args, out, sol, plant, folder, dt: float, kp: float | None,
         if not args.no_animation:
             files["gif"], files["html"] = animate_contact_run(sol, plant, run, folder, "simulation_contacts",
                                                               args.frames, out.chatty and is_terminal())
-    if files:
-        out.say("wrote " + ", ".join(str(p) for p in files.values()))
-    summary["files"] = {k: str(v) for k, v in files.items()}
-    out.summary = summary
-    out.finish()
-    if not finite:
-        raise Failure("the simulation diverged (non-finite state): try a smaller --dt or lower gains")
+    finish(out, summary, files, finite)
     if max_error is not None and landing > max_error:
         raise Failure(f"the base ends {landing:.3g} m from the plan's end, more than --max-error {max_error:g}")
     return 0

@@ -15,7 +15,8 @@ from PIL import Image
 from pyoptc import Model
 from pyoptc.cli.common import model_source, write_json
 from pyoptc.cli.plan import solution_document
-from pyoptc.ocp import Problem
+
+from small_problems import hop as hop_problem
 
 HOPPER = """<robot name="hopper">
   <link name="body"><inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/>
@@ -34,14 +35,7 @@ def hop_plan(tmp_path_factory):
     folder = tmp_path_factory.mktemp("hop")
     urdf = folder / "hopper.urdf"
     urdf.write_text(HOPPER)
-    model = Model.from_urdf(str(urdf), floating_base=True)
-    q0 = np.concatenate([[0.0, 0.0, 0.3], [0, 0, 0, 1], [0.0]])
-    prob = Problem(model, N=20, T=1.0).start(q0)
-    prob.contact("foot", phases=[(0.0, 0.3), (0.6, 1.0)], friction=0.8)
-    prob.goal(frame="body", position=q0[:3])
-    prob.minimize_effort(1.0)
-    prob.minimize_contact_forces(1e-3)
-    sol = prob.solve()
+    sol = hop_problem(Model.from_urdf(str(urdf), floating_base=True)).solve()
     assert sol.success, sol.status
     path = folder / "solution.json"
     write_json(path, solution_document(sol, model_source(str(urdf), HOPPER, floating_base=True)))  # (as 'plan' does)

@@ -16,6 +16,7 @@ from pyoptc.ocp import Problem
 from pyoptc.ocp.contact_tracking import ContactRun, plan_deviations
 
 from small_problems import G, body, hopper
+from small_problems import hop as hop_problem
 
 
 @functools.lru_cache(maxsize=None)
@@ -32,13 +33,7 @@ def standing(kind="point"):
 def hop():
     """The hopper pushes off, flies and lands: contact in [0, 0.3] and [0.6, 1.0] s (as tests/ocp/test_contacts.py)."""
     model = hopper()
-    q0 = np.concatenate([[0.0, 0.0, 0.3], [0, 0, 0, 1], [0.0]])
-    prob = Problem(model, N=20, T=1.0).start(q0)
-    prob.contact("foot", phases=[(0.0, 0.3), (0.6, 1.0)], friction=0.8)
-    prob.goal(frame="body", position=q0[:3])
-    prob.minimize_effort(1.0)
-    prob.minimize_contact_forces(1e-3)
-    return model, prob.solve()
+    return model, hop_problem(model).solve()
 
 
 def test_a_body_standing_on_its_foot_stays_put_carried_by_m_g():

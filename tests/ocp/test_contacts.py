@@ -11,6 +11,7 @@ import pyoptc
 from pyoptc.ocp import IpoptSolver, Problem
 
 from small_problems import body, G, hopper, quat
+from small_problems import hop as hop_problem
 
 
 @functools.lru_cache(maxsize=None)  # (solved once for the tests that read it)
@@ -45,12 +46,7 @@ def test_a_body_standing_on_one_contact_is_carried_by_m_g(kind):
 def hop(form="inverse", method="hermite-simpson", N=20):
     """The hopper pushes off, flies and lands: contact in [0, 0.3] and [0.6, 1.0] s."""
     model = hopper()
-    q0 = np.concatenate([[0.0, 0.0, 0.3], [0, 0, 0, 1], [0.0]])
-    prob = Problem(model, N=N, T=1.0).start(q0)
-    prob.contact("foot", phases=[(0.0, 0.3), (0.6, 1.0)], friction=0.8)
-    prob.goal(frame="body", position=q0[:3])  # (a whole q would fix the foot's height twice: see diagnose)
-    prob.minimize_effort(1.0)
-    prob.minimize_contact_forces(1e-3)
+    prob = hop_problem(model, N)
     return model, prob, prob.solve(form=form, method=method)
 
 

@@ -15,11 +15,10 @@ import pytest
 from PIL import Image
 
 import pyoptc
-from pyoptc.ocp import Problem
 from pyoptc.viz.animation import plan_skeleton, solution_skeleton, write_gif
 from pyoptc.viz.contact_forces import LONGEST_ARROW, with_contact_forces
 
-from small_problems import hopper
+from small_problems import hop as hop_problem, hopper
 
 def _viewer_tests():
     """tests/viz/test_viewer.py (its headless Chromium: CHROMIUM, chromium())."""
@@ -35,13 +34,7 @@ viewer = _viewer_tests()
 @functools.lru_cache(maxsize=None)
 def hop():
     model = hopper()
-    q0 = np.concatenate([[0.0, 0.0, 0.3], [0, 0, 0, 1], [0.0]])
-    prob = Problem(model, N=20, T=1.0).start(q0)
-    prob.contact("foot", phases=[(0.0, 0.3), (0.6, 1.0)], friction=0.8)
-    prob.goal(frame="body", position=q0[:3])
-    prob.minimize_effort(1.0)
-    prob.minimize_contact_forces(1e-3)
-    return model, prob.solve()
+    return model, hop_problem(model).solve()
 
 
 def page_data(path):
