@@ -21,13 +21,19 @@ from ._core import (  # noqa: E402, F401
     aba_derivatives,
     center_of_mass,
     centrifugal_coefficients,
+    centroidal_momentum,
+    centroidal_momentum_matrix,
+    centroidal_momentum_rate,
+    com_jacobian,
     constrained_dynamics,
     coriolis_coefficients,
     coriolis_matrix,
     crba,
     difference,
+    frame_acceleration,
     frame_jacobian,
     frame_pose,
+    frame_velocity,
     gravity,
     impulse_dynamics,
     integrate,
@@ -41,6 +47,7 @@ from ._core import (  # noqa: E402, F401
 )
 from ._version import __version__  # noqa: E402, F401
 from .model.dh import DHJoint, model_from_dh  # noqa: E402, F401
+from .model import mjcf  # noqa: E402, F401  (pyoptc.mjcf: Model.from_mjcf and the qpos / qvel maps)
 from .model.configurations import random_configuration  # noqa: E402, F401
 from .model.locking import lock_joints  # noqa: E402, F401
 from .model.rebuild import scale_masses  # noqa: E402, F401
@@ -51,6 +58,7 @@ from .analysis.consistency import crosscheck  # noqa: E402, F401  (imports casad
 from . import _moved  # noqa: E402
 
 Model.from_dh = staticmethod(model_from_dh)
+Model.from_mjcf = staticmethod(mjcf.model_from_mjcf)
 
 import sys as _sys  # noqa: E402
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "pyoptc/contact_dynamics.hpp"  // (mimic_not_supported)
 #include "pyoptc/errors.hpp"
 
 namespace pyoptc {
@@ -60,6 +61,7 @@ std::vector<int> contact_frame_ids(const Model& model, const ContactGeometry& ge
 
 void check_start(const Model& model, const Data& data, const ContactGeometry& geometry,
                  const std::vector<int>& frame_ids, std::vector<ContactPoint>& scratch) {
+  if (model.tree) throw InvalidArgument(mimic_not_supported);
   geometry.points(model, data, frame_ids, scratch);
   for (size_t k = 0; k < scratch.size(); ++k)
     if (!(scratch[k].gap >= -start_penetration_tolerance))

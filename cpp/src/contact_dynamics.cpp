@@ -51,7 +51,7 @@ void frame_drift(const Model& model, const Data& data, int frame, ContactKind ki
 }
 
 // cd.J: the held frames' rows, after world_placements.
-void held_jacobian(const Model& model, const Data& data, ContactData& cd, const HeldFrames& held) {
+void held_jacobian(const Model& model, Data& data, ContactData& cd, const HeldFrames& held) {
   const int r = contact_rows(held.kind);
   cd.J.resize(held.rows(), model.nv);
   for (size_t k = 0; k < held.frames.size(); ++k)
@@ -82,6 +82,7 @@ Vec3 origin_drift(const Model& model, const Data& placements, const Data& motion
 
 void check_held_frames(const Model& model, const HeldFrames& held) {
   if (held.frames.empty()) throw InvalidArgument("no frames to hold: give at least one contact frame");
+  if (model.tree) throw InvalidArgument(mimic_not_supported);
   for (size_t k = 0; k < held.frames.size(); ++k) {
     const int f = held.frames[k];
     if (f < 0 || f >= int(model.frames.size())) throw InvalidArgument("contact frame index out of range");
@@ -94,7 +95,7 @@ void check_held_frames(const Model& model, const HeldFrames& held) {
   }
 }
 
-void held_frame_jacobian(const Model& model, const Data& data, ContactData& cd, int frame, ContactKind kind,
+void held_frame_jacobian(const Model& model, Data& data, ContactData& cd, int frame, ContactKind kind,
                          Eigen::Ref<Eigen::MatrixXd> J) {
   frame_jacobian(model, data, frame, Reference::world_aligned, cd.J6);
   J = cd.J6.topRows(contact_rows(kind));

@@ -228,3 +228,15 @@ def out_dir(path: str) -> Path:
 
 def is_terminal() -> bool:
     return sys.stdout.isatty()
+
+
+def finish(out, summary: dict, files: dict, finite: bool) -> None:
+    """The end of a simulation's report: say which files were written, emit the summary (with their paths);
+    Failure if the run diverged."""
+    if files:
+        out.say("wrote " + ", ".join(str(p) for p in files.values()))
+    summary["files"] = {k: str(v) for k, v in files.items()}
+    out.summary = summary
+    out.finish()
+    if not finite:
+        raise Failure("the simulation diverged (non-finite state): try a smaller --dt or lower gains")

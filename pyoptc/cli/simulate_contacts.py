@@ -10,7 +10,7 @@ import math
 
 import numpy as np
 
-from .common import Failure, UsageError, is_terminal, one_line
+from .common import Failure, UsageError, finish, is_terminal, one_line
 
 CONTROLLER = "pd-feedforward"
 
@@ -19,7 +19,6 @@ def run_contact_plan(args, out, sol, plant, folder, dt: float, kp: float | None,
     """Execute the contact plan ``sol`` on ``plant`` every dt [s]; kp [1/s^2] (None: CONTACT_KP); max_error [m]:
     fail (Failure, exit status 1) when the base ends farther than this from the plan's end."""
     from ..ocp.contact_tracking import CONTACT_KP, track_contacts
-    from .simulate import finish
 
     if args.controller not in (None, CONTROLLER):
         raise UsageError(f"a contact plan is executed by --controller {CONTROLLER} (the planned torques plus joint PD: "

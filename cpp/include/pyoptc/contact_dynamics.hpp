@@ -53,9 +53,15 @@ struct ContactData {
 // `placements` (at the same q; they may be the same Data).
 Vec3 origin_drift(const Model& model, const Data& placements, const Data& motion, int frame);
 
+// Contacts work on the model's own coordinates, one per tree joint: a model with mimic joints (model.tree) is
+// refused with this message (its coordinate map is not applied to the contact Jacobians yet).
+inline const char* const mimic_not_supported =
+    "contacts on a model with mimic joints are not supported yet: load it without mimic=True (its mimic joints "
+    "independent) to simulate or hold contacts";
+
 // Rows (contact_rows(kind), nv) of the contact Jacobian of `frame` (world-aligned, see HeldFrames) into J,
 // after world_placements (data.X0); cd.J6 is scratch.
-void held_frame_jacobian(const Model& model, const Data& data, ContactData& cd, int frame, ContactKind kind,
+void held_frame_jacobian(const Model& model, Data& data, ContactData& cd, int frame, ContactKind kind,
                          Eigen::Ref<Eigen::MatrixXd> J);
 
 // cd.M = crba(q) factored as L^T D L (data is crba's scratch). Throws InvalidArgument naming the joint for a

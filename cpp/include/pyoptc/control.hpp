@@ -57,8 +57,9 @@ enum class FeedbackLaw {
 };
 
 // Joint-space feedback around a reference trajectory, e = q_ref (-) q (difference_configuration: q_ref - q
-// on the joints), de = v_ref - v. Passive joints (model.actuated false) get no torque from any law, and
-// neither does a floating base (its 6 coordinates have no motor).
+// on a 1-dof joint, the rotation vector of Q^-1 Q_ref on a ball joint), de = v_ref - v. Passive joints
+// (model.actuated false) get no torque from any law, and neither does a floating base (its 6 coordinates
+// have no motor).
 // `model` is the controller's own model: a different one reproduces model mismatch.
 class JointController : public TorqueSource {
  public:
