@@ -11,6 +11,8 @@ from ._cpu import check as _check_cpu
 
 _check_cpu()  # (before _core is loaded: a build for another CPU raises ImportError, not SIGILL)
 from ._core import (  # noqa: E402, F401
+    ContactGeometry,
+    GroundContact,
     Model,
     ModelBuilder,
     OperationalSpace,
@@ -23,6 +25,7 @@ from ._core import (  # noqa: E402, F401
     centroidal_momentum_matrix,
     centroidal_momentum_rate,
     com_jacobian,
+    constrained_dynamics,
     coriolis_coefficients,
     coriolis_matrix,
     crba,
@@ -32,6 +35,7 @@ from ._core import (  # noqa: E402, F401
     frame_pose,
     frame_velocity,
     gravity,
+    impulse_dynamics,
     integrate,
     joint_friction_torque,
     kinetic_energy,

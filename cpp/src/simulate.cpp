@@ -13,6 +13,7 @@
 #include "pyoptc/energy.hpp"
 #include "pyoptc/errors.hpp"
 #include "pyoptc/integrate.hpp"
+#include "pyoptc/time_stepping.hpp"
 
 namespace pyoptc {
 namespace {
@@ -25,17 +26,23 @@ void check_finite(const Vec& x, int step, double dt) {
                           std::to_string(step * dt) + " s): the state is not finite; try a smaller dt");
 }
 
-// dx/dt = (qdot(q, v), aba(q, v, tau)) for the stacked state x = [q; v].
+// dx/dt = (qdot(q, v), aba(q, v, tau)) for the stacked state x = [q; v]. With contacts, a step's first
+// stage is the contact stepper's (ContactStepper::step: a_free, plus the contact impulses / dt when a contact
+// can touch within the step, which makes the step semi-implicit Euler).
 struct Dynamics {
   const Model& model;
   Data& data;
   double dt;
   int step = 0;  // for the divergence message
-  void operator()(const Vec& x, const Vec& tau, Vec& dx) const {
+  ContactStepper* contact = nullptr;
+  void operator()(const Vec& x, const Vec& tau, Vec& dx, bool first_stage = false) const {
     check_finite(x, step, dt);  // a stage state may blow up before the step's end
     const auto q = x.head(model.nq), v = x.tail(model.nv);
     configuration_rate(model, q, v, dx.head(model.nq));
-    aba(model, data, q, v, tau, dx.tail(model.nv));
+    if (first_stage && contact)
+      contact->step(data, q, v, tau, dt, dx.tail(model.nv));
+    else
+      aba(model, data, q, v, tau, dx.tail(model.nv));
   }
 };
 
@@ -183,7 +190,8 @@ Eigen::VectorXd saturation_slope(const Model& model, const ConstVec& tau) {
 
 Trajectory SimulationResult::view() {
   return {{q.data(), q.rows(), q.cols()}, {v.data(), v.rows(), v.cols()}, {a.data(), a.rows(), a.cols()},
-          {tau.data(), tau.rows(), tau.cols()}, {energy.data(), energy.size()}};
+          {tau.data(), tau.rows(), tau.cols()}, {energy.data(), energy.size()},
+          contact_forces.size() ? contact_forces.data() : nullptr, contact_active.size() ? contact_active.data() : nullptr};
 }
 
 void simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const TorqueSource& source,
@@ -194,6 +202,8 @@ void simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const 
   for (long j = 0; j < rows; ++j) out.t[j] = double(recorded_step(opt, j)) * opt.dt;
   out.q.resize(rows, model.nq), out.v.resize(rows, model.nv), out.a.resize(rows, model.nv), out.tau.resize(rows, model.nv);
   out.energy.resize(rows);
+  const long slots = opt.contacts ? long(opt.contacts->frames().size()) : 0;
+  out.contact_forces.resize(slots ? rows : 0, 3 * slots), out.contact_active.resize(slots ? rows : 0, slots);
   out.substeps = simulate(model, q0, v0, source, opt, out.view());
 }
 
@@ -228,6 +238,17 @@ long simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const 
                             "(its step sizes depend on the state)");
     lin = std::make_unique<Linearization>(model, data, *table, opt.saturate, K);
   }
+  std::unique_ptr<ContactStepper> contact;
+  if (opt.contacts) {
+    if (opt.method == Method::dopri5)
+      throw InvalidArgument("contacts are stepped with euler, semi_implicit_euler or rk4, not dopri5 (a step in "
+                            "which a contact can touch is semi-implicit Euler with impulses; the method integrates "
+                            "the steps without contact, and an adaptive substep has no contact step)");
+    if (sensitivities) throw InvalidArgument("sensitivities are not computed through contacts");
+    contact = std::make_unique<ContactStepper>(model, opt.contacts);
+    assert(out.contact_forces && out.contact_active);
+    f.contact = contact.get();
+  }
   const Vec x0 = x;
 
   // Row j, knot k: the state, the torque held over step k and a_k = aba(q_k, v_k, tau_k) (= the
@@ -242,15 +263,20 @@ long simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const 
     out.a.row(j) = dx_k.tail(nv).transpose();
     out.energy[j] = opt.record_energy ? mechanical_energy_at_placements(model, data, v)
                                       : std::numeric_limits<double>::quiet_NaN();
+    if (!contact || !out.contact_forces || !out.contact_active) return;
+    const int S = contact->slots();
+    Eigen::Map<RowMatrix>(out.contact_forces + j * 3 * S, S, 3) = contact->forces();
+    for (int s = 0; s < S; ++s) out.contact_active[j * S + s] = contact->active(s);
   };
 
   for (int k = 0; k < K; ++k) {
     torque.begin_step(k, x);
     f.step = k;
-    f(x, torque.held, k1);  // stage 1 of every method: dx/dt at (x_k, tau_k)
+    f(x, torque.held, k1, true);  // stage 1 of every method: dx/dt at (x_k, tau_k)
     if (k % every == 0) record(k / every, k1);
     if (lin) lin->stage(x, torque.held, 0.0, lin->dy0, lin->dk1);
-    switch (opt.method) {
+    // (a step whose contacts impulses changed v is semi-implicit Euler: velocity-level time stepping)
+    switch (contact && contact->touches() ? Method::semi_implicit_euler : opt.method) {
       case Method::euler:
         x += dt * k1;
         if (lin) lin->dy = lin->dy0 + dt * lin->dk1;
@@ -337,7 +363,7 @@ long simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const 
   }
   torque.begin_step(K, x);
   f.step = K;
-  f(x, torque.held, k1);
+  f(x, torque.held, k1, true);
   record(recorded_knots(opt) - 1, k1);
   if (lin) lin->finish(x0, x, *sensitivities);
   return opt.method == Method::dopri5 ? accepted : K;
@@ -345,8 +371,10 @@ long simulate(const Model& model, const ConstVec& q0, const ConstVec& v0, const 
 
 Trajectory Trajectories::rollout(const Model& model, long K1, long b) const {
   const long nq = model.nq, nv = model.nv;
+  const long S = contact_slots;
   return {{q + b * K1 * nq, K1, nq}, {v + b * K1 * nv, K1, nv}, {a + b * K1 * nv, K1, nv},
-          {tau + b * K1 * nv, K1, nv}, {energy + b * K1, K1}};
+          {tau + b * K1 * nv, K1, nv}, {energy + b * K1, K1},
+          contact_forces ? contact_forces + b * K1 * 3 * S : nullptr, contact_active ? contact_active + b * K1 * S : nullptr};
 }
 
 void simulate_batch(const Model& model, long B, const Eigen::Ref<const RowMatrix>& q0,

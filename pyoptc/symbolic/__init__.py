@@ -12,7 +12,9 @@ Two ways to use it:
   ``fns.frame_pose("tool0")(q) -> (4, 4)``, ``fns.frame_jacobian("tool0")(q) -> (6, nv)``,
   ``fns.frame_velocity("tool0")(q, v)``, ``fns.frame_acceleration("tool0")(q, v, a)``,
   ``fns.com_jacobian(q)``, ``fns.centroidal_momentum_matrix(q)``, ``fns.centroidal_momentum(q, v)``,
-  ``fns.centroidal_momentum_rate(q, v, a)``.
+  ``fns.centroidal_momentum_rate(q, v, a)``,
+  ``fns.constrained_dynamics(frames, kind)(q, v, tau) -> (a, forces)``,
+  ``fns.impulse_dynamics(frames, kind)(q, v_minus, restitution) -> (v_plus, impulses)``.
   Embed them in optimization problems: they accept DM/numpy, SX and MX arguments.
 - Plain functions with the signatures of the C++ bindings, on SX, MX or numpy inputs:
   ``pyoptc.symbolic.rnea(model, q, v, a, fext=None)`` etc. Symbolic inputs give a symbolic
@@ -46,6 +48,7 @@ __all__ = [
     "centroidal_momentum_matrix",
     "centroidal_momentum_rate",
     "com_jacobian",
+    "constrained_dynamics",
     "crba",
     "euler_lagrange",
     "frame_acceleration",
@@ -54,6 +57,7 @@ __all__ = [
     "frame_velocity",
     "functions",
     "gravity",
+    "impulse_dynamics",
     "kinetic_energy",
     "nonlinear_effects",
     "potential_energy",
@@ -227,3 +231,33 @@ def euler_lagrange(model, q, v, a):
     fns = functions(model)
     args = [_argument(q, "q", fns.nq), _argument(v, "v", fns.nv), _argument(a, "a", fns.nv)]
     return _call(fns.euler_lagrange, args, (fns.nv,))
+
+
+def _contact_call(function, args, nv, rows):
+    """(x (nv,), forces (rows)) of a contact Function: symbolic for SX / MX arguments, else numpy arrays."""
+    x, lam = function(*args)
+    if any(isinstance(a, _SYMBOLIC) for a in args):
+        return x, lam
+    return np.array(x, dtype=float).reshape(nv), np.array(lam, dtype=float).reshape(rows)
+
+
+def constrained_dynamics(model, q, v, tau, frames, kind="point"):
+    """(a (nv,), forces (len(frames), 3 | 6)) with the frames held fixed, as pyoptc.constrained_dynamics
+    (world-aligned forces; regular contact sets only: the C++ side has the proximal fallback)."""
+    fns = functions(model)
+    f = fns.constrained_dynamics(frames, kind)
+    args = [_argument(q, "q", fns.nq), _argument(v, "v", fns.nv), _argument(tau, "tau", fns.nv)]
+    if not any(isinstance(x, _SYMBOLIC) for x in args):
+        check_mass_matrix(fns.model, args[0])
+    return _contact_call(f, args, fns.nv, f.size_out(1))
+
+
+def impulse_dynamics(model, q, v_minus, frames, restitution=0.0, kind="point"):
+    """(v_plus (nv,), impulses (len(frames), 3 | 6)) with J v_plus = -restitution J v_minus, as
+    pyoptc.impulse_dynamics."""
+    fns = functions(model)
+    f = fns.impulse_dynamics(frames, kind)
+    args = [_argument(q, "q", fns.nq), _argument(v_minus, "v_minus", fns.nv), restitution]
+    if not any(isinstance(x, _SYMBOLIC) for x in args):
+        check_mass_matrix(fns.model, args[0])
+    return _contact_call(f, args, fns.nv, f.size_out(1))

@@ -129,8 +129,16 @@ TEST_CASE("passive joints get no torque from any law; the controllers refuse wha
                        doctest::Contains("'link1_to_link2' are passive"), InvalidArgument);
   const auto floating = model_from_urdf(test::tree_urdf, true, Vec3(0, 0, -9.81));
   const Samples zeros = rows(Eigen::MatrixXd::Zero(1, 10));
-  CHECK_THROWS_WITH_AS(controller(FeedbackLaw::pd, floating, rows(Eigen::MatrixXd::Zero(1, 11)), zeros, zeros, 1.0, 1.0),
-                       doctest::Contains("fixed-base"), InvalidArgument);
+  // a floating base has no motor: PD acts on its joints only (q_ref (-) q), computed torque is refused
+  Eigen::MatrixXd q_ref = Eigen::MatrixXd::Zero(1, 11);
+  q_ref(0, 6) = 1.0, q_ref(0, 7) = 0.5;  // unit quaternion; the first joint 0.5 rad away
+  VectorXd q_now = VectorXd::Zero(11), tau_fb(10);
+  q_now[6] = 1.0, q_now[2] = 3.0;  // the base elsewhere: no torque for it
+  controller(FeedbackLaw::pd, floating, rows(q_ref), zeros, zeros, 2.0, 1.0)->torque(0, 0.0, q_now, VectorXd::Zero(10), tau_fb);
+  CHECK(tau_fb.head(6).isZero(0.0));
+  CHECK(tau_fb[6] == 2.0 * 0.5);
+  CHECK_THROWS_WITH_AS(controller(FeedbackLaw::computed_torque, floating, rows(q_ref), zeros, zeros, 1.0, 1.0),
+                       doctest::Contains("floating base"), InvalidArgument);
   CHECK_THROWS_WITH_AS(JointController(FeedbackLaw::pd, model, one, one, one, VectorXd::Ones(3), VectorXd::Ones(2)),
                        doctest::Contains("kp has 3 entries, expected nv = 2"), InvalidArgument);
   CHECK_THROWS_WITH_AS(controller(FeedbackLaw::pd, model, one, one, one, -1.0, 1.0),
@@ -143,4 +151,30 @@ TEST_CASE("passive joints get no torque from any law; the controllers refuse wha
   CHECK_NOTHROW(pd7->check(*model, 6));
   const auto tree = model_from_urdf(test::tree_urdf, false, Vec3(0, 0, -9.81));
   CHECK_THROWS_WITH_AS(pd7->check(*tree, 6), doctest::Contains("the simulated model has nq=4"), InvalidArgument);
+}
+
+TEST_CASE("on a floating base PD + g(q) and feedforward act on the joints: g's joint rows are the fixed robot's under "
+          "the gravity the base feels") {
+  // g(q) of a floating base at orientation R, joint rows = g of the robot bolted down with gravity R^T g_world
+  const Vec3 g_world(0, 0, -9.81);
+  const auto floating = model_from_urdf(test::tree_urdf, true, g_world);
+  const double half = 0.35;  // a base turned by 0.7 rad about x
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(2 * half, Vec3::UnitX()).toRotationMatrix();
+  const auto fixed = model_from_urdf(test::tree_urdf, false, R.transpose() * g_world);
+  VectorXd q(11);
+  q << 0.4, -0.2, 1.5, std::sin(half), 0, 0, std::cos(half), 0.3, -0.7, 1.1, 0.5;
+  const VectorXd v = VectorXd::LinSpaced(10, -1.0, 1.0);
+  const Samples q_ref = rows(Eigen::MatrixXd(q.transpose())), zeros = rows(Eigen::MatrixXd::Zero(1, 10));
+  VectorXd tau(10), g_fixed(4);
+  controller(FeedbackLaw::pd_gravity, floating, q_ref, zeros, zeros, 0.0, 0.0)->torque(0, 0.0, q, v, tau);
+  Workspace data(*fixed);
+  gravity(*fixed, *data, q.tail(4), g_fixed);
+  CHECK(tau.head(6).isZero(0.0));
+  CHECK(test::relative_error(tau.tail(4), g_fixed) < 1e-12);
+  CHECK(g_fixed.norm() > 0.1);
+  // feedforward: tau_ref + Kd (v_ref - v) on the joints, nothing on the base whatever tau_ref holds there
+  const Samples tau_ref = rows(Eigen::MatrixXd::Constant(1, 10, 2.0));
+  controller(FeedbackLaw::pd_feedforward, floating, q_ref, zeros, zeros, 0.0, 0.5, tau_ref)->torque(0, 0.0, q, v, tau);
+  CHECK(tau.head(6).isZero(0.0));
+  CHECK(test::relative_error(tau.tail(4), VectorXd::Constant(4, 2.0) - 0.5 * v.tail(4)) < 1e-15);
 }
