@@ -5,6 +5,7 @@ not hold an algorithm of its own.
     pyoptc info ROBOT.urdf            the tree, sizes, masses, frames, warnings
     pyoptc check ROBOT.urdf           C++ vs CasADi on every algorithm
     pyoptc plan ROBOT.urdf ...        a trajectory optimization, verified, plotted and animated
+    pyoptc verify SOLUTION.json       a saved plan checked with the C++ core (exit 1 when it fails)
     pyoptc simulate SOLUTION.json     a saved plan executed in the C++ simulator
     pyoptc study STUDY.yaml --out D   every problem of a study (a sweep) solved into a folder
     pyoptc demo                       the main job on the shipped models
@@ -21,7 +22,7 @@ import warnings
 
 from .common import Failure, UsageError, common_options, one_line
 
-SUBCOMMANDS = ("info", "check", "plan", "simulate", "study", "demo")
+SUBCOMMANDS = ("info", "check", "plan", "verify", "simulate", "study", "demo")
 
 
 class _Parser(argparse.ArgumentParser):

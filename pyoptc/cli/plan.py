@@ -2,9 +2,10 @@
 (pyoptc.ocp), verified with the C++ core, saved (JSON + CSV), plotted and animated. It sets up the
 problem from the command line and writes the files; it must not reach into the OCP's internals.
 
-The solution JSON is :meth:`pyoptc.ocp.Solution.to_dict` plus ``"model"`` (the URDF text and path,
-the floating-base flag, the locked joints: what ``pyoptc simulate`` rebuilds the model from),
-``"problem"`` (start, goal) and ``"verification"`` (the C++ checks).
+The solution JSON is :meth:`pyoptc.ocp.Solution.to_dict` (the plan and its robot, which ``pyoptc verify``
+and ``pyoptc simulate`` read) plus ``"model"`` (the URDF's path, text and hash, the floating-base flag,
+the locked joints: where the robot came from), ``"problem"`` (start, goal) and ``"verification"`` (the
+C++ checks and their verdict). Exit status 1 when the solver fails or the plan fails its verification.
 """
 from __future__ import annotations
 
@@ -15,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from .common import (Failure, Output, UsageError, configuration, is_terminal, json_option, load_model,
-                     locked_joints, model_from_source, model_source, number, one_line, out_dir, write_json)
+                     locked_joints, model_source, number, one_line, out_dir, write_json)
 from ..viz import plots
 
 METHODS = ("hermite-simpson", "trapezoidal")
@@ -128,7 +129,8 @@ def verify(sol) -> tuple[dict, str]:
     """The plan checked with the C++ core (Solution.verify) as (JSON-ready summary, one readable line).
     An open-loop rollout that diverges (an unstable motion without feedback) reports an infinite drift."""
     check = sol.verify()
-    return ({"rnea_defect": check.rnea_defect, "rollout_q_error": check.rollout_q_error,
+    return ({"passed": check.passed, "failures": check.failures, "rnea_defect": check.rnea_defect,
+             "defect": check.defect, "rollout_q_error": check.rollout_q_error,
              "rollout_v_error": check.rollout_v_error, "collocation_error": float(check.collocation_error.sum()),
              "bound_violation": check.bound_violation, "boundary_error": check.boundary_error,
              "between": {k: {"amount": e.amount, "relative": e.relative, "t": e.t, "where": e.where}
@@ -149,26 +151,24 @@ def solution_document(sol, source: dict, check: dict | None = None) -> dict:
 
 
 def load_solution(path: str):
-    """(Solution, document, full model, reduced model) of a solution JSON written by ``pyoptc plan``."""
+    """(Solution, document, full model, reduced model) of a solution JSON (``pyoptc plan``'s, or
+    Solution.to_json's): the model is the one the file carries (pyoptc.ocp.Solution.from_json)."""
     from ..ocp import Solution
 
     p = Path(path)
     if not p.is_file():
-        raise UsageError(f"{path}: no such file (give a solution.json written by 'pyoptc plan')")
+        raise UsageError(f"{path}: no such file (give a solution.json written by 'pyoptc plan' or Solution.to_json)")
     try:
         doc = json.loads(p.read_text())
     except (json.JSONDecodeError, UnicodeDecodeError) as e:
         raise UsageError(f"{path}: not a JSON file ({e})") from None
-    if not isinstance(doc, dict) or "model" not in doc or "q" not in doc:
-        raise UsageError(f"{path}: not a solution written by 'pyoptc plan' (no model / trajectory in it)")
     try:
-        sol = Solution.from_json(p)
-        model, reduced = model_from_source(doc["model"])
-    except (KeyError, TypeError) as e:
-        raise UsageError(f"{path}: incomplete solution file (missing {e})") from None
-    if reduced.nq != sol.q.shape[1]:
-        raise UsageError(f"{path}: the trajectory has {sol.q.shape[1]} joints but the stored model {reduced.nq}")
-    return sol, doc, model, reduced
+        sol = Solution.from_dict(doc, base_dir=p.parent)
+    except ValueError as e:
+        raise UsageError(f"{path}: not a usable plan: {one_line(e)}") from None
+    if sol.model is None:
+        raise UsageError(f"{path}: the plan carries no model (save it with Solution.to_json or 'pyoptc plan')")
+    return sol, doc, sol.full_model, sol.model
 
 
 def goal_point(doc_problem: dict | None, model, q_final, effector: str) -> np.ndarray:
@@ -237,6 +237,6 @@ def run(args) -> int:
                    "files": {k: str(v) for k, v in files.items()}, "time": time.perf_counter() - started}
     out.finish()
     if not sol.success:
-        raise Failure(f"the solver did not succeed: {sol.status}: {sol.message} (the last iterate is in "
-                      f"{files['json']})")
+        what = "the plan fails its verification" if sol.status == "Verification_Failed" else "the solver did not succeed"
+        raise Failure(f"{what}: {sol.status}: {sol.message} (the plan is in {files['json']})")
     return 0

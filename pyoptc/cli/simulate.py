@@ -17,8 +17,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .common import (Failure, Output, UsageError, is_terminal, json_option, model_from_source, number, one_line,
-                     out_dir)
+from ..model.locking import lock_joints
+from ..model.rebuild import scale_masses
+from .common import Failure, Output, UsageError, is_terminal, json_option, number, one_line, out_dir
 from ..viz import plots
 
 CONTROLLERS = ("computed-torque", "pd", "open-loop")
@@ -113,13 +114,16 @@ def run(args) -> int:
     if kp <= 0:
         raise UsageError(f"--kp must be > 0, got {kp:g}")
     max_error = None if args.max_error is None else number(args.max_error, "--max-error")
-    sol, doc, _, plant = load_solution(args.solution)
-    if not doc.get("success"):
-        raise UsageError(f"{args.solution}: the plan was not solved ({doc.get('status')}); simulate a solved plan")
+    sol, doc, full, plant = load_solution(args.solution)
+    if not sol.success:
+        raise UsageError(f"{args.solution}: the plan was not solved ({sol.status}); simulate a solved plan")
+    if sol.floating_base or sol.contacts:
+        raise UsageError(f"{args.solution}: a floating-base or contact plan cannot be simulated here (the simulator "
+                         "has no contact model); check it with 'pyoptc verify'")
     if dt > sol.T:
         raise UsageError(f"--dt {dt:g} s is longer than the plan ({sol.T:g} s)")
     folder = out_dir(args.out or str(Path(args.solution).parent))
-    _, controller_model = model_from_source(doc["model"], mass_scale=1.0 + mismatch)
+    controller_model = lock_joints(scale_masses(full, 1.0 + mismatch), sol.locked_joints) if mismatch else plant
     steps = max(1, round(sol.T / dt))
     dt = sol.T / steps
     ref = sol.sample(np.linspace(0.0, sol.T, steps + 1))

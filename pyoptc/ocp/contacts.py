@@ -41,8 +41,9 @@ ROW_KINDS = ("cone", "contact", "touchdown", "hold", "rest", "clearance")
 def make_contact(model, frame: str, phases, *, kind: str, friction, normal, height, T: float, free_time: bool,
                  defined=()) -> Contact:
     """A checked Contact (see Problem.contact), or ValueError naming what is wrong; defined: the contacts
-    given before (a frame has one contact, all its phases in one call)."""
-    if not isinstance(frame, str) or not model.has_frame(frame):
+    given before (a frame has one contact, all its phases in one call); model None: the frame is checked
+    by the caller."""
+    if not isinstance(frame, str) or model is not None and not model.has_frame(frame):
         raise ValueError(f"contact: unknown frame {frame!r}; frames: {', '.join(model.frame_names)}")
     if kind not in CONTACT_KINDS:
         raise ValueError(f"contact {frame!r}: kind must be one of {', '.join(CONTACT_KINDS)}, got {kind!r}")
@@ -238,27 +239,19 @@ def add_contact_pieces(tr, points: list, T: float) -> None:
 
 def position_held(method, goal, phase, chain) -> list:
     """The points of a phase whose position the hold rows tie to the point before: its chain (knots of a
-    knot-held phase, all points of another), less the last ones whose position the goal's boundary rows
-    already determine through the others, which would make dependent rows (IPOPT then regularizes).
-
-    For a phase that ends at the last knot N, each goal quantity at N the phase's rows imply is one
-    condition per contact direction too many:
-    - a goal configuration q_N, when the phase begins at t = 0: the start fixes the frame's position
-      there, the hold rows carry it to N, and the goal gives it again;
-    - a goal velocity v_N, when the phase is held at every point (trapezoidal, "points") and begins
-      at a knot: the hold rows of an interval and the q defects carry the frame's velocity from knot to
-      knot (trapezoidal J v_k+1 = -J v_k, Hermite-Simpson p(0) = p(1/2) = p(1) gives p'(1) = p'(0)), so J
-      v_N is the first point's, 0 (the touchdown or the start), and the goal gives it again. (A knot-held
-      phase has its rest row at N dropped instead, see add_contact_pieces.)
-    Each drops the position row of the chain's last point still held (at least the first point stays):
-    the frame there is held by the other rows to the integration error, as a DIRCON midpoint. (The
-    start is data in the bounds, so no contact row at t = 0 repeats it: touchdown and rest rows begin
-    after it.)"""
+    knot-held phase, all points of another), less the last one when the goal's boundary rows already
+    give its position exactly, which would make dependent rows (IPOPT then regularizes): a whole goal
+    configuration q_N for a phase that begins at t = 0 and ends at the last knot N. The start fixes the
+    frame's position there, the hold rows carry it to N, and the goal gives it again; Problem.spec()
+    refuses a goal that puts the frame elsewhere (contact_conflicts), so the dropped row is implied to
+    verify()'s tolerance. (A goal velocity v_N is no such case: the hold rows and the defects carry the
+    frame's velocity J v from knot to knot only for a frame linear in q, so with a curved kinematic chain
+    the last position would be off by the integration error; it keeps its row. The start is data in the
+    bounds, so no contact row at t = 0 repeats it: touchdown and rest rows begin after it.)"""
     if goal is None or len(chain) < 2 or chain[-1] != (0, method.N):
         return chain
-    implied = int(goal.q is not None and phase[0] == (0, 0))
-    implied += int(goal.v is not None and not method.holds_at_knots(phase) and not phase[0][0])
-    return chain[:max(1, len(chain) - implied)]
+    implied = goal.q is not None and phase[0] == (0, 0)
+    return chain[:-1] if implied else chain
 
 
 def contact_bounds(tr, T: float, lbx, ubx, lbg, ubg) -> None:
@@ -328,54 +321,146 @@ def rotation_angle(R: np.ndarray) -> float:
     return float(np.arccos(np.clip(0.5 * (np.trace(R) - 1.0), -1.0, 1.0)))
 
 
-def contact_checks(model, contacts, pts: dict, T: float) -> dict:
-    """{frame: checks} of a trajectory's collocation points ``pts`` (Solution.points()) with the C++
-    kinematics: "cone_margin" (min over the active points of mu f_n - |f_t| [N]), "normal_force_min" [N],
-    "slip" (max distance from the position at the phase's first point [m]; "rotation_slip" [rad] for a
-    surface), "penetration" (max depth below the plane [m]), "touchdown_speed" (max |J v| at the phases'
-    first points [m/s]); see pyoptc.ocp.Verification."""
+def contact_measures(model, contacts, pts: dict, T: float, method) -> dict:
+    """{frame: measures} of a trajectory's collocation points ``pts`` (Solution.points(), in the order of
+    ``method.point_times(T)``) with the C++ kinematics, each (P,) over the points: "height" n . p - d [m];
+    "stance" (in one of its phases), "held" (a point whose position the NLP holds: every point of a phase
+    held at every point, the knots of a knot-held phase; the others are held only through the integration);
+    "slip" distance from the position at its phase's first point [m] (0 outside the phases);
+    "rotation_slip" [rad] (surface contacts); "normal_force" f . n [N]; "cone_margin" mu f_n - |f_t| [N];
+    "force" |f| [N] (f the force, or the force of a wrench); "touchdown": {point index: |J v| [m/s]} at
+    the phases' first points after t = 0 (where the NLP puts the frame down at rest)."""
     out = {}
-    tol = 1e-9 * T
-    for contact in contacts:
+    index = {(j, k): i for i, (_, j, k) in enumerate(method.point_times(T))}
+    for contact, phases in zip(contacts, phase_points(method, contacts, T)):
         n = np.asarray(contact.normal, dtype=float)
-        f = pts["contact_forces"][contact.frame]
-        active = np.array([contact.active(t, tol) for t in pts["t"]])
-        fn = f[:, :3] @ n
-        ft = np.linalg.norm(f[:, :3] - fn[:, None] * n, axis=1)
+        f = pts["contact_forces"][contact.frame][:, :3]
+        fn = f @ n
         poses = np.array([frame_pose(model, q, contact.frame) for q in pts["q"]])
-        height = poses[:, :3, 3] @ n - contact.height
-        slip, turn, speed = 0.0, 0.0, 0.0
-        for t0, t1 in contact.phases:
-            inside = np.flatnonzero([t0 - tol <= t <= t1 + tol for t in pts["t"]])
-            if not len(inside):
-                continue
+        P = len(poses)
+        m = {"height": poses[:, :3, 3] @ n - contact.height, "stance": np.zeros(P, bool), "held": np.zeros(P, bool),
+             "slip": np.zeros(P), "rotation_slip": np.zeros(P), "normal_force": fn,
+             "cone_margin": contact.friction * fn - np.linalg.norm(f - fn[:, None] * n, axis=1),
+             "force": np.linalg.norm(f, axis=1), "touchdown": {}}
+        for phase in phases:
+            inside = np.array([index[pt] for pt in phase])
             first = inside[0]
-            slip = max(slip, float(np.linalg.norm(poses[inside, :3, 3] - poses[first, :3, 3], axis=1).max()))
-            turn = max(turn, max(rotation_angle(poses[first, :3, :3].T @ poses[i, :3, :3]) for i in inside))
-            J = frame_jacobian(model, pts["q"][first], contact.frame)[:contact.size]
-            speed = max(speed, float(np.linalg.norm(J @ pts["v"][first])))
-        checks = {"cone_margin": float(np.min(contact.friction * fn[active] - ft[active], initial=np.inf)),
-                  "normal_force_min": float(np.min(fn[active], initial=np.inf)),
-                  "slip": slip, "penetration": float(max(0.0, -height.min())), "touchdown_speed": speed}
+            m["stance"][inside] = True
+            knots = method.holds_at_knots(phase)
+            m["held"][[index[pt] for pt in phase if not (knots and pt[0])]] = True
+            m["slip"][inside] = np.linalg.norm(poses[inside, :3, 3] - poses[first, :3, 3], axis=1)
+            m["rotation_slip"][inside] = [rotation_angle(poses[first, :3, :3].T @ poses[i, :3, :3]) for i in inside]
+            if phase[0] != (0, 0):
+                J = frame_jacobian(model, pts["q"][first], contact.frame)[:contact.size]
+                m["touchdown"][int(first)] = float(np.linalg.norm(J @ pts["v"][first]))
+        out[contact.frame] = m
+    return out
+
+
+def contact_checks(measures: dict, contacts) -> dict:
+    """{frame: checks} of :func:`contact_measures`: "cone_margin" (min over the stance points of mu f_n -
+    |f_t| [N]), "normal_force_min" [N], "slip" (max distance from the position at the phase's first point
+    [m]; "rotation_slip" [rad] for a surface), "height" (max |n . p - d| over the stance points [m]: 0 when
+    the frame is on its plane), "penetration" (max depth below the plane over all points [m]),
+    "touchdown_speed" (max |J v| at the phases' first points [m/s]); see pyoptc.ocp.Verification."""
+    out = {}
+    for contact in contacts:
+        m = measures[contact.frame]
+        stance = m["stance"]
+        checks = {"cone_margin": float(np.min(m["cone_margin"][stance], initial=np.inf)),
+                  "normal_force_min": float(np.min(m["normal_force"][stance], initial=np.inf)),
+                  "slip": float(m["slip"].max(initial=0.0)),
+                  "height": float(np.abs(m["height"][stance]).max(initial=0.0)),
+                  "penetration": float(max(0.0, -m["height"].min(initial=0.0))),
+                  "touchdown_speed": float(max(m["touchdown"].values(), default=0.0))}
         if contact.kind == "surface":
-            checks["rotation_slip"] = turn
+            checks["rotation_slip"] = float(m["rotation_slip"].max(initial=0.0))
         out[contact.frame] = checks
     return out
 
 
+def contact_conflicts(spec) -> list[str]:
+    """What the contacts make impossible, found on the data (each a sentence naming the frame and the
+    gap): a phase from t = 0 whose frame the start puts off its plane or moves (it cannot get there:
+    the start is data); a goal or a waypoint (a whole configuration, a final velocity with it, or a
+    target on the contact frame) at a time of a phase that puts the frame off its plane, or away from
+    where the phase holds it since t = 0. Compared with verify()'s tolerances (pyoptc.ocp.verdict) at
+    the start: Problem.spec() refuses them (ValueError)."""
+    from .verdict import RELATIVE, robot_size
+
+    if spec.q0 is None or not spec.contacts:
+        return []
+    model, T = spec.reduced_model, spec.t_max
+    length = RELATIVE * max(robot_size(model, spec.q0), 1.0)
+    angle, speed = RELATIVE, RELATIVE * max(robot_size(model, spec.q0), 1.0) * max(1.0, 1.0 / T)
+    out = []
+    checks = [("the goal", 1.0, spec.goal)] if spec.goal is not None else []
+    checks += [(f"the waypoint at {wp.fraction:g} T", wp.fraction, wp) for wp in spec.waypoints]
+    for c in spec.contacts:
+        n = np.asarray(c.normal, dtype=float)
+        start = frame_pose(model, spec.q0, c.frame)
+        from_start = c.phases[0][0] <= 1e-9 * T
+        if from_start:
+            gap = float(n @ start[:3, 3] - c.height)
+            if abs(gap) > length:
+                out.append(f"contact {c.frame} is in contact at t = 0 but the start puts it {abs(gap):.4g} m "
+                           f"{'above' if gap > 0 else 'below'} its plane (height {c.height:g} m, normal "
+                           f"{np.round(n, 6).tolist()}): start with {c.frame} on the plane or begin the phase later")
+            J = frame_jacobian(model, spec.q0, c.frame)[:c.size]
+            moving = float(np.linalg.norm(J @ spec.v0))
+            if moving > speed:
+                out.append(f"the start velocity moves {c.frame} at {moving:.4g} m/s, but its contact holds it "
+                           "from t = 0: start it at rest")
+        for what, fraction, target in checks:
+            phase = next(((t0, t1) for t0, t1 in c.phases if t0 - 1e-9 * T <= fraction * T <= t1 + 1e-9 * T), None)
+            if phase is None:
+                continue
+            held = "since t = 0" if phase[0] <= 1e-9 * T else f"from t = {phase[0]:g} s"
+            poses = []
+            if target.q is not None:
+                poses.append(("configuration", frame_pose(model, target.q, c.frame)))
+            if target.target is not None and target.target.frame == c.frame:
+                pose = np.full((4, 4), np.nan)
+                if target.target.position is not None:
+                    pose[:3, 3] = target.target.position
+                if target.target.rotation is not None:
+                    pose[:3, :3] = target.target.rotation
+                poses.append((f"target of {c.frame}", pose))
+            for kind, pose in poses:
+                p = pose[:3, 3]
+                if np.all(np.isfinite(p)):
+                    if phase[0] <= 1e-9 * T:
+                        gap = float(np.linalg.norm(p - start[:3, 3]))
+                        if gap > length:
+                            out.append(f"{what}'s {kind} puts {c.frame} {gap:.4g} m from where its contact holds it "
+                                       f"{held} (its start position {np.round(start[:3, 3], 6).tolist()} m)")
+                    else:
+                        gap = float(n @ p - c.height)
+                        if abs(gap) > length:
+                            out.append(f"{what}'s {kind} puts {c.frame} {abs(gap):.4g} m "
+                                       f"{'above' if gap > 0 else 'below'} its plane, where its contact holds it "
+                                       f"{held} (height {c.height:g} m)")
+                if c.kind == "surface" and phase[0] <= 1e-9 * T and np.all(np.isfinite(pose[:3, :3])):
+                    turn = rotation_angle(start[:3, :3].T @ pose[:3, :3])
+                    if turn > angle:
+                        out.append(f"{what}'s {kind} turns {c.frame} by {turn:.4g} rad from the orientation its "
+                                   f"surface contact holds {held}")
+            v = getattr(target, "v", None)
+            if target.q is not None and v is not None:
+                moving = float(np.linalg.norm(frame_jacobian(model, target.q, c.frame)[:c.size] @ v))
+                if moving > speed:
+                    out.append(f"{what}'s final velocity moves {c.frame} at {moving:.4g} m/s, but its contact holds "
+                               f"it {held} to the end")
+    return out
+
+
 def contact_hints(spec) -> list[str]:
-    """Why the contacts may make a problem infeasible, found on the data: a phase starting at t = 0 with the
-    start's frame off its plane (it cannot move there); a whole goal configuration that over-determines a
-    phase held to the end."""
-    hints = []
+    """Why the contacts may make a problem infeasible, found on the data: the conflicts of
+    :func:`contact_conflicts` (which Problem.spec() refuses), and a whole goal configuration that
+    over-determines a phase put down during the horizon and held to the end."""
+    hints = contact_conflicts(spec)
     if spec.q0 is None:
         return hints
-    for c in spec.contacts:
-        if c.phases[0][0] <= 1e-9 * spec.t_max:
-            gap = float(np.dot(c.normal, frame_pose(spec.reduced_model, spec.q0, c.frame)[:3, 3]) - c.height)
-            if abs(gap) > 1e-6:
-                hints.append(f"contact {c.frame} is in contact at t = 0 but the start puts it {gap:.4g} m "
-                             f"{'above' if gap > 0 else 'below'} its plane (height {c.height:g} m)")
     goal = spec.goal
     held = [c.frame for c in spec.contacts if c.phases[-1][1] >= spec.t_max * (1 - 1e-9) and c.phases[-1][0] > 0]
     if goal is not None and goal.q is not None and held:

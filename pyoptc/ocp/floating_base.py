@@ -77,6 +77,9 @@ class Layout:
     def angular(self, v):
         return v[3:6] if is_symbolic(v) else v[..., 3:6]
 
+    def quaternion_of(self, q):
+        return q[3:7] if is_symbolic(q) else q[..., 3:7]
+
     def assemble(self, euclidean, quaternion):
         """q-ordered vector from its Euclidean part and its quaternion part (CasADi)."""
         if not self.floating:
@@ -100,15 +103,15 @@ class Layout:
 
 
 def rotation_defects(method, layout: Layout, q: list, v: list, h, slack=None) -> list:
-    """The quaternion's defects of one interval (CasADi), one per point after the first (as the method's
-    defects): quat_j - quat_k (x) Exp(Theta(s_j)), Theta from the body rates at the interval's points (q, v:
-    lists over them) and w(s_j) = w_j; slack (nv,) or None: the velocity slack of the interval (see
-    Discretization.rotation_increment)."""
-    W = layout.angular
+    """The quaternion's defects of one interval, one per point after the first (as the method's defects):
+    quat_j - quat_k (x) Exp(Theta(s_j)), Theta from the body rates at the interval's points (q, v: lists over
+    them, CasADi columns, or numpy (..., n) arrays for many intervals at once) and w(s_j) = w_j; slack (nv,)
+    or None: the velocity slack of the interval (see Discretization.rotation_increment)."""
+    W, Q = layout.angular, layout.quaternion_of
     w = [W(vj) for vj in v]
     w_slack = None if slack is None else W(slack)
     ends = [s for _, s in method.interior] + [1.0]
-    return [qj[3:7] - quaternion_multiply(q[0][3:7], quaternion_exp(method.rotation_increment(s, w, W(vj), h, w_slack)))
+    return [Q(qj) - quaternion_multiply(Q(q[0]), quaternion_exp(method.rotation_increment(s, w, W(vj), h, w_slack)))
             for s, qj, vj in zip(ends, q[1:], v[1:])]
 
 

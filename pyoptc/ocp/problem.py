@@ -53,7 +53,7 @@ from .._core import Model
 from ..model.locking import check_locked_joints, full_configuration, lock_joints
 from . import diagnosis, serialization
 from .checks import bound_vector, cost_weight, rotation, urdf_bounds, user_function, vector
-from .contacts import make_contact
+from .contacts import contact_conflicts, make_contact
 from .dynamics import RobotDynamics
 from .floating_base import coordinate_names
 from .ipopt import backend_for
@@ -426,11 +426,16 @@ class Problem:
 
     def spec(self) -> ProblemSpec:
         """The problem checked and frozen (a :class:`pyoptc.ocp.spec.ProblemSpec`): every check and the
-        diagnosis run here (ValueError if it is incomplete, see :meth:`check_complete`; ``spec.hints``:
-        :meth:`diagnose`), and what comes after — the transcription, the solver, the solution — reads only
-        this value, never the Problem. Later edits of the Problem do not change it; it pickles."""
+        diagnosis run here (ValueError if it is incomplete, see :meth:`check_complete`, or if the start, the
+        goal or a waypoint contradicts a contact, naming the frame and the gap: see
+        pyoptc.ocp.contacts.contact_conflicts; ``spec.hints``: :meth:`diagnose`), and what comes after — the
+        transcription, the solver, the solution — reads only this value, never the Problem. Later edits of
+        the Problem do not change it; it pickles."""
         self.check_complete()
         snapshot = self._snapshot()
+        conflicts = contact_conflicts(snapshot)
+        if conflicts:
+            raise ValueError("the contacts conflict with the problem: " + "; ".join(conflicts))
         return replace(snapshot, hints=tuple(diagnosis.hints(snapshot)))
 
     def diagnose(self) -> list[str]:

@@ -157,6 +157,12 @@ def _robot(d, base_dir) -> Model:
     return model.copy_with(**options) if options else model
 
 
+def robot_model(d, base_dir=None) -> Model:
+    """The Model of a description's ``robot`` entry ({model: state} or {urdf: ..., options}); a Solution's file
+    holds one too (pyoptc.ocp.solution_file)."""
+    return _robot(d, base_dir)
+
+
 def _array(x, what):
     try:
         return None if x is None else np.asarray(x, dtype=float)
@@ -176,24 +182,73 @@ def _frame_target(d: dict, what: str) -> FrameTarget | None:
     return FrameTarget(args["frame"], args["position"], args["orientation"])
 
 
-def targets_from_data(d: dict) -> dict:
+def targets_from_data(d: dict, nq: int | None = None, nv: int | None = None, T: float = 1e300) -> dict:
     """The spec values written by :func:`targets_to_data`, as keyword arguments of a Solution: bounds,
-    start, goal, waypoints, contacts (entries that are absent read as none). The data is trusted (a
-    file this package wrote): a Problem's description goes through the Problem's checks instead
-    (:func:`from_dict`)."""
-    b, start, goal = d.get("bounds"), d.get("start"), d.get("goal")
-    out = {"bounds": None if b is None else Bounds(*(_array(b[k], f"bounds {k}") for k in _BOUNDS)),
-           "start": None if start is None else (_array(start["q"], "start q"), _array(start["v"], "start v"))}
+    start, goal, waypoints, contacts (entries that are absent read as none). With nq and nv the sizes
+    are checked; every entry is checked for its type (ValueError naming it), and the contacts as
+    Problem.contact checks them, their phases within [0, T] (a file may come from someone else; a Problem's
+    description goes through the Problem's own checks instead: :func:`from_dict`)."""
+    def sized(x, what, n, shape=None):
+        a = _array(x, what)
+        if a is not None and n is not None and a.shape != (shape or (n,)):
+            raise ValueError(f"{what}: expected shape {shape or (n,)}, got {a.shape}")
+        return a
+
+    def entry(x, what):
+        if x is not None and not isinstance(x, dict):
+            raise ValueError(f"{what}: expected a dict, got {type(x).__name__}")
+        return x
+
+    def target(x, what):
+        t = _frame_target(x, what)
+        if t is not None and (not isinstance(t.frame, str) or (t.position is not None and t.position.shape != (3,))
+                              or (t.rotation is not None and t.rotation.shape != (3, 3))):
+            raise ValueError(f"{what}: a frame target is a frame name, a position (3,) and a rotation (3, 3)")
+        return t
+
+    b, start, goal = entry(d.get("bounds"), "bounds"), entry(d.get("start"), "start"), entry(d.get("goal"), "goal")
+    sizes = {"q_min": nq, "q_max": nq, "v_max": nv, "tau_max": nv}
+    out = {"bounds": None if b is None else Bounds(*(sized(b.get(k), f"bounds {k}", sizes[k]) for k in _BOUNDS)),
+           "start": None if start is None else (sized(start.get("q"), "start q", nq),
+                                                sized(start.get("v"), "start v", nv))}
+    if out["bounds"] is not None and any(x is None for x in vars(out["bounds"]).values()):
+        raise ValueError("bounds: give q_min, q_max, v_max and tau_max")
+    if out["start"] is not None and any(x is None for x in out["start"]):
+        raise ValueError("start: give q and v")
     if goal is not None:
         v = goal.get("final_velocity")
-        out["goal"] = Goal(_array(goal.get("q"), "goal q"), _frame_target(goal, "goal"),
-                           None if v == "free" else _array(v, "goal final_velocity"))
-    out["waypoints"] = [Waypoint(float(wp["fraction"]), _array(wp.get("q"), f"waypoint {i} q"),
-                                 _frame_target(wp, f"waypoint {i}")) for i, wp in enumerate(d.get("waypoints") or [])]
-    out["contacts"] = [Contact(c["frame"], tuple(tuple(float(t) for t in p) for p in c["phases"]), c["kind"],
-                               float(c["friction"]), tuple(float(x) for x in c["normal"]), float(c["height"]))
-                       for c in d.get("contacts") or []]
+        out["goal"] = Goal(sized(goal.get("q"), "goal q", nq), target(goal, "goal"),
+                           None if v == "free" else sized(v, "goal final_velocity", nv))
+    waypoints = d.get("waypoints") or []
+    if not isinstance(waypoints, list):
+        raise ValueError("waypoints: expected a list")
+    out["waypoints"] = []
+    for i, wp in enumerate(waypoints):
+        wp = entry(wp, f"waypoint {i}")
+        fraction = float(_array(wp.get("fraction"), f"waypoint {i} fraction"))
+        if not 0.0 <= fraction <= 1.0:
+            raise ValueError(f"waypoint {i}: fraction must be in [0, 1], got {fraction:g}")
+        out["waypoints"].append(Waypoint(fraction, sized(wp.get("q"), f"waypoint {i} q", nq),
+                                         target(wp, f"waypoint {i}")))
+    contacts = d.get("contacts") or []
+    if not isinstance(contacts, list):
+        raise ValueError("contacts: expected a list")
+    out["contacts"] = [_contact(entry(c, f"contact {i}"), i, T) for i, c in enumerate(contacts)]
+    if len({c.frame for c in out["contacts"]}) != len(out["contacts"]):
+        raise ValueError("contacts: a frame has one contact (all its phases in one entry)")
     return out
+
+
+def _contact(c: dict, i: int, T: float) -> Contact:
+    """A Contact of a file's entry, checked as pyoptc.ocp.contacts.make_contact checks one (its frame is
+    checked against the model by the caller)."""
+    from .contacts import make_contact
+
+    if "frame" not in c or "phases" not in c:
+        raise ValueError(f"contact {i}: needs frame and phases")
+    return make_contact(None, c["frame"], c["phases"], kind=c.get("kind", "point"), friction=c.get("friction", 1.0),
+                        normal=_array(c.get("normal", [0.0, 0.0, 1.0]), f"contact {i} normal"),
+                        height=c.get("height", 0.0), T=T, free_time=False)
 
 
 def _keys(d, allowed, what):
@@ -300,9 +355,14 @@ def loads(text: str, fmt: str) -> dict:
 
 def write(d: dict, path, fmt: str) -> None:
     """Write ``d`` to ``path`` atomically (a temporary file in the same folder, then os.replace)."""
+    write_text(path, dumps(d, fmt))
+
+
+def write_text(path, text: str) -> None:
+    """Write ``text`` to ``path`` atomically (a temporary file in the same folder, then os.replace)."""
     path = Path(path)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(dumps(d, fmt))
+    tmp.write_text(text)
     os.replace(tmp, path)
 
 

@@ -13,16 +13,18 @@ from __future__ import annotations
 import csv
 import json
 import warnings
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from ..model.locking import full_configuration
+from . import execution, verification
 from . import plot as plotting
-from . import verification
 from .floating_base import Layout, coordinate_names
-from .methods import Collocation, discretization
-from .serialization import dumps, targets_from_data, targets_to_data
+from . import solution_file
+from .methods import Collocation
+from .serialization import dumps, write_text
 from .solver import Stats
 from .spec import ProblemSpec
 from .trajectory import Sample, Trajectory
@@ -78,6 +80,7 @@ class Solution:
         self.spec, self.trajectory, self.stats = spec, trajectory, stats
         self.warnings = list(warnings)
         self.layout = Layout(self.q.shape[1], self.v.shape[1], spec.floating_base)
+        self._verification = None  # verify()'s result with the default arguments, made once
 
     cost_terms = property(lambda self: dict(self.stats.cost_terms), doc="{term: unweighted value}.")
     cost_weights = property(lambda self: dict(self.stats.cost_weights), doc="{term: weight}.")
@@ -170,9 +173,17 @@ class Solution:
 
     # ---------------------------------------------------------------- checks with the C++ core (verification.py)
 
-    def verify(self, model=None, substeps: int = 10, points: int = 10) -> Verification:
-        """Check the solution with the C++ core: see :func:`pyoptc.ocp.verification.verify`."""
-        return verification.verify(self, model, substeps, points)
+    def verify(self, model=None, substeps: int = 10, points: int = 10, tol=None) -> Verification:
+        """Check the solution with the C++ core and judge it (``.passed``, ``.failures``; ``tol``: a relative
+        tolerance or a dict of tolerances, see pyoptc.ocp.verdict): :func:`pyoptc.ocp.verification.verify`.
+        With the default arguments the result is made once and kept."""
+        default = model is None and substeps == 10 and points == 10 and tol is None
+        if default and self._verification is not None:
+            return self._verification
+        check = verification.verify(self, model, substeps, points, tol)
+        if default:
+            self._verification = check
+        return check
 
     def collocation_error(self, model=None, samples_per_interval: int = 11) -> np.ndarray:
         """See :func:`pyoptc.ocp.verification.collocation_error`."""
@@ -184,20 +195,20 @@ class Solution:
 
     def track(self, model=None, dt: float = 1e-3, kp=400.0, kd=None, method: str = "rk4", saturate: bool = False,
               controller: str = "auto"):
-        """Execute the plan in the C++ simulator under feedback: see :func:`pyoptc.ocp.verification.track`."""
-        return verification.track(self, model, dt, kp, kd, method, saturate, controller)
+        """Execute the plan in the C++ simulator under feedback: see :func:`pyoptc.ocp.execution.track`."""
+        return execution.track(self, model, dt, kp, kd, method, saturate, controller)
 
     def report(self, model=None, dt: float = 1e-3) -> str:
-        """See :func:`pyoptc.ocp.verification.report`."""
-        return verification.report(self, model, dt)
+        """See :func:`pyoptc.ocp.execution.report`."""
+        return execution.report(self, model, dt)
 
     def between_excess(self, points: int = 10) -> dict:
         """See :func:`pyoptc.ocp.verification.between_excess`."""
         return verification.between_excess(self, points)
 
-    def quality_warnings(self, model=None, points: int = 10) -> list[str]:
+    def quality_warnings(self, model=None, points: int = 10, check: Verification | None = None) -> list[str]:
         """See :func:`pyoptc.ocp.verification.quality_warnings`."""
-        return verification.quality_warnings(self, model, points)
+        return verification.quality_warnings(self, model, points, check)
 
     def plot(self, path: str | Path | None = None, samples: int = 400):
         """The figure of :func:`pyoptc.ocp.plot.plot` (saved to ``path`` if given)."""
@@ -240,70 +251,47 @@ class Solution:
                                 + [repr(float(x)) for name in ("q", "v", "a", "tau") for x in pts[name][i]])
 
     def to_dict(self) -> dict:
-        """JSON-ready dict of the trajectory and the solve's results (not the model nor raw stats)."""
-        arrays = {name: getattr(self, name) for name in ("t", "q", "v", "a", "tau", "t_mid", "q_mid", "v_mid",
-                                                        "a_mid", "tau_mid", "velocity_slack_mid")}
-        return {"method": self.method, "N": self.N, "form": self.form, "success": self.success,
-                "status": self.status, "message": self.message, "iterations": self.iterations,
-                "solve_time": self.solve_time, "build_time": self.build_time, "cost": self.cost,
-                "cost_terms": self.cost_terms, "cost_weights": self.cost_weights, "T": self.T,
-                "joint_names": self.joint_names, "locked_joints": self.locked_joints, "timing": self.timing,
-                "floating_base": self.floating_base, "passive_joints": self.passive_joints, "warnings": self.warnings,
-                "contact_constraints": self.contact_constraints,
-                **targets_to_data(self.bounds, self.start, self.goal, self.waypoints, self.contacts),
-                "contact_forces": {k: v.tolist() for k, v in self.contact_forces.items()},
-                "contact_forces_mid": None if self.contact_forces_mid is None else
-                {k: v.tolist() for k, v in self.contact_forces_mid.items()},
-                **{k: None if v is None else v.tolist() for k, v in arrays.items()}}
+        """JSON-ready dict of the trajectory, the solve's results, what it was solved for and the robot (its
+        model state): pyoptc.ocp.solution_file.to_dict."""
+        return solution_file.to_dict(self)
 
-    def to_json(self, path: str | Path) -> None:
-        """Write :meth:`to_dict` as JSON (NaN and inf, which JSON lacks, as the strings "nan", "inf", "-inf",
-        as pyoptc.ocp.serialization writes a Problem)."""
-        Path(path).write_text(dumps(self.to_dict(), "json"))
+    def to_json(self, path: str | Path | None = None) -> str | None:
+        """:meth:`to_dict` as JSON text (NaN and inf, which JSON lacks, as the strings "nan", "inf", "-inf",
+        as pyoptc.ocp.serialization writes a Problem), written to ``path`` (atomically), or returned
+        when no path is given."""
+        text = dumps(self.to_dict(), "json")
+        if path is None:
+            return text
+        write_text(path, text)
+        return None
 
     @classmethod
-    def from_json(cls, path: str | Path, model=None) -> "Solution":
-        """A Solution read from :meth:`to_json`: the trajectory, the results, and the bounds, start, goal,
-        waypoints and contacts it was solved with, so that with ``model`` (the model it was solved on)
-        verify() and track() check what they check on the solve's own Solution — all but the path
-        constraints, which are CasADi functions, not data. Without ``model``: sampling, plotting, and as a
-        warm start. null (files of earlier versions) reads as NaN."""
-        d = json.loads(Path(path).read_text())
-        nan = float("nan")
-        scalar = lambda x: nan if x is None else float(x)  # noqa: E731
-        array = lambda x: None if x is None else np.array(  # noqa: E731  (null entries -> NaN)
-            [[nan if e is None else e for e in row] if isinstance(row, list) else (nan if row is None else row)
-             for row in x], dtype=float)
-        arrays = {k: array(d[k]) for k in ("t", "q", "v", "a", "tau", "t_mid", "q_mid", "v_mid", "a_mid", "tau_mid")}
-        arrays["velocity_slack_mid"] = array(d.get("velocity_slack_mid"))  # (absent from earlier files: none)
-        form = d.get("form", d.get("dynamics"))  # (files written before the rename say "dynamics")
-        N = d.get("N", len(d["t"]) - 1)
-        collocation = Collocation(d["method"], N, form)  # (validates them)
-        # (contact_constraints absent from earlier files: the default)
-        method = discretization(collocation.method, N, d.get("contact_constraints") or "knots")
-        targets = targets_from_data(d)
-        floating = bool(d.get("floating_base", False))
-        q_names, v_names = coordinate_names(d["joint_names"], floating)
-        T = scalar(d["T"])
-        spec = ProblemSpec(
-            model=model, reduced_model=model, joint_names=d["joint_names"], q_names=q_names, v_names=v_names,
-            floating_base=floating, t_min=T, t_max=T, bounds=targets["bounds"],
-            q0=None if targets["start"] is None else targets["start"][0],
-            v0=None if targets["start"] is None else targets["start"][1], goal=targets.get("goal"),
-            waypoints=targets["waypoints"], contacts=targets["contacts"],
-            cost_weights={k: scalar(v) for k, v in d.get("cost_weights", {}).items()},
-            locked_joints=d.get("locked_joints") or {}, passive_joints=d.get("passive_joints", ()),
-            actuated=None if model is None else np.asarray(model.actuated, dtype=bool))
-        trajectory = Trajectory(
-            method=method, form=collocation.form, T=T, **arrays,
-            contact_forces={k: array(v) for k, v in (d.get("contact_forces") or {}).items()},
-            contact_forces_mid=None if d.get("contact_forces_mid") is None else
-            {k: array(v) for k, v in d["contact_forces_mid"].items()})
-        stats = Stats(success=bool(d["success"]), status=d["status"], message=d["message"], iterations=d["iterations"],
-                      solve_time=scalar(d["solve_time"]), build_time=scalar(d["build_time"]), cost=scalar(d["cost"]),
-                      cost_terms={k: scalar(v) for k, v in d["cost_terms"].items()},
-                      cost_weights={k: scalar(v) for k, v in d.get("cost_weights", {}).items()})
-        return cls(spec, trajectory, stats, warnings=d.get("warnings", ()))
+    def from_dict(cls, d: dict, model=None, base_dir=None, verify: bool = True) -> "Solution":
+        """The Solution of :meth:`to_dict`'s data, checked (ValueError naming a bad entry:
+        pyoptc.ocp.solution_file): the trajectory, the results, what it was solved for, and its model (the
+        file's robot, or ``model``: the model it was solved on, the reduced one when joints are locked), so
+        that verify() and track() check what they check on the solve's own Solution — all but the path
+        constraints, which are CasADi functions, not data. A plan that says it succeeded is verified when
+        read (``verify``): one that fails reads with success False and status "Verification_Failed"."""
+        sol = solution_file.from_dict(cls, d, model, base_dir)
+        if verify and sol.success and sol.model is not None:
+            check = sol.verify()
+            if not check.passed:
+                sol.stats = replace(sol.stats, success=False, status="Verification_Failed",
+                                    message=f"the file says {sol.status} but the plan fails its verification with "
+                                            f"the C++ core: {'; '.join(check.failures)}")
+        return sol
+
+    @classmethod
+    def from_json(cls, path: str | Path, model=None, verify: bool = True) -> "Solution":
+        """A Solution read from :meth:`to_json`'s file (see :meth:`from_dict`; null entries of files of
+        earlier versions read as NaN)."""
+        path = Path(path)
+        try:
+            d = json.loads(path.read_text())
+        except (json.JSONDecodeError, UnicodeDecodeError) as error:
+            raise ValueError(f"{path}: not a JSON file ({error})") from None
+        return cls.from_dict(d, model, base_dir=path.parent, verify=verify)
 
     # ---------------------------------------------------------------- pictures (pyoptc.viz)
 

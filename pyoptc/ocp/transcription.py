@@ -70,6 +70,27 @@ def as_spec(value, what: str) -> ProblemSpec:
     raise ValueError(f"{what} takes a pyoptc.ocp.ProblemSpec (problem.spec()), got {type(value).__name__}")
 
 
+#: The status of a solve the solver called converged but whose plan fails its verification.
+VERIFICATION_FAILED = "Verification_Failed"
+
+
+def judged(solution: Solution) -> Solution:
+    """A converged Solution verified with the C++ core (pyoptc.ocp.verification): success stays True only when
+    the plan passes; otherwise status VERIFICATION_FAILED and a message naming the failures (the solver's own
+    status is kept in ``stats.solver["return_status"]``). The warnings of a converged plan
+    (Solution.quality_warnings) are found from the same verification and issued as UserWarnings."""
+    check = solution.verify()
+    if not check.passed:
+        stats = solution.stats
+        solution.stats = replace(stats, success=False, status=VERIFICATION_FAILED,
+                                 message=f"the solver converged ({stats.status}: {stats.message}) but the plan fails "
+                                         f"its verification with the C++ core: {'; '.join(check.failures)}")
+    solution.warnings = solution.quality_warnings(check=check)
+    for text in solution.warnings:
+        warnings.warn(text, UserWarning, stacklevel=4)
+    return solution
+
+
 class Transcription:
     """The collocation NLP of one problem structure; solve it as often as needed with :meth:`solve`.
 
@@ -399,9 +420,7 @@ class Transcription:
                         cost_terms=terms, cost_weights=weights)
         solution = Solution(spec, self.trajectory(x), stats)
         if solution.success:
-            solution.warnings = solution.quality_warnings()
-            for text in solution.warnings:
-                warnings.warn(text, UserWarning, stacklevel=3)
+            return judged(solution)
         return solution
 
     def solver(self, verbose: bool = False, ipopt_options: dict | None = None) -> cs.Function:

@@ -1,11 +1,13 @@
 """Checking a Solution with the C++ core, not with the NLP's functions: :func:`verify` and its parts.
 
 The RNEA residual at every collocation point (batched pyoptc.rnea, with the contact wrenches as
-fext), an open-loop RK4 rollout in the C++ simulator, Kelly's collocation error per interval, bounds
-at the points and between them on the dense interpolation, boundary conditions, the contacts' cone,
-slip and penetration (pyoptc.ocp.contacts), and the warnings of a converged plan; :func:`track` and
-:func:`report` execute it under feedback. Everything here reads a Solution (its spec, trajectory and
-method object); it must not import the problem or the transcription.
+fext), the discretization's own equations (its defects) on the stored values, an open-loop RK4
+rollout in the C++ simulator, Kelly's collocation error per interval, bounds at the points and
+between them on the dense interpolation, boundary conditions, the contacts' cone, slip, height and
+penetration (pyoptc.ocp.contacts), the verdict against tolerances scaled to the robot
+(pyoptc.ocp.verdict), and the warnings of a converged plan (executing it under feedback is
+:mod:`pyoptc.ocp.execution`). Everything here reads a Solution (its spec, trajectory and method object);
+it must not import the problem or the transcription.
 """
 from __future__ import annotations
 
@@ -13,38 +15,51 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .._core import aba, crba, frame_pose, rnea
-from ..sim.control import ComputedTorque, PDFeedforward
-from ..sim.simulation import SimulationResult, simulate
-from .contacts import contact_checks, contact_fext, rotation_angle
+from .._core import aba, frame_pose, rnea
+from ..sim.simulation import simulate
+from .contacts import contact_checks, contact_fext, contact_measures, rotation_angle
+from .floating_base import rotation_defects
+from .rotations import quaternion_angle
+from .verdict import Tolerances, excess, tolerances, units, where
 
 
 @dataclass
 class Verification:
     """The solution checked with the C++ core (pyoptc.rnea / pyoptc.aba), not with the NLP's functions.
 
-    rnea_defect: max over collocation points of |RNEA(q, v, a) - tau| [N m | N]; per_point: (points,)
+    passed: True when every check below marked (judged) is within its tolerance; failures: one sentence
+    per failed check naming the quantity, where (knot k or an interior point of interval k, its time;
+    the joint, coordinate or frame), the value and the tolerance; tolerances: the
+    :class:`pyoptc.ocp.verdict.Tolerances` used (scaled to the robot; ``verify(tol=...)`` overrides).
+
+    rnea_defect (judged): max over collocation points of |RNEA(q, v, a) - tau| [N m | N]; per_point: (points,)
+    defect (judged): {"q", "v" (and "orientation" with a floating base)}: the largest residual of the
+        method's own equations (its defects, pyoptc.ocp.methods) on the stored values [rad | m], [rad/s | m/s]:
+        0 to IPOPT's tolerance on a solved plan, large when a point was moved
     rollout_q_error / rollout_v_error: max over knots of |x_rollout - x_planned| [rad | m], [rad/s | m/s]
         for the open-loop RK4 rollout of tau(t) (``substeps`` steps per interval) with pyoptc.simulate (C++)
     rollout_q, rollout_v: (N+1, n) rolled-out states at the knots
-    collocation_error: (N, 2n) integral over each interval of |d/dt x_interp - f(x_interp, tau_interp)|
-        for x = (q, v) (Kelly 2017, sec. 4.3/5.3), with f from C++ ABA
-    bound_violation: {"q", "v", "tau"}: largest excess over the bounds at the collocation points (0 = within)
-    boundary_error: {"start_q", "start_v", "goal_q", "goal_v", "goal_position", "goal_orientation",
+    collocation_error: (N, nq' + nv) integral over each interval of |d/dt x_interp - f(x_interp, tau_interp)|
+        for x = (q, v) (Kelly 2017, sec. 4.3/5.3), with f from C++ ABA (q' the Euclidean part of q)
+    bound_violation (judged): {"q", "v", "tau"}: largest excess over the bounds at the collocation points (0 = within)
+    boundary_error (judged): {"start_q", "start_v", "goal_q", "goal_v", "goal_position", "goal_orientation",
         "waypoint_<i>_q", ...}: max abs error where the problem specifies a value, on the sampled
-        trajectory (orientation: rotation angle [rad])
+        trajectory (orientation: rotation angle [rad]; a floating base's quaternion by its rotation angle)
 
     With a floating base or contacts, the RNEA residual includes the contact wrenches (C++
     pyoptc.rnea with fext), and:
-    base_residual: max over points of |RNEA(q, v, a, fext)[0:6]| [N, N m] (the unactuated base: ~0);
-    quaternion_norm_error: max over points of | |quaternion| - 1 |;
+    base_residual (judged): max over points of |RNEA(q, v, a, fext)[0:6]| [N, N m] (the unactuated base: ~0);
+    quaternion_norm_error (judged): max over points of | |quaternion| - 1 |;
     contact: {frame: {"cone_margin": min over its active points of mu f_n - |f_t| [N] (>= 0: inside the
         cone), "normal_force_min": min f_n [N] (>= 0: unilateral), "slip": max distance of the frame
         from its position at the phase's first point [m] (and "rotation_slip" [rad] for a surface
-        contact), "penetration": max depth below the plane over all points [m] (0: none),
-        "touchdown_speed": max |frame velocity| at the phases' first points [m/s]}}.
-    The open-loop rollout needs a fixed base without contacts (pyoptc.simulate has no contact model): it
-    is NaN otherwise.
+        contact), "height": max |n . p - d| over its phases' points [m] (0: on its plane),
+        "penetration": max depth below the plane over all points [m] (0: none), "touchdown_speed": max
+        |frame velocity| at the phases' first points [m/s]}} (all judged; the force is also judged 0
+        outside the phases).
+    Between-point excess, rollout drift and collocation error are measurements, not judged (the plan's
+    warnings speak of them). The open-loop rollout needs a fixed base without contacts
+    (pyoptc.simulate has no contact model): it is NaN otherwise.
     """
 
     rnea_defect: float
@@ -63,12 +78,24 @@ class Verification:
     quaternion_norm_error: float = 0.0
     contact: dict = field(default_factory=dict)
     floating_base: bool = False
+    defect: dict = field(default_factory=dict)
+    failures: list = field(default_factory=list)
+    tolerances: Tolerances | None = None
+
+    @property
+    def passed(self) -> bool:
+        """True when no judged check fails (see :attr:`failures`)."""
+        return not self.failures
 
     @property
     def worst_between(self) -> "Excess | None":
         """The largest relative excess on the dense interpolation, or None when every bound holds."""
         over = [e for e in self.between.values() if e.amount > 0]
         return max(over, key=lambda e: e.relative) if over else None
+
+    def verdict(self) -> str:
+        """"passed" or "FAILED: <the failures>"."""
+        return "passed" if self.passed else "FAILED: " + "; ".join(self.failures)
 
     def __str__(self) -> str:
         bounds = ", ".join(f"{k} {v:.2e}" for k, v in self.bound_violation.items())
@@ -84,9 +111,19 @@ class Verification:
         rollout = (f"RK4 rollout drift q {self.rollout_q_error:.2e}, v {self.rollout_v_error:.2e} "
                    f"({self.substeps} substeps/interval)" if not np.isnan(self.rollout_q_error) else
                    "no RK4 rollout (it needs a fixed base without contacts)")
-        return (f"{legged}C++ RNEA defect {self.rnea_defect:.2e}; {rollout}; collocation error "
-                f"{self.collocation_error.sum():.2e}; bound excess at the collocation points: {bounds}; "
-                f"between them ({self.points} points/interval): {dense}; boundary errors: {boundary}")
+        defects = ", ".join(f"{k} {v:.2e}" for k, v in self.defect.items())
+        return (f"{self.verdict()}; {legged}C++ RNEA defect {self.rnea_defect:.2e}; method defects {defects or '-'}; "
+                f"{rollout}; collocation error {np.nansum(self.collocation_error):.2e}; bound excess at the "
+                f"collocation points: {bounds}; between them ({self.points} points/interval): {dense}; "
+                f"boundary errors: {boundary}")
+
+    def _repr_html_(self) -> str:
+        import html
+
+        head = "passed" if self.passed else f"FAILED ({len(self.failures)})"
+        items = "".join(f"<li>{html.escape(f)}</li>" for f in self.failures)
+        return (f"<b>Verification: {head}</b>" + (f"<ul>{items}</ul>" if items else "")
+                + f"<pre>{html.escape(str(self))}</pre>")
 
 
 @dataclass(frozen=True)
@@ -160,67 +197,6 @@ def rollout(sol, model=None, substeps: int = 10) -> tuple[np.ndarray, np.ndarray
     return sim.q[knots], sim.v[knots]
 
 
-def track(sol, model=None, dt: float = 1e-3, kp=400.0, kd=None, method: str = "rk4",
-          saturate: bool = False, controller: str = "auto") -> SimulationResult:
-    """Execute the plan in the C++ simulator under feedback around it, the reference sampled from
-    the collocation interpolation every dt [s] (the control period, about 1e-3), from the
-    planned start. Returns the simulation (t, q, v, a, tau, energy on the dt grid); compare with
-    ``sol.sample(result.t)``.
-
-    controller: "computed-torque": tau = M(q) (a_ref + Kp e + Kd de) + h(q, v), e = q_ref - q
-        (needs a motor on every joint: ValueError on an underactuated model);
-        "pd-feedforward": tau = tau_ref + M0 (Kp e + Kd de) on the actuated joints, 0 on passive
-        ones, with M0 the diagonal of M(q_start) (so the gains keep their 1/s^2 meaning);
-        "auto" (default): computed torque when every joint is actuated, else pd-feedforward.
-    kp [1/s^2] scalar or (n,), kd default 2 sqrt(kp). saturate: clip to the model's effort limits
-    (see pyoptc.simulate).
-
-    Not for a floating base: executing a legged plan needs a simulation of its contacts, which
-    pyoptc.simulate does not have (ValueError)."""
-    model = model_of(sol, model)
-    if sol.floating_base or sol.contacts:
-        raise ValueError("track() needs a fixed-base plan without contacts: pyoptc.simulate has no contact "
-                         "model, so a floating-base motion cannot be executed here (check it with verify())")
-    if controller not in ("auto", "computed-torque", "pd-feedforward"):
-        raise ValueError(f"controller must be 'auto', 'computed-torque' or 'pd-feedforward', got {controller!r}")
-    if controller == "auto":
-        controller = "pd-feedforward" if not np.all(model.actuated) else "computed-torque"
-    steps = max(1, round(sol.T / dt))
-    ref = sol.sample(np.linspace(0.0, sol.T, steps + 1))
-    kd = 2.0 * np.sqrt(np.asarray(kp, dtype=float)) if kd is None else kd
-    if controller == "computed-torque":
-        law = ComputedTorque(model, ref.q, ref.v, ref.a, kp=kp, kd=kd)
-    else:
-        scale = np.diag(crba(model, sol.q[0]))
-        law = PDFeedforward(model, ref.q, ref.tau, v_ref=ref.v, kp=scale * kp, kd=scale * kd)
-    return simulate(model, sol.q[0], sol.v[0], dt=sol.T / steps, steps=steps, controller=law,
-                    method=method, saturate=saturate)
-
-
-def report(sol, model=None, dt: float = 1e-3) -> str:
-    """What a user can trust the plan by: verify() with the C++ core; the plan executed by
-    track(dt) (feedback in the C++ simulator: computed torque, or PD around the planned torques
-    when joints are passive) with its largest |q - q_plan| and the largest torque it put on a
-    passive joint (0 by construction); and the plan's warnings, if any."""
-    model = model_of(sol, model)
-    run = sol.track(model, dt=dt)
-    error = np.abs(run.q - sol.sample(run.t).q).max()
-    actuated = np.asarray(model.actuated, dtype=bool)
-    law = "computed-torque" if actuated.all() else "PD + planned-torque"
-    motion = max(float(np.ptp(sol.q, axis=0).max()), 1e-3)
-    held = error <= 0.05 * motion
-    lines = [f"verification with the C++ core: {sol.verify(model)}",
-             f"executed every {dt * 1e3:g} ms with {law} feedback: max |q - q_plan| = {error:.1e} "
-             + ("(an open-loop rollout may drift; feedback holds the plan)" if held else
-                f"= {error / motion:.0%} of the motion: joint feedback does NOT hold this plan (an unstable "
-                "motion of an underactuated robot needs a model-based stabilizer, e.g. time-varying LQR)")]
-    if not actuated.all():
-        lines.append(f"passive joints {', '.join(sol.passive_joints)}: tau = 0 in the plan, max |tau| applied "
-                     f"when executing = {np.abs(run.tau[:, ~actuated]).max():.1e}")
-    lines += [f"warning: {w}" for w in sol.warnings]
-    return "\n".join(lines)
-
-
 def between_excess(sol, points: int = 10) -> dict:
     """{"q" | "v" | "tau" | "path_<name>": Excess}: the worst excess over each kind of bound and each
     path constraint on the dense interpolation (``points`` samples per interval, the knots and
@@ -264,77 +240,168 @@ def between_excess(sol, points: int = 10) -> dict:
     return out
 
 
-def quality_warnings(sol, model=None, points: int = 10) -> list[str]:
+def quality_warnings(sol, model=None, points: int = 10, check: Verification | None = None) -> list[str]:
     """Why a converged plan may still not be what it seems, in words (empty when none applies):
 
     - a bound or path constraint broken by more than 1% of its limit between the collocation
       points (the constraints hold only at the points): raise N or solve with enforce_between=k;
     - a collocation error large relative to the motion (the integral of |d/dt x_interp -
-      f(x_interp)| summed over the intervals above 5% of a position's range, 25% of a
-      velocity's): N is too small to resolve the dynamics;
+      f(x_interp)| summed over the intervals above 5% of a coordinate's range of motion, 25% of a
+      velocity's; with a floating base the base position is such a coordinate): N is too small to
+      resolve the dynamics. A coordinate that barely moves is measured against a tenth of the largest
+      range of the coordinates of its unit (its own range would make round-off an alarm);
     - torque chattering (the sign of a joint's torque alternating between nearly every pair of
-      consecutive collocation points) in a minimum-time problem: add minimize_torque_rate."""
+      consecutive collocation points) in a minimum-time problem: add minimize_torque_rate.
+
+    check: the plan's Verification when already made (its between-point excess and collocation error)."""
     if not np.all(np.isfinite(sol.q)) or sol.model is None and model is None:
         return []
     model = model_of(sol, model)
+    between = sol.between_excess(points) if check is None else check.between
     out = []
-    for e in sol.between_excess(points).values():
+    for e in between.values():
         if e.amount > 0 and e.relative > 0.01:
             out.append(f"between the collocation points the planned {e}: raise N" + (
                 "" if sol.floating_base else " or solve with enforce_between=k to add the bounds at k "
                 "points inside every interval"))
-    n = sol.q.shape[1]
-    if sol.floating_base or sol.contacts:
-        return out  # (the collocation-error test below reads columns as joints: fixed base only)
-    error = sol.collocation_error(model).sum(axis=0)
-    # each joint's range of motion, floored at a tenth of the largest one (a joint that barely
-    # moves has no meaningful relative error of its own); velocities also at range(q) / T
-    q_range, v_range = np.ptp(sol.q, axis=0), np.ptp(sol.v, axis=0)
-    q_scale = np.maximum(q_range, 0.1 * q_range.max(initial=0.0))
-    v_scale = np.maximum(np.maximum(v_range, 0.1 * v_range.max(initial=0.0)), q_scale / sol.T)
-    motion = np.concatenate([q_scale, v_scale])
-    limits = np.array([0.05] * n + [0.25] * n)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.where(motion > 0, error / motion, np.where(error > 1e-9, np.inf, 0.0))
-    if np.any(ratio > limits):
-        c = int(np.argmax(ratio / limits))
-        what = ("position" if c < n else "velocity") + f" of {sol.joint_names[c % n]}"
-        out.append(f"the collocation error of the {what} is {ratio[c]:.0%} of its range of motion: "
-                   f"N = {sol.N} intervals do not resolve the dynamics (raise N)")
+    error = (sol.collocation_error(model) if check is None else check.collocation_error).sum(axis=0)
+    if np.all(np.isfinite(error)):
+        out += _collocation_warning(sol, model, error)
     if sol.cost_weights.get("time"):
         tau = sol.points()["tau"]
         big = np.abs(tau) > 0.01 * np.max(np.abs(tau), axis=0, initial=0.0)
         flips = (np.sign(tau[1:]) * np.sign(tau[:-1]) < 0) & big[1:] & big[:-1]
         chatter = np.flatnonzero(flips.mean(axis=0) > 0.8) if len(tau) > 4 else []
         if len(chatter):
-            out.append(f"the torque of {', '.join(sol.joint_names[j] for j in chatter)} changes sign between "
+            out.append(f"the torque of {', '.join(sol.v_names[j] for j in chatter)} changes sign between "
                        "nearly every pair of collocation points (chatter, typical of minimum-time plans): "
                        "add prob.minimize_torque_rate(w) with a small weight")
     return out
 
 
-def verify(sol, model=None, substeps: int = 10, points: int = 10) -> Verification:
-    """Check the solution with the C++ core: RNEA defect at every collocation point (batched
-    pyoptc.rnea), open-loop rollout drift (pyoptc.simulate), collocation error, bounds at the
-    collocation points and between them (``points`` samples per interval of the interpolation,
-    see :meth:`between_excess`), boundary conditions. ``model``: the model solved on (default:
-    the problem's)."""
+def _collocation_warning(sol, model, error) -> list[str]:
+    """The collocation-error warning of quality_warnings (error: (nq' + nv,) summed over the intervals)."""
+    E = sol.layout.euclidean
+    q = sol.q[:, E]
+    names = [f"position of {sol.q_names[i]}" for i in E] + [f"velocity of {n}" for n in sol.v_names]
+    types = dict(zip(model.body_joint_names, model.body_joint_types))
+    kind = ["m" if types.get(sol.q_names[i]) == "prismatic" or i < 3 and sol.floating_base else "rad" for i in E]
+    v_kind = (["m", "m", "m", "rad", "rad", "rad"] if sol.floating_base else []) + kind[3 if sol.floating_base else 0:]
+    q_range, v_range = np.ptp(q, axis=0), np.ptp(sol.v, axis=0)
+
+    def floored(ranges, kinds):  # each range at least a tenth of the largest of its unit
+        kinds = np.array(kinds)
+        return np.array([max(r, 0.1 * ranges[kinds == k].max(initial=0.0)) for r, k in zip(ranges, kinds)])
+
+    q_scale = floored(q_range, kind)
+    v_scale = floored(v_range, v_kind)
+    along = np.zeros(len(v_scale))  # the velocity a coordinate's travel over T implies
+    if sol.floating_base:
+        along[0:3], along[6:] = q_scale[0:3] / sol.T, q_scale[3:] / sol.T
+    else:
+        along = q_scale / sol.T
+    motion = np.concatenate([q_scale, np.maximum(v_scale, along)])
+    limits = np.array([0.05] * len(q_scale) + [0.25] * len(v_scale))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(motion > 0, error / motion, np.where(error > 1e-9, np.inf, 0.0))
+    if not np.any(ratio > limits):
+        return []
+    c = int(np.argmax(ratio / limits))
+    return [f"the collocation error of the {names[c]} is {ratio[c]:.0%} of its range of motion: "
+            f"N = {sol.N} intervals do not resolve the dynamics (raise N)"]
+
+
+def method_defects(sol) -> dict:
+    """The method's own equations (its defects, as the NLP imposes them) on the stored values, per interval:
+    {"q": (N, m, nq'), "v": (N, m, nv), and with a floating base "orientation": (N, m, 4)}, m the points of an
+    interval after its first (q' the Euclidean part of q, whose rate is R v_lin; the contacts' velocity slack
+    in the quadrature of q as in pyoptc.ocp.pieces.add_defects). 0 to IPOPT's tolerance on a solved plan."""
+    method, layout, trajectory = sol.trajectory.method, sol.layout, sol.trajectory
+    k = np.arange(sol.N)
+    h = sol.T / sol.N
+    q, v, a = (method.interval_values(trajectory, name, k) for name in ("q", "v", "a"))
+    slack = method.slack(trajectory, k)
+    rate = [v[0]] + [vj if slack is None else vj + slack for vj in v[1:-1]] + [v[-1]]
+    E = layout.euclidean
+    f = [layout.euclidean_rate(qj, vj) for qj, vj in zip(q, rate)]
+    out = {"q": np.stack(method.defects([qj[:, E] for qj in q], f, h), axis=1),
+           "v": np.stack(method.defects(v, a, h), axis=1)}
+    if layout.floating:
+        out["orientation"] = np.stack(rotation_defects(method, layout, q, v, h, None if slack is None else slack),
+                                      axis=1)
+    return out
+
+
+def _non_finite(sol, pts) -> list[str]:
+    """Where the plan holds NaN or inf (a failure: nothing else can be checked)."""
+    out = [] if np.isfinite(sol.T) else [f"the horizon T = {sol.T}"]
+    names = {"q": sol.q_names, "v": sol.v_names, "a": sol.v_names, "tau": sol.v_names}
+    for name in ("q", "v", "a", "tau"):
+        bad = np.argwhere(~np.isfinite(pts[name]))
+        if len(bad):
+            i, j = bad[0]
+            out.append(f"{name} of {names[name][j]} at t = {pts['t'][i]:.4g} s ({len(bad)} entries)")
+    for frame, f in pts["contact_forces"].items():
+        if not np.all(np.isfinite(f)):
+            out.append(f"the contact force of {frame}")
+    return out
+
+
+def verify(sol, model=None, substeps: int = 10, points: int = 10, tol=None) -> Verification:
+    """Check the solution with the C++ core and judge it (see :class:`Verification`): RNEA defect at every
+    collocation point (batched pyoptc.rnea), the method's defects, bounds at the collocation points,
+    boundary conditions, the floating base and the contacts (judged against tolerances scaled to the
+    robot, pyoptc.ocp.verdict; ``tol``: a relative tolerance instead of 1e-6, or a dict of tolerances,
+    or a Tolerances); open-loop rollout drift (pyoptc.simulate), collocation error, bounds between the
+    points (``points`` samples per interval, see :meth:`between_excess`): measured. ``model``: the model
+    solved on (default: the solution's)."""
     model = model_of(sol, model)
+    if (model.nq, model.nv) != (sol.q.shape[1], sol.v.shape[1]):
+        raise ValueError(f"verify: the model has nq = {model.nq}, nv = {model.nv}, the plan {sol.q.shape[1]}, "
+                         f"{sol.v.shape[1]}: give the model the plan was solved on")
     pts = sol.points()
+    bad = _non_finite(sol, pts)
+    if bad:
+        nan = float("nan")
+        return Verification(nan, np.full(len(pts["t"]), nan), nan, nan, np.full_like(sol.q, nan),
+                            np.full_like(sol.v, nan), np.full((sol.N, 1), nan), {}, {}, substeps, {}, points,
+                            floating_base=sol.floating_base, failures=["non-finite values in the plan: " + "; ".join(bad)])
+    T, N = sol.T, sol.N
+    joints = slice(6, None) if sol.floating_base else slice(None)
+    types = [model.body_joint_types[list(model.body_joint_names).index(j)] for j in sol.joint_names]
+    q_units, v_units, tau_units = units(model, sol.floating_base, types)
+    tols = tolerances(model, pts["q"], pts["tau"], ["m" if t == "prismatic" else "rad" for t in types], T, tol)
+    places = [where(t, m, T, N) for t, m in zip(pts["t"], pts["midpoint"])]
+    failures = []
+
+    def judge(*args):
+        text = excess(*args)
+        if text:
+            failures.append(text)
+
     legged = {}
+    forces = pts["contact_forces"]
     if sol.floating_base or sol.contacts:
-        forces = pts["contact_forces"]
         residual = np.array([rnea(model, pts["q"][i], pts["v"][i], pts["a"][i],
                                   fext=fext_at(model, pts["q"][i], forces, i)) - pts["tau"][i]
                              for i in range(len(pts["t"]))])
-        defect = np.abs(residual).max(axis=1)
-        legged["contact"] = contact_checks(model, sol.contacts, pts, sol.T)
+        measures = contact_measures(model, sol.contacts, pts, T, sol.trajectory.method)
+        legged["contact"] = contact_checks(measures, sol.contacts)
+        _judge_contacts(judge, sol.contacts, measures, tols, places)
         if sol.floating_base:
             legged["floating_base"] = True
             legged["base_residual"] = float(np.abs(residual[:, :6]).max())
-            legged["quaternion_norm_error"] = float(np.abs(np.linalg.norm(pts["q"][:, 3:7], axis=1) - 1).max())
+            norm = np.abs(np.linalg.norm(pts["q"][:, 3:7], axis=1) - 1)
+            legged["quaternion_norm_error"] = float(norm.max())
+            judge("base residual (the unactuated base's rows of RNEA with the contact forces)", residual[:, :6],
+                  tols.of(tau_units[:6]), places, sol.v_names[:6], tau_units[:6])
+            judge("| |quaternion| - 1 |", norm, tols.quaternion, places, None, "")
     else:
-        defect = np.abs(rnea(model, pts["q"], pts["v"], pts["a"]) - pts["tau"]).max(axis=1)
+        residual = rnea(model, pts["q"], pts["v"], pts["a"]) - pts["tau"]
+    defect = np.abs(residual).max(axis=1)
+    judge("RNEA defect |rnea(q, v, a) - tau|", residual[:, joints], tols.of(tau_units[joints]), places,
+          sol.v_names[joints], tau_units[joints])
+    defects = _judge_defects(judge, sol, tols, q_units, v_units)
     if sol.floating_base or sol.contacts:  # pyoptc.simulate has no contact model
         q_roll, v_roll = np.full_like(sol.q, np.nan), np.full_like(sol.v, np.nan)
     else:
@@ -342,36 +409,121 @@ def verify(sol, model=None, substeps: int = 10, points: int = 10) -> Verificatio
             q_roll, v_roll = sol.rollout(model, substeps)
         except ValueError:  # the open-loop rollout diverged (an unstable or badly resolved motion)
             q_roll, v_roll = np.full_like(sol.q, np.inf), np.full_like(sol.v, np.inf)
-    violation, boundary = {}, {}
+    violation = {}
     if sol.bounds is not None:
         b = sol.bounds
-        violation = {
-            "q": float(max(np.max(b.q_min - pts["q"]), np.max(pts["q"] - b.q_max), 0.0)),
-            "v": float(max(np.max(np.abs(pts["v"]) - b.v_max), 0.0)),
-            "tau": float(max(np.max(np.abs(pts["tau"]) - b.tau_max), 0.0)),
-        }
-    if sol.start is not None:
-        boundary["start_q"] = float(np.abs(sol.q[0] - sol.start[0]).max())
-        boundary["start_v"] = float(np.abs(sol.v[0] - sol.start[1]).max())
-        checks = [("goal", 1.0, sol.goal)] if sol.goal is not None else []
-        checks += [(f"waypoint_{i}", wp.fraction, wp) for i, wp in enumerate(sol.waypoints)]
-        for name, fraction, spec in checks:
-            at = sol.sample(fraction * sol.T)
-            if spec.q is not None:
-                boundary[f"{name}_q"] = float(np.abs(at.q - spec.q).max())
-            if getattr(spec, "v", None) is not None:
-                boundary[f"{name}_v"] = float(np.abs(at.v - spec.v).max())
-            if spec.target is not None:
-                pose = frame_pose(model, at.q, spec.target.frame)
-                if spec.target.position is not None:
-                    boundary[f"{name}_position"] = float(np.abs(pose[:3, 3] - spec.target.position).max())
-                if spec.target.rotation is not None:
-                    boundary[f"{name}_orientation"] = rotation_angle(spec.target.rotation.T @ pose[:3, :3])
+        over = {"q": np.maximum(np.maximum(b.q_min - pts["q"], pts["q"] - b.q_max), 0.0),
+                "v": np.maximum(np.abs(pts["v"]) - b.v_max, 0.0), "tau": np.maximum(np.abs(pts["tau"]) - b.tau_max, 0.0)}
+        limits = {"q": np.where(b.q_min - pts["q"] > pts["q"] - b.q_max, b.q_min, b.q_max), "v": b.v_max,
+                  "tau": b.tau_max}
+        names = {"q": (sol.q_names, q_units), "v": (sol.v_names, v_units), "tau": (sol.v_names, tau_units)}
+        for what, amount in over.items():
+            violation[what] = float(amount.max(initial=0.0))
+            scale = np.maximum(1.0, np.abs(np.where(np.isfinite(limits[what]), limits[what], 0.0)))
+            judge(f"{what} beyond its bound", amount, tols.bound * scale, places, *names[what])
+    boundary = _boundary(sol, model, judge, tols, q_units, v_units)
     return Verification(
         rnea_defect=float(defect.max()), rnea_defect_per_point=defect,
         rollout_q_error=float(np.abs(q_roll - sol.q).max()), rollout_v_error=float(np.abs(v_roll - sol.v).max()),
         rollout_q=q_roll, rollout_v=v_roll, collocation_error=sol.collocation_error(model),
         bound_violation=violation, boundary_error=boundary, substeps=substeps,
-        between=sol.between_excess(points), points=points, **legged)
+        between=sol.between_excess(points), points=points, defect=defects, failures=failures, tolerances=tols,
+        **legged)
+
+
+def _judge_contacts(judge, contacts, measures, tols, places) -> None:
+    """The contacts' failures: position (height in a phase, slip, penetration) where the NLP holds it to
+    tols.length, elsewhere in a phase to tols.length_between; cone, unilateral and zero force outside the
+    phases to tols.force; touchdown at rest to tols.speed."""
+    for c in contacts:
+        m, frame = measures[c.frame], c.frame
+        stance, held = m["stance"], m["held"]
+        position = np.where(held, tols.length, tols.length_between)
+        judge(f"height of {frame} above its plane during its contact phase", np.where(stance, m["height"], 0.0),
+              position, places, None, "m")
+        judge(f"slip of {frame} from where its contact phase began", m["slip"], position, places, None, "m")
+        depth = np.maximum(-m["height"], 0.0)
+        judge(f"penetration of {frame} below its plane", np.where(stance, 0.0, depth), tols.length, places, None, "m")
+        if c.kind == "surface":
+            judge(f"rotation of {frame} from its orientation when its contact phase began", m["rotation_slip"],
+                  np.where(held, tols.angle, tols.angle_between), places, None, "rad")
+        judge(f"friction cone of {frame} exceeded (|f_t| - mu f_n)", np.where(stance, np.maximum(-m["cone_margin"], 0),
+                                                                             0.0), tols.force, places, None, "N")
+        judge(f"normal force of {frame} pulling (-f_n)", np.where(stance, np.maximum(-m["normal_force"], 0), 0.0),
+              tols.force, places, None, "N")
+        judge(f"contact force of {frame} outside its phases", np.where(stance, 0.0, m["force"]), tols.force, places,
+              None, "N")
+        for i, speed in m["touchdown"].items():
+            judge(f"speed of {frame} when put down", [speed], tols.speed, [places[i]], None, "m/s")
+
+
+def _judge_defects(judge, sol, tols, q_units, v_units) -> dict:
+    """The method's defects (:func:`method_defects`) judged per interval; returns their maxima."""
+    d = method_defects(sol)
+    method, N, h = sol.trajectory.method, sol.N, sol.T / sol.N
+    ends = [f"s = {s:g}" for _, s in method.interior] + ["its end"]
+    intervals = [f"interval {k} (t = {k * h:.4g} to {(k + 1) * h:.4g} s)" for k in range(N)]
+    E = sol.layout.euclidean
+    q_units_e = [q_units[i] for i in E]
+    for what, values, names, tol, unit in (
+            ("q", d["q"], [sol.q_names[i] for i in E], tols.of(q_units_e), q_units_e), ("v", d["v"], sol.v_names, tols.of(v_units), v_units),
+            ("orientation", d.get("orientation"), [f"base quaternion {x}" for x in "xyzw"], np.full(4, tols.angle),
+             ["1"] * 4)):
+        if values is None:
+            continue
+        judge(f"defect of {what} (the {method.name} equations)", values.reshape(N, -1), np.tile(tol, len(ends)),
+              intervals, [f"{name} at {end}" for end in ends for name in names], list(unit) * len(ends))
+    return {k: float(np.abs(v).max(initial=0.0)) for k, v in d.items()}
+
+
+def _boundary(sol, model, judge, tols, q_units, v_units) -> dict:
+    """The boundary-condition errors (maxima per condition), judged per coordinate; a floating base's
+    quaternion by its rotation angle (either sign is the same orientation)."""
+    boundary = {}
+    if sol.start is None:
+        return boundary
+    floating = sol.floating_base
+    E = sol.layout.euclidean
+
+    def configuration(name, q, target, place):
+        if floating:
+            error = np.abs(q[E] - target[E])
+            judge(f"{name} error", error[None, :], tols.of([q_units[i] for i in E]), [place],
+                  [sol.q_names[i] for i in E], [q_units[i] for i in E])
+            angle = float(quaternion_angle(q[3:7] / np.linalg.norm(q[3:7]), target[3:7] / np.linalg.norm(target[3:7])))
+            judge(f"{name} error of the base orientation", [angle], tols.angle, [place], None, "rad")
+            return max(float(error.max(initial=0.0)), angle)
+        error = np.abs(q - target)
+        judge(f"{name} error", error[None, :], tols.of(q_units), [place], sol.q_names, q_units)
+        return float(error.max(initial=0.0))
+
+    def velocity(name, v, target, place):
+        error = np.abs(v - target)
+        judge(f"{name} error", error[None, :], tols.of(v_units), [place], sol.v_names, v_units)
+        return float(error.max(initial=0.0))
+
+    boundary["start_q"] = configuration("start configuration", sol.q[0], sol.start[0], "t = 0 (the start)")
+    boundary["start_v"] = velocity("start velocity", sol.v[0], sol.start[1], "t = 0 (the start)")
+    checks = [("goal", 1.0, sol.goal)] if sol.goal is not None else []
+    checks += [(f"waypoint_{i}", wp.fraction, wp) for i, wp in enumerate(sol.waypoints)]
+    for name, fraction, spec in checks:
+        at = sol.sample(fraction * sol.T)
+        place = f"t = {fraction * sol.T:.4g} s (the {name.replace('_', ' ')})"
+        if spec.q is not None:
+            boundary[f"{name}_q"] = configuration(f"{name} configuration", at.q, spec.q, place)
+        if getattr(spec, "v", None) is not None:
+            boundary[f"{name}_v"] = velocity(f"{name} velocity", at.v, spec.v, place)
+        if spec.target is not None:
+            pose = frame_pose(model, at.q, spec.target.frame)
+            if spec.target.position is not None:
+                error = np.abs(pose[:3, 3] - spec.target.position)
+                boundary[f"{name}_position"] = float(error.max())
+                judge(f"{name} position error of {spec.target.frame}", error[None, :], tols.length, [place],
+                      ["x", "y", "z"], "m")
+            if spec.target.rotation is not None:
+                angle = rotation_angle(spec.target.rotation.T @ pose[:3, :3])
+                boundary[f"{name}_orientation"] = angle
+                judge(f"{name} orientation error of {spec.target.frame}", [angle], tols.angle, [place], None, "rad")
+    return boundary
 
 # ---------------------------------------------------------------- reporting

@@ -306,37 +306,52 @@ def dependent_rows(prob, x=None, **options) -> int:
     return int(np.sum(sigma < 1e-9 * sigma[0])) + max(0, A.shape[0] - A.shape[1])
 
 
-@pytest.mark.parametrize("options", [{}, {"contact_constraints": "points"}, {"method": "trapezoidal"}],
-                         ids=["knots", "points", "trapezoidal"])
 @pytest.mark.parametrize("goal", ["frame", "q"])
-def test_a_goal_at_rest_repeats_no_contact_row(goal, options):
-    """The Solo12 squat (N = 4) ends at rest with its feet held to the end: the goal's velocity rows (and a
-    whole goal configuration's rows) at the last knot must not repeat what the contacts' rows and the start
-    already give there, or the constraint Jacobian loses rank (12 = 4 feet x 3 directions per repeated
-    quantity, measured with every hold row kept: "points" and trapezoidal with a frame goal, and every
-    scheme with a goal q). Checked at the initial guess, where the repetition is exact."""
+def test_a_goal_at_rest_repeats_no_implied_contact_row(goal):
+    """The Solo12 squat (N = 4, the feet held at the knots) ends at rest with its feet held to the end: the
+    rows the goal gives at the last knot exactly again are dropped (the rest row: J v_N = 0 follows from
+    v_N = 0; the hold of the last knot when a whole goal configuration gives the feet's positions there,
+    which Problem.spec() checks are where the contacts hold them), so the constraint Jacobian keeps full
+    rank. Checked at the initial guess. (With every point held, "points" or trapezoidal, a goal velocity
+    implies the last holds only for a frame linear in q: they are kept, see the next test.)"""
     pair, prob = solo12_squat(4)
     if goal == "q":
-        q_end = prob.q0.copy()
-        q_end[2] -= 0.03
-        prob.goal(q_end)  # (at rest: final_velocity="zero")
-    assert dependent_rows(prob, **options) == 0
+        prob.goal(prob.q0.copy())  # standing still: the feet where they are (at rest: final_velocity="zero")
+    assert dependent_rows(prob) == 0
 
 
-def test_points_contacts_ending_at_rest_keep_full_rank_at_the_solution():
-    """The same at IPOPT's solution, with the feet held at every collocation point (contact_constraints=
-    "points"): its equality and active rows are independent (with the hold rows of the last interval kept,
-    five singular values below 1e-9 and 48 iterations instead of 12)."""
+@pytest.mark.parametrize("options", [{"contact_constraints": "points"}, {"method": "trapezoidal"}],
+                         ids=["points", "trapezoidal"])
+def test_feet_held_at_every_point_stay_put_to_the_last_knot(options):
+    """With every point held (trapezoidal, "points") and a goal at rest, the feet stay exactly where they are
+    to the last knot: the hold of the last interval is not dropped (the goal's v_N = 0 implies it only for a
+    frame linear in q: dropped, the feet of a trapezoidal Solo12 jump ended 18-25 um below the ground and
+    20-50 um from where they touched down, and verify() now fails such a plan). The rows are nearly
+    dependent instead (IPOPT regularizes: 48 iterations at N = 4 instead of 12)."""
     prob = solo12_squat(4)[1]
-    transcription = prob.transcribe(contact_constraints="points")
-    x, stats = IpoptSolver().solve(transcription, transcription.arguments(prob.spec()))
-    assert stats.status == "Solve_Succeeded"
-    assert dependent_rows(prob, x, contact_constraints="points") == 0
-    sol = prob.solve(contact_constraints="points")
-    assert sol.iterations < 30, sol.iterations
-    # the feet: held at every point but in the last interval, where the goal's rest and the rows before
-    # hold them to the integration error
-    assert max(c["slip"] for c in sol.verify().contact.values()) < 1e-4
+    sol = prob.solve(**options)
+    assert sol.success and sol.status == "Solve_Succeeded", sol.message
+    check = sol.verify()
+    assert check.passed, check.failures
+    for foot in SOLO12_FEET:
+        c = check.contact[foot]
+        assert c["slip"] < 1e-9 and c["height"] < 1e-9 and c["penetration"] < 1e-9
+
+
+def test_a_goal_the_held_feet_cannot_reach_is_refused_before_the_solve():
+    """A whole goal configuration 4 cm higher than the start while the four feet are held from t = 0 to T: the
+    held feet cannot get there (before, the hold of the last knot was dropped and IPOPT reported success with
+    the feet 4 cm above the ground at the end). Problem.spec() refuses it naming the frame and the gap."""
+    prob = solo12_squat(4)[1]
+    q_end = prob.q0.copy()
+    q_end[2] += 0.04
+    prob.goal(q_end)
+    assert any("0.04 m from where its contact holds it since t = 0" in h for h in prob.diagnose())
+    with pytest.raises(ValueError, match="FL_FOOT 0.04 m from where its contact holds it since t = 0"):
+        prob.solve()
+    prob.goal(frame="FL_FOOT", position=pyoptc.frame_pose(prob.model, prob.q0, "FL_FOOT")[:3, 3] + [0.01, 0, 0])
+    with pytest.raises(ValueError, match="target of FL_FOOT puts FL_FOOT 0.01 m from where"):
+        prob.spec()
 
 
 def test_a_contact_at_the_start_off_its_plane_is_diagnosed():

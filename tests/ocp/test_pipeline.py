@@ -246,8 +246,11 @@ def test_any_solver_backend_plugs_in_at_the_seam():
     assert isinstance(tr, Transcription) and tr.method == Trapezoidal(4)
     assert args.x0.shape == (tr.w_index.size,) and args.lbg.shape == (tr.block.n_g,) and not args.warm_start
     assert len(tr.stages) == 5 and tr.stages[0].states.tolist() == [0, 1]  # (what FATROP needs, see test_transcription)
-    # the Solution decodes the backend's answer: the default guess is the line from start to goal at rest bounds
-    assert sol.success and sol.status == "Fake_Done" and sol.stats["answer"] == 42 and dict(sol.stats) == {"answer": 42}
+    # the Solution decodes the backend's answer: the default guess is the line from start to goal at rest bounds;
+    # the backend says it converged, but the guess is no motion of the slider: verify() fails it, so the solve
+    # does not succeed (success = converged and verified), its status says why and keeps the backend's word
+    assert not sol.success and sol.status == "Verification_Failed" and "Fake_Done" in sol.message
+    assert "defect of" in sol.message and sol.stats["answer"] == 42 and dict(sol.stats) == {"answer": 42}
     np.testing.assert_allclose(sol.q[:, 0], np.linspace(0.0, 1.5, 5), atol=1e-15)
     assert sol.cost == pytest.approx(sol.cost_terms["effort"]) and np.isfinite(sol.cost)
     with pytest.warns(UserWarning, match="collocation error"):  # (N = 4 is coarse)
