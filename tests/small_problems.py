@@ -65,8 +65,10 @@ def pendulum(effort=np.inf, limit=10.0, mass=1.0, length=0.5) -> pyoptc.Model:
 
 
 def check_verified(sol: Solution, tolerance: float = NLP_TOLERANCE) -> None:
-    """The C++ core agrees with the solution: dynamics, bounds and boundary conditions."""
+    """The C++ core agrees with the solution: dynamics, bounds and boundary conditions (and verify()'s own
+    verdict, with its tolerances scaled to the robot)."""
     ver = sol.verify(substeps=4)
+    assert ver.passed, ver.failures
     assert ver.rnea_defect < tolerance, f"C++ RNEA defect {ver.rnea_defect:.2e}"
     for what, excess in ver.bound_violation.items():
         assert excess < 1e-6, f"{what} bound exceeded by {excess:.2e}"

@@ -246,7 +246,8 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
             row("coriolis_coefficients").skipped = row("centrifugal_coefficients").skipped = (
                 f"nv = {model.nv} > {COEFFICIENTS_MAX_NV}: tables of nv^2 (nv - 1) / 2 entries")
         else:
-            compare("coriolis_coefficients", lambda: value(fns.coriolis_coefficients, q).reshape(model.nv, -1),
+            compare("coriolis_coefficients",
+                    lambda: value(fns.coriolis_coefficients, q).reshape(model.nv, model.nv * (model.nv - 1) // 2),
                     lambda: _core.coriolis_coefficients(model, q), at)
             compare("centrifugal_coefficients", lambda: value(fns.centrifugal_coefficients, q),
                     lambda: _core.centrifugal_coefficients(model, q), at)

@@ -34,7 +34,7 @@ def check_locked_joints(model: Model, locked_joints: Mapping[str, float]) -> dic
         if lo < hi and not lo - 1e-12 <= value <= hi + 1e-12:
             raise ValueError(f"locked joint {name!r}: position {value} is outside its limits [{lo}, {hi}]")
         checked[name] = value
-    if len(checked) == len(names) and not model.floating_base:
+    if names and len(checked) == len(names) and not model.floating_base:
         raise ValueError("all joints are locked: nothing is left to move")
     return checked
 

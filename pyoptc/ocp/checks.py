@@ -16,9 +16,10 @@ from .spec import Bounds
 
 
 def vector(value, size: int, what: str) -> np.ndarray:
-    """A finite float (size,) array, or ValueError naming ``what``."""
+    """A finite float (size,) array (a copy: the caller's array is not kept or changed), or ValueError
+    naming ``what``."""
     try:
-        x = np.asarray(value, dtype=float)
+        x = np.array(value, dtype=float)
     except (TypeError, ValueError) as error:
         raise ValueError(f"{what}: not a numeric vector ({error})") from None
     if x.ndim == 0:

@@ -51,7 +51,7 @@ import numpy as np
 
 from .._core import Model
 from ..model.locking import check_locked_joints, full_configuration, lock_joints
-from . import diagnosis, serialization
+from . import description, diagnosis, serialization
 from .checks import bound_vector, cost_weight, rotation, urdf_bounds, user_function, vector
 from .contacts import contact_conflicts, make_contact
 from .dynamics import RobotDynamics
@@ -93,6 +93,10 @@ class Problem:
         self.model = model
         self.locked_joints = check_locked_joints(model, locked_joints or {})
         self.reduced_model = lock_joints(model, self.locked_joints)
+        if self.reduced_model.nv == 0:
+            raise ValueError(f"the model has no joint that moves (nq = nv = 0: a single fixed body"
+                             f"{', or every joint locked' if self.locked_joints else ''}): there is no motion to "
+                             "plan (load it with floating_base=True for a free body)")
         self.t_min, self.t_max = self._horizon(T)
         self.joint_names: list[str] = list(self.reduced_model.joint_names)
         if self.floating_base:
@@ -526,6 +530,10 @@ class Problem:
         transcription = self._transcription(spec, collocation, casadi_dynamics, options)
         if spec.hints:  # cheap checks first: say it now, not after IPOPT's iteration limit
             warnings.warn("this problem is probably infeasible: " + "; ".join(spec.hints), UserWarning, stacklevel=2)
+        if spec.floating_base and not spec.contacts and np.any(spec.reduced_model.gravity):
+            warnings.warn("the floating base has no contacts: nothing but its own joints acts on it, so under gravity "
+                          "it can only fall (define where it touches the ground with prob.contact(frame, phases))",
+                          UserWarning, stacklevel=2)
         return transcription.solve(spec, guess=guess, solver=backend)
 
     # ---------------------------------------------------------------- as data (see pyoptc.ocp.serialization)
@@ -563,35 +571,12 @@ class Problem:
         return cls.from_dict(serialization.loads(Path(path).read_text(), "yaml"), base_dir=Path(path).parent)
 
     def describe(self) -> str:
-        """A short text summary of the problem."""
-        horizon = f"T in [{self.t_min:g}, {self.t_max:g}] s (free)" if self.free_time else f"T = {self.t_max:g} s"
-        base = "floating base + " if self.floating_base else ""
-        lines = [f"Problem: {base}{len(self.joint_names)} joints ({', '.join(self.joint_names)}), N = {self.N}, "
-                 f"{horizon}"]
-        if self.locked_joints:
-            lines.append(f"  locked: {self.locked_joints}")
-        costs = [f"{w:g} * {t}" for t, w in self.cost_weights.items() if w] + \
-                [f"{c.weight:g} * {c.name}" for c in self.custom_costs]
-        lines.append(f"  cost: {' + '.join(costs) or '(none)'}")
-        if self.goal_spec is not None:
-            g = self.goal_spec
-            parts = (["q"] if g.q is not None else []) + ([f"frame {g.target.frame}"] if g.target else []) + \
-                    (["v"] if g.v is not None else ["v free"])
-            lines.append(f"  goal: {', '.join(parts)}")
-        if self.waypoints:
-            lines.append(f"  waypoints at fractions {[w.fraction for w in self.waypoints]}")
-        if self.path_constraints:
-            lines.append(f"  path constraints: {[c.name for c in self.path_constraints]}")
-        for c in self.contacts:
-            phases = ", ".join(f"[{t0:g}, {t1:g}]" for t0, t1 in c.phases)
-            lines.append(f"  contact {c.frame} ({c.kind}, mu = {c.friction:g}, "
-                         f"normal {np.round(c.normal, 6).tolist()}, "
-                         f"height {c.height:g} m): phases {phases} s")
-        if self.contacts:  # (the default of solve(); a contact_constraints= given to solve() overrides it)
-            scheme = self.solver_options.get("contact_constraints", "knots")
-            lines.append(f"  {self.collocation.discretization(scheme).contact_scheme()} "
-                         f"(contact_constraints={scheme!r})")
-        if self.solver_options:
-            lines.append(f"  solver options: {self.solver_options}")
-        return "\n".join(lines)
+        """A short text summary of the problem: sizes, horizon, costs, goal, waypoints, contacts, options
+        (pyoptc.ocp.description)."""
+        return description.describe(self)
 
+    def __repr__(self) -> str:
+        return description.short(self)
+
+    def _repr_html_(self) -> str:
+        return description.html(self)

@@ -6,7 +6,7 @@ plan: its size L (the extent of its frames at the start), its weight F = m |g| a
 is ``relative`` (default 1e-6) times that scale (or 1, whichever is larger), so that it is never
 below what IPOPT's constraints are solved to (1e-8 at convergence, 1e-6 at its acceptable level) in
 SI units; at the points where a contact is held only through the integration (Hermite-Simpson's
-midpoints in DIRCON's scheme) the contact's position may be off by ``BETWEEN`` times more (1e-3 L).
+midpoints in DIRCON's scheme) the contact's position may be off by ``BETWEEN`` times more (1e-2 L).
 :func:`excess` turns measurements into sentences naming the quantity, where (the point and its time,
 the coordinate or frame), the value and the tolerance. It reads numbers only; it must not import the
 problem, the transcription or the solution.
@@ -21,8 +21,9 @@ from .._core import frame_pose, gravity
 
 #: Default relative tolerance of verify() (times the robot's scale of each quantity).
 RELATIVE = 1e-6
-#: How much more a contact's position may be off at points the NLP holds only through the integration.
-BETWEEN = 1e3
+#: How much more a contact's position may be off at points the NLP holds only through the integration
+#: (DIRCON's midpoints: the integration error, 1.2 mm for the Talos squat at N = 10, 1e-2 L by default).
+BETWEEN = 1e4
 
 
 @dataclass(frozen=True)

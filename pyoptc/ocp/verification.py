@@ -249,7 +249,8 @@ def quality_warnings(sol, model=None, points: int = 10, check: Verification | No
       f(x_interp)| summed over the intervals above 5% of a coordinate's range of motion, 25% of a
       velocity's; with a floating base the base position is such a coordinate): N is too small to
       resolve the dynamics. A coordinate that barely moves is measured against a tenth of the largest
-      range of the coordinates of its unit (its own range would make round-off an alarm);
+      range of the coordinates of its unit, and none against less than 1e-6 of the largest of all (its
+      own range would make round-off an alarm);
     - torque chattering (the sign of a joint's torque alternating between nearly every pair of
       consecutive collocation points) in a minimum-time problem: add minimize_torque_rate.
 
@@ -301,6 +302,7 @@ def _collocation_warning(sol, model, error) -> list[str]:
     else:
         along = q_scale / sol.T
     motion = np.concatenate([q_scale, np.maximum(v_scale, along)])
+    motion = np.maximum(motion, 1e-6 * motion.max(initial=0.0))  # (round-off of what does not move at all)
     limits = np.array([0.05] * len(q_scale) + [0.25] * len(v_scale))
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = np.where(motion > 0, error / motion, np.where(error > 1e-9, np.inf, 0.0))

@@ -91,12 +91,15 @@ def operational_space(model, data, q, v, frame, reference="world_aligned", part=
     J = cs.vertcat(*[J6[r, :] for r in rows])
     Jdot_v = al.column([a6[r] for r in rows])
     m = len(rows)
-    Lt = cs.chol(M)                                     # upper R with M = R^T R, L = R^T
-    X = _forward_substitution(Lt.T, J.T)                # L^-1 J^T
+    if model.nv == 0:  # nothing moves the frame: J M^-1 J^T = 0, Lambda = (damping^2 I)^-1
+        X = MinvJt = cs.SX(0, m)
+    else:
+        Lt = cs.chol(M)                                 # upper R with M = R^T R, L = R^T
+        X = _forward_substitution(Lt.T, J.T)            # L^-1 J^T
+        MinvJt = _back_substitution(Lt, X)              # M^-1 J^T = L^-T X
     Linv = cs.mtimes(X.T, X) + damping**2 * cs.SX.eye(m)
     R = cs.chol(Linv)                                   # Lambda^-1 = R^T R
     Mx = _back_substitution(R, _forward_substitution(R.T, cs.SX.eye(m)))
-    MinvJt = _back_substitution(Lt, X)                  # M^-1 J^T = L^-T X
     JbarT = cs.mtimes(Mx, MinvJt.T)
     Vx = cs.mtimes(JbarT, Cv) - cs.mtimes(Mx, Jdot_v)
     Gx = cs.mtimes(JbarT, g)

@@ -44,7 +44,7 @@ def movable_joints(path) -> list[str]:
 # --------------------------------------------------------------------------- help, info
 
 
-@pytest.mark.parametrize("command", ["info", "check", "plan", "simulate", "demo"])
+@pytest.mark.parametrize("command", ["info", "check", "plan", "verify", "simulate", "demo"])
 def test_help_of_every_subcommand(command):
     done = run(command, "--help")
     assert done.returncode == 0, done.stderr
@@ -236,6 +236,66 @@ def test_simulate_refuses_a_failed_plan(arm7_plan, tmp_path, capsys):
     (tmp_path / "failed.json").write_text(json.dumps(doc))
     assert main(["simulate", str(tmp_path / "failed.json"), "--no-animation"]) == 2
     assert "was not solved (Maximum_Iterations_Exceeded)" in capsys.readouterr().err
+
+
+def test_verify_a_saved_plan_and_its_exit_statuses(arm7_plan, tmp_path):
+    """pyoptc verify: 0 for the plan as written, 1 for the plan with one knot moved by 0.2 rad (the failures
+    printed, naming the quantity, where and the tolerance), 2 for files that are no usable plan; a plan saved
+    from Python (Solution.to_json) carries its model as well."""
+    plan = arm7_plan[0] / "solution.json"
+    done = run("verify", plan, "--json")
+    assert done.returncode == 0, done.stderr
+    summary = json.loads(done.stdout)
+    assert summary["passed"] and summary["failures"] == [] and summary["rnea_defect"] < 1e-6
+    doc = json.loads(plan.read_text())
+    doc["q"][7][3] += 0.2
+    (tmp_path / "moved.json").write_text(json.dumps(doc))
+    done = run("verify", tmp_path / "moved.json")
+    assert done.returncode == 1
+    assert "FAILED" in done.stdout and "defect of q" in done.stdout and "joint4" in done.stdout
+    assert "tolerance" in done.stdout and "fails its verification" in done.stderr
+    assert run("verify", tmp_path / "moved.json", "--tol", "1").returncode == 0  # (a looser verdict)
+    bad = {"not-json.json": "{", "list.json": "[1, 2]", "empty.json": "{}",
+           "short.json": json.dumps({**doc, "q": doc["q"][:-1]}),
+           "names.json": json.dumps({**doc, "joint_names": doc["joint_names"][::-1]}),
+           "no-model.json": json.dumps({k: v for k, v in doc.items() if k not in ("robot", "model")}),
+           "grid.json": json.dumps({**doc, "T": 2 * doc["T"]}),
+           "model.json": json.dumps({**doc, "robot": {"model": {"nq": "x"}}}),
+           "factory.json": json.dumps({**doc, "robot": None, "model": {"factory": "os.system", "kwargs": {}}})}
+    for name, text in bad.items():
+        (tmp_path / name).write_text(text)
+        done = run("verify", tmp_path / name)
+        assert done.returncode == 2, (name, done.stdout, done.stderr)
+        assert done.stderr.count("\n") == 1 and "pyoptc verify: error:" in done.stderr, (name, done.stderr)
+    assert run("verify", tmp_path / "missing.json").returncode == 2
+    from pyoptc.ocp import Problem
+
+    sol = Problem(pyoptc.Model.from_urdf(ARM7), N=6, T=1.0).start(np.zeros(7)).goal(0.2 * np.ones(7)) \
+        .minimize_effort().solve()
+    text = sol.to_json()  # (no path: the text)
+    assert isinstance(text, str) and json.loads(text)["robot"]["model"]["nq"] == 7
+    sol.to_json(tmp_path / "python.json")
+    assert run("verify", tmp_path / "python.json").returncode == 0
+    done = run("simulate", tmp_path / "python.json", "--no-animation", "--quiet", "--out", tmp_path)
+    assert done.returncode == 0, done.stderr
+
+
+def test_plan_exits_1_when_its_plan_does_not_verify(tmp_path, monkeypatch, capsys):
+    """A plan the solver calls converged but that fails its verification is a failure of pyoptc plan."""
+    from pyoptc.cli import main
+    from pyoptc.ocp import verification
+
+    real = verification.verify
+
+    def strict(sol, model=None, substeps=10, points=10, tol=None):  # (tolerances nothing meets)
+        return real(sol, model, substeps, points, 1e-30)
+
+    monkeypatch.setattr(verification, "verify", strict)
+    code = main(["plan", str(ARM7), "--goal", "joint2=0.3", "-N", "4", "--no-animation", "--out", str(tmp_path), "-q"])
+    assert code == 1
+    err = capsys.readouterr().err
+    assert "fails its verification" in err and "Verification_Failed" in err
+    assert json.loads((tmp_path / "solution.json").read_text())["status"] == "Verification_Failed"
 
 
 def test_chunked_execution_is_the_same_simulation(arm7_plan):

@@ -76,6 +76,18 @@ def test_hopper_jumps_with_the_cone_and_no_slip():
     assert impulse == pytest.approx(model.total_mass * G * sol.T, rel=1e-7)
 
 
+def test_too_few_intervals_are_flagged_with_a_floating_base_and_contacts():
+    """The collocation-error warning reads a floating base's position and the joints too (it skipped
+    floating-base and contact plans: a Mini Cheetah jump had an error of 7.3 and no warning): the hop with
+    N = 10 does not resolve its leg's motion, with N = 20 it does (and the base's orientation, which does not
+    move, raises no false alarm)."""
+    coarse, fine = hop(N=10)[2], hop(N=20)[2]
+    assert coarse.success and fine.success
+    text = [w for w in coarse.warnings if "collocation error" in w]
+    assert text and "body_to_leg" in text[0] and "raise N" in text[0]
+    assert not [w for w in fine.warnings if "collocation error" in w]
+
+
 def test_forward_and_inverse_forms_reach_the_same_cost_with_contacts():
     inverse = hop(form="inverse", N=12)[2]
     forward = hop(form="forward", N=12)[2]
