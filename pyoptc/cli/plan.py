@@ -185,6 +185,7 @@ def write_plan_files(sol, source: dict, check: dict | None, out: Path, *, effect
     """solution.json, solution.csv, trajectory.png (q, v, tau vs limits), torques.png (decomposition),
     and motion.gif / motion.html in ``out``. Returns {what: path}."""
     from ..viz.animation import effector_frame
+    from ..viz.html_viewer import efforts
 
     model = sol.model
     files = {"json": out / "solution.json", "csv": out / "solution.csv", "plot": out / "trajectory.png"}
@@ -195,16 +196,19 @@ def write_plan_files(sol, source: dict, check: dict | None, out: Path, *, effect
     if not sol.success:
         return files
     pts = sol.points()  # where the dynamics hold exactly (between them tau is interpolated)
-    parts = plots.decompose(model, pts["q"], pts["v"], pts["a"])
-    files["torques"] = plots.plot_decomposition(pts["t"], parts, pts["tau"], sol.joint_names, out / "torques.png",
-                                                   np.asarray(model.effort_limit), title)
+    parts = plots.decompose(model, pts["q"], pts["v"], pts["a"], pts["contact_forces"])
+    columns, names, units = efforts(model, sol.v_names)  # (the actuated joints, under their own names)
+    limits = np.asarray(model.effort_limit)[columns]
+    files["torques"] = plots.plot_decomposition(pts["t"], {k: x[:, columns] for k, x in parts.items()},
+                                                pts["tau"][:, columns], names, out / "torques.png", limits, title, units)
     if animation:
         effector = effector or effector_frame(model)
         anim = sol.sample(np.linspace(0.0, sol.T, 121))
         goal = goal_point(doc["problem"], model, sol.q[-1], effector)
         files["gif"], files["html"] = plots.write_animation(
-            model, anim.t, anim.q, pts["t"], pts["tau"], sol.joint_names, out, "motion", effector=effector, goal=goal,
-            title=title, frames=frames, progress=progress)
+            sol.full_model, anim.t, sol.full_q(anim.q), pts["t"], pts["tau"][:, columns], names, out, "motion",
+            effector=effector, goal=goal, title=title, frames=frames, progress=progress, effort_limit=limits,
+            units=units)
     return files
 
 

@@ -146,6 +146,7 @@ def run(args) -> int:
                "wall_time": elapsed}
     effector = (doc.get("problem") or {}).get("goal_frame")
     from ..viz.animation import effector_frame
+    from ..viz.html_viewer import efforts
     from .._core import frame_pose
 
     effector = effector or effector_frame(plant)
@@ -162,10 +163,11 @@ def run(args) -> int:
                                                tau_max, title=f"{args.controller}, model error {mismatch:+.0%}")
         if not args.no_animation:
             idx = np.unique(np.linspace(0, steps, min(steps + 1, 121)).round().astype(int))
+            columns, names, units = efforts(plant, sol.v_names)
             files["gif"], files["html"] = plots.write_animation(
-                plant, run_.t[idx], run_.q[idx], run_.t, run_.tau, sol.joint_names, folder, stem, effector=effector,
-                goal=goal, title=f"executed: {args.controller}", frames=args.frames,
-                progress=out.chatty and is_terminal())
+                full, run_.t[idx], sol.full_q(run_.q[idx]), run_.t, run_.tau[:, columns], names, folder, stem,
+                effector=effector, goal=goal, title=f"executed: {args.controller}", frames=args.frames,
+                progress=out.chatty and is_terminal(), effort_limit=tau_max[columns], units=units)
     if files:
         out.say("wrote " + ", ".join(str(p) for p in files.values()))
     summary["files"] = {k: str(v) for k, v in files.items()}

@@ -158,11 +158,12 @@ def _bar(total: int, what: str, enabled: bool):
 
 
 def solution_skeleton(sol, samples: int = 121, effector: str | None = None) -> Skeleton:
-    """The stick figure of a pyoptc.ocp Solution (its model needed: a solved one, not a loaded
-    one) at ``samples`` times of its interpolation; the effector and the goal drawn are the goal's
-    frame and position when the problem had one, else :func:`effector_frame` and where it ends."""
+    """The stick figure of a pyoptc.ocp Solution at ``samples`` times of its interpolation, drawn on the model
+    the problem was given (locked joints as the fixed joints they are, each link where the tree puts it);
+    the effector and the goal drawn are the goal's frame and position when the problem had one, else
+    :func:`effector_frame` and where it ends."""
     if sol.model is None:
-        raise ValueError("drawing a solution needs its model (a loaded Solution has none)")
+        raise ValueError("drawing a solution needs its model (Solution.from_json(path, model=...))")
     goal = sol.goal
     target = None if goal is None else goal.target
     if effector is None and target is not None:
@@ -172,7 +173,7 @@ def solution_skeleton(sol, samples: int = 121, effector: str | None = None) -> S
     point = target.position if target is not None and target.position is not None else None
     if point is None:
         point = frame_pose(sol.model, s.q[-1], effector)[:3, 3]
-    return skeleton(sol.model, s.t, s.q, effector=effector, goal=point)
+    return skeleton(sol.full_model, s.t, sol.full_q(s.q), effector=effector, goal=point)
 
 
 def solution_gif(sol, path: str | Path, *, frames: int = 30, size: int = 400, effector: str | None = None,

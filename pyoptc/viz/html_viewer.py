@@ -36,28 +36,33 @@ def _rounded(x, digits: int = 5):
     return clean(out)
 
 
-def page_data(sk: Skeleton, torque_t, torque, joint_names, effort_limit=None, title: str = "") -> dict:
+def page_data(sk: Skeleton, torque_t, torque, joint_names, effort_limit=None, title: str = "", units=None) -> dict:
     """The page's data: the skeleton (t (K,), points (K, P, 3), segments, effector, goal, ground,
-    view centre and half-width) and the torques (t (M,), tau (M, n) [N m | N], limits (n,) or null)."""
+    view centre and half-width) and the torques (t (M,), tau (M, n) [N m | N], joint_names (n,), units
+    (n,) "N m" or "N" (default "N m"), limits (n,) or null)."""
     centre, half = sk.bounds()
     torque = np.atleast_2d(np.asarray(torque, dtype=float))
+    if torque.shape[1] != len(joint_names):
+        raise ValueError(f"the torques have {torque.shape[1]} columns but {len(joint_names)} names are given")
+    units = ["N m"] * len(joint_names) if units is None else list(units)
     limits = None if effort_limit is None else np.asarray(effort_limit, dtype=float)
     return {
         "title": title, "t": _rounded(sk.t), "points": _rounded(sk.points), "names": list(sk.names),
         "segments": np.asarray(sk.segments).tolist(), "effector": int(sk.effector),
         "goal": None if sk.goal is None else _rounded(sk.goal), "ground": float(sk.ground),
         "centre": _rounded(centre), "half": float(half),
-        "torque": {"t": _rounded(torque_t), "tau": _rounded(torque, 7), "joint_names": list(joint_names),
+        "torque": {"t": _rounded(torque_t), "tau": _rounded(torque, 7), "joint_names": list(joint_names), "units": units,
                    "limits": [None if limits is None or not np.isfinite(x) or x <= 0 else float(x)
                               for x in (limits if limits is not None else [None] * torque.shape[1])]},
     }
 
 
 def write_html(sk: Skeleton, path: str | Path, torque_t, torque, joint_names, effort_limit=None,
-               title: str = "pyoptc motion") -> Path:
+               title: str = "pyoptc motion", units=None) -> Path:
     """Write the page (see the module docstring). torque_t (M,) [s], torque (M, n), joint_names (n,),
-    effort_limit (n,) (inf or 0: none drawn). Returns the path."""
-    data = page_data(sk, torque_t, torque, joint_names, effort_limit, title)
+    effort_limit (n,) (inf or 0: none drawn), units (n,) "N m" | "N" (by joint type: :func:`efforts`).
+    Returns the path."""
+    data = page_data(sk, torque_t, torque, joint_names, effort_limit, title, units)
     text = json.dumps(data, separators=(",", ":")).replace("</", "<\\/")  # no "</script>" inside the data
     page = _TEMPLATE.read_text().replace("__TITLE__", html.escape(title)).replace("__DATA__", text)
     path = Path(path)
@@ -65,12 +70,24 @@ def write_html(sk: Skeleton, path: str | Path, torque_t, torque, joint_names, ef
     return path
 
 
+def efforts(model, names) -> tuple[np.ndarray, list[str], list[str]]:
+    """The actuated coordinates among ``names`` (a plan's v_names: a floating base's 6 first, then its joints):
+    (their column indices, their names, their units "N m" for a revolute joint and "N" for a prismatic one)."""
+    types = dict(zip(model.body_joint_names, model.body_joint_types))
+    actuated = np.asarray(model.actuated, dtype=bool)
+    columns = np.flatnonzero(actuated[:len(names)])
+    return (columns, [names[c] for c in columns],
+            ["N" if types.get(names[c]) == "prismatic" else "N m" for c in columns])
+
+
 def solution_page(sol, path: str | Path, *, effector: str | None = None, title: str | None = None) -> Path:
     """The page of a pyoptc.ocp Solution: its motion (:func:`pyoptc.viz.animation.solution_skeleton`)
-    and its torques at the collocation points against the effort limits of its bounds. Returns the path."""
+    and the torques of its actuated joints at the collocation points against the effort limits of its
+    bounds (a floating base's rows, which no motor drives, and passive joints left out). Returns the path."""
     from .animation import solution_skeleton
 
     pts = sol.points()
-    limits = sol.bounds.tau_max if sol.bounds is not None else None
-    return write_html(solution_skeleton(sol, effector=effector), path, pts["t"], pts["tau"], sol.joint_names,
-                      limits, title=title or f"{sol.method}, N = {sol.N}, cost {sol.cost:.4g}")
+    columns, names, units = efforts(sol.model, sol.v_names)
+    limits = sol.bounds.tau_max[columns] if sol.bounds is not None else None
+    return write_html(solution_skeleton(sol, effector=effector), path, pts["t"], pts["tau"][:, columns], names,
+                      limits, title=title or f"{sol.method}, N = {sol.N}, cost {sol.cost:.4g}", units=units)

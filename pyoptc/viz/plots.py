@@ -10,13 +10,15 @@ import numpy as np
 from ..analysis.torques import torque_decomposition
 
 
-def decompose(model, q, v, a) -> dict[str, np.ndarray]:
-    """tau = M(q) a + C(q, v) v + g(q) (+ friction, + armature a) split into its terms by
+def decompose(model, q, v, a, contact_forces=None) -> dict[str, np.ndarray]:
+    """tau = M(q) a + C(q, v) v + g(q) (+ friction, + armature a, - J^T f) split into its terms by
     pyoptc.torque_decomposition, each (K, nv) [N m | N] for states (K, n): "inertial", "coriolis"
-    (centrifugal included), "gravity", and "friction" / "armature" when the model has them."""
-    parts = torque_decomposition(model, np.atleast_2d(q), np.atleast_2d(v), np.atleast_2d(a))
+    (centrifugal included), "gravity", and "friction" / "armature" / "contact" when the model or the
+    plan has them (contact_forces: {frame: (K, 3 | 6)}, world axes)."""
+    parts = torque_decomposition(model, np.atleast_2d(q), np.atleast_2d(v), np.atleast_2d(a),
+                                 contact_forces=contact_forces)
     out = {name: np.atleast_2d(getattr(parts, name)) for name in ("inertial", "coriolis", "gravity")}
-    out.update((name, np.atleast_2d(getattr(parts, name))) for name in ("friction", "armature")
+    out.update((name, np.atleast_2d(getattr(parts, name))) for name in ("friction", "armature", "contact")
                if np.any(getattr(parts, name)))
     return out
 
@@ -28,9 +30,11 @@ def _figure(rows: int, cols: int, width: float = 10.0, height_per_row: float = 1
     return fig, np.atleast_2d(fig.subplots(rows, cols, sharex=True, squeeze=False))
 
 
-def plot_decomposition(t, parts: dict, total, joint_names, path, effort_limit=None, title: str = "") -> Path:
-    """One panel per joint: each term of ``parts`` and their sum ``total`` (K, n) against t (K,) [s];
-    dashed: the effort limits. Returns the path."""
+def plot_decomposition(t, parts: dict, total, joint_names, path, effort_limit=None, title: str = "",
+                       units=None) -> Path:
+    """One panel per joint: each term of ``parts`` and their sum ``total`` (K, n) against t (K,) [s] in
+    ``units`` (n,) ("N m" | "N", default "N m"); dashed: the effort limits. Returns the path."""
+    units = ["N m"] * len(joint_names) if units is None else units
     n = len(joint_names)
     cols = 2 if n > 3 else 1
     rows = -(-n // cols)
@@ -45,7 +49,7 @@ def plot_decomposition(t, parts: dict, total, joint_names, path, effort_limit=No
             if lim < 3 * np.abs(total[:, j]).max():
                 for value in (lim, -lim):
                     ax.axhline(value, color="gray", ls="--", lw=0.7)
-        ax.set_ylabel(f"{name} [N m]", fontsize=7)
+        ax.set_ylabel(f"{name} [{units[j]}]", fontsize=7)
         ax.tick_params(labelsize=7)
         ax.grid(alpha=0.3)
     for ax in axes.flat[n:]:
@@ -70,9 +74,9 @@ def plot_tracking(t, q, q_ref, tau, joint_names, path, effort_limit=None, title:
         if effort_limit is not None and np.isfinite(effort_limit[j]) and 0 < effort_limit[j] < 3 * np.abs(tau).max():
             axes[2, 0].axhline(effort_limit[j], color=c, ls="--", lw=0.6, alpha=0.6)
             axes[2, 0].axhline(-effort_limit[j], color=c, ls="--", lw=0.6, alpha=0.6)
-    axes[0, 0].set_ylabel("q [rad] (dotted: plan)")
-    axes[1, 0].set_ylabel("q - q_plan [rad]")
-    axes[2, 0].set_ylabel("tau [N m]")
+    axes[0, 0].set_ylabel("q [rad | m] (dotted: plan)")
+    axes[1, 0].set_ylabel("q - q_plan [rad | m]")
+    axes[2, 0].set_ylabel("tau [N m | N]")
     axes[2, 0].set_xlabel("t [s]")
     axes[0, 0].legend(fontsize=6, ncol=min(4, len(joint_names)))
     for ax in axes.flat:
@@ -83,15 +87,17 @@ def plot_tracking(t, q, q_ref, tau, joint_names, path, effort_limit=None, title:
 
 
 def write_animation(model, t, q, torque_t, torque, joint_names, out: Path, stem: str, *, effector=None,
-                    goal=None, title: str = "", frames: int = 30, size: int = 400,
-                    progress: bool = False) -> tuple[Path, Path]:
-    """The motion q (K, nq) at t (K,) as ``<stem>.gif`` and ``<stem>.html`` in ``out``, the page
-    with the torques (M, n) at torque_t (M,). Returns (gif, html)."""
+                    goal=None, title: str = "", frames: int = 30, size: int = 400, progress: bool = False,
+                    effort_limit=None, units=None) -> tuple[Path, Path]:
+    """The motion q (K, model.nq) at t (K,) as ``<stem>.gif`` and ``<stem>.html`` in ``out``, the page
+    with the torques (M, n) of the joints ``joint_names`` (n,) at torque_t (M,), in ``units`` (n,) ("N m" |
+    "N"), against ``effort_limit`` (n,) (None: no limit drawn). Draw with the full model (locked joints
+    as the fixed joints they are: pyoptc.model.locking.full_configuration). Returns (gif, html)."""
     from .animation import skeleton, write_gif
     from .html_viewer import write_html
 
     sk = skeleton(model, t, q, effector=effector, goal=goal)
     gif = write_gif(sk, out / f"{stem}.gif", frames=frames, size=size, title=title, progress=progress)
-    page = write_html(sk, out / f"{stem}.html", torque_t, torque, joint_names,
-                      effort_limit=np.asarray(model.effort_limit), title=title)
+    page = write_html(sk, out / f"{stem}.html", torque_t, torque, joint_names, effort_limit=effort_limit, title=title,
+                      units=units)
     return gif, page

@@ -97,3 +97,43 @@ def test_bad_input():
         pyoptc.torque_decomposition(model, np.zeros((2, 3, 2)), np.zeros((2, 3, 2)), np.zeros((2, 3, 2)))
     with pytest.raises(ValueError):
         pyoptc.torque_decomposition(model, [0.0, 0.0], [0.0], [0.0, 0.0])
+
+
+def test_contact_part_of_a_legged_plan_sums_to_its_torques():
+    """A contact plan (the hopper standing on its foot) decomposed: the contact part -J^T f (the foot force
+    through the foot frame's Jacobian) completes the sum to the plan's tau, whose base rows are 0 (without it
+    the base rows would be off by the weight, m g = 11.8 N); raw states take contact_forces=. Pinocchio's RNEA
+    with the foot force as an external force is the oracle of the total."""
+    from small_problems import hopper
+    from pyoptc.ocp import Problem
+
+    model = hopper()
+    q0 = np.concatenate([[0.0, 0.0, 0.3], [0, 0, 0, 1], [0.0]])  # the foot 0.3 m below the body, on the ground
+    prob = Problem(model, N=6, T=0.6).start(q0).goal(frame="body", position=[0.0, 0.0, 0.28])
+    prob.contact("foot", phases=[(0.0, 0.6)], friction=0.8)
+    prob.minimize_effort(1.0).minimize_contact_forces(1e-3)
+    sol = prob.solve()
+    assert sol.success, sol.message
+    d = pyoptc.torque_decomposition(model, sol)
+    assert np.abs(d.total - sol.tau).max() < 1e-7
+    assert np.abs(d.total[:, :6]).max() < 1e-7
+    parts = sum(getattr(d, p) for p in d.parts)
+    assert np.abs(parts - d.total).max() < 1e-9
+    weight = model.total_mass * 9.81
+    assert d.contact[:, 2].max() == pytest.approx(-d.gravity[:, 2].max(), rel=0.2) and abs(d.gravity[0, 2]) > 0.9 * weight
+    raw = pyoptc.torque_decomposition(model, sol.q, sol.v, sol.a, contact_forces=sol.contact_forces)
+    assert np.all(raw.contact == d.contact) and np.all(raw.total == d.total)
+    no_contact = pyoptc.torque_decomposition(model, sol.q, sol.v, sol.a)
+    assert np.abs(no_contact.total[:, 2]).max() > 0.5 * weight  # (what was reported before: the base unbalanced)
+    # the oracle: RNEA with the foot force as the leg link's external wrench [R^T f; R^T (r x f)] (its frame,
+    # about its origin; r from the leg's origin to the foot), not through the Jacobian
+    for i in range(len(sol.t)):
+        f = sol.contact_forces["foot"][i]
+        leg, foot = (pyoptc.frame_pose(model, sol.q[i], name) for name in ("leg", "foot"))
+        R, r = leg[:3, :3], foot[:3, 3] - leg[:3, 3]
+        wrench = np.concatenate([R.T @ f, R.T @ np.cross(r, f)])
+        assert np.abs(d.total[i] - pyoptc.rnea(model, sol.q[i], sol.v[i], sol.a[i], fext={"leg": wrench})).max() < 1e-9
+    with pytest.raises(ValueError, match="unknown contact frame"):
+        pyoptc.torque_decomposition(model, sol.q, sol.v, sol.a, contact_forces={"toe": sol.contact_forces["foot"]})
+    with pytest.raises(ValueError, match="contact forces of foot must be"):
+        pyoptc.torque_decomposition(model, sol.q, sol.v, sol.a, contact_forces={"foot": np.ones((2, 3))})

@@ -141,3 +141,54 @@ def test_solution_to_html_and_animate(tmp_path):
     assert np.allclose(data["goal"], target) and np.allclose(data["torque"]["tau"], sol.points()["tau"], atol=1e-6)
     gif = Image.open(sol.animate(tmp_path / "s.gif", frames=3, size=200))
     assert gif.n_frames == 3 and gif.size == (200, 200)
+
+
+def page_of(path) -> dict:
+    return json.loads(re.search(r'<script id="data" type="application/json">(.*?)</script>', Path(path).read_text(),
+                                re.S).group(1))
+
+
+def test_a_floating_base_plan_shows_its_actuated_joints_under_their_own_names(tmp_path):
+    """The hopper (a floating base + one prismatic leg): the page plots the one actuated column (not the base's
+    six rows, which no motor drives) under the leg's name, in N (a prismatic joint's force, not N m); the
+    names are drawn in full (the page measured and sliced them to 10 characters before)."""
+    from small_problems import hopper
+    from pyoptc.ocp import Problem
+
+    model = hopper()
+    q0 = np.concatenate([[0.0, 0.0, 0.3], [0, 0, 0, 1], [0.0]])
+    prob = Problem(model, N=4, T=0.4).start(q0).goal(frame="body", position=[0.0, 0.0, 0.29])
+    prob.contact("foot", phases=[(0.0, 0.4)], friction=0.8)
+    sol = prob.minimize_effort(1.0).minimize_contact_forces(1e-3).solve()
+    assert sol.success, sol.message
+    data = page_of(sol.to_html(tmp_path / "hop.html"))["torque"]
+    assert data["joint_names"] == ["body_to_leg"] and data["units"] == ["N"]
+    assert np.allclose(data["tau"], sol.points()["tau"][:, 6:], atol=1e-6) and data["limits"] == [200.0]
+    template = (Path(pyoptc.__file__).parent / "viz" / "viewer_template.html").read_text()
+    assert ".slice(0, 10)" not in template and "measureText" in template
+    with pytest.raises(ValueError, match="columns but 2 names"):
+        write_html(skeleton(model, sol.t, sol.q), tmp_path / "x.html", sol.t, sol.tau, ["a", "b"])
+
+
+def test_locked_joints_are_drawn_fixed_on_the_chain(tmp_path):
+    """A plan with locked joints is drawn on the full model: each locked link stays on its own segment of the
+    chain at its locked angle (on the reduced model the merged links hung from one body origin, a fan)."""
+    from pyoptc.ocp import Problem
+    from robots import ROBOTS_DIR
+
+    ur5 = pyoptc.Model.from_urdf(str(ROBOTS_DIR / "ur_description/urdf/ur5_robot.urdf"))
+    locked = {"wrist_2_joint": 0.7, "wrist_3_joint": -0.4}
+    prob = Problem(ur5, N=6, T=1.0, locked_joints=locked)
+    prob.start([0.0, -1.2, 1.5, -1.8]).goal([0.4, -1.0, 1.2, -1.5]).minimize_effort()
+    sol = prob.solve()
+    assert sol.success, sol.message
+    from pyoptc.viz.animation import solution_skeleton
+
+    sk = solution_skeleton(sol, samples=5)
+    parent = {sk.names[c]: sk.names[p] for p, c in sk.segments}
+    assert parent["wrist_3_link"] == "wrist_2_link" and parent["wrist_2_link"] == "wrist_1_link"
+    full = sol.full_q(sol.sample(sk.t).q)
+    for i, name in enumerate(sk.names):
+        assert np.allclose(sk.points[:, i], pyoptc.frame_pose(ur5, full, name)[:, :3, 3], atol=1e-12)
+    data = page_of(sol.to_html(tmp_path / "ur5.html"))
+    assert data["torque"]["joint_names"] == sol.joint_names and data["torque"]["units"] == ["N m"] * 4
