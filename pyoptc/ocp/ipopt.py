@@ -7,8 +7,9 @@ WARM_START_OPTIONS from a converged solution of the same grid), one nlpsol per N
 it registers (name, type, allowed strings) when asked with ``print_options_documentation``; the list
 is read once per process from a one-variable solve (about 10 ms) and kept. A name IPOPT does not
 know, a value of the wrong type or a string outside the allowed set is refused before a solve, with
-the closest names or the allowed values; anything else IPOPT rejects (a number out of range) is
-reported with IPOPT's own words by :func:`create_solver`. This module must not import the problem,
+the closest names or the allowed values, and so is a linear solver this IPOPT cannot load (HSL's,
+Pardiso: tried once per process in a child process, :func:`linear_solver_works`); anything else IPOPT
+rejects (a number out of range) is reported with IPOPT's own words by :func:`create_solver`. This module must not import the problem,
 the transcription or the solution.
 """
 from __future__ import annotations
@@ -85,6 +86,65 @@ def check_options(given: dict) -> None:
                 raise ValueError(f"IPOPT option {name!r} takes a string, got {value!r}")
             if option.values and value not in option.values:
                 raise ValueError(f"IPOPT option {name!r} = {value!r} is not one of {', '.join(option.values)}")
+    check_linear_solver(given)
+
+
+#: Options that name the libraries IPOPT loads its linear solvers from (they decide what linear_solver can be).
+LIBRARY_OPTIONS = ("hsllib", "pardisolib")
+
+_PROBE = """
+import sys, json, casadi as cs
+x = cs.SX.sym("x")
+options = {"linear_solver": sys.argv[1], "print_level": 0, "sb": "yes", **json.loads(sys.argv[2])}
+solver = cs.nlpsol("probe", "ipopt", {"x": x, "f": (x - 1) ** 2}, {"print_time": False, "error_on_fail": False,
+                                                                  "ipopt": options})
+solver(x0=0.0)
+print(solver.stats()["return_status"])
+"""
+
+
+@lru_cache(maxsize=None)
+def linear_solver_works(name: str, libraries: tuple = ()) -> bool:
+    """Whether IPOPT solves a one-variable problem with linear_solver ``name`` (and the library options
+    ``libraries``, ((option, value), ...)), tried in a child process: IPOPT lists every linear solver it
+    was compiled for, but HSL's (ma27 ... ma97) and Pardiso load a library at run time and stop with
+    Invalid_Option when it is missing (and trying several in one process has crashed IPOPT here)."""
+    import json
+    import subprocess
+    import sys
+
+    try:
+        done = subprocess.run([sys.executable, "-c", _PROBE, name, json.dumps(dict(libraries))], capture_output=True,
+                              text=True, timeout=120)
+    except (OSError, subprocess.SubprocessError):
+        return False
+    return done.returncode == 0 and done.stdout.strip().endswith("Solve_Succeeded")
+
+
+def available_linear_solvers(libraries: tuple = ()) -> list[str]:
+    """The values of IPOPT's linear_solver this IPOPT can use (each tried: :func:`linear_solver_works`)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    names = [v for v in options()["linear_solver"].values if v != "custom"]
+    with ThreadPoolExecutor(2) as pool:
+        works = list(pool.map(lambda n: linear_solver_works(n, libraries), names))
+    return [n for n, ok in zip(names, works) if ok]
+
+
+def check_linear_solver(given: dict) -> None:
+    """ValueError when ``given`` asks for a linear solver this IPOPT cannot load (HSL's ma27 ... ma97, Pardiso
+    without their libraries), naming the ones it can; before the solve, where IPOPT would stop with
+    Invalid_Option after its first iteration's output."""
+    name = given.get("linear_solver")
+    if name is None or name == "custom":
+        return
+    libraries = tuple(sorted((k, given[k]) for k in LIBRARY_OPTIONS if k in given))
+    if linear_solver_works(name, libraries):
+        return
+    where = " with " + ", ".join(f"{k}={v!r}" for k, v in libraries) if libraries else ""
+    raise ValueError(f"IPOPT option 'linear_solver' = {name!r}: this IPOPT cannot use it{where} (HSL's ma27 ... ma97 "
+                     "and Pardiso are libraries installed separately, given with hsllib / pardisolib); available: "
+                     f"{', '.join(available_linear_solvers(libraries)) or 'none'}")
 
 
 def normalized(given: dict) -> dict:
@@ -209,6 +269,9 @@ class IpoptSolver(Solver):
         stats = dict(solver.stats())
         status = "CasADi_Error" if error else str(stats.get("return_status", "unknown"))
         message = f"CasADi raised: {error}" if error else STATUS_MESSAGES.get(status, status.replace("_", " "))
+        if status == "Maximum_Iterations_Exceeded" and transcription.hessian == "limited-memory":
+            message += (" with the limited-memory Hessian, whose quasi-Newton iterates converge only linearly: raise "
+                        "max_iter (ipopt_options={'max_iter': ...}) or use the exact Hessian (hessian='exact')")
         # (after a CasADi error the statistics may hold an uninitialized iteration count)
         return x, Stats(success=error is None and bool(stats.get("success", False)), status=status, message=message,
                         iterations=0 if error else int(stats.get("iter_count", 0)), solve_time=solve_time,

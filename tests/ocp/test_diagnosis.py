@@ -35,6 +35,15 @@ def test_iteration_limit_is_a_failed_result():
     assert not sol.success and sol.status == "Maximum_Iterations_Exceeded" and sol.iterations == 1
 
 
+def test_iteration_limit_of_the_limited_memory_hessian_says_what_to_do():
+    prob = Problem(pendulum(), N=10, T=1.0).start([0.0]).goal([2.0]).minimize_effort()
+    sol = prob.solve(hessian="limited-memory", ipopt_options={"max_iter": 2})
+    assert not sol.success and sol.status == "Maximum_Iterations_Exceeded"
+    assert "limited-memory" in sol.message and "max_iter" in sol.message and "hessian='exact'" in sol.message
+    exact = prob.solve(ipopt_options={"max_iter": 1})
+    assert exact.status == "Maximum_Iterations_Exceeded" and "limited-memory" not in exact.message
+
+
 def test_unreachable_target_is_named_with_the_reach_of_the_chain():
     prob = Problem(planar_arm(), N=10, T=1.0).start([0.0, 0.0]).goal(frame="tip", position=[3.0, 0, 0])
     prob.minimize_effort()
@@ -93,3 +102,24 @@ def test_ipopt_options_are_checked_before_the_solve():
     with pytest.raises(ValueError, match="max_iter"):  # out of range: IPOPT's own words
         prob.solve(ipopt_options={"max_iter": -1})
     assert prob.solve(ipopt_options={"max_iter": 100.0, "tol": 1e-9}).success
+
+
+def test_a_linear_solver_this_ipopt_lacks_is_refused_before_the_solve():
+    """IPOPT lists HSL's ma27 ... ma97 and Pardiso among linear_solver's values, but loads them from libraries
+    installed separately: without them it stops with Invalid_Option (checked here on IPOPT itself, in a child
+    process). The option check refuses them before the solve and names what this IPOPT can use."""
+    import ctypes.util
+    import subprocess
+    import sys
+
+    if ctypes.util.find_library("hsl") or ctypes.util.find_library("coinhsl"):
+        pytest.skip("an HSL library is installed here")
+    code = ("import casadi as cs; x = cs.SX.sym('x'); s = cs.nlpsol('s', 'ipopt', {'x': x, 'f': x * x}, "
+            "{'print_time': False, 'error_on_fail': False, 'ipopt': {'linear_solver': 'ma27', 'print_level': 0}}); "
+            "s(x0=1.0); print(s.stats()['return_status'])")
+    assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True).stdout.split()[-1] == "Invalid_Option"
+    prob = Problem(planar_arm(), N=5, T=1.0).start([0.0, 0.0]).goal([0.5, 0.0]).minimize_effort()
+    for name in ("ma27", "ma57", "ma77", "ma86", "ma97"):
+        with pytest.raises(ValueError, match=rf"'linear_solver' = '{name}': this IPOPT cannot use it.*available: .*mumps"):
+            prob.solve(ipopt_options={"linear_solver": name})
+    assert prob.solve(ipopt_options={"linear_solver": "mumps"}).success
