@@ -53,8 +53,9 @@ def run(args) -> int:
             client.close()
     rows = {row["id"]: row for row in load_rows(args.out)}
     failed = [rows[i] for i in ids if not rows[i]["success"]]
-    print(f"{len(problems)} problems: {len(results)} solved in this run, {len(problems) - len(results)} before; "
-          f"{len(failed)} failed; table: {args.out}/results.csv")
+    solved = sum(bool(r.success) for r in results)
+    print(f"{len(problems)} problems: {solved} of the {len(results)} attempted in this run succeeded, "
+          f"{len(problems) - len(results)} done before; {len(failed)} failed in all; table: {args.out}/results.csv")
     for row in failed[:10]:
         print(f"  {row['id']}: {row['status']}: {(row['error'] or '').strip().splitlines()[-1:]}")
     return 1 if failed else 0

@@ -91,6 +91,17 @@ def hints(spec) -> list[str]:
     return hints
 
 
+def before_solve(spec) -> list[str]:
+    """The warnings a solve of ``spec`` gives before IPOPT starts (Problem.solve and a study's worker issue
+    them as UserWarnings): the hints (spec.hints: probably infeasible), and a floating base without contacts
+    under gravity (nothing holds it: it can only fall)."""
+    out = ["this problem is probably infeasible: " + "; ".join(spec.hints)] if spec.hints else []
+    if spec.floating_base and not spec.contacts and np.any(spec.reduced_model.gravity):
+        out.append("the floating base has no contacts: nothing but its own joints acts on it, so under gravity it "
+                   "can only fall (define where it touches the ground with prob.contact(frame, phases))")
+    return out
+
+
 def beyond_reach(model: Model, frame: str, position: np.ndarray, bounds: Bounds) -> str | None:
     """Why ``frame`` cannot reach ``position`` [m] (world), or None: the chain above the frame moves
     it at most R = sum of the distances between consecutive joint origins (the kinematic tree's

@@ -528,12 +528,8 @@ class Problem:
                                           _caller_depth=1)
         backend = backend_for(solver, ipopt_options, ipopt_defaults, verbose)
         transcription = self._transcription(spec, collocation, casadi_dynamics, options)
-        if spec.hints:  # cheap checks first: say it now, not after IPOPT's iteration limit
-            warnings.warn("this problem is probably infeasible: " + "; ".join(spec.hints), UserWarning, stacklevel=2)
-        if spec.floating_base and not spec.contacts and np.any(spec.reduced_model.gravity):
-            warnings.warn("the floating base has no contacts: nothing but its own joints acts on it, so under gravity "
-                          "it can only fall (define where it touches the ground with prob.contact(frame, phases))",
-                          UserWarning, stacklevel=2)
+        for text in diagnosis.before_solve(spec):  # cheap checks first: say it now, not after IPOPT's iteration limit
+            warnings.warn(text, UserWarning, stacklevel=2)
         return transcription.solve(spec, guess=guess, solver=backend)
 
     # ---------------------------------------------------------------- as data (see pyoptc.ocp.serialization)

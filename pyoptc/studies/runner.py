@@ -59,6 +59,7 @@ from __future__ import annotations
 import concurrent.futures as cf
 import re
 import time
+import warnings
 from collections import deque
 from concurrent.futures.process import BrokenProcessPool
 from typing import Iterable, Iterator, Sequence
@@ -160,6 +161,7 @@ def _run(problems, ids, params, hashes, todo, executor, workers, store, rows, pr
     inflight: dict[cf.Future, int] = {}
     lost: list[str] = []  # not solved because a pool passed in broke
     failures, last_table = 0, time.monotonic()
+    shown: set[str] = set()  # the workers' warnings shown so far
     bar = tqdm(total=len(todo), disable=not progress or not todo, unit="problem", desc="solve_many")
     broken = False  # the pool broke: submit nothing until its futures are collected and it is replaced
     try:
@@ -203,6 +205,10 @@ def _run(problems, ids, params, hashes, todo, executor, workers, store, rows, pr
                     status = WORKER_DIED if type(error).__name__ == "KilledWorker" else ERROR
                     result = Result(ids[k], status, False, error=f"{type(error).__name__}: {error}")
                 result.params = params[k]
+                for text in getattr(result, "warnings", ()):  # each distinct warning of the workers once
+                    if text not in shown:
+                        shown.add(text)
+                        warnings.warn(f"{text} (problem {result.id})", UserWarning, stacklevel=2)
                 if store is not None:
                     rows[ids[k]] = store.save(result, hashes[k])
                 failures += not result.success

@@ -13,9 +13,11 @@ import pickle
 import socket
 import time
 import traceback
+import warnings
 from collections import OrderedDict
 from dataclasses import dataclass, field
 
+from ..ocp.diagnosis import before_solve
 from ..ocp.dynamics import RobotDynamics
 from ..ocp.problem import Problem
 from ..ocp.solution import Solution
@@ -38,7 +40,8 @@ class Result:
     error); error (None on success; IPOPT's message, or the traceback); iterations; solve_time [s]
     (IPOPT); build_time [s] (NLP and solver built for this problem: 0 when the worker's cache had
     them); wall_time [s] (on the worker, everything); verification (residuals of Solution.verify,
-    see COLUMNS); params (the swept parameters given to solve_many); worker ("host:pid")."""
+    see COLUMNS); params (the swept parameters given to solve_many); worker ("host:pid"); warnings (the
+    distinct texts of the warnings the worker's solve issued, which solve_many shows once each)."""
 
     id: str
     status: str
@@ -53,6 +56,7 @@ class Result:
     verification: dict = field(default_factory=dict)
     params: dict = field(default_factory=dict)
     worker: str = ""
+    warnings: list = field(default_factory=list)
 
     def row(self) -> dict:
         """The row of results.csv (without finished / problem_hash, added when written)."""
@@ -86,6 +90,8 @@ class _Cache:
         robot = hashlib.sha1(pickle.dumps(problem.reduced_model.to_state())).hexdigest()
         dynamics = self._get(self.dynamics, robot, lambda: RobotDynamics.from_model(problem.reduced_model))
         spec = problem.spec()  # (checks and diagnosis; the rest reads only this value)
+        for text in before_solve(spec):  # (as Problem.solve warns them)
+            warnings.warn(text, UserWarning, stacklevel=2)
         ipopt, options = spec.options()  # (as Problem.solve uses them)
         if spec.custom_costs or spec.path_constraints:  # (their functions are per problem object)
             return problem.transcribe(casadi_dynamics=dynamics, **options).solve(spec, ipopt_options=ipopt)
@@ -120,15 +126,21 @@ def solve_one(id: str, problem: Problem, verify: bool = True, cache: bool = True
     """Solve one problem on this process (what a worker runs); exceptions become an "error" Result."""
     started = time.perf_counter()
     worker = f"{socket.gethostname()}:{os.getpid()}"
-    try:
-        solution = _CACHE.solve(problem) if cache else problem.solve()
-        if solution.status == "User_Requested_Stop":  # Ctrl-C inside IPOPT: interrupted, not a result to record
-            raise KeyboardInterrupt(f"problem {id} interrupted")
-        residuals = _residuals(solution) if verify else {}
-    except Exception as error:
-        return Result(id, ERROR, False, error=f"{type(error).__name__}: {error}\n{traceback.format_exc()}",
-                      wall_time=time.perf_counter() - started, worker=worker)
+    with warnings.catch_warnings(record=True) as caught:  # (sent back with the result: shown once by the caller)
+        warnings.simplefilter("always")
+        try:
+            solution = _CACHE.solve(problem) if cache else problem.solve()
+            if solution.status == "User_Requested_Stop":  # Ctrl-C inside IPOPT: interrupted, not a result to record
+                raise KeyboardInterrupt(f"problem {id} interrupted")
+            residuals = _residuals(solution) if verify else {}
+        except Exception as error:
+            solution, failure = None, error
+    texts = list(dict.fromkeys(str(w.message) for w in caught))
+    if solution is None:
+        return Result(id, ERROR, False, error=f"{type(failure).__name__}: {failure}\n"
+                      f"{''.join(traceback.format_exception(failure))}", wall_time=time.perf_counter() - started,
+                      worker=worker, warnings=texts)
     return Result(id, solution.status, solution.success, cost=solution.cost, solution=solution,
                   error=None if solution.success else solution.message, iterations=solution.iterations,
                   solve_time=solution.solve_time, build_time=solution.build_time,
-                  wall_time=time.perf_counter() - started, verification=residuals, worker=worker)
+                  wall_time=time.perf_counter() - started, verification=residuals, worker=worker, warnings=texts)

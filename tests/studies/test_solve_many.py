@@ -126,6 +126,25 @@ def test_failures_are_recorded_and_do_not_stop_the_batch(tmp_path):
     assert sorted(r.id for r in again) == ["infeasible", "raises"]
 
 
+def test_each_distinct_worker_warning_is_shown_once(tmp_path, capsys):
+    """Three problems that each warn the same (the start cannot be held at rest within the torque limit) and
+    one that warns something else, on two worker processes: the caller sees each distinct warning once (they
+    went to the workers' stderr, once per problem and worker); the CLI counts the successes."""
+    import warnings
+
+    same = [reach(goal=0.5).set_bounds(tau_max=0.5) for _ in range(3)]
+    other = reach(goal=0.5).set_bounds(tau_max=0.4)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        results = list(solve_many(same + [other], ["s0", "s1", "s2", "o"], workers=2, progress=False))
+    assert len(results) == 4 and not any(r.success for r in results)
+    infeasible = [str(w.message) for w in caught if "probably infeasible" in str(w.message)]
+    assert len(infeasible) == 2, infeasible
+    assert any("> 0.5 at" in t for t in infeasible) and any("> 0.4 at" in t for t in infeasible)
+    assert all(r.warnings and "probably infeasible" in r.warnings[0] for r in results)
+    assert "probably infeasible" not in capsys.readouterr().err  # (nothing printed by the workers themselves)
+
+
 def test_bad_arguments_are_clear_errors(tmp_path):
     problems = sweep(2)
     with pytest.raises(ValueError, match="unique"):
@@ -266,7 +285,7 @@ def test_cli_batch_runs_and_resumes_a_study(tmp_path, capsys):
 
     study, out = write_study(tmp_path), tmp_path / "out"
     assert main(["study", str(study), "--out", str(out), "--workers", "1", "--no-progress"]) == 0
-    assert "8 solved in this run, 0 before; 0 failed" in capsys.readouterr().out
+    assert "8 of the 8 attempted in this run succeeded, 0 done before; 0 failed in all" in capsys.readouterr().out
     with open(out / "results.csv", newline="") as f:
         table = list(csv.DictReader(f))
     assert [row["id"] for row in table] == [f"{i:04d}" for i in range(8)]
@@ -276,7 +295,7 @@ def test_cli_batch_runs_and_resumes_a_study(tmp_path, capsys):
     assert costs[1] > costs[0] and costs[3] > costs[2]  # a payload costs effort
     assert main(["batch", str(study), "--out", str(out), "--no-progress"]) == 0  # the old name: the same, warned
     resumed = capsys.readouterr()
-    assert "0 solved in this run, 8 before" in resumed.out and "'pyoptc batch' is now 'pyoptc study'" in resumed.err
+    assert "0 of the 0 attempted in this run succeeded, 8 done before" in resumed.out and "'pyoptc batch' is now 'pyoptc study'" in resumed.err
     assert main(["study", str(tmp_path / "missing.yaml"), "--out", str(out)]) == 2
     (tmp_path / "broken.yaml").write_text("problem: [unclosed\n")
     assert main(["study", str(tmp_path / "broken.yaml"), "--out", str(out)]) == 2
@@ -289,7 +308,7 @@ def test_cli_batch_on_a_dask_scheduler(tmp_path, capsys, dask_cluster):
     out = tmp_path / "out"
     assert main(["study", str(write_study(tmp_path)), "--out", str(out), "--scheduler",
                  dask_cluster.scheduler_address, "--no-progress"]) == 0
-    assert "8 solved in this run" in capsys.readouterr().out
+    assert "8 of the 8 attempted in this run succeeded" in capsys.readouterr().out
     rows = load_rows(out)
     assert len(rows) == 8 and all(row["success"] for row in rows)
     assert not [row for row in rows if row["worker"].endswith(f":{os.getpid()}")]  # solved on the cluster
