@@ -101,6 +101,43 @@ Mat3 checked_inertia(const std::string& what, double mass, const Vec3& com, cons
   return inertia;
 }
 
+namespace {
+
+// Warnings for what loads but cannot move: a model without any mass, and each joint whose subtree
+// (the bodies it moves, fixed links merged) has no mass and no inertia, whose column of M is zero
+// (aba and simulate refuse it as singular). Only the topmost joint of a massless subtree is named.
+void warn_massless(Model& m, const std::vector<LinkSpec>& links, const std::vector<int>& body_of) {
+  const int n = m.n_bodies();
+  if (n == 0) return;  // nothing moves (a static massless link, like pybullet's plane, is fine)
+  std::vector<char> massless(n, 1);
+  for (int i = n - 1; i >= 0; --i) {  // children come after their parent (depth-first)
+    const Inertia& I = m.I[i];
+    if (I.m != 0.0 || !I.h.isZero(0.0) || !I.Io.isZero(0.0)) massless[i] = 0;
+    if (!massless[i] && m.parent[i] >= 0) massless[m.parent[i]] = 0;
+  }
+  bool any_mass = m.root_inertia.m != 0.0;
+  for (int i = 0; i < n; ++i) any_mass = any_mass || !massless[i];
+  if (!any_mass) {
+    m.warnings.push_back("no link has a mass (a URDF without <inertial> elements?): the total mass is 0, so every "
+                         "dynamics result is 0 and the mass matrix is singular (aba, simulate and the OCP refuse it)");
+    return;
+  }
+  for (int i = 0; i < n; ++i) {
+    if (!massless[i] || (m.parent[i] >= 0 && massless[m.parent[i]])) continue;
+    std::string moved;
+    for (size_t l = 0; l < links.size(); ++l) {
+      int b = body_of[l];
+      while (b > i) b = m.parent[b];
+      if (b == i) moved += (moved.empty() ? "'" : ", '") + links[l].name + "'";
+    }
+    m.warnings.push_back("joint '" + m.joint_name[i] + "' moves only massless links (" + moved +
+                         "): no mass or inertia, so the mass matrix is singular there (aba and simulate refuse it); "
+                         "give the links an <inertial>, or make the joint fixed");
+  }
+}
+
+}  // namespace
+
 ModelBuilder::ModelBuilder(const std::string& root, double mass, const Vec3& com, const Mat3& inertia,
                            bool repair_inertia)
     : repair_inertia_(repair_inertia) {
@@ -249,6 +286,8 @@ std::shared_ptr<const Model> ModelBuilder::build(bool floating_base, const Vec3&
     m.frame_index[link.name] = static_cast<int>(m.frames.size());
     m.frames.push_back(Frame{link.name, body_of[l], X_body[l], link.mass});
   }
+
+  warn_massless(m, links_, body_of);
 
   // Depth-first numbering makes every subtree a contiguous range of bodies and dofs.
   m.subtree_nv = m.nv_joint;

@@ -63,10 +63,23 @@ def main(argv=None) -> int:
         return _run(args)
 
 
+def _quiet_stdout() -> None:
+    """stdout to /dev/null, so that the interpreter's last flush of a closed pipe prints nothing."""
+    import os
+
+    try:
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    except (OSError, ValueError):  # (stdout is not a file: a test's capture)
+        pass
+
+
 def _run(args) -> int:
     where = f"pyoptc {args.command}"
     try:
         return int(args.func(args))
+    except BrokenPipeError:  # the reader went away (pyoptc info ... | head): stop quietly, as cat does
+        _quiet_stdout()
+        return 141  # (128 + SIGPIPE)
     except (UsageError, ValueError, OSError) as e:  # bad URDF, unreadable file, bad arguments
         if args.debug:
             raise

@@ -20,11 +20,17 @@ def register(subparsers, parents) -> None:
 
 
 def _fmt(x: float) -> str:
-    return f"{x:.4g}"  # inf / -inf where unbounded
+    return f"{x + 0.0:.4g}"  # (+ 0.0: no "-0")
+
+
+def _limit(what: str, value: float, unit: str) -> str:
+    return f"{what} <= {_fmt(value)} {unit}" if np.isfinite(value) else f"{what} none"
 
 
 def describe(model) -> dict:
-    """JSON-ready description: sizes, mass, joints (name, type, axis, limits, child link, mass), frames."""
+    """JSON-ready description: sizes, mass, joints (name, type, axis, limits, child link, mass), frames.
+    A revolute joint without position limits is "continuous" (as URDF calls it); an unspecified limit is inf
+    here (None in --json) and "none" in the text."""
     names = list(model.joint_names)
     joints = []
     for i, body in enumerate(model.body_names):
@@ -33,12 +39,14 @@ def describe(model) -> dict:
         entry = {"name": joint, "type": kind, "child": body, "child_mass": model.frame_mass(body),
                  "parent": ("world" if model.floating_base else model.root_link) if parent < 0
                  else model.body_names[parent], "parent_index": parent,
-                 "axis": np.asarray(model.body_axes[i]).tolist()}
+                 "axis": (np.asarray(model.body_axes[i]) + 0.0).tolist()}
         if joint in names:
             k = names.index(joint)
             iq, iv = model.idx_q[k], model.idx_v[k]
             entry.update(lower=float(model.lower_position_limit[iq]), upper=float(model.upper_position_limit[iq]),
                          velocity=float(model.velocity_limit[iv]), effort=float(model.effort_limit[iv]))
+            if kind == "revolute" and not np.isfinite(entry["lower"]) and not np.isfinite(entry["upper"]):
+                entry["type"] = "continuous"
         entry["frames"] = [f for f in model.frame_names if f != body and model.frame_body(f) == i]
         joints.append(entry)
     return {"root": model.root_link, "root_frames": [f for f in model.frame_names if f != model.root_link
@@ -61,12 +69,14 @@ def tree_lines(d: dict) -> list[str]:
         kids = children.get(body, [])
         for n, (i, j) in enumerate(kids):
             last = n == len(kids) - 1
-            unit = "m" if j["type"] == "prismatic" else "rad"
+            unit, force = ("m", "N") if j["type"] == "prismatic" else ("rad", "N m")
             limits = ""
             if "lower" in j:
-                limits = (f"  [{_fmt(j['lower'])}, {_fmt(j['upper'])}] {unit}, |v| <= {_fmt(j['velocity'])}, "
-                          f"|tau| <= {_fmt(j['effort'])}")
-            axis = ", axis [" + " ".join(f"{a:.3g}" for a in j["axis"]) + "]" if any(j["axis"]) else ""
+                position = f"[{_fmt(j['lower'])}, {_fmt(j['upper'])}] {unit}" \
+                    if np.isfinite(j["lower"]) or np.isfinite(j["upper"]) else "position limits none"
+                limits = (f"  {position}, {_limit('|v|', j['velocity'], unit + '/s')}, "
+                          f"{_limit('|tau|', j['effort'], force)}")
+            axis = ", axis [" + " ".join(_fmt(a) for a in j["axis"]) + "]" if any(j["axis"]) else ""
             frames = f"  frames: {', '.join(j['frames'])}" if j["frames"] else ""
             lines.append(f"{indent}{'└─' if last else '├─'} {j['name']} ({j['type']}{axis}){limits}"
                          f" -> {j['child']} ({j['child_mass']:.4g} kg){frames}")

@@ -76,6 +76,51 @@ def test_info_floating_base_tree():
     assert all(name in text for name in movable_joints(solo)) and text.count("└─") + text.count("├─") == 13
 
 
+ODD_XML = """<robot name="odd">
+ <link name="base"><inertial><mass value="1"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+ <link name="cart"><inertial><mass value="2"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+ <link name="ghost"/>
+ <link name="ghost_tip"/>
+ <joint name="rail" type="prismatic"><parent link="base"/><child link="cart"/><axis xyz="0 0 -1"/>
+  <limit lower="-0.5" upper="0.5" effort="40" velocity="2"/></joint>
+ <joint name="spin" type="continuous"><parent link="cart"/><child link="ghost"/><axis xyz="0 -1 0"/></joint>
+ <joint name="tip" type="revolute"><parent link="ghost"/><child link="ghost_tip"/><axis xyz="-1 0 0"/>
+  <limit lower="-1" upper="1" effort="3" velocity="4"/></joint>
+</robot>"""
+
+
+def test_info_shows_every_moving_joint_its_type_and_the_massless_links(tmp_path):
+    """A continuous joint as continuous with its limits "none" (not inf, not 0), a prismatic one in m and N,
+    no negative zeros, the joint that moves only massless links in the tree and in the warnings line (and
+    named by check)."""
+    urdf = tmp_path / "odd.urdf"
+    urdf.write_text(ODD_XML)
+    done = run("info", urdf)
+    assert done.returncode == 0, done.stderr
+    lines = {name: next(line for line in done.stdout.splitlines() if f" {name} (" in line) for name in ("rail", "spin", "tip")}
+    assert "(prismatic, axis [0 0 -1])  [-0.5, 0.5] m, |v| <= 2 m/s, |tau| <= 40 N -> cart (2 kg)" in lines["rail"]
+    assert "(continuous, axis [0 -1 0])  position limits none, |v| none, |tau| none -> ghost (0 kg)" in lines["spin"]
+    assert "(revolute, axis [-1 0 0])  [-1, 1] rad, |v| <= 4 rad/s, |tau| <= 3 N m" in lines["tip"]
+    assert "-0 " not in done.stdout and "-0]" not in done.stdout and not re.search(r"\binf\b", done.stdout)
+    warned = done.stdout.split("warnings:", 1)[1]
+    assert "joint 'spin' moves only massless links ('ghost', 'ghost_tip')" in warned
+    d = json.loads(run("info", urdf, "--json").stdout)
+    assert [j["type"] for j in d["joints"]] == ["prismatic", "continuous", "revolute"]
+    assert d["joints"][1]["effort"] is None and d["joints"][1]["lower"] is None
+    check = run("check", urdf, "--samples", "1")
+    assert "joint 'spin' moves only massless links" in check.stderr and check.returncode == 0, check.stderr
+
+
+def test_a_closed_pipe_ends_the_command_quietly():
+    """pyoptc info ... | head: the reader closes the pipe (here before the command writes its first line: it
+    is still importing); the command stops without a word on stderr, with the status of a SIGPIPE."""
+    for command in (["info", UR5], ["check", ARM7, "--samples", "1"]):
+        child = subprocess.Popen(CLI + command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        child.stdout.close()
+        err = child.stderr.read()
+        assert child.wait(timeout=60) == 141 and err == "", (command, child.returncode, err)
+
+
 def test_python_m_pyoptc_is_the_pyoptc_script():
     script = Path(sys.executable).with_name("pyoptc")
     a = subprocess.run([str(script), "info", ARM7, "--json"], capture_output=True, text=True, timeout=60)

@@ -8,6 +8,7 @@ from other threads.
 from __future__ import annotations
 
 import math
+import re
 import threading
 import time
 import warnings
@@ -20,7 +21,7 @@ import pyoptc
 from messages import all_of, word
 from oracles import assert_close, make_pair, pair_of
 from robots import DATA, ROBOTS_DIR
-from urdfs import chain_xml
+from urdfs import chain_xml, joint, link, robot
 
 
 def _load(name, **kw):
@@ -131,6 +132,41 @@ def test_odd_massless_links_on_fixed_joints():
     assert m.total_mass == pytest.approx(5.0)
     assert_matches_pinocchio(m, _xml("odd_massless_fixed.urdf"),
                              frames=("mount", "tool_frame", "sensor", "tip", "forearm"))
+
+
+def _massless_warnings(xml, **kw):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        m = pyoptc.Model.from_urdf(xml, **kw)
+    texts = [str(w.message) for w in caught if "massless" in str(w.message) or "no link has a mass" in str(w.message)]
+    assert texts == [w for w in m.warnings if w in texts]  # (the same texts on the model)
+    return m, texts
+
+
+def test_a_joint_moving_only_massless_links_is_warned_at_load():
+    """A joint whose subtree has no mass has a zero column in M (aba refuses it): the load warns once, naming
+    the topmost such joint and every link it moves; massless links on fixed joints of a massive body (and a
+    static massless link, nv = 0) are fine and not warned about."""
+    xml = robot(link("base"), link("arm"), joint("shoulder", "base", "arm"),
+                link("ghost", massless=True), joint("wrist", "arm", "ghost", axis="0 1 0"),
+                link("ghost_tip", massless=True), joint("tip", "ghost", "ghost_tip", axis="1 0 0"),
+                link("ghost_pad", massless=True), joint("pad", "ghost_tip", "ghost_pad", jtype="fixed"))
+    m, texts = _massless_warnings(xml)
+    assert len(texts) == 1, texts
+    assert re.search(all_of("joint 'wrist'", "'ghost'", "'ghost_tip'", "'ghost_pad'", "massless"), texts[0])
+    assert "'arm'" not in texts[0] and "'shoulder'" not in texts[0]
+    with pytest.raises(ValueError, match="singular"):  # (what the warning announces)
+        pyoptc.aba(m, np.zeros(3), np.zeros(3), np.zeros(3))
+    assert _massless_warnings(_xml("odd_massless_fixed.urdf"))[1] == []
+    assert _massless_warnings(str(DATA / "geometry" / "plane_implicit.urdf"))[1] == []
+
+
+@pytest.mark.parametrize("floating_base", [False, True])
+def test_a_urdf_without_inertials_is_warned_at_load(floating_base):
+    xml = robot(link("base", massless=True), link("a", massless=True), joint("j", "base", "a", jtype="continuous"))
+    m, texts = _massless_warnings(xml, floating_base=floating_base)
+    assert m.total_mass == 0.0
+    assert len(texts) == 1 and re.search(all_of("no link has a mass", "<inertial>"), texts[0]), texts
 
 
 def test_odd_inertial_origin_with_rpy():
