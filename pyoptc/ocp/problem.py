@@ -97,6 +97,11 @@ class Problem:
             raise ValueError(f"the model has no joint that moves (nq = nv = 0: a single fixed body"
                              f"{', or every joint locked' if self.locked_joints else ''}): there is no motion to "
                              "plan (load it with floating_base=True for a free body)")
+        balls = [n for n, t in zip(self.reduced_model.body_joint_names, self.reduced_model.body_joint_types)
+                 if t == "spherical"]
+        if balls:  # (the transcription integrates one quaternion, the floating base's, on its Lie group)
+            raise ValueError(f"the OCP does not plan ball joints yet ({', '.join(balls)}): lock them "
+                             "(locked_joints={name: quaternion}) or plan with the C++ simulator's tools")
         self.t_min, self.t_max = self._horizon(T)
         self.joint_names: list[str] = list(self.reduced_model.joint_names)
         if self.floating_base:
@@ -372,6 +377,13 @@ class Problem:
         self.base_reference = np.eye(3) if orientation is None else rotation(orientation)
         return self._set_cost("base_orientation", weight)
 
+    def minimize_centroidal_momentum(self, weight: float = 1.0) -> "Problem":
+        """Centroidal-momentum regularizer: add weight * integral of h_G^T h_G dt, h_G = [linear momentum
+        [kg m/s]; angular momentum about the center of mass [kg m^2/s]] in world axes (Orin, Goswami and
+        Lee 2013; pyoptc.centroidal_momentum), which damps the whole robot's motion, e.g. the swing of a
+        legged plan. Returns self."""
+        return self._set_cost("centroidal_momentum", weight)
+
     # ---------------------------------------------------------------- dynamics and kinematics
 
     @property
@@ -550,17 +562,25 @@ class Problem:
         """The Problem of :meth:`to_dict` (or a hand-written description: see pyoptc.ocp.serialization)."""
         return serialization.from_dict(cls, d, base_dir)
 
-    def to_json(self, path) -> None:
-        """Write :meth:`to_dict` as JSON (atomically)."""
-        serialization.write(self.to_dict(), path, "json")
+    def to_json(self, path=None) -> str | None:
+        """:meth:`to_dict` as JSON text, written to ``path`` (atomically), or returned when no path is given."""
+        return self._write(path, "json")
 
     @classmethod
     def from_json(cls, path) -> "Problem":
         return cls.from_dict(serialization.loads(Path(path).read_text(), "json"), base_dir=Path(path).parent)
 
-    def to_yaml(self, path) -> None:
-        """Write :meth:`to_dict` as YAML (atomically; needs PyYAML)."""
-        serialization.write(self.to_dict(), path, "yaml")
+    def to_yaml(self, path=None) -> str | None:
+        """:meth:`to_dict` as YAML text (needs PyYAML), written to ``path`` (atomically), or returned when no
+        path is given."""
+        return self._write(path, "yaml")
+
+    def _write(self, path, fmt: str) -> str | None:
+        text = serialization.dumps(self.to_dict(), fmt)
+        if path is None:
+            return text
+        serialization.write_text(path, text)
+        return None
 
     @classmethod
     def from_yaml(cls, path) -> "Problem":

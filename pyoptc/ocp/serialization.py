@@ -353,11 +353,6 @@ def loads(text: str, fmt: str) -> dict:
     raise ValueError(f"unknown format {fmt!r}: json or yaml")
 
 
-def write(d: dict, path, fmt: str) -> None:
-    """Write ``d`` to ``path`` atomically (a temporary file in the same folder, then os.replace)."""
-    write_text(path, dumps(d, fmt))
-
-
 def write_text(path, text: str) -> None:
     """Write ``text`` to ``path`` atomically (a temporary file in the same folder, then os.replace)."""
     path = Path(path)

@@ -90,8 +90,13 @@ def operational_space(model, data, q, v, frame, reference="world_aligned", part=
         a6 = list(al.tmatvec(R, a6[0:3])) + list(al.tmatvec(R, a6[3:6]))
     J = cs.vertcat(*[J6[r, :] for r in rows])
     Jdot_v = al.column([a6[r] for r in rows])
-    m = len(rows)
-    if model.nv == 0:  # nothing moves the frame: J M^-1 J^T = 0, Lambda = (damping^2 I)^-1
+    return task_space(M, Cv, g, J, Jdot_v, damping)
+
+
+def task_space(M, Cv, g, J, Jdot_v, damping):
+    """(Mx, Vx, Gx, J, Jdot_v) from the joint-space M, C v, g and the task rows J, Jdot_v (SX)."""
+    m = J.shape[0]
+    if M.shape[0] == 0:  # nothing moves the frame (nv = 0): J M^-1 J^T = 0, Lambda = (damping^2 I)^-1
         X = MinvJt = cs.SX(0, m)
     else:
         Lt = cs.chol(M)                                 # upper R with M = R^T R, L = R^T
