@@ -236,6 +236,11 @@ class Solution:
         return (f"Solution(success={self.success}, status={self.status!r}, cost={self.cost:.6g}, "
                 f"method={self.method!r}, form={self.form!r}, N={self.N}, T={self.T:.4g})")
 
+    def _repr_html_(self) -> str:  # (Jupyter: the summary)
+        import html
+
+        return f"<pre>{html.escape(self.summary())}</pre>"
+
     # ---------------------------------------------------------------- files
 
     def to_csv(self, path: str | Path) -> None:

@@ -117,6 +117,11 @@ class Verification:
                 f"collocation points: {bounds}; between them ({self.points} points/interval): {dense}; "
                 f"boundary errors: {boundary}")
 
+    def __repr__(self) -> str:  # (the dataclass's would print every array)
+        first = f", first: {self.failures[0]!r}" if self.failures else ""
+        return (f"Verification(passed={self.passed}, failures={len(self.failures)}{first}, "
+                f"rnea_defect={self.rnea_defect:.2e})")
+
     def _repr_html_(self) -> str:
         import html
 
