@@ -89,8 +89,9 @@ def main(argv=None) -> None:
     if client is not None:
         client.close()
     failed = [r for r in results if not r.success]
-    print(f"solved {len(results)} in {elapsed:.1f} s ({len(results) / max(elapsed, 1e-9):.2f} problems/s), "
-          f"{len(failed)} failed, {len(problems) - len(results)} done before")
+    print(f"{len(results) - len(failed)} of the {len(results)} attempted succeeded in {elapsed:.1f} s "
+          f"({len(results) / max(elapsed, 1e-9):.2f} problems/s), {len(failed)} failed, "
+          f"{len(problems) - len(results)} done before")
     for r in failed:
         print(f"  {r.id} {params[int(r.id)]}: {r.status}")
     figure = Path(args.out) / "payload_sweep.png"

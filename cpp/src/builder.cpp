@@ -101,6 +101,19 @@ Mat3 checked_inertia(const std::string& what, double mass, const Vec3& com, cons
   return inertia;
 }
 
+std::vector<char> massless_subtrees(const Model& m) {
+  const int n = m.n_bodies();
+  std::vector<char> massless(n, 1);
+  for (int i = n - 1; i >= 0; --i) {  // children come after their parent (depth-first)
+    const Inertia& I = m.I[i];
+    if (I.m != 0.0 || !I.h.isZero(0.0) || !I.Io.isZero(0.0)) massless[i] = 0;
+    if (!massless[i] && m.parent[i] >= 0) massless[m.parent[i]] = 0;
+  }
+  return massless;
+}
+
+std::string massless_warning_start(const std::string& joint) { return "joint '" + joint + "' moves only massless links"; }
+
 namespace {
 
 // Warnings for what loads but cannot move: a model without any mass, and each joint whose subtree
@@ -109,12 +122,7 @@ namespace {
 void warn_massless(Model& m, const std::vector<LinkSpec>& links, const std::vector<int>& body_of) {
   const int n = m.n_bodies();
   if (n == 0) return;  // nothing moves (a static massless link, like pybullet's plane, is fine)
-  std::vector<char> massless(n, 1);
-  for (int i = n - 1; i >= 0; --i) {  // children come after their parent (depth-first)
-    const Inertia& I = m.I[i];
-    if (I.m != 0.0 || !I.h.isZero(0.0) || !I.Io.isZero(0.0)) massless[i] = 0;
-    if (!massless[i] && m.parent[i] >= 0) massless[m.parent[i]] = 0;
-  }
+  const std::vector<char> massless = massless_subtrees(m);
   bool any_mass = m.root_inertia.m != 0.0;
   for (int i = 0; i < n; ++i) any_mass = any_mass || !massless[i];
   if (!any_mass) {
@@ -130,7 +138,7 @@ void warn_massless(Model& m, const std::vector<LinkSpec>& links, const std::vect
       while (b > i) b = m.parent[b];
       if (b == i) moved += (moved.empty() ? "'" : ", '") + links[l].name + "'";
     }
-    m.warnings.push_back("joint '" + m.joint_name[i] + "' moves only massless links (" + moved +
+    m.warnings.push_back(massless_warning_start(m.joint_name[i]) + " (" + moved +
                          "): no mass or inertia, so the mass matrix is singular there (aba and simulate refuse it); "
                          "give the links an <inertial>, or make the joint fixed");
   }

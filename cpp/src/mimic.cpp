@@ -3,11 +3,13 @@
 // forward dynamics uses (the articulated-body recursion has no place for a coupled pair).
 #include "pyoptc/mimic.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <unordered_map>
 
 #include "pyoptc/aba.hpp"  // (singular_pivot_ratio)
+#include "pyoptc/builder.hpp"  // (massless_subtrees)
 #include "pyoptc/errors.hpp"
 
 namespace pyoptc {
@@ -81,6 +83,16 @@ std::shared_ptr<const Model> with_mimic(const Model& model, const std::vector<Mi
   Model& m = *out;
   m.tree = model.tree ? model.tree : std::make_shared<const Model>(tree);
   m.mimic = mimic;
+  // A mimic joint moves with its source: the massless links it moves leave M regular when the source moves mass
+  // (M = G^T M_tree G), so the tree's warning about them does not hold here.
+  const std::vector<char> massless = massless_subtrees(tree);
+  for (const auto& [i, f] : follow) {
+    if (massless[f.body]) continue;
+    const std::string start = massless_warning_start(tree.joint_name[i]);
+    m.warnings.erase(std::remove_if(m.warnings.begin(), m.warnings.end(),
+                                    [&](const std::string& w) { return w.rfind(start, 0) == 0; }),
+                     m.warnings.end());
+  }
   const int nb = tree.n_bodies();
   std::vector<int> first_q(nb, -1), first_v(nb, -1);  // per independent body: its first independent coordinate
   m.independent_q.clear(), m.independent_v.clear(), m.independent_body.clear();

@@ -161,6 +161,21 @@ def test_a_joint_moving_only_massless_links_is_warned_at_load():
     assert _massless_warnings(str(DATA / "geometry" / "plane_implicit.urdf"))[1] == []
 
 
+def test_a_massless_mimic_joint_of_a_massive_one_is_not_warned_about():
+    """A massless finger that mimics a massive one moves with it (M = G^T M_tree G is regular): the tree's
+    warning is dropped with mimic=True, kept without (the finger is then its own, singular, coordinate)."""
+    xml = robot(link("base"), link("finger_a"), joint("a", "base", "finger_a"),
+                link("finger_b", massless=True),
+                joint("b", "base", "finger_b", extra='<mimic joint="a" multiplier="-1" offset="0"/>'))
+    independent, texts = _massless_warnings(xml)
+    assert len(texts) == 1 and "joint 'b' moves only massless links ('finger_b')" in texts[0], texts
+    coupled, texts = _massless_warnings(xml, mimic=True)
+    assert texts == [] and coupled.nv == 1
+    assert np.isfinite(pyoptc.aba(coupled, np.zeros(1), np.zeros(1), np.ones(1))).all()
+    with pytest.raises(ValueError, match="singular"):
+        pyoptc.aba(independent, np.zeros(2), np.zeros(2), np.ones(2))
+
+
 @pytest.mark.parametrize("floating_base", [False, True])
 def test_a_urdf_without_inertials_is_warned_at_load(floating_base):
     xml = robot(link("base", massless=True), link("a", massless=True), joint("j", "base", "a", jtype="continuous"))

@@ -73,4 +73,10 @@ double inertia_tolerance(const Mat3& inertia);
 Mat3 checked_inertia(const std::string& what, double mass, const Vec3& com, const Mat3& inertia, bool repair,
                      std::vector<std::string>& warnings);
 
+// Per body: whether the bodies its joint moves (its subtree) have no mass and no inertia (its column of
+// M is then zero). The load warns about the topmost such joints, each with a text that starts with
+// massless_warning_start(joint name) (with_mimic drops it for a mimic joint whose source has mass).
+std::vector<char> massless_subtrees(const Model& m);
+std::string massless_warning_start(const std::string& joint);
+
 }  // namespace pyoptc
