@@ -54,7 +54,9 @@ def run(args) -> int:
     except Exception as e:  # not a disagreement: the check could not be made
         raise UsageError(f"{args.urdf}: the cross-check could not run: {type(e).__name__}: {one_line(e)}") from e
     out.say(str(report))
-    out.summary = {"urdf": args.urdf, "passed": report.passed, "tol": args.tol, "samples": args.samples,
+    if model.warnings:  # (what may explain a skipped row: a massless subtree, a singular mass matrix)
+        out.say("", "warnings of loading:", *(f"  {w}" for w in model.warnings))
+    out.summary = {"urdf": args.urdf, "passed": report.passed, "warnings": list(model.warnings), "tol": args.tol, "samples": args.samples,
                    "algorithms": {r.name: {"max_abs": r.max_abs, "max_rel": r.max_rel, "passed": r.passed,
                                            "skipped": r.skipped or None, "worst": r.worst} for r in report.rows}}
     out.finish()

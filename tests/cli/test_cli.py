@@ -108,7 +108,9 @@ def test_info_shows_every_moving_joint_its_type_and_the_massless_links(tmp_path)
     assert [j["type"] for j in d["joints"]] == ["prismatic", "continuous", "revolute"]
     assert d["joints"][1]["effort"] is None and d["joints"][1]["lower"] is None
     check = run("check", urdf, "--samples", "1")
-    assert "joint 'spin' moves only massless links" in check.stderr and check.returncode == 0, check.stderr
+    assert check.returncode == 0, check.stderr
+    assert "joint 'spin' moves only massless links" in check.stdout.split("warnings of loading:", 1)[1]
+    assert any("joint 'spin'" in w for w in json.loads(run("check", urdf, "--samples", "1", "--json").stdout)["warnings"])
 
 
 def test_a_closed_pipe_ends_the_command_quietly():
