@@ -5,6 +5,7 @@ not hold an algorithm of its own.
     pyoptc info ROBOT.urdf            the tree, sizes, masses, frames, warnings
     pyoptc check ROBOT.urdf           C++ vs CasADi on every algorithm
     pyoptc plan ROBOT.urdf ...        a trajectory optimization, verified, plotted and animated
+    pyoptc verify SOLUTION.json       a saved plan checked with the C++ core (exit 1 when it fails)
     pyoptc simulate SOLUTION.json     a saved plan executed in the C++ simulator
     pyoptc study STUDY.yaml --out D   every problem of a study (a sweep) solved into a folder
     pyoptc demo                       the main job on the shipped models
@@ -21,7 +22,7 @@ import warnings
 
 from .common import Failure, UsageError, common_options, one_line
 
-SUBCOMMANDS = ("info", "check", "plan", "simulate", "study", "demo")
+SUBCOMMANDS = ("info", "check", "plan", "verify", "simulate", "study", "demo")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -62,10 +63,23 @@ def main(argv=None) -> int:
         return _run(args)
 
 
+def _quiet_stdout() -> None:
+    """stdout to /dev/null, so that the interpreter's last flush of a closed pipe prints nothing."""
+    import os
+
+    try:
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+    except (OSError, ValueError):  # (stdout is not a file: a test's capture)
+        pass
+
+
 def _run(args) -> int:
     where = f"pyoptc {args.command}"
     try:
         return int(args.func(args))
+    except BrokenPipeError:  # the reader went away (pyoptc info ... | head): stop quietly, as cat does
+        _quiet_stdout()
+        return 141  # (128 + SIGPIPE)
     except (UsageError, ValueError, OSError) as e:  # bad URDF, unreadable file, bad arguments
         if args.debug:
             raise

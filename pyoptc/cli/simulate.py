@@ -18,8 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .common import (Failure, Output, UsageError, is_terminal, json_option, model_from_source, number, one_line,
-                     out_dir)
+from ..model.locking import lock_joints
+from ..model.rebuild import scale_masses
+from .common import Failure, Output, UsageError, finish, is_terminal, json_option, number, one_line, out_dir
 from ..viz import plots
 
 CONTROLLERS = ("computed-torque", "pd", "open-loop")
@@ -116,9 +117,9 @@ def run(args) -> int:
     if kp is not None and kp <= 0:
         raise UsageError(f"--kp must be > 0, got {kp:g}")
     max_error = None if args.max_error is None else number(args.max_error, "--max-error")
-    sol, doc, _, plant = load_solution(args.solution)
-    if not doc.get("success"):
-        raise UsageError(f"{args.solution}: the plan was not solved ({doc.get('status')}); simulate a solved plan")
+    sol, doc, full, plant = load_solution(args.solution)
+    if not sol.success:
+        raise UsageError(f"{args.solution}: the plan was not solved ({sol.status}); simulate a solved plan")
     if sol.contacts:
         from .simulate_contacts import run_contact_plan
 
@@ -134,7 +135,7 @@ def run(args) -> int:
     if dt > sol.T:
         raise UsageError(f"--dt {dt:g} s is longer than the plan ({sol.T:g} s)")
     folder = out_dir(args.out or str(Path(args.solution).parent))
-    _, controller_model = model_from_source(doc["model"], mass_scale=1.0 + mismatch)
+    controller_model = lock_joints(scale_masses(full, 1.0 + mismatch), sol.locked_joints) if mismatch else plant
     steps = max(1, round(sol.T / dt))
     dt = sol.T / steps
     ref = sol.sample(np.linspace(0.0, sol.T, steps + 1))
@@ -157,6 +158,7 @@ def run(args) -> int:
                "wall_time": elapsed}
     effector = (doc.get("problem") or {}).get("goal_frame")
     from ..viz.animation import effector_frame
+    from ..viz.html_viewer import efforts
     from .._core import frame_pose
 
     effector = effector or effector_frame(plant)
@@ -173,12 +175,11 @@ def run(args) -> int:
                                                tau_max, title=f"{args.controller}, model error {mismatch:+.0%}")
         if not args.no_animation:
             idx = np.unique(np.linspace(0, steps, min(steps + 1, 121)).round().astype(int))
+            columns, names, units = efforts(plant, sol.v_names)
             files["gif"], files["html"] = plots.write_animation(
-                plant, run_.t[idx], run_.q[idx], run_.t, run_.tau, sol.joint_names, folder, stem, effector=effector,
-                goal=goal, title=f"executed: {args.controller}", frames=args.frames,
-                progress=out.chatty and is_terminal())
-    from .common import finish
-
+                full, run_.t[idx], sol.full_q(run_.q[idx]), run_.t, run_.tau[:, columns], names, folder, stem,
+                effector=effector, goal=goal, title=f"executed: {args.controller}", frames=args.frames,
+                progress=out.chatty and is_terminal(), effort_limit=tau_max[columns], units=units)
     finish(out, summary, files, finite)
     if max_error is not None and max_err > max_error:
         raise Failure(f"max |q - q_plan| = {max_err:.3g} rad exceeds --max-error {max_error:g}")

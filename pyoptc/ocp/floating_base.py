@@ -96,6 +96,10 @@ class Layout:
         """The angular velocity (3,) of the quaternion that starts at v index j (numpy (..., nv) or CasADi)."""
         return v[j:j + 3] if is_symbolic(v) else v[..., j:j + 3]
 
+    def quaternion_of(self, q, i: int):
+        """The quaternion (4,) that starts at q index i (numpy (..., nq) or CasADi)."""
+        return q[i:i + 4] if is_symbolic(q) else q[..., i:i + 4]
+
     def assemble(self, euclidean, quaternion):
         """q-ordered vector from its Euclidean part and its quaternions (in self.quaternion's order; CasADi)."""
         if not self.rotations:
@@ -121,20 +125,19 @@ class Layout:
 
 
 def rotation_defects(method, layout: Layout, q: list, v: list, h, slack=None) -> list:
-    """The quaternions' defects of one interval (CasADi), one vector per point after the first (as the
-    method's defects), each quaternion's quat_j - quat_k (x) Exp(Theta(s_j)) in layout.quaternion's order,
-    Theta from the angular velocities at the interval's points (q, v: lists over them) and w(s_j) = w_j;
-    slack (nv,) or None: the velocity slack of the interval (see Discretization.rotation_increment)."""
-    W = layout.angular
+    """The quaternions' defects of one interval, one per point after the first (as the method's defects):
+    each quaternion's quat_j - quat_k (x) Exp(Theta(s_j)) in layout.quaternion's order, Theta from the
+    angular velocities at the interval's points (q, v: lists over them, CasADi columns, or numpy (..., n)
+    arrays for many intervals at once) and w(s_j) = w_j; slack (nv,) or None: the velocity slack of the
+    interval (see Discretization.rotation_increment)."""
+    W, Q = layout.angular, layout.quaternion_of
     ends = [s for _, s in method.interior] + [1.0]
     out = []
     for s, qj, vj in zip(ends, q[1:], v[1:]):
-        parts = []
-        for i, j in layout.rotations:
-            theta = method.rotation_increment(s, [W(vk, j) for vk in v], W(vj, j), h,
-                                              None if slack is None else W(slack, j))
-            parts.append(qj[i:i + 4] - quaternion_multiply(q[0][i:i + 4], quaternion_exp(theta)))
-        out.append(cs.vertcat(*parts))
+        parts = [Q(qj, i) - quaternion_multiply(Q(q[0], i), quaternion_exp(method.rotation_increment(
+                     s, [W(vk, j) for vk in v], W(vj, j), h, None if slack is None else W(slack, j))))
+                 for i, j in layout.rotations]
+        out.append(cs.vertcat(*parts) if is_symbolic(qj) else np.concatenate(parts, axis=-1))
     return out
 
 

@@ -72,12 +72,15 @@ def operational_space(model, data, q, v, frame, reference="world_aligned", part=
 def task_space(M, Cv, g, J, Jdot_v, damping):
     """(Mx, Vx, Gx, J, Jdot_v) from the joint-space M, C v, g and the task rows J, Jdot_v (SX)."""
     m = J.shape[0]
-    Lt = cs.chol(M)                                     # upper R with M = R^T R, L = R^T
-    X = al.forward_substitution(Lt.T, J.T)              # L^-1 J^T
+    if M.shape[0] == 0:  # nothing moves the frame (nv = 0): J M^-1 J^T = 0, Lambda = (damping^2 I)^-1
+        X = MinvJt = cs.SX(0, m)
+    else:
+        Lt = cs.chol(M)                                 # upper R with M = R^T R, L = R^T
+        X = al.forward_substitution(Lt.T, J.T)            # L^-1 J^T
+        MinvJt = al.back_substitution(Lt, X)              # M^-1 J^T = L^-T X
     Linv = cs.mtimes(X.T, X) + damping**2 * cs.SX.eye(m)
     R = cs.chol(Linv)                                   # Lambda^-1 = R^T R
     Mx = al.back_substitution(R, al.forward_substitution(R.T, cs.SX.eye(m)))
-    MinvJt = al.back_substitution(Lt, X)                # M^-1 J^T = L^-T X
     JbarT = cs.mtimes(Mx, MinvJt.T)
     Vx = cs.mtimes(JbarT, Cv) - cs.mtimes(Mx, Jdot_v)
     Gx = cs.mtimes(JbarT, g)
