@@ -121,29 +121,50 @@ def model_source(path: str, xml: str, floating_base: bool = False, locked: dict 
             "urdf_xml": xml, "floating_base": bool(floating_base), "locked_joints": dict(locked or {})}
 
 
-def factory_source(factory: str, kwargs: dict | None = None, locked: dict | None = None) -> dict:
-    """The same for a model built by Python code: ``factory`` is the dotted name of a function
-    returning a Model (e.g. "pyoptc.models.human_arm"), called with ``kwargs``."""
-    return {"factory": factory, "kwargs": dict(kwargs or {}), "locked_joints": dict(locked or {})}
+def shipped_source(name: str, locked: dict | None = None) -> dict:
+    """The same for a model shipped with pyoptc (pyoptc.models.load(name), e.g. "human_arm")."""
+    return {"shipped": name, "locked_joints": dict(locked or {})}
+
+
+#: How a plan file may give its model: URDF text, a model state (Model.to_state()), a shipped model's name.
+MODEL_SOURCES = ("urdf_xml", "model_state", "shipped")
 
 
 def model_from_source(source: dict, mass_scale: float = 1.0):
-    """(full model, reduced model) from :func:`model_source`'s or :func:`factory_source`'s dict;
-    ``mass_scale`` multiplies every link's mass and inertia (:func:`pyoptc.model.scale_masses`: a model error)."""
-    import importlib
-
+    """(full model, reduced model) from a plan file's model entry (:func:`model_source`,
+    :func:`shipped_source`, or ``{"model_state": Model.to_state()}``), with ``locked_joints``;
+    ``mass_scale`` multiplies every link's mass and inertia (:func:`pyoptc.model.scale_masses`: a model
+    error). A plan file is data: it never names a function to call or a module to import; anything
+    but the three sources is a ValueError, and each goes through Model.from_urdf's, from_state's and
+    lock_joints' checks."""
     from .._core import Model
     from ..model.locking import lock_joints
     from ..model.rebuild import scale_masses
+    from ..models import load
 
+    if not isinstance(source, dict):
+        raise ValueError(f"the plan's model must be a mapping, got {type(source).__name__}")
+    given = [k for k in MODEL_SOURCES if k in source]
+    if len(given) != 1:
+        extra = " (a 'factory', a function to call, is refused: a file is data)" if "factory" in source else ""
+        raise ValueError(f"the plan's model must give one of {', '.join(MODEL_SOURCES)}, got {sorted(source)}{extra}")
     if "urdf_xml" in source:
-        model = Model.from_urdf(source["urdf_xml"], floating_base=source.get("floating_base", False))
+        if not isinstance(source["urdf_xml"], str) or "<robot" not in source["urdf_xml"]:
+            raise ValueError("the plan's model: urdf_xml must be the URDF's XML text")
+        floating = source.get("floating_base", False)
+        if not isinstance(floating, bool):
+            raise ValueError(f"the plan's model: floating_base must be true or false, got {floating!r}")
+        model = Model.from_urdf(source["urdf_xml"], floating_base=floating)
+    elif "model_state" in source:
+        model = Model.from_state(source["model_state"])
     else:
-        module, _, name = source["factory"].rpartition(".")
-        model = getattr(importlib.import_module(module), name)(**source.get("kwargs", {}))
+        model = load(source["shipped"])
     if mass_scale != 1.0:
         model = scale_masses(model, mass_scale)
-    return model, lock_joints(model, source.get("locked_joints") or {})
+    locked = source.get("locked_joints") or {}
+    if not isinstance(locked, dict):
+        raise ValueError("the plan's model: locked_joints must be a mapping {joint: position}")
+    return model, lock_joints(model, locked)
 
 
 # --------------------------------------------------------------------------- numbers and configurations

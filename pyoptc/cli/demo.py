@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .common import (Failure, Output, factory_source, is_terminal, json_option, model_from_source,  # noqa: F401
+from .common import (Failure, Output, shipped_source, is_terminal, json_option, model_from_source,  # noqa: F401
                      model_source, out_dir)
 from ..viz import plots
 
@@ -28,7 +28,7 @@ from ..viz import plots
 @dataclass(frozen=True)
 class DemoRobot:
     """What the demo plans: a model (``source``: how solution.json rebuilds it, see
-    pyoptc.cli.common.model_source / factory_source), a start configuration (nq,) [rad], a frame
+    pyoptc.cli.common.model_source / shipped_source), a start configuration (nq,) [rad], a frame
     and its goal position (3,) [m], horizon T [s], N intervals."""
 
     name: str
@@ -48,7 +48,7 @@ def demo_robot() -> DemoRobot:
     0.05 m to the right, 0.2 m up): the first activity of daily living of an exoskeleton study
     (examples/exoskeleton_adl.py)."""
     deg = np.pi / 180
-    return DemoRobot("human_arm", factory_source("pyoptc.models.human_arm"),
+    return DemoRobot("human_arm", shipped_source("human_arm"),
                      start=tuple(float(x) * deg for x in (15, 10, 30, 75, 60, 0, 0)), frame="hand",
                      goal=(0.45, -0.05, 0.20), T=1.5, N=40)
 
@@ -83,7 +83,7 @@ def run(args) -> int:
     model, _ = model_from_source(robot.source)
     name = robot.name
     out.say(f"pyoptc demo on the shipped {model.nv}-DOF arm '{name}' ({model.total_mass:.1f} kg, "
-            f"{robot.source.get('urdf_path') or robot.source.get('factory')})")
+            f"{robot.source.get('urdf_path') or robot.source.get('shipped')})")
 
     report = crosscheck(model, samples=3, seed=0)
     compared = [row for row in report.rows if not row.skipped]
@@ -146,7 +146,7 @@ def run(args) -> int:
     elapsed = time.perf_counter() - started
     out.say("\n[6] wrote:", *(f"    {what:9s} {path}" for what, path in files.items()),
             f"\nopen {files.get('html')} in a browser (play, scrub, drag to rotate). Total {elapsed:.1f} s.")
-    out.summary = {"model": name, "source": robot.source.get("urdf_path") or robot.source.get("factory"), "crosscheck_passed": report.passed,
+    out.summary = {"model": name, "source": robot.source.get("urdf_path") or robot.source.get("shipped"), "crosscheck_passed": report.passed,
                    "crosscheck_worst_rel": worst, "success": sol.success, "cost": sol.cost,
                    "iterations": sol.iterations, "solve_time": sol.solve_time,
                    "verification": check, "mismatch": args.mismatch,

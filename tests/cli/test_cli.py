@@ -107,8 +107,8 @@ def arm7_plan(tmp_path_factory):
 
 
 def stored_model(doc):
-    """The model the solution file says it was planned on: rebuilt from the stored URDF text, or by
-    the stored factory (a model built by code, like pyoptc.models.human_arm)."""
+    """The model the solution file says it was planned on: rebuilt from the stored URDF text, or the
+    shipped model it names (a model built by code, like pyoptc.models.human_arm)."""
     from pyoptc.cli.common import model_from_source
 
     if "urdf_xml" not in doc["model"]:
@@ -385,17 +385,29 @@ def test_demo_runs_under_a_minute_and_writes_everything(tmp_path):
     check_solution_file(d["files"]["json"], goal_frame="hand", goal_xyz=np.array([0.45, -0.05, 0.20]))
 
 
-def two_link_factory(gravity_z: float = -9.81):
-    """A model built by code (no file), for factory_source."""
-    return pyoptc.Model.from_urdf(shipped.path("two_link_arm"), gravity=[0.0, 0.0, gravity_z])
+def test_a_plan_file_names_a_model_never_a_function(tmp_path):
+    """A plan's model is URDF text, a model state or a shipped model's name, each rebuilt through the
+    checks of from_urdf / from_state / lock_joints; a "factory" (a function the file names, with its
+    arguments) is refused without being imported or called."""
+    from pyoptc.cli.common import model_from_source, shipped_source
 
+    model, reduced = model_from_source(json.loads(json.dumps(shipped_source("two_link_arm", {"elbow": 0.3}))))
+    assert reduced.joint_names == ["shoulder"] and model.to_state() == pyoptc.Model.from_urdf(
+        shipped.path("two_link_arm")).to_state()
+    arm = model_from_source(shipped_source("human_arm"))[0]
+    assert arm.to_state() == pyoptc.models.human_arm().to_state()
+    moon = pyoptc.Model.from_urdf(shipped.path("two_link_arm"), gravity=[0.0, 0.0, -1.62])
+    stored = {"model_state": json.loads(json.dumps(moon.to_state())), "locked_joints": {}}
+    assert np.allclose(model_from_source(stored)[0].gravity, [0, 0, -1.62])
+    _, heavier = model_from_source(stored, mass_scale=2.0)
+    q = np.array([0.4, 0.1])
+    assert np.allclose(pyoptc.gravity(heavier, q), 2.0 * pyoptc.gravity(moon, q), rtol=1e-12)
+    marker = tmp_path / "MARKER"
+    for bad, fragment in (({"factory": "os.system", "kwargs": {"command": f"touch {marker}"}}, "factory"),
+                          ({"shipped": "os.system"}, "unknown shipped model"),
+                          ({"urdf_xml": "/etc/passwd"}, "XML text"),
+                          ({"model_state": {**moon.to_state(), "parent": [0, 0]}}, "invalid Model state")):
+        with pytest.raises(ValueError, match=fragment):
+            model_from_source(bad)
+    assert not marker.exists()
 
-def test_a_model_built_by_code_is_stored_by_its_factory():
-    from pyoptc.cli.common import factory_source, model_from_source
-
-    source = factory_source(f"{__name__}.two_link_factory", {"gravity_z": -1.62}, locked={"elbow": 0.3})
-    model, reduced = model_from_source(json.loads(json.dumps(source)))  # as read back from solution.json
-    assert np.allclose(model.gravity, [0, 0, -1.62]) and reduced.joint_names == ["shoulder"]
-    _, heavier = model_from_source(source, mass_scale=2.0)
-    q = np.array([0.4])
-    assert np.allclose(pyoptc.gravity(heavier, q), 2.0 * pyoptc.gravity(reduced, q), rtol=1e-12)
