@@ -27,7 +27,7 @@ add_library(pyoptc_core STATIC
   cpp/src/model.cpp cpp/src/builder.cpp cpp/src/urdf.cpp cpp/src/kinematics.cpp
   cpp/src/rnea.cpp cpp/src/aba.cpp cpp/src/crba.cpp cpp/src/energy.cpp
   cpp/src/integrate.cpp cpp/src/control.cpp cpp/src/simulate.cpp
-  cpp/src/coriolis.cpp cpp/src/operational_space.cpp cpp/src/derivatives.cpp)
+  cpp/src/coriolis.cpp cpp/src/operational_space.cpp cpp/src/derivatives.cpp cpp/src/validate.cpp)
 target_include_directories(pyoptc_core PUBLIC cpp/include)
 target_include_directories(pyoptc_core PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(pyoptc_core PUBLIC Eigen3::Eigen PRIVATE ${urdfdom_LIBRARIES})
@@ -76,7 +76,7 @@ if(PYOPTC_BUILD_TESTS)
     tests/cpp/test_energy.cpp tests/cpp/test_errors.cpp tests/cpp/test_friction.cpp tests/cpp/test_integrate.cpp
     tests/cpp/test_joint.cpp tests/cpp/test_kinematics.cpp tests/cpp/test_model.cpp
     tests/cpp/test_operational_space.cpp tests/cpp/test_outputs.cpp tests/cpp/test_rnea.cpp
-    tests/cpp/test_simulate.cpp tests/cpp/test_spatial.cpp tests/cpp/test_urdf.cpp)
+    tests/cpp/test_simulate.cpp tests/cpp/test_spatial.cpp tests/cpp/test_urdf.cpp tests/cpp/test_validate.cpp)
   target_link_libraries(pyoptc_core_tests PRIVATE pyoptc_core doctest::doctest)
   # Compiled in two batches of files (a unity build): Eigen's headers and templates are then compiled
   # twice, not once per file (2.3x less compiler time). So helpers of different test files must not

@@ -2,17 +2,23 @@
 // so any model pickles (URDF-loaded, ModelBuilder, DH, reduced, copy_with) without its URDF text, and
 // the same state is what pyoptc.ocp writes into a problem's JSON/YAML description.
 //
-// The state is validated on the way back in: sizes must agree, the tree must be depth-first
-// (parent[i] < i), and the fields derived from the tree (dof indices, subtree sizes, motion subspace,
-// axis indices, frame index) must equal what they are for that tree -- a hand-edited or corrupt state
-// gives a ValueError naming the field, never an out-of-range access.
+// A state may come from someone else's file (a problem or study description holds one), so it is data
+// to check, never trusted: each entry must have its type (numbers are int or float, not bool; the
+// strings "inf", "-inf", "nan" are how JSON files spell those; integers fit an int), the sizes must
+// agree, and the model it describes goes through validate_model (validate.hpp), the check every
+// model built by ModelBuilder passes too: a depth-first tree whose derived fields (dof indices,
+// subtree sizes, motion subspace, axis indices, frame index) follow from it, and physical numbers.
+// A hand-edited or corrupt state gives a ValueError naming the field, never an out-of-range access
+// nor a model that from_urdf would refuse.
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <set>
 
 #include <pybind11/stl.h>
 
 #include "arrays.hpp"
+#include "pyoptc/validate.hpp"
 
 namespace pyoptc::bind {
 
@@ -124,8 +130,18 @@ py::dict model_state(const Model& s) {
   throw InvalidArgument("invalid Model state: " + what + " (not a state written by this version of pyoptc?)");
 }
 
-// Entries may be strings "inf", "-inf" (how JSON files spell them): float() reads both.
+// Entries are numbers (int or float, not bool), or the strings "inf", "-inf", "nan" (how JSON files
+// spell them).
 double number(const py::handle& x, const std::string& what) {
+  if (py::isinstance<py::bool_>(x)) bad(what + " is not a number (got true/false)");
+  if (py::isinstance<py::str>(x)) {
+    std::string text = x.cast<std::string>();
+    std::transform(text.begin(), text.end(), text.begin(), [](unsigned char c) { return std::tolower(c); });
+    if (text == "inf" || text == "+inf" || text == "infinity") return std::numeric_limits<double>::infinity();
+    if (text == "-inf" || text == "-infinity") return -std::numeric_limits<double>::infinity();
+    if (text == "nan") return std::numeric_limits<double>::quiet_NaN();
+    bad(what + " is not a number (the string '" + x.cast<std::string>().substr(0, 40) + "')");
+  }
   try {
     return py::float_(py::reinterpret_borrow<py::object>(x)).cast<double>();
   } catch (const py::error_already_set&) {
@@ -138,9 +154,19 @@ bool boolean(const py::handle& x, const std::string& what) {
   return x.cast<bool>();
 }
 
+// An int of C++'s range (an index, a size); a Python int beyond it is an error naming the field.
 int integer(const py::handle& x, const std::string& what) {
   if (!py::isinstance<py::int_>(x) || py::isinstance<py::bool_>(x)) bad(what + " is not an integer");
-  return x.cast<int>();
+  int overflow = 0;
+  const long long value = PyLong_AsLongLongAndOverflow(x.ptr(), &overflow);
+  if (overflow || value < INT_MIN || value > INT_MAX)
+    bad(what + " = " + py::str(x).cast<std::string>().substr(0, 40) + " is out of range (an index or a size)");
+  return static_cast<int>(value);
+}
+
+std::string text(const py::handle& x, const std::string& what) {
+  if (!py::isinstance<py::str>(x)) bad(what + " is not a string");
+  return x.cast<std::string>();
 }
 
 py::list sequence(const py::handle& x, const std::string& what, long size = -1) {
@@ -208,12 +234,10 @@ std::shared_ptr<Model> model_from_state(const py::dict& d) {
 
   auto m = std::make_shared<Model>();
   const auto as_int = [](const py::handle& e, const std::string& w) { return integer(e, w); };
-  const auto as_str = [](const py::handle& e, const std::string& w) {
-    if (!py::isinstance<py::str>(e)) bad(w + " is not a string");
-    return e.cast<std::string>();
-  };
+  const auto as_str = [](const py::handle& e, const std::string& w) { return text(e, w); };
   m->nq = integer(d["nq"], "nq");
   m->nv = integer(d["nv"], "nv");
+  if (m->nq < 0 || m->nv < 0) bad("nq / nv must be >= 0");
   m->floating_base = boolean(d["floating_base"], "floating_base");
   m->gravity = vec3(d["gravity"], "gravity");
   m->parent = each<int>(d["parent"], "parent", -1, as_int);
@@ -247,20 +271,19 @@ std::shared_ptr<Model> model_from_state(const py::dict& d) {
     const py::dict f = py::reinterpret_borrow<py::dict>(e);
     for (const char* key : {"name", "body", "X", "link_mass"})
       if (!f.contains(key)) bad(w + " has no '" + key + "'");
-    if (!py::isinstance<py::str>(f["name"])) bad(w + " name is not a string");
-    return Frame{f["name"].cast<std::string>(), integer(f["body"], w + " body"), transform(f["X"], w + " X"),
+    return Frame{text(f["name"], w + " name"), integer(f["body"], w + " body"), transform(f["X"], w + " X"),
                  number(f["link_mass"], w + " link_mass")};
   });
   if (!py::isinstance<py::dict>(d["frame_index"])) bad("frame_index is not a dict");
   for (const auto& item : py::reinterpret_borrow<py::dict>(d["frame_index"]))
-    m->frame_index[py::str(item.first).cast<std::string>()] = integer(item.second, "frame_index entry");
+    m->frame_index[text(item.first, "frame_index key")] = integer(item.second, "frame_index entry");
   m->lower_position_limit = vector(d["lower_position_limit"], "lower_position_limit", m->nq, false);
   m->upper_position_limit = vector(d["upper_position_limit"], "upper_position_limit", m->nq, false);
   m->velocity_limit = vector(d["velocity_limit"], "velocity_limit", m->nv, false);
   m->effort_limit = vector(d["effort_limit"], "effort_limit", m->nv, false);
   const std::vector<bool> actuated =
       each<bool>(d["actuated"], "actuated", m->nv, [](const py::handle& x, const std::string& w) { return boolean(x, w); });
-  m->limits_source = py::str(d["limits_source"]).cast<std::string>();
+  m->limits_source = text(d["limits_source"], "limits_source");
   m->actuated.resize(m->nv);
   for (int k = 0; k < m->nv; ++k) m->actuated[k] = actuated[k];
   m->damping = vector(d["damping"], "damping", m->nv, true);
@@ -270,42 +293,17 @@ std::shared_ptr<Model> model_from_state(const py::dict& d) {
   m->coulomb_smoothing = number(d["coulomb_smoothing"], "coulomb_smoothing");
   m->warnings = each<std::string>(d["warnings"], "warnings", -1, as_str);
 
-  // The tree and what is derived from it must be consistent (the algorithms index with these).
-  if (m->frames.empty()) bad("no frames (the root link is frame 0)");
-  int nq = 0, nv = 0;
-  std::vector<int> subtree(n);
-  for (long i = 0; i < n; ++i) {
-    const std::string at = " of body " + std::to_string(i);
-    if (m->parent[i] < -1 || m->parent[i] >= i) bad("parent" + at + " is not an earlier body (depth-first order)");
-    const bool free = m->joint_type[i] == JointType::free_flyer;
-    if (free && (i != 0 || m->parent[i] != -1 || !m->floating_base)) bad("free_flyer joint" + at + " is not the floating root");
-    const int nqj = free ? 7 : 1, nvj = free ? 6 : 1;
-    if (m->idx_q[i] != nq || m->idx_v[i] != nv || m->nv_joint[i] != nvj)
-      bad("idx_q / idx_v / nv_joint" + at + " do not follow the joint types");
-    for (int k = 0; k < nvj && !free; ++k) {
-      const Vec3& a = m->axis[i];
-      const bool revolute = m->joint_type[i] == JointType::revolute;
-      const Motion& s = m->S[nv];
-      if (!(std::abs(a.norm() - 1.0) < 1e-9) || (revolute ? (s.w != a || !s.v.isZero()) : (s.v != a || !s.w.isZero())))
-        bad("axis / S" + at + " is not a unit axis matching the joint type");
-      if (m->axis_index[i] != coordinate_axis(a)) bad("axis_index" + at + " does not match its axis");
-    }
-    nq += nqj, nv += nvj;
-    subtree[i] = nvj;
+  // The check every model passes (the builder's too); triangle-inequality notes become warnings unless
+  // the state carries the builder's own.
+  std::vector<std::string> notes;
+  try {
+    validate_model(*m, &notes);
+  } catch (const ModelError& e) {
+    bad(e.what());
   }
-  if (m->floating_base && (n == 0 || m->joint_type[0] != JointType::free_flyer)) bad("floating_base without a free_flyer root");
-  for (long i = n - 1; i > 0; --i)
-    if (m->parent[i] >= 0) subtree[m->parent[i]] += subtree[i];
-  if (subtree != m->subtree_nv) bad("subtree_nv does not match the tree");
-  if (nq != m->nq || nv != m->nv) bad("nq / nv do not match the joints");
-  if (m->frame_index.size() != m->frames.size()) bad("frame_index and frames differ in size");
-  for (size_t k = 0; k < m->frames.size(); ++k) {
-    const Frame& f = m->frames[k];
-    if (f.body < -1 || f.body >= n) bad("frame '" + f.name + "' is attached to a body that does not exist");
-    const auto it = m->frame_index.find(f.name);
-    if (it == m->frame_index.end() || it->second != static_cast<int>(k)) bad("frame_index does not match frames");
-  }
-  if (!(m->coulomb_smoothing >= 0 && std::isfinite(m->coulomb_smoothing))) bad("coulomb_smoothing must be finite and >= 0");
+  const bool noted = std::any_of(m->warnings.begin(), m->warnings.end(),
+                                 [](const std::string& w) { return w.find("triangle inequality") != std::string::npos; });
+  if (!noted) m->warnings.insert(m->warnings.end(), notes.begin(), notes.end());
   set_derived_fields(*m);  // (derived from checked fields, so not in the state)
   return m;
 }

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 
 #include "pyoptc/errors.hpp"
+#include "pyoptc/validate.hpp"
 
 namespace pyoptc {
 namespace {
@@ -73,30 +74,22 @@ double inertia_tolerance(const Mat3& inertia) {
 
 Mat3 checked_inertia(const std::string& what, double mass, const Vec3& com, const Mat3& inertia, bool repair,
                      std::vector<std::string>& warnings) {
-  require(std::isfinite(mass), what + ": mass is not finite (" + num(mass) + ")");
-  require(mass >= 0.0, what + ": negative mass " + num(mass));
-  require(com.allFinite(), what + ": center of mass is not finite " + str(com));
-  require(inertia.allFinite(), what + ": inertia has non-finite entries");
-  require(mass <= max_magnitude, what + ": mass " + num(mass) + " kg is beyond 1e50 (no physical robot)");
-  require(com.cwiseAbs().maxCoeff() <= max_magnitude, what + ": center of mass " + str(com) + " is beyond 1e50 m");
-  require(inertia.cwiseAbs().maxCoeff() <= max_magnitude, what + ": inertia entries beyond 1e50 kg m^2");
   const double tol = inertia_tolerance(inertia);
-  require((inertia - inertia.transpose()).cwiseAbs().maxCoeff() <= tol, what + ": inertia matrix is not symmetric");
-  // Principal moments l (ascending): physical iff l1 + l2 >= l3 (which implies l >= 0).
-  const Eigen::SelfAdjointEigenSolver<Mat3> eig(0.5 * (inertia + inertia.transpose()));
-  const Vec3 l = eig.eigenvalues();
-  const bool psd = l[0] >= -tol, triangle = l[0] + l[1] >= l[2] - tol;
-  if (psd && triangle) return inertia;
+  check_mass_properties(what, mass, com, inertia, tol);
+  check_moments(what, inertia);
+  const PrincipalMoments p = principal_moments(inertia, tol);
+  if (p.psd && p.triangle) return inertia;
   if (repair) {
-    const Vec3 fixed = project_on_physical_moments(l);
-    warnings.push_back(what + ": inertia repaired (repair_inertia=True): principal moments " + str(l) + " -> " +
+    const Eigen::SelfAdjointEigenSolver<Mat3> eig(0.5 * (inertia + inertia.transpose()));
+    const Vec3 fixed = project_on_physical_moments(eig.eigenvalues());
+    warnings.push_back(what + ": inertia repaired (repair_inertia=True): principal moments " + str(p.l) + " -> " +
                        str(fixed) + ", the nearest physical inertia");
     return eig.eigenvectors() * fixed.asDiagonal() * eig.eigenvectors().transpose();
   }
-  require(psd, what + ": inertia is not positive semi-definite (principal moments " + str(l) +
-                   "); no rigid body has it. Fix the URDF, or load with Model.from_urdf(..., repair_inertia=True) "
-                   "to project each such inertia onto the nearest physical one (with a warning per link)");
-  warnings.push_back(what + ": inertia violates the triangle inequality I1 + I2 >= I3 (principal moments " + str(l) +
+  require(p.psd, what + ": inertia is not positive semi-definite (principal moments " + str(p.l) +
+                     "); no rigid body has it. Fix the URDF, or load with Model.from_urdf(..., repair_inertia=True) "
+                     "to project each such inertia onto the nearest physical one (with a warning per link)");
+  warnings.push_back(what + ": inertia violates the triangle inequality I1 + I2 >= I3 (principal moments " + str(p.l) +
                      "): no physical rigid body has it (repair_inertia=True projects it onto the nearest one)");
   return inertia;
 }
@@ -123,11 +116,7 @@ void ModelBuilder::add_link(LinkSpec link) {
   const std::string joint = "joint '" + link.joint_name + "'";
   require(!joint_names_.count(link.joint_name), "duplicate joint name '" + link.joint_name + "'");
   link.inertia = checked_inertia(what, link.mass, link.com, link.inertia, repair_inertia_, warnings_);
-  require(link.origin.E.allFinite() && link.origin.r.allFinite(), joint + ": origin is not finite");
-  require(link.origin.r.cwiseAbs().maxCoeff() <= max_magnitude, joint + ": origin " + str(link.origin.r) +
-                                                                     " is beyond 1e50 m");
-  require((link.origin.E * link.origin.E.transpose() - Mat3::Identity()).cwiseAbs().maxCoeff() < 1e-9,
-          joint + ": origin rotation is not orthonormal");
+  check_placement(joint + ": origin", link.origin);
   if (link.joint != LinkJoint::fixed) {
     require(link.axis.allFinite(), joint + ": axis is not finite " + str(link.axis));
     const double norm = link.axis.norm();
@@ -268,6 +257,7 @@ std::shared_ptr<const Model> ModelBuilder::build(bool floating_base, const Vec3&
   m.armature = Eigen::VectorXd::Zero(m.nv);
   m.actuated.resize(m.nv);
   for (int k = 0; k < m.nv; ++k) m.actuated[k] = actuated[k];
+  validate_model(m);  // (the check every model passes; the links were checked as they were added)
   return model;
 }
 

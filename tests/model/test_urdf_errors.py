@@ -380,8 +380,8 @@ def test_huge_values_refused_naming_the_link():
 def test_fuzz_nonfinite_refused_or_finite(path):
     try:
         m = pyoptc.Model.from_urdf(str(path))
-    except pyoptc.URDFError as e:
-        assert "1e50" in str(e) and ("link '" in str(e) or "joint '" in str(e))
+    except pyoptc.URDFError as e:  # (beyond 1e50, or a mass or moment of inertia below 1e-50 that is not 0)
+        assert ("1e50" in str(e) or "below 1e-50" in str(e)) and ("link '" in str(e) or "joint '" in str(e))
         return
     q = np.zeros(m.nq)
     assert np.all(np.isfinite(pyoptc.rnea(m, q, np.ones(m.nv), np.ones(m.nv))))
