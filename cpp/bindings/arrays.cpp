@@ -1,5 +1,7 @@
 #include "arrays.hpp"
 
+#include <cstdio>
+
 namespace pyoptc::bind {
 
 namespace {
@@ -150,6 +152,26 @@ bool overlap(const py::array& a, const py::array& b) {
 }
 
 }  // namespace
+
+void check_finite_result(const double* p, py::ssize_t size, long rows, std::initializer_list<const Input*> inputs) {
+  if (Eigen::Map<const Eigen::ArrayXd>(p, size * rows).allFinite()) return;
+  long row = 0;
+  while (Eigen::Map<const Eigen::ArrayXd>(p + row * size, size).allFinite()) ++row;
+  std::string largest = "none";
+  double magnitude = -1.0;
+  for (const Input* in : inputs) {
+    const auto x = in->row(row);
+    for (long k = 0; k < in->n; ++k)
+      if (std::abs(x[k]) > magnitude) {
+        char value[32];
+        std::snprintf(value, sizeof value, "%.6g", x[k]);
+        magnitude = std::abs(x[k]), largest = in->name + "[" + std::to_string(k) + "] = " + value;
+      }
+  }
+  throw InvalidArgument("the result" + (rows > 1 ? " of row " + std::to_string(row) : std::string()) +
+                        " is not finite although every input is: the numbers overflow double precision. The largest "
+                        "input entry is " + largest + "; give values of physical size (SI units)");
+}
 
 py::array_t<double> output(const py::handle& out, const std::vector<py::ssize_t>& shape, const std::string& name,
                            std::initializer_list<const Input*> inputs, const std::vector<py::array_t<double>>& taken) {

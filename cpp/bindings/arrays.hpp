@@ -55,6 +55,12 @@ const Force* external_forces(const Model& model, Data& data, const py::object& f
 py::array_t<double> output(const py::handle& out, const std::vector<py::ssize_t>& shape, const std::string& name,
                            std::initializer_list<const Input*> inputs, const std::vector<py::array_t<double>>& taken = {});
 
+// Results of finite inputs are finite, unless the numbers overflow double precision (a velocity of
+// 1e200 squared): then InvalidArgument naming the largest input entry of the first row whose result
+// is not finite. p holds `rows` items of `size` entries (rows = 1 for a single call). One pass over
+// the output, outside the algorithms' loops.
+void check_finite_result(const double* p, py::ssize_t size, long rows, std::initializer_list<const Input*> inputs);
+
 // (N, *shape) for a batch, `shape` for a single item (N = -1).
 inline std::vector<py::ssize_t> batch_shape(long N, std::vector<py::ssize_t> shape) {
   if (N >= 0) shape.insert(shape.begin(), N);
@@ -75,6 +81,7 @@ inline py::array_t<double> evaluate(long N, const std::vector<py::ssize_t>& shap
     py::gil_scoped_release release;
     for (long i = 0; i < N; ++i) f(i, p + i * size);
   }
+  check_finite_result(p, size, N < 0 ? 1 : N, inputs);
   return result;
 }
 

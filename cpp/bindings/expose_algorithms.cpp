@@ -171,7 +171,9 @@ place and returned.)doc");
       [](const Model& model, const py::handle& q, const py::handle& v) {
         const Input Q = to_input(q, "q", model.nq, false), V = to_input(v, "v", model.nv, false);
         check_configuration(model, Q);
-        return kinetic_energy(model, *Workspace(model), Q.row(0), V.row(0));
+        const double T = kinetic_energy(model, *Workspace(model), Q.row(0), V.row(0));
+        check_finite_result(&T, 1, 1, {&Q, &V});
+        return T;
       },
       py::arg("model"), py::arg("q"), py::arg("v"), "Kinetic energy 1/2 v^T M(q) v [J].");
 
@@ -180,7 +182,9 @@ place and returned.)doc");
       [](const Model& model, const py::handle& q) {
         const Input Q = to_input(q, "q", model.nq, false);
         check_configuration(model, Q);
-        return potential_energy(model, *Workspace(model), Q.row(0));
+        const double U = potential_energy(model, *Workspace(model), Q.row(0));
+        check_finite_result(&U, 1, 1, {&Q});
+        return U;
       },
       py::arg("model"), py::arg("q"), R"doc(Gravitational potential energy U = -sum m g . c [J] of all links.
 
@@ -196,6 +200,7 @@ Pinocchio's computePotentialEnergy, which leaves out the links fixed to the worl
         Workspace data(model);
         forward_kinematics(model, *data, Q.row(0));
         const Vec3 c = center_of_mass(model, *data);
+        check_finite_result(c.data(), 3, 1, {&Q});
         py::array_t<double> out(3);
         std::copy(c.data(), c.data() + 3, out.mutable_data());
         return out;

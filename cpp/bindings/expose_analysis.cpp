@@ -155,6 +155,10 @@ condition: condition number of J M^-1 J^T.)doc")
         Buffers w(model);
         OperationalSpace out;
         operational_space(model, *w.data, *w.cd, Q.row(0), V.row(0), f, ref, rows, damping, out);
+        for (const Eigen::MatrixXd* x : {&out.Mx, &out.J})
+          check_finite_result(x->data(), x->size(), 1, {&Q, &V});
+        for (const Eigen::VectorXd* x : {&out.Vx, &out.Gx, &out.Jdot_v})
+          check_finite_result(x->data(), x->size(), 1, {&Q, &V});
         return out;
       },
       py::arg("model"), py::arg("q"), py::arg("v"), py::arg("frame"), py::arg("reference") = "world_aligned",

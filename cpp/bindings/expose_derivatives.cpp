@@ -53,6 +53,7 @@ static py::tuple evaluate_matrices(long N, long nv, const py::handle& out, std::
     py::gil_scoped_release release;
     for (long i = 0; i < N; ++i) item(i);
   }
+  for (size_t j = 0; j < K; ++j) check_finite_result(p[j], nv * nv, N < 0 ? 1 : N, inputs);
   if (!out.is_none()) return py::reinterpret_borrow<py::tuple>(out);
   py::tuple result(K);
   for (size_t j = 0; j < K; ++j) result[j] = arrays[j];
