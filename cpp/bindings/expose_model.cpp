@@ -95,8 +95,10 @@ the parent body; every URDF link remains a frame (frame_names).)doc");
       .def_static(
           "from_urdf",
           [](const py::object& source, bool floating_base, const py::object& gravity, bool joint_friction,
-             bool repair_inertia, const std::vector<std::string>& passive_joints) {
+             bool repair_inertia, const std::vector<std::string>& passive_joints, long long max_bytes) {
             UrdfOptions options;
+            if (max_bytes <= 0) throw InvalidArgument("max_bytes must be > 0, got " + std::to_string(max_bytes));
+            options.max_bytes = static_cast<std::size_t>(max_bytes);
             options.passive_joints = passive_joints;
             options.floating_base = floating_base;
             if (!gravity.is_none()) options.gravity = to_vec3(gravity, "gravity");
@@ -112,7 +114,8 @@ the parent body; every URDF link remains a frame (frame_names).)doc");
           },
           py::arg("path_or_xml"), py::arg("floating_base") = false, py::arg("gravity") = py::none(),
           py::arg("joint_friction") = false, py::arg("repair_inertia") = false,
-          py::arg("passive_joints") = std::vector<std::string>{},
+          py::arg("passive_joints") = std::vector<std::string>{}, py::kw_only(),
+          py::arg("max_bytes") = static_cast<long long>(UrdfOptions().max_bytes),
           R"doc(Load a URDF file (path, str or bytes) or URDF XML text (str or bytes, UTF-8).
 
 floating_base: add a free-flyer root joint (q += 7 [x y z qx qy qz qw], v += 6 [linear, angular] in the base frame).
@@ -125,6 +128,8 @@ repair_inertia: a link inertia that no rigid body can have (a negative principal
   model.warnings. Without it a negative principal moment is an error, a triangle violation a
   warning. Round-off (|negative moment| <= 1e-9 max|I| + 1e-12 kg m^2) is accepted as is.
 passive_joints: names of joints without a motor (model.actuated False; URDF has no such notion).
+max_bytes: the largest file read (default 64 MiB); a path must name a regular file (devices, FIFOs
+and folders are refused: a file may come from someone else).
 Geometry is not read: a file whose only defects are in <visual>, <collision> or <material>
 (e.g. an unknown geometry type) loads, with one warning per refused element naming its link.
 Raises URDFError (a ValueError) naming the problem for malformed or non-physical files.)doc")

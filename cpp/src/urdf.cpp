@@ -4,12 +4,15 @@
 #include <algorithm>
 #include <cctype>
 #include <cstring>
-#include <fstream>
 #include <mutex>
 #include <thread>
 #include <sstream>
 #include <unordered_map>
 #include <unordered_set>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
@@ -212,14 +215,39 @@ urdf::ModelInterfaceSharedPtr parse(const std::string& xml, std::vector<std::str
   return robot;
 }
 
-std::string read_source(const std::string& path_or_xml) {
+// The file's text: a regular file (not a device, FIFO or folder, which could be read forever or
+// block) of at most max_bytes, opened once (O_NONBLOCK: opening a FIFO does not wait for a writer)
+// and checked on the open descriptor.
+std::string read_file(const std::string& path, std::size_t max_bytes) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) throw ModelError("URDF file not found or not readable: '" + path + "'");
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat info {};
+  if (::fstat(fd, &info) != 0 || !S_ISREG(info.st_mode))
+    throw ModelError("'" + path + "' is not a regular file (a URDF is a file or XML text; devices, FIFOs and "
+                     "folders are refused)");
+  if (static_cast<unsigned long long>(info.st_size) > max_bytes)
+    throw ModelError("URDF file '" + path + "' has " + std::to_string(info.st_size) + " bytes, more than the limit of " +
+                     std::to_string(max_bytes) + " (max_bytes= raises it)");
+  std::string text;
+  char buffer[1 << 16];
+  for (ssize_t got; (got = ::read(fd, buffer, sizeof buffer)) != 0;) {
+    if (got < 0) throw ModelError("cannot read the URDF file '" + path + "'");
+    text.append(buffer, static_cast<std::size_t>(got));
+    if (text.size() > max_bytes)  // (a file that grows while it is read)
+      throw ModelError("URDF file '" + path + "' is longer than the limit of " + std::to_string(max_bytes) + " bytes");
+  }
+  return text;
+}
+
+std::string read_source(const std::string& path_or_xml, std::size_t max_bytes) {
   if (path_or_xml.find('<') != std::string::npos) return path_or_xml;
   if (path_or_xml.find_first_not_of(" \t\r\n") == std::string::npos) throw ModelError("invalid URDF: empty input");
-  std::ifstream file(path_or_xml);
-  if (!file) throw ModelError("URDF file not found or not readable: '" + path_or_xml + "'");
-  std::stringstream text;
-  text << file.rdbuf();
-  return text.str();
+  if (path_or_xml.find('\0') != std::string::npos) throw ModelError("invalid URDF path: it contains a NUL byte");
+  return read_file(path_or_xml, max_bytes);
 }
 
 Transform to_transform(const urdf::Pose& pose) {  // parent -> child
@@ -262,7 +290,7 @@ LinkJoint joint_kind(const urdf::Joint& joint) {
 
 std::shared_ptr<const Model> model_from_urdf(const std::string& path_or_xml, const UrdfOptions& options) {
   std::vector<std::string> warnings;
-  urdf::ModelInterfaceSharedPtr robot = parse(read_source(path_or_xml), warnings);
+  urdf::ModelInterfaceSharedPtr robot = parse(read_source(path_or_xml, options.max_bytes), warnings);
   const ReleaseIteratively release{robot};
   const urdf::LinkConstSharedPtr root = robot->getRoot();
   if (!root) throw ModelError("invalid URDF: no root link");

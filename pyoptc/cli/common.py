@@ -92,16 +92,18 @@ def write_json(path: Path, data: dict) -> None:
 
 
 def read_urdf(path: str) -> str:
-    """The URDF file's text, or UsageError saying what is wrong with the path."""
+    """The URDF file's text (a regular file of at most 64 MiB), or UsageError saying what is wrong with the path."""
+    from .._files import read_text
+
     p = Path(path)
     if not p.exists():
         raise UsageError(f"{path}: no such file (give the path of a URDF file)")
     if p.is_dir():
         raise UsageError(f"{path}: is a directory (give the path of a URDF file)")
     try:
-        return p.read_text()
-    except UnicodeDecodeError:
-        raise UsageError(f"{path}: not a text file (a URDF is XML)") from None
+        return read_text(p, "URDF")
+    except ValueError as e:
+        raise UsageError(f"{one_line(e)} (a URDF is an XML text file)") from None
 
 
 def load_model(path: str, floating_base: bool = False):

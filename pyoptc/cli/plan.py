@@ -150,13 +150,14 @@ def solution_document(sol, source: dict, check: dict | None = None) -> dict:
 
 def load_solution(path: str):
     """(Solution, document, full model, reduced model) of a solution JSON written by ``pyoptc plan``."""
+    from .._files import read_text
     from ..ocp import Solution
 
     p = Path(path)
     if not p.is_file():
         raise UsageError(f"{path}: no such file (give a solution.json written by 'pyoptc plan')")
     try:
-        doc = json.loads(p.read_text())
+        doc = json.loads(read_text(p, "solution file"))  # (a regular file of at most 64 MiB)
     except (json.JSONDecodeError, UnicodeDecodeError) as e:
         raise UsageError(f"{path}: not a JSON file ({e})") from None
     if not isinstance(doc, dict) or "model" not in doc or "q" not in doc:

@@ -2,15 +2,16 @@
 (a payload fixed to a link, for studies; one link's mass scaled, for showing that a cross-check
 notices). Each edit parses the text, changes it and returns new text, raising ValueError naming the
 link that is missing; loading and checking the result is ``Model.from_urdf``'s job. Text in, text
-out: this module must not load a model, read files other than the one it is given, or import
-anything of pyoptc.
+out: this module must not load a model, read files other than the one it is given (bounded:
+pyoptc._files), or import anything else of pyoptc.
 """
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
-from pathlib import Path
 
 import numpy as np
+
+from .._files import read_text
 
 
 def urdf_text(urdf) -> str:
@@ -18,7 +19,7 @@ def urdf_text(urdf) -> str:
     text = str(urdf)
     if "<robot" in text:
         return text
-    return Path(text).read_text(encoding="utf-8")
+    return read_text(text, "URDF")  # (a regular file of at most 64 MiB)
 
 
 def _links(root) -> dict:

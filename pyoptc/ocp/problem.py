@@ -546,16 +546,18 @@ class Problem:
         serialization.write(self.to_dict(), path, "json")
 
     @classmethod
-    def from_json(cls, path) -> "Problem":
-        return cls.from_dict(serialization.loads(Path(path).read_text(), "json"), base_dir=Path(path).parent)
+    def from_json(cls, path, *, max_bytes: int | None = None) -> "Problem":
+        """The Problem of a JSON description (a regular file of at most ``max_bytes``, default 64 MiB)."""
+        return cls.from_dict(serialization.read(path, "json", max_bytes), base_dir=Path(path).parent)
 
     def to_yaml(self, path) -> None:
         """Write :meth:`to_dict` as YAML (atomically; needs PyYAML)."""
         serialization.write(self.to_dict(), path, "yaml")
 
     @classmethod
-    def from_yaml(cls, path) -> "Problem":
-        return cls.from_dict(serialization.loads(Path(path).read_text(), "yaml"), base_dir=Path(path).parent)
+    def from_yaml(cls, path, *, max_bytes: int | None = None) -> "Problem":
+        """The Problem of a YAML description (as from_json; aliases may not expand it beyond 1e6 nodes)."""
+        return cls.from_dict(serialization.read(path, "yaml", max_bytes), base_dir=Path(path).parent)
 
     def describe(self) -> str:
         """A short text summary of the problem."""

@@ -16,13 +16,16 @@ are written as the strings "inf", "-inf", "nan" (read back by float()).
 Custom costs and path constraints are CasADi functions, not data: ``to_dict`` raises a
 ValueError naming the term (pickle the Problem instead; casadi.Function pickles).
 
+A description is data that may come from someone else: files are read as bounded data (pyoptc._files: regular files of at most 64 MiB by default; YAML
+aliases may not expand a document beyond 1 000 000 nodes).
+
 A hand-written description may give the robot by its source instead of its parameters:
 ``robot: {urdf: PATH_OR_XML, floating_base: false, gravity: [0, 0, -9.81], joint_friction: false,
 coulomb_smoothing: 0, damping: ..., friction: ..., armature: ...}`` (a relative PATH is relative
 to the file's folder, or to ``base_dir``).
 
-This module imports no other part of :mod:`pyoptc.ocp` than spec and methods (the Problem class is
-passed in); it must not import the problem, the transcription or the solution.
+This module imports no other part of :mod:`pyoptc.ocp` than spec and methods (the Problem
+class is passed in); it must not import the problem, the transcription or the solution.
 """
 from __future__ import annotations
 
@@ -34,6 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from .._core import Model
+from .._files import bounded_json, bounded_yaml, read_text
 from .methods import DEFAULT_METHOD, check_contact_constraints
 from .spec import COST_TERMS, Bounds, Contact, FrameTarget, Goal, Waypoint
 
@@ -282,20 +286,21 @@ def dumps(d: dict, fmt: str) -> str:
 
 
 def loads(text: str, fmt: str) -> dict:
-    """The dict of JSON or YAML text."""
+    """The dict of JSON or YAML text (bounded: pyoptc._files.bounded_json / bounded_yaml)."""
     if fmt == "json":
-        return json.loads(text)
-    if fmt == "yaml":
-        import yaml
+        d = bounded_json(text)
+    elif fmt == "yaml":
+        d = bounded_yaml(text)
+    else:
+        raise ValueError(f"unknown format {fmt!r}: json or yaml")
+    if not isinstance(d, dict):
+        raise ValueError(f"the {fmt.upper()} text is not a mapping (got {type(d).__name__})")
+    return d
 
-        try:
-            d = yaml.safe_load(text)
-        except yaml.YAMLError as error:
-            raise ValueError(f"not valid YAML: {error}") from None
-        if not isinstance(d, dict):
-            raise ValueError(f"the YAML text is not a mapping (got {type(d).__name__})")
-        return d
-    raise ValueError(f"unknown format {fmt!r}: json or yaml")
+
+def read(path, fmt: str, max_bytes: int | None = None) -> dict:
+    """The dict of a JSON or YAML file: a regular file of at most ``max_bytes`` (default 64 MiB)."""
+    return loads(read_text(path, f"{fmt.upper()} file", max_bytes), fmt)
 
 
 def write(d: dict, path, fmt: str) -> None:

@@ -11,12 +11,12 @@ the collocation points and the method object that interpolates them) and the
 from __future__ import annotations
 
 import csv
-import json
 import warnings
 from pathlib import Path
 
 import numpy as np
 
+from .._files import bounded_json, read_text
 from ..model.locking import full_configuration
 from . import plot as plotting
 from . import verification
@@ -268,7 +268,7 @@ class Solution:
         verify() and track() check what they check on the solve's own Solution — all but the path
         constraints, which are CasADi functions, not data. Without ``model``: sampling, plotting, and as a
         warm start. null (files of earlier versions) reads as NaN."""
-        d = json.loads(Path(path).read_text())
+        d = bounded_json(read_text(path, "solution file"))  # (a regular file of at most 64 MiB)
         nan = float("nan")
         scalar = lambda x: nan if x is None else float(x)  # noqa: E731
         array = lambda x: None if x is None else np.array(  # noqa: E731  (null entries -> NaN)

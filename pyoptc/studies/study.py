@@ -26,6 +26,12 @@ A parameter is a dotted path into the problem description (an integer indexes a 
 id ``"0000"``-style (its position, zero-padded), and its parameter values go into the results
 table (pyoptc.studies.solve_many). ``pyoptc study STUDY.yaml --out DIR`` runs a study.
 
+A study file is data (it may come from someone else): it is read bounded (pyoptc._files: a regular
+file of at most 64 MiB, YAML aliases counted), its sweep is counted before any combination is built
+(at most ``MAX_COMBINATIONS`` = 100 000 unless ``Study.load(path, max_combinations=N)`` allows more:
+an API choice, never the file's), and each problem goes through Problem.from_dict's checks, which
+refuse the solver options that reach the compiler, the loader or the file system (pyoptc.ocp.trusted).
+
 Robot sources a study adds to a problem description's ``robot:`` (resolved to ``urdf:`` here):
 ``example_robot_data: PATH`` (a file of the installed example-robot-data package's robots/
 folder) and ``payload: {link, mass [kg], com (3,) [m] in the link frame, inertia (3, 3) [kg m^2]
@@ -36,12 +42,14 @@ from __future__ import annotations
 import copy
 import importlib.metadata
 import itertools
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from .._files import read_text
 from ..model.urdf_text import with_payload
 from ..ocp.problem import Problem
-from ..ocp.serialization import loads
+from ..ocp.serialization import read
 
 
 def example_robot_data_path(subpath: str) -> Path:
@@ -75,7 +83,7 @@ def _resolve_robot(robot: dict, base_dir: Path) -> dict:
         source = str(robot["urdf"])
         if "<robot" not in source:
             path = Path(source) if Path(source).is_absolute() else base_dir / source
-            source = path.read_text()
+            source = read_text(path, "robot: urdf")
         robot["urdf"] = with_payload(source, payload["link"], payload["mass"], payload.get("com", (0, 0, 0)),
                                           payload.get("inertia"))
     return robot
@@ -110,6 +118,10 @@ def set_parameter(d: dict, name: str, value) -> None:
                              "not a dict or list")
 
 
+#: Most combinations a sweep may have unless the caller allows more (Study.from_dict / load(max_combinations=)).
+MAX_COMBINATIONS = 100_000
+
+
 @dataclass
 class Study:
     """A base problem description and the parameter combinations of its sweep."""
@@ -119,7 +131,9 @@ class Study:
     base_dir: Path = Path(".")
 
     @classmethod
-    def from_dict(cls, d: dict, base_dir=".") -> "Study":
+    def from_dict(cls, d: dict, base_dir=".", *, max_combinations: int = MAX_COMBINATIONS) -> "Study":
+        """The study of a parsed study file; ValueError naming a bad entry, or a sweep of more than
+        ``max_combinations`` combinations (counted before any is built)."""
         if not isinstance(d, dict) or "problem" not in d:
             raise ValueError("a study has a 'problem:' (a problem description) and a 'sweep:'")
         unknown = sorted(set(d) - {"problem", "sweep"})
@@ -135,16 +149,22 @@ class Study:
         if not isinstance(listed, list) or not all(isinstance(c, dict) for c in listed):
             raise ValueError("sweep list: expected a list of {name: value} mappings")
         names = list(product)
+        count = len(listed) * math.prod(len(v) for v in product.values())
+        if count > max_combinations:
+            sizes = " x ".join(str(len(v)) for v in product.values()) + (f" x {len(listed)} listed" if sweep.get("list") else "")
+            raise ValueError(f"sweep: {count} combinations ({sizes}), more than the limit of {max_combinations} "
+                             "(Study.load(path, max_combinations=N) allows more)")
         combos = [{**extra, **dict(zip(names, values))} for extra in listed
                   for values in itertools.product(*product.values())]
         return cls(d["problem"], combos, Path(base_dir))
 
     @classmethod
-    def load(cls, path) -> "Study":
-        """Read a study from a .yaml/.yml or .json file."""
+    def load(cls, path, *, max_combinations: int = MAX_COMBINATIONS, max_bytes: int | None = None) -> "Study":
+        """Read a study from a .yaml/.yml or .json file (a regular file of at most ``max_bytes``, default
+        64 MiB; a sweep of at most ``max_combinations``)."""
         path = Path(path)
         fmt = "json" if path.suffix.lower() == ".json" else "yaml"
-        return cls.from_dict(loads(path.read_text(), fmt), base_dir=path.parent)
+        return cls.from_dict(read(path, fmt, max_bytes), base_dir=path.parent, max_combinations=max_combinations)
 
     def __len__(self) -> int:
         return len(self.combinations)

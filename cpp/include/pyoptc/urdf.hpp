@@ -12,9 +12,12 @@ struct UrdfOptions {
   bool joint_friction = false;    // apply the URDF <dynamics damping= friction=> in rnea/aba
   bool repair_inertia = false;    // project non-physical inertias (ModelBuilder, checked_inertia)
   std::vector<std::string> passive_joints;  // joints without a motor (Model::actuated false)
+  // Largest URDF file read [bytes] (a file: regular files only; XML text given as such is not capped).
+  std::size_t max_bytes = std::size_t{64} << 20;
 };
 
-// Loads a URDF (a file path or the XML text itself) with urdfdom.
+// Loads a URDF (a file path or the XML text itself) with urdfdom. A path must name a regular file
+// of at most options.max_bytes.
 // Throws ModelError naming the problem (urdfdom's own message included). Defects only in the
 // geometry (<visual>, <collision>, <material>), which dynamics does not read, become warnings
 // (one per refused element) in Model::warnings.
