@@ -3,7 +3,8 @@
 The study file (pyoptc.studies.Study) is a base problem and a sweep; every problem is solved with
 pyoptc.studies.solve_many, on a local process pool or on a Dask cluster, into DIR (solutions,
 results.csv). Re-running the same command resumes: what is done is skipped. Exit status 0 when
-every problem is solved, 1 when some failed (see DIR/results.csv), 2 on bad input. (``pyoptc
+every problem is solved, 1 when some failed (see DIR/results.csv), 2 on bad input. ``--compile``
+and ``--cache-dir`` compile the NLP blocks (a study file may not ask for that). (``pyoptc
 batch`` is its old name, kept with a warning.) This module parses the command line and prints;
 the solving is pyoptc.studies', and it must not schedule or write results itself.
 """
@@ -23,6 +24,9 @@ def register(subparsers, parents) -> None:
     p.add_argument("--scheduler", help="address of a Dask scheduler, e.g. tcp://10.0.0.5:8786 (needs dask.distributed)")
     p.add_argument("--retry-failed", action="store_true", help="solve again the problems recorded as failed")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--compile", action="store_true",
+                   help="compile the NLP blocks to C (cached per robot; a study file may not ask for it)")
+    p.add_argument("--cache-dir", help="folder of the compiled blocks (default $PYOPTC_CACHE or ~/.cache/pyoptc/ocp)")
     p.set_defaults(func=run)
 
 
@@ -37,6 +41,9 @@ def run(args) -> int:
         raise ValueError("--workers must be >= 1 and sizes the local pool (not with --scheduler)")
     study = Study.load(args.study)
     ids, problems, params = study.problems()
+    local = {k: v for k, v in (("compile", args.compile or None), ("cache_dir", args.cache_dir)) if v is not None}
+    for problem in problems:  # (the command line's choice: a file may not reach the compiler or the loader)
+        problem.solver_options = {**problem.solver_options, **local}
     client = executor = None
     if args.scheduler:
         try:

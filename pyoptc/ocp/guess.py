@@ -16,6 +16,7 @@ from .._core import rnea
 from .contacts import contact_fext, force_guess
 from .dynamics import RobotDynamics
 from .floating_base import interpolate_configurations
+from .ipopt import NO_OPTION_FILE
 from .solution import Solution
 from .spec import INVERSE, FrameTarget
 
@@ -33,7 +34,8 @@ def inverse_kinematics(spec, dynamics: RobotDynamics, target: FrameTarget,
         error += 3.0 - cs.trace(cs.mtimes(cs.DM(target.rotation).T, dynamics.frame_rotation(target.frame)(q)))
     nlp = {"x": q, "f": 1e3 * error + 1e-3 * cs.sumsqr(q - q_seed)}
     solver = cs.nlpsol("inverse_kinematics", "ipopt", nlp, {
-        "print_time": False, "error_on_fail": False, "ipopt": {"print_level": 0, "sb": "yes", "max_iter": 200}})
+        "print_time": False, "error_on_fail": False,
+        "ipopt": {"print_level": 0, "sb": "yes", "max_iter": 200, **NO_OPTION_FILE}})
     b = spec.bounds
     q_opt = np.asarray(solver(x0=np.clip(q_seed, b.q_min, b.q_max), lbx=b.q_min, ubx=b.q_max)["x"]).ravel()
     if not np.all(np.isfinite(q_opt)):

@@ -7,9 +7,12 @@ WARM_START_OPTIONS from a converged solution of the same grid), one nlpsol per N
 it registers (name, type, allowed strings) when asked with ``print_options_documentation``; the list
 is read once per process from a one-variable solve (about 10 ms) and kept. A name IPOPT does not
 know, a value of the wrong type or a string outside the allowed set is refused before a solve, with
-the closest names or the allowed values; anything else IPOPT rejects (a number out of range) is
-reported with IPOPT's own words by :func:`create_solver`. This module must not import the problem,
-the transcription or the solution.
+the closest names or the allowed values; a free-form string option (documented as "*": a file name
+or a library) takes any string; anything else IPOPT rejects (a number out of range) is reported with
+IPOPT's own words by :func:`create_solver`. No IPOPT created here reads an option file (ipopt.opt in
+the current folder, which a received folder may hold) unless the caller names one
+(``NO_OPTION_FILE``). This module must not import the problem, the transcription or the solution,
+nor decide which options a file may give (pyoptc.ocp.trusted does).
 """
 from __future__ import annotations
 
@@ -34,7 +37,18 @@ _LOCK = threading.Lock()
 class Option:
     name: str
     kind: str  # "integer" | "real" | "string"
-    values: tuple[str, ...] = ()  # allowed strings (empty: any)
+    values: tuple[str, ...] = ()  # allowed strings (empty: any, a free-form string such as a file name)
+
+    @property
+    def free_string(self) -> bool:
+        """A string option that takes any string (IPOPT documents its values as "*"): a file or a library."""
+        return self.kind == "string" and not self.values
+
+
+#: IPOPT reads the options file ipopt.opt of the current folder unless told otherwise, and such a file
+#: (one that came with a received study, say) may name a file for IPOPT to overwrite (output_file) or
+#: a library for it to load (hsllib): every IPOPT pyoptc creates reads none unless the caller names one.
+NO_OPTION_FILE = {"option_file_name": ""}
 
 
 #: Valid options IPOPT does not list in its documentation.
@@ -49,7 +63,7 @@ def options() -> dict[str, Option]:
     with _LOCK, contextlib.redirect_stdout(text):
         solver = cs.nlpsol("ipopt_documentation", "ipopt", {"x": x, "f": x * x}, {
             "print_time": False, "ipopt": {"print_options_documentation": "yes", "print_options_mode": "doxygen",
-                                           "print_advanced_options": "yes", "max_iter": 0}})
+                                           "print_advanced_options": "yes", "max_iter": 0, **NO_OPTION_FILE}})
         solver(x0=1.0)
     out = {}
     for block in text.getvalue().split("\\anchor OPT_")[1:]:
@@ -60,6 +74,7 @@ def options() -> dict[str, Option]:
             listed = block.split("Possible values:", 1)[1].split("</blockquote>", 1)[0]
             items = re.findall(r"^\s*-\s*([^:\s]+):", listed, re.M)
             values = tuple(items or (v.strip() for v in listed.split(",") if v.strip()))
+            values = () if values == ("*",) else values  # (IPOPT's "*": any string)
         out[name] = Option(name, kind.group(1) if kind else "", values)
     return out
 
@@ -116,6 +131,7 @@ DEFAULT_IPOPT_OPTIONS = {
     "constr_viol_tol": 1e-8,  # dynamics, defects and boundary conditions hold to this (unscaled)
     "acceptable_constr_viol_tol": 1e-6,  # IPOPT's default 1e-2 would accept visibly infeasible motions
     "max_iter": 1000,
+    **NO_OPTION_FILE,  # (no ipopt.opt from the current folder; ipopt_options={"option_file_name": ...} reads one)
 }
 
 # IPOPT from a converged solution of the same grid: start the barrier small and leave the point

@@ -16,7 +16,11 @@ are written as the strings "inf", "-inf", "nan" (read back by float()).
 Custom costs and path constraints are CasADi functions, not data: ``to_dict`` raises a
 ValueError naming the term (pickle the Problem instead; casadi.Function pickles).
 
-A description is data that may come from someone else: files are read as bounded data (pyoptc._files: regular files of at most 64 MiB by default; YAML
+A description is data that may come from someone else: reading one runs no code and loads no
+library. The solver options that reach the compiler, the loader or the file system (``compile``,
+``cache_dir``, IPOPT's file and library names: pyoptc.ocp.trusted) are refused in it with a
+ValueError, and ``to_dict`` leaves them out (they stay on the Problem; pickling keeps them).
+Files are read as bounded data (pyoptc._files: regular files of at most 64 MiB by default; YAML
 aliases may not expand a document beyond 1 000 000 nodes).
 
 A hand-written description may give the robot by its source instead of its parameters:
@@ -24,7 +28,7 @@ A hand-written description may give the robot by its source instead of its param
 coulomb_smoothing: 0, damping: ..., friction: ..., armature: ...}`` (a relative PATH is relative
 to the file's folder, or to ``base_dir``).
 
-This module imports no other part of :mod:`pyoptc.ocp` than spec and methods (the Problem
+This module imports no other part of :mod:`pyoptc.ocp` than spec, methods and trusted (the Problem
 class is passed in); it must not import the problem, the transcription or the solution.
 """
 from __future__ import annotations
@@ -40,6 +44,7 @@ from .._core import Model
 from .._files import bounded_json, bounded_yaml, read_text
 from .methods import DEFAULT_METHOD, check_contact_constraints
 from .spec import COST_TERMS, Bounds, Contact, FrameTarget, Goal, Waypoint
+from .trusted import refuse_from_file, without_trusted_only
 
 FORMAT = "pyoptc.ocp.Problem"
 VERSION = 1
@@ -118,7 +123,7 @@ def to_dict(prob) -> dict:
         **targets_to_data(prob.bounds, None if prob.q0 is None else (prob.q0, prob.v0), prob.goal_spec,
                           prob.waypoints, prob.contacts),
         "costs": dict(prob.cost_weights),
-        "solver_options": check_solver_options(prob.solver_options),
+        "solver_options": without_trusted_only(check_solver_options(prob.solver_options)),
         "base_reference": _list(prob.base_reference),
     }
 
@@ -254,7 +259,9 @@ def from_dict(cls, d: dict, base_dir=None):
             prob.minimize_base_orientation(float(weight), _array(d.get("base_reference"), "base_reference"))
         else:
             getattr(prob, f"minimize_{term}")(float(weight))
-    prob.solver_options = check_solver_options(d.get("solver_options") or {})
+    options = check_solver_options(d.get("solver_options") or {})
+    refuse_from_file(options)  # (compile, cache_dir, IPOPT's files: the caller's choice, not the file's)
+    prob.solver_options = options
     return prob
 
 

@@ -95,8 +95,9 @@ def test_solver_options_reach_the_solver(tmp_path):
     sol = prob.solve()
     assert sol.status == "Maximum_Iterations_Exceeded" and sol.iterations == 2
     assert prob.solve(ipopt_options={"max_iter": 500}).success  # (an argument overrides the default)
-    loaded = Problem.from_dict(json.loads(json.dumps(prob.to_dict())))  # (a Path is written as text)
-    assert loaded.solver_options == {"ipopt": {"max_iter": 2}, "cache_dir": str(tmp_path)}
+    loaded = Problem.from_dict(json.loads(json.dumps(prob.to_dict())))
+    # (cache_dir reaches the file system: it stays with the Problem, a description does not hold it)
+    assert loaded.solver_options == {"ipopt": {"max_iter": 2}} and prob.solver_options["cache_dir"] == tmp_path
 
 
 def test_hand_written_description_with_a_urdf_source(tmp_path):
