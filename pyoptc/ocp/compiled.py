@@ -31,8 +31,12 @@ whole Panda NLP, hashing included).
 
 Libraries are generated and compiled in a private folder inside the cache and renamed into
 place with ``os.replace`` (atomic on one file system): another process never loads a
-half-written file, and two processes compiling the same block write identical files. This module
-imports only :mod:`pyoptc.ocp.nlp`; it must not import the problem, the transcription or the solution.
+half-written file, and two processes compiling the same block write identical files. A library is
+loaded only if the cache vouches for it (pyoptc.ocp.library_cache: a folder of this user's only, a
+manifest of keyed hashes of what this user compiled, no symbolic link followed); any other file
+under a library's name is compiled again into a fresh file, with a warning, never loaded. This
+module imports only :mod:`pyoptc.ocp.nlp` and the cache; it must not import the problem, the
+transcription or the solution.
 """
 from __future__ import annotations
 
@@ -44,11 +48,14 @@ import shutil
 import subprocess
 import tempfile
 import time
+import warnings
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import casadi as cs
 
+from .._files import read_bytes
+from .library_cache import digest, private_folder, read_manifest, record, user_key, vouched
 from .nlp import Derivatives, piece_derivatives
 
 #: Compiler flags: -O1 compiles the large generated expressions several times faster than -O2/-O3
@@ -141,22 +148,29 @@ def compiled_blocks(functions: dict[str, cs.Function], cache_dir: str | os.PathL
     :func:`default_cache_dir`.
     Returns ({name: Derivatives of external functions}, seconds spent differentiating,
     generating and compiling — 0.0 when every library was in the cache)."""
-    cache = Path(cache_dir) if cache_dir is not None else default_cache_dir()
+    cache = private_folder(cache_dir if cache_dir is not None else default_cache_dir())
     parts, by_function = PARTS if hessian else PARTS[:1], {}  # (a function shared by pieces is hashed once)
     for function in functions.values():
         if id(function) not in by_function:
             by_function[id(function)] = block_keys(function, parts)
     keys = {name: by_function[id(function)] for name, function in functions.items()}
+    user, manifest = user_key(), read_manifest(cache)
     missing: dict[str, tuple[str, cs.Function, str]] = {}  # key -> (part, function, piece name)
     for name, function in functions.items():
         for part, key in keys[name].items():
-            if key not in missing and not _library(cache, key).is_file():
+            if key in missing:
+                continue
+            why = vouched(cache, _library(cache, key).name, manifest, user)
+            if why is not None:
+                if why != "missing":
+                    warnings.warn(f"compiled NLP block {_library(cache, key)}: {why}; compiling it again into a fresh "
+                                  "file (it is not loaded)", UserWarning, stacklevel=3)
                 missing[key] = (part, function, name)
     seconds = 0.0
     if missing:
         started = time.perf_counter()
         compiler = compiler_command()
-        cache.mkdir(parents=True, exist_ok=True)
+        digests = {}
         with tempfile.TemporaryDirectory(dir=cache, prefix=".build-") as tmp:
             jobs = [(_generate(function, part, key, tmp), key, f"{name} ({part})")
                     for key, (part, function, name) in missing.items()]
@@ -166,11 +180,16 @@ def compiled_blocks(functions: dict[str, cs.Function], cache_dir: str | os.PathL
                 source, key, label = job
                 partial = Path(tmp) / _library(cache, key).name
                 _compile(compiler, source, partial, label)
-                os.replace(partial, _library(cache, key))
+                digests[partial.name] = digest(user, read_bytes(partial, "library", 1 << 30, follow_symlinks=False))
+                os.replace(partial, _library(cache, key))  # (a new file: whatever had the name is not written into)
 
-            with ThreadPoolExecutor(max_workers=min(len(jobs), os.cpu_count() or 1)) as pool:
-                for done in [pool.submit(build, job) for job in jobs]:
-                    done.result()  # (raises the first failure)
+            try:
+                with ThreadPoolExecutor(max_workers=min(len(jobs), os.cpu_count() or 1)) as pool:
+                    for done in [pool.submit(build, job) for job in jobs]:
+                        done.result()  # (raises the first failure)
+            finally:
+                if digests:
+                    record(cache, digests)  # (those compiled, even when another failed)
         seconds = time.perf_counter() - started
     loaded = {}  # (pieces with equal functions share the loaded functions)
     for name in functions:

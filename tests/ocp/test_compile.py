@@ -42,6 +42,11 @@ def solve(prob: Problem, method: str, form: str, **options):
     return transcription.solve(prob.spec()), transcription
 
 
+def cache_files(cache: Path) -> list[str]:
+    """The names in a cache folder but its manifest and the manifest's lock (pyoptc.ocp.library_cache)."""
+    return sorted(p.name for p in cache.iterdir() if p.name not in ("manifest.json", ".manifest.lock"))
+
+
 def assert_same_optimum(compiled, interpreted):
     assert compiled.success and interpreted.success, (compiled.message, interpreted.message)
     assert compiled.cost == pytest.approx(interpreted.cost, rel=1e-8)
@@ -56,7 +61,7 @@ def test_a_second_solve_with_another_N_T_or_goal_runs_no_compiler(tmp_path, comp
     sol, first = solve(reach(8), method, form, compile=True, cache_dir=cache)
     assert_same_optimum(sol, solve(reach(8), method, form)[0])
     compiled = compiler_log()
-    libraries = sorted(p.name for p in cache.iterdir())
+    libraries = cache_files(cache)
     # one first-order and one Hessian library per distinct block: RNEA at a point (inverse form) or
     # ABA at a point (forward form: the defects take it at their points as inputs, see
     # test_the_forward_dynamics_are_one_block_shared_by_the_points), the defects, the effort integrand
@@ -66,7 +71,7 @@ def test_a_second_solve_with_another_N_T_or_goal_runs_no_compiler(tmp_path, comp
 
     for prob in (reach(13), reach(8, T=1.4), reach(11, goal=0.6)):
         sol, again = solve(prob, method, form, compile=True, cache_dir=cache)
-        assert compiler_log() == compiled and sorted(p.name for p in cache.iterdir()) == libraries
+        assert compiler_log() == compiled and cache_files(cache) == libraries
         assert again.compile_time == 0.0
         assert_same_optimum(sol, solve(prob, method, form)[0])
     # the limited-memory Hessian maps the same first-order libraries
@@ -285,7 +290,7 @@ def test_the_forward_dynamics_are_one_block_shared_by_the_points(tmp_path, compi
     keys = unit_keys(transcription)
     expected = {f"pyoptc_block_{key}.so" for parts in keys.values() for key in parts.values()}
     # (defects and between: outer and ABA shared; effort; goal_q and goal_v share the identity)
-    assert {p.name for p in cache.iterdir()} == expected and compiler_log() == len(expected) == 2 * 5
+    assert set(cache_files(cache)) == expected and compiler_log() == len(expected) == 2 * 5
     compiled = transcription.functions()  # (the solver's, from the cache)
     assert_aba_once_per_point({"jac_g": compiled["nlp_jac_g"], "hess_lag": compiled["nlp_hess_l"]},
                               compiled_blocks(units, cache)[0]["forward_dynamics:inner"], 2 * 6 + 1)
@@ -338,7 +343,7 @@ def test_two_processes_compiling_the_same_blocks_at_once(tmp_path):
     assert [run.returncode for run in runs] == [0, 0]
     expected = 0.7 ** 3 / 4.0 + 0.5 * 0.3 * 0.7
     assert [float(out) for out in outputs] == pytest.approx([expected, expected], rel=1e-15)
-    assert sorted(p.suffix for p in cache.iterdir()) == [".so", ".so"]  # no build folder left
+    assert sorted(Path(p).suffix for p in cache_files(cache)) == [".so", ".so"]  # no build folder left
 
     exec(PIECE, namespace := {})
     F = namespace["F"]
@@ -363,9 +368,10 @@ def test_compiled_library_is_built_inside_the_cache_folder(tmp_path, monkeypatch
     seen = []
     real_replace = tr.os.replace
 
-    def replace(src, dst):
-        seen.append((Path(src).resolve().parent.parent, Path(dst).resolve().parent))
-        return real_replace(src, dst)
+    def replace(src, dst, **options):
+        if Path(dst).suffix == ".so":  # (the libraries; the manifest is replaced in place too)
+            seen.append((Path(src).resolve().parent.parent, Path(dst).resolve().parent))
+        return real_replace(src, dst, **options)
 
     monkeypatch.setattr(tr.os, "replace", replace)
     sol = rest_to_rest(N=3).solve(method="trapezoidal", compile=True, cache_dir=tmp_path)
