@@ -57,7 +57,6 @@ or write a file itself.
 from __future__ import annotations
 
 import concurrent.futures as cf
-import re
 import time
 from collections import deque
 from concurrent.futures.process import BrokenProcessPool
@@ -65,10 +64,8 @@ from typing import Iterable, Iterator, Sequence
 
 from ..ocp.problem import Problem
 from .executors import SerialExecutor, default_executor, terminate
-from .store import ResultFolder, problem_hash
+from .store import ID, ResultFolder, problem_hash
 from .worker import ERROR, WORKER_DIED, Result, solve_one
-
-_ID = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.=+,-]{0,199}")
 
 
 def _check_ids(ids, n: int) -> list[str]:
@@ -77,7 +74,7 @@ def _check_ids(ids, n: int) -> list[str]:
     ids = [str(i) for i in ids]
     if len(ids) != n:
         raise ValueError(f"ids: {len(ids)} given for {n} problems")
-    bad = [i for i in ids if not _ID.fullmatch(i)]
+    bad = [i for i in ids if not ID.fullmatch(i)]
     if bad:
         raise ValueError(f"ids must be file names (letters, digits, _ . = + , -; not starting with . or -), "
                          f"got {bad[:5]}")
