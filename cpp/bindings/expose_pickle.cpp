@@ -18,6 +18,7 @@
 #include <pybind11/stl.h>
 
 #include "arrays.hpp"
+#include "pyoptc/mimic.hpp"
 #include "pyoptc/validate.hpp"
 
 namespace pyoptc::bind {
@@ -25,7 +26,8 @@ namespace pyoptc::bind {
 namespace {
 
 // Version 2: axis_index is k for -e_k axes too (version 1 had -1 there; version 1 states are read and
-// their axis_index completed).
+// their axis_index completed). Optional in version 2: a "mimic" list (a model with mimic joints is the
+// state of its tree and that list; mimic.hpp), which an earlier reader refuses as an unknown field.
 constexpr int kStateVersion = 2;
 
 // Every key of the state, in the order of the fields of struct Model (model.hpp).
@@ -40,6 +42,7 @@ const char* joint_type_name(JointType t) {
     case JointType::revolute: return "revolute";
     case JointType::prismatic: return "prismatic";
     case JointType::free_flyer: return "free_flyer";
+    case JointType::spherical: return "spherical";
   }
   return "";
 }
@@ -68,6 +71,18 @@ py::list transform_list(const Transform& X) { return list_of(rows3(X.E), list3(X
 py::list inertia_list(const Inertia& I) { return list_of(I.m, list3(I.h), rows3(I.Io)); }
 
 py::dict model_state(const Model& s) {
+  if (s.tree) {  // the tree, and which joints follow which
+    py::dict d = model_state(*s.tree);
+    py::list mimic;
+    for (const MimicJoint& mj : s.mimic) {
+      py::dict entry;
+      entry["joint"] = mj.joint, entry["mimicked"] = mj.mimicked;
+      entry["multiplier"] = mj.multiplier, entry["offset"] = mj.offset;
+      mimic.append(entry);
+    }
+    d["mimic"] = mimic;
+    return d;
+  }
   py::dict d;
   d["version"] = kStateVersion;
   d["nq"] = s.nq;
@@ -224,11 +239,12 @@ std::shared_ptr<Model> model_from_state(const py::dict& d) {
   std::set<std::string> known(std::begin(kKeys), std::end(kKeys));
   for (const char* key : kKeys)
     if (!d.contains(key)) bad(std::string("missing field '") + key + "'");
+  known.insert("mimic");  // (optional)
   for (const auto& item : d)
     if (!known.count(py::str(item.first).cast<std::string>()))
       bad("unknown field '" + py::str(item.first).cast<std::string>() + "'");
   const int version = integer(d["version"], "version");
-  if (version != kStateVersion && version != 1)
+  if (version < 1 || version > kStateVersion)
     bad("version " + py::str(d["version"]).cast<std::string>() + ", this pyoptc reads versions 1 to " +
         std::to_string(kStateVersion));
 
@@ -246,6 +262,7 @@ std::shared_ptr<Model> model_from_state(const py::dict& d) {
     if (t == "revolute") m->joint_type.push_back(JointType::revolute);
     else if (t == "prismatic") m->joint_type.push_back(JointType::prismatic);
     else if (t == "free_flyer") m->joint_type.push_back(JointType::free_flyer);
+    else if (t == "spherical") m->joint_type.push_back(JointType::spherical);
     else bad("unknown joint type '" + t + "'");
   }
   m->joint_name = each<std::string>(d["joint_name"], "joint_name", n, as_str);
@@ -254,7 +271,7 @@ std::shared_ptr<Model> model_from_state(const py::dict& d) {
   m->axis_index = each<int>(d["axis_index"], "axis_index", n, as_int);
   if (version == 1)
     for (long i = 0; i < n; ++i)
-      if (m->axis_index[i] == -1 && m->joint_type[i] != JointType::free_flyer) m->axis_index[i] = coordinate_axis(m->axis[i]);
+      if (m->axis_index[i] == -1 && joint_nq(m->joint_type[i]) == 1) m->axis_index[i] = coordinate_axis(m->axis[i]);
   m->Xtree = each<Transform>(d["Xtree"], "Xtree", n, transform);
   m->I = each<Inertia>(d["I"], "I", n, inertia);
   m->idx_q = each<int>(d["idx_q"], "idx_q", n, as_int);
@@ -305,7 +322,22 @@ std::shared_ptr<Model> model_from_state(const py::dict& d) {
                                  [](const std::string& w) { return w.find("triangle inequality") != std::string::npos; });
   if (!noted) m->warnings.insert(m->warnings.end(), notes.begin(), notes.end());
   set_derived_fields(*m);  // (derived from checked fields, so not in the state)
-  return m;
+  if (!d.contains("mimic")) return m;
+  const std::vector<MimicJoint> mimic =
+      each<MimicJoint>(d["mimic"], "mimic", -1, [&](const py::handle& e, const std::string& w) {
+        if (!py::isinstance<py::dict>(e)) bad(w + " is not a dict");
+        const py::dict f = py::reinterpret_borrow<py::dict>(e);
+        for (const char* key : {"joint", "mimicked", "multiplier", "offset"})
+          if (!f.contains(key)) bad(w + " has no '" + key + "'");
+        return MimicJoint{as_str(f["joint"], w + " joint"), as_str(f["mimicked"], w + " mimicked"),
+                          number(f["multiplier"], w + " multiplier"), number(f["offset"], w + " offset")};
+      });
+  if (mimic.empty()) return m;
+  try {
+    return std::const_pointer_cast<Model>(with_mimic(*m, mimic));
+  } catch (const std::exception& e) {
+    bad(std::string("mimic: ") + e.what());
+  }
 }
 
 }  // namespace

@@ -132,9 +132,10 @@ void check_tree(const Model& m) {
             "joint_name" + at + " is empty or repeated ('" + m.joint_name[i] + "')");
     require(!m.body_name[i].empty() && bodies.insert(m.body_name[i]).second,
             "body_name" + at + " is empty or repeated ('" + m.body_name[i] + "')");
-    const bool free = m.joint_type[i] == JointType::free_flyer;
+    const JointType type = m.joint_type[i];
+    const bool free = type == JointType::free_flyer;
     require(!free || (i == 0 && p == -1 && m.floating_base), "free_flyer joint" + at + " is not the floating root");
-    const int nqj = free ? 7 : 1, nvj = free ? 6 : 1;
+    const int nqj = joint_nq(type), nvj = joint_nv(type);
     require(m.idx_q[i] == nq && m.idx_v[i] == nv && m.nv_joint[i] == nvj,
             "idx_q / idx_v / nv_joint" + at + " do not follow the joint types");
     require(nv + nvj <= m.nv && nq + nqj <= m.nq, "nq / nv do not match the joints");
@@ -144,9 +145,13 @@ void check_tree(const Model& m) {
         require(k < 3 ? (m.S[k].w.isZero(0.0) && m.S[k].v == unit) : (m.S[k].w == unit && m.S[k].v.isZero(0.0)),
                 "S" + at + " is not the free flyer's [linear; angular] unit columns");
       }
+    } else if (type == JointType::spherical) {  // S = (e_k, 0): the angular velocity in the body frame
+      for (int k = 0; k < 3; ++k)
+        require(m.S[nv + k].w == Vec3::Unit(k) && m.S[nv + k].v.isZero(0.0) && m.axis_index[i] == -1,
+                "S / axis_index" + at + " is not a spherical joint's (e_k, 0) columns");
     } else {
       const Vec3& a = m.axis[i];
-      const bool revolute = m.joint_type[i] == JointType::revolute;
+      const bool revolute = type == JointType::revolute;
       const Motion& s = m.S[nv];
       require(std::abs(a.norm() - 1.0) < 1e-9 && (revolute ? (s.w == a && s.v.isZero(0.0)) : (s.v == a && s.w.isZero(0.0))),
               "axis / S" + at + " is not a unit axis matching the joint type");

@@ -12,6 +12,7 @@ struct UrdfOptions {
   bool joint_friction = false;    // apply the URDF <dynamics damping= friction=> in rnea/aba
   bool repair_inertia = false;    // project non-physical inertias (ModelBuilder, checked_inertia)
   std::vector<std::string> passive_joints;  // joints without a motor (Model::actuated false)
+  bool mimic = false;  // <mimic>: one coordinate per mimic pair (mimic.hpp); else independent, with a warning
   // Largest URDF file read [bytes] (a file: regular files only; XML text given as such is not capped).
   std::size_t max_bytes = std::size_t{64} << 20;
 };
