@@ -130,6 +130,7 @@ def shipped_source(name: str, locked: dict | None = None) -> dict:
 
 #: How a plan file may give its model: URDF text, a model state (Model.to_state()), a shipped model's name.
 MODEL_SOURCES = ("urdf_xml", "model_state", "shipped")
+_MODEL_OPTIONS = ("urdf_path", "urdf_sha1", "floating_base", "locked_joints")  # (not read)
 
 
 def model_from_source(source: dict, mass_scale: float = 1.0):
@@ -147,9 +148,11 @@ def model_from_source(source: dict, mass_scale: float = 1.0):
     if not isinstance(source, dict):
         raise ValueError(f"the plan's model must be a mapping, got {type(source).__name__}")
     given = [k for k in MODEL_SOURCES if k in source]
-    if len(given) != 1:
+    unknown = sorted(str(k) for k in source if k not in MODEL_SOURCES + _MODEL_OPTIONS)
+    if len(given) != 1 or unknown:
         extra = " (a 'factory', a function to call, is refused: a file is data)" if "factory" in source else ""
-        raise ValueError(f"the plan's model must give one of {', '.join(MODEL_SOURCES)}, got {sorted(source)}{extra}")
+        raise ValueError(f"the plan's model must give one of {', '.join(MODEL_SOURCES)} (and {', '.join(_MODEL_OPTIONS)}), "
+                         f"got {sorted(map(str, source))}{extra}")
     if "urdf_xml" in source:
         if not isinstance(source["urdf_xml"], str) or "<robot" not in source["urdf_xml"]:
             raise ValueError("the plan's model: urdf_xml must be the URDF's XML text")

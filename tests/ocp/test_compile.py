@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import re
 import shutil
+import warnings
 from pathlib import Path
 
 import casadi as cs
@@ -378,3 +379,97 @@ def test_compiled_library_is_built_inside_the_cache_folder(tmp_path, monkeypatch
     assert sol.success and len(seen) == len(list(tmp_path.glob("*.so"))) > 0
     assert all(built == final == tmp_path.resolve() for built, final in seen)
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".build-")] == []
+
+
+# --------------------------------------------------------------------------- libraries it can vouch for
+
+EVIL = ('#include <stdio.h>\n__attribute__((constructor)) static void planted(void) {{ FILE *f = fopen("{marker}", "w");'
+        ' if (f) {{ fputs("code ran\\n", f); fclose(f); }} }}\n')
+
+
+def piece():
+    exec(PIECE, namespace := {})
+    return namespace["F"]
+
+
+def plant(library: Path, marker: Path, workdir: Path) -> None:
+    """Replace ``library`` by one whose constructor writes ``marker`` (what dlopen would run)."""
+    import subprocess
+
+    source = workdir / "planted.c"
+    source.write_text(EVIL.format(marker=marker))
+    library.unlink(missing_ok=True)
+    subprocess.run([COMPILER, "-shared", "-fPIC", "-o", str(library), str(source)], check=True)
+
+
+def check_piece(blocks):
+    assert float(blocks["piece"].function([0.3, -1.2, 0.7], [2.0, 0.5], [4.0])[1]) == pytest.approx(
+        0.7 ** 3 / 4.0 + 0.5 * 0.3 * 0.7, rel=1e-15)
+
+
+@pytest.fixture
+def own_key(tmp_path, monkeypatch):
+    monkeypatch.setenv("PYOPTC_CACHE_KEY", str(tmp_path / "keys" / "mine.key"))
+    return tmp_path / "keys" / "mine.key"
+
+
+@needs_compiler
+@pytest.mark.parametrize("how", ["changed after compiling", "planted in a fresh folder",
+                                 "copied with its manifest", "a symbolic link"])
+def test_a_library_the_cache_cannot_vouch_for_is_compiled_again_never_loaded(tmp_path, own_key, how, monkeypatch):
+    """study_yaml_cache_dir_dlopen.py: a planted pyoptc_block_<hash>.so (predictable name) was dlopen'ed."""
+    cache, marker = tmp_path / "cache", tmp_path / "MARKER"
+    check_piece(compiled_blocks({"piece": piece()}, cache)[0])
+    libraries = [cache / name for name in cache_files(cache)]
+    assert len(libraries) == 2 and own_key.exists() and oct(own_key.stat().st_mode & 0o777) == "0o600"
+    if how == "changed after compiling":
+        target = cache
+        plant(libraries[0], marker, tmp_path)
+    elif how == "planted in a fresh folder":
+        target = tmp_path / "fresh"
+        target.mkdir(mode=0o700)
+        for library in libraries:
+            plant(target / library.name, marker, tmp_path)
+    elif how == "copied with its manifest":  # (someone else's cache: their key, not this user's)
+        target = tmp_path / "copy"
+        shutil.copytree(cache, target)
+        for library in libraries:
+            plant(target / library.name, marker, tmp_path)
+        (target / "manifest.json").write_text((cache / "manifest.json").read_text())
+        monkeypatch.setenv("PYOPTC_CACHE_KEY", str(tmp_path / "keys" / "another.key"))
+    else:
+        target = cache
+        plant(tmp_path / "elsewhere.so", marker, tmp_path)
+        libraries[1].unlink()
+        libraries[1].symlink_to(tmp_path / "elsewhere.so")
+    with pytest.warns(UserWarning, match="compiling it again into a fresh file") as record:
+        blocks, seconds = compiled_blocks({"piece": piece()}, target)
+    assert seconds > 0 and not marker.exists()
+    check_piece(blocks)
+    reasons = " ".join(str(w.message) for w in record)
+    assert {"changed after compiling": "differs from what you compiled",
+            "planted in a fresh folder": "not in the manifest", "copied with its manifest": "differs",
+            "a symbolic link": "symbolic link"}[how] in reasons
+    assert not any((target / library.name).is_symlink() for library in libraries)
+    with warnings.catch_warnings():  # (now vouched for: loaded without a warning, nothing compiled)
+        warnings.simplefilter("error")
+        assert compiled_blocks({"piece": piece()}, target)[1] == 0.0
+    assert not marker.exists()
+
+
+@needs_compiler
+def test_a_cache_folder_others_could_write_to_or_a_link_is_refused(tmp_path, own_key):
+    shared = tmp_path / "shared"
+    shared.mkdir()
+    shared.chmod(0o777)
+    with pytest.raises(ValueError, match="writable by others .*chmod go-w"):
+        compiled_blocks({"piece": piece()}, shared)
+    real = tmp_path / "real"
+    real.mkdir()
+    (tmp_path / "link").symlink_to(real)
+    with pytest.raises(ValueError, match="is a symbolic link"):
+        compiled_blocks({"piece": piece()}, tmp_path / "link")
+    assert list(real.iterdir()) == [] and list(shared.iterdir()) == []
+    made = tmp_path / "new" / "cache"
+    check_piece(compiled_blocks({"piece": piece()}, made)[0])
+    assert made.stat().st_mode & 0o077 == 0  # (created private)
