@@ -213,8 +213,28 @@ def _keys(d, allowed, what):
         raise ValueError(f"{what}: unknown key(s) {unknown}; known: {', '.join(allowed)}")
 
 
+def _number(x, what: str) -> float:
+    """float(x) for a number (or its string spelling, "inf"), else ValueError naming the entry."""
+    if isinstance(x, bool) or not isinstance(x, (int, float, str)):
+        raise ValueError(f"{what}: expected a number, got {x!r:.40}")
+    try:
+        return float(x)
+    except ValueError:
+        raise ValueError(f"{what}: expected a number, got {x!r:.40}") from None
+
+
 def from_dict(cls, d: dict, base_dir=None):
-    """A ``cls`` (Problem) from :func:`to_dict`'s data; ValueError naming a bad or unknown entry."""
+    """A ``cls`` (Problem) from :func:`to_dict`'s data; ValueError naming a bad or unknown entry (a
+    description may come from someone else: an entry of the wrong kind that a check below does not name
+    is still a ValueError, never a TypeError or KeyError)."""
+    try:
+        return _from_dict(cls, d, base_dir)
+    except (TypeError, KeyError, IndexError, AttributeError) as error:
+        raise ValueError(f"problem description: an entry of the wrong kind ({type(error).__name__}: "
+                         f"{str(error)[:200]})") from None
+
+
+def _from_dict(cls, d: dict, base_dir=None):
     import warnings
 
     _keys(d, _KEYS, "problem description")
@@ -226,7 +246,7 @@ def from_dict(cls, d: dict, base_dir=None):
             raise ValueError(f"problem description: missing {key!r}")
     model = _robot(d["robot"], base_dir)
     T = d["T"]
-    T = [float(t) for t in T] if isinstance(T, (list, tuple)) else float(T)
+    T = [_number(t, "T") for t in T] if isinstance(T, (list, tuple)) else _number(T, "T")
     with warnings.catch_warnings():  # bounds of the description replace the URDF's: no notes about those
         if d.get("bounds"):
             warnings.filterwarnings("ignore", message="URDF .* read as unspecified")
@@ -256,9 +276,10 @@ def from_dict(cls, d: dict, base_dir=None):
     _keys(costs, tuple(COST_TERMS), "costs")
     for term, weight in costs.items():
         if term == "base_orientation":
-            prob.minimize_base_orientation(float(weight), _array(d.get("base_reference"), "base_reference"))
+            prob.minimize_base_orientation(_number(weight, "costs base_orientation"),
+                                           _array(d.get("base_reference"), "base_reference"))
         else:
-            getattr(prob, f"minimize_{term}")(float(weight))
+            getattr(prob, f"minimize_{term}")(_number(weight, f"costs {term}"))
     options = check_solver_options(d.get("solver_options") or {})
     refuse_from_file(options)  # (compile, cache_dir, IPOPT's files: the caller's choice, not the file's)
     prob.solver_options = options

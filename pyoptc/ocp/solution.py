@@ -269,6 +269,16 @@ class Solution:
         constraints, which are CasADi functions, not data. Without ``model``: sampling, plotting, and as a
         warm start. null (files of earlier versions) reads as NaN."""
         d = bounded_json(read_text(path, "solution file"))  # (a regular file of at most 64 MiB)
+        if not isinstance(d, dict):
+            raise ValueError(f"{path}: not a solution file (a JSON mapping written by Solution.to_json)")
+        try:
+            return cls._from_document(d, model)
+        except (TypeError, KeyError, IndexError, AttributeError) as error:  # (a file may come from anyone)
+            raise ValueError(f"{path}: not a solution file written by Solution.to_json: an entry is missing or of "
+                             f"the wrong kind ({type(error).__name__}: {str(error)[:200]})") from None
+
+    @classmethod
+    def _from_document(cls, d: dict, model) -> "Solution":
         nan = float("nan")
         scalar = lambda x: nan if x is None else float(x)  # noqa: E731
         array = lambda x: None if x is None else np.array(  # noqa: E731  (null entries -> NaN)

@@ -223,3 +223,39 @@ def test_a_sweep_is_counted_before_it_is_built(tmp_path):
     with pytest.raises(ValueError, match="12 combinations"):
         Study.load(path, max_combinations=11)
     assert len(Study.load(path, max_combinations=12)) == 12
+
+
+@pytest.mark.parametrize("edit", [
+    lambda d: d.update(T=None),  # (found by tests/fuzz/fuzz_files.py: a TypeError from float(None))
+    lambda d: d.update(T=[1.0, "x"]),
+    lambda d: d.update(T=True),
+    lambda d: d.update(costs={"effort": None}),
+    lambda d: d.update(costs={"effort": [1.0]}),
+    lambda d: d.update(start={"q": {"a": 1}}),
+    lambda d: d.update(waypoints=[None]),
+    lambda d: d.update(contacts=[{"frame": "link2", "phases": None}]),
+])
+def test_a_malformed_problem_description_is_a_value_error(edit):
+    d = json.loads(json.dumps(small_problem().to_dict()))
+    edit(d)
+    with pytest.raises(ValueError):  # (not TypeError, KeyError, AttributeError)
+        Problem.from_dict(d)
+
+
+@pytest.mark.parametrize("edit", [
+    lambda d: d.pop("q"),
+    lambda d: d.update(T=[1, 2]),
+    lambda d: d.update(waypoints=[{"q": None}]),
+    lambda d: d.update(joint_names=None),
+])
+def test_a_malformed_solution_file_is_a_value_error(tmp_path, edit):
+    path = tmp_path / "sol.json"
+    small_problem().solve().to_json(path)
+    d = json.loads(path.read_text())
+    edit(d)
+    path.write_text(json.dumps(d))
+    with pytest.raises(ValueError, match="sol.json"):
+        pyoptc.ocp.Solution.from_json(path)
+    path.write_text("[1, 2]")
+    with pytest.raises(ValueError, match="not a solution file"):
+        pyoptc.ocp.Solution.from_json(path)
