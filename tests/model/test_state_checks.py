@@ -107,6 +107,15 @@ def test_every_valid_state_round_trips_through_json(make):
     assert np.array_equal(pyoptc.rnea(back, q, v, v), pyoptc.rnea(model, q, v, v))
 
 
+def test_a_ball_joint_state_is_checked_as_a_ball_joint():
+    state = ball_model().to_state()
+    for edit, fragment in ((set_in(("S", 1, 0), [0.0, 0.0, 1.0]), "spherical joint's (e_k, 0) columns"),
+                           (set_in(("axis_index", 0), 2), "spherical joint's (e_k, 0) columns"),
+                           (set_in(("idx_v", 1), 1), "idx_q / idx_v / nv_joint of body 1")):
+        with pytest.raises(ValueError, match=fragment.replace("(", r"\(").replace(")", r"\)")):
+            pyoptc.Model.from_state(edited(state, edit))
+
+
 def test_a_tiny_leaf_mass_is_refused_at_load():
     """tiny_mass_leaf.urdf (found by fuzzing): a leaf of 1e-300 kg with moments of 1e-320 kg m^2 loaded
     and made aba return inf."""
