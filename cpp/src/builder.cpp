@@ -1,7 +1,6 @@
 #include "pyoptc/builder.hpp"
 
 #include <cmath>
-#include <sstream>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
@@ -14,22 +13,6 @@ namespace {
 
 constexpr double inf = std::numeric_limits<double>::infinity();
 
-
-std::string str(const Vec3& x) {
-  std::ostringstream s;
-  s << "[" << x.x() << ", " << x.y() << ", " << x.z() << "]";
-  return s.str();
-}
-
-std::string num(double x) {
-  std::ostringstream s;
-  s << x;
-  return s.str();
-}
-
-void require(bool ok, const std::string& message) {
-  if (!ok) throw ModelError(message);
-}
 
 }  // namespace
 

@@ -9,7 +9,6 @@
 #include "pyoptc/errors.hpp"
 
 namespace pyoptc {
-namespace {
 
 std::string str(const Vec3& x) {
   std::ostringstream s;
@@ -26,6 +25,8 @@ std::string num(double x) {
 void require(bool ok, const std::string& message) {
   if (!ok) throw ModelError(message);
 }
+
+namespace {
 
 bool tiny(double x) { return x != 0.0 && std::abs(x) < min_magnitude; }
 

@@ -49,6 +49,12 @@ void check_moments(const std::string& what, const Mat3& I);
 // A placement parent -> child (E, r): E orthonormal (to 1e-9), r finite and within max_length [m].
 void check_placement(const std::string& what, const Transform& X, double max_length = max_magnitude);
 
+// For the messages of the checks (here and in the builder): a vector as [x, y, z], a number as a
+// stream prints it; require throws ModelError(message) unless ok.
+std::string str(const Vec3& x);
+std::string num(double x);
+void require(bool ok, const std::string& message);
+
 // Every check above on the whole model, and the tree's consistency. `notes` receives one line per
 // body whose inertia breaks the triangle inequality (a warning, as for a URDF link; not an error).
 void validate_model(const Model& model, std::vector<std::string>* notes = nullptr);
