@@ -28,7 +28,8 @@ add_library(pyoptc_core STATIC
   cpp/src/rnea.cpp cpp/src/aba.cpp cpp/src/crba.cpp cpp/src/energy.cpp
   cpp/src/integrate.cpp cpp/src/control.cpp cpp/src/simulate.cpp
   cpp/src/coriolis.cpp cpp/src/operational_space.cpp cpp/src/derivatives.cpp cpp/src/centroidal.cpp cpp/src/mimic.cpp
-  cpp/src/tree_factorization.cpp cpp/src/proximal.cpp cpp/src/contact_dynamics.cpp cpp/src/contact.cpp cpp/src/cone_solver.cpp cpp/src/time_stepping.cpp)
+  cpp/src/tree_factorization.cpp cpp/src/proximal.cpp cpp/src/contact_dynamics.cpp cpp/src/contact.cpp cpp/src/cone_solver.cpp cpp/src/time_stepping.cpp
+  cpp/src/validate.cpp)
 target_include_directories(pyoptc_core PUBLIC cpp/include)
 target_include_directories(pyoptc_core PRIVATE ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(pyoptc_core PUBLIC Eigen3::Eigen PRIVATE ${urdfdom_LIBRARIES})
@@ -80,7 +81,8 @@ if(PYOPTC_BUILD_TESTS)
     tests/cpp/test_operational_space.cpp tests/cpp/test_outputs.cpp tests/cpp/test_rnea.cpp
     tests/cpp/test_simulate.cpp tests/cpp/test_spatial.cpp tests/cpp/test_urdf.cpp tests/cpp/test_centroidal.cpp
     tests/cpp/test_mimic.cpp tests/cpp/test_tree_factorization.cpp tests/cpp/test_proximal.cpp
-    tests/cpp/test_contact_dynamics.cpp tests/cpp/test_cone_solver.cpp tests/cpp/test_contact_simulation.cpp)
+    tests/cpp/test_contact_dynamics.cpp tests/cpp/test_cone_solver.cpp tests/cpp/test_contact_simulation.cpp
+    tests/cpp/test_validate.cpp)
   target_link_libraries(pyoptc_core_tests PRIVATE pyoptc_core doctest::doctest)
   # Compiled in two batches of files (a unity build): Eigen's headers and templates are then compiled
   # twice, not once per file (2.3x less compiler time). So helpers of different test files must not

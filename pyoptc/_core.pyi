@@ -25,7 +25,7 @@ class Model:
         Model.to_state(); ValueError naming the field when the state is inconsistent or from another version.
         """
     @staticmethod
-    def from_urdf(path_or_xml: str | os.PathLike[str], floating_base: bool = False, gravity: numpy.typing.ArrayLike = None, joint_friction: bool = False, repair_inertia: bool = False, passive_joints: collections.abc.Sequence[str] = [], mimic: bool = False) -> Model:
+    def from_urdf(path_or_xml: str | os.PathLike[str], floating_base: bool = False, gravity: numpy.typing.ArrayLike = None, joint_friction: bool = False, repair_inertia: bool = False, passive_joints: collections.abc.Sequence[str] = [], mimic: bool = False, *, max_bytes: typing.SupportsInt | typing.SupportsIndex = 67108864) -> Model:
         """
         Load a URDF file (path, str or bytes) or URDF XML text (str or bytes, UTF-8).
         
@@ -41,6 +41,8 @@ class Model:
         passive_joints: names of joints without a motor (model.actuated False; URDF has no such notion).
         mimic: honour <mimic joint= multiplier= offset=>: the pair has one coordinate (see Model.with_mimic);
           False (default, as Pinocchio's): a mimic joint is an independent joint, with a warning naming it.
+        max_bytes: the largest file read (default 64 MiB); a path must name a regular file (devices, FIFOs
+        and folders are refused: a file may come from someone else).
         Geometry is not read: a file whose only defects are in <visual>, <collision> or <material>
         (e.g. an unknown geometry type) loads, with one warning per refused element naming its link.
         Raises URDFError (a ValueError) naming the problem for malformed or non-physical files.

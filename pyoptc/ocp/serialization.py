@@ -16,13 +16,20 @@ are written as the strings "inf", "-inf", "nan" (read back by float()).
 Custom costs and path constraints are CasADi functions, not data: ``to_dict`` raises a
 ValueError naming the term (pickle the Problem instead; casadi.Function pickles).
 
+A description is data that may come from someone else: reading one runs no code and loads no
+library. The solver options that reach the compiler, the loader or the file system (``compile``,
+``cache_dir``, IPOPT's file and library names: pyoptc.ocp.trusted) are refused in it with a
+ValueError, and ``to_dict`` leaves them out (they stay on the Problem; pickling keeps them).
+Files are read as bounded data (pyoptc._files: regular files of at most 64 MiB by default; YAML
+aliases may not expand a document beyond 1 000 000 nodes).
+
 A hand-written description may give the robot by its source instead of its parameters:
 ``robot: {urdf: PATH_OR_XML, floating_base: false, gravity: [0, 0, -9.81], joint_friction: false,
 coulomb_smoothing: 0, damping: ..., friction: ..., armature: ...}`` (a relative PATH is relative
 to the file's folder, or to ``base_dir``).
 
-This module imports no other part of :mod:`pyoptc.ocp` than spec and methods (the Problem class is
-passed in); it must not import the problem, the transcription or the solution.
+This module imports no other part of :mod:`pyoptc.ocp` than spec, methods and trusted (the Problem
+class is passed in); it must not import the problem, the transcription or the solution.
 """
 from __future__ import annotations
 
@@ -34,8 +41,10 @@ from pathlib import Path
 import numpy as np
 
 from .._core import Model
+from .._files import bounded_json, bounded_yaml, read_text
 from .methods import DEFAULT_METHOD, check_contact_constraints
 from .spec import COST_TERMS, Bounds, Contact, FrameTarget, Goal, Waypoint
+from .trusted import refuse_from_file, without_trusted_only
 
 FORMAT = "pyoptc.ocp.Problem"
 VERSION = 1
@@ -114,7 +123,7 @@ def to_dict(prob) -> dict:
         **targets_to_data(prob.bounds, None if prob.q0 is None else (prob.q0, prob.v0), prob.goal_spec,
                           prob.waypoints, prob.contacts),
         "costs": dict(prob.cost_weights),
-        "solver_options": check_solver_options(prob.solver_options),
+        "solver_options": without_trusted_only(check_solver_options(prob.solver_options)),
         "base_reference": _list(prob.base_reference),
     }
 
@@ -259,8 +268,28 @@ def _keys(d, allowed, what):
         raise ValueError(f"{what}: unknown key(s) {unknown}; known: {', '.join(allowed)}")
 
 
+def _number(x, what: str) -> float:
+    """float(x) for a number (or its string spelling, "inf"), else ValueError naming the entry."""
+    if isinstance(x, bool) or not isinstance(x, (int, float, str)):
+        raise ValueError(f"{what}: expected a number, got {x!r:.40}")
+    try:
+        return float(x)
+    except ValueError:
+        raise ValueError(f"{what}: expected a number, got {x!r:.40}") from None
+
+
 def from_dict(cls, d: dict, base_dir=None):
-    """A ``cls`` (Problem) from :func:`to_dict`'s data; ValueError naming a bad or unknown entry."""
+    """A ``cls`` (Problem) from :func:`to_dict`'s data; ValueError naming a bad or unknown entry (a
+    description may come from someone else: an entry of the wrong kind that a check below does not name
+    is still a ValueError, never a TypeError or KeyError)."""
+    try:
+        return _from_dict(cls, d, base_dir)
+    except (TypeError, KeyError, IndexError, AttributeError) as error:
+        raise ValueError(f"problem description: an entry of the wrong kind ({type(error).__name__}: "
+                         f"{str(error)[:200]})") from None
+
+
+def _from_dict(cls, d: dict, base_dir=None):
     import warnings
 
     _keys(d, _KEYS, "problem description")
@@ -272,7 +301,7 @@ def from_dict(cls, d: dict, base_dir=None):
             raise ValueError(f"problem description: missing {key!r}")
     model = _robot(d["robot"], base_dir)
     T = d["T"]
-    T = [float(t) for t in T] if isinstance(T, (list, tuple)) else float(T)
+    T = [_number(t, "T") for t in T] if isinstance(T, (list, tuple)) else _number(T, "T")
     with warnings.catch_warnings():  # bounds of the description replace the URDF's: no notes about those
         if d.get("bounds"):
             warnings.filterwarnings("ignore", message="URDF .* read as unspecified")
@@ -302,10 +331,13 @@ def from_dict(cls, d: dict, base_dir=None):
     _keys(costs, tuple(COST_TERMS), "costs")
     for term, weight in costs.items():
         if term == "base_orientation":
-            prob.minimize_base_orientation(float(weight), _array(d.get("base_reference"), "base_reference"))
+            prob.minimize_base_orientation(_number(weight, "costs base_orientation"),
+                                           _array(d.get("base_reference"), "base_reference"))
         else:
-            getattr(prob, f"minimize_{term}")(float(weight))
-    prob.solver_options = check_solver_options(d.get("solver_options") or {})
+            getattr(prob, f"minimize_{term}")(_number(weight, f"costs {term}"))
+    options = check_solver_options(d.get("solver_options") or {})
+    refuse_from_file(options)  # (compile, cache_dir, IPOPT's files: the caller's choice, not the file's)
+    prob.solver_options = options
     return prob
 
 
@@ -337,20 +369,21 @@ def dumps(d: dict, fmt: str) -> str:
 
 
 def loads(text: str, fmt: str) -> dict:
-    """The dict of JSON or YAML text."""
+    """The dict of JSON or YAML text (bounded: pyoptc._files.bounded_json / bounded_yaml)."""
     if fmt == "json":
-        return json.loads(text)
-    if fmt == "yaml":
-        import yaml
+        d = bounded_json(text)
+    elif fmt == "yaml":
+        d = bounded_yaml(text)
+    else:
+        raise ValueError(f"unknown format {fmt!r}: json or yaml")
+    if not isinstance(d, dict):
+        raise ValueError(f"the {fmt.upper()} text is not a mapping (got {type(d).__name__})")
+    return d
 
-        try:
-            d = yaml.safe_load(text)
-        except yaml.YAMLError as error:
-            raise ValueError(f"not valid YAML: {error}") from None
-        if not isinstance(d, dict):
-            raise ValueError(f"the YAML text is not a mapping (got {type(d).__name__})")
-        return d
-    raise ValueError(f"unknown format {fmt!r}: json or yaml")
+
+def read(path, fmt: str, max_bytes: int | None = None) -> dict:
+    """The dict of a JSON or YAML file: a regular file of at most ``max_bytes`` (default 64 MiB)."""
+    return loads(read_text(path, f"{fmt.upper()} file", max_bytes), fmt)
 
 
 def write_text(path, text: str) -> None:

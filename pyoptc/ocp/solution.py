@@ -11,13 +11,13 @@ the collocation points and the method object that interpolates them) and the
 from __future__ import annotations
 
 import csv
-import json
 import warnings
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
+from .._files import bounded_json, read_text
 from ..model.locking import full_configuration
 from . import contact_tracking, execution, solution_file, verification
 from . import plot as plotting
@@ -297,11 +297,14 @@ class Solution:
         """A Solution read from :meth:`to_json`'s file (see :meth:`from_dict`; null entries of files of
         earlier versions read as NaN)."""
         path = Path(path)
+        d = bounded_json(read_text(path, "solution file"))  # (a regular file of at most 64 MiB)
+        if not isinstance(d, dict):
+            raise ValueError(f"{path}: not a solution file (a JSON mapping written by Solution.to_json)")
         try:
-            d = json.loads(path.read_text())
-        except (json.JSONDecodeError, UnicodeDecodeError) as error:
-            raise ValueError(f"{path}: not a JSON file ({error})") from None
-        return cls.from_dict(d, model, base_dir=path.parent, verify=verify)
+            return cls.from_dict(d, model, base_dir=path.parent, verify=verify)
+        except (TypeError, KeyError, IndexError, AttributeError) as error:  # (a file may come from anyone)
+            raise ValueError(f"{path}: not a solution file written by Solution.to_json: an entry is missing or of "
+                             f"the wrong kind ({type(error).__name__}: {str(error)[:200]})") from None
 
     # ---------------------------------------------------------------- pictures (pyoptc.viz)
 

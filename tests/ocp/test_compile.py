@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import re
 import shutil
+import warnings
 from pathlib import Path
 
 import casadi as cs
@@ -42,6 +43,11 @@ def solve(prob: Problem, method: str, form: str, **options):
     return transcription.solve(prob.spec()), transcription
 
 
+def cache_files(cache: Path) -> list[str]:
+    """The names in a cache folder but its manifest and the manifest's lock (pyoptc.ocp.library_cache)."""
+    return sorted(p.name for p in cache.iterdir() if p.name not in ("manifest.json", ".manifest.lock"))
+
+
 def assert_same_optimum(compiled, interpreted):
     assert compiled.success and interpreted.success, (compiled.message, interpreted.message)
     assert compiled.cost == pytest.approx(interpreted.cost, rel=1e-8)
@@ -56,7 +62,7 @@ def test_a_second_solve_with_another_N_T_or_goal_runs_no_compiler(tmp_path, comp
     sol, first = solve(reach(8), method, form, compile=True, cache_dir=cache)
     assert_same_optimum(sol, solve(reach(8), method, form)[0])
     compiled = compiler_log()
-    libraries = sorted(p.name for p in cache.iterdir())
+    libraries = cache_files(cache)
     # one first-order and one Hessian library per distinct block: RNEA at a point (inverse form) or
     # ABA at a point (forward form: the defects take it at their points as inputs, see
     # test_the_forward_dynamics_are_one_block_shared_by_the_points), the defects, the effort integrand
@@ -66,7 +72,7 @@ def test_a_second_solve_with_another_N_T_or_goal_runs_no_compiler(tmp_path, comp
 
     for prob in (reach(13), reach(8, T=1.4), reach(11, goal=0.6)):
         sol, again = solve(prob, method, form, compile=True, cache_dir=cache)
-        assert compiler_log() == compiled and sorted(p.name for p in cache.iterdir()) == libraries
+        assert compiler_log() == compiled and cache_files(cache) == libraries
         assert again.compile_time == 0.0
         assert_same_optimum(sol, solve(prob, method, form)[0])
     # the limited-memory Hessian maps the same first-order libraries
@@ -285,7 +291,7 @@ def test_the_forward_dynamics_are_one_block_shared_by_the_points(tmp_path, compi
     keys = unit_keys(transcription)
     expected = {f"pyoptc_block_{key}.so" for parts in keys.values() for key in parts.values()}
     # (defects and between: outer and ABA shared; effort; goal_q and goal_v share the identity)
-    assert {p.name for p in cache.iterdir()} == expected and compiler_log() == len(expected) == 2 * 5
+    assert set(cache_files(cache)) == expected and compiler_log() == len(expected) == 2 * 5
     compiled = transcription.functions()  # (the solver's, from the cache)
     assert_aba_once_per_point({"jac_g": compiled["nlp_jac_g"], "hess_lag": compiled["nlp_hess_l"]},
                               compiled_blocks(units, cache)[0]["forward_dynamics:inner"], 2 * 6 + 1)
@@ -338,7 +344,7 @@ def test_two_processes_compiling_the_same_blocks_at_once(tmp_path):
     assert [run.returncode for run in runs] == [0, 0]
     expected = 0.7 ** 3 / 4.0 + 0.5 * 0.3 * 0.7
     assert [float(out) for out in outputs] == pytest.approx([expected, expected], rel=1e-15)
-    assert sorted(p.suffix for p in cache.iterdir()) == [".so", ".so"]  # no build folder left
+    assert sorted(Path(p).suffix for p in cache_files(cache)) == [".so", ".so"]  # no build folder left
 
     exec(PIECE, namespace := {})
     F = namespace["F"]
@@ -363,12 +369,107 @@ def test_compiled_library_is_built_inside_the_cache_folder(tmp_path, monkeypatch
     seen = []
     real_replace = tr.os.replace
 
-    def replace(src, dst):
-        seen.append((Path(src).resolve().parent.parent, Path(dst).resolve().parent))
-        return real_replace(src, dst)
+    def replace(src, dst, **options):
+        if Path(dst).suffix == ".so":  # (the libraries; the manifest is replaced in place too)
+            seen.append((Path(src).resolve().parent.parent, Path(dst).resolve().parent))
+        return real_replace(src, dst, **options)
 
     monkeypatch.setattr(tr.os, "replace", replace)
     sol = rest_to_rest(N=3).solve(method="trapezoidal", compile=True, cache_dir=tmp_path)
     assert sol.success and len(seen) == len(list(tmp_path.glob("*.so"))) > 0
     assert all(built == final == tmp_path.resolve() for built, final in seen)
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".build-")] == []
+
+
+# --------------------------------------------------------------------------- libraries it can vouch for
+
+EVIL = ('#include <stdio.h>\n__attribute__((constructor)) static void planted(void) {{ FILE *f = fopen("{marker}", "w");'
+        ' if (f) {{ fputs("code ran\\n", f); fclose(f); }} }}\n')
+
+
+def piece():
+    exec(PIECE, namespace := {})
+    return namespace["F"]
+
+
+def plant(library: Path, marker: Path, workdir: Path) -> None:
+    """Replace ``library`` by one whose constructor writes ``marker`` (what dlopen would run)."""
+    import subprocess
+
+    source = workdir / "planted.c"
+    source.write_text(EVIL.format(marker=marker))
+    library.unlink(missing_ok=True)
+    subprocess.run([COMPILER, "-shared", "-fPIC", "-o", str(library), str(source)], check=True)
+
+
+def check_piece(blocks):
+    assert float(blocks["piece"].function([0.3, -1.2, 0.7], [2.0, 0.5], [4.0])[1]) == pytest.approx(
+        0.7 ** 3 / 4.0 + 0.5 * 0.3 * 0.7, rel=1e-15)
+
+
+@pytest.fixture
+def own_key(tmp_path, monkeypatch):
+    monkeypatch.setenv("PYOPTC_CACHE_KEY", str(tmp_path / "keys" / "mine.key"))
+    return tmp_path / "keys" / "mine.key"
+
+
+@needs_compiler
+@pytest.mark.parametrize("how", ["changed after compiling", "planted in a fresh folder",
+                                 "copied with its manifest", "a symbolic link"])
+def test_a_library_the_cache_cannot_vouch_for_is_compiled_again_never_loaded(tmp_path, own_key, how, monkeypatch):
+    """study_yaml_cache_dir_dlopen.py: a planted pyoptc_block_<hash>.so (predictable name) was dlopen'ed."""
+    cache, marker = tmp_path / "cache", tmp_path / "MARKER"
+    check_piece(compiled_blocks({"piece": piece()}, cache)[0])
+    libraries = [cache / name for name in cache_files(cache)]
+    assert len(libraries) == 2 and own_key.exists() and oct(own_key.stat().st_mode & 0o777) == "0o600"
+    if how == "changed after compiling":
+        target = cache
+        plant(libraries[0], marker, tmp_path)
+    elif how == "planted in a fresh folder":
+        target = tmp_path / "fresh"
+        target.mkdir(mode=0o700)
+        for library in libraries:
+            plant(target / library.name, marker, tmp_path)
+    elif how == "copied with its manifest":  # (someone else's cache: their key, not this user's)
+        target = tmp_path / "copy"
+        shutil.copytree(cache, target)
+        for library in libraries:
+            plant(target / library.name, marker, tmp_path)
+        (target / "manifest.json").write_text((cache / "manifest.json").read_text())
+        monkeypatch.setenv("PYOPTC_CACHE_KEY", str(tmp_path / "keys" / "another.key"))
+    else:
+        target = cache
+        plant(tmp_path / "elsewhere.so", marker, tmp_path)
+        libraries[1].unlink()
+        libraries[1].symlink_to(tmp_path / "elsewhere.so")
+    with pytest.warns(UserWarning, match="compiling it again into a fresh file") as record:
+        blocks, seconds = compiled_blocks({"piece": piece()}, target)
+    assert seconds > 0 and not marker.exists()
+    check_piece(blocks)
+    reasons = " ".join(str(w.message) for w in record)
+    assert {"changed after compiling": "differs from what you compiled",
+            "planted in a fresh folder": "not in the manifest", "copied with its manifest": "differs",
+            "a symbolic link": "symbolic link"}[how] in reasons
+    assert not any((target / library.name).is_symlink() for library in libraries)
+    with warnings.catch_warnings():  # (now vouched for: loaded without a warning, nothing compiled)
+        warnings.simplefilter("error")
+        assert compiled_blocks({"piece": piece()}, target)[1] == 0.0
+    assert not marker.exists()
+
+
+@needs_compiler
+def test_a_cache_folder_others_could_write_to_or_a_link_is_refused(tmp_path, own_key):
+    shared = tmp_path / "shared"
+    shared.mkdir()
+    shared.chmod(0o777)
+    with pytest.raises(ValueError, match="writable by others .*chmod go-w"):
+        compiled_blocks({"piece": piece()}, shared)
+    real = tmp_path / "real"
+    real.mkdir()
+    (tmp_path / "link").symlink_to(real)
+    with pytest.raises(ValueError, match="is a symbolic link"):
+        compiled_blocks({"piece": piece()}, tmp_path / "link")
+    assert list(real.iterdir()) == [] and list(shared.iterdir()) == []
+    made = tmp_path / "new" / "cache"
+    check_piece(compiled_blocks({"piece": piece()}, made)[0])
+    assert made.stat().st_mode & 0o077 == 0  # (created private)
