@@ -55,8 +55,8 @@ _moved.install()
 
 
 def __getattr__(name):
-    # pyoptc.symbolic (the CasADi mirror) and pyoptc.ocp import casadi: loaded on first use
-    if name in ("symbolic", "ocp"):
+    # pyoptc.symbolic (the CasADi mirror) and pyoptc.ocp import casadi, pyoptc.geometry coal: loaded on first use
+    if name in ("symbolic", "ocp", "geometry"):  # (geometry: trimesh and coal on first use)
         import importlib
 
         return importlib.import_module(f".{name}", __name__)
