@@ -5,6 +5,7 @@
 #include "arrays.hpp"
 #include "pyoptc/aba.hpp"
 #include "pyoptc/builder.hpp"
+#include "pyoptc/mimic.hpp"
 #include "pyoptc/urdf.hpp"
 
 namespace pyoptc::bind {
@@ -56,12 +57,28 @@ static ModelPtr to_python(std::shared_ptr<const Model> m) {
   return std::const_pointer_cast<Model>(m);
 }
 
+// The transform parent -> child of a pose given as a (4, 4) matrix `name`, or as xyz (3,) [m] and
+// rpy (3,) [rad] (URDF's convention), each defaulting to zero; not both.
+static Transform placement_of(const py::object& pose, const py::object& xyz, const py::object& rpy, const char* name) {
+  if (!pose.is_none() && (!xyz.is_none() || !rpy.is_none()))
+    throw InvalidArgument(std::string("give either ") + name + " (4x4) or xyz/rpy, not both");
+  if (!pose.is_none()) {
+    const Eigen::Matrix4d T = to_mat4(pose, name);
+    if (T.row(3) != Eigen::RowVector4d(0, 0, 0, 1))
+      throw InvalidArgument(std::string(name) + " must be a homogeneous pose: its last row [0, 0, 0, 1]");
+    return Transform::from_pose(T.topLeftCorner<3, 3>(), T.topRightCorner<3, 1>());
+  }
+  return Transform::from_pose(rpy.is_none() ? Mat3::Identity() : rotation_from_rpy(to_vec3(rpy, "rpy")),
+                              xyz.is_none() ? Vec3::Zero() : to_vec3(xyz, "xyz"));
+}
+
 static LinkJoint parse_joint(const std::string& s) {
   if (s == "fixed") return LinkJoint::fixed;
   if (s == "revolute") return LinkJoint::revolute;
   if (s == "continuous") return LinkJoint::continuous;
   if (s == "prismatic") return LinkJoint::prismatic;
-  throw InvalidArgument("unknown joint type '" + s + "' (expected revolute, continuous, prismatic or fixed)");
+  if (s == "spherical" || s == "ball") return LinkJoint::spherical;
+  throw InvalidArgument("unknown joint type '" + s + "' (expected revolute, continuous, prismatic, spherical or fixed)");
 }
 
 static const char* joint_type_name(JointType t) {
@@ -69,16 +86,40 @@ static const char* joint_type_name(JointType t) {
     case JointType::revolute: return "revolute";
     case JointType::prismatic: return "prismatic";
     case JointType::free_flyer: return "free_flyer";
+    case JointType::spherical: return "spherical";
   }
   return "";
 }
 
-// A per-body property for the movable joints only (the floating root excluded).
+// The bodies of the model's coordinates: the movable joints (the floating root excluded), and with mimic
+// joints only the independent ones.
+static std::vector<int> joint_bodies(const Model& s) {
+  std::vector<int> out;
+  if (s.tree) {
+    for (int i : s.independent_body)
+      if (s.joint_type[i] != JointType::free_flyer) out.push_back(i);
+    return out;
+  }
+  for (int i = 0; i < s.n_bodies(); ++i)
+    if (s.joint_type[i] != JointType::free_flyer) out.push_back(i);
+  return out;
+}
+
+// A per-body property for those joints.
 template <class T>
 static std::vector<T> per_joint(const Model& s, const std::vector<T>& per_body) {
   std::vector<T> out;
-  for (int i = 0; i < s.n_bodies(); ++i)
-    if (s.joint_type[i] != JointType::free_flyer) out.push_back(per_body[i]);
+  for (int i : joint_bodies(s)) out.push_back(per_body[i]);
+  return out;
+}
+
+// Index in q (or v) of each of those joints (with mimic joints: in the independent coordinates).
+static std::vector<int> joint_index(const Model& s, bool q) {
+  std::vector<int> out;
+  for (int i : joint_bodies(s)) {
+    const int k = q ? s.idx_q[i] : s.idx_v[i];
+    out.push_back(!s.tree ? k : q ? s.mimic_source_q[k] : s.mimic_source_v[k]);
+  }
   return out;
 }
 
@@ -95,8 +136,9 @@ the parent body; every URDF link remains a frame (frame_names).)doc");
       .def_static(
           "from_urdf",
           [](const py::object& source, bool floating_base, const py::object& gravity, bool joint_friction,
-             bool repair_inertia, const std::vector<std::string>& passive_joints) {
+             bool repair_inertia, const std::vector<std::string>& passive_joints, bool mimic) {
             UrdfOptions options;
+            options.mimic = mimic;
             options.passive_joints = passive_joints;
             options.floating_base = floating_base;
             if (!gravity.is_none()) options.gravity = to_vec3(gravity, "gravity");
@@ -112,7 +154,7 @@ the parent body; every URDF link remains a frame (frame_names).)doc");
           },
           py::arg("path_or_xml"), py::arg("floating_base") = false, py::arg("gravity") = py::none(),
           py::arg("joint_friction") = false, py::arg("repair_inertia") = false,
-          py::arg("passive_joints") = std::vector<std::string>{},
+          py::arg("passive_joints") = std::vector<std::string>{}, py::arg("mimic") = false,
           R"doc(Load a URDF file (path, str or bytes) or URDF XML text (str or bytes, UTF-8).
 
 floating_base: add a free-flyer root joint (q += 7 [x y z qx qy qz qw], v += 6 [linear, angular] in the base frame).
@@ -125,6 +167,8 @@ repair_inertia: a link inertia that no rigid body can have (a negative principal
   model.warnings. Without it a negative principal moment is an error, a triangle violation a
   warning. Round-off (|negative moment| <= 1e-9 max|I| + 1e-12 kg m^2) is accepted as is.
 passive_joints: names of joints without a motor (model.actuated False; URDF has no such notion).
+mimic: honour <mimic joint= multiplier= offset=>: the pair has one coordinate (see Model.with_mimic);
+  False (default, as Pinocchio's): a mimic joint is an independent joint, with a warning naming it.
 Geometry is not read: a file whose only defects are in <visual>, <collision> or <material>
 (e.g. an unknown geometry type) loads, with one warning per refused element naming its link.
 Raises URDFError (a ValueError) naming the problem for malformed or non-physical files.)doc")
@@ -179,10 +223,68 @@ not) — ValueError naming the argument.)doc")
       .def_property_readonly("root_link", [](const Model& s) { return s.frames[0].name; })
       .def_property_readonly("joint_names", [](const Model& s) { return per_joint(s, s.joint_name); },
                              "Movable joints in q order (the floating root excluded).")
-      .def_property_readonly("idx_q", [](const Model& s) { return per_joint(s, s.idx_q); },
+      .def_property_readonly("idx_q", [](const Model& s) { return joint_index(s, true); },
                              "Index in q of each joint of joint_names.")
-      .def_property_readonly("idx_v", [](const Model& s) { return per_joint(s, s.idx_v); },
+      .def_property_readonly("idx_v", [](const Model& s) { return joint_index(s, false); },
                              "Index in v (and tau) of each joint of joint_names.")
+      .def_property_readonly("quaternion_indices", [](const Model& s) { return s.quaternion_q; },
+                             "Where each unit quaternion [qx, qy, qz, qw] starts in q: the floating base's (3) and each "
+                             "spherical joint's.")
+      .def_property_readonly(
+          "mimic_joints",
+          [](const Model& s) {
+            std::vector<std::tuple<std::string, std::string, double, double>> out;
+            for (const MimicJoint& mj : s.mimic) out.emplace_back(mj.joint, mj.mimicked, mj.multiplier, mj.offset);
+            return out;
+          },
+          "(joint, mimicked, multiplier, offset) of each mimic joint, q_joint = multiplier q_mimicked + offset "
+          "(empty without).")
+      .def_property_readonly(
+          "tree", [](const Model& s) -> py::object { return s.tree ? py::cast(std::const_pointer_cast<Model>(s.tree)) : py::none(); },
+          "With mimic joints: the same tree with every joint its own coordinate (whose dynamics this model's are,\n"
+          "mapped: tau = G^T tau_tree, M = G^T M_tree G); None without. The body_* properties are its.")
+      .def_property_readonly(
+          "coordinate_map",
+          [](const Model& s) -> py::object {
+            if (!s.tree) return py::none();
+            py::dict d;
+            d["source_q"] = s.mimic_source_q, d["multiplier_q"] = s.mimic_multiplier_q;
+            d["offset_q"] = Eigen::VectorXd(s.mimic_offset);
+            d["source_v"] = s.mimic_source_v, d["multiplier_v"] = s.mimic_multiplier_v;
+            d["independent_q"] = s.independent_q, d["independent_v"] = s.independent_v;
+            return std::move(d);
+          },
+          "With mimic joints, the map to the tree's coordinates: q_tree[k] = offset_q[k] + multiplier_q[k] *\n"
+          "q[source_q[k]], v_tree[k] = multiplier_v[k] * v[source_v[k]]; q = q_tree[independent_q]. None without.")
+      .def(
+          "with_mimic",
+          [](const Model& self, const py::dict& joints) {
+            std::vector<MimicJoint> mimic;
+            for (const auto& item : joints) {
+              MimicJoint mj;
+              mj.joint = py::str(item.first).cast<std::string>();
+              if (py::isinstance<py::str>(item.second)) {
+                mj.mimicked = item.second.cast<std::string>();
+              } else {
+                const auto t = item.second.cast<py::tuple>();
+                if (t.size() < 1 || t.size() > 3)
+                  throw InvalidArgument("with_mimic: give {joint: mimicked} or {joint: (mimicked, multiplier, offset)}");
+                mj.mimicked = t[0].cast<std::string>();
+                if (t.size() > 1) mj.multiplier = t[1].cast<double>();
+                if (t.size() > 2) mj.offset = t[2].cast<double>();
+              }
+              mimic.push_back(mj);
+            }
+            return std::const_pointer_cast<Model>(with_mimic(self, mimic));
+          },
+          py::arg("joints"),
+          R"doc(A NEW model in which joints follow others: {joint: mimicked} or {joint: (mimicked, multiplier,
+offset)}, q_joint = multiplier q_mimicked + offset (URDF <mimic>; Model.from_urdf(..., mimic=True) reads
+them). The pair has one coordinate (the mimicked joint's) in every algorithm: q, v, tau, M and the
+Jacobians are of the independent joints (tau = G^T tau_tree, M = G^T M_tree G, J = J_tree G with
+v_tree = G v); forward dynamics solves with M. The independent joint's position and velocity limits
+are narrowed to what its mimic joints' limits allow. ValueError for an unknown joint, a cycle, or a
+joint that is not revolute or prismatic.)doc")
       .def_property_readonly(
           "frame_names",
           [](const Model& s) {
@@ -190,7 +292,7 @@ not) — ValueError naming the argument.)doc")
             for (const Frame& f : s.frames) names.push_back(f.name);
             return names;
           },
-          "Every URDF link, depth-first.")
+          "Every URDF link, depth-first, then the frames added by add_frame.")
       .def_property_readonly("lower_position_limit", [](const Model& s) { return Eigen::VectorXd(s.lower_position_limit); }, "(nq,)")
       .def_property_readonly("upper_position_limit", [](const Model& s) { return Eigen::VectorXd(s.upper_position_limit); }, "(nq,)")
       .def_property_readonly("velocity_limit", [](const Model& s) { return Eigen::VectorXd(s.velocity_limit); }, "(nv,)")
@@ -212,6 +314,23 @@ not) — ValueError naming the argument.)doc")
                              "Doubtful input found while building (also issued as UserWarning).")
       .def("frame_mass", [](const Model& s, const std::string& name) { return s.frames[s.frame_id(name)].link_mass; },
            py::arg("frame"), "Mass [kg] of one URDF link.")
+      .def(
+          "add_frame",
+          [](const Model& self, const std::string& name, const std::string& parent_frame, const py::object& placement,
+             const py::object& xyz, const py::object& rpy) {
+            return std::const_pointer_cast<Model>(with_frame(self, name, parent_frame, placement_of(placement, xyz, rpy, "placement")));
+          },
+          py::arg("name"), py::arg("parent_frame"), py::arg("placement") = py::none(), py::kw_only(),
+          py::arg("xyz") = py::none(), py::arg("rpy") = py::none(),
+          R"doc(A NEW model with one more frame (this model is immutable): `name`, rigidly attached to the frame
+`parent_frame` (a link, or a frame added before) at `placement`, the (4, 4) pose of the new frame in the
+parent frame (or xyz (3,) [m] and rpy (3,) [rad], URDF's convention; default: the parent frame itself).
+
+The frame is massless (frame_mass 0) and usable wherever a frame name is: frame_pose, frame_jacobian,
+frame_velocity, frame_acceleration, fext, operational_space, pyoptc.symbolic, the OCP's goals,
+waypoints and contacts; it is part of the model's state (pickling, to_state) and survives lock_joints.
+Example, a sole 2 cm under the ankle: ``model.add_frame("sole", "l_ankle", xyz=[0, 0, -0.02])``.
+ValueError for a taken name, an unknown parent, or a placement that is not a finite rigid motion.)doc")
       .def("has_frame", [](const Model& s, const std::string& name) { return s.frame_index.count(name) > 0; })
       // Parameters of the tree, for the CasADi mirror (pyoptc.symbolic) and for users.
       .def_property_readonly("body_parents", [](const Model& s) { return s.parent; }, "Parent body of each body (-1: world).")
@@ -270,7 +389,8 @@ not) — ValueError naming the argument.)doc")
       .def("__repr__", [](const Model& s) {
         return "Model(nq=" + std::to_string(s.nq) + ", nv=" + std::to_string(s.nv) + ", bodies=" +
                std::to_string(s.n_bodies()) + ", frames=" + std::to_string(s.frames.size()) +
-               ", floating_base=" + (s.floating_base ? "True" : "False") + ")";
+               ", floating_base=" + (s.floating_base ? "True" : "False") +
+               (s.mimic.empty() ? "" : ", mimic_joints=" + std::to_string(s.mimic.size())) + ")";
       });
 
   py::class_<ModelBuilder>(m, "ModelBuilder", R"doc(
@@ -298,15 +418,7 @@ with the root link; repair_inertia as in Model.from_urdf (for every link added).
             spec.joint = parse_joint(joint);
             spec.joint_name = joint_name;
             spec.axis = to_vec3(axis, "axis");
-            if (!origin.is_none() && (!xyz.is_none() || !rpy.is_none()))
-              throw InvalidArgument("give either origin (4x4) or xyz/rpy, not both");
-            if (!origin.is_none()) {
-              const Eigen::Matrix4d T = to_mat4(origin, "origin");
-              spec.origin = Transform::from_pose(T.topLeftCorner<3, 3>(), T.topRightCorner<3, 1>());
-            } else {
-              spec.origin = Transform::from_pose(rpy.is_none() ? Mat3::Identity() : rotation_from_rpy(to_vec3(rpy, "rpy")),
-                                                 xyz.is_none() ? Vec3::Zero() : to_vec3(xyz, "xyz"));
-            }
+            spec.origin = placement_of(origin, xyz, rpy, "origin");
             spec.mass = mass;
             spec.com = com.is_none() ? Vec3::Zero() : to_vec3(com, "com");
             spec.inertia = inertia.is_none() ? Mat3::Zero() : to_mat3(inertia, "inertia");
@@ -326,12 +438,19 @@ with the root link; repair_inertia as in Model.from_urdf (for every link added).
           py::arg("friction") = 0.0, py::arg("actuated") = true,
           R"doc(Add link `name` attached to `parent` by a joint.
 
-joint: "revolute", "continuous", "prismatic" or "fixed"; axis (3,) in the link frame (normalized).
+joint: "revolute", "continuous", "prismatic", "spherical" (or "ball": 3 rotations, q the unit quaternion
+[qx, qy, qz, qw] of the link in its joint frame, v its angular velocity in the link frame; no axis, no
+position limits; velocity, effort, damping, friction apply to each of its 3 coordinates) or "fixed";
+axis (3,) in the link frame (normalized).
 origin: (4, 4) pose of the link frame in the parent link frame at q = 0 — or xyz (3,) [m] and rpy (3,) [rad].
 mass [kg], com (3,) [m] in the link frame, inertia (3, 3) [kg m^2] about the com in link axes.
 joint_name defaults to "<parent>_to_<name>"; limits: lower/upper [rad or m], velocity, effort (inf: no limit);
 damping (viscous) and friction (Coulomb); actuated=False: a passive joint (no motor, e.g. an acrobot's
 shoulder or a cart-pole's pole: its generalized force is always 0).)doc")
+      .def("warn", &ModelBuilder::warn, py::arg("message"),
+           "A note for the built model's warnings (issued as a UserWarning by build), e.g. an input element left out.")
+      .def("set_limits_source", &ModelBuilder::set_limits_source, py::arg("source"),
+           "Where the limits come from, for messages (the model's limits_source, e.g. \"MJCF\").")
       .def(
           "build",
           [](const ModelBuilder& b, bool floating_base, const py::object& gravity) {

@@ -13,13 +13,15 @@
 #include <pybind11/stl.h>
 
 #include "arrays.hpp"
+#include "pyoptc/mimic.hpp"
 
 namespace pyoptc::bind {
 
 namespace {
 
 // Version 2: axis_index is k for -e_k axes too (version 1 had -1 there; version 1 states are read and
-// their axis_index completed).
+// their axis_index completed). Optional in version 2: a "mimic" list (a model with mimic joints is the
+// state of its tree and that list; mimic.hpp), which an earlier reader refuses as an unknown field.
 constexpr int kStateVersion = 2;
 
 // Every key of the state, in the order of the fields of struct Model (model.hpp).
@@ -34,6 +36,7 @@ const char* joint_type_name(JointType t) {
     case JointType::revolute: return "revolute";
     case JointType::prismatic: return "prismatic";
     case JointType::free_flyer: return "free_flyer";
+    case JointType::spherical: return "spherical";
   }
   return "";
 }
@@ -62,6 +65,18 @@ py::list transform_list(const Transform& X) { return list_of(rows3(X.E), list3(X
 py::list inertia_list(const Inertia& I) { return list_of(I.m, list3(I.h), rows3(I.Io)); }
 
 py::dict model_state(const Model& s) {
+  if (s.tree) {  // the tree, and which joints follow which
+    py::dict d = model_state(*s.tree);
+    py::list mimic;
+    for (const MimicJoint& mj : s.mimic) {
+      py::dict entry;
+      entry["joint"] = mj.joint, entry["mimicked"] = mj.mimicked;
+      entry["multiplier"] = mj.multiplier, entry["offset"] = mj.offset;
+      mimic.append(entry);
+    }
+    d["mimic"] = mimic;
+    return d;
+  }
   py::dict d;
   d["version"] = kStateVersion;
   d["nq"] = s.nq;
@@ -198,11 +213,12 @@ std::shared_ptr<Model> model_from_state(const py::dict& d) {
   std::set<std::string> known(std::begin(kKeys), std::end(kKeys));
   for (const char* key : kKeys)
     if (!d.contains(key)) bad(std::string("missing field '") + key + "'");
+  known.insert("mimic");  // (optional)
   for (const auto& item : d)
     if (!known.count(py::str(item.first).cast<std::string>()))
       bad("unknown field '" + py::str(item.first).cast<std::string>() + "'");
   const int version = integer(d["version"], "version");
-  if (version != kStateVersion && version != 1)
+  if (version < 1 || version > kStateVersion)
     bad("version " + py::str(d["version"]).cast<std::string>() + ", this pyoptc reads versions 1 to " +
         std::to_string(kStateVersion));
 
@@ -222,6 +238,7 @@ std::shared_ptr<Model> model_from_state(const py::dict& d) {
     if (t == "revolute") m->joint_type.push_back(JointType::revolute);
     else if (t == "prismatic") m->joint_type.push_back(JointType::prismatic);
     else if (t == "free_flyer") m->joint_type.push_back(JointType::free_flyer);
+    else if (t == "spherical") m->joint_type.push_back(JointType::spherical);
     else bad("unknown joint type '" + t + "'");
   }
   m->joint_name = each<std::string>(d["joint_name"], "joint_name", n, as_str);
@@ -230,7 +247,7 @@ std::shared_ptr<Model> model_from_state(const py::dict& d) {
   m->axis_index = each<int>(d["axis_index"], "axis_index", n, as_int);
   if (version == 1)
     for (long i = 0; i < n; ++i)
-      if (m->axis_index[i] == -1 && m->joint_type[i] != JointType::free_flyer) m->axis_index[i] = coordinate_axis(m->axis[i]);
+      if (m->axis_index[i] == -1 && joint_nq(m->joint_type[i]) == 1) m->axis_index[i] = coordinate_axis(m->axis[i]);
   m->Xtree = each<Transform>(d["Xtree"], "Xtree", n, transform);
   m->I = each<Inertia>(d["I"], "I", n, inertia);
   m->idx_q = each<int>(d["idx_q"], "idx_q", n, as_int);
@@ -279,10 +296,14 @@ std::shared_ptr<Model> model_from_state(const py::dict& d) {
     if (m->parent[i] < -1 || m->parent[i] >= i) bad("parent" + at + " is not an earlier body (depth-first order)");
     const bool free = m->joint_type[i] == JointType::free_flyer;
     if (free && (i != 0 || m->parent[i] != -1 || !m->floating_base)) bad("free_flyer joint" + at + " is not the floating root");
-    const int nqj = free ? 7 : 1, nvj = free ? 6 : 1;
+    const int nqj = joint_nq(m->joint_type[i]), nvj = joint_nv(m->joint_type[i]);
     if (m->idx_q[i] != nq || m->idx_v[i] != nv || m->nv_joint[i] != nvj)
       bad("idx_q / idx_v / nv_joint" + at + " do not follow the joint types");
-    for (int k = 0; k < nvj && !free; ++k) {
+    if (m->joint_type[i] == JointType::spherical)
+      for (int k = 0; k < 3; ++k)
+        if (m->S[nv + k].w != Vec3::Unit(k) || !m->S[nv + k].v.isZero() || m->axis_index[i] != -1)
+          bad("S / axis_index" + at + " is not a spherical joint's (e_k, 0) columns");
+    for (int k = 0; k < nvj && nqj == 1; ++k) {
       const Vec3& a = m->axis[i];
       const bool revolute = m->joint_type[i] == JointType::revolute;
       const Motion& s = m->S[nv];
@@ -307,7 +328,22 @@ std::shared_ptr<Model> model_from_state(const py::dict& d) {
   }
   if (!(m->coulomb_smoothing >= 0 && std::isfinite(m->coulomb_smoothing))) bad("coulomb_smoothing must be finite and >= 0");
   set_derived_fields(*m);  // (derived from checked fields, so not in the state)
-  return m;
+  if (!d.contains("mimic")) return m;
+  const std::vector<MimicJoint> mimic =
+      each<MimicJoint>(d["mimic"], "mimic", -1, [&](const py::handle& e, const std::string& w) {
+        if (!py::isinstance<py::dict>(e)) bad(w + " is not a dict");
+        const py::dict f = py::reinterpret_borrow<py::dict>(e);
+        for (const char* key : {"joint", "mimicked", "multiplier", "offset"})
+          if (!f.contains(key)) bad(w + " has no '" + key + "'");
+        return MimicJoint{as_str(f["joint"], w + " joint"), as_str(f["mimicked"], w + " mimicked"),
+                          number(f["multiplier"], w + " multiplier"), number(f["offset"], w + " offset")};
+      });
+  if (mimic.empty()) return m;
+  try {
+    return std::const_pointer_cast<Model>(with_mimic(*m, mimic));
+  } catch (const std::exception& e) {
+    bad(std::string("mimic: ") + e.what());
+  }
 }
 
 }  // namespace

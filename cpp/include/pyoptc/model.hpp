@@ -13,7 +13,14 @@
 
 namespace pyoptc {
 
-enum class JointType { revolute, prismatic, free_flyer };
+// revolute, prismatic: 1 coordinate; free_flyer (the floating base): q [x y z qx qy qz qw], v [linear;
+// angular] in the body frame; spherical (ball): q the unit quaternion [qx qy qz qw] of the body in the
+// joint frame, v its angular velocity in the body frame.
+enum class JointType { revolute, prismatic, free_flyer, spherical };
+
+// q and v coordinates of a joint type.
+inline int joint_nq(JointType t) { return t == JointType::free_flyer ? 7 : t == JointType::spherical ? 4 : 1; }
+inline int joint_nv(JointType t) { return t == JointType::free_flyer ? 6 : t == JointType::spherical ? 3 : 1; }
 
 // A named frame: one per URDF link, rigidly attached to a body.
 struct Frame {
@@ -21,6 +28,12 @@ struct Frame {
   int body = -1;          // moving body it is attached to; -1: the fixed root (world)
   Transform X;            // body frame -> this frame
   double link_mass = 0.;  // mass of this URDF link alone [kg]
+};
+
+// A mimic joint (URDF <mimic>): joint `joint` follows `mimicked`, q = multiplier q_mimicked + offset.
+struct MimicJoint {
+  std::string joint, mimicked;
+  double multiplier = 1.0, offset = 0.0;
 };
 
 // Bounds, over every q, of body i's subtree about i's origin (set_derived_fields): mass [kg],
@@ -68,6 +81,7 @@ struct Model {
   // k when Xup(q).E is a rotation about coordinate axis k for every q (a revolute joint along +-e_k
   // whose tree rotation Xtree.E is exactly the identity); else -1. The angle about +e_k is axis[k] q.
   std::vector<int> rotation_axis;
+  std::vector<int> quaternion_q;    // where each unit quaternion starts in q (free flyer, spherical joints)
 
   // per velocity coordinate k (nv of them): column of the motion subspace S, body frame
   std::vector<Motion> S;
@@ -97,13 +111,30 @@ struct Model {
 
   std::vector<std::string> warnings;  // doubtful but usable input found while building
 
+  // Mimic joints (mimic.hpp): a joint that copies another, q_m = multiplier q_j + offset. Set (tree
+  // non-null) only on a model that has some: its coordinates q, v (nq, nv) are the independent ones and
+  // its per-body fields are those of `tree`, the same tree with every joint its own coordinate:
+  //   q_tree = mimic_offset + diag(mimic_multiplier_q) q[mimic_source_q],  v_tree = G v, G_kr = multiplier
+  // for r = mimic_source_v[k]. The algorithms expand their arguments, run on the tree, and map back.
+  std::shared_ptr<const Model> tree;
+  std::vector<MimicJoint> mimic;                 // as given (joint names), for with_mimic and the state
+  std::vector<int> mimic_source_q, mimic_source_v;   // per tree coordinate: the independent one it follows
+  std::vector<double> mimic_multiplier_q, mimic_multiplier_v;
+  Eigen::VectorXd mimic_offset;                  // per tree q coordinate (0 but on mimic joints)
+  std::vector<int> independent_q, independent_v; // per independent coordinate: its tree coordinate
+  std::vector<int> independent_body;             // the bodies whose joints are independent
+
   int n_bodies() const { return static_cast<int>(parent.size()); }
+  // The name of the joint that velocity coordinate k (of this model's v) belongs to.
+  const std::string& dof_joint_name(int k) const;
+  // The model the algorithms run on: the tree of a model with mimic joints, else the model itself.
+  const Model& kinematic_tree() const { return tree ? *tree : *this; }
   // Index of a frame by name; throws InvalidArgument naming it when unknown.
   int frame_id(const std::string& name) const;
   double total_mass() const;
 };
 
-// Fills the derived fields (subtree_extent, rotation_axis, S_unit) from the others. The extents'
+// Fills the derived fields (subtree_extent, rotation_axis, S_unit, quaternion_q) from the others. The extents'
 // radius grows by |Xtree.r| per joint (a revolute or free joint's translation is fixed; a prismatic
 // one's adds |q|, counted in the slide).
 void set_derived_fields(Model& model);
@@ -130,5 +161,13 @@ struct ModelChanges {
 // A copy of `model` with `changes` applied; throws InvalidArgument naming a bad value. The
 // free-flyer's 6 coordinates of damping, friction and armature stay 0 (no motor drives them).
 std::shared_ptr<const Model> with_parameters(const Model& model, const ModelChanges& changes);
+
+// A copy of `model` with one more frame, `name`, rigidly attached to the existing frame `parent` at
+// `placement` (parent frame -> new frame: E rotates parent coordinates into the new frame's, r its
+// origin in the parent frame), so on the parent's body; massless (frame_mass 0). Throws
+// InvalidArgument for an empty or taken name, an unknown parent, or a placement that is not finite,
+// beyond 1e50 m or not a rotation.
+std::shared_ptr<const Model> with_frame(const Model& model, const std::string& name, const std::string& parent,
+                                        const Transform& placement);
 
 }  // namespace pyoptc
