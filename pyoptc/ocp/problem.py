@@ -53,6 +53,7 @@ from .._core import Model
 from ..model.locking import check_locked_joints, full_configuration, lock_joints
 from . import diagnosis, serialization
 from .checks import bound_vector, cost_weight, rotation, urdf_bounds, user_function, vector
+from .collision import CollisionAvoidance
 from .contacts import make_contact
 from .dynamics import RobotDynamics
 from .floating_base import coordinate_names
@@ -65,7 +66,7 @@ from .transcription import Transcription
 # --------------------------------------------------------------------------- the problem
 
 
-class Problem:
+class Problem(CollisionAvoidance):
     """A point-to-point motion of a robot, to be solved by direct collocation.
 
     model: the robot (pyoptc.Model; a floating base moves through its contacts, see :meth:`contact`).
@@ -81,7 +82,7 @@ class Problem:
        are those of the remaining joints, ``prob.joint_names``.
 
     Then: ``start`` (required), ``goal``, ``waypoint``, ``set_bounds``, ``minimize_*``,
-    ``path_constraint``, and ``solve``.
+    ``path_constraint``, ``avoid`` / ``avoid_self_collision`` (:mod:`pyoptc.ocp.collision`), and ``solve``.
     """
 
     def __init__(self, model: Model, N: int, T, *, locked_joints: Mapping[str, float] | None = None,
@@ -424,6 +425,7 @@ class Problem:
             raise ValueError("no start state: call prob.start(q0) before solving")
         if not any(self.cost_weights.values()) and not self.custom_costs and self.goal_spec is None:
             raise ValueError("nothing to optimize: give a goal or a cost (prob.minimize_effort(), ...)")
+        self.check_clearance()
 
     def _snapshot(self) -> ProblemSpec:
         """The problem as a ProblemSpec, without the checks and the diagnosis (see spec())."""

@@ -9,6 +9,7 @@ method object); it must not import the problem or the transcription.
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -16,6 +17,7 @@ import numpy as np
 from .._core import aba, crba, frame_pose, rnea
 from ..sim.control import ComputedTorque, PDFeedforward
 from ..sim.simulation import SimulationResult, simulate
+from .collision import min_distance_along
 from .contacts import contact_checks, contact_fext, rotation_angle
 
 
@@ -43,6 +45,9 @@ class Verification:
         from its position at the phase's first point [m] (and "rotation_slip" [rad] for a surface
         contact), "penetration": max depth below the plane over all points [m] (0: none),
         "touchdown_speed": max |frame velocity| at the phases' first points [m/s]}}.
+    min_distance: with ``prob.avoid`` / ``avoid_self_collision``, the smallest signed distance [m] between
+        the exact collision geometries (coal) on the dense interpolation (< 0: a penetration, warned),
+        ``closest``: (a, b, t [s]) where it occurs; inf and None without them.
     The open-loop rollout needs a fixed base without contacts (pyoptc.simulate has no contact model): it
     is NaN otherwise.
     """
@@ -63,6 +68,8 @@ class Verification:
     quaternion_norm_error: float = 0.0
     contact: dict = field(default_factory=dict)
     floating_base: bool = False
+    min_distance: float = np.inf
+    closest: tuple | None = None
 
     @property
     def worst_between(self) -> "Excess | None":
@@ -367,11 +374,15 @@ def verify(sol, model=None, substeps: int = 10, points: int = 10) -> Verificatio
                     boundary[f"{name}_position"] = float(np.abs(pose[:3, 3] - spec.target.position).max())
                 if spec.target.rotation is not None:
                     boundary[f"{name}_orientation"] = rotation_angle(spec.target.rotation.T @ pose[:3, :3])
+    distance, closest = min_distance_along(sol, points)
+    if distance < 0:
+        warnings.warn(f"verify: the plan collides: {closest[0]} and {closest[1]} penetrate by {-distance:.3g} m "
+                      f"at t = {closest[2]:.3g} s", UserWarning, stacklevel=2)
     return Verification(
         rnea_defect=float(defect.max()), rnea_defect_per_point=defect,
         rollout_q_error=float(np.abs(q_roll - sol.q).max()), rollout_v_error=float(np.abs(v_roll - sol.v).max()),
         rollout_q=q_roll, rollout_v=v_roll, collocation_error=sol.collocation_error(model),
         bound_violation=violation, boundary_error=boundary, substeps=substeps,
-        between=sol.between_excess(points), points=points, **legged)
+        between=sol.between_excess(points), points=points, min_distance=distance, closest=closest, **legged)
 
 # ---------------------------------------------------------------- reporting

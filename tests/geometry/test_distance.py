@@ -142,3 +142,29 @@ def test_min_distance_names_the_pair(panda):
         (checker.placements(q)[k][:3, :3] @ g.shape.vertices.T + checker.placements(q)[k][:3, 3:]).T[:, 2].min()
         for k, (g, _) in enumerate(checker.links) if isinstance(g.shape, Mesh)), abs=1e-9)
     assert CollisionChecker(model, RobotGeometry(), self_collision=False).min_distance(q) is None
+
+
+def test_shapes_as_data_and_the_checker_pickle(panda, tmp_path):
+    import pickle
+
+    from pyoptc.geometry import Capsule, Cylinder, shape_from_dict
+
+    box = trimesh.creation.box((0.2, 0.2, 0.2))
+    box.export(tmp_path / "box.stl")
+    shapes = [Sphere(0.1, position=(1, 2, 3)), Box((1, 2, 3), rotation=rpy_matrix((0.1, 0.2, 0.3))),
+              Capsule(0.1, 0.5), Cylinder(0.2, 0.3), HalfSpace((0, 0, 2), 0.5),
+              Mesh.from_file(tmp_path / "box.stl", scale=(2, 1, 1))]
+    for shape in shapes:
+        back = shape_from_dict(shape.to_dict(), base_dir=tmp_path)
+        assert back.to_dict() == shape.to_dict()
+    assert np.array_equal(shape_from_dict(shapes[-1].to_dict()).vertices, shapes[-1].vertices)
+    with pytest.raises(ValueError, match="type one of"):
+        shape_from_dict({"type": "cone"})
+    with pytest.raises(ValueError, match="Sphere"):
+        shape_from_dict({"type": "sphere", "radius": 1, "colour": 2})
+    _, model, geometry = panda
+    checker = CollisionChecker(model, geometry, {"floor": HalfSpace((0, 0, 1), -0.3)}, disable=[("panda_link1", "panda_link3")])
+    copy = pickle.loads(pickle.dumps(checker))
+    q = np.array([0.1, -0.3, 0.2, -2.0, 0.1, 1.8, 0.8, 0.01, 0.01])
+    assert [d.distance for d in copy.distances(q)] == [d.distance for d in checker.distances(q)]
+    assert copy.pairs == checker.pairs

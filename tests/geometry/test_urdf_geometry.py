@@ -12,7 +12,7 @@ import pytest
 
 import pyoptc
 from pyoptc.geometry import Box, Capsule, Cylinder, Mesh, Sphere, load_geometry
-from robots import ROBOTS_DIR, urdf_path
+from robots import ROBOTS_DIR, panda7_xml, urdf_path
 
 trimesh = pytest.importorskip("trimesh")
 pin = pytest.importorskip("pinocchio")
@@ -156,6 +156,7 @@ def test_another_robots_geometry_is_refused():
     g = load_geometry(urdf_path("panda"), package_dirs=[PACKAGE_DIR], visual=False)
     with pytest.raises(ValueError, match="not frames of the model"):
         g.check_model(pyoptc.Model.from_urdf(urdf_path("ur5")))
+    model = pyoptc.Model.from_urdf(panda7_xml())
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        g.check_model(pyoptc.Model.from_urdf(urdf_path("panda")))
+        g.check_model(model)
