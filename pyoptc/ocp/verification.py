@@ -11,12 +11,14 @@ it must not import the problem or the transcription.
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from .._core import aba, frame_pose, rnea
 from ..sim.simulation import simulate
+from .collision import min_distance_along
 from .contacts import contact_checks, contact_fext, contact_measures, rotation_angle
 from .floating_base import rotation_defects
 from .rotations import quaternion_angle
@@ -60,6 +62,9 @@ class Verification:
     Between-point excess, rollout drift and collocation error are measurements, not judged (the plan's
     warnings speak of them). The open-loop rollout needs a fixed base without contacts
     (pyoptc.simulate has no contact model): it is NaN otherwise.
+    min_distance: with ``prob.avoid`` / ``avoid_self_collision``, the smallest signed distance [m] between
+        the exact collision geometries (coal) on the dense interpolation (< 0: a penetration, a failure),
+        ``closest``: (a, b, t [s]) where it occurs; inf and None without them.
     """
 
     rnea_defect: float
@@ -86,6 +91,8 @@ class Verification:
     def passed(self) -> bool:
         """True when no judged check fails (see :attr:`failures`)."""
         return not self.failures
+    min_distance: float = np.inf
+    closest: tuple | None = None
 
     @property
     def worst_between(self) -> "Excess | None":
@@ -428,13 +435,17 @@ def verify(sol, model=None, substeps: int = 10, points: int = 10, tol=None) -> V
             scale = np.maximum(1.0, np.abs(np.where(np.isfinite(limits[what]), limits[what], 0.0)))
             judge(f"{what} beyond its bound", amount, tols.bound * scale, places, *names[what])
     boundary = _boundary(sol, model, judge, tols, q_units, v_units)
+    distance, closest = min_distance_along(sol, points)
+    if distance < 0:
+        failures.append(f"collision: {closest[0]} and {closest[1]} penetrate by {-distance:.3g} m at "
+                        f"t = {closest[2]:.4g} s (exact geometry, coal)")
     return Verification(
         rnea_defect=float(defect.max()), rnea_defect_per_point=defect,
         rollout_q_error=float(np.abs(q_roll - sol.q).max()), rollout_v_error=float(np.abs(v_roll - sol.v).max()),
         rollout_q=q_roll, rollout_v=v_roll, collocation_error=sol.collocation_error(model),
         bound_violation=violation, boundary_error=boundary, substeps=substeps,
         between=sol.between_excess(points), points=points, defect=defects, failures=failures, tolerances=tols,
-        **legged)
+        min_distance=distance, closest=closest, **legged)
 
 
 def _judge_contacts(judge, contacts, measures, tols, places) -> None:
@@ -483,22 +494,27 @@ def _judge_defects(judge, sol, tols, q_units, v_units) -> dict:
 
 
 def _boundary(sol, model, judge, tols, q_units, v_units) -> dict:
-    """The boundary-condition errors (maxima per condition), judged per coordinate; a floating base's
-    quaternion by its rotation angle (either sign is the same orientation)."""
+    """The boundary-condition errors (maxima per condition), judged per coordinate; each quaternion (a
+    floating base's, a ball joint's) by its rotation angle (either sign is the same orientation)."""
     boundary = {}
     if sol.start is None:
         return boundary
-    floating = sol.floating_base
-    E = sol.layout.euclidean
+    layout = sol.layout
+    E = layout.euclidean
 
     def configuration(name, q, target, place):
-        if floating:
+        if layout.rotations:  # (a quaternion by its angle: q and -q are one orientation)
             error = np.abs(q[E] - target[E])
             judge(f"{name} error", error[None, :], tols.of([q_units[i] for i in E]), [place],
                   [sol.q_names[i] for i in E], [q_units[i] for i in E])
-            angle = float(quaternion_angle(q[3:7] / np.linalg.norm(q[3:7]), target[3:7] / np.linalg.norm(target[3:7])))
-            judge(f"{name} error of the base orientation", [angle], tols.angle, [place], None, "rad")
-            return max(float(error.max(initial=0.0)), angle)
+            worst = float(error.max(initial=0.0))
+            for i, _ in layout.rotations:
+                a, b = q[i:i + 4], target[i:i + 4]
+                angle = float(quaternion_angle(a / np.linalg.norm(a), b / np.linalg.norm(b)))
+                what = "the base orientation" if sol.floating_base and i == 3 else f"ball joint {sol.q_names[i][:-3]}"
+                judge(f"{name} error of {what}", [angle], tols.angle, [place], None, "rad")
+                worst = max(worst, angle)
+            return worst
         error = np.abs(q - target)
         judge(f"{name} error", error[None, :], tols.of(q_units), [place], sol.q_names, q_units)
         return float(error.max(initial=0.0))
