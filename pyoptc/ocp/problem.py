@@ -559,7 +559,6 @@ class Problem:
 
     @classmethod
     def from_json(cls, path, *, max_bytes: int | None = None) -> "Problem":
-        """The Problem of a JSON description (a regular file of at most ``max_bytes``, default 64 MiB)."""
         return cls.from_dict(serialization.read(path, "json", max_bytes), base_dir=Path(path).parent)
 
     def to_yaml(self, path) -> None:
@@ -568,7 +567,6 @@ class Problem:
 
     @classmethod
     def from_yaml(cls, path, *, max_bytes: int | None = None) -> "Problem":
-        """The Problem of a YAML description (as from_json; aliases may not expand it beyond 1e6 nodes)."""
         return cls.from_dict(serialization.read(path, "yaml", max_bytes), base_dir=Path(path).parent)
 
     def describe(self) -> str:
