@@ -226,8 +226,7 @@ class Problem(CollisionAvoidance):
             raise ValueError(f"{what}: unknown frame {frame!r}; frames: {', '.join(self.model.frame_names)}")
         if position is None and orientation is None:
             raise ValueError(f"{what}: frame {frame!r} given without position= or orientation=")
-        return FrameTarget(frame,
-                           None if position is None else vector(position, 3, f"{what} position"),
+        return FrameTarget(frame, None if position is None else vector(position, 3, f"{what} position"),
                            None if orientation is None else rotation(orientation))
 
     def goal(self, q=None, *, frame: str | None = None, position=None, orientation=None,
@@ -451,8 +450,7 @@ class Problem(CollisionAvoidance):
         return diagnosis.hints(self._snapshot())
 
     def discretization(self, method: str | None = None, form: str | None = None, *, N: int | None = None,
-                       collocation: Collocation | None = None, dynamics=None,
-                       _caller_depth: int = 0) -> Collocation:
+                       collocation: Collocation | None = None, dynamics=None, _caller_depth: int = 0) -> Collocation:
         """The Collocation (method, N, form) a solve uses: ``collocation`` (default ``prob.collocation``)
         with the given fields replaced. A string ``dynamics`` is the deprecated spelling of ``form``."""
         if isinstance(dynamics, str):
