@@ -199,7 +199,7 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
         """Both outputs of a contact algorithm, flattened; a singular mass matrix is refused on both sides
         (the CasADi graph's test made on the numeric q)."""
         if side == "casadi":
-            check_mass_matrix(fns.model, args[0])
+            fns.check_mass_matrix(args[0])
         return np.concatenate([np.array(x, dtype=float).ravel() for x in function(*args)])
 
     wrench_frames = frames[:2]
@@ -318,9 +318,12 @@ OPERATIONAL_SPACE_OUTPUTS = ("Mx", "Vx", "Gx", "J", "Jdot_v")
 def _held_frames(model, frames, rng):
     """The frames constrained and impulse dynamics are compared on: {"point": as many as keep the stacked
     Jacobian of full row rank at a random configuration, "surface": the first whose 6 rows have full rank}, so
-    that G = J M^-1 J^T is regular (the CasADi graph has no proximal fallback); a kind without frames has no row."""
-    q = random_configuration(model, rng)
+    that G = J M^-1 J^T is regular (the CasADi graph has no proximal fallback); a kind without frames has no row.
+    None for a model with mimic joints (contacts refuse it: {})."""
     held = {}
+    if model.mimic_joints:
+        return held
+    q = random_configuration(model, rng)
     for kind, rows, most in (("point", 3, len(frames)), ("surface", 6, 1)):
         names = []
         for name in frames:

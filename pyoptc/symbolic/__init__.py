@@ -248,7 +248,7 @@ def constrained_dynamics(model, q, v, tau, frames, kind="point"):
     f = fns.constrained_dynamics(frames, kind)
     args = [_argument(q, "q", fns.nq), _argument(v, "v", fns.nv), _argument(tau, "tau", fns.nv)]
     if not any(isinstance(x, _SYMBOLIC) for x in args):
-        check_mass_matrix(fns.model, args[0])
+        fns.check_mass_matrix(args[0])
     return _contact_call(f, args, fns.nv, f.size_out(1))
 
 
@@ -259,5 +259,5 @@ def impulse_dynamics(model, q, v_minus, frames, restitution=0.0, kind="point"):
     f = fns.impulse_dynamics(frames, kind)
     args = [_argument(q, "q", fns.nq), _argument(v_minus, "v_minus", fns.nv), restitution]
     if not any(isinstance(x, _SYMBOLIC) for x in args):
-        check_mass_matrix(fns.model, args[0])
+        fns.check_mass_matrix(args[0])
     return _contact_call(f, args, fns.nv, f.size_out(1))
