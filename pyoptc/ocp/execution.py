@@ -28,12 +28,13 @@ def track(sol, model=None, dt: float = 1e-3, kp=400.0, kd=None, method: str = "r
     kp [1/s^2] scalar or (n,), kd default 2 sqrt(kp). saturate: clip to the model's effort limits
     (see pyoptc.simulate).
 
-    Not for a floating base: executing a legged plan needs a simulation of its contacts, which
-    pyoptc.simulate does not have (ValueError)."""
+    For a fixed-base plan without contacts; Solution.track runs a contact plan in the contact simulator
+    (pyoptc.ocp.contact_tracking), and a floating base without contacts only falls (ValueError)."""
     model = model_of(sol, model)
     if sol.floating_base or sol.contacts:
-        raise ValueError("track() needs a fixed-base plan without contacts: pyoptc.simulate has no contact "
-                         "model, so a floating-base motion cannot be executed here (check it with verify())")
+        raise ValueError("this track() is for fixed-base plans without contacts: a contact plan is executed by "
+                         "Solution.track in the contact simulator; a floating base without contacts only falls "
+                         "(check such a plan with verify())")
     if controller not in ("auto", "computed-torque", "pd-feedforward"):
         raise ValueError(f"controller must be 'auto', 'computed-torque' or 'pd-feedforward', got {controller!r}")
     if controller == "auto":

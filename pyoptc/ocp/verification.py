@@ -60,8 +60,8 @@ class Verification:
         |frame velocity| at the phases' first points [m/s]}} (all judged; the force is also judged 0
         outside the phases).
     Between-point excess, rollout drift and collocation error are measurements, not judged (the plan's
-    warnings speak of them). The open-loop rollout needs a fixed base without contacts
-    (pyoptc.simulate has no contact model): it is NaN otherwise.
+    warnings speak of them). The open-loop rollout needs a fixed base without contacts (an open-loop
+    legged motion falls over: execute contact plans in closed loop with Solution.track): it is NaN otherwise.
     min_distance: with ``prob.avoid`` / ``avoid_self_collision``, the smallest signed distance [m] between
         the exact collision geometries (coal) on the dense interpolation (< 0: a penetration, a failure),
         ``closest``: (a, b, t [s]) where it occurs; inf and None without them.
@@ -415,7 +415,7 @@ def verify(sol, model=None, substeps: int = 10, points: int = 10, tol=None) -> V
     judge("RNEA defect |rnea(q, v, a) - tau|", residual[:, joints], tols.of(tau_units[joints]), places,
           sol.v_names[joints], tau_units[joints])
     defects = _judge_defects(judge, sol, tols, q_units, v_units)
-    if sol.floating_base or sol.contacts:  # pyoptc.simulate has no contact model
+    if sol.floating_base or sol.contacts:  # (open loop, a legged motion falls over: Solution.track runs it)
         q_roll, v_roll = np.full_like(sol.q, np.nan), np.full_like(sol.v, np.nan)
     else:
         try:
