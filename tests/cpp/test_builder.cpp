@@ -1,6 +1,7 @@
 // Building models (builder.hpp): fixed links merged by the parallel-axis theorem, frames, depth-first
 // numbering, axes normalized and snapped to +-e_k, continuous limits, the inertia checks (their
-// errors, the triangle-inequality warning, the repair), and every validation that throws.
+// errors, the triangle-inequality warning, the repair), the massless-subtree warning, and every validation
+// that throws.
 #include <Eigen/Eigenvalues>
 #include <doctest/doctest.h>
 
@@ -152,4 +153,27 @@ TEST_CASE("the builder validates at the boundary") {
     builder.add_link(link);
     CHECK_THROWS_WITH_AS(builder.build(false, Vec3(0, 0, 1e51)), doctest::Contains("beyond 1e50"), ModelError);
   }
+}
+
+TEST_CASE("a joint that moves only massless links is warned about once, at the top of its massless subtree") {
+  ModelBuilder builder("base");
+  LinkSpec a = revolute("a", "base"), ghost = revolute("ghost", "a"), tip = revolute("tip", "ghost"),
+           c = revolute("c", "base");
+  ghost.joint_name = "wrist", ghost.mass = 0.0, ghost.inertia = Mat3::Zero();
+  tip.joint_name = "finger", tip.mass = 0.0, tip.inertia = Mat3::Zero();
+  for (const LinkSpec& link : {a, ghost, tip, c}) builder.add_link(link);
+  const auto model = builder.build(false, Vec3(0, 0, -9.81));
+  CHECK(massless_subtrees(*model) == std::vector<char>{0, 1, 1, 0});  // a, ghost, tip, c (depth-first)
+  int named = 0;
+  for (const std::string& w : model->warnings) {
+    if (w.rfind(massless_warning_start("wrist"), 0) == 0) {
+      ++named;
+      CHECK(w.find("('ghost', 'tip')") != std::string::npos);
+    }
+    CHECK(w.rfind(massless_warning_start("finger"), 0) != 0);  // (below the top: not named again)
+  }
+  CHECK(named == 1);
+  ModelBuilder massive("base");
+  for (const LinkSpec& link : {a, c}) massive.add_link(link);
+  CHECK(massive.build(false, Vec3(0, 0, -9.81))->warnings.empty());
 }
