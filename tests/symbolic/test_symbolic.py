@@ -296,7 +296,7 @@ def test_euler_lagrange_on_symbols_is_an_sx_graph():
 
 def test_euler_lagrange_rejects_floating_base():
     model = model_named("builder_tree_floating")
-    with pytest.raises(ValueError, match="fixed-base"):
+    with pytest.raises(ValueError, match="floating base"):
         ps.euler_lagrange(model, *random_state(model, np.random.default_rng(0)))
 
 
