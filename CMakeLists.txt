@@ -7,8 +7,18 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
-# Built from source on the machine that runs it; turn off to make a portable wheel.
+# The instruction sets the core is compiled for. Native (the default of builds from source, run.sh):
+# one build for this machine's CPU (-march=native). Portable (OFF; the wheel, see pyproject.toml): one
+# build per level of PYOPTC_ISA_LEVELS, each a complete pyoptc._core, of which pyoptc/_cpu.py loads the
+# best one the running CPU supports (README, "Making a release").
 option(PYOPTC_NATIVE "Optimize for this machine's CPU (-march=native)" ON)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
+  set(_default_levels "x86-64-v2;x86-64-v3")
+else()
+  set(_default_levels "baseline")  # (aarch64, ...: the compiler's default target)
+endif()
+set(PYOPTC_ISA_LEVELS "${_default_levels}" CACHE STRING
+    "Portable build: the -march= levels to build (x86-64-v2;x86-64-v3;x86-64-v4), or baseline (no -march)")
 option(PYOPTC_PYTHON "Build the Python extension pyoptc._core" ON)
 option(PYOPTC_BUILD_TESTS "Build the C++ test executable (doctest) and register it with CTest" OFF)
 # Checked build for the test suite, e.g. -DPYOPTC_SANITIZE=address,undefined (or thread); README, "Sanitizers".
@@ -18,52 +28,104 @@ if(PYOPTC_SANITIZE)
   add_link_options(-fsanitize=${PYOPTC_SANITIZE})
 endif()
 
-find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(urdfdom REQUIRED)
-find_package(console_bridge REQUIRED)
-
-# The C++ core (no Python): models, spatial algebra, algorithms.
-add_library(pyoptc_core STATIC
-  cpp/src/model.cpp cpp/src/builder.cpp cpp/src/urdf.cpp cpp/src/kinematics.cpp
-  cpp/src/rnea.cpp cpp/src/aba.cpp cpp/src/crba.cpp cpp/src/energy.cpp
-  cpp/src/integrate.cpp cpp/src/control.cpp cpp/src/simulate.cpp
-  cpp/src/coriolis.cpp cpp/src/operational_space.cpp cpp/src/derivatives.cpp)
-target_include_directories(pyoptc_core PUBLIC cpp/include)
-target_include_directories(pyoptc_core PRIVATE ${urdfdom_INCLUDE_DIRS})
-target_link_libraries(pyoptc_core PUBLIC Eigen3::Eigen PRIVATE ${urdfdom_LIBRARIES})
-target_compile_options(pyoptc_core PUBLIC $<$<CONFIG:Release>:-O3> -Wall -Wextra)
-target_compile_definitions(pyoptc_core PUBLIC $<$<CONFIG:Release>:NDEBUG>)
-if(PYOPTC_NATIVE)
-  target_compile_options(pyoptc_core PUBLIC -march=native)
-endif()
-
 if(PYOPTC_PYTHON)
   find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
   find_package(pybind11 CONFIG REQUIRED)
-  pybind11_add_module(_core
-    cpp/bindings/module.cpp cpp/bindings/arrays.cpp
-    cpp/bindings/expose_model.cpp cpp/bindings/expose_algorithms.cpp cpp/bindings/expose_simulation.cpp
-    cpp/bindings/expose_pickle.cpp cpp/bindings/expose_analysis.cpp cpp/bindings/expose_derivatives.cpp)
-  target_link_libraries(_core PRIVATE pyoptc_core)
-  install(TARGETS _core LIBRARY DESTINATION pyoptc)
-  # The instruction-set extensions the build may use (the compiler's predefined __AVX2__, ...), next
-  # to _core: pyoptc/_cpu.py checks them against the running CPU before loading _core, so that a build
-  # moved to an older CPU fails with an ImportError naming them instead of an illegal instruction.
-  set(_isa_flags ${CMAKE_CXX_FLAGS})
-  if(PYOPTC_NATIVE)
-    list(APPEND _isa_flags -march=native)
+endif()
+
+# Eigen (headers) and urdfdom (+ urdfdom_headers, console_bridge, tinyxml(2)): the system's (Debian:
+# libeigen3-dev liburdfdom-dev), else the pip packages of the Python environment: cmeel-eigen,
+# cmeel-urdfdom, ... (pyproject.toml's build requirements, so an isolated `pip install` or
+# `python -m build` needs no system package), which install under <site-packages>/cmeel.prefix.
+find_package(Eigen3 3.3 QUIET NO_MODULE)
+find_package(urdfdom QUIET)
+set(PYOPTC_URDFDOM_FROM_PIP OFF)
+if(NOT (Eigen3_FOUND AND urdfdom_FOUND) AND Python_EXECUTABLE)
+  execute_process(COMMAND ${Python_EXECUTABLE} -c
+    "import pathlib, sys; print(';'.join(str(p) for p in (pathlib.Path(s, 'cmeel.prefix') for s in sys.path) if p.is_dir()))"
+    OUTPUT_VARIABLE _cmeel_prefixes OUTPUT_STRIP_TRAILING_WHITESPACE)
+  list(APPEND CMAKE_PREFIX_PATH ${_cmeel_prefixes})
+  find_package(Eigen3 3.3 QUIET NO_MODULE)
+  if(NOT urdfdom_FOUND)
+    find_package(urdfdom QUIET)
+    set(PYOPTC_URDFDOM_FROM_PIP ${urdfdom_FOUND})
   endif()
-  separate_arguments(_isa_flags)
-  execute_process(COMMAND ${CMAKE_CXX_COMPILER} ${_isa_flags} -dM -E -x c++ /dev/null
+endif()
+set(_install_hint "install it from your system's packages, or `pip install` the name in brackets into the \
+Python environment of the build (pip's isolated builds of pyoptc get these from pyproject.toml), or pass \
+-DCMAKE_PREFIX_PATH=<its install prefix>")
+if(NOT Eigen3_FOUND)
+  message(FATAL_ERROR "Eigen 3.3 or later not found (Debian: libeigen3-dev) [cmeel-eigen]: ${_install_hint}")
+endif()
+if(NOT urdfdom_FOUND)
+  message(FATAL_ERROR "urdfdom not found (Debian: liburdfdom-dev, with urdfdom_headers, console_bridge and \
+tinyxml) [cmeel-urdfdom cmeel-urdfdom-headers]: ${_install_hint}")
+endif()
+message(STATUS "pyoptc: Eigen ${Eigen3_VERSION} (${Eigen3_DIR}), urdfdom ${urdfdom_VERSION} (${urdfdom_DIR})")
+
+# The C++ core (no Python): models, spatial algebra, algorithms: every .cpp of cpp/src (one per
+# algorithm), and the bindings every .cpp of cpp/bindings; each instruction set compiles the same files.
+file(GLOB PYOPTC_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/*.cpp)
+file(GLOB PYOPTC_BINDING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/bindings/*.cpp)
+
+# One build of the core for the instruction set of the compiler flags ARGN (empty: the compiler's default).
+function(pyoptc_add_core target)
+  add_library(${target} STATIC ${PYOPTC_CORE_SOURCES})
+  target_include_directories(${target} PUBLIC cpp/include)
+  target_include_directories(${target} PRIVATE ${urdfdom_INCLUDE_DIRS})
+  target_link_libraries(${target} PUBLIC Eigen3::Eigen PRIVATE ${urdfdom_LIBRARIES})
+  target_compile_options(${target} PUBLIC $<$<CONFIG:Release>:-O3> -Wall -Wextra ${ARGN})
+  target_compile_definitions(${target} PUBLIC $<$<CONFIG:Release>:NDEBUG>)
+endfunction()
+
+# The extension pyoptc._core on the core of target `core`, installed into `destination` beside the
+# instruction-set extensions it may use (the compiler's predefined __AVX2__, ... for its flags ARGN):
+# pyoptc/_cpu.py compares them with the running CPU before it loads the extension, so that a build
+# moved to an older CPU fails with an ImportError naming them instead of an illegal instruction.
+function(pyoptc_add_extension name core destination)
+  pybind11_add_module(_core_${name} ${PYOPTC_BINDING_SOURCES})
+  target_link_libraries(_core_${name} PRIVATE ${core})
+  set(_out ${CMAKE_BINARY_DIR}/isa/${name})
+  set_target_properties(_core_${name} PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY ${_out})
+  install(TARGETS _core_${name} LIBRARY DESTINATION ${destination})
+  set(_flags ${CMAKE_CXX_FLAGS} ${ARGN})
+  separate_arguments(_flags)
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} ${_flags} -dM -E -x c++ /dev/null
                   OUTPUT_VARIABLE _defines ERROR_QUIET)
-  string(REGEX MATCHALL "__(AVX[A-Z0-9]*|FMA|BMI2?|F16C|SSE4_[12]|SSSE3|POPCNT|LZCNT|MOVBE|ADX)__ " _isa "${_defines}")
+  string(REGEX MATCHALL "__(AVX[A-Z0-9]*|FMA|BMI2?|F16C|SSE3|SSE4_[12]|SSSE3|POPCNT|LZCNT|MOVBE|ADX|LAHF_SAHF)__ " _isa "${_defines}")
   string(REPLACE "__" "" _isa "${_isa}")
   string(REPLACE " " "" _isa "${_isa}")
   list(SORT _isa)
   string(REPLACE ";" "\n" _isa "${_isa}")
-  file(WRITE ${CMAKE_BINARY_DIR}/_core.isa "${_isa}\n")
-  install(FILES ${CMAKE_BINARY_DIR}/_core.isa DESTINATION pyoptc)
+  file(WRITE ${_out}/_core.isa "${_isa}\n")
+  install(FILES ${_out}/_core.isa DESTINATION ${destination})
+endfunction()
+
+# Each build: (name, flags); installed as pyoptc/_isa/<name>/_core (pyoptc/_cpu.py lists that folder).
+if(PYOPTC_NATIVE)
+  set(_names native)
+  set(_flags_native -march=native)
+else()
+  set(_names "")
+  foreach(level IN LISTS PYOPTC_ISA_LEVELS)
+    string(MAKE_C_IDENTIFIER "${level}" name)  # x86-64-v3 -> x86_64_v3
+    list(APPEND _names ${name})
+    if(level STREQUAL "baseline")
+      set(_flags_${name} "")
+    else()
+      set(_flags_${name} -march=${level})
+    endif()
+  endforeach()
 endif()
+foreach(name IN LISTS _names)
+  pyoptc_add_core(pyoptc_core_${name} ${_flags_${name}})
+  if(PYOPTC_PYTHON)
+    pyoptc_add_extension(${name} pyoptc_core_${name} pyoptc/_isa/${name} ${_flags_${name}})
+  endif()
+endforeach()
+# The C++ tests' core: the native one, or the portable build's first (lowest) level.
+list(GET _names 0 _first)
+add_library(pyoptc_core ALIAS pyoptc_core_${_first})
 
 # The C++ library tested as C++ (no Python): tests/cpp, run by `ctest` (see run.sh).
 if(PYOPTC_BUILD_TESTS)

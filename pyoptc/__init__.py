@@ -7,9 +7,11 @@ re-exports their public names from the modules that define them (and loads casad
 lazily) and must hold no logic of its own; no module of the package imports it (each imports
 from the defining module, e.g. ``from .._core import Model``).
 """
-from ._cpu import check as _check_cpu
+from ._cpu import load_core as _load_core
 
-_check_cpu()  # (before _core is loaded: a build for another CPU raises ImportError, not SIGILL)
+# The build of the core this CPU runs (pyoptc/_isa/<build>/), as pyoptc._core: a build for another CPU
+# raises ImportError, not SIGILL
+_core = _load_core(__path__)
 from ._core import (  # noqa: E402, F401
     Model,
     ModelBuilder,
