@@ -5,26 +5,31 @@
 #   2. the lowest build needs no more than x86-64-v2: its _core.isa, and no AVX register in its code
 #      or in the bundled libraries;
 #   3. the smoke test (scripts/smoke_test.py) with the system's urdfdom, console_bridge and tinyxml
-#      out of reach (a mount namespace binds /dev/null over each file: root and unshare needed), and
-#      the dynamic loader's own account (LD_DEBUG=libs) of which urdfdom it loaded;
+#      out of reach (scripts/without_system_urdfdom.sh: root and unshare needed), and the dynamic
+#      loader's own account (LD_DEBUG=libs) of which urdfdom it loaded;
 #   4. the tests of the builds (tests/package: the choice by CPU, PYOPTC_ISA, v2 against v3 to
 #      round-off) and the dynamics tests against Pinocchio, at the default build and at x86_64_v2.
 # Not part of `bash run.sh test` (two builds of the core: too slow for CI on 2 cores).
-#   bash scripts/test_wheel.sh [--from-tree] [--no-build]
+#   bash scripts/test_wheel.sh [--from-tree] [--no-build] [--no-system-packages]
+#     --no-system-packages  build as on a machine without Eigen and urdfdom's packages (hidden by
+#                           scripts/without_system_urdfdom.sh --packages): pip's cmeel-eigen and
+#                           cmeel-urdfdom are used, and bundled
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
 build_args=()
 no_build=0
+hide=()
 for arg in "$@"; do
   case "$arg" in
     --from-tree) build_args+=(--from-tree) ;;
     --no-build) no_build=1 ;;
-    *) echo "usage: bash scripts/test_wheel.sh [--from-tree] [--no-build]" >&2; exit 2 ;;
+    --no-system-packages) hide=(bash scripts/without_system_urdfdom.sh --packages) ;;
+    *) echo "usage: bash scripts/test_wheel.sh [--from-tree] [--no-build] [--no-system-packages]" >&2; exit 2 ;;
   esac
 done
 dist=dist
-[ "$no_build" = 1 ] || bash scripts/build_wheel.sh "${build_args[@]}" "$dist"
+[ "$no_build" = 1 ] || "${hide[@]}" bash scripts/build_wheel.sh "${build_args[@]}" "$dist"
 wheel=$(ls "$dist"/pyoptc-*manylinux*.whl)
 tools="$root/build/release-tools"
 step() { echo; echo "== $*"; }
@@ -45,6 +50,7 @@ import auditwheel
 wheel = Path(sys.argv[1])
 tag = re.search(r"(manylinux_\d+_\d+)_(\w+)\.whl$", wheel.name)
 policies = json.loads((Path(auditwheel.__file__).parent / "policy" / "manylinux-policy.json").read_text())
+# (the policy's libraries, and the dynamic loader itself: the ELF interpreter of every program)
 allowed = set(next(p for p in policies if p["name"] == tag.group(1))["lib_whitelist"])
 with tempfile.TemporaryDirectory() as tmp:
     zipfile.ZipFile(wheel).extractall(tmp)
@@ -53,7 +59,7 @@ with tempfile.TemporaryDirectory() as tmp:
     for p in objects:
         dyn = subprocess.run(["readelf", "-d", str(p)], capture_output=True, text=True, check=True).stdout
         needed = re.findall(r"\(NEEDED\).*\[(.+)\]", dyn)
-        outside = [n for n in needed if n not in inside and n not in allowed]
+        outside = [n for n in needed if n not in inside and n not in allowed and not n.startswith("ld-linux")]
         print(f"  {p.relative_to(tmp)}: {', '.join(needed)}")
         assert not outside, f"{p.name} needs {outside}, neither in the wheel nor in {tag.group(1)}'s policy"
 print(f"  policy {tag.group(1)}: nothing else needed")
@@ -83,14 +89,9 @@ if platform.machine() == "x86_64":
 EOF
 
 step "3. smoke test, the system's urdfdom, console_bridge and tinyxml out of reach"
-hide=$(ldconfig -p | grep -E 'liburdfdom|libconsole_bridge|libtinyxml' | sed 's/.*=> //' | sort -u | tr '\n' ' ')
-echo "  hidden: ${hide:-(none installed)}"
 cp scripts/smoke_test.py "$work/"
 cd "$work"
-unshare --mount --propagation private sh -c '
-  for f in $1; do mount --bind /dev/null "$(readlink -f "$f")"; done
-  for f in $1; do if head -c1 "$f" | grep -q .; then echo "could not hide $f" >&2; exit 1; fi; done
-  exec "$2" smoke_test.py --bundled' sh "$hide" "$py"
+bash "$root/scripts/without_system_urdfdom.sh" "$py" smoke_test.py --bundled
 echo "  the dynamic loader (LD_DEBUG=libs):"
 LD_DEBUG=libs "$py" -c "import pyoptc" 2>&1 | grep -E "calling init: .*(urdfdom|console_bridge|tinyxml)" | sed 's/^ *[0-9]*: */    /'
 cd "$root"
