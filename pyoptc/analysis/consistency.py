@@ -134,7 +134,6 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
     only) with the C++ rnea. Returns a CrosscheckReport (``.passed``, ``print(report)``).
     """
     from ..symbolic import functions as symbolic_functions  # imports casadi
-    from ..symbolic.aba import check_mass_matrix
     from ..symbolic.kinematics import REFERENCES
 
     if samples < 1:
@@ -185,13 +184,13 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
         """The (nv, nv) outputs of a CasADi derivative function, stacked; forward: M(q)'s
         singularity refused first, as in forward()."""
         if forward:
-            check_mass_matrix(fns.model, q)
+            fns.check_mass_matrix(q)
         return np.stack([np.array(x, dtype=float) for x in function(q, *args)])
 
     def forward(function, q, *args):
         """A CasADi forward-dynamics value; the graph's pivots are symbolic, so the singularity
         test that raises in C++ is made on the numeric q first (the same ValueError)."""
-        check_mass_matrix(fns.model, q)
+        fns.check_mass_matrix(q)
         return value(function, q, *args).ravel()
 
     wrench_frames = frames[:2]
@@ -228,14 +227,32 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
             for ref in REFERENCES:
                 compare(f"frame_jacobian ({ref})", lambda: value(fns.frame_jacobian(name, ref), q),
                         lambda: _core.frame_jacobian(model, q, name, ref), where)
+        for name in frames[:1]:  # (velocities and accelerations: one frame, every reference)
+            where = f"{name}, {at}"
+            for ref in REFERENCES:
+                compare(f"frame_velocity ({ref})", lambda: value(fns.frame_velocity(name, ref), q, v).ravel(),
+                        lambda: _core.frame_velocity(model, q, v, name, ref), where)
+                for classical in (False, True):
+                    compare(f"frame_acceleration ({ref}{', classical' if classical else ''})",
+                            lambda: value(fns.frame_acceleration(name, ref, classical), q, v, a).ravel(),
+                            lambda: _core.frame_acceleration(model, q, v, a, name, ref, classical), where)
         compare("kinetic_energy", lambda: value(fns.kinetic_energy, q, v).reshape(()),
                 lambda: _core.kinetic_energy(model, q, v), at)
         compare("potential_energy", lambda: value(fns.potential_energy, q).reshape(()),
                 lambda: _core.potential_energy(model, q), at)
         compare("center_of_mass", lambda: value(fns.center_of_mass, q).ravel(),
                 lambda: _core.center_of_mass(model, q), at)
+        compare("com_jacobian", lambda: value(fns.com_jacobian, q), lambda: _core.com_jacobian(model, q), at)
+        compare("centroidal_momentum_matrix", lambda: value(fns.centroidal_momentum_matrix, q),
+                lambda: _core.centroidal_momentum_matrix(model, q), at)
+        compare("centroidal_momentum", lambda: value(fns.centroidal_momentum, q, v).ravel(),
+                lambda: _core.centroidal_momentum(model, q, v), at)
+        compare("centroidal_momentum_rate", lambda: value(fns.centroidal_momentum_rate, q, v, a).ravel(),
+                lambda: _core.centroidal_momentum_rate(model, q, v, a), at)
         if model.floating_base:
             row("euler_lagrange vs rnea").skipped = "floating base: qdot != v"
+        elif model.nq != model.nv:
+            row("euler_lagrange vs rnea").skipped = "spherical joints: qdot != v"
         else:
             compare("euler_lagrange vs rnea", lambda: value(fns.euler_lagrange, q, v, a).ravel(),
                     lambda: _core.rnea(model, q, v, a), at)
@@ -263,7 +280,7 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
                 mass matrix is refused on both sides (the CasADi graph's test made on the numeric q)."""
                 if side == "cpp":
                     return getattr(_core.operational_space(model, q, v, name, part=part, damping=damping), out)
-                check_mass_matrix(fns.model, q)
+                fns.check_mass_matrix(q)
                 outs = fns.operational_space(name, part=part, damping=damping)(q, v)
                 return np.array(outs[OPERATIONAL_SPACE_OUTPUTS.index(out)], dtype=float)
 

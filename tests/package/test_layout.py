@@ -1,9 +1,9 @@
 """The package's layout, read from its source: every module opens with a paragraph that says what it
 is and what it must not do, no module is longer than 600 lines, no module imports the package
 ``__init__`` (an upward arrow: each imports the module that defines a name), and the imports
-between pyoptc's modules form no circle. Read with ``ast``; nothing is imported or run. (pyoptc/ocp
-is checked the same way by tests/ocp once its rebuild has landed; until then it is left out of the
-size and opening checks here, not out of the arrows and circles.)
+between pyoptc's modules form no circle. Read with ``ast``; nothing is imported or run. (tests/ocp's
+test_pipeline checks pyoptc/ocp's own rules on top: its one-way arrows and no branch on the
+discretization outside its methods.)
 """
 from __future__ import annotations
 
@@ -16,7 +16,6 @@ import pyoptc
 
 PACKAGE = Path(pyoptc.__file__).resolve().parent
 MODULES = sorted(p for p in PACKAGE.rglob("*.py") if "__pycache__" not in p.parts)
-OUTSIDE_OCP = [p for p in MODULES if p.relative_to(PACKAGE).parts[0] != "ocp"]
 MAX_LINES = 600
 
 
@@ -58,7 +57,7 @@ def submodules(module: str) -> set[str]:
     return found | ({"_core"} if module == "pyoptc" else set())
 
 
-@pytest.mark.parametrize("path", OUTSIDE_OCP, ids=lambda p: str(p.relative_to(PACKAGE)))
+@pytest.mark.parametrize("path", MODULES, ids=lambda p: str(p.relative_to(PACKAGE)))
 def test_module_opens_with_what_it_is_and_must_not_do(path):
     doc = ast.get_docstring(ast.parse(path.read_text()))
     assert doc, f"{path.name}: no opening docstring"
@@ -67,7 +66,7 @@ def test_module_opens_with_what_it_is_and_must_not_do(path):
         f"{path.relative_to(PACKAGE)}: the opening comment does not say what the module must not do:\n{doc[:400]}")
 
 
-@pytest.mark.parametrize("path", OUTSIDE_OCP, ids=lambda p: str(p.relative_to(PACKAGE)))
+@pytest.mark.parametrize("path", MODULES, ids=lambda p: str(p.relative_to(PACKAGE)))
 def test_module_is_at_most_600_lines(path):
     n = len(path.read_text().splitlines())
     assert n <= MAX_LINES, f"{path.relative_to(PACKAGE)}: {n} lines (split it by concept)"

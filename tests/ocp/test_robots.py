@@ -1,16 +1,15 @@
-"""Trajectory optimization on multi-joint robots: frame goals, waypoints, path constraints,
-locked joints (Craig's two-link arm built with ModelBuilder; the Panda from example-robot-data).
-
-Frame positions and orientations are checked with the C++ core (pyoptc.frame_pose), dynamics
-with pyoptc.rnea (Solution.verify)."""
+"""Frame goals, waypoints, path constraints and locked joints on real robots (Craig's two-link arm, the
+Panda)."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
 import pyoptc
-from conftest import urdf_path
-from pyoptc.ocp import Problem, reduce_model
+from pyoptc.ocp import Problem
+
+from robots import urdf_path
+
 
 L1, L2, M1, M2, G = 0.7, 0.45, 2.3, 1.1, 9.81
 FINGERS = {"panda_finger_joint1": 0.0, "panda_finger_joint2": 0.0}
@@ -95,9 +94,6 @@ def test_torque_limits_and_minimum_time_on_the_two_link_arm():
     assert sol.verify().rnea_defect < 1e-8
 
 
-# --------------------------------------------------------------------------- Panda, locked fingers
-
-
 @pytest.fixture(scope="module")
 def panda():
     return pyoptc.Model.from_urdf(urdf_path("panda"))
@@ -105,7 +101,7 @@ def panda():
 
 def test_reduced_model_has_the_dynamics_of_the_locked_full_model(panda, rng):
     locked = {"panda_finger_joint1": 0.01, "panda_finger_joint2": 0.03, "panda_joint3": 0.4}
-    reduced = reduce_model(panda, locked)
+    reduced = pyoptc.lock_joints(panda, locked)
     free = [name not in locked for name in panda.joint_names]
     assert reduced.joint_names == [n for n, keep in zip(panda.joint_names, free) if keep]
     assert set(reduced.frame_names) == set(panda.frame_names)
@@ -121,15 +117,15 @@ def test_reduced_model_has_the_dynamics_of_the_locked_full_model(panda, rng):
     # friction, rotor inertia and their switches carry over to the free joints
     rough = panda.copy_with(damping=np.linspace(0.1, 0.9, 9), friction=np.linspace(0.2, 1.0, 9),
                             armature=np.linspace(0.01, 0.09, 9), joint_friction=True, coulomb_smoothing=0.05)
-    rough_reduced = reduce_model(rough, locked)
+    rough_reduced = pyoptc.lock_joints(rough, locked)
     assert rough_reduced.joint_friction and rough_reduced.coulomb_smoothing == 0.05
     np.testing.assert_allclose(rough_reduced.armature, rough.armature[free])
     np.testing.assert_allclose(pyoptc.rnea(rough_reduced, q[free], v[free], a[free]),
                                pyoptc.rnea(rough, q, v, a)[free], atol=1e-10)
     with pytest.raises(ValueError, match="outside its limits"):
-        reduce_model(panda, {"panda_finger_joint1": 0.5})
+        pyoptc.lock_joints(panda, {"panda_finger_joint1": 0.5})
     with pytest.raises(ValueError, match="all joints are locked"):
-        reduce_model(panda, {name: -1.0 if name == "panda_joint4" else 0.0 for name in panda.joint_names})
+        pyoptc.lock_joints(panda, {name: -1.0 if name == "panda_joint4" else 0.0 for name in panda.joint_names})
 
 
 def test_panda_reach_to_a_hand_position_with_locked_fingers(panda):
