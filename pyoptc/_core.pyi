@@ -123,10 +123,14 @@ class Model:
         """
     @property
     def body_idx_q(self) -> list[int]:
-        ...
+        """
+        First index in q of each body's joint.
+        """
     @property
     def body_idx_v(self) -> list[int]:
-        ...
+        """
+        First index in v of each body's joint.
+        """
     @property
     def body_inertias(self) -> list[tuple[float, typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]]]:
         """
@@ -134,16 +138,24 @@ class Model:
         """
     @property
     def body_joint_names(self) -> list[str]:
-        ...
+        """
+        Joint of each body.
+        """
     @property
     def body_joint_types(self) -> list[str]:
-        ...
+        """
+        Joint type of each body: "revolute", "prismatic", "spherical" or "free_flyer" (the floating root).
+        """
     @property
     def body_names(self) -> list[str]:
-        ...
+        """
+        Link name of each body.
+        """
     @property
     def body_nv(self) -> list[int]:
-        ...
+        """
+        Velocity coordinates of each body's joint.
+        """
     @property
     def body_parents(self) -> list[int]:
         """
@@ -182,7 +194,9 @@ class Model:
         """
     @property
     def floating_base(self) -> bool:
-        ...
+        """
+        True when the root moves freely (q starts with [x, y, z, qx, qy, qz, qw]).
+        """
     @property
     def frame_names(self) -> list[str]:
         """
@@ -265,7 +279,9 @@ class Model:
         """
     @property
     def root_link(self) -> str:
-        ...
+        """
+        Name of the root link.
+        """
     @property
     def total_mass(self) -> float:
         """
@@ -399,6 +415,8 @@ def aba_derivatives(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.Arr
     Analytical derivatives of forward dynamics a = aba(q, v, tau, fext): (da_dq, da_dv, da_dtau).
     
     q (nq,), v (nv,), tau (nv,) give three (nv, nv) matrices; (N, .) batches give (N, nv, nv) ones.
+    Units for revolute joints: da_dq [1/s^2], da_dv [1/s], da_dtau [1/(kg m^2)] (prismatic rows and
+    columns in m instead of rad).
     da_dtau = M(q)^-1 and da_dx = -M^-1 dtau_dx at (q, v, aba(q, v, tau)), dtau_dx from
     rnea_derivatives (same tangent-space convention for q, friction and fext). M is factored with the
     tree's sparsity (L^T D L, Featherstone 2008, sec. 6.5). Raises ValueError when M(q) is singular.
@@ -413,14 +431,14 @@ def centrifugal_coefficients(model: Model, q: numpy.typing.ArrayLike, *, out: nu
     """
     Centrifugal coefficients Cc(q) (nv, nv) of M a + B[v v] + Cc[v^2] + g = tau, on
     [v0^2, v1^2, ..., v(n-1)^2]: Cc[:, j] = C(q, e_j) e_j (Christoffel symbols Gamma_ijj).
-    (N, nq) -> (N, nv, nv).
+    (N, nq) -> (N, nv, nv). Units: tau's [N m | N] per squared velocity, [kg m^2] between revolute joints.
     out: optional preallocated float64 C-contiguous writeable array of the result's shape, written in
     place and returned.
     """
 def centroidal_momentum(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """
     Centroidal momentum h_G = A_G v (6,) [linear; angular about the center of mass], world axes; (N, 6) for
-    (N, .) batches. out: optional preallocated float64 C-contiguous writeable array of the result's shape.
+    (N, .) batches; [kg m/s] (linear) and [kg m^2/s] (angular). out: optional preallocated float64 C-contiguous writeable array of the result's shape.
     """
 def centroidal_momentum_matrix(model: Model, q: numpy.typing.ArrayLike, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """
@@ -449,6 +467,7 @@ def coriolis_coefficients(model: Model, q: numpy.typing.ArrayLike, *, out: numpy
     M(q) a + B(q)[v v] + Cc(q)[v^2] + g(q) = tau (Craig 3rd ed. sec. 6.8), on the velocity products
     [v0 v1, v0 v2, ..., v0 v(n-1), v1 v2, ..., v(n-2) v(n-1)] (row-major upper triangle, j < k).
     B[v v] + centrifugal_coefficients(q)[v^2] = coriolis_matrix(q, v) v for every v. (N, nq) -> (N, nv, nv(nv-1)/2).
+    Units: tau's [N m | N] per velocity product, [kg m^2] between revolute joints.
     out: optional preallocated float64 C-contiguous writeable array of the result's shape, written in
     place and returned.
     """
@@ -497,12 +516,14 @@ def frame_jacobian(model: Model, q: numpy.typing.ArrayLike, frame: str, referenc
     
     reference: "world_aligned" (= "local_world_aligned", Pinocchio's name: velocity of the frame origin, world
     axes; default), "local" (frame axes), "world" (spatial velocity at the world origin). (N, 6, nv) for q of shape (N, nq).
+    Units: the linear rows [m/rad] for a revolute joint's column ([1] for a prismatic one), the angular rows [1]
+    (revolute) or 0 (prismatic).
     out: optional preallocated float64 C-contiguous writeable array of the result's shape, written in
     place and returned.
     """
 def frame_pose(model: Model, q: numpy.typing.ArrayLike, frame: str, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """
-    Pose (4, 4) of a link frame in the world (or (N, 4, 4) for q of shape (N, nq)); translation in m. out: optional
+    Pose (4, 4) of a link frame in the world (or (N, 4, 4) for q of shape (N, nq)); translation [m]. out: optional
     preallocated array of that shape (float64, C-contiguous, writeable), written in place and returned.
     """
 def frame_velocity(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, frame: str, reference: str = 'local', *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
@@ -550,6 +571,8 @@ def operational_space(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.A
     
     xdd = J a + Jdot_v is the frame's classical acceleration: [acceleration of the frame origin; angular
     acceleration], in world axes (reference="world_aligned") or the frame's axes ("local").
+    q (nq,), v (nv,); returns an OperationalSpace of Mx (m, m) [kg | kg m^2] (linear | angular rows),
+    Vx, Gx (m,) [N | N m] and J (m, nv), m the rows of `part`.
     part: "full" (m = 6), "position" (m = 3) or a list of rows of [vx, vy, vz, wx, wy, wz] (e.g. [0, 1]).
     Mx = Lambda = (J M^-1 J^T)^-1 (Khatib; = J^-T M J^-1 for a square J, Craig), Vx = Jbar^T C v -
     Lambda Jdot_v, Gx = Jbar^T g, Jbar^T = Lambda J M^-1; M^-1 through a Cholesky factorization.

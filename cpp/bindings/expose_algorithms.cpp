@@ -138,7 +138,7 @@ place and returned (reuse one across calls to skip the allocation).)doc");
         });
       },
       py::arg("model"), py::arg("q"), py::arg("frame"), py::kw_only(), py::arg("out") = py::none(),
-      "Pose (4, 4) of a link frame in the world (or (N, 4, 4) for q of shape (N, nq)); translation in m. out: optional\n"
+      "Pose (4, 4) of a link frame in the world (or (N, 4, 4) for q of shape (N, nq)); translation [m]. out: optional\n"
       "preallocated array of that shape (float64, C-contiguous, writeable), written in place and returned.");
 
   m.def(
@@ -163,6 +163,8 @@ place and returned (reuse one across calls to skip the allocation).)doc");
 
 reference: "world_aligned" (= "local_world_aligned", Pinocchio's name: velocity of the frame origin, world
 axes; default), "local" (frame axes), "world" (spatial velocity at the world origin). (N, 6, nv) for q of shape (N, nq).
+Units: the linear rows [m/rad] for a revolute joint's column ([1] for a prismatic one), the angular rows [1]
+(revolute) or 0 (prismatic).
 out: optional preallocated float64 C-contiguous writeable array of the result's shape, written in
 place and returned.)doc");
 

@@ -103,13 +103,14 @@ place and returned.)doc");
 M(q) a + B(q)[v v] + Cc(q)[v^2] + g(q) = tau (Craig 3rd ed. sec. 6.8), on the velocity products
 [v0 v1, v0 v2, ..., v0 v(n-1), v1 v2, ..., v(n-2) v(n-1)] (row-major upper triangle, j < k).
 B[v v] + centrifugal_coefficients(q)[v^2] = coriolis_matrix(q, v) v for every v. (N, nq) -> (N, nv, nv(nv-1)/2).
+Units: tau's [N m | N] per velocity product, [kg m^2] between revolute joints.
 out: optional preallocated float64 C-contiguous writeable array of the result's shape, written in
 place and returned.)doc");
   m.def("centrifugal_coefficients", coefficients(true), py::arg("model"), py::arg("q"), py::kw_only(),
         py::arg("out") = py::none(),
         R"doc(Centrifugal coefficients Cc(q) (nv, nv) of M a + B[v v] + Cc[v^2] + g = tau, on
 [v0^2, v1^2, ..., v(n-1)^2]: Cc[:, j] = C(q, e_j) e_j (Christoffel symbols Gamma_ijj).
-(N, nq) -> (N, nv, nv).
+(N, nq) -> (N, nv, nv). Units: tau's [N m | N] per squared velocity, [kg m^2] between revolute joints.
 out: optional preallocated float64 C-contiguous writeable array of the result's shape, written in
 place and returned.)doc");
 
@@ -162,6 +163,8 @@ condition: condition number of J M^-1 J^T.)doc")
 
 xdd = J a + Jdot_v is the frame's classical acceleration: [acceleration of the frame origin; angular
 acceleration], in world axes (reference="world_aligned") or the frame's axes ("local").
+q (nq,), v (nv,); returns an OperationalSpace of Mx (m, m) [kg | kg m^2] (linear | angular rows),
+Vx, Gx (m,) [N | N m] and J (m, nv), m the rows of `part`.
 part: "full" (m = 6), "position" (m = 3) or a list of rows of [vx, vy, vz, wx, wy, wz] (e.g. [0, 1]).
 Mx = Lambda = (J M^-1 J^T)^-1 (Khatib; = J^-T M J^-1 for a square J, Craig), Vx = Jbar^T C v -
 Lambda Jdot_v, Gx = Jbar^T g, Jbar^T = Lambda J M^-1; M^-1 through a Cholesky factorization.

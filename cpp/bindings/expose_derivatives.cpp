@@ -98,6 +98,8 @@ out: optional tuple of two preallocated float64 C-contiguous writeable arrays of
       R"doc(Analytical derivatives of forward dynamics a = aba(q, v, tau, fext): (da_dq, da_dv, da_dtau).
 
 q (nq,), v (nv,), tau (nv,) give three (nv, nv) matrices; (N, .) batches give (N, nv, nv) ones.
+Units for revolute joints: da_dq [1/s^2], da_dv [1/s], da_dtau [1/(kg m^2)] (prismatic rows and
+columns in m instead of rad).
 da_dtau = M(q)^-1 and da_dx = -M^-1 dtau_dx at (q, v, aba(q, v, tau)), dtau_dx from
 rnea_derivatives (same tangent-space convention for q, friction and fext). M is factored with the
 tree's sparsity (L^T D L, Featherstone 2008, sec. 6.5). Raises ValueError when M(q) is singular.

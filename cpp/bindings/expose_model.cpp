@@ -217,10 +217,11 @@ floating base keeps its own). Values must be finite and >= 0 except limits (inf 
 not) — ValueError naming the argument.)doc")
       .def_property_readonly("nq", [](const Model& s) { return s.nq; }, "Number of position coordinates.")
       .def_property_readonly("nv", [](const Model& s) { return s.nv; }, "Number of velocity coordinates.")
-      .def_property_readonly("floating_base", [](const Model& s) { return s.floating_base; })
+      .def_property_readonly("floating_base", [](const Model& s) { return s.floating_base; },
+                             "True when the root moves freely (q starts with [x, y, z, qx, qy, qz, qw]).")
       .def_property_readonly("gravity", [](const Model& s) { return Eigen::Vector3d(s.gravity); }, "(3,) [m/s^2]")
       .def_property_readonly("n_bodies", &Model::n_bodies, "Moving bodies (one per movable joint, plus a floating base).")
-      .def_property_readonly("root_link", [](const Model& s) { return s.frames[0].name; })
+      .def_property_readonly("root_link", [](const Model& s) { return s.frames[0].name; }, "Name of the root link.")
       .def_property_readonly("joint_names", [](const Model& s) { return per_joint(s, s.joint_name); },
                              "Movable joints in q order (the floating root excluded).")
       .def_property_readonly("idx_q", [](const Model& s) { return joint_index(s, true); },
@@ -340,13 +341,14 @@ ValueError for a taken name, an unknown parent, or a placement that is not a fin
             std::vector<std::string> t;
             for (JointType j : s.joint_type) t.push_back(joint_type_name(j));
             return t;
-          })
-      .def_property_readonly("body_joint_names", [](const Model& s) { return s.joint_name; })
-      .def_property_readonly("body_names", [](const Model& s) { return s.body_name; })
+          },
+          "Joint type of each body: \"revolute\", \"prismatic\", \"spherical\" or \"free_flyer\" (the floating root).")
+      .def_property_readonly("body_joint_names", [](const Model& s) { return s.joint_name; }, "Joint of each body.")
+      .def_property_readonly("body_names", [](const Model& s) { return s.body_name; }, "Link name of each body.")
       .def_property_readonly("body_axes", [](const Model& s) { return s.axis; }, "Unit joint axis of each body, body frame.")
-      .def_property_readonly("body_idx_q", [](const Model& s) { return s.idx_q; })
-      .def_property_readonly("body_idx_v", [](const Model& s) { return s.idx_v; })
-      .def_property_readonly("body_nv", [](const Model& s) { return s.nv_joint; })
+      .def_property_readonly("body_idx_q", [](const Model& s) { return s.idx_q; }, "First index in q of each body's joint.")
+      .def_property_readonly("body_idx_v", [](const Model& s) { return s.idx_v; }, "First index in v of each body's joint.")
+      .def_property_readonly("body_nv", [](const Model& s) { return s.nv_joint; }, "Velocity coordinates of each body's joint.")
       .def_property_readonly("body_subtree_nv", [](const Model& s) { return s.subtree_nv; },
                              "Dofs of each body's subtree: v[idx_v[i] : idx_v[i] + subtree_nv[i]] (depth-first order).")
       .def_property_readonly(

@@ -117,7 +117,7 @@ out: optional preallocated float64 C-contiguous writeable array of the result's 
       },
       py::arg("model"), py::arg("q"), py::arg("v"), py::kw_only(), py::arg("out") = py::none(),
       R"doc(Centroidal momentum h_G = A_G v (6,) [linear; angular about the center of mass], world axes; (N, 6) for
-(N, .) batches. out: optional preallocated float64 C-contiguous writeable array of the result's shape.)doc");
+(N, .) batches; [kg m/s] (linear) and [kg m^2/s] (angular). out: optional preallocated float64 C-contiguous writeable array of the result's shape.)doc");
 
   m.def(
       "centroidal_momentum_rate",

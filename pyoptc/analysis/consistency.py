@@ -37,6 +37,7 @@ class CheckRow:
 
     @property
     def passed(self) -> bool:
+        """True when the row was skipped (both sides refused) or every comparison was within tol."""
         return bool(self.skipped) or (self.count > 0 and self.max_rel <= self.tol)
 
     def add(self, got, expected, where=""):
@@ -68,10 +69,12 @@ class CrosscheckReport:
 
     @property
     def passed(self) -> bool:
+        """True when every row passed."""
         return all(row.passed for row in self.rows)
 
     @property
     def failures(self) -> list:
+        """The rows that did not pass."""
         return [row for row in self.rows if not row.passed]
 
     def __getitem__(self, name) -> CheckRow:

@@ -87,11 +87,13 @@ class Solution:
     locked_joints = property(lambda self: self.spec.locked, doc="{joint: position} of the locked joints.")
     start = property(lambda self: None if self.spec.q0 is None else (self.spec.q0, self.spec.v0),
                      doc="(q0, v0), or None.")
-    waypoints = property(lambda self: list(self.spec.waypoints))
-    path_constraints = property(lambda self: list(self.spec.path_constraints))
-    contacts = property(lambda self: list(self.spec.contacts))
-    joint_names = property(lambda self: list(self.spec.joint_names))
-    passive_joints = property(lambda self: list(self.spec.passive_joints))
+    waypoints = property(lambda self: list(self.spec.waypoints), doc="The problem's waypoints, as solved.")
+    path_constraints = property(lambda self: list(self.spec.path_constraints),
+                                doc="The problem's path constraints, as solved.")
+    contacts = property(lambda self: list(self.spec.contacts), doc="The problem's contacts, as solved.")
+    joint_names = property(lambda self: list(self.spec.joint_names), doc="The joints of q, in order.")
+    passive_joints = property(lambda self: list(self.spec.passive_joints),
+                              doc="The joints without a motor (their tau is 0 in the plan).")
 
     @property
     def method(self) -> str:

@@ -212,10 +212,12 @@ class ProblemSpec:
 
     @property
     def nq(self) -> int:
+        """Position coordinates of the model solved on (len(q_names))."""
         return len(self.q_names)
 
     @property
     def nv(self) -> int:
+        """Velocity coordinates of the model solved on (len(v_names))."""
         return len(self.v_names)
 
     @property

@@ -161,6 +161,7 @@ class Transcription:
 
     @property
     def contact_constraints(self) -> str:
+        """How the method holds contacts ("knots" or "points")."""
         return self.method.contact_constraints
 
     # ================================================================ decision variables
@@ -254,9 +255,12 @@ class Transcription:
         return Composite(outer, self._forward_dynamics(), np.arange(len(points) * size).reshape(len(points), size))
 
     def add_constraint(self, name, function, x_index, p_names=(), constants=None, row_blocks=None) -> None:
+        """Record a constraint piece `name`: `function` of the decision variables at `x_index`, the
+        parameters `p_names` and `constants`; row_blocks: its rows' stages (for banded solvers)."""
         self._pieces.append(("constraint", name, function, x_index, list(p_names), constants, row_blocks))
 
     def add_objective(self, name, function, x_index, p_names=(), constants=None) -> None:
+        """Record a cost term `name`, as add_constraint's pieces (its value is summed into the cost)."""
         self._pieces.append(("objective", name, function, x_index, list(p_names), constants, None))
         self.cost_names.append(name)
 

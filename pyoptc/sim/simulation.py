@@ -145,8 +145,8 @@ def simulate_batch(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, 
                    record_every: int = 1, sensitivities: bool = False) -> SimulationResult:
     """Many rollouts in one C++ call, spread over `threads` threads (0: all cores), GIL released.
 
-    q0 (B, nq) and/or v0 (B, nv) (a 1-D one is shared); torque None, (nv,), (steps, nv) shared,
-    or (B, steps, nv) one sequence per rollout. Returns arrays with a leading axis B (B = 0:
+    q0 (B, nq) [rad | m] and/or v0 (B, nv) [rad/s | m/s] (a 1-D one is shared); dt [s]; torque
+    [N m | N] None, (nv,), (steps, nv) shared, or (B, steps, nv) one sequence per rollout. Returns arrays with a leading axis B (B = 0:
     empty arrays of shape (0, R, n)), written in place by C++ (no per-rollout copies);
     record_every as in simulate (R rows per rollout).
     threads: at most min(threads, B) are used, fewer if the system cannot start more; a Python

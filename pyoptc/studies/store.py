@@ -76,6 +76,7 @@ class ResultFolder:
         return rows
 
     def close(self) -> None:
+        """Release the folder's lock (another solve_many may then write to it)."""
         if self._lock is not None:
             self._lock.close()
             self._lock = None

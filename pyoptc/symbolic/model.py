@@ -54,9 +54,11 @@ class SymbolicModel:
             self.frames[name] = (int(model.frame_body(name)), Transform(_rotation(E), al.numeric_vector(r)))
 
     def n_bodies(self) -> int:
+        """Moving bodies (as Model.n_bodies)."""
         return len(self.parent)
 
     def total_mass(self) -> float:
+        """Mass of all links [kg], the root's included (as Model.total_mass)."""
         return self.root_inertia.m + sum(I.m for I in self.I)
 
     def frame(self, name: str):

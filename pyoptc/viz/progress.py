@@ -39,6 +39,7 @@ class IpoptProgress:
 
     # file-like interface used by CasADi's output
     def write(self, text: str) -> int:
+        """Take IPOPT's output (as a file's write): parse its iteration lines, show the last one."""
         self._buffer += text
         *lines, self._buffer = self._buffer.split("\n")
         for line in lines:
@@ -51,9 +52,11 @@ class IpoptProgress:
         return len(text)
 
     def flush(self) -> None:
+        """Flush the stream shown on."""
         self.stream.flush()
 
     def isatty(self) -> bool:
+        """False: IPOPT's output goes to a parser, not to a terminal."""
         return False
 
     def _show(self, text: str) -> None:
