@@ -10,7 +10,7 @@ endif()
 # The instruction sets the core is compiled for. Native (the default of builds from source, run.sh):
 # one build for this machine's CPU (-march=native). Portable (OFF; the wheel, see pyproject.toml): one
 # build per level of PYOPTC_ISA_LEVELS, each a complete pyoptc._core, of which pyoptc/_cpu.py loads the
-# best one the running CPU supports (README, "Making a release").
+# best one the running CPU supports (docs/release.md).
 option(PYOPTC_NATIVE "Optimize for this machine's CPU (-march=native)" ON)
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$")
   set(_default_levels "x86-64-v2;x86-64-v3")
@@ -21,7 +21,7 @@ set(PYOPTC_ISA_LEVELS "${_default_levels}" CACHE STRING
     "Portable build: the -march= levels to build (x86-64-v2;x86-64-v3;x86-64-v4), or baseline (no -march)")
 option(PYOPTC_PYTHON "Build the Python extension pyoptc._core" ON)
 option(PYOPTC_BUILD_TESTS "Build the C++ test executable (doctest) and register it with CTest" OFF)
-# Checked build for the test suite, e.g. -DPYOPTC_SANITIZE=address,undefined (or thread); README, "Sanitizers".
+# Checked build for the test suite, e.g. -DPYOPTC_SANITIZE=address,undefined (or thread); docs/development.md, "Sanitizers".
 set(PYOPTC_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list; empty: none")
 if(PYOPTC_SANITIZE)
   add_compile_options(-fsanitize=${PYOPTC_SANITIZE} -fno-omit-frame-pointer -D_GLIBCXX_ASSERTIONS)

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Set up everything on a fresh Debian machine, then run the demo or the tests.
-#   bash run.sh demo [--out DIR]    |    bash run.sh test [pytest args...]
+#   bash run.sh demo [--out DIR]    |    bash run.sh test [pytest args...]    |    bash run.sh docs
 set -euo pipefail
 cd "$(dirname "$0")"
 what="${1:-demo}"; shift || true
@@ -46,5 +46,9 @@ case "$what" in
     .venv/bin/cmake --build build/cpp-tests --target pyoptc_core_tests
     (cd build/cpp-tests && ../../.venv/bin/ctest --output-on-failure)
     exec .venv/bin/pytest -q "$@" ;;
-  *) echo "usage: bash run.sh demo|test" >&2; exit 2 ;;
+  docs)
+    # The documentation site (docs/, pyproject's docs extra): build/docs/html, the tutorials executed.
+    pip install sphinx furo myst-parser sphinx-gallery
+    exec bash scripts/build_docs.sh .venv/bin/python ;;
+  *) echo "usage: bash run.sh demo|test|docs" >&2; exit 2 ;;
 esac

@@ -1,8 +1,8 @@
 """pyoptc: robot dynamics in C++ (RNEA, ABA, CRBA, kinematics on URDF trees), their CasADi
 mirror, and trajectory optimization by direct collocation with IPOPT.
 
-Conventions (sizes, units, floating base, spatial vector order) are in the README. The package is
-laid out by concept (model, sim, analysis, symbolic, ocp, studies, viz, cli); this file only
+Conventions (sizes, units, floating base, spatial vector order) are in docs/conventions.md. The
+package is laid out by concept (model, sim, analysis, symbolic, ocp, studies, viz, cli); this file only
 re-exports their public names from the modules that define them (and loads casadi's parts
 lazily) and must hold no logic of its own; no module of the package imports it (each imports
 from the defining module, e.g. ``from .._core import Model``).

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Build pyoptc's release files into dist/: the sdist, and from it a portable binary wheel (the core
 # compiled for x86-64-v2 and x86-64-v3, chosen at import) repaired by auditwheel into a manylinux wheel
-# with urdfdom, console_bridge and tinyxml bundled. README, "Making a release".
+# with urdfdom, console_bridge and tinyxml bundled. docs/release.md.
 #   bash scripts/build_wheel.sh [--from-tree] [OUT_DIR]
 #     --from-tree  build the wheel from the working tree in build/wheel/ (incremental; a release is
 #                  built from the sdist, which also proves the sdist complete)

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Test the wheel as a user gets it (README, "Making a release"): build and repair it
+# Test the wheel as a user gets it (docs/release.md): build and repair it
 # (scripts/build_wheel.sh), then in a fresh venv with nothing but the wheel and its dependencies:
 #   1. every shared library the wheel's extensions need is in the wheel or in the manylinux policy;
 #   2. the lowest build needs no more than x86-64-v2: its _core.isa, and no AVX register in its code

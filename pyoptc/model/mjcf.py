@@ -10,7 +10,7 @@ massless bodies, one per joint, named "<body>:<joint>", with the body's frame an
 (MuJoCo applies a body's joints in order, each about its anchor ``jnt_pos``). The bodies are taken in
 MuJoCo's order, so the joints and dofs of the pyoptc model are MuJoCo's, in the same order.
 
-Coordinates (README, "MJCF models"): a hinge's or slide's q is MuJoCo's qpos (the angle or length
+Coordinates (docs/guide/dynamics.md, "MuJoCo models"): a hinge's or slide's q is MuJoCo's qpos (the angle or length
 itself, ``ref`` included: the compiled geometry is at qpos0 = ref); the free joint is the floating
 base, q[0:7] = [x y z qx qy qz qw] where qpos has [x y z qw qx qy qz], and v[0:6] = [linear; angular]
 both in the base frame where qvel has the linear velocity in the world frame; a ball joint's q is its

@@ -18,7 +18,7 @@ Two ways to use it:
   ``pyoptc.symbolic.rnea(model, q, v, a, fext=None)`` etc. Symbolic inputs give a symbolic
   result of the same type; numeric inputs give numpy arrays (floats for energies).
 
-Conventions are the C++ ones (README): q (nq,), v / a / tau (nv,); a floating base has
+Conventions are the C++ ones (docs/conventions.md): q (nq,), v / a / tau (nv,); a floating base has
 q = [x y z qx qy qz qw, joints] (quaternion normalized before use) and v = [linear, angular]
 in the base frame; Jacobian rows and wrenches are [linear; angular]; SI units.
 
