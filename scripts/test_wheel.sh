@@ -66,6 +66,7 @@ print(f"  policy {tag.group(1)}: nothing else needed")
 EOF
 
 step "2. the lowest build needs no more than x86-64-v2"
+cd "$work"  # (not the source folder: python puts the working folder first on sys.path)
 "$py" - <<'EOF'
 import platform, re, subprocess
 from pathlib import Path
@@ -89,8 +90,7 @@ if platform.machine() == "x86_64":
 EOF
 
 step "3. smoke test, the system's urdfdom, console_bridge and tinyxml out of reach"
-cp scripts/smoke_test.py "$work/"
-cd "$work"
+cp "$root/scripts/smoke_test.py" "$work/"
 bash "$root/scripts/without_system_urdfdom.sh" "$py" smoke_test.py --bundled
 echo "  the dynamic loader (LD_DEBUG=libs):"
 LD_DEBUG=libs "$py" -c "import pyoptc" 2>&1 | grep -E "calling init: .*(urdfdom|console_bridge|tinyxml)" | sed 's/^ *[0-9]*: */    /'
