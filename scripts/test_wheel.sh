@@ -98,8 +98,12 @@ cd "$root"
 
 step "4. the tests of the builds and of the dynamics, against the installed wheel"
 "$py" -m pip --disable-pip-version-check -q install --only-binary :all: pytest pin example-robot-data
-tests=(tests/package/test_cpu_check.py tests/package/test_isa_builds.py tests/dynamics)
-PYOPTC_TEST_WHEEL=1 "$work/venv/bin/pytest" -q -p no:cacheprovider "${tests[@]}"
-PYOPTC_ISA=v2 PYOPTC_TEST_WHEEL=1 "$work/venv/bin/pytest" -q -p no:cacheprovider "${tests[@]}"
+# (run from the venv's folder: the tests' own `python -c` subprocesses must not import the source tree)
+tests=("$root/tests/package/test_cpu_check.py" "$root/tests/package/test_isa_builds.py" "$root/tests/dynamics")
+cd "$work"
+PYOPTC_TEST_WHEEL=1 "$work/venv/bin/pytest" -q -p no:cacheprovider -c "$root/pyproject.toml" --rootdir "$root" "${tests[@]}"
+PYOPTC_ISA=v2 PYOPTC_TEST_WHEEL=1 "$work/venv/bin/pytest" -q -p no:cacheprovider -c "$root/pyproject.toml" \
+  --rootdir "$root" "${tests[@]}"
+cd "$root"
 echo
 echo "test_wheel: $(basename "$wheel") passed"
