@@ -30,13 +30,15 @@ MODULES = {
     "pyoptc.symbolic": "pyoptc.symbolic: the CasADi mirror of the core",
     "pyoptc.ocp": "pyoptc.ocp: trajectory optimization",
     "pyoptc.studies": "pyoptc.studies: many optimizations (serial, processes, Dask)",
+    "pyoptc.geometry": "pyoptc.geometry: collision geometry, exact distances (coal), sphere covers",
     "pyoptc.viz.plots": "pyoptc.viz.plots: PNG plots",
     "pyoptc.viz.animation": "pyoptc.viz.animation: stick figures and GIFs",
     "pyoptc.viz.html_viewer": "pyoptc.viz.html_viewer: the self-contained HTML viewer",
+    "pyoptc.viz.contact_forces": "pyoptc.viz.contact_forces: contact forces drawn as arrows",
     "pyoptc.viz.progress": "pyoptc.viz.progress: IPOPT's progress on one line",
 }
-#: the command line: its page is the --help of each subcommand
-CLI_COMMANDS = ["info", "check", "plan", "simulate", "study", "demo"]
+#: the command line: its page is the --help of each subcommand (pyoptc.cli.SUBCOMMANDS)
+CLI_COMMANDS = ["info", "check", "plan", "verify", "simulate", "study", "demo"]
 
 
 def public_names(module: types.ModuleType) -> list[str]:

@@ -67,15 +67,16 @@ class Output:
             print(json.dumps(_jsonable(self.summary), indent=1))
 
 
-def _jsonable(x):
+def _jsonable(x, finite_only: bool = True):
+    """x with numpy values as Python ones; a non-finite float as None (finite_only) or kept (for dumps)."""
     if isinstance(x, dict):
-        return {str(k): _jsonable(v) for k, v in x.items()}
+        return {str(k): _jsonable(v, finite_only) for k, v in x.items()}
     if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
+        return [_jsonable(v, finite_only) for v in x]
     if isinstance(x, np.ndarray):
-        return _jsonable(x.tolist())
+        return _jsonable(x.tolist(), finite_only)
     if isinstance(x, (np.floating, float)):
-        return float(x) if math.isfinite(x) else None
+        return float(x) if math.isfinite(x) or not finite_only else None
     if isinstance(x, np.integer):
         return int(x)
     if isinstance(x, np.bool_):
@@ -84,8 +85,11 @@ def _jsonable(x):
 
 
 def write_json(path: Path, data: dict) -> None:
-    """JSON file with NaN/inf written as null."""
-    Path(path).write_text(json.dumps(_jsonable(data), indent=1))
+    """JSON file as Solution.to_json writes one (atomically; NaN and inf as the strings "nan", "inf",
+    "-inf", so that the model state a plan carries, whose limits may be infinite, reads back)."""
+    from ..ocp.serialization import dumps, write_text
+
+    write_text(path, dumps(_jsonable(data, finite_only=False), "json"))
 
 
 # --------------------------------------------------------------------------- robots

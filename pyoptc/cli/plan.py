@@ -155,6 +155,7 @@ def load_solution(path: str):
     Solution.to_json's): the model is the one the file carries (pyoptc.ocp.Solution.from_json)."""
     from .._files import read_text
     from ..ocp import Solution
+    from .common import model_from_source
 
     p = Path(path)
     if not p.is_file():
@@ -164,6 +165,8 @@ def load_solution(path: str):
     except (json.JSONDecodeError, UnicodeDecodeError) as e:
         raise UsageError(f"{path}: not a JSON file ({e})") from None
     try:
+        if isinstance(doc, dict) and "model" in doc:  # (the entry 'pyoptc plan' writes: data, checked as such)
+            model_from_source(doc["model"])
         sol = Solution.from_dict(doc, base_dir=p.parent)
     except ValueError as e:
         raise UsageError(f"{path}: not a usable plan: {one_line(e)}") from None

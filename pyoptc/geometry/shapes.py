@@ -83,6 +83,8 @@ class Shape:
         return _replace(self, position=T[:3, 3], rotation=T[:3, :3])
 
     def to_dict(self) -> dict:
+        """The shape as plain data: {"type", its sizes [m], "position" (3,) [m], "rotation" (3, 3)}
+        (shape_from_dict reads it back)."""
         d = {"type": type(self).__name__.lower()}
         d.update({k: (list(v) if isinstance(v, tuple) else v) for k, v in self._fields().items()})
         d["position"] = list(self.position)

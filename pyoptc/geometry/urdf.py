@@ -75,6 +75,7 @@ class RobotGeometry:
 
     @property
     def links(self) -> list[str]:
+        """The names of the links with collision or visual geometry, sorted."""
         return sorted({g.link for g in self.collision + self.visual})
 
     def check_model(self, model) -> None:

@@ -304,6 +304,8 @@ class Solution:
             raise ValueError(f"{path}: not a solution file (a JSON mapping written by Solution.to_json)")
         try:
             return cls.from_dict(d, model, base_dir=path.parent, verify=verify)
+        except ValueError as error:
+            raise ValueError(f"{path}: {error}") from None
         except (TypeError, KeyError, IndexError, AttributeError) as error:  # (a file may come from anyone)
             raise ValueError(f"{path}: not a solution file written by Solution.to_json: an entry is missing or of "
                              f"the wrong kind ({type(error).__name__}: {str(error)[:200]})") from None

@@ -99,10 +99,15 @@ def tolerances(model, q, tau, joint_units, T: float, tol=None) -> Tolerances:
 
 
 def units(model, floating: bool, joint_types) -> tuple[list, list, list]:
-    """(units of q's entries, of v's, of tau's) from the moving joints' types ("prismatic" or not)."""
-    q = ["m" if t == "prismatic" else "rad" for t in joint_types]
-    v = [u + "/s" for u in q]
-    tau = ["N" if t == "prismatic" else "N m" for t in joint_types]
+    """(units of q's entries, of v's, of tau's) from the moving joints' types (a ball joint: a unit
+    quaternion (4 entries), an angular velocity and a torque (3 each); prismatic: m; else rad)."""
+    q, v, tau = [], [], []
+    for t in joint_types:
+        if t == "spherical":
+            q, v, tau = q + ["1"] * 4, v + ["rad/s"] * 3, tau + ["N m"] * 3
+        else:
+            u = "m" if t == "prismatic" else "rad"
+            q, v, tau = q + [u], v + [u + "/s"], tau + ["N" if t == "prismatic" else "N m"]
     if not floating:
         return q, v, tau
     return ["m"] * 3 + ["1"] * 4 + q, ["m/s"] * 3 + ["rad/s"] * 3 + v, ["N"] * 3 + ["N m"] * 3 + tau

@@ -174,6 +174,7 @@ class ResultFolder:
             raise
 
     def close(self) -> None:
+        """Release the lock and the folder's descriptors (the results written stay)."""
         for fd in self._fds.values():
             os.close(fd)
         self._fds = {}

@@ -58,9 +58,9 @@ def test_every_public_module_is_in_the_reference():
 
 
 def test_every_cli_subcommand_is_in_the_reference():
-    commands = {m.name for m in pkgutil.iter_modules(importlib.import_module("pyoptc.cli").__path__)
-                if m.name not in ("common", "__main__")}
-    assert commands == set(reference.CLI_COMMANDS)
+    from pyoptc.cli import SUBCOMMANDS
+
+    assert set(SUBCOMMANDS) == set(reference.CLI_COMMANDS)
 
 
 def _own_doc(value) -> str:
