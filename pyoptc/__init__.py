@@ -54,6 +54,7 @@ from .model.configurations import random_configuration  # noqa: E402, F401
 from .model.locking import lock_joints  # noqa: E402, F401
 from .model.rebuild import scale_masses  # noqa: E402, F401
 from .model import summary as _summary  # noqa: E402
+from .model import geometry_source as _geometry_source  # noqa: E402
 from .sim.simulation import SimulationResult, simulate, simulate_batch  # noqa: E402, F401
 from .sim import control  # noqa: E402, F401  (pyoptc.control: the controllers' public name)
 from .analysis.torques import TorqueDecomposition, torque_decomposition  # noqa: E402, F401
@@ -63,6 +64,7 @@ from . import _moved  # noqa: E402
 Model.from_dh = staticmethod(model_from_dh)
 Model.from_mjcf = staticmethod(mjcf.model_from_mjcf)
 Model._repr_html_ = _summary.html  # (Jupyter: the tree, limits and warnings)
+_geometry_source.install()  # (Model.from_urdf(..., package_dirs=), model.collision_geometry / visual_geometry)
 
 import sys as _sys  # noqa: E402
 

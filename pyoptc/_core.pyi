@@ -25,7 +25,7 @@ class Model:
         Model.to_state(); ValueError naming the field when the state is inconsistent or from another version.
         """
     @staticmethod
-    def from_urdf(path_or_xml: str | os.PathLike[str], floating_base: bool = False, gravity: numpy.typing.ArrayLike = None, joint_friction: bool = False, repair_inertia: bool = False, passive_joints: collections.abc.Sequence[str] = [], mimic: bool = False, *, max_bytes: typing.SupportsInt | typing.SupportsIndex = 67108864) -> Model:
+    def from_urdf(path_or_xml: str | os.PathLike[str], floating_base: bool = False, gravity: numpy.typing.ArrayLike = None, joint_friction: bool = False, repair_inertia: bool = False, passive_joints: collections.abc.Sequence[str] = [], mimic: bool = False, *, max_bytes: typing.SupportsInt | typing.SupportsIndex = 67108864, package_dirs: collections.abc.Sequence[str | os.PathLike[str]] = ()) -> Model:
         """
         Load a URDF file (path, str or bytes) or URDF XML text (str or bytes, UTF-8).
         
@@ -107,6 +107,16 @@ class Model:
         v_tree = G v); forward dynamics solves with M. The independent joint's position and velocity limits
         are narrowed to what its mimic joints' limits allow. ValueError for an unknown joint, a cycle, or a
         joint that is not revolute or prismatic.
+        """
+    @property
+    def collision_geometry(self) -> typing.Any:
+        """
+        The robot's <collision> elements (a pyoptc.geometry.RobotGeometry), read from its URDF on first use; None for a model not loaded from a URDF.
+        """
+    @property
+    def visual_geometry(self) -> typing.Any:
+        """
+        The robot's <visual> elements (a pyoptc.geometry.RobotGeometry), read from its URDF on first use; None for a model not loaded from a URDF.
         """
     @property
     def actuated(self) -> typing.Annotated[numpy.typing.NDArray[numpy.bool], "[m, 1]"]:

@@ -7,9 +7,10 @@ first ``DIR`` of ``package_dirs``, then of ``$ROS_PACKAGE_PATH`` (and ``$AMENT_P
 ``share``) that has it; ``file://`` and absolute paths are taken as they are; a relative path is
 relative to the URDF's folder. A mesh that cannot be found or read gives a warning naming the file
 and the link, and is left out (the link keeps its other elements); an element with an unknown or
-malformed geometry likewise. The URDF is read by :func:`read_urdf_text` only (bounded size, regular
-files, no DTD or entities). This module reads files and builds data; it must not compute
-kinematics or distances, nor import anything of pyoptc above :mod:`.shapes`.
+malformed geometry likewise; a ``package://`` name that leaves its package (``..``) likewise. The URDF
+is read by :func:`read_urdf_text` only (pyoptc._files: a bounded regular file; no DTD or entities).
+This module reads files and builds data; it must not compute kinematics or distances, nor import
+anything of pyoptc above :mod:`.shapes` and :mod:`pyoptc._files`.
 """
 from __future__ import annotations
 
@@ -21,27 +22,25 @@ from pathlib import Path
 
 import numpy as np
 
+from .._files import read_text
 from .shapes import Box, Capsule, Cylinder, Mesh, Shape, Sphere, rpy_matrix
 
-#: URDF files larger than this are refused.
-MAX_URDF_BYTES = 64 * 2**20
 
-
-def read_urdf_text(source) -> tuple[str, Path | None]:
+def read_urdf_text(source, max_bytes: int | None = None) -> tuple[str, Path | None]:
     """(XML text, folder of the file or None) of ``source``: URDF text (str/bytes holding ``<robot``)
-    or the path of a regular file of at most MAX_URDF_BYTES. ValueError otherwise. The one place
-    this package reads a URDF for its geometry (hardened file reads replace it here)."""
-    if isinstance(source, bytes):
-        source = source.decode("utf-8")
+    or the path of a regular file of at most ``max_bytes`` (default 64 MiB, pyoptc._files). ValueError
+    otherwise. The one place this package reads a URDF for its geometry."""
+    if isinstance(source, (bytes, bytearray)):
+        source = bytes(source).decode("utf-8")
     text = os.fspath(source) if not isinstance(source, str) else source
+    if isinstance(text, bytes):
+        text = text.decode("utf-8")
     if "<robot" in text:
         return text, None
     path = Path(text)
     if not path.is_file():
         raise ValueError(f"URDF {text!r}: not found or not a regular file")
-    if path.stat().st_size > MAX_URDF_BYTES:
-        raise ValueError(f"URDF {text!r}: larger than {MAX_URDF_BYTES} bytes")
-    return path.read_text(encoding="utf-8"), path.resolve().parent
+    return read_text(path, "URDF", max_bytes), path.resolve().parent
 
 
 @dataclass(frozen=True, eq=False)
@@ -98,6 +97,8 @@ def resolve_mesh_path(filename: str, urdf_dir: Path | None, package_dirs=()) -> 
     """The file that a URDF mesh ``filename`` names (see the module's comment), or None if none exists."""
     if filename.startswith("package://"):
         rest = filename[len("package://"):]
+        if ".." in Path(rest).parts:
+            raise ValueError(f"mesh file {filename!r}: a package:// name may not leave its package (..)")
         roots = [Path(d) for d in package_dirs or ()]
         roots += [Path(d) for d in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep) if d]
         roots += [Path(d) / "share" for d in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if d]
@@ -172,8 +173,15 @@ def load_geometry(urdf, package_dirs=(), *, visual: bool = True) -> RobotGeometr
     """The collision (and, if ``visual``, visual) geometry of the URDF ``urdf`` (a path or the text;
     relative mesh paths need a path). ``package_dirs``: folders to find ``package://`` names in,
     before $ROS_PACKAGE_PATH. Each element left out gives a UserWarning naming the link and the
-    file or the reason, also kept in ``warnings``. ValueError for a file that is not URDF XML."""
+    file or the reason, also kept in ``warnings``. ValueError for a file that is not URDF XML.
+    (A model loaded by ``Model.from_urdf(path, package_dirs=...)`` has it as ``model.collision_geometry``.)"""
     text, urdf_dir = read_urdf_text(urdf)
+    return geometry_from_text(text, urdf_dir, package_dirs, kinds=("collision", "visual") if visual else ("collision",))
+
+
+def geometry_from_text(text: str, urdf_dir, package_dirs=(), *, kinds=("collision", "visual")) -> RobotGeometry:
+    """The elements ``kinds`` ("collision", "visual") of the URDF ``text`` (relative mesh names are
+    relative to ``urdf_dir``, a folder or None), as :func:`load_geometry` reads them."""
     if "<!ENTITY" in text or "<!DOCTYPE" in text:
         raise ValueError("URDF: a DTD or entity declaration is not accepted (geometry is read without them)")
     try:
@@ -184,12 +192,13 @@ def load_geometry(urdf, package_dirs=(), *, visual: bool = True) -> RobotGeometr
         raise ValueError(f"URDF: the root element is <{root.tag}>, expected <robot>")
     if isinstance(package_dirs, (str, os.PathLike)):
         package_dirs = [package_dirs]
+    urdf_dir = None if urdf_dir is None else Path(urdf_dir)
     named = _materials(root)
     found = {"collision": [], "visual": []}
     notes = []
     for link in root.findall("link"):
         link_name = link.get("name")
-        for kind in ("collision", "visual") if visual else ("collision",):
+        for kind in kinds:
             for i, element in enumerate(link.findall(kind)):
                 try:
                     shape, file, scale = _shape(element.find("geometry"), _origin(element), urdf_dir, package_dirs)
@@ -199,7 +208,7 @@ def load_geometry(urdf, package_dirs=(), *, visual: bool = True) -> RobotGeometr
                 color = _color(element, named) if kind == "visual" else None
                 found[kind].append(GeometryObject(f"{link_name}/{kind}/{i}", link_name, shape, file, scale, color))
     for note in notes:
-        warnings.warn(note, UserWarning, stacklevel=2)
+        warnings.warn(note, UserWarning, stacklevel=3)
     return RobotGeometry(tuple(found["collision"]), tuple(found["visual"]), tuple(notes))
 
 

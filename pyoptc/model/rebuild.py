@@ -5,7 +5,8 @@ A locked joint becomes a fixed joint (its child body is merged into the parent b
 URDF fixed joint is), as Pinocchio's ``buildReducedModel`` does; scaling multiplies every mass and
 inertia (the same shapes, a denser material). Joint order, names, limits, damping, friction,
 armature, actuation and the friction switches of the kept joints are copied, and every frame of the
-original stays available under its name. A model with mimic joints is rebuilt from its tree: a mimic
+original stays available under its name (so the geometry of Model.from_urdf, placed in the links'
+frames, is kept as it is). A model with mimic joints is rebuilt from its tree: a mimic
 joint whose joint is locked is locked with it (at multiplier x position + offset), the other pairs are
 coupled again. This is bookkeeping only: poses and inertias are copied,
 never recomputed by a dynamics algorithm, and nothing here checks the user's locked joints
@@ -18,6 +19,7 @@ from typing import Mapping
 import numpy as np
 
 from .._core import Model, ModelBuilder
+from .geometry_source import carry
 
 _MOVABLE = ("revolute", "continuous", "prismatic", "spherical")
 
@@ -80,8 +82,13 @@ def free_joint_mask(model: Model, locked_joints: Mapping[str, float]) -> np.ndar
 
 def rebuild(model: Model, locked: Mapping[str, float] | None = None, mass_scale: float = 1.0) -> Model:
     """``model`` built again with the joints of ``locked`` ({name: position [rad | m]}, already
-    checked) fixed at their positions and every mass and inertia times ``mass_scale``."""
-    locked = dict(locked or {})
+    checked) fixed at their positions and every mass and inertia times ``mass_scale``. Its geometry
+    (Model.from_urdf's) is kept: every link stays a frame, so each geometry object, placed in its
+    link's frame, moves as before."""
+    return carry(model, _rebuilt(model, dict(locked or {}), mass_scale))
+
+
+def _rebuilt(model: Model, locked: dict, mass_scale: float) -> Model:
     if model.tree is not None:
         return _rebuild_with_mimic(model, locked, mass_scale)
     names = list(model.body_names)

@@ -1,6 +1,8 @@
-"""Collision avoidance in plans: ``prob.avoid(obstacles, margin, geometry=...)`` and
-``prob.avoid_self_collision(margin, geometry=..., disable=...)`` as path constraints (so at every
-collocation point, and between them with ``enforce_between``).
+"""Collision avoidance in plans: ``prob.avoid(obstacles, margin)`` and
+``prob.avoid_self_collision(margin, disable=...)`` as path constraints (so at every collocation point,
+and between them with ``enforce_between``), on the model's collision geometry
+(``model.collision_geometry``, from ``Model.from_urdf(path, package_dirs=...)``) or a RobotGeometry
+given as ``geometry=``.
 
 Each link's collision geometry is covered by a few spheres (:func:`pyoptc.geometry.spheres.fit_spheres`,
 conservative: every vertex inside); a sphere of centre c(q) = p(q) + R(q) c_link and radius r must
@@ -56,10 +58,14 @@ def signed_distance(shape, p):
 @dataclass(frozen=True)
 class CollisionConstraint(PathConstraint):
     """A path constraint of avoid / avoid_self_collision: ``checker``, the exact distances of the same
-    pairs (coal, for the ends and verify); ``labels``, the (link, obstacle or link) of each row."""
+    pairs (coal, for the ends and verify); ``labels``, the (link, obstacle or link) of each row;
+    ``arguments``, the call that made it ({"kind": "avoid" | "self_collision", "name", "margin",
+    "max_spheres", "obstacles": {name: Shape} | "disable": [(link, link)], "own_geometry": whether the
+    geometry was the model's}) ."""
 
     checker: object = None
     labels: tuple = ()
+    arguments: dict = None
 
 
 def collision_constraints(path_constraints) -> list[CollisionConstraint]:
@@ -77,7 +83,21 @@ class CollisionAvoidance:
             out.append((s.link, cs.repmat(p, 1, len(s.radii)) + cs.mtimes(R, s.centers.T), s.radii))
         return out
 
-    def _add_collision_rows(self, name, rows_of, margin, checker):
+    def _collision_geometry(self, geometry, what: str) -> RobotGeometry:
+        """``geometry``, or the model's (Model.from_urdf's); ValueError naming what to pass when there is none."""
+        if geometry is None:
+            geometry = getattr(self.model, "collision_geometry", None)
+            if geometry is None:
+                raise ValueError(f"{what}: the model has no collision geometry (it was not loaded by Model.from_urdf: "
+                                 "a ModelBuilder, DH or MJCF model, or a state without its URDF); load it with "
+                                 "pyoptc.Model.from_urdf(path, package_dirs=[...]) or pass "
+                                 "geometry=pyoptc.geometry.load_geometry(urdf, package_dirs=[...])")
+        if not isinstance(geometry, RobotGeometry):
+            raise ValueError(f"{what}: geometry must be a pyoptc.geometry.RobotGeometry, got {type(geometry).__name__}")
+        geometry.check_model(self.model)
+        return geometry
+
+    def _add_collision_rows(self, name, rows_of, margin, checker, arguments):
         q, v, tau = cs.SX.sym("q", self.nq), cs.SX.sym("v", self.nv), cs.SX.sym("tau", self.nv)
         rows, labels = rows_of(q)
         if not rows:
@@ -86,17 +106,21 @@ class CollisionAvoidance:
         self.path_constraint(function, lower=margin, name=name)
         plain = self.path_constraints[-1]
         self.path_constraints[-1] = CollisionConstraint(**{f.name: getattr(plain, f.name) for f in fields(plain)},
-                                                        checker=checker, labels=tuple(labels))
+                                                        checker=checker, labels=tuple(labels), arguments=arguments)
         self.check_clearance()
 
-    def avoid(self, obstacles, margin: float = 0.02, *, geometry: RobotGeometry, max_spheres: int = 4,
+    def avoid(self, obstacles, margin: float = 0.02, *, geometry: RobotGeometry | None = None, max_spheres: int = 4,
               name: str | None = None):
-        """Keep the links' collision ``geometry`` (a RobotGeometry of this robot, e.g.
-        ``pyoptc.geometry.load_geometry(urdf, package_dirs=...)``) at least ``margin`` [m] from each of
-        ``obstacles`` (primitive shapes placed in the world: a list, or a dict name -> shape) at every
-        collocation point. Each link is covered by up to ``max_spheres`` spheres per element. Returns self."""
+        """Keep the links' collision geometry at least ``margin`` [m] from each of ``obstacles``
+        (primitive shapes placed in the world: a list, or a dict name -> shape) at every collocation
+        point. The geometry is the model's (``model.collision_geometry``: Model.from_urdf(path,
+        package_dirs=[...])) unless ``geometry`` (a RobotGeometry of this robot, e.g.
+        ``pyoptc.geometry.load_geometry(urdf, package_dirs=...)``) is given. Each link is covered by up to
+        ``max_spheres`` (1 to 32) spheres per element. Returns self."""
         margin = _margin(margin)
-        geometry.check_model(self.model)
+        own = geometry is None
+        geometry = self._collision_geometry(geometry, "avoid")
+        max_spheres = _sphere_count(max_spheres)
         items = _obstacle_items(obstacles)
         for obstacle_name, shape in items:
             signed_distance(shape, cs.SX.zeros(3))  # a mesh obstacle: ValueError now
@@ -112,16 +136,21 @@ class CollisionAvoidance:
             return rows, labels
 
         checker = CollisionChecker(self.model, geometry, dict(items), self_collision=False)
-        self._add_collision_rows(name or f"avoid_{len(collision_constraints(self.path_constraints))}", rows_of,
-                                 margin, checker)
+        name = name or f"avoid_{len(collision_constraints(self.path_constraints))}"
+        self._add_collision_rows(name, rows_of, margin, checker, {
+            "kind": "avoid", "name": name, "margin": margin, "max_spheres": max_spheres, "obstacles": dict(items),
+            "own_geometry": own})
         return self
 
-    def avoid_self_collision(self, margin: float = 0.01, *, geometry: RobotGeometry, disable=(), srdf=None,
-                             max_spheres: int = 4, name: str = "self_collision"):
+    def avoid_self_collision(self, margin: float = 0.01, *, geometry: RobotGeometry | None = None, disable=(),
+                             srdf=None, max_spheres: int = 4, name: str = "self_collision"):
         """Keep every two links that may touch (not adjacent, not on one body, not in ``disable`` (pairs
         of link names) nor in the ``srdf``'s disable_collisions) ``margin`` [m] apart, on their sphere
-        covers. Returns self."""
+        covers; the geometry as in :meth:`avoid`. Returns self."""
         margin = _margin(margin)
+        own = geometry is None
+        geometry = self._collision_geometry(geometry, "avoid_self_collision")
+        max_spheres = _sphere_count(max_spheres)
         checker = CollisionChecker(self.model, geometry, (), disable=disable, srdf=srdf)
         spheres = fit_spheres(geometry, max_spheres)
 
@@ -138,7 +167,9 @@ class CollisionAvoidance:
                             labels.append((link_a, link_b))
             return rows, labels
 
-        self._add_collision_rows(name, rows_of, margin, checker)
+        self._add_collision_rows(name, rows_of, margin, checker, {
+            "kind": "self_collision", "name": name, "margin": margin, "max_spheres": max_spheres,
+            "disable": sorted(tuple(sorted(p)) for p in checker.disabled), "own_geometry": own})
         return self
 
     def check_clearance(self) -> None:
@@ -162,6 +193,12 @@ class CollisionAvoidance:
                     raise ValueError(f"{name}: at the {what} configuration the spheres covering {a!r} come within "
                                      f"{values[k]:.4g} m of {b!r}, less than the margin {margin} m (exact distance of "
                                      f"the closest pair {exact.distance:.4g} m): move the {what} or lower the margin")
+
+
+def _sphere_count(max_spheres) -> int:
+    if isinstance(max_spheres, bool) or not isinstance(max_spheres, (int, np.integer)) or not 1 <= max_spheres <= 32:
+        raise ValueError(f"max_spheres: spheres per collision element, an integer from 1 to 32, got {max_spheres!r}")
+    return int(max_spheres)
 
 
 def _margin(margin) -> float:

@@ -14,7 +14,13 @@ SI units; a frame orientation is a 3x3 rotation matrix (rows). inf and NaN, whic
 are written as the strings "inf", "-inf", "nan" (read back by float()).
 
 Custom costs and path constraints are CasADi functions, not data: ``to_dict`` raises a
-ValueError naming the term (pickle the Problem instead; casadi.Function pickles).
+ValueError naming the term (pickle the Problem instead; casadi.Function pickles). Collision
+avoidance is data: ``collision: [{kind: avoid, name, margin, max_spheres, obstacles: {name: shape}},
+{kind: self_collision, name, margin, max_spheres, disable: [[link, link], ...]}]`` (shapes as
+``Shape.to_dict`` writes them), on the model's own geometry (the model state's ``geometry``, or
+the URDF of ``robot: {urdf: ...}``); an obstacle in a file is a primitive, never a mesh (a file
+reference: refused by name), and what is read goes through ``prob.avoid`` / ``avoid_self_collision``
+(at most MAX_OBSTACLES obstacles per entry).
 
 A description is data that may come from someone else: reading one runs no code and loads no
 library. The solver options that reach the compiler, the loader or the file system (``compile``,
@@ -28,8 +34,8 @@ A hand-written description may give the robot by its source instead of its param
 coulomb_smoothing: 0, damping: ..., friction: ..., armature: ...}`` (a relative PATH is relative
 to the file's folder, or to ``base_dir``).
 
-This module imports no other part of :mod:`pyoptc.ocp` than spec, methods and trusted (the Problem
-class is passed in); it must not import the problem, the transcription or the solution.
+This module imports no other part of :mod:`pyoptc.ocp` than spec, methods, trusted and collision
+(the Problem class is passed in); it must not import the problem, the transcription or the solution.
 """
 from __future__ import annotations
 
@@ -42,6 +48,8 @@ import numpy as np
 
 from .._core import Model
 from .._files import bounded_json, bounded_yaml, read_text
+from ..geometry.shapes import SHAPES, shape_from_dict
+from .collision import collision_constraints
 from .methods import DEFAULT_METHOD, check_contact_constraints
 from .spec import COST_TERMS, Bounds, Contact, FrameTarget, Goal, Waypoint
 from .trusted import refuse_from_file, without_trusted_only
@@ -54,11 +62,15 @@ VERSION = 1
 SOLVER_OPTIONS = ("ipopt", "hessian", "expand", "use_map", "compile", "cache_dir", "map_parallelization",
                   "enforce_between", "contact_constraints")
 _KEYS = ("format", "version", "robot", "locked_joints", "N", "method", "form", "T", "start", "goal", "waypoints",
-         "bounds", "costs", "solver_options", "contacts", "base_reference")
+         "bounds", "costs", "solver_options", "contacts", "base_reference", "collision")
 _CONTACT_KEYS = ("frame", "phases", "kind", "friction", "normal", "height")
 _BOUNDS = ("q_min", "q_max", "v_max", "tau_max")
-_ROBOT_SOURCE_KEYS = ("urdf", "floating_base", "gravity", "joint_friction", "coulomb_smoothing", "damping",
-                      "friction", "armature")
+_ROBOT_SOURCE_KEYS = ("urdf", "package_dirs", "floating_base", "gravity", "joint_friction", "coulomb_smoothing",
+                      "damping", "friction", "armature")
+_COLLISION_KEYS = {"avoid": ("kind", "name", "margin", "max_spheres", "obstacles"),
+                   "self_collision": ("kind", "name", "margin", "max_spheres", "disable")}
+#: Obstacles of one avoid entry of a file, at most (each adds a row per sphere and collocation point).
+MAX_OBSTACLES = 1000
 
 
 # --------------------------------------------------------------------------- to data
@@ -108,8 +120,9 @@ def check_solver_options(options) -> dict:
 
 def to_dict(prob) -> dict:
     """The description of ``prob`` as plain data (see the module docstring)."""
+    collision = collision_constraints(prob.path_constraints)
     custom = [f"cost {c.name!r}" for c in prob.custom_costs] + \
-             [f"path constraint {c.name!r}" for c in prob.path_constraints]
+             [f"path constraint {c.name!r}" for c in prob.path_constraints if c not in collision]
     if custom:
         raise ValueError(f"the problem has a custom {custom[0]} (a CasADi function, not data), so it cannot be "
                          f"written as a description{' (also: ' + ', '.join(custom[1:]) + ')' if custom[1:] else ''}; "
@@ -125,7 +138,22 @@ def to_dict(prob) -> dict:
         "costs": dict(prob.cost_weights),
         "solver_options": without_trusted_only(check_solver_options(prob.solver_options)),
         "base_reference": _list(prob.base_reference),
+        "collision": [_collision_to_data(c) for c in collision],
     }
+
+
+def _collision_to_data(c) -> dict:
+    args = c.arguments
+    if not args["own_geometry"]:
+        raise ValueError(f"{c.name}: it was given geometry=, which a description cannot hold; load the model "
+                         "with Model.from_urdf(path, package_dirs=[...]) and leave geometry= out (the model's "
+                         "collision geometry is written with the model)")
+    out = {k: args[k] for k in _COLLISION_KEYS[args["kind"]] if k not in ("obstacles", "disable")}
+    if args["kind"] == "avoid":
+        out["obstacles"] = {name: shape.to_dict() for name, shape in args["obstacles"].items()}
+    else:
+        out["disable"] = [list(p) for p in args["disable"]]
+    return out
 
 
 def targets_to_data(bounds, start, goal, waypoints, contacts) -> dict:
@@ -161,7 +189,12 @@ def _robot(d, base_dir) -> Model:
     source = str(d["urdf"])
     if "<robot" not in source and base_dir is not None and not os.path.isabs(source):
         source = str(Path(base_dir) / source)
-    model = Model.from_urdf(source, floating_base=bool(d.get("floating_base", False)), gravity=d.get("gravity"))
+    dirs = d.get("package_dirs") or []
+    if not isinstance(dirs, list) or not all(isinstance(p, str) for p in dirs):
+        raise ValueError(f"robot: package_dirs must be a list of folders, got {dirs!r:.80}")
+    dirs = [p if base_dir is None or os.path.isabs(p) else str(Path(base_dir) / p) for p in dirs]
+    model = Model.from_urdf(source, floating_base=bool(d.get("floating_base", False)), gravity=d.get("gravity"),
+                            package_dirs=dirs)
     options = {k: d[k] for k in ("joint_friction", "coulomb_smoothing", "damping", "friction", "armature") if k in d}
     return model.copy_with(**options) if options else model
 
@@ -335,10 +368,52 @@ def _from_dict(cls, d: dict, base_dir=None):
                                            _array(d.get("base_reference"), "base_reference"))
         else:
             getattr(prob, f"minimize_{term}")(_number(weight, f"costs {term}"))
+    collision = d.get("collision") or []
+    if not isinstance(collision, list):
+        raise ValueError("collision: expected a list of avoid / self_collision entries")
+    for i, c in enumerate(collision):
+        _collision_from_data(prob, c, i)
     options = check_solver_options(d.get("solver_options") or {})
     refuse_from_file(options)  # (compile, cache_dir, IPOPT's files: the caller's choice, not the file's)
     prob.solver_options = options
     return prob
+
+
+def _collision_from_data(prob, c, i: int) -> None:
+    """prob.avoid / avoid_self_collision of a description's collision entry (checked as the API checks them)."""
+    kind = c.get("kind") if isinstance(c, dict) else None
+    if kind not in _COLLISION_KEYS:
+        raise ValueError(f"collision {i}: kind must be one of {sorted(_COLLISION_KEYS)}, got {kind!r:.40}")
+    _keys(c, _COLLISION_KEYS[kind], f"collision {i}")
+    args = {"margin": _number(c.get("margin", 0.02 if kind == "avoid" else 0.01), f"collision {i} margin"),
+            "max_spheres": c.get("max_spheres", 4)}
+    if "name" in c:
+        args["name"] = c["name"]
+    if kind == "self_collision":
+        disable = c.get("disable") or []
+        if not isinstance(disable, list) or not all(
+                isinstance(p, list) and len(p) == 2 and all(isinstance(x, str) for x in p) for p in disable):
+            raise ValueError(f"collision {i}: disable must be a list of [link, link] pairs")
+        prob.avoid_self_collision(disable=[tuple(p) for p in disable], **args)
+        return
+    obstacles = c.get("obstacles")
+    if not isinstance(obstacles, dict) or not obstacles:
+        raise ValueError(f"collision {i}: obstacles must be a mapping name -> shape, with at least one")
+    if len(obstacles) > MAX_OBSTACLES:
+        raise ValueError(f"collision {i}: {len(obstacles)} obstacles, more than the {MAX_OBSTACLES} a file may hold")
+    shapes = {}
+    for name, shape in obstacles.items():
+        if not isinstance(shape, dict) or shape.get("type") not in SHAPES:
+            raise ValueError(f"collision {i} obstacle {name!r:.40}: a shape is a mapping with type one of "
+                             f"{sorted(set(SHAPES) - {'mesh'})}")
+        if shape["type"] == "mesh":
+            raise ValueError(f"collision {i} obstacle {name!r:.40}: a mesh (a file reference) is not accepted in a "
+                             "description: plans avoid primitives (cover the mesh by boxes, or use its bounding box)")
+        try:
+            shapes[str(name)] = shape_from_dict(shape)
+        except ValueError as error:
+            raise ValueError(f"collision {i} obstacle {name!r:.40}: {error}") from None
+    prob.avoid(shapes, **args)
 
 
 # --------------------------------------------------------------------------- files

@@ -107,7 +107,7 @@ def test_hand_written_description_with_a_urdf_source(tmp_path):
         "N: 10\nT: 1.0\nstart: {q: [0, 0]}\ngoal: {q: [0.5, 0.2]}\ncosts: {effort: 1}\n")
     prob = Problem.from_yaml(tmp_path / "p.yaml")
     assert prob.model.joint_friction and prob.model.coulomb_smoothing == 0.1 and prob.N == 10
-    direct = Problem(pyoptc.Model.from_urdf(shipped_model("two_link_arm")).copy_with(
+    direct = Problem(pyoptc.Model.from_urdf(str(tmp_path / "arm.urdf")).copy_with(  # (the same file: its geometry too)
         joint_friction=True, coulomb_smoothing=0.1), N=10, T=1.0).start([0, 0]).goal([0.5, 0.2]).minimize_effort()
     assert prob.to_dict() == direct.to_dict()
 
