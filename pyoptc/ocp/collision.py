@@ -102,7 +102,8 @@ class CollisionAvoidance:
         rows, labels = rows_of(q)
         if not rows:
             raise ValueError(f"{name}: no pair to keep apart (no collision geometry, or every pair disabled)")
-        function = cs.Function(name, [q, v, tau], [cs.vertcat(*rows)], ["q", "v", "tau"], ["out"])
+        # (cse: the links' kinematics, built once per link, share their common chain: a graph ~half as large)
+        function = cs.Function(name, [q, v, tau], [cs.vertcat(*rows)], ["q", "v", "tau"], ["out"], {"cse": True})
         self.path_constraint(function, lower=margin, name=name)
         plain = self.path_constraints[-1]
         self.path_constraints[-1] = CollisionConstraint(**{f.name: getattr(plain, f.name) for f in fields(plain)},
