@@ -6,8 +6,7 @@ Box((0.1, 0.3, 0.5)) at (0.35, 0, 0.25), which the straight joint-space motion a
 it run through (tests/geometry/test_avoid.py). Rows: the sphere fit of the Panda's collision meshes (from scratch);
 the reach without the wall; the reach with ``prob.avoid([wall], margin=0.02)``. Columns: build =
 transcription [s], solve = IPOPT [s], total = the whole prob.solve() call [s] (the first guess
-included: with obstacles on the straight path, pyoptc.ocp.clear_path's kinematic problem), it =
-iterations, min distance = verify()'s exact distance on the meshes [m]. The machine is shared:
+included), it = iterations, min distance = verify()'s exact distance on the meshes [m]. The machine is shared:
 compare rows of one run, as ratios (the issue asks <= 3x).
 
     .venv/bin/python benchmarks/bench_geometry.py [--N 20]

@@ -10,7 +10,8 @@ keep ``sdf(c) - r >= margin`` from each obstacle, where sdf is the obstacle's cl
 distance (sphere, box, capsule, cylinder, half-space; written so that its gradient is continuous
 outside the solid, and never larger than the exact distance), and ``|c_a - c_b| - r_a - r_b >=
 margin`` between the spheres of two links that may collide (not adjacent, not on one body, not
-disabled). A start or goal configuration in collision (exact distance on the meshes, through coal)
+disabled). A sphere-obstacle pair that can never break the margin (a bound from the chain's reach,
+:func:`_reachable`) has no row. A start or goal configuration in collision (exact distance on the meshes, through coal)
 or whose spheres break the margin is a ValueError naming the link and the obstacle. This module
 builds the constraint functions and checks the ends; it must not transcribe or solve.
 """
@@ -126,14 +127,16 @@ class CollisionAvoidance:
         for obstacle_name, shape in items:
             signed_distance(shape, cs.SX.zeros(3))  # a mesh obstacle: ValueError now
         spheres = fit_spheres(geometry, max_spheres)
+        keep = _reachable(self.reduced_model, spheres, items, margin)
 
         def rows_of(q):
             rows, labels = [], []
-            for link, centers, radii in self._sphere_centers(q, spheres):
+            for s, (link, centers, radii) in zip(spheres, self._sphere_centers(q, spheres)):
                 for obstacle_name, shape in items:
                     for k, r in enumerate(radii):
-                        rows.append(signed_distance(shape, centers[:, k]) - r)
-                        labels.append((link, obstacle_name))
+                        if keep(s, k, obstacle_name):
+                            rows.append(signed_distance(shape, centers[:, k]) - r)
+                            labels.append((link, obstacle_name))
             return rows, labels
 
         checker = CollisionChecker(self.model, geometry, dict(items), self_collision=False)
@@ -194,6 +197,41 @@ class CollisionAvoidance:
                     raise ValueError(f"{name}: at the {what} configuration the spheres covering {a!r} come within "
                                      f"{values[k]:.4g} m of {b!r}, less than the margin {margin} m (exact distance of "
                                      f"the closest pair {exact.distance:.4g} m): move the {what} or lower the margin")
+
+
+def _reachable(model, spheres, obstacles, margin: float):
+    """keep(link spheres, k, obstacle name): whether sphere k may come within ``margin`` of the obstacle.
+
+    On a fixed base, a sphere's centre c stays within rho of o, the origin of the first joint of its
+    chain (fixed in the world; a revolute joint turns about its origin): rho = |c in its body| + the
+    lengths of the joint offsets between that body and o (triangle inequality). The signed distance is
+    1-Lipschitz, so sdf(c) - r >= sdf(o) - rho - r: a pair with sdf(o) - rho - r > margin can never break
+    it (a sphere on the root link: rho = 0, a constant row) and has no row. Floating bases and chains
+    with a prismatic joint keep every row. One row is kept at least (the nearest)."""
+    if model.floating_base:
+        return lambda s, k, name: True
+    point = cs.SX.sym("p", 3)
+    sdf = {name: cs.Function("sdf", [point], [signed_distance(shape, point)]) for name, shape in obstacles}
+    slack = {}
+    parents, tree = model.body_parents, model.body_tree_transforms
+    for s in spheres:
+        E, r = model.frame_transform(s.link)
+        body, length = model.frame_body(s.link), 0.0
+        while body >= 0 and parents[body] >= 0:
+            if model.body_joint_types[body] != "revolute":
+                break
+            length += float(np.linalg.norm(tree[body][1]))
+            body = parents[body]
+        if body >= 0 and model.body_joint_types[body] != "revolute":
+            continue  # (a prismatic or ball joint on the way: no bound here)
+        o = np.asarray(tree[body][1]) if body >= 0 else None
+        for k, c in enumerate(s.centers):
+            c_body = np.asarray(r) + np.asarray(E).T @ c
+            center, rho = (c_body, 0.0) if o is None else (o, length + float(np.linalg.norm(c_body)))
+            for name in sdf:
+                slack[(id(s), k, name)] = float(sdf[name](center)) - rho - s.radii[k] - margin
+    nearest = min(slack.values(), default=0.0)
+    return lambda s, k, name: slack.get((id(s), k, name), -1.0) <= max(nearest, 0.0)
 
 
 def _sphere_count(max_spheres) -> int:

@@ -1,8 +1,7 @@
 """The starting point of a solve: a first trajectory through start, waypoints and goal, or a warm start.
 
 Without a guess, q is piecewise linear in time through the start, the waypoints and the goal
-(frame targets reached by a small inverse-kinematics solve; moved off the obstacles of ``avoid`` by
-:mod:`pyoptc.ocp.clear_path` when it runs into them), v its slope, a = 0 and tau the C++
+(frame targets reached by a small inverse-kinematics solve), v its slope, a = 0 and tau the C++
 RNEA of that motion. With a previous :class:`~pyoptc.ocp.solution.Solution`, its interpolation
 is sampled at the new grid's points (warm start across N, method and dynamics form). It reads a
 ProblemSpec and the transcription's layout (its method's point groups); it must not import the
@@ -14,7 +13,6 @@ import casadi as cs
 import numpy as np
 
 from .._core import rnea
-from .clear_path import clear_path
 from .contacts import contact_fext, force_guess
 from .dynamics import RobotDynamics
 from .floating_base import interpolate_configurations
@@ -71,8 +69,7 @@ def initial_guess(transcription, spec, guess=None) -> np.ndarray:
     """Decision vector to start from.
 
     None: q piecewise linear in time through start, waypoints and goal (frame targets through a
-    small inverse-kinematics solve; a floating base's orientation by slerp; a path clear of the
-    collision constraints, pyoptc.ocp.clear_path, when the straight one breaks them), v its slope, a = 0,
+    small inverse-kinematics solve; a floating base's orientation by slerp), v its slope, a = 0,
     contact forces m g / (number of contacts active at that time) along each one's normal (m the
     robot's mass), tau = RNEA(q, v, 0, fext) from the C++ core, T the middle of its range. A
     Solution: its interpolation sampled at this grid's points (warm start, also across N, method
@@ -85,7 +82,7 @@ def initial_guess(transcription, spec, guess=None) -> np.ndarray:
     T = float(np.clip(guess.T if guess is not None else 0.5 * (spec.t_min + spec.t_max), spec.t_min, spec.t_max))
     x0 = np.zeros(w.size)
     x0[w["T"]] = T
-    anchors = clear_path(spec, _guess_anchors(tr, spec), tr.N) if guess is None else None
+    anchors = _guess_anchors(tr, spec) if guess is None else None
     model = spec.reduced_model
     for j, (suffix, _) in enumerate(tr.method.groups):
         s = tr.method.group_fractions(j)

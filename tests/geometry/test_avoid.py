@@ -161,28 +161,26 @@ def test_verify_reports_a_penetration(panda):
     assert pin_min_distance(sol.full_q(sol.sample(t).q), WALL) < 0  # the oracle agrees
 
 
-def test_first_path_around_the_wall(panda):
-    """pyoptc.ocp.clear_path: the straight guess runs through the wall; the first path keeps the spheres
-    off it at every knot and half-way (so the exact meshes too), with the ends where they were; a problem
-    whose straight path is clear keeps it (the same anchors, not a new solve)."""
-    from pyoptc.ocp.clear_path import clear_path
 
+def test_rows_left_out_can_never_break_the_margin(panda):
+    """avoid leaves out the sphere-obstacle pairs that the reach bound clears (collision._reachable): at
+    random configurations within the limits, every sphere of a link without rows keeps the margin, on
+    the world positions from the C++ kinematics (frame_pose), not on the CasADi rows it left out."""
     model, geometry = panda
-    prob = Problem(model, 12, 3.0).start(START).goal(GOAL).minimize_effort()
-    prob.avoid([WALL], margin=0.02, geometry=geometry)
-    spec = prob.spec()
-    straight = [(0.0, START), (1.0, GOAL)]
-    path = clear_path(spec, straight, 12)
-    assert [f for f, _ in path] == [k / 12 for k in range(13)]
-    assert np.array_equal(path[0][1], START) and np.array_equal(path[-1][1], GOAL)
-    q = np.array([p for _, p in path])
-    points = np.vstack([q, 0.5 * (q[1:] + q[:-1])])
-    rows = prob.path_constraints[-1].function
-    zeros = np.zeros(7)
-    assert min(float(np.min(rows(p, zeros, zeros))) for p in points) >= 0.02 - 1e-6
-    assert pin_min_distance(points, WALL) > 0  # the oracle: Pinocchio + coal on the URDF's meshes
-    assert pin_min_distance(np.linspace(START, GOAL, 25), WALL) < 0  # (what it replaced)
-    free = Problem(model, 12, 3.0).start(START).goal(GOAL)
-    free.avoid([Box((0.1, 0.1, 0.1), position=(-0.6, 0.0, 1.2))], geometry=geometry)  # never on the way
-    assert clear_path(free.spec(), straight, 12) is straight
-    assert clear_path(Problem(model, 12, 3.0).start(START).goal(GOAL).spec(), straight, 12) is straight
+    prob = Problem(model, 4, 1.0).start(START).avoid([WALL], margin=0.02, geometry=geometry)
+    kept = {link for link, _ in prob.path_constraints[-1].labels}
+    spheres = fit_spheres(geometry)
+    left_out = [s for s in spheres if s.link not in kept]
+    assert left_out and kept  # (the base links are far from the wall; the forearm and hand are not)
+    p = cs.SX.sym("p", 3)
+    sdf = cs.Function("sdf", [p], [signed_distance(WALL, p)])
+    rng = np.random.default_rng(8)
+    closest = np.inf
+    for q in rng.uniform(model.lower_position_limit, model.upper_position_limit, (300, model.nq)):
+        for s in left_out:
+            T = pyoptc.frame_pose(model, q, s.link)
+            for c, r in zip(s.centers, s.radii):
+                closest = min(closest, float(sdf(T[:3, :3] @ c + T[:3, 3])) - r)
+    assert closest >= 0.02
+    cleared = Problem(model, 4, 1.0).start(START).avoid([WALL], margin=-10.0, geometry=geometry)
+    assert 1 <= len(cleared.path_constraints[-1].labels) < len(prob.path_constraints[-1].labels)  # (the nearest kept)
