@@ -23,6 +23,7 @@ MODULES = {
     "pyoptc": "pyoptc: models, rigid-body algorithms, simulation (the C++ core)",
     "pyoptc.model": "pyoptc.model: loading, building and editing models",
     "pyoptc.model.mjcf": "pyoptc.model.mjcf (also pyoptc.mjcf): MJCF models through MuJoCo's compiler",
+    "pyoptc.model.geometry_source": "pyoptc.model.geometry_source: a model's collision and visual geometry",
     "pyoptc.models": "pyoptc.models: the robots shipped with pyoptc",
     "pyoptc.sim": "pyoptc.sim: simulation",
     "pyoptc.control": "pyoptc.control: the controllers (C++)",

@@ -29,6 +29,8 @@ from dataclasses import dataclass
 
 from .._core import Model
 
+__all__ = ["GeometrySource", "collision_geometry", "geometry_source", "visual_geometry"]
+
 #: The C++ methods that the functions below wrap (taken once, before pyoptc/__init__.py attaches these).
 _CORE = {name: getattr(Model, name) for name in ("from_urdf", "copy_with", "with_mimic", "to_state", "from_state",
                                                   "__getstate__", "__setstate__")}
