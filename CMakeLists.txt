@@ -61,7 +61,14 @@ if(NOT urdfdom_FOUND)
   message(FATAL_ERROR "urdfdom not found (Debian: liburdfdom-dev, with urdfdom_headers, console_bridge and \
 tinyxml) [cmeel-urdfdom cmeel-urdfdom-headers]: ${_install_hint}")
 endif()
-message(STATUS "pyoptc: Eigen ${Eigen3_VERSION} (${Eigen3_DIR}), urdfdom ${urdfdom_VERSION} (${urdfdom_DIR})")
+# urdf.cpp captures urdfdom's messages with console_bridge's output handler: its headers and library
+# directly (the system's are on the compiler's default paths; pip's cmeel-console-bridge is not).
+find_package(console_bridge QUIET)
+if(NOT console_bridge_FOUND)
+  message(FATAL_ERROR "console_bridge not found (Debian: libconsole-bridge-dev) [cmeel-console-bridge]: ${_install_hint}")
+endif()
+message(STATUS "pyoptc: Eigen ${Eigen3_VERSION} (${Eigen3_DIR}), urdfdom ${urdfdom_VERSION} (${urdfdom_DIR}), \
+console_bridge (${console_bridge_DIR})")
 
 # The C++ core (no Python): models, spatial algebra, algorithms: every .cpp of cpp/src (one per
 # algorithm), and the bindings every .cpp of cpp/bindings; each instruction set compiles the same files.
@@ -72,8 +79,8 @@ file(GLOB PYOPTC_BINDING_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/c
 function(pyoptc_add_core target)
   add_library(${target} STATIC ${PYOPTC_CORE_SOURCES})
   target_include_directories(${target} PUBLIC cpp/include)
-  target_include_directories(${target} PRIVATE ${urdfdom_INCLUDE_DIRS})
-  target_link_libraries(${target} PUBLIC Eigen3::Eigen PRIVATE ${urdfdom_LIBRARIES})
+  target_include_directories(${target} PRIVATE ${urdfdom_INCLUDE_DIRS} ${console_bridge_INCLUDE_DIRS})
+  target_link_libraries(${target} PUBLIC Eigen3::Eigen PRIVATE ${urdfdom_LIBRARIES} ${console_bridge_LIBRARIES})
   target_compile_options(${target} PUBLIC $<$<CONFIG:Release>:-O3> -Wall -Wextra ${ARGN})
   target_compile_definitions(${target} PUBLIC $<$<CONFIG:Release>:NDEBUG>)
 endfunction()
