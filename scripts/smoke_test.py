@@ -3,7 +3,7 @@ the three dynamics algorithms against the identities that tie them, a simulation
 URDF parser's error, and then which shared libraries the process loaded. Run from outside the
 source tree.   python scripts/smoke_test.py [--bundled]
   --bundled  also fail unless every urdfdom / console_bridge / tinyxml library loaded comes from the
-             wheel (site-packages/pyoptc.libs), none from the system
+             wheel (site-packages/pyoptc.libs, or pyoptc/_libs for pip-built urdfdom), none from the system
 """
 from __future__ import annotations
 
@@ -50,6 +50,9 @@ urdf_libs = [p for p in libs if any(k in Path(p).name for k in ("urdfdom", "cons
 print("urdfdom & co. loaded from:", *urdf_libs, sep="\n  ")
 if wheel:
     assert urdf_libs, "no urdfdom library loaded: cannot tell where it came from"
-    outside = [p for p in urdf_libs if Path(p).parent.name != "pyoptc.libs"]
+    # (auditwheel's copies of system libraries go to site-packages/pyoptc.libs; a build with pip's cmeel
+    # urdfdom & co. installs them into the package itself, pyoptc/_libs: both come with the wheel)
+    bundled = (here.parent / "pyoptc.libs", here / "_libs")
+    outside = [p for p in urdf_libs if Path(p).resolve().parent not in bundled]
     assert not outside, f"libraries from outside the wheel: {outside}"
 print("smoke test passed")
