@@ -49,6 +49,7 @@ class GeometrySource:
     package_dirs: tuple = ()
 
     def to_data(self) -> dict:
+        """The state's ``geometry`` entry: {"urdf", "folder", "package_dirs"} (plain strings)."""
         return {"urdf": self.urdf, "folder": self.folder, "package_dirs": list(self.package_dirs)}
 
     @classmethod
