@@ -111,14 +111,17 @@ def read_urdf(path: str) -> str:
 
 
 def load_model(path: str, floating_base: bool = False):
-    """(Model, URDF text) of a URDF file; bad files raise UsageError naming the file."""
+    """(Model, URDF text) of a URDF file (its geometry's relative mesh names relative to the file's
+    folder); bad files raise UsageError naming the file."""
     from .._core import Model
+    from ..model.geometry_source import GeometrySource, attach
 
     xml = read_urdf(path)
     try:
-        return Model.from_urdf(xml, floating_base=floating_base), xml
+        model = Model.from_urdf(xml, floating_base=floating_base)
     except ValueError as e:
         raise UsageError(f"{path}: {one_line(e)}") from None
+    return attach(model, GeometrySource(xml, str(Path(path).resolve().parent))), xml
 
 
 def model_source(path: str, xml: str, floating_base: bool = False, locked: dict | None = None) -> dict:

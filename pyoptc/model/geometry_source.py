@@ -117,7 +117,7 @@ def from_urdf(path_or_xml, floating_base: bool = False, gravity=None, joint_fric
               repair_inertia: bool = False, passive_joints=(), mimic: bool = False, *,
               max_bytes: int = 64 * 2**20, package_dirs=()) -> Model:
     model = _CORE["from_urdf"](path_or_xml, floating_base, gravity, joint_friction, repair_inertia,
-                               list(passive_joints), mimic, max_bytes=max_bytes)
+                               passive_joints, mimic, max_bytes=max_bytes)
     from ..geometry.urdf import read_urdf_text  # (the text the C++ loader has just read and checked)
 
     text, folder = read_urdf_text(path_or_xml, max_bytes=max_bytes)
