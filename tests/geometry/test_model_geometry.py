@@ -112,6 +112,9 @@ def test_relative_meshes_and_ros_package_path(tmp_path, monkeypatch):
     model = pyoptc.Model.from_urdf(str(urdf))
     (g,) = model.collision_geometry.collision
     assert g.file == str(tmp_path / "meshes" / "b.stl") and np.allclose(g.shape.vertices.max(0), [0.05, 0.1, 0.15])
+    from pyoptc.cli.common import load_model  # (pyoptc plan reads the text itself: the folder is kept)
+
+    assert load_model(str(urdf))[0].collision_geometry.collision[0].file == g.file
     monkeypatch.setenv("ROS_PACKAGE_PATH", PACKAGE_DIR)
     by_env = pyoptc.Model.from_urdf(urdf_path("panda"))
     assert [o.file for o in by_env.collision_geometry.collision] == \
