@@ -22,13 +22,14 @@ def hints(spec) -> list[str]:
 
     - the goal or a waypoint configuration outside the position bounds;
     - a final velocity above the velocity bounds;
-    - holding the start or the goal at rest needing more torque than a bound allows (compared
-      with a tolerance scaled to the gravity torques: an equilibrium is not an alarm);
     - a joint's travel from the start to the goal longer than v_max * T (T's upper bound);
     - a frame target farther from the chain's first joint than the chain reaches (the sum of
       the distances between the joint origins from the kinematic tree, plus prismatic travel);
     - the start or the goal outside a path constraint that does not depend on tau (nor, at a
-      goal with a free final velocity, on v)."""
+      goal with a free final velocity, on v).
+
+    A start or goal at rest that the torque limits cannot hold is not among them (the acceleration there
+    is free: a plan can pass through it, as a thrown ball through its apex): see :func:`notes`."""
     hints, b, model = [], spec.bounds, spec.reduced_model
     q_names, names = spec.q_names, spec.v_names  # (q's entries; v's and tau's)
     zero = np.zeros(spec.nv)
@@ -37,15 +38,6 @@ def hints(spec) -> list[str]:
         bad = np.flatnonzero((q < b.q_min) | (q > b.q_max))
         hints.extend(f"{what} {q_names[i]} = {q[i]:.6g} is outside its position bounds "
                      f"[{b.q_min[i]:.6g}, {b.q_max[i]:.6g}]" for i in bad)
-
-    def holding(q, what):
-        g = rnea(model, q, zero, zero)
-        tol = 1e-9 * max(1.0, float(np.max(np.abs(g))))  # round-off of an equilibrium is not a torque
-        bad = np.flatnonzero(np.abs(g) > b.tau_max + tol)
-        hints.extend(f"the passive joint {names[i]} cannot hold the {what} at rest (gravity needs "
-                     f"|tau| = {abs(g[i]):.6g} there)" if not spec.actuated[i] else
-                     f"holding the {what} at rest needs |tau| = {abs(g[i]):.6g} > {b.tau_max[i]:.6g} "
-                     f"at {names[i]}" for i in bad)
 
     def path_outside(q, v, what):
         for c in spec.path_constraints:
@@ -63,13 +55,9 @@ def hints(spec) -> list[str]:
     if spec.floating_base:  # the base is held by its contacts, not by torques: only contact checks here
         return contact_hints(spec)
     if spec.q0 is not None:
-        if not np.any(spec.v0):
-            holding(spec.q0, "start")
         path_outside(spec.q0, spec.v0, "t = 0 (the start)")
     if goal is not None and goal.q is not None:
         outside(goal.q, "goal")
-        if goal.v is not None and not np.any(goal.v):
-            holding(goal.q, "goal")
         path_outside(goal.q, goal.v, "t = T (the goal)")
         if spec.q0 is not None:  # (the 1-dof joints: a ball joint's quaternion is no distance)
             L = Layout(spec.nq, spec.nv, False, spec.ball_quaternions)
@@ -92,6 +80,32 @@ def hints(spec) -> list[str]:
             if hint:
                 hints.append(f"{what}: {hint}")
     return hints
+
+
+def notes(spec) -> list[str]:
+    """Facts about the ends that do not make ``spec`` infeasible but may explain a failed solve (a failed
+    Solution's message adds them after the hints; no warning before the solve): a start or goal at rest
+    where gravity needs more torque than a bound allows, g_i(q) > tau_max_i (RNEA at v = a = 0, with a
+    tolerance scaled to the gravity torques: an equilibrium is no note). At such a state the acceleration
+    M^-1 (tau - g) cannot be zero, so the plan passes through it for an instant and the robot does not stay."""
+    if spec.floating_base:  # (the base is held by its contacts: contact_hints)
+        return []
+    out, b, model, names = [], spec.bounds, spec.reduced_model, spec.v_names
+    zero = np.zeros(spec.nv)
+    ends = [(spec.q0, spec.v0, "start")]
+    if spec.goal is not None:
+        ends.append((spec.goal.q, spec.goal.v, "goal"))
+    for q, v, what in ends:
+        if q is None or v is None or np.any(v):
+            continue
+        g = rnea(model, q, zero, zero)
+        tol = 1e-9 * max(1.0, float(np.max(np.abs(g))))  # round-off of an equilibrium is not a torque
+        out.extend(f"the passive joint {names[i]} cannot hold the {what} at rest (gravity needs |tau| = "
+                   f"{abs(g[i]):.6g} there)" if not spec.actuated[i] else
+                   f"holding the {what} at rest needs |tau| = {abs(g[i]):.6g} > {b.tau_max[i]:.6g} at {names[i]} "
+                   f"(the plan can be at rest there only for an instant)"
+                   for i in np.flatnonzero(np.abs(g) > b.tau_max + tol))
+    return out
 
 
 def before_solve(spec) -> list[str]:

@@ -450,7 +450,7 @@ class Problem(CollisionAvoidance):
         conflicts = contact_conflicts(snapshot)
         if conflicts:
             raise ValueError("the contacts conflict with the problem: " + "; ".join(conflicts))
-        return replace(snapshot, hints=tuple(diagnosis.hints(snapshot)))
+        return replace(snapshot, hints=tuple(diagnosis.hints(snapshot)), notes=tuple(diagnosis.notes(snapshot)))
 
     def diagnose(self) -> list[str]:
         """Readable reasons why the problem may be infeasible, found on the data without solving (see

@@ -172,7 +172,8 @@ class ProblemSpec:
     bounds, q0 (nq,), v0 (nv,) (None: no start), goal, waypoints, cost_weights ((term, weight), ...)
     of the built-in terms, custom_costs, path_constraints, contacts, base_reference (3, 3) (the
     base-orientation cost's). solver_options: Problem.solver_options frozen (see :meth:`options`).
-    hints: the diagnosis (why the problem may be infeasible, found without solving)."""
+    hints: the diagnosis (why the problem may be infeasible, found without solving); notes: facts about the
+    ends that may explain a failed solve (pyoptc.ocp.diagnosis.notes)."""
 
     model: object
     reduced_model: object
@@ -198,6 +199,7 @@ class ProblemSpec:
     ball_joints: tuple = ()
     solver_options: tuple = ()
     hints: tuple = ()
+    notes: tuple = ()
 
     def __post_init__(self):
         for f in fields(self):

@@ -416,8 +416,8 @@ class Transcription:
             worst = largest_violations(self, spec, x, args) if finite else []
             if worst:
                 message += ". Largest violations at the solver's last iterate: " + "; ".join(worst)
-            if spec.hints:
-                message += ". Hints: " + "; ".join(spec.hints)
+            if spec.hints or spec.notes:
+                message += ". Hints: " + "; ".join(spec.hints + spec.notes)
         weights = self.cost_weights(spec)
         terms = self.cost_terms(x, args["p"]) if finite else {name: float("nan") for name in self.cost_names}
         build_time, self._unreported_build = self._unreported_build, 0.0

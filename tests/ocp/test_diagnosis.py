@@ -76,17 +76,42 @@ def test_travel_longer_than_v_max_times_T_is_named():
 
 
 def test_holding_an_equilibrium_with_a_zero_torque_bound_is_no_alarm():
-    """The acrobot's upright is an equilibrium: g(q) is round-off, not a torque to hold."""
+    """The acrobot's upright is an equilibrium: g(q) is round-off, not a torque to hold. A goal at rest that
+    cannot be held is a note for a failure, not a reason of infeasibility (the plan may pass through it)."""
     b = pyoptc.ModelBuilder()
     b.add_link("l1", parent="base", joint="continuous", axis=[0, 1, 0], mass=1.0, com=[0, 0, -0.5],
                inertia=np.diag([0.08, 0.08, 0]), joint_name="passive")
     b.add_link("l2", parent="l1", joint="continuous", axis=[0, 1, 0], xyz=[0, 0, -1], mass=1.0, com=[0, 0, -0.5],
                inertia=np.diag([0.08, 0.08, 0]), joint_name="motor")
     prob = Problem(b.build(), N=10, T=1.0).set_bounds(tau_max=[0.0, 10.0]).start([0, 0]).goal([np.pi, 0])
-    assert prob.diagnose() == []
+    assert prob.diagnose() == [] and prob.spec().notes == ()
     prob.goal([np.pi / 2, 0])  # horizontal: the passive joint would need m g l torque
-    hint, = prob.diagnose()
-    assert "holding the goal at rest" in hint and "passive" in hint
+    note, = prob.spec().notes
+    assert "holding the goal at rest" in note and "at passive" in note and prob.diagnose() == []
+
+
+def test_a_start_at_rest_beyond_the_torque_limits_is_no_warning_when_the_plan_exists():
+    """Panda, torque limits a quarter of the URDF's: gravity at the start needs more than joint 4's limit, but
+    the acceleration at the start is free (the arm falls, then is driven): the minimum-time plan converges
+    and verifies, with no 'probably infeasible' warning before it; the fact stays a note of the spec."""
+    import warnings
+
+    from robots import urdf_path
+
+    model = pyoptc.Model.from_urdf(urdf_path("panda"))
+    fingers = [n for n in model.joint_names if "finger" in n]
+    prob = Problem(model, N=12, T=(0.2, 3.0), locked_joints={n: 0.0 for n in fingers})
+    prob.set_bounds(tau_max=0.25 * prob.bounds.tau_max)
+    ready = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+    prob.start(ready).goal(ready + [0.8, 0.4, -0.5, 0.6, 0.3, -0.4, 0.5]).minimize_time().minimize_effort(1e-5)
+    g = pyoptc.gravity(prob.spec().reduced_model, ready)
+    assert np.any(np.abs(g) > prob.bounds.tau_max)  # (the premise)
+    assert any("holding the start at rest" in n for n in prob.spec().notes)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        sol = prob.solve()
+    assert not [w for w in caught if "probably infeasible" in str(w.message)]
+    assert sol.success and sol.verify().passed
 
 
 def test_ipopt_options_are_checked_before_the_solve():

@@ -127,20 +127,20 @@ def test_failures_are_recorded_and_do_not_stop_the_batch(tmp_path):
 
 
 def test_each_distinct_worker_warning_is_shown_once(tmp_path, capsys):
-    """Three problems that each warn the same (the start cannot be held at rest within the torque limit) and
-    one that warns something else, on two worker processes: the caller sees each distinct warning once (they
-    went to the workers' stderr, once per problem and worker); the CLI counts the successes."""
+    """Three problems that each warn the same (the first joint cannot travel 0.5 rad in 1 s at |v| <= 0.3)
+    and one that warns something else, on two worker processes: the caller sees each distinct warning once
+    (they went to the workers' stderr, once per problem and worker); the CLI counts the successes."""
     import warnings
 
-    same = [reach(goal=0.5).set_bounds(tau_max=0.5) for _ in range(3)]
-    other = reach(goal=0.5).set_bounds(tau_max=0.4)
+    same = [reach(goal=0.5).set_bounds(v_max=0.3) for _ in range(3)]
+    other = reach(goal=0.5).set_bounds(v_max=0.2)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         results = list(solve_many(same + [other], ["s0", "s1", "s2", "o"], workers=2, progress=False))
     assert len(results) == 4 and not any(r.success for r in results)
     infeasible = [str(w.message) for w in caught if "probably infeasible" in str(w.message)]
     assert len(infeasible) == 2, infeasible
-    assert any("> 0.5 at" in t for t in infeasible) and any("> 0.4 at" in t for t in infeasible)
+    assert any("|v| <= 0.3 allows" in t for t in infeasible) and any("|v| <= 0.2 allows" in t for t in infeasible)
     assert all(r.warnings and "probably infeasible" in r.warnings[0] for r in results)
     assert "probably infeasible" not in capsys.readouterr().err  # (nothing printed by the workers themselves)
 
