@@ -23,7 +23,7 @@ stamp=".venv/.deps-$(sha1sum pyproject.toml | cut -c1-12)"
 if [ ! -f "$stamp" ]; then
   pip install --upgrade pip
   pip install "scikit-build-core>=0.10" "pybind11>=2.12" cmake ninja
-  pip install numpy casadi matplotlib tqdm pyyaml pytest pin example-robot-data "dask[distributed]" mujoco gymnasium coal trimesh pycollada
+  pip install numpy casadi matplotlib tqdm pyyaml pytest pin example-robot-data "dask[distributed]" mujoco gymnasium coal trimesh pycollada fast-simplification
   touch "$stamp"
 fi
 pip install --no-build-isolation --no-deps -e .

@@ -34,6 +34,7 @@ MODULES = {
     "pyoptc.viz.plots": "pyoptc.viz.plots: PNG plots",
     "pyoptc.viz.animation": "pyoptc.viz.animation: stick figures and GIFs",
     "pyoptc.viz.html_viewer": "pyoptc.viz.html_viewer: the self-contained HTML viewer",
+    "pyoptc.viz.meshes": "pyoptc.viz.meshes: the robot's meshes and the obstacles as triangles to draw",
     "pyoptc.viz.contact_forces": "pyoptc.viz.contact_forces: contact forces drawn as arrows",
     "pyoptc.viz.progress": "pyoptc.viz.progress: IPOPT's progress on one line",
 }

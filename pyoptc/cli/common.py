@@ -14,6 +14,7 @@ import hashlib
 import json
 import math
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -174,6 +175,50 @@ def model_from_source(source: dict, mass_scale: float = 1.0):
     if not isinstance(locked, dict):
         raise ValueError("the plan's model: locked_joints must be a mapping {joint: position}")
     return model, lock_joints(model, locked)
+
+
+def mesh_options(parser: argparse.ArgumentParser) -> None:
+    """--no-meshes and --package-dir, for the commands that draw the robot (GIF and HTML page)."""
+    parser.add_argument("--no-meshes", action="store_true",
+                        help="draw the stick figure only, not the URDF's visual meshes")
+    parser.add_argument("--package-dir", action="append", metavar="DIR", default=[],
+                        help="folder to find the meshes' package://NAME/... in (repeatable; then $ROS_PACKAGE_PATH)")
+
+
+def visual_geometry(args, urdf):
+    """The URDF's geometry to draw (a path or text: pyoptc.geometry.load_geometry with --package-dir), None with
+    --no-meshes or --no-animation or no URDF. A mesh it cannot find or read is a warning naming the file and the link;
+    without trimesh, a warning and the stick figure."""
+    if urdf is None or getattr(args, "no_meshes", False) or getattr(args, "no_animation", False):
+        return None
+    from ..geometry import load_geometry
+
+    try:
+        return load_geometry(urdf, package_dirs=args.package_dir)
+    except ImportError as e:
+        warnings.warn(f"the meshes are not drawn: {e} (pip install trimesh pycollada)", UserWarning, stacklevel=2)
+    except ValueError as e:
+        warnings.warn(f"the meshes are not drawn: {one_line(e)}", UserWarning, stacklevel=2)
+    return None
+
+
+def source_urdf(source: dict):
+    """The URDF a plan file's model came from, to read its meshes: the file at ``urdf_path`` when it still holds
+    the same text, else the text itself (relative mesh names then unresolved); None for a model
+    given otherwise."""
+    xml = source.get("urdf_xml") if isinstance(source, dict) else None
+    if not isinstance(xml, str):
+        return None
+    from .._files import read_text
+
+    path = source.get("urdf_path")
+    if isinstance(path, str) and Path(path).is_file():
+        try:
+            if read_text(Path(path), "URDF") == xml:  # (a regular file of bounded size)
+                return path
+        except (OSError, ValueError):
+            pass
+    return xml
 
 
 # --------------------------------------------------------------------------- numbers and configurations

@@ -16,7 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from .common import (Failure, Output, UsageError, configuration, is_terminal, json_option, load_model,
-                     locked_joints, model_source, number, one_line, out_dir, write_json)
+                     locked_joints, mesh_options, model_source, number, one_line, out_dir, visual_geometry,
+                     write_json)
 from ..viz import plots
 
 METHODS = ("hermite-simpson", "trapezoidal")
@@ -54,6 +55,7 @@ def register(subparsers, parents) -> None:
     p.add_argument("--out", default="pyoptc-plan", metavar="DIR", help="output directory (default ./pyoptc-plan)")
     p.add_argument("--frames", type=int, default=30, help="GIF frames (default 30)")
     p.add_argument("--no-animation", action="store_true", help="skip the GIF and the HTML page")
+    mesh_options(p)
     json_option(p)
     p.set_defaults(func=run)
 
@@ -185,9 +187,10 @@ def goal_point(doc_problem: dict | None, model, q_final, effector: str) -> np.nd
 
 
 def write_plan_files(sol, source: dict, check: dict | None, out: Path, *, effector: str | None, frames: int = 30,
-                     animation: bool = True, progress: bool = False, title: str = "") -> dict[str, Path]:
+                     animation: bool = True, progress: bool = False, title: str = "", geometry=None) -> dict[str, Path]:
     """solution.json, solution.csv, trajectory.png (q, v, tau vs limits), torques.png (decomposition),
-    and motion.gif / motion.html in ``out``. Returns {what: path}."""
+    and motion.gif / motion.html in ``out`` (with the meshes of ``geometry``, a RobotGeometry, when given).
+    Returns {what: path}."""
     from ..viz.animation import effector_frame
     from ..viz.html_viewer import efforts
 
@@ -212,7 +215,7 @@ def write_plan_files(sol, source: dict, check: dict | None, out: Path, *, effect
         files["gif"], files["html"] = plots.write_animation(
             sol.full_model, anim.t, sol.full_q(anim.q), pts["t"], pts["tau"][:, columns], names, out, "motion",
             effector=effector, goal=goal, title=title, frames=frames, progress=progress, effort_limit=limits,
-            units=units)
+            units=units, geometry=geometry, meshes=False if geometry is None else None)
     return files
 
 
@@ -236,7 +239,7 @@ def run(args) -> int:
     source = model_source(args.urdf, xml, locked=prob.locked_joints)
     files = write_plan_files(sol, source, check, folder, effector=args.goal_frame, frames=args.frames,
                              animation=not args.no_animation, progress=out.chatty and is_terminal(),
-                             title=f"{Path(args.urdf).stem}")
+                             title=f"{Path(args.urdf).stem}", geometry=visual_geometry(args, args.urdf))
     out.say("wrote " + ", ".join(str(p) for p in files.values()))
     out.summary = {"success": sol.success, "status": sol.status, "message": sol.message, "cost": sol.cost,
                    "iterations": sol.iterations, "solve_time": sol.solve_time, "T": sol.T, "N": sol.N,

@@ -20,7 +20,8 @@ import numpy as np
 
 from ..model.locking import lock_joints
 from ..model.rebuild import scale_masses
-from .common import Failure, Output, UsageError, finish, is_terminal, json_option, number, one_line, out_dir
+from .common import (Failure, Output, UsageError, finish, is_terminal, json_option, mesh_options, number, one_line,
+                     out_dir, source_urdf, visual_geometry)
 from ..viz import plots
 
 CONTROLLERS = ("computed-torque", "pd", "open-loop")
@@ -48,6 +49,7 @@ def register(subparsers, parents) -> None:
     p.add_argument("--out", default=None, metavar="DIR", help="output directory (default: the solution's)")
     p.add_argument("--frames", type=int, default=30, help="GIF frames (default 30)")
     p.add_argument("--no-animation", action="store_true", help="skip the GIF and the HTML page")
+    mesh_options(p)
     json_option(p)
     p.set_defaults(func=run)
 
@@ -120,13 +122,14 @@ def run(args) -> int:
     sol, doc, full, plant = load_solution(args.solution)
     if not sol.success:
         raise UsageError(f"{args.solution}: the plan was not solved ({sol.status}); simulate a solved plan")
+    geometry = visual_geometry(args, source_urdf(doc.get("model")))  # (None with --no-animation)
     if sol.contacts:
         from .simulate_contacts import run_contact_plan
 
         if dt > sol.T:
             raise UsageError(f"--dt {dt:g} s is longer than the plan ({sol.T:g} s)")
         return run_contact_plan(args, out, sol, plant, out_dir(args.out or str(Path(args.solution).parent)), dt, kp,
-                                max_error)
+                                max_error, geometry)
     if args.controller == "pd-feedforward":
         raise UsageError("--controller pd-feedforward is for contact plans; this plan has none (use computed-torque, "
                          "pd or open-loop)")
@@ -179,7 +182,8 @@ def run(args) -> int:
             files["gif"], files["html"] = plots.write_animation(
                 full, run_.t[idx], sol.full_q(run_.q[idx]), run_.t, run_.tau[:, columns], names, folder, stem,
                 effector=effector, goal=goal, title=f"executed: {args.controller}", frames=args.frames,
-                progress=out.chatty and is_terminal(), effort_limit=tau_max[columns], units=units)
+                progress=out.chatty and is_terminal(), effort_limit=tau_max[columns], units=units,
+                geometry=geometry, meshes=False if geometry is None else None)
     finish(out, summary, files, finite)
     if max_error is not None and max_err > max_error:
         raise Failure(f"max |q - q_plan| = {max_err:.3g} rad exceeds --max-error {max_error:g}")

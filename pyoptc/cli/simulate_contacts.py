@@ -15,7 +15,8 @@ from .common import Failure, UsageError, finish, is_terminal, one_line
 CONTROLLER = "pd-feedforward"
 
 
-def run_contact_plan(args, out, sol, plant, folder, dt: float, kp: float | None, max_error: float | None) -> int:
+def run_contact_plan(args, out, sol, plant, folder, dt: float, kp: float | None, max_error: float | None,
+                     geometry=None) -> int:
     """Execute the contact plan ``sol`` on ``plant`` every dt [s]; kp [1/s^2] (None: CONTACT_KP); max_error [m]:
     fail (Failure, exit status 1) when the base ends farther than this from the plan's end."""
     from ..ocp.contact_tracking import CONTACT_KP, track_contacts
@@ -53,7 +54,7 @@ def run_contact_plan(args, out, sol, plant, folder, dt: float, kp: float | None,
         files["plot"] = plot_contact_run(sol, run, folder / "simulation_contacts.png")
         if not args.no_animation:
             files["gif"], files["html"] = animate_contact_run(sol, plant, run, folder, "simulation_contacts",
-                                                              args.frames, out.chatty and is_terminal())
+                                                              args.frames, out.chatty and is_terminal(), geometry)
     finish(out, summary, files, finite)
     if max_error is not None and landing > max_error:
         raise Failure(f"the base ends {landing:.3g} m from the plan's end, more than --max-error {max_error:g}")
@@ -91,14 +92,16 @@ def plot_contact_run(sol, run, path):
     return path
 
 
-def animate_contact_run(sol, plant, run, folder, stem: str, frames: int, progress: bool):
-    """The executed motion as ``<stem>.gif`` and ``<stem>.html``, with the ground and the contact forces."""
+def animate_contact_run(sol, plant, run, folder, stem: str, frames: int, progress: bool, geometry=None):
+    """The executed motion as ``<stem>.gif`` and ``<stem>.html``, with the ground and the contact forces (and the
+    meshes of ``geometry``, a RobotGeometry, when given)."""
     from ..viz.animation import effector_frame, skeleton, write_gif
     from ..viz.contact_forces import run_arrows, with_contact_forces
     from ..viz.html_viewer import write_html
 
     idx = np.unique(np.linspace(0, len(run.t) - 1, min(len(run.t), 121)).round().astype(int))
-    sk = skeleton(plant, run.t[idx], run.q[idx], effector=effector_frame(plant))
+    sk = skeleton(plant, run.t[idx], run.q[idx], effector=effector_frame(plant), geometry=geometry,
+                  meshes=False if geometry is None else None)
     sk = with_contact_forces(sk, run_arrows(plant, run, run.contacts.frames, idx), run.contacts.height)
     title = "executed in the contact simulator"
     gif = write_gif(sk, folder / f"{stem}.gif", frames=frames, title=title, progress=progress)

@@ -88,15 +88,17 @@ def plot_tracking(t, q, q_ref, tau, joint_names, path, effort_limit=None, title:
 
 def write_animation(model, t, q, torque_t, torque, joint_names, out: Path, stem: str, *, effector=None,
                     goal=None, title: str = "", frames: int = 30, size: int = 400, progress: bool = False,
-                    effort_limit=None, units=None) -> tuple[Path, Path]:
+                    effort_limit=None, units=None, geometry=None, obstacles=None,
+                    meshes: bool | None = None) -> tuple[Path, Path]:
     """The motion q (K, model.nq) at t (K,) as ``<stem>.gif`` and ``<stem>.html`` in ``out``, the page
     with the torques (M, n) of the joints ``joint_names`` (n,) at torque_t (M,), in ``units`` (n,) ("N m" |
     "N"), against ``effort_limit`` (n,) (None: no limit drawn). Draw with the full model (locked joints
-    as the fixed joints they are: pyoptc.model.locking.full_configuration). Returns (gif, html)."""
+    as the fixed joints they are: pyoptc.model.locking.full_configuration), with the meshes of ``geometry``
+    and the ``obstacles`` (pyoptc.viz.animation.skeleton). Returns (gif, html)."""
     from .animation import skeleton, write_gif
     from .html_viewer import write_html
 
-    sk = skeleton(model, t, q, effector=effector, goal=goal)
+    sk = skeleton(model, t, q, effector=effector, goal=goal, geometry=geometry, obstacles=obstacles, meshes=meshes)
     gif = write_gif(sk, out / f"{stem}.gif", frames=frames, size=size, title=title, progress=progress)
     page = write_html(sk, out / f"{stem}.html", torque_t, torque, joint_names, effort_limit=effort_limit, title=title,
                       units=units)

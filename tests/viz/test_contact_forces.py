@@ -5,7 +5,6 @@ page carries them and runs in headless Chromium without errors; the ground is at
 from __future__ import annotations
 
 import functools
-import importlib.util
 import json
 import re
 from pathlib import Path
@@ -20,15 +19,7 @@ from pyoptc.viz.contact_forces import LONGEST_ARROW, with_contact_forces
 
 from small_problems import hop as hop_problem, hopper
 
-def _viewer_tests():
-    """tests/viz/test_viewer.py (its headless Chromium: CHROMIUM, chromium())."""
-    spec = importlib.util.spec_from_file_location("viewer_tests", Path(__file__).with_name("test_viewer.py"))
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-viewer = _viewer_tests()
+import browser as viewer  # (headless Chromium: CHROMIUM, chromium())
 
 
 @functools.lru_cache(maxsize=None)

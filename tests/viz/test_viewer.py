@@ -5,8 +5,6 @@ from __future__ import annotations
 
 import json
 import re
-import shutil
-import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -17,11 +15,8 @@ import pyoptc
 from pyoptc import models as shipped
 from pyoptc.viz.animation import effector_frame, skeleton
 from pyoptc.viz.html_viewer import write_html
+from browser import chromium, needs_chromium, page_of
 
-CHROMIUM = next((p for p in map(shutil.which, ("chromium", "chromium-browser", "google-chrome")) if p), None)
-needs_chromium = pytest.mark.skipif(
-    CHROMIUM is None, reason="headless Chromium is not installed (bash run.sh test installs Debian's "
-    "'chromium' with apt-get; it could not here)")
 
 
 def swing(K: int = 41):
@@ -62,13 +57,6 @@ def test_page_is_self_contained_and_holds_the_trajectory(tmp_path):
     data = json.loads(re.search(r'<script id="data" type="application/json">(.*?)</script>', text, re.S).group(1))
     assert np.allclose(data["points"], sk.points, atol=1e-5) and np.allclose(data["torque"]["tau"], tau, atol=1e-6)
     assert data["torque"]["limits"] == [float(x) for x in model.effort_limit]
-
-
-def chromium(tmp_path: Path, url: str, *args: str) -> subprocess.CompletedProcess:
-    cmd = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars", "--mute-audio",
-           "--no-first-run", f"--user-data-dir={tmp_path / 'profile'}", "--window-size=1040,640",
-           "--virtual-time-budget=2000", "--enable-logging=stderr", "--v=0", *args, url]
-    return subprocess.run(cmd, capture_output=True, text=True, timeout=120)
 
 
 @pytest.fixture(scope="module")
@@ -141,11 +129,6 @@ def test_solution_to_html_and_animate(tmp_path):
     assert np.allclose(data["goal"], target) and np.allclose(data["torque"]["tau"], sol.points()["tau"], atol=1e-6)
     gif = Image.open(sol.animate(tmp_path / "s.gif", frames=3, size=200))
     assert gif.n_frames == 3 and gif.size == (200, 200)
-
-
-def page_of(path) -> dict:
-    return json.loads(re.search(r'<script id="data" type="application/json">(.*?)</script>', Path(path).read_text(),
-                                re.S).group(1))
 
 
 def test_a_floating_base_plan_shows_its_actuated_joints_under_their_own_names(tmp_path):
