@@ -222,3 +222,34 @@ def test_a_plans_obstacles_and_collision_geometry_are_drawn(tmp_path):
     gif = Image.open(sol.animate(tmp_path / "plan.gif", frames=2, size=160))
     assert gif.n_frames == 2
     assert [p["name"] for p in page_of(sol.to_html(tmp_path / "bare.html", meshes=False))["parts"]] == ["ball"]
+
+
+def test_the_command_line_draws_the_urdfs_meshes(tmp_path, capsys):
+    """pyoptc plan (and pyoptc simulate, from the solution file's URDF) draw the visual meshes, package://
+    names found through --package-dir; --no-meshes draws the stick figure."""
+    from pyoptc.cli import main
+
+    (tmp_path / "arm_pkg" / "meshes").mkdir(parents=True)
+    trimesh.creation.box((0.2, 0.1, 0.1)).export(tmp_path / "arm_pkg" / "meshes" / "forearm.stl")
+    urdf = open(shipped.path("two_link_arm")).read()
+    urdf = urdf.replace('<link name="upper_arm">', '<link name="upper_arm"><visual><origin xyz="0.5 0 0"/><geometry>'
+                        '<box size="1 0.05 0.05"/></geometry><material name="blue"><color rgba="0 0 1 1"/></material>'
+                        '</visual>')
+    urdf = urdf.replace('<link name="forearm">', '<link name="forearm"><visual><geometry><mesh filename='
+                        '"package://arm_pkg/meshes/forearm.stl"/></geometry></visual>')
+    (tmp_path / "arm.urdf").write_text(urdf)
+    plan = ["plan", str(tmp_path / "arm.urdf"), "--goal", "shoulder=0.5", "-N", "4", "--frames", "2", "-q"]
+    assert main(plan + ["--out", str(tmp_path / "a"), "--package-dir", str(tmp_path)]) == 0
+    data = page_of(tmp_path / "a" / "motion.html")
+    assert [(p["link"], p["color"]) for p in data["parts"]] == [("upper_arm", [0, 0, 1, 1]),
+                                                                ("forearm", list(meshes.DEFAULT_COLOR))]
+    assert main(plan + ["--out", str(tmp_path / "b"), "--no-meshes"]) == 0
+    assert page_of(tmp_path / "b" / "motion.html")["parts"] == []
+    capsys.readouterr()
+    assert main(plan[:-1] + ["--out", str(tmp_path / "c")]) == 0  # (no --package-dir, not --quiet)
+    assert re.search(r"pyoptc: warning: .*forearm.*arm_pkg/meshes/forearm\.stl", capsys.readouterr().err)
+    assert [p["link"] for p in page_of(tmp_path / "c" / "motion.html")["parts"]] == ["upper_arm"]
+    assert main(["simulate", str(tmp_path / "a" / "solution.json"), "--frames", "2", "-q",
+                 "--package-dir", str(tmp_path)]) == 0
+    run = next((tmp_path / "a").glob("simulation_*.html"))
+    assert [p["link"] for p in page_of(run)["parts"]] == ["upper_arm", "forearm"]
