@@ -182,15 +182,13 @@ def obstacles_of(sol) -> list:
 
 
 def geometry_of(sol):
-    """The robot geometry of a Solution: its model's ``visual_geometry`` when it has one, else the geometry
-    its ``avoid`` constraints were given (None when neither)."""
+    """The robot geometry of a Solution: its model's ``visual_geometry`` when it has elements, else the
+    geometry its ``avoid`` constraints were given (None when neither has any)."""
     from ..ocp.collision import collision_constraints
 
-    geometry = getattr(sol.full_model, "visual_geometry", None)
-    if geometry is not None:
-        return geometry
-    return next((c.checker.geometry for c in collision_constraints(sol.path_constraints)
-                 if getattr(c.checker, "geometry", None) is not None), None)
+    candidates = [getattr(sol.full_model, "visual_geometry", None)]
+    candidates += [getattr(c.checker, "geometry", None) for c in collision_constraints(sol.path_constraints)]
+    return next((g for g in candidates if g is not None and (g.visual or g.collision)), None)
 
 
 def allot(counts, budget: int, least: int = 12) -> list[int]:

@@ -184,8 +184,9 @@ def test_a_missing_mesh_is_a_warning_naming_it_and_the_page_builds(tmp_path):
     data = page_of(write_html(skeleton(model, [0.0, 1.0], q, geometry=geometry), tmp_path / "arm.html",
                               [0.0, 1.0], np.zeros((2, 2)), model.joint_names))
     assert [p["link"] for p in data["parts"]] == ["upper_arm"]
+    bare = pyoptc.Model.from_urdf(shipped.path("two_link_arm"))  # (no <visual>)
     with pytest.warns(UserWarning, match="no visual geometry"):
-        assert skeleton(model, [0.0, 1.0], q, meshes=True).parts == ()
+        assert skeleton(bare, [0.0, 1.0], q, meshes=True).parts == ()
     assert skeleton(model, [0.0, 1.0], q, geometry=geometry, meshes=False).parts == ()
     other = RobotGeometry(visual=(GeometryObject("hand/visual/0", "hand", Sphere(0.1)),))
     with pytest.warns(UserWarning, match=r"\['hand'\] are not frames"):
