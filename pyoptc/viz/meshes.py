@@ -122,6 +122,9 @@ def robot_parts(model, geometry, q) -> list[Part]:
     """The visual elements of ``geometry`` (a pyoptc.geometry RobotGeometry; its collision elements when it
     has no visual ones) at the configurations q (K, nq) of ``model``. A link that is not a frame of the
     model is left out with a warning naming it."""
+    if not (hasattr(geometry, "visual") and hasattr(geometry, "collision")):
+        raise TypeError(f"geometry: expected a pyoptc.geometry RobotGeometry (load_geometry(urdf, package_dirs=...)), "
+                        f"got {type(geometry).__name__}")
     q = np.atleast_2d(np.asarray(q, dtype=float))
     objects = geometry.visual or geometry.collision
     missing = sorted({g.link for g in objects if not model.has_frame(g.link)})

@@ -188,6 +188,10 @@ def test_a_missing_mesh_is_a_warning_naming_it_and_the_page_builds(tmp_path):
     with pytest.warns(UserWarning, match="no visual geometry"):
         assert skeleton(bare, [0.0, 1.0], q, meshes=True).parts == ()
     assert skeleton(model, [0.0, 1.0], q, geometry=geometry, meshes=False).parts == ()
+    with pytest.raises(TypeError, match="expected a pyoptc.geometry RobotGeometry"):
+        skeleton(model, [0.0, 1.0], q, geometry="arm.urdf")
+    with pytest.raises(TypeError, match="obstacle 0.*expected a pyoptc.geometry shape"):
+        skeleton(model, [0.0, 1.0], q, obstacles=[(0.5, 0.0, 0.2)])
     other = RobotGeometry(visual=(GeometryObject("hand/visual/0", "hand", Sphere(0.1)),))
     with pytest.warns(UserWarning, match=r"\['hand'\] are not frames"):
         assert skeleton(model, [0.0, 1.0], q, geometry=other).parts == ()
@@ -254,3 +258,34 @@ def test_the_command_line_draws_the_urdfs_meshes(tmp_path, capsys):
                  "--package-dir", str(tmp_path)]) == 0
     run = next((tmp_path / "a").glob("simulation_*.html"))
     assert [p["link"] for p in page_of(run)["parts"]] == ["upper_arm", "forearm"]
+
+
+@needs_chromium
+def test_webgl_draws_where_the_page_projects(tmp_path):
+    """The WebGL layer and the 2-D overlay share one view: a sphere obstacle is drawn centred where the
+    page's orthographic view (azimuth -0.9, elevation 0.35 rad at first, scale 520 px / (3.6 half)) puts
+    its centre, within 1.5 px."""
+    model = pyoptc.Model.from_urdf(shipped.path("two_link_arm"))
+    q = np.array([[0.0, 0.0], [0.6, -0.4]])
+    centre_of_ball = np.array([0.9, -0.6, 0.5])
+    sk = skeleton(model, [0.0, 1.0], q, meshes=False, obstacles=[Sphere(0.12, position=centre_of_ball)])
+    page = write_html(sk, tmp_path / "ball.html", [0.0, 1.0], np.zeros((2, 2)), model.joint_names)
+    data = page_of(page)
+    png = tmp_path / "ball.png"
+    assert chromium(tmp_path, page.as_uri() + "?t=0", f"--screenshot={png}").returncode == 0
+    shot = np.asarray(Image.open(png).convert("RGB"), dtype=float)
+    border = np.all(shot == 204, axis=-1)  # the view's 1 px #ccc frame, 522 px wide
+    top = np.flatnonzero(border.sum(axis=1) > 500)[0]
+    left = np.flatnonzero(border.sum(axis=0) > 500)[0]
+    view = shot[top:top + 522, left:left + 522]
+    r, g = view[..., 0], view[..., 1]
+    rows, cols = np.nonzero((r - g > 20) & (g > 110))  # the translucent red ball (not the red x axis)
+    rows, cols = rows + top, cols + left
+    az, el, half = -0.9, 0.35, data["half"]
+    x, y, z = centre_of_ball - np.asarray(data["centre"])
+    xr, yr = np.cos(az) * x - np.sin(az) * y, np.sin(az) * x + np.cos(az) * y
+    up = np.sin(el) * yr + np.cos(el) * z
+    s = 0.5 * 520 / (1.8 * half)
+    expected = (left + 1 + 260 + s * xr, top + 1 + 260 - s * up)  # (pixel centres: +0.5 either way)
+    assert len(rows) > 200
+    assert abs(np.median(cols) + 0.5 - expected[0]) < 1.5 and abs(np.median(rows) + 0.5 - expected[1]) < 1.5
