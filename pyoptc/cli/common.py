@@ -194,7 +194,16 @@ def visual_geometry(args, urdf):
     from ..geometry import load_geometry
 
     try:
-        return load_geometry(urdf, package_dirs=args.package_dir)
+        with warnings.catch_warnings(record=True) as caught:  # (the collision elements' are not drawn: not said)
+            warnings.simplefilter("always")
+            geometry = load_geometry(urdf, package_dirs=args.package_dir)
+        shown = [w for w in caught if "<visual>" in str(w.message) or not issubclass(w.category, UserWarning)]
+        for w in shown:
+            warnings.warn(w.message, w.category, stacklevel=2)
+        if shown and "package://" in "".join(str(w.message) for w in shown):
+            warnings.warn("to draw the meshes of package:// names, give --package-dir DIR (the folder holding the "
+                          "package's folder)", UserWarning, stacklevel=2)
+        return geometry
     except ImportError as e:
         warnings.warn(f"the meshes are not drawn: {e} (pip install trimesh pycollada)", UserWarning, stacklevel=2)
     except ValueError as e:
