@@ -17,7 +17,7 @@ from PIL import Image
 
 import pyoptc
 from pyoptc import models as shipped
-from pyoptc.geometry import Box, Capsule, Cylinder, HalfSpace, Sphere, load_geometry
+from pyoptc.geometry import Box, Capsule, Cylinder, HalfSpace, Mesh, Sphere, load_geometry
 from pyoptc.geometry.urdf import GeometryObject, RobotGeometry
 from pyoptc.viz import meshes
 from pyoptc.viz.animation import skeleton, write_gif
@@ -28,7 +28,8 @@ from browser import chromium, needs_chromium, page_of
 trimesh = pytest.importorskip("trimesh")
 pin = pytest.importorskip("pinocchio")
 PACKAGE_DIR = str(ROBOTS_DIR.parent.parent)
-OBSTACLES = {"wall": Box((0.1, 0.6, 0.5), position=(0.55, 0.0, 0.25)), "ball": Sphere(0.08, position=(0.0, 0.5, 0.4)),
+_BLOCK = trimesh.creation.box((0.2, 0.1, 0.3))
+OBSTACLES = {"block": Mesh(vertices=_BLOCK.vertices, faces=_BLOCK.faces, position=(-0.5, 0.4, 0.15)),"wall": Box((0.1, 0.6, 0.5), position=(0.55, 0.0, 0.25)), "ball": Sphere(0.08, position=(0.0, 0.5, 0.4)),
              "post": Cylinder(0.05, 0.6, position=(-0.4, -0.3, 0.3)), "bar": Capsule(0.04, 0.3, position=(0.0, -0.5, 0.6)),
              "floor": HalfSpace((0.0, 0.0, 1.0), -0.01)}
 
@@ -122,7 +123,8 @@ def test_the_obstacles_are_in_the_page(panda_page):
         if isinstance(shape, HalfSpace):  # its plane: z = -0.01, as wide as the view
             assert np.allclose(world[:, 2], -0.01, atol=1e-6) and np.ptp(world[:, 0]) > 2 * data["half"]
         else:  # the shape's own extent about its position
-            extent = {"wall": (0.05, 0.3, 0.25), "ball": (0.08,) * 3, "post": (0.05, 0.05, 0.3), "bar": (0.04, 0.04, 0.19)}
+            extent = {"wall": (0.05, 0.3, 0.25), "ball": (0.08,) * 3, "post": (0.05, 0.05, 0.3), "bar": (0.04, 0.04, 0.19),
+                      "block": (0.1, 0.05, 0.15)}
             assert np.allclose(world.max(axis=0) - shape.position, extent[name], atol=1e-6), name
             assert np.allclose(shape.position - world.min(axis=0), extent[name], atol=1e-6), name
 
@@ -157,7 +159,7 @@ def test_the_panda_page_draws_its_meshes_in_chromium(panda_page, tmp_path):
     assert done.returncode == 0, done.stderr[-2000:]
     dom = done.stdout
     assert 'data-ready="yes"' in dom and 'data-errors="yes"' not in dom and '<div id="errors"></div>' in dom, dom[-2000:]
-    assert 'data-solids="16"' in dom  # 11 visuals and 5 obstacles drawn
+    assert 'data-solids="17"' in dom  # 11 visuals and 6 obstacles drawn
     png = tmp_path / "meshes.png"
     assert chromium(tmp_path, page.as_uri() + "?t=0.5", f"--screenshot={png}").returncode == 0
     shot = np.asarray(Image.open(png).convert("RGB"), dtype=float)[40:560, 10:540]  # the 3-D view
