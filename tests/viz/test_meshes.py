@@ -160,6 +160,9 @@ def test_the_panda_page_draws_its_meshes_in_chromium(panda_page, tmp_path):
     dom = done.stdout
     assert 'data-ready="yes"' in dom and 'data-errors="yes"' not in dom and '<div id="errors"></div>' in dom, dom[-2000:]
     assert 'data-solids="17"' in dom  # 11 visuals and 6 obstacles drawn
+    bare = chromium(tmp_path, page.as_uri() + "?t=0.5", "--disable-webgl", "--dump-dom").stdout  # (no WebGL)
+    assert 'data-ready="yes"' in bare and 'data-errors="yes"' not in bare and 'data-solids="' not in bare
+    assert "WebGL is not available here" in bare
     png = tmp_path / "meshes.png"
     assert chromium(tmp_path, page.as_uri() + "?t=0.5", f"--screenshot={png}").returncode == 0
     shot = np.asarray(Image.open(png).convert("RGB"), dtype=float)[40:560, 10:540]  # the 3-D view
