@@ -153,7 +153,7 @@ def obstacle_items(obstacles) -> list:
     from ..geometry.distance import _obstacle_items
 
     if isinstance(obstacles, (list, tuple)) and all(isinstance(o, tuple) and len(o) == 2 for o in obstacles):
-        return _obstacle_items(dict(obstacles)) if obstacles else []
+        return [item for name, shape in obstacles for item in _obstacle_items({name: shape})]  # (names may repeat)
     return _obstacle_items(obstacles or ())
 
 

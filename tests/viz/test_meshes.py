@@ -232,6 +232,8 @@ def test_a_plans_obstacles_and_collision_geometry_are_drawn(tmp_path):
     gif = Image.open(sol.animate(tmp_path / "plan.gif", frames=2, size=160))
     assert gif.n_frames == 2
     assert [p["name"] for p in page_of(sol.to_html(tmp_path / "bare.html", meshes=False))["parts"]] == ["ball"]
+    more = page_of(sol.to_html(tmp_path / "more.html", obstacles={"ball": Box((0.1, 0.1, 0.1))}))["parts"]
+    assert [p["name"] for p in more] == ["forearm/collision/0", "ball", "ball"]  # the plan's, then the given ones
 
 
 def test_the_command_line_draws_the_urdfs_meshes(tmp_path, capsys):
