@@ -18,9 +18,10 @@ import numpy as np
 from .._core import frame_pose
 from ..geometry.shapes import Box, Capsule, Cylinder, HalfSpace, Mesh, Sphere
 
-#: The colour of a visual without a URDF material, and of the obstacles (RGBA).
+#: The colour of a visual without a URDF material, of the obstacles and of a half-space's plane (RGBA).
 DEFAULT_COLOR = (0.7, 0.7, 0.7, 1.0)
 OBSTACLE_COLOR = (0.85, 0.35, 0.3, 0.55)
+PLANE_COLOR = (0.85, 0.35, 0.3, 0.2)
 #: Segments around a round primitive's axis.
 ROUND_SEGMENTS = 24
 
@@ -169,7 +170,8 @@ def obstacle_parts(obstacles, centre=None, half: float | None = None) -> list[Pa
             V, F = plane(shape, inverse[:3, :3] @ centre + inverse[:3, 3], half)
         else:
             V, F = triangles(shape)
-        parts.append(Part(name, V, F, OBSTACLE_COLOR, shape.pose[None], bounded=not isinstance(shape, HalfSpace)))
+        flat = isinstance(shape, HalfSpace)
+        parts.append(Part(name, V, F, PLANE_COLOR if flat else OBSTACLE_COLOR, shape.pose[None], bounded=not flat))
     return parts
 
 
