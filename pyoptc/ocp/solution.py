@@ -313,14 +313,17 @@ class Solution:
     # ---------------------------------------------------------------- pictures (pyoptc.viz)
 
     def to_html(self, path: str | Path, **options) -> Path:
-        """A self-contained interactive HTML page of the motion (3-D stick figure, play/pause, time
-        slider, mouse rotation, torque plots): pyoptc.html_viewer.solution_page. Returns the path."""
+        """A self-contained interactive HTML page of the motion (the robot's meshes or its 3-D stick figure,
+        the obstacles, play/pause, time slider, mouse rotation, torque plots): pyoptc.viz.html_viewer.solution_page
+        (options: geometry=, obstacles=, meshes=, effector=, title=, max_faces=). Returns the path."""
         from ..viz.html_viewer import solution_page
 
         return solution_page(self, path, **options)
 
     def animate(self, path: str | Path, **options) -> Path:
-        """The motion as an animated GIF (3-D stick figure): pyoptc.animation.solution_gif. Returns the path."""
+        """The motion as an animated GIF (the robot's meshes or its 3-D stick figure, the obstacles):
+        pyoptc.viz.animation.solution_gif (options: frames=, size=, geometry=, obstacles=, meshes=, effector=).
+        Returns the path."""
         from ..viz.animation import solution_gif
 
         return solution_gif(self, path, **options)
