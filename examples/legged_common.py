@@ -1,7 +1,11 @@
-"""The two legged problems of the examples, the benchmark and the tests, defined once.
+"""The legged problems of the examples, the benchmark and the tests, defined once.
 
 - Solo12 jump: the quadruped stands on its four feet (point contacts, friction mu = 0.7), pushes
-  off, flies, and lands JUMP_LENGTH = 0.3 m further forward on four feet, at rest.
+  off, flies, and lands JUMP_LENGTH = 0.3 m further forward on four feet, at rest; timed as the
+  examples (1 s) or as crocoddyl's createJumpingProblem in its quadrupedal_gaits example
+  (:data:`CROCODDYL_GAITS`: 0.1 s on the ground, 0.4 s of flight, 0.09 s after landing).
+- Solo12 trot: crocoddyl's createTrottingProblem timing (:data:`CROCODDYL_GAITS`): the diagonal
+  pairs FR + HL then FL + HR swing in turn, four contact switches, the base TROT_ADVANCE ahead at rest.
 - Talos squat: the humanoid stands on both soles (surface contacts), its upper body locked at the
   SRDF "half_sitting" posture, and lowers its base by SQUAT_DEPTH = 0.15 m, at rest at the end.
 
@@ -29,14 +33,29 @@ MU = 0.7              # friction coefficient of both problems
 JUMP_LENGTH = 0.3     # [m] forward displacement of the Solo12 base
 SQUAT_DEPTH = 0.15    # [m] how far the Talos base goes down
 
+#: The settings of crocoddyl's quadrupedal_gaits example (examples/quadrupedal_gaits_fwddyn.py) for its
+#: createJumpingProblem and createTrottingProblem, the step and height of the trot scaled to Solo12
+#: (its legs are about half ANYmal's). Knots of dt = timeStep: jump 10 ground, 2 x 20 flying, then
+#: 10 after the landing impulse (the last one terminal); trot 2 support, 25 swinging FR + HL, impulse,
+#: 2 support, 25 swinging FL + HR, impulse, the terminal node on four feet.
+CROCODDYL_GAITS = {
+    "jump": {"jumpHeight": 0.15, "jumpLength": (JUMP_LENGTH, 0.0, 0.0), "timeStep": 1e-2, "groundKnots": 10,
+             "flyingKnots": 20},
+    "trot": {"stepLength": 0.1, "stepHeight": 0.05, "timeStep": 1e-2, "stepKnots": 25, "supportKnots": 2},
+}
+#: [m] the Solo12 base's advance over the trot: crocoddyl's first step is half a step length, the CoM
+#: moves half the swinging feet's advance each step: (1/2 + 1) L / 2
+TROT_ADVANCE = 0.75 * CROCODDYL_GAITS["trot"]["stepLength"]
+
 
 @dataclass(frozen=True)
 class Legged:
     """One legged problem: robot files, contacts and timing.
 
     urdf, srdf: paths; state: SRDF group_state name; feet: contact frames; kind: "point" or
-    "surface"; T [s]; phases: the contact phases [(t0, t1), ...] [s], the same for every foot;
-    base: the base frame; locked: joints held at their standing value (locked_joints).
+    "surface"; T [s]; phases: the contact phases [(t0, t1), ...] [s] of every foot, or per foot
+    (``foot_phases``, in the order of ``feet``: :meth:`phases_of`); base: the base frame; locked:
+    joints held at their standing value (locked_joints).
     """
     name: str
     urdf: Path
@@ -48,6 +67,11 @@ class Legged:
     phases: tuple[tuple[float, float], ...]
     base: str
     locked: tuple[str, ...] = ()
+    foot_phases: tuple = ()
+
+    def phases_of(self, foot: str) -> tuple:
+        """The contact phases [(t0, t1), ...] [s] of one foot."""
+        return self.foot_phases[self.feet.index(foot)] if self.foot_phases else self.phases
 
 
 def robots_dir(robots: Path | None = None) -> Path:
@@ -74,13 +98,40 @@ def srdf_state(srdf: Path, state: str) -> dict[str, np.ndarray]:
     raise ValueError(f"{srdf}: no group_state named {state!r}")
 
 
-def solo12_jump(robots: Path | None = None) -> Legged:
-    """Solo12 jump: stance [0, 0.4] s, flight 0.2 s, stance [0.6, 1.0] s (knot-aligned for N = 10, 20,
-    25, 40, 50). robots: example-robot-data's robots folder (default: the installed one)."""
+SOLO12_FEET = ("FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT")
+
+
+def solo12_jump(robots: Path | None = None, timing: str = "example") -> Legged:
+    """Solo12 jump. timing "example": stance [0, 0.4] s, flight 0.2 s, stance [0.6, 1.0] s (knot-aligned
+    for N = 10, 20, 25, 40, 50); "crocoddyl": createJumpingProblem's, stance [0, 0.1] s, flight 0.4 s,
+    stance [0.5, 0.59] s (N = 59: its 0.01 s knots). robots: example-robot-data's robots folder (default:
+    the installed one)."""
     d = robots_dir(robots) / "solo_description"
+    if timing == "crocoddyl":
+        s = CROCODDYL_GAITS["jump"]
+        dt, ground, flying = s["timeStep"], s["groundKnots"], 2 * s["flyingKnots"]
+        T, phases = round((2 * ground + flying - 1) * dt, 9), ((0.0, ground * dt), (round((ground + flying) * dt, 9),
+                                                                                  round((2 * ground + flying - 1) * dt, 9)))
+    elif timing == "example":
+        T, phases = 1.0, ((0.0, 0.4), (0.6, 1.0))
+    else:
+        raise ValueError(f"timing must be 'example' or 'crocoddyl', got {timing!r}")
     return Legged("solo12 jump", d / "robots" / "solo12.urdf", d / "srdf" / "solo.srdf", "standing",
-                  ("FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT"), "point", 1.0, ((0.0, 0.4), (0.6, 1.0)),
-                  "base_link")
+                  SOLO12_FEET, "point", T, phases, "base_link")
+
+
+def solo12_trot(robots: Path | None = None) -> Legged:
+    """Solo12 trot, createTrottingProblem's timing (0.01 s knots): four feet [0, 0.02] s, FR + HL swing to
+    0.27 s, four feet to 0.29 s, FL + HR swing to 0.54 s, four feet to T = 0.56 s (crocoddyl ends on its
+    terminal node at 0.54 s; pyoptc puts a foot down at rest, which needs a phase after the touchdown)."""
+    d = robots_dir(robots) / "solo_description"
+    s = CROCODDYL_GAITS["trot"]
+    dt, support, step = s["timeStep"], s["supportKnots"], s["stepKnots"]
+    t1, t2, t3 = (round(x * dt, 9) for x in (support, support + step, 2 * support + step))
+    t4, T = round((2 * support + 2 * step) * dt, 9), round((3 * support + 2 * step) * dt, 9)
+    first, second = ((0.0, t1), (t2, T)), ((0.0, t3), (t4, T))  # FR + HL swing first, FL + HR second
+    return Legged("solo12 trot", d / "robots" / "solo12.urdf", d / "srdf" / "solo.srdf", "standing",
+                  SOLO12_FEET, "point", T, (), "base_link", (), (second, first, first, second))
 
 
 def talos_squat(robots: Path | None = None) -> Legged:
@@ -107,10 +158,12 @@ def standing_configuration(legged: Legged, joint_names, foot_height) -> np.ndarr
     return q
 
 
-def in_contact(legged: Legged, t) -> np.ndarray:
-    """Boolean array: t (K,) [s] inside a contact phase (closed intervals)."""
+def in_contact(legged: Legged, t, foot: str | None = None) -> np.ndarray:
+    """Boolean array: t (K,) [s] inside a contact phase (closed intervals) of ``foot`` (None: of every foot,
+    the problems whose feet share their phases)."""
     t = np.asarray(t, dtype=float)
-    return np.any([(t >= t0 - 1e-12) & (t <= t1 + 1e-12) for t0, t1 in legged.phases], axis=0)
+    phases = legged.phases if foot is None else legged.phases_of(foot)
+    return np.any([(t >= t0 - 1e-12) & (t <= t1 + 1e-12) for t0, t1 in phases], axis=0)
 
 
 # ------------------------------------------------------------------ pyoptc side
@@ -126,21 +179,32 @@ def load(legged: Legged):
     return model, q0
 
 
-def jump_problem(N: int = 50, *, effort: float = 1e-2, forces: float = 1e-4, acceleration: float = 1e-3):
-    """The Solo12 jump as a pyoptc Problem: (problem, model, q0, legged).
+def jump_problem(N: int = 50, *, effort: float = 1e-2, forces: float = 1e-4, acceleration: float = 1e-3,
+                 timing: str = "example"):
+    """The Solo12 jump as a pyoptc Problem: (problem, model, q0, legged); timing: see :func:`solo12_jump`.
 
     Cost: effort * integral |tau|^2 dt + forces * integral sum |f|^2 dt + acceleration * integral |a|^2
     dt (without the last, fast internal motions are nearly free and IPOPT creeps for hundreds of
     iterations); goal: base at rest JUMP_LENGTH ahead, same height and orientation."""
+    return _quadruped_problem(solo12_jump(timing=timing), N, [JUMP_LENGTH, 0.0, 0.0], effort, forces, acceleration)
+
+
+def trot_problem(N: int = 56, *, effort: float = 1e-2, forces: float = 1e-4, acceleration: float = 1e-3):
+    """The Solo12 trot (:func:`solo12_trot`) as a pyoptc Problem: (problem, model, q0, legged); the cost of
+    :func:`jump_problem`, the goal the base TROT_ADVANCE ahead at rest, same height and orientation (the feet
+    land where the optimizer puts them)."""
+    return _quadruped_problem(solo12_trot(), N, [TROT_ADVANCE, 0.0, 0.0], effort, forces, acceleration)
+
+
+def _quadruped_problem(legged: Legged, N: int, advance, effort: float, forces: float, acceleration: float):
     from pyoptc.ocp import Problem
 
-    legged = solo12_jump()
     model, q0 = load(legged)
     prob = Problem(model, N=N, T=legged.T)
     prob.start(q0)
     for foot in legged.feet:
-        prob.contact(foot, phases=list(legged.phases), kind=legged.kind, friction=MU)
-    prob.goal(frame=legged.base, position=q0[:3] + [JUMP_LENGTH, 0.0, 0.0], orientation=np.eye(3))
+        prob.contact(foot, phases=list(legged.phases_of(foot)), kind=legged.kind, friction=MU)
+    prob.goal(frame=legged.base, position=q0[:3] + advance, orientation=np.eye(3))
     prob.minimize_effort(effort)
     prob.minimize_contact_forces(forces)
     prob.minimize_acceleration(acceleration)
@@ -272,8 +336,58 @@ def run_example(legged_name: str, build_problem, default_N: int, argv=None) -> N
 # ------------------------------------------------------------------ independent checks
 
 
-def motion_quality(model, legged: Legged, t, q, v, a, tau, forces, *, mu: float = MU) -> dict:
-    """Contact and dynamics quality of a legged trajectory at its knots, with pyoptc's C++ core.
+class PinocchioOracle:
+    """Pinocchio's kinematics and inverse dynamics of a legged robot (its free-flyer model of the same
+    URDF), on configurations in pyoptc's joint order (``joint_names``, the full model's): the independent
+    check of :func:`motion_quality` (``oracle="pinocchio"``)."""
+
+    def __init__(self, legged: Legged, joint_names):
+        import pinocchio as pin
+
+        self.pin = pin
+        self.model = pin.buildModelFromUrdf(str(legged.urdf), pin.JointModelFreeFlyer())
+        self.data = self.model.createData()
+        names = list(joint_names)
+        order = [self.model.names[j] for j in range(2, self.model.njoints)]
+        self.q_index = np.r_[0:7, [7 + names.index(n) for n in order]]  # pin's q from pyoptc's
+        self.v_index = np.r_[0:6, [6 + names.index(n) for n in order]]
+
+    def frame_pose(self, q, frame: str) -> np.ndarray:
+        """(K, 4, 4) world poses of a frame at configurations q (K, nq)."""
+        pin, out = self.pin, []
+        fid = self.model.getFrameId(frame)
+        for qk in np.atleast_2d(q):
+            pin.framesForwardKinematics(self.model, self.data, qk[self.q_index])
+            out.append(self.data.oMf[fid].homogeneous)
+        return np.array(out)
+
+    def rnea(self, q, v, a, forces: dict) -> np.ndarray:
+        """Pinocchio's rnea (nv,) in pyoptc's order with world wrenches {frame: [f; torque about the frame
+        origin] (3 | 6,)} acting on the robot."""
+        pin, model, data = self.pin, self.model, self.data
+        qp = q[self.q_index]
+        pin.framesForwardKinematics(model, data, qp)
+        fext = pin.StdVec_Force()
+        for _ in range(model.njoints):
+            fext.append(pin.Force.Zero())
+        for frame, w in forces.items():
+            fid = model.getFrameId(frame)
+            f = np.zeros(6)
+            f[:len(w)] = w
+            origin = data.oMf[fid].translation
+            world = pin.Force(f[:3], f[3:] + np.cross(origin, f[:3]))  # about the world origin
+            joint = model.frames[fid].parentJoint
+            fext[joint] = fext[joint] + data.oMi[joint].actInv(world)
+        tau = pin.rnea(model, data, qp, v[self.v_index], a[self.v_index], fext)
+        out = np.empty(model.nv)
+        out[self.v_index] = tau
+        return out
+
+
+def motion_quality(model, legged: Legged, t, q, v, a, tau, forces, *, mu: float = MU,
+                   oracle: str = "pyoptc") -> dict:
+    """Contact and dynamics quality of a legged trajectory at its knots, with pyoptc's C++ core
+    (``oracle="pyoptc"``) or Pinocchio (``"pinocchio"``, :class:`PinocchioOracle`).
 
     t (K,) [s]; q (K, nq), v, a (K, nv) of the FULL model (pyoptc order, base velocity in the base
     frame); tau (K, nv - 6) joint torques [N m]; forces {foot: (K, 3) force or (K, 6) wrench
@@ -292,22 +406,30 @@ def motion_quality(model, legged: Legged, t, q, v, a, tau, forces, *, mu: float 
     import pyoptc
 
     t, q, v, a, tau = (np.asarray(x, dtype=float) for x in (t, q, v, a, tau))
-    contact = in_contact(legged, t)
-    # fext of pyoptc.rnea: wrench on the link at its origin, in its own axes (world -> local).
-    pose = {foot: pyoptc.frame_pose(model, q, foot) for foot in legged.feet}  # (K, 4, 4)
+    if oracle == "pinocchio":
+        check = PinocchioOracle(legged, model.joint_names)
+        pose = {foot: check.frame_pose(q, foot) for foot in legged.feet}
+    elif oracle == "pyoptc":
+        pose = {foot: pyoptc.frame_pose(model, q, foot) for foot in legged.feet}  # (K, 4, 4)
+    else:
+        raise ValueError(f"oracle must be 'pyoptc' or 'pinocchio', got {oracle!r}")
     residual, base = 0.0, 0.0
     for k in range(len(t)):
         if not np.all(np.isfinite(a[k])):
             continue
-        fext = {}
-        for foot, f in forces.items():
-            R = pose[foot][k, :3, :3]
-            w = np.zeros(6)
-            w[:3] = R.T @ f[k, :3]
-            if f.shape[1] == 6:
-                w[3:] = R.T @ f[k, 3:]
-            fext[foot] = w
-        r = pyoptc.rnea(model, q[k], v[k], a[k], fext=fext) - np.concatenate([np.zeros(6), tau[k]])
+        if oracle == "pinocchio":
+            rnea = check.rnea(q[k], v[k], a[k], {foot: f[k] for foot, f in forces.items()})
+        else:  # fext of pyoptc.rnea: wrench on the link at its origin, in its own axes (world -> local)
+            fext = {}
+            for foot, f in forces.items():
+                R = pose[foot][k, :3, :3]
+                w = np.zeros(6)
+                w[:3] = R.T @ f[k, :3]
+                if f.shape[1] == 6:
+                    w[3:] = R.T @ f[k, 3:]
+                fext[foot] = w
+            rnea = pyoptc.rnea(model, q[k], v[k], a[k], fext=fext)
+        r = rnea - np.concatenate([np.zeros(6), tau[k]])
         r = r[np.isfinite(r)]  # base rows always; joints whose torque is known
         residual, base = max(residual, np.abs(r).max()), max(base, np.abs(r[:6]).max())
     out = dict(dynamics=residual, dynamics_base=base, slip=0.0, penetration=0.0, lift=0.0, cone=0.0,
@@ -315,8 +437,9 @@ def motion_quality(model, legged: Legged, t, q, v, a, tau, forces, *, mu: float 
     for foot in legged.feet:
         p = pose[foot][:, :3, 3]
         f = forces[foot]
+        contact = in_contact(legged, t, foot)
         out["penetration"] = max(out["penetration"], float(np.max(np.maximum(-p[:, 2], 0.0))))
-        for t0, t1 in legged.phases:
+        for t0, t1 in legged.phases_of(foot):
             inside = (t >= t0 - 1e-12) & (t <= t1 + 1e-12)
             if inside.any():
                 drift = np.linalg.norm(p[inside, :2] - p[inside][0, :2], axis=1)

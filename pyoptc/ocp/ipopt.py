@@ -215,15 +215,3 @@ class IpoptSolver(Solver):
                         solver=stats)
 
 
-def backend_for(solver, ipopt_options: dict | None, defaults: dict, verbose: bool) -> Solver:
-    """The backend of Problem.solve(solver=..., ipopt_options=..., verbose=...): None or "ipopt" an
-    IpoptSolver with ``defaults`` (Problem.solver_options["ipopt"]) under ``ipopt_options``; a Solver as it
-    is (its own options: ValueError if ipopt_options are given too)."""
-    if solver is None or (isinstance(solver, str) and solver == IpoptSolver.name):
-        return IpoptSolver({**defaults, **(ipopt_options or {})}, verbose=verbose)
-    if isinstance(solver, Solver):
-        if ipopt_options:
-            raise ValueError("solver= is a Solver with its own options: give them to it (e.g. IpoptSolver(options)),"
-                             " not as ipopt_options=")
-        return solver
-    raise ValueError(f"solver must be 'ipopt' or a pyoptc.ocp.solver.Solver, got {solver!r}")

@@ -293,31 +293,33 @@ class Transcription:
         for piece, name, row_blocks in declared:
             for block_name, part in row_blocks or [(name, slice(None))]:
                 g.assign(block_name, piece.rows[:, part])
-        self.block, self.g_index, self.p_index = block, g, self.parameters
+        self.block, self.g_index, self.p_index, self.places = block, g, self.parameters, places
         self.stages: list[Stage] = places.stages(self.w_index, g, block.row_keys)
         self.nlp = block.functions(self.use_map, self.map_parallelization, derivatives=False)["nlp"]
-        self._derivatives: dict | None = None  # built on first need (not at all for a cached compiled NLP)
+        self._derivatives: dict = {}  # built on first need (not at all for a cached compiled NLP)
 
-    def functions(self) -> dict[str, cs.Function]:
+    def functions(self, block: BlockNLP | None = None) -> dict[str, cs.Function]:
         """The derivative functions a solver backend needs: nlp_grad_f, nlp_jac_g and, with an exact Hessian,
         nlp_hess_l, as CasADi Functions of mapped pieces — compiled blocks (pyoptc.ocp.compiled) when
         ``compile``, each kind of piece compiled once per robot and kind, whatever N, T, start, goal or
         weights (a cache hit neither differentiates nor compiles); else SX, expanded if ``expand``. Built
-        once."""
-        if self._derivatives is None:
+        once. block: this NLP's BlockNLP (default) or another form of it made of the same pieces (a
+        backend's, e.g. pyoptc.ocp.stagewise's, which shares the compiled blocks)."""
+        block = self.block if block is None else block
+        if id(block) not in self._derivatives:
             blocks = None
             if self.compile:
-                blocks, seconds = compiled_blocks(self.block.units(), self.cache_dir, hessian=self.hessian == "exact")
+                blocks, seconds = compiled_blocks(block.units(), self.cache_dir, hessian=self.hessian == "exact")
                 self.compile_time += seconds
-            fn = self.block.functions(self.use_map, self.map_parallelization, hessian=self.hessian == "exact",
-                                      blocks=blocks)
+            fn = block.functions(self.use_map, self.map_parallelization, hessian=self.hessian == "exact",
+                                 blocks=blocks)
             out = {"nlp_grad_f": fn["grad_f"], "nlp_jac_g": fn["jac_g"]}
             if self.hessian == "exact":
                 out["nlp_hess_l"] = fn["hess_lag"]
             if self.expand and not self.compile:
                 out = {name: f.expand() for name, f in out.items()}
-            self._derivatives = out
-        return self._derivatives
+            self._derivatives[id(block)] = (block, out)  # (the block kept: its id stays its own)
+        return self._derivatives[id(block)][1]
 
     def add_build_time(self, seconds: float) -> None:
         """Count seconds a backend spent building for this NLP (they go into the next Solution's build_time)."""
