@@ -8,7 +8,7 @@ import os
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['JointController', 'Model', 'ModelBuilder', 'OperationalSpace', 'SINGULAR_PIVOT_RATIO', 'TorqueSource', 'URDFError', 'aba', 'aba_derivatives', 'center_of_mass', 'centrifugal_coefficients', 'coriolis_coefficients', 'coriolis_matrix', 'crba', 'difference', 'frame_jacobian', 'frame_pose', 'gravity', 'integrate', 'joint_friction_torque', 'kinetic_energy', 'nonlinear_effects', 'operational_space', 'potential_energy', 'rnea', 'rnea_derivatives']
+__all__: list[str] = ['ContactGeometry', 'GroundContact', 'JointController', 'Model', 'ModelBuilder', 'OperationalSpace', 'SINGULAR_PIVOT_RATIO', 'TorqueSource', 'URDFError', 'aba', 'aba_derivatives', 'center_of_mass', 'centrifugal_coefficients', 'centroidal_momentum', 'centroidal_momentum_matrix', 'centroidal_momentum_rate', 'com_jacobian', 'constrained_dynamics', 'coriolis_coefficients', 'coriolis_matrix', 'crba', 'difference', 'frame_acceleration', 'frame_jacobian', 'frame_pose', 'frame_velocity', 'gravity', 'impulse_dynamics', 'integrate', 'joint_friction_torque', 'kinetic_energy', 'nonlinear_effects', 'operational_space', 'potential_energy', 'rnea', 'rnea_derivatives']
 class URDFError(ValueError):
     pass
 class Model:
@@ -25,7 +25,7 @@ class Model:
         Model.to_state(); ValueError naming the field when the state is inconsistent or from another version.
         """
     @staticmethod
-    def from_urdf(path_or_xml: str | os.PathLike[str], floating_base: bool = False, gravity: numpy.typing.ArrayLike = None, joint_friction: bool = False, repair_inertia: bool = False, passive_joints: collections.abc.Sequence[str] = []) -> Model:
+    def from_urdf(path_or_xml: str | os.PathLike[str], floating_base: bool = False, gravity: numpy.typing.ArrayLike = None, joint_friction: bool = False, repair_inertia: bool = False, passive_joints: collections.abc.Sequence[str] = [], mimic: bool = False, *, max_bytes: typing.SupportsInt | typing.SupportsIndex = 67108864) -> Model:
         """
         Load a URDF file (path, str or bytes) or URDF XML text (str or bytes, UTF-8).
         
@@ -39,6 +39,10 @@ class Model:
           model.warnings. Without it a negative principal moment is an error, a triangle violation a
           warning. Round-off (|negative moment| <= 1e-9 max|I| + 1e-12 kg m^2) is accepted as is.
         passive_joints: names of joints without a motor (model.actuated False; URDF has no such notion).
+        mimic: honour <mimic joint= multiplier= offset=>: the pair has one coordinate (see Model.with_mimic);
+          False (default, as Pinocchio's): a mimic joint is an independent joint, with a warning naming it.
+        max_bytes: the largest file read (default 64 MiB); a path must name a regular file (devices, FIFOs
+        and folders are refused: a file may come from someone else).
         Geometry is not read: a file whose only defects are in <visual>, <collision> or <material>
         (e.g. an unknown geometry type) loads, with one warning per refused element naming its link.
         Raises URDFError (a ValueError) naming the problem for malformed or non-physical files.
@@ -49,6 +53,18 @@ class Model:
         ...
     def __setstate__(self, arg0: dict) -> None:
         ...
+    def add_frame(self, name: str, parent_frame: str, placement: typing.Any = None, *, xyz: numpy.typing.ArrayLike = None, rpy: numpy.typing.ArrayLike = None) -> Model:
+        """
+        A NEW model with one more frame (this model is immutable): `name`, rigidly attached to the frame
+        `parent_frame` (a link, or a frame added before) at `placement`, the (4, 4) pose of the new frame in the
+        parent frame (or xyz (3,) [m] and rpy (3,) [rad], URDF's convention; default: the parent frame itself).
+        
+        The frame is massless (frame_mass 0) and usable wherever a frame name is: frame_pose, frame_jacobian,
+        frame_velocity, frame_acceleration, fext, operational_space, pyoptc.symbolic, the OCP's goals,
+        waypoints and contacts; it is part of the model's state (pickling, to_state) and survives lock_joints.
+        Example, a sole 2 cm under the ankle: ``model.add_frame("sole", "l_ankle", xyz=[0, 0, -0.02])``.
+        ValueError for a taken name, an unknown parent, or a placement that is not a finite rigid motion.
+        """
     def copy_with(self, gravity: numpy.typing.ArrayLike = None, damping: numpy.typing.ArrayLike = None, friction: numpy.typing.ArrayLike = None, armature: numpy.typing.ArrayLike = None, joint_friction: typing.Any = None, coulomb_smoothing: typing.Any = None, passive_joints: typing.Any = None, effort_limit: typing.Any = None, velocity_limit: typing.Any = None, lower_position_limit: typing.Any = None, upper_position_limit: typing.Any = None) -> Model:
         """
         A copy of this model with some parameters changed (the model itself is immutable).
@@ -82,6 +98,16 @@ class Model:
         Every parameter of the model as plain data (a dict of numbers,
         strings and lists; what pickle stores). Model.from_state(d) rebuilds an identical model.
         """
+    def with_mimic(self, joints: dict) -> Model:
+        """
+        A NEW model in which joints follow others: {joint: mimicked} or {joint: (mimicked, multiplier,
+        offset)}, q_joint = multiplier q_mimicked + offset (URDF <mimic>; Model.from_urdf(..., mimic=True) reads
+        them). The pair has one coordinate (the mimicked joint's) in every algorithm: q, v, tau, M and the
+        Jacobians are of the independent joints (tau = G^T tau_tree, M = G^T M_tree G, J = J_tree G with
+        v_tree = G v); forward dynamics solves with M. The independent joint's position and velocity limits
+        are narrowed to what its mimic joints' limits allow. ValueError for an unknown joint, a cycle, or a
+        joint that is not revolute or prismatic.
+        """
     @property
     def actuated(self) -> typing.Annotated[numpy.typing.NDArray[numpy.bool], "[m, 1]"]:
         """
@@ -99,10 +125,14 @@ class Model:
         """
     @property
     def body_idx_q(self) -> list[int]:
-        ...
+        """
+        First index in q of each body's joint.
+        """
     @property
     def body_idx_v(self) -> list[int]:
-        ...
+        """
+        First index in v of each body's joint.
+        """
     @property
     def body_inertias(self) -> list[tuple[float, typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]]]:
         """
@@ -110,16 +140,24 @@ class Model:
         """
     @property
     def body_joint_names(self) -> list[str]:
-        ...
+        """
+        Joint of each body.
+        """
     @property
     def body_joint_types(self) -> list[str]:
-        ...
+        """
+        Joint type of each body: "revolute", "prismatic", "spherical" or "free_flyer" (the floating root).
+        """
     @property
     def body_names(self) -> list[str]:
-        ...
+        """
+        Link name of each body.
+        """
     @property
     def body_nv(self) -> list[int]:
-        ...
+        """
+        Velocity coordinates of each body's joint.
+        """
     @property
     def body_parents(self) -> list[int]:
         """
@@ -134,6 +172,12 @@ class Model:
     def body_tree_transforms(self) -> list[tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]]]:
         """
         Xtree of each body as (E, r): parent body frame -> joint frame (Featherstone).
+        """
+    @property
+    def coordinate_map(self) -> typing.Any:
+        """
+        With mimic joints, the map to the tree's coordinates: q_tree[k] = offset_q[k] + multiplier_q[k] *
+        q[source_q[k]], v_tree[k] = multiplier_v[k] * v[source_v[k]]; q = q_tree[independent_q]. None without.
         """
     @property
     def coulomb_smoothing(self) -> float:
@@ -152,11 +196,13 @@ class Model:
         """
     @property
     def floating_base(self) -> bool:
-        ...
+        """
+        True when the root moves freely (q starts with [x, y, z, qx, qy, qz, qw]).
+        """
     @property
     def frame_names(self) -> list[str]:
         """
-        Every URDF link, depth-first.
+        Every URDF link, depth-first, then the frames added by add_frame.
         """
     @property
     def friction(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
@@ -199,6 +245,11 @@ class Model:
         (nq,)
         """
     @property
+    def mimic_joints(self) -> list[tuple[str, str, float, float]]:
+        """
+        (joint, mimicked, multiplier, offset) of each mimic joint, q_joint = multiplier q_mimicked + offset (empty without).
+        """
+    @property
     def motion_subspace(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 6]"]:
         """
         (nv, 6): row k is column k of S in its body frame, [linear; angular].
@@ -219,17 +270,30 @@ class Model:
         Number of velocity coordinates.
         """
     @property
+    def quaternion_indices(self) -> list[int]:
+        """
+        Where each unit quaternion [qx, qy, qz, qw] starts in q: the floating base's (3) and each spherical joint's.
+        """
+    @property
     def root_inertia(self) -> tuple[float, typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 3]"]]:
         """
         (m, h, Io) of the links fixed to the world (fixed base).
         """
     @property
     def root_link(self) -> str:
-        ...
+        """
+        Name of the root link.
+        """
     @property
     def total_mass(self) -> float:
         """
         [kg], all links
+        """
+    @property
+    def tree(self) -> typing.Any:
+        """
+        With mimic joints: the same tree with every joint its own coordinate (whose dynamics this model's are,
+        mapped: tau = G^T tau_tree, M = G^T M_tree G); None without. The body_* properties are its.
         """
     @property
     def upper_position_limit(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
@@ -259,7 +323,10 @@ class ModelBuilder:
         """
         Add link `name` attached to `parent` by a joint.
         
-        joint: "revolute", "continuous", "prismatic" or "fixed"; axis (3,) in the link frame (normalized).
+        joint: "revolute", "continuous", "prismatic", "spherical" (or "ball": 3 rotations, q the unit quaternion
+        [qx, qy, qz, qw] of the link in its joint frame, v its angular velocity in the link frame; no axis, no
+        position limits; velocity, effort, damping, friction apply to each of its 3 coordinates) or "fixed";
+        axis (3,) in the link frame (normalized).
         origin: (4, 4) pose of the link frame in the parent link frame at q = 0 — or xyz (3,) [m] and rpy (3,) [rad].
         mass [kg], com (3,) [m] in the link frame, inertia (3, 3) [kg m^2] about the com in link axes.
         joint_name defaults to "<parent>_to_<name>"; limits: lower/upper [rad or m], velocity, effort (inf: no limit);
@@ -269,6 +336,14 @@ class ModelBuilder:
     def build(self, floating_base: bool = False, gravity: numpy.typing.ArrayLike = None) -> Model:
         """
         Make the immutable Model.
+        """
+    def set_limits_source(self, source: str) -> None:
+        """
+        Where the limits come from, for messages (the model's limits_source, e.g. "MJCF").
+        """
+    def warn(self, message: str) -> None:
+        """
+        A note for the built model's warnings (issued as a UserWarning by build), e.g. an input element left out.
         """
 class TorqueSource:
     """
@@ -325,9 +400,58 @@ class OperationalSpace:
         """
         condition number of J M^-1 J^T
         """
-def _simulate(model: Model, q0: numpy.typing.ArrayLike, v0: numpy.typing.ArrayLike, dt: typing.SupportsFloat | typing.SupportsIndex, steps: typing.SupportsInt | typing.SupportsIndex, torque: numpy.typing.ArrayLike, controller: typing.Any, method: str, interpolation: str, saturate: bool, rtol: typing.SupportsFloat | typing.SupportsIndex, atol: typing.SupportsFloat | typing.SupportsIndex, energy: bool, record_every: typing.SupportsInt | typing.SupportsIndex, sensitivities: bool) -> dict:
+class ContactGeometry:
+    """
+    What the robot can touch in simulate(contacts=...): one contact slot per frame.
+    """
+    @property
+    def frames(self) -> list[str]:
+        """
+        The frame of each contact slot (result columns).
+        """
+class GroundContact(ContactGeometry):
+    """
+    Unilateral contact with Coulomb friction between spheres at robot frames and a flat ground, for
+    simulate(..., contacts=GroundContact(...)).
+    
+    frames: the frame names (links) that may touch; radius [m]: a sphere of that radius centred at each frame's
+    origin (0: the frame origin itself); the ground is the half-space z >= height [m] (world), normal +z;
+    friction: Coulomb coefficient mu >= 0 (the true cone |f_t| <= mu f_n); restitution in [0, 1]: Newton's
+    coefficient of an impact (0: the contact stops; e: it leaves at e times its landing speed).
+    Immutable; ValueError for no or repeated frames, negative or non-finite radius or friction, a restitution
+    outside [0, 1]. Unknown frames are refused when a simulation starts (they belong to a model).
+    """
+    def __getstate__(self) -> tuple[list[str], float, float, float, float]:
+        ...
+    def __init__(self, frames: str | list[str], radius: typing.SupportsFloat | typing.SupportsIndex = 0.0, friction: typing.SupportsFloat | typing.SupportsIndex = 0.8, restitution: typing.SupportsFloat | typing.SupportsIndex = 0.0, height: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, arg0: tuple) -> None:
+        ...
+    @property
+    def friction(self) -> float:
+        """
+        Coulomb friction coefficient.
+        """
+    @property
+    def height(self) -> float:
+        """
+        Height of the ground [m] (the half-space z >= height).
+        """
+    @property
+    def radius(self) -> float:
+        """
+        Sphere radius [m].
+        """
+    @property
+    def restitution(self) -> float:
+        """
+        Newton's restitution coefficient.
+        """
+def _simulate(model: Model, q0: numpy.typing.ArrayLike, v0: numpy.typing.ArrayLike, dt: typing.SupportsFloat | typing.SupportsIndex, steps: typing.SupportsInt | typing.SupportsIndex, torque: numpy.typing.ArrayLike, controller: typing.Any, method: str, interpolation: str, saturate: bool, rtol: typing.SupportsFloat | typing.SupportsIndex, atol: typing.SupportsFloat | typing.SupportsIndex, energy: bool, record_every: typing.SupportsInt | typing.SupportsIndex, sensitivities: bool, contacts: ContactGeometry | None = None) -> dict:
     ...
-def _simulate_batch(model: Model, q0: numpy.typing.ArrayLike, v0: numpy.typing.ArrayLike, dt: typing.SupportsFloat | typing.SupportsIndex, steps: typing.SupportsInt | typing.SupportsIndex, torque: numpy.typing.ArrayLike, controller: typing.Any, method: str, interpolation: str, saturate: bool, rtol: typing.SupportsFloat | typing.SupportsIndex, atol: typing.SupportsFloat | typing.SupportsIndex, energy: bool, record_every: typing.SupportsInt | typing.SupportsIndex, threads: typing.SupportsInt | typing.SupportsIndex, sensitivities: bool) -> dict:
+def _simulate_batch(model: Model, q0: numpy.typing.ArrayLike, v0: numpy.typing.ArrayLike, dt: typing.SupportsFloat | typing.SupportsIndex, steps: typing.SupportsInt | typing.SupportsIndex, torque: numpy.typing.ArrayLike, controller: typing.Any, method: str, interpolation: str, saturate: bool, rtol: typing.SupportsFloat | typing.SupportsIndex, atol: typing.SupportsFloat | typing.SupportsIndex, energy: bool, record_every: typing.SupportsInt | typing.SupportsIndex, threads: typing.SupportsInt | typing.SupportsIndex, sensitivities: bool, contacts: ContactGeometry | None = None) -> dict:
     ...
 def aba(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, tau: numpy.typing.ArrayLike, fext: dict[str, numpy.typing.ArrayLike] | None = None, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """
@@ -342,6 +466,8 @@ def aba_derivatives(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.Arr
     Analytical derivatives of forward dynamics a = aba(q, v, tau, fext): (da_dq, da_dv, da_dtau).
     
     q (nq,), v (nv,), tau (nv,) give three (nv, nv) matrices; (N, .) batches give (N, nv, nv) ones.
+    Units for revolute joints: da_dq [1/s^2], da_dv [1/s], da_dtau [1/(kg m^2)] (prismatic rows and
+    columns in m instead of rad).
     da_dtau = M(q)^-1 and da_dx = -M^-1 dtau_dx at (q, v, aba(q, v, tau)), dtau_dx from
     rnea_derivatives (same tangent-space convention for q, friction and fext). M is factored with the
     tree's sparsity (L^T D L, Featherstone 2008, sec. 6.5). Raises ValueError when M(q) is singular.
@@ -356,9 +482,50 @@ def centrifugal_coefficients(model: Model, q: numpy.typing.ArrayLike, *, out: nu
     """
     Centrifugal coefficients Cc(q) (nv, nv) of M a + B[v v] + Cc[v^2] + g = tau, on
     [v0^2, v1^2, ..., v(n-1)^2]: Cc[:, j] = C(q, e_j) e_j (Christoffel symbols Gamma_ijj).
-    (N, nq) -> (N, nv, nv).
+    (N, nq) -> (N, nv, nv). Units: tau's [N m | N] per squared velocity, [kg m^2] between revolute joints.
     out: optional preallocated float64 C-contiguous writeable array of the result's shape, written in
     place and returned.
+    """
+def centroidal_momentum(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    Centroidal momentum h_G = A_G v (6,) [linear; angular about the center of mass], world axes; (N, 6) for
+    (N, .) batches; [kg m/s] (linear) and [kg m^2/s] (angular). out: optional preallocated float64 C-contiguous writeable array of the result's shape.
+    """
+def centroidal_momentum_matrix(model: Model, q: numpy.typing.ArrayLike, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    Centroidal momentum matrix A_G (6, nv) (Orin, Goswami and Lee 2013; Pinocchio's ccrba): h_G = A_G v,
+    h_G = [linear momentum [kg m/s]; angular momentum about the center of mass [kg m^2/s]], world axes.
+    (N, 6, nv) for q (N, nq). The center of mass is center_of_mass's (links fixed to the world included).
+    out: optional preallocated float64 C-contiguous writeable array of the result's shape.
+    """
+def centroidal_momentum_rate(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, a: numpy.typing.ArrayLike = None, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    Rate of the centroidal momentum dh_G/dt = A_G a + dA_G/dt v (6,) [N; N m], world axes (Pinocchio's
+    computeCentroidalMomentumTimeVariation): the net force on the robot without gravity, and its moment
+    about the moving center of mass. a=None (a = 0) gives the bias dA_G/dt v. (N, 6) for (N, .) batches.
+    out: optional preallocated float64 C-contiguous writeable array of the result's shape.
+    """
+def com_jacobian(model: Model, q: numpy.typing.ArrayLike, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    Center-of-mass Jacobian (3, nv): d center_of_mass / dt = J v [m/s], world axes; (N, 3, nv) for q (N, nq).
+    
+    The center of mass is center_of_mass's (every link, those fixed to the world included; zero J for a
+    massless model). out: optional preallocated float64 C-contiguous writeable array of the result's shape.
+    """
+def constrained_dynamics(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, tau: numpy.typing.ArrayLike, frames: str | list[str], kind: str = 'point') -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
+    """
+    Forward dynamics with frames held fixed (rigid bilateral contacts): returns (a, forces).
+    
+    M a + h = tau + sum_i J_i^T f_i with J a = -Jdot v for every frame in `frames` (names). kind="point":
+    the frame origin is held, forces (len(frames), 3) [N]; kind="surface": the whole frame is held, forces
+    (len(frames), 6) wrenches [fx, fy, fz, tx, ty, tz] [N, N m] about the frame origin. Forces are those the
+    environment exerts on the robot, in world axes. Jdot v is the frames' acceleration at a = 0: the classical
+    acceleration of the origin (point), the frame's spatial acceleration (surface, Pinocchio's CONTACT_6D; the
+    same for a frame at rest). Joint friction and armature act as in aba.
+    q (nq,), v (nv,), tau (nv,), or (N, .) batches: a (N, nv), forces (N, len(frames), 3 | 6).
+    Redundant or singular sets (several points on one body, more rows than joints) are solved by Pinocchio's
+    proximal algorithm (the minimum-norm forces); ValueError when the constraints cannot all hold (e.g. such
+    a set with velocities that do not keep it at rest), for a singular mass matrix, unknown or repeated frames.
     """
 def coriolis_coefficients(model: Model, q: numpy.typing.ArrayLike, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """
@@ -366,6 +533,7 @@ def coriolis_coefficients(model: Model, q: numpy.typing.ArrayLike, *, out: numpy
     M(q) a + B(q)[v v] + Cc(q)[v^2] + g(q) = tau (Craig 3rd ed. sec. 6.8), on the velocity products
     [v0 v1, v0 v2, ..., v0 v(n-1), v1 v2, ..., v(n-2) v(n-1)] (row-major upper triangle, j < k).
     B[v v] + centrifugal_coefficients(q)[v^2] = coriolis_matrix(q, v) v for every v. (N, nq) -> (N, nv, nv(nv-1)/2).
+    Units: tau's [N m | N] per velocity product, [kg m^2] between revolute joints.
     out: optional preallocated float64 C-contiguous writeable array of the result's shape, written in
     place and returned.
     """
@@ -397,24 +565,55 @@ def difference(model: Model, q0: numpy.typing.ArrayLike, q1: typing.Any, *, out:
     Q and -Q are the same orientation). out: optional preallocated array of the result's shape (float64,
     C-contiguous, writeable), written in place and returned.
     """
+def frame_acceleration(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, a: numpy.typing.ArrayLike, frame: str, reference: str = 'local', classical: bool = False, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    Spatial acceleration (6,) [linear; angular] of a frame [m/s^2, rad/s^2], gravity not included:
+    d/dt (J v) = J a + dJ/dt v in the same reference. q (nq,), v (nv,), a (nv,), or (N, .) batches -> (N, 6).
+    classical=True: the linear part plus w x v in that reference, i.e. for "local" and "world_aligned" the
+    acceleration of the frame origin (Pinocchio's getFrameClassicalAcceleration).
+    reference: "local" (the frame's axes, at its origin; default), "world_aligned" or
+    "local_world_aligned" (the same in world axes), "world" (the spatial quantity at the world origin, world
+    axes), as Pinocchio's LOCAL, LOCAL_WORLD_ALIGNED, WORLD.
+    out: optional preallocated float64 C-contiguous writeable array of the result's shape.
+    """
 def frame_jacobian(model: Model, q: numpy.typing.ArrayLike, frame: str, reference: str = 'world_aligned', *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """
     Frame Jacobian (6, nv), rows [linear; angular]: [v_frame; w] = J v.
     
-    reference: "world_aligned" (velocity of the frame origin, world axes; default), "local" (frame axes),
-    "world" (spatial velocity at the world origin). (N, 6, nv) for q of shape (N, nq).
+    reference: "world_aligned" (= "local_world_aligned", Pinocchio's name: velocity of the frame origin, world
+    axes; default), "local" (frame axes), "world" (spatial velocity at the world origin). (N, 6, nv) for q of shape (N, nq).
+    Units: the linear rows [m/rad] for a revolute joint's column ([1] for a prismatic one), the angular rows [1]
+    (revolute) or 0 (prismatic).
     out: optional preallocated float64 C-contiguous writeable array of the result's shape, written in
     place and returned.
     """
 def frame_pose(model: Model, q: numpy.typing.ArrayLike, frame: str, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """
-    Pose (4, 4) of a link frame in the world (or (N, 4, 4) for q of shape (N, nq)); translation in m. out: optional
+    Pose (4, 4) of a link frame in the world (or (N, 4, 4) for q of shape (N, nq)); translation [m]. out: optional
     preallocated array of that shape (float64, C-contiguous, writeable), written in place and returned.
+    """
+def frame_velocity(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, frame: str, reference: str = 'local', *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    Spatial velocity (6,) [linear; angular] of a frame [m/s, rad/s]: J v with J = frame_jacobian
+    in the same reference. q (nq,), v (nv,), or (N, nq), (N, nv) -> (N, 6).
+    reference: "local" (the frame's axes, at its origin; default), "world_aligned" or
+    "local_world_aligned" (the same in world axes), "world" (the spatial quantity at the world origin, world
+    axes), as Pinocchio's LOCAL, LOCAL_WORLD_ALIGNED, WORLD.
+    out: optional preallocated float64 C-contiguous writeable array of the result's shape.
     """
 def gravity(model: Model, q: numpy.typing.ArrayLike, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """
     Generalized gravity g(q) = rnea(q, 0, 0): (nv,) or (N, nv) [N m | N]; out: optional preallocated array of that
     shape (float64, C-contiguous, writeable), written in place and returned.
+    """
+def impulse_dynamics(model: Model, q: numpy.typing.ArrayLike, v_minus: numpy.typing.ArrayLike, frames: str | list[str], restitution: typing.SupportsFloat | typing.SupportsIndex = 0.0, kind: str = 'point') -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
+    """
+    Impact of frames that become held (impulse dynamics): returns (v_plus, impulses).
+    
+    v_plus = v_minus + M^-1 sum_i J_i^T p_i with J v_plus = -restitution J v_minus (restitution in [0, 1]; 0: the
+    frames stop), J as in constrained_dynamics (kind "point": impulses (len(frames), 3) [N s]; "surface": (len(frames), 6)
+    [N s, N m s] about the frame origin), world axes. q (nq,), v_minus (nv,), or (N, .) batches. Redundant sets as in
+    constrained_dynamics.
     """
 def integrate(model: Model, q: numpy.typing.ArrayLike, d: typing.Any, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """
@@ -447,6 +646,8 @@ def operational_space(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.A
     
     xdd = J a + Jdot_v is the frame's classical acceleration: [acceleration of the frame origin; angular
     acceleration], in world axes (reference="world_aligned") or the frame's axes ("local").
+    q (nq,), v (nv,); returns an OperationalSpace of Mx (m, m) [kg | kg m^2] (linear | angular rows),
+    Vx, Gx (m,) [N | N m] and J (m, nv), m the rows of `part`.
     part: "full" (m = 6), "position" (m = 3) or a list of rows of [vx, vy, vz, wx, wy, wz] (e.g. [0, 1]).
     Mx = Lambda = (J M^-1 J^T)^-1 (Khatib; = J^-T M J^-1 for a square J, Craig), Vx = Jbar^T C v -
     Lambda Jdot_v, Gx = Jbar^T g, Jbar^T = Lambda J M^-1; M^-1 through a Cholesky factorization.

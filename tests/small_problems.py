@@ -65,8 +65,10 @@ def pendulum(effort=np.inf, limit=10.0, mass=1.0, length=0.5) -> pyoptc.Model:
 
 
 def check_verified(sol: Solution, tolerance: float = NLP_TOLERANCE) -> None:
-    """The C++ core agrees with the solution: dynamics, bounds and boundary conditions."""
+    """The C++ core agrees with the solution: dynamics, bounds and boundary conditions (and verify()'s own
+    verdict, with its tolerances scaled to the robot)."""
     ver = sol.verify(substeps=4)
+    assert ver.passed, ver.failures
     assert ver.rnea_defect < tolerance, f"C++ RNEA defect {ver.rnea_defect:.2e}"
     for what, excess in ver.bound_violation.items():
         assert excess < 1e-6, f"{what} bound exceeded by {excess:.2e}"
@@ -121,3 +123,15 @@ def slider(effort=np.inf):
 
 def rest_to_rest(N=10, **kw):
     return Problem(slider(**kw), N=N, T=2.0).start([0.0]).goal([1.5]).minimize_effort()
+
+
+def hop(model, N: int = 20) -> Problem:
+    """A one-legged hop (the hopper's, or a model like it with a 'foot' frame 0.3 m below a 'body' on a prismatic
+    leg): stance [0, 0.3] s, flight, stance [0.6, 1.0] s, back where it started; effort and forces minimized."""
+    q0 = np.concatenate([[0.0, 0.0, 0.3], [0, 0, 0, 1], [0.0]])
+    prob = Problem(model, N=N, T=1.0).start(q0)
+    prob.contact("foot", phases=[(0.0, 0.3), (0.6, 1.0)], friction=0.8)
+    prob.goal(frame="body", position=q0[:3])  # (a whole q would fix the foot's height twice: see diagnose)
+    prob.minimize_effort(1.0)
+    prob.minimize_contact_forces(1e-3)
+    return prob

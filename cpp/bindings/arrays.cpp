@@ -1,5 +1,7 @@
 #include "arrays.hpp"
 
+#include <cstdio>
+
 namespace pyoptc::bind {
 
 namespace {
@@ -102,12 +104,15 @@ long batch_size(std::initializer_list<const Input*> inputs) {
 }
 
 void check_configuration(const Model& model, const Input& q) {
-  if (!model.floating_base) return;
   const long N = q.batch < 0 ? 1 : q.batch;
-  for (long i = 0; i < N; ++i)
-    if (q.row(i).segment<4>(3).stableNorm() < 1e-12)  // stableNorm: no overflow for entries > 1e154
-      throw InvalidArgument("q: the base quaternion q[3:7] = [qx, qy, qz, qw] is zero (norm below 1e-12)" +
-                            (q.batch < 0 ? std::string() : " in row " + std::to_string(i)));
+  for (const int k : model.quaternion_q)
+    for (long i = 0; i < N; ++i)
+      if (q.row(i).segment<4>(k).stableNorm() < 1e-12) {  // stableNorm: no overflow for entries > 1e154
+        const std::string which = model.floating_base && k == 3 ? "the base quaternion" : "a ball joint's quaternion";
+        throw InvalidArgument("q: " + which + " q[" + std::to_string(k) + ":" + std::to_string(k + 4) +
+                              "] = [qx, qy, qz, qw] is zero (norm below 1e-12)" +
+                              (q.batch < 0 ? std::string() : " in row " + std::to_string(i)));
+      }
 }
 
 Eigen::VectorXd to_vector(const py::handle& x, const std::string& name, long n) {
@@ -150,6 +155,26 @@ bool overlap(const py::array& a, const py::array& b) {
 }
 
 }  // namespace
+
+void check_finite_result(const double* p, py::ssize_t size, long rows, std::initializer_list<const Input*> inputs) {
+  if (Eigen::Map<const Eigen::ArrayXd>(p, size * rows).allFinite()) return;
+  long row = 0;
+  while (Eigen::Map<const Eigen::ArrayXd>(p + row * size, size).allFinite()) ++row;
+  std::string largest = "none";
+  double magnitude = -1.0;
+  for (const Input* in : inputs) {
+    const auto x = in->row(row);
+    for (long k = 0; k < in->n; ++k)
+      if (std::abs(x[k]) > magnitude) {
+        char value[32];
+        std::snprintf(value, sizeof value, "%.6g", x[k]);
+        magnitude = std::abs(x[k]), largest = in->name + "[" + std::to_string(k) + "] = " + value;
+      }
+  }
+  throw InvalidArgument("the result" + (rows > 1 ? " of row " + std::to_string(row) : std::string()) +
+                        " is not finite although every input is: the numbers overflow double precision. The largest "
+                        "input entry is " + largest + "; give values of physical size (SI units)");
+}
 
 py::array_t<double> output(const py::handle& out, const std::vector<py::ssize_t>& shape, const std::string& name,
                            std::initializer_list<const Input*> inputs, const std::vector<py::array_t<double>>& taken) {

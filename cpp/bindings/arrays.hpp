@@ -7,6 +7,7 @@
 #include <pybind11/pybind11.h>
 
 #include "pyoptc/errors.hpp"
+#include "pyoptc/kinematics.hpp"
 #include "pyoptc/model.hpp"
 
 namespace pyoptc {
@@ -48,12 +49,21 @@ Eigen::Matrix4d to_mat4(const py::handle& x, const std::string& name);
 // nullptr for None (expose_algorithms.cpp).
 const Force* external_forces(const Model& model, Data& data, const py::object& fext);
 
+// "local", "world_aligned" (or Pinocchio's "local_world_aligned"), "world"; InvalidArgument otherwise.
+Reference parse_reference(const std::string& s);
+
 // The destination of a result of shape `shape`: a new array when `out` is None, else `out` itself,
 // which must be a writeable, native float64, aligned, C-contiguous ndarray of exactly that shape
 // that shares no memory with `inputs` nor `taken` (it is written with the GIL released while they
 // are read). `name` names it in the errors ("out", "out[1]").
 py::array_t<double> output(const py::handle& out, const std::vector<py::ssize_t>& shape, const std::string& name,
                            std::initializer_list<const Input*> inputs, const std::vector<py::array_t<double>>& taken = {});
+
+// Results of finite inputs are finite, unless the numbers overflow double precision (a velocity of
+// 1e200 squared): then InvalidArgument naming the largest input entry of the first row whose result
+// is not finite. p holds `rows` items of `size` entries (rows = 1 for a single call). One pass over
+// the output, outside the algorithms' loops.
+void check_finite_result(const double* p, py::ssize_t size, long rows, std::initializer_list<const Input*> inputs);
 
 // (N, *shape) for a batch, `shape` for a single item (N = -1).
 inline std::vector<py::ssize_t> batch_shape(long N, std::vector<py::ssize_t> shape) {
@@ -75,6 +85,7 @@ inline py::array_t<double> evaluate(long N, const std::vector<py::ssize_t>& shap
     py::gil_scoped_release release;
     for (long i = 0; i < N; ++i) f(i, p + i * size);
   }
+  check_finite_result(p, size, N < 0 ? 1 : N, inputs);
   return result;
 }
 

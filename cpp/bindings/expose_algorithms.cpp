@@ -34,11 +34,11 @@ const Force* external_forces(const Model& model, Data& data, const py::object& f
   return data.fext.data();
 }
 
-static Reference parse_reference(const std::string& s) {
-  if (s == "world_aligned") return Reference::world_aligned;
+Reference parse_reference(const std::string& s) {
+  if (s == "world_aligned" || s == "local_world_aligned") return Reference::world_aligned;
   if (s == "local") return Reference::local;
   if (s == "world") return Reference::world;
-  throw InvalidArgument("unknown reference '" + s + "' (expected world_aligned, local or world)");
+  throw InvalidArgument("unknown reference '" + s + "' (expected local, world_aligned (= local_world_aligned) or world)");
 }
 
 void expose_algorithms(py::module_& m) {
@@ -138,7 +138,7 @@ place and returned (reuse one across calls to skip the allocation).)doc");
         });
       },
       py::arg("model"), py::arg("q"), py::arg("frame"), py::kw_only(), py::arg("out") = py::none(),
-      "Pose (4, 4) of a link frame in the world (or (N, 4, 4) for q of shape (N, nq)); translation in m. out: optional\n"
+      "Pose (4, 4) of a link frame in the world (or (N, 4, 4) for q of shape (N, nq)); translation [m]. out: optional\n"
       "preallocated array of that shape (float64, C-contiguous, writeable), written in place and returned.");
 
   m.def(
@@ -161,8 +161,10 @@ place and returned (reuse one across calls to skip the allocation).)doc");
       py::arg("out") = py::none(),
       R"doc(Frame Jacobian (6, nv), rows [linear; angular]: [v_frame; w] = J v.
 
-reference: "world_aligned" (velocity of the frame origin, world axes; default), "local" (frame axes),
-"world" (spatial velocity at the world origin). (N, 6, nv) for q of shape (N, nq).
+reference: "world_aligned" (= "local_world_aligned", Pinocchio's name: velocity of the frame origin, world
+axes; default), "local" (frame axes), "world" (spatial velocity at the world origin). (N, 6, nv) for q of shape (N, nq).
+Units: the linear rows [m/rad] for a revolute joint's column ([1] for a prismatic one), the angular rows [1]
+(revolute) or 0 (prismatic).
 out: optional preallocated float64 C-contiguous writeable array of the result's shape, written in
 place and returned.)doc");
 
@@ -171,7 +173,9 @@ place and returned.)doc");
       [](const Model& model, const py::handle& q, const py::handle& v) {
         const Input Q = to_input(q, "q", model.nq, false), V = to_input(v, "v", model.nv, false);
         check_configuration(model, Q);
-        return kinetic_energy(model, *Workspace(model), Q.row(0), V.row(0));
+        const double T = kinetic_energy(model, *Workspace(model), Q.row(0), V.row(0));
+        check_finite_result(&T, 1, 1, {&Q, &V});
+        return T;
       },
       py::arg("model"), py::arg("q"), py::arg("v"), "Kinetic energy 1/2 v^T M(q) v [J].");
 
@@ -180,7 +184,9 @@ place and returned.)doc");
       [](const Model& model, const py::handle& q) {
         const Input Q = to_input(q, "q", model.nq, false);
         check_configuration(model, Q);
-        return potential_energy(model, *Workspace(model), Q.row(0));
+        const double U = potential_energy(model, *Workspace(model), Q.row(0));
+        check_finite_result(&U, 1, 1, {&Q});
+        return U;
       },
       py::arg("model"), py::arg("q"), R"doc(Gravitational potential energy U = -sum m g . c [J] of all links.
 
@@ -196,6 +202,7 @@ Pinocchio's computePotentialEnergy, which leaves out the links fixed to the worl
         Workspace data(model);
         forward_kinematics(model, *data, Q.row(0));
         const Vec3 c = center_of_mass(model, *data);
+        check_finite_result(c.data(), 3, 1, {&Q});
         py::array_t<double> out(3);
         std::copy(c.data(), c.data() + 3, out.mutable_data());
         return out;

@@ -1,34 +1,18 @@
 #include "pyoptc/builder.hpp"
 
 #include <cmath>
-#include <sstream>
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
 #include "pyoptc/errors.hpp"
+#include "pyoptc/validate.hpp"
 
 namespace pyoptc {
 namespace {
 
 constexpr double inf = std::numeric_limits<double>::infinity();
 
-
-std::string str(const Vec3& x) {
-  std::ostringstream s;
-  s << "[" << x.x() << ", " << x.y() << ", " << x.z() << "]";
-  return s.str();
-}
-
-std::string num(double x) {
-  std::ostringstream s;
-  s << x;
-  return s.str();
-}
-
-void require(bool ok, const std::string& message) {
-  if (!ok) throw ModelError(message);
-}
 
 }  // namespace
 
@@ -73,33 +57,70 @@ double inertia_tolerance(const Mat3& inertia) {
 
 Mat3 checked_inertia(const std::string& what, double mass, const Vec3& com, const Mat3& inertia, bool repair,
                      std::vector<std::string>& warnings) {
-  require(std::isfinite(mass), what + ": mass is not finite (" + num(mass) + ")");
-  require(mass >= 0.0, what + ": negative mass " + num(mass));
-  require(com.allFinite(), what + ": center of mass is not finite " + str(com));
-  require(inertia.allFinite(), what + ": inertia has non-finite entries");
-  require(mass <= max_magnitude, what + ": mass " + num(mass) + " kg is beyond 1e50 (no physical robot)");
-  require(com.cwiseAbs().maxCoeff() <= max_magnitude, what + ": center of mass " + str(com) + " is beyond 1e50 m");
-  require(inertia.cwiseAbs().maxCoeff() <= max_magnitude, what + ": inertia entries beyond 1e50 kg m^2");
   const double tol = inertia_tolerance(inertia);
-  require((inertia - inertia.transpose()).cwiseAbs().maxCoeff() <= tol, what + ": inertia matrix is not symmetric");
-  // Principal moments l (ascending): physical iff l1 + l2 >= l3 (which implies l >= 0).
-  const Eigen::SelfAdjointEigenSolver<Mat3> eig(0.5 * (inertia + inertia.transpose()));
-  const Vec3 l = eig.eigenvalues();
-  const bool psd = l[0] >= -tol, triangle = l[0] + l[1] >= l[2] - tol;
-  if (psd && triangle) return inertia;
+  check_mass_properties(what, mass, com, inertia, tol);
+  check_moments(what, inertia);
+  const PrincipalMoments p = principal_moments(inertia, tol);
+  if (p.psd && p.triangle) return inertia;
   if (repair) {
-    const Vec3 fixed = project_on_physical_moments(l);
-    warnings.push_back(what + ": inertia repaired (repair_inertia=True): principal moments " + str(l) + " -> " +
+    const Eigen::SelfAdjointEigenSolver<Mat3> eig(0.5 * (inertia + inertia.transpose()));
+    const Vec3 fixed = project_on_physical_moments(eig.eigenvalues());
+    warnings.push_back(what + ": inertia repaired (repair_inertia=True): principal moments " + str(p.l) + " -> " +
                        str(fixed) + ", the nearest physical inertia");
     return eig.eigenvectors() * fixed.asDiagonal() * eig.eigenvectors().transpose();
   }
-  require(psd, what + ": inertia is not positive semi-definite (principal moments " + str(l) +
-                   "); no rigid body has it. Fix the URDF, or load with Model.from_urdf(..., repair_inertia=True) "
-                   "to project each such inertia onto the nearest physical one (with a warning per link)");
-  warnings.push_back(what + ": inertia violates the triangle inequality I1 + I2 >= I3 (principal moments " + str(l) +
+  require(p.psd, what + ": inertia is not positive semi-definite (principal moments " + str(p.l) +
+                     "); no rigid body has it. Fix the URDF, or load with Model.from_urdf(..., repair_inertia=True) "
+                     "to project each such inertia onto the nearest physical one (with a warning per link)");
+  warnings.push_back(what + ": inertia violates the triangle inequality I1 + I2 >= I3 (principal moments " + str(p.l) +
                      "): no physical rigid body has it (repair_inertia=True projects it onto the nearest one)");
   return inertia;
 }
+
+std::vector<char> massless_subtrees(const Model& m) {
+  const int n = m.n_bodies();
+  std::vector<char> massless(n, 1);
+  for (int i = n - 1; i >= 0; --i) {  // children come after their parent (depth-first)
+    const Inertia& I = m.I[i];
+    if (I.m != 0.0 || !I.h.isZero(0.0) || !I.Io.isZero(0.0)) massless[i] = 0;
+    if (!massless[i] && m.parent[i] >= 0) massless[m.parent[i]] = 0;
+  }
+  return massless;
+}
+
+std::string massless_warning_start(const std::string& joint) { return "joint '" + joint + "' moves only massless links"; }
+
+namespace {
+
+// Warnings for what loads but cannot move: a model without any mass, and each joint whose subtree
+// (the bodies it moves, fixed links merged) has no mass and no inertia, whose column of M is zero
+// (aba and simulate refuse it as singular). Only the topmost joint of a massless subtree is named.
+void warn_massless(Model& m, const std::vector<LinkSpec>& links, const std::vector<int>& body_of) {
+  const int n = m.n_bodies();
+  if (n == 0) return;  // nothing moves (a static massless link, like pybullet's plane, is fine)
+  const std::vector<char> massless = massless_subtrees(m);
+  bool any_mass = m.root_inertia.m != 0.0;
+  for (int i = 0; i < n; ++i) any_mass = any_mass || !massless[i];
+  if (!any_mass) {
+    m.warnings.push_back("no link has a mass (a URDF without <inertial> elements?): the total mass is 0, so every "
+                         "dynamics result is 0 and the mass matrix is singular (aba, simulate and the OCP refuse it)");
+    return;
+  }
+  for (int i = 0; i < n; ++i) {
+    if (!massless[i] || (m.parent[i] >= 0 && massless[m.parent[i]])) continue;
+    std::string moved;
+    for (size_t l = 0; l < links.size(); ++l) {
+      int b = body_of[l];
+      while (b > i) b = m.parent[b];
+      if (b == i) moved += (moved.empty() ? "'" : ", '") + links[l].name + "'";
+    }
+    m.warnings.push_back(massless_warning_start(m.joint_name[i]) + " (" + moved +
+                         "): no mass or inertia, so the mass matrix is singular there (aba and simulate refuse it); "
+                         "give the links an <inertial>, or make the joint fixed");
+  }
+}
+
+}  // namespace
 
 ModelBuilder::ModelBuilder(const std::string& root, double mass, const Vec3& com, const Mat3& inertia,
                            bool repair_inertia)
@@ -123,12 +144,11 @@ void ModelBuilder::add_link(LinkSpec link) {
   const std::string joint = "joint '" + link.joint_name + "'";
   require(!joint_names_.count(link.joint_name), "duplicate joint name '" + link.joint_name + "'");
   link.inertia = checked_inertia(what, link.mass, link.com, link.inertia, repair_inertia_, warnings_);
-  require(link.origin.E.allFinite() && link.origin.r.allFinite(), joint + ": origin is not finite");
-  require(link.origin.r.cwiseAbs().maxCoeff() <= max_magnitude, joint + ": origin " + str(link.origin.r) +
-                                                                     " is beyond 1e50 m");
-  require((link.origin.E * link.origin.E.transpose() - Mat3::Identity()).cwiseAbs().maxCoeff() < 1e-9,
-          joint + ": origin rotation is not orthonormal");
-  if (link.joint != LinkJoint::fixed) {
+  check_placement(joint + ": origin", link.origin);
+  if (link.joint == LinkJoint::spherical) {
+    link.axis = Vec3::Zero();  // (three axes: the body frame's)
+    require(std::isinf(link.lower) && std::isinf(link.upper), joint + ": a spherical joint has no position limits");
+  } else if (link.joint != LinkJoint::fixed) {
     require(link.axis.allFinite(), joint + ": axis is not finite " + str(link.axis));
     const double norm = link.axis.norm();
     require(norm > 1e-12, joint + ": zero joint axis " + str(link.axis));
@@ -143,6 +163,8 @@ void ModelBuilder::add_link(LinkSpec link) {
     require(!std::isnan(link.lower) && !std::isnan(link.upper), joint + ": position limit is NaN");
     require(link.lower <= link.upper, joint + ": lower limit " + std::to_string(link.lower) +
                                           " is above upper limit " + std::to_string(link.upper));
+  }
+  if (link.joint != LinkJoint::fixed) {
     require(!std::isnan(link.velocity) && link.velocity >= 0,
             joint + ": velocity limit must be >= 0, got " + std::to_string(link.velocity));
     require(!std::isnan(link.effort) && link.effort >= 0,
@@ -180,12 +202,12 @@ std::shared_ptr<const Model> ModelBuilder::build(bool floating_base, const Vec3&
     m.body_name.push_back(body);
     m.joint_name.push_back(joint);
     m.axis.push_back(axis);
-    m.axis_index.push_back(type == JointType::free_flyer ? -1 : coordinate_axis(axis));
+    m.axis_index.push_back(joint_nq(type) == 1 ? coordinate_axis(axis) : -1);
     m.Xtree.push_back(Xtree);
     m.I.emplace_back();
     m.idx_q.push_back(m.nq);
     m.idx_v.push_back(m.nv);
-    const int nq = type == JointType::free_flyer ? 7 : 1, nv = type == JointType::free_flyer ? 6 : 1;
+    const int nq = joint_nq(type), nv = joint_nv(type);
     m.nv_joint.push_back(nv);
     m.nq += nq;
     m.nv += nv;
@@ -226,14 +248,23 @@ std::shared_ptr<const Model> ModelBuilder::build(bool floating_base, const Vec3&
         body_of[l] = body_of[p];
         X_body[l] = X_body_joint;
       } else {
-        const JointType type = link.joint == LinkJoint::prismatic ? JointType::prismatic : JointType::revolute;
+        const JointType type = link.joint == LinkJoint::prismatic   ? JointType::prismatic
+                               : link.joint == LinkJoint::spherical ? JointType::spherical
+                                                                     : JointType::revolute;
         body_of[l] = add_body(link.name, link.joint_name, type, body_of[p], X_body_joint, link.axis);
         X_body[l] = Transform();
-        m.S.push_back(type == JointType::revolute ? Motion(link.axis, Vec3::Zero()) : Motion(Vec3::Zero(), link.axis));
-        lower.push_back(link.lower), upper.push_back(link.upper);
-        velocity.push_back(link.velocity), effort.push_back(link.effort);
-        damping.push_back(link.damping), friction.push_back(link.friction);
-        actuated.push_back(link.actuated);
+        if (type == JointType::spherical) {  // S = (e_k, 0): the angular velocity in the body frame
+          for (int k = 0; k < 3; ++k) m.S.emplace_back(Vec3::Unit(k), Vec3::Zero());
+          for (int k = 0; k < 4; ++k) lower.push_back(-1.0), upper.push_back(1.0);  // (as a floating base's)
+        } else {
+          m.S.push_back(type == JointType::revolute ? Motion(link.axis, Vec3::Zero()) : Motion(Vec3::Zero(), link.axis));
+          lower.push_back(link.lower), upper.push_back(link.upper);
+        }
+        for (int k = 0; k < joint_nv(type); ++k) {
+          velocity.push_back(link.velocity), effort.push_back(link.effort);
+          damping.push_back(link.damping), friction.push_back(link.friction);
+          actuated.push_back(link.actuated);
+        }
       }
     }
     // I_body += X^T I_link X, with X : body frame -> link frame
@@ -249,6 +280,8 @@ std::shared_ptr<const Model> ModelBuilder::build(bool floating_base, const Vec3&
     m.frame_index[link.name] = static_cast<int>(m.frames.size());
     m.frames.push_back(Frame{link.name, body_of[l], X_body[l], link.mass});
   }
+
+  warn_massless(m, links_, body_of);
 
   // Depth-first numbering makes every subtree a contiguous range of bodies and dofs.
   m.subtree_nv = m.nv_joint;
@@ -268,6 +301,7 @@ std::shared_ptr<const Model> ModelBuilder::build(bool floating_base, const Vec3&
   m.armature = Eigen::VectorXd::Zero(m.nv);
   m.actuated.resize(m.nv);
   for (int k = 0; k < m.nv; ++k) m.actuated[k] = actuated[k];
+  validate_model(m);  // (the check every model passes; the links were checked as they were added)
   return model;
 }
 

@@ -1,15 +1,20 @@
 // The only file that includes urdfdom: URDF -> LinkSpecs -> ModelBuilder.
 #include "pyoptc/urdf.hpp"
 
+#include "pyoptc/mimic.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <cstring>
-#include <fstream>
 #include <mutex>
 #include <thread>
 #include <sstream>
 #include <unordered_map>
 #include <unordered_set>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
@@ -212,14 +217,39 @@ urdf::ModelInterfaceSharedPtr parse(const std::string& xml, std::vector<std::str
   return robot;
 }
 
-std::string read_source(const std::string& path_or_xml) {
+// The file's text: a regular file (not a device, FIFO or folder, which could be read forever or
+// block) of at most max_bytes, opened once (O_NONBLOCK: opening a FIFO does not wait for a writer)
+// and checked on the open descriptor.
+std::string read_file(const std::string& path, std::size_t max_bytes) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) throw ModelError("URDF file not found or not readable: '" + path + "'");
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat info {};
+  if (::fstat(fd, &info) != 0 || !S_ISREG(info.st_mode))
+    throw ModelError("'" + path + "' is not a regular file (a URDF is a file or XML text; devices, FIFOs and "
+                     "folders are refused)");
+  if (static_cast<unsigned long long>(info.st_size) > max_bytes)
+    throw ModelError("URDF file '" + path + "' has " + std::to_string(info.st_size) + " bytes, more than the limit of " +
+                     std::to_string(max_bytes) + " (max_bytes= raises it)");
+  std::string text;
+  char buffer[1 << 16];
+  for (ssize_t got; (got = ::read(fd, buffer, sizeof buffer)) != 0;) {
+    if (got < 0) throw ModelError("cannot read the URDF file '" + path + "'");
+    text.append(buffer, static_cast<std::size_t>(got));
+    if (text.size() > max_bytes)  // (a file that grows while it is read)
+      throw ModelError("URDF file '" + path + "' is longer than the limit of " + std::to_string(max_bytes) + " bytes");
+  }
+  return text;
+}
+
+std::string read_source(const std::string& path_or_xml, std::size_t max_bytes) {
   if (path_or_xml.find('<') != std::string::npos) return path_or_xml;
   if (path_or_xml.find_first_not_of(" \t\r\n") == std::string::npos) throw ModelError("invalid URDF: empty input");
-  std::ifstream file(path_or_xml);
-  if (!file) throw ModelError("URDF file not found or not readable: '" + path_or_xml + "'");
-  std::stringstream text;
-  text << file.rdbuf();
-  return text.str();
+  if (path_or_xml.find('\0') != std::string::npos) throw ModelError("invalid URDF path: it contains a NUL byte");
+  return read_file(path_or_xml, max_bytes);
 }
 
 Transform to_transform(const urdf::Pose& pose) {  // parent -> child
@@ -262,7 +292,7 @@ LinkJoint joint_kind(const urdf::Joint& joint) {
 
 std::shared_ptr<const Model> model_from_urdf(const std::string& path_or_xml, const UrdfOptions& options) {
   std::vector<std::string> warnings;
-  urdf::ModelInterfaceSharedPtr robot = parse(read_source(path_or_xml), warnings);
+  urdf::ModelInterfaceSharedPtr robot = parse(read_source(path_or_xml, options.max_bytes), warnings);
   const ReleaseIteratively release{robot};
   const urdf::LinkConstSharedPtr root = robot->getRoot();
   if (!root) throw ModelError("invalid URDF: no root link");
@@ -275,6 +305,7 @@ std::shared_ptr<const Model> model_from_urdf(const std::string& path_or_xml, con
   builder.set_limits_source("URDF");
   for (std::string& w : warnings) builder.warn(std::move(w));
   std::unordered_set<std::string> passive(options.passive_joints.begin(), options.passive_joints.end());
+  std::vector<MimicJoint> mimic;
 
   // Every link has at most one parent joint (else the graph has a loop or a shared child).
   std::unordered_map<std::string, std::string> parent_joint_of;
@@ -310,6 +341,13 @@ std::shared_ptr<const Model> model_from_urdf(const std::string& path_or_xml, con
     }
     if (joint->dynamics) spec.damping = joint->dynamics->damping, spec.friction = joint->dynamics->friction;
     if (spec.joint != LinkJoint::fixed && passive.erase(joint->name)) spec.actuated = false;
+    if (joint->mimic && spec.joint != LinkJoint::fixed) {
+      mimic.push_back({joint->name, joint->mimic->joint_name, joint->mimic->multiplier, joint->mimic->offset});
+      if (!options.mimic)
+        builder.warn("joint '" + joint->name + "' mimics '" + joint->mimic->joint_name +
+                     "' (URDF <mimic>): loaded as an independent joint; Model.from_urdf(..., mimic=True) gives "
+                     "the pair one coordinate");
+    }
     read_inertial(*link, spec.mass, spec.com, spec.inertia);
     builder.add_link(std::move(spec));
     stack.insert(stack.end(), link->child_joints.rbegin(), link->child_joints.rend());
@@ -321,10 +359,12 @@ std::shared_ptr<const Model> model_from_urdf(const std::string& path_or_xml, con
   if (!passive.empty())
     throw ModelError("passive joint '" + *passive.begin() + "' is not a movable joint of this URDF");
   std::shared_ptr<const Model> model = builder.build(options.floating_base, options.gravity);
-  if (!options.joint_friction) return model;
-  ModelChanges changes;
-  changes.joint_friction = true;
-  return with_parameters(*model, changes);
+  if (options.joint_friction) {
+    ModelChanges changes;
+    changes.joint_friction = true;
+    model = with_parameters(*model, changes);
+  }
+  return options.mimic && !mimic.empty() ? with_mimic(*model, mimic) : model;
 }
 
 std::shared_ptr<const Model> model_from_urdf(const std::string& path_or_xml, bool floating_base,

@@ -37,6 +37,7 @@ class CheckRow:
 
     @property
     def passed(self) -> bool:
+        """True when the row was skipped (both sides refused) or every comparison was within tol."""
         return bool(self.skipped) or (self.count > 0 and self.max_rel <= self.tol)
 
     def add(self, got, expected, where=""):
@@ -68,10 +69,12 @@ class CrosscheckReport:
 
     @property
     def passed(self) -> bool:
+        """True when every row passed."""
         return all(row.passed for row in self.rows)
 
     @property
     def failures(self) -> list:
+        """The rows that did not pass."""
         return [row for row in self.rows if not row.passed]
 
     def __getitem__(self, name) -> CheckRow:
@@ -131,10 +134,11 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
     applied on them in the rnea/aba fext checks.
 
     Also compares the Euler-Lagrange equations of L = 1/2 v^T M v - U (CasADi AD, fixed base
-    only) with the C++ rnea. Returns a CrosscheckReport (``.passed``, ``print(report)``).
+    only) with the C++ rnea, and constrained / impulse dynamics with up to nv / 3 of the frames
+    held as point contacts and the first as a surface contact (nv >= 6). Returns a
+    CrosscheckReport (``.passed``, ``print(report)``).
     """
     from ..symbolic import functions as symbolic_functions  # imports casadi
-    from ..symbolic.aba import check_mass_matrix
     from ..symbolic.kinematics import REFERENCES
 
     if samples < 1:
@@ -185,16 +189,24 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
         """The (nv, nv) outputs of a CasADi derivative function, stacked; forward: M(q)'s
         singularity refused first, as in forward()."""
         if forward:
-            check_mass_matrix(fns.model, q)
+            fns.check_mass_matrix(q)
         return np.stack([np.array(x, dtype=float) for x in function(q, *args)])
 
     def forward(function, q, *args):
         """A CasADi forward-dynamics value; the graph's pivots are symbolic, so the singularity
         test that raises in C++ is made on the numeric q first (the same ValueError)."""
-        check_mass_matrix(fns.model, q)
+        fns.check_mass_matrix(q)
         return value(function, q, *args).ravel()
 
+    def contact(side, function, *args):
+        """Both outputs of a contact algorithm, flattened; a singular mass matrix is refused on both sides
+        (the CasADi graph's test made on the numeric q)."""
+        if side == "casadi":
+            fns.check_mass_matrix(args[0])
+        return np.concatenate([np.array(x, dtype=float).ravel() for x in function(*args)])
+
     wrench_frames = frames[:2]
+    held = _held_frames(model, frames, np.random.default_rng(seed + 1))
     for s in range(samples):
         q = random_configuration(model, rng, unit_quaternion=False)
         v, a, tau = rng.normal(size=model.nv), rng.normal(size=model.nv), rng.normal(size=model.nv)
@@ -228,14 +240,32 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
             for ref in REFERENCES:
                 compare(f"frame_jacobian ({ref})", lambda: value(fns.frame_jacobian(name, ref), q),
                         lambda: _core.frame_jacobian(model, q, name, ref), where)
+        for name in frames[:1]:  # (velocities and accelerations: one frame, every reference)
+            where = f"{name}, {at}"
+            for ref in REFERENCES:
+                compare(f"frame_velocity ({ref})", lambda: value(fns.frame_velocity(name, ref), q, v).ravel(),
+                        lambda: _core.frame_velocity(model, q, v, name, ref), where)
+                for classical in (False, True):
+                    compare(f"frame_acceleration ({ref}{', classical' if classical else ''})",
+                            lambda: value(fns.frame_acceleration(name, ref, classical), q, v, a).ravel(),
+                            lambda: _core.frame_acceleration(model, q, v, a, name, ref, classical), where)
         compare("kinetic_energy", lambda: value(fns.kinetic_energy, q, v).reshape(()),
                 lambda: _core.kinetic_energy(model, q, v), at)
         compare("potential_energy", lambda: value(fns.potential_energy, q).reshape(()),
                 lambda: _core.potential_energy(model, q), at)
         compare("center_of_mass", lambda: value(fns.center_of_mass, q).ravel(),
                 lambda: _core.center_of_mass(model, q), at)
+        compare("com_jacobian", lambda: value(fns.com_jacobian, q), lambda: _core.com_jacobian(model, q), at)
+        compare("centroidal_momentum_matrix", lambda: value(fns.centroidal_momentum_matrix, q),
+                lambda: _core.centroidal_momentum_matrix(model, q), at)
+        compare("centroidal_momentum", lambda: value(fns.centroidal_momentum, q, v).ravel(),
+                lambda: _core.centroidal_momentum(model, q, v), at)
+        compare("centroidal_momentum_rate", lambda: value(fns.centroidal_momentum_rate, q, v, a).ravel(),
+                lambda: _core.centroidal_momentum_rate(model, q, v, a), at)
         if model.floating_base:
             row("euler_lagrange vs rnea").skipped = "floating base: qdot != v"
+        elif model.nq != model.nv:
+            row("euler_lagrange vs rnea").skipped = "spherical joints: qdot != v"
         else:
             compare("euler_lagrange vs rnea", lambda: value(fns.euler_lagrange, q, v, a).ravel(),
                     lambda: _core.rnea(model, q, v, a), at)
@@ -246,7 +276,8 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
             row("coriolis_coefficients").skipped = row("centrifugal_coefficients").skipped = (
                 f"nv = {model.nv} > {COEFFICIENTS_MAX_NV}: tables of nv^2 (nv - 1) / 2 entries")
         else:
-            compare("coriolis_coefficients", lambda: value(fns.coriolis_coefficients, q).reshape(model.nv, -1),
+            compare("coriolis_coefficients",
+                    lambda: value(fns.coriolis_coefficients, q).reshape(model.nv, model.nv * (model.nv - 1) // 2),
                     lambda: _core.coriolis_coefficients(model, q), at)
             compare("centrifugal_coefficients", lambda: value(fns.centrifugal_coefficients, q),
                     lambda: _core.centrifugal_coefficients(model, q), at)
@@ -263,7 +294,7 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
                 mass matrix is refused on both sides (the CasADi graph's test made on the numeric q)."""
                 if side == "cpp":
                     return getattr(_core.operational_space(model, q, v, name, part=part, damping=damping), out)
-                check_mass_matrix(fns.model, q)
+                fns.check_mass_matrix(q)
                 outs = fns.operational_space(name, part=part, damping=damping)(q, v)
                 return np.array(outs[OPERATIONAL_SPACE_OUTPUTS.index(out)], dtype=float)
 
@@ -271,6 +302,14 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
                 compare(f"operational_space ({out})",
                         lambda out=out: operational_space("casadi", out).reshape(np.shape(operational_space("cpp", out))),
                         lambda out=out: operational_space("cpp", out), f"{name}, {at}" + (f", damping {damping}" if damping else ""))
+        for kind, names in held.items():
+            where = f"{', '.join(names)}, {at}"
+            compare(f"constrained_dynamics ({kind})",
+                    lambda: contact("casadi", fns.constrained_dynamics(names, kind), q, v, tau),
+                    lambda: contact("cpp", _core.constrained_dynamics, model, q, v, tau, names, kind), where)
+            compare(f"impulse_dynamics ({kind})",
+                    lambda: contact("casadi", fns.impulse_dynamics(names, kind), q, v, 0.5),
+                    lambda: contact("cpp", _core.impulse_dynamics, model, q, v, names, 0.5, kind), where)
     description = f"nq={model.nq}, nv={model.nv}, {'floating' if model.floating_base else 'fixed'} base"
     if symbolic_model is not None and symbolic_model is not model:
         description += ", CasADi side from symbolic_model"
@@ -278,6 +317,28 @@ def crosscheck(model, samples: int = 10, seed: int = 0, tol: float = 1e-9, symbo
 
 
 OPERATIONAL_SPACE_OUTPUTS = ("Mx", "Vx", "Gx", "J", "Jdot_v")
+
+
+def _held_frames(model, frames, rng):
+    """The frames constrained and impulse dynamics are compared on: {"point": as many as keep the stacked
+    Jacobian of full row rank at a random configuration, "surface": the first whose 6 rows have full rank}, so
+    that G = J M^-1 J^T is regular (the CasADi graph has no proximal fallback); a kind without frames has no row.
+    None for a model with mimic joints (contacts refuse it: {})."""
+    held = {}
+    if model.mimic_joints:
+        return held
+    q = random_configuration(model, rng)
+    for kind, rows, most in (("point", 3, len(frames)), ("surface", 6, 1)):
+        names = []
+        for name in frames:
+            trial = names + [name]
+            if len(names) < most and model.frame_body(name) >= 0:
+                J = np.vstack([_core.frame_jacobian(model, q, f)[:rows] for f in trial])
+                if np.linalg.matrix_rank(J, tol=1e-8 * max(1.0, np.abs(J).max())) == J.shape[0]:
+                    names = trial
+        if names:
+            held[kind] = names
+    return held
 
 
 # --------------------------------------------------------------------------- self-test helper

@@ -67,15 +67,16 @@ class Output:
             print(json.dumps(_jsonable(self.summary), indent=1))
 
 
-def _jsonable(x):
+def _jsonable(x, finite_only: bool = True):
+    """x with numpy values as Python ones; a non-finite float as None (finite_only) or kept (for dumps)."""
     if isinstance(x, dict):
-        return {str(k): _jsonable(v) for k, v in x.items()}
+        return {str(k): _jsonable(v, finite_only) for k, v in x.items()}
     if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
+        return [_jsonable(v, finite_only) for v in x]
     if isinstance(x, np.ndarray):
-        return _jsonable(x.tolist())
+        return _jsonable(x.tolist(), finite_only)
     if isinstance(x, (np.floating, float)):
-        return float(x) if math.isfinite(x) else None
+        return float(x) if math.isfinite(x) or not finite_only else None
     if isinstance(x, np.integer):
         return int(x)
     if isinstance(x, np.bool_):
@@ -84,24 +85,29 @@ def _jsonable(x):
 
 
 def write_json(path: Path, data: dict) -> None:
-    """JSON file with NaN/inf written as null."""
-    Path(path).write_text(json.dumps(_jsonable(data), indent=1))
+    """JSON file as Solution.to_json writes one (atomically; NaN and inf as the strings "nan", "inf",
+    "-inf", so that the model state a plan carries, whose limits may be infinite, reads back)."""
+    from ..ocp.serialization import dumps, write_text
+
+    write_text(path, dumps(_jsonable(data, finite_only=False), "json"))
 
 
 # --------------------------------------------------------------------------- robots
 
 
 def read_urdf(path: str) -> str:
-    """The URDF file's text, or UsageError saying what is wrong with the path."""
+    """The URDF file's text (a regular file of at most 64 MiB), or UsageError saying what is wrong with the path."""
+    from .._files import read_text
+
     p = Path(path)
     if not p.exists():
         raise UsageError(f"{path}: no such file (give the path of a URDF file)")
     if p.is_dir():
         raise UsageError(f"{path}: is a directory (give the path of a URDF file)")
     try:
-        return p.read_text()
-    except UnicodeDecodeError:
-        raise UsageError(f"{path}: not a text file (a URDF is XML)") from None
+        return read_text(p, "URDF")
+    except ValueError as e:
+        raise UsageError(f"{one_line(e)} (a URDF is an XML text file)") from None
 
 
 def load_model(path: str, floating_base: bool = False):
@@ -121,29 +127,53 @@ def model_source(path: str, xml: str, floating_base: bool = False, locked: dict 
             "urdf_xml": xml, "floating_base": bool(floating_base), "locked_joints": dict(locked or {})}
 
 
-def factory_source(factory: str, kwargs: dict | None = None, locked: dict | None = None) -> dict:
-    """The same for a model built by Python code: ``factory`` is the dotted name of a function
-    returning a Model (e.g. "pyoptc.models.human_arm"), called with ``kwargs``."""
-    return {"factory": factory, "kwargs": dict(kwargs or {}), "locked_joints": dict(locked or {})}
+def shipped_source(name: str, locked: dict | None = None) -> dict:
+    """The same for a model shipped with pyoptc (pyoptc.models.load(name), e.g. "human_arm")."""
+    return {"shipped": name, "locked_joints": dict(locked or {})}
+
+
+#: How a plan file may give its model: URDF text, a model state (Model.to_state()), a shipped model's name.
+MODEL_SOURCES = ("urdf_xml", "model_state", "shipped")
+_MODEL_OPTIONS = ("urdf_path", "urdf_sha1", "floating_base", "locked_joints")  # (not read)
 
 
 def model_from_source(source: dict, mass_scale: float = 1.0):
-    """(full model, reduced model) from :func:`model_source`'s or :func:`factory_source`'s dict;
-    ``mass_scale`` multiplies every link's mass and inertia (:func:`pyoptc.model.scale_masses`: a model error)."""
-    import importlib
-
+    """(full model, reduced model) from a plan file's model entry (:func:`model_source`,
+    :func:`shipped_source`, or ``{"model_state": Model.to_state()}``), with ``locked_joints``;
+    ``mass_scale`` multiplies every link's mass and inertia (:func:`pyoptc.model.scale_masses`: a model
+    error). A plan file is data: it never names a function to call or a module to import; anything
+    but the three sources is a ValueError, and each goes through Model.from_urdf's, from_state's and
+    lock_joints' checks."""
     from .._core import Model
     from ..model.locking import lock_joints
     from ..model.rebuild import scale_masses
+    from ..models import load
 
+    if not isinstance(source, dict):
+        raise ValueError(f"the plan's model must be a mapping, got {type(source).__name__}")
+    given = [k for k in MODEL_SOURCES if k in source]
+    unknown = sorted(str(k) for k in source if k not in MODEL_SOURCES + _MODEL_OPTIONS)
+    if len(given) != 1 or unknown:
+        extra = " (a 'factory', a function to call, is refused: a file is data)" if "factory" in source else ""
+        raise ValueError(f"the plan's model must give one of {', '.join(MODEL_SOURCES)} (and {', '.join(_MODEL_OPTIONS)}), "
+                         f"got {sorted(map(str, source))}{extra}")
     if "urdf_xml" in source:
-        model = Model.from_urdf(source["urdf_xml"], floating_base=source.get("floating_base", False))
+        if not isinstance(source["urdf_xml"], str) or "<robot" not in source["urdf_xml"]:
+            raise ValueError("the plan's model: urdf_xml must be the URDF's XML text")
+        floating = source.get("floating_base", False)
+        if not isinstance(floating, bool):
+            raise ValueError(f"the plan's model: floating_base must be true or false, got {floating!r}")
+        model = Model.from_urdf(source["urdf_xml"], floating_base=floating)
+    elif "model_state" in source:
+        model = Model.from_state(source["model_state"])
     else:
-        module, _, name = source["factory"].rpartition(".")
-        model = getattr(importlib.import_module(module), name)(**source.get("kwargs", {}))
+        model = load(source["shipped"])
     if mass_scale != 1.0:
         model = scale_masses(model, mass_scale)
-    return model, lock_joints(model, source.get("locked_joints") or {})
+    locked = source.get("locked_joints") or {}
+    if not isinstance(locked, dict):
+        raise ValueError("the plan's model: locked_joints must be a mapping {joint: position}")
+    return model, lock_joints(model, locked)
 
 
 # --------------------------------------------------------------------------- numbers and configurations
@@ -228,3 +258,15 @@ def out_dir(path: str) -> Path:
 
 def is_terminal() -> bool:
     return sys.stdout.isatty()
+
+
+def finish(out, summary: dict, files: dict, finite: bool) -> None:
+    """The end of a simulation's report: say which files were written, emit the summary (with their paths);
+    Failure if the run diverged."""
+    if files:
+        out.say("wrote " + ", ".join(str(p) for p in files.values()))
+    summary["files"] = {k: str(v) for k, v in files.items()}
+    out.summary = summary
+    out.finish()
+    if not finite:
+        raise Failure("the simulation diverged (non-finite state): try a smaller --dt or lower gains")

@@ -5,7 +5,9 @@ A locked joint becomes a fixed joint (its child body is merged into the parent b
 URDF fixed joint is), as Pinocchio's ``buildReducedModel`` does; scaling multiplies every mass and
 inertia (the same shapes, a denser material). Joint order, names, limits, damping, friction,
 armature, actuation and the friction switches of the kept joints are copied, and every frame of the
-original stays available under its name. This is bookkeeping only: poses and inertias are copied,
+original stays available under its name. A model with mimic joints is rebuilt from its tree: a mimic
+joint whose joint is locked is locked with it (at multiplier x position + offset), the other pairs are
+coupled again. This is bookkeeping only: poses and inertias are copied,
 never recomputed by a dynamics algorithm, and nothing here checks the user's locked joints
 (locking.py does, at the boundary).
 """
@@ -17,7 +19,7 @@ import numpy as np
 
 from .._core import Model, ModelBuilder
 
-_MOVABLE = ("revolute", "continuous", "prismatic")
+_MOVABLE = ("revolute", "continuous", "prismatic", "spherical")
 
 
 def _pose(E: np.ndarray, r: np.ndarray) -> np.ndarray:
@@ -39,9 +41,16 @@ def _com_inertia(m: float, h: np.ndarray, Io: np.ndarray):
     return m, c, 0.5 * (Ic + Ic.T)
 
 
-def _joint_motion(kind: str, axis: np.ndarray, q: float) -> np.ndarray:
-    """4x4 pose of the child link in the joint frame for joint position q [rad | m]."""
+def _joint_motion(kind: str, axis: np.ndarray, q) -> np.ndarray:
+    """4x4 pose of the child link in the joint frame for joint position q [rad | m] (a spherical joint's:
+    its unit quaternion [qx, qy, qz, qw])."""
     T = np.eye(4)
+    if kind == "spherical":
+        x, y, z, w = np.asarray(q, dtype=float) / np.linalg.norm(q)
+        T[:3, :3] = [[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]]
+        return T
     axis = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
     if kind == "prismatic":
         T[:3, 3] = q * axis
@@ -51,12 +60,21 @@ def _joint_motion(kind: str, axis: np.ndarray, q: float) -> np.ndarray:
     return T
 
 
+JOINT_NQ, JOINT_NV = {"spherical": 4, "free_flyer": 7}, {"spherical": 3, "free_flyer": 6}
+
+
+def joint_sizes(model: Model) -> list[tuple[int, int]]:
+    """(nq, nv) of each joint of ``model.joint_names``: 1, 1 but a spherical joint's 4, 3."""
+    kinds = dict(zip(model.body_joint_names, model.body_joint_types))
+    return [(JOINT_NQ.get(kinds[name], 1), JOINT_NV.get(kinds[name], 1)) for name in model.joint_names]
+
+
 def free_joint_mask(model: Model, locked_joints: Mapping[str, float]) -> np.ndarray:
     """(nv,) bool: True for the velocity coordinates of ``model`` that are not locked."""
     mask = np.ones(model.nv, dtype=bool)
-    for k, name in enumerate(model.joint_names):
+    for k, (name, (_, nv)) in enumerate(zip(model.joint_names, joint_sizes(model))):
         if name in locked_joints:
-            mask[model.idx_v[k]] = False
+            mask[model.idx_v[k]: model.idx_v[k] + nv] = False
     return mask
 
 
@@ -64,6 +82,8 @@ def rebuild(model: Model, locked: Mapping[str, float] | None = None, mass_scale:
     """``model`` built again with the joints of ``locked`` ({name: position [rad | m]}, already
     checked) fixed at their positions and every mass and inertia times ``mass_scale``."""
     locked = dict(locked or {})
+    if model.tree is not None:
+        return _rebuild_with_mimic(model, locked, mass_scale)
     names = list(model.body_names)
     floating = model.floating_base  # body 0 is then the base link, on the free flyer: the builder's root
     root = names[0] if floating else model.root_link
@@ -84,6 +104,10 @@ def rebuild(model: Model, locked: Mapping[str, float] | None = None, mass_scale:
         if joint in locked:
             builder.add_link(body, parent, joint="fixed",
                              origin=origin @ _joint_motion(kind, model.body_axes[i], locked[joint]), **common)
+        elif kind == "spherical":
+            builder.add_link(body, parent, joint="spherical", origin=origin, velocity=model.velocity_limit[iv],
+                             effort=model.effort_limit[iv], damping=model.damping[iv], friction=model.friction[iv],
+                             actuated=bool(model.actuated[iv]), **common)
         else:
             builder.add_link(body, parent, joint=kind, axis=model.body_axes[i], origin=origin,
                              lower=model.lower_position_limit[iq], upper=model.upper_position_limit[iq],
@@ -102,6 +126,25 @@ def rebuild(model: Model, locked: Mapping[str, float] | None = None, mass_scale:
     free = free_joint_mask(model, locked)
     return rebuilt.copy_with(armature=np.asarray(model.armature)[free], joint_friction=model.joint_friction,
                              coulomb_smoothing=model.coulomb_smoothing)
+
+
+def _rebuild_with_mimic(model: Model, locked: dict, mass_scale: float) -> Model:
+    """rebuild() of a model with mimic joints: its tree rebuilt, each mimic joint following a locked
+    joint locked too, the others coupled again (Model.with_mimic)."""
+    tree, c = model.tree, model.coordinate_map
+    independent = {model.idx_q[k]: name for k, name in enumerate(model.joint_names)}  # q index -> joint
+    tree_locked = dict(locked)
+    for i, kind in enumerate(tree.body_joint_types):
+        k = tree.body_idx_q[i]
+        if kind == "free_flyer" or k in c["independent_q"]:
+            continue
+        source = independent[c["source_q"][k]]  # the independent joint it follows (chains resolved)
+        if source in locked:
+            tree_locked[tree.body_joint_names[i]] = c["offset_q"][k] + c["multiplier_q"][k] * locked[source]
+    rebuilt = rebuild(tree, tree_locked, mass_scale)
+    kept = {joint: (mimicked, multiplier, offset) for joint, mimicked, multiplier, offset in model.mimic_joints
+            if joint not in tree_locked}
+    return rebuilt.with_mimic(kept) if kept else rebuilt
 
 
 def scale_masses(model: Model, factor: float) -> Model:

@@ -7,9 +7,13 @@ WARM_START_OPTIONS from a converged solution of the same grid), one nlpsol per N
 it registers (name, type, allowed strings) when asked with ``print_options_documentation``; the list
 is read once per process from a one-variable solve (about 10 ms) and kept. A name IPOPT does not
 know, a value of the wrong type or a string outside the allowed set is refused before a solve, with
-the closest names or the allowed values; anything else IPOPT rejects (a number out of range) is
-reported with IPOPT's own words by :func:`create_solver`. This module must not import the problem,
-the transcription or the solution.
+the closest names or the allowed values, and so is a linear solver this IPOPT cannot load (HSL's,
+Pardiso: tried once per process in a child process, :func:`linear_solver_works`); a free-form string
+option (documented as "*": a file name or a library) takes any string; anything else IPOPT rejects (a
+number out of range) is reported with IPOPT's own words by :func:`create_solver`. No IPOPT created
+here reads an option file (ipopt.opt in the current folder, which a received folder may hold) unless
+the caller names one (``NO_OPTION_FILE``). This module must not import the problem, the transcription
+or the solution, nor decide which options a file may give (pyoptc.ocp.trusted does).
 """
 from __future__ import annotations
 
@@ -34,7 +38,18 @@ _LOCK = threading.Lock()
 class Option:
     name: str
     kind: str  # "integer" | "real" | "string"
-    values: tuple[str, ...] = ()  # allowed strings (empty: any)
+    values: tuple[str, ...] = ()  # allowed strings (empty: any, a free-form string such as a file name)
+
+    @property
+    def free_string(self) -> bool:
+        """A string option that takes any string (IPOPT documents its values as "*"): a file or a library."""
+        return self.kind == "string" and not self.values
+
+
+#: IPOPT reads the options file ipopt.opt of the current folder unless told otherwise, and such a file
+#: (one that came with a received study, say) may name a file for IPOPT to overwrite (output_file) or
+#: a library for it to load (hsllib): every IPOPT pyoptc creates reads none unless the caller names one.
+NO_OPTION_FILE = {"option_file_name": ""}
 
 
 #: Valid options IPOPT does not list in its documentation.
@@ -49,7 +64,7 @@ def options() -> dict[str, Option]:
     with _LOCK, contextlib.redirect_stdout(text):
         solver = cs.nlpsol("ipopt_documentation", "ipopt", {"x": x, "f": x * x}, {
             "print_time": False, "ipopt": {"print_options_documentation": "yes", "print_options_mode": "doxygen",
-                                           "print_advanced_options": "yes", "max_iter": 0}})
+                                           "print_advanced_options": "yes", "max_iter": 0, **NO_OPTION_FILE}})
         solver(x0=1.0)
     out = {}
     for block in text.getvalue().split("\\anchor OPT_")[1:]:
@@ -60,6 +75,7 @@ def options() -> dict[str, Option]:
             listed = block.split("Possible values:", 1)[1].split("</blockquote>", 1)[0]
             items = re.findall(r"^\s*-\s*([^:\s]+):", listed, re.M)
             values = tuple(items or (v.strip() for v in listed.split(",") if v.strip()))
+            values = () if values == ("*",) else values  # (IPOPT's "*": any string)
         out[name] = Option(name, kind.group(1) if kind else "", values)
     return out
 
@@ -85,6 +101,65 @@ def check_options(given: dict) -> None:
                 raise ValueError(f"IPOPT option {name!r} takes a string, got {value!r}")
             if option.values and value not in option.values:
                 raise ValueError(f"IPOPT option {name!r} = {value!r} is not one of {', '.join(option.values)}")
+    check_linear_solver(given)
+
+
+#: Options that name the libraries IPOPT loads its linear solvers from (they decide what linear_solver can be).
+LIBRARY_OPTIONS = ("hsllib", "pardisolib")
+
+_PROBE = """
+import sys, json, casadi as cs
+x = cs.SX.sym("x")
+options = {"linear_solver": sys.argv[1], "print_level": 0, "sb": "yes", **json.loads(sys.argv[2])}
+solver = cs.nlpsol("probe", "ipopt", {"x": x, "f": (x - 1) ** 2}, {"print_time": False, "error_on_fail": False,
+                                                                  "ipopt": options})
+solver(x0=0.0)
+print(solver.stats()["return_status"])
+"""
+
+
+@lru_cache(maxsize=None)
+def linear_solver_works(name: str, libraries: tuple = ()) -> bool:
+    """Whether IPOPT solves a one-variable problem with linear_solver ``name`` (and the library options
+    ``libraries``, ((option, value), ...)), tried in a child process: IPOPT lists every linear solver it
+    was compiled for, but HSL's (ma27 ... ma97) and Pardiso load a library at run time and stop with
+    Invalid_Option when it is missing (and trying several in one process has crashed IPOPT here)."""
+    import json
+    import subprocess
+    import sys
+
+    try:
+        done = subprocess.run([sys.executable, "-c", _PROBE, name, json.dumps(dict(libraries))], capture_output=True,
+                              text=True, timeout=120)
+    except (OSError, subprocess.SubprocessError):
+        return False
+    return done.returncode == 0 and done.stdout.strip().endswith("Solve_Succeeded")
+
+
+def available_linear_solvers(libraries: tuple = ()) -> list[str]:
+    """The values of IPOPT's linear_solver this IPOPT can use (each tried: :func:`linear_solver_works`)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    names = [v for v in options()["linear_solver"].values if v != "custom"]
+    with ThreadPoolExecutor(2) as pool:
+        works = list(pool.map(lambda n: linear_solver_works(n, libraries), names))
+    return [n for n, ok in zip(names, works) if ok]
+
+
+def check_linear_solver(given: dict) -> None:
+    """ValueError when ``given`` asks for a linear solver this IPOPT cannot load (HSL's ma27 ... ma97, Pardiso
+    without their libraries), naming the ones it can; before the solve, where IPOPT would stop with
+    Invalid_Option after its first iteration's output."""
+    name = given.get("linear_solver")
+    if name is None or name == "custom":
+        return
+    libraries = tuple(sorted((k, given[k]) for k in LIBRARY_OPTIONS if k in given))
+    if linear_solver_works(name, libraries):
+        return
+    where = " with " + ", ".join(f"{k}={v!r}" for k, v in libraries) if libraries else ""
+    raise ValueError(f"IPOPT option 'linear_solver' = {name!r}: this IPOPT cannot use it{where} (HSL's ma27 ... ma97 "
+                     "and Pardiso are libraries installed separately, given with hsllib / pardisolib); available: "
+                     f"{', '.join(available_linear_solvers(libraries)) or 'none'}")
 
 
 def normalized(given: dict) -> dict:
@@ -116,6 +191,7 @@ DEFAULT_IPOPT_OPTIONS = {
     "constr_viol_tol": 1e-8,  # dynamics, defects and boundary conditions hold to this (unscaled)
     "acceptable_constr_viol_tol": 1e-6,  # IPOPT's default 1e-2 would accept visibly infeasible motions
     "max_iter": 1000,
+    **NO_OPTION_FILE,  # (no ipopt.opt from the current folder; ipopt_options={"option_file_name": ...} reads one)
 }
 
 # IPOPT from a converged solution of the same grid: start the barrier small and leave the point
@@ -209,6 +285,9 @@ class IpoptSolver(Solver):
         stats = dict(solver.stats())
         status = "CasADi_Error" if error else str(stats.get("return_status", "unknown"))
         message = f"CasADi raised: {error}" if error else STATUS_MESSAGES.get(status, status.replace("_", " "))
+        if status == "Maximum_Iterations_Exceeded" and transcription.hessian == "limited-memory":
+            message += (" with the limited-memory Hessian, whose quasi-Newton iterates converge only linearly: raise "
+                        "max_iter (ipopt_options={'max_iter': ...}) or use the exact Hessian (hessian='exact')")
         # (after a CasADi error the statistics may hold an uninitialized iteration count)
         return x, Stats(success=error is None and bool(stats.get("success", False)), status=status, message=message,
                         iterations=0 if error else int(stats.get("iter_count", 0)), solve_time=solve_time,

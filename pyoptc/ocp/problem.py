@@ -51,9 +51,10 @@ import numpy as np
 
 from .._core import Model
 from ..model.locking import check_locked_joints, full_configuration, lock_joints
-from . import diagnosis, serialization
+from . import description, diagnosis, serialization
 from .checks import bound_vector, cost_weight, rotation, urdf_bounds, user_function, vector
-from .contacts import make_contact
+from .collision import CollisionAvoidance
+from .contacts import contact_conflicts, make_contact
 from .dynamics import RobotDynamics
 from .floating_base import coordinate_names
 from .ipopt import backend_for
@@ -65,7 +66,7 @@ from .transcription import Transcription
 # --------------------------------------------------------------------------- the problem
 
 
-class Problem:
+class Problem(CollisionAvoidance):
     """A point-to-point motion of a robot, to be solved by direct collocation.
 
     model: the robot (pyoptc.Model; a floating base moves through its contacts, see :meth:`contact`).
@@ -81,7 +82,7 @@ class Problem:
        are those of the remaining joints, ``prob.joint_names``.
 
     Then: ``start`` (required), ``goal``, ``waypoint``, ``set_bounds``, ``minimize_*``,
-    ``path_constraint``, and ``solve``.
+    ``path_constraint``, ``avoid`` / ``avoid_self_collision`` (:mod:`pyoptc.ocp.collision`), and ``solve``.
     """
 
     def __init__(self, model: Model, N: int, T, *, locked_joints: Mapping[str, float] | None = None,
@@ -93,16 +94,22 @@ class Problem:
         self.model = model
         self.locked_joints = check_locked_joints(model, locked_joints or {})
         self.reduced_model = lock_joints(model, self.locked_joints)
+        if self.reduced_model.nv == 0:
+            raise ValueError(f"the model has no joint that moves (nq = nv = 0: a single fixed body"
+                             f"{', or every joint locked' if self.locked_joints else ''}): there is no motion to "
+                             "plan (load it with floating_base=True for a free body)")
         self.t_min, self.t_max = self._horizon(T)
-        self.joint_names: list[str] = list(self.reduced_model.joint_names)
-        if self.floating_base:
-            self.joint_names = self.joint_names[len(self.joint_names) - (self.reduced_model.nv - 6):]
+        kinds = dict(zip(self.reduced_model.body_joint_names, self.reduced_model.body_joint_types))
+        self.joint_names: list[str] = [j for j in self.reduced_model.joint_names if kinds.get(j) != "free_flyer"]
+        #: the ball joints (q: a unit quaternion [qx qy qz qw], v: the angular velocity in the child frame)
+        self.ball_joints: list[str] = [j for j in self.joint_names if kinds.get(j) == "spherical"]
         self.nq, self.nv = self.reduced_model.nq, self.reduced_model.nv
         #: names of q's and of v's (and tau's) entries: the joints, after the base coordinates if floating
-        self.q_names, self.v_names = coordinate_names(self.joint_names, self.floating_base)
+        self.q_names, self.v_names = coordinate_names(self.joint_names, self.floating_base, self.ball_joints)
         self.actuated = np.asarray(self.reduced_model.actuated, dtype=bool)
-        passive = [name for name, a in zip(self.v_names, self.actuated) if not a]
-        self.passive_joints = passive[6:] if self.floating_base else passive  # (the base is no joint)
+        joint_of_v = [None] * (6 if self.floating_base else 0) + [  # (the base is no joint)
+            j for j in self.joint_names for _ in range(3 if j in self.ball_joints else 1)]
+        self.passive_joints = list(dict.fromkeys(j for j, a in zip(joint_of_v, self.actuated) if not a and j))
         self.bounds, self.bound_notes = urdf_bounds(self.reduced_model, self.q_names, self.v_names)
         if self.bound_notes:
             warnings.warn("; ".join(self.bound_notes), UserWarning, stacklevel=2)
@@ -193,14 +200,14 @@ class Problem:
             raise ValueError(f"start velocity outside the velocity bounds: {details}")
 
     def _configuration(self, q, what: str) -> np.ndarray:
-        """A (nq,) configuration; with a floating base its quaternion must be unit (to 1e-6; normalized)."""
+        """A (nq,) configuration whose quaternions (base, ball joints) have unit norm (to 1e-6; normalized)."""
         q = vector(q, self.nq, what)
-        if self.floating_base:
-            norm = np.linalg.norm(q[3:7])
+        for k in self.reduced_model.quaternion_indices:
+            norm = np.linalg.norm(q[k:k + 4])
             if abs(norm - 1.0) > 1e-6:
-                raise ValueError(f"{what}: the base quaternion q[3:7] = [qx, qy, qz, qw] must have unit norm, "
-                                 f"got norm {norm:.6g}")
-            q[3:7] /= norm
+                raise ValueError(f"{what}: the quaternion q[{k}:{k + 4}] = [{', '.join(self.q_names[k:k + 4])}] "
+                                 f"must have unit norm, got norm {norm:.6g}")
+            q[k:k + 4] /= norm
         return q
 
     def start(self, q0, v0=None) -> "Problem":
@@ -223,8 +230,7 @@ class Problem:
             raise ValueError(f"{what}: unknown frame {frame!r}; frames: {', '.join(self.model.frame_names)}")
         if position is None and orientation is None:
             raise ValueError(f"{what}: frame {frame!r} given without position= or orientation=")
-        return FrameTarget(frame,
-                           None if position is None else vector(position, 3, f"{what} position"),
+        return FrameTarget(frame, None if position is None else vector(position, 3, f"{what} position"),
                            None if orientation is None else rotation(orientation))
 
     def goal(self, q=None, *, frame: str | None = None, position=None, orientation=None,
@@ -368,6 +374,13 @@ class Problem:
         self.base_reference = np.eye(3) if orientation is None else rotation(orientation)
         return self._set_cost("base_orientation", weight)
 
+    def minimize_centroidal_momentum(self, weight: float = 1.0) -> "Problem":
+        """Centroidal-momentum regularizer: add weight * integral of h_G^T h_G dt, h_G = [linear momentum
+        [kg m/s]; angular momentum about the center of mass [kg m^2/s]] in world axes (Orin, Goswami and
+        Lee 2013; pyoptc.centroidal_momentum), which damps the whole robot's motion, e.g. the swing of a
+        legged plan. Returns self."""
+        return self._set_cost("centroidal_momentum", weight)
+
     # ---------------------------------------------------------------- dynamics and kinematics
 
     @property
@@ -412,6 +425,7 @@ class Problem:
             raise ValueError("no start state: call prob.start(q0) before solving")
         if not any(self.cost_weights.values()) and not self.custom_costs and self.goal_spec is None:
             raise ValueError("nothing to optimize: give a goal or a cost (prob.minimize_effort(), ...)")
+        self.check_clearance()
 
     def _snapshot(self) -> ProblemSpec:
         """The problem as a ProblemSpec, without the checks and the diagnosis (see spec())."""
@@ -421,16 +435,21 @@ class Problem:
             bounds=self.bounds, q0=self.q0, v0=self.v0, goal=self.goal_spec, waypoints=self.waypoints,
             cost_weights=self.cost_weights, custom_costs=self.custom_costs, path_constraints=self.path_constraints,
             contacts=self.contacts, base_reference=self.base_reference, locked_joints=self.locked_joints,
-            actuated=self.actuated, passive_joints=self.passive_joints,
+            actuated=self.actuated, passive_joints=self.passive_joints, ball_joints=self.ball_joints,
             solver_options=serialization.check_solver_options(self.solver_options))
 
     def spec(self) -> ProblemSpec:
         """The problem checked and frozen (a :class:`pyoptc.ocp.spec.ProblemSpec`): every check and the
-        diagnosis run here (ValueError if it is incomplete, see :meth:`check_complete`; ``spec.hints``:
-        :meth:`diagnose`), and what comes after — the transcription, the solver, the solution — reads only
-        this value, never the Problem. Later edits of the Problem do not change it; it pickles."""
+        diagnosis run here (ValueError if it is incomplete, see :meth:`check_complete`, or if the start, the
+        goal or a waypoint contradicts a contact, naming the frame and the gap: see
+        pyoptc.ocp.contacts.contact_conflicts; ``spec.hints``: :meth:`diagnose`), and what comes after — the
+        transcription, the solver, the solution — reads only this value, never the Problem. Later edits of
+        the Problem do not change it; it pickles."""
         self.check_complete()
         snapshot = self._snapshot()
+        conflicts = contact_conflicts(snapshot)
+        if conflicts:
+            raise ValueError("the contacts conflict with the problem: " + "; ".join(conflicts))
         return replace(snapshot, hints=tuple(diagnosis.hints(snapshot)))
 
     def diagnose(self) -> list[str]:
@@ -440,8 +459,7 @@ class Problem:
         return diagnosis.hints(self._snapshot())
 
     def discretization(self, method: str | None = None, form: str | None = None, *, N: int | None = None,
-                       collocation: Collocation | None = None, dynamics=None,
-                       _caller_depth: int = 0) -> Collocation:
+                       collocation: Collocation | None = None, dynamics=None, _caller_depth: int = 0) -> Collocation:
         """The Collocation (method, N, form) a solve uses: ``collocation`` (default ``prob.collocation``)
         with the given fields replaced. A string ``dynamics`` is the deprecated spelling of ``form``."""
         if isinstance(dynamics, str):
@@ -519,8 +537,8 @@ class Problem:
                                           _caller_depth=1)
         backend = backend_for(solver, ipopt_options, ipopt_defaults, verbose)
         transcription = self._transcription(spec, collocation, casadi_dynamics, options)
-        if spec.hints:  # cheap checks first: say it now, not after IPOPT's iteration limit
-            warnings.warn("this problem is probably infeasible: " + "; ".join(spec.hints), UserWarning, stacklevel=2)
+        for text in diagnosis.before_solve(spec):  # cheap checks first: say it now, not after IPOPT's iteration limit
+            warnings.warn(text, UserWarning, stacklevel=2)
         return transcription.solve(spec, guess=guess, solver=backend)
 
     # ---------------------------------------------------------------- as data (see pyoptc.ocp.serialization)
@@ -541,52 +559,37 @@ class Problem:
         """The Problem of :meth:`to_dict` (or a hand-written description: see pyoptc.ocp.serialization)."""
         return serialization.from_dict(cls, d, base_dir)
 
-    def to_json(self, path) -> None:
-        """Write :meth:`to_dict` as JSON (atomically)."""
-        serialization.write(self.to_dict(), path, "json")
+    def to_json(self, path=None) -> str | None:
+        """:meth:`to_dict` as JSON text, written to ``path`` (atomically), or returned when no path is given."""
+        return self._write(path, "json")
 
     @classmethod
-    def from_json(cls, path) -> "Problem":
-        return cls.from_dict(serialization.loads(Path(path).read_text(), "json"), base_dir=Path(path).parent)
+    def from_json(cls, path, *, max_bytes: int | None = None) -> "Problem":
+        return cls.from_dict(serialization.read(path, "json", max_bytes), base_dir=Path(path).parent)
 
-    def to_yaml(self, path) -> None:
-        """Write :meth:`to_dict` as YAML (atomically; needs PyYAML)."""
-        serialization.write(self.to_dict(), path, "yaml")
+    def to_yaml(self, path=None) -> str | None:
+        """:meth:`to_dict` as YAML text (needs PyYAML), written to ``path`` (atomically), or returned when no
+        path is given."""
+        return self._write(path, "yaml")
+
+    def _write(self, path, fmt: str) -> str | None:
+        text = serialization.dumps(self.to_dict(), fmt)
+        if path is None:
+            return text
+        serialization.write_text(path, text)
+        return None
 
     @classmethod
-    def from_yaml(cls, path) -> "Problem":
-        return cls.from_dict(serialization.loads(Path(path).read_text(), "yaml"), base_dir=Path(path).parent)
+    def from_yaml(cls, path, *, max_bytes: int | None = None) -> "Problem":
+        return cls.from_dict(serialization.read(path, "yaml", max_bytes), base_dir=Path(path).parent)
 
     def describe(self) -> str:
-        """A short text summary of the problem."""
-        horizon = f"T in [{self.t_min:g}, {self.t_max:g}] s (free)" if self.free_time else f"T = {self.t_max:g} s"
-        base = "floating base + " if self.floating_base else ""
-        lines = [f"Problem: {base}{len(self.joint_names)} joints ({', '.join(self.joint_names)}), N = {self.N}, "
-                 f"{horizon}"]
-        if self.locked_joints:
-            lines.append(f"  locked: {self.locked_joints}")
-        costs = [f"{w:g} * {t}" for t, w in self.cost_weights.items() if w] + \
-                [f"{c.weight:g} * {c.name}" for c in self.custom_costs]
-        lines.append(f"  cost: {' + '.join(costs) or '(none)'}")
-        if self.goal_spec is not None:
-            g = self.goal_spec
-            parts = (["q"] if g.q is not None else []) + ([f"frame {g.target.frame}"] if g.target else []) + \
-                    (["v"] if g.v is not None else ["v free"])
-            lines.append(f"  goal: {', '.join(parts)}")
-        if self.waypoints:
-            lines.append(f"  waypoints at fractions {[w.fraction for w in self.waypoints]}")
-        if self.path_constraints:
-            lines.append(f"  path constraints: {[c.name for c in self.path_constraints]}")
-        for c in self.contacts:
-            phases = ", ".join(f"[{t0:g}, {t1:g}]" for t0, t1 in c.phases)
-            lines.append(f"  contact {c.frame} ({c.kind}, mu = {c.friction:g}, "
-                         f"normal {np.round(c.normal, 6).tolist()}, "
-                         f"height {c.height:g} m): phases {phases} s")
-        if self.contacts:  # (the default of solve(); a contact_constraints= given to solve() overrides it)
-            scheme = self.solver_options.get("contact_constraints", "knots")
-            lines.append(f"  {self.collocation.discretization(scheme).contact_scheme()} "
-                         f"(contact_constraints={scheme!r})")
-        if self.solver_options:
-            lines.append(f"  solver options: {self.solver_options}")
-        return "\n".join(lines)
+        """A short text summary of the problem: sizes, horizon, costs, goal, waypoints, contacts, options
+        (pyoptc.ocp.description)."""
+        return description.describe(self)
 
+    def __repr__(self) -> str:
+        return description.short(self)
+
+    def _repr_html_(self) -> str:
+        return description.html(self)

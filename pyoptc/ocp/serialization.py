@@ -16,13 +16,20 @@ are written as the strings "inf", "-inf", "nan" (read back by float()).
 Custom costs and path constraints are CasADi functions, not data: ``to_dict`` raises a
 ValueError naming the term (pickle the Problem instead; casadi.Function pickles).
 
+A description is data that may come from someone else: reading one runs no code and loads no
+library. The solver options that reach the compiler, the loader or the file system (``compile``,
+``cache_dir``, IPOPT's file and library names: pyoptc.ocp.trusted) are refused in it with a
+ValueError, and ``to_dict`` leaves them out (they stay on the Problem; pickling keeps them).
+Files are read as bounded data (pyoptc._files: regular files of at most 64 MiB by default; YAML
+aliases may not expand a document beyond 1 000 000 nodes).
+
 A hand-written description may give the robot by its source instead of its parameters:
 ``robot: {urdf: PATH_OR_XML, floating_base: false, gravity: [0, 0, -9.81], joint_friction: false,
 coulomb_smoothing: 0, damping: ..., friction: ..., armature: ...}`` (a relative PATH is relative
 to the file's folder, or to ``base_dir``).
 
-This module imports no other part of :mod:`pyoptc.ocp` than spec and methods (the Problem class is
-passed in); it must not import the problem, the transcription or the solution.
+This module imports no other part of :mod:`pyoptc.ocp` than spec, methods and trusted (the Problem
+class is passed in); it must not import the problem, the transcription or the solution.
 """
 from __future__ import annotations
 
@@ -34,8 +41,10 @@ from pathlib import Path
 import numpy as np
 
 from .._core import Model
+from .._files import bounded_json, bounded_yaml, read_text
 from .methods import DEFAULT_METHOD, check_contact_constraints
 from .spec import COST_TERMS, Bounds, Contact, FrameTarget, Goal, Waypoint
+from .trusted import refuse_from_file, without_trusted_only
 
 FORMAT = "pyoptc.ocp.Problem"
 VERSION = 1
@@ -114,7 +123,7 @@ def to_dict(prob) -> dict:
         **targets_to_data(prob.bounds, None if prob.q0 is None else (prob.q0, prob.v0), prob.goal_spec,
                           prob.waypoints, prob.contacts),
         "costs": dict(prob.cost_weights),
-        "solver_options": check_solver_options(prob.solver_options),
+        "solver_options": without_trusted_only(check_solver_options(prob.solver_options)),
         "base_reference": _list(prob.base_reference),
     }
 
@@ -157,6 +166,12 @@ def _robot(d, base_dir) -> Model:
     return model.copy_with(**options) if options else model
 
 
+def robot_model(d, base_dir=None) -> Model:
+    """The Model of a description's ``robot`` entry ({model: state} or {urdf: ..., options}); a Solution's file
+    holds one too (pyoptc.ocp.solution_file)."""
+    return _robot(d, base_dir)
+
+
 def _array(x, what):
     try:
         return None if x is None else np.asarray(x, dtype=float)
@@ -176,24 +191,73 @@ def _frame_target(d: dict, what: str) -> FrameTarget | None:
     return FrameTarget(args["frame"], args["position"], args["orientation"])
 
 
-def targets_from_data(d: dict) -> dict:
+def targets_from_data(d: dict, nq: int | None = None, nv: int | None = None, T: float = 1e300) -> dict:
     """The spec values written by :func:`targets_to_data`, as keyword arguments of a Solution: bounds,
-    start, goal, waypoints, contacts (entries that are absent read as none). The data is trusted (a
-    file this package wrote): a Problem's description goes through the Problem's checks instead
-    (:func:`from_dict`)."""
-    b, start, goal = d.get("bounds"), d.get("start"), d.get("goal")
-    out = {"bounds": None if b is None else Bounds(*(_array(b[k], f"bounds {k}") for k in _BOUNDS)),
-           "start": None if start is None else (_array(start["q"], "start q"), _array(start["v"], "start v"))}
+    start, goal, waypoints, contacts (entries that are absent read as none). With nq and nv the sizes
+    are checked; every entry is checked for its type (ValueError naming it), and the contacts as
+    Problem.contact checks them, their phases within [0, T] (a file may come from someone else; a Problem's
+    description goes through the Problem's own checks instead: :func:`from_dict`)."""
+    def sized(x, what, n, shape=None):
+        a = _array(x, what)
+        if a is not None and n is not None and a.shape != (shape or (n,)):
+            raise ValueError(f"{what}: expected shape {shape or (n,)}, got {a.shape}")
+        return a
+
+    def entry(x, what):
+        if x is not None and not isinstance(x, dict):
+            raise ValueError(f"{what}: expected a dict, got {type(x).__name__}")
+        return x
+
+    def target(x, what):
+        t = _frame_target(x, what)
+        if t is not None and (not isinstance(t.frame, str) or (t.position is not None and t.position.shape != (3,))
+                              or (t.rotation is not None and t.rotation.shape != (3, 3))):
+            raise ValueError(f"{what}: a frame target is a frame name, a position (3,) and a rotation (3, 3)")
+        return t
+
+    b, start, goal = entry(d.get("bounds"), "bounds"), entry(d.get("start"), "start"), entry(d.get("goal"), "goal")
+    sizes = {"q_min": nq, "q_max": nq, "v_max": nv, "tau_max": nv}
+    out = {"bounds": None if b is None else Bounds(*(sized(b.get(k), f"bounds {k}", sizes[k]) for k in _BOUNDS)),
+           "start": None if start is None else (sized(start.get("q"), "start q", nq),
+                                                sized(start.get("v"), "start v", nv))}
+    if out["bounds"] is not None and any(x is None for x in vars(out["bounds"]).values()):
+        raise ValueError("bounds: give q_min, q_max, v_max and tau_max")
+    if out["start"] is not None and any(x is None for x in out["start"]):
+        raise ValueError("start: give q and v")
     if goal is not None:
         v = goal.get("final_velocity")
-        out["goal"] = Goal(_array(goal.get("q"), "goal q"), _frame_target(goal, "goal"),
-                           None if v == "free" else _array(v, "goal final_velocity"))
-    out["waypoints"] = [Waypoint(float(wp["fraction"]), _array(wp.get("q"), f"waypoint {i} q"),
-                                 _frame_target(wp, f"waypoint {i}")) for i, wp in enumerate(d.get("waypoints") or [])]
-    out["contacts"] = [Contact(c["frame"], tuple(tuple(float(t) for t in p) for p in c["phases"]), c["kind"],
-                               float(c["friction"]), tuple(float(x) for x in c["normal"]), float(c["height"]))
-                       for c in d.get("contacts") or []]
+        out["goal"] = Goal(sized(goal.get("q"), "goal q", nq), target(goal, "goal"),
+                           None if v == "free" else sized(v, "goal final_velocity", nv))
+    waypoints = d.get("waypoints") or []
+    if not isinstance(waypoints, list):
+        raise ValueError("waypoints: expected a list")
+    out["waypoints"] = []
+    for i, wp in enumerate(waypoints):
+        wp = entry(wp, f"waypoint {i}")
+        fraction = float(_array(wp.get("fraction"), f"waypoint {i} fraction"))
+        if not 0.0 <= fraction <= 1.0:
+            raise ValueError(f"waypoint {i}: fraction must be in [0, 1], got {fraction:g}")
+        out["waypoints"].append(Waypoint(fraction, sized(wp.get("q"), f"waypoint {i} q", nq),
+                                         target(wp, f"waypoint {i}")))
+    contacts = d.get("contacts") or []
+    if not isinstance(contacts, list):
+        raise ValueError("contacts: expected a list")
+    out["contacts"] = [_contact(entry(c, f"contact {i}"), i, T) for i, c in enumerate(contacts)]
+    if len({c.frame for c in out["contacts"]}) != len(out["contacts"]):
+        raise ValueError("contacts: a frame has one contact (all its phases in one entry)")
     return out
+
+
+def _contact(c: dict, i: int, T: float) -> Contact:
+    """A Contact of a file's entry, checked as pyoptc.ocp.contacts.make_contact checks one (its frame is
+    checked against the model by the caller)."""
+    from .contacts import make_contact
+
+    if "frame" not in c or "phases" not in c:
+        raise ValueError(f"contact {i}: needs frame and phases")
+    return make_contact(None, c["frame"], c["phases"], kind=c.get("kind", "point"), friction=c.get("friction", 1.0),
+                        normal=_array(c.get("normal", [0.0, 0.0, 1.0]), f"contact {i} normal"),
+                        height=c.get("height", 0.0), T=T, free_time=False)
 
 
 def _keys(d, allowed, what):
@@ -204,8 +268,28 @@ def _keys(d, allowed, what):
         raise ValueError(f"{what}: unknown key(s) {unknown}; known: {', '.join(allowed)}")
 
 
+def _number(x, what: str) -> float:
+    """float(x) for a number (or its string spelling, "inf"), else ValueError naming the entry."""
+    if isinstance(x, bool) or not isinstance(x, (int, float, str)):
+        raise ValueError(f"{what}: expected a number, got {x!r:.40}")
+    try:
+        return float(x)
+    except ValueError:
+        raise ValueError(f"{what}: expected a number, got {x!r:.40}") from None
+
+
 def from_dict(cls, d: dict, base_dir=None):
-    """A ``cls`` (Problem) from :func:`to_dict`'s data; ValueError naming a bad or unknown entry."""
+    """A ``cls`` (Problem) from :func:`to_dict`'s data; ValueError naming a bad or unknown entry (a
+    description may come from someone else: an entry of the wrong kind that a check below does not name
+    is still a ValueError, never a TypeError or KeyError)."""
+    try:
+        return _from_dict(cls, d, base_dir)
+    except (TypeError, KeyError, IndexError, AttributeError) as error:
+        raise ValueError(f"problem description: an entry of the wrong kind ({type(error).__name__}: "
+                         f"{str(error)[:200]})") from None
+
+
+def _from_dict(cls, d: dict, base_dir=None):
     import warnings
 
     _keys(d, _KEYS, "problem description")
@@ -217,7 +301,7 @@ def from_dict(cls, d: dict, base_dir=None):
             raise ValueError(f"problem description: missing {key!r}")
     model = _robot(d["robot"], base_dir)
     T = d["T"]
-    T = [float(t) for t in T] if isinstance(T, (list, tuple)) else float(T)
+    T = [_number(t, "T") for t in T] if isinstance(T, (list, tuple)) else _number(T, "T")
     with warnings.catch_warnings():  # bounds of the description replace the URDF's: no notes about those
         if d.get("bounds"):
             warnings.filterwarnings("ignore", message="URDF .* read as unspecified")
@@ -247,10 +331,13 @@ def from_dict(cls, d: dict, base_dir=None):
     _keys(costs, tuple(COST_TERMS), "costs")
     for term, weight in costs.items():
         if term == "base_orientation":
-            prob.minimize_base_orientation(float(weight), _array(d.get("base_reference"), "base_reference"))
+            prob.minimize_base_orientation(_number(weight, "costs base_orientation"),
+                                           _array(d.get("base_reference"), "base_reference"))
         else:
-            getattr(prob, f"minimize_{term}")(float(weight))
-    prob.solver_options = check_solver_options(d.get("solver_options") or {})
+            getattr(prob, f"minimize_{term}")(_number(weight, f"costs {term}"))
+    options = check_solver_options(d.get("solver_options") or {})
+    refuse_from_file(options)  # (compile, cache_dir, IPOPT's files: the caller's choice, not the file's)
+    prob.solver_options = options
     return prob
 
 
@@ -282,27 +369,28 @@ def dumps(d: dict, fmt: str) -> str:
 
 
 def loads(text: str, fmt: str) -> dict:
-    """The dict of JSON or YAML text."""
+    """The dict of JSON or YAML text (bounded: pyoptc._files.bounded_json / bounded_yaml)."""
     if fmt == "json":
-        return json.loads(text)
-    if fmt == "yaml":
-        import yaml
-
-        try:
-            d = yaml.safe_load(text)
-        except yaml.YAMLError as error:
-            raise ValueError(f"not valid YAML: {error}") from None
-        if not isinstance(d, dict):
-            raise ValueError(f"the YAML text is not a mapping (got {type(d).__name__})")
-        return d
-    raise ValueError(f"unknown format {fmt!r}: json or yaml")
+        d = bounded_json(text)
+    elif fmt == "yaml":
+        d = bounded_yaml(text)
+    else:
+        raise ValueError(f"unknown format {fmt!r}: json or yaml")
+    if not isinstance(d, dict):
+        raise ValueError(f"the {fmt.upper()} text is not a mapping (got {type(d).__name__})")
+    return d
 
 
-def write(d: dict, path, fmt: str) -> None:
-    """Write ``d`` to ``path`` atomically (a temporary file in the same folder, then os.replace)."""
+def read(path, fmt: str, max_bytes: int | None = None) -> dict:
+    """The dict of a JSON or YAML file: a regular file of at most ``max_bytes`` (default 64 MiB)."""
+    return loads(read_text(path, f"{fmt.upper()} file", max_bytes), fmt)
+
+
+def write_text(path, text: str) -> None:
+    """Write ``text`` to ``path`` atomically (a temporary file in the same folder, then os.replace)."""
     path = Path(path)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(dumps(d, fmt))
+    tmp.write_text(text)
     os.replace(tmp, path)
 
 

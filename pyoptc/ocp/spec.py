@@ -89,6 +89,7 @@ COST_TERMS = {
     "torque_rate": "integral of (dtau/dt)^T (dtau/dt) dt [N^2 m^2 / s]",
     "contact_forces": "integral of sum_c |f_c|^2 dt over the contacts' forces (world frame) [N^2 s]",
     "base_orientation": "integral of 3 - trace(R_ref^T R_base) dt (~ angle^2 from R_ref) [s]",
+    "centroidal_momentum": "integral of h_G^T h_G dt, h_G = [linear; angular about the CoM] momentum [kg^2 m^2 / s]",
 }
 
 
@@ -166,7 +167,8 @@ class ProblemSpec:
     fixed); either None only in a spec read from a solution file without a model. locked_joints:
     ((name, position), ...). joint_names: the joints that move; q_names, v_names: the names of q's and
     v's entries (a floating base's coordinates first); actuated (nv,) bool (None when unknown);
-    passive_joints: the joints without a motor. t_min, t_max [s]: the horizon (equal: fixed).
+    passive_joints: the joints without a motor; ball_joints: those whose q is a unit quaternion [qx qy qz qw]
+    (see coordinate_names). t_min, t_max [s]: the horizon (equal: fixed).
     bounds, q0 (nq,), v0 (nv,) (None: no start), goal, waypoints, cost_weights ((term, weight), ...)
     of the built-in terms, custom_costs, path_constraints, contacts, base_reference (3, 3) (the
     base-orientation cost's). solver_options: Problem.solver_options frozen (see :meth:`options`).
@@ -193,6 +195,7 @@ class ProblemSpec:
     locked_joints: tuple = ()
     actuated: np.ndarray | None = None
     passive_joints: tuple = ()
+    ball_joints: tuple = ()
     solver_options: tuple = ()
     hints: tuple = ()
 
@@ -211,11 +214,19 @@ class ProblemSpec:
 
     @property
     def nq(self) -> int:
+        """Position coordinates of the model solved on (len(q_names))."""
         return len(self.q_names)
 
     @property
     def nv(self) -> int:
+        """Velocity coordinates of the model solved on (len(v_names))."""
         return len(self.v_names)
+
+    @property
+    def ball_quaternions(self) -> list[int]:
+        """The q index of each ball joint's quaternion (its entries named <joint>_qx ... <joint>_qw)."""
+        first = {f"{j}_qx" for j in self.ball_joints}
+        return [i for i, name in enumerate(self.q_names) if name in first]
 
     @property
     def free_time(self) -> bool:

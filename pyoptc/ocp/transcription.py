@@ -70,6 +70,27 @@ def as_spec(value, what: str) -> ProblemSpec:
     raise ValueError(f"{what} takes a pyoptc.ocp.ProblemSpec (problem.spec()), got {type(value).__name__}")
 
 
+#: The status of a solve the solver called converged but whose plan fails its verification.
+VERIFICATION_FAILED = "Verification_Failed"
+
+
+def judged(solution: Solution) -> Solution:
+    """A converged Solution verified with the C++ core (pyoptc.ocp.verification): success stays True only when
+    the plan passes; otherwise status VERIFICATION_FAILED and a message naming the failures (the solver's own
+    status is kept in ``stats.solver["return_status"]``). The warnings of a converged plan
+    (Solution.quality_warnings) are found from the same verification and issued as UserWarnings."""
+    check = solution.verify()
+    if not check.passed:
+        stats = solution.stats
+        solution.stats = replace(stats, success=False, status=VERIFICATION_FAILED,
+                                 message=f"the solver converged ({stats.status}: {stats.message}) but the plan fails "
+                                         f"its verification with the C++ core: {'; '.join(check.failures)}")
+    solution.warnings = solution.quality_warnings(check=check)
+    for text in solution.warnings:
+        warnings.warn(text, UserWarning, stacklevel=4)
+    return solution
+
+
 class Transcription:
     """The collocation NLP of one problem structure; solve it as often as needed with :meth:`solve`.
 
@@ -136,12 +157,13 @@ class Transcription:
             raise ValueError(f"enforce_between must be an integer >= 0 (points per interval), got {enforce_between!r}")
         self.enforce_between = int(enforce_between)
         self.nq, self.nv = spec.nq, spec.nv
-        self.layout = Layout(self.nq, self.nv, spec.floating_base)
+        self.layout = Layout(self.nq, self.nv, spec.floating_base, spec.ball_quaternions)
         self.contacts = list(spec.contacts)
         if self.contacts and spec.free_time:
             raise ValueError("contacts need a fixed horizon T (their phases are given in seconds)")
-        if self.layout.floating and self.enforce_between:
-            raise ValueError("enforce_between is not available with a floating base (its interpolation is on SO(3))")
+        if self.layout.rotations and self.enforce_between:
+            raise ValueError("enforce_between is not available with a floating base or ball joints (their "
+                             "interpolation is on SO(3))")
         self.sizes = {"q": self.nq, "v": self.nv, "a": self.nv, "tau": self.nv,
                       **{f"force_{c}": contact.size for c, contact in enumerate(self.contacts)}}
         self.slack_contacts = method.slack_contacts(len(self.contacts))
@@ -161,6 +183,7 @@ class Transcription:
 
     @property
     def contact_constraints(self) -> str:
+        """How the method holds contacts ("knots" or "points")."""
         return self.method.contact_constraints
 
     # ================================================================ decision variables
@@ -254,9 +277,12 @@ class Transcription:
         return Composite(outer, self._forward_dynamics(), np.arange(len(points) * size).reshape(len(points), size))
 
     def add_constraint(self, name, function, x_index, p_names=(), constants=None, row_blocks=None) -> None:
+        """Record a constraint piece `name`: `function` of the decision variables at `x_index`, the
+        parameters `p_names` and `constants`; row_blocks: its rows' stages (for banded solvers)."""
         self._pieces.append(("constraint", name, function, x_index, list(p_names), constants, row_blocks))
 
     def add_objective(self, name, function, x_index, p_names=(), constants=None) -> None:
+        """Record a cost term `name`, as add_constraint's pieces (its value is summed into the cost)."""
         self._pieces.append(("objective", name, function, x_index, list(p_names), constants, None))
         self.cost_names.append(name)
 
@@ -401,9 +427,7 @@ class Transcription:
                         cost_terms=terms, cost_weights=weights)
         solution = Solution(spec, self.trajectory(x), stats)
         if solution.success:
-            solution.warnings = solution.quality_warnings()
-            for text in solution.warnings:
-                warnings.warn(text, UserWarning, stacklevel=3)
+            return judged(solution)
         return solution
 
     def solver(self, verbose: bool = False, ipopt_options: dict | None = None) -> cs.Function:

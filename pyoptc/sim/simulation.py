@@ -1,6 +1,6 @@
-"""Forward-dynamics simulation running entirely in C++ (pyoptc.simulate, simulate_batch): this module
-checks the arguments, calls the C++ stepping loop once and packs its arrays into a SimulationResult;
-it must not step, integrate or evaluate dynamics in Python."""
+"""Forward-dynamics simulation running entirely in C++ (pyoptc.simulate, simulate_batch), in free space or
+with contacts (pyoptc.GroundContact): this module checks the arguments, calls the C++ stepping loop once and
+packs its arrays into a SimulationResult; it must not step, integrate or evaluate dynamics in Python."""
 from __future__ import annotations
 
 import math
@@ -10,9 +10,10 @@ from typing import Callable, Optional, Union
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._core import JointController, Model, _simulate, _simulate_batch
+from .._core import ContactGeometry, JointController, Model, _simulate, _simulate_batch
 
 METHODS = ("euler", "semi_implicit_euler", "rk4", "dopri5")
+CONTACT_METHODS = ("euler", "semi_implicit_euler", "rk4")  # the methods of the steps without contact
 
 
 @dataclass(frozen=True)
@@ -33,6 +34,12 @@ class SimulationResult:
     dxN_dtau (2 nv, R, nv): dxN_dtau[:, r, :] = d x_N / d (row r of the torque table), R its rows
     as given (1 for None or a constant (nv,) torque); from simulate_batch, with a leading axis B.
     Otherwise both are None.
+
+    With contacts (simulate(..., contacts=GroundContact(frames, ...))): contact_forces (.., R, S, 3)
+    [N], per contact slot (one per frame of the GroundContact, in its order) the mean force over the
+    step the environment exerts on the robot, world axes; contact_active (.., R, S) bool, whether that
+    contact pushed (normal force > 0) during the step; a[j] then includes the contact impulses. The
+    last row: the step that would follow the final state. Otherwise both are None.
     """
 
     t: np.ndarray
@@ -45,6 +52,8 @@ class SimulationResult:
     substeps: int = 0
     dxN_dx0: Optional[np.ndarray] = None
     dxN_dtau: Optional[np.ndarray] = None
+    contact_forces: Optional[np.ndarray] = None
+    contact_active: Optional[np.ndarray] = None
 
     def plot(self, model: Optional[Model] = None):
         """q, v, tau against t (matplotlib); returns the figure. With `model`, joint names."""
@@ -90,12 +99,23 @@ def _steps(dt: float, steps: Optional[int], t_final: Optional[float]) -> int:
 Controller = Union[JointController, Callable[[float, np.ndarray, np.ndarray], ArrayLike]]
 
 
+def _method(method: str, contacts: Optional[ContactGeometry]) -> str:
+    if method not in METHODS:
+        raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
+    if contacts is not None and method not in CONTACT_METHODS:
+        raise ValueError(f"method {method!r} cannot be used with contacts: use one of {', '.join(CONTACT_METHODS)} "
+                         "(a step in which a contact can touch is semi-implicit Euler with impulses; the method "
+                         "integrates the steps without contact, which an adaptive method cannot split)")
+    return method
+
+
 def simulate(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, dt: float = 1e-3,
              steps: Optional[int] = None, t_final: Optional[float] = None,
              torque: Optional[ArrayLike] = None, controller: Optional[Controller] = None,
              method: str = "rk4", interpolation: str = "zoh", saturate: bool = False,
              rtol: float = 1e-8, atol: float = 1e-10, energy: bool = True,
-             record_every: int = 1, sensitivities: bool = False) -> SimulationResult:
+             record_every: int = 1, sensitivities: bool = False,
+             contacts: Optional[ContactGeometry] = None) -> SimulationResult:
     """Simulate forward dynamics (ABA) from (q0, v0) for `steps` steps of dt [s] (or up to t_final).
 
     torque: None (zero), (nv,) constant, or (steps, nv) / (steps + 1, nv) sampled on the step grid,
@@ -104,6 +124,16 @@ def simulate(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, dt: fl
         tau = f(t, q, v) (called once per step; slower).
     method: "euler" (explicit), "semi_implicit_euler" (symplectic), "rk4", or
         "dopri5" (adaptive Dormand-Prince 5(4), rtol / atol error control within each step).
+    contacts: a pyoptc.GroundContact: unilateral contact with Coulomb friction (the true cone) between
+        spheres at its frames and the ground, hard (no stiffness to tune). A step in which a contact can
+        touch (its gap closes at the step's free velocity) is velocity-level time stepping,
+        semi-implicit Euler with impulses: v+ = v + dt a_free + M^-1 J^T lambda, q+ = q (+) dt v+, the
+        impulses from the contact problem with the Coulomb cone (projected Gauss-Seidel, warm
+        started), the gap at the end of the step kept >= 0 (time_stepping.hpp). The other steps are
+        integrated by `method` (euler, semi_implicit_euler or rk4: flight phases keep rk4's
+        accuracy; dopri5 raises ValueError). Results in contact_forces / contact_active (see
+        SimulationResult). A start with a contact point more than 1 um inside the ground raises
+        ValueError naming the frame and the depth; sensitivities are not available with contacts.
     saturate: clip tau to +-model.effort_limit on the actuated joints (an infinite limit, or a URDF
         effort of 0 which means "not specified", clips nothing), to 0 on passive joints
         (model.actuated False: no motor); a floating base's 6 coordinates are not clipped.
@@ -126,15 +156,15 @@ def simulate(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, dt: fl
     the base's 6 coordinates (its first 6 outputs act as a base wrench).
     Raises ValueError on bad input or when the state diverges.
     """
-    if method not in METHODS:
-        raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
+    method = _method(method, contacts)
     n = _steps(dt, steps, t_final)
     v0 = np.zeros(model.nv) if v0 is None else v0
     out = _simulate(model, q0, v0, float(dt), n, torque, controller, method, interpolation,
                           bool(saturate), float(rtol), float(atol), bool(energy), _record_every(record_every),
-                          bool(sensitivities))
+                          bool(sensitivities), contacts)
     return SimulationResult(out["t"], out["q"], out["v"], out["a"], out["tau"], out["energy"], method,
-                            int(out["substeps"]), out.get("dxN_dx0"), out.get("dxN_dtau"))
+                            int(out["substeps"]), out.get("dxN_dx0"), out.get("dxN_dtau"),
+                            out.get("contact_forces"), out.get("contact_active"))
 
 
 def simulate_batch(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, dt: float = 1e-3,
@@ -142,11 +172,12 @@ def simulate_batch(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, 
                    torque: Optional[ArrayLike] = None, controller: Optional[Controller] = None,
                    method: str = "rk4", interpolation: str = "zoh", saturate: bool = False,
                    rtol: float = 1e-8, atol: float = 1e-10, energy: bool = True, threads: int = 0,
-                   record_every: int = 1, sensitivities: bool = False) -> SimulationResult:
+                   record_every: int = 1, sensitivities: bool = False,
+                   contacts: Optional[ContactGeometry] = None) -> SimulationResult:
     """Many rollouts in one C++ call, spread over `threads` threads (0: all cores), GIL released.
 
-    q0 (B, nq) and/or v0 (B, nv) (a 1-D one is shared); torque None, (nv,), (steps, nv) shared,
-    or (B, steps, nv) one sequence per rollout. Returns arrays with a leading axis B (B = 0:
+    q0 (B, nq) [rad | m] and/or v0 (B, nv) [rad/s | m/s] (a 1-D one is shared); dt [s]; torque
+    [N m | N] None, (nv,), (steps, nv) shared, or (B, steps, nv) one sequence per rollout. Returns arrays with a leading axis B (B = 0:
     empty arrays of shape (0, R, n)), written in place by C++ (no per-rollout copies);
     record_every as in simulate (R rows per rollout).
     threads: at most min(threads, B) are used, fewer if the system cannot start more; a Python
@@ -154,13 +185,15 @@ def simulate_batch(model: Model, q0: ArrayLike, v0: Optional[ArrayLike] = None, 
     "rollout b: ..." naming the first one by index.
     sensitivities: also dxN_dx0 (B, 2 nv, 2 nv) and dxN_dtau (B, 2 nv, R, nv), rollout b's as
     simulate(..., sensitivities=True) gives them (open-loop torque only: no controller, not dopri5).
+    contacts: as in simulate (the same geometry for every rollout, each with its own contact state):
+    contact_forces (B, R, S, 3), contact_active (B, R, S).
     """
-    if method not in METHODS:
-        raise ValueError(f"unknown method {method!r}; expected one of {', '.join(METHODS)}")
+    method = _method(method, contacts)
     n = _steps(dt, steps, t_final)
     v0 = np.zeros(model.nv) if v0 is None else v0
     out = _simulate_batch(model, q0, v0, float(dt), n, torque, controller, method, interpolation,
                                 bool(saturate), float(rtol), float(atol), bool(energy),
-                                _record_every(record_every), int(threads), bool(sensitivities))
+                                _record_every(record_every), int(threads), bool(sensitivities), contacts)
     return SimulationResult(out["t"], out["q"], out["v"], out["a"], out["tau"], out["energy"], method,
-                            dxN_dx0=out.get("dxN_dx0"), dxN_dtau=out.get("dxN_dtau"))
+                            dxN_dx0=out.get("dxN_dx0"), dxN_dtau=out.get("dxN_dtau"),
+                            contact_forces=out.get("contact_forces"), contact_active=out.get("contact_active"))

@@ -57,18 +57,16 @@ or write a file itself.
 from __future__ import annotations
 
 import concurrent.futures as cf
-import re
 import time
+import warnings
 from collections import deque
 from concurrent.futures.process import BrokenProcessPool
 from typing import Iterable, Iterator, Sequence
 
 from ..ocp.problem import Problem
 from .executors import SerialExecutor, default_executor, terminate
-from .store import ResultFolder, problem_hash
+from .store import ID, ResultFolder, problem_hash
 from .worker import ERROR, WORKER_DIED, Result, solve_one
-
-_ID = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.=+,-]{0,199}")
 
 
 def _check_ids(ids, n: int) -> list[str]:
@@ -77,7 +75,7 @@ def _check_ids(ids, n: int) -> list[str]:
     ids = [str(i) for i in ids]
     if len(ids) != n:
         raise ValueError(f"ids: {len(ids)} given for {n} problems")
-    bad = [i for i in ids if not _ID.fullmatch(i)]
+    bad = [i for i in ids if not ID.fullmatch(i)]
     if bad:
         raise ValueError(f"ids must be file names (letters, digits, _ . = + , -; not starting with . or -), "
                          f"got {bad[:5]}")
@@ -160,6 +158,7 @@ def _run(problems, ids, params, hashes, todo, executor, workers, store, rows, pr
     inflight: dict[cf.Future, int] = {}
     lost: list[str] = []  # not solved because a pool passed in broke
     failures, last_table = 0, time.monotonic()
+    shown: set[str] = set()  # the workers' warnings shown so far
     bar = tqdm(total=len(todo), disable=not progress or not todo, unit="problem", desc="solve_many")
     broken = False  # the pool broke: submit nothing until its futures are collected and it is replaced
     try:
@@ -203,6 +202,10 @@ def _run(problems, ids, params, hashes, todo, executor, workers, store, rows, pr
                     status = WORKER_DIED if type(error).__name__ == "KilledWorker" else ERROR
                     result = Result(ids[k], status, False, error=f"{type(error).__name__}: {error}")
                 result.params = params[k]
+                for text in getattr(result, "warnings", ()):  # each distinct warning of the workers once
+                    if text not in shown:
+                        shown.add(text)
+                        warnings.warn(f"{text} (problem {result.id})", UserWarning, stacklevel=2)
                 if store is not None:
                     rows[ids[k]] = store.save(result, hashes[k])
                 failures += not result.success

@@ -24,6 +24,9 @@ class SymbolicModel:
     """
 
     def __init__(self, model):
+        if getattr(model, "tree", None) is not None:
+            raise ValueError("a model with mimic joints has no SymbolicModel of its own: use "
+                             "pyoptc.symbolic.functions(model) (its tree's graphs, composed with the coordinate map)")
         self.nq, self.nv = int(model.nq), int(model.nv)
         self.floating_base = bool(model.floating_base)
         self.gravity = al.numeric_vector(model.gravity)
@@ -51,9 +54,11 @@ class SymbolicModel:
             self.frames[name] = (int(model.frame_body(name)), Transform(_rotation(E), al.numeric_vector(r)))
 
     def n_bodies(self) -> int:
+        """Moving bodies (as Model.n_bodies)."""
         return len(self.parent)
 
     def total_mass(self) -> float:
+        """Mass of all links [kg], the root's included (as Model.total_mass)."""
         return self.root_inertia.m + sum(I.m for I in self.I)
 
     def frame(self, name: str):

@@ -44,7 +44,7 @@ def movable_joints(path) -> list[str]:
 # --------------------------------------------------------------------------- help, info
 
 
-@pytest.mark.parametrize("command", ["info", "check", "plan", "simulate", "demo"])
+@pytest.mark.parametrize("command", ["info", "check", "plan", "verify", "simulate", "demo"])
 def test_help_of_every_subcommand(command):
     done = run(command, "--help")
     assert done.returncode == 0, done.stderr
@@ -74,6 +74,53 @@ def test_info_floating_base_tree():
     assert (d["nq"], d["nv"]) == (19, 18) and d["floating_base"]
     text = run("info", solo, "--floating-base").stdout
     assert all(name in text for name in movable_joints(solo)) and text.count("└─") + text.count("├─") == 13
+
+
+ODD_XML = """<robot name="odd">
+ <link name="base"><inertial><mass value="1"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+ <link name="cart"><inertial><mass value="2"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial></link>
+ <link name="ghost"/>
+ <link name="ghost_tip"/>
+ <joint name="rail" type="prismatic"><parent link="base"/><child link="cart"/><axis xyz="0 0 -1"/>
+  <limit lower="-0.5" upper="0.5" effort="40" velocity="2"/></joint>
+ <joint name="spin" type="continuous"><parent link="cart"/><child link="ghost"/><axis xyz="0 -1 0"/></joint>
+ <joint name="tip" type="revolute"><parent link="ghost"/><child link="ghost_tip"/><axis xyz="-1 0 0"/>
+  <limit lower="-1" upper="1" effort="3" velocity="4"/></joint>
+</robot>"""
+
+
+def test_info_shows_every_moving_joint_its_type_and_the_massless_links(tmp_path):
+    """A continuous joint as continuous with its limits "none" (not inf, not 0), a prismatic one in m and N,
+    no negative zeros, the joint that moves only massless links in the tree and in the warnings line (and
+    named by check)."""
+    urdf = tmp_path / "odd.urdf"
+    urdf.write_text(ODD_XML)
+    done = run("info", urdf)
+    assert done.returncode == 0, done.stderr
+    lines = {name: next(line for line in done.stdout.splitlines() if f" {name} (" in line) for name in ("rail", "spin", "tip")}
+    assert "(prismatic, axis [0 0 -1])  [-0.5, 0.5] m, |v| <= 2 m/s, |tau| <= 40 N -> cart (2 kg)" in lines["rail"]
+    assert "(continuous, axis [0 -1 0])  position limits none, |v| none, |tau| none -> ghost (0 kg)" in lines["spin"]
+    assert "(revolute, axis [-1 0 0])  [-1, 1] rad, |v| <= 4 rad/s, |tau| <= 3 N m" in lines["tip"]
+    assert "-0 " not in done.stdout and "-0]" not in done.stdout and not re.search(r"\binf\b", done.stdout)
+    warned = done.stdout.split("warnings:", 1)[1]
+    assert "joint 'spin' moves only massless links ('ghost', 'ghost_tip')" in warned
+    d = json.loads(run("info", urdf, "--json").stdout)
+    assert [j["type"] for j in d["joints"]] == ["prismatic", "continuous", "revolute"]
+    assert d["joints"][1]["effort"] is None and d["joints"][1]["lower"] is None
+    check = run("check", urdf, "--samples", "1")
+    assert check.returncode == 0, check.stderr
+    assert "joint 'spin' moves only massless links" in check.stdout.split("warnings of loading:", 1)[1]
+    assert any("joint 'spin'" in w for w in json.loads(run("check", urdf, "--samples", "1", "--json").stdout)["warnings"])
+
+
+def test_a_closed_pipe_ends_the_command_quietly():
+    """pyoptc info ... | head: the reader closes the pipe (here before the command writes its first line: it
+    is still importing); the command stops without a word on stderr, with the status of a SIGPIPE."""
+    for command in (["info", UR5], ["check", ARM7, "--samples", "1"]):
+        child = subprocess.Popen(CLI + command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        child.stdout.close()
+        err = child.stderr.read()
+        assert child.wait(timeout=60) == 141 and err == "", (command, child.returncode, err)
 
 
 def test_python_m_pyoptc_is_the_pyoptc_script():
@@ -107,8 +154,8 @@ def arm7_plan(tmp_path_factory):
 
 
 def stored_model(doc):
-    """The model the solution file says it was planned on: rebuilt from the stored URDF text, or by
-    the stored factory (a model built by code, like pyoptc.models.human_arm)."""
+    """The model the solution file says it was planned on: rebuilt from the stored URDF text, or the
+    shipped model it names (a model built by code, like pyoptc.models.human_arm)."""
     from pyoptc.cli.common import model_from_source
 
     if "urdf_xml" not in doc["model"]:
@@ -236,6 +283,66 @@ def test_simulate_refuses_a_failed_plan(arm7_plan, tmp_path, capsys):
     (tmp_path / "failed.json").write_text(json.dumps(doc))
     assert main(["simulate", str(tmp_path / "failed.json"), "--no-animation"]) == 2
     assert "was not solved (Maximum_Iterations_Exceeded)" in capsys.readouterr().err
+
+
+def test_verify_a_saved_plan_and_its_exit_statuses(arm7_plan, tmp_path):
+    """pyoptc verify: 0 for the plan as written, 1 for the plan with one knot moved by 0.2 rad (the failures
+    printed, naming the quantity, where and the tolerance), 2 for files that are no usable plan; a plan saved
+    from Python (Solution.to_json) carries its model as well."""
+    plan = arm7_plan[0] / "solution.json"
+    done = run("verify", plan, "--json")
+    assert done.returncode == 0, done.stderr
+    summary = json.loads(done.stdout)
+    assert summary["passed"] and summary["failures"] == [] and summary["rnea_defect"] < 1e-6
+    doc = json.loads(plan.read_text())
+    doc["q"][7][3] += 0.2
+    (tmp_path / "moved.json").write_text(json.dumps(doc))
+    done = run("verify", tmp_path / "moved.json")
+    assert done.returncode == 1
+    assert "FAILED" in done.stdout and "defect of q" in done.stdout and "joint4" in done.stdout
+    assert "tolerance" in done.stdout and "fails its verification" in done.stderr
+    assert run("verify", tmp_path / "moved.json", "--tol", "1").returncode == 0  # (a looser verdict)
+    bad = {"not-json.json": "{", "list.json": "[1, 2]", "empty.json": "{}",
+           "short.json": json.dumps({**doc, "q": doc["q"][:-1]}),
+           "names.json": json.dumps({**doc, "joint_names": doc["joint_names"][::-1]}),
+           "no-model.json": json.dumps({k: v for k, v in doc.items() if k not in ("robot", "model")}),
+           "grid.json": json.dumps({**doc, "T": 2 * doc["T"]}),
+           "model.json": json.dumps({**doc, "robot": {"model": {"nq": "x"}}}),
+           "factory.json": json.dumps({**doc, "robot": None, "model": {"factory": "os.system", "kwargs": {}}})}
+    for name, text in bad.items():
+        (tmp_path / name).write_text(text)
+        done = run("verify", tmp_path / name)
+        assert done.returncode == 2, (name, done.stdout, done.stderr)
+        assert done.stderr.count("\n") == 1 and "pyoptc verify: error:" in done.stderr, (name, done.stderr)
+    assert run("verify", tmp_path / "missing.json").returncode == 2
+    from pyoptc.ocp import Problem
+
+    sol = Problem(pyoptc.Model.from_urdf(ARM7), N=6, T=1.0).start(np.zeros(7)).goal(0.2 * np.ones(7)) \
+        .minimize_effort().solve()
+    text = sol.to_json()  # (no path: the text)
+    assert isinstance(text, str) and json.loads(text)["robot"]["model"]["nq"] == 7
+    sol.to_json(tmp_path / "python.json")
+    assert run("verify", tmp_path / "python.json").returncode == 0
+    done = run("simulate", tmp_path / "python.json", "--no-animation", "--quiet", "--out", tmp_path)
+    assert done.returncode == 0, done.stderr
+
+
+def test_plan_exits_1_when_its_plan_does_not_verify(tmp_path, monkeypatch, capsys):
+    """A plan the solver calls converged but that fails its verification is a failure of pyoptc plan."""
+    from pyoptc.cli import main
+    from pyoptc.ocp import verification
+
+    real = verification.verify
+
+    def strict(sol, model=None, substeps=10, points=10, tol=None):  # (tolerances nothing meets)
+        return real(sol, model, substeps, points, 1e-30)
+
+    monkeypatch.setattr(verification, "verify", strict)
+    code = main(["plan", str(ARM7), "--goal", "joint2=0.3", "-N", "4", "--no-animation", "--out", str(tmp_path), "-q"])
+    assert code == 1
+    err = capsys.readouterr().err
+    assert "fails its verification" in err and "Verification_Failed" in err
+    assert json.loads((tmp_path / "solution.json").read_text())["status"] == "Verification_Failed"
 
 
 def test_chunked_execution_is_the_same_simulation(arm7_plan):
@@ -385,17 +492,29 @@ def test_demo_runs_under_a_minute_and_writes_everything(tmp_path):
     check_solution_file(d["files"]["json"], goal_frame="hand", goal_xyz=np.array([0.45, -0.05, 0.20]))
 
 
-def two_link_factory(gravity_z: float = -9.81):
-    """A model built by code (no file), for factory_source."""
-    return pyoptc.Model.from_urdf(shipped.path("two_link_arm"), gravity=[0.0, 0.0, gravity_z])
+def test_a_plan_file_names_a_model_never_a_function(tmp_path):
+    """A plan's model is URDF text, a model state or a shipped model's name, each rebuilt through the
+    checks of from_urdf / from_state / lock_joints; a "factory" (a function the file names, with its
+    arguments) is refused without being imported or called."""
+    from pyoptc.cli.common import model_from_source, shipped_source
 
+    model, reduced = model_from_source(json.loads(json.dumps(shipped_source("two_link_arm", {"elbow": 0.3}))))
+    assert reduced.joint_names == ["shoulder"] and model.to_state() == pyoptc.Model.from_urdf(
+        shipped.path("two_link_arm")).to_state()
+    arm = model_from_source(shipped_source("human_arm"))[0]
+    assert arm.to_state() == pyoptc.models.human_arm().to_state()
+    moon = pyoptc.Model.from_urdf(shipped.path("two_link_arm"), gravity=[0.0, 0.0, -1.62])
+    stored = {"model_state": json.loads(json.dumps(moon.to_state())), "locked_joints": {}}
+    assert np.allclose(model_from_source(stored)[0].gravity, [0, 0, -1.62])
+    _, heavier = model_from_source(stored, mass_scale=2.0)
+    q = np.array([0.4, 0.1])
+    assert np.allclose(pyoptc.gravity(heavier, q), 2.0 * pyoptc.gravity(moon, q), rtol=1e-12)
+    marker = tmp_path / "MARKER"
+    for bad, fragment in (({"factory": "os.system", "kwargs": {"command": f"touch {marker}"}}, "factory"),
+                          ({"shipped": "os.system"}, "unknown shipped model"),
+                          ({"urdf_xml": "/etc/passwd"}, "XML text"),
+                          ({"model_state": {**moon.to_state(), "parent": [0, 0]}}, "invalid Model state")):
+        with pytest.raises(ValueError, match=fragment):
+            model_from_source(bad)
+    assert not marker.exists()
 
-def test_a_model_built_by_code_is_stored_by_its_factory():
-    from pyoptc.cli.common import factory_source, model_from_source
-
-    source = factory_source(f"{__name__}.two_link_factory", {"gravity_z": -1.62}, locked={"elbow": 0.3})
-    model, reduced = model_from_source(json.loads(json.dumps(source)))  # as read back from solution.json
-    assert np.allclose(model.gravity, [0, 0, -1.62]) and reduced.joint_names == ["shoulder"]
-    _, heavier = model_from_source(source, mass_scale=2.0)
-    q = np.array([0.4])
-    assert np.allclose(pyoptc.gravity(heavier, q), 2.0 * pyoptc.gravity(reduced, q), rtol=1e-12)
