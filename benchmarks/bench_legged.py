@@ -1,30 +1,32 @@
-"""Legged trajectory optimization: the Solo12 jump and the Talos squat, pyoptc vs crocoddyl.
+"""Legged trajectory optimization, pyoptc vs crocoddyl in one run: the Solo12 jump, the Talos squat, the Solo12 trot.
 
-Problems (examples/legged_common.py, shared with the examples and the tests):
-- Solo12 jump: four point feet, mu = 0.7, stance [0, 0.4] s, flight, stance [0.6, 1.0] s; the base
-  lands 0.3 m ahead at rest; cost 1e-2 integral |tau|^2 dt + 1e-4 integral sum |f|^2 dt + 1e-3
-  integral |a|^2 dt; N = 50.
-- Talos squat: both soles (surface contacts), upper body locked at half_sitting, base 0.15 m lower
-  at rest after 1.5 s; N = 40 (pyoptc only).
+Tasks (examples/legged_common.py, shared with the examples and the tests; crocoddyl's side in
+benchmarks/croc_legged.py, run as a subprocess in its own virtual environment ``.venv-croc``: its wheel
+needs pin 4.0.0 and example-robot-data 5, pyoptc's environment has newer ones):
+- jump: crocoddyl's createJumpingProblem setting (its quadrupedal_gaits example) on Solo12: 0.1 s on
+  four feet, 0.4 s of flight, landing 0.3 m ahead, 0.01 s knots; pyoptc: the same timing, N = 59, exact
+  point contacts (mu = 0.7), the base at rest at the goal.
+- squat: Talos, upper body locked at half_sitting, both soles (6D contacts), the base 0.15 m lower at
+  rest after 1.5 s, N = 40 (crocoddyl has no squat example: croc_legged.py writes one with its action
+  models).
+- trot (--tasks trot): createTrottingProblem's timing, four contact switches, N = 56.
+crocoddyl: FDDP from its usual warm start (xs = x0, us = quasiStatic), the median of --repeat solves
+on fresh solvers. pyoptc: ``prob.solve(...)`` on a fresh Problem for each variant (--variants, e.g.
+``ipopt``, ``ipopt-gn`` (hessian="gauss-newton"), ``fatrop``); "first" is the wall time of that first
+solve (transcription, derivatives, solver creation and solve), "second" the solve of a second fresh
+Problem of the same task (the transcription and solver rebuilt, CasADi's caches warm).
 
-pyoptc rows: inverse and forward forms, uncompiled and compiled (Hermite-Simpson, IPOPT).
-crocoddyl row: the same jump with crocoddyl's box-FDDP on its contact forward-dynamics action
-models (benchmarks/croc_solo12_jump.py, run in its own virtual environment .venv-croc: its wheel
-needs example-robot-data 5 and pin 4.0.0 — with pin 4.1.0 its Python bindings corrupt memory).
+Columns: build [s] (crocoddyl: the shooting problem and solver; pyoptc: first - solve); solve [s]; it =
+iterations; ok = converged; then the plan's quality at the knots, checked for both with Pinocchio
+(legged_common.motion_quality(oracle="pinocchio")): dyn = max |rnea(q, v, a, f_ext) - [0; tau]| [N, N m]
+(crocoddyl: its forward-dynamics acceleration; impulse nodes skipped), slip = a foot's horizontal drift
+during a stance [m], cone = max(|f_t| - mu f_z, 0) [N], dx / dz = base displacement reached [m]. pyoptc
+rows also print sol.verify()'s verdict. The two objectives differ (crocoddyl's state regularization
+and penalties vs pyoptc's effort, force and acceleration integrals): compare motions, not costs.
 
-Columns: build = NLP graphs + derivatives + solver creation (pyoptc; with compile, the C compile
-too) or building the shooting problem and solver (crocoddyl) [s]; solve [s]; it = iterations;
-cost = the solver's own objective (the two formulations differ: compare `effort`). Motion
-quality, measured the same way for both at the knots with pyoptc's C++ core
-(legged_common.motion_quality): dyn = max |rnea(q, v, a, f_ext) - [0; tau]| [N, N m]
-(a: crocoddyl's forward-dynamics acceleration, pyoptc's knot accelerations), slip = horizontal
-drift of a foot during a stance [m], pen = depth of a foot below the ground at any knot [m],
-lift = |z| of a foot in stance [m], cone = max(|f_t| - mu f_z, 0) [N], effort = integral |tau|^2
-dt [N^2 m^2 s], dx = base x displacement reached [m].
-
-    .venv/bin/python benchmarks/bench_legged.py                # everything (minutes)
-    .venv/bin/python benchmarks/bench_legged.py --no-compiled --no-talos
-    .venv/bin/python benchmarks/bench_legged.py --N 20 --N-talos 16   # quick
+    .venv/bin/python benchmarks/bench_legged.py                          # jump + squat, IPOPT (minutes)
+    .venv/bin/python benchmarks/bench_legged.py --tasks jump --variants ipopt,fatrop,ipopt-gn
+    .venv/bin/python benchmarks/bench_legged.py --tasks jump,squat,trot --no-second
 
 The machine is shared: compare rows of the same run, as ratios.
 """
@@ -39,120 +41,130 @@ from pathlib import Path
 
 import numpy as np
 
-from pyoptc.ocp import IpoptSolver
-
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "examples"))
 import legged_common as lc  # noqa: E402
 
 CROC_PYTHON = HERE.parent / ".venv-croc" / "bin" / "python"
 
+#: task -> (pyoptc problem factory, N)
+TASKS = {
+    "jump": (lambda N: lc.jump_problem(N, timing="crocoddyl"), 59),
+    "squat": (lambda N: lc.squat_problem(N), 40),
+    "trot": (lambda N: lc.trot_problem(N), 56),
+}
 
-def run_pyoptc(which: str, N: int, form: str, compile: bool, cache: str) -> dict:
-    build_problem = lc.jump_problem if which == "jump" else lc.squat_problem
-    prob, model, q0, legged = build_problem(N)
-    options = dict(compile=True, cache_dir=cache) if compile else {}
-    started = time.perf_counter()
-    tr = prob.transcribe(form=form, **options)
-    solver = IpoptSolver()
-    solver.nlpsol(tr)  # (created now, so that the solve below times IPOPT only)
-    build = time.perf_counter() - started
-    sol = tr.solve(prob.spec(), solver=solver)
+#: variant -> keyword arguments of Problem.solve
+VARIANTS = {
+    "ipopt": {},
+    "ipopt-gn": {"hessian": "gauss-newton"},
+    "fatrop": {"solver": "fatrop"},
+    "fatrop-gn": {"solver": "fatrop", "hessian": "gauss-newton"},
+    "ipopt-compiled": {"compile": True},
+}
+
+
+def run_pyoptc(task: str, variant: str, second: bool, cache: str) -> dict:
+    factory, N = TASKS[task]
+    options = dict(VARIANTS[variant])
+    if options.get("compile"):
+        options["cache_dir"] = cache
+    times = []
+    for _ in range(2 if second else 1):
+        prob, model, q0, legged = factory(N)  # a fresh Problem each time
+        started = time.perf_counter()
+        sol = prob.solve(**options)
+        times.append((time.perf_counter() - started, sol.solve_time))
     traj = lc.full_trajectory(model, prob, sol)
-    quality = lc.motion_quality(model, legged, **traj)
-    ver = sol.verify()
-    return dict(label=f"pyoptc {form}{' compiled' if compile else ''}", build=build, solve=sol.solve_time,
-                it=sol.iterations, cost=sol.cost, ok=sol.success, status=sol.status,
-                dx=float(quality["final_base"][0] - q0[0]), dz=float(quality["final_base"][2] - q0[2]),
-                verify=ver, **quality)
+    quality = lc.motion_quality(model, legged, **traj, oracle="pinocchio")
+    verdict = sol.verify()
+    first, solve = times[0]
+    out = dict(label=f"pyoptc {variant}", build=first - solve, solve=solve, it=sol.iterations, ok=sol.success,
+               dx=float(quality["final_base"][0] - q0[0]), dz=float(quality["final_base"][2] - q0[2]),
+               note=f"{sol.status}; verify: {verdict.verdict()[:80]}, rnea {verdict.rnea_defect:.1e}",
+               **quality)
+    if second:
+        out["second"] = times[1][1]
+        out["note"] += f"; second fresh Problem: {times[1][0]:.2f} s wall, solve {times[1][1]:.2f} s"
+    return out
 
 
-def run_crocoddyl(N: int) -> dict | None:
-    """The crocoddyl jump in its own environment; its solution checked here. None if unavailable."""
+def run_crocoddyl(task: str, repeat: int) -> dict | None:
+    """crocoddyl's plan of the task in its own environment, checked here with Pinocchio; None if unavailable."""
     if not CROC_PYTHON.exists():
         print(f"(no crocoddyl row: {CROC_PYTHON} missing; see the docstring)")
         return None
+    factory, N = TASKS[task]
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "croc.npz"
-        done = subprocess.run([str(CROC_PYTHON), str(HERE / "croc_solo12_jump.py"), str(out), "--N", str(N),
-                               "--robots", str(lc.robots_dir())],
-                              capture_output=True, text=True)
+        done = subprocess.run([str(CROC_PYTHON), str(HERE / "croc_legged.py"), task, str(out), "--repeat", str(repeat),
+                               "--N", str(N), "--robots", str(lc.robots_dir())], capture_output=True, text=True)
         if done.returncode != 0:
             print(f"(no crocoddyl row: it failed: {done.stderr.strip()[-500:]})")
             return None
         d = dict(np.load(out))
-    legged = lc.solo12_jump()
-    model, q0 = lc.load(legged)
-    # joints in pyoptc's order (Pinocchio's may differ): permute q, v, a, tau columns
-    theirs = list(d["joints"])
-    perm = [theirs.index(j) for j in model.joint_names]
-    q = np.concatenate([d["q"][:, :7], d["q"][:, 7:][:, perm]], axis=1)
-    v = np.concatenate([d["v"][:, :6], d["v"][:, 6:][:, perm]], axis=1)
-    a = np.concatenate([d["a"][:, :6], d["a"][:, 6:][:, perm]], axis=1)
-    tau = d["tau"][:, perm]
+    _, model, q0, legged = factory(N)
+    # crocoddyl's joints (its reduced model's for Talos) into pyoptc's full model: locked joints at q0, at rest
+    names, theirs = list(model.joint_names), list(d["joints"])
+    cols = [names.index(j) for j in theirs]
+    K = len(d["t"])
+    q = np.tile(q0, (K, 1))
+    v, a = np.zeros((K, model.nv)), np.zeros((K, model.nv))
+    tau = np.full((K, model.nv - 6), np.nan)
+    q[:, :7], v[:, :6], a[:, :6] = d["q"][:, :7], d["v"][:, :6], d["a"][:, :6]
+    q[:, [7 + c for c in cols]], v[:, [6 + c for c in cols]] = d["q"][:, 7:], d["v"][:, 6:]
+    a[:, [6 + c for c in cols]], tau[:, cols] = d["a"][:, 6:], d["tau"]
+    a[~np.isfinite(d["a"]).all(axis=1)] = np.nan  # (impulse and terminal nodes: no acceleration)
     forces = {foot: d["forces"][:, i] for i, foot in enumerate(d["feet"])}
-    # The impulse node (touch-down) is instantaneous: the pre-impact node (t_land, flight velocity)
-    # and the post-impact one (same t and q, v after the impulse) are both knots; the dynamics check
-    # skips the impulse node (no acceleration). Effort with crocoddyl's piecewise-constant controls:
-    # sum |u_k|^2 (t_k+1 - t_k) over the running nodes (the impulse node lasts 0 s).
     t = d["t"]
-    quality = lc.motion_quality(model, legged, t, q, v, a, tau, forces)
-    quality["effort"] = float(np.sum(np.nansum(tau[:-1] ** 2, axis=1) * np.diff(t)))
-    return dict(label=f"crocoddyl {d['version']} box-FDDP", build=float(d["build_time"]),
-                solve=float(d["solve_time"]), it=int(d["iterations"]), cost=float(d["cost"]),
-                ok=bool(d["converged"]), status=f"gaps {float(d['ffeas']):.1e}",
+    quality = lc.motion_quality(model, legged, t, q, v, a, tau, forces, oracle="pinocchio")
+    solves, iterations = d["solve_times"], d["iterations"]
+    return dict(label=f"crocoddyl {d['version']} FDDP", build=float(np.median(d["build_times"])),
+                solve=float(np.median(solves)), it=int(np.median(iterations)), ok=bool(d["converged"]),
                 dx=float(quality["final_base"][0] - q[0, 0]), dz=float(quality["final_base"][2] - q[0, 2]),
-                start_gap=float(np.abs(q[0] - q0).max()), **quality)
+                note=f"gaps {float(d['ffeas']):.1e}; solves {np.round(solves, 3).tolist()} s; start differs from "
+                     f"pyoptc's q0 by {float(np.abs(q[0] - q0).max()):.1e}", **quality)
 
 
-HEADER = (f"{'':30s} {'build':>7s} {'solve':>7s} {'it':>4s} {'cost':>10s} {'ok':>3s} | {'dyn':>8s} {'slip':>8s} "
-          f"{'pen':>8s} {'lift':>8s} {'cone':>8s} {'effort':>9s} {'dx':>7s} {'dz':>7s}")
+HEADER = (f"{'':24s} {'build':>7s} {'solve':>7s} {'it':>4s} {'ok':>3s} | {'dyn':>8s} {'slip':>8s} {'cone':>8s} "
+          f"{'dx':>7s} {'dz':>7s}")
 
 
-def row(r: dict) -> str:
-    return (f"{r['label']:30s} {r['build']:7.2f} {r['solve']:7.2f} {r['it']:4d} {r['cost']:10.4g} "
-            f"{'yes' if r['ok'] else 'NO':>3s} | {r['dynamics']:8.1e} {r['slip']:8.1e} {r['penetration']:8.1e} "
-            f"{r['lift']:8.1e} {r['cone']:8.1e} {r['effort']:9.4g} {r['dx']:7.3f} {r['dz']:7.3f}")
-
-
-def print_row(r: dict) -> None:
-    print(row(r), flush=True)
-    if "verify" in r:
-        v = r["verify"]
-        print(f"{'':30s}   sol.verify(): rnea {v.rnea_defect:.1e}, base {getattr(v, 'base_residual', float('nan')):.1e}, "
-              f"|quat|-1 {getattr(v, 'quaternion_norm_error', float('nan')):.1e}; {r['status']}", flush=True)
-    else:
-        print(f"{'':30s}   {r['status']}; start differs from pyoptc's q0 by {r['start_gap']:.1e}", flush=True)
+def print_row(r: dict, croc: dict | None) -> None:
+    ratio = "" if croc is None or r is croc else \
+        f"  (x croc: build {r['build'] / croc['build']:.1f}, solve {r['solve'] / croc['solve']:.1f}, " \
+        f"it {r['it'] / max(croc['it'], 1):.1f})"
+    print(f"{r['label']:24s} {r['build']:7.2f} {r['solve']:7.2f} {r['it']:4d} {'yes' if r['ok'] else 'NO':>3s} | "
+          f"{r['dynamics']:8.1e} {r['slip']:8.1e} {r['cone']:8.1e} {r['dx']:7.3f} {r['dz']:7.3f}{ratio}", flush=True)
+    print(f"{'':24s}   {r['note']}", flush=True)
 
 
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--N", type=int, default=50, help="intervals of the Solo12 jump")
-    parser.add_argument("--N-talos", type=int, default=40, help="intervals of the Talos squat")
-    parser.add_argument("--no-compiled", action="store_true", help="skip the compile=True rows")
-    parser.add_argument("--no-croc", action="store_true", help="skip the crocoddyl row")
-    parser.add_argument("--no-talos", action="store_true", help="skip the Talos squat")
-    parser.add_argument("--no-jump", action="store_true", help="skip the Solo12 jump")
+    parser.add_argument("--tasks", default="jump,squat", help=f"comma-separated, of {', '.join(TASKS)}")
+    parser.add_argument("--variants", default="ipopt", help=f"pyoptc rows, comma-separated, of {', '.join(VARIANTS)}")
+    parser.add_argument("--no-second", action="store_true", help="skip the second fresh Problem's solve")
+    parser.add_argument("--no-croc", action="store_true", help="skip the crocoddyl rows")
+    parser.add_argument("--repeat", type=int, default=5, help="crocoddyl solves per task (the median is shown)")
     args = parser.parse_args(argv)
+    tasks, variants = args.tasks.split(","), args.variants.split(",")
+    for name, known in ((tasks, TASKS), (variants, VARIANTS)):
+        unknown = [x for x in name if x not in known]
+        if unknown:
+            parser.error(f"unknown {unknown}: choose from {', '.join(known)}")
 
     import casadi
 
-    print(f"casadi {casadi.__version__}; pyoptc: Hermite-Simpson + IPOPT; every row's knots checked with pyoptc's C++ core")
+    print(f"casadi {casadi.__version__}; plans checked with Pinocchio at the knots")
     cache = tempfile.mkdtemp(prefix="pyoptc_legged_")
-    variants = [("inverse", False), ("forward", False)] + ([] if args.no_compiled else
-                                                          [("inverse", True), ("forward", True)])
-    if not args.no_jump:
-        print(f"\nSolo12 jump {lc.JUMP_LENGTH} m, N = {args.N}, mu = {lc.MU}\n{HEADER}", flush=True)
-        if not args.no_croc:
-            croc = run_crocoddyl(args.N)
-            if croc is not None:
-                print_row(croc)
-        for form, compiled in variants:
-            print_row(run_pyoptc("jump", args.N, form, compiled, cache))
-    if not args.no_talos:
-        print(f"\nTalos squat {lc.SQUAT_DEPTH} m, N = {args.N_talos}, upper body locked\n{HEADER}", flush=True)
-        for form, compiled in variants:
-            print_row(run_pyoptc("squat", args.N_talos, form, compiled, cache))
+    for task in tasks:
+        print(f"\n{task}, N = {TASKS[task][1]}\n{HEADER}", flush=True)
+        croc = None if args.no_croc else run_crocoddyl(task, args.repeat)
+        if croc is not None:
+            print_row(croc, croc)
+        for variant in variants:
+            print_row(run_pyoptc(task, variant, not args.no_second, cache), croc)
+
 
 if __name__ == "__main__":
     main()

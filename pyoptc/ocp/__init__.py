@@ -37,6 +37,7 @@ The modules of the package must not import this one (they import each other's de
 """
 from ..model.locking import reduce_model
 from .dynamics import RobotDynamics
+from .fatrop import FatropSolver
 from .ipopt import IpoptSolver
 from .methods import Collocation, Discretization, HermiteSimpson, Trapezoidal
 from .problem import Problem
@@ -47,6 +48,6 @@ from .stages import Stage
 from .trajectory import Trajectory
 from .transcription import Transcription
 
-__all__ = ["Arguments", "Bounds", "Collocation", "Contact", "Discretization", "HermiteSimpson", "IpoptSolver",
-           "Problem", "ProblemSpec", "RobotDynamics", "Sample", "Solution", "Solver", "Stage", "Stats", "Trajectory",
-           "Transcription", "Trapezoidal", "Verification", "reduce_model"]
+__all__ = ["Arguments", "Bounds", "Collocation", "Contact", "Discretization", "FatropSolver", "HermiteSimpson",
+           "IpoptSolver", "Problem", "ProblemSpec", "RobotDynamics", "Sample", "Solution", "Solver", "Stage", "Stats",
+           "Trajectory", "Transcription", "Trapezoidal", "Verification", "reduce_model"]

@@ -7,8 +7,10 @@ optimal-control problem instead of a sparse LDL factorization of the whole KKT s
 N (nx + nu)^3 instead of with the fill-in of a general sparse factorization. CasADi ships it as the nlpsol
 plugin "fatrop"; it is given the stage structure explicitly (``structure_detection="manual"`` with N, nx,
 nu, ng per stage), from the transcription's stage form (:func:`pyoptc.ocp.stagewise.stagewise`, built once
-per NLP and kept in its solver_cache), and the derivative functions of that form (compiled when the
-transcription is). The result is decoded back to the transcription's decision vector.
+per NLP and kept in its solver_cache). CasADi's plugin takes no derivative functions (IPOPT's takes
+pyoptc's per-piece blocks): it differentiates the stage form's graph of mapped pieces itself, so FATROP
+runs with the exact Hessian and uncompiled pieces only (anything else is refused, naming IPOPT). The
+result is decoded back to the transcription's decision vector.
 
 Options: DEFAULT_FATROP_OPTIONS under the user's; WARM_START_OPTIONS from a converged solution of the
 same grid. FATROP rejects an unknown option only when it solves, so a given option is tried once per
@@ -105,24 +107,32 @@ class FatropSolver(Solver):
         transcription's next build_time)."""
         if "stagewise" not in transcription.solver_cache:
             started = time.perf_counter()
-            transcription.solver_cache["stagewise"] = stagewise(transcription.block, transcription.w_index,
-                                                                transcription.places)
+            try:
+                staged = stagewise(transcription.block, transcription.w_index, transcription.places)
+            except ValueError as exc:
+                raise ValueError(f"FATROP cannot take this NLP: {exc}; use solver='ipopt'") from None
+            transcription.solver_cache["stagewise"] = staged
             transcription.add_build_time(time.perf_counter() - started)
         return transcription.solver_cache["stagewise"]
 
     def nlpsol(self, transcription, warm_start: bool = False) -> cs.Function:
-        """The nlpsol for these options on the transcription's stage form (created once per NLP and option set)."""
+        """The nlpsol for these options on the transcription's stage form (created once per NLP and option set);
+        ValueError for an NLP FATROP cannot take (another Hessian than the exact one, compiled blocks, rows
+        beyond consecutive stages)."""
+        if transcription.hessian != "exact":
+            raise ValueError(f"FATROP takes the exact Hessian only, not hessian={transcription.hessian!r} (CasADi's FATROP "
+                             "plugin differentiates the NLP itself): use hessian='exact', or solver='ipopt'")
+        if transcription.compile:
+            raise ValueError("compile=True compiles pyoptc's derivative blocks, which CasADi's FATROP plugin cannot take "
+                             "(it differentiates the NLP itself): use compile=False with FATROP, or solver='ipopt'")
         fatrop = self.options(warm_start)
         key = ("fatrop", repr(sorted(fatrop.items())))
         if key not in transcription.solver_cache:
             staged = self.stage_nlp(transcription)
             started = time.perf_counter()
-            functions = transcription.functions(staged.block)
             options = {"structure_detection": "manual", "N": staged.N, "nx": staged.nx, "nu": staged.nu,
-                       "ng": staged.ng, "fatrop": fatrop, "print_time": self.verbose, "error_on_fail": False,
-                       "grad_f": functions["nlp_grad_f"], "jac_g": functions["nlp_jac_g"]}
-            if "nlp_hess_l" in functions:
-                options["hess_lag"] = functions["nlp_hess_l"]
+                       "ng": staged.ng, "fatrop": fatrop, "print_time": self.verbose, "error_on_fail": False}
+            # (CasADi's FATROP plugin takes no derivative functions of ours: it differentiates the graph itself)
             nlp = staged.block.functions(transcription.use_map, transcription.map_parallelization,
                                          derivatives=False)["nlp"]
             with _LOCK, contextlib.redirect_stdout(io.StringIO()):

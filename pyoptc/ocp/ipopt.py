@@ -293,4 +293,3 @@ class IpoptSolver(Solver):
                         iterations=0 if error else int(stats.get("iter_count", 0)), solve_time=solve_time,
                         solver=stats)
 
-

@@ -339,9 +339,13 @@ class BlockNLP:
         return out
 
     def functions(self, use_map: bool = True, parallelization: str = "serial", derivatives: bool = True,
-                  hessian: bool = True, blocks: dict[str, Derivatives] | None = None, inline: bool = False) -> dict:
+                  hessian: bool = True, blocks: dict[str, Derivatives] | None = None, inline: bool = False,
+                  constraint_curvature: bool = True) -> dict:
         """CasADi functions for nlpsol: {"nlp": {x, p, f, g}} and, with ``derivatives``, "grad_f",
-        "jac_g" and (with ``hessian``) "hess_lag": MX graphs of mapped pieces.
+        "jac_g" and (with ``hessian``) "hess_lag": MX graphs of mapped pieces. constraint_curvature=False:
+        "hess_lag" is lam_f times the objective's Hessian alone, the rows' curvature (lam_g) left out (a
+        Gauss-Newton Hessian: for a least-squares objective sum |r_i|^2 w_i with r linear in x, as the
+        effort, force and acceleration integrals at a fixed T, it is J^T W J exactly; positive semi-definite).
 
         blocks: {unit name (see :meth:`units`): Derivatives} to map in the derivative functions instead
         of the SX ones built here (compiled code from :mod:`pyoptc.ocp.compiled`); missing names get
@@ -426,19 +430,20 @@ class BlockNLP:
             return out
         given, built = blocks or {}, {}  # (built once per function, e.g. the dynamics at knots and midpoints)
 
-        def derivatives_of(name: str, function: cs.Function) -> Derivatives:
-            if name not in given and id(function) not in built:
-                built[id(function)] = piece_derivatives(function, hessian)
-            return given[name] if name in given else built[id(function)]
+        def derivatives_of(name: str, function: cs.Function, curved: bool) -> Derivatives:
+            key = (id(function), curved)
+            if name not in given and key not in built:
+                built[key] = piece_derivatives(function, curved)
+            return given[name] if name in given else built[key]
 
         blocks, inner, chained = {}, {}, {}  # {piece: its block}, {inner unit: Derivatives}, {inner unit: [pieces]}
         for piece in self.pieces:
-            c = piece.composite
+            c, curved = piece.composite, hessian and (constraint_curvature or piece.rows is None)
             if c is None or inline:
-                blocks[piece.name] = derivatives_of(piece.name, piece.function)
+                blocks[piece.name] = derivatives_of(piece.name, piece.function, curved)
                 continue
-            inner[c.unit] = derivatives_of(c.unit, c.inner)
-            blocks[piece.name] = chain_rule(c, derivatives_of(piece.name + ":outer", c.outer), inner[c.unit])
+            inner[c.unit] = derivatives_of(c.unit, c.inner, curved)
+            blocks[piece.name] = chain_rule(c, derivatives_of(piece.name + ":outer", c.outer, curved), inner[c.unit])
             chained.setdefault(c.unit, []).append(piece)
         points = {unit: _Points(pieces) for unit, pieces in chained.items()}
         evaluated = {}  # {(inner unit, id(function)): MX at its points}, see at_points
@@ -487,7 +492,8 @@ class BlockNLP:
             values.append(cs.vec(H))
 
         multipliers = {}  # {inner unit: the summed mu at its points}
-        for piece, weight in [(c, None) for c in self.constraints] + [(o, lam_f) for o in self.objectives]:
+        curved = self.constraints if constraint_curvature else []
+        for piece, weight in [(c, None) for c in curved] + [(o, lam_f) for o in self.objectives]:
             block = blocks[piece.name]
             if block.hessian is None:
                 raise ValueError(f"piece {piece.name}: its Derivatives have no Hessian (built with hessian=False)")

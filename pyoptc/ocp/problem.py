@@ -57,7 +57,7 @@ from .collision import CollisionAvoidance
 from .contacts import contact_conflicts, make_contact
 from .dynamics import RobotDynamics
 from .floating_base import coordinate_names
-from .ipopt import backend_for
+from .backends import backend_for
 from .methods import DEFAULT_METHOD, Collocation, check_contact_constraints
 from .spec import (COST_TERMS, INVERSE, Bounds, Contact, CustomCost, FrameTarget, Goal, PathConstraint,
                    ProblemSpec, Waypoint, structure)
@@ -515,11 +515,12 @@ class Problem(CollisionAvoidance):
             whole ``collocation=Collocation(method, N, form)``.
         guess: None (linear interpolation start -> goal), or a previous Solution (warm start, also
             across N, method and form).
-        solver: the backend, "ipopt" (default) or a :class:`pyoptc.ocp.solver.Solver` (e.g.
-            ``IpoptSolver(options)``, used as given); verbose: show IPOPT's iteration log.
+        solver: the backend, "ipopt" (default), "fatrop" (FATROP on the NLP's stage form, see
+            pyoptc.ocp.fatrop) or a :class:`pyoptc.ocp.solver.Solver` (e.g. ``IpoptSolver(options)``,
+            ``FatropSolver(options)``, used as given); verbose: show the solver's iteration log.
         ipopt_options: IPOPT options, e.g. {"max_iter": 500, "tol": 1e-6} (over the defaults).
         options: transcription options, see :class:`pyoptc.ocp.transcription.Transcription`:
-            hessian="exact"|"limited-memory", compile=False, cache_dir=None, expand=False,
+            hessian="exact"|"gauss-newton"|"limited-memory", compile=False, cache_dir=None, expand=False,
             use_map=True, map_parallelization="serial", enforce_between=0, contact_constraints="knots"
             (or "points": how a contact phase is held), casadi_dynamics=None (a RobotDynamics to
             build on instead of pyoptc.symbolic's).

@@ -56,7 +56,7 @@ from .stages import IndexMap, Stage, StagePlaces
 from .trajectory import Trajectory
 from .violations import largest_violations
 
-HESSIANS = ("exact", "limited-memory")
+HESSIANS = ("exact", "gauss-newton", "limited-memory")
 
 
 def as_spec(value, what: str) -> ProblemSpec:
@@ -100,7 +100,9 @@ class Transcription:
     :class:`pyoptc.ocp.methods.Collocation` (method, N, form; validated there).
     dynamics: the CasADi functions to build on (RobotDynamics; pyoptc.symbolic's by default).
     form: "inverse" or "forward" (default: the Collocation's, else "inverse").
-    hessian: "exact" (CasADi AD, per piece) or "limited-memory" (IPOPT's quasi-Newton L-BFGS).
+    hessian: "exact" (CasADi AD, per piece), "gauss-newton" (the objective's Hessian alone, the constraints'
+        curvature ignored, as crocoddyl's FDDP ignores the dynamics'; exact J^T W J for the least-squares
+        costs at a fixed horizon) or "limited-memory" (IPOPT's quasi-Newton L-BFGS).
     expand: expand the assembled NLP functions into SX (inlines the mapped calls).
     use_map: one Function.map call per piece kind (True) or one call per instance (False).
     compile: map compiled C code in the derivative functions: each kind of piece (the dynamics at a
@@ -322,30 +324,28 @@ class Transcription:
         self.block, self.g_index, self.p_index, self.places = block, g, self.parameters, places
         self.stages: list[Stage] = places.stages(self.w_index, g, block.row_keys)
         self.nlp = block.functions(self.use_map, self.map_parallelization, derivatives=False)["nlp"]
-        self._derivatives: dict = {}  # built on first need (not at all for a cached compiled NLP)
+        self._derivatives: dict | None = None  # built on first need (not at all for a cached compiled NLP)
 
-    def functions(self, block: BlockNLP | None = None) -> dict[str, cs.Function]:
-        """The derivative functions a solver backend needs: nlp_grad_f, nlp_jac_g and, with an exact Hessian,
-        nlp_hess_l, as CasADi Functions of mapped pieces — compiled blocks (pyoptc.ocp.compiled) when
-        ``compile``, each kind of piece compiled once per robot and kind, whatever N, T, start, goal or
-        weights (a cache hit neither differentiates nor compiles); else SX, expanded if ``expand``. Built
-        once. block: this NLP's BlockNLP (default) or another form of it made of the same pieces (a
-        backend's, e.g. pyoptc.ocp.stagewise's, which shares the compiled blocks)."""
-        block = self.block if block is None else block
-        if id(block) not in self._derivatives:
-            blocks = None
+    def functions(self) -> dict[str, cs.Function]:
+        """The derivative functions a solver backend needs: nlp_grad_f, nlp_jac_g and, with an exact or
+        Gauss-Newton Hessian, nlp_hess_l, as CasADi Functions of mapped pieces — compiled blocks
+        (pyoptc.ocp.compiled) when ``compile``, each kind of piece compiled once per robot and kind, whatever
+        N, T, start, goal or weights (a cache hit neither differentiates nor compiles); else SX, expanded if
+        ``expand``. Built once."""
+        if self._derivatives is None:
+            blocks, hessian = None, self.hessian != "limited-memory"
             if self.compile:
-                blocks, seconds = compiled_blocks(block.units(), self.cache_dir, hessian=self.hessian == "exact")
+                blocks, seconds = compiled_blocks(self.block.units(), self.cache_dir, hessian=hessian)
                 self.compile_time += seconds
-            fn = block.functions(self.use_map, self.map_parallelization, hessian=self.hessian == "exact",
-                                 blocks=blocks)
+            fn = self.block.functions(self.use_map, self.map_parallelization, hessian=hessian, blocks=blocks,
+                                      constraint_curvature=self.hessian == "exact")
             out = {"nlp_grad_f": fn["grad_f"], "nlp_jac_g": fn["jac_g"]}
-            if self.hessian == "exact":
+            if hessian:
                 out["nlp_hess_l"] = fn["hess_lag"]
             if self.expand and not self.compile:
                 out = {name: f.expand() for name, f in out.items()}
-            self._derivatives[id(block)] = (block, out)  # (the block kept: its id stays its own)
-        return self._derivatives[id(block)][1]
+            self._derivatives = out
+        return self._derivatives
 
     def add_build_time(self, seconds: float) -> None:
         """Count seconds a backend spent building for this NLP (they go into the next Solution's build_time)."""
