@@ -158,6 +158,9 @@ class FatropSolver(Solver):
         status, message = RETURN_FLAGS.get(flag, (f"FATROP_return_flag_{flag}", f"FATROP ended with flag {flag}"))
         if error:
             status, message = "CasADi_Error", f"CasADi raised: {error}"
+        elif flag in (1, 3, 4, 5):
+            message += ("; FATROP, unlike IPOPT, does not regularize dependent equality rows (e.g. a goal the held "
+                        "contacts imply): if IPOPT solves it, use solver='ipopt'")
         return x, Stats(success=error is None and bool(stats.get("success", False)), status=status, message=message,
                         iterations=0 if error else int(stats.get("iter_count", 0)), solve_time=solve_time,
                         solver=stats)

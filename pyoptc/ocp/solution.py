@@ -43,7 +43,7 @@ class Solution:
     iterations, solve_time [s] (the solver call), build_time [s] (spent building the NLP and the
     solver for this solve: 0 when a cached NLP and solver were reused), cost (objective value),
     cost_terms ({term: unweighted value}), cost_weights ({term: weight}), stats (the Stats; as a
-    mapping the solver's own statistics), timing ({"nlp_functions", "ipopt", ...} [s]).
+    mapping the solver's own statistics), timing ({"functions", "derivatives", "solver", ...} [s]).
     From the trajectory: T [s], t (N+1,), q, v, a, tau (N+1, n) at the knots; t_mid, q_mid, v_mid,
     a_mid, tau_mid (N, n) at the interval midpoints (Hermite-Simpson, else None); collocation (method,
     N, form); contact_forces, contact_forces_mid, velocity_slack_mid.
@@ -122,14 +122,19 @@ class Solution:
 
     @property
     def timing(self) -> dict:
-        """Seconds: "solve" (wall, the solver call), "nlp_functions" (sum of CasADi's t_wall_nlp_*:
-        function and derivative evaluations), "ipopt" (solve - nlp_functions: the solver itself,
-        mostly the linear algebra), "build", and each t_wall_nlp_* entry."""
+        """Seconds of the solve, from CasADi's timings of the oracle (t_wall_nlp_*, any backend): "solve" (wall,
+        the solver call), "build", "functions" (nlp_f and nlp_g: the objective and the rows), "derivatives"
+        (nlp_grad_f, nlp_jac_g, nlp_hess_l and nlp_grad: gradient, Jacobian, Hessian of the Lagrangian),
+        "nlp_functions" (their sum), "solver" (solve - nlp_functions: the solver itself, mostly its linear
+        algebra; "ipopt" the same number, its older name), and each t_wall_nlp_* entry."""
         nlp = {k[len("t_wall_"):]: float(v) for k, v in self.stats.items()
                if k.startswith("t_wall_nlp_") and isinstance(v, (int, float))}
         total_nlp = sum(nlp.values())
-        return {"solve": self.solve_time, "build": self.build_time, "nlp_functions": total_nlp,
-                "ipopt": max(self.solve_time - total_nlp, 0.0), **nlp}
+        functions = nlp.get("nlp_f", 0.0) + nlp.get("nlp_g", 0.0)
+        solver = max(self.solve_time - total_nlp, 0.0)
+        return {"solve": self.solve_time, "build": self.build_time, "functions": functions,
+                "derivatives": total_nlp - functions, "nlp_functions": total_nlp, "solver": solver, "ipopt": solver,
+                **nlp}
 
     def points(self) -> dict:
         """All collocation points in time order: {"t": (P,), "q", "v", "a", "tau": (P, n), "midpoint": (P,) bool
@@ -230,9 +235,9 @@ class Solution:
         return (f"{state} [{self.status}] {self.message}\n"
                 f"  {self.method}, {self.form} dynamics, N = {self.N}, T = {self.T:.4g} s; "
                 f"cost {self.cost:.8g} ({terms})\n"
-                f"  {self.iterations} IPOPT iterations, solve {self.solve_time * 1e3:.1f} ms "
-                f"(functions {timing['nlp_functions'] * 1e3:.1f} ms, IPOPT {timing['ipopt'] * 1e3:.1f} ms), "
-                f"build {self.build_time * 1e3:.1f} ms"
+                f"  {self.iterations} iterations, solve {self.solve_time * 1e3:.1f} ms (functions "
+                f"{timing['functions'] * 1e3:.1f} ms, derivatives {timing['derivatives'] * 1e3:.1f} ms, solver "
+                f"{timing['solver'] * 1e3:.1f} ms), build {self.build_time * 1e3:.1f} ms"
                 + (f"\n  {self.trajectory.method.contact_scheme()}"
                    if self.contacts and self.contact_constraints else ""))
 

@@ -29,16 +29,20 @@ def test_fatrop_reaches_ipopts_optimum_on_the_swing_up(method, form):
     np.testing.assert_allclose(fatrop.q, ipopt.q, atol=1e-5)
     check_verified(fatrop)
     assert fatrop.iterations > 0 and fatrop.stats["fatrop"]["return_flag"] == 0
+    for sol in (ipopt, fatrop):  # the time split of the solve: the oracle's functions, derivatives, the rest
+        t = sol.timing
+        assert t["functions"] > 0 and t["derivatives"] > 0 and t["solver"] > 0
+        assert t["functions"] + t["derivatives"] + t["solver"] == pytest.approx(t["solve"], rel=1e-9)
 
 
-def test_fatrop_plans_the_hop_with_its_contacts():
-    prob = hop(hopper(), N=12)
-    ipopt, fatrop = prob.solve(), prob.solve(solver="fatrop")
-    assert ipopt.success and fatrop.success, fatrop.message
-    assert fatrop.cost == pytest.approx(ipopt.cost, rel=1e-5)
-    check = fatrop.verify()
-    assert check.passed, check.failures
-    assert check.contact["foot"]["slip"] < 1e-7 and check.contact["foot"]["cone_margin"] > -1e-6
+def test_fatrop_on_dependent_contact_rows_fails_saying_to_use_ipopt():
+    """At the hop's optimum 7 of its equality rows (the touchdown's, the goal's position and rest) are implied by
+    the held foot's (found by Gram-Schmidt on the Jacobian there): IPOPT regularizes them and converges, FATROP's
+    Riccati recursion does not; its failure says why and names IPOPT."""
+    prob = hop(hopper(), N=8)
+    ipopt, fatrop = prob.solve(), prob.solve(solver=FatropSolver({"max_iter": 40}))
+    assert ipopt.success
+    assert not fatrop.success and "solver='ipopt'" in fatrop.message
 
 
 def test_fatrop_carries_a_free_horizon_stage_by_stage():
