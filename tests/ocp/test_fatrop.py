@@ -29,6 +29,8 @@ def test_fatrop_reaches_ipopts_optimum_on_the_swing_up(method, form):
     np.testing.assert_allclose(fatrop.q, ipopt.q, atol=1e-5)
     check_verified(fatrop)
     assert fatrop.iterations > 0 and fatrop.stats["fatrop"]["return_flag"] == 0
+    warm = prob.solve(method=method, form=form, solver="fatrop", guess=ipopt)  # across solvers: from IPOPT's optimum
+    assert warm.success and warm.iterations < fatrop.iterations and warm.cost == pytest.approx(ipopt.cost, rel=1e-6)
     for sol in (ipopt, fatrop):  # the time split of the solve: the oracle's functions, derivatives, the rest
         t = sol.timing
         assert t["functions"] > 0 and t["derivatives"] > 0 and t["solver"] > 0
