@@ -15,9 +15,9 @@ k gets a copy of them as controls (u_k = its own other variables, then the copy)
 the copy instead of knot k + 1, and the gap-closing rows are x_{k+1} - copy_k = 0. T becomes a state of
 every stage, T_{k+1} - T_k = 0, the rows of interval k reading T_k. The result is the same NLP with more
 variables and rows (its solution, decoded by :meth:`StageNLP.decode`, is the original's) and the same piece
-functions mapped over remapped indices (:class:`pyoptc.ocp.nlp.BlockNLP`), so their compiled code is
-shared with the IPOPT form. Rows of a stage keep their order: the stage's gap-closing rows first, then its
-own.
+functions mapped over remapped indices (:class:`pyoptc.ocp.nlp.BlockNLP`, the same SX pieces as the IPOPT
+form's). Rows of a stage keep their order: the stage's gap-closing rows first (FATROP's x_{k+1} - F(x_k, u_k)
+with the identity on x_{k+1}), then its own.
 
 Why copies rather than writing each method's step explicitly (q_{k+1} = q_k + h/6 (...)): every piece
 of every method (defects, holds, bounds between the points, waypoints inside an interval, the torque-rate
