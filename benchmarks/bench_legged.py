@@ -77,11 +77,13 @@ def run_pyoptc(task: str, variant: str, second: bool, cache: str) -> dict:
         times.append((time.perf_counter() - started, sol.solve_time))
     traj = lc.full_trajectory(model, prob, sol)
     quality = lc.motion_quality(model, legged, **traj, oracle="pinocchio")
-    verdict = sol.verify()
+    verdict, timing = sol.verify(), sol.timing
     first, solve = times[0]
     out = dict(label=f"pyoptc {variant}", build=first - solve, solve=solve, it=sol.iterations, ok=sol.success,
                dx=float(quality["final_base"][0] - q0[0]), dz=float(quality["final_base"][2] - q0[2]),
-               note=f"{sol.status}; verify: {verdict.verdict()[:80]}, rnea {verdict.rnea_defect:.1e}",
+               note=f"{sol.status}; verify: {verdict.verdict()[:80]}, rnea {verdict.rnea_defect:.1e}; solve split: "
+                    f"functions {timing['functions']:.2f} s, derivatives {timing['derivatives']:.2f} s, solver "
+                    f"{timing['solver']:.2f} s",
                **quality)
     if second:
         out["second"] = times[1][1]
