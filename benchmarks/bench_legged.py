@@ -75,9 +75,10 @@ def run_pyoptc(task: str, variant: str, second: bool, cache: str) -> dict:
         started = time.perf_counter()
         sol = prob.solve(**options)
         times.append((time.perf_counter() - started, sol.solve_time))
+        timing = sol.timing if len(times) == 1 else timing  # (the first solve's split)
     traj = lc.full_trajectory(model, prob, sol)
     quality = lc.motion_quality(model, legged, **traj, oracle="pinocchio")
-    verdict, timing = sol.verify(), sol.timing
+    verdict = sol.verify()
     first, solve = times[0]
     out = dict(label=f"pyoptc {variant}", build=first - solve, solve=solve, it=sol.iterations, ok=sol.success,
                dx=float(quality["final_base"][0] - q0[0]), dz=float(quality["final_base"][2] - q0[2]),
