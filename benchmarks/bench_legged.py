@@ -69,17 +69,17 @@ def run_pyoptc(task: str, variant: str, second: bool, cache: str) -> dict:
     options = dict(VARIANTS[variant])
     if options.get("compile"):
         options["cache_dir"] = cache
-    times = []
+    times, splits = [], []
     for _ in range(2 if second else 1):
         prob, model, q0, legged = factory(N)  # a fresh Problem each time
         started = time.perf_counter()
         sol = prob.solve(**options)
         times.append((time.perf_counter() - started, sol.solve_time))
-        timing = sol.timing if len(times) == 1 else timing  # (the first solve's split)
+        splits.append(sol.timing)
     traj = lc.full_trajectory(model, prob, sol)
     quality = lc.motion_quality(model, legged, **traj, oracle="pinocchio")
     verdict = sol.verify()
-    first, solve = times[0]
+    (first, solve), timing = times[0], splits[0]
     out = dict(label=f"pyoptc {variant}", build=first - solve, solve=solve, it=sol.iterations, ok=sol.success,
                dx=float(quality["final_base"][0] - q0[0]), dz=float(quality["final_base"][2] - q0[2]),
                note=f"{sol.status}; verify: {verdict.verdict()[:80]}, rnea {verdict.rnea_defect:.1e}; solve split: "
