@@ -59,7 +59,6 @@ VARIANTS = {
     "ipopt": {},
     "ipopt-gn": {"hessian": "gauss-newton"},
     "fatrop": {"solver": "fatrop"},
-    "fatrop-gn": {"solver": "fatrop", "hessian": "gauss-newton"},
     "ipopt-compiled": {"compile": True},
 }
 

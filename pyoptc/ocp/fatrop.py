@@ -10,7 +10,8 @@ nu, ng per stage), from the transcription's stage form (:func:`pyoptc.ocp.stagew
 per NLP and kept in its solver_cache). CasADi's plugin takes no derivative functions (IPOPT's takes
 pyoptc's per-piece blocks): it differentiates the stage form's graph of mapped pieces itself, so FATROP
 runs with the exact Hessian and uncompiled pieces only (anything else is refused, naming IPOPT). The
-result is decoded back to the transcription's decision vector.
+result is decoded back to the transcription's decision vector. Measured slower than IPOPT on every problem
+class tried (docs/speed.md), so IPOPT is the default.
 
 Options: DEFAULT_FATROP_OPTIONS under the user's; WARM_START_OPTIONS from a converged solution of the
 same grid. FATROP rejects an unknown option only when it solves, so a given option is tried once per
