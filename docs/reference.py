@@ -23,6 +23,7 @@ MODULES = {
     "pyoptc": "pyoptc: models, rigid-body algorithms, simulation (the C++ core)",
     "pyoptc.model": "pyoptc.model: loading, building and editing models",
     "pyoptc.model.mjcf": "pyoptc.model.mjcf (also pyoptc.mjcf): MJCF models through MuJoCo's compiler",
+    "pyoptc.model.geometry_source": "pyoptc.model.geometry_source: a model's collision and visual geometry",
     "pyoptc.models": "pyoptc.models: the robots shipped with pyoptc",
     "pyoptc.sim": "pyoptc.sim: simulation",
     "pyoptc.control": "pyoptc.control: the controllers (C++)",
@@ -34,6 +35,7 @@ MODULES = {
     "pyoptc.viz.plots": "pyoptc.viz.plots: PNG plots",
     "pyoptc.viz.animation": "pyoptc.viz.animation: stick figures and GIFs",
     "pyoptc.viz.html_viewer": "pyoptc.viz.html_viewer: the self-contained HTML viewer",
+    "pyoptc.viz.meshes": "pyoptc.viz.meshes: the robot's meshes and the obstacles as triangles to draw",
     "pyoptc.viz.contact_forces": "pyoptc.viz.contact_forces: contact forces drawn as arrows",
     "pyoptc.viz.progress": "pyoptc.viz.progress: IPOPT's progress on one line",
 }

@@ -159,3 +159,28 @@ def test_verify_reports_a_penetration(panda):
     assert v.min_distance < 0 and v.closest[1] == "wall" and 0 < v.closest[2] < 3.0
     t = np.linspace(0.0, sol.T, 20 * 10 + 1)
     assert pin_min_distance(sol.full_q(sol.sample(t).q), WALL) < 0  # the oracle agrees
+
+
+
+def test_rows_left_out_can_never_break_the_margin(panda):
+    """avoid leaves out the sphere-obstacle pairs that the reach bound clears (collision._reachable): at
+    random configurations within the limits, every sphere of a link without rows keeps the margin, on
+    the world positions from the C++ kinematics (frame_pose), not on the CasADi rows it left out."""
+    model, geometry = panda
+    prob = Problem(model, 4, 1.0).start(START).avoid([WALL], margin=0.02, geometry=geometry)
+    kept = {link for link, _ in prob.path_constraints[-1].labels}
+    spheres = fit_spheres(geometry)
+    left_out = [s for s in spheres if s.link not in kept]
+    assert left_out and kept  # (the base links are far from the wall; the forearm and hand are not)
+    p = cs.SX.sym("p", 3)
+    sdf = cs.Function("sdf", [p], [signed_distance(WALL, p)])
+    rng = np.random.default_rng(8)
+    closest = np.inf
+    for q in rng.uniform(model.lower_position_limit, model.upper_position_limit, (300, model.nq)):
+        for s in left_out:
+            T = pyoptc.frame_pose(model, q, s.link)
+            for c, r in zip(s.centers, s.radii):
+                closest = min(closest, float(sdf(T[:3, :3] @ c + T[:3, 3])) - r)
+    assert closest >= 0.02
+    cleared = Problem(model, 4, 1.0).start(START).avoid([WALL], margin=-10.0, geometry=geometry)
+    assert 1 <= len(cleared.path_constraints[-1].labels) < len(prob.path_constraints[-1].labels)  # (the nearest kept)
