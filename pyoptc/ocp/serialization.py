@@ -301,8 +301,11 @@ def _keys(d, allowed, what):
         raise ValueError(f"{what}: unknown key(s) {unknown}; known: {', '.join(allowed)}")
 
 
-def _number(x, what: str) -> float:
-    """float(x) for a number (or its string spelling, "inf"), else ValueError naming the entry."""
+def file_number(x, what: str, *, null_is_nan: bool = False) -> float:
+    """float(x) for a number of a file (or its string spelling, "inf", "nan"; null read as NaN where
+    ``null_is_nan``), else ValueError naming the entry ``what``."""
+    if x is None and null_is_nan:
+        return math.nan
     if isinstance(x, bool) or not isinstance(x, (int, float, str)):
         raise ValueError(f"{what}: expected a number, got {x!r:.40}")
     try:
@@ -334,7 +337,7 @@ def _from_dict(cls, d: dict, base_dir=None):
             raise ValueError(f"problem description: missing {key!r}")
     model = _robot(d["robot"], base_dir)
     T = d["T"]
-    T = [_number(t, "T") for t in T] if isinstance(T, (list, tuple)) else _number(T, "T")
+    T = [file_number(t, "T") for t in T] if isinstance(T, (list, tuple)) else file_number(T, "T")
     with warnings.catch_warnings():  # bounds of the description replace the URDF's: no notes about those
         if d.get("bounds"):
             warnings.filterwarnings("ignore", message="URDF .* read as unspecified")
@@ -364,10 +367,10 @@ def _from_dict(cls, d: dict, base_dir=None):
     _keys(costs, tuple(COST_TERMS), "costs")
     for term, weight in costs.items():
         if term == "base_orientation":
-            prob.minimize_base_orientation(_number(weight, "costs base_orientation"),
+            prob.minimize_base_orientation(file_number(weight, "costs base_orientation"),
                                            _array(d.get("base_reference"), "base_reference"))
         else:
-            getattr(prob, f"minimize_{term}")(_number(weight, f"costs {term}"))
+            getattr(prob, f"minimize_{term}")(file_number(weight, f"costs {term}"))
     collision = d.get("collision") or []
     if not isinstance(collision, list):
         raise ValueError("collision: expected a list of avoid / self_collision entries")
@@ -385,7 +388,7 @@ def _collision_from_data(prob, c, i: int) -> None:
     if kind not in _COLLISION_KEYS:
         raise ValueError(f"collision {i}: kind must be one of {sorted(_COLLISION_KEYS)}, got {kind!r:.40}")
     _keys(c, _COLLISION_KEYS[kind], f"collision {i}")
-    args = {"margin": _number(c.get("margin", 0.02 if kind == "avoid" else 0.01), f"collision {i} margin"),
+    args = {"margin": file_number(c.get("margin", 0.02 if kind == "avoid" else 0.01), f"collision {i} margin"),
             "max_spheres": c.get("max_spheres", 4)}
     if "name" in c:
         args["name"] = c["name"]

@@ -19,7 +19,7 @@ import numpy as np
 from ..model.locking import lock_joints
 from .floating_base import coordinate_names
 from .methods import Collocation, discretization
-from .serialization import robot_model, targets_from_data, targets_to_data
+from .serialization import file_number, robot_model, targets_from_data, targets_to_data
 from .solver import Stats
 from .spec import ProblemSpec
 from .trajectory import Trajectory
@@ -49,14 +49,7 @@ def to_dict(sol) -> dict:
 
 def _number(x, what: str) -> float:
     """A float from a file: a number, null or "nan" / "inf" / "-inf" (NaN for null)."""
-    if x is None:
-        return math.nan
-    if isinstance(x, bool) or not isinstance(x, (int, float, str)):
-        raise ValueError(f"{what}: expected a number, got {type(x).__name__}")
-    try:
-        return float(x)
-    except ValueError:
-        raise ValueError(f"{what}: {x!r} is not a number") from None
+    return file_number(x, what, null_is_nan=True)
 
 
 def _array(x, what: str, shape: tuple) -> np.ndarray:
