@@ -184,8 +184,8 @@ def geometry_from_text(text: str, urdf_dir, package_dirs=(), *, kinds=("collisio
     relative to ``urdf_dir``, a folder or None), as :func:`load_geometry` reads them."""
     if "<!ENTITY" in text or "<!DOCTYPE" in text:
         raise ValueError("URDF: a DTD or entity declaration is not accepted (geometry is read without them)")
-    try:
-        root = ET.fromstring(text)
+    try:  # (urdfdom's parser, tinyxml, takes blank lines before the XML declaration: so does this one)
+        root = ET.fromstring(text.lstrip("\ufeff \t\r\n"))
     except ET.ParseError as e:
         raise ValueError(f"URDF: not well-formed XML ({e})") from None
     if root.tag != "robot":
@@ -217,5 +217,5 @@ def srdf_disabled_pairs(srdf) -> list[tuple[str, str]]:
     text, _ = read_urdf_text(srdf)
     if "<!ENTITY" in text or "<!DOCTYPE" in text:
         raise ValueError("SRDF: a DTD or entity declaration is not accepted")
-    root = ET.fromstring(text)
+    root = ET.fromstring(text.lstrip("\ufeff \t\r\n"))
     return [(e.get("link1"), e.get("link2")) for e in root.iter("disable_collisions")]

@@ -160,3 +160,17 @@ def test_another_robots_geometry_is_refused():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         g.check_model(model)
+
+
+def test_blank_lines_before_the_xml_declaration_are_read_as_urdfdom_reads_them(tmp_path):
+    """pybullet_data's differential/diff_ring.urdf starts with a newline before <?xml ...?>: urdfdom loads it,
+    so its geometry must load too (the same box as without the newline), not fail as "not well-formed"."""
+    body = ("<?xml version='1.0'?>\n<robot name='r'><link name='base'><collision><origin xyz='0 0 0.1'/>"
+            "<geometry><box size='0.1 0.2 0.3'/></geometry></collision></link></robot>\n")
+    plain, padded = tmp_path / "plain.urdf", tmp_path / "padded.urdf"
+    plain.write_text(body)
+    padded.write_text("\n \n" + body)
+    model = pyoptc.Model.from_urdf(str(padded))
+    box, = model.collision_geometry.collision
+    assert box.link == "base" and box.shape.size == (0.1, 0.2, 0.3) and np.allclose(box.placement[:3, 3], [0, 0, 0.1])
+    assert box.shape == load_geometry(plain).collision[0].shape
