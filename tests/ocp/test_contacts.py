@@ -193,8 +193,9 @@ def test_plot_shows_the_base_and_the_contact_forces(tmp_path):
 SOLO12_FEET = ("FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT")
 
 
-def solo12_squat(N: int):
-    """Solo12 (example-robot-data) lowers its base by 3 cm in 1 s on its four feet: (pair, problem)."""
+def solo12_squat(N: int, phases=((0.0, 1.0),), advance=(0.0, 0.0, -0.03)):
+    """Solo12 (example-robot-data) lowers its base by 3 cm in 1 s on its four feet: (pair, problem); or moves it
+    by ``advance`` [m] with the feet down during ``phases`` [s]."""
     from oracles import robot_pair
 
     pair = robot_pair("solo12")
@@ -203,8 +204,8 @@ def solo12_squat(N: int):
     q0[2] = -min(pyoptc.frame_pose(model, q0, f)[2, 3] for f in SOLO12_FEET)
     prob = Problem(model, N=N, T=1.0).start(q0)
     for foot in SOLO12_FEET:
-        prob.contact(foot, phases=[(0.0, 1.0)], friction=0.7)
-    prob.goal(frame="base_link", position=q0[:3] - [0, 0, 0.03], orientation=np.eye(3))
+        prob.contact(foot, phases=list(phases), friction=0.7)
+    prob.goal(frame="base_link", position=q0[:3] + advance, orientation=np.eye(3))
     prob.minimize_effort(1e-2).minimize_contact_forces(1e-4).minimize_acceleration(1e-3)
     return pair, prob
 
@@ -326,6 +327,18 @@ def test_a_goal_at_rest_repeats_no_implied_contact_row(goal):
     pair, prob = solo12_squat(4)
     if goal == "q":
         prob.goal(prob.q0.copy())  # standing still: the feet where they are (at rest: final_velocity="zero")
+    assert dependent_rows(prob) == 0
+
+
+def test_a_jump_with_a_touchdown_repeats_no_contact_row():
+    """Solo12 jumps (N = 6): four feet held from t = 0 to 1/3 s, flight, a touchdown at 2/3 s held to the last
+    knot, the base's goal at rest. The touchdown's rows (the height and J v = 0 at its knot), the holds from
+    knot to knot, the rests and accelerations at the knots, and the goal's rows at the last knot are
+    independent at the initial guess: no equality row repeats another (the Solo12 jump of bench_legged,
+    N = 59, and the Talos squat measured the same at N = 10: full row rank at the guess and at the optimum)."""
+    prob = solo12_squat(6, phases=[(0.0, 1 / 3), (2 / 3, 1.0)], advance=(0.1, 0.0, 0.0))[1]
+    tr = prob.transcribe()
+    assert all(f"touchdown_{c}" in tr.g_index and f"hold_{c}" in tr.g_index for c in range(4))
     assert dependent_rows(prob) == 0
 
 
