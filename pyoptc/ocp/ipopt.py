@@ -12,19 +12,23 @@ Pardiso: tried once per process in a child process, :func:`linear_solver_works`)
 option (documented as "*": a file name or a library) takes any string; anything else IPOPT rejects (a
 number out of range) is reported with IPOPT's own words by :func:`create_solver`. No IPOPT created
 here reads an option file (ipopt.opt in the current folder, which a received folder may hold) unless
-the caller names one (``NO_OPTION_FILE``). This module must not import the problem, the transcription
-or the solution, nor decide which options a file may give (pyoptc.ocp.trusted does).
+the caller names one (``NO_OPTION_FILE``). MUMPS's BLAS runs single-threaded (:func:`single_threaded_blas`).
+This module must not import the problem, the transcription or the solution, nor decide which options a file
+may give (pyoptc.ocp.trusted does).
 """
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import difflib
 import io
+import os
 import re
 import threading
 import time
 from dataclasses import dataclass
 from functools import lru_cache
+from pathlib import Path
 
 import casadi as cs
 import numpy as np
@@ -183,6 +187,47 @@ def create_solver(name: str, nlp: dict, options_: dict) -> cs.Function:
         raise ValueError(f"IPOPT refused its options: {'; '.join(said[:4])}") from None
 
 
+#: The environment variables by which a user chooses OpenBLAS's threads (then :func:`single_threaded_blas` leaves them).
+BLAS_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS")
+
+_BLAS_SET = False
+
+
+def casadi_blas():
+    """The OpenBLAS CasADi bundles (libcasadi-tp-openblas: the BLAS of MUMPS, IPOPT's linear solver) as a ctypes
+    library if this process has loaded it, else None: only the loaded ones are looked up (RTLD_NOLOAD), so this
+    never loads a library."""
+    if not hasattr(os, "RTLD_NOLOAD"):
+        return None
+    for path in sorted(Path(cs.__file__).parent.glob("libcasadi-tp-openblas*")):
+        try:
+            library = ctypes.CDLL(str(path), mode=os.RTLD_NOLOAD | os.RTLD_LAZY)
+            library.openblas_set_num_threads  # noqa: B018 (an OpenBLAS: AttributeError otherwise)
+        except (OSError, AttributeError):
+            continue
+        return library
+    return None
+
+
+def single_threaded_blas() -> bool:
+    """Run CasADi's bundled OpenBLAS (:func:`casadi_blas`) with one thread, once per process; True once done.
+    Left alone when the user chose its threads (BLAS_THREAD_VARIABLES set) or when it is not loaded. Why: by
+    default it starts a thread per core, and on the KKT systems of contact plans (frontal matrices of tens to
+    hundreds of rows) the threads cost more than they give: IPOPT's own time 27.8 s vs 35.5 s on the Solo12
+    jump (N = 59, the same 76 iterations), 7.3 vs 10.8 s on the Talos squat (N = 40), 9.4 vs 9.7 s on the
+    Solo12 trot (2 cores, a loaded machine); and they make the factorization's round-off depend on the core
+    count (the squat took 28 iterations with one thread, 32 with two, its costs apart in the 10th digit),
+    where a plan should not depend on the machine."""
+    global _BLAS_SET
+    if _BLAS_SET or any(os.environ.get(name) for name in BLAS_THREAD_VARIABLES):
+        return _BLAS_SET
+    library = casadi_blas()
+    if library is not None:
+        library.openblas_set_num_threads(ctypes.c_int(1))
+        _BLAS_SET = True
+    return _BLAS_SET
+
+
 # --------------------------------------------------------------------------- the backend
 
 #: IPOPT options used unless overridden by ``ipopt_options``.
@@ -275,6 +320,7 @@ class IpoptSolver(Solver):
 
     def solve(self, transcription, arguments):
         solver = self.nlpsol(transcription, arguments.warm_start)
+        single_threaded_blas()  # (after nlpsol: IPOPT's plugin has loaded MUMPS and its BLAS)
         started = time.perf_counter()
         error = None
         try:

@@ -176,3 +176,30 @@ def test_the_stage_order_would_be_seen_broken():
     assert np.asarray(g([10.0, 20.0, 30.0], [])).ravel().tolist() == [10, 10, 20, 20, 30, 30]
     J = np.asarray(cs.DM(block.functions(hessian=False)["jac_g"]([10.0, 20.0, 30.0], [])[1]))
     np.testing.assert_array_equal(J, np.repeat(np.eye(3), 2, axis=0))
+
+
+def test_mumps_blas_runs_one_thread_unless_the_user_chose():
+    """IPOPT's MUMPS calls the OpenBLAS CasADi bundles: after an IPOPT solve it runs one thread (faster on the
+    contact plans' small fronts, and the round-off no longer depends on the core count); with the user's
+    OPENBLAS_NUM_THREADS set it is left as it was."""
+    from pyoptc.ocp import ipopt
+
+    prob = Problem(pendulum(), N=4, T=1.0).start([0.0]).goal([1.0]).minimize_effort()
+    prob.solve()  # (IPOPT's plugin loaded: the library too)
+    blas = ipopt.casadi_blas()
+    if blas is None:
+        pytest.skip("this CasADi bundles no OpenBLAS")
+    mp = pytest.MonkeyPatch()
+    try:
+        for chosen, threads in ((True, 2), (False, 1)):
+            for name in ipopt.BLAS_THREAD_VARIABLES:
+                mp.delenv(name, raising=False)
+            if chosen:
+                mp.setenv("OPENBLAS_NUM_THREADS", "2")
+            mp.setattr(ipopt, "_BLAS_SET", False)
+            blas.openblas_set_num_threads(2)
+            assert prob.solve().success
+            assert blas.openblas_get_num_threads() == threads
+    finally:
+        mp.undo()
+        blas.openblas_set_num_threads(1)
