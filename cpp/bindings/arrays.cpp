@@ -81,6 +81,7 @@ Input to_input(const py::handle& x, const std::string& name, long n, bool allow_
                           (allow_batch ? " or (N, " + n_ + ")" : ""));
   }
   const double* p = in.array.data();
+  if (all_finite(p, in.array.size())) return in;
   for (py::ssize_t k = 0; k < in.array.size(); ++k)
     if (!std::isfinite(p[k])) {
       const std::string where = in.batch < 0 ? "[" + std::to_string(k) + "]"
@@ -157,9 +158,9 @@ bool overlap(const py::array& a, const py::array& b) {
 }  // namespace
 
 void check_finite_result(const double* p, py::ssize_t size, long rows, std::initializer_list<const Input*> inputs) {
-  if (Eigen::Map<const Eigen::ArrayXd>(p, size * rows).allFinite()) return;
+  if (all_finite(p, size * rows)) return;
   long row = 0;
-  while (Eigen::Map<const Eigen::ArrayXd>(p + row * size, size).allFinite()) ++row;
+  while (all_finite(p + row * size, size)) ++row;
   std::string largest = "none";
   double magnitude = -1.0;
   for (const Input* in : inputs) {

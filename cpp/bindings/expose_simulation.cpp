@@ -100,8 +100,9 @@ static std::vector<std::shared_ptr<const TorqueSource>> per_rollout(const py::ha
     throw InvalidArgument("torque has shape (" + std::to_string(B) + ", " + std::to_string(rows) + ", " +
                           std::to_string(table.shape(2)) + "), expected (B, steps, nv = " + std::to_string(nv) + ")");
   const double* p = table.data();
-  for (py::ssize_t k = 0; k < table.size(); ++k)
-    if (!std::isfinite(p[k])) throw InvalidArgument("torque contains a non-finite value (at rollout " + std::to_string(k / (rows * nv)) + ")");
+  if (!all_finite(p, table.size()))
+    for (py::ssize_t k = 0;; ++k)
+      if (!std::isfinite(p[k])) throw InvalidArgument("torque contains a non-finite value (at rollout " + std::to_string(k / (rows * nv)) + ")");
   std::vector<std::shared_ptr<const TorqueSource>> sources;
   sources.reserve(size_t(B));
   for (long b = 0; b < B; ++b)

@@ -137,6 +137,14 @@ def test_simulate_batch_names_the_first_failing_rollout(arm):
         pyoptc.simulate_batch(arm, q0, dt=1e-3, steps=5, torque=tau, threads=4)
 
 
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_simulate_batch_names_the_rollout_of_a_non_finite_torque(arm, bad):
+    tau = np.zeros((4, 5, arm.nv))
+    tau[2, 3, arm.nv - 1] = bad  # (the last entry of a row: the search must reach it)
+    with pytest.raises(ValueError, match=r"torque contains a non-finite value \(at rollout 2\)"):
+        pyoptc.simulate_batch(arm, np.zeros((4, arm.nq)), dt=1e-3, steps=5, torque=tau)
+
+
 SANITIZED = "san" in os.environ.get("LD_PRELOAD", "")  # (ASan / TSan reserve terabytes of address space)
 
 
