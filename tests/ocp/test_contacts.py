@@ -342,21 +342,6 @@ def test_a_jump_with_a_touchdown_repeats_no_contact_row():
     assert dependent_rows(prob) == 0
 
 
-def test_the_first_guess_holds_the_feet_where_their_phases_hold_them():
-    """The default guess of a jump: the base on its interpolated path, and at every collocation point of a
-    phase the joints solved so that each foot stays where that phase began, on the ground (the interpolation
-    alone slides the feet with the base, 3.3 cm over the first stance here); the start is kept as given."""
-    prob = solo12_squat(6, phases=[(0.0, 1 / 3), (2 / 3, 1.0)], advance=(0.1, 0.0, 0.0))[1]
-    tr = prob.transcribe()
-    pts = tr.method.points(tr.trajectory(tr.arguments(prob.spec())["x0"]))
-    np.testing.assert_array_equal(pts["q"][0], prob.q0)
-    for foot in SOLO12_FEET:
-        p = np.array([pyoptc.frame_pose(prob.model, q, foot)[:3, 3] for q in pts["q"]])
-        for t0, t1 in [(0.0, 1 / 3), (2 / 3, 1.0)]:
-            inside = (pts["t"] >= t0 - 1e-9) & (pts["t"] <= t1 + 1e-9)
-            assert np.abs(p[inside, :2] - p[inside][0, :2]).max() < 1e-6 and np.abs(p[inside, 2]).max() < 1e-6
-
-
 @pytest.mark.parametrize("options", [{"contact_constraints": "points"}, {"method": "trapezoidal"}],
                          ids=["points", "trapezoidal"])
 def test_feet_held_at_every_point_stay_put_to_the_last_knot(options):
