@@ -2,7 +2,8 @@
 
 :class:`IpoptSolver` implements :class:`pyoptc.ocp.solver.Solver` with CasADi's nlpsol: the options
 (DEFAULT_IPOPT_OPTIONS under the user's, LIMITED_MEMORY_OPTIONS with a limited-memory Hessian,
-WARM_START_OPTIONS from a converged solution of the same grid), one nlpsol per NLP and option set
+COLLISION_OPTIONS on a cold start with collision rows, WARM_START_OPTIONS from a converged solution of
+the same grid), one nlpsol per NLP and option set
 (kept in the transcription's solver_cache), the call, the statistics. IPOPT documents every option
 it registers (name, type, allowed strings) when asked with ``print_options_documentation``; the list
 is read once per process from a one-variable solve (about 10 ms) and kept. A name IPOPT does not
@@ -207,6 +208,15 @@ WARM_START_OPTIONS = {"mu_init": 1e-7, "bound_push": 1e-10, "bound_frac": 1e-10,
 LIMITED_MEMORY_OPTIONS = {"hessian_approximation": "limited-memory", "tol": 1e-6, "acceptable_tol": 1e-4,
                           "acceptable_iter": 10, "limited_memory_max_history": 20}
 
+#: On a cold start of an NLP with collision rows (prob.avoid / avoid_self_collision): the first guess
+#: (start to goal in joint space) often runs through the obstacles, and from IPOPT's default first barrier
+#: (mu_init = 0.1) the fraction-to-the-boundary rule cuts the steps to 1-5 % for tens of iterations while
+#: the Newton steps are large (a Lagrangian with little curvature in q); a larger first barrier (Waechter &
+#: Biegler 2006, section 3.1: mu_init scales the first subproblem) keeps the steps longer. Measured on a
+#: Panda reach past five obstacle settings (benchmarks/bench_geometry.py): fewer iterations in four, more
+#: in one; the user's ipopt_options override it.
+COLLISION_OPTIONS = {"mu_init": 1.0}
+
 #: IPOPT return status -> what it means for the user.
 STATUS_MESSAGES = {
     "Solve_Succeeded": "optimal solution found",
@@ -245,12 +255,15 @@ class IpoptSolver(Solver):
 
     def options(self, transcription, warm_start: bool = False) -> dict:
         """The IPOPT options of a solve of ``transcription``: the defaults, the limited-memory ones if its
-        Hessian is, the warm-start ones for a warm start, then the given ones."""
+        Hessian is, the collision ones for a cold start with collision rows, the warm-start ones for a warm
+        start, then the given ones."""
         given = {**WARM_START_OPTIONS, **self.given} if warm_start else self.given
         options = dict(DEFAULT_IPOPT_OPTIONS)
         options.update({"print_level": 5 if self.verbose else 0, "sb": "yes"})
         if transcription.hessian == "limited-memory":
             options.update(LIMITED_MEMORY_OPTIONS)
+        if transcription.avoids_collisions and not warm_start:
+            options.update(COLLISION_OPTIONS)
         if given:
             check_options(given)
             options.update(normalized(given))

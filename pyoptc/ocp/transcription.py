@@ -42,6 +42,7 @@ import casadi as cs
 import numpy as np
 
 from . import contacts, pieces
+from .collision import collision_constraints
 from .compiled import compiled_blocks, default_cache_dir
 from .dynamics import RobotDynamics
 from .floating_base import Layout
@@ -128,7 +129,8 @@ class Transcription:
     Attributes: ``w_index`` and ``g_index`` (IndexMap of the decision vector and of the constraint
     rows), ``stages`` (see :class:`pyoptc.ocp.stages.Stage`), ``cost_names``, ``build_time`` [s] (NLP
     graphs and derivatives), ``compile_time`` [s] (generating and compiling C for the blocks the cache
-    lacked; 0.0 when none), ``solver_cache`` (what solver backends build once for this NLP).
+    lacked; 0.0 when none), ``solver_cache`` (what solver backends build once for this NLP),
+    ``avoids_collisions`` (whether it has collision rows: prob.avoid / avoid_self_collision).
     """
 
     def __init__(self, spec: ProblemSpec, method: Discretization | Collocation, dynamics: RobotDynamics | None = None,
@@ -171,6 +173,7 @@ class Transcription:
         self.slack_contacts = method.slack_contacts(len(self.contacts))
         self.structure = spec.structure
         self.goal, self.waypoints, self.path_constraints = spec.goal, list(spec.waypoints), list(spec.path_constraints)
+        self.avoids_collisions = bool(collision_constraints(self.path_constraints))
         self.solver_cache: dict = {}
         self._layout()
         self._build(spec)
