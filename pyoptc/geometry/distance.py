@@ -36,6 +36,7 @@ class _Solid:
     def __init__(self, shape: Shape):
         coal = _coal()
         self.shape, self.hull = shape, None
+        self.ball = _bounding_ball(shape)  # (see CollisionChecker.min_distance)
         if isinstance(shape, Sphere):
             self.geometry = coal.Sphere(shape.radius)
         elif isinstance(shape, Box):
@@ -56,6 +57,19 @@ class _Solid:
             self.geometry, self.hull = bvh, bvh.convex
         else:
             raise TypeError(f"not a pyoptc.geometry shape: {type(shape).__name__}")
+
+
+def _bounding_ball(shape: Shape) -> tuple[np.ndarray, float]:
+    """(centre (3,) in the shape's own frame, radius [m]) of a ball holding the solid (inf for a half-space):
+    a mesh's ball holds its vertices, so their convex hull too."""
+    if isinstance(shape, Mesh):
+        V = np.asarray(shape.vertices, dtype=float)
+        centre = (V.min(0) + V.max(0)) / 2
+        return centre, float(np.linalg.norm(V - centre, axis=1).max())
+    radius = {Sphere: lambda s: s.radius, Box: lambda s: np.linalg.norm(s.size) / 2,
+              Capsule: lambda s: s.length / 2 + s.radius, Cylinder: lambda s: np.hypot(s.length / 2, s.radius),
+              HalfSpace: lambda s: np.inf}[type(shape)](shape)
+    return np.zeros(3), float(radius)
 
 
 def _transform(T: np.ndarray):
@@ -191,23 +205,40 @@ class CollisionChecker:
             out.append(frames[g.link] @ g.placement)
         return out
 
+    def _checked(self, q, obstacles: bool, self_collision: bool) -> list[tuple]:
+        """[((name, solid, pose), (name, solid, pose))] of every checked pair at q: links against obstacles,
+        then link pairs."""
+        poses = self.placements(q)
+        links = [(g.name, solid, T) for (g, solid), T in zip(self.links, poses)]
+        out = [(link, (name, o, o.shape.pose)) for link in links for name, o in self.obstacles] if obstacles else []
+        return out + ([(links[i], links[j]) for i, j in self.pairs] if self_collision else [])
+
+    @staticmethod
+    def _measured(pair) -> Distance:
+        (a, sa, Ta), (b, sb, Tb) = pair
+        d, pa, pb = _distance(sa, Ta, sb, Tb)
+        return Distance(float(d), a, b, pa, pb)
+
     def distances(self, q, *, obstacles: bool = True, self_collision: bool = True) -> list[Distance]:
         """Every checked pair's signed distance at q: links against obstacles, then link pairs."""
-        poses = self.placements(q)
-        out = []
-        if obstacles:
-            for k, (g, solid) in enumerate(self.links):
-                for name, obstacle in self.obstacles:
-                    d, pa, pb = _distance(solid, poses[k], obstacle, obstacle.shape.pose)
-                    out.append(Distance(float(d), g.name, name, pa, pb))
-        if self_collision:
-            for i, j in self.pairs:
-                (gi, si), (gj, sj) = self.links[i], self.links[j]
-                d, pa, pb = _distance(si, poses[i], sj, poses[j])
-                out.append(Distance(float(d), gi.name, gj.name, pa, pb))
-        return out
+        return [self._measured(pair) for pair in self._checked(q, obstacles, self_collision)]
 
-    def min_distance(self, q, **which) -> Distance | None:
-        """The closest checked pair at q (None when there is no pair)."""
-        found = self.distances(q, **which)
-        return min(found, key=lambda d: d.distance) if found else None
+    def min_distance(self, q, *, obstacles: bool = True, self_collision: bool = True) -> Distance | None:
+        """The closest checked pair at q (None when there is no pair; of equal distances the first in the
+        order of :meth:`distances`). The same as the smallest of :meth:`distances`, measuring fewer pairs:
+        |c_a - c_b| - r_a - r_b, the distance of balls holding the two solids, is a lower bound of theirs,
+        so the pairs are measured in the order of that bound until it exceeds the closest distance found
+        (by 1e-6 m)."""
+        pairs = self._checked(q, obstacles, self_collision)
+        bounds = []
+        for (_, sa, Ta), (_, sb, Tb) in pairs:
+            (ca, ra), (cb, rb) = sa.ball, sb.ball
+            bounds.append(np.linalg.norm(Ta[:3, :3] @ ca + Ta[:3, 3] - Tb[:3, :3] @ cb - Tb[:3, 3]) - ra - rb)
+        best, best_index = None, -1
+        for k in np.argsort(bounds, kind="stable"):
+            if best is not None and bounds[k] > best.distance + 1e-6:  # (1 um: beyond coal's tolerance)
+                break
+            d = self._measured(pairs[k])
+            if best is None or (d.distance, k) < (best.distance, best_index):
+                best, best_index = d, k
+        return best

@@ -144,6 +144,45 @@ def test_min_distance_names_the_pair(panda):
     assert CollisionChecker(model, RobotGeometry(), self_collision=False).min_distance(q) is None
 
 
+def test_min_distance_is_the_smallest_of_all_pairs(panda, monkeypatch):
+    """min_distance measures the pairs in the order of their bounding balls' distance and stops when that
+    lower bound passes the closest found: the same pair and number as the smallest of distances(), at
+    random configurations with obstacles of every kind and self-collision, with fewer coal queries."""
+    from pyoptc.geometry import Capsule, Cylinder, distance as distance_module
+
+    _, model, geometry = panda
+    obstacles = {"wall": Box((0.1, 0.6, 0.8), position=(0.55, 0.0, 0.4), rotation=rpy_matrix((0.0, 0.0, 0.4))),
+                 "ball": Sphere(0.1, position=(0.0, 0.45, 0.5)), "post": Cylinder(0.04, 1.0, position=(-0.4, 0, 0.5)),
+                 "bar": Capsule(0.05, 0.6, position=(0.3, -0.4, 0.7), rotation=rpy_matrix((1.2, 0.0, 0.0))),
+                 "floor": HalfSpace((0, 0, 1), -0.3), "link": geometry.collision[3].shape}
+    a = np.linspace(0, 2 * np.pi, 13)
+    farthest = {  # (the solids' farthest points from their centre, in their frame)
+        "wall": np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)]) * np.array([0.05, 0.3, 0.4]),
+        "ball": np.array([[0.1, 0, 0], [0, 0, -0.1]]), "post": np.c_[0.04 * np.cos(a), 0.04 * np.sin(a), 0.5 + 0 * a],
+        "bar": np.array([[0, 0, 0.35], [0, 0, -0.35], [0.05, 0, 0.3]])}
+    for name, points in farthest.items():
+        centre, radius = distance_module._bounding_ball(obstacles[name])
+        assert np.linalg.norm(points - centre, axis=1).max() == pytest.approx(radius, abs=1e-12)
+    for g in (g for g in geometry.collision if isinstance(g.shape, Mesh)):
+        centre, radius = distance_module._bounding_ball(g.shape)
+        assert np.linalg.norm(g.shape.vertices - centre, axis=1).max() <= radius
+    checker = CollisionChecker(model, geometry, obstacles=obstacles)
+    measured = []
+    original = distance_module._distance
+    monkeypatch.setattr(distance_module, "_distance", lambda *a: measured.append(1) or original(*a))
+    rng = np.random.default_rng(9)
+    fewer = 0
+    for q in rng.uniform(model.lower_position_limit, model.upper_position_limit, (40, model.nq)):
+        for which in ({}, {"self_collision": False}, {"obstacles": False}):
+            everything = checker.distances(q, **which)
+            expected = min(everything, key=lambda d: d.distance)
+            measured.clear()
+            got = checker.min_distance(q, **which)
+            assert (got.a, got.b, got.distance) == (expected.a, expected.b, expected.distance)
+            fewer += len(measured) < len(everything)
+    assert fewer > 60  # (most calls measure only some of the pairs)
+
+
 def test_shapes_as_data_and_the_checker_pickle(panda, tmp_path):
     import pickle
 
