@@ -37,6 +37,7 @@ class _Solid:
         coal = _coal()
         self.shape, self.hull = shape, None
         self.ball = _bounding_ball(shape)  # (see CollisionChecker.min_distance)
+        self.pose = shape.pose  # (in its owner's frame: a link's, or the world)
         if isinstance(shape, Sphere):
             self.geometry = coal.Sphere(shape.radius)
         elif isinstance(shape, Box):
@@ -199,10 +200,10 @@ class CollisionChecker:
         q = np.asarray(q, dtype=float)
         frames = {}
         out = []
-        for g, _ in self.links:
+        for g, solid in self.links:
             if g.link not in frames:
                 frames[g.link] = frame_pose(self.model, q, g.link)
-            out.append(frames[g.link] @ g.placement)
+            out.append(frames[g.link] @ solid.pose)
         return out
 
     def _checked(self, q, obstacles: bool, self_collision: bool) -> list[tuple]:
@@ -210,7 +211,7 @@ class CollisionChecker:
         then link pairs."""
         poses = self.placements(q)
         links = [(g.name, solid, T) for (g, solid), T in zip(self.links, poses)]
-        out = [(link, (name, o, o.shape.pose)) for link in links for name, o in self.obstacles] if obstacles else []
+        out = [(link, (name, o, o.pose)) for link in links for name, o in self.obstacles] if obstacles else []
         return out + ([(links[i], links[j]) for i, j in self.pairs] if self_collision else [])
 
     @staticmethod

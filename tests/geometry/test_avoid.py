@@ -17,7 +17,8 @@ from pyoptc.geometry.distance import _distance, _Solid
 from pyoptc.geometry.shapes import rpy_matrix
 from pyoptc.geometry import spheres as spheres_module
 from pyoptc.geometry.spheres import fit_spheres
-from pyoptc.ocp import Problem
+from pyoptc.ocp import IpoptSolver, Problem
+from pyoptc.ocp.ipopt import WARM_START_OPTIONS
 from pyoptc.ocp.collision import signed_distance
 from robots import ROBOTS_DIR, panda7_xml, urdf_path
 
@@ -108,6 +109,19 @@ def test_panda_reach_around_a_wall(panda):
     assert pin_min_distance(sol.full_q(sol.sample(t).q), WALL) > 0
     v = sol.verify()
     assert 0 < v.min_distance < 0.1 and v.closest[1] == "obstacle 0"
+
+
+def test_collision_rows_start_ipopt_with_a_higher_barrier(panda):
+    """A cold start of a plan with collision rows gets COLLISION_OPTIONS (mu_init = 1) under the user's
+    options; a plan without them, and a warm start, keep theirs."""
+    model, geometry = panda
+    prob = Problem(model, 4, 1.0).start(START).goal(GOAL)
+    free = prob.transcribe()
+    walled = prob.avoid([WALL], geometry=geometry).transcribe()
+    assert walled.avoids_collisions and not free.avoids_collisions
+    assert IpoptSolver().options(walled)["mu_init"] == 1.0 and "mu_init" not in IpoptSolver().options(free)
+    assert IpoptSolver({"mu_init": 0.1}).options(walled)["mu_init"] == 0.1
+    assert IpoptSolver().options(walled, warm_start=True)["mu_init"] == WARM_START_OPTIONS["mu_init"]
 
 
 def test_start_in_collision_names_link_and_obstacle(panda):
