@@ -212,9 +212,10 @@ LIMITED_MEMORY_OPTIONS = {"hessian_approximation": "limited-memory", "tol": 1e-6
 #: (start to goal in joint space) often runs through the obstacles, and from IPOPT's default first barrier
 #: (mu_init = 0.1) the fraction-to-the-boundary rule cuts the steps to 1-5 % for tens of iterations while
 #: the Newton steps are large (a Lagrangian with little curvature in q); a larger first barrier (Waechter &
-#: Biegler 2006, section 3.1: mu_init scales the first subproblem) keeps the steps longer. Measured on a
-#: Panda reach past five obstacle settings (benchmarks/bench_geometry.py): fewer iterations in four, more
-#: in one; the user's ipopt_options override it.
+#: Biegler 2006, section 3.1: mu_init scales the first subproblem) keeps the steps longer. An empirical
+#: choice, measured on a Panda reach past nine obstacle settings (docs/guide/ocp.md): 824 iterations in
+#: all instead of 1195 (and one failure), the best of mu_init 0.1, 0.3, 1, 3 and of IPOPT's restoration
+#: start; the counts of single settings move either way. The user's ipopt_options override it.
 COLLISION_OPTIONS = {"mu_init": 1.0}
 
 #: IPOPT return status -> what it means for the user.
