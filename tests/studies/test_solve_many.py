@@ -170,9 +170,11 @@ from pyoptc.studies import solve_many
 
 if __name__ == "__main__":
     problems = [reach(goal=0.2 + 0.05 * i) for i in range({n})]
-    for r in solve_many(problems, out={out!r}, workers=2, progress=False):
+    for count, r in enumerate(solve_many(problems, out={out!r}, workers=2, progress=False), 1):
         print(r.id, r.status, r.worker, flush=True)
-        time.sleep({pause})  # (the results arrive slowly enough to kill the batch in the middle)
+        # (held after `hold` results, so that it is killed in the middle however slowly the test runs:
+        # on a loaded machine a batch paced by a short pause alone could finish before the kill)
+        time.sleep({pause} if count < {hold} else 600)
 """
 
 
@@ -180,7 +182,7 @@ if __name__ == "__main__":
 def test_kill_and_resume_solves_every_problem_exactly_once(tmp_path, ctrl_c):
     n, k, out = 12, 3, tmp_path / "out"
     script = tmp_path / "study.py"
-    script.write_text(SCRIPT.format(tests=str(HERE), n=n, out=str(out), pause=0.4))
+    script.write_text(SCRIPT.format(tests=str(HERE), n=n, out=str(out), pause=0.05, hold=k))
     rows = out / "rows"
     proc = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True, start_new_session=True)
     try:
@@ -205,7 +207,7 @@ def test_kill_and_resume_solves_every_problem_exactly_once(tmp_path, ctrl_c):
         if proc.poll() is None:
             os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
-    script.write_text(SCRIPT.format(tests=str(HERE), n=n, out=str(out), pause=0.0))
+    script.write_text(SCRIPT.format(tests=str(HERE), n=n, out=str(out), pause=0.0, hold=n + 1))
     rerun = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=300)
     assert rerun.returncode == 0, rerun.stderr
     second = [line.split()[0] for line in rerun.stdout.splitlines()]
