@@ -63,9 +63,22 @@ def public_names(module: types.ModuleType) -> list[str]:
     return sorted(names)
 
 
+def foreign_ancestors(cls: type) -> list[str]:
+    """The names of the classes in ``cls``'s MRO defined outside pyoptc (object, ABC, Mapping, ...), or []
+    when none of its ancestors is pyoptc's own: what autodoc's ``:inherited-members:`` is told to leave
+    out, so that a method a class inherits from a pyoptc base or mixin (Problem.avoid) is on its page."""
+    ancestors = cls.__mro__[1:]
+    if not any((getattr(base, "__module__", "") or "").startswith("pyoptc") for base in ancestors):
+        return []
+    return [base.__name__ for base in ancestors if not (base.__module__ or "").startswith("pyoptc")]
+
+
 def _entry(module: str, name: str, value, indexed: bool) -> str:
     extra = "" if indexed else "   :no-index:\n"  # (an object re-exported by an earlier page: one index entry)
     if inspect.isclass(value):
+        foreign = foreign_ancestors(value)
+        if foreign:
+            extra += f"   :inherited-members: {', '.join(foreign)}\n"
         return f".. autoclass:: {module}.{name}\n   :members:\n   :undoc-members:\n{extra}"
     if callable(value):
         return f".. autofunction:: {module}.{name}\n{extra}"

@@ -85,7 +85,9 @@ def test_every_public_name_has_a_docstring():
         if not _own_doc(value):
             undocumented.append(f"{module_name}.{name}")
         if inspect.isclass(value):
-            for attr, member in vars(value).items():
+            own_classes = [c for c in value.__mro__ if (c.__module__ or "").startswith("pyoptc")]
+            members = {attr: m for c in reversed(own_classes) for attr, m in vars(c).items()}  # (what its page shows)
+            for attr, member in members.items():
                 if attr.startswith("_") or not (inspect.isfunction(member) or isinstance(member, property)):
                     continue
                 if not (inspect.getdoc(getattr(value, attr)) or "").strip():  # (or the base class's)
@@ -157,3 +159,19 @@ def test_the_reference_pages_are_written(tmp_path):
     cli = (tmp_path / "cli.rst").read_text()
     assert all(f"pyoptc {c} --help" in cli for c in reference.CLI_COMMANDS)
 
+
+
+def test_a_class_page_shows_what_it_inherits_from_pyoptc_bases(tmp_path):
+    """Problem.avoid lives in a mixin (pyoptc.ocp.collision.CollisionAvoidance): the class's entry documents
+    the members inherited from pyoptc's own classes and none of those of object, ABC or Mapping."""
+    from pyoptc.ocp import IpoptSolver, Problem
+    from pyoptc.ocp.solver import Stats
+
+    assert reference.foreign_ancestors(Problem) == ["object"]
+    assert reference.foreign_ancestors(IpoptSolver) == ["ABC", "object"]
+    assert reference.foreign_ancestors(Stats) == []  # (a Mapping: its get/keys/items stay off the page)
+    reference.write_pages(tmp_path)
+    page = (tmp_path / "pyoptc.ocp.rst").read_text()
+    entry = page.split(".. autoclass:: pyoptc.ocp.Problem\n", 1)[1].split(".. ", 1)[0]
+    assert ":inherited-members: object" in entry
+    assert {"avoid", "avoid_self_collision"} <= set(dir(Problem)) - set(vars(Problem))
