@@ -28,6 +28,7 @@ from ._core import (  # noqa: E402, F401
     centroidal_momentum_rate,
     com_jacobian,
     constrained_dynamics,
+    constrained_dynamics_derivatives,
     coriolis_coefficients,
     coriolis_matrix,
     crba,

@@ -8,7 +8,7 @@ import os
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ContactGeometry', 'GroundContact', 'JointController', 'Model', 'ModelBuilder', 'OperationalSpace', 'SINGULAR_PIVOT_RATIO', 'TorqueSource', 'URDFError', 'aba', 'aba_derivatives', 'center_of_mass', 'centrifugal_coefficients', 'centroidal_momentum', 'centroidal_momentum_matrix', 'centroidal_momentum_rate', 'com_jacobian', 'constrained_dynamics', 'coriolis_coefficients', 'coriolis_matrix', 'crba', 'difference', 'frame_acceleration', 'frame_jacobian', 'frame_pose', 'frame_velocity', 'gravity', 'impulse_dynamics', 'integrate', 'joint_friction_torque', 'kinetic_energy', 'nonlinear_effects', 'operational_space', 'potential_energy', 'rnea', 'rnea_derivatives']
+__all__: list[str] = ['ContactGeometry', 'GroundContact', 'JointController', 'Model', 'ModelBuilder', 'OperationalSpace', 'SINGULAR_PIVOT_RATIO', 'TorqueSource', 'URDFError', 'aba', 'aba_derivatives', 'center_of_mass', 'centrifugal_coefficients', 'centroidal_momentum', 'centroidal_momentum_matrix', 'centroidal_momentum_rate', 'com_jacobian', 'constrained_dynamics', 'constrained_dynamics_derivatives', 'coriolis_coefficients', 'coriolis_matrix', 'crba', 'difference', 'frame_acceleration', 'frame_jacobian', 'frame_pose', 'frame_velocity', 'gravity', 'impulse_dynamics', 'integrate', 'joint_friction_torque', 'kinetic_energy', 'nonlinear_effects', 'operational_space', 'potential_energy', 'rnea', 'rnea_derivatives']
 class URDFError(ValueError):
     pass
 class Model:
@@ -536,6 +536,27 @@ def constrained_dynamics(model: Model, q: numpy.typing.ArrayLike, v: numpy.typin
     Redundant or singular sets (several points on one body, more rows than joints) are solved by Pinocchio's
     proximal algorithm (the minimum-norm forces); ValueError when the constraints cannot all hold (e.g. such
     a set with velocities that do not keep it at rest), for a singular mass matrix, unknown or repeated frames.
+    """
+def constrained_dynamics_derivatives(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, tau: numpy.typing.ArrayLike, frames: str | list[str], kind: str = 'point') -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
+    """
+    Analytical derivatives of constrained_dynamics: (da_dq, da_dv, da_dtau, dlambda_dq, dlambda_dv, dlambda_dtau).
+    
+    The frames held as in (a, forces) = constrained_dynamics(model, q, v, tau, frames, kind); lambda = forces.ravel(),
+    m = 3 len(frames) (point) or 6 len(frames) (surface) rows: row r c + i is entry i of frame c's force (r = 3 | 6).
+    q (nq,), v (nv,), tau (nv,): da_dq, da_dv, da_dtau (nv, nv) and dlambda_dq, dlambda_dv, dlambda_dtau (m, nv);
+    (N, .) batches give (N, nv, nv) and (N, m, nv). Units for revolute joints: da_dq [1/s^2], da_dv [1/s],
+    da_dtau [1/(kg m^2)], dlambda_dq [N/rad], dlambda_dv [N s/rad], dlambda_dtau [1/m] (prismatic columns per m,
+    moment rows in N m). d/dq in the tangent space (q perturbed as integrate(model, q, dq), as rnea_derivatives and
+    aba_derivatives), of the forces in world axes (they turn with their links).
+    From the KKT system at the solution (Budhiraja et al., Humanoids 2018): with G = J M^-1 J^T,
+    G dlambda/dx = J M^-1 dID/dx - dalpha/dx and da/dx = M^-1 (J^T dlambda/dx - dID/dx), ID = rnea - J^T lambda
+    with lambda fixed in world axes and alpha = J a + Jdot v the frames' constraint acceleration at fixed a;
+    G dlambda/dtau = -J M^-1, da/dtau = M^-1 (1 + J^T dlambda/dtau). Friction and armature as in
+    constrained_dynamics. O(nv d) passes (d the tree's depth) and dense products of size nv^2 (nv + m).
+    Regular contact sets only: ValueError when the frames are redundant at this state (G singular: several points
+    on one body, more rows than the joints can move; constrained_dynamics' minimum-norm forces are not
+    differentiated), and as constrained_dynamics for unknown or repeated frames, a model with mimic joints,
+    non-finite input, a singular mass matrix.
     """
 def coriolis_coefficients(model: Model, q: numpy.typing.ArrayLike, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """

@@ -1,9 +1,12 @@
 // Contact: constrained and impulse dynamics of held frames, and the ground contact of the simulator.
 #include <pybind11/stl.h>
 
+#include <array>
+
 #include "arrays.hpp"
 #include "state_arguments.hpp"
 #include "pyoptc/contact.hpp"
+#include "pyoptc/contact_derivatives.hpp"
 #include "pyoptc/contact_dynamics.hpp"
 
 namespace pyoptc::bind {
@@ -109,6 +112,59 @@ q (nq,), v (nv,), tau (nv,), or (N, .) batches: a (N, nv), forces (N, len(frames
 Redundant or singular sets (several points on one body, more rows than joints) are solved by Pinocchio's
 proximal algorithm (the minimum-norm forces); ValueError when the constraints cannot all hold (e.g. such
 a set with velocities that do not keep it at rest), for a singular mass matrix, unknown or repeated frames.)doc");
+
+  m.def(
+      "constrained_dynamics_derivatives",
+      [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& tau, const py::handle& frames,
+         const std::string& kind) {
+        const HeldFrames held = held_frames(model, frames, kind);
+        StateArguments in(model, q, v, tau, "tau", py::none());
+        Lent<ContactData> cd(model);
+        const long nv = model.nv, rows = held.rows(), N = in.batch < 0 ? 1 : in.batch;
+        // (da_dq, da_dv, da_dtau) (nv, nv), (dlambda_dq, dlambda_dv, dlambda_dtau) (rows, nv): computed into
+        // column-major matrices, copied into the C-ordered arrays
+        std::array<py::array_t<double>, 6> out;
+        std::array<Eigen::MatrixXd, 6> x;
+        std::array<double*, 6> p;
+        for (size_t j = 0; j < 6; ++j) {
+          const long r = j < 3 ? nv : rows;
+          out[j] = py::array_t<double>(batch_shape(in.batch, {r, nv}));
+          x[j].resize(r, nv);
+          p[j] = out[j].mutable_data();
+        }
+        Eigen::VectorXd a(nv), lambda(rows);
+        using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+        {
+          py::gil_scoped_release release;
+          for (long i = 0; i < N; ++i) {
+            constrained_dynamics_derivatives(model, *in.data, *cd, in.q.row(i), in.v.row(i), in.x.row(i), held, a,
+                                             lambda, x[0], x[1], x[2], x[3], x[4], x[5]);
+            for (size_t j = 0; j < 6; ++j)
+              Eigen::Map<RowMajor>(p[j] + i * x[j].size(), x[j].rows(), nv) = x[j];
+          }
+        }
+        for (size_t j = 0; j < 6; ++j) check_finite_result(p[j], x[j].size(), N, {&in.q, &in.v, &in.x});
+        return py::make_tuple(out[0], out[1], out[2], out[3], out[4], out[5]);
+      },
+      py::arg("model"), py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("frames"), py::arg("kind") = "point",
+      R"doc(Analytical derivatives of constrained_dynamics: (da_dq, da_dv, da_dtau, dlambda_dq, dlambda_dv, dlambda_dtau).
+
+The frames held as in (a, forces) = constrained_dynamics(model, q, v, tau, frames, kind); lambda = forces.ravel(),
+m = 3 len(frames) (point) or 6 len(frames) (surface) rows: row r c + i is entry i of frame c's force (r = 3 | 6).
+q (nq,), v (nv,), tau (nv,): da_dq, da_dv, da_dtau (nv, nv) and dlambda_dq, dlambda_dv, dlambda_dtau (m, nv);
+(N, .) batches give (N, nv, nv) and (N, m, nv). Units for revolute joints: da_dq [1/s^2], da_dv [1/s],
+da_dtau [1/(kg m^2)], dlambda_dq [N/rad], dlambda_dv [N s/rad], dlambda_dtau [1/m] (prismatic columns per m,
+moment rows in N m). d/dq in the tangent space (q perturbed as integrate(model, q, dq), as rnea_derivatives and
+aba_derivatives), of the forces in world axes (they turn with their links).
+From the KKT system at the solution (Budhiraja et al., Humanoids 2018): with G = J M^-1 J^T,
+G dlambda/dx = J M^-1 dID/dx - dalpha/dx and da/dx = M^-1 (J^T dlambda/dx - dID/dx), ID = rnea - J^T lambda
+with lambda fixed in world axes and alpha = J a + Jdot v the frames' constraint acceleration at fixed a;
+G dlambda/dtau = -J M^-1, da/dtau = M^-1 (1 + J^T dlambda/dtau). Friction and armature as in
+constrained_dynamics. O(nv d) passes (d the tree's depth) and dense products of size nv^2 (nv + m).
+Regular contact sets only: ValueError when the frames are redundant at this state (G singular: several points
+on one body, more rows than the joints can move; constrained_dynamics' minimum-norm forces are not
+differentiated), and as constrained_dynamics for unknown or repeated frames, a model with mimic joints,
+non-finite input, a singular mass matrix.)doc");
 
   m.def(
       "impulse_dynamics",

@@ -19,13 +19,14 @@
 #include "pyoptc/tree_factorization.hpp"
 
 namespace pyoptc {
-namespace {
 
 std::string frame_list(const Model& model, const HeldFrames& held) {
   std::string s;
   for (int f : held.frames) s += (s.empty() ? "'" : ", '") + model.frames[size_t(f)].name + "'";
   return s;
 }
+
+namespace {
 
 std::string number(double x) {
   char buf[32];

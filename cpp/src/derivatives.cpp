@@ -38,6 +38,7 @@
 #include "pyoptc/aba.hpp"  // (singular_pivot_ratio)
 #include "pyoptc/errors.hpp"
 #include "pyoptc/crba.hpp"
+#include "pyoptc/derivatives_pass.hpp"
 #include "pyoptc/friction.hpp"
 #include "pyoptc/mimic.hpp"
 #include "pyoptc/tree_factorization.hpp"
@@ -68,40 +69,6 @@ double friction_slope(const Model& model, int k, double vk) {
   }
   return slope;
 }
-
-// The derivatives' workspace (world-frame quantities per body and per dof).
-struct DerivativeData {
-  std::vector<Transform> Xup;         // parent -> body
-  Eigen::Matrix<double, Eigen::Dynamic, 3> axis_angle;  // set_joint_placements' scratch
-  std::vector<Transform> X0;          // world -> body
-  std::vector<Motion> v, a;           // body velocity, acceleration (world)
-  std::vector<Inertia> I, IC, dIC;    // body inertia, composite inertia and its rate (world)
-  std::vector<Force> H, F;            // composite momentum and force (world)
-  std::vector<Motion> A;              // per body: sum J_k qdd_k over its path (aba_derivatives)
-  std::vector<Force> G;               // per body: composite of I A (aba_derivatives)
-  std::vector<Motion> J, psi, alpha, chi;  // per dof
-  std::vector<Force> P, Q, uq, uv;         // per dof
-  std::vector<int> dof_parent;        // per dof: the previous dof on the path to the root, -1 at it
-  std::vector<int> dof_body;          // per dof: its body
-  Eigen::MatrixXd M;                  // mass matrix (lower triangle), then its L^T D L factor
-  Eigen::VectorXd rigid;              // M's diagonal before factoring
-  Eigen::MatrixXd dtau_dq, dtau_dv;   // (aba_derivatives)
-  Eigen::MatrixXd product;            // (aba_derivatives: M^-1 dtau/dx, before it is copied out)
-  Eigen::VectorXd qdd;
-
-  explicit DerivativeData(const Model& model) { resize(model); }
-  void resize(const Model& model) {
-    const auto nb = static_cast<size_t>(model.n_bodies()), nv = static_cast<size_t>(model.nv);
-    Xup.resize(nb), axis_angle.resize(nb, 3), X0.resize(nb), v.resize(nb), a.resize(nb), I.resize(nb), IC.resize(nb), dIC.resize(nb), H.resize(nb);
-    F.resize(nb), A.resize(nb), G.resize(nb);
-    J.resize(nv), psi.resize(nv), alpha.resize(nv), chi.resize(nv);
-    P.resize(nv), Q.resize(nv), uq.resize(nv), uv.resize(nv);
-    dof_tree(model, dof_parent, dof_body);
-    if (M.rows() != model.nv)
-      M.resize(model.nv, model.nv), dtau_dq.resize(model.nv, model.nv), dtau_dv.resize(model.nv, model.nv),
-          product.resize(model.nv, model.nv), qdd.resize(model.nv), rigid.resize(model.nv);
-  }
-};
 
 // Outward pass at (q, v, a): J_k = 0X_i^-1 S_k,  v_i = v_p + sum J_k v_k,
 // a_i = a_p + sum J_k a_k + v_i x vJ (a_0 = (0, -g)),  h_i = I_i v_i,  dI_i,
@@ -253,10 +220,15 @@ void rnea_derivatives(const Model& model, Data& data, const ConstVec& q, const C
     return;
   }
   Lent<DerivativeData> d(model);  // (the derivatives' own workspace)
-  outward_pass(model, *d, q, v, a, fext);
-  composites(model, *d);
-  dof_terms(model, *d);
-  derivative_pairs(model, *d, dtau_dq, dtau_dv);
+  rnea_derivatives(model, *d, q, v, a, dtau_dq, dtau_dv, fext);
+}
+
+void rnea_derivatives(const Model& model, DerivativeData& d, const ConstVec& q, const ConstVec& v, const ConstVec& a,
+                      OutMat dtau_dq, OutMat dtau_dv, const Force* fext) {
+  outward_pass(model, d, q, v, a, fext);
+  composites(model, d);
+  dof_terms(model, d);
+  derivative_pairs(model, d, dtau_dq, dtau_dv);
   for (int k = 0; k < model.nv; ++k) dtau_dv(k, k) += friction_slope(model, k, v[k]);
 }
 

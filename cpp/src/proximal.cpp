@@ -10,7 +10,7 @@ bool ProximalSolver::solve(const Eigen::Ref<const Eigen::MatrixXd>& G, const Eig
   const long m = G.rows();
   iterations = 0, residual = 0.0;
   llt_.compute(G);
-  bool regular = llt_.info() == Eigen::Success;
+  regular = llt_.info() == Eigen::Success;
   const auto& L = llt_.matrixLLT();
   for (long k = 0; regular && k < m; ++k) regular = L(k, k) * L(k, k) > regular_pivot_ratio * G(k, k);
   if (regular) {

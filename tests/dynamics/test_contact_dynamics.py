@@ -9,27 +9,13 @@ import pytest
 
 import pyoptc
 import pyoptc.symbolic as ps
-from oracles import assert_close, make_pair, robot_pair
-
-SOLO_FEET = ["FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT"]
-TALOS_SOLES = ["left_sole_link", "right_sole_link"]
+from held_frames import SOLO_FEET, TALOS_SOLES, box_pair, pin_contacts
+from oracles import assert_close, robot_pair
 
 # (robot, frames, kind): Solo12 on four point feet, Talos on its soles as surfaces (and as points), an arm
 # pressing its tool on a plane (the tool point held), the Panda's hand held as a surface
 CASES = [("solo12", SOLO_FEET, "point"), ("talos", TALOS_SOLES, "surface"), ("talos", TALOS_SOLES, "point"),
          ("ur5", ["tool0"], "point"), ("panda", ["panda_hand"], "surface")]
-
-
-def pin_contacts(pair, frames, kind):
-    models, datas = pin.StdVec_RigidConstraintModel(), pin.StdVec_RigidConstraintData()
-    kind_pin = pin.ContactType.CONTACT_3D if kind == "point" else pin.ContactType.CONTACT_6D
-    for name in frames:
-        frame = pair.pin.frames[pair.frame_id(name)]
-        cm = pin.RigidConstraintModel(kind_pin, pair.pin, frame.parentJoint, frame.placement, pin.LOCAL_WORLD_ALIGNED)
-        models.append(cm)
-        datas.append(cm.createData())
-    pin.initConstraintDynamics(pair.pin, pair.data, models, datas)
-    return models, datas
 
 
 def pin_constrained(pair, q, v, tau, frames, kind, mu=0.0, iterations=1):
@@ -98,18 +84,6 @@ def test_batched_states_equal_single_calls(rng):
 
 
 # --------------------------------------------------------------------------- singular and redundant sets
-
-
-def box_pair(tmp_path):
-    """A free box with a frame at each of its four bottom corners (point contacts on one rigid body)."""
-    corners = "".join(f'<link name="c{i}"/><joint name="j{i}" type="fixed"><parent link="box"/><child link="c{i}"/>'
-                      f'<origin xyz="{x} {y} -0.05"/></joint>'
-                      for i, (x, y) in enumerate([(0.1, 0.1), (-0.1, 0.1), (-0.1, -0.1), (0.1, -0.1)]))
-    path = tmp_path / "box.urdf"
-    path.write_text('<robot name="box"><link name="box"><inertial><origin xyz="0.01 0 0"/><mass value="2.0"/>'
-                    '<inertia ixx="0.02" iyy="0.03" izz="0.04" ixy="0.001" ixz="0" iyz="0"/></inertial></link>'
-                    f"{corners}</robot>")
-    return make_pair(str(path), True, "box")
 
 
 def minimum_norm_reference(pair, q, v, tau, frames):

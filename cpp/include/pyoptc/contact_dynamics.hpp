@@ -4,8 +4,8 @@
 // constraintDynamics / impulseDynamics), and the pieces the contact time stepper (time_stepping.hpp) shares:
 // M factored with the tree's sparsity, the free acceleration M^-1 (tau - h), the Delassus operator
 // G = J M^-1 J^T and the response M^-1 J^T lambda. Bilateral only: no unilaterality, no friction cone
-// (cone_solver.hpp), no contact detection (contact.hpp); derivatives are a follow-up (for the
-// multiple-shooting OCP).
+// (cone_solver.hpp), no contact detection (contact.hpp); derivatives in contact_derivatives.hpp.
+#include <string>
 #include <vector>
 
 #include "pyoptc/data.hpp"
@@ -32,6 +32,9 @@ struct HeldFrames {
 
 // Throws InvalidArgument naming the problem: no frames, a frame listed twice or fixed to the world.
 void check_held_frames(const Model& model, const HeldFrames& held);
+
+// The held frames' names, quoted and comma-separated (for messages).
+std::string frame_list(const Model& model, const HeldFrames& held);
 
 // Workspace of the contact algorithms (sized per call: rows m of the held set).
 struct ContactData {

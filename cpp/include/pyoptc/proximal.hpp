@@ -28,6 +28,8 @@ class ProximalSolver {
              Eigen::VectorXd& lambda, const ProximalSettings& settings = {});
   int iterations = 0;     // of the last solve (0: G was regular, solved directly)
   double residual = 0.0;  // |G lambda + b| (inf-norm) of the last solve
+  bool regular = false;   // whether the last G was solved directly, by its Cholesky factor:
+  const Eigen::LLT<Eigen::MatrixXd>& cholesky() const { return llt_; }  // (then G^-1 x = cholesky().solve(x))
 
  private:
   Eigen::LLT<Eigen::MatrixXd> llt_, llt_prox_;

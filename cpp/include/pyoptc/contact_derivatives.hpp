@@ -1,0 +1,23 @@
+#pragma once
+// Analytical first derivatives of the constrained dynamics of held frames (contact_dynamics.hpp): da/d(q, v, tau)
+// and dlambda/d(q, v, tau), by differentiating its KKT system at the solution (Budhiraja, Carpentier, Mastalli &
+// Mansard, "Differential dynamic programming for multi-phase rigid contact dynamics", Humanoids 2018; the
+// derivatives of inverse dynamics and of the motion of bodies from Carpentier & Mansard, RSS 2018,
+// derivatives.hpp). q-derivatives in the tangent space, as rnea_derivatives. Regular contact sets only: the
+// minimum-norm forces of a redundant set (the proximal path) are not differentiated here.
+#include "pyoptc/contact_dynamics.hpp"
+#include "pyoptc/outputs.hpp"
+
+namespace pyoptc {
+
+// At (q, v, tau): a and lambda as constrained_dynamics (held.rows() forces, world-aligned), and
+// da_dq, da_dv, da_dtau (nv, nv), dlambda_dq, dlambda_dv, dlambda_dtau (held.rows(), nv). Friction and armature
+// as in constrained_dynamics. Throws InvalidArgument as constrained_dynamics, and when the contact constraints are
+// redundant at this state (G = J M^-1 J^T singular: its solution is the proximal one, whose derivatives these are
+// not).
+void constrained_dynamics_derivatives(const Model& model, Data& data, ContactData& cd, const ConstVec& q,
+                                      const ConstVec& v, const ConstVec& tau, const HeldFrames& held, OutVec a,
+                                      OutVec lambda, OutMat da_dq, OutMat da_dv, OutMat da_dtau, OutMat dlambda_dq,
+                                      OutMat dlambda_dv, OutMat dlambda_dtau);
+
+}  // namespace pyoptc
