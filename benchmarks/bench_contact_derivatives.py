@@ -40,7 +40,7 @@ def casadi_jacobians(model, frames, kind):
     q, v, tau = cs.SX.sym("q", model.nq), cs.SX.sym("v", model.nv), cs.SX.sym("tau", model.nv)
     a, forces = ps.functions(model).constrained_dynamics(frames, kind)(q, v, tau)
     y = cs.vertcat(a, cs.reshape(forces.T, -1, 1))
-    return cs.Function("jac", [q, v, tau], [cs.jacobian(y, cs.vertcat(q, v, tau))])
+    return cs.Function("twin_jacobian", [q, v, tau], [cs.jacobian(y, cs.vertcat(q, v, tau))])
 
 
 def main() -> None:
@@ -58,16 +58,17 @@ def main() -> None:
         V, T = rng.normal(size=(n, nv)), rng.normal(size=(n, nv))
         got = pyoptc.constrained_dynamics_derivatives(model, Q[0], V[0], T[0], frames, kind)
         m = got[3].shape[0]
-        models, datas = pin_contacts(pair, frames, kind)
+        pd = pair.pin.createData()
+        models, datas = pin_contacts(pair, frames, kind, pd)
         prox = pin.ProximalSettings(1e-14, 0.0, 1)
         qp, vp, tp = pair.q_to_pin(Q[0]), pair.v_to_pin(V[0]), pair.v_to_pin(T[0])
 
         def pin_call(qp=qp, vp=vp, tp=tp):
-            pin.constraintDynamics(pair.pin, pair.data, qp, vp, tp, models, datas, prox)
-            pin.computeConstraintDynamicsDerivatives(pair.pin, pair.data, models, datas)
+            pin.constraintDynamics(pair.pin, pd, qp, vp, tp, models, datas, prox)
+            pin.computeConstraintDynamicsDerivatives(pair.pin, pd, models, datas)
 
         pin_call()
-        assert np.allclose(got[0], pair.v_from_pin(pair.data.ddq_dq, axes=(0, 1)), rtol=1e-7, atol=1e-7), \
+        assert np.allclose(got[0], pair.v_from_pin(pd.ddq_dq, axes=(0, 1)), rtol=1e-7, atol=1e-7), \
             "differs from Pinocchio"
         # 2 nv perturbed states per state (q along integrate, then v)
         h, E = 1e-7, np.eye(nv)

@@ -12,8 +12,9 @@ SOLO_FEET = ["FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT"]
 TALOS_SOLES = ["left_sole_link", "right_sole_link"]
 
 
-def pin_contacts(pair, frames, kind):
-    """Pinocchio's RigidConstraintModels (CONTACT_3D | 6D, LOCAL_WORLD_ALIGNED) of the frames, initialized."""
+def pin_contacts(pair, frames, kind, data=None):
+    """Pinocchio's RigidConstraintModels (CONTACT_3D | 6D, LOCAL_WORLD_ALIGNED) of the frames, initialized with
+    data (default pair.data)."""
     models, datas = pin.StdVec_RigidConstraintModel(), pin.StdVec_RigidConstraintData()
     kind_pin = pin.ContactType.CONTACT_3D if kind == "point" else pin.ContactType.CONTACT_6D
     for name in frames:
@@ -21,7 +22,7 @@ def pin_contacts(pair, frames, kind):
         cm = pin.RigidConstraintModel(kind_pin, pair.pin, frame.parentJoint, frame.placement, pin.LOCAL_WORLD_ALIGNED)
         models.append(cm)
         datas.append(cm.createData())
-    pin.initConstraintDynamics(pair.pin, pair.data, models, datas)
+    pin.initConstraintDynamics(pair.pin, pair.data if data is None else data, models, datas)
     return models, datas
 
 

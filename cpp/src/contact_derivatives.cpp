@@ -33,17 +33,16 @@ namespace {
 
 struct ContactDerivativeData {
   std::vector<Force> fext;                  // per body: the contact forces, body frame
-  Eigen::MatrixXd dID_dq, dID_dv;           // (nv, nv)
-  Eigen::MatrixXd dalpha_dq, dalpha_dv;     // (m, nv)
+  Eigen::MatrixXd dID;                      // (nv, 2 nv) [dID/dq  dID/dv]
+  Eigen::MatrixXd dalpha;                   // (m, 2 nv) [dalpha/dq  dalpha/dv]
   Eigen::MatrixXd turn;                     // (m, nv) w_k x lambda
   Eigen::MatrixXd Minv, JMinv;              // (nv, nv) M^-1, (m, nv) J M^-1
-  Eigen::MatrixXd rhs, dlambda, da;         // (m, nv), (m, nv), (nv, nv): products formed here, then copied
+  Eigen::MatrixXd rhs, dlambda, da;         // (m, 2 nv), (m, 2 nv), (nv, 2 nv): products formed here, then copied
 
   explicit ContactDerivativeData(const Model& model) { resize(model); }
   void resize(const Model& model) {
     fext.resize(size_t(model.n_bodies()));
-    dID_dq.resize(model.nv, model.nv), dID_dv.resize(model.nv, model.nv), Minv.resize(model.nv, model.nv);
-    da.resize(model.nv, model.nv);
+    dID.resize(model.nv, 2 * model.nv), Minv.resize(model.nv, model.nv);
   }
 };
 
@@ -97,10 +96,10 @@ void constrained_dynamics_derivatives(const Model& model, Data& data, ContactDat
     if (r == 6) n += E * lambda.segment<3>(r * long(c) + 3);
     w->fext[size_t(F.body)] += Force(n, f);
   }
-  rnea_derivatives(model, *d, q, v, a, w->dID_dq, w->dID_dv, w->fext.data());
+  rnea_derivatives(model, *d, q, v, a, w->dID.leftCols(nv), w->dID.rightCols(nv), w->fext.data());
 
   // Per frame, per dof k on its body's path: dalpha/dq, dalpha/dv, and the turn of the world-aligned forces.
-  w->dalpha_dq.setZero(m, nv), w->dalpha_dv.setZero(m, nv), w->turn.setZero(m, nv);
+  w->dalpha.setZero(m, 2 * nv), w->turn.setZero(m, nv);
   for (size_t c = 0; c < held.frames.size(); ++c) {
     const Frame& F = model.frames[size_t(held.frames[c])];
     const int i = F.body, row = r * int(c);
@@ -112,37 +111,30 @@ void constrained_dynamics_derivatives(const Model& model, Data& data, ContactDat
       const Motion& Jk = d->J[size_t(k)];
       const Motion& psi = d->psi[size_t(k)];
       frame.change(cross(Jk, vi) - psi, cross(Jk, ai) - d->alpha[size_t(k)] - cross(psi, vi),
-                   Jk.v + Jk.w.cross(frame.p), w->dalpha_dq.col(k).segment(row, r));
-      frame.change(Jk, cross(Jk, vi) - d->chi[size_t(k)], Vec3::Zero(), w->dalpha_dv.col(k).segment(row, r));
+                   Jk.v + Jk.w.cross(frame.p), w->dalpha.col(k).segment(row, r));
+      frame.change(Jk, cross(Jk, vi) - d->chi[size_t(k)], Vec3::Zero(), w->dalpha.col(nv + k).segment(row, r));
       for (int e = 0; e < r; e += 3) w->turn.col(k).segment<3>(row + e) = Jk.w.cross(lambda.segment<3>(row + e));
     }
   }
 
-  // The KKT solve with constrained_dynamics' factors: M = L^T D L in cd.M, G's Cholesky factor in cd.system.
+  // The KKT solve with constrained_dynamics' factors: M = L^T D L in cd.M, G's Cholesky factor in cd.system;
+  // x = q and v side by side (one product each).
   const auto& G = cd.system.cholesky();
-  w->Minv.setIdentity();
-  solve_ltdl(cd.dof_parent, cd.M, w->Minv);  // (symmetric: rows and columns alike)
-  w->JMinv = cd.J;
-  solve_ltdl(cd.dof_parent, cd.M, w->JMinv);  // J M^-1
-  const auto solve = [&](const Eigen::MatrixXd& dID, const Eigen::MatrixXd& dalpha, OutMat da_dx, OutMat dlambda_dx,
-                         const Eigen::MatrixXd* turn) {
-    w->rhs.noalias() = w->JMinv * dID;
-    w->rhs -= dalpha;
-    w->dlambda = G.solve(w->rhs);                       // G R dmu = J M^-1 dID - dalpha
-    w->da.noalias() = w->JMinv.transpose() * w->dlambda;
-    w->da.noalias() -= w->Minv * dID;                   // da = M^-1 (J^T R dmu - dID)
-    if (turn) w->dlambda += *turn;                      // dlambda = R dmu + w_k x lambda
-    da_dx = w->da;
-    dlambda_dx = w->dlambda;
-  };
-  solve(w->dID_dq, w->dalpha_dq, da_dq, dlambda_dq, &w->turn);
-  solve(w->dID_dv, w->dalpha_dv, da_dv, dlambda_dv, nullptr);
-  w->dlambda = G.solve(w->JMinv);
-  w->dlambda *= -1.0;                                   // G dlambda = -J M^-1
-  w->da = w->Minv;
-  w->da.noalias() += w->JMinv.transpose() * w->dlambda;  // da = M^-1 (1 + J^T dlambda)
-  da_dtau = w->da;
-  dlambda_dtau = w->dlambda;
+  inverse_ltdl(model, cd.dof_parent, cd.dof_body, cd.M, w->Minv);
+  w->JMinv.noalias() = cd.J * w->Minv;
+  w->rhs.noalias() = w->JMinv * w->dID;
+  w->rhs -= w->dalpha;
+  w->dlambda = G.solve(w->rhs);                      // G R dmu = J M^-1 dID - dalpha
+  w->da.noalias() = w->JMinv.transpose() * w->dlambda;
+  w->da.noalias() -= w->Minv * w->dID;               // da = M^-1 (J^T R dmu - dID)
+  w->dlambda.leftCols(nv) += w->turn;                // dlambda/dq = R dmu/dq + w_k x lambda
+  da_dq = w->da.leftCols(nv), da_dv = w->da.rightCols(nv);
+  dlambda_dq = w->dlambda.leftCols(nv), dlambda_dv = w->dlambda.rightCols(nv);
+  w->rhs = G.solve(w->JMinv);
+  w->rhs *= -1.0;                                    // G dlambda = -J M^-1
+  w->Minv.noalias() += w->JMinv.transpose() * w->rhs;  // da = M^-1 (1 + J^T dlambda)
+  da_dtau = w->Minv;
+  dlambda_dtau = w->rhs;
 }
 
 }  // namespace pyoptc

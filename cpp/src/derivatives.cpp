@@ -188,22 +188,6 @@ void derivative_pairs(const Model& model, const DerivativeData& d, OutMat dq, Ou
   }
 }
 
-// M^-1 = L^-1 D^-1 L^-T (solve_ltdl, tree_factorization.hpp, on the identity). The first two steps leave
-// row k of L^-T nonzero only on the dofs of k's subtree, a contiguous range [k, end_k) in depth-first order.
-void inverse_ltdl(const Model& model, const DerivativeData& d, const Eigen::MatrixXd& LD, OutMat Minv) {
-  const int n = model.nv;
-  set_zero(Minv);
-  Minv.diagonal().setOnes();
-  const auto end = [&](int k) { const int b = d.dof_body[k]; return model.idx_v[b] + model.subtree_nv[b]; };
-  for (int k = n - 1; k >= 0; --k) {
-    const int m = end(k) - k;
-    for (int i = d.dof_parent[k]; i >= 0; i = d.dof_parent[i]) Minv.col(i).segment(k, m) -= LD(k, i) * Minv.col(k).segment(k, m);
-    Minv.col(k).segment(k, m) /= LD(k, k);
-  }
-  for (int k = 0; k < n; ++k)
-    for (int i = d.dof_parent[k]; i >= 0; i = d.dof_parent[i]) Minv.col(k) -= LD(k, i) * Minv.col(i);
-}
-
 }  // namespace
 
 void rnea_derivatives(const Model& model, Data& data, const ConstVec& q, const ConstVec& v, const ConstVec& a,
@@ -268,7 +252,7 @@ void aba_derivatives(const Model& model, Data& data, const ConstVec& q, const Co
   dof_terms(model, *d);
   derivative_pairs(model, *d, d->dtau_dq, d->dtau_dv);
   for (int k = 0; k < n; ++k) d->dtau_dv(k, k) += friction_slope(model, k, v[k]);
-  inverse_ltdl(model, *d, d->M, da_dtau);
+  inverse_ltdl(model, d->dof_parent, d->dof_body, d->M, da_dtau);
   // The products formed in the workspace, then copied: Eigen's product loops start their vector part
   // at the first aligned entry of their destination (those of nv <= 6 are such loops), so written
   // into the caller's arrays their rounding would depend on the arrays' addresses (data.hpp).

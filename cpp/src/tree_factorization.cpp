@@ -81,4 +81,21 @@ void solve_ltdl(const std::vector<int>& parent, const Eigen::MatrixXd& LD, OutMa
   solve_l(parent, LD, W);
 }
 
+// On the identity, the first two steps of solve_ltdl leave row k of L^-T nonzero only on the dofs of k's
+// subtree, a contiguous range [k, end_k) in depth-first order.
+void inverse_ltdl(const Model& model, const std::vector<int>& parent, const std::vector<int>& body,
+                  const Eigen::MatrixXd& LD, OutMat Minv) {
+  const int n = model.nv;
+  set_zero(Minv);
+  Minv.diagonal().setOnes();
+  const auto end = [&](int k) { const int b = body[size_t(k)]; return model.idx_v[b] + model.subtree_nv[b]; };
+  for (int k = n - 1; k >= 0; --k) {
+    const int m = end(k) - k;
+    for (int i = parent[size_t(k)]; i >= 0; i = parent[size_t(i)]) Minv.col(i).segment(k, m) -= LD(k, i) * Minv.col(k).segment(k, m);
+    Minv.col(k).segment(k, m) /= LD(k, k);
+  }
+  for (int k = 0; k < n; ++k)
+    for (int i = parent[size_t(k)]; i >= 0; i = parent[size_t(i)]) Minv.col(k) -= LD(k, i) * Minv.col(i);
+}
+
 }  // namespace pyoptc

@@ -84,11 +84,11 @@ def test_derivatives_equal_casadi_ad(robot, frames, kind, rng):
 def test_derivatives_equal_pinocchio(robot, frames, kind, rng):
     pair = robot_pair(robot)
     q, v, tau = pair.random_state(rng)
-    models, datas = pin_contacts(pair, frames, kind)
-    pin.constraintDynamics(pair.pin, pair.data, pair.q_to_pin(q), pair.v_to_pin(v), pair.v_to_pin(tau), models, datas,
+    d = pair.pin.createData()  # (its own: the derivatives leave pair.data unfit for Pinocchio's other algorithms)
+    models, datas = pin_contacts(pair, frames, kind, d)
+    pin.constraintDynamics(pair.pin, d, pair.q_to_pin(q), pair.v_to_pin(v), pair.v_to_pin(tau), models, datas,
                            pin.ProximalSettings(1e-14, 0.0, 1))
-    pin.computeConstraintDynamicsDerivatives(pair.pin, pair.data, models, datas)
-    d = pair.data
+    pin.computeConstraintDynamicsDerivatives(pair.pin, d, models, datas)
     expected = [pair.v_from_pin(x, axes=(0, 1)) for x in (d.ddq_dq, d.ddq_dv, d.ddq_dtau)]
     expected += [pair.v_from_pin(x, axes=(1,)) for x in (d.dlambda_dq, d.dlambda_dv, d.dlambda_dtau)]
     got = pyoptc.constrained_dynamics_derivatives(pair.model, q, v, tau, frames, kind)

@@ -31,4 +31,8 @@ void solve_l(const std::vector<int>& parent, const Eigen::MatrixXd& LD, OutMat W
 // The rows of X (the columns of W = X^T) replaced by those of M^-1 X: L^T y = x, z = D^-1 y, L x = z.
 void solve_ltdl(const std::vector<int>& parent, const Eigen::MatrixXd& LD, OutMat W);
 
+// Minv (nv, nv) = M^-1 = L^-1 D^-1 L^-T from the factor, in O(nv^2 d) (the identity's sparsity kept).
+void inverse_ltdl(const Model& model, const std::vector<int>& parent, const std::vector<int>& body,
+                  const Eigen::MatrixXd& LD, OutMat Minv);
+
 }  // namespace pyoptc
