@@ -1,6 +1,7 @@
 """URDF text the tests write: pieces of a robot (``inertial``, ``link``, ``joint``, ``robot``), a valid
 2-joint chain that the bad-input cases alter one thing of (``good_parts``, ``GOOD_XML``), long
-chains and wide stars for the size tests (``chain_urdf``, ``chain_xml``, ``star_urdf``). Text only:
+chains and wide stars for the size tests (``chain_urdf``, ``chain_xml``, ``star_urdf``), two sliders of which one
+mimics the other (``MIMIC_SLIDERS``, for the refusals of contacts on mimic models). Text only:
 it must not load a model (it does not import pyoptc).
 """
 import math
@@ -105,3 +106,16 @@ def chain_xml(n, geometry=False):
         s.append(link + f'<joint name="j{i}" type="continuous"><parent link="{"base" if i == 1 else f"l{i-1}"}"/>'
                         f'<child link="l{i}"/><origin xyz="0 0 0.1"/><axis xyz="{i % 2} {1 - i % 2} 0"/></joint>')
     return "".join(s) + "</robot>"
+
+
+# Links a and b on prismatic joints ja and jb, jb a <mimic> of ja (loaded with mimic=True: one coordinate).
+MIMIC_SLIDERS = """<robot name="gripper"><link name="base"><inertial><mass value="1"/>
+      <inertia ixx="1e-2" iyy="1e-2" izz="1e-2" ixy="0" ixz="0" iyz="0"/></inertial></link>
+      <link name="a"><inertial><mass value="0.1"/><inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/>
+      </inertial></link><link name="b"><inertial><mass value="0.1"/>
+      <inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/></inertial></link>
+      <joint name="ja" type="prismatic"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/>
+        <limit lower="-1" upper="1" effort="10" velocity="1"/></joint>
+      <joint name="jb" type="prismatic"><parent link="base"/><child link="b"/><axis xyz="0 0 1"/><origin xyz="0.1 0 0"/>
+        <limit lower="-1" upper="1" effort="10" velocity="1"/><mimic joint="ja" multiplier="1" offset="0"/></joint>
+    </robot>"""

@@ -14,6 +14,7 @@ import pyoptc
 import pyoptc.symbolic as ps
 from held_frames import SOLO_FEET, TALOS_SOLES, box_pair, pin_contacts
 from oracles import assert_close, robot_pair
+from urdfs import MIMIC_SLIDERS
 
 # (robot, frames, kind): Solo12 on four and on two feet, Talos on its soles as points and as surfaces, an arm
 # holding its tool point, the Panda's hand held as a surface
@@ -142,17 +143,7 @@ def test_redundant_sets_and_bad_input_are_refused(tmp_path, rng):
     for call, message in cases:
         with pytest.raises(ValueError, match=message):
             call()
-    urdf = """<robot name="gripper"><link name="base"><inertial><mass value="1"/>
-      <inertia ixx="1e-2" iyy="1e-2" izz="1e-2" ixy="0" ixz="0" iyz="0"/></inertial></link>
-      <link name="a"><inertial><mass value="0.1"/><inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/>
-      </inertial></link><link name="b"><inertial><mass value="0.1"/>
-      <inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/></inertial></link>
-      <joint name="ja" type="prismatic"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/>
-        <limit lower="-1" upper="1" effort="10" velocity="1"/></joint>
-      <joint name="jb" type="prismatic"><parent link="base"/><child link="b"/><axis xyz="0 0 1"/><origin xyz="0.1 0 0"/>
-        <limit lower="-1" upper="1" effort="10" velocity="1"/><mimic joint="ja" multiplier="1" offset="0"/></joint>
-    </robot>"""
-    mimic = pyoptc.Model.from_urdf(urdf, mimic=True, floating_base=True)
+    mimic = pyoptc.Model.from_urdf(MIMIC_SLIDERS, mimic=True, floating_base=True)
     q0 = np.r_[0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, np.zeros(mimic.nq - 7)]
     with pytest.raises(ValueError, match="mimic joints are not supported"):
         pyoptc.constrained_dynamics_derivatives(mimic, q0, np.zeros(mimic.nv), np.zeros(mimic.nv), ["a"])

@@ -11,6 +11,7 @@ import pytest
 
 import pyoptc
 from oracles import robot_pair
+from urdfs import MIMIC_SLIDERS
 from pyoptc.control import PD, PDFeedforward, PDGravity
 
 G = 9.81
@@ -336,17 +337,7 @@ def test_bad_simulations_with_contacts_are_refused_by_name():
 
 def test_contacts_on_a_model_with_mimic_joints_are_refused_by_name():
     """(the mimic coordinate map is not applied to contact Jacobians yet: a clear error, not a wrong number)"""
-    urdf = """<robot name="gripper"><link name="base"><inertial><mass value="1"/>
-      <inertia ixx="1e-2" iyy="1e-2" izz="1e-2" ixy="0" ixz="0" iyz="0"/></inertial></link>
-      <link name="a"><inertial><mass value="0.1"/><inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/>
-      </inertial></link><link name="b"><inertial><mass value="0.1"/>
-      <inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/></inertial></link>
-      <joint name="ja" type="prismatic"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/>
-        <limit lower="-1" upper="1" effort="10" velocity="1"/></joint>
-      <joint name="jb" type="prismatic"><parent link="base"/><child link="b"/><axis xyz="0 0 1"/><origin xyz="0.1 0 0"/>
-        <limit lower="-1" upper="1" effort="10" velocity="1"/><mimic joint="ja" multiplier="1" offset="0"/></joint>
-    </robot>"""
-    model = pyoptc.Model.from_urdf(urdf, mimic=True, floating_base=True)
+    model = pyoptc.Model.from_urdf(MIMIC_SLIDERS, mimic=True, floating_base=True)
     q0 = np.r_[0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, np.zeros(model.nq - 7)]
     with pytest.raises(ValueError, match="mimic joints are not supported"):
         pyoptc.simulate(model, q0, dt=DT, steps=2, contacts=pyoptc.GroundContact(["a", "b"]))
