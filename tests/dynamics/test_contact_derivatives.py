@@ -57,6 +57,18 @@ def test_derivatives_equal_finite_differences(robot, frames, kind, rng):
             assert_close(x, expected, 1e-6, f"{robot} {kind} {what}")
 
 
+def test_joint_damping_enters_as_in_the_dynamics(rng):
+    """The Panda with its URDF damping applied (joint_friction=True, b = 0.3 N m s/rad): dtau/dv carries b."""
+    pair = robot_pair("panda")
+    with pytest.warns(UserWarning, match="mimics"):
+        model = pyoptc.Model.from_urdf(pair.path, joint_friction=True)
+    assert np.max(model.damping) > 0
+    q, v, tau = pair.random_state(rng)
+    got = pyoptc.constrained_dynamics_derivatives(model, q, v, tau, ["panda_hand"], "surface")
+    for x, expected, what in zip(got, finite_differences(model, q, v, tau, ["panda_hand"], "surface"), NAMES):
+        assert_close(x, expected, 1e-6, f"damped panda {what}")
+
+
 def casadi_derivatives(model, frames, kind):
     """casadi.jacobian of the symbolic twin's (a, forces.ravel()), d/dq along integrate (its tangent map at 0)."""
     fns = ps.functions(model)
