@@ -5,7 +5,7 @@ NLP from a pyoptc Problem's own description (``prob.spec()``: contacts, phases, 
 bounds), so any quadruped or biped task defined as a Problem comes for free:
 
 - states x_k = (q_k (nq), v_k (nv)) at the N + 1 knots (x_0 = the start, fixed), controls u_k = the actuated
-  torques (piecewise constant on interval k, k < N);
+  torques (piecewise constant on interval k; u_N, the last knot's, sets only its forces and acceleration);
 - x_{k+1} = F(x_k, u_k): one RK4 step of a = FD_S(q, v, S^T u), the constrained dynamics with the feet in
   stance S over the interval held (J a = -Jdot v, pyoptc.symbolic's twin of the C++ contact dynamics; ABA in
   flight), q advanced on its Lie group (integrate: the quaternion exponential), as crocoddyl's
@@ -25,8 +25,7 @@ bounds), so any quadruped or biped task defined as a Problem comes for free:
 Variables and rows are laid out stage by stage ([x_0, u_0, x_1, .., x_N]; rows [defect_k, stage k's own]) so
 that FATROP (CasADi's nlpsol plugin, structure_detection="manual") runs its Riccati recursion on it; IPOPT
 takes the same NLP. Each plan is checked with Pinocchio like bench_legged.py
-(legged_common.motion_quality(oracle="pinocchio")) at the knots (the last knot's a and forces from (x_N,
-u_{N-1})), and its defects re-integrated with the C++ core (pyoptc.constrained_dynamics, impulse_dynamics,
+(legged_common.motion_quality(oracle="pinocchio")) at the knots, and its defects re-integrated with the C++ core (pyoptc.constrained_dynamics, impulse_dynamics,
 integrate): ``rollout`` = max |x_{k+1} - RK4_cpp(x_k, u_k)|.
 
 Rows (one run): HS IPOPT (prob.solve(), today's default), MS IPOPT exact / Gauss-Newton Hessian, MS FATROP
@@ -185,7 +184,7 @@ def shooting_nlp(prob, integrator: str = "rk4") -> ShootingNLP:
         plan.append((held, impulse))
 
     X = [cs.MX.sym(f"x_{k}", nx) for k in range(N + 1)]
-    U = [cs.MX.sym(f"u_{k}", nu) for k in range(N)]
+    U = [cs.MX.sym(f"u_{k}", nu) for k in range(N + 1)]  # u_N: the last knot's torque, for its forces only
     w, g, lbg, ubg, residuals = [], [], [], [], []
     ng = []
 
@@ -219,9 +218,14 @@ def shooting_nlp(prob, integrator: str = "rk4") -> ShootingNLP:
         for term, value in (("effort", U[k]), ("contact_forces", f_k), ("acceleration", a_k)):
             if weights.get(term, 0.0) and value.numel():
                 residuals.append(np.sqrt(weights[term] * h) * value)
-    w.append(X[N])
+    w += [X[N], U[N]]
     qN = X[N][:nq]
-    out, lo, hi = stage_rows(N, qN, None, ())
+    held_N = tuple(i for i in range(len(contacts)) if active[N][i])
+    if (held_N, ()) not in functions:
+        functions[held_N, ()] = interval_function(held_N, ())
+    plan.append((held_N, ()))
+    _, a_N, f_N = functions[held_N, ()](X[N], U[N])
+    out, lo, hi = stage_rows(N, qN, f_N, held_N)
     goal = spec.goal
     if goal is not None and goal.target is not None:
         for name, expr in frame_errors(dyn, goal.target, qN, cs.DM(goal.target.rotation)
@@ -271,25 +275,24 @@ def shooting_nlp(prob, integrator: str = "rk4") -> ShootingNLP:
         lbx.append(lo_k)
         ubx.append(hi_k)
         x0.append(np.r_[guess_q[k], np.zeros(nv)])
-        if k < N:
-            lbx.append(-tmax)
-            ubx.append(tmax)
-            held = [contacts[i].frame for i in plan[k][0]]
-            x0.append(_quasi_static(model, guess_q[k], held, rows, act))
-    nus = [nu] * N + [0]
+        lbx.append(-tmax)
+        ubx.append(tmax)
+        held = [contacts[i].frame for i in plan[k][0]]
+        x0.append(_quasi_static(model, guess_q[k], held, rows, act))
+    nus = [nu] * (N + 1)
 
     def knots(xv):
-        """(q (N+1, nq), v, a (N+1, nv), tau (N+1, nu), forces (N+1, contacts, rows)) of a decision vector; the
-        last knot's a and forces from (x_N, u_{N-1}) (the torque held over the last interval)."""
+        """(q (N+1, nq), v, a (N+1, nv), tau (N+1, nu), forces (N+1, contacts, rows)) of a decision vector, each
+        knot's a and forces the constrained dynamics' at (x_k, u_k) (the feet held over interval k; at the last
+        knot, those in contact there)."""
         xv = np.asarray(xv, float).ravel()
         stride = nx + nu
         Xk = np.array([xv[k * stride:k * stride + nx] for k in range(N + 1)])
-        Uk = np.array([xv[k * stride + nx:(k + 1) * stride] for k in range(N)])
-        Uk = np.vstack([Uk, Uk[-1:]])
+        Uk = np.array([xv[k * stride + nx:(k + 1) * stride] for k in range(N + 1)])
         a = np.zeros((N + 1, nv))
         forces = np.zeros((N + 1, len(contacts), rows))
         for k in range(N + 1):
-            held, impulse = plan[min(k, N - 1)]
+            held, impulse = plan[k]
             _, ak, fk = functions[held, impulse](Xk[k], Uk[k])
             a[k] = np.asarray(ak).ravel()
             fk = np.asarray(fk).ravel()
@@ -358,19 +361,19 @@ def _quasi_static(model, q, frames, rows, act):
 # ------------------------------------------------------------------ solving and checking
 
 
-def solve(ms: ShootingNLP, solver: str, hessian: str = "exact", verbose: bool = False) -> dict:
+def solve(ms: ShootingNLP, solver: str, hessian: str = "exact", verbose: bool = False, max_iter: int = 1000) -> dict:
     """Solve the shooting NLP with "ipopt" or "fatrop"; {x, build, solve, it, ok, status}."""
     from pyoptc.ocp.fatrop import DEFAULT_FATROP_OPTIONS
     from pyoptc.ocp.ipopt import DEFAULT_IPOPT_OPTIONS
 
     started = time.perf_counter()
     if solver == "ipopt":
-        options = {"ipopt": {**DEFAULT_IPOPT_OPTIONS, "print_level": 5 if verbose else 0}, "print_time": False}
+        options = {"ipopt": {**DEFAULT_IPOPT_OPTIONS, "print_level": 5 if verbose else 0, "max_iter": max_iter}, "print_time": False}
         if hessian == "gauss-newton":
             options["hess_lag"] = ms.gauss_newton
     else:
         options = {"structure_detection": "manual", **ms.structure, "print_time": False, "error_on_fail": False,
-                   "fatrop": {**DEFAULT_FATROP_OPTIONS, "print_level": 5 if verbose else 0}}
+                   "fatrop": {**DEFAULT_FATROP_OPTIONS, "print_level": 5 if verbose else 0, "max_iter": max_iter}}
         if hessian != "exact":
             raise ValueError("CasADi's FATROP plugin takes no hess_lag: the exact Hessian only")
     with contextlib.nullcontext() if verbose else contextlib.redirect_stdout(io.StringIO()):
@@ -411,13 +414,13 @@ def quality(prob, model, legged, ms: ShootingNLP, x) -> dict:
     return out
 
 
-def run_shooting(task: str, integrator: str, solver: str, hessian: str, verbose: bool) -> dict:
+def run_shooting(task: str, integrator: str, solver: str, hessian: str, verbose: bool, max_iter: int = 1000) -> dict:
     factory, N = bl.TASKS[task]
     prob, model, q0, legged = factory(N)
     started = time.perf_counter()
     ms = shooting_nlp(prob, integrator)
     transcribe = time.perf_counter() - started
-    r = solve(ms, solver, hessian, verbose)
+    r = solve(ms, solver, hessian, verbose, max_iter)
     qual = quality(prob, model, legged, ms, r["x"])
     n_w, n_g = ms.nlp["x"].numel(), ms.nlp["g"].numel()
     label = f"MS {integrator} {solver}" + (" GN" if hessian == "gauss-newton" else "")
@@ -444,6 +447,7 @@ def main(argv=None) -> None:
     parser.add_argument("--no-croc", action="store_true", help="skip the crocoddyl row")
     parser.add_argument("--repeat", type=int, default=3, help="crocoddyl solves per task (the median is shown)")
     parser.add_argument("--verbose", action="store_true", help="the solvers' iteration logs")
+    parser.add_argument("--max-iter", type=int, default=1000, help="iteration limit of the shooting solves")
     args = parser.parse_args(argv)
     tasks, variants = args.tasks.split(","), args.variants.split(",")
     for given, known in ((tasks, bl.TASKS), (variants, VARIANTS)):
@@ -460,7 +464,7 @@ def main(argv=None) -> None:
             bl.print_row(bl.run_pyoptc(task, "ipopt", False, ""), croc)
         for variant in variants:
             try:
-                bl.print_row(run_shooting(task, *VARIANTS[variant], args.verbose), croc)
+                bl.print_row(run_shooting(task, *VARIANTS[variant], args.verbose, args.max_iter), croc)
             except Exception as exc:  # a failed variant is a row saying why, the others still run
                 print(f"MS {variant}: failed: {type(exc).__name__}: {exc}", flush=True)
 
