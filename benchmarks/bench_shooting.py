@@ -1,15 +1,16 @@
 """Multiple shooting on the constrained dynamics for legged plans, against today's Hermite-Simpson and crocoddyl.
 
-A measurement (issue 29, item 5), not a method of pyoptc yet: :func:`shooting_nlp` builds crocoddyl's kind of
-NLP from a pyoptc Problem's own description (``prob.spec()``: contacts, phases, start, goal, cost weights,
-bounds), so any quadruped or biped task defined as a Problem comes for free:
+A measurement (issue 29, item 5), not a method of pyoptc: nothing in pyoptc may import it. :func:`shooting_nlp`
+builds crocoddyl's kind of NLP from a pyoptc Problem's own description (``prob.spec()``: contacts, phases,
+start, goal, cost weights, bounds), so any quadruped or biped task defined as a Problem comes for free:
 
 - states x_k = (q_k (nq), v_k (nv)) at the N + 1 knots (x_0 = the start, fixed), controls u_k = the actuated
   torques (piecewise constant on interval k; u_N, the last knot's, sets only its forces and acceleration);
-- x_{k+1} = F(x_k, u_k): one RK4 step of a = FD_S(q, v, S^T u), the constrained dynamics with the feet in
-  stance S over the interval held (J a = -Jdot v, pyoptc.symbolic's twin of the C++ contact dynamics; ABA in
-  flight), q advanced on its Lie group (integrate: the quaternion exponential), as crocoddyl's
-  IntegratedActionModelRK4; defects x_{k+1} - F(x_k, u_k) (nq + nv rows: identity on x_{k+1});
+- x_{k+1} = F(x_k, u_k): one RK4 (or semi-implicit Euler: crocoddyl's gaits' integrator) step of
+  a = FD_S(q, v, S^T u), the constrained dynamics with the feet in stance S over the interval held
+  (J a = -Jdot v, pyoptc.symbolic's twin of the C++ contact dynamics; ABA in flight), q advanced on its Lie
+  group (integrate: the quaternion exponential), as crocoddyl's IntegratedActionModelRK4 / Euler; defects
+  x_{k+1} - F(x_k, u_k) (nq + nv rows: identity on x_{k+1});
 - a touchdown at knot k + 1 (a contact whose phase starts there): the impulse map v+ = impulse_dynamics(q, v-)
   of every foot in contact at that knot inside F, and the landing foot on the ground (one row); feet out of
   contact above the ground at every knot;
@@ -25,15 +26,18 @@ bounds), so any quadruped or biped task defined as a Problem comes for free:
 Variables and rows are laid out stage by stage ([x_0, u_0, x_1, .., x_N]; rows [defect_k, stage k's own]) so
 that FATROP (CasADi's nlpsol plugin, structure_detection="manual") runs its Riccati recursion on it; IPOPT
 takes the same NLP. Each plan is checked with Pinocchio like bench_legged.py
-(legged_common.motion_quality(oracle="pinocchio")) at the knots, and its defects re-integrated with the C++ core (pyoptc.constrained_dynamics, impulse_dynamics,
-integrate): ``rollout`` = max |x_{k+1} - RK4_cpp(x_k, u_k)|.
+(legged_common.motion_quality(oracle="pinocchio")) at the knots, and its defects re-integrated with the C++
+core (pyoptc.constrained_dynamics, impulse_dynamics, integrate): ``rollout`` = max |x_{k+1} - F_cpp(x_k, u_k)|.
 
-Rows (one run): HS IPOPT (prob.solve(), today's default), MS IPOPT exact / Gauss-Newton Hessian, MS FATROP
-(exact: CasADi's plugin differentiates the NLP itself), crocoddyl's FDDP (benchmarks/croc_legged.py in
-.venv-croc, as bench_legged.py). build = transcription + derivatives + solver creation [s], solve [s], it.
+Rows (one run): crocoddyl's FDDP (benchmarks/croc_legged.py in .venv-croc, as bench_legged.py), HS IPOPT
+(prob.solve(), today's default), then the variants ms-<rk4|euler>-<ipopt|fatrop>[-gn] (IPOPT's Gauss-Newton
+Hessian from the cost residuals; FATROP exact only: CasADi's plugin takes no hess_lag). build = transcription +
+solver creation [s], solve [s], it. Measured 2026-12-24 (docs/speed.md): 4-13x slower than HS on every task,
+CasADi's derivatives of the constrained dynamics ~1 s an iteration; not kept as a method.
 
-    .venv/bin/python benchmarks/bench_shooting.py                                  # jump, squat, trot
-    .venv/bin/python benchmarks/bench_shooting.py --tasks jump --variants ms-ipopt,ms-fatrop --no-hs
+    .venv/bin/python benchmarks/bench_shooting.py --tasks jump --max-iter 150 \
+        --variants ms-euler-ipopt,ms-rk4-ipopt,ms-euler-fatrop
+    .venv/bin/python benchmarks/bench_shooting.py --tasks squat,trot --variants ms-euler-ipopt --max-iter 150
 """
 from __future__ import annotations
 
@@ -368,7 +372,8 @@ def solve(ms: ShootingNLP, solver: str, hessian: str = "exact", verbose: bool = 
 
     started = time.perf_counter()
     if solver == "ipopt":
-        options = {"ipopt": {**DEFAULT_IPOPT_OPTIONS, "print_level": 5 if verbose else 0, "max_iter": max_iter}, "print_time": False}
+        options = {"ipopt": {**DEFAULT_IPOPT_OPTIONS, "print_level": 5 if verbose else 0, "max_iter": max_iter},
+                   "print_time": False}
         if hessian == "gauss-newton":
             options["hess_lag"] = ms.gauss_newton
     else:
@@ -384,9 +389,11 @@ def solve(ms: ShootingNLP, solver: str, hessian: str = "exact", verbose: bool = 
         out = nlpsol(x0=ms.x0, lbx=ms.lbx, ubx=ms.ubx, lbg=ms.lbg, ubg=ms.ubg)
     elapsed = time.perf_counter() - started
     stats = nlpsol.stats()
+    names = ("nlp_f", "nlp_g", "nlp_grad_f", "nlp_jac_g", "nlp_hess_l")
     split = ", ".join(f"{name} {stats[f't_wall_{name}']:.2f} s / {stats[f'n_call_{name}']}"
-                      for name in ("nlp_f", "nlp_g", "nlp_grad_f", "nlp_jac_g", "nlp_hess_l") if f"t_wall_{name}" in stats)
-    return dict(split=split, x=np.asarray(out["x"]).ravel(), build=build, solve=elapsed, it=int(stats.get("iter_count", 0)),
+                      for name in names if f"t_wall_{name}" in stats)
+    return dict(split=split, x=np.asarray(out["x"]).ravel(), build=build, solve=elapsed,
+                it=int(stats.get("iter_count", 0)),
                 ok=bool(stats.get("success", False)), status=str(stats.get("return_status", "")),
                 cost=float(out["f"]))
 
@@ -426,13 +433,14 @@ def run_shooting(task: str, integrator: str, solver: str, hessian: str, verbose:
     label = f"MS {integrator} {solver}" + (" GN" if hessian == "gauss-newton" else "")
     return dict(label=label, build=transcribe + r["build"], solve=r["solve"], it=r["it"], ok=r["ok"],
                 dx=float(qual["final_base"][0] - q0[0]), dz=float(qual["final_base"][2] - q0[2]),
-                note=f"{r['status']}; evaluations: {r['split']}; cost {r['cost']:.6g}; {n_w} variables, {n_g} rows; C++ rollout error "
+                note=f"{r['status']}; evaluations: {r['split']}; cost {r['cost']:.6g}; {n_w} variables, {n_g} rows; "
+                     f"C++ rollout error "
                      f"{qual['rollout']:.1e}; dynamics_base {qual['dynamics_base']:.1e}, lift {qual['lift']:.1e}, "
                      f"penetration {qual['penetration']:.1e}, unilateral {qual['unilateral']:.1e}",
                 **qual)
 
 
-#: variant -> (integrator, solver, Hessian); CasADi's FATROP plugin takes no hess_lag (its options refuse it): exact only
+#: variant -> (integrator, solver, Hessian); CasADi's FATROP plugin takes no hess_lag (its options refuse it)
 VARIANTS = {f"ms-{integrator}-{solver}{'-gn' if hessian == 'gauss-newton' else ''}": (integrator, solver, hessian)
             for integrator in INTEGRATORS for solver, hessian in (("ipopt", "exact"), ("ipopt", "gauss-newton"),
                                                                   ("fatrop", "exact"))}
