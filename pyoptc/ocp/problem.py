@@ -52,21 +52,22 @@ import numpy as np
 from .._core import Model
 from ..model.locking import check_locked_joints, full_configuration, lock_joints
 from . import description, diagnosis, serialization
-from .checks import bound_vector, cost_weight, rotation, urdf_bounds, user_function, vector
+from .checks import bound_vector, rotation, urdf_bounds, user_function, vector
 from .collision import CollisionAvoidance
+from .costs import CostTerms
 from .contacts import contact_conflicts, make_contact
 from .dynamics import RobotDynamics
 from .floating_base import coordinate_names
 from .backends import backend_for
 from .methods import DEFAULT_METHOD, Collocation, check_contact_constraints
-from .spec import (COST_TERMS, INVERSE, Bounds, Contact, CustomCost, FrameTarget, Goal, PathConstraint,
+from .spec import (INVERSE, Bounds, Contact, CustomCost, FrameTarget, Goal, PathConstraint,
                    ProblemSpec, Waypoint, structure)
 from .transcription import Transcription
 
 # --------------------------------------------------------------------------- the problem
 
 
-class Problem(CollisionAvoidance):
+class Problem(CostTerms, CollisionAvoidance):
     """A point-to-point motion of a robot, to be solved by direct collocation.
 
     model: the robot (pyoptc.Model; a floating base moves through its contacts, see :meth:`contact`).
@@ -270,51 +271,6 @@ class Problem(CollisionAvoidance):
         self.waypoints.append(Waypoint(fraction, q, target))
         return self
 
-    # ---------------------------------------------------------------- costs
-
-    def _set_cost(self, term: str, weight) -> "Problem":
-        self.cost_weights[term] = cost_weight(weight, f"minimize_{term}")
-        return self
-
-    def minimize_effort(self, weight: float = 1.0) -> "Problem":
-        """Add weight * integral of tau^T tau dt (replaces an earlier effort weight). Returns self."""
-        return self._set_cost("effort", weight)
-
-    def minimize_time(self, weight: float = 1.0) -> "Problem":
-        """Add weight * T (needs a free final time, T=(t_min, t_max)). Returns self."""
-        if not self.free_time:
-            raise ValueError("minimize_time needs a free final time: Problem(model, N, T=(t_min, t_max))")
-        return self._set_cost("time", weight)
-
-    def minimize_acceleration(self, weight: float = 1.0) -> "Problem":
-        """Smoothness: add weight * integral of a^T a dt. Returns self."""
-        return self._set_cost("acceleration", weight)
-
-    def minimize_torque_rate(self, weight: float = 1.0) -> "Problem":
-        """Smoothness: add weight * integral of |dtau/dt|^2 dt (exact for the method's tau interpolant).
-        Returns self."""
-        return self._set_cost("torque_rate", weight)
-
-    @staticmethod
-    def _new_name(name: str, taken: list[str], what: str) -> str:
-        if not isinstance(name, str) or not name.isidentifier():
-            raise ValueError(f"{what} name must be an identifier (letters, digits, _), got {name!r}")
-        if name in taken:
-            raise ValueError(f"{what} name {name!r} is already used")
-        return name
-
-    def minimize(self, fn, weight: float = 1.0, *, final: bool = False, name: str | None = None) -> "Problem":
-        """Add a user cost: weight * integral of fn(q, v, tau) dt, or weight * fn(q, v, tau) at the
-        final knot if ``final``. fn: a casadi.Function or a callable on CasADi symbols returning a
-        scalar (q, v, tau of size nq; ``prob.frame_position(frame)`` helps). Returns self."""
-        name = self._new_name(name or f"custom_{len(self.custom_costs)}", list(COST_TERMS) +
-                              [c.name for c in self.custom_costs], "cost")
-        function = user_function(fn, self.nq, self.nv, f"cost {name}")
-        if function.numel_out(0) != 1:
-            raise ValueError(f"cost {name}: must be a scalar, got {function.size_out(0)}")
-        self.custom_costs.append(CustomCost(name, function, cost_weight(weight, f"cost {name}"), bool(final)))
-        return self
-
     def path_constraint(self, fn, lower=-np.inf, upper=np.inf, *, name: str | None = None) -> "Problem":
         """Require lower <= fn(q, v, tau) <= upper at every collocation point (knots, and interval
         midpoints for Hermite-Simpson). fn as in :meth:`minimize`, returning (m,); lower/upper
@@ -355,31 +311,6 @@ class Problem(CollisionAvoidance):
                                           height=height, T=self.t_max, free_time=self.free_time,
                                           defined=self.contacts))
         return self
-
-    def minimize_contact_forces(self, weight: float = 1.0) -> "Problem":
-        """Add weight * integral of sum over contacts of |f_c|^2 dt [N^2 s] (wrenches: |f|^2 + |torque|^2):
-        spreads the load over the contacts. Returns self."""
-        if not self.contacts:
-            raise ValueError("minimize_contact_forces: define contacts first (prob.contact(...))")
-        return self._set_cost("contact_forces", weight)
-
-    def minimize_base_orientation(self, weight: float = 1.0, orientation=None) -> "Problem":
-        """Base-orientation regularizer: add weight * integral of (3 - trace(R_ref^T R_base)) dt, which is
-        2 (1 - cos angle) ~ angle^2 [rad^2 s] for the base's rotation angle away from ``orientation``
-        (a (3, 3) rotation or a quaternion [qx qy qz qw]; default upright, the identity). Needs a floating
-        base. Returns self."""
-        if not self.floating_base:
-            raise ValueError("minimize_base_orientation needs a floating base "
-                             "(Model.from_urdf(..., floating_base=True))")
-        self.base_reference = np.eye(3) if orientation is None else rotation(orientation)
-        return self._set_cost("base_orientation", weight)
-
-    def minimize_centroidal_momentum(self, weight: float = 1.0) -> "Problem":
-        """Centroidal-momentum regularizer: add weight * integral of h_G^T h_G dt, h_G = [linear momentum
-        [kg m/s]; angular momentum about the center of mass [kg m^2/s]] in world axes (Orin, Goswami and
-        Lee 2013; pyoptc.centroidal_momentum), which damps the whole robot's motion, e.g. the swing of a
-        legged plan. Returns self."""
-        return self._set_cost("centroidal_momentum", weight)
 
     # ---------------------------------------------------------------- dynamics and kinematics
 
