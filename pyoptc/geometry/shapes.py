@@ -8,19 +8,18 @@ from a file through trimesh or given as arrays), each placed by ``position=`` (3
 geometry. Each has ``pose`` (4, 4), ``to_dict()`` and :func:`shape_from_dict` (obstacles are data in
 problem files: a mesh is written by its file, never its triangles). Values are checked on
 construction (ValueError naming the field). This module describes solids; it must not compute
-distances (:mod:`pyoptc.geometry.distance` does) nor import anything of pyoptc above numpy.
+distances (:mod:`pyoptc.geometry.distance` does) nor import anything of pyoptc but the mesh reader
+(:mod:`pyoptc.geometry.mesh_files`).
 """
 from __future__ import annotations
 
 import math
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-#: Files larger than this are refused (a mesh is data: reading it takes bounded memory).
-MAX_MESH_BYTES = 256 * 2**20
+from .mesh_files import MAX_MESH_BYTES, read_mesh  # noqa: F401 (MAX_MESH_BYTES: where it was documented)
 
 
 def _vector(x, n: int, what: str) -> tuple:
@@ -193,7 +192,8 @@ class HalfSpace(Shape):
 @dataclass(frozen=True, eq=False)
 class Mesh(Shape):
     """Triangle mesh: ``vertices`` (n, 3) [m, after ``scale``] and ``faces`` (m, 3) indices, read-only.
-    ``Mesh.from_file(path, scale=...)`` reads STL, OBJ, DAE (pycollada) ... through trimesh; ``file``
+    ``Mesh.from_file(path, scale=...)`` reads STL, OBJ, DAE (pycollada) ... through trimesh
+    (:func:`pyoptc.geometry.mesh_files.read_mesh`); ``file``
     and ``scale`` say where it came from (``to_dict`` writes those, not the triangles)."""
 
     vertices: np.ndarray = None
@@ -218,32 +218,14 @@ class Mesh(Shape):
     @classmethod
     def from_file(cls, path, scale=(1.0, 1.0, 1.0), **placement) -> "Mesh":
         """The triangles of the mesh file ``path`` (every part of a scene, in its frame), times ``scale``.
-        ValueError if the file is missing, not a regular file, too large or holds no triangles."""
+        ValueError if the file is missing, not a regular file, of another format, too large or holds no
+        triangles (:func:`pyoptc.geometry.mesh_files.read_mesh`)."""
         vertices, faces = read_mesh(path)
         s = np.asarray(_vector(scale, 3, "Mesh scale"))
         return cls(vertices=vertices * s, faces=faces, file=str(path), scale=tuple(s), **placement)
 
     def _fields(self):
         return {"file": self.file, "scale": self.scale}
-
-
-def read_mesh(path) -> tuple[np.ndarray, np.ndarray]:
-    """(vertices (n, 3), faces (m, 3)) of a mesh file through trimesh (a scene is flattened with its
-    transforms). The file must be a regular file of at most MAX_MESH_BYTES."""
-    import trimesh
-
-    p = Path(os.fspath(path))
-    if not p.is_file():
-        raise ValueError(f"mesh file {str(p)!r}: not found or not a regular file")
-    if p.stat().st_size > MAX_MESH_BYTES:
-        raise ValueError(f"mesh file {str(p)!r}: larger than {MAX_MESH_BYTES} bytes")
-    try:
-        mesh = trimesh.load(str(p), force="mesh", process=False)
-    except Exception as e:  # trimesh raises many kinds on a malformed file
-        raise ValueError(f"mesh file {str(p)!r}: trimesh could not read it ({type(e).__name__}: {e})") from None
-    if not hasattr(mesh, "faces") or len(mesh.faces) == 0:
-        raise ValueError(f"mesh file {str(p)!r}: holds no triangles")
-    return np.asarray(mesh.vertices, dtype=float), np.asarray(mesh.faces, dtype=np.int64)
 
 
 SHAPES = {c.__name__.lower(): c for c in (Sphere, Box, Capsule, Cylinder, HalfSpace, Mesh)}
