@@ -8,7 +8,7 @@ import os
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ContactGeometry', 'GroundContact', 'JointController', 'Model', 'ModelBuilder', 'OperationalSpace', 'SINGULAR_PIVOT_RATIO', 'TorqueSource', 'URDFError', 'aba', 'aba_derivatives', 'center_of_mass', 'centrifugal_coefficients', 'centroidal_momentum', 'centroidal_momentum_matrix', 'centroidal_momentum_rate', 'com_jacobian', 'constrained_dynamics', 'constrained_dynamics_derivatives', 'coriolis_coefficients', 'coriolis_matrix', 'crba', 'difference', 'frame_acceleration', 'frame_jacobian', 'frame_pose', 'frame_velocity', 'gravity', 'impulse_dynamics', 'integrate', 'joint_friction_torque', 'kinetic_energy', 'nonlinear_effects', 'operational_space', 'potential_energy', 'rnea', 'rnea_derivatives']
+__all__: list[str] = ['ContactGeometry', 'GroundContact', 'JointController', 'Model', 'ModelBuilder', 'OperationalSpace', 'SINGULAR_PIVOT_RATIO', 'TorqueSource', 'URDFError', 'aba', 'aba_derivatives', 'center_of_mass', 'centrifugal_coefficients', 'centroidal_momentum', 'centroidal_momentum_matrix', 'centroidal_momentum_rate', 'com_jacobian', 'constrained_dynamics', 'constrained_dynamics_derivatives', 'coriolis_coefficients', 'coriolis_matrix', 'crba', 'difference', 'difference_derivatives', 'frame_acceleration', 'frame_jacobian', 'frame_pose', 'frame_velocity', 'gravity', 'impulse_dynamics', 'integrate', 'integrate_derivatives', 'joint_friction_torque', 'kinetic_energy', 'nonlinear_effects', 'operational_space', 'potential_energy', 'rnea', 'rnea_derivatives']
 class URDFError(ValueError):
     pass
 class Model:
@@ -596,6 +596,18 @@ def difference(model: Model, q0: numpy.typing.ArrayLike, q1: typing.Any, *, out:
     Q and -Q are the same orientation). out: optional preallocated array of the result's shape (float64,
     C-contiguous, writeable), written in place and returned.
     """
+def difference_derivatives(model: Model, q0: numpy.typing.ArrayLike, q1: typing.Any, *, out: tuple[numpy.typing.NDArray[numpy.float64], ...] | None = None) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
+    """
+    The Jacobians (dd_dq0, dd_dq1) of d = difference(model, q0, q1) in the tangent spaces, Pinocchio's
+    dDifference ARG0 and ARG1: difference(integrate(q0, e), q1) = d + dd_dq0 e and
+    difference(q0, integrate(q1, e)) = d + dd_dq1 e to first order in e (nv,).
+    
+    q0, q1 (nq,) give two (nv, nv) matrices; (N, nq) batches give (N, nv, nv) ones. Block diagonal: -1 and 1
+    for a 1-dof joint; a ball joint (w its rows of d) -Jl(w)^-1 and Jr(w)^-1 of SO(3); a floating base adds
+    the position rows [-I, [d_lin]x] and Exp(w). dd_dq1 is the inverse of integrate_derivatives' dq_dd at
+    (q0, d). At a relative turn of exactly pi (where difference jumps to the other shorter way) they are
+    those of the turn difference returns. out: as for integrate_derivatives.
+    """
 def frame_acceleration(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, a: numpy.typing.ArrayLike, frame: str, reference: str = 'local', classical: bool = False, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """
     Spatial acceleration (6,) [linear; angular] of a frame [m/s^2, rad/s^2], gravity not included:
@@ -657,6 +669,20 @@ def integrate(model: Model, q: numpy.typing.ArrayLike, d: typing.Any, *, out: nu
     and the two agree exactly when d_lin or d_ang is zero. The quaternion q[3:7] = [qx, qy, qz, qw]
     may have any non-zero length; the result's has length 1. out: optional preallocated array of the
     result's shape (float64, C-contiguous, writeable), written in place and returned.
+    """
+def integrate_derivatives(model: Model, q: numpy.typing.ArrayLike, d: typing.Any, *, out: tuple[numpy.typing.NDArray[numpy.float64], ...] | None = None) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
+    """
+    The Jacobians (dq_dq, dq_dd) of q1 = integrate(model, q, d) in the tangent spaces, Pinocchio's
+    dIntegrate ARG0 and ARG1: integrate(q1, dq_dq e) = integrate(integrate(q, e), d) and
+    integrate(q1, dq_dd e) = integrate(q, d + e) to first order in e (nv,).
+    
+    q (nq,), d (nv,) give two (nv, nv) matrices; (N, nq), (N, nv) batches give (N, nv, nv) ones. Block
+    diagonal, functions of d alone: 1 for a 1-dof joint; a ball joint (rotation vector w of d) Exp(w)^T
+    and the right Jacobian of SO(3) Jr(w) (Sola, Deray & Atchuthan, "A micro Lie theory", 2018); a
+    floating base (which moves on R^3 x SO(3), as integrate) adds the position rows Exp(w)^T [I, -[d_lin]x]
+    and Exp(w)^T. Equal to Pinocchio's for fixed-base models; for a floating base only at d = 0 (Pinocchio's
+    SE(3) exp couples translation and rotation). out: optional tuple of two preallocated float64
+    C-contiguous writeable arrays of the results' shape, distinct, written in place; the tuple is returned.
     """
 def joint_friction_torque(model: Model, v: numpy.typing.ArrayLike, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """

@@ -144,6 +144,49 @@ result's shape (float64, C-contiguous, writeable), written in place and returned
 and d_ang = log(conj(Q0) (x) Q1) in the base frame, the rotation of the shorter way (|d_ang| <= pi;
 Q and -Q are the same orientation). out: optional preallocated array of the result's shape (float64,
 C-contiguous, writeable), written in place and returned.)doc");
+
+  m.def(
+      "integrate_derivatives",
+      [](const Model& model, const py::handle& q, const py::handle& d, const py::handle& out) {
+        const Input Q = to_input(q, "q", model.nq, true), D = to_input(d, "d", model.nv, true);
+        check_configuration(model, Q);
+        return evaluate_matrices<2>(batch_size({&Q, &D}), model.nv, out, {&Q, &D}, [&](long i, auto& J) {
+          integrate_derivatives(model, Q.row(i), D.row(i), J[0], J[1]);
+        });
+      },
+      py::arg("model"), py::arg("q"), py::arg("d"), py::kw_only(), py::arg("out") = py::none(),
+      R"doc(The Jacobians (dq_dq, dq_dd) of q1 = integrate(model, q, d) in the tangent spaces, Pinocchio's
+dIntegrate ARG0 and ARG1: integrate(q1, dq_dq e) = integrate(integrate(q, e), d) and
+integrate(q1, dq_dd e) = integrate(q, d + e) to first order in e (nv,).
+
+q (nq,), d (nv,) give two (nv, nv) matrices; (N, nq), (N, nv) batches give (N, nv, nv) ones. Block
+diagonal, functions of d alone: 1 for a 1-dof joint; a ball joint (rotation vector w of d) Exp(w)^T
+and the right Jacobian of SO(3) Jr(w) (Sola, Deray & Atchuthan, "A micro Lie theory", 2018); a
+floating base (which moves on R^3 x SO(3), as integrate) adds the position rows Exp(w)^T [I, -[d_lin]x]
+and Exp(w)^T. Equal to Pinocchio's for fixed-base models; for a floating base only at d = 0 (Pinocchio's
+SE(3) exp couples translation and rotation). out: optional tuple of two preallocated float64
+C-contiguous writeable arrays of the results' shape, distinct, written in place; the tuple is returned.)doc");
+
+  m.def(
+      "difference_derivatives",
+      [](const Model& model, const py::handle& q0, const py::handle& q1, const py::handle& out) {
+        const Input Q0 = to_input(q0, "q0", model.nq, true), Q1 = to_input(q1, "q1", model.nq, true);
+        check_configuration(model, Q0);
+        check_configuration(model, Q1);
+        return evaluate_matrices<2>(batch_size({&Q0, &Q1}), model.nv, out, {&Q0, &Q1}, [&](long i, auto& J) {
+          difference_derivatives(model, Q0.row(i), Q1.row(i), J[0], J[1]);
+        });
+      },
+      py::arg("model"), py::arg("q0"), py::arg("q1"), py::kw_only(), py::arg("out") = py::none(),
+      R"doc(The Jacobians (dd_dq0, dd_dq1) of d = difference(model, q0, q1) in the tangent spaces, Pinocchio's
+dDifference ARG0 and ARG1: difference(integrate(q0, e), q1) = d + dd_dq0 e and
+difference(q0, integrate(q1, e)) = d + dd_dq1 e to first order in e (nv,).
+
+q0, q1 (nq,) give two (nv, nv) matrices; (N, nq) batches give (N, nv, nv) ones. Block diagonal: -1 and 1
+for a 1-dof joint; a ball joint (w its rows of d) -Jl(w)^-1 and Jr(w)^-1 of SO(3); a floating base adds
+the position rows [-I, [d_lin]x] and Exp(w). dd_dq1 is the inverse of integrate_derivatives' dq_dd at
+(q0, d). At a relative turn of exactly pi (where difference jumps to the other shorter way) they are
+those of the turn difference returns. out: as for integrate_derivatives.)doc");
 }
 
 }  // namespace pyoptc::bind

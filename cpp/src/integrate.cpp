@@ -35,6 +35,29 @@ Vec3 rotation_log(Eigen::Quaterniond Q) {
   return (s < 1e-8 ? 2.0 / Q.w() : 2.0 * std::atan2(s, Q.w()) / s) * Q.vec();
 }
 
+// The right Jacobian of SO(3), Exp(w + dw) = Exp(w) Exp(Jr(w) dw) to first order (Sola, Deray &
+// Atchuthan, "A micro Lie theory", 2018, eq. 143): Jr(w) = I - (1 - cos t) / t^2 [w]x + (t - sin t) / t^3 [w]x^2,
+// t = |w|. (1 - cos t) / t^2 is formed as 2 sin^2(t/2) / t^2 (no cancellation); series below t = 1e-4
+// (truncation below 1e-20).
+Mat3 rotation_right_jacobian(const Vec3& w) {
+  const double t = w.stableNorm();
+  const bool small = t < 1e-4;
+  const double sinc_half = small ? 1.0 - t * t / 24.0 : std::sin(0.5 * t) / (0.5 * t);
+  const double b = small ? 1.0 / 6.0 - t * t / 120.0 : (t - std::sin(t)) / (t * t * t);
+  const Mat3 W = skew(w);
+  return Mat3::Identity() - 0.5 * sinc_half * sinc_half * W + (b * W) * W;
+}
+
+// Its inverse (eq. 144), Log(Exp(w) Exp(dw)) = w + Jr(w)^-1 dw to first order, for t = |w| <= pi:
+// Jr(w)^-1 = I + [w]x / 2 + (1 / t^2 - (1 + cos t) / (2 t sin t)) [w]x^2, (1 + cos t) / sin t = cot(t / 2);
+// series below t = 1e-4. Jl(w)^-1 = Jr(-w)^-1 is its transpose.
+Mat3 rotation_right_jacobian_inverse(const Vec3& w) {
+  const double t = w.stableNorm();
+  const double c = t < 1e-4 ? 1.0 / 12.0 + t * t / 720.0 : 1.0 / (t * t) - 0.5 / (t * std::tan(0.5 * t));
+  const Mat3 W = skew(w);
+  return Mat3::Identity() + 0.5 * W + (c * W) * W;
+}
+
 // Columns of d(Q (x) (w, 0)) / dw = [s I + [u]x; -u^T] (rows x y z w) for Q = (u, s).
 Eigen::Matrix<double, 4, 3> left_product_of_vector(const Eigen::Quaterniond& Q) {
   Eigen::Matrix<double, 4, 3> L;
@@ -68,11 +91,32 @@ int orientation_q(const Model& model, int i) {
 }
 int orientation_v(const Model& model, int i) { return model.idx_v[i] + (model.joint_type[i] == JointType::free_flyer ? 3 : 0); }
 
+// The rows of difference_configuration of an orientation at q[k .. k + 4) (log(conj(Q0) (x) Q1), in the
+// q0 body's frame) and of a free flyer's position at q[iq .. iq + 3) (R0^T (p1 - p0)).
+Vec3 orientation_difference(const ConstVec& q0, const ConstVec& q1, int k) {
+  return rotation_log(unit_quaternion(q0, k).conjugate() * unit_quaternion(q1, k));
+}
+Vec3 position_difference(const ConstVec& q0, const ConstVec& q1, int iq, int k) {
+  return unit_quaternion(q0, k).toRotationMatrix().transpose() * (q1.segment<3>(iq) - q0.segment<3>(iq));
+}
+
 // Runs f on the tree of a model with mimic joints, with a workspace for the expanded arguments.
 template <class F>
 void on_tree(const Model& model, F f) {
   Workspace w(model);
   f(*model.tree, *w);
+}
+
+// The pair of tangent-space Jacobians (nv, nv) of a model with mimic joints, R A_tree G and R B_tree G:
+// f(tree, w, A_tree, B_tree) fills the tree's (after expanding its arguments into w).
+template <class F>
+void on_tree_tangent_pair(const Model& model, OutMat A, OutMat B, F f) {
+  on_tree(model, [&](const Model& tree, Data& w) {
+    w.A_tree.resize(tree.nv, 2 * tree.nv);
+    f(tree, w, w.A_tree.leftCols(tree.nv), w.A_tree.rightCols(tree.nv));
+    reduce_configuration_map(model, w.A_tree.leftCols(tree.nv), false, false, A);
+    reduce_configuration_map(model, w.A_tree.rightCols(tree.nv), false, false, B);
+  });
 }
 
 }  // namespace
@@ -140,10 +184,72 @@ void difference_configuration(const Model& model, const ConstVec& q0, const Cons
       d[iv] = q1[iq] - q0[iq];
       continue;
     }
-    const Eigen::Quaterniond Q0 = unit_quaternion(q0, k);
-    if (model.joint_type[i] == JointType::free_flyer)
-      d.segment<3>(iv) = Q0.toRotationMatrix().transpose() * (q1.segment<3>(iq) - q0.segment<3>(iq));
-    d.segment<3>(orientation_v(model, i)) = rotation_log(Q0.conjugate() * unit_quaternion(q1, k));
+    if (model.joint_type[i] == JointType::free_flyer) d.segment<3>(iv) = position_difference(q0, q1, iq, k);
+    d.segment<3>(orientation_v(model, i)) = orientation_difference(q0, q1, k);
+  }
+}
+
+void integrate_derivatives(const Model& model, const ConstVec& q, const ConstVec& d, OutMat dq_dq, OutMat dq_dd) {
+  assert(q.size() == model.nq && d.size() == model.nv && dq_dq.rows() == model.nv && dq_dq.cols() == model.nv &&
+         dq_dd.rows() == model.nv && dq_dd.cols() == model.nv);
+  if (model.tree)
+    return on_tree_tangent_pair(model, dq_dq, dq_dd, [&](const Model& tree, Data& w, OutMat A, OutMat B) {
+      expand_configuration(model, q, w.q_tree), expand_velocity(model, d, w.v_tree);
+      integrate_derivatives(tree, w.q_tree, w.v_tree, A, B);
+    });
+  set_zero(dq_dq);
+  set_zero(dq_dd);
+  for (int i = 0; i < model.n_bodies(); ++i) {
+    const int iv = model.idx_v[i], kv = orientation_v(model, i);
+    if (orientation_q(model, i) < 0) {
+      dq_dq(iv, iv) = dq_dd(iv, iv) = 1.0;
+      continue;
+    }
+    const Vec3 w = d.segment<3>(kv);
+    const Mat3 Et = rotation_exp(w).toRotationMatrix().transpose();  // Exp(w)^T, R'^T R for R' = R Exp(w)
+    if (model.joint_type[i] == JointType::free_flyer) {
+      // p' = p + R d_lin read in the frame R': from q (+) e, p + R e_lin + R Exp(e_ang) d_lin gives
+      // R'^T R (e_lin - [d_lin]x e_ang); from d_lin + e_lin, R'^T R e_lin
+      dq_dq.block<3, 3>(iv, iv) = Et;
+      dq_dq.block<3, 3>(iv, kv) = -Et * skew(d.segment<3>(iv));
+      dq_dd.block<3, 3>(iv, iv) = Et;
+    }
+    // R Exp(e) Exp(w) = R Exp(w) Exp(Exp(w)^T e) (the adjoint of SO(3) is R); R Exp(w + e) = R' Exp(Jr(w) e)
+    dq_dq.block<3, 3>(kv, kv) = Et;
+    dq_dd.block<3, 3>(kv, kv) = rotation_right_jacobian(w);
+  }
+}
+
+void difference_derivatives(const Model& model, const ConstVec& q0, const ConstVec& q1, OutMat dd_dq0,
+                            OutMat dd_dq1) {
+  assert(q0.size() == model.nq && q1.size() == model.nq && dd_dq0.rows() == model.nv &&
+         dd_dq0.cols() == model.nv && dd_dq1.rows() == model.nv && dd_dq1.cols() == model.nv);
+  if (model.tree)
+    return on_tree_tangent_pair(model, dd_dq0, dd_dq1, [&](const Model& tree, Data& w, OutMat A, OutMat B) {
+      expand_configuration(model, q0, w.q_tree), expand_configuration(model, q1, w.q1_tree);
+      difference_derivatives(tree, w.q_tree, w.q1_tree, A, B);
+    });
+  set_zero(dd_dq0);
+  set_zero(dd_dq1);
+  for (int i = 0; i < model.n_bodies(); ++i) {
+    const int iq = model.idx_q[i], iv = model.idx_v[i], k = orientation_q(model, i), kv = orientation_v(model, i);
+    if (k < 0) {
+      dd_dq0(iv, iv) = -1.0;
+      dd_dq1(iv, iv) = 1.0;
+      continue;
+    }
+    const Vec3 w = orientation_difference(q0, q1, k);
+    const Mat3 Jr_inverse = rotation_right_jacobian_inverse(w);
+    if (model.joint_type[i] == JointType::free_flyer) {
+      // d_lin = R0^T (p1 - p0): from q0 (+) e, Exp(-e_ang) (d_lin - e_lin) = d_lin - e_lin + [d_lin]x e_ang;
+      // from q1 (+) e, d_lin + R0^T R1 e_lin with R0^T R1 = Exp(w)
+      dd_dq0.block<3, 3>(iv, iv) = -Mat3::Identity();
+      dd_dq0.block<3, 3>(iv, kv) = skew(position_difference(q0, q1, iq, k));
+      dd_dq1.block<3, 3>(iv, iv) = rotation_exp(w).toRotationMatrix();
+    }
+    // Log(Exp(-e) Exp(w)) = w - Jl(w)^-1 e, Log(Exp(w) Exp(e)) = w + Jr(w)^-1 e
+    dd_dq0.block<3, 3>(kv, kv) = -Jr_inverse.transpose();
+    dd_dq1.block<3, 3>(kv, kv) = Jr_inverse;
   }
 }
 

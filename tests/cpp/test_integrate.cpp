@@ -128,3 +128,45 @@ TEST_CASE("configuration_rate is the rate of q (+) t v at t = 0; normalize_confi
     CHECK(x.tail(nq - 7) == q.tail(nq - 7));
   }
 }
+
+TEST_CASE("integrate_derivatives and difference_derivatives: central differences in the tangent spaces, inverses") {
+  const auto model = model_from_urdf(test::tree_urdf, true, Vec3(0, 0, -9.81));
+  const int nq = model->nq, nv = model->nv;
+  test::Rng rng;
+  const auto plus = [&](const VectorXd& q, const VectorXd& d) {
+    VectorXd out(nq);
+    integrate_configuration(*model, q, d, out);
+    return out;
+  };
+  const auto minus = [&](const VectorXd& q0, const VectorXd& q1) {
+    VectorXd out(nv);
+    difference_configuration(*model, q0, q1, out);
+    return out;
+  };
+  // rotations: the series branches (1e-9), ordinary ones, and a turn near pi
+  for (const double angle : {1e-9, 0.7, 2.0, M_PI - 1e-3}) {
+    VectorXd q = rng.configuration(*model), d = rng.normal(nv);
+    d.segment<3>(3) *= angle / d.segment<3>(3).norm();
+    const VectorXd q1 = plus(q, d);
+    MatrixXd dq_dq(nv, nv), dq_dd(nv, nv), dd_dq0(nv, nv), dd_dq1(nv, nv);
+    integrate_derivatives(*model, q, d, dq_dq, dq_dd);
+    difference_derivatives(*model, q, q1, dd_dq0, dd_dq1);
+    const auto E = [&](int j, double h) { return VectorXd(h * VectorXd::Unit(nv, j)); };
+    const MatrixXd fd_q = central(nv, nv, [&](int j, double h) { return minus(q1, plus(plus(q, E(j, h)), d)); });
+    const MatrixXd fd_d = central(nv, nv, [&](int j, double h) { return minus(q1, plus(q, d + E(j, h))); });
+    const MatrixXd fd_0 = central(nv, nv, [&](int j, double h) { return minus(plus(q, E(j, h)), q1); });
+    const MatrixXd fd_1 = central(nv, nv, [&](int j, double h) { return minus(q, plus(q1, E(j, h))); });
+    CHECK((dq_dq - fd_q).norm() < 1e-8);
+    CHECK((dq_dd - fd_d).norm() < 1e-8);
+    CHECK((dd_dq0 - fd_0).norm() < 1e-8 * std::max(1.0, fd_0.norm()));  // (Jr^-1 grows towards pi)
+    CHECK((dd_dq1 - fd_1).norm() < 1e-8 * std::max(1.0, fd_1.norm()));
+    CHECK((dd_dq1 * dq_dd - MatrixXd::Identity(nv, nv)).norm() < 1e-12 * dd_dq1.norm());
+    // d = 0: identities (and -I for dd_dq0)
+    integrate_derivatives(*model, q, VectorXd::Zero(nv), dq_dq, dq_dd);
+    difference_derivatives(*model, q, q, dd_dq0, dd_dq1);
+    CHECK(dq_dq == MatrixXd::Identity(nv, nv));
+    CHECK(dq_dd == MatrixXd::Identity(nv, nv));
+    CHECK((dd_dq0 + MatrixXd::Identity(nv, nv)).norm() < 1e-15);
+    CHECK((dd_dq1 - MatrixXd::Identity(nv, nv)).norm() < 1e-15);
+  }
+}

@@ -32,6 +32,22 @@ void integrate_configuration(const Model& model, const ConstVec& q, const ConstV
 // of the shorter way (|d_ang| <= pi).
 void difference_configuration(const Model& model, const ConstVec& q0, const ConstVec& q1, OutVec d);
 
+// The Jacobians (nv, nv) of q1 = q (+) d in the tangent spaces (Pinocchio's dIntegrate, ARG0 and ARG1):
+// q1 (+) (dq_dq e) = (q (+) e) (+) d and q1 (+) (dq_dd e) = q (+) (d + e) to first order in e. Block
+// diagonal, functions of d alone: 1 for a 1-dof joint; for an orientation (Sola et al. 2018, eqs. 143-146)
+// Exp(w)^T and the right Jacobian Jr(w) of SO(3), w its rows of d; a free flyer's position (p + R d_lin, read
+// in the frame R Exp(w)) adds rows Exp(w)^T [I, -[d_lin]x] to dq_dq and Exp(w)^T to dq_dd. (pyoptc's free
+// flyer moves on R^3 x SO(3): its blocks are not those of Pinocchio's SE(3) exp unless d = 0.)
+void integrate_derivatives(const Model& model, const ConstVec& q, const ConstVec& d, OutMat dq_dq, OutMat dq_dd);
+
+// The Jacobians (nv, nv) of d = difference(q0, q1) in the tangent spaces (Pinocchio's dDifference, ARG0 and
+// ARG1): difference(q0 (+) e, q1) = d + dd_dq0 e, difference(q0, q1 (+) e) = d + dd_dq1 e to first order.
+// 1-dof joint: -1 and 1; an orientation: -Jl(w)^-1 and Jr(w)^-1 (ibid.), w its rows of
+// d; a free flyer's position rows [-I, [d_lin]x] in dd_dq0 and Exp(w) in dd_dq1. dd_dq1 inverts dq_dd of
+// integrate_derivatives at q1 = q0 (+) d, |w| < pi.
+void difference_derivatives(const Model& model, const ConstVec& q0, const ConstVec& q1, OutMat dd_dq0,
+                            OutMat dd_dq1);
+
 // E = d(q (+) d)/dd at d = 0 (nq, nv), at a unit-quaternion q ("dIntegrate" with respect to d).
 void tangent_to_configuration(const Model& model, const ConstVec& q, OutMat E);
 
