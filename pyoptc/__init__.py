@@ -40,6 +40,7 @@ from ._core import (  # noqa: E402, F401
     frame_velocity,
     gravity,
     impulse_dynamics,
+    impulse_dynamics_derivatives,
     integrate,
     integrate_derivatives,
     joint_friction_torque,

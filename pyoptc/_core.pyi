@@ -8,7 +8,7 @@ import os
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ContactGeometry', 'GroundContact', 'JointController', 'Model', 'ModelBuilder', 'OperationalSpace', 'SINGULAR_PIVOT_RATIO', 'TorqueSource', 'URDFError', 'aba', 'aba_derivatives', 'center_of_mass', 'centrifugal_coefficients', 'centroidal_momentum', 'centroidal_momentum_matrix', 'centroidal_momentum_rate', 'com_jacobian', 'constrained_dynamics', 'constrained_dynamics_derivatives', 'coriolis_coefficients', 'coriolis_matrix', 'crba', 'difference', 'difference_derivatives', 'frame_acceleration', 'frame_jacobian', 'frame_pose', 'frame_velocity', 'gravity', 'impulse_dynamics', 'integrate', 'integrate_derivatives', 'joint_friction_torque', 'kinetic_energy', 'nonlinear_effects', 'operational_space', 'potential_energy', 'rnea', 'rnea_derivatives']
+__all__: list[str] = ['ContactGeometry', 'GroundContact', 'JointController', 'Model', 'ModelBuilder', 'OperationalSpace', 'SINGULAR_PIVOT_RATIO', 'TorqueSource', 'URDFError', 'aba', 'aba_derivatives', 'center_of_mass', 'centrifugal_coefficients', 'centroidal_momentum', 'centroidal_momentum_matrix', 'centroidal_momentum_rate', 'com_jacobian', 'constrained_dynamics', 'constrained_dynamics_derivatives', 'coriolis_coefficients', 'coriolis_matrix', 'crba', 'difference', 'difference_derivatives', 'frame_acceleration', 'frame_jacobian', 'frame_pose', 'frame_velocity', 'gravity', 'impulse_dynamics', 'impulse_dynamics_derivatives', 'integrate', 'integrate_derivatives', 'joint_friction_torque', 'kinetic_energy', 'nonlinear_effects', 'operational_space', 'potential_energy', 'rnea', 'rnea_derivatives']
 class URDFError(ValueError):
     pass
 class Model:
@@ -657,6 +657,23 @@ def impulse_dynamics(model: Model, q: numpy.typing.ArrayLike, v_minus: numpy.typ
     frames stop), J as in constrained_dynamics (kind "point": impulses (len(frames), 3) [N s]; "surface": (len(frames), 6)
     [N s, N m s] about the frame origin), world axes. q (nq,), v_minus (nv,), or (N, .) batches. Redundant sets as in
     constrained_dynamics.
+    """
+def impulse_dynamics_derivatives(model: Model, q: numpy.typing.ArrayLike, v_minus: numpy.typing.ArrayLike, frames: str | list[str], restitution: typing.SupportsFloat | typing.SupportsIndex = 0.0, kind: str = 'point') -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
+    """
+    Analytical derivatives of impulse_dynamics: (dvplus_dq, dvplus_dv, dimpulse_dq, dimpulse_dv).
+    
+    The frames held as in (v_plus, impulses) = impulse_dynamics(model, q, v_minus, frames, restitution, kind); Lambda =
+    impulses.ravel(), m = 3 len(frames) (point) or 6 len(frames) (surface) rows, frame by frame. q (nq,), v_minus (nv,):
+    dvplus_dq, dvplus_dv (nv, nv) and dimpulse_dq, dimpulse_dv (m, nv), d/dv meaning d/dv_minus; (N, .) batches give
+    (N, nv, nv) and (N, m, nv). Units for revolute joints: dvplus_dq [1/(rad s)], dvplus_dv [1], dimpulse_dq
+    [N s/rad], dimpulse_dv [N s^2/rad] (prismatic columns per m, moment rows in N m s). d/dq in the tangent space
+    (q perturbed as integrate(model, q, dq)), of the impulses in world axes (they turn with their links).
+    From the KKT system M (v_plus - v_minus) = J^T Lambda, J v_plus = -restitution J v_minus, with G = J M^-1 J^T:
+    G dLambda/dq = J M^-1 dID/dq - dc/dq, dvplus_dq = M^-1 (J^T dLambda/dq - dID/dq), ID = M (v_plus - v_minus) -
+    J^T Lambda and c = J (v_plus + restitution v_minus) at fixed velocities; G dLambda/dv_minus = -(1 + restitution) J,
+    dvplus_dv = 1 + M^-1 J^T dLambda/dv_minus (Pinocchio's computeImpulseDynamicsDerivatives). Regular contact sets
+    only: ValueError when the frames are redundant at this state, and as impulse_dynamics for unknown or repeated
+    frames, a restitution outside [0, 1], a model with mimic joints, non-finite input.
     """
 def integrate(model: Model, q: numpy.typing.ArrayLike, d: typing.Any, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
     """

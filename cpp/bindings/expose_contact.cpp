@@ -42,6 +42,36 @@ static HeldFrames held_frames(const Model& model, const py::handle& frames, cons
   return held;
 }
 
+// K derivative matrices per state, result j (rows[j], nv), or (N, rows[j], nv) for a batch evaluated with the GIL
+// released: f(i, x) fills the column-major x[j] of state i, copied into the C-ordered arrays.
+template <size_t K, class F>
+static py::tuple derivative_arrays(long batch, long nv, const std::array<long, K>& rows,
+                                   std::initializer_list<const Input*> inputs, F&& f) {
+  const long N = batch < 0 ? 1 : batch;
+  std::array<py::array_t<double>, K> out;
+  std::array<Eigen::MatrixXd, K> x;
+  std::array<double*, K> p;
+  for (size_t j = 0; j < K; ++j) {
+    out[j] = py::array_t<double>(batch_shape(batch, {rows[j], nv}));
+    x[j].resize(rows[j], nv);
+    p[j] = out[j].mutable_data();
+  }
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  {
+    py::gil_scoped_release release;
+    for (long i = 0; i < N; ++i) {
+      f(i, x);
+      for (size_t j = 0; j < K; ++j) Eigen::Map<RowMajor>(p[j] + i * x[j].size(), x[j].rows(), nv) = x[j];
+    }
+  }
+  py::tuple result(K);
+  for (size_t j = 0; j < K; ++j) {
+    check_finite_result(p[j], x[j].size(), N, inputs);
+    result[j] = out[j];
+  }
+  return result;
+}
+
 static void expose_ground_contact(py::module_& m) {
   py::class_<ContactGeometry, std::shared_ptr<ContactGeometry>>(
       m, "ContactGeometry", "What the robot can touch in simulate(contacts=...): one contact slot per frame.")
@@ -120,31 +150,12 @@ a set with velocities that do not keep it at rest), for a singular mass matrix, 
         const HeldFrames held = held_frames(model, frames, kind);
         StateArguments in(model, q, v, tau, "tau", py::none());
         Lent<ContactData> cd(model);
-        const long nv = model.nv, rows = held.rows(), N = in.batch < 0 ? 1 : in.batch;
-        // (da_dq, da_dv, da_dtau) (nv, nv), (dlambda_dq, dlambda_dv, dlambda_dtau) (rows, nv): computed into
-        // column-major matrices, copied into the C-ordered arrays
-        std::array<py::array_t<double>, 6> out;
-        std::array<Eigen::MatrixXd, 6> x;
-        std::array<double*, 6> p;
-        for (size_t j = 0; j < 6; ++j) {
-          const long r = j < 3 ? nv : rows;
-          out[j] = py::array_t<double>(batch_shape(in.batch, {r, nv}));
-          x[j].resize(r, nv);
-          p[j] = out[j].mutable_data();
-        }
-        Eigen::VectorXd a(nv), lambda(rows);
-        using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-        {
-          py::gil_scoped_release release;
-          for (long i = 0; i < N; ++i) {
-            constrained_dynamics_derivatives(model, *in.data, *cd, in.q.row(i), in.v.row(i), in.x.row(i), held, a,
-                                             lambda, x[0], x[1], x[2], x[3], x[4], x[5]);
-            for (size_t j = 0; j < 6; ++j)
-              Eigen::Map<RowMajor>(p[j] + i * x[j].size(), x[j].rows(), nv) = x[j];
-          }
-        }
-        for (size_t j = 0; j < 6; ++j) check_finite_result(p[j], x[j].size(), N, {&in.q, &in.v, &in.x});
-        return py::make_tuple(out[0], out[1], out[2], out[3], out[4], out[5]);
+        Eigen::VectorXd a(model.nv), lambda(held.rows());
+        return derivative_arrays<6>(in.batch, model.nv, {model.nv, model.nv, model.nv, held.rows(), held.rows(),
+                                    held.rows()}, {&in.q, &in.v, &in.x}, [&](long i, auto& x) {
+          constrained_dynamics_derivatives(model, *in.data, *cd, in.q.row(i), in.v.row(i), in.x.row(i), held, a,
+                                           lambda, x[0], x[1], x[2], x[3], x[4], x[5]);
+        });
       },
       py::arg("model"), py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("frames"), py::arg("kind") = "point",
       R"doc(Analytical derivatives of constrained_dynamics: (da_dq, da_dv, da_dtau, dlambda_dq, dlambda_dv, dlambda_dtau).
@@ -197,6 +208,39 @@ v_plus = v_minus + M^-1 sum_i J_i^T p_i with J v_plus = -restitution J v_minus (
 frames stop), J as in constrained_dynamics (kind "point": impulses (len(frames), 3) [N s]; "surface": (len(frames), 6)
 [N s, N m s] about the frame origin), world axes. q (nq,), v_minus (nv,), or (N, .) batches. Redundant sets as in
 constrained_dynamics.)doc");
+
+  m.def(
+      "impulse_dynamics_derivatives",
+      [](const Model& model, const py::handle& q, const py::handle& v_minus, const py::handle& frames, double restitution,
+         const std::string& kind) {
+        const HeldFrames held = held_frames(model, frames, kind);
+        const Input Q = to_input(q, "q", model.nq, true), V = to_input(v_minus, "v_minus", model.nv, true);
+        check_configuration(model, Q);
+        Workspace data(model);
+        Lent<ContactData> cd(model);
+        Eigen::VectorXd v_plus(model.nv), impulses(held.rows());
+        return derivative_arrays<4>(batch_size({&Q, &V}), model.nv, {model.nv, model.nv, held.rows(), held.rows()},
+                                    {&Q, &V}, [&](long i, auto& x) {
+          impulse_dynamics_derivatives(model, *data, *cd, Q.row(i), V.row(i), held, restitution, v_plus, impulses,
+                                       x[0], x[1], x[2], x[3]);
+        });
+      },
+      py::arg("model"), py::arg("q"), py::arg("v_minus"), py::arg("frames"), py::arg("restitution") = 0.0,
+      py::arg("kind") = "point",
+      R"doc(Analytical derivatives of impulse_dynamics: (dvplus_dq, dvplus_dv, dimpulse_dq, dimpulse_dv).
+
+The frames held as in (v_plus, impulses) = impulse_dynamics(model, q, v_minus, frames, restitution, kind); Lambda =
+impulses.ravel(), m = 3 len(frames) (point) or 6 len(frames) (surface) rows, frame by frame. q (nq,), v_minus (nv,):
+dvplus_dq, dvplus_dv (nv, nv) and dimpulse_dq, dimpulse_dv (m, nv), d/dv meaning d/dv_minus; (N, .) batches give
+(N, nv, nv) and (N, m, nv). Units for revolute joints: dvplus_dq [1/(rad s)], dvplus_dv [1], dimpulse_dq
+[N s/rad], dimpulse_dv [N s^2/rad] (prismatic columns per m, moment rows in N m s). d/dq in the tangent space
+(q perturbed as integrate(model, q, dq)), of the impulses in world axes (they turn with their links).
+From the KKT system M (v_plus - v_minus) = J^T Lambda, J v_plus = -restitution J v_minus, with G = J M^-1 J^T:
+G dLambda/dq = J M^-1 dID/dq - dc/dq, dvplus_dq = M^-1 (J^T dLambda/dq - dID/dq), ID = M (v_plus - v_minus) -
+J^T Lambda and c = J (v_plus + restitution v_minus) at fixed velocities; G dLambda/dv_minus = -(1 + restitution) J,
+dvplus_dv = 1 + M^-1 J^T dLambda/dv_minus (Pinocchio's computeImpulseDynamicsDerivatives). Regular contact sets
+only: ValueError when the frames are redundant at this state, and as impulse_dynamics for unknown or repeated
+frames, a restitution outside [0, 1], a model with mimic joints, non-finite input.)doc");
 
   expose_ground_contact(m);
 }
