@@ -82,6 +82,19 @@ def test_velocity_derivatives_are_the_response_to_unit_velocities(rng):
     assert_close(J @ dvplus_dv, -e * J, 1e-10, "J dvplus_dv")
 
 
+def test_armature_enters_and_joint_friction_does_not(rng):
+    """Solo12 with armature (in M, so in the jump) and viscous + smoothed Coulomb friction (a force over time: no
+    share in an impulse; it cancels between the two rnea passes): still central differences of the dynamics."""
+    pair = robot_pair("solo12")
+    joints = np.r_[np.zeros(6), np.ones(pair.model.nv - 6)]
+    model = pair.model.copy_with(joint_friction=True, damping=0.3 * joints, friction=0.2 * joints,
+                                 coulomb_smoothing=0.5, armature=0.05 * joints)
+    q, v, _ = pair.random_state(rng)
+    got = pyoptc.impulse_dynamics_derivatives(model, q, v, SOLO_FEET, 0.3)
+    for x, expected, what in zip(got, finite_differences(model, q, v, SOLO_FEET, 0.3, "point"), NAMES):
+        assert_close(x, expected, 1e-6, f"armature and friction {what}")
+
+
 def test_batched_states_equal_single_calls(rng):
     pair = robot_pair("talos")
     states = [pair.random_state(rng)[:2] for _ in range(3)]
