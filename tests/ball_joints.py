@@ -1,6 +1,7 @@
 """A small robot with ball joints built by code twice, as a pyoptc model and as a Pinocchio model with
-JointModelSpherical (the oracle of tests/dynamics/test_spherical.py and of the configuration derivatives): a torso
-(free flyer or welded), a leg of ball - revolute - ball joints, an arm of ball - prismatic joints. No test logic here."""
+JointModelSpherical (the oracle of tests/dynamics/test_spherical.py and of the configuration derivatives): a
+torso (free flyer or welded), a leg of ball - revolute - ball joints, an arm of ball - prismatic joints. No test
+logic here."""
 
 import numpy as np
 import pinocchio as pin

@@ -211,8 +211,8 @@ constrained_dynamics.)doc");
 
   m.def(
       "impulse_dynamics_derivatives",
-      [](const Model& model, const py::handle& q, const py::handle& v_minus, const py::handle& frames, double restitution,
-         const std::string& kind) {
+      [](const Model& model, const py::handle& q, const py::handle& v_minus, const py::handle& frames,
+         double restitution, const std::string& kind) {
         const HeldFrames held = held_frames(model, frames, kind);
         const Input Q = to_input(q, "q", model.nq, true), V = to_input(v_minus, "v_minus", model.nv, true);
         check_configuration(model, Q);

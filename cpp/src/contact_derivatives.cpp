@@ -1,6 +1,6 @@
-// Derivatives of the constrained dynamics (contact_derivatives.hpp). Per held frame, the world-aligned force
-// lambda = R mu (R the body's orientation, mu the same force in body axes, moments alike for a surface); the KKT
-// system at fixed tau,
+// Derivatives of the constrained and impulse dynamics (contact_derivatives.hpp). Per held frame, the world-aligned
+// force lambda = R mu (R the body's orientation, mu the same force in body axes, moments alike for a surface); the
+// KKT system at fixed tau,
 //   ID(q, v, a, mu) = rnea(q, v, a, fext(mu)) = tau,   alpha(q, v, a) = J a + Jdot v = 0,
 // ID the inverse dynamics with the contact forces held fixed in the bodies' frames (as rnea_derivatives
 // differentiates fext) and alpha the frames' constraint acceleration (point: the classical acceleration of the
@@ -103,7 +103,8 @@ void body_forces(const Model& model, const Data& data, const HeldFrames& held, c
 }
 
 // Runs change(frame, i, k, row) for every held frame (on body i, rows row .. row + r of lambda) and every dof k
-// on its body's path, with the frame's motion from the passes in d, and fills w.turn = w_k x lambda there (the file comment).
+// on its body's path, with the frame's motion from the passes in d, and fills w.turn = w_k x lambda there (the
+// file comment).
 template <class Change>
 void on_frame_paths(const Model& model, const DerivativeData& d, const HeldFrames& held, const ConstVec& lambda,
                     ContactDerivativeData& w, Change change) {

@@ -22,7 +22,8 @@ HeldFrames held_set(const Model& model, ContactKind kind) {
 }
 
 // Column k of the derivative D against the central difference (plus - minus) / 2h.
-void check_column(const Eigen::VectorXd& plus, const Eigen::VectorXd& minus, double h, const Eigen::MatrixXd& D, int k) {
+void check_column(const Eigen::VectorXd& plus, const Eigen::VectorXd& minus, double h, const Eigen::MatrixXd& D,
+                  int k) {
   CHECK(((plus - minus) / (2 * h) - D.col(k)).norm() < 1e-6 * std::max(1.0, D.norm()));
 }
 

@@ -154,7 +154,8 @@ def test_a_model_with_mimic_joints_moves_its_independent_coordinates(rng):
     q1 = pyoptc.integrate(model, q0, d)
     plus, minus = (lambda q, e: pyoptc.integrate(model, q, e)), (lambda a, b: pyoptc.difference(model, a, b))
     nv = model.nv
-    expected = (central(lambda e: minus(q1, plus(plus(q0, e), d)), nv), central(lambda e: minus(q1, plus(q0, d + e)), nv),
+    expected = (central(lambda e: minus(q1, plus(plus(q0, e), d)), nv),
+                central(lambda e: minus(q1, plus(q0, d + e)), nv),
                 central(lambda e: minus(plus(q0, e), q1) - d, nv), central(lambda e: minus(q0, plus(q1, e)) - d, nv))
     for x, y, what in zip(ours(model, q0, d), expected, NAMES):
         assert_close(x, y, 1e-8, f"mimic {what}")

@@ -122,7 +122,8 @@ def test_redundant_sets_and_bad_input_are_refused(tmp_path, rng):
         (lambda: pyoptc.impulse_dynamics_derivatives(m, q, z, []), "no frames"),
         (lambda: pyoptc.impulse_dynamics_derivatives(m, q, z, SOLO_FEET, kind="line"), "unknown contact kind"),
         (lambda: pyoptc.impulse_dynamics_derivatives(m, q, z, SOLO_FEET, 1.5), r"restitution must be in \[0, 1\]"),
-        (lambda: pyoptc.impulse_dynamics_derivatives(m, q, np.full(m.nv, np.nan), SOLO_FEET), "v_minus contains a non-finite"),
+        (lambda: pyoptc.impulse_dynamics_derivatives(m, q, np.full(m.nv, np.nan), SOLO_FEET),
+         "v_minus contains a non-finite"),
         (lambda: pyoptc.impulse_dynamics_derivatives(m, q[:5], z, SOLO_FEET), "q has shape"),
         (lambda: pyoptc.impulse_dynamics_derivatives(m, bad_q, z, SOLO_FEET), "quaternion"),
     ]
