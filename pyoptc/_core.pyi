@@ -604,7 +604,8 @@ def difference_derivatives(model: Model, q0: numpy.typing.ArrayLike, q1: typing.
     
     q0, q1 (nq,) give two (nv, nv) matrices; (N, nq) batches give (N, nv, nv) ones. Block diagonal: -1 and 1
     for a 1-dof joint; a ball joint (w its rows of d) -Jl(w)^-1 and Jr(w)^-1 of SO(3); a floating base adds
-    the position rows [-I, [d_lin]x] and Exp(w). dd_dq1 is the inverse of integrate_derivatives' dq_dd at
+    the position rows [-I, [d_lin]x] and Exp(w). Entries are dimensionless (rad/rad, m/m), the base's [d_lin]x
+    block [m/rad]. dd_dq1 is the inverse of integrate_derivatives' dq_dd at
     (q0, d). At a relative turn of exactly pi (where difference jumps to the other shorter way) they are
     those of the turn difference returns. out: as for integrate_derivatives.
     """
@@ -697,8 +698,9 @@ def integrate_derivatives(model: Model, q: numpy.typing.ArrayLike, d: typing.Any
     diagonal, functions of d alone: 1 for a 1-dof joint; a ball joint (rotation vector w of d) Exp(w)^T
     and the right Jacobian of SO(3) Jr(w) (Sola, Deray & Atchuthan, "A micro Lie theory", 2018); a
     floating base (which moves on R^3 x SO(3), as integrate) adds the position rows Exp(w)^T [I, -[d_lin]x]
-    and Exp(w)^T. Equal to Pinocchio's for fixed-base models; for a floating base only at d = 0 (Pinocchio's
-    SE(3) exp couples translation and rotation). out: optional tuple of two preallocated float64
+    and Exp(w)^T. Entries are dimensionless (rad/rad, m/m), the base's -[d_lin]x block [m/rad]. Equal to
+    Pinocchio's for fixed-base models; for a floating base only at d = 0 (Pinocchio's SE(3) exp couples
+    translation and rotation). out: optional tuple of two preallocated float64
     C-contiguous writeable arrays of the results' shape, distinct, written in place; the tuple is returned.
     """
 def joint_friction_torque(model: Model, v: numpy.typing.ArrayLike, *, out: numpy.typing.NDArray[numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
