@@ -37,15 +37,17 @@ Vec3 rotation_log(Eigen::Quaterniond Q) {
 
 // The right Jacobian of SO(3), Exp(w + dw) = Exp(w) Exp(Jr(w) dw) to first order (Sola, Deray &
 // Atchuthan, "A micro Lie theory", 2018, eq. 143): Jr(w) = I - (1 - cos t) / t^2 [w]x + (t - sin t) / t^3 [w]x^2,
-// t = |w|. (1 - cos t) / t^2 is formed as 2 sin^2(t/2) / t^2 (no cancellation); series below t = 1e-4
-// (truncation below 1e-20).
+// t = |w|, formed with the unit axis n = w / t as I - (2 sin^2(t/2) / t) [n]x + (1 - sin t / t) [n]x^2 (no
+// cancellation in 1 - cos t, no overflow of t^3 for huge |w|); series below t = 1e-4 (truncation below 1e-20).
 Mat3 rotation_right_jacobian(const Vec3& w) {
   const double t = w.stableNorm();
-  const bool small = t < 1e-4;
-  const double sinc_half = small ? 1.0 - t * t / 24.0 : std::sin(0.5 * t) / (0.5 * t);
-  const double b = small ? 1.0 / 6.0 - t * t / 120.0 : (t - std::sin(t)) / (t * t * t);
-  const Mat3 W = skew(w);
-  return Mat3::Identity() - 0.5 * sinc_half * sinc_half * W + (b * W) * W;
+  if (t < 1e-4) {
+    const Mat3 W = skew(w);
+    return Mat3::Identity() - (0.5 - t * t / 24.0) * W + (1.0 / 6.0 - t * t / 120.0) * W * W;
+  }
+  const Mat3 N = skew(w / t);
+  const double s = std::sin(0.5 * t);
+  return Mat3::Identity() - (2.0 * s * s / t) * N + (1.0 - std::sin(t) / t) * N * N;
 }
 
 // Its inverse (eq. 144), Log(Exp(w) Exp(dw)) = w + Jr(w)^-1 dw to first order, for t = |w| <= pi:

@@ -124,6 +124,19 @@ def test_round_trip_jacobians_are_inverses_and_zero_gives_identities(index, rng)
     assert_close(dd_dq1, I, 1e-15, "dd_dq1 at q1 = q0")
 
 
+def test_huge_rotation_vectors_give_the_limit_of_the_right_jacobian(rng):
+    """|w| = 1e120 .. 1e300 (finite: as integrate): Jr(w) = I - (1 - cos t) / t^2 [w]x + (t - sin t) / t^3 [w]x^2
+    tends to I + [n]x^2 = n n^T (n = w / |w|) as t grows, to 1 / t."""
+    model = robot_pair("solo12").model
+    q0 = pyoptc.random_configuration(model, rng)
+    n = np.array([2.0, -1.0, 2.0]) / 3.0
+    for t in (1e120, 1e200, 1e300):
+        d = np.zeros(model.nv)
+        d[3:6] = t * n
+        _, dq_dd = pyoptc.integrate_derivatives(model, q0, d)
+        assert_close(dq_dd[3:6, 3:6], np.outer(n, n), 1e-15, f"Jr at |w| = {t}")
+
+
 def test_batches_out_arrays_and_non_unit_quaternions(rng):
     pair = robot_pair("solo12")
     model = pair.model
