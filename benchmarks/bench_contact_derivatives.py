@@ -1,4 +1,4 @@
-"""Speed of constrained_dynamics_derivatives, as ratios in one run (not a test).
+"""Speed of constrained_dynamics_derivatives and impulse_dynamics_derivatives, as ratios in one run (not a test).
 
     .venv/bin/python benchmarks/bench_contact_derivatives.py [--batch 100]
 
@@ -10,6 +10,8 @@ a batch of --batch random states (GIL released, as a multiple-shooting OCP evalu
 - CasADi AD: the Jacobians of pyoptc.symbolic's twin by casadi.jacobian (an SX Function, not compiled), per state;
 - Pinocchio: pin.constraintDynamics + pin.computeConstraintDynamicsDerivatives from Python, per state (Python's
   call overhead included), the ratio.
+Then impulse_dynamics_derivatives (restitution 0) per state of a batch, against impulse_dynamics (the ratio) and
+Pinocchio's impulseDynamics + computeImpulseDynamicsDerivatives from Python (the ratio).
 Values are compared first (else the timing means nothing). Times are the best of 5 rounds; the machine is shared,
 so compare ratios from one run.
 """
@@ -84,6 +86,36 @@ def main() -> None:
         t_pin = best_time(pin_call, number=1000)
         print(f"{robot:6s} {kind:7s} {nv:3d} {m:3d} | {t_der * 1e6:8.2f} {t_dyn * 1e6:7.2f} {t_der / t_dyn:5.2f} | "
               f"{t_fd * 1e6:9.2f} {t_der / t_fd:5.2f} | {t_ad * 1e6:12.1f} {t_der / t_ad:5.3f} | "
+              f"{t_pin * 1e6:9.2f} {t_der / t_pin:5.2f}")
+    impulses(n, rng)
+
+
+def impulses(n: int, rng) -> None:
+    """The impulse rows of the module docstring."""
+    print(f"\n{'robot':6s} {'kind':7s} | {'impulse deriv us':>16s} {'impulse us':>10s} {'ratio':>5s} | "
+          f"{'pin py us':>9s} {'ratio':>5s}")
+    for robot, frames, kind in CASES:
+        pair = robot_pair(robot)
+        model, nv = pair.model, pair.model.nv
+        Q = np.array([pair.random_q(rng) for _ in range(n)])
+        V = rng.normal(size=(n, nv))
+        got = pyoptc.impulse_dynamics_derivatives(model, Q[0], V[0], frames, 0.0, kind)
+        pd = pair.pin.createData()
+        models, datas = pin_contacts(pair, frames, kind, pd)
+        prox = pin.ProximalSettings(1e-14, 0.0, 1)
+        qp, vp = pair.q_to_pin(Q[0]), pair.v_to_pin(V[0])
+
+        def pin_call(qp=qp, vp=vp):
+            pin.impulseDynamics(pair.pin, pd, qp, vp, models, datas, 0.0, prox)
+            pin.computeImpulseDynamicsDerivatives(pair.pin, pd, models, datas, 0.0, prox)
+
+        pin_call()
+        assert np.allclose(got[0], pair.v_from_pin(pd.ddq_dq, axes=(0, 1)), rtol=1e-7, atol=1e-7), \
+            "differs from Pinocchio"
+        t_der = best_time(lambda: pyoptc.impulse_dynamics_derivatives(model, Q, V, frames, 0.0, kind), number=20) / n
+        t_imp = best_time(lambda: pyoptc.impulse_dynamics(model, Q, V, frames, 0.0, kind), number=20) / n
+        t_pin = best_time(pin_call, number=1000)
+        print(f"{robot:6s} {kind:7s} | {t_der * 1e6:16.2f} {t_imp * 1e6:10.2f} {t_der / t_imp:5.2f} | "
               f"{t_pin * 1e6:9.2f} {t_der / t_pin:5.2f}")
 
 
