@@ -45,6 +45,18 @@ def casadi_jacobians(model, frames, kind):
     return cs.Function("twin_jacobian", [q, v, tau], [cs.jacobian(y, cs.vertcat(q, v, tau))])
 
 
+def random_states(pair, n: int, rng):
+    """(Q (n, nq), V (n, nv)) random states of a robot pair."""
+    return np.array([pair.random_q(rng) for _ in range(n)]), rng.normal(size=(n, pair.model.nv))
+
+
+def pin_setup(pair, frames, kind):
+    """(Data, constraint models, their datas, proximal settings) for Pinocchio's contact algorithms."""
+    pd = pair.pin.createData()
+    models, datas = pin_contacts(pair, frames, kind, pd)
+    return pd, models, datas, pin.ProximalSettings(1e-14, 0.0, 1)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--batch", type=int, default=100)
@@ -56,13 +68,10 @@ def main() -> None:
     for robot, frames, kind in CASES:
         pair = robot_pair(robot)
         model, nv = pair.model, pair.model.nv
-        Q = np.array([pair.random_q(rng) for _ in range(n)])
-        V, T = rng.normal(size=(n, nv)), rng.normal(size=(n, nv))
+        (Q, V), T = random_states(pair, n, rng), rng.normal(size=(n, nv))
         got = pyoptc.constrained_dynamics_derivatives(model, Q[0], V[0], T[0], frames, kind)
         m = got[3].shape[0]
-        pd = pair.pin.createData()
-        models, datas = pin_contacts(pair, frames, kind, pd)
-        prox = pin.ProximalSettings(1e-14, 0.0, 1)
+        pd, models, datas, prox = pin_setup(pair, frames, kind)
         qp, vp, tp = pair.q_to_pin(Q[0]), pair.v_to_pin(V[0]), pair.v_to_pin(T[0])
 
         def pin_call(qp=qp, vp=vp, tp=tp):
@@ -96,13 +105,10 @@ def impulses(n: int, rng) -> None:
           f"{'pin py us':>9s} {'ratio':>5s}")
     for robot, frames, kind in CASES:
         pair = robot_pair(robot)
-        model, nv = pair.model, pair.model.nv
-        Q = np.array([pair.random_q(rng) for _ in range(n)])
-        V = rng.normal(size=(n, nv))
+        model = pair.model
+        Q, V = random_states(pair, n, rng)
         got = pyoptc.impulse_dynamics_derivatives(model, Q[0], V[0], frames, 0.0, kind)
-        pd = pair.pin.createData()
-        models, datas = pin_contacts(pair, frames, kind, pd)
-        prox = pin.ProximalSettings(1e-14, 0.0, 1)
+        pd, models, datas, prox = pin_setup(pair, frames, kind)
         qp, vp = pair.q_to_pin(Q[0]), pair.v_to_pin(V[0])
 
         def pin_call(qp=qp, vp=vp):
