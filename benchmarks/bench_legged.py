@@ -21,8 +21,10 @@ iterations; ok = converged; then the plan's quality at the knots, checked for bo
 (legged_common.motion_quality(oracle="pinocchio")): dyn = max |rnea(q, v, a, f_ext) - [0; tau]| [N, N m]
 (crocoddyl: its forward-dynamics acceleration; impulse nodes skipped), slip = a foot's horizontal drift
 during a stance [m], cone = max(|f_t| - mu f_z, 0) [N], dx / dz = base displacement reached [m]. pyoptc
-rows also print sol.verify()'s verdict. The two objectives differ (crocoddyl's state regularization
-and penalties vs pyoptc's effort, force and acceleration integrals): compare motions, not costs.
+rows also print sol.verify()'s verdict. The objectives share crocoddyl's state regularization (its
+weights and its weight 10 by default, ``--posture``: legged_common.regularize_state) and differ in the rest
+(crocoddyl's penalties on the cone, the feet and the CoM vs pyoptc's effort, force and acceleration
+integrals and hard contact rows): compare motions, not costs.
 
     .venv/bin/python benchmarks/bench_legged.py                          # jump + squat, IPOPT (minutes)
     .venv/bin/python benchmarks/bench_legged.py --tasks jump --variants ipopt,fatrop,ipopt-gn
@@ -47,12 +49,16 @@ import legged_common as lc  # noqa: E402
 
 CROC_PYTHON = HERE.parent / ".venv-croc" / "bin" / "python"
 
-#: task -> (pyoptc problem factory, N)
+#: task -> (pyoptc problem factory (N, posture), N); posture: crocoddyl's state-regularization weight
+#: (legged_common.regularize_state; 0: none)
 TASKS = {
-    "jump": (lambda N: lc.jump_problem(N, timing="crocoddyl"), 59),
-    "squat": (lambda N: lc.squat_problem(N), 40),
-    "trot": (lambda N: lc.trot_problem(N), 56),
+    "jump": (lambda N, posture=0.0: lc.jump_problem(N, timing="crocoddyl", posture=posture), 59),
+    "squat": (lambda N, posture=0.0: lc.squat_problem(N, posture=posture), 40),
+    "trot": (lambda N, posture=0.0: lc.trot_problem(N, posture=posture), 56),
 }
+
+#: crocoddyl's state-regularization weight in its examples and in croc_legged.py's squat
+CROCODDYL_POSTURE = 10.0
 
 #: variant -> keyword arguments of Problem.solve
 VARIANTS = {
@@ -63,14 +69,14 @@ VARIANTS = {
 }
 
 
-def run_pyoptc(task: str, variant: str, second: bool, cache: str) -> dict:
+def run_pyoptc(task: str, variant: str, second: bool, cache: str, posture: float = CROCODDYL_POSTURE) -> dict:
     factory, N = TASKS[task]
     options = dict(VARIANTS[variant])
     if options.get("compile"):
         options["cache_dir"] = cache
     times, splits = [], []
     for _ in range(2 if second else 1):
-        prob, model, q0, legged = factory(N)  # a fresh Problem each time
+        prob, model, q0, legged = factory(N, posture)  # a fresh Problem each time
         started = time.perf_counter()
         sol = prob.solve(**options)
         times.append((time.perf_counter() - started, sol.solve_time))
@@ -148,6 +154,9 @@ def main(argv=None) -> None:
     parser.add_argument("--no-second", action="store_true", help="skip the second fresh Problem's solve")
     parser.add_argument("--no-croc", action="store_true", help="skip the crocoddyl rows")
     parser.add_argument("--repeat", type=int, default=5, help="crocoddyl solves per task (the median is shown)")
+    parser.add_argument("--posture", type=float, default=CROCODDYL_POSTURE,
+                        help="weight of crocoddyl's state regularization in pyoptc's problems (crocoddyl's own: "
+                             f"{CROCODDYL_POSTURE:g}; 0: none, the rows of docs/speed before 2026-12-24)")
     args = parser.parse_args(argv)
     tasks, variants = args.tasks.split(","), args.variants.split(",")
     for name, known in ((tasks, TASKS), (variants, VARIANTS)):
@@ -165,7 +174,7 @@ def main(argv=None) -> None:
         if croc is not None:
             print_row(croc, croc)
         for variant in variants:
-            print_row(run_pyoptc(task, variant, not args.no_second, cache), croc)
+            print_row(run_pyoptc(task, variant, not args.no_second, cache, args.posture), croc)
 
 
 if __name__ == "__main__":

@@ -179,24 +179,46 @@ def load(legged: Legged):
     return model, q0
 
 
+def crocoddyl_state_weights(nv: int):
+    """(configuration weights, velocity weights) (nv,) each of crocoddyl's state regularization in its
+    quadrupedal and bipedal examples (ResidualModelState under ActivationModelWeightedQuad of their squares):
+    the base position free, its orientation 500, the joints 0.01 [1/rad]; the base velocity 10, the joint
+    rates 1."""
+    return (np.r_[[0.0] * 3, [500.0] * 3, [0.01] * (nv - 6)], np.r_[[10.0] * 6, [1.0] * (nv - 6)])
+
+
+def regularize_state(prob, weight: float):
+    """crocoddyl's state regularization of its examples on a legged Problem: 0.5 * weight * integral of
+    |W (x (-) x0)|^2 dt (the 1/2 of its weighted quadratic activation; its examples' weight is 10), W
+    :func:`crocoddyl_state_weights`, x0 the start at rest. Nothing if weight is 0. Returns prob."""
+    if weight:
+        w_q, w_v = crocoddyl_state_weights(prob.nv)
+        prob.minimize_state_deviation(0.5 * weight, configuration_weights=w_q, velocity_weights=w_v)
+    return prob
+
+
 def jump_problem(N: int = 50, *, effort: float = 1e-2, forces: float = 1e-4, acceleration: float = 1e-3,
-                 timing: str = "example"):
+                 timing: str = "example", posture: float = 0.0):
     """The Solo12 jump as a pyoptc Problem: (problem, model, q0, legged); timing: see :func:`solo12_jump`.
 
     Cost: effort * integral |tau|^2 dt + forces * integral sum |f|^2 dt + acceleration * integral |a|^2
     dt (without the last, fast internal motions are nearly free and IPOPT creeps for hundreds of
-    iterations); goal: base at rest JUMP_LENGTH ahead, same height and orientation."""
-    return _quadruped_problem(solo12_jump(timing=timing), N, [JUMP_LENGTH, 0.0, 0.0], effort, forces, acceleration)
+    iterations), and with ``posture`` > 0 crocoddyl's state regularization (:func:`regularize_state`);
+    goal: base at rest JUMP_LENGTH ahead, same height and orientation."""
+    return _quadruped_problem(solo12_jump(timing=timing), N, [JUMP_LENGTH, 0.0, 0.0], effort, forces, acceleration,
+                              posture)
 
 
-def trot_problem(N: int = 56, *, effort: float = 1e-2, forces: float = 1e-4, acceleration: float = 1e-3):
+def trot_problem(N: int = 56, *, effort: float = 1e-2, forces: float = 1e-4, acceleration: float = 1e-3,
+                 posture: float = 0.0):
     """The Solo12 trot (:func:`solo12_trot`) as a pyoptc Problem: (problem, model, q0, legged); the cost of
     :func:`jump_problem`, the goal the base TROT_ADVANCE ahead at rest, same height and orientation (the feet
     land where the optimizer puts them)."""
-    return _quadruped_problem(solo12_trot(), N, [TROT_ADVANCE, 0.0, 0.0], effort, forces, acceleration)
+    return _quadruped_problem(solo12_trot(), N, [TROT_ADVANCE, 0.0, 0.0], effort, forces, acceleration, posture)
 
 
-def _quadruped_problem(legged: Legged, N: int, advance, effort: float, forces: float, acceleration: float):
+def _quadruped_problem(legged: Legged, N: int, advance, effort: float, forces: float, acceleration: float,
+                       posture: float):
     from pyoptc.ocp import Problem
 
     model, q0 = load(legged)
@@ -208,10 +230,12 @@ def _quadruped_problem(legged: Legged, N: int, advance, effort: float, forces: f
     prob.minimize_effort(effort)
     prob.minimize_contact_forces(forces)
     prob.minimize_acceleration(acceleration)
+    regularize_state(prob, posture)
     return prob, model, q0, legged
 
 
-def squat_problem(N: int = 40, *, effort: float = 1e-2, forces: float = 1e-6, acceleration: float = 1e-3):
+def squat_problem(N: int = 40, *, effort: float = 1e-2, forces: float = 1e-6, acceleration: float = 1e-3,
+                  posture: float = 0.0):
     """The Talos squat as a pyoptc Problem: (problem, model, q0, legged); upper body locked at
     half_sitting, goal: base SQUAT_DEPTH lower, same x, y and orientation, at rest. Cost as
     :func:`jump_problem` (the force weight smaller: Talos weighs ~93 kg)."""
@@ -229,6 +253,7 @@ def squat_problem(N: int = 40, *, effort: float = 1e-2, forces: float = 1e-6, ac
     prob.minimize_effort(effort)
     prob.minimize_contact_forces(forces)
     prob.minimize_acceleration(acceleration)
+    regularize_state(prob, posture)
     return prob, model, q0, legged
 
 

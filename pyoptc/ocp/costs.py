@@ -1,6 +1,7 @@
 """The cost terms of a :class:`pyoptc.ocp.problem.Problem`: ``minimize_effort``, ``minimize_time``,
 ``minimize_acceleration``, ``minimize_torque_rate``, ``minimize_contact_forces``,
-``minimize_base_orientation``, ``minimize_centroidal_momentum`` and user costs (``minimize``).
+``minimize_base_orientation``, ``minimize_centroidal_momentum``, ``minimize_state_deviation`` and user costs
+(``minimize``).
 
 Each setter checks its weight (:func:`pyoptc.ocp.checks.cost_weight`) and records it in the problem's
 ``cost_weights`` (or ``custom_costs``); what the terms mean in the NLP is
@@ -11,8 +12,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .checks import cost_weight, rotation, user_function
-from .spec import COST_TERMS, CustomCost
+from .checks import bound_vector, cost_weight, rotation, user_function
+from .spec import COST_TERMS, CustomCost, StateReference
 
 
 class CostTerms:
@@ -86,3 +87,31 @@ class CostTerms:
         Lee 2013; pyoptc.centroidal_momentum), which damps the whole robot's motion, e.g. the swing of a
         legged plan. Returns self."""
         return self._set_cost("centroidal_momentum", weight)
+
+    def minimize_state_deviation(self, weight: float = 1.0, *, reference=None, configuration_weights=1.0,
+                                 velocity_weights=1.0) -> "Problem":
+        """State regularization, the posture and damping term of legged plans (crocoddyl's state residual
+        under a weighted quadratic activation): add weight * integral of |w_q * e(q)|^2 + |w_v * v|^2 dt.
+
+        e(q) (nv,) is q's deviation from ``reference`` (nq,; default: the start given so far) in the
+        tangent space, as pyoptc.difference(model, reference, q) orders it: a 1-dof joint's q - q_ref; a
+        floating base's position R_ref^T (p - p_ref) [m] (the reference base's axes) and rotation 2 vec(
+        quat_ref^-1 (x) quat) (the rotation vector to third order in the angle, its squared norm exactly
+        2 (1 - cos angle), smooth everywhere and the same for either quaternion sign); a ball joint's
+        rotation likewise. configuration_weights w_q, velocity_weights w_v: a number or (nv,) (>= 0, in
+        v's order, prob.v_names) [1/m, 1/rad; s/m, s/rad]. The reference velocity is rest. Returns self."""
+        if reference is None:
+            if self.q0 is None:
+                raise ValueError("minimize_state_deviation: give reference= (nq,) or call prob.start(q0) first "
+                                 "(the default reference is the start)")
+            reference = self.q0
+        q_ref = self._configuration(reference, "minimize_state_deviation reference")
+        weights = [bound_vector(w, self.nv, f"minimize_state_deviation {what}", nonnegative=True)
+                   for w, what in ((configuration_weights, "configuration_weights"),
+                                   (velocity_weights, "velocity_weights"))]
+        for w, what in zip(weights, ("configuration_weights", "velocity_weights")):
+            if not np.all(np.isfinite(w)):
+                raise ValueError(f"minimize_state_deviation {what}: must be finite, got inf at "
+                                 f"{np.flatnonzero(~np.isfinite(w)).tolist()}")
+        self.state_reference = StateReference(q_ref, *weights)
+        return self._set_cost("state_deviation", weight)

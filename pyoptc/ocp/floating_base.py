@@ -70,6 +70,27 @@ class Layout:
         self.euclidean_v = np.setdiff1d(np.arange(nv), self.angular_v)
         self._order = np.argsort(np.r_[self.euclidean, self.quaternion]).tolist()
 
+    def deviation(self, q, q_ref):
+        """q's deviation from q_ref in the tangent space (nv,) (CasADi), in pyoptc.difference(q_ref, q)'s order:
+        1-dof coordinates q - q_ref, a floating base's position R_ref^T (p - p_ref), each rotation
+        2 vec(quat_ref^-1 (x) quat): 2 sin(angle / 2) axis, the rotation vector to third order in the angle,
+        smooth, its squared norm 2 (1 - cos angle); either sign of a quaternion flips the block's sign only (a
+        turn beyond pi, as pyoptc.difference measures it, too), which squares per axis do not see."""
+        e = [None] * self.nv
+        for i, j in self.rotations:
+            r = q_ref[i:i + 4]
+            vec = 2 * quaternion_multiply(cs.vertcat(-r[0:3], r[3]), q[i:i + 4])[0:3]
+            for a in range(3):
+                e[j + a] = vec[a]
+        if self.floating:
+            lin = cs.mtimes(quaternion_rotation(q_ref[3:7]).T, q[0:3] - q_ref[0:3])
+            for a in range(3):
+                e[a] = lin[a]
+        for i, j in zip(self.euclidean, self.euclidean_v):
+            if e[j] is None:
+                e[j] = q[int(i)] - q_ref[int(i)]
+        return cs.vertcat(*e)
+
     def euclidean_rate(self, q, v):
         """d/dt of q[euclidean]: [R(quaternion) v_lin, the other rates] (floating) or v[euclidean_v]; numpy
         (..., n) or CasADi."""

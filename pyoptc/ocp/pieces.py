@@ -258,6 +258,10 @@ def boundary_bounds(tr, spec, lbg, ubg, p) -> None:
 # --------------------------------------------------------------------------- costs
 
 
+#: the parameter holding a cost term's reference (its values: Transcription.arguments)
+REFERENCES = {"base_orientation": "base_reference", "state_deviation": "state_reference"}
+
+
 def add_costs(tr, spec, points) -> None:
     """Cost terms (each ``weight * term``, the weight a parameter named weight_<term>): running costs by the
     method's quadrature over all points, the torque rate exactly for its input interpolant, the final time,
@@ -282,13 +286,21 @@ def add_costs(tr, spec, points) -> None:
         R = quaternion_rotation(q[3:7])
         running.append(("base_orientation", 3.0 - cs.trace(cs.mtimes(cs.reshape(R_ref, 3, 3).T, R))))
         reference["base_orientation"] = R_ref
+    if weights.get("state_deviation"):
+        size = tr.nq + 2 * tr.nv
+        tr.parameters.add("state_reference", size)
+        ref = cs.SX.sym("state_reference", size)  # [q_ref, w_q, w_v]
+        q_ref, w_q, w_v = ref[:tr.nq], ref[tr.nq:tr.nq + tr.nv], ref[tr.nq + tr.nv:]
+        e = w_q * tr.layout.deviation(q, q_ref)
+        running.append(("state_deviation", cs.dot(e, e) + cs.sumsqr(w_v * v)))
+        reference["state_deviation"] = ref
     quadrature = np.concatenate(method.quadrature_weights())[:, None]
     constants = np.hstack([quadrature, np.full_like(quadrature, N)])  # (weight, N) per point
     everywhere = np.vstack(points)
     x_index = np.hstack([everywhere, tr.T_column(len(everywhere))])
     quad = cs.SX.sym("quadrature_weight")
     for name, expr in running:
-        p, p_names = (cs.vertcat(wt, reference[name]), ["weight_" + name, "base_reference"]) \
+        p, p_names = (cs.vertcat(wt, reference[name]), ["weight_" + name, REFERENCES[name]]) \
             if name in reference else (wt, ["weight_" + name])
         function = tr.piece(f"{name}_integrand", [(z, a)], wt * quad * T / intervals * expr, (T,),
                             p, cs.vertcat(quad, intervals))

@@ -128,6 +128,8 @@ class Problem(CostTerms, CollisionAvoidance):
         self.contacts: list[Contact] = []
         #: the reference orientation (3, 3) of minimize_base_orientation
         self.base_reference = np.eye(3)
+        #: the reference and weights of minimize_state_deviation (a spec.StateReference) or None
+        self.state_reference = None
         #: defaults for solve(): {"ipopt": {IPOPT options}, "hessian": ..., "contact_constraints": "knots" | "points",
         #: ...} (serialization.SOLVER_OPTIONS; checked by solve(), to_dict() and from_dict())
         self.solver_options: dict = {}
@@ -365,7 +367,8 @@ class Problem(CostTerms, CollisionAvoidance):
             v_names=self.v_names, floating_base=self.floating_base, t_min=self.t_min, t_max=self.t_max,
             bounds=self.bounds, q0=self.q0, v0=self.v0, goal=self.goal_spec, waypoints=self.waypoints,
             cost_weights=self.cost_weights, custom_costs=self.custom_costs, path_constraints=self.path_constraints,
-            contacts=self.contacts, base_reference=self.base_reference, locked_joints=self.locked_joints,
+            contacts=self.contacts, base_reference=self.base_reference,
+            state_reference=self.state_reference, locked_joints=self.locked_joints,
             actuated=self.actuated, passive_joints=self.passive_joints, ball_joints=self.ball_joints,
             solver_options=serialization.check_solver_options(self.solver_options))
 

@@ -9,7 +9,8 @@ gravity, floating base), locked joints, the discretization (N, method, form), th
 (a number, or [t_min, t_max] for a free final time), start, goal, waypoints, bounds, the weights
 of the built-in cost terms and ``solver_options``; contacts as ``contacts: [{frame, phases: [[t0, t1],
 ...], kind, friction, normal, height}]`` and the reference rotation of the base-orientation cost as
-``base_reference`` (3x3 rows). Arrays are lists in ``prob.joint_names`` order,
+``base_reference`` (3x3 rows); the state-deviation cost's reference as ``state_reference: {q,
+configuration_weights, velocity_weights}``. Arrays are lists in ``prob.joint_names`` order,
 SI units; a frame orientation is a 3x3 rotation matrix (rows). inf and NaN, which JSON lacks,
 are written as the strings "inf", "-inf", "nan" (read back by float()).
 
@@ -62,7 +63,8 @@ VERSION = 1
 SOLVER_OPTIONS = ("ipopt", "hessian", "expand", "use_map", "compile", "cache_dir", "map_parallelization",
                   "enforce_between", "contact_constraints")
 _KEYS = ("format", "version", "robot", "locked_joints", "N", "method", "form", "T", "start", "goal", "waypoints",
-         "bounds", "costs", "solver_options", "contacts", "base_reference", "collision")
+         "bounds", "costs", "solver_options", "contacts", "base_reference", "state_reference",
+         "collision")
 _CONTACT_KEYS = ("frame", "phases", "kind", "friction", "normal", "height")
 _BOUNDS = ("q_min", "q_max", "v_max", "tau_max")
 _ROBOT_SOURCE_KEYS = ("urdf", "package_dirs", "floating_base", "gravity", "joint_friction", "coulomb_smoothing",
@@ -138,6 +140,9 @@ def to_dict(prob) -> dict:
         "costs": dict(prob.cost_weights),
         "solver_options": without_trusted_only(check_solver_options(prob.solver_options)),
         "base_reference": _list(prob.base_reference),
+        "state_reference": None if prob.state_reference is None else
+        {"q": _list(prob.state_reference.q), "configuration_weights": _list(prob.state_reference.configuration_weights),
+         "velocity_weights": _list(prob.state_reference.velocity_weights)},
         "collision": [_collision_to_data(c) for c in collision],
     }
 
@@ -369,6 +374,16 @@ def _from_dict(cls, d: dict, base_dir=None):
         if term == "base_orientation":
             prob.minimize_base_orientation(file_number(weight, "costs base_orientation"),
                                            _array(d.get("base_reference"), "base_reference"))
+        elif term == "state_deviation":
+            ref = d.get("state_reference")
+            if not isinstance(ref, dict):
+                raise ValueError("costs state_deviation: needs state_reference: {q, configuration_weights, "
+                                 "velocity_weights}")
+            _keys(ref, ("q", "configuration_weights", "velocity_weights"), "state_reference")
+            prob.minimize_state_deviation(
+                file_number(weight, "costs state_deviation"), reference=_array(ref.get("q"), "state_reference q"),
+                **{k: _array(ref[k], f"state_reference {k}") for k in ("configuration_weights", "velocity_weights")
+                   if k in ref})
         else:
             getattr(prob, f"minimize_{term}")(file_number(weight, f"costs {term}"))
     collision = d.get("collision") or []

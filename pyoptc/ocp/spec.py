@@ -72,6 +72,16 @@ class PathConstraint:
 
 
 @dataclass(frozen=True)
+class StateReference:
+    """The reference and weights of the state-deviation cost (Problem.minimize_state_deviation): q (nq,) the
+    reference configuration, configuration_weights (nv,) and velocity_weights (nv,), >= 0."""
+
+    q: np.ndarray
+    configuration_weights: np.ndarray
+    velocity_weights: np.ndarray
+
+
+@dataclass(frozen=True)
 class CustomCost:
     """weight * integral of function(q, v, tau) dt, or weight * function(q_N, v_N, tau_N) if final."""
 
@@ -90,6 +100,8 @@ COST_TERMS = {
     "contact_forces": "integral of sum_c |f_c|^2 dt over the contacts' forces (world frame) [N^2 s]",
     "base_orientation": "integral of 3 - trace(R_ref^T R_base) dt (~ angle^2 from R_ref) [s]",
     "centroidal_momentum": "integral of h_G^T h_G dt, h_G = [linear; angular about the CoM] momentum [kg^2 m^2 / s]",
+    "state_deviation": "integral of |w_q e(q)|^2 + |w_v v|^2 dt, e(q) the tangent deviation from a reference "
+                       "configuration (Problem.minimize_state_deviation) [s]",
 }
 
 
@@ -171,7 +183,8 @@ class ProblemSpec:
     (see coordinate_names). t_min, t_max [s]: the horizon (equal: fixed).
     bounds, q0 (nq,), v0 (nv,) (None: no start), goal, waypoints, cost_weights ((term, weight), ...)
     of the built-in terms, custom_costs, path_constraints, contacts, base_reference (3, 3) (the
-    base-orientation cost's). solver_options: Problem.solver_options frozen (see :meth:`options`).
+    base-orientation cost's), state_reference (the state-deviation cost's :class:`StateReference`, or None).
+    solver_options: Problem.solver_options frozen (see :meth:`options`).
     hints: the diagnosis (why the problem may be infeasible, found without solving); notes: facts about the
     ends that may explain a failed solve (pyoptc.ocp.diagnosis.notes)."""
 
@@ -193,6 +206,7 @@ class ProblemSpec:
     path_constraints: tuple = ()
     contacts: tuple = ()
     base_reference: np.ndarray | None = None
+    state_reference: StateReference | None = None
     locked_joints: tuple = ()
     actuated: np.ndarray | None = None
     passive_joints: tuple = ()

@@ -384,6 +384,9 @@ class Transcription:
             p[self.p_index["weight_" + name][0]] = weights[name]
         if "base_reference" in self.p_index:
             p[self.p_index["base_reference"][0]] = spec.base_reference.ravel(order="F")
+        if "state_reference" in self.p_index:
+            r = spec.state_reference
+            p[self.p_index["state_reference"][0]] = np.concatenate([r.q, r.configuration_weights, r.velocity_weights])
         x0 = initial_guess(self, spec, guess)
         return Arguments(np.clip(x0, lbx, ubx), lbx, ubx, lbg, ubg, p, warm_start=self.is_warm_start(guess))
 
