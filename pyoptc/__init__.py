@@ -50,6 +50,7 @@ from ._core import (  # noqa: E402, F401
     potential_energy,
     rnea,
     rnea_derivatives,
+    solve_ocp_qp,
 )
 from ._version import __version__  # noqa: E402, F401
 from .model.dh import DHJoint, model_from_dh  # noqa: E402, F401

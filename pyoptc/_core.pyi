@@ -8,7 +8,7 @@ import os
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ContactGeometry', 'GroundContact', 'JointController', 'Model', 'ModelBuilder', 'OperationalSpace', 'SINGULAR_PIVOT_RATIO', 'TorqueSource', 'URDFError', 'aba', 'aba_derivatives', 'center_of_mass', 'centrifugal_coefficients', 'centroidal_momentum', 'centroidal_momentum_matrix', 'centroidal_momentum_rate', 'com_jacobian', 'constrained_dynamics', 'constrained_dynamics_derivatives', 'coriolis_coefficients', 'coriolis_matrix', 'crba', 'difference', 'difference_derivatives', 'frame_acceleration', 'frame_jacobian', 'frame_pose', 'frame_velocity', 'gravity', 'impulse_dynamics', 'impulse_dynamics_derivatives', 'integrate', 'integrate_derivatives', 'joint_friction_torque', 'kinetic_energy', 'nonlinear_effects', 'operational_space', 'potential_energy', 'rnea', 'rnea_derivatives']
+__all__: list[str] = ['ContactGeometry', 'GroundContact', 'JointController', 'Model', 'ModelBuilder', 'OperationalSpace', 'SINGULAR_PIVOT_RATIO', 'TorqueSource', 'URDFError', 'aba', 'aba_derivatives', 'center_of_mass', 'centrifugal_coefficients', 'centroidal_momentum', 'centroidal_momentum_matrix', 'centroidal_momentum_rate', 'com_jacobian', 'constrained_dynamics', 'constrained_dynamics_derivatives', 'coriolis_coefficients', 'coriolis_matrix', 'crba', 'difference', 'difference_derivatives', 'frame_acceleration', 'frame_jacobian', 'frame_pose', 'frame_velocity', 'gravity', 'impulse_dynamics', 'impulse_dynamics_derivatives', 'integrate', 'integrate_derivatives', 'joint_friction_torque', 'kinetic_energy', 'nonlinear_effects', 'operational_space', 'potential_energy', 'rnea', 'rnea_derivatives', 'solve_ocp_qp']
 class URDFError(ValueError):
     pass
 class Model:
@@ -761,5 +761,34 @@ def rnea_derivatives(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.Ar
     links' frames. O(n d) recursive algorithm (Carpentier & Mansard, RSS 2018), d the tree's depth.
     out: optional tuple of two preallocated float64 C-contiguous writeable arrays of the results' shape,
     (nv, nv) or (N, nv, nv), distinct, written in place; the tuple is returned.
+    """
+SINGULAR_PIVOT_RATIO: float = 1e-12
+def solve_ocp_qp(A: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], B: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], b: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]], Q: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], S: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], R: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], q: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]], r: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]], C: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], D: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], lg: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]], ug: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]], x_init: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], *, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10, max_iterations: typing.SupportsInt | typing.SupportsIndex = 100) -> dict:
+    """
+    Solve the linear-quadratic optimal control problem with stage rows
+    
+        min  sum_{k<N} 1/2 [x;u]^T [[Q, S^T], [S, R]] [x;u] + q^T x + r^T u  +  1/2 x_N^T Q_N x_N + q_N^T x_N
+        s.t. x_0 = x_init,  x_{k+1} = A_k x_k + B_k u_k + b_k,
+             lg_k <= C_k x_k + D_k u_k <= ug_k   (k = 0..N; no D_N; +-inf drops a side; lg = ug: an equality)
+    
+    by a primal-dual interior point (Mehrotra's predictor-corrector) with a Riccati recursion over the stages for
+    each Newton step (Rao, Wright & Rawlings 1998; HPIPM's method): O(N (nx + nu)^3) per iteration.
+    
+    A, B, b, S, R, r, D: N stages each (sequences or stacked arrays): A (nx, nx), B (nx, nu), b (nx,), S (nu, nx),
+    R (nu, nu), r (nu,), D (ng_k, nu); Q (nx, nx), q (nx,), C (ng_k, nx), lg, ug (ng_k,): N + 1 stages (the last
+    the terminal one); ng_k may differ per stage (0: an empty (0, nx) C and (0, nu) D). Q and R are symmetrized;
+    the Hessian must be positive definite on the controls once the rows' barrier is added (positive
+    semi-definite on the states). tolerance: on the complementarity, the rows' violation and the reduced
+    gradient, relative to the data's largest entries.
+    
+    Returns {x (N + 1, nx), u (N, nu), multipliers: N + 1 arrays (ng_k,) in CasADi's conic sign convention
+    (> 0 where the upper bound is active, < 0 on a lower one), iterations, converged, status ("converged":
+    complementary and feasible to the tolerance and stationary, or no longer moving, or the barrier weights of
+    the active rows overflowed there; "max_iterations"; "singular": a stage's Newton system could not be
+    factored before, the Hessian not positive definite on the controls or the rows infeasible; "diverged": a
+    non-finite step, the rows likely infeasible; x and u are then the last finite iterate), objective,
+    violation (the rows' largest excess over their bounds), complementarity (s^T lambda / m), dual_residual
+    (the largest reduced gradient of the Lagrangian along the controls)}.
+    ValueError on inconsistent sizes, non-finite data or lg > ug.
     """
 SINGULAR_PIVOT_RATIO: float = 1e-12

@@ -13,6 +13,7 @@ void expose_analysis(py::module_& m);
 void expose_derivatives(py::module_& m);
 void expose_contact(py::module_& m);
 void expose_motion(py::module_& m);
+void expose_optimization(py::module_& m);
 }  // namespace pyoptc::bind
 
 PYBIND11_MODULE(_core, m) {
@@ -26,4 +27,5 @@ PYBIND11_MODULE(_core, m) {
   pyoptc::bind::expose_derivatives(m);
   pyoptc::bind::expose_contact(m);
   pyoptc::bind::expose_motion(m);
+  pyoptc::bind::expose_optimization(m);
 }

@@ -1,0 +1,56 @@
+#pragma once
+// A linear-quadratic optimal control problem with inequality and equality rows (the subproblem of a
+// sequential-quadratic-programming step of a shooting OCP, or a linear MPC problem):
+//   min  sum_{k<N} 1/2 [x;u]^T [Q S^T; S R] [x;u] + q^T x + r^T u  +  1/2 x_N^T Q_N x_N + q_N^T x_N
+//   s.t. x_0 = x_init,   x_{k+1} = A_k x_k + B_k u_k + b_k,
+//        lg_k <= C_k x_k + D_k u_k <= ug_k    (k = 0..N, no D_N; an infinite bound drops that side, lg = ug is
+//                                              an equality row)
+// solved by a primal-dual interior point (Mehrotra's predictor-corrector, SIAM J. Optim. 2, 1992) whose Newton
+// systems are Riccati recursions over the stages (Rao, Wright & Rawlings, "Application of interior-point
+// methods to model predictive control", JOTA 99, 1998): the inequality rows' barrier adds G^T (Lambda / S) G to
+// each stage's Hessian, the equality rows enter with a primal-dual regularization delta (E dz - delta dy =
+// -r_e: the proximal method of multipliers, Friedlander & Orban, Math. Prog. Comp. 4, 2012), so that every
+// stage keeps the plain Riccati form, which costs O(N (nx + nu)^3) per solve instead of a sparse LDL of the
+// whole KKT system (HPIPM solves the same problem the same way; Frison & Diehl, IFAC 2020). The iterates keep
+// the dynamics exactly (a rollout from x_init, then steps that satisfy them). Mathematics only: no robot here.
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace pyoptc {
+
+// Stage k of the problem above; for the last stage (k = N) only Q, q, C, lg and ug are read.
+struct OcpQpStage {
+  Eigen::MatrixXd A, B, Q, S, R, C, D;
+  Eigen::VectorXd b, q, r, lg, ug;
+};
+
+struct OcpQpSettings {
+  double tolerance = 1e-10;   // on the complementarity, the rows' violation and the reduced gradient (scaled)
+  int max_iterations = 100;  // interior-point iterations
+};
+
+struct OcpQpResult {
+  std::vector<Eigen::VectorXd> x;            // (N + 1) states
+  std::vector<Eigen::VectorXd> u;            // N controls
+  std::vector<Eigen::VectorXd> multipliers;  // (N + 1) per stage (ng_k,): d objective / d ug_k (>= 0 on an
+                                             // active upper bound, <= 0 on a lower one, free on an equality)
+  int iterations = 0;
+  bool converged = false;
+  std::string status;        // "converged" (complementary and feasible to the tolerance, and stationary or no
+                             // longer moving, or the barrier's weights overflowed there); "max_iterations";
+                             // "singular": a stage's Newton system could not be factored before (the Hessian not
+                             // positive definite on the controls, or infeasible rows); "diverged": a non-finite
+                             // step (likely infeasible rows). x and u are then the last iterate.
+  double objective = 0.0;
+  double violation = 0.0;        // max over the rows of how far they are outside [lg, ug]
+  double complementarity = 0.0;  // s^T lambda / m at the last iterate
+  double dual_residual = 0.0;    // max |reduced gradient of the Lagrangian| along the controls there
+};
+
+// The solution of the problem (InvalidArgument on inconsistent sizes, non-finite data or lg > ug).
+OcpQpResult solve_ocp_qp(const std::vector<OcpQpStage>& stages, const Eigen::VectorXd& x_init,
+                         const OcpQpSettings& settings = {});
+
+}  // namespace pyoptc

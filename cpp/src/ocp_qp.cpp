@@ -1,0 +1,437 @@
+// The linear-quadratic OCP of ocp_qp.hpp by a primal-dual interior point with Riccati Newton steps. Per stage
+// z = [x; u]; the inequality rows a_j^T z <= beta_j (an upper bound: +[C D]_i, ug_i; a lower one: -[C D]_i,
+// -lg_i) have slacks s > 0 and multipliers lambda > 0, the equality rows E z = e multipliers y. With
+// W = Lambda / S, r_p = G z + s - beta, r_c = s o lambda - sigma mu and r_e = E z - e, eliminating ds, dlambda
+// and dy from the Newton system leaves, per stage, the LQ problem (Rao, Wright & Rawlings 1998, sec. 3)
+//   Hessian  H + G^T W G + E^T E / delta,
+//   gradient H z + g + G^T (lambda + (lambda o r_p - r_c) / s) + E^T (y + r_e / delta),
+// over dz with the dynamics dx_{k+1} = A dx_k + B du_k, dx_0 = 0, solved by the Riccati recursion; then
+//   ds = -r_p - G dz,  dlambda = (-r_c - lambda o ds) / s,  dy = (E dz + r_e) / delta.
+// The predictor (sigma = 0) and Mehrotra's corrector share one factorization (the corrector's right-hand
+// side only: a second, cheaper backward pass).
+#include "pyoptc/ocp_qp.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <Eigen/Cholesky>
+
+#include "pyoptc/errors.hpp"
+
+namespace pyoptc {
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kBoundary = 0.995;      // fraction to the boundary (Wright 1997, ch. 11)
+constexpr double kRegularization = 1e-6;  // delta of the equality rows, relative to the Hessian's scale
+
+// One stage's rows, split: inequalities G z <= beta (row[j]: the stage row, sign[j]: +1 upper, -1 lower), the
+// general ones first (the rows of G) and then the bounds (one nonzero coefficient, coef[i] on z[col[i]]: kept
+// apart, so that their barrier is a diagonal term), and equalities E z = e (eq_row[i]: the stage row).
+struct Rows {
+  MatrixXd G, E;
+  VectorXd beta, e;
+  std::vector<int> row, sign, eq_row, col;
+  std::vector<double> coef;
+
+  Eigen::Index general() const { return G.rows(); }
+  VectorXd times(const VectorXd& z) const {  // G z over every inequality
+    VectorXd out(beta.size());
+    out.head(general()) = G * z;
+    for (size_t i = 0; i < col.size(); ++i) out[general() + static_cast<Eigen::Index>(i)] = coef[i] * z[col[i]];
+    return out;
+  }
+  VectorXd transpose_times(const VectorXd& v) const {  // G^T v
+    VectorXd out = G.transpose() * v.head(general());
+    for (size_t i = 0; i < col.size(); ++i) out[col[i]] += coef[i] * v[general() + static_cast<Eigen::Index>(i)];
+    return out;
+  }
+  void add_gram(const VectorXd& w, MatrixXd& H) const {  // H += G^T diag(w) G
+    H.noalias() += G.transpose() * w.head(general()).asDiagonal() * G;
+    for (size_t i = 0; i < col.size(); ++i) H(col[i], col[i]) += coef[i] * coef[i] * w[general() + static_cast<Eigen::Index>(i)];
+  }
+};
+
+struct Stage {
+  int nz = 0;
+  MatrixXd H;  // [Q S^T; S R] (nz, nz), symmetrized
+  VectorXd g;  // [q; r]
+  MatrixXd F;  // [C D] (ng, nz)
+  Rows rows;
+  VectorXd z, s, lambda, y;  // the iterate
+  VectorXd dz, ds, dlambda, dy;
+  // the factorization of the last Newton system
+  Eigen::LLT<MatrixXd> Quu;
+  MatrixXd Qux, K, Hbar;
+  VectorXd gbar, kff;
+};
+
+void check_finite(const MatrixXd& M, const char* what, int k) {
+  if (!M.allFinite()) throw InvalidArgument(std::string("solve_ocp_qp: ") + what + " of stage " + std::to_string(k) +
+                                            " has non-finite entries");
+}
+
+void check_shape(const MatrixXd& M, Eigen::Index rows, Eigen::Index cols, const char* what, int k) {
+  if (M.rows() != rows || M.cols() != cols)
+    throw InvalidArgument(std::string("solve_ocp_qp: ") + what + " of stage " + std::to_string(k) + " must be (" +
+                          std::to_string(rows) + ", " + std::to_string(cols) + "), got (" +
+                          std::to_string(M.rows()) + ", " + std::to_string(M.cols()) + ")");
+}
+
+Rows split_rows(const MatrixXd& F, const VectorXd& lg, const VectorXd& ug, int k) {
+  Rows r;
+  std::vector<int> general, bound, bound_col;  // stage rows (and a bound's column)
+  for (int i = 0; i < lg.size(); ++i) {
+    if (std::isnan(lg[i]) || std::isnan(ug[i]) || lg[i] > ug[i] || lg[i] == kInf || ug[i] == -kInf)
+      throw InvalidArgument("solve_ocp_qp: row " + std::to_string(i) + " of stage " + std::to_string(k) +
+                            " has bounds [" + std::to_string(lg[i]) + ", " + std::to_string(ug[i]) +
+                            "]: need lg <= ug, not NaN, lg < inf, ug > -inf");
+    if (lg[i] == ug[i]) {
+      r.eq_row.push_back(i);
+      continue;
+    }
+    Eigen::Index nonzero = 0, at = 0;
+    for (Eigen::Index c = 0; c < F.cols(); ++c)
+      if (F(i, c) != 0.0) ++nonzero, at = c;
+    if (nonzero == 1)
+      bound.push_back(i), bound_col.push_back(static_cast<int>(at));
+    else
+      general.push_back(i);
+  }
+  auto sides = [&](int i, auto&& add) {
+    if (std::isfinite(ug[i])) add(1);
+    if (std::isfinite(lg[i])) add(-1);
+  };
+  for (int i : general) sides(i, [&](int sign) { r.row.push_back(i), r.sign.push_back(sign); });
+  r.G.resize(static_cast<Eigen::Index>(r.row.size()), F.cols());
+  for (size_t j = 0; j < r.row.size(); ++j) r.G.row(static_cast<Eigen::Index>(j)) = r.sign[j] * F.row(r.row[j]);
+  for (size_t j = 0; j < bound.size(); ++j)
+    sides(bound[j], [&](int sign) {
+      r.row.push_back(bound[j]), r.sign.push_back(sign), r.col.push_back(bound_col[j]);
+      r.coef.push_back(sign * F(bound[j], bound_col[j]));
+    });
+  const Eigen::Index m = static_cast<Eigen::Index>(r.row.size());
+  r.beta.resize(m);
+  for (Eigen::Index j = 0; j < m; ++j) r.beta[j] = r.sign[j] > 0 ? ug[r.row[j]] : -lg[r.row[j]];
+  r.E.resize(static_cast<Eigen::Index>(r.eq_row.size()), F.cols());
+  r.e.resize(static_cast<Eigen::Index>(r.eq_row.size()));
+  for (size_t i = 0; i < r.eq_row.size(); ++i) {
+    r.E.row(static_cast<Eigen::Index>(i)) = F.row(r.eq_row[i]);
+    r.e[static_cast<Eigen::Index>(i)] = lg[r.eq_row[i]];
+  }
+  return r;
+}
+
+// The stages in the solver's form, checked.
+std::vector<Stage> prepare(const std::vector<OcpQpStage>& in, const VectorXd& x_init) {
+  if (in.size() < 2) throw InvalidArgument("solve_ocp_qp: need N >= 1 stages and the last one (N + 1 in all)");
+  const int N = static_cast<int>(in.size()) - 1;
+  const Eigen::Index nx = x_init.size(), nu = in[0].B.cols();
+  if (nx == 0) throw InvalidArgument("solve_ocp_qp: x_init is empty");
+  if (!x_init.allFinite()) throw InvalidArgument("solve_ocp_qp: x_init has non-finite entries");
+  std::vector<Stage> st(in.size());
+  for (int k = 0; k <= N; ++k) {
+    const OcpQpStage& s = in[k];
+    const bool last = k == N;
+    const Eigen::Index nuk = last ? 0 : nu, ng = s.lg.size();
+    if (s.ug.size() != ng)
+      throw InvalidArgument("solve_ocp_qp: lg and ug of stage " + std::to_string(k) + " differ in size");
+    check_shape(s.Q, nx, nx, "Q", k);
+    check_finite(s.Q, "Q", k);
+    if (s.q.size() != nx) throw InvalidArgument("solve_ocp_qp: q of stage " + std::to_string(k) + " must have nx entries");
+    check_finite(s.q, "q", k);
+    MatrixXd F(ng, nx + nuk);
+    if (ng > 0) {
+      check_shape(s.C, ng, nx, "C", k);
+      check_finite(s.C, "C", k);
+      F.leftCols(nx) = s.C;
+    }
+    Stage& t = st[k];
+    t.nz = static_cast<int>(nx + nuk);
+    t.H = MatrixXd::Zero(t.nz, t.nz);
+    t.g = VectorXd::Zero(t.nz);
+    t.H.topLeftCorner(nx, nx) = 0.5 * (s.Q + s.Q.transpose());
+    t.g.head(nx) = s.q;
+    if (!last) {
+      check_shape(s.A, nx, nx, "A", k);
+      check_shape(s.B, nx, nu, "B", k);
+      check_shape(s.S, nu, nx, "S", k);
+      check_shape(s.R, nu, nu, "R", k);
+      for (const auto& [M, what] : {std::pair{&s.A, "A"}, {&s.B, "B"}, {&s.S, "S"}, {&s.R, "R"}}) check_finite(*M, what, k);
+      if (s.b.size() != nx || s.r.size() != nu)
+        throw InvalidArgument("solve_ocp_qp: b (nx) or r (nu) of stage " + std::to_string(k) + " has the wrong size");
+      check_finite(s.b, "b", k);
+      check_finite(s.r, "r", k);
+      if (ng > 0) {
+        check_shape(s.D, ng, nu, "D", k);
+        check_finite(s.D, "D", k);
+        F.rightCols(nu) = s.D;
+      }
+      t.H.bottomRightCorner(nu, nu) = 0.5 * (s.R + s.R.transpose());
+      t.H.bottomLeftCorner(nu, nx) = s.S;
+      t.H.topRightCorner(nx, nu) = s.S.transpose();
+      t.g.tail(nu) = s.r;
+    }
+    t.rows = split_rows(F, s.lg, s.ug, k);
+    t.F = std::move(F);
+  }
+  return st;
+}
+
+// The maximal step in (0, 1] keeping v + a dv >= (1 - kBoundary) v, over every stage's s and lambda.
+double max_step(const std::vector<Stage>& st, bool affine) {
+  double a = 1.0;
+  for (const Stage& t : st)
+    for (Eigen::Index j = 0; j < t.s.size(); ++j) {
+      const double f = affine ? 1.0 : kBoundary;
+      if (t.ds[j] < 0) a = std::min(a, -f * t.s[j] / t.ds[j]);
+      if (t.dlambda[j] < 0) a = std::min(a, -f * t.lambda[j] / t.dlambda[j]);
+    }
+  return a;
+}
+
+class Solver {
+ public:
+  Solver(std::vector<Stage> stages, const std::vector<OcpQpStage>& in, const VectorXd& x_init)
+      : st_(std::move(stages)), in_(in), nx_(x_init.size()) {
+    for (const Stage& t : st_) {  // the data's scales, for the tolerances and the regularizations
+      if (t.H.size()) hscale_ = std::max(hscale_, t.H.cwiseAbs().maxCoeff());
+      if (t.g.size()) gscale_ = std::max(gscale_, t.g.cwiseAbs().maxCoeff());
+      if (t.rows.beta.size()) bscale_ = std::max(bscale_, t.rows.beta.cwiseAbs().maxCoeff());
+      if (t.rows.e.size()) bscale_ = std::max(bscale_, t.rows.e.cwiseAbs().maxCoeff());
+    }
+    delta_ = kRegularization / hscale_;
+    // a rollout from x_init with u = 0: the iterates keep the dynamics from here on
+    const int N = static_cast<int>(st_.size()) - 1;
+    VectorXd x = x_init;
+    for (int k = 0; k <= N; ++k) {
+      Stage& t = st_[k];
+      t.z = VectorXd::Zero(t.nz);
+      t.z.head(nx_) = x;
+      if (k < N) x = in_[k].A * x + in_[k].b;
+      // slacks at the rows' slack (at least 1), multipliers 1 (Mehrotra's starting point, simplified)
+      t.s = (t.rows.beta - t.rows.times(t.z)).cwiseMax(1.0);
+      t.lambda = VectorXd::Ones(t.s.size());
+      t.y = VectorXd::Zero(t.rows.e.size());
+    }
+  }
+
+  double zscale() const {
+    double z = 0.0;
+    for (const Stage& t : st_) z = std::max(z, t.z.cwiseAbs().maxCoeff());
+    return z;
+  }
+
+  // mu = s^T lambda / m (0 without inequalities)
+  double complementarity() const {
+    double sum = 0.0;
+    Eigen::Index m = 0;
+    for (const Stage& t : st_) sum += t.s.dot(t.lambda), m += t.s.size();
+    return m ? sum / static_cast<double>(m) : 0.0;
+  }
+
+  // (max |r_p|, max |r_e|, max |reduced gradient|): the gradient of the Lagrangian along the controls with the
+  // costates pi_N = dL/dx_N, pi_k = dL/dx_k + A_k^T pi_{k+1} (the dynamics are kept exactly)
+  void residuals(double& primal, double& equality, double& dual) const {
+    primal = equality = dual = 0.0;
+    const int N = static_cast<int>(st_.size()) - 1;
+    VectorXd pi;
+    for (int k = N; k >= 0; --k) {
+      const Stage& t = st_[k];
+      VectorXd grad = t.H * t.z + t.g + t.rows.transpose_times(t.lambda) + t.rows.E.transpose() * t.y;
+      if (t.s.size()) primal = std::max(primal, (t.rows.times(t.z) + t.s - t.rows.beta).cwiseAbs().maxCoeff());
+      if (t.y.size()) equality = std::max(equality, (t.rows.E * t.z - t.rows.e).cwiseAbs().maxCoeff());
+      if (k < N) {
+        VectorXd gu = grad.tail(t.nz - nx_) + in_[k].B.transpose() * pi;
+        if (gu.size()) dual = std::max(dual, gu.cwiseAbs().maxCoeff());
+        pi = grad.head(nx_) + in_[k].A.transpose() * pi;
+      } else {
+        pi = grad.head(nx_);
+      }
+    }
+  }
+
+  // Factor the Newton system at the iterate (Hbar, the Riccati gains); false if a stage's Q_uu is not positive
+  // definite even after a regularization of 1e-6 of the Hessian's scale.
+  bool factor(double scale) {
+    const int N = static_cast<int>(st_.size()) - 1;
+    for (Stage& t : st_) {
+      const VectorXd W = t.lambda.cwiseQuotient(t.s);
+      t.Hbar = t.H;
+      t.rows.add_gram(W, t.Hbar);
+      t.Hbar.noalias() += t.rows.E.transpose() * t.rows.E / delta_;
+    }
+    MatrixXd P = st_[N].Hbar;
+    for (int k = N - 1; k >= 0; --k) {
+      Stage& t = st_[k];
+      const MatrixXd& A = in_[k].A;
+      const MatrixXd& B = in_[k].B;
+      const Eigen::Index nu = t.nz - nx_;
+      const MatrixXd PA = P * A, PB = P * B;
+      MatrixXd Qxx = t.Hbar.topLeftCorner(nx_, nx_) + A.transpose() * PA;
+      MatrixXd Quu = t.Hbar.bottomRightCorner(nu, nu) + B.transpose() * PB;
+      t.Qux = t.Hbar.bottomLeftCorner(nu, nx_) + B.transpose() * PA;
+      t.Quu.compute(Quu);
+      const double own = std::max(scale, Quu.diagonal().cwiseAbs().maxCoeff());
+      for (double reg = 1e-14 * own; t.Quu.info() != Eigen::Success; reg *= 100) {
+        if (reg > 1e-6 * own) return false;
+        t.Quu.compute(Quu + reg * MatrixXd::Identity(nu, nu));
+      }
+      t.K = -t.Quu.solve(t.Qux);
+      P = Qxx + t.Qux.transpose() * t.K;
+      P = 0.5 * (P + P.transpose());
+    }
+    return true;
+  }
+
+  // The Newton step for the complementarity target r_c (per stage, (m_k,)): dz by the factored Riccati
+  // recursion, then ds, dlambda, dy.
+  void step(const std::vector<VectorXd>& rc) {
+    const int N = static_cast<int>(st_.size()) - 1;
+    for (int k = 0; k <= N; ++k) {
+      Stage& t = st_[k];
+      const VectorXd rp = t.rows.times(t.z) + t.s - t.rows.beta, re = t.rows.E * t.z - t.rows.e;
+      t.gbar = t.H * t.z + t.g + t.rows.transpose_times(t.lambda + (t.lambda.cwiseProduct(rp) - rc[k]).cwiseQuotient(t.s)) +
+               t.rows.E.transpose() * (t.y + re / delta_);
+    }
+    std::vector<VectorXd> gradient(st_.size()), dz(st_.size());
+    for (int k = 0; k <= N; ++k) gradient[k] = st_[k].gbar;
+    solve_lq(gradient, dz);
+    for (int k = 0; k <= N; ++k) {
+      Stage& t = st_[k];
+      t.dz = dz[k];
+      const VectorXd rp = t.rows.times(t.z) + t.s - t.rows.beta, re = t.rows.E * t.z - t.rows.e;
+      t.ds = -rp - t.rows.times(t.dz);
+      t.dlambda = (-rc[k] - t.lambda.cwiseProduct(t.ds)).cwiseQuotient(t.s);
+      t.dy = (t.rows.E * t.dz + re) / delta_;
+    }
+  }
+
+  // dz minimizing sum 1/2 dz_k^T Hbar_k dz_k + gradient_k^T dz_k over dx_{k+1} = A dx_k + B du_k, dx_0 = 0,
+  // by the factored Riccati recursion (a backward pass for the feedforward terms, a forward rollout).
+  void solve_lq(const std::vector<VectorXd>& gradient, std::vector<VectorXd>& dz) {
+    const int N = static_cast<int>(st_.size()) - 1;
+    VectorXd p = gradient[N].head(nx_);
+    for (int k = N - 1; k >= 0; --k) {
+      Stage& t = st_[k];
+      const Eigen::Index nu = t.nz - nx_;
+      const VectorXd qx = gradient[k].head(nx_) + in_[k].A.transpose() * p;
+      const VectorXd qu = gradient[k].tail(nu) + in_[k].B.transpose() * p;
+      t.kff = -t.Quu.solve(qu);
+      p = qx + t.Qux.transpose() * t.kff;
+    }
+    VectorXd dx = VectorXd::Zero(nx_);
+    for (int k = 0; k <= N; ++k) {
+      Stage& t = st_[k];
+      dz[k].resize(t.nz);
+      dz[k].head(nx_) = dx;
+      if (k < N) {
+        dz[k].tail(t.nz - nx_) = t.K * dx + t.kff;
+        dx = in_[k].A * dx + in_[k].B * dz[k].tail(t.nz - nx_);
+      }
+    }
+  }
+
+  OcpQpResult run(const OcpQpSettings& settings) {
+    OcpQpResult out;
+    const double tol = settings.tolerance, gscale = gscale_, bscale = bscale_;
+    out.status = "max_iterations";
+    std::vector<VectorXd> rc(st_.size());
+    double last_step = kInf;
+    for (int it = 0;; ++it) {
+      double primal, equality, dual;
+      residuals(primal, equality, dual);
+      const double mu = complementarity();
+      // converged: complementary, feasible, and stationary, or (the barrier of the active rows limiting the
+      // multipliers' accuracy near the solution: Wright 1997, ch. 11) no longer moving
+      const bool complementary = mu <= tol * gscale && primal <= tol * bscale && equality <= tol * bscale;
+      out.complementarity = mu, out.dual_residual = dual;
+      if (complementary && (dual <= tol * gscale || last_step <= tol * (1.0 + zscale()))) {
+        out.converged = true;
+        out.status = "converged";
+        out.iterations = it;
+        break;
+      }
+      if (it == settings.max_iterations) {
+        out.iterations = it;
+        break;
+      }
+      if (!factor(hscale_)) {
+        // (at a complementary, feasible, nearly stationary point the barrier weights of the active rows have
+        // overflowed: the solution is reached to the multipliers' accuracy)
+        out.converged = it > 0 && mu > 0 && complementary && dual <= std::sqrt(tol) * gscale;
+        out.status = out.converged ? "converged" : "singular";
+        out.iterations = it;
+        break;
+      }
+      // predictor: the affine-scaling direction (sigma = 0)
+      for (size_t k = 0; k < st_.size(); ++k) rc[k] = st_[k].s.cwiseProduct(st_[k].lambda);
+      step(rc);
+      const double a_aff = max_step(st_, true);
+      double sum = 0.0;
+      Eigen::Index m = 0;
+      for (const Stage& t : st_)
+        sum += (t.s + a_aff * t.ds).dot(t.lambda + a_aff * t.dlambda), m += t.s.size();
+      const double mu_aff = m ? sum / static_cast<double>(m) : 0.0;
+      const double sigma = mu > 0 ? std::pow(mu_aff / mu, 3) : 0.0;
+      // corrector: centering sigma mu and the second-order term ds_aff o dlambda_aff
+      for (size_t k = 0; k < st_.size(); ++k) {
+        const Stage& t = st_[k];
+        rc[k] = t.s.cwiseProduct(t.lambda) + t.ds.cwiseProduct(t.dlambda) - VectorXd::Constant(t.s.size(), sigma * mu);
+      }
+      step(rc);
+      const double a = max_step(st_, false);
+      bool finite = true;
+      for (const Stage& t : st_)
+        finite = finite && t.dz.allFinite() && t.ds.allFinite() && t.dlambda.allFinite() && t.dy.allFinite();
+      if (!finite) {  // (the iterate stays the last finite one)
+        out.status = "diverged";
+        out.iterations = it;
+        break;
+      }
+      last_step = 0.0;
+      for (const Stage& t : st_) last_step = std::max(last_step, a * t.dz.cwiseAbs().maxCoeff());
+      for (Stage& t : st_) {
+        t.z += a * t.dz;
+        t.s += a * t.ds;
+        t.lambda += a * t.dlambda;
+        t.y += a * t.dy;
+      }
+    }
+    const int N = static_cast<int>(st_.size()) - 1;
+    for (int k = 0; k <= N; ++k) {
+      const Stage& t = st_[k];
+      out.x.push_back(t.z.head(nx_));
+      if (k < N) out.u.push_back(t.z.tail(t.nz - nx_));
+      out.objective += 0.5 * t.z.dot(t.H * t.z) + t.g.dot(t.z);
+      VectorXd mult = VectorXd::Zero(in_[k].lg.size());
+      for (size_t j = 0; j < t.rows.row.size(); ++j) mult[t.rows.row[j]] += t.rows.sign[j] * t.lambda[static_cast<Eigen::Index>(j)];
+      for (size_t i = 0; i < t.rows.eq_row.size(); ++i) mult[t.rows.eq_row[i]] = t.y[static_cast<Eigen::Index>(i)];
+      out.multipliers.push_back(mult);
+      const VectorXd v = t.F * t.z;
+      for (Eigen::Index i = 0; i < v.size(); ++i)
+        out.violation = std::max({out.violation, in_[k].lg[i] - v[i], v[i] - in_[k].ug[i]});
+    }
+    return out;
+  }
+
+ private:
+  std::vector<Stage> st_;
+  const std::vector<OcpQpStage>& in_;
+  Eigen::Index nx_;
+  double hscale_ = 1.0, gscale_ = 1.0, bscale_ = 1.0, delta_ = kRegularization;
+};
+
+}  // namespace
+
+OcpQpResult solve_ocp_qp(const std::vector<OcpQpStage>& stages, const VectorXd& x_init, const OcpQpSettings& settings) {
+  if (!(settings.tolerance > 0) || settings.max_iterations < 0)
+    throw InvalidArgument("solve_ocp_qp: tolerance must be > 0 and max_iterations >= 0");
+  return Solver(prepare(stages, x_init), stages, x_init).run(settings);
+}
+
+}  // namespace pyoptc

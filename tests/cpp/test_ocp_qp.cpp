@@ -1,0 +1,69 @@
+// The Riccati interior point of ocp_qp.hpp on problems with closed-form solutions.
+#include <cmath>
+
+#include <doctest/doctest.h>
+
+#include "pyoptc/errors.hpp"
+#include "pyoptc/ocp_qp.hpp"
+
+using namespace pyoptc;
+
+namespace {
+
+// x_{k+1} = x_k + u_k (scalar), cost 1/2 sum (q x^2 + u^2) + 1/2 q_N x_N^2.
+std::vector<OcpQpStage> integrator(int N, double q, double qN) {
+  std::vector<OcpQpStage> st(N + 1);
+  for (int k = 0; k <= N; ++k) {
+    OcpQpStage& s = st[k];
+    s.Q = Eigen::MatrixXd::Constant(1, 1, k < N ? q : qN);
+    s.q = Eigen::VectorXd::Zero(1);
+    s.C = Eigen::MatrixXd::Zero(0, 1), s.lg = s.ug = Eigen::VectorXd::Zero(0);
+    if (k < N) {
+      s.A = s.B = s.R = Eigen::MatrixXd::Identity(1, 1);
+      s.S = Eigen::MatrixXd::Zero(1, 1), s.b = s.r = Eigen::VectorXd::Zero(1), s.D = Eigen::MatrixXd::Zero(0, 1);
+    }
+  }
+  return st;
+}
+
+}  // namespace
+
+TEST_CASE("one step: u = -qN x0 / (1 + qN), the scalar Riccati solution") {
+  const auto st = integrator(1, 0.0, 3.0);
+  const auto res = solve_ocp_qp(st, Eigen::VectorXd::Constant(1, 2.0));
+  CHECK(res.converged);
+  CHECK(std::abs(res.u[0][0] + 3.0 * 2.0 / 4.0) < 1e-12);
+  CHECK(std::abs(res.x[1][0] - 2.0 / 4.0) < 1e-12);
+  CHECK(std::abs(res.objective - 0.5 * (2.25 + 3.0 * 0.25)) < 1e-12);
+}
+
+TEST_CASE("an active bound: u0 >= -0.5 holds the one-step solution at the bound, its multiplier the gradient") {
+  auto st = integrator(1, 0.0, 3.0);
+  st[0].C = Eigen::MatrixXd::Zero(1, 1), st[0].D = Eigen::MatrixXd::Identity(1, 1);
+  st[0].lg = Eigen::VectorXd::Constant(1, -0.5), st[0].ug = Eigen::VectorXd::Constant(1, INFINITY);
+  const auto res = solve_ocp_qp(st, Eigen::VectorXd::Constant(1, 2.0));
+  CHECK(res.converged);
+  CHECK(std::abs(res.u[0][0] + 0.5) < 1e-8);
+  // d/du [1/2 u^2 + 3/2 (2 + u)^2] at u = -0.5: u + 3 (2 + u) = 4; stationarity 4 + multiplier = 0
+  CHECK(std::abs(res.multipliers[0][0] + 4.0) < 1e-6);
+}
+
+TEST_CASE("a terminal equality x_N = 1 is met exactly, whatever the weights") {
+  auto st = integrator(4, 1.0, 0.0);
+  st[4].C = Eigen::MatrixXd::Identity(1, 1), st[4].lg = st[4].ug = Eigen::VectorXd::Constant(1, 1.0);
+  const auto res = solve_ocp_qp(st, Eigen::VectorXd::Constant(1, -1.0));
+  CHECK(res.converged);
+  CHECK(std::abs(res.x[4][0] - 1.0) < 1e-10);
+  // by symmetry of the cost about the middle knot, x_2 = 0
+  CHECK(std::abs(res.x[2][0]) < 1e-10);
+}
+
+TEST_CASE("inconsistent data is refused") {
+  auto st = integrator(2, 1.0, 1.0);
+  st[1].B = Eigen::MatrixXd::Identity(2, 2);
+  CHECK_THROWS_AS(solve_ocp_qp(st, Eigen::VectorXd::Zero(1)), InvalidArgument);
+  auto bounds = integrator(2, 1.0, 1.0);
+  bounds[0].C = Eigen::MatrixXd::Zero(1, 1), bounds[0].D = Eigen::MatrixXd::Identity(1, 1);
+  bounds[0].lg = Eigen::VectorXd::Constant(1, 1.0), bounds[0].ug = Eigen::VectorXd::Constant(1, 0.0);
+  CHECK_THROWS_AS(solve_ocp_qp(bounds, Eigen::VectorXd::Zero(1)), InvalidArgument);
+}

@@ -1,0 +1,149 @@
+"""pyoptc.solve_ocp_qp, the Riccati interior point for linear-quadratic OCPs with stage rows: against qpOASES
+(CasADi's conic, an active-set solver on the stacked QP) on random feasible problems with two-sided, one-sided,
+bound and equality rows (terminal state equalities included); against the dense KKT solve of an unconstrained
+LQR; its multipliers satisfy the stacked QP's stationarity; infeasible and non-convex problems come back with
+a failure status, never a crash; bad data is refused by name; two calls give the same bits."""
+
+import casadi as cs
+import numpy as np
+import pytest
+
+import pyoptc
+from ocp_qp_problems import random_problem, stacked
+
+
+def qpoases(P):
+    H, g, A, lba, uba, off, N, nx, nu = stacked(P)
+    solver = cs.conic("qp", "qpoases", {"h": cs.Sparsity.dense(*H.shape), "a": cs.Sparsity.dense(*A.shape)},
+                      {"printLevel": "none", "error_on_fail": False})
+    sol = solver(h=H, g=g, a=A, lba=lba, uba=uba)
+    assert solver.stats()["success"]
+    z = np.asarray(sol["x"]).ravel()
+    return (np.array([z[o:o + nx] for o in off]), np.array([z[o + nx:o + nx + nu] for o in off[:-1]]),
+            float(sol["cost"]))
+
+
+def z_of(res, off, nx, nu, n):
+    z = np.zeros(n)
+    for k, o in enumerate(off):
+        z[o:o + nx] = res["x"][k]
+        if k < len(off) - 1:
+            z[o + nx:o + nx + nu] = res["u"][k]
+    return z
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_it_matches_qpoases(seed):
+    rng = np.random.default_rng(seed)
+    N, nx, nu = int(rng.integers(1, 9)), int(rng.integers(1, 6)), int(rng.integers(1, 4))
+    P = random_problem(rng, N, nx, nu)
+    res = pyoptc.solve_ocp_qp(**P)
+    assert res["converged"], res["status"]
+    x, u, f = qpoases(P)
+    np.testing.assert_allclose(res["x"], x, atol=1e-7)
+    np.testing.assert_allclose(res["u"], u, atol=1e-7)
+    assert res["objective"] == pytest.approx(f, rel=1e-8, abs=1e-8)  # (the duality gap m mu <= m tol scale)
+    assert res["violation"] <= 1e-9
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_state_bounds_and_many_rows_match_qpoases(seed):
+    """The SQP subproblem's shape: bounds on every state and control, several general rows per stage."""
+    rng = np.random.default_rng(100 + seed)
+    P = random_problem(rng, 15, 6, 3, general=(3, 8), state_bounds=True)
+    res = pyoptc.solve_ocp_qp(**P)
+    assert res["converged"], res["status"]
+    x, u, f = qpoases(P)
+    np.testing.assert_allclose(res["x"], x, atol=1e-7)
+    np.testing.assert_allclose(res["u"], u, atol=1e-7)
+    assert res["objective"] == pytest.approx(f, rel=1e-8)
+
+
+def test_the_multipliers_make_the_stacked_qp_stationary():
+    """H z + g + A_dyn^T pi + F^T multipliers = 0 for some costates pi (least squares on the dynamics rows)."""
+    rng = np.random.default_rng(42)
+    P = random_problem(rng, 6, 4, 2)
+    res = pyoptc.solve_ocp_qp(**P)
+    assert res["converged"]
+    H, g, A, lba, uba, off, N, nx, nu = stacked(P)
+    z = z_of(res, off, nx, nu, len(g))
+    # the rows of A: per stage [dynamics (k < N), the stage's rows], then x_0 = x_init
+    stage_rows, dyn_rows, r = [], [], 0
+    for k in range(N + 1):
+        if k < N:
+            dyn_rows.append(np.arange(r, r + nx))
+            r += nx
+        stage_rows.append(np.arange(r, r + len(P["lg"][k])))
+        r += len(P["lg"][k])
+    free = np.concatenate(dyn_rows + [np.arange(r, r + nx)])  # the dynamics and the start: free multipliers
+    rows = np.concatenate(stage_rows)
+    known = A[rows].T @ np.concatenate(res["multipliers"])
+    pi = np.linalg.lstsq(A[free].T, -(H @ z + g + known), rcond=None)[0]
+    assert np.abs(H @ z + g + known + A[free].T @ pi).max() < 1e-7
+    # and the signs: > 0 only at an active upper bound, < 0 only at an active lower one
+    v = A[rows] @ z
+    m = np.concatenate(res["multipliers"])
+    assert np.all((m < 1e-7) | (np.abs(v - uba[rows]) < 1e-7))
+    assert np.all((m > -1e-7) | (np.abs(v - lba[rows]) < 1e-7))
+
+
+def test_an_unconstrained_lqr_is_the_dense_kkt_solution():
+    rng = np.random.default_rng(3)
+    P = random_problem(rng, 10, 4, 2, rows=False)
+    res = pyoptc.solve_ocp_qp(**P)
+    assert res["converged"] and res["iterations"] <= 1
+    H, g, A, lba, uba, off, N, nx, nu = stacked(P)
+    K = np.block([[H, A.T], [A, np.zeros((len(A), len(A)))]])
+    z = np.linalg.solve(K, np.concatenate([-g, lba]))[:len(g)]
+    np.testing.assert_allclose(z_of(res, off, nx, nu, len(g)), z, atol=1e-10)
+
+
+def test_failures_come_back_as_a_status():
+    rng = np.random.default_rng(5)
+    P = random_problem(rng, 5, 3, 2)
+    P["lg"][2] = P["lg"][2].copy()
+    P["ug"][2] = P["ug"][2].copy()
+    P["D"][2] = np.vstack([P["D"][2], np.eye(2)[:1], np.eye(2)[:1]])  # u_2[0] >= 1 and u_2[0] <= -1
+    P["C"][2] = np.vstack([P["C"][2], np.zeros((2, 3))])
+    P["lg"][2] = np.r_[P["lg"][2], 1.0, -np.inf]
+    P["ug"][2] = np.r_[P["ug"][2], np.inf, -1.0]
+    res = pyoptc.solve_ocp_qp(**P, max_iterations=60)
+    assert not res["converged"] and res["status"] in ("max_iterations", "singular", "diverged")
+    assert np.all(np.isfinite(res["x"])) and np.all(np.isfinite(res["u"]))
+    Q = random_problem(rng, 4, 3, 2, rows=False)
+    Q["R"] = [-np.eye(2)] * 4  # concave in the controls, the states free of cost, nothing to bound them
+    Q["S"] = [np.zeros((2, 3))] * 4
+    Q["Q"] = [np.zeros((3, 3))] * 5
+    assert pyoptc.solve_ocp_qp(**Q)["status"] == "singular"
+
+
+def test_bad_data_is_refused_by_name():
+    rng = np.random.default_rng(6)
+    P = random_problem(rng, 3, 2, 1)
+    cases = [
+        ("B", P["B"][:2], "B must have 3 stages"),
+        ("Q", P["Q"][:3], "Q must have 4 stages"),
+        ("A", [np.eye(3)] * 3, "A of stage 0 must be"),
+        ("x_init", np.array([np.nan, 0.0]), "x_init has non-finite"),
+        ("q", [np.r_[np.inf, 0.0]] + P["q"][1:], "q of stage 0 has non-finite"),
+        ("lg", [np.full(len(u), 1.0) for u in P["ug"]], None),  # (lg > ug somewhere: refused below)
+    ]
+    for key, value, match in cases:
+        bad = dict(P, **{key: value})
+        if match is None:
+            bad["ug"] = [np.full(len(u), 0.0) for u in P["ug"]]
+            match = "need lg <= ug"
+        with pytest.raises(ValueError, match=match):
+            pyoptc.solve_ocp_qp(**bad)
+    with pytest.raises(ValueError, match="need N >= 1"):
+        pyoptc.solve_ocp_qp(**dict(P, A=[], B=[], b=[], S=[], R=[], r=[], D=[], Q=P["Q"][:1], q=P["q"][:1],
+                                     C=P["C"][:1], lg=P["lg"][:1], ug=P["ug"][:1]))
+    with pytest.raises(ValueError, match="tolerance must be > 0"):
+        pyoptc.solve_ocp_qp(**P, tolerance=0.0)
+
+
+def test_it_is_deterministic():
+    P = random_problem(np.random.default_rng(8), 12, 5, 3)
+    a, b = pyoptc.solve_ocp_qp(**P), pyoptc.solve_ocp_qp(**P)
+    assert a["iterations"] == b["iterations"]
+    assert np.array_equal(a["x"], b["x"]) and np.array_equal(a["u"], b["u"])
