@@ -16,6 +16,11 @@ from .checks import bound_vector, cost_weight, rotation, user_function
 from .spec import COST_TERMS, CustomCost, StateReference
 
 
+#: the largest reference coordinate and weight of minimize_state_deviation: beyond any robot's configuration, and
+#: (w (q - q_ref))^2 stays far from overflowing
+STATE_DEVIATION_MAX = 1e9
+
+
 class CostTerms:
     """Problem's cost setters (a mixin of :class:`pyoptc.ocp.problem.Problem`)."""
 
@@ -109,9 +114,11 @@ class CostTerms:
         weights = [bound_vector(w, self.nv, f"minimize_state_deviation {what}", nonnegative=True)
                    for w, what in ((configuration_weights, "configuration_weights"),
                                    (velocity_weights, "velocity_weights"))]
-        for w, what in zip(weights, ("configuration_weights", "velocity_weights")):
-            if not np.all(np.isfinite(w)):
-                raise ValueError(f"minimize_state_deviation {what}: must be finite, got inf at "
-                                 f"{np.flatnonzero(~np.isfinite(w)).tolist()}")
+        for x, what in zip([q_ref] + weights, ("reference", "configuration_weights", "velocity_weights")):
+            if not np.all(np.abs(x) <= STATE_DEVIATION_MAX):
+                raise ValueError(f"minimize_state_deviation {what}: entries must be finite and at most "
+                                 f"{STATE_DEVIATION_MAX:g} in size (the cost would overflow), got "
+                                 f"{x[np.flatnonzero(~(np.abs(x) <= STATE_DEVIATION_MAX))[0]]:g} at "
+                                 f"{np.flatnonzero(~(np.abs(x) <= STATE_DEVIATION_MAX)).tolist()}")
         self.state_reference = StateReference(q_ref, *weights)
         return self._set_cost("state_deviation", weight)

@@ -113,7 +113,9 @@ def test_bad_input_is_refused_by_name():
         prob.minimize_state_deviation()
     prob.start([0.0, 0.0])
     for kwargs, match in (({"configuration_weights": [1.0, -1.0]}, "configuration_weights: negative"),
-                          ({"velocity_weights": [1.0, np.inf]}, "velocity_weights: must be finite"),
+                          ({"velocity_weights": [1.0, np.inf]}, "velocity_weights: entries must be finite"),
+                          ({"reference": [1e200, 0.0]}, "reference: entries must be finite and at most 1e"),
+                          ({"configuration_weights": [1e10, 0.0]}, "configuration_weights: entries must be"),
                           ({"velocity_weights": [1.0, 2.0, 3.0]}, "velocity_weights: expected a scalar or size 2"),
                           ({"reference": [0.0]}, "reference: expected size 2"),
                           ({"reference": [0.0, np.nan]}, "reference: non-finite")):
