@@ -63,6 +63,7 @@ struct Stage {
   MatrixXd F;  // [C D] (ng, nz)
   Rows rows;
   VectorXd z, s, lambda, y;  // the iterate
+  VectorXd rp, re;           // its residuals G z + s - beta and E z - e (per Newton step)
   VectorXd dz, ds, dlambda, dy;
   // the factorization of the last Newton system
   Eigen::LLT<MatrixXd> Quu;
@@ -294,9 +295,10 @@ class Solver {
     const int N = static_cast<int>(st_.size()) - 1;
     for (int k = 0; k <= N; ++k) {
       Stage& t = st_[k];
-      const VectorXd rp = t.rows.times(t.z) + t.s - t.rows.beta, re = t.rows.E * t.z - t.rows.e;
-      t.gbar = t.H * t.z + t.g + t.rows.transpose_times(t.lambda + (t.lambda.cwiseProduct(rp) - rc[k]).cwiseQuotient(t.s)) +
-               t.rows.E.transpose() * (t.y + re / delta_);
+      t.rp = t.rows.times(t.z) + t.s - t.rows.beta;
+      t.re = t.rows.E * t.z - t.rows.e;
+      t.gbar = t.H * t.z + t.g + t.rows.transpose_times(t.lambda + (t.lambda.cwiseProduct(t.rp) - rc[k]).cwiseQuotient(t.s)) +
+               t.rows.E.transpose() * (t.y + t.re / delta_);
     }
     std::vector<VectorXd> gradient(st_.size()), dz(st_.size());
     for (int k = 0; k <= N; ++k) gradient[k] = st_[k].gbar;
@@ -304,10 +306,9 @@ class Solver {
     for (int k = 0; k <= N; ++k) {
       Stage& t = st_[k];
       t.dz = dz[k];
-      const VectorXd rp = t.rows.times(t.z) + t.s - t.rows.beta, re = t.rows.E * t.z - t.rows.e;
-      t.ds = -rp - t.rows.times(t.dz);
+      t.ds = -t.rp - t.rows.times(t.dz);
       t.dlambda = (-rc[k] - t.lambda.cwiseProduct(t.ds)).cwiseQuotient(t.s);
-      t.dy = (t.rows.E * t.dz + re) / delta_;
+      t.dy = (t.rows.E * t.dz + t.re) / delta_;
     }
   }
 
