@@ -277,7 +277,7 @@ class Solver {
       MatrixXd Quu = t.Hbar.bottomRightCorner(nu, nu) + B.transpose() * PB;
       t.Qux = t.Hbar.bottomLeftCorner(nu, nx_) + B.transpose() * PA;
       t.Quu.compute(Quu);
-      const double own = std::max(scale, Quu.diagonal().cwiseAbs().maxCoeff());
+      const double own = nu ? std::max(scale, Quu.diagonal().cwiseAbs().maxCoeff()) : scale;  // (no control: nothing to factor)
       for (double reg = 1e-14 * own; t.Quu.info() != Eigen::Success; reg *= 100) {
         if (reg > 1e-6 * own) return false;
         t.Quu.compute(Quu + reg * MatrixXd::Identity(nu, nu));
