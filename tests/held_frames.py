@@ -4,6 +4,7 @@ set). No test logic here."""
 
 from __future__ import annotations
 
+import numpy as np
 import pinocchio as pin
 
 from oracles import make_pair
@@ -36,3 +37,20 @@ def box_pair(tmp_path):
                     '<inertia ixx="0.02" iyy="0.03" izz="0.04" ixy="0.001" ixz="0" iyz="0"/></inertial></link>'
                     f"{corners}</robot>")
     return make_pair(str(path), True, "box")
+
+
+def pin_rnea_with_forces(pair, q, v, a, forces: dict):
+    """Pinocchio's RNEA (pyoptc's coordinates in and out) with world-frame forces {frame: f (3,) [N] or wrench
+    (6,) [N, N m] about the frame's origin} acting at the frames: the torques M a + h - sum J^T f."""
+    pm, data = pair.pin, pair.data
+    qp = pair.q_to_pin(q)
+    pin.forwardKinematics(pm, data, qp)
+    pin.updateFramePlacements(pm, data)
+    fext = [pin.Force.Zero() for _ in range(pm.njoints)]
+    for name, f in forces.items():
+        frame = pm.frames[pm.getFrameId(name)]
+        p = data.oMf[pm.getFrameId(name)].translation
+        torque = np.cross(p, f[:3]) + (f[3:6] if len(f) == 6 else 0.0)
+        world = pin.Force(f[:3], torque)  # the force at p, as a spatial force about the world origin
+        fext[frame.parentJoint] += data.oMi[frame.parentJoint].actInv(world)
+    return pair.v_from_pin(pin.rnea(pm, data, qp, pair.v_to_pin(v), pair.v_to_pin(a), fext))

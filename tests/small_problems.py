@@ -135,3 +135,23 @@ def hop(model, N: int = 20) -> Problem:
     prob.minimize_effort(1.0)
     prob.minimize_contact_forces(1e-3)
     return prob
+
+
+SOLO12_FEET = ("FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT")
+
+
+def solo12_squat(N: int, phases=((0.0, 1.0),), advance=(0.0, 0.0, -0.03)):
+    """Solo12 (example-robot-data) lowers its base by 3 cm in 1 s on its four feet: (pair, problem); or moves it
+    by ``advance`` [m] with the feet down during ``phases`` [s]."""
+    from oracles import robot_pair
+
+    pair = robot_pair("solo12")
+    model = pair.model
+    q0 = np.concatenate([[0, 0, 0.0], [0, 0, 0, 1], [0, 0.8, -1.6] * 2 + [0, -0.8, 1.6] * 2])
+    q0[2] = -min(pyoptc.frame_pose(model, q0, f)[2, 3] for f in SOLO12_FEET)
+    prob = Problem(model, N=N, T=1.0).start(q0)
+    for foot in SOLO12_FEET:
+        prob.contact(foot, phases=list(phases), friction=0.7)
+    prob.goal(frame="base_link", position=q0[:3] + advance, orientation=np.eye(3))
+    prob.minimize_effort(1e-2).minimize_contact_forces(1e-4).minimize_acceleration(1e-3)
+    return pair, prob

@@ -2,17 +2,19 @@
 
 "ipopt" (the default: :class:`pyoptc.ocp.ipopt.IpoptSolver`, a sparse LDL of the whole KKT system,
 for any problem) and "fatrop" (:class:`pyoptc.ocp.fatrop.FatropSolver`, a Riccati recursion over the
-stages, for stage-structured problems), or a :class:`pyoptc.ocp.solver.Solver` instance used as
+stages, for stage-structured problems), "sqp" (:class:`pyoptc.ocp.shooting.sqp.ShootingSQP`, the Gauss-Newton
+SQP of method="multiple-shooting", the default there), or a :class:`pyoptc.ocp.solver.Solver` instance used as
 given. This module only chooses: it must not build, solve or read a problem.
 """
 from __future__ import annotations
 
 from .fatrop import FatropSolver
 from .ipopt import IpoptSolver
+from .shooting.sqp import ShootingSQP
 from .solver import Solver
 
 #: name -> backend class
-BACKENDS = {IpoptSolver.name: IpoptSolver, FatropSolver.name: FatropSolver}
+BACKENDS = {IpoptSolver.name: IpoptSolver, FatropSolver.name: FatropSolver, ShootingSQP.name: ShootingSQP}
 
 
 def backend_for(solver, ipopt_options: dict | None, defaults: dict, verbose: bool) -> Solver:

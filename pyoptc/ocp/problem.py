@@ -62,6 +62,7 @@ from .backends import backend_for
 from .methods import DEFAULT_METHOD, Collocation, check_contact_constraints
 from .spec import (INVERSE, Bounds, Contact, CustomCost, FrameTarget, Goal, PathConstraint,
                    ProblemSpec, Waypoint, structure)
+from .shooting import ShootingSQP, ShootingTranscription
 from .transcription import Transcription
 
 # --------------------------------------------------------------------------- the problem
@@ -411,9 +412,16 @@ class Problem(CostTerms, CollisionAvoidance):
         changes = {k: v for k, v in (("method", method), ("form", form), ("N", N)) if v is not None}
         return replace(base, **changes) if changes else base  # (replace validates the new values)
 
-    def _transcription(self, spec: ProblemSpec, collocation: Collocation, dynamics, options: dict) -> Transcription:
+    def _transcription(self, spec: ProblemSpec, collocation: Collocation, dynamics, options: dict):
         if "contact_constraints" in options:
             check_contact_constraints(options["contact_constraints"])
+        method = collocation.discretization(options.get("contact_constraints", "knots"))
+        if method.shooting:
+            if options or dynamics is not None:
+                given = sorted(options) + (["casadi_dynamics"] if dynamics is not None else [])
+                raise ValueError(f"method={method.name!r} has no transcription options ({', '.join(given)}): "
+                                 "they are the CasADi collocation NLP's")
+            return ShootingTranscription(spec, method)
         key = (collocation, spec.structure, id(dynamics), repr(sorted(options.items())))
         if key not in self._transcriptions:
             self._transcriptions = {k: t for k, t in self._transcriptions.items() if k[1] == spec.structure}
@@ -470,6 +478,8 @@ class Problem(CostTerms, CollisionAvoidance):
         casadi_dynamics = dynamics if isinstance(dynamics, RobotDynamics) else casadi_dynamics
         collocation = self.discretization(method, form, N=N, collocation=collocation, dynamics=dynamics,
                                           _caller_depth=1)
+        if solver is None and collocation.discretization().shooting:
+            solver = ShootingSQP.name
         backend = backend_for(solver, ipopt_options, ipopt_defaults, verbose)
         transcription = self._transcription(spec, collocation, casadi_dynamics, options)
         for text in diagnosis.before_solve(spec):  # cheap checks first: say it now, not after IPOPT's iteration limit

@@ -294,7 +294,7 @@ class Solution:
         if verify and sol.success and sol.model is not None:
             check = sol.verify()
             if not check.passed:
-                sol.stats = replace(sol.stats, success=False, status="Verification_Failed",
+                sol.stats = replace(sol.stats, success=False, status=VERIFICATION_FAILED,
                                     message=f"the file says {sol.status} but the plan fails its verification with "
                                             f"the C++ core: {'; '.join(check.failures)}")
         return sol
@@ -341,3 +341,24 @@ for _owner, _names in (("stats", ("success", "status", "message", "iterations", 
     for _name in _names:  # (read-only views of the three values a Solution is made of)
         setattr(Solution, _name, _delegate(_owner, _name, f"The {_owner}'s {_name}."))
 del _owner, _names, _name
+
+
+#: The status of a solve the solver called converged but whose plan fails its verification.
+VERIFICATION_FAILED = "Verification_Failed"
+
+
+def judged(solution: Solution) -> Solution:
+    """A converged Solution verified with the C++ core (pyoptc.ocp.verification): success stays True only when
+    the plan passes; otherwise status VERIFICATION_FAILED and a message naming the failures (the solver's own
+    status is kept in ``stats.solver["return_status"]``). The warnings of a converged plan
+    (Solution.quality_warnings) are found from the same verification and issued as UserWarnings."""
+    check = solution.verify()
+    if not check.passed:
+        stats = solution.stats
+        solution.stats = replace(stats, success=False, status=VERIFICATION_FAILED,
+                                 message=f"the solver converged ({stats.status}: {stats.message}) but the plan fails "
+                                         f"its verification with the C++ core: {'; '.join(check.failures)}")
+    solution.warnings = solution.quality_warnings(check=check)
+    for text in solution.warnings:
+        warnings.warn(text, UserWarning, stacklevel=4)
+    return solution

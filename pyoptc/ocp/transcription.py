@@ -50,7 +50,7 @@ from .guess import initial_guess
 from .ipopt import IpoptSolver
 from .methods import CONTACT_CONSTRAINTS, Collocation, Discretization, check_form  # noqa: F401 (the option's values)
 from .nlp import BlockNLP, Composite, sx_piece
-from .solution import Solution
+from .solution import Solution, judged
 from .solver import Arguments, Solver
 from .spec import INVERSE, ProblemSpec
 from .stages import IndexMap, Stage, StagePlaces
@@ -69,27 +69,6 @@ def as_spec(value, what: str) -> ProblemSpec:
                       stacklevel=3)
         return value.spec()
     raise ValueError(f"{what} takes a pyoptc.ocp.ProblemSpec (problem.spec()), got {type(value).__name__}")
-
-
-#: The status of a solve the solver called converged but whose plan fails its verification.
-VERIFICATION_FAILED = "Verification_Failed"
-
-
-def judged(solution: Solution) -> Solution:
-    """A converged Solution verified with the C++ core (pyoptc.ocp.verification): success stays True only when
-    the plan passes; otherwise status VERIFICATION_FAILED and a message naming the failures (the solver's own
-    status is kept in ``stats.solver["return_status"]``). The warnings of a converged plan
-    (Solution.quality_warnings) are found from the same verification and issued as UserWarnings."""
-    check = solution.verify()
-    if not check.passed:
-        stats = solution.stats
-        solution.stats = replace(stats, success=False, status=VERIFICATION_FAILED,
-                                 message=f"the solver converged ({stats.status}: {stats.message}) but the plan fails "
-                                         f"its verification with the C++ core: {'; '.join(check.failures)}")
-    solution.warnings = solution.quality_warnings(check=check)
-    for text in solution.warnings:
-        warnings.warn(text, UserWarning, stacklevel=4)
-    return solution
 
 
 class Transcription:

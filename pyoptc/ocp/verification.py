@@ -323,13 +323,18 @@ def _collocation_warning(sol, model, error) -> list[str]:
             f"N = {sol.N} intervals do not resolve the dynamics (raise N)"]
 
 
-def method_defects(sol) -> dict:
+def method_defects(sol, model=None) -> dict:
     """The method's own equations (its defects, as the NLP imposes them) on the stored values, per interval:
     {"q": (N, m, nq'), "v": (N, m, nv), and with a floating base or ball joints "orientation": (N, m, 4 per
     quaternion)}, m the points of an interval after its first (q' the Euclidean part of q, whose rate is
     R v_lin for a base; the contacts' velocity slack in the quadrature of q as in
-    pyoptc.ocp.pieces.add_defects). 0 to IPOPT's tolerance on a solved plan."""
+    pyoptc.ocp.pieces.add_defects); a method whose equations need the problem and the model gives its own
+    (Discretization.trajectory_defects, e.g. multiple shooting's step). 0 to the solver's tolerance on a solved
+    plan."""
     method, layout, trajectory = sol.trajectory.method, sol.layout, sol.trajectory
+    own = method.trajectory_defects(trajectory, layout, sol.spec, model_of(sol, model))
+    if own is not None:
+        return own
     k = np.arange(sol.N)
     h = sol.T / sol.N
     q, v, a = (method.interval_values(trajectory, name, k) for name in ("q", "v", "a"))
@@ -340,8 +345,7 @@ def method_defects(sol) -> dict:
     out = {"q": np.stack(method.defects([qj[:, E] for qj in q], f, h), axis=1),
            "v": np.stack(method.defects(v, a, h), axis=1)}
     if layout.rotations:
-        out["orientation"] = np.stack(rotation_defects(method, layout, q, v, h, None if slack is None else slack),
-                                      axis=1)
+        out["orientation"] = np.stack(rotation_defects(method, layout, q, v, h, slack), axis=1)
     return out
 
 
@@ -414,7 +418,7 @@ def verify(sol, model=None, substeps: int = 10, points: int = 10, tol=None) -> V
     defect = np.abs(residual).max(axis=1)
     judge("RNEA defect |rnea(q, v, a) - tau|", residual[:, joints], tols.of(tau_units[joints]), places,
           sol.v_names[joints], tau_units[joints])
-    defects = _judge_defects(judge, sol, tols, q_units, v_units)
+    defects = _judge_defects(judge, sol, model, tols, q_units, v_units)
     if sol.floating_base or sol.contacts:  # (open loop, a legged motion falls over: Solution.track runs it)
         q_roll, v_roll = np.full_like(sol.q, np.nan), np.full_like(sol.v, np.nan)
     else:
@@ -474,9 +478,9 @@ def _judge_contacts(judge, contacts, measures, tols, places) -> None:
             judge(f"speed of {frame} when put down", [speed], tols.speed, [places[i]], None, "m/s")
 
 
-def _judge_defects(judge, sol, tols, q_units, v_units) -> dict:
+def _judge_defects(judge, sol, model, tols, q_units, v_units) -> dict:
     """The method's defects (:func:`method_defects`) judged per interval; returns their maxima."""
-    d = method_defects(sol)
+    d = method_defects(sol, model)
     method, N, h = sol.trajectory.method, sol.N, sol.T / sol.N
     ends = [f"s = {s:g}" for _, s in method.interior] + ["its end"]
     intervals = [f"interval {k} (t = {k * h:.4g} to {(k + 1) * h:.4g} s)" for k in range(N)]

@@ -10,7 +10,7 @@ import pytest
 import pyoptc
 from pyoptc.ocp import IpoptSolver, Problem
 
-from small_problems import body, G, hopper, quat
+from small_problems import SOLO12_FEET, body, G, hopper, quat, solo12_squat
 from small_problems import hop as hop_problem
 
 
@@ -190,30 +190,12 @@ def test_plot_shows_the_base_and_the_contact_forces(tmp_path):
     assert "base position [m]" in labels and any(label.startswith("contact force") for label in labels)
 
 
-SOLO12_FEET = ("FL_FOOT", "FR_FOOT", "HL_FOOT", "HR_FOOT")
-
-
-def solo12_squat(N: int, phases=((0.0, 1.0),), advance=(0.0, 0.0, -0.03)):
-    """Solo12 (example-robot-data) lowers its base by 3 cm in 1 s on its four feet: (pair, problem); or moves it
-    by ``advance`` [m] with the feet down during ``phases`` [s]."""
-    from oracles import robot_pair
-
-    pair = robot_pair("solo12")
-    model = pair.model
-    q0 = np.concatenate([[0, 0, 0.0], [0, 0, 0, 1], [0, 0.8, -1.6] * 2 + [0, -0.8, 1.6] * 2])
-    q0[2] = -min(pyoptc.frame_pose(model, q0, f)[2, 3] for f in SOLO12_FEET)
-    prob = Problem(model, N=N, T=1.0).start(q0)
-    for foot in SOLO12_FEET:
-        prob.contact(foot, phases=list(phases), friction=0.7)
-    prob.goal(frame="base_link", position=q0[:3] + advance, orientation=np.eye(3))
-    prob.minimize_effort(1e-2).minimize_contact_forces(1e-4).minimize_acceleration(1e-3)
-    return pair, prob
 
 
 def test_solo12_squats_on_four_feet_checked_by_pinocchio():
     """Solo12 lowers its base by 3 cm on its four feet (N = 4): Pinocchio's RNEA with the planned foot
     forces (an independent library) gives the planned torques and 0 on the base."""
-    import pinocchio as pin
+    from held_frames import pin_rnea_with_forces
 
     pair, prob = solo12_squat(4)
     model, feet = pair.model, SOLO12_FEET
@@ -228,20 +210,10 @@ def test_solo12_squats_on_four_feet_checked_by_pinocchio():
         p = pyoptc.frame_pose(model, sol.q, foot)[:, :3, 3]
         assert np.abs(p - p[0]).max() < 1e-9
     pts = sol.points()
-    pm, data = pair.pin, pair.data
     for i in range(len(pts["t"])):
-        qp = pair.q_to_pin(pts["q"][i])
-        pin.forwardKinematics(pm, data, qp)
-        pin.updateFramePlacements(pm, data)
-        fext = [pin.Force.Zero() for _ in range(pm.njoints)]
-        for foot in feet:
-            frame = pm.frames[pm.getFrameId(foot)]
-            f = pts["contact_forces"][foot][i]
-            p = data.oMf[pm.getFrameId(foot)].translation
-            world = pin.Force(f, np.cross(p, f))  # the force at p, as a spatial force about the world origin
-            fext[frame.parentJoint] += data.oMi[frame.parentJoint].actInv(world)
-        tau = pin.rnea(pm, data, qp, pair.v_to_pin(pts["v"][i]), pair.v_to_pin(pts["a"][i]), fext)
-        assert np.abs(pair.v_from_pin(tau) - pts["tau"][i]).max() < 1e-8
+        tau = pin_rnea_with_forces(pair, pts["q"][i], pts["v"][i], pts["a"][i],
+                                   {foot: pts["contact_forces"][foot][i] for foot in feet})
+        assert np.abs(tau - pts["tau"][i]).max() < 1e-8
 
 
 def test_contact_forces_do_not_zigzag_between_knots_and_midpoints():

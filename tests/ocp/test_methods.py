@@ -264,7 +264,7 @@ def test_method_objects_are_values():
     assert HermiteSimpson(10) == HermiteSimpson(10) != Trapezoidal(10)
     assert HermiteSimpson(10) != HermiteSimpson(10, "points") and len({HermiteSimpson(10), HermiteSimpson(10)}) == 1
     assert pickle.loads(pickle.dumps(HermiteSimpson(7, "points"))) == HermiteSimpson(7, "points")
-    assert set(REGISTERED) == set(METHODS) and discretization("trapezoidal", 3) == Trapezoidal(3)
+    assert set(REGISTERED) == set(METHODS) | {"multiple-shooting"} and discretization("trapezoidal", 3) == Trapezoidal(3)
     assert Collocation("trapezoidal", 5).discretization("points") == Trapezoidal(5, "points")
     for bad, message in ((lambda: HermiteSimpson(0), "N"), (lambda: Trapezoidal(2.5), "N"),
                          (lambda: HermiteSimpson(3, "midpoints"), "contact_constraints"),

@@ -1,6 +1,7 @@
 """The discretization methods of the OCP, as objects (rockit's ``ocp.method(...)``, Drake's
-DirectCollocation): :class:`Trapezoidal`, :class:`HermiteSimpson`, their interface
-:class:`Discretization`, and :class:`Collocation`, the user's choice (method name, N, dynamics form).
+DirectCollocation): :class:`Trapezoidal`, :class:`HermiteSimpson`, :class:`MultipleShooting` (exact contacts,
+solved by pyoptc.ocp.shooting), their interface :class:`Discretization`, and :class:`Collocation`, the user's
+choice (method name, N, dynamics form).
 
 Everything that differs between methods is a method of these objects; the rest of pyoptc.ocp asks
 them and never branches on which one it has. This package must not import the problem, the
@@ -16,14 +17,15 @@ import numpy as np
 from ..spec import FORMS, INVERSE
 from .discretization import CONTACT_CONSTRAINTS, Discretization, bernstein_interior, check_contact_constraints
 from .hermite_simpson import HermiteSimpson
+from .multiple_shooting import MultipleShooting
 from .trapezoidal import Trapezoidal
 
 #: The methods by name (Problem.solve(method=...)).
-REGISTRY: dict[str, type[Discretization]] = {cls.name: cls for cls in (HermiteSimpson, Trapezoidal)}
+REGISTRY: dict[str, type[Discretization]] = {cls.name: cls for cls in (HermiteSimpson, Trapezoidal, MultipleShooting)}
 METHODS = tuple(REGISTRY)
 DEFAULT_METHOD = HermiteSimpson.name
 
-__all__ = ["CONTACT_CONSTRAINTS", "Collocation", "DEFAULT_METHOD", "Discretization", "HermiteSimpson", "METHODS",
+__all__ = ["CONTACT_CONSTRAINTS", "Collocation", "DEFAULT_METHOD", "Discretization", "HermiteSimpson", "METHODS", "MultipleShooting",
            "REGISTRY", "Trapezoidal", "bernstein_interior", "check_contact_constraints", "check_form", "check_method",
            "discretization"]
 
@@ -51,7 +53,8 @@ def discretization(method: str, N: int, contact_constraints: str = "knots") -> D
 class Collocation:
     """How a problem is discretized, as the user chooses it (validated where it is given).
 
-    method: "hermite-simpson" (separated form, default) or "trapezoidal";
+    method: "hermite-simpson" (separated form, default), "trapezoidal" or "multiple-shooting" (the exact-contact
+        Euler step of pyoptc.ocp.shooting, its own SQP; legged plans);
     N: number of uniform intervals (>= 1);
     form: "inverse" (default: tau = RNEA(q, v, a) as constraints, linear defects) or "forward"
         (a = ABA(q, v, tau) inside the defects). Both reach the same optimum for the same method and N.

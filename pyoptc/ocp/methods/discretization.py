@@ -77,6 +77,8 @@ class Discretization(ABC):
     degree: ClassVar[tuple[int, int]]
     #: what the collocation points are, in words ("a knot", "a knot or a midpoint")
     point_kinds: ClassVar[str] = "a knot"
+    #: True for a method solved by pyoptc.ocp.shooting (its own SQP) rather than as a CasADi NLP
+    shooting: ClassVar[bool] = False
 
     def __post_init__(self):
         N = self.N
@@ -244,6 +246,12 @@ class Discretization(ABC):
         h = trajectory.T / self.N
         k = np.clip(np.floor(t / h).astype(int), 0, self.N - 1)
         return h, k, (t / h - k)[:, None]
+
+    def trajectory_defects(self, trajectory, layout, spec=None, model=None) -> dict | None:
+        """The defects of a method whose equations are not :meth:`defects` on the points (which need the spec and
+        the model, e.g. a shooting step's), in pyoptc.ocp.verification.method_defects' form; None (here): the
+        verification evaluates :meth:`defects` on the stored values."""
+        return None
 
     def points(self, trajectory) -> dict:
         """All collocation points in time order: {"t": (P,), "q", "v", "a", "tau": (P, n), "midpoint": (P,)

@@ -1,0 +1,12 @@
+"""Multiple shooting with exact contacts (``Problem.solve(method="multiple-shooting")``), for legged plans.
+
+schedule (which feet are held over each interval, which touch down), step (the exact-contact Euler step and
+its Jacobians), knots (the least-squares costs, rows and boxes of a knot), transcription (a spec's trajectories,
+their gaps, the stage-wise Gauss-Newton QP, decoding into a Solution), sqp (the Gauss-Newton SQP on
+pyoptc.solve_ocp_qp with a filter / l1-merit line search). The method object is
+pyoptc.ocp.methods.MultipleShooting. This package must not import the problem.
+"""
+from .sqp import ShootingSQP
+from .transcription import ShootingTranscription
+
+__all__ = ["ShootingSQP", "ShootingTranscription"]

@@ -1,0 +1,153 @@
+"""The SQP that solves a multiple-shooting transcription: Gauss-Newton steps from pyoptc.solve_ocp_qp, a line search.
+
+Each iteration linearizes the steps, rows and boxes and takes the least-squares cost's Gauss-Newton Hessian
+(ShootingTranscription.qp: crocoddyl's FDDP ignores the dynamics' curvature too), solves that QP with the C++
+Riccati interior point, and searches along the step (x (+) alpha dx, u + alpha du): while the violation's l2 norm h
+is above ``h_merit``, a one-entry filter (OCS2's multiple-shooting SQP, Grandia et al. 2023: h shrinks by a fraction
+or the cost drops by gamma h); below it, Armijo's rule on the l1 merit cost + nu |violation|_1 with nu above the QP's
+multipliers (Nocedal & Wright 2006, sec. 18.3). Why both (measured on the legged benchmarks): from a quasi-static
+first guess the l1 norm of ~3000 gaps grows quadratically along a step and held alpha at ~1e-2; near the solution
+the filter took full Gauss-Newton steps that traded violation for cost. Converged: the QP solved, the violation
+(max norm) <= tol, and the QP's model predicts, or a full step makes, a cost change <= tol_cost (1 + cost) (the
+Gauss-Newton iteration converges linearly; the stationarity stalls near 1e-5 while the cost has 9 digits). This module must not import the problem.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..._core import solve_ocp_qp
+from ..solver import Arguments, Solver, Stats
+
+
+class ShootingSQP(Solver):
+    """The Gauss-Newton SQP of multiple shooting (module docstring): tol (violation, max norm [m, rad, m/s,
+    N]), tol_cost (relative cost change of a full step), max_iterations, regularization (added to the Hessian's
+    diagonal), h_merit (the l2 violation below which the merit rule replaces the filter), qp_tolerance,
+    verbose (one line per iteration)."""
+
+    name = "sqp"
+
+    def __init__(self, tol: float = 1e-8, tol_cost: float = 1e-10, max_iterations: int = 100,
+                 regularization: float = 1e-8, h_merit: float = 1e-3, qp_tolerance: float = 1e-10,
+                 verbose: bool = False):
+        for key, value in (("tol", tol), ("tol_cost", tol_cost), ("h_merit", h_merit),
+                           ("qp_tolerance", qp_tolerance)):
+            if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
+                raise ValueError(f"ShootingSQP: {key} must be a positive number, got {value!r}")
+        if not (isinstance(regularization, (int, float)) and np.isfinite(regularization) and regularization >= 0):
+            raise ValueError(f"ShootingSQP: regularization must be >= 0, got {regularization!r}")
+        if isinstance(max_iterations, bool) or not isinstance(max_iterations, (int, np.integer)) or max_iterations < 1:
+            raise ValueError(f"ShootingSQP: max_iterations must be an integer >= 1, got {max_iterations!r}")
+        self.tol, self.tol_cost, self.max_iterations = float(tol), float(tol_cost), int(max_iterations)
+        self.regularization, self.h_merit, self.qp_tolerance = float(regularization), float(h_merit), float(qp_tolerance)
+        self.verbose = verbose
+
+    # ------------------------------------------------------------ the pieces of an iteration
+
+    def _point(self, tr, X, U, ev):
+        v = tr.violation(X, U, ev)
+        return tr.cost(X, U, ev), float(v.sum()), float(v.max(initial=0.0)), float(np.sqrt(v @ v))
+
+    def _acceptable(self, before, after, alpha, dcost, nu):
+        (c0, l10, _, h0), (c1, l11, _, h1) = before, after
+        if h0 < self.h_merit:  # (with the merit's round-off: at a solution a step changes it by ~eps only)
+            roundoff = 100 * np.finfo(float).eps * (1 + abs(c0) + nu * l10)
+            return c1 + nu * l11 <= c0 + nu * l10 + 1e-4 * alpha * min(dcost - nu * l10, 0.0) + roundoff
+        gamma, h_max = 1e-6, 1e6
+        return h1 <= h_max and (h1 <= (1 - gamma) * h0 or c1 <= c0 - gamma * h0)
+
+    @staticmethod
+    def _largest_multiplier(st, out) -> float:
+        """The largest |multiplier| of the QP: its rows' and boxes' (returned) and its dynamics' (from the
+        stationarity in x_{k+1}, backwards: pi_{k-1} = Q_k dx_k + S_k^T du_k + q_k + C_k^T mu_k + A_k^T pi_k)."""
+        X, Uq, mus = out["x"], out["u"], out["multipliers"]
+        K = len(st["A"])
+        largest = max((float(np.abs(m).max(initial=0.0)) for m in mus), default=0.0)
+        pi = np.zeros(len(st["q"][-1]))
+        for k in range(K, 0, -1):
+            grad = st["Q"][k] @ X[k] + st["q"][k] + st["C"][k].T @ mus[k]
+            if k < K:
+                grad += st["S"][k].T @ Uq[k] + st["A"][k].T @ pi
+            pi = grad
+            largest = max(largest, float(np.abs(pi).max(initial=0.0)))
+        return largest
+
+    # ------------------------------------------------------------ the iteration
+
+    def solve(self, transcription, arguments: Arguments) -> tuple[np.ndarray, Stats]:
+        """Solve a pyoptc.ocp.shooting.ShootingTranscription from arguments.x0 (its packed first guess)."""
+        if not getattr(getattr(transcription, "method", None), "shooting", False):
+            raise ValueError("solver='sqp' solves method='multiple-shooting' (a ShootingTranscription), not "
+                             f"{type(transcription).__name__}; use solver='ipopt' or 'fatrop' with collocation")
+        tr, started = transcription, time.perf_counter()
+        N, nv, nu = tr.N, tr.nv, tr.nu
+        X, U = tr.unpack(np.array(arguments.x0, float))
+        ev = tr.evaluate(X, U)
+        if ev is None:
+            return self._stats(tr, X, U, False, "Invalid_First_Guess", "the first guess's dynamics fail (a projection "
+                               "of the held feet did not converge or the dynamics are not finite)", 0, started, {})
+        point = self._point(tr, X, U, ev)
+        nu_merit, status, message = 1.0, "Maximum_Iterations_Exceeded", \
+            f"not converged in {self.max_iterations} SQP iterations"
+        times = {"qp_assembly": 0.0, "qp": 0.0, "line_search": 0.0}
+        qp_iterations, it = [], 0
+        for it in range(1, self.max_iterations + 1):
+            t0 = time.perf_counter()
+            st, _ = tr.qp(X, U, ev, self.regularization)
+            t1 = time.perf_counter()
+            out = solve_ocp_qp(**st, tolerance=self.qp_tolerance)
+            t2 = time.perf_counter()
+            times["qp_assembly"] += t1 - t0
+            times["qp"] += t2 - t1
+            qp_iterations.append(int(out["iterations"]))
+            dX, dU = np.asarray(out["x"]), np.asarray(out["u"])
+            if not (np.all(np.isfinite(dX)) and np.all(np.isfinite(dU))):
+                status, message = "QP_Failed", f"the QP of SQP iteration {it} ended {out['status']!r}"
+                break
+            dX, dU = dX[:N + 1], dU[:N + 1]
+            if self.verbose:
+                print(f"{it:4d} cost {point[0]:.8e} violation {point[2]:.1e} |step| "
+                      f"{max(np.abs(dX).max(), np.abs(dU).max()):.1e} QP {out['iterations']} it {out['status']}",
+                      flush=True)
+            nu_merit = max(nu_merit, 1.5 * self._largest_multiplier(st, out))
+            dcost = sum(float(st["q"][k] @ dX[k] + st["r"][k] @ dU[k]) for k in range(N + 1))
+            curvature = sum(float(dX[k] @ st["Q"][k] @ dX[k] + dU[k] @ (2 * st["S"][k] @ dX[k] + st["R"][k] @ dU[k]))
+                            for k in range(N + 1))
+            if (out["converged"] and point[2] <= self.tol
+                    and abs(dcost + 0.5 * curvature) <= self.tol_cost * (1 + abs(point[0]))):
+                status, message = "Solve_Succeeded", f"converged in {it} SQP iterations (violation {point[2]:.1e}, " \
+                                                     "the QP predicts no further cost change)"
+                break
+            t3 = time.perf_counter()
+            alpha, accepted = 1.0, None
+            while alpha > 1e-6:
+                Xn, Un = tr.plus(X, alpha * dX), U + alpha * dU
+                evn = tr.evaluate(Xn, Un)
+                if evn is not None:
+                    trial = self._point(tr, Xn, Un, evn)
+                    if self._acceptable(point, trial, alpha, dcost, nu_merit):
+                        accepted = trial
+                        break
+                alpha /= 2
+            times["line_search"] += time.perf_counter() - t3
+            if accepted is None:
+                status, message = "Line_Search_Failed", f"no step along the QP's direction was accepted at SQP " \
+                                                        f"iteration {it} (violation {point[2]:.1e})"
+                break
+            previous = point[0]
+            X, U, ev, point = Xn, Un, evn, accepted
+            if self.verbose:
+                print(f"       alpha {alpha:.3g}", flush=True)
+            if (out["converged"] and alpha == 1.0 and point[2] <= self.tol
+                    and abs(previous - point[0]) <= self.tol_cost * (1 + abs(point[0]))):
+                status, message = "Solve_Succeeded", f"converged in {it} SQP iterations (violation {point[2]:.1e})"
+                break
+        extra = {"qp_iterations": qp_iterations, "violation": point[2], "times": times}
+        return self._stats(tr, X, U, status == "Solve_Succeeded", status, message, it, started, extra)
+
+    def _stats(self, tr, X, U, success, status, message, iterations, started, extra):
+        return tr.pack(X, U), Stats(success=success, status=status, message=message, iterations=iterations,
+                                    solve_time=time.perf_counter() - started, solver={"return_status": status,
+                                                                                     **extra})

@@ -1,0 +1,253 @@
+"""The multiple-shooting transcription of a ProblemSpec: trajectories, their evaluation, and the stage-wise QP.
+
+A trajectory is X (N + 1, nq + nv) the knots' states and U (N + 1, nu) the knots' actuated torques (the last
+one sets only the last knot's forces, see pyoptc.ocp.shooting.knots). :meth:`evaluate` rolls each interval's
+step (pyoptc.ocp.shooting.step) from its own knot: the gaps x_{k+1} (-) F_k(x_k, u_k) (zero on a consistent
+plan), the accelerations and forces; :meth:`qp` is the Gauss-Newton model of the problem around a trajectory in
+the tangent space, stage by stage in pyoptc.solve_ocp_qp's form; :meth:`solve` runs a solver (its SQP,
+pyoptc.ocp.shooting.sqp) and decodes the result into a Solution verified with the C++ core. It reads a spec; it
+must not import the problem.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..._core import difference, integrate
+from ..solution import Solution, judged
+from ..solver import Arguments, Solver
+from ..trajectory import Trajectory
+from .knots import COSTS, Knots
+from .schedule import ContactSchedule
+from .sqp import ShootingSQP
+from .step import dynamics, dynamics_derivatives, step, step_derivatives
+
+#: what a multiple-shooting problem cannot hold yet (the spec's field, what to say)
+UNSUPPORTED = (("waypoints", "waypoints"), ("path_constraints", "path constraints (nor collision avoidance)"),
+               ("custom_costs", "custom costs"))
+
+
+def refuse(spec) -> None:
+    """ValueError naming what in the spec multiple shooting does not take (and what to use instead)."""
+    other = "; use method='hermite-simpson'"
+    if spec.free_time:
+        raise ValueError("multiple-shooting takes a fixed horizon (t_min = t_max)" + other)
+    if spec.q0 is None:
+        raise ValueError("multiple-shooting starts from a given state: set prob.start(q0, v0)")
+    for field, words in UNSUPPORTED:
+        if getattr(spec, field):
+            raise ValueError(f"multiple-shooting does not take {words} yet" + other)
+    terms = [term for term, weight in spec.cost_weights if weight and term not in COSTS]
+    if terms:
+        raise ValueError(f"multiple-shooting has the cost terms {', '.join(COSTS)}, not {', '.join(terms)}" + other)
+
+
+@dataclass
+class Evaluation:
+    """A trajectory's dynamics: a (N + 1, nv), forces [lambda_k (m_k,)] (N + 1), gaps (N + 1, 2 nv) (gaps[0]:
+    x_0 (-) the start)."""
+
+    a: np.ndarray
+    forces: list
+    gaps: np.ndarray
+
+
+class ShootingTranscription:
+    """Multiple shooting of one spec on a :class:`pyoptc.ocp.methods.MultipleShooting` (module docstring).
+
+    spec: the ProblemSpec (refused by name where it has what multiple shooting does not take); method: the
+    method object (its N). The numbers of a solve (start, goal, bounds, weights, T) come from the spec given
+    to :meth:`solve`."""
+
+    def __init__(self, spec, method):
+        refuse(spec)
+        self.method, self.N = method, method.N
+        self._set(spec)
+
+    def _set(self, spec) -> None:
+        refuse(spec)
+        self.spec = spec
+        self.model = spec.reduced_model
+        self.nq, self.nv = spec.nq, spec.nv
+        self.T = float(spec.t_max)
+        self.h = self.T / self.N
+        self.schedule = ContactSchedule.of(spec.contacts, self.T, self.N)
+        self.knots = Knots(spec, self.schedule, self.h)
+        self.nu, self.S = self.knots.nu, self.knots.S
+        self.x_start = np.r_[np.asarray(spec.q0, float), np.asarray(spec.v0, float)]
+
+    # ------------------------------------------------------------ states in the tangent space
+
+    def tangent(self, xa, xb) -> np.ndarray:
+        """xb (-) xa (2 nv,): pyoptc.difference on q, v_b - v_a."""
+        nq = self.nq
+        return np.r_[difference(self.model, xa[:nq], xb[:nq]), xb[nq:] - xa[nq:]]
+
+    def plus(self, X, dX) -> np.ndarray:
+        """X (+) dX for stacked states (K, nq + nv) and steps (K, 2 nv)."""
+        nq, nv = self.nq, self.nv
+        return np.hstack([integrate(self.model, X[:, :nq], dX[:, :nv]), X[:, nq:] + dX[:, nv:]])
+
+    # ------------------------------------------------------------ a trajectory's dynamics, cost and violation
+
+    def first_guess(self) -> tuple[np.ndarray, np.ndarray]:
+        """(X, U): the start state at every knot and the quasi-static torques with which the feet held over each
+        interval carry the robot there (zero in flight, crocoddyl's warm start)."""
+        q0 = self.x_start[:self.nq]
+        U = np.array([self.knots.quasi_static(q0, self.schedule.held[k]) for k in range(self.N + 1)])
+        return np.tile(self.x_start, (self.N + 1, 1)), U.reshape(self.N + 1, self.nu)
+
+    def evaluate(self, X, U) -> Evaluation | None:
+        """The trajectory's Evaluation, or None where the dynamics or a projection refuse it."""
+        nq, sch, kind = self.nq, self.schedule, self.schedule.kind
+        a, forces, gaps = np.zeros((self.N + 1, self.nv)), [], np.zeros((self.N + 1, 2 * self.nv))
+        gaps[0] = self.tangent(self.x_start, X[0])
+        try:
+            for k in range(self.N):
+                q1, v1, a[k], lam = step(self.model, self.h, X[k, :nq], X[k, nq:], self.S @ U[k], sch.held[k],
+                                         sch.touching[k], kind)
+                forces.append(lam)
+                gaps[k + 1] = self.tangent(np.r_[q1, v1], X[k + 1])
+            a[self.N], lam = dynamics(self.model, X[-1, :nq], X[-1, nq:], self.S @ U[-1], sch.held[self.N], kind)
+            forces.append(lam)
+        except ValueError:
+            return None
+        return Evaluation(a, forces, gaps) if np.all(np.isfinite(gaps)) and np.all(np.isfinite(a)) else None
+
+    def cost(self, X, U, ev: Evaluation) -> float:
+        return float(sum(r @ r for r in (self.knots.residual(k, X[k], U[k], ev.a[k], ev.forces[k])
+                                         for k in range(self.N + 1))))
+
+    def violation(self, X, U, ev: Evaluation) -> np.ndarray:
+        """|violations| of the gaps, the rows and the boxes (absolute values, one entry each)."""
+        kn, parts = self.knots, [ev.gaps.ravel()]
+        for k in range(self.N + 1):
+            rows = kn.rows(k, X[k], ev.forces[k])
+            lo, hi = kn.state_box(X[k])
+            parts += [np.where(rows.eq, np.abs(rows.c), np.maximum(0.0, rows.c)), np.maximum(lo, 0.0),
+                      np.maximum(-hi, 0.0), np.maximum(np.abs(U[k]) - kn.tau_max, 0.0)]
+        return np.abs(np.concatenate(parts))
+
+    # ------------------------------------------------------------ the Gauss-Newton QP
+
+    def qp(self, X, U, ev: Evaluation, regularization: float) -> tuple[dict, list]:
+        """(stages, boxes): the QP in the step (dx_k, du_k) around (X, U), in pyoptc.solve_ocp_qp's form
+        {A, B, b, Q, S, R, q, r, C, D, lg, ug, x_init}: min sum_k |r_k + R_k (dx_k, du_k)|^2 (+ regularization
+        |(dx, du)|^2), dx_{k+1} = A_k dx_k + B_k du_k - gap_{k+1}, the knots' rows linearized, the boxes as rows
+        (their indices per stage in ``boxes``); stage N + 1 a copy of the last state (solve_ocp_qp's last stage
+        has no control, the last knot has u_N)."""
+        kn, sch, nq, nv, nu, N = self.knots, self.schedule, self.nq, self.nv, self.nu, self.N
+        nx = 2 * nv
+        st = {key: [] for key in ("A", "B", "b", "Q", "S", "R", "q", "r", "C", "D", "lg", "ug")}
+        boxes = []
+        for k in range(N + 1):
+            x, u, tau = X[k], U[k], self.S @ U[k]
+            if k < N:
+                *_, Fx, Ft, a_x, a_t, l_x, l_t = step_derivatives(self.model, self.h, x[:nq], x[nq:], tau,
+                                                                  sch.held[k], sch.touching[k], sch.kind)
+                st["A"].append(Fx)
+                st["B"].append(Ft @ self.S)
+                st["b"].append(-ev.gaps[k + 1])
+            else:
+                a_x, a_t, l_x, l_t = dynamics_derivatives(self.model, x[:nq], x[nq:], tau, sch.held[k], sch.kind)
+                st["A"].append(np.eye(nx))
+                st["B"].append(np.zeros((nx, nu)))
+                st["b"].append(np.zeros(nx))
+            a_u, l_u = a_t @ self.S, l_t @ self.S
+            r = kn.residual(k, x, u, ev.a[k], ev.forces[k])
+            rx, ru = kn.residual_jacobians(k, x, a_x, a_u, l_x, l_u)
+            st["Q"].append(2 * rx.T @ rx + regularization * np.eye(nx))
+            st["S"].append(2 * ru.T @ rx)
+            st["R"].append(2 * ru.T @ ru + regularization * np.eye(nu))
+            st["q"].append(2 * rx.T @ r)
+            st["r"].append(2 * ru.T @ r)
+            rows = kn.rows(k, x, ev.forces[k], l_x, l_u)
+            lo, hi = kn.state_box(x)
+            lo, hi = np.r_[lo, -kn.tau_max - u], np.r_[hi, kn.tau_max - u]
+            if k == 0:
+                lo[:nx], hi[:nx] = -np.inf, np.inf  # x_init holds x_0
+            box = np.flatnonzero(np.isfinite(lo) | np.isfinite(hi))
+            boxes.append(box)
+            E = np.eye(nx + nu)[box]
+            st["C"].append(np.vstack([rows.cx, E[:, :nx]]))
+            st["D"].append(np.vstack([rows.cu, E[:, nx:]]))
+            st["lg"].append(np.r_[np.where(rows.eq, -rows.c, -np.inf), lo[box]])
+            st["ug"].append(np.r_[-rows.c, hi[box]])
+        st["Q"].append(regularization * np.eye(nx))  # the copy stage
+        st["q"].append(np.zeros(nx))
+        st["C"].append(np.zeros((0, nx)))
+        st["lg"].append(np.zeros(0))
+        st["ug"].append(np.zeros(0))
+        st["x_init"] = -ev.gaps[0]
+        return st, boxes
+
+    # ------------------------------------------------------------ decision vectors, solving, decoding
+
+    def pack(self, X, U) -> np.ndarray:
+        return np.r_[X.ravel(), U.ravel()]
+
+    def unpack(self, x) -> tuple[np.ndarray, np.ndarray]:
+        n = (self.N + 1) * (self.nq + self.nv)
+        return x[:n].reshape(self.N + 1, -1), x[n:].reshape(self.N + 1, self.nu)
+
+    def arguments(self, spec, guess=None) -> Arguments:
+        """The solve's Arguments: x0 the packed first guess (:meth:`first_guess`, or a previous multiple-shooting
+        Solution on this grid: its knots and torques); no bounds (they are the QP's rows)."""
+        self._set(spec)
+        X, U = self.first_guess()
+        warm = False
+        if isinstance(guess, Solution):
+            if guess.method != self.method.name or guess.N != self.N:
+                raise ValueError(f"a multiple-shooting solve is warm started from a multiple-shooting Solution with "
+                                 f"N = {self.N}, got {guess.method} with N = {guess.N}")
+            X = np.hstack([guess.trajectory.q, guess.trajectory.v])
+            U = guess.trajectory.tau[:, self.knots.act]
+            warm = bool(guess.success)
+        elif guess is not None:
+            raise ValueError(f"guess must be None or a Solution, got {type(guess).__name__}")
+        empty = np.zeros(0)
+        return Arguments(self.pack(X, U), empty, empty, empty, empty, empty, warm_start=warm)
+
+    def cost_terms(self, X, U, ev: Evaluation) -> dict[str, float]:
+        """{term: unweighted value} of the spec's cost terms at a trajectory."""
+        weights = self.spec.weights
+        out = {}
+        for term in COSTS:
+            if not weights.get(term):
+                continue
+            kn = Knots(replace(self.spec, cost_weights=((term, 1.0),)), self.schedule, self.h)
+            out[term] = float(sum(r @ r for r in (kn.residual(k, X[k], U[k], ev.a[k], ev.forces[k])
+                                                  for k in range(self.N + 1))))
+        return out
+
+    def trajectory(self, X, U, ev: Evaluation | None) -> Trajectory:
+        """The Trajectory of (X, U): the knots' q, v, a, tau = S u and the held feet's forces (zero elsewhere)."""
+        nq, N, sch = self.nq, self.N, self.schedule
+        a = ev.a if ev is not None else np.full((N + 1, self.nv), np.nan)
+        forces = {f: np.zeros((N + 1, sch.rows)) for f in sch.frames}
+        if ev is not None:
+            for k in range(N + 1):
+                for j, f in enumerate(sch.held[k]):
+                    forces[f][k] = ev.forces[k][j * sch.rows:(j + 1) * sch.rows]
+        return Trajectory(method=self.method, form="forward", T=self.T, t=np.linspace(0.0, self.T, N + 1),
+                          q=X[:, :nq], v=X[:, nq:], a=a, tau=U @ self.S.T, contact_forces=forces)
+
+    def solve(self, spec, guess=None, *, solver: Solver | None = None, verbose: bool = False) -> Solution:
+        """Solve for ``spec`` from ``guess`` with ``solver`` (default: pyoptc.ocp.shooting.sqp.ShootingSQP) and
+        decode the result into a Solution verified with the C++ core (never raises on a failed solve)."""
+        if solver is None:
+            solver = ShootingSQP(verbose=verbose)
+        if not isinstance(solver, ShootingSQP):
+            raise ValueError(f"method='multiple-shooting' is solved by its own SQP (solver='sqp'), not by "
+                             f"{getattr(solver, 'name', type(solver).__name__)!r}")
+        args = self.arguments(spec, guess)
+        x, run = solver.solve(self, args)
+        X, U = self.unpack(x)
+        ev = self.evaluate(X, U) if np.all(np.isfinite(x)) else None
+        terms = self.cost_terms(X, U, ev) if ev is not None else {}
+        weights = {t: spec.weights[t] for t in terms}
+        stats = replace(run, cost=sum(weights[t] * v for t, v in terms.items()) if ev is not None else float("nan"),
+                        cost_terms=terms, cost_weights=weights)
+        solution = Solution(spec, self.trajectory(X, U, ev), stats)
+        return judged(solution) if solution.success else solution
