@@ -12,7 +12,8 @@ needs pin 4.0.0 and example-robot-data 5, pyoptc's environment has newer ones):
 - trot (--tasks trot): createTrottingProblem's timing, four contact switches, N = 56.
 crocoddyl: FDDP from its usual warm start (xs = x0, us = quasiStatic), the median of --repeat solves
 on fresh solvers. pyoptc: ``prob.solve(...)`` on a fresh Problem for each variant (--variants, e.g.
-``ipopt``, ``ipopt-gn`` (hessian="gauss-newton"), ``fatrop``); "first" is the wall time of that first
+``ipopt``, ``ipopt-gn`` (hessian="gauss-newton"), ``fatrop``, ``shooting`` (method="multiple-shooting": the
+exact-contact Euler step, crocoddyl's transcription, solved by pyoptc's SQP)); "first" is the wall time of that first
 solve (transcription, derivatives, solver creation and solve), "second" the solve of a second fresh
 Problem of the same task (the transcription and solver rebuilt, CasADi's caches warm).
 
@@ -66,6 +67,7 @@ VARIANTS = {
     "ipopt-gn": {"hessian": "gauss-newton"},
     "fatrop": {"solver": "fatrop"},
     "ipopt-compiled": {"compile": True},
+    "shooting": {"method": "multiple-shooting"},  # pyoptc.ocp.shooting: exact-contact Euler, its SQP
 }
 
 

@@ -98,63 +98,91 @@ class Knots:
         tangent = cs.jacobian(self.layout.configuration_rate(q, v), v)
         return cs.Function("deviation", [q, q_ref], [e, cs.mtimes(cs.jacobian(e, q), tangent)])
 
-    def residual(self, k: int, x, u, a, lam) -> np.ndarray:
-        """r_k (the knot's cost is |r_k|^2)."""
-        s = self.scale
-        parts = [s["effort"] * u, s["contact_forces"] * lam, s["acceleration"] * a]
-        if self._deviation is not None:
-            ref = self.spec.state_reference
-            e = np.asarray(self._deviation(x[:self.nq], ref.q)[0]).ravel()
-            parts += [s["state_deviation"] * ref.configuration_weights * e,
-                      s["state_deviation"] * ref.velocity_weights * x[self.nq:]]
-        return np.concatenate(parts)
+    def _deviations(self, Q) -> tuple[np.ndarray, np.ndarray]:
+        """(e (K, nv), de/dq (K, nv, nv)) of the configurations Q (K, nq): one mapped call."""
+        K = len(Q)
+        e, D = self._deviation.map(K)(Q.T, self.spec.state_reference.q)
+        return np.asarray(e).T, np.asarray(D).reshape(self.nv, K, self.nv).transpose(1, 0, 2)
 
-    def residual_jacobians(self, k: int, x, a_x, a_u, l_x, l_u):
-        """(dr/dx (n_r, 2 nv), dr/du (n_r, nu)) from the knot's dynamics Jacobians (a_x (nv, 2 nv), a_u (nv, nu),
-        lambda_x, lambda_u)."""
-        s, nv, nu = self.scale, self.nv, self.nu
-        rx = [np.zeros((nu, 2 * nv)), s["contact_forces"] * l_x, s["acceleration"] * a_x]
-        ru = [s["effort"] * np.eye(nu), s["contact_forces"] * l_u, s["acceleration"] * a_u]
+    def residuals(self, X, U, A, forces) -> list[np.ndarray]:
+        """r_k of every knot (the cost is sum_k |r_k|^2): X (K, nq + nv), U (K, nu), A (K, nv), forces [(m_k,)]."""
+        s = self.scale
+        out = [np.concatenate([s["effort"] * u, s["contact_forces"] * lam, s["acceleration"] * a])
+               for u, a, lam in zip(U, A, forces)]
         if self._deviation is not None:
-            ref = self.spec.state_reference
-            De = np.asarray(self._deviation(x[:self.nq], ref.q)[1])
-            w = s["state_deviation"]
-            rx += [np.hstack([w * ref.configuration_weights[:, None] * De, np.zeros((nv, nv))]),
-                   np.hstack([np.zeros((nv, nv)), np.diag(w * ref.velocity_weights)])]
-            ru += [np.zeros((2 * nv, nu))]
-        return np.vstack(rx), np.vstack(ru)
+            ref, w = self.spec.state_reference, s["state_deviation"]
+            e = self._deviations(X[:, :self.nq])[0]
+            out = [np.concatenate([r, w * ref.configuration_weights * ek, w * ref.velocity_weights * x[self.nq:]])
+                   for r, ek, x in zip(out, e, X)]
+        return out
+
+    def residual_jacobians(self, X, dynamics) -> list[tuple[np.ndarray, np.ndarray]]:
+        """(dr_k/dx (n_r, 2 nv), dr_k/du (n_r, nu)) of every knot from its dynamics' Jacobians dynamics[k] =
+        (a_x (nv, 2 nv), a_u (nv, nu), lambda_x, lambda_u)."""
+        s, nv, nu = self.scale, self.nv, self.nu
+        out = []
+        for a_x, a_u, l_x, l_u in dynamics:
+            out.append(([np.zeros((nu, 2 * nv)), s["contact_forces"] * l_x, s["acceleration"] * a_x],
+                        [s["effort"] * np.eye(nu), s["contact_forces"] * l_u, s["acceleration"] * a_u]))
+        if self._deviation is not None:
+            ref, w = self.spec.state_reference, s["state_deviation"]
+            D = self._deviations(X[:, :self.nq])[1]
+            velocity = np.hstack([np.zeros((nv, nv)), np.diag(w * ref.velocity_weights)])
+            for (rx, ru), Dk in zip(out, D):
+                rx += [np.hstack([w * ref.configuration_weights[:, None] * Dk, np.zeros((nv, nv))]), velocity]
+                ru += [np.zeros((2 * nv, nu))]
+        return [(np.vstack(rx), np.vstack(ru)) for rx, ru in out]
 
     # ------------------------------------------------------------ rows
 
-    def rows(self, k: int, x, lam, l_x=None, l_u=None) -> Rows:
-        """The rows of knot k (module docstring); Jacobians when l_x, l_u (the forces' Jacobians) are given."""
-        nq, nv, nu, sch = self.nq, self.nv, self.nu, self.schedule
-        jac = l_x is not None
-        q, v = x[:nq], x[nq:]
-        c, cx, cu, eq = [], [], [], []
-
-        def add(value, jx, ju, equality):
-            value = np.atleast_1d(value)
-            c.append(value)
-            cx.append(jx if jac and jx is not None else np.zeros((len(value), 2 * nv)))
-            cu.append(ju if jac and ju is not None else np.zeros((len(value), nu)))
-            eq.append(np.full(len(value), equality))
-
-        for j, frame in enumerate(sch.held[k]):  # -P f <= 0: the force in the pyramid
-            P, f = self.pyramids[frame], slice(j * sch.rows, j * sch.rows + 3)
-            add(-P @ lam[f], -P @ l_x[f] if jac else None, -P @ l_u[f] if jac else None, False)
-        for frame in sch.swing[k] + sch.touchdown[k]:
-            contact, down = self.contacts[frame], frame in sch.touchdown[k]
+    def _heights(self, X, jac: bool) -> dict:
+        """{(k, frame): (n . p - height, its Jacobian (2 nv,) or None)} of the swinging and touching-down feet,
+        each frame's kinematics in one batched call over its knots."""
+        sch, nq, nv = self.schedule, self.nq, self.nv
+        out = {}
+        for frame, contact in self.contacts.items():
+            ks = [k for k in range(self.N + 1) if frame in sch.swing[k] or frame in sch.touchdown[k]]
+            if not ks:
+                continue
             n = np.asarray(contact.normal, float)
-            z = n @ frame_pose(self.model, q, frame)[:3, 3] - contact.height
-            jz = np.r_[n @ frame_jacobian(self.model, q, frame, "world_aligned")[:3], np.zeros(nv)][None] \
-                if jac else None
-            add(z if down else -z, (jz if down else -jz) if jac else None, None, down)
-        if k == self.N and self.goal is not None:
-            self._goal_rows(q, v, add, jac)
-        if not c:
-            return Rows(np.zeros(0), np.zeros((0, 2 * nv)), np.zeros((0, nu)), np.zeros(0, bool))
-        return Rows(np.concatenate(c), np.vstack(cx), np.vstack(cu), np.concatenate(eq))
+            Q = X[ks, :nq]
+            z = frame_pose(self.model, Q, frame)[:, :3, 3] @ n - contact.height
+            J = frame_jacobian(self.model, Q, frame, "world_aligned")[:, :3] if jac else None
+            for i, k in enumerate(ks):
+                out[k, frame] = (z[i], np.r_[n @ J[i], np.zeros(nv)] if jac else None)
+        return out
+
+    def rows(self, X, forces, jacobians=None) -> list[Rows]:
+        """The rows of every knot (module docstring): X (K, nq + nv), forces [lambda_k]; with Jacobians when
+        ``jacobians`` [(lambda_x, lambda_u) per knot] (the forces' Jacobians) is given."""
+        nq, nv, nu, sch = self.nq, self.nv, self.nu, self.schedule
+        jac = jacobians is not None
+        heights = self._heights(X, jac)
+        out = []
+        for k in range(self.N + 1):
+            lam, q, v = forces[k], X[k, :nq], X[k, nq:]
+            l_x, l_u = jacobians[k] if jac else (None, None)
+            c, cx, cu, eq = [], [], [], []
+
+            def add(value, jx, ju, equality):
+                value = np.atleast_1d(value)
+                c.append(value)
+                cx.append(jx if jac and jx is not None else np.zeros((len(value), 2 * nv)))
+                cu.append(ju if jac and ju is not None else np.zeros((len(value), nu)))
+                eq.append(np.full(len(value), equality))
+
+            for j, frame in enumerate(sch.held[k]):  # -P f <= 0: the force in the pyramid
+                P, f = self.pyramids[frame], slice(j * sch.rows, j * sch.rows + 3)
+                add(-P @ lam[f], -P @ l_x[f] if jac else None, -P @ l_u[f] if jac else None, False)
+            for frame in sch.swing[k] + sch.touchdown[k]:  # above the plane, on it at a touchdown
+                z, jz = heights[k, frame]
+                down = frame in sch.touchdown[k]
+                add(z if down else -z, ((jz if down else -jz)[None]) if jac else None, None, down)
+            if k == self.N and self.goal is not None:
+                self._goal_rows(q, v, add, jac)
+            out.append(Rows(np.concatenate(c), np.vstack(cx), np.vstack(cu), np.concatenate(eq)) if c else
+                       Rows(np.zeros(0), np.zeros((0, 2 * nv)), np.zeros((0, nu)), np.zeros(0, bool)))
+        return out
 
     def _goal_rows(self, q, v, add, jac):
         nv, target = self.nv, self.goal.target

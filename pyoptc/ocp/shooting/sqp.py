@@ -144,7 +144,10 @@ class ShootingSQP(Solver):
                     and abs(previous - point[0]) <= self.tol_cost * (1 + abs(point[0]))):
                 status, message = "Solve_Succeeded", f"converged in {it} SQP iterations (violation {point[2]:.1e})"
                 break
-        extra = {"qp_iterations": qp_iterations, "violation": point[2], "times": times}
+        # (the split under CasADi's oracle names, so that Solution.timing reads it as an NLP solver's: the
+        # evaluations of the steps, costs and rows; their derivatives and the QP's assembly; the QPs are the rest)
+        extra = {"qp_iterations": qp_iterations, "violation": point[2], "t_wall_nlp_f": times["line_search"],
+                 "t_wall_nlp_jac_g": times["qp_assembly"], "t_wall_qp": times["qp"]}
         return self._stats(tr, X, U, status == "Solve_Succeeded", status, message, it, started, extra)
 
     def _stats(self, tr, X, U, success, status, message, iterations, started, extra):

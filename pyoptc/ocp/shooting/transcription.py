@@ -116,14 +116,12 @@ class ShootingTranscription:
         return Evaluation(a, forces, gaps) if np.all(np.isfinite(gaps)) and np.all(np.isfinite(a)) else None
 
     def cost(self, X, U, ev: Evaluation) -> float:
-        return float(sum(r @ r for r in (self.knots.residual(k, X[k], U[k], ev.a[k], ev.forces[k])
-                                         for k in range(self.N + 1))))
+        return float(sum(r @ r for r in self.knots.residuals(X, U, ev.a, ev.forces)))
 
     def violation(self, X, U, ev: Evaluation) -> np.ndarray:
         """|violations| of the gaps, the rows and the boxes (absolute values, one entry each)."""
         kn, parts = self.knots, [ev.gaps.ravel()]
-        for k in range(self.N + 1):
-            rows = kn.rows(k, X[k], ev.forces[k])
+        for k, rows in enumerate(kn.rows(X, ev.forces)):
             lo, hi = kn.state_box(X[k])
             parts += [np.where(rows.eq, np.abs(rows.c), np.maximum(0.0, rows.c)), np.maximum(lo, 0.0),
                       np.maximum(-hi, 0.0), np.maximum(np.abs(U[k]) - kn.tau_max, 0.0)]
@@ -140,9 +138,9 @@ class ShootingTranscription:
         kn, sch, nq, nv, nu, N = self.knots, self.schedule, self.nq, self.nv, self.nu, self.N
         nx = 2 * nv
         st = {key: [] for key in ("A", "B", "b", "Q", "S", "R", "q", "r", "C", "D", "lg", "ug")}
-        boxes = []
+        boxes, dynamics = [], []
         for k in range(N + 1):
-            x, u, tau = X[k], U[k], self.S @ U[k]
+            x, tau = X[k], self.S @ U[k]
             if k < N:
                 *_, Fx, Ft, a_x, a_t, l_x, l_t = step_derivatives(self.model, self.h, x[:nq], x[nq:], tau,
                                                                   sch.held[k], sch.touching[k], sch.kind)
@@ -154,15 +152,17 @@ class ShootingTranscription:
                 st["A"].append(np.eye(nx))
                 st["B"].append(np.zeros((nx, nu)))
                 st["b"].append(np.zeros(nx))
-            a_u, l_u = a_t @ self.S, l_t @ self.S
-            r = kn.residual(k, x, u, ev.a[k], ev.forces[k])
-            rx, ru = kn.residual_jacobians(k, x, a_x, a_u, l_x, l_u)
+            dynamics.append((a_x, a_t @ self.S, l_x, l_t @ self.S))
+        residuals = kn.residuals(X, U, ev.a, ev.forces)
+        jacobians = kn.residual_jacobians(X, dynamics)
+        all_rows = kn.rows(X, ev.forces, [(l_x, l_u) for _, _, l_x, l_u in dynamics])
+        for k in range(N + 1):
+            x, u, r, (rx, ru), rows = X[k], U[k], residuals[k], jacobians[k], all_rows[k]
             st["Q"].append(2 * rx.T @ rx + regularization * np.eye(nx))
             st["S"].append(2 * ru.T @ rx)
             st["R"].append(2 * ru.T @ ru + regularization * np.eye(nu))
             st["q"].append(2 * rx.T @ r)
             st["r"].append(2 * ru.T @ r)
-            rows = kn.rows(k, x, ev.forces[k], l_x, l_u)
             lo, hi = kn.state_box(x)
             lo, hi = np.r_[lo, -kn.tau_max - u], np.r_[hi, kn.tau_max - u]
             if k == 0:
@@ -214,11 +214,9 @@ class ShootingTranscription:
         weights = self.spec.weights
         out = {}
         for term in COSTS:
-            if not weights.get(term):
-                continue
-            kn = Knots(replace(self.spec, cost_weights=((term, 1.0),)), self.schedule, self.h)
-            out[term] = float(sum(r @ r for r in (kn.residual(k, X[k], U[k], ev.a[k], ev.forces[k])
-                                                  for k in range(self.N + 1))))
+            if weights.get(term):
+                kn = Knots(replace(self.spec, cost_weights=((term, 1.0),)), self.schedule, self.h)
+                out[term] = float(sum(r @ r for r in kn.residuals(X, U, ev.a, ev.forces)))
         return out
 
     def trajectory(self, X, U, ev: Evaluation | None) -> Trajectory:
