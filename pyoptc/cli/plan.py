@@ -18,9 +18,9 @@ import numpy as np
 from .common import (Failure, Output, UsageError, configuration, is_terminal, json_option, load_model,
                      locked_joints, mesh_options, model_source, number, one_line, out_dir, visual_geometry,
                      write_json)
+from ..ocp.methods import DEFAULT_METHOD, METHODS
 from ..viz import plots
 
-METHODS = ("hermite-simpson", "trapezoidal")
 
 
 def register(subparsers, parents) -> None:
@@ -47,7 +47,8 @@ def register(subparsers, parents) -> None:
     p.add_argument("--smoothness", default="0.1", metavar="W",
                    help="weight of the integral of a^T a next to the effort (keeps light joints such as a wrist "
                    "roll from swinging freely; 0: minimum effort only; default 0.1)")
-    p.add_argument("--method", choices=METHODS, default="hermite-simpson", help="collocation (default hermite-simpson)")
+    p.add_argument("--method", choices=METHODS, default=DEFAULT_METHOD,
+                   help=f"discretization (default {DEFAULT_METHOD}; multiple-shooting: exact contacts, its own SQP)")
     p.add_argument("-N", dest="N", default="50", metavar="N", help="number of intervals (default 50)")
     p.add_argument("--lock", action="append", metavar="JOINT=VALUE",
                    help="hold a joint at a position [rad | m] (repeatable)")

@@ -77,11 +77,13 @@ class IpoptProgress:
 
 def solve_with_progress(problem, *, progress: bool, verbose: bool = False, **solve_options):
     """``problem.solve(**solve_options)`` showing IPOPT's iterations on one updating line when
-    ``progress`` (stdout is a terminal), its full log when ``verbose``, nothing otherwise.
+    ``progress`` (stdout is a terminal; not with method="multiple-shooting", solved by its own SQP), its full log
+    when ``verbose``, nothing otherwise.
     Returns the Solution."""
     if verbose:
         return problem.solve(verbose=True, **solve_options)
-    if not progress:
+    shooting = problem.discretization(solve_options.get("method"), N=solve_options.get("N")).discretization().shooting
+    if not progress or shooting:  # (multiple shooting's SQP has no IPOPT iterations to show)
         return problem.solve(**solve_options)
     options = dict(solve_options.pop("ipopt_options", None) or {})
     options.update(IPOPT_OPTIONS)

@@ -231,6 +231,15 @@ def test_plan_ur5_configuration_goal_locked_joint_trapezoidal(tmp_path):
     assert not (tmp_path / "motion.gif").exists()
 
 
+def test_plan_by_multiple_shooting(tmp_path):
+    """--method multiple-shooting: the plan is solved by the shooting SQP, written as such and verified on reading."""
+    done = run("plan", ARM7, "--start", "joint2=0.5,joint4=1.3,joint6=0.9", "--goal", "neutral", "--method",
+               "multiple-shooting", "-N", "30", "--time", "2", "--no-animation", "--out", tmp_path, "--quiet")
+    assert done.returncode == 0, done.stderr
+    doc, model = check_solution_file(tmp_path / "solution.json", goal_q=np.zeros(7))
+    assert doc["method"] == "multiple-shooting" and doc["success"]
+
+
 def test_plan_free_time_random_start(tmp_path):
     done = run("plan", ARM7, "--start", "random", "--seed", "3", "--goal", "neutral", "--free-time", "0.5", "3",
                "-N", "12", "--no-animation", "--out", tmp_path, "--json")

@@ -237,10 +237,10 @@ class Knots:
         return lo, hi
 
     def quasi_static(self, q, frames) -> np.ndarray:
-        """u (nu,): the least-norm actuated torques with which ``frames`` carry the robot at rest at q,
-        g(q) = S u + J^T lambda (zero without frames)."""
-        if not len(frames):
-            return np.zeros(self.nu)
+        """u (nu,): the least-norm actuated torques with which the motors and ``frames`` carry the robot at rest
+        at q, g(q) = S u + J^T lambda in the least-squares sense (a fixed base without frames: gravity
+        compensation; a floating base in flight: the joints' share, the base falls whatever u)."""
         rows = self.schedule.rows
-        J = np.vstack([frame_jacobian(self.model, q, f, "world_aligned")[:rows] for f in frames])
+        J = np.vstack([frame_jacobian(self.model, q, f, "world_aligned")[:rows] for f in frames]) if len(frames) \
+            else np.zeros((0, self.nv))
         return np.linalg.lstsq(np.hstack([self.S, J.T]), gravity(self.model, q), rcond=None)[0][:self.nu]

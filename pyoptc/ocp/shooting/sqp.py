@@ -4,7 +4,8 @@ Each iteration linearizes the steps, rows and boxes and takes the least-squares 
 (ShootingTranscription.qp: crocoddyl's FDDP ignores the dynamics' curvature too), solves that QP with the C++
 Riccati interior point, and searches along the step (x (+) alpha dx, u + alpha du): while the violation's l2 norm h
 is above ``h_merit``, a one-entry filter (OCS2's multiple-shooting SQP, Grandia et al. 2023: h shrinks by a fraction
-or the cost drops by gamma h); below it, Armijo's rule on the l1 merit cost + nu |violation|_1 with nu above the QP's
+or the cost drops by gamma h), with the points left by steps that raised the cost kept in the filter (without
+that memory, an arm reach cycled between cost and violation for 100 iterations); below it, Armijo's rule on the l1 merit cost + nu |violation|_1 with nu above the QP's
 multipliers (Nocedal & Wright 2006, sec. 18.3). Why both (measured on the legged benchmarks): from a quasi-static
 first guess the l1 norm of ~3000 gaps grows quadratically along a step and held alpha at ~1e-2; near the solution
 the filter took full Gauss-Newton steps that traded violation for cost. Converged: the QP solved, the violation
@@ -50,13 +51,15 @@ class ShootingSQP(Solver):
         v = tr.violation(X, U, ev)
         return tr.cost(X, U, ev), float(v.sum()), float(v.max(initial=0.0)), float(np.sqrt(v @ v))
 
-    def _acceptable(self, before, after, alpha, dcost, nu):
+    def _acceptable(self, before, after, alpha, dcost, nu, filter_):
+        """Whether a trial point ``after`` is taken from ``before`` (module docstring); ``filter_``: the (h, cost)
+        pairs no new point may be dominated by (Fletcher & Leyffer 2002; Waechter & Biegler 2006, sec. 2.3)."""
         (c0, l10, _, h0), (c1, l11, _, h1) = before, after
         if h0 < self.h_merit:  # (with the merit's round-off: at a solution a step changes it by ~eps only)
             roundoff = 100 * np.finfo(float).eps * (1 + abs(c0) + nu * l10)
             return c1 + nu * l11 <= c0 + nu * l10 + 1e-4 * alpha * min(dcost - nu * l10, 0.0) + roundoff
         gamma, h_max = 1e-6, 1e6
-        return h1 <= h_max and (h1 <= (1 - gamma) * h0 or c1 <= c0 - gamma * h0)
+        return h1 <= h_max and all(h1 <= (1 - gamma) * h or c1 <= c - gamma * h for h, c in [(h0, c0), *filter_])
 
     @staticmethod
     def _largest_multiplier(st, out) -> float:
@@ -92,7 +95,7 @@ class ShootingSQP(Solver):
         nu_merit, status, message = 1.0, "Maximum_Iterations_Exceeded", \
             f"not converged in {self.max_iterations} SQP iterations"
         times = {"qp_assembly": 0.0, "qp": 0.0, "line_search": 0.0}
-        qp_iterations, it = [], 0
+        qp_iterations, it, filter_ = [], 0, []
         for it in range(1, self.max_iterations + 1):
             t0 = time.perf_counter()
             st, _ = tr.qp(X, U, ev, self.regularization)
@@ -127,7 +130,7 @@ class ShootingSQP(Solver):
                 evn = tr.evaluate(Xn, Un)
                 if evn is not None:
                     trial = self._point(tr, Xn, Un, evn)
-                    if self._acceptable(point, trial, alpha, dcost, nu_merit):
+                    if self._acceptable(point, trial, alpha, dcost, nu_merit, filter_):
                         accepted = trial
                         break
                 alpha /= 2
@@ -137,6 +140,8 @@ class ShootingSQP(Solver):
                                                         f"iteration {it} (violation {point[2]:.1e})"
                 break
             previous = point[0]
+            if accepted[0] > point[0] - 1e-6 * point[3]:  # a step for feasibility, not for the cost: remember it
+                filter_.append((point[3], point[0]))
             X, U, ev, point = Xn, Un, evn, accepted
             if self.verbose:
                 print(f"       alpha {alpha:.3g}", flush=True)
