@@ -2,15 +2,19 @@
 
 Each iteration linearizes the steps, rows and boxes and takes the least-squares cost's Gauss-Newton Hessian
 (ShootingTranscription.qp: crocoddyl's FDDP ignores the dynamics' curvature too), solves that QP with the C++
-Riccati interior point, and searches along the step (x (+) alpha dx, u + alpha du): while the violation's l2 norm h
-is above ``h_merit``, a one-entry filter (OCS2's multiple-shooting SQP, Grandia et al. 2023: h shrinks by a fraction
-or the cost drops by gamma h), with the points left by steps that raised the cost kept in the filter (without
-that memory, an arm reach cycled between cost and violation for 100 iterations); below it, Armijo's rule on the l1 merit cost + nu |violation|_1 with nu above the QP's
-multipliers (Nocedal & Wright 2006, sec. 18.3). Why both (measured on the legged benchmarks): from a quasi-static
-first guess the l1 norm of ~3000 gaps grows quadratically along a step and held alpha at ~1e-2; near the solution
-the filter took full Gauss-Newton steps that traded violation for cost. Converged: the QP solved, the violation
-(max norm) <= tol, and the QP's model predicts, or a full step makes, a cost change <= tol_cost (1 + cost) (the
-Gauss-Newton iteration converges linearly; the stationarity stalls near 1e-5 while the cost has 9 digits). This module must not import the problem.
+Riccati interior point, and searches along the step by closed-loop rollouts (pyoptc.ocp.shooting.rollout: the
+QP's step with its feedback gains through the nonlinear steps, FDDP's). While the violation's l2 norm h is above
+``h_merit`` a trial point is taken by a filter (OCS2's multiple-shooting SQP, Grandia et al. 2023: h shrinks by
+a fraction or the cost drops by gamma h), against the current point and every earlier one of this regime
+(Fletcher & Leyffer 2002: without that memory an arm reach cycled between cost and violation for 100
+iterations, and the Solo12 jump took 23 iterations instead of 19); below it, by Armijo's rule on the l1 merit
+cost + nu |violation|_1 with nu above the QP's multipliers (Nocedal & Wright 2006, sec. 18.3). Why both
+(measured on the legged benchmarks): from a quasi-static first guess the l1 norm of ~3000 gaps grows
+quadratically along a step and held alpha at ~1e-2; near the solution the filter took full Gauss-Newton steps
+that traded violation for cost. Converged: the QP solved, the violation (max norm) <= tol, and the QP's model
+predicts, or a full step makes, a cost change <= tol_cost (1 + cost) (the Gauss-Newton iteration converges
+linearly; the stationarity stalls near 1e-5 while the cost has 9 digits). This module must not import the
+problem.
 """
 from __future__ import annotations
 
@@ -20,6 +24,7 @@ import numpy as np
 
 from ..._core import solve_ocp_qp
 from ..solver import Arguments, Solver, Stats
+from .rollout import closed_loop, riccati_gains
 
 
 class ShootingSQP(Solver):
@@ -109,6 +114,7 @@ class ShootingSQP(Solver):
             if not (np.all(np.isfinite(dX)) and np.all(np.isfinite(dU))):
                 status, message = "QP_Failed", f"the QP of SQP iteration {it} ended {out['status']!r}"
                 break
+            gains = riccati_gains(st, dX, dU, out["multipliers"])
             dX, dU = dX[:N + 1], dU[:N + 1]
             if self.verbose:
                 print(f"{it:4d} cost {point[0]:.8e} violation {point[2]:.1e} |step| "
@@ -126,9 +132,9 @@ class ShootingSQP(Solver):
             t3 = time.perf_counter()
             alpha, accepted = 1.0, None
             while alpha > 1e-6:
-                Xn, Un = tr.plus(X, alpha * dX), U + alpha * dU
-                evn = tr.evaluate(Xn, Un)
-                if evn is not None:
+                trial_point = closed_loop(tr, X, U, dX, dU, alpha, gains, ev.gaps)
+                if trial_point is not None:
+                    Xn, Un, evn = trial_point
                     trial = self._point(tr, Xn, Un, evn)
                     if self._acceptable(point, trial, alpha, dcost, nu_merit, filter_):
                         accepted = trial
@@ -140,7 +146,7 @@ class ShootingSQP(Solver):
                                                         f"iteration {it} (violation {point[2]:.1e})"
                 break
             previous = point[0]
-            if accepted[0] > point[0] - 1e-6 * point[3]:  # a step for feasibility, not for the cost: remember it
+            if point[3] >= self.h_merit:  # the point left, in the filter's regime: no cycling back to it
                 filter_.append((point[3], point[0]))
             X, U, ev, point = Xn, Un, evn, accepted
             if self.verbose:

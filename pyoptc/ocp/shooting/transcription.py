@@ -14,7 +14,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..._core import difference, integrate
+from ..._core import difference, frame_pose, integrate
 from ..solution import Solution, judged
 from ..solver import Arguments, Solver
 from ..trajectory import Trajectory
@@ -92,24 +92,74 @@ class ShootingTranscription:
     # ------------------------------------------------------------ a trajectory's dynamics, cost and violation
 
     def first_guess(self) -> tuple[np.ndarray, np.ndarray]:
-        """(X, U): the start state at every knot and the quasi-static torques with which the feet held over each
-        interval carry the robot there (zero in flight, crocoddyl's warm start)."""
+        """(X, U): crocoddyl's warm start, the quasi-static torques with which the feet held over each interval
+        carry the robot at its start (Knots.quasi_static), and the start state at every knot except over the
+        flights (:meth:`ballistic_states`)."""
         q0 = self.x_start[:self.nq]
         U = np.array([self.knots.quasi_static(q0, self.schedule.held[k]) for k in range(self.N + 1)])
-        return np.tile(self.x_start, (self.N + 1, 1)), U.reshape(self.N + 1, self.nu)
+        return self.ballistic_states(), U.reshape(self.N + 1, self.nu)
+
+    def ballistic_states(self) -> np.ndarray:
+        """X (N + 1, nq + nv): the start state, rigidly carried along a free body's path over each flight (a run of
+        intervals with no foot held): the goal frame's displacement d shared over the flights by their durations,
+        over a flight of duration T the base moved by s d_i + up (g / 2) t (T - t) (s = t / T, up against
+        gravity) with that path's velocity (zero at the touchdown knot: its state is after the impact); the start
+        state at every knot without flights, a floating base or a goal position. From the quasi-static start the
+        Solo12 jump's rollout landed short (60 SQP iterations at the limit); from this first guess 19."""
+        nq, N, sch = self.nq, self.N, self.schedule
+        X = np.tile(self.x_start, (N + 1, 1))
+        goal = self.spec.goal
+        target = goal.target if goal is not None else None
+        if not self.spec.floating_base or target is None or target.position is None:
+            return X
+        starts = [k for k in range(N) if not sch.held[k] and (k == 0 or sch.held[k - 1])]
+        flights = [(a, next((k for k in range(a, N + 1) if sch.held[k]), N)) for a in starts]
+        gravity = np.asarray(self.model.gravity, float)
+        g = float(np.linalg.norm(gravity))
+        if not flights or g == 0.0:
+            return X
+        q0, up = self.x_start[:nq], -gravity / g
+        d = np.asarray(target.position, float) - frame_pose(self.model, q0, target.frame)[:3, 3]
+        # the world displacement of the base per unit of its tangent linear coordinates
+        E = np.array([integrate(self.model, q0, e)[:3] - q0[:3] for e in np.eye(self.nv)[:3]]).T
+        durations = np.array([b - a for a, b in flights], float)
+        moved = np.zeros(3)
+        for (a, b), share in zip(flights, durations / durations.sum()):
+            T = (b - a) * self.h
+            for k in range(a, N + 1):
+                t = (k - a) * self.h
+                s = min(t / T, 1.0)
+                X[k, :3] = q0[:3] + moved + s * share * d + (0.5 * g * t * (T - t) if t < T else 0.0) * up
+                if k < b:
+                    X[k, nq:nq + 3] = np.linalg.solve(E, share * d / T + g * (T / 2 - t) * up)
+            moved = moved + share * d
+        return X
+
+    def step(self, k: int, x, u) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(x_{k+1} = F_k(x_k, u_k), a_k, lambda_k) of interval k; ValueError where the step refuses x_k."""
+        nq, sch = self.nq, self.schedule
+        q1, v1, a, lam = step(self.model, self.h, x[:nq], x[nq:], self.S @ u, sch.held[k], sch.touching[k], sch.kind)
+        return np.r_[q1, v1], a, lam
+
+    def knot_dynamics(self, k: int, x, u) -> tuple[np.ndarray, np.ndarray]:
+        """(a_k, lambda_k) at knot k with the feet of held[k] (the last knot's: its own torque u_N)."""
+        sch = self.schedule
+        return dynamics(self.model, x[:self.nq], x[self.nq:], self.S @ u, sch.held[k], sch.kind)
+
+    @staticmethod
+    def evaluation(a, forces, gaps) -> Evaluation:
+        return Evaluation(a, forces, gaps)
 
     def evaluate(self, X, U) -> Evaluation | None:
         """The trajectory's Evaluation, or None where the dynamics or a projection refuse it."""
-        nq, sch, kind = self.nq, self.schedule, self.schedule.kind
         a, forces, gaps = np.zeros((self.N + 1, self.nv)), [], np.zeros((self.N + 1, 2 * self.nv))
         gaps[0] = self.tangent(self.x_start, X[0])
         try:
             for k in range(self.N):
-                q1, v1, a[k], lam = step(self.model, self.h, X[k, :nq], X[k, nq:], self.S @ U[k], sch.held[k],
-                                         sch.touching[k], kind)
+                x1, a[k], lam = self.step(k, X[k], U[k])
                 forces.append(lam)
-                gaps[k + 1] = self.tangent(np.r_[q1, v1], X[k + 1])
-            a[self.N], lam = dynamics(self.model, X[-1, :nq], X[-1, nq:], self.S @ U[-1], sch.held[self.N], kind)
+                gaps[k + 1] = self.tangent(x1, X[k + 1])
+            a[self.N], lam = self.knot_dynamics(self.N, X[-1], U[-1])
             forces.append(lam)
         except ValueError:
             return None
