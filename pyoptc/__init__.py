@@ -50,6 +50,8 @@ from ._core import (  # noqa: E402, F401
     potential_energy,
     rnea,
     rnea_derivatives,
+    shooting_step,
+    shooting_step_derivatives,
     solve_ocp_qp,
 )
 from ._version import __version__  # noqa: E402, F401

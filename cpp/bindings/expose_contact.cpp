@@ -1,4 +1,5 @@
-// Contact: constrained and impulse dynamics of held frames, and the ground contact of the simulator.
+// Contact: constrained and impulse dynamics of held frames, the shooting step with exact contacts, and the ground
+// contact of the simulator.
 #include <pybind11/stl.h>
 
 #include <array>
@@ -8,6 +9,7 @@
 #include "pyoptc/contact.hpp"
 #include "pyoptc/contact_derivatives.hpp"
 #include "pyoptc/contact_dynamics.hpp"
+#include "pyoptc/shooting_step.hpp"
 
 namespace pyoptc::bind {
 
@@ -34,26 +36,33 @@ static std::vector<std::string> frame_names(const py::handle& frames) {
   return names;
 }
 
-static HeldFrames held_frames(const Model& model, const py::handle& frames, const std::string& kind) {
+// The frames as a held set, which may be empty (no constraint: a flight, no impact).
+static HeldFrames optional_held_frames(const Model& model, const py::handle& frames, const std::string& kind) {
   HeldFrames held;
   held.kind = parse_kind(kind);
   for (const std::string& name : frame_names(frames)) held.frames.push_back(model.frame_id(name));
-  check_held_frames(model, held);
+  if (!held.frames.empty()) check_held_frames(model, held);
   return held;
 }
 
-// K derivative matrices per state, result j (rows[j], nv), or (N, rows[j], nv) for a batch evaluated with the GIL
-// released: f(i, x) fills the column-major x[j] of state i, copied into the C-ordered arrays.
+static HeldFrames held_frames(const Model& model, const py::handle& frames, const std::string& kind) {
+  HeldFrames held = optional_held_frames(model, frames, kind);
+  if (held.frames.empty()) check_held_frames(model, held);  // (refuses it by name)
+  return held;
+}
+
+// K derivative matrices per state, result j of shape[j] = (rows, cols), or (N, rows, cols) for a batch evaluated with
+// the GIL released: f(i, x) fills the column-major x[j] of state i, copied into the C-ordered arrays.
 template <size_t K, class F>
-static py::tuple derivative_arrays(long batch, long nv, const std::array<long, K>& rows,
+static py::tuple derivative_arrays(long batch, const std::array<std::array<long, 2>, K>& shape,
                                    std::initializer_list<const Input*> inputs, F&& f) {
   const long N = batch < 0 ? 1 : batch;
   std::array<py::array_t<double>, K> out;
   std::array<Eigen::MatrixXd, K> x;
   std::array<double*, K> p;
   for (size_t j = 0; j < K; ++j) {
-    out[j] = py::array_t<double>(batch_shape(batch, {rows[j], nv}));
-    x[j].resize(rows[j], nv);
+    out[j] = py::array_t<double>(batch_shape(batch, {shape[j][0], shape[j][1]}));
+    x[j].resize(shape[j][0], shape[j][1]);
     p[j] = out[j].mutable_data();
   }
   using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
@@ -61,7 +70,7 @@ static py::tuple derivative_arrays(long batch, long nv, const std::array<long, K
     py::gil_scoped_release release;
     for (long i = 0; i < N; ++i) {
       f(i, x);
-      for (size_t j = 0; j < K; ++j) Eigen::Map<RowMajor>(p[j] + i * x[j].size(), x[j].rows(), nv) = x[j];
+      for (size_t j = 0; j < K; ++j) Eigen::Map<RowMajor>(p[j] + i * x[j].size(), x[j].rows(), x[j].cols()) = x[j];
     }
   }
   py::tuple result(K);
@@ -108,6 +117,87 @@ outside [0, 1]. Unknown frames are refused when a simulation starts (they belong
           }));
 }
 
+static void expose_shooting_step(py::module_& m) {
+  m.def(
+      "shooting_step",
+      [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& tau, double h,
+         const py::handle& held_names, const py::handle& touching_names, const std::string& kind) {
+        const HeldFrames held = optional_held_frames(model, held_names, kind),
+                         touching = optional_held_frames(model, touching_names, kind);
+        StateArguments in(model, q, v, tau, "tau", py::none());
+        Lent<ContactData> cd(model);
+        const long nq = model.nq, nv = model.nv, r = contact_rows(held.kind), nf = long(held.frames.size());
+        py::array_t<double> q1(batch_shape(in.batch, {nq})), v1(batch_shape(in.batch, {nv})),
+            a(batch_shape(in.batch, {nv})), forces(batch_shape(in.batch, {nf, r}));
+        double *pq = q1.mutable_data(), *pv = v1.mutable_data(), *pa = a.mutable_data(), *pf = forces.mutable_data();
+        const long N = in.batch < 0 ? 1 : in.batch;
+        {
+          py::gil_scoped_release release;
+          for (long i = 0; i < N; ++i)
+            shooting_step(model, *in.data, *cd, in.q.row(i), in.v.row(i), in.x.row(i), h, held, touching,
+                          Eigen::Map<Eigen::VectorXd>(pq + i * nq, nq), Eigen::Map<Eigen::VectorXd>(pv + i * nv, nv),
+                          Eigen::Map<Eigen::VectorXd>(pa + i * nv, nv),
+                          Eigen::Map<Eigen::VectorXd>(pf + i * nf * r, nf * r));
+        }
+        check_finite_result(pq, nq, N, {&in.q, &in.v, &in.x});
+        check_finite_result(pv, nv, N, {&in.q, &in.v, &in.x});
+        return py::make_tuple(q1, v1, a, forces);
+      },
+      py::arg("model"), py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("h"), py::arg("held"),
+      py::arg("touching") = py::tuple(), py::arg("kind") = "point",
+      R"doc(One interval of a multiple-shooting transcription with exact rigid contacts: returns (q1, v1, a, forces).
+
+From (q, v, tau) over a step h [s], with the frames `held` over the interval and those `touching` at its end
+(names; either list may be empty: no constraint), all of one contact kind ("point" | "surface", as in
+constrained_dynamics):
+  a, forces = constrained_dynamics(q, v, tau, held)     (aba when held is empty)
+  v~ = v + h a,  q~ = integrate(q, h v~)                 (semi-implicit Euler)
+  q1 = integrate(q~, B mu), B = M(q~)^-1 G(q~)^T, mu by Newton so that the held frames are where they were at q
+  v1 = impulse_dynamics(q1, v~, touching, restitution 0)
+G the held frames' contact Jacobian (world-aligned). The position correction is post-stabilization in the mass
+metric (Ascher, Chin & Reich 1994; Cline & Pai 2003): the held frames end the step exactly (to 1e-13 m, rad
+for surfaces) at their pose at the interval's start, without drift, and the step stays a function of (q, v, tau).
+q (nq,), v (nv,), tau (nv,) [N m | N], or (N, .) batches with one set of frames: q1 (N, nq), v1 (N, nv) [rad/s |
+m/s], a (N, nv) [rad/s^2 | m/s^2], forces (N, len(held), 3 | 6) [N | N m] (world axes; (N, 0, 3) when nothing is
+held). ValueError for h not positive and finite, unknown or repeated frames, non-finite input, a held set that
+is redundant after the Euler step (G M^-1 G^T singular), a projection whose Newton iteration does not converge
+(the step moves the held frames too far), and as constrained_dynamics.)doc");
+
+  m.def(
+      "shooting_step_derivatives",
+      [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& tau, double h,
+         const py::handle& held_names, const py::handle& touching_names, const std::string& kind) {
+        const HeldFrames held = optional_held_frames(model, held_names, kind),
+                         touching = optional_held_frames(model, touching_names, kind);
+        StateArguments in(model, q, v, tau, "tau", py::none());
+        Lent<ContactData> cd(model);
+        const long nv = model.nv, m = held.rows();
+        Eigen::VectorXd q1(model.nq), v1(nv), a(nv), lambda(m);
+        return derivative_arrays<6>(in.batch, {{{2 * nv, 2 * nv}, {2 * nv, nv}, {nv, 2 * nv}, {nv, nv}, {m, 2 * nv},
+                                    {m, nv}}}, {&in.q, &in.v, &in.x}, [&](long i, auto& x) {
+          shooting_step_derivatives(model, *in.data, *cd, in.q.row(i), in.v.row(i), in.x.row(i), h, held, touching,
+                                    q1, v1, a, lambda, x[0], x[1], x[2], x[3], x[4], x[5]);
+        });
+      },
+      py::arg("model"), py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("h"), py::arg("held"),
+      py::arg("touching") = py::tuple(), py::arg("kind") = "point",
+      R"doc(Analytical Jacobians of shooting_step: (dx1_dx, dx1_dtau, da_dx, da_dtau, dlambda_dx, dlambda_dtau).
+
+The arguments of shooting_step; x = (q, v) and x1 = (q1, v1) in the tangent space (q perturbed as
+integrate(model, q, dq), as rnea_derivatives), lambda = forces.ravel() (m = 3 | 6 len(held) rows, world axes).
+q (nq,), v (nv,), tau (nv,): dx1_dx (2 nv, 2 nv), dx1_dtau (2 nv, nv), da_dx (nv, 2 nv), da_dtau (nv, nv),
+dlambda_dx (m, 2 nv), dlambda_dtau (m, nv); (N, .) batches add a leading N. Units for revolute joints: dx1_dx
+blocks dq1/dq [1], dq1/dv [s], dv1/dq [1/s], dv1/dv [1]; dx1_dtau [s^2/(kg m^2)] and [s/(kg m^2)]; da_dx
+[1/s^2 | 1/s], da_dtau [1/(kg m^2)]; dlambda_dx [N/rad | N s/rad], dlambda_dtau [1/m].
+By the chain rule over the step: constrained_dynamics_derivatives (aba_derivatives in flight),
+integrate_derivatives, the implicit function theorem on the projection c(integrate(q~, B(q~) mu)) = c(q) with
+K = D1 B, S = (G1 K)^-1, G1 = G(q1), G0 = G(q), D0, D1 = integrate_derivatives(q~, B mu):
+dq1 = (1 - K S G1) (D0 + D1 d(B mu)/dq~) dq~ + K S G0 dq, the curvature d(M^-1 G^T mu)/dq analytical
+(M^-1 (d(G^T mu)/dq - d(M w)/dq), w = B mu: two rnea_derivatives passes), and impulse_dynamics_derivatives at
+(q1, v~). ValueError as shooting_step, and for a held set redundant at q (its forces' derivatives are not
+computed, as constrained_dynamics_derivatives).)doc");
+}
+
 void expose_contact(py::module_& m) {
   m.def(
       "constrained_dynamics",
@@ -151,8 +241,9 @@ a set with velocities that do not keep it at rest), for a singular mass matrix, 
         StateArguments in(model, q, v, tau, "tau", py::none());
         Lent<ContactData> cd(model);
         Eigen::VectorXd a(model.nv), lambda(held.rows());
-        return derivative_arrays<6>(in.batch, model.nv, {model.nv, model.nv, model.nv, held.rows(), held.rows(),
-                                    held.rows()}, {&in.q, &in.v, &in.x}, [&](long i, auto& x) {
+        const long nv = model.nv, m = held.rows();
+        return derivative_arrays<6>(in.batch, {{{nv, nv}, {nv, nv}, {nv, nv}, {m, nv}, {m, nv}, {m, nv}}},
+                                    {&in.q, &in.v, &in.x}, [&](long i, auto& x) {
           constrained_dynamics_derivatives(model, *in.data, *cd, in.q.row(i), in.v.row(i), in.x.row(i), held, a,
                                            lambda, x[0], x[1], x[2], x[3], x[4], x[5]);
         });
@@ -219,8 +310,9 @@ constrained_dynamics.)doc");
         Workspace data(model);
         Lent<ContactData> cd(model);
         Eigen::VectorXd v_plus(model.nv), impulses(held.rows());
-        return derivative_arrays<4>(batch_size({&Q, &V}), model.nv, {model.nv, model.nv, held.rows(), held.rows()},
-                                    {&Q, &V}, [&](long i, auto& x) {
+        const long nv = model.nv, m = held.rows();
+        return derivative_arrays<4>(batch_size({&Q, &V}), {{{nv, nv}, {nv, nv}, {m, nv}, {m, nv}}}, {&Q, &V},
+                                    [&](long i, auto& x) {
           impulse_dynamics_derivatives(model, *data, *cd, Q.row(i), V.row(i), held, restitution, v_plus, impulses,
                                        x[0], x[1], x[2], x[3]);
         });
@@ -242,6 +334,7 @@ dvplus_dv = 1 + M^-1 J^T dLambda/dv_minus (Pinocchio's computeImpulseDynamicsDer
 only: ValueError when the frames are redundant at this state, and as impulse_dynamics for unknown or repeated
 frames, a restitution outside [0, 1], a model with mimic joints, non-finite input.)doc");
 
+  expose_shooting_step(m);
   expose_ground_contact(m);
 }
 

@@ -27,6 +27,9 @@
 // the second pass leaves the velocities that dc/dq|_v_plus needs: the frame's velocity rows (v_p, and w for a
 // surface) change by those of the body velocity J_k x u - psi_k and of p as above. d/dv_minus: dID = -M,
 // dc = e J, so G dLambda/dv_minus = -(1 + e) J and dv_plus/dv_minus = 1 + M^-1 J^T dLambda/dv_minus.
+// The contact response w = M^-1 J^T lambda to a given lambda (contact_response_derivative) is that system's first
+// row at zero velocities: M dw/dq = -d(M w - J^T lambda)/dq, the same two rnea passes (a = w and a = 0, v = 0),
+// plus J^T (w_k x lambda) for lambda fixed in world axes.
 #include "pyoptc/contact_derivatives.hpp"
 
 #include <algorithm>
@@ -217,6 +220,35 @@ void impulse_dynamics_derivatives(const Model& model, Data& data, ContactData& c
   dimpulse_dv *= -(1.0 + restitution);               // G dLambda/dv_minus = -(1 + e) J
   dvplus_dv.setIdentity();
   dvplus_dv.noalias() += w->JMinv.transpose() * dimpulse_dv;  // 1 + M^-1 J^T dLambda/dv_minus
+}
+
+void contact_response_derivative(const Model& model, Data& data, ContactData& cd, const ConstVec& q,
+                                 const HeldFrames& held, const ConstVec& lambda, OutMat dw_dq) {
+  const int nv = model.nv, r = contact_rows(held.kind);
+  assert(fits(model, data, {{q.size(), model.nq}, {lambda.size(), held.rows()}, {dw_dq.rows(), nv},
+                            {dw_dq.cols(), nv}}));
+  Lent<ContactDerivativeData> w(model);
+  Lent<DerivativeData> d(model);
+  forward_kinematics(model, data, q);
+  body_forces(model, data, held, lambda, *w);
+  cd.J.resize(held.rows(), nv);
+  for (size_t c = 0; c < held.frames.size(); ++c)
+    held_frame_jacobian(model, data, cd, held.frames[c], held.kind, cd.J.middleRows(r * long(c), r));
+  factor_mass_matrix(model, data, cd, q);
+  w->jump.noalias() = cd.J.transpose() * lambda;  // w = M^-1 J^T lambda
+  solve_ltdl(cd.dof_parent, cd.M, Eigen::Map<Eigen::MatrixXd>(w->jump.data(), 1, nv));
+
+  // d(M w - J^T R mu)/dq, mu = R^T lambda fixed in the bodies: rnea(q, 0, w, fext(mu)) - rnea(q, 0, 0)
+  rnea_derivatives(model, *d, q, data.zero, w->jump, w->dID.leftCols(nv), w->dID.rightCols(nv), w->fext.data());
+  rnea_derivatives(model, *d, q, data.zero, data.zero, w->dtau0, w->dID.rightCols(nv), nullptr);
+  w->dID.leftCols(nv) -= w->dtau0;
+  // lambda fixed in world axes instead: + J^T (w_k x lambda) (the file comment)
+  on_frame_paths(model, *d, held, lambda, *w, [](const FrameMotion&, int, int, int) {});
+  w->dID.leftCols(nv).noalias() += cd.J.transpose() * w->turn;
+  // dw/dq = -M^-1 d(M w - J^T lambda)/dq (solve_ltdl works on the rows of the transpose)
+  w->rhs = w->dID.leftCols(nv).transpose();
+  solve_ltdl(cd.dof_parent, cd.M, w->rhs);
+  dw_dq = -w->rhs.transpose();
 }
 
 }  // namespace pyoptc

@@ -27,14 +27,6 @@ Eigen::Quaterniond rotation_exp(const Vec3& w) {
   return Q;
 }
 
-// log(Q): the rotation vector of a unit quaternion Q, the shorter way (angle in [0, pi]).
-Vec3 rotation_log(Eigen::Quaterniond Q) {
-  if (Q.w() < 0.0) Q.coeffs() = -Q.coeffs();  // (Q and -Q are one rotation)
-  const double s = Q.vec().norm();
-  // angle = 2 atan2(s, w), and angle / s = 2 / w (1 - s^2 / (3 w^2) + ...) as s -> 0
-  return (s < 1e-8 ? 2.0 / Q.w() : 2.0 * std::atan2(s, Q.w()) / s) * Q.vec();
-}
-
 // The right Jacobian of SO(3), Exp(w + dw) = Exp(w) Exp(Jr(w) dw) to first order (Sola, Deray &
 // Atchuthan, "A micro Lie theory", 2018, eq. 143): Jr(w) = I - (1 - cos t) / t^2 [w]x + (t - sin t) / t^3 [w]x^2,
 // t = |w|, formed with the unit axis n = w / t as I - (2 sin^2(t/2) / t) [n]x + (1 - sin t / t) [n]x^2 (no
@@ -122,6 +114,14 @@ void on_tree_tangent_pair(const Model& model, OutMat A, OutMat B, F f) {
 }
 
 }  // namespace
+
+Vec3 rotation_log(Eigen::Quaterniond Q) {
+  if (Q.w() < 0.0) Q.coeffs() = -Q.coeffs();  // (Q and -Q are one rotation)
+  const double s = Q.vec().norm();
+  // angle = 2 atan2(s, w), and angle / s = 2 / w (1 - s^2 / (3 w^2) + ...) as s -> 0
+  return (s < 1e-8 ? 2.0 / Q.w() : 2.0 * std::atan2(s, Q.w()) / s) * Q.vec();
+}
+
 
 void configuration_rate(const Model& model, const ConstVec& q, const ConstVec& v, OutVec qdot) {
   assert(q.size() == model.nq && v.size() == model.nv && qdot.size() == model.nq);

@@ -1,6 +1,7 @@
 #pragma once
 // Analytical first derivatives of the constrained and impulse dynamics of held frames (contact_dynamics.hpp):
-// da/d(q, v, tau) and dlambda/d(q, v, tau), dv_plus/d(q, v_minus) and dLambda/d(q, v_minus), by differentiating
+// da/d(q, v, tau) and dlambda/d(q, v, tau), dv_plus/d(q, v_minus) and dLambda/d(q, v_minus), and the q-derivative
+// of the contact response M^-1 J^T lambda, by differentiating
 // their KKT systems at the solution (Budhiraja, Carpentier, Mastalli & Mansard, "Differential dynamic programming
 // for multi-phase rigid contact dynamics", Humanoids 2018; the derivatives of inverse dynamics and of the motion of
 // bodies from Carpentier & Mansard, RSS 2018, derivatives.hpp). q-derivatives in the tangent space, as
@@ -29,5 +30,12 @@ void impulse_dynamics_derivatives(const Model& model, Data& data, ContactData& c
                                   const ConstVec& v_minus, const HeldFrames& held, double restitution, OutVec v_plus,
                                   OutVec impulses, OutMat dvplus_dq, OutMat dvplus_dv, OutMat dimpulse_dq,
                                   OutMat dimpulse_dv);
+
+// dw_dq (nv, nv) = d(M^-1 J^T lambda)/dq at q, the world-aligned lambda (held.rows()) held fixed: the q-derivative
+// of the response w = M^-1 J^T lambda to fixed impulses (the curvature of a position correction along M^-1 J^T,
+// shooting_step.hpp). From M w = J^T lambda: dw/dq = M^-1 (d(J^T lambda)/dq - d(M w)/dq), the bracket as in the
+// impulse's dID/dq with the velocities 0. Throws InvalidArgument as factor_mass_matrix for a singular M.
+void contact_response_derivative(const Model& model, Data& data, ContactData& cd, const ConstVec& q,
+                                 const HeldFrames& held, const ConstVec& lambda, OutMat dw_dq);
 
 }  // namespace pyoptc

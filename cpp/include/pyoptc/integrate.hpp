@@ -48,6 +48,9 @@ void integrate_derivatives(const Model& model, const ConstVec& q, const ConstVec
 void difference_derivatives(const Model& model, const ConstVec& q0, const ConstVec& q1, OutMat dd_dq0,
                             OutMat dd_dq1);
 
+// log(Q): the rotation vector [rad] of a unit quaternion Q, the shorter way (angle in [0, pi]).
+Vec3 rotation_log(Eigen::Quaterniond Q);
+
 // E = d(q (+) d)/dd at d = 0 (nq, nv), at a unit-quaternion q ("dIntegrate" with respect to d).
 void tangent_to_configuration(const Model& model, const ConstVec& q, OutMat E);
 

@@ -1,0 +1,255 @@
+// The shooting step with exact contacts (shooting_step.hpp). The position projection solves
+//   r(mu) = c(q~ (+) B mu) - c(q) = 0,   rows p - p_ref per frame, and log(R R_ref^T) (world axes) for a surface,
+// by Newton with the matrix G(q1) D1 B (D1 = d(q~ (+) w)/dw at w = B mu, integrate_derivatives; at the solution
+// the log's Jacobian is 1, so G's world-aligned rows are r's). Its first matrix is the Delassus operator
+// G M^-1 G^T at q~: refused when singular (proximal.hpp's pivot rule), the correction being then not unique.
+// Jacobians, by the implicit function theorem on r = 0: with D0, D1 the Jacobians of q~ (+) w, K = D1 B,
+// G1 = G(q1), G0 = G(q), S = (G1 K)^-1,
+//   dq1 = (1 - K S G1) (D0 + D1 dw/dq~) dq~ + K S G0 dq,
+// dw/dq~ = d(M^-1 G^T mu)/dq at fixed mu the curvature of the correction (contact_response_derivative,
+// contact_derivatives.hpp; it is O(|mu|), the O(h^2) drift, but not negligible: without it the Jacobian is off
+// by the drift's relative size). Before the projection, with da of constrained_dynamics_derivatives (or
+// aba_derivatives) and E0, E1 the Jacobians of q (+) h v~,
+//   dv~ = h da + dv,   dq~ = E0 dq + h E1 dv~;
+// after it, dv1 = dvplus_dq dq1 + dvplus_dv dv~ (impulse_dynamics_derivatives at (q1, v~), restitution 0).
+// The chain runs on one matrix per stage whose columns are (dq, dv, dtau) of the step's input.
+#include "pyoptc/shooting_step.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "pyoptc/aba.hpp"
+#include "pyoptc/contact_derivatives.hpp"
+#include "pyoptc/derivatives.hpp"
+#include "pyoptc/errors.hpp"
+#include "pyoptc/integrate.hpp"
+#include "pyoptc/kinematics.hpp"
+#include "pyoptc/tree_factorization.hpp"
+
+namespace pyoptc {
+namespace {
+
+struct StepData {
+  Eigen::VectorXd v_t, q_t, hv, q1, v1, w, mu, r, impulses;  // v~, q~, h v~, q1, v1, w = B mu, mu, c - c_ref
+  std::vector<Vec3> p_ref;             // per held frame: its position at the interval's start
+  std::vector<Mat3> R_ref;             // and orientation (surface)
+  double scale = 1.0;                  // 1 + the largest coordinate of p_ref [m] (the tolerance's scale)
+  Eigen::MatrixXd Bt, G, G0;           // (m, nv): B^T = G(q~) M(q~)^-1, G at the iterate, G(q)
+  Eigen::MatrixXd D0, D1, K, A;        // (nv, nv) Jacobians of q~ (+) w, (nv, m) K = D1 B, (m, m) A = G K
+  Eigen::LLT<Eigen::MatrixXd> llt;     // of G M^-1 G^T at q~ (the regularity test)
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+  // derivatives: (nv, 3 nv) per stage, columns (dq, dv, dtau); (m, 3 nv) dlambda
+  Eigen::MatrixXd da, dlambda, dv_t, dq_t, dq1, dv1;
+  Eigen::MatrixXd E0, E1, C, KS, P, Pt, Iq, Iv, dimpulse;
+
+  explicit StepData(const Model& model) { resize(model); }
+  void resize(const Model& model) {
+    const int nv = model.nv;
+    v_t.resize(nv), q_t.resize(model.nq), hv.resize(nv), q1.resize(model.nq), v1.resize(nv), w.resize(nv);
+    D0.resize(nv, nv), D1.resize(nv, nv);
+  }
+};
+
+std::string number(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2g", x);
+  return buf;
+}
+
+// The held frames' rows of G at q into G (world-aligned, as constrained_dynamics' J), after forward_kinematics.
+void held_rows(const Model& model, Data& data, ContactData& cd, const HeldFrames& held, Eigen::MatrixXd& G) {
+  const int r = contact_rows(held.kind);
+  G.resize(held.rows(), model.nv);
+  for (size_t c = 0; c < held.frames.size(); ++c)
+    held_frame_jacobian(model, data, cd, held.frames[c], held.kind, G.middleRows(r * long(c), r));
+}
+
+// s.r = c(q) - c_ref (the file comment) and s.G = G(q), by forward kinematics at q into data.
+void constraint_residual(const Model& model, Data& data, ContactData& cd, const ConstVec& q, const HeldFrames& held,
+                         StepData& s) {
+  const int r = contact_rows(held.kind);
+  forward_kinematics(model, data, q);
+  s.r.resize(held.rows());
+  for (size_t c = 0; c < held.frames.size(); ++c) {
+    const Eigen::Matrix4d T = frame_pose(model, data, held.frames[c]);
+    s.r.segment<3>(r * long(c)) = T.topRightCorner<3, 1>() - s.p_ref[c];
+    if (r == 6)
+      s.r.segment<3>(r * long(c) + 3) =
+          rotation_log(Eigen::Quaterniond(Mat3(T.topLeftCorner<3, 3>() * s.R_ref[c].transpose())));
+  }
+  held_rows(model, data, cd, held, s.G);
+}
+
+// q1 = q~ (+) B mu with c(q1) = c(q) (the file comment) into s.q1, s.mu, s.w; s.Bt, s.G = G(q1), s.G0 = G(q).
+void project_positions(const Model& model, Data& data, ContactData& cd, const ConstVec& q, const HeldFrames& held,
+                       const ProjectionSettings& settings, StepData& s) {
+  const int m = held.rows();
+  // the targets: the held frames at the interval's start
+  forward_kinematics(model, data, q);
+  s.p_ref.resize(held.frames.size()), s.R_ref.resize(held.frames.size());
+  s.scale = 1.0;
+  for (size_t c = 0; c < held.frames.size(); ++c) {
+    const Eigen::Matrix4d T = frame_pose(model, data, held.frames[c]);
+    s.p_ref[c] = T.topRightCorner<3, 1>(), s.R_ref[c] = T.topLeftCorner<3, 3>();
+    s.scale = std::max(s.scale, 1.0 + s.p_ref[c].cwiseAbs().maxCoeff());
+  }
+  held_rows(model, data, cd, held, s.G0);
+
+  // B^T = G(q~) M(q~)^-1, and the Delassus operator G B at q~ regular
+  forward_kinematics(model, data, s.q_t);
+  held_rows(model, data, cd, held, s.G);
+  factor_mass_matrix(model, data, cd, s.q_t);
+  s.Bt = s.G;
+  solve_ltdl(cd.dof_parent, cd.M, s.Bt);
+  s.A.noalias() = s.G * s.Bt.transpose();
+  s.llt.compute(s.A);
+  bool regular = s.llt.info() == Eigen::Success;
+  for (int k = 0; regular && k < m; ++k)
+    regular = s.llt.matrixLLT()(k, k) * s.llt.matrixLLT()(k, k) > regular_pivot_ratio * s.A(k, k);
+  if (!regular)
+    throw InvalidArgument("shooting_step: the held frames " + frame_list(model, held) +
+                          " are redundant after the Euler step (G M^-1 G^T is singular: several points on one body, "
+                          "or more constraint rows than the joints can move), so their position correction is not "
+                          "unique; hold independent constraints (one surface instead of points on one body, fewer "
+                          "frames)");
+
+  // Newton on r(mu) = 0 from mu = 0
+  const double tolerance = settings.tolerance * s.scale;
+  s.mu.setZero(m), s.w.setZero(), s.q1 = s.q_t;
+  for (int iteration = 0;; ++iteration) {
+    constraint_residual(model, data, cd, s.q1, held, s);
+    const double error = s.r.lpNorm<Eigen::Infinity>();
+    if (error <= tolerance) return;
+    if (iteration == settings.max_iterations || !s.r.allFinite())
+      throw InvalidArgument("shooting_step: the position projection of the held frames " + frame_list(model, held) +
+                            " did not converge (|c(q1) - c(q)| = " + number(error) + " m | rad after " +
+                            std::to_string(iteration) + " Newton iterations): the Euler step moves them too far "
+                            "from where the interval began to be brought back along M^-1 G^T; take a smaller h or "
+                            "velocities that keep the held frames at rest");
+    integrate_derivatives(model, s.q_t, s.w, s.D0, s.D1);
+    s.K.noalias() = s.D1 * s.Bt.transpose();
+    s.A.noalias() = s.G * s.K;
+    s.lu.compute(s.A);
+    s.mu -= s.lu.solve(s.r);
+    s.w.noalias() = s.Bt.transpose() * s.mu;
+    integrate_configuration(model, s.q_t, s.w, s.q1);
+  }
+}
+
+void check_step(double h) {
+  if (!(h > 0.0) || !std::isfinite(h))
+    throw InvalidArgument("shooting_step: the step h must be positive and finite [s], got " + number(h));
+}
+
+}  // namespace
+
+void shooting_step(const Model& model, Data& data, ContactData& cd, const ConstVec& q, const ConstVec& v,
+                   const ConstVec& tau, double h, const HeldFrames& held, const HeldFrames& touching, OutVec q1,
+                   OutVec v1, OutVec a, OutVec lambda, const ProjectionSettings& settings) {
+  assert(fits(model, data, {{q1.size(), model.nq}, {v1.size(), model.nv}, {lambda.size(), held.rows()}}));
+  check_step(h);
+  Lent<StepData> s(model);
+  if (held.frames.empty())
+    aba(model, data, q, v, tau, a);
+  else
+    constrained_dynamics(model, data, cd, q, v, tau, held, a, lambda);
+  s->v_t = v + h * a;
+  s->hv = h * s->v_t;
+  integrate_configuration(model, q, s->hv, s->q_t);
+  if (held.frames.empty())
+    s->q1 = s->q_t;
+  else
+    project_positions(model, data, cd, q, held, settings, *s);
+  if (touching.frames.empty()) {
+    s->v1 = s->v_t;
+  } else {
+    Lent<ContactData> ct(model);
+    s->impulses.resize(touching.rows());
+    impulse_dynamics(model, data, *ct, s->q1, s->v_t, touching, 0.0, s->v1, s->impulses);
+  }
+  q1 = s->q1, v1 = s->v1;
+}
+
+void shooting_step_derivatives(const Model& model, Data& data, ContactData& cd, const ConstVec& q, const ConstVec& v,
+                               const ConstVec& tau, double h, const HeldFrames& held, const HeldFrames& touching,
+                               OutVec q1, OutVec v1, OutVec a, OutVec lambda, OutMat dx1_dx, OutMat dx1_dtau,
+                               OutMat da_dx, OutMat da_dtau, OutMat dlambda_dx, OutMat dlambda_dtau,
+                               const ProjectionSettings& settings) {
+  const int nv = model.nv, m = held.rows();
+  assert(fits(model, data, {{q1.size(), model.nq}, {v1.size(), nv}, {lambda.size(), m}, {dx1_dx.rows(), 2 * nv},
+                            {dx1_dx.cols(), 2 * nv}, {dx1_dtau.rows(), 2 * nv}, {dx1_dtau.cols(), nv},
+                            {da_dx.rows(), nv}, {da_dx.cols(), 2 * nv}, {da_dtau.rows(), nv}, {da_dtau.cols(), nv},
+                            {dlambda_dx.rows(), m}, {dlambda_dx.cols(), 2 * nv}, {dlambda_dtau.rows(), m},
+                            {dlambda_dtau.cols(), nv}}));
+  check_step(h);
+  Lent<StepData> s(model);
+  StepData& S = *s;
+  // da, dlambda: columns (dq, dv, dtau)
+  S.da.resize(nv, 3 * nv), S.dlambda.resize(m, 3 * nv);
+  if (held.frames.empty()) {
+    aba(model, data, q, v, tau, a);
+    aba_derivatives(model, data, q, v, tau, S.da.leftCols(nv), S.da.middleCols(nv, nv), S.da.rightCols(nv));
+  } else {
+    constrained_dynamics_derivatives(model, data, cd, q, v, tau, held, a, lambda, S.da.leftCols(nv),
+                                     S.da.middleCols(nv, nv), S.da.rightCols(nv), S.dlambda.leftCols(nv),
+                                     S.dlambda.middleCols(nv, nv), S.dlambda.rightCols(nv));
+  }
+  // dv~ = h da + dv,  dq~ = E0 dq + h E1 dv~
+  S.v_t = v + h * a;
+  S.hv = h * S.v_t;
+  integrate_configuration(model, q, S.hv, S.q_t);
+  S.dv_t = h * S.da;
+  S.dv_t.middleCols(nv, nv).diagonal().array() += 1.0;
+  S.E0.resize(nv, nv), S.E1.resize(nv, nv);
+  integrate_derivatives(model, q, S.hv, S.E0, S.E1);
+  S.dq_t.noalias() = (h * S.E1) * S.dv_t;
+  S.dq_t.leftCols(nv) += S.E0;
+
+  // dq1 = (1 - K S G1) (D0 + D1 dw/dq~) dq~ + K S G0 dq
+  if (held.frames.empty()) {
+    S.q1 = S.q_t;
+    S.dq1 = S.dq_t;
+  } else {
+    project_positions(model, data, cd, q, held, settings, S);  // (S.G = G(q1))
+    S.C.resize(nv, nv);
+    contact_response_derivative(model, data, cd, S.q_t, held, S.mu, S.C);
+    integrate_derivatives(model, S.q_t, S.w, S.D0, S.D1);
+    S.K.noalias() = S.D1 * S.Bt.transpose();
+    S.A.noalias() = S.G * S.K;
+    S.lu.compute(S.A);
+    S.KS.noalias() = S.K * S.lu.inverse();
+    S.P.noalias() = -S.KS * S.G;
+    S.P.diagonal().array() += 1.0;
+    S.Pt = S.D0;
+    S.Pt.noalias() += S.D1 * S.C;
+    S.D0.noalias() = S.P * S.Pt;  // (D0 is free: the product's destination)
+    S.dq1.noalias() = S.D0 * S.dq_t;
+    S.dq1.leftCols(nv).noalias() += S.KS * S.G0;
+  }
+
+  // dv1 = dvplus_dq dq1 + dvplus_dv dv~
+  if (touching.frames.empty()) {
+    S.v1 = S.v_t;
+    S.dv1 = S.dv_t;
+  } else {
+    Lent<ContactData> ct(model);
+    const int mt = touching.rows();
+    S.impulses.resize(mt), S.Iq.resize(nv, nv), S.Iv.resize(nv, nv), S.dimpulse.resize(mt, 2 * nv);
+    impulse_dynamics_derivatives(model, data, *ct, S.q1, S.v_t, touching, 0.0, S.v1, S.impulses, S.Iq, S.Iv,
+                                 S.dimpulse.leftCols(nv), S.dimpulse.rightCols(nv));
+    S.dv1.noalias() = S.Iq * S.dq1;
+    S.dv1.noalias() += S.Iv * S.dv_t;
+  }
+
+  q1 = S.q1, v1 = S.v1;
+  dx1_dx.topRows(nv) = S.dq1.leftCols(2 * nv), dx1_dx.bottomRows(nv) = S.dv1.leftCols(2 * nv);
+  dx1_dtau.topRows(nv) = S.dq1.rightCols(nv), dx1_dtau.bottomRows(nv) = S.dv1.rightCols(nv);
+  da_dx = S.da.leftCols(2 * nv), da_dtau = S.da.rightCols(nv);
+  dlambda_dx = S.dlambda.leftCols(2 * nv), dlambda_dtau = S.dlambda.rightCols(nv);
+}
+
+}  // namespace pyoptc
