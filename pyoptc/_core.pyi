@@ -8,7 +8,7 @@ import os
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ContactGeometry', 'GroundContact', 'JointController', 'Model', 'ModelBuilder', 'OperationalSpace', 'SINGULAR_PIVOT_RATIO', 'TorqueSource', 'URDFError', 'aba', 'aba_derivatives', 'center_of_mass', 'centrifugal_coefficients', 'centroidal_momentum', 'centroidal_momentum_matrix', 'centroidal_momentum_rate', 'com_jacobian', 'constrained_dynamics', 'constrained_dynamics_derivatives', 'coriolis_coefficients', 'coriolis_matrix', 'crba', 'difference', 'difference_derivatives', 'frame_acceleration', 'frame_jacobian', 'frame_pose', 'frame_velocity', 'gravity', 'impulse_dynamics', 'impulse_dynamics_derivatives', 'integrate', 'integrate_derivatives', 'joint_friction_torque', 'kinetic_energy', 'nonlinear_effects', 'operational_space', 'potential_energy', 'rnea', 'rnea_derivatives', 'solve_ocp_qp']
+__all__: list[str] = ['ContactGeometry', 'GroundContact', 'JointController', 'Model', 'ModelBuilder', 'OperationalSpace', 'SINGULAR_PIVOT_RATIO', 'TorqueSource', 'URDFError', 'aba', 'aba_derivatives', 'center_of_mass', 'centrifugal_coefficients', 'centroidal_momentum', 'centroidal_momentum_matrix', 'centroidal_momentum_rate', 'com_jacobian', 'constrained_dynamics', 'constrained_dynamics_derivatives', 'coriolis_coefficients', 'coriolis_matrix', 'crba', 'difference', 'difference_derivatives', 'frame_acceleration', 'frame_jacobian', 'frame_pose', 'frame_velocity', 'gravity', 'impulse_dynamics', 'impulse_dynamics_derivatives', 'integrate', 'integrate_derivatives', 'joint_friction_torque', 'kinetic_energy', 'nonlinear_effects', 'operational_space', 'potential_energy', 'rnea', 'rnea_derivatives', 'shooting_step', 'shooting_step_derivatives', 'solve_ocp_qp']
 class URDFError(ValueError):
     pass
 class Model:
@@ -763,6 +763,44 @@ def rnea_derivatives(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.Ar
     (nv, nv) or (N, nv, nv), distinct, written in place; the tuple is returned.
     """
 SINGULAR_PIVOT_RATIO: float = 1e-12
+def shooting_step(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, tau: numpy.typing.ArrayLike, h: typing.SupportsFloat | typing.SupportsIndex, held: str | list[str], touching: str | list[str] | tuple[str, ...] = (), kind: str = 'point') -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
+    """
+    One interval of a multiple-shooting transcription with exact rigid contacts: returns (q1, v1, a, forces).
+    
+    From (q, v, tau) over a step h [s], with the frames `held` over the interval and those `touching` at its end
+    (names; either list may be empty: no constraint), all of one contact kind ("point" | "surface", as in
+    constrained_dynamics):
+      a, forces = constrained_dynamics(q, v, tau, held)     (aba when held is empty)
+      v~ = v + h a,  q~ = integrate(q, h v~)                 (semi-implicit Euler)
+      q1 = integrate(q~, B mu), B = M(q~)^-1 G(q~)^T, mu by Newton so that the held frames are where they were at q
+      v1 = impulse_dynamics(q1, v~, touching, restitution 0)
+    G the held frames' contact Jacobian (world-aligned). The position correction is post-stabilization in the mass
+    metric (Ascher, Chin & Reich 1994; Cline & Pai 2003): the held frames end the step exactly (to 1e-13 m, rad
+    for surfaces) at their pose at the interval's start, without drift, and the step stays a function of (q, v, tau).
+    q (nq,), v (nv,), tau (nv,) [N m | N], or (N, .) batches with one set of frames: q1 (N, nq), v1 (N, nv) [rad/s |
+    m/s], a (N, nv) [rad/s^2 | m/s^2], forces (N, len(held), 3 | 6) [N | N m] (world axes; (N, 0, 3) when nothing is
+    held). ValueError for h not positive and finite, unknown or repeated frames, non-finite input, a held set that
+    is redundant after the Euler step (G M^-1 G^T singular), a projection whose Newton iteration does not converge
+    (the step moves the held frames too far), and as constrained_dynamics.
+    """
+def shooting_step_derivatives(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, tau: numpy.typing.ArrayLike, h: typing.SupportsFloat | typing.SupportsIndex, held: str | list[str], touching: str | list[str] | tuple[str, ...] = (), kind: str = 'point') -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
+    """
+    Analytical Jacobians of shooting_step: (dx1_dx, dx1_dtau, da_dx, da_dtau, dlambda_dx, dlambda_dtau).
+    
+    The arguments of shooting_step; x = (q, v) and x1 = (q1, v1) in the tangent space (q perturbed as
+    integrate(model, q, dq), as rnea_derivatives), lambda = forces.ravel() (m = 3 | 6 len(held) rows, world axes).
+    q (nq,), v (nv,), tau (nv,): dx1_dx (2 nv, 2 nv), dx1_dtau (2 nv, nv), da_dx (nv, 2 nv), da_dtau (nv, nv),
+    dlambda_dx (m, 2 nv), dlambda_dtau (m, nv); (N, .) batches add a leading N. Units for revolute joints: dx1_dx
+    blocks dq1/dq [1], dq1/dv [s], dv1/dq [1/s], dv1/dv [1]; dx1_dtau [s^2/(kg m^2)] and [s/(kg m^2)]; da_dx
+    [1/s^2 | 1/s], da_dtau [1/(kg m^2)]; dlambda_dx [N/rad | N s/rad], dlambda_dtau [1/m].
+    By the chain rule over the step: constrained_dynamics_derivatives (aba_derivatives in flight),
+    integrate_derivatives, the implicit function theorem on the projection c(integrate(q~, B(q~) mu)) = c(q) with
+    K = D1 B, S = (G1 K)^-1, G1 = G(q1), G0 = G(q), D0, D1 = integrate_derivatives(q~, B mu):
+    dq1 = (1 - K S G1) (D0 + D1 d(B mu)/dq~) dq~ + K S G0 dq, the curvature d(M^-1 G^T mu)/dq analytical
+    (M^-1 (d(G^T mu)/dq - d(M w)/dq), w = B mu: two rnea_derivatives passes), and impulse_dynamics_derivatives at
+    (q1, v~). ValueError as shooting_step, and for a held set redundant at q (its forces' derivatives are not
+    computed, as constrained_dynamics_derivatives).
+    """
 def solve_ocp_qp(A: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], B: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], b: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]], Q: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], S: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], R: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], q: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]], r: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]], C: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], D: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], lg: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]], ug: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]], x_init: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], *, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10, max_iterations: typing.SupportsInt | typing.SupportsIndex = 100) -> dict:
     """
     Solve the linear-quadratic optimal control problem with stage rows
