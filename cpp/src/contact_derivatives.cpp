@@ -224,16 +224,14 @@ void impulse_dynamics_derivatives(const Model& model, Data& data, ContactData& c
 
 void contact_response_derivative(const Model& model, Data& data, ContactData& cd, const ConstVec& q,
                                  const HeldFrames& held, const ConstVec& lambda, OutMat dw_dq) {
-  const int nv = model.nv, r = contact_rows(held.kind);
+  const int nv = model.nv;
   assert(fits(model, data, {{q.size(), model.nq}, {lambda.size(), held.rows()}, {dw_dq.rows(), nv},
                             {dw_dq.cols(), nv}}));
   Lent<ContactDerivativeData> w(model);
   Lent<DerivativeData> d(model);
   forward_kinematics(model, data, q);
   body_forces(model, data, held, lambda, *w);
-  cd.J.resize(held.rows(), nv);
-  for (size_t c = 0; c < held.frames.size(); ++c)
-    held_frame_jacobian(model, data, cd, held.frames[c], held.kind, cd.J.middleRows(r * long(c), r));
+  held_jacobian(model, data, cd, held, cd.J);
   factor_mass_matrix(model, data, cd, q);
   w->jump.noalias() = cd.J.transpose() * lambda;  // w = M^-1 J^T lambda
   solve_ltdl(cd.dof_parent, cd.M, Eigen::Map<Eigen::MatrixXd>(w->jump.data(), 1, nv));

@@ -51,14 +51,6 @@ void frame_drift(const Model& model, const Data& data, int frame, ContactKind ki
   b.tail(3) = Et * data.a[size_t(body)].w;
 }
 
-// cd.J: the held frames' rows, after world_placements.
-void held_jacobian(const Model& model, Data& data, ContactData& cd, const HeldFrames& held) {
-  const int r = contact_rows(held.kind);
-  cd.J.resize(held.rows(), model.nv);
-  for (size_t k = 0; k < held.frames.size(); ++k)
-    held_frame_jacobian(model, data, cd, held.frames[k], held.kind, cd.J.middleRows(r * long(k), r));
-}
-
 // cd.lambda = the solution of G lambda = -b, or InvalidArgument naming the frames and the constraint.
 void solve_or_throw(const Model& model, ContactData& cd, const HeldFrames& held, const ProximalSettings& settings,
                     const char* constraint) {
@@ -100,6 +92,13 @@ void held_frame_jacobian(const Model& model, Data& data, ContactData& cd, int fr
                          Eigen::Ref<Eigen::MatrixXd> J) {
   frame_jacobian(model, data, frame, Reference::world_aligned, cd.J6);
   J = cd.J6.topRows(contact_rows(kind));
+}
+
+void held_jacobian(const Model& model, Data& data, ContactData& cd, const HeldFrames& held, Eigen::MatrixXd& J) {
+  const int r = contact_rows(held.kind);
+  J.resize(held.rows(), model.nv);
+  for (size_t k = 0; k < held.frames.size(); ++k)
+    held_frame_jacobian(model, data, cd, held.frames[k], held.kind, J.middleRows(r * long(k), r));
 }
 
 void ContactData::resize(const Model& model) {
@@ -152,7 +151,7 @@ void constrained_dynamics(const Model& model, Data& data, ContactData& cd, const
   check_held_frames(model, held);
   rnea(model, data, q, v, data.zero, cd.h);  // h, and the body accelerations at a = 0 and angular velocities
   world_placements(model, data);
-  held_jacobian(model, data, cd, held);
+  held_jacobian(model, data, cd, held, cd.J);
   const int r = contact_rows(held.kind);
   cd.b.resize(held.rows());
   for (size_t k = 0; k < held.frames.size(); ++k)
@@ -175,7 +174,7 @@ void impulse_dynamics(const Model& model, Data& data, ContactData& cd, const Con
   if (!(restitution >= 0.0 && restitution <= 1.0))
     throw InvalidArgument("restitution must be in [0, 1], got " + number(restitution));
   forward_kinematics(model, data, q);
-  held_jacobian(model, data, cd, held);
+  held_jacobian(model, data, cd, held, cd.J);
   cd.b.noalias() = (1.0 + restitution) * (cd.J * v_minus);  // J v_plus = -e J v_minus
   factor_mass_matrix(model, data, cd, q);
   delassus(cd);

@@ -60,14 +60,6 @@ std::string number(double x) {
   return buf;
 }
 
-// The held frames' rows of G at q into G (world-aligned, as constrained_dynamics' J), after forward_kinematics.
-void held_rows(const Model& model, Data& data, ContactData& cd, const HeldFrames& held, Eigen::MatrixXd& G) {
-  const int r = contact_rows(held.kind);
-  G.resize(held.rows(), model.nv);
-  for (size_t c = 0; c < held.frames.size(); ++c)
-    held_frame_jacobian(model, data, cd, held.frames[c], held.kind, G.middleRows(r * long(c), r));
-}
-
 // s.r = c(q) - c_ref (the file comment) and s.G = G(q), by forward kinematics at q into data.
 void constraint_residual(const Model& model, Data& data, ContactData& cd, const ConstVec& q, const HeldFrames& held,
                          StepData& s) {
@@ -81,7 +73,7 @@ void constraint_residual(const Model& model, Data& data, ContactData& cd, const 
       s.r.segment<3>(r * long(c) + 3) =
           rotation_log(Eigen::Quaterniond(Mat3(T.topLeftCorner<3, 3>() * s.R_ref[c].transpose())));
   }
-  held_rows(model, data, cd, held, s.G);
+  held_jacobian(model, data, cd, held, s.G);
 }
 
 // q1 = q~ (+) B mu with c(q1) = c(q) (the file comment) into s.q1, s.mu, s.w; s.Bt, s.G = G(q1), s.G0 = G(q).
@@ -97,11 +89,10 @@ void project_positions(const Model& model, Data& data, ContactData& cd, const Co
     s.p_ref[c] = T.topRightCorner<3, 1>(), s.R_ref[c] = T.topLeftCorner<3, 3>();
     s.scale = std::max(s.scale, 1.0 + s.p_ref[c].cwiseAbs().maxCoeff());
   }
-  held_rows(model, data, cd, held, s.G0);
+  held_jacobian(model, data, cd, held, s.G0);
 
-  // B^T = G(q~) M(q~)^-1, and the Delassus operator G B at q~ regular
-  forward_kinematics(model, data, s.q_t);
-  held_rows(model, data, cd, held, s.G);
+  // r and G at q~, B^T = G(q~) M(q~)^-1, and the Delassus operator G B at q~ regular
+  constraint_residual(model, data, cd, s.q_t, held, s);
   factor_mass_matrix(model, data, cd, s.q_t);
   s.Bt = s.G;
   solve_ltdl(cd.dof_parent, cd.M, s.Bt);
@@ -121,7 +112,7 @@ void project_positions(const Model& model, Data& data, ContactData& cd, const Co
   const double tolerance = settings.tolerance * s.scale;
   s.mu.setZero(m), s.w.setZero(), s.q1 = s.q_t;
   for (int iteration = 0;; ++iteration) {
-    constraint_residual(model, data, cd, s.q1, held, s);
+    if (iteration > 0) constraint_residual(model, data, cd, s.q1, held, s);
     const double error = s.r.lpNorm<Eigen::Infinity>();
     if (error <= tolerance) return;
     if (iteration == settings.max_iterations || !s.r.allFinite())

@@ -67,6 +67,10 @@ inline const char* const mimic_not_supported =
 void held_frame_jacobian(const Model& model, Data& data, ContactData& cd, int frame, ContactKind kind,
                          Eigen::Ref<Eigen::MatrixXd> J);
 
+// The held frames' rows (held.rows(), nv) of the contact Jacobian into J (it may be cd.J), after world_placements;
+// cd.J6 is scratch.
+void held_jacobian(const Model& model, Data& data, ContactData& cd, const HeldFrames& held, Eigen::MatrixXd& J);
+
 // cd.M = crba(q) factored as L^T D L (data is crba's scratch). Throws InvalidArgument naming the joint for a
 // singular M (aba's rule).
 void factor_mass_matrix(const Model& model, Data& data, ContactData& cd, const ConstVec& q);
