@@ -1,6 +1,6 @@
-"""Speed of constrained_dynamics_derivatives and impulse_dynamics_derivatives, as ratios in one run (not a test).
+"""Speed of the contact derivatives and of the shooting step, as ratios in one run (not a test).
 
-    .venv/bin/python benchmarks/bench_contact_derivatives.py [--batch 100]
+    .venv/bin/python benchmarks/bench_contact_derivatives.py [--batch 100] [--sections dynamics,impulses,steps]
 
 Per contact set (Solo12 on four feet, Talos on its two soles as points and as surfaces), microseconds per state of
 a batch of --batch random states (GIL released, as a multiple-shooting OCP evaluates its knots):
@@ -12,7 +12,17 @@ a batch of --batch random states (GIL released, as a multiple-shooting OCP evalu
   call overhead included), the ratio.
 Then impulse_dynamics_derivatives (restitution 0) per state of a batch, against impulse_dynamics (the ratio) and
 Pinocchio's impulseDynamics + computeImpulseDynamicsDerivatives from Python (the ratio).
-Values are compared first (else the timing means nothing). Times are the best of 5 rounds; the machine is shared,
+Then the shooting step with exact contacts per interval kind (Solo12 stance on four feet and on a diagonal pair, a
+touchdown after a flight; Talos' soles as surfaces), per state of a batch of states near the standing posture (the
+states of tests/dynamics/test_shooting_step.py; random ones put Solo12's feet where the projection has no solution):
+- step: pyoptc.shooting_step (dynamics, Euler, position projection, impulse);
+- derivatives: pyoptc.shooting_step_derivatives (the step and its six Jacobians), the ratio derivatives / step;
+- pieces: constrained_dynamics_derivatives + impulse_dynamics_derivatives on the same states (what the step's
+  Jacobians cannot do without), the ratio derivatives / pieces;
+- Pinocchio's pieces from Python: constraintDynamics + computeConstraintDynamicsDerivatives, impulseDynamics +
+  computeImpulseDynamicsDerivatives, two computeRNEADerivatives (the correction's curvature) and two dIntegrate
+  (computeABADerivatives and one dIntegrate in flight), per state, the ratio.
+Values are compared first (else the timing means nothing; the held frames back where they started for the step). Times are the best of 5 rounds; the machine is shared,
 so compare ratios from one run.
 """
 from __future__ import annotations
@@ -34,6 +44,13 @@ from held_frames import SOLO_FEET, TALOS_SOLES, pin_contacts  # noqa: E402
 from oracles import robot_pair  # noqa: E402
 
 CASES = [("solo12", SOLO_FEET, "point"), ("talos", TALOS_SOLES, "point"), ("talos", TALOS_SOLES, "surface")]
+SOLO_STANDING = [0.0, 0.8, -1.6] * 2 + [0.0, -0.8, 1.6] * 2
+H = 0.01  # [s] the interval
+# (name, robot, held over the interval, touching at its end, kind)
+STEP_CASES = [("stance 4", "solo12", SOLO_FEET, SOLO_FEET, "point"),
+              ("stance 2", "solo12", ["FL_FOOT", "HR_FOOT"], ["FL_FOOT", "HR_FOOT"], "point"),
+              ("touchdown", "solo12", [], SOLO_FEET, "point"),
+              ("double", "talos", TALOS_SOLES, TALOS_SOLES, "surface")]
 
 
 def casadi_jacobians(model, frames, kind):
@@ -57,12 +74,58 @@ def pin_setup(pair, frames, kind):
     return pd, models, datas, pin.ProximalSettings(1e-14, 0.0, 1)
 
 
+def standing_states(pair, n: int, rng):
+    """(Q, V, T) (n, .): postures 0.3 rad (tangent) from standing, velocities N(0, 0.25), torques cancelling
+    the nonlinear effects plus N(0, 0.01)."""
+    model = pair.model
+    q0 = np.r_[0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 1.0, SOLO_STANDING if model.nv == 18 else np.zeros(model.nq - 7)]
+    Q = pyoptc.integrate(model, np.tile(q0, (n, 1)), 0.3 * rng.normal(size=(n, model.nv)))
+    V = 0.5 * rng.normal(size=(n, model.nv))
+    return Q, V, pyoptc.nonlinear_effects(model, Q, V) + 0.1 * rng.normal(size=(n, model.nv))
+
+
+def pin_pieces(pair, held, touching, kind):
+    """f(q, v, tau, q1, v_t) calling Pinocchio's pieces of one step's Jacobians (module docstring)."""
+    pm, d, zero = pair.pin, pair.pin.createData(), np.zeros(pair.pin.nv)
+    held_setup = pin_setup(pair, held, kind) if held else None
+    touch_setup = pin_setup(pair, touching, kind) if touching else None
+
+    def call(q, v, tau, q1, v_t):
+        if held_setup:
+            pd, models, datas, prox = held_setup
+            pin.constraintDynamics(pm, pd, q, v, tau, models, datas, prox)
+            pin.computeConstraintDynamicsDerivatives(pm, pd, models, datas)
+            pin.computeRNEADerivatives(pm, d, q1, zero, v)
+            pin.computeRNEADerivatives(pm, d, q1, zero, zero)
+            pin.dIntegrate(pm, q1, v, pin.ARG0)
+        else:
+            pin.computeABADerivatives(pm, d, q, v, tau)
+        pin.dIntegrate(pm, q, v, pin.ARG0)
+        if touch_setup:
+            pd, models, datas, prox = touch_setup
+            pin.impulseDynamics(pm, pd, q1, v_t, models, datas, 0.0, prox)
+            pin.computeImpulseDynamicsDerivatives(pm, pd, models, datas, 0.0, prox)
+
+    return call
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--batch", type=int, default=100)
+    ap.add_argument("--sections", default="dynamics,impulses,steps", help="which tables, comma-separated")
     args = ap.parse_args()
-    n = args.batch
+    n, sections = args.batch, args.sections.split(",")
     rng = np.random.default_rng(0)
+    if "dynamics" in sections:
+        constrained(n, rng)
+    if "impulses" in sections:
+        impulses(n, rng)
+    if "steps" in sections:
+        steps(n, rng)
+
+
+def constrained(n: int, rng) -> None:
+    """The constrained dynamics rows of the module docstring."""
     print(f"{'robot':6s} {'kind':7s} {'nv':>3s} {'m':>3s} | {'deriv us':>8s} {'dyn us':>7s} {'ratio':>5s} | "
           f"{'2nv FD us':>9s} {'ratio':>5s} | {'CasADi AD us':>12s} {'ratio':>5s} | {'pin py us':>9s} {'ratio':>5s}")
     for robot, frames, kind in CASES:
@@ -96,7 +159,6 @@ def main() -> None:
         print(f"{robot:6s} {kind:7s} {nv:3d} {m:3d} | {t_der * 1e6:8.2f} {t_dyn * 1e6:7.2f} {t_der / t_dyn:5.2f} | "
               f"{t_fd * 1e6:9.2f} {t_der / t_fd:5.2f} | {t_ad * 1e6:12.1f} {t_der / t_ad:5.3f} | "
               f"{t_pin * 1e6:9.2f} {t_der / t_pin:5.2f}")
-    impulses(n, rng)
 
 
 def impulses(n: int, rng) -> None:
@@ -123,6 +185,37 @@ def impulses(n: int, rng) -> None:
         t_pin = best_time(pin_call, number=1000)
         print(f"{robot:6s} {kind:7s} | {t_der * 1e6:16.2f} {t_imp * 1e6:10.2f} {t_der / t_imp:5.2f} | "
               f"{t_pin * 1e6:9.2f} {t_der / t_pin:5.2f}")
+
+
+
+def steps(n: int, rng) -> None:
+    """The shooting-step rows of the module docstring."""
+    print(f"\n{'interval':9s} {'robot':6s} {'nv':>3s} | {'step us':>7s} {'deriv us':>8s} {'ratio':>5s} | "
+          f"{'pieces us':>9s} {'ratio':>5s} | {'pin py us':>9s} {'ratio':>5s}")
+    for name, robot, held, touching, kind in STEP_CASES:
+        pair = robot_pair(robot)
+        model, nv = pair.model, pair.model.nv
+        Q, V, T = standing_states(pair, n, rng)
+        args_ = (H, held, touching, kind)
+        q1 = pyoptc.shooting_step(model, Q, V, T, *args_)[0]
+        for f in held:  # values first: the held frames end the step where they began
+            slip = np.abs(pyoptc.frame_pose(model, q1, f)[:, :3, 3] - pyoptc.frame_pose(model, Q, f)[:, :3, 3]).max()
+            assert slip < 1e-12, (name, f, slip)
+
+        def pieces():
+            if held:
+                pyoptc.constrained_dynamics_derivatives(model, Q, V, T, held, kind)
+            if touching:
+                pyoptc.impulse_dynamics_derivatives(model, q1, V, touching, 0.0, kind)
+
+        call = pin_pieces(pair, held, touching, kind)
+        qp, vp, tp, q1p = pair.q_to_pin(Q[0]), pair.v_to_pin(V[0]), pair.v_to_pin(T[0]), pair.q_to_pin(q1[0])
+        t_step = best_time(lambda: pyoptc.shooting_step(model, Q, V, T, *args_), number=20) / n
+        t_der = best_time(lambda: pyoptc.shooting_step_derivatives(model, Q, V, T, *args_), number=20) / n
+        t_pieces = best_time(pieces, number=20) / n
+        t_pin = best_time(lambda: call(qp, vp, tp, q1p, vp), number=500)
+        print(f"{name:9s} {robot:6s} {nv:3d} | {t_step * 1e6:7.2f} {t_der * 1e6:8.2f} {t_der / t_step:5.2f} | "
+              f"{t_pieces * 1e6:9.2f} {t_der / t_pieces:5.2f} | {t_pin * 1e6:9.2f} {t_der / t_pin:5.2f}")
 
 
 if __name__ == "__main__":

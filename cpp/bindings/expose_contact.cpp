@@ -117,15 +117,29 @@ outside [0, 1]. Unknown frames are refused when a simulation starts (they belong
           }));
 }
 
+// The arguments of shooting_step(_derivatives), converted and checked once: the two frame sets (either may be
+// empty), the state and the contact workspace.
+struct StepArguments {
+  HeldFrames held, touching;
+  StateArguments in;
+  Lent<ContactData> cd;
+  StepArguments(const Model& model, const py::handle& q, const py::handle& v, const py::handle& tau,
+                const py::handle& held_names, const py::handle& touching_names, const std::string& kind)
+      : held(optional_held_frames(model, held_names, kind)),
+        touching(optional_held_frames(model, touching_names, kind)),
+        in(model, q, v, tau, "tau", py::none()),
+        cd(model) {}
+};
+
 static void expose_shooting_step(py::module_& m) {
   m.def(
       "shooting_step",
       [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& tau, double h,
          const py::handle& held_names, const py::handle& touching_names, const std::string& kind) {
-        const HeldFrames held = optional_held_frames(model, held_names, kind),
-                         touching = optional_held_frames(model, touching_names, kind);
-        StateArguments in(model, q, v, tau, "tau", py::none());
-        Lent<ContactData> cd(model);
+        StepArguments args(model, q, v, tau, held_names, touching_names, kind);
+        const HeldFrames &held = args.held, &touching = args.touching;
+        StateArguments& in = args.in;
+        Lent<ContactData>& cd = args.cd;
         const long nq = model.nq, nv = model.nv, r = contact_rows(held.kind), nf = long(held.frames.size());
         py::array_t<double> q1(batch_shape(in.batch, {nq})), v1(batch_shape(in.batch, {nv})),
             a(batch_shape(in.batch, {nv})), forces(batch_shape(in.batch, {nf, r}));
@@ -167,10 +181,10 @@ is redundant after the Euler step (G M^-1 G^T singular), a projection whose Newt
       "shooting_step_derivatives",
       [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& tau, double h,
          const py::handle& held_names, const py::handle& touching_names, const std::string& kind) {
-        const HeldFrames held = optional_held_frames(model, held_names, kind),
-                         touching = optional_held_frames(model, touching_names, kind);
-        StateArguments in(model, q, v, tau, "tau", py::none());
-        Lent<ContactData> cd(model);
+        StepArguments args(model, q, v, tau, held_names, touching_names, kind);
+        const HeldFrames &held = args.held, &touching = args.touching;
+        StateArguments& in = args.in;
+        Lent<ContactData>& cd = args.cd;
         const long nv = model.nv, m = held.rows();
         Eigen::VectorXd q1(model.nq), v1(nv), a(nv), lambda(m);
         return derivative_arrays<6>(in.batch, {{{2 * nv, 2 * nv}, {2 * nv, nv}, {nv, 2 * nv}, {nv, nv}, {m, 2 * nv},

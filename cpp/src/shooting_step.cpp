@@ -60,6 +60,24 @@ std::string number(double x) {
   return buf;
 }
 
+// out = D X for D of integrate_derivatives, block diagonal per joint (an orientation's or a free flyer's block, 1
+// for a 1-dof joint): O(nv cols) instead of a dense product. A model with mimic joints (its maps mix the tree's
+// joints) takes the dense one.
+void tangent_product(const Model& model, const Eigen::MatrixXd& D, const Eigen::MatrixXd& X, Eigen::MatrixXd& out) {
+  if (model.tree) {
+    out.noalias() = D * X;
+    return;
+  }
+  out.resize(X.rows(), X.cols());
+  for (int i = 0; i < model.n_bodies(); ++i) {
+    const int iv = model.idx_v[size_t(i)], n = model.nv_joint[size_t(i)];
+    if (n == 1)
+      out.row(iv) = D(iv, iv) * X.row(iv);
+    else
+      out.middleRows(iv, n).noalias() = D.block(iv, iv, n, n) * X.middleRows(iv, n);
+  }
+}
+
 // s.r = c(q) - c_ref (the file comment) and s.G = G(q), by forward kinematics at q into data.
 void constraint_residual(const Model& model, Data& data, ContactData& cd, const ConstVec& q, const HeldFrames& held,
                          StepData& s) {
@@ -122,7 +140,8 @@ void project_positions(const Model& model, Data& data, ContactData& cd, const Co
                             "from where the interval began to be brought back along M^-1 G^T; take a smaller h or "
                             "velocities that keep the held frames at rest");
     integrate_derivatives(model, s.q_t, s.w, s.D0, s.D1);
-    s.K.noalias() = s.D1 * s.Bt.transpose();
+    s.P = s.Bt.transpose();
+    tangent_product(model, s.D1, s.P, s.K);
     s.A.noalias() = s.G * s.K;
     s.lu.compute(s.A);
     s.mu -= s.lu.solve(s.r);
@@ -197,7 +216,8 @@ void shooting_step_derivatives(const Model& model, Data& data, ContactData& cd, 
   S.dv_t.middleCols(nv, nv).diagonal().array() += 1.0;
   S.E0.resize(nv, nv), S.E1.resize(nv, nv);
   integrate_derivatives(model, q, S.hv, S.E0, S.E1);
-  S.dq_t.noalias() = (h * S.E1) * S.dv_t;
+  tangent_product(model, S.E1, S.dv_t, S.dq_t);
+  S.dq_t *= h;
   S.dq_t.leftCols(nv) += S.E0;
 
   // dq1 = (1 - K S G1) (D0 + D1 dw/dq~) dq~ + K S G0 dq
@@ -209,14 +229,15 @@ void shooting_step_derivatives(const Model& model, Data& data, ContactData& cd, 
     S.C.resize(nv, nv);
     contact_response_derivative(model, data, cd, S.q_t, held, S.mu, S.C);
     integrate_derivatives(model, S.q_t, S.w, S.D0, S.D1);
-    S.K.noalias() = S.D1 * S.Bt.transpose();
+    S.P = S.Bt.transpose();
+    tangent_product(model, S.D1, S.P, S.K);
     S.A.noalias() = S.G * S.K;
     S.lu.compute(S.A);
     S.KS.noalias() = S.K * S.lu.inverse();
     S.P.noalias() = -S.KS * S.G;
     S.P.diagonal().array() += 1.0;
-    S.Pt = S.D0;
-    S.Pt.noalias() += S.D1 * S.C;
+    tangent_product(model, S.D1, S.C, S.Pt);
+    S.Pt += S.D0;
     S.D0.noalias() = S.P * S.Pt;  // (D0 is free: the product's destination)
     S.dq1.noalias() = S.D0 * S.dq_t;
     S.dq1.leftCols(nv).noalias() += S.KS * S.G0;
