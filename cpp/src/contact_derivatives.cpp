@@ -28,7 +28,7 @@
 // surface) change by those of the body velocity J_k x u - psi_k and of p as above. d/dv_minus: dID = -M,
 // dc = e J, so G dLambda/dv_minus = -(1 + e) J and dv_plus/dv_minus = 1 + M^-1 J^T dLambda/dv_minus.
 // The contact response w = M^-1 J^T lambda to a given lambda (contact_response_derivative) is that system's first
-// row at zero velocities: M dw/dq = -d(M w - J^T lambda)/dq, the same two rnea passes (a = w and a = 0, v = 0),
+// row at zero velocities: M dw/dq = -d(M w - J^T lambda)/dq, one rnea pass without gravity at (v = 0, a = w),
 // plus J^T (w_k x lambda) for lambda fixed in world axes.
 #include "pyoptc/contact_derivatives.hpp"
 
@@ -236,10 +236,9 @@ void contact_response_derivative(const Model& model, Data& data, ContactData& cd
   w->jump.noalias() = cd.J.transpose() * lambda;  // w = M^-1 J^T lambda
   solve_ltdl(cd.dof_parent, cd.M, Eigen::Map<Eigen::MatrixXd>(w->jump.data(), 1, nv));
 
-  // d(M w - J^T R mu)/dq, mu = R^T lambda fixed in the bodies: rnea(q, 0, w, fext(mu)) - rnea(q, 0, 0)
-  rnea_derivatives(model, *d, q, data.zero, w->jump, w->dID.leftCols(nv), w->dID.rightCols(nv), w->fext.data());
-  rnea_derivatives(model, *d, q, data.zero, data.zero, w->dtau0, w->dID.rightCols(nv), nullptr);
-  w->dID.leftCols(nv) -= w->dtau0;
+  // d(M w - J^T R mu)/dq, mu = R^T lambda fixed in the bodies: rnea(q, 0, w, fext(mu)) without gravity
+  rnea_derivatives(model, *d, q, data.zero, w->jump, w->dID.leftCols(nv), w->dID.rightCols(nv), w->fext.data(),
+                   false);
   // lambda fixed in world axes instead: + J^T (w_k x lambda) (the file comment)
   on_frame_paths(model, *d, held, lambda, *w, [](const FrameMotion&, int, int, int) {});
   w->dID.leftCols(nv).noalias() += cd.J.transpose() * w->turn;

@@ -74,8 +74,8 @@ double friction_slope(const Model& model, int k, double vk) {
 // a_i = a_p + sum J_k a_k + v_i x vJ (a_0 = (0, -g)),  h_i = I_i v_i,  dI_i,
 // f_i = I_i a_i + v_i x* h_i - fext_i, all in the world frame (IC, dIC, H, F: the body's own).
 void outward_pass(const Model& model, DerivativeData& d, const ConstVec& q, const ConstVec& v, const ConstVec& a,
-                  const Force* fext) {
-  const Motion a0(Vec3::Zero(), -model.gravity);  // gravity as a base acceleration
+                  const Force* fext, const Vec3& gravity) {
+  const Motion a0(Vec3::Zero(), -gravity);  // gravity as a base acceleration
   set_joint_placements(model, q, d.axis_angle, d.Xup);
   for (int i = 0; i < model.n_bodies(); ++i) {
     const int p = model.parent[i], k0 = model.idx_v[i], nj = model.nv_joint[i];
@@ -110,8 +110,8 @@ void composites(const Model& model, DerivativeData& d) {
 }
 
 // The per-dof vectors of the file comment (psi, alpha, chi, P, Q, uq, uv), from the composites.
-void dof_terms(const Model& model, DerivativeData& d) {
-  const Motion a0(Vec3::Zero(), -model.gravity);
+void dof_terms(const Model& model, DerivativeData& d, const Vec3& gravity) {
+  const Motion a0(Vec3::Zero(), -gravity);
   for (int i = 0; i < model.n_bodies(); ++i) {
     const int p = model.parent[i], k0 = model.idx_v[i], nj = model.nv_joint[i];
     const Motion vp = p < 0 ? Motion::Zero() : d.v[p];
@@ -208,10 +208,11 @@ void rnea_derivatives(const Model& model, Data& data, const ConstVec& q, const C
 }
 
 void rnea_derivatives(const Model& model, DerivativeData& d, const ConstVec& q, const ConstVec& v, const ConstVec& a,
-                      OutMat dtau_dq, OutMat dtau_dv, const Force* fext) {
-  outward_pass(model, d, q, v, a, fext);
+                      OutMat dtau_dq, OutMat dtau_dv, const Force* fext, bool gravity) {
+  const Vec3 g = gravity ? model.gravity : Vec3::Zero();
+  outward_pass(model, d, q, v, a, fext, g);
   composites(model, d);
-  dof_terms(model, d);
+  dof_terms(model, d, g);
   derivative_pairs(model, d, dtau_dq, dtau_dv);
   for (int k = 0; k < model.nv; ++k) dtau_dv(k, k) += friction_slope(model, k, v[k]);
 }
@@ -239,7 +240,7 @@ void aba_derivatives(const Model& model, Data& data, const ConstVec& q, const Co
   }
   Lent<DerivativeData> d(model);
   // At a = 0: h = tau(q, v, 0) = J_k . F_k, and M; then a = M^-1 (tau - h - friction(v)).
-  outward_pass(model, *d, q, v, data.zero, fext);
+  outward_pass(model, *d, q, v, data.zero, fext, model.gravity);
   composites(model, *d);
   mass_matrix(model, *d);
   factor_ltdl(model, d->dof_parent, d->dof_body, d->rigid, d->M);
@@ -249,7 +250,7 @@ void aba_derivatives(const Model& model, Data& data, const ConstVec& q, const Co
   solve_ltdl(d->dof_parent, d->M, Eigen::Map<Eigen::MatrixXd>(a.data(), 1, n));
   // The derivatives at (q, v, a), then da/dx = -M^-1 dtau/dx.
   add_accelerations(model, *d, a);
-  dof_terms(model, *d);
+  dof_terms(model, *d, model.gravity);
   derivative_pairs(model, *d, d->dtau_dq, d->dtau_dv);
   for (int k = 0; k < n; ++k) d->dtau_dv(k, k) += friction_slope(model, k, v[k]);
   inverse_ltdl(model, d->dof_parent, d->dof_body, d->M, da_dtau);

@@ -204,6 +204,34 @@ def test_batches_equal_single_calls_and_repeats_are_bit_identical(rng):
         np.testing.assert_array_equal(x, y)
 
 
+def at_offset(x, shift):
+    """A copy of x starting `shift` doubles past a 64-byte boundary (as tests/dynamics/test_alignment.py)."""
+    buf = np.empty(x.size + 16)
+    view = buf[(-buf.ctypes.data % 64) // 8 + shift:][:x.size].reshape(x.shape)
+    view[...] = x
+    return view
+
+
+def test_results_do_not_depend_on_where_the_inputs_lie(rng):
+    """Same bits at every offset of q, v and tau from a 64-byte boundary, and equal rows for a batch of equal
+    states (its rows start at different offsets)."""
+    pair = robot_pair("solo12")
+    model = pair.model
+    q, v, tau = state(pair, rng)
+    args = (H, TWO, SOLO_FEET, "point")
+    expected = pyoptc.shooting_step(model, q, v, tau, *args) + pyoptc.shooting_step_derivatives(model, q, v, tau,
+                                                                                                 *args)
+    for shifts in [(s, s, s) for s in range(8)] + [(1, 0, 0), (0, 3, 0), (0, 0, 5)]:
+        x = [at_offset(y, s) for y, s in zip((q, v, tau), shifts)]
+        got = pyoptc.shooting_step(model, *x, *args) + pyoptc.shooting_step_derivatives(model, *x, *args)
+        for a, b in zip(got, expected):
+            np.testing.assert_array_equal(a, b)
+    batch = [np.tile(y, (5, 1)) for y in (q, v, tau)]
+    for rows, single in zip(pyoptc.shooting_step_derivatives(model, *batch, *args), expected[4:]):
+        for row in rows:
+            np.testing.assert_array_equal(row, single)
+
+
 def test_bad_input_is_refused_by_name(tmp_path, rng):
     pair = robot_pair("solo12")
     m = pair.model

@@ -33,8 +33,8 @@ void impulse_dynamics_derivatives(const Model& model, Data& data, ContactData& c
 
 // dw_dq (nv, nv) = d(M^-1 J^T lambda)/dq at q, the world-aligned lambda (held.rows()) held fixed: the q-derivative
 // of the response w = M^-1 J^T lambda to fixed impulses (the curvature of a position correction along M^-1 J^T,
-// shooting_step.hpp). From M w = J^T lambda: dw/dq = M^-1 (d(J^T lambda)/dq - d(M w)/dq), the bracket as in the
-// impulse's dID/dq with the velocities 0. Throws InvalidArgument as factor_mass_matrix for a singular M.
+// shooting_step.hpp). From M w = J^T lambda: dw/dq = M^-1 (d(J^T lambda)/dq - d(M w)/dq), the bracket from one
+// rnea_derivatives pass without gravity at v = 0, a = w. Throws InvalidArgument as factor_mass_matrix for a singular M.
 void contact_response_derivative(const Model& model, Data& data, ContactData& cd, const ConstVec& q,
                                  const HeldFrames& held, const ConstVec& lambda, OutMat dw_dq);
 

@@ -45,8 +45,9 @@ struct DerivativeData {
 };
 
 // rnea_derivatives (derivatives.hpp) of a model without mimic joints, leaving its passes in d: X0, J, v, a at
-// (q, v, a), and psi, alpha, chi of every dof.
+// (q, v, a), and psi, alpha, chi of every dof. gravity = false: of rnea without gravity (M a + C v - J^T fext: at
+// v = 0 the derivative of M a - J^T fext alone, contact_response_derivative).
 void rnea_derivatives(const Model& model, DerivativeData& d, const ConstVec& q, const ConstVec& v, const ConstVec& a,
-                      OutMat dtau_dq, OutMat dtau_dv, const Force* fext);
+                      OutMat dtau_dq, OutMat dtau_dv, const Force* fext, bool gravity = true);
 
 }  // namespace pyoptc
