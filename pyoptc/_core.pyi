@@ -797,7 +797,7 @@ def shooting_step_derivatives(model: Model, q: numpy.typing.ArrayLike, v: numpy.
     integrate_derivatives, the implicit function theorem on the projection c(integrate(q~, B(q~) mu)) = c(q) with
     K = D1 B, S = (G1 K)^-1, G1 = G(q1), G0 = G(q), D0, D1 = integrate_derivatives(q~, B mu):
     dq1 = (1 - K S G1) (D0 + D1 d(B mu)/dq~) dq~ + K S G0 dq, the curvature d(M^-1 G^T mu)/dq analytical
-    (M^-1 (d(G^T mu)/dq - d(M w)/dq), w = B mu: two rnea_derivatives passes), and impulse_dynamics_derivatives at
+    (M^-1 (d(G^T mu)/dq - d(M w)/dq), w = B mu: one rnea_derivatives pass), and impulse_dynamics_derivatives at
     (q1, v~). ValueError as shooting_step, and for a held set redundant at q (its forces' derivatives are not
     computed, as constrained_dynamics_derivatives).
     """
