@@ -1,7 +1,7 @@
 """Multiple shooting with exact contacts (method="multiple-shooting", pyoptc.ocp.shooting): the discrete minimum-norm
 control of a double integrator in closed form, first-order convergence to Hermite-Simpson's cost, bodies carried by
-m g, Solo12 checked by Pinocchio (RNEA with the planned forces, the feet where their phase began), a hop, the step's
-Jacobians against central differences, files, repeats and refusals."""
+m g, Solo12 checked by Pinocchio (RNEA with the planned forces, the feet where their phase began), a hop, the
+rollout's gains against the QP's sensitivity, files, repeats and refusals (the step itself: tests/dynamics)."""
 from __future__ import annotations
 
 import functools
@@ -14,7 +14,6 @@ import pyoptc
 from pyoptc.ocp import Problem, Solution
 from pyoptc.ocp.shooting import ShootingSQP
 from pyoptc.ocp.shooting.schedule import ContactSchedule
-from pyoptc.ocp.shooting.step import step, step_derivatives
 
 from small_problems import G, MASS, SOLO12_FEET, body, hop, hopper, pendulum, rest_to_rest, solo12_squat
 
@@ -129,36 +128,6 @@ def test_the_hopper_leaves_the_ground_and_lands_exactly():
     check = sol.verify()
     assert check.passed, check.failures
     assert check.contact["foot"]["slip"] < 1e-12 and check.contact["foot"]["penetration"] < 1e-9
-
-
-def test_the_steps_jacobians_are_its_central_differences():
-    """F_x and F_tau of a stance interval with 4 and 2 held feet and of a touchdown, on Solo12 away from rest:
-    the step's Jacobians against central differences of the step (in the tangent space)."""
-    pair, prob, sol = solo12_plan()
-    model = pair.model
-    rng = np.random.default_rng(3)
-    q = pyoptc.integrate(model, sol.q[3], 0.05 * rng.standard_normal(model.nv))
-    v, tau = rng.standard_normal(model.nv), np.r_[np.zeros(6), rng.standard_normal(model.nv - 6)]
-    feet = list(SOLO12_FEET)
-    for held, touching in ((feet, feet), (feet[:2], feet[:2]), (feet[:2], feet)):
-        *_, Fx, Ft, _, _, _, _ = step_derivatives(model, 0.02, q, v, tau, held, touching, "point")
-
-        def F(dx, dt):
-            q1, v1, _, _ = step(model, 0.02, pyoptc.integrate(model, q, dx[:model.nv]), v + dx[model.nv:], tau + dt,
-                                held, touching, "point")
-            return q1, v1
-
-        q_ref, v_ref = F(np.zeros(2 * model.nv), np.zeros(model.nv))
-        eps, numeric_x, numeric_t = 1e-6, [], []
-        for i in range(2 * model.nv + model.nv):
-            e = np.zeros(3 * model.nv)
-            e[i] = eps
-            (qp, vp), (qm, vm) = F(e[:2 * model.nv], e[2 * model.nv:]), F(-e[:2 * model.nv], -e[2 * model.nv:])
-            col = np.r_[pyoptc.difference(model, qm, qp), vp - vm] / (2 * eps)
-            (numeric_x if i < 2 * model.nv else numeric_t).append(col)
-        numeric = np.hstack([np.array(numeric_x).T, np.array(numeric_t).T])
-        analytic = np.hstack([Fx, Ft])
-        assert np.abs(analytic - numeric).max() < 1e-6 * (1 + np.abs(numeric).max()), (held, touching)
 
 
 def test_a_plan_is_the_same_bits_each_time_and_survives_its_file(tmp_path):

@@ -29,7 +29,8 @@ COSTS = ("effort", "contact_forces", "acceleration", "state_deviation")
 
 @dataclass
 class Rows:
-    """Rows c(x_k, u_k) <= 0 of a knot (= 0 where eq): c (m,), Jacobians cx (m, 2 nv), cu (m, nu), eq (m,)."""
+    """Rows c(x_k, u_k) <= 0 of a knot (= 0 where eq): c (m,), Jacobians cx (m, 2 nv), cu (m, nu) (None when not
+    asked for), eq (m,)."""
 
     c: np.ndarray
     cx: np.ndarray
@@ -149,7 +150,7 @@ class Knots:
             z = frame_pose(self.model, Q, frame)[:, :3, 3] @ n - contact.height
             J = frame_jacobian(self.model, Q, frame, "world_aligned")[:, :3] if jac else None
             for i, k in enumerate(ks):
-                out[k, frame] = (z[i], np.r_[n @ J[i], np.zeros(nv)] if jac else None)
+                out[k, frame] = (z[i], np.concatenate([n @ J[i], np.zeros(nv)]) if jac else None)
         return out
 
     def rows(self, X, forces, jacobians=None) -> list[Rows]:
@@ -167,9 +168,10 @@ class Knots:
             def add(value, jx, ju, equality):
                 value = np.atleast_1d(value)
                 c.append(value)
-                cx.append(jx if jac and jx is not None else np.zeros((len(value), 2 * nv)))
-                cu.append(ju if jac and ju is not None else np.zeros((len(value), nu)))
                 eq.append(np.full(len(value), equality))
+                if jac:
+                    cx.append(jx if jx is not None else np.zeros((len(value), 2 * nv)))
+                    cu.append(ju if ju is not None else np.zeros((len(value), nu)))
 
             for j, frame in enumerate(sch.held[k]):  # -P f <= 0: the force in the pyramid
                 P, f = self.pyramids[frame], slice(j * sch.rows, j * sch.rows + 3)
@@ -180,8 +182,11 @@ class Knots:
                 add(z if down else -z, ((jz if down else -jz)[None]) if jac else None, None, down)
             if k == self.N and self.goal is not None:
                 self._goal_rows(q, v, add, jac)
-            out.append(Rows(np.concatenate(c), np.vstack(cx), np.vstack(cu), np.concatenate(eq)) if c else
-                       Rows(np.zeros(0), np.zeros((0, 2 * nv)), np.zeros((0, nu)), np.zeros(0, bool)))
+            if not c:
+                out.append(Rows(np.zeros(0), np.zeros((0, 2 * nv)), np.zeros((0, nu)), np.zeros(0, bool)))
+            else:
+                out.append(Rows(np.concatenate(c), np.vstack(cx) if jac else None, np.vstack(cu) if jac else None,
+                                np.concatenate(eq)))
         return out
 
     def _goal_rows(self, q, v, add, jac):

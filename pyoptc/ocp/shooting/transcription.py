@@ -21,7 +21,7 @@ from ..trajectory import Trajectory
 from .knots import COSTS, Knots
 from .schedule import ContactSchedule
 from .sqp import ShootingSQP
-from .step import dynamics, dynamics_derivatives, step, step_derivatives
+from .step import dynamics, dynamics_derivatives, step, steps, steps_derivatives
 
 #: what a multiple-shooting problem cannot hold yet (the spec's field, what to say)
 UNSUPPORTED = (("waypoints", "waypoints"), ("path_constraints", "path constraints (nor collision avoidance)"),
@@ -82,7 +82,7 @@ class ShootingTranscription:
     def tangent(self, xa, xb) -> np.ndarray:
         """xb (-) xa (2 nv,): pyoptc.difference on q, v_b - v_a."""
         nq = self.nq
-        return np.r_[difference(self.model, xa[:nq], xb[:nq]), xb[nq:] - xa[nq:]]
+        return np.concatenate([difference(self.model, xa[:nq], xb[:nq]), xb[nq:] - xa[nq:]])
 
     def plus(self, X, dX) -> np.ndarray:
         """X (+) dX for stacked states (K, nq + nv) and steps (K, 2 nv)."""
@@ -139,7 +139,7 @@ class ShootingTranscription:
         """(x_{k+1} = F_k(x_k, u_k), a_k, lambda_k) of interval k; ValueError where the step refuses x_k."""
         nq, sch = self.nq, self.schedule
         q1, v1, a, lam = step(self.model, self.h, x[:nq], x[nq:], self.S @ u, sch.held[k], sch.touching[k], sch.kind)
-        return np.r_[q1, v1], a, lam
+        return np.concatenate([q1, v1]), a, lam
 
     def knot_dynamics(self, k: int, x, u) -> tuple[np.ndarray, np.ndarray]:
         """(a_k, lambda_k) at knot k with the feet of held[k] (the last knot's: its own torque u_N)."""
@@ -152,18 +152,18 @@ class ShootingTranscription:
 
     def evaluate(self, X, U) -> Evaluation | None:
         """The trajectory's Evaluation, or None where the dynamics or a projection refuse it."""
-        a, forces, gaps = np.zeros((self.N + 1, self.nv)), [], np.zeros((self.N + 1, 2 * self.nv))
+        gaps = np.zeros((self.N + 1, 2 * self.nv))
         gaps[0] = self.tangent(self.x_start, X[0])
         try:
-            for k in range(self.N):
-                x1, a[k], lam = self.step(k, X[k], U[k])
-                forces.append(lam)
-                gaps[k + 1] = self.tangent(x1, X[k + 1])
-            a[self.N], lam = self.knot_dynamics(self.N, X[-1], U[-1])
-            forces.append(lam)
+            X1, A, forces = steps(self.model, self.schedule, self.h, X, U @ self.S.T)
+            a_N, lam = self.knot_dynamics(self.N, X[-1], U[-1])
         except ValueError:
             return None
-        return Evaluation(a, forces, gaps) if np.all(np.isfinite(gaps)) and np.all(np.isfinite(a)) else None
+        nq = self.nq
+        gaps[1:, :self.nv] = difference(self.model, X1[:, :nq], X[1:, :nq])
+        gaps[1:, self.nv:] = X[1:, nq:] - X1[:, nq:]
+        a = np.vstack([A, a_N])
+        return Evaluation(a, forces + [lam], gaps) if np.all(np.isfinite(gaps)) and np.all(np.isfinite(a)) else None
 
     def cost(self, X, U, ev: Evaluation) -> float:
         return float(sum(r @ r for r in self.knots.residuals(X, U, ev.a, ev.forces)))
@@ -189,11 +189,11 @@ class ShootingTranscription:
         nx = 2 * nv
         st = {key: [] for key in ("A", "B", "b", "Q", "S", "R", "q", "r", "C", "D", "lg", "ug")}
         boxes, dynamics = [], []
+        derivatives = steps_derivatives(self.model, sch, self.h, X, U @ self.S.T)
         for k in range(N + 1):
             x, tau = X[k], self.S @ U[k]
             if k < N:
-                *_, Fx, Ft, a_x, a_t, l_x, l_t = step_derivatives(self.model, self.h, x[:nq], x[nq:], tau,
-                                                                  sch.held[k], sch.touching[k], sch.kind)
+                Fx, Ft, a_x, a_t, l_x, l_t = derivatives[k]
                 st["A"].append(Fx)
                 st["B"].append(Ft @ self.S)
                 st["b"].append(-ev.gaps[k + 1])
@@ -214,7 +214,7 @@ class ShootingTranscription:
             st["q"].append(2 * rx.T @ r)
             st["r"].append(2 * ru.T @ r)
             lo, hi = kn.state_box(x)
-            lo, hi = np.r_[lo, -kn.tau_max - u], np.r_[hi, kn.tau_max - u]
+            lo, hi = np.concatenate([lo, -kn.tau_max - u]), np.concatenate([hi, kn.tau_max - u])
             if k == 0:
                 lo[:nx], hi[:nx] = -np.inf, np.inf  # x_init holds x_0
             box = np.flatnonzero(np.isfinite(lo) | np.isfinite(hi))
@@ -222,8 +222,8 @@ class ShootingTranscription:
             E = np.eye(nx + nu)[box]
             st["C"].append(np.vstack([rows.cx, E[:, :nx]]))
             st["D"].append(np.vstack([rows.cu, E[:, nx:]]))
-            st["lg"].append(np.r_[np.where(rows.eq, -rows.c, -np.inf), lo[box]])
-            st["ug"].append(np.r_[-rows.c, hi[box]])
+            st["lg"].append(np.concatenate([np.where(rows.eq, -rows.c, -np.inf), lo[box]]))
+            st["ug"].append(np.concatenate([-rows.c, hi[box]]))
         st["Q"].append(regularization * np.eye(nx))  # the copy stage
         st["q"].append(np.zeros(nx))
         st["C"].append(np.zeros((0, nx)))
