@@ -22,8 +22,8 @@ states of tests/dynamics/test_shooting_step.py; random ones put Solo12's feet wh
 - Pinocchio's pieces from Python: constraintDynamics + computeConstraintDynamicsDerivatives, impulseDynamics +
   computeImpulseDynamicsDerivatives, two computeRNEADerivatives (the correction's curvature) and two dIntegrate
   (computeABADerivatives and one dIntegrate in flight), per state, the ratio.
-Values are compared first (else the timing means nothing; the held frames back where they started for the step). Times are the best of 5 rounds; the machine is shared,
-so compare ratios from one run.
+Values are compared first (else the timing means nothing; for the step: the held frames back where they
+started). Times are the best of 5 rounds; the machine is shared, so compare ratios from one run.
 """
 from __future__ import annotations
 

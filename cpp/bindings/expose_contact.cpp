@@ -136,25 +136,23 @@ static void expose_shooting_step(py::module_& m) {
       "shooting_step",
       [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& tau, double h,
          const py::handle& held_names, const py::handle& touching_names, const std::string& kind) {
-        StepArguments args(model, q, v, tau, held_names, touching_names, kind);
-        const HeldFrames &held = args.held, &touching = args.touching;
-        StateArguments& in = args.in;
-        Lent<ContactData>& cd = args.cd;
-        const long nq = model.nq, nv = model.nv, r = contact_rows(held.kind), nf = long(held.frames.size());
-        py::array_t<double> q1(batch_shape(in.batch, {nq})), v1(batch_shape(in.batch, {nv})),
-            a(batch_shape(in.batch, {nv})), forces(batch_shape(in.batch, {nf, r}));
+        StepArguments x(model, q, v, tau, held_names, touching_names, kind);
+        const long nq = model.nq, nv = model.nv, r = contact_rows(x.held.kind), nf = long(x.held.frames.size());
+        py::array_t<double> q1(batch_shape(x.in.batch, {nq})), v1(batch_shape(x.in.batch, {nv})),
+            a(batch_shape(x.in.batch, {nv})), forces(batch_shape(x.in.batch, {nf, r}));
         double *pq = q1.mutable_data(), *pv = v1.mutable_data(), *pa = a.mutable_data(), *pf = forces.mutable_data();
-        const long N = in.batch < 0 ? 1 : in.batch;
+        const long N = x.in.batch < 0 ? 1 : x.in.batch;
         {
           py::gil_scoped_release release;
           for (long i = 0; i < N; ++i)
-            shooting_step(model, *in.data, *cd, in.q.row(i), in.v.row(i), in.x.row(i), h, held, touching,
+            shooting_step(model, *x.in.data, *x.cd, x.in.q.row(i), x.in.v.row(i), x.in.x.row(i), h, x.held,
+                          x.touching,
                           Eigen::Map<Eigen::VectorXd>(pq + i * nq, nq), Eigen::Map<Eigen::VectorXd>(pv + i * nv, nv),
                           Eigen::Map<Eigen::VectorXd>(pa + i * nv, nv),
                           Eigen::Map<Eigen::VectorXd>(pf + i * nf * r, nf * r));
         }
-        check_finite_result(pq, nq, N, {&in.q, &in.v, &in.x});
-        check_finite_result(pv, nv, N, {&in.q, &in.v, &in.x});
+        check_finite_result(pq, nq, N, {&x.in.q, &x.in.v, &x.in.x});
+        check_finite_result(pv, nv, N, {&x.in.q, &x.in.v, &x.in.x});
         return py::make_tuple(q1, v1, a, forces);
       },
       py::arg("model"), py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("h"), py::arg("held"),
@@ -181,16 +179,13 @@ is redundant after the Euler step (G M^-1 G^T singular), a projection whose Newt
       "shooting_step_derivatives",
       [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& tau, double h,
          const py::handle& held_names, const py::handle& touching_names, const std::string& kind) {
-        StepArguments args(model, q, v, tau, held_names, touching_names, kind);
-        const HeldFrames &held = args.held, &touching = args.touching;
-        StateArguments& in = args.in;
-        Lent<ContactData>& cd = args.cd;
-        const long nv = model.nv, m = held.rows();
+        StepArguments x(model, q, v, tau, held_names, touching_names, kind);
+        const long nv = model.nv, m = x.held.rows();
         Eigen::VectorXd q1(model.nq), v1(nv), a(nv), lambda(m);
-        return derivative_arrays<6>(in.batch, {{{2 * nv, 2 * nv}, {2 * nv, nv}, {nv, 2 * nv}, {nv, nv}, {m, 2 * nv},
-                                    {m, nv}}}, {&in.q, &in.v, &in.x}, [&](long i, auto& x) {
-          shooting_step_derivatives(model, *in.data, *cd, in.q.row(i), in.v.row(i), in.x.row(i), h, held, touching,
-                                    q1, v1, a, lambda, x[0], x[1], x[2], x[3], x[4], x[5]);
+        return derivative_arrays<6>(x.in.batch, {{{2 * nv, 2 * nv}, {2 * nv, nv}, {nv, 2 * nv}, {nv, nv}, {m, 2 * nv},
+                                    {m, nv}}}, {&x.in.q, &x.in.v, &x.in.x}, [&](long i, auto& d) {
+          shooting_step_derivatives(model, *x.in.data, *x.cd, x.in.q.row(i), x.in.v.row(i), x.in.x.row(i), h, x.held,
+                                    x.touching, q1, v1, a, lambda, d[0], d[1], d[2], d[3], d[4], d[5]);
         });
       },
       py::arg("model"), py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("h"), py::arg("held"),

@@ -80,7 +80,8 @@ TEST_CASE("shooting step: held frames where they started, touching frames at res
       const Eigen::VectorXd fd = (step_tangent(*model, data, cd, q, v, tau, dx, dtau, held, held, q1, v1) -
                                   step_tangent(*model, data, cd, q, v, tau, -dx, -dtau, held, held, q1, v1)) /
                                  (2 * h);
-      const Eigen::VectorXd column = k < 2 * n ? Eigen::VectorXd(dx1_dx.col(k)) : Eigen::VectorXd(dx1_dtau.col(k - 2 * n));
+      const Eigen::VectorXd column =
+          k < 2 * n ? Eigen::VectorXd(dx1_dx.col(k)) : Eigen::VectorXd(dx1_dtau.col(k - 2 * n));
       CHECK((fd - column).norm() < 1e-6 * std::max(1.0, column.norm()));
     }
   }
