@@ -84,6 +84,7 @@ class Knots:
         self.q_index, self.q_tangent = E[E >= start], Ev[Ev >= (6 if spec.floating_base else 0)]
         self.q_lo, self.q_hi = np.asarray(b.q_min, float)[self.q_index], np.asarray(b.q_max, float)[self.q_index]
         self._deviation = self._deviation_function() if self.scale["state_deviation"] else None
+        self._mapped = {}  # K -> the deviation mapped over K configurations
         self.goal = spec.goal
         self.goal_v = None
         if self.goal is not None and self.goal.v is not None:
@@ -102,7 +103,9 @@ class Knots:
     def _deviations(self, Q) -> tuple[np.ndarray, np.ndarray]:
         """(e (K, nv), de/dq (K, nv, nv)) of the configurations Q (K, nq): one mapped call."""
         K = len(Q)
-        e, D = self._deviation.map(K)(Q.T, self.spec.state_reference.q)
+        if K not in self._mapped:
+            self._mapped[K] = self._deviation.map(K)
+        e, D = self._mapped[K](Q.T, self.spec.state_reference.q)
         return np.asarray(e).T, np.asarray(D).reshape(self.nv, K, self.nv).transpose(1, 0, 2)
 
     def residuals(self, X, U, A, forces) -> list[np.ndarray]:
@@ -116,6 +119,17 @@ class Knots:
             out = [np.concatenate([r, w * ref.configuration_weights * ek, w * ref.velocity_weights * x[self.nq:]])
                    for r, ek, x in zip(out, e, X)]
         return out
+
+    def term_values(self, X, U, A, forces) -> dict[str, float]:
+        """{term: unweighted value} of the cost terms with a weight (the segments of :meth:`residuals` divided by
+        their weights: effort, contact forces, acceleration, state deviation, in that order)."""
+        weights = dict(self.spec.cost_weights)
+        values = dict.fromkeys(COSTS, 0.0)
+        for r, lam in zip(self.residuals(X, U, A, forces), forces):
+            ends = np.cumsum([self.nu, len(lam), self.nv, 2 * self.nv if self._deviation is not None else 0])
+            for term, segment in zip(COSTS, np.split(r, ends[:-1])):
+                values[term] += float(segment @ segment)
+        return {term: values[term] / weights[term] for term in COSTS if weights.get(term)}
 
     def residual_jacobians(self, X, dynamics) -> list[tuple[np.ndarray, np.ndarray]]:
         """(dr_k/dx (n_r, 2 nv), dr_k/du (n_r, nu)) of every knot from its dynamics' Jacobians dynamics[k] =

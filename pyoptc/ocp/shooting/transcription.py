@@ -261,13 +261,7 @@ class ShootingTranscription:
 
     def cost_terms(self, X, U, ev: Evaluation) -> dict[str, float]:
         """{term: unweighted value} of the spec's cost terms at a trajectory."""
-        weights = self.spec.weights
-        out = {}
-        for term in COSTS:
-            if weights.get(term):
-                kn = Knots(replace(self.spec, cost_weights=((term, 1.0),)), self.schedule, self.h)
-                out[term] = float(sum(r @ r for r in kn.residuals(X, U, ev.a, ev.forces)))
-        return out
+        return self.knots.term_values(X, U, ev.a, ev.forces)
 
     def trajectory(self, X, U, ev: Evaluation | None) -> Trajectory:
         """The Trajectory of (X, U): the knots' q, v, a, tau = S u and the held feet's forces (zero elsewhere)."""
