@@ -5,8 +5,8 @@ held over the interval, the held feet projected back onto their pose in the mass
 contacts' J v = 0 at the interval's end (post-stabilization: Ascher, Chin & Reich 1994; Cline & Pai 2003); its
 Jacobians by the implicit function theorem (pyoptc.shooting_step_derivatives). Intervals of multiple shooting
 start at their own knots, so the steps of one trajectory are independent: this module batches them by the
-intervals' frame sets (one C++ call per set). The last knot has no step, only its dynamics. It computes; it must
-not import the problem, the transcription or the solution.
+intervals' frame sets (one C++ call per set). The last knot has no step, only its dynamics. It computes; this
+module must not import the problem, the transcription or the solution.
 """
 from __future__ import annotations
 
