@@ -62,6 +62,9 @@ void expose_optimization(py::module_& m) {
         py::list mult;
         for (const auto& v : res.multipliers) mult.append(py::cast(v));
         out["multipliers"] = mult;
+        py::list feedback;
+        for (const auto& K : res.feedback) feedback.append(py::cast(K));
+        out["feedback"] = feedback;
         out["iterations"] = res.iterations;
         out["converged"] = res.converged;
         out["status"] = res.status;
@@ -91,7 +94,13 @@ semi-definite on the states). tolerance: on the complementarity, the rows' viola
 gradient, relative to the data's largest entries.
 
 Returns {x (N + 1, nx), u (N, nu), multipliers: N + 1 arrays (ng_k,) in CasADi's conic sign convention
-(> 0 where the upper bound is active, < 0 on a lower one), iterations, converged, status ("converged":
+(> 0 where the upper bound is active, < 0 on a lower one), feedback: N arrays K_k (nu, nx), the gains of the
+Riccati factorization of the last Newton system (du_k = K_k dx_k + k_k minimizes the step's quadratic model
+over dx_(k+1) = A_k dx_k + B_k du_k with each stage's Hessian [[Q, S^T], [S, R]] + G^T diag(lambda / s) G +
+E^T E / delta: G the inequality rows, weighted by their barrier Hessian, large on the active rows and
+vanishing on the inactive ones, E the equality rows, delta = 1e-6 / max|H|; with no rows, the finite-horizon
+LQR's gains; for a closed-loop rollout of a nonlinear model; empty if no factorization succeeded),
+iterations, converged, status ("converged":
 complementary and feasible to the tolerance and stationary, or no longer moving, or the barrier weights of
 the active rows overflowed there; "max_iterations"; "singular": a stage's Newton system could not be
 factored before, the Hessian not positive definite on the controls or the rows infeasible; "diverged": a

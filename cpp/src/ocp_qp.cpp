@@ -337,6 +337,12 @@ class Solver {
     }
   }
 
+  // The feedback gains K_k of the factorization just made (copied: a later factorization may fail midway).
+  void keep_gains() {
+    gains_.resize(st_.size() - 1);
+    for (size_t k = 0; k + 1 < st_.size(); ++k) gains_[k] = st_[k].K;
+  }
+
   OcpQpResult run(const OcpQpSettings& settings) {
     OcpQpResult out;
     const double tol = settings.tolerance, gscale = gscale_, bscale = bscale_;
@@ -369,6 +375,7 @@ class Solver {
         out.iterations = it;
         break;
       }
+      keep_gains();
       // predictor: the affine-scaling direction (sigma = 0)
       for (size_t k = 0; k < st_.size(); ++k) rc[k] = st_[k].s.cwiseProduct(st_[k].lambda);
       step(rc);
@@ -403,6 +410,8 @@ class Solver {
         t.y += a * t.dy;
       }
     }
+    if (gains_.empty() && factor(hscale_)) keep_gains();  // (no Newton step taken: factored at the iterate)
+    out.feedback = gains_;
     const int N = static_cast<int>(st_.size()) - 1;
     for (int k = 0; k <= N; ++k) {
       const Stage& t = st_[k];
@@ -422,6 +431,7 @@ class Solver {
 
  private:
   std::vector<Stage> st_;
+  std::vector<MatrixXd> gains_;  // K_k of the last successful factorization
   const std::vector<OcpQpStage>& in_;
   Eigen::Index nx_;
   double hscale_ = 1.0, gscale_ = 1.0, bscale_ = 1.0, delta_ = kRegularization;

@@ -35,6 +35,9 @@ TEST_CASE("one step: u = -qN x0 / (1 + qN), the scalar Riccati solution") {
   CHECK(std::abs(res.u[0][0] + 3.0 * 2.0 / 4.0) < 1e-12);
   CHECK(std::abs(res.x[1][0] - 2.0 / 4.0) < 1e-12);
   CHECK(std::abs(res.objective - 0.5 * (2.25 + 3.0 * 0.25)) < 1e-12);
+  // and its feedback: u_0 = K x_0 with K = -qN / (1 + qN) whatever x_0
+  REQUIRE(res.feedback.size() == 1);
+  CHECK(std::abs(res.feedback[0](0, 0) + 3.0 / 4.0) < 1e-12);
 }
 
 TEST_CASE("an active bound: u0 >= -0.5 holds the one-step solution at the bound, its multiplier the gradient") {

@@ -2,7 +2,8 @@
 (CasADi's conic, an active-set solver on the stacked QP) on random feasible problems with two-sided, one-sided,
 bound and equality rows (terminal state equalities included); against the dense KKT solve of an unconstrained
 LQR; its multipliers satisfy the stacked QP's stationarity; infeasible and non-convex problems come back with
-a failure status, never a crash; bad data is refused by name; two calls give the same bits."""
+a failure status, never a crash; bad data is refused by name; two calls give the same bits. The feedback gains
+against a finite-horizon Riccati recursion written here and the dense KKT system's sensitivity of u_k to x_k."""
 
 import casadi as cs
 import numpy as np
@@ -147,3 +148,68 @@ def test_it_is_deterministic():
     a, b = pyoptc.solve_ocp_qp(**P), pyoptc.solve_ocp_qp(**P)
     assert a["iterations"] == b["iterations"]
     assert np.array_equal(a["x"], b["x"]) and np.array_equal(a["u"], b["u"])
+
+
+def lqr_gains(P):
+    """The finite-horizon LQR's gains, written out: P_N = Q_N, then per stage backwards Quu = R + B^T P B,
+    Qux = S + B^T P A, K = -Quu^-1 Qux, P = Q + A^T P A + Qux^T K (Anderson & Moore, Optimal Control, 1990)."""
+    N = len(P["A"])
+    cost_to_go, gains = P["Q"][N], [None] * N
+    for k in reversed(range(N)):
+        A, B = P["A"][k], P["B"][k]
+        Quu, Qux = P["R"][k] + B.T @ cost_to_go @ B, P["S"][k] + B.T @ cost_to_go @ A
+        gains[k] = -np.linalg.solve(Quu, Qux)
+        cost_to_go = P["Q"][k] + A.T @ cost_to_go @ A + Qux.T @ gains[k]
+    return gains
+
+
+def kkt_sensitivity(P, k, held=()):
+    """d u_k / d x_k by the dense KKT system of the tail problem from stage k (x_k its x_init; the solution is
+    affine in x_init), with the stage rows ``held`` ((stage, row) pairs of the full problem) as equalities."""
+    tail = {key: v[k:] for key, v in P.items() if key != "x_init"}
+    tail["x_init"] = P["x_init"]
+    H, g, A, lba, uba, off, N, nx, nu = stacked(tail)
+    rows, r = [], 0  # the rows of A: per stage [dynamics (< N), the stage's rows], then the start
+    for j in range(N + 1):
+        if j < N:
+            rows += list(range(r, r + nx))
+            r += nx
+        rows += [r + i for (stage, i) in held if stage == k + j]
+        r += len(tail["lg"][j])
+    rows += list(range(r, r + nx))
+    E = A[rows]
+    KKT = np.block([[H, E.T], [E, np.zeros((len(rows), len(rows)))]])
+    rhs = np.zeros((len(KKT), nx))
+    rhs[-nx:] = np.eye(nx)  # d x_init
+    return np.linalg.solve(KKT, rhs)[nx:nx + nu]
+
+
+def test_the_feedback_of_an_unconstrained_lqr_is_the_riccati_gain_and_the_kkt_sensitivity():
+    rng = np.random.default_rng(11)
+    P = random_problem(rng, 8, 4, 2, rows=False)
+    res = pyoptc.solve_ocp_qp(**P)
+    assert res["converged"] and len(res["feedback"]) == 8
+    gains = lqr_gains(P)
+    for k in range(8):
+        assert res["feedback"][k].shape == (2, 4)
+        np.testing.assert_allclose(res["feedback"][k], gains[k], atol=1e-10)
+        np.testing.assert_allclose(res["feedback"][k], kkt_sensitivity(P, k), atol=1e-10)
+
+
+def test_far_away_rows_leave_the_feedback_of_the_lqr():
+    """Bounds at 1e3 on every state and control and general rows far away: inactive, their barrier weights
+    lambda / s ~ mu / s^2 vanish, and the gains are the LQR's."""
+    rng = np.random.default_rng(12)
+    N, nx, nu = 8, 4, 2
+    P = random_problem(rng, N, nx, nu, rows=False)
+    for k in range(N + 1):
+        n = nx + (nu if k < N else 0)
+        F = np.vstack([np.eye(n), rng.normal(size=(2, n))])
+        P["C"][k] = F[:, :nx]
+        if k < N:
+            P["D"][k] = F[:, nx:]
+        P["lg"][k], P["ug"][k] = np.full(n + 2, -1e3), np.full(n + 2, 1e3)
+    res = pyoptc.solve_ocp_qp(**P)
+    assert res["converged"]
+    for K, L in zip(res["feedback"], lqr_gains(P)):
+        np.testing.assert_allclose(K, L, atol=1e-8)

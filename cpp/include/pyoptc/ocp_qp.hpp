@@ -36,6 +36,10 @@ struct OcpQpResult {
   std::vector<Eigen::VectorXd> u;            // N controls
   std::vector<Eigen::VectorXd> multipliers;  // (N + 1) per stage (ng_k,): d objective / d ug_k (>= 0 on an
                                              // active upper bound, <= 0 on a lower one, free on an equality)
+  std::vector<Eigen::MatrixXd> feedback;    // N gains K_k (nu, nx): du_k = K_k dx_k + k_k, the Riccati
+                                             // factorization of the last Newton system (dynamics, equality rows
+                                             // and the rows' barrier Hessian at that iterate: for a closed-loop
+                                             // rollout); empty when no factorization succeeded
   int iterations = 0;
   bool converged = false;
   std::string status;        // "converged" (complementary and feasible to the tolerance, and stationary or no
