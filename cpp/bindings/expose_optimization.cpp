@@ -94,15 +94,16 @@ semi-definite on the states). tolerance: on the complementarity, the rows' viola
 gradient, relative to the data's largest entries.
 
 Returns {x (N + 1, nx), u (N, nu), multipliers: N + 1 arrays (ng_k,) in CasADi's conic sign convention
-(> 0 where the upper bound is active, < 0 on a lower one), feedback: N arrays K_k (nu, nx), the gains of the
-Riccati factorization of the last Newton system (du_k = K_k dx_k + k_k minimizes the step's quadratic model
-over dx_(k+1) = A_k dx_k + B_k du_k with each stage's Hessian [[Q, S^T], [S, R]] + G^T diag(lambda / s) G +
-E^T E / delta: G the inequality rows, weighted by their barrier Hessian, large on the active rows and
-vanishing on the inactive ones, E the equality rows, delta = 1e-6 / max|H|; with no rows, the finite-horizon
-LQR's gains; for a closed-loop rollout of a nonlinear model; empty if no factorization succeeded),
-iterations, converged, status ("converged":
-complementary and feasible to the tolerance and stationary, or no longer moving, or the barrier weights of
-the active rows overflowed there; "max_iterations"; "singular": a stage's Newton system could not be
+(> 0 where the upper bound is active, < 0 on a lower one; near the solution from the active set's
+equality-constrained problem, exact to round-off), feedback: N arrays K_k (nu, nx), the gains of the Riccati
+factorization of the last Newton system (du_k = K_k dx_k + k_k minimizes the step's quadratic model over
+dx_(k+1) = A_k dx_k + B_k du_k with each stage's Hessian [[Q, S^T], [S, R]] + G^T diag(w) G + E^T E / delta:
+E the equality rows, delta = 1e-6 / max|H|, G the inequality rows with the barrier's weights w = lambda / s,
+or, once the solution is polished, w = 1 / delta on the active rows and 0 on the others; with no rows, the
+finite-horizon LQR's gains; for a closed-loop rollout of a nonlinear model; empty if no factorization
+succeeded), iterations, converged, status ("converged": complementary and feasible to the tolerance and
+stationary, polished, or else no longer moving, or the barrier weights of the active rows overflowed there;
+"max_iterations"; "singular": a stage's Newton system could not be
 factored before, the Hessian not positive definite on the controls or the rows infeasible; "diverged": a
 non-finite step, the rows likely infeasible; x and u are then the last finite iterate), objective,
 violation (the rows' largest excess over their bounds), complementarity (s^T lambda / m), dual_residual

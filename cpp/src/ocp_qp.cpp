@@ -8,10 +8,13 @@
 // over dz with the dynamics dx_{k+1} = A dx_k + B du_k, dx_0 = 0, solved by the Riccati recursion; then
 //   ds = -r_p - G dz,  dlambda = (-r_c - lambda o ds) / s,  dy = (E dz + r_e) / delta.
 // The predictor (sigma = 0) and Mehrotra's corrector share one factorization (the corrector's right-hand
-// side only: a second, cheaper backward pass).
+// side only: a second, cheaper backward pass). Near the solution the iterate is polished (Solver::polish):
+// the guessed active set's equality-constrained LQ, whose multipliers are exact to round-off. The stages hold
+// the workspace (sized once per solve), the Solver the recursions' own.
 #include "pyoptc/ocp_qp.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -39,16 +42,13 @@ struct Rows {
   std::vector<double> coef;
 
   Eigen::Index general() const { return G.rows(); }
-  VectorXd times(const VectorXd& z) const {  // G z over every inequality
-    VectorXd out(beta.size());
-    out.head(general()) = G * z;
+  void times(const VectorXd& z, VectorXd& out) const {  // out = G z over every inequality
+    out.head(general()).noalias() = G * z;
     for (size_t i = 0; i < col.size(); ++i) out[general() + static_cast<Eigen::Index>(i)] = coef[i] * z[col[i]];
-    return out;
   }
-  VectorXd transpose_times(const VectorXd& v) const {  // G^T v
-    VectorXd out = G.transpose() * v.head(general());
+  void add_transpose_times(const VectorXd& v, VectorXd& out) const {  // out += G^T v
+    out.noalias() += G.transpose() * v.head(general());
     for (size_t i = 0; i < col.size(); ++i) out[col[i]] += coef[i] * v[general() + static_cast<Eigen::Index>(i)];
-    return out;
   }
   void add_gram(const VectorXd& w, MatrixXd& H) const {  // H += G^T diag(w) G
     H.noalias() += G.transpose() * w.head(general()).asDiagonal() * G;
@@ -63,12 +63,13 @@ struct Stage {
   MatrixXd F;  // [C D] (ng, nz)
   Rows rows;
   VectorXd z, s, lambda, y;  // the iterate
-  VectorXd rp, re;           // its residuals G z + s - beta and E z - e (per Newton step)
   VectorXd dz, ds, dlambda, dy;
   // the factorization of the last Newton system
   Eigen::LLT<MatrixXd> Quu;
   MatrixXd Qux, K, Hbar;
-  VectorXd gbar, kff;
+  // the workspace (sized once, in size_workspace): residuals G z + s - beta, E z - e, the complementarity
+  // target, the barrier weights, the Lagrangian's gradient, the Newton system's gradient, the feedforward
+  VectorXd rp, re, rc, W, grad, gbar, kff;
 };
 
 void check_finite(const MatrixXd& M, const char* what, int k) {
@@ -215,10 +216,20 @@ class Solver {
       t.z.head(nx_) = x;
       if (k < N) x = in_[k].A * x + in_[k].b;
       // slacks at the rows' slack (at least 1), multipliers 1 (Mehrotra's starting point, simplified)
-      t.s = (t.rows.beta - t.rows.times(t.z)).cwiseMax(1.0);
+      t.s.resize(t.rows.beta.size());
+      t.rows.times(t.z, t.s);
+      t.s = (t.rows.beta - t.s).cwiseMax(1.0);
       t.lambda = VectorXd::Ones(t.s.size());
       t.y = VectorXd::Zero(t.rows.e.size());
+      const Eigen::Index m = t.s.size(), nu = t.nz - nx_;
+      for (VectorXd* v : {&t.ds, &t.dlambda, &t.rp, &t.rc, &t.W}) v->resize(m);
+      for (VectorXd* v : {&t.dz, &t.grad, &t.gbar}) v->resize(t.nz);
+      t.dy.resize(t.y.size()), t.re.resize(t.y.size()), t.kff.resize(nu);
+      t.Hbar.resize(t.nz, t.nz), t.Qux.resize(nu, nx_), t.K.resize(nu, nx_);
     }
+    const Eigen::Index nu = in_[0].B.cols();
+    P_.resize(nx_, nx_), Qxx_.resize(nx_, nx_), PA_.resize(nx_, nx_), PB_.resize(nx_, nu), Quu_.resize(nu, nu), Qreg_.resize(nu, nu);
+    pi_.resize(nx_), p_.resize(nx_), dx_.resize(nx_), gu_.resize(nu), next_.resize(nx_);
   }
 
   double zscale() const {
@@ -237,104 +248,193 @@ class Solver {
 
   // (max |r_p|, max |r_e|, max |reduced gradient|): the gradient of the Lagrangian along the controls with the
   // costates pi_N = dL/dx_N, pi_k = dL/dx_k + A_k^T pi_{k+1} (the dynamics are kept exactly)
-  void residuals(double& primal, double& equality, double& dual) const {
+  // (They also leave each stage's r_p, r_e and gradient of the Lagrangian H z + g + G^T lambda + E^T y.)
+  void residuals(double& primal, double& equality, double& dual) {
     primal = equality = dual = 0.0;
     const int N = static_cast<int>(st_.size()) - 1;
-    VectorXd pi;
     for (int k = N; k >= 0; --k) {
-      const Stage& t = st_[k];
-      VectorXd grad = t.H * t.z + t.g + t.rows.transpose_times(t.lambda) + t.rows.E.transpose() * t.y;
-      if (t.s.size()) primal = std::max(primal, (t.rows.times(t.z) + t.s - t.rows.beta).cwiseAbs().maxCoeff());
-      if (t.y.size()) equality = std::max(equality, (t.rows.E * t.z - t.rows.e).cwiseAbs().maxCoeff());
+      Stage& t = st_[k];
+      t.grad.noalias() = t.H * t.z;
+      t.grad += t.g;
+      t.rows.add_transpose_times(t.lambda, t.grad);
+      t.grad.noalias() += t.rows.E.transpose() * t.y;
+      t.rows.times(t.z, t.rp);
+      t.rp += t.s - t.rows.beta;
+      t.re.noalias() = t.rows.E * t.z;
+      t.re -= t.rows.e;
+      if (t.s.size()) primal = std::max(primal, t.rp.cwiseAbs().maxCoeff());
+      if (t.y.size()) equality = std::max(equality, t.re.cwiseAbs().maxCoeff());
       if (k < N) {
-        VectorXd gu = grad.tail(t.nz - nx_) + in_[k].B.transpose() * pi;
-        if (gu.size()) dual = std::max(dual, gu.cwiseAbs().maxCoeff());
-        pi = grad.head(nx_) + in_[k].A.transpose() * pi;
+        gu_ = t.grad.tail(t.nz - nx_);
+        gu_.noalias() += in_[k].B.transpose() * pi_;
+        if (gu_.size()) dual = std::max(dual, gu_.cwiseAbs().maxCoeff());
+        next_ = t.grad.head(nx_);
+        next_.noalias() += in_[k].A.transpose() * pi_;
+        pi_.swap(next_);
       } else {
-        pi = grad.head(nx_);
+        pi_ = t.grad.head(nx_);
       }
     }
   }
 
-  // Factor the Newton system at the iterate (Hbar, the Riccati gains); false if a stage's Q_uu is not positive
-  // definite even after a regularization of 1e-6 of the Hessian's scale.
+  // Factor the Newton system with the rows' weights W (Hbar, the Riccati gains); false if a stage's Q_uu is not
+  // positive definite even after a regularization of 1e-6 of the Hessian's scale.
   bool factor(double scale) {
     const int N = static_cast<int>(st_.size()) - 1;
     for (Stage& t : st_) {
-      const VectorXd W = t.lambda.cwiseQuotient(t.s);
       t.Hbar = t.H;
-      t.rows.add_gram(W, t.Hbar);
+      t.rows.add_gram(t.W, t.Hbar);
       t.Hbar.noalias() += t.rows.E.transpose() * t.rows.E / delta_;
     }
-    MatrixXd P = st_[N].Hbar;
+    P_ = st_[N].Hbar;
     for (int k = N - 1; k >= 0; --k) {
       Stage& t = st_[k];
       const MatrixXd& A = in_[k].A;
       const MatrixXd& B = in_[k].B;
       const Eigen::Index nu = t.nz - nx_;
-      const MatrixXd PA = P * A, PB = P * B;
-      MatrixXd Qxx = t.Hbar.topLeftCorner(nx_, nx_) + A.transpose() * PA;
-      MatrixXd Quu = t.Hbar.bottomRightCorner(nu, nu) + B.transpose() * PB;
-      t.Qux = t.Hbar.bottomLeftCorner(nu, nx_) + B.transpose() * PA;
-      t.Quu.compute(Quu);
-      const double own = std::max(scale, Quu.diagonal().cwiseAbs().maxCoeff());
+      PA_.noalias() = P_ * A;
+      PB_.noalias() = P_ * B;
+      Qxx_ = t.Hbar.topLeftCorner(nx_, nx_);
+      Qxx_.noalias() += A.transpose() * PA_;
+      Quu_ = t.Hbar.bottomRightCorner(nu, nu);
+      Quu_.noalias() += B.transpose() * PB_;
+      t.Qux = t.Hbar.bottomLeftCorner(nu, nx_);
+      t.Qux.noalias() += B.transpose() * PA_;
+      t.Quu.compute(Quu_);
+      const double own = std::max(scale, Quu_.diagonal().cwiseAbs().maxCoeff());
       for (double reg = 1e-14 * own; t.Quu.info() != Eigen::Success; reg *= 100) {
         if (reg > 1e-6 * own) return false;
-        t.Quu.compute(Quu + reg * MatrixXd::Identity(nu, nu));
+        Qreg_ = Quu_;
+        Qreg_.diagonal().array() += reg;
+        t.Quu.compute(Qreg_);
       }
-      t.K = -t.Quu.solve(t.Qux);
-      P = Qxx + t.Qux.transpose() * t.K;
-      P = 0.5 * (P + P.transpose());
+      t.K = t.Qux;
+      t.Quu.solveInPlace(t.K);
+      t.K = -t.K;
+      P_ = Qxx_;
+      P_.noalias() += t.Qux.transpose() * t.K;
+      Qxx_ = 0.5 * (P_ + P_.transpose());
+      P_.swap(Qxx_);
     }
     return true;
   }
 
-  // The Newton step for the complementarity target r_c (per stage, (m_k,)): dz by the factored Riccati
-  // recursion, then ds, dlambda, dy.
-  void step(const std::vector<VectorXd>& rc) {
-    const int N = static_cast<int>(st_.size()) - 1;
-    for (int k = 0; k <= N; ++k) {
-      Stage& t = st_[k];
-      t.rp = t.rows.times(t.z) + t.s - t.rows.beta;
-      t.re = t.rows.E * t.z - t.rows.e;
-      t.gbar = t.H * t.z + t.g + t.rows.transpose_times(t.lambda + (t.lambda.cwiseProduct(t.rp) - rc[k]).cwiseQuotient(t.s)) +
-               t.rows.E.transpose() * (t.y + t.re / delta_);
+  // The Newton step for each stage's complementarity target rc (at the iterate of the last residuals(): their
+  // r_p, r_e and gradient of the Lagrangian): dz by the factored Riccati recursion, then ds, dlambda, dy.
+  void step() {
+    for (Stage& t : st_) {
+      // gbar = grad + G^T ((lambda o r_p - r_c) / s) + E^T r_e / delta
+      t.ds = (t.lambda.cwiseProduct(t.rp) - t.rc).cwiseQuotient(t.s);  // (ds as scratch)
+      t.gbar = t.grad;
+      t.rows.add_transpose_times(t.ds, t.gbar);
+      t.gbar.noalias() += t.rows.E.transpose() * (t.re / delta_);
     }
-    std::vector<VectorXd> gradient(st_.size()), dz(st_.size());
-    for (int k = 0; k <= N; ++k) gradient[k] = st_[k].gbar;
-    solve_lq(gradient, dz);
-    for (int k = 0; k <= N; ++k) {
-      Stage& t = st_[k];
-      t.dz = dz[k];
-      t.ds = -t.rp - t.rows.times(t.dz);
-      t.dlambda = (-rc[k] - t.lambda.cwiseProduct(t.ds)).cwiseQuotient(t.s);
-      t.dy = (t.rows.E * t.dz + t.re) / delta_;
+    solve_lq();
+    for (Stage& t : st_) {
+      t.rows.times(t.dz, t.ds);
+      t.ds = -t.rp - t.ds;
+      t.dlambda = (-t.rc - t.lambda.cwiseProduct(t.ds)).cwiseQuotient(t.s);
+      t.dy.noalias() = t.rows.E * t.dz;
+      t.dy = (t.dy + t.re) / delta_;
     }
   }
 
-  // dz minimizing sum 1/2 dz_k^T Hbar_k dz_k + gradient_k^T dz_k over dx_{k+1} = A dx_k + B du_k, dx_0 = 0,
-  // by the factored Riccati recursion (a backward pass for the feedforward terms, a forward rollout).
-  void solve_lq(const std::vector<VectorXd>& gradient, std::vector<VectorXd>& dz) {
+  // dz minimizing sum 1/2 dz_k^T Hbar_k dz_k + gbar_k^T dz_k over dx_{k+1} = A dx_k + B du_k, dx_0 = 0, by the
+  // factored Riccati recursion (a backward pass for the feedforward terms, a forward rollout).
+  void solve_lq() {
     const int N = static_cast<int>(st_.size()) - 1;
-    VectorXd p = gradient[N].head(nx_);
+    p_ = st_[N].gbar.head(nx_);
     for (int k = N - 1; k >= 0; --k) {
       Stage& t = st_[k];
       const Eigen::Index nu = t.nz - nx_;
-      const VectorXd qx = gradient[k].head(nx_) + in_[k].A.transpose() * p;
-      const VectorXd qu = gradient[k].tail(nu) + in_[k].B.transpose() * p;
-      t.kff = -t.Quu.solve(qu);
-      p = qx + t.Qux.transpose() * t.kff;
+      t.kff = t.gbar.tail(nu);  // q_u = gbar_u + B^T p
+      t.kff.noalias() += in_[k].B.transpose() * p_;
+      t.Quu.solveInPlace(t.kff);
+      t.kff = -t.kff;
+      next_ = t.gbar.head(nx_);  // p = q_x + A^T p + Qux^T kff
+      next_.noalias() += in_[k].A.transpose() * p_;
+      next_.noalias() += t.Qux.transpose() * t.kff;
+      p_.swap(next_);
     }
-    VectorXd dx = VectorXd::Zero(nx_);
+    dx_.setZero();
     for (int k = 0; k <= N; ++k) {
       Stage& t = st_[k];
-      dz[k].resize(t.nz);
-      dz[k].head(nx_) = dx;
+      t.dz.head(nx_) = dx_;
       if (k < N) {
-        dz[k].tail(t.nz - nx_) = t.K * dx + t.kff;
-        dx = in_[k].A * dx + in_[k].B * dz[k].tail(t.nz - nx_);
+        auto du = t.dz.tail(t.nz - nx_);
+        du = t.kff;
+        du.noalias() += t.K * dx_;
+        next_.noalias() = in_[k].A * dx_;
+        next_.noalias() += in_[k].B * du;
+        dx_.swap(next_);
       }
     }
+  }
+
+  // Polish the iterate (OSQP's solution polishing, Stellato et al., Math. Prog. Comp. 12, 2020, sec. 5.2, here
+  // on the Riccati recursion): near the solution the barrier weights lambda / s of the active rows grow like
+  // 1 / mu, and the round-off of the recursion's cancellations and of dlambda = W (...) grows with them (the
+  // reduced gradient of a legged-size QP rises from 1e-9 to 1e-5 relative while mu falls from 1e-9 to 1e-16).
+  // So guess the active set (the rows whose multiplier exceeds their slack), hold those rows as equalities with
+  // the weight 1 / delta of the equality rows (the others dropped) and solve that equality-constrained LQ by the
+  // method of multipliers (each pass one Riccati solve on one factorization; Bertsekas 1982, ch. 2): the
+  // multipliers come from the stationarity, to round-off. Kept if feasible, of the right signs and stationary
+  // to the tolerance (then true); the iterate is restored otherwise.
+  bool polish(double tol) {
+    const double primal_tol = tol * bscale_, dual_tol = tol * gscale_;
+    backup_.resize(st_.size());
+    for (size_t k = 0; k < st_.size(); ++k) {
+      Stage& t = st_[k];
+      backup_[k] = {t.z, t.s, t.lambda, t.y};
+      for (Eigen::Index j = 0; j < t.s.size(); ++j) {
+        const bool active = t.lambda[j] > t.s[j];
+        t.W[j] = active ? 1.0 / delta_ : 0.0;
+        if (!active) t.lambda[j] = 0.0;
+      }
+    }
+    bool ok = factor(hscale_);
+    double primal = 0.0, equality = 0.0, dual = 0.0, last = kInf;
+    for (int pass = 0; ok; ++pass) {
+      for (Stage& t : st_) {  // s = beta - G z: the active rows' residuals are -s
+        t.rows.times(t.z, t.s);
+        t.s = t.rows.beta - t.s;
+      }
+      residuals(primal, equality, dual);
+      double violation = 0.0, wrong_sign = 0.0;
+      for (const Stage& t : st_)
+        if (t.s.size()) violation = std::max(violation, -t.s.minCoeff()), wrong_sign = std::max(wrong_sign, -t.lambda.minCoeff());
+      // (passes while they gain a digit, to round-off: the tolerance is the acceptance, not the target)
+      const double error = std::max({violation / primal_tol, equality / primal_tol, dual / dual_tol});
+      if (pass == 6 || error > 0.1 * last || error * tol < 1e-15 || wrong_sign > std::sqrt(tol) * gscale_) {
+        ok = error <= 1.0 && wrong_sign <= dual_tol;
+        break;
+      }
+      last = error;
+      for (Stage& t : st_) {  // gbar = grad + G^T W (G z - beta) + E^T r_e / delta; then z, lambda, y updated
+        t.ds = -t.W.cwiseProduct(t.s);  // (ds as scratch)
+        t.gbar = t.grad;
+        t.rows.add_transpose_times(t.ds, t.gbar);
+        t.gbar.noalias() += t.rows.E.transpose() * (t.re / delta_);
+      }
+      solve_lq();
+      for (Stage& t : st_) {
+        t.z += t.dz;
+        t.rows.times(t.dz, t.ds);
+        t.lambda += t.W.cwiseProduct(t.ds - t.s);
+        t.dy.noalias() = t.rows.E * t.dz;
+        t.y += (t.dy + t.re) / delta_;
+      }
+    }
+    if (!ok) {
+      for (size_t k = 0; k < st_.size(); ++k) {
+        Stage& t = st_[k];
+        t.z = backup_[k][0], t.s = backup_[k][1], t.lambda = backup_[k][2], t.y = backup_[k][3];
+      }
+      return false;
+    }
+    for (Stage& t : st_) t.s = t.s.cwiseMax(0.0), t.lambda = t.lambda.cwiseMax(0.0);
+    keep_gains();  // (the active set's: its rows held)
+    return true;
   }
 
   // The feedback gains K_k of the factorization just made (copied: a later factorization may fail midway).
@@ -347,26 +447,41 @@ class Solver {
     OcpQpResult out;
     const double tol = settings.tolerance, gscale = gscale_, bscale = bscale_;
     out.status = "max_iterations";
-    std::vector<VectorXd> rc(st_.size());
-    double last_step = kInf;
+    double last_step = kInf, polish_below = std::sqrt(tol) * gscale;
+    auto polished = [&](int it) {  // (the polished iterate's measures)
+      double primal, equality, dual;
+      residuals(primal, equality, dual);
+      out.complementarity = complementarity(), out.dual_residual = dual;
+      out.converged = true, out.status = "converged", out.iterations = it;
+    };
     for (int it = 0;; ++it) {
       double primal, equality, dual;
       residuals(primal, equality, dual);
       const double mu = complementarity();
-      // converged: complementary, feasible, and stationary, or (the barrier of the active rows limiting the
-      // multipliers' accuracy near the solution: Wright 1997, ch. 11) no longer moving
       const bool complementary = mu <= tol * gscale && primal <= tol * bscale && equality <= tol * bscale;
       out.complementarity = mu, out.dual_residual = dual;
-      if (complementary && (dual <= tol * gscale || last_step <= tol * (1.0 + zscale()))) {
-        out.converged = true;
-        out.status = "converged";
-        out.iterations = it;
+      if (complementary && dual <= tol * gscale) {
+        out.converged = true, out.status = "converged", out.iterations = it;
+        break;
+      }
+      // near the solution, each time mu has fallen 100-fold: the active set's equality-constrained solution
+      if (mu > 0 && mu <= polish_below) {
+        polish_below = 1e-2 * mu;
+        if (polish(tol)) {
+          polished(it);
+          break;
+        }
+      }
+      // (else, unpolished: complementary, feasible and no longer moving)
+      if (complementary && last_step <= tol * (1.0 + zscale())) {
+        out.converged = true, out.status = "converged", out.iterations = it;
         break;
       }
       if (it == settings.max_iterations) {
         out.iterations = it;
         break;
       }
+      for (Stage& t : st_) t.W = t.lambda.cwiseQuotient(t.s);  // the barrier's Hessian
       if (!factor(hscale_)) {
         // (at a complementary, feasible, nearly stationary point the barrier weights of the active rows have
         // overflowed: the solution is reached to the multipliers' accuracy)
@@ -377,8 +492,8 @@ class Solver {
       }
       keep_gains();
       // predictor: the affine-scaling direction (sigma = 0)
-      for (size_t k = 0; k < st_.size(); ++k) rc[k] = st_[k].s.cwiseProduct(st_[k].lambda);
-      step(rc);
+      for (Stage& t : st_) t.rc = t.s.cwiseProduct(t.lambda);
+      step();
       const double a_aff = max_step(st_, true);
       double sum = 0.0;
       Eigen::Index m = 0;
@@ -387,11 +502,11 @@ class Solver {
       const double mu_aff = m ? sum / static_cast<double>(m) : 0.0;
       const double sigma = mu > 0 ? std::pow(mu_aff / mu, 3) : 0.0;
       // corrector: centering sigma mu and the second-order term ds_aff o dlambda_aff
-      for (size_t k = 0; k < st_.size(); ++k) {
-        const Stage& t = st_[k];
-        rc[k] = t.s.cwiseProduct(t.lambda) + t.ds.cwiseProduct(t.dlambda) - VectorXd::Constant(t.s.size(), sigma * mu);
+      for (Stage& t : st_) {
+        t.rc = t.s.cwiseProduct(t.lambda) + t.ds.cwiseProduct(t.dlambda);
+        t.rc.array() -= sigma * mu;
       }
-      step(rc);
+      step();
       const double a = max_step(st_, false);
       bool finite = true;
       for (const Stage& t : st_)
@@ -410,7 +525,10 @@ class Solver {
         t.y += a * t.dy;
       }
     }
-    if (gains_.empty() && factor(hscale_)) keep_gains();  // (no Newton step taken: factored at the iterate)
+    if (gains_.empty()) {
+      for (Stage& t : st_) t.W = t.lambda.cwiseQuotient(t.s);
+      if (factor(hscale_)) keep_gains();
+    }  // (no Newton step taken: factored at the iterate)
     out.feedback = gains_;
     const int N = static_cast<int>(st_.size()) - 1;
     for (int k = 0; k <= N; ++k) {
@@ -432,9 +550,13 @@ class Solver {
  private:
   std::vector<Stage> st_;
   std::vector<MatrixXd> gains_;  // K_k of the last successful factorization
+  std::vector<std::array<VectorXd, 4>> backup_;  // z, s, lambda, y before a polish
   const std::vector<OcpQpStage>& in_;
   Eigen::Index nx_;
   double hscale_ = 1.0, gscale_ = 1.0, bscale_ = 1.0, delta_ = kRegularization;
+  // the workspace of the recursions (sized once): the cost-to-go and its products, Q_xx, Q_uu, the costates
+  MatrixXd P_, PA_, PB_, Qxx_, Quu_, Qreg_;
+  VectorXd pi_, p_, dx_, gu_, next_;
 };
 
 }  // namespace

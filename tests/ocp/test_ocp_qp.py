@@ -14,14 +14,20 @@ from ocp_qp_problems import random_problem, stacked
 
 
 def qpoases(P):
+    """(x, u, objective, the stage rows' multipliers) by qpOASES on the stacked QP."""
     H, g, A, lba, uba, off, N, nx, nu = stacked(P)
     solver = cs.conic("qp", "qpoases", {"h": cs.Sparsity.dense(*H.shape), "a": cs.Sparsity.dense(*A.shape)},
                       {"printLevel": "none", "error_on_fail": False})
     sol = solver(h=H, g=g, a=A, lba=lba, uba=uba)
     assert solver.stats()["success"]
-    z = np.asarray(sol["x"]).ravel()
+    z, lam = np.asarray(sol["x"]).ravel(), np.asarray(sol["lam_a"]).ravel()
+    multipliers, r = [], 0  # the rows of A: per stage [dynamics (k < N), the stage's rows], then the start
+    for k in range(N + 1):
+        r += nx if k < N else 0
+        multipliers.append(lam[r:r + len(P["lg"][k])])
+        r += len(P["lg"][k])
     return (np.array([z[o:o + nx] for o in off]), np.array([z[o + nx:o + nx + nu] for o in off[:-1]]),
-            float(sol["cost"]))
+            float(sol["cost"]), multipliers)
 
 
 def z_of(res, off, nx, nu, n):
@@ -40,11 +46,13 @@ def test_it_matches_qpoases(seed):
     P = random_problem(rng, N, nx, nu)
     res = pyoptc.solve_ocp_qp(**P)
     assert res["converged"], res["status"]
-    x, u, f = qpoases(P)
-    np.testing.assert_allclose(res["x"], x, atol=1e-7)
-    np.testing.assert_allclose(res["u"], u, atol=1e-7)
-    assert res["objective"] == pytest.approx(f, rel=1e-8, abs=1e-8)  # (the duality gap m mu <= m tol scale)
-    assert res["violation"] <= 1e-9
+    x, u, f, multipliers = qpoases(P)
+    np.testing.assert_allclose(res["x"], x, atol=1e-10)
+    np.testing.assert_allclose(res["u"], u, atol=1e-10)
+    for ours, theirs in zip(res["multipliers"], multipliers):
+        np.testing.assert_allclose(ours, theirs, atol=1e-9)
+    assert res["objective"] == pytest.approx(f, rel=1e-12, abs=1e-12)
+    assert res["violation"] <= 1e-12
 
 
 @pytest.mark.parametrize("seed", range(4))
@@ -54,10 +62,39 @@ def test_state_bounds_and_many_rows_match_qpoases(seed):
     P = random_problem(rng, 15, 6, 3, general=(3, 8), state_bounds=True)
     res = pyoptc.solve_ocp_qp(**P)
     assert res["converged"], res["status"]
-    x, u, f = qpoases(P)
-    np.testing.assert_allclose(res["x"], x, atol=1e-7)
-    np.testing.assert_allclose(res["u"], u, atol=1e-7)
-    assert res["objective"] == pytest.approx(f, rel=1e-8)
+    x, u, f, multipliers = qpoases(P)
+    np.testing.assert_allclose(res["x"], x, atol=1e-10)
+    np.testing.assert_allclose(res["u"], u, atol=1e-10)
+    for ours, theirs in zip(res["multipliers"], multipliers):
+        np.testing.assert_allclose(ours, theirs, atol=1e-9)
+    assert res["objective"] == pytest.approx(f, rel=1e-12)
+
+
+def test_a_legged_size_qp_converges_at_a_tight_tolerance_with_its_kkt_conditions():
+    """The SQP subproblem of a legged robot (N 59, nx 36, nu 12, 10-15 general rows a stage, bounds on every
+    state and control, a terminal equality) at tolerance 1e-12: "converged", and its KKT conditions checked
+    here with numpy: the rows hold, the multipliers vanish off the active rows with the right signs, and the
+    gradient of the Lagrangian along the controls (costates pi_N = dL/dx_N, pi_k = dL/dx_k + A_k^T pi_(k+1))
+    vanishes."""
+    P = random_problem(np.random.default_rng(2), 59, 36, 12, general=(10, 16), state_bounds=True)
+    res = pyoptc.solve_ocp_qp(**P, tolerance=1e-12)
+    assert res["status"] == "converged"
+    N, nx = len(P["A"]), len(P["x_init"])
+    z = [np.r_[res["x"][k], res["u"][k] if k < N else []] for k in range(N + 1)]
+    worst_gradient, pi = 0.0, None
+    for k in reversed(range(N + 1)):
+        F = np.hstack([P["C"][k]] + ([P["D"][k]] if k < N else []))
+        H = np.block([[P["Q"][k], P["S"][k].T], [P["S"][k], P["R"][k]]]) if k < N else P["Q"][k]
+        m, v = res["multipliers"][k], F @ z[k]
+        assert np.all(v <= P["ug"][k] + 1e-12) and np.all(v >= P["lg"][k] - 1e-12)
+        assert np.all((m <= 0) | (v >= P["ug"][k] - 1e-12)) and np.all((m >= 0) | (v <= P["lg"][k] + 1e-12))
+        grad = H @ z[k] + np.r_[P["q"][k], P["r"][k] if k < N else []] + F.T @ m
+        if k < N:
+            worst_gradient = max(worst_gradient, np.abs(grad[nx:] + P["B"][k].T @ pi).max())
+            pi = grad[:nx] + P["A"][k].T @ pi
+        else:
+            pi = grad[:nx]
+    assert worst_gradient < 1e-10
 
 
 def test_the_multipliers_make_the_stacked_qp_stationary():
@@ -80,12 +117,12 @@ def test_the_multipliers_make_the_stacked_qp_stationary():
     rows = np.concatenate(stage_rows)
     known = A[rows].T @ np.concatenate(res["multipliers"])
     pi = np.linalg.lstsq(A[free].T, -(H @ z + g + known), rcond=None)[0]
-    assert np.abs(H @ z + g + known + A[free].T @ pi).max() < 1e-7
+    assert np.abs(H @ z + g + known + A[free].T @ pi).max() < 1e-12
     # and the signs: > 0 only at an active upper bound, < 0 only at an active lower one
     v = A[rows] @ z
     m = np.concatenate(res["multipliers"])
-    assert np.all((m < 1e-7) | (np.abs(v - uba[rows]) < 1e-7))
-    assert np.all((m > -1e-7) | (np.abs(v - lba[rows]) < 1e-7))
+    assert np.all((m < 1e-12) | (np.abs(v - uba[rows]) < 1e-12))
+    assert np.all((m > -1e-12) | (np.abs(v - lba[rows]) < 1e-12))
 
 
 def test_an_unconstrained_lqr_is_the_dense_kkt_solution():
@@ -144,10 +181,16 @@ def test_bad_data_is_refused_by_name():
 
 
 def test_it_is_deterministic():
+    """The same bits on a repeat, after another problem of other sizes, and from Fortran-ordered copies."""
     P = random_problem(np.random.default_rng(8), 12, 5, 3)
-    a, b = pyoptc.solve_ocp_qp(**P), pyoptc.solve_ocp_qp(**P)
-    assert a["iterations"] == b["iterations"]
-    assert np.array_equal(a["x"], b["x"]) and np.array_equal(a["u"], b["u"])
+    a = pyoptc.solve_ocp_qp(**P)
+    pyoptc.solve_ocp_qp(**random_problem(np.random.default_rng(9), 7, 3, 2, state_bounds=True))
+    F = {key: [np.asfortranarray(v) for v in vs] if isinstance(vs, list) else vs for key, vs in P.items()}
+    for b in (pyoptc.solve_ocp_qp(**P), pyoptc.solve_ocp_qp(**F)):
+        assert a["iterations"] == b["iterations"] and a["objective"] == b["objective"]
+        assert np.array_equal(a["x"], b["x"]) and np.array_equal(a["u"], b["u"])
+        assert all(np.array_equal(m, n) for m, n in zip(a["multipliers"], b["multipliers"]))
+        assert all(np.array_equal(K, L) for K, L in zip(a["feedback"], b["feedback"]))
 
 
 def lqr_gains(P):

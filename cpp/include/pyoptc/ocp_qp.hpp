@@ -37,13 +37,14 @@ struct OcpQpResult {
   std::vector<Eigen::VectorXd> multipliers;  // (N + 1) per stage (ng_k,): d objective / d ug_k (>= 0 on an
                                              // active upper bound, <= 0 on a lower one, free on an equality)
   std::vector<Eigen::MatrixXd> feedback;    // N gains K_k (nu, nx): du_k = K_k dx_k + k_k, the Riccati
-                                             // factorization of the last Newton system (dynamics, equality rows
-                                             // and the rows' barrier Hessian at that iterate: for a closed-loop
-                                             // rollout); empty when no factorization succeeded
+                                             // factorization of the last Newton system (the dynamics, each stage's
+                                             // Hessian + E^T E / delta + G^T W G: W the barrier's lambda / s, or
+                                             // once polished 1 / delta on the active rows and 0 on the others;
+                                             // for a closed-loop rollout); empty when no factorization succeeded
   int iterations = 0;
   bool converged = false;
-  std::string status;        // "converged" (complementary and feasible to the tolerance, and stationary or no
-                             // longer moving, or the barrier's weights overflowed there); "max_iterations";
+  std::string status;        // "converged" (complementary and feasible to the tolerance, and stationary, polished
+                             // or else no longer moving, or the barrier's weights overflowed there); "max_iterations";
                              // "singular": a stage's Newton system could not be factored before (the Hessian not
                              // positive definite on the controls, or infeasible rows); "diverged": a non-finite
                              // step (likely infeasible rows). x and u are then the last iterate.
