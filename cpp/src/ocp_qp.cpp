@@ -381,7 +381,6 @@ class Solver {
   // multipliers come from the stationarity, to round-off. Kept if feasible, of the right signs and stationary
   // to the tolerance (then true); the iterate is restored otherwise.
   bool polish(double tol) {
-    const double primal_tol = tol * bscale_, dual_tol = tol * gscale_;
     backup_.resize(st_.size());
     for (size_t k = 0; k < st_.size(); ++k) {
       Stage& t = st_[k];
@@ -392,9 +391,39 @@ class Solver {
         if (!active) t.lambda[j] = 0.0;
       }
     }
-    bool ok = factor(hscale_);
+    bool ok = false;
+    for (int guess = 0; guess < 4 && !ok; ++guess) {
+      // a wrong guess: the primal-dual active-set update (Hintermueller, Ito & Kunisch, SIAM J. Optim. 13,
+      // 2002), the held rows whose multiplier came out negative released, the violated ones held
+      bool changed = guess == 0;
+      for (Stage& t : st_)
+        for (Eigen::Index j = 0; j < t.s.size() && guess > 0; ++j)
+          if ((t.W[j] > 0.0 && t.lambda[j] < 0.0) || (t.W[j] == 0.0 && t.s[j] < 0.0)) {
+            t.W[j] = t.W[j] > 0.0 ? 0.0 : 1.0 / delta_, t.lambda[j] = 0.0;
+            changed = true;
+          }
+      if (!changed || !factor(hscale_)) break;
+      ok = multiplier_passes(tol);
+    }
+    if (!ok) {
+      for (size_t k = 0; k < st_.size(); ++k) {
+        Stage& t = st_[k];
+        t.z = backup_[k][0], t.s = backup_[k][1], t.lambda = backup_[k][2], t.y = backup_[k][3];
+      }
+      return false;
+    }
+    for (Stage& t : st_) t.s = t.s.cwiseMax(0.0), t.lambda = t.lambda.cwiseMax(0.0);
+    keep_gains();  // (the active set's: its rows held)
+    return true;
+  }
+
+  // The method of multipliers on the factored system of the held rows (weights W: 1 / delta held, 0 dropped),
+  // while each pass gains a digit (to round-off: the tolerance is the acceptance, not the target); true if the
+  // result is feasible, stationary and of the right signs to the tolerance. Leaves s = beta - G z.
+  bool multiplier_passes(double tol) {
+    const double primal_tol = tol * bscale_, dual_tol = tol * gscale_;
     double primal = 0.0, equality = 0.0, dual = 0.0, last = kInf;
-    for (int pass = 0; ok; ++pass) {
+    for (int pass = 0;; ++pass) {
       for (Stage& t : st_) {  // s = beta - G z: the active rows' residuals are -s
         t.rows.times(t.z, t.s);
         t.s = t.rows.beta - t.s;
@@ -403,11 +432,9 @@ class Solver {
       double violation = 0.0, wrong_sign = 0.0;
       for (const Stage& t : st_)
         if (t.s.size()) violation = std::max(violation, -t.s.minCoeff()), wrong_sign = std::max(wrong_sign, -t.lambda.minCoeff());
-      // (passes while they gain a digit, to round-off: the tolerance is the acceptance, not the target)
       const double error = std::max({violation / primal_tol, equality / primal_tol, dual / dual_tol});
       if (pass == 6 || error > 0.1 * last || error * tol < 1e-15 || wrong_sign > std::sqrt(tol) * gscale_) {
-        ok = error <= 1.0 && wrong_sign <= dual_tol;
-        break;
+        return error <= 1.0 && wrong_sign <= dual_tol;
       }
       last = error;
       for (Stage& t : st_) {  // gbar = grad + G^T W (G z - beta) + E^T r_e / delta; then z, lambda, y updated
@@ -425,16 +452,6 @@ class Solver {
         t.y += (t.dy + t.re) / delta_;
       }
     }
-    if (!ok) {
-      for (size_t k = 0; k < st_.size(); ++k) {
-        Stage& t = st_[k];
-        t.z = backup_[k][0], t.s = backup_[k][1], t.lambda = backup_[k][2], t.y = backup_[k][3];
-      }
-      return false;
-    }
-    for (Stage& t : st_) t.s = t.s.cwiseMax(0.0), t.lambda = t.lambda.cwiseMax(0.0);
-    keep_gains();  // (the active set's: its rows held)
-    return true;
   }
 
   // The feedback gains K_k of the factorization just made (copied: a later factorization may fail midway).
