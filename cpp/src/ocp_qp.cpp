@@ -384,7 +384,7 @@ class Solver {
     backup_.resize(st_.size());
     for (size_t k = 0; k < st_.size(); ++k) {
       Stage& t = st_[k];
-      backup_[k] = {t.z, t.s, t.lambda, t.y};
+      backup_[k][0] = t.z, backup_[k][1] = t.s, backup_[k][2] = t.lambda, backup_[k][3] = t.y;
       for (Eigen::Index j = 0; j < t.s.size(); ++j) {
         const bool active = t.lambda[j] > t.s[j];
         t.W[j] = active ? 1.0 / delta_ : 0.0;
@@ -410,6 +410,8 @@ class Solver {
         Stage& t = st_[k];
         t.z = backup_[k][0], t.s = backup_[k][1], t.lambda = backup_[k][2], t.y = backup_[k][3];
       }
+      double primal, equality, dual;
+      residuals(primal, equality, dual);  // (the Newton step reads the iterate's residuals)
       return false;
     }
     for (Stage& t : st_) t.s = t.s.cwiseMax(0.0), t.lambda = t.lambda.cwiseMax(0.0);
@@ -419,7 +421,8 @@ class Solver {
 
   // The method of multipliers on the factored system of the held rows (weights W: 1 / delta held, 0 dropped),
   // while each pass gains a digit (to round-off: the tolerance is the acceptance, not the target); true if the
-  // result is feasible, stationary and of the right signs to the tolerance. Leaves s = beta - G z.
+  // result is feasible, complementary (the held rows at their bound, the others' multipliers 0), stationary
+  // and of the right signs to the tolerance. Leaves s = beta - G z.
   bool multiplier_passes(double tol) {
     const double primal_tol = tol * bscale_, dual_tol = tol * gscale_;
     double primal = 0.0, equality = 0.0, dual = 0.0, last = kInf;
@@ -429,9 +432,11 @@ class Solver {
         t.s = t.rows.beta - t.s;
       }
       residuals(primal, equality, dual);
-      double violation = 0.0, wrong_sign = 0.0;
+      double violation = 0.0, wrong_sign = 0.0;  // (a held row off its bound is a violation too: s o lambda)
       for (const Stage& t : st_)
-        if (t.s.size()) violation = std::max(violation, -t.s.minCoeff()), wrong_sign = std::max(wrong_sign, -t.lambda.minCoeff());
+        for (Eigen::Index j = 0; j < t.s.size(); ++j)
+          violation = std::max(violation, t.W[j] > 0.0 ? std::abs(t.s[j]) : -t.s[j]),
+          wrong_sign = std::max(wrong_sign, -t.lambda[j]);
       const double error = std::max({violation / primal_tol, equality / primal_tol, dual / dual_tol});
       if (pass == 6 || error > 0.1 * last || error * tol < 1e-15 || wrong_sign > std::sqrt(tol) * gscale_) {
         return error <= 1.0 && wrong_sign <= dual_tol;

@@ -97,6 +97,36 @@ def test_a_legged_size_qp_converges_at_a_tight_tolerance_with_its_kkt_conditions
     assert worst_gradient < 1e-10
 
 
+@pytest.mark.parametrize("seed", range(4))
+def test_a_weakly_active_bound_leaves_the_unconstrained_solution(seed):
+    """u_1[0] <= its value at the unconstrained optimum: that optimum still, with a zero multiplier (slack and
+    multiplier both vanish there: no strict complementarity, which an active-set guess gets either way)."""
+    P = random_problem(np.random.default_rng(30 + seed), 6, 4, 2, rows=False)
+    free = pyoptc.solve_ocp_qp(**P)
+    P["C"][1], P["D"][1] = np.zeros((1, 4)), np.eye(2)[:1]
+    P["lg"][1], P["ug"][1] = np.array([-np.inf]), free["u"][1][:1].copy()
+    res = pyoptc.solve_ocp_qp(**P)
+    assert res["converged"] and res["complementarity"] <= 1e-10
+    np.testing.assert_allclose(res["u"], free["u"], atol=1e-10)
+    assert abs(res["multipliers"][1][0]) <= 1e-10
+
+
+def test_a_repeated_row_shares_the_multiplier_of_the_single_one():
+    P = random_problem(np.random.default_rng(20), 6, 4, 2)
+    single = pyoptc.solve_ocp_qp(**P)
+    k, n = 2, len(P["lg"][2])
+    P = dict(P, **{key: list(P[key]) for key in ("C", "D", "lg", "ug")})
+    for key in ("C", "D"):
+        P[key][k] = np.vstack([P[key][k]] * 2)
+    for key in ("lg", "ug"):
+        P[key][k] = np.r_[P[key][k], P[key][k]]
+    res = pyoptc.solve_ocp_qp(**P)
+    assert res["converged"]
+    np.testing.assert_allclose(res["x"], single["x"], atol=1e-12)
+    m = res["multipliers"][k]
+    np.testing.assert_allclose(m[:n] + m[n:], single["multipliers"][k], atol=1e-12)
+
+
 def test_the_multipliers_make_the_stacked_qp_stationary():
     """H z + g + A_dyn^T pi + F^T multipliers = 0 for some costates pi (least squares on the dynamics rows)."""
     rng = np.random.default_rng(42)
