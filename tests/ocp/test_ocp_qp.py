@@ -269,6 +269,24 @@ def test_the_feedback_of_an_unconstrained_lqr_is_the_riccati_gain_and_the_kkt_se
         np.testing.assert_allclose(res["feedback"][k], kkt_sensitivity(P, k), atol=1e-10)
 
 
+@pytest.mark.parametrize("seed", range(3))
+def test_the_polished_feedback_holds_the_active_bounds(seed):
+    """Bounds on the controls that the solution meets: the gains are the dense KKT sensitivity with the
+    active bounds held as equalities (to O(delta), the weight 1 / delta = 1e6 max|H| they are held with)."""
+    rng = np.random.default_rng(40 + seed)
+    N, nx, nu = 8, 4, 2
+    P = random_problem(rng, N, nx, nu, rows=False)
+    bound = 0.7 * np.abs(pyoptc.solve_ocp_qp(**P)["u"]).max()  # (the unconstrained solution exceeds it)
+    P["C"], P["D"] = [np.zeros((nu, nx))] * N + [np.zeros((0, nx))], [np.eye(nu)] * N
+    P["lg"], P["ug"] = [np.full(nu, -bound)] * N + [np.zeros(0)], [np.full(nu, bound)] * N + [np.zeros(0)]
+    res = pyoptc.solve_ocp_qp(**P)
+    assert res["converged"]
+    held = [(k, i) for k in range(N) for i, m in enumerate(res["multipliers"][k]) if abs(m) > 1e-9]
+    assert held
+    for k in range(N):
+        np.testing.assert_allclose(res["feedback"][k], kkt_sensitivity(P, k, held), atol=1e-5)
+
+
 def test_far_away_rows_leave_the_feedback_of_the_lqr():
     """Bounds at 1e3 on every state and control and general rows far away: inactive, their barrier weights
     lambda / s ~ mu / s^2 vanish, and the gains are the LQR's."""
