@@ -31,7 +31,8 @@ void expose_optimization(py::module_& m) {
       "solve_ocp_qp",
       [](const Matrices& A, const Matrices& B, const Vectors& b, const Matrices& Q, const Matrices& S,
          const Matrices& R, const Vectors& q, const Vectors& r, const Matrices& C, const Matrices& D,
-         const Vectors& lg, const Vectors& ug, const Eigen::VectorXd& x_init, double tolerance, int max_iterations) {
+         const Vectors& lg, const Vectors& ug, const Eigen::VectorXd& x_init, double tolerance, int max_iterations,
+         double feedback_weight) {
         const size_t N = A.size();
         check_count(B.size(), N, "B");
         check_count(b.size(), N, "b");
@@ -53,7 +54,7 @@ void expose_optimization(py::module_& m) {
         OcpQpResult res;
         {
           py::gil_scoped_release release;
-          res = solve_ocp_qp(stages, x_init, {tolerance, max_iterations});
+          res = solve_ocp_qp(stages, x_init, {tolerance, max_iterations, feedback_weight});
         }
         const Eigen::Index nu = N ? B[0].cols() : 0;
         py::dict out;
@@ -76,7 +77,7 @@ void expose_optimization(py::module_& m) {
       },
       py::arg("A"), py::arg("B"), py::arg("b"), py::arg("Q"), py::arg("S"), py::arg("R"), py::arg("q"), py::arg("r"),
       py::arg("C"), py::arg("D"), py::arg("lg"), py::arg("ug"), py::arg("x_init"), py::kw_only(),
-      py::arg("tolerance") = 1e-10, py::arg("max_iterations") = 100,
+      py::arg("tolerance") = 1e-10, py::arg("max_iterations") = 100, py::arg("feedback_weight") = 0.0,
       R"(Solve the linear-quadratic optimal control problem with stage rows
 
     min  sum_{k<N} 1/2 [x;u]^T [[Q, S^T], [S, R]] [x;u] + q^T x + r^T u  +  1/2 x_N^T Q_N x_N + q_N^T x_N
@@ -100,8 +101,9 @@ factorization of the last Newton system (du_k = K_k dx_k + k_k minimizes the ste
 dx_(k+1) = A_k dx_k + B_k du_k with each stage's Hessian [[Q, S^T], [S, R]] + G^T diag(w) G + E^T E / delta:
 E the equality rows, delta = 1e-6 / max|H|, G the inequality rows with the barrier's weights w = lambda / s,
 or, once the solution is polished, w = 1 / delta on the active rows and 0 on the others; with no rows, the
-finite-horizon LQR's gains; for a closed-loop rollout of a nonlinear model; empty if no factorization
-succeeded), iterations, converged, status ("converged": complementary and feasible to the tolerance and
+finite-horizon LQR's gains; feedback_weight > 0: instead at the returned iterate with every weight capped,
+w = min(lambda / s, feedback_weight) and feedback_weight on the equality rows, rows held softly; for a
+closed-loop rollout of a nonlinear model; empty if no factorization succeeded), iterations, converged, status ("converged": complementary and feasible to the tolerance and
 stationary, polished, or else no longer moving, or the barrier weights of the active rows overflowed there;
 "max_iterations"; "singular": a stage's Newton system could not be
 factored before, the Hessian not positive definite on the controls or the rows infeasible; "diverged": a

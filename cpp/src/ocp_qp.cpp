@@ -131,12 +131,12 @@ class Solver {
 
   // Factor the Newton system with the rows' weights W (Hbar, the Riccati gains); false if a stage's Q_uu is not
   // positive definite even after a regularization of 1e-6 of the Hessian's scale.
-  bool factor(double scale) {
+  bool factor(double scale, double equality_divisor) {
     const int N = static_cast<int>(st_.size()) - 1;
     for (Stage& t : st_) {
       t.Hbar = t.H;
       t.rows.add_gram(t.W, t.Hbar);
-      t.Hbar.noalias() += t.rows.E.transpose() * t.rows.E / delta_;
+      t.Hbar.noalias() += t.rows.E.transpose() * t.rows.E / equality_divisor;
     }
     P_ = st_[N].Hbar;
     for (int k = N - 1; k >= 0; --k) {
@@ -254,7 +254,7 @@ class Solver {
             t.W[j] = t.W[j] > 0.0 ? 0.0 : 1.0 / delta_, t.lambda[j] = 0.0;
             changed = true;
           }
-      if (!changed || !factor(hscale_)) break;
+      if (!changed || !factor(hscale_, delta_)) break;
       ok = multiplier_passes(tol);
     }
     if (!ok) {
@@ -356,7 +356,7 @@ class Solver {
         break;
       }
       for (Stage& t : st_) t.W = t.lambda.cwiseQuotient(t.s);  // the barrier's Hessian
-      if (!factor(hscale_)) {
+      if (!factor(hscale_, delta_)) {
         // (at a complementary, feasible, nearly stationary point the barrier weights of the active rows have
         // overflowed: the solution is reached to the multipliers' accuracy)
         out.converged = it > 0 && mu > 0 && complementary && dual <= std::sqrt(tol) * gscale;
@@ -401,8 +401,16 @@ class Solver {
     }
     if (gains_.empty()) {
       for (Stage& t : st_) t.W = t.lambda.cwiseQuotient(t.s);
-      if (factor(hscale_)) keep_gains();
+      if (factor(hscale_, delta_)) keep_gains();
     }  // (no Newton step taken: factored at the iterate)
+    if (settings.feedback_weight > 0) {  // the gains with the rows' weights capped (rows held softly)
+      const double cap = settings.feedback_weight;
+      for (Stage& t : st_)
+        for (Eigen::Index j = 0; j < t.s.size(); ++j)
+          t.W[j] = t.s[j] > 0 ? std::min(t.lambda[j] / t.s[j], cap) : (t.lambda[j] > 0 ? cap : 0.0);
+      gains_.clear();
+      if (factor(hscale_, 1.0 / cap)) keep_gains();
+    }
     out.feedback = gains_;
     const int N = static_cast<int>(st_.size()) - 1;
     for (int k = 0; k <= N; ++k) {
@@ -438,6 +446,8 @@ class Solver {
 OcpQpResult solve_ocp_qp(const std::vector<OcpQpStage>& stages, const VectorXd& x_init, const OcpQpSettings& settings) {
   if (!(settings.tolerance > 0) || settings.max_iterations < 0)
     throw InvalidArgument("solve_ocp_qp: tolerance must be > 0 and max_iterations >= 0");
+  if (!(settings.feedback_weight >= 0) || !std::isfinite(settings.feedback_weight))
+    throw InvalidArgument("solve_ocp_qp: feedback_weight must be finite and >= 0 (0: the last Newton system's gains)");
   return Solver(prepare(stages, x_init), stages, x_init).run(settings);
 }
 

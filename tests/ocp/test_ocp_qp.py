@@ -287,6 +287,35 @@ def test_the_polished_feedback_holds_the_active_bounds(seed):
         np.testing.assert_allclose(res["feedback"][k], kkt_sensitivity(P, k, held), atol=1e-5)
 
 
+@pytest.mark.parametrize("cap", [1e2, 1e4])
+def test_capped_feedback_weights_are_the_riccati_gains_of_the_soft_rows(cap):
+    """feedback_weight: the gains of the stage Hessians plus C^T W C (and the D, cross terms) with every row's
+    weight min(|multiplier| / slack, cap) at the solution, cap on the equality rows; written out here."""
+    rng = np.random.default_rng(50)
+    P = random_problem(rng, 10, 4, 2, general=(1, 3))
+    res = pyoptc.solve_ocp_qp(**P, feedback_weight=cap)
+    assert res["converged"]
+    N = len(P["A"])
+
+    def weights(k, v):
+        lg, ug, m = P["lg"][k], P["ug"][k], res["multipliers"][k]
+        slack = np.where(m > 0, ug - v, v - lg)
+        W = np.where(m != 0, np.minimum(np.abs(m) / np.maximum(slack, 1e-300), cap), 0.0)
+        return np.where(lg == ug, cap, W)
+
+    C = P["C"][N]
+    P_ = P["Q"][N] + C.T @ (weights(N, C @ res["x"][N])[:, None] * C)
+    for k in reversed(range(N)):
+        A, B, C, D = P["A"][k], P["B"][k], P["C"][k], P["D"][k]
+        W = weights(k, C @ res["x"][k] + D @ res["u"][k])[:, None]
+        Quu, Qux = P["R"][k] + D.T @ (W * D) + B.T @ P_ @ B, P["S"][k] + D.T @ (W * C) + B.T @ P_ @ A
+        K = -np.linalg.solve(Quu, Qux)
+        np.testing.assert_allclose(res["feedback"][k], K, atol=1e-10)
+        P_ = P["Q"][k] + C.T @ (W * C) + A.T @ P_ @ A + Qux.T @ K
+    with pytest.raises(ValueError, match="feedback_weight must be finite and >= 0"):
+        pyoptc.solve_ocp_qp(**P, feedback_weight=-1.0)
+
+
 def test_far_away_rows_leave_the_feedback_of_the_lqr():
     """Bounds at 1e3 on every state and control and general rows far away: inactive, their barrier weights
     lambda / s ~ mu / s^2 vanish, and the gains are the LQR's."""

@@ -29,6 +29,8 @@ struct OcpQpStage {
 struct OcpQpSettings {
   double tolerance = 1e-10;   // on the complementarity, the rows' violation and the reduced gradient (scaled)
   int max_iterations = 100;  // interior-point iterations
+  double feedback_weight = 0.0;  // > 0: the feedback gains from the returned iterate with every row's weight capped
+                                 // there (the inequalities min(lambda / s, it), the equalities it): soft rows
 };
 
 struct OcpQpResult {
