@@ -31,7 +31,8 @@ void expose_optimization(py::module_& m) {
       "solve_ocp_qp",
       [](const Matrices& A, const Matrices& B, const Vectors& b, const Matrices& Q, const Matrices& S,
          const Matrices& R, const Vectors& q, const Vectors& r, const Matrices& C, const Matrices& D,
-         const Vectors& lg, const Vectors& ug, const Eigen::VectorXd& x_init, double tolerance, int max_iterations) {
+         const Vectors& lg, const Vectors& ug, const Eigen::VectorXd& x_init, double tolerance, int max_iterations,
+         double feedback_weight) {
         const size_t N = A.size();
         check_count(B.size(), N, "B");
         check_count(b.size(), N, "b");
@@ -53,7 +54,7 @@ void expose_optimization(py::module_& m) {
         OcpQpResult res;
         {
           py::gil_scoped_release release;
-          res = solve_ocp_qp(stages, x_init, {tolerance, max_iterations});
+          res = solve_ocp_qp(stages, x_init, {tolerance, max_iterations, feedback_weight});
         }
         const Eigen::Index nu = N ? B[0].cols() : 0;
         py::dict out;
@@ -62,6 +63,9 @@ void expose_optimization(py::module_& m) {
         py::list mult;
         for (const auto& v : res.multipliers) mult.append(py::cast(v));
         out["multipliers"] = mult;
+        py::list feedback;
+        for (const auto& K : res.feedback) feedback.append(py::cast(K));
+        out["feedback"] = feedback;
         out["iterations"] = res.iterations;
         out["converged"] = res.converged;
         out["status"] = res.status;
@@ -73,7 +77,7 @@ void expose_optimization(py::module_& m) {
       },
       py::arg("A"), py::arg("B"), py::arg("b"), py::arg("Q"), py::arg("S"), py::arg("R"), py::arg("q"), py::arg("r"),
       py::arg("C"), py::arg("D"), py::arg("lg"), py::arg("ug"), py::arg("x_init"), py::kw_only(),
-      py::arg("tolerance") = 1e-10, py::arg("max_iterations") = 100,
+      py::arg("tolerance") = 1e-10, py::arg("max_iterations") = 100, py::arg("feedback_weight") = 0.0,
       R"(Solve the linear-quadratic optimal control problem with stage rows
 
     min  sum_{k<N} 1/2 [x;u]^T [[Q, S^T], [S, R]] [x;u] + q^T x + r^T u  +  1/2 x_N^T Q_N x_N + q_N^T x_N
@@ -91,9 +95,17 @@ semi-definite on the states). tolerance: on the complementarity, the rows' viola
 gradient, relative to the data's largest entries.
 
 Returns {x (N + 1, nx), u (N, nu), multipliers: N + 1 arrays (ng_k,) in CasADi's conic sign convention
-(> 0 where the upper bound is active, < 0 on a lower one), iterations, converged, status ("converged":
-complementary and feasible to the tolerance and stationary, or no longer moving, or the barrier weights of
-the active rows overflowed there; "max_iterations"; "singular": a stage's Newton system could not be
+(> 0 where the upper bound is active, < 0 on a lower one; near the solution from the active set's
+equality-constrained problem, exact to round-off), feedback: N arrays K_k (nu, nx), the gains of the Riccati
+factorization of the last Newton system (du_k = K_k dx_k + k_k minimizes the step's quadratic model over
+dx_(k+1) = A_k dx_k + B_k du_k with each stage's Hessian [[Q, S^T], [S, R]] + G^T diag(w) G + E^T E / delta:
+E the equality rows, delta = 1e-6 / max|H|, G the inequality rows with the barrier's weights w = lambda / s,
+or, once the solution is polished, w = 1 / delta on the active rows and 0 on the others; with no rows, the
+finite-horizon LQR's gains; feedback_weight > 0: instead at the returned iterate with every weight capped,
+w = min(lambda / s, feedback_weight) and feedback_weight on the equality rows, rows held softly; for a
+closed-loop rollout of a nonlinear model; empty if no factorization succeeded), iterations, converged, status ("converged": complementary and feasible to the tolerance and
+stationary, polished, or else no longer moving, or the barrier weights of the active rows overflowed there;
+"max_iterations"; "singular": a stage's Newton system could not be
 factored before, the Hessian not positive definite on the controls or the rows infeasible; "diverged": a
 non-finite step, the rows likely infeasible; x and u are then the last finite iterate), objective,
 violation (the rows' largest excess over their bounds), complementarity (s^T lambda / m), dual_residual

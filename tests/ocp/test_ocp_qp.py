@@ -2,7 +2,8 @@
 (CasADi's conic, an active-set solver on the stacked QP) on random feasible problems with two-sided, one-sided,
 bound and equality rows (terminal state equalities included); against the dense KKT solve of an unconstrained
 LQR; its multipliers satisfy the stacked QP's stationarity; infeasible and non-convex problems come back with
-a failure status, never a crash; bad data is refused by name; two calls give the same bits."""
+a failure status, never a crash; bad data is refused by name; two calls give the same bits. The feedback gains
+against a finite-horizon Riccati recursion written here and the dense KKT system's sensitivity of u_k to x_k."""
 
 import casadi as cs
 import numpy as np
@@ -13,14 +14,20 @@ from ocp_qp_problems import random_problem, stacked
 
 
 def qpoases(P):
+    """(x, u, objective, the stage rows' multipliers) by qpOASES on the stacked QP."""
     H, g, A, lba, uba, off, N, nx, nu = stacked(P)
     solver = cs.conic("qp", "qpoases", {"h": cs.Sparsity.dense(*H.shape), "a": cs.Sparsity.dense(*A.shape)},
                       {"printLevel": "none", "error_on_fail": False})
     sol = solver(h=H, g=g, a=A, lba=lba, uba=uba)
     assert solver.stats()["success"]
-    z = np.asarray(sol["x"]).ravel()
+    z, lam = np.asarray(sol["x"]).ravel(), np.asarray(sol["lam_a"]).ravel()
+    multipliers, r = [], 0  # the rows of A: per stage [dynamics (k < N), the stage's rows], then the start
+    for k in range(N + 1):
+        r += nx if k < N else 0
+        multipliers.append(lam[r:r + len(P["lg"][k])])
+        r += len(P["lg"][k])
     return (np.array([z[o:o + nx] for o in off]), np.array([z[o + nx:o + nx + nu] for o in off[:-1]]),
-            float(sol["cost"]))
+            float(sol["cost"]), multipliers)
 
 
 def z_of(res, off, nx, nu, n):
@@ -39,11 +46,13 @@ def test_it_matches_qpoases(seed):
     P = random_problem(rng, N, nx, nu)
     res = pyoptc.solve_ocp_qp(**P)
     assert res["converged"], res["status"]
-    x, u, f = qpoases(P)
-    np.testing.assert_allclose(res["x"], x, atol=1e-7)
-    np.testing.assert_allclose(res["u"], u, atol=1e-7)
-    assert res["objective"] == pytest.approx(f, rel=1e-8, abs=1e-8)  # (the duality gap m mu <= m tol scale)
-    assert res["violation"] <= 1e-9
+    x, u, f, multipliers = qpoases(P)
+    np.testing.assert_allclose(res["x"], x, atol=1e-10)
+    np.testing.assert_allclose(res["u"], u, atol=1e-10)
+    for ours, theirs in zip(res["multipliers"], multipliers):
+        np.testing.assert_allclose(ours, theirs, atol=1e-9)
+    assert res["objective"] == pytest.approx(f, rel=1e-12, abs=1e-12)
+    assert res["violation"] <= 1e-12
 
 
 @pytest.mark.parametrize("seed", range(4))
@@ -53,10 +62,69 @@ def test_state_bounds_and_many_rows_match_qpoases(seed):
     P = random_problem(rng, 15, 6, 3, general=(3, 8), state_bounds=True)
     res = pyoptc.solve_ocp_qp(**P)
     assert res["converged"], res["status"]
-    x, u, f = qpoases(P)
-    np.testing.assert_allclose(res["x"], x, atol=1e-7)
-    np.testing.assert_allclose(res["u"], u, atol=1e-7)
-    assert res["objective"] == pytest.approx(f, rel=1e-8)
+    x, u, f, multipliers = qpoases(P)
+    np.testing.assert_allclose(res["x"], x, atol=1e-10)
+    np.testing.assert_allclose(res["u"], u, atol=1e-10)
+    for ours, theirs in zip(res["multipliers"], multipliers):
+        np.testing.assert_allclose(ours, theirs, atol=1e-9)
+    assert res["objective"] == pytest.approx(f, rel=1e-12)
+
+
+def test_a_legged_size_qp_converges_at_a_tight_tolerance_with_its_kkt_conditions():
+    """The SQP subproblem of a legged robot (N 59, nx 36, nu 12, 10-15 general rows a stage, bounds on every
+    state and control, a terminal equality) at tolerance 1e-12: "converged", and its KKT conditions checked
+    here with numpy: the rows hold, the multipliers vanish off the active rows with the right signs, and the
+    gradient of the Lagrangian along the controls (costates pi_N = dL/dx_N, pi_k = dL/dx_k + A_k^T pi_(k+1))
+    vanishes."""
+    P = random_problem(np.random.default_rng(2), 59, 36, 12, general=(10, 16), state_bounds=True)
+    res = pyoptc.solve_ocp_qp(**P, tolerance=1e-12)
+    assert res["status"] == "converged"
+    N, nx = len(P["A"]), len(P["x_init"])
+    z = [np.r_[res["x"][k], res["u"][k] if k < N else []] for k in range(N + 1)]
+    worst_gradient, pi = 0.0, None
+    for k in reversed(range(N + 1)):
+        F = np.hstack([P["C"][k]] + ([P["D"][k]] if k < N else []))
+        H = np.block([[P["Q"][k], P["S"][k].T], [P["S"][k], P["R"][k]]]) if k < N else P["Q"][k]
+        m, v = res["multipliers"][k], F @ z[k]
+        assert np.all(v <= P["ug"][k] + 1e-12) and np.all(v >= P["lg"][k] - 1e-12)
+        assert np.all((m <= 0) | (v >= P["ug"][k] - 1e-12)) and np.all((m >= 0) | (v <= P["lg"][k] + 1e-12))
+        grad = H @ z[k] + np.r_[P["q"][k], P["r"][k] if k < N else []] + F.T @ m
+        if k < N:
+            worst_gradient = max(worst_gradient, np.abs(grad[nx:] + P["B"][k].T @ pi).max())
+            pi = grad[:nx] + P["A"][k].T @ pi
+        else:
+            pi = grad[:nx]
+    assert worst_gradient < 1e-10
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_a_weakly_active_bound_leaves_the_unconstrained_solution(seed):
+    """u_1[0] <= its value at the unconstrained optimum: that optimum still, with a zero multiplier (slack and
+    multiplier both vanish there: no strict complementarity, which an active-set guess gets either way)."""
+    P = random_problem(np.random.default_rng(30 + seed), 6, 4, 2, rows=False)
+    free = pyoptc.solve_ocp_qp(**P)
+    P["C"][1], P["D"][1] = np.zeros((1, 4)), np.eye(2)[:1]
+    P["lg"][1], P["ug"][1] = np.array([-np.inf]), free["u"][1][:1].copy()
+    res = pyoptc.solve_ocp_qp(**P)
+    assert res["converged"] and res["complementarity"] <= 1e-10
+    np.testing.assert_allclose(res["u"], free["u"], atol=1e-10)
+    assert abs(res["multipliers"][1][0]) <= 1e-10
+
+
+def test_a_repeated_row_shares_the_multiplier_of_the_single_one():
+    P = random_problem(np.random.default_rng(20), 6, 4, 2)
+    single = pyoptc.solve_ocp_qp(**P)
+    k, n = 2, len(P["lg"][2])
+    P = dict(P, **{key: list(P[key]) for key in ("C", "D", "lg", "ug")})
+    for key in ("C", "D"):
+        P[key][k] = np.vstack([P[key][k]] * 2)
+    for key in ("lg", "ug"):
+        P[key][k] = np.r_[P[key][k], P[key][k]]
+    res = pyoptc.solve_ocp_qp(**P)
+    assert res["converged"]
+    np.testing.assert_allclose(res["x"], single["x"], atol=1e-12)
+    m = res["multipliers"][k]
+    np.testing.assert_allclose(m[:n] + m[n:], single["multipliers"][k], atol=1e-12)
 
 
 def test_the_multipliers_make_the_stacked_qp_stationary():
@@ -79,12 +147,12 @@ def test_the_multipliers_make_the_stacked_qp_stationary():
     rows = np.concatenate(stage_rows)
     known = A[rows].T @ np.concatenate(res["multipliers"])
     pi = np.linalg.lstsq(A[free].T, -(H @ z + g + known), rcond=None)[0]
-    assert np.abs(H @ z + g + known + A[free].T @ pi).max() < 1e-7
+    assert np.abs(H @ z + g + known + A[free].T @ pi).max() < 1e-12
     # and the signs: > 0 only at an active upper bound, < 0 only at an active lower one
     v = A[rows] @ z
     m = np.concatenate(res["multipliers"])
-    assert np.all((m < 1e-7) | (np.abs(v - uba[rows]) < 1e-7))
-    assert np.all((m > -1e-7) | (np.abs(v - lba[rows]) < 1e-7))
+    assert np.all((m < 1e-12) | (np.abs(v - uba[rows]) < 1e-12))
+    assert np.all((m > -1e-12) | (np.abs(v - lba[rows]) < 1e-12))
 
 
 def test_an_unconstrained_lqr_is_the_dense_kkt_solution():
@@ -143,7 +211,125 @@ def test_bad_data_is_refused_by_name():
 
 
 def test_it_is_deterministic():
+    """The same bits on a repeat, after another problem of other sizes, and from Fortran-ordered copies."""
     P = random_problem(np.random.default_rng(8), 12, 5, 3)
-    a, b = pyoptc.solve_ocp_qp(**P), pyoptc.solve_ocp_qp(**P)
-    assert a["iterations"] == b["iterations"]
-    assert np.array_equal(a["x"], b["x"]) and np.array_equal(a["u"], b["u"])
+    a = pyoptc.solve_ocp_qp(**P)
+    pyoptc.solve_ocp_qp(**random_problem(np.random.default_rng(9), 7, 3, 2, state_bounds=True))
+    F = {key: [np.asfortranarray(v) for v in vs] if isinstance(vs, list) else vs for key, vs in P.items()}
+    for b in (pyoptc.solve_ocp_qp(**P), pyoptc.solve_ocp_qp(**F)):
+        assert a["iterations"] == b["iterations"] and a["objective"] == b["objective"]
+        assert np.array_equal(a["x"], b["x"]) and np.array_equal(a["u"], b["u"])
+        assert all(np.array_equal(m, n) for m, n in zip(a["multipliers"], b["multipliers"]))
+        assert all(np.array_equal(K, L) for K, L in zip(a["feedback"], b["feedback"]))
+
+
+def lqr_gains(P):
+    """The finite-horizon LQR's gains, written out: P_N = Q_N, then per stage backwards Quu = R + B^T P B,
+    Qux = S + B^T P A, K = -Quu^-1 Qux, P = Q + A^T P A + Qux^T K (Anderson & Moore, Optimal Control, 1990)."""
+    N = len(P["A"])
+    cost_to_go, gains = P["Q"][N], [None] * N
+    for k in reversed(range(N)):
+        A, B = P["A"][k], P["B"][k]
+        Quu, Qux = P["R"][k] + B.T @ cost_to_go @ B, P["S"][k] + B.T @ cost_to_go @ A
+        gains[k] = -np.linalg.solve(Quu, Qux)
+        cost_to_go = P["Q"][k] + A.T @ cost_to_go @ A + Qux.T @ gains[k]
+    return gains
+
+
+def kkt_sensitivity(P, k, held=()):
+    """d u_k / d x_k by the dense KKT system of the tail problem from stage k (x_k its x_init; the solution is
+    affine in x_init), with the stage rows ``held`` ((stage, row) pairs of the full problem) as equalities."""
+    tail = {key: v[k:] for key, v in P.items() if key != "x_init"}
+    tail["x_init"] = P["x_init"]
+    H, g, A, lba, uba, off, N, nx, nu = stacked(tail)
+    rows, r = [], 0  # the rows of A: per stage [dynamics (< N), the stage's rows], then the start
+    for j in range(N + 1):
+        if j < N:
+            rows += list(range(r, r + nx))
+            r += nx
+        rows += [r + i for (stage, i) in held if stage == k + j]
+        r += len(tail["lg"][j])
+    rows += list(range(r, r + nx))
+    E = A[rows]
+    KKT = np.block([[H, E.T], [E, np.zeros((len(rows), len(rows)))]])
+    rhs = np.zeros((len(KKT), nx))
+    rhs[-nx:] = np.eye(nx)  # d x_init
+    return np.linalg.solve(KKT, rhs)[nx:nx + nu]
+
+
+def test_the_feedback_of_an_unconstrained_lqr_is_the_riccati_gain_and_the_kkt_sensitivity():
+    rng = np.random.default_rng(11)
+    P = random_problem(rng, 8, 4, 2, rows=False)
+    res = pyoptc.solve_ocp_qp(**P)
+    assert res["converged"] and len(res["feedback"]) == 8
+    gains = lqr_gains(P)
+    for k in range(8):
+        assert res["feedback"][k].shape == (2, 4)
+        np.testing.assert_allclose(res["feedback"][k], gains[k], atol=1e-10)
+        np.testing.assert_allclose(res["feedback"][k], kkt_sensitivity(P, k), atol=1e-10)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_the_polished_feedback_holds_the_active_bounds(seed):
+    """Bounds on the controls that the solution meets: the gains are the dense KKT sensitivity with the
+    active bounds held as equalities (to O(delta), the weight 1 / delta = 1e6 max|H| they are held with)."""
+    rng = np.random.default_rng(40 + seed)
+    N, nx, nu = 8, 4, 2
+    P = random_problem(rng, N, nx, nu, rows=False)
+    bound = 0.7 * np.abs(pyoptc.solve_ocp_qp(**P)["u"]).max()  # (the unconstrained solution exceeds it)
+    P["C"], P["D"] = [np.zeros((nu, nx))] * N + [np.zeros((0, nx))], [np.eye(nu)] * N
+    P["lg"], P["ug"] = [np.full(nu, -bound)] * N + [np.zeros(0)], [np.full(nu, bound)] * N + [np.zeros(0)]
+    res = pyoptc.solve_ocp_qp(**P)
+    assert res["converged"]
+    held = [(k, i) for k in range(N) for i, m in enumerate(res["multipliers"][k]) if abs(m) > 1e-9]
+    assert held
+    for k in range(N):
+        np.testing.assert_allclose(res["feedback"][k], kkt_sensitivity(P, k, held), atol=1e-5)
+
+
+@pytest.mark.parametrize("cap", [1e2, 1e4])
+def test_capped_feedback_weights_are_the_riccati_gains_of_the_soft_rows(cap):
+    """feedback_weight: the gains of the stage Hessians plus C^T W C (and the D, cross terms) with every row's
+    weight min(|multiplier| / slack, cap) at the solution, cap on the equality rows; written out here."""
+    rng = np.random.default_rng(50)
+    P = random_problem(rng, 10, 4, 2, general=(1, 3))
+    res = pyoptc.solve_ocp_qp(**P, feedback_weight=cap)
+    assert res["converged"]
+    N = len(P["A"])
+
+    def weights(k, v):
+        lg, ug, m = P["lg"][k], P["ug"][k], res["multipliers"][k]
+        slack = np.where(m > 0, ug - v, v - lg)
+        W = np.where(m != 0, np.minimum(np.abs(m) / np.maximum(slack, 1e-300), cap), 0.0)
+        return np.where(lg == ug, cap, W)
+
+    C = P["C"][N]
+    P_ = P["Q"][N] + C.T @ (weights(N, C @ res["x"][N])[:, None] * C)
+    for k in reversed(range(N)):
+        A, B, C, D = P["A"][k], P["B"][k], P["C"][k], P["D"][k]
+        W = weights(k, C @ res["x"][k] + D @ res["u"][k])[:, None]
+        Quu, Qux = P["R"][k] + D.T @ (W * D) + B.T @ P_ @ B, P["S"][k] + D.T @ (W * C) + B.T @ P_ @ A
+        K = -np.linalg.solve(Quu, Qux)
+        np.testing.assert_allclose(res["feedback"][k], K, atol=1e-10)
+        P_ = P["Q"][k] + C.T @ (W * C) + A.T @ P_ @ A + Qux.T @ K
+    with pytest.raises(ValueError, match="feedback_weight must be finite and >= 0"):
+        pyoptc.solve_ocp_qp(**P, feedback_weight=-1.0)
+
+
+def test_far_away_rows_leave_the_feedback_of_the_lqr():
+    """Bounds at 1e3 on every state and control and general rows far away: inactive, their barrier weights
+    lambda / s ~ mu / s^2 vanish, and the gains are the LQR's."""
+    rng = np.random.default_rng(12)
+    N, nx, nu = 8, 4, 2
+    P = random_problem(rng, N, nx, nu, rows=False)
+    for k in range(N + 1):
+        n = nx + (nu if k < N else 0)
+        F = np.vstack([np.eye(n), rng.normal(size=(2, n))])
+        P["C"][k] = F[:, :nx]
+        if k < N:
+            P["D"][k] = F[:, nx:]
+        P["lg"][k], P["ug"][k] = np.full(n + 2, -1e3), np.full(n + 2, 1e3)
+    res = pyoptc.solve_ocp_qp(**P)
+    assert res["converged"]
+    for K, L in zip(res["feedback"], lqr_gains(P)):
+        np.testing.assert_allclose(K, L, atol=1e-8)
