@@ -1,7 +1,7 @@
 """Multiple shooting with exact contacts (method="multiple-shooting", pyoptc.ocp.shooting): the discrete minimum-norm
 control of a double integrator in closed form, first-order convergence to Hermite-Simpson's cost, bodies carried by
-m g, Solo12 checked by Pinocchio (RNEA with the planned forces, the feet where their phase began), a hop, the
-rollout's gains against the QP's sensitivity, files, repeats and refusals (the step itself: tests/dynamics)."""
+m g, Solo12 checked by Pinocchio (RNEA with the planned forces, the feet where their phase began), a hop, files,
+repeats and refusals (the step itself: tests/dynamics; the rollout's gains, the QP's: tests/ocp/test_ocp_qp.py)."""
 from __future__ import annotations
 
 import functools
@@ -199,38 +199,3 @@ def test_a_failed_solve_says_so():
     pair, prob = solo12_squat(10)
     sol = prob.solve(method=METHOD, solver=ShootingSQP(max_iterations=1))
     assert not sol.success and sol.status == "Maximum_Iterations_Exceeded" and "1 SQP iterations" in sol.message
-
-
-def test_the_rollouts_gains_are_the_qps_sensitivity():
-    """Without rows (and with rows the solution leaves inactive) the Riccati gains K_0 of rollout.riccati_gains
-    are d u_0 / d x_init of the QP's solution (pyoptc.solve_ocp_qp, central differences): the feedback a rollout
-    applies is the QP's own response to a changed state."""
-    from pyoptc.ocp.shooting.rollout import riccati_gains
-
-    rng = np.random.default_rng(5)
-    nx, nu, K = 4, 2, 8
-
-    def psd(n):
-        F = rng.normal(size=(n, n))
-        return F.T @ F + 0.1 * np.eye(n)
-
-    qp = {"A": [np.eye(nx) + 0.1 * rng.normal(size=(nx, nx)) for _ in range(K)],
-          "B": [rng.normal(size=(nx, nu)) for _ in range(K)], "b": [rng.normal(size=nx) for _ in range(K)],
-          "Q": [psd(nx) for _ in range(K + 1)], "R": [psd(nu) for _ in range(K)],
-          "S": [0.1 * rng.normal(size=(nu, nx)) for _ in range(K)], "q": [rng.normal(size=nx) for _ in range(K + 1)],
-          "r": [rng.normal(size=nu) for _ in range(K)], "x_init": rng.normal(size=nx),
-          "C": [np.zeros((0, nx))] * (K + 1), "D": [np.zeros((0, nu))] * K, "lg": [np.zeros(0)] * (K + 1),
-          "ug": [np.zeros(0)] * (K + 1)}
-    inactive = dict(qp, C=list(qp["C"]), D=list(qp["D"]), lg=list(qp["lg"]), ug=list(qp["ug"]))
-    inactive["C"][3], inactive["D"][3] = rng.normal(size=(2, nx)), rng.normal(size=(2, nu))
-    inactive["lg"][3], inactive["ug"][3] = np.full(2, -1e3), np.full(2, 1e3)
-    for problem in (qp, inactive):
-        out = pyoptc.solve_ocp_qp(**problem, tolerance=1e-12)
-        assert out["converged"]
-        K0 = riccati_gains(problem, np.asarray(out["x"]), np.asarray(out["u"]), out["multipliers"])[0]
-        eps, numeric = 1e-6, np.zeros((nu, nx))
-        for i in range(nx):
-            u0 = [np.asarray(pyoptc.solve_ocp_qp(**{**problem, "x_init": problem["x_init"] + s * eps * np.eye(nx)[i]},
-                                                 tolerance=1e-12)["u"])[0] for s in (1, -1)]
-            numeric[:, i] = (u0[0] - u0[1]) / (2 * eps)
-        assert np.abs(K0 - numeric).max() < 1e-6 * max(1.0, np.abs(numeric).max())

@@ -333,3 +333,23 @@ def test_far_away_rows_leave_the_feedback_of_the_lqr():
     assert res["converged"]
     for K, L in zip(res["feedback"], lqr_gains(P)):
         np.testing.assert_allclose(K, L, atol=1e-8)
+
+
+def test_stages_without_controls_are_the_dynamics_rollout():
+    """nu = 0 with stage rows (an unactuated floating body held by its contacts has no control): the states are
+    the rollout of x_{k+1} = A_k x_k + b_k, the loose rows inactive, no crash (the factorization once read an
+    empty Quu's diagonal)."""
+    rng = np.random.default_rng(11)
+    nx, N = 3, 5
+    A = [np.eye(nx) + 0.1 * rng.normal(size=(nx, nx)) for _ in range(N)]
+    b = [rng.normal(size=nx) for _ in range(N)]
+    x_init = rng.normal(size=nx)
+    out = pyoptc.solve_ocp_qp(A, [np.zeros((nx, 0))] * N, b, [np.eye(nx)] * (N + 1), [np.zeros((0, nx))] * N,
+                              [np.zeros((0, 0))] * N, [np.zeros(nx)] * (N + 1), [np.zeros(0)] * N,
+                              [np.eye(nx)] * (N + 1), [np.zeros((nx, 0))] * N, [np.full(nx, -1e3)] * (N + 1),
+                              [np.full(nx, 1e3)] * (N + 1), x_init)
+    assert out["converged"], out["status"]
+    x = [x_init]
+    for k in range(N):
+        x.append(A[k] @ x[k] + b[k])
+    assert np.abs(np.asarray(out["x"]) - np.array(x)).max() < 1e-10 * (1 + np.abs(x).max())

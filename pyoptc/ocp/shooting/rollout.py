@@ -7,9 +7,9 @@ x^_0 = x_0 (+) alpha dx_0,
 
 so the gaps g shrink to (1 - alpha) g, as the QP's linear model predicts, and close at a full step; to first
 order in alpha it is the linear update x (+) alpha dx, the feedback K keeps the nonlinear trajectory near the
-QP's prediction. Torques are clipped to their limits. The gains are those of a Riccati recursion of the QP at
-its solution, with each stage row's barrier Hessian (multiplier / slack, capped) so that the rows the solution
-holds active are respected. Measured on the legged benchmarks (branch ddp, sqp_rollout.py): the Solo12 jump in
+QP's prediction. Torques are clipped to their limits. The gains are the QP's (pyoptc.solve_ocp_qp's feedback
+with feedback_weight=ROW_WEIGHT: its Riccati recursion at the solution with each stage row's barrier Hessian,
+multiplier / slack, capped), so that the rows the solution holds active are respected. Measured on the legged benchmarks (branch ddp, sqp_rollout.py): the Solo12 jump in
 19-23 SQP iterations instead of 38, the Talos squat 5 instead of 15, the trot 12 instead of 22; a cap of 1e2 on
 the row weights (0: 47 / 24 on the jump, 1e4: stiff gains push the landing's forces out of the cone). This module
 must not import the problem.
@@ -20,36 +20,6 @@ import numpy as np
 
 #: the cap on the rows' barrier weights in the gains (see the module docstring)
 ROW_WEIGHT = 1e2
-
-
-def riccati_gains(st: dict, dX, dU, multipliers, w_max: float = ROW_WEIGHT, regularization: float = 1e-9) -> list:
-    """K_k (nu, nx) for each stage with a control of a QP in pyoptc.solve_ocp_qp's form (st) at its solution
-    (dX (K + 1, nx), dU (K, nu)) and its stage rows' multipliers: with W = min(|lambda| / slack, w_max) on each
-    row (w_max on equalities), Q~ = Q + C^T W C, S~ = S + D^T W C, R~ = R + D^T W D,
-
-        Quu = R~ + B^T P B,  Qux = S~ + B^T P A,  K = -Quu^-1 Qux,  P <- Q~ + A^T P A + Qux^T K."""
-    K = len(st["A"])
-
-    def weights(k, z):
-        lg, ug, lam = st["lg"][k], st["ug"][k], np.abs(np.asarray(multipliers[k], float))
-        slack = np.maximum(np.minimum(z - lg, ug - z), 1e-300)
-        return np.where(lg == ug, w_max, np.minimum(np.nan_to_num(lam / slack, nan=0.0), w_max))
-
-    C = st["C"][K]
-    W = weights(K, C @ dX[K])
-    P = st["Q"][K] + C.T @ (W[:, None] * C)
-    gains = [None] * K
-    for k in range(K - 1, -1, -1):
-        A, B, C, D = st["A"][k], st["B"][k], st["C"][k], st["D"][k]
-        W = weights(k, C @ dX[k] + D @ dU[k])
-        WC, WD = W[:, None] * C, W[:, None] * D
-        PA, PB = P @ A, P @ B
-        Quu = st["R"][k] + D.T @ WD + B.T @ PB + regularization * np.eye(B.shape[1])
-        Qux = st["S"][k] + D.T @ WC + B.T @ PA
-        gains[k] = -np.linalg.solve(Quu, Qux)
-        P = st["Q"][k] + C.T @ WC + A.T @ PA + Qux.T @ gains[k]
-        P = 0.5 * (P + P.T)
-    return gains
 
 
 def closed_loop(tr, X, U, dX, dU, alpha: float, gains: list, gaps: np.ndarray):

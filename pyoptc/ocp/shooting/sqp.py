@@ -24,7 +24,7 @@ import numpy as np
 
 from ..._core import solve_ocp_qp
 from ..solver import Arguments, Solver, Stats
-from .rollout import closed_loop, riccati_gains
+from .rollout import ROW_WEIGHT, closed_loop
 
 
 class ShootingSQP(Solver):
@@ -105,7 +105,7 @@ class ShootingSQP(Solver):
             t0 = time.perf_counter()
             st, _ = tr.qp(X, U, ev, self.regularization)
             t1 = time.perf_counter()
-            out = solve_ocp_qp(**st, tolerance=self.qp_tolerance)
+            out = solve_ocp_qp(**st, tolerance=self.qp_tolerance, feedback_weight=ROW_WEIGHT)
             t2 = time.perf_counter()
             times["qp_assembly"] += t1 - t0
             times["qp"] += t2 - t1
@@ -114,7 +114,7 @@ class ShootingSQP(Solver):
             if not (np.all(np.isfinite(dX)) and np.all(np.isfinite(dU))):
                 status, message = "QP_Failed", f"the QP of SQP iteration {it} ended {out['status']!r}"
                 break
-            gains = riccati_gains(st, dX, dU, out["multipliers"])
+            gains = out["feedback"] or [np.zeros((nu, 2 * nv))] * (N + 1)  # (no factorization: open loop)
             dX, dU = dX[:N + 1], dU[:N + 1]
             if self.verbose:
                 print(f"{it:4d} cost {point[0]:.8e} violation {point[2]:.1e} |step| "
