@@ -329,23 +329,10 @@ def shooting_nlp(prob, integrator: str = "rk4") -> ShootingNLP:
 
 
 def _free_coordinates(model, q, frames, rows, nv):
-    """nv - m coordinates of v complementary to the held rows J (m, nv) at q: a pivoted Gram-Schmidt on the rows
-    of a null-space basis Z of J (the coordinates whose rows of Z are the best conditioned)."""
-    import pyoptc
+    """nv - m coordinates of v complementary to the held rows at q (pyoptc.ocp.shooting.knots')."""
+    from pyoptc.ocp.shooting.knots import free_velocity_coordinates
 
-    if not frames:
-        return np.arange(nv)
-    J = np.vstack([pyoptc.frame_jacobian(model, q, f, "world_aligned")[:rows] for f in frames])
-    _, s, Vt = np.linalg.svd(J)
-    rank = int(np.sum(s > 1e-10 * s[0]))
-    Z = Vt[rank:].T.copy()  # (nv, nv - rank)
-    chosen = []
-    for _ in range(Z.shape[1]):
-        i = int(np.argmax(np.linalg.norm(Z, axis=1)))
-        chosen.append(i)
-        d = Z[i] / np.linalg.norm(Z[i])
-        Z -= np.outer(Z @ d, d)
-    return np.array(sorted(chosen))
+    return free_velocity_coordinates(model, q, frames, rows)
 
 
 def _quasi_static(model, q, frames, rows, act):

@@ -59,6 +59,25 @@ def _right_jacobian_inverse(w: np.ndarray) -> np.ndarray:
     return np.eye(3) + 0.5 * W + (1.0 / t ** 2 - (1.0 + np.cos(t)) / (2.0 * t * np.sin(t))) * W @ W
 
 
+def free_velocity_coordinates(model, q, frames, rows: int) -> np.ndarray:
+    """The velocity coordinates a goal's velocity rows hold when ``frames`` are held at the last knot: all without
+    frames; else nv - m of them complementary to the frames' rows J (m, nv) at q (J v = 0 holds already: the
+    step's velocity projection, or the contact rows), by a pivoted Gram-Schmidt on the rows of a null-space basis
+    Z of J (the coordinates whose rows of Z are the best conditioned); rows: 3 (point) or 6 (surface)."""
+    if not len(frames):
+        return np.arange(model.nv)
+    J = np.vstack([frame_jacobian(model, q, f, "world_aligned")[:rows] for f in frames])
+    _, s, Vt = np.linalg.svd(J)
+    Z = Vt[int(np.sum(s > 1e-10 * s[0])):].T.copy()  # (nv, nv - rank)
+    chosen = []
+    for _ in range(Z.shape[1]):
+        i = int(np.argmax(np.linalg.norm(Z, axis=1)))
+        chosen.append(i)
+        d = Z[i] / np.linalg.norm(Z[i])
+        Z -= np.outer(Z @ d, d)
+    return np.array(sorted(chosen), dtype=int)
+
+
 class Knots:
     """The knots' costs and rows of a spec on a ContactSchedule with step h [s] (module docstring)."""
 
@@ -88,7 +107,8 @@ class Knots:
         self.goal = spec.goal
         self.goal_v = None
         if self.goal is not None and self.goal.v is not None:
-            self.goal_v = self._free_coordinates(np.asarray(spec.q0, float), schedule.held[self.N])
+            self.goal_v = free_velocity_coordinates(self.model, np.asarray(spec.q0, float), schedule.held[self.N],
+                                                    schedule.rows)
 
     # ------------------------------------------------------------ costs
 
@@ -225,24 +245,6 @@ class Knots:
             idx = self.goal_v
             Iv = np.hstack([np.zeros((nv, nv)), np.eye(nv)])[idx]
             add(v[idx] - np.asarray(self.goal.v, float)[idx], Iv, None, True)
-
-    def _free_coordinates(self, q, frames) -> np.ndarray:
-        """The velocity coordinates the goal's velocity rows hold: all without held feet; else nv - m of them
-        complementary to the feet's rows J (m, nv) at q (whose J v = 0 the step's velocity projection holds
-        already), by a pivoted Gram-Schmidt on a null-space basis of J (the best-conditioned rows)."""
-        if not frames:
-            return np.arange(self.nv)
-        rows = self.schedule.rows
-        J = np.vstack([frame_jacobian(self.model, q, f, "world_aligned")[:rows] for f in frames])
-        _, s, Vt = np.linalg.svd(J)
-        Z = Vt[int(np.sum(s > 1e-10 * s[0])):].T.copy()
-        chosen = []
-        for _ in range(Z.shape[1]):
-            i = int(np.argmax(np.linalg.norm(Z, axis=1)))
-            chosen.append(i)
-            d = Z[i] / np.linalg.norm(Z[i])
-            Z -= np.outer(Z @ d, d)
-        return np.array(sorted(chosen), dtype=int)
 
     # ------------------------------------------------------------ boxes
 
