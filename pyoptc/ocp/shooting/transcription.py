@@ -61,7 +61,6 @@ class ShootingTranscription:
     to :meth:`solve`."""
 
     def __init__(self, spec, method):
-        refuse(spec)
         self.method, self.N = method, method.N
         self._set(spec)
 
