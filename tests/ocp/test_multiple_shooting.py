@@ -199,3 +199,14 @@ def test_a_failed_solve_says_so():
     pair, prob = solo12_squat(10)
     sol = prob.solve(method=METHOD, solver=ShootingSQP(max_iterations=1))
     assert not sol.success and sol.status == "Maximum_Iterations_Exceeded" and "1 SQP iterations" in sol.message
+
+
+def test_a_first_guess_the_dynamics_refuse_is_a_failure_naming_the_cause():
+    """A free body whose inertia vanishes (a massless floating root, as some URDFs of pybullet_data have): the
+    solve fails with the dynamics' own words, as Hermite-Simpson's transcription refuses it."""
+    b = pyoptc.ModelBuilder("body", mass=0.0, com=[0, 0, 0], inertia=np.zeros((3, 3)))
+    model = b.build(floating_base=True)
+    prob = Problem(model, N=4, T=1.0).start(np.r_[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]).minimize_effort()
+    sol = prob.solve(method=METHOD)
+    assert not sol.success and sol.status == "Invalid_First_Guess" and "singular mass matrix" in sol.message
+

@@ -92,10 +92,14 @@ class ShootingSQP(Solver):
         tr, started = transcription, time.perf_counter()
         N, nv, nu = tr.N, tr.nv, tr.nu
         X, U = tr.unpack(np.array(arguments.x0, float))
-        ev = tr.evaluate(X, U)
+        try:
+            ev = tr.evaluate(X, U, strict=True)
+        except ValueError as error:  # (the dynamics' own words: e.g. a singular mass matrix, a projection)
+            return self._stats(tr, X, U, False, "Invalid_First_Guess", f"the first guess's dynamics fail: {error}", 0,
+                               started, {})
         if ev is None:
-            return self._stats(tr, X, U, False, "Invalid_First_Guess", "the first guess's dynamics fail (a projection "
-                               "of the held feet did not converge or the dynamics are not finite)", 0, started, {})
+            return self._stats(tr, X, U, False, "Invalid_First_Guess", "the first guess's dynamics are not finite", 0,
+                               started, {})
         point = self._point(tr, X, U, ev)
         nu_merit, status, message = 1.0, "Maximum_Iterations_Exceeded", \
             f"not converged in {self.max_iterations} SQP iterations"

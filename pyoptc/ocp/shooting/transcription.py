@@ -149,14 +149,17 @@ class ShootingTranscription:
     def evaluation(a, forces, gaps) -> Evaluation:
         return Evaluation(a, forces, gaps)
 
-    def evaluate(self, X, U) -> Evaluation | None:
-        """The trajectory's Evaluation, or None where the dynamics or a projection refuse it."""
+    def evaluate(self, X, U, strict: bool = False) -> Evaluation | None:
+        """The trajectory's Evaluation, or None where the dynamics or a projection refuse it (strict: their
+        ValueError, which names the cause)."""
         gaps = np.zeros((self.N + 1, 2 * self.nv))
         gaps[0] = self.tangent(self.x_start, X[0])
         try:
             X1, A, forces = steps(self.model, self.schedule, self.h, X, U @ self.S.T)
             a_N, lam = self.knot_dynamics(self.N, X[-1], U[-1])
         except ValueError:
+            if strict:
+                raise
             return None
         nq = self.nq
         gaps[1:, :self.nv] = difference(self.model, X1[:, :nq], X[1:, :nq])
