@@ -50,6 +50,7 @@ from ._core import (  # noqa: E402, F401
     potential_energy,
     rnea,
     rnea_derivatives,
+    shooting_rollout,
     shooting_step,
     shooting_step_derivatives,
     solve_ocp_qp,

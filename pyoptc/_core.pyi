@@ -8,7 +8,7 @@ import os
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ContactGeometry', 'GroundContact', 'JointController', 'Model', 'ModelBuilder', 'OperationalSpace', 'SINGULAR_PIVOT_RATIO', 'TorqueSource', 'URDFError', 'aba', 'aba_derivatives', 'center_of_mass', 'centrifugal_coefficients', 'centroidal_momentum', 'centroidal_momentum_matrix', 'centroidal_momentum_rate', 'com_jacobian', 'constrained_dynamics', 'constrained_dynamics_derivatives', 'coriolis_coefficients', 'coriolis_matrix', 'crba', 'difference', 'difference_derivatives', 'frame_acceleration', 'frame_jacobian', 'frame_pose', 'frame_velocity', 'gravity', 'impulse_dynamics', 'impulse_dynamics_derivatives', 'integrate', 'integrate_derivatives', 'joint_friction_torque', 'kinetic_energy', 'nonlinear_effects', 'operational_space', 'potential_energy', 'rnea', 'rnea_derivatives', 'shooting_step', 'shooting_step_derivatives', 'solve_ocp_qp']
+__all__: list[str] = ['ContactGeometry', 'GroundContact', 'JointController', 'Model', 'ModelBuilder', 'OperationalSpace', 'SINGULAR_PIVOT_RATIO', 'TorqueSource', 'URDFError', 'aba', 'aba_derivatives', 'center_of_mass', 'centrifugal_coefficients', 'centroidal_momentum', 'centroidal_momentum_matrix', 'centroidal_momentum_rate', 'com_jacobian', 'constrained_dynamics', 'constrained_dynamics_derivatives', 'coriolis_coefficients', 'coriolis_matrix', 'crba', 'difference', 'difference_derivatives', 'frame_acceleration', 'frame_jacobian', 'frame_pose', 'frame_velocity', 'gravity', 'impulse_dynamics', 'impulse_dynamics_derivatives', 'integrate', 'integrate_derivatives', 'joint_friction_torque', 'kinetic_energy', 'nonlinear_effects', 'operational_space', 'potential_energy', 'rnea', 'rnea_derivatives', 'shooting_rollout', 'shooting_step', 'shooting_step_derivatives', 'solve_ocp_qp']
 class URDFError(ValueError):
     pass
 class Model:
@@ -763,6 +763,23 @@ def rnea_derivatives(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.Ar
     (nv, nv) or (N, nv, nv), distinct, written in place; the tuple is returned.
     """
 SINGULAR_PIVOT_RATIO: float = 1e-12
+def shooting_rollout(model: Model, x_start: numpy.typing.ArrayLike, x: numpy.typing.ArrayLike, u: numpy.typing.ArrayLike, dx: numpy.typing.ArrayLike, du: numpy.typing.ArrayLike, alpha: typing.SupportsFloat | typing.SupportsIndex, gains: numpy.typing.ArrayLike, gaps: numpy.typing.ArrayLike, h: typing.SupportsFloat | typing.SupportsIndex, held: list[list[str]], touching: list[list[str]], actuated: list[int], tau_max: numpy.typing.ArrayLike, kind: str = 'point') -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
+    """
+    FDDP's closed-loop rollout of an SQP step over a shooting trajectory: returns (x, u, a, forces, gaps).
+    
+    With the K = N + 1 knots x (K, nq + nv) = (q_k, v_k), their actuated torques u (K, nu) (tau = S u: tau[actuated[i]]
+    = u[i]), the step dx (K, 2 nv) (tangent space), du (K, nu), the feedback gains (K, nu * 2 nv) (row k the (nu, 2 nv)
+    gain K_k in row order), the current gaps (K, 2 nv) and x- = x (+) alpha dx:
+      x^_0 = x-_0,   u^_k = clip(u_k + alpha du_k + K_k (x^_k (-) x-_k), -tau_max, tau_max),
+      x^_{k+1} = shooting_step(x^_k, S u^_k, h, held[k], touching[k]) (+) (1 - alpha) gaps_{k+1}
+    (Mastalli et al., "Crocoddyl", ICRA 2020), the last knot's acceleration and forces by constrained_dynamics with
+    held[N] (aba when empty). held: K frame sets (names), touching: K - 1, one contact kind. Returns x^ (K, nq + nv),
+    u^ (K, nu), a (K, nv), forces (K, m) (lambda_k, world axes, in the first 3 | 6 len(held[k]) entries, zeros after;
+    m the largest of those) and the new gaps (K, 2 nv): gaps_0 = x_start (-) x^_0, gaps_{k+1} = the step (-) x^_{k+1}
+    ((-): difference on q, v_b - v_a). ValueError for inputs of the wrong shape or not finite, alpha outside (0, 1],
+    tau_max < 0 or NaN, actuated indices out of range or repeated, and as shooting_step at the first interval that refuses
+    its state.
+    """
 def shooting_step(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, tau: numpy.typing.ArrayLike, h: typing.SupportsFloat | typing.SupportsIndex, held: str | list[str], touching: str | list[str] | tuple[str, ...] = (), kind: str = 'point') -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
     """
     One interval of a multiple-shooting transcription with exact rigid contacts: returns (q1, v1, a, forces).

@@ -1,5 +1,6 @@
 // Contact: constrained and impulse dynamics of held frames, the shooting step with exact contacts, and the ground
 // contact of the simulator.
+#include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
 #include <array>
@@ -207,6 +208,85 @@ dq1 = (1 - K S G1) (D0 + D1 d(B mu)/dq~) dq~ + K S G0 dq, the curvature d(M^-1 G
 computed, as constrained_dynamics_derivatives).)doc");
 }
 
+// A list of K frame sets (lists of names) of one kind, each possibly empty.
+static std::vector<HeldFrames> frame_sets(const Model& model, const py::handle& sets, size_t K, const char* name,
+                                          const std::string& kind) {
+  std::vector<HeldFrames> out;
+  try {
+    for (const py::handle& frames : py::iter(sets)) out.push_back(optional_held_frames(model, frames, kind));
+  } catch (const py::error_already_set&) {
+    throw InvalidArgument(std::string("shooting_rollout: ") + name + " must be a list of lists of frame names");
+  }
+  if (out.size() != K)
+    throw InvalidArgument(std::string("shooting_rollout: ") + name + " has " + std::to_string(out.size()) +
+                          " frame sets, expected " + std::to_string(K));
+  return out;
+}
+
+static void expose_shooting_rollout(py::module_& m) {
+  m.def(
+      "shooting_rollout",
+      [](const Model& model, const py::handle& x_start, const py::handle& x, const py::handle& u,
+         const py::handle& dx, const py::handle& du, double alpha, const py::handle& gains, const py::handle& gaps,
+         double h, const py::handle& held_names, const py::handle& touching_names, const std::vector<int>& actuated,
+         const Eigen::VectorXd& tau_max, const std::string& kind) {
+        const long nq = model.nq, nv = model.nv, nu = long(actuated.size());
+        const Input X = to_input(x, "x", nq + nv, true), X0 = to_input(x_start, "x_start", nq + nv, false);
+        check_configuration(model, X), check_configuration(model, X0);
+        const long K = X.batch;
+        if (K < 1) throw InvalidArgument("shooting_rollout: x must be a (K, nq + nv) array of K >= 1 knots");
+        const Input U = to_input(u, "u", nu, true), dX = to_input(dx, "dx", 2 * nv, true),
+                    dU = to_input(du, "du", nu, true), gap = to_input(gaps, "gaps", 2 * nv, true),
+                    gain = to_input(gains, "gains", nu * 2 * nv, true);
+        for (const Input* in : {&U, &dX, &dU, &gap, &gain})
+          if (in->batch != K)
+            throw InvalidArgument("shooting_rollout: " + in->name + " must have K = " + std::to_string(K) +
+                                  " rows (one per knot of x)" + (in == &gain ? ", each a (nu, 2 nv) gain in row order"
+                                                                               : ""));
+        std::vector<bool> seen(size_t(nv), false);
+        for (const int i : actuated) {
+          if (i < 0 || i >= nv || seen[size_t(i)])
+            throw InvalidArgument("shooting_rollout: actuated must be distinct velocity indices in [0, nv = " +
+                                  std::to_string(nv) + "), got " + std::to_string(i));
+          seen[size_t(i)] = true;
+        }
+        if (tau_max.size() != nu || !(tau_max.array() >= 0.0).all())  // (inf: no limit)
+          throw InvalidArgument("shooting_rollout: tau_max must be nu = " + std::to_string(nu) +
+                                " limits >= 0 [N m | N] (inf: none)");
+        if (!(alpha > 0.0 && alpha <= 1.0))
+          throw InvalidArgument("shooting_rollout: alpha must be in (0, 1], got " + std::to_string(alpha));
+        ShootingSchedule schedule{frame_sets(model, held_names, size_t(K), "held", kind),
+                                  frame_sets(model, touching_names, size_t(K - 1), "touching", kind), h};
+        const auto rows = [K](const Input& in) { return Eigen::Map<const RowMatrix>(in.array.data(), K, in.n); };
+        ShootingRollout out;
+        Workspace data(model);
+        Lent<ContactData> cd(model);
+        {
+          py::gil_scoped_release release;
+          shooting_rollout(model, *data, *cd, schedule, actuated, tau_max, X0.row(0), rows(X), rows(U), rows(dX),
+                           rows(dU), rows(gain), rows(gap), alpha, out);
+        }
+        return py::make_tuple(out.x, out.u, out.a, out.forces, out.gaps);
+      },
+      py::arg("model"), py::arg("x_start"), py::arg("x"), py::arg("u"), py::arg("dx"), py::arg("du"), py::arg("alpha"),
+      py::arg("gains"), py::arg("gaps"), py::arg("h"), py::arg("held"), py::arg("touching"), py::arg("actuated"),
+      py::arg("tau_max"), py::arg("kind") = "point",
+      R"doc(FDDP's closed-loop rollout of an SQP step over a shooting trajectory: returns (x, u, a, forces, gaps).
+
+With the K = N + 1 knots x (K, nq + nv) = (q_k, v_k), their actuated torques u (K, nu) (tau = S u: tau[actuated[i]]
+= u[i]), the step dx (K, 2 nv) (tangent space), du (K, nu), the feedback gains (K, nu * 2 nv) (row k the (nu, 2 nv)
+gain K_k in row order), the current gaps (K, 2 nv) and x- = x (+) alpha dx:
+  x^_0 = x-_0,   u^_k = clip(u_k + alpha du_k + K_k (x^_k (-) x-_k), -tau_max, tau_max),
+  x^_{k+1} = shooting_step(x^_k, S u^_k, h, held[k], touching[k]) (+) (1 - alpha) gaps_{k+1}
+(Mastalli et al., "Crocoddyl", ICRA 2020), the last knot's acceleration and forces by constrained_dynamics with
+held[N] (aba when empty). held: K frame sets (names), touching: K - 1, one contact kind. Returns x^ (K, nq + nv),
+u^ (K, nu), a (K, nv), forces (K, m) (lambda_k, world axes, in the first 3 | 6 len(held[k]) entries, zeros after;
+m the largest of those) and the new gaps (K, 2 nv): gaps_0 = x_start (-) x^_0, gaps_{k+1} = the step (-) x^_{k+1}
+((-): difference on q, v_b - v_a). ValueError for inputs of the wrong shape or not finite, alpha outside (0, 1],
+tau_max < 0 or NaN, actuated indices out of range or repeated, and as shooting_step at the first interval that refuses
+its state.)doc");
+}
+
 void expose_contact(py::module_& m) {
   m.def(
       "constrained_dynamics",
@@ -344,6 +424,7 @@ only: ValueError when the frames are redundant at this state, and as impulse_dyn
 frames, a restitution outside [0, 1], a model with mimic joints, non-finite input.)doc");
 
   expose_shooting_step(m);
+  expose_shooting_rollout(m);
   expose_ground_contact(m);
 }
 

@@ -13,10 +13,12 @@
 //   dv~ = h da + dv,   dq~ = E0 dq + h E1 dv~;
 // after it, dv1 = dvplus_dq dq1 + dvplus_dv dv~ (impulse_dynamics_derivatives at (q1, v~), restitution 0).
 // The chain runs on one matrix per stage whose columns are (dq, dv, dtau) of the step's input.
+// The rollout (shooting_rollout) chains the steps of a trajectory under the SQP's feedback, interval after interval.
 #include "pyoptc/shooting_step.hpp"
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -262,6 +264,71 @@ void shooting_step_derivatives(const Model& model, Data& data, ContactData& cd, 
   dx1_dtau.topRows(nv) = S.dq1.rightCols(nv), dx1_dtau.bottomRows(nv) = S.dv1.rightCols(nv);
   da_dx = S.da.leftCols(2 * nv), da_dtau = S.da.rightCols(nv);
   dlambda_dx = S.dlambda.leftCols(2 * nv), dlambda_dtau = S.dlambda.rightCols(nv);
+}
+
+namespace {
+
+// b (-) a for states x = (q, v) (nq + nv): difference_configuration on q, v_b - v_a.
+void state_difference(const Model& model, const ConstVec& xa, const ConstVec& xb, OutVec d) {
+  const int nq = model.nq, nv = model.nv;
+  difference_configuration(model, xa.head(nq), xb.head(nq), d.head(nv));
+  d.tail(nv) = xb.tail(nv) - xa.tail(nv);
+}
+
+// x (+) d (d (2 nv)) into out.
+void state_sum(const Model& model, const ConstVec& x, const ConstVec& d, OutVec out) {
+  const int nq = model.nq, nv = model.nv;
+  integrate_configuration(model, x.head(nq), d.head(nv), out.head(nq));
+  out.tail(nv) = x.tail(nv) + d.tail(nv);
+}
+
+}  // namespace
+
+void shooting_rollout(const Model& model, Data& data, ContactData& cd, const ShootingSchedule& schedule,
+                      const std::vector<int>& actuated, const ConstVec& tau_max, const ConstVec& x_start,
+                      const ConstRows& x, const ConstRows& u, const ConstRows& dx, const ConstRows& du,
+                      const ConstRows& gains, const ConstRows& gaps, double alpha, ShootingRollout& out) {
+  const int nq = model.nq, nv = model.nv, nu = int(actuated.size());
+  const long K = x.rows(), N = K - 1;
+  assert(K >= 1 && long(schedule.held.size()) == K && long(schedule.touching.size()) == N);
+  check_step(schedule.h);
+  int m = 0;
+  for (const HeldFrames& held : schedule.held) m = std::max(m, held.rows());
+  out.x.resize(K, nq + nv), out.u.resize(K, nu), out.a.resize(K, nv), out.gaps.resize(K, 2 * nv);
+  out.forces.setZero(K, m);
+  Eigen::VectorXd x_bar(nq + nv), x1(nq + nv), dev(2 * nv), tau = Eigen::VectorXd::Zero(nv), ui(nu);
+  for (long k = 0; k < K; ++k) {
+    state_sum(model, x.row(k).transpose(), alpha * dx.row(k).transpose(), x_bar);  // x-_k
+    if (k == 0) {
+      out.x.row(0) = x_bar.transpose();
+      state_difference(model, x_start, out.x.row(0).transpose(), out.gaps.row(0).transpose());
+    }
+    if (!out.x.row(k).allFinite())
+      throw InvalidArgument("shooting_rollout: the state of knot " + std::to_string(k) + " is not finite");
+    state_difference(model, x_bar, out.x.row(k).transpose(), dev);
+    ui = u.row(k).transpose() + alpha * du.row(k).transpose() +
+         Eigen::Map<const RowMatrix>(gains.row(k).data(), nu, 2 * nv) * dev;
+    out.u.row(k) = ui.cwiseMax(-tau_max).cwiseMin(tau_max).transpose();
+    for (int i = 0; i < nu; ++i) tau[actuated[size_t(i)]] = out.u(k, i);
+    const HeldFrames& held = schedule.held[size_t(k)];
+    const auto q = out.x.row(k).head(nq).transpose(), v = out.x.row(k).tail(nv).transpose();
+    auto a = out.a.row(k).transpose();
+    auto lambda = out.forces.row(k).head(held.rows()).transpose();
+    if (k == N) {
+      if (held.frames.empty())
+        aba(model, data, q, v, tau, a);
+      else
+        constrained_dynamics(model, data, cd, q, v, tau, held, a, lambda);
+      break;
+    }
+    shooting_step(model, data, cd, q, v, tau, schedule.h, held, schedule.touching[size_t(k)], x1.head(nq),
+                  x1.tail(nv), a, lambda);
+    if (alpha < 1.0)
+      state_sum(model, x1, (1.0 - alpha) * gaps.row(k + 1).transpose(), out.x.row(k + 1).transpose());
+    else
+      out.x.row(k + 1) = x1.transpose();
+    state_difference(model, x1, out.x.row(k + 1).transpose(), out.gaps.row(k + 1).transpose());
+  }
 }
 
 }  // namespace pyoptc

@@ -103,12 +103,14 @@ class Knots:
         self.q_index, self.q_tangent = E[E >= start], Ev[Ev >= (6 if spec.floating_base else 0)]
         self.q_lo, self.q_hi = np.asarray(b.q_min, float)[self.q_index], np.asarray(b.q_max, float)[self.q_index]
         self._deviation = self._deviation_function() if self.scale["state_deviation"] else None
-        self._mapped = {}  # K -> the deviation mapped over K configurations
+        self._mapped = {}  # K -> the deviation mapped over K configurations, its Jacobian's nonzeros' (rows, cols)
+        self.m = schedule.rows * max(len(held) for held in schedule.held)  # the forces' padded width
         self.goal = spec.goal
         self.goal_v = None
         if self.goal is not None and self.goal.v is not None:
             self.goal_v = free_velocity_coordinates(self.model, np.asarray(spec.q0, float), schedule.held[self.N],
                                                     schedule.rows)
+        self._row_layout()
 
     # ------------------------------------------------------------ costs
 
@@ -121,106 +123,132 @@ class Knots:
         return cs.Function("deviation", [q, q_ref], [e, cs.mtimes(cs.jacobian(e, q), tangent)])
 
     def _deviations(self, Q) -> tuple[np.ndarray, np.ndarray]:
-        """(e (K, nv), de/dq (K, nv, nv)) of the configurations Q (K, nq): one mapped call."""
-        K = len(Q)
+        """(e (K, nv), de/dq (K, nv, nv)) of the configurations Q (K, nq): one mapped call (its results read by
+        their nonzeros: numpy's conversion of a sparse DM goes entry by entry, 3x slower)."""
+        K, nv = len(Q), self.nv
         if K not in self._mapped:
-            self._mapped[K] = self._deviation.map(K)
-        e, D = self._mapped[K](Q.T, self.spec.state_reference.q)
-        return np.asarray(e).T, np.asarray(D).reshape(self.nv, K, self.nv).transpose(1, 0, 2)
+            f = self._deviation.map(K)
+            rows, cols = f.sparsity_out(1).get_triplet()
+            self._mapped[K] = f, np.asarray(rows, int), np.asarray(cols, int)
+        f, rows, cols = self._mapped[K]
+        e, D = f(Q.T, self.spec.state_reference.q)
+        dense = np.zeros((nv, K * nv))
+        dense[rows, cols] = D.nonzeros()
+        return np.reshape(e.nonzeros(), (K, nv)), dense.reshape(nv, K, nv).transpose(1, 0, 2)
 
-    def residuals(self, X, U, A, forces) -> list[np.ndarray]:
-        """r_k of every knot (the cost is sum_k |r_k|^2): X (K, nq + nv), U (K, nu), A (K, nv), forces [(m_k,)]."""
+    def deviations(self, X) -> tuple[np.ndarray, np.ndarray] | None:
+        """(e (K, nv), de/dq (K, nv, nv)) of the states X' configurations, None without a state-deviation cost."""
+        return self._deviations(X[:, :self.nq]) if self._deviation is not None else None
+
+    def residuals(self, X, U, A, forces, deviations=None) -> np.ndarray:
+        """R (K, n_r): r_k of every knot in rows (the cost is sum_k |r_k|^2), (effort, forces, acceleration, state
+        deviation) segments of widths (nu, m, nv, 2 nv or 0); X (K, nq + nv), U (K, nu), A (K, nv), forces (K, m)
+        (zero-padded, :attr:`m`); deviations: :meth:`deviations` of X when known."""
         s = self.scale
-        out = [np.concatenate([s["effort"] * u, s["contact_forces"] * lam, s["acceleration"] * a])
-               for u, a, lam in zip(U, A, forces)]
+        parts = [s["effort"] * U, s["contact_forces"] * forces, s["acceleration"] * A]
         if self._deviation is not None:
             ref, w = self.spec.state_reference, s["state_deviation"]
-            e = self._deviations(X[:, :self.nq])[0]
-            out = [np.concatenate([r, w * ref.configuration_weights * ek, w * ref.velocity_weights * x[self.nq:]])
-                   for r, ek, x in zip(out, e, X)]
-        return out
+            e = (deviations if deviations is not None else self.deviations(X))[0]
+            parts += [w * ref.configuration_weights * e, w * ref.velocity_weights * X[:, self.nq:]]
+        return np.hstack(parts)
 
     def term_values(self, X, U, A, forces) -> dict[str, float]:
         """{term: unweighted value} of the cost terms with a weight (the segments of :meth:`residuals` divided by
         their weights: effort, contact forces, acceleration, state deviation, in that order)."""
         weights = dict(self.spec.cost_weights)
-        values = dict.fromkeys(COSTS, 0.0)
-        for r, lam in zip(self.residuals(X, U, A, forces), forces):
-            ends = np.cumsum([self.nu, len(lam), self.nv, 2 * self.nv if self._deviation is not None else 0])
-            for term, segment in zip(COSTS, np.split(r, ends[:-1])):
-                values[term] += float(segment @ segment)
-        return {term: values[term] / weights[term] for term in COSTS if weights.get(term)}
+        R = self.residuals(X, U, A, forces)
+        ends = np.cumsum([self.nu, self.m, self.nv])
+        values = {term: float(np.sum(segment * segment)) for term, segment in zip(COSTS, np.split(R, ends, axis=1))}
+        return {term: values.get(term, 0.0) / weights[term] for term in COSTS if weights.get(term)}
 
-    def residual_jacobians(self, X, dynamics) -> list[tuple[np.ndarray, np.ndarray]]:
-        """(dr_k/dx (n_r, 2 nv), dr_k/du (n_r, nu)) of every knot from its dynamics' Jacobians dynamics[k] =
-        (a_x (nv, 2 nv), a_u (nv, nu), lambda_x, lambda_u)."""
-        s, nv, nu = self.scale, self.nv, self.nu
-        out = []
-        for a_x, a_u, l_x, l_u in dynamics:
-            out.append(([np.zeros((nu, 2 * nv)), s["contact_forces"] * l_x, s["acceleration"] * a_x],
-                        [s["effort"] * np.eye(nu), s["contact_forces"] * l_u, s["acceleration"] * a_u]))
+    def residual_jacobians(self, X, a_x, a_u, l_x, l_u, deviations=None) -> tuple[np.ndarray, np.ndarray]:
+        """(dR/dx (K, n_r, 2 nv), dR/du (K, n_r, nu)): the Jacobians of :meth:`residuals`' rows from the dynamics'
+        a_x (K, nv, 2 nv), a_u (K, nv, nu), lambda_x (K, m, 2 nv), lambda_u (K, m, nu) (zero-padded)."""
+        s, nv, nu, K = self.scale, self.nv, self.nu, len(X)
+        rx = [np.zeros((K, nu, 2 * nv)), s["contact_forces"] * l_x, s["acceleration"] * a_x]
+        ru = [np.broadcast_to(s["effort"] * np.eye(nu), (K, nu, nu)), s["contact_forces"] * l_u,
+              s["acceleration"] * a_u]
         if self._deviation is not None:
             ref, w = self.spec.state_reference, s["state_deviation"]
-            D = self._deviations(X[:, :self.nq])[1]
+            D = (deviations if deviations is not None else self.deviations(X))[1]
+            configuration = np.concatenate([w * ref.configuration_weights[:, None] * D, np.zeros((K, nv, nv))], axis=2)
             velocity = np.hstack([np.zeros((nv, nv)), np.diag(w * ref.velocity_weights)])
-            for (rx, ru), Dk in zip(out, D):
-                rx += [np.hstack([w * ref.configuration_weights[:, None] * Dk, np.zeros((nv, nv))]), velocity]
-                ru += [np.zeros((2 * nv, nu))]
-        return [(np.vstack(rx), np.vstack(ru)) for rx, ru in out]
+            rx += [configuration, np.broadcast_to(velocity, (K, nv, 2 * nv))]
+            ru += [np.zeros((K, 2 * nv, nu))]
+        return np.concatenate(rx, axis=1), np.concatenate(ru, axis=1)
 
     # ------------------------------------------------------------ rows
 
-    def _heights(self, X, jac: bool) -> dict:
-        """{(k, frame): (n . p - height, its Jacobian (2 nv,) or None)} of the swinging and touching-down feet,
-        each frame's kinematics in one batched call over its knots."""
-        sch, nq, nv = self.schedule, self.nq, self.nv
-        out = {}
-        for frame, contact in self.contacts.items():
-            ks = [k for k in range(self.N + 1) if frame in sch.swing[k] or frame in sch.touchdown[k]]
+    def _row_layout(self) -> None:
+        """Where each knot's rows lie in the stacked rows (module docstring; knot by knot, in each: the held feet's
+        pyramids, the swinging and touching-down feet's heights, then the goal at the last knot): per frame its
+        pyramid's (knots, slots in lambda_k, first rows) and its heights' (knots, rows, touching down); the
+        knots' first rows (self.row_starts (K + 1,), the last one where the goal's rows begin)."""
+        sch = self.schedule
+        self._pyramid_rows = {f: ([], [], []) for f in self.contacts}
+        self._height_rows = {f: ([], [], []) for f in self.contacts}
+        starts, row = [], 0
+        for k in range(self.N + 1):
+            starts.append(row)
+            for j, frame in enumerate(sch.held[k]):  # -P f <= 0: the force in the pyramid
+                for part, value in zip(self._pyramid_rows[frame], (k, j, row)):
+                    part.append(value)
+                row += len(self.pyramids[frame])
+            for frame in sch.swing[k] + sch.touchdown[k]:  # above the plane, on it at a touchdown
+                for part, value in zip(self._height_rows[frame], (k, row, frame in sch.touchdown[k])):
+                    part.append(value)
+                row += 1
+        self.row_starts = np.array(starts + [row])
+        self._eq = np.zeros(row, bool)
+        for _, rows, down in self._height_rows.values():
+            self._eq[rows] = down
+
+    def per_knot(self, stacked) -> list:
+        """Stacked rows (:meth:`rows`' c, cx, cu or any array with their first axis) split into the knots' (views)."""
+        return np.split(stacked, self.row_starts[1:-1])
+
+    def rows(self, X, forces, l_x=None, l_u=None) -> Rows:
+        """The rows of all knots stacked (knot k's: rows [row_starts[k], row_starts[k + 1]), the last knot's to the
+        end): X (K, nq + nv), forces (K, m) (zero-padded); with Jacobians when the forces' l_x (K, m, 2 nv), l_u
+        (K, m, nu) are given. Each frame's kinematics in one batched call over its knots."""
+        nq, nv, nu, r = self.nq, self.nv, self.nu, self.schedule.rows
+        jac = l_x is not None
+        n = self.row_starts[-1]
+        c = np.zeros(n)
+        cx, cu = (np.zeros((n, 2 * nv)), np.zeros((n, nu))) if jac else (None, None)
+        for frame, (ks, slots, first) in self._pyramid_rows.items():
             if not ks:
                 continue
-            n = np.asarray(contact.normal, float)
+            P = self.pyramids[frame]
+            f = (r * np.asarray(slots))[:, None] + np.arange(3)
+            rows = np.asarray(first)[:, None] + np.arange(len(P))
+            c[rows] = -forces[np.asarray(ks)[:, None], f] @ P.T
+            if jac:
+                cx[rows] = -P @ l_x[np.asarray(ks)[:, None], f]
+                cu[rows] = -P @ l_u[np.asarray(ks)[:, None], f]
+        for frame, (ks, rows, down) in self._height_rows.items():
+            if not ks:
+                continue
+            contact, sign = self.contacts[frame], np.where(down, 1.0, -1.0)
+            normal = np.asarray(contact.normal, float)
             Q = X[ks, :nq]
-            z = frame_pose(self.model, Q, frame)[:, :3, 3] @ n - contact.height
-            J = frame_jacobian(self.model, Q, frame, "world_aligned")[:, :3] if jac else None
-            for i, k in enumerate(ks):
-                out[k, frame] = (z[i], np.concatenate([n @ J[i], np.zeros(nv)]) if jac else None)
-        return out
-
-    def rows(self, X, forces, jacobians=None) -> list[Rows]:
-        """The rows of every knot (module docstring): X (K, nq + nv), forces [lambda_k]; with Jacobians when
-        ``jacobians`` [(lambda_x, lambda_u) per knot] (the forces' Jacobians) is given."""
-        nq, nv, nu, sch = self.nq, self.nv, self.nu, self.schedule
-        jac = jacobians is not None
-        heights = self._heights(X, jac)
-        out = []
-        for k in range(self.N + 1):
-            lam, q, v = forces[k], X[k, :nq], X[k, nq:]
-            l_x, l_u = jacobians[k] if jac else (None, None)
-            c, cx, cu, eq = [], [], [], []
+            c[rows] = sign * (frame_pose(self.model, Q, frame)[:, :3, 3] @ normal - contact.height)
+            if jac:
+                cx[rows, :nv] = sign[:, None] * (normal @ frame_jacobian(self.model, Q, frame, "world_aligned")[:, :3])
+        out = Rows(c, cx, cu, self._eq)
+        if self.goal is not None:
+            goal = []
 
             def add(value, jx, ju, equality):
                 value = np.atleast_1d(value)
-                c.append(value)
-                eq.append(np.full(len(value), equality))
-                if jac:
-                    cx.append(jx if jx is not None else np.zeros((len(value), 2 * nv)))
-                    cu.append(ju if ju is not None else np.zeros((len(value), nu)))
+                goal.append(Rows(value, jx if jx is not None or not jac else np.zeros((len(value), 2 * nv)),
+                                 ju if ju is not None or not jac else np.zeros((len(value), nu)),
+                                 np.full(len(value), equality)))
 
-            for j, frame in enumerate(sch.held[k]):  # -P f <= 0: the force in the pyramid
-                P, f = self.pyramids[frame], slice(j * sch.rows, j * sch.rows + 3)
-                add(-P @ lam[f], -P @ l_x[f] if jac else None, -P @ l_u[f] if jac else None, False)
-            for frame in sch.swing[k] + sch.touchdown[k]:  # above the plane, on it at a touchdown
-                z, jz = heights[k, frame]
-                down = frame in sch.touchdown[k]
-                add(z if down else -z, ((jz if down else -jz)[None]) if jac else None, None, down)
-            if k == self.N and self.goal is not None:
-                self._goal_rows(q, v, add, jac)
-            if not c:
-                out.append(Rows(np.zeros(0), np.zeros((0, 2 * nv)), np.zeros((0, nu)), np.zeros(0, bool)))
-            else:
-                out.append(Rows(np.concatenate(c), np.vstack(cx) if jac else None, np.vstack(cu) if jac else None,
-                                np.concatenate(eq)))
+            self._goal_rows(X[-1, :nq], X[-1, nq:], add, jac)
+            parts = [out] + goal
+            out = Rows(np.concatenate([p.c for p in parts]), np.vstack([p.cx for p in parts]) if jac else None,
+                       np.vstack([p.cu for p in parts]) if jac else None, np.concatenate([p.eq for p in parts]))
         return out
 
     def _goal_rows(self, q, v, add, jac):
@@ -248,13 +276,13 @@ class Knots:
 
     # ------------------------------------------------------------ boxes
 
-    def state_box(self, x) -> tuple[np.ndarray, np.ndarray]:
-        """(lo, hi) (2 nv,) of the step dx at a knot: joint and velocity limits minus the state (on 1-dof joints
-        and velocities the tangent step is additive)."""
+    def state_box(self, X) -> tuple[np.ndarray, np.ndarray]:
+        """(lo, hi) (K, 2 nv) of the steps dx at the knots X (K, nq + nv): joint and velocity limits minus the
+        state (on 1-dof joints and velocities the tangent step is additive)."""
         nq, nv = self.nq, self.nv
-        lo, hi = np.full(2 * nv, -np.inf), np.full(2 * nv, np.inf)
-        lo[self.q_tangent], hi[self.q_tangent] = self.q_lo - x[self.q_index], self.q_hi - x[self.q_index]
-        lo[nv:], hi[nv:] = -self.v_max - x[nq:], self.v_max - x[nq:]
+        lo, hi = np.full((len(X), 2 * nv), -np.inf), np.full((len(X), 2 * nv), np.inf)
+        lo[:, self.q_tangent], hi[:, self.q_tangent] = self.q_lo - X[:, self.q_index], self.q_hi - X[:, self.q_index]
+        lo[:, nv:], hi[:, nv:] = -self.v_max - X[:, nq:], self.v_max - X[:, nq:]
         return lo, hi
 
     def quasi_static(self, q, frames) -> np.ndarray:

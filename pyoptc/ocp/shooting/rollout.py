@@ -7,8 +7,9 @@ x^_0 = x_0 (+) alpha dx_0,
 
 so the gaps g shrink to (1 - alpha) g, as the QP's linear model predicts, and close at a full step; to first
 order in alpha it is the linear update x (+) alpha dx, the feedback K keeps the nonlinear trajectory near the
-QP's prediction. Torques are clipped to their limits. The gains are the QP's (pyoptc.solve_ocp_qp's feedback
-with feedback_weight=ROW_WEIGHT: its Riccati recursion at the solution with each stage row's barrier Hessian,
+QP's prediction. Torques are clipped to their limits. The rollout is one C++ call over the intervals
+(pyoptc.shooting_rollout, beside the step in cpp/src/shooting_step.cpp). The gains are the QP's (pyoptc.solve_ocp_qp's
+feedback with feedback_weight=ROW_WEIGHT: its Riccati recursion at the solution with each stage row's barrier Hessian,
 multiplier / slack, capped), so that the rows the solution holds active are respected. Measured on the legged benchmarks (branch ddp, sqp_rollout.py): the Solo12 jump in
 19-23 SQP iterations instead of 38, the Talos squat 5 instead of 15, the trot 12 instead of 22; a cap of 1e2 on
 the row weights (0: 47 / 24 on the jump, 1e4: stiff gains push the landing's forces out of the cone). This module
@@ -18,6 +19,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..._core import shooting_rollout
+
 #: the cap on the rows' barrier weights in the gains (see the module docstring)
 ROW_WEIGHT = 1e2
 
@@ -26,23 +29,12 @@ def closed_loop(tr, X, U, dX, dU, alpha: float, gains: list, gaps: np.ndarray):
     """(X^, U^, Evaluation) of the trial point at step length alpha (module docstring) on a ShootingTranscription
     tr, or None where a step or a projection refuses a state. X (N + 1, nq + nv), U (N + 1, nu), dX (N + 1, 2 nv),
     dU (N + 1, nu), gains: N + 1 of (nu, 2 nv), gaps (N + 1, 2 nv) the current ones."""
-    N, nq, nv = tr.N, tr.nq, tr.nv
-    tau_max = tr.knots.tau_max
-    Xn, Un = np.empty_like(X), np.empty_like(U)
-    a, forces, new_gaps = np.zeros((N + 1, nv)), [], np.zeros_like(gaps)
-    X_bar = tr.plus(X, alpha * dX)  # the linear update, the feedback's reference
-    Xn[0] = X_bar[0]  # x_0: the QP's dx_0 = -g_0 (the start)
-    new_gaps[0] = tr.tangent(tr.x_start, Xn[0])
+    sch, K = tr.schedule, tr.N + 1
     try:
-        for k in range(N + 1):
-            Un[k] = np.clip(U[k] + alpha * dU[k] + gains[k] @ tr.tangent(X_bar[k], Xn[k]), -tau_max, tau_max)
-            if k == N:
-                a[N], lam = tr.knot_dynamics(N, Xn[N], Un[N])
-            else:
-                x1, a[k], lam = tr.step(k, Xn[k], Un[k])
-                Xn[k + 1] = tr.plus(x1[None], (1 - alpha) * gaps[k + 1][None])[0] if alpha < 1 else x1
-                new_gaps[k + 1] = tr.tangent(x1, Xn[k + 1])
-            forces.append(lam)
+        Xn, Un, a, forces, new_gaps = shooting_rollout(
+            tr.model, tr.x_start, X, U, dX, dU, alpha, np.reshape(gains, (K, tr.nu * 2 * tr.nv)), gaps, tr.h,
+            [list(held) for held in sch.held], [list(t) for t in sch.touching], tr.knots.act.tolist(), tr.knots.tau_max,
+            sch.kind)
     except ValueError:
         return None
     if not (np.all(np.isfinite(Xn)) and np.all(np.isfinite(new_gaps)) and np.all(np.isfinite(a))):

@@ -30,30 +30,36 @@ def step(model, h: float, q, v, tau, held, touching, kind):
     return q1, v1, a, np.asarray(forces).ravel()
 
 
-def steps(model, schedule, h: float, X, Tau):
-    """(X1 (N, nq + nv), A (N, nv), [lambda_k (m_k,)]) of the intervals k = 0..N-1 from their knots X[:N]
-    (N + 1 or N rows) and torques Tau (N, nv); ValueError where a step refuses its knot."""
+def steps(model, schedule, h: float, X, Tau, m: int):
+    """(X1 (N, nq + nv), A (N, nv), forces (N, m)) of the intervals k = 0..N-1 from their knots X[:N] (N + 1 or N
+    rows) and torques Tau (N, nv), lambda_k in the first entries of forces[k] (zeros after: m >= every held set's
+    rows); ValueError where a step refuses its knot."""
     N, nq = schedule.N, model.nq
-    X1, A, forces = np.zeros((N, X.shape[1])), np.zeros((N, model.nv)), [None] * N
+    X1, A, forces = np.zeros((N, X.shape[1])), np.zeros((N, model.nv)), np.zeros((N, m))
     for (held, touching), ks in _groups(schedule, range(N)).items():
         q1, v1, a, f = shooting_step(model, X[ks, :nq], X[ks, nq:], Tau[ks], h, list(held), list(touching),
                                      schedule.kind)
         X1[ks, :nq], X1[ks, nq:], A[ks] = q1, v1, a
-        for i, k in enumerate(ks):
-            forces[k] = np.asarray(f[i]).ravel()
+        forces[ks, :f[0].size] = f.reshape(len(ks), f[0].size)
     return X1, A, forces
 
 
-def steps_derivatives(model, schedule, h: float, X, Tau) -> list:
-    """Per interval k = 0..N-1: (F_x (2 nv, 2 nv), F_tau (2 nv, nv), a_x (nv, 2 nv), a_tau (nv, nv), lambda_x
-    (m, 2 nv), lambda_tau (m, nv)) in the tangent space (pyoptc.shooting_step_derivatives)."""
-    N, nq = schedule.N, model.nq
-    out = [None] * N
+def derivatives(model, schedule, h: float, X, Tau, m: int) -> tuple:
+    """The Jacobians of a trajectory's K = N + 1 knots in the tangent space: the intervals' steps F_x (N, 2 nv, 2 nv),
+    F_tau (N, 2 nv, nv) (pyoptc.shooting_step_derivatives) and the knots' dynamics a_x (K, nv, 2 nv), a_tau
+    (K, nv, nv), lambda_x (K, m, 2 nv), lambda_tau (K, m, nv) (the last knot's at its own torque, Tau (K, nv)),
+    the forces' rows zero-padded to m as in :func:`steps`."""
+    N, nq, nv = schedule.N, model.nq, model.nv
+    out = (np.zeros((N, 2 * nv, 2 * nv)), np.zeros((N, 2 * nv, nv)), np.zeros((N + 1, nv, 2 * nv)),
+           np.zeros((N + 1, nv, nv)), np.zeros((N + 1, m, 2 * nv)), np.zeros((N + 1, m, nv)))
     for (held, touching), ks in _groups(schedule, range(N)).items():
         parts = shooting_step_derivatives(model, X[ks, :nq], X[ks, nq:], Tau[ks], h, list(held), list(touching),
                                           schedule.kind)
-        for i, k in enumerate(ks):
-            out[k] = tuple(np.asarray(p[i]) for p in parts)
+        for stacked, part in zip(out, parts):
+            stacked[ks, :part.shape[1]] = part
+    last = dynamics_derivatives(model, X[N, :nq], X[N, nq:], Tau[N], schedule.held[N], schedule.kind)
+    for stacked, part in zip(out[2:], last):
+        stacked[N, :len(part)] = part
     return out
 
 

@@ -21,7 +21,7 @@ from ..trajectory import Trajectory
 from .knots import COSTS, Knots
 from .schedule import ContactSchedule
 from .sqp import ShootingSQP
-from .step import dynamics, dynamics_derivatives, step, steps, steps_derivatives
+from .step import derivatives, dynamics, steps
 
 #: what a multiple-shooting problem cannot hold yet (the spec's field, what to say)
 UNSUPPORTED = (("waypoints", "waypoints"), ("path_constraints", "path constraints (nor collision avoidance)"),
@@ -45,11 +45,11 @@ def refuse(spec) -> None:
 
 @dataclass
 class Evaluation:
-    """A trajectory's dynamics: a (N + 1, nv), forces [lambda_k (m_k,)] (N + 1), gaps (N + 1, 2 nv) (gaps[0]:
-    x_0 (-) the start)."""
+    """A trajectory's dynamics: a (N + 1, nv), forces (N + 1, m) (lambda_k in the first entries of row k, zeros
+    after: Knots.m), gaps (N + 1, 2 nv) (gaps[0]: x_0 (-) the start)."""
 
     a: np.ndarray
-    forces: list
+    forces: np.ndarray
     gaps: np.ndarray
 
 
@@ -134,16 +134,12 @@ class ShootingTranscription:
             moved = moved + share * d
         return X
 
-    def step(self, k: int, x, u) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(x_{k+1} = F_k(x_k, u_k), a_k, lambda_k) of interval k; ValueError where the step refuses x_k."""
-        nq, sch = self.nq, self.schedule
-        q1, v1, a, lam = step(self.model, self.h, x[:nq], x[nq:], self.S @ u, sch.held[k], sch.touching[k], sch.kind)
-        return np.concatenate([q1, v1]), a, lam
-
     def knot_dynamics(self, k: int, x, u) -> tuple[np.ndarray, np.ndarray]:
-        """(a_k, lambda_k) at knot k with the feet of held[k] (the last knot's: its own torque u_N)."""
+        """(a_k, lambda_k (m,), zero-padded) at knot k with the feet of held[k] (the last knot's: its own torque
+        u_N)."""
         sch = self.schedule
-        return dynamics(self.model, x[:self.nq], x[self.nq:], self.S @ u, sch.held[k], sch.kind)
+        a, lam = dynamics(self.model, x[:self.nq], x[self.nq:], self.S @ u, sch.held[k], sch.kind)
+        return a, np.concatenate([lam, np.zeros(self.knots.m - len(lam))])
 
     @staticmethod
     def evaluation(a, forces, gaps) -> Evaluation:
@@ -155,7 +151,7 @@ class ShootingTranscription:
         gaps = np.zeros((self.N + 1, 2 * self.nv))
         gaps[0] = self.tangent(self.x_start, X[0])
         try:
-            X1, A, forces = steps(self.model, self.schedule, self.h, X, U @ self.S.T)
+            X1, A, forces = steps(self.model, self.schedule, self.h, X, U @ self.S.T, self.knots.m)
             a_N, lam = self.knot_dynamics(self.N, X[-1], U[-1])
         except ValueError:
             if strict:
@@ -165,19 +161,21 @@ class ShootingTranscription:
         gaps[1:, :self.nv] = difference(self.model, X1[:, :nq], X[1:, :nq])
         gaps[1:, self.nv:] = X[1:, nq:] - X1[:, nq:]
         a = np.vstack([A, a_N])
-        return Evaluation(a, forces + [lam], gaps) if np.all(np.isfinite(gaps)) and np.all(np.isfinite(a)) else None
+        finite = np.all(np.isfinite(gaps)) and np.all(np.isfinite(a))
+        return Evaluation(a, np.vstack([forces, lam]), gaps) if finite else None
 
     def cost(self, X, U, ev: Evaluation) -> float:
-        return float(sum(r @ r for r in self.knots.residuals(X, U, ev.a, ev.forces)))
+        R = self.knots.residuals(X, U, ev.a, ev.forces)
+        return float(np.sum(R * R))
 
     def violation(self, X, U, ev: Evaluation) -> np.ndarray:
         """|violations| of the gaps, the rows and the boxes (absolute values, one entry each)."""
-        kn, parts = self.knots, [ev.gaps.ravel()]
-        for k, rows in enumerate(kn.rows(X, ev.forces)):
-            lo, hi = kn.state_box(X[k])
-            parts += [np.where(rows.eq, np.abs(rows.c), np.maximum(0.0, rows.c)), np.maximum(lo, 0.0),
-                      np.maximum(-hi, 0.0), np.maximum(np.abs(U[k]) - kn.tau_max, 0.0)]
-        return np.abs(np.concatenate(parts))
+        kn = self.knots
+        rows = kn.rows(X, ev.forces)
+        lo, hi = kn.state_box(X)
+        return np.abs(np.concatenate([ev.gaps.ravel(), np.where(rows.eq, np.abs(rows.c), np.maximum(0.0, rows.c)),
+                                      np.maximum(lo, 0.0).ravel(), np.maximum(-hi, 0.0).ravel(),
+                                      np.maximum(np.abs(U) - kn.tau_max, 0.0).ravel()]))
 
     # ------------------------------------------------------------ the Gauss-Newton QP
 
@@ -186,46 +184,38 @@ class ShootingTranscription:
         {A, B, b, Q, S, R, q, r, C, D, lg, ug, x_init}: min sum_k |r_k + R_k (dx_k, du_k)|^2 (+ regularization
         |(dx, du)|^2), dx_{k+1} = A_k dx_k + B_k du_k - gap_{k+1}, the knots' rows linearized, the boxes as rows
         (their indices per stage in ``boxes``); stage N + 1 a copy of the last state (solve_ocp_qp's last stage
-        has no control, the last knot has u_N)."""
-        kn, sch, nq, nv, nu, N = self.knots, self.schedule, self.nq, self.nv, self.nu, self.N
+        has no control, the last knot has u_N). The knots' blocks are computed stacked (K = N + 1 at once)."""
+        kn, sch, nv, nu, act = self.knots, self.schedule, self.nv, self.nu, self.knots.act
         nx = 2 * nv
-        st = {key: [] for key in ("A", "B", "b", "Q", "S", "R", "q", "r", "C", "D", "lg", "ug")}
-        boxes, dynamics = [], []
-        derivatives = steps_derivatives(self.model, sch, self.h, X, U @ self.S.T)
-        for k in range(N + 1):
-            x, tau = X[k], self.S @ U[k]
-            if k < N:
-                Fx, Ft, a_x, a_t, l_x, l_t = derivatives[k]
-                st["A"].append(Fx)
-                st["B"].append(Ft @ self.S)
-                st["b"].append(-ev.gaps[k + 1])
-            else:
-                a_x, a_t, l_x, l_t = dynamics_derivatives(self.model, x[:nq], x[nq:], tau, sch.held[k], sch.kind)
-                st["A"].append(np.eye(nx))
-                st["B"].append(np.zeros((nx, nu)))
-                st["b"].append(np.zeros(nx))
-            dynamics.append((a_x, a_t @ self.S, l_x, l_t @ self.S))
-        residuals = kn.residuals(X, U, ev.a, ev.forces)
-        jacobians = kn.residual_jacobians(X, dynamics)
-        all_rows = kn.rows(X, ev.forces, [(l_x, l_u) for _, _, l_x, l_u in dynamics])
-        for k in range(N + 1):
-            x, u, r, (rx, ru), rows = X[k], U[k], residuals[k], jacobians[k], all_rows[k]
-            st["Q"].append(2 * rx.T @ rx + regularization * np.eye(nx))
-            st["S"].append(2 * ru.T @ rx)
-            st["R"].append(2 * ru.T @ ru + regularization * np.eye(nu))
-            st["q"].append(2 * rx.T @ r)
-            st["r"].append(2 * ru.T @ r)
-            lo, hi = kn.state_box(x)
-            lo, hi = np.concatenate([lo, -kn.tau_max - u]), np.concatenate([hi, kn.tau_max - u])
-            if k == 0:
-                lo[:nx], hi[:nx] = -np.inf, np.inf  # x_init holds x_0
-            box = np.flatnonzero(np.isfinite(lo) | np.isfinite(hi))
+        Fx, Ft, a_x, a_t, l_x, l_t = derivatives(self.model, sch, self.h, X, U @ self.S.T, kn.m)
+        a_u, l_u = a_t[:, :, act], l_t[:, :, act]  # (d/dtau S = the actuated columns)
+        deviations = kn.deviations(X)
+        r = kn.residuals(X, U, ev.a, ev.forces, deviations)
+        rx, ru = kn.residual_jacobians(X, a_x, a_u, l_x, l_u, deviations)
+        rxT, ruT = rx.transpose(0, 2, 1), ru.transpose(0, 2, 1)
+        Q, S, R = 2 * rxT @ rx + regularization * np.eye(nx), 2 * ruT @ rx, 2 * ruT @ ru + regularization * np.eye(nu)
+        q, r_u = 2 * (rxT @ r[:, :, None])[:, :, 0], 2 * (ruT @ r[:, :, None])[:, :, 0]
+        rows = kn.rows(X, ev.forces, l_x, l_u)
+        lg_rows, ug_rows = np.where(rows.eq, -rows.c, -np.inf), -rows.c
+        lo, hi = kn.state_box(X)
+        lo, hi = np.hstack([lo, -kn.tau_max - U]), np.hstack([hi, kn.tau_max - U])
+        lo[0, :nx], hi[0, :nx] = -np.inf, np.inf  # x_init holds x_0
+        finite = np.isfinite(lo) | np.isfinite(hi)
+        eye = np.eye(nx + nu)
+        st = {"A": list(Fx), "B": list(Ft[:, :, act]), "b": list(-ev.gaps[1:]), "Q": list(Q), "S": list(S),
+              "R": list(R), "q": list(q), "r": list(r_u), "C": [], "D": [], "lg": [], "ug": []}
+        st["A"].append(np.eye(nx))  # the last knot's stage: to the copy
+        st["B"].append(np.zeros((nx, nu)))
+        st["b"].append(np.zeros(nx))
+        boxes = []
+        for k, (cx, cu, lg, ug) in enumerate(zip(*(kn.per_knot(x) for x in (rows.cx, rows.cu, lg_rows, ug_rows)))):
+            box = np.flatnonzero(finite[k])
             boxes.append(box)
-            E = np.eye(nx + nu)[box]
-            st["C"].append(np.vstack([rows.cx, E[:, :nx]]))
-            st["D"].append(np.vstack([rows.cu, E[:, nx:]]))
-            st["lg"].append(np.concatenate([np.where(rows.eq, -rows.c, -np.inf), lo[box]]))
-            st["ug"].append(np.concatenate([-rows.c, hi[box]]))
+            E = eye[box]
+            st["C"].append(np.vstack([cx, E[:, :nx]]))
+            st["D"].append(np.vstack([cu, E[:, nx:]]))
+            st["lg"].append(np.concatenate([lg, lo[k, box]]))
+            st["ug"].append(np.concatenate([ug, hi[k, box]]))
         st["Q"].append(regularization * np.eye(nx))  # the copy stage
         st["q"].append(np.zeros(nx))
         st["C"].append(np.zeros((0, nx)))
