@@ -203,10 +203,6 @@ class Knots:
         for _, rows, down in self._height_rows.values():
             self._eq[rows] = down
 
-    def per_knot(self, stacked) -> list:
-        """Stacked rows (:meth:`rows`' c, cx, cu or any array with their first axis) split into the knots' (views)."""
-        return np.split(stacked, self.row_starts[1:-1])
-
     def rows(self, X, forces, l_x=None, l_u=None) -> Rows:
         """The rows of all knots stacked (knot k's: rows [row_starts[k], row_starts[k + 1]), the last knot's to the
         end): X (K, nq + nv), forces (K, m) (zero-padded); with Jacobians when the forces' l_x (K, m, 2 nv), l_u

@@ -43,6 +43,33 @@ def refuse(spec) -> None:
         raise ValueError(f"multiple-shooting has the cost terms {', '.join(COSTS)}, not {', '.join(terms)}" + other)
 
 
+def stage_rows(knots, rows, lo, hi) -> tuple[list, list, list, list, list]:
+    """(C, D, lg, ug, boxes) per knot, in pyoptc.solve_ocp_qp's form lg <= C dx + D du <= ug: the knots' rows
+    linearized (Knots.rows with Jacobians; lg = -c on the equalities, -inf on the others; ug = -c), then the
+    boxes lo <= (dx, du) <= hi (lo, hi (K, 2 nv + nu)) on the entries with a finite bound as rows of the identity
+    (boxes: their indices per knot). Built stacked, knot k's block [rows_k; boxes_k] after knot k - 1's, and
+    split into views."""
+    nx = lo.shape[1] - knots.nu
+    K, first = len(lo), knots.row_starts[:-1]
+    n_rows = np.diff(np.append(first, len(rows.c)))
+    k_box, box = np.nonzero(np.isfinite(lo) | np.isfinite(hi))
+    n_box = np.bincount(k_box, minlength=K)
+    starts = np.concatenate([[0], np.cumsum(n_rows + n_box)])
+    at_row = np.repeat(starts[:-1] - first, n_rows) + np.arange(len(rows.c))  # the rows' places
+    at_box = np.repeat(starts[:-1] + n_rows - np.cumsum(n_box) + n_box, n_box) + np.arange(len(box))
+    C, D = np.zeros((starts[-1], nx)), np.zeros((starts[-1], knots.nu))
+    lg, ug = np.zeros(starts[-1]), np.zeros(starts[-1])
+    C[at_row], D[at_row] = rows.cx, rows.cu
+    lg[at_row], ug[at_row] = np.where(rows.eq, -rows.c, -np.inf), -rows.c
+    state = box < nx
+    C[at_box[state], box[state]] = 1.0
+    D[at_box[~state], box[~state] - nx] = 1.0
+    lg[at_box], ug[at_box] = lo[k_box, box], hi[k_box, box]
+    ends = starts[1:-1]
+    return (np.split(C, ends), np.split(D, ends), np.split(lg, ends), np.split(ug, ends),
+            np.split(box, np.cumsum(n_box)[:-1]))
+
+
 @dataclass
 class Evaluation:
     """A trajectory's dynamics: a (N + 1, nv), forces (N + 1, m) (lambda_k in the first entries of row k, zeros
@@ -196,26 +223,15 @@ class ShootingTranscription:
         Q, S, R = 2 * rxT @ rx + regularization * np.eye(nx), 2 * ruT @ rx, 2 * ruT @ ru + regularization * np.eye(nu)
         q, r_u = 2 * (rxT @ r[:, :, None])[:, :, 0], 2 * (ruT @ r[:, :, None])[:, :, 0]
         rows = kn.rows(X, ev.forces, l_x, l_u)
-        lg_rows, ug_rows = np.where(rows.eq, -rows.c, -np.inf), -rows.c
         lo, hi = kn.state_box(X)
         lo, hi = np.hstack([lo, -kn.tau_max - U]), np.hstack([hi, kn.tau_max - U])
         lo[0, :nx], hi[0, :nx] = -np.inf, np.inf  # x_init holds x_0
-        finite = np.isfinite(lo) | np.isfinite(hi)
-        eye = np.eye(nx + nu)
+        C, D, lg, ug, boxes = stage_rows(kn, rows, lo, hi)
         st = {"A": list(Fx), "B": list(Ft[:, :, act]), "b": list(-ev.gaps[1:]), "Q": list(Q), "S": list(S),
-              "R": list(R), "q": list(q), "r": list(r_u), "C": [], "D": [], "lg": [], "ug": []}
+              "R": list(R), "q": list(q), "r": list(r_u), "C": C, "D": D, "lg": lg, "ug": ug}
         st["A"].append(np.eye(nx))  # the last knot's stage: to the copy
         st["B"].append(np.zeros((nx, nu)))
         st["b"].append(np.zeros(nx))
-        boxes = []
-        for k, (cx, cu, lg, ug) in enumerate(zip(*(kn.per_knot(x) for x in (rows.cx, rows.cu, lg_rows, ug_rows)))):
-            box = np.flatnonzero(finite[k])
-            boxes.append(box)
-            E = eye[box]
-            st["C"].append(np.vstack([cx, E[:, :nx]]))
-            st["D"].append(np.vstack([cu, E[:, nx:]]))
-            st["lg"].append(np.concatenate([lg, lo[k, box]]))
-            st["ug"].append(np.concatenate([ug, hi[k, box]]))
         st["Q"].append(regularization * np.eye(nx))  # the copy stage
         st["q"].append(np.zeros(nx))
         st["C"].append(np.zeros((0, nx)))
