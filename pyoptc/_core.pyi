@@ -801,7 +801,7 @@ def shooting_step_derivatives(model: Model, q: numpy.typing.ArrayLike, v: numpy.
     (q1, v~). ValueError as shooting_step, and for a held set redundant at q (its forces' derivatives are not
     computed, as constrained_dynamics_derivatives).
     """
-def solve_ocp_qp(A: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], B: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], b: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]], Q: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], S: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], R: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], q: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]], r: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]], C: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], D: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], lg: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]], ug: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]], x_init: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], *, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10, max_iterations: typing.SupportsInt | typing.SupportsIndex = 100, feedback_weight: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> dict:
+def solve_ocp_qp(A: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], B: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], b: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]], Q: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], S: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], R: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], q: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]], r: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]], C: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], D: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], lg: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]], ug: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]], x_init: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], *, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10, max_iterations: typing.SupportsInt | typing.SupportsIndex = 100, feedback_weight: typing.SupportsFloat | typing.SupportsIndex = 0.0, active_set: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.int32, "[m, 1]"]] | None = None) -> dict:
     """
     Solve the linear-quadratic optimal control problem with stage rows
     
@@ -825,16 +825,23 @@ def solve_ocp_qp(A: collections.abc.Sequence[typing.Annotated[numpy.typing.Array
     factorization of the last Newton system (du_k = K_k dx_k + k_k minimizes the step's quadratic model over
     dx_(k+1) = A_k dx_k + B_k du_k with each stage's Hessian [[Q, S^T], [S, R]] + G^T diag(w) G + E^T E / delta:
     E the equality rows, delta = 1e-6 / max|H|, G the inequality rows with the barrier's weights w = lambda / s,
-    or, once the solution is polished, w = 1 / delta on the active rows and 0 on the others; with no rows, the
+    or, once the solution is polished, w = 1e6 max|H| / |row|^2 (at most 1 / delta) on the active rows and 0 on the others; with no rows, the
     finite-horizon LQR's gains; feedback_weight > 0: instead at the returned iterate with every weight capped,
     w = min(lambda / s, feedback_weight) and feedback_weight on the equality rows, rows held softly; for a
-    closed-loop rollout of a nonlinear model; empty if no factorization succeeded), iterations, converged, status ("converged": complementary and feasible to the tolerance and
+    closed-loop rollout of a nonlinear model; empty if no factorization succeeded), active_set: N + 1 int arrays
+    (ng_k,), the rows held at the solution (+1 the upper bound, -1 the lower one, 0 free; 0 on equality rows),
+    warm_started, iterations (interior-point iterations), converged, status ("converged": complementary and feasible to the tolerance and
     stationary, polished, or else no longer moving, or the barrier weights of the active rows overflowed there;
     "max_iterations"; "singular": a stage's Newton system could not be
     factored before, the Hessian not positive definite on the controls or the rows infeasible; "diverged": a
     non-finite step, the rows likely infeasible; x and u are then the last finite iterate), objective,
     violation (the rows' largest excess over their bounds), complementarity (s^T lambda / m), dual_residual
     (the largest reduced gradient of the Lagrangian along the controls)}.
-    ValueError on inconsistent sizes, non-finite data or lg > ug.
+    active_set (optional): a guess of that active set in the same form (a previous solve's, e.g. the last SQP
+    iteration's QP), a warm start: that set's equality-constrained problem is solved first and corrected by the
+    primal-dual active-set update (a few Riccati factorizations); the interior point runs only if that does not
+    reach the solution (warm_started False). The result is the same solution either way, to the tolerance.
+    ValueError on inconsistent sizes, non-finite data, lg > ug, or an active_set guess not of N + 1 arrays (ng_k,)
+    of -1, 0, 1.
     """
 SINGULAR_PIVOT_RATIO: float = 1e-12

@@ -2,6 +2,8 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <optional>
+
 #include "pyoptc/errors.hpp"
 #include "pyoptc/ocp_qp.hpp"
 
@@ -32,7 +34,7 @@ void expose_optimization(py::module_& m) {
       [](const Matrices& A, const Matrices& B, const Vectors& b, const Matrices& Q, const Matrices& S,
          const Matrices& R, const Vectors& q, const Vectors& r, const Matrices& C, const Matrices& D,
          const Vectors& lg, const Vectors& ug, const Eigen::VectorXd& x_init, double tolerance, int max_iterations,
-         double feedback_weight) {
+         double feedback_weight, const std::optional<std::vector<Eigen::VectorXi>>& active_set) {
         const size_t N = A.size();
         check_count(B.size(), N, "B");
         check_count(b.size(), N, "b");
@@ -54,7 +56,8 @@ void expose_optimization(py::module_& m) {
         OcpQpResult res;
         {
           py::gil_scoped_release release;
-          res = solve_ocp_qp(stages, x_init, {tolerance, max_iterations, feedback_weight});
+          res = solve_ocp_qp(stages, x_init, {tolerance, max_iterations, feedback_weight},
+                             active_set.value_or(OcpQpActiveSet{}));
         }
         const Eigen::Index nu = N ? B[0].cols() : 0;
         py::dict out;
@@ -66,6 +69,10 @@ void expose_optimization(py::module_& m) {
         py::list feedback;
         for (const auto& K : res.feedback) feedback.append(py::cast(K));
         out["feedback"] = feedback;
+        py::list active;
+        for (const auto& a : res.active_set) active.append(py::cast(a));
+        out["active_set"] = active;
+        out["warm_started"] = res.warm_started;
         out["iterations"] = res.iterations;
         out["converged"] = res.converged;
         out["status"] = res.status;
@@ -78,6 +85,7 @@ void expose_optimization(py::module_& m) {
       py::arg("A"), py::arg("B"), py::arg("b"), py::arg("Q"), py::arg("S"), py::arg("R"), py::arg("q"), py::arg("r"),
       py::arg("C"), py::arg("D"), py::arg("lg"), py::arg("ug"), py::arg("x_init"), py::kw_only(),
       py::arg("tolerance") = 1e-10, py::arg("max_iterations") = 100, py::arg("feedback_weight") = 0.0,
+      py::arg("active_set") = py::none(),
       R"(Solve the linear-quadratic optimal control problem with stage rows
 
     min  sum_{k<N} 1/2 [x;u]^T [[Q, S^T], [S, R]] [x;u] + q^T x + r^T u  +  1/2 x_N^T Q_N x_N + q_N^T x_N
@@ -100,17 +108,24 @@ equality-constrained problem, exact to round-off), feedback: N arrays K_k (nu, n
 factorization of the last Newton system (du_k = K_k dx_k + k_k minimizes the step's quadratic model over
 dx_(k+1) = A_k dx_k + B_k du_k with each stage's Hessian [[Q, S^T], [S, R]] + G^T diag(w) G + E^T E / delta:
 E the equality rows, delta = 1e-6 / max|H|, G the inequality rows with the barrier's weights w = lambda / s,
-or, once the solution is polished, w = 1 / delta on the active rows and 0 on the others; with no rows, the
+or, once the solution is polished, w = 1e6 max|H| / |row|^2 (at most 1 / delta) on the active rows and 0 on the others; with no rows, the
 finite-horizon LQR's gains; feedback_weight > 0: instead at the returned iterate with every weight capped,
 w = min(lambda / s, feedback_weight) and feedback_weight on the equality rows, rows held softly; for a
-closed-loop rollout of a nonlinear model; empty if no factorization succeeded), iterations, converged, status ("converged": complementary and feasible to the tolerance and
+closed-loop rollout of a nonlinear model; empty if no factorization succeeded), active_set: N + 1 int arrays
+(ng_k,), the rows held at the solution (+1 the upper bound, -1 the lower one, 0 free; 0 on equality rows),
+warm_started, iterations (interior-point iterations), converged, status ("converged": complementary and feasible to the tolerance and
 stationary, polished, or else no longer moving, or the barrier weights of the active rows overflowed there;
 "max_iterations"; "singular": a stage's Newton system could not be
 factored before, the Hessian not positive definite on the controls or the rows infeasible; "diverged": a
 non-finite step, the rows likely infeasible; x and u are then the last finite iterate), objective,
 violation (the rows' largest excess over their bounds), complementarity (s^T lambda / m), dual_residual
 (the largest reduced gradient of the Lagrangian along the controls)}.
-ValueError on inconsistent sizes, non-finite data or lg > ug.)");
+active_set (optional): a guess of that active set in the same form (a previous solve's, e.g. the last SQP
+iteration's QP), a warm start: that set's equality-constrained problem is solved first and corrected by the
+primal-dual active-set update (a few Riccati factorizations); the interior point runs only if that does not
+reach the solution (warm_started False). The result is the same solution either way, to the tolerance.
+ValueError on inconsistent sizes, non-finite data, lg > ug, or an active_set guess not of N + 1 arrays (ng_k,)
+of -1, 0, 1.)");
 }
 
 }  // namespace pyoptc::bind

@@ -35,6 +35,9 @@ using ocp_qp::Stage;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kBoundary = 0.995;      // fraction to the boundary (Wright 1997, ch. 11)
 constexpr double kRegularization = 1e-6;  // delta of the equality rows, relative to the Hessian's scale
+constexpr double kHold = 1e6;             // a held row's weight relative to the Hessian's scale (hold_active_set)
+constexpr int kPolishGuesses = 4;         // active sets tried by a polish (the interior point goes on after)
+constexpr int kWarmGuesses = 6;           // and from a warm start's guess (the interior point starts after)
 
 // The maximal step in (0, 1] keeping v + a dv >= (1 - kBoundary) v, over every stage's s and lambda.
 double max_step(const std::vector<Stage>& st, bool affine) {
@@ -59,29 +62,43 @@ class Solver {
       if (t.rows.e.size()) bscale_ = std::max(bscale_, t.rows.e.cwiseAbs().maxCoeff());
     }
     delta_ = kRegularization / hscale_;
-    // a rollout from x_init with u = 0: the iterates keep the dynamics from here on
-    const int N = static_cast<int>(st_.size()) - 1;
-    VectorXd x = x_init;
-    for (int k = 0; k <= N; ++k) {
-      Stage& t = st_[k];
-      t.z = VectorXd::Zero(t.nz);
-      t.z.head(nx_) = x;
-      if (k < N) x = in_[k].A * x + in_[k].b;
-      // slacks at the rows' slack (at least 1), multipliers 1 (Mehrotra's starting point, simplified)
-      t.s.resize(t.rows.beta.size());
-      t.rows.times(t.z, t.s);
-      t.s = (t.rows.beta - t.s).cwiseMax(1.0);
-      t.lambda = VectorXd::Ones(t.s.size());
-      t.y = VectorXd::Zero(t.rows.e.size());
-      const Eigen::Index m = t.s.size(), nu = t.nz - nx_;
+    for (Stage& t : st_) {
+      const Eigen::Index m = t.rows.beta.size(), nu = t.nz - nx_;
+      t.z.resize(t.nz), t.s.resize(m), t.lambda.resize(m), t.y.resize(t.rows.e.size());
       for (VectorXd* v : {&t.ds, &t.dlambda, &t.rp, &t.rc, &t.W}) v->resize(m);
       for (VectorXd* v : {&t.dz, &t.grad, &t.gbar}) v->resize(t.nz);
       t.dy.resize(t.y.size()), t.re.resize(t.y.size()), t.kff.resize(nu);
       t.Hbar.resize(t.nz, t.nz), t.Qux.resize(nu, nx_), t.K.resize(nu, nx_);
+      // a held row's weight: kHold times the Hessian's scale per unit of the row's squared norm (so that
+      // G^T W G is ~kHold max|H| whatever the rows' scales), at most 1 / delta
+      t.hold.resize(m);
+      for (Eigen::Index j = 0; j < m; ++j) {
+        const double norm2 = t.rows.norm2(j);
+        t.hold[j] = norm2 > 0.0 ? std::min(1.0 / delta_, kHold * hscale_ / norm2) : 1.0 / delta_;
+      }
     }
     const Eigen::Index nu = in_[0].B.cols();
     P_.resize(nx_, nx_), Qxx_.resize(nx_, nx_), PA_.resize(nx_, nx_), PB_.resize(nx_, nu), Quu_.resize(nu, nu), Qreg_.resize(nu, nu);
     pi_.resize(nx_), p_.resize(nx_), dx_.resize(nx_), gu_.resize(nu), next_.resize(nx_);
+    start(x_init);
+  }
+
+  // The interior point's starting point: a rollout from x_init with u = 0 (the iterates keep the dynamics from
+  // here on), slacks at the rows' slack (at least 1), multipliers 1 (Mehrotra's starting point, simplified).
+  void start(const VectorXd& x_init) {
+    const int N = static_cast<int>(st_.size()) - 1;
+    VectorXd x = x_init;
+    for (int k = 0; k <= N; ++k) {
+      Stage& t = st_[k];
+      t.z.setZero();
+      t.z.head(nx_) = x;
+      if (k < N) x = in_[k].A * x + in_[k].b;
+      t.rows.times(t.z, t.s);
+      t.s = (t.rows.beta - t.s).cwiseMax(1.0);
+      t.lambda.setOnes();
+      t.y.setZero();
+    }
+    gains_.clear();
   }
 
   double zscale() const {
@@ -227,45 +244,64 @@ class Solver {
   // on the Riccati recursion): near the solution the barrier weights lambda / s of the active rows grow like
   // 1 / mu, and the round-off of the recursion's cancellations and of dlambda = W (...) grows with them (the
   // reduced gradient of a legged-size QP rises from 1e-9 to 1e-5 relative while mu falls from 1e-9 to 1e-16).
-  // So guess the active set (the rows whose multiplier exceeds their slack), hold those rows as equalities with
-  // the weight 1 / delta of the equality rows (the others dropped) and solve that equality-constrained LQ by the
-  // method of multipliers (each pass one Riccati solve on one factorization; Bertsekas 1982, ch. 2): the
-  // multipliers come from the stationarity, to round-off. Kept if feasible, of the right signs and stationary
-  // to the tolerance (then true); the iterate is restored otherwise.
+  // So guess the active set (the rows whose multiplier exceeds their slack) and solve it (hold_active_set); true
+  // if that solved the problem, the iterate restored otherwise.
   bool polish(double tol) {
     backup_.resize(st_.size());
     for (size_t k = 0; k < st_.size(); ++k) {
       Stage& t = st_[k];
       backup_[k][0] = t.z, backup_[k][1] = t.s, backup_[k][2] = t.lambda, backup_[k][3] = t.y;
+      for (Eigen::Index j = 0; j < t.s.size(); ++j) t.W[j] = t.lambda[j] > t.s[j] ? t.hold[j] : 0.0;
+    }
+    if (hold_active_set(tol, kPolishGuesses)) return true;
+    for (size_t k = 0; k < st_.size(); ++k) {
+      Stage& t = st_[k];
+      t.z = backup_[k][0], t.s = backup_[k][1], t.lambda = backup_[k][2], t.y = backup_[k][3];
+    }
+    double primal, equality, dual;
+    residuals(primal, equality, dual);  // (the Newton step reads the iterate's residuals)
+    return false;
+  }
+
+  // Start from a guess of the active set instead of the interior point (a warm start): the guessed rows held,
+  // from the rollout; true if that solved the problem (else the caller restarts with start()).
+  bool warm(const OcpQpActiveSet& guess, double tol) {
+    for (size_t k = 0; k < st_.size(); ++k) {
+      Stage& t = st_[k];
       for (Eigen::Index j = 0; j < t.s.size(); ++j) {
-        const bool active = t.lambda[j] > t.s[j];
-        t.W[j] = active ? 1.0 / delta_ : 0.0;
-        if (!active) t.lambda[j] = 0.0;
+        const size_t i = static_cast<size_t>(j);
+        t.W[j] = guess[k][t.rows.row[i]] == t.rows.sign[i] ? t.hold[j] : 0.0;
+        t.lambda[j] = 0.0;  // (the multipliers from the first pass on)
       }
     }
+    return hold_active_set(tol, kWarmGuesses);
+  }
+
+  // Solve for the active set held in W (1 / delta on a held row, 0 on a free one): those rows as equalities
+  // with the weight 1 / delta of the equality rows (the others dropped), the equality-constrained LQ by the
+  // method of multipliers (each pass one Riccati solve on one factorization; Bertsekas 1982, ch. 2): the
+  // multipliers come from the stationarity, to round-off. A wrong set is corrected by the primal-dual
+  // active-set update (Hintermueller, Ito & Kunisch, SIAM J. Optim. 13, 2002: the held rows whose multiplier
+  // came out negative released, the violated free ones held), at most ``guesses`` sets in all. True if one is
+  // feasible, of the right signs and stationary to the tolerance (the iterate is then that solution, its gains
+  // kept); false leaves the iterate of the last set.
+  bool hold_active_set(double tol, int guesses) {
+    for (Stage& t : st_)
+      for (Eigen::Index j = 0; j < t.s.size(); ++j)
+        if (t.W[j] == 0.0) t.lambda[j] = 0.0;
     bool ok = false;
-    for (int guess = 0; guess < 4 && !ok; ++guess) {
-      // a wrong guess: the primal-dual active-set update (Hintermueller, Ito & Kunisch, SIAM J. Optim. 13,
-      // 2002), the held rows whose multiplier came out negative released, the violated ones held
+    for (int guess = 0; guess < guesses && !ok; ++guess) {
       bool changed = guess == 0;
       for (Stage& t : st_)
         for (Eigen::Index j = 0; j < t.s.size() && guess > 0; ++j)
           if ((t.W[j] > 0.0 && t.lambda[j] < 0.0) || (t.W[j] == 0.0 && t.s[j] < 0.0)) {
-            t.W[j] = t.W[j] > 0.0 ? 0.0 : 1.0 / delta_, t.lambda[j] = 0.0;
+            t.W[j] = t.W[j] > 0.0 ? 0.0 : t.hold[j], t.lambda[j] = 0.0;
             changed = true;
           }
       if (!changed || !factor(hscale_, delta_)) break;
       ok = multiplier_passes(tol);
     }
-    if (!ok) {
-      for (size_t k = 0; k < st_.size(); ++k) {
-        Stage& t = st_[k];
-        t.z = backup_[k][0], t.s = backup_[k][1], t.lambda = backup_[k][2], t.y = backup_[k][3];
-      }
-      double primal, equality, dual;
-      residuals(primal, equality, dual);  // (the Newton step reads the iterate's residuals)
-      return false;
-    }
+    if (!ok) return false;
     for (Stage& t : st_) t.s = t.s.cwiseMax(0.0), t.lambda = t.lambda.cwiseMax(0.0);
     keep_gains();  // (the active set's: its rows held)
     return true;
@@ -317,8 +353,23 @@ class Solver {
     for (size_t k = 0; k + 1 < st_.size(); ++k) gains_[k] = st_[k].K;
   }
 
-  OcpQpResult run(const OcpQpSettings& settings) {
+  OcpQpResult run(const OcpQpSettings& settings, const VectorXd& x_init, const OcpQpActiveSet& guess) {
     OcpQpResult out;
+    const double tol = settings.tolerance;
+    if (!guess.empty()) {
+      if (warm(guess, tol)) {
+        double primal, equality, dual;
+        residuals(primal, equality, dual);
+        out.complementarity = complementarity(), out.dual_residual = dual;
+        out.converged = out.warm_started = true, out.status = "converged";
+        return finish(out, settings);
+      }
+      start(x_init);
+    }
+    return interior_point(out, settings);
+  }
+
+  OcpQpResult interior_point(OcpQpResult& out, const OcpQpSettings& settings) {
     const double tol = settings.tolerance, gscale = gscale_, bscale = bscale_;
     out.status = "max_iterations";
     double last_step = kInf, polish_below = std::sqrt(tol) * gscale;
@@ -399,6 +450,12 @@ class Solver {
         t.y += a * t.dy;
       }
     }
+    return finish(out, settings);
+  }
+
+  // The result at the iterate: the gains (the capped ones with feedback_weight), the solution, its multipliers,
+  // active set, objective and violation.
+  OcpQpResult finish(OcpQpResult& out, const OcpQpSettings& settings) {
     if (gains_.empty()) {
       for (Stage& t : st_) t.W = t.lambda.cwiseQuotient(t.s);
       if (factor(hscale_, delta_)) keep_gains();
@@ -419,14 +476,20 @@ class Solver {
       if (k < N) out.u.push_back(t.z.tail(t.nz - nx_));
       out.objective += 0.5 * t.z.dot(t.H * t.z) + t.g.dot(t.z);
       VectorXd mult = VectorXd::Zero(in_[k].lg.size());
-      for (size_t j = 0; j < t.rows.row.size(); ++j) mult[t.rows.row[j]] += t.rows.sign[j] * t.lambda[static_cast<Eigen::Index>(j)];
+      Eigen::VectorXi active = Eigen::VectorXi::Zero(in_[k].lg.size());
+      for (size_t j = 0; j < t.rows.row.size(); ++j) {
+        const Eigen::Index i = static_cast<Eigen::Index>(j);
+        mult[t.rows.row[j]] += t.rows.sign[j] * t.lambda[i];
+        if (t.lambda[i] > t.s[i]) active[t.rows.row[j]] = t.rows.sign[j];
+      }
+      out.active_set.push_back(active);
       for (size_t i = 0; i < t.rows.eq_row.size(); ++i) mult[t.rows.eq_row[i]] = t.y[static_cast<Eigen::Index>(i)];
       out.multipliers.push_back(mult);
       const VectorXd v = t.F * t.z;
       for (Eigen::Index i = 0; i < v.size(); ++i)
         out.violation = std::max({out.violation, in_[k].lg[i] - v[i], v[i] - in_[k].ug[i]});
     }
-    return out;
+    return std::move(out);
   }
 
  private:
@@ -443,12 +506,27 @@ class Solver {
 
 }  // namespace
 
-OcpQpResult solve_ocp_qp(const std::vector<OcpQpStage>& stages, const VectorXd& x_init, const OcpQpSettings& settings) {
+OcpQpResult solve_ocp_qp(const std::vector<OcpQpStage>& stages, const VectorXd& x_init, const OcpQpSettings& settings,
+                         const OcpQpActiveSet& guess) {
   if (!(settings.tolerance > 0) || settings.max_iterations < 0)
     throw InvalidArgument("solve_ocp_qp: tolerance must be > 0 and max_iterations >= 0");
   if (!(settings.feedback_weight >= 0) || !std::isfinite(settings.feedback_weight))
     throw InvalidArgument("solve_ocp_qp: feedback_weight must be finite and >= 0 (0: the last Newton system's gains)");
-  return Solver(prepare(stages, x_init), stages, x_init).run(settings);
+  if (!guess.empty()) {
+    if (guess.size() != stages.size())
+      throw InvalidArgument("solve_ocp_qp: the active set guess must have " + std::to_string(stages.size()) +
+                            " stages (N + 1), got " + std::to_string(guess.size()));
+    for (size_t k = 0; k < guess.size(); ++k) {
+      if (guess[k].size() != stages[k].lg.size())
+        throw InvalidArgument("solve_ocp_qp: the active set guess of stage " + std::to_string(k) + " must have " +
+                              std::to_string(stages[k].lg.size()) + " entries (one per row), got " +
+                              std::to_string(guess[k].size()));
+      if (guess[k].size() && guess[k].cwiseAbs().maxCoeff() > 1)
+        throw InvalidArgument("solve_ocp_qp: the active set guess of stage " + std::to_string(k) +
+                              " has entries other than -1 (lower bound held), 0 (free), 1 (upper bound held)");
+    }
+  }
+  return Solver(prepare(stages, x_init), stages, x_init).run(settings, x_init, guess);
 }
 
 }  // namespace pyoptc

@@ -51,6 +51,26 @@ TEST_CASE("an active bound: u0 >= -0.5 holds the one-step solution at the bound,
   CHECK(std::abs(res.multipliers[0][0] + 4.0) < 1e-6);
 }
 
+TEST_CASE("a warm start from the active set {u0 >= -0.5} is that solution, reached without the interior point") {
+  auto st = integrator(1, 0.0, 3.0);
+  st[0].C = Eigen::MatrixXd::Zero(1, 1), st[0].D = Eigen::MatrixXd::Identity(1, 1);
+  st[0].lg = Eigen::VectorXd::Constant(1, -0.5), st[0].ug = Eigen::VectorXd::Constant(1, INFINITY);
+  st[1].lg = st[1].ug = Eigen::VectorXd::Zero(0);
+  const Eigen::VectorXd x0 = Eigen::VectorXd::Constant(1, 2.0);
+  const auto cold = solve_ocp_qp(st, x0);
+  REQUIRE(cold.active_set.size() == 2);
+  CHECK(cold.active_set[0][0] == -1);  // the lower bound
+  for (int guess : {-1, 0}) {  // the right set, and the free one that the active-set update corrects
+    const auto res = solve_ocp_qp(st, x0, {}, {Eigen::VectorXi::Constant(1, guess), Eigen::VectorXi(0)});
+    CHECK(res.warm_started);
+    CHECK(res.iterations == 0);
+    CHECK(std::abs(res.u[0][0] + 0.5) < 1e-12);
+    CHECK(std::abs(res.multipliers[0][0] + 4.0) < 1e-10);  // (exact: from the stationarity)
+  }
+  CHECK_THROWS_AS(solve_ocp_qp(st, x0, {}, {Eigen::VectorXi::Constant(1, 3), Eigen::VectorXi(0)}), InvalidArgument);
+  CHECK_THROWS_AS(solve_ocp_qp(st, x0, {}, {Eigen::VectorXi::Constant(1, 1)}), InvalidArgument);
+}
+
 TEST_CASE("a terminal equality x_N = 1 is met exactly, whatever the weights") {
   auto st = integrator(4, 1.0, 0.0);
   st[4].C = Eigen::MatrixXd::Identity(1, 1), st[4].lg = st[4].ug = Eigen::VectorXd::Constant(1, 1.0);

@@ -2,7 +2,9 @@
 (CasADi's conic, an active-set solver on the stacked QP) on random feasible problems with two-sided, one-sided,
 bound and equality rows (terminal state equalities included); against the dense KKT solve of an unconstrained
 LQR; its multipliers satisfy the stacked QP's stationarity; infeasible and non-convex problems come back with
-a failure status, never a crash; bad data is refused by name; two calls give the same bits. The feedback gains
+a failure status, never a crash; bad data is refused by name; two calls give the same bits. A warm start from a
+guessed active set (right, wrong or empty) reaches qpOASES's solution too, and the returned active set is the
+rows qpOASES's multipliers hold. The feedback gains
 against a finite-horizon Riccati recursion written here and the dense KKT system's sensitivity of u_k to x_k."""
 
 import casadi as cs
@@ -30,6 +32,17 @@ def qpoases(P):
             float(sol["cost"]), multipliers)
 
 
+def assert_matches_qpoases(res, P):
+    """res (a solve_ocp_qp result) converged to qpOASES's solution of P: states, controls, multipliers, cost."""
+    assert res["converged"], res["status"]
+    x, u, f, multipliers = qpoases(P)
+    np.testing.assert_allclose(res["x"], x, atol=1e-10)
+    np.testing.assert_allclose(res["u"], u, atol=1e-10)
+    for ours, theirs in zip(res["multipliers"], multipliers):
+        np.testing.assert_allclose(ours, theirs, atol=1e-9)
+    assert res["objective"] == pytest.approx(f, rel=1e-12, abs=1e-12)
+
+
 def z_of(res, off, nx, nu, n):
     z = np.zeros(n)
     for k, o in enumerate(off):
@@ -45,13 +58,7 @@ def test_it_matches_qpoases(seed):
     N, nx, nu = int(rng.integers(1, 9)), int(rng.integers(1, 6)), int(rng.integers(1, 4))
     P = random_problem(rng, N, nx, nu)
     res = pyoptc.solve_ocp_qp(**P)
-    assert res["converged"], res["status"]
-    x, u, f, multipliers = qpoases(P)
-    np.testing.assert_allclose(res["x"], x, atol=1e-10)
-    np.testing.assert_allclose(res["u"], u, atol=1e-10)
-    for ours, theirs in zip(res["multipliers"], multipliers):
-        np.testing.assert_allclose(ours, theirs, atol=1e-9)
-    assert res["objective"] == pytest.approx(f, rel=1e-12, abs=1e-12)
+    assert_matches_qpoases(res, P)
     assert res["violation"] <= 1e-12
 
 
@@ -60,14 +67,7 @@ def test_state_bounds_and_many_rows_match_qpoases(seed):
     """The SQP subproblem's shape: bounds on every state and control, several general rows per stage."""
     rng = np.random.default_rng(100 + seed)
     P = random_problem(rng, 15, 6, 3, general=(3, 8), state_bounds=True)
-    res = pyoptc.solve_ocp_qp(**P)
-    assert res["converged"], res["status"]
-    x, u, f, multipliers = qpoases(P)
-    np.testing.assert_allclose(res["x"], x, atol=1e-10)
-    np.testing.assert_allclose(res["u"], u, atol=1e-10)
-    for ours, theirs in zip(res["multipliers"], multipliers):
-        np.testing.assert_allclose(ours, theirs, atol=1e-9)
-    assert res["objective"] == pytest.approx(f, rel=1e-12)
+    assert_matches_qpoases(pyoptc.solve_ocp_qp(**P), P)
 
 
 def test_a_legged_size_qp_converges_at_a_tight_tolerance_with_its_kkt_conditions():
@@ -353,3 +353,84 @@ def test_stages_without_controls_are_the_dynamics_rollout():
     for k in range(N):
         x.append(A[k] @ x[k] + b[k])
     assert np.abs(np.asarray(out["x"]) - np.array(x)).max() < 1e-10 * (1 + np.abs(x).max())
+
+
+# ------------------------------------------------------------ warm starts from a guessed active set
+
+
+def held_by(multipliers, threshold=1e-7):
+    """The active set qpOASES's multipliers hold: +1 on an active upper bound, -1 on a lower one (equality rows,
+    which always hold, 0 as in solve_ocp_qp's convention)."""
+    return [np.where(m > threshold, 1, np.where(m < -threshold, -1, 0)) for m in multipliers]
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_returned_active_set_is_the_rows_qpoases_holds(seed):
+    P = random_problem(np.random.default_rng(100 + seed), 15, 6, 3, general=(3, 8), state_bounds=True)
+    res = pyoptc.solve_ocp_qp(**P)
+    _, _, _, multipliers = qpoases(P)
+    expected = held_by(multipliers)
+    for k, (ours, theirs) in enumerate(zip(res["active_set"], expected)):
+        equality = P["lg"][k] == P["ug"][k]
+        theirs[equality] = 0
+        np.testing.assert_array_equal(ours, theirs, err_msg=f"stage {k}")
+    assert any(np.any(a != 0) for a in expected)  # (the problems have active rows)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_a_warm_start_from_the_right_active_set_is_the_solution_without_the_interior_point(seed):
+    P = random_problem(np.random.default_rng(100 + seed), 15, 6, 3, general=(3, 8), state_bounds=True)
+    _, _, _, multipliers = qpoases(P)
+    res = pyoptc.solve_ocp_qp(**P, active_set=held_by(multipliers))
+    assert res["warm_started"] and res["iterations"] == 0
+    assert_matches_qpoases(res, P)
+
+
+@pytest.mark.parametrize("guess", ["free", "upper", "random", "one_flipped"])
+def test_a_wrong_guess_still_reaches_the_solution(guess):
+    """A guess the active-set updates correct (a few rows off), or one they cannot, after which the interior
+    point runs: qpOASES's solution either way."""
+    rng = np.random.default_rng(7)
+    P = random_problem(rng, 12, 5, 3, general=(2, 6), state_bounds=True)
+    sizes = [len(lg) for lg in P["lg"]]
+    if guess == "free":
+        active = [np.zeros(n, int) for n in sizes]
+    elif guess == "upper":
+        active = [np.ones(n, int) for n in sizes]
+    elif guess == "random":
+        active = [rng.integers(-1, 2, n) for n in sizes]
+    else:
+        _, _, _, multipliers = qpoases(P)
+        active = held_by(multipliers)
+        k = next(k for k, a in enumerate(active) if np.any(a != 0))
+        active[k][np.flatnonzero(active[k])[0]] = 0
+    assert_matches_qpoases(pyoptc.solve_ocp_qp(**P, active_set=active), P)
+
+
+def test_a_row_scaled_by_1e4_has_the_same_solution_and_a_warm_start_still_holds_it():
+    """The held rows' weights follow each row's norm: scaling a row's coefficients and bounds by 1e4 leaves the
+    solution, divides the row's multiplier by 1e4, and the warm start from the active set still succeeds."""
+    P = random_problem(np.random.default_rng(104), 15, 6, 3, general=(3, 8), state_bounds=True)
+    res = pyoptc.solve_ocp_qp(**P)
+    k = next(k for k, a in enumerate(res["active_set"]) if np.any(a != 0) and k < len(P["D"]))
+    row = int(np.flatnonzero(res["active_set"][k])[0])
+    scaled = {key: [np.array(v, float, copy=True) for v in P[key]] for key in ("C", "D", "lg", "ug")}
+    for key in scaled:
+        scaled[key][k][row] *= 1e4
+    Q = dict(P, **scaled)
+    for result in (pyoptc.solve_ocp_qp(**Q), pyoptc.solve_ocp_qp(**Q, active_set=res["active_set"])):
+        assert result["converged"]
+        np.testing.assert_allclose(result["u"], res["u"], atol=1e-9)
+        assert result["multipliers"][k][row] == pytest.approx(res["multipliers"][k][row] * 1e-4, rel=1e-6)
+    assert result["warm_started"]
+
+
+def test_a_bad_guess_is_refused_by_name():
+    P = random_problem(np.random.default_rng(3), 4, 3, 2)
+    sizes = [len(lg) for lg in P["lg"]]
+    with pytest.raises(ValueError, match="must have 5 stages"):
+        pyoptc.solve_ocp_qp(**P, active_set=[np.zeros(n, int) for n in sizes[:-1]])
+    with pytest.raises(ValueError, match="stage 1 must have"):
+        pyoptc.solve_ocp_qp(**P, active_set=[np.zeros(n + (k == 1), int) for k, n in enumerate(sizes)])
+    with pytest.raises(ValueError, match="other than -1"):
+        pyoptc.solve_ocp_qp(**P, active_set=[np.full(n, 2) for n in sizes])

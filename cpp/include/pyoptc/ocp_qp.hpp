@@ -12,7 +12,11 @@
 // -r_e: the proximal method of multipliers, Friedlander & Orban, Math. Prog. Comp. 4, 2012), so that every
 // stage keeps the plain Riccati form, which costs O(N (nx + nu)^3) per solve instead of a sparse LDL of the
 // whole KKT system (HPIPM solves the same problem the same way; Frison & Diehl, IFAC 2020). The iterates keep
-// the dynamics exactly (a rollout from x_init, then steps that satisfy them). Mathematics only: no robot here.
+// the dynamics exactly (a rollout from x_init, then steps that satisfy them). Given a guess of the active set
+// (an SQP's previous QP, a receding horizon's last solve), it first tries that set: its equality-constrained LQ
+// and the primal-dual active-set updates, a few Riccati factorizations instead of the interior point's
+// ten or more; the interior point runs only if the guess does not lead to the solution. Mathematics only: no
+// robot here.
 #include <string>
 #include <vector>
 
@@ -25,6 +29,10 @@ struct OcpQpStage {
   Eigen::MatrixXd A, B, Q, S, R, C, D;
   Eigen::VectorXd b, q, r, lg, ug;
 };
+
+// Which rows hold at the solution, per stage (ng_k,): +1 its upper bound, -1 its lower one, 0 neither (an
+// equality row always holds; a side without a bound cannot). A guess, for a warm start; empty: none.
+using OcpQpActiveSet = std::vector<Eigen::VectorXi>;
 
 struct OcpQpSettings {
   double tolerance = 1e-10;   // on the complementarity, the rows' violation and the reduced gradient (scaled)
@@ -41,9 +49,12 @@ struct OcpQpResult {
   std::vector<Eigen::MatrixXd> feedback;    // N gains K_k (nu, nx): du_k = K_k dx_k + k_k, the Riccati
                                              // factorization of the last Newton system (the dynamics, each stage's
                                              // Hessian + E^T E / delta + G^T W G: W the barrier's lambda / s, or
-                                             // once polished 1 / delta on the active rows and 0 on the others;
-                                             // for a closed-loop rollout); empty when no factorization succeeded
-  int iterations = 0;
+                                             // once polished a held row's weight, 1e6 max|H| / |row|^2, on the
+                                             // active rows and 0 on the others; for a closed-loop rollout); empty
+                                             // when no factorization succeeded
+  OcpQpActiveSet active_set;  // the rows held at the returned iterate (their multiplier above their slack)
+  int iterations = 0;          // interior-point iterations (0 when the guessed active set led to the solution)
+  bool warm_started = false;   // the guessed active set led to the solution (then polished, to round-off)
   bool converged = false;
   std::string status;        // "converged" (complementary and feasible to the tolerance, and stationary, polished
                              // or else no longer moving, or the barrier's weights overflowed there); "max_iterations";
@@ -56,8 +67,9 @@ struct OcpQpResult {
   double dual_residual = 0.0;    // max |reduced gradient of the Lagrangian| along the controls there
 };
 
-// The solution of the problem (InvalidArgument on inconsistent sizes, non-finite data or lg > ug).
+// The solution of the problem (InvalidArgument on inconsistent sizes, non-finite data, lg > ug, or a guess
+// of the active set of the wrong size or with entries other than -1, 0, 1).
 OcpQpResult solve_ocp_qp(const std::vector<OcpQpStage>& stages, const Eigen::VectorXd& x_init,
-                         const OcpQpSettings& settings = {});
+                         const OcpQpSettings& settings = {}, const OcpQpActiveSet& guess = {});
 
 }  // namespace pyoptc

@@ -33,6 +33,11 @@ struct Rows {
     out.noalias() += G.transpose() * v.head(general());
     for (size_t i = 0; i < col.size(); ++i) out[col[i]] += coef[i] * v[general() + static_cast<Eigen::Index>(i)];
   }
+  double norm2(Eigen::Index j) const {  // |G_j|^2 of inequality j
+    if (j < general()) return G.row(j).squaredNorm();
+    const double c = coef[static_cast<size_t>(j - general())];
+    return c * c;
+  }
   void add_gram(const VectorXd& w, MatrixXd& H) const {  // H += G^T diag(w) G
     H.noalias() += G.transpose() * w.head(general()).asDiagonal() * G;
     for (size_t i = 0; i < col.size(); ++i) H(col[i], col[i]) += coef[i] * coef[i] * w[general() + static_cast<Eigen::Index>(i)];
@@ -53,6 +58,7 @@ struct Stage {
   // the workspace (sized once, in size_workspace): residuals G z + s - beta, E z - e, the complementarity
   // target, the barrier weights, the Lagrangian's gradient, the Newton system's gradient, the feedforward
   VectorXd rp, re, rc, W, grad, gbar, kff;
+  VectorXd hold;  // each inequality's weight when an active-set solve holds it
 };
 
 // The stages in the solver's form, checked (InvalidArgument naming the stage and the field).
