@@ -200,6 +200,12 @@ class Knots:
                 row += 1
         self.row_starts = np.array(starts + [row])
         self._eq = np.zeros(row, bool)
+        for layout in (self._pyramid_rows, self._height_rows):
+            for frame, parts in list(layout.items()):
+                if parts[0]:
+                    layout[frame] = tuple(np.asarray(part) for part in parts)
+                else:
+                    del layout[frame]  # (a frame never held, or never off the ground)
         for _, rows, down in self._height_rows.values():
             self._eq[rows] = down
 
@@ -213,18 +219,14 @@ class Knots:
         c = np.zeros(n)
         cx, cu = (np.zeros((n, 2 * nv)), np.zeros((n, nu))) if jac else (None, None)
         for frame, (ks, slots, first) in self._pyramid_rows.items():
-            if not ks:
-                continue
-            P = self.pyramids[frame]
-            f = (r * np.asarray(slots))[:, None] + np.arange(3)
-            rows = np.asarray(first)[:, None] + np.arange(len(P))
-            c[rows] = -forces[np.asarray(ks)[:, None], f] @ P.T
+            P, k = self.pyramids[frame], ks[:, None]
+            f = (r * slots)[:, None] + np.arange(3)  # the frame's force in lambda_k
+            rows = first[:, None] + np.arange(len(P))
+            c[rows] = -forces[k, f] @ P.T
             if jac:
-                cx[rows] = -P @ l_x[np.asarray(ks)[:, None], f]
-                cu[rows] = -P @ l_u[np.asarray(ks)[:, None], f]
+                cx[rows] = -P @ l_x[k, f]
+                cu[rows] = -P @ l_u[k, f]
         for frame, (ks, rows, down) in self._height_rows.items():
-            if not ks:
-                continue
             contact, sign = self.contacts[frame], np.where(down, 1.0, -1.0)
             normal = np.asarray(contact.normal, float)
             Q = X[ks, :nq]
