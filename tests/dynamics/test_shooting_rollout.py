@@ -99,6 +99,22 @@ def test_rollout_is_the_python_formula_and_closes_the_gaps_by_alpha(alpha, rng):
         np.testing.assert_array_equal(x, y)
 
 
+def test_an_unactuated_body_in_flight_and_a_single_knot(rng):
+    """nu = 0 (no torques, no gains: the body falls as the steps say) over flight intervals, and K = 1 (no interval:
+    the knot's dynamics only), each against the Python formula."""
+    pair = robot_pair("solo12")
+    model, x_start, X, _, dX, _, _, gaps, _ = trajectory(pair, rng)
+    K, none = len(X), np.zeros((len(X), 0))
+    for held, touching, k in (([[]] * K, [[]] * (K - 1), K), ([SOLO_FEET], [], 1)):
+        got = pyoptc.shooting_rollout(model, x_start, X[:k], none[:k], dX[:k], none[:k], 0.5, none[:k], gaps[:k], H,
+                                      held, touching, [], np.zeros(0))
+        expected = python_rollout(model, x_start, X[:k], none[:k], dX[:k], none[:k], 0.5, np.zeros((k, 0, 36)),
+                                  gaps[:k], held, touching, np.zeros(0, int), np.zeros(0))
+        for x, y in zip(got, expected):
+            assert x.shape == y.shape
+            np.testing.assert_allclose(x, y, rtol=1e-10, atol=1e-10 * max(1.0, np.abs(y).max(initial=0.0)))
+
+
 def test_bad_input_is_refused_by_name(rng):
     pair = robot_pair("solo12")
     model, x_start, X, U, dX, dU, gains, gaps, act = trajectory(pair, rng)
