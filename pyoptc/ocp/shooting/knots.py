@@ -1,4 +1,4 @@
-"""The costs and rows of multiple shooting at one knot, with their Jacobians in the tangent space.
+"""The costs and rows of multiple shooting at its knots, with their Jacobians in the tangent space.
 
 Knot k holds the state x_k = (q_k, v_k) and the actuated torques u_k (tau = S u, S the actuated columns), which
 act over interval k; the last knot's u_N sets only that knot's acceleration and forces (so that its forces are
@@ -9,8 +9,10 @@ the same function the collocation methods integrate); the N + 1 knots each weigh
 intervals, exact for the held torques and forces, and the last knot's terms). Rows c <= 0 (or = 0): the pyramid
 P lambda >= 0 of the held feet (pyoptc.ocp.contacts.friction_pyramid), a swinging foot above its plane, a
 touching-down foot on it, and at the last knot the goal (a configuration, a frame target; the final velocity on
-the coordinates the held feet leave free). Joint, velocity and torque limits are boxes on the step. This module computes; it
-must not import the problem, the transcription or the solution.
+the coordinates the held feet leave free). Joint, velocity and torque limits are boxes on the step. All knots
+at once: residuals, their Jacobians and the rows stacked over the knots (numpy on (K, ...) arrays, the forces
+lambda_k zero-padded to the widest held set's m entries), each frame's kinematics one batched call. This module
+computes; it must not import the problem, the transcription or the solution.
 """
 from __future__ import annotations
 
