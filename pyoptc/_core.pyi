@@ -743,7 +743,8 @@ def rnea(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, a: 
     Inverse dynamics (recursive Newton-Euler): tau = M(q) a + C(q, v) v + g(q) - sum J^T fext.
     
     q (nq,), v (nv,), a (nv,) — or (N, nq), (N, nv), (N, nv) for N states. Returns tau (nv,) or (N, nv) [N m | N].
-    fext: optional {link name: wrench (6,) [fx, fy, fz, tx, ty, tz] acting on that link at its origin, in its frame}.
+    fext: optional {link name: wrench (6,) [fx, fy, fz, tx, ty, tz] acting on that link at its origin, in its frame},
+    or (N, 6) for one wrench per state of a batch (the contact forces along a trajectory).
     out: optional preallocated float64 C-contiguous writeable array of the result's shape, (nv,) or
     (N, nv), written in place and returned (reuse one across calls to skip the allocation).
     """

@@ -91,7 +91,7 @@ Input to_input(const py::handle& x, const std::string& name, long n, bool allow_
   return in;
 }
 
-long batch_size(std::initializer_list<const Input*> inputs) {
+long batch_size(const std::vector<const Input*>& inputs) {
   long N = -1;
   std::string first;
   for (const Input* in : inputs) {

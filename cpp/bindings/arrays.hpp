@@ -34,7 +34,7 @@ struct Input {
 Input to_input(const py::handle& x, const std::string& name, long n, bool allow_batch);
 
 // Checks that 2-D inputs agree on N; returns N, or -1 when all are single vectors.
-long batch_size(std::initializer_list<const Input*> inputs);
+long batch_size(const std::vector<const Input*>& inputs);
 
 // Floating-base q: the base quaternion must not be zero.
 void check_configuration(const Model& model, const Input& q);
@@ -44,10 +44,6 @@ Eigen::VectorXd to_vector(const py::handle& x, const std::string& name, long n);
 Vec3 to_vec3(const py::handle& x, const std::string& name);
 Mat3 to_mat3(const py::handle& x, const std::string& name);
 Eigen::Matrix4d to_mat4(const py::handle& x, const std::string& name);
-
-// fext {link name: wrench [f; n] in that link's frame} (or None) -> per-body forces in data.fext;
-// nullptr for None (expose_algorithms.cpp).
-const Force* external_forces(const Model& model, Data& data, const py::object& fext);
 
 // "local", "world_aligned" (or Pinocchio's "local_world_aligned"), "world"; InvalidArgument otherwise.
 Reference parse_reference(const std::string& s);

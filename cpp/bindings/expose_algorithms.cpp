@@ -19,18 +19,25 @@ namespace pyoptc::bind {
 
 using VecMap = Eigen::Map<Eigen::VectorXd>;
 
-const Force* external_forces(const Model& model, Data& data, const py::object& fext) {
-  if (fext.is_none()) return nullptr;
+ExternalForces::ExternalForces(const Model& model, const py::object& fext) {
+  if (fext.is_none()) return;
   if (!py::isinstance<py::dict>(fext))
-    throw InvalidArgument("fext must be a dict {link name: wrench (6,) [fx, fy, fz, tx, ty, tz] in that link's frame}");
-  for (Force& f : data.fext) f = Force::Zero();
+    throw InvalidArgument("fext must be a dict {link name: wrench (6,) or (N, 6) [fx, fy, fz, tx, ty, tz] in that "
+                          "link's frame}");
+  given = true;
   // (a list of owned (key, value) pairs: a value's conversion may call back in and change the dict)
   for (const py::handle& pair : py::list(fext.attr("items")())) {
     const py::tuple item = py::reinterpret_borrow<py::tuple>(pair);
     const std::string name = py::str(item[0]);
     const int frame = model.frame_id(name);
-    add_frame_force(model, frame, Force::from_vector(to_vector(item[1], "fext['" + name + "']", 6)), data.fext.data());
+    wrenches.emplace_back(frame, to_input(item[1], "fext['" + name + "']", 6, true));
   }
+}
+
+const Force* ExternalForces::at(const Model& model, Data& data, long i) const {
+  if (!given) return nullptr;
+  for (Force& f : data.fext) f = Force::Zero();
+  for (const auto& [frame, wrench] : wrenches) add_frame_force(model, frame, Force::from_vector(wrench.row(i)), data.fext.data());
   return data.fext.data();
 }
 
@@ -48,7 +55,7 @@ void expose_algorithms(py::module_& m) {
          const py::handle& out) {
         StateArguments in(model, q, v, a, "a", fext);
         return evaluate(in.batch, {model.nv}, out, {&in.q, &in.v, &in.x}, [&](long i, double* p) {
-          rnea(model, *in.data, in.q.row(i), in.v.row(i), in.x.row(i), VecMap(p, model.nv), in.fext);
+          rnea(model, *in.data, in.q.row(i), in.v.row(i), in.x.row(i), VecMap(p, model.nv), in.fext(i));
         });
       },
       py::arg("model"), py::arg("q"), py::arg("v"), py::arg("a"), py::arg("fext") = py::none(), py::kw_only(),
@@ -56,7 +63,8 @@ void expose_algorithms(py::module_& m) {
       R"doc(Inverse dynamics (recursive Newton-Euler): tau = M(q) a + C(q, v) v + g(q) - sum J^T fext.
 
 q (nq,), v (nv,), a (nv,) — or (N, nq), (N, nv), (N, nv) for N states. Returns tau (nv,) or (N, nv) [N m | N].
-fext: optional {link name: wrench (6,) [fx, fy, fz, tx, ty, tz] acting on that link at its origin, in its frame}.
+fext: optional {link name: wrench (6,) [fx, fy, fz, tx, ty, tz] acting on that link at its origin, in its frame},
+or (N, 6) for one wrench per state of a batch (the contact forces along a trajectory).
 out: optional preallocated float64 C-contiguous writeable array of the result's shape, (nv,) or
 (N, nv), written in place and returned (reuse one across calls to skip the allocation).)doc");
 
@@ -66,7 +74,7 @@ out: optional preallocated float64 C-contiguous writeable array of the result's 
          const py::handle& out) {
         StateArguments in(model, q, v, tau, "tau", fext);
         return evaluate(in.batch, {model.nv}, out, {&in.q, &in.v, &in.x}, [&](long i, double* p) {
-          aba(model, *in.data, in.q.row(i), in.v.row(i), in.x.row(i), VecMap(p, model.nv), in.fext);
+          aba(model, *in.data, in.q.row(i), in.v.row(i), in.x.row(i), VecMap(p, model.nv), in.fext(i));
         });
       },
       py::arg("model"), py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("fext") = py::none(), py::kw_only(),

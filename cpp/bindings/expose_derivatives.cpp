@@ -67,7 +67,7 @@ void expose_derivatives(py::module_& m) {
          const py::handle& out) {
         StateArguments in(model, q, v, a, "a", fext);
         return evaluate_matrices<2>(in.batch, model.nv, out, {&in.q, &in.v, &in.x}, [&](long i, auto& d) {
-          rnea_derivatives(model, *in.data, in.q.row(i), in.v.row(i), in.x.row(i), d[0], d[1], in.fext);
+          rnea_derivatives(model, *in.data, in.q.row(i), in.v.row(i), in.x.row(i), d[0], d[1], in.fext(i));
         });
       },
       py::arg("model"), py::arg("q"), py::arg("v"), py::arg("a"), py::arg("fext") = py::none(), py::kw_only(),
@@ -91,7 +91,7 @@ out: optional tuple of two preallocated float64 C-contiguous writeable arrays of
          const py::handle& out) {
         StateArguments in(model, q, v, tau, "tau", fext);
         return evaluate_matrices<3>(in.batch, model.nv, out, {&in.q, &in.v, &in.x}, [&](long i, auto& d) {
-          aba_derivatives(model, *in.data, in.q.row(i), in.v.row(i), in.x.row(i), d[0], d[1], d[2], in.fext);
+          aba_derivatives(model, *in.data, in.q.row(i), in.v.row(i), in.x.row(i), d[0], d[1], d[2], in.fext(i));
         });
       },
       py::arg("model"), py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("fext") = py::none(), py::kw_only(),

@@ -284,19 +284,29 @@ def contact_fext(model, q, forces: dict) -> dict:
     """World contact forces as the C++ core's fext at configuration q (nq,): {frame: f (3,) or [f; torque]
     (6,) at the frame's origin, world axes} -> {link: wrench (6,) in the link's frame about its origin},
     [R_L^T f; R_L^T (torque + (p - p_L) x f)] (Featherstone 2008, sec. 2.8: moving a force's reference
-    point). Frames fixed to the world (no link) feel nothing."""
+    point). Along a trajectory, q (P, nq) and forces {frame: (P, 3 | 6)} give {link: (P, 6)}, one wrench per
+    configuration (pyoptc.rnea and pyoptc.aba take them with a batch of states). Frames fixed to the world
+    (no link) feel nothing."""
     out = {}
     for frame, f in forces.items():
         body = model.frame_body(frame)
         if body < 0:
             continue
         link = model.body_names[body]
-        w = np.zeros(6)
-        w[:len(f)] = f
+        f = np.asarray(f, dtype=float)
+        w = np.zeros(f.shape[:-1] + (6,))
+        w[..., :f.shape[-1]] = f
         T_link = frame_pose(model, q, link)
-        R, r = T_link[:3, :3], frame_pose(model, q, frame)[:3, 3] - T_link[:3, 3]
-        out[link] = out.get(link, 0.0) + np.concatenate([R.T @ w[:3], R.T @ (w[3:] + np.cross(r, w[:3]))])
+        R, r = T_link[..., :3, :3], frame_pose(model, q, frame)[..., :3, 3] - T_link[..., :3, 3]
+        wrench = np.concatenate([_rotate_back(R, w[..., :3]), _rotate_back(R, w[..., 3:] + np.cross(r, w[..., :3]))],
+                                axis=-1)
+        out[link] = out.get(link, 0.0) + wrench
     return out
+
+
+def _rotate_back(R, x):
+    """R^T x for rotations R (..., 3, 3) and vectors x (..., 3)."""
+    return np.einsum("...ji,...j->...i", R, x)
 
 
 def force_guess(contacts, model, t, T: float) -> dict:
@@ -336,7 +346,7 @@ def contact_measures(model, contacts, pts: dict, T: float, method) -> dict:
         n = np.asarray(contact.normal, dtype=float)
         f = pts["contact_forces"][contact.frame][:, :3]
         fn = f @ n
-        poses = np.array([frame_pose(model, q, contact.frame) for q in pts["q"]])
+        poses = frame_pose(model, pts["q"], contact.frame)
         P = len(poses)
         m = {"height": poses[:, :3, 3] @ n - contact.height, "stance": np.zeros(P, bool), "held": np.zeros(P, bool),
              "slip": np.zeros(P), "rotation_slip": np.zeros(P), "normal_force": fn,

@@ -94,9 +94,7 @@ def initial_guess(transcription, spec, guess=None) -> np.ndarray:
             q, v = interpolate_configurations(tr.layout, [f for f, _ in anchors], [q for _, q in anchors], s, T)
             a = np.zeros_like(v)
             forces = force_guess(tr.contacts, model, s * T, spec.t_max)
-            tau = rnea(model, q, v, a) if not forces else np.array(
-                [rnea(model, q[i], v[i], a[i], fext=contact_fext(model, q[i], {k: f[i] for k, f in forces.items()}))
-                 for i in range(len(s))])
+            tau = rnea(model, q, v, a, fext=contact_fext(model, q, forces) if forces else None)
         x0[w["q" + suffix]], x0[w["v" + suffix]], x0[w["tau" + suffix]] = q, v, tau
         for c, contact in enumerate(tr.contacts):
             if contact.frame in forces:

@@ -180,20 +180,17 @@ def collocation_error(sol, model=None, samples_per_interval: int = 11) -> np.nda
     t[np.arange(sol.N) * m + m - 1] = (np.arange(sol.N) + 1) * h * (1 - 1e-15)
     x = sol.sample(t)
     dq, dv = sol.trajectory.method.state_rates(sol.trajectory, t, sol.layout)
-    if sol.floating_base or sol.contacts:
-        a = np.array([aba(model, x.q[i], x.v[i], x.tau[i], fext=fext_at(model, x.q[i], x.contact_forces, i))
-                      for i in range(len(t))])
-    else:
-        a = aba(model, x.q, x.v, x.tau)
+    a = aba(model, x.q, x.v, x.tau, fext=trajectory_fext(model, x.q, x.contact_forces))
     err = np.hstack([np.abs(dq - sol.layout.euclidean_rate(x.q, x.v)), np.abs(dv - a)]).reshape(sol.N, m, -1)
     weights = np.ones(m)
     weights[1:-1:2], weights[2:-1:2] = 4.0, 2.0
     return h / (3.0 * (m - 1)) * np.einsum("j,kjc->kc", weights, err)
 
 
-def fext_at(model, q, forces: dict, i: int) -> dict | None:
-    """The contact forces at point i as the C++ core's fext (see contact_fext)."""
-    return contact_fext(model, q, {k: f[i] for k, f in forces.items()}) if forces else None
+def trajectory_fext(model, q, forces: dict) -> dict | None:
+    """The contact forces {frame: (P, 3 | 6)} at the configurations q (P, nq) as the C++ core's fext, one
+    wrench per point (see contact_fext); None without contacts."""
+    return contact_fext(model, q, forces) if forces else None
 
 
 def rollout(sol, model=None, substeps: int = 10) -> tuple[np.ndarray, np.ndarray]:
@@ -398,10 +395,8 @@ def verify(sol, model=None, substeps: int = 10, points: int = 10, tol=None) -> V
 
     legged = {}
     forces = pts["contact_forces"]
+    residual = rnea(model, pts["q"], pts["v"], pts["a"], fext=trajectory_fext(model, pts["q"], forces)) - pts["tau"]
     if sol.floating_base or sol.contacts:
-        residual = np.array([rnea(model, pts["q"][i], pts["v"][i], pts["a"][i],
-                                  fext=fext_at(model, pts["q"][i], forces, i)) - pts["tau"][i]
-                             for i in range(len(pts["t"]))])
         measures = contact_measures(model, sol.contacts, pts, T, sol.trajectory.method)
         legged["contact"] = contact_checks(measures, sol.contacts)
         _judge_contacts(judge, sol.contacts, measures, tols, places)
@@ -413,8 +408,6 @@ def verify(sol, model=None, substeps: int = 10, points: int = 10, tol=None) -> V
             judge("base residual (the unactuated base's rows of RNEA with the contact forces)", residual[:, :6],
                   tols.of(tau_units[:6]), places, sol.v_names[:6], tau_units[:6])
             judge("| |quaternion| - 1 |", norm, tols.quaternion, places, None, "")
-    else:
-        residual = rnea(model, pts["q"], pts["v"], pts["a"]) - pts["tau"]
     defect = np.abs(residual).max(axis=1)
     judge("RNEA defect |rnea(q, v, a) - tau|", residual[:, joints], tols.of(tau_units[joints]), places,
           sol.v_names[joints], tau_units[joints])
