@@ -99,12 +99,14 @@ def quaternion_angle(q0, q1):
 
 
 def quaternion_log(quat) -> np.ndarray:
-    """Rotation vector (3,) [rad] of a unit quaternion [x, y, z, w] (numpy), angle in [0, pi]."""
+    """Rotation vector (3,) [rad] of a unit quaternion [x, y, z, w] (numpy), angle in [0, pi]: 2 atan2(|u|, w)
+    u / |u| for the quaternion [u, w] with w >= 0 (2 u below |u| = 1e-12); (..., 3) of quaternions (..., 4)."""
     quat = np.asarray(quat, dtype=float)
-    quat = -quat if quat[3] < 0 else quat
-    s = np.linalg.norm(quat[:3])
-    angle = 2.0 * np.arctan2(s, quat[3])
-    return quat[:3] * (angle / s if s > 1e-12 else 2.0)
+    quat = np.where(quat[..., 3:] < 0, -quat, quat)
+    u, w = quat[..., :3], quat[..., 3:]
+    s = np.sqrt(np.sum(u * u, axis=-1, keepdims=True))
+    angle = 2.0 * np.arctan2(s, w)
+    return u * np.where(s > 1e-12, angle / np.where(s > 1e-12, s, 1.0), 2.0)
 
 
 def quaternion_conjugate(quat) -> np.ndarray:

@@ -138,6 +138,23 @@ def test_quaternion_exp_is_smooth_at_zero():
     assert np.allclose(np.asarray(J([0, 0, 0])), np.vstack([0.5 * np.eye(3), np.zeros((1, 3))]))
 
 
+def test_quaternion_log_of_rows_is_the_rotation_vector_of_each():
+    """The rotation vector of a rotation by angle a about the unit axis n (its quaternion of either sign) is a n,
+    a in [0, pi] (a rotation by 2 pi - a about n is one by a about -n); a stack of quaternions gives each row's."""
+    rng = np.random.default_rng(7)
+    axes = rng.normal(size=(9, 3))
+    axes /= np.linalg.norm(axes, axis=1, keepdims=True)
+    angles = np.array([0.0, 1e-14, 1e-7, 0.4, 1.5, 3.0, np.pi - 1e-9, 4.0, 6.0])
+    quats = np.hstack([np.sin(angles / 2)[:, None] * axes, np.cos(angles / 2)[:, None]])
+    quats[::2] *= -1  # (q and -q: one rotation)
+    wrapped = np.where(angles > np.pi, angles - 2 * np.pi, angles)[:, None] * axes
+    logs = rot.quaternion_log(quats)
+    assert logs.shape == (9, 3)
+    np.testing.assert_allclose(logs, wrapped, rtol=0, atol=1e-12)
+    for quat, log in zip(quats, logs):
+        np.testing.assert_array_equal(rot.quaternion_log(quat), log)
+
+
 def test_forward_and_inverse_forms_reach_the_same_cost_in_free_flight():
     costs = [free_flight(8, form=form)[2] for form in ("inverse", "forward")]
     assert all(s.success for s in costs)
