@@ -830,7 +830,8 @@ def solve_ocp_qp(A: collections.abc.Sequence[typing.Annotated[numpy.typing.Array
     w = min(lambda / s, feedback_weight) and feedback_weight on the equality rows, rows held softly; for a
     closed-loop rollout of a nonlinear model; empty if no factorization succeeded), active_set: N + 1 int arrays
     (ng_k,), the rows held at the solution (+1 the upper bound, -1 the lower one, 0 free; 0 on equality rows),
-    warm_started, iterations (interior-point iterations), converged, status ("converged": complementary and feasible to the tolerance and
+    warm_started, iterations (interior-point iterations), factorizations (the Riccati factorizations in all: the
+    iterations, the active sets tried and the gains; the solve's cost), converged, status ("converged": complementary and feasible to the tolerance and
     stationary, polished, or else no longer moving, or the barrier weights of the active rows overflowed there;
     "max_iterations"; "singular": a stage's Newton system could not be
     factored before, the Hessian not positive definite on the controls or the rows infeasible; "diverged": a

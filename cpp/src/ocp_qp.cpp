@@ -37,7 +37,8 @@ constexpr double kBoundary = 0.995;      // fraction to the boundary (Wright 199
 constexpr double kRegularization = 1e-6;  // delta of the equality rows, relative to the Hessian's scale
 constexpr double kHold = 1e6;             // a held row's weight relative to the Hessian's scale (hold_active_set)
 constexpr int kPolishGuesses = 4;         // active sets tried by a polish (the interior point goes on after)
-constexpr int kWarmGuesses = 6;           // and from a warm start's guess (the interior point starts after)
+constexpr int kWarmGuesses = 2;           // from a warm start's guess: it and one update (more cycle on a degenerate
+                                          // set, e.g. a pyramid's facets at a zero force: the Solo12 jump)
 
 // The maximal step in (0, 1] keeping v + a dv >= (1 - kBoundary) v, over every stage's s and lambda.
 double max_step(const std::vector<Stage>& st, bool affine) {
@@ -149,6 +150,7 @@ class Solver {
   // Factor the Newton system with the rows' weights W (Hbar, the Riccati gains); false if a stage's Q_uu is not
   // positive definite even after a regularization of 1e-6 of the Hessian's scale.
   bool factor(double scale, double equality_divisor) {
+    ++factorizations_;
     const int N = static_cast<int>(st_.size()) - 1;
     for (Stage& t : st_) {
       t.Hbar = t.H;
@@ -469,6 +471,7 @@ class Solver {
       if (factor(hscale_, 1.0 / cap)) keep_gains();
     }
     out.feedback = gains_;
+    out.factorizations = factorizations_;
     const int N = static_cast<int>(st_.size()) - 1;
     for (int k = 0; k <= N; ++k) {
       const Stage& t = st_[k];
@@ -495,6 +498,7 @@ class Solver {
  private:
   std::vector<Stage> st_;
   std::vector<MatrixXd> gains_;  // K_k of the last successful factorization
+  int factorizations_ = 0;       // of the Newton systems (the solve's cost: O(N (nx + nu)^3) each)
   std::vector<std::array<VectorXd, 4>> backup_;  // z, s, lambda, y before a polish
   const std::vector<OcpQpStage>& in_;
   Eigen::Index nx_;

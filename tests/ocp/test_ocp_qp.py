@@ -384,6 +384,9 @@ def test_a_warm_start_from_the_right_active_set_is_the_solution_without_the_inte
     res = pyoptc.solve_ocp_qp(**P, active_set=held_by(multipliers))
     assert res["warm_started"] and res["iterations"] == 0
     assert_matches_qpoases(res, P)
+    # one factorization (the held set's), where the interior point takes one per iteration
+    cold = pyoptc.solve_ocp_qp(**P)
+    assert res["factorizations"] == 1 and cold["factorizations"] >= cold["iterations"] >= 5
 
 
 @pytest.mark.parametrize("guess", ["free", "upper", "random", "one_flipped"])

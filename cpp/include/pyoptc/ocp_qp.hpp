@@ -55,6 +55,7 @@ struct OcpQpResult {
   OcpQpActiveSet active_set;  // the rows held at the returned iterate (their multiplier above their slack)
   int iterations = 0;          // interior-point iterations (0 when the guessed active set led to the solution)
   bool warm_started = false;   // the guessed active set led to the solution (then polished, to round-off)
+  int factorizations = 0;      // Riccati factorizations in all (interior-point iterations, active sets tried, gains)
   bool converged = false;
   std::string status;        // "converged" (complementary and feasible to the tolerance, and stationary, polished
                              // or else no longer moving, or the barrier's weights overflowed there); "max_iterations";

@@ -105,7 +105,7 @@ class ShootingSQP(Solver):
         nu_merit, status, message = 1.0, "Maximum_Iterations_Exceeded", \
             f"not converged in {self.max_iterations} SQP iterations"
         times = {"qp_assembly": 0.0, "qp": 0.0, "line_search": 0.0}
-        qp_iterations, it, filter_, active_set, warm_qps = [], 0, [], None, 0
+        qp_iterations, it, filter_, active_set, warm_qps, factorizations = [], 0, [], None, 0, 0
         for it in range(1, self.max_iterations + 1):
             t0 = time.perf_counter()
             st, _ = tr.qp(X, U, ev, self.regularization)
@@ -114,6 +114,7 @@ class ShootingSQP(Solver):
             t2 = time.perf_counter()
             active_set = out["active_set"] if out["converged"] else None  # (the next QP's guess)
             warm_qps += bool(out["warm_started"])
+            factorizations += int(out["factorizations"])
             times["qp_assembly"] += t1 - t0
             times["qp"] += t2 - t1
             qp_iterations.append(int(out["iterations"]))
@@ -164,7 +165,7 @@ class ShootingSQP(Solver):
                 break
         # (the split under CasADi's oracle names, so that Solution.timing reads it as an NLP solver's: the
         # evaluations of the steps, costs and rows; their derivatives and the QP's assembly; the QPs are the rest)
-        extra = {"qp_iterations": qp_iterations, "qp_warm_starts": warm_qps, "violation": point[2], "t_wall_nlp_f": times["line_search"],
+        extra = {"qp_iterations": qp_iterations, "qp_warm_starts": warm_qps, "qp_factorizations": factorizations, "violation": point[2], "t_wall_nlp_f": times["line_search"],
                  "t_wall_nlp_jac_g": times["qp_assembly"], "t_wall_qp": times["qp"]}
         return self._stats(tr, X, U, status == "Solve_Succeeded", status, message, it, started, extra)
 
