@@ -154,7 +154,8 @@ class Solver {
     const int N = static_cast<int>(st_.size()) - 1;
     for (Stage& t : st_) {
       t.Hbar = t.H;
-      t.rows.add_gram(t.W, t.Hbar);
+      t.rows.add_gram(t.W, t.Hbar, t.GW);
+      t.Hbar.triangularView<Eigen::StrictlyUpper>() = t.Hbar.transpose();
       t.Hbar.noalias() += t.rows.E.transpose() * t.rows.E / equality_divisor;
     }
     P_ = st_[N].Hbar;

@@ -38,8 +38,13 @@ struct Rows {
     const double c = coef[static_cast<size_t>(j - general())];
     return c * c;
   }
-  void add_gram(const VectorXd& w, MatrixXd& H) const {  // H += G^T diag(w) G
-    H.noalias() += G.transpose() * w.head(general()).asDiagonal() * G;
+  // H += G^T diag(w) G for w >= 0, on H's lower triangle only (a rank update by G^T diag(sqrt w); the caller
+  // mirrors it): half the flops of the full product
+  void add_gram(const VectorXd& w, MatrixXd& H, MatrixXd& scratch) const {
+    if (general() > 0) {  // (Eigen's rank update divides by the rank)
+      scratch.noalias() = G.transpose() * w.head(general()).cwiseSqrt().asDiagonal();
+      H.selfadjointView<Eigen::Lower>().rankUpdate(scratch);
+    }
     for (size_t i = 0; i < col.size(); ++i) H(col[i], col[i]) += coef[i] * coef[i] * w[general() + static_cast<Eigen::Index>(i)];
   }
 };
@@ -58,6 +63,7 @@ struct Stage {
   // the workspace (sized once, in size_workspace): residuals G z + s - beta, E z - e, the complementarity
   // target, the barrier weights, the Lagrangian's gradient, the Newton system's gradient, the feedforward
   VectorXd rp, re, rc, W, grad, gbar, kff;
+  MatrixXd GW;    // G^T diag(sqrt W), for the Gram matrix
   VectorXd hold;  // each inequality's weight when an active-set solve holds it
 };
 
