@@ -5,7 +5,8 @@ Problems (tests/ocp_qp_problems.random_problem): convex stage costs with cross t
 trajectory: general rows, bounds on every control and state, a terminal state equality. Sizes: the Solo12
 jump's SQP subproblem (N = 59, nx = 36, nu = 12, 10-15 general rows a stage) and a small arm-like one. The
 two solutions are compared first (objective and the largest difference of x, u); then the best of --repeat
-solves of each, and the interior-point iterations.
+solves of each, and the interior-point iterations; "warm": pyoptc warm started from its own solution's active set
+(``active_set=``, what an SQP near convergence or a receding horizon gives it; its Riccati factorizations).
 
     .venv/bin/python benchmarks/bench_ocp_qp.py
 
@@ -81,14 +82,15 @@ def main(argv=None) -> None:
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--problems", type=int, default=3, help="random problems per size")
     args = parser.parse_args(argv)
-    print(f"{'':34s} {'pyoptc [ms]':>12s} {'it':>4s} {'HPIPM [ms]':>11s} {'it':>4s} {'ratio':>6s} | {'|d objective|':>13s} "
-          f"{'|d x, u|':>9s}")
+    print(f"{'':34s} {'pyoptc [ms]':>12s} {'it':>4s} {'HPIPM [ms]':>11s} {'it':>4s} {'ratio':>6s} | {'warm [ms]':>10s} "
+          f"{'fact':>4s} | {'|d objective|':>13s} {'|d x, u|':>9s}")
     for name, (N, nx, nu, general) in SIZES.items():
         for seed in range(args.problems):
             P = random_problem(np.random.default_rng(seed), N, nx, nu, general=general, state_bounds=True)
             t_ours, res = best(lambda: pyoptc.solve_ocp_qp(**P), args.repeat)
             solve, off, nx_, nu_, H, g = hpipm(P)
             t_theirs, (z, stats) = best(solve, args.repeat)
+            t_warm, warm = best(lambda: pyoptc.solve_ocp_qp(**P, active_set=res["active_set"]), args.repeat)
             ours = np.zeros_like(z)
             for k, o in enumerate(off):
                 ours[o:o + nx] = res["x"][k]
@@ -96,8 +98,10 @@ def main(argv=None) -> None:
                     ours[o + nx:o + nx + nu] = res["u"][k]
             f = lambda v: 0.5 * v @ H @ v + g @ v  # noqa: E731
             print(f"{name + f' #{seed}':34s} {1e3 * t_ours:12.2f} {res['iterations']:4d} {1e3 * t_theirs:11.2f} "
-                  f"{stats['iter_count']:4d} {t_ours / t_theirs:6.2f} | {abs(f(ours) - f(z)):13.1e} "
-                  f"{np.abs(ours - z).max():9.1e}  ({res['status']}; HPIPM {stats['return_status']})", flush=True)
+                  f"{stats['iter_count']:4d} {t_ours / t_theirs:6.2f} | {1e3 * t_warm:10.2f} {warm['factorizations']:4d} | "
+                  f"{abs(f(ours) - f(z)):13.1e} {np.abs(ours - z).max():9.1e}  ({res['status']}; HPIPM "
+                  f"{stats['return_status']}; warm: {'held' if warm['warm_started'] else 'interior point'}, |d u| "
+                  f"{np.abs(warm['u'] - res['u']).max():.0e})", flush=True)
 
 
 if __name__ == "__main__":
