@@ -743,7 +743,8 @@ def rnea(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, a: 
     Inverse dynamics (recursive Newton-Euler): tau = M(q) a + C(q, v) v + g(q) - sum J^T fext.
     
     q (nq,), v (nv,), a (nv,) — or (N, nq), (N, nv), (N, nv) for N states. Returns tau (nv,) or (N, nv) [N m | N].
-    fext: optional {link name: wrench (6,) [fx, fy, fz, tx, ty, tz] acting on that link at its origin, in its frame}.
+    fext: optional {link name: wrench (6,) [fx, fy, fz, tx, ty, tz] acting on that link at its origin, in its frame},
+    or (N, 6) for one wrench per state of a batch (the contact forces along a trajectory).
     out: optional preallocated float64 C-contiguous writeable array of the result's shape, (nv,) or
     (N, nv), written in place and returned (reuse one across calls to skip the allocation).
     """
@@ -847,7 +848,8 @@ def solve_ocp_qp(A: collections.abc.Sequence[typing.Annotated[numpy.typing.Array
     w = min(lambda / s, feedback_weight) and feedback_weight on the equality rows, rows held softly; for a
     closed-loop rollout of a nonlinear model; empty if no factorization succeeded), active_set: N + 1 int arrays
     (ng_k,), the rows held at the solution (+1 the upper bound, -1 the lower one, 0 free; 0 on equality rows),
-    warm_started, iterations (interior-point iterations), converged, status ("converged": complementary and feasible to the tolerance and
+    warm_started, iterations (interior-point iterations), factorizations (the Riccati factorizations in all: the
+    iterations, the active sets tried and the gains; the solve's cost), converged, status ("converged": complementary and feasible to the tolerance and
     stationary, polished, or else no longer moving, or the barrier weights of the active rows overflowed there;
     "max_iterations"; "singular": a stage's Newton system could not be
     factored before, the Hessian not positive definite on the controls or the rows infeasible; "diverged": a
