@@ -210,3 +210,30 @@ def test_a_first_guess_the_dynamics_refuse_is_a_failure_naming_the_cause():
     sol = prob.solve(method=METHOD)
     assert not sol.success and sol.status == "Invalid_First_Guess" and "singular mass matrix" in sol.message
 
+
+
+def test_between_knots_the_base_turns_along_the_geodesic():
+    """Sampled between knots, a plan's base orientation is R_k Exp(s Log(R_k^T R_k+1)) (Pinocchio's exp3 and log3
+    on rotation matrices, not pyoptc's quaternions), at every interval at once, whatever the knots' rotations
+    (random ones here, up to ~2.5 rad apart, some quaternions of negative w)."""
+    import dataclasses
+
+    import pinocchio as pin
+
+    _, prob, sol = solo12_plan()
+    rng = np.random.default_rng(5)
+    quats = rng.normal(size=(prob.N + 1, 4))
+    quats /= np.linalg.norm(quats, axis=1, keepdims=True)
+    q = sol.trajectory.q.copy()
+    q[:, 3:7] = quats
+    trajectory = dataclasses.replace(sol.trajectory, q=q)
+    t = np.sort(rng.uniform(0.0, sol.T * (1 - 1e-12), 200))
+    sampled = trajectory.method.sample(trajectory, t, sol.layout)["q"]
+    h = sol.T / prob.N
+    rotation = lambda x: pin.Quaternion(np.asarray(x, float)).normalized().toRotationMatrix()  # noqa: E731 (x y z w)
+    for i, ti in enumerate(t):
+        k = min(int(ti // h), prob.N - 1)
+        s = ti / h - k
+        R0, R1 = rotation(q[k, 3:7]), rotation(q[k + 1, 3:7])
+        expected = R0 @ pin.exp3(s * pin.log3(R0.T @ R1))
+        np.testing.assert_allclose(rotation(sampled[i, 3:7]), expected, atol=1e-12)

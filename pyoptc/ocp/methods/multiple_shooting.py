@@ -104,10 +104,8 @@ class MultipleShooting(Discretization):
         h, k, s = self._where(trajectory, t)
         q0, q1 = trajectory.q[k], trajectory.q[k + 1]
         q = (1 - s) * q0 + s * q1
-        for i, _ in layout.rotations:
-            for row in range(len(k)):
-                relative = quaternion_multiply(quaternion_conjugate(q0[row, i:i + 4]), q1[row, i:i + 4])
-                q[row, i:i + 4] = quaternion_multiply(q0[row, i:i + 4], quaternion_exp(s[row, 0] *
-                                                                                      quaternion_log(relative)))
+        for i, _ in layout.rotations:  # (all rows at once: q0 Exp(s Log(q0^-1 q1)))
+            relative = quaternion_multiply(quaternion_conjugate(q0[:, i:i + 4]), q1[:, i:i + 4])
+            q[:, i:i + 4] = quaternion_multiply(q0[:, i:i + 4], quaternion_exp(s * quaternion_log(relative)))
         return {"q": q, "v": (1 - s) * trajectory.v[k] + s * trajectory.v[k + 1], "a": trajectory.a[k],
                 "tau": trajectory.tau[k], "contact_forces": {f: v[k] for f, v in trajectory.contact_forces.items()}}
