@@ -36,7 +36,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kBoundary = 0.995;      // fraction to the boundary (Wright 1997, ch. 11)
 constexpr double kRegularization = 1e-6;  // delta of the equality rows, relative to the Hessian's scale
 constexpr double kHold = 1e6;             // a held row's weight relative to the Hessian's scale (hold_active_set)
-constexpr int kPolishGuesses = 4;         // active sets tried by a polish (the interior point goes on after)
+constexpr int kPolishGuesses = 4;         // active sets tried by the first polish (the interior point goes on after)
 constexpr int kWarmGuesses = 2;           // from a warm start's guess: it and one update (more cycle on a degenerate
                                           // set, e.g. a pyramid's facets at a zero force: the Solo12 jump)
 
@@ -249,14 +249,14 @@ class Solver {
   // reduced gradient of a legged-size QP rises from 1e-9 to 1e-5 relative while mu falls from 1e-9 to 1e-16).
   // So guess the active set (the rows whose multiplier exceeds their slack) and solve it (hold_active_set); true
   // if that solved the problem, the iterate restored otherwise.
-  bool polish(double tol) {
+  bool polish(double tol, int guesses) {
     backup_.resize(st_.size());
     for (size_t k = 0; k < st_.size(); ++k) {
       Stage& t = st_[k];
       backup_[k][0] = t.z, backup_[k][1] = t.s, backup_[k][2] = t.lambda, backup_[k][3] = t.y;
       for (Eigen::Index j = 0; j < t.s.size(); ++j) t.W[j] = t.lambda[j] > t.s[j] ? t.hold[j] : 0.0;
     }
-    if (hold_active_set(tol, kPolishGuesses)) return true;
+    if (hold_active_set(tol, guesses)) return true;
     for (size_t k = 0; k < st_.size(); ++k) {
       Stage& t = st_[k];
       t.z = backup_[k][0], t.s = backup_[k][1], t.lambda = backup_[k][2], t.y = backup_[k][3];
@@ -375,7 +375,8 @@ class Solver {
   OcpQpResult interior_point(OcpQpResult& out, const OcpQpSettings& settings) {
     const double tol = settings.tolerance, gscale = gscale_, bscale = bscale_;
     out.status = "max_iterations";
-    double last_step = kInf, polish_below = std::sqrt(tol) * gscale;
+    const double first_polish = std::sqrt(tol) * gscale;
+    double last_step = kInf, polish_below = first_polish;
     auto polished = [&](int it) {  // (the polished iterate's measures)
       double primal, equality, dual;
       residuals(primal, equality, dual);
@@ -392,10 +393,13 @@ class Solver {
         out.converged = true, out.status = "converged", out.iterations = it;
         break;
       }
-      // near the solution, each time mu has fallen 100-fold: the active set's equality-constrained solution
+      // near the solution, each time mu has fallen 100-fold: the active set's equality-constrained solution,
+      // with the active-set updates the first time only (on a degenerate set they cycle: on the Solo12 jump's QPs,
+      // four guesses at each try cost 47 % of the factorizations and never succeeded)
       if (mu > 0 && mu <= polish_below) {
+        const int guesses = polish_below == first_polish ? kPolishGuesses : 1;
         polish_below = 1e-2 * mu;
-        if (polish(tol)) {
+        if (polish(tol, guesses)) {
           polished(it);
           break;
         }
