@@ -34,7 +34,7 @@ void expose_optimization(py::module_& m) {
       [](const Matrices& A, const Matrices& B, const Vectors& b, const Matrices& Q, const Matrices& S,
          const Matrices& R, const Vectors& q, const Vectors& r, const Matrices& C, const Matrices& D,
          const Vectors& lg, const Vectors& ug, const Eigen::VectorXd& x_init, double tolerance, int max_iterations,
-         double feedback_weight, const std::optional<std::vector<Eigen::VectorXi>>& active_set) {
+         double feedback_weight, const std::optional<Vectors>& active_set) {
         const size_t N = A.size();
         check_count(B.size(), N, "B");
         check_count(b.size(), N, "b");
@@ -53,11 +53,16 @@ void expose_optimization(py::module_& m) {
           s.Q = Q[k], s.q = q[k], s.C = C[k], s.lg = lg[k], s.ug = ug[k];
           if (k < N) s.A = A[k], s.B = B[k], s.b = b[k], s.S = S[k], s.R = R[k], s.r = r[k], s.D = D[k];
         }
+        OcpQpActiveSet guess;  // (read as numbers: 0.5 or 2**40 are refused, not truncated or wrapped)
+        for (const Eigen::VectorXd& a : active_set.value_or(Vectors{})) {
+          Eigen::VectorXi g(a.size());
+          for (Eigen::Index i = 0; i < a.size(); ++i) g[i] = (a[i] == -1.0 || a[i] == 0.0 || a[i] == 1.0) ? static_cast<int>(a[i]) : 2;
+          guess.push_back(g);
+        }
         OcpQpResult res;
         {
           py::gil_scoped_release release;
-          res = solve_ocp_qp(stages, x_init, {tolerance, max_iterations, feedback_weight},
-                             active_set.value_or(OcpQpActiveSet{}));
+          res = solve_ocp_qp(stages, x_init, {tolerance, max_iterations, feedback_weight}, guess);
         }
         const Eigen::Index nu = N ? B[0].cols() : 0;
         py::dict out;

@@ -435,5 +435,8 @@ def test_a_bad_guess_is_refused_by_name():
         pyoptc.solve_ocp_qp(**P, active_set=[np.zeros(n, int) for n in sizes[:-1]])
     with pytest.raises(ValueError, match="stage 1 must have"):
         pyoptc.solve_ocp_qp(**P, active_set=[np.zeros(n + (k == 1), int) for k, n in enumerate(sizes)])
-    with pytest.raises(ValueError, match="other than -1"):
-        pyoptc.solve_ocp_qp(**P, active_set=[np.full(n, 2) for n in sizes])
+    for bad in (2, 0.5, 2 ** 40, np.nan):  # (not truncated, wrapped or cast)
+        with pytest.raises(ValueError, match="other than -1"):
+            pyoptc.solve_ocp_qp(**P, active_set=[np.full(n, bad) for n in sizes])
+    res = pyoptc.solve_ocp_qp(**P, active_set=[[1.0] * n for n in sizes])  # (1.0 is 1: lists and floats read)
+    assert res["converged"]
