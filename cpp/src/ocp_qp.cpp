@@ -36,7 +36,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kBoundary = 0.995;      // fraction to the boundary (Wright 1997, ch. 11)
 constexpr double kRegularization = 1e-6;  // delta of the equality rows, relative to the Hessian's scale
 constexpr double kHold = 1e6;             // a held row's weight relative to the Hessian's scale (hold_active_set)
-constexpr int kPolishGuesses = 4;         // active sets tried by the first polish (the interior point goes on after)
+constexpr int kPolishGuesses = 2;         // active sets tried by the first polish (the interior point goes on after)
 constexpr int kWarmGuesses = 2;           // from a warm start's guess: it and one update (more cycle on a degenerate
                                           // set, e.g. a pyramid's facets at a zero force: the Solo12 jump)
 
