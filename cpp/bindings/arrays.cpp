@@ -157,7 +157,7 @@ bool overlap(const py::array& a, const py::array& b) {
 
 }  // namespace
 
-void check_finite_result(const double* p, py::ssize_t size, long rows, std::initializer_list<const Input*> inputs) {
+void check_finite_result(const double* p, py::ssize_t size, long rows, const std::vector<const Input*>& inputs) {
   if (all_finite(p, size * rows)) return;
   long row = 0;
   while (all_finite(p + row * size, size)) ++row;
@@ -178,7 +178,7 @@ void check_finite_result(const double* p, py::ssize_t size, long rows, std::init
 }
 
 py::array_t<double> output(const py::handle& out, const std::vector<py::ssize_t>& shape, const std::string& name,
-                           std::initializer_list<const Input*> inputs, const std::vector<py::array_t<double>>& taken) {
+                           const std::vector<const Input*>& inputs, const std::vector<py::array_t<double>>& taken) {
   if (out.is_none()) return py::array_t<double>(shape);
   const std::string expected = shape_string(shape.data(), static_cast<py::ssize_t>(shape.size()));
   const auto& api = py::detail::npy_api::get();

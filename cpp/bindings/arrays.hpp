@@ -53,7 +53,7 @@ Reference parse_reference(const std::string& s);
 // that shares no memory with `inputs` nor `taken` (it is written with the GIL released while they
 // are read). `name` names it in the errors ("out", "out[1]").
 py::array_t<double> output(const py::handle& out, const std::vector<py::ssize_t>& shape, const std::string& name,
-                           std::initializer_list<const Input*> inputs, const std::vector<py::array_t<double>>& taken = {});
+                           const std::vector<const Input*>& inputs, const std::vector<py::array_t<double>>& taken = {});
 
 // Whether the n numbers at p are all finite, in one vectorized pass without a branch per entry: x - x
 // is 0 for a finite x and NaN for an infinite or NaN one, and a sum of zeros stays 0 while a NaN
@@ -67,7 +67,7 @@ inline bool all_finite(const double* p, py::ssize_t n) {
 // 1e200 squared): then InvalidArgument naming the largest input entry of the first row whose result
 // is not finite. p holds `rows` items of `size` entries (rows = 1 for a single call). One pass over
 // the output, outside the algorithms' loops.
-void check_finite_result(const double* p, py::ssize_t size, long rows, std::initializer_list<const Input*> inputs);
+void check_finite_result(const double* p, py::ssize_t size, long rows, const std::vector<const Input*>& inputs);
 
 // (N, *shape) for a batch, `shape` for a single item (N = -1).
 inline std::vector<py::ssize_t> batch_shape(long N, std::vector<py::ssize_t> shape) {
@@ -79,7 +79,7 @@ inline std::vector<py::ssize_t> batch_shape(long N, std::vector<py::ssize_t> sha
 // into `out` when it is not None (see output()); f(i, p) fills item i (C order) at p.
 template <class F>
 inline py::array_t<double> evaluate(long N, const std::vector<py::ssize_t>& shape, const py::handle& out,
-                                    std::initializer_list<const Input*> inputs, F&& f) {
+                                    const std::vector<const Input*>& inputs, F&& f) {
   const auto size = std::accumulate(shape.begin(), shape.end(), py::ssize_t{1}, std::multiplies<>());
   py::array_t<double> result = output(out, batch_shape(N, shape), "out", inputs);
   double* p = result.mutable_data();

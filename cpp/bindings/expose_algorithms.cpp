@@ -54,7 +54,7 @@ void expose_algorithms(py::module_& m) {
       [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& a, const py::object& fext,
          const py::handle& out) {
         StateArguments in(model, q, v, a, "a", fext);
-        return evaluate(in.batch, {model.nv}, out, {&in.q, &in.v, &in.x}, [&](long i, double* p) {
+        return evaluate(in.batch, {model.nv}, out, in.inputs(), [&](long i, double* p) {
           rnea(model, *in.data, in.q.row(i), in.v.row(i), in.x.row(i), VecMap(p, model.nv), in.fext(i));
         });
       },
@@ -73,7 +73,7 @@ out: optional preallocated float64 C-contiguous writeable array of the result's 
       [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& tau, const py::object& fext,
          const py::handle& out) {
         StateArguments in(model, q, v, tau, "tau", fext);
-        return evaluate(in.batch, {model.nv}, out, {&in.q, &in.v, &in.x}, [&](long i, double* p) {
+        return evaluate(in.batch, {model.nv}, out, in.inputs(), [&](long i, double* p) {
           aba(model, *in.data, in.q.row(i), in.v.row(i), in.x.row(i), VecMap(p, model.nv), in.fext(i));
         });
       },

@@ -56,7 +56,7 @@ static HeldFrames held_frames(const Model& model, const py::handle& frames, cons
 // the GIL released: f(i, x) fills the column-major x[j] of state i, copied into the C-ordered arrays.
 template <size_t K, class F>
 static py::tuple derivative_arrays(long batch, const std::array<std::array<long, 2>, K>& shape,
-                                   std::initializer_list<const Input*> inputs, F&& f) {
+                                   const std::vector<const Input*>& inputs, F&& f) {
   const long N = batch < 0 ? 1 : batch;
   std::array<py::array_t<double>, K> out;
   std::array<Eigen::MatrixXd, K> x;
@@ -332,7 +332,7 @@ a set with velocities that do not keep it at rest), for a singular mass matrix, 
         Eigen::VectorXd a(model.nv), lambda(held.rows());
         const long nv = model.nv, m = held.rows();
         return derivative_arrays<6>(in.batch, {{{nv, nv}, {nv, nv}, {nv, nv}, {m, nv}, {m, nv}, {m, nv}}},
-                                    {&in.q, &in.v, &in.x}, [&](long i, auto& x) {
+                                    in.inputs(), [&](long i, auto& x) {
           constrained_dynamics_derivatives(model, *in.data, *cd, in.q.row(i), in.v.row(i), in.x.row(i), held, a,
                                            lambda, x[0], x[1], x[2], x[3], x[4], x[5]);
         });

@@ -21,7 +21,7 @@ static std::array<Eigen::Map<Eigen::MatrixXd>, K> maps(const std::array<double*,
 // f(i, outputs) fills item i of each, as column-major Eigen maps of the C-ordered buffers (then
 // transposed in place: no temporary, no second pass over memory).
 template <size_t K, class F>
-static py::tuple evaluate_matrices(long N, long nv, const py::handle& out, std::initializer_list<const Input*> inputs,
+static py::tuple evaluate_matrices(long N, long nv, const py::handle& out, const std::vector<const Input*>& inputs,
                                    F&& f) {
   const auto shape = batch_shape(N, {nv, nv});
   if (!out.is_none() && !(py::isinstance<py::tuple>(out) && py::len(out) == K))
@@ -66,7 +66,7 @@ void expose_derivatives(py::module_& m) {
       [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& a, const py::object& fext,
          const py::handle& out) {
         StateArguments in(model, q, v, a, "a", fext);
-        return evaluate_matrices<2>(in.batch, model.nv, out, {&in.q, &in.v, &in.x}, [&](long i, auto& d) {
+        return evaluate_matrices<2>(in.batch, model.nv, out, in.inputs(), [&](long i, auto& d) {
           rnea_derivatives(model, *in.data, in.q.row(i), in.v.row(i), in.x.row(i), d[0], d[1], in.fext(i));
         });
       },
@@ -90,7 +90,7 @@ out: optional tuple of two preallocated float64 C-contiguous writeable arrays of
       [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& tau, const py::object& fext,
          const py::handle& out) {
         StateArguments in(model, q, v, tau, "tau", fext);
-        return evaluate_matrices<3>(in.batch, model.nv, out, {&in.q, &in.v, &in.x}, [&](long i, auto& d) {
+        return evaluate_matrices<3>(in.batch, model.nv, out, in.inputs(), [&](long i, auto& d) {
           aba_derivatives(model, *in.data, in.q.row(i), in.v.row(i), in.x.row(i), d[0], d[1], d[2], in.fext(i));
         });
       },

@@ -55,7 +55,7 @@ in the same reference. q (nq,), v (nv,), or (N, nq), (N, nv) -> (N, 6).
         const int f = model.frame_id(frame);
         const Reference ref = parse_reference(reference);
         StateArguments in(model, q, v, a, "a", py::none());
-        return evaluate(in.batch, {6}, out, {&in.q, &in.v, &in.x}, [&](long i, double* p) {
+        return evaluate(in.batch, {6}, out, in.inputs(), [&](long i, double* p) {
           forward_kinematics(model, *in.data, in.q.row(i), in.v.row(i), in.x.row(i));
           copy6(frame_acceleration(model, *in.data, f, ref, classical), p);
         });
@@ -124,7 +124,7 @@ out: optional preallocated float64 C-contiguous writeable array of the result's 
       [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& a, const py::handle& out) {
         StateArguments in(model, q, v, a.is_none() ? v : a, "a", py::none());
         const bool zero_a = a.is_none();
-        return evaluate(in.batch, {6}, out, {&in.q, &in.v, &in.x}, [&](long i, double* p) {
+        return evaluate(in.batch, {6}, out, in.inputs(), [&](long i, double* p) {
           forward_kinematics(model, *in.data, in.q.row(i), in.v.row(i), zero_a ? ConstVec(in.data->zero) : in.x.row(i));
           copy6(centroidal_momentum_rate(model, *in.data), p);
         });

@@ -32,9 +32,14 @@ struct StateArguments {
       : model(model_), q(to_input(q_, "q", model_.nq, true)), v(to_input(v_, "v", model_.nv, true)),
         x(to_input(x_, x_name, model_.nv, true)), external(model_, fext_), data(model_) {
     check_configuration(model, q);
-    std::vector<const Input*> inputs = {&q, &v, &x};
-    for (const auto& w : external.wrenches) inputs.push_back(&w.second);
-    batch = batch_size(inputs);
+    batch = batch_size(inputs());
+  }
+
+  // q, v, x and the wrenches (for the batch size, the output's overlap checks and an overflow's message)
+  std::vector<const Input*> inputs() const {
+    std::vector<const Input*> all = {&q, &v, &x};
+    for (const auto& w : external.wrenches) all.push_back(&w.second);
+    return all;
   }
 
   // The per-body external forces of row i (in data), or nullptr without fext.

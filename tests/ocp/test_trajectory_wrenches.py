@@ -96,6 +96,18 @@ def test_wrenches_for_another_number_of_states_are_refused(talos):
     np.testing.assert_array_equal(tau[2], pyoptc.rnea(model, q[0], v[0], a[0], fext={"left_sole_link": np.eye(6)[2]}))
 
 
+def test_a_wrench_that_overflows_the_result_is_named(talos):
+    """Forces of 1e308 N (a hostile plan file's) overflow the torques: the ValueError names the wrench, the largest
+    input, not a joint coordinate."""
+    rng = np.random.default_rng(32)
+    q, v, a = (np.array(x) for x in zip(*[talos.random_state(rng) for _ in range(3)]))
+    huge = np.zeros((3, 6))
+    huge[1] = 1e308
+    for call in (pyoptc.rnea, pyoptc.aba, pyoptc.rnea_derivatives):
+        with pytest.raises(ValueError, match=r"row 1 is not finite.*fext\['left_sole_link'\]\[\d\] = 1e\+308"):
+            call(talos.model, q, v, a, fext={"left_sole_link": huge})
+
+
 def test_verify_residuals_of_a_plan_with_point_and_surface_contacts_are_pinocchios():
     """A Hermite-Simpson plan of Solo12 (not a solved one: random motions and forces at its points) with two feet
     in point contact and two in surface contact: verify()'s RNEA residual at each point and on the base rows are
