@@ -281,8 +281,9 @@ class Solver {
   }
 
   // Solve for the active set held in W (a held row's weight, hold, on the held rows, 0 on the free ones): those
-  // rows as equalities (the others dropped), the equality-constrained LQ by the method of multipliers (each pass one Riccati solve on one factorization; Bertsekas 1982, ch. 2): the
-  // multipliers come from the stationarity, to round-off. A wrong set is corrected by the primal-dual
+  // rows as equalities (the others dropped), the equality-constrained LQ by the method of multipliers (each
+  // pass one Riccati solve on one factorization; Bertsekas 1982, ch. 2): the multipliers come from the
+  // stationarity, to round-off. A wrong set is corrected by the primal-dual
   // active-set update (Hintermueller, Ito & Kunisch, SIAM J. Optim. 13, 2002: the held rows whose multiplier
   // came out negative released, the violated free ones held), at most ``guesses`` sets in all. True if one is
   // feasible, of the right signs and stationary to the tolerance (the iterate is then that solution, its gains
