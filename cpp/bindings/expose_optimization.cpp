@@ -110,7 +110,8 @@ gradient, relative to the data's largest entries.
 
 Returns {x (N + 1, nx), u (N, nu), multipliers: N + 1 arrays (ng_k,) in CasADi's conic sign convention
 (> 0 where the upper bound is active, < 0 on a lower one; near the solution from the active set's
-equality-constrained problem, exact to round-off), feedback: N arrays K_k (nu, nx), the gains of the Riccati
+equality-constrained problem, exact to round-off; at a degenerate vertex, more active rows than the variables
+they bind as a friction pyramid at a zero force, one choice of the right signs among many), feedback: N arrays K_k (nu, nx), the gains of the Riccati
 factorization of the last Newton system (du_k = K_k dx_k + k_k minimizes the step's quadratic model over
 dx_(k+1) = A_k dx_k + B_k du_k with each stage's Hessian [[Q, S^T], [S, R]] + G^T diag(w) G + E^T E / delta:
 E the equality rows, delta = 1e-6 / max|H|, G the inequality rows with the barrier's weights w = lambda / s,
@@ -118,7 +119,8 @@ or, once the solution is polished, w = 1e6 max|H| / |row|^2 (at most 1 / delta) 
 finite-horizon LQR's gains; feedback_weight > 0: instead at the returned iterate with every weight capped,
 w = min(lambda / s, feedback_weight) and feedback_weight on the equality rows, rows held softly; for a
 closed-loop rollout of a nonlinear model; empty if no factorization succeeded), active_set: N + 1 int arrays
-(ng_k,), the rows held at the solution (+1 the upper bound, -1 the lower one, 0 free; 0 on equality rows),
+(ng_k,), the rows held at the solution (+1 the upper bound, -1 the lower one, 0 free; 0 on equality rows; a
+row whose multiplier exceeds 1e-3 times its slack: an unpolished solution's weakly active rows count as held),
 warm_started, iterations (interior-point iterations), factorizations (the Riccati factorizations in all: the
 iterations, the active sets tried and the gains; the solve's cost), converged, status ("converged": complementary and feasible to the tolerance and
 stationary, polished, or else no longer moving, or the barrier weights of the active rows overflowed there;

@@ -20,6 +20,7 @@
 #include <limits>
 
 #include <Eigen/Cholesky>
+#include <Eigen/QR>
 
 #include "pyoptc/errors.hpp"
 #include "pyoptc/ocp_qp_stages.hpp"
@@ -37,8 +38,47 @@ constexpr double kBoundary = 0.995;      // fraction to the boundary (Wright 199
 constexpr double kRegularization = 1e-6;  // delta of the equality rows, relative to the Hessian's scale
 constexpr double kHold = 1e6;             // a held row's weight relative to the Hessian's scale (hold_active_set)
 constexpr int kPolishGuesses = 2;         // active sets tried by the first polish (the interior point goes on after)
+constexpr double kReported = 1e3;         // a row is returned active when lambda > s / kReported (finish)
 constexpr int kWarmGuesses = 2;           // from a warm start's guess: it and one update (more cycle on a degenerate
                                           // set, e.g. a pyramid's facets at a zero force: the Solo12 jump)
+
+// x >= 0 minimizing |A x - b| (Lawson & Hanson, Solving Least Squares Problems, 1974, ch. 23: a column joins
+// the positive set while the gradient A^T (b - A x) has a positive entry on the others; a least-squares solve
+// on the positive set, stepping back to the boundary where it leaves x >= 0)
+VectorXd nonnegative_least_squares(const MatrixXd& A, const VectorXd& b) {
+  const Eigen::Index n = A.cols();
+  VectorXd x = VectorXd::Zero(n), z = VectorXd::Zero(n);
+  std::vector<Eigen::Index> positive;
+  const double gradient_tol = 1e-13 * (1.0 + A.norm() * b.norm());
+  for (Eigen::Index outer = 0; outer < 3 * n + 1; ++outer) {
+    const VectorXd w = A.transpose() * (b - A * x);
+    Eigen::Index enter = -1;
+    double best = gradient_tol;
+    for (Eigen::Index j = 0; j < n; ++j)
+      if (w[j] > best && std::find(positive.begin(), positive.end(), j) == positive.end()) best = w[j], enter = j;
+    if (enter < 0) break;
+    positive.push_back(enter);
+    for (Eigen::Index inner = 0; inner < 3 * n + 1 && !positive.empty(); ++inner) {
+      MatrixXd Ap(A.rows(), static_cast<Eigen::Index>(positive.size()));
+      for (size_t i = 0; i < positive.size(); ++i) Ap.col(static_cast<Eigen::Index>(i)) = A.col(positive[i]);
+      const VectorXd zp = Ap.colPivHouseholderQr().solve(b);
+      z.setZero();
+      double alpha = 1.0;
+      for (size_t i = 0; i < positive.size(); ++i) {
+        const Eigen::Index j = positive[i];
+        z[j] = zp[static_cast<Eigen::Index>(i)];
+        if (z[j] <= 0.0) alpha = std::min(alpha, x[j] / (x[j] - z[j]));
+      }
+      x += alpha * (z - x);
+      if (alpha == 1.0) break;
+      positive.erase(std::remove_if(positive.begin(), positive.end(), [&](Eigen::Index j) { return x[j] <= 0.0; }),
+                     positive.end());
+      for (Eigen::Index j = 0; j < n; ++j)
+        if (std::find(positive.begin(), positive.end(), j) == positive.end()) x[j] = 0.0;
+    }
+  }
+  return x;
+}
 
 // The maximal step in (0, 1] keeping v + a dv >= (1 - kBoundary) v, over every stage's s and lambda.
 double max_step(const std::vector<Stage>& st, bool affine) {
@@ -323,6 +363,7 @@ class Solver {
         t.s = t.rows.beta - t.s;
       }
       residuals(primal, equality, dual);
+      if (redistribute_multipliers(dual_tol)) residuals(primal, equality, dual);
       double violation = 0.0, wrong_sign = 0.0;  // (a held row off its bound is a violation too: s o lambda)
       for (const Stage& t : st_)
         for (Eigen::Index j = 0; j < t.s.size(); ++j)
@@ -348,6 +389,31 @@ class Solver {
         t.y += (t.dy + t.re) / delta_;
       }
     }
+  }
+
+  // On a degenerate active set (more held rows than the variables they bind: a friction pyramid's facets all
+  // held at a zero force) the multipliers are not unique, and the method of multipliers' ones may have wrong
+  // signs where others do not. A stage with a wrong sign gets instead the nonnegative multipliers nearest its
+  // held rows' reaction G_A^T lambda_A (nonnegative least squares), if they make it to a tenth of the
+  // tolerance: the same stationarity, the right signs. True if any stage's changed.
+  bool redistribute_multipliers(double dual_tol) {
+    bool changed = false;
+    for (Stage& t : st_) {
+      held_.clear();
+      bool wrong = false;
+      for (Eigen::Index j = 0; j < t.s.size(); ++j)
+        if (t.W[j] > 0.0) held_.push_back(j), wrong = wrong || t.lambda[j] < 0.0;
+      if (!wrong) continue;
+      const Eigen::Index m = static_cast<Eigen::Index>(held_.size());
+      MatrixXd A(t.nz, m);
+      VectorXd lambda(m);
+      for (Eigen::Index i = 0; i < m; ++i) t.rows.transpose_row(held_[i], A.col(i)), lambda[i] = t.lambda[held_[i]];
+      const VectorXd reaction = A * lambda, nonnegative = nonnegative_least_squares(A, reaction);
+      if ((A * nonnegative - reaction).cwiseAbs().maxCoeff() > 0.1 * dual_tol) continue;
+      for (Eigen::Index i = 0; i < m; ++i) t.lambda[held_[i]] = nonnegative[i];
+      changed = true;
+    }
+    return changed;
   }
 
   // The feedback gains K_k of the factorization just made (copied: a later factorization may fail midway).
@@ -485,10 +551,17 @@ class Solver {
       out.objective += 0.5 * t.z.dot(t.H * t.z) + t.g.dot(t.z);
       VectorXd mult = VectorXd::Zero(in_[k].lg.size());
       Eigen::VectorXi active = Eigen::VectorXi::Zero(in_[k].lg.size());
+      // The active set returned (a warm start's guess): where the interior point ended unpolished, a weakly
+      // active row (a friction pyramid's facet at lift-off) is at s ~ lambda ~ sqrt(mu), and lambda > s calls
+      // it either way; so a row counts as active from lambda > s / kReported on, for the warm start to hold
+      // (its multiplier passes release a wrongly held row). Polished, s = 0 on the active rows and lambda = 0
+      // on the others. On the Solo12 jump's last QP, a warm start from lambda > s failed and the cold solution
+      // was 9e-4 off in the controls along the internal forces; from this set, the exact solution in two
+      // factorizations.
       for (size_t j = 0; j < t.rows.row.size(); ++j) {
         const Eigen::Index i = static_cast<Eigen::Index>(j);
         mult[t.rows.row[j]] += t.rows.sign[j] * t.lambda[i];
-        if (t.lambda[i] > t.s[i]) active[t.rows.row[j]] = t.rows.sign[j];
+        if (kReported * t.lambda[i] > t.s[i]) active[t.rows.row[j]] = t.rows.sign[j];
       }
       out.active_set.push_back(active);
       for (size_t i = 0; i < t.rows.eq_row.size(); ++i) mult[t.rows.eq_row[i]] = t.y[static_cast<Eigen::Index>(i)];
@@ -505,6 +578,7 @@ class Solver {
   std::vector<MatrixXd> gains_;  // K_k of the last successful factorization
   int factorizations_ = 0;       // of the Newton systems (the solve's cost: O(N (nx + nu)^3) each)
   std::vector<std::array<VectorXd, 4>> backup_;  // z, s, lambda, y before a polish
+  std::vector<Eigen::Index> held_;               // a stage's held rows (redistribute_multipliers)
   const std::vector<OcpQpStage>& in_;
   Eigen::Index nx_;
   double hscale_ = 1.0, gscale_ = 1.0, bscale_ = 1.0, delta_ = kRegularization;

@@ -5,7 +5,9 @@ repeats and refusals (the step itself: tests/dynamics; the rollout's gains, the 
 from __future__ import annotations
 
 import functools
+import sys
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,7 +17,11 @@ from pyoptc.ocp import Problem, Solution
 from pyoptc.ocp.shooting import ShootingSQP
 from pyoptc.ocp.shooting.schedule import ContactSchedule
 
+from pyoptc.ocp.shooting import sqp as sqp_module
 from small_problems import G, MASS, SOLO12_FEET, body, hop, hopper, pendulum, rest_to_rest, solo12_squat
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "examples"))
+import legged_common as lc  # noqa: E402
 
 METHOD = "multiple-shooting"
 
@@ -237,3 +243,26 @@ def test_between_knots_the_base_turns_along_the_geodesic():
         R0, R1 = rotation(q[k, 3:7]), rotation(q[k + 1, 3:7])
         expected = R0 @ pin.exp3(s * pin.log3(R0.T @ R1))
         np.testing.assert_allclose(rotation(sampled[i, 3:7]), expected, atol=1e-12)
+
+
+def test_the_jumps_last_qp_is_solved_exactly_by_a_warm_start_from_its_own_active_set(monkeypatch):
+    """The Solo12 jump's SQP subproblem at the solution is flat along the feet's internal forces and has weakly
+    active pyramid facets at lift-off and touch-down (s ~ lambda ~ sqrt(mu) where the interior point stops). The
+    active set a cold solve returns counts those rows as held, so that a warm start from it is that QP's exact
+    solution (a cold solve at tolerance 1e-13) in at most two factorizations. Counting only the rows with
+    lambda > s, the warm start failed and fell back to the interior point."""
+    qps = []
+    original = sqp_module.solve_ocp_qp
+    monkeypatch.setattr(sqp_module, "solve_ocp_qp", lambda **kw: (qps.append(kw), original(**kw))[1])
+    prob = lc.jump_problem(59, timing="crocoddyl", posture=10.0)[0]  # (benchmarks/bench_legged.py's jump)
+    assert solve(prob).success
+    qp = {key: value for key, value in qps[-1].items() if key != "active_set"}
+    exact = pyoptc.solve_ocp_qp(**{**qp, "tolerance": 1e-13})
+    cold = pyoptc.solve_ocp_qp(**qp)
+    warm = pyoptc.solve_ocp_qp(**qp, active_set=cold["active_set"])
+    assert exact["converged"] and cold["converged"]
+    assert warm["warm_started"] and warm["factorizations"] <= 2, (warm["warm_started"], warm["factorizations"])
+    scale = 1 + np.abs(exact["u"]).max()
+    np.testing.assert_allclose(warm["u"], exact["u"], atol=1e-9 * scale)
+    np.testing.assert_allclose(warm["x"], exact["x"], atol=1e-9 * scale)
+    assert warm["violation"] <= 1e-12 and warm["objective"] == pytest.approx(exact["objective"], abs=1e-12)

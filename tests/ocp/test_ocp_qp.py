@@ -440,3 +440,50 @@ def test_a_bad_guess_is_refused_by_name():
             pyoptc.solve_ocp_qp(**P, active_set=[np.full(n, bad) for n in sizes])
     res = pyoptc.solve_ocp_qp(**P, active_set=[[1.0] * n for n in sizes])  # (1.0 is 1: lists and floats read)
     assert res["converged"]
+
+
+def pyramid_at_zero_force(N=4, mu=0.5, seed=11):
+    """N stages of a force u (3,) on a friction pyramid (|u_x|, |u_y| <= mu u_z and u_z >= 0: five rows for three
+    variables) pulled towards a target in the pyramid's polar cone, so that each stage's force is zero with every
+    row active: a degenerate vertex (the multipliers are not unique), as at a foot's lift-off in a jump. The
+    state x (1,) is a decoupled integrator with a cost."""
+    rng = np.random.default_rng(seed)
+    G = np.array([[1, 0, -mu], [-1, 0, -mu], [0, 1, -mu], [0, -1, -mu], [0, 0, -1.0]])
+    P = dict(A=[np.eye(1)] * N, B=[np.zeros((1, 3))] * N, b=[np.zeros(1)] * N, Q=[], S=[], R=[], q=[], r=[],
+             C=[], D=[], lg=[], ug=[], x_init=np.array([0.3]))
+    for k in range(N + 1):
+        P["Q"].append(np.eye(1)), P["q"].append(np.zeros(1))
+        if k < N:
+            # the target: a facet's row plus half the last (inside the polar cone: its projection is 0), e.g.
+            # (1, 0, -1), whose least-norm multipliers have a wrong sign (-0.28 on the opposite facet)
+            target = rng.uniform(0.5, 2.0) * (G[k % 4] + 0.5 * G[4])
+            P["S"].append(np.zeros((3, 1))), P["R"].append(np.eye(3)), P["r"].append(-target)
+            P["C"].append(np.zeros((5, 1))), P["D"].append(G)
+            P["lg"].append(np.full(5, -np.inf)), P["ug"].append(np.zeros(5))
+        else:
+            P["C"].append(np.zeros((0, 1))), P["lg"].append(np.zeros(0)), P["ug"].append(np.zeros(0))
+    return P, G
+
+
+def test_a_degenerate_vertex_held_whole_is_the_solution_with_multipliers_of_the_right_sign():
+    """At a zero force every facet of the pyramid is active: five held rows for three variables. Held whole from
+    a warm start, the method of multipliers' multipliers may have wrong signs (the least-norm ones, weighted by
+    the held rows' weights, of this vertex do: -0.28 on the second row when -grad = (1, 0, -1)); nonnegative
+    ones with the same reaction exist,
+    and the solve must find them rather than reject the right active set. So: one factorization, the force
+    zero, every multiplier >= 0 and G^T lambda = -grad (the stationarity qpOASES's multipliers satisfy too)."""
+    P, G = pyramid_at_zero_force()
+    x, u, f, theirs = qpoases(P)
+    np.testing.assert_allclose(u, 0.0, atol=1e-12)
+    res = pyoptc.solve_ocp_qp(**P, active_set=[np.ones(len(lg), int) for lg in P["lg"]])
+    assert res["converged"] and res["warm_started"] and res["factorizations"] == 1, \
+        (res["status"], res["warm_started"], res["factorizations"])
+    np.testing.assert_allclose(res["u"], u, atol=1e-12)
+    np.testing.assert_allclose(res["x"], x, atol=1e-12)
+    for k, (ours, qp) in enumerate(zip(res["multipliers"][:-1], theirs)):
+        assert ours.min() >= -1e-12, (k, ours)  # (the upper bounds' multipliers: >= 0)
+        np.testing.assert_allclose(G.T @ ours, -P["r"][k], atol=1e-10)
+        np.testing.assert_allclose(G.T @ qp, -P["r"][k], atol=1e-10)
+    # the cold interior point reaches the same force and reaction
+    cold = pyoptc.solve_ocp_qp(**P)
+    np.testing.assert_allclose(cold["u"], u, atol=1e-9)

@@ -52,7 +52,8 @@ struct OcpQpResult {
                                              // once polished a held row's weight, 1e6 max|H| / |row|^2, on the
                                              // active rows and 0 on the others; for a closed-loop rollout); empty
                                              // when no factorization succeeded
-  OcpQpActiveSet active_set;  // the rows held at the returned iterate (their multiplier above their slack)
+  OcpQpActiveSet active_set;  // the rows held at the returned iterate (their multiplier above 1e-3 their slack:
+                              // weakly active rows of an unpolished iterate counted in, for a warm start)
   int iterations = 0;          // interior-point iterations (0 when the guessed active set led to the solution)
   bool warm_started = false;   // the guessed active set led to the solution (then polished, to round-off)
   int factorizations = 0;      // Riccati factorizations in all (interior-point iterations, active sets tried, gains)

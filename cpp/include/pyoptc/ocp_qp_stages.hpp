@@ -33,6 +33,14 @@ struct Rows {
     out.noalias() += G.transpose() * v.head(general());
     for (size_t i = 0; i < col.size(); ++i) out[col[i]] += coef[i] * v[general() + static_cast<Eigen::Index>(i)];
   }
+  void transpose_row(Eigen::Index j, Eigen::Ref<VectorXd> out) const {  // out = G_j^T, inequality j's coefficients
+    if (j < general()) {
+      out = G.row(j).transpose();
+    } else {
+      const size_t i = static_cast<size_t>(j - general());
+      out.setZero(), out[col[i]] = coef[i];
+    }
+  }
   double norm2(Eigen::Index j) const {  // |G_j|^2 of inequality j
     if (j < general()) return G.row(j).squaredNorm();
     const double c = coef[static_cast<size_t>(j - general())];
