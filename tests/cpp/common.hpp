@@ -9,7 +9,9 @@
 #include <Eigen/Core>
 
 #include "pyoptc/builder.hpp"
+#include "pyoptc/contact_dynamics.hpp"
 #include "pyoptc/model.hpp"
+#include "pyoptc/urdf.hpp"
 
 namespace pyoptc::test {
 
@@ -51,6 +53,18 @@ struct Rng {
     if (model.floating_base) q.segment<4>(3).normalize();
     return q;
   }
+};
+
+// test::tree_urdf with the workspaces of the contact algorithms (a fixture): a floating base under a tilted
+// gravity (every component of its wrench excited) unless told otherwise.
+struct ContactTree {
+  std::shared_ptr<const Model> model;
+  Data data;
+  ContactData cd;
+  Rng rng;
+  int n;
+  explicit ContactTree(bool floating = true, const Vec3& gravity = Vec3(0.2, -0.1, -9.81))
+      : model(model_from_urdf(tree_urdf, floating, gravity)), data(*model), cd(*model), n(model->nv) {}
 };
 
 // ||x - y|| / max(1, ||y||), y the reference

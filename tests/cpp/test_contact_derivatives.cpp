@@ -29,12 +29,7 @@ void check_column(const Eigen::VectorXd& plus, const Eigen::VectorXd& minus, dou
 
 }  // namespace
 
-TEST_CASE("constrained dynamics derivatives: central differences of the dynamics, point and surface") {
-  const auto model = model_from_urdf(test::tree_urdf, true, Vec3(0.2, -0.1, -9.81));
-  Data data(*model);
-  ContactData cd(*model);
-  test::Rng rng;
-  const int n = model->nv;
+TEST_CASE_FIXTURE(test::ContactTree, "constrained dynamics derivatives: central differences of the dynamics, point and surface") {
   for (const ContactKind kind : {ContactKind::point, ContactKind::surface}) {
     CAPTURE(int(kind));
     const HeldFrames held = held_set(*model, kind);
@@ -64,12 +59,7 @@ TEST_CASE("constrained dynamics derivatives: central differences of the dynamics
   }
 }
 
-TEST_CASE("impulse dynamics derivatives: central differences of the impulse dynamics, point and surface") {
-  const auto model = model_from_urdf(test::tree_urdf, true, Vec3(0.2, -0.1, -9.81));
-  Data data(*model);
-  ContactData cd(*model);
-  test::Rng rng;
-  const int n = model->nv;
+TEST_CASE_FIXTURE(test::ContactTree, "impulse dynamics derivatives: central differences of the impulse dynamics, point and surface") {
   for (const ContactKind kind : {ContactKind::point, ContactKind::surface}) {
     CAPTURE(int(kind));
     const HeldFrames held = held_set(*model, kind);

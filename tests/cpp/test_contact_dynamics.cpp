@@ -36,26 +36,16 @@ void advance(const Model& model, const Eigen::VectorXd& q, const Eigen::VectorXd
 }
 
 // A fixed-base tree (test::tree_urdf) with frames held as point contacts.
-struct Held {
-  std::shared_ptr<const Model> model = model_from_urdf(test::tree_urdf, false, Vec3(0, 0, -9.81));
-  Data data{*model};
-  ContactData cd{*model};
-  test::Rng rng;
-  int n = model->nv;
+struct Held : test::ContactTree {
   HeldFrames held;
-  explicit Held(const std::vector<std::string>& frames) {
+  explicit Held(const std::vector<std::string>& frames) : ContactTree(false, Vec3(0, 0, -9.81)) {
     for (const auto& f : frames) held.frames.push_back(model->frame_id(f));
   }
 };
 
 }  // namespace
 
-TEST_CASE("constrained dynamics: M a + h = tau + J^T lambda, and the held frames do not accelerate") {
-  const auto model = model_from_urdf(test::tree_urdf, true, Vec3(0.2, -0.1, -9.81));
-  Data data(*model);
-  ContactData cd(*model);
-  test::Rng rng;
-  const int n = model->nv;
+TEST_CASE_FIXTURE(test::ContactTree, "constrained dynamics: M a + h = tau + J^T lambda, and the held frames do not accelerate") {
   for (const ContactKind kind : {ContactKind::point, ContactKind::surface}) {
     CAPTURE(int(kind));
     HeldFrames held;  // (two surfaces would be 12 rows on 10 dofs)

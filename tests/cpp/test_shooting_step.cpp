@@ -38,12 +38,7 @@ Eigen::VectorXd step_tangent(const Model& model, Data& data, ContactData& cd, co
 
 }  // namespace
 
-TEST_CASE("shooting step: held frames where they started, touching frames at rest, Jacobians by differences") {
-  const auto model = model_from_urdf(test::tree_urdf, true, Vec3(0.2, -0.1, -9.81));
-  Data data(*model);
-  ContactData cd(*model);
-  test::Rng rng;
-  const int n = model->nv;
+TEST_CASE_FIXTURE(test::ContactTree, "shooting step: held frames where they started, touching frames at rest, Jacobians by differences") {
   for (const ContactKind kind : {ContactKind::point, ContactKind::surface}) {
     CAPTURE(int(kind));
     const HeldFrames held = kind == ContactKind::point ? frames_of(*model, {"tool", "branch"}, kind)
@@ -87,12 +82,7 @@ TEST_CASE("shooting step: held frames where they started, touching frames at res
   }
 }
 
-TEST_CASE("contact response derivative: central differences of M^-1 J^T lambda at fixed world-aligned lambda") {
-  const auto model = model_from_urdf(test::tree_urdf, true, Vec3(0.2, -0.1, -9.81));
-  Data data(*model);
-  ContactData cd(*model);
-  test::Rng rng;
-  const int n = model->nv;
+TEST_CASE_FIXTURE(test::ContactTree, "contact response derivative: central differences of M^-1 J^T lambda at fixed world-aligned lambda") {
   for (const ContactKind kind : {ContactKind::point, ContactKind::surface}) {
     CAPTURE(int(kind));
     const HeldFrames held = frames_of(*model, {"tool", "branch"}, kind);
