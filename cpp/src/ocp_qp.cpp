@@ -393,9 +393,9 @@ class Solver {
 
   // On a degenerate active set (more held rows than the variables they bind: a friction pyramid's facets all
   // held at a zero force) the multipliers are not unique, and the method of multipliers' ones may have wrong
-  // signs where others do not. A stage with a wrong sign gets instead the nonnegative multipliers nearest its
-  // held rows' reaction G_A^T lambda_A (nonnegative least squares), if they make it to a tenth of the
-  // tolerance: the same stationarity, the right signs. True if any stage's changed.
+  // signs where others do not. A stage with a wrong sign gets instead the nonnegative multipliers whose
+  // reaction on its variables is nearest its held rows' G_A^T lambda_A (nonnegative least squares), if it
+  // is that reaction to a tenth of the tolerance: the same stationarity, the right signs. True if any changed.
   bool redistribute_multipliers(double dual_tol) {
     bool changed = false;
     for (Stage& t : st_) {
