@@ -84,7 +84,8 @@ def test_simulate_batch_releases_the_gil(panda7):
     baseline = n / elapsed
     def run():
         try:
-            pyoptc.simulate_batch(panda7, Q0, dt=1e-3, steps=2000, threads=1)
+            # (8000 steps: ~0.17 s on a fast core, where 2000 took 0.049 s, shorter than the 0.05 s required below)
+            pyoptc.simulate_batch(panda7, Q0, dt=1e-3, steps=8000, threads=1)
         finally:
             done.set()
 

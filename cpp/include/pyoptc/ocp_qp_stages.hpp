@@ -46,12 +46,12 @@ struct Rows {
     const double c = coef[static_cast<size_t>(j - general())];
     return c * c;
   }
-  // H += G^T diag(w) G for w >= 0, on H's lower triangle only (a rank update by G^T diag(sqrt w); the caller
-  // mirrors it): half the flops of the full product
+  // H += G^T diag(w) G, on H's lower triangle only (the caller mirrors it). (G^T diag(w)) G as one product
+  // onto the triangle: twice as fast as the rank update by G^T diag(sqrt w) at a legged stage's 32 x 48 rows.
   void add_gram(const VectorXd& w, MatrixXd& H, MatrixXd& scratch) const {
-    if (general() > 0) {  // (Eigen's rank update divides by the rank)
-      scratch.noalias() = G.transpose() * w.head(general()).cwiseSqrt().asDiagonal();
-      H.selfadjointView<Eigen::Lower>().rankUpdate(scratch);
+    if (general() > 0) {
+      scratch.noalias() = G.transpose() * w.head(general()).asDiagonal();
+      H.triangularView<Eigen::Lower>() += scratch * G;
     }
     for (size_t i = 0; i < col.size(); ++i) H(col[i], col[i]) += coef[i] * coef[i] * w[general() + static_cast<Eigen::Index>(i)];
   }
@@ -71,7 +71,7 @@ struct Stage {
   // the workspace (sized once, in size_workspace): residuals G z + s - beta, E z - e, the complementarity
   // target, the barrier weights, the Lagrangian's gradient, the Newton system's gradient, the feedforward
   VectorXd rp, re, rc, W, grad, gbar, kff;
-  MatrixXd GW;    // G^T diag(sqrt W), for the Gram matrix
+  MatrixXd GW;    // G^T diag(W), for the Gram matrix
   VectorXd hold;  // each inequality's weight when an active-set solve holds it
 };
 
