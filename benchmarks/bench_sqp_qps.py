@@ -3,9 +3,9 @@ fixed QPs, apart from the SQP's path.
 
 The multiple-shooting SQP's path moves with round-off (a warm start or a polish that succeeds or fails on the last
 bits changes the next QP), so two builds of the QP solver compared through whole SQP solves differ by 10-20 % in
-their factorizations for reasons unrelated to the change. Here the QPs are fixed: each task's SQP (the Solo12 jump,
-the Talos squat, the Solo12 trot of examples/legged_common.py, at crocoddyl's posture weight 10 and at 1 and 100)
-is solved once and its subproblems are recorded (with the active-set guesses the SQP passed); then they are solved
+their factorizations for reasons unrelated to the change. Here the QPs are fixed: each task's SQP (bench_legged.py's
+TASKS: the Solo12 jump, the Talos squat, the Solo12 trot, at crocoddyl's posture weight 10 and at 1 and 100) is
+solved once and its subproblems are recorded (with the active-set guesses the SQP passed); then they are solved
 again, as the SQP solved them. Per task: QPs, Riccati factorizations, warm starts, QPs not converged, the best of
 --repeat replays, and the worst objective error against a cold solve at tolerance 1e-12 (relative to 1 + |J|).
 
@@ -27,16 +27,11 @@ from unittest import mock
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent / "examples"))
-import legged_common as lc  # noqa: E402
+sys.path.insert(0, str(HERE))
 import pyoptc  # noqa: E402
 import pyoptc.ocp.shooting.sqp as sqp  # noqa: E402
+from bench_legged import TASKS  # noqa: E402  (task -> (problem factory (N, posture), N): the same problems)
 
-TASKS = {
-    "jump": lambda posture: lc.jump_problem(59, timing="crocoddyl", posture=posture),
-    "squat": lambda posture: lc.squat_problem(40, posture=posture),
-    "trot": lambda posture: lc.trot_problem(56, posture=posture),
-}
 LISTS = ("A", "B", "b", "Q", "S", "R", "q", "r", "C", "D", "lg", "ug")
 
 
@@ -53,7 +48,8 @@ def record(tasks, postures) -> dict[str, list[dict]]:
 
             with mock.patch.object(sqp, "solve_ocp_qp", capture), warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                sol = TASKS[task](posture)[0].solve(method="multiple-shooting")
+                factory, N = TASKS[task]
+                sol = factory(N, posture)[0].solve(method="multiple-shooting")
             recorded[f"{task} {posture:g}"] = calls
             print(f"recorded {task} (posture {posture:g}): {sol.status}, {len(calls)} QPs")
     return recorded
