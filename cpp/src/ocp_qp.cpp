@@ -37,7 +37,6 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kBoundary = 0.995;      // fraction to the boundary (Wright 1997, ch. 11)
 constexpr double kRegularization = 1e-6;  // delta of the equality rows, relative to the Hessian's scale
 constexpr double kHold = 1e6;             // a held row's weight relative to the Hessian's scale (hold_active_set)
-constexpr int kPolishGuesses = 2;         // active sets tried by the first polish (the interior point goes on after)
 constexpr double kReported = 1e3;         // a row is returned active when lambda > s / kReported (finish)
 constexpr int kWarmGuesses = 2;           // from a warm start's guess: it and one update (more cycle on a degenerate
                                           // set, e.g. a pyramid's facets at a zero force: the Solo12 jump)
@@ -125,7 +124,10 @@ class Solver {
   }
 
   // The interior point's starting point: a rollout from x_init with u = 0 (the iterates keep the dynamics from
-  // here on), slacks at the rows' slack (at least 1), multipliers 1 (Mehrotra's starting point, simplified).
+  // here on), slacks at the rows' slack (at least 1), multipliers 1 / s: on the central path at mu = 1
+  // (s o lambda = 1), a row far from its bound starting with a small multiplier, as it ends. (With lambda = 1
+  // the Solo12 jump's QPs started at mu ~ 570; this start takes 15 % fewer factorizations over the 203 QPs of
+  // benchmarks/bench_sqp_qps.py.)
   void start(const VectorXd& x_init) {
     const int N = static_cast<int>(st_.size()) - 1;
     VectorXd x = x_init;
@@ -136,7 +138,7 @@ class Solver {
       if (k < N) x = in_[k].A * x + in_[k].b;
       t.rows.times(t.z, t.s);
       t.s = (t.rows.beta - t.s).cwiseMax(1.0);
-      t.lambda.setOnes();
+      t.lambda = t.s.cwiseInverse();
       t.y.setZero();
     }
     gains_.clear();
@@ -290,16 +292,17 @@ class Solver {
   // on the Riccati recursion): near the solution the barrier weights lambda / s of the active rows grow like
   // 1 / mu, and the round-off of the recursion's cancellations and of dlambda = W (...) grows with them (the
   // reduced gradient of a legged-size QP rises from 1e-9 to 1e-5 relative while mu falls from 1e-9 to 1e-16).
-  // So guess the active set (the rows whose multiplier exceeds their slack) and solve it (hold_active_set); true
-  // if that solved the problem, the iterate restored otherwise.
-  bool polish(double tol, int guesses) {
+  // So guess the active set (the rows whose multiplier exceeds their slack) and solve it (hold_active_set, that
+  // set only: the active-set updates cycle on a degenerate set); true if that solved the problem, the iterate
+  // restored otherwise.
+  bool polish(double tol) {
     backup_.resize(st_.size());
     for (size_t k = 0; k < st_.size(); ++k) {
       Stage& t = st_[k];
       backup_[k][0] = t.z, backup_[k][1] = t.s, backup_[k][2] = t.lambda, backup_[k][3] = t.y;
       for (Eigen::Index j = 0; j < t.s.size(); ++j) t.W[j] = t.lambda[j] > t.s[j] ? t.hold[j] : 0.0;
     }
-    if (hold_active_set(tol, guesses)) return true;
+    if (hold_active_set(tol, 1)) return true;
     for (size_t k = 0; k < st_.size(); ++k) {
       Stage& t = st_[k];
       t.z = backup_[k][0], t.s = backup_[k][1], t.lambda = backup_[k][2], t.y = backup_[k][3];
@@ -462,13 +465,14 @@ class Solver {
         out.converged = true, out.status = "converged", out.iterations = it;
         break;
       }
-      // near the solution, each time mu has fallen 100-fold: the active set's equality-constrained solution,
-      // with the active-set updates the first time only (on a degenerate set they cycle: on the Solo12 jump's QPs,
-      // four guesses at each try cost 47 % of the factorizations and never succeeded)
-      if (mu > 0 && mu <= polish_below) {
-        const int guesses = polish_below == first_polish ? kPolishGuesses : 1;
+      // the polish: first at mu <= sqrt(tol) (where lambda > s has usually found the active set); if that
+      // fails, the set is not found before the end (a degenerate or flat QP: on the legged SQPs' 203 QPs, 146
+      // of 148 first polishes failed from the start lambda = 1, their released rows violated by 1e-2 to 10),
+      // so the later ones wait for the complementarity, where they remove the round-off, each time mu has
+      // fallen 100-fold (9 % fewer factorizations there than polishing from sqrt(tol) on)
+      if (mu > 0 && mu <= polish_below && (polish_below == first_polish || complementary)) {
         polish_below = 1e-2 * mu;
-        if (polish(tol, guesses)) {
+        if (polish(tol)) {
           polished(it);
           break;
         }
