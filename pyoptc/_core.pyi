@@ -840,7 +840,9 @@ def solve_ocp_qp(A: collections.abc.Sequence[typing.Annotated[numpy.typing.Array
     Returns {x (N + 1, nx), u (N, nu), multipliers: N + 1 arrays (ng_k,) in CasADi's conic sign convention
     (> 0 where the upper bound is active, < 0 on a lower one; near the solution from the active set's
     equality-constrained problem, exact to round-off; at a degenerate vertex, more active rows than the variables
-    they bind as a friction pyramid at a zero force, one choice of the right signs among many), feedback: N
+    they bind as a friction pyramid at a zero force, one choice of the right signs among many), costates
+    (N + 1, nx): the multipliers pi_k of the dynamics into x_k (pi_0 of x_0 = x_init; pi_N = dL/dx_N,
+    pi_k = dL/dx_k + A_k^T pi_(k+1) with L = objective + multipliers^T rows), feedback: N
     arrays K_k (nu, nx), the gains of the Riccati factorization of the last Newton system (du_k = K_k dx_k + k_k
     minimizes the step's quadratic model over
     dx_(k+1) = A_k dx_k + B_k du_k with each stage's Hessian [[Q, S^T], [S, R]] + G^T diag(w) G + E^T E / delta:

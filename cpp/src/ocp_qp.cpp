@@ -119,7 +119,7 @@ class Solver {
     }
     const Eigen::Index nu = in_[0].B.cols();
     P_.resize(nx_, nx_), Qxx_.resize(nx_, nx_), PA_.resize(nx_, nx_), PB_.resize(nx_, nu), Quu_.resize(nu, nu), Qreg_.resize(nu, nu), KT_.resize(nx_, nu);
-    pi_.resize(nx_), p_.resize(nx_), dx_.resize(nx_), gu_.resize(nu), next_.resize(nx_);
+    p_.resize(nx_), dx_.resize(nx_), gu_.resize(nu), next_.resize(nx_);
     start(x_init);
   }
 
@@ -160,7 +160,7 @@ class Solver {
 
   // (max |r_p|, max |r_e|, max |reduced gradient|): the gradient of the Lagrangian along the controls with the
   // costates pi_N = dL/dx_N, pi_k = dL/dx_k + A_k^T pi_{k+1} (the dynamics are kept exactly)
-  // (They also leave each stage's r_p, r_e and gradient of the Lagrangian H z + g + G^T lambda + E^T y.)
+  // (They also leave each stage's r_p, r_e, costate and gradient of the Lagrangian H z + g + G^T lambda + E^T y.)
   void residuals(double& primal, double& equality, double& dual) {
     primal = equality = dual = 0.0;
     const int N = static_cast<int>(st_.size()) - 1;
@@ -176,15 +176,13 @@ class Solver {
       t.re -= t.rows.e;
       if (t.s.size()) primal = std::max(primal, t.rp.cwiseAbs().maxCoeff());
       if (t.y.size()) equality = std::max(equality, t.re.cwiseAbs().maxCoeff());
+      t.pi = t.grad.head(nx_);
       if (k < N) {
+        const VectorXd& next = st_[k + 1].pi;
         gu_ = t.grad.tail(t.nz - nx_);
-        gu_.noalias() += in_[k].B.transpose() * pi_;
+        gu_.noalias() += in_[k].B.transpose() * next;
         if (gu_.size()) dual = std::max(dual, gu_.cwiseAbs().maxCoeff());
-        next_ = t.grad.head(nx_);
-        next_.noalias() += in_[k].A.transpose() * pi_;
-        pi_.swap(next_);
-      } else {
-        pi_ = t.grad.head(nx_);
+        t.pi.noalias() += in_[k].A.transpose() * next;
       }
     }
   }
@@ -550,10 +548,13 @@ class Solver {
     }
     out.feedback = gains_;
     out.factorizations = factorizations_;
+    double primal, equality, dual;
+    residuals(primal, equality, dual);  // (the costates of the returned iterate)
     const int N = static_cast<int>(st_.size()) - 1;
     for (int k = 0; k <= N; ++k) {
       const Stage& t = st_[k];
       out.x.push_back(t.z.head(nx_));
+      out.costates.push_back(t.pi);
       if (k < N) out.u.push_back(t.z.tail(t.nz - nx_));
       out.objective += 0.5 * t.z.dot(t.H * t.z) + t.g.dot(t.z);
       VectorXd mult = VectorXd::Zero(in_[k].lg.size());
@@ -589,9 +590,9 @@ class Solver {
   const std::vector<OcpQpStage>& in_;
   Eigen::Index nx_;
   double hscale_ = 1.0, gscale_ = 1.0, bscale_ = 1.0, delta_ = kRegularization;
-  // the workspace of the recursions (sized once): the cost-to-go and its products, Q_xx, Q_uu, K^T, the costates
+  // the workspace of the recursions (sized once): the cost-to-go and its products, Q_xx, Q_uu, K^T
   MatrixXd P_, PA_, PB_, Qxx_, Quu_, Qreg_, KT_;
-  VectorXd pi_, p_, dx_, gu_, next_;
+  VectorXd p_, dx_, gu_, next_;
 };
 
 }  // namespace

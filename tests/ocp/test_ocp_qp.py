@@ -128,7 +128,8 @@ def test_a_repeated_row_shares_the_multiplier_of_the_single_one():
 
 
 def test_the_multipliers_make_the_stacked_qp_stationary():
-    """H z + g + A_dyn^T pi + F^T multipliers = 0 for some costates pi (least squares on the dynamics rows)."""
+    """H z + g + A_dyn^T pi + F^T multipliers = 0 for some costates pi (least squares on the dynamics rows), and
+    those are the returned costates."""
     rng = np.random.default_rng(42)
     P = random_problem(rng, 6, 4, 2)
     res = pyoptc.solve_ocp_qp(**P)
@@ -148,6 +149,9 @@ def test_the_multipliers_make_the_stacked_qp_stationary():
     known = A[rows].T @ np.concatenate(res["multipliers"])
     pi = np.linalg.lstsq(A[free].T, -(H @ z + g + known), rcond=None)[0]
     assert np.abs(H @ z + g + known + A[free].T @ pi).max() < 1e-12
+    # the multiplier of dynamics row k (A_k x_k + B_k u_k - x_(k+1)) is pi_(k+1); that of x_0 = x_init is -pi_0
+    np.testing.assert_allclose(res["costates"][1:], pi[:N * nx].reshape(N, nx), atol=1e-10)
+    np.testing.assert_allclose(res["costates"][0], -pi[N * nx:], atol=1e-10)
     # and the signs: > 0 only at an active upper bound, < 0 only at an active lower one
     v = A[rows] @ z
     m = np.concatenate(res["multipliers"])

@@ -46,6 +46,9 @@ struct OcpQpResult {
   std::vector<Eigen::VectorXd> u;            // N controls
   std::vector<Eigen::VectorXd> multipliers;  // (N + 1) per stage (ng_k,): d objective / d ug_k (>= 0 on an
                                              // active upper bound, <= 0 on a lower one, free on an equality)
+  std::vector<Eigen::VectorXd> costates;     // (N + 1) pi_k (nx,), the multipliers of the dynamics into x_k
+                                             // (pi_0 of x_0 = x_init): pi_N = dL/dx_N, pi_k = dL/dx_k +
+                                             // A_k^T pi_{k+1}, L the Lagrangian (objective + multipliers^T rows)
   std::vector<Eigen::MatrixXd> feedback;    // N gains K_k (nu, nx): du_k = K_k dx_k + k_k, the Riccati
                                              // factorization of the last Newton system (the dynamics, each stage's
                                              // Hessian + E^T E / delta + G^T W G: W the barrier's lambda / s, or

@@ -64,6 +64,7 @@ struct Stage {
   MatrixXd F;  // [C D] (ng, nz)
   Rows rows;
   VectorXd z, s, lambda, y;  // the iterate
+  VectorXd pi;               // its costate (the multiplier of the dynamics into x_k; Solver::residuals)
   VectorXd dz, ds, dlambda, dy;
   // the factorization of the last Newton system
   Eigen::LLT<MatrixXd> Quu;

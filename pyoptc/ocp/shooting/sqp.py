@@ -68,31 +68,19 @@ class ShootingSQP(Solver):
         return h1 <= h_max and all(h1 <= (1 - gamma) * h or c1 <= c - gamma * h for h, c in [(h0, c0), *filter_])
 
     @staticmethod
-    def _largest_multiplier(st, out) -> float:
-        """The largest |multiplier| of the QP: its rows' and boxes' (returned) and its dynamics' (from the
-        stationarity in x_{k+1}, backwards: pi_{k-1} = Q_k dx_k + S_k^T du_k + q_k + C_k^T mu_k + A_k^T pi_k)."""
-        X, Uq, mus = np.asarray(out["x"]), np.asarray(out["u"]), out["multipliers"]
-        K = len(st["A"])
-        largest = max((float(np.abs(m).max(initial=0.0)) for m in mus), default=0.0)
-        # the stationarity's terms of each stage, stacked (the rows' C_k^T mu_k per stage: their number varies)
-        grad = np.einsum("kij,kj->ki", np.asarray(st["Q"]), X) + np.asarray(st["q"])
-        grad[:K] += np.einsum("kji,kj->ki", np.asarray(st["S"][:K]), Uq[:K])
-        for k in range(1, K + 1):
-            grad[k] += st["C"][k].T @ mus[k]
-        pi = grad[K]
-        largest = max(largest, float(np.abs(pi).max(initial=0.0)))
-        for k in range(K - 1, 0, -1):
-            pi = grad[k] + st["A"][k].T @ pi
-            largest = max(largest, float(np.abs(pi).max(initial=0.0)))
-        return largest
+    def _largest_multiplier(out) -> float:
+        """The largest |multiplier| of the QP's result: its rows' and boxes', and its dynamics' (the costates into
+        x_1 .. x_N; x_0 is the QP's fixed start)."""
+        largest = max((float(np.abs(m).max(initial=0.0)) for m in out["multipliers"]), default=0.0)
+        return max(largest, float(np.abs(out["costates"][1:]).max(initial=0.0)))
 
     @staticmethod
     def _model_change(st, dX, dU) -> tuple[float, float]:
         """The QP model's linear and quadratic parts along the step (dX, dU) ((N + 1, nx), (N + 1, nu)):
         sum_k q_k^T dx_k + r_k^T du_k and sum_k dx_k^T Q_k dx_k + du_k^T (2 S_k dx_k + R_k du_k)."""
         n = len(dX)
-        Q, S, R = (np.asarray(st[key][:n]) for key in ("Q", "S", "R"))
-        linear = float(np.sum(np.asarray(st["q"][:n]) * dX) + np.sum(np.asarray(st["r"][:n]) * dU))
+        Q, S, R = st["Q"][:n], st["S"][:n], st["R"][:n]
+        linear = float(np.sum(st["q"][:n] * dX) + np.sum(st["r"][:n] * dU))
         quadratic = float(np.einsum("ki,kij,kj->", dX, Q, dX) + np.einsum("ki,kij,kj->", dU, 2 * S, dX)
                           + np.einsum("ki,kij,kj->", dU, R, dU))
         return linear, quadratic
@@ -142,7 +130,7 @@ class ShootingSQP(Solver):
                 print(f"{it:4d} cost {point[0]:.8e} violation {point[2]:.1e} |step| "
                       f"{max(np.abs(dX).max(), np.abs(dU).max()):.1e} QP {out['iterations']} it {out['status']}",
                       flush=True)
-            nu_merit = max(nu_merit, 1.5 * self._largest_multiplier(st, out))
+            nu_merit = max(nu_merit, 1.5 * self._largest_multiplier(out))
             dcost, curvature = self._model_change(st, dX, dU)
             if (out["converged"] and point[2] <= self.tol
                     and abs(dcost + 0.5 * curvature) <= self.tol_cost * (1 + abs(point[0]))):

@@ -65,9 +65,10 @@ def stage_rows(knots, rows, lo, hi) -> tuple[list, list, list, list, list]:
     C[at_box[state], box[state]] = 1.0
     D[at_box[~state], box[~state] - nx] = 1.0
     lg[at_box], ug[at_box] = lo[k_box, box], hi[k_box, box]
-    ends = starts[1:-1]
-    return (np.split(C, ends), np.split(D, ends), np.split(lg, ends), np.split(ug, ends),
-            np.split(box, np.cumsum(n_box)[:-1]))
+    stages = [slice(a, b) for a, b in zip(starts[:-1], starts[1:])]
+    box_ends = np.concatenate([[0], np.cumsum(n_box)])
+    return ([C[k] for k in stages], [D[k] for k in stages], [lg[k] for k in stages], [ug[k] for k in stages],
+            [box[a:b] for a, b in zip(box_ends[:-1], box_ends[1:])])
 
 
 @dataclass
@@ -227,17 +228,12 @@ class ShootingTranscription:
         lo, hi = np.hstack([lo, -kn.tau_max - U]), np.hstack([hi, kn.tau_max - U])
         lo[0, :nx], hi[0, :nx] = -np.inf, np.inf  # x_init holds x_0
         C, D, lg, ug, boxes = stage_rows(kn, rows, lo, hi)
-        st = {"A": list(Fx), "B": list(Ft[:, :, act]), "b": list(-ev.gaps[1:]), "Q": list(Q), "S": list(S),
-              "R": list(R), "q": list(q), "r": list(r_u), "C": C, "D": D, "lg": lg, "ug": ug}
-        st["A"].append(np.eye(nx))  # the last knot's stage: to the copy
-        st["B"].append(np.zeros((nx, nu)))
-        st["b"].append(np.zeros(nx))
-        st["Q"].append(regularization * np.eye(nx))  # the copy stage
-        st["q"].append(np.zeros(nx))
-        st["C"].append(np.zeros((0, nx)))
-        st["lg"].append(np.zeros(0))
-        st["ug"].append(np.zeros(0))
-        st["x_init"] = -ev.gaps[0]
+        # (stacked arrays; the last knot's stage goes to the copy stage, which has the regularization only)
+        st = {"A": np.concatenate([Fx, np.eye(nx)[None]]), "B": np.concatenate([Ft[:, :, act], np.zeros((1, nx, nu))]),
+              "b": np.concatenate([-ev.gaps[1:], np.zeros((1, nx))]), "S": S, "R": R, "r": r_u,
+              "Q": np.concatenate([Q, regularization * np.eye(nx)[None]]), "q": np.concatenate([q, np.zeros((1, nx))]),
+              "C": C + [np.zeros((0, nx))], "D": D, "lg": lg + [np.zeros(0)], "ug": ug + [np.zeros(0)],
+              "x_init": -ev.gaps[0]}
         return st, boxes
 
     # ------------------------------------------------------------ decision vectors, solving, decoding
