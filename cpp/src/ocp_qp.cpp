@@ -290,17 +290,16 @@ class Solver {
   // on the Riccati recursion): near the solution the barrier weights lambda / s of the active rows grow like
   // 1 / mu, and the round-off of the recursion's cancellations and of dlambda = W (...) grows with them (the
   // reduced gradient of a legged-size QP rises from 1e-9 to 1e-5 relative while mu falls from 1e-9 to 1e-16).
-  // So guess the active set (the rows whose multiplier exceeds their slack) and solve it (hold_active_set, that
-  // set only: the active-set updates cycle on a degenerate set); true if that solved the problem, the iterate
-  // restored otherwise.
-  bool polish(double tol) {
+  // So guess the active set (the rows whose multiplier exceeds their slack) and solve it (hold_active_set, with
+  // guesses - 1 active-set updates); true if that solved the problem, the iterate restored otherwise.
+  bool polish(double tol, int guesses) {
     backup_.resize(st_.size());
     for (size_t k = 0; k < st_.size(); ++k) {
       Stage& t = st_[k];
       backup_[k][0] = t.z, backup_[k][1] = t.s, backup_[k][2] = t.lambda, backup_[k][3] = t.y;
       for (Eigen::Index j = 0; j < t.s.size(); ++j) t.W[j] = t.lambda[j] > t.s[j] ? t.hold[j] : 0.0;
     }
-    if (hold_active_set(tol, 1)) return true;
+    if (hold_active_set(tol, guesses)) return true;
     for (size_t k = 0; k < st_.size(); ++k) {
       Stage& t = st_[k];
       t.z = backup_[k][0], t.s = backup_[k][1], t.lambda = backup_[k][2], t.y = backup_[k][3];
@@ -459,21 +458,24 @@ class Solver {
       const double mu = complementarity();
       const bool complementary = mu <= tol * gscale && primal <= tol * bscale && equality <= tol * bscale;
       out.complementarity = mu, out.dual_residual = dual;
-      if (complementary && dual <= tol * gscale) {
-        out.converged = true, out.status = "converged", out.iterations = it;
-        break;
-      }
-      // the polish: first at mu <= sqrt(tol) (where lambda > s has usually found the active set); if that
-      // fails, the set is not found before the end (a degenerate or flat QP: on the legged SQPs' 203 QPs, 146
-      // of 148 first polishes failed from the start lambda = 1, their released rows violated by 1e-2 to 10),
-      // so the later ones wait for the complementarity, where they remove the round-off, each time mu has
-      // fallen 100-fold (9 % fewer factorizations there than polishing from sqrt(tol) on)
+      // the polish: first at mu <= sqrt(tol), the set lambda > s as it is (the active-set updates cycle on a
+      // degenerate set); if that fails, the set is not found before the end (a degenerate or flat QP: on the
+      // legged SQPs' 203 QPs, 146 of 148 first polishes failed from the start lambda = 1, their released rows
+      // violated by 1e-2 to 10), so the later ones wait for the complementarity, each time mu has fallen
+      // 100-fold, with one update (there the set is a few weakly active rows off: a row held at s ~ lambda ~
+      // 1e-5 by a converged interior point left x 6e-5 off). Polished before the convergence test, so that the
+      // solution is exact to round-off where the polish succeeds.
       if (mu > 0 && mu <= polish_below && (polish_below == first_polish || complementary)) {
+        const int guesses = complementary ? 2 : 1;
         polish_below = 1e-2 * mu;
-        if (polish(tol)) {
+        if (polish(tol, guesses)) {
           polished(it);
           break;
         }
+      }
+      if (complementary && dual <= tol * gscale) {
+        out.converged = true, out.status = "converged", out.iterations = it;
+        break;
       }
       // (else, unpolished: complementary, feasible and no longer moving)
       if (complementary && last_step <= tol * (1.0 + zscale())) {

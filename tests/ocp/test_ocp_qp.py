@@ -70,14 +70,16 @@ def test_state_bounds_and_many_rows_match_qpoases(seed):
     assert_matches_qpoases(pyoptc.solve_ocp_qp(**P), P)
 
 
-def test_a_legged_size_qp_converges_at_a_tight_tolerance_with_its_kkt_conditions():
+@pytest.mark.parametrize("seed, tolerance", [(2, 1e-12), (0, 1e-10), (1, 1e-10)])
+def test_a_legged_size_qp_converges_with_its_kkt_conditions_to_round_off(seed, tolerance):
     """The SQP subproblem of a legged robot (N 59, nx 36, nu 12, 10-15 general rows a stage, bounds on every
-    state and control, a terminal equality) at tolerance 1e-12: "converged", and its KKT conditions checked
-    here with numpy: the rows hold, the multipliers vanish off the active rows with the right signs, and the
-    gradient of the Lagrangian along the controls (costates pi_N = dL/dx_N, pi_k = dL/dx_k + A_k^T pi_(k+1))
-    vanishes."""
-    P = random_problem(np.random.default_rng(2), 59, 36, 12, general=(10, 16), state_bounds=True)
-    res = pyoptc.solve_ocp_qp(**P, tolerance=1e-12)
+    state and control, a terminal equality), at a tight and at the default tolerance: "converged", and its KKT
+    conditions checked here with numpy to round-off (the solution polished: at the default tolerance an
+    unpolished interior point leaves a weakly active row at s ~ lambda ~ 1e-5, x 6e-5 off on seed 0): the rows
+    hold, the multipliers vanish off the active rows with the right signs, and the gradient of the Lagrangian
+    along the controls (costates pi_N = dL/dx_N, pi_k = dL/dx_k + A_k^T pi_(k+1)) vanishes."""
+    P = random_problem(np.random.default_rng(seed), 59, 36, 12, general=(10, 16), state_bounds=True)
+    res = pyoptc.solve_ocp_qp(**P, tolerance=tolerance)
     assert res["status"] == "converged"
     N, nx = len(P["A"]), len(P["x_init"])
     z = [np.r_[res["x"][k], res["u"][k] if k < N else []] for k in range(N + 1)]
