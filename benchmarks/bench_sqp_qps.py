@@ -12,8 +12,8 @@ again, as the SQP solved them. Per task: QPs, Riccati factorizations, warm start
     .venv/bin/python benchmarks/bench_sqp_qps.py --save /tmp/qps.npz      # record and replay
     .venv/bin/python benchmarks/bench_sqp_qps.py --load /tmp/qps.npz      # the same QPs, on another build
 
-The .npz holds arrays only (read with allow_pickle=False; ~360 MB for the 203 QPs of the default tasks). Times are of one machine and one run: compare builds in
-alternating runs.
+The .npz holds arrays only (read with allow_pickle=False; ~360 MB for the 203 QPs of the default tasks). Times are
+of one machine and one run: compare builds in alternating runs.
 """
 from __future__ import annotations
 
@@ -43,7 +43,8 @@ def record(tasks, postures) -> dict[str, list[dict]]:
             calls = []
 
             def capture(**kw):
-                calls.append({k: [np.array(a) for a in v] if isinstance(v, list) else v for k, v in kw.items()})
+                calls.append({k: [np.array(a) for a in v] if isinstance(v, list) else np.array(v) if isinstance(
+                    v, np.ndarray) else v for k, v in kw.items()})  # (copies: a snapshot of each call's data)
                 return pyoptc.solve_ocp_qp(**kw)
 
             with mock.patch.object(sqp, "solve_ocp_qp", capture), warnings.catch_warnings():
@@ -120,7 +121,8 @@ def main(argv=None) -> None:
         recorded = record(args.tasks.split(","), [float(p) for p in args.postures.split(",")])
         if args.save:
             save(args.save, recorded)
-    print(f"{'task posture':<16}{'QPs':>5}{'fact.':>7}{'warm':>6}{'failed':>7}{'time [s]':>10}  |d objective| / (1 + |J|)")
+    print(f"{'task posture':<16}{'QPs':>5}{'fact.':>7}{'warm':>6}{'failed':>7}{'time [s]':>10}"
+          "  |d objective| / (1 + |J|)")
     total = dict(qps=0, factorizations=0, warm=0, failed=0, time=0.0, error=0.0)
     for name, calls in recorded.items():
         row = replay(calls, args.repeat)
