@@ -147,6 +147,38 @@ def test_a_plan_is_the_same_bits_each_time_and_survives_its_file(tmp_path):
     assert loaded.verify().passed
 
 
+def test_a_plan_of_another_grid_or_method_warm_starts_it_at_its_knots():
+    """guess= across N and method, as the collocation methods take it: a shooting plan on N = 10 starts N = 20 at
+    its own knots (every other fine knot; the Euclidean coordinates halfway between them on the others), a
+    Hermite-Simpson plan by its interpolation; both end at the cold solve's optimum. Another robot's is refused."""
+    from pyoptc.ocp.methods import MultipleShooting
+    from pyoptc.ocp.shooting import ShootingTranscription
+
+    model = hopper()
+    cold = solve(hop(model, 20))
+    coarse = solve(hop(model, 10))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # (N = 10 is coarse for Hermite-Simpson too)
+        collocated = hop(model, 10).solve()
+    assert cold.success and coarse.success and collocated.success
+    spec = hop(model, 20).spec()
+    tr = ShootingTranscription(spec, MultipleShooting(20))
+    X, U = tr.unpack(tr.arguments(spec, coarse).x0)
+    nq, E = model.nq, coarse.layout.euclidean
+    at = functools.partial(np.allclose, rtol=0, atol=1e-14)  # (the knots' times / h to round-off)
+    assert at(X[::2, :nq], coarse.q) and at(X[::2, nq:], coarse.v)
+    assert at(X[1::2, E], 0.5 * (coarse.q[:-1, E] + coarse.q[1:, E]))
+    assert at(U[:-1:2], coarse.tau[:-1, tr.knots.act]) and at(U[1::2], coarse.tau[:-1, tr.knots.act])
+    for guess in (coarse, collocated):
+        warm = solve(hop(model, 20), guess=guess)
+        assert warm.success, warm.message
+        assert warm.cost == pytest.approx(cold.cost, rel=1e-7)
+        assert np.abs(warm.q - cold.q).max() < 1e-5
+    other = solve(rest_to_rest(N=10))
+    with pytest.raises(ValueError, match="same robot"):
+        solve(hop(model, 20), guess=other)
+
+
 def test_the_schedule_holds_the_feet_over_whole_intervals():
     """Phases on a grid of 0.1 s: a foot is held over an interval only when both its knots are in one phase, it
     touches down at a phase's first knot, it swings at the knots outside its phases."""

@@ -246,18 +246,33 @@ class ShootingTranscription:
         return x[:n].reshape(self.N + 1, -1), x[n:].reshape(self.N + 1, self.nu)
 
     def arguments(self, spec, guess=None) -> Arguments:
-        """The solve's Arguments: x0 the packed first guess (:meth:`first_guess`, or a previous multiple-shooting
-        Solution on this grid: its knots and torques); no bounds (they are the QP's rows)."""
+        """The solve's Arguments: x0 the packed first guess (:meth:`first_guess`, or a previous Solution: a
+        multiple-shooting one on this grid gives its knots and torques as they are; any other, of another N or
+        method, its interpolation sampled at this grid's knots, on the same fraction of its horizon, as
+        pyoptc.ocp.guess does for collocation); no bounds (they are the QP's rows)."""
         self._set(spec)
         X, U = self.first_guess()
         warm = False
         if isinstance(guess, Solution):
-            if guess.method != self.method.name or guess.N != self.N:
-                raise ValueError(f"a multiple-shooting solve is warm started from a multiple-shooting Solution with "
-                                 f"N = {self.N}, got {guess.method} with N = {guess.N}")
-            X = np.hstack([guess.trajectory.q, guess.trajectory.v])
-            U = guess.trajectory.tau[:, self.knots.act]
-            warm = bool(guess.success)
+            nq, nv = np.shape(guess.q)[1], np.shape(guess.v)[1]
+            if (nq, nv) != (self.nq, self.nv):
+                raise ValueError(f"guess has {nq} configuration and {nv} velocity entries, the problem {self.nq} "
+                                 f"and {self.nv}: warm start from a Solution of the same robot")
+            trajectory = guess.trajectory
+            if guess.method == self.method.name and guess.N == self.N:
+                q, v, tau = trajectory.q, trajectory.v, trajectory.tau
+                warm = bool(guess.success)
+            else:
+                if not (np.isfinite(guess.T) and guess.T > 0):
+                    raise ValueError(f"guess has no horizon to sample (T = {guess.T}): warm start from a solved "
+                                     "Solution")
+                knots = guess.sample(np.linspace(0.0, 1.0, self.N + 1) * guess.T)
+                q, v, tau = knots.q.copy(), knots.v, knots.tau
+                for i, _ in self.knots.layout.rotations:  # (an interpolated quaternion back onto the unit sphere)
+                    q[:, i:i + 4] /= np.linalg.norm(q[:, i:i + 4], axis=1, keepdims=True)
+            X, U = np.hstack([q, v]), np.asarray(tau, float)[:, self.knots.act]
+            if not (np.all(np.isfinite(X)) and np.all(np.isfinite(U))):
+                raise ValueError("guess has non-finite states or torques: warm start from a solved Solution")
         elif guess is not None:
             raise ValueError(f"guess must be None or a Solution, got {type(guess).__name__}")
         empty = np.zeros(0)
