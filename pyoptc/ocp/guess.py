@@ -65,6 +65,19 @@ def _guess_anchors(transcription, spec) -> list:
     return anchors
 
 
+def check_guess(guess, nq: int, nv: int) -> None:
+    """ValueError unless ``guess`` is None or a Solution of a robot with nq configuration and nv velocity entries
+    (a warm start's, for any method)."""
+    if guess is None:
+        return
+    if not isinstance(guess, Solution):
+        raise ValueError(f"guess must be None or a Solution, got {type(guess).__name__}")
+    shape = (np.shape(guess.q)[1], np.shape(guess.v)[1])
+    if shape != (nq, nv):
+        raise ValueError(f"guess has {shape[0]} configuration and {shape[1]} velocity entries, the problem {nq} and "
+                         f"{nv}: warm start from a Solution of the same robot")
+
+
 def initial_guess(transcription, spec, guess=None) -> np.ndarray:
     """Decision vector to start from.
 
@@ -75,10 +88,7 @@ def initial_guess(transcription, spec, guess=None) -> np.ndarray:
     Solution: its interpolation sampled at this grid's points (warm start, also across N, method
     and dynamics form)."""
     tr, w, n = transcription, transcription.w_index, transcription.nq
-    if guess is not None and not isinstance(guess, Solution):
-        raise ValueError(f"guess must be None or a Solution, got {type(guess).__name__}")
-    if guess is not None and (guess.q.shape[1] != n or guess.v.shape[1] != tr.nv):
-        raise ValueError(f"guess has {guess.q.shape[1]} configuration entries, the problem {n}")
+    check_guess(guess, n, tr.nv)
     T = float(np.clip(guess.T if guess is not None else 0.5 * (spec.t_min + spec.t_max), spec.t_min, spec.t_max))
     x0 = np.zeros(w.size)
     x0[w["T"]] = T

@@ -15,6 +15,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..._core import difference, frame_pose, integrate
+from ..guess import check_guess
 from ..solution import Solution, judged
 from ..solver import Arguments, Solver
 from ..trajectory import Trajectory
@@ -253,11 +254,8 @@ class ShootingTranscription:
         self._set(spec)
         X, U = self.first_guess()
         warm = False
-        if isinstance(guess, Solution):
-            nq, nv = np.shape(guess.q)[1], np.shape(guess.v)[1]
-            if (nq, nv) != (self.nq, self.nv):
-                raise ValueError(f"guess has {nq} configuration and {nv} velocity entries, the problem {self.nq} "
-                                 f"and {self.nv}: warm start from a Solution of the same robot")
+        check_guess(guess, self.nq, self.nv)
+        if guess is not None:
             trajectory = guess.trajectory
             if guess.method == self.method.name and guess.N == self.N:
                 q, v, tau = trajectory.q, trajectory.v, trajectory.tau
@@ -268,13 +266,12 @@ class ShootingTranscription:
                                      "Solution")
                 knots = guess.sample(np.linspace(0.0, 1.0, self.N + 1) * guess.T)
                 q, v, tau = knots.q.copy(), knots.v, knots.tau
-                for i, _ in self.knots.layout.rotations:  # (an interpolated quaternion back onto the unit sphere)
-                    q[:, i:i + 4] /= np.linalg.norm(q[:, i:i + 4], axis=1, keepdims=True)
+                with np.errstate(invalid="ignore", divide="ignore"):  # (a zero quaternion: refused below)
+                    for i, _ in self.knots.layout.rotations:  # (an interpolated quaternion back onto the unit sphere)
+                        q[:, i:i + 4] /= np.linalg.norm(q[:, i:i + 4], axis=1, keepdims=True)
             X, U = np.hstack([q, v]), np.asarray(tau, float)[:, self.knots.act]
             if not (np.all(np.isfinite(X)) and np.all(np.isfinite(U))):
                 raise ValueError("guess has non-finite states or torques: warm start from a solved Solution")
-        elif guess is not None:
-            raise ValueError(f"guess must be None or a Solution, got {type(guess).__name__}")
         empty = np.zeros(0)
         return Arguments(self.pack(X, U), empty, empty, empty, empty, empty, warm_start=warm)
 
