@@ -239,6 +239,17 @@ def test_a_failed_solve_says_so():
     assert not sol.success and sol.status == "Maximum_Iterations_Exceeded" and "1 SQP iterations" in sol.message
 
 
+def test_a_failed_solve_names_a_qp_that_did_not_converge(monkeypatch):
+    """Every QP cut at one interior-point iteration (none converges): the failure's message says that the last
+    QP's direction was not its solution, with the QP's own status."""
+    solve_qp = sqp_module.solve_ocp_qp
+    monkeypatch.setattr(sqp_module, "solve_ocp_qp", lambda **kw: solve_qp(**kw, max_iterations=1))
+    pair, prob = solo12_squat(10)
+    sol = prob.solve(method=METHOD, solver=ShootingSQP(max_iterations=3))
+    assert not sol.success and sol.status in ("Line_Search_Failed", "Maximum_Iterations_Exceeded")
+    assert "the last QP ended 'max_iterations' after 1 interior-point iterations" in sol.message, sol.message
+
+
 def test_a_first_guess_the_dynamics_refuse_is_a_failure_naming_the_cause():
     """A free body whose inertia vanishes (a massless floating root, as some URDFs of pybullet_data have): the
     solve fails with the dynamics' own words, as Hermite-Simpson's transcription refuses it."""

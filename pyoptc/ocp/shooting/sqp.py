@@ -163,6 +163,9 @@ class ShootingSQP(Solver):
                     and abs(previous - point[0]) <= self.tol_cost * (1 + abs(point[0]))):
                 status, message = "Solve_Succeeded", f"converged in {it} SQP iterations (violation {point[2]:.1e})"
                 break
+        if status in ("Line_Search_Failed", "Maximum_Iterations_Exceeded") and not out["converged"]:
+            message += (f"; the last QP ended {out['status']!r} after {out['iterations']} interior-point iterations, so "
+                        "its direction was not the QP's solution (far from a plan, the linearized rows may have none)")
         # (the split under CasADi's oracle names, so that Solution.timing reads it as an NLP solver's: the
         # evaluations of the steps, costs and rows; their derivatives and the QP's assembly; the QPs are the rest)
         extra = {"qp_iterations": qp_iterations, "qp_warm_starts": warm_qps, "qp_factorizations": factorizations, "violation": point[2], "t_wall_nlp_f": times["line_search"],
