@@ -13,9 +13,11 @@ needs pin 4.0.0 and example-robot-data 5, pyoptc's environment has newer ones):
 crocoddyl: FDDP from its usual warm start (xs = x0, us = quasiStatic), the median of --repeat solves
 on fresh solvers. pyoptc: ``prob.solve(...)`` on a fresh Problem for each variant (--variants, e.g.
 ``ipopt``, ``ipopt-gn`` (hessian="gauss-newton"), ``fatrop``, ``shooting`` (method="multiple-shooting": the
-exact-contact Euler step, crocoddyl's transcription, solved by pyoptc's SQP)); "first" is the wall time of that first
-solve (transcription, derivatives, solver creation and solve), "second" the solve of a second fresh
-Problem of the same task (the transcription and solver rebuilt, CasADi's caches warm).
+exact-contact Euler step, crocoddyl's transcription, solved by pyoptc's SQP: the default, pyoptc's method for these
+tasks)); "first" is the wall time of that first solve (transcription, derivatives, solver creation and solve),
+"second" the median solve of --seconds more fresh Problems of the same task (the transcription and solver rebuilt,
+CasADi's caches warm), as crocoddyl's is the median of --repeat solves: the issue's target is second / crocoddyl's
+solve, printed as "second" in the ratios.
 
 Columns: build [s] (crocoddyl: the shooting problem and solver; pyoptc: first - solve); solve [s]; it =
 iterations; ok = converged; then the plan's quality at the knots, checked for both with Pinocchio
@@ -27,8 +29,8 @@ weights and its weight 10 by default, ``--posture``: legged_common.regularize_st
 (crocoddyl's penalties on the cone, the feet and the CoM vs pyoptc's effort, force and acceleration
 integrals and hard contact rows): compare motions, not costs.
 
-    .venv/bin/python benchmarks/bench_legged.py                          # jump + squat, IPOPT (minutes)
-    .venv/bin/python benchmarks/bench_legged.py --tasks jump --variants ipopt,fatrop,ipopt-gn
+    .venv/bin/python benchmarks/bench_legged.py                          # jump + squat, multiple shooting (seconds)
+    .venv/bin/python benchmarks/bench_legged.py --tasks jump --variants ipopt,fatrop,ipopt-gn --seconds 1  # minutes
     .venv/bin/python benchmarks/bench_legged.py --tasks jump,squat,trot --no-second
 
 The machine is shared: compare rows of the same run, as ratios.
@@ -71,13 +73,13 @@ VARIANTS = {
 }
 
 
-def run_pyoptc(task: str, variant: str, second: bool, cache: str, posture: float = CROCODDYL_POSTURE) -> dict:
+def run_pyoptc(task: str, variant: str, seconds: int, cache: str, posture: float = CROCODDYL_POSTURE) -> dict:
     factory, N = TASKS[task]
     options = dict(VARIANTS[variant])
     if options.get("compile"):
         options["cache_dir"] = cache
     times, splits = [], []
-    for _ in range(2 if second else 1):
+    for _ in range(1 + seconds):
         prob, model, q0, legged = factory(N, posture)  # a fresh Problem each time
         started = time.perf_counter()
         sol = prob.solve(**options)
@@ -93,9 +95,11 @@ def run_pyoptc(task: str, variant: str, second: bool, cache: str, posture: float
                     f"functions {timing['functions']:.2f} s, derivatives {timing['derivatives']:.2f} s, solver "
                     f"{timing['solver']:.2f} s",
                **quality)
-    if second:
-        out["second"] = times[1][1]
-        out["note"] += f"; second fresh Problem: {times[1][0]:.2f} s wall, solve {times[1][1]:.2f} s"
+    if seconds:
+        later = [solve for _, solve in times[1:]]
+        out["second"] = float(np.median(later))
+        out["note"] += (f"; {seconds} more fresh Problems: solve median {out['second']:.2f} s "
+                        f"{np.round(later, 3).tolist()}")
     return out
 
 
@@ -142,7 +146,8 @@ HEADER = (f"{'':24s} {'build':>7s} {'solve':>7s} {'it':>4s} {'ok':>3s} | {'dyn':
 
 def print_row(r: dict, croc: dict | None) -> None:
     ratio = "" if croc is None or r is croc else \
-        f"  (x croc: build {r['build'] / croc['build']:.1f}, solve {r['solve'] / croc['solve']:.1f}, " \
+        f"  (x croc: build {r['build'] / croc['build']:.1f}, solve {r['solve'] / croc['solve']:.1f}, " + \
+        (f"second {r['second'] / croc['solve']:.1f}, " if "second" in r else "") + \
         f"it {r['it'] / max(croc['it'], 1):.1f})"
     print(f"{r['label']:24s} {r['build']:7.2f} {r['solve']:7.2f} {r['it']:4d} {'yes' if r['ok'] else 'NO':>3s} | "
           f"{r['dynamics']:8.1e} {r['slip']:8.1e} {r['cone']:8.1e} {r['dx']:7.3f} {r['dz']:7.3f}{ratio}", flush=True)
@@ -152,8 +157,11 @@ def print_row(r: dict, croc: dict | None) -> None:
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--tasks", default="jump,squat", help=f"comma-separated, of {', '.join(TASKS)}")
-    parser.add_argument("--variants", default="ipopt", help=f"pyoptc rows, comma-separated, of {', '.join(VARIANTS)}")
-    parser.add_argument("--no-second", action="store_true", help="skip the second fresh Problem's solve")
+    parser.add_argument("--variants", default="shooting",
+                        help=f"pyoptc rows, comma-separated, of {', '.join(VARIANTS)}")
+    parser.add_argument("--seconds", type=int, default=3,
+                        help="more fresh Problems solved after the first (their median is the 'second' solve)")
+    parser.add_argument("--no-second", action="store_true", help="no more fresh Problems (--seconds 0)")
     parser.add_argument("--no-croc", action="store_true", help="skip the crocoddyl rows")
     parser.add_argument("--repeat", type=int, default=5, help="crocoddyl solves per task (the median is shown)")
     parser.add_argument("--posture", type=float, default=CROCODDYL_POSTURE,
@@ -165,6 +173,8 @@ def main(argv=None) -> None:
         unknown = [x for x in name if x not in known]
         if unknown:
             parser.error(f"unknown {unknown}: choose from {', '.join(known)}")
+    if args.seconds < 0:
+        parser.error(f"--seconds must be >= 0, got {args.seconds}")
 
     import casadi
 
@@ -176,7 +186,7 @@ def main(argv=None) -> None:
         if croc is not None:
             print_row(croc, croc)
         for variant in variants:
-            print_row(run_pyoptc(task, variant, not args.no_second, cache, args.posture), croc)
+            print_row(run_pyoptc(task, variant, 0 if args.no_second else args.seconds, cache, args.posture), croc)
 
 
 if __name__ == "__main__":
