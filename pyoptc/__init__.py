@@ -46,6 +46,7 @@ from ._core import (  # noqa: E402, F401
     joint_friction_torque,
     kinetic_energy,
     nonlinear_effects,
+    ocp_qp_barrier_step,
     operational_space,
     potential_energy,
     rnea,

@@ -8,7 +8,7 @@ import os
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ContactGeometry', 'GroundContact', 'JointController', 'Model', 'ModelBuilder', 'OperationalSpace', 'SINGULAR_PIVOT_RATIO', 'TorqueSource', 'URDFError', 'aba', 'aba_derivatives', 'center_of_mass', 'centrifugal_coefficients', 'centroidal_momentum', 'centroidal_momentum_matrix', 'centroidal_momentum_rate', 'com_jacobian', 'constrained_dynamics', 'constrained_dynamics_derivatives', 'coriolis_coefficients', 'coriolis_matrix', 'crba', 'difference', 'difference_derivatives', 'frame_acceleration', 'frame_jacobian', 'frame_pose', 'frame_velocity', 'gravity', 'impulse_dynamics', 'impulse_dynamics_derivatives', 'integrate', 'integrate_derivatives', 'joint_friction_torque', 'kinetic_energy', 'nonlinear_effects', 'operational_space', 'potential_energy', 'rnea', 'rnea_derivatives', 'shooting_rollout', 'shooting_step', 'shooting_step_derivatives', 'solve_ocp_qp']
+__all__: list[str] = ['ContactGeometry', 'GroundContact', 'JointController', 'Model', 'ModelBuilder', 'OperationalSpace', 'SINGULAR_PIVOT_RATIO', 'TorqueSource', 'URDFError', 'aba', 'aba_derivatives', 'center_of_mass', 'centrifugal_coefficients', 'centroidal_momentum', 'centroidal_momentum_matrix', 'centroidal_momentum_rate', 'com_jacobian', 'constrained_dynamics', 'constrained_dynamics_derivatives', 'coriolis_coefficients', 'coriolis_matrix', 'crba', 'difference', 'difference_derivatives', 'frame_acceleration', 'frame_jacobian', 'frame_pose', 'frame_velocity', 'gravity', 'impulse_dynamics', 'impulse_dynamics_derivatives', 'integrate', 'integrate_derivatives', 'joint_friction_torque', 'kinetic_energy', 'nonlinear_effects', 'ocp_qp_barrier_step', 'operational_space', 'potential_energy', 'rnea', 'rnea_derivatives', 'shooting_rollout', 'shooting_step', 'shooting_step_derivatives', 'solve_ocp_qp']
 class URDFError(ValueError):
     pass
 class Model:
@@ -716,6 +716,26 @@ def nonlinear_effects(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.A
     Nonlinear effects h(q, v) = C(q, v) v + g(q) = rnea(q, v, 0): (nv,) or (N, nv) [N m | N]; out: optional
     preallocated array of that shape (float64, C-contiguous, writeable), written in place and returned.
     """
+def ocp_qp_barrier_step(A: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], B: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], b: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], Q: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], S: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], R: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], q: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], r: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], C: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], D: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], lg: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], ug: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], x_init: numpy.typing.ArrayLike, *, slack_lower: numpy.typing.ArrayLike, slack_upper: numpy.typing.ArrayLike, multiplier_lower: numpy.typing.ArrayLike, multiplier_upper: numpy.typing.ArrayLike, mu: typing.SupportsFloat | typing.SupportsIndex, feedback_weight: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> dict:
+    """
+    One Newton step of the barrier subproblem of solve_ocp_qp's problem (the same stages and x_init) from a
+    given primal-dual point of its rows: an interior point's iteration on a nonlinear OCP whose linearization
+    this QP is, with its slacks and multipliers carried across the iterations (FATROP's, IPOPT's).
+    
+    The point, each the stages' rows stacked (sum_k ng_k,): slack_lower (row - lg), slack_upper (ug - row), > 0 on
+    each side with a finite bound, multiplier_lower, multiplier_upper (> 0 there; an equality row's multiplier,
+    free, in multiplier_upper); the other entries are not read. From the rollout of x_init with u = 0 and that point, one
+    Newton step of the KKT system with s o lambda = mu (mu > 0), its Riccati factorization with the barrier
+    weights lambda / s.
+    
+    Returns {ok (False: the Newton system could not be factored, or the step is not finite), status,
+    primal_residual (at the point: the largest |row + slack - bound|), dual_residual (there: the largest reduced
+    gradient of the Lagrangian along the controls), factorizations, and when ok: x (N + 1, nx), u (N, nu) (the
+    rollout plus the step), slack_lower, slack_upper, multiplier_lower, multiplier_upper (the steps, same layout,
+    0 where not read), costates (N + 1, nx) at the full step's iterate (as solve_ocp_qp's), feedback (N gains K_k (nu, nx) as solve_ocp_qp's, feedback_weight > 0 capping the
+    weights)}. ValueError as solve_ocp_qp's, and on a point of the wrong sizes, a non-positive or non-finite
+    slack or multiplier of a bounded side, or mu <= 0.
+    """
 def operational_space(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, frame: str, reference: str = 'world_aligned', part: typing.Any = 'full', damping: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> OperationalSpace:
     """
     Operational-space (Cartesian) dynamics of `frame`: F = Mx xdd + Vx + Gx with tau = J^T F.
@@ -819,7 +839,7 @@ def shooting_step_derivatives(model: Model, q: numpy.typing.ArrayLike, v: numpy.
     (q1, v~). ValueError as shooting_step, and for a held set redundant at q (its forces' derivatives are not
     computed, as constrained_dynamics_derivatives).
     """
-def solve_ocp_qp(A: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], B: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], b: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]], Q: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], S: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], R: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], q: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]], r: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]], C: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], D: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]], lg: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]], ug: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]], x_init: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], *, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10, max_iterations: typing.SupportsInt | typing.SupportsIndex = 100, feedback_weight: typing.SupportsFloat | typing.SupportsIndex = 0.0, active_set: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]] | None = None) -> dict:
+def solve_ocp_qp(A: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], B: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], b: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], Q: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], S: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], R: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], q: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], r: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], C: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], D: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], lg: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], ug: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], x_init: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], *, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10, max_iterations: typing.SupportsInt | typing.SupportsIndex = 100, feedback_weight: typing.SupportsFloat | typing.SupportsIndex = 0.0, active_set: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]] | None = None) -> dict:
     """
     Solve the linear-quadratic optimal control problem with stage rows
     

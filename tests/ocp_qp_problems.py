@@ -1,6 +1,6 @@
 """Random linear-quadratic OCPs for pyoptc.solve_ocp_qp's tests and benchmark (benchmarks/bench_ocp_qp.py): a
 problem whose rows hold at a random trajectory, and the same problem stacked on [x_0 u_0 x_1 ... x_N] for a
-solver that does not see the stages. No test logic here."""
+solver that does not see the stages, and qpOASES's solution of it (the oracle). No test logic here."""
 
 import numpy as np
 
@@ -76,3 +76,23 @@ def stacked(P):
     start[:, :nx] = np.eye(nx)
     rows.append(start), lo.append(P["x_init"]), hi.append(P["x_init"])
     return H, g, np.vstack(rows), np.concatenate(lo), np.concatenate(hi), off, N, nx, nu
+
+
+def qpoases(P):
+    """(x, u, objective, the stage rows' multipliers) by qpOASES on the stacked QP."""
+    import casadi as cs
+
+    H, g, A, lba, uba, off, N, nx, nu = stacked(P)
+    solver = cs.conic("qp", "qpoases", {"h": cs.Sparsity.dense(*H.shape), "a": cs.Sparsity.dense(*A.shape)},
+                      {"printLevel": "none", "error_on_fail": False})
+    sol = solver(h=H, g=g, a=A, lba=lba, uba=uba)
+    if not solver.stats()["success"]:
+        raise RuntimeError("qpOASES failed on the reference problem")
+    z, lam = np.asarray(sol["x"]).ravel(), np.asarray(sol["lam_a"]).ravel()
+    multipliers, r = [], 0  # the rows of A: per stage [dynamics (k < N), the stage's rows], then the start
+    for k in range(N + 1):
+        r += nx if k < N else 0
+        multipliers.append(lam[r:r + len(P["lg"][k])])
+        r += len(P["lg"][k])
+    return (np.array([z[o:o + nx] for o in off]), np.array([z[o + nx:o + nx + nu] for o in off[:-1]]),
+            float(sol["cost"]), multipliers)

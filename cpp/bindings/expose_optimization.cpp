@@ -3,7 +3,9 @@
 #include <pybind11/stl.h>
 
 #include <optional>
+#include <type_traits>
 
+#include "arrays.hpp"
 #include "pyoptc/errors.hpp"
 #include "pyoptc/ocp_qp.hpp"
 
@@ -28,31 +30,106 @@ static py::array_t<double> stacked(const Vectors& v, Eigen::Index n) {
   return out;
 }
 
+using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// An array of numbers (float64, C-ordered: a NumPy array of those is read in place), else InvalidArgument
+static Array numbers(const py::handle& h, const std::string& what) {
+  Array a = Array::ensure(h);
+  if (!a) {
+    PyErr_Clear();
+    throw InvalidArgument("solve_ocp_qp: " + what + " must be an array of numbers");
+  }
+  return a;
+}
+
+// Per-stage matrices (dims 2) or vectors (dims 1) from one stacked array (n, ...) or a sequence of arrays, each
+// copied once into Eigen (pybind11's caster of a std::vector of Eigen types makes an array per stage and copies
+// twice; with the finite checks of ocp_qp_stages.cpp, a Solo12 jump QP's call with its two factorizations went
+// from 3.6 to 2.7 ms, min of 100)
+template <class Out>
+static std::vector<Out> per_stage(const py::handle& h, const char* name, int dims) {
+  std::vector<Out> out;
+  auto add = [&](const double* data, py::ssize_t rows, py::ssize_t cols) {
+    if constexpr (std::is_same_v<Out, Eigen::VectorXd>)
+      out.push_back(Eigen::Map<const Eigen::VectorXd>(data, rows));
+    else
+      out.push_back(Eigen::Map<const RowMajor>(data, rows, cols));
+  };
+  if (py::isinstance<py::array>(h) && py::reinterpret_borrow<py::array>(h).ndim() == dims + 1) {
+    const Array a = numbers(h, name);
+    const py::ssize_t rows = a.shape(1), cols = dims == 2 ? a.shape(2) : 1;
+    for (py::ssize_t k = 0; k < a.shape(0); ++k) add(a.data() + k * rows * cols, rows, cols);
+    return out;
+  }
+  if (!py::isinstance<py::sequence>(h) || py::isinstance<py::str>(h))
+    throw InvalidArgument(std::string("solve_ocp_qp: ") + name + " must be a sequence of " +
+                          (dims == 2 ? "matrices" : "vectors") + " (one per stage) or their stacked array");
+  size_t k = 0;
+  for (const py::handle item : py::reinterpret_borrow<py::sequence>(h)) {
+    const std::string what = std::string(name) + " of stage " + std::to_string(k++);
+    const Array a = numbers(item, what);
+    if (a.ndim() != dims)
+      throw InvalidArgument("solve_ocp_qp: " + what + " must have " + std::to_string(dims) + " dimensions, got " +
+                            std::to_string(a.ndim()));
+    add(a.data(), a.shape(0), dims == 2 ? a.shape(1) : 1);
+  }
+  return out;
+}
+
+// The stages from the per-stage sequences (their counts checked: N of A, B, b, S, R, r, D, N + 1 of the others)
+static std::vector<OcpQpStage> to_stages(const py::handle& A_, const py::handle& B_, const py::handle& b_,
+                                         const py::handle& Q_, const py::handle& S_, const py::handle& R_,
+                                         const py::handle& q_, const py::handle& r_, const py::handle& C_,
+                                         const py::handle& D_, const py::handle& lg_, const py::handle& ug_) {
+  Matrices A = per_stage<Eigen::MatrixXd>(A_, "A", 2), B = per_stage<Eigen::MatrixXd>(B_, "B", 2),
+                 Q = per_stage<Eigen::MatrixXd>(Q_, "Q", 2), S = per_stage<Eigen::MatrixXd>(S_, "S", 2),
+                 R = per_stage<Eigen::MatrixXd>(R_, "R", 2), C = per_stage<Eigen::MatrixXd>(C_, "C", 2),
+                 D = per_stage<Eigen::MatrixXd>(D_, "D", 2);
+  Vectors b = per_stage<Eigen::VectorXd>(b_, "b", 1), q = per_stage<Eigen::VectorXd>(q_, "q", 1),
+                r = per_stage<Eigen::VectorXd>(r_, "r", 1), lg = per_stage<Eigen::VectorXd>(lg_, "lg", 1),
+                ug = per_stage<Eigen::VectorXd>(ug_, "ug", 1);
+  const size_t N = A.size();
+  check_count(B.size(), N, "B");
+  check_count(b.size(), N, "b");
+  check_count(S.size(), N, "S");
+  check_count(R.size(), N, "R");
+  check_count(r.size(), N, "r");
+  check_count(D.size(), N, "D");
+  check_count(Q.size(), N + 1, "Q");
+  check_count(q.size(), N + 1, "q");
+  check_count(C.size(), N + 1, "C");
+  check_count(lg.size(), N + 1, "lg");
+  check_count(ug.size(), N + 1, "ug");
+  std::vector<OcpQpStage> stages(N + 1);
+  for (size_t k = 0; k <= N; ++k) {
+    OcpQpStage& s = stages[k];
+    s.Q = std::move(Q[k]), s.q = std::move(q[k]), s.C = std::move(C[k]), s.lg = std::move(lg[k]),
+    s.ug = std::move(ug[k]);
+    if (k < N)
+      s.A = std::move(A[k]), s.B = std::move(B[k]), s.b = std::move(b[k]), s.S = std::move(S[k]),
+      s.R = std::move(R[k]), s.r = std::move(r[k]), s.D = std::move(D[k]);
+  }
+  return stages;
+}
+
+// The per-stage vectors end to end (rows entries in all)
+static Eigen::VectorXd joined(const Vectors& v, Eigen::Index rows) {
+  Eigen::VectorXd out(rows);
+  Eigen::Index at = 0;
+  for (const Eigen::VectorXd& x : v) out.segment(at, x.size()) = x, at += x.size();
+  return out;
+}
+
 void expose_optimization(py::module_& m) {
   m.def(
       "solve_ocp_qp",
-      [](const Matrices& A, const Matrices& B, const Vectors& b, const Matrices& Q, const Matrices& S,
-         const Matrices& R, const Vectors& q, const Vectors& r, const Matrices& C, const Matrices& D,
-         const Vectors& lg, const Vectors& ug, const Eigen::VectorXd& x_init, double tolerance, int max_iterations,
+      [](const py::object& A, const py::object& B, const py::object& b, const py::object& Q, const py::object& S,
+         const py::object& R, const py::object& q, const py::object& r, const py::object& C, const py::object& D,
+         const py::object& lg, const py::object& ug, const Eigen::VectorXd& x_init, double tolerance, int max_iterations,
          double feedback_weight, const std::optional<Vectors>& active_set) {
-        const size_t N = A.size();
-        check_count(B.size(), N, "B");
-        check_count(b.size(), N, "b");
-        check_count(S.size(), N, "S");
-        check_count(R.size(), N, "R");
-        check_count(r.size(), N, "r");
-        check_count(D.size(), N, "D");
-        check_count(Q.size(), N + 1, "Q");
-        check_count(q.size(), N + 1, "q");
-        check_count(C.size(), N + 1, "C");
-        check_count(lg.size(), N + 1, "lg");
-        check_count(ug.size(), N + 1, "ug");
-        std::vector<OcpQpStage> stages(N + 1);
-        for (size_t k = 0; k <= N; ++k) {
-          OcpQpStage& s = stages[k];
-          s.Q = Q[k], s.q = q[k], s.C = C[k], s.lg = lg[k], s.ug = ug[k];
-          if (k < N) s.A = A[k], s.B = B[k], s.b = b[k], s.S = S[k], s.R = R[k], s.r = r[k], s.D = D[k];
-        }
+        const std::vector<OcpQpStage> stages = to_stages(A, B, b, Q, S, R, q, r, C, D, lg, ug);
+        const size_t N = stages.size() - 1;
+        const Eigen::Index nu = N ? stages[0].B.cols() : 0;
         OcpQpActiveSet guess;  // (read as numbers: 0.5 or 2**40 are refused, not truncated or wrapped)
         for (const Eigen::VectorXd& a : active_set.value_or(Vectors{})) {
           Eigen::VectorXi g(a.size());
@@ -64,7 +141,6 @@ void expose_optimization(py::module_& m) {
           py::gil_scoped_release release;
           res = solve_ocp_qp(stages, x_init, {tolerance, max_iterations, feedback_weight}, guess);
         }
-        const Eigen::Index nu = N ? B[0].cols() : 0;
         py::dict out;
         out["x"] = stacked(res.x, x_init.size());
         out["u"] = stacked(res.u, nu);
@@ -139,6 +215,81 @@ primal-dual active-set update (a few Riccati factorizations); the interior point
 reach the solution (warm_started False). The result is the same solution either way, to the tolerance.
 ValueError on inconsistent sizes, non-finite data, lg > ug, or an active_set guess not of N + 1 arrays (ng_k,)
 of -1, 0, 1.)");
+
+  m.def(
+      "ocp_qp_barrier_step",
+      [](const py::object& A, const py::object& B, const py::object& b, const py::object& Q, const py::object& S,
+         const py::object& R, const py::object& q, const py::object& r, const py::object& C, const py::object& D,
+         const py::object& lg, const py::object& ug, const Eigen::VectorXd& x_init,
+         const Eigen::VectorXd& slack_lower, const Eigen::VectorXd& slack_upper,
+         const Eigen::VectorXd& multiplier_lower, const Eigen::VectorXd& multiplier_upper, double mu,
+         double feedback_weight) {
+        const std::vector<OcpQpStage> stages = to_stages(A, B, b, Q, S, R, q, r, C, D, lg, ug);
+        const size_t N = stages.size() - 1;
+        const Eigen::Index nu = N ? stages[0].B.cols() : 0;
+        Eigen::Index rows = 0;
+        for (const OcpQpStage& stage : stages) rows += stage.lg.size();
+        OcpQpBarrierPoint point;  // (the flat arrays split by stage)
+        const Eigen::VectorXd* flat[] = {&slack_lower, &slack_upper, &multiplier_lower, &multiplier_upper};
+        std::vector<Eigen::VectorXd>* parts[] = {&point.slack_lower, &point.slack_upper, &point.multiplier_lower,
+                                                 &point.multiplier_upper};
+        const char* names[] = {"slack_lower", "slack_upper", "multiplier_lower", "multiplier_upper"};
+        for (int p = 0; p < 4; ++p) {
+          if (flat[p]->size() != rows)
+            throw InvalidArgument(std::string("ocp_qp_barrier_step: ") + names[p] + " must have " +
+                                  std::to_string(rows) + " entries (every stage's rows, stacked), got " +
+                                  std::to_string(flat[p]->size()));
+          Eigen::Index at = 0;
+          for (const OcpQpStage& stage : stages) {
+            parts[p]->push_back(flat[p]->segment(at, stage.lg.size()));
+            at += stage.lg.size();
+          }
+        }
+        OcpQpBarrierStep res;
+        {
+          py::gil_scoped_release release;
+          res = ocp_qp_barrier_step(stages, x_init, point, mu, feedback_weight);
+        }
+        py::dict out;
+        out["ok"] = res.ok;
+        out["status"] = res.status;
+        out["primal_residual"] = res.primal_residual;
+        out["dual_residual"] = res.dual_residual;
+        out["factorizations"] = res.factorizations;
+        if (!res.ok) return out;
+        out["x"] = stacked(res.x, x_init.size());
+        out["u"] = stacked(res.u, nu);
+        out["slack_lower"] = joined(res.direction.slack_lower, rows);
+        out["slack_upper"] = joined(res.direction.slack_upper, rows);
+        out["multiplier_lower"] = joined(res.direction.multiplier_lower, rows);
+        out["multiplier_upper"] = joined(res.direction.multiplier_upper, rows);
+        out["costates"] = stacked(res.costates, x_init.size());
+        py::list feedback;
+        for (const auto& K : res.feedback) feedback.append(py::cast(K));
+        out["feedback"] = feedback;
+        return out;
+      },
+      py::arg("A"), py::arg("B"), py::arg("b"), py::arg("Q"), py::arg("S"), py::arg("R"), py::arg("q"), py::arg("r"),
+      py::arg("C"), py::arg("D"), py::arg("lg"), py::arg("ug"), py::arg("x_init"), py::kw_only(),
+      py::arg("slack_lower"), py::arg("slack_upper"), py::arg("multiplier_lower"), py::arg("multiplier_upper"),
+      py::arg("mu"), py::arg("feedback_weight") = 0.0,
+      R"(One Newton step of the barrier subproblem of solve_ocp_qp's problem (the same stages and x_init) from a
+given primal-dual point of its rows: an interior point's iteration on a nonlinear OCP whose linearization
+this QP is, with its slacks and multipliers carried across the iterations (FATROP's, IPOPT's).
+
+The point, each the stages' rows stacked (sum_k ng_k,): slack_lower (row - lg), slack_upper (ug - row), > 0 on
+each side with a finite bound, multiplier_lower, multiplier_upper (> 0 there; an equality row's multiplier,
+free, in multiplier_upper); the other entries are not read. From the rollout of x_init with u = 0 and that point, one
+Newton step of the KKT system with s o lambda = mu (mu > 0), its Riccati factorization with the barrier
+weights lambda / s.
+
+Returns {ok (False: the Newton system could not be factored, or the step is not finite), status,
+primal_residual (at the point: the largest |row + slack - bound|), dual_residual (there: the largest reduced
+gradient of the Lagrangian along the controls), factorizations, and when ok: x (N + 1, nx), u (N, nu) (the
+rollout plus the step), slack_lower, slack_upper, multiplier_lower, multiplier_upper (the steps, same layout,
+0 where not read), costates (N + 1, nx) at the full step's iterate (as solve_ocp_qp's), feedback (N gains K_k (nu, nx) as solve_ocp_qp's, feedback_weight > 0 capping the
+weights)}. ValueError as solve_ocp_qp's, and on a point of the wrong sizes, a non-positive or non-finite
+slack or multiplier of a bounded side, or mu <= 0.)");
 }
 
 }  // namespace pyoptc::bind

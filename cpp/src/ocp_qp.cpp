@@ -425,6 +425,73 @@ class Solver {
     for (size_t k = 0; k + 1 < st_.size(); ++k) gains_[k] = st_[k].K;
   }
 
+  // One Newton step toward s o lambda = mu from the rollout of x_init (start) with the point's slacks and
+  // multipliers (ocp_qp_barrier_step).
+  OcpQpBarrierStep barrier_step(const OcpQpBarrierPoint& point, double mu, double feedback_weight) {
+    OcpQpBarrierStep out;
+    const int N = static_cast<int>(st_.size()) - 1;
+    for (int k = 0; k <= N; ++k) {
+      Stage& t = st_[k];
+      for (size_t j = 0; j < t.rows.row.size(); ++j) {
+        const bool upper = t.rows.sign[j] > 0;
+        const Eigen::Index i = static_cast<Eigen::Index>(j), r = t.rows.row[j];
+        t.s[i] = upper ? point.slack_upper[k][r] : point.slack_lower[k][r];
+        t.lambda[i] = upper ? point.multiplier_upper[k][r] : point.multiplier_lower[k][r];
+      }
+      for (size_t i = 0; i < t.rows.eq_row.size(); ++i)
+        t.y[static_cast<Eigen::Index>(i)] = point.multiplier_upper[k][t.rows.eq_row[i]];
+    }
+    double primal, equality, dual;
+    residuals(primal, equality, dual);
+    out.primal_residual = primal, out.dual_residual = dual;
+    for (Stage& t : st_) t.W = t.lambda.cwiseQuotient(t.s);
+    if (!factor(hscale_, delta_)) {
+      out.status = "singular";
+      return out;
+    }
+    keep_gains();
+    for (Stage& t : st_) t.rc = t.s.cwiseProduct(t.lambda).array() - mu;  // r_c = s o lambda - mu
+    step();
+    out.ok = true;
+    for (const Stage& t : st_)
+      out.ok = out.ok && t.dz.allFinite() && t.ds.allFinite() && t.dlambda.allFinite() && t.dy.allFinite();
+    out.status = out.ok ? "step" : "diverged";
+    if (!out.ok) return out;
+    if (feedback_weight > 0) capped_gains(feedback_weight);  // (at the given point, as the QP's at its iterate)
+    out.feedback = gains_;
+    OcpQpBarrierPoint& d = out.direction;
+    for (int k = 0; k <= N; ++k) {
+      Stage& t = st_[k];
+      const Eigen::Index ng = in_[k].lg.size();
+      for (auto* v : {&d.slack_lower, &d.slack_upper, &d.multiplier_lower, &d.multiplier_upper})
+        v->push_back(VectorXd::Zero(ng));
+      for (size_t j = 0; j < t.rows.row.size(); ++j) {
+        const bool upper = t.rows.sign[j] > 0;
+        const Eigen::Index i = static_cast<Eigen::Index>(j), r = t.rows.row[j];
+        (upper ? d.slack_upper : d.slack_lower)[k][r] = t.ds[i];
+        (upper ? d.multiplier_upper : d.multiplier_lower)[k][r] = t.dlambda[i];
+      }
+      for (size_t i = 0; i < t.rows.eq_row.size(); ++i)
+        d.multiplier_upper[k][t.rows.eq_row[i]] = t.dy[static_cast<Eigen::Index>(i)];
+      t.z += t.dz, t.s += t.ds, t.lambda += t.dlambda, t.y += t.dy;  // the full step's iterate
+      out.x.push_back(t.z.head(nx_));
+      if (k < N) out.u.push_back(t.z.tail(t.nz - nx_));
+    }
+    residuals(primal, equality, dual);  // (its costates: a merit's weight on the gaps)
+    for (const Stage& t : st_) out.costates.push_back(t.pi);
+    out.factorizations = factorizations_;
+    return out;
+  }
+
+  // The gains with the rows' weights capped at the iterate (rows held softly: feedback_weight)
+  void capped_gains(double cap) {
+    for (Stage& t : st_)
+      for (Eigen::Index j = 0; j < t.s.size(); ++j)
+        t.W[j] = t.s[j] > 0 ? std::min(t.lambda[j] / t.s[j], cap) : (t.lambda[j] > 0 ? cap : 0.0);
+    gains_.clear();
+    if (factor(hscale_, 1.0 / cap)) keep_gains();
+  }
+
   OcpQpResult run(const OcpQpSettings& settings, const VectorXd& x_init, const OcpQpActiveSet& guess) {
     OcpQpResult out;
     const double tol = settings.tolerance;
@@ -540,14 +607,7 @@ class Solver {
       for (Stage& t : st_) t.W = t.lambda.cwiseQuotient(t.s);
       if (factor(hscale_, delta_)) keep_gains();
     }  // (no Newton step taken: factored at the iterate)
-    if (settings.feedback_weight > 0) {  // the gains with the rows' weights capped (rows held softly)
-      const double cap = settings.feedback_weight;
-      for (Stage& t : st_)
-        for (Eigen::Index j = 0; j < t.s.size(); ++j)
-          t.W[j] = t.s[j] > 0 ? std::min(t.lambda[j] / t.s[j], cap) : (t.lambda[j] > 0 ? cap : 0.0);
-      gains_.clear();
-      if (factor(hscale_, 1.0 / cap)) keep_gains();
-    }
+    if (settings.feedback_weight > 0) capped_gains(settings.feedback_weight);
     out.feedback = gains_;
     out.factorizations = factorizations_;
     double primal, equality, dual;
@@ -620,6 +680,39 @@ OcpQpResult solve_ocp_qp(const std::vector<OcpQpStage>& stages, const VectorXd& 
     }
   }
   return Solver(prepare(stages, x_init), stages, x_init).run(settings, x_init, guess);
+}
+
+OcpQpBarrierStep ocp_qp_barrier_step(const std::vector<OcpQpStage>& stages, const VectorXd& x_init,
+                                     const OcpQpBarrierPoint& point, double mu, double feedback_weight) {
+  if (!(mu > 0) || !std::isfinite(mu)) throw InvalidArgument("ocp_qp_barrier_step: mu must be finite and > 0");
+  if (!(feedback_weight >= 0) || !std::isfinite(feedback_weight))
+    throw InvalidArgument("ocp_qp_barrier_step: feedback_weight must be finite and >= 0");
+  std::vector<Stage> prepared = prepare(stages, x_init);  // (the stages checked first: the point is read by them)
+  const char* names[] = {"slack_lower", "slack_upper", "multiplier_lower", "multiplier_upper"};
+  const std::vector<VectorXd>* parts[] = {&point.slack_lower, &point.slack_upper, &point.multiplier_lower,
+                                          &point.multiplier_upper};
+  for (int p = 0; p < 4; ++p) {
+    if (parts[p]->size() != stages.size())
+      throw InvalidArgument(std::string("ocp_qp_barrier_step: ") + names[p] + " must have " +
+                            std::to_string(stages.size()) + " stages (N + 1), got " + std::to_string(parts[p]->size()));
+    for (size_t k = 0; k < stages.size(); ++k) {
+      const VectorXd& v = (*parts[p])[k];
+      if (v.size() != stages[k].lg.size())
+        throw InvalidArgument(std::string("ocp_qp_barrier_step: ") + names[p] + " of stage " + std::to_string(k) +
+                              " must have " + std::to_string(stages[k].lg.size()) + " entries (one per row), got " +
+                              std::to_string(v.size()));
+      for (Eigen::Index i = 0; i < v.size(); ++i) {
+        const double lg = stages[k].lg[i], ug = stages[k].ug[i];
+        const bool equality = lg == ug, bounded = p % 2 == 0 ? std::isfinite(lg) : std::isfinite(ug);
+        const bool read = equality ? p == 3 : bounded;
+        if (read && !(equality ? std::isfinite(v[i]) : (v[i] > 0 && std::isfinite(v[i]))))
+          throw InvalidArgument(std::string("ocp_qp_barrier_step: ") + names[p] + " of stage " + std::to_string(k) +
+                                ", row " + std::to_string(i) + (equality ? " must be finite" : " must be finite and > 0") +
+                                ", got " + std::to_string(v[i]));
+      }
+    }
+  }
+  return Solver(std::move(prepared), stages, x_init).barrier_step(point, mu, feedback_weight);
 }
 
 }  // namespace pyoptc

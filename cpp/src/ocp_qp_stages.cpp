@@ -12,8 +12,10 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// (x - x is 0 for a finite x and NaN otherwise, and a sum of zeros stays 0: one vectorized pass, where Eigen's
+// allFinite tests entry by entry and was half of prepare's time on a legged SQP's QP)
 void check_finite(const MatrixXd& M, const char* what, int k) {
-  if (!M.allFinite()) throw InvalidArgument(std::string("solve_ocp_qp: ") + what + " of stage " + std::to_string(k) +
+  if (!((M.array() - M.array()).sum() == 0.0)) throw InvalidArgument(std::string("solve_ocp_qp: ") + what + " of stage " + std::to_string(k) +
                                             " has non-finite entries");
 }
 

@@ -3,18 +3,22 @@
 "ipopt" (the default: :class:`pyoptc.ocp.ipopt.IpoptSolver`, a sparse LDL of the whole KKT system,
 for any problem) and "fatrop" (:class:`pyoptc.ocp.fatrop.FatropSolver`, a Riccati recursion over the
 stages, for stage-structured problems), "sqp" (:class:`pyoptc.ocp.shooting.sqp.ShootingSQP`, the Gauss-Newton
-SQP of method="multiple-shooting", the default there), or a :class:`pyoptc.ocp.solver.Solver` instance used as
+SQP of method="multiple-shooting", the default there), "interior-point"
+(:class:`pyoptc.ocp.shooting.interior.ShootingInteriorPoint`, its interior point, one factorization an
+iteration), or a :class:`pyoptc.ocp.solver.Solver` instance used as
 given. This module only chooses: it must not build, solve or read a problem.
 """
 from __future__ import annotations
 
 from .fatrop import FatropSolver
 from .ipopt import IpoptSolver
+from .shooting.interior import ShootingInteriorPoint
 from .shooting.sqp import ShootingSQP
 from .solver import Solver
 
 #: name -> backend class
-BACKENDS = {IpoptSolver.name: IpoptSolver, FatropSolver.name: FatropSolver, ShootingSQP.name: ShootingSQP}
+BACKENDS = {IpoptSolver.name: IpoptSolver, FatropSolver.name: FatropSolver, ShootingSQP.name: ShootingSQP,
+            ShootingInteriorPoint.name: ShootingInteriorPoint}
 
 
 def backend_for(solver, ipopt_options: dict | None, defaults: dict, verbose: bool) -> Solver:

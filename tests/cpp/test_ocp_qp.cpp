@@ -90,3 +90,31 @@ TEST_CASE("inconsistent data is refused") {
   bounds[0].lg = Eigen::VectorXd::Constant(1, 1.0), bounds[0].ug = Eigen::VectorXd::Constant(1, 0.0);
   CHECK_THROWS_AS(solve_ocp_qp(bounds, Eigen::VectorXd::Zero(1)), InvalidArgument);
 }
+
+TEST_CASE("a barrier step on u0 >= -0.5 is the 1-D Newton step of the barrier KKT conditions, in closed form") {
+  // min 1/2 u^2 + 3/2 (2 + u)^2, s = u + 0.5 > 0: from u = 0 and (s, lambda), Newton on 4 u + 6 - lambda = 0,
+  // s - u = 0.5, s lambda = mu gives du = (mu - lambda / 2 - 6 s + s lambda) / (lambda + 4 s), ds = 0.5 - s + du,
+  // dlambda = 4 du + 6 - lambda; after the step pi_1 = 3 x_1
+  auto st = integrator(1, 0.0, 3.0);
+  st[0].C = Eigen::MatrixXd::Zero(1, 1), st[0].D = Eigen::MatrixXd::Identity(1, 1);
+  st[0].lg = Eigen::VectorXd::Constant(1, -0.5), st[0].ug = Eigen::VectorXd::Constant(1, INFINITY);
+  const double s = 1.0, lambda = 2.0, mu = 0.1;
+  OcpQpBarrierPoint point;
+  point.slack_lower = {Eigen::VectorXd::Constant(1, s), Eigen::VectorXd::Zero(0)};
+  point.multiplier_lower = {Eigen::VectorXd::Constant(1, lambda), Eigen::VectorXd::Zero(0)};
+  point.slack_upper = point.multiplier_upper = {Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(0)};  // (not read)
+  const auto res = ocp_qp_barrier_step(st, Eigen::VectorXd::Constant(1, 2.0), point, mu);
+  REQUIRE(res.ok);
+  CHECK(res.status == "step");
+  CHECK(res.factorizations == 1);
+  const double du = (mu - lambda / 2 - 6 * s + s * lambda) / (lambda + 4 * s);
+  CHECK(std::abs(res.u[0][0] - du) < 1e-12);
+  CHECK(std::abs(res.x[1][0] - (2.0 + du)) < 1e-12);
+  CHECK(std::abs(res.direction.slack_lower[0][0] - (0.5 - s + du)) < 1e-12);
+  CHECK(std::abs(res.direction.multiplier_lower[0][0] - (4 * du + 6 - lambda)) < 1e-12);
+  CHECK(std::abs(res.costates[1][0] - 3.0 * (2.0 + du)) < 1e-12);
+  point.slack_lower[0][0] = 0.0;  // (a bounded side's slack must be > 0)
+  CHECK_THROWS_AS(ocp_qp_barrier_step(st, Eigen::VectorXd::Constant(1, 2.0), point, mu), InvalidArgument);
+  point.slack_lower[0][0] = s;
+  CHECK_THROWS_AS(ocp_qp_barrier_step(st, Eigen::VectorXd::Constant(1, 2.0), point, 0.0), InvalidArgument);
+}

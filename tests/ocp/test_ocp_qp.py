@@ -12,24 +12,7 @@ import numpy as np
 import pytest
 
 import pyoptc
-from ocp_qp_problems import random_problem, stacked
-
-
-def qpoases(P):
-    """(x, u, objective, the stage rows' multipliers) by qpOASES on the stacked QP."""
-    H, g, A, lba, uba, off, N, nx, nu = stacked(P)
-    solver = cs.conic("qp", "qpoases", {"h": cs.Sparsity.dense(*H.shape), "a": cs.Sparsity.dense(*A.shape)},
-                      {"printLevel": "none", "error_on_fail": False})
-    sol = solver(h=H, g=g, a=A, lba=lba, uba=uba)
-    assert solver.stats()["success"]
-    z, lam = np.asarray(sol["x"]).ravel(), np.asarray(sol["lam_a"]).ravel()
-    multipliers, r = [], 0  # the rows of A: per stage [dynamics (k < N), the stage's rows], then the start
-    for k in range(N + 1):
-        r += nx if k < N else 0
-        multipliers.append(lam[r:r + len(P["lg"][k])])
-        r += len(P["lg"][k])
-    return (np.array([z[o:o + nx] for o in off]), np.array([z[o + nx:o + nx + nu] for o in off[:-1]]),
-            float(sol["cost"]), multipliers)
+from ocp_qp_problems import qpoases, random_problem, stacked
 
 
 def assert_matches_qpoases(res, P):

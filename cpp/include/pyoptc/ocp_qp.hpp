@@ -72,6 +72,36 @@ struct OcpQpResult {
   double dual_residual = 0.0;    // max |reduced gradient of the Lagrangian| along the controls there
 };
 
+// A primal-dual point of the problem's rows, per stage (ng_k,): each inequality side's slack (lower: row - lg,
+// upper: ug - row; > 0) and multiplier (> 0), and each equality row's multiplier (in multiplier_upper). The
+// entries of a side without a bound (and multiplier_lower and both slacks of an equality row) are not read.
+struct OcpQpBarrierPoint {
+  std::vector<Eigen::VectorXd> slack_lower, slack_upper, multiplier_lower, multiplier_upper;
+};
+
+// One Newton step of the problem's barrier subproblem (s o lambda = mu) from a given primal-dual point: the
+// iteration of an interior point on a nonlinear OCP whose linearization this QP is, its slacks and multipliers
+// carried across the iterations (IPOPT's scheme, Waechter & Biegler, Math. Prog. 106, 2006; FATROP's on the
+// Riccati recursion, Vanroye et al., IROS 2023): one factorization of the Newton system, the solver's own,
+// at z = the rollout of x_init with u = 0 and the point's s, lambda and equality multipliers.
+struct OcpQpBarrierStep {
+  std::vector<Eigen::VectorXd> x;   // (N + 1) states after the full step (the rollout plus the Newton step)
+  std::vector<Eigen::VectorXd> u;   // N controls
+  OcpQpBarrierPoint direction;      // the steps of the point's slacks and multipliers (its layout)
+  std::vector<Eigen::MatrixXd> feedback;  // N gains (as OcpQpResult's; feedback_weight > 0 caps the weights)
+  std::vector<Eigen::VectorXd> costates;  // (N + 1) pi_k after the full step (as OcpQpResult's)
+  double primal_residual = 0.0;  // at the given point: max |row + slack - bound| over the inequality sides
+  double dual_residual = 0.0;    // there: max |reduced gradient of the Lagrangian along the controls|
+  int factorizations = 0;
+  bool ok = false;     // false: the Newton system could not be factored, or its step is not finite
+  std::string status;  // "step", "singular" (not factored: see OcpQpResult), "diverged" (a non-finite step)
+};
+
+// The barrier step (InvalidArgument as solve_ocp_qp, and on a point of the wrong sizes, a non-positive or
+// non-finite slack or multiplier of a bounded side, a non-finite equality multiplier, or mu <= 0).
+OcpQpBarrierStep ocp_qp_barrier_step(const std::vector<OcpQpStage>& stages, const Eigen::VectorXd& x_init,
+                                     const OcpQpBarrierPoint& point, double mu, double feedback_weight = 0.0);
+
 // The solution of the problem (InvalidArgument on inconsistent sizes, non-finite data, lg > ug, or a guess
 // of the active set of the wrong size or with entries other than -1, 0, 1).
 OcpQpResult solve_ocp_qp(const std::vector<OcpQpStage>& stages, const Eigen::VectorXd& x_init,

@@ -89,20 +89,29 @@ class ShootingSQP(Solver):
 
     def solve(self, transcription, arguments: Arguments) -> tuple[np.ndarray, Stats]:
         """Solve a pyoptc.ocp.shooting.ShootingTranscription from arguments.x0 (its packed first guess)."""
-        if not getattr(getattr(transcription, "method", None), "shooting", False):
-            raise ValueError("solver='sqp' solves method='multiple-shooting' (a ShootingTranscription), not "
-                             f"{type(transcription).__name__}; use solver='ipopt' or 'fatrop' with collocation")
         tr, started = transcription, time.perf_counter()
-        N, nv, nu = tr.N, tr.nv, tr.nu
+        X, U, ev, refused = self._first_guess(tr, arguments, started)
+        return refused or self._iterate(tr, X, U, ev, started)
+
+    def _first_guess(self, tr, arguments: Arguments, started: float):
+        """(X, U, Evaluation, None) of the packed first guess, or (X, U, None, the Invalid_First_Guess result)."""
+        if not getattr(getattr(tr, "method", None), "shooting", False):
+            raise ValueError(f"solver={self.name!r} solves method='multiple-shooting' (a ShootingTranscription), not "
+                             f"{type(tr).__name__}; use solver='ipopt' or 'fatrop' with collocation")
         X, U = tr.unpack(np.array(arguments.x0, float))
         try:
             ev = tr.evaluate(X, U, strict=True)
         except ValueError as error:  # (the dynamics' own words: e.g. a singular mass matrix, a projection)
-            return self._stats(tr, X, U, False, "Invalid_First_Guess", f"the first guess's dynamics fail: {error}", 0,
-                               started, {})
+            return X, U, None, self._stats(tr, X, U, False, "Invalid_First_Guess",
+                                           f"the first guess's dynamics fail: {error}", 0, started, {})
         if ev is None:
-            return self._stats(tr, X, U, False, "Invalid_First_Guess", "the first guess's dynamics are not finite", 0,
-                               started, {})
+            return X, U, None, self._stats(tr, X, U, False, "Invalid_First_Guess",
+                                           "the first guess's dynamics are not finite", 0, started, {})
+        return X, U, ev, None
+
+    def _iterate(self, tr, X, U, ev, started):
+        """The SQP's iterations from (X, U) (ev: their Evaluation)."""
+        N, nv, nu = tr.N, tr.nv, tr.nu
         point = self._point(tr, X, U, ev)
         nu_merit, status, message = 1.0, "Maximum_Iterations_Exceeded", \
             f"not converged in {self.max_iterations} SQP iterations"

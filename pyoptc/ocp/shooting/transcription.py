@@ -49,7 +49,7 @@ def stage_rows(knots, rows, lo, hi) -> tuple[list, list, list, list, list]:
     linearized (Knots.rows with Jacobians; lg = -c on the equalities, -inf on the others; ug = -c), then the
     boxes lo <= (dx, du) <= hi (lo, hi (K, 2 nv + nu)) on the entries with a finite bound as rows of the identity
     (boxes: their indices per knot). Built stacked, knot k's block [rows_k; boxes_k] after knot k - 1's, and
-    split into views."""
+    split into views; for rows without Jacobians (rows.cx None) only (lg, ug), stacked."""
     nx = lo.shape[1] - knots.nu
     K, first = len(lo), knots.row_starts[:-1]
     n_rows = np.diff(np.append(first, len(rows.c)))
@@ -58,14 +58,16 @@ def stage_rows(knots, rows, lo, hi) -> tuple[list, list, list, list, list]:
     starts = np.concatenate([[0], np.cumsum(n_rows + n_box)])
     at_row = np.repeat(starts[:-1] - first, n_rows) + np.arange(len(rows.c))  # the rows' places
     at_box = np.repeat(starts[:-1] + n_rows - np.cumsum(n_box) + n_box, n_box) + np.arange(len(box))
-    C, D = np.zeros((starts[-1], nx)), np.zeros((starts[-1], knots.nu))
     lg, ug = np.zeros(starts[-1]), np.zeros(starts[-1])
-    C[at_row], D[at_row] = rows.cx, rows.cu
     lg[at_row], ug[at_row] = np.where(rows.eq, -rows.c, -np.inf), -rows.c
+    lg[at_box], ug[at_box] = lo[k_box, box], hi[k_box, box]
+    if rows.cx is None:
+        return lg, ug
+    C, D = np.zeros((starts[-1], nx)), np.zeros((starts[-1], knots.nu))
+    C[at_row], D[at_row] = rows.cx, rows.cu
     state = box < nx
     C[at_box[state], box[state]] = 1.0
     D[at_box[~state], box[~state] - nx] = 1.0
-    lg[at_box], ug[at_box] = lo[k_box, box], hi[k_box, box]
     stages = [slice(a, b) for a, b in zip(starts[:-1], starts[1:])]
     box_ends = np.concatenate([[0], np.cumsum(n_box)])
     return ([C[k] for k in stages], [D[k] for k in stages], [lg[k] for k in stages], [ug[k] for k in stages],
@@ -224,11 +226,7 @@ class ShootingTranscription:
         rxT, ruT = rx.transpose(0, 2, 1), ru.transpose(0, 2, 1)
         Q, S, R = 2 * rxT @ rx + regularization * np.eye(nx), 2 * ruT @ rx, 2 * ruT @ ru + regularization * np.eye(nu)
         q, r_u = 2 * (rxT @ r[:, :, None])[:, :, 0], 2 * (ruT @ r[:, :, None])[:, :, 0]
-        rows = kn.rows(X, ev.forces, l_x, l_u)
-        lo, hi = kn.state_box(X)
-        lo, hi = np.hstack([lo, -kn.tau_max - U]), np.hstack([hi, kn.tau_max - U])
-        lo[0, :nx], hi[0, :nx] = -np.inf, np.inf  # x_init holds x_0
-        C, D, lg, ug, boxes = stage_rows(kn, rows, lo, hi)
+        C, D, lg, ug, boxes = stage_rows(kn, kn.rows(X, ev.forces, l_x, l_u), *self._boxes(X, U))
         # (stacked arrays; the last knot's stage goes to the copy stage, which has the regularization only)
         st = {"A": np.concatenate([Fx, np.eye(nx)[None]]), "B": np.concatenate([Ft[:, :, act], np.zeros((1, nx, nu))]),
               "b": np.concatenate([-ev.gaps[1:], np.zeros((1, nx))]), "S": S, "R": R, "r": r_u,
@@ -236,6 +234,19 @@ class ShootingTranscription:
               "C": C + [np.zeros((0, nx))], "D": D, "lg": lg + [np.zeros(0)], "ug": ug + [np.zeros(0)],
               "x_init": -ev.gaps[0]}
         return st, boxes
+
+    def _boxes(self, X, U) -> tuple[np.ndarray, np.ndarray]:
+        """(lo, hi) (K, 2 nv + nu): the bounds of the step (dx_k, du_k) at (X, U) (x_0 free: x_init holds it)."""
+        kn = self.knots
+        lo, hi = kn.state_box(X)
+        lo, hi = np.hstack([lo, -kn.tau_max - U]), np.hstack([hi, kn.tau_max - U])
+        lo[0, :2 * self.nv], hi[0, :2 * self.nv] = -np.inf, np.inf
+        return lo, hi
+
+    def bounds(self, X, U, ev: Evaluation) -> tuple[np.ndarray, np.ndarray]:
+        """(lg, ug): the bounds of :meth:`qp`'s rows at (X, U), stacked over its stages (where the step dz = 0
+        sits in each row: -lg and ug are the rows' slacks there), without the Jacobians."""
+        return stage_rows(self.knots, self.knots.rows(X, ev.forces), *self._boxes(X, U))
 
     # ------------------------------------------------------------ decision vectors, solving, decoding
 
@@ -292,13 +303,14 @@ class ShootingTranscription:
                           q=X[:, :nq], v=X[:, nq:], a=a, tau=U @ self.S.T, contact_forces=forces)
 
     def solve(self, spec, guess=None, *, solver: Solver | None = None, verbose: bool = False) -> Solution:
-        """Solve for ``spec`` from ``guess`` with ``solver`` (default: pyoptc.ocp.shooting.sqp.ShootingSQP) and
+        """Solve for ``spec`` from ``guess`` with ``solver`` (default: pyoptc.ocp.shooting.sqp.ShootingSQP, or its
+        interior point pyoptc.ocp.shooting.interior.ShootingInteriorPoint) and
         decode the result into a Solution verified with the C++ core (never raises on a failed solve)."""
         if solver is None:
             solver = ShootingSQP(verbose=verbose)
         if not isinstance(solver, ShootingSQP):
-            raise ValueError(f"method='multiple-shooting' is solved by its own SQP (solver='sqp'), not by "
-                             f"{getattr(solver, 'name', type(solver).__name__)!r}")
+            raise ValueError(f"method='multiple-shooting' is solved by its own SQP (solver='sqp') or interior point "
+                             f"(solver='interior-point'), not by {getattr(solver, 'name', type(solver).__name__)!r}")
         args = self.arguments(spec, guess)
         x, run = solver.solve(self, args)
         X, U = self.unpack(x)

@@ -1,0 +1,167 @@
+"""An interior point for multiple shooting: one Riccati factorization an iteration, slacks and multipliers kept.
+
+The SQP (pyoptc.ocp.shooting.sqp) solves each Gauss-Newton QP to its solution: a cold QP takes 8-18
+interior-point iterations, each a Riccati factorization, and the Solo12 jump's 25 QPs took 326. This solver takes
+one Newton step of the barrier problem an iteration instead, IPOPT's scheme (Waechter & Biegler, Math. Prog. 106,
+2006) on the stage-wise Riccati recursion (FATROP's: Vanroye et al., IROS 2023). The rows of the QP at the iterate
+(the pyramids, heights, goals and boxes of ShootingTranscription.qp; -lg and ug are each side's slack there) get
+slacks s > 0 and multipliers lambda > 0 that are carried across the iterations. pyoptc.ocp_qp_barrier_step gives
+the Newton step toward s o lambda = mu of that QP from the point. The primal trial points are the SQP's closed-loop
+rollouts, the slacks move linearly, each by the fraction to the boundary tau = max(0.99, 1 - mu), and the
+multipliers by their own fraction (IPOPT's alpha_z, kept within [mu / (1e10 s), 1e10 mu / s]). The line search is
+the SQP's rule on the barrier cost phi = cost - mu sum log s and the violation: the gaps, the equality rows, and
+s minus the row's own slack where a row is violated. A row that holds takes its own slack as s (a primal barrier
+there). Measured: when the slacks were only pushed up to the rows' own, a row that moved toward its bound along a
+rollout counted as violated, and the Talos squat's first step was cut to alpha 3e-3 for 100 iterations.
+
+mu starts at 1e-2 and falls by IPOPT's monotone rule, mu <- max(tol / 10, min(0.2 mu, mu^1.5)), once the barrier
+problem is solved to 10 mu: the violation (max norm), the complementarity's spread max |s lambda - mu|, and the QP
+model's predicted change of the cost relative to 1 + |phi|. IPOPT's reduced gradient stalls under the Gauss-Newton
+Hessian (on the jump it stayed above 0.1 from mu = 2e-6 on). It converges when mu is at its floor, the violation is
+<= tol and the model predicts, or a full step makes, a cost change <= tol_cost (1 + |phi|), the SQP's test.
+
+Measured (2026-12-24, one process, alternating with the SQP, median of 3; `benchmarks/bench_legged.py`): the Solo12
+jump took 32 iterations and 72 factorizations, 0.45 s against the SQP's 25 and 326, 0.67 s; the trot 19 and 46, 0.33
+s against 12 and 93, 0.28 s; the Talos squat 10 iterations either way, 0.14 s against 0.13 s. The plans are the
+SQP's (cost to 1e-12). This module must not import the problem.
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..._core import ocp_qp_barrier_step
+from ..solver import Arguments, Stats
+from .rollout import ROW_WEIGHT, closed_loop
+from .sqp import ShootingSQP
+
+MU_INIT = 1e-2    # the first barrier parameter (1e-1 and 1e-3: as many iterations or more on the legged tasks)
+PUSH = 1e-2       # the first slacks' floor (IPOPT's bound_push)
+KAPPA_EPS = 10.0  # the barrier problem is solved at an error <= KAPPA_EPS mu
+KAPPA_MU, THETA_MU = 0.2, 1.5  # mu <- min(KAPPA_MU mu, mu^THETA_MU) (IPOPT's defaults)
+K_SIGMA = 1e10    # the multipliers within [mu / (K_SIGMA s), K_SIGMA mu / s] (IPOPT's kappa_Sigma)
+
+
+class ShootingInteriorPoint(ShootingSQP):
+    """The interior point of multiple shooting (module docstring), ``solver="interior-point"``. Its options are the
+    SQP's (tol, tol_cost, max_iterations, regularization, h_merit, verbose; qp_tolerance is not read: there are
+    no QPs solved to a tolerance)."""
+
+    name = "interior-point"
+
+    @staticmethod
+    def _sides(lg, ug):
+        """(lower, upper, equality) masks of the stacked rows: the sides with a finite bound, and the equalities."""
+        eq = lg == ug
+        return np.isfinite(lg) & ~eq, np.isfinite(ug) & ~eq, eq
+
+    def _measure(self, tr, X, U, ev, s_lo, s_up, mu):
+        """((phi, l1, max, l2) of the point (the barrier cost and the violation's norms), its slacks): a row that
+        holds (its own slack > 0) takes that slack, a violated one keeps s, and s minus its own slack is its
+        violation."""
+        lg, ug = tr.bounds(X, U, ev)
+        lower, upper, eq = self._sides(lg, ug)
+        s_lo = np.where(lower, np.where(-lg > 0, -lg, s_lo), 1.0)
+        s_up = np.where(upper, np.where(ug > 0, ug, s_up), 1.0)
+        v = np.abs(np.concatenate([ev.gaps.ravel(), ug[eq], (s_lo + lg)[lower], (s_up - ug)[upper]]))
+        phi = tr.cost(X, U, ev) - mu * (np.sum(np.log(s_lo[lower])) + np.sum(np.log(s_up[upper])))
+        return (phi, float(v.sum()), float(v.max(initial=0.0)), float(np.sqrt(v @ v))), s_lo, s_up
+
+    @staticmethod
+    def _max_step(v, dv, mask, tau) -> float:
+        """The largest alpha in (0, 1] with v + alpha dv >= (1 - tau) v on the mask."""
+        shrinking = mask & (dv < 0)
+        return float(min(1.0, np.min(-tau * v[shrinking] / dv[shrinking], initial=1.0)))
+
+    def solve(self, transcription, arguments: Arguments) -> tuple[np.ndarray, Stats]:
+        """Solve a pyoptc.ocp.shooting.ShootingTranscription from arguments.x0 (its packed first guess)."""
+        tr, started = transcription, time.perf_counter()
+        X, U, ev, refused = self._first_guess(tr, arguments, started)
+        if refused:
+            return refused
+        N = tr.N
+        lg, ug = tr.bounds(X, U, ev)
+        lower, upper, eq = self._sides(lg, ug)
+        mu, mu_min = MU_INIT, self.tol / 10
+        s_lo = np.where(lower, np.maximum(-lg, PUSH), 1.0)
+        s_up = np.where(upper, np.maximum(ug, PUSH), 1.0)
+        l_lo, l_up = np.where(lower, mu / s_lo, 1.0), np.where(upper, mu / s_up, 0.0)  # (y = 0 on the equalities)
+        point, s_lo, s_up = self._measure(tr, X, U, ev, s_lo, s_up, mu)
+        nu_merit, status, message = 1.0, "Maximum_Iterations_Exceeded", \
+            f"not converged in {self.max_iterations} interior-point iterations"
+        times = {"qp_assembly": 0.0, "qp": 0.0, "line_search": 0.0}
+        factorizations, filter_, it = 0, [], 0
+        for it in range(1, self.max_iterations + 1):
+            t0 = time.perf_counter()
+            st, _ = tr.qp(X, U, ev, self.regularization)
+            t1 = time.perf_counter()
+            while True:  # the step at mu; mu falls while the barrier problem is solved at this point
+                out = ocp_qp_barrier_step(**st, slack_lower=s_lo, slack_upper=s_up, multiplier_lower=l_lo,
+                                          multiplier_upper=l_up, mu=mu, feedback_weight=ROW_WEIGHT)
+                factorizations += out["factorizations"]
+                if not out["ok"]:
+                    break
+                dX, dU = out["x"][:N + 1], out["u"][:N + 1]
+                dcost, curvature = self._model_change(st, dX, dU)
+                spread = np.abs(np.concatenate([(s_lo * l_lo)[lower], (s_up * l_up)[upper]]) - mu).max(initial=0.0)
+                error = max(point[2], float(spread), abs(dcost + 0.5 * curvature) / (1 + abs(point[0])))
+                if mu <= mu_min or error > KAPPA_EPS * mu:
+                    break
+                mu, filter_ = max(mu_min, min(KAPPA_MU * mu, mu ** THETA_MU)), []
+                point, s_lo, s_up = self._measure(tr, X, U, ev, s_lo, s_up, mu)
+            times["qp_assembly"] += t1 - t0
+            times["qp"] += time.perf_counter() - t1
+            if not out["ok"]:
+                status, message = "QP_Failed", f"the Newton system of iteration {it} is {out['status']!r}"
+                break
+            ds_lo, ds_up, dl_lo, dl_up = (out[key] for key in ("slack_lower", "slack_upper", "multiplier_lower",
+                                                               "multiplier_upper"))
+            gains = out["feedback"] or [np.zeros((tr.nu, 2 * tr.nv))] * (N + 1)
+            tau = max(0.99, 1 - mu)
+            a_primal = min(self._max_step(s_lo, ds_lo, lower, tau), self._max_step(s_up, ds_up, upper, tau))
+            a_dual = min(self._max_step(l_lo, dl_lo, lower, tau), self._max_step(l_up, dl_up, upper, tau))
+            largest = max(float(np.abs(l_lo[lower]).max(initial=0.0)), float(np.abs(l_up[upper | eq]).max(initial=0.0)),
+                          float(np.abs(out["costates"][1:]).max(initial=0.0)))
+            nu_merit = max(nu_merit, 1.5 * largest)
+            dphi = dcost - mu * (np.sum((ds_lo / s_lo)[lower]) + np.sum((ds_up / s_up)[upper]))
+            if self.verbose:
+                print(f"{it:4d} phi {point[0]:.8e} violation {point[2]:.1e} mu {mu:.1e} |step| "
+                      f"{max(np.abs(dX).max(), np.abs(dU).max()):.1e} alpha_max {a_primal:.2g}", flush=True)
+            if mu <= mu_min and point[2] <= self.tol and abs(dcost + 0.5 * curvature) <= self.tol_cost * (1 + abs(point[0])):
+                status, message = "Solve_Succeeded", f"converged in {it} interior-point iterations (violation " \
+                                                     f"{point[2]:.1e}, the model predicts no further cost change)"
+                break
+            t3 = time.perf_counter()
+            alpha, accepted = a_primal, None
+            while alpha > 1e-6:
+                trial_point = closed_loop(tr, X, U, dX, dU, alpha, gains, ev.gaps)
+                if trial_point is not None:
+                    Xn, Un, evn = trial_point
+                    trial, sn_lo, sn_up = self._measure(tr, Xn, Un, evn, s_lo + alpha * ds_lo, s_up + alpha * ds_up, mu)
+                    if self._acceptable(point, trial, alpha, dphi, nu_merit, filter_):
+                        accepted = trial
+                        break
+                alpha /= 2
+            times["line_search"] += time.perf_counter() - t3
+            if accepted is None:
+                status, message = "Line_Search_Failed", f"no step along the Newton direction was accepted at " \
+                                                        f"iteration {it} (violation {point[2]:.1e}, mu {mu:.1e})"
+                break
+            previous = point[0]
+            if point[3] >= self.h_merit:
+                filter_.append((point[3], point[0]))
+            X, U, ev, point, s_lo, s_up = Xn, Un, evn, accepted, sn_lo, sn_up
+            l_lo = np.where(lower, np.clip(l_lo + a_dual * dl_lo, mu / (K_SIGMA * s_lo), K_SIGMA * mu / s_lo), 1.0)
+            l_up = np.where(upper, np.clip(l_up + a_dual * dl_up, mu / (K_SIGMA * s_up), K_SIGMA * mu / s_up),
+                            np.where(eq, l_up + alpha * dl_up, 0.0))
+            if self.verbose:
+                print(f"       alpha {alpha:.3g}", flush=True)
+            if (mu <= mu_min and alpha == 1.0 and point[2] <= self.tol
+                    and abs(previous - point[0]) <= self.tol_cost * (1 + abs(point[0]))):
+                status, message = "Solve_Succeeded", f"converged in {it} interior-point iterations (violation " \
+                                                     f"{point[2]:.1e})"
+                break
+        extra = {"qp_factorizations": factorizations, "violation": point[2], "barrier": mu,
+                 "t_wall_nlp_f": times["line_search"], "t_wall_nlp_jac_g": times["qp_assembly"], "t_wall_qp": times["qp"]}
+        return self._stats(tr, X, U, status == "Solve_Succeeded", status, message, it, started, extra)
