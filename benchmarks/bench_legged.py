@@ -13,12 +13,13 @@ needs pin 4.0.0 and example-robot-data 5, pyoptc's environment has newer ones):
 crocoddyl: FDDP from its usual warm start (xs = x0, us = quasiStatic), the median of --repeat solves
 on fresh solvers. pyoptc: ``prob.solve(...)`` on a fresh Problem for each variant (--variants, e.g.
 ``ipopt``, ``ipopt-gn`` (hessian="gauss-newton"), ``fatrop``, ``shooting`` (method="multiple-shooting": the
-exact-contact Euler step, crocoddyl's transcription, solved by pyoptc's SQP: pyoptc's method for these tasks),
-``shooting-ip`` (the same transcription, solver="interior-point": one Riccati factorization an iteration); the
-default is both shooting rows); "first" is the wall time of that first solve (transcription, derivatives, solver creation and solve),
-"second" the median solve of --seconds more fresh Problems of the same task (the transcription and solver rebuilt,
-CasADi's caches warm), as crocoddyl's is the median of --repeat solves: the issue's target is second / crocoddyl's
-solve, printed as "second" in the ratios.
+exact-contact Euler step, crocoddyl's transcription, pyoptc's method for these tasks, solved by its default from
+the first guess, the interior point: one Riccati factorization an iteration), ``shooting-sqp`` (the same
+transcription solved by its SQP, solver="sqp"); the default is both shooting rows). "first" is the wall time of
+that first solve (transcription, derivatives, solver creation and solve), "second" the median solve of --seconds
+more fresh Problems of the same task (the transcription and solver rebuilt, CasADi's caches warm), as
+crocoddyl's is the median of --repeat solves: the issue's target is second / crocoddyl's solve, printed as
+"second" in the ratios.
 
 Columns: build [s] (crocoddyl: the shooting problem and solver; pyoptc: first - solve); solve [s]; it =
 iterations; ok = converged; then the plan's quality at the knots, checked for both with Pinocchio
@@ -70,8 +71,8 @@ VARIANTS = {
     "ipopt-gn": {"hessian": "gauss-newton"},
     "fatrop": {"solver": "fatrop"},
     "ipopt-compiled": {"compile": True},
-    "shooting": {"method": "multiple-shooting"},  # pyoptc.ocp.shooting: exact-contact Euler, its SQP
-    "shooting-ip": {"method": "multiple-shooting", "solver": "interior-point"},  # the same, its interior point
+    "shooting": {"method": "multiple-shooting"},  # pyoptc.ocp.shooting: exact-contact Euler, its interior point
+    "shooting-sqp": {"method": "multiple-shooting", "solver": "sqp"},  # the same transcription, its SQP
 }
 
 
@@ -159,7 +160,7 @@ def print_row(r: dict, croc: dict | None) -> None:
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--tasks", default="jump,squat", help=f"comma-separated, of {', '.join(TASKS)}")
-    parser.add_argument("--variants", default="shooting,shooting-ip",
+    parser.add_argument("--variants", default="shooting,shooting-sqp",
                         help=f"pyoptc rows, comma-separated, of {', '.join(VARIANTS)}")
     parser.add_argument("--seconds", type=int, default=3,
                         help="more fresh Problems solved after the first (their median is the 'second' solve)")

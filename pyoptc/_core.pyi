@@ -732,9 +732,11 @@ def ocp_qp_barrier_step(A: numpy.typing.ArrayLike | collections.abc.Sequence[num
     primal_residual (at the point: the largest |row + slack - bound|), dual_residual (there: the largest reduced
     gradient of the Lagrangian along the controls), factorizations, and when ok: x (N + 1, nx), u (N, nu) (the
     rollout plus the step), slack_lower, slack_upper, multiplier_lower, multiplier_upper (the steps, same layout,
-    0 where not read), costates (N + 1, nx) at the full step's iterate (as solve_ocp_qp's), feedback (N gains K_k (nu, nx) as solve_ocp_qp's, feedback_weight > 0 capping the
-    weights)}. ValueError as solve_ocp_qp's, and on a point of the wrong sizes, a non-positive or non-finite
-    slack or multiplier of a bounded side, or mu <= 0.
+    0 where not read), costates (N + 1, nx) at the full step's iterate (as solve_ocp_qp's), feedback (N gains
+    K_k (nu, nx), as solve_ocp_qp's: the Newton system's, or with feedback_weight > 0 its weights capped)}. The
+    equality rows are solved exactly (the regularized step refined on the same factorization). ValueError as
+    solve_ocp_qp's, and on a point of the wrong sizes, a non-positive or non-finite slack or multiplier of a
+    bounded side, or mu <= 0.
     """
 def operational_space(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, frame: str, reference: str = 'world_aligned', part: typing.Any = 'full', damping: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> OperationalSpace:
     """

@@ -125,8 +125,8 @@ void expose_optimization(py::module_& m) {
       "solve_ocp_qp",
       [](const py::object& A, const py::object& B, const py::object& b, const py::object& Q, const py::object& S,
          const py::object& R, const py::object& q, const py::object& r, const py::object& C, const py::object& D,
-         const py::object& lg, const py::object& ug, const Eigen::VectorXd& x_init, double tolerance, int max_iterations,
-         double feedback_weight, const std::optional<Vectors>& active_set) {
+         const py::object& lg, const py::object& ug, const Eigen::VectorXd& x_init, double tolerance,
+         int max_iterations, double feedback_weight, const std::optional<Vectors>& active_set) {
         const std::vector<OcpQpStage> stages = to_stages(A, B, b, Q, S, R, q, r, C, D, lg, ug);
         const size_t N = stages.size() - 1;
         const Eigen::Index nu = N ? stages[0].B.cols() : 0;
@@ -287,9 +287,11 @@ Returns {ok (False: the Newton system could not be factored, or the step is not 
 primal_residual (at the point: the largest |row + slack - bound|), dual_residual (there: the largest reduced
 gradient of the Lagrangian along the controls), factorizations, and when ok: x (N + 1, nx), u (N, nu) (the
 rollout plus the step), slack_lower, slack_upper, multiplier_lower, multiplier_upper (the steps, same layout,
-0 where not read), costates (N + 1, nx) at the full step's iterate (as solve_ocp_qp's), feedback (N gains K_k (nu, nx) as solve_ocp_qp's, feedback_weight > 0 capping the
-weights)}. ValueError as solve_ocp_qp's, and on a point of the wrong sizes, a non-positive or non-finite
-slack or multiplier of a bounded side, or mu <= 0.)");
+0 where not read), costates (N + 1, nx) at the full step's iterate (as solve_ocp_qp's), feedback (N gains
+K_k (nu, nx), as solve_ocp_qp's: the Newton system's, or with feedback_weight > 0 its weights capped)}. The
+equality rows are solved exactly (the regularized step refined on the same factorization). ValueError as
+solve_ocp_qp's, and on a point of the wrong sizes, a non-positive or non-finite slack or multiplier of a
+bounded side, or mu <= 0.)");
 }
 
 }  // namespace pyoptc::bind

@@ -452,6 +452,7 @@ class Solver {
     keep_gains();
     for (Stage& t : st_) t.rc = t.s.cwiseProduct(t.lambda).array() - mu;  // r_c = s o lambda - mu
     step();
+    refine_equalities();
     out.ok = true;
     for (const Stage& t : st_)
       out.ok = out.ok && t.dz.allFinite() && t.ds.allFinite() && t.dlambda.allFinite() && t.dy.allFinite();
@@ -481,6 +482,33 @@ class Solver {
     for (const Stage& t : st_) out.costates.push_back(t.pi);
     out.factorizations = factorizations_;
     return out;
+  }
+
+  // The Newton step of the system without the equality rows' regularization: step() solves E dz - delta dy = -r_e,
+  // whose dz misses the rows by delta dy (7e-9 on the Talos squat's goal rows from multipliers started at 0: a
+  // violation of the first order in a line search's alpha). Iterative refinement on the same factorization (each
+  // pass one backward and forward solve for the last residual, delta times the last correction's dy) leaves
+  // E dz = -r_e to delta^2.
+  void refine_equalities() {
+    bool any = false;
+    for (const Stage& t : st_) any = any || t.y.size() > 0;
+    if (!any) return;
+    std::vector<std::array<VectorXd, 4>> total(st_.size());
+    for (int pass = 0; pass < 2; ++pass) {
+      for (size_t k = 0; k < st_.size(); ++k) {
+        Stage& t = st_[k];
+        total[k] = pass ? std::array<VectorXd, 4>{total[k][0] + t.dz, total[k][1] + t.ds, total[k][2] + t.dlambda,
+                                                  total[k][3] + t.dy}
+                        : std::array<VectorXd, 4>{t.dz, t.ds, t.dlambda, t.dy};
+        t.re = delta_ * t.dy;  // (the step's residual of E dz = -r_e; nothing else)
+        t.grad.setZero(), t.rp.setZero(), t.rc.setZero();
+      }
+      step();
+    }
+    for (size_t k = 0; k < st_.size(); ++k) {
+      Stage& t = st_[k];
+      t.dz += total[k][0], t.ds += total[k][1], t.dlambda += total[k][2], t.dy += total[k][3];
+    }
   }
 
   // The gains with the rows' weights capped at the iterate (rows held softly: feedback_weight)
@@ -707,7 +735,8 @@ OcpQpBarrierStep ocp_qp_barrier_step(const std::vector<OcpQpStage>& stages, cons
         const bool read = equality ? p == 3 : bounded;
         if (read && !(equality ? std::isfinite(v[i]) : (v[i] > 0 && std::isfinite(v[i]))))
           throw InvalidArgument(std::string("ocp_qp_barrier_step: ") + names[p] + " of stage " + std::to_string(k) +
-                                ", row " + std::to_string(i) + (equality ? " must be finite" : " must be finite and > 0") +
+                                ", row " + std::to_string(i) +
+                                (equality ? " must be finite" : " must be finite and > 0") +
                                 ", got " + std::to_string(v[i]));
       }
     }

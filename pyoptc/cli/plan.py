@@ -48,7 +48,7 @@ def register(subparsers, parents) -> None:
                    help="weight of the integral of a^T a next to the effort (keeps light joints such as a wrist "
                    "roll from swinging freely; 0: minimum effort only; default 0.1)")
     p.add_argument("--method", choices=METHODS, default=DEFAULT_METHOD,
-                   help=f"discretization (default {DEFAULT_METHOD}; multiple-shooting: exact contacts, its own SQP)")
+                   help=f"discretization (default {DEFAULT_METHOD}; multiple-shooting: exact contacts, its own interior point and SQP)")
     p.add_argument("-N", dest="N", default="50", metavar="N", help="number of intervals (default 50)")
     p.add_argument("--lock", action="append", metavar="JOINT=VALUE",
                    help="hold a joint at a position [rad | m] (repeatable)")

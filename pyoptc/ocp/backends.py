@@ -3,9 +3,9 @@
 "ipopt" (the default: :class:`pyoptc.ocp.ipopt.IpoptSolver`, a sparse LDL of the whole KKT system,
 for any problem) and "fatrop" (:class:`pyoptc.ocp.fatrop.FatropSolver`, a Riccati recursion over the
 stages, for stage-structured problems), "sqp" (:class:`pyoptc.ocp.shooting.sqp.ShootingSQP`, the Gauss-Newton
-SQP of method="multiple-shooting", the default there), "interior-point"
+SQP of method="multiple-shooting", its default with a guess) and "interior-point"
 (:class:`pyoptc.ocp.shooting.interior.ShootingInteriorPoint`, its interior point, one factorization an
-iteration), or a :class:`pyoptc.ocp.solver.Solver` instance used as
+iteration: its default from the first guess), or a :class:`pyoptc.ocp.solver.Solver` instance used as
 given. This module only chooses: it must not build, solve or read a problem.
 """
 from __future__ import annotations

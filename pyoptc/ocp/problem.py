@@ -62,7 +62,7 @@ from .backends import backend_for
 from .methods import DEFAULT_METHOD, Collocation, check_contact_constraints
 from .spec import (INVERSE, Bounds, Contact, CustomCost, FrameTarget, Goal, PathConstraint,
                    ProblemSpec, Waypoint, structure)
-from .shooting import ShootingSQP, ShootingTranscription
+from .shooting import ShootingInteriorPoint, ShootingSQP, ShootingTranscription
 from .transcription import Transcription
 
 # --------------------------------------------------------------------------- the problem
@@ -459,7 +459,11 @@ class Problem(CostTerms, CollisionAvoidance):
             across N, method and form).
         solver: the backend, "ipopt" (default), "fatrop" (FATROP on the NLP's stage form, see
             pyoptc.ocp.fatrop) or a :class:`pyoptc.ocp.solver.Solver` (e.g. ``IpoptSolver(options)``,
-            ``FatropSolver(options)``, used as given); verbose: show the solver's iteration log.
+            ``FatropSolver(options)``, used as given); with method="multiple-shooting" its own
+            "interior-point" (the default from its first guess) or "sqp" (the default with ``guess=``: its
+            QPs warm start from the last one's active set, where an interior point starts again from its first
+            barrier parameter; measured on benchmarks/bench_legged.py, docs/speed.md); verbose: show the
+            solver's iteration log.
         ipopt_options: IPOPT options, e.g. {"max_iter": 500, "tol": 1e-6} (over the defaults).
         options: transcription options, see :class:`pyoptc.ocp.transcription.Transcription`:
             hessian="exact"|"gauss-newton"|"limited-memory", compile=False, cache_dir=None, expand=False,
@@ -478,8 +482,8 @@ class Problem(CostTerms, CollisionAvoidance):
         casadi_dynamics = dynamics if isinstance(dynamics, RobotDynamics) else casadi_dynamics
         collocation = self.discretization(method, form, N=N, collocation=collocation, dynamics=dynamics,
                                           _caller_depth=1)
-        if solver is None and collocation.discretization().shooting:
-            solver = ShootingSQP.name
+        if solver is None and collocation.discretization().shooting:  # (an interior point warm starts poorly)
+            solver = ShootingInteriorPoint.name if guess is None else ShootingSQP.name
         backend = backend_for(solver, ipopt_options, ipopt_defaults, verbose)
         transcription = self._transcription(spec, collocation, casadi_dynamics, options)
         for text in diagnosis.before_solve(spec):  # cheap checks first: say it now, not after IPOPT's iteration limit

@@ -77,7 +77,7 @@ class IpoptProgress:
 
 def solve_with_progress(problem, *, progress: bool, verbose: bool = False, **solve_options):
     """``problem.solve(**solve_options)`` showing IPOPT's iterations on one updating line when
-    ``progress`` (stdout is a terminal; not with method="multiple-shooting", solved by its own SQP), its full log
+    ``progress`` (stdout is a terminal; not with method="multiple-shooting", solved by its own solvers), its full log
     when ``verbose``, nothing otherwise.
     Returns the Solution."""
     if verbose:

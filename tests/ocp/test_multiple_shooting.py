@@ -298,7 +298,7 @@ def test_the_jumps_last_qp_is_solved_exactly_by_a_warm_start_from_its_own_active
     original = sqp_module.solve_ocp_qp
     monkeypatch.setattr(sqp_module, "solve_ocp_qp", lambda **kw: (qps.append(kw), original(**kw))[1])
     prob = lc.jump_problem(59, timing="crocoddyl", posture=10.0)[0]  # (benchmarks/bench_legged.py's jump)
-    assert solve(prob).success
+    assert solve(prob, solver="sqp").success
     qp = {key: value for key, value in qps[-1].items() if key != "active_set"}
     exact = pyoptc.solve_ocp_qp(**{**qp, "tolerance": 1e-13})
     cold = pyoptc.solve_ocp_qp(**qp)

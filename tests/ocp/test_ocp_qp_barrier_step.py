@@ -44,8 +44,8 @@ def dense_newton_step(P, point, mu):
     """(dz on [x_0 u_0 .. x_N], ds, dlambda per inequality side, dy per equality row, their (stacked row, side)
     keys): the Newton system of the barrier KKT conditions written densely on the stacked QP, H dz + G^T dlambda
     + E^T dy + Dyn^T pi = -(H z + g + G^T lambda + E^T y), G dz + ds = -(G z + s - beta), Lambda ds + S dlambda =
-    mu - s o lambda, E dz - delta dy = -(E z - e) (the solver's proximal regularization, delta = 1e-6 / max(1,
-    max|H|)), Dyn dz = 0 (the dynamics and the start, which z0 keeps)."""
+    mu - s o lambda, E dz = -(E z - e), Dyn dz = 0 (the dynamics and the start, which z0 keeps). (The solver
+    regularizes its equality rows, E dz - delta dy = -r_e, and refines that step to the unregularized one.)"""
     H, g, _, _, _, off, N, nx, nu = stacked(P)
     n = H.shape[0]
     z0 = np.concatenate(rollout(P))
@@ -62,11 +62,11 @@ def dense_newton_step(P, point, mu):
         if eq[i]:
             continue
         if np.isfinite(ug[i]):
-            G.append(F[i]), beta.append(ug[i]), s.append(point["slack_upper"][i]), lam.append(point["multiplier_upper"][i])
-            keys.append((i, "upper"))
+            G.append(F[i]), beta.append(ug[i]), keys.append((i, "upper"))
+            s.append(point["slack_upper"][i]), lam.append(point["multiplier_upper"][i])
         if np.isfinite(lg[i]):
-            G.append(-F[i]), beta.append(-lg[i]), s.append(point["slack_lower"][i]), lam.append(point["multiplier_lower"][i])
-            keys.append((i, "lower"))
+            G.append(-F[i]), beta.append(-lg[i]), keys.append((i, "lower"))
+            s.append(point["slack_lower"][i]), lam.append(point["multiplier_lower"][i])
     G, beta, s, lam = np.array(G), np.array(beta), np.array(s), np.array(lam)
     E, e, y = F[eq], lg[eq], point["multiplier_upper"][eq]
     dyn = np.zeros(((N + 1) * nx, n))  # x_(k+1) - A_k x_k - B_k u_k = b_k, x_0 = x_init
@@ -75,7 +75,6 @@ def dense_newton_step(P, point, mu):
         dyn[k * nx:(k + 1) * nx, off[k] + nx:off[k] + nx + nu] = -P["B"][k]
         dyn[k * nx:(k + 1) * nx, off[k + 1]:off[k + 1] + nx] = np.eye(nx)
     dyn[N * nx:, :nx] = np.eye(nx)
-    delta = 1e-6 / max(1.0, max(np.abs(h).max() for h in stage_hessians(P)))
     m, p, d = len(s), len(e), len(dyn)
     K = np.zeros((n + 2 * m + p + d, n + 2 * m + p + d))
     rhs = np.zeros(len(K))
@@ -86,7 +85,7 @@ def dense_newton_step(P, point, mu):
     rhs[is_:il] = -(G @ z0 + s - beta)
     K[il:iy, is_:il], K[il:iy, il:iy] = np.diag(lam), np.diag(s)
     rhs[il:iy] = mu - s * lam
-    K[iy:ip, iz:is_], K[iy:ip, iy:ip] = E, -delta * np.eye(p)
+    K[iy:ip, iz:is_] = E
     rhs[iy:ip] = -(E @ z0 - e)
     K[ip:, iz:is_] = dyn
     sol = np.linalg.solve(K, rhs)
@@ -196,7 +195,8 @@ def test_bad_points_are_refused_by_name():
         pyoptc.ocp_qp_barrier_step(**P, **point, mu=0.0)
     with pytest.raises(ValueError, match=f"slack_upper must have {rows} entries"):
         pyoptc.ocp_qp_barrier_step(**P, **dict(point, slack_upper=point["slack_upper"][:-1]), mu=0.1)
-    bounded = np.flatnonzero(np.isfinite(np.concatenate(P["lg"])) & (np.concatenate(P["lg"]) != np.concatenate(P["ug"])))
+    lg, ug = np.concatenate(P["lg"]), np.concatenate(P["ug"])
+    bounded = np.flatnonzero(np.isfinite(lg) & (lg != ug))
     for key, value in (("slack_lower", 0.0), ("multiplier_lower", -1.0), ("slack_lower", np.nan)):
         bad = point[key].copy()
         bad[bounded[0]] = value

@@ -83,7 +83,8 @@ struct OcpQpBarrierPoint {
 // iteration of an interior point on a nonlinear OCP whose linearization this QP is, its slacks and multipliers
 // carried across the iterations (IPOPT's scheme, Waechter & Biegler, Math. Prog. 106, 2006; FATROP's on the
 // Riccati recursion, Vanroye et al., IROS 2023): one factorization of the Newton system, the solver's own,
-// at z = the rollout of x_init with u = 0 and the point's s, lambda and equality multipliers.
+// at z = the rollout of x_init with u = 0 and the point's s, lambda and equality multipliers; the equality rows
+// met exactly (the step of their regularized system refined on that factorization).
 struct OcpQpBarrierStep {
   std::vector<Eigen::VectorXd> x;   // (N + 1) states after the full step (the rollout plus the Newton step)
   std::vector<Eigen::VectorXd> u;   // N controls

@@ -54,7 +54,7 @@ class Collocation:
     """How a problem is discretized, as the user chooses it (validated where it is given).
 
     method: "hermite-simpson" (separated form, default), "trapezoidal" or "multiple-shooting" (the exact-contact
-        Euler step of pyoptc.ocp.shooting, its own SQP; legged plans);
+        Euler step of pyoptc.ocp.shooting, its own solvers; legged plans);
     N: number of uniform intervals (>= 1);
     form: "inverse" (default: tau = RNEA(q, v, a) as constraints, linear defects) or "forward"
         (a = ABA(q, v, tau) inside the defects). Both reach the same optimum for the same method and N.

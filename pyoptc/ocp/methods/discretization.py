@@ -77,7 +77,7 @@ class Discretization(ABC):
     degree: ClassVar[tuple[int, int]]
     #: what the collocation points are, in words ("a knot", "a knot or a midpoint")
     point_kinds: ClassVar[str] = "a knot"
-    #: True for a method solved by pyoptc.ocp.shooting (its own SQP) rather than as a CasADi NLP
+    #: True for a method solved by pyoptc.ocp.shooting (its own solvers) rather than as a CasADi NLP
     shooting: ClassVar[bool] = False
 
     def __post_init__(self):

@@ -28,7 +28,7 @@ class MultipleShooting(Discretization):
     name = "multiple-shooting"
     interior = ()
     degree = (1, 0)
-    #: solved by pyoptc.ocp.shooting (its own SQP on pyoptc.solve_ocp_qp), not by a CasADi NLP
+    #: solved by pyoptc.ocp.shooting (its own interior point and SQP on the Riccati recursion of pyoptc.solve_ocp_qp), not by a CasADi NLP
     shooting = True
     point_kinds = "a knot"
 

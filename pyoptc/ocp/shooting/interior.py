@@ -7,7 +7,10 @@ one Newton step of the barrier problem an iteration instead, IPOPT's scheme (Wae
 (the pyramids, heights, goals and boxes of ShootingTranscription.qp; -lg and ug are each side's slack there) get
 slacks s > 0 and multipliers lambda > 0 that are carried across the iterations. pyoptc.ocp_qp_barrier_step gives
 the Newton step toward s o lambda = mu of that QP from the point. The primal trial points are the SQP's closed-loop
-rollouts, the slacks move linearly, each by the fraction to the boundary tau = max(0.99, 1 - mu), and the
+rollouts with the Newton system's own gains (the rows held by their barrier weights lambda / s; the SQP caps its
+polished QPs' weights at rollout.ROW_WEIGHT, which costs a second factorization: here the cap took as many
+iterations and twice the factorizations, 66 against 34 on the Solo12 jump), the slacks move linearly, each by the
+fraction to the boundary tau = max(0.99, 1 - mu), and the
 multipliers by their own fraction (IPOPT's alpha_z, kept within [mu / (1e10 s), 1e10 mu / s]). The line search is
 the SQP's rule on the barrier cost phi = cost - mu sum log s and the violation: the gaps, the equality rows, and
 s minus the row's own slack where a row is violated. A row that holds takes its own slack as s (a primal barrier
@@ -33,7 +36,7 @@ import numpy as np
 
 from ..._core import ocp_qp_barrier_step
 from ..solver import Arguments, Stats
-from .rollout import ROW_WEIGHT, closed_loop
+from .rollout import closed_loop
 from .sqp import ShootingSQP
 
 MU_INIT = 1e-2    # the first barrier parameter (1e-1 and 1e-3: as many iterations or more on the legged tasks)
@@ -56,14 +59,14 @@ class ShootingInteriorPoint(ShootingSQP):
         eq = lg == ug
         return np.isfinite(lg) & ~eq, np.isfinite(ug) & ~eq, eq
 
-    def _measure(self, tr, X, U, ev, s_lo, s_up, mu):
-        """((phi, l1, max, l2) of the point (the barrier cost and the violation's norms), its slacks): a row that
-        holds (its own slack > 0) takes that slack, a violated one keeps s, and s minus its own slack is its
+    def _measure(self, tr, X, U, ev, s_lo, s_up, mu, floor_lo, floor_up):
+        """((phi, l1, max, l2) of the point (the barrier cost and the violation's norms), its slacks): a row whose
+        own slack is above its floor takes that slack, another one keeps s, and s minus its own slack is its
         violation."""
         lg, ug = tr.bounds(X, U, ev)
         lower, upper, eq = self._sides(lg, ug)
-        s_lo = np.where(lower, np.where(-lg > 0, -lg, s_lo), 1.0)
-        s_up = np.where(upper, np.where(ug > 0, ug, s_up), 1.0)
+        s_lo = np.where(lower, np.where(-lg > floor_lo, -lg, s_lo), 1.0)
+        s_up = np.where(upper, np.where(ug > floor_up, ug, s_up), 1.0)
         v = np.abs(np.concatenate([ev.gaps.ravel(), ug[eq], (s_lo + lg)[lower], (s_up - ug)[upper]]))
         phi = tr.cost(X, U, ev) - mu * (np.sum(np.log(s_lo[lower])) + np.sum(np.log(s_up[upper])))
         return (phi, float(v.sum()), float(v.max(initial=0.0)), float(np.sqrt(v @ v))), s_lo, s_up
@@ -87,7 +90,7 @@ class ShootingInteriorPoint(ShootingSQP):
         s_lo = np.where(lower, np.maximum(-lg, PUSH), 1.0)
         s_up = np.where(upper, np.maximum(ug, PUSH), 1.0)
         l_lo, l_up = np.where(lower, mu / s_lo, 1.0), np.where(upper, mu / s_up, 0.0)  # (y = 0 on the equalities)
-        point, s_lo, s_up = self._measure(tr, X, U, ev, s_lo, s_up, mu)
+        point, s_lo, s_up = self._measure(tr, X, U, ev, s_lo, s_up, mu, (1 - 0.99) * s_lo, (1 - 0.99) * s_up)
         nu_merit, status, message = 1.0, "Maximum_Iterations_Exceeded", \
             f"not converged in {self.max_iterations} interior-point iterations"
         times = {"qp_assembly": 0.0, "qp": 0.0, "line_search": 0.0}
@@ -98,7 +101,7 @@ class ShootingInteriorPoint(ShootingSQP):
             t1 = time.perf_counter()
             while True:  # the step at mu; mu falls while the barrier problem is solved at this point
                 out = ocp_qp_barrier_step(**st, slack_lower=s_lo, slack_upper=s_up, multiplier_lower=l_lo,
-                                          multiplier_upper=l_up, mu=mu, feedback_weight=ROW_WEIGHT)
+                                          multiplier_upper=l_up, mu=mu)
                 factorizations += out["factorizations"]
                 if not out["ok"]:
                     break
@@ -109,7 +112,7 @@ class ShootingInteriorPoint(ShootingSQP):
                 if mu <= mu_min or error > KAPPA_EPS * mu:
                     break
                 mu, filter_ = max(mu_min, min(KAPPA_MU * mu, mu ** THETA_MU)), []
-                point, s_lo, s_up = self._measure(tr, X, U, ev, s_lo, s_up, mu)
+                point, s_lo, s_up = self._measure(tr, X, U, ev, s_lo, s_up, mu, np.inf, np.inf)  # (s kept)
             times["qp_assembly"] += t1 - t0
             times["qp"] += time.perf_counter() - t1
             if not out["ok"]:
@@ -128,7 +131,8 @@ class ShootingInteriorPoint(ShootingSQP):
             if self.verbose:
                 print(f"{it:4d} phi {point[0]:.8e} violation {point[2]:.1e} mu {mu:.1e} |step| "
                       f"{max(np.abs(dX).max(), np.abs(dU).max()):.1e} alpha_max {a_primal:.2g}", flush=True)
-            if mu <= mu_min and point[2] <= self.tol and abs(dcost + 0.5 * curvature) <= self.tol_cost * (1 + abs(point[0])):
+            converged = abs(dcost + 0.5 * curvature) <= self.tol_cost * (1 + abs(point[0]))
+            if mu <= mu_min and point[2] <= self.tol and converged:
                 status, message = "Solve_Succeeded", f"converged in {it} interior-point iterations (violation " \
                                                      f"{point[2]:.1e}, the model predicts no further cost change)"
                 break
@@ -138,7 +142,8 @@ class ShootingInteriorPoint(ShootingSQP):
                 trial_point = closed_loop(tr, X, U, dX, dU, alpha, gains, ev.gaps)
                 if trial_point is not None:
                     Xn, Un, evn = trial_point
-                    trial, sn_lo, sn_up = self._measure(tr, Xn, Un, evn, s_lo + alpha * ds_lo, s_up + alpha * ds_up, mu)
+                    trial, sn_lo, sn_up = self._measure(tr, Xn, Un, evn, s_lo + alpha * ds_lo, s_up + alpha * ds_up, mu,
+                                                        (1 - tau) * s_lo, (1 - tau) * s_up)
                     if self._acceptable(point, trial, alpha, dphi, nu_merit, filter_):
                         accepted = trial
                         break
@@ -163,5 +168,6 @@ class ShootingInteriorPoint(ShootingSQP):
                                                      f"{point[2]:.1e})"
                 break
         extra = {"qp_factorizations": factorizations, "violation": point[2], "barrier": mu,
-                 "t_wall_nlp_f": times["line_search"], "t_wall_nlp_jac_g": times["qp_assembly"], "t_wall_qp": times["qp"]}
+                 "t_wall_nlp_f": times["line_search"], "t_wall_nlp_jac_g": times["qp_assembly"],
+                 "t_wall_qp": times["qp"]}
         return self._stats(tr, X, U, status == "Solve_Succeeded", status, message, it, started, extra)

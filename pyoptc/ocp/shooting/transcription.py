@@ -21,6 +21,7 @@ from ..solver import Arguments, Solver
 from ..trajectory import Trajectory
 from .knots import COSTS, Knots
 from .schedule import ContactSchedule
+from .interior import ShootingInteriorPoint
 from .sqp import ShootingSQP
 from .step import derivatives, dynamics, steps
 
@@ -303,11 +304,12 @@ class ShootingTranscription:
                           q=X[:, :nq], v=X[:, nq:], a=a, tau=U @ self.S.T, contact_forces=forces)
 
     def solve(self, spec, guess=None, *, solver: Solver | None = None, verbose: bool = False) -> Solution:
-        """Solve for ``spec`` from ``guess`` with ``solver`` (default: pyoptc.ocp.shooting.sqp.ShootingSQP, or its
-        interior point pyoptc.ocp.shooting.interior.ShootingInteriorPoint) and
-        decode the result into a Solution verified with the C++ core (never raises on a failed solve)."""
+        """Solve for ``spec`` from ``guess`` with ``solver`` (default: the interior point
+        pyoptc.ocp.shooting.interior.ShootingInteriorPoint, or with a guess the SQP pyoptc.ocp.shooting.sqp.ShootingSQP,
+        whose QPs warm start) and decode the result into a Solution verified with the C++ core (never raises on a
+        failed solve)."""
         if solver is None:
-            solver = ShootingSQP(verbose=verbose)
+            solver = ShootingInteriorPoint(verbose=verbose) if guess is None else ShootingSQP(verbose=verbose)
         if not isinstance(solver, ShootingSQP):
             raise ValueError(f"method='multiple-shooting' is solved by its own SQP (solver='sqp') or interior point "
                              f"(solver='interior-point'), not by {getattr(solver, 'name', type(solver).__name__)!r}")
