@@ -32,14 +32,29 @@ static py::array_t<double> stacked(const Vectors& v, Eigen::Index n) {
 
 using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-// An array of numbers (float64, C-ordered: a NumPy array of those is read in place), else InvalidArgument
+// An array of real numbers as float64, C-ordered (a NumPy array of those is read in place), else InvalidArgument:
+// complex, object, string or date entries are refused by name (a cast would drop an imaginary part silently)
 static Array numbers(const py::handle& h, const std::string& what) {
-  Array a = Array::ensure(h);
+  const py::array raw = py::array::ensure(h);  // (as NumPy reads it, not cast yet)
+  if (!raw) PyErr_Clear();
+  const char kind = raw ? raw.dtype().kind() : 'O';
+  Array a = kind == 'f' || kind == 'i' || kind == 'u' || kind == 'b' ? Array::ensure(raw)
+                                                                    : py::reinterpret_steal<Array>(py::handle());
   if (!a) {
     PyErr_Clear();
-    throw InvalidArgument("solve_ocp_qp: " + what + " must be an array of numbers");
+    throw InvalidArgument("solve_ocp_qp: " + what + " must be an array of real numbers" +
+                          (raw ? ", got dtype " + std::string(py::str(raw.dtype())) : std::string()));
   }
   return a;
+}
+
+// A vector (1-D array of real numbers), copied
+static Eigen::VectorXd vector_of(const py::handle& h, const std::string& what) {
+  const Array a = numbers(h, what);
+  if (a.ndim() != 1)
+    throw InvalidArgument("solve_ocp_qp: " + what + " must be a vector (1 dimension), got " +
+                          std::to_string(a.ndim()) + " dimensions");
+  return Eigen::Map<const Eigen::VectorXd>(a.data(), a.shape(0));
 }
 
 // Per-stage matrices (dims 2) or vectors (dims 1) from one stacked array (n, ...) or a sequence of arrays, each
@@ -125,9 +140,10 @@ void expose_optimization(py::module_& m) {
       "solve_ocp_qp",
       [](const py::object& A, const py::object& B, const py::object& b, const py::object& Q, const py::object& S,
          const py::object& R, const py::object& q, const py::object& r, const py::object& C, const py::object& D,
-         const py::object& lg, const py::object& ug, const Eigen::VectorXd& x_init, double tolerance,
+         const py::object& lg, const py::object& ug, const py::object& x_init_, double tolerance,
          int max_iterations, double feedback_weight, const std::optional<Vectors>& active_set) {
         const std::vector<OcpQpStage> stages = to_stages(A, B, b, Q, S, R, q, r, C, D, lg, ug);
+        const Eigen::VectorXd x_init = vector_of(x_init_, "x_init");
         const size_t N = stages.size() - 1;
         const Eigen::Index nu = N ? stages[0].B.cols() : 0;
         OcpQpActiveSet guess;  // (read as numbers: 0.5 or 2**40 are refused, not truncated or wrapped)
@@ -220,11 +236,15 @@ of -1, 0, 1.)");
       "ocp_qp_barrier_step",
       [](const py::object& A, const py::object& B, const py::object& b, const py::object& Q, const py::object& S,
          const py::object& R, const py::object& q, const py::object& r, const py::object& C, const py::object& D,
-         const py::object& lg, const py::object& ug, const Eigen::VectorXd& x_init,
-         const Eigen::VectorXd& slack_lower, const Eigen::VectorXd& slack_upper,
-         const Eigen::VectorXd& multiplier_lower, const Eigen::VectorXd& multiplier_upper, double mu,
-         double feedback_weight) {
+         const py::object& lg, const py::object& ug, const py::object& x_init_, const py::object& slack_lower_,
+         const py::object& slack_upper_, const py::object& multiplier_lower_, const py::object& multiplier_upper_,
+         double mu, double feedback_weight) {
         const std::vector<OcpQpStage> stages = to_stages(A, B, b, Q, S, R, q, r, C, D, lg, ug);
+        const Eigen::VectorXd x_init = vector_of(x_init_, "x_init"),
+                              slack_lower = vector_of(slack_lower_, "slack_lower"),
+                              slack_upper = vector_of(slack_upper_, "slack_upper"),
+                              multiplier_lower = vector_of(multiplier_lower_, "multiplier_lower"),
+                              multiplier_upper = vector_of(multiplier_upper_, "multiplier_upper");
         const size_t N = stages.size() - 1;
         const Eigen::Index nu = N ? stages[0].B.cols() : 0;
         Eigen::Index rows = 0;

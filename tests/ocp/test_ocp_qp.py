@@ -182,6 +182,10 @@ def test_bad_data_is_refused_by_name():
         ("Q", P["Q"][:3], "Q must have 4 stages"),
         ("A", [np.eye(3)] * 3, "A of stage 0 must be"),
         ("x_init", np.array([np.nan, 0.0]), "x_init has non-finite"),
+        ("x_init", np.array([1j, 0.0]), "x_init must be an array of real numbers, got dtype complex128"),
+        ("A", np.array(P["A"]) + 0j, "A must be an array of real numbers"),  # (a cast would drop the imaginary part)
+        ("R", [np.eye(1)] * 2 + [np.array(["a"])], "R of stage 2 must be an array of real numbers"),
+        ("C", [np.zeros((2, 2, 1))] * 4, "C of stage 0 must have 2 dimensions, got 3"),
         ("q", [np.r_[np.inf, 0.0]] + P["q"][1:], "q of stage 0 has non-finite"),
         ("lg", [np.full(len(u), 1.0) for u in P["ug"]], None),  # (lg > ug somewhere: refused below)
     ]

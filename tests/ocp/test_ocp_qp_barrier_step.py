@@ -202,6 +202,10 @@ def test_bad_points_are_refused_by_name():
         bad[bounded[0]] = value
         with pytest.raises(ValueError, match=f"{key} of stage .* must be finite and > 0"):
             pyoptc.ocp_qp_barrier_step(**P, **dict(point, **{key: bad}), mu=0.1)
+    with pytest.raises(ValueError, match="slack_lower must be an array of real numbers, got dtype complex128"):
+        pyoptc.ocp_qp_barrier_step(**P, **dict(point, slack_lower=point["slack_lower"] + 0j), mu=0.1)
+    with pytest.raises(ValueError, match="slack_upper must be a vector"):
+        pyoptc.ocp_qp_barrier_step(**P, **dict(point, slack_upper=point["slack_upper"][None]), mu=0.1)
     with pytest.raises(ValueError, match="feedback_weight"):
         pyoptc.ocp_qp_barrier_step(**P, **point, mu=0.1, feedback_weight=-1.0)
     with pytest.raises(ValueError, match="A of stage 0 must be"):
