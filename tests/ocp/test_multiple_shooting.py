@@ -32,12 +32,13 @@ def solve(prob, **options):
         return prob.solve(method=METHOD, **options)
 
 
-def test_double_integrator_is_the_discrete_minimum_norm_control():
+@pytest.mark.parametrize("solver", ["interior-point", "sqp"])
+def test_double_integrator_is_the_discrete_minimum_norm_control(solver):
     """A point mass from rest to rest: the semi-implicit Euler system x_{k+1} = A x_k + B u_k (A = [[1, h], [0, 1]],
     B = [h^2, h] / m) reaches x_N with the least sum u_k^2 for u = G^T (G G^T)^-1 x_N, G = [A^{N-1} B .. B]
-    (the controllability Gramian's solution, computed here)."""
+    (the controllability Gramian's solution, computed here), by either solver."""
     N, T, distance = 10, 2.0, 1.5
-    sol = solve(rest_to_rest(N=N))
+    sol = solve(rest_to_rest(N=N), solver=solver)
     assert sol.success, sol.message
     h = T / N
     A, B = np.array([[1.0, h], [0.0, 1.0]]), np.array([h * h, h]) / MASS
@@ -68,15 +69,16 @@ def test_the_cost_converges_to_hermite_simpsons():
     assert np.all(ratios < 0.6) and errors[-1] < 1e-3 * reference, (errors, ratios)
 
 
+@pytest.mark.parametrize("solver", ["interior-point", "sqp"])
 @pytest.mark.parametrize("kind", ["point", "surface"])
-def test_a_body_standing_on_one_contact_is_carried_by_m_g(kind):
+def test_a_body_standing_on_one_contact_is_carried_by_m_g(kind, solver):
     model = body(com=[0.0, 0.0, 0.0])
     q0 = np.concatenate([[0.0, 0.0, 0.1], [0, 0, 0, 1]])
     prob = Problem(model, N=6, T=0.5).start(q0)
     prob.contact("foot", phases=[(0.0, 0.5)], kind=kind, friction=0.5)
     prob.goal(frame="body", position=[0.0, 0.0, 0.1])
     prob.minimize_contact_forces(1e-3)
-    sol = solve(prob)
+    sol = solve(prob, solver=solver)
     assert sol.success, sol.message
     expected = np.zeros(3 if kind == "point" else 6)
     expected[2] = model.total_mass * G

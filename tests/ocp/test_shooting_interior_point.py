@@ -1,7 +1,8 @@
-"""The interior point of multiple shooting (solver="interior-point", pyoptc.ocp.shooting.interior): the double
-integrator's discrete minimum-norm control in closed form, a body carried by m g, the hopper's hop and Solo12's
-squat at the SQP's cost with the same verdicts (Pinocchio's RNEA with the planned forces for Solo12), the same bits
-twice, and failures and refusals by name (the Newton step itself: tests/ocp/test_ocp_qp_barrier_step.py)."""
+"""The interior point of multiple shooting (solver="interior-point", pyoptc.ocp.shooting.interior): the hopper's hop
+and Solo12's squat at the SQP's cost with the same verdicts (Pinocchio's RNEA with the planned forces for Solo12),
+the same bits twice, and failures and refusals by name (its closed forms, the double integrator and a body carried
+by m g, with the SQP's in tests/ocp/test_multiple_shooting.py; the Newton step itself:
+tests/ocp/test_ocp_qp_barrier_step.py)."""
 from __future__ import annotations
 
 import warnings
@@ -13,7 +14,7 @@ import pyoptc
 from pyoptc.ocp import Problem
 from pyoptc.ocp.shooting import ShootingInteriorPoint, ShootingSQP
 
-from small_problems import MASS, SOLO12_FEET, G, body, hop, hopper, rest_to_rest, solo12_squat
+from small_problems import SOLO12_FEET, hop, hopper, rest_to_rest, solo12_squat
 
 METHOD = "multiple-shooting"
 
@@ -22,33 +23,6 @@ def solve(prob, solver="interior-point"):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)  # (the collocation-error warning of a first-order method)
         return prob.solve(method=METHOD, solver=solver)
-
-
-def test_the_double_integrator_is_the_discrete_minimum_norm_control():
-    """As the SQP's test: u = G^T (G G^T)^-1 x_N for the semi-implicit Euler system (no rows: the barrier is empty
-    and the first Newton step is the solution)."""
-    N, T, distance = 10, 2.0, 1.5
-    sol = solve(rest_to_rest(N=N))
-    assert sol.success, sol.message
-    h = T / N
-    A, B = np.array([[1.0, h], [0.0, 1.0]]), np.array([h * h, h]) / MASS
-    Gm = np.column_stack([np.linalg.matrix_power(A, N - 1 - k) @ B for k in range(N)])
-    u = Gm.T @ np.linalg.solve(Gm @ Gm.T, np.array([distance, 0.0]))
-    assert np.abs(sol.tau[:N, 0] - u).max() < 1e-7 * np.abs(u).max()
-    assert sol.q[-1, 0] == pytest.approx(distance, abs=1e-9) and abs(sol.v[-1, 0]) < 1e-9
-
-
-def test_a_body_standing_on_its_foot_is_carried_by_m_g():
-    model = body(com=[0.0, 0.0, 0.0])
-    q0 = np.concatenate([[0.0, 0.0, 0.1], [0, 0, 0, 1]])
-    prob = Problem(model, N=6, T=0.5).start(q0)
-    prob.contact("foot", phases=[(0.0, 0.5)], friction=0.5)
-    prob.goal(frame="body", position=q0[:3])
-    sol = solve(prob.minimize_contact_forces(1e-3))
-    assert sol.success, sol.message
-    expected = np.array([0.0, 0.0, model.total_mass * G])
-    assert np.abs(sol.contact_forces["foot"] - expected).max() < 1e-8 * expected[2]
-    assert np.abs(sol.q - q0).max() < 1e-12 and np.abs(sol.v).max() < 1e-12
 
 
 @pytest.mark.parametrize("task", ["hop", "squat"])

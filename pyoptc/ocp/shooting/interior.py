@@ -36,7 +36,6 @@ import numpy as np
 
 from ..._core import ocp_qp_barrier_step
 from ..solver import Arguments, Stats
-from .rollout import closed_loop
 from .sqp import ShootingSQP
 
 MU_INIT = 1e-2    # the first barrier parameter (1e-1 and 1e-3: as many iterations or more on the legged tasks)
@@ -137,26 +136,18 @@ class ShootingInteriorPoint(ShootingSQP):
                                                      f"{point[2]:.1e}, the model predicts no further cost change)"
                 break
             t3 = time.perf_counter()
-            alpha, accepted = a_primal, None
-            while alpha > 1e-6:
-                trial_point = closed_loop(tr, X, U, dX, dU, alpha, gains, ev.gaps)
-                if trial_point is not None:
-                    Xn, Un, evn = trial_point
-                    trial, sn_lo, sn_up = self._measure(tr, Xn, Un, evn, s_lo + alpha * ds_lo, s_up + alpha * ds_up, mu,
-                                                        (1 - tau) * s_lo, (1 - tau) * s_up)
-                    if self._acceptable(point, trial, alpha, dphi, nu_merit, filter_):
-                        accepted = trial
-                        break
-                alpha /= 2
+            found = self._backtrack(
+                tr, X, U, dX, dU, gains, ev.gaps, a_primal,
+                lambda Xn, Un, evn, alpha: self._measure(tr, Xn, Un, evn, s_lo + alpha * ds_lo, s_up + alpha * ds_up,
+                                                         mu, (1 - tau) * s_lo, (1 - tau) * s_up),
+                lambda trial, alpha: self._acceptable(point, trial[0], alpha, dphi, nu_merit, filter_))
             times["line_search"] += time.perf_counter() - t3
-            if accepted is None:
+            if found is None:
                 status, message = "Line_Search_Failed", f"no step along the Newton direction was accepted at " \
                                                         f"iteration {it} (violation {point[2]:.1e}, mu {mu:.1e})"
                 break
-            previous = point[0]
-            if point[3] >= self.h_merit:
-                filter_.append((point[3], point[0]))
-            X, U, ev, point, s_lo, s_up = Xn, Un, evn, accepted, sn_lo, sn_up
+            previous = self._leave(point, filter_)
+            alpha, (X, U, ev), (point, s_lo, s_up) = found
             l_lo = np.where(lower, np.clip(l_lo + a_dual * dl_lo, mu / (K_SIGMA * s_lo), K_SIGMA * mu / s_lo), 1.0)
             l_up = np.where(upper, np.clip(l_up + a_dual * dl_up, mu / (K_SIGMA * s_up), K_SIGMA * mu / s_up),
                             np.where(eq, l_up + alpha * dl_up, 0.0))

@@ -67,6 +67,26 @@ class ShootingSQP(Solver):
         gamma, h_max = 1e-6, 1e6
         return h1 <= h_max and all(h1 <= (1 - gamma) * h or c1 <= c - gamma * h for h, c in [(h0, c0), *filter_])
 
+    def _leave(self, point, filter_) -> float:
+        """The cost of the point left, which the filter keeps in its regime (no later point cycles back to it)."""
+        if point[3] >= self.h_merit:
+            filter_.append((point[3], point[0]))
+        return point[0]
+
+    @staticmethod
+    def _backtrack(tr, X, U, dX, dU, gains, gaps, alpha, measure, acceptable):
+        """The first trial point along the step at alpha, alpha / 2, ... (to 1e-6) that ``acceptable(measured,
+        alpha)`` takes: (alpha, (X, U, Evaluation), measured), or None; the trial points are closed-loop rollouts
+        (pyoptc.ocp.shooting.rollout), ``measure(X, U, Evaluation, alpha)`` gives measured."""
+        while alpha > 1e-6:
+            trial = closed_loop(tr, X, U, dX, dU, alpha, gains, gaps)
+            if trial is not None:
+                measured = measure(*trial, alpha)
+                if acceptable(measured, alpha):
+                    return alpha, trial, measured
+            alpha /= 2
+        return None
+
     @staticmethod
     def _largest_multiplier(out) -> float:
         """The largest |multiplier| of the QP's result: its rows' and boxes', and its dynamics' (the costates into
@@ -147,25 +167,16 @@ class ShootingSQP(Solver):
                                                      "the QP predicts no further cost change)"
                 break
             t3 = time.perf_counter()
-            alpha, accepted = 1.0, None
-            while alpha > 1e-6:
-                trial_point = closed_loop(tr, X, U, dX, dU, alpha, gains, ev.gaps)
-                if trial_point is not None:
-                    Xn, Un, evn = trial_point
-                    trial = self._point(tr, Xn, Un, evn)
-                    if self._acceptable(point, trial, alpha, dcost, nu_merit, filter_):
-                        accepted = trial
-                        break
-                alpha /= 2
+            found = self._backtrack(tr, X, U, dX, dU, gains, ev.gaps, 1.0,
+                                    lambda Xn, Un, evn, alpha: self._point(tr, Xn, Un, evn),
+                                    lambda trial, alpha: self._acceptable(point, trial, alpha, dcost, nu_merit, filter_))
             times["line_search"] += time.perf_counter() - t3
-            if accepted is None:
+            if found is None:
                 status, message = "Line_Search_Failed", f"no step along the QP's direction was accepted at SQP " \
                                                         f"iteration {it} (violation {point[2]:.1e})"
                 break
-            previous = point[0]
-            if point[3] >= self.h_merit:  # the point left, in the filter's regime: no cycling back to it
-                filter_.append((point[3], point[0]))
-            X, U, ev, point = Xn, Un, evn, accepted
+            previous = self._leave(point, filter_)
+            alpha, (X, U, ev), point = found
             if self.verbose:
                 print(f"       alpha {alpha:.3g}", flush=True)
             if (out["converged"] and alpha == 1.0 and point[2] <= self.tol
