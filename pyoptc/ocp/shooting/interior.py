@@ -9,12 +9,13 @@ slacks s > 0 and multipliers lambda > 0 that are carried across the iterations. 
 the Newton step toward s o lambda = mu of that QP from the point. The primal trial points are the SQP's closed-loop
 rollouts with the Newton system's own gains (the rows held by their barrier weights lambda / s; the SQP caps its
 polished QPs' weights at rollout.ROW_WEIGHT, which costs a second factorization: here the cap took as many
-iterations and twice the factorizations, 66 against 34 on the Solo12 jump), the slacks move linearly, each by the
-fraction to the boundary tau = max(0.99, 1 - mu), and the
-multipliers by their own fraction (IPOPT's alpha_z, kept within [mu / (1e10 s), 1e10 mu / s]). The line search is
-the SQP's rule on the barrier cost phi = cost - mu sum log s and the violation: the gaps, the equality rows, and
-s minus the row's own slack where a row is violated. A row that holds takes its own slack as s (a primal barrier
-there). Measured: when the slacks were only pushed up to the rows' own, a row that moved toward its bound along a
+iterations and twice the factorizations, 66 against 34 on the Solo12 jump). The slacks move linearly, each by the
+fraction to the boundary tau = max(0.99, 1 - mu), and the multipliers by their own fraction (IPOPT's alpha_z, kept
+within [mu / (1e10 s), 1e10 mu / s]). The line search is the SQP's rule on the barrier cost phi = cost - mu sum
+log s and the violation: the gaps, the equality rows, and s minus the row's own slack. A row whose own slack at
+the trial point is above (1 - tau) times its slack before takes that slack as s (a primal barrier there, held by
+the fraction to the boundary as the linear s is); the others keep the linear s, and the difference counts as
+violation. Measured: with the slacks only pushed up to the rows' own, a row that moved toward its bound along a
 rollout counted as violated, and the Talos squat's first step was cut to alpha 3e-3 for 100 iterations.
 
 mu starts at 1e-2 and falls by IPOPT's monotone rule, mu <- max(tol / 10, min(0.2 mu, mu^1.5)), once the barrier
@@ -23,10 +24,12 @@ model's predicted change of the cost relative to 1 + |phi|. IPOPT's reduced grad
 Hessian (on the jump it stayed above 0.1 from mu = 2e-6 on). It converges when mu is at its floor, the violation is
 <= tol and the model predicts, or a full step makes, a cost change <= tol_cost (1 + |phi|), the SQP's test.
 
-Measured (2026-12-24, one process, alternating with the SQP, median of 3; `benchmarks/bench_legged.py`): the Solo12
-jump took 32 iterations and 72 factorizations, 0.45 s against the SQP's 25 and 326, 0.67 s; the trot 19 and 46, 0.33
-s against 12 and 93, 0.28 s; the Talos squat 10 iterations either way, 0.14 s against 0.13 s. The plans are the
-SQP's (cost to 1e-12). This module must not import the problem.
+Measured (2026-12-24 21:39, `benchmarks/bench_legged.py --tasks jump,squat,trot`, one run, load ~1): the Solo12
+jump took 31 iterations and 35 factorizations, 0.65 s, against the SQP's 25 and 326, 0.97 s (crocoddyl's FDDP 0.15
+s); the trot 19 and 23, 0.46 s, against 12 and 93, 0.44 s; the Talos squat 10 iterations either way, 0.19 s. The
+plans are the SQP's (cost to 3e-10 relative). From a plan the SQP is faster (its QPs warm start; the interior
+point starts again at mu = 1e-2: from the jump's own plan 11 iterations against 1), which is why
+Problem.solve uses it with guess=. This module must not import the problem.
 """
 from __future__ import annotations
 
