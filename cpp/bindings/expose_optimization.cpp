@@ -192,7 +192,8 @@ void expose_optimization(py::module_& m) {
          lg_k <= C_k x_k + D_k u_k <= ug_k   (k = 0..N; no D_N; +-inf drops a side; lg = ug: an equality)
 
 by a primal-dual interior point (Mehrotra's predictor-corrector) with a Riccati recursion over the stages for
-each Newton step (Rao, Wright & Rawlings 1998; HPIPM's method): O(N (nx + nu)^3) per iteration.
+each Newton step (Rao, Wright & Rawlings 1998; HPIPM's method): O(N (nx + nu)^3) per iteration. Units: the
+problem's own (the solver is dimensionless).
 
 A, B, b, S, R, r, D: N stages each (sequences or stacked arrays): A (nx, nx), B (nx, nu), b (nx,), S (nu, nx),
 R (nu, nu), r (nu,), D (ng_k, nu); Q (nx, nx), q (nx,), C (ng_k, nx), lg, ug (ng_k,): N + 1 stages (the last
@@ -301,7 +302,7 @@ The point, each the stages' rows stacked (sum_k ng_k,): slack_lower (row - lg), 
 each side with a finite bound, multiplier_lower, multiplier_upper (> 0 there; an equality row's multiplier,
 free, in multiplier_upper); the other entries are not read. From the rollout of x_init with u = 0 and that point, one
 Newton step of the KKT system with s o lambda = mu (mu > 0), its Riccati factorization with the barrier
-weights lambda / s.
+weights lambda / s. Units: the problem's own (the solver is dimensionless).
 
 Returns {ok (False: the Newton system could not be factored, or the step is not finite), status,
 primal_residual (at the point: the largest |row + slack - bound|), dual_residual (there: the largest reduced
