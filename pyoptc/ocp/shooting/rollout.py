@@ -39,4 +39,4 @@ def closed_loop(tr, X, U, dX, dU, alpha: float, gains: list, gaps: np.ndarray):
         return None
     if not (np.all(np.isfinite(Xn)) and np.all(np.isfinite(new_gaps)) and np.all(np.isfinite(a))):
         return None
-    return Xn, Un, tr.evaluation(a, forces, new_gaps)
+    return Xn, Un, tr.evaluation(Xn, a, forces, new_gaps)

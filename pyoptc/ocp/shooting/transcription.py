@@ -78,11 +78,13 @@ def stage_rows(knots, rows, lo, hi) -> tuple[list, list, list, list, list]:
 @dataclass
 class Evaluation:
     """A trajectory's dynamics: a (N + 1, nv), forces (N + 1, m) (lambda_k in the first entries of row k, zeros
-    after: Knots.m), gaps (N + 1, 2 nv) (gaps[0]: x_0 (-) the start)."""
+    after: Knots.m), gaps (N + 1, 2 nv) (gaps[0]: x_0 (-) the start); deviations: its configurations' Knots.deviations
+    (None without a state-deviation cost), computed once for the cost and the QP."""
 
     a: np.ndarray
     forces: np.ndarray
     gaps: np.ndarray
+    deviations: tuple | None = None
 
 
 class ShootingTranscription:
@@ -173,9 +175,9 @@ class ShootingTranscription:
         a, lam = dynamics(self.model, x[:self.nq], x[self.nq:], self.S @ u, sch.held[k], sch.kind)
         return a, np.concatenate([lam, np.zeros(self.knots.m - len(lam))])
 
-    @staticmethod
-    def evaluation(a, forces, gaps) -> Evaluation:
-        return Evaluation(a, forces, gaps)
+    def evaluation(self, X, a, forces, gaps) -> Evaluation:
+        """The Evaluation of the states X with their dynamics' a, forces and gaps."""
+        return Evaluation(a, forces, gaps, self.knots.deviations(X))
 
     def evaluate(self, X, U, strict: bool = False) -> Evaluation | None:
         """The trajectory's Evaluation, or None where the dynamics or a projection refuse it (strict: their
@@ -194,10 +196,10 @@ class ShootingTranscription:
         gaps[1:, self.nv:] = X[1:, nq:] - X1[:, nq:]
         a = np.vstack([A, a_N])
         finite = np.all(np.isfinite(gaps)) and np.all(np.isfinite(a))
-        return Evaluation(a, np.vstack([forces, lam]), gaps) if finite else None
+        return self.evaluation(X, a, np.vstack([forces, lam]), gaps) if finite else None
 
     def cost(self, X, U, ev: Evaluation) -> float:
-        R = self.knots.residuals(X, U, ev.a, ev.forces)
+        R = self.knots.residuals(X, U, ev.a, ev.forces, ev.deviations)
         return float(np.sum(R * R))
 
     def violation(self, X, U, ev: Evaluation) -> np.ndarray:
@@ -221,7 +223,7 @@ class ShootingTranscription:
         nx = 2 * nv
         Fx, Ft, a_x, a_t, l_x, l_t = derivatives(self.model, sch, self.h, X, U @ self.S.T, kn.m)
         a_u, l_u = a_t[:, :, act], l_t[:, :, act]  # (d/dtau S = the actuated columns)
-        deviations = kn.deviations(X)
+        deviations = ev.deviations
         r = kn.residuals(X, U, ev.a, ev.forces, deviations)
         rx, ru = kn.residual_jacobians(X, a_x, a_u, l_x, l_u, deviations)
         rxT, ruT = rx.transpose(0, 2, 1), ru.transpose(0, 2, 1)
