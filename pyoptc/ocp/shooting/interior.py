@@ -18,6 +18,15 @@ the fraction to the boundary as the linear s is); the others keep the linear s, 
 violation. Measured: with the slacks only pushed up to the rows' own, a row that moved toward its bound along a
 rollout counted as violated, and the Talos squat's first step was cut to alpha 3e-3 for 100 iterations.
 
+Where the first trial point is refused and its violation grew, IPOPT's second-order correction (Waechter & Biegler
+2006, sec. 2.4) is tried once before the step is halved: the barrier step again from the same point and
+linearization with each row moved to the trial point (corrected_stages), rolled out at its own fraction to the
+boundary. Near a solution the rows nearest their bounds (a landing's pyramid facets, slack ~1e-12) left them by
+the square of a full step (the Maratos effect) and the merit took alpha 1/2 for 7 of the jump's 31 iterations;
+with the correction the jump takes 29 iterations (40 factorizations), the trot 16 instead of 19, the squat 9
+instead of 10, and the jump ends at a violation of 8e-15 instead of 2e-10. (The SQP's QPs corrected the same way
+lost their warm starts on the jump, 100 iterations: docs/speed.md.)
+
 mu starts at 1e-2 and falls by IPOPT's monotone rule, mu <- max(tol / 10, min(0.2 mu, mu^1.5)), once the barrier
 problem is solved to 10 mu: the violation (max norm), the complementarity's spread max |s lambda - mu|, and the QP
 model's predicted change of the cost relative to 1 + |phi|. IPOPT's reduced gradient stalls under the Gauss-Newton
@@ -39,6 +48,7 @@ import numpy as np
 
 from ..._core import ocp_qp_barrier_step
 from ..solver import Arguments, Stats
+from .rollout import closed_loop
 from .sqp import ShootingSQP
 
 MU_INIT = 1e-2    # the first barrier parameter (1e-1 and 1e-3: as many iterations or more on the legged tasks)
@@ -46,6 +56,19 @@ PUSH = 1e-2       # the first slacks' floor (IPOPT's bound_push)
 KAPPA_EPS = 10.0  # the barrier problem is solved at an error <= KAPPA_EPS mu
 KAPPA_MU, THETA_MU = 0.2, 1.5  # mu <- min(KAPPA_MU mu, mu^THETA_MU) (IPOPT's defaults)
 K_SIGMA = 1e10    # the multipliers within [mu / (K_SIGMA s), K_SIGMA mu / s] (IPOPT's kappa_Sigma)
+
+
+def corrected_stages(st: dict, dX, dU, trial_bounds, alpha: float) -> dict:
+    """The QP's stages ``st`` (ShootingTranscription.qp) with the rows' bounds of a second-order correction of the
+    step (dX (N + 1, nx), dU (N + 1, nu)) refused at alpha (Waechter & Biegler, Math. Prog. 106, 2006, sec. 2.4):
+    each row's linearization moved to the trial point, lg' = lg_t + alpha (C dx + D du), ug' likewise (infinite
+    sides stay so), with (lg_t, ug_t) the rows' bounds there (ShootingTranscription.bounds, stacked), so that the
+    step d' from the same point and linearization keeps c(trial) + J (d' - alpha d) within the bounds."""
+    lg_t, ug_t = trial_bounds
+    moved = np.concatenate([C @ dx + D @ du for C, D, dx, du in zip(st["C"], st["D"], dX, dU)])
+    moved = np.concatenate([moved, np.zeros(len(lg_t) - len(moved))])  # (the copy stage has no rows)
+    ends = np.cumsum([len(rows) for rows in st["lg"]])[:-1]
+    return dict(st, lg=np.split(lg_t + alpha * moved, ends), ug=np.split(ug_t + alpha * moved, ends))
 
 
 class ShootingInteriorPoint(ShootingSQP):
@@ -79,6 +102,21 @@ class ShootingInteriorPoint(ShootingSQP):
         shrinking = mask & (dv < 0)
         return float(min(1.0, np.min(-tau * v[shrinking] / dv[shrinking], initial=1.0)))
 
+    def _correction(self, tr, st, X, U, ev, dX, dU, trial, alpha, gains, barrier, sides, tau):
+        """IPOPT's second-order correction of the step (dX, dU) refused at alpha (Waechter & Biegler 2006, sec.
+        2.4): the barrier step again from the same point, factorization and barrier (``barrier``: its slacks,
+        multipliers and mu) with the rows moved to the trial point (corrected_stages), rolled out at its own
+        fraction to the boundary. (its result, that alpha, the trial point or None)."""
+        N, (lower, upper) = tr.N, sides
+        corrected = ocp_qp_barrier_step(**corrected_stages(st, dX, dU, tr.bounds(*trial), alpha), **barrier)
+        if not corrected["ok"]:
+            return corrected, 0.0, None
+        s_lo, s_up = barrier["slack_lower"], barrier["slack_upper"]
+        a = min(self._max_step(s_lo, corrected["slack_lower"], lower, tau),
+                self._max_step(s_up, corrected["slack_upper"], upper, tau))
+        return corrected, a, closed_loop(tr, X, U, corrected["x"][:N + 1], corrected["u"][:N + 1], a,
+                                         corrected["feedback"] or gains, ev.gaps)
+
     def solve(self, transcription, arguments: Arguments) -> tuple[np.ndarray, Stats]:
         """Solve a pyoptc.ocp.shooting.ShootingTranscription from arguments.x0 (its packed first guess)."""
         tr, started = transcription, time.perf_counter()
@@ -96,7 +134,7 @@ class ShootingInteriorPoint(ShootingSQP):
         nu_merit, status, message = 1.0, "Maximum_Iterations_Exceeded", \
             f"not converged in {self.max_iterations} interior-point iterations"
         times = {"qp_assembly": 0.0, "qp": 0.0, "line_search": 0.0}
-        factorizations, filter_, it = 0, [], 0
+        factorizations, filter_, it, alphas = 0, [], 0, []
         for it in range(1, self.max_iterations + 1):
             t0 = time.perf_counter()
             st, _ = tr.qp(X, U, ev, self.regularization)
@@ -120,12 +158,10 @@ class ShootingInteriorPoint(ShootingSQP):
             if not out["ok"]:
                 status, message = "QP_Failed", f"the Newton system of iteration {it} is {out['status']!r}"
                 break
-            ds_lo, ds_up, dl_lo, dl_up = (out[key] for key in ("slack_lower", "slack_upper", "multiplier_lower",
-                                                               "multiplier_upper"))
+            ds_lo, ds_up = out["slack_lower"], out["slack_upper"]
             gains = out["feedback"] or [np.zeros((tr.nu, 2 * tr.nv))] * (N + 1)
             tau = max(0.99, 1 - mu)
             a_primal = min(self._max_step(s_lo, ds_lo, lower, tau), self._max_step(s_up, ds_up, upper, tau))
-            a_dual = min(self._max_step(l_lo, dl_lo, lower, tau), self._max_step(l_up, dl_up, upper, tau))
             largest = max(float(np.abs(l_lo[lower]).max(initial=0.0)), float(np.abs(l_up[upper | eq]).max(initial=0.0)),
                           float(np.abs(out["costates"][1:]).max(initial=0.0)))
             nu_merit = max(nu_merit, 1.5 * largest)
@@ -139,18 +175,44 @@ class ShootingInteriorPoint(ShootingSQP):
                                                      f"{point[2]:.1e}, the model predicts no further cost change)"
                 break
             t3 = time.perf_counter()
-            found = self._backtrack(
-                tr, X, U, dX, dU, gains, ev.gaps, a_primal,
-                lambda Xn, Un, evn, alpha: self._measure(tr, Xn, Un, evn, s_lo + alpha * ds_lo, s_up + alpha * ds_up,
-                                                         mu, (1 - tau) * s_lo, (1 - tau) * s_up),
-                lambda trial, alpha: self._acceptable(point, trial[0], alpha, dphi, nu_merit, filter_))
+            barrier = dict(slack_lower=s_lo, slack_upper=s_up, multiplier_lower=l_lo, multiplier_upper=l_up, mu=mu)
+
+            def along(step):  # the measure of trial points along a step's slacks
+                return lambda Xn, Un, evn, alpha: self._measure(
+                    tr, Xn, Un, evn, s_lo + alpha * step["slack_lower"], s_up + alpha * step["slack_upper"], mu,
+                    (1 - tau) * s_lo, (1 - tau) * s_up)
+
+            def acceptable(trial, alpha):
+                return self._acceptable(point, trial[0], alpha, dphi, nu_merit, filter_)
+
+            def correct(trial, measured, alpha):  # (where the refused first trial's violation grew)
+                nonlocal factorizations
+                if measured[0][1] < point[1]:
+                    return None
+                corrected, a, second = self._correction(tr, st, X, U, ev, dX, dU, trial, alpha, gains, barrier,
+                                                        (lower, upper), tau)
+                factorizations += corrected["factorizations"]
+                measured = along(corrected)(*second, a) if second is not None else None
+                if measured is None or not acceptable(measured, alpha):
+                    return None
+                taken["step"] = corrected
+                if self.verbose:
+                    print(f"       second-order correction: alpha {a:.3g}, violation {measured[0][2]:.1e}")
+                return a, second, measured
+
+            taken = {"step": out}
+            found = self._backtrack(tr, X, U, dX, dU, gains, ev.gaps, a_primal, along(out), acceptable, correct)
             times["line_search"] += time.perf_counter() - t3
             if found is None:
                 status, message = "Line_Search_Failed", f"no step along the Newton direction was accepted at " \
                                                         f"iteration {it} (violation {point[2]:.1e}, mu {mu:.1e})"
                 break
             previous = self._leave(point, filter_)
+            step = taken["step"]
+            dl_lo, dl_up = step["multiplier_lower"], step["multiplier_upper"]
+            a_dual = min(self._max_step(l_lo, dl_lo, lower, tau), self._max_step(l_up, dl_up, upper, tau))
             alpha, (X, U, ev), (point, s_lo, s_up) = found
+            alphas.append(alpha)
             l_lo = np.where(lower, np.clip(l_lo + a_dual * dl_lo, mu / (K_SIGMA * s_lo), K_SIGMA * mu / s_lo), 1.0)
             l_up = np.where(upper, np.clip(l_up + a_dual * dl_up, mu / (K_SIGMA * s_up), K_SIGMA * mu / s_up),
                             np.where(eq, l_up + alpha * dl_up, 0.0))
@@ -161,6 +223,8 @@ class ShootingInteriorPoint(ShootingSQP):
                 status, message = "Solve_Succeeded", f"converged in {it} interior-point iterations (violation " \
                                                      f"{point[2]:.1e})"
                 break
+        if status == "Maximum_Iterations_Exceeded":
+            message += self._stalled(point[2], alphas)
         extra = {"qp_factorizations": factorizations, "violation": point[2], "barrier": mu,
                  "t_wall_nlp_f": times["line_search"], "t_wall_nlp_jac_g": times["qp_assembly"],
                  "t_wall_qp": times["qp"]}

@@ -67,6 +67,18 @@ class ShootingSQP(Solver):
         gamma, h_max = 1e-6, 1e6
         return h1 <= h_max and all(h1 <= (1 - gamma) * h or c1 <= c - gamma * h for h, c in [(h0, c0), *filter_])
 
+    def _stalled(self, violation: float, alphas: list) -> str:
+        """What Maximum_Iterations_Exceeded adds where the last 10 steps were cut to alpha <= 0.1: the Gauss-Newton
+        model, without the curvature of the dynamics, predicts them poorly (measured: arm7 reaches with the effort
+        cost alone, N = 20, alpha 2e-4 to 4e-3 for 60 iterations at a violation of 5e-9 to 3e-6; IPOPT on
+        Hermite-Simpson, with the exact Hessian, solved them)."""
+        recent = alphas[-10:]
+        if len(recent) < 10 or max(recent) > 0.1:
+            return ""
+        return (f"; its last {len(recent)} steps were cut to alpha <= {max(recent):.1g} at a violation of "
+                f"{violation:.1e}: the Gauss-Newton model lacks the curvature of the dynamics there (as on an arm "
+                "with an effort cost alone), which method='hermite-simpson' has (IPOPT's exact Hessian)")
+
     def _leave(self, point, filter_) -> float:
         """The cost of the point left, which the filter keeps in its regime (no later point cycles back to it)."""
         if point[3] >= self.h_merit:
@@ -74,17 +86,22 @@ class ShootingSQP(Solver):
         return point[0]
 
     @staticmethod
-    def _backtrack(tr, X, U, dX, dU, gains, gaps, alpha, measure, acceptable):
+    def _backtrack(tr, X, U, dX, dU, gains, gaps, alpha, measure, acceptable, correct=None):
         """The first trial point along the step at alpha, alpha / 2, ... (to 1e-6) that ``acceptable(measured,
         alpha)`` takes: (alpha, (X, U, Evaluation), measured), or None; the trial points are closed-loop rollouts
-        (pyoptc.ocp.shooting.rollout), ``measure(X, U, Evaluation, alpha)`` gives measured."""
+        (pyoptc.ocp.shooting.rollout), ``measure(X, U, Evaluation, alpha)`` gives measured. ``correct(trial,
+        measured, alpha)``, when given, is tried once where the first trial is refused: the same result or None."""
+        first = True
         while alpha > 1e-6:
             trial = closed_loop(tr, X, U, dX, dU, alpha, gains, gaps)
             if trial is not None:
                 measured = measure(*trial, alpha)
                 if acceptable(measured, alpha):
                     return alpha, trial, measured
-            alpha /= 2
+                corrected = correct(trial, measured, alpha) if first and correct is not None else None
+                if corrected is not None:
+                    return corrected
+            first, alpha = False, alpha / 2
         return None
 
     @staticmethod
@@ -136,7 +153,7 @@ class ShootingSQP(Solver):
         nu_merit, status, message = 1.0, "Maximum_Iterations_Exceeded", \
             f"not converged in {self.max_iterations} SQP iterations"
         times = {"qp_assembly": 0.0, "qp": 0.0, "line_search": 0.0}
-        qp_iterations, it, filter_, active_set, warm_qps, factorizations = [], 0, [], None, 0, 0
+        qp_iterations, it, filter_, active_set, warm_qps, factorizations, alphas = [], 0, [], None, 0, 0, []
         for it in range(1, self.max_iterations + 1):
             t0 = time.perf_counter()
             st, _ = tr.qp(X, U, ev, self.regularization)
@@ -177,12 +194,15 @@ class ShootingSQP(Solver):
                 break
             previous = self._leave(point, filter_)
             alpha, (X, U, ev), point = found
+            alphas.append(alpha)
             if self.verbose:
                 print(f"       alpha {alpha:.3g}", flush=True)
             if (out["converged"] and alpha == 1.0 and point[2] <= self.tol
                     and abs(previous - point[0]) <= self.tol_cost * (1 + abs(point[0]))):
                 status, message = "Solve_Succeeded", f"converged in {it} SQP iterations (violation {point[2]:.1e})"
                 break
+        if status == "Maximum_Iterations_Exceeded":
+            message += self._stalled(point[2], alphas)
         if status in ("Line_Search_Failed", "Maximum_Iterations_Exceeded") and not out["converged"]:
             message += (f"; the last QP ended {out['status']!r} after {out['iterations']} interior-point iterations, so "
                         "its direction was not the QP's solution (far from a plan, the linearized rows may have none)")
