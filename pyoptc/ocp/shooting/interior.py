@@ -33,10 +33,10 @@ model's predicted change of the cost relative to 1 + |phi|. IPOPT's reduced grad
 Hessian (on the jump it stayed above 0.1 from mu = 2e-6 on). It converges when mu is at its floor, the violation is
 <= tol and the model predicts, or a full step makes, a cost change <= tol_cost (1 + |phi|), the SQP's test.
 
-Measured (2026-12-24 21:39, `benchmarks/bench_legged.py --tasks jump,squat,trot`, one run, load ~1): the Solo12
-jump took 31 iterations and 35 factorizations, 0.65 s, against the SQP's 25 and 326, 0.97 s (crocoddyl's FDDP 0.15
-s); the trot 19 and 23, 0.46 s, against 12 and 93, 0.44 s; the Talos squat 10 iterations either way, 0.19 s. The
-plans are the SQP's (cost to 3e-10 relative). From a plan the SQP is faster (its QPs warm start; the interior
+Measured (2026-12-24 23:49-23:55, `benchmarks/bench_legged.py --tasks jump,squat,trot`, four runs, load ~1): the
+Solo12 jump took 29 iterations and 40 factorizations, 0.40-0.44 s (crocoddyl's FDDP 0.09-0.14 s; the SQP, at 21:39, 25
+iterations and 326 factorizations, 0.97 s against the interior point's 0.65 s then), the trot 16 iterations, 0.24-0.39
+s (the SQP 12), the Talos squat 9, 0.13-0.19 s (the SQP 10). The plans are the SQP's (cost to 3e-10 relative). From a plan the SQP is faster (its QPs warm start; the interior
 point starts again at mu = 1e-2: from the jump's own plan 11 iterations against 1), which is why
 Problem.solve uses it with guess=. This module must not import the problem.
 """
