@@ -36,9 +36,9 @@ Hessian (on the jump it stayed above 0.1 from mu = 2e-6 on). It converges when m
 Measured (2026-12-24 23:49-23:55, `benchmarks/bench_legged.py --tasks jump,squat,trot`, four runs, load ~1): the
 Solo12 jump took 29 iterations and 40 factorizations, 0.40-0.44 s (crocoddyl's FDDP 0.09-0.14 s; the SQP, at 21:39, 25
 iterations and 326 factorizations, 0.97 s against the interior point's 0.65 s then), the trot 16 iterations, 0.24-0.39
-s (the SQP 12), the Talos squat 9, 0.13-0.19 s (the SQP 10). The plans are the SQP's (cost to 3e-10 relative). From a plan the SQP is faster (its QPs warm start; the interior
-point starts again at mu = 1e-2: from the jump's own plan 11 iterations against 1), which is why
-Problem.solve uses it with guess=. This module must not import the problem.
+s (the SQP 12), the Talos squat 9, 0.13-0.19 s (the SQP 10). The plans are the SQP's (cost to 3e-10 relative). From
+a plan the SQP is faster (its QPs warm start; the interior point starts again at mu = 1e-2: from the jump's own plan
+11 iterations against 1), which is why Problem.solve uses it with guess=. This module must not import the problem.
 """
 from __future__ import annotations
 
