@@ -17,6 +17,7 @@ from ._core import (  # noqa: E402, F401
     GroundContact,
     Model,
     ModelBuilder,
+    OcpQpBarrierSystem,
     OperationalSpace,
     URDFError,
     aba,

@@ -8,7 +8,7 @@ import os
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['ContactGeometry', 'GroundContact', 'JointController', 'Model', 'ModelBuilder', 'OperationalSpace', 'SINGULAR_PIVOT_RATIO', 'TorqueSource', 'URDFError', 'aba', 'aba_derivatives', 'center_of_mass', 'centrifugal_coefficients', 'centroidal_momentum', 'centroidal_momentum_matrix', 'centroidal_momentum_rate', 'com_jacobian', 'constrained_dynamics', 'constrained_dynamics_derivatives', 'coriolis_coefficients', 'coriolis_matrix', 'crba', 'difference', 'difference_derivatives', 'frame_acceleration', 'frame_jacobian', 'frame_pose', 'frame_velocity', 'gravity', 'impulse_dynamics', 'impulse_dynamics_derivatives', 'integrate', 'integrate_derivatives', 'joint_friction_torque', 'kinetic_energy', 'nonlinear_effects', 'ocp_qp_barrier_step', 'operational_space', 'potential_energy', 'rnea', 'rnea_derivatives', 'shooting_rollout', 'shooting_step', 'shooting_step_derivatives', 'solve_ocp_qp']
+__all__: list[str] = ['ContactGeometry', 'GroundContact', 'JointController', 'Model', 'ModelBuilder', 'OcpQpBarrierSystem', 'OperationalSpace', 'SINGULAR_PIVOT_RATIO', 'TorqueSource', 'URDFError', 'aba', 'aba_derivatives', 'center_of_mass', 'centrifugal_coefficients', 'centroidal_momentum', 'centroidal_momentum_matrix', 'centroidal_momentum_rate', 'com_jacobian', 'constrained_dynamics', 'constrained_dynamics_derivatives', 'coriolis_coefficients', 'coriolis_matrix', 'crba', 'difference', 'difference_derivatives', 'frame_acceleration', 'frame_jacobian', 'frame_pose', 'frame_velocity', 'gravity', 'impulse_dynamics', 'impulse_dynamics_derivatives', 'integrate', 'integrate_derivatives', 'joint_friction_torque', 'kinetic_energy', 'nonlinear_effects', 'ocp_qp_barrier_step', 'operational_space', 'potential_energy', 'rnea', 'rnea_derivatives', 'shooting_rollout', 'shooting_step', 'shooting_step_derivatives', 'solve_ocp_qp']
 class URDFError(ValueError):
     pass
 class Model:
@@ -370,6 +370,32 @@ class JointController(TorqueSource):
     """
     def __init__(self, law: str, model: Model, q_ref: numpy.typing.ArrayLike, *, v_ref: numpy.typing.ArrayLike = None, a_ref: numpy.typing.ArrayLike = None, tau_ref: numpy.typing.ArrayLike = None, kp: numpy.typing.ArrayLike, kd: numpy.typing.ArrayLike) -> None:
         ...
+class OcpQpBarrierSystem:
+    """
+    The Newton system of ocp_qp_barrier_step at one primal-dual point, factored once: its steps
+    for several mu (an interior point whose mu falls at the same iterate) and with the rows' bounds
+    moved (IPOPT's second-order correction: the same rows, point and factorization; Waechter &
+    Biegler, Math. Prog. 106, 2006, sec. 2.4), each by one backward and forward solve on that
+    factorization.
+    OcpQpBarrierSystem(stages, x_init, point).step(mu) is ocp_qp_barrier_step(stages, x_init, point, mu=mu),
+    to the bit.
+    """
+    def __init__(self, A: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], B: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], b: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], Q: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], S: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], R: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], q: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], r: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], C: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], D: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], lg: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], ug: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], x_init: numpy.typing.ArrayLike, *, slack_lower: numpy.typing.ArrayLike, slack_upper: numpy.typing.ArrayLike, multiplier_lower: numpy.typing.ArrayLike, multiplier_upper: numpy.typing.ArrayLike, feedback_weight: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+        """
+        The system of ocp_qp_barrier_step's stages, x_init and point (its arguments but mu; its ValueErrors).
+        """
+    def step(self, mu: typing.SupportsFloat | typing.SupportsIndex, *, lg: numpy.typing.ArrayLike | None = None, ug: numpy.typing.ArrayLike | None = None) -> dict:
+        """
+        The step toward s o lambda = mu (mu > 0), ocp_qp_barrier_step's dict (ok False, status "singular",
+        if the system could not be factored). lg, ug (sum_k ng_k,) each, the stages' rows stacked as the point's
+        arrays: the step of the same rows with these bounds instead (a second-order correction's), which must keep the
+        rows' equalities (lg = ug) and finite sides, lg <= ug (ValueError naming the stage and row otherwise).
+        """
+    @property
+    def factorizations(self) -> int:
+        """
+        The Riccati factorizations made (1, or 2 with feedback_weight > 0: the gains' own).
+        """
 class OperationalSpace:
     """
     Operational-space dynamics of one frame: F = Mx xdd + Vx + Gx, tau = J^T F (m task rows).
@@ -736,7 +762,7 @@ def ocp_qp_barrier_step(A: numpy.typing.ArrayLike | collections.abc.Sequence[num
     K_k (nu, nx), as solve_ocp_qp's: the Newton system's, or with feedback_weight > 0 its weights capped)}. The
     equality rows are solved exactly (the regularized step refined on the same factorization). ValueError as
     solve_ocp_qp's, and on a point of the wrong sizes, a non-positive or non-finite slack or multiplier of a
-    bounded side, or mu <= 0.
+    bounded side, or mu <= 0. One step of OcpQpBarrierSystem, which gives several from one factorization.
     """
 def operational_space(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, frame: str, reference: str = 'world_aligned', part: typing.Any = 'full', damping: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> OperationalSpace:
     """

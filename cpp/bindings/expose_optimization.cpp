@@ -2,6 +2,8 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <mutex>
+#include <numeric>
 #include <optional>
 #include <type_traits>
 
@@ -135,6 +137,93 @@ static Eigen::VectorXd joined(const Vectors& v, Eigen::Index rows) {
   return out;
 }
 
+// A flat array of every stage's rows, stacked, split into the stages' (their sizes)
+static Vectors split(const Eigen::VectorXd& flat, const std::vector<Eigen::Index>& sizes, const char* name) {
+  const Eigen::Index rows = std::accumulate(sizes.begin(), sizes.end(), Eigen::Index{0});
+  if (flat.size() != rows)
+    throw InvalidArgument(std::string("ocp_qp_barrier_step: ") + name + " must have " + std::to_string(rows) +
+                          " entries (every stage's rows, stacked), got " + std::to_string(flat.size()));
+  Vectors out;
+  Eigen::Index at = 0;
+  for (const Eigen::Index n : sizes) out.push_back(flat.segment(at, n)), at += n;
+  return out;
+}
+
+// The point's flat arrays (each the stages' rows stacked) split by stage
+static OcpQpBarrierPoint barrier_point(const std::vector<Eigen::Index>& sizes, const py::object& slack_lower,
+                                       const py::object& slack_upper, const py::object& multiplier_lower,
+                                       const py::object& multiplier_upper) {
+  OcpQpBarrierPoint point;
+  const py::object* flat[] = {&slack_lower, &slack_upper, &multiplier_lower, &multiplier_upper};
+  std::vector<Eigen::VectorXd>* parts[] = {&point.slack_lower, &point.slack_upper, &point.multiplier_lower,
+                                           &point.multiplier_upper};
+  const char* names[] = {"slack_lower", "slack_upper", "multiplier_lower", "multiplier_upper"};
+  for (int p = 0; p < 4; ++p) *parts[p] = split(vector_of(*flat[p], names[p]), sizes, names[p]);
+  return point;
+}
+
+// A barrier system and its sizes, for its steps' arrays; step() serialized (it runs without the GIL and
+// writes the system's workspace)
+struct BarrierSystem {
+  OcpQpBarrierSystem system;
+  Eigen::Index nx, nu;
+  std::vector<Eigen::Index> sizes;  // each stage's rows
+  std::mutex busy;
+
+  py::dict step(double mu, const py::object& lg, const py::object& ug) {
+    if (lg.is_none() != ug.is_none())
+      throw InvalidArgument("ocp_qp_barrier_step: give both moved bounds lg and ug, or neither");
+    OcpQpBarrierStep res;
+    if (lg.is_none()) {
+      py::gil_scoped_release release;
+      const std::lock_guard<std::mutex> lock(busy);
+      res = system.step(mu);
+    } else {
+      const Vectors lower = split(vector_of(lg, "lg"), sizes, "lg"), upper = split(vector_of(ug, "ug"), sizes, "ug");
+      py::gil_scoped_release release;
+      const std::lock_guard<std::mutex> lock(busy);
+      res = system.step(mu, lower, upper);
+    }
+    const Eigen::Index rows = std::accumulate(sizes.begin(), sizes.end(), Eigen::Index{0});
+    py::dict out;
+    out["ok"] = res.ok;
+    out["status"] = res.status;
+    out["primal_residual"] = res.primal_residual;
+    out["dual_residual"] = res.dual_residual;
+    out["factorizations"] = res.factorizations;
+    if (!res.ok) return out;
+    out["x"] = stacked(res.x, nx);
+    out["u"] = stacked(res.u, nu);
+    out["slack_lower"] = joined(res.direction.slack_lower, rows);
+    out["slack_upper"] = joined(res.direction.slack_upper, rows);
+    out["multiplier_lower"] = joined(res.direction.multiplier_lower, rows);
+    out["multiplier_upper"] = joined(res.direction.multiplier_upper, rows);
+    out["costates"] = stacked(res.costates, nx);
+    py::list feedback;
+    for (const auto& K : res.feedback) feedback.append(py::cast(K));
+    out["feedback"] = feedback;
+    return out;
+  }
+};
+
+static std::unique_ptr<BarrierSystem> barrier_system(
+    const py::object& A, const py::object& B, const py::object& b, const py::object& Q, const py::object& S,
+    const py::object& R, const py::object& q, const py::object& r, const py::object& C, const py::object& D,
+    const py::object& lg, const py::object& ug, const py::object& x_init_, const py::object& slack_lower,
+    const py::object& slack_upper, const py::object& multiplier_lower, const py::object& multiplier_upper,
+    double feedback_weight) {
+  std::vector<OcpQpStage> stages = to_stages(A, B, b, Q, S, R, q, r, C, D, lg, ug);
+  const Eigen::VectorXd x_init = vector_of(x_init_, "x_init");
+  std::vector<Eigen::Index> sizes;
+  for (const OcpQpStage& stage : stages) sizes.push_back(stage.lg.size());
+  const Eigen::Index nu = stages.size() > 1 ? stages[0].B.cols() : 0;
+  const OcpQpBarrierPoint point = barrier_point(sizes, slack_lower, slack_upper, multiplier_lower, multiplier_upper);
+  py::gil_scoped_release release;
+  return std::unique_ptr<BarrierSystem>(
+      new BarrierSystem{OcpQpBarrierSystem(std::move(stages), x_init, point, feedback_weight), x_init.size(), nu,
+                        std::move(sizes), {}});
+}
+
 void expose_optimization(py::module_& m) {
   m.def(
       "solve_ocp_qp",
@@ -237,58 +326,13 @@ of -1, 0, 1.)");
       "ocp_qp_barrier_step",
       [](const py::object& A, const py::object& B, const py::object& b, const py::object& Q, const py::object& S,
          const py::object& R, const py::object& q, const py::object& r, const py::object& C, const py::object& D,
-         const py::object& lg, const py::object& ug, const py::object& x_init_, const py::object& slack_lower_,
-         const py::object& slack_upper_, const py::object& multiplier_lower_, const py::object& multiplier_upper_,
+         const py::object& lg, const py::object& ug, const py::object& x_init, const py::object& slack_lower,
+         const py::object& slack_upper, const py::object& multiplier_lower, const py::object& multiplier_upper,
          double mu, double feedback_weight) {
-        const std::vector<OcpQpStage> stages = to_stages(A, B, b, Q, S, R, q, r, C, D, lg, ug);
-        const Eigen::VectorXd x_init = vector_of(x_init_, "x_init"),
-                              slack_lower = vector_of(slack_lower_, "slack_lower"),
-                              slack_upper = vector_of(slack_upper_, "slack_upper"),
-                              multiplier_lower = vector_of(multiplier_lower_, "multiplier_lower"),
-                              multiplier_upper = vector_of(multiplier_upper_, "multiplier_upper");
-        const size_t N = stages.size() - 1;
-        const Eigen::Index nu = N ? stages[0].B.cols() : 0;
-        Eigen::Index rows = 0;
-        for (const OcpQpStage& stage : stages) rows += stage.lg.size();
-        OcpQpBarrierPoint point;  // (the flat arrays split by stage)
-        const Eigen::VectorXd* flat[] = {&slack_lower, &slack_upper, &multiplier_lower, &multiplier_upper};
-        std::vector<Eigen::VectorXd>* parts[] = {&point.slack_lower, &point.slack_upper, &point.multiplier_lower,
-                                                 &point.multiplier_upper};
-        const char* names[] = {"slack_lower", "slack_upper", "multiplier_lower", "multiplier_upper"};
-        for (int p = 0; p < 4; ++p) {
-          if (flat[p]->size() != rows)
-            throw InvalidArgument(std::string("ocp_qp_barrier_step: ") + names[p] + " must have " +
-                                  std::to_string(rows) + " entries (every stage's rows, stacked), got " +
-                                  std::to_string(flat[p]->size()));
-          Eigen::Index at = 0;
-          for (const OcpQpStage& stage : stages) {
-            parts[p]->push_back(flat[p]->segment(at, stage.lg.size()));
-            at += stage.lg.size();
-          }
-        }
-        OcpQpBarrierStep res;
-        {
-          py::gil_scoped_release release;
-          res = ocp_qp_barrier_step(stages, x_init, point, mu, feedback_weight);
-        }
-        py::dict out;
-        out["ok"] = res.ok;
-        out["status"] = res.status;
-        out["primal_residual"] = res.primal_residual;
-        out["dual_residual"] = res.dual_residual;
-        out["factorizations"] = res.factorizations;
-        if (!res.ok) return out;
-        out["x"] = stacked(res.x, x_init.size());
-        out["u"] = stacked(res.u, nu);
-        out["slack_lower"] = joined(res.direction.slack_lower, rows);
-        out["slack_upper"] = joined(res.direction.slack_upper, rows);
-        out["multiplier_lower"] = joined(res.direction.multiplier_lower, rows);
-        out["multiplier_upper"] = joined(res.direction.multiplier_upper, rows);
-        out["costates"] = stacked(res.costates, x_init.size());
-        py::list feedback;
-        for (const auto& K : res.feedback) feedback.append(py::cast(K));
-        out["feedback"] = feedback;
-        return out;
+        if (!(mu > 0) || !std::isfinite(mu)) throw InvalidArgument("ocp_qp_barrier_step: mu must be finite and > 0");
+        return barrier_system(A, B, b, Q, S, R, q, r, C, D, lg, ug, x_init, slack_lower, slack_upper,
+                              multiplier_lower, multiplier_upper, feedback_weight)
+            ->step(mu, py::none(), py::none());
       },
       py::arg("A"), py::arg("B"), py::arg("b"), py::arg("Q"), py::arg("S"), py::arg("R"), py::arg("q"), py::arg("r"),
       py::arg("C"), py::arg("D"), py::arg("lg"), py::arg("ug"), py::arg("x_init"), py::kw_only(),
@@ -312,7 +356,29 @@ rollout plus the step), slack_lower, slack_upper, multiplier_lower, multiplier_u
 K_k (nu, nx), as solve_ocp_qp's: the Newton system's, or with feedback_weight > 0 its weights capped)}. The
 equality rows are solved exactly (the regularized step refined on the same factorization). ValueError as
 solve_ocp_qp's, and on a point of the wrong sizes, a non-positive or non-finite slack or multiplier of a
-bounded side, or mu <= 0.)");
+bounded side, or mu <= 0. One step of OcpQpBarrierSystem, which gives several from one factorization.)");
+
+  py::class_<BarrierSystem>(m, "OcpQpBarrierSystem",
+                            R"(The Newton system of ocp_qp_barrier_step at one primal-dual point, factored once: its steps
+for several mu (an interior point whose mu falls at the same iterate) and with the rows' bounds
+moved (IPOPT's second-order correction: the same rows, point and factorization; Waechter &
+Biegler, Math. Prog. 106, 2006, sec. 2.4), each by one backward and forward solve on that
+factorization.
+OcpQpBarrierSystem(stages, x_init, point).step(mu) is ocp_qp_barrier_step(stages, x_init, point, mu=mu),
+to the bit.)")
+      .def(py::init(&barrier_system), py::arg("A"), py::arg("B"), py::arg("b"), py::arg("Q"), py::arg("S"),
+           py::arg("R"), py::arg("q"), py::arg("r"), py::arg("C"), py::arg("D"), py::arg("lg"), py::arg("ug"),
+           py::arg("x_init"), py::kw_only(), py::arg("slack_lower"), py::arg("slack_upper"),
+           py::arg("multiplier_lower"), py::arg("multiplier_upper"), py::arg("feedback_weight") = 0.0,
+           R"(The system of ocp_qp_barrier_step's stages, x_init and point (its arguments but mu; its ValueErrors).)")
+      .def("step", &BarrierSystem::step, py::arg("mu"), py::kw_only(), py::arg("lg") = py::none(),
+           py::arg("ug") = py::none(),
+           R"(The step toward s o lambda = mu (mu > 0), ocp_qp_barrier_step's dict (ok False, status "singular",
+if the system could not be factored). lg, ug (sum_k ng_k,) each, the stages' rows stacked as the point's
+arrays: the step of the same rows with these bounds instead (a second-order correction's), which must keep the
+rows' equalities (lg = ug) and finite sides, lg <= ug (ValueError naming the stage and row otherwise).)")
+      .def_property_readonly("factorizations", [](const BarrierSystem& s) { return s.system.factorizations(); },
+                             "The Riccati factorizations made (1, or 2 with feedback_weight > 0: the gains' own).");
 }
 
 }  // namespace pyoptc::bind

@@ -91,6 +91,10 @@ double max_step(const std::vector<Stage>& st, bool affine) {
   return a;
 }
 
+}  // namespace
+
+namespace ocp_qp {
+
 class Solver {
  public:
   Solver(std::vector<Stage> stages, const std::vector<OcpQpStage>& in, const VectorXd& x_init)
@@ -425,11 +429,13 @@ class Solver {
     for (size_t k = 0; k + 1 < st_.size(); ++k) gains_[k] = st_[k].K;
   }
 
-  // One Newton step toward s o lambda = mu from the rollout of x_init (start) with the point's slacks and
-  // multipliers (ocp_qp_barrier_step).
-  OcpQpBarrierStep barrier_step(const OcpQpBarrierPoint& point, double mu, double feedback_weight) {
-    OcpQpBarrierStep out;
+  // Factor the barrier subproblem's Newton system at the rollout of x_init (start) with a point's slacks and
+  // multipliers (OcpQpBarrierSystem); false if it could not be factored. The point is kept for barrier_step; the
+  // gains are the system's, or with feedback_weight > 0 those of its weights capped (capped_gains: factored first,
+  // the Newton system last, so that its factorization is the one kept).
+  bool factor_barrier(const OcpQpBarrierPoint& point, double feedback_weight) {
     const int N = static_cast<int>(st_.size()) - 1;
+    backup_.resize(st_.size());
     for (int k = 0; k <= N; ++k) {
       Stage& t = st_[k];
       for (size_t j = 0; j < t.rows.row.size(); ++j) {
@@ -440,16 +446,41 @@ class Solver {
       }
       for (size_t i = 0; i < t.rows.eq_row.size(); ++i)
         t.y[static_cast<Eigen::Index>(i)] = point.multiplier_upper[k][t.rows.eq_row[i]];
+      backup_[k] = {t.z, t.s, t.lambda, t.y};
+    }
+    if (feedback_weight > 0) capped_gains(feedback_weight);  // (at the given point, as the QP's at its iterate)
+    for (Stage& t : st_) t.W = t.lambda.cwiseQuotient(t.s);  // the barrier's Hessian
+    if (!factor(hscale_, delta_)) return false;
+    if (feedback_weight == 0) keep_gains();
+    return true;
+  }
+
+  // Stage k's bounds beta and e from its lg, ug (the rows' split kept: the same equality rows and finite sides)
+  void set_bounds(size_t k, const VectorXd& lg, const VectorXd& ug) {
+    ocp_qp::Rows& r = st_[k].rows;
+    for (size_t j = 0; j < r.row.size(); ++j)
+      r.beta[static_cast<Eigen::Index>(j)] = r.sign[j] > 0 ? ug[r.row[j]] : -lg[r.row[j]];
+    for (size_t i = 0; i < r.eq_row.size(); ++i) r.e[static_cast<Eigen::Index>(i)] = lg[r.eq_row[i]];
+  }
+
+  int factorizations() const { return factorizations_; }
+
+  // One Newton step toward s o lambda = mu from the point of factor_barrier, on its factorization (factored:
+  // whether it succeeded; if not, the residuals at the point and the status "singular").
+  OcpQpBarrierStep barrier_step(double mu, bool factored) {
+    OcpQpBarrierStep out;
+    const int N = static_cast<int>(st_.size()) - 1;
+    for (int k = 0; k <= N; ++k) {  // (the point: a step leaves the full step's iterate)
+      Stage& t = st_[k];
+      t.z = backup_[k][0], t.s = backup_[k][1], t.lambda = backup_[k][2], t.y = backup_[k][3];
     }
     double primal, equality, dual;
     residuals(primal, equality, dual);
-    out.primal_residual = primal, out.dual_residual = dual;
-    for (Stage& t : st_) t.W = t.lambda.cwiseQuotient(t.s);
-    if (!factor(hscale_, delta_)) {
+    out.primal_residual = primal, out.dual_residual = dual, out.factorizations = factorizations_;
+    if (!factored) {
       out.status = "singular";
       return out;
     }
-    keep_gains();
     for (Stage& t : st_) t.rc = t.s.cwiseProduct(t.lambda).array() - mu;  // r_c = s o lambda - mu
     step();
     refine_equalities();
@@ -458,7 +489,6 @@ class Solver {
       out.ok = out.ok && t.dz.allFinite() && t.ds.allFinite() && t.dlambda.allFinite() && t.dy.allFinite();
     out.status = out.ok ? "step" : "diverged";
     if (!out.ok) return out;
-    if (feedback_weight > 0) capped_gains(feedback_weight);  // (at the given point, as the QP's at its iterate)
     out.feedback = gains_;
     OcpQpBarrierPoint& d = out.direction;
     for (int k = 0; k <= N; ++k) {
@@ -480,7 +510,6 @@ class Solver {
     }
     residuals(primal, equality, dual);  // (its costates: a merit's weight on the gaps)
     for (const Stage& t : st_) out.costates.push_back(t.pi);
-    out.factorizations = factorizations_;
     return out;
   }
 
@@ -675,7 +704,7 @@ class Solver {
   std::vector<Stage> st_;
   std::vector<MatrixXd> gains_;  // K_k of the last successful factorization
   int factorizations_ = 0;       // of the Newton systems (the solve's cost: O(N (nx + nu)^3) each)
-  std::vector<std::array<VectorXd, 4>> backup_;  // z, s, lambda, y before a polish
+  std::vector<std::array<VectorXd, 4>> backup_;  // z, s, lambda, y before a polish, or a barrier step's point
   std::vector<Eigen::Index> held_;               // a stage's held rows (redistribute_multipliers)
   const std::vector<OcpQpStage>& in_;
   Eigen::Index nx_;
@@ -685,7 +714,9 @@ class Solver {
   VectorXd p_, dx_, gu_, next_;
 };
 
-}  // namespace
+}  // namespace ocp_qp
+
+using ocp_qp::Solver;
 
 OcpQpResult solve_ocp_qp(const std::vector<OcpQpStage>& stages, const VectorXd& x_init, const OcpQpSettings& settings,
                          const OcpQpActiveSet& guess) {
@@ -710,27 +741,35 @@ OcpQpResult solve_ocp_qp(const std::vector<OcpQpStage>& stages, const VectorXd& 
   return Solver(prepare(stages, x_init), stages, x_init).run(settings, x_init, guess);
 }
 
-OcpQpBarrierStep ocp_qp_barrier_step(const std::vector<OcpQpStage>& stages, const VectorXd& x_init,
-                                     const OcpQpBarrierPoint& point, double mu, double feedback_weight) {
-  if (!(mu > 0) || !std::isfinite(mu)) throw InvalidArgument("ocp_qp_barrier_step: mu must be finite and > 0");
+struct OcpQpBarrierSystem::Data {
+  std::vector<OcpQpStage> in;  // (the Solver reads its A, B, b and the rows' sizes)
+  Solver solver;
+  bool factored;
+  Data(std::vector<OcpQpStage> stages, const VectorXd& x_init)
+      : in(std::move(stages)), solver(prepare(in, x_init), in, x_init), factored(false) {}
+};
+
+OcpQpBarrierSystem::OcpQpBarrierSystem(std::vector<OcpQpStage> stages, const VectorXd& x_init,
+                                       const OcpQpBarrierPoint& point, double feedback_weight) {
   if (!(feedback_weight >= 0) || !std::isfinite(feedback_weight))
     throw InvalidArgument("ocp_qp_barrier_step: feedback_weight must be finite and >= 0");
-  std::vector<Stage> prepared = prepare(stages, x_init);  // (the stages checked first: the point is read by them)
+  data_ = std::make_unique<Data>(std::move(stages), x_init);  // (the stages checked first: the point is read by them)
+  const std::vector<OcpQpStage>& in = data_->in;
   const char* names[] = {"slack_lower", "slack_upper", "multiplier_lower", "multiplier_upper"};
   const std::vector<VectorXd>* parts[] = {&point.slack_lower, &point.slack_upper, &point.multiplier_lower,
                                           &point.multiplier_upper};
   for (int p = 0; p < 4; ++p) {
-    if (parts[p]->size() != stages.size())
+    if (parts[p]->size() != in.size())
       throw InvalidArgument(std::string("ocp_qp_barrier_step: ") + names[p] + " must have " +
-                            std::to_string(stages.size()) + " stages (N + 1), got " + std::to_string(parts[p]->size()));
-    for (size_t k = 0; k < stages.size(); ++k) {
+                            std::to_string(in.size()) + " stages (N + 1), got " + std::to_string(parts[p]->size()));
+    for (size_t k = 0; k < in.size(); ++k) {
       const VectorXd& v = (*parts[p])[k];
-      if (v.size() != stages[k].lg.size())
+      if (v.size() != in[k].lg.size())
         throw InvalidArgument(std::string("ocp_qp_barrier_step: ") + names[p] + " of stage " + std::to_string(k) +
-                              " must have " + std::to_string(stages[k].lg.size()) + " entries (one per row), got " +
+                              " must have " + std::to_string(in[k].lg.size()) + " entries (one per row), got " +
                               std::to_string(v.size()));
       for (Eigen::Index i = 0; i < v.size(); ++i) {
-        const double lg = stages[k].lg[i], ug = stages[k].ug[i];
+        const double lg = in[k].lg[i], ug = in[k].ug[i];
         const bool equality = lg == ug, bounded = p % 2 == 0 ? std::isfinite(lg) : std::isfinite(ug);
         const bool read = equality ? p == 3 : bounded;
         if (read && !(equality ? std::isfinite(v[i]) : (v[i] > 0 && std::isfinite(v[i]))))
@@ -741,7 +780,58 @@ OcpQpBarrierStep ocp_qp_barrier_step(const std::vector<OcpQpStage>& stages, cons
       }
     }
   }
-  return Solver(std::move(prepared), stages, x_init).barrier_step(point, mu, feedback_weight);
+  data_->factored = data_->solver.factor_barrier(point, feedback_weight);
+}
+
+OcpQpBarrierSystem::~OcpQpBarrierSystem() = default;
+OcpQpBarrierSystem::OcpQpBarrierSystem(OcpQpBarrierSystem&&) noexcept = default;
+OcpQpBarrierSystem& OcpQpBarrierSystem::operator=(OcpQpBarrierSystem&&) noexcept = default;
+
+int OcpQpBarrierSystem::factorizations() const { return data_->solver.factorizations(); }
+
+template <class Bounds>
+OcpQpBarrierStep OcpQpBarrierSystem::step(double mu, const Bounds& bounds) {
+  if (!(mu > 0) || !std::isfinite(mu)) throw InvalidArgument("ocp_qp_barrier_step: mu must be finite and > 0");
+  for (size_t k = 0; k < data_->in.size(); ++k) {
+    const auto [lg, ug] = bounds(k);
+    data_->solver.set_bounds(k, *lg, *ug);
+  }
+  return data_->solver.barrier_step(mu, data_->factored);
+}
+
+OcpQpBarrierStep OcpQpBarrierSystem::step(double mu) {
+  return step(mu, [&](size_t k) { return std::pair{&data_->in[k].lg, &data_->in[k].ug}; });
+}
+
+OcpQpBarrierStep OcpQpBarrierSystem::step(double mu, const std::vector<VectorXd>& lg, const std::vector<VectorXd>& ug) {
+  const std::vector<OcpQpStage>& in = data_->in;
+  if (lg.size() != in.size() || ug.size() != in.size())
+    throw InvalidArgument("ocp_qp_barrier_step: the moved bounds lg and ug must have " + std::to_string(in.size()) +
+                          " stages (N + 1), got " + std::to_string(lg.size()) + " and " + std::to_string(ug.size()));
+  for (size_t k = 0; k < in.size(); ++k) {
+    const Eigen::Index ng = in[k].lg.size();
+    if (lg[k].size() != ng || ug[k].size() != ng)
+      throw InvalidArgument("ocp_qp_barrier_step: the moved bounds lg and ug of stage " + std::to_string(k) +
+                            " must have " + std::to_string(ng) + " entries (one per row), got " +
+                            std::to_string(lg[k].size()) + " and " + std::to_string(ug[k].size()));
+    for (Eigen::Index i = 0; i < ng; ++i) {
+      const double l = lg[k][i], u = ug[k][i], l0 = in[k].lg[i], u0 = in[k].ug[i];
+      const bool same = (l == u) == (l0 == u0) && std::isfinite(l) == std::isfinite(l0) &&
+                        std::isfinite(u) == std::isfinite(u0) && !std::isnan(l) && !std::isnan(u) && l <= u;
+      if (!same)
+        throw InvalidArgument("ocp_qp_barrier_step: row " + std::to_string(i) + " of stage " + std::to_string(k) +
+                              " moved to the bounds [" + std::to_string(l) + ", " + std::to_string(u) + "] from [" +
+                              std::to_string(l0) + ", " + std::to_string(u0) +
+                              "]: moved bounds keep the rows' equalities and finite sides, lg <= ug, no NaN");
+    }
+  }
+  return step(mu, [&](size_t k) { return std::pair{&lg[k], &ug[k]}; });
+}
+
+OcpQpBarrierStep ocp_qp_barrier_step(std::vector<OcpQpStage> stages, const VectorXd& x_init,
+                                     const OcpQpBarrierPoint& point, double mu, double feedback_weight) {
+  if (!(mu > 0) || !std::isfinite(mu)) throw InvalidArgument("ocp_qp_barrier_step: mu must be finite and > 0");
+  return OcpQpBarrierSystem(std::move(stages), x_init, point, feedback_weight).step(mu);
 }
 
 }  // namespace pyoptc

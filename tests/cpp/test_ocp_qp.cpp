@@ -118,3 +118,31 @@ TEST_CASE("a barrier step on u0 >= -0.5 is the 1-D Newton step of the barrier KK
   point.slack_lower[0][0] = s;
   CHECK_THROWS_AS(ocp_qp_barrier_step(st, Eigen::VectorXd::Constant(1, 2.0), point, 0.0), InvalidArgument);
 }
+
+TEST_CASE("a barrier system factors once and steps for each mu and for moved bounds") {
+  // The problem above with the row u >= lg: from u = 0 the Newton step is du = (mu - lambda c - 6 s + s lambda) /
+  // (lambda + 4 s), c = -lg (4 du - dlambda = lambda - 6, ds - du = c - s, lambda ds + s dlambda = mu - s lambda)
+  auto st = integrator(1, 0.0, 3.0);
+  st[0].C = Eigen::MatrixXd::Zero(1, 1), st[0].D = Eigen::MatrixXd::Identity(1, 1);
+  st[0].lg = Eigen::VectorXd::Constant(1, -0.5), st[0].ug = Eigen::VectorXd::Constant(1, INFINITY);
+  const double s = 1.0, lambda = 2.0;
+  OcpQpBarrierPoint point;
+  point.slack_lower = {Eigen::VectorXd::Constant(1, s), Eigen::VectorXd::Zero(0)};
+  point.multiplier_lower = {Eigen::VectorXd::Constant(1, lambda), Eigen::VectorXd::Zero(0)};
+  point.slack_upper = point.multiplier_upper = {Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(0)};
+  OcpQpBarrierSystem system(st, Eigen::VectorXd::Constant(1, 2.0), point);
+  auto du = [&](double mu, double c) { return (mu - lambda * c - 6 * s + s * lambda) / (lambda + 4 * s); };
+  const std::vector<Eigen::VectorXd> lg = {Eigen::VectorXd::Constant(1, -0.7), Eigen::VectorXd::Zero(0)},
+                                     ug = {Eigen::VectorXd::Constant(1, INFINITY), Eigen::VectorXd::Zero(0)};
+  const auto first = system.step(0.1);
+  CHECK(std::abs(first.u[0][0] - du(0.1, 0.5)) < 1e-12);
+  CHECK(std::abs(system.step(1e-4).u[0][0] - du(1e-4, 0.5)) < 1e-12);
+  const auto moved = system.step(0.1, lg, ug);
+  CHECK(std::abs(moved.u[0][0] - du(0.1, 0.7)) < 1e-12);
+  CHECK(std::abs(moved.direction.slack_lower[0][0] - (0.7 - s + du(0.1, 0.7))) < 1e-12);
+  CHECK(system.step(0.1).u[0][0] == first.u[0][0]);  // (the moved bounds were for that step only)
+  CHECK(system.factorizations() == 1);
+  const std::vector<Eigen::VectorXd> infinite = {Eigen::VectorXd::Constant(1, -INFINITY), Eigen::VectorXd::Zero(0)};
+  CHECK_THROWS_AS(system.step(0.1, infinite, ug), InvalidArgument);  // (a side's bound must stay finite)
+  CHECK_THROWS_AS(system.step(0.1, {lg[0]}, {ug[0]}), InvalidArgument);
+}

@@ -210,3 +210,67 @@ def test_bad_points_are_refused_by_name():
         pyoptc.ocp_qp_barrier_step(**P, **point, mu=0.1, feedback_weight=-1.0)
     with pytest.raises(ValueError, match="A of stage 0 must be"):
         pyoptc.ocp_qp_barrier_step(**dict(P, A=[np.eye(3)] * 3), **point, mu=0.1)
+
+
+def moved(P, rng):
+    """P with each row's bounds moved by one random amount (lg = ug stays an equality, infinite sides stay so),
+    and those bounds stacked."""
+    shift = [rng.normal(scale=0.3, size=len(lg)) for lg in P["lg"]]
+    lg, ug = [lg + d for lg, d in zip(P["lg"], shift)], [ug + d for ug, d in zip(P["ug"], shift)]
+    return dict(P, lg=lg, ug=ug), np.concatenate(lg), np.concatenate(ug)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_one_system_gives_the_steps_of_fresh_calls_for_each_mu_and_moved_bounds(seed):
+    """OcpQpBarrierSystem factors once; its steps at several mu and with the rows' bounds moved are those of
+    ocp_qp_barrier_step called afresh on each (to the bit, in any order), and the moved bounds' step is the dense
+    Newton step of the QP with those bounds."""
+    rng = np.random.default_rng(200 + seed)
+    N, nx, nu = int(rng.integers(1, 6)), int(rng.integers(1, 5)), int(rng.integers(1, 4))
+    P = random_problem(rng, N, nx, nu, state_bounds=bool(seed % 2))
+    point = random_point(rng, P, 0.1)
+    P_moved, lg, ug = moved(P, rng)
+    weight = 10.0 if seed % 2 else 0.0
+    system = pyoptc.OcpQpBarrierSystem(**P, **point, feedback_weight=weight)
+    calls = [(1e-1, None), (1e-3, (lg, ug)), (1e-6, None), (1e-3, None), (1e-1, (lg, ug))]
+    for mu, bounds in calls:
+        got = system.step(mu) if bounds is None else system.step(mu, lg=bounds[0], ug=bounds[1])
+        fresh = pyoptc.ocp_qp_barrier_step(**(P if bounds is None else P_moved), **point, mu=mu,
+                                           feedback_weight=weight)
+        assert got["ok"] and fresh["ok"]
+        for key in ("x", "u", "costates", "slack_lower", "slack_upper", "multiplier_lower", "multiplier_upper"):
+            assert np.array_equal(got[key], fresh[key]), key
+        assert all(np.array_equal(a, b) for a, b in zip(got["feedback"], fresh["feedback"]))
+        assert got["primal_residual"] == fresh["primal_residual"]
+    assert system.factorizations == (2 if weight else 1)
+    out = system.step(1e-3, lg=lg, ug=ug)
+    z, ds, dlam, _, keys, off = dense_newton_step(P_moved, point, 1e-3)
+    for k, o in enumerate(off):
+        np.testing.assert_allclose(out["x"][k], z[o:o + nx], atol=1e-9 * (1 + np.abs(z).max()))
+    for j, (i, side) in enumerate(keys):
+        assert out[f"slack_{side}"][i] == pytest.approx(ds[j], abs=1e-9 * (1 + abs(ds).max()))
+
+
+def test_moved_bounds_that_change_the_rows_are_refused_by_name():
+    rng = np.random.default_rng(5)
+    P = random_problem(rng, 3, 2, 1, state_bounds=True)
+    system = pyoptc.OcpQpBarrierSystem(**P, **random_point(rng, P, 0.1))
+    lg, ug = np.concatenate(P["lg"]), np.concatenate(P["ug"])
+    ends = np.cumsum([len(b) for b in P["lg"]])
+    stage_of = lambda i: int(np.searchsorted(ends, i, side="right"))  # noqa: E731
+    finite = np.flatnonzero(np.isfinite(lg) & (lg != ug))[0]
+    infinite = np.flatnonzero(~np.isfinite(lg))[0]
+    for what, i, lg_bad in (("a finite side made infinite", finite, -np.inf), ("an infinite side made finite",
+                                                                             infinite, -1.0),
+                            ("a row made an equality", finite, ug[finite]), ("NaN", finite, np.nan)):
+        bad = lg.copy()
+        bad[i] = lg_bad
+        with pytest.raises(ValueError, match=f"row .* of stage {stage_of(i)} moved to the bounds"):
+            system.step(0.1, lg=bad, ug=ug)
+    with pytest.raises(ValueError, match=f"lg must have {len(lg)} entries"):
+        system.step(0.1, lg=lg[:-1], ug=ug)
+    with pytest.raises(ValueError, match="give both moved bounds lg and ug"):
+        system.step(0.1, lg=lg)
+    with pytest.raises(ValueError, match="mu must be finite and > 0"):
+        system.step(-1.0)
+    assert system.step(0.1)["ok"]  # (the refusals left the system as it was)

@@ -83,30 +83,29 @@ def test_failures_and_refusals_are_named():
 
 
 def test_the_second_order_correction_moves_each_row_to_the_trial_point():
-    """corrected_stages (IPOPT's second-order correction, Waechter & Biegler 2006, sec. 2.4): where the rows are
+    """corrected_bounds (IPOPT's second-order correction, Waechter & Biegler 2006, sec. 2.4): where the rows are
     linear in the step, the trial's bounds are the linear prediction lg - alpha G dz and the correction gives the QP's
     own bounds back (the same step); a second-order error e of the rows' slacks at the trial moves both bounds by -e;
-    infinite sides stay infinite, the stages keep their sizes and the other fields."""
-    from pyoptc.ocp.shooting.interior import corrected_stages
+    infinite sides stay infinite."""
+    from pyoptc.ocp.shooting.interior import corrected_bounds
 
     rng = np.random.default_rng(3)
     nx, nu, sizes = 3, 2, [4, 0, 5, 0]  # (the last stage: solve_ocp_qp's copy stage, no control and no rows)
     C = [rng.normal(size=(m, nx)) for m in sizes]
     D = [rng.normal(size=(m, nu)) for m in sizes[:-1]]
-    lg = [np.where(rng.random(m) < 0.3, -np.inf, -rng.random(m)) for m in sizes]
-    ug = [np.where(rng.random(m) < 0.3, np.inf, rng.random(m)) for m in sizes]
-    st = {"C": C, "D": D, "lg": lg, "ug": ug, "Q": "kept"}
+    lg = np.concatenate([np.where(rng.random(m) < 0.3, -np.inf, -rng.random(m)) for m in sizes])
+    ug = np.concatenate([np.where(rng.random(m) < 0.3, np.inf, rng.random(m)) for m in sizes])
+    st = {"C": C, "D": D}
     dX, dU, alpha = rng.normal(size=(3, nx)), rng.normal(size=(3, nu)), 0.7
     G_dz = np.concatenate([C[k] @ dX[k] + D[k] @ dU[k] for k in range(3)])  # (the copy stage has no rows)
-    lg_all, ug_all = np.concatenate(lg), np.concatenate(ug)
-    back = corrected_stages(st, dX, dU, (lg_all - alpha * G_dz, ug_all - alpha * G_dz), alpha)
-    assert back["Q"] == "kept" and [len(b) for b in back["lg"]] == sizes and [len(b) for b in back["ug"]] == sizes
-    for mine, theirs in ((back["lg"], lg), (back["ug"], ug)):
-        np.testing.assert_allclose(np.concatenate(mine), np.concatenate(theirs), rtol=0, atol=1e-14)
+    back = corrected_bounds(st, dX, dU, (lg - alpha * G_dz, ug - alpha * G_dz), alpha)
+    for mine, theirs in zip(back, (lg, ug)):
+        assert np.array_equal(np.isinf(mine), np.isinf(theirs))
+        np.testing.assert_allclose(mine, theirs, rtol=0, atol=1e-14)
     e = rng.normal(size=len(G_dz)) * 1e-3  # the rows' values at the trial beyond the linear prediction
-    moved = corrected_stages(st, dX, dU, (lg_all - alpha * G_dz - e, ug_all - alpha * G_dz - e), alpha)
-    np.testing.assert_allclose(np.concatenate(moved["lg"]), lg_all - e, rtol=0, atol=1e-14)
-    np.testing.assert_allclose(np.concatenate(moved["ug"]), ug_all - e, rtol=0, atol=1e-14)
+    moved = corrected_bounds(st, dX, dU, (lg - alpha * G_dz - e, ug - alpha * G_dz - e), alpha)
+    np.testing.assert_allclose(moved[0], lg - e, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(moved[1], ug - e, rtol=0, atol=1e-14)
 
 
 def test_a_stall_at_the_iteration_limit_says_what_to_use_instead():

@@ -17,6 +17,7 @@
 // and the primal-dual active-set updates, a few Riccati factorizations instead of the interior point's
 // ten or more; the interior point runs only if the guess does not lead to the solution. Mathematics only: no
 // robot here.
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -93,14 +94,46 @@ struct OcpQpBarrierStep {
   std::vector<Eigen::VectorXd> costates;  // (N + 1) pi_k after the full step (as OcpQpResult's)
   double primal_residual = 0.0;  // at the given point: max |row + slack - bound| over the inequality sides
   double dual_residual = 0.0;    // there: max |reduced gradient of the Lagrangian along the controls|
-  int factorizations = 0;
+  int factorizations = 0;        // of its system (1, or 2 with feedback_weight > 0), however many steps it gave
   bool ok = false;     // false: the Newton system could not be factored, or its step is not finite
   std::string status;  // "step", "singular" (not factored: see OcpQpResult), "diverged" (a non-finite step)
 };
 
-// The barrier step (InvalidArgument as solve_ocp_qp, and on a point of the wrong sizes, a non-positive or
-// non-finite slack or multiplier of a bounded side, a non-finite equality multiplier, or mu <= 0).
-OcpQpBarrierStep ocp_qp_barrier_step(const std::vector<OcpQpStage>& stages, const Eigen::VectorXd& x_init,
+namespace ocp_qp {
+class Solver;
+}
+
+// The Newton system of the barrier subproblem at one primal-dual point, factored once: its steps toward
+// s o lambda = mu for several mu (an interior point whose mu falls at the same iterate), or with the rows' bounds
+// moved (IPOPT's second-order correction: the same rows, point and factorization; Waechter & Biegler 2006, sec.
+// 2.4), each by one backward and forward solve on that factorization, not a factorization of its own.
+class OcpQpBarrierSystem {
+ public:
+  // InvalidArgument as solve_ocp_qp, and on a point of the wrong sizes, a non-positive or non-finite slack or
+  // multiplier of a bounded side, a non-finite equality multiplier, or feedback_weight < 0 or not finite.
+  OcpQpBarrierSystem(std::vector<OcpQpStage> stages, const Eigen::VectorXd& x_init, const OcpQpBarrierPoint& point,
+                     double feedback_weight = 0.0);
+  ~OcpQpBarrierSystem();
+  OcpQpBarrierSystem(OcpQpBarrierSystem&&) noexcept;
+  OcpQpBarrierSystem& operator=(OcpQpBarrierSystem&&) noexcept;
+
+  // The step at mu (InvalidArgument on mu <= 0 or not finite); not ok when the system could not be factored.
+  OcpQpBarrierStep step(double mu);
+  // The step at mu with the stages' rows bounded by lg, ug instead (per stage, the stages' sizes; the same
+  // equality rows, lg = ug, and the same sides finite: InvalidArgument naming the stage and row otherwise).
+  OcpQpBarrierStep step(double mu, const std::vector<Eigen::VectorXd>& lg, const std::vector<Eigen::VectorXd>& ug);
+  // The Riccati factorizations made (1, or 2 with feedback_weight > 0: its gains' own system)
+  int factorizations() const;
+
+ private:
+  struct Data;
+  std::unique_ptr<Data> data_;
+  template <class Bounds>
+  OcpQpBarrierStep step(double mu, const Bounds& bounds);  // bounds(k): stage k's (&lg, &ug)
+};
+
+// One barrier step, OcpQpBarrierSystem(stages, x_init, point, feedback_weight).step(mu) (its InvalidArguments).
+OcpQpBarrierStep ocp_qp_barrier_step(std::vector<OcpQpStage> stages, const Eigen::VectorXd& x_init,
                                      const OcpQpBarrierPoint& point, double mu, double feedback_weight = 0.0);
 
 // The solution of the problem (InvalidArgument on inconsistent sizes, non-finite data, lg > ug, or a guess

@@ -46,7 +46,7 @@ import time
 
 import numpy as np
 
-from ..._core import ocp_qp_barrier_step
+from ..._core import OcpQpBarrierSystem
 from ..solver import Arguments, Stats
 from .rollout import closed_loop
 from .sqp import ShootingSQP
@@ -58,17 +58,17 @@ KAPPA_MU, THETA_MU = 0.2, 1.5  # mu <- min(KAPPA_MU mu, mu^THETA_MU) (IPOPT's de
 K_SIGMA = 1e10    # the multipliers within [mu / (K_SIGMA s), K_SIGMA mu / s] (IPOPT's kappa_Sigma)
 
 
-def corrected_stages(st: dict, dX, dU, trial_bounds, alpha: float) -> dict:
-    """The QP's stages ``st`` (ShootingTranscription.qp) with the rows' bounds of a second-order correction of the
-    step (dX (N + 1, nx), dU (N + 1, nu)) refused at alpha (Waechter & Biegler, Math. Prog. 106, 2006, sec. 2.4):
-    each row's linearization moved to the trial point, lg' = lg_t + alpha (C dx + D du), ug' likewise (infinite
-    sides stay so), with (lg_t, ug_t) the rows' bounds there (ShootingTranscription.bounds, stacked), so that the
-    step d' from the same point and linearization keeps c(trial) + J (d' - alpha d) within the bounds."""
+def corrected_bounds(st: dict, dX, dU, trial_bounds, alpha: float) -> tuple[np.ndarray, np.ndarray]:
+    """(lg', ug') (the rows stacked over the stages of the QP ``st``, ShootingTranscription.qp) of a second-order
+    correction of the step (dX (N + 1, nx), dU (N + 1, nu)) refused at alpha (Waechter & Biegler, Math. Prog. 106,
+    2006, sec. 2.4): each row's linearization moved to the trial point, lg' = lg_t + alpha (C dx + D du), ug'
+    likewise (infinite sides stay so), with (lg_t, ug_t) the rows' bounds there (ShootingTranscription.bounds,
+    stacked), so that the step d' from the same point and linearization keeps c(trial) + J (d' - alpha d) within
+    the bounds."""
     lg_t, ug_t = trial_bounds
     moved = np.concatenate([C @ dx + D @ du for C, D, dx, du in zip(st["C"], st["D"], dX, dU)])
     moved = np.concatenate([moved, np.zeros(len(lg_t) - len(moved))])  # (the copy stage has no rows)
-    ends = np.cumsum([len(rows) for rows in st["lg"]])[:-1]
-    return dict(st, lg=np.split(lg_t + alpha * moved, ends), ug=np.split(ug_t + alpha * moved, ends))
+    return lg_t + alpha * moved, ug_t + alpha * moved
 
 
 class ShootingInteriorPoint(ShootingSQP):
@@ -102,13 +102,14 @@ class ShootingInteriorPoint(ShootingSQP):
         shrinking = mask & (dv < 0)
         return float(min(1.0, np.min(-tau * v[shrinking] / dv[shrinking], initial=1.0)))
 
-    def _correction(self, tr, st, X, U, ev, dX, dU, trial, alpha, gains, barrier, sides, tau):
+    def _correction(self, tr, st, system, X, U, ev, dX, dU, trial, alpha, gains, barrier, sides, tau):
         """IPOPT's second-order correction of the step (dX, dU) refused at alpha (Waechter & Biegler 2006, sec.
-        2.4): the barrier step again from the same point, factorization and barrier (``barrier``: its slacks,
-        multipliers and mu) with the rows moved to the trial point (corrected_stages), rolled out at its own
-        fraction to the boundary. (its result, that alpha, the trial point or None)."""
+        2.4): the barrier step of the same system (point, factorization and mu ``barrier["mu"]``) with the rows
+        moved to the trial point (corrected_bounds), rolled out at its own fraction to the boundary. (its result,
+        that alpha, the trial point or None)."""
         N, (lower, upper) = tr.N, sides
-        corrected = ocp_qp_barrier_step(**corrected_stages(st, dX, dU, tr.bounds(*trial), alpha), **barrier)
+        lg, ug = corrected_bounds(st, dX, dU, tr.bounds(*trial), alpha)
+        corrected = system.step(barrier["mu"], lg=lg, ug=ug)
         if not corrected["ok"]:
             return corrected, 0.0, None
         s_lo, s_up = barrier["slack_lower"], barrier["slack_upper"]
@@ -139,10 +140,11 @@ class ShootingInteriorPoint(ShootingSQP):
             t0 = time.perf_counter()
             st, _ = tr.qp(X, U, ev, self.regularization)
             t1 = time.perf_counter()
-            while True:  # the step at mu; mu falls while the barrier problem is solved at this point
-                out = ocp_qp_barrier_step(**st, slack_lower=s_lo, slack_upper=s_up, multiplier_lower=l_lo,
-                                          multiplier_upper=l_up, mu=mu)
-                factorizations += out["factorizations"]
+            system = OcpQpBarrierSystem(**st, slack_lower=s_lo, slack_upper=s_up, multiplier_lower=l_lo,
+                                        multiplier_upper=l_up)
+            factorizations += system.factorizations
+            while True:  # the step at mu; mu falls while the barrier problem is solved at this point (s, lambda kept)
+                out = system.step(mu)
                 if not out["ok"]:
                     break
                 dX, dU = out["x"][:N + 1], out["u"][:N + 1]
@@ -186,12 +188,10 @@ class ShootingInteriorPoint(ShootingSQP):
                 return self._acceptable(point, trial[0], alpha, dphi, nu_merit, filter_)
 
             def correct(trial, measured, alpha):  # (where the refused first trial's violation grew)
-                nonlocal factorizations
                 if measured[0][1] < point[1]:
                     return None
-                corrected, a, second = self._correction(tr, st, X, U, ev, dX, dU, trial, alpha, gains, barrier,
-                                                        (lower, upper), tau)
-                factorizations += corrected["factorizations"]
+                corrected, a, second = self._correction(tr, st, system, X, U, ev, dX, dU, trial, alpha, gains,
+                                                        barrier, (lower, upper), tau)
                 measured = along(corrected)(*second, a) if second is not None else None
                 if measured is None or not acceptable(measured, alpha):
                     return None
