@@ -59,23 +59,22 @@ static Eigen::VectorXd vector_of(const py::handle& h, const std::string& what) {
   return Eigen::Map<const Eigen::VectorXd>(a.data(), a.shape(0));
 }
 
+// One stage's block of an argument: float64, row-major (C order), borrowed from an Array
+struct Block {
+  const double* data;
+  Eigen::Index rows, cols;
+};
+
 // Per-stage matrices (dims 2) or vectors (dims 1) from one stacked array (n, ...) or a sequence of arrays, each
-// copied once into Eigen (pybind11's caster of a std::vector of Eigen types makes an array per stage and copies
-// twice; with the finite checks of ocp_qp_stages.cpp, a Solo12 jump QP's call with its two factorizations went
-// from 3.6 to 2.7 ms, min of 100)
-template <class Out>
-static std::vector<Out> per_stage(const py::handle& h, const char* name, int dims) {
-  std::vector<Out> out;
-  auto add = [&](const double* data, py::ssize_t rows, py::ssize_t cols) {
-    if constexpr (std::is_same_v<Out, Eigen::VectorXd>)
-      out.push_back(Eigen::Map<const Eigen::VectorXd>(data, rows));
-    else
-      out.push_back(Eigen::Map<const RowMajor>(data, rows, cols));
-  };
+// read in place (a NumPy float64 C-ordered array as it is; anything else converted once), its Array kept in
+// ``keep`` for as long as the blocks are read. (Copying each stage into Eigen here, and again into the solver's
+// form, was 11 % of a Solo12 jump's barrier step, and the allocations 18 %, by perf.)
+static std::vector<Block> per_stage(const py::handle& h, const char* name, int dims, std::vector<Array>& keep) {
+  std::vector<Block> out;
   if (py::isinstance<py::array>(h) && py::reinterpret_borrow<py::array>(h).ndim() == dims + 1) {
-    const Array a = numbers(h, name);
+    const Array& a = keep.emplace_back(numbers(h, name));
     const py::ssize_t rows = a.shape(1), cols = dims == 2 ? a.shape(2) : 1;
-    for (py::ssize_t k = 0; k < a.shape(0); ++k) add(a.data() + k * rows * cols, rows, cols);
+    for (py::ssize_t k = 0; k < a.shape(0); ++k) out.push_back({a.data() + k * rows * cols, rows, cols});
     return out;
   }
   if (!py::isinstance<py::sequence>(h) || py::isinstance<py::str>(h))
@@ -84,27 +83,31 @@ static std::vector<Out> per_stage(const py::handle& h, const char* name, int dim
   size_t k = 0;
   for (const py::handle item : py::reinterpret_borrow<py::sequence>(h)) {
     const std::string what = std::string(name) + " of stage " + std::to_string(k++);
-    const Array a = numbers(item, what);
+    const Array& a = keep.emplace_back(numbers(item, what));
     if (a.ndim() != dims)
       throw InvalidArgument("solve_ocp_qp: " + what + " must have " + std::to_string(dims) + " dimensions, got " +
                             std::to_string(a.ndim()));
-    add(a.data(), a.shape(0), dims == 2 ? a.shape(1) : 1);
+    out.push_back({a.data(), a.shape(0), dims == 2 ? a.shape(1) : 1});
   }
   return out;
 }
 
-// The stages from the per-stage sequences (their counts checked: N of A, B, b, S, R, r, D, N + 1 of the others)
-static std::vector<OcpQpStage> to_stages(const py::handle& A_, const py::handle& B_, const py::handle& b_,
-                                         const py::handle& Q_, const py::handle& S_, const py::handle& R_,
-                                         const py::handle& q_, const py::handle& r_, const py::handle& C_,
-                                         const py::handle& D_, const py::handle& lg_, const py::handle& ug_) {
-  Matrices A = per_stage<Eigen::MatrixXd>(A_, "A", 2), B = per_stage<Eigen::MatrixXd>(B_, "B", 2),
-                 Q = per_stage<Eigen::MatrixXd>(Q_, "Q", 2), S = per_stage<Eigen::MatrixXd>(S_, "S", 2),
-                 R = per_stage<Eigen::MatrixXd>(R_, "R", 2), C = per_stage<Eigen::MatrixXd>(C_, "C", 2),
-                 D = per_stage<Eigen::MatrixXd>(D_, "D", 2);
-  Vectors b = per_stage<Eigen::VectorXd>(b_, "b", 1), q = per_stage<Eigen::VectorXd>(q_, "q", 1),
-                r = per_stage<Eigen::VectorXd>(r_, "r", 1), lg = per_stage<Eigen::VectorXd>(lg_, "lg", 1),
-                ug = per_stage<Eigen::VectorXd>(ug_, "ug", 1);
+// The stages as views of the caller's arrays (their counts checked: N of A, B, b, S, R, r, D, N + 1 of the
+// others), with the arrays they borrow: keep them alive while the views are read
+struct Stages {
+  std::vector<Array> arrays;
+  std::vector<OcpQpStageView> views;
+};
+
+static void to_stages(const py::handle& A_, const py::handle& B_, const py::handle& b_, const py::handle& Q_,
+                      const py::handle& S_, const py::handle& R_, const py::handle& q_, const py::handle& r_,
+                      const py::handle& C_, const py::handle& D_, const py::handle& lg_, const py::handle& ug_,
+                      Stages& out) {
+  std::vector<Array>& keep = out.arrays;  // (the blocks point into the arrays' buffers, which their handles own)
+  const auto A = per_stage(A_, "A", 2, keep), B = per_stage(B_, "B", 2, keep), Q = per_stage(Q_, "Q", 2, keep),
+             S = per_stage(S_, "S", 2, keep), R = per_stage(R_, "R", 2, keep), C = per_stage(C_, "C", 2, keep),
+             D = per_stage(D_, "D", 2, keep), b = per_stage(b_, "b", 1, keep), q = per_stage(q_, "q", 1, keep),
+             r = per_stage(r_, "r", 1, keep), lg = per_stage(lg_, "lg", 1, keep), ug = per_stage(ug_, "ug", 1, keep);
   const size_t N = A.size();
   check_count(B.size(), N, "B");
   check_count(b.size(), N, "b");
@@ -117,16 +120,21 @@ static std::vector<OcpQpStage> to_stages(const py::handle& A_, const py::handle&
   check_count(C.size(), N + 1, "C");
   check_count(lg.size(), N + 1, "lg");
   check_count(ug.size(), N + 1, "ug");
-  std::vector<OcpQpStage> stages(N + 1);
+  const Block none{nullptr, 0, 0};  // (the last stage's A, B, b, S, R, r, D)
+  auto matrix = [](const Block& m) { return OcpQpStageView::row_major(m.data, m.rows, m.cols); };
+  auto vector = [](const Block& v) { return OcpQpStageView::Vector(v.data, v.rows); };
   for (size_t k = 0; k <= N; ++k) {
-    OcpQpStage& s = stages[k];
-    s.Q = std::move(Q[k]), s.q = std::move(q[k]), s.C = std::move(C[k]), s.lg = std::move(lg[k]),
-    s.ug = std::move(ug[k]);
-    if (k < N)
-      s.A = std::move(A[k]), s.B = std::move(B[k]), s.b = std::move(b[k]), s.S = std::move(S[k]),
-      s.R = std::move(R[k]), s.r = std::move(r[k]), s.D = std::move(D[k]);
+    const bool last = k == N;
+    const Block& Ak = last ? none : A[k];
+    const Block& Bk = last ? none : B[k];
+    const Block& Sk = last ? none : S[k];
+    const Block& Rk = last ? none : R[k];
+    const Block& Dk = last ? none : D[k];
+    const Block& bk = last ? none : b[k];
+    const Block& rk = last ? none : r[k];
+    out.views.emplace_back(matrix(Ak), matrix(Bk), matrix(Q[k]), matrix(Sk), matrix(Rk), matrix(C[k]), matrix(Dk),
+                           vector(bk), vector(q[k]), vector(rk), vector(lg[k]), vector(ug[k]));
   }
-  return stages;
 }
 
 // The per-stage vectors end to end (rows entries in all)
@@ -212,15 +220,16 @@ static std::unique_ptr<BarrierSystem> barrier_system(
     const py::object& lg, const py::object& ug, const py::object& x_init_, const py::object& slack_lower,
     const py::object& slack_upper, const py::object& multiplier_lower, const py::object& multiplier_upper,
     double feedback_weight) {
-  std::vector<OcpQpStage> stages = to_stages(A, B, b, Q, S, R, q, r, C, D, lg, ug);
+  Stages stages;
+  to_stages(A, B, b, Q, S, R, q, r, C, D, lg, ug, stages);
   const Eigen::VectorXd x_init = vector_of(x_init_, "x_init");
   std::vector<Eigen::Index> sizes;
-  for (const OcpQpStage& stage : stages) sizes.push_back(stage.lg.size());
-  const Eigen::Index nu = stages.size() > 1 ? stages[0].B.cols() : 0;
+  for (const OcpQpStageView& stage : stages.views) sizes.push_back(stage.lg.size());
+  const Eigen::Index nu = stages.views.size() > 1 ? stages.views[0].B.cols() : 0;
   const OcpQpBarrierPoint point = barrier_point(sizes, slack_lower, slack_upper, multiplier_lower, multiplier_upper);
-  py::gil_scoped_release release;
+  py::gil_scoped_release release;  // (released before, so re-acquired before, the arrays of stages are let go)
   return std::unique_ptr<BarrierSystem>(
-      new BarrierSystem{OcpQpBarrierSystem(std::move(stages), x_init, point, feedback_weight), x_init.size(), nu,
+      new BarrierSystem{OcpQpBarrierSystem(stages.views, x_init, point, feedback_weight), x_init.size(), nu,
                         std::move(sizes), {}});
 }
 
@@ -231,10 +240,11 @@ void expose_optimization(py::module_& m) {
          const py::object& R, const py::object& q, const py::object& r, const py::object& C, const py::object& D,
          const py::object& lg, const py::object& ug, const py::object& x_init_, double tolerance,
          int max_iterations, double feedback_weight, const std::optional<Vectors>& active_set) {
-        const std::vector<OcpQpStage> stages = to_stages(A, B, b, Q, S, R, q, r, C, D, lg, ug);
+        Stages stages;
+        to_stages(A, B, b, Q, S, R, q, r, C, D, lg, ug, stages);
         const Eigen::VectorXd x_init = vector_of(x_init_, "x_init");
-        const size_t N = stages.size() - 1;
-        const Eigen::Index nu = N ? stages[0].B.cols() : 0;
+        const size_t N = stages.views.size() - 1;
+        const Eigen::Index nu = N ? stages.views[0].B.cols() : 0;
         OcpQpActiveSet guess;  // (read as numbers: 0.5 or 2**40 are refused, not truncated or wrapped)
         for (const Eigen::VectorXd& a : active_set.value_or(Vectors{})) {
           Eigen::VectorXi g(a.size());
@@ -244,7 +254,7 @@ void expose_optimization(py::module_& m) {
         OcpQpResult res;
         {
           py::gil_scoped_release release;
-          res = solve_ocp_qp(stages, x_init, {tolerance, max_iterations, feedback_weight}, guess);
+          res = solve_ocp_qp(stages.views, x_init, {tolerance, max_iterations, feedback_weight}, guess);
         }
         py::dict out;
         out["x"] = stacked(res.x, x_init.size());

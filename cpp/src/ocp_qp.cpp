@@ -97,8 +97,7 @@ namespace ocp_qp {
 
 class Solver {
  public:
-  Solver(std::vector<Stage> stages, const std::vector<OcpQpStage>& in, const VectorXd& x_init)
-      : st_(std::move(stages)), in_(in), nx_(x_init.size()) {
+  Solver(std::vector<Stage> stages, const VectorXd& x_init) : st_(std::move(stages)), nx_(x_init.size()) {
     for (const Stage& t : st_) {  // the data's scales, for the tolerances and the regularizations
       if (t.H.size()) hscale_ = std::max(hscale_, t.H.cwiseAbs().maxCoeff());
       if (t.g.size()) gscale_ = std::max(gscale_, t.g.cwiseAbs().maxCoeff());
@@ -121,7 +120,7 @@ class Solver {
         t.hold[j] = norm2 > 0.0 ? std::min(1.0 / delta_, kHold * hscale_ / norm2) : 1.0 / delta_;
       }
     }
-    const Eigen::Index nu = in_[0].B.cols();
+    const Eigen::Index nu = st_[0].B.cols();
     P_.resize(nx_, nx_), Qxx_.resize(nx_, nx_), PA_.resize(nx_, nx_), PB_.resize(nx_, nu), Quu_.resize(nu, nu), Qreg_.resize(nu, nu), KT_.resize(nx_, nu);
     p_.resize(nx_), dx_.resize(nx_), gu_.resize(nu), next_.resize(nx_);
     start(x_init);
@@ -139,7 +138,7 @@ class Solver {
       Stage& t = st_[k];
       t.z.setZero();
       t.z.head(nx_) = x;
-      if (k < N) x = in_[k].A * x + in_[k].b;
+      if (k < N) x = st_[k].A * x + st_[k].b;
       t.rows.times(t.z, t.s);
       t.s = (t.rows.beta - t.s).cwiseMax(1.0);
       t.lambda = t.s.cwiseInverse();
@@ -184,9 +183,9 @@ class Solver {
       if (k < N) {
         const VectorXd& next = st_[k + 1].pi;
         gu_ = t.grad.tail(t.nz - nx_);
-        gu_.noalias() += in_[k].B.transpose() * next;
+        gu_.noalias() += st_[k].B.transpose() * next;
         if (gu_.size()) dual = std::max(dual, gu_.cwiseAbs().maxCoeff());
-        t.pi.noalias() += in_[k].A.transpose() * next;
+        t.pi.noalias() += st_[k].A.transpose() * next;
       }
     }
   }
@@ -205,8 +204,8 @@ class Solver {
     P_ = st_[N].Hbar;
     for (int k = N - 1; k >= 0; --k) {
       Stage& t = st_[k];
-      const MatrixXd& A = in_[k].A;
-      const MatrixXd& B = in_[k].B;
+      const MatrixXd& A = st_[k].A;
+      const MatrixXd& B = st_[k].B;
       const Eigen::Index nu = t.nz - nx_;
       PA_.noalias() = P_ * A;
       PB_.noalias() = P_ * B;
@@ -267,11 +266,11 @@ class Solver {
       Stage& t = st_[k];
       const Eigen::Index nu = t.nz - nx_;
       t.kff = t.gbar.tail(nu);  // q_u = gbar_u + B^T p
-      t.kff.noalias() += in_[k].B.transpose() * p_;
+      t.kff.noalias() += st_[k].B.transpose() * p_;
       t.Quu.solveInPlace(t.kff);
       t.kff = -t.kff;
       next_ = t.gbar.head(nx_);  // p = q_x + A^T p + Qux^T kff
-      next_.noalias() += in_[k].A.transpose() * p_;
+      next_.noalias() += st_[k].A.transpose() * p_;
       next_.noalias() += t.Qux.transpose() * t.kff;
       p_.swap(next_);
     }
@@ -283,8 +282,8 @@ class Solver {
         auto du = t.dz.tail(t.nz - nx_);
         du = t.kff;
         du.noalias() += t.K * dx_;
-        next_.noalias() = in_[k].A * dx_;
-        next_.noalias() += in_[k].B * du;
+        next_.noalias() = st_[k].A * dx_;
+        next_.noalias() += st_[k].B * du;
         dx_.swap(next_);
       }
     }
@@ -464,6 +463,7 @@ class Solver {
   }
 
   int factorizations() const { return factorizations_; }
+  const std::vector<Stage>& stages() const { return st_; }
 
   // One Newton step toward s o lambda = mu from the point of factor_barrier, on its factorization (factored:
   // whether it succeeded; if not, the residuals at the point and the status "singular").
@@ -493,7 +493,7 @@ class Solver {
     OcpQpBarrierPoint& d = out.direction;
     for (int k = 0; k <= N; ++k) {
       Stage& t = st_[k];
-      const Eigen::Index ng = in_[k].lg.size();
+      const Eigen::Index ng = st_[k].lg.size();
       for (auto* v : {&d.slack_lower, &d.slack_upper, &d.multiplier_lower, &d.multiplier_upper})
         v->push_back(VectorXd::Zero(ng));
       for (size_t j = 0; j < t.rows.row.size(); ++j) {
@@ -676,8 +676,8 @@ class Solver {
       out.costates.push_back(t.pi);
       if (k < N) out.u.push_back(t.z.tail(t.nz - nx_));
       out.objective += 0.5 * t.z.dot(t.H * t.z) + t.g.dot(t.z);
-      VectorXd mult = VectorXd::Zero(in_[k].lg.size());
-      Eigen::VectorXi active = Eigen::VectorXi::Zero(in_[k].lg.size());
+      VectorXd mult = VectorXd::Zero(st_[k].lg.size());
+      Eigen::VectorXi active = Eigen::VectorXi::Zero(st_[k].lg.size());
       // The active set returned (a warm start's guess): where the interior point ended unpolished, a weakly
       // active row (a friction pyramid's facet at lift-off) is at s ~ lambda ~ sqrt(mu), and lambda > s calls
       // it either way; so a row counts as active from lambda > s / kReported on, for the warm start to hold
@@ -695,7 +695,7 @@ class Solver {
       out.multipliers.push_back(mult);
       const VectorXd v = t.F * t.z;
       for (Eigen::Index i = 0; i < v.size(); ++i)
-        out.violation = std::max({out.violation, in_[k].lg[i] - v[i], v[i] - in_[k].ug[i]});
+        out.violation = std::max({out.violation, st_[k].lg[i] - v[i], v[i] - st_[k].ug[i]});
     }
     return std::move(out);
   }
@@ -706,7 +706,6 @@ class Solver {
   int factorizations_ = 0;       // of the Newton systems (the solve's cost: O(N (nx + nu)^3) each)
   std::vector<std::array<VectorXd, 4>> backup_;  // z, s, lambda, y before a polish, or a barrier step's point
   std::vector<Eigen::Index> held_;               // a stage's held rows (redistribute_multipliers)
-  const std::vector<OcpQpStage>& in_;
   Eigen::Index nx_;
   double hscale_ = 1.0, gscale_ = 1.0, bscale_ = 1.0, delta_ = kRegularization;
   // the workspace of the recursions (sized once): the cost-to-go and its products, Q_xx, Q_uu, K^T
@@ -718,8 +717,8 @@ class Solver {
 
 using ocp_qp::Solver;
 
-OcpQpResult solve_ocp_qp(const std::vector<OcpQpStage>& stages, const VectorXd& x_init, const OcpQpSettings& settings,
-                         const OcpQpActiveSet& guess) {
+OcpQpResult solve_ocp_qp(const std::vector<OcpQpStageView>& stages, const VectorXd& x_init,
+                         const OcpQpSettings& settings, const OcpQpActiveSet& guess) {
   if (!(settings.tolerance > 0) || settings.max_iterations < 0)
     throw InvalidArgument("solve_ocp_qp: tolerance must be > 0 and max_iterations >= 0");
   if (!(settings.feedback_weight >= 0) || !std::isfinite(settings.feedback_weight))
@@ -738,38 +737,33 @@ OcpQpResult solve_ocp_qp(const std::vector<OcpQpStage>& stages, const VectorXd& 
                               " has entries other than -1 (lower bound held), 0 (free), 1 (upper bound held)");
     }
   }
-  return Solver(prepare(stages, x_init), stages, x_init).run(settings, x_init, guess);
+  return Solver(prepare(stages, x_init), x_init).run(settings, x_init, guess);
 }
 
-struct OcpQpBarrierSystem::Data {
-  std::vector<OcpQpStage> in;  // (the Solver reads its A, B, b and the rows' sizes)
-  Solver solver;
-  bool factored;
-  Data(std::vector<OcpQpStage> stages, const VectorXd& x_init)
-      : in(std::move(stages)), solver(prepare(in, x_init), in, x_init), factored(false) {}
-};
+std::vector<OcpQpStageView> views(const std::vector<OcpQpStage>& stages) {
+  return std::vector<OcpQpStageView>(stages.begin(), stages.end());
+}
 
-OcpQpBarrierSystem::OcpQpBarrierSystem(std::vector<OcpQpStage> stages, const VectorXd& x_init,
+OcpQpBarrierSystem::OcpQpBarrierSystem(const std::vector<OcpQpStageView>& stages, const VectorXd& x_init,
                                        const OcpQpBarrierPoint& point, double feedback_weight) {
   if (!(feedback_weight >= 0) || !std::isfinite(feedback_weight))
     throw InvalidArgument("ocp_qp_barrier_step: feedback_weight must be finite and >= 0");
-  data_ = std::make_unique<Data>(std::move(stages), x_init);  // (the stages checked first: the point is read by them)
-  const std::vector<OcpQpStage>& in = data_->in;
+  solver_ = std::make_unique<Solver>(prepare(stages, x_init), x_init);  // (the stages checked before the point)
   const char* names[] = {"slack_lower", "slack_upper", "multiplier_lower", "multiplier_upper"};
   const std::vector<VectorXd>* parts[] = {&point.slack_lower, &point.slack_upper, &point.multiplier_lower,
                                           &point.multiplier_upper};
   for (int p = 0; p < 4; ++p) {
-    if (parts[p]->size() != in.size())
+    if (parts[p]->size() != stages.size())
       throw InvalidArgument(std::string("ocp_qp_barrier_step: ") + names[p] + " must have " +
-                            std::to_string(in.size()) + " stages (N + 1), got " + std::to_string(parts[p]->size()));
-    for (size_t k = 0; k < in.size(); ++k) {
+                            std::to_string(stages.size()) + " stages (N + 1), got " + std::to_string(parts[p]->size()));
+    for (size_t k = 0; k < stages.size(); ++k) {
       const VectorXd& v = (*parts[p])[k];
-      if (v.size() != in[k].lg.size())
+      if (v.size() != stages[k].lg.size())
         throw InvalidArgument(std::string("ocp_qp_barrier_step: ") + names[p] + " of stage " + std::to_string(k) +
-                              " must have " + std::to_string(in[k].lg.size()) + " entries (one per row), got " +
+                              " must have " + std::to_string(stages[k].lg.size()) + " entries (one per row), got " +
                               std::to_string(v.size()));
       for (Eigen::Index i = 0; i < v.size(); ++i) {
-        const double lg = in[k].lg[i], ug = in[k].ug[i];
+        const double lg = stages[k].lg[i], ug = stages[k].ug[i];
         const bool equality = lg == ug, bounded = p % 2 == 0 ? std::isfinite(lg) : std::isfinite(ug);
         const bool read = equality ? p == 3 : bounded;
         if (read && !(equality ? std::isfinite(v[i]) : (v[i] > 0 && std::isfinite(v[i]))))
@@ -780,42 +774,36 @@ OcpQpBarrierSystem::OcpQpBarrierSystem(std::vector<OcpQpStage> stages, const Vec
       }
     }
   }
-  data_->factored = data_->solver.factor_barrier(point, feedback_weight);
+  factored_ = solver_->factor_barrier(point, feedback_weight);
 }
 
 OcpQpBarrierSystem::~OcpQpBarrierSystem() = default;
 OcpQpBarrierSystem::OcpQpBarrierSystem(OcpQpBarrierSystem&&) noexcept = default;
 OcpQpBarrierSystem& OcpQpBarrierSystem::operator=(OcpQpBarrierSystem&&) noexcept = default;
 
-int OcpQpBarrierSystem::factorizations() const { return data_->solver.factorizations(); }
-
-template <class Bounds>
-OcpQpBarrierStep OcpQpBarrierSystem::step(double mu, const Bounds& bounds) {
-  if (!(mu > 0) || !std::isfinite(mu)) throw InvalidArgument("ocp_qp_barrier_step: mu must be finite and > 0");
-  for (size_t k = 0; k < data_->in.size(); ++k) {
-    const auto [lg, ug] = bounds(k);
-    data_->solver.set_bounds(k, *lg, *ug);
-  }
-  return data_->solver.barrier_step(mu, data_->factored);
-}
+int OcpQpBarrierSystem::factorizations() const { return solver_->factorizations(); }
 
 OcpQpBarrierStep OcpQpBarrierSystem::step(double mu) {
-  return step(mu, [&](size_t k) { return std::pair{&data_->in[k].lg, &data_->in[k].ug}; });
+  if (!(mu > 0) || !std::isfinite(mu)) throw InvalidArgument("ocp_qp_barrier_step: mu must be finite and > 0");
+  for (size_t k = 0; k < solver_->stages().size(); ++k)
+    solver_->set_bounds(k, solver_->stages()[k].lg, solver_->stages()[k].ug);  // (the stages' own)
+  return solver_->barrier_step(mu, factored_);
 }
 
 OcpQpBarrierStep OcpQpBarrierSystem::step(double mu, const std::vector<VectorXd>& lg, const std::vector<VectorXd>& ug) {
-  const std::vector<OcpQpStage>& in = data_->in;
-  if (lg.size() != in.size() || ug.size() != in.size())
-    throw InvalidArgument("ocp_qp_barrier_step: the moved bounds lg and ug must have " + std::to_string(in.size()) +
+  if (!(mu > 0) || !std::isfinite(mu)) throw InvalidArgument("ocp_qp_barrier_step: mu must be finite and > 0");
+  const std::vector<Stage>& st = solver_->stages();
+  if (lg.size() != st.size() || ug.size() != st.size())
+    throw InvalidArgument("ocp_qp_barrier_step: the moved bounds lg and ug must have " + std::to_string(st.size()) +
                           " stages (N + 1), got " + std::to_string(lg.size()) + " and " + std::to_string(ug.size()));
-  for (size_t k = 0; k < in.size(); ++k) {
-    const Eigen::Index ng = in[k].lg.size();
+  for (size_t k = 0; k < st.size(); ++k) {
+    const Eigen::Index ng = st[k].lg.size();
     if (lg[k].size() != ng || ug[k].size() != ng)
       throw InvalidArgument("ocp_qp_barrier_step: the moved bounds lg and ug of stage " + std::to_string(k) +
                             " must have " + std::to_string(ng) + " entries (one per row), got " +
                             std::to_string(lg[k].size()) + " and " + std::to_string(ug[k].size()));
     for (Eigen::Index i = 0; i < ng; ++i) {
-      const double l = lg[k][i], u = ug[k][i], l0 = in[k].lg[i], u0 = in[k].ug[i];
+      const double l = lg[k][i], u = ug[k][i], l0 = st[k].lg[i], u0 = st[k].ug[i];
       const bool same = (l == u) == (l0 == u0) && std::isfinite(l) == std::isfinite(l0) &&
                         std::isfinite(u) == std::isfinite(u0) && !std::isnan(l) && !std::isnan(u) && l <= u;
       if (!same)
@@ -825,13 +813,14 @@ OcpQpBarrierStep OcpQpBarrierSystem::step(double mu, const std::vector<VectorXd>
                               "]: moved bounds keep the rows' equalities and finite sides, lg <= ug, no NaN");
     }
   }
-  return step(mu, [&](size_t k) { return std::pair{&lg[k], &ug[k]}; });
+  for (size_t k = 0; k < st.size(); ++k) solver_->set_bounds(k, lg[k], ug[k]);
+  return solver_->barrier_step(mu, factored_);
 }
 
-OcpQpBarrierStep ocp_qp_barrier_step(std::vector<OcpQpStage> stages, const VectorXd& x_init,
+OcpQpBarrierStep ocp_qp_barrier_step(const std::vector<OcpQpStageView>& stages, const VectorXd& x_init,
                                      const OcpQpBarrierPoint& point, double mu, double feedback_weight) {
   if (!(mu > 0) || !std::isfinite(mu)) throw InvalidArgument("ocp_qp_barrier_step: mu must be finite and > 0");
-  return OcpQpBarrierSystem(std::move(stages), x_init, point, feedback_weight).step(mu);
+  return OcpQpBarrierSystem(stages, x_init, point, feedback_weight).step(mu);
 }
 
 }  // namespace pyoptc

@@ -13,13 +13,17 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // (x - x is 0 for a finite x and NaN otherwise, and a sum of zeros stays 0: one vectorized pass, where Eigen's
-// allFinite tests entry by entry and was half of prepare's time on a legged SQP's QP)
-void check_finite(const MatrixXd& M, const char* what, int k) {
-  if (!((M.array() - M.array()).sum() == 0.0)) throw InvalidArgument(std::string("solve_ocp_qp: ") + what + " of stage " + std::to_string(k) +
-                                            " has non-finite entries");
+// allFinite tests entry by entry and was half of prepare's time on a legged SQP's QP; on the solver's own
+// contiguous copies, not on the caller's data, which may be strided)
+template <class Derived>
+void check_finite(const Eigen::MatrixBase<Derived>& M, const char* what, int k) {
+  if (!((M.array() - M.array()).sum() == 0.0))
+    throw InvalidArgument(std::string("solve_ocp_qp: ") + what + " of stage " + std::to_string(k) +
+                          " has non-finite entries");
 }
 
-void check_shape(const MatrixXd& M, Eigen::Index rows, Eigen::Index cols, const char* what, int k) {
+template <class Derived>
+void check_shape(const Eigen::DenseBase<Derived>& M, Eigen::Index rows, Eigen::Index cols, const char* what, int k) {
   if (M.rows() != rows || M.cols() != cols)
     throw InvalidArgument(std::string("solve_ocp_qp: ") + what + " of stage " + std::to_string(k) + " must be (" +
                           std::to_string(rows) + ", " + std::to_string(cols) + "), got (" +
@@ -72,7 +76,7 @@ Rows split_rows(const MatrixXd& F, const VectorXd& lg, const VectorXd& ug, int k
 
 }  // namespace
 
-std::vector<Stage> prepare(const std::vector<OcpQpStage>& in, const VectorXd& x_init) {
+std::vector<Stage> prepare(const std::vector<OcpQpStageView>& in, const VectorXd& x_init) {
   if (in.size() < 2) throw InvalidArgument("solve_ocp_qp: need N >= 1 stages and the last one (N + 1 in all)");
   const int N = static_cast<int>(in.size()) - 1;
   const Eigen::Index nx = x_init.size(), nu = in[0].B.cols();
@@ -80,48 +84,56 @@ std::vector<Stage> prepare(const std::vector<OcpQpStage>& in, const VectorXd& x_
   if (!x_init.allFinite()) throw InvalidArgument("solve_ocp_qp: x_init has non-finite entries");
   std::vector<Stage> st(in.size());
   for (int k = 0; k <= N; ++k) {
-    const OcpQpStage& s = in[k];
+    const OcpQpStageView& s = in[k];
     const bool last = k == N;
     const Eigen::Index nuk = last ? 0 : nu, ng = s.lg.size();
     if (s.ug.size() != ng)
       throw InvalidArgument("solve_ocp_qp: lg and ug of stage " + std::to_string(k) + " differ in size");
     check_shape(s.Q, nx, nx, "Q", k);
-    check_finite(s.Q, "Q", k);
     if (s.q.size() != nx) throw InvalidArgument("solve_ocp_qp: q of stage " + std::to_string(k) + " must have nx entries");
-    check_finite(s.q, "q", k);
-    MatrixXd F(ng, nx + nuk);
-    if (ng > 0) {
-      check_shape(s.C, ng, nx, "C", k);
-      check_finite(s.C, "C", k);
-      F.leftCols(nx) = s.C;
-    }
-    Stage& t = st[k];
-    t.nz = static_cast<int>(nx + nuk);
-    t.H = MatrixXd::Zero(t.nz, t.nz);
-    t.g = VectorXd::Zero(t.nz);
-    t.H.topLeftCorner(nx, nx) = 0.5 * (s.Q + s.Q.transpose());
-    t.g.head(nx) = s.q;
+    if (ng > 0) check_shape(s.C, ng, nx, "C", k);
     if (!last) {
       check_shape(s.A, nx, nx, "A", k);
       check_shape(s.B, nx, nu, "B", k);
       check_shape(s.S, nu, nx, "S", k);
       check_shape(s.R, nu, nu, "R", k);
-      for (const auto& [M, what] : {std::pair{&s.A, "A"}, {&s.B, "B"}, {&s.S, "S"}, {&s.R, "R"}}) check_finite(*M, what, k);
       if (s.b.size() != nx || s.r.size() != nu)
         throw InvalidArgument("solve_ocp_qp: b (nx) or r (nu) of stage " + std::to_string(k) + " has the wrong size");
-      check_finite(s.b, "b", k);
-      check_finite(s.r, "r", k);
-      if (ng > 0) {
-        check_shape(s.D, ng, nu, "D", k);
-        check_finite(s.D, "D", k);
-        F.rightCols(nu) = s.D;
-      }
-      t.H.bottomRightCorner(nu, nu) = 0.5 * (s.R + s.R.transpose());
-      t.H.bottomLeftCorner(nu, nx) = s.S;
-      t.H.topRightCorner(nx, nu) = s.S.transpose();
-      t.g.tail(nu) = s.r;
+      if (ng > 0) check_shape(s.D, ng, nu, "D", k);
     }
-    t.rows = split_rows(F, s.lg, s.ug, k);
+    // the solver's copies, each checked finite where it holds one field's entries
+    Stage& t = st[k];
+    t.nz = static_cast<int>(nx + nuk);
+    t.H.resize(t.nz, t.nz);
+    t.g.resize(t.nz);
+    auto Hxx = t.H.topLeftCorner(nx, nx);
+    Hxx = s.Q;
+    check_finite(Hxx, "Q", k);
+    Hxx = 0.5 * (Hxx + Hxx.transpose()).eval();
+    t.g.head(nx) = s.q;
+    check_finite(t.g.head(nx), "q", k);
+    MatrixXd F(ng, nx + nuk);
+    if (ng > 0) F.leftCols(nx) = s.C;  // (a stage without rows may give C and D of any empty shape)
+    check_finite(F.leftCols(nx), "C", k);
+    if (!last) {
+      t.A = s.A, t.B = s.B, t.b = s.b;
+      check_finite(t.A, "A", k);
+      check_finite(t.B, "B", k);
+      check_finite(t.b, "b", k);
+      auto Huu = t.H.bottomRightCorner(nu, nu), Hux = t.H.bottomLeftCorner(nu, nx);
+      Huu = s.R;
+      check_finite(Huu, "R", k);
+      Huu = 0.5 * (Huu + Huu.transpose()).eval();
+      Hux = s.S;
+      check_finite(Hux, "S", k);
+      t.H.topRightCorner(nx, nu) = Hux.transpose();
+      t.g.tail(nu) = s.r;
+      check_finite(t.g.tail(nu), "r", k);
+      if (ng > 0) F.rightCols(nu) = s.D;
+      check_finite(F.rightCols(nu), "D", k);
+    }
+    t.lg = s.lg, t.ug = s.ug;
+    t.rows = split_rows(F, t.lg, t.ug, k);
     t.F = std::move(F);
   }
   return st;

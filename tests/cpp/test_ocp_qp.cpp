@@ -1,4 +1,5 @@
 // The Riccati interior point of ocp_qp.hpp on problems with closed-form solutions.
+#include <array>
 #include <cmath>
 
 #include <doctest/doctest.h>
@@ -145,4 +146,46 @@ TEST_CASE("a barrier system factors once and steps for each mu and for moved bou
   const std::vector<Eigen::VectorXd> infinite = {Eigen::VectorXd::Constant(1, -INFINITY), Eigen::VectorXd::Zero(0)};
   CHECK_THROWS_AS(system.step(0.1, infinite, ug), InvalidArgument);  // (a side's bound must stay finite)
   CHECK_THROWS_AS(system.step(0.1, {lg[0]}, {ug[0]}), InvalidArgument);
+}
+
+TEST_CASE("stages viewed in row-major storage (NumPy's) give the solution of their column-major copies, to the bit") {
+  // x in R^2, u in R^2 (so that a transposed read would show), a coupling S, an upper bound on 0.5 x_0 - 0.2 x_1 + u_0 + 2 u_1
+  const int N = 3;
+  std::vector<OcpQpStage> st(N + 1);
+  for (int k = 0; k <= N; ++k) {
+    OcpQpStage& s = st[k];
+    s.Q = (Eigen::MatrixXd(2, 2) << 2.0, 0.3, 0.3, 1.0 + k).finished();
+    s.q = (Eigen::VectorXd(2) << 0.1 * k, -1.0).finished();
+    s.C = (Eigen::MatrixXd(1, 2) << 0.5, -0.2).finished();
+    s.lg = Eigen::VectorXd::Constant(1, -INFINITY), s.ug = Eigen::VectorXd::Constant(1, -0.5);
+    if (k < N) {
+      s.A = (Eigen::MatrixXd(2, 2) << 1.0, 0.1, 0.0, 1.0).finished();
+      s.B = (Eigen::MatrixXd(2, 2) << 0.0, 0.2, 0.1, 0.3).finished();
+      s.S = (Eigen::MatrixXd(2, 2) << 0.1, 0.0, 0.2, -0.1).finished();
+      s.R = (Eigen::MatrixXd(2, 2) << 1.0, 0.2, 0.2, 2.0).finished();
+      s.b = (Eigen::VectorXd(2) << 0.0, -0.05).finished(), s.r = Eigen::VectorXd::Constant(2, 0.2);
+      s.D = (Eigen::MatrixXd(1, 2) << 1.0, 2.0).finished();
+    }
+  }
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  std::vector<std::array<RowMajor, 7>> copies;  // (A, B, Q, S, R, C, D row-major)
+  for (const OcpQpStage& s : st) copies.push_back({s.A, s.B, s.Q, s.S, s.R, s.C, s.D});
+  std::vector<OcpQpStageView> rows;
+  for (size_t k = 0; k < st.size(); ++k) {
+    auto view = [&](int i) {
+      return OcpQpStageView::row_major(copies[k][i].data(), copies[k][i].rows(), copies[k][i].cols());
+    };
+    const OcpQpStage& s = st[k];
+    rows.emplace_back(view(0), view(1), view(2), view(3), view(4), view(5), view(6), OcpQpStageView::vector(s.b),
+                      OcpQpStageView::vector(s.q), OcpQpStageView::vector(s.r), OcpQpStageView::vector(s.lg),
+                      OcpQpStageView::vector(s.ug));
+  }
+  const Eigen::VectorXd x0 = (Eigen::VectorXd(2) << 1.0, -0.5).finished();
+  const auto a = solve_ocp_qp(st, x0), b = solve_ocp_qp(rows, x0);
+  REQUIRE(a.converged);
+  int held = 0;  // (a bound holds: the rows are read, not only the costs)
+  for (const auto& set : a.active_set) held += set.size() ? set[0] : 0;
+  CHECK(held > 0);
+  for (int k = 0; k < N; ++k) CHECK(a.u[k] == b.u[k]);
+  for (int k = 0; k <= N; ++k) CHECK(a.x[k] == b.x[k]);
 }

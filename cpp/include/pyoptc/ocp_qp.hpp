@@ -31,6 +31,31 @@ struct OcpQpStage {
   Eigen::VectorXd b, q, r, lg, ug;
 };
 
+// Stage k's data as OcpQpStage's, borrowed in any storage order (an OcpQpStage's column-major matrices, or a
+// caller's row-major arrays, NumPy's): the solvers read it once, into their own form, and keep no reference.
+struct OcpQpStageView {
+  using Matrix = Eigen::Map<const Eigen::MatrixXd, 0, Eigen::Stride<Eigen::Dynamic, Eigen::Dynamic>>;
+  using Vector = Eigen::Map<const Eigen::VectorXd>;
+  Matrix A, B, Q, S, R, C, D;
+  Vector b, q, r, lg, ug;
+
+  static Matrix column_major(const Eigen::MatrixXd& M) { return {M.data(), M.rows(), M.cols(), {M.rows(), 1}}; }
+  static Matrix row_major(const double* data, Eigen::Index rows, Eigen::Index cols) {
+    return {data, rows, cols, {1, cols}};
+  }
+  static Vector vector(const Eigen::VectorXd& v) { return {v.data(), v.size()}; }
+  explicit OcpQpStageView(const OcpQpStage& s)
+      : A(column_major(s.A)), B(column_major(s.B)), Q(column_major(s.Q)), S(column_major(s.S)),
+        R(column_major(s.R)), C(column_major(s.C)), D(column_major(s.D)), b(vector(s.b)), q(vector(s.q)),
+        r(vector(s.r)), lg(vector(s.lg)), ug(vector(s.ug)) {}
+  OcpQpStageView(Matrix A_, Matrix B_, Matrix Q_, Matrix S_, Matrix R_, Matrix C_, Matrix D_, Vector b_, Vector q_,
+                 Vector r_, Vector lg_, Vector ug_)
+      : A(A_), B(B_), Q(Q_), S(S_), R(R_), C(C_), D(D_), b(b_), q(q_), r(r_), lg(lg_), ug(ug_) {}
+};
+
+// The views of stages
+std::vector<OcpQpStageView> views(const std::vector<OcpQpStage>& stages);
+
 // Which rows hold at the solution, per stage (ng_k,): +1 its upper bound, -1 its lower one, 0 neither (an
 // equality row always holds; a side without a bound cannot). A guess, for a warm start; empty: none.
 using OcpQpActiveSet = std::vector<Eigen::VectorXi>;
@@ -111,8 +136,11 @@ class OcpQpBarrierSystem {
  public:
   // InvalidArgument as solve_ocp_qp, and on a point of the wrong sizes, a non-positive or non-finite slack or
   // multiplier of a bounded side, a non-finite equality multiplier, or feedback_weight < 0 or not finite.
-  OcpQpBarrierSystem(std::vector<OcpQpStage> stages, const Eigen::VectorXd& x_init, const OcpQpBarrierPoint& point,
-                     double feedback_weight = 0.0);
+  OcpQpBarrierSystem(const std::vector<OcpQpStageView>& stages, const Eigen::VectorXd& x_init,
+                     const OcpQpBarrierPoint& point, double feedback_weight = 0.0);
+  OcpQpBarrierSystem(const std::vector<OcpQpStage>& stages, const Eigen::VectorXd& x_init,
+                     const OcpQpBarrierPoint& point, double feedback_weight = 0.0)
+      : OcpQpBarrierSystem(views(stages), x_init, point, feedback_weight) {}
   ~OcpQpBarrierSystem();
   OcpQpBarrierSystem(OcpQpBarrierSystem&&) noexcept;
   OcpQpBarrierSystem& operator=(OcpQpBarrierSystem&&) noexcept;
@@ -126,19 +154,25 @@ class OcpQpBarrierSystem {
   int factorizations() const;
 
  private:
-  struct Data;
-  std::unique_ptr<Data> data_;
-  template <class Bounds>
-  OcpQpBarrierStep step(double mu, const Bounds& bounds);  // bounds(k): stage k's (&lg, &ug)
+  std::unique_ptr<ocp_qp::Solver> solver_;
+  bool factored_ = false;
 };
 
 // One barrier step, OcpQpBarrierSystem(stages, x_init, point, feedback_weight).step(mu) (its InvalidArguments).
-OcpQpBarrierStep ocp_qp_barrier_step(std::vector<OcpQpStage> stages, const Eigen::VectorXd& x_init,
+OcpQpBarrierStep ocp_qp_barrier_step(const std::vector<OcpQpStageView>& stages, const Eigen::VectorXd& x_init,
                                      const OcpQpBarrierPoint& point, double mu, double feedback_weight = 0.0);
+inline OcpQpBarrierStep ocp_qp_barrier_step(const std::vector<OcpQpStage>& stages, const Eigen::VectorXd& x_init,
+                                            const OcpQpBarrierPoint& point, double mu, double feedback_weight = 0.0) {
+  return ocp_qp_barrier_step(views(stages), x_init, point, mu, feedback_weight);
+}
 
 // The solution of the problem (InvalidArgument on inconsistent sizes, non-finite data, lg > ug, or a guess
 // of the active set of the wrong size or with entries other than -1, 0, 1).
-OcpQpResult solve_ocp_qp(const std::vector<OcpQpStage>& stages, const Eigen::VectorXd& x_init,
+OcpQpResult solve_ocp_qp(const std::vector<OcpQpStageView>& stages, const Eigen::VectorXd& x_init,
                          const OcpQpSettings& settings = {}, const OcpQpActiveSet& guess = {});
+inline OcpQpResult solve_ocp_qp(const std::vector<OcpQpStage>& stages, const Eigen::VectorXd& x_init,
+                                const OcpQpSettings& settings = {}, const OcpQpActiveSet& guess = {}) {
+  return solve_ocp_qp(views(stages), x_init, settings, guess);
+}
 
 }  // namespace pyoptc

@@ -1,8 +1,9 @@
 #pragma once
 // The stages of solve_ocp_qp (ocp_qp.hpp) in its solver's form: each stage's rows split into inequalities
 // G z <= beta (the general rows, then the bounds, whose barrier stays diagonal) and equalities E z = e, with the
-// iterate and the workspace the solver sizes once per solve; prepare checks the problem's data and builds
-// them. Data and checks only: the interior point is in ocp_qp.cpp, and nothing here iterates.
+// iterate and the workspace the solver sizes once per solve; prepare checks the problem's data (viewed, in any
+// storage order: OcpQpStageView) and builds them, each stage's own copy of what the solver reads. Data and
+// checks only: the interior point is in ocp_qp.cpp, and nothing here iterates.
 #include <vector>
 
 #include <Eigen/Cholesky>
@@ -59,6 +60,9 @@ struct Rows {
 
 struct Stage {
   int nz = 0;
+  MatrixXd A, B;  // the dynamics (none on the last stage)
+  VectorXd b;
+  VectorXd lg, ug;  // the rows' bounds, as given
   MatrixXd H;  // [Q S^T; S R] (nz, nz), symmetrized
   VectorXd g;  // [q; r]
   MatrixXd F;  // [C D] (ng, nz)
@@ -77,6 +81,6 @@ struct Stage {
 };
 
 // The stages in the solver's form, checked (InvalidArgument naming the stage and the field).
-std::vector<Stage> prepare(const std::vector<OcpQpStage>& in, const VectorXd& x_init);
+std::vector<Stage> prepare(const std::vector<OcpQpStageView>& in, const VectorXd& x_init);
 
 }  // namespace pyoptc::ocp_qp
