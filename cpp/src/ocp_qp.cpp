@@ -357,7 +357,10 @@ class Solver {
   }
 
   // The method of multipliers on the factored system of the held rows (weights W: 1 / delta held, 0 dropped),
-  // while each pass gains a digit (to round-off: the tolerance is the acceptance, not the target); true if the
+  // while each pass reduces the error, at most 6 (to round-off: the tolerance is the acceptance, not the target;
+  // on a degenerate legged QP the first passes' dual residual is round-off, a few times the tolerance, and fell by
+  // less than a digit before the passes that reach 1e-5 of it, so that stopping there made the warm start of the
+  // Solo12 jump's last QP succeed or fail on the last bits of its data: 13 of 20 perturbations of 1e-15); true if the
   // result is feasible, complementary (the held rows at their bound, the others' multipliers 0), stationary
   // and of the right signs to the tolerance. Leaves s = beta - G z.
   bool multiplier_passes(double tol) {
@@ -376,7 +379,7 @@ class Solver {
           violation = std::max(violation, t.W[j] > 0.0 ? std::abs(t.s[j]) : -t.s[j]),
           wrong_sign = std::max(wrong_sign, -t.lambda[j]);
       const double error = std::max({violation / primal_tol, equality / primal_tol, dual / dual_tol});
-      if (pass == 6 || error > 0.1 * last || error * tol < 1e-15 || wrong_sign > std::sqrt(tol) * gscale_) {
+      if (pass == 6 || error >= last || error * tol < 1e-15 || wrong_sign > std::sqrt(tol) * gscale_) {
         return error <= 1.0 && wrong_sign <= dual_tol;
       }
       last = error;

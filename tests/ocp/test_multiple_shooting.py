@@ -311,3 +311,12 @@ def test_the_jumps_last_qp_is_solved_exactly_by_a_warm_start_from_its_own_active
     np.testing.assert_allclose(warm["u"], exact["u"], atol=1e-9 * scale)
     np.testing.assert_allclose(warm["x"], exact["x"], atol=1e-9 * scale)
     assert warm["violation"] <= 1e-12 and warm["objective"] == pytest.approx(exact["objective"], abs=1e-12)
+    # and whatever the last bits of the data (a build's round-off): the QP's q perturbed by 1e-15 relative, its own
+    # cold solve's active set warm starts it (the method of multipliers' passes were stopped where a pass gained
+    # less than a digit: 13 of 20 such perturbations)
+    rng = np.random.default_rng(0)
+    for _ in range(10):
+        perturbed = dict(qp, q=qp["q"] * (1 + 1e-15 * rng.standard_normal(qp["q"].shape)))
+        cold = pyoptc.solve_ocp_qp(**perturbed)
+        warm = pyoptc.solve_ocp_qp(**perturbed, active_set=cold["active_set"])
+        assert warm["warm_started"] and warm["factorizations"] <= 2, (warm["warm_started"], warm["factorizations"])
