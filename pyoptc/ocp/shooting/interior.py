@@ -5,8 +5,10 @@ interior-point iterations, each a Riccati factorization, and the Solo12 jump's 2
 one Newton step of the barrier problem an iteration instead, IPOPT's scheme (Waechter & Biegler, Math. Prog. 106,
 2006) on the stage-wise Riccati recursion (FATROP's: Vanroye et al., IROS 2023). The rows of the QP at the iterate
 (the pyramids, heights, goals and boxes of ShootingTranscription.qp; -lg and ug are each side's slack there) get
-slacks s > 0 and multipliers lambda > 0 that are carried across the iterations. pyoptc.ocp_qp_barrier_step gives
-the Newton step toward s o lambda = mu of that QP from the point. The primal trial points are the SQP's closed-loop
+slacks s > 0 and multipliers lambda > 0 that are carried across the iterations. pyoptc.OcpQpBarrierSystem factors
+the Newton system of that QP at the point once and gives its steps toward s o lambda = mu (for each mu while mu
+falls at the point, and for the correction below: one solve each, so that an iteration costs one factorization; on
+the jump 29 instead of 40, the same plan to the bit). The primal trial points are the SQP's closed-loop
 rollouts with the Newton system's own gains (the rows held by their barrier weights lambda / s; the SQP caps its
 polished QPs' weights at rollout.ROW_WEIGHT, which costs a second factorization: here the cap took as many
 iterations and twice the factorizations, 66 against 34 on the Solo12 jump). The slacks move linearly, each by the
@@ -19,12 +21,12 @@ violation. Measured: with the slacks only pushed up to the rows' own, a row that
 rollout counted as violated, and the Talos squat's first step was cut to alpha 3e-3 for 100 iterations.
 
 Where the first trial point is refused and its violation grew, IPOPT's second-order correction (Waechter & Biegler
-2006, sec. 2.4) is tried once before the step is halved: the barrier step again from the same point and
-linearization with each row moved to the trial point (corrected_stages), rolled out at its own fraction to the
+2006, sec. 2.4) is tried once before the step is halved: the barrier step of the same system (point, linearization
+and factorization) with each row moved to the trial point (corrected_bounds), rolled out at its own fraction to the
 boundary. Near a solution the rows nearest their bounds (a landing's pyramid facets, slack ~1e-12) left them by
 the square of a full step (the Maratos effect) and the merit took alpha 1/2 for 7 of the jump's 31 iterations;
-with the correction the jump takes 29 iterations (40 factorizations), the trot 16 instead of 19, the squat 9
-instead of 10, and the jump ends at a violation of 8e-15 instead of 2e-10. (The SQP's QPs corrected the same way
+with the correction the jump takes 29 iterations, the trot 16 instead of 19, the squat 9 instead of 10, and the
+jump ends at a violation of 8e-15 instead of 2e-10. (The SQP's QPs corrected the same way
 lost their warm starts on the jump, 100 iterations: docs/speed.md.)
 
 mu starts at 1e-2 and falls by IPOPT's monotone rule, mu <- max(tol / 10, min(0.2 mu, mu^1.5)), once the barrier
@@ -33,12 +35,13 @@ model's predicted change of the cost relative to 1 + |phi|. IPOPT's reduced grad
 Hessian (on the jump it stayed above 0.1 from mu = 2e-6 on). It converges when mu is at its floor, the violation is
 <= tol and the model predicts, or a full step makes, a cost change <= tol_cost (1 + |phi|), the SQP's test.
 
-Measured (2026-12-24 23:49-23:55, `benchmarks/bench_legged.py --tasks jump,squat,trot`, four runs, load ~1): the
-Solo12 jump took 29 iterations and 40 factorizations, 0.40-0.44 s (crocoddyl's FDDP 0.09-0.14 s; the SQP, at 21:39, 25
-iterations and 326 factorizations, 0.97 s against the interior point's 0.65 s then), the trot 16 iterations, 0.24-0.39
-s (the SQP 12), the Talos squat 9, 0.13-0.19 s (the SQP 10). The plans are the SQP's (cost to 3e-10 relative). From
-a plan the SQP is faster (its QPs warm start; the interior point starts again at mu = 1e-2: from the jump's own plan
-11 iterations against 1), which is why Problem.solve uses it with guess=. This module must not import the problem.
+Measured (2026-12-25 02:00-02:06, alternating with the build before OcpQpBarrierSystem, load ~1; docs/speed.md):
+the Solo12 jump 29 iterations and 29 factorizations, the fastest of 7 fresh solves 0.32-0.35 s (5 % faster than
+with a factorization per barrier step; `benchmarks/bench_legged.py`: crocoddyl's FDDP 0.06-0.12 s in the same
+runs, 4.0-5.6x; the SQP 25 iterations and 326 factorizations), the trot 16 iterations, 0.20-0.22 s, the Talos
+squat 9, 0.09-0.12 s (the SQP 12 and 10). The plans are the SQP's (cost to 3e-10 relative). From a plan the SQP
+is faster (its QPs warm start; the interior point starts again at mu = 1e-2: from the jump's own plan 11
+iterations against 1), which is why Problem.solve uses it with guess=. This module must not import the problem.
 """
 from __future__ import annotations
 
