@@ -372,8 +372,8 @@ class JointController(TorqueSource):
         ...
 class OcpQpBarrierSystem:
     """
-    The Newton system of ocp_qp_barrier_step at one primal-dual point, factored once: its steps
-    for several mu (an interior point whose mu falls at the same iterate) and with the rows' bounds
+    The Newton system of ocp_qp_barrier_step at one primal-dual point, factored once: its
+    steps for several mu (an interior point whose mu falls at the same iterate) and with the rows' bounds
     moved (IPOPT's second-order correction: the same rows, point and factorization; Waechter &
     Biegler, Math. Prog. 106, 2006, sec. 2.4), each by one backward and forward solve on that
     factorization.

@@ -369,8 +369,8 @@ solve_ocp_qp's, and on a point of the wrong sizes, a non-positive or non-finite 
 bounded side, or mu <= 0. One step of OcpQpBarrierSystem, which gives several from one factorization.)");
 
   py::class_<BarrierSystem>(m, "OcpQpBarrierSystem",
-                            R"(The Newton system of ocp_qp_barrier_step at one primal-dual point, factored once: its steps
-for several mu (an interior point whose mu falls at the same iterate) and with the rows' bounds
+                            R"(The Newton system of ocp_qp_barrier_step at one primal-dual point, factored once: its
+steps for several mu (an interior point whose mu falls at the same iterate) and with the rows' bounds
 moved (IPOPT's second-order correction: the same rows, point and factorization; Waechter &
 Biegler, Math. Prog. 106, 2006, sec. 2.4), each by one backward and forward solve on that
 factorization.

@@ -149,7 +149,8 @@ TEST_CASE("a barrier system factors once and steps for each mu and for moved bou
 }
 
 TEST_CASE("stages viewed in row-major storage (NumPy's) give the solution of their column-major copies, to the bit") {
-  // x in R^2, u in R^2 (so that a transposed read would show), a coupling S, an upper bound on 0.5 x_0 - 0.2 x_1 + u_0 + 2 u_1
+  // x in R^2, u in R^2 (so that a transposed read would show), a coupling S, an upper bound on
+  // 0.5 x_0 - 0.2 x_1 + u_0 + 2 u_1
   const int N = 3;
   std::vector<OcpQpStage> st(N + 1);
   for (int k = 0; k <= N; ++k) {
