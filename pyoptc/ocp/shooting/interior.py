@@ -44,8 +44,8 @@ by 1e-15 it took 27-35 iterations in 13 of 16 runs and 52-59 in 3, a tail at mu 
 rows by the square of the step and the corrected ones raise the cost, the Gauss-Newton model lacking the rows' and
 the dynamics' curvature (docs/speed.md; benchmarks/bench_legged_roundoff.py). The plans are the SQP's (cost to
 3e-10 relative). From a plan the SQP is faster (its QPs warm start; the interior point starts again at mu = 1e-2:
-from the jump's own plan 11 iterations against 1), which is why Problem.solve uses it with guess=. This module must
-not import the problem.
+from the jump's own plan 11 iterations against 1), which is why Problem.solve uses it with guess=.
+This module must not import the problem.
 """
 from __future__ import annotations
 
