@@ -15,7 +15,6 @@ namespace py = pybind11;
 
 namespace pyoptc::bind {
 
-using Matrices = std::vector<Eigen::MatrixXd>;
 using Vectors = std::vector<Eigen::VectorXd>;
 
 static void check_count(size_t got, size_t want, const char* what) {
@@ -31,8 +30,6 @@ static py::array_t<double> stacked(const Vectors& v, Eigen::Index n) {
     for (Eigen::Index j = 0; j < n; ++j) a(static_cast<py::ssize_t>(i), j) = v[i][j];
   return out;
 }
-
-using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 // An array of real numbers as float64, C-ordered (a NumPy array of those is read in place), else InvalidArgument:
 // complex, object, string or date entries are refused by name (a cast would drop an imaginary part silently)
