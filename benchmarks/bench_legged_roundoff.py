@@ -6,7 +6,8 @@ solver's path may move with them; one run's iteration count is then one draw. He
 --fields) are multiplied by 1 + 1e-15 n, n standard normal from the seed (seed 0: unperturbed), on a fresh Problem
 of bench_legged.py's tasks, and each run's iterations, factorizations, solve time and cost are printed, then their
 spread. Measured 2026-12-25 (docs/speed.md): the Solo12 jump 27-35 iterations in 13 of 16 seeds and 52-59 in 3
-with the interior point; the trot, the squat and the SQP did not move.
+with the interior point on Gauss-Newton's Hessian alone, 28-32 in 16 of 16 with the structured secant in its tail
+(pyoptc.ocp.shooting.secant); the trot (16), the squat (9) and the SQP did not move.
 
     .venv/bin/python benchmarks/bench_legged_roundoff.py --tasks jump --seeds 16
     .venv/bin/python benchmarks/bench_legged_roundoff.py --tasks jump,trot --solver sqp --fields Q,S,R,q,r
@@ -32,10 +33,12 @@ def perturbed_qp(seed: int, fields: list[str], scale: float):
     rng, qp = np.random.default_rng(seed), ShootingTranscription.qp
 
     def wrapped(self, *args, **kwargs):
-        st, boxes = qp(self, *args, **kwargs)
-        if seed:
-            st = dict(st, **{key: st[key] * (1 + scale * rng.standard_normal(np.shape(st[key]))) for key in fields})
-        return st, boxes
+        out = qp(self, *args, **kwargs)
+        if not seed:
+            return out
+        st = out.stages
+        return out._replace(stages=dict(st, **{key: st[key] * (1 + scale * rng.standard_normal(np.shape(st[key])))
+                                              for key in fields}))
     return wrapped
 
 

@@ -31,7 +31,7 @@ def jump():
     U = U + 0.1 * rng.standard_normal(U.shape)
     ev = tr.evaluate(X, U)
     assert ev is not None
-    st, _ = tr.qp(X, U, ev, 0.0)
+    st = tr.qp(X, U, ev, 0.0).stages
     return tr, X, U, ev, st
 
 
@@ -82,7 +82,7 @@ def test_the_dynamics_and_the_rows_are_the_steps_and_the_knots(jump):
     X, U = np.hstack([sol.q, sol.v]), sol.tau[:, tr.knots.act]
     ev = tr.evaluate(X, U)
     assert np.abs(ev.gaps).max() < 1e-10
-    st, _ = tr.qp(X, U, ev, 0.0)
+    st = tr.qp(X, U, ev, 0.0).stages
     rng = np.random.default_rng(11)
     K = tr.N + 1
     dX, dU = rng.standard_normal((K, 2 * tr.nv)), rng.standard_normal((K, tr.nu))
@@ -102,3 +102,44 @@ def test_the_dynamics_and_the_rows_are_the_steps_and_the_knots(jump):
                                atol=1e-5 * (1 + np.abs(rows).max()))
     np.testing.assert_array_equal(np.isfinite(lg0), np.isfinite(lg_p))
     np.testing.assert_allclose(lg0, tr.bounds(X, U, ev)[0], rtol=0, atol=0)
+
+
+@pytest.mark.parametrize("seed", range(2))
+def test_the_secant_change_is_the_curvature_that_gauss_newton_leaves_out(jump, seed):
+    """secant_change (pyoptc.ocp.shooting.secant) between the QPs at z (-) eps s and z (+) eps s, over 2 eps, at
+    fixed multipliers m = (r0, pi, y), is the Hessian of Phi(z) = 2 r0^T r(z) - pi^T gaps(z) + y^T c(z) along s
+    (the residuals', the steps' and the rows' second derivatives; c = -ug, or -lg, tr.bounds' rows): sum_k
+    s_k^T y_k equals Phi's second difference along z (+) t s. Oracle: function values only. (The base's angular
+    tangent of s and the base-pose entries of pi are zero, so that z (+) t s moves along its chart's own axes and
+    the gaps' base pose (their (-) curvature, not the secant's) is not weighted.)"""
+    from pyoptc.ocp.shooting.secant import secant_change
+    tr, X, U, _, _ = jump
+    rng = np.random.default_rng(20 + seed)
+    K, nv = tr.N + 1, tr.nv
+    s_x, s_u = rng.standard_normal((K, 2 * nv)), rng.standard_normal((K, tr.nu))
+    s_x[:, 3:6] = 0.0
+    r0 = rng.standard_normal(residuals(tr, X, U).shape)
+    costates = rng.standard_normal((K + 1, 2 * nv))
+    costates[:, :6] = 0.0
+    lg, ug = tr.bounds(X, U, tr.evaluate(X, U))
+    y = rng.standard_normal(len(ug))
+
+    def phi(t):
+        Xt, Ut = moved(tr, X, U, s_x, s_u, t)
+        ev = tr.evaluate(Xt, Ut)
+        lg_t, ug_t = tr.bounds(Xt, Ut, ev)
+        c = np.where(np.isfinite(ug_t), -ug_t, np.where(np.isfinite(lg_t), -lg_t, 0.0))
+        r = tr.knots.residuals(Xt, Ut, ev.a, ev.forces, ev.deviations)
+        return 2 * np.sum(r0 * r) - np.sum(costates[1:K] * ev.gaps[1:]) + y @ c
+
+    def qp(t):
+        Xt, Ut = moved(tr, X, U, s_x, s_u, t)
+        return tr.qp(Xt, Ut, tr.evaluate(Xt, Ut), 0.0)
+
+    minus = qp(-EPS)
+    change = secant_change(minus, qp(EPS), r0, costates, y) / (2 * EPS)
+    predicted = float(np.sum(np.hstack([s_x, s_u]) * change))
+    delta = 1e-4
+    second = (phi(delta) - 2 * phi(0.0) + phi(-delta)) / delta ** 2
+    assert abs(predicted) > 1.0  # (a curvature to find: Gauss-Newton's estimate of it is 0)
+    assert predicted == pytest.approx(second, rel=1e-4)

@@ -35,15 +35,24 @@ model's predicted change of the cost relative to 1 + |phi|. IPOPT's reduced grad
 Hessian (on the jump it stayed above 0.1 from mu = 2e-6 on). It converges when mu is at its floor, the violation is
 <= tol and the model predicts, or a full step makes, a cost change <= tol_cost (1 + |phi|), the SQP's test.
 
+At the last barrier parameter (mu at its floor) the knots' Hessians also get the curvature that Gauss-Newton
+leaves out (the residuals', the steps' and the rows' second derivatives weighted by the multipliers), estimated
+by a structured secant, a damped BFGS per knot from the change of the knots' Jacobians along each accepted step
+(pyoptc.ocp.shooting.secant); a Newton system that cannot be factored with the estimate is factored again
+without it, and the estimate starts again from 0. Why: with Gauss-Newton alone, the Solo12 jump's QPs perturbed by
+1e-15 (benchmarks/bench_legged_roundoff.py) took 27-35 iterations in 13 of 16 runs and 52-59 in 3, a tail at
+mu = 1e-9 where full steps left the rows by the square of the step and the corrected ones raised the cost (the
+omitted part was ~60 % of the model's curvature along the step, multipliers up to ~1.7e3); with the estimate,
+28-32 in all 16, the unperturbed jump 29 as before, the trot 16 and the squat 9 in 8 of 8 each, and the jump at
+N = 20, where Gauss-Newton ended Maximum_Iterations_Exceeded, solves in 52. Why only there: the multipliers are
+estimates of the solution's only then; from the first iteration the estimate took the jump to a singular Newton
+system at iteration 17 and the squat from 9 to 27 (and a damped BFGS of the whole Hessian, the jump to 68).
+
 Measured (2026-12-25 02:00-02:06, alternating with the build before OcpQpBarrierSystem, load ~1; docs/speed.md):
 the Solo12 jump 29 iterations and 29 factorizations, the fastest of 7 fresh solves 0.32-0.35 s (5 % faster than
 with a factorization per barrier step; `benchmarks/bench_legged.py`: crocoddyl's FDDP 0.06-0.12 s in the same
 runs, 4.0-5.6x; the SQP 25 iterations and 326 factorizations), the trot 16 iterations, 0.20-0.22 s, the Talos
-squat 9, 0.09-0.12 s (the SQP 12 and 10). The jump's count is round-off sensitive: with the QP's Q, S, R perturbed
-by 1e-15 it took 27-35 iterations in 13 of 16 runs and 52-59 in 3, a tail at mu = 1e-9 where full steps leave the
-rows by the square of the step and the corrected ones raise the cost, the Gauss-Newton model lacking the rows' and
-the dynamics' curvature (docs/speed.md; benchmarks/bench_legged_roundoff.py). The plans are the SQP's (cost to
-3e-10 relative). From a plan the SQP is faster (its QPs warm start; the interior point starts again at mu = 1e-2:
+squat 9, 0.09-0.12 s (the SQP 12 and 10). The plans are the SQP's (cost to 3e-10 relative). From a plan the SQP is faster (its QPs warm start; the interior point starts again at mu = 1e-2:
 from the jump's own plan 11 iterations against 1), which is why Problem.solve uses it with guess=.
 This module must not import the problem.
 """
@@ -56,6 +65,7 @@ import numpy as np
 from ..._core import OcpQpBarrierSystem
 from ..solver import Arguments, Stats
 from .rollout import closed_loop
+from .secant import damped_bfgs, row_multipliers, secant_change, with_curvature
 from .sqp import ShootingSQP
 
 MU_INIT = 1e-2    # the first barrier parameter (1e-1 and 1e-3: as many iterations or more on the legged tasks)
@@ -143,17 +153,29 @@ class ShootingInteriorPoint(ShootingSQP):
             f"not converged in {self.max_iterations} interior-point iterations"
         times = {"qp_assembly": 0.0, "qp": 0.0, "line_search": 0.0}
         factorizations, filter_, it, alphas = 0, [], 0, []
+        nz = 2 * tr.nv + tr.nu
+        secant, last = np.zeros((N + 1, nz, nz)), None  # (the secant's B_k; the last step's QP and point)
         for it in range(1, self.max_iterations + 1):
             t0 = time.perf_counter()
-            st, _ = tr.qp(X, U, ev, self.regularization)
+            qp = tr.qp(X, U, ev, self.regularization)
+            st = qp.stages
+            if last is not None and mu <= mu_min:  # (the secant at the last barrier parameter: the module docstring)
+                before, X0, U0, costates, rows = last
+                steps = np.hstack([tr.tangent(X0, X), U - U0])
+                secant = damped_bfgs(secant, steps, secant_change(before, qp, qp.residuals, costates, rows))
+                st = with_curvature(st, secant)
             t1 = time.perf_counter()
             system = OcpQpBarrierSystem(**st, slack_lower=s_lo, slack_upper=s_up, multiplier_lower=l_lo,
                                         multiplier_upper=l_up)
             factorizations += system.factorizations
-            while True:  # the step at mu; mu falls while the barrier problem is solved at this point (s, lambda kept)
+            out = system.step(mu)
+            if not out["ok"] and st is not qp.stages:  # (not factored with the secant's B: Gauss-Newton's alone)
+                secant, st = np.zeros_like(secant), qp.stages
+                system = OcpQpBarrierSystem(**st, slack_lower=s_lo, slack_upper=s_up, multiplier_lower=l_lo,
+                                            multiplier_upper=l_up)
+                factorizations += system.factorizations
                 out = system.step(mu)
-                if not out["ok"]:
-                    break
+            while out["ok"]:  # the step at mu; mu falls while the barrier problem is solved at this point (s, lambda kept)
                 dX, dU = out["x"][:N + 1], out["u"][:N + 1]
                 dcost, curvature = self._model_change(st, dX, dU)
                 spread = np.abs(np.concatenate([(s_lo * l_lo)[lower], (s_up * l_up)[upper]]) - mu).max(initial=0.0)
@@ -162,6 +184,7 @@ class ShootingInteriorPoint(ShootingSQP):
                     break
                 mu, filter_ = max(mu_min, min(KAPPA_MU * mu, mu ** THETA_MU)), []
                 point, s_lo, s_up = self._measure(tr, X, U, ev, s_lo, s_up, mu, np.inf, np.inf)  # (s kept)
+                out = system.step(mu)
             times["qp_assembly"] += t1 - t0
             times["qp"] += time.perf_counter() - t1
             if not out["ok"]:
@@ -218,6 +241,7 @@ class ShootingInteriorPoint(ShootingSQP):
             step = taken["step"]
             dl_lo, dl_up = step["multiplier_lower"], step["multiplier_upper"]
             a_dual = min(self._max_step(l_lo, dl_lo, lower, tau), self._max_step(l_up, dl_up, upper, tau))
+            X0, U0 = X, U
             alpha, (X, U, ev), (point, s_lo, s_up) = found
             alphas.append(alpha)
             l_lo = np.where(lower, np.clip(l_lo + a_dual * dl_lo, mu / (K_SIGMA * s_lo), K_SIGMA * mu / s_lo), 1.0)
@@ -225,6 +249,7 @@ class ShootingInteriorPoint(ShootingSQP):
                             np.where(eq, l_up + alpha * dl_up, 0.0))
             if self.verbose:
                 print(f"       alpha {alpha:.3g}", flush=True)
+            last = (qp, X0, U0, step["costates"], row_multipliers(l_lo, l_up, lower, upper, eq))
             if (mu <= mu_min and alpha == 1.0 and point[2] <= self.tol
                     and abs(previous - point[0]) <= self.tol_cost * (1 + abs(point[0]))):
                 status, message = "Solve_Succeeded", f"converged in {it} interior-point iterations (violation " \

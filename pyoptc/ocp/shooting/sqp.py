@@ -156,7 +156,7 @@ class ShootingSQP(Solver):
         qp_iterations, it, filter_, active_set, warm_qps, factorizations, alphas = [], 0, [], None, 0, 0, []
         for it in range(1, self.max_iterations + 1):
             t0 = time.perf_counter()
-            st, _ = tr.qp(X, U, ev, self.regularization)
+            st = tr.qp(X, U, ev, self.regularization).stages
             t1 = time.perf_counter()
             out = solve_ocp_qp(**st, tolerance=self.qp_tolerance, feedback_weight=ROW_WEIGHT, active_set=active_set)
             t2 = time.perf_counter()

@@ -11,6 +11,7 @@ must not import the problem.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import NamedTuple
 
 import numpy as np
 
@@ -28,6 +29,16 @@ from .step import derivatives, dynamics, steps
 #: what a multiple-shooting problem cannot hold yet (the spec's field, what to say)
 UNSUPPORTED = (("waypoints", "waypoints"), ("path_constraints", "path constraints (nor collision avoidance)"),
                ("custom_costs", "custom costs"))
+
+
+class QP(NamedTuple):
+    """ShootingTranscription.qp's Gauss-Newton QP around a trajectory: its stages (pyoptc.solve_ocp_qp's keyword
+    arguments), the boxes' row indices per stage, and the residuals r (K, n_r) with their Jacobians
+    (dr/dx (K, n_r, 2 nv), dr/du (K, n_r, nu)) that its Hessian 2 J^T J is made of."""
+    stages: dict
+    boxes: list
+    residuals: np.ndarray
+    residual_jacobians: tuple[np.ndarray, np.ndarray]
 
 
 def refuse(spec) -> None:
@@ -113,9 +124,10 @@ class ShootingTranscription:
     # ------------------------------------------------------------ states in the tangent space
 
     def tangent(self, xa, xb) -> np.ndarray:
-        """xb (-) xa (2 nv,): pyoptc.difference on q, v_b - v_a."""
+        """xb (-) xa (2 nv,), or (K, 2 nv) for stacked states (K, nq + nv): pyoptc.difference on q, v_b - v_a."""
         nq = self.nq
-        return np.concatenate([difference(self.model, xa[:nq], xb[:nq]), xb[nq:] - xa[nq:]])
+        return np.concatenate([difference(self.model, xa[..., :nq], xb[..., :nq]), xb[..., nq:] - xa[..., nq:]],
+                              axis=-1)
 
     def plus(self, X, dX) -> np.ndarray:
         """X (+) dX for stacked states (K, nq + nv) and steps (K, 2 nv)."""
@@ -213,8 +225,8 @@ class ShootingTranscription:
 
     # ------------------------------------------------------------ the Gauss-Newton QP
 
-    def qp(self, X, U, ev: Evaluation, regularization: float) -> tuple[dict, list]:
-        """(stages, boxes): the QP in the step (dx_k, du_k) around (X, U), in pyoptc.solve_ocp_qp's form
+    def qp(self, X, U, ev: Evaluation, regularization: float) -> QP:
+        """The QP in the step (dx_k, du_k) around (X, U) (a :class:`QP`), its stages in pyoptc.solve_ocp_qp's form
         {A, B, b, Q, S, R, q, r, C, D, lg, ug, x_init}: min sum_k |r_k + R_k (dx_k, du_k)|^2 (+ regularization
         |(dx, du)|^2), dx_{k+1} = A_k dx_k + B_k du_k - gap_{k+1}, the knots' rows linearized, the boxes as rows
         (their indices per stage in ``boxes``); stage N + 1 a copy of the last state (solve_ocp_qp's last stage
@@ -236,7 +248,7 @@ class ShootingTranscription:
               "Q": np.concatenate([Q, regularization * np.eye(nx)[None]]), "q": np.concatenate([q, np.zeros((1, nx))]),
               "C": C + [np.zeros((0, nx))], "D": D, "lg": lg + [np.zeros(0)], "ug": ug + [np.zeros(0)],
               "x_init": -ev.gaps[0]}
-        return st, boxes
+        return QP(st, boxes, r, (rx, ru))
 
     def _boxes(self, X, U) -> tuple[np.ndarray, np.ndarray]:
         """(lo, hi) (K, 2 nv + nu): the bounds of the step (dx_k, du_k) at (X, U) (x_0 free: x_init holds it)."""
