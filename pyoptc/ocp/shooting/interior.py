@@ -52,8 +52,9 @@ Measured (2026-12-25 02:00-02:06, alternating with the build before OcpQpBarrier
 the Solo12 jump 29 iterations and 29 factorizations, the fastest of 7 fresh solves 0.32-0.35 s (5 % faster than
 with a factorization per barrier step; `benchmarks/bench_legged.py`: crocoddyl's FDDP 0.06-0.12 s in the same
 runs, 4.0-5.6x; the SQP 25 iterations and 326 factorizations), the trot 16 iterations, 0.20-0.22 s, the Talos
-squat 9, 0.09-0.12 s (the SQP 12 and 10). The plans are the SQP's (cost to 3e-10 relative). From a plan the SQP is faster (its QPs warm start; the interior point starts again at mu = 1e-2:
-from the jump's own plan 11 iterations against 1), which is why Problem.solve uses it with guess=.
+squat 9, 0.09-0.12 s (the SQP 12 and 10). The plans are the SQP's (cost to 3e-10 relative). From a plan the SQP
+is faster (its QPs warm start; the interior point starts again at mu = 1e-2: from the jump's own plan 11
+iterations against 1), which is why Problem.solve uses it with guess=.
 This module must not import the problem.
 """
 from __future__ import annotations
@@ -175,7 +176,7 @@ class ShootingInteriorPoint(ShootingSQP):
                                             multiplier_upper=l_up)
                 factorizations += system.factorizations
                 out = system.step(mu)
-            while out["ok"]:  # the step at mu; mu falls while the barrier problem is solved at this point (s, lambda kept)
+            while out["ok"]:  # the step at mu; mu falls while the barrier problem is solved here (s, lambda kept)
                 dX, dU = out["x"][:N + 1], out["u"][:N + 1]
                 dcost, curvature = self._model_change(st, dX, dU)
                 spread = np.abs(np.concatenate([(s_lo * l_lo)[lower], (s_up * l_up)[upper]]) - mu).max(initial=0.0)
