@@ -161,7 +161,7 @@ if(PYOPTC_BUILD_TESTS)
     tests/cpp/test_mimic.cpp tests/cpp/test_tree_factorization.cpp tests/cpp/test_proximal.cpp
     tests/cpp/test_contact_dynamics.cpp tests/cpp/test_contact_derivatives.cpp tests/cpp/test_cone_solver.cpp
     tests/cpp/test_contact_simulation.cpp tests/cpp/test_validate.cpp tests/cpp/test_ocp_qp.cpp
-    tests/cpp/test_shooting_step.cpp)
+    tests/cpp/test_shooting_step.cpp tests/cpp/test_parallel.cpp)
   target_link_libraries(pyoptc_core_tests PRIVATE pyoptc_core doctest::doctest)
   # Compiled in two batches of files (a unity build): Eigen's headers and templates are then compiled
   # twice, not once per file (2.3x less compiler time). So helpers of different test files must not

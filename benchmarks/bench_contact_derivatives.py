@@ -21,7 +21,9 @@ states of tests/dynamics/test_shooting_step.py; random ones put Solo12's feet wh
   Jacobians cannot do without), the ratio derivatives / pieces;
 - Pinocchio's pieces from Python: constraintDynamics + computeConstraintDynamicsDerivatives, impulseDynamics +
   computeImpulseDynamicsDerivatives, two computeRNEADerivatives (the correction's curvature) and two dIntegrate
-  (computeABADerivatives and one dIntegrate in flight), per state, the ratio.
+  (computeABADerivatives and one dIntegrate in flight), per state, the ratio;
+- all cores: shooting_step_derivatives(threads=0) (as pyoptc.ocp.shooting.step calls it), per state, the ratio to
+  one thread.
 Values are compared first (else the timing means nothing; for the step: the held frames back where they
 started). Times are the best of 5 rounds; the machine is shared, so compare ratios from one run.
 """
@@ -191,7 +193,7 @@ def impulses(n: int, rng) -> None:
 def steps(n: int, rng) -> None:
     """The shooting-step rows of the module docstring."""
     print(f"\n{'interval':9s} {'robot':6s} {'nv':>3s} | {'step us':>7s} {'deriv us':>8s} {'ratio':>5s} | "
-          f"{'pieces us':>9s} {'ratio':>5s} | {'pin py us':>9s} {'ratio':>5s}")
+          f"{'pieces us':>9s} {'ratio':>5s} | {'pin py us':>9s} {'ratio':>5s} | {'all cores us':>12s} {'ratio':>5s}")
     for name, robot, held, touching, kind in STEP_CASES:
         pair = robot_pair(robot)
         model, nv = pair.model, pair.model.nv
@@ -214,8 +216,10 @@ def steps(n: int, rng) -> None:
         t_der = best_time(lambda: pyoptc.shooting_step_derivatives(model, Q, V, T, *args_), number=20) / n
         t_pieces = best_time(pieces, number=20) / n
         t_pin = best_time(lambda: call(qp, vp, tp, q1p, vp), number=500)
+        t_all = best_time(lambda: pyoptc.shooting_step_derivatives(model, Q, V, T, *args_, threads=0), number=20) / n
         print(f"{name:9s} {robot:6s} {nv:3d} | {t_step * 1e6:7.2f} {t_der * 1e6:8.2f} {t_der / t_step:5.2f} | "
-              f"{t_pieces * 1e6:9.2f} {t_der / t_pieces:5.2f} | {t_pin * 1e6:9.2f} {t_der / t_pin:5.2f}")
+              f"{t_pieces * 1e6:9.2f} {t_der / t_pieces:5.2f} | {t_pin * 1e6:9.2f} {t_der / t_pin:5.2f} | "
+              f"{t_all * 1e6:12.2f} {t_all / t_der:5.2f}")
 
 
 if __name__ == "__main__":

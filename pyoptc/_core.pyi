@@ -849,7 +849,7 @@ def shooting_step(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.Array
     is redundant after the Euler step (G M^-1 G^T singular), a projection whose Newton iteration does not converge
     (the step moves the held frames too far), and as constrained_dynamics.
     """
-def shooting_step_derivatives(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, tau: numpy.typing.ArrayLike, h: typing.SupportsFloat | typing.SupportsIndex, held: str | list[str], touching: str | list[str] | tuple[str, ...] = (), kind: str = 'point') -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
+def shooting_step_derivatives(model: Model, q: numpy.typing.ArrayLike, v: numpy.typing.ArrayLike, tau: numpy.typing.ArrayLike, h: typing.SupportsFloat | typing.SupportsIndex, held: str | list[str], touching: str | list[str] | tuple[str, ...] = (), kind: str = 'point', threads: int = 1) -> tuple[numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64], numpy.typing.NDArray[numpy.float64]]:
     """
     Analytical Jacobians of shooting_step: (dx1_dx, dx1_dtau, da_dx, da_dtau, dlambda_dx, dlambda_dtau).
     
@@ -864,8 +864,10 @@ def shooting_step_derivatives(model: Model, q: numpy.typing.ArrayLike, v: numpy.
     K = D1 B, S = (G1 K)^-1, G1 = G(q1), G0 = G(q), D0, D1 = integrate_derivatives(q~, B mu):
     dq1 = (1 - K S G1) (D0 + D1 d(B mu)/dq~) dq~ + K S G0 dq, the curvature d(M^-1 G^T mu)/dq analytical
     (M^-1 (d(G^T mu)/dq - d(M w)/dq), w = B mu: one rnea_derivatives pass), and impulse_dynamics_derivatives at
-    (q1, v~). ValueError as shooting_step, and for a held set redundant at q (its forces' derivatives are not
-    computed, as constrained_dynamics_derivatives).
+    (q1, v~). threads: a batch's states on up to that many threads (0: all cores; 1: this one), each with its own
+    workspace, the same bits whatever the threads (tests/dynamics/test_shooting_step.py). ValueError as shooting_step,
+    for threads < 0, and for a held set redundant at q (its forces' derivatives are not computed, as
+    constrained_dynamics_derivatives); in a batch, the first failing state's.
     """
 def solve_ocp_qp(A: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], B: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], b: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], Q: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], S: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], R: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], q: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], r: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], C: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], D: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], lg: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], ug: numpy.typing.ArrayLike | collections.abc.Sequence[numpy.typing.ArrayLike], x_init: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], *, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-10, max_iterations: typing.SupportsInt | typing.SupportsIndex = 100, feedback_weight: typing.SupportsFloat | typing.SupportsIndex = 0.0, active_set: collections.abc.Sequence[typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]] | None = None) -> dict:
     """

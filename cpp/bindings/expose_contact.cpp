@@ -4,12 +4,15 @@
 #include <pybind11/stl.h>
 
 #include <array>
+#include <deque>
 
 #include "arrays.hpp"
 #include "state_arguments.hpp"
 #include "pyoptc/contact.hpp"
 #include "pyoptc/contact_derivatives.hpp"
 #include "pyoptc/contact_dynamics.hpp"
+#include "pyoptc/data.hpp"
+#include "pyoptc/parallel.hpp"
 #include "pyoptc/shooting_step.hpp"
 
 namespace pyoptc::bind {
@@ -52,31 +55,47 @@ static HeldFrames held_frames(const Model& model, const py::handle& frames, cons
   return held;
 }
 
+// One workspace per worker of a batch: Data and ContactData lent from this thread's pools (and returned to them)
+struct Workspaces {
+  std::deque<Lent<Data>> data;
+  std::deque<Lent<ContactData>> contact;
+  Workspaces(const Model& model, long workers) {
+    for (long w = 0; w < workers; ++w) data.emplace_back(model), contact.emplace_back(model);
+  }
+};
+
 // K derivative matrices per state, result j of shape[j] = (rows, cols), or (N, rows, cols) for a batch evaluated with
-// the GIL released: f(i, x) fills the column-major x[j] of state i, copied into the C-ordered arrays.
+// the GIL released on up to `threads` threads (0: all cores; parallel.hpp: the same bits whatever the threads):
+// f(i, x, data, cd) fills the column-major x[j] of state i with its worker's workspaces, copied into the C-ordered
+// arrays. The first failing state's error is raised, as a serial loop would.
 template <size_t K, class F>
-static py::tuple derivative_arrays(long batch, const std::array<std::array<long, 2>, K>& shape,
-                                   const std::vector<const Input*>& inputs, F&& f) {
-  const long N = batch < 0 ? 1 : batch;
+static py::tuple derivative_arrays(const Model& model, long batch, const std::array<std::array<long, 2>, K>& shape,
+                                   const std::vector<const Input*>& inputs, int threads, F&& f) {
+  const long N = batch < 0 ? 1 : batch, workers = worker_count(N, threads);
   std::array<py::array_t<double>, K> out;
-  std::array<Eigen::MatrixXd, K> x;
+  std::vector<std::array<Eigen::MatrixXd, K>> x(static_cast<size_t>(workers));
   std::array<double*, K> p;
   for (size_t j = 0; j < K; ++j) {
     out[j] = py::array_t<double>(batch_shape(batch, {shape[j][0], shape[j][1]}));
-    x[j].resize(shape[j][0], shape[j][1]);
+    for (auto& own : x) own[j].resize(shape[j][0], shape[j][1]);
     p[j] = out[j].mutable_data();
   }
   using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  Workspaces spaces(model, workers);
+  ParallelFailure failure;
   {
     py::gil_scoped_release release;
-    for (long i = 0; i < N; ++i) {
-      f(i, x);
-      for (size_t j = 0; j < K; ++j) Eigen::Map<RowMajor>(p[j] + i * x[j].size(), x[j].rows(), x[j].cols()) = x[j];
-    }
+    failure = parallel_for(N, workers, [&](long i, long w) {
+      auto& own = x[size_t(w)];
+      f(i, own, *spaces.data[size_t(w)], *spaces.contact[size_t(w)]);
+      for (size_t j = 0; j < K; ++j)
+        Eigen::Map<RowMajor>(p[j] + i * own[j].size(), own[j].rows(), own[j].cols()) = own[j];
+    });
   }
+  if (failure.index >= 0) std::rethrow_exception(failure.error);
   py::tuple result(K);
   for (size_t j = 0; j < K; ++j) {
-    check_finite_result(p[j], x[j].size(), N, inputs);
+    check_finite_result(p[j], shape[j][0] * shape[j][1], N, inputs);
     result[j] = out[j];
   }
   return result;
@@ -179,18 +198,20 @@ is redundant after the Euler step (G M^-1 G^T singular), a projection whose Newt
   m.def(
       "shooting_step_derivatives",
       [](const Model& model, const py::handle& q, const py::handle& v, const py::handle& tau, double h,
-         const py::handle& held_names, const py::handle& touching_names, const std::string& kind) {
+         const py::handle& held_names, const py::handle& touching_names, const std::string& kind, int threads) {
         StepArguments x(model, q, v, tau, held_names, touching_names, kind);
         const long nv = model.nv, m = x.held.rows();
-        Eigen::VectorXd q1(model.nq), v1(nv), a(nv), lambda(m);
-        return derivative_arrays<6>(x.in.batch, {{{2 * nv, 2 * nv}, {2 * nv, nv}, {nv, 2 * nv}, {nv, nv}, {m, 2 * nv},
-                                    {m, nv}}}, {&x.in.q, &x.in.v, &x.in.x}, [&](long i, auto& d) {
-          shooting_step_derivatives(model, *x.in.data, *x.cd, x.in.q.row(i), x.in.v.row(i), x.in.x.row(i), h, x.held,
+        if (threads < 0) throw InvalidArgument("shooting_step_derivatives: threads must be >= 0 (0: all cores)");
+        return derivative_arrays<6>(model, x.in.batch, {{{2 * nv, 2 * nv}, {2 * nv, nv}, {nv, 2 * nv}, {nv, nv},
+                                    {m, 2 * nv}, {m, nv}}}, {&x.in.q, &x.in.v, &x.in.x}, threads,
+                                    [&](long i, auto& d, Data& data, ContactData& cd) {
+          Eigen::VectorXd q1(model.nq), v1(nv), a(nv), lambda(m);  // (the step's values: not returned)
+          shooting_step_derivatives(model, data, cd, x.in.q.row(i), x.in.v.row(i), x.in.x.row(i), h, x.held,
                                     x.touching, q1, v1, a, lambda, d[0], d[1], d[2], d[3], d[4], d[5]);
         });
       },
       py::arg("model"), py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("h"), py::arg("held"),
-      py::arg("touching") = py::tuple(), py::arg("kind") = "point",
+      py::arg("touching") = py::tuple(), py::arg("kind") = "point", py::arg("threads") = 1,
       R"doc(Analytical Jacobians of shooting_step: (dx1_dx, dx1_dtau, da_dx, da_dtau, dlambda_dx, dlambda_dtau).
 
 The arguments of shooting_step; x = (q, v) and x1 = (q1, v1) in the tangent space (q perturbed as
@@ -204,8 +225,10 @@ integrate_derivatives, the implicit function theorem on the projection c(integra
 K = D1 B, S = (G1 K)^-1, G1 = G(q1), G0 = G(q), D0, D1 = integrate_derivatives(q~, B mu):
 dq1 = (1 - K S G1) (D0 + D1 d(B mu)/dq~) dq~ + K S G0 dq, the curvature d(M^-1 G^T mu)/dq analytical
 (M^-1 (d(G^T mu)/dq - d(M w)/dq), w = B mu: one rnea_derivatives pass), and impulse_dynamics_derivatives at
-(q1, v~). ValueError as shooting_step, and for a held set redundant at q (its forces' derivatives are not
-computed, as constrained_dynamics_derivatives).)doc");
+(q1, v~). threads: a batch's states on up to that many threads (0: all cores; 1: this one), each with its own
+workspace, the same bits whatever the threads (tests/dynamics/test_shooting_step.py). ValueError as shooting_step,
+for threads < 0, and for a held set redundant at q (its forces' derivatives are not computed, as
+constrained_dynamics_derivatives); in a batch, the first failing state's.)doc");
 }
 
 // A list of K frame sets (lists of names) of one kind, each possibly empty.
@@ -328,13 +351,12 @@ a set with velocities that do not keep it at rest), for a singular mass matrix, 
          const std::string& kind) {
         const HeldFrames held = held_frames(model, frames, kind);
         StateArguments in(model, q, v, tau, "tau", py::none());
-        Lent<ContactData> cd(model);
         Eigen::VectorXd a(model.nv), lambda(held.rows());
         const long nv = model.nv, m = held.rows();
-        return derivative_arrays<6>(in.batch, {{{nv, nv}, {nv, nv}, {nv, nv}, {m, nv}, {m, nv}, {m, nv}}},
-                                    in.inputs(), [&](long i, auto& x) {
-          constrained_dynamics_derivatives(model, *in.data, *cd, in.q.row(i), in.v.row(i), in.x.row(i), held, a,
-                                           lambda, x[0], x[1], x[2], x[3], x[4], x[5]);
+        return derivative_arrays<6>(model, in.batch, {{{nv, nv}, {nv, nv}, {nv, nv}, {m, nv}, {m, nv}, {m, nv}}},
+                                    in.inputs(), 1, [&](long i, auto& x, Data& data, ContactData& cd) {
+          constrained_dynamics_derivatives(model, data, cd, in.q.row(i), in.v.row(i), in.x.row(i), held, a, lambda,
+                                           x[0], x[1], x[2], x[3], x[4], x[5]);
         });
       },
       py::arg("model"), py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("frames"), py::arg("kind") = "point",
@@ -396,14 +418,12 @@ constrained_dynamics.)doc");
         const HeldFrames held = held_frames(model, frames, kind);
         const Input Q = to_input(q, "q", model.nq, true), V = to_input(v_minus, "v_minus", model.nv, true);
         check_configuration(model, Q);
-        Workspace data(model);
-        Lent<ContactData> cd(model);
         Eigen::VectorXd v_plus(model.nv), impulses(held.rows());
         const long nv = model.nv, m = held.rows();
-        return derivative_arrays<4>(batch_size({&Q, &V}), {{{nv, nv}, {nv, nv}, {m, nv}, {m, nv}}}, {&Q, &V},
-                                    [&](long i, auto& x) {
-          impulse_dynamics_derivatives(model, *data, *cd, Q.row(i), V.row(i), held, restitution, v_plus, impulses,
-                                       x[0], x[1], x[2], x[3]);
+        return derivative_arrays<4>(model, batch_size({&Q, &V}), {{{nv, nv}, {nv, nv}, {m, nv}, {m, nv}}}, {&Q, &V},
+                                    1, [&](long i, auto& x, Data& data, ContactData& cd) {
+          impulse_dynamics_derivatives(model, data, cd, Q.row(i), V.row(i), held, restitution, v_plus, impulses, x[0],
+                                       x[1], x[2], x[3]);
         });
       },
       py::arg("model"), py::arg("q"), py::arg("v_minus"), py::arg("frames"), py::arg("restitution") = 0.0,

@@ -1,18 +1,16 @@
 #include "pyoptc/simulate.hpp"
 
-#include <atomic>
 #include <cmath>
 #include <exception>
 #include <memory>
-#include <mutex>
 #include <string>
-#include <thread>
 
 #include "pyoptc/aba.hpp"
 #include "pyoptc/derivatives.hpp"
 #include "pyoptc/energy.hpp"
 #include "pyoptc/errors.hpp"
 #include "pyoptc/integrate.hpp"
+#include "pyoptc/parallel.hpp"
 #include "pyoptc/time_stepping.hpp"
 
 namespace pyoptc {
@@ -395,45 +393,17 @@ void simulate_batch(const Model& model, long B, const Eigen::Ref<const RowMatrix
     s->check(model, opt.steps);
     thread_safe = thread_safe && s->thread_safe();
   }
-  // Rollouts are handed out in order, so the first failure by index is the first reported.
-  std::atomic<long> next{0};
-  std::atomic<bool> failed{false};
-  std::mutex mutex;
-  long first_failure = B;
-  std::exception_ptr error;
-  auto work = [&] {
-    for (long b; !failed.load(std::memory_order_relaxed) && (b = next.fetch_add(1)) < B;) try {
-        const auto& source = *sources[sources.size() == 1 ? 0 : b];
-        simulate(model, q0.row(q0.rows() == 1 ? 0 : b).transpose(), v0.row(v0.rows() == 1 ? 0 : b).transpose(),
-                 source, opt, out.rollout(model, recorded_knots(opt), b), sensitivities ? sensitivities + b : nullptr);
-      } catch (...) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (b < first_failure) first_failure = b, error = std::current_exception();
-        failed = true;
-      }
-  };
-  const long wanted = thread_safe ? std::min<long>(B, threads > 0 ? threads : std::max(1u, std::thread::hardware_concurrency())) : 1;
-  {
-    std::vector<std::thread> pool;
-    struct JoinAll {  // no thread is left joinable, whatever happens below
-      std::vector<std::thread>& pool;
-      ~JoinAll() {
-        for (auto& t : pool)
-          if (t.joinable()) t.join();
-      }
-    } join_all{pool};
-    try {
-      pool.reserve(size_t(wanted - 1));
-      for (long w = 1; w < wanted; ++w) pool.emplace_back(work);
-    } catch (const std::exception&) {  // (out of threads or memory: the ones running share the work)
-    }
-    work();
-  }
-  if (!error) return;
+  // (rollouts handed out in order: the first failure by index is the one reported, whatever the threads)
+  const ParallelFailure failure = parallel_for(B, thread_safe ? worker_count(B, threads) : 1, [&](long b, long) {
+    const auto& source = *sources[sources.size() == 1 ? 0 : b];
+    simulate(model, q0.row(q0.rows() == 1 ? 0 : b).transpose(), v0.row(v0.rows() == 1 ? 0 : b).transpose(), source,
+             opt, out.rollout(model, recorded_knots(opt), b), sensitivities ? sensitivities + b : nullptr);
+  });
+  if (failure.index < 0) return;
   try {
-    std::rethrow_exception(error);
+    std::rethrow_exception(failure.error);
   } catch (const InvalidArgument& e) {
-    throw InvalidArgument("rollout " + std::to_string(first_failure) + ": " + e.what());
+    throw InvalidArgument("rollout " + std::to_string(failure.index) + ": " + e.what());
   }
 }
 

@@ -1,6 +1,9 @@
 // The shooting step with exact contacts: held frames back where they started, touching frames at rest, its
 // Jacobians and the curvature of the correction against central differences, in the debug build (its size
 // checks). Pinocchio and real robots are the oracles of tests/dynamics/test_shooting_step.py.
+#include <memory>
+#include <vector>
+
 #include <doctest/doctest.h>
 
 #include "common.hpp"
@@ -8,6 +11,7 @@
 #include "pyoptc/crba.hpp"
 #include "pyoptc/integrate.hpp"
 #include "pyoptc/kinematics.hpp"
+#include "pyoptc/parallel.hpp"
 #include "pyoptc/shooting_step.hpp"
 #include "pyoptc/urdf.hpp"
 
@@ -135,4 +139,36 @@ TEST_CASE("shooting step: refusals name the problem") {
   Eigen::VectorXd q_euler(model->nq);
   integrate_configuration(*model, q, 0.01 * v1, q_euler);
   CHECK((q1 - q_euler).norm() == 0.0);
+}
+
+TEST_CASE_FIXTURE(test::ContactTree, "shooting step derivatives on several threads: the serial bits, one workspace a worker") {
+  const HeldFrames held = frames_of(*model, {"tool", "branch"}, ContactKind::point);
+  const int m = held.rows(), count = 12;
+  std::vector<Eigen::VectorXd> q, v, tau;
+  for (int i = 0; i < count; ++i)
+    q.push_back(rng.configuration(*model)), v.push_back(0.5 * rng.normal(n)), tau.push_back(rng.normal(n));
+  // per state: dx1_dx (2n, 2n) and dlambda_dx (m, 2n), the step's first and last Jacobians
+  auto run = [&](long workers) {
+    std::vector<Eigen::MatrixXd> out(size_t(2 * count));
+    std::vector<std::unique_ptr<Data>> datas;
+    std::vector<std::unique_ptr<ContactData>> contacts;
+    for (long w = 0; w < workers; ++w)
+      datas.push_back(std::make_unique<Data>(*model)), contacts.push_back(std::make_unique<ContactData>(*model));
+    const ParallelFailure failure = parallel_for(count, workers, [&](long i, long w) {
+      Eigen::VectorXd q1(model->nq), v1(n), a(n), lambda(m);
+      Eigen::MatrixXd dx1_dx(2 * n, 2 * n), dx1_dtau(2 * n, n), da_dx(n, 2 * n), da_dtau(n, n), dl_dx(m, 2 * n),
+          dl_dtau(m, n);
+      shooting_step_derivatives(*model, *datas[size_t(w)], *contacts[size_t(w)], q[size_t(i)], v[size_t(i)],
+                                tau[size_t(i)], 0.01, held, held, q1, v1, a, lambda, dx1_dx, dx1_dtau, da_dx, da_dtau,
+                                dl_dx, dl_dtau);
+      out[size_t(2 * i)] = dx1_dx, out[size_t(2 * i + 1)] = dl_dx;
+    });
+    REQUIRE(failure.index == -1);
+    return out;
+  };
+  const auto serial = run(1);
+  for (long workers : {2L, 3L, 5L}) {
+    const auto parallel = run(workers);
+    for (size_t j = 0; j < serial.size(); ++j) CHECK((parallel[j].array() == serial[j].array()).all());
+  }
 }

@@ -274,3 +274,28 @@ def test_redundant_and_unreachable_projections_are_refused(tmp_path):
     v = np.full(6, 200.0)
     with pytest.raises(ValueError, match="(?s)'tool0' did not converge.*smaller h"):
         pyoptc.shooting_step(ur5, q, v, np.zeros(6), H, ["tool0"])
+
+
+def test_threads_give_the_same_bits_and_the_first_failing_states_error():
+    """shooting_step_derivatives(threads=) on a batch of 16 Solo12 stance states: the same arrays to the bit on 1, 2, 3
+    and all cores; with states 5 and 11 made unreachable (the UR5's swing of the test above, here the feet's: 200
+    rad/s on every joint), the error is state 5's, as a serial loop raises it, on any number of threads;
+    threads < 0 is refused by name."""
+    pair = robot_pair("solo12")
+    model = pair.model
+    rng = np.random.default_rng(5)
+    Q, V, T = (np.array(x) for x in zip(*[state(pair, rng) for _ in range(16)]))
+    args = (H, SOLO_FEET, SOLO_FEET, "point")
+    serial = pyoptc.shooting_step_derivatives(model, Q, V, T, *args, threads=1)
+    for threads in (2, 3, 0):
+        for a, b in zip(serial, pyoptc.shooting_step_derivatives(model, Q, V, T, *args, threads=threads)):
+            np.testing.assert_array_equal(a, b)
+    V[[5, 11]] = 200.0
+    with pytest.raises(ValueError) as first:
+        pyoptc.shooting_step(model, Q[5], V[5], T[5], *args)
+    for threads in (1, 2, 3, 0):
+        with pytest.raises(ValueError) as raised:
+            pyoptc.shooting_step_derivatives(model, Q, V, T, *args, threads=threads)
+        assert str(raised.value) == str(first.value)
+    with pytest.raises(ValueError, match="threads must be >= 0"):
+        pyoptc.shooting_step_derivatives(model, Q, V, T, *args, threads=-1)

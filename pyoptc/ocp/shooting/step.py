@@ -48,13 +48,14 @@ def derivatives(model, schedule, h: float, X, Tau, m: int) -> tuple:
     """The Jacobians of a trajectory's K = N + 1 knots in the tangent space: the intervals' steps F_x (N, 2 nv, 2 nv),
     F_tau (N, 2 nv, nv) (pyoptc.shooting_step_derivatives) and the knots' dynamics a_x (K, nv, 2 nv), a_tau
     (K, nv, nv), lambda_x (K, m, 2 nv), lambda_tau (K, m, nv) (the last knot's at its own torque, Tau (K, nv)),
-    the forces' rows zero-padded to m as in :func:`steps`."""
+    the forces' rows zero-padded to m as in :func:`steps`. A frame set's intervals run on all cores, with the same
+    bits on any number (crocoddyl's ShootingProblem also computes its knots' derivatives on all cores by default)."""
     N, nq, nv = schedule.N, model.nq, model.nv
     out = (np.zeros((N, 2 * nv, 2 * nv)), np.zeros((N, 2 * nv, nv)), np.zeros((N + 1, nv, 2 * nv)),
            np.zeros((N + 1, nv, nv)), np.zeros((N + 1, m, 2 * nv)), np.zeros((N + 1, m, nv)))
     for (held, touching), ks in _groups(schedule, range(N)).items():
         parts = shooting_step_derivatives(model, X[ks, :nq], X[ks, nq:], Tau[ks], h, list(held), list(touching),
-                                          schedule.kind)
+                                          schedule.kind, threads=0)
         for stacked, part in zip(out, parts):
             stacked[ks, :part.shape[1]] = part
     last = dynamics_derivatives(model, X[N, :nq], X[N, nq:], Tau[N], schedule.held[N], schedule.kind)
