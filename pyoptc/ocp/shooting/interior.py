@@ -45,8 +45,8 @@ mu = 1e-9 where full steps left the rows by the square of the step and the corre
 omitted part was ~60 % of the model's curvature along the step, multipliers up to ~1.7e3); with the estimate,
 28-32 in all 16, the unperturbed jump 29 as before, the trot 16 and the squat 9 in 8 of 8 each, and the jump at
 N = 20, where Gauss-Newton ended Maximum_Iterations_Exceeded, solves in 52. Why only there: the multipliers are
-estimates of the solution's only then; from the first iteration the estimate took the jump to a singular Newton
-system at iteration 17 and the squat from 9 to 27 (and a damped BFGS of the whole Hessian, the jump to 68).
+estimates of the solution's only then; from the first iteration the estimate left the jump unsolved after 100
+iterations (3 of 3 seeds) and took the squat from 9 to 19 (from mu = 1e-3 on: the jump 38-54).
 
 Measured (2026-12-25 02:00-02:06, alternating with the build before OcpQpBarrierSystem, load ~1; docs/speed.md):
 the Solo12 jump 29 iterations and 29 factorizations, the fastest of 7 fresh solves 0.32-0.35 s (5 % faster than
